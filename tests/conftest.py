@@ -1,0 +1,34 @@
+"""Shared fixtures: the shipped rig and helpers to write variant plant files."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import pytest
+import tomli_w
+
+from umbilical_design.plant import default_plant, shipped_plant_bytes
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def plant():
+    return default_plant()
+
+
+@pytest.fixture()
+def plant_doc():
+    """The shipped plant file as a mutable dict."""
+    return tomllib.loads(shipped_plant_bytes().decode())
+
+
+@pytest.fixture()
+def write_plant(tmp_path):
+    """Write a plant dict to a file and return its path."""
+    def _write(doc, name="plant.toml") -> Path:
+        p = tmp_path / name
+        p.write_text(tomli_w.dumps(doc))
+        return p
+    return _write

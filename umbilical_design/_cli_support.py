@@ -1,0 +1,151 @@
+"""CLI plumbing shared by the commands: option types, error mapping, JSON, progress.
+
+Imports only click and the standard library, so ``--help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import json
+import math
+import shlex
+import sys
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import click
+
+from .errors import DesignError, GainFileError, ParameterError
+
+
+class InputError(click.ClickException):
+    """Bad usage or unreadable/malformed input: exit status 2."""
+
+    exit_code = 2
+
+
+class CriterionFailed(click.ClickException):
+    """A design or check criterion failed: exit status 1."""
+
+    exit_code = 1
+
+
+class FiniteFloat(click.ParamType):
+    """A finite float, optionally bounded (nan and inf are refused, unlike click.FLOAT)."""
+
+    name = "number"
+
+    def __init__(self, *, gt: float | None = None, ge: float | None = None,
+                 lt: float | None = None, le: float | None = None) -> None:
+        self.gt, self.ge, self.lt, self.le = gt, ge, lt, le
+
+    def _range(self) -> str:
+        parts = []
+        if self.gt is not None:
+            parts.append(f"> {self.gt:g}")
+        if self.ge is not None:
+            parts.append(f">= {self.ge:g}")
+        if self.lt is not None:
+            parts.append(f"< {self.lt:g}")
+        if self.le is not None:
+            parts.append(f"<= {self.le:g}")
+        return "a finite number" + (" " + " and ".join(parts) if parts else "")
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        if isinstance(value, float) and math.isfinite(value):
+            v = value
+        else:
+            try:
+                v = float(value)
+            except (TypeError, ValueError):
+                self.fail(f"{value!r} is not {self._range()}", param, ctx)
+        if not math.isfinite(v):
+            self.fail(f"{value!r} is not {self._range()}", param, ctx)
+        if ((self.gt is not None and not v > self.gt) or (self.ge is not None and not v >= self.ge)
+                or (self.lt is not None and not v < self.lt) or (self.le is not None and not v <= self.le)):
+            self.fail(f"{value!r} is not {self._range()}", param, ctx)
+        return v
+
+
+def guarded(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """Map domain errors to one-line messages and meaningful exit codes (no traceback)."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except (ParameterError, GainFileError) as exc:
+            raise InputError(str(exc)) from None
+        except DesignError as exc:
+            raise CriterionFailed(str(exc)) from None
+        except OSError as exc:
+            name = getattr(exc, "filename", None) or ""
+            raise InputError(f"{name}: {exc.strerror or exc}") from None
+
+    return wrapper
+
+
+def jsonable(obj: Any) -> Any:
+    """Plain JSON types; non-finite floats become null (JSON has no inf/nan)."""
+    if isinstance(obj, dict):
+        return {str(k): jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    if isinstance(obj, bool) or obj is None or isinstance(obj, str):
+        return obj
+    if isinstance(obj, int):
+        return obj
+    if getattr(getattr(obj, "dtype", None), "kind", None) == "b":  # numpy bool
+        return bool(obj)
+    try:
+        f = float(obj)
+    except (TypeError, ValueError):
+        return str(obj)
+    return f if math.isfinite(f) else None
+
+
+def dumps_json(obj: Any) -> str:
+    return json.dumps(jsonable(obj), indent=2, allow_nan=False)
+
+
+def command_line() -> str:
+    """The command line as a user would retype it."""
+    return shlex.join(["umbilical-design", *sys.argv[1:]])
+
+
+def prepare_out_dir(path: str | None) -> Path | None:
+    if path is None:
+        return None
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {path}: cannot create folder ({exc.strerror or exc})") from None
+    return p
+
+
+class _NullBar:
+    def update(self, n: int = 1) -> None:
+        pass
+
+
+@contextlib.contextmanager
+def progress(total: int, label: str, *, quiet: bool) -> Iterator[Any]:
+    """A progress bar on a terminal's stderr; silent with ``--quiet`` or when not a terminal."""
+    if quiet or not sys.stderr.isatty():
+        yield _NullBar()
+        return
+    with click.progressbar(length=total, label=label, file=sys.stderr) as bar:
+        yield bar
+
+
+plant_option = click.option(
+    "--plant", "plant_path", type=click.Path(dir_okay=False), default=None,
+    help="Plant file (TOML, SI units). Default: the paper's rig shipped with the package.")
+json_option = click.option("--json", "as_json", is_flag=True,
+                           help="Print the result as one JSON document on stdout (SI units).")
+out_option = click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+                          help="Folder for plots (PNG) and data files; created if missing.")
+quiet_option = click.option("--quiet", is_flag=True, help="No progress bar.")

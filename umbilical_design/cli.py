@@ -1,0 +1,164 @@
+"""``umbilical-design``: thin commands over the library. Heavy imports happen inside commands."""
+
+from __future__ import annotations
+
+import click
+
+from . import __version__
+from ._cli_support import (CriterionFailed, FiniteFloat, command_line, dumps_json, guarded,
+                           json_option, out_option, plant_option, prepare_out_dir, progress,
+                           quiet_option)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.version_option(__version__, prog_name="umbilical-design")
+def main() -> None:
+    """Control design for a hydraulic Stewart-platform rocket umbilical.
+
+    Design the servo, impedance and adaptive gains for a rig, prove them, and write the gain
+    file the runtime controller runs. Every command runs with no arguments on the rig shipped
+    with the package (the paper's Table 1 cylinder, 14 MPa supply).
+    """
+
+
+@main.command("place-poles")
+@plant_option
+@click.option("--omega-nc-hz", type=FiniteFloat(gt=0), default=None,
+              help="Requested omega_nc of eq. 41 [Hz].")
+@click.option("--omega-nc-rad-s", type=FiniteFloat(gt=0), default=None,
+              help="Requested omega_nc [rad/s].")
+@click.option("--omega-nc-ratio", type=FiniteFloat(gt=0), default=None,
+              help="Requested omega_nc as a multiple of omega_h. Default: the plant file's "
+                   "design.omega_nc_ratio.")
+@click.option("--cylinder", "cylinder_model", type=click.Choice(["symmetric", "asymmetric"]),
+              default=None, help="omega_h model: eq. 26 (symmetric) or the single-rod form. "
+                                 "Default: the plant file's design.cylinder_model.")
+@click.option("--compensation/--no-compensation", default=None,
+              help="Design for the plant with or without flow compensation h(p_L) (which "
+                   "removes k_c from zeta_h). Default: the plant file's compensation.enabled.")
+@click.option("--gains", "gains_path", type=click.Path(dir_okay=False), default=None,
+              help="Write or update the [hydraulic] section of this gain file (atomically).")
+@click.option("--show-derivation", is_flag=True,
+              help="Print the sympy derivation of the gains and the Routh conditions, then exit.")
+@click.option("--latex", is_flag=True, help="With --show-derivation: LaTeX instead of text.")
+@out_option
+@json_option
+@guarded
+def place_poles(plant_path, omega_nc_hz, omega_nc_rad_s, omega_nc_ratio, cylinder_model,
+                compensation, gains_path, show_derivation, latex, out_dir, as_json) -> None:
+    """Three-state feedback gains placed against the ideal third-order response.
+
+    Computes k_df, k_vf, k_af (paper eq. 43, corrected), recomputes the poles of A - B K_f,
+    the full Routh condition, bandwidth and step figures, and compares a Ziegler-Nichols PID
+    on the same plant. A request the rig cannot deliver exits 1 with the reason in numbers
+    and writes nothing.
+    """
+    if show_derivation:
+        from .hydraulic.symbolic import render
+
+        click.echo(render(latex=latex))
+        return
+    from .hydraulic.place import OmegaRequest, run_place_poles
+    from .plant import load_plant
+
+    loaded = load_plant(plant_path)
+    result = run_place_poles(loaded, OmegaRequest(rad_s=omega_nc_rad_s, hz=omega_nc_hz,
+                                                  ratio=omega_nc_ratio),
+                             cylinder_model=cylinder_model, compensated=compensation)
+    click.echo(dumps_json(result.to_json()) if as_json else result.summary())
+    if not result.feasible:
+        why = ("; ".join(result.design.violations) if as_json
+               else f"{len(result.design.violations)} limit(s) violated, see REFUSED above")
+        raise CriterionFailed(f"the rig cannot deliver omega_nc = {result.design.omega_nc_rad_s:.4g} rad/s: {why}; "
+                              "nothing was written")
+    out = prepare_out_dir(out_dir)
+    if out is not None:
+        from .atomic import write_text_atomic
+        from .reports.plots import save_figure, servo_bode_figure, servo_step_figure
+
+        written = [save_figure(servo_bode_figure(result.design, result.pid), out / "servo_bode.png"),
+                   save_figure(servo_step_figure(result.design, result.pid), out / "servo_step.png")]
+        write_text_atomic(out / "place_poles.json", dumps_json(result.to_json()) + "\n")
+        written.append(out / "place_poles.json")
+        if not as_json:
+            click.echo("wrote " + ", ".join(str(p) for p in written))
+    if gains_path is not None:
+        from .gainfile import hydraulic_section_from_design, update_section
+
+        update_section(gains_path, loaded, "hydraulic",
+                       hydraulic_section_from_design(result.design, loaded.plant),
+                       command=command_line(), tool_version=__version__)
+        if not as_json:
+            click.echo(f"wrote [hydraulic] to {gains_path}")
+
+
+@main.command("flow-compensation")
+@plant_option
+@click.option("--frequency-hz", "frequencies", type=FiniteFloat(gt=0, le=200), multiple=True,
+              help="Reference sinusoid frequency [Hz]; repeat for several. Default: 5, 10, 20, 30.")
+@click.option("--load-pressure-ratio", type=FiniteFloat(ge=0, lt=0.9), default=0.4, show_default=True,
+              help="Constant external load as a fraction of p_s A: where it holds the operating "
+                   "point p_L0 / p_s.")
+@out_option
+@json_option
+@quiet_option
+@guarded
+def flow_compensation(plant_path, frequencies, load_pressure_ratio, out_dir, as_json, quiet) -> None:
+    """Nonlinear valve-cylinder tracking with and without h(p_L) (paper Figs. 8-9).
+
+    Runs the three-state loop designed for the plant on the nonlinear valve model (eq. 20,
+    valve dynamics, a load that moves the operating point) for each frequency, with and
+    without the compensation, and reports the acceleration distortion.
+    """
+    from .hydraulic.flow_study import DEFAULT_FREQUENCIES_HZ, run_flow_study
+    from .hydraulic.servo import servo_model
+    from .hydraulic.three_state import design_from_plant
+    from .plant import load_plant
+
+    loaded = load_plant(plant_path)
+    plant = loaded.plant
+    servo = servo_model(plant)
+    design = design_from_plant(plant, servo, plant.design.omega_nc_ratio * servo.omega_h_rad_s)
+    if design.violations:
+        raise CriterionFailed("the plant's default three-state design is refused: " + "; ".join(design.violations))
+    freqs = tuple(frequencies) or DEFAULT_FREQUENCIES_HZ
+    with progress(2 * len(freqs), "simulating", quiet=quiet) as bar:
+        study = run_flow_study(plant, servo, design.gains, frequencies_hz=freqs,
+                               load_pressure_ratio=load_pressure_ratio, progress=bar.update)
+    doc = {
+        "plant": {"rig": plant.rig, "source": loaded.source, "sha256": loaded.sha256},
+        "load_pressure_ratio": study.load_pressure_ratio,
+        "load_force_n": study.load_force_n,
+        "omega_nc_rad_s": design.omega_nc_rad_s,
+        "method": study.method,
+        "tones": [{"frequency_hz": t.frequency_hz, "amplitude_m": t.amplitude_m,
+                   "thd_compensated_pct": t.thd_compensated_pct,
+                   "thd_uncompensated_pct": t.thd_uncompensated_pct,
+                   "residual_compensated_pct": t.accel_error_compensated_pct,
+                   "residual_uncompensated_pct": t.accel_error_uncompensated_pct}
+                  for t in study.tones],
+    }
+    if as_json:
+        click.echo(dumps_json(doc))
+    else:
+        click.echo(f"load {study.load_force_n / 1e3:.2f} kN holds p_L at {load_pressure_ratio:g} p_s; "
+                   f"three-state loop at omega_nc = {design.omega_nc_rad_s:.1f} rad/s")
+        click.echo(f"{'f [Hz]':>7}{'amp [mm]':>10}{'THD without [%]':>17}{'THD with [%]':>14}")
+        for t in study.tones:
+            click.echo(f"{t.frequency_hz:7g}{t.amplitude_m * 1e3:10.3f}{t.thd_uncompensated_pct:17.3f}"
+                       f"{t.thd_compensated_pct:14.3f}")
+    out = prepare_out_dir(out_dir)
+    if out is not None:
+        from .atomic import write_text_atomic
+        from .reports.plots import flow_distortion_figure, flow_tracking_figure, save_figure
+
+        save_figure(flow_tracking_figure(study), out / "flow_tracking.png")
+        save_figure(flow_distortion_figure(study), out / "flow_distortion.png")
+        write_text_atomic(out / "flow_compensation.json", dumps_json(doc) + "\n")
+        if not as_json:
+            click.echo(f"wrote {out / 'flow_tracking.png'}, {out / 'flow_distortion.png'}, "
+                       f"{out / 'flow_compensation.json'}")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,260 @@
+"""THE gain-file schema: dataclasses, strict load, atomic dump, provenance.
+
+A gain file is TOML, one per rig, written only by the design commands and read only through
+this module. Layout (schema ``umbilical-gains/1``)::
+
+    schema = "umbilical-gains/1"
+    [provenance]            tool version, plant SHA-256 and source; per section: command, UTC time
+    [plant]                 a full copy of the plant file the design used (so the file verifies alone)
+    [hydraulic]             three-state design and its evidence (place-poles)
+
+Later schema additions (impedance, adaptive, limits, rates) add sections here. Every section
+but ``provenance`` and ``plant`` is optional at load; ``check-gains`` decides what a complete
+file needs. Unknown schema versions, unknown sections and unknown keys are refused by name.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+from ._schema import check_bounds, load_section, param, section_to_dict
+from .atomic import write_bytes_atomic
+from .errors import GainFileError, ParameterError
+from .plant import LoadedPlant, Plant, plant_from_dict
+
+GAIN_SCHEMA = "umbilical-gains/1"
+MAX_FILE_BYTES = 1_000_000
+
+
+@dataclass(frozen=True, kw_only=True)
+class SectionProvenance:
+    """Who wrote a section, and when."""
+
+    command: str = param(unit="", doc="the command line that wrote the section", kind=str)
+    created_utc: str = param(unit="", doc="ISO-8601 UTC time of writing", kind=str)
+    tool_version: str = param(unit="", doc="umbilical-design version", kind=str)
+
+
+@dataclass(frozen=True, kw_only=True)
+class HydraulicSection:
+    """Three-state design of one actuator (all six legs share it) and its evidence."""
+
+    cylinder_model: str = param(unit="", doc="omega_h model", kind=str, choices=("symmetric", "asymmetric"))
+    compensated: bool = param(unit="", doc="h(p_L) applied; the model's k_ce then excludes k_c", kind=bool)
+    omega_h_rad_s: float = param(unit="rad/s", doc="hydraulic natural frequency", gt=0)
+    zeta_h: float = param(unit="1", doc="hydraulic damping ratio", ge=0)
+    k_sh: float = param(unit="(m/s)/V", doc="open-loop velocity gain", gt=0)
+    omega_nc_rad_s: float = param(unit="rad/s", doc="integrated frequency of eq. 41", gt=0)
+    k_df: float = param(unit="V/m", doc="position feedback gain", gt=0)
+    k_vf: float = param(unit="V/(m/s)", doc="velocity feedback gain")
+    k_af: float = param(unit="V/(m/s^2)", doc="acceleration feedback gain")
+    poles_re: tuple[float, ...] = param(unit="rad/s", doc="real parts of eig(A - B K_f)", kind=list, length=3)
+    poles_im: tuple[float, ...] = param(unit="rad/s", doc="imaginary parts of eig(A - B K_f)", kind=list, length=3)
+    routh_stable: bool = param(unit="", doc="full Routh-Hurwitz verdict", kind=bool)
+    bandwidth_rad_s: float = param(unit="rad/s", doc="-3 dB bandwidth predicted", gt=0)
+    overshoot_pct: float = param(unit="%", doc="unit-step overshoot predicted", ge=0)
+    rise_time_s: float = param(unit="s", doc="10-90 % rise time predicted", gt=0)
+    settling_time_s: float = param(unit="s", doc="2 % settling time predicted", gt=0)
+    reference_step_m: float = param(unit="m", doc="step for which the command was checked", gt=0)
+    peak_command_v: float = param(unit="V", doc="largest |u| for that step", ge=0)
+    input_max_v: float = param(unit="V", doc="valve command saturation", gt=0)
+    compensation_guard_fraction: float = param(unit="1", doc="epsilon of the h(p_L) guard", gt=0, lt=1)
+    compensation_deadband_v: float = param(unit="V", doc="|u| below which h = 1", ge=0)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "hydraulic.", _gain_error)
+
+
+def _gain_error(field: str, value: object, accepted: str) -> GainFileError:
+    return GainFileError(field, value, accepted)
+
+
+# name -> dataclass of every optional design section, in file order
+DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection}
+
+
+@dataclass(frozen=True, kw_only=True)
+class GainFile:
+    """A parsed gain file."""
+
+    schema: str
+    tool_version: str
+    plant_sha256: str
+    plant_source: str
+    plant: Plant
+    sections: dict[str, Any]
+    section_provenance: dict[str, SectionProvenance]
+
+    @property
+    def hydraulic(self) -> HydraulicSection | None:
+        return self.sections.get("hydraulic")
+
+    def to_dict(self) -> dict[str, Any]:
+        """TOML-ready dict in the canonical key order."""
+        prov: dict[str, Any] = {"tool_version": self.tool_version,
+                                "plant_sha256": self.plant_sha256,
+                                "plant_source": self.plant_source}
+        for name in DESIGN_SECTIONS:
+            if name in self.section_provenance:
+                prov[name] = section_to_dict(self.section_provenance[name])
+        out: dict[str, Any] = {"schema": self.schema, "provenance": prov,
+                               "plant": self.plant.to_dict()}
+        for name in DESIGN_SECTIONS:
+            if name in self.sections:
+                out[name] = section_to_dict(self.sections[name])
+        return out
+
+    def dumps(self) -> str:
+        import tomli_w
+
+        header = ("# umbilical-design gain file. Written by the design commands; do not edit by hand:\n"
+                  "# `umbilical-design check-gains` re-derives every figure and flags edited evidence.\n")
+        return header + tomli_w.dumps(self.to_dict())
+
+
+def _is_sha256(text: str) -> bool:
+    return len(text) == 64 and all(c in "0123456789abcdef" for c in text)
+
+
+def gainfile_from_dict(doc: Any, *, path: str | None = None) -> GainFile:
+    """Build a :class:`GainFile` strictly from a parsed TOML document."""
+    def fail(field: str, value: object, accepted: str) -> GainFileError:
+        return GainFileError(field, value, accepted, path=path)
+
+    if not isinstance(doc, dict):
+        raise fail("(file)", type(doc).__name__, "must be a TOML table")
+    schema = doc.get("schema")
+    if schema != GAIN_SCHEMA:
+        raise fail("schema", schema, f"unknown gain-file schema; this tool reads {GAIN_SCHEMA!r}")
+    allowed = {"schema", "provenance", "plant", *DESIGN_SECTIONS}
+    for key in doc:
+        if key not in allowed:
+            raise fail(key, doc[key] if not isinstance(doc[key], dict) else "(table)",
+                       "unknown section; accepted: " + ", ".join(sorted(allowed)))
+    prov = doc.get("provenance")
+    if not isinstance(prov, dict):
+        raise fail("provenance", prov, "missing section" if prov is None else "must be a table")
+    for key in prov:
+        if key not in ("tool_version", "plant_sha256", "plant_source", *DESIGN_SECTIONS):
+            raise fail(f"provenance.{key}", prov[key], "unknown key")
+    for key in ("tool_version", "plant_sha256", "plant_source"):
+        if not isinstance(prov.get(key), str):
+            raise fail(f"provenance.{key}", prov.get(key), "missing; must be a string" if key not in prov else "must be a string")
+    if not _is_sha256(prov["plant_sha256"]):
+        raise fail("provenance.plant_sha256", prov["plant_sha256"], "must be 64 lowercase hex digits")
+    if "plant" not in doc:
+        raise fail("plant", None, "missing section")
+    try:
+        plant = plant_from_dict(doc["plant"], source="plant")
+    except ParameterError as exc:
+        field = exc.field if exc.field.startswith("plant") else f"plant.{exc.field}"
+        raise fail(field, exc.value, exc.accepted) from None
+    sections: dict[str, Any] = {}
+    section_prov: dict[str, SectionProvenance] = {}
+    for name, cls in DESIGN_SECTIONS.items():
+        if name in doc:
+            try:
+                sections[name] = load_section(cls, doc[name], f"{name}.", fail)
+                if name not in prov:
+                    raise fail(f"provenance.{name}", None, "missing; every design section needs its provenance")
+                section_prov[name] = load_section(SectionProvenance, prov[name], f"provenance.{name}.", fail)
+            except GainFileError as exc:
+                if exc.path is None:
+                    raise fail(exc.field, exc.value, exc.accepted) from None
+                raise
+        elif name in prov:
+            raise fail(f"provenance.{name}", "(table)", f"provenance for a missing [{name}] section")
+    return GainFile(schema=schema, tool_version=prov["tool_version"],
+                    plant_sha256=prov["plant_sha256"], plant_source=prov["plant_source"],
+                    plant=plant, sections=sections, section_provenance=section_prov)
+
+
+def parse_gainfile_bytes(data: bytes, *, path: str | None = None) -> GainFile:
+    """Parse gain-file bytes strictly; every failure is a one-line :class:`GainFileError`."""
+    if len(data) > MAX_FILE_BYTES:
+        raise GainFileError("(file)", f"{len(data)} bytes", f"must be at most {MAX_FILE_BYTES} bytes", path=path)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise GainFileError("(file)", f"byte {exc.start}", "must be UTF-8 text", path=path) from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise GainFileError("(file)", str(exc).splitlines()[0], "must be valid TOML", path=path) from None
+    except RecursionError:
+        raise GainFileError("(file)", "nesting", "is nested too deeply to be a gain file", path=path) from None
+    return gainfile_from_dict(doc, path=path)
+
+
+def load_gainfile(path: str | Path) -> GainFile:
+    """Read and strictly parse a gain file."""
+    p = str(path)
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise GainFileError("(file)", p, f"cannot be read ({exc.strerror or exc})", path=p) from None
+    return parse_gainfile_bytes(data, path=p)
+
+
+def utc_now() -> str:
+    return datetime.now(timezone.utc).replace(microsecond=0).isoformat().replace("+00:00", "Z")
+
+
+def update_section(path: str | Path, loaded: LoadedPlant, name: str, section: Any, *,
+                   command: str, tool_version: str, created_utc: str | None = None) -> GainFile:
+    """Write or update one design section of the gain file at ``path``, atomically.
+
+    An existing file must parse (a malformed one is never overwritten) and must have been
+    designed from the same plant; otherwise :class:`GainFileError` is raised and nothing is
+    written.
+    """
+    if name not in DESIGN_SECTIONS or not isinstance(section, DESIGN_SECTIONS[name]):
+        raise TypeError(f"not a design section: {name}")  # pragma: no cover - programming error
+    p = Path(path)
+    sections: dict[str, Any] = {}
+    section_prov: dict[str, SectionProvenance] = {}
+    if p.exists():
+        old = load_gainfile(p)
+        if old.plant != loaded.plant:
+            raise GainFileError(
+                "plant", loaded.source,
+                f"differs from the plant the existing file {p} was designed from ({old.plant_source}); "
+                "write a new gain file or rerun `umbilical-design design`", path=str(p))
+        sections, section_prov = dict(old.sections), dict(old.section_provenance)
+    sections[name] = section
+    section_prov[name] = SectionProvenance(command=command, created_utc=created_utc or utc_now(),
+                                           tool_version=tool_version)
+    gf = GainFile(schema=GAIN_SCHEMA, tool_version=tool_version, plant_sha256=loaded.sha256,
+                  plant_source=loaded.source, plant=loaded.plant, sections=sections,
+                  section_provenance=section_prov)
+    write_bytes_atomic(p, gf.dumps().encode("utf-8"))
+    return gf
+
+
+def hydraulic_section_from_design(design: Any, plant: Plant) -> HydraulicSection:
+    """The [hydraulic] section of a :class:`~umbilical_design.hydraulic.three_state.ThreeStateDesign`."""
+    s = design.servo
+    return HydraulicSection(
+        cylinder_model=s.cylinder_model, compensated=s.compensated,
+        omega_h_rad_s=float(s.omega_h_rad_s), zeta_h=float(s.zeta_h), k_sh=float(s.k_sh),
+        omega_nc_rad_s=float(design.omega_nc_rad_s), k_df=float(design.k_df),
+        k_vf=float(design.k_vf), k_af=float(design.k_af),
+        poles_re=tuple(float(p.real) for p in design.poles),
+        poles_im=tuple(float(p.imag) for p in design.poles),
+        routh_stable=bool(design.routh_stable), bandwidth_rad_s=float(design.bandwidth_rad_s),
+        overshoot_pct=float(design.overshoot_pct), rise_time_s=float(design.rise_time_s),
+        settling_time_s=float(design.settling_time_s),
+        reference_step_m=float(design.reference_step_m),
+        peak_command_v=float(design.peak_command_v), input_max_v=plant.valve.input_max_v,
+        compensation_guard_fraction=plant.compensation.guard_fraction,
+        compensation_deadband_v=plant.compensation.deadband_fraction * plant.valve.input_max_v)
+
+
+__all__ = ["GAIN_SCHEMA", "GainFile", "HydraulicSection", "SectionProvenance", "load_gainfile",
+           "parse_gainfile_bytes", "gainfile_from_dict", "update_section",
+           "hydraulic_section_from_design"]

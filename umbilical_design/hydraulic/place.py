@@ -1,0 +1,139 @@
+"""The place-poles job: from a plant and a requested omega_nc to a design, its PID baseline,
+the rig's feasible range and a stable JSON document. The CLI is a thin layer over this."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import ParameterError
+from ..plant import LoadedPlant
+from .pid import PidDesign, ziegler_nichols_pid
+from .servo import CylinderModel, ServoModel, servo_model
+from .three_state import RigLimits, ThreeStateDesign, max_feasible_omega_nc, place_three_state
+
+
+@dataclass(frozen=True)
+class OmegaRequest:
+    """How omega_nc was asked for: exactly one of rad/s, Hz or a ratio of omega_h."""
+
+    rad_s: float | None = None
+    hz: float | None = None
+    ratio: float | None = None
+
+    def resolve(self, servo: ServoModel, default_ratio: float) -> float:
+        given = [(n, v) for n, v in (("--omega-nc-rad-s", self.rad_s), ("--omega-nc-hz", self.hz),
+                                     ("--omega-nc-ratio", self.ratio)) if v is not None]
+        if len(given) > 1:
+            raise ParameterError(given[1][0], given[1][1], f"give only one of them ({given[0][0]} is given too)")
+        for name, v in given:
+            if not (math.isfinite(v) and v > 0):
+                raise ParameterError(name, v, "must be a finite number > 0")
+        if self.rad_s is not None:
+            return self.rad_s
+        if self.hz is not None:
+            return 2.0 * math.pi * self.hz
+        return (self.ratio if self.ratio is not None else default_ratio) * servo.omega_h_rad_s
+
+
+@dataclass(frozen=True)
+class PlacePolesResult:
+    """Everything place-poles found."""
+
+    loaded: LoadedPlant
+    design: ThreeStateDesign
+    pid: PidDesign
+    limits: RigLimits
+    omega_nc_max_rad_s: float
+    omega_nc_limit: str
+
+    @property
+    def feasible(self) -> bool:
+        return not self.design.violations
+
+    def to_json(self) -> dict[str, Any]:
+        """The stable ``--json`` document (SI units; keys named with them)."""
+        d, p, s = self.design, self.pid, self.design.servo
+
+        def pairs(poles) -> list[list[float]]:
+            return [[float(z.real), float(z.imag)] for z in poles]
+
+        return {
+            "plant": {"rig": self.loaded.plant.rig, "source": self.loaded.source,
+                      "sha256": self.loaded.sha256},
+            "cylinder_model": s.cylinder_model,
+            "compensated": s.compensated,
+            "omega_h_rad_s": s.omega_h_rad_s,
+            "zeta_h": s.zeta_h,
+            "k_sh": s.k_sh,
+            "omega_nc_rad_s": d.omega_nc_rad_s,
+            "gains": {"k_df": d.k_df, "k_vf": d.k_vf, "k_af": d.k_af},
+            "requested_poles": pairs(d.requested_poles),
+            "poles": pairs(d.poles),
+            "routh_stable": d.routh_stable,
+            "bandwidth_rad_s": d.bandwidth_rad_s,
+            "overshoot_pct": d.overshoot_pct,
+            "rise_time_s": d.rise_time_s,
+            "settling_time_s": d.settling_time_s,
+            "reference_step_m": d.reference_step_m,
+            "peak_command_v": d.peak_command_v,
+            "input_max_v": self.limits.input_max_v,
+            "valve_loop": {"poles": pairs(d.valve_loop_poles),
+                           "min_damping": d.valve_loop_min_damping,
+                           "required_min_damping": self.limits.min_valve_loop_damping},
+            "omega_nc_max_rad_s": self.omega_nc_max_rad_s,
+            "omega_nc_limit": self.omega_nc_limit,
+            "feasible": self.feasible,
+            "notes": list(d.notes),
+            "violations": list(d.violations),
+            "pid": {"rule": p.rule, "kp": p.kp, "ki": p.ki, "kd": p.kd, "tf_s": p.tf_s,
+                    "stable": p.stable, "bandwidth_rad_s": p.bandwidth_rad_s,
+                    "overshoot_pct": p.overshoot_pct, "rise_time_s": p.rise_time_s,
+                    "settling_time_s": p.settling_time_s},
+        }
+
+    def summary(self) -> str:
+        """Human-readable report (engineering units where marked)."""
+        d, p, s = self.design, self.pid, self.design.servo
+        hz = 1.0 / (2.0 * math.pi)
+        lines = [
+            f"plant        {self.loaded.plant.rig} ({self.loaded.source})",
+            f"servo model  {s.cylinder_model} cylinder, flow compensation {'on' if s.compensated else 'off'}",
+            f"             omega_h = {s.omega_h_rad_s:.2f} rad/s ({s.omega_h_rad_s * hz:.2f} Hz), "
+            f"zeta_h = {s.zeta_h:.4f}, k_sh = {s.k_sh:.5g} (m/s)/V",
+            f"request      omega_nc = {d.omega_nc_rad_s:.2f} rad/s ({d.omega_nc_rad_s * hz:.2f} Hz); "
+            f"rig allows up to {self.omega_nc_max_rad_s:.2f} rad/s (limit: {self.omega_nc_limit})",
+            f"gains        k_df = {d.k_df:.6g} V/m, k_vf = {d.k_vf:.6g} V/(m/s), k_af = {d.k_af:.6g} V/(m/s^2)",
+            "poles        " + ", ".join(f"{z.real:.2f}{z.imag:+.2f}j" for z in d.poles) + " rad/s",
+            f"Routh        {'stable' if d.routh_stable else 'UNSTABLE'} (a2, a1, a0 = "
+            + ", ".join(f"{c:.5g}" for c in d.characteristic) + ")",
+            f"valve loop   least damping {d.valve_loop_min_damping:.3f} (required >= {self.limits.min_valve_loop_damping:g})",
+            "",
+            f"{'':13}{'bandwidth [Hz]':>15}{'overshoot [%]':>15}{'rise [ms]':>11}{'settle [ms]':>13}",
+            f"{'three-state':13}{d.bandwidth_rad_s * hz:15.2f}{d.overshoot_pct:15.2f}"
+            f"{d.rise_time_s * 1e3:11.2f}{d.settling_time_s * 1e3:13.2f}",
+            f"{'PID (Z-N)':13}{p.bandwidth_rad_s * hz:15.2f}{p.overshoot_pct:15.2f}"
+            f"{p.rise_time_s * 1e3:11.2f}{p.settling_time_s * 1e3:13.2f}",
+            f"PID gains    kp = {p.kp:.5g} V/m, ki = {p.ki:.5g} V/(m s), kd = {p.kd:.5g} V s/m ({p.rule})",
+            f"command      peak {d.peak_command_v:.3g} V for a {d.reference_step_m * 1e3:g} mm step "
+            f"(range +-{self.limits.input_max_v:g} V)",
+        ]
+        lines += [f"note         {n}" for n in d.notes]
+        lines += [f"REFUSED      {v}" for v in d.violations]
+        return "\n".join(lines)
+
+
+def run_place_poles(loaded: LoadedPlant, omega: OmegaRequest, *,
+                    cylinder_model: CylinderModel | None = None,
+                    compensated: bool | None = None) -> PlacePolesResult:
+    """Design three-state gains for ``loaded`` and gather the evidence."""
+    plant = loaded.plant
+    servo = servo_model(plant, cylinder_model=cylinder_model, compensated=compensated)
+    w_nc = omega.resolve(servo, plant.design.omega_nc_ratio)
+    limits = RigLimits.from_plant(plant)
+    design = place_three_state(servo, omega_nc_rad_s=w_nc, limits=limits)
+    pid = ziegler_nichols_pid(servo)
+    w_max, why = max_feasible_omega_nc(servo, limits)
+    return PlacePolesResult(loaded=loaded, design=design, pid=pid, limits=limits,
+                            omega_nc_max_rad_s=w_max, omega_nc_limit=why)

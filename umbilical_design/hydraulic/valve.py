@@ -1,0 +1,147 @@
+"""Servo-valve flow law (paper eqs. 15, 16, 20) and flow compensation h(p_L) (eqs. 22-24).
+
+Pure scalar functions on floats (``math`` only), so the runtime controller and the ODE
+right-hand sides call the same code without allocating.
+
+Conventions: x_v > 0 extends the cylinder (flow into the cap chamber 1, out of the rod chamber
+2); p_L = p1 - p2; pressures are absolute-from-return in Pa; flows in m^3/s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..plant import Plant
+
+
+def _signed_sqrt(x: float) -> float:
+    """sign(x) sqrt(|x|): orifice flow reverses when the pressure drop does."""
+    return math.copysign(math.sqrt(abs(x)), x)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ValveModel:
+    """The valve's flow law, with the derived constants precomputed.
+
+    Attributes
+    ----------
+    discharge_coefficient
+        C_d [1].
+    area_gradient_m
+        w [m]: orifice area per unit spool travel, from the rated flow.
+    density_kg_per_m3
+        rho.
+    supply_pressure_pa, return_pressure_pa
+        p_s, p_r [Pa].
+    spool_gain_m_per_v
+        k_sv [m/V] = x_v,max / u_max.
+    input_max_v
+        u_max [V].
+    """
+
+    discharge_coefficient: float
+    area_gradient_m: float
+    density_kg_per_m3: float
+    supply_pressure_pa: float
+    return_pressure_pa: float
+    spool_gain_m_per_v: float
+    input_max_v: float
+
+    @classmethod
+    def from_plant(cls, plant: Plant) -> "ValveModel":
+        v, f = plant.valve, plant.fluid
+        # Rated flow at the rated valve drop (both lands), full spool: eq. 20 with p_s - p_L = dp.
+        w = v.rated_flow_m3_per_s / (v.discharge_coefficient * v.spool_stroke_m
+                                     * math.sqrt(v.rated_pressure_drop_pa / f.density_kg_per_m3))
+        return cls(discharge_coefficient=v.discharge_coefficient, area_gradient_m=w,
+                   density_kg_per_m3=f.density_kg_per_m3,
+                   supply_pressure_pa=plant.supply.supply_pressure_pa,
+                   return_pressure_pa=plant.supply.return_pressure_pa,
+                   spool_gain_m_per_v=v.spool_stroke_m / v.input_max_v,
+                   input_max_v=v.input_max_v)
+
+    @property
+    def flow_gain_m2_s(self) -> float:
+        """No-load flow gain k_q = C_d w sqrt(p_s/rho) [m^3/s per m of spool] (eq. 24)."""
+        return self.discharge_coefficient * self.area_gradient_m * math.sqrt(
+            self.supply_pressure_pa / self.density_kg_per_m3)
+
+    def chamber_flows(self, x_v_m: float, p1_pa: float, p2_pa: float) -> tuple[float, float]:
+        """Flows q1 into the cap chamber and q2 out of the rod chamber [m^3/s] (eqs. 15, 16).
+
+        The paper writes the orifice law with 2/rho and the land pressure drop; a drop that
+        reverses (a chamber above supply, or below return) reverses the flow.
+        """
+        k = self.discharge_coefficient * self.area_gradient_m * math.sqrt(2.0 / self.density_kg_per_m3)
+        ps, pr = self.supply_pressure_pa, self.return_pressure_pa
+        if x_v_m >= 0.0:
+            q1 = k * x_v_m * _signed_sqrt(ps - p1_pa)
+            q2 = k * x_v_m * _signed_sqrt(p2_pa - pr)
+        else:
+            q1 = k * x_v_m * _signed_sqrt(p1_pa - pr)
+            q2 = k * x_v_m * _signed_sqrt(ps - p2_pa)
+        return q1, q2
+
+    def load_flow(self, x_v_m: float, p_load_pa: float) -> float:
+        """Load flow q_L = C_d w x_v sqrt((p_s - sign(x_v) p_L)/rho) [m^3/s] (eq. 20, p_r = 0)."""
+        s = 1.0 if x_v_m >= 0.0 else -1.0
+        return (self.discharge_coefficient * self.area_gradient_m * x_v_m
+                * _signed_sqrt((self.supply_pressure_pa - s * p_load_pa) / self.density_kg_per_m3))
+
+
+@dataclass(frozen=True, kw_only=True)
+class FlowCompensation:
+    """Flow compensation x_v* = h(p_L) x_v (eqs. 22-23), with the guards of DESIGN.md.
+
+    Attributes
+    ----------
+    supply_pressure_pa
+        p_s [Pa].
+    guard_fraction
+        epsilon [1]: the denominator p_s - sign(x_v) p_L is held at >= epsilon p_s, so
+        h <= 1/sqrt(epsilon) even at and beyond p_L = p_s (where eq. 23 is infinite or undefined).
+    deadband_v
+        |u| below this [V] takes sign(x_v) = 0, i.e. h = 1, so measurement noise on p_L cannot
+        flip the gain as the spool crosses null.
+    input_max_v
+        The compensated command is saturated to +-u_max [V].
+
+    Notes
+    -----
+    Compensation makes q_L independent of p_L, which removes the valve's flow-pressure
+    coefficient k_c from the linear model: zeta_h (eq. 27) must be recomputed without it.
+    """
+
+    supply_pressure_pa: float
+    guard_fraction: float
+    deadband_v: float
+    input_max_v: float
+
+    @classmethod
+    def from_plant(cls, plant: Plant) -> "FlowCompensation":
+        c = plant.compensation
+        return cls(supply_pressure_pa=plant.supply.supply_pressure_pa,
+                   guard_fraction=c.guard_fraction,
+                   deadband_v=c.deadband_fraction * plant.valve.input_max_v,
+                   input_max_v=plant.valve.input_max_v)
+
+    @property
+    def max_gain(self) -> float:
+        """Largest h the guard allows, 1/sqrt(epsilon)."""
+        return 1.0 / math.sqrt(self.guard_fraction)
+
+    def gain(self, u_v: float, p_load_pa: float) -> float:
+        """h(p_L) of eq. 23 for the command sign of ``u_v``, guarded. Finite for any finite input."""
+        if abs(u_v) < self.deadband_v:
+            return 1.0
+        s = 1.0 if u_v > 0.0 else -1.0
+        ps = self.supply_pressure_pa
+        denom = max(ps - s * p_load_pa, self.guard_fraction * ps)
+        return math.sqrt(ps / denom)
+
+    def apply(self, u_v: float, p_load_pa: float) -> float:
+        """Compensated, saturated command u* = sat(h(p_L) u) [V] (eq. 22)."""
+        u = self.gain(u_v, p_load_pa) * u_v
+        m = self.input_max_v
+        return m if u > m else (-m if u < -m else u)

@@ -1,0 +1,263 @@
+"""Plant parameters of one rig: declared once (unit, meaning, bounds), loaded strictly from TOML.
+
+The shipped rig (the paper's Table 1 cylinder with the 14 MPa supply of its §5) lives in
+``umbilical_design/data/rig.toml`` and is byte-identical to ``examples/plant.toml``; every
+quantity the paper leaves open has a documented default there, with its reasoning.
+
+All values are SI. Names carry the unit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import math
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ._schema import check_bounds, load_section, param
+from .errors import ParameterError
+
+PLANT_SCHEMA = "umbilical-plant/1"
+
+
+@dataclass(frozen=True, kw_only=True)
+class Cylinder:
+    """Single-rod hydraulic cylinder and its load (paper Table 1, eqs. 17-19)."""
+
+    piston_diameter_m: float = param(unit="m", doc="piston (bore) diameter D1", gt=0, lt=2)
+    rod_diameter_m: float = param(unit="m", doc="piston rod diameter D2", gt=0, lt=2)
+    stroke_m: float = param(unit="m", doc="full usable stroke (2 x 196 mm in Table 1)", gt=0, lt=10)
+    cushion_length_m: float = param(unit="m", doc="end-of-stroke buffer length", ge=0, lt=1)
+    retracted_length_m: float = param(unit="m", doc="leg length fully retracted, l0", gt=0, lt=20)
+    extended_length_m: float = param(unit="m", doc="leg length fully extended, l_max", gt=0, lt=20)
+    max_speed_m_s: float = param(unit="m/s", doc="piston rod maximum speed v_max", gt=0, lt=10)
+    dead_volume_cap_m3: float = param(unit="m^3", doc="cap-side volume at zero stroke (hose, manifold)", gt=0, lt=1)
+    dead_volume_rod_m3: float = param(unit="m^3", doc="rod-side volume at full stroke (hose, manifold)", gt=0, lt=1)
+    design_position_m: float = param(unit="m", doc="piston position from the retracted end where the linear model is taken", ge=0, lt=10)
+    load_mass_kg: float = param(unit="kg", doc="moving mass reflected onto one actuator, m_l", gt=0, lt=1e6)
+    viscous_friction_n_s_per_m: float = param(unit="N s/m", doc="viscous friction of piston and load, B_p", ge=0, lt=1e8)
+    internal_leakage_m3_per_s_pa: float = param(unit="m^3/(s Pa)", doc="internal (cross-piston) leakage c_ic", ge=0, lt=1e-6)
+    external_leakage_m3_per_s_pa: float = param(unit="m^3/(s Pa)", doc="external leakage c_ec", ge=0, lt=1e-6)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "cylinder.")
+        if self.rod_diameter_m >= self.piston_diameter_m:
+            raise ParameterError("cylinder.rod_diameter_m", self.rod_diameter_m,
+                                 f"must be below cylinder.piston_diameter_m = {self.piston_diameter_m:g} m")
+        if self.extended_length_m <= self.retracted_length_m:
+            raise ParameterError("cylinder.extended_length_m", self.extended_length_m,
+                                 f"must exceed cylinder.retracted_length_m = {self.retracted_length_m:g} m")
+        travel = self.extended_length_m - self.retracted_length_m
+        expected = self.stroke_m + self.cushion_length_m
+        if abs(travel - expected) > 1e-3:
+            raise ParameterError(
+                "cylinder.extended_length_m", self.extended_length_m,
+                f"must equal retracted_length_m + stroke_m + cushion_length_m = {self.retracted_length_m + expected:g} m (within 1 mm)")
+        if self.design_position_m > self.stroke_m:
+            raise ParameterError("cylinder.design_position_m", self.design_position_m,
+                                 f"must be in [0, stroke_m = {self.stroke_m:g}] m")
+
+    @property
+    def cap_area_m2(self) -> float:
+        """Piston (cap-side) area A1 [m^2]."""
+        return math.pi / 4.0 * self.piston_diameter_m**2
+
+    @property
+    def rod_side_area_m2(self) -> float:
+        """Annulus (rod-side) area A2 [m^2]."""
+        return math.pi / 4.0 * (self.piston_diameter_m**2 - self.rod_diameter_m**2)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Fluid:
+    """Hydraulic oil."""
+
+    bulk_modulus_pa: float = param(unit="Pa", doc="effective bulk modulus beta_e", gt=1e6, lt=1e11)
+    density_kg_per_m3: float = param(unit="kg/m^3", doc="oil density rho", gt=100, lt=5000)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "fluid.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Supply:
+    """Hydraulic power unit."""
+
+    supply_pressure_pa: float = param(unit="Pa", doc="supply pressure p_s", gt=0, lt=1e9)
+    return_pressure_pa: float = param(unit="Pa", doc="return line pressure p_r", ge=0, lt=1e9)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "supply.")
+        if self.return_pressure_pa >= self.supply_pressure_pa:
+            raise ParameterError("supply.return_pressure_pa", self.return_pressure_pa,
+                                 f"must be below supply.supply_pressure_pa = {self.supply_pressure_pa:g} Pa")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Valve:
+    """Four-way critically-centred servo valve and its amplifier (eqs. 15-16, 20, 25)."""
+
+    discharge_coefficient: float = param(unit="1", doc="orifice discharge coefficient C_d", gt=0, le=1)
+    spool_stroke_m: float = param(unit="m", doc="spool displacement at full input, x_v,max", gt=0, lt=0.1)
+    rated_flow_m3_per_s: float = param(unit="m^3/s", doc="rated load flow at full input and the rated valve pressure drop", gt=0, lt=1)
+    rated_pressure_drop_pa: float = param(unit="Pa", doc="valve pressure drop (both lands) at which the rated flow is given", gt=0, lt=1e9)
+    input_max_v: float = param(unit="V", doc="servo-amplifier input range +-u_max", gt=0, lt=1e3)
+    flow_pressure_coefficient_m3_per_s_pa: float = param(unit="m^3/(s Pa)", doc="flow-pressure coefficient k_c at the design operating point", ge=0, lt=1e-6)
+    natural_frequency_hz: float = param(unit="Hz", doc="servo-valve natural frequency (its own bandwidth)", gt=0, lt=1e5)
+    damping_ratio: float = param(unit="1", doc="servo-valve damping ratio", gt=0, lt=10)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "valve.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Compensation:
+    """Flow compensation h(p_L) of eqs. 22-24 and its guards (DESIGN.md errata)."""
+
+    enabled: bool = param(unit="", doc="apply h(p_L) before the valve", kind=bool)
+    guard_fraction: float = param(unit="1", doc="epsilon: p_s - sign(x_v) p_L is kept >= epsilon p_s", gt=0, lt=1)
+    deadband_fraction: float = param(unit="1", doc="|u| below this fraction of u_max takes sign(x_v) = 0 (h = 1)", ge=0, lt=0.5)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "compensation.")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DesignTargets:
+    """What the designer asks of the hydraulic loop by default (overridable on the CLI)."""
+
+    omega_nc_ratio: float = param(unit="1", doc="omega_nc of eq. 42 as a multiple of omega_h", gt=0, lt=100)
+    max_valve_bandwidth_fraction: float = param(unit="1", doc="omega_nc may not exceed this fraction of the valve's natural frequency", gt=0, le=1)
+    reference_step_m: float = param(unit="m", doc="reference step for which the valve command must stay within +-u_max", gt=0, lt=1)
+    min_valve_loop_damping: float = param(unit="1", doc="least damping ratio of any closed-loop pole with the valve's dynamics included", ge=0, lt=1)
+    cylinder_model: str = param(unit="", doc="'symmetric' (eq. 26) or 'asymmetric' (single-rod) omega_h", kind=str,
+                                choices=("symmetric", "asymmetric"))
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "design.")
+
+
+_SECTIONS: dict[str, type] = {
+    "cylinder": Cylinder,
+    "fluid": Fluid,
+    "supply": Supply,
+    "valve": Valve,
+    "compensation": Compensation,
+    "design": DesignTargets,
+}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Plant:
+    """One rig: every parameter a design uses. Build it with :func:`load_plant`."""
+
+    rig: str
+    description: str
+    cylinder: Cylinder
+    fluid: Fluid
+    supply: Supply
+    valve: Valve
+    compensation: Compensation
+    design: DesignTargets
+
+    def __post_init__(self) -> None:
+        if self.valve.rated_pressure_drop_pa > self.supply.supply_pressure_pa - self.supply.return_pressure_pa + 1e-9:
+            raise ParameterError("valve.rated_pressure_drop_pa", self.valve.rated_pressure_drop_pa,
+                                 f"must not exceed p_s - p_r = {self.supply.supply_pressure_pa - self.supply.return_pressure_pa:g} Pa")
+
+    def to_dict(self) -> dict[str, Any]:
+        """The plant as a TOML-ready nested dict (the layout of the plant file)."""
+        from ._schema import section_to_dict
+        out: dict[str, Any] = {"schema": PLANT_SCHEMA, "rig": self.rig, "description": self.description}
+        for name in _SECTIONS:
+            out[name] = section_to_dict(getattr(self, name))
+        return out
+
+    def replace(self, **sections: Any) -> "Plant":
+        """A copy with whole sections replaced (``plant.replace(cylinder=...)``)."""
+        return dataclasses.replace(self, **sections)
+
+
+def plant_from_dict(doc: Any, *, source: str = "plant") -> Plant:
+    """Build a :class:`Plant` strictly from a parsed TOML document.
+
+    Raises
+    ------
+    ParameterError
+        Naming the first offending key, its value and the accepted range.
+    """
+    if not isinstance(doc, dict):
+        raise ParameterError(source, type(doc).__name__, "must be a TOML table")
+    allowed = {"schema", "rig", "description", *_SECTIONS}
+    for key in doc:
+        if key not in allowed:
+            raise ParameterError(key, doc[key], "unknown key; accepted keys: " + ", ".join(sorted(allowed)))
+    schema = doc.get("schema")
+    if schema != PLANT_SCHEMA:
+        raise ParameterError("schema", schema, f"must be {PLANT_SCHEMA!r}")
+    for key in ("rig", "description"):
+        if not isinstance(doc.get(key), str):
+            raise ParameterError(key, doc.get(key), "must be a string")
+    sections = {}
+    for name, cls in _SECTIONS.items():
+        if name not in doc:
+            raise ParameterError(name, None, "missing section")
+        sections[name] = load_section(cls, doc[name], f"{name}.")
+    return Plant(rig=doc["rig"], description=doc["description"], **sections)
+
+
+def parse_plant_bytes(data: bytes, *, source: str = "plant") -> Plant:
+    """Parse plant-file bytes (UTF-8 TOML) strictly."""
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(source, f"byte {exc.start}", "must be UTF-8 text") from None
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError(source, str(exc), "must be valid TOML") from None
+    return plant_from_dict(doc, source=source)
+
+
+@dataclass(frozen=True)
+class LoadedPlant:
+    """A plant with where it came from: the path (or ``<shipped>``) and the SHA-256 of its bytes."""
+
+    plant: Plant
+    source: str
+    sha256: str
+
+
+def shipped_plant_bytes() -> bytes:
+    """Bytes of the rig shipped with the package."""
+    return resources.files("umbilical_design").joinpath("data/rig.toml").read_bytes()
+
+
+def load_plant(path: str | Path | None = None) -> LoadedPlant:
+    """Load a plant file, or the shipped rig when ``path`` is None.
+
+    Raises
+    ------
+    ParameterError
+        Unreadable file, invalid TOML, or any offending key.
+    """
+    if path is None:
+        data = shipped_plant_bytes()
+        source = "<shipped rig>"
+    else:
+        source = str(path)
+        try:
+            data = Path(path).read_bytes()
+        except OSError as exc:
+            raise ParameterError("--plant", source, f"cannot be read ({exc.strerror or exc})") from None
+    plant = parse_plant_bytes(data, source=source)
+    return LoadedPlant(plant=plant, source=source, sha256=hashlib.sha256(data).hexdigest())
+
+
+def default_plant() -> Plant:
+    """The shipped rig."""
+    return load_plant(None).plant

@@ -1,0 +1,133 @@
+"""Figure-returning plot functions. Each takes result objects and returns a
+``matplotlib.figure.Figure`` built directly (never pyplot state); :func:`save_figure` writes
+one atomically as PNG with the Agg canvas, headless.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .. import lti
+from ..atomic import write_bytes_atomic
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: int = 120) -> Path:
+    """Render ``fig`` to PNG with Agg and write it atomically."""
+    FigureCanvasAgg(fig)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    write_bytes_atomic(path, buf.getvalue())
+    return Path(path)
+
+
+def _bode_data(g):
+    return 20.0 * np.log10(np.abs(g)), np.unwrap(np.angle(g)) * 180.0 / math.pi
+
+
+def servo_bode_figure(design: Any, pid: Any) -> Figure:
+    """Closed-loop Bode plot r -> l: three-state vs PID, and the open-loop hydraulic resonance
+    (velocity response normalised by k_sh), like the paper's Fig. 11a."""
+    servo = design.servo
+    w_h = servo.omega_h_rad_s
+    w = np.geomspace(w_h * 1e-2, w_h * 20, 1500)
+    f_hz = w / (2 * math.pi)
+    fig = Figure(figsize=(8.0, 6.4), layout="constrained")
+    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
+    ws, zs = servo.omega_h_rad_s, servo.zeta_h
+    curves = [("three-state (eq. 41)", lti.freq_response(*design.closed_loop(), w), "C0", "-"),
+              ("PID (Ziegler-Nichols)", pid.frequency_response(servo, w), "C1", "--"),
+              ("open loop: s L / (k_sh U)",
+               lti.tf_freq_response(np.array([ws * ws]), np.array([1.0, 2 * zs * ws, ws * ws]), w),
+               "C7", ":")]
+    for label, g, color, style in curves:
+        mag, ph = _bode_data(g)
+        ax_m.semilogx(f_hz, mag, style, color=color, label=label)
+        ax_p.semilogx(f_hz, ph, style, color=color, label=label)
+    for ax in (ax_m, ax_p):
+        ax.axvline(design.omega_nc_rad_s / (2 * math.pi), color="C0", lw=0.8, alpha=0.5)
+        ax.axvline(w_h / (2 * math.pi), color="C7", lw=0.8, alpha=0.5)
+        ax.grid(True, which="both", alpha=0.3)
+    ax_m.axhline(-3.0, color="k", lw=0.6, alpha=0.5)
+    ax_m.set_ylabel("magnitude [dB]")
+    ax_m.set_ylim(-60, 20)
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_xlabel("frequency [Hz]")
+    ax_m.legend(loc="lower left", fontsize=8)
+    ax_m.set_title(f"Closed-loop position response: omega_nc = {design.omega_nc_rad_s / (2 * math.pi):.1f} Hz, "
+                   f"omega_h = {w_h / (2 * math.pi):.1f} Hz, zeta_h = {zs:.3f}", fontsize=10)
+    return fig
+
+
+def servo_step_figure(design: Any, pid: Any) -> Figure:
+    """Step responses of the three-state and PID loops for the stated reference step
+    (the paper's Fig. 11b), in mm against ms."""
+    servo = design.servo
+    horizon = max(8.0 * design.settling_time_s, 1.2 * min(pid.settling_time_s, 1.0))
+    t = np.linspace(0.0, horizon, 4000)
+    step_mm = design.reference_step_m * 1e3
+    fig = Figure(figsize=(8.0, 4.5), layout="constrained")
+    ax = fig.subplots()
+    y3 = lti.step_response(*design.closed_loop(), t) * step_mm
+    yp = pid.step(servo, t) * step_mm
+    ax.plot(t * 1e3, y3, "C0-", label=f"three-state: overshoot {design.overshoot_pct:.1f} %, "
+            f"settling {design.settling_time_s * 1e3:.1f} ms")
+    ax.plot(t * 1e3, yp, "C1--", label=f"PID: overshoot {pid.overshoot_pct:.1f} %, "
+            f"settling {pid.settling_time_s * 1e3:.1f} ms")
+    ax.axhline(step_mm, color="k", lw=0.6)
+    ax.axhspan(step_mm * 0.98, step_mm * 1.02, color="k", alpha=0.06, label="2 % band")
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("piston position [mm]")
+    ax.set_title(f"Step response to a {step_mm:g} mm reference step", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    return fig
+
+
+def flow_tracking_figure(study: Any) -> Figure:
+    """Acceleration tracking with and without h(p_L), one panel a frequency (Fig. 8)."""
+    n = len(study.tones)
+    cols = 2 if n > 1 else 1
+    rows = math.ceil(n / cols)
+    fig = Figure(figsize=(10.0, 3.2 * rows), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
+    for ax, tone in zip(axes, study.tones):
+        t_ms = tone.t_s * 1e3
+        ax.plot(t_ms, tone.reference_accel_m_s2, "k:", lw=1.0, label="reference r''")
+        ax.plot(t_ms, tone.accel_uncompensated_m_s2, "C3-", lw=1.0,
+                label=f"without h(p_L): THD {tone.thd_uncompensated_pct:.2f} %")
+        ax.plot(t_ms, tone.accel_compensated_m_s2, "C0-", lw=1.0,
+                label=f"with h(p_L): THD {tone.thd_compensated_pct:.2f} %")
+        ax.set_title(f"{tone.frequency_hz:g} Hz, amplitude {tone.amplitude_m * 1e3:.2f} mm", fontsize=10)
+        ax.set_xlabel("time [ms]")
+        ax.set_ylabel("acceleration [m/s^2]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    fig.suptitle(f"Acceleration tracking under a load holding p_L at {study.load_pressure_ratio:g} p_s "
+                 f"({study.load_force_n / 1e3:.2f} kN)", fontsize=11)
+    return fig
+
+
+def flow_distortion_figure(study: Any) -> Figure:
+    """Acceleration THD per frequency with and without compensation (Fig. 9)."""
+    f = np.array([t.frequency_hz for t in study.tones])
+    x = np.arange(len(f))
+    fig = Figure(figsize=(7.0, 4.0), layout="constrained")
+    ax = fig.subplots()
+    ax.bar(x - 0.2, [t.thd_uncompensated_pct for t in study.tones], 0.4, color="C3", label="without h(p_L)")
+    ax.bar(x + 0.2, [t.thd_compensated_pct for t in study.tones], 0.4, color="C0", label="with h(p_L)")
+    ax.set_xticks(x, [f"{v:g}" for v in f])
+    ax.set_xlabel("reference frequency [Hz]")
+    ax.set_ylabel("acceleration THD [%]")
+    ax.set_title("Acceleration distortion, harmonics 2-10", fontsize=10)
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
