@@ -20,7 +20,12 @@ print("LOADED:" + ",".join(m for m in {heavy!r} if m in sys.modules))
 """
 
 
-@pytest.mark.parametrize("args", [["--help"], ["place-poles", "--help"], ["flow-compensation", "--help"], ["--version"]])
+def _commands():
+    from umbilical_design.cli import main
+    return [[name, "--help"] for name in main.commands]
+
+
+@pytest.mark.parametrize("args", [["--help"], ["--version"], *_commands()])
 def test_help_imports_no_numerical_library(args):
     out = subprocess.run([sys.executable, "-c", PROBE.format(args=args, heavy=HEAVY)],
                          capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1]

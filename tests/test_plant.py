@@ -139,3 +139,25 @@ def test_cli_bad_plant_exits_2_with_one_line(write_plant, plant_doc, mutation):
     lines = [ln for ln in result.output.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("Error: ")
     assert "Traceback" not in result.output
+
+
+LISTS = [(s, k, m) for s, k, m in ALL_KEYS if m["kind"] is list]
+
+
+@pytest.mark.parametrize("section,key,meta", LISTS, ids=[f"{s}.{k}" for s, k, _ in LISTS])
+def test_every_list_checks_length_and_elements(plant_doc, section, key, meta):
+    good = list(plant_doc[section][key])
+    plant_doc[section][key] = good[:-1]
+    with pytest.raises(ParameterError) as exc:
+        plant_from_dict(plant_doc)
+    assert exc.value.field == f"{section}.{key}" and "6 finite numbers" in str(exc.value)
+    plant_doc[section][key] = good[:2] + [math.nan] + good[3:]
+    with pytest.raises(ParameterError) as exc:
+        plant_from_dict(plant_doc)
+    assert exc.value.field == f"{section}.{key}[2]"
+
+
+def test_environment_range_order(plant_doc):
+    plant_doc["environment"]["stiffness_min"][0] = 2e5
+    with pytest.raises(ParameterError, match=r"stiffness_min\[0\].*must not exceed"):
+        plant_from_dict(plant_doc)

@@ -7,6 +7,7 @@ this module. Layout (schema ``umbilical-gains/1``)::
     [provenance]            tool version, plant SHA-256 and source; per section: command, UTC time
     [plant]                 a full copy of the plant file the design used (so the file verifies alone)
     [hydraulic]             three-state design and its evidence (place-poles)
+    [impedance]             target impedance per axis, environment range, verdict evidence (impedance-check)
 
 Later schema additions (impedance, adaptive, limits, rates) add sections here. Every section
 but ``provenance`` and ``plant`` is optional at load; ``check-gains`` decides what a complete
@@ -69,12 +70,43 @@ class HydraulicSection:
         check_bounds(self, "hydraulic.", _gain_error)
 
 
+def _six(unit: str, doc: str, **bounds: float) -> Any:
+    return param(unit=unit, doc=doc + " (x, y, z, roll, pitch, yaw)", kind=list, length=6, **bounds)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImpedanceSection:
+    """Target impedance per Cartesian axis, the environment range it is proven for, and the
+    evidence of the three verdicts (impedance-check --write; proven with the hydraulic servo)."""
+
+    servo_check: str = param(unit="", doc="servo model(s) the contact check used", kind=str, choices=("both",))
+    servo_omega_nc_rad_s: float = param(unit="rad/s", doc="omega_nc of the three-state servo in the check", gt=0)
+    mass: tuple[float, ...] = _six("kg | kg m^2", "m_d", gt=0)
+    damping: tuple[float, ...] = _six("N s/m | N m s/rad", "b_d", ge=0)
+    stiffness: tuple[float, ...] = _six("N/m | N m/rad", "k_d", gt=0)
+    stiffness_min: tuple[float, ...] = _six("N/m | N m/rad", "lowest k_e proven for", gt=0)
+    stiffness_max: tuple[float, ...] = _six("N/m | N m/rad", "highest k_e proven for", gt=0)
+    environment_damping: tuple[float, ...] = _six("N s/m | N m s/rad", "b_e proven for", ge=0)
+    environment_mass: tuple[float, ...] = _six("kg | kg m^2", "m_e proven for", ge=0)
+    desired_force: tuple[float, ...] = _six("N | N m", "f_r")
+    zeta_d: tuple[float, ...] = _six("1", "b_d / (2 sqrt(m_d k_d))", ge=0)
+    bound_min_zeta_d: tuple[float, ...] = _six("1", "eq. 54 bound at stiffness_max", ge=0)
+    frequency_margin: tuple[float, ...] = _six("1", "exact eq. 53 margin, worst over the range (>= 0 passes)")
+    contact_min_ideal: tuple[float, ...] = _six("1", "least penetration / step, ideal servo (>= 0 passes)")
+    contact_min_hydraulic: tuple[float, ...] = _six("1", "least penetration / step, hydraulic servo (>= 0 passes)")
+    suggested: bool = param(unit="", doc="b_d chosen by --suggest", kind=bool)
+    suggest_margin: float = param(unit="1", doc="margin --suggest applied", ge=0)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "impedance.", _gain_error)
+
+
 def _gain_error(field: str, value: object, accepted: str) -> GainFileError:
     return GainFileError(field, value, accepted)
 
 
 # name -> dataclass of every optional design section, in file order
-DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection}
+DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -92,6 +124,10 @@ class GainFile:
     @property
     def hydraulic(self) -> HydraulicSection | None:
         return self.sections.get("hydraulic")
+
+    @property
+    def impedance(self) -> ImpedanceSection | None:
+        return self.sections.get("impedance")
 
     def to_dict(self) -> dict[str, Any]:
         """TOML-ready dict in the canonical key order."""
@@ -255,6 +291,29 @@ def hydraulic_section_from_design(design: Any, plant: Plant) -> HydraulicSection
         compensation_deadband_v=plant.compensation.deadband_fraction * plant.valve.input_max_v)
 
 
-__all__ = ["GAIN_SCHEMA", "GainFile", "HydraulicSection", "SectionProvenance", "load_gainfile",
+
+
+def impedance_section_from_check(check: Any) -> ImpedanceSection:
+    """The [impedance] section of an :class:`~umbilical_design.impedance.check.ImpedanceCheck`
+    made with ``servo_mode = 'both'`` that passed."""
+    a = check.axes
+
+    def col(fn):
+        return tuple(float(fn(v)) for v in a)
+
+    return ImpedanceSection(
+        servo_check=check.servo_mode, servo_omega_nc_rad_s=float(check.servo_omega_nc_rad_s),
+        mass=col(lambda v: v.spec.m_d), damping=col(lambda v: v.spec.b_d),
+        stiffness=col(lambda v: v.spec.k_d), stiffness_min=col(lambda v: v.spec.k_e_min),
+        stiffness_max=col(lambda v: v.spec.k_e_max), environment_damping=col(lambda v: v.spec.b_e),
+        environment_mass=col(lambda v: v.spec.m_e), desired_force=col(lambda v: v.spec.f_r),
+        zeta_d=col(lambda v: v.zeta_d), bound_min_zeta_d=col(lambda v: v.bound_min_zeta_d),
+        frequency_margin=col(lambda v: v.frequency_margin),
+        contact_min_ideal=col(lambda v: v.contact_min_ideal),
+        contact_min_hydraulic=col(lambda v: v.contact_min_hydraulic),
+        suggested=bool(check.suggested), suggest_margin=float(check.margin))
+
+
+__all__ = ["GAIN_SCHEMA", "GainFile", "HydraulicSection", "ImpedanceSection", "SectionProvenance", "load_gainfile",
            "parse_gainfile_bytes", "gainfile_from_dict", "update_section",
-           "hydraulic_section_from_design"]
+           "hydraulic_section_from_design", "impedance_section_from_check"]

@@ -141,6 +141,54 @@ class DesignTargets:
         check_bounds(self, "design.")
 
 
+AXES = ("x", "y", "z", "roll", "pitch", "yaw")
+"""Cartesian impedance axes: translations [m, N] then rotations [rad, N m]; x is the insertion axis."""
+
+
+def _six(unit: str, doc: str, **bounds: float) -> Any:
+    return param(unit=unit, doc=doc + " (x, y, z [SI translational]; roll, pitch, yaw [SI rotational])",
+                 kind=list, length=6, **bounds)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Environment:
+    """The fuel port as the connector meets it (eq. 48 corrected: f = m_e p'' + b_e p' + k_e p),
+    per Cartesian axis."""
+
+    stiffness_min: tuple[float, ...] = _six("N/m | N m/rad", "lowest environment stiffness k_e to prove for", gt=0)
+    stiffness_max: tuple[float, ...] = _six("N/m | N m/rad", "highest environment stiffness k_e to prove for", gt=0)
+    stiffness_nominal: tuple[float, ...] = _six("N/m | N m/rad", "expected stiffness, for the force-error figures", gt=0)
+    damping: tuple[float, ...] = _six("N s/m | N m s/rad", "environment damping b_e", ge=0)
+    mass: tuple[float, ...] = _six("kg | kg m^2", "environment mass m_e moving with the contact", ge=0)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "environment.")
+        for i, axis in enumerate(AXES):
+            lo, hi, nom = self.stiffness_min[i], self.stiffness_max[i], self.stiffness_nominal[i]
+            if lo > hi:
+                raise ParameterError(f"environment.stiffness_min[{i}]", lo,
+                                     f"must not exceed environment.stiffness_max[{i}] = {hi:g} ({axis})")
+            if not lo <= nom <= hi:
+                raise ParameterError(f"environment.stiffness_nominal[{i}]", nom,
+                                     f"must be in [{lo:g}, {hi:g}] ({axis})")
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImpedanceTargets:
+    """Target impedance per Cartesian axis (eq. 45) and the force task, as a design starts."""
+
+    mass: tuple[float, ...] = _six("kg | kg m^2", "target inertia m_d", gt=0)
+    damping: tuple[float, ...] = _six("N s/m | N m s/rad", "target damping b_d (impedance-check --suggest chooses it)", ge=0)
+    stiffness: tuple[float, ...] = _six("N/m | N m/rad", "target stiffness k_d", gt=0)
+    desired_force: tuple[float, ...] = _six("N | N m", "desired contact force f_r")
+    position_estimate_error: tuple[float, ...] = _six("m | rad", "expected error of the estimated x_e, dx_e = x_e - x_e~ (eq. 62)")
+    stiffness_estimate_error: tuple[float, ...] = _six("N/m | N m/rad", "expected error of the estimated k_e, dk_e = k_e - k_e~ (eq. 62)")
+    suggest_margin: float = param(unit="1", doc="--suggest returns (1 + margin) x the smallest passing b_d", ge=0, le=10)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "impedance.")
+
+
 _SECTIONS: dict[str, type] = {
     "cylinder": Cylinder,
     "fluid": Fluid,
@@ -148,6 +196,8 @@ _SECTIONS: dict[str, type] = {
     "valve": Valve,
     "compensation": Compensation,
     "design": DesignTargets,
+    "environment": Environment,
+    "impedance": ImpedanceTargets,
 }
 
 
@@ -163,8 +213,16 @@ class Plant:
     valve: Valve
     compensation: Compensation
     design: DesignTargets
+    environment: Environment
+    impedance: ImpedanceTargets
 
     def __post_init__(self) -> None:
+        for i, axis in enumerate(AXES):
+            nom = self.environment.stiffness_nominal[i]
+            if abs(self.impedance.stiffness_estimate_error[i]) >= nom:
+                raise ParameterError(f"impedance.stiffness_estimate_error[{i}]", self.impedance.stiffness_estimate_error[i],
+                                     f"must be smaller in size than environment.stiffness_nominal[{i}] = {nom:g} ({axis}): "
+                                     "the estimate k_e - dk_e must stay > 0")
         if self.valve.rated_pressure_drop_pa > self.supply.supply_pressure_pa - self.supply.return_pressure_pa + 1e-9:
             raise ParameterError("valve.rated_pressure_drop_pa", self.valve.rated_pressure_drop_pa,
                                  f"must not exceed p_s - p_r = {self.supply.supply_pressure_pa - self.supply.return_pressure_pa:g} Pa")

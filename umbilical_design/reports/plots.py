@@ -131,3 +131,48 @@ def flow_distortion_figure(study: Any) -> Figure:
     ax.grid(True, axis="y", alpha=0.3)
     ax.legend(fontsize=8)
     return fig
+
+
+def stability_map_figure(smap: Any) -> Figure:
+    """zeta_d against kappa = k_e/k_d: the eq. 54 curve, the frequency-domain boundary, the
+    contact boundaries (ideal and hydraulic servo) and the design over its k_e range."""
+    s = smap.spec
+    fig = Figure(figsize=(8.0, 5.2), layout="constrained")
+    ax = fig.subplots()
+    ax.loglog(smap.kappa, smap.eq54, "k-", label="eq. 54 bound: (sqrt(1+kappa) - 1)/2")
+    ax.loglog(smap.kappa, smap.frequency, "C0--", label="eq. 53 frequency-domain boundary (exact)")
+    ax.loglog(smap.kappa, smap.contact_ideal, "C2-.", label="contact kept, ideal servo (eq. 52)")
+    if np.any(np.isfinite(smap.contact_hydraulic)):
+        ax.loglog(smap.kappa_servo, smap.contact_hydraulic, "C3o-", ms=4,
+                  label="contact kept, hydraulic three-state servo")
+    z = s.b_d / (2.0 * math.sqrt(s.m_d * s.k_d))
+    k_lo, k_hi = s.k_e_min / s.k_d, s.k_e_max / s.k_d
+    ax.plot([k_lo, k_hi], [z, z], color="C1", lw=4, solid_capstyle="butt",
+            label=f"design: zeta_d = {z:.3g} over k_e = {s.k_e_min:.3g} to {s.k_e_max:.3g}")
+    ax.set_xlabel("kappa = k_e / k_d [1]")
+    ax.set_ylabel("zeta_d = b_d / (2 sqrt(m_d k_d)) [1]")
+    ax.set_title(f"Contact stability, axis {s.axis}: m_d = {s.m_d:g}, k_d = {s.k_d:g}, "
+                 f"b_e = {s.b_e:g}, m_e = {s.m_e:g} (SI); pass = above a curve", fontsize=9)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    return fig
+
+
+def force_error_map_figure(fmap: Any, *, stated: tuple[float, float] | None = None) -> Figure:
+    """Steady-state force error (eq. 63) over the estimate errors dx_e and dk_e."""
+    fig = Figure(figsize=(7.5, 5.2), layout="constrained")
+    ax = fig.subplots()
+    x_mm = fmap.dx_e_m * 1e3
+    y_pct = fmap.dk_e_n_per_m / fmap.k_e_n_per_m * 100.0
+    vmax = float(np.max(np.abs(fmap.e_ss_n)))
+    cs = ax.contourf(x_mm, y_pct, fmap.e_ss_n, levels=21, cmap="RdBu_r", vmin=-vmax, vmax=vmax)
+    ax.contour(x_mm, y_pct, fmap.e_ss_n, levels=[0.0], colors="k", linewidths=1.0)
+    fig.colorbar(cs, ax=ax, label="steady-state force error e_ss [N]")
+    if stated is not None:
+        ax.plot(stated[0] * 1e3, stated[1] / fmap.k_e_n_per_m * 100.0, "k*", ms=12, label="stated estimates")
+        ax.legend(fontsize=8, loc="upper right")
+    ax.set_xlabel("position estimate error dx_e = x_e - x_e~ [mm]")
+    ax.set_ylabel("stiffness estimate error dk_e / k_e [%]")
+    ax.set_title(f"Eq. 63: k_e = {fmap.k_e_n_per_m:g} N/m, k_d = {fmap.k_d_n_per_m:g} N/m, "
+                 f"f_r = {fmap.f_r_n:g} N", fontsize=10)
+    return fig

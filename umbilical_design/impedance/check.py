@@ -1,0 +1,349 @@
+"""The impedance-check job: the three verdicts of :mod:`.stability` per Cartesian axis over
+the environment range, the steady-state force error, and the smallest passing b_d."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from ..plant import AXES, Plant
+from . import force_error as fe
+from . import stability as st
+
+DENSE_POINTS = 2001      # k_e samples for the closed-form verdicts (exact per sample)
+SERVO_POINTS = 25        # k_e samples for the hydraulic-servo contact check
+SERVO_SAMPLES = 20001    # time samples of each hydraulic step response
+
+
+@dataclass(frozen=True, kw_only=True)
+class AxisImpedance:
+    """Target impedance and environment range of one axis (SI units of that axis)."""
+
+    axis: str
+    m_d: float
+    b_d: float
+    k_d: float
+    k_e_min: float
+    k_e_max: float
+    k_e_nominal: float
+    b_e: float
+    m_e: float
+    f_r: float
+    dx_e: float
+    dk_e: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class AxisVerdict:
+    """All verdicts for one axis over its whole environment range."""
+
+    spec: AxisImpedance
+    zeta_d: float
+    bound_min_zeta_d: float
+    bound_ok: bool
+    frequency_ok: bool
+    frequency_margin: float
+    frequency_ok_grid: bool
+    min_real_part: float
+    contact_ok_ideal: bool
+    contact_min_ideal: float
+    contact_ok_hydraulic: bool | None
+    contact_min_hydraulic: float | None
+    worst_ke: float
+    e_ss: float
+    f_ss: float
+    failures: tuple[str, ...] = field(default=())
+
+    @property
+    def ok(self) -> bool:
+        return not self.failures
+
+    def to_json(self) -> dict[str, Any]:
+        s = self.spec
+        return {
+            "axis": s.axis, "m_d": s.m_d, "b_d": s.b_d, "k_d": s.k_d,
+            "k_e_range": [s.k_e_min, s.k_e_max], "b_e": s.b_e, "m_e": s.m_e,
+            "zeta_d": self.zeta_d, "bound_min_zeta_d": self.bound_min_zeta_d,
+            "bound_ok": self.bound_ok, "frequency_ok": self.frequency_ok,
+            "frequency_margin": self.frequency_margin, "frequency_ok_grid": self.frequency_ok_grid,
+            "min_real_part": self.min_real_part,
+            "contact_ok_ideal_servo": self.contact_ok_ideal,
+            "contact_min_penetration_ideal": self.contact_min_ideal,
+            "contact_ok_hydraulic_servo": self.contact_ok_hydraulic,
+            "contact_min_penetration_hydraulic": self.contact_min_hydraulic,
+            "worst_ke_n_per_m": self.worst_ke,
+            "force_error": {"e_ss_n": self.e_ss, "f_ss_n": self.f_ss, "k_e_n_per_m": s.k_e_nominal,
+                            "dx_e_m": s.dx_e, "dk_e_n_per_m": s.dk_e, "f_r_n": s.f_r},
+            "ok": self.ok, "failures": list(self.failures),
+        }
+
+
+def axes_from_plant(plant: Plant) -> tuple[AxisImpedance, ...]:
+    """The six axes as the plant file states them."""
+    e, i = plant.environment, plant.impedance
+    return tuple(AxisImpedance(axis=a, m_d=i.mass[n], b_d=i.damping[n], k_d=i.stiffness[n],
+                               k_e_min=e.stiffness_min[n], k_e_max=e.stiffness_max[n],
+                               k_e_nominal=e.stiffness_nominal[n], b_e=e.damping[n],
+                               m_e=e.mass[n], f_r=i.desired_force[n],
+                               dx_e=i.position_estimate_error[n],
+                               dk_e=i.stiffness_estimate_error[n])
+                 for n, a in enumerate(AXES))
+
+
+def _ke_grid(spec: AxisImpedance, n: int) -> np.ndarray:
+    if spec.k_e_min == spec.k_e_max:
+        return np.array([spec.k_e_min])
+    return np.geomspace(spec.k_e_min, spec.k_e_max, n)
+
+
+def hydraulic_contact(spec: AxisImpedance, servo: st.ServoTF, b_d: float | None = None, *,
+                      points: int = SERVO_POINTS, samples: int = SERVO_SAMPLES) -> tuple[float, float]:
+    """(worst min penetration ratio, its k_e) over the range through the servo; -inf if unstable."""
+    b = spec.b_d if b_d is None else b_d
+    worst, worst_ke = math.inf, spec.k_e_max
+    for ke in _ke_grid(spec, points):
+        r = st.contact_servo(servo, spec.m_d, b, spec.k_d, float(ke), spec.b_e, spec.m_e, samples=samples)
+        if r.min_penetration < worst:
+            worst, worst_ke = r.min_penetration, float(ke)
+    return worst, worst_ke
+
+
+def check_axis(spec: AxisImpedance, servo: st.ServoTF | None, *, check_ideal: bool = True) -> AxisVerdict:
+    """Every verdict for one axis over the whole range ``servo`` None: hydraulic not checked."""
+    ke = _ke_grid(spec, DENSE_POINTS)
+    z = float(st.zeta_d(spec.m_d, spec.b_d, spec.k_d))
+    # eq. 54: the bound grows with k_e, so its worst case is k_e_max
+    bound = float(st.eq54_min_zeta(spec.k_e_max, spec.k_d))
+    bound_ok = z >= bound
+    fm = st.frequency_margin(spec.m_d, spec.b_d, spec.k_d, ke, spec.b_e, spec.m_e)
+    i_f = int(np.argmin(fm))
+    _, re = st.real_part_on_grid(spec.m_d, spec.b_d, spec.k_d, ke[:: max(1, len(ke) // 200)], spec.b_e, spec.m_e)
+    min_re = float(np.min(re))
+    cm = st.contact_min_ideal(spec.m_d, spec.b_d, spec.k_d, ke, spec.b_e, spec.m_e)
+    i_c = int(np.argmin(cm))
+    failures = []
+    worst = spec.k_e_max
+    if not bound_ok:
+        failures.append(f"{spec.axis}: eq. 54 bound fails at k_e = {spec.k_e_max:.6g}: zeta_d = {z:.4g} "
+                        f"< (sqrt(1 + k_e/k_d) - 1)/2 = {bound:.4g}")
+    if fm[i_f] < 0:
+        worst = float(ke[i_f]) if not failures else worst
+        failures.append(f"{spec.axis}: frequency-domain condition (eq. 53) fails at k_e = {ke[i_f]:.6g}: "
+                        f"min Re{{G_d/(G_d+G_e)}} numerator margin = {fm[i_f]:.4g} < 0")
+    contact_ok_ideal = bool(cm[i_c] >= -st.CONTACT_TOLERANCE)
+    if check_ideal and not contact_ok_ideal:
+        worst = float(ke[i_c]) if not failures else worst
+        failures.append(f"{spec.axis}: contact lost with the ideal servo at k_e = {ke[i_c]:.6g}: "
+                        f"min penetration = {cm[i_c]:.4g} x the step, limit 0")
+    hyd_ok = hyd_min = None
+    if servo is not None:
+        hyd_min, hyd_ke = hydraulic_contact(spec, servo)
+        hyd_ok = bool(hyd_min >= -st.CONTACT_TOLERANCE)
+        if not hyd_ok:
+            worst = hyd_ke if not failures else worst
+            what = ("the closed loop is unstable" if hyd_min == -math.inf
+                    else f"min penetration = {hyd_min:.4g} x the step, limit 0")
+            failures.append(f"{spec.axis}: contact lost with the hydraulic servo at k_e = {hyd_ke:.6g}: {what}")
+    if not failures:
+        # no failure: report where the margins are thinnest (the eq. 54 worst case)
+        worst = spec.k_e_max
+    e_ss = float(fe.error_from_estimates(spec.dx_e, spec.dk_e, spec.k_e_nominal, spec.k_d, spec.f_r))
+    return AxisVerdict(
+        spec=spec, zeta_d=z, bound_min_zeta_d=bound, bound_ok=bool(bound_ok),
+        frequency_ok=bool(fm[i_f] >= 0), frequency_margin=float(fm[i_f]),
+        frequency_ok_grid=bool(min_re >= 0), min_real_part=min_re,
+        contact_ok_ideal=contact_ok_ideal, contact_min_ideal=float(cm[i_c]),
+        contact_ok_hydraulic=hyd_ok, contact_min_hydraulic=hyd_min, worst_ke=worst,
+        e_ss=e_ss, f_ss=spec.f_r - e_ss, failures=tuple(failures))
+
+
+def _bisect_min(ok, lo: float, hi: float, rel: float = 1e-4) -> float:
+    """Smallest b in [lo, hi] with ok(b), assuming ok is monotone (hi must pass)."""
+    if ok(lo):
+        return lo
+    while hi - lo > rel * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
+    return hi
+
+
+def smallest_damping(spec: AxisImpedance, servo: st.ServoTF | None, *, check_ideal: bool = True) -> float:
+    """Smallest b_d passing every verdict over the whole range (bisection; each verdict is
+    monotone in b_d). Returns inf if none up to 1e4 x the eq. 54 value passes."""
+    ke = _ke_grid(spec, DENSE_POINTS)
+    b_bound = float(st.eq54_min_damping(spec.m_d, spec.k_d, spec.k_e_max))
+    hi = max(b_bound, 2.0 * math.sqrt(spec.m_d * spec.k_d)) * 2.0
+
+    def freq_ok(b):
+        return bool(np.all(st.frequency_margin(spec.m_d, b, spec.k_d, ke, spec.b_e, spec.m_e) >= 0))
+
+    def ideal_ok(b):
+        return bool(np.all(st.contact_min_ideal(spec.m_d, b, spec.k_d, ke, spec.b_e, spec.m_e) >= -st.CONTACT_TOLERANCE))
+
+    def hyd_ok(b):
+        return hydraulic_contact(spec, servo, b, points=13, samples=6001)[0] >= -st.CONTACT_TOLERANCE
+
+    checks = [freq_ok] + ([ideal_ok] if check_ideal else []) + ([hyd_ok] if servo is not None else [])
+    lo = b_bound
+    for ok in checks:
+        top = max(hi, lo)
+        while not ok(top):
+            top *= 2.0
+            if top > 1e4 * max(hi, 1.0):
+                return math.inf
+        lo = _bisect_min(ok, lo, top)
+    return lo
+
+
+@dataclass(frozen=True)
+class ImpedanceCheck:
+    """The whole check: one verdict per axis, and what was checked."""
+
+    axes: tuple[AxisVerdict, ...]
+    servo_mode: str
+    servo_omega_nc_rad_s: float | None
+    suggested: bool
+    margin: float
+
+    @property
+    def ok(self) -> bool:
+        return all(a.ok for a in self.axes)
+
+    @property
+    def failures(self) -> list[str]:
+        return [f for a in self.axes for f in a.failures]
+
+    def to_json(self) -> dict[str, Any]:
+        return {"ok": self.ok, "servo": self.servo_mode,
+                "servo_omega_nc_rad_s": self.servo_omega_nc_rad_s,
+                "suggested": self.suggested, "suggest_margin": self.margin if self.suggested else None,
+                "axes": {a.spec.axis: a.to_json() for a in self.axes},
+                "failures": self.failures}
+
+    def summary(self) -> str:
+        head = (f"{'axis':6}{'m_d':>9}{'b_d':>11}{'k_d':>10}{'zeta_d':>8}{'eq54 min':>9}"
+                f"{'k_e range':>19}{'eq54':>6}{'eq53':>6}{'ideal':>7}{'hydr.':>7}{'e_ss':>9}")
+        lines = [f"servo for the contact check: {self.servo_mode}"
+                 + (f" (three-state, omega_nc = {self.servo_omega_nc_rad_s:.1f} rad/s)"
+                    if self.servo_omega_nc_rad_s else ""), head]
+
+        def yn(v):
+            return "-" if v is None else ("ok" if v else "FAIL")
+
+        for a in self.axes:
+            s = a.spec
+            lines.append(f"{s.axis:6}{s.m_d:9.4g}{s.b_d:11.5g}{s.k_d:10.5g}{a.zeta_d:8.3f}{a.bound_min_zeta_d:9.3f}"
+                         f"{s.k_e_min:9.3g}-{s.k_e_max:<9.3g}{yn(a.bound_ok):>6}{yn(a.frequency_ok):>6}"
+                         f"{yn(a.contact_ok_ideal):>7}{yn(a.contact_ok_hydraulic):>7}{a.e_ss:9.3g}")
+        lines.append("units: x, y, z in kg, N s/m, N/m, N; roll, pitch, yaw in kg m^2, N m s/rad, N m/rad, N m. "
+                     "e_ss: eq. 63 at the nominal k_e with the stated estimate errors")
+        if self.suggested:
+            lines.append(f"b_d suggested: (1 + {self.margin:g}) x the smallest b_d passing every verdict over the range")
+        lines += [f"FAIL  {f}" for f in self.failures]
+        return "\n".join(lines)
+
+
+def run_impedance_check(axes: tuple[AxisImpedance, ...], *, servo: st.ServoTF | None,
+                        servo_mode: str, servo_omega_nc_rad_s: float | None, suggest: bool,
+                        margin: float) -> ImpedanceCheck:
+    """Check (and with ``suggest`` first choose b_d for) every axis."""
+    check_ideal = servo_mode in ("ideal", "both")
+    hyd = servo if servo_mode in ("hydraulic", "both") else None
+    out = []
+    for spec in axes:
+        if suggest:
+            b = smallest_damping(spec, hyd, check_ideal=check_ideal)
+            if math.isfinite(b):
+                spec = replace(spec, b_d=(1.0 + margin) * b)
+        out.append(check_axis(spec, hyd, check_ideal=check_ideal))
+    return ImpedanceCheck(axes=tuple(out), servo_mode=servo_mode,
+                          servo_omega_nc_rad_s=servo_omega_nc_rad_s if hyd is not None else None,
+                          suggested=suggest, margin=margin)
+
+
+@dataclass(frozen=True)
+class StabilityMap:
+    """zeta_d boundaries against kappa = k_e/k_d for one axis (for the stability-map plot).
+
+    Each boundary is the least zeta_d passing that verdict at that kappa (NaN: none found)."""
+
+    spec: AxisImpedance
+    kappa: np.ndarray
+    eq54: np.ndarray
+    frequency: np.ndarray
+    contact_ideal: np.ndarray
+    kappa_servo: np.ndarray
+    contact_hydraulic: np.ndarray
+
+
+def _vector_min_zeta(ok, kappa: np.ndarray, zeta_hi: float = 200.0, iters: int = 60) -> np.ndarray:
+    lo = np.zeros_like(kappa)
+    hi = np.full_like(kappa, zeta_hi)
+    feasible = ok(hi)
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        good = ok(mid)
+        hi = np.where(good, mid, hi)
+        lo = np.where(good, lo, mid)
+    first = ok(np.zeros_like(kappa))
+    return np.where(feasible, np.where(first, 0.0, hi), np.nan)
+
+
+def stability_map(spec: AxisImpedance, servo: st.ServoTF | None, *, n: int = 300,
+                  n_servo: int = 12) -> StabilityMap:
+    """Boundaries of every verdict over kappa from 1e-2 to 10 x the range's top."""
+    kmax = max(10.0 * spec.k_e_max / spec.k_d, 10.0)
+    kappa = np.geomspace(1e-2, kmax, n)
+    ke = kappa * spec.k_d
+    scale = 2.0 * math.sqrt(spec.m_d * spec.k_d)
+
+    def freq_ok(z):
+        return st.frequency_margin(spec.m_d, z * scale, spec.k_d, ke, spec.b_e, spec.m_e) >= 0
+
+    def ideal_ok(z):
+        return st.contact_min_ideal(spec.m_d, z * scale, spec.k_d, ke, spec.b_e, spec.m_e) >= -st.CONTACT_TOLERANCE
+
+    kappa_s = np.geomspace(1e-2, kmax, n_servo)
+    hyd = np.full(n_servo, np.nan)
+    if servo is not None:
+        for i, k in enumerate(kappa_s):
+            def ok(b, k=k):
+                r = st.contact_servo(servo, spec.m_d, b, spec.k_d, k * spec.k_d, spec.b_e, spec.m_e, samples=4001)
+                return r.stable and r.min_penetration >= -st.CONTACT_TOLERANCE
+            top = scale
+            while not ok(top) and top < 1e4 * scale:
+                top *= 2.0
+            hyd[i] = _bisect_min(ok, 0.0, top, rel=1e-3) / scale if ok(top) else np.nan
+    return StabilityMap(spec=spec, kappa=kappa, eq54=st.eq54_min_zeta(ke, spec.k_d),
+                        frequency=_vector_min_zeta(freq_ok, kappa),
+                        contact_ideal=_vector_min_zeta(ideal_ok, kappa), kappa_servo=kappa_s,
+                        contact_hydraulic=hyd)
+
+
+def hydraulic_servo(plant: Plant, hydraulic: Any | None) -> tuple[st.ServoTF, float, str]:
+    """The three-state closed loop to put inside the impedance loop: from a gain file's
+    [hydraulic] section when given, else the plant's default place-poles design.
+
+    Raises
+    ------
+    DesignError
+        When the plant's default design is one the rig cannot deliver.
+    """
+    if hydraulic is not None:
+        h = hydraulic
+        return (st.ServoTF.three_state(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af),
+                h.omega_nc_rad_s, "gain file [hydraulic]")
+    from ..errors import DesignError
+    from ..hydraulic.servo import servo_model
+    from ..hydraulic.three_state import design_from_plant
+
+    servo = servo_model(plant)
+    d = design_from_plant(plant, servo, plant.design.omega_nc_ratio * servo.omega_h_rad_s)
+    if d.violations:
+        raise DesignError("the plant's default three-state design is refused, so the hydraulic "
+                          "servo cannot be checked: " + "; ".join(d.violations))
+    return st.ServoTF.three_state(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, *d.gains), \
+        d.omega_nc_rad_s, "plant default place-poles design"
