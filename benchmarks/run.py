@@ -113,6 +113,72 @@ def impedance_benchmarks(repeats: int) -> list[dict]:
     ]
 
 
+def adaptive_benchmarks(repeats: int) -> list[dict]:
+    """Real-time factor of the paper scenario, 5 s at 1 kHz, ideal and hydraulic servo: the
+    CasADi-compiled tick (cold: build + run; warm: stepper reused), the plain-Python tick, and
+    python-control's ``input_output_response`` on the same discrete-time model (the baseline)."""
+    import numpy as np
+
+    import control
+
+    from umbilical_design.impedance.check import hydraulic_servo
+    from umbilical_design.plant import default_plant
+    from umbilical_design.sim import single_axis as sa
+    from umbilical_design.sim.adaptive_job import SCENARIOS
+
+    plant = default_plant()
+    sc = SCENARIOS["paper"]
+    x = plant.impedance
+    rows = []
+    for servo in (None, hydraulic_servo(plant, None)[0]):
+        model = sa.SingleAxisModel(m_d=x.mass[0], b_d=x.damping[0], k_d=x.stiffness[0], f_r=sc.f_r_n,
+                                   servo=servo, dt_s=1e-3, adaptive=plant.adaptive, adaptive_on=True,
+                                   k_e_initial=sc.k_e_initial, x_e_initial=sc.x_e_initial,
+                                   x_start_m=sc.x_start_m)
+        env = sc.environment(1e-3, seed=0, force_noise_n=0.05, position_noise_m=1e-5)
+        disc = sa.discretise(model)
+        tick = sa.make_tick(sa.tick_numbers(model, disc), len(disc.servo_gamma))
+
+        def upd(t, s, u, params):
+            return np.array(tick(list(s), list(u))[0])
+
+        def out(t, s, u, params):
+            return np.array(tick(list(s), list(u))[1])
+
+        sys_ = control.nlsys(upd, out, dt=model.dt_s, states=len(disc.state0), inputs=4,
+                             outputs=len(sa.OUTPUTS))
+        t_grid = np.arange(env.ticks) * model.dt_s
+
+        def pc():
+            return control.input_output_response(sys_, t_grid, env.matrix(), disc.state0)
+
+        def best(fn, n):
+            b = float("inf")
+            for _ in range(n):
+                t0 = time.perf_counter()
+                fn()
+                b = min(b, time.perf_counter() - t0)
+            return b
+
+        stepper = sa.CasadiStepper(model)
+        stepper.run(model, env)
+        t_pc = best(pc, max(1, repeats // 3))
+        t_cold = best(lambda: sa.CasadiStepper(model).run(model, env), repeats)
+        t_warm = best(lambda: stepper.run(model, env), repeats)
+        t_py = best(lambda: sa.run_python(model, env), repeats)
+        ref = pc().outputs[1]
+        same = float(np.max(np.abs(stepper.run(model, env)["force_n"] - ref)))
+        sim_s = env.ticks * model.dt_s
+        name = model.servo_name
+        for label, t in (("python-control input_output_response (baseline)", t_pc),
+                         ("casadi tick, cold (build + run)", t_cold),
+                         ("casadi tick, warm (stepper reused)", t_warm),
+                         ("plain-python tick", t_py)):
+            rows.append({"name": f"{name:9} {label}", "wall_s": t, "realtime_factor": sim_s / t,
+                         "speedup_vs_python_control": t_pc / t, "max_force_difference_n": same})
+    return rows
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions")
@@ -121,8 +187,9 @@ def main() -> int:
     repeats = 5 if args.quick else 15
     rows = command_benchmarks(repeats)
     imp = impedance_benchmarks(3 if args.quick else 7)
+    ada = adaptive_benchmarks(3 if args.quick else 9)
     if args.json:
-        print(json.dumps({"commands": rows, "impedance": imp}, indent=2))
+        print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -137,6 +204,13 @@ def main() -> int:
         flag = "" if not r["target"] or r["rate"] >= r["target"] else "  UNDER"
         base = f"{r['ratio_to_baseline']:.3g}" + (f" ({r['baseline']})" if r["baseline"] else "")
         print(f"{r['name']:48}{r['rate']:12.3g}  {base:<26}{target:>8}{flag}")
+    print()
+    print("simulate-adaptive 'paper', 5 s at 1 kHz (targets: >= 500x real time, >= 10x python-control)")
+    print(f"{'':60}{'wall [ms]':>10}{'x real time':>13}{'x python-control':>18}")
+    for r in ada:
+        print(f"{r['name']:60}{r['wall_s'] * 1e3:10.2f}{r['realtime_factor']:13.0f}{r['speedup_vs_python_control']:18.1f}")
+    print(f"(largest force difference between python-control and the casadi tick: "
+          f"{max(r['max_force_difference_n'] for r in ada):.2g} N)")
     return 0
 
 

@@ -32,3 +32,15 @@ def write_plant(tmp_path):
         p.write_text(tomli_w.dumps(doc))
         return p
     return _write
+
+
+@pytest.fixture(scope="session")
+def paper_run(plant):
+    """The paper scenario, hydraulic servo, noise-free (session-wide: used by several tests)."""
+    from umbilical_design.impedance.check import hydraulic_servo
+    from umbilical_design.sim.adaptive_job import SCENARIOS, run_adaptive
+
+    servo, _, _ = hydraulic_servo(plant, None)
+    x = plant.impedance
+    return run_adaptive(SCENARIOS["paper"], m_d=x.mass[0], b_d=x.damping[0], k_d=x.stiffness[0], servo=servo,
+                        adaptive=plant.adaptive, dt_s=1e-3, seed=0, force_noise_n=0.0, position_noise_m=0.0)

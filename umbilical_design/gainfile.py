@@ -8,6 +8,7 @@ this module. Layout (schema ``umbilical-gains/1``)::
     [plant]                 a full copy of the plant file the design used (so the file verifies alone)
     [hydraulic]             three-state design and its evidence (place-poles)
     [impedance]             target impedance per axis, environment range, verdict evidence (impedance-check)
+    [adaptive]              estimator gains, bounds, initial estimates, the simulation that proved them
 
 Later schema additions (impedance, adaptive, limits, rates) add sections here. Every section
 but ``provenance`` and ``plant`` is optional at load; ``check-gains`` decides what a complete
@@ -101,12 +102,39 @@ class ImpedanceSection:
         check_bounds(self, "impedance.", _gain_error)
 
 
+@dataclass(frozen=True, kw_only=True)
+class AdaptiveSection:
+    """The estimator of eqs. 78-82 on the insertion axis x, and the simulation that proved it."""
+
+    gamma1: float = param(unit="1/(m^2 s)", doc="stiffness adaptation gain", gt=0)
+    gamma2: float = param(unit="1/s", doc="position adaptation gain", gt=0)
+    stiffness_min: float = param(unit="N/m", doc="lower bound of k_e~", gt=0)
+    stiffness_max: float = param(unit="N/m", doc="upper bound of k_e~", gt=0)
+    contact_gate_n: float = param(unit="N", doc="estimator frozen at or below this measured force", ge=0)
+    freeze_out_of_contact: bool = param(unit="", doc="gating on", kind=bool)
+    k_e_initial: float = param(unit="N/m", doc="initial stiffness estimate", gt=0)
+    x_e_initial: float = param(unit="m", doc="initial port-position estimate (from the origin below)")
+    desired_force_n: float = param(unit="N", doc="f_r", gt=0)
+    origin: str = param(unit="", doc="where x is measured from", kind=str)
+    control_period_s: float = param(unit="s", doc="estimator period in the proving simulation", gt=0)
+    scenario: str = param(unit="", doc="scenario simulated", kind=str)
+    servo: str = param(unit="", doc="servo model simulated", kind=str, choices=("ideal", "hydraulic"))
+    final_force_n: float = param(unit="N", doc="contact force at the end of the simulation")
+    settling_time_s: float = param(unit="s", doc="time to within 1 % of f_r", ge=0)
+    lyapunov_initial: float = param(unit="N^2 s", doc="V(0)", ge=0)
+    lyapunov_final: float = param(unit="N^2 s", doc="V at the end", ge=0)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "adaptive.", _gain_error)
+
+
 def _gain_error(field: str, value: object, accepted: str) -> GainFileError:
     return GainFileError(field, value, accepted)
 
 
 # name -> dataclass of every optional design section, in file order
-DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection}
+DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection,
+                                    "adaptive": AdaptiveSection}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -128,6 +156,10 @@ class GainFile:
     @property
     def impedance(self) -> ImpedanceSection | None:
         return self.sections.get("impedance")
+
+    @property
+    def adaptive(self) -> AdaptiveSection | None:
+        return self.sections.get("adaptive")
 
     def to_dict(self) -> dict[str, Any]:
         """TOML-ready dict in the canonical key order."""
@@ -314,6 +346,22 @@ def impedance_section_from_check(check: Any) -> ImpedanceSection:
         suggested=bool(check.suggested), suggest_margin=float(check.margin))
 
 
-__all__ = ["GAIN_SCHEMA", "GainFile", "HydraulicSection", "ImpedanceSection", "SectionProvenance", "load_gainfile",
+
+def adaptive_section_from_run(run: Any) -> AdaptiveSection:
+    """The [adaptive] section of a settled :class:`~umbilical_design.sim.adaptive_job.AdaptiveRun`."""
+    p, s, m = run.model.adaptive, run.scenario, run.metrics
+    from .sim.adaptive_job import ORIGIN
+
+    return AdaptiveSection(
+        gamma1=p.gamma1, gamma2=p.gamma2, stiffness_min=p.stiffness_min, stiffness_max=p.stiffness_max,
+        contact_gate_n=p.contact_gate_n, freeze_out_of_contact=p.freeze_out_of_contact,
+        k_e_initial=s.k_e_initial, x_e_initial=s.x_e_initial, desired_force_n=s.f_r_n, origin=ORIGIN,
+        control_period_s=run.model.dt_s, scenario=s.name, servo=run.model.servo_name,
+        final_force_n=m.final_force_n, settling_time_s=float(m.settling_time_s),
+        lyapunov_initial=run.lyapunov_initial, lyapunov_final=run.lyapunov_final)
+
+
+__all__ = ["GAIN_SCHEMA", "AdaptiveSection", "GainFile", "HydraulicSection", "ImpedanceSection",
+           "SectionProvenance", "load_gainfile", "adaptive_section_from_run",
            "parse_gainfile_bytes", "gainfile_from_dict", "update_section",
            "hydraulic_section_from_design", "impedance_section_from_check"]

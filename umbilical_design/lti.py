@@ -191,3 +191,18 @@ def routh_third_order(a2: float, a1: float, a0: float) -> bool:
     DESIGN.md erratum: the paper's eq. 40 states only a2 a1 > a0, which is not sufficient.
     """
     return bool(a2 > 0.0 and a0 > 0.0 and a2 * a1 > a0)
+
+
+def zoh(a: Array, b: Array, dt: float) -> tuple[Array, Array]:
+    """Exact zero-order-hold discretisation: (Phi, Gamma) with x[k+1] = Phi x[k] + Gamma u[k]
+    for x' = A x + B u and u held over dt (matrix exponential of the augmented system)."""
+    from scipy.linalg import expm
+
+    a = np.atleast_2d(np.asarray(a, dtype=float))
+    b = np.asarray(b, dtype=float).reshape(a.shape[0], -1)
+    n, m = b.shape
+    aug = np.zeros((n + m, n + m))
+    aug[:n, :n] = a
+    aug[:n, n:] = b
+    e = expm(aug * dt)
+    return e[:n, :n], e[:n, n:]

@@ -20,6 +20,7 @@ from typing import Any
 
 from ._schema import check_bounds, load_section, param
 from .errors import ParameterError
+from .impedance.adaptive import AdaptiveParams
 
 PLANT_SCHEMA = "umbilical-plant/1"
 
@@ -189,6 +190,18 @@ class ImpedanceTargets:
         check_bounds(self, "impedance.")
 
 
+@dataclass(frozen=True, kw_only=True)
+class SimulationDefaults:
+    """Sampling and sensor noise for the closed-loop simulations (the paper gives none)."""
+
+    control_period_s: float = param(unit="s", doc="period of the simulated force loop and estimator", gt=0, le=0.1)
+    force_noise_n: float = param(unit="N", doc="standard deviation of the force-sensor noise", ge=0)
+    position_noise_m: float = param(unit="m", doc="standard deviation of the position-measurement noise", ge=0)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "simulation.")
+
+
 _SECTIONS: dict[str, type] = {
     "cylinder": Cylinder,
     "fluid": Fluid,
@@ -198,6 +211,8 @@ _SECTIONS: dict[str, type] = {
     "design": DesignTargets,
     "environment": Environment,
     "impedance": ImpedanceTargets,
+    "adaptive": AdaptiveParams,
+    "simulation": SimulationDefaults,
 }
 
 
@@ -215,6 +230,8 @@ class Plant:
     design: DesignTargets
     environment: Environment
     impedance: ImpedanceTargets
+    adaptive: AdaptiveParams
+    simulation: SimulationDefaults
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):

@@ -176,3 +176,36 @@ def force_error_map_figure(fmap: Any, *, stated: tuple[float, float] | None = No
     ax.set_title(f"Eq. 63: k_e = {fmap.k_e_n_per_m:g} N/m, k_d = {fmap.k_d_n_per_m:g} N/m, "
                  f"f_r = {fmap.f_r_n:g} N", fontsize=10)
     return fig
+
+
+def adaptive_figure(run: Any) -> Figure:
+    """Force, k_e~, x_e~ and V(t), adaptive against the non-adaptive baseline (Figs. 14-16)."""
+    a, b = run.adaptive, run.baseline
+    t = a.t_s
+    fig = Figure(figsize=(10.0, 8.0), layout="constrained")
+    (ax_f, ax_k), (ax_x, ax_v) = fig.subplots(2, 2, sharex=True)
+    ax_f.plot(t, b["force_n"], "C7-", lw=1.0, label="baseline (fixed estimates)")
+    ax_f.plot(t, a["force_n"], "C0-", lw=1.2, label="adaptive")
+    ax_f.axhline(run.model.f_r, color="k", ls=":", lw=1.0, label="f_r")
+    ax_f.set_ylabel("contact force f [N]")
+    ax_f.legend(fontsize=8)
+    ax_k.plot(t, a.k_e_n_per_m, "k:", lw=1.0, label="true k_e")
+    ax_k.plot(t, a["k_e_estimate_n_per_m"], "C0-", label="estimate k_e~")
+    ax_k.set_ylabel("stiffness [N/m]")
+    ax_k.legend(fontsize=8)
+    ax_x.plot(t, a.x_e_m * 1e3, "k:", lw=1.0, label="true x_e")
+    ax_x.plot(t, a["x_e_estimate_m"] * 1e3, "C0-", label="estimate x_e~")
+    ax_x.plot(t, a["x_m"] * 1e3, "C1-", lw=0.8, alpha=0.7, label="connector x")
+    ax_x.set_ylabel("position [mm] (origin: start of the force loop)")
+    ax_x.set_xlabel("time [s]")
+    ax_x.legend(fontsize=8)
+    v = np.maximum(a["lyapunov"], 1e-12)
+    ax_v.semilogy(t, v, "C0-")
+    ax_v.set_ylabel("Lyapunov function V (eq. 71) [N^2 s]")
+    ax_v.set_xlabel("time [s]")
+    for ax in (ax_f, ax_k, ax_x, ax_v):
+        ax.grid(True, alpha=0.3)
+    s = run.scenario
+    fig.suptitle(f"Adaptive impedance, scenario '{s.name}', {run.model.servo_name} servo: "
+                 f"gamma1 = {run.model.adaptive.gamma1:g}, gamma2 = {run.model.adaptive.gamma2:g}", fontsize=11)
+    return fig

@@ -1,0 +1,130 @@
+"""Adaptive impedance: online estimation of environment stiffness and position (paper §4.4,
+eqs. 64-82, with the corrections of DESIGN.md).
+
+The estimate is kept in the coordinates of the Lyapunov analysis, phi = [k_e~, k_e~ x_e~]
+(eq. 74), where the law is linear in the prediction error (eqs. 72, 75-77):
+
+    e      = f~ - f = k_e~ x - k_e~ x_e~ - f                     eqs. 67-68
+    k_e~'  = -gamma1 x e                                         eq. 78
+    (k_e~ x_e~)' = gamma2 e   (which gives eq. 79 for x_e~')     eqs. 75-77, 79
+    x_d    = x_e~ + f_r / k_e~                                   eq. 80
+
+and V = (k_e~ - k_e)^2 / gamma1 + (k_e~ x_e~ - k_e x_e)^2 / gamma2 (eq. 71, Gamma of eq. 77).
+
+Discretisation: one explicit step per control period dt, in phi. In contact (f = k_e (x - x_e))
+it changes V by exactly -2 e^2 dt + e^2 dt^2 (gamma1 x^2 + gamma2), so V never increases while
+dt <= 2 / (gamma1 x^2 + gamma2) -- about 0.45 s for the paper's gains at x = 0.05 m.
+
+Corrections and guards (DESIGN.md):
+- eq. 69's left side is f~; in eq. 70 -K is -k_d and b is b_d.
+- eq. 73 holds only in contact: with f = 0 the Lyapunov function can grow, so the estimator is
+  frozen while the measured force is at or below ``contact_gate_n`` (on by default).
+- k_e~ is kept in [stiffness_min, stiffness_max] (> 0): the projection clips phi_k and keeps
+  phi_x, which cannot increase V when the true k_e lies inside the bounds.
+- The law uses the absolute position x, so its behaviour depends on the coordinate origin.
+  Origin here: x is measured along the insertion axis from the connector's position when the
+  force loop engages (the end of the approach), positive towards the port.
+
+The update is one pure function written once over an ``ops`` back-end (``_ops``): the runtime
+calls it with floats, the simulation compiles it with CasADi. Nothing here allocates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .._ops import FLOAT_OPS
+from .._schema import check_bounds, param
+
+
+@dataclass(frozen=True, kw_only=True)
+class AdaptiveParams:
+    """Gains, bounds and gating of the estimator."""
+
+    gamma1: float = param(unit="1/(m^2 s)", doc="stiffness adaptation gain gamma1 (eq. 78)", gt=0)
+    gamma2: float = param(unit="1/s", doc="position adaptation gain gamma2 (eq. 79)", gt=0)
+    stiffness_min: float = param(unit="N/m", doc="lower bound of k_e~", gt=0)
+    stiffness_max: float = param(unit="N/m", doc="upper bound of k_e~", gt=0)
+    contact_gate_n: float = param(unit="N", doc="measured force at or below which the estimator is frozen", ge=0)
+    freeze_out_of_contact: bool = param(unit="", doc="freeze the estimator out of contact (eq. 73 holds only in contact)", kind=bool)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "adaptive.")
+        if self.stiffness_min >= self.stiffness_max:
+            from ..errors import ParameterError
+            raise ParameterError("adaptive.stiffness_min", self.stiffness_min,
+                                 f"must be below adaptive.stiffness_max = {self.stiffness_max:g} N/m")
+
+
+def adaptive_update(k_est, kx_est, x, f, dt, gamma1, gamma2, k_min, k_max, gate, freeze, ops=FLOAT_OPS):
+    """One estimator step: (k_e~, k_e~ x_e~) -> updated, from position x [m], measured contact
+    force f [N] and period dt [s] (eqs. 75-79 in phi coordinates, see the module docstring).
+
+    Returns the updated ``(k_est, kx_est)``. ``freeze`` is a 0/1 flag (a float, so that the
+    same code compiles in CasADi).
+    """
+    e = k_est * x - kx_est - f                           # f~ - f, eqs. 67-68
+    k_new = ops.fmin(ops.fmax(k_est - gamma1 * x * e * dt, k_min), k_max)   # eq. 78, bounded
+    kx_new = kx_est + gamma2 * e * dt                    # eqs. 75-77
+    active = ops.if_else(f > gate, 1.0, 1.0 - freeze)   # 1 in contact, or when not freezing
+    return (ops.if_else(active > 0.5, k_new, k_est), ops.if_else(active > 0.5, kx_new, kx_est))
+
+
+def desired_position(k_est, kx_est, f_r):
+    """x_d = x_e~ + f_r / k_e~ [m] (eq. 80)."""
+    return (kx_est + f_r) / k_est
+
+
+def lyapunov(k_est, kx_est, k_e, x_e, gamma1, gamma2):
+    """V = phi^T Gamma phi with Gamma = diag(1/gamma1, 1/gamma2) (eqs. 71, 74, 77)."""
+    dk = k_est - k_e
+    dkx = kx_est - k_e * x_e
+    return dk * dk / gamma1 + dkx * dkx / gamma2
+
+
+class AdaptiveEstimator:
+    """The estimator with its state, for the runtime and for step-by-step use.
+
+    ``update(x, f, dt)`` performs one step and returns the new x_d; it allocates nothing and
+    raises nothing for finite input (the caller screens non-finite data).
+    """
+
+    __slots__ = ("params", "f_r", "k_est", "kx_est", "_g1", "_g2", "_kmin", "_kmax", "_gate", "_freeze")
+
+    def __init__(self, params: AdaptiveParams, *, k_e_initial: float, x_e_initial: float,
+                 f_r: float) -> None:
+        self.params = params
+        self.f_r = f_r
+        self._g1, self._g2 = params.gamma1, params.gamma2
+        self._kmin, self._kmax = params.stiffness_min, params.stiffness_max
+        self._gate = params.contact_gate_n
+        self._freeze = 1.0 if params.freeze_out_of_contact else 0.0
+        self.reset(k_e_initial, x_e_initial)
+
+    def reset(self, k_e_initial: float, x_e_initial: float) -> None:
+        self.k_est = min(max(k_e_initial, self._kmin), self._kmax)
+        self.kx_est = self.k_est * x_e_initial
+
+    @property
+    def stiffness_estimate(self) -> float:
+        """k_e~ [N/m]."""
+        return self.k_est
+
+    @property
+    def position_estimate(self) -> float:
+        """x_e~ [m]."""
+        return self.kx_est / self.k_est
+
+    @property
+    def desired_position(self) -> float:
+        """x_d of eq. 80 [m]."""
+        return desired_position(self.k_est, self.kx_est, self.f_r)
+
+    def update(self, x: float, f: float, dt: float) -> float:
+        self.k_est, self.kx_est = adaptive_update(self.k_est, self.kx_est, x, f, dt, self._g1, self._g2,
+                                                  self._kmin, self._kmax, self._gate, self._freeze)
+        return (self.kx_est + self.f_r) / self.k_est
+
+    def lyapunov(self, k_e: float, x_e: float) -> float:
+        """V of eq. 71 against the true k_e [N/m], x_e [m] (known only in simulation)."""
+        return lyapunov(self.k_est, self.kx_est, k_e, x_e, self._g1, self._g2)

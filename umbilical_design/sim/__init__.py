@@ -1,0 +1,1 @@
+"""Closed-loop simulations: the single-axis contact loop and (later) the 6-dof docking."""

@@ -1,0 +1,24 @@
+"""The CasADi back-end for laws written over ``ops`` (see ``umbilical_design._ops``)."""
+
+from __future__ import annotations
+
+import casadi as ca
+
+
+class CasadiOps:
+    """CasADi SX/MX expressions."""
+
+    @staticmethod
+    def if_else(condition, if_true, if_false):
+        return ca.if_else(condition, if_true, if_false)
+
+    @staticmethod
+    def fmin(a, b):
+        return ca.fmin(a, b)
+
+    @staticmethod
+    def fmax(a, b):
+        return ca.fmax(a, b)
+
+
+CASADI_OPS = CasadiOps()

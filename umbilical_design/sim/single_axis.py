@@ -1,0 +1,341 @@
+"""Single-axis closed loop of the docking contact (paper §4.4-4.5): target impedance driven
+by the force error, a position servo, a spring(-damper) environment, and the adaptive
+estimator -- one sampled-data model, stepped once per control period dt.
+
+Per tick k (t_k = k dt):
+
+1. the servo output x_k is measured (plus seeded noise); the contact force is
+   f_k = max(k_e (x_k - x_e) + b_e x_k', 0) while x_k > x_e, else 0 (eq. 55, with damping),
+   measured with seeded noise;
+2. the estimator updates (k_e~, k_e~ x_e~) from the measured x_k, f_k (eqs. 75-79) -- or, for
+   the non-adaptive baseline, keeps its initial estimates;
+3. x_d = x_e~ + f_r / k_e~ (eq. 80);
+4. the target impedance m_d x_c'' + b_d x_c' + k_d (x_c - x_d) = f_r - f (eq. 45 driven by the
+   force error; x_d enters as the spring's set point, i.e. without its derivatives, since the
+   estimator moves it in steps) is advanced over dt with the input held;
+5. the servo is advanced over dt with the new command x_c held: ideal (x = x_c, the paper's
+   G_p = 1) or the three-state hydraulic closed loop (eq. 37) from the gain file.
+
+Integration: every continuous part is linear between ticks, so the filter and the servo are
+advanced with their exact zero-order-hold transition matrices (``lti.zoh``); no stiffness
+restriction applies to the step, and the only approximation is the sampling itself, which is
+what the controller on the machine does. A finer dt converges to the continuous-time loop
+(tested at dt and dt/10).
+
+The tick is written once over an ``ops`` back-end and evaluated either by CasADi
+(``mapaccum``: the whole run in one compiled call, the default) or by plain Python.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable
+
+import numpy as np
+import numpy.typing as npt
+
+from .. import lti
+from .._ops import FLOAT_OPS
+from ..impedance.adaptive import AdaptiveParams, adaptive_update, lyapunov
+from ..impedance.stability import ServoTF
+
+Array = npt.NDArray[np.float64]
+
+OUTPUTS = ("x_m", "force_n", "force_measured_n", "k_e_estimate_n_per_m", "x_e_estimate_m",
+           "x_d_m", "x_c_m", "lyapunov")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SingleAxisModel:
+    """Everything one run needs except the environment's time series.
+
+    Positions are along the insertion axis from the stated origin (the connector's position
+    when the force loop engages), in m; forces in N.
+    """
+
+    m_d: float
+    b_d: float
+    k_d: float
+    f_r: float
+    servo: ServoTF | None           # None: ideal servo, x = x_c
+    dt_s: float
+    adaptive: AdaptiveParams
+    adaptive_on: bool
+    k_e_initial: float
+    x_e_initial: float
+    x_start_m: float
+    environment_damping: float = 0.0
+
+    @property
+    def servo_name(self) -> str:
+        return "ideal" if self.servo is None else "hydraulic"
+
+
+@dataclass(frozen=True, kw_only=True)
+class EnvironmentSeries:
+    """The environment and sensor noise per tick (length N each)."""
+
+    x_e_m: Array
+    k_e_n_per_m: Array
+    force_noise_n: Array
+    position_noise_m: Array
+
+    @property
+    def ticks(self) -> int:
+        return len(self.x_e_m)
+
+    def matrix(self) -> Array:
+        return np.vstack([self.x_e_m, self.k_e_n_per_m, self.force_noise_n, self.position_noise_m])
+
+
+@dataclass(frozen=True)
+class Discretised:
+    """The model's numbers for the tick: filter and servo transition matrices as nested lists."""
+
+    filt_phi: list[list[float]]
+    filt_gamma: list[float]
+    servo_phi: list[list[float]]
+    servo_gamma: list[float]
+    servo_c: list[float]
+    servo_ca: list[float]
+    servo_cb: float
+    state0: list[float]
+
+
+def discretise(model: SingleAxisModel) -> Discretised:
+    """Exact ZOH matrices for the target-impedance filter and the servo, and the initial state."""
+    af = np.array([[0.0, 1.0], [-model.k_d / model.m_d, -model.b_d / model.m_d]])
+    bf = np.array([[0.0], [1.0 / model.m_d]])
+    fphi, fgam = lti.zoh(af, bf, model.dt_s)
+    x0 = model.x_start_m
+    k0 = min(max(model.k_e_initial, model.adaptive.stiffness_min), model.adaptive.stiffness_max)
+    state0 = [x0, 0.0, k0, k0 * model.x_e_initial]
+    if model.servo is None:
+        return Discretised(fphi.tolist(), fgam[:, 0].tolist(), [], [], [], [], 0.0, state0)
+    a, b, c, _ = lti.companion(model.servo.num, model.servo.den)
+    sphi, sgam = lti.zoh(a, b, model.dt_s)
+    q0 = (-np.linalg.solve(a, b[:, 0]) * x0 / float(c[0] @ -np.linalg.solve(a, b[:, 0])))
+    ca = (c @ a)[0]
+    cb = float((c @ b)[0, 0])
+    return Discretised(fphi.tolist(), fgam[:, 0].tolist(), sphi.tolist(), sgam[:, 0].tolist(),
+                       c[0].tolist(), ca.tolist(), cb, state0 + q0.tolist())
+
+
+TICK_SCALARS = ("gamma1", "gamma2", "k_min", "k_max", "gate", "freeze", "adapt", "k_d", "f_r",
+                "b_e", "dt", "f00", "f01", "f10", "f11", "g0", "g1", "c_b")
+
+
+def tick_numbers(model: SingleAxisModel, disc: Discretised) -> list[float]:
+    """The tick's numbers as one flat list: ``TICK_SCALARS``, then the servo's Phi (row-major),
+    Gamma, C and C A (each of the servo's order n; none for the ideal servo)."""
+    p = model.adaptive
+    head = [p.gamma1, p.gamma2, p.stiffness_min, p.stiffness_max, p.contact_gate_n,
+            1.0 if p.freeze_out_of_contact else 0.0, 1.0 if model.adaptive_on else 0.0,
+            model.k_d, model.f_r, model.environment_damping, model.dt_s,
+            disc.filt_phi[0][0], disc.filt_phi[0][1], disc.filt_phi[1][0], disc.filt_phi[1][1],
+            disc.filt_gamma[0], disc.filt_gamma[1], disc.servo_cb]
+    return head + [v for row in disc.servo_phi for v in row] + list(disc.servo_gamma) + \
+        list(disc.servo_c) + list(disc.servo_ca)
+
+
+def make_tick(numbers, order: int, ops=FLOAT_OPS) -> Callable:
+    """The tick as a function ``(state, inputs) -> (new_state, outputs)`` over ``ops``.
+
+    ``numbers`` is the flat list of :func:`tick_numbers` (floats, or CasADi symbols of the
+    same length); ``order`` is the servo's order (0: ideal servo, x = x_c).
+    state = [x_c, x_c', k_e~, k_e~ x_e~, servo states...]; inputs = [x_e, k_e, force noise,
+    position noise]; outputs as in ``OUTPUTS``.
+    """
+    (g1, g2, kmin, kmax, gate, freeze, adapt, kd, fr, be, dt,
+     f00, f01, f10, f11, h0, h1, scb) = numbers[:len(TICK_SCALARS)]
+    n = order
+    rest = numbers[len(TICK_SCALARS):]
+    sphi = [rest[i * n:(i + 1) * n] for i in range(n)]
+    sgam = rest[n * n:n * n + n]
+    sc = rest[n * n + n:n * n + 2 * n]
+    sca = rest[n * n + 2 * n:n * n + 3 * n]
+
+    def tick(state, inputs):
+        xc, vc, k, kx = state[0], state[1], state[2], state[3]
+        x_e, k_e, noise_f, noise_x = inputs[0], inputs[1], inputs[2], inputs[3]
+        if n == 0:
+            x, xdot = xc, vc
+        else:
+            q = state[4:4 + n]
+            x = sum(sc[i] * q[i] for i in range(n))
+            xdot = sum(sca[i] * q[i] for i in range(n)) + scb * xc
+        pen = x - x_e
+        f = ops.if_else(pen > 0.0, ops.fmax(k_e * pen + be * xdot, 0.0), 0.0)
+        fm = f + noise_f
+        xm = x + noise_x
+        v = lyapunov(k, kx, k_e, x_e, g1, g2)
+        k_a, kx_a = adaptive_update(k, kx, xm, fm, dt, g1, g2, kmin, kmax, gate, freeze, ops)
+        k = ops.if_else(adapt > 0.5, k_a, k)
+        kx = ops.if_else(adapt > 0.5, kx_a, kx)
+        xd = (kx + fr) / k
+        w = kd * xd + fr - fm
+        xc2 = f00 * xc + f01 * vc + h0 * w
+        vc2 = f10 * xc + f11 * vc + h1 * w
+        new = [xc2, vc2, k, kx]
+        if n:
+            new += [sum(sphi[i][j] * q[j] for j in range(n)) + sgam[i] * xc2 for i in range(n)]
+        return new, [x, f, fm, k, kx / k, xd, xc, v]
+
+    return tick
+
+
+class CasadiStepper:
+    """The tick of one model compiled once with CasADi: its numbers are folded into the
+    expression graph (the fastest evaluation), except the adaptive on/off flag, which stays an
+    input so that one build serves the adaptive run and its baseline. ``run`` evaluates
+    ``chunk`` ticks per call with ``mapaccum`` (CasADi's virtual machine; no C compiler)."""
+
+    ADAPT = TICK_SCALARS.index("adapt")
+
+    def __init__(self, model: SingleAxisModel, chunk: int = 1000) -> None:
+        import casadi as ca
+
+        from .casadi_ops import CASADI_OPS
+
+        disc = discretise(model)
+        self.chunk = chunk
+        self._numbers = tick_numbers(model, disc)
+        order = len(disc.servo_gamma)
+        n_state = 4 + order
+        s = ca.SX.sym("s", n_state)
+        u = ca.SX.sym("u", 4)
+        a = ca.SX.sym("adapt")
+        numbers = list(self._numbers)
+        numbers[self.ADAPT] = a
+        tick = make_tick(numbers, order, CASADI_OPS)
+        new, out = tick([s[i] for i in range(n_state)], [u[i] for i in range(4)])
+        f = ca.Function("tick", [s, u, a], [ca.vertcat(*new), ca.vertcat(*out)])
+        self._fn = f.mapaccum("ticks", chunk, [0], [0])
+
+    def run(self, model: SingleAxisModel, env: EnvironmentSeries, *, progress=None) -> "SimResult":
+        import casadi as ca
+
+        disc = discretise(model)
+        numbers = tick_numbers(model, disc)
+        others = [v for i, v in enumerate(numbers) if i != self.ADAPT]
+        mine = [v for i, v in enumerate(self._numbers) if i != self.ADAPT]
+        if others != mine:
+            raise ValueError("this stepper was built for another model (only adaptive_on may differ)")
+        adapt = ca.DM(numbers[self.ADAPT])
+        chunk = self.chunk
+        u = env.matrix()
+        state = ca.DM(disc.state0)
+        pieces = []
+        for start in range(0, env.ticks, chunk):
+            block = u[:, start:start + chunk]
+            width = block.shape[1]
+            if width < chunk:
+                block = np.hstack([block, np.repeat(block[:, -1:], chunk - width, axis=1)])
+            states, outs = self._fn(state, block, adapt)
+            pieces.append(outs.full()[:, :width])
+            state = states[:, width - 1]
+            if progress is not None:
+                progress(width)
+        return _result(model, env, np.hstack(pieces).T, "casadi")
+
+
+@dataclass(frozen=True, kw_only=True)
+class SimResult:
+    """Time series of one run (arrays of length N, t_k = k dt) and the model that made it."""
+
+    model: SingleAxisModel
+    t_s: Array
+    x_e_m: Array
+    k_e_n_per_m: Array
+    series: dict[str, Array]
+    engine: str
+
+    def __getitem__(self, name: str) -> Array:
+        return self.series[name]
+
+
+def servo_order(model: SingleAxisModel) -> int:
+    """0 for the ideal servo, else the order of its transfer function."""
+    return 0 if model.servo is None else len(np.trim_zeros(np.asarray(model.servo.den, float), "f")) - 1
+
+
+def run_python(model: SingleAxisModel, env: EnvironmentSeries, *, progress=None) -> SimResult:
+    """Step the tick in plain Python (the reference evaluator)."""
+    disc = discretise(model)
+    tick = make_tick(tick_numbers(model, disc), len(disc.servo_gamma))
+    state = list(disc.state0)
+    u = env.matrix().T.tolist()
+    out = np.empty((env.ticks, len(OUTPUTS)))
+    every = max(1, env.ticks // 50)
+    for i, inp in enumerate(u):
+        state, o = tick(state, inp)
+        out[i] = o
+        if progress is not None and (i + 1) % every == 0:
+            progress(every)
+    return _result(model, env, out, "python")
+
+
+def run_casadi(model: SingleAxisModel, env: EnvironmentSeries, *, stepper: CasadiStepper | None = None,
+               progress=None) -> SimResult:
+    """The tick compiled with CasADi (build a :class:`CasadiStepper` once to reuse it)."""
+    stepper = stepper or CasadiStepper(model, chunk=max(1, min(1000, env.ticks)))
+    return stepper.run(model, env, progress=progress)
+
+
+def _result(model: SingleAxisModel, env: EnvironmentSeries, out: Array, engine: str) -> SimResult:
+    t = np.arange(env.ticks) * model.dt_s
+    return SimResult(model=model, t_s=t, x_e_m=env.x_e_m, k_e_n_per_m=env.k_e_n_per_m,
+                     series={name: out[:, i] for i, name in enumerate(OUTPUTS)}, engine=engine)
+
+
+def simulate(model: SingleAxisModel, env: EnvironmentSeries, *, engine: str = "casadi",
+             stepper: CasadiStepper | None = None, progress=None) -> SimResult:
+    """Run the model over the environment series with the chosen evaluator."""
+    if engine == "casadi":
+        return run_casadi(model, env, stepper=stepper, progress=progress)
+    if engine == "python":
+        return run_python(model, env, progress=progress)
+    raise ValueError(f"engine must be 'casadi' or 'python', not {engine!r}")
+
+
+@dataclass(frozen=True)
+class ForceMetrics:
+    """Figures of one run (SI). ``settling_time_s`` is the last time |f - f_r| > 1 % of f_r
+    (None if it never settles); the RMS is over the second half of the run."""
+
+    final_force_n: float
+    force_error_n: float
+    settling_time_s: float | None
+    peak_force_n: float
+    rms_force_error_n: float
+    first_contact_s: float | None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"final_force_n": self.final_force_n, "force_error_n": self.force_error_n,
+                "settling_time_s": self.settling_time_s, "peak_force_n": self.peak_force_n,
+                "rms_force_error_n": self.rms_force_error_n, "first_contact_s": self.first_contact_s}
+
+
+def force_metrics(result: SimResult) -> ForceMetrics:
+    f = result["force_n"]
+    t = result.t_s
+    fr = result.model.f_r
+    outside = np.nonzero(np.abs(f - fr) > 0.01 * abs(fr))[0]
+    if len(outside) == 0:
+        settle: float | None = 0.0
+    elif outside[-1] >= len(f) - 1:
+        settle = None
+    else:
+        settle = float(t[outside[-1] + 1])
+    contact = np.nonzero(f > 0)[0]
+    half = len(f) // 2
+    return ForceMetrics(final_force_n=float(f[-1]), force_error_n=float(fr - f[-1]),
+                        settling_time_s=settle, peak_force_n=float(np.max(f)),
+                        rms_force_error_n=float(np.sqrt(np.mean((f[half:] - fr) ** 2))),
+                        first_contact_s=float(t[contact[0]]) if len(contact) else None)
+
+
+def baseline_of(model: SingleAxisModel) -> SingleAxisModel:
+    """The non-adaptive baseline: same impedance and initial estimates, estimator off."""
+    return replace(model, adaptive_on=False)
