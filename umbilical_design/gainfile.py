@@ -9,6 +9,7 @@ this module. Layout (schema ``umbilical-gains/1``)::
     [hydraulic]             three-state design and its evidence (place-poles)
     [impedance]             target impedance per axis, environment range, verdict evidence (impedance-check)
     [adaptive]              estimator gains, bounds, initial estimates, the simulation that proved them
+    [limits], [rates]       operating limits and loop rates the runtime enforces (from the plant file)
 
 Later schema additions (impedance, adaptive, limits, rates) add sections here. Every section
 but ``provenance`` and ``plant`` is optional at load; ``check-gains`` decides what a complete
@@ -26,7 +27,7 @@ from typing import Any
 from ._schema import check_bounds, load_section, param, section_to_dict
 from .atomic import write_bytes_atomic
 from .errors import GainFileError, ParameterError
-from .plant import LoadedPlant, Plant, plant_from_dict
+from .plant import Limits, LoadedPlant, Plant, Rates, plant_from_dict
 
 GAIN_SCHEMA = "umbilical-gains/1"
 MAX_FILE_BYTES = 1_000_000
@@ -118,6 +119,9 @@ class AdaptiveSection:
     origin: str = param(unit="", doc="where x is measured from", kind=str)
     control_period_s: float = param(unit="s", doc="estimator period in the proving simulation", gt=0)
     scenario: str = param(unit="", doc="scenario simulated", kind=str)
+    scenario_k_e_n_per_m: float = param(unit="N/m", doc="true k_e of the scenario", gt=0)
+    scenario_x_e_m: float = param(unit="m", doc="true x_e of the scenario (from the origin)")
+    duration_s: float = param(unit="s", doc="simulated time", gt=0)
     servo: str = param(unit="", doc="servo model simulated", kind=str, choices=("ideal", "hydraulic"))
     final_force_n: float = param(unit="N", doc="contact force at the end of the simulation")
     settling_time_s: float = param(unit="s", doc="time to within 1 % of f_r", ge=0)
@@ -134,7 +138,9 @@ def _gain_error(field: str, value: object, accepted: str) -> GainFileError:
 
 # name -> dataclass of every optional design section, in file order
 DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection,
-                                    "adaptive": AdaptiveSection}
+                                    "adaptive": AdaptiveSection, "limits": Limits, "rates": Rates}
+"""Every design section, in file order. A complete gain file (what ``design`` writes and
+``check-gains`` requires) has all of them."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -160,6 +166,18 @@ class GainFile:
     @property
     def adaptive(self) -> AdaptiveSection | None:
         return self.sections.get("adaptive")
+
+    @property
+    def limits(self) -> Limits | None:
+        return self.sections.get("limits")
+
+    @property
+    def rates(self) -> Rates | None:
+        return self.sections.get("rates")
+
+    @property
+    def missing_sections(self) -> list[str]:
+        return [n for n in DESIGN_SECTIONS if n not in self.sections]
 
     def to_dict(self) -> dict[str, Any]:
         """TOML-ready dict in the canonical key order."""
@@ -226,7 +244,10 @@ def gainfile_from_dict(doc: Any, *, path: str | None = None) -> GainFile:
     for name, cls in DESIGN_SECTIONS.items():
         if name in doc:
             try:
-                sections[name] = load_section(cls, doc[name], f"{name}.", fail)
+                try:
+                    sections[name] = load_section(cls, doc[name], f"{name}.", fail)
+                except ParameterError as exc:  # a cross-field rule of a section shared with the plant file
+                    raise fail(exc.field, exc.value, exc.accepted) from None
                 if name not in prov:
                     raise fail(f"provenance.{name}", None, "missing; every design section needs its provenance")
                 section_prov[name] = load_section(SectionProvenance, prov[name], f"provenance.{name}.", fail)
@@ -304,6 +325,26 @@ def update_section(path: str | Path, loaded: LoadedPlant, name: str, section: An
     return gf
 
 
+def build_gainfile(loaded: LoadedPlant, sections: dict[str, Any], *, command: str, tool_version: str,
+                   created_utc: str | None = None) -> GainFile:
+    """A gain file in memory from its design sections (all written by one command)."""
+    for name, section in sections.items():
+        if name not in DESIGN_SECTIONS or not isinstance(section, DESIGN_SECTIONS[name]):
+            raise TypeError(f"not a design section: {name}")  # pragma: no cover - programming error
+    when = created_utc or utc_now()
+    prov = {name: SectionProvenance(command=command, created_utc=when, tool_version=tool_version)
+            for name in sections}
+    return GainFile(schema=GAIN_SCHEMA, tool_version=tool_version, plant_sha256=loaded.sha256,
+                    plant_source=loaded.source, plant=loaded.plant,
+                    sections={n: sections[n] for n in DESIGN_SECTIONS if n in sections},
+                    section_provenance=prov)
+
+
+def write_gainfile(path: str | Path, gf: GainFile) -> None:
+    """Write a whole gain file atomically."""
+    write_bytes_atomic(path, gf.dumps().encode("utf-8"))
+
+
 def hydraulic_section_from_design(design: Any, plant: Plant) -> HydraulicSection:
     """The [hydraulic] section of a :class:`~umbilical_design.hydraulic.three_state.ThreeStateDesign`."""
     s = design.servo
@@ -356,7 +397,8 @@ def adaptive_section_from_run(run: Any) -> AdaptiveSection:
         gamma1=p.gamma1, gamma2=p.gamma2, stiffness_min=p.stiffness_min, stiffness_max=p.stiffness_max,
         contact_gate_n=p.contact_gate_n, freeze_out_of_contact=p.freeze_out_of_contact,
         k_e_initial=s.k_e_initial, x_e_initial=s.x_e_initial, desired_force_n=s.f_r_n, origin=ORIGIN,
-        control_period_s=run.model.dt_s, scenario=s.name, servo=run.model.servo_name,
+        control_period_s=run.model.dt_s, scenario=s.name, scenario_k_e_n_per_m=s.k_e_n_per_m,
+        scenario_x_e_m=s.x_e_m, duration_s=s.duration_s, servo=run.model.servo_name,
         final_force_n=m.final_force_n, settling_time_s=float(m.settling_time_s),
         lyapunov_initial=run.lyapunov_initial, lyapunov_final=run.lyapunov_final)
 
@@ -364,4 +406,5 @@ def adaptive_section_from_run(run: Any) -> AdaptiveSection:
 __all__ = ["GAIN_SCHEMA", "AdaptiveSection", "GainFile", "HydraulicSection", "ImpedanceSection",
            "SectionProvenance", "load_gainfile", "adaptive_section_from_run",
            "parse_gainfile_bytes", "gainfile_from_dict", "update_section",
-           "hydraulic_section_from_design", "impedance_section_from_check"]
+           "hydraulic_section_from_design", "impedance_section_from_check", "build_gainfile",
+           "write_gainfile"]

@@ -202,6 +202,42 @@ class SimulationDefaults:
         check_bounds(self, "simulation.")
 
 
+@dataclass(frozen=True, kw_only=True)
+class Limits:
+    """Operating limits of the docking (paper §4.6, §5.3): what the runtime's phases enforce."""
+
+    contact_force_limit_n: float = param(unit="N", doc="contact force magnitude that triggers the safe stop", gt=0)
+    approach_speed_max_m_s: float = param(unit="m/s", doc="peak speed of the quintic approach (eq. 87)", gt=0)
+    approach_accel_max_m_s2: float = param(unit="m/s^2", doc="peak acceleration of the quintic approach", gt=0)
+    tracking_error_far_m: float = param(unit="m", doc="y, z error below which the approach moves forward (10 mm)", gt=0)
+    tracking_error_near_m: float = param(unit="m", doc="allowed y, z error within near_distance_m (7 mm)", gt=0)
+    near_distance_m: float = param(unit="m", doc="distance to the port below which the near threshold applies (150 mm)", gt=0)
+    relative_speed_max_m_s: float = param(unit="m/s", doc="port speed relative to the connector above which docking stops", gt=0)
+    vision_timeout_s: float = param(unit="s", doc="vision silence that triggers the safe stop", gt=0)
+    stroke_margin_m: float = param(unit="m", doc="distance from either stroke end that triggers the safe stop", ge=0)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "limits.")
+        if self.tracking_error_near_m > self.tracking_error_far_m:
+            raise ParameterError("limits.tracking_error_near_m", self.tracking_error_near_m,
+                                 f"must not exceed limits.tracking_error_far_m = {self.tracking_error_far_m:g} m")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Rates:
+    """Loop rates of the overall control scheme (paper §4.6, Fig. 17)."""
+
+    servo_hz: float = param(unit="Hz", doc="position loop per actuator (LVDT)", gt=0, le=1e5)
+    force_hz: float = param(unit="Hz", doc="force loop (6-axis force sensor)", gt=0, le=1e5)
+    vision_hz: float = param(unit="Hz", doc="vision and laser ranging", gt=0, le=1e5)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "rates.")
+        if not self.servo_hz >= self.force_hz >= self.vision_hz:
+            raise ParameterError("rates.force_hz", self.force_hz,
+                                 f"must lie between rates.vision_hz = {self.vision_hz:g} and rates.servo_hz = {self.servo_hz:g}")
+
+
 _SECTIONS: dict[str, type] = {
     "cylinder": Cylinder,
     "fluid": Fluid,
@@ -213,6 +249,8 @@ _SECTIONS: dict[str, type] = {
     "impedance": ImpedanceTargets,
     "adaptive": AdaptiveParams,
     "simulation": SimulationDefaults,
+    "limits": Limits,
+    "rates": Rates,
 }
 
 
@@ -232,6 +270,8 @@ class Plant:
     impedance: ImpedanceTargets
     adaptive: AdaptiveParams
     simulation: SimulationDefaults
+    limits: Limits
+    rates: Rates
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):
@@ -240,6 +280,12 @@ class Plant:
                 raise ParameterError(f"impedance.stiffness_estimate_error[{i}]", self.impedance.stiffness_estimate_error[i],
                                      f"must be smaller in size than environment.stiffness_nominal[{i}] = {nom:g} ({axis}): "
                                      "the estimate k_e - dk_e must stay > 0")
+        if self.limits.approach_speed_max_m_s > self.cylinder.max_speed_m_s:
+            raise ParameterError("limits.approach_speed_max_m_s", self.limits.approach_speed_max_m_s,
+                                 f"must not exceed cylinder.max_speed_m_s = {self.cylinder.max_speed_m_s:g} m/s")
+        if self.limits.contact_force_limit_n <= self.impedance.desired_force[0]:
+            raise ParameterError("limits.contact_force_limit_n", self.limits.contact_force_limit_n,
+                                 f"must exceed impedance.desired_force[0] = {self.impedance.desired_force[0]:g} N")
         if self.valve.rated_pressure_drop_pa > self.supply.supply_pressure_pa - self.supply.return_pressure_pa + 1e-9:
             raise ParameterError("valve.rated_pressure_drop_pa", self.valve.rated_pressure_drop_pa,
                                  f"must not exceed p_s - p_r = {self.supply.supply_pressure_pa - self.supply.return_pressure_pa:g} Pa")

@@ -120,16 +120,28 @@ def test_ideal_contact_check_agrees_with_direct_simulation(k_e, zeta, b_e, m_e):
 def test_hydraulic_contact_check_agrees_with_direct_simulation(k_e, zeta):
     servo = st.ServoTF.butterworth3(278.05)
     b_d = zeta * 2 * math.sqrt(M_D * K_D)
-    r = st.contact_servo(servo, M_D, b_d, K_D, k_e)
-    dt_check = r.t_s[1] - r.t_s[0]
-    # the first quarter of the check's horizon holds every loss of contact (the first swings)
-    t, p = st.simulate_contact_step(M_D, b_d, K_D, k_e, servo=servo, dt=dt_check / 10, t_end=r.t_s[-1] / 4)
+    r = st.contact_servo(servo, M_D, b_d, K_D, k_e, with_series=True)
+    num, den = st.servo_contact_tf(servo, M_D, b_d, K_D, k_e)
+    fastest = float(np.max(np.abs(np.roots(den).real)))
+    dt_check = 15.0 / (600 * fastest)   # the finest spacing of the grid that brackets extrema
+    # the first swings hold every loss of contact: simulate 40 contact periods at a tenth of it
+    t_end = min(r.t_s[-1], 40 * 2 * math.pi / math.sqrt((K_D + k_e) / M_D))
+    t, p = st.simulate_contact_step(M_D, b_d, K_D, k_e, servo=servo, dt=dt_check / 10, t_end=t_end)
     lost_sim = p[-1] < 0
     assert lost_sim == (r.min_penetration < -st.CONTACT_TOLERANCE)
     # the two responses agree while in contact (the exact response evaluated at the same times)
     n = len(t) if not lost_sim else len(t) - 1
     exact = lti.tf_step_response(*st.servo_contact_tf(servo, M_D, b_d, K_D, k_e), t[:n])
     np.testing.assert_allclose(p[:n], exact, atol=1e-8)
+    if not lost_sim:
+        # and the check's exact margin (least p after the first swing) is the simulated one
+        final = float(np.polyval(num, 0.0) / np.polyval(den, 0.0))
+        half = int(np.argmax(p >= 0.5 * final))
+        d = np.diff(p[half:])
+        turns = np.nonzero(np.sign(d[:-1]) != np.sign(d[1:]))[0]
+        sim_margin = float(np.min(p[half + turns[0] + 1:])) if len(turns) else final
+        # the check's minimum includes the limit t -> inf, beyond the simulated span
+        assert min(sim_margin, final) == pytest.approx(r.min_penetration, abs=1e-6)
 
 
 def test_hydraulic_servo_is_stricter_than_ideal_at_high_stiffness():

@@ -87,9 +87,12 @@ def ziegler_nichols_pid(servo: ServoModel) -> PidDesign:
     poles = sort_poles(np.roots(den))
     stable = bool(np.all(poles.real < 0))
     bw = lti.bandwidth_of(lambda w: lti.tf_freq_response(num, den, w))
-    t = np.linspace(0.0, step_horizon_s(poles), 40001)
-    y = lti.tf_step_response(num, den, t)
-    m = lti.step_metrics(t, y, 1.0)
+    modal = lti.ModalStep.from_tf(num, den)
+    if modal is not None:
+        m = modal.metrics()
+    else:  # pragma: no cover - repeated poles: sampled figures
+        t = np.linspace(0.0, step_horizon_s(poles), 40001)
+        m = lti.step_metrics(t, lti.tf_step_response(num, den, t), 1.0)
     return PidDesign(rule="Ziegler-Nichols ultimate gain: Kp = 0.6 Ku, Ti = Tu/2, Td = Tu/8, N = 10",
                      kp=kp, ki=ki, kd=kd, tf_s=tf_s, ultimate_gain_v_per_m=ku,
                      ultimate_period_s=tu, poles=poles, stable=stable, bandwidth_rad_s=bw,

@@ -170,13 +170,16 @@ def min_damping(poles: npt.NDArray[np.complex128]) -> float:
     return float(np.min(-poles.real / np.abs(poles)))
 
 
-def _peak_command_v(servo: ServoModel, gains: tuple[float, float, float], poles,
-                    reference_step_m: float, samples: int) -> float:
+def _peak_command_v(servo: ServoModel, gains: tuple[float, float, float], reference_step_m: float) -> float:
+    """Largest |u| [V] over the step response for a reference step (exact extrema)."""
     a, b, _, _ = closed_loop_matrices(servo, gains)
-    t = np.linspace(0.0, step_horizon_s(poles), samples)
     # valve command u = k_df r - K_f g for a step r: output matrix -K_f, feedthrough k_df
-    u = lti.step_response(a, b, -np.array([gains]), np.array([[gains[0]]]), t)
-    return float(np.max(np.abs(u))) * reference_step_m
+    c, d = -np.array([gains]), np.array([[gains[0]]])
+    m = lti.ModalStep.from_ss(a, b, c, d)
+    if m is None:  # pragma: no cover - defective closed loop (repeated poles)
+        t = np.linspace(0.0, step_horizon_s(np.linalg.eigvals(a)), 20001)
+        return float(np.max(np.abs(lti.step_response(a, b, c, d, t)))) * reference_step_m
+    return max(abs(m.maximum()), abs(m.minimum())) * reference_step_m
 
 
 def place_three_state(servo: ServoModel, *, omega_nc_rad_s: float,
@@ -196,10 +199,13 @@ def place_three_state(servo: ServoModel, *, omega_nc_rad_s: float,
     a2, a1, a0 = (-a[2, 2], -a[2, 1], -a[2, 0])  # companion form: last row is -[a0, a1, a2]
     stable = lti.routh_third_order(a2, a1, a0)
     bw = lti.bandwidth(a, b, c, d)
-    t = np.linspace(0.0, step_horizon_s(poles), 20001)
-    y = lti.step_response(a, b, c, d, t)
-    metrics = lti.step_metrics(t, y, 1.0)
-    peak_u = _peak_command_v(servo, gains, poles, limits.reference_step_m, 20001)
+    modal = lti.ModalStep.from_ss(a, b, c, d)
+    if modal is not None:
+        metrics = modal.metrics()
+    else:  # pragma: no cover - defective closed loop (repeated poles): sampled figures
+        t = np.linspace(0.0, step_horizon_s(poles), 20001)
+        metrics = lti.step_metrics(t, lti.step_response(a, b, c, d, t), 1.0)
+    peak_u = _peak_command_v(servo, gains, limits.reference_step_m)
     vl_poles = sort_poles(np.linalg.eigvals(valve_loop_matrix(
         servo, gains, valve_natural_frequency_rad_s=limits.valve_natural_frequency_rad_s,
         valve_damping_ratio=limits.valve_damping_ratio)))
@@ -256,10 +262,7 @@ def max_feasible_omega_nc(servo: ServoModel, limits: RigLimits) -> tuple[float, 
         return min_damping(p) >= limits.min_valve_loop_damping
 
     def command_ok(w: float) -> bool:
-        g = three_state_gains(servo, w)
-        a, _, _, _ = closed_loop_matrices(servo, g)
-        return _peak_command_v(servo, g, np.linalg.eigvals(a), limits.reference_step_m,
-                               4001) <= limits.input_max_v
+        return _peak_command_v(servo, three_state_gains(servo, w), limits.reference_step_m) <= limits.input_max_v
 
     def largest(ok) -> float:
         # top of the feasible set: a log grid from 0.05 omega_h finds the largest feasible

@@ -14,8 +14,7 @@ from . import force_error as fe
 from . import stability as st
 
 DENSE_POINTS = 2001      # k_e samples for the closed-form verdicts (exact per sample)
-SERVO_POINTS = 25        # k_e samples for the hydraulic-servo contact check
-SERVO_SAMPLES = 20001    # time samples of each hydraulic step response
+SERVO_POINTS = 9         # k_e samples (log-spaced, both ends) for the hydraulic-servo contact check
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -100,12 +99,12 @@ def _ke_grid(spec: AxisImpedance, n: int) -> np.ndarray:
 
 
 def hydraulic_contact(spec: AxisImpedance, servo: st.ServoTF, b_d: float | None = None, *,
-                      points: int = SERVO_POINTS, samples: int = SERVO_SAMPLES) -> tuple[float, float]:
+                      points: int = SERVO_POINTS) -> tuple[float, float]:
     """(worst min penetration ratio, its k_e) over the range through the servo; -inf if unstable."""
     b = spec.b_d if b_d is None else b_d
     worst, worst_ke = math.inf, spec.k_e_max
     for ke in _ke_grid(spec, points):
-        r = st.contact_servo(servo, spec.m_d, b, spec.k_d, float(ke), spec.b_e, spec.m_e, samples=samples)
+        r = st.contact_servo(servo, spec.m_d, b, spec.k_d, float(ke), spec.b_e, spec.m_e)
         if r.min_penetration < worst:
             worst, worst_ke = r.min_penetration, float(ke)
     return worst, worst_ke
@@ -120,7 +119,8 @@ def check_axis(spec: AxisImpedance, servo: st.ServoTF | None, *, check_ideal: bo
     bound_ok = z >= bound
     fm = st.frequency_margin(spec.m_d, spec.b_d, spec.k_d, ke, spec.b_e, spec.m_e)
     i_f = int(np.argmin(fm))
-    _, re = st.real_part_on_grid(spec.m_d, spec.b_d, spec.k_d, ke[:: max(1, len(ke) // 200)], spec.b_e, spec.m_e)
+    # the grid figure min_real_part (informative; the verdict is the exact margin): 51 environments
+    _, re = st.real_part_on_grid(spec.m_d, spec.b_d, spec.k_d, ke[:: max(1, (len(ke) - 1) // 50)], spec.b_e, spec.m_e)
     min_re = float(np.min(re))
     cm = st.contact_min_ideal(spec.m_d, spec.b_d, spec.k_d, ke, spec.b_e, spec.m_e)
     i_c = int(np.argmin(cm))
@@ -183,8 +183,8 @@ def smallest_damping(spec: AxisImpedance, servo: st.ServoTF | None, *, check_ide
     def ideal_ok(b):
         return bool(np.all(st.contact_min_ideal(spec.m_d, b, spec.k_d, ke, spec.b_e, spec.m_e) >= -st.CONTACT_TOLERANCE))
 
-    def hyd_ok(b):
-        return hydraulic_contact(spec, servo, b, points=13, samples=6001)[0] >= -st.CONTACT_TOLERANCE
+    def hyd_ok(b):  # the very check check_axis makes, so the suggestion passes it
+        return hydraulic_contact(spec, servo, b)[0] >= -st.CONTACT_TOLERANCE
 
     checks = [freq_ok] + ([ideal_ok] if check_ideal else []) + ([hyd_ok] if servo is not None else [])
     lo = b_bound
@@ -311,7 +311,7 @@ def stability_map(spec: AxisImpedance, servo: st.ServoTF | None, *, n: int = 300
     if servo is not None:
         for i, k in enumerate(kappa_s):
             def ok(b, k=k):
-                r = st.contact_servo(servo, spec.m_d, b, spec.k_d, k * spec.k_d, spec.b_e, spec.m_e, samples=4001)
+                r = st.contact_servo(servo, spec.m_d, b, spec.k_d, k * spec.k_d, spec.b_e, spec.m_e)
                 return r.stable and r.min_penetration >= -st.CONTACT_TOLERANCE
             top = scale
             while not ok(top) and top < 1e4 * scale:

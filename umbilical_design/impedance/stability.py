@@ -199,9 +199,12 @@ def servo_contact_tf(servo: ServoTF, m_d: float, b_d: float, k_d: float, k_e: fl
     """H(s) = G_p G_d / (G_d + G_p G_e) = N_p G_d / (G_d D_p + N_p G_e)."""
     gd = np.array([m_d, b_d, k_d])
     ge = np.array([m_e, b_e, k_e])
-    num = np.polymul(servo.num, gd)
-    den = np.polyadd(np.polymul(gd, servo.den), np.polymul(servo.num, ge))
-    return num, den
+    num = np.convolve(servo.num, gd)
+    a, b = np.convolve(gd, servo.den), np.convolve(servo.num, ge)
+    den = np.zeros(max(len(a), len(b)))
+    den[len(den) - len(a):] += a
+    den[len(den) - len(b):] += b
+    return num, np.trim_zeros(den, "f")
 
 
 @dataclass(frozen=True)
@@ -210,31 +213,45 @@ class ServoContact:
 
     stable: bool
     min_penetration: float
-    """least p(t)/dx once p has reached half its final value (negative: contact lost); a dip
-    below zero before then is reported instead."""
+    """least p(t)/dx after the first swing (negative: contact lost); see :func:`contact_servo`."""
     t_s: Array
     penetration: Array
 
 
 def contact_servo(servo: ServoTF, m_d: float, b_d: float, k_d: float, k_e: float,
-                  b_e: float = 0.0, m_e: float = 0.0, samples: int = 20001) -> ServoContact:
-    """Step of x_d into the surface through a real servo: exact step response on a grid."""
+                  b_e: float = 0.0, m_e: float = 0.0, *, with_series: bool = False) -> ServoContact:
+    """Step of x_d into the surface through a real servo, from the closed-form step response.
+
+    p starts at 0 and rises (the servo is strictly proper). The margin is the least p(t) after
+    the first swing (the first extremum past half the final value), found exactly at the
+    response's extrema -- p(inf) if the approach is monotone; a dip below zero before then is
+    reported instead. ``with_series`` also returns p(t) on a grid.
+    """
     num, den = servo_contact_tf(servo, m_d, b_d, k_d, k_e, b_e, m_e)
     poles = np.roots(den)
     if not np.all(poles.real < 0):
         return ServoContact(False, -math.inf, np.zeros(0), np.zeros(0))
-    t_end = 12.0 / float(np.min(-poles.real))
-    fastest = float(np.max(np.abs(poles)))
-    t_end = min(t_end, 2e4 / fastest * 50)  # a horizon the grid can still resolve
-    t = np.linspace(0.0, t_end, samples)
-    y = lti.tf_step_response(num, den, t)
-    # p starts at 0 and rises (the servo is strictly proper): the margin is the least p after
-    # it first reaches half its final value; any dip below zero before that counts as well
-    final = float(np.polyval(num, 0.0) / np.polyval(den, 0.0))
-    reached = np.nonzero(y >= 0.5 * final)[0]
-    i = int(reached[0]) if len(reached) else len(y) - 1
-    early = float(np.min(y[: i + 1]))
-    late = float(np.min(y[i:]))
+    modal = lti.ModalStep.from_tf(num, den, poles)
+    if modal is None:  # pragma: no cover - repeated poles: a fine sampled grid
+        t = np.linspace(0.0, 12.0 / float(np.min(-poles.real)), 40001)
+        y = lti.tf_step_response(num, den, t)
+        final = float(np.polyval(num, 0.0) / np.polyval(den, 0.0))
+        i = int(np.argmax(y >= 0.5 * final))
+        early, late = float(np.min(y[: i + 1])), float(np.min(y[i:]))
+        return ServoContact(True, late if early >= -CONTACT_TOLERANCE else early, t, y)
+    t_grid, y_grid, _ = modal._samples()
+    above = np.nonzero(y_grid >= 0.5 * modal.y_inf)[0]
+    t_half = float(t_grid[above[0]]) if len(above) else modal.horizon()  # first sample past half
+    early = modal.minimum(0.0, t_half)
+    times, _ = modal.extrema()
+    swing = times[times > t_half]
+    # after the first swing (the first extremum past half the final value) p may fall back
+    # towards the surface; a monotone approach to the final value keeps p >= p(inf)
+    late = modal.minimum(float(swing[0])) if len(swing) else modal.y_inf
+    t = y = np.zeros(0)
+    if with_series:
+        t = modal.grid()
+        y = modal(t)
     return ServoContact(True, late if early >= -CONTACT_TOLERANCE else early, t, y)
 
 
