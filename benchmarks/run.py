@@ -40,12 +40,20 @@ def time_command(argv: list[str], repeats: int) -> dict[str, float]:
     return {"median_s": statistics.median(times), "best_s": min(times), "runs": repeats}
 
 
-def command_benchmarks(repeats: int) -> list[dict]:
+def command_benchmarks(repeats: int, tmp: Path) -> list[dict]:
     cli = _cli()
+    example = HERE.parent / "examples" / "gains.toml"
+    many = []
+    for i in range(100):
+        p = tmp / f"gains_{i:03d}.toml"
+        p.write_bytes(example.read_bytes())
+        many.append(str(p))
     cases = [
         ("python -c pass (baseline)", [sys.executable, "-c", "pass"], None),
         ("umbilical-design --help", cli + ["--help"], 0.080),
         ("umbilical-design place-poles --json", cli + ["place-poles", "--json"], 0.500),
+        ("check-gains examples/gains.toml", cli + ["check-gains", str(example)], 0.250),
+        ("check-gains on 100 files", cli + ["check-gains", *many], 2.0),
     ]
     rows = []
     base = None
@@ -185,7 +193,10 @@ def main() -> int:
     ap.add_argument("--json", action="store_true", help="print JSON")
     args = ap.parse_args()
     repeats = 5 if args.quick else 15
-    rows = command_benchmarks(repeats)
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = command_benchmarks(repeats, Path(tmp))
     imp = impedance_benchmarks(3 if args.quick else 7)
     ada = adaptive_benchmarks(3 if args.quick else 9)
     if args.json:

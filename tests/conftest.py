@@ -44,3 +44,17 @@ def paper_run(plant):
     x = plant.impedance
     return run_adaptive(SCENARIOS["paper"], m_d=x.mass[0], b_d=x.damping[0], k_d=x.stiffness[0], servo=servo,
                         adaptive=plant.adaptive, dt_s=1e-3, seed=0, force_noise_n=0.0, position_noise_m=0.0)
+
+
+@pytest.fixture(scope="session")
+def designed(tmp_path_factory):
+    """A complete gain file from `design` on the shipped rig: (path, parsed TOML dict)."""
+    from umbilical_design.design import run_design
+    from umbilical_design.gainfile import write_gainfile
+    from umbilical_design.plant import load_plant
+
+    result = run_design(load_plant(None), command="umbilical-design design", tool_version="0.1.0",
+                        created_utc="2026-01-01T00:00:00Z")
+    path = tmp_path_factory.mktemp("designed") / "gains.toml"
+    write_gainfile(path, result.gainfile)
+    return path, tomllib.loads(path.read_text())

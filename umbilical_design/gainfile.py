@@ -123,6 +123,13 @@ class AdaptiveSection:
     scenario_x_e_m: float = param(unit="m", doc="true x_e of the scenario (from the origin)")
     duration_s: float = param(unit="s", doc="simulated time", gt=0)
     servo: str = param(unit="", doc="servo model simulated", kind=str, choices=("ideal", "hydraulic"))
+    impedance_m_d: float = param(unit="kg", doc="x-axis m_d of the simulated loop", gt=0)
+    impedance_b_d: float = param(unit="N s/m", doc="x-axis b_d of the simulated loop", ge=0)
+    impedance_k_d: float = param(unit="N/m", doc="x-axis k_d of the simulated loop", gt=0)
+    force_noise_n: float = param(unit="N", doc="force-sensor noise simulated", ge=0)
+    position_noise_m: float = param(unit="m", doc="position noise simulated", ge=0)
+    seed: int = param(unit="", doc="noise seed", kind=int, ge=0)
+    inputs_sha256: str = param(unit="", doc="SHA-256 of every input of the simulation (binds the evidence below to them)", kind=str)
     final_force_n: float = param(unit="N", doc="contact force at the end of the simulation")
     settling_time_s: float = param(unit="s", doc="time to within 1 % of f_r", ge=0)
     lyapunov_initial: float = param(unit="N^2 s", doc="V(0)", ge=0)
@@ -388,23 +395,45 @@ def impedance_section_from_check(check: Any) -> ImpedanceSection:
 
 
 
+ADAPTIVE_EVIDENCE = ("final_force_n", "settling_time_s", "lyapunov_initial", "lyapunov_final", "inputs_sha256")
+
+
+def adaptive_inputs_digest(fields: dict[str, Any], servo_coefficients: tuple[list[float], list[float]] | None) -> str:
+    """SHA-256 of the simulation's inputs: every [adaptive] field but the evidence, and the
+    servo's transfer-function coefficients (None: ideal servo). Floats enter by ``repr``, so the
+    digest is exact and stable."""
+    import hashlib
+    import json
+
+    doc = {k: (repr(v) if isinstance(v, float) else v) for k, v in sorted(fields.items())
+           if k not in ADAPTIVE_EVIDENCE}
+    doc["servo_coefficients"] = None if servo_coefficients is None else \
+        [[repr(float(x)) for x in servo_coefficients[0]], [repr(float(x)) for x in servo_coefficients[1]]]
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+
 def adaptive_section_from_run(run: Any) -> AdaptiveSection:
     """The [adaptive] section of a settled :class:`~umbilical_design.sim.adaptive_job.AdaptiveRun`."""
     p, s, m = run.model.adaptive, run.scenario, run.metrics
     from .sim.adaptive_job import ORIGIN
 
-    return AdaptiveSection(
+    fields = dict(
         gamma1=p.gamma1, gamma2=p.gamma2, stiffness_min=p.stiffness_min, stiffness_max=p.stiffness_max,
         contact_gate_n=p.contact_gate_n, freeze_out_of_contact=p.freeze_out_of_contact,
         k_e_initial=s.k_e_initial, x_e_initial=s.x_e_initial, desired_force_n=s.f_r_n, origin=ORIGIN,
         control_period_s=run.model.dt_s, scenario=s.name, scenario_k_e_n_per_m=s.k_e_n_per_m,
         scenario_x_e_m=s.x_e_m, duration_s=s.duration_s, servo=run.model.servo_name,
+        impedance_m_d=run.model.m_d, impedance_b_d=run.model.b_d, impedance_k_d=run.model.k_d,
+        force_noise_n=run.force_noise_n, position_noise_m=run.position_noise_m, seed=run.seed,
         final_force_n=m.final_force_n, settling_time_s=float(m.settling_time_s),
         lyapunov_initial=run.lyapunov_initial, lyapunov_final=run.lyapunov_final)
+    servo = run.model.servo
+    coeffs = None if servo is None else (list(servo.num), list(servo.den))
+    return AdaptiveSection(**fields, inputs_sha256=adaptive_inputs_digest(fields, coeffs))
 
 
 __all__ = ["GAIN_SCHEMA", "AdaptiveSection", "GainFile", "HydraulicSection", "ImpedanceSection",
            "SectionProvenance", "load_gainfile", "adaptive_section_from_run",
            "parse_gainfile_bytes", "gainfile_from_dict", "update_section",
            "hydraulic_section_from_design", "impedance_section_from_check", "build_gainfile",
-           "write_gainfile"]
+           "write_gainfile", "adaptive_inputs_digest"]

@@ -18,8 +18,57 @@ from pathlib import Path
 from typing import Any
 
 from .errors import GainFileError, ParameterError
-from .gainfile import DESIGN_SECTIONS, GainFile, load_gainfile
+from .gainfile import DESIGN_SECTIONS, GainFile
 from .plant import AXES, Plant, parse_plant_bytes
+
+NOT_REVERIFIED = {
+    # field (prefix) -> why check-gains does not hold it to a recomputation
+    "provenance": "who wrote the file and when; the plant file's SHA-256 is checked with --plant",
+    "plant.rig": "a name", "plant.description": "a description",
+    "plant.design.omega_nc_ratio": "the default request for new designs; the stored omega_nc is checked",
+    "plant.design.cylinder_model": "the default for new designs; [hydraulic] states the model it used",
+    "plant.compensation.enabled": "the default for new designs; [hydraulic] states whether it compensated",
+    "plant.impedance.mass": "the impedance a new design starts from; [impedance] holds the proven one",
+    "plant.impedance.damping": "as above", "plant.impedance.stiffness": "as above",
+    "plant.impedance.position_estimate_error": "feeds the force-error figures only",
+    "plant.impedance.stiffness_estimate_error": "feeds the force-error figures only",
+    "plant.impedance.suggest_margin": "a design option", "plant.environment.stiffness_nominal": "force-error figures only",
+    "plant.adaptive": "defaults for new simulations; [adaptive] holds the proven estimator",
+    "plant.simulation": "simulation defaults",
+    "plant.cylinder.retracted_length_m": "geometry for the kinematics (the plant loader checks its consistency)",
+    "plant.cylinder.extended_length_m": "as above", "plant.cylinder.cushion_length_m": "as above",
+    "plant.cylinder.max_speed_m_s": "held as an upper bound of limits.approach_speed_max_m_s only",
+    "plant.valve.discharge_coefficient": "cancels out of k_sh (the rated flow fixes C_d w)",
+    "plant.valve.spool_stroke_m": "cancels out of k_sh (k_sv k_q = rated flow sqrt(p_s/dp) / u_max)",
+    "plant.valve.flow_pressure_coefficient_m3_per_s_pa": "not in the compensated model's zeta_h",
+    "plant.supply.return_pressure_pa": "not in the linear model",
+    "plant.fluid.density_kg_per_m3": "cancels out of k_sh (the rated flow fixes the orifice)",
+    "impedance.suggested": "how b_d was chosen", "impedance.suggest_margin": "how b_d was chosen",
+    "adaptive.origin": "a statement", "adaptive.scenario": "a name", "adaptive.servo": "a name",
+    "adaptive.control_period_s": "the simulation's period; the rig's force-loop rate is checked instead",
+    "adaptive.contact_gate_n": "any value >= 0 is a legal gate", "adaptive.freeze_out_of_contact": "configurable",
+}
+"""What check-gains reads but does not hold to a recomputation."""
+
+BOUNDED = {
+    # field (prefix) -> the bound it is held to (a change inside the bound passes)
+    "plant.cylinder.max_speed_m_s": ">= limits.approach_speed_max_m_s",
+    "plant.environment.stiffness_min": "inside the range [impedance] and [adaptive] were proven for",
+    "plant.environment.stiffness_max": "as above",
+    "impedance.stiffness_min": "<= the plant's range (the verdicts are recomputed over it)",
+    "impedance.stiffness_max": ">= the plant's range (the verdicts are recomputed over it)",
+    "adaptive.stiffness_min": "<= the x-axis environment range", "adaptive.stiffness_max": ">= it",
+    "adaptive.final_force_n": "simulation evidence: within 1 % of f_r, not re-simulated",
+    "adaptive.settling_time_s": "simulation evidence: within the duration, not re-simulated",
+    "adaptive.duration_s": "simulation evidence: bounds the settling time",
+    "adaptive.lyapunov_final": "simulation evidence: <= V(0), not re-simulated",
+    "plant.design.min_valve_loop_damping": "a requirement: the recomputed damping must meet it",
+    "plant.design.max_valve_bandwidth_fraction": "a requirement: omega_nc must stay below it",
+    "plant.valve.natural_frequency_hz": "enters only the valve-loop damping, recomputed and held to its requirement",
+    "plant.valve.damping_ratio": "as above",
+}
+"""What check-gains holds to a bound rather than an equality. The fuzz tests use both lists:
+a mutated file may pass only by changing fields named in them."""
 
 REL = 1e-9          # stored numbers re-derived by the same closed form
 REL_EVIDENCE = 1e-6  # stored figures re-derived by a numerical procedure
@@ -83,8 +132,11 @@ def _hydraulic(gf: GainFile, c: _Checks):
           f"Routh-Hurwitz with the stored gains: a2 = {a2:.6g} > 0, a0 = {a0:.6g} > 0, "
           f"a2 a1 - a0 = {a2 * a1 - a0:.6g} > 0" + ("" if stable else ": UNSTABLE"))
     poles = np.linalg.eigvals(a)
+    c.add("hydraulic.routh_evidence", h.routh_stable == stable, h.routh_stable, stable,
+          "stored Routh verdict agrees" if h.routh_stable == stable else
+          f"stored routh_stable = {h.routh_stable} but the recomputation gives {stable}: stale or edited by hand")
     stored_poles = np.array(h.poles_re) + 1j * np.array(h.poles_im)
-    match = all(np.min(np.abs(stored_poles - p)) <= 1e-6 * h.omega_nc_rad_s for p in poles)
+    match = all(np.min(np.abs(stored_poles - p)) <= 1e-9 * h.omega_nc_rad_s for p in poles)
     c.add("hydraulic.poles", match, [[float(p.real), float(p.imag)] for p in poles],
           [[float(p.real), float(p.imag)] for p in stored_poles],
           "stored poles equal eig(A - B K_f)" if match else "stored poles differ from eig(A - B K_f): stale or edited")
@@ -129,8 +181,8 @@ def _impedance(gf: GainFile, c: _Checks) -> None:
     for i, axis in enumerate(AXES):
         covers = (imp.stiffness_min[i] <= env.stiffness_min[i] * (1 + REL)
                   and imp.stiffness_max[i] >= env.stiffness_max[i] * (1 - REL)
-                  and _close(imp.environment_damping[i], env.damping[i], REL, 1e-12)
-                  and _close(imp.environment_mass[i], env.mass[i], REL, 1e-12))
+                  and _close(imp.environment_damping[i], env.damping[i], REL)
+                  and _close(imp.environment_mass[i], env.mass[i], REL))
         if not covers:
             c.add(f"impedance.range[{axis}]", False, [imp.stiffness_min[i], imp.stiffness_max[i]],
                   [env.stiffness_min[i], env.stiffness_max[i]],
@@ -139,7 +191,7 @@ def _impedance(gf: GainFile, c: _Checks) -> None:
                   f"[{env.stiffness_min[i]:g}, {env.stiffness_max[i]:g}] (b_e = {env.damping[i]:g}, m_e = {env.mass[i]:g})")
     if not any(ch.name.startswith("impedance.range") for ch in c.items):
         c.add("impedance.range", True, "covers", "plant environment", "the proven range covers the plant's environment")
-    force_ok = all(_close(a, b, REL, 1e-12) for a, b in zip(imp.desired_force, plant.impedance.desired_force))
+    force_ok = all(_close(a, b, REL) for a, b in zip(imp.desired_force, plant.impedance.desired_force))
     c.add("impedance.desired_force", force_ok, list(imp.desired_force), list(plant.impedance.desired_force),
           "f_r per axis matches the plant file" if force_ok else "f_r per axis differs from the plant file")
     h = gf.hydraulic
@@ -201,6 +253,30 @@ def _adaptive(gf: GainFile, c: _Checks) -> None:
         c.add("adaptive.discrete_stability", dt <= limit, dt, limit,
               f"estimator period 1/force_hz = {dt:g} s; V cannot rise in contact for dt <= 2/(gamma1 x^2 + gamma2) "
               f"= {limit:.4g} s with |x| up to the stroke {x_max:g} m")
+    imp = gf.impedance
+    if imp is not None:
+        same = (_close(a.impedance_m_d, imp.mass[0], REL) and _close(a.impedance_b_d, imp.damping[0], REL)
+                and _close(a.impedance_k_d, imp.stiffness[0], REL))
+        c.add("adaptive.impedance", same, [a.impedance_m_d, a.impedance_b_d, a.impedance_k_d],
+              [imp.mass[0], imp.damping[0], imp.stiffness[0]],
+              "simulated with the x-axis impedance of [impedance]" if same else
+              "simulated with an impedance other than [impedance]'s x axis: rerun simulate-adaptive --write")
+    coeffs = None
+    h = gf.hydraulic
+    if a.servo == "hydraulic" and h is not None:
+        from .impedance.stability import ServoTF
+
+        tf = ServoTF.three_state(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af)
+        coeffs = (list(tf.num), list(tf.den))
+    from dataclasses import asdict
+
+    from .gainfile import adaptive_inputs_digest
+
+    digest = adaptive_inputs_digest(asdict(a), coeffs)
+    c.add("adaptive.inputs", digest == a.inputs_sha256, digest[:16], a.inputs_sha256[:16],
+          "the simulation evidence was made with exactly these inputs" if digest == a.inputs_sha256 else
+          "an input of the proving simulation (a gain, bound, estimate, impedance or servo gain) differs from "
+          "what was simulated: the evidence is stale or was edited by hand; rerun the design")
     v0 = lyapunov(a.k_e_initial, a.k_e_initial * a.x_e_initial, a.scenario_k_e_n_per_m, a.scenario_x_e_m,
                   a.gamma1, a.gamma2)
     c.evidence("adaptive.evidence", [("lyapunov_initial", a.lyapunov_initial, v0)], REL)
@@ -328,6 +404,25 @@ def _short(v: Any) -> str:
     return str(v)
 
 
+def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None = None) -> FileReport:
+    """Check one gain file's bytes; never raises for bad content."""
+    from .gainfile import parse_gainfile_bytes
+
+    try:
+        gf = parse_gainfile_bytes(data, path=path)
+    except GainFileError as exc:
+        return FileReport(path=path, error=str(exc))
+    try:
+        import numpy as np
+
+        with np.errstate(all="ignore"):
+            checks = verify_gainfile(gf, plant_file=plant_file)
+    except (ValueError, ArithmeticError, np_errors()) as exc:  # numbers that break a formula
+        return FileReport(path=path, checks=(Check("verification", False, type(exc).__name__, "finite arithmetic",
+                                                   f"the stored numbers break the recomputation: {exc}"),))
+    return FileReport(path=path, checks=tuple(checks))
+
+
 def check_files(paths: list[str], *, plant_path: str | None = None) -> CheckReport:
     """Check every file; never raises for a bad file (it is reported as unreadable)."""
     plant_file = None
@@ -336,23 +431,17 @@ def check_files(paths: list[str], *, plant_path: str | None = None) -> CheckRepo
             plant_file = (Path(plant_path).read_bytes(), plant_path)
         except OSError as exc:
             raise ParameterError("--plant", plant_path, f"cannot be read ({exc.strerror or exc})") from None
+    from .gainfile import MAX_FILE_BYTES
+
     reports = []
     for p in paths:
         try:
-            gf = load_gainfile(p)
-        except GainFileError as exc:
-            reports.append(FileReport(path=p, error=str(exc)))
+            with open(p, "rb") as fh:
+                data = fh.read(MAX_FILE_BYTES + 1)
+        except OSError as exc:
+            reports.append(FileReport(path=p, error=f"{p}: cannot be read ({exc.strerror or exc})"))
             continue
-        try:
-            import numpy as np
-
-            with np.errstate(all="ignore"):
-                checks = verify_gainfile(gf, plant_file=plant_file)
-        except (ValueError, ArithmeticError, OverflowError, np_errors()) as exc:  # numbers that break a formula
-            reports.append(FileReport(path=p, checks=(Check("verification", False, type(exc).__name__, "finite arithmetic",
-                                                            f"the stored numbers break the recomputation: {exc}"),)))
-            continue
-        reports.append(FileReport(path=p, checks=tuple(checks)))
+        reports.append(check_bytes(data, p, plant_file=plant_file))
     return CheckReport(files=tuple(reports))
 
 

@@ -1,0 +1,188 @@
+"""check-gains: every deliberately broken file fails its check, by name."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import pytest
+import tomli_w
+from click.testing import CliRunner
+
+from umbilical_design.cli import main
+from umbilical_design.plant import shipped_plant_bytes
+from umbilical_design.verify import check_files
+
+from .conftest import REPO
+
+
+def _write(tmp_path, doc, name="g.toml"):
+    p = tmp_path / name
+    p.write_text(tomli_w.dumps(doc))
+    return str(p)
+
+
+def _failed(report):
+    return {c.name for f in report.files for c in f.checks if not c.ok}
+
+
+def test_designed_file_passes_every_check(designed):
+    path, _ = designed
+    report = check_files([str(path)])
+    assert report.exit_code == 0, report.summary()
+    names = {c.name for c in report.files[0].checks}
+    for expected in ("sections.complete", "hydraulic.gains", "hydraulic.routh", "hydraulic.poles",
+                     "impedance.eq54[x]", "impedance.frequency[x]", "impedance.contact_ideal[x]",
+                     "impedance.contact_hydraulic[x]", "adaptive.bounds", "limits.force_above_fr",
+                     "rates.order"):
+        assert expected in names
+
+
+def _set(doc, path, value):
+    *head, last = path.split(".")
+    node = doc
+    for k in head:
+        node = node[k]
+    if callable(value):
+        node[last] = value(node[last])
+    else:
+        node[last] = value
+
+
+CRITERIA = [
+    # (what is broken, edit, the check that must fail, other checks allowed to fail with it)
+    ("unstable gains", "hydraulic.k_af", -1.0, "hydraulic.routh",
+     {"hydraulic.routh_evidence", "adaptive.inputs", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
+      "impedance.evidence[y]", "impedance.evidence[z]", "impedance.evidence[roll]", "impedance.evidence[pitch]",
+      "impedance.evidence[yaw]", "impedance.contact_hydraulic[x]", "impedance.contact_hydraulic[y]",
+      "impedance.contact_hydraulic[z]", "impedance.contact_hydraulic[roll]", "impedance.contact_hydraulic[pitch]",
+      "impedance.contact_hydraulic[yaw]"}),
+    ("a gain edited by hand", "hydraulic.k_df", lambda v: v * 1.01, "hydraulic.gains",
+     {"adaptive.inputs", "hydraulic.poles", "hydraulic.evidence", "hydraulic.command_range", "impedance.evidence[x]",
+      "impedance.evidence[y]", "impedance.evidence[z]", "impedance.evidence[roll]", "impedance.evidence[pitch]",
+      "impedance.evidence[yaw]"}),
+    ("eq. 54 failing at the top of the range", "impedance.damping", lambda v: [300.0] + v[1:], "impedance.eq54[x]",
+     {"impedance.frequency[x]", "impedance.contact_ideal[x]", "impedance.contact_hydraulic[x]", "impedance.evidence[x]",
+      "adaptive.impedance"}),
+    ("a force limit below f_r", "limits.contact_force_limit_n", 5.0, "limits.force_above_fr", {"limits.match_plant"}),
+    ("stale hydraulic evidence", "hydraulic.bandwidth_rad_s", lambda v: v * 1.1, "hydraulic.evidence", set()),
+    ("stale impedance evidence", "impedance.contact_min_hydraulic", lambda v: [v[0] + 0.1] + v[1:],
+     "impedance.evidence[x]", set()),
+    ("estimate bounds not containing the environment", "adaptive.stiffness_max", 5e4, "adaptive.bounds",
+     {"adaptive.inputs"}),
+    ("a servo loop too slow for its bandwidth", "rates.servo_hz", 300.0, "rates.servo_vs_bandwidth", {"rates.match_plant"}),
+    ("a proven range narrower than the plant's", "impedance.stiffness_max", lambda v: [5e4] + v[1:],
+     "impedance.range[x]", {"impedance.evidence[x]"}),
+    ("Lyapunov evidence edited", "adaptive.lyapunov_initial", 1.0, "adaptive.evidence", {"adaptive.lyapunov"}),
+    ("an unsettled adaptive run", "adaptive.final_force_n", 8.0, "adaptive.settled", set()),
+    ("an adaptive gain edited by hand", "adaptive.gamma1", 200.0, "adaptive.inputs", set()),
+]
+
+
+@pytest.mark.parametrize("what,field,edit,check,allowed", CRITERIA, ids=[c[0] for c in CRITERIA])
+def test_broken_file_fails_that_check(designed, tmp_path, what, field, edit, check, allowed):
+    _, doc = designed
+    doc = copy.deepcopy(doc)
+    _set(doc, field, edit)
+    report = check_files([_write(tmp_path, doc)])
+    failed = _failed(report)
+    assert report.exit_code == 1, report.summary()
+    assert check in failed, (what, failed)
+    assert failed <= {check} | allowed, (what, failed - {check} - allowed)
+    text = report.summary()
+    assert f"FAIL {check}" in text and "value" in text and "limit" in text
+
+
+def test_missing_section(designed, tmp_path):
+    _, doc = designed
+    doc = copy.deepcopy(doc)
+    del doc["adaptive"]
+    del doc["provenance"]["adaptive"]
+    report = check_files([_write(tmp_path, doc)])
+    assert report.exit_code == 1 and _failed(report) == {"sections.complete"}
+    assert "[adaptive]" in report.summary()
+
+
+@pytest.mark.parametrize("edit,field", [
+    (lambda d: d.__setitem__("schema", "umbilical-gains/7"), "schema"),
+    (lambda d: d["hydraulic"].__setitem__("k_df", float("nan")), "hydraulic.k_df"),
+    (lambda d: d["plant"]["cylinder"].__setitem__("load_mass_kg", -1.0), "plant.cylinder.load_mass_kg"),
+    (lambda d: d["impedance"].__setitem__("mass", [-5.0] * 6), "impedance.mass[0]"),
+    (lambda d: d["rates"].__setitem__("vision_hz", 1000.0), "rates.force_hz"),
+])
+def test_malformed_files_exit_2_naming_the_field(designed, tmp_path, edit, field):
+    _, doc = designed
+    doc = copy.deepcopy(doc)
+    edit(doc)
+    report = check_files([_write(tmp_path, doc)])
+    assert report.exit_code == 2
+    assert field in report.files[0].error
+
+
+def test_plant_provenance(designed, tmp_path):
+    path, _ = designed
+    plant = tmp_path / "rig.toml"
+    plant.write_bytes(shipped_plant_bytes())
+    assert check_files([str(path)], plant_path=str(plant)).exit_code == 0
+    plant.write_bytes(shipped_plant_bytes().replace(b"load_mass_kg = 100.0", b"load_mass_kg = 120.0"))
+    failed = _failed(check_files([str(path)], plant_path=str(plant)))
+    assert failed == {"provenance.plant_sha256", "provenance.plant_contents"}
+
+
+def test_cli_exit_codes_and_json(designed, tmp_path):
+    path, doc = designed
+    runner = CliRunner()
+    r = runner.invoke(main, ["check-gains", str(path)])
+    assert r.exit_code == 0 and "checks pass" in r.output
+    bad = copy.deepcopy(doc)
+    bad["limits"]["contact_force_limit_n"] = 5.0
+    bad_path = _write(tmp_path, bad, "bad.toml")
+    r = runner.invoke(main, ["check-gains", str(path), bad_path, "--json"])
+    assert r.exit_code == 1
+    out = json.loads(r.output)
+    assert [f["ok"] for f in out["files"]] == [True, False]
+    check = next(c for c in out["files"][1]["checks"] if c["name"] == "limits.force_above_fr")
+    assert set(check) == {"name", "ok", "value", "limit", "message"} and check["value"] == 5.0
+    garbage = tmp_path / "garbage.toml"
+    garbage.write_bytes(b"\xff\xfe\x00")
+    r = runner.invoke(main, ["check-gains", str(path), bad_path, str(garbage)])
+    assert r.exit_code == 2 and "UNREADABLE" in r.output
+    r = runner.invoke(main, ["check-gains", str(tmp_path / "missing.toml")])
+    assert r.exit_code == 2
+
+
+def test_example_gain_file_passes_and_is_reproducible(designed):
+    """examples/gains.toml is what `design` produces on the shipped rig: the same keys in the
+    same order, the same strings, the same numbers (to 1e-9 relative, across BLAS builds),
+    provenance times and command lines aside."""
+    import re
+    import tomllib
+
+    example = REPO / "examples" / "gains.toml"
+    assert check_files([str(example)]).exit_code == 0
+    fresh_text = designed[0].read_text()
+    old_text = example.read_text()
+    skip = re.compile(r"^(command|created_utc) = ")
+    number = re.compile(r"-?\d+\.\d+(e[-+]?\d+)?|-?\d+e[-+]?\d+")
+
+    def shape(text):
+        return [number.sub("#", ln) for ln in text.splitlines() if not skip.match(ln)]
+
+    assert shape(fresh_text) == shape(old_text)
+
+    def numbers(node, prefix=""):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                if k not in ("command", "created_utc"):
+                    yield from numbers(v, f"{prefix}.{k}")
+        elif isinstance(node, list):
+            for i, v in enumerate(node):
+                yield from numbers(v, f"{prefix}[{i}]")
+        elif isinstance(node, float):
+            yield prefix, node
+
+    a = dict(numbers(tomllib.loads(fresh_text)))
+    b = dict(numbers(tomllib.loads(old_text)))
+    assert a.keys() == b.keys()
+    for k in a:
+        assert a[k] == pytest.approx(b[k], rel=1e-9, abs=1e-12), k
