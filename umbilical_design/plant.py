@@ -238,6 +238,27 @@ class Rates:
                                  f"must lie between rates.vision_hz = {self.vision_hz:g} and rates.servo_hz = {self.servo_hz:g}")
 
 
+@dataclass(frozen=True, kw_only=True)
+class StewartGeometry:
+    """6-6 Stewart platform (paper §2.3): joints in pairs on a base and a platform circle.
+
+    Frames: base {B} at the base circle's centre, x along the platform normal (the insertion
+    axis, towards the rocket), y horizontal, z up; platform {P} at the platform circle's
+    centre, parallel to {B} at the home pose. Base joint pairs sit at 120 k deg, platform pairs
+    at 60 + 120 k deg, each joint +-half_angle from its pair's centre; leg i joins the i-th
+    base joint to the i-th platform joint counting by angle from the first base joint at
+    +half_angle, so neighbouring legs lean opposite ways (the usual 6-6 layout).
+    """
+
+    base_radius_m: float = param(unit="m", doc="radius of the base joint circle", gt=0, lt=20)
+    platform_radius_m: float = param(unit="m", doc="radius of the platform joint circle", gt=0, lt=20)
+    base_half_angle_deg: float = param(unit="deg", doc="half the angle between the two joints of a base pair", gt=0, lt=30)
+    platform_half_angle_deg: float = param(unit="deg", doc="half the angle between the two joints of a platform pair", gt=0, lt=30)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "stewart.")
+
+
 _SECTIONS: dict[str, type] = {
     "cylinder": Cylinder,
     "fluid": Fluid,
@@ -251,6 +272,7 @@ _SECTIONS: dict[str, type] = {
     "simulation": SimulationDefaults,
     "limits": Limits,
     "rates": Rates,
+    "stewart": StewartGeometry,
 }
 
 
@@ -272,6 +294,7 @@ class Plant:
     simulation: SimulationDefaults
     limits: Limits
     rates: Rates
+    stewart: StewartGeometry
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):

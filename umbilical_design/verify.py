@@ -43,6 +43,7 @@ NOT_REVERIFIED = {
     "plant.valve.flow_pressure_coefficient_m3_per_s_pa": "not in the compensated model's zeta_h",
     "plant.supply.return_pressure_pa": "not in the linear model",
     "plant.fluid.density_kg_per_m3": "cancels out of k_sh (the rated flow fixes the orifice)",
+    "plant.stewart": "no gain depends on the geometry; check-gains only proves it has a well-conditioned home pose",
     "impedance.suggested": "how b_d was chosen", "impedance.suggest_margin": "how b_d was chosen",
     "adaptive.origin": "a statement", "adaptive.scenario": "a name", "adaptive.servo": "a name",
     "adaptive.control_period_s": "the simulation's period; the rig's force-loop rate is checked instead",
@@ -288,6 +289,21 @@ def _adaptive(gf: GainFile, c: _Checks) -> None:
           f"{a.settling_time_s:.4g} s of {a.duration_s:g} s")
 
 
+def _geometry(gf: GainFile, c: _Checks) -> None:
+    import numpy as np
+
+    from .kinematics.stewart import Stewart
+
+    try:
+        st = Stewart.from_plant(gf.plant)
+    except ParameterError as exc:
+        c.add("kinematics.home", False, str(exc), "a home pose at mid-stroke", str(exc))
+        return
+    cond = float(np.linalg.cond(st.jacobian(st.home)))
+    c.add("kinematics.home", cond < 1e3, cond, 1e3,
+          f"home pose at mid-stroke, x = {st.home[0]:.4g} m; condition number of dl/dq there {cond:.4g} (< 1e3)")
+
+
 def _limits_rates(gf: GainFile, c: _Checks) -> None:
     plant = gf.plant
     if gf.limits is not None:
@@ -350,6 +366,7 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
     if gf.adaptive is not None:
         _adaptive(gf, c)
     _limits_rates(gf, c)
+    _geometry(gf, c)
     return c.items
 
 

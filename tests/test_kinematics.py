@@ -1,0 +1,75 @@
+"""Stewart kinematics: IK/FK round trip, analytic Jacobian, warm-started Newton."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from umbilical_design.kinematics.stewart import Stewart, rotation
+
+
+@pytest.fixture(scope="module")
+def stewart(plant):
+    return Stewart.from_plant(plant)
+
+
+def _random_poses(stewart, n, seed):
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        q = stewart.home + np.r_[rng.uniform(-0.12, 0.12), rng.uniform(-0.3, 0.3, 2), rng.uniform(-0.15, 0.15, 3)]
+        if stewart.reachable(q):
+            out.append(q)
+    return out
+
+
+def test_home_is_mid_stroke(stewart, plant):
+    l = stewart.inverse(stewart.home)
+    # Table 1: mid-stroke = l0 + 12.5 mm + 196 mm = 1408.5 mm
+    np.testing.assert_allclose(l, 1.4085, atol=1e-12)
+    assert stewart.length_max_m - stewart.length_min_m == pytest.approx(plant.cylinder.stroke_m)
+
+
+def test_rotation_is_orthonormal():
+    r = rotation(0.3, -0.2, 0.7)
+    np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-15)
+    assert np.linalg.det(r) == pytest.approx(1.0)
+
+
+def test_ik_fk_round_trip(stewart):
+    for q in _random_poses(stewart, 300, 1):
+        l = stewart.inverse(q).copy()
+        r = stewart.forward(l)
+        assert r.converged and np.max(np.abs(r.pose[:3] - q[:3])) < 1e-9 and np.max(np.abs(r.pose[3:] - q[3:])) < 1e-9
+
+
+def test_jacobian_against_finite_differences(stewart):
+    for q in _random_poses(stewart, 30, 2):
+        j = stewart.jacobian(q).copy()
+        num = np.empty((6, 6))
+        h = 1e-6
+        for k in range(6):
+            e = np.zeros(6)
+            e[k] = h
+            num[:, k] = (stewart.inverse(q + e).copy() - stewart.inverse(q - e).copy()) / (2 * h)
+        np.testing.assert_allclose(j, num, atol=1e-8)
+
+
+def test_fk_from_the_previous_tick_converges_fast(stewart):
+    # a pose moving at 0.25 m/s and 0.5 rad/s, sampled at 500 Hz: FK from the last pose
+    rng = np.random.default_rng(3)
+    for q in _random_poses(stewart, 100, 4):
+        step = np.r_[rng.normal(0, 0.25 / 500, 3), rng.normal(0, 0.5 / 500, 3)]
+        r = stewart.forward(stewart.inverse(q + step).copy(), q)
+        assert r.converged and r.iterations <= 6
+        assert np.max(np.abs(r.pose - (q + step))) < 1e-9
+
+
+def test_stroke_checks(stewart):
+    q = stewart.home.copy()
+    assert stewart.reachable(q, margin_m=0.005)
+    q[0] += 0.25   # beyond the x stroke of Table 1's legs
+    assert not stewart.reachable(q)
+    assert not stewart.within_stroke(np.full(6, stewart.length_max_m - 0.001), margin_m=0.005)
+    r = stewart.forward(np.full(6, np.nan))
+    assert not r.converged

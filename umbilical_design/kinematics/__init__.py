@@ -1,0 +1,1 @@
+"""Stewart-platform kinematics (paper §2.3)."""
