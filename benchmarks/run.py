@@ -187,6 +187,38 @@ def adaptive_benchmarks(repeats: int) -> list[dict]:
     return rows
 
 
+def runtime_benchmarks(ticks: int) -> list[dict]:
+    """Controller.tick cost over a realistic stream (the closed-loop docking of the shipped
+    gain file: approach, contact, adaptive force control), with and without the forward
+    kinematics, as a fraction of the 2 ms servo period."""
+    import numpy as np
+
+    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.runtime import Controller, Measurement
+    from umbilical_design.sim.docking import DockingPlant
+
+    gains = load_gainfile(HERE.parent / "examples" / "gains.toml")
+    rows = []
+    for fk in (False, True):
+        c = Controller(gains, use_forward_kinematics=fk)
+        plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
+                             force_noise_n=0.05)
+        m = Measurement()
+        cost = np.empty(ticks)
+        for k in range(ticks):
+            plant.measure(m)
+            m.request = "dock" if k == 10 else ""
+            t0 = time.perf_counter()
+            c.tick(m)
+            cost[k] = time.perf_counter() - t0
+            plant.step(c.cmd.valve_v)
+        rows.append({"name": f"Controller.tick, {'with' if fk else 'without'} forward kinematics",
+                     "median_us": float(np.median(cost) * 1e6), "p99_us": float(np.percentile(cost, 99) * 1e6),
+                     "fraction_of_2ms": float(np.median(cost) / 2e-3), "ticks": ticks,
+                     "target_median_us": 60.0 if fk else 20.0, "target_p99_us": None if fk else 100.0})
+    return rows
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repetitions")
@@ -199,8 +231,9 @@ def main() -> int:
         rows = command_benchmarks(repeats, Path(tmp))
     imp = impedance_benchmarks(3 if args.quick else 7)
     ada = adaptive_benchmarks(3 if args.quick else 9)
+    run = runtime_benchmarks(20_000 if args.quick else 100_000)
     if args.json:
-        print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada}, indent=2))
+        print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -222,6 +255,12 @@ def main() -> int:
         print(f"{r['name']:60}{r['wall_s'] * 1e3:10.2f}{r['realtime_factor']:13.0f}{r['speedup_vs_python_control']:18.1f}")
     print(f"(largest force difference between python-control and the casadi tick: "
           f"{max(r['max_force_difference_n'] for r in ada):.2g} N)")
+    print()
+    print(f"runtime tick over {run[0]['ticks']} ticks of a docking stream")
+    print(f"{'':52}{'median [us]':>12}{'p99 [us]':>10}{'of 2 ms':>9}{'target median/p99 [us]':>24}")
+    for r in run:
+        tgt = f"{r['target_median_us']:.0f}/" + (f"{r['target_p99_us']:.0f}" if r["target_p99_us"] else "-")
+        print(f"{r['name']:52}{r['median_us']:12.1f}{r['p99_us']:10.1f}{r['fraction_of_2ms'] * 100:8.1f}%{tgt:>24}")
     return 0
 
 

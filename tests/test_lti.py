@@ -67,3 +67,17 @@ def test_routh_third_order_matches_roots():
         assert lti.routh_third_order(a2, a1, a0) == stable, (a2, a1, a0)
     # eq. 40 alone is not enough: a2 a1 > a0 holds here, yet a2 < 0 makes it unstable
     assert (-1.0) * (-3.0) > 1.0 and not lti.routh_third_order(-1.0, -3.0, 1.0)
+
+
+def test_zoh_by_eigenvectors_matches_the_matrix_exponential():
+    from scipy.linalg import expm
+
+    rng = np.random.default_rng(4)
+    cases = [np.array([[0, 1, 0], [0, 0, 1], [0, -7.7e4, -21.0]]),          # an integrator (lam = 0)
+             np.array([[0, 1], [-400.0, -508.0]]), rng.normal(size=(4, 4))]
+    for a in cases:
+        b = rng.normal(size=(a.shape[0], 1))
+        phi, gam = lti.zoh(a, b, 2e-3)
+        ref_phi, ref_gam = lti._zoh_expm(a, b, 2e-3, expm)
+        np.testing.assert_allclose(phi, ref_phi, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(gam, ref_gam, rtol=1e-9, atol=1e-15)

@@ -193,11 +193,29 @@ def routh_third_order(a2: float, a1: float, a0: float) -> bool:
 
 def zoh(a: Array, b: Array, dt: float) -> tuple[Array, Array]:
     """Exact zero-order-hold discretisation: (Phi, Gamma) with x[k+1] = Phi x[k] + Gamma u[k]
-    for x' = A x + B u and u held over dt (matrix exponential of the augmented system)."""
-    from scipy.linalg import expm
-
+    for x' = A x + B u and u held over dt. A diagonalisable, well-conditioned, non-singular A
+    is done by its eigen-decomposition with numpy alone (so the runtime needs no SciPy);
+    otherwise by SciPy's matrix exponential of the augmented system."""
     a = np.atleast_2d(np.asarray(a, dtype=float))
     b = np.asarray(b, dtype=float).reshape(a.shape[0], -1)
+    lam, v = np.linalg.eig(a)
+    if np.linalg.cond(v) < 1e6:
+        vinv = np.linalg.inv(v)
+        x = lam * dt
+        e = np.exp(x)
+        small = np.abs(x) < 1e-6
+        # (e^x - 1)/lam, with its series dt (1 + x/2 + x^2/6) where x is tiny (lam = 0: an integrator)
+        safe = np.where(small, 1.0, lam)
+        f = np.where(small, dt * (1.0 + x / 2.0 + x * x / 6.0), (e - 1.0) / safe)
+        phi = (v * e) @ vinv
+        gam = (v * f) @ (vinv @ b)
+        return phi.real, gam.real
+    from scipy.linalg import expm
+
+    return _zoh_expm(a, b, dt, expm)
+
+
+def _zoh_expm(a: Array, b: Array, dt: float, expm) -> tuple[Array, Array]:
     n, m = b.shape
     aug = np.zeros((n + m, n + m))
     aug[:n, :n] = a

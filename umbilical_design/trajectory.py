@@ -112,7 +112,7 @@ class Quintic:
             if hi > 1e4:
                 break
         lo = hi / 2.0
-        for _ in range(50):
+        while hi - lo > 1e-6 * hi:      # the shortest duration to 1 ppm
             mid = 0.5 * (lo + hi)
             lo, hi = (lo, mid) if within(mid) else (mid, hi)
         return Quintic.between(t_s, hi, z, z1, v, a)

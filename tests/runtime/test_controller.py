@@ -1,0 +1,188 @@
+"""The runtime controller: closed loop, phases, faults, garbage, imports."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from umbilical_design.gainfile import load_gainfile
+from umbilical_design.runtime import Controller, Measurement, Phase
+from umbilical_design.sim.docking import DockingPlant
+
+from ..conftest import REPO
+
+GAINS = REPO / "examples" / "gains.toml"
+
+
+@pytest.fixture(scope="module")
+def gains():
+    return load_gainfile(GAINS)
+
+
+def _run(controller, plant, seconds, *, requests=None, latched_from=None, every=None):
+    m = Measurement()
+    log = []
+    n = int(round(seconds * 500))
+    for k in range(n):
+        plant.measure(m)
+        m.request = (requests or {}).get(k, "")
+        m.latched = latched_from is not None and plant.t_s >= latched_from
+        cmd = controller.tick(m)
+        plant.step(cmd.valve_v)
+        log.append((plant.t_s, cmd.phase, plant.contact_force(), cmd.pose_reference.copy()))
+    return log
+
+
+def test_closed_loop_docking_reproduces_the_design_force_convergence(gains):
+    c = Controller(gains)
+    home = c.stewart.home
+    plant = DockingPlant(gains=gains, port_m=home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
+    log = _run(c, plant, 8.0, requests={10: "dock"})
+    phases = [p for _, p, _, _ in log]
+    assert Phase.APPROACH in phases and phases[-1] == Phase.DOCKING
+    t = np.array([x[0] for x in log])
+    f = np.array([x[2] for x in log])
+    contact = t[np.argmax(f > 0)]
+    # the design simulation (simulate-adaptive, 100 Hz, same gain file) settles to within 1 %
+    # of f_r = 10 N in about 2.2 s after the force loop engages; the runtime does the same
+    settled = t[np.nonzero(np.abs(f - 10.0) > 0.1)[0][-1]]
+    assert abs(f[-1] - 10.0) < 0.1
+    assert settled - contact < 4.0
+    assert np.max(f) < 0.5 * gains.limits.contact_force_limit_n
+    # the connector tracked the port laterally within the §5.3 threshold
+    assert abs(plant.pose[1] - plant.port_m[1]) < 0.007 and abs(plant.pose[2] - plant.port_m[2]) < 0.007
+    assert "contact" in c.machine.log[-1].reason
+
+
+def test_phases_latch_follow_undock_return(gains):
+    c = Controller(gains)
+    home = c.stewart.home
+    plant = DockingPlant(gains=gains, port_m=home[:3] + np.array([0.02, 0.0, 0.0]))
+    _run(c, plant, 3.0, requests={5: "dock"}, latched_from=2.0)
+    assert c.machine.phase == Phase.FOLLOWING
+    _run(c, plant, 4.0, requests={10: "undock"})
+    assert c.machine.phase == Phase.PREPARATION   # returned home
+    reasons = [tr.reason for tr in c.machine.log]
+    assert reasons[:2] == ["dock requested, target in view", reasons[1]] and "latched" in reasons[2]
+    assert "home reached" in reasons[-1]
+
+
+def _steady(c, plant, ticks=50):
+    _run(c, plant, ticks / 500)
+
+
+@pytest.mark.parametrize("fault,expect", [
+    ("nan_leg", "leg lengths"), ("inf_force", "force"), ("stale_force", "stale force"),
+    ("lost_vision", "vision lost"), ("force_spike", "over the limit"), ("leg_out", "stroke limit"),
+    ("nan_time", "time stamp"),
+])
+def test_faults_reach_the_safe_stop_within_one_tick(gains, fault, expect):
+    c = Controller(gains)
+    home = c.stewart.home
+    plant = DockingPlant(gains=gains, port_m=home[:3] + np.array([0.05, 0.0, 0.0]))
+    _run(c, plant, 0.2, requests={1: "dock"})
+    assert c.machine.phase == Phase.APPROACH
+    m = Measurement()
+    plant.measure(m)
+    ref_before = c.cmd.pose_reference.copy()
+    if fault == "nan_leg":
+        m.leg_lengths_m[2] = np.nan
+    elif fault == "inf_force":
+        m.force_n[0] = np.inf
+    elif fault == "stale_force":
+        m.force_t_s = m.t_s - 1.0
+    elif fault == "lost_vision":
+        m.vision_t_s = m.t_s - 1.0
+    elif fault == "force_spike":
+        m.force_n[0] = 1e4
+    elif fault == "leg_out":
+        m.leg_lengths_m[4] = c.stewart.length_max_m
+    elif fault == "nan_time":
+        m.t_s = np.nan
+    cmd = c.tick(m)
+    assert cmd.phase == Phase.SAFE_STOP and expect in cmd.fault
+    assert np.all(np.abs(cmd.valve_v) <= gains.hydraulic.input_max_v)
+    # the safe stop never commands a step: the reference moves by at most v_max dt
+    assert np.max(np.abs(cmd.pose_reference[:3] - ref_before[:3])) <= gains.limits.approach_speed_max_m_s * 0.002 * 1.01
+    # it stays there, holding smoothly, until a reset
+    plant.step(cmd.valve_v)
+    log = _run(c, plant, 0.5)
+    assert all(p == Phase.SAFE_STOP for _, p, _, _ in log)
+    refs = np.array([r for *_, r in log])
+    assert np.max(np.abs(np.diff(refs[:, :3], axis=0))) <= gains.limits.approach_speed_max_m_s * 0.002 * 1.01
+
+
+def test_a_million_ticks_of_garbage_raise_nothing(gains):
+    c = Controller(gains)
+    m = Measurement()
+    rng = np.random.default_rng(0)
+    pool = np.array([np.nan, np.inf, -np.inf, 0.0, 1e308, -1e308, 1.4, 1.2, 5e-324, -1.0])
+    requests = ["", "dock", "undock", "stop", "reset", "garbage"]
+    n = 1_000_000
+    choice = rng.integers(0, len(pool), size=(n // 1000, 1000, 4))
+    for block in range(n // 1000):
+        for i in range(1000):
+            a, b, cc, d = choice[block, i]
+            m.t_s = float(pool[a]) if a < 3 else float(block * 1000 + i) * 0.002
+            m.leg_lengths_m[:] = pool[b] if b < 5 else 1.4085 + rng.normal(0, 0.05)
+            m.force_n[0] = pool[cc]
+            m.force_t_s = m.t_s if d % 2 else m.t_s - float(d)
+            m.port_offset_m[:] = pool[d]
+            m.vision_t_s = m.t_s - 0.01 * d
+            m.request = requests[d % len(requests)]
+            cmd = c.tick(m)
+            assert cmd.valve_v.shape == (6,)
+        assert np.all(np.abs(cmd.valve_v) <= gains.hydraulic.input_max_v + 1e-9)
+        assert np.all(np.isfinite(cmd.valve_v))
+    assert np.all(np.isfinite(c.x_hat)) and np.all(np.isfinite(c.ref))
+
+
+def test_runtime_imports_nothing_heavy():
+    probe = ("import sys; import umbilical_design.runtime as r; "
+             "r.Controller.from_gain_file(sys.argv[1]); "
+             "print('LOADED:' + ','.join(m for m in ('sympy', 'matplotlib', 'click', 'casadi', 'control', 'scipy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", probe, str(GAINS)], capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "LOADED:"
+
+
+def test_incomplete_gain_file_is_refused(tmp_path, gains):
+    import tomllib
+
+    import tomli_w
+
+    from umbilical_design.errors import GainFileError
+
+    doc = tomllib.loads(GAINS.read_text())
+    del doc["adaptive"]
+    del doc["provenance"]["adaptive"]
+    p = tmp_path / "g.toml"
+    p.write_text(tomli_w.dumps(doc))
+    with pytest.raises(GainFileError, match="adaptive"):
+        Controller.from_gain_file(p)
+
+
+def test_tick_memory_does_not_grow(gains):
+    import tracemalloc
+
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    m = Measurement()
+
+    def run(n):
+        for _ in range(n):
+            plant.measure(m)
+            c.tick(m)
+            plant.step(c.cmd.valve_v)
+
+    run(2000)
+    tracemalloc.start()
+    run(2000)
+    a = tracemalloc.get_traced_memory()[0]
+    run(5000)
+    b = tracemalloc.get_traced_memory()[0]
+    tracemalloc.stop()
+    assert b - a < 20_000, f"memory grew by {b - a} bytes over 5000 ticks"

@@ -1,0 +1,86 @@
+"""The docking state machine of paper §5.3: preparation -> approach -> docking -> following ->
+returning, and a safe stop entered from any phase on a fault. Pure logic: no numerics."""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from enum import IntEnum
+
+
+class Phase(IntEnum):
+    PREPARATION = 0
+    APPROACH = 1
+    DOCKING = 2
+    FOLLOWING = 3
+    RETURNING = 4
+    SAFE_STOP = 5
+
+
+@dataclass(frozen=True)
+class Transition:
+    """One logged transition."""
+
+    t_s: float
+    source: Phase
+    target: Phase
+    reason: str
+
+
+class PhaseMachine:
+    """Phase logic. ``step`` takes the tick's facts and returns the phase; every transition is
+    logged with its reason (the last ``log_size`` of them)."""
+
+    def __init__(self, *, tracking_error_far_m: float, tracking_error_near_m: float,
+                 near_distance_m: float, contact_gate_n: float, log_size: int = 256) -> None:
+        self.far, self.near, self.near_distance = tracking_error_far_m, tracking_error_near_m, near_distance_m
+        self.gate = contact_gate_n
+        self.phase = Phase.PREPARATION
+        self.log: deque[Transition] = deque(maxlen=log_size)
+        self.fault = ""
+
+    def go(self, t_s: float, target: Phase, reason: str) -> None:
+        if target != self.phase:
+            self.log.append(Transition(t_s, self.phase, target, reason))
+            self.phase = target
+
+    def forward_allowed(self, lateral_error_m: float, distance_m: float) -> bool:
+        """§5.3: move forward when the y, z errors are below 10 mm, 7 mm within 150 mm."""
+        limit = self.near if distance_m < self.near_distance else self.far
+        return lateral_error_m < limit
+
+    def step(self, t_s: float, *, fault: str, request: str, vision_ok: bool, contact_force_n: float,
+             latched: bool, at_home: bool) -> Phase:
+        p = self.phase
+        if fault:
+            if p != Phase.SAFE_STOP:
+                self.fault = fault
+                self.go(t_s, Phase.SAFE_STOP, fault)
+            return self.phase
+        if p == Phase.SAFE_STOP:
+            if request == "reset":
+                self.fault = ""
+                self.go(t_s, Phase.RETURNING, "reset by the operator")
+            return self.phase
+        if request == "stop":
+            self.fault = "stop requested"
+            self.go(t_s, Phase.SAFE_STOP, "stop requested by the operator")
+        elif p == Phase.PREPARATION and request == "dock":
+            if vision_ok:
+                self.go(t_s, Phase.APPROACH, "dock requested, target in view")
+        elif p == Phase.APPROACH:
+            if request == "undock":
+                self.go(t_s, Phase.RETURNING, "undock requested during the approach")
+            elif contact_force_n > self.gate:
+                self.go(t_s, Phase.DOCKING, f"contact: {contact_force_n:.3g} N > gate {self.gate:g} N")
+        elif p == Phase.DOCKING:
+            if latched:
+                self.go(t_s, Phase.FOLLOWING, "connector latched")
+            elif request == "undock":
+                self.go(t_s, Phase.RETURNING, "undock requested during docking")
+        elif p == Phase.FOLLOWING:
+            if request == "undock" and not latched:
+                self.go(t_s, Phase.RETURNING, "unlatched and undock requested")
+        elif p == Phase.RETURNING and at_home:
+            self.go(t_s, Phase.PREPARATION, "home reached")
+        return self.phase

@@ -1,0 +1,77 @@
+"""A 6-dof docking plant for the runtime controller: six valve-cylinder legs (the linear model
+of eqs. 29-32, exact ZOH of the valve command at the servo rate), the Stewart kinematics, a
+port that the connector pushes along x (a spring, eq. 55), a 100 Hz force sensor and 25 Hz
+vision. It drives :class:`~umbilical_design.runtime.Controller` in closed loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import lti
+from ..gainfile import GainFile
+from ..hydraulic.servo import servo_model
+from ..kinematics.stewart import Stewart
+
+
+@dataclass
+class DockingPlant:
+    """State of the simulated rig and port (SI)."""
+
+    gains: GainFile
+    port_m: np.ndarray                     # port position in {B}
+    port_stiffness_n_per_m: float = 1.0e4
+    force_noise_n: float = 0.0
+    seed: int = 0
+    legs: np.ndarray = field(init=False)   # 3 x 6: l, l', l'' per leg
+    t_s: float = field(init=False, default=0.0)
+
+    def __post_init__(self) -> None:
+        g = self.gains
+        h = g.hydraulic
+        servo = servo_model(g.plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
+        self.stewart = Stewart.from_plant(g.plant)
+        self.dt = 1.0 / g.rates.servo_hz
+        self.phi, gam = lti.zoh(servo.a_matrix, servo.b_matrix, self.dt)
+        self.gam = gam[:, 0]
+        self.legs = np.zeros((3, 6))
+        self.legs[0] = self.stewart.inverse(self.stewart.home)
+        self.pose = self.stewart.home.copy()
+        self.rng = np.random.default_rng(self.seed)
+        self.force_period = int(round(g.rates.servo_hz / g.rates.force_hz))
+        self.vision_period = int(round(g.rates.servo_hz / g.rates.vision_hz))
+        self.k = 0
+        self.force = np.zeros(6)
+        self.force_t = 0.0
+        self.offset = np.zeros(3)
+        self.vision_t = -np.inf
+
+    def contact_force(self) -> float:
+        pen = float(self.pose[0] - self.port_m[0])
+        return self.port_stiffness_n_per_m * pen if pen > 0 else 0.0
+
+    def measure(self, m) -> None:
+        """Fill a runtime Measurement with what the sensors see now."""
+        m.t_s = self.t_s
+        m.leg_lengths_m[:] = self.legs[0]
+        if self.k % self.force_period == 0:
+            self.force[:] = 0.0
+            self.force[0] = self.contact_force() + self.rng.normal(0.0, self.force_noise_n)
+            self.force_t = self.t_s
+        m.force_n[:] = self.force
+        m.force_t_s = self.force_t
+        if self.k % self.vision_period == 0:
+            self.offset[:] = self.port_m - self.pose[:3]
+            self.vision_t = self.t_s
+        m.port_offset_m[:] = self.offset
+        m.vision_t_s = self.vision_t
+
+    def step(self, valve_v: np.ndarray) -> None:
+        """Advance one servo period with the valve commands held."""
+        self.legs = self.phi @ self.legs + np.outer(self.gam, valve_v)
+        r = self.stewart.forward(self.legs[0], self.pose, tol_m=1e-12)
+        self.pose = r.pose
+        self.t_s += self.dt
+        self.k += 1

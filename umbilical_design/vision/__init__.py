@@ -1,0 +1,1 @@
+"""Vision and laser pose fusion (paper §2.2)."""
