@@ -324,8 +324,9 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
 @click.option("--md", type=FiniteFloat(gt=0), default=None, help="Target inertia m_d [kg].")
 @click.option("--bd", type=FiniteFloat(ge=0), default=None, help="Target damping b_d [N s/m].")
 @click.option("--kd", type=FiniteFloat(gt=0), default=None, help="Target stiffness k_d [N/m].")
-@click.option("--servo", "servo_mode", type=click.Choice(["ideal", "hydraulic"]), default="hydraulic",
-              show_default=True, help="Position servo: the paper's ideal G_p = 1, or the three-state loop.")
+@click.option("--servo", "servo_mode", type=click.Choice(["ideal", "hydraulic", "nonlinear"]), default="hydraulic",
+              show_default=True, help="Position servo: the paper's ideal G_p = 1, the three-state loop, or the "
+                                      "three-state loop on the nonlinear valve with flow compensation (slow).")
 @click.option("--freeze/--no-freeze", default=None,
               help="Freeze the estimator out of contact (default: the plant file's adaptive.freeze_out_of_contact).")
 @click.option("--duration", type=FiniteFloat(gt=0, le=3600), default=None, help="Simulated time [s].")
@@ -373,9 +374,18 @@ def simulate_adaptive(plant_path, gains_path, scenario, ke, xe, fr, ke0, xe0, x_
     sc = with_overrides(SCENARIOS[scenario], k_e_n_per_m=ke, x_e_m=xe, f_r_n=fr, k_e_initial=ke0,
                         x_e_initial=xe0, x_start_m=x_start, duration_s=duration,
                         port_amplitude_m=port_amplitude_m, port_speed_m_s=port_speed_m_s, port_wave=port_wave)
-    servo = None
-    if servo_mode == "hydraulic":
+    servo = nonlinear = None
+    if servo_mode in ("hydraulic", "nonlinear"):
         servo, _, _ = hydraulic_servo(plant, gains.hydraulic if gains is not None else None)
+    if servo_mode == "nonlinear":
+        from .hydraulic.flow_study import NonlinearLoop
+        from .hydraulic.servo import servo_model
+        from .hydraulic.three_state import three_state_gains
+
+        h = gains.hydraulic if gains is not None else None
+        sm = servo_model(plant, cylinder_model=h.cylinder_model if h else None, compensated=h.compensated if h else None)
+        g3 = (h.k_df, h.k_vf, h.k_af) if h else three_state_gains(sm, plant.design.omega_nc_ratio * sm.omega_h_rad_s)
+        nonlinear = NonlinearLoop(plant, sm, g3, compensated=sm.compensated)
     dt = dt_s if dt_s is not None else plant.simulation.control_period_s
     sim = plant.simulation
     ticks = 2 * int(round(sc.duration_s / dt))
@@ -383,7 +393,7 @@ def simulate_adaptive(plant_path, gains_path, scenario, ke, xe, fr, ke0, xe0, x_
         run = run_adaptive(sc, m_d=m_d, b_d=b_d, k_d=k_d, servo=servo, adaptive=params, dt_s=dt, seed=seed,
                            force_noise_n=sim.force_noise_n if force_noise_n is None else force_noise_n,
                            position_noise_m=sim.position_noise_m if position_noise_m is None else position_noise_m,
-                           engine=engine, progress=bar.update)
+                           engine=engine, nonlinear=nonlinear, progress=bar.update)
     doc = run.to_json()
     click.echo(dumps_json(doc) if as_json else run.summary())
     out = prepare_out_dir(out_dir)

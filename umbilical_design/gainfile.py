@@ -122,7 +122,7 @@ class AdaptiveSection:
     scenario_k_e_n_per_m: float = param(unit="N/m", doc="true k_e of the scenario", gt=0)
     scenario_x_e_m: float = param(unit="m", doc="true x_e of the scenario (from the origin)")
     duration_s: float = param(unit="s", doc="simulated time", gt=0)
-    servo: str = param(unit="", doc="servo model simulated", kind=str, choices=("ideal", "hydraulic"))
+    servo: str = param(unit="", doc="servo model simulated", kind=str, choices=("ideal", "hydraulic", "nonlinear"))
     impedance_m_d: float = param(unit="kg", doc="x-axis m_d of the simulated loop", gt=0)
     impedance_b_d: float = param(unit="N s/m", doc="x-axis b_d of the simulated loop", ge=0)
     impedance_k_d: float = param(unit="N/m", doc="x-axis k_d of the simulated loop", gt=0)

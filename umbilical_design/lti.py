@@ -239,7 +239,7 @@ class ModalStep:
         self._sampled: tuple[Array, Array, Array] | None = None
         self._extrema: tuple[Array, Array] | None = None
 
-    def _samples(self) -> tuple[Array, Array, Array]:
+    def samples(self) -> tuple[Array, Array, Array]:
         """(t, y, y') on :meth:`grid`, computed once."""
         if self._sampled is None:
             t = self.grid()
@@ -326,7 +326,7 @@ class ModalStep:
         """Times and values of every local extremum over the horizon, found exactly
         (bisection on y' between grid points where it changes sign)."""
         if self._extrema is None:
-            t, _, dy = self._samples()
+            t, _, dy = self.samples()
             # sign changes of y' well above its round-off (the settled tail has none of meaning)
             noise = 1e-11 * float(np.max(np.abs(dy)))
             flips = np.sign(dy[:-1]) * np.sign(dy[1:]) < 0
@@ -341,7 +341,7 @@ class ModalStep:
 
     def crossing(self, level: float) -> float:
         """First time y reaches ``level`` (nan if never)."""
-        t, y, _ = self._samples()
+        t, y, _ = self.samples()
         hit = np.nonzero(y >= level)[0]
         if len(hit) == 0:
             return math.nan

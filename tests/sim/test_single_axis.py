@@ -85,3 +85,25 @@ def test_contact_geometry():
     xe = sc.port_position(t)
     assert xe.max() == pytest.approx(sc.x_e_m + sc.port_amplitude_m, abs=1e-4)
     assert np.max(np.abs(np.diff(xe) / np.diff(t))) == pytest.approx(sc.port_speed_m_s, rel=1e-6)
+
+
+def test_nonlinear_valve_servo_agrees_with_the_linear_loop(plant):
+    """--servo nonlinear: the three-state loop on the nonlinear valve with flow compensation,
+    the contact force loading the cylinder. At 10 N on a 14 MPa rig the linear model holds,
+    so the two must agree closely -- a check of the nonlinear path, not of physics."""
+    from umbilical_design.hydraulic.flow_study import NonlinearLoop
+    from umbilical_design.hydraulic.servo import servo_model
+    from umbilical_design.hydraulic.three_state import three_state_gains
+
+    sm = servo_model(plant)
+    loop = NonlinearLoop(plant, sm, three_state_gains(sm, sm.omega_h_rad_s), compensated=True)
+    sv = hydraulic_servo(plant, None)[0]
+    x = plant.impedance
+    sc = dataclasses.replace(SCENARIOS["paper"], x_start_m=0.0495, duration_s=2.0)
+    kw = dict(m_d=x.mass[0], b_d=x.damping[0], k_d=x.stiffness[0], servo=sv, adaptive=plant.adaptive,
+              dt_s=0.01, seed=0, force_noise_n=0.0, position_noise_m=0.0)
+    lin = run_adaptive(sc, **kw)
+    nl = run_adaptive(sc, nonlinear=loop, **kw)
+    assert nl.adaptive.engine == "python" and nl.model.servo_name == "nonlinear"
+    assert np.max(np.abs(nl.adaptive["force_n"] - lin.adaptive["force_n"])) < 0.05
+    assert abs(nl.metrics.final_force_n - 10.0) < 0.1

@@ -104,6 +104,52 @@ def _fundamental_residual_pct(t: Array, y: Array, frequency_hz: float) -> float:
     return float(100.0 * np.sqrt(np.mean((y - fit) ** 2)) / math.hypot(c, s))
 
 
+class NonlinearLoop:
+    """The three-state loop on the nonlinear valve-cylinder model of the module docstring.
+
+    State [l, l', p_L, x_v, x_v'] (m, m/s, Pa, m, m/s); ``rhs(x, reference, load)`` is the
+    time derivative for a reference [m] and an external load force [N] (pushing against
+    extension). Shared by the flow-compensation study and the adaptive simulation's
+    ``--servo nonlinear``.
+    """
+
+    ATOL = (1e-9, 1e-7, 1.0, 1e-10, 1e-7)
+
+    def __init__(self, plant: Plant, servo: ServoModel, gains: tuple[float, float, float], *,
+                 compensated: bool) -> None:
+        self.valve = ValveModel.from_plant(plant)
+        self.comp = FlowCompensation.from_plant(plant)
+        c = plant.cylinder
+        self.area = servo.area_m2
+        self.m = c.load_mass_kg
+        self.bp = c.viscous_friction_n_s_per_m
+        self.c_tc = c.internal_leakage_m3_per_s_pa + 0.5 * c.external_leakage_m3_per_s_pa
+        self.kp_hyd = 4.0 * plant.fluid.bulk_modulus_pa / servo.total_volume_m3
+        self.w_v = 2.0 * math.pi * plant.valve.natural_frequency_hz
+        self.z_v = plant.valve.damping_ratio
+        self.k_sv = self.valve.spool_gain_m_per_v
+        self.u_max = plant.valve.input_max_v
+        self.gains = gains
+        self.compensated = compensated
+
+    def accel(self, v: float, p_l: float, load: float) -> float:
+        return (self.area * p_l - self.bp * v - load) / self.m
+
+    def rhs(self, x, reference: float, load: float) -> list[float]:
+        l, v, p_l, xv, xvd = x
+        kdf, kvf, kaf = self.gains
+        a = self.accel(v, p_l, load)
+        u = kdf * (reference - l) - kvf * v - kaf * a
+        u_star = self.comp.apply(u, p_l) if self.compensated else max(-self.u_max, min(self.u_max, u))
+        q_l = self.valve.load_flow(xv, p_l)
+        return [v, a, self.kp_hyd * (q_l - self.area * v - self.c_tc * p_l),
+                xvd, self.w_v * self.w_v * (self.k_sv * u_star - xv) - 2.0 * self.z_v * self.w_v * xvd]
+
+    def rest_state(self, position_m: float, load: float) -> list[float]:
+        """At rest at ``position_m`` with the load carried by p_L."""
+        return [position_m, 0.0, load / self.area, 0.0, 0.0]
+
+
 def simulate_tone(plant: Plant, servo: ServoModel, gains: tuple[float, float, float], *,
                   frequency_hz: float, amplitude_m: float, load_force_n: float,
                   compensated: bool, samples_per_period: int = 200
@@ -112,49 +158,23 @@ def simulate_tone(plant: Plant, servo: ServoModel, gains: tuple[float, float, fl
     the measured periods, with t starting at 0."""
     from scipy.integrate import solve_ivp
 
-    valve = ValveModel.from_plant(plant)
-    comp = FlowCompensation.from_plant(plant)
-    c = plant.cylinder
-    area = servo.area_m2
-    m = c.load_mass_kg
-    bp = c.viscous_friction_n_s_per_m
-    c_tc = c.internal_leakage_m3_per_s_pa + 0.5 * c.external_leakage_m3_per_s_pa
-    kp_hyd = 4.0 * plant.fluid.bulk_modulus_pa / servo.total_volume_m3
-    w_v = 2.0 * math.pi * plant.valve.natural_frequency_hz
-    z_v = plant.valve.damping_ratio
-    k_sv = valve.spool_gain_m_per_v
-    u_max = plant.valve.input_max_v
-    kdf, kvf, kaf = gains
+    loop = NonlinearLoop(plant, servo, gains, compensated=compensated)
     w = 2.0 * math.pi * frequency_hz
-    p_l0 = load_force_n / area
 
     def reference(t: float) -> float:
         return amplitude_m * math.sin(w * (t - SETTLE_S)) if t > SETTLE_S else 0.0
-
-    def accel(v: float, p_l: float) -> float:
-        return (area * p_l - bp * v - load_force_n) / m
-
-    def rhs(t: float, x: Array) -> list[float]:
-        l, v, p_l, xv, xvd = x
-        a = accel(v, p_l)
-        u = kdf * (reference(t) - l) - kvf * v - kaf * a
-        u_star = comp.apply(u, p_l) if compensated else max(-u_max, min(u_max, u))
-        q_l = valve.load_flow(xv, p_l)
-        return [v, a, kp_hyd * (q_l - area * v - c_tc * p_l),
-                xvd, w_v * w_v * (k_sv * u_star - xv) - 2.0 * z_v * w_v * xvd]
 
     period = 1.0 / frequency_hz
     t_end = SETTLE_S + math.ceil(0.15 / period + 1) * period + MEASURED_PERIODS * period
     t_meas0 = t_end - MEASURED_PERIODS * period
     n = MEASURED_PERIODS * samples_per_period
     t_eval = t_meas0 + np.arange(n) * (period / samples_per_period)
-    x0 = [0.0, 0.0, p_l0, 0.0, 0.0]
-    atol = [1e-9, 1e-7, 1.0, 1e-10, 1e-7]
-    sol = solve_ivp(rhs, (0.0, t_end), x0, method="Radau", t_eval=t_eval, rtol=1e-7, atol=atol,
-                    max_step=period / 20)
+    sol = solve_ivp(lambda t, x: loop.rhs(x, reference(t), load_force_n), (0.0, t_end),
+                    loop.rest_state(0.0, load_force_n), method="Radau", t_eval=t_eval, rtol=1e-7,
+                    atol=list(loop.ATOL), max_step=period / 20)
     if not sol.success:  # pragma: no cover - integrator failure is reported, not hidden
         raise RuntimeError(f"integration failed at {frequency_hz} Hz: {sol.message}")
-    acc = np.array([accel(v, p) for v, p in zip(sol.y[1], sol.y[2])])
+    acc = np.array([loop.accel(v, p, load_force_n) for v, p in zip(sol.y[1], sol.y[2])])
     t_rel = t_eval - t_meas0
     ref_acc = -amplitude_m * w * w * np.sin(w * (t_eval - SETTLE_S))
     return t_rel, ref_acc, acc

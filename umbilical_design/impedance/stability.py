@@ -239,7 +239,7 @@ def contact_servo(servo: ServoTF, m_d: float, b_d: float, k_d: float, k_e: float
         i = int(np.argmax(y >= 0.5 * final))
         early, late = float(np.min(y[: i + 1])), float(np.min(y[i:]))
         return ServoContact(True, late if early >= -CONTACT_TOLERANCE else early, t, y)
-    t_grid, y_grid, _ = modal._samples()
+    t_grid, y_grid, _ = modal.samples()
     above = np.nonzero(y_grid >= 0.5 * modal.y_inf)[0]
     t_half = float(t_grid[above[0]]) if len(above) else modal.horizon()  # first sample past half
     early = modal.minimum(0.0, t_half)

@@ -147,6 +147,7 @@ class Controller:
             self.f_phi[i], self.f_gam[i] = phi, gam[:, 0]
         self.k_d = np.array(imp.stiffness)
         self.f_r = np.array(imp.desired_force)
+        self.no_force = np.zeros(6)
         self.estimator = AdaptiveEstimator(
             AdaptiveParams(gamma1=ad.gamma1, gamma2=ad.gamma2, stiffness_min=ad.stiffness_min,
                            stiffness_max=ad.stiffness_max, contact_gate_n=ad.contact_gate_n,
@@ -318,7 +319,7 @@ class Controller:
         if phase in (Phase.PREPARATION, Phase.RETURNING):
             self._track(self.stewart.home)
         elif phase == Phase.SAFE_STOP:
-            self._track(self.ref + self.vel * 0.0)   # decelerate to rest where the reference is
+            self._track(self.ref)   # decelerate to rest where the reference is
         elif phase == Phase.APPROACH:
             port = self.pose[:3] + m.port_offset_m
             target = self.ref.copy()
@@ -352,7 +353,7 @@ class Controller:
             if float(m.force_t_s) != self.force_t_prev:
                 self.force_t_prev = float(m.force_t_s)
                 f = m.force_n
-                x_d = self.ref.copy() if False else self._impedance_set_points(m, phase)
+                x_d = self._impedance_set_points(m, phase)
                 w = self.k_d * x_d + self._f_r(phase) - f
                 x_new = self.f_phi[:, 0, 0] * self.xc + self.f_phi[:, 0, 1] * self.vc + self.f_gam[:, 0] * w
                 v_new = self.f_phi[:, 1, 0] * self.xc + self.f_phi[:, 1, 1] * self.vc + self.f_gam[:, 1] * w
@@ -366,7 +367,8 @@ class Controller:
         cmd.x_e_estimate_m = self.origin + self.estimator.position_estimate
 
     def _f_r(self, phase: Phase):
-        return self.f_r if phase == Phase.DOCKING else self.f_r * 0.0
+        """Desired force: f_r while docking; zero once latched (follow with no force)."""
+        return self.f_r if phase == Phase.DOCKING else self.no_force
 
     def _impedance_set_points(self, m: Measurement, phase: Phase):
         x_d = np.empty(6)

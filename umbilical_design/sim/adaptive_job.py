@@ -163,8 +163,11 @@ class AdaptiveRun:
                          "freeze_out_of_contact": p.freeze_out_of_contact},
             "servo": m.servo_name, "dt_s": m.dt_s, "seed": self.seed,
             "force_noise_n": self.force_noise_n, "position_noise_m": self.position_noise_m,
-            "method": ("sampled-data loop, exact zero-order-hold transition matrices for the impedance "
-                       f"filter and servo, dt = {m.dt_s:g} s; evaluated by {self.adaptive.engine}"),
+            "method": (("sampled-data loop, exact zero-order-hold transition matrix for the impedance filter; "
+                        "the servo on the nonlinear valve-cylinder model integrated by Radau (rtol 1e-7) "
+                        f"over each dt = {m.dt_s:g} s; plain Python") if m.nonlinear is not None else
+                       ("sampled-data loop, exact zero-order-hold transition matrices for the impedance "
+                        f"filter and servo, dt = {m.dt_s:g} s; evaluated by {self.adaptive.engine}")),
         })
         return doc
 
@@ -205,8 +208,12 @@ class AdaptiveRun:
 
 def run_adaptive(scenario: Scenario, *, m_d: float, b_d: float, k_d: float, servo: ServoTF | None,
                  adaptive: AdaptiveParams, dt_s: float, seed: int, force_noise_n: float,
-                 position_noise_m: float, engine: str = "casadi", progress=None) -> AdaptiveRun:
-    """Simulate the scenario with the adaptive law and with its non-adaptive baseline."""
+                 position_noise_m: float, engine: str = "casadi", nonlinear: Any = None,
+                 progress=None) -> AdaptiveRun:
+    """Simulate the scenario with the adaptive law and with its non-adaptive baseline.
+
+    ``nonlinear`` (a ``hydraulic.flow_study.NonlinearLoop``) runs the servo on the nonlinear
+    valve-cylinder model, the contact force loading the cylinder (plain Python, Radau)."""
     scenario.validate()
     for name, v, low in (("m_d", m_d, 0.0), ("k_d", k_d, 0.0), ("dt_s", dt_s, 0.0)):
         if not (math.isfinite(v) and v > low):
@@ -217,10 +224,11 @@ def run_adaptive(scenario: Scenario, *, m_d: float, b_d: float, k_d: float, serv
         raise ParameterError("dt_s", dt_s, f"must not exceed the duration {scenario.duration_s:g} s")
     model = SingleAxisModel(m_d=m_d, b_d=b_d, k_d=k_d, f_r=scenario.f_r_n, servo=servo, dt_s=dt_s,
                             adaptive=adaptive, adaptive_on=True, k_e_initial=scenario.k_e_initial,
-                            x_e_initial=scenario.x_e_initial, x_start_m=scenario.x_start_m)
+                            x_e_initial=scenario.x_e_initial, x_start_m=scenario.x_start_m,
+                            nonlinear=nonlinear)
     env = scenario.environment(dt_s, seed=seed, force_noise_n=force_noise_n, position_noise_m=position_noise_m)
     stepper = None
-    if engine == "casadi":
+    if engine == "casadi" and nonlinear is None:
         from .single_axis import CasadiStepper
 
         stepper = CasadiStepper(model, chunk=max(1, min(1000, env.ticks)))

@@ -66,9 +66,12 @@ class SingleAxisModel:
     x_e_initial: float
     x_start_m: float
     environment_damping: float = 0.0
+    nonlinear: Any = None           # a hydraulic.flow_study.NonlinearLoop: the servo on the nonlinear valve
 
     @property
     def servo_name(self) -> str:
+        if self.nonlinear is not None:
+            return "nonlinear"
         return "ideal" if self.servo is None else "hydraulic"
 
 
@@ -139,11 +142,37 @@ def tick_numbers(model: SingleAxisModel, disc: Discretised) -> list[float]:
         list(disc.servo_c) + list(disc.servo_ca)
 
 
-def make_tick(numbers, order: int, ops=FLOAT_OPS) -> Callable:
+class NonlinearServoStep:
+    """Advances the nonlinear valve-cylinder loop over one tick with x_c held and the contact
+    force acting on the cylinder (Radau, rtol 1e-7; plain Python only)."""
+
+    def __init__(self, loop: Any, dt_s: float, environment_damping: float) -> None:
+        self.loop, self.dt, self.be = loop, dt_s, environment_damping
+        self.n_states = 5
+
+    def output(self, q):
+        return q[0], q[1]
+
+    def advance(self, q, x_c: float, x_e: float, k_e: float):
+        from scipy.integrate import solve_ivp
+
+        be, loop = self.be, self.loop
+
+        def rhs(t, x):
+            pen = x[0] - x_e
+            load = max(k_e * pen + be * x[1], 0.0) if pen > 0.0 else 0.0
+            return loop.rhs(x, x_c, load)
+
+        sol = solve_ivp(rhs, (0.0, self.dt), list(q), method="Radau", rtol=1e-7, atol=list(loop.ATOL))
+        return list(sol.y[:, -1])
+
+
+def make_tick(numbers, order: int, ops=FLOAT_OPS, servo_step: NonlinearServoStep | None = None) -> Callable:
     """The tick as a function ``(state, inputs) -> (new_state, outputs)`` over ``ops``.
 
     ``numbers`` is the flat list of :func:`tick_numbers` (floats, or CasADi symbols of the
-    same length); ``order`` is the servo's order (0: ideal servo, x = x_c).
+    same length); ``order`` is the servo's order (0: ideal servo, x = x_c). ``servo_step``
+    (plain Python only) replaces the linear servo by the nonlinear valve-cylinder loop.
     state = [x_c, x_c', k_e~, k_e~ x_e~, servo states...]; inputs = [x_e, k_e, force noise,
     position noise]; outputs as in ``OUTPUTS``.
     """
@@ -159,7 +188,10 @@ def make_tick(numbers, order: int, ops=FLOAT_OPS) -> Callable:
     def tick(state, inputs):
         xc, vc, k, kx = state[0], state[1], state[2], state[3]
         x_e, k_e, noise_f, noise_x = inputs[0], inputs[1], inputs[2], inputs[3]
-        if n == 0:
+        if servo_step is not None:
+            q = state[4:]
+            x, xdot = servo_step.output(q)
+        elif n == 0:
             x, xdot = xc, vc
         else:
             q = state[4:4 + n]
@@ -178,7 +210,9 @@ def make_tick(numbers, order: int, ops=FLOAT_OPS) -> Callable:
         xc2 = f00 * xc + f01 * vc + h0 * w
         vc2 = f10 * xc + f11 * vc + h1 * w
         new = [xc2, vc2, k, kx]
-        if n:
+        if servo_step is not None:
+            new += servo_step.advance(q, xc2, x_e, k_e)
+        elif n:
             new += [sum(sphi[i][j] * q[j] for j in range(n)) + sgam[i] * xc2 for i in range(n)]
         return new, [x, f, fm, k, kx / k, xd, xc, v]
 
@@ -263,8 +297,12 @@ def servo_order(model: SingleAxisModel) -> int:
 def run_python(model: SingleAxisModel, env: EnvironmentSeries, *, progress=None) -> SimResult:
     """Step the tick in plain Python (the reference evaluator)."""
     disc = discretise(model)
-    tick = make_tick(tick_numbers(model, disc), len(disc.servo_gamma))
+    step = None
     state = list(disc.state0)
+    if model.nonlinear is not None:
+        step = NonlinearServoStep(model.nonlinear, model.dt_s, model.environment_damping)
+        state = state[:4] + model.nonlinear.rest_state(model.x_start_m, 0.0)
+    tick = make_tick(tick_numbers(model, disc), len(disc.servo_gamma), servo_step=step)
     u = env.matrix().T.tolist()
     out = np.empty((env.ticks, len(OUTPUTS)))
     every = max(1, env.ticks // 50)
@@ -292,11 +330,11 @@ def _result(model: SingleAxisModel, env: EnvironmentSeries, out: Array, engine: 
 def simulate(model: SingleAxisModel, env: EnvironmentSeries, *, engine: str = "casadi",
              stepper: CasadiStepper | None = None, progress=None) -> SimResult:
     """Run the model over the environment series with the chosen evaluator."""
-    if engine == "casadi":
+    if engine not in ("casadi", "python"):
+        raise ValueError(f"engine must be 'casadi' or 'python', not {engine!r}")
+    if engine == "casadi" and model.nonlinear is None:
         return run_casadi(model, env, stepper=stepper, progress=progress)
-    if engine == "python":
-        return run_python(model, env, progress=progress)
-    raise ValueError(f"engine must be 'casadi' or 'python', not {engine!r}")
+    return run_python(model, env, progress=progress)  # the nonlinear servo always runs here
 
 
 @dataclass(frozen=True)
