@@ -67,7 +67,8 @@ def test_phases_latch_follow_undock_return(gains):
     _run(c, plant, 4.0, requests={10: "undock"})
     assert c.machine.phase == Phase.PREPARATION   # returned home
     reasons = [tr.reason for tr in c.machine.log]
-    assert reasons[:2] == ["dock requested, target in view", reasons[1]] and "latched" in reasons[2]
+    assert reasons[0] == "dock requested, target in view"
+    assert reasons[1].startswith("contact: ") and "latched" in reasons[2]
     assert "home reached" in reasons[-1]
 
 

@@ -69,6 +69,13 @@ def damping_ratio(k_ce: float, area_m2: float, mass_kg: float, omega_h: float,
             + viscous_friction_n_s_per_m / (2.0 * mass_kg * omega_h))
 
 
+def servo_state_matrices(omega_h_rad_s: float, zeta_h: float, k_sh: float):
+    """A (3x3) and B (3x1) of eqs. 31-32 for g = [l, l', l'']."""
+    w, z = omega_h_rad_s, zeta_h
+    return (np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -w * w, -2.0 * z * w]]),
+            np.array([[0.0], [0.0], [w * w * k_sh]]))
+
+
 @dataclass(frozen=True, kw_only=True)
 class ServoModel:
     """Third-order valve-cylinder model L/U = k_sh / (s (s^2/w_h^2 + 2 z_h s / w_h + 1)) (eq. 25).
@@ -105,13 +112,12 @@ class ServoModel:
     @property
     def a_matrix(self) -> npt.NDArray[np.float64]:
         """State matrix A of eq. 31 for g = [l, l', l''] (3x3)."""
-        w, z = self.omega_h_rad_s, self.zeta_h
-        return np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -w * w, -2.0 * z * w]])
+        return servo_state_matrices(self.omega_h_rad_s, self.zeta_h, self.k_sh)[0]
 
     @property
     def b_matrix(self) -> npt.NDArray[np.float64]:
         """Input matrix B of eq. 32 (3x1)."""
-        return np.array([[0.0], [0.0], [self.omega_h_rad_s**2 * self.k_sh]])
+        return servo_state_matrices(self.omega_h_rad_s, self.zeta_h, self.k_sh)[1]
 
     @property
     def c_matrix(self) -> npt.NDArray[np.float64]:

@@ -70,6 +70,20 @@ def adaptive_update(k_est, kx_est, x, f, dt, gamma1, gamma2, k_min, k_max, gate,
     return (ops.if_else(active > 0.5, k_new, k_est), ops.if_else(active > 0.5, kx_new, kx_est))
 
 
+def target_impedance_zoh(m_d: float, b_d: float, k_d: float, dt_s: float):
+    """Exact ZOH of the target impedance m_d x_c'' + b_d x_c' + k_d x_c = w (eq. 45 driven by
+    the force error, w = k_d x_d + f_r - f held over dt): (Phi 2x2, Gamma 2) for [x_c, x_c'].
+    Shared by the simulations and the runtime."""
+    import numpy as np
+
+    from .. import lti
+
+    a = np.array([[0.0, 1.0], [-k_d / m_d, -b_d / m_d]])
+    b = np.array([[0.0], [1.0 / m_d]])
+    phi, gam = lti.zoh(a, b, dt_s)
+    return phi, gam[:, 0]
+
+
 def desired_position(k_est, kx_est, f_r):
     """x_d = x_e~ + f_r / k_e~ [m] (eq. 80)."""
     return (kx_est + f_r) / k_est

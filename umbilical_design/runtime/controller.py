@@ -43,7 +43,8 @@ from ..errors import GainFileError
 from ..gainfile import GainFile, load_gainfile
 from ..hydraulic.three_state import three_state_command
 from ..hydraulic.valve import FlowCompensation
-from ..impedance.adaptive import AdaptiveEstimator, AdaptiveParams
+from ..hydraulic.servo import servo_state_matrices
+from ..impedance.adaptive import AdaptiveEstimator, AdaptiveParams, target_impedance_zoh
 from ..kinematics.stewart import Stewart
 from ..trajectory import Quintic
 from .phases import Phase, PhaseMachine
@@ -131,9 +132,7 @@ class Controller:
         self.dt = 1.0 / rates.servo_hz
         self.dt_force = 1.0 / rates.force_hz
         # leg-state observer on the servo model of the gain file (eqs. 29-32), exact ZOH of u
-        w, z, ksh = h.omega_h_rad_s, h.zeta_h, h.k_sh
-        a_srv = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, -w * w, -2.0 * z * w]])
-        b_srv = np.array([[0.0], [0.0], [w * w * ksh]])
+        a_srv, b_srv = servo_state_matrices(h.omega_h_rad_s, h.zeta_h, h.k_sh)
         self.o_phi, o_gam = lti.zoh(a_srv, b_srv, self.dt)
         self.o_gam = o_gam[:, 0]
         self.o_l = observer_gain(self.o_phi, self.o_gam, OBSERVER_POLE)
@@ -141,10 +140,8 @@ class Controller:
         self.f_phi = np.empty((6, 2, 2))
         self.f_gam = np.empty((6, 2))
         for i in range(6):
-            a = np.array([[0.0, 1.0], [-imp.stiffness[i] / imp.mass[i], -imp.damping[i] / imp.mass[i]]])
-            b = np.array([[0.0], [1.0 / imp.mass[i]]])
-            phi, gam = lti.zoh(a, b, self.dt_force)
-            self.f_phi[i], self.f_gam[i] = phi, gam[:, 0]
+            self.f_phi[i], self.f_gam[i] = target_impedance_zoh(imp.mass[i], imp.damping[i], imp.stiffness[i],
+                                                                self.dt_force)
         self.k_d = np.array(imp.stiffness)
         self.f_r = np.array(imp.desired_force)
         self.no_force = np.zeros(6)

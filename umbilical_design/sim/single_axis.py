@@ -37,7 +37,7 @@ import numpy.typing as npt
 
 from .. import lti
 from .._ops import FLOAT_OPS
-from ..impedance.adaptive import AdaptiveParams, adaptive_update, lyapunov
+from ..impedance.adaptive import AdaptiveParams, adaptive_update, lyapunov, target_impedance_zoh
 from ..impedance.stability import ServoTF
 
 Array = npt.NDArray[np.float64]
@@ -108,20 +108,18 @@ class Discretised:
 
 def discretise(model: SingleAxisModel) -> Discretised:
     """Exact ZOH matrices for the target-impedance filter and the servo, and the initial state."""
-    af = np.array([[0.0, 1.0], [-model.k_d / model.m_d, -model.b_d / model.m_d]])
-    bf = np.array([[0.0], [1.0 / model.m_d]])
-    fphi, fgam = lti.zoh(af, bf, model.dt_s)
+    fphi, fgam = target_impedance_zoh(model.m_d, model.b_d, model.k_d, model.dt_s)
     x0 = model.x_start_m
     k0 = min(max(model.k_e_initial, model.adaptive.stiffness_min), model.adaptive.stiffness_max)
     state0 = [x0, 0.0, k0, k0 * model.x_e_initial]
     if model.servo is None:
-        return Discretised(fphi.tolist(), fgam[:, 0].tolist(), [], [], [], [], 0.0, state0)
+        return Discretised(fphi.tolist(), fgam.tolist(), [], [], [], [], 0.0, state0)
     a, b, c, _ = lti.companion(model.servo.num, model.servo.den)
     sphi, sgam = lti.zoh(a, b, model.dt_s)
     q0 = (-np.linalg.solve(a, b[:, 0]) * x0 / float(c[0] @ -np.linalg.solve(a, b[:, 0])))
     ca = (c @ a)[0]
     cb = float((c @ b)[0, 0])
-    return Discretised(fphi.tolist(), fgam[:, 0].tolist(), sphi.tolist(), sgam[:, 0].tolist(),
+    return Discretised(fphi.tolist(), fgam.tolist(), sphi.tolist(), sgam[:, 0].tolist(),
                        c[0].tolist(), ca.tolist(), cb, state0 + q0.tolist())
 
 
