@@ -187,3 +187,19 @@ def test_tick_memory_does_not_grow(gains):
     b = tracemalloc.get_traced_memory()[0]
     tracemalloc.stop()
     assert b - a < 20_000, f"memory grew by {b - a} bytes over 5000 ticks"
+
+
+def test_approach_stops_forward_motion_smoothly_when_the_port_drifts_sideways(gains):
+    """Forward motion is allowed only within the §5.3 lateral threshold; when the port jumps
+    sideways mid-approach, x decelerates once to a stop, without reversing or stepping."""
+    c = Controller(gains)
+    home = c.stewart.home
+    plant = DockingPlant(gains=gains, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    _run(c, plant, 0.4, requests={1: "dock"})
+    assert c.machine.phase == Phase.APPROACH and c.vel[0] > 0.01
+    plant.port_m[1] += 0.05                          # 50 mm sideways: far above 10 mm
+    log = _run(c, plant, 0.6)
+    x = np.array([r[0] for *_, r in log])
+    assert np.all(np.diff(x) >= -1e-9), "x must not reverse"
+    assert np.max(np.abs(np.diff(x, 2))) < gains.limits.approach_accel_max_m_s2 * 0.002**2 * 1.5
+    assert x[-1] < home[0] + 0.08                    # it stopped short of the port

@@ -99,7 +99,7 @@ class Command:
         self.x_e_estimate_m = 0.0
 
 
-def observer_gain(phi: np.ndarray, gamma: np.ndarray, pole: float) -> np.ndarray:
+def observer_gain(phi: np.ndarray, pole: float) -> np.ndarray:
     """Gain L of the current-estimator observer x^ = x- + L (l - C x-), x- = Phi x^ + Gamma u,
     placing eig((I - L C) Phi) at ``pole`` (three times), by Ackermann's formula on the dual
     pair (Phi^T, (C Phi)^T). C = [1, 0, 0]: the LVDT measures the length."""
@@ -135,7 +135,7 @@ class Controller:
         a_srv, b_srv = servo_state_matrices(h.omega_h_rad_s, h.zeta_h, h.k_sh)
         self.o_phi, o_gam = lti.zoh(a_srv, b_srv, self.dt)
         self.o_gam = o_gam[:, 0]
-        self.o_l = observer_gain(self.o_phi, self.o_gam, OBSERVER_POLE)
+        self.o_l = observer_gain(self.o_phi, OBSERVER_POLE)
         # impedance filters per axis at the force rate (exact ZOH of eq. 45)
         self.f_phi = np.empty((6, 2, 2))
         self.f_gam = np.empty((6, 2))
@@ -185,6 +185,7 @@ class Controller:
         self.quintic: Quintic | None = None
         self.quintic_target = math.nan
         self.quintic_vision_t = math.nan
+        self.quintic_holding = False
         self.latch_x = 0.0
         self.phase_prev = Phase.PREPARATION
 
@@ -335,11 +336,16 @@ class Controller:
                     self.quintic = self.quintic.replan(t, x_goal, v_max_m_s=self.limits.approach_speed_max_m_s,
                                                        a_max_m_s2=self.limits.approach_accel_max_m_s2)
                     self.quintic_target = x_goal
-            elif self.quintic is not None and self.quintic_target != float(self.ref[0]):
-                # errors too large: stop forward motion smoothly where we are
-                self.quintic = self.quintic.replan(t, float(self.ref[0]), v_max_m_s=self.limits.approach_speed_max_m_s,
+                    self.quintic_holding = False
+            elif self.quintic is not None and not self.quintic_holding:
+                # errors too large: stop the forward motion smoothly, once, at the stopping point
+                # the acceleration limit allows (no reversal)
+                v0 = float(self.vel[0])
+                stop = float(self.ref[0]) + math.copysign(v0 * v0 / (2.0 * self.limits.approach_accel_max_m_s2), v0)
+                self.quintic = self.quintic.replan(t, stop, v_max_m_s=self.limits.approach_speed_max_m_s,
                                                    a_max_m_s2=self.limits.approach_accel_max_m_s2)
-                self.quintic_target = float(self.ref[0])
+                self.quintic_target = stop
+                self.quintic_holding = True
             x_ref = self.ref[0]
             vx = self.vel[0]
             self._track(target)
