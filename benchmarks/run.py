@@ -189,13 +189,29 @@ def adaptive_benchmarks(repeats: int) -> list[dict]:
 
 def runtime_benchmarks(ticks: int) -> list[dict]:
     """Controller.tick cost over a realistic stream (the closed-loop docking of the shipped
-    gain file: approach, contact, adaptive force control), with and without the forward
-    kinematics, as a fraction of the 2 ms servo period."""
+    gain file: approach with quintic re-plans, contact, adaptive force control), with and
+    without the forward kinematics, as a fraction of the 2 ms servo period; then over a
+    stream of random garbage (the fault path: the safe stop). Baseline, in the same run: one
+    numpy add of two 6-vectors (what a tick costs in numpy calls)."""
     import numpy as np
 
     from umbilical_design.gainfile import load_gainfile
     from umbilical_design.runtime import Controller, Measurement
     from umbilical_design.sim.docking import DockingPlant
+
+    a, b, out = np.ones(6), np.ones(6), np.empty(6)
+    base = np.empty(ticks // 10)
+    for k in range(len(base)):
+        t0 = time.perf_counter()
+        np.add(a, b, out=out)
+        base[k] = time.perf_counter() - t0
+    base_us = float(np.median(base) * 1e6)
+
+    def row(name, cost, target_median, target_p99):
+        return {"name": name, "median_us": float(np.median(cost) * 1e6), "p99_us": float(np.percentile(cost, 99) * 1e6),
+                "max_us": float(np.max(cost) * 1e6), "fraction_of_2ms": float(np.median(cost) / 2e-3),
+                "ratio_to_baseline": float(np.median(cost) * 1e6 / base_us), "baseline_us": base_us,
+                "ticks": len(cost), "target_median_us": target_median, "target_p99_us": target_p99}
 
     gains = load_gainfile(HERE.parent / "examples" / "gains.toml")
     rows = []
@@ -212,10 +228,25 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
             c.tick(m)
             cost[k] = time.perf_counter() - t0
             plant.step(c.cmd.valve_v)
-        rows.append({"name": f"Controller.tick, {'with' if fk else 'without'} forward kinematics",
-                     "median_us": float(np.median(cost) * 1e6), "p99_us": float(np.percentile(cost, 99) * 1e6),
-                     "fraction_of_2ms": float(np.median(cost) / 2e-3), "ticks": ticks,
-                     "target_median_us": 60.0 if fk else 20.0, "target_p99_us": None if fk else 100.0})
+        rows.append(row(f"Controller.tick, {'with' if fk else 'without'} forward kinematics", cost,
+                        60.0 if fk else 20.0, None if fk else 100.0))
+    c = Controller(gains)
+    m = Measurement()
+    rng = np.random.default_rng(0)
+    pool = np.array([np.nan, np.inf, 0.0, 1e308, 1.4085, 1.40851, -1.0])
+    picks = rng.integers(0, len(pool), size=(ticks, 3))
+    cost = np.empty(ticks)
+    for k in range(ticks):
+        i, j, q = picks[k]
+        m.t_s = k * 0.002
+        m.leg_lengths_m[:] = pool[i]
+        m.force_n[0] = pool[j]
+        m.port_offset_m[:] = pool[q]
+        m.request = "reset" if k % 500 == 0 else ""
+        t0 = time.perf_counter()
+        c.tick(m)
+        cost[k] = time.perf_counter() - t0
+    rows.append(row("Controller.tick, random garbage (fault path)", cost, None, None))
     return rows
 
 
@@ -256,11 +287,17 @@ def main() -> int:
     print(f"(largest force difference between python-control and the casadi tick: "
           f"{max(r['max_force_difference_n'] for r in ada):.2g} N)")
     print()
-    print(f"runtime tick over {run[0]['ticks']} ticks of a docking stream")
-    print(f"{'':52}{'median [us]':>12}{'p99 [us]':>10}{'of 2 ms':>9}{'target median/p99 [us]':>24}")
+    print(f"runtime tick over {run[0]['ticks']} ticks (baseline: one numpy add of two 6-vectors, "
+          f"{run[0]['baseline_us']:.2f} us)")
+    print(f"{'':48}{'median [us]':>12}{'p99 [us]':>10}{'max [us]':>10}{'of 2 ms':>9}{'x baseline':>11}"
+          f"{'target median/p99':>19}")
     for r in run:
-        tgt = f"{r['target_median_us']:.0f}/" + (f"{r['target_p99_us']:.0f}" if r["target_p99_us"] else "-")
-        print(f"{r['name']:52}{r['median_us']:12.1f}{r['p99_us']:10.1f}{r['fraction_of_2ms'] * 100:8.1f}%{tgt:>24}")
+        tgt = (f"{r['target_median_us']:.0f}/" if r["target_median_us"] else "-/") + (
+            f"{r['target_p99_us']:.0f}" if r["target_p99_us"] else "-")
+        over = (r["target_median_us"] and r["median_us"] > r["target_median_us"]) or (
+            r["target_p99_us"] and r["p99_us"] > r["target_p99_us"])
+        print(f"{r['name']:48}{r['median_us']:12.1f}{r['p99_us']:10.1f}{r['max_us']:10.0f}"
+              f"{r['fraction_of_2ms'] * 100:8.2f}%{r['ratio_to_baseline']:11.1f}{tgt:>19}{'  OVER' if over else ''}")
     return 0
 
 

@@ -57,7 +57,7 @@ def test_every_hydraulic_key_missing_or_mistyped_is_named(written, key):
 
 
 @pytest.mark.parametrize("mutate,field", [
-    (lambda d: d.__setitem__("schema", "umbilical-gains/2"), "schema"),
+    (lambda d: d.__setitem__("schema", "umbilical-gains/3"), "schema"),
     (lambda d: d.pop("provenance"), "provenance"),
     (lambda d: d["provenance"].__setitem__("plant_sha256", "xyz"), "provenance.plant_sha256"),
     (lambda d: d["provenance"].pop("hydraulic"), "provenance.hydraulic"),
@@ -109,3 +109,11 @@ def test_update_refuses_another_plant(written, tmp_path):
         gf.update_section(path, other, "hydraulic", gf.hydraulic_section_from_design(d, other_plant),
                           command="x", tool_version="0.1.0")
     assert path.read_bytes() == before
+
+
+def test_a_schema_1_file_points_to_design(written):
+    path, _, _ = written
+    doc = tomllib.loads(path.read_text())
+    doc["schema"] = "umbilical-gains/1"
+    with pytest.raises(GainFileError, match="older umbilical-design.*rerun `umbilical-design design`"):
+        gf.parse_gainfile_bytes(tomli_w.dumps(doc).encode(), path="g.toml")

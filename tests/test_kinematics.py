@@ -73,3 +73,45 @@ def test_stroke_checks(stewart):
     assert not stewart.within_stroke(np.full(6, stewart.length_max_m - 0.001), margin_m=0.005)
     r = stewart.forward(np.full(6, np.nan))
     assert not r.converged
+
+
+def test_float_and_array_paths_agree(stewart):
+    for q in _random_poses(stewart, 20, 5):
+        assert stewart.leg_lengths(q.tolist()) == stewart.inverse(q).tolist()
+        np.testing.assert_array_equal(np.array(stewart.jacobian_rows(q.tolist())), stewart.jacobian(q))
+
+
+def test_forward_tracker_follows_a_moving_pose(stewart):
+    """The runtime's chord-Newton FK: along a trajectory at 0.25 m/s and 0.5 rad/s sampled at
+    500 Hz, every tick converges to 1e-9 m of leg length within 6 iterations from the last
+    pose and agrees with full Newton; the inverse Jacobian is refreshed only now and then."""
+    from umbilical_design.kinematics.stewart import ForwardTracker
+
+    rng = np.random.default_rng(7)
+    q = stewart.home.copy()
+    tr = ForwardTracker(stewart, q, tol_m=1e-9, max_iter=6)
+    direction = np.r_[rng.normal(0, 1, 3), rng.normal(0, 1, 3)]
+    direction[:3] *= 0.25 / np.linalg.norm(direction[:3])
+    direction[3:] *= 0.5 / np.linalg.norm(direction[3:])
+    iters = []
+    for k in range(250):                      # 0.5 s: 125 mm and 0.25 rad
+        q = q + direction / 500
+        assert tr.update(stewart.leg_lengths(q.tolist()))
+        assert tr.iterations <= 6 and tr.residual_m <= 1e-9
+        iters.append(tr.iterations)
+        ref = stewart.forward(stewart.inverse(q), q - direction / 500, tol_m=1e-12)
+        np.testing.assert_allclose(tr.pose, ref.pose, atol=2e-9)
+    assert max(iters) <= 3
+    assert tr.refreshes < 50
+
+
+def test_forward_tracker_keeps_the_last_pose_on_bad_lengths(stewart):
+    from umbilical_design.kinematics.stewart import ForwardTracker
+
+    tr = ForwardTracker(stewart, stewart.home)
+    before = list(tr.pose)
+    assert not tr.update([float("nan")] * 6)
+    assert tr.pose == before
+    assert not tr.update([0.1] * 6)           # no pose has all six legs 0.1 m long
+    assert tr.pose == before
+    assert tr.update(stewart.leg_lengths(stewart.home.tolist()))

@@ -54,3 +54,28 @@ def test_exact_peaks_bound_the_sampled_ones():
     sa = max(abs(q.state(x)[2]) for x in t)
     assert sv <= pv * (1 + 1e-12) and pv == pytest.approx(sv, rel=1e-8)
     assert sa <= pa * (1 + 1e-12) and pa == pytest.approx(sa, rel=1e-6)
+
+
+def test_replan_from_a_state_accelerating_past_the_limit_stays_near_it():
+    """Over the speed limit and still accelerating: no C^2 quintic can keep |z'| <= |v|, so the
+    re-plan takes the duration with the smallest excess instead of growing without bound."""
+    q = Quintic.between(0.0, 0.7, 0.0, 0.05, 0.03, 0.1)
+    z, v, a = q.state(0.3)
+    assert v > 0.1 and a > 0
+    r = q.replan(0.3, 0.06, v_max_m_s=0.1, a_max_m_s2=0.5)
+    assert 0.1 < r.duration_s < 5.0
+    pv, pa = r.peaks()
+    assert pv < 1.02 * v and pa <= 0.5 * 1.02
+    assert r.state(r.end_s) == pytest.approx((0.06, 0.0, 0.0), abs=1e-12)
+
+
+def test_real_roots_in_against_numpy():
+    from umbilical_design.trajectory import real_roots_in
+
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        c = tuple(rng.normal(0, 1, rng.integers(2, 6)))
+        got = real_roots_in(c, -2.0, 2.0)
+        ref = sorted(r.real for r in np.roots(c[::-1]) if abs(r.imag) < 1e-7 and -2.0 <= r.real <= 2.0)
+        assert len(got) == len(ref)
+        np.testing.assert_allclose(got, ref, atol=1e-6)

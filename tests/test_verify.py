@@ -52,7 +52,7 @@ def _set(doc, path, value):
 CRITERIA = [
     # (what is broken, edit, the check that must fail, other checks allowed to fail with it)
     ("unstable gains", "hydraulic.k_af", -1.0, "hydraulic.routh",
-     {"hydraulic.routh_evidence", "adaptive.inputs", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
+     {"hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.inputs", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
       "impedance.evidence[y]", "impedance.evidence[z]", "impedance.evidence[roll]", "impedance.evidence[pitch]",
       "impedance.evidence[yaw]", "impedance.contact_hydraulic[x]", "impedance.contact_hydraulic[y]",
       "impedance.contact_hydraulic[z]", "impedance.contact_hydraulic[roll]", "impedance.contact_hydraulic[pitch]",
@@ -71,6 +71,11 @@ CRITERIA = [
     ("estimate bounds not containing the environment", "adaptive.stiffness_max", 5e4, "adaptive.bounds",
      {"adaptive.inputs"}),
     ("a servo loop too slow for its bandwidth", "rates.servo_hz", 300.0, "rates.servo_vs_bandwidth", {"rates.match_plant"}),
+    ("a sampled loop unstable at the servo rate", "rates.servo_hz", 100.0, "runtime.sampled_loop",
+     {"rates.match_plant", "rates.servo_vs_bandwidth"}),
+    ("runtime settings edited by hand", "runtime.observer_pole", 0.5, "runtime.match_plant", set()),
+    ("a force timeout shorter than a force period", "runtime.force_timeout_s", 0.005, "runtime.force_timeout",
+     {"runtime.match_plant"}),
     ("a proven range narrower than the plant's", "impedance.stiffness_max", lambda v: [5e4] + v[1:],
      "impedance.range[x]", {"impedance.evidence[x]"}),
     ("Lyapunov evidence edited", "adaptive.lyapunov_initial", 1.0, "adaptive.evidence", {"adaptive.lyapunov"}),
@@ -91,6 +96,19 @@ def test_broken_file_fails_that_check(designed, tmp_path, what, field, edit, che
     assert failed <= {check} | allowed, (what, failed - {check} - allowed)
     text = report.summary()
     assert f"FAIL {check}" in text and "value" in text and "limit" in text
+
+
+def test_a_retract_leaving_the_stroke_fails(designed, tmp_path):
+    _, doc = designed
+    doc = copy.deepcopy(doc)
+    for sec in (doc["runtime"], doc["plant"]["runtime"]):
+        sec["safe_stop"] = "retract"
+        sec["retract_distance_m"] = 0.3          # beyond the 196 mm half-stroke
+    report = check_files([_write(tmp_path, doc)])
+    assert _failed(report) == {"runtime.retract"}
+    doc["runtime"]["retract_distance_m"] = doc["plant"]["runtime"]["retract_distance_m"] = 0.05
+    report = check_files([_write(tmp_path, doc)])
+    assert report.exit_code == 0, report.summary()
 
 
 def test_missing_section(designed, tmp_path):

@@ -78,7 +78,8 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
     gf = build_gainfile(loaded, {"hydraulic": hydraulic_section_from_design(d, plant),
                                  "impedance": impedance_section_from_check(imp),
                                  "adaptive": adaptive_section_from_run(run),
-                                 "limits": plant.limits, "rates": plant.rates},
+                                 "limits": plant.limits, "rates": plant.rates,
+                                 "runtime": plant.runtime},
                         command=command, tool_version=tool_version, created_utc=created_utc)
     checks = verify_gainfile(gf)
     failed = [c for c in checks if not c.ok]

@@ -1,17 +1,18 @@
 """THE gain-file schema: dataclasses, strict load, atomic dump, provenance.
 
 A gain file is TOML, one per rig, written only by the design commands and read only through
-this module. Layout (schema ``umbilical-gains/1``)::
+this module. Layout (schema ``umbilical-gains/2``)::
 
-    schema = "umbilical-gains/1"
+    schema = "umbilical-gains/2"
     [provenance]            tool version, plant SHA-256 and source; per section: command, UTC time
     [plant]                 a full copy of the plant file the design used (so the file verifies alone)
     [hydraulic]             three-state design and its evidence (place-poles)
     [impedance]             target impedance per axis, environment range, verdict evidence (impedance-check)
     [adaptive]              estimator gains, bounds, initial estimates, the simulation that proved them
     [limits], [rates]       operating limits and loop rates the runtime enforces (from the plant file)
+    [runtime]               the runtime controller's observer, staleness, rate limits, safe stop (plant file)
 
-Later schema additions (impedance, adaptive, limits, rates) add sections here. Every section
+Schema 2 added [runtime] (schema-1 files are refused with a pointer to ``design``). Every section
 but ``provenance`` and ``plant`` is optional at load; ``check-gains`` decides what a complete
 file needs. Unknown schema versions, unknown sections and unknown keys are refused by name.
 """
@@ -27,9 +28,9 @@ from typing import Any
 from ._schema import check_bounds, load_section, param, section_to_dict
 from .atomic import write_bytes_atomic
 from .errors import GainFileError, ParameterError
-from .plant import Limits, LoadedPlant, Plant, Rates, plant_from_dict
+from .plant import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
 
-GAIN_SCHEMA = "umbilical-gains/1"
+GAIN_SCHEMA = "umbilical-gains/2"
 MAX_FILE_BYTES = 1_000_000
 
 
@@ -145,7 +146,8 @@ def _gain_error(field: str, value: object, accepted: str) -> GainFileError:
 
 # name -> dataclass of every optional design section, in file order
 DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection,
-                                    "adaptive": AdaptiveSection, "limits": Limits, "rates": Rates}
+                                    "adaptive": AdaptiveSection, "limits": Limits, "rates": Rates,
+                                    "runtime": RuntimeSettings}
 """Every design section, in file order. A complete gain file (what ``design`` writes and
 ``check-gains`` requires) has all of them."""
 
@@ -181,6 +183,10 @@ class GainFile:
     @property
     def rates(self) -> Rates | None:
         return self.sections.get("rates")
+
+    @property
+    def runtime(self) -> RuntimeSettings | None:
+        return self.sections.get("runtime")
 
     @property
     def missing_sections(self) -> list[str]:
@@ -221,6 +227,9 @@ def gainfile_from_dict(doc: Any, *, path: str | None = None) -> GainFile:
     if not isinstance(doc, dict):
         raise fail("(file)", type(doc).__name__, "must be a TOML table")
     schema = doc.get("schema")
+    if schema == "umbilical-gains/1":
+        raise fail("schema", schema, f"written by an older umbilical-design (before [runtime]); this tool reads "
+                   f"{GAIN_SCHEMA!r}: rerun `umbilical-design design`")
     if schema != GAIN_SCHEMA:
         raise fail("schema", schema, f"unknown gain-file schema; this tool reads {GAIN_SCHEMA!r}")
     allowed = {"schema", "provenance", "plant", *DESIGN_SECTIONS}

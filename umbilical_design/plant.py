@@ -239,6 +239,26 @@ class Rates:
 
 
 @dataclass(frozen=True, kw_only=True)
+class RuntimeSettings:
+    """How the runtime controller runs (paper §4.6, §5.3) beyond the docking's limits: its
+    leg-state observer, the age at which a force sample is stale, the orientation reference's
+    rate limits, how the approach meets the port, and what the safe stop does."""
+
+    observer_pole: float = param(unit="1", doc="z-plane pole (x3) of the leg-state observer; 0 is deadbeat", ge=0, lt=1)
+    force_timeout_s: float = param(unit="s", doc="force sample age that triggers the safe stop (>= one force period)", gt=0, le=10)
+    rotation_speed_max_rad_s: float = param(unit="rad/s", doc="rate limit of the orientation reference", gt=0)
+    rotation_accel_max_rad_s2: float = param(unit="rad/s^2", doc="acceleration limit of the orientation reference", gt=0)
+    contact_depth_m: float = param(unit="m", doc="how far past the measured port the approach aims, so that contact is made", gt=0, lt=0.05)
+    replan_threshold_m: float = param(unit="m", doc="port movement along x that re-plans the approach quintic", gt=0, lt=0.05)
+    safe_stop: str = param(unit="", doc="'hold' (decelerate and hold) or 'retract' (then back off along -x unless latched)",
+                           kind=str, choices=("hold", "retract"))
+    retract_distance_m: float = param(unit="m", doc="how far the retracting safe stop backs off along -x", ge=0, lt=0.5)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "runtime.")
+
+
+@dataclass(frozen=True, kw_only=True)
 class StewartGeometry:
     """6-6 Stewart platform (paper §2.3): joints in pairs on a base and a platform circle.
 
@@ -272,6 +292,7 @@ _SECTIONS: dict[str, type] = {
     "simulation": SimulationDefaults,
     "limits": Limits,
     "rates": Rates,
+    "runtime": RuntimeSettings,
     "stewart": StewartGeometry,
 }
 
@@ -294,6 +315,7 @@ class Plant:
     simulation: SimulationDefaults
     limits: Limits
     rates: Rates
+    runtime: RuntimeSettings
     stewart: StewartGeometry
 
     def __post_init__(self) -> None:
@@ -309,6 +331,9 @@ class Plant:
         if self.limits.contact_force_limit_n <= self.impedance.desired_force[0]:
             raise ParameterError("limits.contact_force_limit_n", self.limits.contact_force_limit_n,
                                  f"must exceed impedance.desired_force[0] = {self.impedance.desired_force[0]:g} N")
+        if self.runtime.force_timeout_s < 1.0 / self.rates.force_hz:
+            raise ParameterError("runtime.force_timeout_s", self.runtime.force_timeout_s,
+                                 f"must be at least one force period, 1/rates.force_hz = {1.0 / self.rates.force_hz:g} s")
         if self.valve.rated_pressure_drop_pa > self.supply.supply_pressure_pa - self.supply.return_pressure_pa + 1e-9:
             raise ParameterError("valve.rated_pressure_drop_pa", self.valve.rated_pressure_drop_pa,
                                  f"must not exceed p_s - p_r = {self.supply.supply_pressure_pa - self.supply.return_pressure_pa:g} Pa")

@@ -78,41 +78,124 @@ class Quintic:
 
     def peaks(self) -> tuple[float, float]:
         """Exact (max |z'|, max |z''|) over the motion: the extrema of the velocity quartic and
-        the acceleration cubic are at the real roots of their derivatives, or at the ends."""
-        import numpy as np
-
+        the acceleration cubic are at the real roots of their derivatives, or at the ends.
+        Plain floats (no numpy): the runtime calls this while re-planning inside its tick."""
         c0, c1, c2, c3, c4, c5 = self.coeffs
-        v = np.array([5 * c5, 4 * c4, 3 * c3, 2 * c2, c1])      # z', descending powers
-        a = np.polyder(v)
+        vel = (c1, 2 * c2, 3 * c3, 4 * c4, 5 * c5)          # z', ascending powers of tau
+        acc = _derivative(vel)
+        T = self.duration_s
         out = []
-        for poly in (v, a):
-            cand = [0.0, self.duration_s]
-            for r in np.roots(np.polyder(poly)) if len(poly) > 1 else []:
-                if abs(r.imag) < 1e-9 * max(1.0, abs(r.real)) and 0.0 <= r.real <= self.duration_s:
-                    cand.append(float(r.real))
-            out.append(max(abs(float(np.polyval(poly, t))) for t in cand))
+        for poly in (vel, acc):
+            cand = [0.0, T, *real_roots_in(_derivative(poly), 0.0, T)]
+            out.append(max(abs(_horner(poly, t)) for t in cand))
         return out[0], out[1]
 
     def replan(self, t_s: float, z1: float, *, v_max_m_s: float, a_max_m_s2: float) -> "Quintic":
         """A new quintic from the current state at ``t_s`` to the moved target ``z1``, ending at
-        rest, with the shortest duration (doubling, then bisection on the exact peaks) that
-        keeps |z'| <= v_max and |z''| <= a_max. If the current speed or acceleration already
-        exceed the limits, the limits are held from the first instant after it."""
+        rest, with the shortest duration (doubling, then bisection to 100 ppm on the exact
+        peaks) that keeps |z'| <= v_max and |z''| <= a_max. If the current speed or
+        acceleration already exceed a limit, that limit is relaxed to the current value. If
+        no duration up to 16x the rest-to-rest minimum keeps within the limits (the state is
+        at a limit and accelerating outwards: a C^2 path must overshoot it a little), the
+        duration on a geometric grid with the smallest excess is used."""
         z, v, a = self.state(t_s)
         v_lim = max(v_max_m_s, abs(v))
         a_lim = max(a_max_m_s2, abs(a))
 
-        def within(T: float) -> bool:
+        def excess(T: float) -> float:
             pv, pa = Quintic.between(t_s, T, z, z1, v, a).peaks()
-            return pv <= v_lim * (1 + 1e-12) and pa <= a_lim * (1 + 1e-12)
+            return max(pv / v_lim, pa / a_lim)
 
-        hi = max(min_duration_s(z1 - z, v_max_m_s, a_max_m_s2), 1e-3)
-        while not within(hi):
+        t_min = max(min_duration_s(z1 - z, v_max_m_s, a_max_m_s2), 1e-3)
+        hi = t_min
+        while excess(hi) > 1 + 1e-12:
             hi *= 2.0
-            if hi > 1e4:
-                break
+            if hi > 16.0 * t_min:
+                grid = [t_min * 2.0 ** (k / 4.0) for k in range(-8, 17)]
+                best = min(grid, key=excess)
+                return Quintic.between(t_s, best, z, z1, v, a)
         lo = hi / 2.0
-        while hi - lo > 1e-6 * hi:      # the shortest duration to 1 ppm
+        while hi - lo > 1e-4 * hi:
             mid = 0.5 * (lo + hi)
-            lo, hi = (lo, mid) if within(mid) else (mid, hi)
+            lo, hi = (lo, mid) if excess(mid) <= 1 + 1e-12 else (mid, hi)
         return Quintic.between(t_s, hi, z, z1, v, a)
+
+def _horner(c, t: float) -> float:
+    """sum c[k] t^k (c ascending)."""
+    r = 0.0
+    for a in reversed(c):
+        r = r * t + a
+    return r
+
+
+def _derivative(c) -> tuple[float, ...]:
+    return tuple(k * c[k] for k in range(1, len(c)))
+
+
+def real_roots_in(c, lo: float, hi: float) -> list[float]:
+    """The real roots in [lo, hi] of the polynomial sum c[k] t^k (c ascending), to machine
+    precision: the roots of its derivative (recursively) split [lo, hi] into monotone pieces,
+    each holding at most one root, found by Newton's method safeguarded by bisection."""
+    n = len(c) - 1
+    while n > 0 and c[n] == 0.0:
+        n -= 1
+    c = c[:n + 1]
+    if n <= 0:
+        return []
+    if n == 1:
+        r = -c[0] / c[1]
+        return [r] if lo <= r <= hi else []
+    if n == 2:
+        return [r for r in _quadratic_roots(c[0], c[1], c[2]) if lo <= r <= hi]
+    dc = _derivative(c)
+    pts = [lo, *real_roots_in(dc, lo, hi), hi]
+    # values at the piece ends; one within rounding of zero (|f| <= 1e-13 sum |c_k t^k|) is a root
+    vals = []
+    for t in pts:
+        f = _horner(c, t)
+        scale = _horner([abs(a) for a in c], abs(t))
+        vals.append(0.0 if abs(f) <= 1e-13 * scale else f)
+    roots = []
+    for i in range(len(pts) - 1):
+        a, b, fa, fb = pts[i], pts[i + 1], vals[i], vals[i + 1]
+        if fa == 0.0:
+            if not roots or roots[-1] != a:
+                roots.append(a)
+        elif fa * fb < 0.0:
+            roots.append(_monotone_root(c, dc, a, b, fa))
+    if vals[-1] == 0.0 and (not roots or roots[-1] != hi):
+        roots.append(hi)
+    return roots
+
+
+def _quadratic_roots(c0: float, c1: float, c2: float) -> list[float]:
+    """Real roots of c0 + c1 t + c2 t^2 (c2 != 0), ascending, without cancellation."""
+    disc = c1 * c1 - 4.0 * c2 * c0
+    if disc < 0.0:
+        return []
+    q = -0.5 * (c1 + math.copysign(math.sqrt(disc), c1))
+    if q == 0.0:
+        return [0.0]
+    r1, r2 = q / c2, c0 / q
+    return sorted((r1, r2))
+
+
+def _monotone_root(c, dc, a: float, b: float, fa: float) -> float:
+    """The root in (a, b) of a polynomial monotone there with f(a) = fa and f(b) of the other sign."""
+    x = 0.5 * (a + b)
+    for _ in range(100):
+        f = _horner(c, x)
+        if f == 0.0:
+            return x
+        if (f < 0.0) == (fa < 0.0):
+            a = x
+        else:
+            b = x
+        d = _horner(dc, x)
+        nx = x - f / d if d != 0.0 else 0.5 * (a + b)
+        if not a < nx < b:
+            nx = 0.5 * (a + b)
+        if abs(nx - x) <= 1e-11 * max(abs(x), abs(b - a)) or b - a <= 1e-15 * max(abs(a), abs(b)):
+            return nx
+        x = nx
+    return x

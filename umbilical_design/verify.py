@@ -337,6 +337,49 @@ def _limits_rates(gf: GainFile, c: _Checks) -> None:
               "[rates] equals the plant file's" if same else "[rates] differs from the plant copy: stale or edited")
 
 
+def _runtime(gf: GainFile, c: _Checks) -> None:
+    """The runtime controller's settings: as the plant says, consistent with the rates, its
+    sampled three-state loop with the leg-state observer stable, a retract that stays in the
+    stroke."""
+    rt, plant = gf.runtime, gf.plant
+    same = rt == plant.runtime
+    c.add("runtime.match_plant", same, "gain file", "plant file",
+          "[runtime] equals the plant file's" if same else "[runtime] differs from the plant copy: stale or edited")
+    if gf.rates is not None:
+        period = 1.0 / gf.rates.force_hz
+        c.add("runtime.force_timeout", rt.force_timeout_s >= period, rt.force_timeout_s, period,
+              f"force timeout {rt.force_timeout_s * 1e3:g} ms >= one force period {period * 1e3:g} ms")
+    h = gf.hydraulic
+    if h is not None and gf.rates is not None:
+        from .hydraulic.observer import sampled_loop
+
+        loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, 1.0 / gf.rates.servo_hz,
+                            rt.observer_pole)
+        separated = abs(loop.radius - max(loop.feedback_radius, loop.observer_radius)) <= 1e-6
+        c.add("runtime.sampled_loop", loop.radius < 1.0 and separated, loop.radius, 1.0,
+              f"the {gf.rates.servo_hz:g} Hz three-state loop with the leg-state observer (pole "
+              f"{rt.observer_pole:g}): spectral radius {loop.radius:.4g} < 1 (state feedback "
+              f"{loop.feedback_radius:.4g}, observer {loop.observer_radius:.4g})")
+    if rt.safe_stop == "retract":
+        import numpy as np
+
+        from .kinematics.stewart import Stewart
+
+        try:
+            st = Stewart.from_plant(plant)
+        except ParameterError:
+            return                              # kinematics.home reports it
+        back = st.home.copy()
+        back[0] -= rt.retract_distance_m
+        margin = gf.limits.stroke_margin_m if gf.limits is not None else 0.0
+        ok = st.reachable(back, margin)
+        c.add("runtime.retract", ok, rt.retract_distance_m, "inside the stroke",
+              f"retracting {rt.retract_distance_m * 1e3:g} mm along -x from home keeps every leg "
+              f"{margin * 1e3:g} mm inside its stroke" if ok else
+              f"retracting {rt.retract_distance_m * 1e3:g} mm along -x from home leaves the stroke "
+              f"(legs {np.round(st.inverse(back), 4).tolist()} m)")
+
+
 def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None) -> list[Check]:
     """Every criterion of a parsed gain file. ``plant_file`` = (bytes, path) also checks the
     provenance SHA-256 and that the plant file still says what the file's copy says."""
@@ -366,6 +409,8 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
     if gf.adaptive is not None:
         _adaptive(gf, c)
     _limits_rates(gf, c)
+    if gf.runtime is not None:
+        _runtime(gf, c)
     _geometry(gf, c)
     return c.items
 

@@ -203,3 +203,70 @@ def test_approach_stops_forward_motion_smoothly_when_the_port_drifts_sideways(ga
     assert np.all(np.diff(x) >= -1e-9), "x must not reverse"
     assert np.max(np.abs(np.diff(x, 2))) < gains.limits.approach_accel_max_m_s2 * 0.002**2 * 1.5
     assert x[-1] < home[0] + 0.08                    # it stopped short of the port
+
+
+def _with_runtime(gains, **changes):
+    import dataclasses
+
+    rt = dataclasses.replace(gains.runtime, **changes)
+    plant = dataclasses.replace(gains.plant, runtime=rt)
+    return dataclasses.replace(gains, plant=plant, sections={**gains.sections, "runtime": rt})
+
+
+def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
+    g = _with_runtime(gains, safe_stop="retract", retract_distance_m=0.05)
+    c = Controller(g)
+    home = c.stewart.home
+    plant = DockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    _run(c, plant, 0.4, requests={1: "dock"})
+    assert c.machine.phase == Phase.APPROACH and c.vel[0] > 0.01
+    x_fault = c.ref[0]
+    log = _run(c, plant, 3.0, requests={0: "stop"})
+    assert all(p == Phase.SAFE_STOP for _, p, _, _ in log)
+    x = np.array([r[0] for *_, r in log])
+    dt = 0.002
+    # decelerates, reverses, backs off 50 mm from where the reference was, then holds there
+    assert x[-1] == pytest.approx(x_fault - 0.05, abs=1e-4)
+    assert np.max(np.abs(np.diff(x))) <= g.limits.approach_speed_max_m_s * dt * 1.0001
+    assert np.max(np.abs(np.diff(x, 2))) <= g.limits.approach_accel_max_m_s2 * dt * dt * 1.0001
+    assert abs(plant.pose[0] - (x_fault - 0.05)) < 1e-3         # the rig followed
+    # latched: the same stop holds instead
+    c2 = Controller(g)
+    plant2 = DockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    _run(c2, plant2, 0.4, requests={1: "dock"})
+    log = _run(c2, plant2, 1.0, requests={0: "stop"}, latched_from=0.0)
+    x = np.array([r[0] for *_, r in log])
+    assert np.all(np.diff(x) >= -1e-12) and c2.vel[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_settings_come_from_the_gain_file(gains):
+    """The force staleness limit is [runtime] force_timeout_s: a 20 ms old sample is fresh at
+    30 ms and stale at 15 ms."""
+    for timeout, stale in ((0.03, False), (0.015, True)):
+        c = Controller(_with_runtime(gains, force_timeout_s=timeout))
+        plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+        _run(c, plant, 0.1)
+        m = Measurement()
+        plant.measure(m)
+        m.force_t_s = m.t_s - 0.02
+        assert ("stale force" in c.tick(m).fault) is stale
+    c = Controller(_with_runtime(gains, observer_pole=0.0))
+    assert c.loop_radius == pytest.approx(Controller(gains).loop_radius)    # the feedback's, 0.73
+
+
+def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
+    c = Controller(gains)
+    assert c.comp is not None
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    _run(c, plant, 0.3, requests={1: "dock"})
+    m = Measurement()
+    plant.measure(m)
+    p = np.array([2e6, -3e6, np.nan, 0.0, 8e6, np.nan])
+    m.load_pressures_pa[:] = p
+    cmd = c.tick(m)
+    for i in range(6):
+        u = c.u_prev[i]
+        expect = u if np.isnan(p[i]) else c.comp.apply(u, float(p[i]))
+        assert cmd.valve_v[i] == pytest.approx(expect, rel=1e-15, abs=1e-15)
+    assert any(abs(cmd.valve_v[i] - c.u_prev[i]) > 1e-6 * max(abs(c.u_prev[i]), 1e-9) for i in (0, 1, 4)
+               if abs(c.u_prev[i]) > c.comp.deadband_v)

@@ -7,7 +7,7 @@ Errata (DESIGN.md): in eq. 11 R is 3x3 (the paper says 6x6); eq. 13 needs J = dl
 chosen orientation parameters -- with the analytic dl/dq below Newton converges in a few
 iterations; in eq. 14 C is 6x6 and G a 6-vector.
 
-Numpy only; the per-call functions write into preallocated arrays where they can.
+Plain floats for the per-pose arithmetic (fast for six legs); numpy arrays at the API.
 """
 
 from __future__ import annotations
@@ -23,30 +23,21 @@ from ..plant import Plant
 Array = npt.NDArray[np.float64]
 
 
+def _rotation_entries(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
+    """The nine entries of R = Rz(yaw) Ry(pitch) Rx(roll), row by row."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+            -sp, cp * sr, cp * cr)
+
+
 def rotation(roll: float, pitch: float, yaw: float, out: Array | None = None) -> Array:
     """R = Rz(yaw) Ry(pitch) Rx(roll) (3x3)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
     r = np.empty((3, 3)) if out is None else out
-    r[0, 0], r[0, 1], r[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    r[1, 0], r[1, 1], r[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    r[2, 0], r[2, 1], r[2, 2] = -sp, cp * sr, cp * cr
+    r.flat[:] = _rotation_entries(roll, pitch, yaw)
     return r
-
-
-def rotation_derivatives(roll: float, pitch: float, yaw: float) -> tuple[Array, Array, Array]:
-    """dR/droll, dR/dpitch, dR/dyaw (analytic)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1.0]])
-    ry = np.array([[cp, 0, sp], [0, 1.0, 0], [-sp, 0, cp]])
-    rx = np.array([[1.0, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    drz = np.array([[-sy, -cy, 0], [cy, -sy, 0], [0, 0, 0.0]])
-    dry = np.array([[-sp, 0, cp], [0, 0, 0.0], [-cp, 0, -sp]])
-    drx = np.array([[0.0, 0, 0], [0, -sr, -cr], [0, cr, -sr]])
-    return rz @ ry @ drx, rz @ dry @ rx, drz @ ry @ rx
 
 
 @dataclass(frozen=True)
@@ -60,19 +51,22 @@ class ForwardResult:
 
 
 class Stewart:
-    """Geometry, inverse and forward kinematics, stroke and workspace checks of the rig."""
+    """Geometry, inverse and forward kinematics, stroke and workspace checks of the rig.
+
+    The per-pose arithmetic is written once, over plain floats (``leg_lengths``,
+    ``jacobian_rows``): for six legs that is several times faster than numpy's per-call
+    overhead, which matters in the 500 Hz runtime tick. The array methods (``inverse``,
+    ``jacobian``) wrap it."""
 
     def __init__(self, base_joints_m: Array, platform_joints_m: Array, *, length_min_m: float,
                  length_max_m: float) -> None:
         self.base = np.asarray(base_joints_m, dtype=float)          # 3 x 6, in {B}
         self.platform = np.asarray(platform_joints_m, dtype=float)  # 3 x 6, in {P}
+        self._b = tuple(tuple(float(c) for c in col) for col in self.base.T)       # 6 x (x, y, z)
+        self._p = tuple(tuple(float(c) for c in col) for col in self.platform.T)
+        self._legs = tuple(zip(self._p, self._b))
         self.length_min_m, self.length_max_m = length_min_m, length_max_m
         self.home = np.array([self._home_height(), 0, 0, 0, 0, 0], dtype=float)
-        self._r = np.empty((3, 3))
-        self._ra = np.empty((3, 6))
-        self._v = np.empty((3, 6))
-        self._j = np.empty((6, 6))
-        self._l = np.empty(6)
 
     @classmethod
     def from_plant(cls, plant: Plant) -> "Stewart":
@@ -106,53 +100,71 @@ class Stewart:
                                  f"the joint circles are too far apart for a {mid:g} m mid-stroke leg")
         return math.sqrt(mid * mid - lateral)
 
-    def leg_vectors(self, pose: Array) -> Array:
-        """R A_i + c - B_i, 3 x 6 [m] (eq. 11 before the norm); a view of an internal buffer."""
-        r = rotation(pose[3], pose[4], pose[5], self._r)
-        np.matmul(r, self.platform, out=self._ra)
-        np.add(self._ra, pose[:3, None], out=self._v)
-        self._v -= self.base
-        return self._v
-
-    def inverse(self, pose: Array, out: Array | None = None) -> Array:
-        """Leg lengths l_i = ||R A_i + c - B_i|| [m] (eq. 11)."""
-        v = self.leg_vectors(pose)
-        out = np.empty(6) if out is None else out
-        np.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2], out=out)
+    # -- the per-pose arithmetic, on floats ------------------------------------------------
+    def leg_lengths(self, q, out: list | None = None) -> list:
+        """Leg lengths l_i = ||R A_i + c - B_i|| [m] (eq. 11) of the pose ``q`` (any sequence
+        of six floats), into the list ``out`` (six floats) or a new one."""
+        x, y, z, ro, pi, ya = q
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya)
+        if out is None:
+            out = [0.0] * 6
+        i = 0
+        for (ax, ay, az), (bx, by, bz) in self._legs:
+            vx = r00 * ax + r01 * ay + r02 * az + x - bx
+            vy = r10 * ax + r11 * ay + r12 * az + y - by
+            vz = r20 * ax + r21 * ay + r22 * az + z - bz
+            out[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
+            i += 1
         return out
 
-    def jacobian(self, pose: Array, out: Array | None = None) -> Array:
-        """dl/dq (6 x 6), analytic (eq. 12, with J = dl/dq as eq. 13 needs).
+    def jacobian_rows(self, q) -> list[list[float]]:
+        """dl/dq of eq. 12 (with J = dl/dq as eq. 13 needs), as six rows of six floats.
 
         With n_i the unit leg vector and w_i = (R A_i) x n_i, row i is [n_i^T, w_i^T E], where
         E maps (roll, pitch, yaw) rates to the angular velocity of R = Rz Ry Rx:
         E = [Rz Ry e_x, Rz e_y, e_z]."""
-        self.inverse(pose, self._l)
-        return self._jacobian_from_buffers(pose, np.empty((6, 6)) if out is None else out)
+        x, y, z, ro, pi, ya = q
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya)
+        cy, sy = math.cos(ya), math.sin(ya)
+        e0x, e0y, e0z = r00, r10, r20                 # E's first column, Rz Ry e_x
+        rows = []
+        for (ax, ay, az), (bx, by, bz) in self._legs:
+            px = r00 * ax + r01 * ay + r02 * az
+            py = r10 * ax + r11 * ay + r12 * az
+            pz = r20 * ax + r21 * ay + r22 * az
+            vx, vy, vz = px + x - bx, py + y - by, pz + z - bz
+            inv = 1.0 / math.sqrt(vx * vx + vy * vy + vz * vz)
+            nx, ny, nz = vx * inv, vy * inv, vz * inv
+            wx, wy, wz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
+            rows.append([nx, ny, nz, wx * e0x + wy * e0y + wz * e0z, wy * cy - wx * sy, wz])
+        return rows
 
-    def _jacobian_from_buffers(self, pose: Array, j: Array) -> Array:
-        """dl/dq from the leg vectors and lengths the last :meth:`inverse` left for ``pose``."""
-        v, lengths = self._v, self._l
-        n0, n1, n2 = v[0] / lengths, v[1] / lengths, v[2] / lengths
-        a0, a1, a2 = self._ra[0], self._ra[1], self._ra[2]
-        w0, w1, w2 = a1 * n2 - a2 * n1, a2 * n0 - a0 * n2, a0 * n1 - a1 * n0
-        cp, sp = math.cos(pose[4]), math.sin(pose[4])
-        cy, sy = math.cos(pose[5]), math.sin(pose[5])
-        j[:, 0], j[:, 1], j[:, 2] = n0, n1, n2
-        j[:, 3] = w0 * (cy * cp) + w1 * (sy * cp) - w2 * sp
-        j[:, 4] = w1 * cy - w0 * sy
-        j[:, 5] = w2
-        return j
+    # -- array API ----------------------------------------------------------------------------
+    def inverse(self, pose: Array, out: Array | None = None) -> Array:
+        """Leg lengths l_i = ||R A_i + c - B_i|| [m] (eq. 11), as an array (into ``out``)."""
+        lengths = self.leg_lengths(pose.tolist() if isinstance(pose, np.ndarray) else pose)
+        if out is None:
+            return np.array(lengths)
+        out[:] = lengths
+        return out
+
+    def jacobian(self, pose: Array, out: Array | None = None) -> Array:
+        """dl/dq (6 x 6), analytic (eq. 12): :meth:`jacobian_rows` as an array."""
+        rows = self.jacobian_rows(pose.tolist() if isinstance(pose, np.ndarray) else pose)
+        if out is None:
+            return np.array(rows)
+        out[:] = rows
+        return out
 
     def forward(self, lengths_m: Array, guess: Array | None = None, *, tol_m: float = 1e-12,
                 max_iter: int = 12) -> ForwardResult:
         """Newton forward kinematics q <- q + J(q)^-1 (l - l(q)) (eq. 13), from ``guess`` (the
         last pose; default the home pose). Stops when every leg length matches to ``tol_m``."""
         q = (self.home if guess is None else np.asarray(guess, dtype=float)).copy()
+        target = np.asarray(lengths_m, dtype=float)
         res = math.inf
         for it in range(max_iter + 1):
-            self.inverse(q, self._l)
-            err = lengths_m - self._l
+            err = target - self.inverse(q)
             res = float(np.max(np.abs(err)))
             if not math.isfinite(res):
                 return ForwardResult(q, it, res, False)
@@ -161,7 +173,7 @@ class Stewart:
             if it == max_iter:
                 break
             try:
-                q += np.linalg.solve(self._jacobian_from_buffers(q, self._j), err)
+                q += np.linalg.solve(self.jacobian(q), err)
             except np.linalg.LinAlgError:
                 return ForwardResult(q, it, res, False)
         return ForwardResult(q, max_iter, res, False)
@@ -173,3 +185,76 @@ class Stewart:
     def reachable(self, pose: Array, margin_m: float = 0.0) -> bool:
         """The pose is in the workspace: its legs are within the stroke (with the margin)."""
         return self.within_stroke(self.inverse(pose), margin_m)
+
+
+class ForwardTracker:
+    """Forward kinematics tick by tick, for the runtime: from the previous tick's pose
+    (extrapolated linearly from the last two, which removes the first-order part of the
+    motion between ticks), the chord form of eq. 13's Newton iteration, q <- q + J0^-1 (l - l(q)), with J0^-1 the
+    inverse Jacobian kept from an earlier pose. Between ticks the pose moves by well under a
+    millimetre, so J0 ~ J(q) and each iteration shrinks the error by ||I - J0^-1 J(q)|| << 1
+    at the cost of one inverse kinematics and a 6 x 6 product -- no factorisation. When an
+    iteration shrinks the error by less than ``refresh_ratio`` (or the inverse is missing),
+    J0^-1 is recomputed at the current iterate, which makes that step a full Newton step.
+
+    ``update(lengths)`` returns True when every leg matches to ``tol_m`` within ``max_iter``
+    iterations; the pose (a list of six floats) is then the solution, otherwise it is left at
+    the previous tick's value. Floats only, apart from the (rare) refresh."""
+
+    __slots__ = ("stewart", "pose", "tol_m", "max_iter", "refresh_ratio", "iterations", "refreshes",
+                 "residual_m", "_jinv", "_q", "_l", "_prev")
+
+    def __init__(self, stewart: Stewart, pose, *, tol_m: float = 1e-9, max_iter: int = 6,
+                 refresh_ratio: float = 0.05) -> None:
+        self.stewart = stewart
+        self.pose = [float(v) for v in pose]
+        self.tol_m, self.max_iter, self.refresh_ratio = tol_m, max_iter, refresh_ratio
+        self.iterations = 0
+        self.refreshes = 0             # J0^-1 recomputations so far
+        self.residual_m = math.inf
+        self._jinv: list[list[float]] | None = None
+        self._q = [0.0] * 6
+        self._l = [0.0] * 6
+        self._prev = list(self.pose)
+
+    def reset(self, pose) -> None:
+        self.pose[:] = [float(v) for v in pose]
+        self._prev[:] = self.pose
+        self._jinv = None
+
+    def _refresh(self, q) -> bool:
+        try:
+            self._jinv = np.linalg.inv(np.array(self.stewart.jacobian_rows(q))).tolist()
+        except np.linalg.LinAlgError:
+            self._jinv = None
+            return False
+        self.refreshes += 1
+        return True
+
+    def update(self, lengths) -> bool:
+        """Solve for the pose with the leg ``lengths`` (six floats) [m]."""
+        q, lq, p, pp = self._q, self._l, self.pose, self._prev
+        for k in range(6):
+            q[k] = 2.0 * p[k] - pp[k]
+        prev = math.inf
+        for it in range(self.max_iter + 1):
+            self.stewart.leg_lengths(q, lq)
+            e0, e1, e2, e3, e4, e5 = (lengths[0] - lq[0], lengths[1] - lq[1], lengths[2] - lq[2],
+                                      lengths[3] - lq[3], lengths[4] - lq[4], lengths[5] - lq[5])
+            res = max(abs(e0), abs(e1), abs(e2), abs(e3), abs(e4), abs(e5))
+            self.iterations, self.residual_m = it, res
+            if not res <= prev * 10.0 + 1e-3:            # diverging or not finite
+                break
+            if res <= self.tol_m:
+                pp[:] = p
+                p[:] = q
+                return True
+            if it == self.max_iter:
+                break
+            if (self._jinv is None or res > self.refresh_ratio * prev) and not self._refresh(q):
+                break
+            for k, (j0, j1, j2, j3, j4, j5) in enumerate(self._jinv):
+                q[k] += j0 * e0 + j1 * e1 + j2 * e2 + j3 * e3 + j4 * e4 + j5 * e5
+            prev = res
+        pp[:] = p                        # no extrapolation from a failed tick
+        return False

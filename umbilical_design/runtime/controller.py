@@ -4,13 +4,15 @@
 ``Controller.from_gain_file(path)`` validates the file once (through ``gainfile``: it must be
 complete) and precomputes everything; ``tick(measurement)`` then returns the same
 :class:`Command` object every call, filled in place. ``tick`` never raises: bad or stale data,
-or anything unforeseen, takes it to the safe stop, which holds the reference along a
-rate-limited path (it never commands a step).
+or anything unforeseen, takes it to the safe stop, which decelerates the reference along a
+rate-limited path (it never commands a step) and then holds, or -- with
+``[runtime] safe_stop = "retract"`` and the connector not latched -- backs off along -x.
 
 Per tick:
 1. screen the measurement (finite, fresh, legs inside the stroke margin, force under the limit,
    port not moving too fast relative to the connector);
-2. forward kinematics from the leg lengths, warm-started from the last pose (optional);
+2. forward kinematics from the leg lengths, tick by tick from the last pose
+   (``kinematics.stewart.ForwardTracker``; optional);
 3. the phase machine (§5.3);
 4. the Cartesian reference: rate-limited tracking (preparation, returning, safe stop); in the
    approach, y and z track the port and x follows a quintic (eq. 87) re-planned when the port
@@ -19,16 +21,20 @@ Per tick:
    estimator (eqs. 78-82) along the insertion axis x;
 5. inverse kinematics to six leg references;
 6. per leg, the three-state law u = k_df (l_ref - l) - k_vf l' - k_af l'' (eq. 36) with l, l',
-   l'' from a current-estimator observer on the gain file's servo model (eqs. 29-32, exact
-   ZOH, poles at z = 0.3): differentiating a 500 Hz LVDT twice would not do -- with an
-   alpha-beta-gamma filter the loop at omega_nc = omega_h limit-cycles -- while the observer
-   keeps the sampled loop's spectral radius at that of exact state feedback (0.73); then the
-   flow compensation h(p_L) (eqs. 22-23, guarded) where chamber pressures are fitted; the
-   command saturated to the valve's range.
+   l'' from the leg-state observer of ``hydraulic.observer`` (pole from ``[runtime]``; the
+   sampled loop's spectral radius, 0.73 on the shipped rig, is what check-gains verifies);
+   then the flow compensation h(p_L) (eqs. 22-23, guarded) where chamber pressures are
+   fitted; the command saturated to the valve's range.
 
 The laws are the package's own, called unchanged: ``hydraulic.three_state.three_state_command``,
 ``hydraulic.valve.FlowCompensation``, ``impedance.adaptive.AdaptiveEstimator``,
 ``kinematics.stewart``, ``trajectory.Quintic``.
+
+Speed: the tick works on plain Python floats and lists. For six legs numpy's per-call overhead
+(0.4-3 us a call on the 2-core CI machine) would dominate; arrays appear only where the
+measurement comes in (``ndarray.tolist``) and the command goes out (slice assignment).
+Tuning constants live in the gain file (``[limits]``, ``[runtime]``); the two below are
+sanity definitions, not tuning.
 """
 
 from __future__ import annotations
@@ -38,21 +44,19 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import lti
 from ..errors import GainFileError
 from ..gainfile import GainFile, load_gainfile
+from ..hydraulic.observer import sampled_loop
 from ..hydraulic.three_state import three_state_command
 from ..hydraulic.valve import FlowCompensation
-from ..hydraulic.servo import servo_state_matrices
 from ..impedance.adaptive import AdaptiveEstimator, AdaptiveParams, target_impedance_zoh
-from ..kinematics.stewart import Stewart
+from ..kinematics.stewart import ForwardTracker, Stewart
 from ..trajectory import Quintic
 from .phases import Phase, PhaseMachine
 
-ROT_SPEED_MAX = 0.2      # rad/s: rate limit of the orientation reference
-ROT_ACCEL_MAX = 1.0      # rad/s^2
-OBSERVER_POLE = 0.3      # z-plane pole (x3) of the leg-state observer: its error shrinks 3.3x a tick
-FORCE_STALE_PERIODS = 3  # force older than this many force periods is stale
+REQUESTS = frozenset(("", "dock", "undock", "stop", "reset"))
+LVDT_PLAUSIBLE_M = 0.05   # a leg reading further than this beyond a stroke end is no length: predict only
+AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
 
 
 class Measurement:
@@ -99,20 +103,6 @@ class Command:
         self.x_e_estimate_m = 0.0
 
 
-def observer_gain(phi: np.ndarray, pole: float) -> np.ndarray:
-    """Gain L of the current-estimator observer x^ = x- + L (l - C x-), x- = Phi x^ + Gamma u,
-    placing eig((I - L C) Phi) at ``pole`` (three times), by Ackermann's formula on the dual
-    pair (Phi^T, (C Phi)^T). C = [1, 0, 0]: the LVDT measures the length."""
-    n = 3
-    a = phi.T
-    b = phi[0:1, :].T                      # (C Phi)^T
-    ctrb = np.hstack([np.linalg.matrix_power(a, i) @ b for i in range(n)])
-    coeff = np.poly([pole] * n)
-    phi_a = sum(c * np.linalg.matrix_power(a, n - i) for i, c in enumerate(coeff))
-    k = np.linalg.solve(ctrb, phi_a)[-1]   # last row of ctrb^-1 phi(A)
-    return k
-
-
 class Controller:
     """Runs one gain file. Build with :meth:`from_gain_file`."""
 
@@ -121,30 +111,29 @@ class Controller:
         if missing:
             raise GainFileError("(file)", ", ".join(missing), "the runtime needs a complete gain file; "
                                 "missing section(s)", path=None)
-        plant, h, imp, ad, lim, rates = gains.plant, gains.hydraulic, gains.impedance, gains.adaptive, gains.limits, gains.rates
+        plant, h, imp, ad, lim, rates, rt = (gains.plant, gains.hydraulic, gains.impedance, gains.adaptive,
+                                             gains.limits, gains.rates, gains.runtime)
         self.gains = gains
         self.use_fk = use_forward_kinematics
         self.stewart = Stewart.from_plant(plant)
-        self.limits, self.rates = lim, rates
+        self.limits, self.rates, self.settings = lim, rates, rt
         self.k = (h.k_df, h.k_vf, h.k_af)
         self.u_max = h.input_max_v
         self.comp = FlowCompensation.from_plant(plant) if h.compensated else None
         self.dt = 1.0 / rates.servo_hz
         self.dt_force = 1.0 / rates.force_hz
-        # leg-state observer on the servo model of the gain file (eqs. 29-32), exact ZOH of u
-        a_srv, b_srv = servo_state_matrices(h.omega_h_rad_s, h.zeta_h, h.k_sh)
-        self.o_phi, o_gam = lti.zoh(a_srv, b_srv, self.dt)
-        self.o_gam = o_gam[:, 0]
-        self.o_l = observer_gain(self.o_phi, OBSERVER_POLE)
+        # leg-state observer on the gain file's servo model (eqs. 29-32), exact ZOH of u
+        loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, self.dt, rt.observer_pole)
+        self.loop_radius = loop.radius
+        self._obs = (*loop.phi.ravel().tolist(), *loop.gamma.tolist(), *loop.gain.tolist())
         # impedance filters per axis at the force rate (exact ZOH of eq. 45)
-        self.f_phi = np.empty((6, 2, 2))
-        self.f_gam = np.empty((6, 2))
+        filters = []
         for i in range(6):
-            self.f_phi[i], self.f_gam[i] = target_impedance_zoh(imp.mass[i], imp.damping[i], imp.stiffness[i],
-                                                                self.dt_force)
-        self.k_d = np.array(imp.stiffness)
-        self.f_r = np.array(imp.desired_force)
-        self.no_force = np.zeros(6)
+            phi, gam = target_impedance_zoh(imp.mass[i], imp.damping[i], imp.stiffness[i], self.dt_force)
+            filters.append((*phi.ravel().tolist(), *gam.tolist()))
+        self._filters = tuple(filters)
+        self.k_d = tuple(float(v) for v in imp.stiffness)
+        self.f_r = tuple(float(v) for v in imp.desired_force)
         self.estimator = AdaptiveEstimator(
             AdaptiveParams(gamma1=ad.gamma1, gamma2=ad.gamma2, stiffness_min=ad.stiffness_min,
                            stiffness_max=ad.stiffness_max, contact_gate_n=ad.contact_gate_n,
@@ -154,10 +143,15 @@ class Controller:
         self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
                                     tracking_error_near_m=lim.tracking_error_near_m,
                                     near_distance_m=lim.near_distance_m, contact_gate_n=ad.contact_gate_n)
-        self.v_lim = np.array([lim.approach_speed_max_m_s] * 3 + [ROT_SPEED_MAX] * 3)
-        self.a_lim = np.array([lim.approach_accel_max_m_s2] * 3 + [ROT_ACCEL_MAX] * 3)
+        self.v_lim = (lim.approach_speed_max_m_s,) * 3 + (rt.rotation_speed_max_rad_s,) * 3
+        self.a_lim = (lim.approach_accel_max_m_s2,) * 3 + (rt.rotation_accel_max_rad_s2,) * 3
+        st = self.stewart
+        self._stroke = (st.length_min_m + lim.stroke_margin_m, st.length_max_m - lim.stroke_margin_m)
+        self._plausible = (st.length_min_m - LVDT_PLAUSIBLE_M, st.length_max_m + LVDT_PLAUSIBLE_M)
+        self.home = tuple(st.home.tolist())
+        self._force_limit, self._force_timeout = lim.contact_force_limit_n, rt.force_timeout_s
+        self._vision_timeout, self._port_speed_max = lim.vision_timeout_s, lim.relative_speed_max_m_s
         self.cmd = Command()
-        self._fk_buf = np.zeros(6)
         self.reset_state()
 
     @classmethod
@@ -166,20 +160,27 @@ class Controller:
         return cls(load_gainfile(path), **kwargs)
 
     def reset_state(self) -> None:
-        home = self.stewart.home
-        self.pose = home.copy()          # estimate
-        self.ref = home.copy()           # Cartesian reference
-        self.vel = np.zeros(6)
-        self.target = home.copy()
-        self.xc = home.copy()            # impedance filter states (absolute)
-        self.vc = np.zeros(6)
-        self.x_hat = np.zeros((3, 6))     # observer states per leg: l, l', l''
-        self.x_hat[0] = self.stewart.inverse(home)
-        self.u_prev = np.zeros(6)
-        self.l_ref = self.x_hat[0].copy()
-        self.t_prev = math.nan
+        home = list(self.home)
+        self.fk = ForwardTracker(self.stewart, home, tol_m=1e-9, max_iter=6)
+        self.pose = self.fk.pose if self.use_fk else list(home)    # estimate (the tracker's list)
+        self.ref = list(home)            # Cartesian reference
+        self.vel = [0.0] * 6
+        self.target = list(home)
+        self.xc = list(home)             # impedance filter states (absolute)
+        self.vc = [0.0] * 6
+        l_home = self.stewart.leg_lengths(home)
+        self.x_hat = [list(l_home), [0.0] * 6, [0.0] * 6]    # observer states per leg: l, l', l''
+        self.u_prev = [0.0] * 6
+        self.l_ref = list(l_home)
+        self.valve = [0.0] * 6
+        self._l: list | None = None      # this tick's screened inputs
+        self._f = [0.0] * 6
+        self._po = [0.0, 0.0, 0.0]
+        self._p: list | None = None
+        self._no_legs = [math.nan] * 6
         self.force_t_prev = -math.inf
-        self.vision_prev = (math.nan, np.zeros(3))
+        self.vision_t_prev = math.nan
+        self.port_prev = [0.0, 0.0, 0.0]
         self.port_speed = 0.0
         self.origin = 0.0
         self.quintic: Quintic | None = None
@@ -187,20 +188,25 @@ class Controller:
         self.quintic_vision_t = math.nan
         self.quintic_holding = False
         self.latch_x = 0.0
+        self.safe_target: list | None = None
         self.phase_prev = Phase.PREPARATION
 
     # -- the tick -------------------------------------------------------------------------
     def tick(self, m: Measurement) -> Command:
-        """One 500 Hz step. Never raises; returns the (reused) Command."""
+        """One servo step. Never raises; returns the (reused) Command."""
         cmd = self.cmd
         try:
-            fault = self._screen(m)
-            self._estimate_pose(m, fault)
-            phase = self._phases(m, fault)
-            self._reference(m, phase)
-            self._servo(m)
+            t = float(m.t_s)
+            fault = self._screen(m, t)
+            if not fault:
+                self._estimate_pose(m)
+            phase = self._phases(m, t, fault)
+            self._reference(m, t, phase)
+            self._servo()
             cmd.phase = phase
             cmd.fault = self.machine.fault if phase == Phase.SAFE_STOP else ""
+            cmd.pose_reference[:] = self.ref
+            cmd.pose_estimate[:] = self.pose
         except Exception as exc:  # noqa: BLE001 - the tick must never raise
             self._fail_safe(m, f"internal error: {type(exc).__name__}: {exc}")
         return cmd
@@ -208,7 +214,8 @@ class Controller:
     def _fail_safe(self, m: Measurement, reason: str) -> None:
         cmd = self.cmd
         try:
-            t = float(m.t_s) if math.isfinite(float(m.t_s)) else 0.0
+            t = float(m.t_s)
+            t = t if math.isfinite(t) else 0.0
         except Exception:  # noqa: BLE001
             t = 0.0
         self.machine.fault = reason
@@ -218,198 +225,260 @@ class Controller:
         cmd.phase = Phase.SAFE_STOP
         cmd.fault = reason
 
-    def _screen(self, m: Measurement) -> str:
-        t = float(m.t_s)
+    @staticmethod
+    def _floats(a, n: int) -> list | None:
+        """``a`` (an array) as a list of ``n`` numbers, or None if it is not one."""
+        try:
+            v = a.tolist()
+        except AttributeError:
+            return None
+        return v if type(v) is list and len(v) == n else None
+
+    def _screen(self, m: Measurement, t: float) -> str:
+        """The fault this measurement shows, or ''. Leaves the inputs as lists in self._l,
+        self._f, self._po, self._p (self._l None when the leg lengths are unusable)."""
+        floats = self._floats
+        self._l = l = floats(m.leg_lengths_m, 6)
         if not math.isfinite(t):
             return "non-finite time stamp"
-        l = m.leg_lengths_m
-        if l.shape != (6,) or not np.all(np.isfinite(l)):
+        try:
+            finite = l is not None and math.isfinite(l[0] + l[1] + l[2] + l[3] + l[4] + l[5])
+        except TypeError:
+            finite = False
+        if not finite:
             return "non-finite or malformed leg lengths"
-        if not self.stewart.within_stroke(l, self.limits.stroke_margin_m):
-            i = int(np.argmax(np.maximum(self.stewart.length_min_m + self.limits.stroke_margin_m - l,
-                                         l - self.stewart.length_max_m + self.limits.stroke_margin_m)))
+        lo, hi = self._stroke
+        if min(l) < lo or max(l) > hi:
+            i = max(range(6), key=lambda k: max(lo - l[k], l[k] - hi))
             return f"leg {i + 1} at its stroke limit: {l[i]:.4f} m"
-        f = m.force_n
-        if f.shape != (6,) or not np.all(np.isfinite(f)) or not math.isfinite(float(m.force_t_s)):
+        f = floats(m.force_n, 6)
+        tf = float(m.force_t_s)
+        try:
+            finite = f is not None and math.isfinite(f[0] + f[1] + f[2] + f[3] + f[4] + f[5] + tf)
+        except TypeError:
+            finite = False
+        if not finite:
             return "non-finite or malformed force"
-        if t - float(m.force_t_s) > FORCE_STALE_PERIODS * self.dt_force:
-            return f"stale force: {t - float(m.force_t_s):.3g} s old"
-        fn = math.hypot(float(f[0]), float(f[1]), float(f[2]))
-        if fn > self.limits.contact_force_limit_n:
-            return f"contact force {fn:.4g} N over the limit {self.limits.contact_force_limit_n:g} N"
-        if not np.all(np.isfinite(m.port_offset_m)) or not (math.isfinite(float(m.vision_t_s)) or m.vision_t_s == -math.inf):
+        self._f = f
+        if t - tf > self._force_timeout:
+            return f"stale force: {t - tf:.3g} s old"
+        fn = math.hypot(f[0], f[1], f[2])
+        if fn > self._force_limit:
+            return f"contact force {fn:.4g} N over the limit {self._force_limit:g} N"
+        po = floats(m.port_offset_m, 3)
+        tv = float(m.vision_t_s)
+        try:
+            finite = po is not None and math.isfinite(po[0] + po[1] + po[2]) and (math.isfinite(tv) or tv == -math.inf)
+        except TypeError:
+            finite = False
+        if not finite:
             return "non-finite vision data"
+        self._po = po
         phase = self.machine.phase
-        if phase in (Phase.APPROACH, Phase.DOCKING):
-            if t - float(m.vision_t_s) > self.limits.vision_timeout_s:
-                return f"vision lost for {t - float(m.vision_t_s):.3g} s (limit {self.limits.vision_timeout_s:g} s)"
-            if self.port_speed > self.limits.relative_speed_max_m_s:
-                return f"port moving at {self.port_speed:.3g} m/s (limit {self.limits.relative_speed_max_m_s:g} m/s)"
-        p = np.asarray(m.load_pressures_pa)
-        if p.shape != (6,):
+        if phase == Phase.APPROACH or phase == Phase.DOCKING:
+            if t - tv > self._vision_timeout:
+                return f"vision lost for {t - tv:.3g} s (limit {self._vision_timeout:g} s)"
+            if self.port_speed > self._port_speed_max:
+                return f"port moving at {self.port_speed:.3g} m/s (limit {self._port_speed_max:g} m/s)"
+        self._p = p = floats(m.load_pressures_pa, 6)
+        if p is None:
             return "malformed load pressures"
-        if m.request not in ("", "dock", "undock", "stop", "reset"):
+        if m.request not in REQUESTS:
             return f"unknown request {m.request!r}"
         return ""
 
-    def _estimate_pose(self, m: Measurement, fault: str) -> None:
+    def _estimate_pose(self, m: Measurement) -> None:
         cmd = self.cmd
-        if fault:
-            return
+        pose = self.pose
         if self.use_fk:
-            r = self.stewart.forward(m.leg_lengths_m, self.pose, tol_m=1e-9, max_iter=6)
-            cmd.fk_iterations = r.iterations
-            if r.converged:
-                self.pose[:] = r.pose
+            self.fk.update(self._l)            # on failure the pose stays at the last one
+            cmd.fk_iterations = self.fk.iterations
         else:
-            self.pose[:] = self.ref
+            pose[:] = self.ref
             cmd.fk_iterations = 0
-        cmd.pose_estimate[:] = self.pose
         # the port's own speed in {B} (connector pose + offset) from successive vision samples
         tv = float(m.vision_t_s)
-        t_prev, port_prev = self.vision_prev
+        t_prev = self.vision_t_prev
         if math.isfinite(tv) and tv != t_prev:
-            port = self.pose[:3] + m.port_offset_m
+            po, prev = self._po, self.port_prev
+            px, py, pz = pose[0] + po[0], pose[1] + po[1], pose[2] + po[2]
             if math.isfinite(t_prev) and tv > t_prev:
-                d = port - port_prev
-                self.port_speed = math.sqrt(float(d @ d)) / (tv - t_prev)
-            self.vision_prev = (tv, port)
+                self.port_speed = math.sqrt((px - prev[0]) ** 2 + (py - prev[1]) ** 2 + (pz - prev[2]) ** 2) / (tv - t_prev)
+            prev[0], prev[1], prev[2] = px, py, pz
+            self.vision_t_prev = tv
 
-    def _phases(self, m: Measurement, fault: str) -> Phase:
-        t = float(m.t_s) if math.isfinite(float(m.t_s)) else 0.0
-        vision_ok = math.isfinite(float(m.vision_t_s)) and t - float(m.vision_t_s) <= self.limits.vision_timeout_s
-        at_home = bool(np.all(np.abs(self.ref - self.stewart.home) < 1e-3) and np.all(np.abs(self.vel) < 1e-3))
-        fx = float(m.force_n[0]) if not fault else 0.0
-        phase = self.machine.step(t, fault=fault, request=m.request, vision_ok=vision_ok,
-                                  contact_force_n=fx, latched=bool(m.latched), at_home=at_home)
+    def _at_home(self) -> bool:
+        home, ref, vel = self.home, self.ref, self.vel
+        return all(abs(ref[i] - home[i]) < AT_HOME and abs(vel[i]) < AT_HOME for i in range(6))
+
+    def _phases(self, m: Measurement, t: float, fault: str) -> Phase:
+        t = t if math.isfinite(t) else 0.0
+        machine = self.machine
+        tv = float(m.vision_t_s)
+        vision_ok = math.isfinite(tv) and t - tv <= self._vision_timeout
+        fx = self._f[0] if not fault else 0.0
+        at_home = machine.phase == Phase.RETURNING and self._at_home()
+        phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
+                             contact_force_n=fx, latched=bool(m.latched), at_home=at_home)
         if phase != self.phase_prev:
-            self._enter(phase, m)
+            self._enter(phase)
             self.phase_prev = phase
         return phase
 
-    def _enter(self, phase: Phase, m: Measurement) -> None:
+    def _enter(self, phase: Phase) -> None:
         if phase == Phase.DOCKING:
             # the force loop engages: the estimator's origin is here, the port at the contact
-            self.origin = float(self.pose[0])
+            self.origin = self.pose[0]
             self.estimator.reset(self.k_e_initial, 0.0)
             self.xc[:] = self.ref
             self.vc[:] = self.vel
             self.force_t_prev = -math.inf
         elif phase == Phase.FOLLOWING:
-            self.latch_x = float(self.xc[0])
-        elif phase in (Phase.SAFE_STOP, Phase.RETURNING, Phase.PREPARATION, Phase.APPROACH):
+            self.latch_x = self.xc[0]
+        if phase in (Phase.SAFE_STOP, Phase.RETURNING, Phase.PREPARATION, Phase.APPROACH):
             self.quintic = None
+        if phase == Phase.SAFE_STOP:
+            self.safe_target = self._retract_target()
+
+    def _retract_target(self) -> list | None:
+        """Where a retracting safe stop goes: the reference backed off along -x by
+        ``retract_distance_m``, if every leg stays inside the stroke there; else None (hold)."""
+        rt = self.settings
+        if rt.safe_stop != "retract" or not rt.retract_distance_m > 0:
+            return None
+        back = list(self.ref)
+        back[0] -= rt.retract_distance_m
+        legs = self.stewart.leg_lengths(back)
+        lo, hi = self._stroke
+        return back if min(legs) >= lo and max(legs) <= hi else None
 
     def _track(self, target) -> None:
         """Rate-limited second-order tracking of ``target`` (speed and acceleration limited: no steps)."""
-        dt = self.dt
-        err = target - self.ref
-        # the speed that still allows stopping at the target within the acceleration limit
-        v_stop = np.sqrt(2.0 * self.a_lim * np.abs(err)) * np.sign(err)
-        v_des = np.clip(v_stop, -self.v_lim, self.v_lim)
-        dv = np.clip(v_des - self.vel, -self.a_lim * dt, self.a_lim * dt)
-        self.vel += dv
-        self.ref += self.vel * dt
+        dt, ref, vel, v_lim, a_lim = self.dt, self.ref, self.vel, self.v_lim, self.a_lim
+        for i in range(6):
+            err = target[i] - ref[i]
+            a = a_lim[i]
+            vl = v_lim[i]
+            # the speed that still allows stopping at the target within the acceleration limit
+            v_des = math.copysign(min(math.sqrt(2.0 * a * abs(err)), vl), err)
+            dv = v_des - vel[i]
+            adt = a * dt
+            v = vel[i] + (adt if dv > adt else (-adt if dv < -adt else dv))
+            vel[i] = v
+            ref[i] += v * dt
 
-    def _reference(self, m: Measurement, phase: Phase) -> None:
-        cmd = self.cmd
-        t = float(m.t_s)
-        if phase in (Phase.PREPARATION, Phase.RETURNING):
-            self._track(self.stewart.home)
+    def _reference(self, m: Measurement, t: float, phase: Phase) -> None:
+        if phase == Phase.PREPARATION or phase == Phase.RETURNING:
+            self._track(self.home)
         elif phase == Phase.SAFE_STOP:
-            self._track(self.ref)   # decelerate to rest where the reference is
+            # decelerate to rest where the reference is (hold), or back off (retract, unlatched)
+            target = self.safe_target
+            self._track(target if target is not None and not m.latched else self.ref)
         elif phase == Phase.APPROACH:
-            port = self.pose[:3] + m.port_offset_m
-            target = self.ref.copy()
-            target[1:3] = port[1:3]
-            target[3:] = self.stewart.home[3:]
-            lateral = math.hypot(float(m.port_offset_m[1]), float(m.port_offset_m[2]))
-            distance = float(m.port_offset_m[0])
-            new_vision = float(m.vision_t_s) != self.quintic_vision_t
-            if self.machine.forward_allowed(lateral, distance):
-                x_goal = float(port[0]) + 0.002   # 2 mm into the port: contact is reached
-                # re-planned on a new vision sample when the goal has moved by more than 2 mm
-                if self.quintic is None or (new_vision and abs(x_goal - self.quintic_target) > 2e-3):
-                    self.quintic_vision_t = float(m.vision_t_s)
-                    if self.quintic is None:
-                        self.quintic = Quintic.between(t, 1.0, float(self.ref[0]), float(self.ref[0]), float(self.vel[0]))
-                    self.quintic = self.quintic.replan(t, x_goal, v_max_m_s=self.limits.approach_speed_max_m_s,
-                                                       a_max_m_s2=self.limits.approach_accel_max_m_s2)
-                    self.quintic_target = x_goal
-                    self.quintic_holding = False
-            elif self.quintic is not None and not self.quintic_holding:
-                # errors too large: stop the forward motion smoothly, once, at the stopping point
-                # the acceleration limit allows (no reversal)
-                v0 = float(self.vel[0])
-                stop = float(self.ref[0]) + math.copysign(v0 * v0 / (2.0 * self.limits.approach_accel_max_m_s2), v0)
-                self.quintic = self.quintic.replan(t, stop, v_max_m_s=self.limits.approach_speed_max_m_s,
-                                                   a_max_m_s2=self.limits.approach_accel_max_m_s2)
-                self.quintic_target = stop
-                self.quintic_holding = True
-            x_ref = self.ref[0]
-            vx = self.vel[0]
-            self._track(target)
-            if self.quintic is not None:
-                x_ref, vx, _ = self.quintic.state(t + self.dt)
-            self.ref[0], self.vel[0] = x_ref, vx
-        else:   # DOCKING, FOLLOWING: position-based impedance at the force rate
-            if float(m.force_t_s) != self.force_t_prev:
-                self.force_t_prev = float(m.force_t_s)
-                f = m.force_n
-                x_d = self._impedance_set_points(m, phase)
-                w = self.k_d * x_d + self._f_r(phase) - f
-                x_new = self.f_phi[:, 0, 0] * self.xc + self.f_phi[:, 0, 1] * self.vc + self.f_gam[:, 0] * w
-                v_new = self.f_phi[:, 1, 0] * self.xc + self.f_phi[:, 1, 1] * self.vc + self.f_gam[:, 1] * w
-                self.xc[:], self.vc[:] = x_new, v_new
-                cmd.force_error_n = float(self.f_r[0] - f[0])
-            # the servo reference moves linearly between force samples (no steps at 500 Hz)
-            self.vel[:] = self.vc
-            self.ref += (self.xc - self.ref) * min(1.0, self.dt / self.dt_force)
-        cmd.pose_reference[:] = self.ref
-        cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate
-        cmd.x_e_estimate_m = self.origin + self.estimator.position_estimate
-
-    def _f_r(self, phase: Phase):
-        """Desired force: f_r while docking; zero once latched (follow with no force)."""
-        return self.f_r if phase == Phase.DOCKING else self.no_force
-
-    def _impedance_set_points(self, m: Measurement, phase: Phase):
-        x_d = np.empty(6)
-        port = self.pose[:3] + m.port_offset_m
-        x_d[1:3] = port[1:3]                    # follow the port laterally, compliantly
-        x_d[3:] = self.stewart.home[3:]
-        if phase == Phase.DOCKING:
-            x_rel = float(self.pose[0]) - self.origin
-            x_d[0] = self.origin + self.estimator.update(x_rel, float(m.force_n[0]), self.dt_force)
+            self._approach(m, t)
         else:
-            x_d[0] = self.latch_x
-        return x_d
+            self._impedance(m, phase)
 
-    def _servo(self, m: Measurement) -> None:
-        cmd = self.cmd
-        l = np.asarray(m.leg_lengths_m, dtype=float)
-        # observer: predict with the last (linear-equivalent) command, correct with the LVDT
-        # (a leg whose reading is not finite or not physically possible -- 50 mm beyond either
-        # stroke end -- runs on the prediction alone)
-        pred = self.o_phi @ self.x_hat + np.outer(self.o_gam, self.u_prev)
-        if l.shape == (6,):
-            with np.errstate(invalid="ignore"):
-                ok = (l > self.stewart.length_min_m - 0.05) & (l < self.stewart.length_max_m + 0.05)
-            innov = np.where(ok, l - np.where(ok, pred[0], 0.0), 0.0)
-        else:
-            innov = np.zeros(6)
-        self.x_hat = pred + np.outer(self.o_l, innov)
-        self.stewart.inverse(self.ref, self.l_ref)
-        cmd.leg_reference_m[:] = self.l_ref
-        kdf, kvf, kaf = self.k
-        p = np.asarray(m.load_pressures_pa)
-        xh = self.x_hat
-        # the three-state law on all six legs at once (the same function, on arrays)
-        u = three_state_command(kdf, kvf, kaf, self.l_ref, xh[0], xh[1], xh[2])
-        np.clip(u, -self.u_max, self.u_max, out=self.u_prev)   # what the linearised valve delivers
-        cmd.valve_v[:] = self.u_prev
-        if self.comp is not None and p.shape == (6,):
+    def _approach(self, m: Measurement, t: float) -> None:
+        lim, ref, vel, pose, po = self.limits, self.ref, self.vel, self.pose, self._po
+        target = self.target
+        target[0], target[1], target[2] = ref[0], pose[1] + po[1], pose[2] + po[2]
+        target[3], target[4], target[5] = self.home[3], self.home[4], self.home[5]
+        lateral = math.hypot(po[1], po[2])
+        tv = float(m.vision_t_s)
+        if self.machine.forward_allowed(lateral, po[0]):
+            x_goal = pose[0] + po[0] + self.settings.contact_depth_m   # past the port: contact is reached
+            # re-planned on a new vision sample when the goal has moved by more than the threshold
+            if self.quintic is None or (tv != self.quintic_vision_t
+                                        and abs(x_goal - self.quintic_target) > self.settings.replan_threshold_m):
+                self.quintic_vision_t = tv
+                if self.quintic is None:
+                    self.quintic = Quintic.between(t, 1.0, ref[0], ref[0], vel[0])
+                self.quintic = self.quintic.replan(t, x_goal, v_max_m_s=lim.approach_speed_max_m_s,
+                                                   a_max_m_s2=lim.approach_accel_max_m_s2)
+                self.quintic_target = x_goal
+                self.quintic_holding = False
+        elif self.quintic is not None and not self.quintic_holding:
+            # errors too large: stop the forward motion smoothly, once, at the stopping point
+            # the acceleration limit allows (no reversal)
+            v0 = vel[0]
+            stop = ref[0] + math.copysign(v0 * v0 / (2.0 * lim.approach_accel_max_m_s2), v0)
+            self.quintic = self.quintic.replan(t, stop, v_max_m_s=lim.approach_speed_max_m_s,
+                                               a_max_m_s2=lim.approach_accel_max_m_s2)
+            self.quintic_target = stop
+            self.quintic_holding = True
+        x_ref, vx = ref[0], vel[0]
+        self._track(target)
+        if self.quintic is not None:
+            x_ref, vx, _ = self.quintic.state(t + self.dt)
+        ref[0], vel[0] = x_ref, vx
+
+    def _impedance(self, m: Measurement, phase: Phase) -> None:
+        """Docking and following: position-based impedance at the force rate (eq. 45, exact ZOH)."""
+        cmd, ref, xc, vc = self.cmd, self.ref, self.xc, self.vc
+        tf = float(m.force_t_s)
+        if tf != self.force_t_prev:
+            self.force_t_prev = tf
+            f, pose, po = self._f, self.pose, self._po
+            docking = phase == Phase.DOCKING
+            # set points: follow the port laterally, compliantly; x from the estimator (eq. 80)
+            # while docking, the latched position once following
+            if docking:
+                x_d0 = self.origin + self.estimator.update(pose[0] - self.origin, f[0], self.dt_force)
+            else:
+                x_d0 = self.latch_x
+            x_d = (x_d0, pose[1] + po[1], pose[2] + po[2], self.home[3], self.home[4], self.home[5])
+            f_r, k_d = self.f_r, self.k_d
             for i in range(6):
-                pl = float(p[i])
-                if math.isfinite(pl):
-                    cmd.valve_v[i] = self.comp.apply(float(self.u_prev[i]), pl)
+                a00, a01, a10, a11, g0, g1 = self._filters[i]
+                # desired force f_r while docking; zero once latched (follow with no force)
+                w = k_d[i] * x_d[i] + (f_r[i] if docking else 0.0) - f[i]
+                x, v = xc[i], vc[i]
+                xc[i] = a00 * x + a01 * v + g0 * w
+                vc[i] = a10 * x + a11 * v + g1 * w
+            cmd.force_error_n = f_r[0] - f[0]
+            cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate
+            cmd.x_e_estimate_m = self.origin + self.estimator.position_estimate
+        # the servo reference moves linearly between force samples (no steps at the servo rate)
+        vel = self.vel
+        frac = min(1.0, self.dt / self.dt_force)
+        for i in range(6):
+            vel[i] = vc[i]
+            ref[i] += (xc[i] - ref[i]) * frac
+
+    def _servo(self) -> None:
+        """Observer, inverse kinematics, three-state law, flow compensation, saturation."""
+        cmd = self.cmd
+        p00, p01, p02, p10, p11, p12, p20, p21, p22, g0, g1, g2, k0, k1, k2 = self._obs
+        x0, x1, x2 = self.x_hat
+        u_prev, l_ref, valve = self.u_prev, self.l_ref, self.valve
+        l, p = self._l, self._p
+        lo, hi = self._plausible
+        kdf, kvf, kaf = self.k
+        u_max = self.u_max
+        comp = self.comp
+        self.stewart.leg_lengths(self.ref, l_ref)
+        if l is None:
+            l = self._no_legs
+        law = three_state_command
+        for i in range(6):
+            a, b, c, u = x0[i], x1[i], x2[i], u_prev[i]
+            # predict with the last (linear-equivalent) command, correct with the LVDT (a leg
+            # whose reading is not a plausible length -- NaN included -- runs on the prediction)
+            q0 = p00 * a + p01 * b + p02 * c + g0 * u
+            li = l[i]
+            e = li - q0 if lo < li < hi else 0.0
+            x0[i] = a2 = q0 + k0 * e
+            x1[i] = b2 = p10 * a + p11 * b + p12 * c + g1 * u + k1 * e
+            x2[i] = c2 = p20 * a + p21 * b + p22 * c + g2 * u + k2 * e
+            # the three-state law, the same function as the design's (eq. 36)
+            u = law(kdf, kvf, kaf, l_ref[i], a2, b2, c2)
+            u = u_max if u > u_max else (-u_max if u < -u_max else u)   # what the linearised valve delivers
+            u_prev[i] = u
+            if comp is not None and p is not None:
+                pl = p[i]
+                if math.isfinite(pl):              # a fitted sensor (NaN: none)
+                    u = comp.apply(u, pl)
+            valve[i] = u
+        cmd.valve_v[:] = valve
+        cmd.leg_reference_m[:] = l_ref

@@ -1,0 +1,66 @@
+"""The leg-state observer and the sampled three-state loop (hydraulic.observer)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from umbilical_design import lti
+from umbilical_design.hydraulic.observer import observer_gain, sampled_loop
+from umbilical_design.hydraulic.servo import servo_state_matrices
+
+W, Z, K = 278.05, 0.0377, 0.0467          # the shipped rig's omega_h, zeta_h, k_sh (about)
+
+
+@pytest.mark.parametrize("pole", [0.0, 0.3, 0.8])
+def test_observer_error_poles_are_placed(pole):
+    a, b = servo_state_matrices(W, Z, K)
+    phi, _ = lti.zoh(a, b, 0.002)
+    gain = observer_gain(phi, pole)
+    err = phi - np.outer(gain, phi[0])    # (I - L C) Phi
+    np.testing.assert_allclose(np.sort(np.abs(np.linalg.eigvals(err))), [pole] * 3, atol=2e-4)
+    # characteristic polynomial exactly (z - pole)^3
+    np.testing.assert_allclose(np.poly(err), np.poly([pole] * 3), atol=1e-9)
+
+
+def test_an_estimate_converges_on_a_simulated_leg():
+    """Driven by an arbitrary command, the observer's error dies out as pole^k from any start."""
+    a, b = servo_state_matrices(W, Z, K)
+    phi, gam = lti.zoh(a, b, 0.002)
+    g = gam[:, 0]
+    gain = observer_gain(phi, 0.3)
+    x = np.array([1.4, 0.01, -0.2])
+    xh = np.array([1.3, 0.0, 0.0])
+    rng = np.random.default_rng(0)
+    for _ in range(40):
+        u = rng.normal(0, 1)
+        x = phi @ x + g * u
+        pred = phi @ xh + g * u
+        xh = pred + gain * (x[0] - pred[0])
+    np.testing.assert_allclose(xh, x, rtol=1e-10, atol=1e-12)   # from a 0.1 m error: rounding only
+
+
+def test_sampled_loop_radius_is_separated():
+    """The whole loop's eigenvalues (6 x 6, no separation assumed) are those of the state
+    feedback and of the observer; for the shipped design the loop is stable, and the state
+    feedback's eigenvalues are the images exp(s dt) of the continuous closed-loop poles."""
+    from umbilical_design.gainfile import load_gainfile
+
+    from ..conftest import REPO
+
+    h = load_gainfile(REPO / "examples" / "gains.toml").hydraulic
+    args = (h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af)
+    for pole in (0.0, 0.3, 0.9):
+        loop = sampled_loop(*args, 0.002, pole)
+        assert loop.radius == pytest.approx(max(loop.feedback_radius, pole), abs=1e-4)
+        assert loop.radius < 1.0
+    a, b = servo_state_matrices(h.omega_h_rad_s, h.zeta_h, h.k_sh)
+    k = np.array([[h.k_df, h.k_vf, h.k_af]])
+    s = np.linalg.eigvals(a - b @ k)
+    np.testing.assert_allclose(s.real, h.poles_re, rtol=1e-6)
+    # ZOH state feedback is not exp(s dt) exactly (the input is held), but close at 500 Hz
+    # sampling of a 44 Hz loop: within 20 % in radius
+    loop = sampled_loop(*args, 0.002, 0.3)
+    assert loop.feedback_radius == pytest.approx(np.max(np.abs(np.exp(s * 0.002))), rel=0.2)
+    # too slow a servo rate destabilises the sampled loop
+    assert sampled_loop(*args, 0.01, 0.3).radius > 1.0
