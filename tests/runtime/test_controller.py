@@ -58,6 +58,53 @@ def test_closed_loop_docking_reproduces_the_design_force_convergence(gains):
     assert "contact" in c.machine.log[-1].reason
 
 
+def test_runtime_force_convergence_matches_the_design_simulation(gains):
+    """The runtime on the six-leg plant against simulate-adaptive's single-axis loop (the same
+    gain file: impedance, estimator, three-state servo; the same port stiffness), started
+    where the runtime's force loop engages: same final force, same convergence."""
+    from umbilical_design.impedance.adaptive import AdaptiveParams
+    from umbilical_design.impedance.stability import ServoTF
+    from umbilical_design.sim.adaptive_job import Scenario, run_adaptive
+
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    m = Measurement()
+    t, f, t_dock = [], [], None
+    for k in range(500 * 6):
+        plant.measure(m)
+        m.request = "dock" if k == 10 else ""
+        cmd = c.tick(m)
+        if t_dock is None and cmd.phase == Phase.DOCKING:
+            t_dock, origin = plant.t_s, c.origin
+        plant.step(cmd.valve_v)
+        t.append(plant.t_s)
+        f.append(plant.contact_force())
+    t, f = np.array(t), np.array(f)
+    sel = t >= t_dock
+    t_rt, f_rt = t[sel] - t_dock, f[sel]
+
+    h, a, imp = gains.hydraulic, gains.adaptive, gains.impedance
+    run = run_adaptive(
+        Scenario(name="runtime", k_e_n_per_m=plant.port_stiffness_n_per_m, x_e_m=float(plant.port_m[0] - origin),
+                 x_e_initial=0.0, k_e_initial=a.k_e_initial, x_start_m=0.0, duration_s=float(t_rt[-1]),
+                 f_r_n=a.desired_force_n),
+        m_d=imp.mass[0], b_d=imp.damping[0], k_d=imp.stiffness[0],
+        servo=ServoTF.three_state(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af),
+        adaptive=AdaptiveParams(gamma1=a.gamma1, gamma2=a.gamma2, stiffness_min=a.stiffness_min,
+                                stiffness_max=a.stiffness_max, contact_gate_n=a.contact_gate_n,
+                                freeze_out_of_contact=a.freeze_out_of_contact),
+        dt_s=1.0 / gains.rates.force_hz, seed=0, force_noise_n=0.0, position_noise_m=0.0)
+    f_design = np.interp(t_rt, run.adaptive.t_s, run.adaptive["force_n"])
+    settle_rt = t_rt[np.nonzero(np.abs(f_rt - 10.0) > 0.1)[0][-1]]
+    assert run.metrics.settling_time_s is not None
+    assert abs(f_rt[-1] - run.metrics.final_force_n) < 0.01
+    assert abs(settle_rt - run.metrics.settling_time_s) < 0.3
+    # after the entry transient (the runtime meets the port moving, the simulation at rest)
+    # the two force histories agree to 0.05 N
+    late = t_rt >= 1.0
+    assert np.max(np.abs(f_rt[late] - f_design[late])) < 0.05
+
+
 def test_phases_latch_follow_undock_return(gains):
     c = Controller(gains)
     home = c.stewart.home

@@ -238,6 +238,7 @@ class Controller:
         """The fault this measurement shows, or ''. Leaves the inputs as lists in self._l,
         self._f, self._po, self._p (self._l None when the leg lengths are unusable)."""
         floats = self._floats
+        self._p = None                          # no compensation on a faulted tick
         self._l = l = floats(m.leg_lengths_m, 6)
         if not math.isfinite(t):
             return "non-finite time stamp"
