@@ -317,3 +317,18 @@ def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
         assert cmd.valve_v[i] == pytest.approx(expect, rel=1e-15, abs=1e-15)
     assert any(abs(cmd.valve_v[i] - c.u_prev[i]) > 1e-6 * max(abs(c.u_prev[i]), 1e-9) for i in (0, 1, 4)
                if abs(c.u_prev[i]) > c.comp.deadband_v)
+
+
+def test_forward_kinematics_failing_ticks_running_is_a_fault(gains):
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    _run(c, plant, 0.3, requests={1: "dock"})
+    assert c.machine.phase == Phase.APPROACH and c.fk_failures == 0
+    c.fk.max_iter = 0                      # no Newton step: the moving legs never match
+    m = Measurement()
+    for k in range(3):
+        assert c.machine.phase == Phase.APPROACH
+        plant.measure(m)
+        cmd = c.tick(m)
+        plant.step(cmd.valve_v)
+    assert cmd.phase == Phase.SAFE_STOP and "forward kinematics failed 3 ticks" in cmd.fault

@@ -57,6 +57,7 @@ from .phases import Phase, PhaseMachine
 REQUESTS = frozenset(("", "dock", "undock", "stop", "reset"))
 LVDT_PLAUSIBLE_M = 0.05   # a leg reading further than this beyond a stroke end is no length: predict only
 AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
+FK_FAILED_TICKS = 3       # consecutive forward-kinematics failures (the pose estimate is stale): a fault
 
 
 class Measurement:
@@ -162,6 +163,7 @@ class Controller:
     def reset_state(self) -> None:
         home = list(self.home)
         self.fk = ForwardTracker(self.stewart, home, tol_m=1e-9, max_iter=6)
+        self.fk_failures = 0
         self.pose = self.fk.pose if self.use_fk else list(home)    # estimate (the tracker's list)
         self.ref = list(home)            # Cartesian reference
         self.vel = [0.0] * 6
@@ -199,7 +201,7 @@ class Controller:
             t = float(m.t_s)
             fault = self._screen(m, t)
             if not fault:
-                self._estimate_pose(m)
+                fault = self._estimate_pose(m)
             phase = self._phases(m, t, fault)
             self._reference(m, t, phase)
             self._servo()
@@ -288,12 +290,21 @@ class Controller:
             return f"unknown request {m.request!r}"
         return ""
 
-    def _estimate_pose(self, m: Measurement) -> None:
+    def _estimate_pose(self, m: Measurement) -> str:
+        """The pose from the legs, and the port's speed; a fault after FK_FAILED_TICKS
+        consecutive forward-kinematics failures (on one the last pose is kept)."""
         cmd = self.cmd
         pose = self.pose
         if self.use_fk:
-            self.fk.update(self._l)            # on failure the pose stays at the last one
-            cmd.fk_iterations = self.fk.iterations
+            fk = self.fk
+            if fk.update(self._l):
+                self.fk_failures = 0
+            else:
+                self.fk_failures += 1
+                if self.fk_failures >= FK_FAILED_TICKS:
+                    return (f"forward kinematics failed {self.fk_failures} ticks running "
+                            f"(leg-length residual {fk.residual_m:.3g} m)")
+            cmd.fk_iterations = fk.iterations
         else:
             pose[:] = self.ref
             cmd.fk_iterations = 0
@@ -307,6 +318,7 @@ class Controller:
                 self.port_speed = math.sqrt((px - prev[0]) ** 2 + (py - prev[1]) ** 2 + (pz - prev[2]) ** 2) / (tv - t_prev)
             prev[0], prev[1], prev[2] = px, py, pz
             self.vision_t_prev = tv
+        return ""
 
     def _at_home(self) -> bool:
         home, ref, vel = self.home, self.ref, self.vel
