@@ -65,6 +65,7 @@ class Stewart:
         self._b = tuple(tuple(float(c) for c in col) for col in self.base.T)       # 6 x (x, y, z)
         self._p = tuple(tuple(float(c) for c in col) for col in self.platform.T)
         self._legs = tuple(zip(self._p, self._b))
+        self._rot_memo: tuple = (None, None)    # (roll, pitch, yaw) -> R's entries, the last one asked
         self.length_min_m, self.length_max_m = length_min_m, length_max_m
         self.home = np.array([self._home_height(), 0, 0, 0, 0, 0], dtype=float)
 
@@ -105,7 +106,12 @@ class Stewart:
         """Leg lengths l_i = ||R A_i + c - B_i|| [m] (eq. 11) of the pose ``q`` (any sequence
         of six floats), into the list ``out`` (six floats) or a new one."""
         x, y, z, ro, pi, ya = q
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya)
+        angles = (ro, pi, ya)
+        key, entries = self._rot_memo
+        if angles != key:                     # the orientation rarely changes between ticks
+            entries = _rotation_entries(ro, pi, ya)
+            self._rot_memo = (angles, entries)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = entries
         if out is None:
             out = [0.0] * 6
         i = 0
