@@ -359,7 +359,8 @@ def _runtime(gf: GainFile, c: _Checks) -> None:
         c.add("runtime.sampled_loop", loop.radius < 1.0 and separated, loop.radius, 1.0,
               f"the {gf.rates.servo_hz:g} Hz three-state loop with the leg-state observer (pole "
               f"{rt.observer_pole:g}): spectral radius {loop.radius:.4g} < 1 (state feedback "
-              f"{loop.feedback_radius:.4g}, observer {loop.observer_radius:.4g})")
+              f"{loop.feedback_radius:.4g}, observer {loop.observer_radius:.4g}); 1 um RMS of LVDT noise "
+              f"gives {loop.command_noise_gain * 1e3 * 1e-6:.3g} mV RMS of valve command")
     if rt.safe_stop == "retract":
         import numpy as np
 

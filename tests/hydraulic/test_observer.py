@@ -64,3 +64,59 @@ def test_sampled_loop_radius_is_separated():
     assert loop.feedback_radius == pytest.approx(np.max(np.abs(np.exp(s * 0.002))), rel=0.2)
     # too slow a servo rate destabilises the sampled loop
     assert sampled_loop(*args, 0.01, 0.3).radius > 1.0
+
+
+def _shipped():
+    from umbilical_design.gainfile import load_gainfile
+
+    from ..conftest import REPO
+
+    h = load_gainfile(REPO / "examples" / "gains.toml").hydraulic
+    return (h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af), np.array([h.k_df, h.k_vf, h.k_af])
+
+
+@pytest.mark.parametrize("pole", [0.0, 0.3, 0.65, 0.9])
+def test_noise_gain_against_scipy_and_a_monte_carlo_run(pole):
+    """The command-noise gain (Smith doubling) equals scipy's discrete Lyapunov solution (on
+    states scaled to comparable size) and the RMS command of a simulated loop fed white LVDT
+    noise (200 000 ticks: 1 % statistical accuracy, asserted to 3 %)."""
+    import scipy.linalg as sl
+
+    args, k = _shipped()
+    loop = sampled_loop(*args, 0.002, pole)
+    phi, g, gain = loop.phi, loop.gamma, loop.gain
+    a = np.block([[phi, -np.outer(g, k)], [np.outer(gain, phi[0]), phi - np.outer(g, k) - np.outer(gain, phi[0])]])
+    w = args[0]
+    s = np.diag([1.0, 1 / w, 1 / w**2] * 2)
+    si = np.linalg.inv(s)
+    b = s @ np.r_[np.zeros(3), gain]
+    p = sl.solve_discrete_lyapunov(s @ a @ si, np.outer(b, b))
+    cu = np.r_[np.zeros(3), -k] @ si
+    assert loop.command_noise_gain == pytest.approx(np.sqrt(cu @ p @ cu), rel=1e-6)
+    assert loop.length_noise_gain == pytest.approx(np.sqrt(p[0, 0]), rel=1e-6)
+    rng = np.random.default_rng(5)
+    noise = rng.normal(0.0, 1e-6, 200_000)
+    x, xh, u_sq = np.zeros(3), np.zeros(3), 0.0
+    u = 0.0
+    for n in noise:
+        x = phi @ x + g * u
+        pred = phi @ xh + g * u
+        xh = pred + gain * (x[0] + n - pred[0])
+        u = -float(k @ xh)
+        u_sq += u * u
+    assert np.sqrt(u_sq / len(noise)) / 1e-6 == pytest.approx(loop.command_noise_gain, rel=0.03)
+
+
+def test_the_shipped_observer_pole_passes_the_least_noise():
+    """Of the poles that keep the loop's radius at the state feedback's, the shipped one (the
+    plant file's [runtime] observer_pole) is within 5 % of the least command noise."""
+    from umbilical_design.plant import load_plant
+
+    from ..conftest import REPO
+
+    args, _ = _shipped()
+    shipped = load_plant(REPO / "examples" / "plant.toml").plant.runtime.observer_pole
+    best = sampled_loop(*args, 0.002, shipped)
+    grid = [sampled_loop(*args, 0.002, p) for p in np.linspace(0.0, 0.72, 145)]
+    assert best.radius == pytest.approx(best.feedback_radius)
+    assert best.command_noise_gain <= 1.05 * min(lp.command_noise_gain for lp in grid)

@@ -332,3 +332,29 @@ def test_forward_kinematics_failing_ticks_running_is_a_fault(gains):
         cmd = c.tick(m)
         plant.step(cmd.valve_v)
     assert cmd.phase == Phase.SAFE_STOP and "forward kinematics failed 3 ticks" in cmd.fault
+
+
+def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
+    """5 um RMS of LVDT noise on every leg, docked at 10 N: each leg's valve-command noise is
+    what check-gains reports for the sampled loop (hydraulic.observer), to 15 %."""
+    from umbilical_design.hydraulic.observer import sampled_loop
+
+    h = gains.hydraulic
+    predicted = 5e-6 * sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af,
+                                    1.0 / gains.rates.servo_hz, gains.runtime.observer_pole).command_noise_gain
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    m = Measurement()
+    rng = np.random.default_rng(2)
+    u = []
+    for k in range(500 * 6):
+        plant.measure(m)
+        m.leg_lengths_m += rng.normal(0.0, 5e-6, 6)
+        m.request = "dock" if k == 10 else ""
+        cmd = c.tick(m)
+        plant.step(cmd.valve_v)
+        u.append(cmd.valve_v.copy())
+    assert c.machine.phase == Phase.DOCKING
+    std = np.array(u)[-1500:].std(axis=0)
+    np.testing.assert_allclose(std, predicted, rtol=0.15)
+    assert abs(plant.contact_force() - 10.0) < 0.2

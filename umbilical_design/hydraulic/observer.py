@@ -16,10 +16,19 @@ u = k_df r - K x^ the sampled closed loop on [x; x^] is
 whose eigenvalues are those of the state feedback, eig(Phi - Gamma K), and of the observer
 (the separation principle). ``sampled_loop`` forms that matrix and takes its eigenvalues
 directly -- it does not assume the separation -- and check-gains compares the two.
+
+The observer pole trades estimate speed against noise: white LVDT noise n (enters x^ through
+L) reaches the valve command through K. ``SampledLoop.command_noise_gain`` is the stationary
+RMS of u per unit RMS of n [V/m], from the discrete Lyapunov equation P = A P A^T + B B^T
+(B = [0; L]) solved by Smith's doubling. On the shipped rig a deadbeat observer (pole 0)
+turns 1 um of LVDT noise into 0.26 V of command noise, pole 0.3 into 0.055 V, pole 0.65 (the
+least) into 0.0027 V -- with the loop's spectral radius still that of exact state feedback
+(0.73); beyond that pole the observer is the slowest part of the loop.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +59,24 @@ class SampledLoop:
     radius: float                   # spectral radius of the whole loop [x; x^]
     feedback_radius: float          # of Phi - Gamma K (exact state feedback)
     observer_radius: float          # of (I - L C) Phi
+    command_noise_gain: float       # RMS valve command per RMS LVDT noise [V/m] (inf if unstable)
+    length_noise_gain: float        # RMS leg motion per RMS LVDT noise [m/m] (inf if unstable)
+
+
+def stationary_covariance(a: np.ndarray, bbt: np.ndarray, *, max_doublings: int = 60) -> np.ndarray:
+    """P = sum_k A^k BB^T A^kT, the solution of P = A P A^T + BB^T for a stable A, by Smith's
+    doubling (P <- P + A P A^T, A <- A^2): numpy only, and well-behaved whatever the state
+    scaling (the legs' l'' is 1e5 times l)."""
+    p, ak = bbt.copy(), a.copy()
+    for _ in range(max_doublings):
+        step = ak @ p @ ak.T
+        p = p + step
+        if not np.all(np.isfinite(p)):
+            break
+        if np.all(np.abs(step) <= 1e-16 * np.abs(p) + 1e-300):
+            return p
+        ak = ak @ ak
+    return np.full_like(p, np.inf)
 
 
 def sampled_loop(omega_h_rad_s: float, zeta_h: float, k_sh: float, k_df: float, k_vf: float, k_af: float,
@@ -68,6 +95,16 @@ def sampled_loop(omega_h_rad_s: float, zeta_h: float, k_sh: float, k_df: float, 
     def rho(m: np.ndarray) -> float:
         return float(np.max(np.abs(np.linalg.eigvals(m))))
 
-    return SampledLoop(phi=phi, gamma=g, gain=gain, radius=rho(whole),
+    radius = rho(whole)
+    if radius < 1.0:
+        noise_in = np.r_[np.zeros(3), gain]
+        cov = stationary_covariance(whole, np.outer(noise_in, noise_in))
+        to_u = np.r_[np.zeros(3), -k]
+        u_gain = math.sqrt(max(float(to_u @ cov @ to_u), 0.0))
+        l_gain = math.sqrt(max(float(cov[0, 0]), 0.0))
+    else:
+        u_gain = l_gain = math.inf
+    return SampledLoop(phi=phi, gamma=g, gain=gain, radius=radius,
                        feedback_radius=rho(phi - np.outer(g, k)),
-                       observer_radius=rho(phi - np.outer(gain, c_phi)))
+                       observer_radius=rho(phi - np.outer(gain, c_phi)),
+                       command_noise_gain=u_gain, length_noise_gain=l_gain)
