@@ -115,3 +115,12 @@ def test_forward_tracker_keeps_the_last_pose_on_bad_lengths(stewart):
     assert not tr.update([0.1] * 6)           # no pose has all six legs 0.1 m long
     assert tr.pose == before
     assert tr.update(stewart.leg_lengths(stewart.home.tolist()))
+
+
+def test_forward_tracker_never_raises_on_numbers(stewart):
+    from umbilical_design.kinematics.stewart import ForwardTracker
+
+    tr = ForwardTracker(stewart, stewart.home)
+    for bad in ([1e308] * 6, [float("inf")] * 6, [-1e300, 1e300, 0.0, 0.0, 1.0, 2.0], [0.0] * 6):
+        assert not tr.update(bad)
+    assert tr.update(stewart.leg_lengths(stewart.home.tolist()))

@@ -231,14 +231,23 @@ class ForwardTracker:
     def _refresh(self, q) -> bool:
         try:
             self._jinv = np.linalg.inv(np.array(self.stewart.jacobian_rows(q))).tolist()
-        except np.linalg.LinAlgError:
+        except (np.linalg.LinAlgError, ZeroDivisionError, ValueError):
             self._jinv = None
             return False
         self.refreshes += 1
         return True
 
     def update(self, lengths) -> bool:
-        """Solve for the pose with the leg ``lengths`` (six floats) [m]."""
+        """Solve for the pose with the leg ``lengths`` (six floats) [m]. Never raises for
+        numbers: an iterate that leaves the reals (a diverging step) is a failure."""
+        try:
+            return self._solve(lengths)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            self._prev[:] = self.pose
+            self._jinv = None
+            return False
+
+    def _solve(self, lengths) -> bool:
         q, lq, p, pp = self._q, self._l, self.pose, self._prev
         for k in range(6):
             q[k] = 2.0 * p[k] - pp[k]
