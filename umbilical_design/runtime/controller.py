@@ -123,6 +123,7 @@ class Controller:
         self.comp = FlowCompensation.from_plant(plant) if h.compensated else None
         self.dt = 1.0 / rates.servo_hz
         self.dt_force = 1.0 / rates.force_hz
+        self._interp = min(1.0, self.dt / self.dt_force)   # servo ticks per force sample, inverted
         # leg-state observer on the gain file's servo model (eqs. 29-32), exact ZOH of u
         loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, self.dt, rt.observer_pole)
         self.loop_radius = loop.radius
@@ -241,7 +242,13 @@ class Controller:
         self._f, self._po, self._p (self._l None when the leg lengths are unusable)."""
         floats = self._floats
         self._p = None                          # no compensation on a faulted tick
-        self._l = l = floats(m.leg_lengths_m, 6)
+        try:                                    # (inline for the hot path: floats() otherwise)
+            l = m.leg_lengths_m.tolist()
+            if type(l) is not list or len(l) != 6:
+                l = None
+        except AttributeError:
+            l = None
+        self._l = l
         if not math.isfinite(t):
             return "non-finite time stamp"
         try:
@@ -453,10 +460,9 @@ class Controller:
             cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate
             cmd.x_e_estimate_m = self.origin + self.estimator.position_estimate
         # the servo reference moves linearly between force samples (no steps at the servo rate)
-        vel = self.vel
-        frac = min(1.0, self.dt / self.dt_force)
+        self.vel[:] = vc
+        frac = self._interp
         for i in range(6):
-            vel[i] = vc[i]
             ref[i] += (xc[i] - ref[i]) * frac
 
     def _servo(self) -> None:
@@ -474,6 +480,7 @@ class Controller:
         if l is None:
             l = self._no_legs
         law = three_state_command
+        compensate = comp is not None and p is not None
         for i in range(6):
             a, b, c, u = x0[i], x1[i], x2[i], u_prev[i]
             # predict with the last (linear-equivalent) command, correct with the LVDT (a leg
@@ -488,7 +495,7 @@ class Controller:
             u = law(kdf, kvf, kaf, l_ref[i], a2, b2, c2)
             u = u_max if u > u_max else (-u_max if u < -u_max else u)   # what the linearised valve delivers
             u_prev[i] = u
-            if comp is not None and p is not None:
+            if compensate:
                 pl = p[i]
                 if math.isfinite(pl):              # a fitted sensor (NaN: none)
                     u = comp.apply(u, pl)
