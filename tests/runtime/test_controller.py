@@ -297,8 +297,12 @@ def test_settings_come_from_the_gain_file(gains):
         plant.measure(m)
         m.force_t_s = m.t_s - 0.02
         assert ("stale force" in c.tick(m).fault) is stale
-    c = Controller(_with_runtime(gains, observer_pole=0.0))
-    assert c.loop_radius == pytest.approx(Controller(gains).loop_radius)    # the feedback's, 0.73
+    # the observer pole too: deadbeat against the shipped 0.65 (the loop radius is the
+    # state feedback's either way; the observer's own radius is the pole)
+    deadbeat, shipped = Controller(_with_runtime(gains, observer_pole=0.0)), Controller(gains)
+    assert deadbeat.loop.observer_radius < 1e-3 and shipped.loop.observer_radius == pytest.approx(0.65, abs=1e-3)
+    assert deadbeat.loop.radius == pytest.approx(shipped.loop.radius)
+    assert deadbeat._obs[-3:] != shipped._obs[-3:]
 
 
 def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):

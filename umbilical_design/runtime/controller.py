@@ -126,7 +126,7 @@ class Controller:
         self._interp = min(1.0, self.dt / self.dt_force)   # servo ticks per force sample, inverted
         # leg-state observer on the gain file's servo model (eqs. 29-32), exact ZOH of u
         loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, self.dt, rt.observer_pole)
-        self.loop_radius = loop.radius
+        self.loop = loop                 # the sampled loop check-gains verified (radius, noise gain)
         self._obs = (*loop.phi.ravel().tolist(), *loop.gamma.tolist(), *loop.gain.tolist())
         # impedance filters per axis at the force rate (exact ZOH of eq. 45)
         filters = []
