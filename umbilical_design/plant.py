@@ -253,6 +253,10 @@ class RuntimeSettings:
     safe_stop: str = param(unit="", doc="'hold' (decelerate and hold) or 'retract' (then back off along -x unless latched)",
                            kind=str, choices=("hold", "retract"))
     retract_distance_m: float = param(unit="m", doc="how far the retracting safe stop backs off along -x", ge=0, lt=0.5)
+    lvdt_innovation_max_m: float = param(unit="m", doc="a leg reading further than this from the observer's one-tick "
+                                         "prediction is a glitch: the prediction stands in for it", gt=0, lt=0.1)
+    sensor_fault_ticks: int = param(unit="", doc="consecutive glitches of one leg, or failed forward-kinematics "
+                                    "solves, that make a fault", kind=int, ge=1, le=100)
 
     def __post_init__(self) -> None:
         check_bounds(self, "runtime.")

@@ -362,3 +362,101 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
     std = np.array(u)[-1500:].std(axis=0)
     np.testing.assert_allclose(std, predicted, rtol=0.15)
     assert abs(plant.contact_force() - 10.0) < 0.2
+
+
+def _plant_at(gains, c, offset, port=(0.08, 0.0, 0.0)):
+    """A docking plant whose platform starts at home + offset, at rest."""
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
+    plant.pose = c.stewart.home + np.array(offset)
+    plant.legs[0] = c.stewart.inverse(plant.pose)
+    return plant
+
+
+def test_start_up_away_from_home_commands_no_step(gains):
+    """Powered up 40 mm and 0.05 rad away from home: the first tick takes the measured pose as
+    the reference (no step), then the preparation returns home within the speed limits."""
+    c = Controller(gains)
+    offset = [-0.04, 0.03, 0.0, 0.0, 0.05, 0.0]
+    plant = _plant_at(gains, c, offset)
+    m = Measurement()
+    plant.measure(m)
+    cmd = c.tick(m)
+    # the reference starts at the measured pose, then moves one tick of the rate-limited
+    # tracking towards home: a_max dt^2
+    dt = 0.002
+    step = np.abs(cmd.pose_reference - plant.pose)
+    assert np.all(step[:3] <= gains.limits.approach_accel_max_m_s2 * dt * dt * 1.0001 + 1e-12)
+    assert np.all(step[3:] <= gains.runtime.rotation_accel_max_rad_s2 * dt * dt * 1.0001 + 1e-12)
+    assert np.max(np.abs(cmd.valve_v)) < 0.05     # k_df x 4 um: no step
+    first = cmd.pose_reference.copy()
+    plant.step(cmd.valve_v)
+    log = _run(c, plant, 3.0)
+    refs = np.array([first] + [r for *_, r in log])
+    assert np.max(np.abs(np.diff(refs[:, :3], axis=0))) <= gains.limits.approach_speed_max_m_s * dt * 1.0001
+    assert np.max(np.abs(np.diff(refs[:, 3:], axis=0))) <= gains.runtime.rotation_speed_max_rad_s * dt * 1.0001
+    np.testing.assert_allclose(plant.pose, c.stewart.home, atol=2e-4)
+    assert c.machine.phase == Phase.PREPARATION and not c.machine.log
+
+
+def test_no_command_before_a_valid_measurement(gains):
+    c = Controller(gains)
+    m = Measurement()
+    m.leg_lengths_m[:] = np.nan
+    for _ in range(5):
+        cmd = c.tick(m)
+        assert np.all(cmd.valve_v == 0.0) and "leg lengths" in cmd.fault and not c.started
+    assert c.machine.phase == Phase.PREPARATION          # nothing moved: nothing to stop
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant.measure(m)
+    assert c.tick(m).fault == "" and c.started
+
+
+def test_an_lvdt_glitch_is_ignored_and_a_persistent_one_stops(gains):
+    def approach():
+        c = Controller(gains)
+        plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+        _run(c, plant, 0.3, requests={1: "dock"})
+        return c, plant
+
+    clean, p_clean = approach()
+    glitchy, p_glitchy = approach()
+    m, mg = Measurement(), Measurement()
+    for k in range(20):
+        p_clean.measure(m)
+        p_glitchy.measure(mg)
+        if k in (3, 9, 10):                     # 15 mm spikes on leg 2, one and two ticks long
+            mg.leg_lengths_m[1] += 0.015
+        u_clean = clean.tick(m).valve_v.copy()
+        u_glitchy = glitchy.tick(mg).valve_v.copy()
+        p_clean.step(u_clean)
+        p_glitchy.step(u_glitchy)
+        assert glitchy.machine.phase == Phase.APPROACH
+        np.testing.assert_allclose(u_glitchy, u_clean, atol=1e-6)   # the prediction stood in
+    for k in range(3):
+        p_glitchy.measure(mg)
+        mg.leg_lengths_m[1] += 0.015
+        cmd = glitchy.tick(mg)
+        p_glitchy.step(cmd.valve_v)
+    assert cmd.phase == Phase.SAFE_STOP and "leg 2 LVDT" in cmd.fault and "3 ticks" in cmd.fault
+
+
+def test_reset_starts_again_from_where_the_rig_is(gains):
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    _run(c, plant, 0.3, requests={1: "dock"})
+    _run(c, plant, 0.5, requests={0: "stop"})
+    assert c.machine.phase == Phase.SAFE_STOP
+    # while stopped the rig is moved (by hand, or it sagged): 20 mm in y
+    plant.pose = plant.pose + np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.0])
+    plant.legs[0] = c.stewart.inverse(plant.pose)
+    plant.legs[1:] = 0.0
+    m = Measurement()
+    plant.measure(m)
+    m.request = "reset"
+    c.tick(m)
+    assert c.machine.phase == Phase.RETURNING and not c.started
+    plant.measure(m)
+    m.request = ""
+    cmd = c.tick(m)
+    np.testing.assert_allclose(cmd.pose_reference, plant.pose, atol=2e-4)   # taken from the legs
+    assert cmd.fault == "" and np.max(np.abs(cmd.valve_v)) < 0.05

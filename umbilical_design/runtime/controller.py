@@ -57,7 +57,6 @@ from .phases import Phase, PhaseMachine
 REQUESTS = frozenset(("", "dock", "undock", "stop", "reset"))
 LVDT_PLAUSIBLE_M = 0.05   # a leg reading further than this beyond a stroke end is no length: predict only
 AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
-FK_FAILED_TICKS = 3       # consecutive forward-kinematics failures (the pose estimate is stale): a fault
 
 
 class Measurement:
@@ -153,6 +152,7 @@ class Controller:
         self.home = tuple(st.home.tolist())
         self._force_limit, self._force_timeout = lim.contact_force_limit_n, rt.force_timeout_s
         self._vision_timeout, self._port_speed_max = lim.vision_timeout_s, lim.relative_speed_max_m_s
+        self._gate, self._fault_ticks = rt.lvdt_innovation_max_m, rt.sensor_fault_ticks
         self.cmd = Command()
         self.reset_state()
 
@@ -165,6 +165,10 @@ class Controller:
         home = list(self.home)
         self.fk = ForwardTracker(self.stewart, home, tol_m=1e-9, max_iter=6)
         self.fk_failures = 0
+        self.started = False             # set by the first valid measurement (_start)
+        self.start_fault = ""
+        self.glitches = [0] * 6          # consecutive LVDT glitches per leg
+        self.pred = [0.0] * 6            # this tick's predicted leg lengths (first row of x-)
         self.pose = self.fk.pose if self.use_fk else list(home)    # estimate (the tracker's list)
         self.ref = list(home)            # Cartesian reference
         self.vel = [0.0] * 6
@@ -201,6 +205,10 @@ class Controller:
         try:
             t = float(m.t_s)
             fault = self._screen(m, t)
+            if not self.started and (fault or self._start()):
+                # nothing is commanded until a valid measurement has said where the rig is
+                return self._idle(m, t, fault or self.start_fault)
+            fault = self._predict(not fault) or fault
             if not fault:
                 fault = self._estimate_pose(m)
             phase = self._phases(m, t, fault)
@@ -212,6 +220,40 @@ class Controller:
             cmd.pose_estimate[:] = self.pose
         except Exception as exc:  # noqa: BLE001 - the tick must never raise
             self._fail_safe(m, f"internal error: {type(exc).__name__}: {exc}")
+        return cmd
+
+    def _start(self) -> bool:
+        """Initialise from the first valid measurement (and again after a reset): the pose by
+        full Newton from home, the reference there at rest, the observer on the measured legs.
+        Returns True (and sets ``start_fault``) if the legs have no pose."""
+        l = self._l
+        r = self.stewart.forward(np.array(l), self.stewart.home, tol_m=1e-9, max_iter=50)
+        if not r.converged:
+            self.start_fault = f"no platform pose has these leg lengths (residual {r.residual_m:.3g} m)"
+            return True
+        q = r.pose.tolist()
+        self.fk.reset(q)
+        if not self.use_fk:
+            self.pose[:] = q
+        self.ref[:] = q
+        self.xc[:] = q
+        self.vel[:] = self.vc[:] = [0.0] * 6
+        self.x_hat[0][:] = l
+        self.x_hat[1][:] = self.x_hat[2][:] = [0.0] * 6
+        self.u_prev[:] = [0.0] * 6
+        self.glitches[:] = [0] * 6
+        self.fk_failures = 0
+        self.started = True
+        self.start_fault = ""
+        return False
+
+    def _idle(self, m: Measurement, t: float, reason: str) -> Command:
+        """Before the start: the valves closed and the reason reported; the phase machine is
+        not touched (nothing has moved, there is nothing to stop)."""
+        cmd = self.cmd
+        cmd.valve_v[:] = 0.0
+        cmd.phase = self.machine.phase
+        cmd.fault = reason
         return cmd
 
     def _fail_safe(self, m: Measurement, reason: str) -> None:
@@ -298,7 +340,7 @@ class Controller:
         return ""
 
     def _estimate_pose(self, m: Measurement) -> str:
-        """The pose from the legs, and the port's speed; a fault after FK_FAILED_TICKS
+        """The pose from the legs, and the port's speed; a fault after ``sensor_fault_ticks``
         consecutive forward-kinematics failures (on one the last pose is kept)."""
         cmd = self.cmd
         pose = self.pose
@@ -308,7 +350,7 @@ class Controller:
                 self.fk_failures = 0
             else:
                 self.fk_failures += 1
-                if self.fk_failures >= FK_FAILED_TICKS:
+                if self.fk_failures >= self._fault_ticks:
                     return (f"forward kinematics failed {self.fk_failures} ticks running "
                             f"(leg-length residual {fk.residual_m:.3g} m)")
             cmd.fk_iterations = fk.iterations
@@ -359,6 +401,8 @@ class Controller:
             self.quintic = None
         if phase == Phase.SAFE_STOP:
             self.safe_target = self._retract_target()
+        elif phase == Phase.RETURNING and self.phase_prev == Phase.SAFE_STOP:
+            self.started = False       # reset: start again from where the rig is now
 
     def _retract_target(self) -> list | None:
         """Where a retracting safe stop goes: the reference backed off along -x by
@@ -465,11 +509,37 @@ class Controller:
         for i in range(6):
             ref[i] += (xc[i] - ref[i]) * frac
 
-    def _servo(self) -> None:
-        """Observer, inverse kinematics, three-state law, flow compensation, saturation."""
-        cmd = self.cmd
-        p00, p01, p02, p10, p11, p12, p20, p21, p22, g0, g1, g2, k0, k1, k2 = self._obs
+    def _predict(self, gate: bool) -> str:
+        """The observer's predicted leg length (first row of x- = Phi x^ + Gamma u_prev) per
+        leg, into ``self.pred``; with ``gate`` (screened legs), the LVDT glitch gate: a reading
+        further than ``lvdt_innovation_max_m`` from its prediction is a glitch and the
+        prediction stands in for it (for the pose and the observer); the same leg glitching
+        ``sensor_fault_ticks`` ticks running is a fault, returned."""
+        p00, p01, p02 = self._obs[:3]
+        g0 = self._obs[9]
         x0, x1, x2 = self.x_hat
+        q0 = self.pred
+        u_prev, l, limit, count = self.u_prev, self._l, self._gate, self.glitches
+        fault = ""
+        for i in range(6):
+            q0[i] = pl = p00 * x0[i] + p01 * x1[i] + p02 * x2[i] + g0 * u_prev[i]
+            if gate:
+                if abs(l[i] - pl) > limit:
+                    count[i] += 1
+                    if count[i] >= self._fault_ticks and not fault:
+                        fault = (f"leg {i + 1} LVDT {abs(l[i] - pl) * 1e3:.3g} mm off its prediction for "
+                                 f"{count[i]} ticks (limit {limit * 1e3:g} mm)")
+                    l[i] = pl
+                elif count[i]:
+                    count[i] = 0
+        return fault
+
+    def _servo(self) -> None:
+        """Observer correction, inverse kinematics, three-state law, flow compensation, saturation."""
+        cmd = self.cmd
+        _, _, _, p10, p11, p12, p20, p21, p22, _, g1, g2, k0, k1, k2 = self._obs
+        x0, x1, x2 = self.x_hat
+        q0 = self.pred
         u_prev, l_ref, valve = self.u_prev, self.l_ref, self.valve
         l, p = self._l, self._p
         lo, hi = self._plausible
@@ -482,13 +552,12 @@ class Controller:
         law = three_state_command
         compensate = comp is not None and p is not None
         for i in range(6):
+            # correct the prediction with the LVDT (a leg whose reading is not a plausible
+            # length -- NaN included -- runs on the prediction)
             a, b, c, u = x0[i], x1[i], x2[i], u_prev[i]
-            # predict with the last (linear-equivalent) command, correct with the LVDT (a leg
-            # whose reading is not a plausible length -- NaN included -- runs on the prediction)
-            q0 = p00 * a + p01 * b + p02 * c + g0 * u
-            li = l[i]
-            e = li - q0 if lo < li < hi else 0.0
-            x0[i] = a2 = q0 + k0 * e
+            li, p0 = l[i], q0[i]
+            e = li - p0 if lo < li < hi else 0.0
+            x0[i] = a2 = p0 + k0 * e
             x1[i] = b2 = p10 * a + p11 * b + p12 * c + g1 * u + k1 * e
             x2[i] = c2 = p20 * a + p21 * b + p22 * c + g2 * u + k2 * e
             # the three-state law, the same function as the design's (eq. 36)
