@@ -8,9 +8,16 @@ or anything unforeseen, takes it to the safe stop, which decelerates the referen
 rate-limited path (it never commands a step) and then holds, or -- with
 ``[runtime] safe_stop = "retract"`` and the connector not latched -- backs off along -x.
 
+Start: nothing is commanded (valves closed) until a measurement passes the screen; the pose
+of its legs (full Newton from home) becomes the reference, at rest, and the observer starts
+on the measured lengths -- so power-up away from home is no step. A reset from the safe stop
+starts again the same way.
+
 Per tick:
 1. screen the measurement (finite, fresh, legs inside the stroke margin, force under the limit,
-   port not moving too fast relative to the connector);
+   port not moving too fast relative to the connector); gate each leg reading against the
+   observer's one-tick prediction (a glitch is replaced by the prediction; a persistent one
+   is a fault);
 2. forward kinematics from the leg lengths, tick by tick from the last pose
    (``kinematics.stewart.ForwardTracker``; optional);
 3. the phase machine (§5.3);
