@@ -460,3 +460,22 @@ def test_reset_starts_again_from_where_the_rig_is(gains):
     cmd = c.tick(m)
     np.testing.assert_allclose(cmd.pose_reference, plant.pose, atol=2e-4)   # taken from the legs
     assert cmd.fault == "" and np.max(np.abs(cmd.valve_v)) < 0.05
+
+
+def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
+    """The port estimate is the connector pose plus the offset at the vision sample; adding a
+    25 Hz offset to the 500 Hz pose instead moves the target with the connector (it overshot a
+    30 mm lateral approach by 3.9 mm and ended 0.24 mm off)."""
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.10, 0.03, -0.02]))
+    m = Measurement()
+    y = []
+    for k in range(1500):
+        plant.measure(m)
+        m.request = "dock" if k == 10 else ""
+        cmd = c.tick(m)
+        plant.step(cmd.valve_v)
+        y.append(plant.pose[1] - plant.port_m[1])
+    assert c.machine.phase == Phase.DOCKING
+    assert max(y) < 0.5e-3                       # approached from -30 mm: no overshoot past the port
+    assert abs(y[-1]) < 0.05e-3

@@ -194,7 +194,7 @@ class Controller:
         self._no_legs = [math.nan] * 6
         self.force_t_prev = -math.inf
         self.vision_t_prev = math.nan
-        self.port_prev = [0.0, 0.0, 0.0]
+        self.port = [math.nan] * 3       # the port in {B}, as of the last vision sample
         self.port_speed = 0.0
         self.origin = 0.0
         self.quintic: Quintic | None = None
@@ -364,11 +364,13 @@ class Controller:
         else:
             pose[:] = self.ref
             cmd.fk_iterations = 0
-        # the port's own speed in {B} (connector pose + offset) from successive vision samples
+        # the port in {B} (connector pose + offset) at each new vision sample -- between samples
+        # that is the estimate (pose + a stale offset would move with the connector) -- and its
+        # speed from successive samples
         tv = float(m.vision_t_s)
         t_prev = self.vision_t_prev
         if math.isfinite(tv) and tv != t_prev:
-            po, prev = self._po, self.port_prev
+            po, prev = self._po, self.port
             px, py, pz = pose[0] + po[0], pose[1] + po[1], pose[2] + po[2]
             if math.isfinite(t_prev) and tv > t_prev:
                 self.port_speed = math.sqrt((px - prev[0]) ** 2 + (py - prev[1]) ** 2 + (pz - prev[2]) ** 2) / (tv - t_prev)
@@ -451,14 +453,16 @@ class Controller:
             self._impedance(m, phase)
 
     def _approach(self, m: Measurement, t: float) -> None:
-        lim, ref, vel, pose, po = self.limits, self.ref, self.vel, self.pose, self._po
+        lim, ref, vel, pose, port = self.limits, self.ref, self.vel, self.pose, self.port
         target = self.target
-        target[0], target[1], target[2] = ref[0], pose[1] + po[1], pose[2] + po[2]
+        target[0], target[1], target[2] = ref[0], port[1], port[2]
         target[3], target[4], target[5] = self.home[3], self.home[4], self.home[5]
-        lateral = math.hypot(po[1], po[2])
+        if not math.isfinite(port[0] + port[1] + port[2]):
+            target[1], target[2] = ref[1], ref[2]            # no vision sample yet: hold
+        lateral = math.hypot(port[1] - pose[1], port[2] - pose[2])
         tv = float(m.vision_t_s)
-        if self.machine.forward_allowed(lateral, po[0]):
-            x_goal = pose[0] + po[0] + self.settings.contact_depth_m   # past the port: contact is reached
+        if self.machine.forward_allowed(lateral, port[0] - pose[0]):     # False while NaN
+            x_goal = port[0] + self.settings.contact_depth_m   # past the port: contact is reached
             # re-planned on a new vision sample when the goal has moved by more than the threshold
             if self.quintic is None or (tv != self.quintic_vision_t
                                         and abs(x_goal - self.quintic_target) > self.settings.replan_threshold_m):
@@ -490,7 +494,7 @@ class Controller:
         tf = float(m.force_t_s)
         if tf != self.force_t_prev:
             self.force_t_prev = tf
-            f, pose, po = self._f, self.pose, self._po
+            f, pose, port = self._f, self.pose, self.port
             docking = phase == Phase.DOCKING
             # set points: follow the port laterally, compliantly; x from the estimator (eq. 80)
             # while docking, the latched position once following
@@ -498,7 +502,8 @@ class Controller:
                 x_d0 = self.origin + self.estimator.update(pose[0] - self.origin, f[0], self.dt_force)
             else:
                 x_d0 = self.latch_x
-            x_d = (x_d0, pose[1] + po[1], pose[2] + po[2], self.home[3], self.home[4], self.home[5])
+            py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (pose[1], pose[2])
+            x_d = (x_d0, py, pz, self.home[3], self.home[4], self.home[5])
             f_r, k_d = self.f_r, self.k_d
             for i in range(6):
                 a00, a01, a10, a11, g0, g1 = self._filters[i]
