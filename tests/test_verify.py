@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+from pathlib import Path
 
 import pytest
 import tomli_w
@@ -204,3 +205,26 @@ def test_example_gain_file_passes_and_is_reproducible(designed):
     assert a.keys() == b.keys()
     for k in a:
         assert a[k] == pytest.approx(b[k], rel=1e-9, abs=1e-12), k
+
+
+def test_parallel_check_equals_serial_in_order(designed, tmp_path):
+    """Many files go to worker processes; the report is the serial one, in the given order."""
+    _, doc = designed
+    good = _write(tmp_path, doc)
+    paths = []
+    for i in range(7):
+        d = copy.deepcopy(doc)
+        if i == 2:
+            d["limits"]["contact_force_limit_n"] = 5.0          # a failing criterion
+        if i == 4:
+            d["hydraulic"]["k_df"] = "fast"                      # malformed
+        p = tmp_path / f"g{i}.toml"
+        p.write_text(Path(good).read_text() if i in (0, 6) else tomli_w.dumps(d))
+        paths.append(str(p))
+    paths.insert(3, str(tmp_path / "missing.toml"))              # unreadable
+    serial = check_files(paths, jobs=1)
+    parallel = check_files(paths, jobs=2)
+    assert [f.path for f in parallel.files] == paths
+    assert parallel.to_json() == serial.to_json()
+    assert parallel.exit_code == serial.exit_code == 2
+    assert [f.ok for f in parallel.files] == [True, True, False, False, True, False, True, True]

@@ -501,8 +501,10 @@ def design(plant_path, out_dir, gains_path, as_json, quiet) -> None:
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("--plant", "plant_path", type=click.Path(dir_okay=False), default=None,
               help="Also check this plant file's SHA-256 against the provenance, and its contents against the copy.")
+@click.option("--jobs", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Worker processes for many files: 0 = one per CPU from 4 files on, 1 = none.")
 @json_option
-def check_gains(files, plant_path, as_json) -> None:
+def check_gains(files, plant_path, as_json, jobs) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
 
     Strict schema validation, then every criterion recomputed from the file alone: gains
@@ -518,7 +520,7 @@ def check_gains(files, plant_path, as_json) -> None:
     from .verify import check_files
 
     try:
-        report = check_files(list(files), plant_path=plant_path)
+        report = check_files(list(files), plant_path=plant_path, jobs=jobs)
     except ParameterError as exc:
         raise InputError(str(exc)) from None
     click.echo(dumps_json(report.to_json()) if as_json else report.summary())

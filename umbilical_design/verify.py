@@ -486,8 +486,17 @@ def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None 
     return FileReport(path=path, checks=tuple(checks))
 
 
-def check_files(paths: list[str], *, plant_path: str | None = None) -> CheckReport:
-    """Check every file; never raises for a bad file (it is reported as unreadable)."""
+def _check_job(job: tuple[bytes, str, tuple[bytes, str] | None]) -> FileReport:
+    data, path, plant_file = job
+    return check_bytes(data, path, plant_file=plant_file)
+
+
+def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 0) -> CheckReport:
+    """Check every file; never raises for a bad file (it is reported as unreadable).
+
+    ``jobs``: worker processes for many files (0: one per CPU, from 4 files on; 1: none).
+    Each file's verification is independent and the report keeps the order of ``paths``;
+    where processes cannot be forked the files are checked one after another."""
     plant_file = None
     if plant_path is not None:
         try:
@@ -496,7 +505,8 @@ def check_files(paths: list[str], *, plant_path: str | None = None) -> CheckRepo
             raise ParameterError("--plant", plant_path, f"cannot be read ({exc.strerror or exc})") from None
     from .gainfile import MAX_FILE_BYTES
 
-    reports = []
+    reports: list[FileReport | None] = []
+    todo: list[tuple[int, tuple[bytes, str, tuple[bytes, str] | None]]] = []
     for p in paths:
         try:
             with open(p, "rb") as fh:
@@ -504,8 +514,40 @@ def check_files(paths: list[str], *, plant_path: str | None = None) -> CheckRepo
         except OSError as exc:
             reports.append(FileReport(path=p, error=f"{p}: cannot be read ({exc.strerror or exc})"))
             continue
-        reports.append(check_bytes(data, p, plant_file=plant_file))
-    return CheckReport(files=tuple(reports))
+        todo.append((len(reports), (data, p, plant_file)))
+        reports.append(None)
+    workers = _workers(jobs, len(todo))
+    results = _parallel(workers, [job for _, job in todo]) if workers > 1 else None
+    if results is None:
+        results = [_check_job(job) for _, job in todo]
+    for (i, _), r in zip(todo, results):
+        reports[i] = r
+    return CheckReport(files=tuple(r for r in reports if r is not None))
+
+
+def _workers(jobs: int, n_files: int) -> int:
+    import os
+
+    if jobs == 1 or n_files < 2:
+        return 1
+    if jobs <= 0:
+        return min(os.cpu_count() or 1, n_files) if n_files >= 4 else 1
+    return min(jobs, n_files)
+
+
+def _parallel(workers: int, jobs: list) -> list[FileReport] | None:
+    """The jobs in ``workers`` forked processes, in order; None where that is not possible."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    if "fork" not in mp.get_all_start_methods():
+        return None
+    try:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork")) as pool:
+            return list(pool.map(_check_job, jobs, chunksize=max(1, len(jobs) // (4 * workers))))
+    except (OSError, BrokenProcessPool):
+        return None
 
 
 def np_errors() -> type:
