@@ -479,3 +479,19 @@ def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
     assert c.machine.phase == Phase.DOCKING
     assert max(y) < 0.5e-3                       # approached from -30 mm: no overshoot past the port
     assert abs(y[-1]) < 0.05e-3
+
+
+def test_a_fault_while_restarting_after_a_reset_stops_again(gains):
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    _run(c, plant, 0.2, requests={0: "stop"})
+    m = Measurement()
+    plant.measure(m)
+    m.request = "reset"
+    c.tick(m)
+    assert c.machine.phase == Phase.RETURNING and not c.started
+    plant.measure(m)
+    m.request = ""
+    m.force_n[0] = np.nan
+    cmd = c.tick(m)
+    assert cmd.phase == Phase.SAFE_STOP and "force" in cmd.fault and np.all(cmd.valve_v == 0.0)

@@ -255,10 +255,14 @@ class Controller:
         return False
 
     def _idle(self, m: Measurement, t: float, reason: str) -> Command:
-        """Before the start: the valves closed and the reason reported; the phase machine is
-        not touched (nothing has moved, there is nothing to stop)."""
+        """Before the start: the valves closed and the reason reported. At power-up the phase
+        machine is not touched (nothing has moved, there is nothing to stop); after a reset a
+        fault stops it again."""
         cmd = self.cmd
         cmd.valve_v[:] = 0.0
+        if reason and self.machine.phase not in (Phase.PREPARATION, Phase.SAFE_STOP):
+            self.machine.fault = reason
+            self.machine.go(t if math.isfinite(t) else 0.0, Phase.SAFE_STOP, reason)
         cmd.phase = self.machine.phase
         cmd.fault = reason
         return cmd
