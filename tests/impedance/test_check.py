@@ -57,3 +57,21 @@ def test_stability_map_boundaries(x_axis, servo):
     # ideal contact needs nothing below kappa = 1 and more than eq. 54 well above it
     assert np.all(m.contact_ideal[m.kappa < 0.99] == 0.0)
     assert np.all(m.contact_ideal[m.kappa > 5] > m.eq54[m.kappa > 5])
+
+
+def test_nine_point_hydraulic_verdict_matches_a_dense_one(x_axis, servo):
+    """The hydraulic contact verdict samples k_e at SERVO_POINTS (9) log-spaced points, each
+    exact; over 20 random impedances (m_d 0.3-30 kg, b_d 30-6000 N s/m, k_d 300-10^4 N/m) its
+    worst margin agrees with a 121-point one (which contains the 9) to 0.02 and never differs
+    in sign: the margin varies slowly in k_e (on the shipped design it is monotone)."""
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        spec = dataclasses.replace(x_axis, m_d=10 ** rng.uniform(-0.5, 1.5), b_d=10 ** rng.uniform(1.5, 3.8),
+                                   k_d=10 ** rng.uniform(2.5, 4))
+        coarse, _ = ck.hydraulic_contact(spec, servo, points=ck.SERVO_POINTS)
+        dense, _ = ck.hydraulic_contact(spec, servo, points=121)
+        assert (coarse >= 0) == (dense >= 0)
+        assert coarse == pytest.approx(dense, abs=0.02)
+        assert coarse >= dense - 1e-12             # a subset's minimum is never below
