@@ -190,7 +190,8 @@ def adaptive_benchmarks(repeats: int) -> list[dict]:
 def runtime_benchmarks(ticks: int) -> list[dict]:
     """Controller.tick cost over a realistic stream (the closed-loop docking of the shipped
     gain file: approach with quintic re-plans, contact, adaptive force control), with and
-    without the forward kinematics, as a fraction of the 2 ms servo period; then over a
+    without the forward kinematics, and with chamber-pressure sensors (the flow compensation
+    active), as a fraction of the 2 ms servo period; then over a
     stream of random garbage (the fault path: the safe stop). Baseline, in the same run: one
     numpy add of two 6-vectors (what a tick costs in numpy calls)."""
     import numpy as np
@@ -215,10 +216,10 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
 
     gains = load_gainfile(HERE.parent / "examples" / "gains.toml")
     rows = []
-    for fk in (False, True):
+    for fk, pressures in ((False, False), (True, False), (False, True)):
         c = Controller(gains, use_forward_kinematics=fk)
         plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
-                             force_noise_n=0.05)
+                             force_noise_n=0.05, pressure_sensors=pressures)
         m = Measurement()
         cost = np.empty(ticks)
         for k in range(ticks):
@@ -228,8 +229,11 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
             c.tick(m)
             cost[k] = time.perf_counter() - t0
             plant.step(c.cmd.valve_v)
-        rows.append(row(f"Controller.tick, {'with' if fk else 'without'} forward kinematics", cost,
-                        60.0 if fk else 20.0, None if fk else 100.0))
+        if pressures:
+            rows.append(row("Controller.tick, no FK, chamber pressures (h(p_L))", cost, None, None))
+        else:
+            rows.append(row(f"Controller.tick, {'with' if fk else 'without'} forward kinematics", cost,
+                            60.0 if fk else 20.0, None if fk else 100.0))
     c = Controller(gains)
     m = Measurement()
     rng = np.random.default_rng(0)

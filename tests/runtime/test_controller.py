@@ -495,3 +495,15 @@ def test_a_fault_while_restarting_after_a_reset_stops_again(gains):
     m.force_n[0] = np.nan
     cmd = c.tick(m)
     assert cmd.phase == Phase.SAFE_STOP and "force" in cmd.fault and np.all(cmd.valve_v == 0.0)
+
+
+def test_docking_with_pressure_sensors_fitted(gains):
+    """With chamber pressures measured the flow compensation acts on every leg, and the
+    docking converges as without."""
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]), pressure_sensors=True)
+    m = Measurement()
+    plant.measure(m)
+    assert np.all(np.isfinite(m.load_pressures_pa))
+    _run(c, plant, 5.0, requests={10: "dock"})
+    assert c.machine.phase == Phase.DOCKING and abs(plant.contact_force() - 10.0) < 0.05

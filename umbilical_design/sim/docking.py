@@ -24,6 +24,7 @@ class DockingPlant:
     port_m: np.ndarray                     # port position in {B}
     port_stiffness_n_per_m: float = 1.0e4
     force_noise_n: float = 0.0
+    pressure_sensors: bool = False         # fill load_pressures_pa from the legs' motion
     seed: int = 0
     legs: np.ndarray = field(init=False)   # 3 x 6: l, l', l'' per leg
     t_s: float = field(init=False, default=0.0)
@@ -47,6 +48,8 @@ class DockingPlant:
         self.force_t = 0.0
         self.offset = np.zeros(3)
         self.vision_t = -np.inf
+        c = g.plant.cylinder
+        self._p_gain = (c.load_mass_kg / c.cap_area_m2, c.viscous_friction_n_s_per_m / c.cap_area_m2)
 
     def contact_force(self) -> float:
         pen = float(self.pose[0] - self.port_m[0])
@@ -67,6 +70,11 @@ class DockingPlant:
             self.vision_t = self.t_s
         m.port_offset_m[:] = self.offset
         m.vision_t_s = self.vision_t
+        if self.pressure_sensors:
+            # p_L that accelerates the load against the viscous friction (m a + B_p v = A p_L);
+            # the contact force's share of each leg is left out
+            ka, kv = self._p_gain
+            m.load_pressures_pa[:] = ka * self.legs[2] + kv * self.legs[1]
 
     def step(self, valve_v: np.ndarray) -> None:
         """Advance one servo period with the valve commands held."""
