@@ -229,6 +229,9 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
             c.tick(m)
             cost[k] = time.perf_counter() - t0
             plant.step(c.cmd.valve_v)
+        if c.machine.phase.name != "DOCKING":      # the stream must measure the docking, not a stop
+            raise SystemExit(f"runtime benchmark: the docking stream ended in {c.machine.phase.name} "
+                             f"({c.machine.fault})")
         if pressures:
             rows.append(row("Controller.tick, no FK, chamber pressures (h(p_L))", cost, None, None))
         else:

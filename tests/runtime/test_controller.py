@@ -507,3 +507,31 @@ def test_docking_with_pressure_sensors_fitted(gains):
     assert np.all(np.isfinite(m.load_pressures_pa))
     _run(c, plant, 5.0, requests={10: "dock"})
     assert c.machine.phase == Phase.DOCKING and abs(plant.contact_force() - 10.0) < 0.05
+
+
+def test_port_off_axis_while_docking_is_a_fault(gains):
+    """§4.6: a relative position too large to dock. The port drifting 5 mm sideways (at
+    20 mm/s) is followed compliantly; drifting on past the approach's 10 mm stops."""
+    c = Controller(gains)
+    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    _run(c, plant, 2.0, requests={10: "dock"})
+    assert c.machine.phase == Phase.DOCKING
+    m = Measurement()
+    off = []
+    for k in range(250):                      # 0.02 m/s for 0.25 s, then held
+        if k < 125:
+            plant.port_m[1] += 0.02 * 0.002
+        plant.measure(m)
+        c.tick(m)
+        plant.step(c.cmd.valve_v)
+        off.append(abs(c.port[1] - c.pose[1]))
+    assert c.machine.phase == Phase.DOCKING and max(off) < 0.01
+    for k in range(1000):                     # the port runs away sideways at 0.05 m/s
+        plant.port_m[1] += 0.05 * 0.002
+        plant.measure(m)
+        cmd = c.tick(m)
+        plant.step(cmd.valve_v)
+        if cmd.phase == Phase.SAFE_STOP:
+            break
+    assert "off the connector's axis" in cmd.fault
+    assert 0.010 <= abs(plant.port_m[1] - plant.pose[1]) < 0.010 + 0.05 / gains.rates.vision_hz + 1e-3

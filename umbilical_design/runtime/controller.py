@@ -15,7 +15,8 @@ starts again the same way.
 
 Per tick:
 1. screen the measurement (finite, fresh, legs inside the stroke margin, force under the limit,
-   port not moving too fast relative to the connector); gate each leg reading against the
+   port not moving too fast, and while docking not off the connector's axis by more than the
+   approach's 10 mm); gate each leg reading against the
    observer's one-tick prediction (a glitch is replaced by the prediction; a persistent one
    is a fault);
 2. forward kinematics from the leg lengths, tick by tick from the last pose
@@ -160,6 +161,7 @@ class Controller:
         self._force_limit, self._force_timeout = lim.contact_force_limit_n, rt.force_timeout_s
         self._vision_timeout, self._port_speed_max = lim.vision_timeout_s, lim.relative_speed_max_m_s
         self._gate, self._fault_ticks = rt.lvdt_innovation_max_m, rt.sensor_fault_ticks
+        self._off_axis_max = lim.tracking_error_far_m
         self.cmd = Command()
         self.reset_state()
 
@@ -380,6 +382,14 @@ class Controller:
                 self.port_speed = math.sqrt((px - prev[0]) ** 2 + (py - prev[1]) ** 2 + (pz - prev[2]) ** 2) / (tv - t_prev)
             prev[0], prev[1], prev[2] = px, py, pz
             self.vision_t_prev = tv
+        if self.machine.phase == Phase.DOCKING:
+            # §4.6: a relative position too large to dock -- the port off the connector's axis
+            # by more than the approach would have allowed to move forward
+            port = self.port
+            off = math.hypot(port[1] - pose[1], port[2] - pose[2])
+            if off > self._off_axis_max:
+                return (f"port {off * 1e3:.3g} mm off the connector's axis while docking "
+                        f"(limit {self._off_axis_max * 1e3:g} mm)")
         return ""
 
     def _at_home(self) -> bool:
