@@ -440,6 +440,19 @@ def test_an_lvdt_glitch_is_ignored_and_a_persistent_one_stops(gains):
     assert cmd.phase == Phase.SAFE_STOP and "leg 2 LVDT" in cmd.fault and "3 ticks" in cmd.fault
 
 
+def _reset(c, plant):
+    """The operator's reset from the safe stop (the controller then waits to start again);
+    returns the next tick's measurement, filled."""
+    m = Measurement()
+    plant.measure(m)
+    m.request = "reset"
+    c.tick(m)
+    assert c.machine.phase == Phase.RETURNING and not c.started
+    plant.measure(m)
+    m.request = ""
+    return m
+
+
 def test_reset_starts_again_from_where_the_rig_is(gains):
     c = Controller(gains)
     plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
@@ -450,13 +463,7 @@ def test_reset_starts_again_from_where_the_rig_is(gains):
     plant.pose = plant.pose + np.array([0.0, 0.02, 0.0, 0.0, 0.0, 0.0])
     plant.legs[0] = c.stewart.inverse(plant.pose)
     plant.legs[1:] = 0.0
-    m = Measurement()
-    plant.measure(m)
-    m.request = "reset"
-    c.tick(m)
-    assert c.machine.phase == Phase.RETURNING and not c.started
-    plant.measure(m)
-    m.request = ""
+    m = _reset(c, plant)
     cmd = c.tick(m)
     np.testing.assert_allclose(cmd.pose_reference, plant.pose, atol=2e-4)   # taken from the legs
     assert cmd.fault == "" and np.max(np.abs(cmd.valve_v)) < 0.05
@@ -485,13 +492,7 @@ def test_a_fault_while_restarting_after_a_reset_stops_again(gains):
     c = Controller(gains)
     plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.2, requests={0: "stop"})
-    m = Measurement()
-    plant.measure(m)
-    m.request = "reset"
-    c.tick(m)
-    assert c.machine.phase == Phase.RETURNING and not c.started
-    plant.measure(m)
-    m.request = ""
+    m = _reset(c, plant)
     m.force_n[0] = np.nan
     cmd = c.tick(m)
     assert cmd.phase == Phase.SAFE_STOP and "force" in cmd.fault and np.all(cmd.valve_v == 0.0)
