@@ -62,9 +62,8 @@ class Stewart:
                  length_max_m: float) -> None:
         self.base = np.asarray(base_joints_m, dtype=float)          # 3 x 6, in {B}
         self.platform = np.asarray(platform_joints_m, dtype=float)  # 3 x 6, in {P}
-        self._b = tuple(tuple(float(c) for c in col) for col in self.base.T)       # 6 x (x, y, z)
-        self._p = tuple(tuple(float(c) for c in col) for col in self.platform.T)
-        self._legs = tuple(zip(self._p, self._b))
+        # per leg: (platform joint in {P}, base joint in {B}) as float triples, for the float core
+        self._legs = tuple((tuple(map(float, a)), tuple(map(float, b))) for a, b in zip(self.platform.T, self.base.T))
         self._rot_memo: tuple = (None, None)    # (roll, pitch, yaw) -> R's entries, the last one asked
         self.length_min_m, self.length_max_m = length_min_m, length_max_m
         self.home = np.array([self._home_height(), 0, 0, 0, 0, 0], dtype=float)

@@ -216,7 +216,7 @@ class Controller:
             fault = self._screen(m, t)
             if not self.started and (fault or self._start()):
                 # nothing is commanded until a valid measurement has said where the rig is
-                return self._idle(m, t, fault or self.start_fault)
+                return self._idle(t, fault or self.start_fault)
             fault = self._predict(not fault) or fault
             if not fault:
                 fault = self._estimate_pose(m)
@@ -256,7 +256,7 @@ class Controller:
         self.start_fault = ""
         return False
 
-    def _idle(self, m: Measurement, t: float, reason: str) -> Command:
+    def _idle(self, t: float, reason: str) -> Command:
         """Before the start: the valves closed and the reason reported. At power-up the phase
         machine is not touched (nothing has moved, there is nothing to stop); after a reset a
         fault stops it again."""

@@ -28,8 +28,7 @@ The tick is written once over an ``ops`` back-end and evaluated either by CasADi
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 import numpy as np
