@@ -15,7 +15,8 @@ MODULES = ["umbilical_design.hydraulic.command", "umbilical_design.hydraulic.obs
            "umbilical_design.runtime.reference", "umbilical_design.runtime.cartesian",
            "umbilical_design.runtime.controller", "umbilical_design.runtime.phases",
            "umbilical_design.vision.chain", "umbilical_design.vision.synthetic", "umbilical_design.kinematics.stewart",
-           "umbilical_design.hydraulic.servo", "umbilical_design.parameters"]
+           "umbilical_design.hydraulic.servo", "umbilical_design.parameters",
+           "umbilical_design.impedance.params"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any, Union
 from ._schema import check_bounds, load_section, param, section_to_dict
 from .atomic import write_bytes_atomic
 from .errors import WHOLE_FILE, GainFileError, ParameterError
+from .impedance.params import ImpedanceColumns, axis_column, columns_of
 from .parameters import AdaptiveParams
 from .plant import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
 from .safe_input import MAX_FILE_BYTES
@@ -89,15 +90,17 @@ def _six(unit: str, doc: str, **bounds: float) -> Any:
 
 
 @dataclass(frozen=True, kw_only=True)
-class ImpedanceSection:
+class ImpedanceSection(ImpedanceColumns):
     """Target impedance per Cartesian axis, the environment range it is proven for, and the
-    evidence of the three verdicts (impedance-check --write; proven with the hydraulic servo)."""
+    evidence of the three verdicts (impedance-check --write; proven with the hydraulic servo).
+    ``axes`` / ``axis(n)`` give the :class:`~umbilical_design.impedance.params.AxisImpedance`
+    of each axis (stored column-wise, the file layout)."""
 
     servo_check: str = param(unit="", doc="servo model(s) the contact check used", kind=str, choices=("both",))
     servo_omega_nc_rad_s: float = param(unit="rad/s", doc="omega_nc of the three-state servo in the check", gt=0)
-    mass: tuple[float, ...] = _six("kg | kg m^2", "m_d", gt=0)
-    damping: tuple[float, ...] = _six("N s/m | N m s/rad", "b_d", ge=0)
-    stiffness: tuple[float, ...] = _six("N/m | N m/rad", "k_d", gt=0)
+    mass: tuple[float, ...] = axis_column("m_d")
+    damping: tuple[float, ...] = axis_column("b_d")
+    stiffness: tuple[float, ...] = axis_column("k_d")
     stiffness_min: tuple[float, ...] = _six("N/m | N m/rad", "lowest k_e proven for", gt=0)
     stiffness_max: tuple[float, ...] = _six("N/m | N m/rad", "highest k_e proven for", gt=0)
     environment_damping: tuple[float, ...] = _six("N s/m | N m s/rad", "b_e proven for", ge=0)
@@ -420,8 +423,7 @@ def impedance_section_from_check(check: ImpedanceCheck) -> ImpedanceSection:
 
     return ImpedanceSection(
         servo_check=check.servo_mode, servo_omega_nc_rad_s=float(check.servo_omega_nc_rad_s),
-        mass=col(lambda v: v.spec.m_d), damping=col(lambda v: v.spec.b_d),
-        stiffness=col(lambda v: v.spec.k_d), stiffness_min=col(lambda v: v.spec.k_e_min),
+        **columns_of(v.spec.impedance for v in a), stiffness_min=col(lambda v: v.spec.k_e_min),
         stiffness_max=col(lambda v: v.spec.k_e_max), environment_damping=col(lambda v: v.spec.b_e),
         environment_mass=col(lambda v: v.spec.m_e), desired_force=col(lambda v: v.spec.f_r),
         zeta_d=col(lambda v: v.zeta_d), bound_min_zeta_d=col(lambda v: v.bound_min_zeta_d),

@@ -20,6 +20,7 @@ from typing import Any
 from ._schema import check_bounds, load_section, param
 from .dynamics.params import Body, Workspace
 from .errors import WHOLE_FILE, ParameterError
+from .impedance.params import AXES, AXES_DOC, ImpedanceColumns, axis_column
 from .parameters import AdaptiveParams
 from .vision.params import Vision
 
@@ -147,13 +148,8 @@ class DesignTargets:
         check_bounds(self, "design.")
 
 
-AXES = ("x", "y", "z", "roll", "pitch", "yaw")
-"""Cartesian impedance axes: translations [m, N] then rotations [rad, N m]; x is the insertion axis."""
-
-
 def _six(unit: str, doc: str, **bounds: float) -> Any:
-    return param(unit=unit, doc=doc + " (x, y, z [SI translational]; roll, pitch, yaw [SI rotational])",
-                 kind=list, length=6, **bounds)
+    return param(unit=unit, doc=doc + AXES_DOC, kind=list, length=6, **bounds)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -180,12 +176,14 @@ class Environment:
 
 
 @dataclass(frozen=True, kw_only=True)
-class ImpedanceTargets:
-    """Target impedance per Cartesian axis (eq. 45) and the force task, as a design starts."""
+class ImpedanceTargets(ImpedanceColumns):
+    """Target impedance per Cartesian axis (eq. 45) and the force task, as a design starts.
+    ``axes`` / ``axis(n)`` give the :class:`~umbilical_design.impedance.params.AxisImpedance`
+    of each axis (stored column-wise, the file layout)."""
 
-    mass: tuple[float, ...] = _six("kg | kg m^2", "target inertia m_d", gt=0)
-    damping: tuple[float, ...] = _six("N s/m | N m s/rad", "target damping b_d (impedance-check --suggest chooses it)", ge=0)
-    stiffness: tuple[float, ...] = _six("N/m | N m/rad", "target stiffness k_d", gt=0)
+    mass: tuple[float, ...] = axis_column("m_d")
+    damping: tuple[float, ...] = axis_column("b_d")
+    stiffness: tuple[float, ...] = axis_column("k_d")
     desired_force: tuple[float, ...] = _six("N | N m", "desired contact force f_r")
     position_estimate_error: tuple[float, ...] = _six("m | rad", "expected error of the estimated x_e, dx_e = x_e - x_e~ (eq. 62)")
     stiffness_estimate_error: tuple[float, ...] = _six("N/m | N m/rad", "expected error of the estimated k_e, dk_e = k_e - k_e~ (eq. 62)")

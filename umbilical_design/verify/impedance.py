@@ -11,10 +11,8 @@ from ..plant import AXES
 
 
 def verify_impedance(gf: GainFile, c: Checks) -> None:
-    from dataclasses import replace
-
     from ..impedance import stability as st
-    from ..impedance.check import axes_from_plant, check_axis
+    from ..impedance.check import axes_from_section, check_axis
 
     imp, plant = gf.impedance, gf.plant
     env = plant.environment
@@ -43,13 +41,11 @@ def verify_impedance(gf: GainFile, c: Checks) -> None:
               "proven with the [hydraulic] servo" if same else
               f"proven with a servo at omega_nc = {imp.servo_omega_nc_rad_s:.6g} rad/s, but [hydraulic] has "
               f"{h.omega_nc_rad_s:.6g} rad/s: rerun impedance-check")
-    specs = axes_from_plant(plant)
+    specs = axes_from_section(plant, imp)
     seen: dict[tuple, Any] = {}
     for i, axis in enumerate(AXES):
-        spec = replace(specs[i], m_d=imp.mass[i], b_d=imp.damping[i], k_d=imp.stiffness[i],
-                       k_e_min=imp.stiffness_min[i], k_e_max=imp.stiffness_max[i],
-                       b_e=imp.environment_damping[i], m_e=imp.environment_mass[i], f_r=imp.desired_force[i])
-        key = (spec.m_d, spec.b_d, spec.k_d, spec.k_e_min, spec.k_e_max, spec.b_e, spec.m_e)
+        spec = specs[i]
+        key = spec.design_key
         if key not in seen:  # identical axes (x, y, z here) are computed once
             seen[key] = check_axis(spec, servo)
         v = seen[key]
