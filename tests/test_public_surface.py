@@ -14,9 +14,7 @@ PACKAGES = ["umbilical_design.runtime", "umbilical_design.hydraulic", "umbilical
 
 # exported, not yet in numpydoc: this list may only shrink (the test fails when one is fixed
 # and still listed, and for any new export without the sections)
-KNOWN_GAPS = {
-    "umbilical_design.runtime.LegServoSettings",      # runtime/legs.py: another change in flight
-}
+KNOWN_GAPS: set[str] = set()
 
 
 def exported():

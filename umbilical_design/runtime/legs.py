@@ -34,7 +34,37 @@ DIVERGENCE_EVERY = 5   # servo ticks between the divergence watchdog's samples (
 
 
 class LegServoSettings(NamedTuple):
-    """The servos' settings beyond the laws' coefficients (SI)."""
+    """The servos' settings beyond the laws' coefficients (SI), built once at activation from
+    the verified gain file (``Controller.from_gain_file``).
+
+    Attributes
+    ----------
+    plausible_low_m, plausible_high_m
+        Leg-length window [m]: an LVDT reading outside (low, high) is no length, and the leg
+        runs on its observer's prediction (the controller takes the stroke's ends widened by
+        ``LVDT_PLAUSIBLE_M``).
+    glitch_m
+        A reading further than this from the one-tick prediction is a glitch [m]
+        (``[runtime] lvdt_innovation_max_m``).
+    fault_ticks
+        Consecutive glitches of one leg that make a sensor fault [ticks]
+        (``[runtime] sensor_fault_ticks``).
+    watchdog_gain
+        Step of the watchdog's first-order averages [1]: servo period / ``[runtime] watchdog_s``
+        (at most 1).
+    watchdog_duty_max
+        Fraction of ticks saturated, or off by more than ``leg_error_max_m``, above which the
+        watchdog faults [1] (``[runtime] watchdog_duty_max``).
+    leg_error_max_m
+        Leg tracking error the watchdog counts as divergence [m] (``[runtime] leg_error_max_m``).
+
+    Examples
+    --------
+    >>> s = LegServoSettings(plausible_low_m=1.0, plausible_high_m=2.0, glitch_m=0.01, fault_ticks=3,
+    ...                      watchdog_gain=0.002 / 0.5, watchdog_duty_max=0.5, leg_error_max_m=0.02)
+    >>> s.plausible_low_m < 1.4 < s.plausible_high_m, round(s.watchdog_gain, 6)
+    (True, 0.004)
+    """
 
     plausible_low_m: float      # a reading outside (low, high) is no length: the leg runs on its prediction
     plausible_high_m: float
