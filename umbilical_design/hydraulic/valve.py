@@ -199,3 +199,32 @@ class FlowCompensation:
     def apply(self, u_v: float, p_load_pa: float) -> float:
         """Compensated, saturated command u* = sat(h(p_L) u) [V] (eq. 22)."""
         return saturate(self.gain(u_v, p_load_pa) * u_v, self.input_max_v)
+
+    def apply_legs(self, u_v, p_load_pa, out_v) -> None:
+        """:meth:`apply` per leg, into ``out_v``, for the legs whose load pressure is a number
+        (NaN: no sensor fitted; that leg's ``out_v`` entry is left as it is). The runtime's
+        per-tick form: one loop, the law's own :meth:`gain` and ``saturate``.
+
+        Parameters
+        ----------
+        u_v
+            Commands u [V] per leg.
+        p_load_pa
+            Load pressures p_L [Pa] per leg (NaN: none).
+        out_v
+            A list as long as ``u_v``: overwritten with u* [V] where p_L is given.
+
+        Examples
+        --------
+        >>> fc = FlowCompensation(supply_pressure_pa=14e6, guard_fraction=0.05, deadband_v=0.01, input_max_v=10.0)
+        >>> out = [1.0, 1.0, 9.0]
+        >>> fc.apply_legs([1.0, 1.0, 9.0], [7e6, float("nan"), 7e6], out)
+        >>> out == [fc.apply(1.0, 7e6), 1.0, 10.0]
+        True
+        """
+        gain, sat, u_max = self.gain, saturate, self.input_max_v
+        for i in range(len(out_v)):
+            pl = p_load_pa[i]
+            if pl == pl:
+                u = u_v[i]
+                out_v[i] = sat(gain(u, pl) * u, u_max)

@@ -171,10 +171,7 @@ class LegServos:
         valve[:] = drive
         comp = self.comp
         if comp is not None and pressures is not None:
-            for i in range(6):
-                pl = pressures[i]
-                if pl == pl:                       # a fitted sensor (NaN: none)
-                    valve[i] = comp.apply(drive[i], pl)
+            comp.apply_legs(drive, pressures, valve)     # where a sensor is fitted (NaN: none)
         # watchdog: sustained saturation, or legs that do not follow their references
         e_max, g = st.leg_error_max_m, st.watchdog_gain
         sat = 1.0 if max(drive) >= u_max or min(drive) <= -u_max else 0.0

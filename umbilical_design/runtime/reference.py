@@ -79,12 +79,15 @@ class ReferenceGenerator:
     """
 
     __slots__ = ("limits", "home", "ref", "vel", "target", "quintic", "quintic_target", "quintic_vision_t",
-                 "quintic_holding", "safe_target", "_step_neg")
+                 "quintic_holding", "safe_target", "_step_neg", "_track", "_dt")
 
     def __init__(self, limits: ReferenceLimits, home) -> None:
         self.limits = limits
         self.home = tuple(home)
         self._step_neg = tuple(-s for s in limits.step_max)
+        # track()'s per-axis constants, once: (2 a, a dt, v_max) -- the same products it formed each tick
+        self._dt = dt = limits.servo_period_s
+        self._track = tuple((2.0 * a, a * dt, v) for a, v in zip(limits.track_accel, limits.track_speed))
         self.ref = list(self.home)
         self.vel = [0.0] * 6
         self.target = list(self.home)
@@ -105,20 +108,19 @@ class ReferenceGenerator:
 
     def track(self, target) -> None:
         """Rate-limited second-order tracking of ``target`` (speed and acceleration limited)."""
-        lim = self.limits
-        dt, ref, vel, v_lim, a_lim = lim.servo_period_s, self.ref, self.vel, lim.track_speed, lim.track_accel
-        for i in range(6):
+        dt, ref, vel, sqrt, copysign = self._dt, self.ref, self.vel, math.sqrt, math.copysign
+        i = 0
+        for a2, adt, vl in self._track:
             err = target[i] - ref[i]
-            a = a_lim[i]
-            vl = v_lim[i]
             # the speed that still allows stopping at the target within the acceleration limit
-            v_des = math.copysign(min(math.sqrt(2.0 * a * abs(err)), vl), err)
+            s = sqrt(a2 * abs(err))
+            v_des = copysign(vl if s > vl else s, err)           # (= min(s, vl), NaN kept)
             dv = v_des - vel[i]
-            adt = a * dt
             v = vel[i] + (adt if dv > adt else (-adt if dv < -adt else dv))
             v = vl if v > vl else (-vl if v < -vl else v)      # a rate inherited from the impedance
             vel[i] = v
             ref[i] += v * dt
+            i += 1
 
     def safe_stop(self, latched: bool) -> None:
         """Decelerate to rest where the reference is (hold), or back off (retract, unlatched)."""
