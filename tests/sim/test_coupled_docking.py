@@ -112,3 +112,32 @@ def test_decoupled_design_docks_on_the_coupled_platform(decoupled):
     assert dec.pose_at is not None and np.max(np.abs(np.array(dec.pose_at) - home)) > 0.02   # refreshed on the way
     assert np.max(np.abs(np.array(dec.rows) - np.array(d_home))) > 1e-3
     assert max(fed_v) > 1e-3               # the valves got u = l'/k_sh + D (v - l'/k_sh), the observer v
+
+
+def test_the_coupled_plant_feeds_raw_camera_and_lasers(decoupled):
+    """raw_vision: the coupled plant reports the camera and lasers (vision.synthetic) of the
+    true port; the runtime's port estimate from them (eqs. 1-10, the FK pose) is the true port
+    (measured 1.5e-10 m), and over 0.6 s of tracking and approach the references stay those of
+    the processed offset (measured 1.7e-6 m at worst: the FK pose's rotation enters the raw
+    chain, the processed offset has none)."""
+    runs = []
+    for raw in (True, False):
+        c = Controller(decoupled, unverified_for_tests=True)
+        port = c.stewart.home[:3] + np.array([0.03, 0.008, -0.004])
+        plant = CoupledDockingPlant(gains=decoupled, port_m=port, raw_vision=raw, target_roll_rad=0.3)
+        m = Measurement()
+        refs = []
+        for k in range(300):
+            plant.measure(m)
+            if raw:
+                m.port_offset_m[:] = 5.0           # garbage: the raw data must win
+            m.request = "dock" if k == 10 else ""
+            cmd = c.tick(m)
+            assert not cmd.fault, cmd.fault
+            refs.append(cmd.pose_reference.copy())
+            plant.step(cmd.valve_v)
+        runs.append((c, plant, np.array(refs)))
+    (c, plant, refs), (_, _, refs2) = runs
+    assert np.isfinite(plant.raw).all() and c.machine.phase.name == "APPROACH"
+    np.testing.assert_allclose(c.port, plant.port_m, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(refs, refs2, rtol=0, atol=1e-5)

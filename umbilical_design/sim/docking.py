@@ -104,11 +104,17 @@ class CoupledDockingPlant:
     (M(q), J(q), C q' + G, leg stiffness) frozen at the tick's start -- the platform moves well
     under a millimetre in a tick -- and the valve, the flow and the pressures evaluated at every
     stage. The platform starts at rest at home, the legs' p_L holding its weight.
+
+    ``raw_vision``: at each vision sample the camera's image offset and roll and the three
+    laser ranges of the true port from the true pose (``vision.synthetic.frame_for_port``, the
+    target rolled by ``target_roll_rad``) go into the measurement too, so the runtime turns them
+    into the port through eqs. 1-10 (the raw data win over ``port_offset_m``). Default: off,
+    the processed offset only.
     """
 
     def __init__(self, *, gains: GainFile, port_m, port_stiffness_n_per_m: float = 1.0e4,
                  force_noise_n: float = 0.0, pressure_sensors: bool = False, seed: int = 0,
-                 substeps: int = 4) -> None:
+                 substeps: int = 4, raw_vision: bool = False, target_roll_rad: float = 0.0) -> None:
         from ..dynamics.nonlinear import CoupledPlant
 
         g = gains
@@ -131,6 +137,8 @@ class CoupledDockingPlant:
         self.vision_t = -np.inf
         self.x = self.model.rest_state(self.stewart.home)
         self._ldd = np.zeros(6)
+        self.raw_vision, self.target_roll_rad = raw_vision, target_roll_rad
+        self.raw = (np.nan,) * 6               # x_d, y_d [px], gamma [rad], d1..d3 [m] of the last sample
 
     # -- the state as the runtime tests see it ---------------------------------------------------
     @property
@@ -160,6 +168,12 @@ class CoupledDockingPlant:
         _sense(self, m, self.stewart.inverse(self.x[:6]), self.x[:3])
         if self.pressure_sensors:
             m.load_pressures_pa[:] = self.x[12:18]
+        if self.raw_vision:
+            if self.k % self.vision_period == 0:
+                from ..vision.synthetic import frame_for_port
+                self.raw = frame_for_port(self.gains.plant.vision, self.x[:6], self.port_m, gamma_rad=self.target_roll_rad)
+            m.camera_target[:] = self.raw[:3]
+            m.laser_ranges_m[:] = self.raw[3:]
 
     def step(self, valve_v) -> None:
         """Advance one servo period with the valve commands held."""
