@@ -10,11 +10,11 @@ every name here.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from ._schema import check_bounds, param
 from .errors import GainFileError
-from .impedance.params import ImpedanceColumns, axis_column, columns_of
+from .impedance.params import ImpedanceColumns, axes_param, axis_column, columns_of
 from .parameters import AdaptiveParams
 
 if TYPE_CHECKING:      # (types only: these design jobs sit a layer below and import heavy libraries)
@@ -66,10 +66,6 @@ class HydraulicSection:
         check_bounds(self, "hydraulic.", _gain_error)
 
 
-def _six(unit: str, doc: str, **bounds: float) -> Any:
-    return param(unit=unit, doc=doc + " (x, y, z, roll, pitch, yaw)", kind=list, length=6, **bounds)
-
-
 @dataclass(frozen=True, kw_only=True)
 class ImpedanceSection(ImpedanceColumns):
     """Target impedance per Cartesian axis, the environment range it is proven for, and the
@@ -82,16 +78,16 @@ class ImpedanceSection(ImpedanceColumns):
     mass: tuple[float, ...] = axis_column("m_d")
     damping: tuple[float, ...] = axis_column("b_d")
     stiffness: tuple[float, ...] = axis_column("k_d")
-    stiffness_min: tuple[float, ...] = _six("N/m | N m/rad", "lowest k_e proven for", gt=0)
-    stiffness_max: tuple[float, ...] = _six("N/m | N m/rad", "highest k_e proven for", gt=0)
-    environment_damping: tuple[float, ...] = _six("N s/m | N m s/rad", "b_e proven for", ge=0)
-    environment_mass: tuple[float, ...] = _six("kg | kg m^2", "m_e proven for", ge=0)
-    desired_force: tuple[float, ...] = _six("N | N m", "f_r")
-    zeta_d: tuple[float, ...] = _six("1", "b_d / (2 sqrt(m_d k_d))", ge=0)
-    bound_min_zeta_d: tuple[float, ...] = _six("1", "eq. 54 bound at stiffness_max", ge=0)
-    frequency_margin: tuple[float, ...] = _six("1", "exact eq. 53 margin, worst over the range (>= 0 passes)")
-    contact_min_ideal: tuple[float, ...] = _six("1", "least penetration / step, ideal servo (>= 0 passes)")
-    contact_min_hydraulic: tuple[float, ...] = _six("1", "least penetration / step, hydraulic servo (>= 0 passes)")
+    stiffness_min: tuple[float, ...] = axes_param("N/m | N m/rad", "lowest k_e proven for", gt=0)
+    stiffness_max: tuple[float, ...] = axes_param("N/m | N m/rad", "highest k_e proven for", gt=0)
+    environment_damping: tuple[float, ...] = axes_param("N s/m | N m s/rad", "b_e proven for", ge=0)
+    environment_mass: tuple[float, ...] = axes_param("kg | kg m^2", "m_e proven for", ge=0)
+    desired_force: tuple[float, ...] = axes_param("N | N m", "f_r")
+    zeta_d: tuple[float, ...] = axes_param("1", "b_d / (2 sqrt(m_d k_d))", ge=0)
+    bound_min_zeta_d: tuple[float, ...] = axes_param("1", "eq. 54 bound at stiffness_max", ge=0)
+    frequency_margin: tuple[float, ...] = axes_param("1", "exact eq. 53 margin, worst over the range (>= 0 passes)")
+    contact_min_ideal: tuple[float, ...] = axes_param("1", "least penetration / step, ideal servo (>= 0 passes)")
+    contact_min_hydraulic: tuple[float, ...] = axes_param("1", "least penetration / step, hydraulic servo (>= 0 passes)")
     suggested: bool = param(unit="", doc="b_d chosen by --suggest", kind=bool)
     suggest_margin: float = param(unit="1", doc="margin --suggest applied", ge=0)
 

@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 from ._schema import check_bounds, param
 from .errors import ParameterError
-from .impedance.params import AXES, AXES_DOC, ImpedanceColumns, axis_column
+from .impedance.params import AXES, ImpedanceColumns, axes_param, axis_column
 
 @dataclass(frozen=True, kw_only=True)
 class Cylinder:
@@ -138,20 +137,16 @@ class DesignTargets:
         check_bounds(self, "design.")
 
 
-def _six(unit: str, doc: str, **bounds: float) -> Any:
-    return param(unit=unit, doc=doc + AXES_DOC, kind=list, length=6, **bounds)
-
-
 @dataclass(frozen=True, kw_only=True)
 class Environment:
     """The fuel port as the connector meets it (eq. 48 corrected: f = m_e p'' + b_e p' + k_e p),
     per Cartesian axis."""
 
-    stiffness_min: tuple[float, ...] = _six("N/m | N m/rad", "lowest environment stiffness k_e to prove for", gt=0)
-    stiffness_max: tuple[float, ...] = _six("N/m | N m/rad", "highest environment stiffness k_e to prove for", gt=0)
-    stiffness_nominal: tuple[float, ...] = _six("N/m | N m/rad", "expected stiffness, for the force-error figures", gt=0)
-    damping: tuple[float, ...] = _six("N s/m | N m s/rad", "environment damping b_e", ge=0)
-    mass: tuple[float, ...] = _six("kg | kg m^2", "environment mass m_e moving with the contact", ge=0)
+    stiffness_min: tuple[float, ...] = axes_param("N/m | N m/rad", "lowest environment stiffness k_e to prove for", gt=0)
+    stiffness_max: tuple[float, ...] = axes_param("N/m | N m/rad", "highest environment stiffness k_e to prove for", gt=0)
+    stiffness_nominal: tuple[float, ...] = axes_param("N/m | N m/rad", "expected stiffness, for the force-error figures", gt=0)
+    damping: tuple[float, ...] = axes_param("N s/m | N m s/rad", "environment damping b_e", ge=0)
+    mass: tuple[float, ...] = axes_param("kg | kg m^2", "environment mass m_e moving with the contact", ge=0)
 
     def __post_init__(self) -> None:
         check_bounds(self, "environment.")
@@ -174,9 +169,9 @@ class ImpedanceTargets(ImpedanceColumns):
     mass: tuple[float, ...] = axis_column("m_d")
     damping: tuple[float, ...] = axis_column("b_d")
     stiffness: tuple[float, ...] = axis_column("k_d")
-    desired_force: tuple[float, ...] = _six("N | N m", "desired contact force f_r")
-    position_estimate_error: tuple[float, ...] = _six("m | rad", "expected error of the estimated x_e, dx_e = x_e - x_e~ (eq. 62)")
-    stiffness_estimate_error: tuple[float, ...] = _six("N/m | N m/rad", "expected error of the estimated k_e, dk_e = k_e - k_e~ (eq. 62)")
+    desired_force: tuple[float, ...] = axes_param("N | N m", "desired contact force f_r")
+    position_estimate_error: tuple[float, ...] = axes_param("m | rad", "expected error of the estimated x_e, dx_e = x_e - x_e~ (eq. 62)")
+    stiffness_estimate_error: tuple[float, ...] = axes_param("N/m | N m/rad", "expected error of the estimated k_e, dk_e = k_e - k_e~ (eq. 62)")
     suggest_margin: float = param(unit="1", doc="--suggest returns (1 + margin) x the smallest passing b_d", ge=0, le=10)
 
     def __post_init__(self) -> None:

@@ -30,6 +30,33 @@ AXES_DOC = " (x, y, z [SI translational]; roll, pitch, yaw [SI rotational])"
 """What a six-list field's doc says about its order and units."""
 
 
+def axes_param(unit: str, doc: str, **bounds: float) -> Any:
+    """Declare a six-list field, one number per axis in the order of :data:`AXES` (for per-axis
+    quantities that are not :class:`AxisImpedance` fields: the environment, f_r, evidence).
+
+    Parameters
+    ----------
+    unit
+        ``"<translational> | <rotational>"`` SI units.
+    doc
+        One-line meaning (the axes' order and units are appended).
+    **bounds
+        ``gt``, ``ge``, ``lt``, ``le``, checked on each of the six.
+
+    Returns
+    -------
+    dataclasses.Field
+        A ``param(kind=list, length=6)`` field.
+
+    Examples
+    --------
+    >>> f = axes_param("N | N m", "desired contact force f_r")
+    >>> f.metadata["length"], f.metadata["doc"].endswith(AXES_DOC)
+    (6, True)
+    """
+    return param(unit=unit, doc=doc + AXES_DOC, kind=list, length=len(AXES), **bounds)
+
+
 def axis_param(*, column: str, unit: str, doc: str, **bounds: float) -> Any:
     """Declare a field of a per-axis type: :func:`~umbilical_design._schema.param` plus the name
     of the six-list column the files store it in.
@@ -120,7 +147,7 @@ def axis_column(name: str) -> Any:
     """
     meta = {f.name: f for f in dataclasses.fields(AxisImpedance)}[name].metadata
     bounds = {k: meta[k] for k in ("gt", "ge", "lt", "le") if meta[k] is not None}
-    return param(unit=meta["unit"], doc=meta["doc"] + AXES_DOC, kind=list, length=6, **bounds)
+    return axes_param(meta["unit"], meta["doc"], **bounds)
 
 
 class ImpedanceColumns:
@@ -181,4 +208,5 @@ def columns_of(axes: Iterable[AxisImpedance]) -> dict[str, tuple[float, ...]]:
     return {col: tuple(float(getattr(a, f.name)) for a in axes) for col, f in _columns().items()}
 
 
-__all__ = ["AXES", "AxisImpedance", "ImpedanceColumns", "axis_column", "axis_param", "columns_of"]
+__all__ = ["AXES", "AXES_DOC", "AxisImpedance", "ImpedanceColumns", "axes_param", "axis_column", "axis_param",
+           "columns_of"]
