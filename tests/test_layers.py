@@ -109,7 +109,7 @@ def test_imports_point_down_only():
 
 def test_the_runtime_imports_laws_and_the_gain_file_only():
     """DESIGN.md: "runtime: the controller on the machine: laws + gain file only" (verification
-    is loaded at activation, by the lazy import in ``refuse_unverified``)."""
+    is loaded at activation, by the lazy import in ``runtime.activation.refuse_unverified``)."""
     allowed = {RANK["umbilical_design.lti"], RANK["umbilical_design.gainfile"], RANK["umbilical_design.runtime"],
                RANK["umbilical_design.errors"], RANK["umbilical_design.plant"]}
     for path in (PACKAGE / "runtime").glob("*.py"):

@@ -50,6 +50,7 @@ from ..impedance.adaptive import AdaptiveEstimator
 from ..impedance.target import impedance_filter
 from ..kinematics.stewart import Stewart
 from ..vision.chain import VisionChain
+from .activation import refuse_unverified
 from .cartesian import CartesianImpedance
 from .io import Command, Measurement
 from .legs import LegServos, LegServoSettings
@@ -63,17 +64,6 @@ __all__ = ["Controller"]
 LVDT_PLAUSIBLE_M = 0.05   # a leg reading further than this beyond a stroke end is no length: predict only
 AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
 _DOCKING, _FOLLOWING, _SAFE_STOP = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP
-
-
-def refuse_unverified(gains: GainFile) -> None:
-    """Raise :class:`GainFileError` naming every failing check-gains criterion of ``gains``."""
-    from ..verify import verify_gainfile          # sympy-, click-free; loaded only at activation
-
-    failed = [c for c in verify_gainfile(gains) if not c.ok]
-    if failed:
-        names = ", ".join(c.name for c in failed)
-        raise GainFileError("(file)", names, f"fails {len(failed)} check-gains criteria; the runtime runs only a "
-                            "verified gain file (run `umbilical-design check-gains` for the details)", path=None)
 
 
 class Controller:
