@@ -164,8 +164,8 @@ def impedance_section_from_check(check: ImpedanceCheck) -> ImpedanceSection:
 
     return ImpedanceSection(
         servo_check=check.servo_mode, servo_omega_nc_rad_s=float(check.servo_omega_nc_rad_s),
-        **columns_of(v.spec.impedance for v in a), stiffness_min=col(lambda v: v.spec.k_e_min),
-        stiffness_max=col(lambda v: v.spec.k_e_max), environment_damping=col(lambda v: v.spec.b_e),
+        **columns_of((v.spec.impedance for v in a), for_section=ImpedanceSection),
+        stiffness_min=col(lambda v: v.spec.k_e_min), stiffness_max=col(lambda v: v.spec.k_e_max), environment_damping=col(lambda v: v.spec.b_e),
         environment_mass=col(lambda v: v.spec.m_e), desired_force=col(lambda v: v.spec.f_r),
         zeta_d=col(lambda v: v.zeta_d), bound_min_zeta_d=col(lambda v: v.bound_min_zeta_d),
         frequency_margin=col(lambda v: v.frequency_margin),

@@ -54,6 +54,12 @@ def test_axis_impedance_refuses_a_bad_value_by_name():
         AxisImpedance(m_d=1.0, b_d=-1.0, k_d=1.0)
 
 
+def test_columns_of_keeps_what_a_section_declares():
+    axes = default_plant().impedance.axes
+    assert set(columns_of(axes, for_section=ImpedanceSection)) == {"mass", "damping", "stiffness"}
+    assert set(columns_of(axes, for_section=dataclasses.make_dataclass("Bare", ["mass"]))) == {"mass"}
+
+
 def test_columns_of_needs_six_axes():
     with pytest.raises(ValueError, match="6 axes"):
         columns_of([AxisImpedance(m_d=1.0, b_d=1.0, k_d=1.0)] * 5)

@@ -8,9 +8,11 @@ with :func:`axis_column` from the field's own unit, meaning and bounds, and give
 axis through :class:`ImpedanceColumns`.
 
 Adding a per-axis quantity (a design criterion, say): declare the field here with
-:func:`axis_param` (its file column name, unit, meaning, bounds), and a ``axis_column("<field>")``
-line in each file section that stores it; ``axes``, ``axis(n)`` and :func:`columns_of` carry it
-from then on.
+:func:`axis_param` (its file column name, unit, meaning, bounds), and an
+``<column>: tuple[float, ...] = axis_column("<field>")`` line in each file section that stores
+it; ``axes``, ``axis(n)`` and :func:`columns_of` carry it from then on. A section that does not
+store a field gives the field's default (so give the field a default if some section leaves it
+out), and ``columns_of(axes, for_section=...)`` leaves it out of that section's columns.
 
 The parameter layer (tests/test_layers.py): nothing here imports a law.
 """
@@ -174,7 +176,7 @@ class ImpedanceColumns:
         >>> imp.axis(3).k_d == imp.stiffness[3]
         True
         """
-        return AxisImpedance(**{f.name: getattr(self, col)[n] for col, f in _columns().items()})
+        return AxisImpedance(**{f.name: getattr(self, col)[n] for col, f in _columns().items() if hasattr(self, col)})
 
     @property
     def axes(self) -> tuple[AxisImpedance, ...]:
@@ -182,13 +184,15 @@ class ImpedanceColumns:
         return tuple(self.axis(n) for n in range(len(AXES)))
 
 
-def columns_of(axes: Iterable[AxisImpedance]) -> dict[str, tuple[float, ...]]:
+def columns_of(axes: Iterable[AxisImpedance], *, for_section: type | None = None) -> dict[str, tuple[float, ...]]:
     """The file columns of six :class:`AxisImpedance` (the inverse of ``ImpedanceColumns.axes``).
 
     Parameters
     ----------
     axes
         Six target impedances in the order of :data:`AXES`.
+    for_section
+        A section dataclass: only the columns it declares (default: every column).
 
     Returns
     -------
@@ -205,7 +209,9 @@ def columns_of(axes: Iterable[AxisImpedance]) -> dict[str, tuple[float, ...]]:
     axes = tuple(axes)
     if len(axes) != len(AXES):
         raise ValueError(f"columns_of needs {len(AXES)} axes, got {len(axes)}")
-    return {col: tuple(float(getattr(a, f.name)) for a in axes) for col, f in _columns().items()}
+    keep = None if for_section is None else {f.name for f in dataclasses.fields(for_section)}
+    return {col: tuple(float(getattr(a, f.name)) for a in axes) for col, f in _columns().items()
+            if keep is None or col in keep}
 
 
 __all__ = ["AXES", "AXES_DOC", "AxisImpedance", "ImpedanceColumns", "axes_param", "axis_column", "axis_param",
