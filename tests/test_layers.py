@@ -16,8 +16,7 @@ LAYERS = [
     ("base", ["umbilical_design", "umbilical_design.errors", "umbilical_design._schema", "umbilical_design._ops",
               "umbilical_design.atomic"]),
     ("parameters", ["umbilical_design.parameters", "umbilical_design.plant", "umbilical_design.params",
-                    "umbilical_design.dynamics.params", "umbilical_design.vision.params",
-                    "umbilical_design.impedance.params", "umbilical_design.plant_sections"]),
+                    "umbilical_design.dynamics.params", "umbilical_design.vision.params"]),
     ("laws", ["umbilical_design.lti", "umbilical_design.hydraulic.servo", "umbilical_design.hydraulic.valve",
               "umbilical_design.hydraulic.command", "umbilical_design.hydraulic.observer",
               "umbilical_design.impedance.adaptive", "umbilical_design.impedance.target",
@@ -32,13 +31,17 @@ LAYERS = [
                 "umbilical_design.sim", "umbilical_design.sim.single_axis", "umbilical_design.sim.adaptive_job",
                 "umbilical_design.workspace", "umbilical_design.dynamics.design_search",
                 "umbilical_design.dynamics.study"]),
-    ("gain file, verification", ["umbilical_design.gainfile", "umbilical_design.gainfile_sections",
-                                 "umbilical_design.verify"]),
+    ("gain file, verification", ["umbilical_design.gainfile", "umbilical_design.verify"]),
     ("runtime", ["umbilical_design.runtime"]),
     ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness"]),
     ("reports, design pipeline, cli", ["umbilical_design.reports", "umbilical_design.design", "umbilical_design.cli",
                                        "umbilical_design._cli_support"]),
 ]
+# issue 10's modules (the axis-impedance type, the plant file's and the gain file's sections),
+# added here rather than in the lists above so that those merge with the other additions
+_LAYER = dict(LAYERS)
+_LAYER["parameters"] += ["umbilical_design.impedance.params", "umbilical_design.plant_sections"]
+_LAYER["gain file, verification"] += ["umbilical_design.gainfile_sections"]
 RANK = {prefix: i for i, (_, prefixes) in enumerate(LAYERS) for prefix in prefixes}
 
 

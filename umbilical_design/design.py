@@ -74,7 +74,7 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
 
     step(2)
     x = imp.axes[0].spec
-    run = run_adaptive(SCENARIOS["paper"], m_d=x.impedance.m_d, b_d=x.impedance.b_d, k_d=x.impedance.k_d, servo=servo,
+    run = run_adaptive(SCENARIOS["paper"], m_d=x.m_d, b_d=x.b_d, k_d=x.k_d, servo=servo,
                        adaptive=plant.adaptive, dt_s=1.0 / plant.rates.force_hz, seed=0,
                        force_noise_n=plant.simulation.force_noise_n,
                        position_noise_m=plant.simulation.position_noise_m)

@@ -30,17 +30,21 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Union
 
-from ._schema import load_section, section_to_dict
+from ._schema import check_bounds, load_section, param, section_to_dict
 from .atomic import write_bytes_atomic
 from .errors import WHOLE_FILE, GainFileError, ParameterError
+from .parameters import AdaptiveParams
+from .plant import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
+from .safe_input import MAX_FILE_BYTES
 from .gainfile_sections import (ADAPTIVE_EVIDENCE, AdaptiveSection, HydraulicSection, ImpedanceSection,
                                 SectionProvenance, adaptive_section_from_run, hydraulic_section_from_design,
                                 impedance_section_from_check)
-from .plant import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
-from .safe_input import MAX_FILE_BYTES
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:      # (types only: these design jobs sit a layer below and import heavy libraries)
     from .gainfile_update import UpdateResult
+    from .hydraulic.three_state import ThreeStateDesign
+    from .impedance.check import ImpedanceCheck
+    from .sim.adaptive_job import AdaptiveRun
 
 GAIN_SCHEMA = "umbilical-gains/3"
 
@@ -279,7 +283,8 @@ def write_gainfile(path: str | Path, gf: GainFile) -> None:
     write_bytes_atomic(path, gf.dumps().encode("utf-8"))
 
 
-__all__ = ["ADAPTIVE_EVIDENCE", "DESIGN_SECTIONS", "GAIN_SCHEMA", "AdaptiveSection", "DesignSection", "GainFile",
-           "HydraulicSection", "ImpedanceSection", "SectionProvenance", "adaptive_section_from_run", "build_gainfile",
-           "gainfile_from_dict", "hydraulic_section_from_design", "impedance_section_from_check", "load_gainfile",
-           "parse_gainfile_bytes", "update_design_section", "update_section", "utc_now", "write_gainfile"]
+__all__ = ["GAIN_SCHEMA", "AdaptiveSection", "GainFile", "HydraulicSection", "ImpedanceSection",
+           "SectionProvenance", "load_gainfile", "adaptive_section_from_run",
+           "parse_gainfile_bytes", "gainfile_from_dict", "update_section",
+           "hydraulic_section_from_design", "impedance_section_from_check", "build_gainfile",
+           "write_gainfile"]

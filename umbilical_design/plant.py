@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ._schema import load_section
+from ._schema import check_bounds, load_section, param
 from .dynamics.params import Body, Workspace
 from .errors import WHOLE_FILE, ParameterError
 from .parameters import AdaptiveParams

@@ -32,12 +32,12 @@ def contact_margin_reference(servo, m_d, b_d, k_d, k_e, b_e=0.0, m_e=0.0) -> flo
 
 def hydraulic_contact_reference(spec, servo, b_d=None, points=9):
     """(worst margin, its k_e) over the spec's range, one k_e at a time (old check.hydraulic_contact)."""
-    b = spec.impedance.b_d if b_d is None else b_d
+    b = spec.b_d if b_d is None else b_d
     grid = (np.array([spec.k_e_min]) if spec.k_e_min == spec.k_e_max
             else np.geomspace(spec.k_e_min, spec.k_e_max, points))
     worst, worst_ke = math.inf, spec.k_e_max
     for ke in grid:
-        r = contact_margin_reference(servo, spec.impedance.m_d, b, spec.impedance.k_d, float(ke), spec.b_e, spec.m_e)
+        r = contact_margin_reference(servo, spec.m_d, b, spec.k_d, float(ke), spec.b_e, spec.m_e)
         if r < worst:
             worst, worst_ke = r, float(ke)
     return worst, worst_ke

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 
 import pytest
 
@@ -30,7 +31,7 @@ def test_shipped_design_passes_everything(plant, servo):
 
 
 def test_failures_name_axis_verdict_ke_value_and_limit(x_axis, servo):
-    weak = x_axis.with_impedance(b_d=300.0)
+    weak = dataclasses.replace(x_axis, b_d=300.0)
     v = ck.check_axis(weak, servo)
     assert not v.ok
     text = " ".join(v.failures)
@@ -41,11 +42,11 @@ def test_failures_name_axis_verdict_ke_value_and_limit(x_axis, servo):
 
 def test_suggest_is_the_smallest_passing_damping(x_axis, servo):
     b = ck.smallest_damping(x_axis, servo)
-    assert ck.check_axis(x_axis.with_impedance(b_d=b * 1.001), servo).ok
-    assert not ck.check_axis(x_axis.with_impedance(b_d=b * 0.99), servo).ok
+    assert ck.check_axis(dataclasses.replace(x_axis, b_d=b * 1.001), servo).ok
+    assert not ck.check_axis(dataclasses.replace(x_axis, b_d=b * 0.99), servo).ok
     b_ideal = ck.smallest_damping(x_axis, None)
     assert b_ideal < b  # the hydraulic servo asks for more than the paper's ideal servo
-    assert b_ideal > float(st.eq54_min_damping(x_axis.impedance.m_d, x_axis.impedance.k_d, x_axis.k_e_max))
+    assert b_ideal > float(st.eq54_min_damping(x_axis.m_d, x_axis.k_d, x_axis.k_e_max))
 
 
 def test_stability_map_boundaries(x_axis, servo):
@@ -67,8 +68,8 @@ def test_nine_point_hydraulic_verdict_matches_a_dense_one(x_axis, servo):
 
     rng = np.random.default_rng(0)
     for _ in range(20):
-        spec = x_axis.with_impedance(m_d=10 ** rng.uniform(-0.5, 1.5), b_d=10 ** rng.uniform(1.5, 3.8),
-                                     k_d=10 ** rng.uniform(2.5, 4))
+        spec = dataclasses.replace(x_axis, m_d=10 ** rng.uniform(-0.5, 1.5), b_d=10 ** rng.uniform(1.5, 3.8),
+                                   k_d=10 ** rng.uniform(2.5, 4))
         coarse, _ = ck.hydraulic_contact(spec, servo, points=ck.SERVO_POINTS)
         dense, _ = ck.hydraulic_contact(spec, servo, points=121)
         assert (coarse >= 0) == (dense >= 0)

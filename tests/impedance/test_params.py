@@ -65,9 +65,13 @@ def test_columns_of_needs_six_axes():
         columns_of([AxisImpedance(m_d=1.0, b_d=1.0, k_d=1.0)] * 5)
 
 
-def test_with_impedance_changes_only_the_impedance():
+def test_the_check_spec_is_an_axis_impedance():
+    """impedance-check's per-axis spec extends THE type: its m_d, b_d, k_d are the type's fields
+    (bounds checked), ``impedance`` gives the type alone, and equal keys mean equal verdicts."""
     x = ck.axes_from_plant(default_plant())[0]
-    y = x.with_impedance(b_d=2 * x.impedance.b_d)
-    assert y.impedance.b_d == 2 * x.impedance.b_d and y.impedance.m_d == x.impedance.m_d
-    assert dataclasses.replace(y, impedance=x.impedance) == x
-    assert y.design_key != x.design_key
+    assert isinstance(x, AxisImpedance) and x.impedance == default_plant().impedance.axis(0)
+    y = dataclasses.replace(x, b_d=2 * x.b_d)
+    assert y.impedance.b_d == 2 * x.b_d and y.impedance.m_d == x.m_d
+    assert y.design_key != x.design_key and dataclasses.replace(y, b_d=x.b_d).design_key == x.design_key
+    with pytest.raises(ParameterError, match="impedance.k_d"):
+        dataclasses.replace(x, k_d=-1.0)

@@ -74,8 +74,8 @@ def test_hydraulic_contact_of_a_design_equals_the_old_algorithm(plant, seed):
     margin over the 9 k_e points and the k_e it occurs at are the old ones."""
     rng = np.random.default_rng(100 + seed)
     x = ck.axes_from_plant(plant)[0]
-    spec = dataclasses.replace(x.with_impedance(m_d=10 ** rng.uniform(-0.5, 1.5), b_d=10 ** rng.uniform(1.5, 3.8),
-                                                 k_d=10 ** rng.uniform(2.5, 4)), b_e=float(rng.choice([0.0, 50.0])),
+    spec = dataclasses.replace(x, m_d=10 ** rng.uniform(-0.5, 1.5), b_d=10 ** rng.uniform(1.5, 3.8),
+                               k_d=10 ** rng.uniform(2.5, 4), b_e=float(rng.choice([0.0, 50.0])),
                                m_e=float(rng.choice([0.0, 0.5])))
     servo, _, _ = ck.hydraulic_servo(plant, None)
     new = ck.hydraulic_contact(spec, servo)
@@ -87,7 +87,7 @@ def test_hydraulic_contact_of_a_design_equals_the_old_algorithm(plant, seed):
 def test_shipped_design_numbers_equal_the_old_algorithm(plant):
     servo, _, _ = ck.hydraulic_servo(plant, None)
     for spec in (ck.axes_from_plant(plant)[0], ck.axes_from_plant(plant)[3]):
-        for b in (0.5 * spec.impedance.b_d, spec.impedance.b_d, 2.0 * spec.impedance.b_d):
+        for b in (0.5 * spec.b_d, spec.b_d, 2.0 * spec.b_d):
             new = ck.hydraulic_contact(spec, servo, b)
             old = hydraulic_contact_reference(spec, servo, b)
             assert new[1] == old[1] and new[0] == pytest.approx(old[0], abs=1e-9)
@@ -101,14 +101,14 @@ def test_dense_hydraulic_boundary_brackets_the_verdict(plant):
     assert m.kappa_servo[0] == m.kappa[0] and m.kappa_servo[-1] == pytest.approx(m.kappa[-1], rel=1e-12)
     z = m.contact_hydraulic
     assert np.all(np.isfinite(z)) and np.all(z > 0)
-    scale = 2 * math.sqrt(spec.impedance.m_d * spec.impedance.k_d)
-    ke = m.kappa_servo * spec.impedance.k_d
+    scale = 2 * math.sqrt(spec.m_d * spec.k_d)
+    ke = m.kappa_servo * spec.k_d
     # the boundary passes and 0.2 % below it fails, at every point (bisection to 0.15 %)
-    assert np.all(sc.contact_ok(servo, spec.impedance.m_d, z * scale, spec.impedance.k_d, ke, spec.b_e, spec.m_e))
-    assert not np.any(sc.contact_ok(servo, spec.impedance.m_d, 0.998 * z * scale, spec.impedance.k_d, ke, spec.b_e, spec.m_e))
+    assert np.all(sc.contact_ok(servo, spec.m_d, z * scale, spec.k_d, ke, spec.b_e, spec.m_e))
+    assert not np.any(sc.contact_ok(servo, spec.m_d, 0.998 * z * scale, spec.k_d, ke, spec.b_e, spec.m_e))
     # and the margins at kappa_max are those boundaries at kappa_max itself
-    assert m.kappa_max == pytest.approx(spec.k_e_max / spec.impedance.k_d)
+    assert m.kappa_max == pytest.approx(spec.k_e_max / spec.k_d)
     eq54, freq, ideal, hyd = m.at_kappa_max
-    assert eq54 == pytest.approx(float(st.eq54_min_zeta(spec.k_e_max, spec.impedance.k_d)), rel=1e-12)
-    assert sc.contact_ok(servo, spec.impedance.m_d, hyd * scale, spec.impedance.k_d, spec.k_e_max, spec.b_e, spec.m_e)
-    assert not sc.contact_ok(servo, spec.impedance.m_d, 0.998 * hyd * scale, spec.impedance.k_d, spec.k_e_max, spec.b_e, spec.m_e)
+    assert eq54 == pytest.approx(float(st.eq54_min_zeta(spec.k_e_max, spec.k_d)), rel=1e-12)
+    assert sc.contact_ok(servo, spec.m_d, hyd * scale, spec.k_d, spec.k_e_max, spec.b_e, spec.m_e)
+    assert not sc.contact_ok(servo, spec.m_d, 0.998 * hyd * scale, spec.k_d, spec.k_e_max, spec.b_e, spec.m_e)

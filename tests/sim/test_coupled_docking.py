@@ -124,7 +124,8 @@ def test_the_coupled_plant_feeds_raw_camera_and_lasers(decoupled):
     for raw in (True, False):
         c = Controller(decoupled, unverified_for_tests=True)
         port = c.stewart.home[:3] + np.array([0.03, 0.008, -0.004])
-        plant = CoupledDockingPlant(gains=decoupled, port_m=port, raw_vision=raw, target_roll_rad=0.3)
+        plant = CoupledDockingPlant(gains=decoupled, port_m=port)
+        plant.raw_vision, plant.target_roll_rad = raw, 0.3
         m = Measurement()
         refs = []
         for k in range(300):

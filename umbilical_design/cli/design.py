@@ -74,7 +74,7 @@ def design(plant_path, out_dir, gains_path, as_json, quiet) -> None:
     for spec, same in distinct_axes(result.impedance.axes):
         save_figure(stability_map_figure(stability_map(spec, servo), same_as=same), out / f"stability_map_{spec.axis}.png")
     x = result.impedance.axes[0].spec
-    save_figure(force_error_map_figure(force_error_map(x.k_e_nominal, x.impedance.k_d, x.f_r), stated=(x.dx_e, x.dk_e)),
+    save_figure(force_error_map_figure(force_error_map(x.k_e_nominal, x.k_d, x.f_r), stated=(x.dx_e, x.dk_e)),
                 out / "force_error_map.png")
     save_figure(adaptive_figure(result.adaptive), out / "adaptive_paper.png")
     write_text_atomic(out / "adaptive_paper.csv", result.adaptive.csv())
@@ -91,7 +91,7 @@ def design(plant_path, out_dir, gains_path, as_json, quiet) -> None:
                    f"k_vf = {pp.k_vf:.6g} V/(m/s), k_af = {pp.k_af:.6g} V/(m/s^2); bandwidth "
                    f"{pp.bandwidth_rad_s / 6.283185307179586:.2f} Hz, overshoot {pp.overshoot_pct:.2f} %")
         ax = result.impedance.axes
-        click.echo(f"impedance  b_d = {ax[0].spec.impedance.b_d:.5g} N s/m (x, y, z), {ax[3].spec.impedance.b_d:.5g} N m s/rad "
+        click.echo(f"impedance  b_d = {ax[0].spec.b_d:.5g} N s/m (x, y, z), {ax[3].spec.b_d:.5g} N m s/rad "
                    f"(roll, pitch, yaw): every verdict holds over the environment range")
         m = result.adaptive.metrics
         click.echo(f"adaptive   paper scenario at {1 / result.adaptive.model.dt_s:g} Hz: force {m.final_force_n:.4f} N "

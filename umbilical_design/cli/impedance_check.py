@@ -45,7 +45,7 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
     from dataclasses import replace
 
     from .._cli_support import InputError
-    from ..impedance.check import axes_from_plant, axes_from_section, hydraulic_servo, run_impedance_check
+    from ..impedance.check import axes_from_plant, hydraulic_servo, run_impedance_check
 
     if write and gains_path is None:
         raise InputError("--write needs --gains FILE")
@@ -61,15 +61,20 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
         check_force_option("--fr", fr, loaded.plant, gains)
     check_out_dir(out_dir)          # output paths are checked before the computation
     plant = loaded.plant
+    axes = list(axes_from_plant(plant))
     stored = gains.impedance if gains is not None else None
-    axes = list(axes_from_plant(plant) if stored is None else axes_from_section(plant, stored))
     for n, spec in enumerate(axes):
+        if stored is not None:
+            spec = replace(spec, m_d=stored.mass[n], b_d=stored.damping[n], k_d=stored.stiffness[n],
+                           k_e_min=stored.stiffness_min[n], k_e_max=stored.stiffness_max[n],
+                           b_e=stored.environment_damping[n], m_e=stored.environment_mass[n],
+                           f_r=stored.desired_force[n])
         if md_v:
-            spec = spec.with_impedance(m_d=md_v[n])
+            spec = replace(spec, m_d=md_v[n])
         if bd_v:
-            spec = spec.with_impedance(b_d=bd_v[n])
+            spec = replace(spec, b_d=bd_v[n])
         if kd_v:
-            spec = spec.with_impedance(k_d=kd_v[n])
+            spec = replace(spec, k_d=kd_v[n])
         if n < 3:
             if ke_range is not None:
                 lo, hi = ke_range
@@ -100,7 +105,7 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
             written.append(save_figure(stability_map_figure(stability_map(spec, servo), same_as=same),
                                        out / f"stability_map_{spec.axis}.png"))
         x = result.axes[0].spec
-        fmap = force_error_map(x.k_e_nominal, x.impedance.k_d, x.f_r if x.f_r else 1.0)
+        fmap = force_error_map(x.k_e_nominal, x.k_d, x.f_r if x.f_r else 1.0)
         written.append(save_figure(force_error_map_figure(fmap, stated=(x.dx_e, x.dk_e)), out / "force_error_map.png"))
         write_text_atomic(out / "impedance_check.json", dumps_json(result.to_json()) + "\n")
         written.append(out / "impedance_check.json")

@@ -4,29 +4,29 @@ the environment range, the steady-state force error, and the smallest passing b_
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
 
 from ..plant import AXES, Plant
-from .params import AxisImpedance
 from . import force_error as fe
 from . import servo_contact as sc
 from . import stability as st
+from .params import AxisImpedance
 
 DENSE_POINTS = 2001      # k_e samples for the closed-form verdicts (exact per sample)
 SERVO_POINTS = 9         # k_e samples (log-spaced, both ends) for the hydraulic-servo contact check
 
 
 @dataclass(frozen=True, kw_only=True)
-class AxisSpec:
-    """What impedance-check checks on one axis (SI units of that axis): the target impedance
-    (THE axis-impedance type, :class:`~umbilical_design.impedance.params.AxisImpedance`), the
-    environment range, the desired force and the estimate errors of eq. 62."""
+class AxisSpec(AxisImpedance):
+    """What impedance-check checks on one axis (SI units of that axis): THE axis-impedance type
+    (:class:`~umbilical_design.impedance.params.AxisImpedance`: m_d, b_d, k_d and every per-axis
+    field it declares, bounds checked) with the axis's name, its environment range, the desired
+    force and the estimate errors of eq. 62."""
 
     axis: str
-    impedance: AxisImpedance
     k_e_min: float
     k_e_max: float
     k_e_nominal: float
@@ -36,9 +36,10 @@ class AxisSpec:
     dx_e: float
     dk_e: float
 
-    def with_impedance(self, **changes: float) -> "AxisSpec":
-        """A copy with fields of the target impedance replaced (``spec.with_impedance(b_d=...)``)."""
-        return replace(self, impedance=replace(self.impedance, **changes))
+    @property
+    def impedance(self) -> AxisImpedance:
+        """The target impedance alone (the fields of :class:`AxisImpedance`)."""
+        return AxisImpedance(**{f.name: getattr(self, f.name) for f in fields(AxisImpedance)})
 
     @property
     def design_key(self) -> tuple:
@@ -75,7 +76,7 @@ class AxisVerdict:
     def to_json(self) -> dict[str, Any]:
         s = self.spec
         return {
-            "axis": s.axis, "m_d": s.impedance.m_d, "b_d": s.impedance.b_d, "k_d": s.impedance.k_d,
+            "axis": s.axis, "m_d": s.m_d, "b_d": s.b_d, "k_d": s.k_d,
             "k_e_range": [s.k_e_min, s.k_e_max], "b_e": s.b_e, "m_e": s.m_e,
             "zeta_d": self.zeta_d, "bound_min_zeta_d": self.bound_min_zeta_d,
             "bound_ok": self.bound_ok, "frequency_ok": self.frequency_ok,
@@ -92,10 +93,14 @@ class AxisVerdict:
         }
 
 
+def _fields_of(a: AxisImpedance) -> dict[str, Any]:
+    return {f.name: getattr(a, f.name) for f in fields(AxisImpedance)}
+
+
 def axes_from_plant(plant: Plant) -> tuple[AxisSpec, ...]:
     """The six axes as the plant file states them."""
     e, i = plant.environment, plant.impedance
-    return tuple(AxisSpec(axis=a, impedance=i.axis(n),
+    return tuple(AxisSpec(axis=a, **_fields_of(i.axis(n)),
                           k_e_min=e.stiffness_min[n], k_e_max=e.stiffness_max[n],
                           k_e_nominal=e.stiffness_nominal[n], b_e=e.damping[n],
                           m_e=e.mass[n], f_r=i.desired_force[n],
@@ -108,7 +113,7 @@ def axes_from_section(plant: Plant, stored: Any) -> tuple[AxisSpec, ...]:
     """The six axes as a gain file's ``[impedance]`` section (``stored``,
     :class:`~umbilical_design.gainfile.ImpedanceSection`) states them: its target impedance,
     proven range and f_r; the plant's nominal k_e and estimate errors."""
-    return tuple(replace(spec, impedance=stored.axis(n), k_e_min=stored.stiffness_min[n],
+    return tuple(replace(spec, **_fields_of(stored.axis(n)), k_e_min=stored.stiffness_min[n],
                          k_e_max=stored.stiffness_max[n], b_e=stored.environment_damping[n],
                          m_e=stored.environment_mass[n], f_r=stored.desired_force[n])
                  for n, spec in enumerate(axes_from_plant(plant)))
@@ -124,9 +129,9 @@ def hydraulic_contact(spec: AxisSpec, servo: st.ServoTF, b_d: float | None = Non
                       points: int = SERVO_POINTS) -> tuple[float, float]:
     """(worst min penetration ratio, its k_e) over the range through the servo; -inf if unstable.
     Every k_e point is exact (:func:`.servo_contact.contact_margins`, all points at once)."""
-    b = spec.impedance.b_d if b_d is None else b_d
+    b = spec.b_d if b_d is None else b_d
     ke = _ke_grid(spec, points)
-    _, margin = sc.contact_margins(servo, spec.impedance.m_d, b, spec.impedance.k_d, ke, spec.b_e, spec.m_e)
+    _, margin = sc.contact_margins(servo, spec.m_d, b, spec.k_d, ke, spec.b_e, spec.m_e)
     i = int(np.argmin(margin))          # the first k_e at the least margin
     return float(margin[i]), float(ke[i])
 
@@ -144,16 +149,16 @@ def check_axis(spec: AxisSpec, servo: st.ServoTF | None, *, check_ideal: bool = 
 def _check_axis(spec: AxisSpec, servo: st.ServoTF | None, *, check_ideal: bool,
                 hydraulic: tuple[float, float] | None) -> AxisVerdict:
     ke = _ke_grid(spec, DENSE_POINTS)
-    z = float(st.zeta_d(spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d))
+    z = float(st.zeta_d(spec.m_d, spec.b_d, spec.k_d))
     # eq. 54: the bound grows with k_e, so its worst case is k_e_max
-    bound = float(st.eq54_min_zeta(spec.k_e_max, spec.impedance.k_d))
+    bound = float(st.eq54_min_zeta(spec.k_e_max, spec.k_d))
     bound_ok = z >= bound
-    fm = st.frequency_margin(spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d, ke, spec.b_e, spec.m_e)
+    fm = st.frequency_margin(spec.m_d, spec.b_d, spec.k_d, ke, spec.b_e, spec.m_e)
     i_f = int(np.argmin(fm))
     # the grid figure min_real_part (informative; the verdict is the exact margin): 51 environments
-    _, re = st.real_part_on_grid(spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d, ke[:: max(1, (len(ke) - 1) // 50)], spec.b_e, spec.m_e)
+    _, re = st.real_part_on_grid(spec.m_d, spec.b_d, spec.k_d, ke[:: max(1, (len(ke) - 1) // 50)], spec.b_e, spec.m_e)
     min_re = float(np.min(re))
-    cm = st.contact_min_ideal(spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d, ke, spec.b_e, spec.m_e)
+    cm = st.contact_min_ideal(spec.m_d, spec.b_d, spec.k_d, ke, spec.b_e, spec.m_e)
     i_c = int(np.argmin(cm))
     failures = []
     worst = spec.k_e_max
@@ -187,15 +192,15 @@ def _check_axis(spec: AxisSpec, servo: st.ServoTF | None, *, check_ideal: bool,
         raise ParameterError(f"{spec.axis}: stiffness estimate k_e~ = k_e nominal - stiffness_estimate_error",
                              spec.k_e_nominal - spec.dk_e,
                              f"must be > 0 for eq. 63 (k_e nominal = {spec.k_e_nominal:g}, error = {spec.dk_e:g})")
-    e_ss = float(fe.error_from_estimates(spec.dx_e, spec.dk_e, spec.k_e_nominal, spec.impedance.k_d, spec.f_r))
+    e_ss = float(fe.error_from_estimates(spec.dx_e, spec.dk_e, spec.k_e_nominal, spec.k_d, spec.f_r))
     figures = {"zeta_d": z, "eq. 54 least zeta_d": bound, "eq. 53 margin": float(fm[i_f]),
                "ideal-servo contact margin": float(cm[i_c]), "e_ss": e_ss}
     if hyd_min is not None and hyd_min != -math.inf:
         figures["hydraulic contact margin"] = hyd_min
     bad = [f"{k} = {v}" for k, v in figures.items() if not math.isfinite(v)]
     if bad:
-        failures.append(f"{spec.axis}: non-finite result ({', '.join(bad)}) for m_d = {spec.impedance.m_d:g}, b_d = {spec.impedance.b_d:g}, "
-                        f"k_d = {spec.impedance.k_d:g}, k_e = {spec.k_e_min:g}-{spec.k_e_max:g}: the verdicts cannot be trusted")
+        failures.append(f"{spec.axis}: non-finite result ({', '.join(bad)}) for m_d = {spec.m_d:g}, b_d = {spec.b_d:g}, "
+                        f"k_d = {spec.k_d:g}, k_e = {spec.k_e_min:g}-{spec.k_e_max:g}: the verdicts cannot be trusted")
     return AxisVerdict(
         spec=spec, zeta_d=z, bound_min_zeta_d=bound, bound_ok=bool(bound_ok),
         frequency_ok=bool(fm[i_f] >= 0), frequency_margin=float(fm[i_f]),
@@ -219,19 +224,19 @@ def smallest_damping(spec: AxisSpec, servo: st.ServoTF | None, *, check_ideal: b
     """Smallest b_d passing every verdict over the whole range (bisection; each verdict is
     monotone in b_d). Returns inf if none up to 1e4 x the eq. 54 value passes."""
     ke = _ke_grid(spec, DENSE_POINTS)
-    b_bound = float(st.eq54_min_damping(spec.impedance.m_d, spec.impedance.k_d, spec.k_e_max))
-    hi = max(b_bound, 2.0 * math.sqrt(spec.impedance.m_d * spec.impedance.k_d)) * 2.0
+    b_bound = float(st.eq54_min_damping(spec.m_d, spec.k_d, spec.k_e_max))
+    hi = max(b_bound, 2.0 * math.sqrt(spec.m_d * spec.k_d)) * 2.0
 
     def freq_ok(b):
-        return bool(np.all(st.frequency_margin(spec.impedance.m_d, b, spec.impedance.k_d, ke, spec.b_e, spec.m_e) >= 0))
+        return bool(np.all(st.frequency_margin(spec.m_d, b, spec.k_d, ke, spec.b_e, spec.m_e) >= 0))
 
     def ideal_ok(b):
-        return bool(np.all(st.contact_min_ideal(spec.impedance.m_d, b, spec.impedance.k_d, ke, spec.b_e, spec.m_e) >= -st.CONTACT_TOLERANCE))
+        return bool(np.all(st.contact_min_ideal(spec.m_d, b, spec.k_d, ke, spec.b_e, spec.m_e) >= -st.CONTACT_TOLERANCE))
 
     ke_servo = _ke_grid(spec, SERVO_POINTS)
 
     def hyd_ok(b):  # the very verdict check_axis gives (same k_e points), so the suggestion passes it
-        return bool(np.all(sc.contact_ok(servo, spec.impedance.m_d, b, spec.impedance.k_d, ke_servo, spec.b_e, spec.m_e)))
+        return bool(np.all(sc.contact_ok(servo, spec.m_d, b, spec.k_d, ke_servo, spec.b_e, spec.m_e)))
 
     checks = [freq_ok] + ([ideal_ok] if check_ideal else []) + ([hyd_ok] if servo is not None else [])
     lo = b_bound
@@ -280,7 +285,7 @@ class ImpedanceCheck:
         def yn(v):
             return "-" if v is None else ("ok" if v else "FAIL")
 
-        rows = [[a.spec.axis, num(a.spec.impedance.m_d), num(a.spec.impedance.b_d, 5), num(a.spec.impedance.k_d, 5), num(a.zeta_d),
+        rows = [[a.spec.axis, num(a.spec.m_d), num(a.spec.b_d, 5), num(a.spec.k_d, 5), num(a.zeta_d),
                  num(a.bound_min_zeta_d), f"{num(a.spec.k_e_min, 3)}-{num(a.spec.k_e_max, 3)}",
                  yn(a.bound_ok), yn(a.frequency_ok), yn(a.contact_ok_ideal), yn(a.contact_ok_hydraulic),
                  num(a.e_ss, 3)] for a in self.axes]
@@ -315,7 +320,7 @@ def _run(axes, hyd, *, servo_mode, servo_omega_nc_rad_s, suggest, margin, check_
             if key not in chosen:
                 chosen[key] = smallest_damping(spec, hyd, check_ideal=check_ideal)
             if math.isfinite(chosen[key]):
-                spec = spec.with_impedance(b_d=(1.0 + margin) * chosen[key])
+                spec = replace(spec, b_d=(1.0 + margin) * chosen[key])
         ckey = spec.design_key
         if hyd is not None and ckey not in contact:
             contact[ckey] = hydraulic_contact(spec, hyd)

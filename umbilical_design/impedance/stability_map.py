@@ -50,7 +50,7 @@ class StabilityMap:
     def zeta_d(self) -> float:
         """The design's zeta_d = b_d / (2 sqrt(m_d k_d)) [1]."""
         s = self.spec
-        return s.impedance.b_d / (2.0 * math.sqrt(s.impedance.m_d * s.impedance.k_d))
+        return s.b_d / (2.0 * math.sqrt(s.m_d * s.k_d))
 
 
 def _vector_min_zeta(ok: Callable[[Array], npt.NDArray[np.bool_]], kappa: Array, zeta_hi: float = 200.0,
@@ -106,11 +106,11 @@ def hydraulic_min_zeta(spec: Any, servo: Any, kappa: Array, coarse: int = COARSE
     until it holds); then at every kappa from the coarse curve's log-log interpolation, within
     a bracket of +-20 % widened where needed. Each point ends with geometric bisection to
     0.15 % relative or better; the verdict itself is exact per point (:mod:`.servo_contact`)."""
-    scale = 2.0 * math.sqrt(spec.impedance.m_d * spec.impedance.k_d)
+    scale = 2.0 * math.sqrt(spec.m_d * spec.k_d)
 
     def verdict(kap: Array) -> Callable[[Array, npt.NDArray[np.intp]], npt.NDArray[np.bool_]]:
-        ke = kap * spec.impedance.k_d
-        return lambda z, i: sc.contact_ok(servo, spec.impedance.m_d, z * scale, spec.impedance.k_d, ke[i], spec.b_e, spec.m_e)
+        ke = kap * spec.k_d
+        return lambda z, i: sc.contact_ok(servo, spec.m_d, z * scale, spec.k_d, ke[i], spec.b_e, spec.m_e)
 
     k_coarse = np.geomspace(kappa.min(), kappa.max(), min(coarse, len(kappa)))
     z_coarse = _log_bracket_bisect(verdict(k_coarse), np.ones(len(k_coarse)), 2.0, 12, 12)
@@ -130,20 +130,20 @@ def stability_map(spec: Any, servo: Any | None, *, n: int = MAP_POINTS,
 
 
 def _stability_map(spec: Any, servo: Any | None, *, n: int, n_servo: int) -> StabilityMap:
-    k_top = spec.k_e_max / spec.impedance.k_d
+    k_top = spec.k_e_max / spec.k_d
     kmax = max(10.0 * k_top, 10.0)
     kappa = np.geomspace(1e-2, kmax, n)
     both = np.append(kappa, k_top)          # the last point: kappa_max itself
-    ke = both * spec.impedance.k_d
-    scale = 2.0 * math.sqrt(spec.impedance.m_d * spec.impedance.k_d)
+    ke = both * spec.k_d
+    scale = 2.0 * math.sqrt(spec.m_d * spec.k_d)
 
     def freq_ok(z):
-        return st.frequency_margin(spec.impedance.m_d, z * scale, spec.impedance.k_d, ke, spec.b_e, spec.m_e) >= 0
+        return st.frequency_margin(spec.m_d, z * scale, spec.k_d, ke, spec.b_e, spec.m_e) >= 0
 
     def ideal_ok(z):
-        return st.contact_min_ideal(spec.impedance.m_d, z * scale, spec.impedance.k_d, ke, spec.b_e, spec.m_e) >= -st.CONTACT_TOLERANCE
+        return st.contact_min_ideal(spec.m_d, z * scale, spec.k_d, ke, spec.b_e, spec.m_e) >= -st.CONTACT_TOLERANCE
 
-    eq54 = st.eq54_min_zeta(ke, spec.impedance.k_d)
+    eq54 = st.eq54_min_zeta(ke, spec.k_d)
     freq = _vector_min_zeta(freq_ok, both)
     ideal = _vector_min_zeta(ideal_ok, both)
     kappa_s = np.append(np.geomspace(1e-2, kmax, n_servo), k_top)

@@ -28,7 +28,7 @@ def stability_map_figure(smap: Any, *, same_as: tuple[str, ...] = ()) -> Figure:
         ax.loglog(smap.kappa_servo, smap.contact_hydraulic, "C3-", lw=1.8,
                   label=f"contact kept, hydraulic three-state servo ({len(smap.kappa_servo)} points)")
     z = smap.zeta_d
-    k_lo, k_hi = s.k_e_min / s.impedance.k_d, s.k_e_max / s.impedance.k_d
+    k_lo, k_hi = s.k_e_min / s.k_d, s.k_e_max / s.k_d
     ax.plot([k_lo, k_hi], [z, z], color="C1", lw=4, solid_capstyle="butt",
             label=f"design: zeta_d = {z:.3g} over k_e = {s.k_e_min:.3g} to {s.k_e_max:.3g}")
     if math.isfinite(smap.kappa_max):
@@ -46,7 +46,7 @@ def stability_map_figure(smap: Any, *, same_as: tuple[str, ...] = ()) -> Figure:
     ax.set_xlabel("kappa = k_e / k_d [1]")
     ax.set_ylabel("zeta_d = b_d / (2 sqrt(m_d k_d)) [1]")
     axes = ", ".join((s.axis,) + tuple(same_as))
-    ax.set_title(f"Contact stability, axis {axes}: m_d = {s.impedance.m_d:g}, k_d = {s.impedance.k_d:g}, b_e = {s.b_e:g}, "
+    ax.set_title(f"Contact stability, axis {axes}: m_d = {s.m_d:g}, k_d = {s.k_d:g}, b_e = {s.b_e:g}, "
                  f"m_e = {s.m_e:g} (SI); a verdict passes above its curve"
                  + (f"\n(axes {', '.join(same_as)} have the same impedance and environment as {s.axis}: "
                     "this map is theirs too)" if same_as else ""), fontsize=9)

@@ -8,6 +8,7 @@ vision. It drives :class:`~umbilical_design.runtime.Controller` in closed loop.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -105,16 +106,20 @@ class CoupledDockingPlant:
     under a millimetre in a tick -- and the valve, the flow and the pressures evaluated at every
     stage. The platform starts at rest at home, the legs' p_L holding its weight.
 
-    ``raw_vision``: at each vision sample the camera's image offset and roll and the three
-    laser ranges of the true port from the true pose (``vision.synthetic.frame_for_port``, the
-    target rolled by ``target_roll_rad``) go into the measurement too, so the runtime turns them
-    into the port through eqs. 1-10 (the raw data win over ``port_offset_m``). Default: off,
-    the processed offset only.
+    ``raw_vision`` (set it on the instance; default off, the processed offset only): at each
+    vision sample the camera's image offset and roll and the three laser ranges of the true port
+    from the true pose (``vision.synthetic.frame_for_port``, the target rolled by
+    ``target_roll_rad``) go into the measurement too, so the runtime turns them into the port
+    through eqs. 1-10 (the raw data win over ``port_offset_m``).
     """
+
+    raw_vision = False
+    target_roll_rad = 0.0                  # the target's roll in the image [rad], for raw_vision
+    raw = (math.nan,) * 6                  # the last raw sample: x_d, y_d [px], gamma [rad], d1..d3 [m]
 
     def __init__(self, *, gains: GainFile, port_m, port_stiffness_n_per_m: float = 1.0e4,
                  force_noise_n: float = 0.0, pressure_sensors: bool = False, seed: int = 0,
-                 substeps: int = 4, raw_vision: bool = False, target_roll_rad: float = 0.0) -> None:
+                 substeps: int = 4) -> None:
         from ..dynamics.nonlinear import CoupledPlant
 
         g = gains
@@ -137,8 +142,6 @@ class CoupledDockingPlant:
         self.vision_t = -np.inf
         self.x = self.model.rest_state(self.stewart.home)
         self._ldd = np.zeros(6)
-        self.raw_vision, self.target_roll_rad = raw_vision, target_roll_rad
-        self.raw = (np.nan,) * 6               # x_d, y_d [px], gamma [rad], d1..d3 [m] of the last sample
 
     # -- the state as the runtime tests see it ---------------------------------------------------
     @property
