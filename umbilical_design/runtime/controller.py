@@ -50,7 +50,6 @@ from ..impedance.adaptive import AdaptiveEstimator
 from ..impedance.target import impedance_filter
 from ..kinematics.stewart import Stewart
 from ..vision.chain import VisionChain
-from .activation import refuse_unverified
 from .cartesian import CartesianImpedance
 from .io import Command, Measurement
 from .legs import LegServos, LegServoSettings
@@ -58,6 +57,7 @@ from .phases import Phase, PhaseMachine
 from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
+from .activation import refuse_unverified  # noqa: I001 - (once, at activation; kept apart from the parts)
 
 __all__ = ["Controller"]
 
