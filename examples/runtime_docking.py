@@ -1,11 +1,11 @@
 """The runtime controller in closed loop, as a rig's real-time process would call it.
 
-    .venv/bin/python examples/runtime_docking.py [GAINS]     (default: examples/decoupled/proven.toml)
+    .venv/bin/python examples/runtime_docking.py [GAINS]     (default: examples/gains.toml)
 
-Loads the gain file once, then ticks at the servo rate against the six-leg simulated rig
-(``sim.docking.CoupledDockingPlant``: eq. 14's 600 kg platform on six nonlinear legs, for a gain
-file decoupled through M_l(q); ``DockingPlant``'s independent legs for one that is not; on the
-machine the Measurement is filled from the sensors):
+Loads the gain file once (the runtime re-runs check-gains' criteria, the coupled proof among
+them), then ticks at the servo rate against the simulated rig (``sim.docking.CoupledDockingPlant``:
+eq. 14's 600 kg platform on six nonlinear legs; on the machine the Measurement is filled from the
+sensors):
 a dock request, the approach to a port 30 mm ahead and 8 mm / 4 mm off to the side (stiffer
 than the gain file's initial estimate: 15 000 N/m against 10 000), contact,
 adaptive force control to f_r, a latch, following, undock, return home. Prints every phase
@@ -22,13 +22,13 @@ from pathlib import Path
 import numpy as np
 
 from umbilical_design.runtime import Controller, Measurement
-from umbilical_design.sim.docking import CoupledDockingPlant, DockingPlant
+from umbilical_design.sim.docking import CoupledDockingPlant
 
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="runtime_docking.py", description=__doc__.splitlines()[0])
-    ap.add_argument("gains", nargs="?", type=Path, default=Path(__file__).parent / "decoupled" / "proven.toml",
-                    help="gain file to run (default: examples/decoupled/proven.toml); it must pass check-gains")
+    ap.add_argument("gains", nargs="?", type=Path, default=Path(__file__).parent / "gains.toml",
+                    help="gain file to run (default: examples/gains.toml); it must pass check-gains")
     args = ap.parse_args(argv[1:])
     from umbilical_design.errors import GainFileError
     try:
@@ -36,13 +36,9 @@ def main(argv: list[str]) -> int:
     except GainFileError as exc:
         print(f"Error: {exc}", file=sys.stderr)
         return 2
-    # the coupled platform for a file whose leg law is proven on it (examples/decoupled/proven.toml);
-    # a file that sends the per-leg command as it is (the shipped examples/gains.toml: unstable on
-    # the coupled platform, `check-gains --coupled`) runs on the six independent legs it was made for
-    coupled = ctl.gains.hydraulic.decoupling == "leg-space-mass"
-    rig = CoupledDockingPlant if coupled else DockingPlant
-    print(f"plant: {'the coupled platform (eq. 14)' if coupled else 'six independent legs (not proven coupled)'}")
-    plant = rig(gains=ctl.gains, port_m=ctl.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
+    # the file is proven on the coupled platform (from_gain_file refused it otherwise): run it there
+    print(f"plant: the coupled platform (eq. 14), leg law '{ctl.gains.hydraulic.decoupling}'")
+    plant = CoupledDockingPlant(gains=ctl.gains, port_m=ctl.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
                 port_stiffness_n_per_m=1.5e4, force_noise_n=0.05)
     m = Measurement()
     rate = ctl.rates.servo_hz

@@ -11,11 +11,23 @@ import tomli_w
 from umbilical_design.plant import default_plant, shipped_plant_bytes
 
 REPO = Path(__file__).resolve().parents[1]
+# The counter-example: the shipped rig designed per leg for 100 kg without decoupling (its gains
+# pass every per-leg criterion and fail the coupled proof). Tests about that per-leg design as
+# such use it, not the shipped rig.
+UNDECOUPLED = REPO / "examples" / "undecoupled"
 
 
 @pytest.fixture(scope="session")
 def plant():
     return default_plant()
+
+
+@pytest.fixture(scope="session")
+def undecoupled_plant():
+    """examples/undecoupled/plant.toml: m_l = 100 kg, decoupling 'none' (the per-leg design)."""
+    from umbilical_design.plant import load_plant
+
+    return load_plant(UNDECOUPLED / "plant.toml").plant
 
 
 @pytest.fixture()

@@ -43,8 +43,9 @@ def test_place_poles_json_is_the_stable_interface():
 
 
 def test_omega_options_convert():
-    a = json.loads(run("place-poles", "--json", "--omega-nc-hz", "40").output)
-    assert a["omega_nc_rad_s"] == pytest.approx(2 * math.pi * 40)
+    a = json.loads(run("place-poles", "--json", "--omega-nc-hz", "15").output)   # within the rig's reach
+    assert a["omega_nc_rad_s"] == pytest.approx(2 * math.pi * 15)
+    assert a["omega_nc_rad_s"] < a["omega_nc_max_rad_s"]
     b = json.loads(run("place-poles", "--json", "--omega-nc-ratio", "0.9").output)
     assert b["omega_nc_rad_s"] == pytest.approx(0.9 * b["omega_h_rad_s"])
     c = json.loads(run("place-poles", "--json", "--cylinder", "asymmetric").output)

@@ -3,6 +3,7 @@ reported as one line or a named failure, never as a numpy warning."""
 
 from __future__ import annotations
 
+import json
 import warnings
 
 import numpy as np
@@ -45,7 +46,10 @@ def test_place_poles_table_at_a_tiny_omega_nc():
     i = next(k for k, line in enumerate(lines) if "bandwidth [Hz]" in line)
     table = lines[i:i + 3]
     assert len(table[1].split()) == 5 and len(table[2].split()) == 6, table   # a name + 4 numbers
-    assert "3.437e+08" in table[1]                   # rise time [ms] of a 1e-6 Hz loop, in its column
+    # the rise time [ms] of a 1e-6 Hz loop in its column: what --json says, in 4 significant figures
+    out = run("place-poles", "--omega-nc-hz", "1e-6", "--json").output     # the JSON, then the refusal
+    rise = json.JSONDecoder().raw_decode(out)[0]["rise_time_s"]
+    assert f"{rise * 1e3:.4g}" == table[1].split()[3], (rise, table)
     assert "0.00 rad/s" not in r.output             # the request is shown in significant figures
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -53,7 +54,7 @@ def _set(doc, path, value):
 CRITERIA = [
     # (what is broken, edit, the check that must fail, other checks allowed to fail with it)
     ("unstable gains", "hydraulic.k_af", -1.0, "hydraulic.routh",
-     {"hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.resimulated", "adaptive.physics", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
+     {"coupled.damping", "hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.resimulated", "adaptive.physics", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
       "impedance.evidence[y]", "impedance.evidence[z]", "impedance.evidence[roll]", "impedance.evidence[pitch]",
       "impedance.evidence[yaw]", "impedance.contact_hydraulic[x]", "impedance.contact_hydraulic[y]",
       "impedance.contact_hydraulic[z]", "impedance.contact_hydraulic[roll]", "impedance.contact_hydraulic[pitch]",
@@ -72,7 +73,8 @@ CRITERIA = [
      "impedance.evidence[x]", set()),
     ("estimate bounds not containing the environment", "adaptive.stiffness_max", 5e4, "adaptive.bounds",
      {"adaptive.resimulated", "adaptive.physics"}),
-    ("a servo loop too slow for its bandwidth", "rates.servo_hz", 300.0, "rates.servo_vs_bandwidth", {"rates.match_plant"}),
+    # 10 x the shipped loop's 19.8 Hz bandwidth is 198 Hz (190 Hz still runs the sampled loop stably)
+    ("a servo loop too slow for its bandwidth", "rates.servo_hz", 190.0, "rates.servo_vs_bandwidth", {"rates.match_plant"}),
     ("a sampled loop unstable at the servo rate", "rates.servo_hz", 100.0, "runtime.sampled_loop",
      {"rates.match_plant", "rates.servo_vs_bandwidth"}),
     ("runtime settings edited by hand", "runtime.observer_pole", 0.5, "runtime.match_plant", set()),
@@ -155,7 +157,9 @@ def test_plant_provenance(designed, tmp_path):
     plant = tmp_path / "rig.toml"
     plant.write_bytes(shipped_plant_bytes())
     assert check_files([str(path)], plant_path=str(plant)).exit_code == 0
-    plant.write_bytes(shipped_plant_bytes().replace(b"load_mass_kg = 100.0", b"load_mass_kg = 120.0"))
+    edited = re.sub(rb"(?m)^load_mass_kg = [0-9.]+", b"load_mass_kg = 120.0", shipped_plant_bytes())
+    assert edited != shipped_plant_bytes()
+    plant.write_bytes(edited)
     failed = _failed(check_files([str(path)], plant_path=str(plant)))
     assert failed == {"provenance.plant_sha256", "provenance.plant_contents"}
 

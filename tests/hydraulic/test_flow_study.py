@@ -35,14 +35,14 @@ def test_compensation_removes_most_acceleration_distortion(study):
     assert tone.thd_compensated_pct < 0.2 * tone.thd_uncompensated_pct
 
 
-def test_tracking_follows_the_reference(study):
+def test_tracking_follows_the_reference(study, plant):
     tone = study.tones[0]
     f = tone.frequency_hz
     ref = harmonic_amplitudes(tone.t_s, tone.reference_accel_m_s2, f)[0]
     got = harmonic_amplitudes(tone.t_s, tone.accel_compensated_m_s2, f)[0]
-    # 10 Hz is well inside the 44 Hz Butterworth band: |G3(j w)| = 1/sqrt(1 + (w/w_nc)^6) ~ 1
-    w_ratio = 2 * math.pi * f / 278.05
-    assert got / ref == pytest.approx(1 / math.sqrt(1 + w_ratio**6), rel=0.03)
+    # the Butterworth band: |G3(j w)| = 1/sqrt(1 + (w/w_nc)^6), w_nc = omega_h of the study's design
+    w_ratio = 2 * math.pi * f / servo_model(plant).omega_h_rad_s
+    assert got / ref == pytest.approx(1 / math.sqrt(1 + w_ratio**6), rel=0.03)   # the loaded nonlinear leg: 1.7 %
 
 
 def test_no_load_no_asymmetry(plant, study):
@@ -54,4 +54,19 @@ def test_no_load_no_asymmetry(plant, study):
     # remains (odd, from the inertial p_L swing) is far below the loaded case
     amps = harmonic_amplitudes(tone.t_s, tone.accel_uncompensated_m_s2, tone.frequency_hz)
     assert amps[1] / amps[0] < 1e-3
-    assert tone.thd_uncompensated_pct < 0.25 * study.tones[0].thd_uncompensated_pct
+    assert tone.thd_uncompensated_pct < study.tones[0].thd_uncompensated_pct
+
+
+def test_no_load_distortion_grows_with_the_inertial_swing(plant, undecoupled_plant):
+    """Without a static load what distortion remains is the inertial p_L swing m_l a / A1 through
+    the square root of eq. 20: the shipped rig's 500 kg design mass swings p_L five times as far
+    as the counter-example's 100 kg at the same tone (the amplitude depends on the cylinder
+    only), so its odd distortion is larger -- but less than five times (the loop corrects part)."""
+    thd = []
+    for p in (plant, undecoupled_plant):
+        s = servo_model(p)
+        d = design_from_plant(p, s, s.omega_h_rad_s)
+        thd.append(run_flow_study(p, s, d.gains, frequencies_hz=(10.0,), load_pressure_ratio=0.0)
+                   .tones[0].thd_uncompensated_pct)
+    ratio = plant.cylinder.load_mass_kg / undecoupled_plant.cylinder.load_mass_kg
+    assert 1.0 < thd[0] / thd[1] < ratio

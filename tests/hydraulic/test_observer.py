@@ -107,16 +107,31 @@ def test_noise_gain_against_scipy_and_a_monte_carlo_run(pole):
     assert np.sqrt(u_sq / len(noise)) / 1e-6 == pytest.approx(loop.command_noise_gain, rel=0.03)
 
 
-def test_the_shipped_observer_pole_passes_the_least_noise():
-    """Of the poles that keep the loop's radius at the state feedback's, the shipped one (the
-    plant file's [runtime] observer_pole) is within 5 % of the least command noise."""
-    from umbilical_design.plant import load_plant
+def test_the_shipped_observer_pole_is_the_best_damped_on_the_coupled_platform():
+    """The shipped [runtime] observer_pole keeps the per-leg 500 Hz loop's spectral radius at the
+    state feedback's, and on the coupled, decoupled platform (the runtime's sampled loop over the
+    217 workspace poses) it is better damped than its neighbours 0.6 and 0.68 and than the slower
+    0.7, where the loop is unstable -- though slower poles pass less LVDT noise per leg."""
+    from umbilical_design.dynamics.sampled import observer_matrices
+    from umbilical_design.dynamics.workspace import analyse_workspace
+    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.verify.coupled import coupled_model
 
     from ..conftest import REPO
 
     args, _ = _shipped()
-    shipped = load_plant(REPO / "examples" / "plant.toml").plant.runtime.observer_pole
+    gf = load_gainfile(REPO / "examples" / "gains.toml")
+    shipped = gf.plant.runtime.observer_pole
     best = sampled_loop(*args, 0.002, shipped)
-    grid = [sampled_loop(*args, 0.002, p) for p in np.linspace(0.0, 0.72, 145)]
     assert best.radius == pytest.approx(best.feedback_radius)
-    assert best.command_noise_gain <= 1.05 * min(lp.command_noise_gain for lp in grid)
+    assert sampled_loop(*args, 0.002, 0.7).command_noise_gain < best.command_noise_gain
+    h, model = gf.hydraulic, coupled_model(gf)
+
+    def least(pole):
+        obs = observer_matrices(h.omega_h_rad_s, h.zeta_h, h.k_sh, 0.002, pole)
+        return analyse_workspace(gf.plant, (h.k_df, h.k_vf, h.k_af), model=model, sampled=(obs, 0.002)).min_least_damping
+
+    here = least(shipped)
+    assert here >= gf.plant.workspace.min_coupled_damping
+    assert all(least(p) < here for p in (0.6, 0.68))
+    assert least(0.7) < 0

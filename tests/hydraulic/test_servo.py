@@ -60,7 +60,14 @@ def test_compensation_removes_kc(plant):
     assert off.flow_pressure_coefficient - on.flow_pressure_coefficient == pytest.approx(
         plant.valve.flow_pressure_coefficient_m3_per_s_pa, rel=1e-12)
     assert on.zeta_h < off.zeta_h
-    assert 0.15 <= off.zeta_h <= 0.3  # the paper's typical uncorrected range, as the rig file intends
+    # zeta_h = k_ce m omega_h / (2 A^2) + B_p / (2 m omega_h) (eq. 27 with the viscous friction);
+    # the rig file's k_c puts the uncompensated valve at the paper's 0.15 for a 100 kg leg, so
+    # zeta_h grows as about sqrt(m_l) from there
+    c = plant.cylinder
+    m, w, a = c.load_mass_kg, off.omega_h_rad_s, off.area_m2
+    closed = off.flow_pressure_coefficient * m * w / (2 * a * a) + c.viscous_friction_n_s_per_m / (2 * m * w)
+    assert off.zeta_h == pytest.approx(closed, rel=1e-12)
+    assert off.zeta_h >= 0.15
     assert on.omega_h_rad_s == off.omega_h_rad_s and on.k_sh == off.k_sh
 
 

@@ -94,19 +94,31 @@ def test_negative_gains_are_noted(plant, limits):
     assert d.k_af < 0 and any("k_af" in n for n in d.notes)
 
 
-def test_requests_beyond_the_rig_are_refused_in_numbers(plant, limits):
+def test_requests_beyond_the_rig_are_refused_in_numbers(plant, limits, undecoupled_plant):
     s = servo_model(plant)
-    d = ts.place_three_state(s, omega_nc_rad_s=1.2 * s.omega_h_rad_s, limits=limits)
+    # the input range: the peak command of a 1 mm step is k_df x 1 mm = omega_nc^3 / (k_sh omega_h^2)
+    # x 1 mm (eq. 43), so it reaches u_max at omega_nc = (u_max k_sh omega_h^2 / 1 mm)^(1/3)
+    w_edge = (limits.input_max_v * s.k_sh * s.omega_h_rad_s**2 / limits.reference_step_m) ** (1.0 / 3.0)
+    assert not any("input range" in v for v in ts.place_three_state(s, omega_nc_rad_s=0.99 * w_edge,
+                                                                   limits=limits).violations)
+    d = ts.place_three_state(s, omega_nc_rad_s=1.01 * w_edge, limits=limits)
     assert any("beyond the input range +-10 V" in v for v in d.violations)
     fast = dataclasses.replace(limits, reference_step_m=1e-5)
     d = ts.place_three_state(s, omega_nc_rad_s=700.0, limits=fast)
     assert any("exceeds 0.5 x the valve's natural frequency" in v for v in d.violations)
     assert any("min_valve_loop_damping" in v for v in d.violations)
-    # a 100 Hz valve destabilises the omega_nc = omega_h design once its dynamics are included
-    slow_valve = dataclasses.replace(limits, valve_natural_frequency_rad_s=2 * math.pi * 100)
-    d = ts.place_three_state(s, omega_nc_rad_s=s.omega_h_rad_s, limits=slow_valve)
+    # a 100 Hz valve destabilises the per-leg design for 100 kg at omega_nc = omega_h = 278 rad/s
+    # once its dynamics are included (the counter-example rig); at the shipped rig's 124 rad/s
+    # it still damps, less than the 200 Hz valve
+    old = servo_model(undecoupled_plant)
+    slow = dataclasses.replace(ts.RigLimits.from_plant(undecoupled_plant),
+                               valve_natural_frequency_rad_s=2 * math.pi * 100)
+    d = ts.place_three_state(old, omega_nc_rad_s=old.omega_h_rad_s, limits=slow)
     assert d.valve_loop_min_damping < 0
     assert np.max(d.valve_loop_poles.real) > 0
+    slow_here = dataclasses.replace(limits, valve_natural_frequency_rad_s=2 * math.pi * 100)
+    here = ts.place_three_state(s, omega_nc_rad_s=s.omega_h_rad_s, limits=slow_here).valve_loop_min_damping
+    assert 0 < here < ts.place_three_state(s, omega_nc_rad_s=s.omega_h_rad_s, limits=limits).valve_loop_min_damping
 
 
 def test_valve_loop_matrix_tends_to_ideal_valve(plant):

@@ -14,12 +14,18 @@ from umbilical_design.plant import LoadedPlant
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
+from ..conftest import REPO, UNDECOUPLED
 
 
 @pytest.fixture(scope="module")
 def shipped():
     return load_gainfile(REPO / "examples" / "gains.toml")
+
+
+@pytest.fixture(scope="module")
+def undecoupled():
+    """The counter-example: per-leg gains for 100 kg, no decoupling (fails the coupled proof)."""
+    return load_gainfile(UNDECOUPLED / "per_leg_only.toml")
 
 
 def _with_hydraulic(gf, *, load_mass_kg, ratio):
@@ -31,8 +37,9 @@ def _with_hydraulic(gf, *, load_mass_kg, ratio):
 
 
 def _hold(gf, seconds):
-    # a [hydraulic] placed for another design mass than its file's [plant] says: check-gains
-    # would refuse it (hydraulic.model), so the runtime's re-verification is skipped here
+    # the counter-example fails the coupled proof and a [hydraulic] placed for another design
+    # mass than its file's [plant] says fails hydraulic.model: the runtime would refuse both,
+    # so its re-verification is skipped here (the shipped file passes it)
     c = Controller(gf, unverified_for_tests=True)
     plant = CoupledDockingPlant(gains=gf, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     m = Measurement()
@@ -47,19 +54,29 @@ def _hold(gf, seconds):
     return cmd, plant, np.array(dev)
 
 
-def test_shipped_gains_diverge_on_the_coupled_platform(shipped):
-    """The shipped gains hold six independent 100 kg legs; on the 600 kg platform the runtime
-    meets a growing oscillation and stops on it within a second."""
-    cmd, plant, dev = _hold(shipped, 1.0)
+def test_undecoupled_gains_diverge_on_the_coupled_platform(undecoupled):
+    """The gains shipped before the decoupling hold six independent 100 kg legs; on the 600 kg
+    platform the runtime meets a growing oscillation and stops on it within a second (the
+    coupled proof's verdict, on the nonlinear plant)."""
+    cmd, plant, dev = _hold(undecoupled, 1.0)
     assert cmd.fault and plant.t_s < 1.0
     assert dev[-1] > 10 * dev[50]                 # it grew
 
 
-def test_coupled_design_holds_the_platform(shipped):
-    """The design the sampled coupled analysis proves (m_l = 800 kg, omega_nc = 22.4 rad/s) holds
-    the platform at home on the nonlinear plant: no fault, at rest within 2 mm (the legs'
-    leakage needs a small command, which the law without integral action pays in position)."""
-    cmd, plant, dev = _hold(_with_hydraulic(shipped, load_mass_kg=800.0, ratio=0.3), 2.0)
+def test_shipped_gains_hold_the_platform(shipped):
+    """The shipped (decoupled) gains hold the platform at home on the nonlinear plant for 2 s:
+    no fault, at rest within 2 mm."""
+    cmd, plant, dev = _hold(shipped, 2.0)
+    assert not cmd.fault
+    assert dev[-1] < 2e-3 and np.max(np.abs(plant.x[6:12])) < 1e-4
+
+
+def test_worst_modal_mass_design_holds_the_platform(undecoupled):
+    """The design the sampled coupled analysis proves without decoupling (m_l = 800 kg,
+    omega_nc = 22.4 rad/s) holds the platform at home on the nonlinear plant: no fault, at rest
+    within 2 mm (the legs' leakage needs a small command, which the law without integral action
+    pays in position)."""
+    cmd, plant, dev = _hold(_with_hydraulic(undecoupled, load_mass_kg=800.0, ratio=0.3), 2.0)
     assert not cmd.fault
     assert dev[-1] < 2e-3 and np.max(np.abs(plant.x[6:12])) < 1e-4
 
@@ -79,21 +96,16 @@ def test_substeps_halved_agree(shipped):
     assert np.max(np.abs(out[0] - out[1])) < 1e-8
 
 
-@pytest.fixture(scope="module")
-def decoupled():
-    return load_gainfile(REPO / "examples" / "decoupled" / "proven.toml")
-
-
-def test_decoupled_design_docks_on_the_coupled_platform(decoupled):
-    """examples/decoupled/proven.toml (the legs decoupled through M_l(q), omega_nc = 124 rad/s):
+def test_shipped_design_docks_on_the_coupled_platform(shipped):
+    """examples/gains.toml (the legs decoupled through M_l(q), omega_nc = 124 rad/s):
     the runtime docks on the nonlinear 600 kg platform -- approach to a port 30 mm ahead and
     8 / 4 mm aside, contact, the force settling at f_r = 10 N -- with no fault; its D is
     refreshed as the pose moves, and the observer is fed v (not the valves' u)."""
-    c = Controller(decoupled)
+    c = Controller(shipped)
     dec = c.legs.decoupling
     assert dec is not None
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=decoupled, port_m=home[:3] + np.array([0.03, 0.008, -0.004]),
+    plant = CoupledDockingPlant(gains=shipped, port_m=home[:3] + np.array([0.03, 0.008, -0.004]),
                                 port_stiffness_n_per_m=1.5e4, force_noise_n=0.05)
     m = Measurement()
     forces, fed_v = [], []
@@ -103,12 +115,12 @@ def test_decoupled_design_docks_on_the_coupled_platform(decoupled):
         m.request = "dock" if k == 10 else ""
         cmd = c.tick(m)
         assert not cmd.fault, cmd.fault
-        if k > 20 and not any(abs(u) >= decoupled.hydraulic.input_max_v for u in c.legs.drive):
+        if k > 20 and not any(abs(u) >= shipped.hydraulic.input_max_v for u in c.legs.drive):
             fed_v.append(max(abs(a - b) for a, b in zip(c.legs.u, c.legs.drive)))
         plant.step(cmd.valve_v)
         forces.append(plant.contact_force())
     f = np.array(forces)
-    assert abs(f[-1] - 10.0) < 0.2 and np.max(f) < 0.5 * decoupled.limits.contact_force_limit_n
+    assert abs(f[-1] - 10.0) < 0.2 and np.max(f) < 0.5 * shipped.limits.contact_force_limit_n
     assert dec.pose_at is not None and np.max(np.abs(np.array(dec.pose_at) - home)) > 0.02   # refreshed on the way
     assert np.max(np.abs(np.array(dec.rows) - np.array(d_home))) > 1e-3
     assert max(fed_v) > 1e-3               # the valves got u = l'/k_sh + D (v - l'/k_sh), the observer v

@@ -60,16 +60,29 @@ def test_step_convergence(plant, servo):
     assert coarse.adaptive["k_e_estimate_n_per_m"][-1] == pytest.approx(fine.adaptive["k_e_estimate_n_per_m"][-1], rel=1e-3)
 
 
-def test_moving_port_adaptive_beats_baseline(plant):
-    run = _run(plant, "moving-port", noise=0.05)
+def test_moving_port_adaptive_beats_baseline(plant, undecoupled_plant):
+    """A port receding at v pulls b_d v off the contact force: the adaptive law can beat the
+    baseline only where that leaves contact. With the counter-example's b_d = 2540 N s/m (f_r /
+    b_d = 3.9 mm/s) the scenario's 2 mm/s keeps it: 4.75 N RMS against 6.52 N. The shipped rig's
+    b_d = 4640 N s/m puts the edge at 2.2 mm/s, where both lose contact and the b_d v term is the
+    error: at 1 mm/s the adaptive law still beats the baseline, by less."""
+    run = _run(undecoupled_plant, "moving-port", noise=0.05)
     a, b = run.metrics.rms_force_error_n, run.baseline_metrics.rms_force_error_n
-    # measured: 4.75 N against 6.52 N
     assert a < 0.8 * b, (a, b)
+    slow = _run(plant, "moving-port", noise=0.05, port_speed_m_s=0.001)
+    a, b = slow.metrics.rms_force_error_n, slow.baseline_metrics.rms_force_error_n
+    assert a < b, (a, b)
+    b_d = plant.impedance.damping[0]
+    assert a > b_d * 0.001 * 0.5           # the b_d v share of the error is there: about 4.6 N
 
 
 def test_stiffness_step_readapts(plant):
     run = _run(plant, "stiffness-step")
-    assert run.metrics.peak_force_n > 25.0          # k_e tripled: the force jumps
+    # k_e tripled with the connector where it is: the force jumps to three times what it was
+    t, f = run.adaptive.t_s, run.adaptive["force_n"]
+    k = int(np.searchsorted(t, run.scenario.stiffness_step_time_s))
+    assert f[k] == pytest.approx(3.0 * f[k - 1], rel=2e-3)
+    assert run.metrics.peak_force_n >= f[k]
     assert abs(run.metrics.final_force_n - 10.0) < 0.05
     assert abs(run.baseline_metrics.final_force_n - 10.0) > 2.0
 
@@ -106,4 +119,6 @@ def test_nonlinear_valve_servo_agrees_with_the_linear_loop(plant):
     nl = run_adaptive(sc, nonlinear=loop, **kw)
     assert nl.adaptive.engine == "python" and nl.model.servo_name == "nonlinear"
     assert np.max(np.abs(nl.adaptive["force_n"] - lin.adaptive["force_n"])) < 0.05
-    assert abs(nl.metrics.final_force_n - 10.0) < 0.1
+    # and both are on their way to f_r (2 s is not the settling time of the shipped b_d)
+    f = nl.adaptive["force_n"]
+    assert abs(f[-1] - 10.0) < 0.5 * abs(f[len(f) // 2] - 10.0)

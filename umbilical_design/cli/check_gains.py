@@ -13,9 +13,10 @@ from .._cli_support import dumps_json, json_option
               help="Also check this plant file's SHA-256 against the provenance, and its contents against the copy.")
 @click.option("--jobs", type=click.IntRange(min=0), default=0, show_default=True,
               help="Worker processes for many files: 0 = one per CPU from 4 files on, 1 = none.")
-@click.option("--coupled", is_flag=True,
-              help="Also re-run the gains on the coupled 6-dof platform (eq. 14) over the plant's workspace grid, "
-                   "as the runtime runs them (the [hydraulic] decoupling law, 500 Hz, the leg observer).")
+@click.option("--coupled/--no-coupled", default=True, show_default=True,
+              help="Re-run the gains on the coupled 6-dof platform (eq. 14) over the plant's workspace grid, "
+                   "as the runtime runs them (the [hydraulic] decoupling law, 500 Hz, the leg observer); "
+                   "--no-coupled checks the per-leg criteria only (the runtime still requires the coupled proof).")
 @json_option
 def check_gains(files, plant_path, as_json, jobs, coupled) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
@@ -23,8 +24,8 @@ def check_gains(files, plant_path, as_json, jobs, coupled) -> None:
     Strict schema validation, then every criterion recomputed from the file alone: gains
     re-derived from the stored plant and omega_nc, closed-loop poles and the full Routh
     condition, the eq. 54, frequency-domain and contact verdicts over the stored environment
-    range, adaptive and operating parameters against the plant (with --coupled, the coupled
-    platform over the stored workspace); stored evidence that disagrees with the recomputation
+    range, adaptive and operating parameters against the plant, and the coupled platform over
+    the stored workspace (unless --no-coupled); stored evidence that disagrees with the recomputation
     is reported as stale or edited by hand.
     """
     import sys

@@ -176,6 +176,11 @@ class CoupledModel:
     def plant_matrices(self, pose: Array) -> tuple[Array, Array, Array, Array, Array, LegOperatingPoint]:
         """The open loop at ``pose``: (A_p, B_p, U, M, J, legs) with x' = A_p x + B_p u for the six
         valve commands u [V], and U (6 x n) the three-state law u = U x (l'' = J q'' from eq. 14)."""
+        return self.pose_matrices(pose)[:6]
+
+    def pose_matrices(self, pose: Array) -> tuple[Array, Array, Array, Array, Array, LegOperatingPoint, Array | None]:
+        """:meth:`plant_matrices` and the decoupling matrix D(q) it used (None without decoupling),
+        each computed once (the workspace proof reuses D for the sampled loop and the command budget)."""
         q0 = np.asarray(pose, dtype=float)
         m, j, legs = self.operating_point(q0)
         a1 = self.legs.a1
@@ -209,15 +214,18 @@ class CoupledModel:
         law[:, 0:6] = -kd * j - ka * (j @ qq)
         law[:, 6:12] = -kv * j - ka * (j @ qv)
         law[:, 12:18] = -ka * (j @ qp)
+        d = None
         if self.decoupling is not None:
-            law = self.decouple(q0, law, j)
-        return a, bp, law, m, j, legs
+            d = self.decoupling.matrix_at(q0, m, j, legs.stiffness_n_per_m
+                                          if self.decoupling.cylinder_model == self.legs.cylinder_model else None)
+            law = self.decouple(q0, law, j, d)
+        return a, bp, law, m, j, legs, d
 
-    def decouple(self, pose: Array, law: Array, j: Array) -> Array:
+    def decouple(self, pose: Array, law: Array, j: Array, d: Array | None = None) -> Array:
         """The valve commands u = l'/k_sh + D (v - l'/k_sh) for the virtual commands v = law x
-        (law: 6 x n on the state, l' = J dq' at columns 6:12)."""
+        (law: 6 x n on the state, l' = J dq' at columns 6:12); ``d``: D(pose) if already known."""
         dec = self.decoupling
-        d = dec.matrix(pose)
+        d = dec.matrix(pose) if d is None else d
         out = d @ law
         out[:, 6:12] += (np.eye(6) - d) @ j * dec.inv_k_sh
         return out

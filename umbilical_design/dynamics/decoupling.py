@@ -176,10 +176,14 @@ class LegSpaceDecoupling:
         """D(q) = w_nom^2 K_h(q)^-1 J^-T M(q) J^-1 (6 x 6)."""
         q = np.asarray(pose, dtype=float)
         s = self.dyn.state(q)
-        m = self.dyn.mass_matrix(q, s)
-        ji = np.linalg.inv(s.jacobian)
-        ml = ji.T @ m @ ji
-        return decoupling_matrix(0.5 * (ml + ml.T), self.stiffness(q), self.omega_nom_rad_s)
+        return self.matrix_at(q, self.dyn.mass_matrix(q, s), s.jacobian)
+
+    def matrix_at(self, pose: Array, mass_matrix: Array, jacobian: Array, stiffness_n_per_m: Array | None = None) -> Array:
+        """D at ``pose`` from its M(q) and J(q) (and K_h(q) [N/m] of this model, if known)."""
+        ji = np.linalg.inv(jacobian)
+        ml = ji.T @ mass_matrix @ ji
+        k = self.stiffness(pose) if stiffness_n_per_m is None else stiffness_n_per_m
+        return decoupling_matrix(0.5 * (ml + ml.T), k, self.omega_nom_rad_s)
 
     def refresh(self, pose) -> bool:
         """Recompute D and D^-1 (as lists) at ``pose``; False (D kept) if it is not finite or

@@ -13,7 +13,7 @@ Why this and not the alternatives: the legs' modal masses span more than a decad
 Routh limit (the per-leg loop stays stable only up to about 4 m_l). Gain scheduling with the
 pose does not help -- the spread is between the modes at one pose, not between poses.
 Decoupling through M_l(q) (``decoupling``; ``[design] decoupling = "leg-space-mass"``) makes
-every mode the design mode: examples/decoupled/plant.toml holds 0.15 at 124 rad/s with
+every mode the design mode: the shipped rig (examples/plant.toml) holds 0.15 at 124 rad/s with
 m_l = 500 kg. This search is for the undecoupled law, at the price of a much lower omega_nc
 (22 rad/s on the shipped rig: too slow for the impedance chain, whose contact verdict then
 asks b_d ~ 15 kN s/m).

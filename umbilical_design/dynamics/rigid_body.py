@@ -134,8 +134,10 @@ class PlatformDynamics:
         n = v / length
         w = s.omega
         ed = euler_rate_matrix_dot(q[4], q[5], qd[4], qd[5]) @ qd[3:]
-        vd = np.asarray(qd[:3], dtype=float)[:, None] + np.cross(w, ra.T).T
-        acc = np.cross(ed, ra.T).T + np.cross(w, np.cross(w, ra.T)).T
+        wx = skew(w)                                        # w x (.) as a matrix: np.cross is slow on small arrays
+        wra = wx @ ra
+        vd = np.asarray(qd[:3], dtype=float)[:, None] + wra
+        acc = skew(ed) @ ra + wx @ wra
         ld = np.sum(n * vd, axis=0)
         return np.sum(n * acc, axis=0) + (np.sum(vd * vd, axis=0) - ld * ld) / length
 
@@ -145,9 +147,10 @@ class PlatformDynamics:
         w, rho = s.omega, s.rho
         ed = euler_rate_matrix_dot(q[4], q[5], qd[4], qd[5]) @ qd[3:]
         ib = s.rotation @ self.inertia @ s.rotation.T
-        lin = self.mass_kg * (np.cross(ed, rho) + np.cross(w, np.cross(w, rho)))
+        wx = skew(w)
+        lin = self.mass_kg * (skew(ed) @ rho + wx @ (wx @ rho))
         out = s.jc.T @ lin
-        out[3:] += s.euler.T @ (ib @ ed + np.cross(w, ib @ w))
+        out[3:] += s.euler.T @ (ib @ ed + wx @ (ib @ w))
         if self.leg_mass_kg:
             out += self.leg_mass_kg * s.jacobian.T @ self.leg_acceleration_bias(q, qd, s)
         return out

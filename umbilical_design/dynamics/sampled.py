@@ -42,12 +42,14 @@ def expm(a: Array, *, terms: int = 14) -> Array:
     """Matrix exponential by scaling and squaring of a Taylor series (numpy only: check-gains and
     place-poles load no SciPy). The coupled plant's A dt is far from normal (the valve's
     w_v^2 ~ 1.6e6 next to unit entries), which defeats the eigen-decomposition ``lti.zoh`` tries
-    first; scaling to ||A|| / 2^s <= 0.5 makes the 14-term series exact to rounding."""
-    norm = float(np.max(np.sum(np.abs(a), axis=1)))
+    first; scaling to ||A|| / 2^s <= 0.5 makes the 14-term series exact to rounding. ``a`` may be
+    a stack (..., n, n): one scaling for the stack (the largest norm's), one matmul per term."""
+    a = np.asarray(a, dtype=float)
+    norm = float(np.max(np.sum(np.abs(a), axis=-1))) if a.size else 0.0
     s = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
     x = a / (2.0**s)
-    out = np.eye(a.shape[0])
-    term = np.eye(a.shape[0])
+    out = np.broadcast_to(np.eye(a.shape[-1]), a.shape).copy()
+    term = out.copy()
     for k in range(1, terms + 1):
         term = term @ x / k
         out = out + term
@@ -57,12 +59,14 @@ def expm(a: Array, *, terms: int = 14) -> Array:
 
 
 def zoh(a: Array, b: Array, dt_s: float) -> tuple[Array, Array]:
-    """Exact zero-order hold (Phi, Gamma) through the augmented exponential."""
-    n, m = a.shape[0], b.shape[1]
-    aug = np.zeros((n + m, n + m))
-    aug[:n, :n], aug[:n, n:] = a * dt_s, b * dt_s
+    """Exact zero-order hold (Phi, Gamma) through the augmented exponential (``a``, ``b`` may be
+    stacks (..., n, n), (..., n, m))."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    n, m = a.shape[-1], b.shape[-1]
+    aug = np.zeros(a.shape[:-2] + (n + m, n + m))
+    aug[..., :n, :n], aug[..., :n, n:] = a * dt_s, b * dt_s
     e = expm(aug)
-    return e[:n, :n], e[:n, n:]
+    return e[..., :n, :n], e[..., :n, n:]
 
 
 def observer_matrices(omega_h_rad_s: float, zeta_h: float, k_sh: float, dt_s: float, pole: float):
@@ -77,36 +81,56 @@ def observer_matrices(omega_h_rad_s: float, zeta_h: float, k_sh: float, dt_s: fl
 
 def sampled_matrix(cm: CoupledModel, pose: Array, observer, dt_s: float) -> Array:
     """The closed-loop transition matrix on [x; x^] at ``pose``."""
-    a, bp, _, _, j, _ = cm.plant_matrices(pose)
+    a, bp, _, _, j, _, d = cm.pose_matrices(pose)
+    return sampled_matrices(cm, a[None], bp[None], j[None], None if d is None else d[None], observer, dt_s)[0]
+
+
+def sampled_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array | None, observer,
+                     dt_s: float) -> Array:
+    """:func:`sampled_matrix` for a stack of poses from their open loops (A_p, B_p, J and D(q) of
+    :meth:`CoupledModel.pose_matrices`, stacked: N x n x n, N x n x 6, N x 6 x 6, N x 6 x 6 or
+    None): N x (n + 18) x (n + 18)."""
     phi_p, gam_p = zoh(a, bp, dt_s)
     phi_o, gam_o, gain = observer
-    n = a.shape[0]
-    kmat = np.zeros((6, 18))
-    for i in range(6):
-        kmat[i, 3 * i:3 * i + 3] = (cm.k_df[i], cm.k_vf[i], cm.k_af[i])
+    n_poses, n = a.shape[0], a.shape[-1]
+    kmat = _gain_matrix(cm)
     big_phi = np.kron(np.eye(6), phi_o)
     big_gam = np.kron(np.eye(6), gam_o[:, None])
     big_l = np.kron(np.eye(6), gain[:, None])
     big_c = np.kron(np.eye(6), np.array([[1.0, 0.0, 0.0]]))
-    meas = np.zeros((6, n))
-    meas[:, 0:6] = j
+    meas = np.zeros((n_poses, 6, n))
+    meas[:, :, 0:6] = j
     # the valves get u = -K_u x^ (with decoupling: u = l'^/k_sh + D (v - l'^/k_sh)); the
     # observers are driven by v = -K x^ (their per-leg model is the nominal plant from v)
-    kmat_u = kmat if cm.decoupling is None else _decoupled_feedback(cm, pose, kmat)
-    top = np.hstack([phi_p, -gam_p @ kmat_u])
+    kmat_u = np.broadcast_to(kmat, (n_poses, 6, 18)) if d is None else _decoupled_feedback_at(cm, d, kmat)
     corr = np.eye(18) - big_l @ big_c
-    bottom = np.hstack([big_l @ meas @ phi_p,
-                        corr @ (big_phi - big_gam @ kmat) - big_l @ meas @ gam_p @ kmat_u])
-    return np.vstack([top, bottom])
+    l_meas = big_l @ meas                                   # N x 18 x n
+    out = np.empty((n_poses, n + 18, n + 18))
+    out[:, :n, :n] = phi_p
+    out[:, :n, n:] = -gam_p @ kmat_u
+    out[:, n:, :n] = l_meas @ phi_p
+    out[:, n:, n:] = corr @ (big_phi - big_gam @ kmat) - l_meas @ gam_p @ kmat_u
+    return out
+
+
+def _gain_matrix(cm: CoupledModel) -> Array:
+    """K (6 x 18): leg i's three-state gains on its observer's l, l', l''."""
+    kmat = np.zeros((6, 18))
+    for i in range(6):
+        kmat[i, 3 * i:3 * i + 3] = (cm.k_df[i], cm.k_vf[i], cm.k_af[i])
+    return kmat
 
 
 def _decoupled_feedback(cm: CoupledModel, pose: Array, kmat: Array) -> Array:
     """K_u with u = -K_u x^ = l'^/k_sh + D (-K x^ - l'^/k_sh) on the observers' states."""
-    dec = cm.decoupling
-    d = dec.matrix(pose)
+    return _decoupled_feedback_at(cm, cm.decoupling.matrix(pose), kmat)
+
+
+def _decoupled_feedback_at(cm: CoupledModel, d: Array, kmat: Array) -> Array:
+    """K_u for D = ``d`` (6 x 6, or a stack N x 6 x 6)."""
     sel_v = np.zeros((6, 18))
     sel_v[np.arange(6), 3 * np.arange(6) + 1] = 1.0
-    return d @ kmat - (np.eye(6) - d) @ sel_v * dec.inv_k_sh
+    return d @ kmat - (np.eye(6) - d) @ sel_v * cm.decoupling.inv_k_sh
 
 
 def command_noise_gain(cm: CoupledModel, pose: Array, observer, dt_s: float) -> float:
@@ -130,9 +154,7 @@ def command_noise_gain(cm: CoupledModel, pose: Array, observer, dt_s: float) -> 
 
 
 def _feedback(cm: CoupledModel, pose: Array) -> Array:
-    kmat = np.zeros((6, 18))
-    for i in range(6):
-        kmat[i, 3 * i:3 * i + 3] = (cm.k_df[i], cm.k_vf[i], cm.k_af[i])
+    kmat = _gain_matrix(cm)
     return kmat if cm.decoupling is None else _decoupled_feedback(cm, pose, kmat)
 
 

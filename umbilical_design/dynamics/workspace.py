@@ -5,6 +5,7 @@ reach, and the worst pose. Pure computation; ``reports.workspace_plots`` draws i
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -80,6 +81,7 @@ class WorkspaceResult:
     required_min_damping: float
     offsets: Array = field(repr=False)
     decoupling: str = "none"         # the leg law the loop ran (dynamics.decoupling)
+    decoupling_peak_entry: float = 1.0   # max |D_ij| over the grid (1: no decoupling, u = v)
 
     @property
     def worst_index(self) -> int:
@@ -153,19 +155,21 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
                                valve_dynamics=valve_dynamics)
     st = cm.stewart
     offs = plant.workspace.offsets() if offsets is None else np.atleast_2d(np.asarray(offsets, dtype=float))
-    mats, parts = [], []
-    for off in offs:
-        pose = st.home + off
-        a, m, j, legs = cm.state_matrix(pose)
-        mats.append(a)
-        parts.append((pose, m, j, legs))
-    poles_all = np.linalg.eigvals(np.array(mats))
+    # every pose's open loop once (A_p, B_p, the law, M, J, the legs, D), then the continuous and
+    # the sampled closed loops of all poses as stacks: one batched eigenproblem each
+    per_pose = [cm.pose_matrices(st.home + off) for off in offs]
+    parts = [(st.home + off, m, j, legs) for off, (_, _, _, m, j, legs, _) in zip(offs, per_pose)]
+    a_p = np.array([pm[0] for pm in per_pose])
+    b_p = np.array([pm[1] for pm in per_pose])
+    law = np.array([pm[2] for pm in per_pose])
+    d_all = None if cm.decoupling is None else np.array([pm[6] for pm in per_pose])
+    poles_all = np.linalg.eigvals(a_p + b_p @ law)
     samp = [None] * len(parts)
     if sampled is not None:
-        from .sampled import _result, sampled_matrix
+        from .sampled import _result, sampled_matrices
 
         obs, dt = sampled
-        zs = np.linalg.eigvals(np.array([sampled_matrix(cm, pose, obs, dt) for pose, *_ in parts]))
+        zs = np.linalg.eigvals(sampled_matrices(cm, a_p, b_p, np.array([p[2] for p in parts]), d_all, obs, dt))
         samp = [_result(z, dt) for z in zs]
     m_design = plant.cylinder.load_mass_kg
     records = []
@@ -193,7 +197,8 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
     return WorkspaceResult(plant=plant, gains=(cm.k_df, cm.k_vf, cm.k_af), cylinder_model=cm.legs.cylinder_model,
                            compensated=cm.legs.compensated, valve_dynamics=cm.valve_dynamics,
                            records=tuple(records), required_min_damping=plant.workspace.min_coupled_damping,
-                           offsets=offs, decoupling="none" if cm.decoupling is None else "leg-space-mass")
+                           offsets=offs, decoupling="none" if cm.decoupling is None else "leg-space-mass",
+                           decoupling_peak_entry=1.0 if d_all is None else float(np.max(np.abs(d_all))))
 
 
 def describe_offset(offset) -> str:
@@ -201,3 +206,33 @@ def describe_offset(offset) -> str:
     parts = [f"{n} {v * 1e3:+.0f} mm" for n, v in zip("xyz", offset[:3]) if abs(v) > 1e-12]
     parts += [f"{n} {math.degrees(v):+.1f} deg" for n, v in zip(("roll", "pitch", "yaw"), offset[3:]) if abs(v) > 1e-12]
     return ", ".join(parts) if parts else "home"
+
+
+def prove_workspace(plant: Plant, gains, *, compensated: bool, decoupling: str, omega_h_rad_s: float,
+                    zeta_h: float, k_sh: float) -> WorkspaceResult:
+    """The coupled proof of one per-leg design as the runtime runs it: single-rod legs, the
+    valve's dynamics, the flow compensation ``compensated``, the leg law ``decoupling`` ('none' or
+    'leg-space-mass', D(q) for the per-leg design omega_h / k_sh) and the 500 Hz loop with the leg
+    observer of the plant's [runtime], over ``plant.workspace``'s grid.
+
+    place-poles, design and check-gains ask for the same proof of the same design; it is a pure
+    function of its arguments (a frozen :class:`~umbilical_design.plant.Plant` and floats), so the
+    last few results are kept by value (equal arguments, the same result object: do not modify it).
+    """
+    k = tuple(tuple(np.broadcast_to(np.asarray(g, dtype=float), (6,)).tolist()) for g in gains)
+    return _prove_workspace(plant, k, bool(compensated), str(decoupling), float(omega_h_rad_s), float(zeta_h),
+                            float(k_sh))
+
+
+@functools.lru_cache(maxsize=8)
+def _prove_workspace(plant: Plant, gains: tuple, compensated: bool, decoupling: str, omega_h_rad_s: float,
+                     zeta_h: float, k_sh: float) -> WorkspaceResult:
+    from .decoupling import LegSpaceDecoupling
+    from .sampled import runtime_sampling
+
+    dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=omega_h_rad_s, k_sh=k_sh)
+           if decoupling == "leg-space-mass" else None)
+    model = CoupledModel(plant, tuple(np.array(g) for g in gains), cylinder_model="asymmetric",
+                         compensated=compensated, valve_dynamics=True, decoupling=dec)
+    return analyse_workspace(plant, (model.k_df, model.k_vf, model.k_af), model=model,
+                             sampled=runtime_sampling(omega_h_rad_s, zeta_h, k_sh, plant))

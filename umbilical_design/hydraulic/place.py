@@ -197,18 +197,12 @@ def run_place_poles(loaded: LoadedPlant, omega: OmegaRequest, *,
     design = place_three_state(servo, omega_nc_rad_s=w_nc, limits=limits)
     pid = ziegler_nichols_pid(servo)
     w_max, why = max_feasible_omega_nc(servo, limits)
-    from ..dynamics.coupled import CoupledModel
-    from ..dynamics.decoupling import LegSpaceDecoupling, peak_entry
-    from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import analyse_workspace
+    from ..dynamics.workspace import prove_workspace
 
     mode = plant.design.decoupling
-    dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=servo.omega_h_rad_s, k_sh=servo.k_sh)
-           if mode == "leg-space-mass" else None)
-    model = CoupledModel(plant, design.gains, compensated=servo.compensated, decoupling=dec)
-    coupled = analyse_workspace(plant, design.gains, model=model,
-                                sampled=runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, plant))
-    peak = 1.0 if dec is None else peak_entry(dec, [r.pose for r in coupled.records])
+    coupled = prove_workspace(plant, design.gains, compensated=servo.compensated, decoupling=mode,
+                              omega_h_rad_s=servo.omega_h_rad_s, zeta_h=servo.zeta_h, k_sh=servo.k_sh)
+    peak = coupled.decoupling_peak_entry
     return PlacePolesResult(loaded=loaded, design=design, pid=pid, limits=limits,
                             omega_nc_max_rad_s=w_max, omega_nc_limit=why, coupled=coupled, decoupling=mode,
                             decoupling_peak=peak)

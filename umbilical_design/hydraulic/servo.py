@@ -103,7 +103,7 @@ class ServoModel:
     --------
     >>> m = servo_model(__import__("umbilical_design.plant", fromlist=["x"]).default_plant())
     >>> round(m.omega_h_rad_s, 2), m.cylinder_model, m.compensated
-    (278.05, 'symmetric', True)
+    (124.35, 'symmetric', True)
     """
 
     omega_h_rad_s: float

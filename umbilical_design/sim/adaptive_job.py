@@ -90,9 +90,10 @@ SCENARIOS: dict[str, Scenario] = {
     # the port seats harder half way: k_e triples at 2.5 s
     "stiffness-step": Scenario(name="stiffness-step", stiffness_step_factor=3.0, stiffness_step_time_s=2.5),
     # after docking the rocket sways along the insertion axis: a triangle wave like §5's target
-    # motion, scaled down (+-5 mm at 2 mm/s, a 10 s period). With the rig's b_d = 2540 N s/m a
-    # port receding at v pulls b_d v off the contact force, so beyond f_r / b_d ~ 4 mm/s the
-    # connector separates whatever the estimator does (try --port-speed-m-s 0.05).
+    # motion, scaled down (+-5 mm at 2 mm/s, a 10 s period). A port receding at v pulls b_d v
+    # off the contact force, so beyond f_r / b_d the connector separates whatever the estimator
+    # does: 2.2 mm/s with the shipped rig's b_d = 4640 N s/m (this scenario is at the edge; try
+    # --port-speed-m-s 0.001), 3.9 mm/s with the 2540 N s/m of examples/undecoupled/.
     "moving-port": Scenario(name="moving-port", port_amplitude_m=0.005, port_speed_m_s=0.002, duration_s=20.0),
 }
 

@@ -173,7 +173,11 @@ class CoupledDockingPlant:
         k_leg = mdl.legs.stiffness(self.stewart.inverse(q), self.stewart.length_min_m) / mdl.a1**2
         u = np.asarray(valve_v, dtype=float)
         a1, b, leak, k_sv = mdl.a1, mdl.legs.viscous, mdl.legs.leakage, mdl.k_sv
-        flow = mdl.legs.valve.load_flow
+        vm = mdl.legs.valve
+        # eq. 20 for the six legs at once (ValveModel.load_flow, vectorised): q_L = C_d w k_sv y
+        # sign(d) sqrt(|d|), d = (p_s - sign(y) p_L) / rho
+        c_q, p_s, inv_rho = vm.discharge_coefficient * vm.area_gradient_m * k_sv, vm.supply_pressure_pa, \
+            1.0 / vm.density_kg_per_m3
         w2, zw2 = mdl.w_v**2, 2.0 * mdl.z_v * mdl.w_v
         k_port, x_port = self.port_stiffness_n_per_m, float(self.port_m[0])
         jt = j.T
@@ -188,7 +192,8 @@ class CoupledDockingPlant:
             out = np.empty(30)
             out[:6] = qd_
             out[6:12] = minv @ gen
-            ql = np.array([flow(k_sv * y[i], pl[i]) for i in range(6)])
+            drop = (p_s - np.where(y >= 0.0, pl, -pl)) * inv_rho
+            ql = c_q * y * np.sign(drop) * np.sqrt(np.abs(drop))
             out[12:18] = k_leg * (ql - a1 * ld - leak * pl)
             out[18:24] = yd
             out[24:30] = w2 * (u - y) - zw2 * yd

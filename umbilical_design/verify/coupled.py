@@ -10,6 +10,7 @@ pose and the pole. Imports numpy only.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,10 +33,13 @@ class CoupledCheck:
 def coupled_model(gf: Any):
     """The coupled loop the runtime runs for a gain file: single-rod legs, the valve's dynamics,
     ``[hydraulic]``'s compensation and its ``decoupling`` law."""
+    return _model(gf.plant, gf.hydraulic)
+
+
+def _model(plant: Any, h: Any):
     from ..dynamics.coupled import CoupledModel
     from ..dynamics.decoupling import LegSpaceDecoupling
 
-    h, plant = gf.hydraulic, gf.plant
     dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
            if h.decoupling == "leg-space-mass" else None)
     return CoupledModel(plant, (h.k_df, h.k_vf, h.k_af), cylinder_model="asymmetric", compensated=h.compensated,
@@ -43,17 +47,24 @@ def coupled_model(gf: Any):
 
 
 def coupled_checks(gf: Any) -> list[CoupledCheck]:
-    """The coupled-platform criteria of a gain file with a [hydraulic] section."""
-    from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import analyse_workspace
+    """The coupled-platform criteria of a gain file with a [hydraulic] section.
 
-    from ..dynamics.decoupling import peak_entry
-    from ..dynamics.sampled import command_noise_gain
+    They depend on the file's ``[plant]`` copy and ``[hydraulic]`` section only (both frozen,
+    compared by value), so the last few verdicts are kept: a second check of an equal design in
+    the same process -- design's own verification after place-poles, the runtime's activation
+    after check-gains, a test's variants of the other sections -- costs nothing. The workspace
+    proof itself is shared with place-poles (``dynamics.workspace.prove_workspace``)."""
+    return list(_coupled_checks(gf.plant, gf.hydraulic))
 
-    h, plant = gf.hydraulic, gf.plant
-    model = coupled_model(gf)
+
+@functools.lru_cache(maxsize=8)
+def _coupled_checks(plant: Any, h: Any) -> tuple[CoupledCheck, ...]:
+    from ..dynamics.sampled import command_noise_gain, runtime_sampling
+    from ..dynamics.workspace import prove_workspace
+
+    res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
+                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
     sampling = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
-    res = analyse_workspace(plant, (h.k_df, h.k_vf, h.k_af), model=model, sampled=sampling)
     home = res.records[0].pose
     out = []
     margins = [r.stroke_margin_m for r in res.records]
@@ -81,15 +92,14 @@ def coupled_checks(gf: Any) -> list[CoupledCheck]:
     # the command budget through D: at a reference step on one leg the legs are at rest and
     # u = D v, so the per-leg peak command (hydraulic.peak_command_v, re-derived above) reaches
     # the valves scaled by at most max |D_ij| over the grid
-    dec = model.decoupling
-    peak_d = 1.0 if dec is None else peak_entry(dec, [r.pose for r in res.records])
+    peak_d = res.decoupling_peak_entry
     peak_u = h.peak_command_v * peak_d
     out.append(CoupledCheck(
         "coupled.command_range", peak_u <= h.input_max_v, peak_u, h.input_max_v,
         f"a {h.reference_step_m * 1e3:g} mm step on one leg commands up to {peak_u:.4g} V on the platform "
         f"(per-leg peak {h.peak_command_v:.4g} V x largest decoupling entry {peak_d:.3g}), range +-{h.input_max_v:g} V"))
     if z >= 0:                     # the noise a stable loop passes on (an unstable one failed above)
-        noise = command_noise_gain(model, w.pose, *sampling)
+        noise = command_noise_gain(_model(plant, h), w.pose, *sampling)
         out.append(CoupledCheck(
             "coupled.command_noise", bool(np.isfinite(noise)), noise, float("inf"),
             f"at the worst pose, 1 um RMS of LVDT noise on every leg gives {noise * 1e3 * 1e-6:.3g} mV RMS on the "
@@ -100,4 +110,4 @@ def coupled_checks(gf: Any) -> list[CoupledCheck]:
         "coupled.gravity_load", ratio < limit, ratio, limit,
         f"gravity's load pressure |p_L|/p_s reaches {ratio:.3g} over the workspace; the valve and the guarded "
         f"compensation hold it below {limit:g}"))
-    return out
+    return tuple(out)

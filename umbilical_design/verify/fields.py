@@ -29,7 +29,8 @@ NOT_REVERIFIED = {
     "plant.fluid.density_kg_per_m3": "cancels out of k_sh (the rated flow fixes the orifice)",
     "plant.stewart": "no gain depends on the geometry; check-gains only proves it has a well-conditioned home pose",
     "impedance.suggested": "how b_d was chosen", "impedance.suggest_margin": "how b_d was chosen",
-    "plant.body": "the coupled platform: re-verified by check-gains --coupled (verify.coupled), not by default",
+    "plant.body": "the coupled platform: re-verified by check-gains' coupled proof (verify.coupled; on by default, "
+                  "--no-coupled leaves it out), not by the per-leg criteria",
     "plant.workspace": "as above",
     "plant.vision": "no gain depends on the camera geometry: the plant file's bounds hold it (lasers not collinear, "
                     "a range span), the runtime's vision chain screens every frame against it",

@@ -15,9 +15,9 @@ from .report import CheckReport, FileReport
 
 
 def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None = None,
-                coupled: bool = False) -> FileReport:
-    """Check one gain file's bytes; never raises for bad content. ``coupled``: also the
-    coupled-platform proof over the stored workspace (``verify.coupled``)."""
+                coupled: bool = True) -> FileReport:
+    """Check one gain file's bytes; never raises for bad content. ``coupled`` (default True):
+    also the coupled-platform proof over the stored workspace (``verify.coupled``)."""
     from ..gainfile import parse_gainfile_bytes
 
     try:
@@ -44,7 +44,7 @@ def _check_job(job: tuple[bytes, str, tuple[bytes, str] | None, bool]) -> FileRe
 
 
 def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 0,
-                coupled: bool = False) -> CheckReport:
+                coupled: bool = True) -> CheckReport:
     """Check every file; never raises for a bad file (it is reported as unreadable).
 
     ``plant_path``: the rig's plant file, the truth each file's provenance SHA-256 and
@@ -52,7 +52,8 @@ def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 
     checked against a source). ``jobs``: worker processes for many files (0: one per CPU, from
     4 files on; 1: none). Each file's verification is independent and the report keeps the
     order of ``paths``; where processes cannot be forked the files are checked one after another.
-    ``coupled``: also re-run each file's gains on the coupled platform over its workspace grid.
+    ``coupled`` (default True): also re-run each file's gains on the coupled platform over its
+    workspace grid; False: the per-leg criteria only.
 
     Raises
     ------

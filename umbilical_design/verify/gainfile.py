@@ -15,10 +15,12 @@ from .operating import verify_geometry, verify_limits_rates, verify_runtime
 
 
 def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None,
-                    coupled: bool = False) -> list[Check]:
+                    coupled: bool = True) -> list[Check]:
     """Every criterion of a parsed gain file. ``plant_file`` = (bytes, path) also checks the
     provenance SHA-256 and that the plant file still says what the file's copy says;
-    ``coupled`` also re-runs the gains on the coupled platform over the workspace."""
+    ``coupled`` (default True: the runtime runs only gains proven on the platform) re-runs the
+    gains on the coupled platform over the workspace (``verify.coupled``); False leaves out
+    that proof (per-leg criteria only)."""
     c = Checks()
     missing = gf.missing_sections
     c.add("sections.complete", not missing, missing, list(DESIGN_SECTIONS),
