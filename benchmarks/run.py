@@ -49,53 +49,23 @@ def time_command(argv: list[str], repeats: int, codes: tuple[int, ...] = (0,)) -
 
 def command_benchmarks(repeats: int, tmp: Path) -> list[dict]:
     cli = _cli()
-    example = HERE.parent / "examples" / "gains.toml"
-    many = []
-    for i in range(100):
-        p = tmp / f"gains_{i:03d}.toml"
-        p.write_bytes(example.read_bytes())
-        many.append(str(p))
     cases = [
         ("python -c pass (baseline)", [sys.executable, "-c", "pass"], None),
         ("umbilical-design --help", cli + ["--help"], 0.080),
         ("umbilical-design place-poles --json", cli + ["place-poles", "--json"], 0.500),
-        ("check-gains examples/gains.toml", cli + ["check-gains", str(example)], 0.250),
-        ("check-gains on 100 files", cli + ["check-gains", *many], 2.0),
-        # the coupled proof fails the shipped gains (exit 1): timed all the same
-        ("check-gains --coupled examples/gains.toml", cli + ["check-gains", "--coupled", str(example)], 1.0),
+        # check-gains' rows (per leg, with the coupled proof, 100 files): benchmarks/check_gains.py
         ("workspace --resolution 5 --json (217 + 75 poses)", cli + ["workspace", "--resolution", "5", "--json",
                                                                  "--quiet"], 3.0),
     ]
     rows = []
     base = None
     for name, argv, target in cases:
-        r = time_command(argv, repeats, codes=(0, 1) if ("--coupled" in argv or "workspace" in argv) else (0,))
+        r = time_command(argv, repeats, codes=(0, 1) if "workspace" in argv else (0,))
         if base is None:
             base = r["median_s"]
         r.update(name=name, ratio_to_baseline=r["median_s"] / base, target_s=target)
         rows.append(r)
     return rows
-
-
-def coupled_benchmarks(repeats: int) -> list[dict]:
-    """The coupled part of check-gains in process: the workspace grid (continuous 30-state loop
-    and the runtime's sampled 48-state loop with the observer) per pose, against the per-leg
-    checks of the same file (the baseline)."""
-    from umbilical_design.gainfile import load_gainfile
-    from umbilical_design.verify import verify_gainfile
-    from umbilical_design.verify.coupled import coupled_checks
-
-    gf = load_gainfile(HERE.parent / "examples" / "gains.toml")
-    n = len(gf.plant.workspace.offsets())
-    coupled_checks(gf)                       # imports, first call
-    verify_gainfile(gf)
-
-    t_c = 1.0 / _best_rate(lambda: coupled_checks(gf), 1, repeats)
-    t_b = 1.0 / _best_rate(lambda: verify_gainfile(gf), 1, repeats)
-    return [{"name": f"coupled checks, {n} poses", "wall_s": t_c, "per_pose_ms": t_c / n * 1e3,
-             "ratio_to_baseline": t_c / t_b, "grid_size": n},
-            {"name": "per-leg checks of the same file (baseline)", "wall_s": t_b, "per_pose_ms": None,
-             "ratio_to_baseline": 1.0, "grid_size": None}]
 
 
 def _best_rate(fn, count: int, repeats: int) -> float:
@@ -280,9 +250,9 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
         else:
             rows.append(row(f"Controller.tick, {'with' if fk else 'without'} forward kinematics", cost,
                             60.0 if fk else 20.0, None if fk else 100.0))
-    # the leg law decoupled through M_l(q) (examples/decoupled/proven.toml): the D products every
+    # the leg law decoupled through M_l(q) (the shipped examples/gains.toml): the D products every
     # tick, and D(q) recomputed every REFRESH_TICKS ticks when the pose has moved (the worst tick)
-    dgains = load_gainfile(HERE.parent / "examples" / "decoupled" / "proven.toml")
+    dgains = load_gainfile(HERE.parent / "examples" / "gains.toml")
     c = Controller(dgains, use_forward_kinematics=False)
     plant = DockingPlant(gains=dgains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
     m = Measurement()
@@ -476,10 +446,12 @@ def main() -> int:
     imp = impedance_benchmarks(3 if args.quick else 7)
     ada = adaptive_benchmarks(3 if args.quick else 9)
     run = runtime_benchmarks(20_000 if args.quick else 100_000)
-    cpl = coupled_benchmarks(3 if args.quick else 7)
+    from check_gains import check_gains_benchmarks, print_rows as print_check_gains   # benchmarks/check_gains.py
+    with tempfile.TemporaryDirectory() as tmp:
+        cpl = check_gains_benchmarks(_cli(), repeats, Path(tmp))
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
-                          "main_job": main_job, "coupled": cpl}, indent=2))
+                          "main_job": main_job, "check_gains": cpl}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -514,10 +486,7 @@ def main() -> int:
         print(f"{r['name']:48}{r['median_us']:12.1f}{r['p99_us']:10.1f}{r['max_us']:10.0f}"
               f"{r['fraction_of_2ms'] * 100:8.2f}%{r['ratio_to_baseline']:11.1f}{tgt:>19}{'  OVER' if over else ''}")
     print()
-    print(f"{'check-gains on the coupled platform (in process)':52}{'wall [ms]':>10}{'per pose [ms]':>15}{'x baseline':>12}")
-    for r in cpl:
-        per = f"{r['per_pose_ms']:.3f}" if r["per_pose_ms"] else "-"
-        print(f"{r['name']:52}{r['wall_s'] * 1e3:10.1f}{per:>15}{r['ratio_to_baseline']:12.2f}")
+    print_check_gains(cpl)
     return 0
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from umbilical_design.gainfile import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import DockingPlant
+from umbilical_design.sim.docking import CoupledDockingPlant
 
 from ..conftest import REPO
 
@@ -39,7 +39,7 @@ def _run(controller, plant, seconds, *, requests=None, latched_from=None, every=
 def test_closed_loop_docking_reproduces_the_design_force_convergence(gains):
     c = Controller(gains)
     home = c.stewart.home
-    plant = DockingPlant(gains=gains, port_m=home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
+    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
     log = _run(c, plant, 8.0, requests={10: "dock"})
     phases = [p for _, p, _, _ in log]
     assert Phase.APPROACH in phases and phases[-1] == Phase.DOCKING
@@ -47,7 +47,7 @@ def test_closed_loop_docking_reproduces_the_design_force_convergence(gains):
     f = np.array([x[2] for x in log])
     contact = t[np.argmax(f > 0)]
     # the design simulation (simulate-adaptive, 100 Hz, same gain file) settles to within 1 %
-    # of f_r = 10 N in about 2.2 s after the force loop engages; the runtime does the same
+    # of f_r = 10 N in about 2.9 s after the force loop engages; the runtime does the same
     settled = t[np.nonzero(np.abs(f - 10.0) > 0.1)[0][-1]]
     assert abs(f[-1] - 10.0) < 0.1
     assert settled - contact < 4.0
@@ -58,7 +58,8 @@ def test_closed_loop_docking_reproduces_the_design_force_convergence(gains):
 
 
 def test_runtime_force_convergence_matches_the_design_simulation(gains):
-    """The runtime on the six-leg plant against simulate-adaptive's single-axis loop (the same
+    """The runtime on the coupled platform (its legs decoupled through D(q), so each sees the
+    per-leg design model) against simulate-adaptive's single-axis loop (the same
     gain file: impedance, estimator, three-state servo; the same port stiffness), started
     where the runtime's force loop engages: same final force, same convergence."""
     from umbilical_design.impedance.adaptive import AdaptiveParams
@@ -66,7 +67,7 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
     from umbilical_design.sim.adaptive_job import Scenario, run_adaptive
 
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     t, f, t_dock = [], [], None
     for k in range(500 * 6):
@@ -98,16 +99,17 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
     assert run.metrics.settling_time_s is not None
     assert abs(f_rt[-1] - run.metrics.final_force_n) < 0.01
     assert abs(settle_rt - run.metrics.settling_time_s) < 0.3
-    # after the entry transient (the runtime meets the port moving, the simulation at rest)
-    # the two force histories agree to 0.05 N
-    late = t_rt >= 1.0
+    # after the entry transient (the runtime meets the port moving, the simulation at rest; on
+    # the coupled platform with the shipped b_d it is 0.5 N at 1 s and 0.01 N at 2 s after the
+    # force loop engages) the two force histories agree to 0.05 N
+    late = t_rt >= 2.0
     assert np.max(np.abs(f_rt[late] - f_design[late])) < 0.05
 
 
 def test_phases_latch_follow_undock_return(gains):
     c = Controller(gains)
     home = c.stewart.home
-    plant = DockingPlant(gains=gains, port_m=home[:3] + np.array([0.02, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.02, 0.0, 0.0]))
     _run(c, plant, 3.0, requests={5: "dock"}, latched_from=2.0)
     assert c.machine.phase == Phase.FOLLOWING
     _run(c, plant, 4.0, requests={10: "undock"})
@@ -130,7 +132,7 @@ def _steady(c, plant, ticks=50):
 def test_faults_reach_the_safe_stop_within_one_tick(gains, fault, expect):
     c = Controller(gains)
     home = c.stewart.home
-    plant = DockingPlant(gains=gains, port_m=home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.05, 0.0, 0.0]))
     _run(c, plant, 0.2, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH
     m = Measurement()
@@ -213,7 +215,12 @@ def test_incomplete_gain_file_is_refused(tmp_path, gains):
 
 
 def test_tick_memory_does_not_grow(gains):
+    """The controller's own allocations over 9000 ticks of a docking stream. The stream comes
+    from the independent-leg DockingPlant: what is measured is the tick's memory, not the
+    closed loop, and under tracemalloc the coupled plant's RK4 costs 90 s against 20 s."""
     import tracemalloc
+
+    from umbilical_design.sim.docking import DockingPlant
 
     c = Controller(gains)
     plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
@@ -240,7 +247,7 @@ def test_approach_stops_forward_motion_smoothly_when_the_port_drifts_sideways(ga
     sideways mid-approach, x decelerates once to a stop, without reversing or stepping."""
     c = Controller(gains)
     home = c.stewart.home
-    plant = DockingPlant(gains=gains, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.4, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH and c.vel[0] > 0.01
     plant.port_m[1] += 0.05                          # 50 mm sideways: far above 10 mm
@@ -263,7 +270,7 @@ def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     g = _with_runtime(gains, safe_stop="retract", retract_distance_m=0.05)
     c = Controller(g)
     home = c.stewart.home
-    plant = DockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.4, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH and c.vel[0] > 0.01
     x_fault = c.ref[0]
@@ -278,7 +285,7 @@ def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     assert abs(plant.pose[0] - (x_fault - 0.05)) < 1e-3         # the rig followed
     # latched: the same stop holds instead
     c2 = Controller(g)
-    plant2 = DockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant2 = CoupledDockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c2, plant2, 0.4, requests={1: "dock"})
     log = _run(c2, plant2, 1.0, requests={0: "stop"}, latched_from=0.0)
     x = np.array([r[0] for *_, r in log])
@@ -290,7 +297,7 @@ def test_settings_come_from_the_gain_file(gains):
     30 ms and stale at 15 ms."""
     for timeout, stale in ((0.03, False), (0.015, True)):
         c = Controller(_with_runtime(gains, force_timeout_s=timeout))
-        plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+        plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
         _run(c, plant, 0.1)
         m = Measurement()
         plant.measure(m)
@@ -307,7 +314,7 @@ def test_settings_come_from_the_gain_file(gains):
 def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
     c = Controller(gains)
     assert c.comp is not None
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
     m = Measurement()
     plant.measure(m)
@@ -316,7 +323,7 @@ def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
     cmd = c.tick(m)
     h, ps = gains.hydraulic, gains.plant.supply.supply_pressure_pa
     for i in range(6):
-        u = c.legs.u[i]
+        u = c.legs.drive[i]          # the leg law's valve command (decoupled through D(q): not v)
         # eq. 23 with the guard and deadband the gain file's [hydraulic] stores, saturated (eq. 22)
         if np.isnan(p[i]) or abs(u) < h.compensation_deadband_v:
             expect = u
@@ -324,13 +331,13 @@ def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
             gain = np.sqrt(ps / max(ps - np.sign(u) * p[i], h.compensation_guard_fraction * ps))
             expect = float(np.clip(gain * u, -h.input_max_v, h.input_max_v))
         assert cmd.valve_v[i] == pytest.approx(expect, rel=1e-12, abs=1e-15)
-    assert any(abs(cmd.valve_v[i] - c.legs.u[i]) > 1e-6 * max(abs(c.legs.u[i]), 1e-9) for i in (0, 1, 4)
-               if abs(c.legs.u[i]) > c.comp.deadband_v)
+    assert any(abs(cmd.valve_v[i] - c.legs.drive[i]) > 1e-6 * max(abs(c.legs.drive[i]), 1e-9) for i in (0, 1, 4)
+               if abs(c.legs.drive[i]) > c.comp.deadband_v)
 
 
 def test_forward_kinematics_failing_ticks_running_is_a_fault(gains):
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH and c.pose_estimator.failures == 0
     c.pose_estimator.tracker.max_iter = 0                      # no Newton step: the moving legs never match
@@ -344,15 +351,20 @@ def test_forward_kinematics_failing_ticks_running_is_a_fault(gains):
 
 
 def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
-    """5 um RMS of LVDT noise on every leg, docked at 10 N: each leg's valve-command noise is
-    what check-gains reports for the sampled loop (hydraulic.observer), to 15 %."""
+    """5 um RMS of LVDT noise on every leg, docked at 10 N on the coupled platform: the largest
+    valve-command noise is what check-gains' coupled.command_noise computes for the coupled
+    sampled loop with the observers and the leg law D(q) at that pose (dynamics.sampled), to
+    15 %; the per-leg analysis (hydraulic.observer, runtime.sampled_loop) is below it by D's
+    amplification."""
+    from umbilical_design.dynamics.sampled import command_noise_gain, runtime_sampling
     from umbilical_design.hydraulic.observer import sampled_loop
+    from umbilical_design.verify.coupled import coupled_model
 
     h = gains.hydraulic
-    predicted = 5e-6 * sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af,
-                                    1.0 / gains.rates.servo_hz, gains.runtime.observer_pole).command_noise_gain
+    per_leg = 5e-6 * sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af,
+                                  1.0 / gains.rates.servo_hz, gains.runtime.observer_pole).command_noise_gain
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     rng = np.random.default_rng(2)
     u = []
@@ -365,13 +377,16 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
         u.append(cmd.valve_v.copy())
     assert c.machine.phase == Phase.DOCKING
     std = np.array(u)[-1500:].std(axis=0)
-    np.testing.assert_allclose(std, predicted, rtol=0.15)
+    predicted = 5e-6 * command_noise_gain(coupled_model(gains), plant.pose,
+                                          *runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gains.plant))
+    assert np.max(std) == pytest.approx(predicted, rel=0.15)
+    assert np.max(std) > 1.5 * per_leg                # D amplifies what the per-leg analysis predicts
     assert abs(plant.contact_force() - 10.0) < 0.2
 
 
 def _plant_at(gains, c, offset, port=(0.08, 0.0, 0.0)):
     """A docking plant whose platform starts at home + offset, at rest."""
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
     plant.pose = c.stewart.home + np.array(offset)
     plant.legs[0] = c.stewart.inverse(plant.pose)
     return plant
@@ -411,7 +426,7 @@ def test_no_command_before_a_valid_measurement(gains):
         cmd = c.tick(m)
         assert np.all(cmd.valve_v == 0.0) and "leg lengths" in cmd.fault and not c.started
     assert c.machine.phase == Phase.PREPARATION          # nothing moved: nothing to stop
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     plant.measure(m)
     assert c.tick(m).fault == "" and c.started
 
@@ -419,7 +434,7 @@ def test_no_command_before_a_valid_measurement(gains):
 def test_an_lvdt_glitch_is_ignored_and_a_persistent_one_stops(gains):
     def approach():
         c = Controller(gains)
-        plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+        plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
         _run(c, plant, 0.3, requests={1: "dock"})
         return c, plant
 
@@ -436,7 +451,10 @@ def test_an_lvdt_glitch_is_ignored_and_a_persistent_one_stops(gains):
         p_clean.step(u_clean)
         p_glitchy.step(u_glitchy)
         assert glitchy.machine.phase == Phase.APPROACH
-        np.testing.assert_allclose(u_glitchy, u_clean, atol=1e-6)   # the prediction stood in
+        # the prediction stood in: the observer's one-tick prediction on the per-leg model is not
+        # the platform's exact motion, so the valves differ a little from the clean run -- by
+        # well under 1 % of what the 15 mm spike itself would have commanded (k_df x 15 mm)
+        assert np.max(np.abs(u_glitchy - u_clean)) < 2e-3 * gains.hydraulic.k_df * 0.015
     for k in range(3):
         p_glitchy.measure(mg)
         mg.leg_lengths_m[1] += 0.015
@@ -460,7 +478,7 @@ def _reset(c, plant):
 
 def test_reset_starts_again_from_where_the_rig_is(gains):
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
     _run(c, plant, 0.5, requests={0: "stop"})
     assert c.machine.phase == Phase.SAFE_STOP
@@ -479,7 +497,7 @@ def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
     25 Hz offset to the 500 Hz pose instead moves the target with the connector (it overshot a
     30 mm lateral approach by 3.9 mm and ended 0.24 mm off)."""
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.10, 0.03, -0.02]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.10, 0.03, -0.02]))
     m = Measurement()
     y = []
     for k in range(1500):
@@ -495,7 +513,7 @@ def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
 
 def test_a_fault_while_restarting_after_a_reset_stops_again(gains):
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.2, requests={0: "stop"})
     m = _reset(c, plant)
     m.force_n[0] = np.nan
@@ -507,7 +525,7 @@ def test_docking_with_pressure_sensors_fitted(gains):
     """With chamber pressures measured the flow compensation acts on every leg, and the
     docking converges as without."""
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]), pressure_sensors=True)
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]), pressure_sensors=True)
     m = Measurement()
     plant.measure(m)
     assert np.all(np.isfinite(m.load_pressures_pa))
@@ -519,7 +537,7 @@ def test_port_off_axis_while_docking_is_a_fault(gains):
     """§4.6: a relative position too large to dock. The port drifting 5 mm sideways (at
     20 mm/s) is followed compliantly; drifting on past the approach's 10 mm stops."""
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     _run(c, plant, 2.0, requests={10: "dock"})
     assert c.machine.phase == Phase.DOCKING
     m = Measurement()

@@ -15,7 +15,7 @@ import pytest
 
 from umbilical_design.gainfile import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import DockingPlant
+from umbilical_design.sim.docking import CoupledDockingPlant
 
 from ..conftest import REPO
 
@@ -39,7 +39,7 @@ def snapshots():
     """(controller, measurement state) copies in each phase of a closed-loop docking."""
     gains = load_gainfile(REPO / "examples" / "gains.toml")
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.004, -0.003]), force_noise_n=0.05)
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.004, -0.003]), force_noise_n=0.05)
     m = Measurement()
     snaps = []
     latch_at = None

@@ -12,7 +12,7 @@ import pytest
 
 from umbilical_design.gainfile import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import DockingPlant
+from umbilical_design.sim.docking import CoupledDockingPlant
 from umbilical_design.vision.synthetic import frame_for_port
 
 from ..conftest import REPO
@@ -51,7 +51,7 @@ class RawVisionRig:
 
 def _run(gains, ticks, raw: bool, corrupt=None, start=0):
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
     rig = RawVisionRig(plant, gains.plant.vision) if raw else plant
     m = Measurement()
     log = []
@@ -128,7 +128,7 @@ def test_a_jump_in_raw_vision_is_a_port_speed_fault(gains):
 
 def test_raw_vision_garbage_never_raises_nor_moves_the_valves_off_range(gains):
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
     rig = RawVisionRig(plant, gains.plant.vision)
     m = Measurement()
     rng = np.random.default_rng(7)

@@ -13,7 +13,7 @@ import tomli_w
 from umbilical_design.errors import GainFileError
 from umbilical_design.gainfile import gainfile_from_dict, load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import DockingPlant
+from umbilical_design.sim.docking import CoupledDockingPlant
 
 from ..conftest import REPO
 
@@ -53,7 +53,7 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
     limit-cycles in and out of saturation (reported: 91 % of ticks saturated, legs at 4x v_max,
     no fault), and the watchdog's saturated fraction stops it."""
     bad = Controller.from_gain_file(_negated_kv(tmp_path), unverified_for_tests=True)
-    plant = DockingPlant(gains=bad.gains, port_m=bad.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=bad.gains, port_m=bad.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     m = Measurement()
     stop_tick = None
     for k in range(1000):
@@ -71,7 +71,7 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
 
 def _approach(gains, seconds=0.6, port=(0.08, 0.0, 0.0)):
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
     m = Measurement()
     for k in range(int(seconds * 500)):
         plant.measure(m)
@@ -112,7 +112,7 @@ def test_a_sensor_stamp_from_the_future_is_a_fault(gains, which):
 
 def _following(gains):
     c = Controller(gains)
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     latched_from = None
     for k in range(500 * 6):

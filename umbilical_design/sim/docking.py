@@ -1,7 +1,10 @@
 """Docking plants for the runtime controller. ``CoupledDockingPlant``: the platform of eq. 14 on
-six nonlinear valve-cylinder legs (``dynamics``). ``DockingPlant`` (the runtime tests'
-reference until the design holds on the coupled platform): six independent valve-cylinder legs (the linear model
-of eqs. 29-32, exact ZOH of the valve command at the servo rate), the Stewart kinematics, a
+six nonlinear valve-cylinder legs (``dynamics``) -- the plant every closed-loop verdict of the
+runtime is drawn on. ``DockingPlant``: a cheap stand-in (about 30x cheaper a tick) that only
+feeds the controller a realistic measurement stream where the tick itself is measured (the
+runtime tick benchmark, the tick-memory test): six independent valve-cylinder legs (the linear model
+of eqs. 29-32, exact ZOH of the valve command at the servo rate) -- not the platform the leg
+law's D(q) is computed for, so no closed-loop figure comes from it -- the Stewart kinematics, a
 port that the connector pushes along x (a spring, eq. 55), a 100 Hz force sensor and 25 Hz
 vision. It drives :class:`~umbilical_design.runtime.Controller` in closed loop.
 """
