@@ -9,8 +9,6 @@ reference, measured in the same run), and kept by value (a second check of an eq
 
 from __future__ import annotations
 
-import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -19,19 +17,9 @@ HERE = Path(__file__).resolve().parent
 EXAMPLES = HERE.parent / "examples"
 
 
-def _time(argv: list[str], repeats: int, codes: tuple[int, ...]) -> dict:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        rc = subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
-        times.append(time.perf_counter() - t0)
-        if rc not in codes:
-            raise subprocess.CalledProcessError(rc, argv)
-    return {"median_s": statistics.median(times), "best_s": min(times), "runs": repeats}
-
-
-def command_rows(cli: list[str], repeats: int, tmp: Path) -> list[dict]:
-    """Wall clock of fresh processes, as ratios to ``python -c pass`` in the same run."""
+def command_rows(cli: list[str], repeats: int, tmp: Path, timer) -> list[dict]:
+    """Wall clock of fresh processes (``timer``: run.time_command), as ratios to ``python -c
+    pass`` in the same run."""
     shipped, counter = EXAMPLES / "gains.toml", EXAMPLES / "undecoupled" / "per_leg_only.toml"
     many = []
     for i in range(100):
@@ -47,7 +35,7 @@ def command_rows(cli: list[str], repeats: int, tmp: Path) -> list[dict]:
     ]
     rows, base = [], None
     for name, argv, codes, target in cases:
-        r = _time(argv, repeats, codes)
+        r = timer(argv, repeats, codes)
         base = base or r["median_s"]
         r.update(name=name, ratio_to_baseline=r["median_s"] / base, target_s=target)
         rows.append(r)
@@ -55,12 +43,10 @@ def command_rows(cli: list[str], repeats: int, tmp: Path) -> list[dict]:
 
 
 def _best(fn, repeats: int) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+    """Best wall time of fn() over ``repeats`` [s] (run.py's measure)."""
+    from run import _best_rate
+
+    return 1.0 / _best_rate(fn, 1, repeats)
 
 
 def _per_pose_reference(gf) -> float:
@@ -116,8 +102,9 @@ def inprocess_rows(repeats: int) -> list[dict]:
              "ratio_to_baseline": t / t_base} for name, t, k in rows]
 
 
-def check_gains_benchmarks(cli: list[str], repeats: int, tmp: Path) -> dict[str, list[dict]]:
-    return {"commands": command_rows(cli, repeats, tmp), "in_process": inprocess_rows(max(3, repeats // 2))}
+def check_gains_benchmarks(cli: list[str], repeats: int, tmp: Path, timer) -> dict[str, list[dict]]:
+    """The rows of both tables (``timer``: how run.py times a command)."""
+    return {"commands": command_rows(cli, repeats, tmp, timer), "in_process": inprocess_rows(max(3, repeats // 2))}
 
 
 def print_rows(doc: dict[str, list[dict]]) -> None:
@@ -138,10 +125,10 @@ if __name__ == "__main__":
     import tempfile
 
     sys.path.insert(0, str(HERE))
-    from run import _cli
+    from run import _cli, time_command
 
     with tempfile.TemporaryDirectory() as d:
-        out = check_gains_benchmarks(_cli(), 3 if "--quick" in sys.argv else 7, Path(d))
+        out = check_gains_benchmarks(_cli(), 3 if "--quick" in sys.argv else 7, Path(d), time_command)
     if "--json" in sys.argv:
         print(json.dumps(out, indent=2))
     else:

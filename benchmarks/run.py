@@ -448,7 +448,7 @@ def main() -> int:
     run = runtime_benchmarks(20_000 if args.quick else 100_000)
     from check_gains import check_gains_benchmarks, print_rows as print_check_gains   # benchmarks/check_gains.py
     with tempfile.TemporaryDirectory() as tmp:
-        cpl = check_gains_benchmarks(_cli(), repeats, Path(tmp))
+        cpl = check_gains_benchmarks(_cli(), repeats, Path(tmp), time_command)
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
                           "main_job": main_job, "check_gains": cpl}, indent=2))
