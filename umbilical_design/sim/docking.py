@@ -1,7 +1,10 @@
 """Docking plants for the runtime controller. ``CoupledDockingPlant``: the platform of eq. 14 on
-six nonlinear valve-cylinder legs (``dynamics``). ``DockingPlant`` (the runtime tests'
-reference until the design holds on the coupled platform): six independent valve-cylinder legs (the linear model
-of eqs. 29-32, exact ZOH of the valve command at the servo rate), the Stewart kinematics, a
+six nonlinear valve-cylinder legs (``dynamics``) -- the plant every closed-loop verdict of the
+runtime is drawn on. ``DockingPlant``: a cheap stand-in (about 30x cheaper a tick) that only
+feeds the controller a realistic measurement stream where the tick itself is measured (the
+runtime tick benchmark, the tick-memory test): six independent valve-cylinder legs (the linear model
+of eqs. 29-32, exact ZOH of the valve command at the servo rate) -- not the platform the leg
+law's D(q) is computed for, so no closed-loop figure comes from it -- the Stewart kinematics, a
 port that the connector pushes along x (a spring, eq. 55), a 100 Hz force sensor and 25 Hz
 vision. It drives :class:`~umbilical_design.runtime.Controller` in closed loop.
 """
@@ -190,7 +193,11 @@ class CoupledDockingPlant:
         k_leg = mdl.legs.stiffness(self.stewart.inverse(q), self.stewart.length_min_m) / mdl.a1**2
         u = np.asarray(valve_v, dtype=float)
         a1, b, leak, k_sv = mdl.a1, mdl.legs.viscous, mdl.legs.leakage, mdl.k_sv
-        flow = mdl.legs.valve.load_flow
+        vm = mdl.legs.valve
+        # eq. 20 for the six legs at once (ValveModel.load_flow, vectorised): q_L = C_d w k_sv y
+        # sign(d) sqrt(|d|), d = (p_s - sign(y) p_L) / rho
+        c_q, p_s, inv_rho = vm.discharge_coefficient * vm.area_gradient_m * k_sv, vm.supply_pressure_pa, \
+            1.0 / vm.density_kg_per_m3
         w2, zw2 = mdl.w_v**2, 2.0 * mdl.z_v * mdl.w_v
         k_port, x_port = self.port_stiffness_n_per_m, float(self.port_m[0])
         jt = j.T
@@ -205,7 +212,8 @@ class CoupledDockingPlant:
             out = np.empty(30)
             out[:6] = qd_
             out[6:12] = minv @ gen
-            ql = np.array([flow(k_sv * y[i], pl[i]) for i in range(6)])
+            drop = (p_s - np.where(y >= 0.0, pl, -pl)) * inv_rho
+            ql = c_q * y * np.sign(drop) * np.sqrt(np.abs(drop))
             out[12:18] = k_leg * (ql - a1 * ld - leak * pl)
             out[18:24] = yd
             out[24:30] = w2 * (u - y) - zw2 * yd
