@@ -16,6 +16,7 @@ from .design import design
 from .flow_compensation import flow_compensation
 from .impedance_check import impedance_check
 from .place_poles import place_poles
+from .robustness import robustness
 from .simulate_adaptive import simulate_adaptive
 from .workspace import workspace
 
@@ -34,5 +35,6 @@ def main() -> None:
 
 for _command in (place_poles, flow_compensation, impedance_check, simulate_adaptive, design, check_gains, workspace):
     main.add_command(_command)
+main.add_command(robustness)
 
 __all__ = ["main"]

@@ -1,0 +1,124 @@
+"""The sweep's result: every sample's record (in index order) and what a reviewer reads from
+them -- per criterion the failure probability with its 95 % interval, the drivers, the
+throughput."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .evaluate import SampleRecord
+from .runners import RunInfo
+from .stats import CriterionStats, Driver, criterion_stats, drivers
+
+ANY = "any"
+"""The pseudo-criterion failed by a sample that fails any criterion."""
+TOP_DRIVERS = 3
+
+
+@dataclass(frozen=True)
+class RobustnessResult:
+    """A finished (or partly finished) sweep."""
+
+    names: tuple[str, ...]              # dispersed parameters
+    columns: tuple[str, ...]            # result columns (criteria.columns)
+    criteria: tuple[str, ...]
+    records: tuple[SampleRecord, ...]   # index order
+    run: RunInfo
+    interval_method: str
+    identity: dict[str, Any]
+    max_failure_probability: float | None = None
+    not_available: tuple[str, ...] = ()
+
+    @cached_property
+    def values(self) -> npt.NDArray[np.float64]:
+        """Parameter values, samples x parameters."""
+        return np.array([r.values for r in self.records]).reshape(len(self.records), len(self.names))
+
+    @cached_property
+    def table(self) -> npt.NDArray[np.float64]:
+        """Result columns, samples x columns."""
+        return np.array([r.results for r in self.records]).reshape(len(self.records), len(self.columns))
+
+    def column(self, name: str) -> npt.NDArray[np.float64]:
+        return self.table[:, self.columns.index(name)]
+
+    def failed(self, criterion: str) -> npt.NDArray[np.bool_]:
+        if criterion == ANY:
+            if not self.criteria:
+                return np.zeros(len(self.records), dtype=bool)
+            return np.any([self.failed(c) for c in self.criteria], axis=0)
+        return self.column(f"{criterion}.ok") < 0.5
+
+    def margin(self, criterion: str) -> npt.NDArray[np.float64]:
+        return self.column(f"{criterion}.margin")
+
+    @cached_property
+    def stats(self) -> tuple[CriterionStats, ...]:
+        return tuple(criterion_stats(c, self.failed(c), self.interval_method) for c in (*self.criteria, ANY))
+
+    @cached_property
+    def drivers(self) -> dict[str, list[Driver]]:
+        """Per criterion with failures (and ``any``), every parameter ranked."""
+        out = {}
+        for s in self.stats:
+            if s.failures and s.failures < s.samples:
+                margin = None if s.name == ANY else self.margin(s.name)
+                out[s.name] = drivers(list(self.names), self.values, s.name, self.failed(s.name), margin)
+        return out
+
+    @property
+    def exceeded(self) -> list[CriterionStats]:
+        """Criteria whose failure probability exceeds ``max_failure_probability`` (the point
+        estimate; the interval is reported beside it)."""
+        if self.max_failure_probability is None:
+            return []
+        return [s for s in self.stats if s.name != ANY and s.samples and s.probability > self.max_failure_probability]
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "samples": len(self.records),
+            "criteria": [s.to_json() for s in self.stats],
+            "drivers": [d.to_json() for ds in self.drivers.values() for d in ds[:TOP_DRIVERS] if d.score > 0],
+            "throughput_samples_per_s": self.run.samples_per_s,
+            "run": {"engine": self.run.engine, "workers": self.run.workers, "batch_size": self.run.batch_size,
+                    "evaluated_this_run": self.run.evaluated, "wall_s": self.run.wall_s},
+            "max_failure_probability": self.max_failure_probability,
+            "exceeded": [s.name for s in self.exceeded],
+            "not_available": list(self.not_available),
+            "sweep": self.identity,
+        }
+
+    def summary(self) -> str:
+        from .._table import format_table
+
+        lines = [f"samples      {len(self.records)} ({self.run.evaluated} evaluated this run on {self.run.engine}, "
+                 f"{self.run.workers} worker(s), {self.run.samples_per_s:.3g} samples/s)"]
+        rows = []
+        for s in self.stats:
+            lo, hi = s.interval
+            rows.append([s.name, str(s.samples), str(s.failures), f"{s.probability:.4g}" if s.samples else "-",
+                         f"[{lo:.3g}, {hi:.3g}]"])
+        lines += format_table(["criterion", "samples", "failures", "P(fail)", f"95 % ({self.interval_method})"], rows)
+        for name, ds in self.drivers.items():
+            top = [d for d in ds[:TOP_DRIVERS] if d.score > 0]
+            if top:
+                lines.append(f"drivers of {name}: " + "; ".join(
+                    f"{d.parameter} (failure rate {min(k / n for *_, n, k in d.bins):.3g}-"
+                    f"{max(k / n for *_, n, k in d.bins):.3g} across its bins)" for d in top))
+        if self.not_available:
+            lines.append("not available: " + "; ".join(self.not_available))
+        for s in self.exceeded:
+            lines.append(f"FAIL  {s.name}: failure probability {s.probability:.4g} (95 % interval "
+                         f"[{s.interval[0]:.3g}, {s.interval[1]:.3g}]) exceeds --max-failure-probability "
+                         f"{self.max_failure_probability:g}")
+        return "\n".join(lines)
+
+
+
+__all__ = ["ANY", "RobustnessResult"]
