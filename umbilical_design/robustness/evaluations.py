@@ -16,7 +16,8 @@ implementation), with the STORED gains and the runtime's stored models on the sa
 - ``adaptive`` (``sim.single_axis``, as check-gains re-runs the proof): the stored estimator,
   impedance, initial estimates, period and duration; the truth's port stiffness and position,
   the sway (a triangle wave along x), the sensor noise scaled, drawn from the sample's seed.
-  ``adaptive.physics``: finite, in contact once made, below the contact force limit;
+  ``adaptive.physics``: finite, in contact (made, and kept once made), below the contact
+  force limit;
   ``adaptive.force_error``: |f(end) - f_r| within ``criteria.force_error_max_fraction`` f_r;
   ``adaptive.settling``: inside that band from ``criteria.settling_time_max_s`` on.
 """
@@ -140,6 +141,8 @@ def _adaptive(ctx, truth) -> dict[str, Outcome]:
     contact = np.nonzero(f > 0)[0]
     least = float(np.min(f[contact[0]:])) if len(contact) and np.all(np.isfinite(f)) else -math.inf
     peak = float(np.max(f)) if np.all(np.isfinite(f)) else math.inf
+    if not len(contact):
+        failures.append("the connector never touched the port")
     return {"adaptive.physics": Outcome(ok=not failures, margin=min(least, limit - peak),
                                         metrics={"peak_force_n": peak}),
             "adaptive.force_error": Outcome.judge(band - err, {"final_force_error_n": err}),

@@ -69,8 +69,17 @@ class RobustnessResult:
         for s in self.stats:
             if s.failures and s.failures < s.samples:
                 margin = None if s.name == ANY else self.margin(s.name)
-                out[s.name] = drivers(list(self.names), self.values, s.name, self.failed(s.name), margin)
+                ranked = drivers(list(self.names), self.values, s.name, self.failed(s.name), margin)
+                out[s.name] = [d for d in ranked if d.parameter not in self.unused]
         return out
+
+    @cached_property
+    def unused(self) -> tuple[str, ...]:
+        """Dispersed parameters none of the sweep's evaluations reads (they drive nothing)."""
+        from .parameters import BY_NAME
+
+        evs = set(self.identity.get("evaluations", ()))
+        return tuple(n for n in self.names if n in BY_NAME and not evs & set(BY_NAME[n].used_by))
 
     @property
     def exceeded(self) -> list[CriterionStats]:
@@ -85,9 +94,11 @@ class RobustnessResult:
             "samples": len(self.records),
             "criteria": [s.to_json() for s in self.stats],
             "drivers": [d.to_json() for ds in self.drivers.values() for d in ds[:TOP_DRIVERS] if d.score > 0],
+            "unused_parameters": list(self.unused),
             "throughput_samples_per_s": self.run.samples_per_s,
             "run": {"engine": self.run.engine, "workers": self.run.workers, "batch_size": self.run.batch_size,
-                    "evaluated_this_run": self.run.evaluated, "wall_s": self.run.wall_s},
+                    "evaluated_this_run": self.run.evaluated, "wall_s": self.run.wall_s,
+                    "startup_s": self.run.startup_s},
             "max_failure_probability": self.max_failure_probability,
             "exceeded": [s.name for s in self.exceeded],
             "not_available": list(self.not_available),
@@ -106,11 +117,13 @@ class RobustnessResult:
                          f"[{lo:.3g}, {hi:.3g}]"])
         lines += format_table(["criterion", "samples", "failures", "P(fail)", f"95 % ({self.interval_method})"], rows)
         for name, ds in self.drivers.items():
-            top = [d for d in ds[:TOP_DRIVERS] if d.score > 0]
+            top = [d for d in ds[:TOP_DRIVERS] if d.significant]
             if top:
                 lines.append(f"drivers of {name}: " + "; ".join(
                     f"{d.parameter} (failure rate {min(k / n for *_, n, k in d.bins):.3g}-"
                     f"{max(k / n for *_, n, k in d.bins):.3g} across its bins)" for d in top))
+        if self.unused:
+            lines.append("dispersed but read by no evaluation run: " + ", ".join(self.unused))
         if self.not_available:
             lines.append("not available: " + "; ".join(self.not_available))
         for s in self.exceeded:

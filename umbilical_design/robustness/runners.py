@@ -31,18 +31,21 @@ OnBatch = Callable[[list[SampleRecord]], None]
 
 @dataclass(frozen=True)
 class RunInfo:
-    """How a run went: the engine, its workers, the batch size, the samples it evaluated and
-    its wall time [s]."""
+    """How a run went: the engine, its workers, the batch size, the samples it evaluated, its
+    wall time and the part of it spent starting or joining the cluster [s]."""
 
     engine: str
     workers: int
     batch_size: int
     evaluated: int
     wall_s: float
+    startup_s: float = 0.0
 
     @property
     def samples_per_s(self) -> float:
-        return self.evaluated / self.wall_s if self.wall_s > 0 else math.nan
+        """Samples per second once the workers were up (the cluster's start-up left out)."""
+        busy = self.wall_s - self.startup_s
+        return self.evaluated / busy if busy > 0 else math.nan
 
 
 def batches(indices: Sequence[int], size: int) -> list[list[int]]:
@@ -62,9 +65,13 @@ def batch_size_for(seconds_per_sample: float, pending: int, workers: int) -> int
 
 
 def _pilot(ctx: SweepContext, pending: list[int], on_batch: OnBatch) -> tuple[list[int], float]:
-    t0 = time.perf_counter()
+    """Evaluate the first two pending samples here; the second one's time is the cost of a
+    sample (the first pays for the imports)."""
     on_batch(evaluate_batch(ctx, pending[:1]))
-    return pending[1:], time.perf_counter() - t0
+    t0 = time.perf_counter()
+    if len(pending) > 1:
+        on_batch(evaluate_batch(ctx, pending[1:2]))
+    return pending[2:], time.perf_counter() - t0
 
 
 def run_serial(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, batch_size: int | None = None) -> RunInfo:
@@ -114,8 +121,9 @@ def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: 
             if address is not None:
                 client.wait_for_workers(1, timeout=connect_timeout_s)
             workers = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
+            startup = time.perf_counter() - t0
             if not pending:
-                return RunInfo("dask", workers, 0, 0, time.perf_counter() - t0)
+                return RunInfo("dask", workers, 0, 0, time.perf_counter() - t0, startup)
             rest, per = (pending, math.nan) if batch_size else _pilot(ctx, pending, on_batch)
             size = batch_size or batch_size_for(per, len(rest), workers)
             shared = client.scatter(ctx, broadcast=True, hash=False)
@@ -123,7 +131,7 @@ def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: 
             for fut in as_completed(futures):
                 on_batch(fut.result())
                 fut.release()
-            return RunInfo("dask", workers, size, len(pending), time.perf_counter() - t0)
+            return RunInfo("dask", workers, size, len(pending), time.perf_counter() - t0, startup)
         finally:
             client.close()
     finally:

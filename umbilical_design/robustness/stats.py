@@ -5,7 +5,8 @@
 - :func:`drivers`: per criterion and parameter, the failure rate conditional on the parameter's
   value in equal-count bins (quantiles of the samples); a parameter's score is the spread of
   those rates (highest bin rate - lowest), the ranking names the parameters whose value most
-  changes the chance of failure. The Spearman rank correlation of the parameter with the
+  changes the chance of failure, and a chi-square test of independence (bins x pass/fail)
+  says whether that spread is more than chance (p < 1 %: a driver). The Spearman rank correlation of the parameter with the
   criterion's margin is given beside it (its sign says which way the parameter hurts).
 """
 
@@ -19,6 +20,8 @@ import numpy as np
 import numpy.typing as npt
 
 INTERVALS = ("wilson", "clopper-pearson")
+SIGNIFICANCE = 0.01
+"""p-value below which a parameter's bins differ significantly in failure rate."""
 
 
 def proportion_interval(failures: int, samples: int, *, method: str = "wilson",
@@ -72,9 +75,16 @@ class Driver:
     score: float
     spearman: float
     bins: tuple[tuple[float, float, int, int], ...]     # (low, high, samples, failures) per bin
+    p_value: float = math.nan
+
+    @property
+    def significant(self) -> bool:
+        """The rates differ between the bins at the 1 % level (chi-square test of independence)."""
+        return bool(self.p_value < SIGNIFICANCE)
 
     def to_json(self) -> dict[str, Any]:
         return {"criterion": self.criterion, "parameter": self.parameter, "score": self.score,
+                "p_value": self.p_value, "significant": self.significant,
                 "spearman_with_margin": self.spearman,
                 "bins": [{"low": lo, "high": hi, "samples": n, "failures": k, "failure_rate": k / n if n else None}
                          for lo, hi, n, k in self.bins]}
@@ -97,6 +107,17 @@ def conditional_rates(values: npt.NDArray[np.float64], failed: npt.NDArray[np.bo
         out.append((float(values[part].min()), float(values[part].max()), int(len(part)),
                     int(np.count_nonzero(failed[part]))))
     return tuple(out)
+
+
+def independence_p_value(bins: tuple[tuple[float, float, int, int], ...]) -> float:
+    """p-value of the chi-square test that failure is independent of the bin (1 when the
+    table is degenerate: one bin, or no failures or no passes)."""
+    table = np.array([[k, n - k] for *_, n, k in bins], dtype=float)
+    if len(table) < 2 or table[:, 0].sum() == 0 or table[:, 1].sum() == 0:
+        return 1.0
+    from scipy.stats import chi2_contingency
+
+    return float(chi2_contingency(table, correction=False).pvalue)
 
 
 def _spearman(x: npt.NDArray[np.float64], y: npt.NDArray[np.float64]) -> float:
@@ -122,7 +143,8 @@ def drivers(names: list[str], values: npt.NDArray[np.float64], criterion: str, f
         if np.ptp(col) == 0 if n else True:
             score = 0.0                  # a parameter that did not vary drives nothing
         out.append(Driver(criterion=criterion, parameter=name, score=float(score),
-                          spearman=_spearman(col, margin) if margin is not None else math.nan, bins=b))
+                          spearman=_spearman(col, margin) if margin is not None else math.nan, bins=b,
+                          p_value=independence_p_value(b) if score > 0 else 1.0))
     return sorted(out, key=lambda d: (-d.score, d.parameter))
 
 
