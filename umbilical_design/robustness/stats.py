@@ -6,7 +6,8 @@
   value in equal-count bins (quantiles of the samples); a parameter's score is the spread of
   those rates (highest bin rate - lowest), the ranking names the parameters whose value most
   changes the chance of failure, and a chi-square test of independence (bins x pass/fail)
-  says whether that spread is more than chance (p < 1 %: a driver). The Spearman rank correlation of the parameter with the
+  says whether that spread is more than chance (p < 1 %, Bonferroni-adjusted over the
+  parameters: a driver). The Spearman rank correlation of the parameter with the
   criterion's margin is given beside it (its sign says which way the parameter hurts).
 """
 
@@ -132,7 +133,8 @@ def _spearman(x: npt.NDArray[np.float64], y: npt.NDArray[np.float64]) -> float:
 def drivers(names: list[str], values: npt.NDArray[np.float64], criterion: str, failed: npt.NDArray[np.bool_],
             margin: npt.NDArray[np.float64] | None = None) -> list[Driver]:
     """Every parameter ranked by how much it drives ``criterion``'s failures (highest score
-    first; ties by name). ``values``: samples x parameters."""
+    first; ties by name). ``values``: samples x parameters. ``p_value`` is the chi-square
+    test's, times the number of parameters (Bonferroni), at most 1."""
     n = len(failed)
     out = []
     for j, name in enumerate(names):
@@ -144,7 +146,7 @@ def drivers(names: list[str], values: npt.NDArray[np.float64], criterion: str, f
             score = 0.0                  # a parameter that did not vary drives nothing
         out.append(Driver(criterion=criterion, parameter=name, score=float(score),
                           spearman=_spearman(col, margin) if margin is not None else math.nan, bins=b,
-                          p_value=independence_p_value(b) if score > 0 else 1.0))
+                          p_value=min(1.0, independence_p_value(b) * len(names)) if score > 0 else 1.0))
     return sorted(out, key=lambda d: (-d.score, d.parameter))
 
 
