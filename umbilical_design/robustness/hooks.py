@@ -1,55 +1,114 @@
-"""Evaluations that call modules other issues build: the following verdicts (issue 14,
+"""Evaluations that call what other issues build: the following verdicts (issue 14,
 ``impedance.following``) and the ``inserting`` docking scenario (issue 13, ``simulate-docking``).
 
-Each is registered like the built-in ones (:func:`.criteria.register`); ``available()`` says
-why it cannot run when its module is absent, so the sweep reports "not available" instead of a
-pass. The adapters below are the one place that knows those modules' entry points.
+Each is registered like the built-in ones (:func:`.criteria.register`); ``available()`` names
+what is missing when its module is absent, so the sweep says "not available" instead of
+passing. The adapters below are the one place that knows those modules' entry points:
+
+- ``following``: ``FollowingCase.from_plant`` of the gain file's plant (the port's speeds and
+  the tracker as the runtime has them) with the sample's sway speed on the insertion axis and
+  its vision latency, ``follow_axis`` on each axis of the stored impedance over the truth's
+  environment range. ``following.contact``: x's least contact force while the port recedes
+  minus the estimator's gate [N]; ``following.lag``: the tracking threshold minus the lateral
+  lag [m]; ``following.force``: the force budget minus the largest force to follow [N].
+- ``docking`` (``--docking``): ``run_docking`` of the ``inserting`` scenario with the runtime on
+  the stored gains, the truth as the docking world's plant (its legs' Coulomb friction from
+  the sample), the sway added along x, the sensors' noise scaled and the vision latency set;
+  ``docking.inserting``: every criterion of the run passes (margin: minus the failed count).
 """
 
 from __future__ import annotations
 
 import importlib
+import math
+from dataclasses import replace
 
 from .criteria import Criterion, Evaluation, Outcome, register
 
 FOLLOWING_MODULE = "umbilical_design.impedance.following"
-FOLLOWING_ENTRY = "robustness_outcomes"
-DOCKING_MODULE = "umbilical_design.sim.docking_scenarios"
-DOCKING_ENTRY = "robustness_outcomes"
+DOCKING_MODULES = ("umbilical_design.sim.docking_job", "umbilical_design.sim.docking_scenarios",
+                   "umbilical_design.sim.sensors")
 
 
-def _entry(module: str, entry: str):
+def _module(name: str):
     try:
-        mod = importlib.import_module(module)
+        return importlib.import_module(name)
     except ImportError:
         return None
-    return getattr(mod, entry, None)
 
 
-def _why(module: str, entry: str, issue: str) -> str | None:
-    if _entry(module, entry) is not None:
-        return None
-    return f"{module}.{entry} ({issue}) is not in this installation"
+def _missing(module: str, names: tuple[str, ...], issue: str) -> str | None:
+    mod = _module(module)
+    if mod is None:
+        return f"{module} ({issue}) is not in this installation"
+    lacking = [n for n in names if not hasattr(mod, n)]
+    return f"{module} lacks {', '.join(lacking)} ({issue})" if lacking else None
 
 
-def _call(module: str, entry: str, names: tuple[str, ...]):
-    def run(ctx, truth) -> dict[str, Outcome]:
-        # the entry point returns {criterion name: (ok, margin)} for the stored gains on the truth
-        got = _entry(module, entry)(ctx.gains, truth.plant, truth.values, seed=truth.noise_seed)
-        return {n: Outcome(ok=bool(got[n][0]), margin=float(got[n][1])) for n in names}
-    return run
+def _following_available() -> str | None:
+    return _missing(FOLLOWING_MODULE, ("FollowingCase", "follow_axis"), "issue 14's following verdicts")
 
 
-_FOLLOWING = ("following.ok",)
-_DOCKING = ("docking.inserting",)
+def _following(ctx, truth) -> dict[str, Outcome]:
+    from .evaluations import truth_axes
+
+    fol = importlib.import_module(FOLLOWING_MODULE)
+    nominal = ctx.gains.plant
+    case = fol.FollowingCase.from_plant(nominal)
+    speed = list(case.speed)
+    speed[0] = max(abs(speed[0]), truth["sway_speed_m_s"])
+    case = replace(case, speed=tuple(speed), vision_latency_s=max(case.vision_latency_s, truth["vision_latency_s"]))
+    contact, lag, force = math.inf, math.inf, math.inf
+    ok = {"contact": True, "lag": True, "force": True}
+    for n, spec in enumerate(truth_axes(ctx, truth)):
+        a = fol.follow_axis(spec, n, case)
+        if n == 0:
+            contact = min(contact, a.contact_min_force_n - case.contact_gate_n)
+            force = min(force, case.force_budget_n - a.contact_max_force_n)
+        elif "following lag" in a.criteria:
+            lag = min(lag, case.lag_limit_m - a.lag_m)
+            force = min(force, case.force_budget_n - a.force_n)
+        for f in a.failures:
+            ok["contact" if "contact" in f else ("lag" if "lag" in f else "force")] = False
+    return {"following.contact": Outcome(ok=ok["contact"] and contact >= 0, margin=contact),
+            "following.lag": Outcome(ok=ok["lag"] and lag >= 0, margin=lag),
+            "following.force": Outcome(ok=ok["force"] and force >= 0, margin=force)}
+
+
+def _docking_available() -> str | None:
+    for module, names in zip(DOCKING_MODULES, (("run_docking",), ("SCENARIOS",), ("SensorSettings",))):
+        why = _missing(module, names, "issue 13's simulate-docking")
+        if why is not None:
+            return why
+    return None
+
+
+def _docking(ctx, truth) -> dict[str, Outcome]:
+    job, scen, sens = (importlib.import_module(m) for m in DOCKING_MODULES)
+    plant = truth.plant
+    if hasattr(plant, "docking"):
+        plant = plant.replace(docking=replace(plant.docking, coulomb_friction_n=truth["coulomb_friction_n"]))
+    sc = scen.SCENARIOS["inserting"]
+    sc = replace(sc, sway_amplitude_m=(truth["sway_amplitude_m"], *sc.sway_amplitude_m[1:]),
+                 sway_speed_m_s=(truth["sway_speed_m_s"], *sc.sway_speed_m_s[1:]))
+    base = sens.SensorSettings.for_plant(plant)
+    sensors = replace(base, vision_latency_s=truth["vision_latency_s"],
+                      force_noise_n=base.force_noise_n * truth["force_noise_factor"],
+                      lvdt_noise_m=base.lvdt_noise_m * truth["position_noise_factor"])
+    run = job.run_docking(ctx.gains, sc, plant=plant, sensors=sensors, seed=truth.noise_seed)
+    crit = run.criteria()
+    failed = sum(1 for c in crit if not c.ok)
+    return {"docking.inserting": Outcome(ok=failed == 0, margin=-float(failed),
+                                         metrics={"criteria_failed": float(failed)})}
+
 
 register(Evaluation(
-    "following", (Criterion("following.ok", "1", "the following verdicts of impedance-check (issue 14)"),),
-    _call(FOLLOWING_MODULE, FOLLOWING_ENTRY, _FOLLOWING), cheap=True,
-    available=lambda: _why(FOLLOWING_MODULE, FOLLOWING_ENTRY, "issue 14's following verdicts"),
-    doc="the following verdicts on the swaying port"))
+    "following", (Criterion("following.contact", "N", "x: least contact force while the port recedes - the gate"),
+                  Criterion("following.lag", "m", "tracking threshold - the lateral following lag"),
+                  Criterion("following.force", "N", "force budget - the largest force to follow")),
+    _following, cheap=True, available=_following_available, doc="the following verdicts on the swaying port"))
 register(Evaluation(
-    "docking", (Criterion("docking.inserting", "1", "simulate-docking's 'inserting' scenario passes"),),
-    _call(DOCKING_MODULE, DOCKING_ENTRY, _DOCKING), cheap=False, default=False,
-    available=lambda: _why(DOCKING_MODULE, DOCKING_ENTRY, "issue 13's simulate-docking"),
-    doc="the inserting scenario of simulate-docking (--docking)"))
+    "docking", (Criterion("docking.inserting", "1", "minus the inserting run's failed criteria",
+                          ("criteria_failed",)),),
+    _docking, cheap=False, default=False, available=_docking_available,
+    doc="simulate-docking's inserting scenario (--docking)"))
