@@ -87,8 +87,8 @@ PARAMETERS: tuple[UncertainParameter, ...] = (
                        1.0, ("adaptive", "docking")),
     UncertainParameter("position_noise_factor", "1", "LVDT position noise (x the gain file's proving run)", 0.0,
                        100.0, 1.0, ("adaptive", "docking")),
-    UncertainParameter("vision_latency_s", "s", "vision latency; only the docking simulation models it", 0.0, 1.0,
-                       0.0, ("docking",)),
+    UncertainParameter("vision_latency_s", "s", "vision latency (the following verdicts' port tracker and the "
+                       "docking simulation)", 0.0, 1.0, 0.0, ("following", "docking")),
     UncertainParameter("sway_amplitude_m", "m", "the rocket's sway along the insertion axis, amplitude of the "
                        "triangle wave", 0.0, 0.1, 0.0, ("adaptive", "following", "docking")),
     UncertainParameter("sway_speed_m_s", "m/s", "the rocket's sway, peak speed of the triangle wave", 0.0, 1.0, 0.0,
