@@ -477,9 +477,11 @@ def main() -> int:
     ada = adaptive_benchmarks(3 if args.quick else 9)
     run = runtime_benchmarks(20_000 if args.quick else 100_000)
     cpl = coupled_benchmarks(3 if args.quick else 7)
+    from robustness import print_rows as print_robustness, robustness_benchmarks
+    rob = robustness_benchmarks(args.quick)
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
-                          "main_job": main_job, "coupled": cpl}, indent=2))
+                          "main_job": main_job, "coupled": cpl, "robustness": rob}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -518,6 +520,8 @@ def main() -> int:
     for r in cpl:
         per = f"{r['per_pose_ms']:.3f}" if r["per_pose_ms"] else "-"
         print(f"{r['name']:52}{r['wall_s'] * 1e3:10.1f}{per:>15}{r['ratio_to_baseline']:12.2f}")
+    print()
+    print_robustness(rob)
     return 0
 
 

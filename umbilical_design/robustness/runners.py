@@ -86,6 +86,18 @@ def run_serial(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, batc
     return RunInfo("serial", 1, size, len(pending), time.perf_counter() - t0)
 
 
+def warm_up() -> None:
+    """Import what the evaluations use (run on every worker before the first task, so the
+    first batches do not pay for it)."""
+    import importlib
+
+    for name in ("scipy.stats", "umbilical_design.robustness.evaluations", "umbilical_design.dynamics.workspace",
+                 "umbilical_design.dynamics.sampled", "umbilical_design.impedance.check",
+                 "umbilical_design.sim.single_axis", "umbilical_design.sim.adaptive_job",
+                 "umbilical_design.hydraulic.servo"):
+        importlib.import_module(name)
+
+
 def scheduler_address(option: str | None) -> str | None:
     """``--scheduler`` if given, else ``$DASK_SCHEDULER_ADDRESS``, else None (a local cluster)."""
     return option or os.environ.get(SCHEDULER_ENV) or None
@@ -109,8 +121,12 @@ def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: 
     cluster = None
     try:
         if address is None:
-            cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None,
-                                   silence_logs=logging.ERROR)
+            import warnings
+
+            with warnings.catch_warnings():      # "port 8787 in use": the scheduler's HTTP routes move on
+                warnings.simplefilter("ignore", UserWarning)
+                cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None,
+                                       silence_logs=logging.ERROR)
             client = Client(cluster)
         else:
             try:
@@ -121,6 +137,7 @@ def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: 
             if address is not None:
                 client.wait_for_workers(1, timeout=connect_timeout_s)
             workers = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
+            client.run(warm_up)
             startup = time.perf_counter() - t0
             if not pending:
                 return RunInfo("dask", workers, 0, 0, time.perf_counter() - t0, startup)
@@ -139,4 +156,5 @@ def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: 
             cluster.close()
 
 
-__all__ = ["RunInfo", "SCHEDULER_ENV", "batch_size_for", "batches", "run_dask", "run_serial", "scheduler_address"]
+__all__ = ["RunInfo", "SCHEDULER_ENV", "batch_size_for", "batches", "run_dask", "run_serial", "scheduler_address",
+           "warm_up"]
