@@ -33,7 +33,7 @@ def _default_jobs() -> int:
                    "default $DASK_SCHEDULER_ADDRESS, else a local cluster.")
 @click.option("--criteria", "criteria_text", default=None, metavar="LIST",
               help="Comma-separated evaluations to run: coupled, contact, adaptive (and following when "
-                   "installed). Default: every one available.")
+                   "installed), or 'cheap' for all but the coupled grid. Default: every one available.")
 @click.option("--docking", is_flag=True, help="Also run simulate-docking's 'inserting' scenario on every sample.")
 @click.option("--results", "results_path", type=click.Path(dir_okay=False), default=None,
               help="CSV file the samples stream to as they complete. Default: OUT/samples.csv with --out.")
@@ -43,7 +43,7 @@ def _default_jobs() -> int:
 @click.option("--interval", "interval_method", type=click.Choice(["wilson", "clopper-pearson"]), default="wilson",
               show_default=True, help="The 95 % interval of each failure probability.")
 @click.option("--max-failure-probability", type=FiniteFloat(ge=0.0, le=1.0), default=None,
-              help="Exit 1 when any criterion's failure probability (the estimate) exceeds this fraction.")
+              help="Exit 1 when the failure probability (the estimate) of any criterion, or of any failure at all, exceeds this fraction.")
 @out_option
 @json_option
 @quiet_option

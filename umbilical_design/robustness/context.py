@@ -69,7 +69,8 @@ class SweepContext:
 
 
 def select_evaluations(names: tuple[str, ...] | None, *, docking: bool = False) -> tuple[Evaluation, ...]:
-    """The evaluations to run: ``names`` (None: every default one), plus ``docking`` when asked.
+    """The evaluations to run: ``names`` (None: every default one available; ``("cheap",)``:
+    those of them that take milliseconds a sample), plus ``docking`` when asked.
 
     Raises
     ------
@@ -77,8 +78,9 @@ def select_evaluations(names: tuple[str, ...] | None, *, docking: bool = False) 
         An unknown name, or an evaluation that is not available in this installation.
     """
     reg = registry()
-    if names is None:
-        chosen = [n for n, ev in reg.items() if ev.default and ev.available() is None]
+    if names is None or tuple(names) == ("cheap",):
+        cheap = names is not None
+        chosen = [n for n, ev in reg.items() if ev.default and ev.available() is None and (ev.cheap or not cheap)]
     else:
         chosen = list(dict.fromkeys(names))
         for n in chosen:

@@ -83,11 +83,12 @@ class RobustnessResult:
 
     @property
     def exceeded(self) -> list[CriterionStats]:
-        """Criteria whose failure probability exceeds ``max_failure_probability`` (the point
-        estimate; the interval is reported beside it)."""
+        """Criteria (``any`` among them: the design's failure probability) whose failure
+        probability exceeds ``max_failure_probability`` (the point estimate; the interval is
+        reported beside it)."""
         if self.max_failure_probability is None:
             return []
-        return [s for s in self.stats if s.name != ANY and s.samples and s.probability > self.max_failure_probability]
+        return [s for s in self.stats if s.samples and s.probability > self.max_failure_probability]
 
     def to_json(self) -> dict[str, Any]:
         return {
