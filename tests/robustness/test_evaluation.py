@@ -133,3 +133,13 @@ def test_a_non_finite_margin_is_a_failure():
 
     assert not Outcome.judge(math.nan).ok and not Outcome.judge(-math.inf).ok
     assert Outcome.judge(0.0).ok and not Outcome.judge(-1e-12).ok
+
+
+def test_cheap_selects_every_available_evaluation_but_the_coupled_grid():
+    from umbilical_design.robustness.context import select_evaluations
+    from umbilical_design.robustness.criteria import registry
+
+    names = [e.name for e in select_evaluations(("cheap",))]
+    assert "coupled" not in names and {"contact", "adaptive"} <= set(names)
+    assert all(registry()[n].cheap for n in names)
+    assert [e.name for e in select_evaluations(None)][:3] == ["coupled", "contact", "adaptive"]
