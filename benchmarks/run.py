@@ -449,9 +449,11 @@ def main() -> int:
     from check_gains import check_gains_benchmarks, print_rows as print_check_gains   # benchmarks/check_gains.py
     with tempfile.TemporaryDirectory() as tmp:
         cpl = check_gains_benchmarks(_cli(), repeats, Path(tmp), time_command)
+    from robustness import print_rows as print_robustness, robustness_benchmarks
+    rob = robustness_benchmarks(args.quick)
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
-                          "main_job": main_job, "check_gains": cpl}, indent=2))
+                          "main_job": main_job, "check_gains": cpl, "robustness": rob}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -487,6 +489,8 @@ def main() -> int:
               f"{r['fraction_of_2ms'] * 100:8.2f}%{r['ratio_to_baseline']:11.1f}{tgt:>19}{'  OVER' if over else ''}")
     print()
     print_check_gains(cpl)
+    print()
+    print_robustness(rob)
     return 0
 
 
