@@ -20,6 +20,7 @@ from typing import Any
 from ._schema import check_bounds, load_section, param
 from .dynamics.params import Body, Workspace
 from .errors import WHOLE_FILE, ParameterError
+from .impedance.following_params import DEFAULT_FOLLOWING, Following
 from .parameters import AdaptiveParams
 from .vision.params import Vision
 
@@ -319,7 +320,10 @@ _SECTIONS: dict[str, type] = {
     "body": Body,
     "workspace": Workspace,
     "vision": Vision,
+    "following": Following,
 }
+OPTIONAL_SECTIONS: dict[str, Any] = {"following": DEFAULT_FOLLOWING}
+"""Sections a plant file may leave out: their documented defaults apply."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -345,6 +349,7 @@ class Plant:
     body: Body
     workspace: Workspace
     vision: Vision
+    following: Following = DEFAULT_FOLLOWING
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):
@@ -406,6 +411,9 @@ def plant_from_dict(doc: Any, *, source: str = "plant") -> Plant:
             raise ParameterError(key, doc.get(key), "must be a string")
     sections = {}
     for name, cls in _SECTIONS.items():
+        if name not in doc and name in OPTIONAL_SECTIONS:
+            sections[name] = OPTIONAL_SECTIONS[name]
+            continue
         if name not in doc:
             raise ParameterError(name, None, "missing section")
         sections[name] = load_section(cls, doc[name], f"{name}.")

@@ -276,13 +276,16 @@ def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     assert np.max(np.abs(np.diff(x))) <= g.limits.approach_speed_max_m_s * dt * 1.0001
     assert np.max(np.abs(np.diff(x, 2))) <= g.limits.approach_accel_max_m_s2 * dt * dt * 1.0001
     assert abs(plant.pose[0] - (x_fault - 0.05)) < 1e-3         # the rig followed
-    # latched: the same stop holds instead
+    # latched: the same stop does not back off; it stays compliant (issue 14: following the port
+    # at zero force target, here a static one: it settles where the stop began) and says so
     c2 = Controller(g)
     plant2 = DockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c2, plant2, 0.4, requests={1: "dock"})
+    x_stop = c2.ref[0]
     log = _run(c2, plant2, 1.0, requests={0: "stop"}, latched_from=0.0)
     x = np.array([r[0] for *_, r in log])
-    assert np.all(np.diff(x) >= -1e-12) and c2.vel[0] == pytest.approx(0.0, abs=1e-9)
+    assert np.min(x) > x_stop - 1e-3 and np.max(x) < x_stop + 5e-3 and abs(c2.vel[0]) < 1e-3
+    assert any("compliant" in tr.reason for tr in c2.machine.log)
 
 
 def test_settings_come_from_the_gain_file(gains):
@@ -532,12 +535,19 @@ def test_port_off_axis_while_docking_is_a_fault(gains):
         plant.step(c.cmd.valve_v)
         off.append(abs(c.port[1] - c.pose[1]))
     assert c.machine.phase == Phase.DOCKING and max(off) < 0.01
-    for k in range(1000):                     # the port runs away sideways at 0.05 m/s
+    off = []
+    for k in range(1000):                     # the port runs away sideways at 0.05 m/s: followed (eq. 45's X_d')
         plant.port_m[1] += 0.05 * 0.002
+        plant.measure(m)
+        cmd = c.tick(m)
+        plant.step(cmd.valve_v)
+        off.append(abs(plant.port_m[1] - plant.pose[1]))
+    assert cmd.phase == Phase.DOCKING and max(off[500:]) < gains.limits.tracking_error_near_m
+    plant.port_m[1] += 0.012                  # then jumps 12 mm aside: too far (and too fast) to dock
+    for k in range(100):
         plant.measure(m)
         cmd = c.tick(m)
         plant.step(cmd.valve_v)
         if cmd.phase == Phase.SAFE_STOP:
             break
-    assert "off the connector's axis" in cmd.fault
-    assert 0.010 <= abs(plant.port_m[1] - plant.pose[1]) < 0.010 + 0.05 / gains.rates.vision_hz + 1e-3
+    assert "off the connector's axis" in cmd.fault or "port moving" in cmd.fault

@@ -3,8 +3,9 @@ simulation (``sim.single_axis``, also compiled by CasADi) and the runtime's Cart
 impedance.
 
 Per axis, m_d x_c'' + b_d x_c' + k_d x_c = w with the drive w = k_d x_d + f_r - f held over one
-force period dt (eq. 45 driven by the force error; x_d enters as the spring's set point, without
-its derivatives, since the estimator moves it in steps). Its exact zero-order hold is
+force period dt (eq. 45 driven by the force error; x_d enters as the spring's set point, and the
+runtime adds b_d x_d' with the port's tracked speed, ``impedance.port_motion``: the drive is then
+w = k_d x_d + b_d x_d' + f_r - f). Its exact zero-order hold is
 
     [x_c; x_c']_{k+1} = Phi [x_c; x_c']_k + Gamma w_k
 
@@ -101,8 +102,10 @@ def impedance_filter(m_d: float, b_d: float, k_d: float, dt_s: float) -> Impedan
                            float(gam[0]), float(gam[1]))
 
 
-def impedance_drive(k_d, x_d, f_r, f):
-    """The filter's drive w = k_d x_d + f_r - f [N] (eq. 45 with the force error f_r - f).
+def impedance_drive(k_d, x_d, f_r, f, b_d=0.0, v_d=0.0):
+    """The filter's drive w = k_d x_d + b_d x_d' + f_r - f [N] (eq. 45 with the force error
+    f_r - f; with ``b_d``, ``v_d`` the desired position's rate enters as eq. 45 has it, so the
+    impedance acts on the error relative to a moving port: DESIGN.md erratum on eq. 45).
 
     Parameters
     ----------
@@ -112,6 +115,9 @@ def impedance_drive(k_d, x_d, f_r, f):
         Desired position [m] (eq. 80 from the estimates while docking).
     f_r, f
         Desired and measured contact force [N].
+    b_d, v_d
+        Target damping [N s/m] and the desired position's rate x_d' [m/s] (default 0: the
+        set point without its rate).
 
     Returns
     -------
@@ -122,8 +128,10 @@ def impedance_drive(k_d, x_d, f_r, f):
     --------
     >>> impedance_drive(1000.0, 0.01, 10.0, 4.0)
     16.0
+    >>> impedance_drive(1000.0, 0.01, 10.0, 4.0, 2000.0, 0.05)   # + b_d x_d' = 100 N
+    116.0
     """
-    return k_d * x_d + f_r - f
+    return k_d * x_d + b_d * v_d + f_r - f
 
 
 def impedance_step(flt: ImpedanceFilter, x, v, w):

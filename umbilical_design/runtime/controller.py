@@ -47,13 +47,14 @@ from ..hydraulic.command import ThreeStateGains
 from ..hydraulic.observer import observer_coefficients, sampled_loop
 from ..hydraulic.valve import FlowCompensation
 from ..impedance.adaptive import AdaptiveEstimator
+from ..impedance.port_motion import PortTracker
 from ..impedance.target import impedance_filter
 from ..kinematics.stewart import Stewart
 from ..vision.chain import VisionChain
-from .cartesian import CartesianImpedance
+from .cartesian import FOLLOW, WITHDRAW, CartesianImpedance
 from .io import Command, Measurement
 from .legs import LegServos, LegServoSettings
-from .phases import Phase, PhaseMachine
+from .phases import Phase, PhaseMachine, Transition
 from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
@@ -62,7 +63,7 @@ __all__ = ["Controller"]
 
 LVDT_PLAUSIBLE_M = 0.05   # a leg reading further than this beyond a stroke end is no length: predict only
 AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
-_DOCKING, _FOLLOWING, _SAFE_STOP = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP
+_DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
 
 
 def refuse_unverified(gains: GainFile) -> None:
@@ -148,7 +149,13 @@ class Controller:
                                            f_r=ad.desired_force_n)
         self.impedance = CartesianImpedance(
             [impedance_filter(imp.mass[i], imp.damping[i], imp.stiffness[i], self.dt_force) for i in range(6)],
-            imp.stiffness, imp.desired_force, self.estimator, ad.k_e_initial, ad.x_e_initial, self.dt_force)
+            imp.stiffness, imp.desired_force, self.estimator, ad.k_e_initial, ad.x_e_initial, self.dt_force,
+            damping=imp.damping)
+        # eq. 45's X_d': the port's motion from vision (impedance.port_motion); the pin ([following])
+        fol = plant.following
+        self.port_tracker = PortTracker(fol.tracker_discount, lim.relative_speed_max_m_s)
+        self.pin_out_m = fol.pin_length_m + fol.pin_clear_margin_m
+        self.withdraw_speed_m_s = lim.approach_speed_max_m_s
         self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
                                     tracking_error_near_m=lim.tracking_error_near_m,
                                     near_distance_m=lim.near_distance_m, contact_gate_n=ad.contact_gate_n)
@@ -237,6 +244,13 @@ class Controller:
         self.legs.start(l_home)
         self.l_ref[:] = l_home
         self.phase_prev = self.machine.phase
+        self.port_tracker.reset()
+        self._tracked_t = math.nan
+        self.compliant = False           # a safe stop with the pin engaged: the impedance keeps running
+        self.withdrawing = False         # the return (or the retract) with the pin engaged: along -x first
+        self._withdraw_started = False
+        self._port_x_contact = math.nan  # the connector's x when the force loop engaged
+        self._stop_engaged = False       # the safe stop began with the pin engaged
 
     # views kept for callers of the single-class controller
     @property
@@ -277,11 +291,18 @@ class Controller:
                 fault = self._pose_update(legs, self.reference.ref, screen.offset, screen.vision_t, machine.phase,
                                           screen.raw)
             cmd.fk_iterations = pe.iterations
+            if not fault and pe.vision_t != self._tracked_t and pe.vision_t == pe.vision_t:
+                self._tracked_t = pe.vision_t
+                self.port_tracker.sample(pe.vision_t, pe.port)
             if self.legs.decoupling is not None and not fault:
                 self._refresh_decoupling(pe.pose)
             phase = self._phases(m, fault)
             if phase == _DOCKING or phase == _FOLLOWING:
-                self._impedance(m, phase)
+                self._impedance(m, phase == _DOCKING)
+            elif phase == _SAFE_STOP and self.compliant:
+                self._compliant_stop(m)
+            elif phase == _RETURNING and self.withdrawing:
+                self._withdraw(m)
             else:
                 self._reference(m, phase)
             ref = self.reference.ref
@@ -355,8 +376,9 @@ class Controller:
         vision_ok = t - tv <= self.limits.vision_timeout_s
         fx = self.screen.force[0] if not fault else 0.0
         at_home = machine.phase == Phase.RETURNING and self._at_home()
+        self._latched = bool(m.latched)
         phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
-                             contact_force_n=fx, latched=bool(m.latched), at_home=at_home)
+                             contact_force_n=fx, latched=self._latched, at_home=at_home)
         if phase != self.phase_prev:
             self._enter(phase)
             self.phase_prev = phase
@@ -364,27 +386,158 @@ class Controller:
 
     def _enter(self, phase: Phase) -> None:
         ref = self.reference
+        prev = self.phase_prev
+        running = prev in (_DOCKING, _FOLLOWING) or (prev == _SAFE_STOP and self.compliant) or \
+            (prev == _RETURNING and self.withdrawing and self._withdraw_started)
+        engaged = self._pin_engaged()
+        self.compliant = self.withdrawing = self._withdraw_started = False
         if phase == Phase.DOCKING:
             # the force loop engages: the estimator's origin here, the port at the contact
             self.impedance.engage(self.pose_estimator.pose[0], ref.ref, ref.vel)
+            self._port_x_contact = self.pose_estimator.pose[0]
             self._force_t_prev = -math.inf
         elif phase == Phase.FOLLOWING:
-            self.impedance.latch()
+            self.impedance.latch(self._port_now()[0])
         if phase in (Phase.SAFE_STOP, Phase.RETURNING, Phase.PREPARATION, Phase.APPROACH):
             ref.drop_plan()
         if phase == Phase.SAFE_STOP:
             ref.safe_target = self._retract_target()
-        elif phase == Phase.RETURNING and self.phase_prev == Phase.SAFE_STOP:
-            self.started = False       # reset: start again from where the rig is now
+            self._stop_engaged = engaged
+            if engaged:
+                self._enter_compliant_stop(running)
+        elif phase == Phase.RETURNING:
+            if prev == Phase.SAFE_STOP:
+                self.started = False       # reset: start again from where the rig is now
+                running = False
+            if engaged:
+                # the pin is in the hole: withdraw along -x, following the port sideways, until it is out
+                self.withdrawing = True
+                if running:
+                    self._start_withdraw()
+                self._note("return: the pin is engaged; withdrawing along -x until it is out, no lateral motion "
+                           "relative to the port")
+
+    # -- the pin and the port's motion (issue 14) -------------------------------------------
+    def _note(self, text: str) -> None:
+        """A line in the phase log that is no transition (source == target)."""
+        ph = self.machine.phase
+        self.machine.log.append(Transition(self.screen.t if math.isfinite(self.screen.t) else 0.0, ph, ph, text))
+
+    def _port_now(self) -> list:
+        """The tracked port (x, y, z) extrapolated to this tick (at most ``vision_timeout_s`` ahead
+        of its last sample); NaN before a sample."""
+        tr = self.port_tracker
+        if tr.n == 0:
+            return [math.nan] * 3
+        return tr.position(min(self.screen.t, tr.t + self.limits.vision_timeout_s))
+
+    def _port_speed(self) -> tuple:
+        """The tracked port's speed (x, y, z) [m/s] for eq. 45's X_d' (zero before two samples,
+        or once vision is older than ``vision_timeout_s``)."""
+        tr = self.port_tracker
+        if not tr.ready or self.screen.t - tr.t > self.limits.vision_timeout_s:
+            return (0.0, 0.0, 0.0)
+        v = tr.speed
+        return (v[0], v[1], v[2])
+
+    def _pin_out_x(self) -> float:
+        """The connector x [m] at which the guide pin is out of the hole, plus the margin: the
+        tracked port's x (else where the force loop engaged, else the reference) less the pin."""
+        px = self._port_now()[0]
+        if px != px:
+            px = self._port_x_contact if self._port_x_contact == self._port_x_contact else self.reference.ref[0]
+        return px - self.pin_out_m
+
+    def _pin_engaged(self) -> bool:
+        """The pin in the hole: in the force loop (docking, following), latched, in the compliant
+        stop or the withdrawal -- or, after a safe stop (the reset's return), further along x than
+        the pin's out position. (In the approach there is no contact force yet: the gate makes
+        the first one the docking.)"""
+        if self.phase_prev in (_DOCKING, _FOLLOWING) or self._latched:
+            return True
+        if self.compliant or (self.withdrawing and self._withdraw_started):
+            return True
+        if self.phase_prev != _SAFE_STOP or not self._stop_engaged:
+            return False
+        px = self._port_now()[0]
+        if px != px:
+            px = self._port_x_contact
+        return px == px and self.reference.ref[0] > px - self.pin_out_m
+
+    def _enter_compliant_stop(self, running: bool) -> None:
+        """The safe stop with the pin engaged: the impedance keeps running at zero force target,
+        following the port (``hold``), or withdrawing along -x until the pin is out (``retract``,
+        not latched)."""
+        imp, ref = self.impedance, self.reference
+        if not running:
+            imp.start_at(ref.ref, ref.vel)
+        self.compliant = True
+        self._force_t_prev = -math.inf
+        if self.settings.safe_stop == "retract" and not self._latched:
+            imp.withdraw(self.withdraw_speed_m_s)
+            self.withdrawing = True
+            self._withdraw_started = True
+            self._note("safe stop with the pin engaged: compliant (zero force target), withdrawing along -x until "
+                       "the pin is out, then retracting")
+        else:
+            imp.latch(self._port_now()[0])
+            self._note("safe stop with the pin engaged: compliant, following the port at zero force target "
+                       "(not holding rigidly)")
+
+    def _start_withdraw(self) -> None:
+        imp, ref = self.impedance, self.reference
+        if not self._withdraw_started:
+            imp.start_at(ref.ref, ref.vel)
+            self._force_t_prev = -math.inf
+        imp.withdraw(self.withdraw_speed_m_s)
+        self._withdraw_started = True
+
+    def _force_fresh(self, m: Measurement) -> bool:
+        f = self.screen.force
+        try:
+            age = self.screen.t - float(m.force_t_s)
+        except (TypeError, ValueError):
+            return False
+        return age <= self.settings.force_timeout_s and math.isfinite(f[0] + f[1] + f[2] + f[3] + f[4] + f[5])
+
+    def _compliant_stop(self, m: Measurement) -> None:
+        """The compliant safe stop's tick (held rigidly instead, and logged, while the force is not fresh)."""
+        ref = self.reference
+        if not self._force_fresh(m):
+            self.compliant = False
+            self.withdrawing = False
+            self._note("compliant safe stop: no fresh force sample, holding")
+            ref.safe_stop(True)
+            return
+        if self.withdrawing and ref.ref[0] <= self._pin_out_x():
+            self.compliant = self.withdrawing = False
+            self._note(f"safe stop: the pin is out (x = {ref.ref[0]:.4f} m); retracting")
+            ref.safe_target = self._retract_target()
+            ref.safe_stop(False)
+            return
+        self._impedance(m, WITHDRAW if self.withdrawing else FOLLOW)
+
+    def _withdraw(self, m: Measurement) -> None:
+        """The return's first part, the pin engaged: -x only (relative to the port) until it is out."""
+        if not self._withdraw_started:
+            self._start_withdraw()
+        ref = self.reference
+        if ref.ref[0] <= self._pin_out_x():
+            self.withdrawing = False
+            self._note(f"return: the pin is out (x = {ref.ref[0]:.4f} m); returning home")
+            ref.track(self.home)
+            return
+        self._impedance(m, WITHDRAW)
 
     def _retract_target(self) -> list | None:
         """Where a retracting safe stop goes: the reference backed off along -x by
-        ``retract_distance_m``, if every leg stays inside the stroke there; else None (hold)."""
+        ``retract_distance_m`` (at least to the pin's out position), if every leg stays inside
+        the stroke there; else None (hold)."""
         rt = self.settings
         if rt.safe_stop != "retract" or not rt.retract_distance_m > 0:
             return None
         back = list(self.reference.ref)
-        back[0] -= rt.retract_distance_m
+        back[0] = min(back[0] - rt.retract_distance_m, self._pin_out_x())
         return back if self.stewart.within_stroke(self.stewart.leg_lengths(back), self.limits.stroke_margin_m) else None
 
     def _reference(self, m: Measurement, phase: Phase) -> None:
@@ -392,25 +545,27 @@ class Controller:
         if phase == Phase.PREPARATION or phase == Phase.RETURNING:
             ref.track(self.home)
         elif phase == Phase.SAFE_STOP:
-            ref.safe_stop(bool(m.latched))
+            ref.safe_stop(self._latched)
         else:
             ref.approach(self.screen.t, self.pose_estimator.pose, self.pose_estimator.port, self.screen.vision_t,
                          self.machine.forward_allowed)
 
     _force_t_prev = -math.inf
+    _latched = False
 
-    def _impedance(self, m: Measurement, phase: Phase) -> None:
-        """Docking and following: the Cartesian impedance at each new force sample, the
-        reference toward it between samples."""
+    def _impedance(self, m: Measurement, mode) -> None:
+        """Docking (``mode`` True), following (False / FOLLOW), withdrawing (WITHDRAW): the
+        Cartesian impedance at each new force sample, the reference toward it between samples."""
         tf = float(m.force_t_s)
         imp = self.impedance
         if tf != self._force_t_prev:
             self._force_t_prev = tf
-            f, pose, port = self.screen.force, self.pose_estimator.pose, self.pose_estimator.port
-            py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (pose[1], pose[2])
-            docking = phase == Phase.DOCKING
+            f, pose = self.screen.force, self.pose_estimator.pose
+            port = self._port_now()
+            py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (imp.xc[1], imp.xc[2])
+            docking = mode is True
             home = self.home
-            imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), docking)
+            imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), mode, port[0], self._port_speed())
             cmd = self.cmd
             cmd.force_error_n = imp.f_r[0] - f[0]
             cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate

@@ -1,0 +1,132 @@
+"""The port tracker: the port's position and speed per translation axis from the 25 Hz vision
+samples, for eq. 45's X_d and X_d' (DESIGN.md erratum: with a moving port the target impedance
+acts on the error relative to it).
+
+A critically damped alpha-beta filter (one parameter theta, ``[following] tracker_discount``)
+per axis, updated at each vision sample with the sample's capture stamp, and extrapolated to
+the tick's time with its speed (the sample's age, its latency included, is then no lag for a
+port at constant speed)::
+
+    predict  p- = p + v dt           (dt: time since the last sample)
+    correct  r = z - p-,  p = p- + alpha r,  v = v + (beta / dt) r
+    alpha = 1 - theta^2,  beta = (1 - theta)^2
+    now      p^(t) = p + v (t - t_k),  v^(t) = v
+
+Its steady errors (true minus estimate), used by the following verdicts
+(``impedance.following``): zero for a port at constant speed; for a constant acceleration a at
+the sample period T, at the sample (Kalata's alpha-beta biases)::
+
+    e_p = a T^2 (1 - alpha) / beta,   e_v = a T (alpha - beta / 2) / beta
+
+and at an age s after it, e_v(s) = e_v + a s, e_p(s) = e_p + e_v s + a s^2 / 2. X_d'' is not
+estimated (its term m_d a is the verdicts' residual). Plain floats: the runtime runs it.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["PortTracker", "tracker_gains", "tracker_errors"]
+
+
+def tracker_gains(theta: float) -> tuple[float, float]:
+    """(alpha, beta) of the critically damped alpha-beta filter with discount ``theta`` (0 < theta < 1).
+
+    Examples
+    --------
+    >>> tracker_gains(0.5)
+    (0.75, 0.25)
+    """
+    return 1.0 - theta * theta, (1.0 - theta) ** 2
+
+
+def tracker_errors(accel: float, period_s: float, age_s: float, theta: float) -> tuple[float, float]:
+    """Steady (position [m], speed [m/s]) errors, true minus estimate, of the tracker for a port
+    at constant acceleration ``accel`` [m/s^2], sampled every ``period_s`` [s], read ``age_s``
+    [s] after a sample's capture (module docstring).
+
+    Examples
+    --------
+    >>> tracker_errors(0.0, 0.04, 0.08, 0.5)
+    (0.0, 0.0)
+    """
+    alpha, beta = tracker_gains(theta)
+    t = period_s
+    e_p = accel * t * t * (1.0 - alpha) / beta
+    e_v = accel * t * (alpha - 0.5 * beta) / beta
+    return e_p + e_v * age_s + 0.5 * accel * age_s * age_s, e_v + accel * age_s
+
+
+class PortTracker:
+    """Three axes (x, y, z in {B}) of the alpha-beta tracker; allocation-free, never raises on
+    finite input. Before two samples the speed is zero.
+
+    Parameters
+    ----------
+    theta
+        The discount (``[following] tracker_discount``).
+    speed_max
+        Speed estimates are clipped to +-this [m/s] (a wild sample is the pose screen's fault,
+        not a reason for a wild feedforward).
+
+    Examples
+    --------
+    >>> tr = PortTracker(0.5, 1.0)
+    >>> for k in range(60):
+    ...     tr.sample(k * 0.04, [0.0, 0.05 * k * 0.04, 0.0])
+    >>> round(tr.speed[1], 9), round(tr.position(2.4)[1] - 0.05 * 2.4, 9)
+    (0.05, 0.0)
+    """
+
+    __slots__ = ("alpha", "beta", "speed_max", "p", "speed", "t", "n", "_out")
+
+    def __init__(self, theta: float, speed_max: float) -> None:
+        self.alpha, self.beta = tracker_gains(theta)
+        self.speed_max = speed_max
+        self.p = [0.0] * 3
+        self.speed = [0.0] * 3
+        self._out = [0.0] * 3
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the port."""
+        self.p[:] = [math.nan] * 3
+        self.speed[:] = [0.0] * 3
+        self.t = math.nan
+        self.n = 0
+
+    @property
+    def ready(self) -> bool:
+        """At least two samples: the speed is an estimate."""
+        return self.n >= 2
+
+    def sample(self, t_s: float, port) -> None:
+        """A vision sample of the port (x, y, z [m]) captured at ``t_s`` [s]."""
+        if self.n == 0 or not t_s > self.t:
+            if self.n == 0:
+                self.p[:] = port[:3]
+                self.t = t_s
+                self.n = 1
+            return
+        dt = t_s - self.t
+        p, v, vm = self.p, self.speed, self.speed_max
+        for i in range(3):
+            if self.n == 1:
+                vi = (port[i] - p[i]) / dt
+                p[i] = port[i]
+            else:
+                pred = p[i] + v[i] * dt
+                r = port[i] - pred
+                p[i] = pred + self.alpha * r
+                vi = v[i] + self.beta / dt * r
+            v[i] = vm if vi > vm else (-vm if vi < -vm else vi)
+        self.t = t_s
+        self.n += 1
+
+    def position(self, t_s: float) -> list:
+        """The port extrapolated to ``t_s`` [s] (a list reused between calls)."""
+        out, p, v = self._out, self.p, self.speed
+        age = t_s - self.t if self.n else 0.0
+        for i in range(3):
+            out[i] = p[i] + v[i] * age
+        return out
