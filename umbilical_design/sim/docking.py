@@ -25,6 +25,9 @@ def _sense(plant, m, lengths, position) -> None:
     if plant.k % plant.force_period == 0:
         plant.force[:] = 0.0
         plant.force[0] = plant.contact_force() + plant.rng.normal(0.0, plant.force_noise_n)
+        lateral = getattr(plant, "lateral_force", None)
+        if lateral is not None:
+            plant.force[1:3] = lateral()
         plant.force_t = plant.t_s
     m.force_n[:] = plant.force
     m.force_t_s = plant.force_t
@@ -108,12 +111,20 @@ class CoupledDockingPlant:
 
     def __init__(self, *, gains: GainFile, port_m, port_stiffness_n_per_m: float = 1.0e4,
                  force_noise_n: float = 0.0, pressure_sensors: bool = False, seed: int = 0,
-                 substeps: int = 4) -> None:
+                 substeps: int = 4, port_motion=None, pin_stiffness_n_per_m: float = 0.0,
+                 pin_length_m: float = 0.097) -> None:
+        """``port_motion``: t [s] -> the port's displacement (x, y, z) [m] from ``port_m`` (None:
+        static), held over each tick; ``pin_stiffness_n_per_m``: the guide pin's lateral spring in
+        y and z while it is in the hole (the connector's x beyond the port's less ``pin_length_m``;
+        0: no lateral contact, as before)."""
         from ..dynamics.nonlinear import CoupledPlant
 
         g = gains
         self.gains = g
         self.port_m = np.asarray(port_m, dtype=float)
+        self.port_home_m = self.port_m.copy()
+        self.port_motion = port_motion
+        self.pin_stiffness_n_per_m, self.pin_length_m = pin_stiffness_n_per_m, pin_length_m
         self.port_stiffness_n_per_m = port_stiffness_n_per_m
         self.force_noise_n, self.pressure_sensors, self.seed = force_noise_n, pressure_sensors, seed
         self.model = CoupledPlant(g.plant, cylinder_model="asymmetric")
@@ -154,6 +165,16 @@ class CoupledDockingPlant:
         pen = float(self.x[0] - self.port_m[0])
         return self.port_stiffness_n_per_m * pen if pen > 0 else 0.0
 
+    def pin_in(self) -> bool:
+        """The guide pin is in the hole (the connector's x beyond the port's less the pin)."""
+        return bool(self.x[0] > self.port_m[0] - self.pin_length_m)
+
+    def lateral_force(self) -> np.ndarray:
+        """The pin's force on the port in y, z [N] (zero when it is out, or without a pin spring)."""
+        if not self.pin_stiffness_n_per_m or not self.pin_in():
+            return np.zeros(2)
+        return self.pin_stiffness_n_per_m * (self.x[1:3] - self.port_m[1:3])
+
     def measure(self, m) -> None:
         """Fill a runtime Measurement with what the sensors see now (p_L: the legs' true load
         pressures where the sensors are fitted)."""
@@ -175,7 +196,10 @@ class CoupledDockingPlant:
         a1, b, leak, k_sv = mdl.a1, mdl.legs.viscous, mdl.legs.leakage, mdl.k_sv
         flow = mdl.legs.valve.load_flow
         w2, zw2 = mdl.w_v**2, 2.0 * mdl.z_v * mdl.w_v
+        if self.port_motion is not None:
+            self.port_m = self.port_home_m + np.asarray(self.port_motion(self.t_s), dtype=float)
         k_port, x_port = self.port_stiffness_n_per_m, float(self.port_m[0])
+        k_pin, p_yz, x_pin = self.pin_stiffness_n_per_m, self.port_m[1:3].copy(), x_port - self.pin_length_m
         jt = j.T
 
         def rhs(z):
@@ -185,6 +209,8 @@ class CoupledDockingPlant:
             pen = z[0] - x_port
             if pen > 0.0:
                 gen[0] -= k_port * pen
+            if k_pin and z[0] > x_pin:
+                gen[1:3] -= k_pin * (z[1:3] - p_yz)
             out = np.empty(30)
             out[:6] = qd_
             out[6:12] = minv @ gen

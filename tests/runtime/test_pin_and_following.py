@@ -1,0 +1,92 @@
+"""Issue 14 on the coupled platform (``CoupledDockingPlant`` with a moving port and the guide
+pin's lateral spring): the compliant safe stop while latched with the port swaying, the return
+that withdraws along -x until the pin is out, and eq. 45's X_d' while following."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from umbilical_design.gainfile import load_gainfile
+from umbilical_design.runtime import Controller, Measurement
+from umbilical_design.runtime.phases import Phase
+from umbilical_design.sim.docking import CoupledDockingPlant
+
+from ..conftest import REPO
+
+PIN_K = 5.0e4        # the pin in its hole: a lateral spring of half the stiffest environment [N/m]
+
+
+@pytest.fixture(scope="module")
+def gains():
+    return load_gainfile(REPO / "examples" / "decoupled" / "proven.toml")
+
+
+def _run(gains, *, seconds, motion=None, requests=(), latched=lambda t: False, offset=(0.13, 0.0, 0.0),
+         rigid=False, watch=None):
+    c = Controller(gains)
+    if rigid:                      # the behaviour before issue 14: the pin ignored
+        c._pin_engaged = lambda: False
+    home = c.stewart.home
+    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array(offset), port_stiffness_n_per_m=1.5e4,
+                                force_noise_n=0.05, port_motion=motion, pin_stiffness_n_per_m=PIN_K)
+    m = Measurement()
+    req = {0.02: "dock", **dict(requests)}
+    rows = []
+    for k in range(int(seconds * 500)):
+        plant.measure(m)
+        t = plant.t_s
+        m.request = next((r for t_r, r in req.items() if abs(t - t_r) < 1e-6), "")
+        m.latched = latched(t)
+        cmd = c.tick(m)
+        plant.step(cmd.valve_v)
+        rows.append((t, int(cmd.phase), plant.contact_force(), float(np.hypot(*plant.lateral_force())),
+                     *plant.pose[:3], *plant.port_m[:3], plant.pin_in(), *cmd.pose_reference[1:3]))
+    return c, np.array(rows)
+
+
+def _sway(t0, amplitude, omega):
+    """y: A (1 - cos w (t - t0)) from t0: starts at rest, peak speed A w, peak acceleration A w^2."""
+    return lambda t: np.array([0.0, amplitude * (1.0 - math.cos(omega * (t - t0))) if t > t0 else 0.0, 0.0])
+
+
+def test_safe_stop_while_latched_with_the_port_swaying_stays_compliant(gains):
+    """Latched, the port swaying +-50 mm at up to 50 mm/s, the operator stops: the stop follows
+    the port at zero force target (its log says so) and the force stays <= 300 N
+    ([limits] contact_force_limit_n); holding rigidly instead (the runtime before issue 14)
+    sees over a kilonewton."""
+    kw = dict(seconds=11.0, motion=_sway(6.5, 0.05, 1.0), requests={8.5: "stop"}, latched=lambda t: t >= 6.0)
+    c, r = _run(gains, **kw)
+    stopped = r[:, 1] == int(Phase.SAFE_STOP)
+    assert stopped.sum() > 2.0 * 500 and np.ptp(r[stopped, 8]) > 0.02        # the port kept swaying
+    limit = gains.limits.contact_force_limit_n
+    force = np.hypot(r[:, 2], r[:, 3])
+    assert np.max(force[r[:, 0] > 6.0]) <= limit
+    assert np.max(force[stopped]) < 0.5 * limit
+    assert any("compliant" in tr.reason and "zero force" in tr.reason for tr in c.machine.log)
+    _, rigid = _run(gains, **kw, rigid=True)
+    assert np.max(np.hypot(rigid[:, 2], rigid[:, 3])) > 3 * limit
+
+
+def test_return_with_the_pin_engaged_moves_only_along_x_until_the_pin_is_out(gains):
+    """Docked 8 mm / 4 mm aside of home, latched, then unlatched and undocked: no lateral motion
+    while the pin is in the hole, then home. Moving home sideways at once (the runtime
+    before issue 14) drags the pin through the hole's side."""
+    kw = dict(seconds=10.0, offset=(0.13, 0.008, -0.004), requests={5.0: "undock"},
+              latched=lambda t: 4.0 <= t < 4.9)
+    c, r = _run(gains, **kw)
+    ret = (r[:, 1] == int(Phase.RETURNING)) & (r[:, 0] >= 5.0)
+    pin_in = ret & (r[:, 10] > 0.5)
+    assert pin_in.sum() > 50 and (ret & (r[:, 10] < 0.5)).sum() > 50
+    # the connector stays on the port's axis within 1 mm (its z dips 0.7 mm as x accelerates,
+    # the coupled legs and gravity; the z impedance gives way to the pin's force: compliance)
+    for col in (5, 6):
+        assert np.max(np.abs(r[pin_in, col] - r[pin_in, col + 3])) < 1e-3
+    assert np.max(r[pin_in, 3]) < 50.0                                      # the pin is not dragged
+    assert c.machine.phase == Phase.PREPARATION                             # and home at the end
+    assert any("withdrawing along -x" in tr.reason for tr in c.machine.log)
+    _, rigid = _run(gains, **kw, rigid=True)
+    rin = (rigid[:, 1] == int(Phase.RETURNING)) & (rigid[:, 10] > 0.5)
+    assert np.max(rigid[rin, 3]) > 4 * 50.0
