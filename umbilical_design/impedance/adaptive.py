@@ -44,8 +44,7 @@ ORIGIN = ("x along the insertion axis from the connector's position when the for
 
 
 
-def adaptive_update(k_est, kx_est, x, f, dt, gamma1, gamma2, k_min, k_max, gate, freeze, ops=FLOAT_OPS,
-                    drift=0.0):
+def adaptive_update(k_est, kx_est, x, f, dt, gamma1, gamma2, k_min, k_max, gate, freeze, ops=FLOAT_OPS):
     """One estimator step: (k_e~, k_e~ x_e~) -> updated (eqs. 75-79 in phi coordinates, see the
     module docstring).
 
@@ -64,12 +63,6 @@ def adaptive_update(k_est, kx_est, x, f, dt, gamma1, gamma2, k_min, k_max, gate,
         estimator holds.
     ops
         Arithmetic back-end.
-    drift
-        The port's speed along x [m/s] (the port tracker's, ``impedance.port_motion``): x_e~
-        is advanced by ``drift * dt`` every step, in or out of contact, so a port receding at a
-        known speed costs the estimate no lag (k_e~ x_e~ += k_e~ drift dt). For a port moving
-        at exactly that speed the estimation error phi obeys the same update as for a static
-        port, so eq. 73's V still never increases in contact. Default 0: the paper's static port.
 
     Returns
     -------
@@ -85,8 +78,7 @@ def adaptive_update(k_est, kx_est, x, f, dt, gamma1, gamma2, k_min, k_max, gate,
     k_new = ops.fmin(ops.fmax(k_est - gamma1 * x * e * dt, k_min), k_max)   # eq. 78, bounded
     kx_new = kx_est + gamma2 * e * dt                    # eqs. 75-77
     active = ops.if_else(f > gate, 1.0, 1.0 - freeze)   # 1 in contact, or when not freezing
-    k_out = ops.if_else(active > 0.5, k_new, k_est)
-    return (k_out, ops.if_else(active > 0.5, kx_new, kx_est) + k_out * drift * dt)
+    return (ops.if_else(active > 0.5, k_new, k_est), ops.if_else(active > 0.5, kx_new, kx_est))
 
 
 def desired_position(k_est, kx_est, f_r):
@@ -194,11 +186,9 @@ class AdaptiveEstimator:
         """x_d of eq. 80 [m]."""
         return desired_position(self.k_est, self.kx_est, self.f_r)
 
-    def update(self, x: float, f: float, dt: float, drift: float = 0.0) -> float:
-        """One step (``drift``: the port's speed along x [m/s], :func:`adaptive_update`); returns x_d."""
+    def update(self, x: float, f: float, dt: float) -> float:
         self.k_est, self.kx_est = adaptive_update(self.k_est, self.kx_est, x, f, dt, self._g1, self._g2,
-                                                  self._kmin, self._kmax, self._gate, self._freeze,
-                                                  drift=drift)
+                                                  self._kmin, self._kmax, self._gate, self._freeze)
         return (self.kx_est + self.f_r) / self.k_est
 
     def lyapunov(self, k_e: float, x_e: float) -> float:

@@ -7,15 +7,17 @@ the target impedance of eq. 45 with the runtime's port tracker (``impedance.port
     m_d (x'' - X_d'') + b_d (x' - X_d') + k_d (x - X_d) = f_r - f,   f = k_e (x - p)
 
 With the feedforward (the runtime since issue 14) X_d' is the tracker's speed and X_d the
-tracked port (lateral) or eq. 80's x_e~ + f_r/k_e~ with x_e~ advanced at the tracker's speed
-(insertion axis); X_d'' is not estimated. Without it (``feedforward=False``: the runtime before
+tracked port (lateral) or eq. 80's x_e~ + f_r/k_e~ with the estimator's origin advanced at the
+tracker's speed (insertion axis, ``runtime.cartesian``); X_d'' is not estimated. Without it (``feedforward=False``: the runtime before
 issue 14) X_d' = X_d'' = 0 and X_d is the last vision sample (lateral) or the estimator alone.
 Writing the residual drive
 
     D = m_d e_a + b_d e_v + k_d e_p
 
 (e_a, e_v, e_p: acceleration, speed and set-point errors, true minus what the law uses), the
-steady offset from the static contact is delta = -D / (k_d + k_e), so
+steady offset from the static contact is delta = -(D - b_d D' / (k_d + k_e)) / (k_d + k_e)
+(D' = 0 with the feedforward; without it the errors grow with the port's speed at a), taken
+for the worse of a port accelerating and decelerating at |a|, so
 
 - lateral axes (y, z; f_r = 0): the following lag is D / k_d with no lateral contact (the pin
   in its clearance: the largest), the force needed to follow k_e D / (k_d + k_e) at the stiffest
@@ -31,9 +33,10 @@ e_p is the estimator's lag e_v / gamma2 (eq. 79 linearised at k_e~ = k_e: x_e~' 
 (x_e - x_e~) + v^, gamma1's share neglected -- tested against the single-axis simulation);
 without it e_v = v, e_a = a, e_p = v (latency + period) + a (latency + period)^2 / 2 laterally
 and v / gamma2 on x.
-Each figure is linear in b_d, so the largest b_d that follows is closed-form
-(:func:`damping_ceiling`); contact stability sets the least (``impedance.check``), and
-``--suggest`` needs the two to meet.
+With the feedforward each figure is linear in b_d, so the largest b_d that follows is
+closed-form (:func:`damping_ceiling`); contact stability sets the least (``impedance.check``),
+and ``--suggest`` needs the two to meet. On x the estimator's term neglects eq. 78's gamma1
+path, which shrinks the lag: the closed form bounds the force loss from above (tested).
 """
 
 from __future__ import annotations
@@ -100,17 +103,22 @@ class FollowingCase:
                 "lag_limit_m": self.lag_limit_m, "feedforward": self.feedforward}
 
 
-def residual_errors(case: FollowingCase, n: int) -> tuple[float, float, float]:
-    """(e_a, e_v, e_p) of axis ``n`` (0 = x) for ``case`` (module docstring)."""
-    v, a = case.speed[n], case.accel[n]
+def residual_errors(case: FollowingCase, n: int, accel: float | None = None) -> tuple[float, float, float, float]:
+    """(e_a, e_v, e_p, (de_v/dt, de_p/dt)) of axis ``n`` (0 = x) for ``case`` (module
+    docstring); ``accel`` overrides the case's acceleration (its sign matters without the
+    feedforward, where the errors grow with the port's speed: the drive's rate is
+    D' = b_d de_v/dt + k_d de_p/dt)."""
+    v = case.speed[n]
+    a = case.accel[n] if accel is None else accel
     age = case.vision_latency_s + case.vision_period_s
     if case.feedforward:
         e_p, e_v = tracker_errors(a, case.vision_period_s, age, case.theta)
         if n == 0:
             e_p = e_v / case.gamma2
-        return a, e_v, e_p
-    e_p = v / case.gamma2 if n == 0 else v * age + 0.5 * a * age * age
-    return a, v, e_p
+        return a, e_v, e_p, (0.0, 0.0)
+    if n == 0:
+        return a, v, v / case.gamma2, (a, a / case.gamma2)
+    return a, v, v * age + 0.5 * a * age * age, (a, a * age)
 
 
 @dataclass(frozen=True)
@@ -142,40 +150,51 @@ class AxisFollowing:
                 "criteria": list(self.criteria), "following_failures": list(self.failures)}
 
 
-def _drive(m_d: float, b_d: float, k_d: float, errors: tuple[float, float, float]) -> float:
-    e_a, e_v, e_p = errors
-    return m_d * e_a + b_d * e_v + k_d * e_p
+def _offset(spec: Any, n: int, case: FollowingCase, k_e: float, b_d: float | None = None) -> tuple[float, float]:
+    """(|offset| [m], drive D [N]) from the static contact at environment stiffness ``k_e``,
+    the worse of a port accelerating and decelerating at the case's |a|: the steady solution
+    for a drive D(t) growing at D' is delta = (D - b_d D' / (k_d + k_e)) / (k_d + k_e)."""
+    b = spec.b_d if b_d is None else b_d
+    worst, d_worst = 0.0, 0.0
+    a = case.accel[n]
+    for acc in ((a, -a) if a else (0.0,)):
+        e_a, e_v, e_p, (b_rate, k_rate) = residual_errors(case, n, acc)
+        d = spec.m_d * e_a + b * e_v + spec.k_d * e_p
+        d_rate = b * b_rate + spec.k_d * k_rate
+        off = abs(d - b * d_rate / (spec.k_d + k_e)) / (spec.k_d + k_e)
+        if off >= worst:
+            worst, d_worst = off, d
+    return worst, d_worst
 
 
-def follow_axis(spec: Any, n: int, case: FollowingCase) -> AxisFollowing:
+def follow_axis(spec: Any, n: int, case: FollowingCase, *, b_d: float | None = None) -> AxisFollowing:
     """The following verdict of axis ``n`` of an impedance ``spec`` (m_d, b_d, k_d, k_e_min,
-    k_e_max, f_r, axis) for ``case``."""
+    k_e_max, f_r, axis) for ``case`` (``b_d`` overrides the spec's)."""
     axis = spec.axis
     crit = AXIS_CRITERIA.get(axis, ("contact",))
-    errs = residual_errors(case, n)
-    d = _drive(spec.m_d, spec.b_d, spec.k_d, errs)
     ke, kd = spec.k_e_max, spec.k_d
-    force = ke * abs(d) / (kd + ke)
+    off_stiff, d = _offset(spec, n, case, ke, b_d)
+    force = ke * off_stiff
     fails = []
     v, a = case.speed[n], case.accel[n]
     what = f"port at {v * 1e3:.4g} mm/s, {a * 1e3:.4g} mm/s^2" if n < 3 else f"port at {v:.4g} rad/s, {a:.4g} rad/s^2"
     if n == 0:
-        lag = abs(d) / (kd + spec.k_e_min)
+        lag = _offset(spec, n, case, spec.k_e_min, b_d)[0]
         f_min, f_max = spec.f_r - force, spec.f_r + force
         if not f_min >= case.contact_gate_n:
-            fails.append(f"x: contact not kept while the port recedes ({what}): contact force f_r - k_e D/(k_d + k_e) "
+            fails.append(f"x: contact not kept while the port recedes ({what}): contact force f_r - k_e |delta| "
                          f"= {f_min:.4g} N at k_e = {ke:.6g} N/m, needs >= the contact gate {case.contact_gate_n:g} N")
         if not f_max <= case.force_budget_n:
-            fails.append(f"x: force budget exceeded ({what}, approaching): f_r + k_e D/(k_d + k_e) = {f_max:.4g} N "
+            fails.append(f"x: force budget exceeded ({what}, approaching): f_r + k_e |delta| = {f_max:.4g} N "
                          f"> {case.force_budget_n:g} N")
         return AxisFollowing(axis, v, a, d, lag, force, f_min, f_max, crit, tuple(fails))
-    lag = abs(d) / kd
+    lag = _offset(spec, n, case, 0.0, b_d)[0]
     if "following lag" in crit:
         if not lag <= case.lag_limit_m:
-            fails.append(f"{axis}: following lag D/k_d = {lag * 1e3:.4g} mm ({what}) > {case.lag_limit_m * 1e3:g} mm "
-                         f"(the tracking threshold near the port)")
+            fails.append(f"{axis}: following lag |delta| = {lag * 1e3:.4g} mm with no lateral contact ({what}) "
+                         f"> {case.lag_limit_m * 1e3:g} mm (the tracking threshold near the port)")
         if not force <= case.force_budget_n:
-            fails.append(f"{axis}: force to follow k_e D/(k_d + k_e) = {force:.4g} N at k_e = {ke:.6g} N/m ({what}) "
+            fails.append(f"{axis}: force to follow k_e |delta| = {force:.4g} N at k_e = {ke:.6g} N/m ({what}) "
                          f"> the budget {case.force_budget_n:g} N")
     bad = [k for k, x in (("lag", lag), ("force", force)) if not math.isfinite(x)]
     if bad:
@@ -184,22 +203,41 @@ def follow_axis(spec: Any, n: int, case: FollowingCase) -> AxisFollowing:
 
 
 def damping_ceiling(spec: Any, n: int, case: FollowingCase) -> tuple[float, str]:
-    """The largest b_d with which axis ``n`` still follows (its criteria; every figure is
-    linear in b_d), and the bound's name. inf: no bound; -inf: no b_d follows."""
-    e_a, e_v, e_p = residual_errors(case, n)
-    rest = spec.m_d * e_a + spec.k_d * e_p            # D = rest + b_d e_v, all >= 0
-    kd, ke = spec.k_d, spec.k_e_max
-    gain = ke / (kd + ke)
-    bounds: list[tuple[float, str]] = []
-    if n == 0:
-        bounds.append(((spec.f_r - case.contact_gate_n) / gain, "contact kept while the port recedes"))
-        bounds.append(((case.force_budget_n - spec.f_r) / gain, "force budget"))
-    elif "following lag" in AXIS_CRITERIA.get(spec.axis, ()):
-        bounds.append((case.lag_limit_m * kd, "following lag"))
-        bounds.append((case.force_budget_n / gain, "force budget"))
-    best, name = math.inf, ""
-    for cap, what in bounds:     # cap on D
-        b = math.inf if e_v == 0 and rest <= cap else (-math.inf if e_v == 0 else (cap - rest) / e_v)
-        if b < best:
-            best, name = b, what
-    return best, name
+    """The largest b_d with which axis ``n`` still follows (its criteria), and the criterion
+    that sets it: closed form with the feedforward (every figure is then linear in b_d),
+    bisection without. inf: no bound; -inf: no b_d follows."""
+    if not follow_axis(spec, n, case, b_d=0.0).ok:
+        return -math.inf, _criterion(follow_axis(spec, n, case, b_d=0.0).failures[0])
+    hi = 1.0
+    while follow_axis(spec, n, case, b_d=hi).ok:
+        hi *= 2.0
+        if hi > 1e12:
+            return math.inf, ""
+    lo = hi / 2.0 if hi > 1.0 else 0.0
+    if case.feedforward:
+        e_a, e_v, e_p, _ = residual_errors(case, n)
+        rest = abs(spec.m_d * e_a + spec.k_d * e_p)
+        gain = spec.k_e_max / (spec.k_d + spec.k_e_max)
+        caps = []
+        if n == 0:
+            caps = [((spec.f_r - case.contact_gate_n) / gain, "contact kept while the port recedes"),
+                    ((case.force_budget_n - spec.f_r) / gain, "force budget")]
+        elif "following lag" in AXIS_CRITERIA.get(spec.axis, ()):
+            caps = [(case.lag_limit_m * spec.k_d, "following lag"), (case.force_budget_n / gain, "force budget")]
+        cands = [((cap - rest) / abs(e_v), what) for cap, what in caps if e_v]
+        if cands:
+            return min(cands)
+    while hi - lo > 1e-6 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if follow_axis(spec, n, case, b_d=mid).ok else (lo, mid)
+    fail = follow_axis(spec, n, case, b_d=hi).failures
+    return lo, (_criterion(fail[0]) if fail else "")
+
+
+def _criterion(failure: str) -> str:
+    """The criterion a failure line of :func:`follow_axis` names."""
+    for key, name in (("contact not kept", "contact kept while the port recedes"), ("budget", "force budget"),
+                      ("lag", "following lag")):
+        if key in failure:
+            return name
+    return failure

@@ -7,8 +7,9 @@ from vision), so the impedance acts on the error relative to the moving port.
 
 The set points per mode:
 
-- ``DOCK`` (docking): x from the adaptive estimator (eq. 80), its x_e~ advanced at the port's
-  tracked speed along x (``adaptive_update``'s drift); y, z the tracked port; f_r on x;
+- ``DOCK`` (docking): x from the adaptive estimator (eq. 80), its origin advanced at the port's
+  tracked speed along x (so x_e~ follows a moving port at no lag and the estimator's x stays
+  bounded); y, z the tracked port; f_r on x;
 - ``FOLLOW`` (latched, and the compliant safe stop): x where the filter was at the latch plus
   the port's x motion since; y, z the tracked port; zero force target on every axis;
 - ``WITHDRAW`` (the return, or the retract, with the pin in the hole): x moves back along -x
@@ -16,7 +17,7 @@ The set points per mode:
   zero force target.
 
 The estimator's x is measured from the connector's position when the force loop engages (the
-gain file's ``[adaptive] origin``); it starts from ``[adaptive] k_e_initial`` and
+gain file's ``[adaptive] origin``), moved since at the port's tracked speed; it starts from ``[adaptive] k_e_initial`` and
 ``x_e_initial``, as the proving simulation did.
 """
 
@@ -120,8 +121,12 @@ class CartesianImpedance:
         mode = DOCK if docking is True else (FOLLOW if docking is False else docking)
         vx, vy, vz = port_speed
         if mode == DOCK:
+            # the estimator's origin moves with the port's tracked x speed: the estimate follows
+            # a moving port, and its x stays near the port (eq. 78's discrete step needs
+            # dt <= 2 / (gamma1 x^2 + gamma2), which a fixed origin would break as the port recedes)
+            self.origin += vx * self.dt
             o = self.origin
-            x_d[0] = o + self.estimator.update(pose_x_m - o, force[0], self.dt, vx)
+            x_d[0] = o + self.estimator.update(pose_x_m - o, force[0], self.dt)
             v_d[0] = vx
         elif mode == FOLLOW:
             shift = port_x_m - self.latch_port_x
@@ -136,9 +141,12 @@ class CartesianImpedance:
         x_d[3], x_d[4], x_d[5] = orientation
         xc, vc, k_d, b_d, f_r, filters = self.xc, self.vc, self.k_d, self.b_d, self.f_r, self.filters
         dock = mode == DOCK
+        half = 0.5 * self.dt
         for i in range(6):
-            # desired force f_r while docking; zero otherwise (follow with no force)
-            w = impedance_drive(k_d[i], x_d[i], f_r[i] if dock else 0.0, force[i], b_d[i], v_d[i])
+            # desired force f_r while docking; zero otherwise (follow with no force); the set
+            # point taken at the middle of the force period it is held over (x_d + x_d' dt/2),
+            # so a port at constant speed costs the zero-order hold no lag
+            w = impedance_drive(k_d[i], x_d[i] + v_d[i] * half, f_r[i] if dock else 0.0, force[i], b_d[i], v_d[i])
             xc[i], vc[i] = impedance_step(filters[i], xc[i], vc[i], w)
 
     @property
