@@ -28,6 +28,7 @@ LAYERS = [
     ("design", ["umbilical_design.hydraulic.three_state", "umbilical_design.hydraulic.pid",
                 "umbilical_design.hydraulic.place", "umbilical_design.hydraulic.flow_study",
                 "umbilical_design.hydraulic.symbolic", "umbilical_design.impedance.check",
+                "umbilical_design.impedance.following_check",
                 "umbilical_design.dynamics.design_search", "umbilical_design.dynamics.study",
                 "umbilical_design.sim", "umbilical_design.sim.single_axis", "umbilical_design.sim.adaptive_job",
                 "umbilical_design.workspace", "umbilical_design.dynamics.design_search",

@@ -28,24 +28,42 @@ from ._inputs import axis_values, check_force_option, resolve_plant_and_gains, w
               help="Choose per axis the smallest b_d passing every verdict over the whole range, times (1 + margin).")
 @click.option("--margin", type=FiniteFloat(ge=0, le=10), default=None,
               help="Margin for --suggest [1]. Default: the plant file's impedance.suggest_margin.")
+@click.option("--port-speed-mm-s", "port_speed", default=None,
+              help="Port speed to follow along x (receding), y, z [mm/s]: 'X,Y,Z' or one value. Default: the "
+                   "plant's [following] port_speed_m_s (§5.3: 10, 50, 40; §5.2's tracking: 0,100,80 with --latched).")
+@click.option("--port-accel-mm-s2", "port_accel", default=None,
+              help="Port acceleration along x, y, z [mm/s^2]: 'X,Y,Z' or one value. Default: [following] "
+                   "port_accel_m_s2 (a sway of amplitude A at speed v: v^2/A).")
+@click.option("--force-budget-n", type=FiniteFloat(gt=0), default=None,
+              help="Contact force the following may spend [N]. Default: [following] force_budget_n (Fig. 20c: "
+                   "150 N), or limits.contact_force_limit_n with --latched.")
+@click.option("--latched", is_flag=True, help="Judge the latched following (§5.2): the force against the budget only.")
+@click.option("--no-feedforward", is_flag=True,
+              help="Judge the law without eq. 45's X_d' (the runtime before issue 14), for comparison.")
 @click.option("--write", is_flag=True, help="Store the [impedance] section and its evidence in --gains FILE "
                                               "(only when every verdict holds with --servo both).")
 @out_option
 @json_option
 @guarded
 def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, servo_mode, suggest,
-                    margin, write, out_dir, as_json) -> None:
+                    margin, port_speed, port_accel, force_budget_n, latched, no_feedforward, write, out_dir,
+                    as_json) -> None:
     """Contact stability of the target impedance over the environment range (paper §4.2-4.3).
 
     Three verdicts per axis: the eq. 54 bound, the exact frequency-domain condition of eq. 53,
     and a time-domain contact check (eq. 52) with the ideal servo and with the hydraulic
-    three-state servo inside the loop; plus the steady-state force error of eq. 63. Exit 0 when
-    every verdict holds over the whole range, 1 naming each failure, 2 for bad input.
+    three-state servo inside the loop; plus the steady-state force error of eq. 63. Beside them
+    the following verdicts for a port moving at the stated speed and acceleration: the lag, the
+    force to follow, contact kept along x while the port recedes, the force budget. --suggest
+    designs each axis for contact AND following, or names the two bounds that contradict. Exit 0
+    when every verdict holds over the whole range, 1 naming each failure, 2 for bad input.
     """
     from dataclasses import replace
 
     from .._cli_support import InputError
-    from ..impedance.check import axes_from_plant, hydraulic_servo, run_impedance_check
+    from ..impedance.check import axes_from_plant, hydraulic_servo
+    from ..impedance.following import FollowingCase
+    from ..impedance.following_check import run_following_check
 
     if write and gains_path is None:
         raise InputError("--write needs --gains FILE")
@@ -56,6 +74,11 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
     md_v = axis_values(md, "--md", gt=0)
     bd_v = axis_values(bd, "--bd", ge=0)
     kd_v = axis_values(kd, "--kd", gt=0)
+    if write and (no_feedforward or latched):
+        raise InputError("--write judges the runtime's law at the docking's port motion: leave out --no-feedforward "
+                         "and --latched")
+    speed_v = _xyz(port_speed, "--port-speed-mm-s", 1e-3)
+    accel_v = _xyz(port_accel, "--port-accel-mm-s2", 1e-3)
     loaded, gains = resolve_plant_and_gains(plant_path, gains_path, writing=write)
     if fr is not None:
         check_force_option("--fr", fr, loaded.plant, gains)
@@ -90,9 +113,15 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
     if servo_mode != "ideal":
         servo, omega, _ = hydraulic_servo(plant, gains.hydraulic if gains is not None else None)
     m = plant.impedance.suggest_margin if margin is None else margin
-    result = run_impedance_check(tuple(axes), servo=servo, servo_mode=servo_mode,
-                                 servo_omega_nc_rad_s=omega, suggest=suggest, margin=m)
-    click.echo(dumps_json(result.to_json()) if as_json else result.summary())
+    f = plant.following
+    case = FollowingCase.from_plant(
+        plant, speed=None if speed_v is None else speed_v + tuple(f.port_speed_m_s[3:]),
+        accel=None if accel_v is None else accel_v + tuple(f.port_accel_m_s2[3:]), force_budget_n=force_budget_n,
+        feedforward=not no_feedforward, latched=latched)
+    full = run_following_check(tuple(axes), servo=servo, servo_mode=servo_mode, servo_omega_nc_rad_s=omega,
+                               suggest=suggest, margin=m, case=case)
+    result = full.contact
+    click.echo(dumps_json(full.to_json()) if as_json else full.summary())
     out = prepare_out_dir(out_dir)
     if out is not None:
         from ..atomic import write_text_atomic
@@ -107,14 +136,31 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
         x = result.axes[0].spec
         fmap = force_error_map(x.k_e_nominal, x.k_d, x.f_r if x.f_r else 1.0)
         written.append(save_figure(force_error_map_figure(fmap, stated=(x.dx_e, x.dk_e)), out / "force_error_map.png"))
-        write_text_atomic(out / "impedance_check.json", dumps_json(result.to_json()) + "\n")
+        write_text_atomic(out / "impedance_check.json", dumps_json(full.to_json()) + "\n")
         written.append(out / "impedance_check.json")
         if not as_json:
             click.echo("wrote " + ", ".join(str(p) for p in written))
-    if not result.ok:
-        raise CriterionFailed(f"{len(result.failures)} verdict(s) failed" + ("" if as_json else ", see FAIL above")
+    if not full.ok:
+        raise CriterionFailed(f"{len(full.failures)} verdict(s) failed" + ("" if as_json else ", see FAIL above")
                               + ("; nothing was written" if write else ""))
     if write:
         from ..gainfile import impedance_section_from_check
 
         write_section(gains_path, loaded, "impedance", impedance_section_from_check(result), as_json=as_json)
+
+
+def _xyz(text, name: str, scale: float):
+    """'v' or 'x,y,z' (>= 0, finite) -> three floats times ``scale`` (None when not given)."""
+    if text is None:
+        return None
+    from .._cli_support import InputError
+
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) not in (1, 3):
+        raise InputError(f"{name} = {text!r}: give one value for x, y, z or three (x,y,z)")
+    conv = FiniteFloat(ge=0)
+    try:
+        vals = [conv.convert(p, None, None) * scale for p in parts]
+    except click.BadParameter as exc:
+        raise InputError(f"{name} = {text!r}: {exc.message}") from None
+    return tuple(vals * 3) if len(vals) == 1 else tuple(vals)

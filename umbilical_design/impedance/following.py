@@ -67,7 +67,8 @@ class FollowingCase:
     vision_period_s and vision_latency_s: the tracker's sample period and the samples' age on
     arrival [s]; theta: its discount; gamma2: the estimator's [1/s]; contact_gate_n: the least
     force that keeps the estimator running [N]; force_budget_n [N]; lag_limit_m [m] (§5.3's 7 mm
-    near the port); feedforward: eq. 45 with the port's motion (the runtime since issue 14).
+    near the port); feedforward: eq. 45 with the port's motion (the runtime since issue 14);
+    latched: the connector held in the port (§5.2's following): only the force is judged.
     """
 
     speed: tuple[float, ...]
@@ -80,27 +81,31 @@ class FollowingCase:
     force_budget_n: float
     lag_limit_m: float
     feedforward: bool = True
+    latched: bool = False
 
     @classmethod
     def from_plant(cls, plant: Any, *, speed=None, accel=None, force_budget_n=None,
-                   feedforward: bool = True) -> "FollowingCase":
+                   feedforward: bool = True, latched: bool = False) -> "FollowingCase":
         """The case of a plant's ``[following]``, ``[rates]``, ``[adaptive]``, ``[limits]``
-        (speed, accel, budget overridable)."""
+        (speed, accel, budget overridable; latched: the budget defaults to
+        ``limits.contact_force_limit_n``)."""
         f = plant.following
+        if force_budget_n is None and latched:
+            force_budget_n = plant.limits.contact_force_limit_n
         return cls(speed=tuple(f.port_speed_m_s if speed is None else speed),
                    accel=tuple(f.port_accel_m_s2 if accel is None else accel),
                    vision_period_s=1.0 / plant.rates.vision_hz, vision_latency_s=f.vision_latency_s,
                    theta=f.tracker_discount, gamma2=plant.adaptive.gamma2,
                    contact_gate_n=plant.adaptive.contact_gate_n,
                    force_budget_n=f.force_budget_n if force_budget_n is None else force_budget_n,
-                   lag_limit_m=plant.limits.tracking_error_near_m, feedforward=feedforward)
+                   lag_limit_m=plant.limits.tracking_error_near_m, feedforward=feedforward, latched=latched)
 
     def to_json(self) -> dict[str, Any]:
         return {"port_speed": list(self.speed), "port_accel": list(self.accel),
                 "vision_period_s": self.vision_period_s, "vision_latency_s": self.vision_latency_s,
                 "tracker_discount": self.theta, "gamma2_1_per_s": self.gamma2,
                 "contact_gate_n": self.contact_gate_n, "force_budget_n": self.force_budget_n,
-                "lag_limit_m": self.lag_limit_m, "feedforward": self.feedforward}
+                "lag_limit_m": self.lag_limit_m, "feedforward": self.feedforward, "latched": self.latched}
 
 
 def residual_errors(case: FollowingCase, n: int, accel: float | None = None) -> tuple[float, float, float, float]:
@@ -181,7 +186,9 @@ def follow_axis(spec: Any, n: int, case: FollowingCase, *, b_d: float | None = N
     if n == 0:
         lag = _offset(spec, n, case, spec.k_e_min, b_d)[0]
         f_min, f_max = spec.f_r - force, spec.f_r + force
-        if not f_min >= case.contact_gate_n:
+        if case.latched:        # held in the port, at zero force target: the force is the criterion
+            f_min, f_max = -force, force
+        if not case.latched and not f_min >= case.contact_gate_n:
             fails.append(f"x: contact not kept while the port recedes ({what}): contact force f_r - k_e |delta| "
                          f"= {f_min:.4g} N at k_e = {ke:.6g} N/m, needs >= the contact gate {case.contact_gate_n:g} N")
         if not f_max <= case.force_budget_n:
@@ -190,7 +197,7 @@ def follow_axis(spec: Any, n: int, case: FollowingCase, *, b_d: float | None = N
         return AxisFollowing(axis, v, a, d, lag, force, f_min, f_max, crit, tuple(fails))
     lag = _offset(spec, n, case, 0.0, b_d)[0]
     if "following lag" in crit:
-        if not lag <= case.lag_limit_m:
+        if not case.latched and not lag <= case.lag_limit_m:
             fails.append(f"{axis}: following lag |delta| = {lag * 1e3:.4g} mm with no lateral contact ({what}) "
                          f"> {case.lag_limit_m * 1e3:g} mm (the tracking threshold near the port)")
         if not force <= case.force_budget_n:
@@ -220,10 +227,13 @@ def damping_ceiling(spec: Any, n: int, case: FollowingCase) -> tuple[float, str]
         gain = spec.k_e_max / (spec.k_d + spec.k_e_max)
         caps = []
         if n == 0:
-            caps = [((spec.f_r - case.contact_gate_n) / gain, "contact kept while the port recedes"),
-                    ((case.force_budget_n - spec.f_r) / gain, "force budget")]
+            caps = [((case.force_budget_n - (0.0 if case.latched else spec.f_r)) / gain, "force budget")]
+            if not case.latched:
+                caps.append(((spec.f_r - case.contact_gate_n) / gain, "contact kept while the port recedes"))
         elif "following lag" in AXIS_CRITERIA.get(spec.axis, ()):
-            caps = [(case.lag_limit_m * spec.k_d, "following lag"), (case.force_budget_n / gain, "force budget")]
+            caps = [(case.force_budget_n / gain, "force budget")]
+            if not case.latched:
+                caps.append((case.lag_limit_m * spec.k_d, "following lag"))
         cands = [((cap - rest) / abs(e_v), what) for cap, what in caps if e_v]
         if cands:
             return min(cands)
