@@ -19,6 +19,29 @@ SECTIONS = list(plant_mod._SECTIONS.items())
 ALL_KEYS = [(name, f.name, f.metadata) for name, cls in SECTIONS for f in dataclasses.fields(cls)]
 
 
+@pytest.fixture()
+def plant_doc(plant_doc):
+    """The shipped plant file with every optional section written out (at its default), so the
+    schema walks below reach their keys too."""
+    from umbilical_design._schema import section_to_dict
+
+    for name, default in plant_mod.OPTIONAL_SECTIONS.items():
+        plant_doc.setdefault(name, section_to_dict(default))
+    return plant_doc
+
+
+def test_an_optional_section_left_out_takes_its_default(plant_doc):
+    """[following] (issue 14) may be left out: the §5 defaults apply, and the plant's dict (a gain
+    file's [plant] copy) leaves it out again, so older files stay byte-reproducible."""
+    del plant_doc["following"]
+    p = plant_mod.plant_from_dict(plant_doc)
+    assert p.following == plant_mod.OPTIONAL_SECTIONS["following"]
+    assert p.following.pin_length_m == 0.097 and p.following.port_speed_m_s[1:3] == (0.05, 0.04)
+    assert "following" not in p.to_dict()
+    changed = p.replace(following=dataclasses.replace(p.following, pin_length_m=0.05))
+    assert changed.to_dict()["following"]["pin_length_m"] == 0.05
+
+
 def test_example_plant_is_the_shipped_rig():
     assert (REPO / "examples" / "plant.toml").read_bytes() == shipped_plant_bytes()
 

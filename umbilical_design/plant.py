@@ -377,6 +377,8 @@ class Plant:
         from ._schema import section_to_dict
         out: dict[str, Any] = {"schema": PLANT_SCHEMA, "rig": self.rig, "description": self.description}
         for name in _SECTIONS:
+            if OPTIONAL_SECTIONS.get(name) == getattr(self, name):
+                continue             # an optional section at its default: left out, as it loads back
             out[name] = section_to_dict(getattr(self, name))
         return out
 
