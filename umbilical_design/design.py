@@ -2,8 +2,9 @@
 
 Steps (each a library call the single-purpose commands also make):
 1. place-poles: three-state gains at the plant's default omega_nc;
-2. impedance-check --suggest: the smallest b_d per axis passing the three verdicts over the
-   environment range, with the hydraulic servo of step 1 inside the loop;
+2. impedance-check --suggest: per axis the smallest b_d passing the three verdicts over the
+   environment range, with the hydraulic servo of step 1 inside the loop, that also follows the
+   plant's [following] port motion (issue 14; a stiffer k_d where needed);
 3. simulate-adaptive: the paper scenario on the insertion axis at the rig's force-loop rate;
 4. assemble the gain file in memory and verify it with check-gains, once (the command then
    writes it atomically, with the plots and data: step 5).
@@ -44,7 +45,10 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
     from .gainfile import (adaptive_section_from_run, build_gainfile, hydraulic_section_from_design,
                            impedance_section_from_check)
     from .hydraulic.place import OmegaRequest, run_place_poles
-    from .impedance.check import axes_from_plant, run_impedance_check
+    from .gainfile import following_section_from_check
+    from .impedance.check import axes_from_plant
+    from .impedance.following import FollowingCase
+    from .impedance.following_check import run_following_check
     from .impedance.stability import ServoTF
     from .sim.adaptive_job import SCENARIOS, run_adaptive
     from .verify import verify_gainfile
@@ -66,11 +70,12 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
     servo = ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af)
 
     step(1)
-    imp = run_impedance_check(axes_from_plant(plant), servo=servo, servo_mode="both",
-                              servo_omega_nc_rad_s=d.omega_nc_rad_s, suggest=True,
-                              margin=plant.impedance.suggest_margin)
-    if not imp.ok:
-        raise DesignError(f"step 2 ({STEPS[1]}) failed: " + "; ".join(imp.failures))
+    full = run_following_check(axes_from_plant(plant), servo=servo, servo_mode="both",
+                               servo_omega_nc_rad_s=d.omega_nc_rad_s, suggest=True,
+                               margin=plant.impedance.suggest_margin, case=FollowingCase.from_plant(plant))
+    if not full.ok:
+        raise DesignError(f"step 2 ({STEPS[1]}) failed: " + "; ".join(full.failures))
+    imp = full.contact
 
     step(2)
     x = imp.axes[0].spec
@@ -87,7 +92,7 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
                                  "impedance": impedance_section_from_check(imp),
                                  "adaptive": adaptive_section_from_run(run),
                                  "limits": plant.limits, "rates": plant.rates,
-                                 "runtime": plant.runtime},
+                                 "runtime": plant.runtime, "following": following_section_from_check(full)},
                         command=command, tool_version=tool_version, created_utc=created_utc)
     checks = verify_gainfile(gf)
     failed = [c for c in checks if not c.ok]

@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any, Union
 from ._schema import check_bounds, load_section, param, section_to_dict
 from .atomic import write_bytes_atomic
 from .errors import WHOLE_FILE, GainFileError, ParameterError
+from .gainfile_following import FollowingSection, following_section_from_check
 from .parameters import AdaptiveParams
 from .plant import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
 from .safe_input import MAX_FILE_BYTES
@@ -155,11 +156,12 @@ def _gain_error(field: str, value: object, accepted: str) -> GainFileError:
 # name -> dataclass of every optional design section, in file order
 DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection,
                                     "adaptive": AdaptiveSection, "limits": Limits, "rates": Rates,
-                                    "runtime": RuntimeSettings}
+                                    "runtime": RuntimeSettings, "following": FollowingSection}
 """Every design section, in file order. A complete gain file (what ``design`` writes and
 ``check-gains`` requires) has all of them."""
 
-DesignSection = Union[HydraulicSection, ImpedanceSection, AdaptiveSection, Limits, Rates, RuntimeSettings]
+DesignSection = Union[HydraulicSection, ImpedanceSection, AdaptiveSection, Limits, Rates, RuntimeSettings,
+                      FollowingSection]
 """Any one of :data:`DESIGN_SECTIONS`' dataclasses."""
 
 
@@ -198,6 +200,10 @@ class GainFile:
     @property
     def runtime(self) -> RuntimeSettings | None:
         return self.sections.get("runtime")
+
+    @property
+    def following(self) -> FollowingSection | None:
+        return self.sections.get("following")
 
     @property
     def missing_sections(self) -> list[str]:
@@ -458,4 +464,4 @@ __all__ = ["GAIN_SCHEMA", "AdaptiveSection", "GainFile", "HydraulicSection", "Im
            "SectionProvenance", "load_gainfile", "adaptive_section_from_run",
            "parse_gainfile_bytes", "gainfile_from_dict", "update_section",
            "hydraulic_section_from_design", "impedance_section_from_check", "build_gainfile",
-           "write_gainfile"]
+           "write_gainfile", "FollowingSection", "following_section_from_check"]

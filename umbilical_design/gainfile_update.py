@@ -22,6 +22,7 @@ from .errors import GainFileError
 DEPENDS_ON: dict[str, tuple[str, ...]] = {
     "impedance": ("hydraulic",),          # its contact verdicts ran with the [hydraulic] servo
     "adaptive": ("hydraulic", "impedance"),  # its proving run used that servo and the x-axis impedance
+    "following": ("hydraulic", "impedance"),  # its verdicts judged that impedance (issue 14)
 }
 """Section -> the sections its stored proof was made with."""
 
@@ -29,7 +30,8 @@ PLANT_COPIES = ("limits", "rates", "runtime")
 """Sections that are copies of the plant file (check-gains holds them equal to it)."""
 
 RERUN = {"impedance": "impedance-check --gains {path} --suggest --write",
-         "adaptive": "simulate-adaptive --gains {path} --write"}
+         "adaptive": "simulate-adaptive --gains {path} --write",
+         "following": "impedance-check --gains {path} --suggest --write"}
 
 
 def dependents(name: str) -> list[str]:

@@ -147,6 +147,9 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
         from ..gainfile import impedance_section_from_check
 
         write_section(gains_path, loaded, "impedance", impedance_section_from_check(result), as_json=as_json)
+        from ..gainfile import following_section_from_check
+
+        write_section(gains_path, loaded, "following", following_section_from_check(full), as_json=as_json)
 
 
 def _xyz(text, name: str, scale: float):

@@ -69,5 +69,6 @@ def verify_impedance(gf: GainFile, c: Checks) -> None:
                      ("contact_min_hydraulic", imp.contact_min_hydraulic[i],
                       v.contact_min_hydraulic if math.isfinite(v.contact_min_hydraulic) else -1e300)]
             c.evidence(f"impedance.evidence[{axis}]", pairs, REL_EVIDENCE, 1e-9)
+    from .following import verify_following
 
-
+    verify_following(gf, c)              # [following] (issue 14): judged with this impedance
