@@ -20,8 +20,8 @@ def run(*args):
 
 
 def test_dependents_are_transitive():
-    assert dependents("hydraulic") == ["impedance", "adaptive"]
-    assert dependents("impedance") == ["adaptive"]
+    assert dependents("hydraulic") == ["impedance", "adaptive", "following"]
+    assert dependents("impedance") == ["adaptive", "following"]
     assert dependents("adaptive") == [] and dependents("limits") == []
 
 

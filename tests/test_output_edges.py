@@ -51,7 +51,9 @@ def test_place_poles_table_at_a_tiny_omega_nc():
 
 def test_impedance_check_table_with_a_huge_damping():
     r = run("impedance-check", "--bd", "1e12", "--servo", "ideal")
-    assert r.exit_code == 0, r.output
+    # every contact verdict holds; such a damper cannot follow the port (issue 14's verdicts)
+    fails = [ln for ln in r.output.splitlines() if ln.startswith("FAIL")]
+    assert r.exit_code == 1 and fails and all("follow" in ln or "recedes" in ln or "budget" in ln for ln in fails), r.output
     lines = r.output.splitlines()
     i = next(k for k, line in enumerate(lines) if line.startswith("axis"))
     _columns_align(lines[i:i + 7])
