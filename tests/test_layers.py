@@ -17,6 +17,7 @@ LAYERS = [
               "umbilical_design.atomic"]),
     ("parameters", ["umbilical_design.parameters", "umbilical_design.plant", "umbilical_design.params",
                     "umbilical_design.dynamics.params", "umbilical_design.vision.params",
+                    "umbilical_design.impedance.params", "umbilical_design.plant_sections",
                     "umbilical_design.impedance.following_params"]),
     ("laws", ["umbilical_design.lti", "umbilical_design.hydraulic.servo", "umbilical_design.hydraulic.valve",
               "umbilical_design.hydraulic.command", "umbilical_design.hydraulic.observer",
@@ -33,8 +34,8 @@ LAYERS = [
                 "umbilical_design.sim", "umbilical_design.sim.single_axis", "umbilical_design.sim.adaptive_job",
                 "umbilical_design.workspace", "umbilical_design.dynamics.design_search",
                 "umbilical_design.dynamics.study"]),
-    ("gain file, verification", ["umbilical_design.gainfile", "umbilical_design.verify",
-                                 "umbilical_design.gainfile_following"]),
+    ("gain file, verification", ["umbilical_design.gainfile", "umbilical_design.gainfile_sections",
+                                 "umbilical_design.verify", "umbilical_design.gainfile_following"]),
     ("runtime", ["umbilical_design.runtime"]),
     ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness"]),
     ("reports, design pipeline, cli", ["umbilical_design.reports", "umbilical_design.design", "umbilical_design.cli",
@@ -110,7 +111,7 @@ def test_imports_point_down_only():
 
 def test_the_runtime_imports_laws_and_the_gain_file_only():
     """DESIGN.md: "runtime: the controller on the machine: laws + gain file only" (verification
-    is loaded at activation, by the lazy import in ``refuse_unverified``)."""
+    is loaded at activation, by the lazy import in ``runtime.activation.refuse_unverified``)."""
     allowed = {RANK["umbilical_design.lti"], RANK["umbilical_design.gainfile"], RANK["umbilical_design.runtime"],
                RANK["umbilical_design.errors"], RANK["umbilical_design.plant"]}
     for path in (PACKAGE / "runtime").glob("*.py"):

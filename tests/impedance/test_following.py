@@ -8,14 +8,14 @@ runtime's laws with the feedforward."""
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest
 import scipy.signal as sig
 
 from umbilical_design.impedance.adaptive import AdaptiveEstimator, AdaptiveParams
-from umbilical_design.impedance.check import AxisImpedance
+from umbilical_design.impedance.check import AxisSpec
+from umbilical_design.impedance.params import AxisImpedance
 from umbilical_design.impedance.following import FollowingCase, damping_ceiling, follow_axis, residual_errors
 from umbilical_design.impedance.port_motion import PortTracker, tracker_errors
 from umbilical_design.impedance.target import impedance_drive, impedance_filter, impedance_step
@@ -25,8 +25,8 @@ T, L = 0.04, 0.04          # 25 Hz vision, one frame of latency
 
 
 def _spec(axis="y", *, m_d=5.0, b_d=4000.0, k_d=4000.0, k_e=(1e3, 1e5), f_r=0.0):
-    return AxisImpedance(axis=axis, m_d=m_d, b_d=b_d, k_d=k_d, k_e_min=k_e[0], k_e_max=k_e[1], k_e_nominal=k_e[0],
-                         b_e=0.0, m_e=0.0, f_r=f_r, dx_e=0.0, dk_e=0.0)
+    return AxisSpec(axis=axis, impedance=AxisImpedance(m_d=m_d, b_d=b_d, k_d=k_d), k_e_min=k_e[0], k_e_max=k_e[1],
+                    k_e_nominal=k_e[0], b_e=0.0, m_e=0.0, f_r=f_r, dx_e=0.0, dk_e=0.0)
 
 
 def _case(v, a, n, *, ff=True, **kw):
@@ -70,7 +70,7 @@ def test_steady_lag_and_force_match_lsim(v):
     t = np.linspace(0.0, 40.0, 40001)
     p = v * t + 0.5 * a * t * t
     for k_e, want in ((0.0, got.lag_m), (spec.k_e_max, got.force_n / spec.k_e_max)):
-        m, b, k = spec.m_d, spec.b_d, spec.k_d
+        m, b, k = spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d
         sys_ = sig.StateSpace([[0, 1], [-(k + k_e) / m, -b / m]], [[0], [1 / m]], [[1, 0]], [[0]])
         u = m * (a - e_a) + b * (v + a * t - e_v) + k * (p - e_p) + k_e * p
         _, x, _ = sig.lsim(sys_, u, t, X0=[0.0, v])
@@ -83,7 +83,7 @@ def _runtime_lateral(v, a, *, spec, ff, seconds=12.0):
     fed 25 Hz samples delivered one frame late, the impedance step at 100 Hz. Returns the lag
     over the last vision period, where the port's speed is v (true port minus connector)."""
     dt = 0.01
-    flt = impedance_filter(spec.m_d, spec.b_d, spec.k_d, dt)
+    flt = impedance_filter(spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d, dt)
     tr = PortTracker(0.5, 10.0)
     v0 = v - a * seconds                     # the port reaches speed v (accelerating at a) at the end
     p = lambda t: v0 * t + 0.5 * a * t * t   # noqa: E731
@@ -98,9 +98,9 @@ def _runtime_lateral(v, a, *, spec, ff, seconds=12.0):
         if tr.n == 0:
             w = 0.0
         elif ff:
-            w = impedance_drive(spec.k_d, tr.position(t + 0.5 * dt)[1], 0.0, 0.0, spec.b_d, tr.speed[1])
+            w = impedance_drive(spec.impedance.k_d, tr.position(t + 0.5 * dt)[1], 0.0, 0.0, spec.impedance.b_d, tr.speed[1])
         else:
-            w = impedance_drive(spec.k_d, tr.p[1], 0.0, 0.0)            # the last sample, no rate
+            w = impedance_drive(spec.impedance.k_d, tr.p[1], 0.0, 0.0)            # the last sample, no rate
         x, xd = impedance_step(flt, x, xd, w)
         if t >= seconds - T - dt:              # the last vision period: speed v
             lags.append(abs(p(t + dt) - x))
@@ -137,14 +137,14 @@ def test_receding_port_against_the_design_simulation(v):
     want = follow_axis(spec, 0, case).contact_min_force_n
     params = AdaptiveParams(gamma1=400.0, gamma2=3.4, stiffness_min=10.0, stiffness_max=1e7, contact_gate_n=0.5,
                             freeze_out_of_contact=True)
-    model = SingleAxisModel(m_d=spec.m_d, b_d=spec.b_d, k_d=spec.k_d, f_r=10.0, servo=None, dt_s=dt, adaptive=params,
+    model = SingleAxisModel(m_d=spec.impedance.m_d, b_d=spec.impedance.b_d, k_d=spec.impedance.k_d, f_r=10.0, servo=None, dt_s=dt, adaptive=params,
                             adaptive_on=True, k_e_initial=k_e, x_e_initial=0.05, x_start_m=0.051)
     n = int(40.0 / dt)
     t = np.arange(n) * dt
     env = EnvironmentSeries(x_e_m=0.05 + v * np.clip(t - 1.0, 0.0, None), k_e_n_per_m=np.full(n, k_e),
                             force_noise_n=np.zeros(n), position_noise_m=np.zeros(n))
     f = simulate(model, env, engine="python")["force_n"]
-    damper_only = 10.0 - k_e * spec.b_d * v / (spec.k_d + k_e)
+    damper_only = 10.0 - k_e * spec.impedance.b_d * v / (spec.impedance.k_d + k_e)
     assert want <= f[-1] and (10.0 - f[-1]) >= 0.95 * (10.0 - damper_only), (f[-1], want, damper_only)
 
 
@@ -165,8 +165,8 @@ def test_receding_port_with_the_feedforward_keeps_contact(v):
     est = AdaptiveEstimator(AdaptiveParams(gamma1=400.0, gamma2=3.4, stiffness_min=10.0, stiffness_max=1e7,
                                            contact_gate_n=0.5, freeze_out_of_contact=True),
                             k_e_initial=k_e, x_e_initial=0.05, f_r=10.0)
-    imp = CartesianImpedance([impedance_filter(spec.m_d, spec.b_d, spec.k_d, dt)] * 6, [spec.k_d] * 6,
-                             [10.0, 0, 0, 0, 0, 0], est, k_e, 0.05, dt, damping=[spec.b_d] * 6)
+    imp = CartesianImpedance([impedance_filter(spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d, dt)] * 6, [spec.impedance.k_d] * 6,
+                             [10.0, 0, 0, 0, 0, 0], est, k_e, 0.05, dt, damping=[spec.impedance.b_d] * 6)
     imp.engage(0.0, [0.051, 0, 0, 0, 0, 0], [0.0] * 6)
     tr = PortTracker(0.5, 1.0)
     last = None
@@ -202,5 +202,5 @@ def test_damping_ceiling_is_where_the_verdict_turns():
         case = _case(0.05, 0.025, n) if n else _case(0.01, 0.005, 0)
         b, what = damping_ceiling(spec, n, case)
         assert math.isfinite(b) and b > 0 and what
-        assert follow_axis(replace(spec, b_d=b * 0.999), n, case).ok
-        assert not follow_axis(replace(spec, b_d=b * 1.001), n, case).ok
+        assert follow_axis(spec.with_impedance(b_d=b * 0.999), n, case).ok
+        assert not follow_axis(spec.with_impedance(b_d=b * 1.001), n, case).ok

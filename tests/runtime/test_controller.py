@@ -260,7 +260,7 @@ def _with_runtime(gains, **changes):
 
 
 def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
-    g = _with_runtime(gains, safe_stop="retract", retract_distance_m=0.05)
+    g = _with_runtime(gains, safe_stop="retract", retract_distance_m=0.12)     # the 97 mm pin + 10 mm, and more
     c = Controller(g)
     home = c.stewart.home
     plant = DockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
@@ -271,11 +271,11 @@ def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     assert all(p == Phase.SAFE_STOP for _, p, _, _ in log)
     x = np.array([r[0] for *_, r in log])
     dt = 0.002
-    # decelerates, reverses, backs off 50 mm from where the reference was, then holds there
-    assert x[-1] == pytest.approx(x_fault - 0.05, abs=1e-4)
+    # decelerates, reverses, backs off 120 mm from where the reference was, then holds there
+    assert x[-1] == pytest.approx(x_fault - 0.12, abs=1e-4)
     assert np.max(np.abs(np.diff(x))) <= g.limits.approach_speed_max_m_s * dt * 1.0001
     assert np.max(np.abs(np.diff(x, 2))) <= g.limits.approach_accel_max_m_s2 * dt * dt * 1.0001
-    assert abs(plant.pose[0] - (x_fault - 0.05)) < 1e-3         # the rig followed
+    assert abs(plant.pose[0] - (x_fault - 0.12)) < 1e-3         # the rig followed
     # latched: the same stop does not back off; it stays compliant (issue 14: following the port
     # at zero force target, here a static one: it settles where the stop began) and says so
     c2 = Controller(g)

@@ -155,29 +155,35 @@ class AxisFollowing:
                 "criteria": list(self.criteria), "following_failures": list(self.failures)}
 
 
+def _imp(spec: Any) -> Any:
+    """The target impedance (m_d, b_d, k_d) of an axis spec (``impedance.check.AxisSpec``)."""
+    return spec.impedance
+
+
 def _offset(spec: Any, n: int, case: FollowingCase, k_e: float, b_d: float | None = None) -> tuple[float, float]:
     """(|offset| [m], drive D [N]) from the static contact at environment stiffness ``k_e``,
     the worse of a port accelerating and decelerating at the case's |a|: the steady solution
     for a drive D(t) growing at D' is delta = (D - b_d D' / (k_d + k_e)) / (k_d + k_e)."""
-    b = spec.b_d if b_d is None else b_d
+    imp = _imp(spec)
+    b = imp.b_d if b_d is None else b_d
     worst, d_worst = 0.0, 0.0
     a = case.accel[n]
     for acc in ((a, -a) if a else (0.0,)):
         e_a, e_v, e_p, (b_rate, k_rate) = residual_errors(case, n, acc)
-        d = spec.m_d * e_a + b * e_v + spec.k_d * e_p
-        d_rate = b * b_rate + spec.k_d * k_rate
-        off = abs(d - b * d_rate / (spec.k_d + k_e)) / (spec.k_d + k_e)
+        d = imp.m_d * e_a + b * e_v + imp.k_d * e_p
+        d_rate = b * b_rate + imp.k_d * k_rate
+        off = abs(d - b * d_rate / (imp.k_d + k_e)) / (imp.k_d + k_e)
         if off >= worst:
             worst, d_worst = off, d
     return worst, d_worst
 
 
 def follow_axis(spec: Any, n: int, case: FollowingCase, *, b_d: float | None = None) -> AxisFollowing:
-    """The following verdict of axis ``n`` of an impedance ``spec`` (m_d, b_d, k_d, k_e_min,
-    k_e_max, f_r, axis) for ``case`` (``b_d`` overrides the spec's)."""
+    """The following verdict of axis ``n`` of an ``impedance.check.AxisSpec`` (its target
+    impedance, k_e range, f_r) for ``case`` (``b_d`` overrides the spec's)."""
     axis = spec.axis
     crit = AXIS_CRITERIA.get(axis, ("contact",))
-    ke, kd = spec.k_e_max, spec.k_d
+    ke = spec.k_e_max
     off_stiff, d = _offset(spec, n, case, ke, b_d)
     force = ke * off_stiff
     fails = []
@@ -223,8 +229,9 @@ def damping_ceiling(spec: Any, n: int, case: FollowingCase) -> tuple[float, str]
     lo = hi / 2.0 if hi > 1.0 else 0.0
     if case.feedforward:
         e_a, e_v, e_p, _ = residual_errors(case, n)
-        rest = abs(spec.m_d * e_a + spec.k_d * e_p)
-        gain = spec.k_e_max / (spec.k_d + spec.k_e_max)
+        imp = _imp(spec)
+        rest = abs(imp.m_d * e_a + imp.k_d * e_p)
+        gain = spec.k_e_max / (imp.k_d + spec.k_e_max)
         caps = []
         if n == 0:
             caps = [((case.force_budget_n - (0.0 if case.latched else spec.f_r)) / gain, "force budget")]
@@ -233,7 +240,7 @@ def damping_ceiling(spec: Any, n: int, case: FollowingCase) -> tuple[float, str]
         elif "following lag" in AXIS_CRITERIA.get(spec.axis, ()):
             caps = [(case.force_budget_n / gain, "force budget")]
             if not case.latched:
-                caps.append((case.lag_limit_m * spec.k_d, "following lag"))
+                caps.append((case.lag_limit_m * imp.k_d, "following lag"))
         cands = [((cap - rest) / abs(e_v), what) for cap, what in caps if e_v]
         if cands:
             return min(cands)

@@ -39,14 +39,14 @@ def suggest_axis(spec: Any, n: int, servo, case: FollowingCase, *, margin: float
     the axis' own k_d."""
     first = None
     for scale in K_D_SCALES:
-        s = replace(spec, k_d=spec.k_d * scale)
+        s = spec.with_impedance(k_d=spec.impedance.k_d * scale)
         lo = ck.smallest_damping(s, servo, check_ideal=check_ideal)
         hi, what = damping_ceiling(s, n, case)
         if first is None:
             first = (lo, hi, what)
         if math.isfinite(lo) and lo <= hi:
             b = min((1.0 + margin) * lo, hi)
-            return AxisSuggestion(replace(s, b_d=b), lo, hi, what, scale)
+            return AxisSuggestion(s.with_impedance(b_d=b), lo, hi, what, scale)
     lo, hi, what = first
     unit = "N s/m" if n < 3 else "N m s/rad"
     if not math.isfinite(lo):
@@ -57,8 +57,8 @@ def suggest_axis(spec: Any, n: int, servo, case: FollowingCase, *, margin: float
     else:
         msg = (f"{spec.axis}: contact stability over k_e in [{spec.k_e_min:g}, {spec.k_e_max:g}] needs b_d >= "
                f"{lo:.5g} {unit}; {what} needs b_d <= {hi:.5g} {unit}: they contradict by {lo - hi:.5g} {unit} "
-               f"(at k_d = {spec.k_d:g}; x{K_D_SCALES[-1]:g} tried)")
-    held = replace(spec, b_d=(1.0 + margin) * lo) if math.isfinite(lo) else spec   # contact first: it is a safety
+               f"(at k_d = {spec.impedance.k_d:g}; x{K_D_SCALES[-1]:g} tried)")
+    held = spec.with_impedance(b_d=(1.0 + margin) * lo) if math.isfinite(lo) else spec   # contact first: a safety
     return AxisSuggestion(held, lo, hi, what, 1.0, msg)
 
 
@@ -122,7 +122,7 @@ class FollowingImpedanceCheck:
                      "lag with no lateral contact (x: at the softest k_e), force at the stiffest k_e")
         for s in self.suggestions or ():
             if not s.contradiction and s.k_d_scale != 1.0:
-                lines.append(f"{s.spec.axis}: k_d x{s.k_d_scale:g} = {s.spec.k_d:g} to meet both: contact needs "
+                lines.append(f"{s.spec.axis}: k_d x{s.k_d_scale:g} = {s.spec.impedance.k_d:g} to meet both: contact needs "
                              f"b_d >= {s.b_contact:.5g}, {s.following_bound} allows <= {s.b_following:.5g}")
         lines += [f"FAIL  {f}" for f in self.failures]
         return "\n".join(lines)

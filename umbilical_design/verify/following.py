@@ -3,8 +3,6 @@ stored port motion and the [impedance] section, its inputs held to the plant fil
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 from ..gainfile import GainFile
 from ..plant import AXES
 from .checks import REL, REL_EVIDENCE, Checks, close as _close
@@ -14,7 +12,7 @@ def verify_following(gf: GainFile, c: Checks) -> None:
     """Add the [following] checks (nothing when the section is absent: ``sections.complete``
     names it)."""
     from ..gainfile_following import criteria_text
-    from ..impedance.check import axes_from_plant
+    from ..impedance.check import axes_from_section
     from ..impedance.following import AXIS_CRITERIA, FollowingCase, follow_axis
 
     fol, imp, plant = gf.following, gf.impedance, gf.plant
@@ -49,11 +47,9 @@ def verify_following(gf: GainFile, c: Checks) -> None:
     c.add("following.criteria", fol.criteria == crit, fol.criteria, crit,
           "each axis states what it was designed for" if fol.criteria == crit else
           "the stored criteria are not the axes' criteria")
-    specs = axes_from_plant(plant)
+    specs = axes_from_section(plant, imp)
     for i, axis in enumerate(AXES):
-        spec = replace(specs[i], m_d=imp.mass[i], b_d=imp.damping[i], k_d=imp.stiffness[i],
-                       k_e_min=imp.stiffness_min[i], k_e_max=imp.stiffness_max[i], f_r=imp.desired_force[i])
-        v = follow_axis(spec, i, stored)
+        v = follow_axis(specs[i], i, stored)
         c.add(f"following.verdict[{axis}]", v.ok, [v.lag_m, v.force_n], [fol.lag_limit_m, fol.force_budget_n],
               f"{axis} ({', '.join(v.criteria)}): lag {v.lag_m * 1e3:.4g} mm, force to follow {v.force_n:.4g} N"
               + ("" if i else f", least contact force {v.contact_min_force_n:.4g} N")
