@@ -52,10 +52,11 @@ from ..impedance.target import impedance_filter
 from ..kinematics.stewart import Stewart
 from ..vision.chain import VisionChain
 from .activation import refuse_unverified
-from .cartesian import FOLLOW, WITHDRAW, CartesianImpedance
+from .cartesian import CartesianImpedance
 from .io import Command, Measurement
 from .legs import LegServos, LegServoSettings
-from .phases import Phase, PhaseMachine, Transition
+from .phases import Phase, PhaseMachine
+from .pin import PinAndPortMotion
 from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
@@ -67,7 +68,7 @@ AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s]
 _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
 
 
-class Controller:
+class Controller(PinAndPortMotion):
     """Runs one gain file.
 
     Parameters
@@ -406,118 +407,6 @@ class Controller:
                     self._start_withdraw()
                 self._note("return: the pin is engaged; withdrawing along -x until it is out, no lateral motion "
                            "relative to the port")
-
-    # -- the pin and the port's motion (issue 14) -------------------------------------------
-    def _note(self, text: str) -> None:
-        """A line in the phase log that is no transition (source == target)."""
-        ph = self.machine.phase
-        self.machine.log.append(Transition(self.screen.t if math.isfinite(self.screen.t) else 0.0, ph, ph, text))
-
-    def _port_now(self) -> list:
-        """The tracked port (x, y, z) extrapolated to this tick (at most ``vision_timeout_s`` ahead
-        of its last sample); NaN before a sample."""
-        tr = self.port_tracker
-        if tr.n == 0:
-            return [math.nan] * 3
-        return tr.position(min(self.screen.t, tr.t + self.limits.vision_timeout_s))
-
-    def _port_speed(self) -> tuple:
-        """The tracked port's speed (x, y, z) [m/s] for eq. 45's X_d' (zero before two samples,
-        or once vision is older than ``vision_timeout_s``)."""
-        tr = self.port_tracker
-        if not tr.ready or self.screen.t - tr.t > self.limits.vision_timeout_s:
-            return (0.0, 0.0, 0.0)
-        v = tr.speed
-        return (v[0], v[1], v[2])
-
-    def _pin_out_x(self) -> float:
-        """The connector x [m] at which the guide pin is out of the hole, plus the margin: the
-        tracked port's x (else where the force loop engaged, else the reference) less the pin."""
-        px = self._port_now()[0]
-        if px != px:
-            px = self._port_x_contact if self._port_x_contact == self._port_x_contact else self.reference.ref[0]
-        return px - self.pin_out_m
-
-    def _pin_engaged(self) -> bool:
-        """The pin in the hole: in the force loop (docking, following), latched, in the compliant
-        stop or the withdrawal -- or, after a safe stop (the reset's return), further along x than
-        the pin's out position. (In the approach there is no contact force yet: the gate makes
-        the first one the docking.)"""
-        if self.phase_prev in (_DOCKING, _FOLLOWING) or self._latched:
-            return True
-        if self.compliant or (self.withdrawing and self._withdraw_started):
-            return True
-        if self.phase_prev != _SAFE_STOP or not self._stop_engaged:
-            return False
-        px = self._port_now()[0]
-        if px != px:
-            px = self._port_x_contact
-        return px == px and self.reference.ref[0] > px - self.pin_out_m
-
-    def _enter_compliant_stop(self, running: bool) -> None:
-        """The safe stop with the pin engaged: the impedance keeps running at zero force target,
-        following the port (``hold``), or withdrawing along -x until the pin is out (``retract``,
-        not latched)."""
-        imp, ref = self.impedance, self.reference
-        if not running:
-            imp.start_at(ref.ref, ref.vel)
-        self.compliant = True
-        self._force_t_prev = -math.inf
-        if self.settings.safe_stop == "retract" and not self._latched:
-            imp.withdraw(self.withdraw_speed_m_s)
-            self.withdrawing = True
-            self._withdraw_started = True
-            self._note("safe stop with the pin engaged: compliant (zero force target), withdrawing along -x until "
-                       "the pin is out, then retracting")
-        else:
-            imp.latch(self._port_now()[0])
-            self._note("safe stop with the pin engaged: compliant, following the port at zero force target "
-                       "(not holding rigidly)")
-
-    def _start_withdraw(self) -> None:
-        imp, ref = self.impedance, self.reference
-        if not self._withdraw_started:
-            imp.start_at(ref.ref, ref.vel)
-            self._force_t_prev = -math.inf
-        imp.withdraw(self.withdraw_speed_m_s)
-        self._withdraw_started = True
-
-    def _force_fresh(self, m: Measurement) -> bool:
-        f = self.screen.force
-        try:
-            age = self.screen.t - float(m.force_t_s)
-        except (TypeError, ValueError):
-            return False
-        return age <= self.settings.force_timeout_s and math.isfinite(f[0] + f[1] + f[2] + f[3] + f[4] + f[5])
-
-    def _compliant_stop(self, m: Measurement) -> None:
-        """The compliant safe stop's tick (held rigidly instead, and logged, while the force is not fresh)."""
-        ref = self.reference
-        if not self._force_fresh(m):
-            self.compliant = False
-            self.withdrawing = False
-            self._note("compliant safe stop: no fresh force sample, holding")
-            ref.safe_stop(True)
-            return
-        if self.withdrawing and ref.ref[0] <= self._pin_out_x():
-            self.compliant = self.withdrawing = False
-            self._note(f"safe stop: the pin is out (x = {ref.ref[0]:.4f} m); retracting")
-            ref.safe_target = self._retract_target()
-            ref.safe_stop(False)
-            return
-        self._impedance(m, WITHDRAW if self.withdrawing else FOLLOW)
-
-    def _withdraw(self, m: Measurement) -> None:
-        """The return's first part, the pin engaged: -x only (relative to the port) until it is out."""
-        if not self._withdraw_started:
-            self._start_withdraw()
-        ref = self.reference
-        if ref.ref[0] <= self._pin_out_x():
-            self.withdrawing = False
-            self._note(f"return: the pin is out (x = {ref.ref[0]:.4f} m); returning home")
-            ref.track(self.home)
-            return
-        self._impedance(m, WITHDRAW)
 
     def _retract_target(self) -> list | None:
         """Where a retracting safe stop goes: the reference backed off along -x by
