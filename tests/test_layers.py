@@ -37,7 +37,8 @@ LAYERS = [
     ("gain file, verification", ["umbilical_design.gainfile", "umbilical_design.gainfile_sections",
                                  "umbilical_design.verify", "umbilical_design.gainfile_following"]),
     ("runtime", ["umbilical_design.runtime"]),
-    ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness"]),
+    ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness",
+                                           "umbilical_design.sim.following_runs"]),
     ("reports, design pipeline, cli", ["umbilical_design.reports", "umbilical_design.design", "umbilical_design.cli",
                                        "umbilical_design._cli_support"]),
 ]

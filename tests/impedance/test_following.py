@@ -13,13 +13,11 @@ import numpy as np
 import pytest
 import scipy.signal as sig
 
-from umbilical_design.impedance.adaptive import AdaptiveEstimator, AdaptiveParams
 from umbilical_design.impedance.check import AxisSpec
 from umbilical_design.impedance.params import AxisImpedance
 from umbilical_design.impedance.following import FollowingCase, damping_ceiling, follow_axis, residual_errors
 from umbilical_design.impedance.port_motion import PortTracker, tracker_errors
-from umbilical_design.impedance.target import impedance_drive, impedance_filter, impedance_step
-from umbilical_design.runtime.cartesian import CartesianImpedance
+from umbilical_design.sim.following_runs import lateral_lag, receding_contact, receding_contact_design_sim
 
 T, L = 0.04, 0.04          # 25 Hz vision, one frame of latency
 
@@ -78,35 +76,6 @@ def test_steady_lag_and_force_match_lsim(v):
         assert lag == pytest.approx(want, rel=1e-4)
 
 
-def _runtime_lateral(v, a, *, spec, ff, seconds=12.0):
-    """The runtime's laws on one lateral axis, free space (k_e = 0), ideal servo: the tracker
-    fed 25 Hz samples delivered one frame late, the impedance step at 100 Hz. Returns the lag
-    over the last vision period, where the port's speed is v (true port minus connector)."""
-    dt = 0.01
-    flt = impedance_filter(spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d, dt)
-    tr = PortTracker(0.5, 10.0)
-    v0 = v - a * seconds                     # the port reaches speed v (accelerating at a) at the end
-    p = lambda t: v0 * t + 0.5 * a * t * t   # noqa: E731
-    x, xd, lags = 0.0, v0, []
-    last = None
-    for k in range(int(seconds / dt)):
-        t = k * dt
-        k_cap = math.floor((t - L) / T + 1e-9)           # the newest sample delivered by now
-        if k_cap >= 0 and k_cap != last:
-            last = k_cap
-            tr.sample(k_cap * T, [0.0, p(k_cap * T), 0.0])
-        if tr.n == 0:
-            w = 0.0
-        elif ff:
-            w = impedance_drive(spec.impedance.k_d, tr.position(t + 0.5 * dt)[1], 0.0, 0.0, spec.impedance.b_d, tr.speed[1])
-        else:
-            w = impedance_drive(spec.impedance.k_d, tr.p[1], 0.0, 0.0)            # the last sample, no rate
-        x, xd = impedance_step(flt, x, xd, w)
-        if t >= seconds - T - dt:              # the last vision period: speed v
-            lags.append(abs(p(t + dt) - x))
-    return max(lags)
-
-
 @pytest.mark.parametrize("v", [0.02, 0.05, 0.10])
 @pytest.mark.parametrize("ff", [True, False])
 def test_lateral_lag_against_the_runtimes_laws(v, ff):
@@ -118,7 +87,7 @@ def test_lateral_lag_against_the_runtimes_laws(v, ff):
     a = v * v / 0.1
     spec = _spec()
     want = follow_axis(spec, 1, _case(v, a, 1, ff=ff)).lag_m
-    got = _runtime_lateral(v, -a, spec=spec, ff=ff)           # decelerating: the worse sign
+    got = lateral_lag(spec.impedance, v, -a, feedforward=ff)           # decelerating: the worse sign
     assert got <= want * 1.02 and got >= 0.65 * want, (got, want)
 
 
@@ -129,23 +98,12 @@ def test_receding_port_against_the_design_simulation(v):
     loses no more than f_r - k_e (b_d v + k_d v / gamma2) / (k_d + k_e) predicts (the verdict: the
     estimator's lag linearised without eq. 78's gamma1 path, which shrinks it) and at least 95 %
     of the damper's share k_e b_d v / (k_d + k_e): the verdict bounds the loss from above."""
-    from umbilical_design.sim.single_axis import EnvironmentSeries, SingleAxisModel, simulate
-
-    k_e, dt = 1.0e4, 0.01
+    k_e = 1.0e4
     spec = _spec("x", m_d=5.0, b_d=4640.0, k_d=2000.0, k_e=(k_e, k_e), f_r=10.0)
-    case = _case(v, 0.0, 0, ff=False)
-    want = follow_axis(spec, 0, case).contact_min_force_n
-    params = AdaptiveParams(gamma1=400.0, gamma2=3.4, stiffness_min=10.0, stiffness_max=1e7, contact_gate_n=0.5,
-                            freeze_out_of_contact=True)
-    model = SingleAxisModel(m_d=spec.impedance.m_d, b_d=spec.impedance.b_d, k_d=spec.impedance.k_d, f_r=10.0, servo=None, dt_s=dt, adaptive=params,
-                            adaptive_on=True, k_e_initial=k_e, x_e_initial=0.05, x_start_m=0.051)
-    n = int(40.0 / dt)
-    t = np.arange(n) * dt
-    env = EnvironmentSeries(x_e_m=0.05 + v * np.clip(t - 1.0, 0.0, None), k_e_n_per_m=np.full(n, k_e),
-                            force_noise_n=np.zeros(n), position_noise_m=np.zeros(n))
-    f = simulate(model, env, engine="python")["force_n"]
+    want = follow_axis(spec, 0, _case(v, 0.0, 0, ff=False)).contact_min_force_n
+    f_end = receding_contact_design_sim(spec.impedance, v, k_e=k_e)
     damper_only = 10.0 - k_e * spec.impedance.b_d * v / (spec.impedance.k_d + k_e)
-    assert want <= f[-1] and (10.0 - f[-1]) >= 0.95 * (10.0 - damper_only), (f[-1], want, damper_only)
+    assert want <= f_end and (10.0 - f_end) >= 0.95 * (10.0 - damper_only), (f_end, want, damper_only)
 
 
 @pytest.mark.parametrize("v", [0.01, 0.05, 0.10])
@@ -158,41 +116,13 @@ def test_receding_port_with_the_feedforward_keeps_contact(v):
     k_e~ moving with it are a transient the steady verdict does not cover: simulate-docking's),
     and 7 s at constant speed later the force is back at f_r within 0.5 N
     (D = 0 for a port at constant speed)."""
-    k_e, dt, a_max = 1.0e4, 0.01, 0.005
+    k_e, a_max = 1.0e4, 0.005
     spec = _spec("x", m_d=5.0, b_d=4640.0, k_d=2000.0, k_e=(k_e, k_e), f_r=10.0)
     verdict = follow_axis(spec, 0, _case(v, a_max, 0))
     assert verdict.ok and not follow_axis(spec, 0, _case(v, 0.0, 0, ff=False)).ok
-    est = AdaptiveEstimator(AdaptiveParams(gamma1=400.0, gamma2=3.4, stiffness_min=10.0, stiffness_max=1e7,
-                                           contact_gate_n=0.5, freeze_out_of_contact=True),
-                            k_e_initial=k_e, x_e_initial=0.05, f_r=10.0)
-    imp = CartesianImpedance([impedance_filter(spec.impedance.m_d, spec.impedance.b_d, spec.impedance.k_d, dt)] * 6, [spec.impedance.k_d] * 6,
-                             [10.0, 0, 0, 0, 0, 0], est, k_e, 0.05, dt, damping=[spec.impedance.b_d] * 6)
-    imp.engage(0.0, [0.051, 0, 0, 0, 0, 0], [0.0] * 6)
-    tr = PortTracker(0.5, 1.0)
-    last = None
-    ramp = 0.75 * v / a_max        # s^3/4 - s^4/16 over s = 2 t / ramp: peak acceleration a_max
-
-    def port(t):       # at rest until 1 s, then speeding up smoothly to v over `ramp` seconds
-        s_ = 2.0 * min(max(t - 1.0, 0.0), ramp) / ramp
-        return 0.05 + v * ramp / 2.0 * (s_ ** 3 / 4.0 - s_ ** 4 / 16.0) + v * max(t - 1.0 - ramp, 0.0)
-
-    forces = []
-    for k in range(int((ramp + 8.0) / dt)):
-        t = k * dt
-        k_cap = math.floor((t - L) / T + 1e-9)
-        if k_cap >= 0 and k_cap != last:
-            last = k_cap
-            tr.sample(k_cap * T, [port(k_cap * T), 0.0, 0.0])
-        if tr.n == 0:
-            continue
-        x = imp.xc[0]                                     # ideal servo
-        f = max(k_e * (x - port(t)), 0.0)
-        speed = (tr.speed[0], 0.0, 0.0) if tr.ready else (0.0, 0.0, 0.0)
-        imp.step([f, 0, 0, 0, 0, 0], x, 0.0, 0.0, (0.0, 0.0, 0.0), True, tr.position(t)[0], speed)
-        forces.append(f)
-    forces = np.array(forces)
-    assert np.min(forces) >= 0.25 * verdict.contact_min_force_n > 0.5, (np.min(forces), verdict.contact_min_force_n)
-    assert np.max(np.abs(forces[-100:] - 10.0)) < 0.5
+    f_min, f_end = receding_contact(spec.impedance, v, a_max, k_e=k_e)
+    assert f_min >= 0.25 * verdict.contact_min_force_n > 0.5, (f_min, verdict.contact_min_force_n)
+    assert abs(f_end - 10.0) < 0.5
 
 
 def test_damping_ceiling_is_where_the_verdict_turns():
