@@ -9,6 +9,7 @@ NOT_REVERIFIED = {
     # field (prefix) -> why check-gains does not hold it to a recomputation
     "provenance": "who wrote the file and when; the plant file's SHA-256 is checked with --plant",
     "plant.rig": "a name", "plant.description": "a description",
+    "following.k_d_scale": "informative: the k_d multiple --suggest needed (the k_d itself is [impedance]'s, verified)",
     "plant.design.omega_nc_ratio": "the default request for new designs; the stored omega_nc is checked",
     "plant.design.cylinder_model": "the default for new designs; [hydraulic] states the model it used",
     "plant.compensation.enabled": "the default for new designs; [hydraulic] states whether it compensated",
