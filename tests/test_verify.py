@@ -65,7 +65,7 @@ CRITERIA = [
       "impedance.evidence[yaw]"}),
     ("eq. 54 failing at the top of the range", "impedance.damping", lambda v: [300.0] + v[1:], "impedance.eq54[x]",
      {"impedance.frequency[x]", "impedance.contact_ideal[x]", "impedance.contact_hydraulic[x]", "impedance.evidence[x]",
-      "adaptive.impedance"}),
+      "adaptive.impedance", "following.evidence[x]"}),
     ("a force limit below f_r", "limits.contact_force_limit_n", 5.0, "limits.force_above_fr",
      {"limits.match_plant", "adaptive.physics"}),
     ("stale hydraulic evidence", "hydraulic.bandwidth_rad_s", lambda v: v * 1.1, "hydraulic.evidence", set()),
@@ -81,7 +81,7 @@ CRITERIA = [
     ("a force timeout shorter than a force period", "runtime.force_timeout_s", 0.005, "runtime.force_timeout",
      {"runtime.match_plant"}),
     ("a proven range narrower than the plant's", "impedance.stiffness_max", lambda v: [5e4] + v[1:],
-     "impedance.range[x]", {"impedance.evidence[x]"}),
+     "impedance.range[x]", {"impedance.evidence[x]", "following.evidence[x]"}),
     ("Lyapunov evidence edited", "adaptive.lyapunov_initial", 1.0, "adaptive.resimulated", {"adaptive.lyapunov"}),
     ("an unsettled adaptive run", "adaptive.final_force_n", 8.0, "adaptive.settled", {"adaptive.resimulated"}),
     ("an adaptive gain edited by hand", "adaptive.gamma1", 200.0, "adaptive.resimulated", set()),
@@ -121,7 +121,11 @@ def test_a_retract_leaving_the_stroke_fails(designed, tmp_path):
         sec["retract_distance_m"] = 0.3          # beyond the 196 mm half-stroke
     report = check_files([_write(tmp_path, doc)])
     assert _failed(report) == {"runtime.retract"}
+    # 50 mm stays in the stroke but leaves the 97 mm guide pin in its hole ([following], issue 14)
     doc["runtime"]["retract_distance_m"] = doc["plant"]["runtime"]["retract_distance_m"] = 0.05
+    report = check_files([_write(tmp_path, doc)])
+    assert _failed(report) == {"runtime.retract_clears_pin"}
+    doc["runtime"]["retract_distance_m"] = doc["plant"]["runtime"]["retract_distance_m"] = 0.12
     report = check_files([_write(tmp_path, doc)])
     assert report.exit_code == 0, report.summary()
 

@@ -36,6 +36,7 @@ from .errors import WHOLE_FILE, GainFileError, ParameterError
 from .parameters import AdaptiveParams
 from .plant import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
 from .safe_input import MAX_FILE_BYTES
+from .gainfile_following import FollowingSection, following_section_from_check
 from .gainfile_sections import (ADAPTIVE_EVIDENCE, AdaptiveSection, HydraulicSection, ImpedanceSection,
                                 SectionProvenance, adaptive_section_from_run, hydraulic_section_from_design,
                                 impedance_section_from_check)
@@ -52,11 +53,12 @@ GAIN_SCHEMA = "umbilical-gains/3"
 # name -> dataclass of every optional design section, in file order
 DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection,
                                     "adaptive": AdaptiveSection, "limits": Limits, "rates": Rates,
-                                    "runtime": RuntimeSettings}
+                                    "runtime": RuntimeSettings, "following": FollowingSection}
 """Every design section, in file order. A complete gain file (what ``design`` writes and
 ``check-gains`` requires) has all of them."""
 
-DesignSection = Union[HydraulicSection, ImpedanceSection, AdaptiveSection, Limits, Rates, RuntimeSettings]
+DesignSection = Union[HydraulicSection, ImpedanceSection, AdaptiveSection, Limits, Rates, RuntimeSettings,
+                      FollowingSection]
 """Any one of :data:`DESIGN_SECTIONS`' dataclasses."""
 
 
@@ -95,6 +97,10 @@ class GainFile:
     @property
     def runtime(self) -> RuntimeSettings | None:
         return self.sections.get("runtime")
+
+    @property
+    def following(self) -> FollowingSection | None:
+        return self.sections.get("following")
 
     @property
     def missing_sections(self) -> list[str]:
@@ -283,8 +289,9 @@ def write_gainfile(path: str | Path, gf: GainFile) -> None:
     write_bytes_atomic(path, gf.dumps().encode("utf-8"))
 
 
-__all__ = ["GAIN_SCHEMA", "AdaptiveSection", "GainFile", "HydraulicSection", "ImpedanceSection",
-           "SectionProvenance", "load_gainfile", "adaptive_section_from_run",
-           "parse_gainfile_bytes", "gainfile_from_dict", "update_section",
-           "hydraulic_section_from_design", "impedance_section_from_check", "build_gainfile",
+__all__ = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "DESIGN_SECTIONS", "DesignSection", "FollowingSection",
+           "GAIN_SCHEMA", "GainFile", "HydraulicSection", "ImpedanceSection", "SectionProvenance",
+           "adaptive_section_from_run", "build_gainfile", "following_section_from_check",
+           "gainfile_from_dict", "hydraulic_section_from_design", "impedance_section_from_check",
+           "load_gainfile", "parse_gainfile_bytes", "update_design_section", "update_section", "utc_now",
            "write_gainfile"]

@@ -47,6 +47,7 @@ from ..hydraulic.command import ThreeStateGains
 from ..hydraulic.observer import observer_coefficients, sampled_loop
 from ..hydraulic.valve import FlowCompensation
 from ..impedance.adaptive import AdaptiveEstimator
+from ..impedance.port_motion import PortTracker
 from ..impedance.target import impedance_filter
 from ..kinematics.stewart import Stewart
 from ..vision.chain import VisionChain
@@ -54,6 +55,7 @@ from .cartesian import CartesianImpedance
 from .io import Command, Measurement
 from .legs import LegServos, LegServoSettings
 from .phases import Phase, PhaseMachine
+from .pin import PinAndPortMotion
 from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
@@ -63,10 +65,10 @@ __all__ = ["Controller"]
 
 LVDT_PLAUSIBLE_M = 0.05   # a leg reading further than this beyond a stroke end is no length: predict only
 AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
-_DOCKING, _FOLLOWING, _SAFE_STOP = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP
+_DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
 
 
-class Controller:
+class Controller(PinAndPortMotion):
     """Runs one gain file.
 
     Parameters
@@ -138,7 +140,13 @@ class Controller:
                                            f_r=ad.desired_force_n)
         self.impedance = CartesianImpedance(
             [impedance_filter(imp.mass[i], imp.damping[i], imp.stiffness[i], self.dt_force) for i in range(6)],
-            imp.stiffness, imp.desired_force, self.estimator, ad.k_e_initial, ad.x_e_initial, self.dt_force)
+            imp.stiffness, imp.desired_force, self.estimator, ad.k_e_initial, ad.x_e_initial, self.dt_force,
+            damping=imp.damping)
+        # eq. 45's X_d': the port's motion from vision (impedance.port_motion); the pin ([following])
+        fol = plant.following
+        self.port_tracker = PortTracker(fol.tracker_discount, lim.relative_speed_max_m_s)
+        self.pin_out_m = fol.pin_length_m + fol.pin_clear_margin_m
+        self.withdraw_speed_m_s = lim.approach_speed_max_m_s
         self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
                                     tracking_error_near_m=lim.tracking_error_near_m,
                                     near_distance_m=lim.near_distance_m, contact_gate_n=ad.contact_gate_n)
@@ -227,6 +235,13 @@ class Controller:
         self.legs.start(l_home)
         self.l_ref[:] = l_home
         self.phase_prev = self.machine.phase
+        self.port_tracker.reset()
+        self._tracked_t = math.nan
+        self.compliant = False           # a safe stop with the pin engaged: the impedance keeps running
+        self.withdrawing = False         # the return (or the retract) with the pin engaged: along -x first
+        self._withdraw_started = False
+        self._port_x_contact = math.nan  # the connector's x when the force loop engaged
+        self._stop_engaged = False       # the safe stop began with the pin engaged
 
     # views kept for callers of the single-class controller
     @property
@@ -267,11 +282,18 @@ class Controller:
                 fault = self._pose_update(legs, self.reference.ref, screen.offset, screen.vision_t, machine.phase,
                                           screen.raw)
             cmd.fk_iterations = pe.iterations
+            if not fault and pe.vision_t != self._tracked_t and pe.vision_t == pe.vision_t:
+                self._tracked_t = pe.vision_t
+                self.port_tracker.sample(pe.vision_t, pe.port)
             if self.legs.decoupling is not None and not fault:
                 self._refresh_decoupling(pe.pose)
             phase = self._phases(m, fault)
             if phase == _DOCKING or phase == _FOLLOWING:
-                self._impedance(m, phase)
+                self._impedance(m, phase == _DOCKING)
+            elif phase == _SAFE_STOP and self.compliant:
+                self._compliant_stop(m)
+            elif phase == _RETURNING and self.withdrawing:
+                self._withdraw(m)
             else:
                 self._reference(m, phase)
             ref = self.reference.ref
@@ -345,8 +367,9 @@ class Controller:
         vision_ok = t - tv <= self.limits.vision_timeout_s
         fx = self.screen.force[0] if not fault else 0.0
         at_home = machine.phase == Phase.RETURNING and self._at_home()
+        self._latched = bool(m.latched)
         phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
-                             contact_force_n=fx, latched=bool(m.latched), at_home=at_home)
+                             contact_force_n=fx, latched=self._latched, at_home=at_home)
         if phase != self.phase_prev:
             self._enter(phase)
             self.phase_prev = phase
@@ -354,27 +377,46 @@ class Controller:
 
     def _enter(self, phase: Phase) -> None:
         ref = self.reference
+        prev = self.phase_prev
+        running = prev in (_DOCKING, _FOLLOWING) or (prev == _SAFE_STOP and self.compliant) or \
+            (prev == _RETURNING and self.withdrawing and self._withdraw_started)
+        engaged = self._pin_engaged()
+        self.compliant = self.withdrawing = self._withdraw_started = False
         if phase == Phase.DOCKING:
             # the force loop engages: the estimator's origin here, the port at the contact
             self.impedance.engage(self.pose_estimator.pose[0], ref.ref, ref.vel)
+            self._port_x_contact = self.pose_estimator.pose[0]
             self._force_t_prev = -math.inf
         elif phase == Phase.FOLLOWING:
-            self.impedance.latch()
+            self.impedance.latch(self._port_now()[0])
         if phase in (Phase.SAFE_STOP, Phase.RETURNING, Phase.PREPARATION, Phase.APPROACH):
             ref.drop_plan()
         if phase == Phase.SAFE_STOP:
             ref.safe_target = self._retract_target()
-        elif phase == Phase.RETURNING and self.phase_prev == Phase.SAFE_STOP:
-            self.started = False       # reset: start again from where the rig is now
+            self._stop_engaged = engaged
+            if engaged:
+                self._enter_compliant_stop(running)
+        elif phase == Phase.RETURNING:
+            if prev == Phase.SAFE_STOP:
+                self.started = False       # reset: start again from where the rig is now
+                running = False
+            if engaged:
+                # the pin is in the hole: withdraw along -x, following the port sideways, until it is out
+                self.withdrawing = True
+                if running:
+                    self._start_withdraw()
+                self._note("return: the pin is engaged; withdrawing along -x until it is out, no lateral motion "
+                           "relative to the port")
 
     def _retract_target(self) -> list | None:
         """Where a retracting safe stop goes: the reference backed off along -x by
-        ``retract_distance_m``, if every leg stays inside the stroke there; else None (hold)."""
+        ``retract_distance_m`` (at least to the pin's out position), if every leg stays inside
+        the stroke there; else None (hold)."""
         rt = self.settings
         if rt.safe_stop != "retract" or not rt.retract_distance_m > 0:
             return None
         back = list(self.reference.ref)
-        back[0] -= rt.retract_distance_m
+        back[0] = min(back[0] - rt.retract_distance_m, self._pin_out_x())
         return back if self.stewart.within_stroke(self.stewart.leg_lengths(back), self.limits.stroke_margin_m) else None
 
     def _reference(self, m: Measurement, phase: Phase) -> None:
@@ -382,25 +424,27 @@ class Controller:
         if phase == Phase.PREPARATION or phase == Phase.RETURNING:
             ref.track(self.home)
         elif phase == Phase.SAFE_STOP:
-            ref.safe_stop(bool(m.latched))
+            ref.safe_stop(self._latched)
         else:
             ref.approach(self.screen.t, self.pose_estimator.pose, self.pose_estimator.port, self.screen.vision_t,
                          self.machine.forward_allowed)
 
     _force_t_prev = -math.inf
+    _latched = False
 
-    def _impedance(self, m: Measurement, phase: Phase) -> None:
-        """Docking and following: the Cartesian impedance at each new force sample, the
-        reference toward it between samples."""
+    def _impedance(self, m: Measurement, mode) -> None:
+        """Docking (``mode`` True), following (False / FOLLOW), withdrawing (WITHDRAW): the
+        Cartesian impedance at each new force sample, the reference toward it between samples."""
         tf = float(m.force_t_s)
         imp = self.impedance
         if tf != self._force_t_prev:
             self._force_t_prev = tf
-            f, pose, port = self.screen.force, self.pose_estimator.pose, self.pose_estimator.port
-            py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (pose[1], pose[2])
-            docking = phase == Phase.DOCKING
+            f, pose = self.screen.force, self.pose_estimator.pose
+            port = self._port_now()
+            py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (imp.xc[1], imp.xc[2])
+            docking = mode is True
             home = self.home
-            imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), docking)
+            imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), mode, port[0], self._port_speed())
             cmd = self.cmd
             cmd.force_error_n = imp.f_r[0] - f[0]
             cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate
