@@ -1,5 +1,5 @@
 """The following verdicts (impedance-check) against simulation, at three speeds each, for a
-gain file's impedance (default: examples/decoupled/proven.toml).
+gain file's impedance (default: examples/gains.toml).
 
     .venv/bin/python examples/following_vs_simulation.py [GAINS]
 
@@ -21,8 +21,8 @@ from pathlib import Path
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="following_vs_simulation.py", description=__doc__.splitlines()[0])
-    ap.add_argument("gains", nargs="?", type=Path, default=Path(__file__).parent / "decoupled" / "proven.toml",
-                    help="gain file whose [impedance] to check (default: examples/decoupled/proven.toml)")
+    ap.add_argument("gains", nargs="?", type=Path, default=Path(__file__).parent / "gains.toml",
+                    help="gain file whose [impedance] to check (default: examples/gains.toml)")
     args = ap.parse_args(argv[1:])
     from dataclasses import replace
 

@@ -13,7 +13,7 @@ from umbilical_design.cli import main
 
 from ..conftest import REPO
 
-DECOUPLED = str(REPO / "examples" / "decoupled" / "plant.toml")
+DECOUPLED = str(REPO / "examples" / "plant.toml")
 
 
 def run(*args):

@@ -40,7 +40,7 @@ def test_plant_axes_read_the_columns_back():
 
 
 def test_gain_file_axes_and_the_check_agree():
-    gf = load_gainfile(ROOT / "examples" / "decoupled" / "proven.toml")
+    gf = load_gainfile(ROOT / "examples" / "gains.toml")
     specs = ck.axes_from_section(gf.plant, gf.impedance)
     assert tuple(s.impedance for s in specs) == gf.impedance.axes
     assert [s.axis for s in specs] == list(AXES)

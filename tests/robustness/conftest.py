@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-PROVEN = REPO / "examples" / "decoupled" / "proven.toml"
+PROVEN = REPO / "examples" / "gains.toml"
 
 
 def breaking_doc() -> dict:

@@ -21,7 +21,7 @@ PIN_K = 5.0e4        # the pin in its hole: a lateral spring of half the stiffes
 
 @pytest.fixture(scope="module")
 def gains():
-    return load_gainfile(REPO / "examples" / "decoupled" / "proven.toml")
+    return load_gainfile(REPO / "examples" / "gains.toml")
 
 
 def _run(gains, *, seconds, motion=None, requests=(), latched=lambda t: False, offset=(0.13, 0.0, 0.0),
