@@ -135,16 +135,12 @@ def test_design_steps_are_reported_with_their_end():
 def test_design_verifies_its_gain_file_once(tmp_path, monkeypatch):
     """Issue 10 item 9: the costliest verification ran twice (in run_design and on the file)."""
     import umbilical_design.verify as verify
-    from umbilical_design.impedance import check as imp_check
-    from umbilical_design.reports import plots
+    from umbilical_design.reports import render
 
     calls = []
     real = verify.verify_gainfile
     monkeypatch.setattr(verify, "verify_gainfile", lambda *a, **k: calls.append(1) or real(*a, **k))
-    monkeypatch.setattr(imp_check, "stability_map", lambda *a, **k: None)      # plots are not the point here
-    for name in ("save_figure", "stability_map_figure", "servo_bode_figure", "servo_step_figure",
-                 "force_error_map_figure", "adaptive_figure"):
-        monkeypatch.setattr(plots, name, lambda *a, **k: None)
+    monkeypatch.setattr(render, "draw", lambda job: b"")      # plots are not the point here
     r = run("design", "--out", str(tmp_path), "--quiet")
     assert r.exit_code == 0, r.output
     assert len(calls) == 1

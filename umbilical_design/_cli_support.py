@@ -200,6 +200,18 @@ def progress(total: int, label: str, *, quiet: bool) -> Iterator[Any]:
         yield bar
 
 
+def figure_renderer(wanted: bool) -> Any:
+    """A ``reports.render.FigureRenderer`` whose workers start now (so that matplotlib loads
+    while the command computes) and stop when the command ends; None without figures to draw."""
+    if not wanted:
+        return None
+    from .reports.render import FigureRenderer
+
+    renderer = FigureRenderer()
+    click.get_current_context().call_on_close(renderer.close)
+    return renderer
+
+
 plant_option = click.option(
     "--plant", "plant_path", type=click.Path(dir_okay=False), default=None,
     help="Plant file (TOML, SI units). Default: the paper's rig shipped with the package.")

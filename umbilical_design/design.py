@@ -9,90 +9,123 @@ Steps (each a library call the single-purpose commands also make):
    writes it atomically, with the plots and data: step 5).
 
 A failing step raises :class:`DesignError` naming the step, and nothing is written.
+
+A step is a function of the :class:`DesignResult` so far returning it with its own fields
+filled (:data:`PIPELINE`); a new step is one more function and one more entry there (and its
+name in :data:`STEPS`, before the command's writing step).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Callable
 
 from .errors import DesignError
 from .plant import LoadedPlant
 
-STEPS = ("place-poles", "impedance-check --suggest", "simulate-adaptive", "check-gains",
-         "gain file, plots and data")
-"""The steps of `design`; the last (writing) is the command's, the others :func:`run_design`'s."""
-
 
 @dataclass(frozen=True)
 class DesignResult:
-    """Everything the design produced: the results of each step and the gain file."""
+    """Everything the design produced: the results of each step and the gain file. While the
+    steps run (``run_design``'s ``on_result``), the fields of the steps not yet run are None."""
 
-    place: Any
-    impedance: Any
-    adaptive: Any
-    gainfile: Any
-    checks: list
+    loaded: Any = None
+    place: Any = None
+    servo: Any = None          # impedance.stability.ServoTF of step 1's design: the servo of steps 2 and 3
+    impedance: Any = None
+    adaptive: Any = None
+    gainfile: Any = None
+    checks: list | None = None
 
 
-def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_utc: str | None = None,
-               on_step: Callable[[int, str], None] | None = None,
-               on_done: Callable[[int, str], None] | None = None) -> DesignResult:
-    """Run the whole chain for ``loaded``; returns the (unwritten) gain file and the evidence,
-    including the checks of its one verification (``checks``). ``on_step(i, name)`` is called
-    as step i starts, ``on_done(i, name)`` as it ends (for progress and timings)."""
-    from .gainfile import (adaptive_section_from_run, build_gainfile, hydraulic_section_from_design,
-                           impedance_section_from_check)
+def _place_poles(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     from .hydraulic.place import OmegaRequest, run_place_poles
-    from .impedance.check import axes_from_plant, run_impedance_check
     from .impedance.stability import ServoTF
-    from .sim.adaptive_job import SCENARIOS, run_adaptive
-    from .verify import verify_gainfile
 
-    plant = loaded.plant
-
-    def step(i: int) -> None:
-        if i > 0 and on_done is not None:
-            on_done(i - 1, STEPS[i - 1])
-        if on_step is not None:
-            on_step(i, STEPS[i])
-
-    step(0)
-    place = run_place_poles(loaded, OmegaRequest())
+    place = run_place_poles(r.loaded, OmegaRequest())
     if not place.feasible:
         raise DesignError(f"step 1 ({STEPS[0]}) failed: " + "; ".join(place.design.violations))
     d = place.design
     s = d.servo
-    servo = ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af)
+    return replace(r, place=place,
+                   servo=ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af))
 
-    step(1)
-    imp = run_impedance_check(axes_from_plant(plant), servo=servo, servo_mode="both",
-                              servo_omega_nc_rad_s=d.omega_nc_rad_s, suggest=True,
+
+def _impedance_check(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from .impedance.check import axes_from_plant, run_impedance_check
+
+    plant = r.loaded.plant
+    imp = run_impedance_check(axes_from_plant(plant), servo=r.servo, servo_mode="both",
+                              servo_omega_nc_rad_s=r.place.design.omega_nc_rad_s, suggest=True,
                               margin=plant.impedance.suggest_margin)
     if not imp.ok:
         raise DesignError(f"step 2 ({STEPS[1]}) failed: " + "; ".join(imp.failures))
+    return replace(r, impedance=imp)
 
-    step(2)
-    x = imp.axes[0].spec
-    run = run_adaptive(SCENARIOS["paper"], m_d=x.m_d, b_d=x.b_d, k_d=x.k_d, servo=servo,
+
+def _simulate_adaptive(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from .sim.adaptive_job import SCENARIOS, run_adaptive
+
+    plant = r.loaded.plant
+    x = r.impedance.axes[0].spec
+    run = run_adaptive(SCENARIOS["paper"], m_d=x.m_d, b_d=x.b_d, k_d=x.k_d, servo=r.servo,
                        adaptive=plant.adaptive, dt_s=1.0 / plant.rates.force_hz, seed=0,
                        force_noise_n=plant.simulation.force_noise_n,
                        position_noise_m=plant.simulation.position_noise_m)
     if run.metrics.settling_time_s is None:
         raise DesignError(f"step 3 ({STEPS[2]}) failed: the force does not settle within 1 % of f_r = "
                           f"{run.scenario.f_r_n:g} N (final {run.metrics.final_force_n:.4g} N)")
+    return replace(r, adaptive=run)
 
-    step(3)
-    gf = build_gainfile(loaded, {"hydraulic": hydraulic_section_from_design(d, plant),
-                                 "impedance": impedance_section_from_check(imp),
-                                 "adaptive": adaptive_section_from_run(run),
-                                 "limits": plant.limits, "rates": plant.rates,
-                                 "runtime": plant.runtime},
-                        command=command, tool_version=tool_version, created_utc=created_utc)
+
+def _check_gains(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from .gainfile import (adaptive_section_from_run, build_gainfile, hydraulic_section_from_design,
+                           impedance_section_from_check)
+    from .verify import verify_gainfile
+
+    plant = r.loaded.plant
+    gf = build_gainfile(r.loaded, {"hydraulic": hydraulic_section_from_design(r.place.design, plant),
+                                   "impedance": impedance_section_from_check(r.impedance),
+                                   "adaptive": adaptive_section_from_run(r.adaptive),
+                                   "limits": plant.limits, "rates": plant.rates,
+                                   "runtime": plant.runtime},
+                        command=ctx["command"], tool_version=ctx["tool_version"], created_utc=ctx["created_utc"])
     checks = verify_gainfile(gf)
     failed = [c for c in checks if not c.ok]
     if failed:
         raise DesignError(f"step 4 ({STEPS[3]}) failed: " + "; ".join(f"{c.name}: {c.message}" for c in failed))
-    if on_done is not None:
-        on_done(3, STEPS[3])
-    return DesignResult(place=place, impedance=imp, adaptive=run, gainfile=gf, checks=checks)
+    return replace(r, gainfile=gf, checks=checks)
+
+
+PIPELINE: tuple[tuple[str, Callable[[DesignResult, dict[str, Any]], DesignResult]], ...] = (
+    ("place-poles", _place_poles),
+    ("impedance-check --suggest", _impedance_check),
+    ("simulate-adaptive", _simulate_adaptive),
+    ("check-gains", _check_gains),
+)
+"""The steps :func:`run_design` runs, in order: (name, function of the result so far)."""
+
+STEPS = tuple(name for name, _ in PIPELINE) + ("gain file, plots and data",)
+"""The steps of `design`; the last (writing) is the command's, the others :func:`run_design`'s."""
+
+
+def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_utc: str | None = None,
+               on_step: Callable[[int, str], None] | None = None,
+               on_done: Callable[[int, str], None] | None = None,
+               on_result: Callable[[int, DesignResult], None] | None = None) -> DesignResult:
+    """Run the whole chain for ``loaded``; returns the (unwritten) gain file and the evidence,
+    including the checks of its one verification (``checks``). ``on_step(i, name)`` is called
+    as step i starts, ``on_done(i, name)`` as it ends (for progress and timings), and
+    ``on_result(i, result)`` with the result so far once step i has passed (for work that
+    needs only that much: the command starts drawing its figures there)."""
+    ctx = {"command": command, "tool_version": tool_version, "created_utc": created_utc}
+    result = DesignResult(loaded=loaded)
+    for i, (name, step) in enumerate(PIPELINE):
+        if on_step is not None:
+            on_step(i, name)
+        result = step(result, ctx)
+        if on_done is not None:
+            on_done(i, name)
+        if on_result is not None:
+            on_result(i, result)
+    return result

@@ -30,59 +30,62 @@ def design(plant_path, out_dir, gains_path, as_json, quiet) -> None:
     import time
     from pathlib import Path
 
-    from ..design import STEPS, run_design
-    from ..gainfile import write_gainfile
-    from ..gainfile_update import check_gains_target
-    from ..plant import load_plant
-    from ..verify import CheckReport, FileReport
+    from ..reports.render import FigureRenderer
 
-    loaded = load_plant(plant_path)
-    out = prepare_out_dir(out_dir)
-    target = Path(gains_path) if gains_path is not None else out / "gains.toml"
-    check_gains_target(target, plant_path=plant_path)       # before an expensive design
-    show = not quiet and not as_json and sys.stderr.isatty()
-    started = [0.0]
+    # the figure workers start first: matplotlib's import and the drawing overlap the design
+    with FigureRenderer() as figures:
+        from ..design import STEPS, run_design
+        from ..gainfile import write_gainfile
+        from ..gainfile_update import check_gains_target
+        from ..plant import load_plant
+        from ..reports import jobs
+        from ..verify import CheckReport, FileReport
 
-    def on_step(i, name):
-        started[0] = time.perf_counter()
-        if show:
-            click.echo(f"[{i + 1}/{len(STEPS)}] {name} …", err=True, nl=False)
+        loaded = load_plant(plant_path)
+        out = prepare_out_dir(out_dir)
+        target = Path(gains_path) if gains_path is not None else out / "gains.toml"
+        check_gains_target(target, plant_path=plant_path)       # before an expensive design
+        show = not quiet and not as_json and sys.stderr.isatty()
+        started = [0.0]
 
-    def on_done(i, name):
-        if show:
-            click.echo(f" {time.perf_counter() - started[0]:.2f} s", err=True)
+        def on_step(i, name):
+            started[0] = time.perf_counter()
+            if show:
+                click.echo(f"[{i + 1}/{len(STEPS)}] {name} …", err=True, nl=False)
 
-    result = run_design(loaded, command=command_line(), tool_version=__version__, on_step=on_step,
-                        on_done=on_done)
-    on_step(len(STEPS) - 1, STEPS[-1])
-    write_gainfile(target, result.gainfile)
-    # the file verified in memory is the one written: its checks are not run a second time
-    report = CheckReport(files=(FileReport(path=str(target), checks=tuple(result.checks)),),
-                         plant=loaded.source)
-    from ..atomic import write_text_atomic
-    from ..impedance.check import distinct_axes, stability_map
-    from ..impedance.force_error import force_error_map
-    from ..reports.plots import (adaptive_figure, force_error_map_figure, save_figure, servo_bode_figure,
-                                servo_step_figure, stability_map_figure)
+        def on_done(i, name):
+            if show:
+                click.echo(f" {time.perf_counter() - started[0]:.2f} s", err=True)
 
-    d, pid = result.place.design, result.place.pid
-    save_figure(servo_bode_figure(d, pid, limits=result.place.limits), out / "servo_bode.png")
-    save_figure(servo_step_figure(d, pid, input_max_v=result.place.limits.input_max_v), out / "servo_step.png")
-    from ..impedance.stability import ServoTF
-    s = d.servo
-    servo = ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af)
-    for spec, same in distinct_axes(result.impedance.axes):
-        save_figure(stability_map_figure(stability_map(spec, servo), same_as=same), out / f"stability_map_{spec.axis}.png")
-    x = result.impedance.axes[0].spec
-    save_figure(force_error_map_figure(force_error_map(x.k_e_nominal, x.k_d, x.f_r), stated=(x.dx_e, x.dk_e)),
-                out / "force_error_map.png")
-    save_figure(adaptive_figure(result.adaptive), out / "adaptive_paper.png")
-    write_text_atomic(out / "adaptive_paper.csv", result.adaptive.csv())
-    doc = {"gains": str(target), "place_poles": result.place.to_json(),
-           "impedance_check": result.impedance.to_json(), "simulate_adaptive": result.adaptive.to_json(),
-           "check_gains": report.to_json()}
-    write_text_atomic(out / "design.json", dumps_json(doc) + "\n")
-    on_done(len(STEPS) - 1, STEPS[-1])
+        # each step's figures are drawn as soon as its result exists (written only at the end)
+        figure_jobs = {"place-poles": lambda r: jobs.place_poles_jobs(r.place),
+                       "impedance-check --suggest": lambda r: jobs.impedance_jobs(r.impedance, r.servo),
+                       "simulate-adaptive": lambda r: jobs.adaptive_jobs(r.adaptive)}
+
+        def on_result(i, partial):
+            for job in figure_jobs.get(STEPS[i], lambda r: [])(partial):
+                figures.submit(job)
+
+        result = run_design(loaded, command=command_line(), tool_version=__version__, on_step=on_step,
+                            on_done=on_done, on_result=on_result)
+        on_step(len(STEPS) - 1, STEPS[-1])
+        # the file verified in memory is the one written: its checks are not run a second time
+        report = CheckReport(files=(FileReport(path=str(target), checks=tuple(result.checks)),),
+                             plant=loaded.source)
+        doc = {"gains": str(target), "place_poles": result.place.to_json(),
+               "impedance_check": result.impedance.to_json(), "simulate_adaptive": result.adaptive.to_json(),
+               "check_gains": report.to_json()}
+        text = dumps_json(doc) + "\n"
+        csv = result.adaptive.csv()
+        pngs = figures.collect()
+        from ..atomic import write_bytes_atomic, write_text_atomic
+
+        write_gainfile(target, result.gainfile)
+        for name, png in pngs.items():
+            write_bytes_atomic(out / name, png)
+        write_text_atomic(out / "adaptive_paper.csv", csv)
+        write_text_atomic(out / "design.json", text)
+        on_done(len(STEPS) - 1, STEPS[-1])
     if as_json:
         click.echo(dumps_json(doc))
     else:

@@ -42,6 +42,9 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
     three-state servo inside the loop; plus the steady-state force error of eq. 63. Exit 0 when
     every verdict holds over the whole range, 1 naming each failure, 2 for bad input.
     """
+    from .._cli_support import figure_renderer
+
+    figures = figure_renderer(out_dir is not None)     # first: its workers load matplotlib meanwhile
     from dataclasses import replace
 
     from .._cli_support import InputError
@@ -95,18 +98,15 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
     click.echo(dumps_json(result.to_json()) if as_json else result.summary())
     out = prepare_out_dir(out_dir)
     if out is not None:
-        from ..atomic import write_text_atomic
-        from ..impedance.check import distinct_axes, stability_map
-        from ..impedance.force_error import force_error_map
-        from ..reports.plots import force_error_map_figure, save_figure, stability_map_figure
+        from ..atomic import write_bytes_atomic, write_text_atomic
+        from ..reports.jobs import impedance_jobs
 
+        for job in impedance_jobs(result, servo):      # the stability maps are computed in the workers
+            figures.submit(job)
         written = []
-        for spec, same in distinct_axes(result.axes):
-            written.append(save_figure(stability_map_figure(stability_map(spec, servo), same_as=same),
-                                       out / f"stability_map_{spec.axis}.png"))
-        x = result.axes[0].spec
-        fmap = force_error_map(x.k_e_nominal, x.k_d, x.f_r if x.f_r else 1.0)
-        written.append(save_figure(force_error_map_figure(fmap, stated=(x.dx_e, x.dk_e)), out / "force_error_map.png"))
+        for name, png in figures.collect().items():
+            write_bytes_atomic(out / name, png)
+            written.append(out / name)
         write_text_atomic(out / "impedance_check.json", dumps_json(result.to_json()) + "\n")
         written.append(out / "impedance_check.json")
         if not as_json:

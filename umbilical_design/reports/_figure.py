@@ -41,14 +41,24 @@ def new_figure(width_in: float, height_in: float, *, left: float = 0.09, right: 
     return fig
 
 
-def save_figure(fig: Figure, path: str | Path, *, dpi: int = 120) -> Path:
-    """Render ``fig`` to PNG with Agg and write it atomically. Numeric warnings raised while
-    drawing (a log axis asked to show 1e300, say) are not passed on: the figures' numbers are
-    reported, and judged, by the command that draws them."""
+PNG_COMPRESS_LEVEL = 1
+"""zlib level of the PNGs: lossless at any level; 1 encodes in about half the time of
+matplotlib's default (6) for files some 12 % larger."""
+
+
+def figure_png(fig: Figure, *, dpi: int = 120) -> bytes:
+    """``fig`` rendered to PNG bytes with the Agg canvas (headless). Numeric warnings raised
+    while drawing (a log axis asked to show 1e300, say) are not passed on: the figures'
+    numbers are reported, and judged, by the command that draws them."""
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        fig.savefig(buf, format="png", dpi=dpi)
-    write_bytes_atomic(path, buf.getvalue())
+        fig.savefig(buf, format="png", dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+    return buf.getvalue()
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: int = 120) -> Path:
+    """Render ``fig`` to PNG (:func:`figure_png`) and write it atomically."""
+    write_bytes_atomic(path, figure_png(fig, dpi=dpi))
     return Path(path)
