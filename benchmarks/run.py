@@ -387,33 +387,55 @@ def _largest_difference(a: dict, b: dict) -> tuple[float, str]:
     return worst, where
 
 
+DECOUPLED_BASELINE_REF = "75bfbb3"
+"""The first commit with the decoupled example (``examples/decoupled/plant.toml``): its
+``design`` (the shipped rig's once h12 lands) is timed against this one."""
+
+
+def _extract(ref: str, into: Path) -> Path | None:
+    import subprocess as sp
+
+    into.mkdir()
+    try:
+        archive = sp.run(["git", "-C", str(HERE.parent), "archive", ref], check=True, capture_output=True).stdout
+        sp.run(["tar", "-x", "-C", str(into)], input=archive, check=True)
+    except (OSError, sp.CalledProcessError) as exc:
+        print(f"main-job benchmark: cannot extract {ref}: {exc}", file=sys.stderr)
+        return None
+    return into
+
+
 def main_job_benchmarks(repeats: int, tmp: Path, ref: str) -> list[dict]:
-    """``design`` and ``impedance-check --out`` on the shipped rig: this tree against ``ref``
-    (extracted with ``git archive`` and run from the same interpreter via PYTHONPATH), runs
-    interleaved so both see the same machine load; and the verdicts of the two compared."""
+    """``design`` and ``impedance-check --out`` on the shipped rig, and ``design`` on the
+    decoupled example: this tree against ``ref`` (:data:`DECOUPLED_BASELINE_REF` for the
+    decoupled example, which ``ref`` may predate), each extracted with ``git archive`` and run
+    from the same interpreter via PYTHONPATH, runs interleaved so both see the same machine
+    load; and the verdicts of the two compared."""
     import resource
     import subprocess as sp
 
-    base = tmp / "baseline"
-    base.mkdir()
-    try:
-        archive = sp.run(["git", "-C", str(HERE.parent), "archive", ref], check=True, capture_output=True).stdout
-        sp.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
-    except (OSError, sp.CalledProcessError) as exc:
-        print(f"main-job benchmark skipped: cannot extract {ref}: {exc}", file=sys.stderr)
-        return []
+    decoupled = str(HERE.parent / "examples" / "decoupled" / "plant.toml")
+    cases = [("design", ["design", "--quiet"], "design.json", "impedance_check", ref),
+             ("impedance-check --out", ["impedance-check"], "impedance_check.json", None, ref),
+             ("design, decoupled example", ["design", "--quiet", "--plant", decoupled], "design.json",
+              "impedance_check", DECOUPLED_BASELINE_REF)]
+    trees: dict[str, Path | None] = {}
     launcher = [sys.executable, "-c", "from umbilical_design.cli import main; main()"]
     env_new = dict(os.environ, PYTHONPATH=str(HERE.parent))
-    env_old = dict(os.environ, PYTHONPATH=str(base))
     rows = []
-    for name, args, doc_name, key in (("design", ["design", "--quiet"], "design.json", "impedance_check"),
-                                      ("impedance-check --out", ["impedance-check"], "impedance_check.json", None)):
+    for name, args, doc_name, key, base_ref in cases:
+        if base_ref not in trees:
+            trees[base_ref] = _extract(base_ref, tmp / f"baseline_{len(trees)}")
+        base = trees[base_ref]
+        if base is None:
+            continue
+        env_old = dict(os.environ, PYTHONPATH=str(base))
         times: dict[str, list[float]] = {"new": [], "old": []}
         cpu: dict[str, list[float]] = {"new": [], "old": []}
         docs = {}
         for i in range(repeats):
             for which, env in (("old", env_old), ("new", env_new)):
-                out = tmp / f"{which}_{name.split()[0]}_{i}"
+                out = tmp / f"{which}_{len(rows)}_{i}"
                 c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
                 t0 = time.perf_counter()
                 sp.run(launcher + args + ["--out", str(out)], env=env, cwd=tmp, stdout=sp.DEVNULL,
@@ -426,7 +448,7 @@ def main_job_benchmarks(repeats: int, tmp: Path, ref: str) -> list[dict]:
         diff, where = _largest_difference(docs["old"], docs["new"])
         old, new = statistics.median(times["old"]), statistics.median(times["new"])
         rows.append({"name": name, "new_median_s": new, "new_best_s": min(times["new"]),
-                     "baseline_median_s": old, "baseline_best_s": min(times["old"]), "baseline": ref,
+                     "baseline_median_s": old, "baseline_best_s": min(times["old"]), "baseline": base_ref,
                      "speedup": old / new, "target_s": 3.0, "runs": repeats,
                      "new_cpu_s": statistics.median(cpu["new"]), "baseline_cpu_s": statistics.median(cpu["old"]),
                      "largest_verdict_difference": diff, "where": where})
@@ -524,17 +546,18 @@ def main() -> int:
 def _print_main_job(rows: list[dict], *, as_json: bool) -> None:
     if as_json or not rows:
         return
-    print(f"main job on the shipped rig, against {rows[0]['baseline']} in the same run "
+    print(f"main job, each against its baseline commit in the same run "
           f"(median of {rows[0]['runs']}, interleaved; target <= 3 s)")
-    print(f"{'':24}{'now [s]':>9}{'best':>7}{'cpu':>6}{'baseline [s]':>14}{'best':>7}{'cpu':>6}{'speed-up':>10}  verdicts")
+    print(f"{'':26}{'now [s]':>9}{'best':>7}{'cpu':>6}{'baseline [s]':>14}{'best':>7}{'cpu':>6}{'speed-up':>10}"
+          f"{'against':>9}  verdicts")
     for r in rows:
         same = ("identical" if r["largest_verdict_difference"] == 0.0 else
                 f"differ by {r['largest_verdict_difference']:.2g} at {r['where']}")
         over = "  OVER" if r["new_median_s"] > r["target_s"] else ""
-        print(f"{r['name']:24}{r['new_median_s']:9.2f}{r['new_best_s']:7.2f}{r['new_cpu_s']:6.2f}"
+        print(f"{r['name']:26}{r['new_median_s']:9.2f}{r['new_best_s']:7.2f}{r['new_cpu_s']:6.2f}"
               f"{r['baseline_median_s']:14.2f}{r['baseline_best_s']:7.2f}{r['baseline_cpu_s']:6.2f}"
-              f"{r['speedup']:9.1f}x  {same}{over}")
-    print("(wall-clock medians and bests; cpu: median user + system time of the process)")
+              f"{r['speedup']:9.2f}x{r['baseline']:>9}  {same}{over}")
+    print("(wall-clock medians and bests; cpu: median user + system time of the process and its workers)")
     print()
 
 

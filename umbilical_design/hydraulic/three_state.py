@@ -268,10 +268,9 @@ def max_feasible_omega_nc(servo: ServoModel, limits: RigLimits) -> tuple[float, 
         # top of the feasible set: a log grid from 0.05 omega_h finds the largest feasible
         # grid point, bisection refines the edge above it (relative tolerance 1e-6)
         grid = np.geomspace(0.05 * servo.omega_h_rad_s, w_valve, 200)
-        feasible = [w for w in grid if ok(w)]
-        if not feasible:
+        lo = next((w for w in grid[::-1] if ok(w)), None)     # the largest: searched from the top
+        if lo is None:
             return 0.0
-        lo = feasible[-1]
         if lo >= w_valve:
             return w_valve
         hi = grid[int(np.searchsorted(grid, lo)) + 1]
