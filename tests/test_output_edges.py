@@ -79,3 +79,20 @@ def test_servo_contact_overflow_is_not_stable_and_not_a_warning():
         warnings.simplefilter("error")
         stable, margin = sc.contact_margins(ServoTF.butterworth3(278.05), 1e305, 1e305, 2000.0, np.array([1e3, 1e5]))
     assert not stable.any() and np.isnan(margin).all()
+
+
+def test_flow_compensation_table_holds_extreme_frequencies():
+    r = run("flow-compensation", "--quiet", "--frequency-hz", "1e-9", "--frequency-hz", "200")
+    assert r.exit_code == 0, r.output
+    lines = r.output.splitlines()
+    table = lines[lines.index(next(line for line in lines if line.startswith("f [Hz]"))):][:3]
+    assert table[1].split()[0] == "1e-09" and table[2].split()[0] == "200"
+    _columns_align([line.rjust(len(table[0])) for line in table])
+
+
+@pytest.mark.parametrize("option,value", [("--omega-nc-ratio", "1e-300"), ("--omega-nc-rad-s", "1e300"),
+                                          ("--omega-nc-hz", "1e-120")])
+def test_an_omega_nc_request_beyond_any_rig_is_one_line_exit_2(option, value):
+    r = run("place-poles", option, value)
+    assert r.exit_code == 2, r.output
+    assert r.output.count("\n") == 1 and option in r.output and "x omega_h" in r.output

@@ -61,10 +61,12 @@ def flow_compensation(plant_path, frequencies, load_pressure_ratio, out_dir, as_
     else:
         click.echo(f"load {study.load_force_n / 1e3:.2f} kN holds p_L at {load_pressure_ratio:g} p_s; "
                    f"three-state loop at omega_nc = {design.omega_nc_rad_s:.1f} rad/s")
-        click.echo(f"{'f [Hz]':>7}{'amp [mm]':>10}{'THD without [%]':>17}{'THD with [%]':>14}")
-        for t in study.tones:
-            click.echo(f"{t.frequency_hz:7g}{t.amplitude_m * 1e3:10.3f}{t.thd_uncompensated_pct:17.3f}"
-                       f"{t.thd_compensated_pct:14.3f}")
+        from .._table import format_table, num
+
+        rows = [[num(t.frequency_hz), num(t.amplitude_m * 1e3), num(t.thd_uncompensated_pct),
+                 num(t.thd_compensated_pct)] for t in study.tones]
+        for line in format_table(["f [Hz]", "amp [mm]", "THD without [%]", "THD with [%]"], rows, left=0):
+            click.echo(line)
     out = prepare_out_dir(out_dir)
     if out is not None:
         from ..atomic import write_text_atomic

@@ -34,6 +34,10 @@ COUPLED_STRATEGIES = {
   ``workspace.min_coupled_damping`` (``umbilical-design workspace --search-design``)."""
 COUPLED_STRATEGY = COUPLED_STRATEGIES["none"]
 
+REQUEST_RATIO_RANGE = (1e-9, 1e9)
+"""omega_nc / omega_h a request may ask for (far wider than any rig delivers: the rig's limits
+refuse with numbers inside it)."""
+
 
 @dataclass(frozen=True)
 class OmegaRequest:
@@ -51,11 +55,14 @@ class OmegaRequest:
         for name, v in given:
             if not (math.isfinite(v) and v > 0):
                 raise ParameterError(name, v, "must be a finite number > 0")
-        if self.rad_s is not None:
-            return self.rad_s
-        if self.hz is not None:
-            return 2.0 * math.pi * self.hz
-        return (self.ratio if self.ratio is not None else default_ratio) * servo.omega_h_rad_s
+        w = (self.rad_s if self.rad_s is not None else 2.0 * math.pi * self.hz if self.hz is not None
+             else (self.ratio if self.ratio is not None else default_ratio) * servo.omega_h_rad_s)
+        lo, hi = REQUEST_RATIO_RANGE
+        if given and not lo <= w / servo.omega_h_rad_s <= hi:    # beyond: the gains (omega_nc^3) under/overflow
+            name, v = given[0]
+            raise ParameterError(name, v, f"must put omega_nc within {lo:g} to {hi:g} x omega_h = "
+                                          f"{servo.omega_h_rad_s:.5g} rad/s")
+        return w
 
 
 @dataclass(frozen=True)
