@@ -30,21 +30,26 @@ def design(plant_path, out_dir, gains_path, as_json, quiet) -> None:
     import time
     from pathlib import Path
 
-    from ..reports.render import FigureRenderer
+    from ..reports.render import FigureRenderer, single_threaded_blas
 
-    # the figure workers start first: matplotlib's import and the drawing overlap the design
+    single_threaded_blas()
+    from ..design import STEPS, run_design
+    from ..gainfile import write_gainfile
+    from ..gainfile_update import check_gains_target
+    from ..plant import load_plant
+    from ..reports import jobs
+    from ..verify import CheckReport, FileReport
+
+    loaded = load_plant(plant_path)
+    out = prepare_out_dir(out_dir)
+    target = Path(gains_path) if gains_path is not None else out / "gains.toml"
+    check_gains_target(target, plant_path=plant_path)       # before an expensive design
+    from ..hydraulic import place  # noqa: F401  (loaded before the fork: once, for the workers too)
+    from ..impedance import check  # noqa: F401
+
+    # the figure workers, forked with what is loaded: matplotlib's import and the drawing
+    # overlap the design steps
     with FigureRenderer() as figures:
-        from ..design import STEPS, run_design
-        from ..gainfile import write_gainfile
-        from ..gainfile_update import check_gains_target
-        from ..plant import load_plant
-        from ..reports import jobs
-        from ..verify import CheckReport, FileReport
-
-        loaded = load_plant(plant_path)
-        out = prepare_out_dir(out_dir)
-        target = Path(gains_path) if gains_path is not None else out / "gains.toml"
-        check_gains_target(target, plant_path=plant_path)       # before an expensive design
         show = not quiet and not as_json and sys.stderr.isatty()
         started = [0.0]
 

@@ -43,12 +43,15 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
     every verdict holds over the whole range, 1 naming each failure, 2 for bad input.
     """
     from .._cli_support import figure_renderer
+    from ..reports.render import single_threaded_blas
 
-    figures = figure_renderer(out_dir is not None)     # first: its workers load matplotlib meanwhile
+    single_threaded_blas()
     from dataclasses import replace
 
     from .._cli_support import InputError
     from ..impedance.check import axes_from_plant, hydraulic_servo, run_impedance_check
+
+    figures = figure_renderer(out_dir is not None)     # its workers load matplotlib while the check runs
 
     if write and gains_path is None:
         raise InputError("--write needs --gains FILE")

@@ -2,7 +2,9 @@
 
 A command's figures depend only on its results, and drawing them costs more than computing
 them (matplotlib's import about 0.5 s, each figure 0.2-0.4 s). :class:`FigureRenderer` forks
-one worker as the command starts; that worker imports matplotlib and the plot modules, draws
+one worker once the command has loaded what it shares with the workers (numpy, the plant,
+the design modules: a fork copies them for free); that worker imports matplotlib and the
+plot modules, draws
 one small figure (fonts and the mathtext parser loaded), then forks its siblings, so the
 import is paid once and overlaps the computation. The command submits a
 :class:`FigureJob` as soon as its data exist and :meth:`FigureRenderer.collect` returns every
@@ -70,6 +72,17 @@ def default_workers() -> int:
     except (AttributeError, OSError):
         cpus = os.cpu_count() or 1
     return 0 if cpus < 2 else min(MAX_WORKERS, cpus)
+
+
+def single_threaded_blas() -> None:
+    """Ask numpy's BLAS for one thread, if numpy is not loaded yet: a process that forks
+    workers should have no threads (their locks would be copied in whatever state), and the
+    matrices of a design (at most 48 x 48) gain nothing from BLAS threads. Call it before
+    the first numpy import; the renderer is then best started after the imports it shares
+    with its workers (numpy, the plant, the design modules), which a fork copies for free."""
+    if "numpy" not in sys.modules:
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(var, "1")
 
 
 def _fork_context() -> Any:
@@ -212,14 +225,14 @@ def _pid_alive(pid: int) -> bool:
 def _warm() -> None:
     """Import what drawing needs and draw one small figure: fonts, the mathtext parser of log
     tick labels and the Agg canvas are loaded once, before the siblings are forked."""
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")     # drawing needs no BLAS threads (and
-    os.environ.setdefault("OMP_NUM_THREADS", "1")          # none may exist when a sibling is forked)
+    single_threaded_blas()          # drawing needs no BLAS threads (and none may run when a sibling is forked)
     import io
 
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from . import plots  # noqa: F401  (every plot module and what it imports)
+    from ..impedance import check  # noqa: F401  (the stability maps' computation)
+    from . import jobs, plots  # noqa: F401  (every plot module and what it imports)
 
     fig = Figure(figsize=(2.0, 1.5))
     ax = fig.subplots()
