@@ -39,7 +39,8 @@ def test_the_previous_design_fails_where_it_fails():
     """b_d = 2540 on every axis and the runtime before issue 14 (no X_d'): x loses contact while
     the port recedes at 10 mm/s, y and z lag by b_d v / k_d (63.5 mm at 50 mm/s, plus the vision's
     age) -- and the damper force b_d v = 127 N nearly spends Fig. 20c's 150 N."""
-    r = run("impedance-check", "--json", "--bd", "2540,2540,2540,254,254,254", "--no-feedforward", "--servo", "ideal")
+    r = run("impedance-check", "--json", "--bd", "2540,2540,2540,254,254,254", "--kd", "2000,2000,2000,200,200,200",
+                "--no-feedforward", "--servo", "ideal")
     assert r.exit_code == 1
     doc = json.loads(r.stdout)
     assert not doc["axes"]["x"]["following_ok"] and doc["axes"]["x"]["following_contact_min_force_n"] < 0

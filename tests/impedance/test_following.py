@@ -23,7 +23,7 @@ T, L = 0.04, 0.04          # 25 Hz vision, one frame of latency
 
 
 def _spec(axis="y", *, m_d=5.0, b_d=4000.0, k_d=4000.0, k_e=(1e3, 1e5), f_r=0.0):
-    return AxisSpec(axis=axis, impedance=AxisImpedance(m_d=m_d, b_d=b_d, k_d=k_d), k_e_min=k_e[0], k_e_max=k_e[1],
+    return AxisSpec(axis=axis, m_d=m_d, b_d=b_d, k_d=k_d, k_e_min=k_e[0], k_e_max=k_e[1],
                     k_e_nominal=k_e[0], b_e=0.0, m_e=0.0, f_r=f_r, dx_e=0.0, dk_e=0.0)
 
 

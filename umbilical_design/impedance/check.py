@@ -41,6 +41,13 @@ class AxisSpec(AxisImpedance):
         """The target impedance alone (the fields of :class:`AxisImpedance`)."""
         return AxisImpedance(**{f.name: getattr(self, f.name) for f in fields(AxisImpedance)})
 
+    def with_impedance(self, **changes: float) -> "AxisSpec":
+        """This axis with some of its target impedance's fields (m_d, b_d, k_d, ...) replaced."""
+        unknown = set(changes) - {f.name for f in fields(AxisImpedance)}
+        if unknown:
+            raise TypeError(f"not a target-impedance field: {sorted(unknown)}")
+        return replace(self, **changes)
+
     @property
     def design_key(self) -> tuple:
         """What the verdicts depend on besides the servo (impedance and environment): axes
