@@ -33,7 +33,10 @@ LAYERS = [
                 "umbilical_design.dynamics.study"]),
     ("gain file, verification", ["umbilical_design.gainfile", "umbilical_design.verify"]),
     ("runtime", ["umbilical_design.runtime"]),
-    ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness"]),
+    ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness",
+                                           "umbilical_design.sim.docking_job", "umbilical_design.sim.docking_result",
+                                           "umbilical_design.sim.docking_scenarios", "umbilical_design.sim.sensors",
+                                           "umbilical_design.sim.port_motion", "umbilical_design.sim.legacy_world"]),
     ("reports, design pipeline, cli", ["umbilical_design.reports", "umbilical_design.design", "umbilical_design.cli",
                                        "umbilical_design._cli_support"]),
 ]

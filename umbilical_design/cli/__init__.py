@@ -17,6 +17,7 @@ from .flow_compensation import flow_compensation
 from .impedance_check import impedance_check
 from .place_poles import place_poles
 from .simulate_adaptive import simulate_adaptive
+from .simulate_docking import simulate_docking
 from .workspace import workspace
 
 
@@ -34,5 +35,6 @@ def main() -> None:
 
 for _command in (place_poles, flow_compensation, impedance_check, simulate_adaptive, design, check_gains, workspace):
     main.add_command(_command)
+main.add_command(simulate_docking)
 
 __all__ = ["main"]

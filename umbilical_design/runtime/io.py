@@ -11,7 +11,7 @@ from .phases import Phase
 
 __all__ = ["REQUESTS", "Command", "Measurement"]
 
-REQUESTS = frozenset(("", "dock", "undock", "stop", "reset"))
+REQUESTS = frozenset(("", "dock", "track", "undock", "stop", "reset"))
 """The operator requests a measurement may carry."""
 
 
@@ -41,7 +41,8 @@ class Measurement:
     latched
         The docking device reports a latch.
     request
-        '', 'dock', 'undock', 'stop' or 'reset'.
+        '', 'dock', 'track' (approach without moving forward: §5.2's tracking), 'undock', 'stop'
+        or 'reset'.
 
     Examples
     --------

@@ -91,16 +91,19 @@ class PhaseMachine:
         self.phase = Phase.PREPARATION
         self.log: deque[Transition] = deque(maxlen=log_size)
         self.fault = ""
+        self.track_only = False           # 'track' requested: the approach never moves forward (§5.2)
 
     def go(self, t_s: float, target: Phase, reason: str) -> None:
         if target != self.phase:
             self.log.append(Transition(t_s, self.phase, target, reason))
             self.phase = target
+            if target != Phase.APPROACH:
+                self.track_only = False
 
     def forward_allowed(self, lateral_error_m: float, distance_m: float) -> bool:
         """§5.3: move forward when the y, z errors are below 10 mm, 7 mm within 150 mm."""
         limit = self.near if distance_m < self.near_distance else self.far
-        return lateral_error_m < limit
+        return lateral_error_m < limit and not self.track_only
 
     def step(self, t_s: float, *, fault: str, request: str, vision_ok: bool, contact_force_n: float,
              latched: bool, at_home: bool) -> Phase:
@@ -121,6 +124,10 @@ class PhaseMachine:
         elif p == Phase.PREPARATION and request == "dock":
             if vision_ok:
                 self.go(t_s, Phase.APPROACH, "dock requested, target in view")
+        elif p == Phase.PREPARATION and request == "track":
+            if vision_ok:
+                self.go(t_s, Phase.APPROACH, "track requested, target in view (no forward motion)")
+                self.track_only = True
         elif p == Phase.APPROACH:
             if request == "undock":
                 self.go(t_s, Phase.RETURNING, "undock requested during the approach")

@@ -1,0 +1,147 @@
+"""`simulate-docking`: the paper's §5 experiments in closed loop with the runtime controller."""
+
+from __future__ import annotations
+
+import click
+
+from .._cli_support import (CriterionFailed, FiniteFloat, InputError, check_out_dir, dumps_json, guarded,
+                            json_option, out_option, plant_option, prepare_out_dir, progress, quiet_option)
+
+SCENARIO_NAMES = ("tracking", "inserting", "following", "vision-lost", "force-spike", "stuck-valve")
+SIMULATOR_AMPLITUDE_MAX_MM = 120.0      # the §5.1 target simulator's range
+SIMULATOR_SPEED_MAX_MM_S = 100.0        # and its speed
+
+
+class Triplet(click.ParamType):
+    """'X,Y,Z': three finite numbers within [lo, hi] (in the option's unit)."""
+
+    name = "X,Y,Z"
+
+    def __init__(self, lo: float, hi: float) -> None:
+        self.lo, self.hi = lo, hi
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        parts = str(value).split(",")
+        try:
+            vals = tuple(float(p) for p in parts)
+        except ValueError:
+            vals = ()
+        if len(vals) != 3 or not all(self.lo <= v <= self.hi for v in vals):   # (False for nan)
+            self.fail(f"{value!r} is not three comma-separated numbers X,Y,Z within [{self.lo:g}, {self.hi:g}]",
+                      param, ctx)
+        return vals
+
+
+@click.command("simulate-docking")
+@plant_option
+@click.option("--gains", "gains_path", type=click.Path(dir_okay=False), default=None,
+              help="Gain file the runtime runs (it must pass check-gains). Default: the design of the plant, "
+                   "made in memory as `design` would.")
+@click.option("--scenario", type=click.Choice(SCENARIO_NAMES), default="inserting", show_default=True,
+              help="tracking: section 5.2 (track only); inserting: section 5.3 (track, approach, insert, latch, "
+                   "follow, undock, return); following: latched while the port sways in x, y, z; vision-lost, "
+                   "force-spike, stuck-valve: inserting with that fault (passes when the runtime stops safely).")
+@click.option("--duration", "duration_s", type=FiniteFloat(gt=0, le=3600), default=None,
+              help="Simulated time [s] (default: the scenario's, 70 s for inserting).")
+@click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Seed of every sensor's noise and dropouts (the same seed gives the same result).")
+@click.option("--sway-amplitude-mm", type=Triplet(0.0, SIMULATOR_AMPLITUDE_MAX_MM), default=None,
+              help="Target simulator: triangle amplitude per axis X,Y,Z [mm], each 0-120 (section 5.1).")
+@click.option("--sway-speed-mm-s", type=Triplet(0.0, SIMULATOR_SPEED_MAX_MM_S), default=None,
+              help="Target simulator: slideway speed per axis X,Y,Z [mm/s], each 0-100 (section 5.1).")
+@click.option("--port-start-mm", type=Triplet(-2000.0, 2000.0), default=None,
+              help="The port's start (the waves' midpoint) relative to home X,Y,Z [mm] (inserting: 133,-26,-93).")
+@click.option("--vision-noise-px", type=FiniteFloat(ge=0, le=50), default=None,
+              help="Camera target-centre noise, standard deviation per image axis [px] (default 0.5).")
+@click.option("--force-noise-n", type=FiniteFloat(ge=0, le=1000), default=None,
+              help="Force-plate noise, standard deviation per component [N] (default: the plant's "
+                   "simulation.force_noise_n).")
+@click.option("--world", "world", type=click.Choice(["world", "legacy"]), default="world", show_default=True,
+              help="Plant physics: world (legs with chambers, pin and chamfered holes, compliant port mount) or "
+                   "legacy (eq. 14 on nonlinear legs, a contact spring along x only).")
+@out_option
+@json_option
+@quiet_option
+@guarded
+def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_amplitude_mm, sway_speed_mm_s,
+                     port_start_mm, vision_noise_px, force_noise_n, world, out_dir, as_json, quiet) -> None:
+    """The docking of paper section 5 in closed loop, with the runtime controller of the machine.
+
+    The runtime (Controller.from_gain_file) ticks at its rates against the simulated rig: six
+    hydraulic legs under the platform (eq. 14), the connector's guide pin against the port's
+    chamfered holes, the port on its compliant mount moved by the target simulator's triangle
+    waves, and the sensors at their rates with noise, latency and bias (LVDT 500 Hz, force
+    plate 100 Hz, camera and three lasers 25 Hz, handed to the runtime raw). Prints the phases,
+    the tracking errors after convergence, contact, latch, peak force and the return home;
+    exit 1 when a criterion fails.
+    """
+    from ..sim.docking_scenarios import SCENARIOS, with_overrides
+
+    check_out_dir(out_dir)
+    mm = (lambda v: None if v is None else tuple(x * 1e-3 for x in v))
+    sc = with_overrides(SCENARIOS[scenario], duration_s=duration_s, sway_amplitude_m=mm(sway_amplitude_mm),
+                        sway_speed_m_s=mm(sway_speed_mm_s), port_start_m=mm(port_start_mm))
+    loaded, gains = _plant_and_gains(plant_path, gains_path, quiet=quiet or as_json)
+    from ..sim.docking_job import run_docking
+    from ..sim.sensors import SensorSettings
+
+    sensors = SensorSettings.for_plant(loaded.plant, vision_noise_px=vision_noise_px, force_noise_n=force_noise_n)
+    from ..runtime import Controller
+
+    from ..errors import GainFileError
+
+    try:
+        ctl = Controller.from_gain_file(gains_path) if gains_path is not None else Controller(gains)
+    except GainFileError as exc:
+        if "check-gains criteria" in str(exc):        # a readable file the runtime refuses: a criterion
+            raise CriterionFailed(f"the runtime refuses the gain file: {exc}") from None
+        raise
+    ticks = int(round(sc.duration_s * gains.rates.servo_hz))
+    with progress(ticks, f"simulating {sc.name}", quiet=quiet or as_json) as bar:
+        run = run_docking(gains, sc, plant=loaded.plant, sensors=sensors, seed=seed, world=world,
+                          progress=bar.update, controller=ctl)
+    doc = run.to_json()
+    click.echo(dumps_json(doc) if as_json else run.summary())
+    out = prepare_out_dir(out_dir)
+    if out is not None:
+        from ..atomic import write_text_atomic
+        from ..reports.docking_plots import docking_error_figure, docking_force_figure, docking_position_figure
+        from ..reports.plots import save_figure
+
+        stem = f"docking_{sc.name}"
+        written = [save_figure(docking_position_figure(run), out / f"{stem}_position.png"),
+                   save_figure(docking_error_figure(run), out / f"{stem}_error.png"),
+                   save_figure(docking_force_figure(run), out / f"{stem}_force.png")]
+        write_text_atomic(out / f"{stem}.csv", run.csv())
+        write_text_atomic(out / f"{stem}.json", dumps_json(doc) + "\n")
+        written += [out / f"{stem}.csv", out / f"{stem}.json"]
+        if not as_json:
+            click.echo("wrote " + ", ".join(str(p) for p in written))
+    failed = [c for c in run.criteria() if not c.ok]
+    if failed:
+        raise CriterionFailed(f"{sc.name}: " + "; ".join(f"{c.name} ({c.value} against {c.limit})" for c in failed))
+
+
+def _plant_and_gains(plant_path, gains_path, *, quiet: bool):
+    """The plant file (the truth) and the gain file; without --gains, the plant's design in memory."""
+    from .. import __version__
+    from .._cli_support import command_line
+    from ..gainfile import load_gainfile
+    from ..plant import LoadedPlant, load_plant
+
+    if gains_path is not None:
+        gains = load_gainfile(gains_path)
+        if plant_path is None:
+            return LoadedPlant(plant=gains.plant, source=gains.plant_source, sha256=gains.plant_sha256), gains
+        return load_plant(plant_path), gains
+    loaded = load_plant(plant_path)
+    if not quiet:
+        click.echo(f"no --gains: designing the gains for {loaded.source} in memory", err=True)
+    from ..design import run_design
+
+    result = run_design(loaded, command=command_line(), tool_version=__version__)
+    if not all(c.ok for c in result.checks):
+        raise InputError(f"the design of {loaded.source} fails check-gains; give --gains FILE")
+    return loaded, result.gainfile

@@ -1,0 +1,165 @@
+"""``simulate-docking``'s job: the runtime :class:`~umbilical_design.runtime.Controller`, built
+from the gain file exactly as on the machine, ticking at its servo rate against the docking
+world (the plant's physics), the target simulator and the sensors; the operator's requests and
+the docking device's latch as the rig's supervisor sends them. The simulation never reaches
+inside the controller: it reads only the :class:`~umbilical_design.runtime.io.Command` the tick
+returns.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..gainfile import GainFile
+from ..runtime import Controller, Measurement, Phase
+from .docking_result import COLUMNS, DockingRun
+from .docking_scenarios import DockingScenario
+from .port_motion import TargetSimulator
+from .sensors import SensorSettings, SensorSuite
+
+__all__ = ["DockingRun", "run_docking", "world_class"]
+
+
+def world_class(name: str):
+    """The plant physics by name: 'world' (``sim.world.DockingWorld``: legs with chambers, the
+    pin in the holes, the compliant port mount) or 'legacy' (``sim.legacy_world.LegacyWorld``:
+    eq. 14 on nonlinear legs, a spring along x)."""
+    if name == "legacy":
+        from .legacy_world import LegacyWorld
+        return LegacyWorld
+    from .world import DockingWorld
+    return DockingWorld
+
+
+@dataclass
+class _Supervisor:
+    """The rig's supervisor: the operator's dock/track request, the undock, the latch."""
+
+    scenario: DockingScenario
+    started: bool = False
+    latched_t: float = math.nan
+    undock_t: float = math.nan
+
+    def request(self, t: float, phase: Phase, latched: bool) -> str:
+        sc = self.scenario
+        if phase == Phase.PREPARATION and not self.started:
+            return "track" if sc.mode == "track" else "dock"
+        if phase != Phase.PREPARATION:
+            self.started = True
+        if latched and math.isnan(self.latched_t):
+            self.latched_t = t
+        due = (t >= sc.undock_t_s if sc.mode == "track" else t >= self.latched_t + sc.follow_s)
+        if due and phase in (Phase.APPROACH, Phase.DOCKING, Phase.FOLLOWING):
+            if math.isnan(self.undock_t):
+                self.undock_t = t
+            return "undock"
+        return ""
+
+
+def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, sensors: SensorSettings | None = None,
+                seed: int = 0, world: str = "world", progress: Callable[[int], None] | None = None,
+                controller: Controller | None = None) -> DockingRun:
+    """Run ``scenario`` with the runtime on ``gains`` in closed loop.
+
+    Parameters
+    ----------
+    gains
+        The gain file (it must pass check-gains: the controller refuses it otherwise).
+    scenario
+        :class:`~umbilical_design.sim.docking_scenarios.DockingScenario`.
+    plant
+        The rig's truth (the plant file); default: the gain file's copy.
+    sensors
+        :class:`~umbilical_design.sim.sensors.SensorSettings`; default: ``for_plant(plant)``.
+    seed
+        Seeds the world and every sensor.
+    world
+        'world' or 'legacy' (:func:`world_class`).
+    progress
+        Called with the number of ticks done since the last call (every 500 ticks).
+    controller
+        A controller already built from ``gains`` (default: built here, verified).
+
+    Returns
+    -------
+    DockingRun
+        The time series, the phases and the tick cost.
+
+    Raises
+    ------
+    GainFileError
+        The controller refuses the file (it fails a check-gains criterion).
+    """
+    plant = gains.plant if plant is None else plant
+    sensors = SensorSettings.for_plant(plant) if sensors is None else sensors
+    ctl = Controller(gains) if controller is None else controller
+    home = np.array(ctl.home)
+    sc = scenario
+    port = TargetSimulator(start_m=tuple(home[:3] + np.array(sc.port_start_m)), amplitude_m=sc.sway_amplitude_m,
+                           speed_m_s=sc.sway_speed_m_s, hold_s=sc.sway_hold_s)
+    if sc.fault == "vision-lost":
+        sensors = _replace(sensors, vision_outage_s=(sc.fault_t_s, sc.fault_t_s + sc.fault_duration_s))
+    elif sc.fault == "force-spike":
+        sensors = _replace(sensors, force_spike=(sc.fault_t_s, 2.0 * gains.limits.contact_force_limit_n))
+    rates = gains.rates
+    suite = SensorSuite(plant.vision, servo_hz=rates.servo_hz, force_hz=rates.force_hz, vision_hz=rates.vision_hz,
+                        settings=sensors, seed=seed)
+    w = world_class(world)(plant, gains, port=port, seed=seed)
+    sup = _Supervisor(sc)
+    n = int(round(sc.duration_s * rates.servo_hz))
+    rec = np.full((n, len(COLUMNS)), np.nan)
+    m = Measurement()
+    stuck_k = int(round(sc.fault_t_s * rates.servo_hz)) if sc.fault == "stuck-valve" else -1
+    stuck_v = math.nan
+    valve = np.zeros(6)
+    tick_s = 0.0
+    perf = time.perf_counter
+    wall0 = perf()
+    phase = Phase.PREPARATION
+    for k in range(n):
+        truth = w.truth()
+        suite.measure(k, truth, m)
+        latched = bool(truth.latched)
+        m.latched = latched
+        m.request = sup.request(m.t_s, phase, latched)
+        if m.request == "undock" and latched:
+            w.unlatch()                    # the docking device opens the latch, then undock is requested
+            m.latched = latched = False
+        t0 = perf()
+        cmd = ctl.tick(m)
+        tick_s += perf() - t0
+        phase = cmd.phase
+        valve[:] = cmd.valve_v
+        if k == stuck_k:
+            stuck_v = valve[0]
+        if k >= stuck_k >= 0:
+            valve[0] = stuck_v             # leg 1's spool jammed where it was
+        rec[k] = _row(truth, cmd, ctl, latched)
+        w.step(valve)
+        if progress is not None and (k + 1) % 500 == 0:
+            progress(500)
+    wall = perf() - wall0
+    return DockingRun(scenario=sc, columns=COLUMNS, data=rec, transitions=tuple(ctl.machine.log), home=home,
+                      limits=gains.limits, wall_s=wall, tick_s=tick_s, servo_hz=rates.servo_hz,
+                      frames=(suite.frames_taken, suite.frames_dropped), seed=seed, world=world,
+                      reference_step_max_m=gains.runtime.reference_speed_max_m_s / rates.servo_hz,
+                      insertion_depth_m=getattr(w, "insertion_depth_m", None))
+
+
+def _replace(settings: SensorSettings, **kw) -> SensorSettings:
+    from dataclasses import replace
+    return replace(settings, **kw)
+
+
+def _row(truth, cmd, ctl: Controller, latched: bool) -> list:
+    """One time-series row (``docking_result.COLUMNS``)."""
+    q, p, c, r = truth.pose, truth.port_pose, truth.contact_wrench, cmd.pose_reference
+    est = ctl.port
+    return [truth.t_s, int(cmd.phase), q[0], q[1], q[2], p[0], p[1], p[2], r[0], r[1], r[2],
+            est[0], est[1], est[2], c[0], c[1], c[2], c[3], c[4], c[5], truth.plate_wrench[0],
+            truth.pin_depth_m, 1.0 if latched else 0.0]

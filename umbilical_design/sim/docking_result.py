@@ -1,0 +1,273 @@
+"""What a docking run shows: the time series, the phases, the figures of paper §5 (convergence,
+the y and z tracking errors after it, contact, insertion, latch, the peak contact force, the
+return home) and the criteria that pass or fail the run.
+
+Errors are TRUE relative errors (the port minus the connector, from the world's truth), not
+what the runtime believes; the runtime's port estimate is in the time series beside them.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from ..runtime import Phase
+from .docking_scenarios import DockingScenario
+
+__all__ = ["COLUMNS", "Criterion", "DockingRun"]
+
+COLUMNS = ("t_s", "phase", "x_m", "y_m", "z_m", "port_x_m", "port_y_m", "port_z_m", "ref_x_m", "ref_y_m",
+           "ref_z_m", "port_estimate_x_m", "port_estimate_y_m", "port_estimate_z_m", "contact_fx_n",
+           "contact_fy_n", "contact_fz_n", "contact_mx_n_m", "contact_my_n_m", "contact_mz_n_m", "plate_fx_n",
+           "pin_depth_m", "latched")
+"""The time series' columns (SI; phase is the runtime's Phase number)."""
+
+CONVERGENCE_HOLD_S = 1.0
+"""Convergence: both y and z errors under the far threshold for this long [s] (or to the end of
+the tracking), so that a trajectory crossing the port on its way is not convergence."""
+
+HOME_TOLERANCE_M = 0.005
+"""|pose - home| [m] within which the platform counts as back home at the end."""
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """One pass/fail criterion: its name, verdict, value and limit (SI)."""
+
+    name: str
+    ok: bool
+    value: float | str | None
+    limit: float | str | None
+
+    def to_json(self) -> dict:
+        return {"name": self.name, "ok": self.ok, "value": self.value, "limit": self.limit}
+
+
+@dataclass(frozen=True)
+class DockingRun:
+    """A finished run. ``data`` is (ticks, len(COLUMNS)), one row per servo tick."""
+
+    scenario: DockingScenario
+    columns: tuple
+    data: np.ndarray
+    transitions: tuple
+    home: np.ndarray
+    limits: object
+    wall_s: float
+    tick_s: float
+    servo_hz: float
+    frames: tuple
+    seed: int
+    world: str
+    reference_step_max_m: float
+    insertion_depth_m: float | None = None
+
+    def col(self, name: str) -> np.ndarray:
+        return self.data[:, self.columns.index(name)]
+
+    # -- the figures -----------------------------------------------------------------------
+    @cached_property
+    def phase_times(self) -> dict:
+        """First entry time [s] of each phase name (lower case)."""
+        out: dict = {}
+        for tr in self.transitions:
+            out.setdefault(tr.target.name.lower(), tr.t_s)
+        return out
+
+    @property
+    def errors(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """True relative errors: port minus connector in x, y, z [m]."""
+        return (self.col("port_x_m") - self.col("x_m"), self.col("port_y_m") - self.col("y_m"),
+                self.col("port_z_m") - self.col("z_m"))
+
+    @cached_property
+    def tracking_window(self) -> tuple[int, int]:
+        """Ticks [start, end) of the tracking (the approach): from the first approach tick to
+        the first tick that is not the approach."""
+        phase = self.col("phase")
+        idx = np.flatnonzero(phase == int(Phase.APPROACH))
+        if idx.size == 0:
+            return 0, 0
+        start = int(idx[0])
+        after = np.flatnonzero(phase[start:] != int(Phase.APPROACH))
+        return start, start + int(after[0]) if after.size else len(phase)
+
+    @cached_property
+    def converged_index(self) -> int | None:
+        """The first approach tick from which both y and z errors stay under the far threshold
+        for ``CONVERGENCE_HOLD_S`` (or to the end of the tracking)."""
+        a, b = self.tracking_window
+        _, ey, ez = self.errors
+        inside = np.maximum(np.abs(ey[a:b]), np.abs(ez[a:b])) < self.limits.tracking_error_far_m
+        hold = int(round(CONVERGENCE_HOLD_S * self.servo_hz))
+        # run length of the inside stretch starting at each tick, from the end backwards
+        run = np.zeros(len(inside) + 1, dtype=np.int64)
+        for j in range(len(inside) - 1, -1, -1):
+            run[j] = run[j + 1] + 1 if inside[j] else 0
+        ok = np.flatnonzero((run[:-1] >= hold) | ((run[:-1] > 0) & (run[:-1] == len(inside) - np.arange(len(inside)))))
+        return int(a + ok[0]) if ok.size else None
+
+    def tracking_errors(self) -> dict:
+        """RMS and max |error| in y and z [m] from convergence to the end of the tracking."""
+        i = self.converged_index
+        _, b = self.tracking_window
+        if i is None or b <= i:
+            return {"rms": {"y": None, "z": None}, "max": {"y": None, "z": None}}
+        _, ey, ez = self.errors
+        y, z = ey[i:b], ez[i:b]
+        return {"rms": {"y": float(np.sqrt(np.mean(y * y))), "z": float(np.sqrt(np.mean(z * z)))},
+                "max": {"y": float(np.max(np.abs(y))), "z": float(np.max(np.abs(z)))}}
+
+    def threshold_excess(self) -> dict:
+        """Per axis and per threshold (far: 10 mm beyond ``near_distance_m``; near: 7 mm within
+        it), the largest |error| [m] after convergence during the tracking, None without samples."""
+        i = self.converged_index
+        _, b = self.tracking_window
+        ex, ey, ez = self.errors
+        out = {}
+        near = np.zeros(0, dtype=bool) if i is None else ex[i:b] < self.limits.near_distance_m
+        for axis, e in (("y", ey), ("z", ez)):
+            seg = np.zeros(0) if i is None else np.abs(e[i:b])
+            out[axis] = {"far": float(seg[~near].max()) if np.any(~near) else None,
+                         "near": float(seg[near].max()) if np.any(near) else None}
+        return out
+
+    @cached_property
+    def contact(self) -> dict:
+        f = self.data[:, self.columns.index("contact_fx_n"):self.columns.index("contact_fz_n") + 1]
+        mag = np.sqrt(np.sum(f * f, axis=1))
+        k = int(np.argmax(mag)) if mag.size and np.any(mag > 0) else None
+        touched = np.flatnonzero(mag > 0.0)
+        w0 = self.columns.index("contact_fx_n")
+        return {"peak_n": float(mag[k]) if k is not None else 0.0,
+                "wrench": self.data[k, w0:w0 + 6].tolist() if k is not None else [0.0] * 6,
+                "t_s": float(self.col("t_s")[touched[0]]) if touched.size else None}
+
+    @property
+    def inserted(self) -> bool:
+        """The pin reached full insertion (``insertion_depth_m``; the latch, where the world
+        does not say its depth)."""
+        if self.insertion_depth_m is None:
+            return self.latched
+        depth = self.col("pin_depth_m")
+        return bool(np.nanmax(depth, initial=-math.inf) >= self.insertion_depth_m - 1e-6)
+
+    @property
+    def latched(self) -> bool:
+        return bool(np.any(self.col("latched") > 0.5))
+
+    @property
+    def final_phase(self) -> str:
+        return Phase(int(self.col("phase")[-1])).name.lower() if len(self.data) else "preparation"
+
+    @property
+    def returned_home(self) -> bool:
+        home_reached = any(tr.target == Phase.PREPARATION and tr.source == Phase.RETURNING for tr in self.transitions)
+        last = self.data[-1, 2:5] - self.home[:3] if len(self.data) else np.zeros(3)
+        return home_reached and self.final_phase == "preparation" and float(np.max(np.abs(last))) < HOME_TOLERANCE_M
+
+    @property
+    def realtime_factor(self) -> float:
+        return (len(self.data) / self.servo_hz) / self.wall_s if self.wall_s > 0 else math.inf
+
+    @property
+    def safe_stop(self):
+        """The first transition into the safe stop, or None."""
+        return next((tr for tr in self.transitions if tr.target == Phase.SAFE_STOP), None)
+
+    # -- the verdicts ------------------------------------------------------------------------
+    def criteria(self) -> list[Criterion]:
+        sc, lim = self.scenario, self.limits
+        out = [Criterion("finite", bool(np.all(np.isfinite(self.data[:, :11]))), None, None)]
+        stop = self.safe_stop
+        peak = self.contact["peak_n"]
+        if sc.expect_safe_stop:
+            out.append(Criterion("safe_stop_reached", stop is not None and stop.t_s >= sc.fault_t_s - 1e-9,
+                                 stop.reason if stop else None, f"a safe stop after the {sc.fault} at {sc.fault_t_s:g} s"))
+            out.append(Criterion("peak_contact_force", peak <= lim.contact_force_limit_n, peak,
+                                 lim.contact_force_limit_n))
+            out.append(Criterion("reference_rate", self.max_reference_step() <= self._step_limit(),
+                                 self.max_reference_step(), self._step_limit()))
+            return out
+        out.append(Criterion("no_safe_stop", stop is None, stop.reason if stop else None, "no safe stop"))
+        i = self.converged_index
+        out.append(Criterion("converged", i is not None, None if i is None else float(self.col("t_s")[i]),
+                             f"y and z errors under {lim.tracking_error_far_m:g} m"))
+        exc = self.threshold_excess()
+        for axis in ("y", "z"):
+            for which, limit in (("far", lim.tracking_error_far_m), ("near", lim.tracking_error_near_m)):
+                v = exc[axis][which]
+                if v is not None:
+                    out.append(Criterion(f"tracking_error_{axis}_{which}", v <= limit, v, limit))
+        if sc.mode == "dock":
+            out.append(Criterion("latched", self.latched, self.latched, True))
+            out.append(Criterion("peak_contact_force", peak <= sc.force_criterion_n, peak, sc.force_criterion_n))
+        out.append(Criterion("returned_home", self.returned_home, self.final_phase, "preparation, home reached"))
+        return out
+
+    def _step_limit(self) -> float:
+        return self.reference_step_max_m * (1 + 1e-6)
+
+    def max_reference_step(self) -> float:
+        r = self.data[:, self.columns.index("ref_x_m"):self.columns.index("ref_z_m") + 1]
+        d = np.abs(np.diff(r, axis=0))
+        return float(np.nanmax(d)) if d.size else 0.0
+
+    @property
+    def ok(self) -> bool:
+        return all(c.ok for c in self.criteria())
+
+    def to_json(self) -> dict:
+        """Exactly the fields of ``simulate-docking --json`` (SI)."""
+        t = self.col("t_s")
+        i = self.converged_index
+        e = self.tracking_errors()
+        c = self.contact
+        return {"scenario": self.scenario.name,
+                "phases": [{"phase": tr.target.name.lower(), "t_s": tr.t_s, "reason": tr.reason}
+                           for tr in self.transitions],
+                "converged_t_s": None if i is None else float(t[i]),
+                "tracking_error_rms_m": e["rms"], "tracking_error_max_m": e["max"],
+                "contact_t_s": c["t_s"], "inserted": self.inserted, "latched": self.latched,
+                "peak_contact_force_n": c["peak_n"], "peak_contact_wrench": c["wrench"],
+                "final_phase": self.final_phase, "returned_home": self.returned_home,
+                "realtime_factor": self.realtime_factor,
+                "criteria": [x.to_json() for x in self.criteria()]}
+
+    def csv(self, every: int = 5) -> str:
+        """The time series as CSV, every ``every``-th tick (5: the force rate at 500 Hz)."""
+        buf = io.StringIO()
+        buf.write(",".join(self.columns) + "\n")
+        np.savetxt(buf, self.data[::every], delimiter=",", fmt="%.9g")
+        return buf.getvalue()
+
+    def summary(self) -> str:
+        """Human-readable lines."""
+        doc = self.to_json()
+        lines = [f"scenario {self.scenario.name}: {self.scenario.description}"]
+        for p in doc["phases"]:
+            lines.append(f"  t = {p['t_s']:7.3f} s  -> {p['phase']:<12} {p['reason']}")
+        mx = doc["tracking_error_max_m"]
+        conv = doc["converged_t_s"]
+        lines.append(f"converged at {conv:.2f} s" if conv is not None else "never converged (y, z errors under "
+                     f"{self.limits.tracking_error_far_m * 1e3:g} mm)")
+        if mx["y"] is not None:
+            rms = doc["tracking_error_rms_m"]
+            lines.append(f"tracking error after convergence: y rms {rms['y'] * 1e3:.2f} mm, max {mx['y'] * 1e3:.2f} mm;"
+                         f" z rms {rms['z'] * 1e3:.2f} mm, max {mx['z'] * 1e3:.2f} mm")
+        lines.append(f"contact {'at %.2f s' % doc['contact_t_s'] if doc['contact_t_s'] is not None else 'never'}, "
+                     f"latched {doc['latched']}, peak contact force {doc['peak_contact_force_n']:.1f} N, final phase "
+                     f"{doc['final_phase']}, home {doc['returned_home']}")
+        lines.append(f"{len(self.data) / self.servo_hz:g} s simulated in {self.wall_s:.2f} s "
+                     f"({self.realtime_factor:.1f}x real time; the runtime's tick {self.tick_share * 100:.0f} % of it)")
+        for c in self.criteria():
+            lines.append(f"{'ok  ' if c.ok else 'FAIL'} {c.name}: {c.value} (limit {c.limit})")
+        return "\n".join(lines)
+
+    @property
+    def tick_share(self) -> float:
+        return self.tick_s / self.wall_s if self.wall_s > 0 else 0.0

@@ -1,0 +1,227 @@
+"""The rig's sensors as the runtime's :class:`~umbilical_design.runtime.Measurement` sees them
+(paper §4.6, Fig. 17; §5.1): the six LVDTs every servo tick (500 Hz), the 6-axis force plate at
+the force rate (100 Hz; the wrench the plate measures, contact plus the inertial force of what is
+in front of it, Fig. 19c), load-pressure transducers, and the vision at its rate (25 Hz): the
+camera's target offset and roll and the three laser ranges computed from the TRUE geometry by
+:func:`~umbilical_design.vision.synthetic.frame_for_port`, handed to the runtime RAW -- the runtime
+turns them into the port estimate through eqs. 1-10 (``vision.chain``).
+
+Each has noise (Gaussian, standard deviation), a constant bias and a latency (a sample taken at
+its stamp arrives that many ticks later, still carrying its capture stamp); vision frames drop
+out at random and in scheduled outages. Every random number comes from generators seeded from
+``seed`` (one per sensor), so one seed gives one run.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..kinematics.stewart import rotation
+from ..vision.chain import target_rotation
+from ..vision.params import Vision
+from ..vision.pose import Tilt
+from ..vision.synthetic import frame_for_port
+
+__all__ = ["SensorSettings", "SensorSuite", "target_angles"]
+
+
+@dataclass(frozen=True, kw_only=True)
+class SensorSettings:
+    """Noise, bias, latency and dropouts of the simulated sensors (SI). The paper gives only
+    the rates and the laser's 1 mm accuracy; the defaults are assumptions, each said here.
+
+    Attributes
+    ----------
+    lvdt_noise_m, lvdt_bias_m
+        LVDT noise [m] (10 um: a servo cylinder's LVDT behind a 16-bit converter) and bias [m].
+    force_noise_n, force_bias_n
+        Force-plate noise per force component [N] (moments get 0.1 m times it [N m]) and a bias
+        on Fx [N] (0: tared before the run).
+    force_latency_s
+        Force-plate sample to controller [s] (2 ms: one CAN frame).
+    pressure_noise_pa
+        Load-pressure transducer noise [Pa] (0.02 MPa: 0.1 % of a 20 MPa sensor); NaN: no
+        pressure sensors fitted.
+    vision_noise_px
+        Camera target-centre noise per image axis [px] (0.5 px: sub-pixel bull's-eye fitting).
+    vision_bias_px
+        A constant offset on x_d and y_d [px] (0: calibrated).
+    laser_noise_m
+        Laser range noise [m] (0.33 mm: the TFN rangefinder's 1 mm accuracy as 3 sigma).
+    vision_latency_s
+        Exposure to controller [s] (20 ms: half a frame for image processing).
+    vision_dropout
+        Probability that a frame is lost [1] (2 %).
+    vision_outage_s
+        (start, end) [s]: no frame arrives in this window (the vision-lost fault); None: none.
+    force_spike
+        (time [s], Fx [N]): one force sample replaced by this Fx (the force-spike fault); None.
+    """
+
+    lvdt_noise_m: float = 1.0e-5
+    lvdt_bias_m: float = 0.0
+    force_noise_n: float = 0.5
+    force_bias_n: float = 0.0
+    force_latency_s: float = 0.002
+    pressure_noise_pa: float = 2.0e4
+    vision_noise_px: float = 0.5
+    vision_bias_px: float = 0.0
+    laser_noise_m: float = 3.3e-4
+    vision_latency_s: float = 0.02
+    vision_dropout: float = 0.02
+    vision_outage_s: tuple[float, float] | None = None
+    force_spike: tuple[float, float] | None = None
+
+    @classmethod
+    def for_plant(cls, plant, **overrides) -> "SensorSettings":
+        """The defaults with the plant file's ``[simulation]`` noise (the force-sensor noise
+        the contact gate was set above, the LVDT noise) and ``overrides`` (None: keep)."""
+        kw = {"force_noise_n": plant.simulation.force_noise_n, "lvdt_noise_m": plant.simulation.position_noise_m}
+        kw.update({k: v for k, v in overrides.items() if v is not None})
+        return cls(**kw)
+
+    def __post_init__(self) -> None:
+        for name in ("lvdt_noise_m", "force_noise_n", "vision_noise_px", "laser_noise_m", "force_latency_s",
+                     "vision_latency_s"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ParameterError(name, v, "a finite number >= 0")
+        for name in ("lvdt_bias_m", "force_bias_n", "vision_bias_px"):
+            if not math.isfinite(getattr(self, name)):
+                raise ParameterError(name, getattr(self, name), "a finite number")
+        if not (math.isnan(self.pressure_noise_pa) or self.pressure_noise_pa >= 0.0):
+            raise ParameterError("pressure_noise_pa", self.pressure_noise_pa, "a number >= 0, or NaN (no sensors)")
+        if not 0.0 <= self.vision_dropout < 1.0:
+            raise ParameterError("vision_dropout", self.vision_dropout, "a probability in [0, 1)")
+
+
+def target_angles(vision: Vision, pose, port_pose) -> tuple[float, float, float]:
+    """The target's tilt (alpha, beta) and roll gamma in {C} [rad] for the platform at ``pose``
+    and the port at ``port_pose`` (both x, y, z [m], roll, pitch, yaw [rad] in {B}).
+
+    The target is mounted so that it faces the camera squarely (alpha = beta = gamma = 0) when
+    port and platform are both level; a port rotation R_port turns it by R_C' = R_PC^T R_BP^T
+    R_port R_PC, read back in :func:`~umbilical_design.vision.chain.target_rotation`'s
+    convention (R(z_C -> n) Rz(gamma)).
+
+    Examples
+    --------
+    >>> from umbilical_design.plant import default_plant
+    >>> [round(a, 12) + 0.0 for a in target_angles(default_plant().vision, [0] * 6, [1, 0, 0, 0, 0, 0])]
+    [0.0, 0.0, 0.0]
+    """
+    r_pc = rotation(*vision.camera_rotation_rad)
+    r_bp = rotation(*[float(v) for v in pose[3:6]])
+    r_port = rotation(*[float(v) for v in port_pose[3:6]])
+    r_ct = r_pc.T @ r_bp.T @ r_port @ r_pc
+    n = r_ct[:, 2]
+    alpha, beta = math.atan(-n[0] / n[2]), math.atan(-n[1] / n[2])
+    tilt_only = np.array(target_rotation(Tilt(alpha, beta, math.nan), 0.0)).reshape(3, 3)
+    rz = tilt_only.T @ r_ct
+    return alpha, beta, math.atan2(rz[1, 0], rz[0, 0])
+
+
+class SensorSuite:
+    """Fills a :class:`~umbilical_design.runtime.Measurement` from the world's truth, tick by tick.
+
+    Parameters
+    ----------
+    vision
+        The rig's ``[vision]`` (the camera the synthetic frames are taken with).
+    servo_hz, force_hz, vision_hz
+        The rates [Hz] (``[rates]``); the force and vision periods are whole servo ticks.
+    settings
+        :class:`SensorSettings`.
+    seed
+        Seeds the sensors' generators.
+    """
+
+    def __init__(self, vision: Vision, *, servo_hz: float, force_hz: float, vision_hz: float,
+                 settings: SensorSettings, seed: int) -> None:
+        self.vision = vision
+        self.settings = s = settings
+        self.dt = 1.0 / servo_hz
+        self.force_period = max(1, int(round(servo_hz / force_hz)))
+        self.vision_period = max(1, int(round(servo_hz / vision_hz)))
+        self.force_latency = int(round(s.force_latency_s * servo_hz))
+        self.vision_latency = int(round(s.vision_latency_s * servo_hz))
+        ss = np.random.SeedSequence(seed).spawn(4)
+        self.rng_lvdt, self.rng_force, self.rng_vision, self.rng_pressure = (np.random.default_rng(x) for x in ss)
+        self._lvdt_block = np.empty((0, 6))
+        self._lvdt_i = 0
+        self._force: deque = deque()
+        self._frames: deque = deque()
+        self.force_now = np.zeros(6)
+        self.force_t = 0.0
+        self.raw_now = np.full(6, np.nan)
+        self.vision_t = -math.inf
+        self.frames_taken = 0
+        self.frames_dropped = 0
+        self.spiked = False
+
+    def _lvdt_noise(self) -> np.ndarray:
+        if self._lvdt_i >= len(self._lvdt_block):
+            self._lvdt_block = self.rng_lvdt.normal(0.0, 1.0, (4096, 6)) * self.settings.lvdt_noise_m
+            self._lvdt_i = 0
+        row = self._lvdt_block[self._lvdt_i]
+        self._lvdt_i += 1
+        return row
+
+    def measure(self, k: int, truth, m) -> None:
+        """Fill ``m`` for tick ``k`` (time ``k / servo_hz``) from ``truth`` (a ``WorldTruth``)."""
+        s = self.settings
+        t = k * self.dt
+        m.t_s = t
+        m.leg_lengths_m[:] = truth.leg_lengths_m
+        m.leg_lengths_m += self._lvdt_noise()
+        if s.lvdt_bias_m:
+            m.leg_lengths_m += s.lvdt_bias_m
+        if math.isnan(s.pressure_noise_pa):
+            m.load_pressures_pa[:] = math.nan
+        else:
+            m.load_pressures_pa[:] = truth.load_pressures_pa
+            if s.pressure_noise_pa:
+                m.load_pressures_pa += self.rng_pressure.normal(0.0, s.pressure_noise_pa, 6)
+        if k % self.force_period == 0:
+            w = np.array(truth.plate_wrench, dtype=float)
+            noise = self.rng_force.normal(0.0, s.force_noise_n, 6)
+            noise[3:] *= 0.1
+            w += noise
+            w[0] += s.force_bias_n
+            if s.force_spike is not None and not self.spiked and t >= s.force_spike[0]:
+                w[0] = s.force_spike[1]
+                self.spiked = True
+            self._force.append((k + self.force_latency, t, w))
+        while self._force and self._force[0][0] <= k:
+            _, self.force_t, self.force_now = self._force.popleft()
+        m.force_n[:] = self.force_now
+        m.force_t_s = self.force_t
+        if k % self.vision_period == 0:
+            self._capture(k, t, truth)
+        while self._frames and self._frames[0][0] <= k:
+            _, self.vision_t, self.raw_now = self._frames.popleft()
+        m.camera_target[:] = self.raw_now[:3]
+        m.laser_ranges_m[:] = self.raw_now[3:]
+        m.port_offset_m[:] = 0.0            # no processed offset: the raw data are the vision
+        m.vision_t_s = self.vision_t
+
+    def _capture(self, k: int, t: float, truth) -> None:
+        s = self.settings
+        dropped = self.rng_vision.random() < s.vision_dropout
+        noise = self.rng_vision.normal(0.0, 1.0, 5)      # drawn for every frame: one seed, one stream
+        out = s.vision_outage_s
+        if dropped or (out is not None and out[0] <= t < out[1]):
+            self.frames_dropped += 1
+            return
+        raw = np.array(frame_for_port(self.vision, truth.pose, truth.port_pose[:3],
+                                      *target_angles(self.vision, truth.pose, truth.port_pose)))
+        raw[0] += s.vision_bias_px + s.vision_noise_px * noise[0]
+        raw[1] += s.vision_bias_px + s.vision_noise_px * noise[1]
+        raw[3:] += s.laser_noise_m * noise[2:]
+        self.frames_taken += 1
+        self._frames.append((k + self.vision_latency, t, raw))
