@@ -157,7 +157,7 @@ class SensorSuite:
         self._force: deque = deque()
         self._frames: deque = deque()
         self.force_now = np.zeros(6)
-        self.force_t = 0.0
+        self.force_t = -1.0 / force_hz     # a tared zero sample one period before the run
         self.raw_now = np.full(6, np.nan)
         self.vision_t = -math.inf
         self.frames_taken = 0
