@@ -26,3 +26,7 @@ def gains_path():
 @pytest.fixture(scope="session")
 def gains(gains_path):
     return load_gainfile(gains_path)
+
+
+WORLD = "legacy"
+"""The plant physics the tests drive (``sim.docking_job.world_class``)."""

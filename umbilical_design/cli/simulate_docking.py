@@ -55,9 +55,13 @@ class Triplet(click.ParamType):
               help="The port's start (the waves' midpoint) relative to home X,Y,Z [mm] (inserting: 133,-26,-93).")
 @click.option("--vision-noise-px", type=FiniteFloat(ge=0, le=50), default=None,
               help="Camera target-centre noise, standard deviation per image axis [px] (default 0.5).")
+@click.option("--laser-noise-mm", type=FiniteFloat(ge=0, le=50), default=None,
+              help="Laser range noise, standard deviation [mm] (default 0.33: the rangefinder's 1 mm accuracy as 3 sigma).")
 @click.option("--force-noise-n", type=FiniteFloat(ge=0, le=1000), default=None,
               help="Force-plate noise, standard deviation per component [N] (default: the plant's "
                    "simulation.force_noise_n).")
+@click.option("--fault-at-s", "fault_t_s", type=FiniteFloat(ge=0, le=3600), default=None,
+              help="Fault scenarios: when the fault starts [s] (default 4 s, in the approach).")
 @click.option("--world", "world", type=click.Choice(["world", "legacy"]), default="world", show_default=True,
               help="Plant physics: world (legs with chambers, pin and chamfered holes, compliant port mount) or "
                    "legacy (eq. 14 on nonlinear legs, a contact spring along x only).")
@@ -66,7 +70,7 @@ class Triplet(click.ParamType):
 @quiet_option
 @guarded
 def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_amplitude_mm, sway_speed_mm_s,
-                     port_start_mm, vision_noise_px, force_noise_n, world, out_dir, as_json, quiet) -> None:
+                     port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, fault_t_s, world, out_dir, as_json, quiet) -> None:
     """The docking of paper section 5 in closed loop, with the runtime controller of the machine.
 
     The runtime (Controller.from_gain_file) ticks at its rates against the simulated rig: six
@@ -82,12 +86,14 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     check_out_dir(out_dir)
     mm = (lambda v: None if v is None else tuple(x * 1e-3 for x in v))
     sc = with_overrides(SCENARIOS[scenario], duration_s=duration_s, sway_amplitude_m=mm(sway_amplitude_mm),
-                        sway_speed_m_s=mm(sway_speed_mm_s), port_start_m=mm(port_start_mm))
+                        sway_speed_m_s=mm(sway_speed_mm_s), port_start_m=mm(port_start_mm),
+                        fault_t_s=fault_t_s if SCENARIOS[scenario].fault else None)
     loaded, gains = _plant_and_gains(plant_path, gains_path, quiet=quiet or as_json)
     from ..sim.docking_job import run_docking
     from ..sim.sensors import SensorSettings
 
-    sensors = SensorSettings.for_plant(loaded.plant, vision_noise_px=vision_noise_px, force_noise_n=force_noise_n)
+    sensors = SensorSettings.for_plant(loaded.plant, vision_noise_px=vision_noise_px, force_noise_n=force_noise_n,
+                                       laser_noise_m=None if laser_noise_mm is None else laser_noise_mm * 1e-3)
     from ..runtime import Controller
 
     from ..errors import GainFileError
