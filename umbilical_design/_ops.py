@@ -27,3 +27,25 @@ class FloatOps:
 
 
 FLOAT_OPS = FloatOps()
+
+
+class NumpyOps:
+    """numpy arrays, elementwise (numpy imported on first use)."""
+
+    @staticmethod
+    def if_else(condition, if_true, if_false):
+        import numpy as np
+        return np.where(condition, if_true, if_false)
+
+    @staticmethod
+    def fmin(a, b):
+        import numpy as np
+        return np.minimum(a, b)
+
+    @staticmethod
+    def fmax(a, b):
+        import numpy as np
+        return np.maximum(a, b)
+
+
+NUMPY_OPS = NumpyOps()

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from ._schema import check_bounds, load_section, param
+from .dynamics.docking_params import Docking
 from .dynamics.params import Body, Workspace
 from .errors import WHOLE_FILE, ParameterError
 from .parameters import AdaptiveParams
@@ -319,6 +320,7 @@ _SECTIONS: dict[str, type] = {
     "body": Body,
     "workspace": Workspace,
     "vision": Vision,
+    "docking": Docking,
 }
 
 
@@ -345,6 +347,7 @@ class Plant:
     body: Body
     workspace: Workspace
     vision: Vision
+    docking: Docking
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):

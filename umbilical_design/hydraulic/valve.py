@@ -98,6 +98,34 @@ class ValveModel:
             q2 = k * x_v_m * _signed_sqrt(ps - p2_pa)
         return q1, q2
 
+    def chamber_flows_array(self, x_v_m, p1_pa, p2_pa):
+        """:meth:`chamber_flows` over numpy arrays of legs, with the powers the energy balance
+        needs: (q1, q2 [m^3/s], the supply's power p_s q_s - p_r q_r [W], the throttling loss
+        in the lands, supply power - (p1 q1 - p2 q2) [W], >= 0).
+
+        Examples
+        --------
+        The same flows as the scalar law:
+
+        >>> import numpy as np
+        >>> from umbilical_design.plant import default_plant
+        >>> v = ValveModel.from_plant(default_plant())
+        >>> q1, q2, _, loss = v.chamber_flows_array(np.array([2e-4, -1e-4]), np.array([8e6, 5e6]), np.array([6e6, 9e6]))
+        >>> bool(np.allclose([q1[0], q2[0]], v.chamber_flows(2e-4, 8e6, 6e6), rtol=1e-12)), bool(np.all(loss >= 0))
+        (True, True)
+        """
+        import numpy as np
+
+        k = self.discharge_coefficient * self.area_gradient_m * math.sqrt(2.0 / self.density_kg_per_m3)
+        ps, pr = self.supply_pressure_pa, self.return_pressure_pa
+        opening = x_v_m >= 0.0
+        d1 = np.where(opening, ps - p1_pa, p1_pa - pr)
+        d2 = np.where(opening, p2_pa - pr, ps - p2_pa)
+        q1 = k * x_v_m * np.sign(d1) * np.sqrt(np.abs(d1))
+        q2 = k * x_v_m * np.sign(d2) * np.sqrt(np.abs(d2))
+        supply = np.where(opening, ps * q1 - pr * q2, pr * q1 - ps * q2)
+        return q1, q2, supply, supply - (p1_pa * q1 - p2_pa * q2)
+
     def load_flow(self, x_v_m: float, p_load_pa: float) -> float:
         """Load flow q_L = C_d w x_v sqrt((p_s - sign(x_v) p_L)/rho) [m^3/s] (eq. 20, p_r = 0)."""
         s = 1.0 if x_v_m >= 0.0 else -1.0
