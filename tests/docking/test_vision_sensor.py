@@ -132,15 +132,16 @@ def test_the_force_plate_samples_at_its_rate_with_its_bias_and_one_spike(plant):
                         settings=s, seed=3)
     pose, port = next(_cases(plant, np.random.default_rng(8), 1))
     truth = _truth(pose, port)
-    truth.plate_wrench = np.array([10.0, 0, 0, 0, 0, 0])
     m = Measurement()
     seen = {}
     for k in range(int(2 * r.servo_hz)):
         suite.measure(k, truth, m)
+        truth.plate_wrench = np.array([10.0, 0, 0, 0, 0, 0])      # tared at 0 on the first sample
         seen.setdefault(m.force_t_s, (m.t_s, m.force_n[0]))
     stamps = np.array(sorted(t for t in seen if t >= 0.0))      # (before the run: a tared zero)
     np.testing.assert_allclose(np.diff(stamps), 1.0 / r.force_hz, atol=1e-9)
     values = np.array([seen[t][1] for t in stamps])
     assert np.sum(values == 900.0) == 1 and seen[1.0][1] == 900.0
-    np.testing.assert_allclose(values[values != 900.0], 12.0)
+    np.testing.assert_allclose(values[values != 900.0][1:], 12.0)
+    assert values[0] == 2.0                     # the tare sample: only the bias
     assert all(abs(seen[t][0] - t - 0.002) < 1e-9 for t in stamps[1:])

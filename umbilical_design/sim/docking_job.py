@@ -128,7 +128,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
         m.latched = latched
         m.request = sup.request(m.t_s, phase, latched)
         if m.request == "undock" and latched:
-            w.unlatch()                    # the docking device opens the latch, then undock is requested
+            w.release_latch()              # the docking device opens the latch, then undock is requested
             m.latched = latched = False
         t0 = perf()
         cmd = ctl.tick(m)
@@ -148,7 +148,13 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
                       limits=gains.limits, wall_s=wall, tick_s=tick_s, servo_hz=rates.servo_hz,
                       frames=(suite.frames_taken, suite.frames_dropped), seed=seed, world=world,
                       reference_step_max_m=gains.runtime.reference_speed_max_m_s / rates.servo_hz,
-                      insertion_depth_m=getattr(w, "insertion_depth_m", None))
+                      insertion_depth_m=_insertion_depth(plant))
+
+
+def _insertion_depth(plant) -> float | None:
+    """The pin depth of full insertion [m]: the pin's length, less the latch's tolerance."""
+    d = getattr(plant, "docking", None)
+    return None if d is None else d.pin_length_m - d.latch_tolerance_m
 
 
 def _replace(settings: SensorSettings, **kw) -> SensorSettings:
@@ -157,8 +163,9 @@ def _replace(settings: SensorSettings, **kw) -> SensorSettings:
 
 
 def _row(truth, cmd, ctl: Controller, latched: bool) -> list:
-    """One time-series row (``docking_result.COLUMNS``)."""
-    q, p, c, r = truth.pose, truth.port_pose, truth.contact_wrench, cmd.pose_reference
+    """One time-series row (``docking_result.COLUMNS``): the contact wrench as the connector
+    exerts it on the port (the world gives it on the connector)."""
+    q, p, c, r = truth.pose, truth.port_pose, -truth.contact_wrench, cmd.pose_reference
     est = ctl.port
     return [truth.t_s, int(cmd.phase), q[0], q[1], q[2], p[0], p[1], p[2], r[0], r[1], r[2],
             est[0], est[1], est[2], c[0], c[1], c[2], c[3], c[4], c[5], truth.plate_wrench[0],

@@ -58,7 +58,7 @@ class LegacyWorld:
         self.latch_depth_m = latch_depth_m
         self._latched = False
 
-    def unlatch(self) -> None:
+    def release_latch(self) -> None:
         """Open the latch (the docking device's undock)."""
         self._latched = False
         self._released = True
@@ -77,9 +77,9 @@ class LegacyWorld:
         port_pose, port_twist = self.port(r.t_s)
         f = r.contact_force()
         wrench = np.zeros(6)
-        wrench[0] = f
+        wrench[0] = -f                           # on the connector, from the port
         q = r.x[:6].copy()
         return LegacyTruth(t_s=r.t_s, pose=q, twist=r.x[6:12].copy(), leg_lengths_m=r.stewart.inverse(q),
                            load_pressures_pa=r.x[12:18].copy(), port_pose=port_pose, port_twist=port_twist,
-                           contact_wrench=wrench, plate_wrench=wrench.copy(),
+                           contact_wrench=wrench, plate_wrench=-wrench,
                            pin_depth_m=float(q[0] - port_pose[0]), latched=self._latched)

@@ -6,6 +6,8 @@ camera's target offset and roll and the three laser ranges computed from the TRU
 :func:`~umbilical_design.vision.synthetic.frame_for_port`, handed to the runtime RAW -- the runtime
 turns them into the port estimate through eqs. 1-10 (``vision.chain``).
 
+The force plate is tared on its first sample (the platform at rest at t = 0): it then reads the
+contact wrench plus the CHANGE of the inertial force and weight of what is in front of it.
 Each has noise (Gaussian, standard deviation), a constant bias and a latency (a sample taken at
 its stamp arrives that many ticks later, still carrying its capture stamp); vision frames drop
 out at random and in scheduled outages. Every random number comes from generators seeded from
@@ -163,6 +165,7 @@ class SensorSuite:
         self.frames_taken = 0
         self.frames_dropped = 0
         self.spiked = False
+        self.tare: np.ndarray | None = None
 
     def _lvdt_noise(self) -> np.ndarray:
         if self._lvdt_i >= len(self._lvdt_block):
@@ -189,6 +192,9 @@ class SensorSuite:
                 m.load_pressures_pa += self.rng_pressure.normal(0.0, s.pressure_noise_pa, 6)
         if k % self.force_period == 0:
             w = np.array(truth.plate_wrench, dtype=float)
+            if self.tare is None:
+                self.tare = w.copy()             # tared at rest before the run: the weight in front
+            w -= self.tare
             noise = self.rng_force.normal(0.0, s.force_noise_n, 6)
             noise[3:] *= 0.1
             w += noise
