@@ -444,7 +444,13 @@ def main() -> int:
     ap.add_argument("--baseline-ref", default=BASELINE_REF,
                     help=f"git commit the main-job timings are compared with (default {BASELINE_REF})")
     ap.add_argument("--only-main-job", action="store_true", help="run only the design / impedance-check comparison")
+    ap.add_argument("--docking-only", action="store_true", help="only simulate-docking's speed (benchmarks/docking.py)")
     args = ap.parse_args()
+    from docking import docking_benchmarks, print_docking
+    if args.docking_only:
+        dock = docking_benchmarks(args.quick)
+        print(json.dumps(dock, indent=2)) if args.json else print_docking(dock)
+        return 0
     if args.runtime_only:
         ticks = 20_000 if args.quick else 100_000
         if args.against is None:
@@ -477,9 +483,10 @@ def main() -> int:
     ada = adaptive_benchmarks(3 if args.quick else 9)
     run = runtime_benchmarks(20_000 if args.quick else 100_000)
     cpl = coupled_benchmarks(3 if args.quick else 7)
+    dock = docking_benchmarks(args.quick)
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
-                          "main_job": main_job, "coupled": cpl}, indent=2))
+                          "main_job": main_job, "coupled": cpl, "docking": dock}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -518,6 +525,8 @@ def main() -> int:
     for r in cpl:
         per = f"{r['per_pose_ms']:.3f}" if r["per_pose_ms"] else "-"
         print(f"{r['name']:52}{r['wall_s'] * 1e3:10.1f}{per:>15}{r['ratio_to_baseline']:12.2f}")
+    print()
+    print_docking(dock)
     return 0
 
 

@@ -22,7 +22,11 @@ from .docking_scenarios import DockingScenario
 from .port_motion import TargetSimulator
 from .sensors import SensorSettings, SensorSuite
 
-__all__ = ["DockingRun", "run_docking", "world_class"]
+__all__ = ["DockingRun", "SAFE_STOP_HOLD_S", "run_docking", "world_class"]
+
+SAFE_STOP_HOLD_S = 2.0
+"""A run ends this long [s] after the runtime enters its safe stop: it holds there until the
+operator's reset, which the scenarios do not send."""
 
 
 def world_class(name: str):
@@ -88,7 +92,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     Returns
     -------
     DockingRun
-        The time series, the phases and the tick cost.
+        The time series, the phases and the tick cost; it ends ``SAFE_STOP_HOLD_S`` after a safe
+        stop (shorter than the scenario's duration then).
 
     Raises
     ------
@@ -121,6 +126,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     perf = time.perf_counter
     wall0 = perf()
     phase = Phase.PREPARATION
+    hold_ticks = int(round(SAFE_STOP_HOLD_S * rates.servo_hz))
+    stopped_k = -1
     for k in range(n):
         truth = w.truth()
         suite.measure(k, truth, m)
@@ -140,6 +147,13 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
         if k >= stuck_k >= 0:
             valve[0] = stuck_v             # leg 1's spool jammed where it was
         rec[k] = _row(truth, cmd, ctl, latched)
+        if phase == Phase.SAFE_STOP:
+            stopped_k = k if stopped_k < 0 else stopped_k
+            if k - stopped_k >= hold_ticks:
+                rec = rec[:k + 1]              # the operator's reset is not simulated: the run ends
+                break
+        else:
+            stopped_k = -1
         w.step(valve)
         if progress is not None and (k + 1) % 500 == 0:
             progress(500)

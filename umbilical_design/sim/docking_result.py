@@ -262,6 +262,9 @@ class DockingRun:
         lines.append(f"contact {'at %.2f s' % doc['contact_t_s'] if doc['contact_t_s'] is not None else 'never'}, "
                      f"latched {doc['latched']}, peak contact force {doc['peak_contact_force_n']:.1f} N, final phase "
                      f"{doc['final_phase']}, home {doc['returned_home']}")
+        if len(self.data) < round(self.scenario.duration_s * self.servo_hz):
+            lines.append(f"the run ended {len(self.data) / self.servo_hz:g} s in: it holds in the safe stop "
+                         "until the operator's reset, which the scenario does not send")
         lines.append(f"{len(self.data) / self.servo_hz:g} s simulated in {self.wall_s:.2f} s "
                      f"({self.realtime_factor:.1f}x real time; the runtime's tick {self.tick_share * 100:.0f} % of it)")
         for c in self.criteria():

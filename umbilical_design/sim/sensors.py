@@ -154,7 +154,8 @@ class SensorSuite:
         self.vision_latency = int(round(s.vision_latency_s * servo_hz))
         ss = np.random.SeedSequence(seed).spawn(4)
         self.rng_lvdt, self.rng_force, self.rng_vision, self.rng_pressure = (np.random.default_rng(x) for x in ss)
-        self._lvdt_block = np.empty((0, 6))
+        self._lvdt_block = np.empty((0, 12))
+        self._pressures = not math.isnan(settings.pressure_noise_pa)
         self._lvdt_i = 0
         self._force: deque = deque()
         self._frames: deque = deque()
@@ -167,9 +168,13 @@ class SensorSuite:
         self.spiked = False
         self.tare: np.ndarray | None = None
 
-    def _lvdt_noise(self) -> np.ndarray:
+    def _tick_noise(self) -> np.ndarray:
+        """This tick's LVDT (6) and pressure (6) noise, drawn in blocks (a draw per tick costs)."""
         if self._lvdt_i >= len(self._lvdt_block):
-            self._lvdt_block = self.rng_lvdt.normal(0.0, 1.0, (4096, 6)) * self.settings.lvdt_noise_m
+            s = self.settings
+            scale = np.r_[[s.lvdt_noise_m] * 6, [0.0 if math.isnan(s.pressure_noise_pa) else s.pressure_noise_pa] * 6]
+            self._lvdt_block = np.hstack([self.rng_lvdt.normal(0.0, 1.0, (4096, 6)),
+                                          self.rng_pressure.normal(0.0, 1.0, (4096, 6))]) * scale
             self._lvdt_i = 0
         row = self._lvdt_block[self._lvdt_i]
         self._lvdt_i += 1
@@ -180,16 +185,14 @@ class SensorSuite:
         s = self.settings
         t = k * self.dt
         m.t_s = t
-        m.leg_lengths_m[:] = truth.leg_lengths_m
-        m.leg_lengths_m += self._lvdt_noise()
+        noise = self._tick_noise()
+        np.add(truth.leg_lengths_m, noise[:6], out=m.leg_lengths_m)
         if s.lvdt_bias_m:
             m.leg_lengths_m += s.lvdt_bias_m
-        if math.isnan(s.pressure_noise_pa):
-            m.load_pressures_pa[:] = math.nan
+        if self._pressures:
+            np.add(truth.load_pressures_pa, noise[6:], out=m.load_pressures_pa)
         else:
-            m.load_pressures_pa[:] = truth.load_pressures_pa
-            if s.pressure_noise_pa:
-                m.load_pressures_pa += self.rng_pressure.normal(0.0, s.pressure_noise_pa, 6)
+            m.load_pressures_pa[:] = math.nan
         if k % self.force_period == 0:
             w = np.array(truth.plate_wrench, dtype=float)
             if self.tare is None:

@@ -1,0 +1,110 @@
+"""simulate-docking's speed: the 70 s `inserting` run (the target: >= 10x real time on this
+2-core machine), against the plant alone measured in the same run (the world stepped the same
+number of ticks with its valves held), and the share of the runtime's tick in it.
+
+    python benchmarks/docking.py [--quick] [--json] [--world world|legacy]
+
+A plant whose 70 s run would take longer than ``BUDGET_S`` runs a shorter stretch of the same
+scenario; the row says so (``simulated_s``) and its rates are per simulated second all the same.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BUDGET_S = 120.0      # longest wall time one docking row may take
+TARGET_REALTIME = 10.0
+
+
+def _gains():
+    from umbilical_design.gainfile import load_gainfile
+
+    for p in (ROOT / "examples" / "gains.toml", ROOT / "examples" / "decoupled" / "proven.toml"):
+        if p.exists() and load_gainfile(p).hydraulic.decoupling == "leg-space-mass":
+            return p, load_gainfile(p)
+    raise FileNotFoundError("no example gain file decoupled through M_l(q)")
+
+
+def _plant_alone(world_cls, gains, ticks: int) -> float:
+    """Wall time [s] of ``ticks`` world steps with the valves at the hold command (no runtime,
+    no sensors)."""
+    import numpy as np
+
+    from umbilical_design.sim.port_motion import TargetSimulator
+
+    home = np.zeros(3)
+    from umbilical_design.kinematics.stewart import Stewart
+
+    home = Stewart.from_plant(gains.plant).home[:3]
+    w = world_cls(gains.plant, gains, port=TargetSimulator(start_m=tuple(home + [0.133, -0.026, -0.093])))
+    hold = np.asarray(getattr(w, "hold_command", lambda: np.zeros(6))(), dtype=float)
+    t0 = time.perf_counter()
+    for _ in range(ticks):
+        w.step(hold)
+        w.truth()
+    return time.perf_counter() - t0
+
+
+def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", "legacy")) -> list[dict]:
+    """One row per plant: the `inserting` run's real-time factor, its tick share, and its ratio
+    to the plant alone."""
+    from umbilical_design.runtime import Controller
+    from umbilical_design.sim.docking_job import run_docking, world_class
+    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+
+    path, gains = _gains()
+    rows = []
+    for name in worlds:
+        cls = world_class(name)
+        probe = 100
+        per_tick = _plant_alone(cls, gains, probe) / probe
+        full = SCENARIOS["inserting"].duration_s
+        duration = full if not quick else 5.0
+        if per_tick * duration * gains.rates.servo_hz * 1.5 > BUDGET_S:
+            duration = max(0.5, round(BUDGET_S / (1.5 * per_tick * gains.rates.servo_hz), 1))
+        ticks = int(round(duration * gains.rates.servo_hz))
+        run = run_docking(gains, with_overrides(SCENARIOS["inserting"], duration_s=duration), world=name,
+                          controller=Controller(gains, unverified_for_tests=True))
+        alone = _plant_alone(cls, gains, ticks)
+        rows.append({"name": f"inserting on {name}", "gains": str(path.relative_to(ROOT)), "simulated_s": duration,
+                     "of_s": full, "wall_s": run.wall_s, "realtime_factor": run.realtime_factor,
+                     "tick_share": run.tick_share, "tick_us": run.tick_s / ticks * 1e6,
+                     "plant_alone_s": alone, "plant_alone_realtime": duration / alone,
+                     "ratio_to_plant_alone": run.wall_s / alone, "target_realtime": TARGET_REALTIME,
+                     "final_phase": run.final_phase})
+    return rows
+
+
+def print_docking(rows: list[dict]) -> None:
+    print("simulate-docking 'inserting' (target >= 10x real time; baseline: the plant alone, same ticks)")
+    print(f"{'':24}{'simulated':>10}{'wall [s]':>10}{'x real time':>12}{'tick share':>11}{'tick [us]':>10}"
+          f"{'plant alone':>12}{'x plant':>9}")
+    for r in rows:
+        sim = f"{r['simulated_s']:g}/{r['of_s']:g} s"
+        flag = "" if r["realtime_factor"] >= r["target_realtime"] else "  UNDER"
+        print(f"{r['name']:24}{sim:>10}{r['wall_s']:10.2f}{r['realtime_factor']:12.2f}{r['tick_share'] * 100:10.1f}%"
+              f"{r['tick_us']:10.0f}{r['plant_alone_realtime']:11.2f}x{r['ratio_to_plant_alone']:9.2f}{flag}")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="5 s of the run instead of 70 s")
+    ap.add_argument("--json", action="store_true", help="print JSON")
+    ap.add_argument("--world", choices=("world", "legacy"), action="append", default=None,
+                    help="plant(s) to run (default: both)")
+    args = ap.parse_args()
+    rows = docking_benchmarks(args.quick, tuple(args.world or ("world", "legacy")))
+    if args.json:
+        print(json.dumps(rows, indent=2))
+    else:
+        print_docking(rows)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
