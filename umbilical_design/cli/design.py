@@ -15,10 +15,13 @@ from .._cli_support import (CriterionFailed, command_line, dumps_json, guarded, 
               help="Folder for the plots and data of every step; created if missing.")
 @click.option("--gains", "gains_path", type=click.Path(dir_okay=False), default=None,
               help="Gain file to write (replaced whole, atomically). Default: OUT/gains.toml.")
+@click.option("--prove-docking", is_flag=True,
+              help="Last proving step: simulate-docking's inserting scenario (section 5.3, 70 s, slow) on the "
+                   "written file; exit 1 when it fails.")
 @json_option
 @quiet_option
 @guarded
-def design(plant_path, out_dir, gains_path, as_json, quiet) -> None:
+def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> None:
     """The main job: a complete, proven gain file for a rig in one command.
 
     Runs place-poles, impedance-check --suggest (with the hydraulic servo inside the
@@ -100,5 +103,10 @@ def design(plant_path, out_dir, gains_path, as_json, quiet) -> None:
         click.echo(f"wrote {target} and the plots in {out}/")
     if report.exit_code != 0:
         raise CriterionFailed(f"check-gains failed on the written file {target}")
+    if prove_docking:
+        from .simulate_docking import prove_docking as prove
+
+        if not prove(target, loaded, out, quiet=quiet, as_json=as_json):
+            raise CriterionFailed(f"simulate-docking inserting fails on the written file {target}")
 
 

@@ -151,3 +151,24 @@ def _plant_and_gains(plant_path, gains_path, *, quiet: bool):
     if not all(c.ok for c in result.checks):
         raise InputError(f"the design of {loaded.source} fails check-gains; give --gains FILE")
     return loaded, result.gainfile
+
+
+def prove_docking(gains_path, loaded, out, *, quiet: bool, as_json: bool) -> bool:
+    """``design --prove-docking``: the inserting scenario on the written gain file, its figures in
+    ``out``; True when every criterion holds (the summary on stderr with --json)."""
+    from ..reports.docking_plots import docking_error_figure, docking_force_figure, docking_position_figure
+    from ..reports.plots import save_figure
+    from ..runtime import Controller
+    from ..sim.docking_job import run_docking
+    from ..sim.docking_scenarios import SCENARIOS
+
+    sc = SCENARIOS["inserting"]
+    ctl = Controller.from_gain_file(gains_path)
+    with progress(int(round(sc.duration_s * ctl.rates.servo_hz)), "proving: inserting",
+                  quiet=quiet or as_json) as bar:
+        run = run_docking(ctl.gains, sc, plant=loaded.plant, progress=bar.update, controller=ctl)
+    for name, fig in (("position", docking_position_figure), ("error", docking_error_figure),
+                      ("force", docking_force_figure)):
+        save_figure(fig(run), out / f"docking_inserting_{name}.png")
+    click.echo(run.summary(), err=as_json)
+    return run.ok

@@ -46,7 +46,7 @@ def docking_position_figure(run: Any) -> Figure:
     """The port (the target simulator) and the connector per axis, relative to home [mm]
     (Figs. 19a,b and 20a), and the runtime's port estimate."""
     t, phase, c = _series(run)
-    fig = new_figure(8.0, 7.0, top=0.93, bottom=0.08, hspace=0.35)
+    fig = new_figure(8.0, 7.0, left=0.11, top=0.93, bottom=0.08, hspace=0.35)
     axes = fig.subplots(3, 1, sharex=True)
     for i, (ax, axis) in enumerate(zip(axes, "xyz")):
         _shade_phases(ax, t, phase, label=i == 0)
@@ -70,7 +70,7 @@ def docking_error_figure(run: Any) -> Figure:
     the distance to the port along x [mm] (Fig. 20b)."""
     t, phase, c = _series(run)
     lim = run.limits
-    fig = new_figure(8.0, 6.0, top=0.92, bottom=0.09, hspace=0.3)
+    fig = new_figure(8.0, 6.0, left=0.11, top=0.92, bottom=0.09, hspace=0.3)
     ax, ax_x = fig.subplots(2, 1, sharex=True)
     _shade_phases(ax, t, phase, label=True)
     ax.plot(t, (c["port_y_m"] - c["y_m"]) * 1e3, color="tab:green", lw=1.0, label="e_y")
@@ -102,7 +102,7 @@ def docking_force_figure(run: Any) -> Figure:
     along x (contact plus the inertial force of what is in front of it, Fig. 19c) [N], with
     the run's criterion and the safe-stop limit (Fig. 20c)."""
     t, phase, c = _series(run)
-    fig = new_figure(8.0, 4.5, top=0.9, bottom=0.12)
+    fig = new_figure(8.0, 4.5, left=0.11, top=0.9, bottom=0.12)
     ax = fig.subplots(1, 1)
     _shade_phases(ax, t, phase, label=True)
     ax.plot(t, c["plate_fx_n"], color="0.5", lw=0.8, label="force plate F_x")
