@@ -89,3 +89,16 @@ def test_tracking_requests_no_forward_motion(gains):
     assert np.max(np.abs(x[a:] - x[a])) < 1e-4
     xd = dock.col("ref_x_m")
     assert xd[-1] - xd[dock.tracking_window[0]] > 5e-3
+
+
+def test_the_docking_world_runs_under_the_runtime(gains):
+    """A few ticks on the full plant (``sim.world.DockingWorld``): the harness drives it through
+    the same interface."""
+    from umbilical_design.sim.sensors import SensorSettings
+
+    quiet = SensorSettings.for_plant(gains.plant, force_noise_n=0.0)
+    run = run_docking(gains, with_overrides(SCENARIOS["inserting"], duration_s=0.06), world="world", sensors=quiet,
+                      controller=Controller(gains, unverified_for_tests=True))
+    assert len(run.data) == 30 and np.all(np.isfinite(run.data[:, :11]))
+    assert run.transitions[0].target == Phase.APPROACH
+    assert set(run.to_json()) == FIELDS
