@@ -17,7 +17,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-BUDGET_S = 120.0      # longest wall time one docking row may take
+BUDGET_S = 120.0      # longest wall time one docking row may take (--quick: QUICK_BUDGET_S)
+QUICK_BUDGET_S = 20.0
 TARGET_REALTIME = 10.0
 
 
@@ -65,8 +66,9 @@ def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", 
         per_tick = _plant_alone(cls, gains, probe) / probe
         full = SCENARIOS["inserting"].duration_s
         duration = full if not quick else 5.0
-        if per_tick * duration * gains.rates.servo_hz * 1.5 > BUDGET_S:
-            duration = max(0.5, round(BUDGET_S / (1.5 * per_tick * gains.rates.servo_hz), 1))
+        budget = QUICK_BUDGET_S if quick else BUDGET_S
+        if per_tick * duration * gains.rates.servo_hz * 1.5 > budget:
+            duration = max(0.5, round(budget / (1.5 * per_tick * gains.rates.servo_hz), 1))
         ticks = int(round(duration * gains.rates.servo_hz))
         run = run_docking(gains, with_overrides(SCENARIOS["inserting"], duration_s=duration), world=name,
                           controller=Controller(gains, unverified_for_tests=True))
