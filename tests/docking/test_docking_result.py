@@ -1,0 +1,74 @@
+"""The docking run's figures from a made-up time series: convergence (under 10 mm for 1 s, not a
+crossing), the errors after it against the far / near thresholds, the peak contact force, the
+return home."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from umbilical_design.runtime import Phase
+from umbilical_design.runtime.phases import Transition
+from umbilical_design.sim.docking_result import COLUMNS, DockingRun
+from umbilical_design.sim.docking_scenarios import SCENARIOS
+
+HZ = 500.0
+LIMITS = SimpleNamespace(tracking_error_far_m=0.010, tracking_error_near_m=0.007, near_distance_m=0.150,
+                         contact_force_limit_n=300.0)
+
+
+def _run(ey, ex=None, phase=None, fx=None, end_home=False):
+    n = len(ey)
+    data = np.zeros((n, len(COLUMNS)))
+    c = {name: i for i, name in enumerate(COLUMNS)}
+    data[:, c["t_s"]] = np.arange(n) / HZ
+    data[:, c["phase"]] = int(Phase.APPROACH) if phase is None else phase
+    data[:, c["port_x_m"]] = 0.3 if ex is None else ex
+    data[:, c["port_y_m"]] = ey
+    if fx is not None:
+        data[:, c["contact_fx_n"]] = fx
+    trs = [Transition(0.0, Phase.PREPARATION, Phase.APPROACH, "dock")]
+    if end_home:
+        trs += [Transition(1.0, Phase.APPROACH, Phase.RETURNING, "undock"),
+                Transition(1.5, Phase.RETURNING, Phase.PREPARATION, "home reached")]
+    return DockingRun(scenario=SCENARIOS["inserting"], columns=COLUMNS, data=data, transitions=tuple(trs),
+                      home=np.zeros(6), limits=LIMITS, wall_s=1.0, tick_s=0.1, servo_hz=HZ, frames=(0, 0), seed=0,
+                      world="test", reference_step_max_m=4e-4)
+
+
+def test_a_crossing_is_not_convergence_but_staying_under_for_a_second_is():
+    t = np.arange(int(5 * HZ)) / HZ
+    ey = np.where(t < 1.0, 0.05 * np.cos(2 * np.pi * 3 * t), 0.004)   # crosses zero six times, then 4 mm
+    run = _run(ey)
+    assert run.col("t_s")[run.converged_index] == pytest.approx(1.0, abs=1.5 / HZ)
+    e = run.tracking_errors()
+    assert e["max"]["y"] == pytest.approx(0.004) and e["rms"]["y"] == pytest.approx(0.004)
+
+
+def test_errors_after_convergence_are_judged_far_and_near():
+    t = np.arange(int(4 * HZ)) / HZ
+    ey = np.full_like(t, 0.002)
+    ey[(t > 2.5) & (t < 2.6)] = 0.008          # 8 mm: within 10 mm far, beyond 7 mm near
+    ex = np.where(t < 2.0, 0.3, 0.1)           # near the port from 2 s
+    run = _run(ey, ex=ex)
+    crit = {c.name: c for c in run.criteria()}
+    assert crit["tracking_error_y_far"].ok and crit["tracking_error_y_far"].value == pytest.approx(0.002)
+    assert not crit["tracking_error_y_near"].ok and crit["tracking_error_y_near"].value == pytest.approx(0.008)
+
+
+def test_peak_force_home_and_the_json():
+    n = int(2 * HZ)
+    fx = np.zeros(n)
+    fx[300] = 160.0
+    phase = np.full(n, int(Phase.APPROACH))
+    phase[int(1.5 * HZ):] = int(Phase.PREPARATION)
+    run = _run(np.zeros(n), fx=fx, phase=phase, end_home=True)
+    doc = run.to_json()
+    assert doc["peak_contact_force_n"] == 160.0 and doc["peak_contact_wrench"][0] == 160.0
+    assert doc["contact_t_s"] == pytest.approx(300 / HZ)
+    assert doc["returned_home"] and doc["final_phase"] == "preparation"
+    crit = {c["name"]: c for c in doc["criteria"]}
+    assert not crit["peak_contact_force"]["ok"] and crit["peak_contact_force"]["limit"] == 150.0
+    assert not crit["latched"]["ok"] and crit["returned_home"]["ok"]
