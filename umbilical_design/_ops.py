@@ -2,7 +2,10 @@
 
 A law that must run both on the machine (plain floats, every tick, no allocation) and in a
 fast simulation (CasADi expressions, compiled into one stepping function) takes an ``ops``
-argument and uses only ``+ - * /``, comparisons and the three functions below. ``FLOAT_OPS``
+argument and uses only ``+ - * /``, comparisons and the functions below (``if_else``,
+``fmin``, ``fmax``; the plant laws also ``sqrt``, ``fabs``, ``sign``, ``tanh``, ``sin``,
+``cos``, ``vcat`` (a column of scalars or columns), ``sum`` (of a column) and ``const`` (a
+constant vector in the back-end's own type)). ``FLOAT_OPS``
 lives here (standard library only); the CasADi back-end lives in ``sim`` so that importing a
 law never imports CasADi.
 """
@@ -10,8 +13,30 @@ law never imports CasADi.
 from __future__ import annotations
 
 
+import math
+
+
 class FloatOps:
     """Plain Python floats."""
+
+    sqrt, fabs, tanh, sin, cos = staticmethod(math.sqrt), staticmethod(math.fabs), staticmethod(math.tanh), \
+        staticmethod(math.sin), staticmethod(math.cos)
+
+    @staticmethod
+    def sign(a):
+        return (a > 0) - (a < 0)
+
+    @staticmethod
+    def vcat(items):
+        return list(items)
+
+    @staticmethod
+    def sum(a):
+        return sum(a)
+
+    @staticmethod
+    def const(values):
+        return list(values)
 
     @staticmethod
     def if_else(condition, if_true, if_false):
@@ -31,6 +56,15 @@ FLOAT_OPS = FloatOps()
 
 class NumpyOps:
     """numpy arrays, elementwise (numpy imported on first use)."""
+
+    def __getattr__(self, name):
+        import numpy as np
+        table = {"sqrt": np.sqrt, "fabs": np.abs, "sign": np.sign, "tanh": np.tanh, "sin": np.sin, "cos": np.cos,
+                 "sum": np.sum, "vcat": lambda items: np.hstack([np.ravel(v) for v in items]),
+                 "const": lambda values: np.asarray(values, dtype=float)}
+        if name not in table:
+            raise AttributeError(name)
+        return table[name]
 
     @staticmethod
     def if_else(condition, if_true, if_false):

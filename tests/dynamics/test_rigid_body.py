@@ -18,36 +18,17 @@ def dyn(plant):
 @pytest.fixture(scope="module")
 def lagrangian(dyn):
     """M(q) and C q' + G from L = T - V, differentiated by CasADi's algorithmic
-    differentiation (exact to rounding): T = m |v_c|^2/2 + omega^T I_B omega/2 + m_leg |l'|^2/2,
+    differentiation (exact to rounding; ``dynamics.rigid_body_sx.lagrangian_sx``): T = m |v_c|^2/2 + omega^T I_B omega/2 + m_leg |l'|^2/2,
     V = -m g . (c + R r_c), with v_c = d(c + R r_c)/dq q', omega from the skew part of R' R^T
     (not from the E matrix the package uses) and l' = dl/dq q' with l = |R a + c - b|
     differentiated by AD (not the package's analytic Jacobian)."""
     import casadi as ca
 
+    from umbilical_design.dynamics.rigid_body_sx import lagrangian_sx
+
     q, qd = ca.SX.sym("q", 6), ca.SX.sym("qd", 6)
-    ph, th, ps = q[3], q[4], q[5]
-    rx = ca.vertcat(ca.horzcat(1, 0, 0), ca.horzcat(0, ca.cos(ph), -ca.sin(ph)), ca.horzcat(0, ca.sin(ph), ca.cos(ph)))
-    ry = ca.vertcat(ca.horzcat(ca.cos(th), 0, ca.sin(th)), ca.horzcat(0, 1, 0), ca.horzcat(-ca.sin(th), 0, ca.cos(th)))
-    rz = ca.vertcat(ca.horzcat(ca.cos(ps), -ca.sin(ps), 0), ca.horzcat(ca.sin(ps), ca.cos(ps), 0), ca.horzcat(0, 0, 1))
-    r = rz @ ry @ rx
-    rdot = ca.reshape(ca.jtimes(ca.vec(r), q, qd), 3, 3)
-    w = rdot @ r.T
-    omega = ca.vertcat(w[2, 1], w[0, 2], w[1, 0])
-    c = q[:3]
-    pos = c + r @ ca.DM(dyn.cog_m)
-    vel = ca.jtimes(pos, q, qd)
-    ib = r @ ca.DM(dyn.inertia) @ r.T
-    t = dyn.mass_kg * ca.dot(vel, vel) / 2 + ca.dot(omega, ib @ omega) / 2
-    st = dyn.stewart
-    for i in range(6):
-        v = r @ ca.DM(st.platform[:, i]) + c - ca.DM(st.base[:, i])
-        ld = ca.jtimes(ca.norm_2(v), q, qd)
-        t += dyn.leg_mass_kg * ld**2 / 2
-    pot = -dyn.mass_kg * ca.dot(ca.DM(dyn.gravity), pos)
-    dt_dqd = ca.gradient(t, qd)
-    mass = ca.jacobian(dt_dqd, qd)
-    # d/dt dT/dq' - dT/dq + dV/dq at q'' = 0
-    rest = ca.jacobian(dt_dqd, q) @ qd - ca.gradient(t, q) + ca.gradient(pot, q)
+    sym = lagrangian_sx(dyn, q, qd)
+    mass, rest = sym.mass, sym.rest
     fn = ca.Function("lagrange", [q, qd], [mass, rest])
 
     def mass_fn(*args):

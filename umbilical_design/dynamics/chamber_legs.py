@@ -4,7 +4,9 @@ vectorised over the legs, with the friction and end cushions the linear model le
 Per leg, piston position y = l - l_min from the retracted end of the usable stroke (as
 ``dynamics.legs``), chamber volumes V1 = V1_0 + A1 y, V2 = V2_0 + A2 (L - y) following the
 piston (``hydraulic.servo.chamber_volumes_m3``), q1 the valve's flow into chamber 1 and q2 its
-flow out of chamber 2 (eqs. 15-16, ``ValveModel.chamber_flows_array``):
+flow out of chamber 2 (eqs. 15-16, ``ValveModel.chamber_flows_array``, laminar below
+``docking.valve_laminar_drop_pa`` across a land so that the pressures' rate stays bounded as a
+chamber nears supply or return):
 
     p1' = beta / V1 (q1 - A1 l' - c_ic (p1 - p2) - c_ec p1)          (eq. 17)
     p2' = beta / V2 (A2 l' - q2 + c_ic (p1 - p2) - c_ec p2)          (eq. 18)
@@ -28,12 +30,14 @@ piston's work, about 1 % at 14 MPa), which is returned separately.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from ..hydraulic.servo import chamber_volumes_m3
 from ..hydraulic.valve import ValveModel
+from .._ops import NUMPY_OPS
 from ..plant import Plant
 from .legs import leg_stiffness_n_per_m
 
@@ -42,17 +46,17 @@ Array = npt.NDArray[np.float64]
 
 @dataclass(frozen=True)
 class LegRates:
-    """The legs' right-hand side at one state (arrays of 6 unless said)."""
+    """The legs' right-hand side at one state (six-vectors; the powers summed over the legs)."""
 
-    force_n: Array                # along each leg, pushing the platform away from the base
-    p1_rate_pa_s: Array
-    p2_rate_pa_s: Array
-    supply_power_w: float         # p_s q_s - p_r q_r, the hydraulic power in
-    valve_loss_w: float           # throttling in the valve's lands
-    leakage_loss_w: float
-    friction_loss_w: float        # viscous and Coulomb
-    cushion_loss_w: float
-    compressibility_w: float      # -(A1 p1^2 - A2 p2^2) l' / (2 beta): see the module notes
+    force_n: Any                  # along each leg, pushing the platform away from the base
+    p1_rate_pa_s: Any
+    p2_rate_pa_s: Any
+    supply_power_w: Any           # p_s q_s - p_r q_r, the hydraulic power in
+    valve_loss_w: Any             # throttling in the valve's lands
+    leakage_loss_w: Any
+    friction_loss_w: Any          # viscous and Coulomb
+    cushion_loss_w: Any
+    compressibility_w: Any        # -(A1 p1^2 - A2 p2^2) l' / (2 beta): see the module notes
 
 
 class ChamberLegs:
@@ -81,26 +85,19 @@ class ChamberLegs:
         self.cushion_half = 0.5 * c.cushion_length_m
         self.k_cushion, self.b_cushion = d.cushion_stiffness_n_per_m, d.cushion_damping_n_s_per_m
         self.length_min_m = float(length_min_m)
+        self.laminar_pa = d.valve_laminar_drop_pa
 
-    # -- pieces --------------------------------------------------------------------------------
-    def volumes(self, lengths_m: Array) -> tuple[Array, Array]:
+    # -- pieces (numpy arrays, or CasADi columns with ops = CASADI_OPS) -------------------------
+    def volumes(self, lengths_m, ops=NUMPY_OPS):
         """V1, V2 [m^3] at the leg lengths (the piston's position follows the leg)."""
-        return chamber_volumes_m3(self.plant, np.asarray(lengths_m) - self.length_min_m)
+        return chamber_volumes_m3(self.plant, lengths_m - self.length_min_m)
 
-    def cushion_depths(self, lengths_m: Array) -> tuple[Array, Array]:
-        """How far each piston is into its retracted-end and extended-end cushion [m] (>= 0)."""
-        y = np.asarray(lengths_m) - self.length_min_m
-        return np.maximum(-y, 0.0), np.maximum(y - self.stroke, 0.0)
-
-    def cushion_force(self, lengths_m: Array, rates_m_s: Array) -> tuple[Array, Array, Array]:
+    def cushion_force(self, lengths_m, rates_m_s, ops=NUMPY_OPS):
         """(force along the leg [N], its damping loss [W], its spring's store [J]) per leg."""
-        lo, hi = self.cushion_depths(lengths_m)
-        if self.cushion_half > 0.0:
-            b_lo = self.b_cushion * np.minimum(lo / self.cushion_half, 1.0)
-            b_hi = self.b_cushion * np.minimum(hi / self.cushion_half, 1.0)
-        else:
-            b_lo = b_hi = np.zeros_like(lo)
-        b = b_lo + b_hi
+        y = lengths_m - self.length_min_m
+        lo, hi = ops.fmax(-y, 0.0), ops.fmax(y - self.stroke, 0.0)
+        half = max(self.cushion_half, 1e-12)
+        b = self.b_cushion * (ops.fmin(lo / half, 1.0) + ops.fmin(hi / half, 1.0))
         force = self.k_cushion * (lo - hi) - b * rates_m_s
         return force, b * rates_m_s * rates_m_s, 0.5 * self.k_cushion * (lo * lo + hi * hi)
 
@@ -113,38 +110,37 @@ class ChamberLegs:
         p1 = (f0 + self.a2 * (ps + pr)) / (self.a1 + self.a2)
         p2 = ps + pr - p1
         leak = self.c_ic * (p1 - p2) + self.c_ec * p1
-        per_m = np.array([self.valve.chamber_flows(1.0 if s >= 0 else -1.0, a, b)[0] * (1.0 if s >= 0 else -1.0)
-                          for s, a, b in zip(leak, p1, p2)])
+        sign = np.where(leak >= 0.0, 1.0, -1.0)
+        per_m = self.valve.chamber_flows_array(sign, p1, p2, laminar_pa=self.laminar_pa)[0] * sign
         spool = np.where(per_m != 0.0, leak / np.where(per_m != 0.0, per_m, 1.0), 0.0) / self.k_sv
         return p1, p2, spool
 
     # -- the law ---------------------------------------------------------------------------------
-    def rates(self, lengths_m: Array, rates_m_s: Array, spool_v: Array, p1: Array, p2: Array,
-              input_max_v: float) -> LegRates:
+    def rates(self, lengths_m, rates_m_s, spool_v, p1, p2, input_max_v: float, ops=NUMPY_OPS) -> LegRates:
         """The module's law at one state; the spool [V] is clipped to +-``input_max_v`` (its stroke)."""
         ld = rates_m_s
-        x_v = self.k_sv * np.clip(spool_v, -input_max_v, input_max_v)
-        q1, q2, supply, loss = self.valve.chamber_flows_array(x_v, p1, p2)
-        v1, v2 = self.volumes(lengths_m)
+        x_v = self.k_sv * ops.fmax(ops.fmin(spool_v, input_max_v), -input_max_v)
+        q1, q2, supply, loss = self.valve.chamber_flows_array(x_v, p1, p2, ops=ops, laminar_pa=self.laminar_pa)
+        v1, v2 = self.volumes(lengths_m, ops)
         cross = self.c_ic * (p1 - p2)
         p1d = self.beta / v1 * (q1 - self.a1 * ld - cross - self.c_ec * p1)
         p2d = self.beta / v2 * (self.a2 * ld - q2 + cross - self.c_ec * p2)
-        coul = self.coulomb * np.tanh(ld / self.v_s)
-        f_cush, cush_loss, _ = self.cushion_force(lengths_m, ld)
+        coul = self.coulomb * ops.tanh(ld / self.v_s)
+        f_cush, cush_loss, _ = self.cushion_force(lengths_m, ld, ops)
         force = self.a1 * p1 - self.a2 * p2 - self.viscous * ld - coul + f_cush
         return LegRates(
             force_n=force, p1_rate_pa_s=p1d, p2_rate_pa_s=p2d,
-            supply_power_w=float(np.sum(supply)), valve_loss_w=float(np.sum(loss)),
-            leakage_loss_w=float(np.sum(cross * (p1 - p2) + self.c_ec * (p1 * p1 + p2 * p2))),
-            friction_loss_w=float(np.sum(self.viscous * ld * ld + coul * ld)),
-            cushion_loss_w=float(np.sum(cush_loss)),
-            compressibility_w=float(np.sum(-(self.a1 * p1 * p1 - self.a2 * p2 * p2) * ld)) / (2.0 * self.beta))
+            supply_power_w=ops.sum(supply), valve_loss_w=ops.sum(loss),
+            leakage_loss_w=ops.sum(cross * (p1 - p2) + self.c_ec * (p1 * p1 + p2 * p2)),
+            friction_loss_w=ops.sum(self.viscous * ld * ld + coul * ld),
+            cushion_loss_w=ops.sum(cush_loss),
+            compressibility_w=ops.sum(-(self.a1 * p1 * p1 - self.a2 * p2 * p2) * ld) / (2.0 * self.beta))
 
-    def stored_energy_j(self, lengths_m: Array, p1: Array, p2: Array) -> tuple[float, float]:
+    def stored_energy_j(self, lengths_m, p1, p2, ops=NUMPY_OPS):
         """(the oil's compression store sum V p^2 / (2 beta), the cushions' springs) [J]."""
-        v1, v2 = self.volumes(lengths_m)
-        _, _, cush = self.cushion_force(lengths_m, np.zeros(len(p1)))
-        return float(np.sum(v1 * p1 * p1 + v2 * p2 * p2)) / (2.0 * self.beta), float(np.sum(cush))
+        v1, v2 = self.volumes(lengths_m, ops)
+        _, _, cush = self.cushion_force(lengths_m, 0.0 * lengths_m, ops)
+        return ops.sum(v1 * p1 * p1 + v2 * p2 * p2) / (2.0 * self.beta), ops.sum(cush)
 
     def small_signal_stiffness(self, lengths_m: Array) -> Array:
         """d f / d l at blocked ports (q = 0, no leakage) [N/m]: beta (A1^2/V1 + A2^2/V2), the

@@ -36,6 +36,8 @@ class Docking:
                                              "(the cushion is cylinder.cushion_length_m / 2 at each end)", ge=0, lt=1e10)
     cushion_damping_n_s_per_m: float = param(unit="N s/m", doc="damping of an end cushion when fully entered "
                                              "(it grows linearly from 0 at its start: the throttle closing)", ge=0, lt=1e10)
+    valve_laminar_drop_pa: float = param(unit="Pa", doc="below this drop across a valve land its flow is laminar "
+                                         "(linear in the drop, matched to the orifice law at it)", ge=0, lt=1e8)
     # -- the guide pins and holes --------------------------------------------------------------
     connector_face_m: tuple[float, ...] = _vec("m", "centre of the connector's face in {P} (x, y, z); the pins "
                                                "stand on it along +x_P", 3)

@@ -98,10 +98,15 @@ class ValveModel:
             q2 = k * x_v_m * _signed_sqrt(ps - p2_pa)
         return q1, q2
 
-    def chamber_flows_array(self, x_v_m, p1_pa, p2_pa):
-        """:meth:`chamber_flows` over numpy arrays of legs, with the powers the energy balance
-        needs: (q1, q2 [m^3/s], the supply's power p_s q_s - p_r q_r [W], the throttling loss
-        in the lands, supply power - (p1 q1 - p2 q2) [W], >= 0).
+    def chamber_flows_array(self, x_v_m, p1_pa, p2_pa, ops=None, laminar_pa: float = 0.0):
+        """:meth:`chamber_flows` elementwise over the legs (numpy arrays, or CasADi columns with
+        ``ops`` = ``sim.casadi_ops.CASADI_OPS``), with the powers the energy balance needs:
+        (q1, q2 [m^3/s], the supply's power p_s q_s - p_r q_r [W], the throttling loss in the
+        lands, supply power - (p1 q1 - p2 q2) [W], >= 0).
+
+        ``laminar_pa`` > 0 makes each land's flow linear in its drop below that drop (matched in
+        value at it): a laminar regime that bounds d q / d p as a chamber nears supply or return,
+        where the orifice law's slope is infinite (a regularisation for an explicit integrator).
 
         Examples
         --------
@@ -114,16 +119,21 @@ class ValveModel:
         >>> bool(np.allclose([q1[0], q2[0]], v.chamber_flows(2e-4, 8e6, 6e6), rtol=1e-12)), bool(np.all(loss >= 0))
         (True, True)
         """
-        import numpy as np
-
+        if ops is None:
+            from .._ops import NUMPY_OPS as ops
         k = self.discharge_coefficient * self.area_gradient_m * math.sqrt(2.0 / self.density_kg_per_m3)
         ps, pr = self.supply_pressure_pa, self.return_pressure_pa
+
+        def root(drop):
+            turbulent = ops.sign(drop) * ops.sqrt(ops.fabs(drop))
+            if laminar_pa <= 0.0:
+                return turbulent
+            return ops.if_else(ops.fabs(drop) < laminar_pa, drop / math.sqrt(laminar_pa), turbulent)
+
         opening = x_v_m >= 0.0
-        d1 = np.where(opening, ps - p1_pa, p1_pa - pr)
-        d2 = np.where(opening, p2_pa - pr, ps - p2_pa)
-        q1 = k * x_v_m * np.sign(d1) * np.sqrt(np.abs(d1))
-        q2 = k * x_v_m * np.sign(d2) * np.sqrt(np.abs(d2))
-        supply = np.where(opening, ps * q1 - pr * q2, pr * q1 - ps * q2)
+        q1 = k * x_v_m * root(ops.if_else(opening, ps - p1_pa, p1_pa - pr))
+        q2 = k * x_v_m * root(ops.if_else(opening, p2_pa - pr, ps - p2_pa))
+        supply = ops.if_else(opening, ps * q1 - pr * q2, pr * q1 - ps * q2)
         return q1, q2, supply, supply - (p1_pa * q1 - p2_pa * q2)
 
     def load_flow(self, x_v_m: float, p_load_pa: float) -> float:

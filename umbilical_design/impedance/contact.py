@@ -7,10 +7,11 @@ contact points; its normal force is the spring-damper law).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
-from .._ops import FLOAT_OPS, NUMPY_OPS
+from .._ops import FLOAT_OPS
 
 __all__ = ["spring_damper_force", "PinHoleContact", "PinContactResult", "FACE", "TIP", "BORE"]
 
@@ -48,9 +49,11 @@ def spring_damper_force(penetration_m, velocity_m_s, k_e, b_e=0.0, ops=FLOAT_OPS
 
 
 FACE, TIP, BORE = 0, 1, 2
-"""Kinds of contact point of :meth:`PinHoleContact.evaluate`: a point of the connector's face
+"""Kinds of contact point of :meth:`PinHoleContact.point`: a point of the connector's face
 (meets the port's face only), a pin's tip (the port's face, the chamfer or the bore), a point of
-the pin's side at the bore's mouth (the bore only)."""
+the pin's side at the bore's mouth (the bore's wall; its ``depth`` is how far the tip is past the
+mouth, a plane like the face's, so the edge's push builds up over the first penetration-depth of
+travel past the mouth -- a rounded nose -- instead of appearing at full strength)."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +62,6 @@ class PinContactResult:
 
     force_n: Any          # n x 3: the force on the pin (or connector) at each point [N]
     penetration_m: Any    # n: how far each point is into the port's material (<= 0: free)
-    normal: Any           # n x 3: the unit normal pushing the pin out of the material
     stored_j: float       # sum k delta^2 / 2 over the points in contact
     loss_w: float         # power the contacts dissipate (damping and friction), >= 0
 
@@ -113,16 +115,62 @@ class PinHoleContact:
     @classmethod
     def from_docking(cls, docking: Any) -> "PinHoleContact":
         """From a plant's ``[docking]`` section."""
-        import math
-
         return cls(pin_radius_m=docking.pin_radius_m, bore_radius_m=docking.bore_radius_m,
                    chamfer_width_m=docking.chamfer_width_m, chamfer_angle_rad=math.radians(docking.chamfer_angle_deg),
                    stiffness_n_per_m=docking.contact_stiffness_n_per_m,
                    damping_n_s_per_m=docking.contact_damping_n_s_per_m,
                    friction_coefficient=docking.friction_coefficient, slip_velocity_m_s=docking.slip_velocity_m_s)
 
+    def point(self, depth, lat_y, lat_z, v_x, v_y, v_z, kind: int, ops=FLOAT_OPS):
+        """The contact at one point (any back-end: floats, or CasADi with ``sim.casadi_ops``).
+
+        Parameters
+        ----------
+        depth, lat_y, lat_z
+            The point's depth past the port's face (BORE: the tip's depth past the mouth) and its
+            offset from the hole's axis, in {O} [m].
+        v_x, v_y, v_z
+            Its velocity relative to the port's material there, in {O} [m/s].
+        kind
+            :data:`FACE`, :data:`TIP` or :data:`BORE`.
+        ops
+            Arithmetic back-end.
+
+        Returns
+        -------
+        tuple
+            (f_x, f_y, f_z: the force on the pin [N]; the penetration [m] (<= 0: free); the
+            springs' store [J]; the dissipated power [W]).
+        """
+        rho = ops.sqrt(lat_y * lat_y + lat_z * lat_z + 1e-18)      # 1 nm floor: the axis has no direction
+        e_y, e_z = lat_y / rho, lat_z / rho
+        r = rho + self.pin_radius_m
+        sa, ca = math.sin(self.chamfer_angle_rad), math.cos(self.chamfer_angle_rad)
+        planes = []                                                 # (penetration, gradient along x, along r)
+        planes.append((depth, 1.0, 0.0))
+        if kind == TIP:
+            planes.append((depth * sa + (r - self.bore_radius_m - self.chamfer_width_m) * ca, sa, ca))
+        if kind != FACE:
+            planes.append((r - self.bore_radius_m, 0.0, 1.0))
+        delta, g_x, g_r = planes[0]
+        for d2, gx2, gr2 in planes[1:]:
+            take = d2 < delta
+            delta, g_x, g_r = ops.if_else(take, d2, delta), ops.if_else(take, gx2, g_x), ops.if_else(take, gr2, g_r)
+        n_x, n_y, n_z = -g_x, -g_r * e_y, -g_r * e_z                # pushes the pin out of the material
+        rate = -(n_x * v_x + n_y * v_y + n_z * v_z)                  # delta'
+        k, b = self.stiffness_n_per_m, self.damping_n_s_per_m
+        pen = ops.fmax(delta, 0.0)
+        f_n = spring_damper_force(delta, rate, k, b, ops=ops)
+        v_n = n_x * v_x + n_y * v_y + n_z * v_z
+        t_x, t_y, t_z = v_x - v_n * n_x, v_y - v_n * n_y, v_z - v_n * n_z
+        speed2 = t_x * t_x + t_y * t_y + t_z * t_z
+        scale = self.friction_coefficient * f_n / ops.sqrt(speed2 + self.slip_velocity_m_s ** 2)
+        loss = f_n * rate - k * pen * rate + scale * speed2
+        return (f_n * n_x - scale * t_x, f_n * n_y - scale * t_y, f_n * n_z - scale * t_z,
+                delta, 0.5 * k * pen * pen, loss)
+
     def evaluate(self, depth_m, lateral_m, velocity_m_s, kind) -> PinContactResult:
-        """The contact at n points of the pin's axis (or of the connector's face).
+        """:meth:`point` at n points (numpy arrays).
 
         Parameters
         ----------
@@ -141,35 +189,9 @@ class PinHoleContact:
         """
         import numpy as np
 
-        d = np.asarray(depth_m, dtype=float)
-        lat = np.asarray(lateral_m, dtype=float)
-        vel = np.asarray(velocity_m_s, dtype=float)
-        kind = np.asarray(kind)
-        rho = np.hypot(lat[:, 0], lat[:, 1])
-        safe = np.where(rho > 1e-12, rho, 1.0)
-        e_y = np.where(rho > 1e-12, lat[:, 0] / safe, 1.0)
-        e_z = np.where(rho > 1e-12, lat[:, 1] / safe, 0.0)
-        r = rho + self.pin_radius_m
-        sa, ca = np.sin(self.chamfer_angle_rad), np.cos(self.chamfer_angle_rad)
-        mouth = self.bore_radius_m + self.chamfer_width_m
-        big = np.inf
-        planes = np.stack([np.where(kind == BORE, big, d),
-                           np.where(kind == TIP, d * sa + (r - mouth) * ca, big),
-                           np.where(kind == FACE, big, r - self.bore_radius_m)], axis=1)
-        active = np.argmin(planes, axis=1)
-        delta = planes[np.arange(len(d)), active]
-        grad_x = np.select([active == 0, active == 1], [1.0, sa], 0.0)
-        grad_r = np.select([active == 0, active == 1], [0.0, ca], 1.0)
-        normal = -np.stack([grad_x, grad_r * e_y, grad_r * e_z], axis=1)
-        touching = delta > 0.0
-        rate = -np.sum(normal * vel, axis=1)                       # delta'
-        k, b = self.stiffness_n_per_m, self.damping_n_s_per_m
-        f_n = np.where(touching, spring_damper_force(np.where(touching, delta, 0.0), rate, k, b, ops=NUMPY_OPS), 0.0)
-        v_t = vel - np.sum(vel * normal, axis=1)[:, None] * normal
-        speed2 = np.sum(v_t * v_t, axis=1)
-        scale = self.friction_coefficient * f_n / np.sqrt(speed2 + self.slip_velocity_m_s ** 2)
-        force = f_n[:, None] * normal - scale[:, None] * v_t
-        pen = np.where(touching, delta, 0.0)
-        loss = float(np.sum(f_n * rate - k * pen * rate + scale * speed2))
-        return PinContactResult(force_n=force, penetration_m=np.where(np.isfinite(delta), delta, -big),
-                                normal=normal, stored_j=float(0.5 * k * np.sum(pen * pen)), loss_w=loss)
+        rows = [self.point(float(d), float(la[0]), float(la[1]), float(v[0]), float(v[1]), float(v[2]), int(kd))
+                for d, la, v, kd in zip(np.asarray(depth_m, dtype=float), np.asarray(lateral_m, dtype=float),
+                                        np.asarray(velocity_m_s, dtype=float), np.asarray(kind))]
+        a = np.array(rows, dtype=float).reshape(-1, 6)
+        return PinContactResult(force_n=a[:, :3], penetration_m=a[:, 3], stored_j=float(a[:, 4].sum()),
+                                loss_w=float(a[:, 5].sum()))

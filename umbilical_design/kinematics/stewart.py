@@ -23,11 +23,12 @@ from ..plant import Plant
 Array = npt.NDArray[np.float64]
 
 
-def _rotation_entries(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
-    """The nine entries of R = Rz(yaw) Ry(pitch) Rx(roll), row by row."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
+def _rotation_entries(roll: float, pitch: float, yaw: float, cos=math.cos, sin=math.sin) -> tuple[float, ...]:
+    """The nine entries of R = Rz(yaw) Ry(pitch) Rx(roll), row by row (``cos``, ``sin``: another
+    back-end's, e.g. CasADi's, for symbolic angles)."""
+    cr, sr = cos(roll), sin(roll)
+    cp, sp = cos(pitch), sin(pitch)
+    cy, sy = cos(yaw), sin(yaw)
     return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
             sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
             -sp, cp * sr, cp * cr)

@@ -20,5 +20,20 @@ class CasadiOps:
     def fmax(a, b):
         return ca.fmax(a, b)
 
+    sqrt, fabs, sign, tanh, sin, cos = (staticmethod(ca.sqrt), staticmethod(ca.fabs), staticmethod(ca.sign),
+                                        staticmethod(ca.tanh), staticmethod(ca.sin), staticmethod(ca.cos))
+
+    @staticmethod
+    def vcat(items):
+        return ca.vertcat(*items)
+
+    @staticmethod
+    def sum(a):
+        return ca.sum1(a)
+
+    @staticmethod
+    def const(values):
+        return ca.DM(list(map(float, values)))
+
 
 CASADI_OPS = CasadiOps()

@@ -15,7 +15,8 @@ with Q the generalised contact force. The rotations are taken as independent axe
 inertia (exact for small rotations of the port, which is what a rocket's port does); the port's
 weight is taken as carried by the mount at its rest pose (the base pose is where the port hangs).
 Energy: the port's kinetic sum m P'^2 / 2, the mount's springs, its dampers' loss, and the work the
-moving base does on the mount, (k (P - B) + b (P' - B')) . B'.
+moving base does on the mount, -(k (P - B) + b (P' - B')) . B' (the mount's force on the base,
+reversed, times the base's velocity).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from typing import Callable
 import numpy as np
 import numpy.typing as npt
 
+from .._ops import NUMPY_OPS
 from ..plant import Plant
 
 Array = npt.NDArray[np.float64]
@@ -39,8 +41,11 @@ class StaticPort:
 
     pose: tuple[float, ...]
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_arrays", (np.asarray(self.pose, dtype=float), np.zeros(6)))
+
     def __call__(self, t_s: float) -> tuple[Array, Array]:
-        return np.asarray(self.pose, dtype=float), np.zeros(6)
+        return self._arrays          # type: ignore[attr-defined]
 
 
 @dataclass(frozen=True)
@@ -68,15 +73,15 @@ class PortMount:
         self.stiffness = np.asarray(d.mount_stiffness, dtype=float)
         self.damping = np.asarray(d.mount_damping, dtype=float)
 
-    def force(self, pose: Array, rate: Array, base: Array, base_rate: Array) -> tuple[Array, float, float]:
+    def force(self, pose, rate, base, base_rate, ops=NUMPY_OPS):
         """(generalised force of the mount on the port (6), its dampers' loss [W], the work rate
-        of the moving base [W])."""
+        of the moving base [W]); numpy arrays, or CasADi columns with ``ops`` = CASADI_OPS."""
         rel, rel_rate = pose - base, rate - base_rate
-        damp = self.damping * rel_rate
-        spring = self.stiffness * rel
-        return -(spring + damp), float(rel_rate @ damp), float((spring + damp) @ base_rate)
+        damp = ops.const(self.damping) * rel_rate
+        spring = ops.const(self.stiffness) * rel
+        return -(spring + damp), ops.sum(rel_rate * damp), -ops.sum((spring + damp) * base_rate)
 
-    def stored_energy_j(self, pose: Array, rate: Array, base: Array) -> tuple[float, float]:
+    def stored_energy_j(self, pose, rate, base, ops=NUMPY_OPS):
         """(the port's kinetic energy, the mount springs' store) [J]."""
         rel = pose - base
-        return 0.5 * float(self.mass @ (rate * rate)), 0.5 * float(self.stiffness @ (rel * rel))
+        return 0.5 * ops.sum(ops.const(self.mass) * rate * rate), 0.5 * ops.sum(ops.const(self.stiffness) * rel * rel)

@@ -15,27 +15,26 @@ Each part is a shared law of the package:
 - the force plate's reading: the contact wrench plus the inertial force and weight of the part in
   front of it (``[body]`` front_*), as the paper's Fig. 19c measures.
 
-Integration: each controller tick (1 / rates.servo_hz) holds the six valve commands; the valves'
-linear dynamics are integrated exactly over it (the matrix exponential of the held input, so the
-200 Hz valve sets no step limit), and the rest -- platform, port, pressures, contact, energy
-accounts -- by ``settings.substeps`` classical RK4 steps per tick, every stage with the spool's
-exact position at its time and every configuration-dependent matrix (M(q), J(q), C q', G)
-evaluated afresh. The latch engages (and is released by :meth:`DockingWorld.release_latch`)
-between ticks.
+Integration (``sim.world_sx``): the plant's right-hand side is written once as CasADi expressions
+from those laws and compiled to C (cached); each controller tick (1 / rates.servo_hz) holds the
+six valve commands, integrates the valves' linear dynamics exactly (matrix exponential: the 200 Hz
+valve sets no step limit) and the rest -- platform, port, pressures, contacts, energy accounts --
+by ``settings.substeps`` classical RK4 steps, every stage with the spools' exact position, the
+port mount's base on the Hermite curve through its pose and rate at the tick's ends, and every
+configuration-dependent term (M(q), J(q), C q', G, the contact geometry) evaluated afresh. The
+latch engages (and :meth:`DockingWorld.release_latch` opens it) between ticks.
 
-Speed (v1): the right-hand side is numpy, about 30 ms per tick -- far too slow for a 70 s run;
-the CasADi-compiled step replaces it behind this same interface.
-
-Simplifications (v1): the port's rotations on its mount are independent small-angle axes; the
-pins' contact is evaluated at points of their axes (root, tip, bore mouth) with the pin's
-radius added, so a pin tilted in its bore bears at its tip and at the mouth; the latch holds the
-relative pose it engaged at (it does not draw the connector in); the legs' own weight and swing
-are left out as in ``dynamics.rigid_body``; sensors are not here (``simulate-docking`` samples
+Simplifications: the port's rotations on its mount are independent small-angle axes; the pins'
+contact is evaluated at points of their axes (root, tip, bore mouth) with the pin's radius added,
+so a pin tilted in its bore bears at its tip and at the mouth; the latch holds the relative pose
+it engaged at (it does not draw the connector in); the legs' own weight and swing are left out as
+in ``dynamics.rigid_body``; sensors are not here (``simulate-docking`` samples
 :meth:`DockingWorld.truth`).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -44,21 +43,14 @@ import numpy as np
 import numpy.typing as npt
 
 from ..dynamics.chamber_legs import ChamberLegs
-from ..dynamics.params import inertia_matrix
-from ..dynamics.rigid_body import PlatformDynamics, euler_rate_matrix_dot
+from ..dynamics.rigid_body import PlatformDynamics
 from ..gainfile import GainFile
 from ..plant import Plant
-from .docking_device import DockingDevice, DeviceForces
+from . import world_sx as wsx
+from .docking_device import DockingDevice
 from .port import PortMotion, PortMount
 
 Array = npt.NDArray[np.float64]
-
-# state layout
-_Q, _QD, _P1, _P2, _PP, _PD, _ACC = slice(0, 6), slice(6, 12), slice(12, 18), slice(18, 24), slice(24, 30), \
-    slice(30, 36), slice(36, 45)
-_ACCOUNTS = ("hydraulic_in", "port_work", "compressibility", "valve", "leakage", "friction", "cushion",
-             "contact", "mount")
-_N = 45
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -124,6 +116,26 @@ class WorldTruth(NamedTuple):
     leg_forces_n: Array           # each leg's force on the platform along its axis
 
 
+def _slices() -> dict[str, slice]:
+    out, start = {}, 0
+    for key, n in wsx.OUT_FIELDS:
+        out[key] = slice(start, start + n)
+        start += n
+    return out
+
+
+_OUT_SLICES = _slices()
+
+
+@functools.lru_cache(maxsize=8)
+def _plant_functions(plant: Plant, dt_s: float, substeps: int) -> wsx.PlantFunctions:
+    """The compiled plant of one rig, tick and sub-stepping (built once per process)."""
+    dyn = PlatformDynamics.from_plant(plant)
+    return wsx.build_functions(plant, dt_s=dt_s, substeps=substeps, dyn=dyn,
+                               legs=ChamberLegs(plant, dyn.stewart.length_min_m), device=DockingDevice(plant),
+                               mount=PortMount(plant))
+
+
 class DockingWorld:
     """The docking plant (see the module notes).
 
@@ -139,7 +151,6 @@ class DockingWorld:
         Kept for the interface (the plant itself is deterministic; the sensors draw noise).
     settings
         Integration and start (``WorldSettings``).
-
     """
 
     def __init__(self, plant: Plant, gains: GainFile, *, port: PortMotion, seed: int = 0,
@@ -152,86 +163,47 @@ class DockingWorld:
         self.stewart = self.dyn.stewart
         self.legs = ChamberLegs(plant, self.stewart.length_min_m)
         self.device = DockingDevice(plant)
-        self.mount = PortMount(plant)
         self.u_max = plant.valve.input_max_v
-        self._valve_zoh(plant)
+        self.functions = _plant_functions(plant, self.dt_s, self.settings.substeps)
+        self._step = wsx.Caller(self.functions.step, wsx.STEP_IN, wsx.STEP_OUT)
+        self._out = wsx.Caller(self.functions.outputs, wsx.OUT_IN, wsx.OUT_N)
         pose = np.asarray(self.settings.start_pose if self.settings.start_pose is not None else self.stewart.home,
                           dtype=float)
-        f0 = self.dyn.static_leg_forces(pose)
-        p1, p2, spool = self.legs.hold_pressures(f0)
+        p1, p2, spool = self.legs.hold_pressures(self.dyn.static_leg_forces(pose))
         self._hold = spool
-        base, base_rate = port(0.0)
-        x = np.zeros(_N)
-        x[_Q], x[_P1], x[_P2] = pose, p1, p2
-        x[_PP] = np.asarray(base, dtype=float) + (np.asarray(self.settings.port_deflection, dtype=float)
-                                                   if self.settings.port_deflection is not None else 0.0)
-        x[_PD] = np.asarray(base_rate, dtype=float)
+        base, base_rate = self._port(0.0)
+        x = np.zeros(wsx.N_STATE)
+        x[0:6], x[12:18], x[18:24] = pose, p1, p2
+        x[24:30] = base + (np.asarray(self.settings.port_deflection, dtype=float)
+                           if self.settings.port_deflection is not None else 0.0)
+        x[30:36] = base_rate
         self.x = x
         self.spool = spool.copy()
         self.spool_rate = np.zeros(6)
         self.t_s = 0.0
         self.k = 0
-        self.latch_rest: Array | None = None
+        self._base = (base, base_rate)
+        self.latch = np.zeros(7)
         self.latch_armed = True
         self._truth: WorldTruth | None = None
-        self._initial = self._stored(x, float(self.t_s))
+        self._evaluate()
+        self._initial_j = float(self._o[0] + self._o[1])
 
-    # -- the valve: exact over a (sub)step ------------------------------------------------------
-    def _valve_zoh(self, plant: Plant) -> None:
-        from scipy.linalg import expm
+    def _port(self, t: float) -> tuple[Array, Array]:
+        pose, rate = self.port_motion(t)
+        pose, rate = np.asarray(pose, dtype=float), np.asarray(rate, dtype=float)
+        if pose.shape != (6,) or rate.shape != (6,) or not math.isfinite(float(pose @ pose + rate @ rate)):
+            raise ValueError(f"the port motion must give six finite numbers each for pose and rate at t = {t:g} s")
+        return pose, rate
 
-        w, z = 2.0 * math.pi * plant.valve.natural_frequency_hz, plant.valve.damping_ratio
-        a = np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]])
-        bvec = np.array([0.0, w * w])
-        h = self.dt_s / self.settings.substeps
-        self._zoh = {}
-        for frac in (0.5, 1.0):
-            m = np.zeros((3, 3))
-            m[:2, :2], m[:2, 2] = a * frac * h, bvec * frac * h
-            e = expm(m)
-            self._zoh[frac] = (e[:2, :2], e[:2, 2])
+    def _evaluate(self) -> None:
+        """Evaluate the outputs at the current state (once per tick)."""
+        z = self._out.inp
+        z[0:45], z[45:51], z[51:57], z[57:63], z[63:70] = self.x, self.spool, self._base[0], self._base[1], self.latch
+        self._o = self._out().copy()
 
-    def _spool_at(self, y: Array, yd: Array, u: Array, frac: float) -> tuple[Array, Array]:
-        phi, gam = self._zoh[frac]
-        return phi[0, 0] * y + phi[0, 1] * yd + gam[0] * u, phi[1, 0] * y + phi[1, 1] * yd + gam[1] * u
-
-    # -- the right-hand side ---------------------------------------------------------------------
-    def _rhs(self, t: float, x: Array, spool: Array, *, full: bool = False):
-        q, qd = x[_Q], x[_QD]
-        d = self.dyn
-        s = d.state(q, qd)
-        j = s.jacobian
-        lengths = self.stewart.inverse(q)
-        ld = j @ qd
-        legs = self.legs.rates(lengths, ld, spool, x[_P1], x[_P2], self.u_max)
-        base, base_rate = self.port_motion(t)
-        dev = self.device.evaluate(q, qd, s, x[_PP], x[_PD], latch_rest=self.latch_rest)
-        q_mount, mount_loss, base_work = self.mount.force(x[_PP], x[_PD], np.asarray(base, dtype=float),
-                                                          np.asarray(base_rate, dtype=float))
-        rhs = j.T @ legs.force_n - d.bias(q, qd, s) - d.gravity_force(q, s) + dev.platform_q
-        out = np.empty(_N)
-        out[_Q] = qd
-        out[_QD] = np.linalg.solve(d.mass_matrix(q, s), rhs)
-        out[_P1], out[_P2] = legs.p1_rate_pa_s, legs.p2_rate_pa_s
-        out[_PP] = x[_PD]
-        out[_PD] = (dev.port_q + q_mount) / self.mount.mass
-        out[_ACC] = (legs.supply_power_w, base_work, legs.compressibility_w, legs.valve_loss_w,
-                     legs.leakage_loss_w, legs.friction_loss_w, legs.cushion_loss_w, dev.loss_w, mount_loss)
-        if full:
-            return out, s, legs, dev, lengths, ld
-        return out
-
-    def _stored(self, x: Array, t: float) -> tuple[float, float]:
-        """(kinetic, potential) [J] at the state."""
-        q, qd = x[_Q], x[_QD]
-        kin, grav = self.dyn.energy(q, qd)
-        lengths = self.stewart.inverse(q)
-        fluid, cushion = self.legs.stored_energy_j(lengths, x[_P1], x[_P2])
-        s = self.dyn.state(q, qd)
-        dev = self.device.evaluate(q, qd, s, x[_PP], x[_PD], latch_rest=self.latch_rest)
-        base, _ = self.port_motion(t)
-        port_kin, mount = self.mount.stored_energy_j(x[_PP], x[_PD], np.asarray(base, dtype=float))
-        return kin + port_kin, grav + fluid + cushion + dev.stored_j + mount
+    def _field(self, name: str) -> Array:
+        return self._o[_OUT_SLICES[name]]
 
     # -- the interface ------------------------------------------------------------------------------
     def hold_command(self) -> Array:
@@ -243,58 +215,56 @@ class DockingWorld:
 
         Raises
         ------
+        ValueError
+            ``valve_v`` is not six finite numbers.
         FloatingPointError
             The state became non-finite (the caller reports it as a failed run).
         """
-        u = np.clip(np.asarray(valve_v, dtype=float), -self.u_max, self.u_max)
-        if u.shape != (6,) or not np.all(np.isfinite(u)):
+        u = np.asarray(valve_v, dtype=float)
+        if u.shape != (6,) or not math.isfinite(float(u @ u)):
             raise ValueError(f"valve_v must be six finite numbers, got {valve_v!r}")
-        n = self.settings.substeps
-        h = self.dt_s / n
-        x, y, yd, t = self.x, self.spool, self.spool_rate, self.t_s
-        for _ in range(n):
-            y_half, _ = self._spool_at(y, yd, u, 0.5)
-            y_end, yd_end = self._spool_at(y, yd, u, 1.0)
-            k1 = self._rhs(t, x, y)
-            k2 = self._rhs(t + 0.5 * h, x + 0.5 * h * k1, y_half)
-            k3 = self._rhs(t + 0.5 * h, x + 0.5 * h * k2, y_half)
-            k4 = self._rhs(t + h, x + h * k3, y_end)
-            x = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-            y, yd, t = y_end, yd_end, t + h
-        if not np.all(np.isfinite(x)):
-            raise FloatingPointError(f"the docking plant's state became non-finite at t = {t:.6g} s")
+        t1 = (self.k + 1) * self.dt_s
+        base1, rate1 = self._port(t1)
+        z = self._step.inp
+        z[0:45], z[45:51], z[51:57] = self.x, self.spool, self.spool_rate
+        z[63:69], z[69:75], z[75:81], z[81:87], z[87:94] = self._base[0], self._base[1], base1, rate1, self.latch
+        z[57:63] = np.clip(u, -self.u_max, self.u_max)
+        out = self._step()
+        if not math.isfinite(float(out.sum())):
+            raise FloatingPointError(f"the docking plant's state became non-finite at t = {t1:.6g} s")
+        new = out.copy()
+        self.x, self.spool, self.spool_rate = new[0:45], new[45:51], new[51:57]
         self.k += 1
-        self.t_s = self.k * self.dt_s
-        self.x, self.spool, self.spool_rate = x, y, yd
+        self.t_s = t1
+        self._base = (base1, rate1)
         self._truth = None
+        self._evaluate()
         self._update_latch()
 
     def _update_latch(self) -> None:
-        x = self.x
-        q, qd = x[_Q], x[_QD]
-        dev = self.device.evaluate(q, qd, self.dyn.state(q, qd), x[_PP], x[_PD], latch_rest=self.latch_rest)
-        if self.latch_rest is None:
-            if self.latch_armed and self.device.can_latch(dev):
-                self.latch_rest = dev.latch_offset.copy()      # its springs engage at rest: no jump
-        elif not self.latch_armed:
-            self.latch_rest = None
-        if not self.latch_armed and dev.face_gap_m > 2.0 * self.device.latch_tolerance:
+        depth, gap = float(self._field("pin_depth")[0]), float(self._field("face_gap")[0])
+        if self.latch[0] == 0.0 and self.latch_armed and self.device.can_latch(depth, gap):
+            self.latch[0] = 1.0
+            self.latch[1:] = self._field("latch_coords")          # its springs engage at rest: no jump
+            self._evaluate()
+        if not self.latch_armed and gap > 2.0 * self.device.latch_tolerance:
             self.latch_armed = True
 
     def release_latch(self) -> None:
         """Open the latch (undocking); it re-arms once the connector's face is back off the port's
         by twice the latch's tolerance. What its springs held is counted as dissipated."""
-        if self.latch_rest is not None:
-            before = self._stored(self.x, self.t_s)[1]
-            self.latch_rest = None
-            self.x[_ACC][_ACCOUNTS.index("contact")] += before - self._stored(self.x, self.t_s)[1]
-        self.latch_rest = None
+        if self.latch[0] != 0.0:
+            before = float(self._o[1])
+            self.latch[:] = 0.0
+            self._evaluate()
+            self.x[36 + wsx.ACCOUNTS.index("contact")] += before - float(self._o[1])
+            self._evaluate()
         self.latch_armed = False
         self._truth = None
 
     @property
     def latched(self) -> bool:
-        return self.latch_rest is not None
+        return bool(self.latch[0] != 0.0)
 
     def truth(self) -> WorldTruth:
         """The true state now (computed once per tick)."""
@@ -303,50 +273,18 @@ class DockingWorld:
         return self._truth
 
     def _make_truth(self) -> WorldTruth:
-        x, t = self.x, self.t_s
-        out, s, legs, dev, lengths, ld = self._rhs(t, x, self.spool, full=True)
-        kin, pot = self._stored(x, t)
-        acc = dict(zip(_ACCOUNTS, x[_ACC]))
-        by = {k: float(acc[k]) for k in ("valve", "leakage", "friction", "cushion", "contact", "mount")}
-        diss = float(sum(by.values()))
-        initial = self._initial[0] + self._initial[1]
-        resid = acc["hydraulic_in"] + acc["port_work"] - acc["compressibility"] - diss - (kin + pot - initial)
-        energy = EnergyAccount(hydraulic_in_j=float(acc["hydraulic_in"]), kinetic_j=kin, potential_j=pot,
-                               dissipated_j=diss, port_work_j=float(acc["port_work"]),
-                               compressibility_j=float(acc["compressibility"]), initial_j=initial,
-                               residual_j=float(resid), dissipated_by=by)
-        base, _ = self.port_motion(t)
-        p1, p2 = x[_P1].copy(), x[_P2].copy()
+        x, o = self.x.copy(), self._o.copy()
+        acc = x[36:45].tolist()
+        by = dict(zip(wsx.ACCOUNTS[3:], acc[3:]))
+        diss = sum(acc[3:])
+        kin, pot = float(o[0]), float(o[1])
+        resid = acc[0] + acc[1] - acc[2] - diss - (kin + pot - self._initial_j)
+        energy = EnergyAccount(acc[0], kin, pot, diss, acc[1], acc[2], self._initial_j, resid, by)
+        p = x[12:24].reshape(2, 6)
+        f = _OUT_SLICES
         return WorldTruth(
-            t_s=t, pose=x[_Q].copy(), twist=x[_QD].copy(), leg_lengths_m=lengths.copy(),
-            leg_velocities_m_s=ld.copy(), chamber_pressures_pa=np.stack([p1, p2], axis=1),
-            load_pressures_pa=p1 - p2, spool_v=self.spool.copy(), port_pose=x[_PP].copy(),
-            port_twist=x[_PD].copy(), contact_wrench=dev.wrench.copy(),
-            plate_wrench=self._plate_wrench(x, out[_QD], s, dev), pin_depth_m=dev.pin_depth_m,
-            latched=self.latched, energy=energy, port_base_pose=np.asarray(base, dtype=float).copy(),
-            face_gap_m=dev.face_gap_m, leg_forces_n=legs.force_n.copy())
-
-    def _plate_wrench(self, x: Array, qdd: Array, s, dev: DeviceForces) -> Array:
-        """What the force plate measures: the wrench it exerts on the part in front of it (docking
-        device and connector), in {B}, moment about the plate's origin -- by Newton-Euler on that
-        part, F = m_f (a_f - g) - F_contact, M = r x m_f (a_f - g) + I_f alpha + w x I_f w - M_contact.
-        Pushing the port it reads the push (+x), plus the part's inertial force and weight (at
-        rest, without contact: m_f |g| upwards); a tared plate subtracts its reading at rest."""
-        b = self.plant.body
-        q, qd = x[_Q], x[_QD]
-        r = s.rotation
-        c = q[:3]
-        w = s.omega
-        alpha = s.euler @ qdd[3:] + euler_rate_matrix_dot(q[4], q[5], qd[4], qd[5]) @ qd[3:]
-        rho_f = r @ np.asarray(b.front_cog_m, dtype=float)
-        plate = c + r @ np.asarray(b.force_plate_m, dtype=float)
-        a_f = qdd[:3] + np.cross(alpha, rho_f) + np.cross(w, np.cross(w, rho_f))
-        i_f = r @ inertia_matrix(b.front_inertia_kg_m2) @ r.T
-        g = np.asarray(b.gravity_m_s2, dtype=float)
-        inertial = b.front_mass_kg * (a_f - g)
-        face_c = c + r @ self.device.face
-        f_c, m_c = dev.wrench[:3], dev.wrench[3:]
-        m_c_plate = m_c + np.cross(face_c - plate, f_c)
-        force = inertial - f_c
-        moment = np.cross(c + rho_f - plate, inertial) + i_f @ alpha + np.cross(w, i_f @ w) - m_c_plate
-        return np.concatenate([force, moment])
+            t_s=self.t_s, pose=x[0:6], twist=x[6:12], leg_lengths_m=o[f["lengths"]], leg_velocities_m_s=o[f["rates"]],
+            chamber_pressures_pa=p.T, load_pressures_pa=p[0] - p[1], spool_v=self.spool.copy(), port_pose=x[24:30],
+            port_twist=x[30:36], contact_wrench=o[f["wrench"]], plate_wrench=o[f["plate"]],
+            pin_depth_m=float(o[f["pin_depth"]][0]), latched=self.latched, energy=energy,
+            port_base_pose=self._base[0].copy(), face_gap_m=float(o[f["face_gap"]][0]), leg_forces_n=o[f["forces"]])
