@@ -36,7 +36,7 @@ LAYERS = [
     ("runtime", ["umbilical_design.runtime"]),
     ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness",
                                            "umbilical_design.sim.world", "umbilical_design.sim.docking_device",
-                                           "umbilical_design.sim.port",
+                                           "umbilical_design.sim.port", "umbilical_design.sim.world_sx",
                                            "umbilical_design.sim.docking_job", "umbilical_design.sim.docking_result",
                                            "umbilical_design.sim.docking_scenarios", "umbilical_design.sim.sensors",
                                            "umbilical_design.sim.port_motion", "umbilical_design.sim.legacy_world"]),
