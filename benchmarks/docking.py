@@ -32,7 +32,7 @@ def _gains():
 
 
 def _plant_alone(world_cls, gains, ticks: int) -> float:
-    """Wall time [s] of ``ticks`` world steps with the valves at the hold command (no runtime,
+    """CPU time [s] of ``ticks`` world steps with the valves at the hold command (no runtime,
     no sensors)."""
     import numpy as np
 
@@ -44,11 +44,11 @@ def _plant_alone(world_cls, gains, ticks: int) -> float:
     home = Stewart.from_plant(gains.plant).home[:3]
     w = world_cls(gains.plant, gains, port=TargetSimulator(start_m=tuple(home + [0.133, -0.026, -0.093])))
     hold = np.asarray(getattr(w, "hold_command", lambda: np.zeros(6))(), dtype=float)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     for _ in range(ticks):
         w.step(hold)
         w.truth()
-    return time.perf_counter() - t0
+    return time.process_time() - t0
 
 
 def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", "legacy")) -> list[dict]:
@@ -71,26 +71,29 @@ def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", 
             duration = max(0.5, round(budget / (1.5 * per_tick * gains.rates.servo_hz), 1))
         ticks = int(round(duration * gains.rates.servo_hz))
         run = run_docking(gains, with_overrides(SCENARIOS["inserting"], duration_s=duration), world=name,
-                          controller=Controller(gains, unverified_for_tests=True))
+                          controller=Controller(gains, unverified_for_tests=True), end_on_safe_stop=False)
         alone = _plant_alone(cls, gains, ticks)
-        rows.append({"name": f"inserting on {name}", "gains": str(path.relative_to(ROOT)), "simulated_s": duration,
+        rows.append({"name": f"inserting on {name}", "gains": str(path.relative_to(ROOT)), "simulated_s": len(run.data) / gains.rates.servo_hz,
                      "of_s": full, "wall_s": run.wall_s, "realtime_factor": run.realtime_factor,
+                     "cpu_s": run.cpu_s, "cpu_realtime_factor": run.cpu_realtime_factor,
                      "tick_share": run.tick_share, "tick_us": run.tick_s / ticks * 1e6,
                      "plant_alone_s": alone, "plant_alone_realtime": duration / alone,
-                     "ratio_to_plant_alone": run.wall_s / alone, "target_realtime": TARGET_REALTIME,
+                     "ratio_to_plant_alone": run.cpu_s / alone, "target_realtime": TARGET_REALTIME,
                      "final_phase": run.final_phase})
     return rows
 
 
 def print_docking(rows: list[dict]) -> None:
-    print("simulate-docking 'inserting' (target >= 10x real time; baseline: the plant alone, same ticks)")
-    print(f"{'':24}{'simulated':>10}{'wall [s]':>10}{'x real time':>12}{'tick share':>11}{'tick [us]':>10}"
-          f"{'plant alone':>12}{'x plant':>9}")
+    print("simulate-docking 'inserting' (target >= 10x real time; baseline: the plant alone, same ticks, CPU time)")
+    print(f"{'':24}{'simulated':>10}{'wall [s]':>10}{'x real':>8}{'cpu [s]':>9}{'x real':>8}{'tick share':>11}"
+          f"{'tick [us]':>10}{'plant alone':>12}{'x plant':>9}")
     for r in rows:
         sim = f"{r['simulated_s']:g}/{r['of_s']:g} s"
-        flag = "" if r["realtime_factor"] >= r["target_realtime"] else "  UNDER"
-        print(f"{r['name']:24}{sim:>10}{r['wall_s']:10.2f}{r['realtime_factor']:12.2f}{r['tick_share'] * 100:10.1f}%"
-              f"{r['tick_us']:10.0f}{r['plant_alone_realtime']:11.2f}x{r['ratio_to_plant_alone']:9.2f}{flag}")
+        flag = "" if r["cpu_realtime_factor"] >= r["target_realtime"] else "  UNDER"
+        print(f"{r['name']:24}{sim:>10}{r['wall_s']:10.2f}{r['realtime_factor']:8.2f}{r['cpu_s']:9.2f}"
+              f"{r['cpu_realtime_factor']:8.2f}{r['tick_share'] * 100:10.1f}%{r['tick_us']:10.0f}"
+              f"{r['plant_alone_realtime']:11.2f}x{r['ratio_to_plant_alone']:9.2f}{flag}")
+    print("(x real: simulated over wall / CPU time; tick share: the runtime's Controller.tick in the run's wall time)")
 
 
 def main() -> int:

@@ -67,7 +67,7 @@ class _Supervisor:
 
 def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, sensors: SensorSettings | None = None,
                 seed: int = 0, world: str = "world", progress: Callable[[int], None] | None = None,
-                controller: Controller | None = None) -> DockingRun:
+                controller: Controller | None = None, end_on_safe_stop: bool = True) -> DockingRun:
     """Run ``scenario`` with the runtime on ``gains`` in closed loop.
 
     Parameters
@@ -88,6 +88,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
         Called with the number of ticks done since the last call (every 500 ticks).
     controller
         A controller already built from ``gains`` (default: built here, verified).
+    end_on_safe_stop
+        End the run ``SAFE_STOP_HOLD_S`` after a safe stop (False: run the whole duration).
 
     Returns
     -------
@@ -124,6 +126,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     valve = np.zeros(6)
     tick_s = 0.0
     perf = time.perf_counter
+    cpu0 = time.process_time()
     wall0 = perf()
     phase = Phase.PREPARATION
     hold_ticks = int(round(SAFE_STOP_HOLD_S * rates.servo_hz))
@@ -149,7 +152,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
         rec[k] = _row(truth, cmd, ctl, latched)
         if phase == Phase.SAFE_STOP:
             stopped_k = k if stopped_k < 0 else stopped_k
-            if k - stopped_k >= hold_ticks:
+            if end_on_safe_stop and k - stopped_k >= hold_ticks:
                 rec = rec[:k + 1]              # the operator's reset is not simulated: the run ends
                 break
         else:
@@ -158,8 +161,9 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
         if progress is not None and (k + 1) % 500 == 0:
             progress(500)
     wall = perf() - wall0
+    cpu = time.process_time() - cpu0
     return DockingRun(scenario=sc, columns=COLUMNS, data=rec, transitions=tuple(ctl.machine.log), home=home,
-                      limits=gains.limits, wall_s=wall, tick_s=tick_s, servo_hz=rates.servo_hz,
+                      limits=gains.limits, wall_s=wall, cpu_s=cpu, tick_s=tick_s, servo_hz=rates.servo_hz,
                       frames=(suite.frames_taken, suite.frames_dropped), seed=seed, world=world,
                       reference_step_max_m=gains.runtime.reference_speed_max_m_s / rates.servo_hz,
                       insertion_depth_m=_insertion_depth(plant))

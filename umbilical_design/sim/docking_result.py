@@ -65,6 +65,7 @@ class DockingRun:
     world: str
     reference_step_max_m: float
     insertion_depth_m: float | None = None
+    cpu_s: float = math.nan
 
     def col(self, name: str) -> np.ndarray:
         return self.data[:, self.columns.index(name)]
@@ -172,7 +173,13 @@ class DockingRun:
 
     @property
     def realtime_factor(self) -> float:
+        """Simulated time over wall-clock time [1]."""
         return (len(self.data) / self.servo_hz) / self.wall_s if self.wall_s > 0 else math.inf
+
+    @property
+    def cpu_realtime_factor(self) -> float:
+        """Simulated time over the process's CPU time [1] (what a shared machine's load leaves out)."""
+        return (len(self.data) / self.servo_hz) / self.cpu_s if self.cpu_s > 0 else math.nan
 
     @property
     def safe_stop(self):
@@ -266,7 +273,7 @@ class DockingRun:
             lines.append(f"the run ended {len(self.data) / self.servo_hz:g} s in: it holds in the safe stop "
                          "until the operator's reset, which the scenario does not send")
         lines.append(f"{len(self.data) / self.servo_hz:g} s simulated in {self.wall_s:.2f} s "
-                     f"({self.realtime_factor:.1f}x real time; the runtime's tick {self.tick_share * 100:.0f} % of it)")
+                     f"({self.realtime_factor:.1f}x real time, {self.cpu_realtime_factor:.1f}x on CPU time; the runtime's tick {self.tick_share * 100:.0f} % of it)")
         for c in self.criteria():
             lines.append(f"{'ok  ' if c.ok else 'FAIL'} {c.name}: {c.value} (limit {c.limit})")
         return "\n".join(lines)
