@@ -145,3 +145,23 @@ def test_the_force_plate_samples_at_its_rate_with_its_bias_and_one_spike(plant):
     np.testing.assert_allclose(values[values != 900.0][1:], 12.0)
     assert values[0] == 2.0                     # the tare sample: only the bias
     assert all(abs(seen[t][0] - t - 0.002) < 1e-9 for t in stamps[1:])
+
+
+def test_the_idealised_force_sensor_reads_the_contact_alone(plant):
+    """--force-sensor contact: the connector's push on the port (minus the wrench on the
+    connector), no inertial force; the plate: what the world's plate measures, tared."""
+    r = plant.rates
+    pose, port = next(_cases(plant, np.random.default_rng(9), 1))
+    for reads, expected in (("contact", 25.0), ("plate", 7.0)):
+        s = SensorSettings(force_noise_n=0.0, force_latency_s=0.0, force_reads=reads)
+        suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
+                            settings=s, seed=0)
+        truth = _truth(pose, port)
+        truth.contact_wrench = np.zeros(6)
+        truth.plate_wrench = np.array([100.0, 0, 0, 0, 0, 0])          # at rest: the tare
+        m = Measurement()
+        suite.measure(0, truth, m)
+        truth.contact_wrench = np.array([-25.0, 0, 0, 0, 0, 0])        # on the connector, from the port
+        truth.plate_wrench = np.array([107.0, 0, 0, 0, 0, 0])
+        suite.measure(suite.force_period, truth, m)
+        assert m.force_n[0] == pytest.approx(expected)

@@ -60,6 +60,9 @@ class Triplet(click.ParamType):
 @click.option("--force-noise-n", type=FiniteFloat(ge=0, le=1000), default=None,
               help="Force-plate noise, standard deviation per component [N] (default: the plant's "
                    "simulation.force_noise_n).")
+@click.option("--force-sensor", type=click.Choice(["plate", "contact"]), default="plate", show_default=True,
+              help="plate: the force plate's reading (contact plus the inertial force and weight of what is in "
+                   "front of it, tared); contact: an idealised sensor of the contact wrench alone (a diagnostic).")
 @click.option("--fault-at-s", "fault_t_s", type=FiniteFloat(ge=0, le=3600), default=None,
               help="Fault scenarios: when the fault starts [s] (default 4 s, in the approach).")
 @click.option("--world", "world", type=click.Choice(["world", "legacy"]), default="world", show_default=True,
@@ -70,7 +73,7 @@ class Triplet(click.ParamType):
 @quiet_option
 @guarded
 def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_amplitude_mm, sway_speed_mm_s,
-                     port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, fault_t_s, world, out_dir, as_json, quiet) -> None:
+                     port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world, out_dir, as_json, quiet) -> None:
     """The docking of paper section 5 in closed loop, with the runtime controller of the machine.
 
     The runtime (Controller.from_gain_file) ticks at its rates against the simulated rig: six
@@ -93,7 +96,8 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     from ..sim.sensors import SensorSettings
 
     sensors = SensorSettings.for_plant(loaded.plant, vision_noise_px=vision_noise_px, force_noise_n=force_noise_n,
-                                       laser_noise_m=None if laser_noise_mm is None else laser_noise_mm * 1e-3)
+                                       laser_noise_m=None if laser_noise_mm is None else laser_noise_mm * 1e-3,
+                                       force_reads=force_sensor)
     from ..runtime import Controller
 
     from ..errors import GainFileError

@@ -63,6 +63,10 @@ class SensorSettings:
         (start, end) [s]: no frame arrives in this window (the vision-lost fault); None: none.
     force_spike
         (time [s], Fx [N]): one force sample replaced by this Fx (the force-spike fault); None.
+    force_reads
+        'plate': what the force plate measures (contact plus the inertial force and weight of
+        what is in front of it, tared); 'contact': an idealised sensor reading the contact
+        wrench alone -- a diagnostic, to see what the runtime does past the plate's inertia.
     """
 
     lvdt_noise_m: float = 1.0e-5
@@ -78,6 +82,7 @@ class SensorSettings:
     vision_dropout: float = 0.02
     vision_outage_s: tuple[float, float] | None = None
     force_spike: tuple[float, float] | None = None
+    force_reads: str = "plate"
 
     @classmethod
     def for_plant(cls, plant, **overrides) -> "SensorSettings":
@@ -98,6 +103,8 @@ class SensorSettings:
                 raise ParameterError(name, getattr(self, name), "a finite number")
         if not (math.isnan(self.pressure_noise_pa) or self.pressure_noise_pa >= 0.0):
             raise ParameterError("pressure_noise_pa", self.pressure_noise_pa, "a number >= 0, or NaN (no sensors)")
+        if self.force_reads not in ("plate", "contact"):
+            raise ParameterError("force_reads", self.force_reads, "'plate' or 'contact'")
         if not 0.0 <= self.vision_dropout < 1.0:
             raise ParameterError("vision_dropout", self.vision_dropout, "a probability in [0, 1)")
 
@@ -194,7 +201,8 @@ class SensorSuite:
         else:
             m.load_pressures_pa[:] = math.nan
         if k % self.force_period == 0:
-            w = np.array(truth.plate_wrench, dtype=float)
+            w = (np.array(truth.plate_wrench, dtype=float) if s.force_reads == "plate"
+                 else -np.asarray(truth.contact_wrench, dtype=float))
             if self.tare is None:
                 self.tare = w.copy()             # tared at rest before the run: the weight in front
             w -= self.tare
