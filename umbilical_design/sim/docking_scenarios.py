@@ -85,10 +85,11 @@ SCENARIOS: dict[str, DockingScenario] = {s.name: s for s in (
                                 "y = 0, z = 120 mm, 200 mm ahead (assumption: the paper's x = 0 is the "
                                 "simulator's own origin); track only, undock at 25 s, return home"),
     DockingScenario(name="inserting", description=_INSERT),
-    DockingScenario(name="following", duration_s=40.0, port_start_m=(0.03, 0.0, 0.0),
+    DockingScenario(name="following", duration_s=40.0, port_start_m=(0.125, 0.0, 0.0),
                     sway_amplitude_m=(0.01, 0.05, 0.05), sway_speed_m_s=(0.01, 0.03, 0.025), sway_hold_s=8.0,
                     follow_s=25.0,
-                    description="latched following: the port 30 mm ahead on the axis until 8 s, then swaying "
+                    description="latched following: the port 125 mm ahead on the axis (the 97 mm pins' tips 28 mm "
+                                "short of it) until 8 s, then swaying "
                                 "+-10 mm at 10 mm/s in x and +-50 mm at 30 and 25 mm/s in y and z; undock "
                                 "after 25 s latched, return home"),
     DockingScenario(name="vision-lost", description="inserting, with no camera frame from 4 s to 5 s (during the "
