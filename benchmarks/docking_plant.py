@@ -18,7 +18,9 @@ HERE = Path(__file__).resolve().parent
 
 
 def docking_plant_benchmarks(ticks: int) -> list[dict]:
-    """Rows: name, median_us, p99_us, realtime_factor (2 ms / median), ratio_to_baseline, ticks."""
+    """Rows: name, median_us, p99_us, max_us, fraction_of_2ms, realtime_factor (2 ms / median),
+    ratio_to_baseline (a numpy 6 x 6 solve), ticks; the plant per tick has a 200 us target (the
+    70 s inserting run at >= 10x real time with the runtime's tick on top)."""
     import numpy as np
 
     from umbilical_design.gainfile import load_gainfile
@@ -62,9 +64,11 @@ def docking_plant_benchmarks(ticks: int) -> list[dict]:
     def row(name, c):
         med = float(np.median(c))
         return {"name": name, "median_us": med * 1e6, "p99_us": float(np.percentile(c, 99) * 1e6),
+                "max_us": float(np.max(c) * 1e6), "fraction_of_2ms": med / world.dt_s,
                 "realtime_factor": world.dt_s / med, "ratio_to_baseline": med * 1e6 / base_us,
                 "baseline_us": base_us, "ticks": ticks, "compiled": world.functions.compiled,
-                "build_s": build_s, "substeps": world.settings.substeps}
+                "build_s": build_s, "substeps": world.settings.substeps,
+                "target_median_us": 200.0 if name.startswith("step() + truth()") else None, "target_p99_us": None}
 
     return [row("compiled tick alone (4 RK4 steps)", cost["call"]), row("DockingWorld.step()", cost["step"]),
             row("DockingWorld.truth()", cost["truth"]), row("step() + truth(): the plant per tick", both)]
