@@ -441,12 +441,15 @@ def main() -> int:
     ap.add_argument("--against", type=Path, default=None, metavar="DIR",
                     help="with --runtime-only: also measure the checkout in DIR and print the ratios")
     ap.add_argument("--rounds", type=int, default=3, help="with --against: alternating rounds per side")
-    ap.add_argument("--docking-plant-only", action="store_true", help="only the docking plant's cost per tick "
-                    "(benchmarks/docking_plant.py)")
     ap.add_argument("--baseline-ref", default=BASELINE_REF,
                     help=f"git commit the main-job timings are compared with (default {BASELINE_REF})")
     ap.add_argument("--only-main-job", action="store_true", help="run only the design / impedance-check comparison")
+    ap.add_argument("--docking-only", action="store_true", help="only the docking plant's cost per tick")
     args = ap.parse_args()
+    from docking_plant import docking_plant_benchmarks, print_rows as print_docking
+    if args.docking_only:
+        print_docking(docking_plant_benchmarks(2000 if args.quick else 10000))
+        return 0
     if args.runtime_only:
         ticks = 20_000 if args.quick else 100_000
         if args.against is None:
@@ -465,10 +468,6 @@ def main() -> int:
             print(f"{r['name']:48}{r['median_us']:12.1f}{r['other_median_us']:8.1f}{r['ratio_median_us']:7.2f}"
                   f"{r['p99_us']:10.1f}{r['other_p99_us']:8.1f}{r['ratio_p99_us']:7.2f}")
         return 0
-    from docking_plant import docking_plant_benchmarks, print_rows as print_docking_plant
-    if args.docking_plant_only:
-        print_docking_plant(docking_plant_benchmarks(2000 if args.quick else 10000))
-        return 0
     repeats = 5 if args.quick else 15
     import tempfile
 
@@ -482,12 +481,11 @@ def main() -> int:
     imp = impedance_benchmarks(3 if args.quick else 7)
     ada = adaptive_benchmarks(3 if args.quick else 9)
     run = runtime_benchmarks(20_000 if args.quick else 100_000)
-    run.extend(dict(r, name="docking plant (x baseline: 6x6 solve): " + r["name"][:22])  # benchmarks/docking_plant.py
-               for r in docking_plant_benchmarks(2000 if args.quick else 10000))
     cpl = coupled_benchmarks(3 if args.quick else 7)
+    dock = docking_plant_benchmarks(2000 if args.quick else 10000)
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
-                          "main_job": main_job, "coupled": cpl}, indent=2))
+                          "main_job": main_job, "coupled": cpl, "docking_plant": dock}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -526,6 +524,8 @@ def main() -> int:
     for r in cpl:
         per = f"{r['per_pose_ms']:.3f}" if r["per_pose_ms"] else "-"
         print(f"{r['name']:52}{r['wall_s'] * 1e3:10.1f}{per:>15}{r['ratio_to_baseline']:12.2f}")
+    print()
+    print_docking(dock)
     return 0
 
 

@@ -34,9 +34,9 @@ LAYERS = [
                 "umbilical_design.dynamics.study"]),
     ("gain file, verification", ["umbilical_design.gainfile", "umbilical_design.verify"]),
     ("runtime", ["umbilical_design.runtime"]),
-    ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness", "umbilical_design.sim.world_sx",
+    ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness",
                                            "umbilical_design.sim.world", "umbilical_design.sim.docking_device",
-                                           "umbilical_design.sim.port"]),
+                                           "umbilical_design.sim.port", "umbilical_design.sim.world_sx"]),
     ("reports, design pipeline, cli", ["umbilical_design.reports", "umbilical_design.design", "umbilical_design.cli",
                                        "umbilical_design._cli_support"]),
 ]
