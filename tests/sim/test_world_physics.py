@@ -119,7 +119,7 @@ def test_energy_balance_of_the_whole_plant_over_driven_docking(plant, gains):
     """3 s of the platform driven into a swaying port with a lateral offset (the pins ride the
     chamfers into the bores): the supply's energy plus the port mount's work equals the change of
     kinetic and potential energy plus everything dissipated (valves, leakage, friction, contact,
-    mount) and the compressibility term, to 1e-5 of the energy that went through."""
+    mount) and the compressibility term, to 1e-6 of the energy that went through (measured 6e-8)."""
     port = SinusoidalPort(tuple(_port_ahead(plant, gap_m=0.01, dy=0.004, dz=-0.002)),
                           (0.0, 0.002, 0.002, 0.0, 0.0, 0.0), (0.0, 0.5, 0.4, 0.0, 0.0, 0.0))
     world = DockingWorld(plant, gains, port=port)
@@ -131,19 +131,19 @@ def test_energy_balance_of_the_whole_plant_over_driven_docking(plant, gains):
         assert e.dissipated_by[cause] > 0.0, cause
     assert abs(e.port_work_j) > 1e-3
     assert abs(e.compressibility_j) < 0.01 * through              # the p / (2 beta) term is small
-    assert abs(e.residual_j) < 1e-5 * through
+    assert abs(e.residual_j) < 1e-6 * through
     assert world.truth().pin_depth_m > 0.02                       # the pins are in
 
 
 def test_energy_balance_through_the_end_cushions(plant, gains):
     """Driven down at 0.1 m/s into the retracted end: the cushions store and dissipate energy, and
-    the balance still holds to 1e-5."""
+    the balance still holds to 1e-6 (measured 5e-9)."""
     world = DockingWorld(plant, gains, port=StaticPort((5.0, 0, 0, 0, 0, 0)))
     drive(world, 2.5, speed_m_s=-0.1, travel_m=0.30)
     e = world.truth().energy
     assert e.dissipated_by["cushion"] > 1.0
     assert min(world.truth().leg_lengths_m) < world.stewart.length_min_m
-    assert abs(e.residual_j) < 1e-5 * e.hydraulic_in_j
+    assert abs(e.residual_j) < 1e-6 * e.hydraulic_in_j
 
 
 # -- the integrator ----------------------------------------------------------------------------------------

@@ -13,10 +13,12 @@ laws (``dynamics.rigid_body_sx`` eq. 14, ``dynamics.chamber_legs`` eqs. 15-18, `
   lengths, rates and forces, the contact and force-plate wrenches, the stored energies, the pins'
   depth and the latch's coordinates).
 
-The plant's numbers are constants of the code, so the C compiler folds them; the C source's
-SHA-256 names the shared library in the cache directory (``$UMBILICAL_DESIGN_CACHE``, default
-``~/.cache/umbilical-design``), built by the system's C compiler (``$CC``, default ``cc``) on first
-use and written by temporary file and rename. Without a compiler, or with
+The plant's numbers are constants of the code, so the C compiler folds them; a SHA-256 of what
+the code depends on (the plant's values, the tick, the sub-stepping, the laws' source files,
+CasADi's version, the compiler) names the shared library in the cache directory
+(``$UMBILICAL_DESIGN_CACHE``, default ``~/.cache/umbilical-design``), built by the system's C
+compiler (``$CC``, default ``cc``, ``-O1``) on first use (a few seconds) and written by temporary
+file and rename; later worlds of the same plant load it in milliseconds. Without a compiler, or with
 ``UMBILICAL_DESIGN_NO_COMPILE=1``, CasADi's virtual machine evaluates the same functions (about ten
 times slower).
 
@@ -179,45 +181,77 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "umbilical-design"
 
 
-def _compile(funcs) -> tuple[list, str] | None:
-    """Generate C for ``funcs``, compile it (or reuse the cached library) and load it; None when
-    no compiler works."""
+_SOURCES = ("sim/world_sx.py", "sim/docking_device.py", "sim/port.py", "sim/casadi_ops.py", "impedance/contact.py",
+            "dynamics/chamber_legs.py", "dynamics/rigid_body_sx.py", "dynamics/rigid_body.py", "hydraulic/valve.py",
+            "hydraulic/servo.py", "kinematics/stewart.py", "_ops.py")
+
+
+def _cache_key(plant: Plant, dt_s: float, substeps: int, cc: str) -> str:
+    """What the compiled plant depends on: the plant's values, the tick and its sub-stepping, the
+    laws' source, CasADi's version and the compiler."""
+    import json
+
     import casadi as ca
 
+    h = hashlib.sha256()
+    h.update(json.dumps(plant.to_dict(), sort_keys=True).encode())
+    h.update(f"{dt_s!r} {substeps} {ca.__version__} {cc}".encode())
+    root = Path(__file__).resolve().parents[1]
+    for rel in _SOURCES:
+        h.update((root / rel).read_bytes())
+    return h.hexdigest()[:32]
+
+
+def _compiler() -> str | None:
     if os.environ.get("UMBILICAL_DESIGN_NO_COMPILE") == "1":
         return None
     cc = os.environ.get("CC", "cc")
-    if shutil.which(cc) is None:
-        return None
+    return cc if shutil.which(cc) is not None else None
+
+
+def _load(target: Path) -> tuple[Any, Any]:
+    import casadi as ca
+
+    return ca.external("ud_world_step", str(target)), ca.external("ud_world_outputs", str(target))
+
+
+def _compile(funcs, target: Path, cc: str) -> bool:
+    """Generate C for ``funcs`` and compile it into ``target`` (temporary file, then rename);
+    False when the compiler fails."""
+    import casadi as ca
+
     with tempfile.TemporaryDirectory() as tmp:
         gen = ca.CodeGenerator("ud_world.c", {"with_header": False})
         for f in funcs:
             gen.add(f)
         gen.generate(tmp + os.sep)
-        source = Path(tmp, "ud_world.c").read_bytes()
-        digest = hashlib.sha256(source).hexdigest()[:24]
-        target = cache_dir() / f"ud_world_{digest}.so"
-        if not target.exists():
-            target.parent.mkdir(parents=True, exist_ok=True)
-            fd, part = tempfile.mkstemp(dir=target.parent, prefix=".ud_world_", suffix=".so")
-            os.close(fd)
-            try:
-                done = subprocess.run([cc, "-O1", "-fPIC", "-shared", str(Path(tmp, "ud_world.c")), "-o", part, "-lm"],
-                                      capture_output=True)
-                if done.returncode != 0:
-                    return None
-                os.replace(part, target)
-            finally:
-                if os.path.exists(part):
-                    os.unlink(part)
-    return [ca.external(f.name(), str(target)) for f in funcs], str(target)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, part = tempfile.mkstemp(dir=target.parent, prefix=".ud_world_", suffix=".so")
+        os.close(fd)
+        try:
+            done = subprocess.run([cc, "-O1", "-fPIC", "-shared", str(Path(tmp, "ud_world.c")), "-o", part, "-lm"],
+                                  capture_output=True)
+            if done.returncode != 0:
+                return False
+            os.replace(part, target)
+        finally:
+            if os.path.exists(part):
+                os.unlink(part)
+    return True
 
 
 def build_functions(plant: Plant, *, dt_s: float, substeps: int, dyn: PlatformDynamics, legs: ChamberLegs,
                     device: DockingDevice, mount: PortMount) -> PlantFunctions:
-    """The plant's ``step`` and ``outputs`` functions (see the module notes)."""
+    """The plant's ``step`` and ``outputs`` functions (see the module notes): the cached library
+    when there is one for this plant, tick and source, else built (and compiled when a compiler
+    works)."""
     import casadi as ca
 
+    cc = _compiler()
+    target = cache_dir() / f"ud_world_{_cache_key(plant, dt_s, substeps, cc)}.so" if cc else None
+    if target is not None and target.exists():
+        step_c, outputs_c = _load(target)
+        return PlantFunctions(step=step_c, outputs=outputs_c, compiled=True, library=str(target))
     inputs, xdot, out = _symbolic_plant(plant, dyn, legs, device, mount)
     rhs = ca.Function("ud_world_rhs", list(inputs), [xdot])
     step = _step_function(rhs, _valve_zoh(plant, dt_s / substeps), dt_s, substeps)
@@ -225,11 +259,10 @@ def build_functions(plant: Plant, *, dt_s: float, substeps: int, dyn: PlatformDy
     x, spool, base, base_rate, latch = inputs
     outputs = ca.Function("ud_world_outputs", [z],
                           [ca.substitute(out, ca.vertcat(x, spool, base, base_rate, latch), z)])
-    made = _compile([step, outputs])
-    if made is None:
+    if target is None or not _compile([step, outputs], target, cc):
         return PlantFunctions(step=step, outputs=outputs, compiled=False, library=None)
-    (step_c, outputs_c), lib = made
-    return PlantFunctions(step=step_c, outputs=outputs_c, compiled=True, library=lib)
+    step_c, outputs_c = _load(target)
+    return PlantFunctions(step=step_c, outputs=outputs_c, compiled=True, library=str(target))
 
 
 class Caller:
