@@ -217,7 +217,7 @@ def _load(target: Path) -> tuple[Any, Any]:
 
 def _compile(funcs, target: Path, cc: str) -> bool:
     """Generate C for ``funcs`` and compile it into ``target`` (temporary file, then rename);
-    False when the compiler fails."""
+    False when the compiler fails or the cache directory is not writable."""
     import casadi as ca
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -225,8 +225,11 @@ def _compile(funcs, target: Path, cc: str) -> bool:
         for f in funcs:
             gen.add(f)
         gen.generate(tmp + os.sep)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, part = tempfile.mkstemp(dir=target.parent, prefix=".ud_world_", suffix=".so")
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            fd, part = tempfile.mkstemp(dir=target.parent, prefix=".ud_world_", suffix=".so")
+        except OSError:                        # no writable cache: the virtual machine instead
+            return False
         os.close(fd)
         try:
             done = subprocess.run([cc, "-O1", "-fPIC", "-shared", str(Path(tmp, "ud_world.c")), "-o", part, "-lm"],
