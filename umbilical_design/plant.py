@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from ._schema import check_bounds, load_section, param
-from .dynamics.docking_params import Docking
 from .dynamics.params import Body, Workspace
+from .dynamics.docking_params import Docking  # noqa: I001 (the docking plant's section, sim.world)
 from .errors import WHOLE_FILE, ParameterError
 from .parameters import AdaptiveParams
 from .vision.params import Vision
