@@ -317,10 +317,10 @@ _SECTIONS: dict[str, type] = {
     "rates": Rates,
     "runtime": RuntimeSettings,
     "stewart": StewartGeometry,
+    "docking": Docking,
     "body": Body,
     "workspace": Workspace,
     "vision": Vision,
-    "docking": Docking,
 }
 
 
@@ -344,10 +344,10 @@ class Plant:
     rates: Rates
     runtime: RuntimeSettings
     stewart: StewartGeometry
+    docking: Docking
     body: Body
     workspace: Workspace
     vision: Vision
-    docking: Docking
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):
