@@ -26,6 +26,8 @@ NOT_REVERIFIED = {
     "plant.valve.spool_stroke_m": "cancels out of k_sh (k_sv k_q = rated flow sqrt(p_s/dp) / u_max)",
     "plant.valve.flow_pressure_coefficient_m3_per_s_pa": "not in the compensated model's zeta_h",
     "plant.supply.return_pressure_pa": "not in the linear model",
+    "plant.docking": "the docking plant's physics (simulate-docking's sim.world): no gain depends on it; the plant "
+                     "file's bounds hold it (pins a mouth apart, the chamfer shallower than the pin)",
     "plant.fluid.density_kg_per_m3": "cancels out of k_sh (the rated flow fixes the orifice)",
     "plant.stewart": "no gain depends on the geometry; check-gains only proves it has a well-conditioned home pose",
     "impedance.suggested": "how b_d was chosen", "impedance.suggest_margin": "how b_d was chosen",
