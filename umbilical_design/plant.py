@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from ._schema import check_bounds, load_section, param
-from .dynamics.docking_params import Docking
 from .dynamics.params import Body, Workspace
+from .dynamics.docking_params import Docking  # noqa: I001 (the docking plant's section, sim.world)
 from .errors import WHOLE_FILE, ParameterError
 from .parameters import AdaptiveParams
 from .vision.params import Vision
@@ -317,10 +317,10 @@ _SECTIONS: dict[str, type] = {
     "rates": Rates,
     "runtime": RuntimeSettings,
     "stewart": StewartGeometry,
+    "docking": Docking,
     "body": Body,
     "workspace": Workspace,
     "vision": Vision,
-    "docking": Docking,
 }
 
 
@@ -344,10 +344,10 @@ class Plant:
     rates: Rates
     runtime: RuntimeSettings
     stewart: StewartGeometry
+    docking: Docking
     body: Body
     workspace: Workspace
     vision: Vision
-    docking: Docking
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):
