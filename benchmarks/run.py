@@ -436,7 +436,15 @@ def main() -> int:
     ap.add_argument("--baseline-ref", default=BASELINE_REF,
                     help=f"git commit the main-job timings are compared with (default {BASELINE_REF})")
     ap.add_argument("--only-main-job", action="store_true", help="run only the design / impedance-check comparison")
+    ap.add_argument("--docking-only", action="store_true",
+                    help="only the docking plant's cost per tick and simulate-docking's speed (docking*.py)")
     args = ap.parse_args()
+    from docking import docking_benchmarks, print_docking
+    from docking_plant import docking_plant_benchmarks, print_rows as print_docking_plant
+    if args.docking_only:
+        print_docking_plant(docking_plant_benchmarks(2000 if args.quick else 10000))
+        print_docking(docking_benchmarks(args.quick))
+        return 0
     if args.runtime_only:
         ticks = 20_000 if args.quick else 100_000
         if args.against is None:
@@ -473,9 +481,12 @@ def main() -> int:
         cpl = check_gains_benchmarks(_cli(), repeats, Path(tmp), time_command)
     from robustness import print_rows as print_robustness, robustness_benchmarks
     rob = robustness_benchmarks(args.quick)
+    dock_plant = docking_plant_benchmarks(2000 if args.quick else 10000)
+    dock = docking_benchmarks(args.quick)
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
-                          "main_job": main_job, "check_gains": cpl, "robustness": rob}, indent=2))
+                          "main_job": main_job, "check_gains": cpl, "robustness": rob,
+                          "docking_plant": dock_plant, "docking": dock}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -513,6 +524,10 @@ def main() -> int:
     print_check_gains(cpl)
     print()
     print_robustness(rob)
+    print()
+    print_docking_plant(dock_plant)
+    print()
+    print_docking(dock)
     return 0
 
 

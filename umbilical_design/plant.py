@@ -23,6 +23,7 @@ from typing import Any
 
 from ._schema import check_bounds, load_section, param
 from .dynamics.params import Body, Workspace
+from .dynamics.docking_params import Docking  # noqa: I001 (the docking plant's section, sim.world)
 from .errors import WHOLE_FILE, ParameterError
 from .impedance.following_params import DEFAULT_FOLLOWING, Following
 from .parameters import AdaptiveParams
@@ -48,6 +49,7 @@ _SECTIONS: dict[str, type] = {
     "rates": Rates,
     "runtime": RuntimeSettings,
     "stewart": StewartGeometry,
+    "docking": Docking,
     "body": Body,
     "workspace": Workspace,
     "vision": Vision,
@@ -77,6 +79,7 @@ class Plant:
     rates: Rates
     runtime: RuntimeSettings
     stewart: StewartGeometry
+    docking: Docking
     body: Body
     workspace: Workspace
     vision: Vision

@@ -18,6 +18,7 @@ from .impedance_check import impedance_check
 from .place_poles import place_poles
 from .robustness import robustness
 from .simulate_adaptive import simulate_adaptive
+from .simulate_docking import simulate_docking
 from .workspace import workspace
 
 
@@ -36,5 +37,6 @@ def main() -> None:
 for _command in (place_poles, flow_compensation, impedance_check, simulate_adaptive, design, check_gains, workspace):
     main.add_command(_command)
 main.add_command(robustness)
+main.add_command(simulate_docking)
 
 __all__ = ["main"]
