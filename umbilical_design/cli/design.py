@@ -102,8 +102,10 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
                    f"k_vf = {pp.k_vf:.6g} V/(m/s), k_af = {pp.k_af:.6g} V/(m/s^2); bandwidth "
                    f"{pp.bandwidth_rad_s / 6.283185307179586:.2f} Hz, overshoot {pp.overshoot_pct:.2f} %")
         ax = result.impedance.axes
-        click.echo(f"impedance  b_d = {ax[0].spec.b_d:.5g} N s/m (x, y, z), {ax[3].spec.b_d:.5g} N m s/rad "
-                   f"(roll, pitch, yaw): every verdict holds over the environment range")
+        click.echo("impedance  b_d = " + ", ".join(f"{a.spec.b_d:.5g}" for a in ax[:3]) + " N s/m (x, y, z), "
+                   + ", ".join(f"{a.spec.b_d:.5g}" for a in ax[3:]) + " N m s/rad (roll, pitch, yaw); k_d = "
+                   + ", ".join(f"{a.spec.k_d:.5g}" for a in ax[:3]) + " N/m: every contact and following "
+                   "verdict holds")
         m = result.adaptive.metrics
         click.echo(f"adaptive   paper scenario at {1 / result.adaptive.model.dt_s:g} Hz: force {m.final_force_n:.4f} N "
                    f"(f_r {result.adaptive.scenario.f_r_n:g} N), settled at {m.settling_time_s:.3f} s")

@@ -216,8 +216,14 @@ class CoupledModel:
         law[:, 12:18] = -ka * (j @ qp)
         d = None
         if self.decoupling is not None:
-            d = self.decoupling.matrix_at(q0, m, j, legs.stiffness_n_per_m
-                                          if self.decoupling.cylinder_model == self.legs.cylinder_model else None)
+            if self.decoupling.plant == self.plant:
+                # the law's own plant: reuse this model's M, J (and K_h where the models agree)
+                d = self.decoupling.matrix_at(q0, m, j, legs.stiffness_n_per_m
+                                              if self.decoupling.cylinder_model == self.legs.cylinder_model else None)
+            else:
+                # a law built on another (nominal) plant than this model's truth (robustness): D
+                # is what the runtime computes from its own plant, not from the truth's M, J, K_h
+                d = self.decoupling.matrix(q0)
             law = self.decouple(q0, law, j, d)
         return a, bp, law, m, j, legs, d
 

@@ -70,14 +70,14 @@ def truth_servo(ctx, truth):
 
 def truth_axes(ctx, truth):
     """The stored impedance per axis over the truth's environment range."""
-    from ..impedance.check import AxisImpedance
+    from ..impedance.check import AxisSpec
     from ..plant import AXES
 
     imp, k = ctx.gains.impedance, truth["port_stiffness_factor"]
     stated = ctx.gains.plant.impedance
     nominal = ctx.gains.plant.environment.stiffness_nominal
-    return tuple(AxisImpedance(axis=a, m_d=imp.mass[n], b_d=imp.damping[n], k_d=imp.stiffness[n],
-                               k_e_min=imp.stiffness_min[n] * k, k_e_max=imp.stiffness_max[n] * k,
+    return tuple(AxisSpec(axis=a, m_d=imp.mass[n], b_d=imp.damping[n], k_d=imp.stiffness[n],
+                          k_e_min=imp.stiffness_min[n] * k, k_e_max=imp.stiffness_max[n] * k,
                                k_e_nominal=min(max(nominal[n] * k, imp.stiffness_min[n] * k), imp.stiffness_max[n] * k),
                                b_e=imp.environment_damping[n], m_e=imp.environment_mass[n], f_r=imp.desired_force[n],
                                dx_e=stated.position_estimate_error[n],
