@@ -14,7 +14,7 @@ the files itself (atomically) once its own checks have passed, so a failing comm
 no figure behind, and :meth:`FigureRenderer.close` stops workers whose figures were not
 collected.
 
-Where processes cannot be forked, or with ``workers=0``, the jobs are drawn in the calling
+Where processes cannot be forked (not Linux, or the calling process runs other threads), or with ``workers=0``, the jobs are drawn in the calling
 process by :meth:`~FigureRenderer.collect`. A job whose worker raised or died is drawn there
 again, so its error (if any) surfaces exactly as it would without workers; so is a job
 whose worker fell silent for :data:`STALL_S`. A worker whose parent has gone exits within a
@@ -88,8 +88,13 @@ def single_threaded_blas() -> None:
 def _fork_context() -> Any:
     import multiprocessing as mp
 
+    import threading
+
     if not sys.platform.startswith("linux") or "fork" not in mp.get_all_start_methods():
         return None              # fork is Linux's to rely on (macOS: unsafe with some system libraries)
+    if threading.active_count() > 1:
+        return None              # a process with other threads (a host program, a Dask client) is not
+        #                          safe to fork: a lock held by another thread stays held in the child
     return mp.get_context("fork")
 
 
@@ -200,6 +205,9 @@ class FigureRenderer:
         if proc.is_alive():
             proc.terminate()                 # the first worker stops its siblings (_first_worker)
             proc.join(timeout=2.0)
+        if proc.is_alive():                  # deaf to SIGTERM: never leave it for the exit to wait on
+            proc.kill()                      # (its siblings see their parent gone and stop)
+            proc.join(timeout=1.0)
         for q in (self._jobs_q, self._out_q):
             q.cancel_join_thread()           # never wait at exit to hand jobs to a stopped worker
             q.close()
