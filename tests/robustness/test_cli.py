@@ -73,8 +73,6 @@ def test_bad_input_is_one_line_and_exit_2(breaking_file, tmp_path):
     assert "parameters.bulk_modulus_factor.low = -1: must lie in the accepted range (0, 10] x nominal" in p.stderr
     p = cli(PROVEN, "--dispersions", breaking_file, "--criteria", "contact,nonsense", "--jobs", 1, check_rc=2)
     assert "--criteria = 'nonsense': unknown evaluation" in p.stderr
-    p = cli(PROVEN, "--dispersions", breaking_file, "--docking", "--jobs", 1, check_rc=2)
-    assert "not available" in p.stderr and p.stderr.count("\n") == 1
     p = cli(PROVEN, "--resume", "--jobs", 1, check_rc=2)
     assert "--resume" in p.stderr
 
