@@ -71,7 +71,8 @@ def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", 
             duration = max(0.5, round(budget / (1.5 * per_tick * gains.rates.servo_hz), 1))
         ticks = int(round(duration * gains.rates.servo_hz))
         run = run_docking(gains, with_overrides(SCENARIOS["inserting"], duration_s=duration), world=name,
-                          controller=Controller(gains, unverified_for_tests=True), end_on_safe_stop=False)
+                          controller=Controller(gains, unverified_for_tests=True, force_sensor="contact" if name == "legacy" else "plate"),
+                          end_on_safe_stop=False)
         alone = _plant_alone(cls, gains, ticks)
         rows.append({"name": f"inserting on {name}", "gains": str(path.relative_to(ROOT)), "simulated_s": len(run.data) / gains.rates.servo_hz,
                      "of_s": full, "wall_s": run.wall_s, "realtime_factor": run.realtime_factor,

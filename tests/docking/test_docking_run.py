@@ -21,7 +21,7 @@ FIELDS = {"scenario", "phases", "converged_t_s", "tracking_error_rms_m", "tracki
 
 
 def _run(gains, scenario: DockingScenario, seed=0, **kw):
-    return run_docking(gains, scenario, seed=seed, world=WORLD, controller=Controller(gains, unverified_for_tests=True),
+    return run_docking(gains, scenario, seed=seed, world=WORLD, controller=Controller(gains, unverified_for_tests=True, force_sensor="contact"),
                        **kw)
 
 
@@ -98,7 +98,7 @@ def test_the_docking_world_runs_under_the_runtime(gains):
 
     quiet = SensorSettings.for_plant(gains.plant, force_noise_n=0.0)
     run = run_docking(gains, with_overrides(SCENARIOS["inserting"], duration_s=0.06), world="world", sensors=quiet,
-                      controller=Controller(gains, unverified_for_tests=True))
+                      controller=Controller(gains, unverified_for_tests=True, force_sensor="contact"))
     assert len(run.data) == 30 and np.all(np.isfinite(run.data[:, :11]))
     assert run.transitions[0].target == Phase.APPROACH
     assert set(run.to_json()) == FIELDS

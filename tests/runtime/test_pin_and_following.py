@@ -26,7 +26,7 @@ def gains():
 
 def _run(gains, *, seconds, motion=None, requests=(), latched=lambda t: False, offset=(0.13, 0.0, 0.0),
          rigid=False, watch=None):
-    c = Controller(gains)
+    c = Controller(gains, force_sensor="contact")
     if rigid:                      # the behaviour before issue 14: the pin ignored
         c._pin_engaged = lambda: False
     home = c.stewart.home

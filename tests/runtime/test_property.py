@@ -38,7 +38,7 @@ NAMES = list(KINDS)
 def snapshots():
     """(controller, measurement state) copies in each phase of a closed-loop docking."""
     gains = load_gainfile(REPO / "examples" / "gains.toml")
-    c = Controller(gains)
+    c = Controller(gains, force_sensor="contact")
     plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.004, -0.003]), force_noise_n=0.05)
     m = Measurement()
     snaps = []

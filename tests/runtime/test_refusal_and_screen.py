@@ -52,7 +52,7 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
     """k_v negated (loop spectral radius 1.056): with the opt-out the runtime runs it; it
     limit-cycles in and out of saturation (reported: 91 % of ticks saturated, legs at 4x v_max,
     no fault), and the watchdog's saturated fraction stops it."""
-    bad = Controller.from_gain_file(_negated_kv(tmp_path), unverified_for_tests=True)
+    bad = Controller.from_gain_file(_negated_kv(tmp_path), unverified_for_tests=True, force_sensor="contact")
     plant = CoupledDockingPlant(gains=bad.gains, port_m=bad.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     m = Measurement()
     stop_tick = None
@@ -70,7 +70,7 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
 
 
 def _approach(gains, seconds=0.6, port=(0.08, 0.0, 0.0)):
-    c = Controller(gains)
+    c = Controller(gains, force_sensor="contact")
     plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
     m = Measurement()
     for k in range(int(seconds * 500)):
@@ -111,7 +111,7 @@ def test_a_sensor_stamp_from_the_future_is_a_fault(gains, which):
 
 
 def _following(gains):
-    c = Controller(gains)
+    c = Controller(gains, force_sensor="contact")
     plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     latched_from = None
@@ -213,7 +213,7 @@ def test_the_screen_tolerances_come_from_the_gain_file(gains):
     loose = replace(gains.runtime, clock_tolerance_s=0.0019)
     gf = gainfile_from_dict(doc)
     gf = replace(gf, sections={**gf.sections, "runtime": loose})
-    c = Controller(gf, unverified_for_tests=True)
+    c = Controller(gf, unverified_for_tests=True, force_sensor="contact")
     assert c.screen.limits.clock_tolerance_s == 0.0019
     assert c.screen.limits.pressure_max_pa == gains.plant.supply.supply_pressure_pa + gains.runtime.pressure_tolerance_pa
     assert c.legs.settings.watchdog_gain == 1.0 / (gains.runtime.watchdog_s * gains.rates.servo_hz)
@@ -229,7 +229,7 @@ def test_the_runtime_uses_every_verified_field_it_needs(gains):
     h = replace(gains.hydraulic, compensation_guard_fraction=0.11, compensation_deadband_v=0.37)
     ad = replace(gains.adaptive, x_e_initial=0.0123, k_e_initial=1.5e4)
     gf = replace(gains, sections={**gains.sections, "hydraulic": h, "adaptive": ad})
-    c = Controller(gf, unverified_for_tests=True)
+    c = Controller(gf, unverified_for_tests=True, force_sensor="contact")
     assert (c.comp.guard_fraction, c.comp.deadband_v) == (0.11, 0.37)
     c.impedance.engage(1.25, [1.25, 0, 0, 0, 0, 0], [0.0] * 6)
     assert c.estimator.position_estimate == pytest.approx(0.0123, rel=1e-15)

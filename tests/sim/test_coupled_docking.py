@@ -40,7 +40,7 @@ def _hold(gf, seconds):
     # the counter-example fails the coupled proof and a [hydraulic] placed for another design
     # mass than its file's [plant] says fails hydraulic.model: the runtime would refuse both,
     # so its re-verification is skipped here (the shipped file passes it)
-    c = Controller(gf, unverified_for_tests=True)
+    c = Controller(gf, unverified_for_tests=True, force_sensor="contact")
     plant = CoupledDockingPlant(gains=gf, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     m = Measurement()
     dev = []
@@ -101,7 +101,7 @@ def test_shipped_design_docks_on_the_coupled_platform(shipped):
     the runtime docks on the nonlinear 600 kg platform -- approach to a port 30 mm ahead and
     8 / 4 mm aside, contact, the force settling at f_r = 10 N -- with no fault; its D is
     refreshed as the pose moves, and the observer is fed v (not the valves' u)."""
-    c = Controller(shipped)
+    c = Controller(shipped, force_sensor="contact")
     dec = c.legs.decoupling
     assert dec is not None
     home = c.stewart.home
@@ -134,7 +134,7 @@ def test_the_coupled_plant_feeds_raw_camera_and_lasers(decoupled):
     chain, the processed offset has none)."""
     runs = []
     for raw in (True, False):
-        c = Controller(decoupled, unverified_for_tests=True)
+        c = Controller(decoupled, unverified_for_tests=True, force_sensor="contact")
         port = c.stewart.home[:3] + np.array([0.03, 0.008, -0.004])
         plant = CoupledDockingPlant(gains=decoupled, port_m=port)
         plant.raw_vision, plant.target_roll_rad = raw, 0.3

@@ -56,6 +56,7 @@ from .io import Command, Measurement
 from .legs import LegServos, LegServoSettings
 from .phases import Phase, PhaseMachine
 from .pin import PinAndPortMotion
+from .plate import PlateCompensation
 from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
@@ -80,6 +81,12 @@ class Controller(PinAndPortMotion):
     unverified_for_tests
         Skip the re-verification at activation. For tests of the runtime's own behaviour on
         deliberately broken files only; never on a machine.
+    force_sensor
+        'plate' (the rig, Fig. 19c): the force input is the force plate's tared reading, which
+        carries the inertial force and weight of the part in front of it (``[plant.body]
+        front_*``); the runtime takes them out (``runtime.plate``) before the contact gate, the
+        force limit and the force loop see it. 'contact': the input is the contact wrench
+        itself (the idealised test plants of ``sim.docking``, the diagnostic sensor).
 
     Raises
     ------
@@ -94,7 +101,9 @@ class Controller(PinAndPortMotion):
     """
 
     def __init__(self, gains: GainFile, *, use_forward_kinematics: bool = True,
-                 unverified_for_tests: bool = False) -> None:
+                 unverified_for_tests: bool = False, force_sensor: str = "plate") -> None:
+        if force_sensor not in ("plate", "contact"):
+            raise ValueError(f"force_sensor {force_sensor!r}: 'plate' or 'contact'")
         missing = gains.missing_sections
         if missing:
             raise GainFileError("(file)", ", ".join(missing), "the runtime needs a complete gain file; "
@@ -116,6 +125,7 @@ class Controller(PinAndPortMotion):
             stroke_high_m=self._stroke[1], force_limit_n=lim.contact_force_limit_n,
             force_timeout_s=rt.force_timeout_s, vision_timeout_s=lim.vision_timeout_s,
             pressure_max_pa=plant.supply.supply_pressure_pa + rt.pressure_tolerance_pa))
+        self.plate = None                  # the plate's inertial wrench out of the reading (runtime.plate)
         # the leg servos: the sampled loop check-gains verified (radius, noise gain)
         self.loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, dt, rt.observer_pole)
         self.comp = (FlowCompensation.from_section(plant.supply.supply_pressure_pa,
@@ -135,6 +145,9 @@ class Controller(PinAndPortMotion):
                                             port_speed_max_m_s=lim.relative_speed_max_m_s,
                                             off_axis_max_m=lim.tracking_error_far_m,
                                             vision=VisionChain(plant.vision))
+        if force_sensor == "plate" and plant.body.front_mass_kg > 0:
+            self.plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, dt, self.pose_estimator.pose)
+            self.screen.compensation = self.plate
         # [adaptive] is the law's AdaptiveParams (plus the initial estimates and the evidence)
         self.estimator = AdaptiveEstimator(ad, k_e_initial=ad.k_e_initial, x_e_initial=ad.x_e_initial,
                                            f_r=ad.desired_force_n)
@@ -189,7 +202,7 @@ class Controller(PinAndPortMotion):
 
     @classmethod
     def from_gain_file(cls, path: str | Path, *, use_forward_kinematics: bool = True,
-                       unverified_for_tests: bool = False) -> "Controller":
+                       unverified_for_tests: bool = False, force_sensor: str = "plate") -> "Controller":
         """Load, validate strictly, re-verify once (every check-gains criterion) and build.
 
         Parameters
@@ -200,6 +213,8 @@ class Controller(PinAndPortMotion):
             See :class:`Controller`.
         unverified_for_tests
             Skip the re-verification (tests of deliberately broken files only).
+        force_sensor
+            See :class:`Controller`.
 
         Returns
         -------
@@ -216,7 +231,8 @@ class Controller(PinAndPortMotion):
         """
         gains = load_gainfile(path)
         try:
-            return cls(gains, use_forward_kinematics=use_forward_kinematics, unverified_for_tests=unverified_for_tests)
+            return cls(gains, use_forward_kinematics=use_forward_kinematics, unverified_for_tests=unverified_for_tests,
+                       force_sensor=force_sensor)
         except GainFileError as exc:
             if exc.path is None:
                 raise GainFileError(exc.field, exc.value, exc.accepted, path=str(path)) from None
@@ -297,6 +313,8 @@ class Controller(PinAndPortMotion):
             else:
                 self._reference(m, phase)
             ref = self.reference.ref
+            if self.plate is not None:
+                self.plate.advance(self.reference.vel)
             self._leg_lengths(ref, self.l_ref)
             self.pending_fault = self._command(self.l_ref, legs, screen.pressures)
             cmd.valve_v[:] = self.legs.valve
@@ -322,6 +340,8 @@ class Controller(PinAndPortMotion):
         self.pose_estimator.start(q)
         self.reference.start(q)
         self.legs.start(legs)
+        if self.plate is not None:
+            self.plate.start(q)
         if self.legs.decoupling is not None:
             self.legs.decoupling.refresh(q)
         self.pending_fault = ""

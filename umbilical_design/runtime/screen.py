@@ -112,10 +112,13 @@ class MeasurementScreen:
     """
 
     __slots__ = ("limits", "t", "vision_t", "t_prev", "force_t_prev", "vision_t_prev", "legs", "force", "offset", "pressures",
-                 "raw")
+                 "raw", "compensation")
 
-    def __init__(self, limits: ScreenLimits) -> None:
+    def __init__(self, limits: ScreenLimits, compensation=None) -> None:
         self.limits = limits
+        # (stamp [s], plate reading) -> the contact wrench (the plate's inertial part taken out,
+        # impedance.plate_inertia); None: the reading is the contact wrench
+        self.compensation = compensation
         self.reset()
 
     def reset(self) -> None:
@@ -173,6 +176,8 @@ class MeasurementScreen:
             finite = False
         if not finite:
             return "non-finite or malformed force"
+        if self.compensation is not None:
+            f = self.compensation(tf, f)
         self.force = f
         if t - tf > force_timeout:
             return f"stale force: {t - tf:.3g} s old"

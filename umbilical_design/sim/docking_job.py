@@ -104,7 +104,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     """
     plant = gains.plant if plant is None else plant
     sensors = SensorSettings.for_plant(plant) if sensors is None else sensors
-    ctl = Controller(gains) if controller is None else controller
+    reads = "contact" if sensors.force_reads == "contact" or world == "legacy" else "plate"
+    ctl = Controller(gains, force_sensor=reads) if controller is None else controller
     home = np.array(ctl.home)
     sc = scenario
     port = TargetSimulator(start_m=tuple(home[:3] + np.array(sc.port_start_m)), amplitude_m=sc.sway_amplitude_m,

@@ -1,0 +1,68 @@
+"""The force plate's reading made into the contact wrench (paper Fig. 19c): the plate measures
+the inertial force and weight of the part in front of it as well as the contact, and the contact
+gate (``[adaptive] contact_gate_n``, 0.5 N) and the force loop need the contact alone.
+
+Per new force sample: ``contact = reading - (W(q, q', q'') - W_rest(q_start))`` with W the front
+part's inertial wrench (:class:`~umbilical_design.impedance.plate_inertia.PlateInertia`, its mass,
+centre of gravity and inertia from the gain file's ``[plant.body]``), W_rest its weight at the
+pose the runtime started in (the plate is tared at rest there), q the pose estimate and q', q''
+the reference's rates through the designed servo loop
+(:class:`~umbilical_design.impedance.plate_inertia.ModelRates`).
+
+Why the reference through the loop, not the leg observer's l'' through the Jacobian: l'' carries
+the LVDT noise differentiated twice (on the shipped rig its error is 0.33 / 1.3 / 1.6 m/s^2 RMS
+in x / y / z while tracking the §5.3 sway, more than the platform's acceleration itself), and
+240 kg turns every 0.002 m/s^2 into the gate's 0.5 N; the model is noise-free and its error
+(0.10 / 0.42 / 0.36 m/s^2 RMS there) is what the loop does beyond its design.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..impedance.plate_inertia import ModelRates, PlateInertia
+
+__all__ = ["PlateCompensation"]
+
+
+class PlateCompensation:
+    """Called by the screen with each force reading: returns the contact wrench (reused list).
+
+    Parameters
+    ----------
+    body
+        The gain file's ``[plant.body]``.
+    poles_re, poles_im
+        ``[hydraulic] poles_re/poles_im`` [rad/s].
+    dt_s
+        The servo period [s].
+    pose
+        The pose estimate (a list the runtime refills in place).
+    """
+
+    __slots__ = ("inertia", "model", "pose", "_stamp", "_out")
+
+    def __init__(self, body, poles_re, poles_im, dt_s: float, pose: list) -> None:
+        self.inertia = PlateInertia.from_body(body)
+        self.model = ModelRates(poles_re, poles_im, dt_s)
+        self.pose = pose
+        self._stamp = math.nan
+        self._out = [0.0] * 6
+        self.start(pose)             # until the runtime starts: tared at the pose it was built with (home)
+
+    def start(self, pose: list) -> None:
+        """At rest at ``pose`` (the runtime's start): the tare and the model at rest."""
+        self.inertia.tare(pose)
+        self.model.reset()
+        self._stamp = math.nan
+
+    def advance(self, reference_rates: list) -> None:
+        """Each servo tick, after the reference: the model's rates one tick on."""
+        self.model.update(reference_rates)
+
+    def __call__(self, stamp_s: float, reading: list) -> list:
+        if stamp_s != self._stamp:
+            self._stamp = stamp_s
+            m = self.model
+            self._out[:] = self.inertia.contact_wrench(reading, self.pose, m.rates, m.accelerations)
+        return self._out
