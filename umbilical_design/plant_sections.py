@@ -258,6 +258,15 @@ class RuntimeSettings:
     watchdog_duty_max: float = param(unit="1", doc="either watchdog fraction above this is a fault (sustained "
                                      "saturation or divergence)", gt=0, lt=1)
     leg_error_max_m: float = param(unit="m", doc="leg tracking error the watchdog counts as divergence", gt=0, lt=0.5)
+    port_speed_max_m_s: float = param(unit="m/s", doc="the port's speed in {B} (vision, over port_speed_window_s) above "
+                                      "which the approach and docking stop; >= the 128 mm/s of section 5.2's tracking "
+                                      "(100 mm/s in y with 80 mm/s in z)", gt=0, le=10)
+    port_speed_window_s: float = param(unit="s", doc="the port's speed is the chord over the vision samples of this "
+                                       "window (averages the laser and camera noise and a mount's reversal; a jump "
+                                       "larger than port_speed_max_m_s times it still stops)", gt=0, le=1)
+    contact_window_m: float = param(unit="m", doc="the contact gate is armed once vision puts the port closer than "
+                                    "this to where contact is made (further out the force plate reads no contact)",
+                                    gt=0, lt=0.5)
 
     def __post_init__(self) -> None:
         check_bounds(self, "runtime.")

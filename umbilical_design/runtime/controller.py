@@ -144,7 +144,9 @@ class Controller(PinAndPortMotion):
                                             fault_ticks=rt.sensor_fault_ticks,
                                             port_speed_max_m_s=lim.relative_speed_max_m_s,
                                             off_axis_max_m=lim.tracking_error_far_m,
-                                            vision=VisionChain(plant.vision))
+                                            vision=VisionChain(plant.vision),
+                                            approach_speed_max_m_s=rt.port_speed_max_m_s,
+                                            speed_window_s=rt.port_speed_window_s)
         if force_sensor == "plate" and plant.body.front_mass_kg > 0:
             self.plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, dt, self.pose_estimator.pose)
             self.screen.compensation = self.plate
@@ -314,7 +316,7 @@ class Controller(PinAndPortMotion):
                 self._reference(m, phase)
             ref = self.reference.ref
             if self.plate is not None:
-                self.plate.advance(self.reference.vel)
+                self.plate.advance(ref)
             self._leg_lengths(ref, self.l_ref)
             self.pending_fault = self._command(self.l_ref, legs, screen.pressures)
             cmd.valve_v[:] = self.legs.valve
@@ -386,6 +388,8 @@ class Controller(PinAndPortMotion):
         tv = self.screen.vision_t
         vision_ok = t - tv <= self.limits.vision_timeout_s
         fx = self.screen.force[0] if not fault else 0.0
+        if machine.phase == Phase.APPROACH and not self._contact_possible():
+            fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()
         self._latched = bool(m.latched)
         phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
@@ -427,6 +431,14 @@ class Controller(PinAndPortMotion):
                     self._start_withdraw()
                 self._note("return: the pin is engaged; withdrawing along -x until it is out, no lateral motion "
                            "relative to the port")
+
+    def _contact_possible(self) -> bool:
+        """The contact gate is armed once vision puts the port within ``[runtime]
+        contact_window_m`` of where contact is made (or vision has no estimate): further out
+        the plate's reading is the rest of its inertial wrench, never contact."""
+        port, pose = self.pose_estimator.port, self.pose_estimator.pose
+        gap = port[0] - pose[0]
+        return not gap == gap or gap < self.settings.contact_window_m
 
     def _retract_target(self) -> list | None:
         """Where a retracting safe stop goes: the reference backed off along -x by

@@ -40,7 +40,7 @@ class PlateCompensation:
         The pose estimate (a list the runtime refills in place).
     """
 
-    __slots__ = ("inertia", "model", "pose", "_stamp", "_out")
+    __slots__ = ("inertia", "model", "pose", "_stamp", "_out", "_prev", "_rate", "_inv_dt")
 
     def __init__(self, body, poles_re, poles_im, dt_s: float, pose: list) -> None:
         self.inertia = PlateInertia.from_body(body)
@@ -48,17 +48,27 @@ class PlateCompensation:
         self.pose = pose
         self._stamp = math.nan
         self._out = [0.0] * 6
+        self._prev = [float(v) for v in pose]
+        self._rate = [0.0] * 6
+        self._inv_dt = 1.0 / dt_s
         self.start(pose)             # until the runtime starts: tared at the pose it was built with (home)
 
     def start(self, pose: list) -> None:
         """At rest at ``pose`` (the runtime's start): the tare and the model at rest."""
         self.inertia.tare(pose)
         self.model.reset()
+        self._prev[:] = pose
         self._stamp = math.nan
 
-    def advance(self, reference_rates: list) -> None:
-        """Each servo tick, after the reference: the model's rates one tick on."""
-        self.model.update(reference_rates)
+    def advance(self, reference: list) -> None:
+        """Each servo tick, after the reference: the model's rates one tick on, driven by the
+        reference pose's own difference over the tick (what the legs are given, whatever rate
+        the reference generator reports)."""
+        prev, rate, k = self._prev, self._rate, self._inv_dt
+        for i in range(6):
+            rate[i] = (reference[i] - prev[i]) * k
+            prev[i] = reference[i]
+        self.model.update(rate)
 
     def __call__(self, stamp_s: float, reading: list) -> list:
         if stamp_s != self._stamp:

@@ -12,6 +12,8 @@ from ..kinematics.stewart import ForwardTracker, Stewart
 from ..vision.chain import VisionChain
 from .phases import Phase
 
+HISTORY = 32        # vision samples remembered for the speed's window (1.28 s at 25 Hz)
+
 __all__ = ["PoseEstimator"]
 
 
@@ -27,9 +29,16 @@ class PoseEstimator:
     fault_ticks
         Consecutive FK failures that make a fault (``[runtime] sensor_fault_ticks``).
     port_speed_max_m_s
-        ``[limits] relative_speed_max_m_s``: in the approach and docking the port's speed in
-        {B}; while following (latched, the connector moves with the port) the speed of the
-        port relative to the connector.
+        ``[limits] relative_speed_max_m_s``: while following (latched, the connector moves with
+        the port) the speed of the port relative to the connector.
+    approach_speed_max_m_s, speed_window_s
+        ``[runtime] port_speed_max_m_s`` and ``port_speed_window_s``: in the approach and
+        docking the port's speed in {B}, measured over the vision samples of the last
+        ``speed_window_s`` (the chord from the oldest sample inside the window to the newest),
+        is at most this. The chord averages the laser and camera noise over the window (a
+        single frame's difference over 40 ms multiplies it by 35 /s) and a compliant mount's
+        reversal over its overshoot, while a jump of the estimate by more than
+        ``approach_speed_max_m_s * speed_window_s`` still stops it on the frame it arrives.
     off_axis_max_m
         ``[limits] tracking_error_far_m``: the port off the connector's axis while docking or
         following is a relative position too large to dock (§4.6).
@@ -54,11 +63,15 @@ class PoseEstimator:
 
     __slots__ = ("stewart", "use_fk", "fault_ticks", "speed_max", "off_axis_max", "tracker", "failures",
                  "pose", "port", "offset", "vision_t", "port_speed", "relative_speed", "iterations",
-                 "vision")
+                 "vision", "approach_speed_max", "window", "_hist", "_head", "_count")
 
     def __init__(self, stewart: Stewart, *, use_forward_kinematics: bool, fault_ticks: int,
-                 port_speed_max_m_s: float, off_axis_max_m: float, vision: VisionChain | None = None) -> None:
+                 port_speed_max_m_s: float, off_axis_max_m: float, vision: VisionChain | None = None,
+                 approach_speed_max_m_s: float | None = None, speed_window_s: float = 0.0) -> None:
         self.stewart = stewart
+        self.approach_speed_max = port_speed_max_m_s if approach_speed_max_m_s is None else approach_speed_max_m_s
+        self.window = speed_window_s
+        self._hist = [[math.nan] * 4 for _ in range(HISTORY)]   # (t, x, y, z) of the last vision samples
         self.use_fk = use_forward_kinematics
         self.fault_ticks = fault_ticks
         self.speed_max = port_speed_max_m_s
@@ -78,6 +91,8 @@ class PoseEstimator:
         self.port_speed = 0.0
         self.relative_speed = 0.0
         self.iterations = 0
+        self._head = 0
+        self._count = 0
 
     def start(self, pose: list) -> None:
         """Continue from ``pose`` (the full Newton solve at the start)."""
@@ -122,14 +137,15 @@ class PoseEstimator:
             if t_prev == t_prev and vision_t_s > t_prev:
                 dt = vision_t_s - t_prev
                 # (hypot: no overflow on garbage; a huge offset is an infinite speed)
-                self.port_speed = math.hypot(px - port[0], py - port[1], pz - port[2]) / dt
+                self.port_speed = self._chord_speed(vision_t_s, px, py, pz, dt, port)
                 self.relative_speed = math.hypot(offset[0] - last[0], offset[1] - last[1], offset[2] - last[2]) / dt
             port[0], port[1], port[2] = px, py, pz
+            self._remember(vision_t_s, px, py, pz)
             last[0], last[1], last[2] = offset[0], offset[1], offset[2]
             self.vision_t = vision_t_s
         if phase == Phase.APPROACH or phase == Phase.DOCKING:
-            if self.port_speed > self.speed_max:
-                return f"port moving at {self.port_speed:.3g} m/s (limit {self.speed_max:g} m/s)"
+            if self.port_speed > self.approach_speed_max:
+                return f"port moving at {self.port_speed:.3g} m/s (limit {self.approach_speed_max:g} m/s)"
         elif phase == Phase.FOLLOWING:
             if self.relative_speed > self.speed_max:
                 return (f"port moving at {self.relative_speed:.3g} m/s relative to the latched connector "
@@ -142,3 +158,23 @@ class PoseEstimator:
                         f"{'docking' if phase == Phase.DOCKING else 'following'} "
                         f"(limit {self.off_axis_max * 1e3:g} mm)")
         return ""
+
+    def _remember(self, t: float, x: float, y: float, z: float) -> None:
+        h = self._hist[self._head]
+        h[0], h[1], h[2], h[3] = t, x, y, z
+        self._head = (self._head + 1) % HISTORY
+        self._count = min(self._count + 1, HISTORY)
+
+    def _chord_speed(self, t: float, x: float, y: float, z: float, dt: float, port: list) -> float:
+        """The port's speed [m/s]: the chord from the oldest remembered sample inside the window
+        to this one (``x, y, z`` at ``t``), or the last frame's difference over ``dt`` if the
+        window holds none (hypot: no overflow on garbage; a huge offset is an infinite speed)."""
+        best_t, bx, by, bz = t - dt, port[0], port[1], port[2]
+        hist, n = self._hist, self._count
+        for k in range(n):
+            h = hist[(self._head - 1 - k) % HISTORY]
+            if not t - h[0] <= self.window:
+                break
+            if h[0] < best_t:
+                best_t, bx, by, bz = h[0], h[1], h[2], h[3]
+        return math.hypot(x - bx, y - by, z - bz) / (t - best_t)

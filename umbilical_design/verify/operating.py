@@ -71,6 +71,10 @@ def verify_limits_rates(gf: GainFile, c: Checks) -> None:
               "[rates] equals the plant file's" if same else "[rates] differs from the plant copy: stale or edited")
 
 
+SECTION_5_2_TRACKING_M_S = (0.100, 0.080)
+"""Section 5.2: the rig tracks a port moving at 100 mm/s in y and 80 mm/s in z [m/s]."""
+
+
 def verify_runtime(gf: GainFile, c: Checks) -> None:
     """The runtime controller's settings: as the plant says, consistent with the rates, its
     sampled three-state loop with the leg-state observer stable, a retract that stays in the
@@ -91,6 +95,22 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
         v_app = gf.limits.approach_speed_max_m_s
         c.add("runtime.reference_speed", rt.reference_speed_max_m_s >= v_app, rt.reference_speed_max_m_s, v_app,
               f"reference rate limit {rt.reference_speed_max_m_s:g} m/s >= the approach's {v_app:g} m/s")
+    need = math.hypot(*SECTION_5_2_TRACKING_M_S)
+    c.add("runtime.port_speed", rt.port_speed_max_m_s >= need, rt.port_speed_max_m_s, need,
+          f"the approach's port-speed limit {rt.port_speed_max_m_s * 1e3:g} mm/s admits section 5.2's tracking "
+          f"({SECTION_5_2_TRACKING_M_S[0] * 1e3:g} mm/s in y with {SECTION_5_2_TRACKING_M_S[1] * 1e3:g} mm/s in z: "
+          f"{need * 1e3:.0f} mm/s)")
+    if gf.rates is not None:
+        from ..runtime.pose import HISTORY
+
+        lo, hi = 2.0 / gf.rates.vision_hz, HISTORY / gf.rates.vision_hz
+        ok = lo <= rt.port_speed_window_s <= hi
+        c.add("runtime.port_speed_window", ok, rt.port_speed_window_s, f"{lo:g}..{hi:g}",
+              f"the port's speed over {rt.port_speed_window_s * 1e3:g} ms: at least two vision periods, at most the "
+              f"{HISTORY} samples the runtime keeps")
+    c.add("runtime.contact_window", rt.contact_window_m > rt.contact_depth_m, rt.contact_window_m, rt.contact_depth_m,
+          f"the contact gate armed {rt.contact_window_m * 1e3:g} mm before contact, beyond the approach's aim "
+          f"{rt.contact_depth_m * 1e3:g} mm past the port")
     h = gf.hydraulic
     if h is not None and gf.rates is not None:
         from ..hydraulic.observer import sampled_loop
