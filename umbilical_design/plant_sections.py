@@ -262,8 +262,9 @@ class RuntimeSettings:
                                       "which the approach and docking stop; >= the 128 mm/s of section 5.2's tracking "
                                       "(100 mm/s in y with 80 mm/s in z)", gt=0, le=10)
     port_speed_window_s: float = param(unit="s", doc="the port's speed is the chord over the vision samples of this "
-                                       "window (averages the laser and camera noise and a mount's reversal; a jump "
-                                       "larger than port_speed_max_m_s times it still stops)", gt=0, le=1)
+                                       "window (averages the laser and camera noise and a mount's reversal; a frame's "
+                                       "step beyond that speed by more than [limits] tracking_error_far_m is a jump "
+                                       "and stops)", gt=0, le=1)
     contact_window_m: float = param(unit="m", doc="the contact gate is armed once vision puts the port closer than "
                                     "this to where contact is made (further out the force plate reads no contact)",
                                     gt=0, lt=0.5)

@@ -37,8 +37,9 @@ class PoseEstimator:
         ``speed_window_s`` (the chord from the oldest sample inside the window to the newest),
         is at most this. The chord averages the laser and camera noise over the window (a
         single frame's difference over 40 ms multiplies it by 35 /s) and a compliant mount's
-        reversal over its overshoot, while a jump of the estimate by more than
-        ``approach_speed_max_m_s * speed_window_s`` still stops it on the frame it arrives.
+        reversal over its overshoot. A jump stops on the frame it arrives: the frame's step
+        beyond what the chord's speed explains over the frame may be at most ``off_axis_max_m``
+        (a step that large is a relative position too large to dock).
     off_axis_max_m
         ``[limits] tracking_error_far_m``: the port off the connector's axis while docking or
         following is a relative position too large to dock (§4.6).
@@ -63,7 +64,7 @@ class PoseEstimator:
 
     __slots__ = ("stewart", "use_fk", "fault_ticks", "speed_max", "off_axis_max", "tracker", "failures",
                  "pose", "port", "offset", "vision_t", "port_speed", "relative_speed", "iterations",
-                 "vision", "approach_speed_max", "window", "_hist", "_head", "_count")
+                 "vision", "approach_speed_max", "window", "_hist", "_head", "_count", "port_jump")
 
     def __init__(self, stewart: Stewart, *, use_forward_kinematics: bool, fault_ticks: int,
                  port_speed_max_m_s: float, off_axis_max_m: float, vision: VisionChain | None = None,
@@ -89,6 +90,7 @@ class PoseEstimator:
         self.offset = [math.nan] * 3
         self.vision_t = math.nan
         self.port_speed = 0.0
+        self.port_jump = 0.0
         self.relative_speed = 0.0
         self.iterations = 0
         self._head = 0
@@ -138,12 +140,18 @@ class PoseEstimator:
                 dt = vision_t_s - t_prev
                 # (hypot: no overflow on garbage; a huge offset is an infinite speed)
                 self.port_speed = self._chord_speed(vision_t_s, px, py, pz, dt, port)
+                v = self.port_speed
+                # the frame's step beyond what the port's speed explains: a jump of the estimate
+                self.port_jump = max(0.0, math.hypot(px - port[0], py - port[1], pz - port[2]) - v * dt)
                 self.relative_speed = math.hypot(offset[0] - last[0], offset[1] - last[1], offset[2] - last[2]) / dt
             port[0], port[1], port[2] = px, py, pz
             self._remember(vision_t_s, px, py, pz)
             last[0], last[1], last[2] = offset[0], offset[1], offset[2]
             self.vision_t = vision_t_s
         if phase == Phase.APPROACH or phase == Phase.DOCKING:
+            if self.port_jump > self.off_axis_max:
+                return (f"port estimate jumped {self.port_jump * 1e3:.3g} mm in one vision frame "
+                        f"(limit {self.off_axis_max * 1e3:g} mm)")
             if self.port_speed > self.approach_speed_max:
                 return f"port moving at {self.port_speed:.3g} m/s (limit {self.approach_speed_max:g} m/s)"
         elif phase == Phase.FOLLOWING:
