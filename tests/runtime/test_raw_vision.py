@@ -118,12 +118,12 @@ def test_frozen_raw_vision_is_a_fault_after_the_timeout(gains):
     assert 250 + timeout_ticks - 20 <= stops[0] <= 250 + timeout_ticks + 2
 
 
-def test_a_jump_in_raw_vision_is_a_port_speed_fault(gains):
+def test_a_jump_in_raw_vision_is_a_port_jump_fault(gains):
     def corrupt(m, k):
         m.camera_target[1] += 100.0          # 100 px: ~50 mm at this range, in one frame
     c, plant, log = _run(gains, 300, raw=True, corrupt=corrupt, start=250)
     stops = [i for i, r in enumerate(log) if r[0] == Phase.SAFE_STOP]
-    assert stops and "port moving" in log[stops[0]][1]
+    assert stops and "port estimate jumped" in log[stops[0]][1]
 
 
 def test_raw_vision_garbage_never_raises_nor_moves_the_valves_off_range(gains):
