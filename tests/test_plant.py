@@ -36,10 +36,10 @@ def test_an_optional_section_left_out_takes_its_default(plant_doc):
     del plant_doc["following"]
     p = plant_mod.plant_from_dict(plant_doc)
     assert p.following == plant_mod.OPTIONAL_SECTIONS["following"]
-    assert p.following.pin_length_m == 0.097 and p.following.port_speed_m_s[1:3] == (0.05, 0.04)
+    assert p.docking.pin_length_m == 0.097 and p.following.port_speed_m_s[1:3] == (0.05, 0.04)
     assert "following" not in p.to_dict()
-    changed = p.replace(following=dataclasses.replace(p.following, pin_length_m=0.05))
-    assert changed.to_dict()["following"]["pin_length_m"] == 0.05
+    changed = p.replace(following=dataclasses.replace(p.following, pin_clear_margin_m=0.02))
+    assert changed.to_dict()["following"]["pin_clear_margin_m"] == 0.02
 
 
 def test_example_plant_is_the_shipped_rig():

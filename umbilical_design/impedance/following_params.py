@@ -35,10 +35,9 @@ class Following:
                                     "at the vision rate: alpha = 1 - theta^2, beta = (1 - theta)^2)", gt=0, lt=1)
     force_budget_n: float = param(unit="N", doc="contact force the following may spend at most (Fig. 20c: 150 N; "
                                   "below limits.contact_force_limit_n)", gt=0)
-    pin_length_m: float = param(unit="m", doc="guide pin length: the return withdraws along -x this far past the "
-                                "port (plus the margin) before moving sideways (§5.1: 97 mm)", ge=0, lt=1)
-    pin_clear_margin_m: float = param(unit="m", doc="margin beyond the pin's length that counts as out of the hole",
-                                      ge=0, lt=0.5)
+    pin_clear_margin_m: float = param(unit="m", doc="margin beyond the guide pin's length ([docking] pin_length_m) "
+                                      "that counts as out of the hole: the return withdraws along -x this far past "
+                                      "the pin before moving sideways", ge=0, lt=0.5)
 
     def __post_init__(self) -> None:
         check_bounds(self, "following.")
@@ -53,7 +52,6 @@ DEFAULT_FOLLOWING = Following(
     vision_latency_s=0.04,        # one 25 Hz frame
     tracker_discount=0.5,         # alpha = 0.75, beta = 0.25: settles in ~4 frames
     force_budget_n=150.0,         # Fig. 20c
-    pin_length_m=0.097,           # §5.1
     pin_clear_margin_m=0.01,
 )
 """The §5 values a plant file without ``[following]`` gets."""

@@ -160,7 +160,7 @@ class Controller(PinAndPortMotion):
         # eq. 45's X_d': the port's motion from vision (impedance.port_motion); the pin ([following])
         fol = plant.following
         self.port_tracker = PortTracker(fol.tracker_discount, lim.relative_speed_max_m_s)
-        self.pin_out_m = fol.pin_length_m + fol.pin_clear_margin_m
+        self.pin_out_m = plant.docking.pin_length_m + fol.pin_clear_margin_m
         self.withdraw_speed_m_s = lim.approach_speed_max_m_s
         self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
                                     tracking_error_near_m=lim.tracking_error_near_m,

@@ -3,7 +3,7 @@
 apart so each file stays a screenful of purpose):
 
 - the port tracker's estimate now (eq. 45's X_d and X_d', ``impedance.port_motion``);
-- whether the pin is engaged, and where it is out (``[following] pin_length_m`` + margin);
+- whether the pin is engaged, and where it is out (``[docking] pin_length_m`` + ``[following] pin_clear_margin_m``);
 - the compliant safe stop: with the pin engaged or the connector latched, the impedance keeps
   running at zero force target, following the port (``hold``) or withdrawing along -x until
   the pin is out (``retract``), and says so in the phase log; without a fresh force sample it

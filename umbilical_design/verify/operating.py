@@ -126,11 +126,12 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
     if rt.safe_stop == "retract":
         import numpy as np
 
-        fol = plant.following              # the guide pin ([following]; issue 14)
-        need = fol.pin_length_m + fol.pin_clear_margin_m
+        fol = plant.following              # the guide pin ([docking]) and its margin ([following])
+        pin = plant.docking.pin_length_m
+        need = pin + fol.pin_clear_margin_m
         c.add("runtime.retract_clears_pin", rt.retract_distance_m >= need, rt.retract_distance_m, need,
-              f"the retract ({rt.retract_distance_m * 1e3:g} mm) clears the {fol.pin_length_m * 1e3:g} mm pin plus "
-              f"{fol.pin_clear_margin_m * 1e3:g} mm (following.pin_length_m + pin_clear_margin_m)"
+              f"the retract ({rt.retract_distance_m * 1e3:g} mm) clears the {pin * 1e3:g} mm pin plus "
+              f"{fol.pin_clear_margin_m * 1e3:g} mm (docking.pin_length_m + following.pin_clear_margin_m)"
               + ("" if rt.retract_distance_m >= need else ": the pin would stay in the hole"))
 
         from ..kinematics.stewart import Stewart
