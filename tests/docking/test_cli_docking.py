@@ -38,7 +38,8 @@ def test_bad_input_is_one_line_and_exit_2(args, words, tmp_path):
 
 
 def test_a_run_that_fails_a_criterion_exits_1_with_its_json_and_files(gains_path, tmp_path):
-    """§5.2's 100 / 80 mm/s port is over the runtime's port-speed limit: a safe stop, exit 1."""
+    """§5.2's 100 / 80 mm/s port cut to 0.6 s: not converged, not home (the port-speed limit,
+    [runtime] port_speed_max_m_s, admits its 128 mm/s: no safe stop for it), exit 1."""
     out = tmp_path / "out"
     res = _invoke(["--gains", str(gains_path), "--scenario", "tracking", "--duration", "0.6", "--world", WORLD,
                    "--json", "--out", str(out), "--quiet"])
@@ -46,7 +47,7 @@ def test_a_run_that_fails_a_criterion_exits_1_with_its_json_and_files(gains_path
     doc = json.loads(res.stdout)
     assert set(doc) == FIELDS and doc["scenario"] == "tracking"
     failed = {c["name"] for c in doc["criteria"] if not c["ok"]}
-    assert "no_safe_stop" in failed and "returned_home" in failed
+    assert "returned_home" in failed and "no_safe_stop" not in failed
     for name in ("docking_tracking_position.png", "docking_tracking_error.png", "docking_tracking_force.png",
                  "docking_tracking.csv", "docking_tracking.json"):
         assert (out / name).stat().st_size > 0
