@@ -126,7 +126,7 @@ def test_shipped_design_docks_on_the_coupled_platform(shipped):
     assert max(fed_v) > 1e-3               # the valves got u = l'/k_sh + D (v - l'/k_sh), the observer v
 
 
-def test_the_coupled_plant_feeds_raw_camera_and_lasers(decoupled):
+def test_the_coupled_plant_feeds_raw_camera_and_lasers(shipped):
     """raw_vision: the coupled plant reports the camera and lasers (vision.synthetic) of the
     true port; the runtime's port estimate from them (eqs. 1-10, the FK pose) is the true port
     (measured 1.5e-10 m), and over 0.6 s of tracking and approach the references stay those of
@@ -134,9 +134,9 @@ def test_the_coupled_plant_feeds_raw_camera_and_lasers(decoupled):
     chain, the processed offset has none)."""
     runs = []
     for raw in (True, False):
-        c = Controller(decoupled, unverified_for_tests=True, force_sensor="contact")
+        c = Controller(shipped, unverified_for_tests=True, force_sensor="contact")
         port = c.stewart.home[:3] + np.array([0.03, 0.008, -0.004])
-        plant = CoupledDockingPlant(gains=decoupled, port_m=port)
+        plant = CoupledDockingPlant(gains=shipped, port_m=port)
         plant.raw_vision, plant.target_roll_rad = raw, 0.3
         m = Measurement()
         refs = []
