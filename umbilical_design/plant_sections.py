@@ -226,6 +226,11 @@ class Rates:
                                  f"must lie between rates.vision_hz = {self.vision_hz:g} and rates.servo_hz = {self.servo_hz:g}")
 
 
+PORT_SPEED_HISTORY = 32
+"""Vision samples the runtime keeps for the port's speed (``port_speed_window_s`` spans at most
+this many vision periods: 1.28 s at 25 Hz)."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class RuntimeSettings:
     """How the runtime controller runs (paper §4.6, §5.3) beyond the docking's limits: its

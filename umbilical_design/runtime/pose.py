@@ -9,10 +9,9 @@ from __future__ import annotations
 import math
 
 from ..kinematics.stewart import ForwardTracker, Stewart
+from ..plant_sections import PORT_SPEED_HISTORY as HISTORY   # vision samples kept for the speed's window
 from ..vision.chain import VisionChain
 from .phases import Phase
-
-HISTORY = 32        # vision samples remembered for the speed's window (1.28 s at 25 Hz)
 
 __all__ = ["PoseEstimator"]
 

@@ -101,7 +101,7 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
           f"({SECTION_5_2_TRACKING_M_S[0] * 1e3:g} mm/s in y with {SECTION_5_2_TRACKING_M_S[1] * 1e3:g} mm/s in z: "
           f"{need * 1e3:.0f} mm/s)")
     if gf.rates is not None:
-        from ..runtime.pose import HISTORY
+        from ..plant_sections import PORT_SPEED_HISTORY as HISTORY
 
         lo, hi = 2.0 / gf.rates.vision_hz, HISTORY / gf.rates.vision_hz
         ok = lo <= rt.port_speed_window_s <= hi
