@@ -56,6 +56,7 @@ from .io import Command, Measurement
 from .legs import LegServos, LegServoSettings
 from .phases import Phase, PhaseMachine
 from .pin import PinAndPortMotion
+from .plate import PlateCompensation
 from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
@@ -80,6 +81,12 @@ class Controller(PinAndPortMotion):
     unverified_for_tests
         Skip the re-verification at activation. For tests of the runtime's own behaviour on
         deliberately broken files only; never on a machine.
+    force_sensor
+        'plate' (the rig, Fig. 19c): the force input is the force plate's tared reading, which
+        carries the inertial force and weight of the part in front of it (``[plant.body]
+        front_*``); the runtime takes them out (``runtime.plate``) before the contact gate, the
+        force limit and the force loop see it. 'contact': the input is the contact wrench
+        itself (the idealised test plants of ``sim.docking``, the diagnostic sensor).
 
     Raises
     ------
@@ -94,7 +101,9 @@ class Controller(PinAndPortMotion):
     """
 
     def __init__(self, gains: GainFile, *, use_forward_kinematics: bool = True,
-                 unverified_for_tests: bool = False) -> None:
+                 unverified_for_tests: bool = False, force_sensor: str = "plate") -> None:
+        if force_sensor not in ("plate", "contact"):
+            raise ValueError(f"force_sensor {force_sensor!r}: 'plate' or 'contact'")
         missing = gains.missing_sections
         if missing:
             raise GainFileError("(file)", ", ".join(missing), "the runtime needs a complete gain file; "
@@ -116,6 +125,7 @@ class Controller(PinAndPortMotion):
             stroke_high_m=self._stroke[1], force_limit_n=lim.contact_force_limit_n,
             force_timeout_s=rt.force_timeout_s, vision_timeout_s=lim.vision_timeout_s,
             pressure_max_pa=plant.supply.supply_pressure_pa + rt.pressure_tolerance_pa))
+        self.plate = None                  # the plate's inertial wrench out of the reading (runtime.plate)
         # the leg servos: the sampled loop check-gains verified (radius, noise gain)
         self.loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, dt, rt.observer_pole)
         self.comp = (FlowCompensation.from_section(plant.supply.supply_pressure_pa,
@@ -134,7 +144,12 @@ class Controller(PinAndPortMotion):
                                             fault_ticks=rt.sensor_fault_ticks,
                                             port_speed_max_m_s=lim.relative_speed_max_m_s,
                                             off_axis_max_m=lim.tracking_error_far_m,
-                                            vision=VisionChain(plant.vision))
+                                            vision=VisionChain(plant.vision),
+                                            approach_speed_max_m_s=rt.port_speed_max_m_s,
+                                            speed_window_s=rt.port_speed_window_s)
+        if force_sensor == "plate" and plant.body.front_mass_kg > 0:
+            self.plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, dt, self.pose_estimator.pose)
+            self.screen.compensation = self.plate
         # [adaptive] is the law's AdaptiveParams (plus the initial estimates and the evidence)
         self.estimator = AdaptiveEstimator(ad, k_e_initial=ad.k_e_initial, x_e_initial=ad.x_e_initial,
                                            f_r=ad.desired_force_n)
@@ -145,7 +160,7 @@ class Controller(PinAndPortMotion):
         # eq. 45's X_d': the port's motion from vision (impedance.port_motion); the pin ([following])
         fol = plant.following
         self.port_tracker = PortTracker(fol.tracker_discount, lim.relative_speed_max_m_s)
-        self.pin_out_m = fol.pin_length_m + fol.pin_clear_margin_m
+        self.pin_out_m = plant.docking.pin_length_m + fol.pin_clear_margin_m
         self.withdraw_speed_m_s = lim.approach_speed_max_m_s
         self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
                                     tracking_error_near_m=lim.tracking_error_near_m,
@@ -189,7 +204,7 @@ class Controller(PinAndPortMotion):
 
     @classmethod
     def from_gain_file(cls, path: str | Path, *, use_forward_kinematics: bool = True,
-                       unverified_for_tests: bool = False) -> "Controller":
+                       unverified_for_tests: bool = False, force_sensor: str = "plate") -> "Controller":
         """Load, validate strictly, re-verify once (every check-gains criterion) and build.
 
         Parameters
@@ -200,6 +215,8 @@ class Controller(PinAndPortMotion):
             See :class:`Controller`.
         unverified_for_tests
             Skip the re-verification (tests of deliberately broken files only).
+        force_sensor
+            See :class:`Controller`.
 
         Returns
         -------
@@ -216,7 +233,8 @@ class Controller(PinAndPortMotion):
         """
         gains = load_gainfile(path)
         try:
-            return cls(gains, use_forward_kinematics=use_forward_kinematics, unverified_for_tests=unverified_for_tests)
+            return cls(gains, use_forward_kinematics=use_forward_kinematics, unverified_for_tests=unverified_for_tests,
+                       force_sensor=force_sensor)
         except GainFileError as exc:
             if exc.path is None:
                 raise GainFileError(exc.field, exc.value, exc.accepted, path=str(path)) from None
@@ -297,6 +315,8 @@ class Controller(PinAndPortMotion):
             else:
                 self._reference(m, phase)
             ref = self.reference.ref
+            if self.plate is not None:
+                self.plate.advance(ref)
             self._leg_lengths(ref, self.l_ref)
             self.pending_fault = self._command(self.l_ref, legs, screen.pressures)
             cmd.valve_v[:] = self.legs.valve
@@ -322,6 +342,8 @@ class Controller(PinAndPortMotion):
         self.pose_estimator.start(q)
         self.reference.start(q)
         self.legs.start(legs)
+        if self.plate is not None:
+            self.plate.start(q)
         if self.legs.decoupling is not None:
             self.legs.decoupling.refresh(q)
         self.pending_fault = ""
@@ -366,6 +388,8 @@ class Controller(PinAndPortMotion):
         tv = self.screen.vision_t
         vision_ok = t - tv <= self.limits.vision_timeout_s
         fx = self.screen.force[0] if not fault else 0.0
+        if machine.phase == Phase.APPROACH and not self._contact_possible():
+            fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()
         self._latched = bool(m.latched)
         phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
@@ -407,6 +431,14 @@ class Controller(PinAndPortMotion):
                     self._start_withdraw()
                 self._note("return: the pin is engaged; withdrawing along -x until it is out, no lateral motion "
                            "relative to the port")
+
+    def _contact_possible(self) -> bool:
+        """The contact gate is armed once vision puts the port within ``[runtime]
+        contact_window_m`` of where contact is made (or vision has no estimate): further out
+        the plate's reading is the rest of its inertial wrench, never contact."""
+        port, pose = self.pose_estimator.port, self.pose_estimator.pose
+        gap = port[0] - pose[0]
+        return not gap == gap or gap < self.settings.contact_window_m
 
     def _retract_target(self) -> list | None:
         """Where a retracting safe stop goes: the reference backed off along -x by
