@@ -357,11 +357,6 @@ def _largest_difference(a: dict, b: dict) -> tuple[float, str]:
     return worst, where
 
 
-DECOUPLED_BASELINE_REF = "75bfbb3"
-"""The first commit with the decoupled example (``examples/decoupled/plant.toml``): its
-``design`` (the shipped rig's once h12 lands) is timed against this one."""
-
-
 def _extract(ref: str, into: Path) -> Path | None:
     import subprocess as sp
 
@@ -376,19 +371,16 @@ def _extract(ref: str, into: Path) -> Path | None:
 
 
 def main_job_benchmarks(repeats: int, tmp: Path, ref: str) -> list[dict]:
-    """``design`` and ``impedance-check --out`` on the shipped rig, and ``design`` on the
-    decoupled example: this tree against ``ref`` (:data:`DECOUPLED_BASELINE_REF` for the
-    decoupled example, which ``ref`` may predate), each extracted with ``git archive`` and run
-    from the same interpreter via PYTHONPATH, runs interleaved so both see the same machine
-    load; and the verdicts of the two compared."""
+    """``design`` and ``impedance-check --out`` on each tree's shipped rig: this tree against
+    ``ref``, extracted with ``git archive`` and run from the same interpreter via PYTHONPATH,
+    runs interleaved so both see the same machine load; and the verdicts of the two compared
+    (they differ where the shipped rig itself changed since ``ref``: the largest difference and
+    where it is are reported, not judged)."""
     import resource
     import subprocess as sp
 
-    decoupled = str(HERE.parent / "examples" / "decoupled" / "plant.toml")
     cases = [("design", ["design", "--quiet"], "design.json", "impedance_check", ref),
-             ("impedance-check --out", ["impedance-check"], "impedance_check.json", None, ref),
-             ("design, decoupled example", ["design", "--quiet", "--plant", decoupled], "design.json",
-              "impedance_check", DECOUPLED_BASELINE_REF)]
+             ("impedance-check --out", ["impedance-check"], "impedance_check.json", None, ref)]
     trees: dict[str, Path | None] = {}
     launcher = [sys.executable, "-c", "from umbilical_design.cli import main; main()"]
     env_new = dict(os.environ, PYTHONPATH=str(HERE.parent))
