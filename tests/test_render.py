@@ -13,7 +13,23 @@ import pytest
 from umbilical_design.reports import render
 from umbilical_design.reports.render import FigureJob, FigureRenderer
 
-forking = pytest.mark.skipif(render._fork_context() is None, reason="no fork on this platform")
+def _needs_fork() -> None:
+    """Skip unless this process may fork its figure workers: Linux, and no other thread (a Dask
+    client's IO loop, say, left by an earlier test) -- the fresh-interpreter test below runs
+    these tests again where other threads would refuse the fork."""
+    if render._fork_context() is None:
+        pytest.skip("no fork here (not Linux, or other threads in this process)")
+
+
+def forking(test):
+    import functools
+
+    @functools.wraps(test)
+    def wrapper(*args, **kwargs):
+        _needs_fork()
+        return test(*args, **kwargs)
+
+    return wrapper
 
 
 def tiny_figure(scale: float, *, label: str = "x"):
@@ -85,6 +101,7 @@ def test_names_are_unique():
 
 
 @forking
+@forking
 def test_close_without_collect_stops_every_worker():
     r = FigureRenderer(workers=2)
     for i in range(3):
@@ -125,3 +142,39 @@ def test_unpicklable_arguments_are_drawn_in_process():
         r.submit(FigureJob("m.png", f"{__name__}:tiny_figure", (3.0,), {"label": "x"}))
         got = r.collect()
     assert set(got) == {"l.png", "m.png"}
+
+
+def test_no_fork_from_a_process_with_other_threads():
+    """A thread running (as a Dask client's IO loop does) makes the renderer draw in process:
+    forking a multi-threaded process can leave a lock held forever in the child."""
+    import threading
+
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait, daemon=True)
+    t.start()
+    try:
+        with FigureRenderer(workers=2) as r:
+            assert not r.parallel
+            r.submit(_job("a.png"))
+            assert r.collect()["a.png"][:4] == b"\x89PNG"
+    finally:
+        stop.set()
+        t.join()
+
+
+def test_fork_tests_in_a_fresh_interpreter():
+    """Where this process has other threads (earlier tests' Dask clients), the fork tests
+    above were skipped: run them in a fresh interpreter, where they must pass, not skip."""
+    import subprocess
+    import sys
+    import threading
+
+    if threading.active_count() == 1 and render._fork_context() is not None:
+        pytest.skip("this process forks: the tests above ran here")
+    if not __import__("sys").platform.startswith("linux"):
+        pytest.skip("no fork on this platform")
+    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-rs", __file__,
+                        "-k", "not fresh_interpreter and not other_threads"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    assert "skipped" not in r.stdout.splitlines()[-1], r.stdout[-2000:]
