@@ -32,7 +32,9 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv[1:])
     from umbilical_design.errors import GainFileError
     try:
-        ctl = Controller.from_gain_file(args.gains)
+        # CoupledDockingPlant's force sensor reads the contact force alone (no force plate with
+        # the 240 kg in front of it, as simulate-docking's world has): no inertia to subtract
+        ctl = Controller.from_gain_file(args.gains, force_sensor="contact")
     except GainFileError as exc:
         print(f"Error: {exc}", file=sys.stderr)
         return 2
