@@ -200,7 +200,9 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
 
     from umbilical_design.gainfile import load_gainfile
     from umbilical_design.runtime import Controller, Measurement
-    from umbilical_design.sim.docking import DockingPlant
+    from umbilical_design.sim.docking import CoupledDockingPlant as DockingPlant   # eq. 14's platform: the
+    # shipped gains decouple the legs through M_l(q), so independent legs would not be the plant the
+    # stream is for (their LVDTs leave the observer's prediction); the plant's step is not timed
 
     a, b, out = np.ones(6), np.ones(6), np.empty(6)
     base = np.empty(ticks // 10)
