@@ -22,8 +22,8 @@ def robustness_benchmarks(quick: bool = False) -> list[dict]:
     from umbilical_design.robustness.dispersions import load_dispersions
     from umbilical_design.robustness.job import SweepRequest, run_sweep
 
-    gf = load_gainfile(HERE.parent / "examples" / "decoupled" / "proven.toml")
-    plant = load_plant(HERE.parent / "examples" / "decoupled" / "plant.toml").plant
+    gf = load_gainfile(HERE.parent / "examples" / "gains.toml")
+    plant = load_plant(HERE.parent / "examples" / "plant.toml").plant
     disp = load_dispersions()
     rows = []
     for label, names, serial_n, dask_n in (("contact + adaptive", ("contact", "adaptive"), 60 if quick else 200,
