@@ -26,6 +26,7 @@ from .dynamics.params import Body, Workspace
 from .dynamics.docking_params import Docking  # noqa: I001 (the docking plant's section, sim.world)
 from .errors import WHOLE_FILE, ParameterError
 from .impedance.following_params import DEFAULT_FOLLOWING, Following
+from .impedance.compliance_params import DEFAULT_COMPLIANCE, Compliance
 from .parameters import AdaptiveParams
 from .plant_sections import (AXES, Compensation, Cylinder, DesignTargets, Environment, Fluid, ImpedanceTargets,
                              Limits, Rates, RuntimeSettings, SimulationDefaults, StewartGeometry, Supply, Valve)
@@ -54,8 +55,9 @@ _SECTIONS: dict[str, type] = {
     "workspace": Workspace,
     "vision": Vision,
     "following": Following,
+    "compliance": Compliance,
 }
-OPTIONAL_SECTIONS: dict[str, Any] = {"following": DEFAULT_FOLLOWING}
+OPTIONAL_SECTIONS: dict[str, Any] = {"following": DEFAULT_FOLLOWING, "compliance": DEFAULT_COMPLIANCE}
 """Sections a plant file may leave out: their documented defaults apply."""
 
 
@@ -84,6 +86,7 @@ class Plant:
     workspace: Workspace
     vision: Vision
     following: Following = DEFAULT_FOLLOWING
+    compliance: Compliance = DEFAULT_COMPLIANCE
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):

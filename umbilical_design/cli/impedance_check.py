@@ -126,6 +126,9 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
         feedforward=not no_feedforward, latched=latched)
     full = run_following_check(tuple(axes), servo=servo, servo_mode=servo_mode, servo_omega_nc_rad_s=omega,
                                suggest=suggest, margin=m, case=case)
+    if servo is not None:        # the engaged admittance's verdicts (issue 14) through the hydraulic servo
+        from ..impedance.latched import latched_verdicts
+        full = replace(full, latched=latched_verdicts(plant, servo))
     result = full.contact
     click.echo(dumps_json(full.to_json()) if as_json else full.summary())
     out = prepare_out_dir(out_dir)

@@ -7,7 +7,7 @@ import click
 from .._cli_support import (CriterionFailed, FiniteFloat, InputError, check_out_dir, dumps_json, guarded,
                             json_option, out_option, plant_option, prepare_out_dir, progress, quiet_option)
 
-SCENARIO_NAMES = ("tracking", "inserting", "following", "vision-lost", "force-spike", "stuck-valve")
+SCENARIO_NAMES = ("tracking", "inserting", "following", "latched-stop", "vision-lost", "force-spike", "stuck-valve")
 SIMULATOR_AMPLITUDE_MAX_MM = 120.0      # the §5.1 target simulator's range
 SIMULATOR_SPEED_MAX_MM_S = 100.0        # and its speed
 

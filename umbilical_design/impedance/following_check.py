@@ -71,6 +71,7 @@ class FollowingImpedanceCheck:
     following: tuple[AxisFollowing, ...]
     case: FollowingCase
     suggestions: tuple[AxisSuggestion, ...] | None = None
+    latched: tuple = ()          # the engaged admittance's verdicts (``impedance.latched``), x, y, z
 
     @property
     def contradictions(self) -> list[str]:
@@ -78,7 +79,8 @@ class FollowingImpedanceCheck:
 
     @property
     def failures(self) -> list[str]:
-        return self.contact.failures + [f for a in self.following for f in a.failures] + self.contradictions
+        return (self.contact.failures + [f for a in self.following for f in a.failures] + self.contradictions
+                + [f for v in self.latched for f in v.failures])
 
     @property
     def ok(self) -> bool:
@@ -93,6 +95,8 @@ class FollowingImpedanceCheck:
                 "b_d_contact_min": s.b_contact, "b_d_following_max": s.b_following,
                 "following_bound": s.following_bound, "k_d_scale": s.k_d_scale, "contradiction": s.contradiction}
         doc["following"] = self.case.to_json()
+        for v in self.latched:
+            doc["axes"][v.spec.axis]["latched"] = v.to_json()
         doc["ok"], doc["failures"] = self.ok, self.failures
         return doc
 
@@ -120,6 +124,17 @@ class FollowingImpedanceCheck:
         lines += format_table(["axis", "speed", "accel", "lag", "force", "f_min", "designed for", "follow"], rows)
         lines.append("units: speed mm/s, accel mm/s^2, lag mm (rotations rad/s, rad/s^2, rad), force N (N m); "
                      "lag with no lateral contact (x: at the softest k_e), force at the stiffest k_e")
+        if self.latched:
+            lines.append("engaged and latched ([compliance]: m_f x'' + b_f x' + b_h (x' - u) = -f; the port's mass on "
+                         "its mount over the latched stiffness range, the servo, the force loop's delay):")
+            lines += format_table(
+                ["axis", "m_f", "b_f", "b_h", "k range", "speed", "amplitude", "margin", "force", "b_f v", "latched"],
+                [[v.spec.axis, num(v.spec.m_f, 4), num(v.spec.b_f, 5), num(v.spec.b_h, 5),
+                  f"{v.spec.k_min:g}-{v.spec.k_max:g}", num(v.spec.speed * 1e3, 4), num(v.spec.amplitude * 1e3, 4),
+                  num(v.least_margin_1_per_s, 3), num(v.peak_force_n, 4), num(v.steady_force_n, 4), yn(v.ok)]
+                 for v in self.latched])
+            lines.append("units: kg, N s/m, N/m, mm/s, mm, margin 1/s (-max Re of the poles), force N: the peak of the "
+                         f"triangle waves at the worst stiffness, against the {self.latched[0].limit_n:g} N limit")
         for s in self.suggestions or ():
             if not s.contradiction and s.k_d_scale != 1.0:
                 lines.append(f"{s.spec.axis}: k_d x{s.k_d_scale:g} = {s.spec.impedance.k_d:g} to meet both: contact needs "

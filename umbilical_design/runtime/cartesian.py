@@ -9,12 +9,23 @@ The set points per mode:
 
 - ``DOCK`` (docking): x from the adaptive estimator (eq. 80), its origin advanced at the port's
   tracked speed along x (so x_e~ follows a moving port at no lag and the estimator's x stays
-  bounded); y, z the tracked port; f_r on x;
-- ``FOLLOW`` (latched, and the compliant safe stop): x where the filter was at the latch plus
-  the port's x motion since; y, z the tracked port; zero force target on every axis;
+  bounded) and, while the force is at or below the contact gate (the pins in their bores touch
+  nothing along x: the estimator is frozen) or at most ``insertion_force_n`` with the port's face
+  still ahead (the bores' friction), also at ``search_speed_m_s`` -- the port's face is further
+  on, and the connector goes on to it instead of stopping where contact was lost;
+  y, z the latched admittance (the pins in the chamfers and bores guide the connector to the
+  port: vision would see the port moved by the pins), without ``latched`` the tracked port;
+  f_r on x;
+- ``FOLLOW`` (latched, and the compliant safe stop): with ``latched`` (the plant's ``[latched]``,
+  issue 14) the translations are the latched admittance m_f x'' + b_f x' = -f at zero force
+  target -- no set point from vision, which sees the port held in the connector, its own motion
+  (as a set point, through the tracker's lag, a negative mass) -- and the rotations hold home's;
+  without it, x where the filter was at the latch plus the port's x motion since, y, z the
+  tracked port, zero force target on every axis;
 - ``WITHDRAW`` (the return, or the retract, with the pin in the hole): x moves back along -x
-  at a set speed from where the filter was; y, z the tracked port (no motion relative to it);
-  zero force target.
+  at a set speed from where the filter was; y, z the latched admittance (the pin in its bore
+  couples the port to the connector sideways as the latch did: vision sees the connector's
+  own motion), without ``latched`` the tracked port; zero force target.
 
 The estimator's x is measured from the connector's position when the force loop engages (the
 gain file's ``[adaptive] origin``), moved since at the port's tracked speed; it starts from ``[adaptive] k_e_initial`` and
@@ -23,8 +34,10 @@ gain file's ``[adaptive] origin``), moved since at the port's tracked speed; it 
 
 from __future__ import annotations
 
+import math
+
 from ..impedance.adaptive import AdaptiveEstimator
-from ..impedance.target import ImpedanceFilter, impedance_drive, impedance_step
+from ..impedance.target import ImpedanceFilter, impedance_drive, impedance_filter, impedance_step
 
 __all__ = ["CartesianImpedance", "DOCK", "FOLLOW", "WITHDRAW"]
 
@@ -52,6 +65,23 @@ class CartesianImpedance:
     damping
         b_d per axis [N s/m | N m s/rad], for the b_d X_d' term (None: zeros, the set point
         without its rate).
+    force_limit_n
+        A force sample whose translation part exceeds this [N] (the contact-force limit: it
+        stops the docking) is no drive: the last one within it is used instead, so that a spike
+        that stops the docking does not also kick the compliant stop that follows.
+    bore_gap_m
+        The port's x less the connector's [m] below which the pins are in their bores
+        (``[docking]`` pin length less chamfer depth): docking, the lateral admittance moves
+        at the port's tracked speed until then.
+    search_speed_m_s, contact_gate_n, insertion_force_n
+        ``DOCK`` out of contact (force at or below the gate [N]), or pushing at most the
+        insertion force [N] while the port's face (vision) is still ahead: the face estimate
+        advances at this speed [m/s] (0: it holds, the runtime before issue 14).
+    latched
+        (m_f, b_f, b_h, w_u) of the engaged admittance ``[compliance]``: per translation axis
+        [kg], [N s/m], [N s/m], and the washout [rad/s]: m_f x'' + b_f x' + b_h (x' - u) = -f,
+        u' = w_u (x' - u) (None: the docking impedance on the tracked port throughout, the
+        runtime before it).
 
     Examples
     --------
@@ -69,10 +99,13 @@ class CartesianImpedance:
     """
 
     __slots__ = ("filters", "k_d", "b_d", "f_r", "estimator", "k_e_initial", "x_e_initial", "dt", "xc", "vc",
-                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed")
+                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed", "latched_filters", "force_limit", "f_used", "search_speed", "gate", "b_h", "b_f", "u", "u_gain", "bore_gap", "insert_force")
 
     def __init__(self, filters, stiffness, desired_force, estimator: AdaptiveEstimator, k_e_initial: float,
-                 x_e_initial: float, force_period_s: float, damping=None) -> None:
+                 x_e_initial: float, force_period_s: float, damping=None, latched=None,
+                 force_limit_n: float = math.inf, search_speed_m_s: float = 0.0,
+                 contact_gate_n: float = math.inf, bore_gap_m: float = -math.inf,
+                 insertion_force_n: float = -math.inf) -> None:
         self.filters: tuple[ImpedanceFilter, ...] = tuple(filters)
         self.k_d = tuple(float(v) for v in stiffness)
         self.b_d = tuple(float(v) for v in damping) if damping is not None else (0.0,) * 6
@@ -88,24 +121,41 @@ class CartesianImpedance:
         self.latch_x = 0.0
         self.latch_port_x = 0.0
         self.withdraw_speed = 0.0
+        self.force_limit = force_limit_n
+        self.search_speed, self.gate = search_speed_m_s, contact_gate_n
+        self.bore_gap = bore_gap_m
+        self.insert_force = insertion_force_n
+        self.f_used = [0.0] * 6
+        self.latched_filters, self.b_h, self.b_f, self.u, self.u_gain = None, (0.0,) * 3, (0.0,) * 3, [0.0] * 3, 0.0
+        if latched is not None:
+            m_f, b_f, b_h, w_u = latched
+            self.latched_filters = tuple(impedance_filter(float(m), float(b) + float(h), 0.0, force_period_s)
+                                         for m, b, h in zip(m_f, b_f, b_h))
+            self.b_h = tuple(float(h) for h in b_h)
+            self.b_f = tuple(float(b) for b in b_f)
+            self.u_gain = 1.0 - math.exp(-float(w_u) * force_period_s)
 
     def engage(self, origin_x_m: float, reference: list, velocity: list) -> None:
         """The force loop engages: the estimator's origin here, the filters at the reference."""
         self.origin = origin_x_m
         self.estimator.reset(self.k_e_initial, self.x_e_initial)
+        self.f_used[:] = [0.0] * 6
         self.xc[:] = reference
         self.vc[:] = velocity
+        self.u[:] = velocity[:3]
 
     def start_at(self, reference: list, velocity: list) -> None:
         """The filters at the reference (a compliant mode entered from a phase without them)."""
         self.xc[:] = reference
         self.vc[:] = velocity
+        self.u[:] = velocity[:3]
 
     def latch(self, port_x_m: float) -> None:
         """Following from here: x holds where the filter is, plus the port's x motion from
         ``port_x_m`` (the tracked port now; NaN: unknown, x holds)."""
         self.latch_x = self.xc[0]
         self.latch_port_x = port_x_m
+        self.u[0] = self.vc[0]
 
     def withdraw(self, speed_m_s: float) -> None:
         """Withdraw along -x at ``speed_m_s`` from where the filter is."""
@@ -119,15 +169,26 @@ class CartesianImpedance:
         ``port_x_m``, ``port_speed``: the tracked port's x [m] and speed (x, y, z) [m/s]."""
         x_d, v_d = self.x_d, self.v_d
         mode = DOCK if docking is True else (FOLLOW if docking is False else docking)
+        if force[0] * force[0] + force[1] * force[1] + force[2] * force[2] > self.force_limit * self.force_limit:
+            force = self.f_used               # over the limit: no drive (the stop's spike), the last one held
+        else:
+            self.f_used[:] = force
+        if mode == FOLLOW and self.latched_filters is not None:
+            self._follow_latched(force, orientation)
+            return
         vx, vy, vz = port_speed
         if mode == DOCK:
             # the estimator's origin moves with the port's tracked x speed: the estimate follows
             # a moving port, and its x stays near the port (eq. 78's discrete step needs
             # dt <= 2 / (gamma1 x^2 + gamma2), which a fixed origin would break as the port recedes)
-            self.origin += vx * self.dt
+            # the insertion: on at the search speed while the faces have not met and the push
+            # stays below the insertion force (the bores' friction is no face)
+            search = self.search_speed if force[0] <= self.gate or (
+                force[0] <= self.insert_force and not port_x_m - pose_x_m <= 0.0) else 0.0
+            self.origin += (vx + search) * self.dt
             o = self.origin
             x_d[0] = o + self.estimator.update(pose_x_m - o, force[0], self.dt)
-            v_d[0] = vx
+            v_d[0] = vx + search
         elif mode == FOLLOW:
             shift = port_x_m - self.latch_port_x
             x_d[0] = self.latch_x + (shift if shift == shift else 0.0)
@@ -142,12 +203,46 @@ class CartesianImpedance:
         xc, vc, k_d, b_d, f_r, filters = self.xc, self.vc, self.k_d, self.b_d, self.f_r, self.filters
         dock = mode == DOCK
         half = 0.5 * self.dt
+        lateral = 0
+        if mode != FOLLOW and self.latched_filters is not None:
+            lateral = 1                      # y, z: the latched admittance (module docstring)
+            fl = self.latched_filters
+            # docking with the pins in the chamfers (the port free of them): the admittance moves
+            # on at the port's tracked speed; in the bores the pins carry the connector along
+            gap = port_x_m - pose_x_m
+            ff = 1.0 if mode == DOCK and not gap <= self.bore_gap else 0.0
+            for i, v in ((1, vy), (2, vz)):
+                self._admittance(i, force[i], ff * v)
         for i in range(6):
+            if lateral and (i == 1 or i == 2):
+                continue
             # desired force f_r while docking; zero otherwise (follow with no force); the set
             # point taken at the middle of the force period it is held over (x_d + x_d' dt/2),
             # so a port at constant speed costs the zero-order hold no lag
             w = impedance_drive(k_d[i], x_d[i] + v_d[i] * half, f_r[i] if dock else 0.0, force[i], b_d[i], v_d[i])
             xc[i], vc[i] = impedance_step(filters[i], xc[i], vc[i], w)
+
+    def _follow_latched(self, force: list, orientation) -> None:
+        """``FOLLOW`` with the latched admittance: per translation axis m_f x'' + b_f x' = -f
+        (the filter's drive is the force alone), the rotations the docking impedance about
+        ``orientation`` at zero force target."""
+        xc, vc = self.xc, self.vc
+        x_d, v_d = self.x_d, self.v_d
+        for i in range(3):
+            self._admittance(i, force[i])
+        k_d, b_d, filters = self.k_d, self.b_d, self.filters
+        for i in range(3, 6):
+            x_d[i], v_d[i] = orientation[i - 3], 0.0
+            xc[i], vc[i] = impedance_step(filters[i], xc[i], vc[i], impedance_drive(k_d[i], x_d[i], 0.0, force[i]))
+
+    def _admittance(self, i: int, f: float, v_ff: float = 0.0) -> None:
+        """One force period of the engaged admittance on translation axis ``i`` (docstring of
+        ``latched``): the filter (m_f, b_f + b_h, 0) driven by b_h u - f, then u's low pass."""
+        xc, vc, u = self.xc, self.vc, self.u
+        self.x_d[i], self.v_d[i] = xc[i], u[i]
+        xc[i], vc[i] = impedance_step(self.latched_filters[i], xc[i], vc[i],
+                                      self.b_h[i] * u[i] + self.b_f[i] * v_ff - f)
+        u[i] += self.u_gain * (vc[i] - u[i])
 
     @property
     def x_e_estimate_m(self) -> float:

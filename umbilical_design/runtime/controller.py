@@ -156,11 +156,17 @@ class Controller(PinAndPortMotion):
         self.impedance = CartesianImpedance(
             [impedance_filter(imp.mass[i], imp.damping[i], imp.stiffness[i], self.dt_force) for i in range(6)],
             imp.stiffness, imp.desired_force, self.estimator, ad.k_e_initial, ad.x_e_initial, self.dt_force,
-            damping=imp.damping)
+            damping=imp.damping, latched=(plant.compliance.latched_mass, plant.compliance.latched_damping,
+                     plant.compliance.latched_damping_hf, plant.compliance.latched_washout_rad_s),
+            search_speed_m_s=plant.compliance.insertion_speed_m_s, contact_gate_n=ad.contact_gate_n,
+            bore_gap_m=plant.docking.pin_length_m - plant.docking.chamfer_depth_m,
+            insertion_force_n=plant.compliance.insertion_force_n,
+            force_limit_n=lim.contact_force_limit_n)
         # eq. 45's X_d': the port's motion from vision (impedance.port_motion); the pin ([following])
         fol = plant.following
         self.port_tracker = PortTracker(fol.tracker_discount, lim.relative_speed_max_m_s)
         self.pin_out_m = plant.docking.pin_length_m + fol.pin_clear_margin_m
+        self.pin_reach_m = plant.docking.pin_length_m     # the pins' tips meet the port face first
         self.withdraw_speed_m_s = lim.approach_speed_max_m_s
         self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
                                     tracking_error_near_m=lim.tracking_error_near_m,
@@ -172,7 +178,8 @@ class Controller(PinAndPortMotion):
             track_accel=(lim.approach_accel_max_m_s2,) * 3 + (rt.rotation_accel_max_rad_s2,) * 3,
             step_max=(v_step[0],) * 3 + (v_step[1],) * 3, approach_speed_m_s=lim.approach_speed_max_m_s,
             approach_accel_m_s2=lim.approach_accel_max_m_s2, contact_depth_m=rt.contact_depth_m,
-            replan_threshold_m=rt.replan_threshold_m), self.home)
+            replan_threshold_m=rt.replan_threshold_m, pin_reach_m=self.pin_reach_m,
+            contact_window_m=rt.contact_window_m, insertion_speed_m_s=plant.compliance.insertion_speed_m_s), self.home)
         self.cmd = Command()
         self.l_ref = [0.0] * 6
         # the tick's calls, bound once (a method lookup per call costs on the 2 ms budget)
@@ -387,7 +394,9 @@ class Controller(PinAndPortMotion):
         t = self.screen.t
         tv = self.screen.vision_t
         vision_ok = t - tv <= self.limits.vision_timeout_s
-        fx = self.screen.force[0] if not fault else 0.0
+        f = self.screen.force
+        # the contact gate on the force's magnitude: a pin in its bore meets the wall sideways
+        fx = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]) if not fault else 0.0
         if machine.phase == Phase.APPROACH and not self._contact_possible():
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()
@@ -434,10 +443,12 @@ class Controller(PinAndPortMotion):
 
     def _contact_possible(self) -> bool:
         """The contact gate is armed once vision puts the port within ``[runtime]
-        contact_window_m`` of where contact is made (or vision has no estimate): further out
-        the plate's reading is the rest of its inertial wrench, never contact."""
+        contact_window_m`` of where contact is made -- the guide pins' tips at the port's face,
+        ``[docking] pin_length_m`` ahead of the connector's (issue 14: armed at the faces, the
+        pins went into the chamfers and the bores under position control) -- or vision has no
+        estimate: further out the plate's reading is the rest of its inertial wrench, never contact."""
         port, pose = self.pose_estimator.port, self.pose_estimator.pose
-        gap = port[0] - pose[0]
+        gap = port[0] - pose[0] - self.pin_reach_m
         return not gap == gap or gap < self.settings.contact_window_m
 
     def _retract_target(self) -> list | None:

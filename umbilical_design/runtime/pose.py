@@ -158,8 +158,11 @@ class PoseEstimator:
                 return (f"port moving at {self.relative_speed:.3g} m/s relative to the latched connector "
                         f"(limit {self.speed_max:g} m/s)")
         if phase == Phase.DOCKING or phase == Phase.FOLLOWING:
-            port = self.port
-            off = math.hypot(port[1] - pose[1], port[2] - pose[2])
+            # the relative position vision measured (at the frame's capture): the stored port
+            # against a pose that has moved since would add the platform's own motion over up to
+            # a frame (100 mm/s over 40 ms: 4 mm), which is no offset (issue 14: latched at 5.2's speeds)
+            last = self.offset
+            off = math.hypot(last[1], last[2])
             if off > self.off_axis_max:
                 return (f"port {off * 1e3:.3g} mm off the connector's axis while "
                         f"{'docking' if phase == Phase.DOCKING else 'following'} "

@@ -41,6 +41,11 @@ class ReferenceLimits(NamedTuple):
         How far past the port the approach aims [m].
     replan_threshold_m
         Port movement along x that re-plans the quintic [m].
+    pin_reach_m, contact_window_m, insertion_speed_m_s
+        How far ahead of the connector's face the guide pins reach [m], the contact window
+        [m] and the insertion speed [m/s] (``[compliance]``): the quintic stops where the pins'
+        tips come within the window of the port's face, then goes on at the insertion speed
+        (issue 14; the defaults: one quintic at the approach speed).
 
     Examples
     --------
@@ -57,6 +62,9 @@ class ReferenceLimits(NamedTuple):
     approach_accel_m_s2: float
     contact_depth_m: float      # how far past the port the approach aims
     replan_threshold_m: float
+    pin_reach_m: float = 0.0
+    contact_window_m: float = 0.0
+    insertion_speed_m_s: float = math.inf
 
 
 class ReferenceGenerator:
@@ -79,7 +87,7 @@ class ReferenceGenerator:
     """
 
     __slots__ = ("limits", "home", "ref", "vel", "target", "quintic", "quintic_target", "quintic_vision_t",
-                 "quintic_holding", "safe_target", "_step_neg", "_track", "_dt")
+                 "quintic_holding", "slow", "safe_target", "_step_neg", "_track", "_dt")
 
     def __init__(self, limits: ReferenceLimits, home) -> None:
         self.limits = limits
@@ -105,6 +113,7 @@ class ReferenceGenerator:
         self.quintic_target = math.nan
         self.quintic_vision_t = math.nan
         self.quintic_holding = False
+        self.slow = False            # the approach's last part, at the insertion speed
 
     def track(self, target) -> None:
         """Rate-limited second-order tracking of ``target`` (speed and acceleration limited)."""
@@ -145,8 +154,15 @@ class ReferenceGenerator:
         if not math.isfinite(port[0] + port[1] + port[2]):
             target[1], target[2] = ref[1], ref[2]            # no vision sample yet: hold
         lateral = math.hypot(port[1] - pose[1], port[2] - pose[2])
-        if forward_allowed(lateral, port[0] - pose[0]):     # False while NaN
+        allowed = forward_allowed(lateral, port[0] - pose[0])     # False while NaN
+        if self.slow or (lim.insertion_speed_m_s < lim.approach_speed_m_s and allowed
+                         and ref[0] >= port[0] - lim.pin_reach_m - lim.contact_window_m - lim.replan_threshold_m):
+            self._creep(target, port[0] + lim.contact_depth_m, allowed)
+            return
+        if allowed:
             x_goal = port[0] + lim.contact_depth_m          # past the port: contact is reached
+            if lim.insertion_speed_m_s < lim.approach_speed_m_s:
+                x_goal = port[0] - lim.pin_reach_m - lim.contact_window_m   # at rest as the pins near the face
             # re-planned on a new vision sample when the goal has moved by more than the threshold
             if self.quintic is None or (vision_t_s != self.quintic_vision_t
                                         and abs(x_goal - self.quintic_target) > lim.replan_threshold_m):
@@ -173,3 +189,20 @@ class ReferenceGenerator:
             d, s = x_next - x_ref, lim.step_max[0]
             x_ref += s if d > s else (-s if d < -s else d)
         ref[0], vel[0] = x_ref, vx
+
+    def _creep(self, target: list, x_goal: float, allowed: bool) -> None:
+        """The approach's last part (``insertion_speed_m_s``): x at the insertion speed toward
+        ``x_goal`` (the speed changed at most by the approach's acceleration a tick: from the
+        quintic's, down to it; to rest while ``allowed`` is False or at the goal); y, z track."""
+        lim, ref, vel = self.limits, self.ref, self.vel
+        self.slow = True
+        self.quintic = None
+        x_ref, vx = ref[0], vel[0]
+        self.track(target)
+        dt = lim.servo_period_s
+        v_to = lim.insertion_speed_m_s if allowed and x_ref < x_goal else 0.0
+        dv = lim.approach_accel_m_s2 * dt
+        vx = min(vx + dv, v_to) if vx < v_to else max(vx - dv, v_to)
+        step = vx * dt
+        s = lim.step_max[0]
+        ref[0], vel[0] = x_ref + (s if step > s else (-s if step < -s else step)), vx

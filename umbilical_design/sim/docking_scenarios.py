@@ -86,12 +86,20 @@ SCENARIOS: dict[str, DockingScenario] = {s.name: s for s in (
                                 "simulator's own origin); track only, undock at 25 s, return home"),
     DockingScenario(name="inserting", description=_INSERT),
     DockingScenario(name="following", duration_s=40.0, port_start_m=(0.125, 0.0, 0.0),
-                    sway_amplitude_m=(0.01, 0.05, 0.05), sway_speed_m_s=(0.01, 0.03, 0.025), sway_hold_s=8.0,
-                    follow_s=25.0,
-                    description="latched following: the port 125 mm ahead on the axis (the 97 mm pins' tips 28 mm "
-                                "short of it) until 8 s, then swaying "
-                                "+-10 mm at 10 mm/s in x and +-50 mm at 30 and 25 mm/s in y and z; undock "
-                                "after 25 s latched, return home"),
+                    sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_hold_s=8.0,
+                    follow_s=25.0, force_criterion_n=300.0,
+                    description="latched following (issue 14, §5.2's speeds): the port 125 mm ahead on the axis "
+                                "(the 97 mm pins' tips 28 mm short of it) until 8 s, then swaying "
+                                "+-10 mm at 10 mm/s in x and +-100 mm at 100 and 80 mm/s in y and z; the contact "
+                                "force within 300 N (the conclusions' limit); undock after 25 s latched, "
+                                "return home"),
+    DockingScenario(name="latched-stop", duration_s=20.0, port_start_m=(0.125, 0.0, 0.0),
+                    sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_hold_s=4.0,
+                    follow_s=60.0, force_criterion_n=300.0, fault="force-spike", fault_t_s=8.0,
+                    expect_safe_stop=True,
+                    description="following, with one force-plate sample of twice the contact-force limit at 8 s "
+                                "while latched and the port swaying at §5.2's speeds: the runtime stops "
+                                "safely and, latched, stays compliant (the true contact force within 300 N)"),
     DockingScenario(name="vision-lost", description="inserting, with no camera frame from 4 s to 5 s (during the "
                     "approach): the runtime must stop safely", duration_s=12.0, fault="vision-lost",
                     fault_t_s=4.0, fault_duration_s=1.0, expect_safe_stop=True),
