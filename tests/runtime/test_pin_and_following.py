@@ -16,7 +16,10 @@ from umbilical_design.sim.docking import CoupledDockingPlant
 
 from ..conftest import REPO
 
-PIN_K = 5.0e4        # the pin in its hole: a lateral spring of half the stiffest environment [N/m]
+# the pin in its hole: a lateral spring -- the bore in series with the port's mount, i.e. the mount
+# (sim.world: 1e6 N/m contact, 1e4 N/m mount), here 1.5e4 N/m like the plant's face; within the
+# gain file's [compliance] latched_stiffness_n_per_m, the range the engaged admittance is proven over
+PIN_K = 1.5e4
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +59,7 @@ def test_safe_stop_while_latched_with_the_port_swaying_stays_compliant(gains):
     """Latched, the port swaying +-50 mm at up to 50 mm/s, the operator stops: the stop follows
     the port at zero force target (its log says so) and the force stays <= 300 N
     ([limits] contact_force_limit_n); holding rigidly instead (the runtime before issue 14)
-    sees over a kilonewton."""
+    passes the limit."""
     kw = dict(seconds=11.0, motion=_sway(6.5, 0.05, 1.0), requests={8.5: "stop"}, latched=lambda t: t >= 6.0)
     c, r = _run(gains, **kw)
     stopped = r[:, 1] == int(Phase.SAFE_STOP)
@@ -67,7 +70,7 @@ def test_safe_stop_while_latched_with_the_port_swaying_stays_compliant(gains):
     assert np.max(force[stopped]) < 0.5 * limit
     assert any("compliant" in tr.reason and "zero force" in tr.reason for tr in c.machine.log)
     _, rigid = _run(gains, **kw, rigid=True)
-    assert np.max(np.hypot(rigid[:, 2], rigid[:, 3])) > 3 * limit
+    assert np.max(np.hypot(rigid[:, 2], rigid[:, 3])) > limit
 
 
 def test_return_with_the_pin_engaged_moves_only_along_x_until_the_pin_is_out(gains):
@@ -89,4 +92,4 @@ def test_return_with_the_pin_engaged_moves_only_along_x_until_the_pin_is_out(gai
     assert any("withdrawing along -x" in tr.reason for tr in c.machine.log)
     _, rigid = _run(gains, **kw, rigid=True)
     rin = (rigid[:, 1] == int(Phase.RETURNING)) & (rigid[:, 10] > 0.5)
-    assert np.max(rigid[rin, 3]) > 4 * 50.0
+    assert np.max(rigid[rin, 3]) > 2 * 50.0

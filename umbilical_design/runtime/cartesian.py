@@ -13,8 +13,11 @@ The set points per mode:
   nothing along x: the estimator is frozen) or at most ``insertion_force_n`` with the port's face
   still ahead (the bores' friction), also at ``search_speed_m_s`` -- the port's face is further
   on, and the connector goes on to it instead of stopping where contact was lost;
-  y, z the latched admittance (the pins in the chamfers and bores guide the connector to the
-  port: vision would see the port moved by the pins), without ``latched`` the tracked port;
+  y, z the engaged admittance: with the pins still short of the bores (the port's x less the
+  connector's above ``bore_gap_m``) on the tracked port with its speed fed forward and k_d's
+  spring, m_f x'' + b_f (x' - X_d') + k_d (x - X_d) = -f (the chamfers centre the pins; the port
+  moves free of them), in the bores the admittance alone (they carry the connector along, and
+  vision would see the port the pins move), without ``latched`` the tracked port;
   f_r on x;
 - ``FOLLOW`` (latched, and the compliant safe stop): with ``latched`` (the plant's ``[latched]``,
   issue 14) the translations are the latched admittance m_f x'' + b_f x' = -f at zero force
@@ -99,7 +102,7 @@ class CartesianImpedance:
     """
 
     __slots__ = ("filters", "k_d", "b_d", "f_r", "estimator", "k_e_initial", "x_e_initial", "dt", "xc", "vc",
-                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed", "latched_filters", "force_limit", "f_used", "search_speed", "gate", "b_h", "b_f", "u", "u_gain", "bore_gap", "insert_force")
+                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed", "latched_filters", "force_limit", "f_used", "search_speed", "gate", "b_h", "b_f", "u", "u_gain", "bore_gap", "insert_force", "chamfer_filters")
 
     def __init__(self, filters, stiffness, desired_force, estimator: AdaptiveEstimator, k_e_initial: float,
                  x_e_initial: float, force_period_s: float, damping=None, latched=None,
@@ -127,10 +130,13 @@ class CartesianImpedance:
         self.insert_force = insertion_force_n
         self.f_used = [0.0] * 6
         self.latched_filters, self.b_h, self.b_f, self.u, self.u_gain = None, (0.0,) * 3, (0.0,) * 3, [0.0] * 3, 0.0
+        self.chamfer_filters = None
         if latched is not None:
             m_f, b_f, b_h, w_u = latched
             self.latched_filters = tuple(impedance_filter(float(m), float(b) + float(h), 0.0, force_period_s)
                                          for m, b, h in zip(m_f, b_f, b_h))
+            self.chamfer_filters = tuple(impedance_filter(float(m), float(b) + float(h), self.k_d[i], force_period_s)
+                                         for i, (m, b, h) in enumerate(zip(m_f, b_f, b_h)))
             self.b_h = tuple(float(h) for h in b_h)
             self.b_f = tuple(float(b) for b in b_f)
             self.u_gain = 1.0 - math.exp(-float(w_u) * force_period_s)
@@ -210,9 +216,12 @@ class CartesianImpedance:
             # docking with the pins in the chamfers (the port free of them): the admittance moves
             # on at the port's tracked speed; in the bores the pins carry the connector along
             gap = port_x_m - pose_x_m
-            ff = 1.0 if mode == DOCK and not gap <= self.bore_gap else 0.0
-            for i, v in ((1, vy), (2, vz)):
-                self._admittance(i, force[i], ff * v)
+            chamfer = mode == DOCK and not gap <= self.bore_gap
+            for i, v, p in ((1, vy, port_y_m), (2, vz, port_z_m)):
+                if chamfer:          # on the tracked port, its speed fed forward, k_d's spring (no pins yet)
+                    self._admittance(i, force[i], v, self.chamfer_filters[i], p)
+                else:
+                    self._admittance(i, force[i])
         for i in range(6):
             if lateral and (i == 1 or i == 2):
                 continue
@@ -235,13 +244,18 @@ class CartesianImpedance:
             x_d[i], v_d[i] = orientation[i - 3], 0.0
             xc[i], vc[i] = impedance_step(filters[i], xc[i], vc[i], impedance_drive(k_d[i], x_d[i], 0.0, force[i]))
 
-    def _admittance(self, i: int, f: float, v_ff: float = 0.0) -> None:
+    def _admittance(self, i: int, f: float, v_ff: float = 0.0, flt=None, x_set: float = 0.0) -> None:
         """One force period of the engaged admittance on translation axis ``i`` (docstring of
-        ``latched``): the filter (m_f, b_f + b_h, 0) driven by b_h u - f, then u's low pass."""
+        ``latched``): the filter (m_f, b_f + b_h, 0) driven by b_h u - f, then u's low pass; with
+        ``flt`` (the filter (m_f, b_f + b_h, k_d)) on the set point ``x_set`` and its speed
+        ``v_ff``: k_d x_set + b_f v_ff + b_h u - f (docking, the pins still in the chamfers)."""
         xc, vc, u = self.xc, self.vc, self.u
-        self.x_d[i], self.v_d[i] = xc[i], u[i]
-        xc[i], vc[i] = impedance_step(self.latched_filters[i], xc[i], vc[i],
-                                      self.b_h[i] * u[i] + self.b_f[i] * v_ff - f)
+        if flt is None:
+            flt, k, x_set = self.latched_filters[i], 0.0, xc[i]
+        else:
+            k = self.k_d[i]
+        self.x_d[i], self.v_d[i] = x_set, v_ff
+        xc[i], vc[i] = impedance_step(flt, xc[i], vc[i], k * x_set + self.b_f[i] * v_ff + self.b_h[i] * u[i] - f)
         u[i] += self.u_gain * (vc[i] - u[i])
 
     @property

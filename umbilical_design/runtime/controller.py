@@ -87,6 +87,10 @@ class Controller(PinAndPortMotion):
         front_*``); the runtime takes them out (``runtime.plate``) before the contact gate, the
         force limit and the force loop see it. 'contact': the input is the contact wrench
         itself (the idealised test plants of ``sim.docking``, the diagnostic sensor).
+    feedforward, compliance
+        False: without eq. 45's b_d X_d' (the port's tracked speed), and without the engaged
+        admittance and the insertion's search (``[compliance]``): the runtime before issue 14,
+        for ``examples/previous_design.py``'s comparison.
 
     Raises
     ------
@@ -101,7 +105,8 @@ class Controller(PinAndPortMotion):
     """
 
     def __init__(self, gains: GainFile, *, use_forward_kinematics: bool = True,
-                 unverified_for_tests: bool = False, force_sensor: str = "plate") -> None:
+                 unverified_for_tests: bool = False, force_sensor: str = "plate", feedforward: bool = True,
+                 compliance: bool = True) -> None:
         if force_sensor not in ("plate", "contact"):
             raise ValueError(f"force_sensor {force_sensor!r}: 'plate' or 'contact'")
         missing = gains.missing_sections
@@ -156,12 +161,15 @@ class Controller(PinAndPortMotion):
         self.impedance = CartesianImpedance(
             [impedance_filter(imp.mass[i], imp.damping[i], imp.stiffness[i], self.dt_force) for i in range(6)],
             imp.stiffness, imp.desired_force, self.estimator, ad.k_e_initial, ad.x_e_initial, self.dt_force,
-            damping=imp.damping, latched=(plant.compliance.latched_mass, plant.compliance.latched_damping,
-                     plant.compliance.latched_damping_hf, plant.compliance.latched_washout_rad_s),
-            search_speed_m_s=plant.compliance.insertion_speed_m_s, contact_gate_n=ad.contact_gate_n,
+            damping=imp.damping if feedforward else None,
+            latched=(plant.compliance.latched_mass, plant.compliance.latched_damping, plant.compliance.latched_damping_hf,
+                     plant.compliance.latched_washout_rad_s) if compliance else None,
+            search_speed_m_s=plant.compliance.insertion_speed_m_s if compliance else 0.0,
+            contact_gate_n=ad.contact_gate_n,
             bore_gap_m=plant.docking.pin_length_m - plant.docking.chamfer_depth_m,
             insertion_force_n=plant.compliance.insertion_force_n,
             force_limit_n=lim.contact_force_limit_n)
+        self._feedforward = feedforward
         # eq. 45's X_d': the port's motion from vision (impedance.port_motion); the pin ([following])
         fol = plant.following
         self.port_tracker = PortTracker(fol.tracker_discount, lim.relative_speed_max_m_s)
@@ -487,7 +495,8 @@ class Controller(PinAndPortMotion):
             py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (imp.xc[1], imp.xc[2])
             docking = mode is True
             home = self.home
-            imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), mode, port[0], self._port_speed())
+            imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), mode, port[0],
+                     self._port_speed() if self._feedforward else (0.0, 0.0, 0.0))
             cmd = self.cmd
             cmd.force_error_n = imp.f_r[0] - f[0]
             cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate
