@@ -35,7 +35,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LatchedAxis", "LatchedVerdict", "latched_force_tf", "latched_verdicts", "triangle", "AXES3"]
+__all__ = ["LatchedAxis", "LatchedVerdict", "latched_force_tf", "latched_verdicts", "predicted_peak_force",
+           "triangle", "AXES3"]
 
 AXES3 = ("x", "y", "z")
 STIFFNESS_POINTS = 5
@@ -163,12 +164,13 @@ def axes_from_plant(plant: Any) -> tuple[LatchedAxis, ...]:
 def judge_axis(spec: LatchedAxis, servo: Any, delay_s: float, limit_n: float, *,
                points: int = STIFFNESS_POINTS) -> LatchedVerdict:
     """Stability over the stiffness range and the peak force of the declared motion."""
-    margin, peak, worst = math.inf, 0.0, spec.k_max
+    margin, peak, worst, k_bad = math.inf, 0.0, spec.k_max, math.nan
     for k in np.geomspace(spec.k_min, spec.k_max, points) if spec.k_max > spec.k_min else [spec.k_max]:
         num, den = latched_force_tf(servo, spec.m_f, spec.b_f, spec.b_h, spec.w_u, spec.m_p, spec.b_m, float(k),
                                     delay_s)
         poles = np.roots(den)
-        margin = min(margin, float(-np.max(poles.real)))
+        if float(-np.max(poles.real)) < margin:
+            margin, k_bad = float(-np.max(poles.real)), float(k)
         if np.max(poles.real) < 0.0:
             f = _peak_force(num, den, spec.amplitude, spec.speed)
             if f >= peak:
@@ -176,8 +178,8 @@ def judge_axis(spec: LatchedAxis, servo: Any, delay_s: float, limit_n: float, *,
     stable = margin > 0.0
     fails = []
     if not stable:
-        fails.append(f"{spec.axis}: the latched loop is unstable within k = {spec.k_min:g}..{spec.k_max:g} N/m "
-                     f"(a pole at Re = {-margin:.3g} 1/s)")
+        fails.append(f"{spec.axis}: the latched loop is unstable at k = {k_bad:.4g} N/m (a pole at Re = {-margin:.3g} "
+                     f"1/s; the range {spec.k_min:g}..{spec.k_max:g} N/m)")
     elif not peak <= limit_n:
         fails.append(f"{spec.axis}: following the port at {spec.speed * 1e3:g} mm/s (+-{spec.amplitude * 1e3:g} mm) "
                      f"latched costs {peak:.4g} N at k = {worst:.4g} N/m > {limit_n:g} N")
@@ -189,3 +191,11 @@ def latched_verdicts(plant: Any, servo: Any) -> tuple[LatchedVerdict, ...]:
     ``[limits] contact_force_limit_n``)."""
     delay = force_delay_s(plant.rates.force_hz)
     return tuple(judge_axis(a, servo, delay, plant.limits.contact_force_limit_n) for a in axes_from_plant(plant))
+
+
+def predicted_peak_force(spec: LatchedAxis, servo: Any, delay_s: float, k: float, speed_m_s: float,
+                         amplitude_m: float) -> float:
+    """The peak force [N] of following triangle waves of ``speed_m_s`` and ``amplitude_m``
+    latched, on axis ``spec`` at mount stiffness ``k`` [N/m] (module docstring)."""
+    num, den = latched_force_tf(servo, spec.m_f, spec.b_f, spec.b_h, spec.w_u, spec.m_p, spec.b_m, k, delay_s)
+    return _peak_force(num, den, amplitude_m, speed_m_s)

@@ -409,8 +409,9 @@ class Controller(PinAndPortMotion):
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()
         self._latched = bool(m.latched)
+        pins = machine.phase == Phase.APPROACH and self._pins_at_port()
         phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
-                             contact_force_n=fx, latched=self._latched, at_home=at_home)
+                             contact_force_n=fx, latched=self._latched, at_home=at_home, pins_at_port=pins)
         if phase != self.phase_prev:
             self._enter(phase)
             self.phase_prev = phase

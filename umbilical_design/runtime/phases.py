@@ -106,7 +106,7 @@ class PhaseMachine:
         return lateral_error_m < limit and not self.track_only
 
     def step(self, t_s: float, *, fault: str, request: str, vision_ok: bool, contact_force_n: float,
-             latched: bool, at_home: bool) -> Phase:
+             latched: bool, at_home: bool, pins_at_port: bool = False) -> Phase:
         p = self.phase
         if fault:
             if p != Phase.SAFE_STOP:
@@ -133,6 +133,10 @@ class PhaseMachine:
                 self.go(t_s, Phase.RETURNING, "undock requested during the approach")
             elif contact_force_n > self.gate:
                 self.go(t_s, Phase.DOCKING, f"contact: {contact_force_n:.3g} N > gate {self.gate:g} N")
+            elif pins_at_port and not self.track_only:
+                # issue 14: the guide pins reach the port's face (vision): from here they may touch
+                # the chamfers or the bores at any moment, which position control must not meet
+                self.go(t_s, Phase.DOCKING, "the guide pins at the port's face (vision): the force loop engages")
         elif p == Phase.DOCKING:
             if latched:
                 self.go(t_s, Phase.FOLLOWING, "connector latched")

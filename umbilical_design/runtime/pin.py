@@ -61,6 +61,12 @@ class PinAndPortMotion:
             px = self._port_x_contact if self._port_x_contact == self._port_x_contact else self.reference.ref[0]
         return px - self.pin_out_m
 
+    def _pins_at_port(self) -> bool:
+        """The guide pins' tips at the port's face or past it (vision: the port's x less the
+        connector's within ``pin_reach_m``); False without a port estimate."""
+        gap = self.pose_estimator.port[0] - self.pose_estimator.pose[0]
+        return gap == gap and gap <= self.pin_reach_m
+
     def _pin_engaged(self) -> bool:
         """The pin in the hole: in the force loop (docking, following), latched, in the compliant
         stop or the withdrawal -- or, after a safe stop (the reset's return), further along x than
