@@ -31,6 +31,12 @@ The parts, each testable alone on plain floats, built at activation:
 Per tick: screen -> predict (gate) -> pose -> phases -> reference -> inverse kinematics ->
 leg servos. Speed: plain Python floats and lists; numpy appears only where the measurement comes
 in (``ndarray.tolist``) and the command goes out (slice assignment).
+
+Where the code is: the parts are built from the gain file in ``runtime.activation``
+(:func:`~.activation.build_parts`); the controller's own steps around them are in its mixins --
+``runtime.transitions`` (the phase step and each phase's entry), ``runtime.pin`` (the pin and
+the port's motion: the compliant stop, the withdrawal), ``runtime.standby`` (the start, the
+idle before it, the fail-safe). This module holds the state and the tick.
 """
 
 from __future__ import annotations
@@ -38,38 +44,22 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-
-from ..dynamics.decoupling import REFRESH_TICKS, LegSpaceDecoupling
+from ..dynamics.decoupling import REFRESH_TICKS
 from ..errors import GainFileError
 from ..gainfile import GainFile, load_gainfile
-from ..hydraulic.command import ThreeStateGains
-from ..hydraulic.observer import observer_coefficients, sampled_loop
-from ..hydraulic.valve import FlowCompensation
-from ..impedance.adaptive import AdaptiveEstimator
-from ..impedance.port_motion import PortTracker
-from ..impedance.target import impedance_filter
-from ..kinematics.stewart import Stewart
-from ..vision.chain import VisionChain
-from .cartesian import CartesianImpedance
 from .io import Command, Measurement
-from .legs import LegServos, LegServoSettings
-from .phases import Phase, PhaseMachine
+from .phases import Phase
 from .pin import PinAndPortMotion
-from .plate import PlateCompensation
-from .pose import PoseEstimator
-from .reference import ReferenceGenerator, ReferenceLimits
-from .screen import MeasurementScreen, ScreenLimits
-from .activation import refuse_unverified  # noqa: I001 - (once, at activation; kept apart from the parts)
+from .standby import Standby
+from .transitions import PhaseEntry
+from .activation import build_parts, refuse_unverified, stroke_window  # noqa: I001 - (once, at activation)
 
 __all__ = ["Controller"]
 
-LVDT_PLAUSIBLE_M = 0.05   # a leg reading further than this beyond a stroke end is no length: predict only
-AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
 _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
 
 
-class Controller(PinAndPortMotion):
+class Controller(PhaseEntry, PinAndPortMotion, Standby):
     """Runs one gain file.
 
     Parameters
@@ -110,69 +100,23 @@ class Controller(PinAndPortMotion):
                                 "missing section(s)", path=None)
         if not unverified_for_tests:
             refuse_unverified(gains)
-        plant, h, imp, ad, lim, rates, rt = (gains.plant, gains.hydraulic, gains.impedance, gains.adaptive,
-                                             gains.limits, gains.rates, gains.runtime)
         self.gains = gains
-        self.limits, self.rates, self.settings = lim, rates, rt
-        st = self.stewart = Stewart.from_plant(plant)
+        self.limits, self.rates, self.settings = gains.limits, gains.rates, gains.runtime
+        parts = build_parts(gains, use_forward_kinematics=use_forward_kinematics, force_sensor=force_sensor)
+        st = self.stewart = parts.stewart
         self.home = tuple(st.home.tolist())
-        self.dt = dt = 1.0 / rates.servo_hz
-        self.dt_force = 1.0 / rates.force_hz
+        self.dt = dt = 1.0 / gains.rates.servo_hz
+        self.dt_force = 1.0 / gains.rates.force_hz
         self._interp = min(1.0, dt / self.dt_force)   # servo ticks per force sample, inverted
-        self._stroke = (st.length_min_m + lim.stroke_margin_m, st.length_max_m - lim.stroke_margin_m)
-        self.screen = MeasurementScreen(ScreenLimits(
-            servo_period_s=dt, clock_tolerance_s=rt.clock_tolerance_s, stroke_low_m=self._stroke[0],
-            stroke_high_m=self._stroke[1], force_limit_n=lim.contact_force_limit_n,
-            force_timeout_s=rt.force_timeout_s, vision_timeout_s=lim.vision_timeout_s,
-            pressure_max_pa=plant.supply.supply_pressure_pa + rt.pressure_tolerance_pa))
-        self.plate = None                  # the plate's inertial wrench out of the reading (runtime.plate)
-        # the leg servos: the sampled loop check-gains verified (radius, noise gain)
-        self.loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, dt, rt.observer_pole)
-        self.comp = (FlowCompensation.from_section(plant.supply.supply_pressure_pa,
-                                                   guard_fraction=h.compensation_guard_fraction,
-                                                   deadband_v=h.compensation_deadband_v, input_max_v=h.input_max_v)
-                     if h.compensated else None)
-        self.legs = LegServos(observer_coefficients(self.loop), ThreeStateGains(h.k_df, h.k_vf, h.k_af, h.input_max_v),
-                              self.comp, LegServoSettings(
-                                  plausible_low_m=st.length_min_m - LVDT_PLAUSIBLE_M,
-                                  plausible_high_m=st.length_max_m + LVDT_PLAUSIBLE_M,
-                                  glitch_m=rt.lvdt_innovation_max_m, fault_ticks=rt.sensor_fault_ticks,
-                                  watchdog_gain=min(1.0, dt / rt.watchdog_s), watchdog_duty_max=rt.watchdog_duty_max,
-                                  leg_error_max_m=rt.leg_error_max_m), self._decoupling(gains))
+        self._stroke = stroke_window(gains, st)
+        self.screen, self.loop, self.comp, self.legs = parts.screen, parts.loop, parts.comp, parts.legs
+        self.pose_estimator, self.plate = parts.pose_estimator, parts.plate
+        self.estimator, self.impedance = parts.estimator, parts.impedance
+        self.port_tracker, self.machine, self.reference = parts.port_tracker, parts.machine, parts.reference
         self._dec_phase = 0
-        self.pose_estimator = PoseEstimator(st, use_forward_kinematics=use_forward_kinematics,
-                                            fault_ticks=rt.sensor_fault_ticks,
-                                            port_speed_max_m_s=lim.relative_speed_max_m_s,
-                                            off_axis_max_m=lim.tracking_error_far_m,
-                                            vision=VisionChain(plant.vision),
-                                            approach_speed_max_m_s=rt.port_speed_max_m_s,
-                                            speed_window_s=rt.port_speed_window_s)
-        if force_sensor == "plate" and plant.body.front_mass_kg > 0:
-            self.plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, dt, self.pose_estimator.pose)
-            self.screen.compensation = self.plate
-        # [adaptive] is the law's AdaptiveParams (plus the initial estimates and the evidence)
-        self.estimator = AdaptiveEstimator(ad, k_e_initial=ad.k_e_initial, x_e_initial=ad.x_e_initial,
-                                           f_r=ad.desired_force_n)
-        self.impedance = CartesianImpedance(
-            [impedance_filter(imp.mass[i], imp.damping[i], imp.stiffness[i], self.dt_force) for i in range(6)],
-            imp.stiffness, imp.desired_force, self.estimator, ad.k_e_initial, ad.x_e_initial, self.dt_force,
-            damping=imp.damping)
-        # eq. 45's X_d': the port's motion from vision (impedance.port_motion); the pin ([following])
-        fol = plant.following
-        self.port_tracker = PortTracker(fol.tracker_discount, lim.relative_speed_max_m_s)
-        self.pin_out_m = plant.docking.pin_length_m + fol.pin_clear_margin_m
-        self.withdraw_speed_m_s = lim.approach_speed_max_m_s
-        self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
-                                    tracking_error_near_m=lim.tracking_error_near_m,
-                                    near_distance_m=lim.near_distance_m, contact_gate_n=ad.contact_gate_n)
-        v_step = rt.reference_speed_max_m_s * dt, rt.rotation_speed_max_rad_s * dt
-        self.reference = ReferenceGenerator(ReferenceLimits(
-            servo_period_s=dt,
-            track_speed=(lim.approach_speed_max_m_s,) * 3 + (rt.rotation_speed_max_rad_s,) * 3,
-            track_accel=(lim.approach_accel_max_m_s2,) * 3 + (rt.rotation_accel_max_rad_s2,) * 3,
-            step_max=(v_step[0],) * 3 + (v_step[1],) * 3, approach_speed_m_s=lim.approach_speed_max_m_s,
-            approach_accel_m_s2=lim.approach_accel_max_m_s2, contact_depth_m=rt.contact_depth_m,
-            replan_threshold_m=rt.replan_threshold_m), self.home)
+        # the pin's out position ([docking] pin_length_m + [following] pin_clear_margin_m), its withdrawal speed
+        self.pin_out_m = gains.plant.docking.pin_length_m + gains.plant.following.pin_clear_margin_m
+        self.withdraw_speed_m_s = gains.limits.approach_speed_max_m_s
         self.cmd = Command()
         self.l_ref = [0.0] * 6
         # the tick's calls, bound once (a method lookup per call costs on the 2 ms budget)
@@ -180,17 +124,6 @@ class Controller(PinAndPortMotion):
         self._pose_update, self._command = self.pose_estimator.update, self.legs.command
         self._leg_lengths = self.stewart.leg_lengths
         self.reset_state()
-
-    @staticmethod
-    def _decoupling(gains: GainFile) -> LegSpaceDecoupling | None:
-        """The leg law's D(q) when ``[hydraulic] decoupling = "leg-space-mass"`` (at home until
-        the first pose; ``dynamics.decoupling``)."""
-        h = gains.hydraulic
-        if h.decoupling != "leg-space-mass":
-            return None
-        dec = LegSpaceDecoupling(gains.plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
-        dec.refresh(dec.stewart.home)
-        return dec
 
     def _refresh_decoupling(self, pose) -> None:
         """Every ``REFRESH_TICKS`` ticks: D at the pose estimate if it has moved (kept if it
@@ -328,128 +261,6 @@ class Controller(PinAndPortMotion):
         except Exception as exc:  # noqa: BLE001 - the tick must never raise
             self._fail_safe(m, f"internal error: {type(exc).__name__}: {exc}")
         return cmd
-
-    def _start(self) -> bool:
-        """Initialise from the first valid measurement (and again after a reset): the pose by
-        full Newton from home, the reference there at rest, the observer on the measured legs.
-        Returns True (and sets ``start_fault``) if the legs have no pose."""
-        legs = self.screen.legs
-        r = self.stewart.forward(np.array(legs), self.stewart.home, tol_m=1e-9, max_iter=50)
-        if not r.converged:
-            self.start_fault = f"no platform pose has these leg lengths (residual {r.residual_m:.3g} m)"
-            return True
-        q = r.pose.tolist()
-        self.pose_estimator.start(q)
-        self.reference.start(q)
-        self.legs.start(legs)
-        if self.plate is not None:
-            self.plate.start(q)
-        if self.legs.decoupling is not None:
-            self.legs.decoupling.refresh(q)
-        self.pending_fault = ""
-        self.started = True
-        self.start_fault = ""
-        return False
-
-    def _idle(self, t: float, reason: str) -> Command:
-        """Before the start: the valves closed and the reason reported. At power-up the phase
-        machine is not touched (nothing has moved, there is nothing to stop); after a reset a
-        fault stops it again."""
-        cmd = self.cmd
-        cmd.valve_v[:] = 0.0
-        if reason and self.machine.phase not in (Phase.PREPARATION, Phase.SAFE_STOP):
-            self.machine.fault = reason
-            self.machine.go(t if math.isfinite(t) else 0.0, Phase.SAFE_STOP, reason)
-        cmd.phase = self.machine.phase
-        cmd.fault = reason
-        return cmd
-
-    def _fail_safe(self, m: Measurement, reason: str) -> None:
-        cmd = self.cmd
-        try:
-            t = float(m.t_s)
-            t = t if math.isfinite(t) else 0.0
-        except Exception:  # noqa: BLE001
-            t = 0.0
-        self.machine.fault = reason
-        self.machine.go(t, Phase.SAFE_STOP, reason)
-        # hold the legs: the reference stays where it was, the valves close
-        cmd.valve_v[:] = 0.0
-        cmd.phase = Phase.SAFE_STOP
-        cmd.fault = reason
-
-    def _at_home(self) -> bool:
-        home, ref, vel = self.home, self.reference.ref, self.reference.vel
-        return all(abs(ref[i] - home[i]) < AT_HOME and abs(vel[i]) < AT_HOME for i in range(6))
-
-    def _phases(self, m: Measurement, fault: str) -> Phase:
-        machine = self.machine
-        t = self.screen.t
-        tv = self.screen.vision_t
-        vision_ok = t - tv <= self.limits.vision_timeout_s
-        fx = self.screen.force[0] if not fault else 0.0
-        if machine.phase == Phase.APPROACH and not self._contact_possible():
-            fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
-        at_home = machine.phase == Phase.RETURNING and self._at_home()
-        self._latched = bool(m.latched)
-        phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
-                             contact_force_n=fx, latched=self._latched, at_home=at_home)
-        if phase != self.phase_prev:
-            self._enter(phase)
-            self.phase_prev = phase
-        return phase
-
-    def _enter(self, phase: Phase) -> None:
-        ref = self.reference
-        prev = self.phase_prev
-        running = prev in (_DOCKING, _FOLLOWING) or (prev == _SAFE_STOP and self.compliant) or \
-            (prev == _RETURNING and self.withdrawing and self._withdraw_started)
-        engaged = self._pin_engaged()
-        self.compliant = self.withdrawing = self._withdraw_started = False
-        if phase == Phase.DOCKING:
-            # the force loop engages: the estimator's origin here, the port at the contact
-            self.impedance.engage(self.pose_estimator.pose[0], ref.ref, ref.vel)
-            self._port_x_contact = self.pose_estimator.pose[0]
-            self._force_t_prev = -math.inf
-        elif phase == Phase.FOLLOWING:
-            self.impedance.latch(self._port_now()[0])
-        if phase in (Phase.SAFE_STOP, Phase.RETURNING, Phase.PREPARATION, Phase.APPROACH):
-            ref.drop_plan()
-        if phase == Phase.SAFE_STOP:
-            ref.safe_target = self._retract_target()
-            self._stop_engaged = engaged
-            if engaged:
-                self._enter_compliant_stop(running)
-        elif phase == Phase.RETURNING:
-            if prev == Phase.SAFE_STOP:
-                self.started = False       # reset: start again from where the rig is now
-                running = False
-            if engaged:
-                # the pin is in the hole: withdraw along -x, following the port sideways, until it is out
-                self.withdrawing = True
-                if running:
-                    self._start_withdraw()
-                self._note("return: the pin is engaged; withdrawing along -x until it is out, no lateral motion "
-                           "relative to the port")
-
-    def _contact_possible(self) -> bool:
-        """The contact gate is armed once vision puts the port within ``[runtime]
-        contact_window_m`` of where contact is made (or vision has no estimate): further out
-        the plate's reading is the rest of its inertial wrench, never contact."""
-        port, pose = self.pose_estimator.port, self.pose_estimator.pose
-        gap = port[0] - pose[0]
-        return not gap == gap or gap < self.settings.contact_window_m
-
-    def _retract_target(self) -> list | None:
-        """Where a retracting safe stop goes: the reference backed off along -x by
-        ``retract_distance_m`` (at least to the pin's out position), if every leg stays inside
-        the stroke there; else None (hold)."""
-        rt = self.settings
-        if rt.safe_stop != "retract" or not rt.retract_distance_m > 0:
-            return None
-        back = list(self.reference.ref)
-        back[0] = min(back[0] - rt.retract_distance_m, self._pin_out_x())
-        return back if self.stewart.within_stroke(self.stewart.leg_lengths(back), self.limits.stroke_margin_m) else None
 
     def _reference(self, m: Measurement, phase: Phase) -> None:
         ref = self.reference

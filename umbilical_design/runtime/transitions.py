@@ -1,0 +1,104 @@
+"""The runtime's phase step and what each phase entry does to the parts (paper §5.3), a part of
+:class:`~umbilical_design.runtime.controller.Controller` (its mixin, like ``runtime.pin``: the
+same state, kept apart so each file holds one purpose):
+
+- the phase machine's inputs on this tick: the contact gate (armed only within ``[runtime]
+  contact_window_m`` of contact), vision's age, the latch, home reached on the return;
+- on entering docking: the force loop engages (the estimator's origin there); following: the
+  impedance latches to the port; the safe stop: its retract target (``[runtime] safe_stop``),
+  compliant if the pin is engaged; the return: a reset after a safe stop, withdrawing along -x
+  first if the pin is engaged.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .io import Measurement
+from .phases import Phase
+
+__all__ = ["AT_HOME", "PhaseEntry"]
+
+AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
+_DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
+
+
+class PhaseEntry:
+    """The Controller's phase step and phase-entry methods (see the module docstring); they use
+    its ``machine``, ``screen``, ``pose_estimator``, ``reference``, ``impedance``, ``stewart``,
+    ``home``, ``limits``, ``settings``, the pin methods of ``runtime.pin`` and the flags
+    ``phase_prev``, ``started``, ``compliant``, ``withdrawing``, ``_withdraw_started``,
+    ``_stop_engaged``, ``_port_x_contact``, ``_force_t_prev``, ``_latched``."""
+
+    def _at_home(self) -> bool:
+        home, ref, vel = self.home, self.reference.ref, self.reference.vel
+        return all(abs(ref[i] - home[i]) < AT_HOME and abs(vel[i]) < AT_HOME for i in range(6))
+
+    def _phases(self, m: Measurement, fault: str) -> Phase:
+        machine = self.machine
+        t = self.screen.t
+        tv = self.screen.vision_t
+        vision_ok = t - tv <= self.limits.vision_timeout_s
+        fx = self.screen.force[0] if not fault else 0.0
+        if machine.phase == Phase.APPROACH and not self._contact_possible():
+            fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
+        at_home = machine.phase == Phase.RETURNING and self._at_home()
+        self._latched = bool(m.latched)
+        phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
+                             contact_force_n=fx, latched=self._latched, at_home=at_home)
+        if phase != self.phase_prev:
+            self._enter(phase)
+            self.phase_prev = phase
+        return phase
+
+    def _enter(self, phase: Phase) -> None:
+        ref = self.reference
+        prev = self.phase_prev
+        running = prev in (_DOCKING, _FOLLOWING) or (prev == _SAFE_STOP and self.compliant) or \
+            (prev == _RETURNING and self.withdrawing and self._withdraw_started)
+        engaged = self._pin_engaged()
+        self.compliant = self.withdrawing = self._withdraw_started = False
+        if phase == Phase.DOCKING:
+            # the force loop engages: the estimator's origin here, the port at the contact
+            self.impedance.engage(self.pose_estimator.pose[0], ref.ref, ref.vel)
+            self._port_x_contact = self.pose_estimator.pose[0]
+            self._force_t_prev = -math.inf
+        elif phase == Phase.FOLLOWING:
+            self.impedance.latch(self._port_now()[0])
+        if phase in (Phase.SAFE_STOP, Phase.RETURNING, Phase.PREPARATION, Phase.APPROACH):
+            ref.drop_plan()
+        if phase == Phase.SAFE_STOP:
+            ref.safe_target = self._retract_target()
+            self._stop_engaged = engaged
+            if engaged:
+                self._enter_compliant_stop(running)
+        elif phase == Phase.RETURNING:
+            if prev == Phase.SAFE_STOP:
+                self.started = False       # reset: start again from where the rig is now
+                running = False
+            if engaged:
+                # the pin is in the hole: withdraw along -x, following the port sideways, until it is out
+                self.withdrawing = True
+                if running:
+                    self._start_withdraw()
+                self._note("return: the pin is engaged; withdrawing along -x until it is out, no lateral motion "
+                           "relative to the port")
+
+    def _contact_possible(self) -> bool:
+        """The contact gate is armed once vision puts the port within ``[runtime]
+        contact_window_m`` of where contact is made (or vision has no estimate): further out
+        the plate's reading is the rest of its inertial wrench, never contact."""
+        port, pose = self.pose_estimator.port, self.pose_estimator.pose
+        gap = port[0] - pose[0]
+        return not gap == gap or gap < self.settings.contact_window_m
+
+    def _retract_target(self) -> list | None:
+        """Where a retracting safe stop goes: the reference backed off along -x by
+        ``retract_distance_m`` (at least to the pin's out position), if every leg stays inside
+        the stroke there; else None (hold)."""
+        rt = self.settings
+        if rt.safe_stop != "retract" or not rt.retract_distance_m > 0:
+            return None
+        back = list(self.reference.ref)
+        back[0] = min(back[0] - rt.retract_distance_m, self._pin_out_x())
+        return back if self.stewart.within_stroke(self.stewart.leg_lengths(back), self.limits.stroke_margin_m) else None
