@@ -14,17 +14,16 @@ All values are SI. Names carry the unit.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import math
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from ._schema import check_bounds, load_section, param
 from .dynamics.params import Body, Workspace
 from .dynamics.docking_params import Docking  # noqa: I001 (the docking plant's section, sim.world)
-from .errors import WHOLE_FILE, ParameterError
+from .errors import ParameterError
+from .safe_input import known_keys, load_toml_input, parse_toml_input, shipped_bytes, top_table
 from .impedance.following_params import DEFAULT_FOLLOWING, Following
 from .parameters import AdaptiveParams
 from .plant_sections import (AXES, Compensation, Cylinder, DesignTargets, Environment, Fluid, ImpedanceTargets,
@@ -32,6 +31,7 @@ from .plant_sections import (AXES, Compensation, Cylinder, DesignTargets, Enviro
 from .vision.params import Vision
 
 PLANT_SCHEMA = "umbilical-plant/1"
+SHIPPED_RIG = "data/rig.toml"   # the shipped rig, relative to the package (== examples/plant.toml)
 
 
 _SECTIONS: dict[str, type] = {
@@ -129,16 +129,11 @@ def plant_from_dict(doc: Any, *, source: str = "plant") -> Plant:
     ParameterError
         Naming the first offending key, its value and the accepted range.
     """
-    if not isinstance(doc, dict):
-        raise ParameterError(source, type(doc).__name__, "must be a TOML table")
-    schema = doc.get("schema")
+    schema = top_table(doc, source=source).get("schema")
     if isinstance(schema, str) and schema.startswith("umbilical-gains/"):
         raise ParameterError(source, schema, "is a gain file, not a plant file: give it as --gains FILE "
                              "(or to check-gains), and the rig's plant file as --plant")
-    allowed = {"schema", "rig", "description", *_SECTIONS}
-    for key in doc:
-        if key not in allowed:
-            raise ParameterError(key, doc[key], "unknown key; accepted keys: " + ", ".join(sorted(allowed)))
+    known_keys(doc, {"schema", "rig", "description", *_SECTIONS})
     schema = doc.get("schema")
     if schema != PLANT_SCHEMA:
         raise ParameterError("schema", schema, f"must be {PLANT_SCHEMA!r}")
@@ -158,13 +153,7 @@ def plant_from_dict(doc: Any, *, source: str = "plant") -> Plant:
 
 def parse_plant_bytes(data: bytes, *, source: str = "plant") -> Plant:
     """Parse plant-file bytes (UTF-8 TOML) strictly, within the bounds of :mod:`.safe_input`."""
-    from .safe_input import InputRefused, loads_toml
-
-    try:
-        doc = loads_toml(data)
-    except InputRefused as exc:
-        raise ParameterError(source, WHOLE_FILE, str(exc)) from None
-    return plant_from_dict(doc, source=source)
+    return plant_from_dict(parse_toml_input(data, source=source), source=source)
 
 
 @dataclass(frozen=True)
@@ -178,30 +167,22 @@ class LoadedPlant:
 
 def shipped_plant_bytes() -> bytes:
     """Bytes of the rig shipped with the package."""
-    return resources.files("umbilical_design").joinpath("data/rig.toml").read_bytes()
+    return shipped_bytes(SHIPPED_RIG)
 
 
 def load_plant(path: str | Path | None = None) -> LoadedPlant:
-    """Load a plant file, or the shipped rig when ``path`` is None.
+    """Load a plant file, or the shipped rig when ``path`` is None (read and parsed by
+    ``safe_input.load_toml_input``, the package's one strict TOML loader; checked against
+    ``PLANT_SCHEMA`` by :func:`plant_from_dict`).
 
     Raises
     ------
     ParameterError
-        Unreadable file, invalid TOML, or any offending key.
+        ``--plant = path``: not a regular file of at most 1 MB; the file: not UTF-8 TOML; or a
+        missing section, an unknown key, a value outside its range (one line: field, value, range).
     """
-    if path is None:
-        data = shipped_plant_bytes()
-        source = "<shipped rig>"
-    else:
-        from .safe_input import InputRefused, read_regular_file
-
-        source = str(path)
-        try:
-            data = read_regular_file(path)
-        except InputRefused as exc:
-            raise ParameterError("--plant", source, str(exc)) from None
-    plant = parse_plant_bytes(data, source=source)
-    return LoadedPlant(plant=plant, source=source, sha256=hashlib.sha256(data).hexdigest())
+    src = load_toml_input(path, option="--plant", shipped=SHIPPED_RIG, shipped_source="<shipped rig>")
+    return LoadedPlant(plant=plant_from_dict(src.doc, source=src.source), source=src.source, sha256=src.sha256)
 
 
 def default_plant() -> Plant:

@@ -12,16 +12,26 @@ parse cannot hang or recurse without bound.
 
 Every refusal is a :class:`InputRefused` whose message is one line, ready to be prefixed with
 the field or file name.
+
+:func:`load_toml_input` is the one strict loader of the package's TOML input files that are
+either given on the command line or shipped (the plant file, the dispersion file): a
+:class:`~umbilical_design.errors.ParameterError` naming the option and path when the file cannot
+be read, naming the file when its bytes are not bounded TOML (exit 2 at the CLI); the document,
+its bytes and their SHA-256 otherwise. What the document must hold is the caller's schema.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import stat
 import tomllib
+from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
+
+from .errors import WHOLE_FILE, ParameterError
 
 MAX_FILE_BYTES = 1_000_000
 """Size cap of a plant or gain file [bytes]: the shipped files are 8-20 kB."""
@@ -45,8 +55,9 @@ def _kind(mode: int) -> str:
     return "not a regular file"  # pragma: no cover - other kinds are platform-specific
 
 
-def read_regular_file(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> bytes:
-    """The bytes of ``path`` if it is a regular file of at most ``max_bytes`` bytes.
+def read_regular_file(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES, kind: str = "a plant or gain file") -> bytes:
+    """The bytes of ``path`` if it is a regular file of at most ``max_bytes`` bytes (``kind``:
+    what such a file is, for the message).
 
     Raises
     ------
@@ -63,7 +74,7 @@ def read_regular_file(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> b
         if not stat.S_ISREG(st.st_mode):
             raise InputRefused(f"is {_kind(st.st_mode)}, not a regular file")
         if st.st_size > max_bytes:
-            raise InputRefused(f"is {st.st_size} bytes; a plant or gain file is at most {max_bytes} bytes")
+            raise InputRefused(f"is {st.st_size} bytes; {kind} is at most {max_bytes} bytes")
         chunks, total = [], 0
         while total <= max_bytes:
             chunk = os.read(fd, min(1 << 20, max_bytes + 1 - total))
@@ -72,7 +83,7 @@ def read_regular_file(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> b
             chunks.append(chunk)
             total += len(chunk)
         if total > max_bytes:  # grew while being read
-            raise InputRefused(f"is more than {max_bytes} bytes; a plant or gain file is at most {max_bytes} bytes")
+            raise InputRefused(f"is more than {max_bytes} bytes; {kind} is at most {max_bytes} bytes")
         return b"".join(chunks)
     except OSError as exc:
         raise InputRefused(f"cannot be read ({exc.strerror or exc})") from None
@@ -80,8 +91,8 @@ def read_regular_file(path: str | Path, *, max_bytes: int = MAX_FILE_BYTES) -> b
         os.close(fd)
 
 
-def loads_toml(data: bytes, *, max_bytes: int = MAX_FILE_BYTES) -> dict[str, Any]:
-    """Parse UTF-8 TOML bytes with the bounds above.
+def loads_toml(data: bytes, *, max_bytes: int = MAX_FILE_BYTES, kind: str = "a plant or gain file") -> dict[str, Any]:
+    """Parse UTF-8 TOML bytes with the bounds above (``kind``: what the file is, for the message).
 
     Raises
     ------
@@ -90,7 +101,7 @@ def loads_toml(data: bytes, *, max_bytes: int = MAX_FILE_BYTES) -> dict[str, Any
         deeply, or invalid TOML (tomllib's first line, which gives line and column).
     """
     if len(data) > max_bytes:
-        raise InputRefused(f"is {len(data)} bytes; a plant or gain file is at most {max_bytes} bytes")
+        raise InputRefused(f"is {len(data)} bytes; {kind} is at most {max_bytes} bytes")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -100,12 +111,138 @@ def loads_toml(data: bytes, *, max_bytes: int = MAX_FILE_BYTES) -> dict[str, Any
         if dots >= MAX_KEY_PARTS:
             line = text.count("\n", 0, run.start()) + 1
             raise InputRefused(f"has a dotted key of more than {MAX_KEY_PARTS} parts (line {line}); "
-                               "plant and gain files nest at most 3 deep")
+                               f"{kind} nests at most 3 deep")
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputRefused(f"is not valid TOML ({str(exc).splitlines()[0] if str(exc) else 'parse error'})") from None
     except RecursionError:
-        raise InputRefused("is nested too deeply to be a plant or gain file") from None
+        raise InputRefused(f"is nested too deeply to be {kind}") from None
     except ValueError as exc:  # an integer of more than 4300 digits
         raise InputRefused(f"holds a number too long to read ({str(exc).split(':')[0]})") from None
+
+
+class TomlInput(NamedTuple):
+    """A TOML input file read by :func:`load_toml_input`.
+
+    Attributes
+    ----------
+    doc
+        The parsed document (not yet checked against any schema).
+    data
+        Its bytes.
+    source
+        The path as given, or the shipped file's name in angle brackets.
+    sha256
+        The SHA-256 of ``data`` (hex).
+    """
+
+    doc: dict[str, Any]
+    data: bytes
+    source: str
+    sha256: str
+
+
+def shipped_bytes(resource: str) -> bytes:
+    """The bytes of a file shipped in the package (``resource`` relative to ``umbilical_design``,
+    e.g. ``"data/rig.toml"``)."""
+    return resources.files("umbilical_design").joinpath(resource).read_bytes()
+
+
+def parse_toml_input(data: bytes, *, source: str, kind: str = "a plant or gain file") -> dict[str, Any]:
+    """``data`` parsed by :func:`loads_toml`.
+
+    Parameters
+    ----------
+    data
+        UTF-8 TOML bytes.
+    source
+        The file's name, for the message.
+    kind
+        What the file is, for the message (``"a dispersion file"``).
+
+    Returns
+    -------
+    dict
+        The document.
+
+    Raises
+    ------
+    ParameterError
+        One line naming ``source``: too large, not UTF-8, too deep, or invalid TOML (line, column).
+
+    Examples
+    --------
+    >>> parse_toml_input(b"a = 1", source="x.toml")
+    {'a': 1}
+    >>> parse_toml_input(b"a = [1", source="x.toml")
+    Traceback (most recent call last):
+    ...
+    umbilical_design.errors.ParameterError: x.toml: is not valid TOML (Unclosed array (at end of document))
+    """
+    try:
+        return loads_toml(data, kind=kind)
+    except InputRefused as exc:
+        raise ParameterError(source, WHOLE_FILE, str(exc)) from None
+
+
+def top_table(doc: Any, *, source: str) -> dict[str, Any]:
+    """``doc`` if it is a table (a TOML document's top level), else a ParameterError naming ``source``."""
+    if not isinstance(doc, dict):
+        raise ParameterError(source, type(doc).__name__, "must be a TOML table")
+    return doc
+
+
+def known_keys(doc: dict[str, Any], allowed) -> None:
+    """A ParameterError naming the first key of ``doc`` that is not in ``allowed`` (listed, sorted)."""
+    for key in doc:
+        if key not in allowed:
+            raise ParameterError(key, doc[key], "unknown key; accepted keys: " + ", ".join(sorted(allowed)))
+
+
+def load_toml_input(path: str | Path | None, *, option: str, shipped: str, shipped_source: str,
+                    kind: str = "a plant or gain file") -> TomlInput:
+    """Read and parse a TOML input file strictly: ``path``, or the shipped file when it is None.
+
+    Parameters
+    ----------
+    path
+        The file given (a regular file of at most ``MAX_FILE_BYTES``), or None.
+    option
+        The command-line option that names it (``"--plant"``), for the message.
+    shipped
+        The shipped file, relative to the package (``"data/rig.toml"``).
+    shipped_source
+        The name the shipped file goes by (``"<shipped rig>"``).
+    kind
+        What the file is, for the messages (``"a dispersion file"``).
+
+    Returns
+    -------
+    TomlInput
+
+    Raises
+    ------
+    ParameterError
+        ``option = path``: not a regular file, too large or unreadable (the OS's reason); or
+        ``path``: not bounded, valid UTF-8 TOML. Always one line.
+
+    Examples
+    --------
+    >>> load_toml_input(None, option="--plant", shipped="data/rig.toml", shipped_source="<shipped rig>").source
+    '<shipped rig>'
+    >>> load_toml_input("/nonexistent.toml", option="--plant", shipped="data/rig.toml", shipped_source="<rig>")
+    Traceback (most recent call last):
+    ...
+    umbilical_design.errors.ParameterError: --plant = '/nonexistent.toml': cannot be read (No such file or directory)
+    """
+    if path is None:
+        data, source = shipped_bytes(shipped), shipped_source
+    else:
+        source = str(path)
+        try:
+            data = read_regular_file(path, kind=kind)
+        except InputRefused as exc:
+            raise ParameterError(option, source, str(exc)) from None
+    doc = parse_toml_input(data, source=source, kind=kind)
+    return TomlInput(doc=doc, data=data, source=source, sha256=hashlib.sha256(data).hexdigest())

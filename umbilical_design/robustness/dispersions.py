@@ -20,7 +20,6 @@ from __future__ import annotations
 import hashlib
 import math
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -28,12 +27,15 @@ import numpy as np
 import numpy.typing as npt
 
 from .._schema import load_section, param
-from ..errors import WHOLE_FILE, ParameterError
+from ..errors import ParameterError
+from ..safe_input import known_keys, load_toml_input, parse_toml_input, shipped_bytes, top_table
 from .parameters import BY_NAME, PARAMETERS, UncertainParameter
 
 DISPERSION_SCHEMA = "umbilical-dispersions/1"
 DISTRIBUTIONS = ("uniform", "log-uniform", "normal", "truncated-normal")
 NORMAL_SPAN_STD = 9.0
+SHIPPED_DISPERSIONS = "data/dispersions.toml"   # relative to the package (== examples/dispersions.toml)
+KIND = "a dispersion file"                      # for the loader's messages
 """A ``normal`` distribution's mean +- this many std must lie in the accepted range."""
 _U_MIN = 2.0**-53
 
@@ -169,12 +171,7 @@ def dispersions_from_dict(doc: Any, *, source: str = "dispersions", sha256: str 
     ParameterError
         Naming the first offending key, its value and the accepted range.
     """
-    if not isinstance(doc, dict):
-        raise ParameterError(source, type(doc).__name__, "must be a TOML table")
-    allowed = ("schema", "description", "parameters", "criteria")
-    for key in doc:
-        if key not in allowed:
-            raise ParameterError(key, doc[key], "unknown key; accepted keys: " + ", ".join(allowed))
+    known_keys(top_table(doc, source=source), ("schema", "description", "parameters", "criteria"))
     if doc.get("schema") != DISPERSION_SCHEMA:
         raise ParameterError("schema", doc.get("schema"), f"must be {DISPERSION_SCHEMA!r}")
     if not isinstance(doc.get("description"), str):
@@ -195,38 +192,31 @@ def dispersions_from_dict(doc: Any, *, source: str = "dispersions", sha256: str 
 
 
 def parse_dispersion_bytes(data: bytes, *, source: str = "dispersions") -> Dispersions:
-    """Parse dispersion-file bytes (UTF-8 TOML) strictly."""
-    from ..safe_input import InputRefused, loads_toml
-
-    try:
-        doc = loads_toml(data)
-    except InputRefused as exc:
-        raise ParameterError(source, WHOLE_FILE, str(exc)) from None
+    """Parse dispersion-file bytes (UTF-8 TOML) strictly (``safe_input.parse_toml_input``)."""
+    doc = parse_toml_input(data, source=source, kind=KIND)
     return dispersions_from_dict(doc, source=source, sha256=hashlib.sha256(data).hexdigest())
 
 
 def shipped_dispersion_bytes() -> bytes:
     """Bytes of the dispersion file shipped with the package (for the shipped rig)."""
-    return resources.files("umbilical_design").joinpath("data/dispersions.toml").read_bytes()
+    return shipped_bytes(SHIPPED_DISPERSIONS)
 
 
 def load_dispersions(path: str | Path | None = None) -> Dispersions:
-    """Load a dispersion file, or the shipped one when ``path`` is None.
+    """The dispersion file at ``path`` (``--dispersions``), or the one shipped for the shipped rig.
+
+    The bytes are read and parsed by the package's one strict TOML loader (``safe_input.load_toml_input``);
+    :func:`dispersions_from_dict` checks each distribution against ``robustness.parameters``.
 
     Raises
     ------
     ParameterError
-        Unreadable file, invalid TOML, or any offending key.
+        ``--dispersions = path`` when it is no regular file of at most 1 MB; the path when it is
+        not UTF-8 TOML; an unknown parameter, a distribution's key or bound out of range.
     """
-    if path is None:
-        return parse_dispersion_bytes(shipped_dispersion_bytes(), source="<shipped dispersions>")
-    from ..safe_input import InputRefused, read_regular_file
-
-    try:
-        data = read_regular_file(path)
-    except InputRefused as exc:
-        raise ParameterError("--dispersions", str(path), str(exc)) from None
-    return parse_dispersion_bytes(data, source=str(path))
+    src = load_toml_input(path, option="--dispersions", shipped=SHIPPED_DISPERSIONS,
+                          shipped_source="<shipped dispersions>", kind=KIND)
+    return dispersions_from_dict(src.doc, source=src.source, sha256=src.sha256)
 
 
 __all__ = ["DISPERSION_SCHEMA", "DISTRIBUTIONS", "Dispersions", "Distribution", "SweepCriteria",
