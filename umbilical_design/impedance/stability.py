@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import lti
+from ..integrate import rk4_step
 from . import servo_contact as sc
 from .servo_contact import CONTACT_TOLERANCE  # noqa: F401 - one tolerance for every contact verdict
 
@@ -300,11 +301,7 @@ def simulate_contact_step(m_d: float, b_d: float, k_d: float, k_e: float, b_e: f
     ts = [0.0]
     ps = [penetration(state)]
     for i in range(steps):
-        k1 = f(state)
-        k2 = f(state + 0.5 * dt * k1)
-        k3 = f(state + 0.5 * dt * k2)
-        k4 = f(state + dt * k3)
-        state = state + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        state, _ = rk4_step(f, state, dt)
         ts.append((i + 1) * dt)
         ps.append(penetration(state))
         if ps[-1] < 0.0 and i > 2:

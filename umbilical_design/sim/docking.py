@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import lti
+from ..integrate import rk4_step
 from ..gainfile import GainFile
 from ..hydraulic.servo import servo_model
 from ..kinematics.stewart import Stewart
@@ -248,11 +249,7 @@ class CoupledDockingPlant:
 
         h = self.dt / self.substeps
         for _ in range(self.substeps):
-            k1 = rhs(x)
-            k2 = rhs(x + 0.5 * h * k1)
-            k3 = rhs(x + 0.5 * h * k2)
-            k4 = rhs(x + h * k3)
-            x = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            x, k4 = rk4_step(rhs, x, h)
         self._ldd = j @ k4[6:12]
         self.x = x
         self.t_s += self.dt
