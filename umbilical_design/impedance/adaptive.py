@@ -35,7 +35,7 @@ from .._ops import FLOAT_OPS
 from ..parameters import AdaptiveParams
 
 __all__ = ["ORIGIN", "AdaptiveEstimator", "AdaptiveParams", "adaptive_update", "desired_position",
-           "lyapunov"]
+           "initial_estimates", "lyapunov"]
 
 ORIGIN = ("x along the insertion axis from the connector's position when the force loop "
           "engages (end of the approach), positive towards the port")
@@ -79,6 +79,33 @@ def adaptive_update(k_est, kx_est, x, f, dt, gamma1, gamma2, k_min, k_max, gate,
     kx_new = kx_est + gamma2 * e * dt                    # eqs. 75-77
     active = ops.if_else(f > gate, 1.0, 1.0 - freeze)   # 1 in contact, or when not freezing
     return (ops.if_else(active > 0.5, k_new, k_est), ops.if_else(active > 0.5, kx_new, kx_est))
+
+
+def initial_estimates(k_e_initial: float, x_e_initial: float, k_min: float, k_max: float) -> tuple[float, float]:
+    """The estimator's initial state (k_e~, k_e~ x_e~): k_e~(0) held inside the projection's
+    bounds [k_min, k_max], as every later estimate is.
+
+    Parameters
+    ----------
+    k_e_initial
+        k_e~(0) [N/m].
+    x_e_initial
+        x_e~(0) [m from the origin].
+    k_min, k_max
+        The stiffness bounds [N/m].
+
+    Returns
+    -------
+    tuple of float
+        (k_e~ [N/m], k_e~ x_e~ [N]).
+
+    Examples
+    --------
+    >>> initial_estimates(5e5, 0.048, 1e3, 1e5)
+    (100000.0, 4800.0)
+    """
+    k = min(max(k_e_initial, k_min), k_max)
+    return k, k * x_e_initial
 
 
 def desired_position(k_est, kx_est, f_r):
@@ -168,8 +195,7 @@ class AdaptiveEstimator:
         self.reset(k_e_initial, x_e_initial)
 
     def reset(self, k_e_initial: float, x_e_initial: float) -> None:
-        self.k_est = min(max(k_e_initial, self._kmin), self._kmax)
-        self.kx_est = self.k_est * x_e_initial
+        self.k_est, self.kx_est = initial_estimates(k_e_initial, x_e_initial, self._kmin, self._kmax)
 
     @property
     def stiffness_estimate(self) -> float:

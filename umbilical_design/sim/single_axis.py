@@ -36,7 +36,7 @@ import numpy.typing as npt
 
 from .. import lti
 from .._ops import FLOAT_OPS
-from ..impedance.adaptive import AdaptiveParams, adaptive_update, desired_position, lyapunov
+from ..impedance.adaptive import AdaptiveParams, adaptive_update, desired_position, initial_estimates, lyapunov
 from ..impedance.contact import spring_damper_force
 from ..impedance.target import ImpedanceFilter, impedance_drive, impedance_step, target_impedance_zoh
 from ..impedance.stability import ServoTF
@@ -111,8 +111,9 @@ def discretise(model: SingleAxisModel) -> Discretised:
     """Exact ZOH matrices for the target-impedance filter and the servo, and the initial state."""
     fphi, fgam = target_impedance_zoh(model.m_d, model.b_d, model.k_d, model.dt_s)
     x0 = model.x_start_m
-    k0 = min(max(model.k_e_initial, model.adaptive.stiffness_min), model.adaptive.stiffness_max)
-    state0 = [x0, 0.0, k0, k0 * model.x_e_initial]
+    k0, kx0 = initial_estimates(model.k_e_initial, model.x_e_initial, model.adaptive.stiffness_min,
+                                model.adaptive.stiffness_max)
+    state0 = [x0, 0.0, k0, kx0]
     if model.servo is None:
         return Discretised(fphi.tolist(), fgam.tolist(), [], [], [], [], 0.0, state0)
     a, b, c, _ = lti.companion(model.servo.num, model.servo.den)
