@@ -5,6 +5,13 @@ reference, measured in the same run), and kept by value (a second check of an eq
 
     python benchmarks/run.py             # these rows among the others
     python benchmarks/check_gains.py     # only these
+    python benchmarks/check_gains.py --against DIR [--rounds N]   # start-up vs another tree
+
+``--against DIR`` times ``check-gains --no-coupled examples/gains.toml`` (the CI's per-change
+check, nearly all of it import) for this tree and the tree in DIR (e.g. ``git archive`` of the
+previous commit), alternately, the same interpreter with PYTHONPATH set, each tree's own gain
+file; and each tree's import time by top-level package (``python -X importtime``, the median
+over the rounds).
 """
 
 from __future__ import annotations
@@ -102,6 +109,97 @@ def inprocess_rows(repeats: int) -> list[dict]:
              "ratio_to_baseline": t / t_base} for name, t, k in rows]
 
 
+_LAUNCH = "import sys; from umbilical_design.cli import main; main(sys.argv[1:], prog_name='umbilical-design')"
+
+
+def _importtime(env: dict, argv: list[str], cwd: Path) -> dict[str, float]:
+    """Cumulative import time [s] of each top-level import of one run (``-X importtime``)."""
+    import subprocess
+
+    err = subprocess.run([sys.executable, "-X", "importtime", "-c", _LAUNCH, *argv], env=env, cwd=cwd,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True).stderr
+    out: dict[str, float] = {}
+    for line in err.splitlines():
+        if not line.startswith("import time:") or "cumulative" in line:
+            continue
+        _, cum, name = line[len("import time:"):].split("|")
+        if not name.startswith("  "):                    # top level: not indented below another import
+            key = name.strip().split(".")[0] if not name.strip().startswith("umbilical_design") else \
+                ".".join(name.strip().split(".")[:2])
+            out[key] = out.get(key, 0.0) + int(cum) * 1e-6
+    return out
+
+
+def startup_against(other: Path, rounds: int) -> dict:
+    """``check-gains --no-coupled examples/gains.toml`` of this tree and of ``other``, alternately:
+    wall clock and CPU time (user + system: steadier than wall on a shared machine) of fresh
+    processes, with the package's bytecode cached (``PYTHONPYCACHEPREFIX``, warmed once: an
+    installed package) and without (``PYTHONDONTWRITEBYTECODE``: every module compiled, as in
+    an editable checkout that may not write ``__pycache__``); and each tree's import time by
+    top-level package (cached bytecode)."""
+    import os
+    import resource
+    import statistics
+    import subprocess
+    import tempfile
+
+    trees = {"this": HERE.parent, "other": other}
+    modes = ("cached", "no bytecode")
+    wall = {(k, m): [] for k in trees for m in modes}
+    cpu = {(k, m): [] for k in trees for m in modes}
+    imports: dict[str, list[dict]] = {k: [] for k in trees}
+    with tempfile.TemporaryDirectory() as tmp:
+        envs = {}
+        for side, root in trees.items():
+            base = {k: v for k, v in os.environ.items() if k not in ("PYTHONDONTWRITEBYTECODE", "PYTHONPYCACHEPREFIX")}
+            base["PYTHONPATH"] = str(root)
+            envs[side, "cached"] = dict(base, PYTHONPYCACHEPREFIX=str(Path(tmp) / side))
+            envs[side, "no bytecode"] = dict(base, PYTHONDONTWRITEBYTECODE="1",
+                                             PYTHONPYCACHEPREFIX=str(Path(tmp) / f"{side}_none"))
+        argv = {side: ["check-gains", "--no-coupled", str(root / "examples" / "gains.toml")]
+                for side, root in trees.items()}
+        for side, root in trees.items():              # warm the bytecode cache
+            subprocess.run([sys.executable, "-c", _LAUNCH, *argv[side]], env=envs[side, "cached"], cwd=root,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+        for _ in range(rounds):
+            for mode in modes:
+                for side, root in trees.items():
+                    c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                    t0 = time.perf_counter()
+                    rc = subprocess.run([sys.executable, "-c", _LAUNCH, *argv[side]], env=envs[side, mode], cwd=root,
+                                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+                    wall[side, mode].append(time.perf_counter() - t0)
+                    c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                    cpu[side, mode].append(c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime)
+                    if rc != 0:
+                        raise SystemExit(f"check-gains exited {rc} in {root}")
+            for side, root in trees.items():
+                imports[side].append(_importtime(envs[side, "cached"], argv[side], root))
+    rows = []
+    for mode in modes:
+        for what, data in (("wall", wall), ("cpu", cpu)):
+            t, o = statistics.median(data["this", mode]), statistics.median(data["other", mode])
+            rows.append({"name": f"{what}, {mode}", "this_median_s": t, "other_median_s": o, "ratio": t / o,
+                         "this_best_s": min(data["this", mode]), "other_best_s": min(data["other", mode])})
+    names = sorted({n for side in imports.values() for run in side for n in run})
+    by_module = {n: {k: statistics.median(run.get(n, 0.0) for run in imports[k]) for k in trees} for n in names}
+    return {"rounds": rounds, "rows": rows, "imports_s": by_module, "other": str(other)}
+
+
+def print_startup(doc: dict) -> None:
+    print(f"check-gains --no-coupled examples/gains.toml, this tree vs {doc['other']} ({doc['rounds']} rounds, "
+          "medians; best in brackets)")
+    print(f"{'':34}{'this [ms]':>18}{'other [ms]':>18}{'ratio':>8}")
+    for r in doc["rows"]:
+        this = f"{r['this_median_s'] * 1e3:.1f} ({r['this_best_s'] * 1e3:.0f})"
+        other = f"{r['other_median_s'] * 1e3:.1f} ({r['other_best_s'] * 1e3:.0f})"
+        print(f"{r['name']:34}{this:>18}{other:>18}{r['ratio']:8.2f}")
+    rows = sorted(doc["imports_s"].items(), key=lambda kv: -max(kv[1].values()))
+    for name, t in rows:
+        if max(t.values()) >= 2e-3:
+            print(f"{'  import ' + name:34}{t['this'] * 1e3:18.1f}{t['other'] * 1e3:18.1f}")
+
+
 def check_gains_benchmarks(cli: list[str], repeats: int, tmp: Path, timer) -> dict[str, list[dict]]:
     """The rows of both tables (``timer``: how run.py times a command)."""
     return {"commands": command_rows(cli, repeats, tmp, timer), "in_process": inprocess_rows(max(3, repeats // 2))}
@@ -127,6 +225,14 @@ if __name__ == "__main__":
     sys.path.insert(0, str(HERE))
     from run import _cli, time_command
 
+    if "--against" in sys.argv:
+        other = Path(sys.argv[sys.argv.index("--against") + 1]).resolve()
+        n = int(sys.argv[sys.argv.index("--rounds") + 1]) if "--rounds" in sys.argv else 7
+        doc = startup_against(other, n)
+        print(json.dumps(doc, indent=2) if "--json" in sys.argv else "", end="")
+        if "--json" not in sys.argv:
+            print_startup(doc)
+        raise SystemExit(0)
     with tempfile.TemporaryDirectory() as d:
         out = check_gains_benchmarks(_cli(), 3 if "--quick" in sys.argv else 7, Path(d), time_command)
     if "--json" in sys.argv:

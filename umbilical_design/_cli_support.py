@@ -121,6 +121,46 @@ class OneLineErrorsGroup(click.Group):
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
+class LazyCommands(dict):
+    """A group's commands by name, each command's module imported at its first lookup (so
+    ``umbilical-design check-gains`` loads the check-gains module only: start-up time).
+
+    Parameters
+    ----------
+    paths
+        Command name -> ``"module:attribute"`` (absolute module name); a value that is already a
+        command (``add_command``) is kept as it is.
+
+    Examples
+    --------
+    >>> cmds = LazyCommands({"check-gains": "umbilical_design.cli.check_gains:check_gains"})
+    >>> list(cmds), cmds["check-gains"].name
+    (['check-gains'], 'check-gains')
+    """
+
+    def _load(self, name: str) -> Any:
+        value = dict.__getitem__(self, name)
+        if isinstance(value, str):
+            import importlib
+
+            module, attr = value.split(":")
+            value = getattr(importlib.import_module(module), attr)
+            dict.__setitem__(self, name, value)
+        return value
+
+    def __getitem__(self, name: str) -> Any:
+        return self._load(name)
+
+    def get(self, name: str, default: Any = None) -> Any:
+        return self._load(name) if name in self else default
+
+    def values(self) -> list:              # type: ignore[override]
+        return [self._load(n) for n in self]
+
+    def items(self) -> list:               # type: ignore[override]
+        return [(n, self._load(n)) for n in self]
+
+
 def _terminate(signum: int, frame: Any) -> None:
     raise SystemExit(128 + signum)
 

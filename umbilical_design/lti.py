@@ -292,7 +292,9 @@ class ModalStep:
             span = min(15.0 / abs(p.real), t_end)
             periods = span * abs(p.imag) / (2.0 * math.pi)
             parts.append(np.linspace(0.0, span, int(min(60 + 8 * periods, 20000))))
-        return np.unique(np.concatenate(parts))
+        t = np.sort(np.concatenate(parts))
+        # = np.unique(t), without the numpy.ma import it costs (check-gains' start-up)
+        return t[np.concatenate(([True], t[1:] != t[:-1]))]
 
     def second_derivative(self, t) -> Array:
         t = np.asarray(t, dtype=float)

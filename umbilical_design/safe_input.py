@@ -27,7 +27,6 @@ import os
 import re
 import stat
 import tomllib
-from importlib import resources
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -146,6 +145,8 @@ class TomlInput(NamedTuple):
 def shipped_bytes(resource: str) -> bytes:
     """The bytes of a file shipped in the package (``resource`` relative to ``umbilical_design``,
     e.g. ``"data/rig.toml"``)."""
+    from importlib import resources          # (tempfile, shutil, random: not at every start-up)
+
     return resources.files("umbilical_design").joinpath(resource).read_bytes()
 
 

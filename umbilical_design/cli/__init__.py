@@ -10,19 +10,25 @@ from __future__ import annotations
 import click
 
 from .. import __version__
-from .._cli_support import OneLineErrorsGroup
-from .check_gains import check_gains
-from .design import design
-from .flow_compensation import flow_compensation
-from .impedance_check import impedance_check
-from .place_poles import place_poles
-from .robustness import robustness
-from .simulate_adaptive import simulate_adaptive
-from .simulate_docking import simulate_docking
-from .workspace import workspace
+from .._cli_support import LazyCommands, OneLineErrorsGroup
+
+# name -> the command's module and attribute, imported when the command is looked up (start-up:
+# `check-gains FILE` imports the check-gains module alone); a command may also be added eagerly
+# below with main.add_command
+COMMANDS = {
+    "place-poles": "umbilical_design.cli.place_poles:place_poles",
+    "flow-compensation": "umbilical_design.cli.flow_compensation:flow_compensation",
+    "impedance-check": "umbilical_design.cli.impedance_check:impedance_check",
+    "simulate-adaptive": "umbilical_design.cli.simulate_adaptive:simulate_adaptive",
+    "design": "umbilical_design.cli.design:design",
+    "check-gains": "umbilical_design.cli.check_gains:check_gains",
+    "workspace": "umbilical_design.cli.workspace:workspace",
+    "robustness": "umbilical_design.cli.robustness:robustness",
+    "simulate-docking": "umbilical_design.cli.simulate_docking:simulate_docking",
+}
 
 
-@click.group(cls=OneLineErrorsGroup,
+@click.group(cls=OneLineErrorsGroup, commands=LazyCommands(COMMANDS),
              context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
 @click.version_option(__version__, prog_name="umbilical-design")
 def main() -> None:
@@ -33,10 +39,5 @@ def main() -> None:
     with the package (the paper's Table 1 cylinder, 14 MPa supply).
     """
 
-
-for _command in (place_poles, flow_compensation, impedance_check, simulate_adaptive, design, check_gains, workspace):
-    main.add_command(_command)
-main.add_command(robustness)
-main.add_command(simulate_docking)
 
 __all__ = ["main"]
