@@ -22,7 +22,7 @@ from typing import Any
 from ._schema import check_bounds, load_section, param
 from .dynamics.params import Body, Workspace
 from .dynamics.docking_params import Docking  # noqa: I001 (the docking plant's section, sim.world)
-from .errors import ParameterError
+from .errors import WHOLE_FILE, ParameterError  # noqa: F401 (WHOLE_FILE re-exported)
 from .safe_input import known_keys, load_toml_input, parse_toml_input, shipped_bytes, top_table
 from .impedance.following_params import DEFAULT_FOLLOWING, Following
 from .parameters import AdaptiveParams
