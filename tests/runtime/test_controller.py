@@ -21,7 +21,8 @@ GAINS = REPO / "examples" / "gains.toml"
 
 @pytest.fixture(scope="module")
 def gains():
-    return load_gainfile(GAINS)
+    # this file's plants are sim.docking's: a port face and no guide pins (face_contact)
+    return face_contact_gains(load_gainfile(GAINS))
 
 
 def _run(controller, plant, seconds, *, requests=None, latched_from=None, every=None):
@@ -247,7 +248,6 @@ def test_tick_memory_does_not_grow(gains):
 def test_approach_stops_forward_motion_smoothly_when_the_port_drifts_sideways(gains):
     """Forward motion is allowed only within the §5.3 lateral threshold; when the port jumps
     sideways mid-approach, x decelerates once to a stop, without reversing or stepping."""
-    gains = face_contact_gains(gains)        # the plant's face, no pins (face_contact)
     c = Controller(gains, force_sensor="contact")
     home = c.stewart.home
     plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
@@ -270,7 +270,6 @@ def _with_runtime(gains, **changes):
 
 
 def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
-    gains = face_contact_gains(gains)        # the plant's face, no pins (face_contact)
     g = _with_runtime(gains, safe_stop="retract", retract_distance_m=0.12)     # the 97 mm pin + 10 mm, and more
     c = Controller(g, force_sensor="contact")
     home = c.stewart.home
@@ -363,7 +362,6 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
     sampled loop with the observers and the leg law D(q) at that pose (dynamics.sampled), to
     15 %; the per-leg analysis (hydraulic.observer, runtime.sampled_loop) is below it by D's
     amplification."""
-    gains = face_contact_gains(gains)        # the plant's face, no pins (face_contact)
     from umbilical_design.dynamics.sampled import command_noise_gain, runtime_sampling
     from umbilical_design.hydraulic.observer import sampled_loop
     from umbilical_design.verify.coupled import coupled_model
@@ -504,7 +502,6 @@ def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
     """The port estimate is the connector pose plus the offset at the vision sample; adding a
     25 Hz offset to the 500 Hz pose instead moves the target with the connector (it overshot a
     30 mm lateral approach by 3.9 mm and ended 0.24 mm off)."""
-    gains = face_contact_gains(gains)        # the plant's face, no pins (face_contact)
     c = Controller(gains, force_sensor="contact")
     plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.10, 0.03, -0.02]))
     m = Measurement()
@@ -533,7 +530,6 @@ def test_a_fault_while_restarting_after_a_reset_stops_again(gains):
 def test_docking_with_pressure_sensors_fitted(gains):
     """With chamber pressures measured the flow compensation acts on every leg, and the
     docking converges as without."""
-    gains = face_contact_gains(gains)        # the plant's face, no pins (face_contact)
     c = Controller(gains, force_sensor="contact")
     plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]), pressure_sensors=True)
     m = Measurement()
@@ -546,11 +542,8 @@ def test_docking_with_pressure_sensors_fitted(gains):
 def test_port_off_axis_while_docking_is_a_fault(gains):
     """§4.6: a relative position too large to dock. The port drifting 5 mm sideways (at
     20 mm/s) is followed compliantly; drifting on past the approach's 10 mm stops."""
-    gains = face_contact_gains(gains)        # the plant's face, no pins (face_contact)
     c = Controller(gains, force_sensor="contact")
-    # the pin in its bore carries the connector sideways (issue 14: the engaged admittance)
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]),
-                                pin_stiffness_n_per_m=1.5e4, pin_length_m=0.02)
+    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     _run(c, plant, 2.0, requests={10: "dock"})
     assert c.machine.phase == Phase.DOCKING
     m = Measurement()

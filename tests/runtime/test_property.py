@@ -18,6 +18,7 @@ from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
 from ..conftest import REPO
+from .face_contact import face_contact_gains
 
 STREAMS = 10_000
 TICKS = 16
@@ -37,7 +38,7 @@ NAMES = list(KINDS)
 @pytest.fixture(scope="module")
 def snapshots():
     """(controller, measurement state) copies in each phase of a closed-loop docking."""
-    gains = load_gainfile(REPO / "examples" / "gains.toml")
+    gains = face_contact_gains(load_gainfile(REPO / "examples" / "gains.toml"))     # pinless plants (face_contact)
     c = Controller(gains, force_sensor="contact")
     plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.004, -0.003]), force_noise_n=0.05)
     m = Measurement()

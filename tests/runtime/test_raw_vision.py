@@ -16,13 +16,14 @@ from umbilical_design.sim.docking import CoupledDockingPlant
 from umbilical_design.vision.synthetic import frame_for_port
 
 from ..conftest import REPO
+from .face_contact import face_contact_gains
 
 PORT = (0.08, 0.01, -0.005)
 
 
 @pytest.fixture(scope="module")
 def gains():
-    return load_gainfile(REPO / "examples" / "gains.toml")
+    return face_contact_gains(load_gainfile(REPO / "examples" / "gains.toml"))     # pinless plants (face_contact)
 
 
 class RawVisionRig:

@@ -16,13 +16,14 @@ from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
 from ..conftest import REPO
+from .face_contact import face_contact_gains
 
 GAINS = REPO / "examples" / "gains.toml"
 
 
 @pytest.fixture(scope="module")
 def gains():
-    return load_gainfile(GAINS)
+    return face_contact_gains(load_gainfile(GAINS))     # sim.docking's pinless plants (face_contact)
 
 
 def _negated_kv(tmp_path):
@@ -52,7 +53,8 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
     """k_v negated (loop spectral radius 1.056): with the opt-out the runtime runs it; it
     limit-cycles in and out of saturation (reported: 91 % of ticks saturated, legs at 4x v_max,
     no fault), and the watchdog's saturated fraction stops it."""
-    bad = Controller.from_gain_file(_negated_kv(tmp_path), unverified_for_tests=True, force_sensor="contact")
+    bad = Controller(face_contact_gains(load_gainfile(_negated_kv(tmp_path))), unverified_for_tests=True,
+                     force_sensor="contact")
     plant = CoupledDockingPlant(gains=bad.gains, port_m=bad.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     m = Measurement()
     stop_tick = None

@@ -41,6 +41,10 @@ class Compliance:
     """The insertion speed; the engaged/latched admittance per translation axis and the port
     motion it is designed for (``impedance.latched``: the verdicts; ``runtime.cartesian``: the law)."""
 
+    enabled: bool = param(unit="", doc="the runtime's pin-aware docking: the slow last approach, docking once the "
+                          "pins reach the port, the insertion's search, the engaged admittance (false: a port face with "
+                          "no guide pins -- the test plants of sim.docking --, the docking impedance on the tracked port "
+                          "throughout)", kind=bool)
     insertion_speed_m_s: float = param(unit="m/s", doc="the approach's speed once the pins come within the contact "
                                        "window, and the speed the face estimate advances at while docking out of "
                                        "contact", gt=0, le=1)
@@ -67,6 +71,7 @@ class Compliance:
 
 
 DEFAULT_COMPLIANCE = Compliance(
+    enabled=True,
     insertion_speed_m_s=0.01,
     # two pins at mu = 0.15 against ~80 N of lateral force in their bores (the port's sway at 50 mm/s
     # dragging the lateral admittance): 24 N of friction; the push at the face is 40 N at most

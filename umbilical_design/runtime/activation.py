@@ -157,6 +157,7 @@ def impedance_from(gains: GainFile, *, feedforward: bool = True,
     dt_force = 1.0 / gains.rates.force_hz
     estimator = AdaptiveEstimator(ad, k_e_initial=ad.k_e_initial, x_e_initial=ad.x_e_initial, f_r=ad.desired_force_n)
     c, d = plant.compliance, plant.docking
+    compliance = compliance and c.enabled
     impedance = CartesianImpedance(
         [impedance_filter(imp.mass[i], imp.damping[i], imp.stiffness[i], dt_force) for i in range(6)],
         imp.stiffness, imp.desired_force, estimator, ad.k_e_initial, ad.x_e_initial, dt_force,
@@ -186,8 +187,18 @@ def reference_from(gains: GainFile, home: tuple) -> ReferenceGenerator:
         track_accel=(lim.approach_accel_max_m_s2,) * 3 + (rt.rotation_accel_max_rad_s2,) * 3,
         step_max=(v_step[0],) * 3 + (v_step[1],) * 3, approach_speed_m_s=lim.approach_speed_max_m_s,
         approach_accel_m_s2=lim.approach_accel_max_m_s2, contact_depth_m=rt.contact_depth_m,
-        replan_threshold_m=rt.replan_threshold_m, pin_reach_m=gains.plant.docking.pin_length_m,
-        contact_window_m=rt.contact_window_m, insertion_speed_m_s=gains.plant.compliance.insertion_speed_m_s), home)
+        replan_threshold_m=rt.replan_threshold_m, **pin_aware_limits(gains)), home)
+
+
+def pin_aware_limits(gains: GainFile) -> dict:
+    """The approach's pin-aware part (``[compliance]`` enabled): the pins' reach, the contact
+    window and the insertion speed for :class:`~.reference.ReferenceLimits` (none: the approach
+    to the face at its speed)."""
+    c = gains.plant.compliance
+    if not c.enabled:
+        return {}
+    return {"pin_reach_m": gains.plant.docking.pin_length_m, "contact_window_m": gains.runtime.contact_window_m,
+            "insertion_speed_m_s": c.insertion_speed_m_s}
 
 
 def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_sensor: str = "plate",

@@ -123,7 +123,9 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         self._dec_phase = 0
         # the pin's out position ([docking] pin_length_m + [following] pin_clear_margin_m), its withdrawal speed
         self.pin_out_m = gains.plant.docking.pin_length_m + gains.plant.following.pin_clear_margin_m
-        self.pin_reach_m = gains.plant.docking.pin_length_m     # the pins' tips meet the port face first
+        # the pins' tips meet the port face first ([compliance] enabled; else a face and no pins)
+        self.pin_aware = gains.plant.compliance.enabled
+        self.pin_reach_m = gains.plant.docking.pin_length_m if self.pin_aware else 0.0
         self.withdraw_speed_m_s = gains.limits.approach_speed_max_m_s
         self.cmd = Command()
         self.l_ref = [0.0] * 6

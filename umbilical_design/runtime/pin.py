@@ -64,6 +64,8 @@ class PinAndPortMotion:
     def _pins_at_port(self) -> bool:
         """The guide pins' tips at the port's face or past it (vision: the port's x less the
         connector's within ``pin_reach_m``); False without a port estimate."""
+        if not self.pin_aware:
+            return False
         gap = self.pose_estimator.port[0] - self.pose_estimator.pose[0]
         return gap == gap and gap <= self.pin_reach_m
 
