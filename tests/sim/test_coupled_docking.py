@@ -15,11 +15,13 @@ from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.sim.docking import CoupledDockingPlant
 
 from ..conftest import REPO, UNDECOUPLED
+from ..runtime.face_contact import face_contact_gains
 
 
 @pytest.fixture(scope="module")
 def shipped():
-    return load_gainfile(REPO / "examples" / "gains.toml")
+    # sim.docking's plants: a port face and no guide pins (tests/runtime/face_contact.py)
+    return face_contact_gains(load_gainfile(REPO / "examples" / "gains.toml"))
 
 
 @pytest.fixture(scope="module")
