@@ -93,7 +93,7 @@ def test_the_shipped_rig_follows_latched_within_the_limit(plant, servo):
 def test_a_light_admittance_is_refused_at_the_hard_seat(plant, servo):
     """40 kg, 400 N s/m laterally over the docking environment's 1e5 N/m: unstable, named."""
     c = replace(plant.compliance, latched_mass=(40.0, 40.0, 40.0), latched_damping=(400.0, 400.0, 400.0),
-                latched_stiffness_n_per_m=(1e3, 1e5))
+                latched_stiffness_min_n_per_m=1e3, latched_stiffness_max_n_per_m=1e5)
     verdicts = L.latched_verdicts(replace(plant, compliance=c), servo)
     assert not verdicts[1].ok and "unstable" in verdicts[1].failures[0] and "k = 1e+05" in verdicts[1].failures[0]
 

@@ -58,16 +58,21 @@ class Compliance:
                                                    lt=1e6)
     latched_washout_rad_s: float = param(unit="rad/s", doc="the corner of the low pass u (below it b_h fades)",
                                          gt=0, lt=1e3)
-    latched_stiffness_n_per_m: tuple[float, ...] = param(unit="N/m", doc="the port's mount as the latched "
-                                                         "connector feels it, [least, largest] (the latch in series "
-                                                         "with the mount: the mount)", kind=list, length=2, gt=0,
-                                                         lt=1e9)
+    latched_stiffness_min_n_per_m: float = param(unit="N/m", doc="the least stiffness of the port's mount as the "
+                                                 "latched connector feels it (the latch in series with the mount)",
+                                                 gt=0, lt=1e9)
+    latched_stiffness_max_n_per_m: float = param(unit="N/m", doc="the largest (at least the least)", gt=0, lt=1e9)
     latched_port_speed_m_s: tuple[float, ...] = _three("m/s", "port speed to follow while latched (triangle waves: the "
                                                "speed reverses at each end)", ge=0, le=10)
     latched_port_amplitude_m: tuple[float, ...] = _three("m", "the triangle waves' amplitude while latched", ge=0, le=10)
 
     def __post_init__(self) -> None:
         check_bounds(self, "compliance.")
+        if self.latched_stiffness_max_n_per_m < self.latched_stiffness_min_n_per_m:
+            from ..errors import ParameterError
+            raise ParameterError("compliance.latched_stiffness_max_n_per_m", self.latched_stiffness_max_n_per_m,
+                                 f"must be at least compliance.latched_stiffness_min_n_per_m = "
+                                 f"{self.latched_stiffness_min_n_per_m:g} N/m")
 
 
 DEFAULT_COMPLIANCE = Compliance(
@@ -84,7 +89,8 @@ DEFAULT_COMPLIANCE = Compliance(
     latched_washout_rad_s=10.0,
     # sec. 5.2: +-100 mm at 100 mm/s in y and 80 mm/s in z; x: +-10 mm at 10 mm/s (not in the paper)
     # the port's mount ([docking] mount_stiffness 1e4 N/m) within a factor 2.5 either side
-    latched_stiffness_n_per_m=(4.0e3, 2.5e4),
+    latched_stiffness_min_n_per_m=4.0e3,
+    latched_stiffness_max_n_per_m=2.5e4,
     latched_port_speed_m_s=(0.01, 0.1, 0.08),
     latched_port_amplitude_m=(0.01, 0.1, 0.1),
 )

@@ -9,7 +9,7 @@ i.e. x_c = -f / (s Z(s)) with Z(s) = m_f s + b_f + b_h s / (s + w_u); the platfo
 through the position servo G(s) (the verified three-state closed loop, ``impedance.check.
 hydraulic_servo``) after the force loop's delay T (one force period plus half of one: the sample's
 age and the hold; a second-order Pade); the port held in the latch is its mass m_p on its mount
-(k, b_m) to the rocket B ([docking] port_mass, mount_damping; k over ``latched_stiffness``)::
+(k, b_m) to the rocket B ([docking] port_mass, mount_damping; k over ``latched_stiffness_min/max_n_per_m``)::
 
     f = (m_p s^2 + b_m s + k) x - (b_m s + k) B
 
@@ -154,7 +154,7 @@ class LatchedVerdict:
 def axes_from_plant(plant: Any) -> tuple[LatchedAxis, ...]:
     """The three translation axes of a plant's ``[compliance]`` and ``[docking]``."""
     c, d = plant.compliance, plant.docking
-    k_lo, k_hi = c.latched_stiffness_n_per_m
+    k_lo, k_hi = c.latched_stiffness_min_n_per_m, c.latched_stiffness_max_n_per_m
     return tuple(LatchedAxis(axis=a, m_f=c.latched_mass[i], b_f=c.latched_damping[i], b_h=c.latched_damping_hf[i],
                              w_u=c.latched_washout_rad_s, m_p=d.port_mass[i], b_m=d.mount_damping[i], k_min=k_lo,
                              k_max=k_hi, speed=c.latched_port_speed_m_s[i], amplitude=c.latched_port_amplitude_m[i])
