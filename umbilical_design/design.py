@@ -75,8 +75,8 @@ def _simulate_adaptive(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     x = r.impedance.axes[0].spec
     run = run_adaptive(SCENARIOS["paper"], m_d=x.m_d, b_d=x.b_d, k_d=x.k_d, servo=r.servo,
                        adaptive=plant.adaptive, dt_s=1.0 / plant.rates.force_hz, seed=0,
-                       force_noise_n=plant.simulation.force_noise_n,
-                       position_noise_m=plant.simulation.position_noise_m)
+                       force_noise_n=plant.sensors.force_noise_n,
+                       position_noise_m=plant.sensors.lvdt_noise_m)
     if run.metrics.settling_time_s is None:
         raise DesignError(f"step 3 ({STEPS[2]}) failed: the force does not settle within 1 % of f_r = "
                           f"{run.scenario.f_r_n:g} N (final {run.metrics.final_force_n:.4g} N)")

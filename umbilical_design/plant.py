@@ -27,6 +27,7 @@ from .dynamics.docking_params import Docking  # noqa: I001 (the docking plant's 
 from .errors import WHOLE_FILE, ParameterError
 from .impedance.following_params import DEFAULT_FOLLOWING, Following
 from .parameters import AdaptiveParams
+from .sensor_params import Sensors
 from .plant_sections import (AXES, Compensation, Cylinder, DesignTargets, Environment, Fluid, ImpedanceTargets,
                              Limits, Rates, RuntimeSettings, SimulationDefaults, StewartGeometry, Supply, Valve)
 from .vision.params import Vision
@@ -45,6 +46,7 @@ _SECTIONS: dict[str, type] = {
     "impedance": ImpedanceTargets,
     "adaptive": AdaptiveParams,
     "simulation": SimulationDefaults,
+    "sensors": Sensors,
     "limits": Limits,
     "rates": Rates,
     "runtime": RuntimeSettings,
@@ -75,6 +77,7 @@ class Plant:
     impedance: ImpedanceTargets
     adaptive: AdaptiveParams
     simulation: SimulationDefaults
+    sensors: Sensors
     limits: Limits
     rates: Rates
     runtime: RuntimeSettings
@@ -211,5 +214,5 @@ def default_plant() -> Plant:
 
 __all__ = ["AXES", "PLANT_SCHEMA", "AdaptiveParams", "Body", "Compensation", "Cylinder", "DesignTargets", "Environment",
            "Fluid", "ImpedanceTargets", "Limits", "LoadedPlant", "Plant", "Rates", "RuntimeSettings",
-           "SimulationDefaults", "StewartGeometry", "Supply", "Valve", "Vision", "Workspace", "default_plant",
+           "Sensors", "SimulationDefaults", "StewartGeometry", "Supply", "Valve", "Vision", "Workspace", "default_plant",
            "load_plant", "parse_plant_bytes", "plant_from_dict", "shipped_plant_bytes"]

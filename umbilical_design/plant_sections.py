@@ -180,11 +180,10 @@ class ImpedanceTargets(ImpedanceColumns):
 
 @dataclass(frozen=True, kw_only=True)
 class SimulationDefaults:
-    """Sampling and sensor noise for the closed-loop simulations (the paper gives none)."""
+    """Sampling of the closed-loop simulations (the paper gives none); their sensor noise is
+    ``[sensors]``' (``sensor_params``: one declaration of each sensor's noise)."""
 
     control_period_s: float = param(unit="s", doc="period of the simulated force loop and estimator", gt=0, le=0.1)
-    force_noise_n: float = param(unit="N", doc="standard deviation of the force-sensor noise", ge=0)
-    position_noise_m: float = param(unit="m", doc="standard deviation of the position-measurement noise", ge=0)
 
     def __post_init__(self) -> None:
         check_bounds(self, "simulation.")

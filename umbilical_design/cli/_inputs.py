@@ -81,7 +81,7 @@ def check_proof_options(*, scenario: str, servo_mode: str, dt_s: float | None, f
     if dt_s is not None and abs(dt_s * force_hz - 1.0) > 1e-9:
         raise InputError(f"--dt = {dt_s:g} s with --write: the proof runs at the rig's force-loop period "
                          f"1/rates.force_hz = {1.0 / force_hz:g} s (leave --dt out)")
-    for opt, given, floor in (("--force-noise-n", noise[0], plant.simulation.force_noise_n),
-                              ("--position-noise-m", noise[1], plant.simulation.position_noise_m)):
+    for opt, given, floor in (("--force-noise-n", noise[0], plant.sensors.force_noise_n),
+                              ("--position-noise-m", noise[1], plant.sensors.lvdt_noise_m)):
         if given is not None and given < floor:
             raise InputError(f"{opt} = {given:g} with --write: must be at least the plant's sensor noise {floor:g}")

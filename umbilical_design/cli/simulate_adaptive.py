@@ -100,14 +100,13 @@ def simulate_adaptive(plant_path, gains_path, scenario, ke, xe, fr, ke0, xe0, x_
         g3 = (h.k_df, h.k_vf, h.k_af) if h else three_state_gains(sm, plant.design.omega_nc_ratio * sm.omega_h_rad_s)
         nonlinear = NonlinearLoop(plant, sm, g3, compensated=sm.compensated)
     dt = dt_s if dt_s is not None else (1.0 / rates.force_hz if write else plant.simulation.control_period_s)
-    sim = plant.simulation
     ticks = 2 * int(round(sc.duration_s / dt))
     import numpy as np
 
     with progress(ticks, "simulating", quiet=quiet) as bar, np.errstate(all="ignore"):
         run = run_adaptive(sc, m_d=m_d, b_d=b_d, k_d=k_d, servo=servo, adaptive=params, dt_s=dt, seed=seed,
-                           force_noise_n=sim.force_noise_n if force_noise_n is None else force_noise_n,
-                           position_noise_m=sim.position_noise_m if position_noise_m is None else position_noise_m,
+                           force_noise_n=plant.sensors.force_noise_n if force_noise_n is None else force_noise_n,
+                           position_noise_m=plant.sensors.lvdt_noise_m if position_noise_m is None else position_noise_m,
                            engine=engine, nonlinear=nonlinear, progress=bar.update)
     from ..sim.adaptive_job import physics_failures
 

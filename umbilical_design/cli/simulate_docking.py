@@ -54,12 +54,12 @@ class Triplet(click.ParamType):
 @click.option("--port-start-mm", type=Triplet(-2000.0, 2000.0), default=None,
               help="The port's start (the waves' midpoint) relative to home X,Y,Z [mm] (inserting: 133,-26,-93).")
 @click.option("--vision-noise-px", type=FiniteFloat(ge=0, le=50), default=None,
-              help="Camera target-centre noise, standard deviation per image axis [px] (default 0.5).")
+              help="Camera target-centre noise, standard deviation per image axis [px] (default: the plant's sensors.vision_noise_px).")
 @click.option("--laser-noise-mm", type=FiniteFloat(ge=0, le=50), default=None,
-              help="Laser range noise, standard deviation [mm] (default 0.33: the rangefinder's 1 mm accuracy as 3 sigma).")
+              help="Laser range noise, standard deviation [mm] (default: the plant's sensors.laser_noise_m).")
 @click.option("--force-noise-n", type=FiniteFloat(ge=0, le=1000), default=None,
               help="Force-plate noise, standard deviation per component [N] (default: the plant's "
-                   "simulation.force_noise_n).")
+                   "sensors.force_noise_n).")
 @click.option("--force-sensor", type=click.Choice(["plate", "contact"]), default="plate", show_default=True,
               help="plate: the force plate's reading (contact plus the inertial force and weight of what is in "
                    "front of it, tared); contact: an idealised sensor of the contact wrench alone (a diagnostic).")

@@ -31,18 +31,26 @@ from ..vision.synthetic import frame_for_port
 
 __all__ = ["SensorSettings", "SensorSuite", "target_angles"]
 
+_FROM_PLANT = ("lvdt_noise_m", "lvdt_bias_m", "force_noise_n", "force_bias_n", "force_latency_s", "vision_noise_px",
+               "vision_bias_px", "laser_noise_m", "vision_latency_s", "vision_dropout")
+"""The fields :meth:`SensorSettings.for_plant` takes from ``[sensors]`` as they are (the
+pressure noise is NaN where ``pressure_sensors`` is false)."""
+
 
 @dataclass(frozen=True, kw_only=True)
 class SensorSettings:
     """Noise, bias, latency and dropouts of the simulated sensors (SI). The paper gives only
-    the rates and the laser's 1 mm accuracy; the defaults are assumptions, each said here.
+    the rates and the laser's 1 mm accuracy; a rig's figures are its plant file's ``[sensors]``
+    (:meth:`for_plant`, each with its reasoning there). The defaults here are the shipped rig's,
+    for code that builds the settings without a plant.
 
     Attributes
     ----------
     lvdt_noise_m, lvdt_bias_m
-        LVDT noise [m] (10 um: a servo cylinder's LVDT behind a 16-bit converter) and bias [m].
+        LVDT noise [m] (2 um: a 16-bit converter's quantisation over the 392 mm stroke, 1.7 um,
+        and the transducer's ~1 um) and bias [m].
     force_noise_n, force_bias_n
-        Force-plate noise per force component [N] (moments get 0.1 m times it [N m]) and a bias
+        Force-plate noise per force component [N] (0.05 N; moments get 0.1 m times it [N m]) and a bias
         on Fx [N] (0: tared before the run).
     force_latency_s
         Force-plate sample to controller [s] (2 ms: one CAN frame).
@@ -69,9 +77,9 @@ class SensorSettings:
         wrench alone -- a diagnostic, to see what the runtime does past the plate's inertia.
     """
 
-    lvdt_noise_m: float = 1.0e-5
+    lvdt_noise_m: float = 2.0e-6
     lvdt_bias_m: float = 0.0
-    force_noise_n: float = 0.5
+    force_noise_n: float = 0.05
     force_bias_n: float = 0.0
     force_latency_s: float = 0.002
     pressure_noise_pa: float = 2.0e4
@@ -86,9 +94,11 @@ class SensorSettings:
 
     @classmethod
     def for_plant(cls, plant, **overrides) -> "SensorSettings":
-        """The defaults with the plant file's ``[simulation]`` noise (the force-sensor noise
-        the contact gate was set above, the LVDT noise) and ``overrides`` (None: keep)."""
-        kw = {"force_noise_n": plant.simulation.force_noise_n, "lvdt_noise_m": plant.simulation.position_noise_m}
+        """The plant file's ``[sensors]`` (``sensor_params.Sensors``: every figure a documented
+        assumption) with ``overrides`` (None: keep; the CLI's ``--vision-noise-px`` etc.)."""
+        s = plant.sensors
+        kw = {name: getattr(s, name) for name in _FROM_PLANT}
+        kw["pressure_noise_pa"] = s.pressure_noise_pa if s.pressure_sensors else math.nan
         kw.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**kw)
 

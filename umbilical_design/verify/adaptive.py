@@ -59,16 +59,16 @@ def verify_adaptive(gf: GainFile, c: Checks) -> None:
               f"x {dt:g} = {rate * dt:.4g} must be <= 1 (a correction of at most the whole error per tick)")
         c.add("adaptive.rate", _close(a.control_period_s, dt, REL), a.control_period_s, dt,
               f"proving run at dt = {a.control_period_s:g} s, the rig's force loop runs at 1/force_hz = {dt:g} s")
-    noise = plant.simulation.force_noise_n
+    noise = plant.sensors.force_noise_n
     gate_ok = 3.0 * noise <= a.contact_gate_n < a.desired_force_n
     c.add("adaptive.contact_gate", gate_ok, a.contact_gate_n, [3.0 * noise, a.desired_force_n],
           f"contact gate {a.contact_gate_n:g} N must lie in [3 x force noise {noise:g} N, f_r = {a.desired_force_n:g} N)")
     noise_ok = (a.force_noise_n >= noise * (1 - REL)
-                and a.position_noise_m >= plant.simulation.position_noise_m * (1 - REL))
+                and a.position_noise_m >= plant.sensors.lvdt_noise_m * (1 - REL))
     c.add("adaptive.noise", noise_ok, [a.force_noise_n, a.position_noise_m],
-          [noise, plant.simulation.position_noise_m],
+          [noise, plant.sensors.lvdt_noise_m],
           f"proving run with force noise {a.force_noise_n:g} N and position noise {a.position_noise_m:g} m; "
-          f"the plant's sensors: {noise:g} N, {plant.simulation.position_noise_m:g} m")
+          f"the plant's [sensors]: {noise:g} N, LVDT {plant.sensors.lvdt_noise_m:g} m")
     imp = gf.impedance
     if imp is not None:
         same = (_close(a.impedance_m_d, imp.mass[0], REL) and _close(a.impedance_b_d, imp.damping[0], REL)

@@ -38,6 +38,8 @@ NOT_REVERIFIED = {
     "plant.vision": "no gain depends on the camera geometry: the plant file's bounds hold it (lasers not collinear, "
                     "a range span), the runtime's vision chain screens every frame against it",
     "adaptive.origin": "a statement of where x is measured from (the re-simulation uses the stored positions)",
+    "plant.sensors": "the docking simulation's sensors (simulate-docking reads them; no gain depends on the bias, "
+                     "latency, pressure, vision or laser figures: the runtime screens what the sensors deliver)",
 }
 """What check-gains reads but does not hold to a recomputation."""
 
@@ -53,10 +55,12 @@ BOUNDED = {
     "adaptive.gamma2": "as gamma1",
     "adaptive.k_e_initial": "re-simulated, and inside the x-axis environment range (adaptive.initial_estimate)",
     "adaptive.contact_gate_n": "3 sigma of the plant's force noise <= gate < f_r (adaptive.contact_gate)",
-    "adaptive.force_noise_n": ">= the plant's simulation.force_noise_n (adaptive.noise); re-simulated",
-    "adaptive.position_noise_m": ">= the plant's simulation.position_noise_m (adaptive.noise); re-simulated",
-    "plant.simulation.force_noise_n": "the sensor noise the contact gate and the proving run are held to",
-    "plant.simulation.position_noise_m": "the sensor noise the proving run is held to",
+    "adaptive.force_noise_n": ">= the plant's sensors.force_noise_n (adaptive.noise); re-simulated",
+    "adaptive.position_noise_m": ">= the plant's sensors.lvdt_noise_m (adaptive.noise); re-simulated",
+    "plant.sensors.force_noise_n": "the sensor noise the contact gate, the proving run and the noise path "
+                                   "(coupled.plate_noise) are held to",
+    "plant.sensors.lvdt_noise_m": "the sensor noise the proving run and the noise path (coupled.plate_noise, "
+                                  "its largest tolerable LVDT noise) are held to",
     # inputs of the proving run: re-simulated; a change whose run reproduces the stored evidence
     # (1e-6) is the same proof (e.g. a duration 0.1 % shorter rounds to the same number of ticks)
     **{f"adaptive.{name}": "re-simulated: passes only if the run still gives the stored evidence"

@@ -1,0 +1,208 @@
+"""The LVDT noise path of the runtime's sampled coupled loop: noise -> leg observers -> valve
+commands -> platform acceleration -> the force plate's residual (paper Fig. 17's inner loop and
+Fig. 19c's plate).
+
+The model is the coupled proof's (``dynamics.sampled``: eq. 14's platform on six single-rod legs
+with the valve's dynamics, the 500 Hz loop with exact ZOH, the leg observers and the leg law
+D(q)), linearised at rest at a pose. White LVDT noise n_k (independent per leg, RMS sigma_l)
+enters each observer's correction through L, so on the loop state z = [x; x^]
+
+    z_{k+1} = A z_k + B n_{k+1},   B = [0; blockdiag(L)]
+
+and the stationary covariance is P = A P A^T + sigma_l^2 B B^T (discrete Lyapunov; solved by
+Smith's doubling, numpy only: check-gains loads no SciPy; the tests cross-check it with
+scipy.linalg.solve_discrete_lyapunov). From P:
+
+- the valve commands u = -K_u x^ (RMS per valve);
+- the platform acceleration q'' = A_p[6:12] x (the plant's acceleration rows at the sample
+  instants; the commanded valve enters through the spool states, not directly);
+- the plate residual: holding still (or moving as designed) the runtime's compensation
+  (``runtime.plate``) takes out the inertia the noise-free reference implies, so what the noise
+  adds is the front part's inertial force m_f a_f with a_f = c'' + alpha x rho_f (linearised at
+  rest: no centripetal term), rho_f = R front_cog_m, alpha = E(q) phi''. The plate samples that
+  stationary process at its own rate (a sample of it has the same variance) and adds its own
+  noise sigma_f per component.
+
+The verdict: k sigma of the x residual (what the contact gate ``[adaptive] contact_gate_n``
+compares, once armed within ``[runtime] contact_window_m``) must stay under the gate, and k
+times the RMS magnitude of the force residual (sqrt of the trace) under ``[limits]
+contact_force_limit_n`` (what the runtime's force screen compares in every phase). Both grow
+linearly with sigma_l (plus the plate's own noise in quadrature), so the largest LVDT noise the
+design tolerates is closed-form.
+
+What this does not contain: the residual the compensation leaves while the platform moves (the
+designed loop's rates against the coupled platform's, Coulomb friction, the reference's own
+steps) -- a deterministic error the docking simulation shows, not a noise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from .coupled import CoupledModel
+from .sampled import _feedback, sampled_matrix
+
+Array = npt.NDArray[np.float64]
+
+NOISE_SIGMA_MARGIN = 5.0
+"""k of the k-sigma verdicts [1]: a Gaussian residual passes k sigma on 5.7e-7 of its samples;
+over a 70 s docking sampled at 100 Hz (7 000 samples) that is an expected 0.004 crossings."""
+
+
+@dataclass(frozen=True)
+class NoisePath:
+    """What white LVDT noise of unit RMS does at one pose (per metre of LVDT noise), SI.
+
+    Attributes
+    ----------
+    pose
+        The pose [m, rad].
+    command_v_per_m
+        RMS valve command per valve [V/m] (6).
+    acceleration_per_m
+        RMS platform acceleration per pose axis [(m/s^2)/m, (rad/s^2)/m] (6).
+    residual_n_per_m
+        RMS plate force residual per force component x, y, z [N/m] (3): the front part's
+        inertial force m_f a_f.
+    residual_norm_n_per_m
+        RMS magnitude of the force residual, sqrt(trace) of its covariance [N/m].
+    """
+
+    pose: Array
+    command_v_per_m: Array
+    acceleration_per_m: Array
+    residual_n_per_m: Array
+    residual_norm_n_per_m: float
+
+    def at(self, lvdt_noise_m: float, plate_noise_n: float = 0.0) -> tuple[float, float]:
+        """(RMS x residual [N], RMS residual magnitude [N]) at an LVDT noise [m] and the plate's
+        own noise per component [N]."""
+        x = math.hypot(self.residual_n_per_m[0] * lvdt_noise_m, plate_noise_n)
+        norm = math.sqrt((self.residual_norm_n_per_m * lvdt_noise_m) ** 2 + 3.0 * plate_noise_n**2)
+        return x, norm
+
+
+def front_force_map(cm: CoupledModel, pose: Array) -> Array:
+    """F (3 x 6): the front part's inertial force m_f a_f = F q'' at rest at ``pose`` [N per
+    m/s^2, rad/s^2] (a_f = c'' + alpha x rho_f, alpha = E(q) phi'')."""
+    from ..kinematics.stewart import rotation
+    from .rigid_body import euler_rate_matrix, skew
+
+    body = cm.plant.body
+    q = np.asarray(pose, dtype=float)
+    rho = rotation(q[3], q[4], q[5]) @ np.asarray(body.front_cog_m, dtype=float)
+    out = np.zeros((3, 6))
+    out[:, :3] = np.eye(3)
+    out[:, 3:] = -skew(rho) @ euler_rate_matrix(*q[3:])
+    return body.front_mass_kg * out
+
+
+def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float) -> NoisePath:
+    """The noise path at ``pose`` (``observer``: ``dynamics.sampled.runtime_sampling``'s
+    matrices; ``dt_s`` the servo period). Every entry is inf when the sampled loop is unstable."""
+    from ..hydraulic.observer import stationary_covariance
+
+    big = sampled_matrix(cm, pose, observer, dt_s)
+    n = big.shape[0] - 18
+    if np.max(np.abs(np.linalg.eigvals(big))) >= 1.0:
+        inf = np.full(6, math.inf)
+        return NoisePath(np.asarray(pose, dtype=float), inf, inf, inf[:3], math.inf)
+    b = np.zeros((big.shape[0], 6))
+    b[n:] = np.kron(np.eye(6), observer[2][:, None])
+    cov = stationary_covariance(big, b @ b.T)
+    k_u = _feedback(cm, pose)
+    u_var = np.einsum("ij,jk,ik->i", k_u, cov[n:, n:], k_u)
+    a_p = cm.pose_matrices(pose)[0]
+    c_acc = a_p[6:12, :]
+    acc_cov = c_acc @ cov[:n, :n] @ c_acc.T
+    f_map = front_force_map(cm, pose)
+    res_cov = f_map @ acc_cov @ f_map.T
+    return NoisePath(pose=np.asarray(pose, dtype=float), command_v_per_m=np.sqrt(np.maximum(u_var, 0.0)),
+                     acceleration_per_m=np.sqrt(np.maximum(np.diag(acc_cov), 0.0)),
+                     residual_n_per_m=np.sqrt(np.maximum(np.diag(res_cov), 0.0)),
+                     residual_norm_n_per_m=float(np.sqrt(max(np.trace(res_cov), 0.0))))
+
+
+@dataclass(frozen=True)
+class NoiseVerdict:
+    """The noise path over the workspace and its verdict at the declared sensor noise (SI).
+
+    Attributes
+    ----------
+    worst
+        The :class:`NoisePath` of the pose with the largest x residual.
+    worst_offset
+        That pose minus home [m, rad].
+    lvdt_noise_m, plate_noise_n
+        The declared noise ([sensors] lvdt_noise_m, force_noise_n).
+    residual_x_n, residual_norm_n
+        RMS x residual and RMS residual magnitude there at the declared noise [N].
+    gate_n, force_limit_n
+        ``[adaptive] contact_gate_n``, ``[limits] contact_force_limit_n`` [N].
+    sigma_margin
+        k of the k-sigma verdicts.
+    max_lvdt_noise_m
+        The largest LVDT noise for which both verdicts hold [m] (0 when the plate's own noise
+        alone fails the gate).
+    """
+
+    worst: NoisePath
+    worst_offset: Array
+    lvdt_noise_m: float
+    plate_noise_n: float
+    residual_x_n: float
+    residual_norm_n: float
+    gate_n: float
+    force_limit_n: float
+    sigma_margin: float
+    max_lvdt_noise_m: float
+
+    @property
+    def gate_ok(self) -> bool:
+        return self.sigma_margin * self.residual_x_n <= self.gate_n
+
+    @property
+    def limit_ok(self) -> bool:
+        return self.sigma_margin * self.residual_norm_n <= self.force_limit_n
+
+    def to_json(self) -> dict:
+        w = self.worst
+        return {"worst_pose_offset": self.worst_offset.tolist(), "lvdt_noise_m": self.lvdt_noise_m,
+                "plate_noise_n": self.plate_noise_n, "sigma_margin": self.sigma_margin,
+                "command_v_per_m": w.command_v_per_m.tolist(), "acceleration_per_m": w.acceleration_per_m.tolist(),
+                "residual_n_per_m": w.residual_n_per_m.tolist(), "residual_norm_n_per_m": w.residual_norm_n_per_m,
+                "command_rms_v": (w.command_v_per_m * self.lvdt_noise_m).tolist(),
+                "acceleration_rms": (w.acceleration_per_m * self.lvdt_noise_m).tolist(),
+                "residual_x_rms_n": self.residual_x_n, "residual_norm_rms_n": self.residual_norm_n,
+                "contact_gate_n": self.gate_n, "gate_ok": self.gate_ok,
+                "contact_force_limit_n": self.force_limit_n, "limit_ok": self.limit_ok,
+                "max_lvdt_noise_m": self.max_lvdt_noise_m}
+
+
+def tolerable_lvdt_noise(per_m: float, plate_noise_n: float, bound_n: float, sigma: float, plate_terms: int = 1) -> float:
+    """The largest sigma_l with sigma * sqrt((per_m sigma_l)^2 + plate_terms sigma_f^2) <= bound [m]."""
+    room = (bound_n / sigma) ** 2 - plate_terms * plate_noise_n**2
+    if room <= 0.0:
+        return 0.0
+    return math.inf if per_m == 0.0 else math.sqrt(room) / per_m
+
+
+def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
+                  plate_noise_n: float, gate_n: float, force_limit_n: float,
+                  sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
+    """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdict at
+    the worst (largest x residual per unit noise)."""
+    paths = [noise_path_at(cm, p, observer, dt_s) for p in np.atleast_2d(poses)]
+    worst = max(paths, key=lambda p: (p.residual_n_per_m[0], p.residual_norm_n_per_m))
+    rx, rn = worst.at(lvdt_noise_m, plate_noise_n)
+    worst_norm = max(p.residual_norm_n_per_m for p in paths)
+    rn = max(rn, math.sqrt((worst_norm * lvdt_noise_m) ** 2 + 3.0 * plate_noise_n**2))
+    tol = min(tolerable_lvdt_noise(max(p.residual_n_per_m[0] for p in paths), plate_noise_n, gate_n, sigma_margin),
+              tolerable_lvdt_noise(worst_norm, plate_noise_n, force_limit_n, sigma_margin, plate_terms=3))
+    return NoiseVerdict(worst=worst, worst_offset=worst.pose - np.atleast_2d(poses)[0], lvdt_noise_m=lvdt_noise_m,
+                        plate_noise_n=plate_noise_n, residual_x_n=rx, residual_norm_n=rn, gate_n=gate_n,
+                        force_limit_n=force_limit_n, sigma_margin=sigma_margin, max_lvdt_noise_m=tol)
