@@ -272,6 +272,9 @@ class RuntimeSettings:
     contact_window_m: float = param(unit="m", doc="the contact gate is armed once vision puts the port closer than "
                                     "this to where contact is made (further out the force plate reads no contact)",
                                     gt=0, lt=0.5)
+    contact_filter_s: float = param(unit="s", doc="time constant of the first-order low-pass on the contact Fx that "
+                                    "the contact gate compares (0: each sample as it is); check-gains' "
+                                    "coupled.plate_noise holds the noise it leaves under the gate", ge=0, lt=1)
 
     def __post_init__(self) -> None:
         check_bounds(self, "runtime.")

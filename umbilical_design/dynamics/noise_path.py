@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ..impedance.plate_inertia import low_pass_gain
 from .coupled import CoupledModel
 from .sampled import _feedback, sampled_matrix
 
@@ -70,6 +71,11 @@ class NoisePath:
         inertial force m_f a_f.
     residual_norm_n_per_m
         RMS magnitude of the force residual, sqrt(trace) of its covariance [N/m].
+    gate_residual_n_per_m
+        RMS of the x residual as the contact gate sees it [N/m]: the plate's samples (every
+        ``force_period`` servo ticks) through the gate's first-order low-pass (``contact_filter``).
+    gate_plate_factor
+        The plate's own white noise through that filter, RMS per unit RMS [1].
     """
 
     pose: Array
@@ -77,13 +83,16 @@ class NoisePath:
     acceleration_per_m: Array
     residual_n_per_m: Array
     residual_norm_n_per_m: float
+    gate_residual_n_per_m: float = math.nan
+    gate_plate_factor: float = 1.0
 
-    def at(self, lvdt_noise_m: float, plate_noise_n: float = 0.0) -> tuple[float, float]:
-        """(RMS x residual [N], RMS residual magnitude [N]) at an LVDT noise [m] and the plate's
-        own noise per component [N]."""
+    def at(self, lvdt_noise_m: float, plate_noise_n: float = 0.0) -> tuple[float, float, float]:
+        """(RMS x residual, RMS residual magnitude, RMS x residual the gate sees) [N] at an LVDT
+        noise [m] and the plate's own noise per component [N]."""
         x = math.hypot(self.residual_n_per_m[0] * lvdt_noise_m, plate_noise_n)
         norm = math.sqrt((self.residual_norm_n_per_m * lvdt_noise_m) ** 2 + 3.0 * plate_noise_n**2)
-        return x, norm
+        gate = math.hypot(self.gate_residual_n_per_m * lvdt_noise_m, self.gate_plate_factor * plate_noise_n)
+        return x, norm, gate
 
 
 def front_force_map(cm: CoupledModel, pose: Array) -> Array:
@@ -101,16 +110,30 @@ def front_force_map(cm: CoupledModel, pose: Array) -> Array:
     return body.front_mass_kg * out
 
 
-def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float) -> NoisePath:
+def filtered_variance(autocovariance: Array, alpha: float) -> float:
+    """Stationary variance of y_j = y_{j-1} + alpha (r_j - y_{j-1}) for a stationary r with
+    autocovariance c_m (m = 0, 1, ... samples; c_m negligible beyond the array):
+    alpha^2 / (1 - b^2) (c_0 + 2 sum_{m>=1} c_m b^m), b = 1 - alpha."""
+    b = 1.0 - alpha
+    c = np.asarray(autocovariance, dtype=float)
+    weights = b ** np.arange(len(c))
+    weights[1:] *= 2.0
+    return float(alpha * alpha / (1.0 - b * b) * np.dot(weights, c)) if b > 0.0 else float(c[0])
+
+
+def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force_period: int = 1,
+                  contact_filter: float = 1.0) -> NoisePath:
     """The noise path at ``pose`` (``observer``: ``dynamics.sampled.runtime_sampling``'s
-    matrices; ``dt_s`` the servo period). Every entry is inf when the sampled loop is unstable."""
+    matrices; ``dt_s`` the servo period; ``force_period`` servo ticks between plate samples;
+    ``contact_filter``: the gate filter's alpha, ``impedance.plate_inertia.low_pass_gain``). Every entry is inf when
+    the sampled loop is unstable."""
     from ..hydraulic.observer import stationary_covariance
 
     big = sampled_matrix(cm, pose, observer, dt_s)
     n = big.shape[0] - 18
     if np.max(np.abs(np.linalg.eigvals(big))) >= 1.0:
         inf = np.full(6, math.inf)
-        return NoisePath(np.asarray(pose, dtype=float), inf, inf, inf[:3], math.inf)
+        return NoisePath(np.asarray(pose, dtype=float), inf, inf, inf[:3], math.inf, math.inf)
     b = np.zeros((big.shape[0], 6))
     b[n:] = np.kron(np.eye(6), observer[2][:, None])
     cov = stationary_covariance(big, b @ b.T)
@@ -121,33 +144,50 @@ def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float) -> Noise
     acc_cov = c_acc @ cov[:n, :n] @ c_acc.T
     f_map = front_force_map(cm, pose)
     res_cov = f_map @ acc_cov @ f_map.T
+    # the gate's view: x residual r_j = c z at the plate's samples, autocovariance c A^(p m) P c^T
+    c_x = np.zeros(big.shape[0])
+    c_x[:n] = f_map[0] @ c_acc
+    b = 1.0 - contact_filter
+    lags = 1 if b <= 0.0 else int(min(20000, max(1, math.ceil(math.log(1e-12) / math.log(b)))))
+    step = np.linalg.matrix_power(big, force_period)
+    auto, v = np.empty(lags), cov @ c_x
+    for m in range(lags):
+        auto[m] = c_x @ v
+        v = step @ v
+    gate_var = filtered_variance(auto, contact_filter)
+    plate = math.sqrt(contact_filter / (2.0 - contact_filter))     # white noise through the low-pass
     return NoisePath(pose=np.asarray(pose, dtype=float), command_v_per_m=np.sqrt(np.maximum(u_var, 0.0)),
                      acceleration_per_m=np.sqrt(np.maximum(np.diag(acc_cov), 0.0)),
                      residual_n_per_m=np.sqrt(np.maximum(np.diag(res_cov), 0.0)),
-                     residual_norm_n_per_m=float(np.sqrt(max(np.trace(res_cov), 0.0))))
+                     residual_norm_n_per_m=float(np.sqrt(max(np.trace(res_cov), 0.0))),
+                     gate_residual_n_per_m=math.sqrt(max(gate_var, 0.0)), gate_plate_factor=plate)
 
 
 @dataclass(frozen=True)
 class NoiseVerdict:
-    """The noise path over the workspace and its verdict at the declared sensor noise (SI).
+    """The noise path over the workspace and its verdicts at the declared sensor noise (SI).
 
     Attributes
     ----------
     worst
-        The :class:`NoisePath` of the pose with the largest x residual.
+        The :class:`NoisePath` of the pose where the gate's residual per unit noise is largest.
     worst_offset
         That pose minus home [m, rad].
     lvdt_noise_m, plate_noise_n
-        The declared noise ([sensors] lvdt_noise_m, force_noise_n).
-    residual_x_n, residual_norm_n
-        RMS x residual and RMS residual magnitude there at the declared noise [N].
+        The declared noise (``[sensors] lvdt_noise_m``, ``force_noise_n``) [m], [N].
+    residual_x_n, residual_norm_n, gate_residual_n
+        At the declared noise, the largest over the poses [N]: RMS x residual of a plate sample,
+        RMS magnitude of the force residual (what the force screen compares with the limit), RMS
+        x residual through the gate's filter (what the contact gate compares).
     gate_n, force_limit_n
         ``[adaptive] contact_gate_n``, ``[limits] contact_force_limit_n`` [N].
+    contact_filter_s
+        ``[runtime] contact_filter_s``: the gate's low-pass time constant [s].
     sigma_margin
-        k of the k-sigma verdicts.
+        k of the k-sigma verdicts [1].
     max_lvdt_noise_m
         The largest LVDT noise for which both verdicts hold [m] (0 when the plate's own noise
-        alone fails the gate).
+        alone fails one).
     """
 
     worst: NoisePath
@@ -156,53 +196,76 @@ class NoiseVerdict:
     plate_noise_n: float
     residual_x_n: float
     residual_norm_n: float
+    gate_residual_n: float
     gate_n: float
     force_limit_n: float
+    contact_filter_s: float
     sigma_margin: float
     max_lvdt_noise_m: float
 
     @property
     def gate_ok(self) -> bool:
-        return self.sigma_margin * self.residual_x_n <= self.gate_n
+        return self.sigma_margin * self.gate_residual_n <= self.gate_n
 
     @property
     def limit_ok(self) -> bool:
         return self.sigma_margin * self.residual_norm_n <= self.force_limit_n
 
     def to_json(self) -> dict:
-        w = self.worst
-        return {"worst_pose_offset": self.worst_offset.tolist(), "lvdt_noise_m": self.lvdt_noise_m,
+        w, s = self.worst, self.lvdt_noise_m
+        return {"worst_pose_offset": self.worst_offset.tolist(), "lvdt_noise_m": s,
                 "plate_noise_n": self.plate_noise_n, "sigma_margin": self.sigma_margin,
-                "command_v_per_m": w.command_v_per_m.tolist(), "acceleration_per_m": w.acceleration_per_m.tolist(),
-                "residual_n_per_m": w.residual_n_per_m.tolist(), "residual_norm_n_per_m": w.residual_norm_n_per_m,
-                "command_rms_v": (w.command_v_per_m * self.lvdt_noise_m).tolist(),
-                "acceleration_rms": (w.acceleration_per_m * self.lvdt_noise_m).tolist(),
+                "contact_filter_s": self.contact_filter_s,
+                "per_lvdt_noise": {"command_v_per_m": w.command_v_per_m.tolist(),
+                                   "acceleration_per_m": w.acceleration_per_m.tolist(),
+                                   "residual_n_per_m": w.residual_n_per_m.tolist(),
+                                   "residual_norm_n_per_m": w.residual_norm_n_per_m,
+                                   "gate_residual_n_per_m": w.gate_residual_n_per_m},
+                "command_rms_v": (w.command_v_per_m * s).tolist(), "acceleration_rms": (w.acceleration_per_m * s).tolist(),
                 "residual_x_rms_n": self.residual_x_n, "residual_norm_rms_n": self.residual_norm_n,
-                "contact_gate_n": self.gate_n, "gate_ok": self.gate_ok,
+                "gate_residual_rms_n": self.gate_residual_n, "contact_gate_n": self.gate_n, "gate_ok": self.gate_ok,
                 "contact_force_limit_n": self.force_limit_n, "limit_ok": self.limit_ok,
                 "max_lvdt_noise_m": self.max_lvdt_noise_m}
 
+    def summary(self) -> str:
+        k = self.sigma_margin
+        return (f"LVDT noise {self.lvdt_noise_m * 1e6:.3g} um RMS ([sensors]) at the worst pose: valves "
+                f"{np.max(self.worst.command_v_per_m) * self.lvdt_noise_m * 1e3:.3g} mV RMS, the front part's "
+                f"inertial residual {self.residual_norm_n:.3g} N RMS ({k:g} sigma {k * self.residual_norm_n:.3g} N "
+                f"against the {self.force_limit_n:g} N limit), Fx as the gate sees it (low-pass "
+                f"{self.contact_filter_s * 1e3:g} ms) {self.gate_residual_n:.3g} N RMS ({k:g} sigma "
+                f"{k * self.gate_residual_n:.3g} N against the {self.gate_n:g} N contact gate); tolerates up to "
+                f"{self.max_lvdt_noise_m * 1e6:.3g} um")
 
-def tolerable_lvdt_noise(per_m: float, plate_noise_n: float, bound_n: float, sigma: float, plate_terms: int = 1) -> float:
-    """The largest sigma_l with sigma * sqrt((per_m sigma_l)^2 + plate_terms sigma_f^2) <= bound [m]."""
-    room = (bound_n / sigma) ** 2 - plate_terms * plate_noise_n**2
+
+def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: float) -> float:
+    """The largest sigma_l with sigma * sqrt((per_m sigma_l)^2 + plate_n^2) <= bound [m]
+    (``plate_n``: the plate's own noise as it enters the same RMS) [m]."""
+    room = (bound_n / sigma) ** 2 - plate_n**2
     if room <= 0.0:
         return 0.0
     return math.inf if per_m == 0.0 else math.sqrt(room) / per_m
 
 
 def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
-                  plate_noise_n: float, gate_n: float, force_limit_n: float,
-                  sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
-    """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdict at
-    the worst (largest x residual per unit noise)."""
-    paths = [noise_path_at(cm, p, observer, dt_s) for p in np.atleast_2d(poses)]
-    worst = max(paths, key=lambda p: (p.residual_n_per_m[0], p.residual_norm_n_per_m))
-    rx, rn = worst.at(lvdt_noise_m, plate_noise_n)
-    worst_norm = max(p.residual_norm_n_per_m for p in paths)
-    rn = max(rn, math.sqrt((worst_norm * lvdt_noise_m) ** 2 + 3.0 * plate_noise_n**2))
-    tol = min(tolerable_lvdt_noise(max(p.residual_n_per_m[0] for p in paths), plate_noise_n, gate_n, sigma_margin),
-              tolerable_lvdt_noise(worst_norm, plate_noise_n, force_limit_n, sigma_margin, plate_terms=3))
-    return NoiseVerdict(worst=worst, worst_offset=worst.pose - np.atleast_2d(poses)[0], lvdt_noise_m=lvdt_noise_m,
-                        plate_noise_n=plate_noise_n, residual_x_n=rx, residual_norm_n=rn, gate_n=gate_n,
-                        force_limit_n=force_limit_n, sigma_margin=sigma_margin, max_lvdt_noise_m=tol)
+                  plate_noise_n: float, gate_n: float, force_limit_n: float, force_period: int,
+                  contact_filter_s: float, sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
+    """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdicts:
+    each residual is the largest over the poses."""
+    alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    paths = [noise_path_at(cm, p, observer, dt_s, force_period=force_period, contact_filter=alpha) for p in poses]
+    worst = max(paths, key=lambda p: p.gate_residual_n_per_m)
+    per_x = max(p.residual_n_per_m[0] for p in paths)
+    per_norm = max(p.residual_norm_n_per_m for p in paths)
+    per_gate = worst.gate_residual_n_per_m
+    plate_gate = worst.gate_plate_factor * plate_noise_n
+    s = lvdt_noise_m
+    tol = min(tolerable_lvdt_noise(per_gate, plate_gate, gate_n, sigma_margin),
+              tolerable_lvdt_noise(per_norm, math.sqrt(3.0) * plate_noise_n, force_limit_n, sigma_margin))
+    return NoiseVerdict(worst=worst, worst_offset=worst.pose - poses[0], lvdt_noise_m=s, plate_noise_n=plate_noise_n,
+                        residual_x_n=math.hypot(per_x * s, plate_noise_n),
+                        residual_norm_n=math.hypot(per_norm * s, math.sqrt(3.0) * plate_noise_n),
+                        gate_residual_n=math.hypot(per_gate * s, plate_gate), gate_n=gate_n,
+                        force_limit_n=force_limit_n, contact_filter_s=contact_filter_s, sigma_margin=sigma_margin,
+                        max_lvdt_noise_m=tol)

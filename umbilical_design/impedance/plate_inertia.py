@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["PlateInertia"]
+__all__ = ["ContactGateFilter", "ModelRates", "PlateInertia", "low_pass_gain"]
 
 
 class PlateInertia:
@@ -223,3 +223,59 @@ class ModelRates:
             self.accelerations[i] = (u - self.rates[i]) * inv_dt
             self.rates[i] = u
         return self.rates
+
+
+def low_pass_gain(filter_s: float, period_s: float) -> float:
+    """alpha of the first-order low-pass y += alpha (x - y) run every ``period_s`` [s] with the
+    time constant ``filter_s`` [s]: 1 - exp(-period / filter), exact for an input held over the
+    period; 1 (no filter) for ``filter_s`` = 0.
+
+    Examples
+    --------
+    >>> round(low_pass_gain(0.1, 0.01), 6), low_pass_gain(0.0, 0.01)
+    (0.095163, 1.0)
+    """
+    return 1.0 if filter_s <= 0.0 else 1.0 - math.exp(-period_s / filter_s)
+
+
+class ContactGateFilter:
+    """The contact Fx the contact gate compares: a first-order low-pass of each new plate sample
+    (``[runtime] contact_filter_s`` at the force rate). The platform's LVDT-noise-driven
+    vibration reaches the plate as the inertial force of the part in front of it, broadband around
+    the legs' hydraulic resonance; a contact force is sustained. check-gains'
+    ``coupled.plate_noise`` computes what the filter leaves of that noise (``dynamics.noise_path``).
+
+    Parameters
+    ----------
+    filter_s
+        The time constant [s] (0: each sample as it is).
+    force_period_s
+        The plate's sample period [s].
+
+    Examples
+    --------
+    >>> g = ContactGateFilter(0.1, 0.01)
+    >>> [round(g(0.01 * k, 10.0), 3) for k in range(1, 4)]       # a 10 N step, three samples
+    [0.952, 1.813, 2.592]
+    >>> round(g(0.03, 99.0), 3)                                  # the same sample again: no step
+    2.592
+    """
+
+    __slots__ = ("alpha", "value", "_stamp")
+
+    def __init__(self, filter_s: float, force_period_s: float) -> None:
+        self.alpha = low_pass_gain(filter_s, force_period_s)
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to zero (the plate tared at rest)."""
+        self.value = 0.0
+        self._stamp = math.nan
+
+    def __call__(self, stamp_s: float, fx_n: float) -> float:
+        """The filtered Fx [N] after the sample ``fx_n`` [N] stamped ``stamp_s`` [s] (a sample
+        already seen, same stamp, does not step the filter; a non-finite one is skipped)."""
+        if stamp_s != self._stamp and fx_n - fx_n == 0.0:
+            self._stamp = stamp_s
+            self.value += self.alpha * (fx_n - self.value)
+        return self.value

@@ -47,6 +47,7 @@ from ..hydraulic.command import ThreeStateGains
 from ..hydraulic.observer import observer_coefficients, sampled_loop
 from ..hydraulic.valve import FlowCompensation
 from ..impedance.adaptive import AdaptiveEstimator
+from ..impedance.plate_inertia import ContactGateFilter
 from ..impedance.port_motion import PortTracker
 from ..impedance.target import impedance_filter
 from ..kinematics.stewart import Stewart
@@ -150,6 +151,7 @@ class Controller(PinAndPortMotion):
         if force_sensor == "plate" and plant.body.front_mass_kg > 0:
             self.plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, dt, self.pose_estimator.pose)
             self.screen.compensation = self.plate
+        self.gate_filter = ContactGateFilter(rt.contact_filter_s, self.dt_force)   # the Fx the contact gate sees
         # [adaptive] is the law's AdaptiveParams (plus the initial estimates and the evidence)
         self.estimator = AdaptiveEstimator(ad, k_e_initial=ad.k_e_initial, x_e_initial=ad.x_e_initial,
                                            f_r=ad.desired_force_n)
@@ -344,6 +346,7 @@ class Controller(PinAndPortMotion):
         self.legs.start(legs)
         if self.plate is not None:
             self.plate.start(q)
+        self.gate_filter.reset()
         if self.legs.decoupling is not None:
             self.legs.decoupling.refresh(q)
         self.pending_fault = ""
@@ -387,7 +390,7 @@ class Controller(PinAndPortMotion):
         t = self.screen.t
         tv = self.screen.vision_t
         vision_ok = t - tv <= self.limits.vision_timeout_s
-        fx = self.screen.force[0] if not fault else 0.0
+        fx = self.gate_filter(self.screen.force_t_prev, self.screen.force[0]) if not fault else 0.0
         if machine.phase == Phase.APPROACH and not self._contact_possible():
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()

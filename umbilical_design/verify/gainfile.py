@@ -52,7 +52,8 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
     verify_geometry(gf, c)
     if coupled and gf.hydraulic is not None:      # the coupled platform (eq. 14), verify.coupled
         from .coupled import coupled_checks
-        for r in coupled_checks(gf):
+        from .noise import noise_checks
+        for r in [*coupled_checks(gf), *noise_checks(gf)]:
             c.add(r.name, r.ok, r.value, r.limit, r.message)
     return c.items
 

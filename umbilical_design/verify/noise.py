@@ -1,0 +1,67 @@
+"""check-gains' noise path: the declared LVDT noise (``[sensors]``) through the runtime's sampled
+coupled loop -- leg observers, three-state law, leg law D(q), valves, platform -- to the force
+plate's residual (``dynamics.noise_path``), held against the contact gate and the force limit.
+
+``coupled.plate_noise``: NOISE_SIGMA_MARGIN times the RMS magnitude of the inertial force
+residual the noise leaves on the plate (what the runtime's force screen compares with
+``[limits] contact_force_limit_n`` in every phase) must stay under that limit, and the same
+multiple of the Fx residual as the contact gate sees it (through ``[runtime] contact_filter_s``)
+under ``[adaptive] contact_gate_n``; the largest tolerable LVDT noise is reported. Imports numpy
+only (no SciPy: check-gains' start-up).
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+
+from ..dynamics.workspace import describe_offset
+from .coupled import CoupledCheck, _model
+
+__all__ = ["noise_checks", "noise_verdict_for"]
+
+
+def noise_verdict_for(gf: Any):
+    """The :class:`~umbilical_design.dynamics.noise_path.NoiseVerdict` of a gain file with
+    [hydraulic], [adaptive], [limits] and [runtime] (the rig's [sensors] from its [plant] copy)."""
+    rt = gf.runtime if gf.runtime is not None else gf.plant.runtime
+    return _verdict(gf.plant, gf.hydraulic, float(gf.adaptive.contact_gate_n), float(gf.limits.contact_force_limit_n),
+                    float(rt.contact_filter_s))
+
+
+@functools.lru_cache(maxsize=8)
+def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float):
+    from ..dynamics.noise_path import noise_verdict
+    from ..dynamics.sampled import runtime_sampling
+    from ..dynamics.workspace import prove_workspace
+
+    res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
+                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
+    poses = np.array([r.pose for r in res.records])
+    s = plant.sensors
+    return noise_verdict(_model(plant, h), poses, observer, dt, lvdt_noise_m=s.lvdt_noise_m, plate_noise_n=s.force_noise_n,
+                         gate_n=gate_n, force_limit_n=limit_n,
+                         force_period=max(1, int(round(plant.rates.servo_hz / plant.rates.force_hz))),
+                         contact_filter_s=filter_s)
+
+
+def noise_checks(gf: Any) -> list[CoupledCheck]:
+    """``coupled.plate_noise`` of a gain file (empty without [hydraulic] or [adaptive])."""
+    if gf.hydraulic is None or gf.adaptive is None or gf.limits is None:
+        return []
+    v = noise_verdict_for(gf)
+    if not np.isfinite(v.residual_norm_n):
+        return [CoupledCheck("coupled.plate_noise", False, v.residual_norm_n, v.force_limit_n,
+                             "the sampled coupled loop is unstable: the LVDT noise grows without bound")]
+    k = v.sigma_margin
+    ok = v.gate_ok and v.limit_ok
+    where = describe_offset(v.worst_offset)
+    verdict = "holds" if ok else ("FAILS: " + " and ".join(
+        w for w, bad in (("the contact gate", not v.gate_ok), ("the force limit", not v.limit_ok)) if bad))
+    return [CoupledCheck(
+        "coupled.plate_noise", ok, [k * v.gate_residual_n, k * v.residual_norm_n], [v.gate_n, v.force_limit_n],
+        f"{v.summary()} (worst at {where}; {k:g} sigma; the plate residual while moving is the docking "
+        f"simulation's to show): {verdict}")]
