@@ -104,6 +104,9 @@ class Plant:
         if self.runtime.force_timeout_s < 1.0 / self.rates.force_hz:
             raise ParameterError("runtime.force_timeout_s", self.runtime.force_timeout_s,
                                  f"must be at least one force period, 1/rates.force_hz = {1.0 / self.rates.force_hz:g} s")
+        if self.sensors.force_filter_hz >= 0.5 * self.rates.servo_hz:
+            raise ParameterError("sensors.force_filter_hz", self.sensors.force_filter_hz,
+                                 f"must be below half rates.servo_hz, {0.5 * self.rates.servo_hz:g} Hz")
         if self.valve.rated_pressure_drop_pa > self.supply.supply_pressure_pa - self.supply.return_pressure_pa + 1e-9:
             raise ParameterError("valve.rated_pressure_drop_pa", self.valve.rated_pressure_drop_pa,
                                  f"must not exceed supply.supply_pressure_pa - supply.return_pressure_pa = "

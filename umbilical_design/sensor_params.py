@@ -32,6 +32,9 @@ class Sensors:
     force_bias_n: float = param(unit="N", doc="constant force-plate offset on Fx (0: tared before the run)",
                                 ge=-1e3, le=1e3)
     force_latency_s: float = param(unit="s", doc="force-plate sample to controller", ge=0, le=1)
+    force_filter_hz: float = param(unit="Hz", doc="cut-off of the force plate's anti-aliasing low-pass (second-order "
+                                   "Butterworth ahead of its sampling; 0: none, each sample the instantaneous "
+                                   "wrench)", ge=0, le=1e4)
     vision_noise_px: float = param(unit="px", doc="camera target-centre noise per image axis, RMS", ge=0, le=100)
     vision_bias_px: float = param(unit="px", doc="constant offset on both image coordinates", ge=-100, le=100)
     laser_noise_m: float = param(unit="m", doc="laser range noise, RMS", ge=0, le=0.1)

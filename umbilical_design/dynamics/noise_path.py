@@ -19,9 +19,13 @@ scipy.linalg.solve_discrete_lyapunov). From P:
 - the plate residual: holding still (or moving as designed) the runtime's compensation
   (``runtime.plate``) takes out the inertia the noise-free reference implies, so what the noise
   adds is the front part's inertial force m_f a_f with a_f = c'' + alpha x rho_f (linearised at
-  rest: no centripetal term), rho_f = R front_cog_m, alpha = E(q) phi''. The plate samples that
-  stationary process at its own rate (a sample of it has the same variance) and adds its own
-  noise sigma_f per component.
+  rest: no centripetal term), rho_f = R front_cog_m, alpha = E(q) phi''. It passes the plate's
+  anti-aliasing low-pass (``[sensors] force_filter_hz``; its Tustin sections at the servo rate,
+  as the simulated plate runs them: the filter's states join the loop's), the plate samples
+  that stationary process at its own rate (a sample of it has the same variance) and adds its
+  own noise sigma_f per component. The contact gate sees those samples through its own
+  low-pass (``[runtime] contact_filter_s``): its variance is the weighted sum of the samples'
+  autocovariance c A^(p m) P c^T (:func:`filtered_variance`).
 
 The verdict: k sigma of the x residual (what the contact gate ``[adaptive] contact_gate_n``
 compares, once armed within ``[runtime] contact_window_m``) must stay under the gate, and k
@@ -121,12 +125,38 @@ def filtered_variance(autocovariance: Array, alpha: float) -> float:
     return float(alpha * alpha / (1.0 - b * b) * np.dot(weights, c)) if b > 0.0 else float(c[0])
 
 
+def sections_state_space(sections) -> tuple[Array, Array, Array, float]:
+    """(F, G, H, D) of the cascade of :class:`~umbilical_design.impedance.plate_inertia.ModelRates`
+    sections (its Tustin biquads, direct form: states u_{k-1}, u_{k-2}, y_{k-1}, y_{k-2} each):
+    w_{k+1} = F w_k + G u_k, y_k = H w_k + D u_k -- the same numbers the filter runs on."""
+    f, g, h, d = np.zeros((0, 0)), np.zeros(0), np.zeros(0), 1.0
+    for b0, b1, b2, a0, a1, a2 in sections:
+        if a2 == 0.0 and b2 == 0.0 and b1 == 0.0:          # first order: y (K+a) = y1 (K-a) + a (u+u1)
+            b1 = b0
+        e = np.array([b1, b2, -a1, -a2]) / a0              # y = e . w + (b0/a0) u
+        ds = b0 / a0
+        fs = np.zeros((4, 4))
+        fs[1, 0], fs[2], fs[3, 2] = 1.0, e, 1.0
+        gs = np.array([1.0, 0.0, ds, 0.0])
+        # series: this section's input is the cascade's output so far (y = h w + d u)
+        n = len(g)
+        f_new = np.zeros((n + 4, n + 4))
+        f_new[:n, :n] = f
+        f_new[n:, :n] = np.outer(gs, h)
+        f_new[n:, n:] = fs
+        g, h, d = np.r_[g, gs * d], np.r_[ds * h, e], ds * d
+        f = f_new
+    return f, g, h, d
+
+
 def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force_period: int = 1,
-                  contact_filter: float = 1.0) -> NoisePath:
+                  contact_filter: float = 1.0, anti_alias_sections=()) -> NoisePath:
     """The noise path at ``pose`` (``observer``: ``dynamics.sampled.runtime_sampling``'s
     matrices; ``dt_s`` the servo period; ``force_period`` servo ticks between plate samples;
-    ``contact_filter``: the gate filter's alpha, ``impedance.plate_inertia.low_pass_gain``). Every entry is inf when
-    the sampled loop is unstable."""
+    ``contact_filter``: the gate filter's alpha, ``impedance.plate_inertia.low_pass_gain``;
+    ``anti_alias_sections``: the plate's anti-aliasing low-pass as ``ModelRates`` sections at the
+    servo rate, on each force component ahead of the sampling). Every entry is inf when the
+    sampled loop is unstable."""
     from ..hydraulic.observer import stationary_covariance
 
     big = sampled_matrix(cm, pose, observer, dt_s)
@@ -134,22 +164,35 @@ def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force
     if np.max(np.abs(np.linalg.eigvals(big))) >= 1.0:
         inf = np.full(6, math.inf)
         return NoisePath(np.asarray(pose, dtype=float), inf, inf, inf[:3], math.inf, math.inf)
-    b = np.zeros((big.shape[0], 6))
-    b[n:] = np.kron(np.eye(6), observer[2][:, None])
-    cov = stationary_covariance(big, b @ b.T)
-    k_u = _feedback(cm, pose)
-    u_var = np.einsum("ij,jk,ik->i", k_u, cov[n:, n:], k_u)
     a_p = cm.pose_matrices(pose)[0]
     c_acc = a_p[6:12, :]
-    acc_cov = c_acc @ cov[:n, :n] @ c_acc.T
     f_map = front_force_map(cm, pose)
-    res_cov = f_map @ acc_cov @ f_map.T
-    # the gate's view: x residual r_j = c z at the plate's samples, autocovariance c A^(p m) P c^T
-    c_x = np.zeros(big.shape[0])
-    c_x[:n] = f_map[0] @ c_acc
-    b = 1.0 - contact_filter
-    lags = 1 if b <= 0.0 else int(min(20000, max(1, math.ceil(math.log(1e-12) / math.log(b)))))
-    step = np.linalg.matrix_power(big, force_period)
+    c_force = np.zeros((3, big.shape[0]))
+    c_force[:, :n] = f_map @ c_acc                        # the inertial force residual, per loop state
+    # the plate's anti-aliasing filter on each force component: [z; w_x; w_y; w_z]
+    ff, gf, hf, df = sections_state_space(anti_alias_sections)
+    nf, nz = len(gf), big.shape[0]
+    a = np.zeros((nz + 3 * nf, nz + 3 * nf))
+    a[:nz, :nz] = big
+    c_out = np.zeros((3, nz + 3 * nf))
+    for i in range(3):
+        sl = slice(nz + i * nf, nz + (i + 1) * nf)
+        a[sl, :nz] = np.outer(gf, c_force[i])
+        a[sl, sl] = ff
+        c_out[i, :nz] = df * c_force[i]
+        c_out[i, sl] = hf
+    b = np.zeros((a.shape[0], 6))
+    b[n:nz] = np.kron(np.eye(6), observer[2][:, None])
+    cov = stationary_covariance(a, b @ b.T)
+    k_u = _feedback(cm, pose)
+    u_var = np.einsum("ij,jk,ik->i", k_u, cov[n:nz, n:nz], k_u)
+    acc_cov = c_acc @ cov[:n, :n] @ c_acc.T
+    res_cov = c_out @ cov @ c_out.T
+    # the gate's view: Fx at the plate's samples, autocovariance c A^(p m) P c^T, then its low-pass
+    c_x = c_out[0]
+    decay = 1.0 - contact_filter
+    lags = 1 if decay <= 0.0 else int(min(20000, max(1, math.ceil(math.log(1e-12) / math.log(decay)))))
+    step = np.linalg.matrix_power(a, force_period)
     auto, v = np.empty(lags), cov @ c_x
     for m in range(lags):
         auto[m] = c_x @ v
@@ -249,12 +292,18 @@ def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: fl
 
 def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
                   plate_noise_n: float, gate_n: float, force_limit_n: float, force_period: int,
-                  contact_filter_s: float, sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
+                  contact_filter_s: float, anti_alias_hz: float = 0.0,
+                  sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
     """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdicts:
-    each residual is the largest over the poses."""
+    each residual is the largest over the poses (``anti_alias_hz``: ``[sensors]
+    force_filter_hz``)."""
+    from ..impedance.plate_inertia import ModelRates, anti_alias_poles
+
     alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
+    sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    paths = [noise_path_at(cm, p, observer, dt_s, force_period=force_period, contact_filter=alpha) for p in poses]
+    paths = [noise_path_at(cm, p, observer, dt_s, force_period=force_period, contact_filter=alpha,
+                           anti_alias_sections=sections) for p in poses]
     worst = max(paths, key=lambda p: p.gate_residual_n_per_m)
     per_x = max(p.residual_n_per_m[0] for p in paths)
     per_norm = max(p.residual_norm_n_per_m for p in paths)

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["ContactGateFilter", "ModelRates", "PlateInertia", "low_pass_gain"]
+__all__ = ["ContactGateFilter", "ModelRates", "PlateInertia", "anti_alias_poles", "low_pass_gain"]
 
 
 class PlateInertia:
@@ -279,3 +279,21 @@ class ContactGateFilter:
             self._stamp = stamp_s
             self.value += self.alpha * (fx_n - self.value)
         return self.value
+
+
+def anti_alias_poles(cutoff_hz: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """(re, im) [rad/s] of the force plate's second-order Butterworth anti-aliasing low-pass at
+    ``cutoff_hz`` [Hz] (``[sensors] force_filter_hz``): w e^(+-3j pi/4); none for 0. As
+    :class:`ModelRates` poles they filter what passes through it (the simulated plate, and the
+    runtime's model of the inertia it reads, by the same Tustin sections).
+
+    Examples
+    --------
+    >>> re, im = anti_alias_poles(40.0)
+    >>> round(re[0], 3), round(im[1], 3), anti_alias_poles(0.0)
+    (-177.715, 177.715, ((), ()))
+    """
+    if cutoff_hz <= 0.0:
+        return (), ()
+    a = 2.0 * math.pi * cutoff_hz / math.sqrt(2.0)
+    return (-a, -a), (-a, a)

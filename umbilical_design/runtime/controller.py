@@ -149,7 +149,8 @@ class Controller(PinAndPortMotion):
                                             approach_speed_max_m_s=rt.port_speed_max_m_s,
                                             speed_window_s=rt.port_speed_window_s)
         if force_sensor == "plate" and plant.body.front_mass_kg > 0:
-            self.plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, dt, self.pose_estimator.pose)
+            self.plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, dt, self.pose_estimator.pose,
+                                           anti_alias_hz=plant.sensors.force_filter_hz)
             self.screen.compensation = self.plate
         self.gate_filter = ContactGateFilter(rt.contact_filter_s, self.dt_force)   # the Fx the contact gate sees
         # [adaptive] is the law's AdaptiveParams (plus the initial estimates and the evidence)

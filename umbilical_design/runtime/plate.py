@@ -6,7 +6,8 @@ Per new force sample: ``contact = reading - (W(q, q', q'') - W_rest(q_start))`` 
 part's inertial wrench (:class:`~umbilical_design.impedance.plate_inertia.PlateInertia`, its mass,
 centre of gravity and inertia from the gain file's ``[plant.body]``), W_rest its weight at the
 pose the runtime started in (the plate is tared at rest there), q the pose estimate and q', q''
-the reference's rates through the designed servo loop
+the reference's rates through the designed servo loop and the plate's anti-aliasing low-pass
+(``[sensors] force_filter_hz``: the reading lags the wrench by it, so the model must too)
 (:class:`~umbilical_design.impedance.plate_inertia.ModelRates`).
 
 Why the reference through the loop, not the leg observer's l'' through the Jacobian: l'' carries
@@ -20,7 +21,7 @@ from __future__ import annotations
 
 import math
 
-from ..impedance.plate_inertia import ModelRates, PlateInertia
+from ..impedance.plate_inertia import ModelRates, PlateInertia, anti_alias_poles
 
 __all__ = ["PlateCompensation"]
 
@@ -38,13 +39,17 @@ class PlateCompensation:
         The servo period [s].
     pose
         The pose estimate (a list the runtime refills in place).
+    anti_alias_hz
+        ``[sensors] force_filter_hz``: the plate's anti-aliasing low-pass [Hz] (0: none). The
+        model's rates pass through the same filter, so what is taken out lags as the reading does.
     """
 
     __slots__ = ("inertia", "model", "pose", "_stamp", "_out", "_prev", "_rate", "_inv_dt")
 
-    def __init__(self, body, poles_re, poles_im, dt_s: float, pose: list) -> None:
+    def __init__(self, body, poles_re, poles_im, dt_s: float, pose: list, anti_alias_hz: float = 0.0) -> None:
         self.inertia = PlateInertia.from_body(body)
-        self.model = ModelRates(poles_re, poles_im, dt_s)
+        aa_re, aa_im = anti_alias_poles(anti_alias_hz)
+        self.model = ModelRates((*poles_re, *aa_re), (*poles_im, *aa_im), dt_s)
         self.pose = pose
         self._stamp = math.nan
         self._out = [0.0] * 6

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from ..impedance.plate_inertia import ModelRates, anti_alias_poles
 from ..kinematics.stewart import rotation
 from ..vision.chain import target_rotation
 from ..vision.params import Vision
@@ -31,8 +32,8 @@ from ..vision.synthetic import frame_for_port
 
 __all__ = ["SensorSettings", "SensorSuite", "target_angles"]
 
-_FROM_PLANT = ("lvdt_noise_m", "lvdt_bias_m", "force_noise_n", "force_bias_n", "force_latency_s", "vision_noise_px",
-               "vision_bias_px", "laser_noise_m", "vision_latency_s", "vision_dropout")
+_FROM_PLANT = ("lvdt_noise_m", "lvdt_bias_m", "force_noise_n", "force_bias_n", "force_latency_s", "force_filter_hz",
+               "vision_noise_px", "vision_bias_px", "laser_noise_m", "vision_latency_s", "vision_dropout")
 """The fields :meth:`SensorSettings.for_plant` takes from ``[sensors]`` as they are (the
 pressure noise is NaN where ``pressure_sensors`` is false)."""
 
@@ -54,6 +55,10 @@ class SensorSettings:
         on Fx [N] (0: tared before the run).
     force_latency_s
         Force-plate sample to controller [s] (2 ms: one CAN frame).
+    force_filter_hz
+        The plate's anti-aliasing low-pass ahead of its sampling [Hz]: a second-order
+        Butterworth run at the servo rate on the wrench (the Tustin sections of
+        ``impedance.plate_inertia.ModelRates``, as the runtime's model of what it reads); 0: none.
     pressure_noise_pa
         Load-pressure transducer noise [Pa] (0.02 MPa: 0.1 % of a 20 MPa sensor); NaN: no
         pressure sensors fitted.
@@ -82,6 +87,7 @@ class SensorSettings:
     force_noise_n: float = 0.05
     force_bias_n: float = 0.0
     force_latency_s: float = 0.002
+    force_filter_hz: float = 40.0
     pressure_noise_pa: float = 2.0e4
     vision_noise_px: float = 0.5
     vision_bias_px: float = 0.0
@@ -104,7 +110,7 @@ class SensorSettings:
 
     def __post_init__(self) -> None:
         for name in ("lvdt_noise_m", "force_noise_n", "vision_noise_px", "laser_noise_m", "force_latency_s",
-                     "vision_latency_s"):
+                     "vision_latency_s", "force_filter_hz"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0.0):
                 raise ParameterError(name, v, "a finite number >= 0")
@@ -184,6 +190,12 @@ class SensorSuite:
         self.frames_dropped = 0
         self.spiked = False
         self.tare: np.ndarray | None = None
+        self._aa = None                     # the plate's anti-aliasing low-pass, at the servo rate
+        if s.force_filter_hz > 0.0:
+            if s.force_filter_hz >= 0.5 * servo_hz:
+                raise ParameterError("force_filter_hz", s.force_filter_hz,
+                                     f"below half the servo rate, {0.5 * servo_hz:g} Hz (it runs at the servo rate)")
+            self._aa = ModelRates(*anti_alias_poles(s.force_filter_hz), self.dt)
 
     def _tick_noise(self) -> np.ndarray:
         """This tick's LVDT (6) and pressure (6) noise, drawn in blocks (a draw per tick costs)."""
@@ -210,9 +222,13 @@ class SensorSuite:
             np.add(truth.load_pressures_pa, noise[6:], out=m.load_pressures_pa)
         else:
             m.load_pressures_pa[:] = math.nan
+        wrench = truth.plate_wrench if s.force_reads == "plate" else [-v for v in truth.contact_wrench]
+        if self._aa is not None:                # the conditioner's low-pass runs continuously
+            if k == 0:
+                self._aa.reset(wrench)          # at rest before the run
+            wrench = self._aa.update(wrench)
         if k % self.force_period == 0:
-            w = (np.array(truth.plate_wrench, dtype=float) if s.force_reads == "plate"
-                 else -np.asarray(truth.contact_wrench, dtype=float))
+            w = np.array(wrench, dtype=float)
             if self.tare is None:
                 self.tare = w.copy()             # tared at rest before the run: the weight in front
             w -= self.tare

@@ -45,7 +45,7 @@ def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float)
     return noise_verdict(_model(plant, h), poses, observer, dt, lvdt_noise_m=s.lvdt_noise_m, plate_noise_n=s.force_noise_n,
                          gate_n=gate_n, force_limit_n=limit_n,
                          force_period=max(1, int(round(plant.rates.servo_hz / plant.rates.force_hz))),
-                         contact_filter_s=filter_s)
+                         contact_filter_s=filter_s, anti_alias_hz=s.force_filter_hz)
 
 
 def noise_checks(gf: Any) -> list[CoupledCheck]:
