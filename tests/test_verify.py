@@ -54,7 +54,7 @@ def _set(doc, path, value):
 CRITERIA = [
     # (what is broken, edit, the check that must fail, other checks allowed to fail with it)
     ("unstable gains", "hydraulic.k_af", -1.0, "hydraulic.routh",
-     {"coupled.damping", "hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.resimulated", "adaptive.physics", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
+     {"coupled.damping", "coupled.plate_noise", "hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.resimulated", "adaptive.physics", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
       "impedance.evidence[y]", "impedance.evidence[z]", "impedance.evidence[roll]", "impedance.evidence[pitch]",
       "impedance.evidence[yaw]", "impedance.contact_hydraulic[x]", "impedance.contact_hydraulic[y]",
       "impedance.contact_hydraulic[z]", "impedance.contact_hydraulic[roll]", "impedance.contact_hydraulic[pitch]",
@@ -67,7 +67,7 @@ CRITERIA = [
      {"impedance.frequency[x]", "impedance.contact_ideal[x]", "impedance.contact_hydraulic[x]", "impedance.evidence[x]",
       "adaptive.impedance", "following.evidence[x]"}),
     ("a force limit below f_r", "limits.contact_force_limit_n", 5.0, "limits.force_above_fr",
-     {"limits.match_plant", "adaptive.physics"}),
+     {"limits.match_plant", "adaptive.physics", "coupled.plate_noise"}),
     ("stale hydraulic evidence", "hydraulic.bandwidth_rad_s", lambda v: v * 1.1, "hydraulic.evidence", set()),
     ("stale impedance evidence", "impedance.contact_min_hydraulic", lambda v: [v[0] + 0.1] + v[1:],
      "impedance.evidence[x]", set()),
@@ -88,7 +88,8 @@ CRITERIA = [
     ("the final force of the proof edited", "adaptive.final_force_n", lambda v: v * 1.001, "adaptive.resimulated",
      set()),
     ("a contact gate above f_r", "adaptive.contact_gate_n", 1e4, "adaptive.contact_gate", {"adaptive.resimulated"}),
-    ("a contact gate in the noise", "adaptive.contact_gate_n", 0.1, "adaptive.contact_gate", {"adaptive.resimulated"}),
+    ("a contact gate in the noise", "adaptive.contact_gate_n", 0.1, "adaptive.contact_gate",
+     {"adaptive.resimulated", "coupled.plate_noise"}),
     ("an initial stiffness estimate outside the environment", "adaptive.k_e_initial", 10.0,
      "adaptive.initial_estimate", {"adaptive.resimulated", "adaptive.physics"}),
     ("an estimator gain over one correction per tick", "adaptive.gamma2", 50.0, "adaptive.step_gain",

@@ -306,10 +306,11 @@ def test_settings_come_from_the_gain_file(gains):
         plant.measure(m)
         m.force_t_s = m.t_s - 0.02
         assert ("stale force" in c.tick(m).fault) is stale
-    # the observer pole too: deadbeat against the shipped 0.65 (the loop radius is the
-    # state feedback's either way; the observer's own radius is the pole)
-    deadbeat, shipped = Controller(_with_runtime(gains, observer_pole=0.0), force_sensor="contact"), Controller(gains, force_sensor="contact")
-    assert deadbeat.loop.observer_radius < 1e-3 and shipped.loop.observer_radius == pytest.approx(0.65, abs=1e-3)
+    # the observer pole too: 0.5 against the shipped 0.65 (the loop radius is the state
+    # feedback's either way; the observer's own radius is the pole). (A deadbeat observer is
+    # refused: it passes the LVDT noise to the plate beyond the contact gate, coupled.plate_noise.)
+    deadbeat, shipped = Controller(_with_runtime(gains, observer_pole=0.5), force_sensor="contact"), Controller(gains, force_sensor="contact")
+    assert deadbeat.loop.observer_radius == pytest.approx(0.5, abs=1e-3) and shipped.loop.observer_radius == pytest.approx(0.65, abs=1e-3)
     assert deadbeat.loop.radius == pytest.approx(shipped.loop.radius)
     assert deadbeat.legs.obs[-3:] != shipped.legs.obs[-3:]
 

@@ -1,0 +1,73 @@
+"""The noise path's prediction (dynamics.noise_path, check-gains' coupled.plate_noise) against
+the docking simulation (sim.world's nonlinear legs, Coulomb friction, the sensors of sim.sensors):
+the platform holding still at home with the declared LVDT noise, the contact Fx the runtime
+computes from the plate (and what its contact gate sees) against the covariance prediction.
+
+Stated tolerance: the linear sampled model predicts the simulated RMS within a factor 1.6 either
+way (raw Fx: down to 0.4 of it). Measured on the shipped rig (2 um, seed 0): y 1.03, z 1.32 and the gate's Fx 1.3 times
+the prediction, raw Fx 0.55 of it: the world's Coulomb seal friction (100 N a leg over 2 mm/s)
+damps the legs' small noise-driven motion, its orifice valves and the compensation's guard are
+not the linear model's -- the 5-sigma margin of the verdict covers the factor.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from umbilical_design.gainfile import load_gainfile
+from umbilical_design.runtime import Controller
+from umbilical_design.sim.docking_job import run_docking
+from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+from umbilical_design.sim.sensors import SensorSettings
+
+FACTOR = 1.6
+
+
+def _holding_still(gf, lvdt_noise_m: float, duration_s: float = 3.0):
+    """The contact Fx, Fy, Fz and the gate's Fx at each plate sample after 0.5 s [N]."""
+    sensors = dataclasses.replace(SensorSettings.for_plant(gf.plant), lvdt_noise_m=lvdt_noise_m,
+                                  vision_noise_px=0.0, laser_noise_m=0.0)
+    sc = with_overrides(SCENARIOS["tracking"], duration_s=duration_s, port_start_m=(0.2, 0.0, 0.0),
+                        sway_amplitude_m=(0.0, 0.0, 0.0))
+    ctl = Controller(gf, force_sensor="plate")
+    rows, tick = [], ctl.tick
+
+    def recording(m):
+        cmd = tick(m)
+        rows.append([*ctl.screen.force[:3], ctl.gate_filter.value])
+        return cmd
+
+    ctl.tick = recording
+    run = run_docking(gf, sc, sensors=sensors, controller=ctl)
+    period = int(round(gf.rates.servo_hz / gf.rates.force_hz))
+    return run, np.array(rows)[int(0.5 * gf.rates.servo_hz)::period]
+
+
+@pytest.mark.parametrize("path", ["examples/gains.toml"])
+def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
+    from umbilical_design.dynamics.noise_path import noise_path_at
+    from umbilical_design.dynamics.sampled import runtime_sampling
+    from umbilical_design.impedance.plate_inertia import ModelRates, anti_alias_poles, low_pass_gain
+    from umbilical_design.verify.coupled import coupled_model
+
+    gf = load_gainfile(path)
+    s = gf.plant.sensors.lvdt_noise_m
+    run, rows = _holding_still(gf, s)
+    assert not run.transitions[-1].reason.startswith("contact force")
+    _, quiet = _holding_still(gf, 0.0)           # what the rest of the sensors leave
+    h = gf.hydraulic
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant)
+    period = int(round(gf.rates.servo_hz / gf.rates.force_hz))
+    pred = noise_path_at(coupled_model(gf), np.array(run.home), observer, dt, force_period=period,
+                         contact_filter=low_pass_gain(gf.runtime.contact_filter_s, period * dt),
+                         anti_alias_sections=ModelRates(*anti_alias_poles(gf.plant.sensors.force_filter_hz), dt).sections)
+    rms = np.sqrt(np.maximum(np.mean(rows**2, axis=0) - np.mean(quiet**2, axis=0), 0.0))   # the LVDT's share
+    predicted = np.r_[pred.residual_n_per_m, pred.gate_residual_n_per_m] * s
+    ratio = rms / predicted
+    assert np.all((1 / FACTOR <= ratio[1:]) & (ratio[1:] <= FACTOR)), ratio
+    assert 0.4 <= ratio[0] <= FACTOR, ratio      # raw Fx: the seals' friction damps it most (measured 0.55)
+    # and the gate never sees contact: the largest filtered Fx stays under the gate
+    assert np.max(np.abs(rows[:, 3])) < gf.adaptive.contact_gate_n
