@@ -275,6 +275,9 @@ class RuntimeSettings:
     contact_filter_s: float = param(unit="s", doc="time constant of the first-order low-pass on the contact Fx that "
                                     "the contact gate compares (0: each sample as it is); check-gains' "
                                     "coupled.plate_noise holds the noise it leaves under the gate", ge=0, lt=1)
+    contact_gate_n: float = param(unit="N", doc="the approach becomes the docking when the filtered contact Fx "
+                                  "passes this (above what the force plate leaves of the platform's inertial force: "
+                                  "check-gains' coupled.plate_noise)", gt=0, le=1e4)
 
     def __post_init__(self) -> None:
         check_bounds(self, "runtime.")

@@ -70,4 +70,4 @@ def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
     assert np.all((1 / FACTOR <= ratio[1:]) & (ratio[1:] <= FACTOR)), ratio
     assert 0.4 <= ratio[0] <= FACTOR, ratio      # raw Fx: the seals' friction damps it most (measured 0.55)
     # and the gate never sees contact: the largest filtered Fx stays under the gate
-    assert np.max(np.abs(rows[:, 3])) < gf.adaptive.contact_gate_n
+    assert np.max(np.abs(rows[:, 3])) < gf.runtime.contact_gate_n

@@ -177,5 +177,5 @@ def test_the_shipped_rigs_hold_their_noise_verdicts():
         v = noise_verdict_for(gf)
         assert v.gate_ok and v.limit_ok, v.summary()
         assert v.max_lvdt_noise_m > 1.3 * gf.plant.sensors.lvdt_noise_m, v.summary()
-        (check,) = noise_checks(gf)
-        assert check.name == "coupled.plate_noise" and check.ok
+        checks = {c.name: c for c in noise_checks(gf)}
+        assert checks["coupled.plate_noise"].ok and checks["runtime.contact_gate"].ok

@@ -167,7 +167,7 @@ class Controller(PinAndPortMotion):
         self.withdraw_speed_m_s = lim.approach_speed_max_m_s
         self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
                                     tracking_error_near_m=lim.tracking_error_near_m,
-                                    near_distance_m=lim.near_distance_m, contact_gate_n=ad.contact_gate_n)
+                                    near_distance_m=lim.near_distance_m, contact_gate_n=rt.contact_gate_n)
         v_step = rt.reference_speed_max_m_s * dt, rt.rotation_speed_max_rad_s * dt
         self.reference = ReferenceGenerator(ReferenceLimits(
             servo_period_s=dt,

@@ -6,8 +6,10 @@ plate's residual (``dynamics.noise_path``), held against the contact gate and th
 residual the noise leaves on the plate (what the runtime's force screen compares with
 ``[limits] contact_force_limit_n`` in every phase) must stay under that limit, and the same
 multiple of the Fx residual as the contact gate sees it (through ``[runtime] contact_filter_s``)
-under ``[adaptive] contact_gate_n``; the largest tolerable LVDT noise is reported. Imports numpy
-only (no SciPy: check-gains' start-up).
+under ``[runtime] contact_gate_n``; the largest tolerable LVDT noise is reported.
+``runtime.contact_gate``: that gate below the force task f_r (``[adaptive] desired_force_n``: a
+gate above it would never see the docking's contact). Imports numpy only (no SciPy: check-gains'
+start-up).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ def noise_verdict_for(gf: Any):
     """The :class:`~umbilical_design.dynamics.noise_path.NoiseVerdict` of a gain file with
     [hydraulic], [adaptive], [limits] and [runtime] (the rig's [sensors] from its [plant] copy)."""
     rt = gf.runtime if gf.runtime is not None else gf.plant.runtime
-    return _verdict(gf.plant, gf.hydraulic, float(gf.adaptive.contact_gate_n), float(gf.limits.contact_force_limit_n),
+    return _verdict(gf.plant, gf.hydraulic, float(rt.contact_gate_n), float(gf.limits.contact_force_limit_n),
                     float(rt.contact_filter_s))
 
 
@@ -49,19 +51,25 @@ def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float)
 
 
 def noise_checks(gf: Any) -> list[CoupledCheck]:
-    """``coupled.plate_noise`` of a gain file (empty without [hydraulic] or [adaptive])."""
+    """``runtime.contact_gate`` and ``coupled.plate_noise`` of a gain file (empty without
+    [hydraulic], [adaptive] or [limits])."""
     if gf.hydraulic is None or gf.adaptive is None or gf.limits is None:
         return []
+    rt = gf.runtime if gf.runtime is not None else gf.plant.runtime
+    f_r = float(gf.adaptive.desired_force_n)
+    out = [CoupledCheck("runtime.contact_gate", rt.contact_gate_n < f_r, rt.contact_gate_n, f_r,
+                        f"the approach's contact gate {rt.contact_gate_n:g} N (on Fx through {rt.contact_filter_s * 1e3:g} ms) "
+                        f"must lie below the force task f_r = {f_r:g} N")]
     v = noise_verdict_for(gf)
     if not np.isfinite(v.residual_norm_n):
-        return [CoupledCheck("coupled.plate_noise", False, v.residual_norm_n, v.force_limit_n,
-                             "the sampled coupled loop is unstable: the LVDT noise grows without bound")]
+        return [*out, CoupledCheck("coupled.plate_noise", False, v.residual_norm_n, v.force_limit_n,
+                                   "the sampled coupled loop is unstable: the LVDT noise grows without bound")]
     k = v.sigma_margin
     ok = v.gate_ok and v.limit_ok
     where = describe_offset(v.worst_offset)
     verdict = "holds" if ok else ("FAILS: " + " and ".join(
         w for w, bad in (("the contact gate", not v.gate_ok), ("the force limit", not v.limit_ok)) if bad))
-    return [CoupledCheck(
+    return [*out, CoupledCheck(
         "coupled.plate_noise", ok, [k * v.gate_residual_n, k * v.residual_norm_n], [v.gate_n, v.force_limit_n],
         f"{v.summary()} (worst at {where}; {k:g} sigma; the plate residual while moving is the docking "
         f"simulation's to show): {verdict}")]
