@@ -127,7 +127,9 @@ def test_frames_come_at_the_vision_rate_late_by_the_latency_and_drop_out(plant):
 
 def test_the_force_plate_samples_at_its_rate_with_its_bias_and_one_spike(plant):
     r = plant.rates
-    s = SensorSettings(force_noise_n=0.0, force_bias_n=2.0, force_latency_s=0.002, force_spike=(1.0, 900.0))
+    # force_filter_hz = 0: the instantaneous wrench (the plate's anti-aliasing: tests/sim/test_sensor_section.py)
+    s = SensorSettings(force_noise_n=0.0, force_bias_n=2.0, force_latency_s=0.002, force_spike=(1.0, 900.0),
+                       force_filter_hz=0.0)
     suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
                         settings=s, seed=3)
     pose, port = next(_cases(plant, np.random.default_rng(8), 1))
@@ -153,7 +155,7 @@ def test_the_idealised_force_sensor_reads_the_contact_alone(plant):
     r = plant.rates
     pose, port = next(_cases(plant, np.random.default_rng(9), 1))
     for reads, expected in (("contact", 25.0), ("plate", 7.0)):
-        s = SensorSettings(force_noise_n=0.0, force_latency_s=0.0, force_reads=reads)
+        s = SensorSettings(force_noise_n=0.0, force_latency_s=0.0, force_reads=reads, force_filter_hz=0.0)
         suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
                             settings=s, seed=0)
         truth = _truth(pose, port)
