@@ -62,8 +62,7 @@ def noise_checks(gf: Any) -> list[CoupledCheck]:
                         f"must lie below the force task f_r = {f_r:g} N")]
     v = noise_verdict_for(gf)
     if not np.isfinite(v.residual_norm_n):
-        return [*out, CoupledCheck("coupled.plate_noise", False, v.residual_norm_n, v.force_limit_n,
-                                   "the sampled coupled loop is unstable: the LVDT noise grows without bound")]
+        return out          # an unstable sampled loop: coupled.damping fails it (as coupled.command_noise)
     k = v.sigma_margin
     ok = v.gate_ok and v.limit_ok
     where = describe_offset(v.worst_offset)
