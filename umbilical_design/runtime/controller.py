@@ -47,12 +47,12 @@ from pathlib import Path
 from ..dynamics.decoupling import REFRESH_TICKS
 from ..errors import GainFileError
 from ..gainfile import GainFile, load_gainfile
+from ..impedance.plate_inertia import ContactGateFilter
 from .io import Command, Measurement
 from .phases import Phase
 from .pin import PinAndPortMotion
 from .standby import Standby
 from .transitions import PhaseEntry
-from ..impedance.plate_inertia import ContactGateFilter
 from .activation import build_parts, refuse_unverified, stroke_window  # noqa: I001 - (once, at activation)
 
 __all__ = ["Controller"]
