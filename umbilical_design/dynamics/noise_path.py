@@ -49,7 +49,7 @@ import numpy.typing as npt
 
 from ..impedance.plate_inertia import low_pass_gain
 from .coupled import CoupledModel
-from .sampled import _feedback, sampled_matrix
+from .sampled import _decoupled_feedback_at, _gain_matrix, sampled_matrices
 
 Array = npt.NDArray[np.float64]
 
@@ -159,12 +159,12 @@ def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force
     sampled loop is unstable."""
     from ..hydraulic.observer import stationary_covariance
 
-    big = sampled_matrix(cm, pose, observer, dt_s)
+    a_p, b_p, _, _, jac, _, dec = cm.pose_matrices(pose)          # once: the loop and its outputs
+    big = sampled_matrices(cm, a_p[None], b_p[None], jac[None], None if dec is None else dec[None], observer, dt_s)[0]
     n = big.shape[0] - 18
     if np.max(np.abs(np.linalg.eigvals(big))) >= 1.0:
         inf = np.full(6, math.inf)
         return NoisePath(np.asarray(pose, dtype=float), inf, inf, inf[:3], math.inf, math.inf)
-    a_p = cm.pose_matrices(pose)[0]
     c_acc = a_p[6:12, :]
     f_map = front_force_map(cm, pose)
     c_force = np.zeros((3, big.shape[0]))
@@ -184,7 +184,7 @@ def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force
     b = np.zeros((a.shape[0], 6))
     b[n:nz] = np.kron(np.eye(6), observer[2][:, None])
     cov = stationary_covariance(a, b @ b.T)
-    k_u = _feedback(cm, pose)
+    k_u = _gain_matrix(cm) if dec is None else _decoupled_feedback_at(cm, dec, _gain_matrix(cm))
     u_var = np.einsum("ij,jk,ik->i", k_u, cov[n:nz, n:nz], k_u)
     acc_cov = c_acc @ cov[:n, :n] @ c_acc.T
     res_cov = c_out @ cov @ c_out.T
