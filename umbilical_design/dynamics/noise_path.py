@@ -157,53 +157,72 @@ def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force
     ``anti_alias_sections``: the plate's anti-aliasing low-pass as ``ModelRates`` sections at the
     servo rate, on each force component ahead of the sampling). Every entry is inf when the
     sampled loop is unstable."""
+    return noise_paths(cm, np.atleast_2d(pose), observer, dt_s, force_period=force_period,
+                       contact_filter=contact_filter, anti_alias_sections=anti_alias_sections)[0]
+
+
+def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_period: int = 1,
+                contact_filter: float = 1.0, anti_alias_sections=()) -> list[NoisePath]:
+    """:func:`noise_path_at` at every pose of ``poses`` (N x 6), the loops solved as one stack."""
     from ..hydraulic.observer import stationary_covariance
 
-    a_p, b_p, _, _, jac, _, dec = cm.pose_matrices(pose)          # once: the loop and its outputs
-    big = sampled_matrices(cm, a_p[None], b_p[None], jac[None], None if dec is None else dec[None], observer, dt_s)[0]
-    n = big.shape[0] - 18
-    if np.max(np.abs(np.linalg.eigvals(big))) >= 1.0:
-        inf = np.full(6, math.inf)
-        return NoisePath(np.asarray(pose, dtype=float), inf, inf, inf[:3], math.inf, math.inf)
-    c_acc = a_p[6:12, :]
-    f_map = front_force_map(cm, pose)
-    c_force = np.zeros((3, big.shape[0]))
-    c_force[:, :n] = f_map @ c_acc                        # the inertial force residual, per loop state
-    # the plate's anti-aliasing filter on each force component: [z; w_x; w_y; w_z]
-    ff, gf, hf, df = sections_state_space(anti_alias_sections)
-    nf, nz = len(gf), big.shape[0]
-    a = np.zeros((nz + 3 * nf, nz + 3 * nf))
-    a[:nz, :nz] = big
-    c_out = np.zeros((3, nz + 3 * nf))
-    for i in range(3):
-        sl = slice(nz + i * nf, nz + (i + 1) * nf)
-        a[sl, :nz] = np.outer(gf, c_force[i])
-        a[sl, sl] = ff
-        c_out[i, :nz] = df * c_force[i]
-        c_out[i, sl] = hf
-    b = np.zeros((a.shape[0], 6))
-    b[n:nz] = np.kron(np.eye(6), observer[2][:, None])
-    cov = stationary_covariance(a, b @ b.T)
-    k_u = _gain_matrix(cm) if dec is None else _decoupled_feedback_at(cm, dec, _gain_matrix(cm))
-    u_var = np.einsum("ij,jk,ik->i", k_u, cov[n:nz, n:nz], k_u)
-    acc_cov = c_acc @ cov[:n, :n] @ c_acc.T
-    res_cov = c_out @ cov @ c_out.T
-    # the gate's view: Fx at the plate's samples, autocovariance c A^(p m) P c^T, then its low-pass
-    c_x = c_out[0]
-    decay = 1.0 - contact_filter
-    lags = 1 if decay <= 0.0 else int(min(20000, max(1, math.ceil(math.log(1e-12) / math.log(decay)))))
-    step = np.linalg.matrix_power(a, force_period)
-    auto, v = np.empty(lags), cov @ c_x
-    for m in range(lags):
-        auto[m] = c_x @ v
-        v = step @ v
-    gate_var = filtered_variance(auto, contact_filter)
-    plate = math.sqrt(contact_filter / (2.0 - contact_filter))     # white noise through the low-pass
-    return NoisePath(pose=np.asarray(pose, dtype=float), command_v_per_m=np.sqrt(np.maximum(u_var, 0.0)),
-                     acceleration_per_m=np.sqrt(np.maximum(np.diag(acc_cov), 0.0)),
-                     residual_n_per_m=np.sqrt(np.maximum(np.diag(res_cov), 0.0)),
-                     residual_norm_n_per_m=float(np.sqrt(max(np.trace(res_cov), 0.0))),
-                     gate_residual_n_per_m=math.sqrt(max(gate_var, 0.0)), gate_plate_factor=plate)
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    mats = [cm.pose_matrices(q) for q in poses]                     # once a pose: the loop and its outputs
+    a_p = np.stack([m[0] for m in mats])
+    dec = None if mats[0][6] is None else np.stack([m[6] for m in mats])
+    big = sampled_matrices(cm, a_p, np.stack([m[1] for m in mats]), np.stack([m[4] for m in mats]), dec,
+                           observer, dt_s)
+    nz = big.shape[-1]
+    n = nz - 18
+    inf = np.full(6, math.inf)
+    out: list[NoisePath | None] = [None] * len(poses)
+    stable = np.max(np.abs(np.linalg.eigvals(big)), axis=-1) < 1.0
+    for k in np.flatnonzero(~stable):
+        out[k] = NoisePath(poses[k], inf, inf, inf[:3], math.inf, math.inf)
+    keep = np.flatnonzero(stable)
+    if len(keep):
+        c_acc = a_p[keep, 6:12, :]
+        c_force = np.zeros((len(keep), 3, nz))
+        c_force[:, :, :n] = np.stack([front_force_map(cm, poses[k]) for k in keep]) @ c_acc
+        # the plate's anti-aliasing filter on each force component: [z; w_x; w_y; w_z]
+        ff, gf, hf, df = sections_state_space(anti_alias_sections)
+        nf = len(gf)
+        a = np.zeros((len(keep), nz + 3 * nf, nz + 3 * nf))
+        a[:, :nz, :nz] = big[keep]
+        c_out = np.zeros((len(keep), 3, nz + 3 * nf))
+        for i in range(3):
+            sl = slice(nz + i * nf, nz + (i + 1) * nf)
+            a[:, sl, :nz] = gf[None, :, None] * c_force[:, i, None, :]
+            a[:, sl, sl] = ff
+            c_out[:, i, :nz] = df * c_force[:, i]
+            c_out[:, i, sl] = hf
+        b = np.zeros((nz + 3 * nf, 6))
+        b[n:nz] = np.kron(np.eye(6), observer[2][:, None])
+        cov = stationary_covariance(a, np.broadcast_to(b @ b.T, a.shape).copy())
+        kmat = _gain_matrix(cm)
+        k_u = np.broadcast_to(kmat, (len(keep), 6, 18)) if dec is None else _decoupled_feedback_at(cm, dec[keep], kmat)
+        u_var = np.einsum("pij,pjk,pik->pi", k_u, cov[:, n:nz, n:nz], k_u)
+        acc_var = np.einsum("pij,pjk,pik->pi", c_acc, cov[:, :n, :n], c_acc)
+        res_cov = c_out @ cov @ np.swapaxes(c_out, -1, -2)
+        # the gate's view: Fx at the plate's samples, autocovariance c A^(p m) P c^T, then its low-pass
+        c_x = c_out[:, 0, :]
+        decay = 1.0 - contact_filter
+        lags = 1 if decay <= 0.0 else int(min(20000, max(1, math.ceil(math.log(1e-12) / math.log(decay)))))
+        step = np.linalg.matrix_power(a, force_period)
+        auto, v = np.empty((len(keep), lags)), np.einsum("pij,pj->pi", cov, c_x)
+        for m in range(lags):
+            auto[:, m] = np.einsum("pi,pi->p", c_x, v)
+            v = np.einsum("pij,pj->pi", step, v)
+        plate = math.sqrt(contact_filter / (2.0 - contact_filter))     # white noise through the low-pass
+        for r, k in enumerate(keep):
+            res = np.diagonal(res_cov[r])
+            out[k] = NoisePath(pose=poses[k], command_v_per_m=np.sqrt(np.maximum(u_var[r], 0.0)),
+                               acceleration_per_m=np.sqrt(np.maximum(acc_var[r], 0.0)),
+                               residual_n_per_m=np.sqrt(np.maximum(res, 0.0)),
+                               residual_norm_n_per_m=float(np.sqrt(max(float(np.sum(res)), 0.0))),
+                               gate_residual_n_per_m=math.sqrt(max(filtered_variance(auto[r], contact_filter), 0.0)),
+                               gate_plate_factor=plate)
+    return out
 
 
 @dataclass(frozen=True)
@@ -302,8 +321,8 @@ def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt
     alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
     sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    paths = [noise_path_at(cm, p, observer, dt_s, force_period=force_period, contact_filter=alpha,
-                           anti_alias_sections=sections) for p in poses]
+    paths = noise_paths(cm, poses, observer, dt_s, force_period=force_period, contact_filter=alpha,
+                        anti_alias_sections=sections)
     worst = max(paths, key=lambda p: p.gate_residual_n_per_m)
     per_x = max(p.residual_n_per_m[0] for p in paths)
     per_norm = max(p.residual_norm_n_per_m for p in paths)

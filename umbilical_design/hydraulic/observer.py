@@ -117,10 +117,10 @@ class SampledLoop:
 def stationary_covariance(a: np.ndarray, bbt: np.ndarray, *, max_doublings: int = 60) -> np.ndarray:
     """P = sum_k A^k BB^T A^kT, the solution of P = A P A^T + BB^T for a stable A, by Smith's
     doubling (P <- P + A P A^T, A <- A^2): numpy only, and well-behaved whatever the state
-    scaling (the legs' l'' is 1e5 times l)."""
+    scaling (the legs' l'' is 1e5 times l). ``a``, ``bbt`` may be stacks (..., n, n)."""
     p, ak = bbt.copy(), a.copy()
     for _ in range(max_doublings):
-        step = ak @ p @ ak.T
+        step = ak @ p @ np.swapaxes(ak, -1, -2)
         p = p + step
         if not np.all(np.isfinite(p)):
             break
