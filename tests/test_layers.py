@@ -19,7 +19,7 @@ LAYERS = [
                     "umbilical_design.dynamics.params", "umbilical_design.vision.params",
                     "umbilical_design.impedance.params", "umbilical_design.plant_sections",
                     "umbilical_design.impedance.following_params", "umbilical_design.dynamics.docking_params",
-                    "umbilical_design.impedance.compliance_params"]),
+                    "umbilical_design.impedance.compliance_params", "umbilical_design.sensor_params"]),
     ("laws", ["umbilical_design.lti", "umbilical_design.hydraulic.servo", "umbilical_design.hydraulic.valve",
               "umbilical_design.hydraulic.command", "umbilical_design.hydraulic.observer",
               "umbilical_design.impedance.adaptive", "umbilical_design.impedance.target",
