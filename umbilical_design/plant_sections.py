@@ -197,6 +197,8 @@ class Limits:
     contact_force_limit_n: float = param(unit="N", doc="contact force magnitude that triggers the safe stop", gt=0)
     approach_speed_max_m_s: float = param(unit="m/s", doc="peak speed of the quintic approach (eq. 87)", gt=0)
     approach_accel_max_m_s2: float = param(unit="m/s^2", doc="peak acceleration of the quintic approach", gt=0)
+    tracking_accel_max_m_s2: float = param(unit="m/s^2", doc="acceleration limit of the approach's y, z reference "
+                                           "following the port (its reversals)", gt=0)
     tracking_error_far_m: float = param(unit="m", doc="y, z error below which the approach moves forward (10 mm)", gt=0)
     tracking_error_near_m: float = param(unit="m", doc="allowed y, z error within near_distance_m (7 mm)", gt=0)
     near_distance_m: float = param(unit="m", doc="distance to the port below which the near threshold applies (150 mm)", gt=0)

@@ -58,7 +58,7 @@ from .phases import Phase, PhaseMachine
 from .pin import PinAndPortMotion
 from .plate import PlateCompensation
 from .pose import PoseEstimator
-from .reference import ReferenceGenerator, ReferenceLimits
+from .reference import LATERAL_BANDWIDTH_FRACTION, ReferenceGenerator, ReferenceLimits, ramp_lag_s
 from .screen import MeasurementScreen, ScreenLimits
 from .activation import refuse_unverified  # noqa: I001 - (once, at activation; kept apart from the parts)
 
@@ -159,7 +159,7 @@ class Controller(PinAndPortMotion):
             damping=imp.damping)
         # eq. 45's X_d': the port's motion from vision (impedance.port_motion); the pin ([following])
         fol = plant.following
-        self.port_tracker = PortTracker(fol.tracker_discount, lim.relative_speed_max_m_s)
+        self.port_tracker = PortTracker(fol.tracker_discount, max(rt.port_speed_max_m_s, lim.relative_speed_max_m_s))
         self.pin_out_m = plant.docking.pin_length_m + fol.pin_clear_margin_m
         self.withdraw_speed_m_s = lim.approach_speed_max_m_s
         self.machine = PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m,
@@ -172,7 +172,9 @@ class Controller(PinAndPortMotion):
             track_accel=(lim.approach_accel_max_m_s2,) * 3 + (rt.rotation_accel_max_rad_s2,) * 3,
             step_max=(v_step[0],) * 3 + (v_step[1],) * 3, approach_speed_m_s=lim.approach_speed_max_m_s,
             approach_accel_m_s2=lim.approach_accel_max_m_s2, contact_depth_m=rt.contact_depth_m,
-            replan_threshold_m=rt.replan_threshold_m), self.home)
+            replan_threshold_m=rt.replan_threshold_m, lateral_speed_m_s=rt.reference_speed_max_m_s,
+            lateral_accel_m_s2=lim.tracking_accel_max_m_s2, lead_s=ramp_lag_s(h.poles_re, h.poles_im),
+            lateral_bandwidth_rad_s=h.bandwidth_rad_s * LATERAL_BANDWIDTH_FRACTION), self.home)
         self.cmd = Command()
         self.l_ref = [0.0] * 6
         # the tick's calls, bound once (a method lookup per call costs on the 2 ms budget)
@@ -298,7 +300,7 @@ class Controller(PinAndPortMotion):
             pe = self.pose_estimator
             if not fault:
                 fault = self._pose_update(legs, self.reference.ref, screen.offset, screen.vision_t, machine.phase,
-                                          screen.raw)
+                                          screen.raw, screen.t)
             cmd.fk_iterations = pe.iterations
             if not fault and pe.vision_t != self._tracked_t and pe.vision_t == pe.vision_t:
                 self._tracked_t = pe.vision_t
@@ -458,8 +460,8 @@ class Controller(PinAndPortMotion):
         elif phase == Phase.SAFE_STOP:
             ref.safe_stop(self._latched)
         else:
-            ref.approach(self.screen.t, self.pose_estimator.pose, self.pose_estimator.port, self.screen.vision_t,
-                         self.machine.forward_allowed)
+            ref.approach(self.screen.t, self.pose_estimator.pose, self._port_now(), self.screen.vision_t,
+                         self.machine.forward_allowed, self._port_speed())
 
     _force_t_prev = -math.inf
     _latched = False

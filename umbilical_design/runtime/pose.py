@@ -2,6 +2,13 @@
 kinematics tracked tick by tick, eqs. 11-13), and the port in {B} from vision (eq. 10) with
 its screen -- the port's speed (a jump between samples is a speed), and, once the connector is
 at the port, the port off the connector's axis.
+
+The port is the offset added to the pose AT THE FRAME'S CAPTURE (a ring of the last
+``POSE_HISTORY`` ticks' poses): vision measures port minus connector when the frame was taken,
+and the connector has moved since (its latency, 20 ms on the §5 rig: 2 mm at 100 mm/s). Adding
+the offset to the pose of the tick it arrives on would put the connector's own motion over the
+latency into the port -- a lead while tracking, 1.8 mm RMS of apparent port noise in §5.2's run
+(0.27 mm with the capture pose), which the tracker then turns into speed.
 """
 
 from __future__ import annotations
@@ -13,7 +20,11 @@ from ..plant_sections import PORT_SPEED_HISTORY as HISTORY   # vision samples ke
 from ..vision.chain import VisionChain
 from .phases import Phase
 
-__all__ = ["PoseEstimator"]
+__all__ = ["PoseEstimator", "POSE_HISTORY"]
+
+POSE_HISTORY = 128
+"""Servo ticks of pose kept for the capture-time pose (0.256 s at 500 Hz: the vision latency and
+more; a frame older than that is added to the oldest pose kept)."""
 
 
 class PoseEstimator:
@@ -63,7 +74,8 @@ class PoseEstimator:
 
     __slots__ = ("stewart", "use_fk", "fault_ticks", "speed_max", "off_axis_max", "tracker", "failures",
                  "pose", "port", "offset", "vision_t", "port_speed", "relative_speed", "iterations",
-                 "vision", "approach_speed_max", "window", "_hist", "_head", "_count", "port_jump")
+                 "vision", "approach_speed_max", "window", "_hist", "_head", "_count", "port_jump",
+                 "_poses", "_pose_head", "_pose_count")
 
     def __init__(self, stewart: Stewart, *, use_forward_kinematics: bool, fault_ticks: int,
                  port_speed_max_m_s: float, off_axis_max_m: float, vision: VisionChain | None = None,
@@ -72,6 +84,7 @@ class PoseEstimator:
         self.approach_speed_max = port_speed_max_m_s if approach_speed_max_m_s is None else approach_speed_max_m_s
         self.window = speed_window_s
         self._hist = [[math.nan] * 4 for _ in range(HISTORY)]   # (t, x, y, z) of the last vision samples
+        self._poses = [[math.nan] * 7 for _ in range(POSE_HISTORY)]   # (t, pose) of the last ticks
         self.use_fk = use_forward_kinematics
         self.fault_ticks = fault_ticks
         self.speed_max = port_speed_max_m_s
@@ -94,6 +107,8 @@ class PoseEstimator:
         self.iterations = 0
         self._head = 0
         self._count = 0
+        self._pose_head = 0
+        self._pose_count = 0
 
     def start(self, pose: list) -> None:
         """Continue from ``pose`` (the full Newton solve at the start)."""
@@ -103,10 +118,12 @@ class PoseEstimator:
         self.failures = 0
 
     def update(self, legs: list, reference: list, offset: list, vision_t_s: float, phase: Phase,
-               raw: list | None = None) -> str:
+               raw: list | None = None, t_s: float = math.nan) -> str:
         """The pose from ``legs`` (or ``reference`` without FK), the port at a new vision
         sample -- from ``raw`` (x_d [px], y_d [px], gamma [rad], three ranges [m]) through
-        eqs. 1-10 when given, else from ``offset`` [m]; the fault this shows in ``phase``, or ''."""
+        eqs. 1-10 when given, else from ``offset`` [m] -- added to the pose at the frame's capture
+        (``t_s``: this tick's time [s]; NaN: no history, this tick's pose); the fault this shows in
+        ``phase``, or ''."""
         pose = self.pose
         if self.use_fk:
             tracker = self.tracker
@@ -121,20 +138,27 @@ class PoseEstimator:
         else:
             pose[:] = reference
             self.iterations = 0
+        if t_s == t_s:
+            h = self._poses[self._pose_head]
+            h[0] = t_s
+            h[1:] = pose
+            self._pose_head = (self._pose_head + 1) % POSE_HISTORY
+            self._pose_count = min(self._pose_count + 1, POSE_HISTORY)
         # the port in {B} (connector pose + offset) at each new vision sample -- between samples
         # that is the estimate (pose + a stale offset would move with the connector)
         t_prev = self.vision_t
         if vision_t_s != t_prev and math.isfinite(vision_t_s):
+            seen = self._pose_at(vision_t_s)
             if raw is not None:
                 chain = self.vision
                 if chain is None:
                     return "raw camera and laser data, but no vision chain"
-                fault = chain.port_offset(raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], pose)
+                fault = chain.port_offset(raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], seen)
                 if fault:
                     return "vision: " + fault
                 offset = chain.offset
             port, last = self.port, self.offset
-            px, py, pz = pose[0] + offset[0], pose[1] + offset[1], pose[2] + offset[2]
+            px, py, pz = seen[0] + offset[0], seen[1] + offset[1], seen[2] + offset[2]
             if t_prev == t_prev and vision_t_s > t_prev:
                 dt = vision_t_s - t_prev
                 # (hypot: no overflow on garbage; a huge offset is an infinite speed)
@@ -165,6 +189,18 @@ class PoseEstimator:
                         f"{'docking' if phase == Phase.DOCKING else 'following'} "
                         f"(limit {self.off_axis_max * 1e3:g} mm)")
         return ""
+
+    def _pose_at(self, t: float) -> list:
+        """The pose of the last tick at or before ``t`` [s] (the oldest kept if all are later;
+        this tick's pose without history)."""
+        poses, n, head = self._poses, self._pose_count, self._pose_head
+        best = None
+        for k in range(n):
+            h = poses[(head - 1 - k) % POSE_HISTORY]
+            best = h
+            if h[0] <= t + 1e-9:
+                break
+        return self.pose if best is None else best[1:]
 
     def _remember(self, t: float, x: float, y: float, z: float) -> None:
         h = self._hist[self._head]

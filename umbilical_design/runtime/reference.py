@@ -2,7 +2,12 @@
 tick, in each phase --
 
 - preparation, returning: rate-limited second-order tracking of home;
-- approach: y, z track the port; x follows a quintic (eq. 87) re-planned when the port moves
+- approach: y, z follow the tracked port (``impedance.port_motion``: its position extrapolated to
+  the tick and its speed) through a critically damped third-order filter with the port's speed
+  as feed-forward (:meth:`ReferenceGenerator.follow_port`): zero lag on a port at constant speed,
+  a continuous acceleration (no 25 Hz steps however the tracker's estimate moves at each frame),
+  bounded by ``[limits] tracking_accel_max_m_s2`` and the speed by ``[runtime]
+  reference_speed_max_m_s``; x follows a quintic (eq. 87) re-planned when the port moves
   along x, only while the y, z errors are within the §5.3 thresholds (else it stops smoothly);
 - docking, following: the Cartesian impedance's filter state, met linearly between force
   samples;
@@ -21,7 +26,29 @@ from typing import NamedTuple
 
 from ..trajectory import Quintic
 
-__all__ = ["ReferenceGenerator", "ReferenceLimits"]
+__all__ = ["ReferenceGenerator", "ReferenceLimits", "ramp_lag_s", "LATERAL_BANDWIDTH_FRACTION"]
+
+LATERAL_BANDWIDTH_FRACTION = 1.0 / 3.0
+"""The approach's port-following filter's triple pole as a fraction of the servo loop's
+bandwidth (``[hydraulic] bandwidth_rad_s``): a third, so the loop passes what the reference
+asks nearly unchanged (at a third of its bandwidth the three-pole loop's gain is within 1 %)
+and the lag it adds to the port's reversal stays a few mm (0.84 dv / omega for a speed change
+dv: 4 mm for §5.2's 200 mm/s reversal at 41 rad/s)."""
+
+
+def ramp_lag_s(poles_re, poles_im) -> float:
+    """The ramp lag [s] of a unity-gain all-pole loop with these poles [rad/s]: -G'(0) =
+    sum over the poles of -Re(p) / |p|^2 (a reference moving at v is followed v times this
+    behind).
+
+    Examples
+    --------
+    >>> round(ramp_lag_s([-100.0], [0.0]), 9)
+    0.01
+    >>> round(ramp_lag_s([-50.0, -50.0], [-50.0, 50.0]), 9)        # 2 x 50 / 5000
+    0.02
+    """
+    return sum(-re / (re * re + im * im) for re, im in zip(poles_re, poles_im))
 
 
 class ReferenceLimits(NamedTuple):
@@ -41,6 +68,13 @@ class ReferenceLimits(NamedTuple):
         How far past the port the approach aims [m].
     replan_threshold_m
         Port movement along x that re-plans the quintic [m].
+    lateral_speed_m_s, lateral_accel_m_s2
+        The approach's y, z port following: speed [m/s] and acceleration [m/s^2] limits.
+    lateral_bandwidth_rad_s
+        Its triple pole [rad/s] (:meth:`ReferenceGenerator.follow_port`).
+    lead_s
+        The servo loop's ramp lag [s] (:func:`ramp_lag_s`): the port's position is led by its
+        speed times this, so that the platform, not its reference, meets the port.
 
     Examples
     --------
@@ -57,6 +91,10 @@ class ReferenceLimits(NamedTuple):
     approach_accel_m_s2: float
     contact_depth_m: float      # how far past the port the approach aims
     replan_threshold_m: float
+    lateral_speed_m_s: float = math.nan       # NaN: y, z track the port sample with track() (no feed-forward)
+    lateral_accel_m_s2: float = math.nan
+    lateral_bandwidth_rad_s: float = math.nan
+    lead_s: float = 0.0
 
 
 class ReferenceGenerator:
@@ -79,17 +117,24 @@ class ReferenceGenerator:
     """
 
     __slots__ = ("limits", "home", "ref", "vel", "target", "quintic", "quintic_target", "quintic_vision_t",
-                 "quintic_holding", "safe_target", "_step_neg", "_track", "_dt")
+                 "quintic_holding", "safe_target", "_step_neg", "_track", "_dt", "acc", "_lateral")
 
     def __init__(self, limits: ReferenceLimits, home) -> None:
         self.limits = limits
         self.home = tuple(home)
         self._step_neg = tuple(-s for s in limits.step_max)
-        # track()'s per-axis constants, once: (2 a, a dt, v_max) -- the same products it formed each tick
+        # track()'s per-axis constants, once: (2 a, a dt, v_max, the per-tick move's rate) -- the same products it formed each tick
         self._dt = dt = limits.servo_period_s
-        self._track = tuple((2.0 * a, a * dt, v) for a, v in zip(limits.track_accel, limits.track_speed))
+        self._track = tuple((2.0 * a, a * dt, v, max(v, s / dt))
+                            for a, v, s in zip(limits.track_accel, limits.track_speed, limits.step_max))
         self.ref = list(self.home)
         self.vel = [0.0] * 6
+        self.acc = [0.0] * 6            # the port following's acceleration (y, z; else 0) [m/s^2]
+        w = limits.lateral_bandwidth_rad_s
+        # follow_port's constants: (w, a_max, v_max), None: not configured
+        v_lat = min(limits.lateral_speed_m_s, limits.step_max[1] / self._dt, limits.step_max[2] / self._dt)
+        self._lateral = ((w, limits.lateral_accel_m_s2, v_lat)
+                         if math.isfinite(w + limits.lateral_accel_m_s2 + limits.lateral_speed_m_s) else None)
         self.target = list(self.home)
         self.safe_target: list | None = None
         self.drop_plan()
@@ -98,9 +143,11 @@ class ReferenceGenerator:
         """At rest at ``pose``."""
         self.ref[:] = pose
         self.vel[:] = [0.0] * 6
+        self.acc[:] = [0.0] * 6
         self.drop_plan()
 
     def drop_plan(self) -> None:
+        self.acc[1] = self.acc[2] = 0.0     # a phase change: the following's acceleration state starts again
         self.quintic: Quintic | None = None
         self.quintic_target = math.nan
         self.quintic_vision_t = math.nan
@@ -110,17 +157,59 @@ class ReferenceGenerator:
         """Rate-limited second-order tracking of ``target`` (speed and acceleration limited)."""
         dt, ref, vel, sqrt, copysign = self._dt, self.ref, self.vel, math.sqrt, math.copysign
         i = 0
-        for a2, adt, vl in self._track:
+        for a2, adt, vl, vs in self._track:
             err = target[i] - ref[i]
             # the speed that still allows stopping at the target within the acceleration limit
             s = sqrt(a2 * abs(err))
             v_des = copysign(vl if s > vl else s, err)           # (= min(s, vl), NaN kept)
             dv = v_des - vel[i]
             v = vel[i] + (adt if dv > adt else (-adt if dv < -adt else dv))
-            v = vl if v > vl else (-vl if v < -vl else v)      # a rate inherited from the impedance
+            # a rate inherited from above the limit (the impedance, the port following) comes down
+            # at the acceleration limit, never in one tick (a step of the rate is a kick of the
+            # platform, read by the force plate); the rate limit itself bounds every tick's move
+            cap = abs(vel[i]) - adt
+            cap = vl if cap < vl else (vs if cap > vs else cap)
+            v = cap if v > cap else (-cap if v < -cap else v)
             vel[i] = v
             ref[i] += v * dt
             i += 1
+
+    def follow_port(self, i: int, port: float, speed: float) -> None:
+        """Axis ``i``'s reference one tick toward a port at ``port`` [m] moving at ``speed`` [m/s]:
+        a cascade -- position error to speed, speed error to acceleration, the acceleration
+        reaching its demand through a first-order lag (so it is continuous) -- with the port's
+        speed as feed-forward::
+
+            e = p + v lead - r
+            v* = v + sign(e) min(w/3 |e|, sqrt(a_max |e|))
+            a* = w (v* - r'),  within +-a_max
+            r'' += 3 w (a* - r'') dt,   r' within +-``lateral_speed_m_s``
+
+        Small errors: the triple pole (s + w)^3 with the feed-forward numerator 3 w^2 s + w^3 --
+        on a port at constant speed no steady error (led by the servo's lag ``lead_s``), a change
+        of the port's speed by dv met with a lag peaking at 0.84 dv / w. Large errors: the speed
+        toward the port is that from which half the acceleration limit stops at it, so a large
+        offset is closed without overshoot. A NaN port holds: the reference decelerates to rest."""
+        w, a_max, v_max = self._lateral
+        dt, ref, vel, acc = self._dt, self.ref, self.vel, self.acc
+        r, v, a = ref[i], vel[i], acc[i]
+        if port == port and speed == speed:
+            e = port + speed * self.limits.lead_s - r
+            mag = abs(e)
+            s = math.sqrt(a_max * mag)
+            k = w * mag / 3.0
+            v_des = speed + math.copysign(k if k < s else s, e)
+        else:
+            v_des = 0.0
+        a_des = w * (v_des - v)
+        a_des = a_max if a_des > a_max else (-a_max if a_des < -a_max else a_des)
+        a += 3.0 * w * (a_des - a) * dt
+        v_new = v + a * dt
+        if v_new > v_max or v_new < -v_max:
+            v_new = v_max if v_new > v_max else -v_max
+            a = (v_new - v) / dt
+        acc[i], vel[i] = a, v_new
+        ref[i] = r + v_new * dt
 
     def safe_stop(self, latched: bool) -> None:
         """Decelerate to rest where the reference is (hold), or back off (retract, unlatched)."""
@@ -136,8 +225,11 @@ class ReferenceGenerator:
             d = (xc[i] - ref[i]) * fraction
             ref[i] += hi[i] if d > hi[i] else (lo[i] if d < lo[i] else d)
 
-    def approach(self, t: float, pose: list, port: list, vision_t_s: float, forward_allowed) -> None:
-        """The approach: y, z track the port, x the quintic toward the port."""
+    def approach(self, t: float, pose: list, port: list, vision_t_s: float, forward_allowed,
+                 port_speed=None) -> None:
+        """The approach: y, z follow the port (``port_speed`` given and the following configured:
+        :meth:`follow_port` on the tracked port; else :meth:`track` of the sample), x the quintic
+        toward the port."""
         lim, ref, vel, home = self.limits, self.ref, self.vel, self.home
         target = self.target
         target[0], target[1], target[2] = ref[0], port[1], port[2]
@@ -167,7 +259,14 @@ class ReferenceGenerator:
             self.quintic_target = stop
             self.quintic_holding = True
         x_ref, vx = ref[0], vel[0]
-        self.track(target)
+        if port_speed is not None and self._lateral is not None:
+            y_ref, vy, z_ref, vz = ref[1], vel[1], ref[2], vel[2]
+            self.track(target)               # x (replaced below) and the rotations
+            ref[1], vel[1], ref[2], vel[2] = y_ref, vy, z_ref, vz
+            self.follow_port(1, port[1], port_speed[1])
+            self.follow_port(2, port[2], port_speed[2])
+        else:
+            self.track(target)
         if self.quintic is not None:
             x_next, vx, _ = self.quintic.state(t + lim.servo_period_s)
             d, s = x_next - x_ref, lim.step_max[0]

@@ -27,8 +27,9 @@ COLUMNS = ("t_s", "phase", "x_m", "y_m", "z_m", "port_x_m", "port_y_m", "port_z_
 """The time series' columns (SI; phase is the runtime's Phase number)."""
 
 CONVERGENCE_HOLD_S = 1.0
-"""Convergence: both y and z errors under the far threshold for this long [s] (or to the end of
-the tracking), so that a trajectory crossing the port on its way is not convergence."""
+"""Convergence: both y and z errors under the threshold that applies where the connector is (§5.3:
+10 mm, 7 mm within ``near_distance_m`` of the port) for this long [s] (or to the end of the
+tracking), so that a trajectory crossing the port on its way is not convergence."""
 
 HOME_TOLERANCE_M = 0.005
 """|pose - home| [m] within which the platform counts as back home at the end."""
@@ -99,11 +100,17 @@ class DockingRun:
 
     @cached_property
     def converged_index(self) -> int | None:
-        """The first approach tick from which both y and z errors stay under the far threshold
-        for ``CONVERGENCE_HOLD_S`` (or to the end of the tracking)."""
+        """The first approach tick from which both y and z errors stay under the threshold that
+        applies there for ``CONVERGENCE_HOLD_S`` (or to the end of the tracking): §5.3's "errors
+        both less than 10 mm" that let the advance start, 7 mm within ``near_distance_m`` of the
+        port -- where the §5.3 run starts (133 mm), so convergence there is into 7 mm; judged by
+        the far threshold alone, the tail of the convergence above 7 mm counted as a tracking error
+        after it."""
         a, b = self.tracking_window
-        _, ey, ez = self.errors
-        inside = np.maximum(np.abs(ey[a:b]), np.abs(ez[a:b])) < self.limits.tracking_error_far_m
+        ex, ey, ez = self.errors
+        lim = self.limits
+        limit = np.where(ex[a:b] < lim.near_distance_m, lim.tracking_error_near_m, lim.tracking_error_far_m)
+        inside = np.maximum(np.abs(ey[a:b]), np.abs(ez[a:b])) < limit
         hold = int(round(CONVERGENCE_HOLD_S * self.servo_hz))
         # run length of the inside stretch starting at each tick, from the end backwards
         run = np.zeros(len(inside) + 1, dtype=np.int64)
@@ -203,7 +210,8 @@ class DockingRun:
         out.append(Criterion("no_safe_stop", stop is None, stop.reason if stop else None, "no safe stop"))
         i = self.converged_index
         out.append(Criterion("converged", i is not None, None if i is None else float(self.col("t_s")[i]),
-                             f"y and z errors under {lim.tracking_error_far_m:g} m"))
+                             f"y and z errors under {lim.tracking_error_far_m:g} m ({lim.tracking_error_near_m:g} m "
+                             f"within {lim.near_distance_m:g} m)"))
         exc = self.threshold_excess()
         for axis in ("y", "z"):
             for which, limit in (("far", lim.tracking_error_far_m), ("near", lim.tracking_error_near_m)):
@@ -261,7 +269,8 @@ class DockingRun:
         mx = doc["tracking_error_max_m"]
         conv = doc["converged_t_s"]
         lines.append(f"converged at {conv:.2f} s" if conv is not None else "never converged (y, z errors under "
-                     f"{self.limits.tracking_error_far_m * 1e3:g} mm)")
+                     f"{self.limits.tracking_error_far_m * 1e3:g} mm, {self.limits.tracking_error_near_m * 1e3:g} mm "
+                     f"within {self.limits.near_distance_m * 1e3:g} mm)")
         if mx["y"] is not None:
             rms = doc["tracking_error_rms_m"]
             lines.append(f"tracking error after convergence: y rms {rms['y'] * 1e3:.2f} mm, max {mx['y'] * 1e3:.2f} mm;"

@@ -39,6 +39,12 @@ def verify_limits_rates(gf: GainFile, c: Checks) -> None:
               [lim.tracking_error_near_m, lim.tracking_error_far_m], lim.near_distance_m,
               f"near {lim.tracking_error_near_m * 1e3:g} mm <= far {lim.tracking_error_far_m * 1e3:g} mm "
               f"< near distance {lim.near_distance_m * 1e3:g} mm (paper 5.3: 7, 10, 150 mm)")
+        v53 = SECTION_5_3_TRACKING_M_S[0]
+        lag = (2.0 * v53) ** 2 / (2.0 * lim.tracking_accel_max_m_s2)
+        c.add("limits.tracking_accel", lag <= lim.tracking_error_near_m / 2, lag, lim.tracking_error_near_m / 2,
+              f"the approach's y, z reference reverses with a port at section 5.3's {v53 * 1e3:g} mm/s lagging "
+              f"(2v)^2 / (2 a) = {lag * 1e3:.3g} mm from its {lim.tracking_accel_max_m_s2:g} m/s^2 limit alone: at most "
+              f"half the near threshold {lim.tracking_error_near_m * 1e3:g} mm")
         margin_ok = 0.0 < lim.stroke_margin_m < plant.cylinder.stroke_m / 2
         c.add("limits.stroke_margin", margin_ok, lim.stroke_margin_m, [0.0, plant.cylinder.stroke_m / 2],
               f"stroke margin {lim.stroke_margin_m * 1e3:g} mm must be > 0 (at 0 the safe stop triggers only at the "
@@ -74,6 +80,9 @@ def verify_limits_rates(gf: GainFile, c: Checks) -> None:
 SECTION_5_2_TRACKING_M_S = (0.100, 0.080)
 """Section 5.2: the rig tracks a port moving at 100 mm/s in y and 80 mm/s in z [m/s]."""
 
+SECTION_5_3_TRACKING_M_S = (0.050, 0.040)
+"""Section 5.3: the port sways at 50 mm/s in y and 40 mm/s in z while the rig docks [m/s]."""
+
 
 def verify_runtime(gf: GainFile, c: Checks) -> None:
     """The runtime controller's settings: as the plant says, consistent with the rates, its
@@ -95,6 +104,10 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
         v_app = gf.limits.approach_speed_max_m_s
         c.add("runtime.reference_speed", rt.reference_speed_max_m_s >= v_app, rt.reference_speed_max_m_s, v_app,
               f"reference rate limit {rt.reference_speed_max_m_s:g} m/s >= the approach's {v_app:g} m/s")
+    v52 = max(SECTION_5_2_TRACKING_M_S)
+    c.add("runtime.reference_outpaces_port", rt.reference_speed_max_m_s > v52, rt.reference_speed_max_m_s, v52,
+          f"the approach's y, z reference (rate limit {rt.reference_speed_max_m_s * 1e3:g} mm/s) can outpace section "
+          f"5.2's {v52 * 1e3:g} mm/s port and so make up a lag")
     need = math.hypot(*SECTION_5_2_TRACKING_M_S)
     c.add("runtime.port_speed", rt.port_speed_max_m_s >= need, rt.port_speed_max_m_s, need,
           f"the approach's port-speed limit {rt.port_speed_max_m_s * 1e3:g} mm/s admits section 5.2's tracking "
