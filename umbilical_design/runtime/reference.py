@@ -181,9 +181,9 @@ class ReferenceGenerator:
         speed as feed-forward::
 
             e = p + v lead - r
-            v* = v + sign(e) min(w/3 |e|, sqrt(a_max |e|))
+            v* = v + sign(e) min(w/3 |e|, sqrt(a_max |e|)),  within +-v_max
             a* = w (v* - r'),  within +-a_max
-            r'' += 3 w (a* - r'') dt,   r' within +-``lateral_speed_m_s``
+            r'' += 3 w (a* - r'') dt,   r' within +-v_max (``lateral_speed_m_s``, hard)
 
         Small errors: the triple pole (s + w)^3 with the feed-forward numerator 3 w^2 s + w^3 --
         on a port at constant speed no steady error (led by the servo's lag ``lead_s``), a change
@@ -201,6 +201,7 @@ class ReferenceGenerator:
             v_des = speed + math.copysign(k if k < s else s, e)
         else:
             v_des = 0.0
+        v_des = v_max if v_des > v_max else (-v_max if v_des < -v_max else v_des)   # (the speed limit, smoothly)
         a_des = w * (v_des - v)
         a_des = a_max if a_des > a_max else (-a_max if a_des < -a_max else a_des)
         a += 3.0 * w * (a_des - a) * dt
