@@ -73,8 +73,9 @@ class ReferenceLimits(NamedTuple):
     lateral_bandwidth_rad_s
         Its triple pole [rad/s] (:meth:`ReferenceGenerator.follow_port`).
     lead_s
-        The servo loop's ramp lag [s] (:func:`ramp_lag_s`): the port's position is led by its
-        speed times this, so that the platform, not its reference, meets the port.
+        The servo loop's ramp lag [s] (:func:`ramp_lag_s`) less one tick (the reference a tick
+        makes is the next tick's): the port's position is led by its speed times this, so that
+        the platform, not its reference, meets the port.
 
     Examples
     --------
