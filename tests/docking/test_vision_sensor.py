@@ -165,3 +165,25 @@ def test_the_idealised_force_sensor_reads_the_contact_alone(plant):
         truth.plate_wrench = np.array([107.0, 0, 0, 0, 0, 0])
         suite.measure(suite.force_period, truth, m)
         assert m.force_n[0] == pytest.approx(expected)
+
+
+def test_a_port_out_of_the_cameras_view_gives_no_frame_not_a_wild_one(plant):
+    """The port 400 mm to the side at 200 mm range (the return home while the port sways on):
+    the synthetic target falls outside the image, so the camera reports nothing -- the frames are
+    dropped (counted), the measurement keeps no new stamp -- instead of a target centre outside the
+    image, which the runtime's screen stops on as malformed data."""
+    home = Stewart.from_plant(plant).home
+    quiet = SensorSettings(vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0)
+    r = plant.rates
+    suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
+                        settings=quiet, seed=0)
+    port = np.r_[home[0] + 0.2, home[1] + 0.4, home[2], 0.0, 0.0, 0.0]
+    x_d, y_d, *_ = __import__("umbilical_design.vision.synthetic", fromlist=["frame_for_port"]).frame_for_port(
+        plant.vision, home, port[:3], *target_angles(plant.vision, home, port))
+    assert abs(x_d) > plant.vision.image_half_width_px or abs(y_d) > plant.vision.image_half_height_px
+    m = Measurement()
+    truth = _truth(home, port)
+    for k in range(10 * suite.vision_period + suite.vision_latency + 1):
+        suite.measure(k, truth, m)
+    assert suite.frames_taken == 0 and suite.frames_dropped >= 10
+    assert m.vision_t_s == -math.inf

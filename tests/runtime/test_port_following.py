@@ -201,3 +201,22 @@ def test_check_gains_needs_a_reference_that_outpaces_the_section_5_2_port(gains)
     bad = _check(dataclasses.replace(gains, sections={**gains.sections, "runtime": slow}),
                  "runtime.reference_outpaces_port")
     assert not bad.ok
+
+
+def test_track_settles_at_its_target_without_a_limit_cycle():
+    """track() from 1 urad off on an angle (the start pose's FK residue): it comes to rest -- the
+    square-root law alone limit-cycled at +-a dt / 2 = 1 mrad/s there, the home test's threshold --
+    and from 50 mm it still keeps its acceleration limit and reaches the target."""
+    g = _generator()
+    target = [0.0, 0.0, 0.0, 1e-6, 0.0, 0.0]
+    for _ in range(200):
+        g.track(target)
+    assert abs(g.vel[3]) < 1e-9 and abs(g.ref[3] - 1e-6) < 1e-12
+    g = _generator()
+    target = [0.05, 0.0, 0.0, 0.0, 0.0, 0.0]
+    x = []
+    for _ in range(1500):
+        g.track(target)
+        x.append(g.ref[0])
+    assert np.max(np.abs(np.diff(x, 2))) <= 0.5 * DT * DT * (1 + 1e-9)     # track_accel 0.5 m/s^2
+    assert abs(x[-1] - 0.05) < 1e-9 and abs(g.vel[0]) < 1e-9 and max(x) <= 0.05 + 1e-6

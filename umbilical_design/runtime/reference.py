@@ -36,6 +36,12 @@ and the lag it adds to the port's reversal stays a few mm (0.84 dv / omega for a
 dv: 4 mm for §5.2's 200 mm/s reversal at 41 rad/s)."""
 
 
+TRACK_LINEAR_TICKS = 10
+"""Near its target :meth:`ReferenceGenerator.track` closes the error in about this many ticks
+(a speed of error / (10 dt)): a first-order approach, no chatter (the square-root law alone
+limit-cycles at +-a dt / 2 about the target); far from it the square-root law less a dt x this."""
+
+
 def ramp_lag_s(poles_re, poles_im) -> float:
     """The ramp lag [s] of a unity-gain all-pole loop with these poles [rad/s]: -G'(0) =
     sum over the poles of -Re(p) / |p|^2 (a reference moving at v is followed v times this
@@ -118,7 +124,7 @@ class ReferenceGenerator:
     """
 
     __slots__ = ("limits", "home", "ref", "vel", "target", "quintic", "quintic_target", "quintic_vision_t",
-                 "quintic_holding", "safe_target", "_step_neg", "_track", "_dt", "acc", "_lateral")
+                 "quintic_holding", "safe_target", "_step_neg", "_track", "_dt", "acc", "_lateral", "_lin_ticks")
 
     def __init__(self, limits: ReferenceLimits, home) -> None:
         self.limits = limits
@@ -126,6 +132,7 @@ class ReferenceGenerator:
         self._step_neg = tuple(-s for s in limits.step_max)
         # track()'s per-axis constants, once: (2 a, a dt, v_max, the per-tick move's rate) -- the same products it formed each tick
         self._dt = dt = limits.servo_period_s
+        self._lin_ticks = float(TRACK_LINEAR_TICKS)   # c = a / k = a dt TRACK_LINEAR_TICKS
         self._track = tuple((2.0 * a, a * dt, v, max(v, s / dt))
                             for a, v, s in zip(limits.track_accel, limits.track_speed, limits.step_max))
         self.ref = list(self.home)
@@ -160,8 +167,14 @@ class ReferenceGenerator:
         i = 0
         for a2, adt, vl, vs in self._track:
             err = target[i] - ref[i]
-            # the speed that still allows stopping at the target within the acceleration limit
-            s = sqrt(a2 * abs(err))
+            # the speed that still allows stopping at the target within the acceleration limit,
+            # sqrt(2 a |e| + c^2) - c with c = a / k: |e| k near the target (k = 1 / (TRACK_LINEAR_TICKS
+            # dt)), the square root far from it, its deceleration v dv/de = a v / (v + c) below a
+            # everywhere -- the plain square root's infinite slope at the target made a limit cycle
+            # of +-a dt / 2 there (+-1 mrad/s on the angles, the home test's threshold: home was
+            # found or not by chance)
+            c = adt * self._lin_ticks
+            s = sqrt(a2 * abs(err) + c * c) - c
             v_des = copysign(vl if s > vl else s, err)           # (= min(s, vl), NaN kept)
             dv = v_des - vel[i]
             v = vel[i] + (adt if dv > adt else (-adt if dv < -adt else dv))

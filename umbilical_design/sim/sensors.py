@@ -237,6 +237,9 @@ class SensorSuite:
             return
         raw = np.array(frame_for_port(self.vision, truth.pose, truth.port_pose[:3],
                                       *target_angles(self.vision, truth.pose, truth.port_pose)))
+        if abs(raw[0]) > self.vision.image_half_width_px or abs(raw[1]) > self.vision.image_half_height_px:
+            self.frames_dropped += 1        # the target is out of the camera's view: no frame, not a wild one
+            return
         raw[0] += s.vision_bias_px + s.vision_noise_px * noise[0]
         raw[1] += s.vision_bias_px + s.vision_noise_px * noise[1]
         raw[3:] += s.laser_noise_m * noise[2:]
