@@ -135,7 +135,9 @@ def test_the_coupled_plant_feeds_raw_camera_and_lasers(shipped):
     runs = []
     for raw in (True, False):
         c = Controller(shipped, unverified_for_tests=True, force_sensor="contact")
-        port = c.stewart.home[:3] + np.array([0.03, 0.008, -0.004])
+        # 80 mm ahead: the approach (its y, z converged within 0.2 s since the port following) is
+        # still short of contact at 0.6 s (from 30 mm it docked)
+        port = c.stewart.home[:3] + np.array([0.08, 0.008, -0.004])
         plant = CoupledDockingPlant(gains=shipped, port_m=port)
         plant.raw_vision, plant.target_roll_rad = raw, 0.3
         m = Measurement()
