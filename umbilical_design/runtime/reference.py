@@ -240,6 +240,20 @@ class ReferenceGenerator:
             d = (xc[i] - ref[i]) * fraction
             ref[i] += hi[i] if d > hi[i] else (lo[i] if d < lo[i] else d)
 
+    def track_lateral(self, target: list, port: list, port_speed) -> None:
+        """The approach's y, z: :meth:`follow_port` of the tracked ``port`` with ``port_speed``
+        (given and configured), else :meth:`track` of ``target``; x (the caller sets it) and the
+        angles: :meth:`track` of ``target``."""
+        ref, vel = self.ref, self.vel
+        if port_speed is not None and self._lateral is not None:
+            y_ref, vy, z_ref, vz = ref[1], vel[1], ref[2], vel[2]
+            self.track(target)
+            ref[1], vel[1], ref[2], vel[2] = y_ref, vy, z_ref, vz
+            self.follow_port(1, port[1], port_speed[1])
+            self.follow_port(2, port[2], port_speed[2])
+        else:
+            self.track(target)
+
     def approach(self, t: float, pose: list, port: list, vision_t_s: float, forward_allowed,
                  port_speed=None) -> None:
         """The approach: y, z follow the port (``port_speed`` given and the following configured:
@@ -274,14 +288,7 @@ class ReferenceGenerator:
             self.quintic_target = stop
             self.quintic_holding = True
         x_ref, vx = ref[0], vel[0]
-        if port_speed is not None and self._lateral is not None:
-            y_ref, vy, z_ref, vz = ref[1], vel[1], ref[2], vel[2]
-            self.track(target)               # x (replaced below) and the rotations
-            ref[1], vel[1], ref[2], vel[2] = y_ref, vy, z_ref, vz
-            self.follow_port(1, port[1], port_speed[1])
-            self.follow_port(2, port[2], port_speed[2])
-        else:
-            self.track(target)
+        self.track_lateral(target, port, port_speed)
         if self.quintic is not None:
             x_next, vx, _ = self.quintic.state(t + lim.servo_period_s)
             d, s = x_next - x_ref, lim.step_max[0]
