@@ -26,7 +26,7 @@ from .legs import LegServos, LegServoSettings
 from .phases import PhaseMachine
 from .plate import PlateCompensation
 from .pose import PoseEstimator
-from .reference import ReferenceGenerator, ReferenceLimits
+from .reference import LATERAL_BANDWIDTH_FRACTION, ReferenceGenerator, ReferenceLimits, ramp_lag_s
 from .screen import MeasurementScreen, ScreenLimits
 
 __all__ = ["LVDT_PLAUSIBLE_M", "Parts", "build_parts", "refuse_unverified"]
@@ -178,8 +178,10 @@ def machine_from(gains: GainFile) -> PhaseMachine:
 
 
 def reference_from(gains: GainFile, home: tuple) -> ReferenceGenerator:
-    """The reference generator with ``[limits]``' approach and ``[runtime]``'s rate limits."""
-    lim, rt = gains.limits, gains.runtime
+    """The reference generator with ``[limits]``' approach and ``[runtime]``'s rate limits; the
+    approach's port following with ``[limits] tracking_accel_max_m_s2``, a third of the loop's
+    bandwidth and its ramp lag (``runtime.reference``)."""
+    lim, rt, h = gains.limits, gains.runtime, gains.hydraulic
     dt = 1.0 / gains.rates.servo_hz
     v_step = rt.reference_speed_max_m_s * dt, rt.rotation_speed_max_rad_s * dt
     return ReferenceGenerator(ReferenceLimits(
@@ -188,7 +190,9 @@ def reference_from(gains: GainFile, home: tuple) -> ReferenceGenerator:
         track_accel=(lim.approach_accel_max_m_s2,) * 3 + (rt.rotation_accel_max_rad_s2,) * 3,
         step_max=(v_step[0],) * 3 + (v_step[1],) * 3, approach_speed_m_s=lim.approach_speed_max_m_s,
         approach_accel_m_s2=lim.approach_accel_max_m_s2, contact_depth_m=rt.contact_depth_m,
-        replan_threshold_m=rt.replan_threshold_m, **pin_aware_limits(gains)), home)
+        replan_threshold_m=rt.replan_threshold_m, lateral_speed_m_s=rt.reference_speed_max_m_s,
+        lateral_accel_m_s2=lim.tracking_accel_max_m_s2, lead_s=ramp_lag_s(h.poles_re, h.poles_im) - dt,
+        lateral_bandwidth_rad_s=h.bandwidth_rad_s * LATERAL_BANDWIDTH_FRACTION, **pin_aware_limits(gains)), home)
 
 
 def pin_aware_limits(gains: GainFile) -> dict:
@@ -240,5 +244,6 @@ def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_s
     fol = plant.following
     return Parts(stewart=stewart, screen=screen, loop=loop, comp=comp, legs=legs, pose_estimator=pose_estimator,
                  plate=plate, estimator=estimator, impedance=impedance,
-                 port_tracker=PortTracker(fol.tracker_discount, gains.limits.relative_speed_max_m_s),
+                 port_tracker=PortTracker(fol.tracker_discount, max(gains.runtime.port_speed_max_m_s,
+                                                                    gains.limits.relative_speed_max_m_s)),
                  machine=machine_from(gains), reference=reference_from(gains, tuple(stewart.home.tolist())))

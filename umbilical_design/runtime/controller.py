@@ -243,7 +243,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
             pe = self.pose_estimator
             if not fault:
                 fault = self._pose_update(legs, self.reference.ref, screen.offset, screen.vision_t, machine.phase,
-                                          screen.raw)
+                                          screen.raw, screen.t)
             cmd.fk_iterations = pe.iterations
             if not fault and pe.vision_t != self._tracked_t and pe.vision_t == pe.vision_t:
                 self._tracked_t = pe.vision_t
@@ -281,8 +281,8 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         elif phase == Phase.SAFE_STOP:
             ref.safe_stop(self._latched)
         else:
-            ref.approach(self.screen.t, self.pose_estimator.pose, self.pose_estimator.port, self.screen.vision_t,
-                         self.machine.forward_allowed)
+            ref.approach(self.screen.t, self.pose_estimator.pose, self._port_now(), self.screen.vision_t,
+                         self.machine.forward_allowed, self._port_speed())
 
     _force_t_prev = -math.inf
     _latched = False
