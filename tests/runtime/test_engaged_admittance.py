@@ -121,12 +121,12 @@ def _approach(limits, port_x, seconds, allowed=lambda: True):
 
 
 def test_the_approach_meets_the_pins_reach_at_rest_then_goes_on_at_the_insertion_speed():
-    """The quintic ends where the pins' tips are the contact window short of the port's face; from
+    """The quintic ends where the pins' tips are two contact windows short of the port's face; from
     there x moves at the insertion speed (reached within the acceleration limit), never faster."""
     lim = ReferenceLimits(0.002, (0.1,) * 6, (0.5,) * 6, (4e-4,) * 6, 0.1, 0.5, 0.002, 0.002,
                           pin_reach_m=0.097, contact_window_m=0.02, insertion_speed_m_s=0.01)
     port = 1.6
-    near = port - 0.097 - 0.02
+    near = port - 0.097 - 2 * 0.02
     xs, vs = _approach(lim, port, 6.0)
     k_near = next(k for k, x in enumerate(xs) if x >= near - 0.002)
     assert max(vs[:k_near]) > 0.05                         # fast before

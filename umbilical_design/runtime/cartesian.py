@@ -149,6 +149,7 @@ class CartesianImpedance:
         self.xc[:] = reference
         self.vc[:] = velocity
         self.u[:] = velocity[:3]
+        self.x_d[0] = reference[0] - self.f_r[0] / self.k_d[0]   # where the connector rests on eq. 80's set point
 
     def start_at(self, reference: list, velocity: list) -> None:
         """The filters at the reference (a compliant mode entered from a phase without them)."""
@@ -193,7 +194,14 @@ class CartesianImpedance:
                 force[0] <= self.insert_force and not port_x_m - pose_x_m <= 0.0) else 0.0
             self.origin += (vx + search) * self.dt
             o = self.origin
-            x_d[0] = o + self.estimator.update(pose_x_m - o, force[0], self.dt)
+            xd = o + self.estimator.update(pose_x_m - o, force[0], self.dt)
+            if self.search_speed > 0.0:
+                # eq. 80's set point moves forward at most at the port's speed plus the insertion
+                # speed (engaged at the pins' reach it would step the 48 mm of x_e_initial at once:
+                # a 20 m/s^2 kick the force plate reads as a contact force over the limit)
+                lim = x_d[0] + (vx + self.search_speed) * self.dt
+                xd = lim if xd > lim else xd
+            x_d[0] = xd
             v_d[0] = vx + search
         elif mode == FOLLOW:
             shift = port_x_m - self.latch_port_x

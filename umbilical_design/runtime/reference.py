@@ -77,7 +77,8 @@ class ReferenceLimits(NamedTuple):
     pin_reach_m, contact_window_m, insertion_speed_m_s
         How far ahead of the connector's face the guide pins reach [m], the contact window
         [m] and the insertion speed [m/s] (``[compliance]``): the quintic stops where the pins'
-        tips come within the window of the port's face, then goes on at the insertion speed
+        tips are two windows short of the port's face (a window before the contact gate arms),
+        then goes on at the insertion speed
         (issue 14; the defaults: one quintic at the approach speed).
     lateral_speed_m_s, lateral_accel_m_s2
         The approach's y, z port following: speed [m/s] and acceleration [m/s^2] limits.
@@ -277,13 +278,16 @@ class ReferenceGenerator:
         lateral = math.hypot(port[1] - pose[1], port[2] - pose[2])
         allowed = forward_allowed(lateral, port[0] - pose[0])     # False while NaN
         if self.slow or (lim.insertion_speed_m_s < lim.approach_speed_m_s and allowed
-                         and ref[0] >= port[0] - lim.pin_reach_m - lim.contact_window_m - lim.replan_threshold_m):
+                         and ref[0] >= port[0] - lim.pin_reach_m - 2.0 * lim.contact_window_m - lim.replan_threshold_m):
             self._creep(target, port[0] + lim.contact_depth_m, allowed, port, port_speed)
             return
         if allowed:
             x_goal = port[0] + lim.contact_depth_m          # past the port: contact is reached
             if lim.insertion_speed_m_s < lim.approach_speed_m_s:
-                x_goal = port[0] - lim.pin_reach_m - lim.contact_window_m   # at rest as the pins near the face
+                # at rest a window short of where the contact gate arms (the pins' tips a window
+                # short of the face): the quintic's deceleration, whose inertial force the plate
+                # reads, is over before the gate is armed; then the insertion speed
+                x_goal = port[0] - lim.pin_reach_m - 2.0 * lim.contact_window_m
             # re-planned on a new vision sample when the goal has moved by more than the threshold
             if self.quintic is None or (vision_t_s != self.quintic_vision_t
                                         and abs(x_goal - self.quintic_target) > lim.replan_threshold_m):
