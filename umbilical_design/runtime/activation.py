@@ -165,7 +165,7 @@ def impedance_from(gains: GainFile, *, feedforward: bool = True,
         latched=(c.latched_mass, c.latched_damping, c.latched_damping_hf, c.latched_washout_rad_s) if compliance else None,
         force_limit_n=gains.limits.contact_force_limit_n, search_speed_m_s=c.insertion_speed_m_s if compliance else 0.0,
         contact_gate_n=ad.contact_gate_n, bore_gap_m=d.pin_length_m - d.chamfer_depth_m,
-        insertion_force_n=c.insertion_force_n)
+        insertion_force_n=c.insertion_force_n, set_point_speed_m_s=gains.limits.approach_speed_max_m_s)
     return estimator, impedance
 
 

@@ -76,6 +76,9 @@ class CartesianImpedance:
         The port's x less the connector's [m] below which the pins are in their bores
         (``[docking]`` pin length less chamfer depth): docking, the lateral admittance moves
         at the port's tracked speed until then.
+    set_point_speed_m_s
+        With the search on, eq. 80's set point moves forward at most this much faster than the
+        port [m/s] (the approach's speed: no step at engagement).
     search_speed_m_s, contact_gate_n, insertion_force_n
         ``DOCK`` out of contact (force at or below the gate [N]), or pushing at most the
         insertion force [N] while the port's face (vision) is still ahead: the face estimate
@@ -102,13 +105,13 @@ class CartesianImpedance:
     """
 
     __slots__ = ("filters", "k_d", "b_d", "f_r", "estimator", "k_e_initial", "x_e_initial", "dt", "xc", "vc",
-                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed", "latched_filters", "force_limit", "f_used", "search_speed", "gate", "b_h", "b_f", "u", "u_gain", "bore_gap", "insert_force", "chamfer_filters")
+                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed", "latched_filters", "force_limit", "f_used", "search_speed", "gate", "b_h", "b_f", "u", "u_gain", "bore_gap", "insert_force", "chamfer_filters", "set_point_speed")
 
     def __init__(self, filters, stiffness, desired_force, estimator: AdaptiveEstimator, k_e_initial: float,
                  x_e_initial: float, force_period_s: float, damping=None, latched=None,
                  force_limit_n: float = math.inf, search_speed_m_s: float = 0.0,
                  contact_gate_n: float = math.inf, bore_gap_m: float = -math.inf,
-                 insertion_force_n: float = -math.inf) -> None:
+                 insertion_force_n: float = -math.inf, set_point_speed_m_s: float = math.inf) -> None:
         self.filters: tuple[ImpedanceFilter, ...] = tuple(filters)
         self.k_d = tuple(float(v) for v in stiffness)
         self.b_d = tuple(float(v) for v in damping) if damping is not None else (0.0,) * 6
@@ -128,6 +131,7 @@ class CartesianImpedance:
         self.search_speed, self.gate = search_speed_m_s, contact_gate_n
         self.bore_gap = bore_gap_m
         self.insert_force = insertion_force_n
+        self.set_point_speed = set_point_speed_m_s
         self.f_used = [0.0] * 6
         self.latched_filters, self.b_h, self.b_f, self.u, self.u_gain = None, (0.0,) * 3, (0.0,) * 3, [0.0] * 3, 0.0
         self.chamfer_filters = None
@@ -196,10 +200,10 @@ class CartesianImpedance:
             o = self.origin
             xd = o + self.estimator.update(pose_x_m - o, force[0], self.dt)
             if self.search_speed > 0.0:
-                # eq. 80's set point moves forward at most at the port's speed plus the insertion
-                # speed (engaged at the pins' reach it would step the 48 mm of x_e_initial at once:
-                # a 20 m/s^2 kick the force plate reads as a contact force over the limit)
-                lim = x_d[0] + (vx + self.search_speed) * self.dt
+                # eq. 80's set point moves forward at most at the port's speed plus the approach's
+                # (engaged at the pins' reach it would step the 48 mm of x_e_initial at once: a
+                # 20 m/s^2 kick the force plate reads as a contact force over the limit)
+                lim = x_d[0] + (vx + self.set_point_speed) * self.dt
                 xd = lim if xd > lim else xd
             x_d[0] = xd
             v_d[0] = vx + search

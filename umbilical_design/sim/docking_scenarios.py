@@ -94,10 +94,10 @@ SCENARIOS: dict[str, DockingScenario] = {s.name: s for s in (
                                 "force within 300 N (the conclusions' limit); undock after 25 s latched, "
                                 "return home"),
     DockingScenario(name="latched-stop", duration_s=20.0, port_start_m=(0.125, 0.0, 0.0),
-                    sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_hold_s=4.0,
-                    follow_s=60.0, force_criterion_n=300.0, fault="force-spike", fault_t_s=8.0,
+                    sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_hold_s=8.0,
+                    follow_s=60.0, force_criterion_n=300.0, fault="force-spike", fault_t_s=12.0,
                     expect_safe_stop=True,
-                    description="following, with one force-plate sample of twice the contact-force limit at 8 s "
+                    description="following, with one force-plate sample of twice the contact-force limit at 12 s "
                                 "while latched and the port swaying at §5.2's speeds: the runtime stops "
                                 "safely and, latched, stays compliant (the true contact force within 300 N)"),
     DockingScenario(name="vision-lost", description="inserting, with no camera frame from 4 s to 5 s (during the "
