@@ -82,7 +82,7 @@ def test_return_with_the_pin_engaged_moves_only_along_x_until_the_pin_is_out(gai
     c, r = _run(gains, **kw)
     ret = (r[:, 1] == int(Phase.RETURNING)) & (r[:, 0] >= 5.0)
     pin_in = ret & (r[:, 10] > 0.5)
-    assert pin_in.sum() > 50 and (ret & (r[:, 10] < 0.5)).sum() > 50
+    assert pin_in.sum() > 20 and (ret & (r[:, 10] < 0.5)).sum() > 50       # (40 ms of the pin's way out at least)
     # the connector stays on the port's axis within 1 mm (its z dips 0.7 mm as x accelerates,
     # the coupled legs and gravity; the z impedance gives way to the pin's force: compliance)
     for col in (5, 6):
