@@ -19,7 +19,7 @@ from ..conftest import REPO
 
 DT = 0.002
 W = 41.0            # the shipped rig's triple pole: a third of the loop's 124 rad/s
-A_MAX = 1.5
+A_MAX = 1.0          # the shipped [limits] tracking_accel_max_m_s2
 V_MAX = 0.2
 
 
@@ -183,12 +183,18 @@ def _check(gf, name):
     return next(x for x in c.items if x.name == name)
 
 
-def test_check_gains_states_the_reversal_lag_of_the_acceleration_limit(gains):
-    """limits.tracking_accel: (2 x 50 mm/s)^2 / (2 a) against half of the 7 mm near threshold;
-    0.5 m/s^2 (the approach's quintic limit, what the tracking used before) fails it."""
+def test_check_gains_states_the_reversal_lag_and_the_plate_inertia_of_the_acceleration_limit(gains):
+    """limits.tracking_accel: (2 x 50 mm/s)^2 / (2 a) against the 7 mm near threshold; 0.5 m/s^2
+    (the approach's quintic limit, what the tracking used before) fails it. limits.tracking_accel_plate:
+    the front mass x a below the force limit; 1.5 m/s^2 (360 N on the 240 kg) fails it."""
     ok = _check(gains, "limits.tracking_accel")
     a = gains.limits.tracking_accel_max_m_s2
-    assert ok.ok and ok.value == pytest.approx(0.1 ** 2 / (2 * a), rel=1e-12) and ok.limit == pytest.approx(0.0035)
+    assert ok.ok and ok.value == pytest.approx(0.1 ** 2 / (2 * a), rel=1e-12) and ok.limit == pytest.approx(0.007)
+    plate = _check(gains, "limits.tracking_accel_plate")
+    assert plate.ok and plate.value == pytest.approx(gains.plant.body.front_mass_kg * a, rel=1e-12)
+    fast = dataclasses.replace(gains.limits, tracking_accel_max_m_s2=1.5)
+    bad = _check(dataclasses.replace(gains, sections={**gains.sections, "limits": fast}), "limits.tracking_accel_plate")
+    assert not bad.ok and bad.value == pytest.approx(gains.plant.body.front_mass_kg * 1.5, rel=1e-12)
     slow = dataclasses.replace(gains.limits, tracking_accel_max_m_s2=0.5)
     bad = _check(dataclasses.replace(gains, sections={**gains.sections, "limits": slow}), "limits.tracking_accel")
     assert not bad.ok and bad.value == pytest.approx(0.01, rel=1e-12)

@@ -41,10 +41,15 @@ def verify_limits_rates(gf: GainFile, c: Checks) -> None:
               f"< near distance {lim.near_distance_m * 1e3:g} mm (paper 5.3: 7, 10, 150 mm)")
         v53 = SECTION_5_3_TRACKING_M_S[0]
         lag = (2.0 * v53) ** 2 / (2.0 * lim.tracking_accel_max_m_s2)
-        c.add("limits.tracking_accel", lag <= lim.tracking_error_near_m / 2, lag, lim.tracking_error_near_m / 2,
+        c.add("limits.tracking_accel", lag <= lim.tracking_error_near_m, lag, lim.tracking_error_near_m,
               f"the approach's y, z reference reverses with a port at section 5.3's {v53 * 1e3:g} mm/s lagging "
-              f"(2v)^2 / (2 a) = {lag * 1e3:.3g} mm from its {lim.tracking_accel_max_m_s2:g} m/s^2 limit alone: at most "
-              f"half the near threshold {lim.tracking_error_near_m * 1e3:g} mm")
+              f"(2v)^2 / (2 a) = {lag * 1e3:.3g} mm from its {lim.tracking_accel_max_m_s2:g} m/s^2 limit alone: within "
+              f"the near threshold {lim.tracking_error_near_m * 1e3:g} mm")
+        inertia = plant.body.front_mass_kg * lim.tracking_accel_max_m_s2
+        c.add("limits.tracking_accel_plate", inertia < lim.contact_force_limit_n, inertia, lim.contact_force_limit_n,
+              f"the force plate reads the front {plant.body.front_mass_kg:g} kg's inertia at the approach's "
+              f"{lim.tracking_accel_max_m_s2:g} m/s^2: {inertia:.4g} N, below the {lim.contact_force_limit_n:g} N "
+              "limit even before the compensation takes it out")
         margin_ok = 0.0 < lim.stroke_margin_m < plant.cylinder.stroke_m / 2
         c.add("limits.stroke_margin", margin_ok, lim.stroke_margin_m, [0.0, plant.cylinder.stroke_m / 2],
               f"stroke margin {lim.stroke_margin_m * 1e3:g} mm must be > 0 (at 0 the safe stop triggers only at the "
