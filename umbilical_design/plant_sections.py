@@ -180,11 +180,10 @@ class ImpedanceTargets(ImpedanceColumns):
 
 @dataclass(frozen=True, kw_only=True)
 class SimulationDefaults:
-    """Sampling and sensor noise for the closed-loop simulations (the paper gives none)."""
+    """Sampling of the closed-loop simulations (the paper gives none); their sensor noise is
+    ``[sensors]``' (``sensor_params``: one declaration of each sensor's noise)."""
 
     control_period_s: float = param(unit="s", doc="period of the simulated force loop and estimator", gt=0, le=0.1)
-    force_noise_n: float = param(unit="N", doc="standard deviation of the force-sensor noise", ge=0)
-    position_noise_m: float = param(unit="m", doc="standard deviation of the position-measurement noise", ge=0)
 
     def __post_init__(self) -> None:
         check_bounds(self, "simulation.")
@@ -275,6 +274,12 @@ class RuntimeSettings:
     contact_window_m: float = param(unit="m", doc="the contact gate is armed once vision puts the port closer than "
                                     "this to where contact is made (further out the force plate reads no contact)",
                                     gt=0, lt=0.5)
+    contact_filter_s: float = param(unit="s", doc="time constant of the first-order low-pass on the contact Fx that "
+                                    "the contact gate compares (0: each sample as it is); check-gains' "
+                                    "coupled.plate_noise holds the noise it leaves under the gate", ge=0, lt=1)
+    contact_gate_n: float = param(unit="N", doc="the approach becomes the docking when the filtered contact Fx "
+                                  "passes this (above what the force plate leaves of the platform's inertial force: "
+                                  "check-gains' coupled.plate_noise)", gt=0, le=1e4)
 
     def __post_init__(self) -> None:
         check_bounds(self, "runtime.")

@@ -47,6 +47,7 @@ from pathlib import Path
 from ..dynamics.decoupling import REFRESH_TICKS
 from ..errors import GainFileError
 from ..gainfile import GainFile, load_gainfile
+from ..impedance.plate_inertia import ContactGateFilter
 from .io import Command, Measurement
 from .phases import Phase
 from .pin import PinAndPortMotion
@@ -113,6 +114,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         self.pose_estimator, self.plate = parts.pose_estimator, parts.plate
         self.estimator, self.impedance = parts.estimator, parts.impedance
         self.port_tracker, self.machine, self.reference = parts.port_tracker, parts.machine, parts.reference
+        self.gate_filter = ContactGateFilter(gains.runtime.contact_filter_s, self.dt_force)   # the Fx the gate sees
         self._dec_phase = 0
         # the pin's out position ([docking] pin_length_m + [following] pin_clear_margin_m), its withdrawal speed
         self.pin_out_m = gains.plant.docking.pin_length_m + gains.plant.following.pin_clear_margin_m

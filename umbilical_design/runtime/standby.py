@@ -40,6 +40,7 @@ class Standby:
         self.legs.start(legs)
         if self.plate is not None:
             self.plate.start(q)
+        self.gate_filter.reset()
         if self.legs.decoupling is not None:
             self.legs.decoupling.refresh(q)
         self.pending_fault = ""
