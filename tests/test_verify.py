@@ -67,7 +67,7 @@ CRITERIA = [
      {"impedance.frequency[x]", "impedance.contact_ideal[x]", "impedance.contact_hydraulic[x]", "impedance.evidence[x]",
       "adaptive.impedance", "following.evidence[x]"}),
     ("a force limit below f_r", "limits.contact_force_limit_n", 5.0, "limits.force_above_fr",
-     {"limits.match_plant", "adaptive.physics", "coupled.plate_noise"}),
+     {"limits.match_plant", "adaptive.physics", "coupled.plate_noise", "limits.tracking_accel_plate"}),
     ("stale hydraulic evidence", "hydraulic.bandwidth_rad_s", lambda v: v * 1.1, "hydraulic.evidence", set()),
     ("stale impedance evidence", "impedance.contact_min_hydraulic", lambda v: [v[0] + 0.1] + v[1:],
      "impedance.evidence[x]", set()),
