@@ -35,6 +35,7 @@ LAYERS = [
                 "umbilical_design.workspace", "umbilical_design.dynamics.design_search",
                 "umbilical_design.dynamics.study"]),
     ("gain file, verification", ["umbilical_design.gainfile", "umbilical_design.gainfile_sections",
+                                 "umbilical_design.gainfile_docking",
                                  "umbilical_design.verify", "umbilical_design.gainfile_following"]),
     ("runtime", ["umbilical_design.runtime"]),
     ("simulation of the rig, robustness", ["umbilical_design.sim.docking", "umbilical_design.robustness",
@@ -43,7 +44,8 @@ LAYERS = [
                                            "umbilical_design.sim.port", "umbilical_design.sim.world_sx",
                                            "umbilical_design.sim.docking_job", "umbilical_design.sim.docking_result",
                                            "umbilical_design.sim.docking_scenarios", "umbilical_design.sim.sensors",
-                                           "umbilical_design.sim.port_motion", "umbilical_design.sim.legacy_world"]),
+                                           "umbilical_design.sim.port_motion", "umbilical_design.sim.legacy_world",
+                                           "umbilical_design.sim.docking_proof"]),
     ("reports, design pipeline, cli", ["umbilical_design.reports", "umbilical_design.design", "umbilical_design.cli",
                                        "umbilical_design._cli_support"]),
 ]

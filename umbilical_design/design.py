@@ -6,8 +6,14 @@ Steps (each a library call the single-purpose commands also make):
    environment range, with the hydraulic servo of step 1 inside the loop, that also follows the
    plant's [following] port motion (issue 14; a stiffer k_d where needed);
 3. simulate-adaptive: the paper scenario on the insertion axis at the rig's force-loop rate;
-4. assemble the gain file in memory and verify it with check-gains, once (the command then
-   writes it atomically, with the plots and data: step 5).
+4. assemble the gain file in memory and verify it with check-gains, once;
+5. simulate-docking --scenario inserting (paper §5.3, the runtime on the file just verified, in
+   the docking world): the last proving step, on by default (``prove_docking``); its result is
+   bound into the file's [docking] section (``sim.docking_proof``, ``gainfile_docking``), and a
+   failed criterion fails the design (the command then writes the file atomically, with the
+   plots and data: step 6). Without it (``prove_docking=False``, ``design --no-prove-docking``)
+   the file has no [docking] section, says so in its header, and check-gains fails it until
+   ``simulate-docking --gains FILE --write``.
 
 A failing step raises :class:`DesignError` naming the step, and nothing is written.
 
@@ -38,6 +44,7 @@ class DesignResult:
     adaptive: Any = None
     gainfile: Any = None
     checks: list | None = None
+    docking: Any = None        # sim.docking_proof.DockingProof of step 5 (None: not run, --no-prove-docking)
 
 
 def _place_poles(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
@@ -103,11 +110,37 @@ def _check_gains(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     return replace(r, gainfile=gf, checks=checks)
 
 
+def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from .gainfile import build_gainfile
+    from .sim.docking_proof import PROOF_SCENARIO, docking_checks, prove_docking
+    from .verify.checks import Checks
+    from .verify.docking import verify_docking
+
+    if not ctx["prove_docking"]:
+        return r
+    proof = prove_docking(r.gainfile)
+    if not proof.ok:
+        raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no gain file written (to see the "
+                          f"run: design --no-prove-docking --gains FILE, then simulate-docking --gains FILE "
+                          f"--scenario {PROOF_SCENARIO} --out DIR)")
+    gf = build_gainfile(r.loaded, {**r.gainfile.sections, "docking": proof.section}, command=ctx["command"],
+                        tool_version=ctx["tool_version"], created_utc=ctx["created_utc"])
+    c = Checks()
+    verify_docking(gf, c, require=True)          # the binding, as check-gains will check it
+    extra, _ = docking_checks(gf, full=False)
+    checks = [*r.checks, *c.items, *extra]
+    failed = [x for x in checks if not x.ok]
+    if failed:              # (a binding that fails at once is a bug: said, never written)
+        raise DesignError(f"step 5 ({STEPS[4]}) failed: " + "; ".join(f"{x.name}: {x.message}" for x in failed))
+    return replace(r, gainfile=gf, checks=checks, docking=proof)
+
+
 PIPELINE: tuple[tuple[str, Callable[[DesignResult, dict[str, Any]], DesignResult]], ...] = (
     ("place-poles", _place_poles),
     ("impedance-check --suggest", _impedance_check),
     ("simulate-adaptive", _simulate_adaptive),
     ("check-gains", _check_gains),
+    ("simulate-docking --scenario inserting", _simulate_docking),
 )
 """The steps :func:`run_design` runs, in order: (name, function of the result so far)."""
 
@@ -116,6 +149,7 @@ STEPS = tuple(name for name, _ in PIPELINE) + ("gain file, plots and data",)
 
 
 def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_utc: str | None = None,
+               prove_docking: bool = True,
                on_step: Callable[[int, str], None] | None = None,
                on_done: Callable[[int, str], None] | None = None,
                on_result: Callable[[int, DesignResult], None] | None = None) -> DesignResult:
@@ -123,8 +157,12 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
     including the checks of its one verification (``checks``). ``on_step(i, name)`` is called
     as step i starts, ``on_done(i, name)`` as it ends (for progress and timings), and
     ``on_result(i, result)`` with the result so far once step i has passed (for work that
-    needs only that much: the command starts drawing its figures there)."""
-    ctx = {"command": command, "tool_version": tool_version, "created_utc": created_utc}
+    needs only that much: the command starts drawing its figures there). ``prove_docking``
+    False: step 5 (the docking proof) is skipped: the file has no [docking] section."""
+    from .gainfile import utc_now
+
+    ctx = {"command": command, "tool_version": tool_version, "created_utc": created_utc or utc_now(),
+           "prove_docking": prove_docking}
     result = DesignResult(loaded=loaded)
     for i, (name, step) in enumerate(PIPELINE):
         if on_step is not None:

@@ -11,6 +11,8 @@ this module. Layout (schema ``umbilical-gains/3``)::
     [adaptive]              estimator gains, bounds, initial estimates, the simulation that proved them
     [limits], [rates]       operating limits and loop rates the runtime enforces (from the plant file)
     [runtime]               the runtime controller's observer, staleness, rate limits, safe stop (plant file)
+    [following]             the port motion the impedance was designed to follow, its verdicts' evidence
+    [docking]               the docking simulation that proved the file, bound to its inputs (gainfile_docking)
 
 The design sections' dataclasses and their builders live in :mod:`.gainfile_sections`
 (re-exported here); this module composes them (``DESIGN_SECTIONS``), reads, writes and updates
@@ -36,6 +38,7 @@ from .errors import WHOLE_FILE, GainFileError, ParameterError
 from .parameters import AdaptiveParams
 from .plant import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
 from .safe_input import MAX_FILE_BYTES
+from .gainfile_docking import DockingSection
 from .gainfile_following import FollowingSection, following_section_from_check
 from .gainfile_sections import (ADAPTIVE_EVIDENCE, AdaptiveSection, HydraulicSection, ImpedanceSection,
                                 SectionProvenance, adaptive_section_from_run, hydraulic_section_from_design,
@@ -53,12 +56,18 @@ GAIN_SCHEMA = "umbilical-gains/3"
 # name -> dataclass of every optional design section, in file order
 DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection,
                                     "adaptive": AdaptiveSection, "limits": Limits, "rates": Rates,
-                                    "runtime": RuntimeSettings, "following": FollowingSection}
+                                    "runtime": RuntimeSettings, "following": FollowingSection,
+                                    "docking": DockingSection}
 """Every design section, in file order. A complete gain file (what ``design`` writes and
 ``check-gains`` requires) has all of them."""
 
+PROOF_SECTIONS = ("docking",)
+"""Sections the runtime does not need (:attr:`GainFile.missing_sections` leaves them out):
+[docking] is made by running the runtime on the file (``gainfile_docking``); check-gains
+requires it (``docking.proven``)."""
+
 DesignSection = Union[HydraulicSection, ImpedanceSection, AdaptiveSection, Limits, Rates, RuntimeSettings,
-                      FollowingSection]
+                      FollowingSection, DockingSection]
 """Any one of :data:`DESIGN_SECTIONS`' dataclasses."""
 
 
@@ -103,8 +112,12 @@ class GainFile:
         return self.sections.get("following")
 
     @property
+    def docking(self) -> DockingSection | None:
+        return self.sections.get("docking")
+
+    @property
     def missing_sections(self) -> list[str]:
-        return [n for n in DESIGN_SECTIONS if n not in self.sections]
+        return [n for n in DESIGN_SECTIONS if n not in self.sections and n not in PROOF_SECTIONS]
 
     def to_dict(self) -> dict[str, Any]:
         """TOML-ready dict in the canonical key order."""
@@ -126,6 +139,9 @@ class GainFile:
 
         header = ("# umbilical-design gain file. Written by the design commands; do not edit by hand:\n"
                   "# `umbilical-design check-gains` re-derives every figure and flags edited evidence.\n")
+        if "docking" not in self.sections:
+            header += ("# [docking]: NOT proven -- never docked in simulation; check-gains fails the file until\n"
+                       "# `umbilical-design simulate-docking --gains FILE --write` (design runs it by default).\n")
         return header + tomli_w.dumps(self.to_dict())
 
 
@@ -289,7 +305,8 @@ def write_gainfile(path: str | Path, gf: GainFile) -> None:
     write_bytes_atomic(path, gf.dumps().encode("utf-8"))
 
 
-__all__ = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "DESIGN_SECTIONS", "DesignSection", "FollowingSection",
+__all__ = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "DESIGN_SECTIONS", "DesignSection", "DockingSection",
+           "FollowingSection", "PROOF_SECTIONS",
            "GAIN_SCHEMA", "GainFile", "HydraulicSection", "ImpedanceSection", "SectionProvenance",
            "adaptive_section_from_run", "build_gainfile", "following_section_from_check",
            "gainfile_from_dict", "hydraulic_section_from_design", "impedance_section_from_check",

@@ -23,6 +23,8 @@ DEPENDS_ON: dict[str, tuple[str, ...]] = {
     "impedance": ("hydraulic",),          # its contact verdicts ran with the [hydraulic] servo
     "adaptive": ("hydraulic", "impedance"),  # its proving run used that servo and the x-axis impedance
     "following": ("hydraulic", "impedance"),  # its verdicts judged that impedance (issue 14)
+    # the docking run used every section (gainfile_docking): any change makes it stale
+    "docking": ("hydraulic", "impedance", "adaptive", "following", "limits", "rates", "runtime"),
 }
 """Section -> the sections its stored proof was made with."""
 
@@ -31,7 +33,8 @@ PLANT_COPIES = ("limits", "rates", "runtime")
 
 RERUN = {"impedance": "impedance-check --gains {path} --suggest --write",
          "adaptive": "simulate-adaptive --gains {path} --write",
-         "following": "impedance-check --gains {path} --suggest --write"}
+         "following": "impedance-check --gains {path} --suggest --write",
+         "docking": "simulate-docking --gains {path} --write"}
 
 
 def dependents(name: str) -> list[str]:

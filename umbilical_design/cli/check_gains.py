@@ -17,8 +17,12 @@ from .._cli_support import dumps_json, json_option
               help="Re-run the gains on the coupled 6-dof platform (eq. 14) over the plant's workspace grid, "
                    "as the runtime runs them (the [hydraulic] decoupling law, 500 Hz, the leg observer); "
                    "--no-coupled checks the per-leg criteria only (the runtime still requires the coupled proof).")
+@click.option("--full", is_flag=True,
+              help="Also re-run each file's docking proof ([docking]: simulate-docking's inserting, a few seconds a "
+                   "file) and compare it with the stored result; without it the docking result's binding to the file "
+                   "is checked and the report says it was not re-run.")
 @json_option
-def check_gains(files, plant_path, as_json, jobs, coupled) -> None:
+def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
 
     Strict schema validation, then every criterion recomputed from the file alone: gains
@@ -26,7 +30,9 @@ def check_gains(files, plant_path, as_json, jobs, coupled) -> None:
     condition, the eq. 54, frequency-domain and contact verdicts over the stored environment
     range, adaptive and operating parameters against the plant, and the coupled platform over
     the stored workspace (unless --no-coupled); stored evidence that disagrees with the recomputation
-    is reported as stale or edited by hand.
+    is reported as stale or edited by hand. The [docking] result (simulate-docking's inserting, which
+    design runs) must be present and bound to the file's plant and sections (unless --no-coupled);
+    --full re-runs it.
     """
     import sys
 
@@ -35,9 +41,12 @@ def check_gains(files, plant_path, as_json, jobs, coupled) -> None:
     from ..verify import check_files
 
     try:
-        report = check_files(list(files), plant_path=plant_path, jobs=jobs, coupled=coupled)
+        report = check_files(list(files), plant_path=plant_path, jobs=jobs, coupled=coupled, require_docking=coupled)
     except ParameterError as exc:
         raise InputError(str(exc)) from None
+    from ._docking_report import with_docking
+
+    report = with_docking(report, full=full, require=coupled)
     click.echo(dumps_json(report.to_json()) if as_json else report.summary())
     sys.exit(report.exit_code)
 

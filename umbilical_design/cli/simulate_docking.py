@@ -68,12 +68,20 @@ class Triplet(click.ParamType):
 @click.option("--world", "world", type=click.Choice(["world", "legacy"]), default="world", show_default=True,
               help="Plant physics: world (legs with chambers, pin and chamfered holes, compliant port mount) or "
                    "legacy (eq. 14 on nonlinear legs, a contact spring along x only).")
+@click.option("--write", is_flag=True,
+              help="Bind the result into the --gains file's [docking] section (check-gains requires it; design writes "
+                   "it by default): only the shipped inserting scenario, as the plant file's sensors see it (no "
+                   "scenario, noise, sensor or world option but --seed); written only when every criterion holds.")
+@click.option("--no-timing", is_flag=True,
+              help="Leave the one wall-clock figure out of the JSON (\"realtime_factor\": null), so that one seed "
+                   "gives one document, byte for byte.")
 @out_option
 @json_option
 @quiet_option
 @guarded
 def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_amplitude_mm, sway_speed_mm_s,
-                     port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world, out_dir, as_json, quiet) -> None:
+                     port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world,
+                     write, no_timing, out_dir, as_json, quiet) -> None:
     """The docking of paper section 5 in closed loop, with the runtime controller of the machine.
 
     The runtime (Controller.from_gain_file) ticks at its rates against the simulated rig: six
@@ -86,6 +94,9 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     """
     from ..sim.docking_scenarios import SCENARIOS, with_overrides
 
+    if write:
+        _check_write(gains_path, scenario, duration_s, sway_amplitude_mm, sway_speed_mm_s, port_start_mm,
+                     vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world)
     check_out_dir(out_dir)
     mm = (lambda v: None if v is None else tuple(x * 1e-3 for x in v))
     sc = with_overrides(SCENARIOS[scenario], duration_s=duration_s, sway_amplitude_m=mm(sway_amplitude_mm),
@@ -112,9 +123,15 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
         raise
     ticks = int(round(sc.duration_s * gains.rates.servo_hz))
     with progress(ticks, f"simulating {sc.name}", quiet=quiet or as_json) as bar:
-        run = run_docking(gains, sc, plant=loaded.plant, sensors=sensors, seed=seed, world=world,
-                          progress=bar.update, controller=ctl)
-    doc = run.to_json()
+        if write:                            # the proof: the same run, bound into [docking] if it passes
+            from ..sim.docking_proof import prove_docking
+
+            proof = prove_docking(gains, scenario=sc, seed=seed, progress=bar.update, controller=ctl)
+            run = proof.run
+        else:
+            run = run_docking(gains, sc, plant=loaded.plant, sensors=sensors, seed=seed, world=world,
+                              progress=bar.update, controller=ctl)
+    doc = run.to_json(timing=not no_timing)
     click.echo(dumps_json(doc) if as_json else run.summary())
     out = prepare_out_dir(out_dir)
     if out is not None:
@@ -133,7 +150,47 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
             click.echo("wrote " + ", ".join(str(p) for p in written))
     failed = [c for c in run.criteria() if not c.ok]
     if failed:
-        raise CriterionFailed(f"{sc.name}: " + "; ".join(f"{c.name} ({c.value} against {c.limit})" for c in failed))
+        raise CriterionFailed(f"{sc.name}: " + "; ".join(f"{c.name} ({c.value} against {c.limit})" for c in failed)
+                              + (f"; nothing written to {gains_path}" if write else ""))
+    if write:
+        _write_section(gains_path, loaded, proof, quiet=as_json)
+
+
+def _check_write(gains_path, scenario, *overrides) -> None:
+    """--write binds only the proof check-gains re-runs: the shipped scenario, the plant's sensors."""
+    from ..sim.docking_proof import PROOF_SCENARIO
+
+    if gains_path is None:
+        raise InputError("--write: give the gain file to bind the docking result into (--gains FILE)")
+    duration, amp, speed, start, vision, laser, force, sensor, fault, world = overrides
+    changed = [name for name, v in (("--duration", duration), ("--sway-amplitude-mm", amp),
+                                    ("--sway-speed-mm-s", speed), ("--port-start-mm", start),
+                                    ("--vision-noise-px", vision), ("--laser-noise-mm", laser),
+                                    ("--force-noise-n", force), ("--fault-at-s", fault)) if v is not None]
+    if sensor != "plate":
+        changed.append("--force-sensor " + sensor)
+    if world != "world":
+        changed.append("--world " + world)
+    if scenario != PROOF_SCENARIO or changed:
+        raise InputError(f"--write: the docking proof is --scenario {PROOF_SCENARIO} as shipped, with the plant "
+                         f"file's sensors (only --seed may be given); got --scenario {scenario}"
+                         + (" and " + ", ".join(changed) if changed else ""))
+
+
+def _write_section(gains_path, loaded, proof, *, quiet: bool) -> None:
+    from .. import __version__
+    from .._cli_support import command_line
+    from ..gainfile import update_design_section
+
+    if proof.section is None:          # (criteria all held, but nothing to bind: not a proof)
+        raise CriterionFailed(f"the run has no figure to bind; nothing written to {gains_path}")
+    res = update_design_section(gains_path, loaded, "docking", proof.section, command=command_line(),
+                                tool_version=__version__)
+    if not quiet:
+        for line in res.messages(gains_path):
+            click.echo(line)
+        click.echo(f"wrote [docking] to {gains_path}: the {proof.section.scenario} result, bound to its plant and "
+                   "sections (check-gains checks the binding; --full re-runs it)")
 
 
 def _plant_and_gains(plant_path, gains_path, *, quiet: bool):
@@ -153,28 +210,7 @@ def _plant_and_gains(plant_path, gains_path, *, quiet: bool):
         click.echo(f"no --gains: designing the gains for {loaded.source} in memory", err=True)
     from ..design import run_design
 
-    result = run_design(loaded, command=command_line(), tool_version=__version__)
+    result = run_design(loaded, command=command_line(), tool_version=__version__, prove_docking=False)
     if not all(c.ok for c in result.checks):
         raise InputError(f"the design of {loaded.source} fails check-gains; give --gains FILE")
     return loaded, result.gainfile
-
-
-def prove_docking(gains_path, loaded, out, *, quiet: bool, as_json: bool) -> bool:
-    """``design --prove-docking``: the inserting scenario on the written gain file, its figures in
-    ``out``; True when every criterion holds (the summary on stderr with --json)."""
-    from ..reports.docking_plots import docking_error_figure, docking_force_figure, docking_position_figure
-    from ..reports.plots import save_figure
-    from ..runtime import Controller
-    from ..sim.docking_job import run_docking
-    from ..sim.docking_scenarios import SCENARIOS
-
-    sc = SCENARIOS["inserting"]
-    ctl = Controller.from_gain_file(gains_path)
-    with progress(int(round(sc.duration_s * ctl.rates.servo_hz)), "proving: inserting",
-                  quiet=quiet or as_json) as bar:
-        run = run_docking(ctl.gains, sc, plant=loaded.plant, progress=bar.update, controller=ctl)
-    for name, fig in (("position", docking_position_figure), ("error", docking_error_figure),
-                      ("force", docking_force_figure)):
-        save_figure(fig(run), out / f"docking_inserting_{name}.png")
-    click.echo(run.summary(), err=as_json)
-    return run.ok

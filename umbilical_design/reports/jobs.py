@@ -39,6 +39,13 @@ def adaptive_jobs(run: Any) -> list[FigureJob]:
                       (run,))]
 
 
+def docking_jobs(run: Any) -> list[FigureJob]:
+    """docking_<scenario>_{position,error,force}.png of a simulate-docking run (Figs. 19-20 analogues)."""
+    return [FigureJob(f"docking_{run.scenario.name}_{what}.png",
+                      f"umbilical_design.reports.docking_plots:docking_{what}_figure", (run,))
+            for what in ("position", "error", "force")]
+
+
 def stability_map_figure_of(spec: Any, servo: Any | None, *, same_as: tuple[str, ...] = ()) -> Any:
     """The stability map of one axis (``impedance.check.stability_map``), computed and drawn."""
     from ..impedance.check import stability_map

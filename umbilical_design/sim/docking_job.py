@@ -22,11 +22,17 @@ from .docking_scenarios import DockingScenario
 from .port_motion import TargetSimulator
 from .sensors import SensorSettings, SensorSuite
 
-__all__ = ["DockingRun", "SAFE_STOP_HOLD_S", "run_docking", "world_class"]
+__all__ = ["DockingRun", "HOME_HOLD_S", "SAFE_STOP_HOLD_S", "run_docking", "world_class"]
 
 SAFE_STOP_HOLD_S = 2.0
 """A run ends this long [s] after the runtime enters its safe stop: it holds there until the
 operator's reset, which the scenarios do not send."""
+
+HOME_HOLD_S = 1.0
+"""A run ends this long [s] after the runtime is back home once the undock was requested (its
+return ended in the preparation phase): the scenario has nothing left to do, and the last second
+shows the platform holding there (``returned_home`` judges the last tick). A 70 s ``inserting``
+that is home at 20 s costs 21 s of simulation."""
 
 
 def world_class(name: str):
@@ -67,7 +73,8 @@ class _Supervisor:
 
 def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, sensors: SensorSettings | None = None,
                 seed: int = 0, world: str = "world", progress: Callable[[int], None] | None = None,
-                controller: Controller | None = None, end_on_safe_stop: bool = True) -> DockingRun:
+                controller: Controller | None = None, end_on_safe_stop: bool = True,
+                end_at_home: bool = True) -> DockingRun:
     """Run ``scenario`` with the runtime on ``gains`` in closed loop.
 
     Parameters
@@ -90,12 +97,15 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
         A controller already built from ``gains`` (default: built here, verified).
     end_on_safe_stop
         End the run ``SAFE_STOP_HOLD_S`` after a safe stop (False: run the whole duration).
+    end_at_home
+        End the run ``HOME_HOLD_S`` after the runtime is home again after the undock (False: run
+        the whole duration).
 
     Returns
     -------
     DockingRun
         The time series, the phases and the tick cost; it ends ``SAFE_STOP_HOLD_S`` after a safe
-        stop (shorter than the scenario's duration then).
+        stop, or ``HOME_HOLD_S`` after the return home (shorter than the scenario's duration then).
 
     Raises
     ------
@@ -131,7 +141,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     wall0 = perf()
     phase = Phase.PREPARATION
     hold_ticks = int(round(SAFE_STOP_HOLD_S * rates.servo_hz))
-    stopped_k = -1
+    home_ticks = int(round(HOME_HOLD_S * rates.servo_hz))
+    stopped_k = home_k = -1
     for k in range(n):
         truth = w.truth()
         suite.measure(k, truth, m)
@@ -158,6 +169,13 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
                 break
         else:
             stopped_k = -1
+        if phase == Phase.PREPARATION and not math.isnan(sup.undock_t):     # home after the undock
+            home_k = k if home_k < 0 else home_k
+            if end_at_home and k - home_k >= home_ticks:
+                rec = rec[:k + 1]              # nothing left to do: the run ends
+                break
+        else:
+            home_k = -1
         w.step(valve)
         if progress is not None and (k + 1) % 500 == 0:
             progress(500)

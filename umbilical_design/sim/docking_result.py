@@ -228,8 +228,9 @@ class DockingRun:
     def ok(self) -> bool:
         return all(c.ok for c in self.criteria())
 
-    def to_json(self) -> dict:
-        """Exactly the fields of ``simulate-docking --json`` (SI)."""
+    def to_json(self, timing: bool = True) -> dict:
+        """Exactly the fields of ``simulate-docking --json`` (SI). ``timing`` False: the one
+        wall-clock figure, ``realtime_factor``, is None, so one seed gives one document, byte for byte."""
         t = self.col("t_s")
         i = self.converged_index
         e = self.tracking_errors()
@@ -242,7 +243,7 @@ class DockingRun:
                 "contact_t_s": c["t_s"], "inserted": self.inserted, "latched": self.latched,
                 "peak_contact_force_n": c["peak_n"], "peak_contact_wrench": c["wrench"],
                 "final_phase": self.final_phase, "returned_home": self.returned_home,
-                "realtime_factor": self.realtime_factor,
+                "realtime_factor": self.realtime_factor if timing else None,
                 "criteria": [x.to_json() for x in self.criteria()]}
 
     def csv(self, every: int = 5) -> str:
@@ -270,8 +271,9 @@ class DockingRun:
                      f"latched {doc['latched']}, peak contact force {doc['peak_contact_force_n']:.1f} N, final phase "
                      f"{doc['final_phase']}, home {doc['returned_home']}")
         if len(self.data) < round(self.scenario.duration_s * self.servo_hz):
-            lines.append(f"the run ended {len(self.data) / self.servo_hz:g} s in: it holds in the safe stop "
-                         "until the operator's reset, which the scenario does not send")
+            lines.append(f"the run ended {len(self.data) / self.servo_hz:g} s in: " + (
+                "it holds in the safe stop until the operator's reset, which the scenario does not send"
+                if self.final_phase == "safe_stop" else "home after the undock, the scenario has nothing left to do"))
         lines.append(f"{len(self.data) / self.servo_hz:g} s simulated in {self.wall_s:.2f} s "
                      f"({self.realtime_factor:.1f}x real time, {self.cpu_realtime_factor:.1f}x on CPU time; the runtime's tick {self.tick_share * 100:.0f} % of it)")
         for c in self.criteria():

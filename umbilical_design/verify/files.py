@@ -15,9 +15,10 @@ from .report import CheckReport, FileReport
 
 
 def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None = None,
-                coupled: bool = True) -> FileReport:
+                coupled: bool = True, require_docking: bool = False) -> FileReport:
     """Check one gain file's bytes; never raises for bad content. ``coupled`` (default True):
-    also the coupled-platform proof over the stored workspace (``verify.coupled``)."""
+    also the coupled-platform proof over the stored workspace (``verify.coupled``);
+    ``require_docking``: a file without [docking] fails (``verify.docking``)."""
     from ..gainfile import parse_gainfile_bytes
 
     try:
@@ -28,7 +29,7 @@ def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None 
         import numpy as np
 
         with np.errstate(all="ignore"):
-            checks = verify_gainfile(gf, plant_file=plant_file, coupled=coupled)
+            checks = verify_gainfile(gf, plant_file=plant_file, coupled=coupled, require_docking=require_docking)
     except (ValueError, ArithmeticError, np_errors()) as exc:  # numbers that break a formula
         return FileReport(path=path, checks=(Check("verification", False, type(exc).__name__, "finite arithmetic",
                                                    one_line(f"the stored numbers break the recomputation: {exc}")),))
@@ -38,13 +39,13 @@ def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None 
     return FileReport(path=path, checks=tuple(checks))
 
 
-def _check_job(job: tuple[bytes, str, tuple[bytes, str] | None, bool]) -> FileReport:
-    data, path, plant_file, coupled = job
-    return check_bytes(data, path, plant_file=plant_file, coupled=coupled)
+def _check_job(job: tuple[bytes, str, tuple[bytes, str] | None, bool, bool]) -> FileReport:
+    data, path, plant_file, coupled, require_docking = job
+    return check_bytes(data, path, plant_file=plant_file, coupled=coupled, require_docking=require_docking)
 
 
 def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 0,
-                coupled: bool = True) -> CheckReport:
+                coupled: bool = True, require_docking: bool = False) -> CheckReport:
     """Check every file; never raises for a bad file (it is reported as unreadable).
 
     ``plant_path``: the rig's plant file, the truth each file's provenance SHA-256 and
@@ -53,7 +54,8 @@ def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 
     4 files on; 1: none). Each file's verification is independent and the report keeps the
     order of ``paths``; where processes cannot be forked the files are checked one after another.
     ``coupled`` (default True): also re-run each file's gains on the coupled platform over its
-    workspace grid; False: the per-leg criteria only.
+    workspace grid; False: the per-leg criteria only. ``require_docking``: a file without a
+    [docking] section fails ``docking.proven`` (check-gains' default).
 
     Raises
     ------
@@ -67,14 +69,14 @@ def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 
         except InputRefused as exc:
             raise ParameterError("--plant", plant_path, str(exc)) from None
     reports: list[FileReport | None] = []
-    todo: list[tuple[int, tuple[bytes, str, tuple[bytes, str] | None, bool]]] = []
+    todo: list[tuple[int, tuple[bytes, str, tuple[bytes, str] | None, bool, bool]]] = []
     for p in paths:
         try:
             data = read_regular_file(p)
         except InputRefused as exc:
             reports.append(FileReport(path=p, error=one_line(f"{p}: {exc}")))
             continue
-        todo.append((len(reports), (data, p, plant_file, coupled)))
+        todo.append((len(reports), (data, p, plant_file, coupled, require_docking)))
         reports.append(None)
     workers = _workers(jobs, len(todo))
     results = _parallel(workers, [job for _, job in todo]) if workers > 1 else None

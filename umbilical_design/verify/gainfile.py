@@ -9,18 +9,21 @@ from ..gainfile import DESIGN_SECTIONS, GainFile
 from ..plant import Plant, parse_plant_bytes
 from .adaptive import verify_adaptive
 from .checks import Check, Checks
+from .docking import verify_docking
 from .hydraulic import verify_hydraulic
 from .impedance import verify_impedance
 from .operating import verify_geometry, verify_limits_rates, verify_runtime
 
 
 def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None,
-                    coupled: bool = True) -> list[Check]:
+                    coupled: bool = True, require_docking: bool = False) -> list[Check]:
     """Every criterion of a parsed gain file. ``plant_file`` = (bytes, path) also checks the
     provenance SHA-256 and that the plant file still says what the file's copy says;
     ``coupled`` (default True: the runtime runs only gains proven on the platform) re-runs the
     gains on the coupled platform over the workspace (``verify.coupled``); False leaves out
-    that proof (per-leg criteria only)."""
+    that proof (per-leg criteria only). A [docking] section's binding is always checked
+    (``verify.docking``); ``require_docking`` (check-gains' default, not the runtime's: its
+    docking run makes the section) fails a file without one."""
     c = Checks()
     missing = gf.missing_sections
     c.add("sections.complete", not missing, missing, list(DESIGN_SECTIONS),
@@ -50,6 +53,7 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
     if gf.runtime is not None:
         verify_runtime(gf, c)
     verify_geometry(gf, c)
+    verify_docking(gf, c, require=require_docking)
     if coupled and gf.hydraulic is not None:      # the coupled platform (eq. 14), verify.coupled
         from .coupled import coupled_checks
         for r in coupled_checks(gf):

@@ -14,13 +14,14 @@ class FileReport:
     path: str
     checks: tuple[Check, ...] = ()
     error: str | None = None
+    docking: dict | None = None     # check-gains' docking status: {"present", "re_run", "status"}
 
     @property
     def ok(self) -> bool:
         return self.error is None and all(c.ok for c in self.checks)
 
     def to_json(self) -> dict[str, Any]:
-        return {"path": self.path, "ok": self.ok, "error": self.error,
+        return {"path": self.path, "ok": self.ok, "error": self.error, "docking": self.docking,
                 "checks": [c.to_json() for c in self.checks]}
 
 
@@ -59,6 +60,8 @@ class CheckReport:
             failed = [c for c in f.checks if not c.ok]
             for c in failed:
                 lines.append(f"{f.path}: FAIL {c.name}: {c.message} (value {_short(c.value)}, limit {_short(c.limit)})")
+            if f.docking is not None:
+                lines.append(f"{f.path}: docking: {f.docking['status']}")
             lines.append(f"{f.path}: {'ok' if not failed else 'FAILED'}: {len(f.checks) - len(failed)} of "
                          f"{len(f.checks)} checks pass")
         lines.append(self.plant_note)

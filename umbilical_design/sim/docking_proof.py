@@ -1,0 +1,180 @@
+"""The docking proof of a gain file: ``simulate-docking``'s ``inserting`` (paper §5.3) run with the
+runtime on the file, bound into its [docking] section (``gainfile_docking``), and checked again.
+
+- :func:`prove_docking`: run the proof of a gain file; the sealed section when every criterion
+  holds (``design``'s last proving step, ``simulate-docking --gains FILE --write``).
+- :func:`docking_checks`: what check-gains adds above ``verify.docking``'s binding: the stored
+  scenario and sensors are this tool's (else the result is stale), and with ``full`` the run
+  again from the file, compared field by field (:data:`RERUN_REL`, :data:`RERUN_ABS`).
+
+The proof always runs what the file and the tool define: the scenario by name
+(``sim.docking_scenarios.SCENARIOS``), the sensors of the file's [plant] copy
+(``SensorSettings.for_plant``, the force plate), the seed (:data:`PROOF_SEED`), the chambered
+world at its default integration (``sim.world.WorldSettings``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, fields
+
+from ..errors import GainFileError
+from ..gainfile import GainFile
+from ..gainfile_docking import DockingSection, canonical_sha256, docking_section_from_run
+from ..verify.checks import Check
+from ..verify.docking import PROOF_SCENARIO
+from .docking_result import Criterion, DockingRun
+from .docking_scenarios import SCENARIOS, DockingScenario
+from .sensors import SensorSettings
+
+__all__ = ["DockingProof", "PROOF_SCENARIO", "PROOF_SEED", "RERUN_ABS", "RERUN_REL", "docking_checks",
+           "prove_docking", "scenario_sha256", "sensors_sha256"]
+
+PROOF_SEED = 0
+"""The sensors' seed of the proof (any seed gives one run; this one is the file's)."""
+
+RERUN_REL = 1e-6
+RERUN_ABS = 1e-9
+"""``check-gains --full``: each stored number must agree with the re-run's within RERUN_REL
+relative or RERUN_ABS absolute (SI: 1 nm, 1 nN, 1 ns); strings (the phases to the microsecond,
+the criteria) and flags exactly. On the machine that wrote the file the run is deterministic
+and agrees exactly (the report says which); the tolerance absorbs only a different floating-point
+library's last bits, never a different run (a phase one tick later differs in ``phases``)."""
+
+
+def scenario_sha256(scenario: DockingScenario) -> str:
+    """The digest of a scenario's whole definition (every field)."""
+    return canonical_sha256(scenario)
+
+
+def sensors_sha256(settings: SensorSettings) -> str:
+    """The digest of the sensor settings simulated (every field)."""
+    return canonical_sha256(settings)
+
+
+@dataclass(frozen=True)
+class DockingProof:
+    """A proof run: the run, and its sealed section (None when a criterion failed)."""
+
+    run: DockingRun
+    section: DockingSection | None
+
+    @property
+    def ok(self) -> bool:
+        return self.section is not None
+
+    @property
+    def failed(self) -> list[Criterion]:
+        return [c for c in self.run.criteria() if not c.ok]
+
+    def failure_text(self) -> str:
+        """The failed criteria, named with their values and limits."""
+        return "; ".join(f"{c.name} ({_short(c.value)} against {_short(c.limit)})" for c in self.failed)
+
+
+def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed: int = PROOF_SEED,
+                  progress: Callable[[int], None] | None = None, controller=None) -> DockingProof:
+    """Run the docking proof of ``gf`` (its [docking] section, if any, is not used).
+
+    ``scenario``: default ``SCENARIOS[PROOF_SCENARIO]`` (looked up at the call). ``controller``:
+    one already built from ``gf`` (default: ``Controller(gf)``, which refuses a file that fails
+    check-gains: :class:`GainFileError`).
+    """
+    from ..runtime import Controller
+    from .docking_job import run_docking
+    from .world import WorldSettings
+
+    sc = SCENARIOS[PROOF_SCENARIO] if scenario is None else scenario
+    sensors = SensorSettings.for_plant(gf.plant)
+    ctl = Controller(gf, force_sensor=sensors.force_reads) if controller is None else controller
+    run = run_docking(gf, sc, plant=gf.plant, sensors=sensors, seed=seed, world="world", progress=progress,
+                      controller=ctl)
+    if not run.ok:
+        return DockingProof(run=run, section=None)
+    try:
+        section = docking_section_from_run(run, gf, scenario_sha256=scenario_sha256(sc),
+                                           sensors_sha256=sensors_sha256(sensors),
+                                           world_substeps=WorldSettings().substeps, force_sensor=sensors.force_reads)
+    except GainFileError:        # a passing run with no figure to bind (never converged: not a pass)
+        return DockingProof(run=run, section=None)
+    return DockingProof(run=run, section=section)
+
+
+def docking_checks(gf: GainFile, *, full: bool) -> tuple[list[Check], dict]:
+    """check-gains' docking checks beyond the binding (``verify.docking``), and the status the
+    report prints: ``{"present", "re_run", "status"}``."""
+    d = gf.docking
+    if d is None:
+        return [], {"present": False, "re_run": False, "status": "NOT proven: no [docking] section (run "
+                    "`umbilical-design simulate-docking --gains FILE --write`)"}
+    out: list[Check] = []
+    sc = SCENARIOS.get(d.scenario)
+    same = sc is not None and scenario_sha256(sc) == d.scenario_sha256
+    out.append(Check("docking.scenario", same, d.scenario_sha256[:12], scenario_sha256(sc)[:12] if sc else None,
+                     f"the scenario {d.scenario!r} is this tool's" if same else
+                     f"stale docking result: this tool's scenario {d.scenario!r} " +
+                     ("does not exist" if sc is None else "is not the one run (its definition changed since)") +
+                     "; rerun `umbilical-design simulate-docking --gains FILE --write`"))
+    sensors = sensors_sha256(SensorSettings.for_plant(gf.plant))
+    out.append(Check("docking.sensors", sensors == d.sensors_sha256, d.sensors_sha256[:12], sensors[:12],
+                     "the sensors simulated are the plant's" if sensors == d.sensors_sha256 else
+                     "stale docking result: the sensors the plant file declares are not those simulated; rerun "
+                     "`umbilical-design simulate-docking --gains FILE --write`"))
+    if not full:
+        return out, {"present": True, "re_run": False, "status": "bound, not re-run (use --full)"}
+    check = _rerun_check(gf, d, sc)
+    out.append(check)
+    return out, {"present": True, "re_run": True, "status": "bound and re-run (--full): " + check.message}
+
+
+def _rerun_check(gf: GainFile, d: DockingSection, sc: DockingScenario | None) -> Check:
+    if sc is None:
+        return Check("docking.rerun", False, d.scenario, "a scenario of this tool", "cannot re-run: no such scenario")
+    try:
+        proof = prove_docking(gf, scenario=sc, seed=d.seed)
+    except GainFileError as exc:
+        return Check("docking.rerun", False, "refused", "the runtime runs the file",
+                     f"cannot re-run: the runtime refuses the file ({exc})")
+    if proof.section is None:
+        return Check("docking.rerun", False, proof.failure_text(), "every criterion holds",
+                     f"the re-run FAILS: {proof.failure_text()}")
+    diffs, exact = _compare(d, proof.section)
+    if diffs:
+        return Check("docking.rerun", False, diffs[0][1], diffs[0][2],
+                     f"the re-run DIFFERS from the stored result: {diffs[0][0]} stored {diffs[0][1]!r}, re-run "
+                     f"{diffs[0][2]!r} ({len(diffs)} field(s) differ)")
+    how = "exactly" if exact else f"within {RERUN_REL:g} relative / {RERUN_ABS:g} absolute"
+    return Check("docking.rerun", True, len(fields(d)), len(fields(d)),
+                 f"the re-run reproduces the stored result {how} ({proof.run.data.shape[0] / proof.run.servo_hz:g} s "
+                 f"simulated in {proof.run.wall_s:.2f} s)")
+
+
+def _compare(stored: DockingSection, again: DockingSection) -> tuple[list[tuple[str, object, object]], bool]:
+    """Fields that differ beyond the tolerance (name, stored, re-run), and whether all are identical.
+    The digests of the inputs and the seal are not compared: the binding checks them."""
+    skip = {"result_sha256"}
+    diffs, exact = [], True
+    for f in fields(stored):
+        if f.name in skip:
+            continue
+        a, b = getattr(stored, f.name), getattr(again, f.name)
+        if a == b:
+            continue
+        exact = False
+        if isinstance(a, (bool, str, int)) and not isinstance(a, float):
+            diffs.append((f.name, a, b))
+        elif isinstance(a, tuple):
+            if any(not _close(x, y) for x, y in zip(a, b)):
+                diffs.append((f.name, a, b))
+        elif not _close(a, b):
+            diffs.append((f.name, a, b))
+    return diffs, exact
+
+
+def _close(a: float, b: float) -> bool:
+    return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= max(RERUN_REL * max(abs(a), abs(b)), RERUN_ABS)
+
+
+def _short(v) -> str:
+    return f"{v:.6g}" if isinstance(v, float) else str(v)
