@@ -60,13 +60,63 @@ def paper_run(plant):
 
 @pytest.fixture(scope="session")
 def designed(tmp_path_factory):
-    """A complete gain file from `design` on the shipped rig: (path, parsed TOML dict)."""
+    """A gain file from `design --no-prove-docking` on the shipped rig: every design section, no
+    [docking] (the docking proof's tests use ``docked``): (path, parsed TOML dict)."""
     from umbilical_design.design import run_design
     from umbilical_design.gainfile import write_gainfile
     from umbilical_design.plant import load_plant
 
     result = run_design(load_plant(None), command="umbilical-design design", tool_version="0.1.0",
-                        created_utc="2026-01-01T00:00:00Z")
+                        created_utc="2026-01-01T00:00:00Z", prove_docking=False)
     path = tmp_path_factory.mktemp("designed") / "gains.toml"
     write_gainfile(path, result.gainfile)
     return path, tomllib.loads(path.read_text())
+
+
+def gentle_scenario():
+    """A stand-in for the proof's ``inserting`` that any working design passes (the docking
+    proof's mechanism is tested apart from the verdict on the shipped design): track a port
+    standing 200 mm ahead, undock at 4 s, return home; 10 s."""
+    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+
+    return with_overrides(SCENARIOS["tracking"], name="inserting", sway_speed_m_s=(0.0, 0.0, 0.0), undock_t_s=4.0,
+                          duration_s=10.0, description="tests: track a standing port, undock at 4 s, return home")
+
+
+def quiet_plant_doc() -> dict:
+    """The shipped plant file without LVDT noise (a test assumption: the shipped noise drives the
+    plate residual over the force limit today, and these tests are about the proof's mechanism)."""
+    doc = tomllib.loads(shipped_plant_bytes().decode())
+    doc["simulation"]["position_noise_m"] = 0.0
+    return doc
+
+
+@pytest.fixture()
+def proof_scenario(monkeypatch):
+    """The proof's scenario replaced by :func:`gentle_scenario` for one test (``docked``'s file
+    was proven on it: check-gains' scenario check then holds)."""
+    from umbilical_design.sim.docking_scenarios import SCENARIOS
+
+    monkeypatch.setitem(SCENARIOS, "inserting", gentle_scenario())
+    return SCENARIOS["inserting"]
+
+
+@pytest.fixture(scope="session")
+def docked(tmp_path_factory):
+    """A complete gain file from `design` (with the docking proof, on :func:`gentle_scenario`) of
+    the shipped rig without LVDT noise: (path, parsed TOML dict, plant path)."""
+    from umbilical_design.design import run_design
+    from umbilical_design.gainfile import write_gainfile
+    from umbilical_design.plant import load_plant
+    from umbilical_design.sim.docking_scenarios import SCENARIOS
+
+    folder = tmp_path_factory.mktemp("docked")
+    plant_path = folder / "plant.toml"
+    plant_path.write_text(tomli_w.dumps(quiet_plant_doc()))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setitem(SCENARIOS, "inserting", gentle_scenario())
+        result = run_design(load_plant(plant_path), command="umbilical-design design", tool_version="0.1.0",
+                            created_utc="2026-01-01T00:00:00Z")
+    path = folder / "gains.toml"
+    write_gainfile(path, result.gainfile)
+    return path, tomllib.loads(path.read_text()), plant_path

@@ -126,7 +126,7 @@ def test_design_steps_are_reported_with_their_end():
 
     events = []
     run_design(load_plant(None), command="t", tool_version="0", on_step=lambda i, n: events.append(("start", i, n)),
-               on_done=lambda i, n: events.append(("done", i, n)))
+               on_done=lambda i, n: events.append(("done", i, n)), prove_docking=False)   # (reported, skipped)
     expected = []
     for i in range(len(STEPS) - 1):          # the last step (writing) is the command's
         expected += [("start", i, STEPS[i]), ("done", i, STEPS[i])]
@@ -142,7 +142,7 @@ def test_design_verifies_its_gain_file_once(tmp_path, monkeypatch):
     real = verify.verify_gainfile
     monkeypatch.setattr(verify, "verify_gainfile", lambda *a, **k: calls.append(1) or real(*a, **k))
     monkeypatch.setattr(render, "draw", lambda job: b"")      # plots are not the point here
-    r = run("design", "--out", str(tmp_path), "--quiet")
-    assert r.exit_code == 0, r.output
+    r = run("design", "--out", str(tmp_path), "--quiet", "--no-prove-docking")   # (the runtime verifies the file
+    assert r.exit_code == 0, r.output                                           # it docks once more, by design)
     assert len(calls) == 1
     assert "ok: " in r.output and "[1/5]" not in r.output       # no progress when not a terminal

@@ -20,9 +20,10 @@ def run(*args):
 
 
 def test_dependents_are_transitive():
-    assert dependents("hydraulic") == ["impedance", "adaptive", "following"]
-    assert dependents("impedance") == ["adaptive", "following"]
-    assert dependents("adaptive") == [] and dependents("limits") == []
+    assert dependents("hydraulic") == ["impedance", "adaptive", "following", "docking"]
+    assert dependents("impedance") == ["adaptive", "following", "docking"]
+    assert dependents("adaptive") == ["docking"] and dependents("limits") == ["docking"]
+    assert dependents("docking") == []
 
 
 def test_step_by_step_route_ends_in_a_file_that_passes(tmp_path):

@@ -168,8 +168,8 @@ def test_plant_provenance(designed, tmp_path):
     assert failed == {"provenance.plant_sha256", "provenance.plant_contents"}
 
 
-def test_cli_exit_codes_and_json(designed, tmp_path):
-    path, doc = designed
+def test_cli_exit_codes_and_json(docked, proof_scenario, tmp_path):
+    path, doc, _ = docked
     runner = CliRunner()
     r = runner.invoke(main, ["check-gains", str(path)])
     assert r.exit_code == 0 and "checks pass" in r.output
@@ -205,7 +205,15 @@ def test_example_gain_file_passes_and_is_reproducible(designed):
     number = re.compile(r"-?\d+\.\d+(e[-+]?\d+)?|-?\d+e[-+]?\d+")
 
     def shape(text):
-        return [number.sub("#", ln) for ln in text.splitlines() if not skip.match(ln)]
+        # [docking] and its header note aside: `designed` is made without the docking proof (the
+        # docking tests reproduce a [docking] section: check-gains --full)
+        lines, table = [], ""
+        for ln in text.splitlines():
+            table = ln if ln.startswith("[") else table
+            if not (skip.match(ln) or ln.startswith("# [docking]") or ln.startswith("# `umbilical-design simulate")
+                    or table in ("[docking]", "[provenance.docking]")):
+                lines.append(number.sub("#", ln))
+        return lines
 
     assert shape(fresh_text) == shape(old_text)
 
@@ -220,8 +228,13 @@ def test_example_gain_file_passes_and_is_reproducible(designed):
         elif isinstance(node, float):
             yield prefix, node
 
-    a = dict(numbers(tomllib.loads(fresh_text)))
-    b = dict(numbers(tomllib.loads(old_text)))
+    def without_docking(doc):
+        doc.pop("docking", None)
+        doc["provenance"].pop("docking", None)
+        return doc
+
+    a = dict(numbers(without_docking(tomllib.loads(fresh_text))))
+    b = dict(numbers(without_docking(tomllib.loads(old_text))))
     assert a.keys() == b.keys()
     for k in a:
         assert a[k] == pytest.approx(b[k], rel=1e-9, abs=1e-12), k

@@ -78,8 +78,8 @@ def _coupled(name: str) -> bool:
     return name.startswith(COUPLED_FIELDS)
 
 
-def test_every_listed_field_exists_and_has_a_reason(designed):
-    _, doc = designed
+def test_every_listed_field_exists_and_has_a_reason(docked):
+    doc = docked[1]
     names = {n.split("[")[0] for n, _ in _fields(doc)}
     for table in (NOT_REVERIFIED, BOUNDED):
         for key, reason in table.items():
@@ -87,10 +87,11 @@ def test_every_listed_field_exists_and_has_a_reason(designed):
             assert any(n == key or n.startswith(key + ".") for n in names), f"stale entry {key}"
 
 
-def test_every_field_is_reverified_bounded_or_listed(designed):
+def test_every_field_is_reverified_bounded_or_listed(docked):
     """Unlisted fields: a change (x1.37, a flipped flag, another string) fails the file.
-    BOUNDED fields: some change (x1e-3, x1e3 or the sign) fails it, i.e. the bound can bite."""
-    _, doc = designed
+    BOUNDED fields: some change (x1e-3, x1e3 or the sign) fails it, i.e. the bound can bite.
+    The file is a complete one, [docking] included (its fields are bound: verify.docking)."""
+    doc = docked[1]
     unverified, unbounded = [], []
     for name, _ in _fields(doc):
         if name.startswith("schema") or _listed(name, NOT_REVERIFIED) is not None:

@@ -38,9 +38,11 @@ from typing import TYPE_CHECKING, Any
 from ._schema import check_bounds, param, section_to_dict
 from .errors import GainFileError
 
-if TYPE_CHECKING:      # (types only: the docking simulation sits layers above)
+if TYPE_CHECKING:
     from .gainfile import GainFile
-    from .sim.docking_result import DockingRun
+
+DockingRun = Any
+"""A ``sim.docking_result.DockingRun`` (the docking simulation sits layers above: not imported)."""
 
 WORLDS = ("world",)
 """The worlds a docking proof may be made in: 'world' (``sim.world``: legs with chambers, the pin
