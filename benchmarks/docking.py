@@ -2,6 +2,11 @@
 2-core machine), against the plant alone measured in the same run (the world stepped the same
 number of ticks with its valves held), and the share of the runtime's tick in it.
 
+Two rows per plant: the scenario as simulate-docking runs it (it ends once home after the undock,
+or 2 s into a safe stop: ``x real`` is then the scenario's 70 s over the wall time, what the user
+waits for), and the whole 70 s simulated tick by tick (how every run ended before: the baseline,
+measured in the same run; its ``x real`` is per simulated second).
+
     python benchmarks/docking.py [--quick] [--json] [--world world|legacy]
 
 A plant whose 70 s run would take longer than ``BUDGET_S`` runs a shorter stretch of the same
@@ -52,8 +57,8 @@ def _plant_alone(world_cls, gains, ticks: int) -> float:
 
 
 def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", "legacy")) -> list[dict]:
-    """One row per plant: the `inserting` run's real-time factor, its tick share, and its ratio
-    to the plant alone."""
+    """Two rows per plant (the `inserting` run as simulate-docking runs it, and the whole duration
+    simulated): the real-time factor, the tick share, and the ratio to the plant alone."""
     from umbilical_design.runtime import Controller
     from umbilical_design.sim.docking_job import run_docking, world_class
     from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
@@ -70,31 +75,38 @@ def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", 
         if per_tick * duration * gains.rates.servo_hz * 1.5 > budget:
             duration = max(0.5, round(budget / (1.5 * per_tick * gains.rates.servo_hz), 1))
         ticks = int(round(duration * gains.rates.servo_hz))
-        run = run_docking(gains, with_overrides(SCENARIOS["inserting"], duration_s=duration), world=name,
-                          controller=Controller(gains, unverified_for_tests=True, force_sensor="contact" if name == "legacy" else "plate"),
-                          end_on_safe_stop=False)
-        alone = _plant_alone(cls, gains, ticks)
-        rows.append({"name": f"inserting on {name}", "gains": str(path.relative_to(ROOT)), "simulated_s": len(run.data) / gains.rates.servo_hz,
-                     "of_s": full, "wall_s": run.wall_s, "realtime_factor": run.realtime_factor,
-                     "cpu_s": run.cpu_s, "cpu_realtime_factor": run.cpu_realtime_factor,
-                     "tick_share": run.tick_share, "tick_us": run.tick_s / ticks * 1e6,
-                     "plant_alone_s": alone, "plant_alone_realtime": duration / alone,
-                     "ratio_to_plant_alone": run.cpu_s / alone, "target_realtime": TARGET_REALTIME,
-                     "final_phase": run.final_phase})
+        sensor = "contact" if name == "legacy" else "plate"
+        sc = with_overrides(SCENARIOS["inserting"], duration_s=duration)
+        for label, ends in (("as run", True), ("whole", False)):
+            run = run_docking(gains, sc, world=name, end_on_safe_stop=ends, end_at_home=ends,
+                              controller=Controller(gains, unverified_for_tests=True, force_sensor=sensor))
+            simulated = len(run.data) / gains.rates.servo_hz
+            alone = _plant_alone(cls, gains, len(run.data))
+            rows.append({"name": f"inserting on {name}, {label}", "gains": str(path.relative_to(ROOT)),
+                         "simulated_s": simulated, "of_s": duration, "wall_s": run.wall_s,
+                         # over the scenario's duration: what the user waits for (the whole: per simulated s)
+                         "realtime_factor": duration / run.wall_s, "cpu_s": run.cpu_s,
+                         "cpu_realtime_factor": duration / run.cpu_s,
+                         "tick_share": run.tick_share, "tick_us": run.tick_s / len(run.data) * 1e6,
+                         "plant_alone_s": alone, "plant_alone_realtime": simulated / alone,
+                         "ratio_to_plant_alone": run.cpu_s / alone, "target_realtime": TARGET_REALTIME,
+                         "final_phase": run.final_phase, "ended": "early" if len(run.data) < ticks else "at the end"})
     return rows
 
 
 def print_docking(rows: list[dict]) -> None:
-    print("simulate-docking 'inserting' (target >= 10x real time; baseline: the plant alone, same ticks, CPU time)")
-    print(f"{'':24}{'simulated':>10}{'wall [s]':>10}{'x real':>8}{'cpu [s]':>9}{'x real':>8}{'tick share':>11}"
+    print("simulate-docking 'inserting' (target >= 10x real time over the scenario's duration, wall; baselines in the "
+          "same run: the whole duration simulated, the plant alone over the same ticks)")
+    print(f"{'':32}{'simulated':>10}{'wall [s]':>10}{'x real':>8}{'cpu [s]':>9}{'x real':>8}{'tick share':>11}"
           f"{'tick [us]':>10}{'plant alone':>12}{'x plant':>9}")
     for r in rows:
         sim = f"{r['simulated_s']:g}/{r['of_s']:g} s"
-        flag = "" if r["cpu_realtime_factor"] >= r["target_realtime"] else "  UNDER"
-        print(f"{r['name']:24}{sim:>10}{r['wall_s']:10.2f}{r['realtime_factor']:8.2f}{r['cpu_s']:9.2f}"
+        flag = "" if r["realtime_factor"] >= r["target_realtime"] else "  UNDER"
+        print(f"{r['name']:32}{sim:>10}{r['wall_s']:10.2f}{r['realtime_factor']:8.2f}{r['cpu_s']:9.2f}"
               f"{r['cpu_realtime_factor']:8.2f}{r['tick_share'] * 100:10.1f}%{r['tick_us']:10.0f}"
               f"{r['plant_alone_realtime']:11.2f}x{r['ratio_to_plant_alone']:9.2f}{flag}")
-    print("(x real: simulated over wall / CPU time; tick share: the runtime's Controller.tick in the run's wall time)")
+    print("(x real: the scenario's duration over wall / CPU time; tick share: the runtime's Controller.tick in the "
+          "run's wall time; final phases: " + ", ".join(f"{r['name']}: {r['final_phase']}" for r in rows) + ")")
 
 
 def main() -> int:

@@ -477,10 +477,12 @@ def main() -> int:
     rob = robustness_benchmarks(args.quick)
     dock_plant = docking_plant_benchmarks(2000 if args.quick else 10000)
     dock = docking_benchmarks(args.quick)
+    from design_proof import design_proof_benchmarks, print_rows as print_design_proof   # benchmarks/design_proof.py
+    proof = design_proof_benchmarks(1 if args.quick else 3)
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
                           "main_job": main_job, "check_gains": cpl, "robustness": rob,
-                          "docking_plant": dock_plant, "docking": dock}, indent=2))
+                          "docking_plant": dock_plant, "docking": dock, "design_proof": proof}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -522,6 +524,8 @@ def main() -> int:
     print_docking_plant(dock_plant)
     print()
     print_docking(dock)
+    print()
+    print_design_proof(proof)
     return 0
 
 

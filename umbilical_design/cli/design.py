@@ -57,7 +57,7 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
 
     # the figure workers, forked with what is loaded: matplotlib's import and the drawing
     # overlap the design steps
-    with FigureRenderer() as figures:
+    with FigureRenderer(workers=_figure_workers(prove_docking)) as figures:
         show = not quiet and not as_json and sys.stderr.isatty()
         started = [0.0]
 
@@ -143,3 +143,12 @@ def _docking_line(proof) -> str:
             f"{proof.run.wall_s:.2f} s; bound into [docking]")
 
 
+
+
+def _figure_workers(prove_docking: bool) -> int | None:
+    """Figure workers: with the docking proof (the longest step, in this process) one, so that on
+    two cores the proof keeps one to itself while the figures are drawn on the other; else the
+    renderer's default (``reports.render.default_workers``)."""
+    from ..reports.render import default_workers
+
+    return min(1, default_workers()) if prove_docking else None
