@@ -238,3 +238,11 @@ def test_one_seed_gives_one_json_byte_for_byte(gains_path):
     assert timed["realtime_factor"] > 0 and {**timed, "realtime_factor": None} == untimed
     other = CliRunner().invoke(main, [*args[:8], "8", *args[9:]])
     assert other.stdout_bytes != a.stdout_bytes              # the seed does reach the sensors
+    # another process, another string-hash seed: the same bytes
+    import os
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "umbilical_design.cli", *args], capture_output=True,
+                       env=dict(os.environ, PYTHONHASHSEED="123"))
+    assert p.returncode == a.exit_code and p.stdout == a.stdout_bytes
