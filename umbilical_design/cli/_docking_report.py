@@ -26,9 +26,11 @@ def with_docking(report, *, full: bool, require: bool):
             files.append(f)
             continue
         if gf.docking is None:
-            status = ({"present": False, "re_run": False, "status": "NOT proven: no [docking] section (run "
-                       "`umbilical-design simulate-docking --gains FILE --write`)"} if require else
-                      {"present": False, "re_run": False, "status": NOT_REQUIRED})
+            others = [c.name for c in f.checks if not c.ok and not c.name.startswith("docking.")]
+            why = (f"the runtime refuses this file (it fails {', '.join(others)}), so it cannot be docked" if others
+                   else "run `umbilical-design simulate-docking --gains FILE --write`")
+            status = ({"present": False, "re_run": False, "status": f"NOT proven: no [docking] section; {why}"}
+                      if require else {"present": False, "re_run": False, "status": NOT_REQUIRED})
             files.append(replace(f, docking=status))
             continue
         from ..sim.docking_proof import docking_checks
