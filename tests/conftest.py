@@ -87,8 +87,16 @@ def quiet_plant_doc() -> dict:
     """The shipped plant file without LVDT noise (a test assumption: the shipped noise drives the
     plate residual over the force limit today, and these tests are about the proof's mechanism)."""
     doc = tomllib.loads(shipped_plant_bytes().decode())
-    doc["simulation"]["position_noise_m"] = 0.0
+    set_lvdt_noise(doc, 0.0)
     return doc
+
+
+def set_lvdt_noise(plant_doc: dict, value_m: float) -> None:
+    """Set the LVDT noise [m] of a plant-file dict ([sensors], or before it [simulation])."""
+    if "sensors" in plant_doc:
+        plant_doc["sensors"]["lvdt_noise_m"] = value_m
+    else:
+        plant_doc["simulation"]["position_noise_m"] = value_m
 
 
 @pytest.fixture()

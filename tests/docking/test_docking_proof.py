@@ -22,7 +22,7 @@ from umbilical_design.cli import main
 from umbilical_design.gainfile import load_gainfile, parse_gainfile_bytes
 from umbilical_design.verify import check_bytes
 
-from ..conftest import gentle_scenario
+from ..conftest import gentle_scenario, set_lvdt_noise
 
 
 def run(*args):
@@ -99,7 +99,7 @@ def test_a_changed_scenario_or_sensors_make_the_result_stale(docked, monkeypatch
     assert {c.name for c in checks if not c.ok} == {"docking.scenario"} and status["re_run"] is False
     monkeypatch.setitem(SCENARIOS, "inserting", gentle_scenario())
     doc = copy.deepcopy(docked[1])
-    doc["plant"]["simulation"]["position_noise_m"] = 1e-6          # the plant declares other sensors now
+    set_lvdt_noise(doc["plant"], 1e-6)                              # the plant declares other sensors now
     checks, _ = docking_checks(parse_gainfile_bytes(_bytes(doc)), full=False)
     assert {c.name for c in checks if not c.ok} == {"docking.sensors"}
 
