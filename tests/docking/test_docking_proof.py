@@ -246,3 +246,14 @@ def test_one_seed_gives_one_json_byte_for_byte(gains_path):
     p = subprocess.run([sys.executable, "-m", "umbilical_design.cli", *args], capture_output=True,
                        env=dict(os.environ, PYTHONHASHSEED="123"))
     assert p.returncode == a.exit_code and p.stdout == a.stdout_bytes
+
+
+def test_write_refuses_another_plant_before_running(docked, tmp_path):
+    r = run("simulate-docking", "--plant", tmp_path / "none.toml", "--gains", docked[0], "--write", "--quiet")
+    assert r.exit_code == 2
+    other = tmp_path / "rig.toml"
+    from umbilical_design.plant import shipped_plant_bytes
+
+    other.write_bytes(shipped_plant_bytes())
+    r = run("simulate-docking", "--plant", other, "--gains", docked[0], "--write", "--quiet")
+    assert r.exit_code == 2 and "--write: " in r.output and "differs from the plant" in r.output

@@ -103,6 +103,9 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
                         sway_speed_m_s=mm(sway_speed_mm_s), port_start_m=mm(port_start_mm),
                         fault_t_s=fault_t_s if SCENARIOS[scenario].fault else None)
     loaded, gains = _plant_and_gains(plant_path, gains_path, quiet=quiet or as_json)
+    if write and loaded.plant != gains.plant:        # (before the run: update_design_section would refuse it)
+        raise InputError(f"--write: {loaded.source} differs from the plant {gains_path} was designed from "
+                         f"({gains.plant_source}); the proof runs the file's own plant: give that plant or none")
     from ..sim.docking_job import run_docking
     from ..sim.sensors import SensorSettings
 
