@@ -26,6 +26,7 @@ from .errors import WHOLE_FILE, ParameterError  # noqa: F401 (WHOLE_FILE re-expo
 from .safe_input import known_keys, load_toml_input, parse_toml_input, shipped_bytes, top_table
 from .impedance.following_params import DEFAULT_FOLLOWING, Following
 from .parameters import AdaptiveParams
+from .sensor_params import Sensors
 from .plant_sections import (AXES, Compensation, Cylinder, DesignTargets, Environment, Fluid, ImpedanceTargets,
                              Limits, Rates, RuntimeSettings, SimulationDefaults, StewartGeometry, Supply, Valve)
 from .vision.params import Vision
@@ -45,6 +46,7 @@ _SECTIONS: dict[str, type] = {
     "impedance": ImpedanceTargets,
     "adaptive": AdaptiveParams,
     "simulation": SimulationDefaults,
+    "sensors": Sensors,
     "limits": Limits,
     "rates": Rates,
     "runtime": RuntimeSettings,
@@ -75,6 +77,7 @@ class Plant:
     impedance: ImpedanceTargets
     adaptive: AdaptiveParams
     simulation: SimulationDefaults
+    sensors: Sensors
     limits: Limits
     rates: Rates
     runtime: RuntimeSettings
@@ -101,6 +104,9 @@ class Plant:
         if self.runtime.force_timeout_s < 1.0 / self.rates.force_hz:
             raise ParameterError("runtime.force_timeout_s", self.runtime.force_timeout_s,
                                  f"must be at least one force period, 1/rates.force_hz = {1.0 / self.rates.force_hz:g} s")
+        if self.sensors.force_filter_hz >= 0.5 * self.rates.servo_hz:
+            raise ParameterError("sensors.force_filter_hz", self.sensors.force_filter_hz,
+                                 f"must be below half rates.servo_hz, {0.5 * self.rates.servo_hz:g} Hz")
         if self.valve.rated_pressure_drop_pa > self.supply.supply_pressure_pa - self.supply.return_pressure_pa + 1e-9:
             raise ParameterError("valve.rated_pressure_drop_pa", self.valve.rated_pressure_drop_pa,
                                  f"must not exceed supply.supply_pressure_pa - supply.return_pressure_pa = "
@@ -192,5 +198,5 @@ def default_plant() -> Plant:
 
 __all__ = ["AXES", "PLANT_SCHEMA", "AdaptiveParams", "Body", "Compensation", "Cylinder", "DesignTargets", "Environment",
            "Fluid", "ImpedanceTargets", "Limits", "LoadedPlant", "Plant", "Rates", "RuntimeSettings",
-           "SimulationDefaults", "StewartGeometry", "Supply", "Valve", "Vision", "Workspace", "default_plant",
+           "Sensors", "SimulationDefaults", "StewartGeometry", "Supply", "Valve", "Vision", "Workspace", "default_plant",
            "load_plant", "parse_plant_bytes", "plant_from_dict", "shipped_plant_bytes"]

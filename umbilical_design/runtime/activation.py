@@ -160,10 +160,11 @@ def impedance_from(gains: GainFile) -> tuple[AdaptiveEstimator, CartesianImpedan
 
 
 def machine_from(gains: GainFile) -> PhaseMachine:
-    """The phase machine (§5.3) with the file's tracking windows and contact gate."""
+    """The phase machine (§5.3) with the file's tracking windows and the approach's contact gate
+    (``[runtime] contact_gate_n``, on the Fx of :class:`~..impedance.plate_inertia.ContactGateFilter`)."""
     lim = gains.limits
     return PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m, tracking_error_near_m=lim.tracking_error_near_m,
-                        near_distance_m=lim.near_distance_m, contact_gate_n=gains.adaptive.contact_gate_n)
+                        near_distance_m=lim.near_distance_m, contact_gate_n=gains.runtime.contact_gate_n)
 
 
 def reference_from(gains: GainFile, home: tuple) -> ReferenceGenerator:
@@ -210,7 +211,8 @@ def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_s
     plate = None
     if force_sensor == "plate" and plant.body.front_mass_kg > 0:
         h = gains.hydraulic
-        plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, 1.0 / gains.rates.servo_hz, pose_estimator.pose)
+        plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, 1.0 / gains.rates.servo_hz, pose_estimator.pose,
+                                  anti_alias_hz=plant.sensors.force_filter_hz)
         screen.compensation = plate
     estimator, impedance = impedance_from(gains)
     fol = plant.following

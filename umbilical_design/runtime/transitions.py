@@ -39,7 +39,7 @@ class PhaseEntry:
         t = self.screen.t
         tv = self.screen.vision_t
         vision_ok = t - tv <= self.limits.vision_timeout_s
-        fx = self.screen.force[0] if not fault else 0.0
+        fx = self.gate_filter(self.screen.force_t_prev, self.screen.force[0]) if not fault else 0.0
         if machine.phase == Phase.APPROACH and not self._contact_possible():
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()

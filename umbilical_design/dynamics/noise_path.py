@@ -1,0 +1,320 @@
+"""The LVDT noise path of the runtime's sampled coupled loop: noise -> leg observers -> valve
+commands -> platform acceleration -> the force plate's residual (paper Fig. 17's inner loop and
+Fig. 19c's plate).
+
+The model is the coupled proof's (``dynamics.sampled``: eq. 14's platform on six single-rod legs
+with the valve's dynamics, the 500 Hz loop with exact ZOH, the leg observers and the leg law
+D(q)), linearised at rest at a pose. White LVDT noise n_k (independent per leg, RMS sigma_l)
+enters each observer's correction through L, so on the loop state z = [x; x^]
+
+    z_{k+1} = A z_k + B n_{k+1},   B = [0; blockdiag(L)]
+
+and the stationary covariance is P = A P A^T + sigma_l^2 B B^T (discrete Lyapunov; solved by
+Smith's doubling, numpy only: check-gains loads no SciPy; the tests cross-check it with
+scipy.linalg.solve_discrete_lyapunov). From P:
+
+- the valve commands u = -K_u x^ (RMS per valve);
+- the platform acceleration q'' = A_p[6:12] x (the plant's acceleration rows at the sample
+  instants; the commanded valve enters through the spool states, not directly);
+- the plate residual: holding still (or moving as designed) the runtime's compensation
+  (``runtime.plate``) takes out the inertia the noise-free reference implies, so what the noise
+  adds is the front part's inertial force m_f a_f with a_f = c'' + alpha x rho_f (linearised at
+  rest: no centripetal term), rho_f = R front_cog_m, alpha = E(q) phi''. It passes the plate's
+  anti-aliasing low-pass (``[sensors] force_filter_hz``; its Tustin sections at the servo rate,
+  as the simulated plate runs them: the filter's states join the loop's), the plate samples
+  that stationary process at its own rate (a sample of it has the same variance) and adds its
+  own noise sigma_f per component. The contact gate sees those samples through its own
+  low-pass (``[runtime] contact_filter_s``): its variance is the weighted sum of the samples'
+  autocovariance c A^(p m) P c^T (:func:`filtered_variance`).
+
+The verdict: k sigma of the x residual (what the contact gate ``[adaptive] contact_gate_n``
+compares, once armed within ``[runtime] contact_window_m``) must stay under the gate, and k
+times the RMS magnitude of the force residual (sqrt of the trace) under ``[limits]
+contact_force_limit_n`` (what the runtime's force screen compares in every phase). Both grow
+linearly with sigma_l (plus the plate's own noise in quadrature), so the largest LVDT noise the
+design tolerates is closed-form.
+
+What this does not contain: the residual the compensation leaves while the platform moves (the
+designed loop's rates against the coupled platform's, Coulomb friction, the reference's own
+steps) -- a deterministic error the docking simulation shows, not a noise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ..impedance.plate_inertia import low_pass_gain
+from .coupled import CoupledModel
+from .sampled import _feedback, sampled_matrix
+
+Array = npt.NDArray[np.float64]
+
+NOISE_SIGMA_MARGIN = 5.0
+"""k of the k-sigma verdicts [1]: a Gaussian residual passes k sigma on 5.7e-7 of its samples;
+over a 70 s docking sampled at 100 Hz (7 000 samples) that is an expected 0.004 crossings."""
+
+
+@dataclass(frozen=True)
+class NoisePath:
+    """What white LVDT noise of unit RMS does at one pose (per metre of LVDT noise), SI.
+
+    Attributes
+    ----------
+    pose
+        The pose [m, rad].
+    command_v_per_m
+        RMS valve command per valve [V/m] (6).
+    acceleration_per_m
+        RMS platform acceleration per pose axis [(m/s^2)/m, (rad/s^2)/m] (6).
+    residual_n_per_m
+        RMS plate force residual per force component x, y, z [N/m] (3): the front part's
+        inertial force m_f a_f.
+    residual_norm_n_per_m
+        RMS magnitude of the force residual, sqrt(trace) of its covariance [N/m].
+    gate_residual_n_per_m
+        RMS of the x residual as the contact gate sees it [N/m]: the plate's samples (every
+        ``force_period`` servo ticks) through the gate's first-order low-pass (``contact_filter``).
+    gate_plate_factor
+        The plate's own white noise through that filter, RMS per unit RMS [1].
+    """
+
+    pose: Array
+    command_v_per_m: Array
+    acceleration_per_m: Array
+    residual_n_per_m: Array
+    residual_norm_n_per_m: float
+    gate_residual_n_per_m: float = math.nan
+    gate_plate_factor: float = 1.0
+
+    def at(self, lvdt_noise_m: float, plate_noise_n: float = 0.0) -> tuple[float, float, float]:
+        """(RMS x residual, RMS residual magnitude, RMS x residual the gate sees) [N] at an LVDT
+        noise [m] and the plate's own noise per component [N]."""
+        x = math.hypot(self.residual_n_per_m[0] * lvdt_noise_m, plate_noise_n)
+        norm = math.sqrt((self.residual_norm_n_per_m * lvdt_noise_m) ** 2 + 3.0 * plate_noise_n**2)
+        gate = math.hypot(self.gate_residual_n_per_m * lvdt_noise_m, self.gate_plate_factor * plate_noise_n)
+        return x, norm, gate
+
+
+def front_force_map(cm: CoupledModel, pose: Array) -> Array:
+    """F (3 x 6): the front part's inertial force m_f a_f = F q'' at rest at ``pose`` [N per
+    m/s^2, rad/s^2] (a_f = c'' + alpha x rho_f, alpha = E(q) phi'')."""
+    from ..kinematics.stewart import rotation
+    from .rigid_body import euler_rate_matrix, skew
+
+    body = cm.plant.body
+    q = np.asarray(pose, dtype=float)
+    rho = rotation(q[3], q[4], q[5]) @ np.asarray(body.front_cog_m, dtype=float)
+    out = np.zeros((3, 6))
+    out[:, :3] = np.eye(3)
+    out[:, 3:] = -skew(rho) @ euler_rate_matrix(*q[3:])
+    return body.front_mass_kg * out
+
+
+def filtered_variance(autocovariance: Array, alpha: float) -> float:
+    """Stationary variance of y_j = y_{j-1} + alpha (r_j - y_{j-1}) for a stationary r with
+    autocovariance c_m (m = 0, 1, ... samples; c_m negligible beyond the array):
+    alpha^2 / (1 - b^2) (c_0 + 2 sum_{m>=1} c_m b^m), b = 1 - alpha."""
+    b = 1.0 - alpha
+    c = np.asarray(autocovariance, dtype=float)
+    weights = b ** np.arange(len(c))
+    weights[1:] *= 2.0
+    return float(alpha * alpha / (1.0 - b * b) * np.dot(weights, c)) if b > 0.0 else float(c[0])
+
+
+def sections_state_space(sections) -> tuple[Array, Array, Array, float]:
+    """(F, G, H, D) of the cascade of :class:`~umbilical_design.impedance.plate_inertia.ModelRates`
+    sections (its Tustin biquads, direct form: states u_{k-1}, u_{k-2}, y_{k-1}, y_{k-2} each):
+    w_{k+1} = F w_k + G u_k, y_k = H w_k + D u_k -- the same numbers the filter runs on."""
+    f, g, h, d = np.zeros((0, 0)), np.zeros(0), np.zeros(0), 1.0
+    for b0, b1, b2, a0, a1, a2 in sections:
+        if a2 == 0.0 and b2 == 0.0 and b1 == 0.0:          # first order: y (K+a) = y1 (K-a) + a (u+u1)
+            b1 = b0
+        e = np.array([b1, b2, -a1, -a2]) / a0              # y = e . w + (b0/a0) u
+        ds = b0 / a0
+        fs = np.zeros((4, 4))
+        fs[1, 0], fs[2], fs[3, 2] = 1.0, e, 1.0
+        gs = np.array([1.0, 0.0, ds, 0.0])
+        # series: this section's input is the cascade's output so far (y = h w + d u)
+        n = len(g)
+        f_new = np.zeros((n + 4, n + 4))
+        f_new[:n, :n] = f
+        f_new[n:, :n] = np.outer(gs, h)
+        f_new[n:, n:] = fs
+        g, h, d = np.r_[g, gs * d], np.r_[ds * h, e], ds * d
+        f = f_new
+    return f, g, h, d
+
+
+def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force_period: int = 1,
+                  contact_filter: float = 1.0, anti_alias_sections=()) -> NoisePath:
+    """The noise path at ``pose`` (``observer``: ``dynamics.sampled.runtime_sampling``'s
+    matrices; ``dt_s`` the servo period; ``force_period`` servo ticks between plate samples;
+    ``contact_filter``: the gate filter's alpha, ``impedance.plate_inertia.low_pass_gain``;
+    ``anti_alias_sections``: the plate's anti-aliasing low-pass as ``ModelRates`` sections at the
+    servo rate, on each force component ahead of the sampling). Every entry is inf when the
+    sampled loop is unstable."""
+    from ..hydraulic.observer import stationary_covariance
+
+    big = sampled_matrix(cm, pose, observer, dt_s)
+    n = big.shape[0] - 18
+    if np.max(np.abs(np.linalg.eigvals(big))) >= 1.0:
+        inf = np.full(6, math.inf)
+        return NoisePath(np.asarray(pose, dtype=float), inf, inf, inf[:3], math.inf, math.inf)
+    a_p = cm.pose_matrices(pose)[0]
+    c_acc = a_p[6:12, :]
+    f_map = front_force_map(cm, pose)
+    c_force = np.zeros((3, big.shape[0]))
+    c_force[:, :n] = f_map @ c_acc                        # the inertial force residual, per loop state
+    # the plate's anti-aliasing filter on each force component: [z; w_x; w_y; w_z]
+    ff, gf, hf, df = sections_state_space(anti_alias_sections)
+    nf, nz = len(gf), big.shape[0]
+    a = np.zeros((nz + 3 * nf, nz + 3 * nf))
+    a[:nz, :nz] = big
+    c_out = np.zeros((3, nz + 3 * nf))
+    for i in range(3):
+        sl = slice(nz + i * nf, nz + (i + 1) * nf)
+        a[sl, :nz] = np.outer(gf, c_force[i])
+        a[sl, sl] = ff
+        c_out[i, :nz] = df * c_force[i]
+        c_out[i, sl] = hf
+    b = np.zeros((a.shape[0], 6))
+    b[n:nz] = np.kron(np.eye(6), observer[2][:, None])
+    cov = stationary_covariance(a, b @ b.T)
+    k_u = _feedback(cm, pose)
+    u_var = np.einsum("ij,jk,ik->i", k_u, cov[n:nz, n:nz], k_u)
+    acc_cov = c_acc @ cov[:n, :n] @ c_acc.T
+    res_cov = c_out @ cov @ c_out.T
+    # the gate's view: Fx at the plate's samples, autocovariance c A^(p m) P c^T, then its low-pass
+    c_x = c_out[0]
+    decay = 1.0 - contact_filter
+    lags = 1 if decay <= 0.0 else int(min(20000, max(1, math.ceil(math.log(1e-12) / math.log(decay)))))
+    step = np.linalg.matrix_power(a, force_period)
+    auto, v = np.empty(lags), cov @ c_x
+    for m in range(lags):
+        auto[m] = c_x @ v
+        v = step @ v
+    gate_var = filtered_variance(auto, contact_filter)
+    plate = math.sqrt(contact_filter / (2.0 - contact_filter))     # white noise through the low-pass
+    return NoisePath(pose=np.asarray(pose, dtype=float), command_v_per_m=np.sqrt(np.maximum(u_var, 0.0)),
+                     acceleration_per_m=np.sqrt(np.maximum(np.diag(acc_cov), 0.0)),
+                     residual_n_per_m=np.sqrt(np.maximum(np.diag(res_cov), 0.0)),
+                     residual_norm_n_per_m=float(np.sqrt(max(np.trace(res_cov), 0.0))),
+                     gate_residual_n_per_m=math.sqrt(max(gate_var, 0.0)), gate_plate_factor=plate)
+
+
+@dataclass(frozen=True)
+class NoiseVerdict:
+    """The noise path over the workspace and its verdicts at the declared sensor noise (SI).
+
+    Attributes
+    ----------
+    worst
+        The :class:`NoisePath` of the pose where the gate's residual per unit noise is largest.
+    worst_offset
+        That pose minus home [m, rad].
+    lvdt_noise_m, plate_noise_n
+        The declared noise (``[sensors] lvdt_noise_m``, ``force_noise_n``) [m], [N].
+    residual_x_n, residual_norm_n, gate_residual_n
+        At the declared noise, the largest over the poses [N]: RMS x residual of a plate sample,
+        RMS magnitude of the force residual (what the force screen compares with the limit), RMS
+        x residual through the gate's filter (what the contact gate compares).
+    gate_n, force_limit_n
+        ``[adaptive] contact_gate_n``, ``[limits] contact_force_limit_n`` [N].
+    contact_filter_s
+        ``[runtime] contact_filter_s``: the gate's low-pass time constant [s].
+    sigma_margin
+        k of the k-sigma verdicts [1].
+    max_lvdt_noise_m
+        The largest LVDT noise for which both verdicts hold [m] (0 when the plate's own noise
+        alone fails one).
+    """
+
+    worst: NoisePath
+    worst_offset: Array
+    lvdt_noise_m: float
+    plate_noise_n: float
+    residual_x_n: float
+    residual_norm_n: float
+    gate_residual_n: float
+    gate_n: float
+    force_limit_n: float
+    contact_filter_s: float
+    sigma_margin: float
+    max_lvdt_noise_m: float
+
+    @property
+    def gate_ok(self) -> bool:
+        return self.sigma_margin * self.gate_residual_n <= self.gate_n
+
+    @property
+    def limit_ok(self) -> bool:
+        return self.sigma_margin * self.residual_norm_n <= self.force_limit_n
+
+    def to_json(self) -> dict:
+        w, s = self.worst, self.lvdt_noise_m
+        return {"worst_pose_offset": self.worst_offset.tolist(), "lvdt_noise_m": s,
+                "plate_noise_n": self.plate_noise_n, "sigma_margin": self.sigma_margin,
+                "contact_filter_s": self.contact_filter_s,
+                "per_lvdt_noise": {"command_v_per_m": w.command_v_per_m.tolist(),
+                                   "acceleration_per_m": w.acceleration_per_m.tolist(),
+                                   "residual_n_per_m": w.residual_n_per_m.tolist(),
+                                   "residual_norm_n_per_m": w.residual_norm_n_per_m,
+                                   "gate_residual_n_per_m": w.gate_residual_n_per_m},
+                "command_rms_v": (w.command_v_per_m * s).tolist(), "acceleration_rms": (w.acceleration_per_m * s).tolist(),
+                "residual_x_rms_n": self.residual_x_n, "residual_norm_rms_n": self.residual_norm_n,
+                "gate_residual_rms_n": self.gate_residual_n, "contact_gate_n": self.gate_n, "gate_ok": self.gate_ok,
+                "contact_force_limit_n": self.force_limit_n, "limit_ok": self.limit_ok,
+                "max_lvdt_noise_m": self.max_lvdt_noise_m}
+
+    def summary(self) -> str:
+        k = self.sigma_margin
+        return (f"LVDT noise {self.lvdt_noise_m * 1e6:.3g} um RMS ([sensors]) at the worst pose: valves "
+                f"{np.max(self.worst.command_v_per_m) * self.lvdt_noise_m * 1e3:.3g} mV RMS, the front part's "
+                f"inertial residual {self.residual_norm_n:.3g} N RMS ({k:g} sigma {k * self.residual_norm_n:.3g} N "
+                f"against the {self.force_limit_n:g} N limit), Fx as the gate sees it (low-pass "
+                f"{self.contact_filter_s * 1e3:g} ms) {self.gate_residual_n:.3g} N RMS ({k:g} sigma "
+                f"{k * self.gate_residual_n:.3g} N against the {self.gate_n:g} N contact gate); tolerates up to "
+                f"{self.max_lvdt_noise_m * 1e6:.3g} um")
+
+
+def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: float) -> float:
+    """The largest sigma_l with sigma * sqrt((per_m sigma_l)^2 + plate_n^2) <= bound [m]
+    (``plate_n``: the plate's own noise as it enters the same RMS) [m]."""
+    room = (bound_n / sigma) ** 2 - plate_n**2
+    if room <= 0.0:
+        return 0.0
+    return math.inf if per_m == 0.0 else math.sqrt(room) / per_m
+
+
+def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
+                  plate_noise_n: float, gate_n: float, force_limit_n: float, force_period: int,
+                  contact_filter_s: float, anti_alias_hz: float = 0.0,
+                  sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
+    """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdicts:
+    each residual is the largest over the poses (``anti_alias_hz``: ``[sensors]
+    force_filter_hz``)."""
+    from ..impedance.plate_inertia import ModelRates, anti_alias_poles
+
+    alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
+    sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    paths = [noise_path_at(cm, p, observer, dt_s, force_period=force_period, contact_filter=alpha,
+                           anti_alias_sections=sections) for p in poses]
+    worst = max(paths, key=lambda p: p.gate_residual_n_per_m)
+    per_x = max(p.residual_n_per_m[0] for p in paths)
+    per_norm = max(p.residual_norm_n_per_m for p in paths)
+    per_gate = worst.gate_residual_n_per_m
+    plate_gate = worst.gate_plate_factor * plate_noise_n
+    s = lvdt_noise_m
+    tol = min(tolerable_lvdt_noise(per_gate, plate_gate, gate_n, sigma_margin),
+              tolerable_lvdt_noise(per_norm, math.sqrt(3.0) * plate_noise_n, force_limit_n, sigma_margin))
+    return NoiseVerdict(worst=worst, worst_offset=worst.pose - poses[0], lvdt_noise_m=s, plate_noise_n=plate_noise_n,
+                        residual_x_n=math.hypot(per_x * s, plate_noise_n),
+                        residual_norm_n=math.hypot(per_norm * s, math.sqrt(3.0) * plate_noise_n),
+                        gate_residual_n=math.hypot(per_gate * s, plate_gate), gate_n=gate_n,
+                        force_limit_n=force_limit_n, contact_filter_s=contact_filter_s, sigma_margin=sigma_margin,
+                        max_lvdt_noise_m=tol)
