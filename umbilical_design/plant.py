@@ -25,6 +25,7 @@ from .dynamics.docking_params import Docking  # noqa: I001 (the docking plant's 
 from .errors import WHOLE_FILE, ParameterError  # noqa: F401 (WHOLE_FILE re-exported)
 from .safe_input import known_keys, load_toml_input, parse_toml_input, shipped_bytes, top_table
 from .impedance.following_params import DEFAULT_FOLLOWING, Following
+from .impedance.compliance_params import DEFAULT_COMPLIANCE, Compliance
 from .parameters import AdaptiveParams
 from .sensor_params import Sensors
 from .plant_sections import (AXES, Compensation, Cylinder, DesignTargets, Environment, Fluid, ImpedanceTargets,
@@ -56,8 +57,9 @@ _SECTIONS: dict[str, type] = {
     "workspace": Workspace,
     "vision": Vision,
     "following": Following,
+    "compliance": Compliance,
 }
-OPTIONAL_SECTIONS: dict[str, Any] = {"following": DEFAULT_FOLLOWING}
+OPTIONAL_SECTIONS: dict[str, Any] = {"following": DEFAULT_FOLLOWING, "compliance": DEFAULT_COMPLIANCE}
 """Sections a plant file may leave out: their documented defaults apply."""
 
 
@@ -87,6 +89,7 @@ class Plant:
     workspace: Workspace
     vision: Vision
     following: Following = DEFAULT_FOLLOWING
+    compliance: Compliance = DEFAULT_COMPLIANCE
 
     def __post_init__(self) -> None:
         for i, axis in enumerate(AXES):

@@ -12,6 +12,8 @@ from umbilical_design.gainfile import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
+from .face_contact import face_contact_gains
+
 from ..conftest import REPO
 
 GAINS = REPO / "examples" / "gains.toml"
@@ -19,7 +21,8 @@ GAINS = REPO / "examples" / "gains.toml"
 
 @pytest.fixture(scope="module")
 def gains():
-    return load_gainfile(GAINS)
+    # this file's plants are sim.docking's: a port face and no guide pins (face_contact)
+    return face_contact_gains(load_gainfile(GAINS))
 
 
 def _run(controller, plant, seconds, *, requests=None, latched_from=None, every=None):

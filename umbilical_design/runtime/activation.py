@@ -147,15 +147,25 @@ def pose_estimator_from(gains: GainFile, stewart: Stewart, use_forward_kinematic
                          speed_window_s=rt.port_speed_window_s)
 
 
-def impedance_from(gains: GainFile) -> tuple[AdaptiveEstimator, CartesianImpedance]:
+def impedance_from(gains: GainFile, *, feedforward: bool = True,
+                   compliance: bool = True) -> tuple[AdaptiveEstimator, CartesianImpedance]:
     """Eq. 45 per axis at the force period, and the x axis's estimator: ``[adaptive]`` is the
-    law's AdaptiveParams (plus the initial estimates, ``x_e_initial`` included)."""
-    imp, ad = gains.impedance, gains.adaptive
+    law's AdaptiveParams (plus the initial estimates, ``x_e_initial`` included); the engaged
+    admittance and the insertion's search from the plant's ``[compliance]`` (issue 14; off, and
+    b_d X_d' off, for the previous design's comparison: see the Controller)."""
+    imp, ad, plant = gains.impedance, gains.adaptive, gains.plant
     dt_force = 1.0 / gains.rates.force_hz
     estimator = AdaptiveEstimator(ad, k_e_initial=ad.k_e_initial, x_e_initial=ad.x_e_initial, f_r=ad.desired_force_n)
+    c, d = plant.compliance, plant.docking
+    compliance = compliance and c.enabled
     impedance = CartesianImpedance(
         [impedance_filter(imp.mass[i], imp.damping[i], imp.stiffness[i], dt_force) for i in range(6)],
-        imp.stiffness, imp.desired_force, estimator, ad.k_e_initial, ad.x_e_initial, dt_force, damping=imp.damping)
+        imp.stiffness, imp.desired_force, estimator, ad.k_e_initial, ad.x_e_initial, dt_force,
+        damping=imp.damping if feedforward else None,
+        latched=(c.latched_mass, c.latched_damping, c.latched_damping_hf, c.latched_washout_rad_s) if compliance else None,
+        force_limit_n=gains.limits.contact_force_limit_n, search_speed_m_s=c.insertion_speed_m_s if compliance else 0.0,
+        contact_gate_n=ad.contact_gate_n, bore_gap_m=d.pin_length_m - d.chamfer_depth_m,
+        insertion_force_n=c.insertion_force_n, set_point_speed_m_s=gains.limits.approach_speed_max_m_s)
     return estimator, impedance
 
 
@@ -182,17 +192,29 @@ def reference_from(gains: GainFile, home: tuple) -> ReferenceGenerator:
         approach_accel_m_s2=lim.approach_accel_max_m_s2, contact_depth_m=rt.contact_depth_m,
         replan_threshold_m=rt.replan_threshold_m, lateral_speed_m_s=rt.reference_speed_max_m_s,
         lateral_accel_m_s2=lim.tracking_accel_max_m_s2, lead_s=ramp_lag_s(h.poles_re, h.poles_im) - dt,
-        lateral_bandwidth_rad_s=h.bandwidth_rad_s * LATERAL_BANDWIDTH_FRACTION), home)
+        lateral_bandwidth_rad_s=h.bandwidth_rad_s * LATERAL_BANDWIDTH_FRACTION, **pin_aware_limits(gains)), home)
 
 
-def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_sensor: str = "plate") -> Parts:
+def pin_aware_limits(gains: GainFile) -> dict:
+    """The approach's pin-aware part (``[compliance]`` enabled): the pins' reach, the contact
+    window and the insertion speed for :class:`~.reference.ReferenceLimits` (none: the approach
+    to the face at its speed)."""
+    c = gains.plant.compliance
+    if not c.enabled:
+        return {}
+    return {"pin_reach_m": gains.plant.docking.pin_length_m, "contact_window_m": gains.runtime.contact_window_m,
+            "insertion_speed_m_s": c.insertion_speed_m_s}
+
+
+def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_sensor: str = "plate",
+                feedforward: bool = True, compliance: bool = True) -> Parts:
     """Every part of the controller from ``gains`` (not re-verified here: :func:`refuse_unverified`).
 
     Parameters
     ----------
     gains
         A parsed, complete gain file.
-    use_forward_kinematics, force_sensor
+    use_forward_kinematics, force_sensor, feedforward, compliance
         As for :class:`~umbilical_design.runtime.controller.Controller` ('plate': a
         :class:`~.plate.PlateCompensation` goes into the screen when there is a mass in front of
         the plate).
@@ -218,7 +240,7 @@ def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_s
         plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, 1.0 / gains.rates.servo_hz, pose_estimator.pose,
                                   anti_alias_hz=plant.sensors.force_filter_hz)
         screen.compensation = plate
-    estimator, impedance = impedance_from(gains)
+    estimator, impedance = impedance_from(gains, feedforward=feedforward, compliance=compliance)
     fol = plant.following
     return Parts(stewart=stewart, screen=screen, loop=loop, comp=comp, legs=legs, pose_estimator=pose_estimator,
                  plate=plate, estimator=estimator, impedance=impedance,

@@ -78,6 +78,10 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         front_*``); the runtime takes them out (``runtime.plate``) before the contact gate, the
         force limit and the force loop see it. 'contact': the input is the contact wrench
         itself (the idealised test plants of ``sim.docking``, the diagnostic sensor).
+    feedforward, compliance
+        False: without eq. 45's b_d X_d' (the port's tracked speed), and without the engaged
+        admittance and the insertion's search (``[compliance]``): the runtime before issue 14,
+        for ``examples/previous_design.py``'s comparison.
 
     Raises
     ------
@@ -92,7 +96,8 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
     """
 
     def __init__(self, gains: GainFile, *, use_forward_kinematics: bool = True,
-                 unverified_for_tests: bool = False, force_sensor: str = "plate") -> None:
+                 unverified_for_tests: bool = False, force_sensor: str = "plate", feedforward: bool = True,
+                 compliance: bool = True) -> None:
         if force_sensor not in ("plate", "contact"):
             raise ValueError(f"force_sensor {force_sensor!r}: 'plate' or 'contact'")
         missing = gains.missing_sections
@@ -103,7 +108,9 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
             refuse_unverified(gains)
         self.gains = gains
         self.limits, self.rates, self.settings = gains.limits, gains.rates, gains.runtime
-        parts = build_parts(gains, use_forward_kinematics=use_forward_kinematics, force_sensor=force_sensor)
+        parts = build_parts(gains, use_forward_kinematics=use_forward_kinematics, force_sensor=force_sensor,
+                            feedforward=feedforward, compliance=compliance)
+        self._feedforward = feedforward
         st = self.stewart = parts.stewart
         self.home = tuple(st.home.tolist())
         self.dt = dt = 1.0 / gains.rates.servo_hz
@@ -118,6 +125,9 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         self._dec_phase = 0
         # the pin's out position ([docking] pin_length_m + [following] pin_clear_margin_m), its withdrawal speed
         self.pin_out_m = gains.plant.docking.pin_length_m + gains.plant.following.pin_clear_margin_m
+        # the pins' tips meet the port face first ([compliance] enabled; else a face and no pins)
+        self.pin_aware = gains.plant.compliance.enabled
+        self.pin_reach_m = gains.plant.docking.pin_length_m if self.pin_aware else 0.0
         self.withdraw_speed_m_s = gains.limits.approach_speed_max_m_s
         self.cmd = Command()
         self.l_ref = [0.0] * 6
@@ -289,7 +299,8 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
             py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (imp.xc[1], imp.xc[2])
             docking = mode is True
             home = self.home
-            imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), mode, port[0], self._port_speed())
+            imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), mode, port[0],
+                     self._port_speed() if self._feedforward else (0.0, 0.0, 0.0))
             cmd = self.cmd
             cmd.force_error_n = imp.f_r[0] - f[0]
             cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate

@@ -74,6 +74,12 @@ class ReferenceLimits(NamedTuple):
         How far past the port the approach aims [m].
     replan_threshold_m
         Port movement along x that re-plans the quintic [m].
+    pin_reach_m, contact_window_m, insertion_speed_m_s
+        How far ahead of the connector's face the guide pins reach [m], the contact window
+        [m] and the insertion speed [m/s] (``[compliance]``): the quintic stops where the pins'
+        tips are two windows short of the port's face (a window before the contact gate arms),
+        then goes on at the insertion speed
+        (issue 14; the defaults: one quintic at the approach speed).
     lateral_speed_m_s, lateral_accel_m_s2
         The approach's y, z port following: speed [m/s] and acceleration [m/s^2] limits.
     lateral_bandwidth_rad_s
@@ -102,6 +108,9 @@ class ReferenceLimits(NamedTuple):
     lateral_accel_m_s2: float = math.nan
     lateral_bandwidth_rad_s: float = math.nan
     lead_s: float = 0.0
+    pin_reach_m: float = 0.0
+    contact_window_m: float = 0.0
+    insertion_speed_m_s: float = math.inf
 
 
 class ReferenceGenerator:
@@ -124,7 +133,7 @@ class ReferenceGenerator:
     """
 
     __slots__ = ("limits", "home", "ref", "vel", "target", "quintic", "quintic_target", "quintic_vision_t",
-                 "quintic_holding", "safe_target", "_step_neg", "_track", "_dt", "acc", "_lateral", "_lin_ticks")
+                 "quintic_holding", "slow", "safe_target", "_step_neg", "_track", "_dt", "acc", "_lateral", "_lin_ticks")
 
     def __init__(self, limits: ReferenceLimits, home) -> None:
         self.limits = limits
@@ -160,6 +169,7 @@ class ReferenceGenerator:
         self.quintic_target = math.nan
         self.quintic_vision_t = math.nan
         self.quintic_holding = False
+        self.slow = False            # the approach's last part, at the insertion speed
 
     def track(self, target) -> None:
         """Rate-limited second-order tracking of ``target`` (speed and acceleration limited)."""
@@ -240,6 +250,20 @@ class ReferenceGenerator:
             d = (xc[i] - ref[i]) * fraction
             ref[i] += hi[i] if d > hi[i] else (lo[i] if d < lo[i] else d)
 
+    def track_lateral(self, target: list, port: list, port_speed) -> None:
+        """The approach's y, z: :meth:`follow_port` of the tracked ``port`` with ``port_speed``
+        (given and configured), else :meth:`track` of ``target``; x (the caller sets it) and the
+        angles: :meth:`track` of ``target``."""
+        ref, vel = self.ref, self.vel
+        if port_speed is not None and self._lateral is not None:
+            y_ref, vy, z_ref, vz = ref[1], vel[1], ref[2], vel[2]
+            self.track(target)
+            ref[1], vel[1], ref[2], vel[2] = y_ref, vy, z_ref, vz
+            self.follow_port(1, port[1], port_speed[1])
+            self.follow_port(2, port[2], port_speed[2])
+        else:
+            self.track(target)
+
     def approach(self, t: float, pose: list, port: list, vision_t_s: float, forward_allowed,
                  port_speed=None) -> None:
         """The approach: y, z follow the port (``port_speed`` given and the following configured:
@@ -252,8 +276,18 @@ class ReferenceGenerator:
         if not math.isfinite(port[0] + port[1] + port[2]):
             target[1], target[2] = ref[1], ref[2]            # no vision sample yet: hold
         lateral = math.hypot(port[1] - pose[1], port[2] - pose[2])
-        if forward_allowed(lateral, port[0] - pose[0]):     # False while NaN
+        allowed = forward_allowed(lateral, port[0] - pose[0])     # False while NaN
+        if self.slow or (lim.insertion_speed_m_s < lim.approach_speed_m_s and allowed
+                         and ref[0] >= port[0] - lim.pin_reach_m - 2.0 * lim.contact_window_m - lim.replan_threshold_m):
+            self._creep(target, port[0] + lim.contact_depth_m, allowed, port, port_speed)
+            return
+        if allowed:
             x_goal = port[0] + lim.contact_depth_m          # past the port: contact is reached
+            if lim.insertion_speed_m_s < lim.approach_speed_m_s:
+                # at rest a window short of where the contact gate arms (the pins' tips a window
+                # short of the face): the quintic's deceleration, whose inertial force the plate
+                # reads, is over before the gate is armed; then the insertion speed
+                x_goal = port[0] - lim.pin_reach_m - 2.0 * lim.contact_window_m
             # re-planned on a new vision sample when the goal has moved by more than the threshold
             if self.quintic is None or (vision_t_s != self.quintic_vision_t
                                         and abs(x_goal - self.quintic_target) > lim.replan_threshold_m):
@@ -274,16 +308,27 @@ class ReferenceGenerator:
             self.quintic_target = stop
             self.quintic_holding = True
         x_ref, vx = ref[0], vel[0]
-        if port_speed is not None and self._lateral is not None:
-            y_ref, vy, z_ref, vz = ref[1], vel[1], ref[2], vel[2]
-            self.track(target)               # x (replaced below) and the rotations
-            ref[1], vel[1], ref[2], vel[2] = y_ref, vy, z_ref, vz
-            self.follow_port(1, port[1], port_speed[1])
-            self.follow_port(2, port[2], port_speed[2])
-        else:
-            self.track(target)
+        self.track_lateral(target, port, port_speed)
         if self.quintic is not None:
             x_next, vx, _ = self.quintic.state(t + lim.servo_period_s)
             d, s = x_next - x_ref, lim.step_max[0]
             x_ref += s if d > s else (-s if d < -s else d)
         ref[0], vel[0] = x_ref, vx
+
+    def _creep(self, target: list, x_goal: float, allowed: bool, port: list, port_speed) -> None:
+        """The approach's last part (``insertion_speed_m_s``): x at the insertion speed toward
+        ``x_goal`` (the speed changed at most by the approach's acceleration a tick: from the
+        quintic's, down to it; to rest while ``allowed`` is False or at the goal); y, z follow
+        the port as in the rest of the approach."""
+        lim, ref, vel = self.limits, self.ref, self.vel
+        self.slow = True
+        self.quintic = None
+        x_ref, vx = ref[0], vel[0]
+        self.track_lateral(target, port, port_speed)
+        dt = lim.servo_period_s
+        v_to = lim.insertion_speed_m_s if allowed and x_ref < x_goal else 0.0
+        dv = lim.approach_accel_m_s2 * dt
+        vx = min(vx + dv, v_to) if vx < v_to else max(vx - dv, v_to)
+        step = vx * dt
+        s = lim.step_max[0]
+        ref[0], vel[0] = x_ref + (s if step > s else (-s if step < -s else step)), vx

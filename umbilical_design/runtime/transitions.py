@@ -44,8 +44,9 @@ class PhaseEntry:
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()
         self._latched = bool(m.latched)
+        pins = machine.phase == Phase.APPROACH and self._pins_at_port()
         phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
-                             contact_force_n=fx, latched=self._latched, at_home=at_home)
+                             contact_force_n=fx, latched=self._latched, at_home=at_home, pins_at_port=pins)
         if phase != self.phase_prev:
             self._enter(phase)
             self.phase_prev = phase
@@ -86,10 +87,12 @@ class PhaseEntry:
 
     def _contact_possible(self) -> bool:
         """The contact gate is armed once vision puts the port within ``[runtime]
-        contact_window_m`` of where contact is made (or vision has no estimate): further out
-        the plate's reading is the rest of its inertial wrench, never contact."""
+        contact_window_m`` of where contact is made -- the guide pins' tips at the port's face,
+        ``[docking] pin_length_m`` ahead of the connector's (issue 14: armed at the faces, the
+        pins went into the chamfers and the bores under position control) -- or vision has no
+        estimate: further out the plate's reading is the rest of its inertial wrench, never contact."""
         port, pose = self.pose_estimator.port, self.pose_estimator.pose
-        gap = port[0] - pose[0]
+        gap = port[0] - pose[0] - self.pin_reach_m
         return not gap == gap or gap < self.settings.contact_window_m
 
     def _retract_target(self) -> list | None:
