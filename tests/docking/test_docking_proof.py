@@ -228,7 +228,7 @@ def test_the_run_ends_once_home_after_the_undock(docked):
 
 
 def test_one_seed_gives_one_json_byte_for_byte(gains_path):
-    args = ["simulate-docking", "--gains", str(gains_path), "--scenario", "tracking", "--duration", "1.5",
+    args = ["simulate-docking", "--gains", str(gains_path), "--scenario", "tracking", "--duration", "3",
             "--seed", "7", "--json", "--quiet", "--no-timing"]
     a, b = (CliRunner().invoke(main, args) for _ in range(2))
     assert a.exit_code in (0, 1) and a.stdout_bytes == b.stdout_bytes
