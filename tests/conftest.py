@@ -128,20 +128,3 @@ def docked(tmp_path_factory):
     path = folder / "gains.toml"
     write_gainfile(path, result.gainfile)
     return path, tomllib.loads(path.read_text()), plant_path
-
-
-def gate_exit_code(gain_path) -> int:
-    """The exit status check-gains owes a committed gain file: 0 once it carries the docking proof;
-    1 while it has none (the shipped designs do not dock yet, issues 13/14: their files cannot
-    carry [docking], and check-gains requires it). Tests of a committed file assert this status and,
-    while unproven, that ``docking.proven`` is the ONLY failing check (:func:`failing_checks`)."""
-    from umbilical_design.gainfile import load_gainfile
-
-    return 0 if load_gainfile(gain_path).docking is not None else 1
-
-
-def failing_checks(output: str) -> set[str]:
-    """The names of the checks a check-gains text report FAILs."""
-    import re
-
-    return set(re.findall(r": FAIL (\S+):", output))

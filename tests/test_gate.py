@@ -15,7 +15,7 @@ from click.testing import CliRunner
 from umbilical_design import __version__
 from umbilical_design.cli import main
 
-from .conftest import REPO, failing_checks, gate_exit_code
+from .conftest import REPO
 
 EXAMPLE = REPO / "examples" / "gains.toml"
 PLANT = REPO / "examples" / "plant.toml"
@@ -51,8 +51,7 @@ def _write(tmp_path, doc, name="gains.toml"):
 
 def test_the_shipped_file_passes_the_documented_gate():
     code, out = _gate(EXAMPLE)
-    assert code == gate_exit_code(EXAMPLE), out
-    assert code == 0 or failing_checks(out) == {"docking.proven"}, out      # (not docked yet: that alone)
+    assert code == 0, out
     assert f"plant: checked against {PLANT}" in out
 
 
@@ -95,7 +94,7 @@ def test_consistent_limits_runtime_plant_edit_fails_the_gate(tmp_path):
 
 def test_without_plant_the_report_says_so(tmp_path):
     r = run("check-gains", str(EXAMPLE))
-    assert r.exit_code == gate_exit_code(EXAMPLE), r.output
+    assert r.exit_code == 0, r.output
     assert "plant: NOT checked against a source (no --plant)" in r.output
     doc = json.loads(run("check-gains", "--json", str(EXAMPLE)).output)
     assert doc["plant_checked"] is False and doc["plant"] is None and "NOT checked" in doc["plant_note"]

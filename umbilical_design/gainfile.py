@@ -140,8 +140,8 @@ class GainFile:
         header = ("# umbilical-design gain file. Written by the design commands; do not edit by hand:\n"
                   "# `umbilical-design check-gains` re-derives every figure and flags edited evidence.\n")
         if "docking" not in self.sections:
-            header += ("# [docking]: NOT proven -- never docked in simulation; check-gains fails the file until\n"
-                       "# `umbilical-design simulate-docking --gains FILE --write` (design runs it by default).\n")
+            header += ("# [docking]: NOT proven -- never docked in simulation; check-gains --full fails the file until\n"
+                       "# `umbilical-design simulate-docking --gains FILE --write` (or design --prove-docking).\n")
         return header + tomli_w.dumps(self.to_dict())
 
 

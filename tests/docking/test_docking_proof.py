@@ -117,7 +117,9 @@ def test_the_runtime_refuses_a_forged_result_and_accepts_none(docked, designed):
 
 def test_a_file_without_docking_fails_check_gains_naming_the_step(designed):
     path, _ = designed
-    r = run("check-gains", path)
+    r = run("check-gains", path)                      # not demanded without --full: said plainly
+    assert r.exit_code == 0 and f"{path}: docking: NOT proven: no [docking] section (--full requires it" in r.output
+    r = run("check-gains", "--full", path)
     assert r.exit_code == 1
     assert "FAIL docking.proven: no [docking] section" in r.output
     assert "simulate-docking --gains FILE --write" in r.output
@@ -134,7 +136,7 @@ def test_step_by_step_route_ends_with_simulate_docking_write(docked, proof_scena
     assert run("place-poles", "--plant", plant, "--gains", g).exit_code == 0
     assert run("impedance-check", "--plant", plant, "--gains", g, "--suggest", "--write").exit_code == 0
     assert run("simulate-adaptive", "--plant", plant, "--gains", g, "--write", "--quiet").exit_code == 0
-    assert run("check-gains", "--plant", plant, g).exit_code == 1          # not docked yet
+    assert run("check-gains", "--plant", plant, "--full", g).exit_code == 1          # not docked yet
     r = run("simulate-docking", "--plant", plant, "--gains", g, "--write", "--quiet")
     assert r.exit_code == 0, r.output
     assert f"wrote [docking] to {g}" in r.output
@@ -172,8 +174,8 @@ def test_write_writes_nothing_when_the_run_fails(designed, monkeypatch, tmp_path
 
 
 # -- design -------------------------------------------------------------------------------------
-def test_design_proves_docking_by_default_and_binds_it(docked, proof_scenario, tmp_path):
-    r = run("design", "--plant", docked[2], "--out", tmp_path, "--quiet")
+def test_design_prove_docking_binds_it(docked, proof_scenario, tmp_path):
+    r = run("design", "--plant", docked[2], "--out", tmp_path, "--quiet", "--prove-docking")
     assert r.exit_code == 0, r.output
     assert "docking    inserting (section 5.3, seed 0, plate sensor)" in r.output and "bound into [docking]" in r.output
     gf = load_gainfile(tmp_path / "gains.toml")
@@ -192,7 +194,8 @@ def test_design_fails_plainly_when_the_docking_fails_and_writes_nothing(docked, 
     monkeypatch.setitem(SCENARIOS, "inserting", with_overrides(gentle_scenario(), duration_s=3.0))  # never home
     existing = tmp_path / "g.toml"
     existing.write_bytes(docked[0].read_bytes())
-    r = run("design", "--plant", docked[2], "--out", tmp_path / "out", "--gains", existing, "--quiet")
+    r = run("design", "--plant", docked[2], "--out", tmp_path / "out", "--gains", existing, "--quiet",
+            "--prove-docking")
     assert r.exit_code == 1
     line = r.output.strip().splitlines()[-1]
     assert "step 5 (simulate-docking --scenario inserting) failed: returned_home (approach against" in line
@@ -201,12 +204,13 @@ def test_design_fails_plainly_when_the_docking_fails_and_writes_nothing(docked, 
     assert not (tmp_path / "out" / "gains.toml").exists() and not list((tmp_path / "out").glob("*.png"))
 
 
-def test_design_no_prove_docking_says_so_in_the_output_and_the_file(tmp_path):
+def test_design_without_the_proof_says_so_in_the_output_and_the_file(tmp_path):
     r = run("design", "--out", tmp_path, "--no-prove-docking", "--json")
     assert r.exit_code == 0, r.output
-    assert json.loads(r.output)["simulate_docking"] == {"skipped": "--no-prove-docking", "docking_proven": False}
-    r = run("design", "--out", tmp_path, "--no-prove-docking")
-    assert r.exit_code == 0 and "docking    NOT proven (--no-prove-docking)" in r.output
+    assert json.loads(r.output)["simulate_docking"] == {"skipped": "not run (design --prove-docking runs it)",
+                                                        "docking_proven": False}
+    r = run("design", "--out", tmp_path)                                  # (not yet the default)
+    assert r.exit_code == 0 and "docking    NOT proven (not run; --prove-docking runs it)" in r.output
     text = (tmp_path / "gains.toml").read_text()
     assert "# [docking]: NOT proven" in text and "[docking]\n" not in text
     assert "docking" not in tomllib.loads(text)

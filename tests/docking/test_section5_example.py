@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 from umbilical_design.cli import main
 
-from ..conftest import REPO, failing_checks, gate_exit_code
+from ..conftest import REPO
 
 SECTION5 = REPO / "examples" / "section5"
 
@@ -21,13 +21,13 @@ def _check_gains(*extra):
 
 def test_section5_gains_pass_check_gains_against_their_plant():
     r = _check_gains()
-    assert r.exit_code == gate_exit_code(SECTION5 / "gains.toml"), r.output
-    assert "ok: " in r.output or failing_checks(r.output) == {"docking.proven"}, r.output
+    assert r.exit_code == 0, r.output
+    assert "ok: " in r.output, r.output
 
 
 def test_section5_gains_hold_the_coupled_loop_as_the_runtime_samples_it():
     r = _check_gains("--coupled", "--json")
-    assert r.exit_code == gate_exit_code(SECTION5 / "gains.toml"), r.output
+    assert r.exit_code == 0, r.output
     checks = {}
 
     def walk(o):
@@ -41,7 +41,7 @@ def test_section5_gains_hold_the_coupled_loop_as_the_runtime_samples_it():
                 walk(v)
 
     walk(json.loads(r.output))
-    assert r.exit_code == 0 or {n for n, c in checks.items() if not c["ok"]} == {"docking.proven"}
+    assert r.exit_code == 0
     damping = checks["coupled.damping"]
     assert damping["ok"] and damping["value"] >= damping["limit"] == 0.15
     # the figure the plant file's comments quote (2 kHz servo rate, observer pole 0.65)

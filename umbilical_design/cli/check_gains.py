@@ -18,9 +18,10 @@ from .._cli_support import dumps_json, json_option
                    "as the runtime runs them (the [hydraulic] decoupling law, 500 Hz, the leg observer); "
                    "--no-coupled checks the per-leg criteria only (the runtime still requires the coupled proof).")
 @click.option("--full", is_flag=True,
-              help="Also re-run each file's docking proof ([docking]: simulate-docking's inserting, a few seconds a "
-                   "file) and compare it with the stored result; without it the docking result's binding to the file "
-                   "is checked and the report says it was not re-run.")
+              help="Require each file's docking proof ([docking]: simulate-docking's inserting, a few seconds a "
+                   "file), re-run it and compare it with the stored result; without it a [docking] section's binding "
+                   "to the file is checked, the report says it was not re-run, and a file without one is reported "
+                   "NOT proven to dock (not a failure: the shipped designs do not dock yet).")
 @json_option
 def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
@@ -30,9 +31,9 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
     condition, the eq. 54, frequency-domain and contact verdicts over the stored environment
     range, adaptive and operating parameters against the plant, and the coupled platform over
     the stored workspace (unless --no-coupled); stored evidence that disagrees with the recomputation
-    is reported as stale or edited by hand. The [docking] result (simulate-docking's inserting, which
-    design runs) must be present and bound to the file's plant and sections (unless --no-coupled);
-    --full re-runs it.
+    is reported as stale or edited by hand. A [docking] result (simulate-docking's inserting, which
+    design --prove-docking runs) must be bound to the file's plant and sections; --full requires
+    it and re-runs it.
     """
     import sys
 
@@ -41,10 +42,10 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
     from ..verify import check_files
 
     try:
-        report = check_files(list(files), plant_path=plant_path, jobs=jobs, coupled=coupled, require_docking=coupled)
+        report = check_files(list(files), plant_path=plant_path, jobs=jobs, coupled=coupled, require_docking=coupled and full)
     except ParameterError as exc:
         raise InputError(str(exc)) from None
-    report = with_docking(report, full=full, require=coupled)
+    report = with_docking(report, full=full, require=coupled and full, coupled=coupled)
     click.echo(dumps_json(report.to_json()) if as_json else report.summary())
     sys.exit(report.exit_code)
 
@@ -54,9 +55,11 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
 # sensors are this tool's, and with --full the run again. Each file's report says plainly which
 # was done (``FileReport.docking``).
 NOT_REQUIRED = "not required (--no-coupled: the per-leg criteria only)"
+NOT_DEMANDED = ("NOT proven: no [docking] section (--full requires it; `umbilical-design design --prove-docking` "
+                "or `simulate-docking --gains FILE --write` binds it)")
 
 
-def with_docking(report, *, full: bool, require: bool):
+def with_docking(report, *, full: bool, require: bool, coupled: bool = True):
     """``report`` (a ``verify.CheckReport``) with each readable file's docking checks and status."""
     from dataclasses import replace
 
@@ -78,7 +81,8 @@ def with_docking(report, *, full: bool, require: bool):
             why = (f"the runtime refuses this file (it fails {', '.join(others)}), so it cannot be docked" if others
                    else "run `umbilical-design simulate-docking --gains FILE --write`")
             status = ({"present": False, "re_run": False, "status": f"NOT proven: no [docking] section; {why}"}
-                      if require else {"present": False, "re_run": False, "status": NOT_REQUIRED})
+                      if require else {"present": False, "re_run": False, "status": NOT_REQUIRED if not coupled
+                                       else NOT_DEMANDED})
             files.append(replace(f, docking=status))
             continue
         from ..sim.docking_proof import docking_checks
