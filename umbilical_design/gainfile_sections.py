@@ -57,7 +57,7 @@ class HydraulicSection:
     peak_command_v: float = param(unit="V", doc="largest |u| for that step", ge=0)
     input_max_v: float = param(unit="V", doc="valve command saturation", gt=0)
     compensation_guard_fraction: float = param(unit="1", doc="epsilon of the h(p_L) guard", gt=0, lt=1)
-    compensation_deadband_v: float = param(unit="V", doc="|u| below which h = 1", ge=0)
+    compensation_deadband_v: float = param(unit="V", doc="|u| below which h = 1 (3 sigma of the LVDT noise's valve command: verify.compensation_deadband)", ge=0)
     decoupling: str = param(unit="", doc="'leg-space-mass': u = l'/k_sh + D(q)(v - l'/k_sh), D = omega_h^2 K_h(q)^-1 M_l(q) "
                             "(dynamics.decoupling; omega_h above normalises to the design mass); 'none': u = v",
                             kind=str, choices=("none", "leg-space-mass"))
@@ -136,8 +136,10 @@ def hydraulic_section_from_design(design: ThreeStateDesign, plant: Plant, *,
                                   decoupling: str | None = None) -> HydraulicSection:
     """The [hydraulic] section of a :class:`~umbilical_design.hydraulic.three_state.ThreeStateDesign`
     (``decoupling``: the runtime's leg law, ``dynamics.decoupling``; default the plant's ``[design]``)."""
+    from .verify.compensation_deadband import with_derived_deadband    # the noise path: numpy only
+
     s = design.servo
-    return HydraulicSection(
+    return with_derived_deadband(plant, HydraulicSection(
         cylinder_model=s.cylinder_model, compensated=s.compensated,
         omega_h_rad_s=float(s.omega_h_rad_s), zeta_h=float(s.zeta_h), k_sh=float(s.k_sh),
         omega_nc_rad_s=float(design.omega_nc_rad_s), k_df=float(design.k_df),
@@ -151,7 +153,7 @@ def hydraulic_section_from_design(design: ThreeStateDesign, plant: Plant, *,
         peak_command_v=float(design.peak_command_v), input_max_v=plant.valve.input_max_v,
         compensation_guard_fraction=plant.compensation.guard_fraction,
         compensation_deadband_v=plant.compensation.deadband_fraction * plant.valve.input_max_v,
-        decoupling=plant.design.decoupling if decoupling is None else decoupling)
+        decoupling=plant.design.decoupling if decoupling is None else decoupling))
 
 
 def impedance_section_from_check(check: ImpedanceCheck) -> ImpedanceSection:

@@ -58,7 +58,9 @@ def test_load_flow_is_mean_of_chamber_flows(plant, valve, xv, pl_ratio):
 
 
 def test_compensated_flow_is_linear_in_spool(plant, valve, comp):
-    # eq. 24: inside the guard q_L(h x_v, p_L) = C_d w x_v sqrt(p_s/rho) exactly
+    # eq. 24: inside the guard q_L(h x_v, p_L) = C_d w x_v sqrt(p_s/rho) exactly (no deadband)
+    from dataclasses import replace
+    comp = replace(comp, deadband_v=0.0)
     ps = plant.supply.supply_pressure_pa
     kq = valve.flow_gain_m2_s
     ksv = valve.spool_gain_m_per_v
@@ -91,7 +93,10 @@ def test_deadband_and_saturation(plant, comp):
     assert comp.gain(0.5 * comp.deadband_v, 0.8 * ps) == 1.0
     assert comp.gain(0.0, 0.8 * ps) == 1.0
     # opposing load raises the gain, assisting load lowers it (eq. 23)
-    assert comp.gain(1.0, 0.5 * ps) == pytest.approx(math.sqrt(2.0), rel=1e-12)
-    assert comp.gain(-1.0, 0.5 * ps) == pytest.approx(math.sqrt(1 / 1.5), rel=1e-12)
+    assert comp.branch_gain(1.0, 0.5 * ps) == pytest.approx(math.sqrt(2.0), rel=1e-12)
+    assert comp.branch_gain(-1.0, 0.5 * ps) == pytest.approx(math.sqrt(1 / 1.5), rel=1e-12)
+    # beyond the deadband the effective gain is 1 + (h - 1)(1 - d/|u|)
+    d = comp.deadband_v
+    assert comp.gain(1.0, 0.5 * ps) == pytest.approx(1 + (math.sqrt(2.0) - 1) * (1 - d), rel=1e-12)
     assert comp.apply(9.0, 0.5 * ps) == comp.input_max_v
     assert comp.apply(-9.0, -0.5 * ps) == -comp.input_max_v

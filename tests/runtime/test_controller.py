@@ -261,9 +261,13 @@ def test_approach_stops_forward_motion_smoothly_when_the_port_drifts_sideways(ga
 def _with_runtime(gains, **changes):
     import dataclasses
 
+    from umbilical_design.verify.compensation_deadband import with_derived_deadband
+
     rt = dataclasses.replace(gains.runtime, **changes)
     plant = dataclasses.replace(gains.plant, runtime=rt)
-    return dataclasses.replace(gains, plant=plant, sections={**gains.sections, "runtime": rt})
+    # the compensation's deadband is re-derived from the noise path, which the observer pole shapes
+    h = with_derived_deadband(plant, gains.hydraulic)
+    return dataclasses.replace(gains, plant=plant, sections={**gains.sections, "runtime": rt, "hydraulic": h})
 
 
 def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
@@ -328,12 +332,14 @@ def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
     h, ps = gains.hydraulic, gains.plant.supply.supply_pressure_pa
     for i in range(6):
         u = c.legs.drive[i]          # the leg law's valve command (decoupled through D(q): not v)
-        # eq. 23 with the guard and deadband the gain file's [hydraulic] stores, saturated (eq. 22)
-        if np.isnan(p[i]) or abs(u) < h.compensation_deadband_v:
+        # eq. 23 with the guard the gain file's [hydraulic] stores, on the command beyond its
+        # deadband d (u + (h - 1) sign(u) (|u| - d)), saturated (eq. 22)
+        d = h.compensation_deadband_v
+        if np.isnan(p[i]) or abs(u) <= d:
             expect = u
         else:
             gain = np.sqrt(ps / max(ps - np.sign(u) * p[i], h.compensation_guard_fraction * ps))
-            expect = float(np.clip(gain * u, -h.input_max_v, h.input_max_v))
+            expect = float(np.clip(u + (gain - 1) * np.sign(u) * (abs(u) - d), -h.input_max_v, h.input_max_v))
         assert cmd.valve_v[i] == pytest.approx(expect, rel=1e-12, abs=1e-15)
     assert any(abs(cmd.valve_v[i] - c.legs.drive[i]) > 1e-6 * max(abs(c.legs.drive[i]), 1e-9) for i in (0, 1, 4)
                if abs(c.legs.drive[i]) > c.comp.deadband_v)

@@ -155,8 +155,15 @@ class FlowCompensation:
         epsilon [1]: the denominator p_s - sign(x_v) p_L is held at >= epsilon p_s, so
         h <= 1/sqrt(epsilon) even at and beyond p_L = p_s (where eq. 23 is infinite or undefined).
     deadband_v
-        |u| below this [V] takes sign(x_v) = 0, i.e. h = 1, so measurement noise on p_L cannot
-        flip the gain as the spool crosses null.
+        d [V]: the correction h - 1 acts on the part of the command beyond the deadband,
+        u* = u + (h(p_L, sign u) - 1) sign(u) max(|u| - d, 0). Inside it h = 1, so neither noise
+        on p_L nor noise on the command (the LVDT's, through the observer) can switch the branch;
+        outside it the incremental gain is h (between 1 and h, never above: no gain bump), and the
+        correction falls short of eq. 22's by (h - 1) d. The gain file's ``[hydraulic]
+        compensation_deadband_v`` is derived from the declared sensor noise
+        (``hydraulic.compensation_noise``): a sign(u) branch switch on zero-mean noise rectifies it
+        into a flow that grows with p_L (:meth:`noise_flow_v`), a negative flow-pressure
+        coefficient that undamps the legs.
     input_max_v
         The compensated command is saturated to +-u_max [V].
 
@@ -170,11 +177,14 @@ class FlowCompensation:
     h = sqrt(p_s / (p_s - p_L)) for a positive command: sqrt(2) at p_L = p_s / 2, and the guard
     caps it at 1/sqrt(epsilon) at and beyond p_s:
 
-    >>> fc = FlowCompensation(supply_pressure_pa=14e6, guard_fraction=0.05, deadband_v=0.01, input_max_v=10.0)
+    >>> fc = FlowCompensation(supply_pressure_pa=14e6, guard_fraction=0.05, deadband_v=0.0, input_max_v=10.0)
     >>> round(fc.gain(1.0, 7e6), 12), round(fc.gain(1.0, 20e6), 12) == round(1 / 0.05 ** 0.5, 12)
     (1.414213562373, True)
-    >>> fc.gain(0.001, 7e6)          # inside the deadband: sign(x_v) = 0
+    >>> fc = FlowCompensation(supply_pressure_pa=14e6, guard_fraction=0.05, deadband_v=0.5, input_max_v=10.0)
+    >>> fc.gain(0.3, 7e6)            # inside the deadband: h = 1
     1.0
+    >>> round(fc.apply(2.0, 7e6), 12) == round(2.0 + (2 ** 0.5 - 1) * 1.5, 12)
+    True
     """
 
     supply_pressure_pa: float
@@ -226,13 +236,31 @@ class FlowCompensation:
         return 1.0 / math.sqrt(self.guard_fraction)
 
     def gain(self, u_v: float, p_load_pa: float) -> float:
-        """h(p_L) of eq. 23 for the command sign of ``u_v``, guarded. Finite for any finite input."""
-        if abs(u_v) < self.deadband_v:
+        """The effective gain u*/u: 1 + (h - 1)(1 - d/|u|) beyond the deadband d, 1 inside it,
+        with h of eq. 23 for the command sign of ``u_v``, guarded. Finite for any finite input."""
+        a = abs(u_v)
+        if a <= self.deadband_v:
             return 1.0
-        s = 1.0 if u_v > 0.0 else -1.0
+        h = self.branch_gain(1.0 if u_v > 0.0 else -1.0, p_load_pa)
+        return 1.0 + (h - 1.0) * (1.0 - self.deadband_v / a)
+
+    def branch_gain(self, sign: float, p_load_pa: float) -> float:
+        """h = sqrt(p_s / (p_s - sign p_L)) of eq. 23 for a command of that sign (+-1), with the
+        denominator held at >= epsilon p_s (DESIGN.md errata)."""
         ps = self.supply_pressure_pa
-        denom = max(ps - s * p_load_pa, self.guard_fraction * ps)
-        return math.sqrt(ps / denom)
+        return math.sqrt(ps / max(ps - sign * p_load_pa, self.guard_fraction * ps))
+
+    def noise_flow_v(self, sigma_v: float, p_load_pa: float) -> float:
+        """E[u* - u] [V] for a zero-mean Gaussian command u of RMS ``sigma_v`` (no saturation):
+        the mean command the law rectifies out of noise,
+        (h+ - h-) sigma (phi(a) - a Q(a)), a = d/sigma (phi, Q: the standard normal density and
+        upper tail). With d = 0 it is (h+ - h-) sigma/sqrt(2 pi): the sign switch's full bias."""
+        hp, hm = self.branch_gain(1.0, p_load_pa), self.branch_gain(-1.0, p_load_pa)
+        if sigma_v <= 0.0:
+            return 0.0
+        a = self.deadband_v / sigma_v
+        tail = math.exp(-0.5 * a * a) / math.sqrt(2.0 * math.pi) - a * 0.5 * math.erfc(a / math.sqrt(2.0))
+        return (hp - hm) * sigma_v * tail
 
     def apply(self, u_v: float, p_load_pa: float) -> float:
         """Compensated, saturated command u* = sat(h(p_L) u) [V] (eq. 22)."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..gainfile import GainFile
 from .checks import REL, REL_EVIDENCE, Checks
+from .compensation_deadband import derived_deadband_v
 
 
 def verify_hydraulic(gf: GainFile, c: Checks):
@@ -63,7 +64,7 @@ def verify_hydraulic(gf: GainFile, c: Checks):
     c.evidence("hydraulic.compensation", [
         ("input_max_v", h.input_max_v, plant.valve.input_max_v),
         ("compensation_guard_fraction", h.compensation_guard_fraction, comp.guard_fraction),
-        ("compensation_deadband_v", h.compensation_deadband_v, comp.deadband_fraction * plant.valve.input_max_v),
+        ("compensation_deadband_v", h.compensation_deadband_v, derived_deadband_v(plant, h)),
         ("reference_step_m", h.reference_step_m, plant.design.reference_step_m)], REL)
     return servo
 
