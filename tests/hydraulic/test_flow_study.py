@@ -70,3 +70,19 @@ def test_no_load_distortion_grows_with_the_inertial_swing(plant, undecoupled_pla
                    .tones[0].thd_uncompensated_pct)
     ratio = plant.cylinder.load_mass_kg / undecoupled_plant.cylinder.load_mass_kg
     assert 1.0 < thd[0] / thd[1] < ratio
+
+
+def test_the_noise_deadband_keeps_most_of_the_compensations_gain(plant):
+    # the shipped gain file's deadband (3 sigma of the LVDT noise's valve command, 0.28 V):
+    # measured at 10 Hz, p_L0 = 0.4 p_s, THD 11.8 % without, 0.30 % with the 0.02 V floor,
+    # 0.51 % with 0.28 V; a deadband past the tone's commands gives the compensation up
+    from umbilical_design.gainfile import load_gainfile
+
+    d_v = load_gainfile("examples/gains.toml").hydraulic.compensation_deadband_v
+    assert 0.2 < d_v < 0.4
+    s = servo_model(plant)
+    d = design_from_plant(plant, s, plant.design.omega_nc_ratio * s.omega_h_rad_s)
+    t = run_flow_study(plant, s, d.gains, frequencies_hz=(10.0,), load_pressure_ratio=0.4, deadband_v=d_v).tones[0]
+    assert t.thd_compensated_pct < 0.1 * t.thd_uncompensated_pct
+    far = run_flow_study(plant, s, d.gains, frequencies_hz=(10.0,), load_pressure_ratio=0.4, deadband_v=4.9).tones[0]
+    assert far.thd_compensated_pct > 0.5 * far.thd_uncompensated_pct

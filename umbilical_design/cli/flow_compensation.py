@@ -16,11 +16,14 @@ from .._cli_support import (CriterionFailed, FiniteFloat, check_out_dir, dumps_j
 @click.option("--load-pressure-ratio", type=FiniteFloat(ge=0, lt=0.9), default=0.4, show_default=True,
               help="Constant external load as a fraction of p_s A: where it holds the operating "
                    "point p_L0 / p_s.")
+@click.option("--deadband-v", type=FiniteFloat(ge=0, lt=5), default=None,
+              help="The compensation's deadband [V], e.g. a gain file's [hydraulic] compensation_deadband_v "
+                   "(derived from the sensor noise). Default: the plant's [compensation] floor.")
 @out_option
 @json_option
 @quiet_option
 @guarded
-def flow_compensation(plant_path, frequencies, load_pressure_ratio, out_dir, as_json, quiet) -> None:
+def flow_compensation(plant_path, frequencies, load_pressure_ratio, deadband_v, out_dir, as_json, quiet) -> None:
     """Nonlinear valve-cylinder tracking with and without h(p_L) (paper Figs. 8-9).
 
     Runs the three-state loop designed for the plant on the nonlinear valve model (eq. 20,
@@ -42,10 +45,11 @@ def flow_compensation(plant_path, frequencies, load_pressure_ratio, out_dir, as_
     freqs = tuple(frequencies) or DEFAULT_FREQUENCIES_HZ
     with progress(2 * len(freqs), "simulating", quiet=quiet) as bar:
         study = run_flow_study(plant, servo, design.gains, frequencies_hz=freqs,
-                               load_pressure_ratio=load_pressure_ratio, progress=bar.update)
+                               load_pressure_ratio=load_pressure_ratio, progress=bar.update, deadband_v=deadband_v)
     doc = {
         "plant": {"rig": plant.rig, "source": loaded.source, "sha256": loaded.sha256},
         "load_pressure_ratio": study.load_pressure_ratio,
+        "deadband_v": deadband_v if deadband_v is not None else plant.compensation.deadband_fraction * plant.valve.input_max_v,
         "load_force_n": study.load_force_n,
         "omega_nc_rad_s": design.omega_nc_rad_s,
         "method": study.method,

@@ -116,9 +116,13 @@ class NonlinearLoop:
     ATOL = (1e-9, 1e-7, 1.0, 1e-10, 1e-7)
 
     def __init__(self, plant: Plant, servo: ServoModel, gains: tuple[float, float, float], *,
-                 compensated: bool) -> None:
+                 compensated: bool, deadband_v: float | None = None) -> None:
+        from dataclasses import replace
+
         self.valve = ValveModel.from_plant(plant)
         self.comp = FlowCompensation.from_plant(plant)
+        if deadband_v is not None:        # a gain file's [hydraulic] compensation_deadband_v
+            self.comp = replace(self.comp, deadband_v=deadband_v)
         c = plant.cylinder
         self.area = servo.area_m2
         self.m = c.load_mass_kg
@@ -152,13 +156,13 @@ class NonlinearLoop:
 
 def simulate_tone(plant: Plant, servo: ServoModel, gains: tuple[float, float, float], *,
                   frequency_hz: float, amplitude_m: float, load_force_n: float,
-                  compensated: bool, samples_per_period: int = 200
+                  compensated: bool, samples_per_period: int = 200, deadband_v: float | None = None
                   ) -> tuple[Array, Array, Array]:
     """Simulate one sinusoid; return (t, reference acceleration, measured acceleration) over
     the measured periods, with t starting at 0."""
     from scipy.integrate import solve_ivp
 
-    loop = NonlinearLoop(plant, servo, gains, compensated=compensated)
+    loop = NonlinearLoop(plant, servo, gains, compensated=compensated, deadband_v=deadband_v)
     w = 2.0 * math.pi * frequency_hz
 
     def reference(t: float) -> float:
@@ -189,17 +193,19 @@ def tone_amplitude_m(plant: Plant, frequency_hz: float, *, max_amplitude_m: floa
 
 def run_flow_study(plant: Plant, servo: ServoModel, gains: tuple[float, float, float], *,
                    frequencies_hz: tuple[float, ...] = DEFAULT_FREQUENCIES_HZ,
-                   load_pressure_ratio: float = 0.4, progress=None) -> FlowStudy:
+                   load_pressure_ratio: float = 0.4, progress=None, deadband_v: float | None = None) -> FlowStudy:
     """Run every tone with and without compensation.
 
-    ``progress``, if given, is called with no argument after each simulation.
+    ``progress``, if given, is called with no argument after each simulation. ``deadband_v``
+    [V]: the compensation's deadband (a gain file's ``[hydraulic] compensation_deadband_v``,
+    derived from the sensor noise); default the plant's ``[compensation]`` floor.
     """
     load_force = load_pressure_ratio * plant.supply.supply_pressure_pa * servo.area_m2
     tones = []
     for f in frequencies_hz:
         amp = tone_amplitude_m(plant, f)
         t, ref, acc_c = simulate_tone(plant, servo, gains, frequency_hz=f, amplitude_m=amp,
-                                      load_force_n=load_force, compensated=True)
+                                      load_force_n=load_force, compensated=True, deadband_v=deadband_v)
         if progress:
             progress()
         _, _, acc_u = simulate_tone(plant, servo, gains, frequency_hz=f, amplitude_m=amp,
