@@ -56,13 +56,13 @@ CRITERIA = [
     # the compensation's deadband is 3 sigma of the noise's valve command through the gains
     # (verify.compensation_deadband): edited gains re-derive another one
     ("unstable gains", "hydraulic.k_af", -1.0, "hydraulic.routh",
-     {"hydraulic.compensation", "coupled.damping", "coupled.plate_noise", "hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.resimulated", "adaptive.physics", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
+     {"coupled.compensation_deadband", "coupled.damping", "coupled.plate_noise", "hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.resimulated", "adaptive.physics", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
       "impedance.evidence[y]", "impedance.evidence[z]", "impedance.evidence[roll]", "impedance.evidence[pitch]",
       "impedance.evidence[yaw]", "impedance.contact_hydraulic[x]", "impedance.contact_hydraulic[y]",
       "impedance.contact_hydraulic[z]", "impedance.contact_hydraulic[roll]", "impedance.contact_hydraulic[pitch]",
       "impedance.contact_hydraulic[yaw]"}),
     ("a gain edited by hand", "hydraulic.k_df", lambda v: v * 1.01, "hydraulic.gains",
-     {"hydraulic.compensation", "adaptive.resimulated", "adaptive.physics", "hydraulic.poles", "hydraulic.evidence", "hydraulic.command_range", "impedance.evidence[x]",
+     {"coupled.compensation_deadband", "adaptive.resimulated", "adaptive.physics", "hydraulic.poles", "hydraulic.evidence", "hydraulic.command_range", "impedance.evidence[x]",
       "impedance.evidence[y]", "impedance.evidence[z]", "impedance.evidence[roll]", "impedance.evidence[pitch]",
       "impedance.evidence[yaw]"}),
     ("eq. 54 failing at the top of the range", "impedance.damping", lambda v: [300.0] + v[1:], "impedance.eq54[x]",

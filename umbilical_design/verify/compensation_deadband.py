@@ -66,3 +66,20 @@ def derived_deadband_v(plant: Any, h: Any) -> float:
 def with_derived_deadband(plant: Any, h: Any) -> Any:
     """``h`` with ``compensation_deadband_v`` = :func:`derived_deadband_v`."""
     return replace(h, compensation_deadband_v=float(derived_deadband_v(plant, h)))
+
+
+def deadband_checks(gf: Any) -> list:
+    """``coupled.compensation_deadband``: the stored ``[hydraulic] compensation_deadband_v``
+    against :func:`derived_deadband_v` (1e-6 relative), with the coupled proof (the noise path
+    costs what it does)."""
+    from .coupled import CoupledCheck
+
+    h = gf.hydraulic
+    if h is None:
+        return []
+    d = derived_deadband_v(gf.plant, h)
+    ok = abs(h.compensation_deadband_v - d) <= 1e-6 * max(abs(d), 1e-12)
+    return [CoupledCheck("coupled.compensation_deadband", ok, h.compensation_deadband_v, d,
+                         f"the flow compensation's deadband {h.compensation_deadband_v:.4g} V against "
+                         f"{NOISE_DEADBAND_SIGMA:g} sigma of the declared LVDT noise's valve command "
+                         f"(floor: the plant's [compensation] deadband_fraction): {d:.4g} V")]

@@ -70,6 +70,11 @@ BOUNDED = {
     "plant.design.max_valve_bandwidth_fraction": "a requirement: omega_nc must stay below it",
     "plant.valve.natural_frequency_hz": "enters only the valve-loop damping, recomputed and held to its requirement",
     "plant.valve.damping_ratio": "as above",
+    "plant.compensation.deadband_fraction": "the floor of hydraulic.compensation_deadband_v: the stored deadband "
+                                            "must not lie below it (hydraulic.compensation_deadband)",
+    "hydraulic.compensation_deadband_v": "between the plant's floor and half the command range "
+                                         "(hydraulic.compensation_deadband); equal to 3 sigma of the noise's "
+                                         "valve command with the coupled proof (coupled.compensation_deadband)",
 }
 """What check-gains holds to a bound rather than an equality. The fuzz tests use both lists:
 a mutated file may pass only by changing fields named in them."""

@@ -53,7 +53,8 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
     if coupled and gf.hydraulic is not None:      # the coupled platform (eq. 14), verify.coupled
         from .coupled import coupled_checks
         from .noise import noise_checks
-        for r in [*coupled_checks(gf), *noise_checks(gf)]:
+        from .compensation_deadband import deadband_checks
+        for r in [*coupled_checks(gf), *noise_checks(gf), *deadband_checks(gf)]:
             c.add(r.name, r.ok, r.value, r.limit, r.message)
     return c.items
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from ..gainfile import GainFile
 from .checks import REL, REL_EVIDENCE, Checks
-from .compensation_deadband import derived_deadband_v
 
 
 def verify_hydraulic(gf: GainFile, c: Checks):
@@ -64,8 +63,11 @@ def verify_hydraulic(gf: GainFile, c: Checks):
     c.evidence("hydraulic.compensation", [
         ("input_max_v", h.input_max_v, plant.valve.input_max_v),
         ("compensation_guard_fraction", h.compensation_guard_fraction, comp.guard_fraction),
-        ("compensation_deadband_v", h.compensation_deadband_v, derived_deadband_v(plant, h)),
         ("reference_step_m", h.reference_step_m, plant.design.reference_step_m)], REL)
+    floor, d = comp.deadband_fraction * plant.valve.input_max_v, h.compensation_deadband_v
+    c.add("hydraulic.compensation_deadband", floor * (1 - REL) <= d < 0.5 * h.input_max_v, d, [floor, 0.5 * h.input_max_v],
+          f"the compensation's deadband {d:.4g} V between the plant's floor {floor:.4g} V and half the command range "
+          f"(its value, 3 sigma of the noise's valve command, is re-derived with the coupled proof: coupled.compensation_deadband)")
     return servo
 
 
