@@ -15,7 +15,8 @@ command over the proven workspace at the declared LVDT noise, but never below th
 rectified bias is phi(3) - 3 Q(3) = 3.8e-4 of sigma_u times (h+ - h-), 1/1000 of the sign switch's
 (``FlowCompensation.noise_flow_v``); 0.27 % of the noise samples reach the correction at all.
 The section 5 rig at rest holds with 3 sigma_u (0.59 V) and not with 1.5 sigma_u (0.3 V).
-check-gains re-derives d from the stored plant and gains (``hydraulic.compensation``).
+check-gains re-derives d from the stored plant and gains with the coupled proof
+(``coupled.compensation_deadband``; without it only its bounds, ``hydraulic.compensation_deadband``).
 """
 
 from __future__ import annotations
