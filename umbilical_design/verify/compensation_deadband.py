@@ -15,7 +15,8 @@ command over the proven workspace at the declared LVDT noise, but never below th
 rectified bias is phi(3) - 3 Q(3) = 3.8e-4 of sigma_u times (h+ - h-), 1/1000 of the sign switch's
 (``FlowCompensation.noise_flow_v``); 0.27 % of the noise samples reach the correction at all.
 The section 5 rig at rest holds with 3 sigma_u (0.59 V) and not with 1.5 sigma_u (0.3 V).
-check-gains re-derives d from the stored plant and gains (``hydraulic.compensation``).
+check-gains re-derives d from the stored plant and gains with the coupled proof
+(``coupled.compensation_deadband``; without it only its bounds, ``hydraulic.compensation_deadband``).
 """
 
 from __future__ import annotations
@@ -66,3 +67,20 @@ def derived_deadband_v(plant: Any, h: Any) -> float:
 def with_derived_deadband(plant: Any, h: Any) -> Any:
     """``h`` with ``compensation_deadband_v`` = :func:`derived_deadband_v`."""
     return replace(h, compensation_deadband_v=float(derived_deadband_v(plant, h)))
+
+
+def deadband_checks(gf: Any) -> list:
+    """``coupled.compensation_deadband``: the stored ``[hydraulic] compensation_deadband_v``
+    against :func:`derived_deadband_v` (1e-6 relative), with the coupled proof (the noise path
+    costs what it does)."""
+    from .coupled import CoupledCheck
+
+    h = gf.hydraulic
+    if h is None:
+        return []
+    d = derived_deadband_v(gf.plant, h)
+    ok = abs(h.compensation_deadband_v - d) <= 1e-6 * max(abs(d), 1e-12)
+    return [CoupledCheck("coupled.compensation_deadband", ok, h.compensation_deadband_v, d,
+                         f"the flow compensation's deadband {h.compensation_deadband_v:.4g} V against "
+                         f"{NOISE_DEADBAND_SIGMA:g} sigma of the declared LVDT noise's valve command "
+                         f"(floor: the plant's [compensation] deadband_fraction): {d:.4g} V")]
