@@ -35,6 +35,11 @@ class Sensors:
     force_filter_hz: float = param(unit="Hz", doc="cut-off of the force plate's anti-aliasing low-pass (second-order "
                                    "Butterworth ahead of its sampling; 0: none, each sample the instantaneous "
                                    "wrench)", ge=0, le=1e4)
+    front_accelerometer: bool = param(unit="", doc="a triaxial accelerometer at the front part's centre of gravity, "
+                                      "read with the force plate (same anti-aliasing low-pass, same sample): the "
+                                      "runtime measures the inertial force in front of the plate instead of "
+                                      "modelling it (false: the servo-loop model of runtime.plate)", kind=bool)
+    accel_noise_m_s2: float = param(unit="m/s^2", doc="accelerometer noise per axis per sample, RMS", ge=0, le=10)
     vision_noise_px: float = param(unit="px", doc="camera target-centre noise per image axis, RMS", ge=0, le=100)
     vision_bias_px: float = param(unit="px", doc="constant offset on both image coordinates", ge=-100, le=100)
     laser_noise_m: float = param(unit="m", doc="laser range noise, RMS", ge=0, le=0.1)

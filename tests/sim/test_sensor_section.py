@@ -22,11 +22,13 @@ def test_for_plant_takes_every_sensors_field():
     s = plant.sensors
     got = SensorSettings.for_plant(plant)
     for f in dataclasses.fields(s):
-        if f.name in ("pressure_sensors",):
+        if f.name in ("pressure_sensors", "front_accelerometer"):
             continue
         assert getattr(got, f.name) == getattr(s, f.name), f.name
     none = plant.replace(sensors=dataclasses.replace(s, pressure_sensors=False))
     assert math.isnan(SensorSettings.for_plant(none).pressure_noise_pa)
+    no_accel = plant.replace(sensors=dataclasses.replace(s, front_accelerometer=False))
+    assert math.isnan(SensorSettings.for_plant(no_accel).accel_noise_m_s2)
     assert SensorSettings.for_plant(plant, lvdt_noise_m=1e-5, force_noise_n=None).lvdt_noise_m == 1e-5
     assert SensorSettings.for_plant(plant, force_noise_n=None).force_noise_n == s.force_noise_n
 

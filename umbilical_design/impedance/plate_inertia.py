@@ -55,7 +55,7 @@ class PlateInertia:
     9.6
     """
 
-    __slots__ = ("mass", "cog", "inertia", "plate", "gravity", "out", "rest", "contact")
+    __slots__ = ("mass", "cog", "inertia", "plate", "gravity", "out", "rest", "contact", "lever")
 
     def __init__(self, mass_kg: float, cog_m, inertia_kg_m2, plate_m, gravity_m_s2) -> None:
         self.mass = float(mass_kg)
@@ -66,6 +66,7 @@ class PlateInertia:
         self.out = [0.0] * 6         # W(q, q', q'') of the last call
         self.rest = [0.0] * 6        # W at rest at the tare pose
         self.contact = [0.0] * 6     # the last contact wrench (reading minus the change of W)
+        self.lever = [0.0] * 3       # r_f - r_p in {B} at the last call [m]
 
     @classmethod
     def from_body(cls, body) -> "PlateInertia":
@@ -87,6 +88,30 @@ class PlateInertia:
         """The contact wrench from a tared plate ``reading`` (six floats, force [N], moment [N m]):
         ``reading - (W - W_rest)``. Returns the (reused) list ``contact``."""
         w = self._compute(pose, rates, accelerations, self.out)
+        rest, c = self.rest, self.contact
+        for i in range(6):
+            c[i] = reading[i] - (w[i] - rest[i])
+        return c
+
+    def contact_wrench_measured(self, reading, specific_force, pose, rates, accelerations) -> list:
+        """The contact wrench with the front part's inertial force MEASURED: ``specific_force``
+        the accelerometer's a_f - g at its centre of gravity in {B} [m/s^2] (sampled with the
+        plate, through the same low-pass). W's force is m_f times it and its moment about the
+        plate (r_f - r_p) x m_f (a_f - g) from it too; only I_f alpha + omega x I_f omega, the
+        front part's own rotation, comes from the model ``rates``, ``accelerations``.
+        Returns the (reused) list ``contact``."""
+        w = self._compute(pose, rates, accelerations, self.out)
+        m = self.mass
+        lx, ly, lz = self.lever
+        dfx = m * specific_force[0] - w[0]
+        dfy = m * specific_force[1] - w[1]
+        dfz = m * specific_force[2] - w[2]
+        w[0] += dfx
+        w[1] += dfy
+        w[2] += dfz
+        w[3] += ly * dfz - lz * dfy
+        w[4] += lz * dfx - lx * dfz
+        w[5] += lx * dfy - ly * dfx
         rest, c = self.rest, self.contact
         for i in range(6):
             c[i] = reading[i] - (w[i] - rest[i])
@@ -122,6 +147,8 @@ class PlateInertia:
         sx = r00 * dx + r01 * dyy + r02 * dz
         sy_ = r10 * dx + r11 * dyy + r12 * dz
         sz = r20 * dx + r21 * dyy + r22 * dz
+        lever = self.lever
+        lever[0], lever[1], lever[2] = sx, sy_, sz
         # a_f = c'' + alpha x rho + omega x (omega x rho)
         vx, vy, vz = wy * rz - wz * ry, wz * rx - wx * rz, wx * ry - wy * rx
         afx = qdd[0] + (aly * rz - alz * ry) + (wy * vz - wz * vy)

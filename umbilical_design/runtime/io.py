@@ -29,6 +29,11 @@ class Measurement:
     force_n, force_t_s
         The contact force and moment the connector exerts on the port, in {B}
         (Fx, Fy, Fz [N], Mx, My, Mz [N m]), and the time of that sample [s].
+    front_accel_m_s2
+        The front part's accelerometer (``[sensors] front_accelerometer``), sampled with the
+        force plate (stamp ``force_t_s``): the specific force a - g at the front part's centre of
+        gravity in {B} [m/s^2], through the plate's anti-aliasing low-pass, not tared; NaN (the
+        default): not given (the runtime then models the inertia in front of the plate).
     port_offset_m, vision_t_s
         The port minus the end-effector in {B} [m] (eq. 10) and the time of that vision sample
         [s] (-inf: none yet); a stamp must not go backward nor lie ahead of ``t_s``.
@@ -51,7 +56,7 @@ class Measurement:
     ((6,), '')
     """
 
-    __slots__ = ("t_s", "leg_lengths_m", "load_pressures_pa", "force_n", "force_t_s", "port_offset_m",
+    __slots__ = ("t_s", "leg_lengths_m", "load_pressures_pa", "force_n", "force_t_s", "front_accel_m_s2", "port_offset_m",
                  "vision_t_s", "camera_target", "laser_ranges_m", "latched", "request")
 
     def __init__(self) -> None:
@@ -60,6 +65,7 @@ class Measurement:
         self.load_pressures_pa = np.full(6, np.nan)
         self.force_n = np.zeros(6)
         self.force_t_s = 0.0
+        self.front_accel_m_s2 = np.full(3, np.nan)
         self.port_offset_m = np.zeros(3)
         self.vision_t_s = -math.inf
         self.camera_target = np.full(3, np.nan)

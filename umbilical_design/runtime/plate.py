@@ -10,6 +10,16 @@ the reference's rates through the designed servo loop and the plate's anti-alias
 (``[sensors] force_filter_hz``: the reading lags the wrench by it, so the model must too)
 (:class:`~umbilical_design.impedance.plate_inertia.ModelRates`).
 
+With the front part's accelerometer (``[sensors] front_accelerometer``) the inertial force is
+measured, not modelled: W's force is m_f times the accelerometer's specific force a_f - g (read
+with the plate, through the same low-pass, at the same instant), and so is its moment's lever
+term; the model gives only the front part's own rotational inertia (I_f alpha + omega x I_f
+omega, 8 kg m^2 on the shipped rig). Why: the model's error is what the coupled platform does
+beyond the designed per-leg loop -- its acceleration 1.6-2.9x the model's near the servo band,
+4-15 ms late -- and the force loop closed around that residual, 1 + m_f s^2 dG A(s) = 0, is
+unstable when m_f |dG| exceeds the impedance's mass (|dG| < 0.22 along x on the shipped rig,
+0.25 laterally; the model's is 0.5-2): the safe stops of the docking simulation on the plate.
+
 Why the reference through the loop, not the leg observer's l'' through the Jacobian: l'' carries
 the LVDT noise differentiated twice (on the shipped rig its error is 0.33 / 1.3 / 1.6 m/s^2 RMS
 in x / y / z while tracking the §5.3 sway, more than the platform's acceleration itself), and
@@ -42,11 +52,16 @@ class PlateCompensation:
     anti_alias_hz
         ``[sensors] force_filter_hz``: the plate's anti-aliasing low-pass [Hz] (0: none). The
         model's rates pass through the same filter, so what is taken out lags as the reading does.
+    accelerometer
+        ``[sensors] front_accelerometer``: the inertial force is the accelerometer's (each call
+        then takes its reading, three finite floats), not the model's.
     """
 
-    __slots__ = ("inertia", "model", "pose", "_stamp", "_out", "_prev", "_rate", "_inv_dt")
+    __slots__ = ("inertia", "model", "pose", "accelerometer", "_stamp", "_out", "_prev", "_rate", "_inv_dt")
 
-    def __init__(self, body, poles_re, poles_im, dt_s: float, pose: list, anti_alias_hz: float = 0.0) -> None:
+    def __init__(self, body, poles_re, poles_im, dt_s: float, pose: list, anti_alias_hz: float = 0.0,
+                 accelerometer: bool = False) -> None:
+        self.accelerometer = bool(accelerometer)
         self.inertia = PlateInertia.from_body(body)
         aa_re, aa_im = anti_alias_poles(anti_alias_hz)
         self.model = ModelRates((*poles_re, *aa_re), (*poles_im, *aa_im), dt_s)
@@ -75,9 +90,16 @@ class PlateCompensation:
             prev[i] = reference[i]
         self.model.update(rate)
 
-    def __call__(self, stamp_s: float, reading: list) -> list:
+    def __call__(self, stamp_s: float, reading: list, specific_force=None) -> list:
+        """The contact wrench from the tared ``reading`` of the sample stamped ``stamp_s`` (and,
+        with the accelerometer, its ``specific_force`` of the same sample [m/s^2]; the screen has
+        checked both finite)."""
         if stamp_s != self._stamp:
             self._stamp = stamp_s
             m = self.model
-            self._out[:] = self.inertia.contact_wrench(reading, self.pose, m.rates, m.accelerations)
+            if self.accelerometer:
+                self._out[:] = self.inertia.contact_wrench_measured(reading, specific_force, self.pose, m.rates,
+                                                                    m.accelerations)
+            else:
+                self._out[:] = self.inertia.contact_wrench(reading, self.pose, m.rates, m.accelerations)
         return self._out

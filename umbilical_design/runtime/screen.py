@@ -9,7 +9,8 @@ returns the first fault it finds, or ''. Checked, with the tolerances of the gai
 - leg lengths: six finite numbers inside the stroke less ``[limits] stroke_margin_m``;
 - force: six finite numbers, not older than ``[runtime] force_timeout_s``, its stamp not ahead
   of the tick's by more than the clock tolerance and never going backward, |F| under
-  ``[limits] contact_force_limit_n``;
+  ``[limits] contact_force_limit_n``; with the front part's accelerometer fitted
+  (``[sensors] front_accelerometer``), its three readings of the same sample finite;
 - vision: a finite offset; its stamp not from the future nor going backward; in the approach,
   docking and following, not older than ``[limits] vision_timeout_s``; at each new stamp the
   raw camera and laser arrays are read (``raw``: None when all six are NaN, i.e. not given);
@@ -176,8 +177,19 @@ class MeasurementScreen:
             finite = False
         if not finite:
             return "non-finite or malformed force"
-        if self.compensation is not None:
-            f = self.compensation(tf, f)
+        comp = self.compensation
+        if comp is not None:
+            if comp.accelerometer:
+                try:
+                    a = m.front_accel_m_s2.tolist()
+                    finite = type(a) is list and len(a) == 3 and math.isfinite(a[0] + a[1] + a[2])
+                except (AttributeError, TypeError, ValueError):
+                    finite = False
+                if not finite:
+                    return "non-finite or malformed accelerometer"
+                f = comp(tf, f, a)
+            else:
+                f = comp(tf, f)
         self.force = f
         if t - tf > force_timeout:
             return f"stale force: {t - tf:.3g} s old"

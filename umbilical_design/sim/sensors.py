@@ -62,6 +62,11 @@ class SensorSettings:
     pressure_noise_pa
         Load-pressure transducer noise [Pa] (0.02 MPa: 0.1 % of a 20 MPa sensor); NaN: no
         pressure sensors fitted.
+    accel_noise_m_s2
+        The front part's accelerometer noise per axis per sample [m/s^2] (1.5e-3: a MEMS
+        triaxial accelerometer of 22.5 ug/sqrt(Hz) through the plate's 40 Hz low-pass); NaN: none
+        fitted. It reads the specific force a - g at the front part's centre of gravity in {B},
+        through the plate's anti-aliasing low-pass, sampled and delivered with the plate.
     vision_noise_px
         Camera target-centre noise per image axis [px] (0.5 px: sub-pixel bull's-eye fitting).
     vision_bias_px
@@ -89,6 +94,7 @@ class SensorSettings:
     force_latency_s: float = 0.002
     force_filter_hz: float = 40.0
     pressure_noise_pa: float = 2.0e4
+    accel_noise_m_s2: float = 1.5e-3
     vision_noise_px: float = 0.5
     vision_bias_px: float = 0.0
     laser_noise_m: float = 3.3e-4
@@ -105,6 +111,7 @@ class SensorSettings:
         s = plant.sensors
         kw = {name: getattr(s, name) for name in _FROM_PLANT}
         kw["pressure_noise_pa"] = s.pressure_noise_pa if s.pressure_sensors else math.nan
+        kw["accel_noise_m_s2"] = s.accel_noise_m_s2 if s.front_accelerometer else math.nan
         kw.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**kw)
 
@@ -119,6 +126,8 @@ class SensorSettings:
                 raise ParameterError(name, getattr(self, name), "a finite number")
         if not (math.isnan(self.pressure_noise_pa) or self.pressure_noise_pa >= 0.0):
             raise ParameterError("pressure_noise_pa", self.pressure_noise_pa, "a number >= 0, or NaN (no sensors)")
+        if not (math.isnan(self.accel_noise_m_s2) or 0.0 <= self.accel_noise_m_s2 < math.inf):
+            raise ParameterError("accel_noise_m_s2", self.accel_noise_m_s2, "a finite number >= 0, or NaN (none fitted)")
         if self.force_reads not in ("plate", "contact"):
             raise ParameterError("force_reads", self.force_reads, "'plate' or 'contact'")
         if not 0.0 <= self.vision_dropout < 1.0:
@@ -175,14 +184,17 @@ class SensorSuite:
         self.vision_period = max(1, int(round(servo_hz / vision_hz)))
         self.force_latency = int(round(s.force_latency_s * servo_hz))
         self.vision_latency = int(round(s.vision_latency_s * servo_hz))
-        ss = np.random.SeedSequence(seed).spawn(4)
-        self.rng_lvdt, self.rng_force, self.rng_vision, self.rng_pressure = (np.random.default_rng(x) for x in ss)
+        ss = np.random.SeedSequence(seed).spawn(5)
+        self.rng_lvdt, self.rng_force, self.rng_vision, self.rng_pressure, self.rng_accel = (
+            np.random.default_rng(x) for x in ss)
+        self._accel = not math.isnan(settings.accel_noise_m_s2)
         self._lvdt_block = np.empty((0, 12))
         self._pressures = not math.isnan(settings.pressure_noise_pa)
         self._lvdt_i = 0
         self._force: deque = deque()
         self._frames: deque = deque()
         self.force_now = np.zeros(6)
+        self.accel_now = np.full(3, np.nan)
         self.force_t = -1.0 / force_hz     # a tared zero sample one period before the run
         self.raw_now = np.full(6, np.nan)
         self.vision_t = -math.inf
@@ -190,12 +202,13 @@ class SensorSuite:
         self.frames_dropped = 0
         self.spiked = False
         self.tare: np.ndarray | None = None
-        self._aa = None                     # the plate's anti-aliasing low-pass, at the servo rate
+        self._aa = self._aa_accel = None    # the plate's anti-aliasing low-pass, at the servo rate
         if s.force_filter_hz > 0.0:
             if s.force_filter_hz >= 0.5 * servo_hz:
                 raise ParameterError("force_filter_hz", s.force_filter_hz,
                                      f"below half the servo rate, {0.5 * servo_hz:g} Hz (it runs at the servo rate)")
             self._aa = ModelRates(*anti_alias_poles(s.force_filter_hz), self.dt)
+            self._aa_accel = ModelRates(*anti_alias_poles(s.force_filter_hz), self.dt)   # the same conditioner
 
     def _tick_noise(self) -> np.ndarray:
         """This tick's LVDT (6) and pressure (6) noise, drawn in blocks (a draw per tick costs)."""
@@ -223,10 +236,18 @@ class SensorSuite:
         else:
             m.load_pressures_pa[:] = math.nan
         wrench = truth.plate_wrench if s.force_reads == "plate" else [-v for v in truth.contact_wrench]
+        accel = None
+        sf = getattr(truth, "front_specific_force", None) if self._accel else None
+        if sf is not None:              # (a truth without one, e.g. the legacy world's: none read)
+            accel = [float(sf[0]), float(sf[1]), float(sf[2]), 0.0, 0.0, 0.0]
         if self._aa is not None:                # the conditioner's low-pass runs continuously
             if k == 0:
                 self._aa.reset(wrench)          # at rest before the run
+                if accel is not None:
+                    self._aa_accel.reset(accel)
             wrench = self._aa.update(wrench)
+            if accel is not None:
+                accel = self._aa_accel.update(accel)
         if k % self.force_period == 0:
             w = np.array(wrench, dtype=float)
             if self.tare is None:
@@ -239,10 +260,17 @@ class SensorSuite:
             if s.force_spike is not None and not self.spiked and t >= s.force_spike[0]:
                 w[0] = s.force_spike[1]
                 self.spiked = True
-            self._force.append((k + self.force_latency, t, w))
+            if accel is not None:
+                a = np.array(accel[:3]) + self.rng_accel.normal(0.0, s.accel_noise_m_s2, 3)
+                if k == 0:
+                    self.accel_now = np.array(accel[:3])   # the sample before the run, at rest
+            else:
+                a = np.full(3, np.nan)
+            self._force.append((k + self.force_latency, t, w, a))
         while self._force and self._force[0][0] <= k:
-            _, self.force_t, self.force_now = self._force.popleft()
+            _, self.force_t, self.force_now, self.accel_now = self._force.popleft()
         m.force_n[:] = self.force_now
+        m.front_accel_m_s2[:] = self.accel_now
         m.force_t_s = self.force_t
         if k % self.vision_period == 0:
             self._capture(k, t, truth)

@@ -114,6 +114,7 @@ class WorldTruth(NamedTuple):
     port_base_pose: Array         # the mount's base (PortMotion) now
     face_gap_m: float             # connector face to port face (0 at full insertion)
     leg_forces_n: Array           # each leg's force on the platform along its axis
+    front_specific_force: Array   # a - g at the front part's centre of gravity, {B} [m/s^2] (its accelerometer)
 
 
 def _slices() -> dict[str, slice]:
@@ -287,4 +288,5 @@ class DockingWorld:
             chamber_pressures_pa=p.T, load_pressures_pa=p[0] - p[1], spool_v=self.spool.copy(), port_pose=x[24:30],
             port_twist=x[30:36], contact_wrench=o[f["wrench"]], plate_wrench=o[f["plate"]],
             pin_depth_m=float(o[f["pin_depth"]][0]), latched=self.latched, energy=energy,
-            port_base_pose=self._base[0].copy(), face_gap_m=float(o[f["face_gap"]][0]), leg_forces_n=o[f["forces"]])
+            port_base_pose=self._base[0].copy(), face_gap_m=float(o[f["face_gap"]][0]), leg_forces_n=o[f["forces"]],
+            front_specific_force=o[f["accel"]])

@@ -56,7 +56,8 @@ STEP_OUT = N_STATE + 12
 OUT_IN = N_STATE + 6 + 6 + 6 + 7
 # outputs' layout
 OUT_FIELDS = (("kinetic", 1), ("potential", 1), ("lengths", 6), ("rates", 6), ("forces", 6), ("wrench", 6),
-              ("plate", 6), ("pin_depth", 1), ("face_gap", 1), ("latch_coords", 6), ("qdd", 6))
+              ("plate", 6), ("pin_depth", 1), ("face_gap", 1), ("latch_coords", 6), ("qdd", 6),
+              ("accel", 3))
 OUT_N = sum(n for _, n in OUT_FIELDS)
 
 
@@ -111,16 +112,18 @@ def _symbolic_plant(plant: Plant, dyn: PlatformDynamics, legs: ChamberLegs, devi
     port_kin, mount_store = mount.stored_energy_j(port, port_rate, base, ops=ops)
     kinetic = sym.kinetic + port_kin
     potential = sym.potential + fluid + cushion + dev.stored_j + mount_store
-    plate = _plate_wrench(plant, device, q, qd, qdd, sym, dev)
+    plate, specific = _plate_wrench(plant, device, q, qd, qdd, sym, dev)
     out = ca.vertcat(kinetic, potential, sym.lengths, ld, lr.force_n, dev.wrench, plate, dev.pin_depth_m,
-                     dev.face_gap_m, dev.latch_coords, qdd)
+                     dev.face_gap_m, dev.latch_coords, qdd, specific)
     return (x, spool, base, base_rate, latch), xdot, out
 
 
 def _plate_wrench(plant: Plant, device: DockingDevice, q, qd, qdd, sym, dev):
     """What the force plate measures: the wrench it exerts on the part in front of it (docking
     device and connector), {B}, moment about the plate's origin; Newton-Euler on that part:
-    F = m_f (a_f - g) - F_c, M = (r_f - r_p) x m_f (a_f - g) + I_f alpha + omega x I_f omega - M_c."""
+    F = m_f (a_f - g) - F_c, M = (r_f - r_p) x m_f (a_f - g) + I_f alpha + omega x I_f omega - M_c;
+    and what an accelerometer at the front part's centre of gravity measures, the specific force
+    a_f - g in {B} axes ([sensors] front_accelerometer). Returns (wrench, specific force)."""
     import casadi as ca
 
     from ..dynamics.params import inertia_matrix
@@ -135,11 +138,12 @@ def _plate_wrench(plant: Plant, device: DockingDevice, q, qd, qdd, sym, dev):
     a_f = jac @ qdd + ca.jtimes(jac @ qd, q, qd)
     alpha = ca.jacobian(w, q) @ qd + ca.jacobian(w, qd) @ qdd
     i_f = r @ ca.DM(inertia_matrix(b.front_inertia_kg_m2)) @ r.T
-    inertial = b.front_mass_kg * (a_f - ca.DM(b.gravity_m_s2))
+    specific = a_f - ca.DM(b.gravity_m_s2)
+    inertial = b.front_mass_kg * specific
     f_c, m_c = dev.wrench[:3], dev.wrench[3:]
     force = inertial - f_c
     moment = ca.cross(cog - plate, inertial) + i_f @ alpha + ca.cross(w, i_f @ w) - (m_c + ca.cross(face - plate, f_c))
-    return ca.vertcat(force, moment)
+    return ca.vertcat(force, moment), specific
 
 
 def _hermite(b0, r0, b1, r1, tau: float, dt: float):
