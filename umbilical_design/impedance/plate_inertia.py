@@ -55,7 +55,7 @@ class PlateInertia:
     9.6
     """
 
-    __slots__ = ("mass", "cog", "inertia", "plate", "gravity", "out", "rest", "contact", "lever")
+    __slots__ = ("mass", "cog", "inertia", "plate", "gravity", "out", "rest", "contact", "lever", "rot")
 
     def __init__(self, mass_kg: float, cog_m, inertia_kg_m2, plate_m, gravity_m_s2) -> None:
         self.mass = float(mass_kg)
@@ -67,6 +67,7 @@ class PlateInertia:
         self.rest = [0.0] * 6        # W at rest at the tare pose
         self.contact = [0.0] * 6     # the last contact wrench (reading minus the change of W)
         self.lever = [0.0] * 3       # r_f - r_p in {B} at the last call [m]
+        self.rot = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]   # R of the last call's pose, row by row
 
     @classmethod
     def from_body(cls, body) -> "PlateInertia":
@@ -124,6 +125,7 @@ class PlateInertia:
         r00, r01, r02 = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
         r10, r11, r12 = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
         r20, r21, r22 = -sp, cp * sr, cp * cr
+        self.rot[:] = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
         # omega = E phi', E = [Rz Ry e_x, Rz e_y, e_z]; alpha = E phi'' + E' phi'
         dr, dp, dy = qd[3], qd[4], qd[5]
         ar, ap, ay = qdd[3], qdd[4], qdd[5]

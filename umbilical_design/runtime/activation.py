@@ -239,7 +239,8 @@ def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_s
         h = gains.hydraulic
         plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, 1.0 / gains.rates.servo_hz, pose_estimator.pose,
                                   anti_alias_hz=plant.sensors.force_filter_hz,
-                                  accelerometer=plant.sensors.front_accelerometer)
+                                  accelerometer=plant.sensors.front_accelerometer,
+                                  face_m=plant.docking.connector_face_m)
         screen.compensation = plate
     estimator, impedance = impedance_from(gains, feedforward=feedforward, compliance=compliance)
     fol = plant.following

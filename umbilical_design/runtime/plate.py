@@ -25,6 +25,13 @@ the LVDT noise differentiated twice (on the shipped rig its error is 0.33 / 1.3 
 in x / y / z while tracking the §5.3 sway, more than the platform's acceleration itself), and
 240 kg turns every 0.002 m/s^2 into the gate's 0.5 N; the model is noise-free and its error
 (0.10 / 0.42 / 0.36 m/s^2 RMS there) is what the loop does beyond its design.
+
+The moment is then moved from the plate's origin to the connector face's centre
+(``[docking] connector_face_m``), the point the contact wrench is about everywhere else (the
+ideal contact sensor, the docking device, the runtime's rotational impedance): M_face = M_plate -
+R (r_face - r_plate) x F. About the plate's origin a lateral contact force at the face reads as a
+moment (0.2 m x 40 N = 8 N m on the shipped rig), the rotational impedance turns the platform by
+it, the guide pins in their bores turn with it, and the latched connector oscillated at 12 Hz.
 """
 
 from __future__ import annotations
@@ -55,13 +62,17 @@ class PlateCompensation:
     accelerometer
         ``[sensors] front_accelerometer``: the inertial force is the accelerometer's (each call
         then takes its reading, three finite floats), not the model's.
+    face_m
+        ``[docking] connector_face_m``: the point in {P} the contact moment is reported about [m].
     """
 
-    __slots__ = ("inertia", "model", "pose", "accelerometer", "_stamp", "_out", "_prev", "_rate", "_inv_dt")
+    __slots__ = ("inertia", "model", "pose", "accelerometer", "shift", "_stamp", "_out", "_prev", "_rate", "_inv_dt")
 
     def __init__(self, body, poles_re, poles_im, dt_s: float, pose: list, anti_alias_hz: float = 0.0,
-                 accelerometer: bool = False) -> None:
+                 accelerometer: bool = False, face_m=None) -> None:
         self.accelerometer = bool(accelerometer)
+        face = (0.0, 0.0, 0.0) if face_m is None else tuple(float(v) for v in face_m)
+        self.shift = tuple(f - p for f, p in zip(face, body.force_plate_m))   # plate origin -> face, {P} [m]
         self.inertia = PlateInertia.from_body(body)
         aa_re, aa_im = anti_alias_poles(anti_alias_hz)
         self.model = ModelRates((*poles_re, *aa_re), (*poles_im, *aa_im), dt_s)
@@ -102,4 +113,12 @@ class PlateCompensation:
                                                                     m.accelerations)
             else:
                 self._out[:] = self.inertia.contact_wrench(reading, self.pose, m.rates, m.accelerations)
+            r, (sx, sy, sz), c = self.inertia.rot, self.shift, self._out
+            dx = r[0] * sx + r[1] * sy + r[2] * sz
+            dy = r[3] * sx + r[4] * sy + r[5] * sz
+            dz = r[6] * sx + r[7] * sy + r[8] * sz
+            fx, fy, fz = c[0], c[1], c[2]
+            c[3] -= dy * fz - dz * fy
+            c[4] -= dz * fx - dx * fz
+            c[5] -= dx * fy - dy * fx
         return self._out
