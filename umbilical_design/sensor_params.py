@@ -40,6 +40,9 @@ class Sensors:
                                       "runtime measures the inertial force in front of the plate instead of "
                                       "modelling it (false: the servo-loop model of runtime.plate)", kind=bool)
     accel_noise_m_s2: float = param(unit="m/s^2", doc="accelerometer noise per axis per sample, RMS", ge=0, le=10)
+    accel_scale_error: float = param(unit="1", doc="accelerometer sensitivity error (its zero is set at rest at "
+                                     "the tare pose, so the error acts on the change of specific force)",
+                                     ge=-0.2, le=0.2)
     vision_noise_px: float = param(unit="px", doc="camera target-centre noise per image axis, RMS", ge=0, le=100)
     vision_bias_px: float = param(unit="px", doc="constant offset on both image coordinates", ge=-100, le=100)
     laser_noise_m: float = param(unit="m", doc="laser range noise, RMS", ge=0, le=0.1)

@@ -48,12 +48,13 @@ def test_section5_rig_holds_still_with_the_derived_deadband_and_not_with_the_sig
     # over 0.1-0.3 s, 30-50 N later) stays within 1.5 times its first window's RMS
     early, late = _rms(run, 0.1, 0.3), _rms(run, 0.6, 1.2)
     assert late < 1.5 * early, (early, late)
-    # the plant's 0.02 V floor as the deadband: the sign switch, stopped by the force screen
+    # the plant's 0.02 V floor as the deadband: the sign switch, a growing oscillation (the raw
+    # plate reads the front part's inertia: measured 693 N RMS against 45; with the front
+    # accelerometer the runtime measures that inertia, so the force screen no longer stops it
+    # within the 1.2 s: without it, it stopped at 0.47 s on 402 N of unmodelled inertia)
     floor = gf.plant.compensation.deadband_fraction * gf.plant.valve.input_max_v
     bad = _at_rest(gf, deadband_v=floor)
-    assert bad.transitions[-1].reason.startswith("contact force"), bad.transitions[-1]
-    assert bad.transitions[-1].t_s < 1.0
-    assert _rms(bad, 0.3, 1.2) > 3.0 * _rms(bad, 0.1, 0.3)          # measured 229-695 N against 37
+    assert _rms(bad, 0.3, 1.2) > 3.0 * _rms(bad, 0.1, 0.3)
 
 
 def _rms(run, t0, t1):

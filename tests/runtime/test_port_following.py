@@ -186,15 +186,26 @@ def _check(gf, name):
 def test_check_gains_states_the_reversal_lag_and_the_plate_inertia_of_the_acceleration_limit(gains):
     """limits.tracking_accel: (2 x 50 mm/s)^2 / (2 a) against the 7 mm near threshold; 0.5 m/s^2
     (the approach's quintic limit, what the tracking used before) fails it. limits.tracking_accel_plate:
-    the front mass x a below the force limit; 1.5 m/s^2 (360 N on the 240 kg) fails it."""
+    with the front accelerometer what its sensitivity error leaves of the front mass x a, below the
+    force limit; without it (the inertia modelled) the whole m a, and 1.5 m/s^2 (360 N on the 240 kg)
+    fails it."""
     ok = _check(gains, "limits.tracking_accel")
     a = gains.limits.tracking_accel_max_m_s2
     assert ok.ok and ok.value == pytest.approx(0.1 ** 2 / (2 * a), rel=1e-12) and ok.limit == pytest.approx(0.007)
+    plant = gains.plant
+    assert plant.sensors.front_accelerometer
     plate = _check(gains, "limits.tracking_accel_plate")
-    assert plate.ok and plate.value == pytest.approx(gains.plant.body.front_mass_kg * a, rel=1e-12)
+    m = plant.body.front_mass_kg
+    assert plate.ok and plate.value == pytest.approx(plant.sensors.accel_scale_error * m * a, rel=1e-12)
+    modelled = plant.replace(sensors=dataclasses.replace(plant.sensors, front_accelerometer=False))
+    bare = dataclasses.replace(gains, plant=modelled)
+    plate = _check(bare, "limits.tracking_accel_plate")
+    assert plate.ok and plate.value == pytest.approx(m * a, rel=1e-12)
     fast = dataclasses.replace(gains.limits, tracking_accel_max_m_s2=1.5)
-    bad = _check(dataclasses.replace(gains, sections={**gains.sections, "limits": fast}), "limits.tracking_accel_plate")
-    assert not bad.ok and bad.value == pytest.approx(gains.plant.body.front_mass_kg * 1.5, rel=1e-12)
+    bad = _check(dataclasses.replace(bare, sections={**gains.sections, "limits": fast}), "limits.tracking_accel_plate")
+    assert not bad.ok and bad.value == pytest.approx(m * 1.5, rel=1e-12)
+    error = _check(dataclasses.replace(gains, sections={**gains.sections, "limits": fast}), "limits.tracking_accel_plate")
+    assert error.ok and error.value == pytest.approx(plant.sensors.accel_scale_error * m * 1.5, rel=1e-12)
     slow = dataclasses.replace(gains.limits, tracking_accel_max_m_s2=0.5)
     bad = _check(dataclasses.replace(gains, sections={**gains.sections, "limits": slow}), "limits.tracking_accel")
     assert not bad.ok and bad.value == pytest.approx(0.01, rel=1e-12)

@@ -119,7 +119,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     home = np.array(ctl.home)
     sc = scenario
     port = TargetSimulator(start_m=tuple(home[:3] + np.array(sc.port_start_m)), amplitude_m=sc.sway_amplitude_m,
-                           speed_m_s=sc.sway_speed_m_s, hold_s=sc.sway_hold_s)
+                           speed_m_s=sc.sway_speed_m_s,
+                           hold_s=math.inf if math.isfinite(sc.sway_after_latch_s) else sc.sway_hold_s)
     if sc.fault == "vision-lost":
         sensors = _replace(sensors, vision_outage_s=(sc.fault_t_s, sc.fault_t_s + sc.fault_duration_s))
     elif sc.fault == "force-spike":
@@ -149,6 +150,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
         latched = bool(truth.latched)
         m.latched = latched
         m.request = sup.request(m.t_s, phase, latched)
+        if latched and port.hold_s == math.inf:
+            port.start_waves(m.t_s + sc.sway_after_latch_s)   # the target simulator started after the latch
         if m.request == "undock" and latched:
             w.release_latch()              # the docking device opens the latch, then undock is requested
             m.latched = latched = False

@@ -32,7 +32,11 @@ class DockingScenario:
     sway_amplitude_m, sway_speed_m_s
         The target simulator's triangle waves per axis [m], [m/s].
     sway_hold_s
-        The port stands still until this time [s] ('following': until it is latched).
+        The port stands still until this time [s].
+    sway_after_latch_s
+        If finite: the port stands still until the connector is latched and the waves start this
+        long after [s] (``sway_hold_s`` is then not used) -- a latched-following experiment, the
+        target simulator started once the latch has closed; NaN: ``sway_hold_s`` alone.
     follow_s
         Latched this long [s], then the docking device unlatches and undock is requested.
     undock_t_s
@@ -55,6 +59,7 @@ class DockingScenario:
     sway_amplitude_m: tuple[float, float, float] = (0.0, 0.1, 0.1)
     sway_speed_m_s: tuple[float, float, float] = (0.0, 0.05, 0.04)
     sway_hold_s: float = 0.0
+    sway_after_latch_s: float = math.nan
     follow_s: float = 10.0
     undock_t_s: float = math.inf
     force_criterion_n: float = 150.0
@@ -70,6 +75,8 @@ class DockingScenario:
             v = getattr(self, name)
             if len(v) != 3 or not all(math.isfinite(float(x)) for x in v):
                 raise ParameterError(name, list(v), "three finite numbers (x, y, z)")
+        if not (math.isnan(self.sway_after_latch_s) or 0.0 <= self.sway_after_latch_s <= 3600.0):
+            raise ParameterError("sway_after_latch_s", self.sway_after_latch_s, "NaN, or a time in [0, 3600] s")
         if self.mode not in ("dock", "track"):
             raise ParameterError("mode", self.mode, "'dock' or 'track'")
 
@@ -86,15 +93,16 @@ SCENARIOS: dict[str, DockingScenario] = {s.name: s for s in (
                                 "simulator's own origin); track only, undock at 25 s, return home"),
     DockingScenario(name="inserting", description=_INSERT),
     DockingScenario(name="following", duration_s=40.0, port_start_m=(0.125, 0.0, 0.0),
-                    sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_hold_s=8.0,
+                    sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_after_latch_s=0.5,
                     follow_s=25.0, force_criterion_n=300.0,
                     description="latched following (issue 14, §5.2's speeds): the port 125 mm ahead on the axis "
-                                "(the 97 mm pins' tips 28 mm short of it) until 8 s, then swaying "
+                                "(the 97 mm pins' tips 28 mm short of it) until 0.5 s after the latch closes, "
+                                "then swaying "
                                 "+-10 mm at 10 mm/s in x and +-100 mm at 100 and 80 mm/s in y and z; the contact "
                                 "force within 300 N (the conclusions' limit); undock after 25 s latched, "
                                 "return home"),
     DockingScenario(name="latched-stop", duration_s=20.0, port_start_m=(0.125, 0.0, 0.0),
-                    sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_hold_s=8.0,
+                    sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_after_latch_s=0.5,
                     follow_s=60.0, force_criterion_n=300.0, fault="force-spike", fault_t_s=12.0,
                     expect_safe_stop=True,
                     description="following, with one force-plate sample of twice the contact-force limit at 12 s "

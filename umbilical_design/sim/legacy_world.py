@@ -32,7 +32,7 @@ class LegacyTruth:
     plate_wrench: np.ndarray
     pin_depth_m: float
     latched: bool
-    front_specific_force: np.ndarray = np.full(3, np.nan)   # no accelerometer: it reads as the contact sensor
+    front_specific_force: None = None   # no accelerometer: the legacy world reads as the contact sensor
 
 
 class LegacyWorld:

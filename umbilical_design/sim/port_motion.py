@@ -90,8 +90,15 @@ class TargetSimulator:
         for name in ("amplitude_m", "speed_m_s"):
             if any(float(x) < 0.0 for x in getattr(self, name)):
                 raise ParameterError(name, list(getattr(self, name)), "non-negative per axis")
-        if not (math.isfinite(self.hold_s) and self.hold_s >= 0.0):
-            raise ParameterError("hold_s", self.hold_s, "a finite time >= 0 s")
+        if not (self.hold_s >= 0.0):
+            raise ParameterError("hold_s", self.hold_s, "a time >= 0 s (inf: held until started)")
+
+    def start_waves(self, t_s: float) -> None:
+        """Start the waves at ``t_s`` [s] (the port held at ``start_m`` until then): a target
+        simulator started by the operator, e.g. once the connector is latched."""
+        if not (math.isfinite(t_s) and t_s >= 0.0):
+            raise ParameterError("t_s", t_s, "a finite time >= 0 s")
+        object.__setattr__(self, "hold_s", float(t_s))
 
     def position(self, t_s: float) -> tuple[float, float, float]:
         """The port's position at ``t_s`` [m]."""

@@ -33,6 +33,7 @@ from ..vision.synthetic import frame_for_port
 __all__ = ["SensorSettings", "SensorSuite", "target_angles"]
 
 _FROM_PLANT = ("lvdt_noise_m", "lvdt_bias_m", "force_noise_n", "force_bias_n", "force_latency_s", "force_filter_hz",
+               "accel_scale_error",
                "vision_noise_px", "vision_bias_px", "laser_noise_m", "vision_latency_s", "vision_dropout")
 """The fields :meth:`SensorSettings.for_plant` takes from ``[sensors]`` as they are (the
 pressure noise is NaN where ``pressure_sensors`` is false)."""
@@ -67,6 +68,9 @@ class SensorSettings:
         triaxial accelerometer of 22.5 ug/sqrt(Hz) through the plate's 40 Hz low-pass); NaN: none
         fitted. It reads the specific force a - g at the front part's centre of gravity in {B},
         through the plate's anti-aliasing low-pass, sampled and delivered with the plate.
+    accel_scale_error
+        Its sensitivity error [1] (0.01): it reads s_rest + (1 + e) (s - s_rest), zeroed at rest
+        at the tare pose (the first sample).
     vision_noise_px
         Camera target-centre noise per image axis [px] (0.5 px: sub-pixel bull's-eye fitting).
     vision_bias_px
@@ -95,6 +99,7 @@ class SensorSettings:
     force_filter_hz: float = 40.0
     pressure_noise_pa: float = 2.0e4
     accel_noise_m_s2: float = 1.5e-3
+    accel_scale_error: float = 0.01
     vision_noise_px: float = 0.5
     vision_bias_px: float = 0.0
     laser_noise_m: float = 3.3e-4
@@ -126,6 +131,8 @@ class SensorSettings:
                 raise ParameterError(name, getattr(self, name), "a finite number")
         if not (math.isnan(self.pressure_noise_pa) or self.pressure_noise_pa >= 0.0):
             raise ParameterError("pressure_noise_pa", self.pressure_noise_pa, "a number >= 0, or NaN (no sensors)")
+        if not (math.isfinite(self.accel_scale_error) and abs(self.accel_scale_error) < 1.0):
+            raise ParameterError("accel_scale_error", self.accel_scale_error, "a finite number in (-1, 1)")
         if not (math.isnan(self.accel_noise_m_s2) or 0.0 <= self.accel_noise_m_s2 < math.inf):
             raise ParameterError("accel_noise_m_s2", self.accel_noise_m_s2, "a finite number >= 0, or NaN (none fitted)")
         if self.force_reads not in ("plate", "contact"):
@@ -195,6 +202,7 @@ class SensorSuite:
         self._frames: deque = deque()
         self.force_now = np.zeros(6)
         self.accel_now = np.full(3, np.nan)
+        self.accel_rest = np.zeros(3)      # the accelerometer at rest (its first sample)
         self.force_t = -1.0 / force_hz     # a tared zero sample one period before the run
         self.raw_now = np.full(6, np.nan)
         self.vision_t = -math.inf
@@ -261,9 +269,11 @@ class SensorSuite:
                 w[0] = s.force_spike[1]
                 self.spiked = True
             if accel is not None:
-                a = np.array(accel[:3]) + self.rng_accel.normal(0.0, s.accel_noise_m_s2, 3)
+                a = np.array(accel[:3])
                 if k == 0:
-                    self.accel_now = np.array(accel[:3])   # the sample before the run, at rest
+                    self.accel_rest = a.copy()
+                    self.accel_now = a.copy()              # the sample before the run, at rest
+                a += s.accel_scale_error * (a - self.accel_rest) + self.rng_accel.normal(0.0, s.accel_noise_m_s2, 3)
             else:
                 a = np.full(3, np.nan)
             self._force.append((k + self.force_latency, t, w, a))

@@ -46,10 +46,19 @@ def verify_limits_rates(gf: GainFile, c: Checks) -> None:
               f"(2v)^2 / (2 a) = {lag * 1e3:.3g} mm from its {lim.tracking_accel_max_m_s2:g} m/s^2 limit alone: within "
               f"the near threshold {lim.tracking_error_near_m * 1e3:g} mm")
         inertia = plant.body.front_mass_kg * lim.tracking_accel_max_m_s2
-        c.add("limits.tracking_accel_plate", inertia < lim.contact_force_limit_n, inertia, lim.contact_force_limit_n,
-              f"the force plate reads the front {plant.body.front_mass_kg:g} kg's inertia at the approach's "
-              f"{lim.tracking_accel_max_m_s2:g} m/s^2: {inertia:.4g} N, below the {lim.contact_force_limit_n:g} N "
-              "limit even before the compensation takes it out")
+        s = plant.sensors
+        if s.front_accelerometer:
+            left = s.accel_scale_error * inertia
+            c.add("limits.tracking_accel_plate", left < lim.contact_force_limit_n, left, lim.contact_force_limit_n,
+                  f"the force plate reads the front {plant.body.front_mass_kg:g} kg's inertia at the approach's "
+                  f"{lim.tracking_accel_max_m_s2:g} m/s^2, {inertia:.4g} N; its accelerometer measures it to its "
+                  f"sensitivity error {s.accel_scale_error:g}: {left:.4g} N left, below the "
+                  f"{lim.contact_force_limit_n:g} N limit")
+        else:
+            c.add("limits.tracking_accel_plate", inertia < lim.contact_force_limit_n, inertia, lim.contact_force_limit_n,
+                  f"the force plate reads the front {plant.body.front_mass_kg:g} kg's inertia at the approach's "
+                  f"{lim.tracking_accel_max_m_s2:g} m/s^2: {inertia:.4g} N, below the {lim.contact_force_limit_n:g} N "
+                  "limit even before the compensation takes it out (no accelerometer: the runtime models it)")
         margin_ok = 0.0 < lim.stroke_margin_m < plant.cylinder.stroke_m / 2
         c.add("limits.stroke_margin", margin_ok, lim.stroke_margin_m, [0.0, plant.cylinder.stroke_m / 2],
               f"stroke margin {lim.stroke_margin_m * 1e3:g} mm must be > 0 (at 0 the safe stop triggers only at the "
