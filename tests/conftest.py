@@ -76,10 +76,12 @@ def designed(tmp_path_factory):
 def gentle_scenario():
     """A stand-in for the proof's ``inserting`` that any working design passes (the docking
     proof's mechanism is tested apart from the verdict on the shipped design): track a port
-    standing 200 mm ahead, undock at 4 s, return home; 10 s."""
+    standing 200 mm ahead (z 80 mm: inside the shipped rig's proven workspace with the fit's 10 mm
+    margin, so the proof's fit leaves it as it is), undock at 4 s, return home; 10 s."""
     from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
 
     return with_overrides(SCENARIOS["tracking"], name="inserting", sway_speed_m_s=(0.0, 0.0, 0.0), undock_t_s=4.0,
+                          port_start_m=(0.2, 0.0, 0.08),
                           duration_s=10.0, description="tests: track a standing port, undock at 4 s, return home")
 
 

@@ -70,8 +70,16 @@ class Triplet(click.ParamType):
                    "legacy (eq. 14 on nonlinear legs, a contact spring along x only).")
 @click.option("--write", is_flag=True,
               help="Bind the result into the --gains file's [docking] section (check-gains requires it; design writes "
-                   "it by default): only the shipped inserting scenario, as the plant file's sensors see it (no "
+                   "it by default): only the shipped inserting scenario, fitted to the plant's proven workspace, as the plant file's sensors see it (no "
                    "scenario, noise, sensor or world option but --seed); written only when every criterion holds.")
+@click.option("--fit-workspace", is_flag=True,
+              help="Move the port's start (and, only where it is larger than half the box, shrink the sway amplitude, "
+                   "saying so) so that the platform's whole path, docked, lies in the plant's proven [workspace] with "
+                   "--fit-margin-mm to spare; speeds unchanged. The JSON's scenario_fitted records the change. Not "
+                   "with --port-start-mm (it moves the start); a given --sway-amplitude-mm is kept or refused.")
+@click.option("--fit-margin-mm", type=FiniteFloat(ge=0, le=1000), default=None,
+              help="--fit-workspace: distance kept inside the proven workspace [mm] (default: the plant's [limits] "
+                   "tracking_error_far_m, 10 mm: the error the platform may lag the port by).")
 @click.option("--no-timing", is_flag=True,
               help="Leave the one wall-clock figure out of the JSON (\"realtime_factor\": null), so that one seed "
                    "gives one document, byte for byte.")
@@ -81,7 +89,7 @@ class Triplet(click.ParamType):
 @guarded
 def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_amplitude_mm, sway_speed_mm_s,
                      port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world,
-                     write, no_timing, out_dir, as_json, quiet) -> None:
+                     write, fit_workspace, fit_margin_mm, no_timing, out_dir, as_json, quiet) -> None:
     """The docking of paper section 5 in closed loop, with the runtime controller of the machine.
 
     The runtime (Controller.from_gain_file) ticks at its rates against the simulated rig: six
@@ -90,10 +98,12 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     waves, and the sensors at their rates with noise, latency and bias (LVDT 500 Hz, force
     plate 100 Hz, camera and three lasers 25 Hz, handed to the runtime raw). Prints the phases,
     the tracking errors after convergence, contact, latch, peak force and the return home;
-    exit 1 when a criterion fails.
+    exit 1 when a criterion fails, among them that the scenario's port path, docked, lies in the
+    plant's proven workspace (--fit-workspace moves it there).
     """
     from ..sim.docking_scenarios import SCENARIOS, with_overrides
 
+    _check_fit(fit_workspace, fit_margin_mm, port_start_mm, write)
     if write:
         _check_write(gains_path, scenario, duration_s, sway_amplitude_mm, sway_speed_mm_s, port_start_mm,
                      vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world)
@@ -106,6 +116,13 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     if write and loaded.plant != gains.plant:        # (before the run: update_design_section would refuse it)
         raise InputError(f"--write: {loaded.source} differs from the plant {gains_path} was designed from "
                          f"({gains.plant_source}); the proof runs the file's own plant: give that plant or none")
+    fit = None
+    if fit_workspace and not write:          # (--write: the proof fits the shipped scenario itself)
+        from ..sim.scenario_workspace import fit_scenario
+
+        fit = fit_scenario(loaded.plant, sc, margin_m=None if fit_margin_mm is None else fit_margin_mm * 1e-3,
+                           keep_amplitude=sway_amplitude_mm is not None)
+        sc = fit.fitted
     from ..sim.docking_job import run_docking
     from ..sim.sensors import SensorSettings
 
@@ -129,11 +146,15 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
         if write:                            # the proof: the same run, bound into [docking] if it passes
             from ..sim.docking_proof import prove_docking
 
-            proof = prove_docking(gains, scenario=sc, seed=seed, progress=bar.update, controller=ctl)
+            proof = prove_docking(gains, seed=seed, progress=bar.update, controller=ctl)   # (fitted to its plant)
             run = proof.run
         else:
             run = run_docking(gains, sc, plant=loaded.plant, sensors=sensors, seed=seed, world=world,
                               progress=bar.update, controller=ctl)
+            if fit is not None:
+                from dataclasses import replace
+
+                run = replace(run, scenario_fit=fit)
     doc = run.to_json(timing=not no_timing)
     click.echo(dumps_json(doc) if as_json else run.summary())
     out = prepare_out_dir(out_dir)
@@ -153,10 +174,30 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
             click.echo("wrote " + ", ".join(str(p) for p in written))
     failed = [c for c in run.criteria() if not c.ok]
     if failed:
-        raise CriterionFailed(f"{sc.name}: " + "; ".join(f"{c.name} ({c.value} against {c.limit})" for c in failed)
+        raise CriterionFailed(f"{sc.name}: " + "; ".join(_failure(c, run) for c in failed)
                               + (f"; nothing written to {gains_path}" if write else ""))
     if write:
         _write_section(gains_path, loaded, proof, quiet=as_json)
+
+
+def _failure(c, run) -> str:
+    """A failed criterion for the last line; the port path by axis, reach and bound."""
+    if c.name == "port_path_within_workspace" and run.port_path is not None:
+        fit = run.scenario_fit
+        hint = ("; ".join(fit.unfittable) if fit is not None and not fit.fits else "--fit-workspace moves the port into it")
+        return f"{c.name} ({run.port_path.text()}; {hint})"
+    return f"{c.name} ({c.value} against {c.limit})"
+
+
+def _check_fit(fit_workspace, fit_margin_mm, port_start_mm, write) -> None:
+    """--fit-workspace's combinations: the margin only with it; not with a start it would move."""
+    if fit_margin_mm is not None and not fit_workspace:
+        raise InputError("--fit-margin-mm is the margin of --fit-workspace: give --fit-workspace too")
+    if fit_workspace and port_start_mm is not None:
+        raise InputError("--fit-workspace moves the port's start: give --port-start-mm or --fit-workspace, not both")
+    if write and fit_margin_mm is not None:
+        raise InputError("--write: the docking proof is fitted to the plant's proven workspace at the default margin; "
+                         "--fit-margin-mm is not for the proof")
 
 
 def _check_write(gains_path, scenario, *overrides) -> None:

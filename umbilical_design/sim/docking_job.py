@@ -185,7 +185,13 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
                       limits=gains.limits, wall_s=wall, cpu_s=cpu, tick_s=tick_s, servo_hz=rates.servo_hz,
                       frames=(suite.frames_taken, suite.frames_dropped), seed=seed, world=world,
                       reference_step_max_m=gains.runtime.reference_speed_max_m_s / rates.servo_hz,
-                      insertion_depth_m=_insertion_depth(plant))
+                      insertion_depth_m=_insertion_depth(plant), port_path=_port_path(plant, sc))
+
+
+def _port_path(plant, sc: DockingScenario):
+    """The scenario's path against the plant's proven workspace (``sim.scenario_workspace``)."""
+    from .scenario_workspace import port_path
+    return port_path(plant, sc) if getattr(plant, "workspace", None) is not None else None
 
 
 def _insertion_depth(plant) -> float | None:

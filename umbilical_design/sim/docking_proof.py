@@ -8,7 +8,10 @@ runtime on the file, bound into its [docking] section (``gainfile_docking``), an
   again from the file, compared field by field (:data:`RERUN_REL`, :data:`RERUN_ABS`).
 
 The proof always runs what the file and the tool define: the scenario by name
-(``sim.docking_scenarios.SCENARIOS``), the sensors of the file's [plant] copy
+(``sim.docking_scenarios.SCENARIOS``) fitted to the file's plant (:func:`proof_scenario`: the
+port moved into the plant's proven workspace, ``sim.scenario_workspace.fit_scenario`` at its
+default margin; the [docking] section's scenario digest is the fitted scenario's), the sensors
+of the file's [plant] copy
 (``SensorSettings.for_plant``, the force plate), the seed (:data:`PROOF_SEED`), the chambered
 world at its default integration (``sim.world.WorldSettings``).
 """
@@ -17,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 from ..errors import GainFileError
 from ..gainfile import GainFile
@@ -26,10 +29,11 @@ from ..verify.checks import Check
 from ..verify.docking import PROOF_SCENARIO
 from .docking_result import Criterion, DockingRun
 from .docking_scenarios import SCENARIOS, DockingScenario
+from .scenario_workspace import ScenarioFit, fit_scenario
 from .sensors import SensorSettings
 
 __all__ = ["DockingProof", "PROOF_SCENARIO", "PROOF_SEED", "RERUN_ABS", "RERUN_REL", "docking_checks",
-           "prove_docking", "scenario_sha256", "sensors_sha256"]
+           "proof_scenario", "prove_docking", "scenario_sha256", "sensors_sha256"]
 
 PROOF_SEED = 0
 """The sensors' seed of the proof (any seed gives one run; this one is the file's)."""
@@ -41,6 +45,14 @@ relative or RERUN_ABS absolute (SI: 1 nm, 1 nN, 1 ns); strings (the phases to th
 the criteria) and flags exactly. On the machine that wrote the file the run is deterministic
 and agrees exactly (the report says which); the tolerance absorbs only a different floating-point
 library's last bits, never a different run (a phase one tick later differs in ``phases``)."""
+
+
+def proof_scenario(plant, name: str = PROOF_SCENARIO) -> ScenarioFit:
+    """The proof's scenario on ``plant``: ``SCENARIOS[name]`` fitted to its proven workspace
+    (:func:`~umbilical_design.sim.scenario_workspace.fit_scenario`, default margin). Where an axis
+    cannot be fitted (``fit.fits`` False) the scenario is left there as it was, and the run's
+    ``port_path_within_workspace`` criterion fails: the proof cannot pass on that rig."""
+    return fit_scenario(plant, SCENARIOS[name])
 
 
 def scenario_sha256(scenario: DockingScenario) -> str:
@@ -77,7 +89,8 @@ def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed
                   progress: Callable[[int], None] | None = None, controller=None) -> DockingProof:
     """Run the docking proof of ``gf`` (its [docking] section, if any, is not used).
 
-    ``scenario``: default ``SCENARIOS[PROOF_SCENARIO]`` (looked up at the call). ``controller``:
+    ``scenario``: default :func:`proof_scenario` of the file's plant (``SCENARIOS[PROOF_SCENARIO]``,
+    looked up at the call, fitted to the plant's proven workspace). ``controller``:
     one already built from ``gf`` (default: ``Controller(gf)``, which refuses a file that fails
     check-gains: :class:`GainFileError`).
     """
@@ -85,11 +98,14 @@ def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed
     from .docking_job import run_docking
     from .world import WorldSettings
 
-    sc = SCENARIOS[PROOF_SCENARIO] if scenario is None else scenario
+    fit = proof_scenario(gf.plant) if scenario is None else None
+    sc = fit.fitted if fit is not None else scenario
     sensors = SensorSettings.for_plant(gf.plant)
     ctl = Controller(gf, force_sensor=sensors.force_reads) if controller is None else controller
     run = run_docking(gf, sc, plant=gf.plant, sensors=sensors, seed=seed, world="world", progress=progress,
                       controller=ctl)
+    if fit is not None:
+        run = replace(run, scenario_fit=fit)
     if not run.ok:
         return DockingProof(run=run, section=None)
     try:
@@ -109,10 +125,10 @@ def docking_checks(gf: GainFile, *, full: bool) -> tuple[list[Check], dict]:
         return [], {"present": False, "re_run": False, "status": "NOT proven: no [docking] section (run "
                     "`umbilical-design simulate-docking --gains FILE --write`)"}
     out: list[Check] = []
-    sc = SCENARIOS.get(d.scenario)
+    sc = proof_scenario(gf.plant, d.scenario).fitted if d.scenario in SCENARIOS else None
     same = sc is not None and scenario_sha256(sc) == d.scenario_sha256
     out.append(Check("docking.scenario", same, d.scenario_sha256[:12], scenario_sha256(sc)[:12] if sc else None,
-                     f"the scenario {d.scenario!r} is this tool's" if same else
+                     f"the scenario {d.scenario!r} (fitted to the plant's proven workspace) is this tool's" if same else
                      f"stale docking result: this tool's scenario {d.scenario!r} " +
                      ("does not exist" if sc is None else "is not the one run (its definition changed since)") +
                      "; rerun `umbilical-design simulate-docking --gains FILE --write`"))
@@ -132,7 +148,7 @@ def _rerun_check(gf: GainFile, d: DockingSection, sc: DockingScenario | None) ->
     if sc is None:
         return Check("docking.rerun", False, d.scenario, "a scenario of this tool", "cannot re-run: no such scenario")
     try:
-        proof = prove_docking(gf, scenario=sc, seed=d.seed)
+        proof = prove_docking(gf, scenario=sc, seed=d.seed)     # (sc: fitted to the file's plant, as design ran it)
     except GainFileError as exc:
         return Check("docking.rerun", False, "refused", "the runtime runs the file",
                      f"cannot re-run: the runtime refuses the file ({exc})")

@@ -67,6 +67,8 @@ class DockingRun:
     reference_step_max_m: float
     insertion_depth_m: float | None = None
     cpu_s: float = math.nan
+    port_path: object | None = None       # sim.scenario_workspace.PortPath: the path against the proven box
+    scenario_fit: object | None = None    # sim.scenario_workspace.ScenarioFit: when the scenario was fitted
 
     def col(self, name: str) -> np.ndarray:
         return self.data[:, self.columns.index(name)]
@@ -197,6 +199,10 @@ class DockingRun:
     def criteria(self) -> list[Criterion]:
         sc, lim = self.scenario, self.limits
         out = [Criterion("finite", bool(np.all(np.isfinite(self.data[:, :11]))), None, None)]
+        if self.port_path is not None:     # the scenario on this rig: the coupled proof covers only its box
+            path = self.platform_path if sc.expect_safe_stop else self.port_path
+            out.append(Criterion("platform_within_workspace" if sc.expect_safe_stop else "port_path_within_workspace",
+                                 path.within, path.excess_m, 0.0))
         stop = self.safe_stop
         peak = self.contact["peak_n"]
         if sc.expect_safe_stop:
@@ -223,6 +229,16 @@ class DockingRun:
             out.append(Criterion("peak_contact_force", peak <= sc.force_criterion_n, peak, sc.force_criterion_n))
         out.append(Criterion("returned_home", self.returned_home, self.final_phase, "preparation, home reached"))
         return out
+
+    @property
+    def platform_path(self):
+        """Where the platform went in this run against the proven workspace (``port_path``'s
+        bounds; ``sim.scenario_workspace.travelled``), None without ``port_path``."""
+        if self.port_path is None:
+            return None
+        from .scenario_workspace import travelled
+        i = self.columns.index("x_m")
+        return travelled(self.port_path, self.data[:, i:i + 3] - self.home[:3])
 
     def _step_limit(self) -> float:
         return self.reference_step_max_m * (1 + 1e-6)
@@ -252,6 +268,9 @@ class DockingRun:
                 "peak_contact_force_n": c["peak_n"], "peak_contact_wrench": c["wrench"],
                 "final_phase": self.final_phase, "returned_home": self.returned_home,
                 "realtime_factor": self.realtime_factor if timing else None,
+                "port_path": None if self.port_path is None else self.port_path.to_json(),
+                "platform_path": None if self.port_path is None else self.platform_path.to_json(),
+                "scenario_fitted": None if self.scenario_fit is None else self.scenario_fit.to_json(),
                 "criteria": [x.to_json() for x in self.criteria()]}
 
     def csv(self, every: int = 5) -> str:
@@ -265,6 +284,10 @@ class DockingRun:
         """Human-readable lines."""
         doc = self.to_json()
         lines = [f"scenario {self.scenario.name}: {self.scenario.description}"]
+        if self.scenario_fit is not None:
+            lines.append(self.scenario_fit.text())
+        if self.port_path is not None:
+            lines.append((self.platform_path if self.scenario.expect_safe_stop else self.port_path).text())
         for p in doc["phases"]:
             lines.append(f"  t = {p['t_s']:7.3f} s  -> {p['phase']:<12} {p['reason']}")
         mx = doc["tracking_error_max_m"]
