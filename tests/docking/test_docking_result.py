@@ -72,3 +72,23 @@ def test_peak_force_home_and_the_json():
     crit = {c["name"]: c for c in doc["criteria"]}
     assert not crit["peak_contact_force"]["ok"] and crit["peak_contact_force"]["limit"] == 150.0
     assert not crit["latched"]["ok"] and crit["returned_home"]["ok"]
+
+
+def test_the_tracking_runs_through_the_docking_phase_until_the_pins_touch_the_port():
+    """§5.3's thresholds guard the forward motion until the pins meet the port: an excursion in
+    the docking phase before the touch counts, one after it (pins past the face) does not."""
+    t = np.arange(int(4 * HZ)) / HZ
+    phase = np.where(t < 2.0, int(Phase.APPROACH), int(Phase.DOCKING))
+    ey = np.full_like(t, 0.002)
+    ey[(t > 2.5) & (t < 2.6)] = 0.008           # docking, pins not yet at the port: 8 mm > 7 mm near
+    ey[(t > 3.5) & (t < 3.6)] = 0.009           # after the touch at 3 s: the chamfers hold the pins
+    run = _run(ey, ex=np.full_like(t, 0.1), phase=phase)
+    c = {name: i for i, name in enumerate(COLUMNS)}
+    run.data[t >= 3.0, c["pin_depth_m"]] = 0.001
+    assert run.col("t_s")[run.tracking_window[1]] == pytest.approx(3.0, abs=1.5 / HZ)
+    crit = {x.name: x for x in run.criteria()}
+    assert not crit["tracking_error_y_near"].ok and crit["tracking_error_y_near"].value == pytest.approx(0.008)
+    # a world that gives no depth (NaN): the contact force marks the touch
+    again = _run(ey, ex=np.full_like(t, 0.1), phase=phase, fx=np.where(t >= 3.0, 5.0, 0.0))
+    again.data[:, c["pin_depth_m"]] = np.nan
+    assert again.tracking_errors()["max"]["y"] == pytest.approx(0.008)

@@ -4,6 +4,15 @@ return home) and the criteria that pass or fail the run.
 
 Errors are TRUE relative errors (the port minus the connector, from the world's truth), not
 what the runtime believes; the runtime's port estimate is in the time series beside them.
+
+The tracking criteria are the issue's "the y and z errors within the thresholds once converged"
+(§5.3: 10 mm, 7 mm within 150 mm of the port), computed as it states them: each axis on its own
+(§5.3: "both less than"; the runtime's gate is the stricter Euclidean lateral error), the
+threshold chosen by the TRUE face-to-face distance (the runtime chooses it by its estimate), at
+every tick from convergence until the pins touch the port (:attr:`DockingRun.tracking_window`),
+including the ticks at which the runtime has paused its advance because its own estimate passed
+the threshold: the pause is the gate working, the excursion that caused it is a tracking error
+beyond the threshold all the same (the paper's Fig. 20 run advanced without a pause from 15 s).
 """
 
 from __future__ import annotations
@@ -90,14 +99,26 @@ class DockingRun:
 
     @cached_property
     def tracking_window(self) -> tuple[int, int]:
-        """Ticks [start, end) of the tracking (the approach): from the first approach tick to
-        the first tick that is not the approach."""
+        """Ticks [start, end) of the tracking: from the first approach tick to the first tick at
+        which the guide pins touch the port (their tips past its face, ``pin_depth_m`` > 0, or a
+        contact force) or the runtime is in neither the approach nor the docking.
+
+        §5.3's thresholds guard the forward motion until the pins meet the port ("which will
+        guarantee docking security"): the runtime's docking phase begins when vision puts the
+        pins' tips ``contact_window_m`` short of the face, and until they touch it the connector
+        still moves forward on the tracked y, z: those ticks are tracking too. From the touch
+        on, the chamfers and bores hold the pins, and the docking's own limits (the runtime's
+        off-axis stop, the contact force) judge it."""
         phase = self.col("phase")
         idx = np.flatnonzero(phase == int(Phase.APPROACH))
         if idx.size == 0:
             return 0, 0
         start = int(idx[0])
-        after = np.flatnonzero(phase[start:] != int(Phase.APPROACH))
+        tail = phase[start:]
+        f = self.data[start:, self.columns.index("contact_fx_n"):self.columns.index("contact_fz_n") + 1]
+        touched = (self.col("pin_depth_m")[start:] > 0.0) | np.any(f != 0.0, axis=1)    # (NaN depth: False)
+        end = ((tail != int(Phase.APPROACH)) & (tail != int(Phase.DOCKING))) | touched
+        after = np.flatnonzero(end)
         return start, start + int(after[0]) if after.size else len(phase)
 
     @cached_property
