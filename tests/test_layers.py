@@ -46,7 +46,7 @@ LAYERS = [
                                            "umbilical_design.sim.docking_job", "umbilical_design.sim.docking_result",
                                            "umbilical_design.sim.docking_scenarios", "umbilical_design.sim.sensors",
                                            "umbilical_design.sim.port_motion", "umbilical_design.sim.legacy_world",
-                                           "umbilical_design.sim.docking_proof"]),
+                                           "umbilical_design.sim.docking_proof", "umbilical_design.sim.scenario_workspace"]),
     ("reports, design pipeline, cli", ["umbilical_design.reports", "umbilical_design.design", "umbilical_design.cli",
                                        "umbilical_design._cli_support"]),
 ]
