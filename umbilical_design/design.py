@@ -122,7 +122,7 @@ def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     if not proof.ok:
         raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no gain file written (to see the "
                           f"run: design --no-prove-docking --gains FILE, then simulate-docking --gains FILE "
-                          f"--scenario {PROOF_SCENARIO} --out DIR)")
+                          f"--scenario {PROOF_SCENARIO} --fit-workspace --out DIR)")
     gf = build_gainfile(r.loaded, {**r.gainfile.sections, "docking": proof.section}, command=ctx["command"],
                         tool_version=ctx["tool_version"], created_utc=ctx["created_utc"])
     c = Checks()

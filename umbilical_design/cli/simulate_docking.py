@@ -174,19 +174,10 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
             click.echo("wrote " + ", ".join(str(p) for p in written))
     failed = [c for c in run.criteria() if not c.ok]
     if failed:
-        raise CriterionFailed(f"{sc.name}: " + "; ".join(_failure(c, run) for c in failed)
+        raise CriterionFailed(f"{sc.name}: " + "; ".join(run.failure_text(c) for c in failed)
                               + (f"; nothing written to {gains_path}" if write else ""))
     if write:
         _write_section(gains_path, loaded, proof, quiet=as_json)
-
-
-def _failure(c, run) -> str:
-    """A failed criterion for the last line; the port path by axis, reach and bound."""
-    if c.name == "port_path_within_workspace" and run.port_path is not None:
-        fit = run.scenario_fit
-        hint = ("; ".join(fit.unfittable) if fit is not None and not fit.fits else "--fit-workspace moves the port into it")
-        return f"{c.name} ({run.port_path.text()}; {hint})"
-    return f"{c.name} ({c.value} against {c.limit})"
 
 
 def _check_fit(fit_workspace, fit_margin_mm, port_start_mm, write) -> None:

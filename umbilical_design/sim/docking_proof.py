@@ -82,7 +82,7 @@ class DockingProof:
 
     def failure_text(self) -> str:
         """The failed criteria, named with their values and limits."""
-        return "; ".join(f"{c.name} ({_short(c.value)} against {_short(c.limit)})" for c in self.failed)
+        return "; ".join(self.run.failure_text(c) for c in self.failed)
 
 
 def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed: int = PROOF_SEED,
@@ -190,7 +190,3 @@ def _compare(stored: DockingSection, again: DockingSection) -> tuple[list[tuple[
 
 def _close(a: float, b: float) -> bool:
     return math.isfinite(a) and math.isfinite(b) and abs(a - b) <= max(RERUN_REL * max(abs(a), abs(b)), RERUN_ABS)
-
-
-def _short(v) -> str:
-    return f"{v:.6g}" if isinstance(v, float) else str(v)
