@@ -261,3 +261,28 @@ def test_write_refuses_another_plant_before_running(docked, tmp_path):
     other.write_bytes(shipped_plant_bytes())
     r = run("simulate-docking", "--plant", other, "--gains", docked[0], "--write", "--quiet")
     assert r.exit_code == 2 and "--write: " in r.output and "differs from the plant" in r.output
+
+
+def test_the_proof_runs_the_scenario_fitted_to_its_plant_and_binds_the_fitted_digest(docked, monkeypatch):
+    """A proof scenario whose port stands outside the rig's box (z 120 mm, the box +-100 mm):
+    the proof runs it fitted (z 90 mm, the 10 mm margin), the section's digest is the fitted
+    scenario's, and check-gains' scenario check recomputes that same fit."""
+    from umbilical_design.gainfile import build_gainfile
+    from umbilical_design.plant import load_plant
+    from umbilical_design.sim.docking_proof import docking_checks, proof_scenario, prove_docking, scenario_sha256
+    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+
+    path, _, plant_path = docked
+    gf = load_gainfile(path)
+    outside = with_overrides(gentle_scenario(), port_start_m=(0.2, 0.0, 0.12))
+    monkeypatch.setitem(SCENARIOS, "inserting", outside)
+    fit = proof_scenario(gf.plant)
+    assert fit.fitted.port_start_m == pytest.approx((0.2, 0.0, 0.09)) and fit.changes
+    proof = prove_docking(gf)
+    assert proof.ok, proof.failure_text()
+    assert proof.run.scenario == fit.fitted and proof.run.scenario_fit == fit
+    assert proof.section.scenario_sha256 == scenario_sha256(fit.fitted) != scenario_sha256(outside)
+    again = build_gainfile(load_plant(plant_path), {**gf.sections, "docking": proof.section},
+                           command="test", tool_version="0.1.0", created_utc="2026-01-01T00:00:00Z")
+    checks, _ = docking_checks(again, full=False)
+    assert all(c.ok for c in checks), [c.message for c in checks if not c.ok]
