@@ -123,6 +123,12 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
         fit = fit_scenario(loaded.plant, sc, margin_m=None if fit_margin_mm is None else fit_margin_mm * 1e-3,
                            keep_amplitude=sway_amplitude_mm is not None)
         sc = fit.fitted
+    if not (quiet or as_json):               # said before the run: the rig's proof covers only its box
+        from ..sim.docking_proof import proof_scenario
+        from ..sim.scenario_workspace import port_path
+
+        planned = proof_scenario(loaded.plant).fitted if write else sc
+        click.echo("before simulating: " + port_path(loaded.plant, planned).text(), err=True)
     from ..sim.docking_job import run_docking
     from ..sim.sensors import SensorSettings
 
