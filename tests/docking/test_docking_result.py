@@ -92,3 +92,21 @@ def test_the_tracking_runs_through_the_docking_phase_until_the_pins_touch_the_po
     again = _run(ey, ex=np.full_like(t, 0.1), phase=phase, fx=np.where(t >= 3.0, 5.0, 0.0))
     again.data[:, c["pin_depth_m"]] = np.nan
     assert again.tracking_errors()["max"]["y"] == pytest.approx(0.008)
+
+
+def test_the_errors_while_advancing_are_told_from_those_while_the_advance_stood():
+    """2 s of approach: forward at 10 mm/s except 1.0-1.5 s, when it stands with a 9 mm error;
+    a 6 mm error while moving at 0.5 s. Moving: 6 mm; standing: 0.5 s."""
+    t = np.arange(int(2 * HZ)) / HZ
+    ey = np.full_like(t, 0.001)
+    ey[(t > 0.45) & (t < 0.55)] = 0.006
+    ey[(t > 1.1) & (t < 1.4)] = 0.009
+    run = _run(ey, ex=np.full_like(t, 0.1))
+    c = {name: i for i, name in enumerate(COLUMNS)}
+    v = np.where((t >= 1.0) & (t < 1.5), 0.0, 0.01)
+    run.data[:, c["ref_x_m"]] = np.concatenate([[0.0], np.cumsum(v[:-1] / HZ)])
+    adv = run.advance_errors()
+    assert adv["moving_max_m"]["y"] == pytest.approx(0.006) and adv["moving_max_m"]["z"] == pytest.approx(0.0)
+    assert adv["standing_s"] == pytest.approx(0.5, abs=1.5 / HZ)
+    assert run.to_json()["tracking_while_advancing"] == adv
+    assert {x.name: x.ok for x in run.criteria()}["tracking_error_y_near"] is False      # the 9 mm still counts

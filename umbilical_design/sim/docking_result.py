@@ -153,6 +153,26 @@ class DockingRun:
         return {"rms": {"y": float(np.sqrt(np.mean(y * y))), "z": float(np.sqrt(np.mean(z * z)))},
                 "max": {"y": float(np.max(np.abs(y))), "z": float(np.max(np.abs(z)))}}
 
+    def advance_errors(self) -> dict:
+        """From convergence until the pins touch the port, split by what the runtime did: the
+        largest true |error| per axis [m] at the ticks at which the connector moved forward (its
+        reference's x rose), and how long [s] the forward motion stood (the runtime's gate
+        closed on its own estimate, or the approach at its goal). Not a criterion (the
+        thresholds hold at every tick: :meth:`threshold_excess`): it tells an advance made
+        while truly misaligned -- the estimate's lag hid the error -- from a pause the gate
+        made in time. None without samples."""
+        i = self.converged_index
+        _, b = self.tracking_window
+        if i is None or b <= i + 1:
+            return {"moving_max_m": {"y": None, "z": None}, "standing_s": None}
+        _, ey, ez = self.errors
+        rising = np.diff(self.col("ref_x_m")[i:b]) > 0.0          # tick k -> k + 1 moved forward
+        out = {}
+        for axis, e in (("y", ey), ("z", ez)):
+            seg = np.abs(e[i:b - 1])[rising]
+            out[axis] = float(seg.max()) if seg.size else None
+        return {"moving_max_m": out, "standing_s": float(np.count_nonzero(~rising)) / self.servo_hz}
+
     def threshold_excess(self) -> dict:
         """Per axis and per threshold (far: 10 mm beyond ``near_distance_m``; near: 7 mm within
         it), the largest |error| [m] after convergence during the tracking, None without samples."""
@@ -297,6 +317,7 @@ class DockingRun:
                            for tr in self.transitions],
                 "converged_t_s": None if i is None else float(t[i]),
                 "tracking_error_rms_m": e["rms"], "tracking_error_max_m": e["max"],
+                "tracking_while_advancing": self.advance_errors(),
                 "contact_t_s": c["t_s"], "inserted": self.inserted, "latched": self.latched,
                 "peak_contact_force_n": c["peak_n"], "peak_contact_wrench": c["wrench"],
                 "final_phase": self.final_phase, "returned_home": self.returned_home,
@@ -332,6 +353,11 @@ class DockingRun:
             rms = doc["tracking_error_rms_m"]
             lines.append(f"tracking error after convergence: y rms {rms['y'] * 1e3:.2f} mm, max {mx['y'] * 1e3:.2f} mm;"
                          f" z rms {rms['z'] * 1e3:.2f} mm, max {mx['z'] * 1e3:.2f} mm")
+            adv = doc["tracking_while_advancing"]
+            if adv["standing_s"] is not None and self.scenario.mode == "dock":
+                mm = (lambda v: "-" if v is None else f"{v * 1e3:.2f} mm")
+                lines.append(f"  while the connector moved forward: y max {mm(adv['moving_max_m']['y'])}, z max "
+                             f"{mm(adv['moving_max_m']['z'])}; the forward motion stood {adv['standing_s']:.2f} s")
         lines.append(f"contact {'at %.2f s' % doc['contact_t_s'] if doc['contact_t_s'] is not None else 'never'}, "
                      f"latched {doc['latched']}, peak contact force {doc['peak_contact_force_n']:.1f} N, final phase "
                      f"{doc['final_phase']}, home {doc['returned_home']}")
