@@ -127,7 +127,7 @@ def test_x_cannot_fit_a_docking_on_the_shipped_rig_and_is_left_as_it_was():
     # the pins need the port at 117 mm or more; the box ends at 50 mm (40 with the margin)
     fit = fit_scenario(SHIPPED, INSERTING)
     assert not fit.fits and fit.fitted.port_start_m[0] == INSERTING.port_start_m[0]
-    assert len(fit.unfittable) == 1 and fit.unfittable[0].startswith("x: docked") and "+117 mm" in fit.unfittable[0]
+    assert len(fit.unfittable) == 1 and fit.unfittable[0].startswith("x: a docking needs") and "+117 mm" in fit.unfittable[0]
     assert [a.axis for a in port_path(SHIPPED, fit.fitted).outside] == ["x"]
 
 
@@ -220,4 +220,12 @@ def test_the_cli_fits_and_records_it_in_the_json(gains_path):
     crit = {c["name"]: c for c in doc["criteria"]}
     assert not crit["port_path_within_workspace"]["ok"] and crit["port_path_within_workspace"]["value"] == \
         pytest.approx(0.083)                       # x: 133 against 50
-    assert "x: docked, the connector needs the port at +117 mm" in res.stderr
+    assert "cannot fit it: x: a docking needs the port at +117 mm or more" in res.stderr
+
+
+def test_the_path_says_what_the_fit_can_do():
+    assert port_path(SHIPPED, INSERTING).hint().startswith("--fit-workspace cannot fit it: x: a docking needs")
+    assert port_path(SHIPPED, SCENARIOS["tracking"]).hint() == "--fit-workspace moves the port into it"
+    assert port_path(PAPER_BOX, INSERTING).unfittable == ()
+    tiny = _with_box(SHIPPED, (-0.005, -0.005, -0.005), (0.005, 0.005, 0.005))      # narrower than 2 x 10 mm
+    assert port_path(tiny, INSERTING).unfittable[0].startswith("no fit at the default margin: margin_m = 0.01")

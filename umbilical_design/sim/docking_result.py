@@ -297,10 +297,7 @@ class DockingRun:
         """A failed criterion in words, for one error line: the workspace's by axis, reach and bound."""
         v = (lambda x: f"{x:.6g}" if isinstance(x, float) else str(x))
         if c.name == "port_path_within_workspace" and self.port_path is not None:
-            fit = self.scenario_fit
-            hint = ("; ".join(fit.unfittable) if fit is not None and not fit.fits
-                    else "--fit-workspace moves the port into it")
-            return f"{c.name} ({self.port_path.text()}; {hint})"
+            return f"{c.name} ({self.port_path.text()}; {self.port_path.hint()})"
         if c.name == "platform_within_workspace" and self.port_path is not None:
             return f"{c.name} ({self.platform_path.text()})"
         return f"{c.name} ({v(c.value)} against {v(c.limit)})"

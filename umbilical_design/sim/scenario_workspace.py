@@ -84,6 +84,7 @@ class PortPath:
     scenario: str
     mode: str
     axes: tuple[AxisReach, AxisReach, AxisReach]
+    unfittable: tuple[str, ...] = ()      # what :func:`fit_scenario` at its default margin cannot bring inside
 
     @property
     def within(self) -> bool:
@@ -105,6 +106,12 @@ class PortPath:
             return (f"the {'path' if self.mode == 'run' else 'port path'} ({where}) lies in the proven workspace, {-self.excess_m * 1e3:.0f} mm inside "
                     "at the closest")
         return f"the {'path' if self.mode == 'run' else 'port path'} ({where}) LEAVES the proven workspace: " + "; ".join(a.text() for a in self.outside)
+
+    def hint(self) -> str:
+        """What ``--fit-workspace`` can do about a path that leaves the box."""
+        if self.unfittable:
+            return "--fit-workspace cannot fit it: " + "; ".join(self.unfittable)
+        return "--fit-workspace moves the port into it"
 
     def to_json(self) -> dict:
         return {"within": self.within, "excess_m": self.excess_m, "mode": self.mode,
@@ -136,7 +143,11 @@ def port_path(plant, scenario: DockingScenario) -> PortPath:
         if i == 0:
             lo, hi = (min(0.0, lo), max(0.0, hi)) if scenario.mode == "dock" else (0.0, 0.0)
         out.append(AxisReach(axis, lo, hi, w.translation_min_m[i], w.translation_max_m[i]))
-    return PortPath(scenario.name, scenario.mode, tuple(out))
+    try:
+        unfittable = fit_scenario(plant, scenario).unfittable
+    except ParameterError as exc:            # a box narrower than twice the default margin
+        unfittable = (f"no fit at the default margin: {exc}",)
+    return PortPath(scenario.name, scenario.mode, tuple(out), unfittable)
 
 
 def travelled(path: PortPath, offsets) -> PortPath:
@@ -192,7 +203,7 @@ class ScenarioFit:
             return f"--fit-workspace: the port path already lies {self.margin_m * 1e3:g} mm inside the proven workspace; unchanged"
         lines = [f"fitted to the proven workspace ({self.margin_m * 1e3:g} mm inside it, speeds unchanged): " +
                  ("; ".join(self.changes) if self.changes else "nothing could be moved")]
-        lines += [f"NOT fitted: {u}" for u in self.unfittable]
+        lines += [f"NOT fitted: {u}; left as it was" for u in self.unfittable]
         return "\n".join(lines)
 
     def to_json(self) -> dict:
@@ -251,13 +262,12 @@ def fit_scenario(plant, scenario: DockingScenario, *, margin_m: float | None = N
         why = ""
         if i == 0 and docking_x_minimum(plant) > lo:
             lo = docking_x_minimum(plant)
-            why = (f" (the pins' tips, {plant.docking.pin_length_m * 1e3:g} mm, and the runtime's "
-                   f"{plant.runtime.contact_window_m * 1e3:g} mm contact window ahead of the connector's face at home)")
+            why = (f" ({plant.docking.pin_length_m * 1e3:g} mm pins + {plant.runtime.contact_window_m * 1e3:g} mm "
+                   "contact window from home)")
         a = amp[i] if _moves(scenario, i) else 0.0
         if hi < lo:
-            unfittable.append(f"{axis}: docked, the connector needs the port at {lo * 1e3:+.0f} mm or further{why}, but "
-                              f"the proven workspace ends at {w.translation_max_m[i] * 1e3:+.0f} mm "
-                              f"({hi * 1e3:+.0f} mm with the margin); {axis} left at {start[i] * 1e3:+.0f} mm")
+            unfittable.append(f"{axis}: a docking needs the port at {lo * 1e3:+.0f} mm or more{why}, the proven "
+                              f"workspace ends at {w.translation_max_m[i] * 1e3:+.0f} mm ({hi * 1e3:+.0f} with the margin)")
             continue
         if a > 0.5 * (hi - lo):
             if keep_amplitude:
