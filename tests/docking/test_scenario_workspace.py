@@ -127,7 +127,7 @@ def test_x_cannot_fit_a_docking_on_the_shipped_rig_and_is_left_as_it_was():
     # the pins need the port at 117 mm or more; the box ends at 50 mm (40 with the margin)
     fit = fit_scenario(SHIPPED, INSERTING)
     assert not fit.fits and fit.fitted.port_start_m[0] == INSERTING.port_start_m[0]
-    assert len(fit.unfittable) == 1 and fit.unfittable[0].startswith("x: a docking needs") and "+117 mm" in fit.unfittable[0]
+    assert len(fit.unfittable) == 1 and fit.unfittable[0].startswith("x: a docking needs the port at +117 mm")
     assert [a.axis for a in port_path(SHIPPED, fit.fitted).outside] == ["x"]
 
 

@@ -70,8 +70,9 @@ class Triplet(click.ParamType):
                    "legacy (eq. 14 on nonlinear legs, a contact spring along x only).")
 @click.option("--write", is_flag=True,
               help="Bind the result into the --gains file's [docking] section (check-gains requires it; design writes "
-                   "it by default): only the shipped inserting scenario, fitted to the plant's proven workspace, as the plant file's sensors see it (no "
-                   "scenario, noise, sensor or world option but --seed); written only when every criterion holds.")
+                   "it by default): only the shipped inserting scenario, fitted to the plant's proven workspace, as "
+                   "the plant file's sensors see it (no scenario, noise, sensor or world option but --seed; "
+                   "--fit-workspace is implied); written only when every criterion holds.")
 @click.option("--fit-workspace", is_flag=True,
               help="Move the port's start (and, only where it is larger than half the box, shrink the sway amplitude, "
                    "saying so) so that the platform's whole path, docked, lies in the plant's proven [workspace] with "

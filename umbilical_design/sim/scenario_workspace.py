@@ -38,8 +38,6 @@ __all__ = ["AXES", "AxisReach", "PortPath", "ScenarioFit", "default_margin_m", "
            "fit_scenario", "port_path", "travelled"]
 
 AXES = ("x", "y", "z")
-CRITERION = "port_path_within_workspace"
-"""The criterion's name in ``simulate-docking``'s ``criteria``."""
 
 
 @dataclass(frozen=True)
@@ -102,10 +100,10 @@ class PortPath:
     def text(self) -> str:
         """One line for the summary: the axes that leave the box, with reach and bound (mm)."""
         where = {"dock": "docked", "track": "tracking"}.get(self.mode, "as the platform went")
+        what = f"the {'path' if self.mode == 'run' else 'port path'} ({where})"
         if self.within:
-            return (f"the {'path' if self.mode == 'run' else 'port path'} ({where}) lies in the proven workspace, {-self.excess_m * 1e3:.0f} mm inside "
-                    "at the closest")
-        return f"the {'path' if self.mode == 'run' else 'port path'} ({where}) LEAVES the proven workspace: " + "; ".join(a.text() for a in self.outside)
+            return f"{what} lies in the proven workspace, {-self.excess_m * 1e3:.0f} mm inside at the closest"
+        return f"{what} LEAVES the proven workspace: " + "; ".join(a.text() for a in self.outside)
 
     def hint(self) -> str:
         """What ``--fit-workspace`` can do about a path that leaves the box."""
@@ -200,7 +198,8 @@ class ScenarioFit:
     def text(self) -> str:
         """The summary's lines: what was changed, what could not be fitted."""
         if not self.changed and self.fits:
-            return f"--fit-workspace: the port path already lies {self.margin_m * 1e3:g} mm inside the proven workspace; unchanged"
+            return (f"--fit-workspace: the port path already lies {self.margin_m * 1e3:g} mm inside the proven "
+                    "workspace; unchanged")
         lines = [f"fitted to the proven workspace ({self.margin_m * 1e3:g} mm inside it, speeds unchanged): " +
                  ("; ".join(self.changes) if self.changes else "nothing could be moved")]
         lines += [f"NOT fitted: {u}; left as it was" for u in self.unfittable]
@@ -267,7 +266,8 @@ def fit_scenario(plant, scenario: DockingScenario, *, margin_m: float | None = N
         a = amp[i] if _moves(scenario, i) else 0.0
         if hi < lo:
             unfittable.append(f"{axis}: a docking needs the port at {lo * 1e3:+.0f} mm or more{why}, the proven "
-                              f"workspace ends at {w.translation_max_m[i] * 1e3:+.0f} mm ({hi * 1e3:+.0f} with the margin)")
+                              f"workspace ends at {w.translation_max_m[i] * 1e3:+.0f} mm "
+                              f"({hi * 1e3:+.0f} with the margin)")
             continue
         if a > 0.5 * (hi - lo):
             if keep_amplitude:
