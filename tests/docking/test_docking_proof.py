@@ -284,5 +284,6 @@ def test_the_proof_runs_the_scenario_fitted_to_its_plant_and_binds_the_fitted_di
     assert proof.section.scenario_sha256 == scenario_sha256(fit.fitted) != scenario_sha256(outside)
     again = build_gainfile(load_plant(plant_path), {**gf.sections, "docking": proof.section},
                            command="test", tool_version="0.1.0", created_utc="2026-01-01T00:00:00Z")
-    checks, _ = docking_checks(again, full=False)
+    checks, status = docking_checks(again, full=True)          # check-gains --full: re-runs the fitted scenario
     assert all(c.ok for c in checks), [c.message for c in checks if not c.ok]
+    assert status["re_run"] and "reproduces the stored result exactly" in status["status"]
