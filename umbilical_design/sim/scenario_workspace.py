@@ -284,6 +284,7 @@ def fit_scenario(plant, scenario: DockingScenario, *, margin_m: float | None = N
         if new_s != start[i]:
             changes.append(f"{axis} start {start[i] * 1e3:+g} -> {new_s * 1e3:+g} mm")
             start[i] = new_s
-    fitted = replace(scenario, port_start_m=tuple(start), sway_amplitude_m=tuple(amp)) if changes else scenario
+    nm = (lambda v: tuple(round(x, 9) for x in v))            # to the nanometre: no float dust in the JSON and digest
+    fitted = replace(scenario, port_start_m=nm(start), sway_amplitude_m=nm(amp)) if changes else scenario
     return ScenarioFit(original=scenario, fitted=fitted, margin_m=margin, changes=tuple(changes),
                        shrunk=tuple(shrunk), unfittable=tuple(unfittable))
