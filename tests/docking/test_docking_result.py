@@ -72,3 +72,41 @@ def test_peak_force_home_and_the_json():
     crit = {c["name"]: c for c in doc["criteria"]}
     assert not crit["peak_contact_force"]["ok"] and crit["peak_contact_force"]["limit"] == 150.0
     assert not crit["latched"]["ok"] and crit["returned_home"]["ok"]
+
+
+def test_the_tracking_runs_through_the_docking_phase_until_the_pins_touch_the_port():
+    """§5.3's thresholds guard the forward motion until the pins meet the port: an excursion in
+    the docking phase before the touch counts, one after it (pins past the face) does not."""
+    t = np.arange(int(4 * HZ)) / HZ
+    phase = np.where(t < 2.0, int(Phase.APPROACH), int(Phase.DOCKING))
+    ey = np.full_like(t, 0.002)
+    ey[(t > 2.5) & (t < 2.6)] = 0.008           # docking, pins not yet at the port: 8 mm > 7 mm near
+    ey[(t > 3.5) & (t < 3.6)] = 0.009           # after the touch at 3 s: the chamfers hold the pins
+    run = _run(ey, ex=np.full_like(t, 0.1), phase=phase)
+    c = {name: i for i, name in enumerate(COLUMNS)}
+    run.data[t >= 3.0, c["pin_depth_m"]] = 0.001
+    assert run.col("t_s")[run.tracking_window[1]] == pytest.approx(3.0, abs=1.5 / HZ)
+    crit = {x.name: x for x in run.criteria()}
+    assert not crit["tracking_error_y_near"].ok and crit["tracking_error_y_near"].value == pytest.approx(0.008)
+    # a world that gives no depth (NaN): the contact force marks the touch
+    again = _run(ey, ex=np.full_like(t, 0.1), phase=phase, fx=np.where(t >= 3.0, 5.0, 0.0))
+    again.data[:, c["pin_depth_m"]] = np.nan
+    assert again.tracking_errors()["max"]["y"] == pytest.approx(0.008)
+
+
+def test_the_errors_while_advancing_are_told_from_those_while_the_advance_stood():
+    """2 s of approach: forward at 10 mm/s except 1.0-1.5 s, when it stands with a 9 mm error;
+    a 6 mm error while moving at 0.5 s. Moving: 6 mm; standing: 0.5 s."""
+    t = np.arange(int(2 * HZ)) / HZ
+    ey = np.full_like(t, 0.001)
+    ey[(t > 0.45) & (t < 0.55)] = 0.006
+    ey[(t > 1.1) & (t < 1.4)] = 0.009
+    run = _run(ey, ex=np.full_like(t, 0.1))
+    c = {name: i for i, name in enumerate(COLUMNS)}
+    v = np.where((t >= 1.0) & (t < 1.5), 0.0, 0.01)
+    run.data[:, c["ref_x_m"]] = np.concatenate([[0.0], np.cumsum(v[:-1] / HZ)])
+    adv = run.advance_errors()
+    assert adv["moving_max_m"]["y"] == pytest.approx(0.006) and adv["moving_max_m"]["z"] == pytest.approx(0.0)
+    assert adv["standing_s"] == pytest.approx(0.5, abs=1.5 / HZ)
+    assert run.to_json()["tracking_while_advancing"] == adv
+    assert {x.name: x.ok for x in run.criteria()}["tracking_error_y_near"] is False      # the 9 mm still counts
