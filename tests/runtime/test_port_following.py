@@ -198,9 +198,11 @@ def test_check_gains_states_the_reversal_lag_and_the_plate_inertia_of_the_accele
     m = plant.body.front_mass_kg
     assert plate.ok and plate.value == pytest.approx(plant.sensors.accel_scale_error * m * a, rel=1e-12)
     modelled = plant.replace(sensors=dataclasses.replace(plant.sensors, front_accelerometer=False))
-    bare = dataclasses.replace(gains, plant=modelled)
+    one = dataclasses.replace(gains.limits, tracking_accel_max_m_s2=1.0)
+    bare = dataclasses.replace(gains, plant=modelled, sections={**gains.sections, "limits": one})
     plate = _check(bare, "limits.tracking_accel_plate")
-    assert plate.ok and plate.value == pytest.approx(m * a, rel=1e-12)
+    assert plate.ok and plate.value == pytest.approx(m * 1.0, rel=1e-12)
+    assert not _check(dataclasses.replace(gains, plant=modelled), "limits.tracking_accel_plate").ok   # m a > 300 N
     fast = dataclasses.replace(gains.limits, tracking_accel_max_m_s2=1.5)
     bad = _check(dataclasses.replace(bare, sections={**gains.sections, "limits": fast}), "limits.tracking_accel_plate")
     assert not bad.ok and bad.value == pytest.approx(m * 1.5, rel=1e-12)

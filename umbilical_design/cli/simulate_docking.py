@@ -51,6 +51,9 @@ class Triplet(click.ParamType):
               help="Target simulator: triangle amplitude per axis X,Y,Z [mm], each 0-120 (section 5.1).")
 @click.option("--sway-speed-mm-s", type=Triplet(0.0, SIMULATOR_SPEED_MAX_MM_S), default=None,
               help="Target simulator: slideway speed per axis X,Y,Z [mm/s], each 0-100 (section 5.1).")
+@click.option("--sway-accel-mm-s2", "sway_accel_mm_s2", type=click.FLOAT, default=None,
+              help="Target simulator: the slideways' acceleration at each reversal [mm/s^2], > 0; inf: ideal "
+                   "triangle waves, the velocity stepping at each corner (default: the scenario's, 1000).")
 @click.option("--port-start-mm", type=Triplet(-2000.0, 2000.0), default=None,
               help="The port's start (the waves' midpoint) relative to home X,Y,Z [mm] (inserting: 133,-26,-93).")
 @click.option("--vision-noise-px", type=FiniteFloat(ge=0, le=50), default=None,
@@ -89,7 +92,7 @@ class Triplet(click.ParamType):
 @quiet_option
 @guarded
 def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_amplitude_mm, sway_speed_mm_s,
-                     port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world,
+                     sway_accel_mm_s2, port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world,
                      write, fit_workspace, fit_margin_mm, no_timing, out_dir, as_json, quiet) -> None:
     """The docking of paper section 5 in closed loop, with the runtime controller of the machine.
 
@@ -105,6 +108,12 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     from ..sim.docking_scenarios import SCENARIOS, with_overrides
 
     _check_fit(fit_workspace, fit_margin_mm, port_start_mm, write)
+    if sway_accel_mm_s2 is not None and not sway_accel_mm_s2 > 0.0:         # (False for nan)
+        raise InputError(f"--sway-accel-mm-s2 = {sway_accel_mm_s2}: the slideways' acceleration must be > 0 mm/s^2 "
+                         "(inf: ideal triangle waves)")
+    if write and sway_accel_mm_s2 is not None:
+        raise InputError("--write: the docking proof is --scenario inserting as shipped; --sway-accel-mm-s2 is not "
+                         "for the proof")
     if write:
         _check_write(gains_path, scenario, duration_s, sway_amplitude_mm, sway_speed_mm_s, port_start_mm,
                      vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world)
@@ -112,6 +121,7 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     mm = (lambda v: None if v is None else tuple(x * 1e-3 for x in v))
     sc = with_overrides(SCENARIOS[scenario], duration_s=duration_s, sway_amplitude_m=mm(sway_amplitude_mm),
                         sway_speed_m_s=mm(sway_speed_mm_s), port_start_m=mm(port_start_mm),
+                        sway_accel_m_s2=None if sway_accel_mm_s2 is None else sway_accel_mm_s2 * 1e-3,
                         fault_t_s=fault_t_s if SCENARIOS[scenario].fault else None)
     loaded, gains = _plant_and_gains(plant_path, gains_path, quiet=quiet or as_json)
     if write and loaded.plant != gains.plant:        # (before the run: update_design_section would refuse it)

@@ -119,7 +119,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     home = np.array(ctl.home)
     sc = scenario
     port = TargetSimulator(start_m=tuple(home[:3] + np.array(sc.port_start_m)), amplitude_m=sc.sway_amplitude_m,
-                           speed_m_s=sc.sway_speed_m_s,
+                           speed_m_s=sc.sway_speed_m_s, accel_m_s2=sc.sway_accel_m_s2,
                            hold_s=math.inf if math.isfinite(sc.sway_after_latch_s) else sc.sway_hold_s)
     if sc.fault == "vision-lost":
         sensors = _replace(sensors, vision_outage_s=(sc.fault_t_s, sc.fault_t_s + sc.fault_duration_s))

@@ -31,6 +31,14 @@ class DockingScenario:
         The port's start (the triangle waves' midpoint) relative to home, x, y, z [m].
     sway_amplitude_m, sway_speed_m_s
         The target simulator's triangle waves per axis [m], [m/s].
+    sway_accel_m_s2
+        The target simulator's slideways' acceleration at each reversal [m/s^2] (1.0; inf: ideal
+        triangle waves). The paper's slideways are stepper-driven: a stepper cannot step its
+        carriage's velocity, so the waves' corners are parabolas (``sim.port_motion``); 1 m/s^2
+        (an assumption, the paper gives none) reverses §5.2's 100 mm/s in 0.2 s and rounds each
+        corner by v^2 / (2 a) = 5 mm. The ideal wave (inf) puts a velocity step into the mount's
+        base at every corner: the port's mount then rings (3.5 Hz) and no causal tracker on 25 Hz
+        vision 20 ms late can follow the corner within 7 mm at 50 mm/s.
     sway_hold_s
         The port stands still until this time [s].
     sway_after_latch_s
@@ -58,6 +66,7 @@ class DockingScenario:
     port_start_m: tuple[float, float, float] = (0.133, -0.026, -0.093)
     sway_amplitude_m: tuple[float, float, float] = (0.0, 0.1, 0.1)
     sway_speed_m_s: tuple[float, float, float] = (0.0, 0.05, 0.04)
+    sway_accel_m_s2: float = 1.0
     sway_hold_s: float = 0.0
     sway_after_latch_s: float = math.nan
     follow_s: float = 10.0
@@ -75,6 +84,8 @@ class DockingScenario:
             v = getattr(self, name)
             if len(v) != 3 or not all(math.isfinite(float(x)) for x in v):
                 raise ParameterError(name, list(v), "three finite numbers (x, y, z)")
+        if not self.sway_accel_m_s2 > 0.0:
+            raise ParameterError("sway_accel_m_s2", self.sway_accel_m_s2, "> 0 m/s^2 (inf: ideal triangle waves)")
         if not (math.isnan(self.sway_after_latch_s) or 0.0 <= self.sway_after_latch_s <= 3600.0):
             raise ParameterError("sway_after_latch_s", self.sway_after_latch_s, "NaN, or a time in [0, 3600] s")
         if self.mode not in ("dock", "track"):

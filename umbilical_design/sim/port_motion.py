@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from ..errors import ParameterError
 
-__all__ = ["TargetSimulator", "triangle_wave"]
+__all__ = ["TargetSimulator", "rounded_triangle_wave", "triangle_wave"]
 
 
 def triangle_wave(t_s: float, amplitude_m: float, speed_m_s: float) -> tuple[float, float]:
@@ -54,6 +54,49 @@ def triangle_wave(t_s: float, amplitude_m: float, speed_m_s: float) -> tuple[flo
     return -amplitude_m + speed_m_s * (phase - 3.0 * quarter), speed_m_s
 
 
+def _triangle_integral(t_s: float, amplitude_m: float, speed_m_s: float) -> float:
+    """The integral from 0 to ``t_s`` of :func:`triangle_wave` [m s] (0 before 0; periodic, the
+    wave has zero mean over its period 4 A / v)."""
+    if amplitude_m <= 0.0 or speed_m_s <= 0.0 or t_s <= 0.0:
+        return 0.0
+    a, v = amplitude_m, speed_m_s
+    q = a / v
+    phase = math.fmod(t_s, 4.0 * q)
+    if phase < q:
+        return 0.5 * v * phase * phase
+    if phase < 3.0 * q:
+        u = phase - q
+        return 0.5 * a * q + a * u - 0.5 * v * u * u
+    u = phase - 3.0 * q
+    return 0.5 * a * q - a * u + 0.5 * v * u * u
+
+
+def rounded_triangle_wave(t_s: float, amplitude_m: float, speed_m_s: float,
+                          accel_m_s2: float) -> tuple[float, float]:
+    """:func:`triangle_wave` as a slideway with a finite acceleration drives it: (position [m],
+    velocity [m/s]) at ``t_s``.
+
+    The ideal wave averaged over the last tau = 2 v / a seconds: its velocity then changes at
+    ``accel_m_s2`` from +v to -v over tau at each corner (and from 0 to v over tau / 2 at the
+    start, tau / 2 late), the position peaks at A - v^2 / (2 a) (a parabola over the corner), the
+    period is the same 4 A / v. ``accel_m_s2`` = inf: the ideal wave.
+
+    Examples
+    --------
+    >>> rounded_triangle_wave(1.0, 0.1, 0.05, math.inf) == triangle_wave(1.0, 0.1, 0.05)
+    True
+    >>> p, v = rounded_triangle_wave(2.05, 0.1, 0.05, 1.0)       # at the top corner, tau = 0.1 s
+    >>> round(p, 6), round(v, 9) + 0.0
+    (0.09875, 0.0)
+    """
+    if not accel_m_s2 < math.inf or amplitude_m <= 0.0 or speed_m_s <= 0.0:
+        return triangle_wave(t_s, amplitude_m, speed_m_s)
+    tau = 2.0 * speed_m_s / accel_m_s2
+    p = (_triangle_integral(t_s, amplitude_m, speed_m_s) - _triangle_integral(t_s - tau, amplitude_m, speed_m_s)) / tau
+    v = (triangle_wave(t_s, amplitude_m, speed_m_s)[0] - triangle_wave(t_s - tau, amplitude_m, speed_m_s)[0]) / tau
+    return p, v
+
+
 @dataclass(frozen=True, kw_only=True)
 class TargetSimulator:
     """The port's mount driven by triangle waves per axis about ``start_m`` (the port level).
@@ -68,6 +111,9 @@ class TargetSimulator:
         Slideway speed per axis [m/s] (the §5 simulator: at most 0.1 m/s).
     hold_s
         The port stands at ``start_m`` until this time [s], then the waves start.
+    accel_m_s2
+        The slideways' acceleration [m/s^2] (:func:`rounded_triangle_wave`); inf: ideal
+        triangle waves, the velocity stepping at each corner.
 
     Examples
     --------
@@ -81,6 +127,7 @@ class TargetSimulator:
     amplitude_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
     speed_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
     hold_s: float = 0.0
+    accel_m_s2: float = math.inf
 
     def __post_init__(self) -> None:
         for name in ("start_m", "amplitude_m", "speed_m_s"):
@@ -92,6 +139,8 @@ class TargetSimulator:
                 raise ParameterError(name, list(getattr(self, name)), "non-negative per axis")
         if not (self.hold_s >= 0.0):
             raise ParameterError("hold_s", self.hold_s, "a time >= 0 s (inf: held until started)")
+        if not self.accel_m_s2 > 0.0:
+            raise ParameterError("accel_m_s2", self.accel_m_s2, "> 0 m/s^2 (inf: ideal triangles)")
 
     def start_waves(self, t_s: float) -> None:
         """Start the waves at ``t_s`` [s] (the port held at ``start_m`` until then): a target
@@ -110,7 +159,7 @@ class TargetSimulator:
         tau = t_s - self.hold_s
         pos, vel = [], []
         for i in range(3):
-            p, v = triangle_wave(tau, self.amplitude_m[i], self.speed_m_s[i])
+            p, v = rounded_triangle_wave(tau, self.amplitude_m[i], self.speed_m_s[i], self.accel_m_s2)
             pos.append(self.start_m[i] + p)
             vel.append(v)
         return (pos[0], pos[1], pos[2], 0.0, 0.0, 0.0), (vel[0], vel[1], vel[2], 0.0, 0.0, 0.0)
