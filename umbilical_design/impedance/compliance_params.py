@@ -21,6 +21,17 @@ servo's and the latched port's modes: the plain admittance m_f, b_f rang with th
 78 rad/s), and fades below it, so a triangle wave's reversal costs about k dv / w_u rather than
 (b_f + b_h) dv (``impedance.latched``: the verdicts).
 
+The undock (issue 14): the latch never opens under load. Latched, the admittance's drag b_f v
+holds the port's mount deflected (80 N at 100 mm/s: 8 mm on a 1e4 N/m mount); a latch opened
+there lets the port spring back across the pins' clearance onto the bores (428 N 16 ms after
+the unlatch, measured). So on an undock request the runtime first RELAXES: the damper acts on
+the connector's speed less its low pass u_r (the port's speed, as the latched connector itself
+moves with it), m_f x'' + b_f (x' - u_r) + b_h (x' - u) = -f, so the drag fades at the relax corner
+``undock_relax_corner_rad_s`` while the port sways; once the contact force has stayed under ``undock_relaxed_force_n`` for
+``undock_relaxed_hold_s`` it commands the latch open, and after ``latch_open_timeout_s`` without
+the latch reporting open, or ``undock_relax_timeout_s`` without relaxing, it takes the compliant
+safe stop instead (``runtime.undock``).
+
 The section is optional in a plant file: absent, :data:`DEFAULT_LATCHED` applies.
 Axes: x (insertion), y, z.
 """
@@ -66,6 +77,20 @@ class Compliance:
                                                "speed reverses at each end)", ge=0, le=10)
     latched_port_amplitude_m: tuple[float, ...] = _three("m", "the triangle waves' amplitude while latched", ge=0, le=10)
 
+    undock_relaxed_force_n: float = param(unit="N", doc="the undock's relaxation is done once the contact force's "
+                                          "translation part has stayed under this (the load the latch may release; "
+                                          "below limits.contact_force_limit_n)", gt=0, lt=1e4)
+    undock_relaxed_hold_s: float = param(unit="s", doc="... for this long (at least two force periods)", gt=0, le=10)
+    undock_relax_timeout_s: float = param(unit="s", doc="an undock not relaxed this long after its request ends in "
+                                          "the compliant safe stop (longer than the hold plus a reversal of the "
+                                          "latched port motion)", gt=0, le=600)
+    undock_relax_corner_rad_s: float = param(unit="rad/s", doc="the corner of the relaxation's low pass u_r of the "
+                                             "speed (below the latched mount's resonance, so the relaxed damper "
+                                             "still damps it; fast enough to relax between the latched port "
+                                             "motion's reversals)", gt=0, lt=1e3)
+    latch_open_timeout_s: float = param(unit="s", doc="the latch commanded open and still reported closed this long "
+                                        "later: the compliant safe stop", gt=0, le=60)
+
     def __post_init__(self) -> None:
         check_bounds(self, "compliance.")
         if self.latched_stiffness_max_n_per_m < self.latched_stiffness_min_n_per_m:
@@ -93,5 +118,16 @@ DEFAULT_COMPLIANCE = Compliance(
     latched_stiffness_max_n_per_m=2.5e4,
     latched_port_speed_m_s=(0.01, 0.1, 0.08),
     latched_port_amplitude_m=(0.01, 0.1, 0.1),
+    # the undock: relaxed at 20 N held 0.2 s (20 force samples; the latch releasing 20 N lets the port
+    # spring back 2 mm on its 1e4 N/m mount instead of 8), within 10 s (five y reversals of sec. 5.2's
+    # sway), the latch open within 0.5 s of its command
+    undock_relaxed_force_n=20.0,
+    undock_relaxed_hold_s=0.2,
+    undock_relax_timeout_s=10.0,
+    # 3 rad/s: under the latched mount's 7 rad/s (sqrt(4e3 / (60 + 20))); relaxed in 0.68 s from
+    # sec. 5.2's sway (at 10 rad/s the relaxed connector rang up to the reference's rate limit; at 1
+    # it did not relax between the reversals in 10 s)
+    undock_relax_corner_rad_s=3.0,
+    latch_open_timeout_s=0.5,
 )
 """The values a plant file without ``[compliance]`` gets."""

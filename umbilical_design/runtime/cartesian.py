@@ -25,10 +25,20 @@ The set points per mode:
   (as a set point, through the tracker's lag, a negative mass) -- and the rotations hold home's;
   without it, x where the filter was at the latch plus the port's x motion since, y, z the
   tracked port, zero force target on every axis;
+- ``RELAX`` (the undock while latched, ``runtime.undock``): ``FOLLOW``'s latched admittance with
+  its damper on the speed less its low pass, m_f x'' + b_f (x' - u_r) + b_h (x' - u) = -f:
+  latched, the connector moves with the port, so u_r is the port's speed and the drag b_f v that
+  held the port's mount deflected fades at u_r's corner (:meth:`CartesianImpedance.relax_corner`;
+  without ``latched``: ``FOLLOW``);
 - ``WITHDRAW`` (the return, or the retract, with the pin in the hole): x moves back along -x
-  at a set speed from where the filter was; y, z the latched admittance (the pin in its bore
-  couples the port to the connector sideways as the latch did: vision sees the connector's
-  own motion), without ``latched`` the tracked port; zero force target.
+  from where the filter was, its speed brought from the filter's to the set speed at a set
+  acceleration (no step of the rate); y, z the latched admittance (the pin in its bore couples
+  the port to the connector sideways as the latch did: vision sees the connector's own motion)
+  -- after ``RELAX`` its feed-forward u_r fading over a few force samples (the drive never
+  steps, :data:`HANDOVER_DECAY`) --,
+  without ``latched`` the tracked port; zero force target. (``RELAX``'s law kept through the
+  withdrawal leaves the pins loose in their clearance, and a reversal of the port then strikes
+  them: 571 N, measured; the drag keeps them bearing.)
 
 The estimator's x is measured from the connector's position when the force loop engages (the
 gain file's ``[adaptive] origin``), moved since at the port's tracked speed; it starts from ``[adaptive] k_e_initial`` and
@@ -42,9 +52,16 @@ import math
 from ..impedance.adaptive import AdaptiveEstimator
 from ..impedance.target import ImpedanceFilter, impedance_drive, impedance_filter, impedance_step
 
-__all__ = ["CartesianImpedance", "DOCK", "FOLLOW", "WITHDRAW"]
+__all__ = ["CartesianImpedance", "DOCK", "FOLLOW", "RELAX", "WITHDRAW"]
 
-DOCK, FOLLOW, WITHDRAW = 0, 1, 2
+DOCK, FOLLOW, WITHDRAW, RELAX = 0, 1, 2, 3
+
+HANDOVER_DECAY = math.exp(-1.0)
+"""``WITHDRAW`` after ``RELAX``: the part of RELAX's feed-forward left after each force sample (a
+time constant of one force period). Spread over a few samples, the drive never steps (at once:
+up to 340 N over eight undock timings of ``simulate-docking --scenario following``); short, the
+pins bear on their bores again within ~30 ms (fading at the relax corner, 3 rad/s, they floated
+150 ms in their clearance and a reversal of the port then struck them: 488 N); 267 N at worst."""
 
 
 class CartesianImpedance:
@@ -105,7 +122,7 @@ class CartesianImpedance:
     """
 
     __slots__ = ("filters", "k_d", "b_d", "f_r", "estimator", "k_e_initial", "x_e_initial", "dt", "xc", "vc",
-                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed", "latched_filters", "force_limit", "f_used", "search_speed", "gate", "b_h", "b_f", "u", "u_gain", "bore_gap", "insert_force", "chamfer_filters", "set_point_speed")
+                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed", "withdraw_v", "withdraw_accel", "latched_filters", "force_limit", "f_used", "search_speed", "gate", "b_h", "b_f", "u", "u_gain", "u_r", "u_r_gain", "relax_fade", "bore_gap", "insert_force", "chamfer_filters", "set_point_speed")
 
     def __init__(self, filters, stiffness, desired_force, estimator: AdaptiveEstimator, k_e_initial: float,
                  x_e_initial: float, force_period_s: float, damping=None, latched=None,
@@ -127,6 +144,9 @@ class CartesianImpedance:
         self.latch_x = 0.0
         self.latch_port_x = 0.0
         self.withdraw_speed = 0.0
+        self.withdraw_v = 0.0                # the withdrawal's set speed now [m/s] (toward -withdraw_speed)
+        self.withdraw_accel = math.inf
+        self.relax_fade = 0.0                # WITHDRAW: the part of RELAX's feed-forward left (1 -> 0)
         self.force_limit = force_limit_n
         self.search_speed, self.gate = search_speed_m_s, contact_gate_n
         self.bore_gap = bore_gap_m
@@ -134,6 +154,7 @@ class CartesianImpedance:
         self.set_point_speed = set_point_speed_m_s
         self.f_used = [0.0] * 6
         self.latched_filters, self.b_h, self.b_f, self.u, self.u_gain = None, (0.0,) * 3, (0.0,) * 3, [0.0] * 3, 0.0
+        self.u_r, self.u_r_gain = [0.0] * 3, 0.0      # RELAX's low pass of the speed (relax_corner)
         self.chamfer_filters = None
         if latched is not None:
             m_f, b_f, b_h, w_u = latched
@@ -144,6 +165,11 @@ class CartesianImpedance:
             self.b_h = tuple(float(h) for h in b_h)
             self.b_f = tuple(float(b) for b in b_f)
             self.u_gain = 1.0 - math.exp(-float(w_u) * force_period_s)
+            self.u_r_gain = self.u_gain
+
+    def relax_corner(self, corner_rad_s: float) -> None:
+        """``RELAX``'s low pass u_r of the speed: its corner [rad/s] (default: the washout's)."""
+        self.u_r_gain = 1.0 - math.exp(-float(corner_rad_s) * self.dt)
 
     def engage(self, origin_x_m: float, reference: list, velocity: list) -> None:
         """The force loop engages: the estimator's origin here, the filters at the reference."""
@@ -153,6 +179,7 @@ class CartesianImpedance:
         self.xc[:] = reference
         self.vc[:] = velocity
         self.u[:] = velocity[:3]
+        self.u_r[:] = velocity[:3]
         self.x_d[0] = reference[0] - self.f_r[0] / self.k_d[0]   # where the connector rests on eq. 80's set point
 
     def start_at(self, reference: list, velocity: list) -> None:
@@ -160,6 +187,7 @@ class CartesianImpedance:
         self.xc[:] = reference
         self.vc[:] = velocity
         self.u[:] = velocity[:3]
+        self.u_r[:] = velocity[:3]
 
     def latch(self, port_x_m: float) -> None:
         """Following from here: x holds where the filter is, plus the port's x motion from
@@ -168,10 +196,17 @@ class CartesianImpedance:
         self.latch_port_x = port_x_m
         self.u[0] = self.vc[0]
 
-    def withdraw(self, speed_m_s: float) -> None:
-        """Withdraw along -x at ``speed_m_s`` from where the filter is."""
+    def withdraw(self, speed_m_s: float, accel_m_s2: float = math.inf, relaxed: bool = False) -> None:
+        """Withdraw along -x at ``speed_m_s`` from where the filter is, the set point's speed
+        brought there from the filter's at ``accel_m_s2`` (inf: at once). ``relaxed``: coming from
+        ``RELAX`` (the undock): its feed-forward u_r is handed over to ``FOLLOW``'s drag over a
+        few force samples (:data:`HANDOVER_DECAY`) -- at once, the drive would step by b_f v (80 N
+        at 100 mm/s) and the connector slow across the pins' clearance onto the bores."""
+        self.relax_fade = 1.0 if relaxed else 0.0
         self.latch_x = self.xc[0]
         self.withdraw_speed = speed_m_s
+        self.withdraw_accel = accel_m_s2
+        self.withdraw_v = self.vc[0] if math.isfinite(accel_m_s2) else -speed_m_s
 
     def step(self, force: list, pose_x_m: float, port_y_m: float, port_z_m: float, orientation, docking,
              port_x_m: float = float("nan"), port_speed=(0.0, 0.0, 0.0)) -> None:
@@ -184,6 +219,11 @@ class CartesianImpedance:
             force = self.f_used               # over the limit: no drive (the stop's spike), the last one held
         else:
             self.f_used[:] = force
+        if mode == RELAX:
+            if self.latched_filters is not None:
+                self._follow_latched(force, orientation, relax=True)
+                return
+            mode = FOLLOW
         if mode == FOLLOW and self.latched_filters is not None:
             self._follow_latched(force, orientation)
             return
@@ -212,9 +252,13 @@ class CartesianImpedance:
             x_d[0] = self.latch_x + (shift if shift == shift else 0.0)
             v_d[0] = vx
         else:
-            self.latch_x -= self.withdraw_speed * self.dt
+            dv = self.withdraw_accel * self.dt
+            v = self.withdraw_v
+            v_to = -self.withdraw_speed
+            self.withdraw_v = v = v_to if abs(v_to - v) <= dv else (v - dv if v > v_to else v + dv)
+            self.latch_x += v * self.dt
             x_d[0] = self.latch_x
-            v_d[0] = -self.withdraw_speed
+            v_d[0] = v
         x_d[1], x_d[2] = port_y_m, port_z_m
         v_d[1], v_d[2] = vy, vz
         x_d[3], x_d[4], x_d[5] = orientation
@@ -229,11 +273,14 @@ class CartesianImpedance:
             # on at the port's tracked speed; in the bores the pins carry the connector along
             gap = port_x_m - pose_x_m
             chamfer = mode == DOCK and not gap <= self.bore_gap
+            fade = 0.0
+            if mode == WITHDRAW:         # RELAX's feed-forward handed over to FOLLOW's drag (see withdraw)
+                self.relax_fade = fade = self.relax_fade * HANDOVER_DECAY
             for i, v, p in ((1, vy, port_y_m), (2, vz, port_z_m)):
                 if chamfer:          # on the tracked port, its speed fed forward, k_d's spring (no pins yet)
                     self._admittance(i, force[i], v, self.chamfer_filters[i], p)
                 else:
-                    self._admittance(i, force[i])
+                    self._admittance(i, force[i], fade * self.u_r[i])
         for i in range(6):
             if lateral and (i == 1 or i == 2):
                 continue
@@ -243,14 +290,15 @@ class CartesianImpedance:
             w = impedance_drive(k_d[i], x_d[i] + v_d[i] * half, f_r[i] if dock else 0.0, force[i], b_d[i], v_d[i])
             xc[i], vc[i] = impedance_step(filters[i], xc[i], vc[i], w)
 
-    def _follow_latched(self, force: list, orientation) -> None:
+    def _follow_latched(self, force: list, orientation, relax: bool = False) -> None:
         """``FOLLOW`` with the latched admittance: per translation axis m_f x'' + b_f x' = -f
-        (the filter's drive is the force alone), the rotations the docking impedance about
-        ``orientation`` at zero force target."""
+        (the filter's drive is the force alone; ``relax``: ``RELAX``, the damper on x' - u), the
+        rotations the docking impedance about ``orientation`` at zero force target."""
         xc, vc = self.xc, self.vc
         x_d, v_d = self.x_d, self.v_d
+        u_r = self.u_r
         for i in range(3):
-            self._admittance(i, force[i])
+            self._admittance(i, force[i], u_r[i] if relax else 0.0)
         k_d, b_d, filters = self.k_d, self.b_d, self.filters
         for i in range(3, 6):
             x_d[i], v_d[i] = orientation[i - 3], 0.0
@@ -269,6 +317,7 @@ class CartesianImpedance:
         self.x_d[i], self.v_d[i] = x_set, v_ff
         xc[i], vc[i] = impedance_step(flt, xc[i], vc[i], k * x_set + self.b_f[i] * v_ff + self.b_h[i] * u[i] - f)
         u[i] += self.u_gain * (vc[i] - u[i])
+        self.u_r[i] += self.u_r_gain * (vc[i] - self.u_r[i])
 
     @property
     def x_e_estimate_m(self) -> float:

@@ -53,6 +53,7 @@ from .phases import Phase
 from .pin import PinAndPortMotion
 from .standby import Standby
 from .transitions import PhaseEntry
+from .undock import Undocking
 from .activation import build_parts, refuse_unverified, stroke_window  # noqa: I001 - (once, at activation)
 
 __all__ = ["Controller"]
@@ -60,7 +61,7 @@ __all__ = ["Controller"]
 _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
 
 
-class Controller(PhaseEntry, PinAndPortMotion, Standby):
+class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
     """Runs one gain file.
 
     Parameters
@@ -129,6 +130,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         self.pin_aware = gains.plant.compliance.enabled
         self.pin_reach_m = gains.plant.docking.pin_length_m if self.pin_aware else 0.0
         self.withdraw_speed_m_s = gains.limits.approach_speed_max_m_s
+        self._build_undock(gains.plant.compliance)      # the undock: relax, then open the latch (runtime.undock)
         self.cmd = Command()
         self.l_ref = [0.0] * 6
         # the tick's calls, bound once (a method lookup per call costs on the 2 ms budget)
@@ -205,6 +207,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         self._withdraw_started = False
         self._port_x_contact = math.nan  # the connector's x when the force loop engaged
         self._stop_engaged = False       # the safe stop began with the pin engaged
+        self.undock.reset()
 
     # views kept for callers of the single-class controller
     @property
@@ -252,7 +255,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
                 self._refresh_decoupling(pe.pose)
             phase = self._phases(m, fault)
             if phase == _DOCKING or phase == _FOLLOWING:
-                self._impedance(m, phase == _DOCKING)
+                self._impedance(m, phase == _DOCKING or self.undock.mode)   # (RELAX: the undock)
             elif phase == _SAFE_STOP and self.compliant:
                 self._compliant_stop(m)
             elif phase == _RETURNING and self.withdrawing:

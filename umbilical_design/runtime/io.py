@@ -84,6 +84,9 @@ class Command:
         Forward-kinematics iterations this tick.
     force_error_n, k_e_estimate_n_per_m, x_e_estimate_m
         f_r - f_x [N] and the estimator's k_e~ [N/m] and x_e~ [m] (absolute), while docking.
+    release_latch
+        Open the docking device's latch (the undock, once relaxed: ``runtime.undock``); the
+        device opens it on this and reports ``Measurement.latched`` false; False otherwise.
 
     Examples
     --------
@@ -92,7 +95,7 @@ class Command:
     """
 
     __slots__ = ("valve_v", "phase", "leg_reference_m", "pose_reference", "pose_estimate", "fault",
-                 "fk_iterations", "force_error_n", "k_e_estimate_n_per_m", "x_e_estimate_m")
+                 "fk_iterations", "force_error_n", "k_e_estimate_n_per_m", "x_e_estimate_m", "release_latch")
 
     def __init__(self) -> None:
         self.valve_v = np.zeros(6)
@@ -105,3 +108,4 @@ class Command:
         self.force_error_n = 0.0
         self.k_e_estimate_n_per_m = 0.0
         self.x_e_estimate_m = 0.0
+        self.release_latch = False

@@ -95,7 +95,7 @@ class PinAndPortMotion:
         self.compliant = True
         self._force_t_prev = -math.inf
         if self.settings.safe_stop == "retract" and not self._latched:
-            imp.withdraw(self.withdraw_speed_m_s)
+            imp.withdraw(self.withdraw_speed_m_s, self.limits.approach_accel_max_m_s2)
             self.withdrawing = True
             self._withdraw_started = True
             self._note("safe stop with the pin engaged: compliant (zero force target), withdrawing along -x until "
@@ -110,7 +110,8 @@ class PinAndPortMotion:
         if not self._withdraw_started:
             imp.start_at(ref.ref, ref.vel)
             self._force_t_prev = -math.inf
-        imp.withdraw(self.withdraw_speed_m_s)
+        # (from the undock's relaxation: its feed-forward handed over smoothly, runtime.undock)
+        imp.withdraw(self.withdraw_speed_m_s, self.limits.approach_accel_max_m_s2, relaxed=self.undock.state != 0)
         self._withdraw_started = True
 
     def _force_fresh(self, m: Measurement) -> bool:

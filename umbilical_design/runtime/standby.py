@@ -74,3 +74,4 @@ class Standby:
         cmd.valve_v[:] = 0.0
         cmd.phase = Phase.SAFE_STOP
         cmd.fault = reason
+        cmd.release_latch = False        # (the latch stays as it is)

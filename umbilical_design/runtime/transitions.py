@@ -45,7 +45,9 @@ class PhaseEntry:
         at_home = machine.phase == Phase.RETURNING and self._at_home()
         self._latched = bool(m.latched)
         pins = machine.phase == Phase.APPROACH and self._pins_at_port()
-        phase = machine.step(t, fault=fault, request=m.request if not fault else "", vision_ok=vision_ok,
+        request, undock_fault = self._undock_step(m.request if not fault else "", self._latched)
+        fault = fault or undock_fault                 # (the undock: relax, then the latch open; runtime.undock)
+        phase = machine.step(t, fault=fault, request=request, vision_ok=vision_ok,
                              contact_force_n=fx, latched=self._latched, at_home=at_home, pins_at_port=pins)
         if phase != self.phase_prev:
             self._enter(phase)

@@ -48,7 +48,8 @@ def world_class(name: str):
 
 @dataclass
 class _Supervisor:
-    """The rig's supervisor: the operator's dock/track request, the undock, the latch."""
+    """The rig's supervisor: the operator's dock/track request and the undock (the runtime relaxes,
+    then commands the latch open: ``Command.release_latch``, which the device obeys between ticks)."""
 
     scenario: DockingScenario
     started: bool = False
@@ -149,14 +150,13 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
         latched = bool(truth.latched)
         m.latched = latched
         m.request = sup.request(m.t_s, phase, latched)
-        if m.request == "undock" and latched:
-            w.release_latch()              # the docking device opens the latch, then undock is requested
-            m.latched = latched = False
         t0 = perf()
         cmd = ctl.tick(m)
         tick_s += perf() - t0
         phase = cmd.phase
         valve[:] = cmd.valve_v
+        if cmd.release_latch and latched:
+            w.release_latch()              # the docking device opens the latch on the runtime's command only
         if k == stuck_k:
             stuck_v = valve[0]
         if k >= stuck_k >= 0:

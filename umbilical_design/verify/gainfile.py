@@ -13,6 +13,7 @@ from .docking import verify_docking
 from .hydraulic import verify_hydraulic
 from .impedance import verify_impedance
 from .operating import verify_geometry, verify_limits_rates, verify_runtime
+from .undock import verify_undock
 
 
 def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None,
@@ -53,6 +54,7 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
     if gf.runtime is not None:
         verify_runtime(gf, c)
     verify_geometry(gf, c)
+    verify_undock(gf, c)                          # [plant.compliance] undock_* (runtime.undock)
     verify_docking(gf, c, require=require_docking)
     if coupled and gf.hydraulic is not None:      # the coupled platform (eq. 14), verify.coupled
         from .coupled import coupled_checks

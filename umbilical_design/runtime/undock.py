@@ -1,0 +1,153 @@
+"""The undock while latched (issue 14): relax, then open the latch, then (``runtime.pin``) withdraw
+along -x until the pins are out, then home.
+
+Why: latched, the admittance's drag b_f v holds the port's mount deflected (80 N at 100 mm/s,
+8 mm on the rig's 1e4 N/m mount). Opened there, the latch lets the port spring back across the
+pins' clearance onto the bores: 428 N 16 ms after the unlatch in ``simulate-docking --scenario
+following --force-sensor contact``, with the admittance's state continuous and the withdrawal
+not even started (the same spike with it held at zero speed). So the load must be gone before
+the latch opens:
+
+1. RELAXING (on the undock request while latched): the translations' damper acts on the speed
+   less its low pass u_r (``runtime.cartesian`` ``RELAX``: m_f x'' + b_f (x' - u_r) + b_h (x' - u)
+   = -f): the latched connector moves with the port, so u_r is the port's speed and the drag fades
+   at ``[compliance] undock_relax_corner_rad_s`` while the port sways; done once the
+   contact force's translation part has stayed under ``undock_relaxed_force_n`` for
+   ``undock_relaxed_hold_s``;
+2. RELEASING: ``Command.release_latch`` is set (the docking device opens the latch on it) until
+   the measurement's ``latched`` goes false; then the phase machine gets the undock (following ->
+   returning) and the return withdraws first, the relaxation's feed-forward handed over to the
+   following's drag within a few force samples (``CartesianImpedance.withdraw``);
+
+and either not done in time (``undock_relax_timeout_s``, ``latch_open_timeout_s``) is a fault:
+the safe stop, compliant because the connector is latched. A 'stop' request passes at any time.
+:class:`UndockSequence` is the logic on plain floats; :class:`Undocking` the controller's mixin.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .cartesian import RELAX
+from .phases import Phase
+
+__all__ = ["IDLE", "RELAXING", "RELEASING", "UndockSequence", "Undocking"]
+
+IDLE, RELAXING, RELEASING = 0, 1, 2
+
+
+class UndockSequence:
+    """The relax-then-release logic (module docstring), one call per tick.
+
+    Parameters
+    ----------
+    relaxed_force_n
+        The contact force (translation magnitude) under which the connector counts as relaxed [N].
+    hold_s
+        ... for this long [s] (force samples' stamps).
+    relax_timeout_s
+        Not relaxed this long after the request [s]: a fault.
+    latch_timeout_s
+        The latch still reported closed this long after its release was commanded [s]: a fault.
+
+    Examples
+    --------
+    >>> u = UndockSequence(relaxed_force_n=20.0, hold_s=0.02, relax_timeout_s=5.0, latch_timeout_s=0.5)
+    >>> u.step(0.0, following=True, latched=True, request="undock", force_t=0.0, force=(50.0, 0.0, 0.0))
+    ('', '')
+    >>> [u.step(t, following=True, latched=True, request="", force_t=t, force=(5.0, 0.0, 0.0))[0]
+    ...  for t in (0.01, 0.02, 0.03)], u.release
+    (['', '', ''], True)
+    >>> u.step(0.04, following=True, latched=False, request="", force_t=0.04, force=(0.0, 0.0, 0.0))
+    ('undock', '')
+    """
+
+    __slots__ = ("relaxed_force_n", "hold_s", "relax_timeout_s", "latch_timeout_s", "state", "t0", "under_since",
+                 "t_release", "release", "last_force_n")
+
+    def __init__(self, *, relaxed_force_n: float, hold_s: float, relax_timeout_s: float,
+                 latch_timeout_s: float) -> None:
+        self.relaxed_force_n, self.hold_s = float(relaxed_force_n), float(hold_s)
+        self.relax_timeout_s, self.latch_timeout_s = float(relax_timeout_s), float(latch_timeout_s)
+        self.reset()
+
+    def reset(self) -> None:
+        self.state = IDLE
+        self.t0 = self.under_since = self.t_release = math.nan
+        self.release = False            # Command.release_latch
+        self.last_force_n = math.nan
+
+    @property
+    def mode(self):
+        """The impedance's mode while following: ``RELAX`` once the undock began, else ``FOLLOW``
+        (False: ``CartesianImpedance.step``'s following)."""
+        return RELAX if self.state != IDLE else False
+
+    def step(self, t: float, *, following: bool, latched: bool, request: str, force_t: float, force) -> tuple:
+        """This tick: ``(request for the phase machine, fault)``. ``following``: the phase machine
+        is in the following phase; ``force_t``, ``force``: the latest force sample's stamp [s] and
+        its translation part (fx, fy, fz) [N]."""
+        if not following or request == "stop":
+            if self.state != IDLE:
+                self.reset()
+            return request, ""
+        if self.state == IDLE:
+            if request != "undock" or not latched:
+                return request, ""      # unlatched: the machine returns at once; else nothing asked
+            self.state, self.t0 = RELAXING, t
+        if not latched:
+            self.release = False
+            return "undock", ""         # the latch is open: following -> returning (the withdrawal first)
+        if self.state == RELAXING:
+            fx, fy, fz = force[0], force[1], force[2]
+            mag = math.sqrt(fx * fx + fy * fy + fz * fz)
+            self.last_force_n = mag
+            if mag < self.relaxed_force_n:           # (False while NaN)
+                if self.under_since != self.under_since:
+                    self.under_since = force_t
+            else:
+                self.under_since = math.nan
+            if force_t - self.under_since >= self.hold_s:
+                self.state, self.t_release, self.release = RELEASING, t, True
+            elif t - self.t0 > self.relax_timeout_s:
+                return "", (f"undock: the contact force did not stay under {self.relaxed_force_n:g} N for "
+                            f"{self.hold_s:g} s within {self.relax_timeout_s:g} s (last {mag:.3g} N); the latch "
+                            "stays closed")
+            return "", ""
+        if t - self.t_release > self.latch_timeout_s:
+            self.release = False
+            return "", f"undock: the latch still reports closed {self.latch_timeout_s:g} s after its release was commanded"
+        return "", ""
+
+
+class Undocking:
+    """The Controller's undock step (module docstring); it uses its ``machine``, ``screen``,
+    ``cmd`` and ``_note`` (``runtime.pin``)."""
+
+    def _build_undock(self, compliance) -> None:
+        """The sequence from the gain file's ``[plant.compliance]``."""
+        self.undock = UndockSequence(relaxed_force_n=compliance.undock_relaxed_force_n,
+                                     hold_s=compliance.undock_relaxed_hold_s,
+                                     relax_timeout_s=compliance.undock_relax_timeout_s,
+                                     latch_timeout_s=compliance.latch_open_timeout_s)
+        self.impedance.relax_corner(compliance.undock_relax_corner_rad_s)
+
+    def _undock_step(self, request: str, latched: bool) -> tuple:
+        """``(request, fault)`` for the phase machine this tick; sets ``Command.release_latch``
+        and logs each step of the sequence."""
+        u = self.undock
+        before = u.state
+        sc = self.screen
+        request, fault = u.step(sc.t, following=self.machine.phase == Phase.FOLLOWING, latched=latched,
+                                request=request, force_t=sc.force_t_prev, force=sc.force)
+        self.cmd.release_latch = u.release
+        if u.state != before:
+            if u.state == RELAXING:
+                self._note(f"undock requested while latched: relaxing (compliant at zero force target, the drag "
+                           f"fading) until the contact force stays under {u.relaxed_force_n:g} N for {u.hold_s:g} s "
+                           f"(within {u.relax_timeout_s:g} s)")
+            elif u.state == RELEASING:
+                self._note(f"undock: relaxed ({u.last_force_n:.3g} N, under {u.relaxed_force_n:g} N for "
+                           f"{u.hold_s:g} s); the latch commanded open")
+        return request, fault
+
