@@ -1,0 +1,57 @@
+"""check-gains' undock checks (``verify.undock``): each fails on a setting that breaks it, with
+the value and the limit it names; the shipped file passes them."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+
+from umbilical_design.gainfile import load_gainfile
+from umbilical_design.verify.checks import Checks
+from umbilical_design.verify.undock import relax_time_s, reversal_interval_s, verify_undock
+
+from .conftest import REPO
+
+
+@pytest.fixture(scope="module")
+def gains():
+    return load_gainfile(REPO / "examples" / "gains.toml")
+
+
+def _checks(gains, **changes):
+    p = gains.plant
+    gf = dataclasses.replace(gains, plant=dataclasses.replace(p, compliance=dataclasses.replace(p.compliance, **changes)))
+    c = Checks()
+    verify_undock(gf, c)
+    return {ch.name: ch for ch in c.items}
+
+
+def test_the_shipped_file_passes_every_undock_check(gains):
+    checks = _checks(gains)
+    assert set(checks) == {"undock.relaxed_force", "undock.relaxed_hold", "undock.relax_corner",
+                           "undock.relaxes_between_reversals", "undock.relax_timeout", "undock.latch_open_timeout"}
+    assert all(ch.ok for ch in checks.values()), [ch.message for ch in checks.values() if not ch.ok]
+
+
+@pytest.mark.parametrize("change, name", [
+    (dict(undock_relaxed_force_n=300.0), "undock.relaxed_force"),          # = the contact-force limit
+    (dict(undock_relaxed_hold_s=0.01), "undock.relaxed_hold"),             # one force period
+    (dict(undock_relax_corner_rad_s=8.0), "undock.relax_corner"),          # above sqrt(4e3 / 80) = 7.07
+    (dict(undock_relax_corner_rad_s=0.5), "undock.relaxes_between_reversals"),   # ln(8) / 0.5 = 4.2 s > 2 s
+    (dict(undock_relax_timeout_s=2.0), "undock.relax_timeout"),            # < 2 + 0.69 + 0.2 s
+    (dict(latch_open_timeout_s=0.003), "undock.latch_open_timeout"),       # < two 2 ms ticks
+])
+def test_a_setting_that_breaks_a_check_fails_it(gains, change, name):
+    checks = _checks(gains, **change)
+    assert not checks[name].ok, checks[name].message
+    assert checks["undock.relaxed_force"].ok or name == "undock.relaxed_force"
+
+
+def test_the_relax_arithmetic_against_its_closed_form(gains):
+    """y: a reversal of 100 mm/s costs 2 b_f v = 160 N, under 20 N after ln(8) / 3 s; the
+    reversals come every 2 A / v = 2 s (y and x), 2.5 s (z)."""
+    c = gains.plant.compliance
+    assert relax_time_s(c) == pytest.approx(math.log(2 * 800.0 * 0.1 / 20.0) / 3.0, rel=1e-12)
+    assert reversal_interval_s(c) == pytest.approx(2.0, rel=1e-12)
