@@ -209,3 +209,18 @@ def test_a_relax_timeout_stops_compliantly_with_the_port_swaying(gains):
     assert "undock" in c.machine.fault
     assert any("compliant" in tr.reason for tr in c.machine.log)
     assert np.max(r[r[:, 0] > 4.0, 2]) <= gains.limits.contact_force_limit_n
+
+
+def test_a_fault_while_releasing_withdraws_the_latch_command(gains):
+    """The controller's undock step: relaxed, the latch commanded open; a fault on the next tick
+    (the screen's) ends the sequence and the command, so the safe stop keeps the latch closed."""
+    c = Controller(gains, force_sensor="contact")
+    c.machine.phase = Phase.FOLLOWING
+    c.screen.force = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    for k in range(200):
+        c.screen.t = c.screen.force_t_prev = 0.002 * k
+        c._undock_step("undock" if k == 0 else "", True)
+    assert c.cmd.release_latch and c.undock.state == RELEASING
+    c.screen.t += 0.002
+    assert c._undock_step("", True, "stale force sample") == ("", "")
+    assert not c.cmd.release_latch and c.undock.state == IDLE

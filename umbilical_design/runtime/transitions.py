@@ -45,10 +45,12 @@ class PhaseEntry:
         at_home = machine.phase == Phase.RETURNING and self._at_home()
         self._latched = bool(m.latched)
         pins = machine.phase == Phase.APPROACH and self._pins_at_port()
-        request, undock_fault = self._undock_step(m.request if not fault else "", self._latched)
+        request, undock_fault = self._undock_step(m.request if not fault else "", self._latched, fault)
         fault = fault or undock_fault                 # (the undock: relax, then the latch open; runtime.undock)
         phase = machine.step(t, fault=fault, request=request, vision_ok=vision_ok,
                              contact_force_n=fx, latched=self._latched, at_home=at_home, pins_at_port=pins)
+        if phase != Phase.FOLLOWING:
+            self.cmd.release_latch = False            # the latch is opened from the following only
         if phase != self.phase_prev:
             self._enter(phase)
             self.phase_prev = phase

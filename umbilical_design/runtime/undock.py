@@ -132,12 +132,17 @@ class Undocking:
                                      latch_timeout_s=compliance.latch_open_timeout_s)
         self.impedance.relax_corner(compliance.undock_relax_corner_rad_s)
 
-    def _undock_step(self, request: str, latched: bool) -> tuple:
+    def _undock_step(self, request: str, latched: bool, fault: str = "") -> tuple:
         """``(request, fault)`` for the phase machine this tick; sets ``Command.release_latch``
-        and logs each step of the sequence."""
+        and logs each step of the sequence. A ``fault`` this tick (the screen's) ends the
+        sequence: the safe stop follows, the latch stays as it is."""
         u = self.undock
         before = u.state
         sc = self.screen
+        if fault:
+            u.reset()
+            self.cmd.release_latch = False
+            return request, ""
         request, fault = u.step(sc.t, following=self.machine.phase == Phase.FOLLOWING, latched=latched,
                                 request=request, force_t=sc.force_t_prev, force=sc.force)
         self.cmd.release_latch = u.release
