@@ -36,7 +36,8 @@ Where the code is: the parts are built from the gain file in ``runtime.activatio
 (:func:`~.activation.build_parts`); the controller's own steps around them are in its mixins --
 ``runtime.transitions`` (the phase step and each phase's entry), ``runtime.pin`` (the pin and
 the port's motion: the compliant stop, the withdrawal), ``runtime.standby`` (the start, the
-idle before it, the fail-safe), ``runtime.undock`` (the undock: relax, then the latch open). This module holds the state and the tick.
+idle before it, the fail-safe), ``runtime.undock`` (the undock: relax, then the latch open).
+This module holds the state and the tick.
 """
 
 from __future__ import annotations
