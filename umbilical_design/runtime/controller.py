@@ -36,7 +36,8 @@ Where the code is: the parts are built from the gain file in ``runtime.activatio
 (:func:`~.activation.build_parts`); the controller's own steps around them are in its mixins --
 ``runtime.transitions`` (the phase step and each phase's entry), ``runtime.pin`` (the pin and
 the port's motion: the compliant stop, the withdrawal), ``runtime.standby`` (the start, the
-idle before it, the fail-safe). This module holds the state and the tick.
+idle before it, the fail-safe), ``runtime.undock`` (the undock: relax, then the latch open).
+This module holds the state and the tick.
 """
 
 from __future__ import annotations
@@ -53,6 +54,7 @@ from .phases import Phase
 from .pin import PinAndPortMotion
 from .standby import Standby
 from .transitions import PhaseEntry
+from .undock import Undocking
 from .activation import build_parts, refuse_unverified, stroke_window  # noqa: I001 - (once, at activation)
 
 __all__ = ["Controller"]
@@ -60,7 +62,7 @@ __all__ = ["Controller"]
 _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
 
 
-class Controller(PhaseEntry, PinAndPortMotion, Standby):
+class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
     """Runs one gain file.
 
     Parameters
@@ -129,6 +131,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         self.pin_aware = gains.plant.compliance.enabled
         self.pin_reach_m = gains.plant.docking.pin_length_m if self.pin_aware else 0.0
         self.withdraw_speed_m_s = gains.limits.approach_speed_max_m_s
+        self._build_undock(gains.plant.compliance)      # the undock: relax, then open the latch (runtime.undock)
         self.cmd = Command()
         self.l_ref = [0.0] * 6
         # the tick's calls, bound once (a method lookup per call costs on the 2 ms budget)
@@ -205,6 +208,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
         self._withdraw_started = False
         self._port_x_contact = math.nan  # the connector's x when the force loop engaged
         self._stop_engaged = False       # the safe stop began with the pin engaged
+        self.undock.reset()
 
     # views kept for callers of the single-class controller
     @property
@@ -252,7 +256,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby):
                 self._refresh_decoupling(pe.pose)
             phase = self._phases(m, fault)
             if phase == _DOCKING or phase == _FOLLOWING:
-                self._impedance(m, phase == _DOCKING)
+                self._impedance(m, phase == _DOCKING or self.undock.mode)   # (RELAX: the undock)
             elif phase == _SAFE_STOP and self.compliant:
                 self._compliant_stop(m)
             elif phase == _RETURNING and self.withdrawing:
