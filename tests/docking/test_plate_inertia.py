@@ -87,3 +87,61 @@ def test_model_rates_is_the_closed_loop_discretised_by_tustin():
         got.append(mr.update([v, 0.0, 0.0, 0.0, 0.0, 0.0])[0])
     assert np.abs(np.array(got) - expected).max() < 1e-12
     assert mr.accelerations[0] == pytest.approx((got[-1] - got[-2]) / dt, rel=1e-12)
+
+
+def test_the_accelerometer_measures_what_the_plate_reads_of_the_front_part(plant, gains):
+    """The same 0.8 s into the chamfers: the world's accelerometer output (the front part's
+    specific force a_f - g at its centre of gravity, {B}) times m_front is the plate's force less
+    the contact's (Newton on the front part: F_plate = m (a_f - g) - F_c) to 1e-6 N, and
+    PlateInertia.contact_wrench_measured -- the runtime's compensation with the accelerometer --
+    gives the contact wrench from the tared reading and that specific force to 1e-6 N and 1e-6 N m,
+    the model's rates entering only through the front part's own rotational inertia."""
+    port = SinusoidalPort(tuple(_port_ahead(plant, gap_m=0.003, dy=0.004, dz=-0.002)),
+                          (0.0, 0.002, 0.002, 0.0, 0.0, 0.0), (0.0, 0.5, 0.4, 0.0, 0.0, 0.0))
+    world = DockingWorld(plant, gains, port=port)
+    law = PlateInertia.from_body(plant.body)
+    tr0 = world.truth()
+    law.tare(tr0.pose.tolist())
+    tare = tr0.plate_wrench.copy()
+    m = plant.body.front_mass_kg
+    assert np.allclose(tr0.front_specific_force, -np.array(plant.body.gravity_m_s2), atol=1e-9)   # at rest: -g
+    face = np.array(plant.docking.connector_face_m)
+    worst_newton = worst_f = worst_m = peak_s = 0.0
+
+    def check(tr):
+        nonlocal worst_newton, worst_f, worst_m, peak_s
+        s = tr.front_specific_force
+        worst_newton = max(worst_newton, float(np.abs(m * s - tr.plate_wrench[:3] - tr.contact_wrench[:3]).max()))
+        qdd = world._o[_OUT_SLICES["qdd"]]
+        c = np.array(law.contact_wrench_measured((tr.plate_wrench - tare).tolist(), s.tolist(), tr.pose.tolist(),
+                                                 tr.twist.tolist(), qdd.tolist()))
+        r = rotation(*tr.pose[3:])
+        f_c, m_c = tr.contact_wrench[:3], tr.contact_wrench[3:]
+        expected_m = -(m_c + np.cross(r @ (face - np.array(plant.body.force_plate_m)), f_c))
+        worst_f = max(worst_f, float(np.abs(c[:3] + f_c).max()))
+        worst_m = max(worst_m, float(np.abs(c[3:] - expected_m).max()))
+        peak_s = max(peak_s, float(np.abs(s + np.array(plant.body.gravity_m_s2)).max()))
+        return 0.0
+
+    drive(world, 0.8, speed_m_s=0.05, record=check)
+    assert peak_s > 0.05                             # the front part accelerates: not trivial
+    assert worst_newton < 1e-6 and worst_f < 1e-6 and worst_m < 1e-6
+
+
+def test_measured_compensation_moves_a_force_difference_into_the_moment_by_its_lever():
+    """By hand: with the specific force measured Delta above what the model's accelerations give,
+    the force taken out grows by m Delta and the moment about the plate by lever x m Delta
+    (lever = r_f - r_p = (0.25, 0, 0) at the level pose)."""
+    law = PlateInertia(100.0, (0.45, 0.0, 0.0), (1.0, 3.0, 3.0, 0.0, 0.0, 0.0), (0.20, 0.0, 0.0), (0.0, 0.0, -9.81))
+    q, qd, qdd = [0.0] * 6, [0.0] * 6, [0.0, 0.0, 0.0, 0.0, 0.5, 0.0]
+    law.tare(q)
+    model = list(law.contact_wrench([0.0] * 6, q, qd, qdd))
+    a_model = (0.0, 0.0, -0.5 * 0.45)                # alpha_y x rho
+    s_model = [a_model[0], a_model[1], a_model[2] + 9.81]
+    same = law.contact_wrench_measured([0.0] * 6, s_model, q, qd, qdd)
+    assert same == pytest.approx(model, abs=1e-12)
+    delta = (0.2, -0.1, 0.3)
+    got = law.contact_wrench_measured([0.0] * 6, [s + d for s, d in zip(s_model, delta)], q, qd, qdd)
+    dm = np.cross((0.25, 0.0, 0.0), 100.0 * np.array(delta))
+    assert got[:3] == pytest.approx([model[i] - 100.0 * delta[i] for i in range(3)], abs=1e-12)
+    assert got[3:] == pytest.approx([model[3 + i] - dm[i] for i in range(3)], abs=1e-12)

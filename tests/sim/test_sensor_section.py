@@ -92,3 +92,39 @@ def test_plate_reads_the_wrench_through_its_anti_aliasing_filter():
     assert np.sqrt(2 * np.mean(raw**2)) == pytest.approx(1.0, rel=0.03)
     steady = run(lambda t: 0.0 if t < 0.5 else 20.0)
     assert steady[-1] == pytest.approx(20.0, abs=1e-6)
+
+
+def test_the_accelerometer_is_read_with_the_plate_through_the_same_filter():
+    """The front accelerometer's reading is the specific force through the plate's low-pass,
+    sampled at the plate's ticks, delivered with its stamp and latency: driving the wrench's Fx
+    and the specific force's x with the same signal gives the same samples (noise 0); its
+    sensitivity error acts on the change from rest (zeroed there: -g read as it is); the noise
+    is its stated RMS; without one fitted it reads NaN."""
+    plant = default_plant()
+    base = dataclasses.replace(SensorSettings.for_plant(plant), force_noise_n=0.0, vision_dropout=0.0,
+                               accel_noise_m_s2=0.0, accel_scale_error=0.0)
+    from umbilical_design.runtime import Measurement
+
+    def run(settings, signal, ticks=1500):
+        suite = SensorSuite(plant.vision, servo_hz=500.0, force_hz=100.0, vision_hz=25.0, settings=settings, seed=0)
+        truth, m, out = _Truth(), Measurement(), []
+        for k in range(ticks):
+            x = signal(k * 0.002)
+            truth.plate_wrench = np.r_[x, 0, 0, 0, 0, 0]
+            truth.front_specific_force = np.r_[x, 0.0, 9.81]
+            suite.measure(k, truth, m)
+            out.append((m.force_t_s, m.force_n[0], *m.front_accel_m_s2))
+        return np.array(out)
+
+    wave = lambda t: 3.0 * math.sin(2 * math.pi * 7.0 * t) + 5.0 * math.sin(2 * math.pi * 130.0 * t)   # noqa: E731
+    same = run(base, wave)
+    assert np.array_equal(same[:, 1], same[:, 2])          # the plate is tared at 0: the same numbers
+    assert np.all(same[:, 4] == 9.81)                      # gravity through the filter, as it is
+    scaled = run(dataclasses.replace(base, accel_scale_error=0.01), wave)
+    assert scaled[:, 2] == pytest.approx(1.01 * same[:, 2], abs=1e-12)
+    assert np.all(scaled[:, 4] == 9.81)                    # no change from rest: no error
+    noisy = run(dataclasses.replace(base, accel_noise_m_s2=1.5e-3), lambda t: 0.0, ticks=20000)
+    samples = noisy[::5, 3]                                # y: one per plate sample
+    assert np.std(samples[10:]) == pytest.approx(1.5e-3, rel=0.08)
+    none = run(dataclasses.replace(base, accel_noise_m_s2=math.nan), wave, ticks=20)
+    assert np.all(np.isnan(none[:, 2:]))
