@@ -11,7 +11,8 @@ passing. The adapters below are the one place that knows those modules' entry po
   environment range. ``following.contact``: x's least contact force while the port recedes
   minus the estimator's gate [N]; ``following.lag``: the tracking threshold minus the lateral
   lag [m]; ``following.force``: the force budget minus the largest force to follow [N].
-- ``docking`` (``--docking``): ``run_docking`` of the ``inserting`` scenario with the runtime on
+- ``docking`` (``--docking``): ``run_docking`` of the ``inserting`` scenario (fitted to the design's
+  proven workspace, as the docking proof runs it) with the runtime on
   the stored gains, the truth as the docking world's plant (its legs' Coulomb friction from
   the sample), the sway added along x, the sensors' noise scaled and the vision latency set;
   ``docking.inserting``: every criterion of the run passes (margin: minus the failed count).
@@ -88,7 +89,9 @@ def _docking(ctx, truth) -> dict[str, Outcome]:
     plant = truth.plant
     if hasattr(plant, "docking"):
         plant = plant.replace(docking=replace(plant.docking, coulomb_friction_n=truth["coulomb_friction_n"]))
-    sc = scen.SCENARIOS["inserting"]
+    # the docking proof's scenario: inserting fitted to the design's proven workspace
+    sc = importlib.import_module("umbilical_design.sim.scenario_workspace").fit_scenario(
+        ctx.gains.plant, scen.SCENARIOS["inserting"]).fitted
     sc = replace(sc, sway_amplitude_m=(truth["sway_amplitude_m"], *sc.sway_amplitude_m[1:]),
                  sway_speed_m_s=(truth["sway_speed_m_s"], *sc.sway_speed_m_s[1:]))
     base = sens.SensorSettings.for_plant(plant)
