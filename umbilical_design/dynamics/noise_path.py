@@ -42,7 +42,7 @@ steps) -- a deterministic error the docking simulation shows, not a noise.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -80,6 +80,9 @@ class NoisePath:
         ``force_period`` servo ticks) through the gate's first-order low-pass (``contact_filter``).
     gate_plate_factor
         The plate's own white noise through that filter, RMS per unit RMS [1].
+    moment_n_m_per_m
+        RMS plate moment residual per component about the plate's origin [N m/m] (3): what the
+        compensation leaves of the moment (``dynamics.plate_residual``).
     """
 
     pose: Array
@@ -89,6 +92,7 @@ class NoisePath:
     residual_norm_n_per_m: float
     gate_residual_n_per_m: float = math.nan
     gate_plate_factor: float = 1.0
+    moment_n_m_per_m: Array = field(default_factory=lambda: np.zeros(3))
 
     def at(self, lvdt_noise_m: float, plate_noise_n: float = 0.0) -> tuple[float, float, float]:
         """(RMS x residual, RMS residual magnitude, RMS x residual the gate sees) [N] at an LVDT
@@ -150,21 +154,29 @@ def sections_state_space(sections) -> tuple[Array, Array, Array, float]:
 
 
 def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force_period: int = 1,
-                  contact_filter: float = 1.0, anti_alias_sections=()) -> NoisePath:
+                  contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
+                  components=(0, 1, 2, 3, 4, 5)) -> NoisePath:
     """The noise path at ``pose`` (``observer``: ``dynamics.sampled.runtime_sampling``'s
     matrices; ``dt_s`` the servo period; ``force_period`` servo ticks between plate samples;
     ``contact_filter``: the gate filter's alpha, ``impedance.plate_inertia.low_pass_gain``;
     ``anti_alias_sections``: the plate's anti-aliasing low-pass as ``ModelRates`` sections at the
-    servo rate, on each force component ahead of the sampling). Every entry is inf when the
-    sampled loop is unstable."""
+    servo rate, on each wrench component ahead of the sampling; ``measured_force``: the front
+    part's accelerometer is fitted, so the force and its lever moment are measured and only
+    I_f alpha is left, ``dynamics.plate_residual``). Every entry is inf when the sampled loop is
+    unstable."""
     return noise_paths(cm, np.atleast_2d(pose), observer, dt_s, force_period=force_period,
-                       contact_filter=contact_filter, anti_alias_sections=anti_alias_sections)[0]
+                       contact_filter=contact_filter, anti_alias_sections=anti_alias_sections,
+                       measured_force=measured_force, components=components)[0]
 
 
 def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_period: int = 1,
-                contact_filter: float = 1.0, anti_alias_sections=()) -> list[NoisePath]:
-    """:func:`noise_path_at` at every pose of ``poses`` (N x 6), the loops solved as one stack."""
+                contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
+                components=(0, 1, 2, 3, 4, 5)) -> list[NoisePath]:
+    """:func:`noise_path_at` at every pose of ``poses`` (N x 6), the loops solved as one stack;
+    ``components``: the wrench components computed (Fx, Fy, Fz, Mx, My, Mz: 0-5; the others are
+    reported as zero; the gate's needs Fx)."""
     from ..hydraulic.observer import stationary_covariance
+    from .plate_residual import residual_wrench_map
 
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     mats = [cm.pose_matrices(q) for q in poses]                     # once a pose: the loop and its outputs
@@ -178,25 +190,31 @@ def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_
     out: list[NoisePath | None] = [None] * len(poses)
     stable = np.max(np.abs(np.linalg.eigvals(big)), axis=-1) < 1.0
     for k in np.flatnonzero(~stable):
-        out[k] = NoisePath(poses[k], inf, inf, inf[:3], math.inf, math.inf)
+        out[k] = NoisePath(poses[k], inf, inf, inf[:3], math.inf, math.inf, moment_n_m_per_m=inf[:3])
     keep = np.flatnonzero(stable)
     if len(keep):
         c_acc = a_p[keep, 6:12, :]
-        c_force = np.zeros((len(keep), 3, nz))
-        c_force[:, :, :n] = np.stack([front_force_map(cm, poses[k]) for k in keep]) @ c_acc
-        # the plate's anti-aliasing filter on each force component: [z; w_x; w_y; w_z]
+        # the wrench components computed (the others left zero): a component identically zero
+        # (the force with the accelerometer) or not wanted costs the filter's states nothing
+        comps = [c for c in components if not (measured_force and c < 3)]
+        c_force = np.zeros((len(keep), len(comps), nz))
+        body = cm.plant.body
+        c_force[:, :, :n] = np.stack([residual_wrench_map(body, poses[k], measured_force=measured_force)[comps]
+                                      for k in keep]) @ c_acc
+        # the plate's anti-aliasing filter on each wrench component: [z; w_Fx; ...; w_Mz]
         ff, gf, hf, df = sections_state_space(anti_alias_sections)
         nf = len(gf)
-        a = np.zeros((len(keep), nz + 3 * nf, nz + 3 * nf))
+        nc = len(comps)
+        a = np.zeros((len(keep), nz + nc * nf, nz + nc * nf))
         a[:, :nz, :nz] = big[keep]
-        c_out = np.zeros((len(keep), 3, nz + 3 * nf))
-        for i in range(3):
+        c_out = np.zeros((len(keep), nc, nz + nc * nf))
+        for i in range(nc):
             sl = slice(nz + i * nf, nz + (i + 1) * nf)
             a[:, sl, :nz] = gf[None, :, None] * c_force[:, i, None, :]
             a[:, sl, sl] = ff
             c_out[:, i, :nz] = df * c_force[:, i]
             c_out[:, i, sl] = hf
-        b = np.zeros((nz + 3 * nf, 6))
+        b = np.zeros((nz + nc * nf, 6))
         b[n:nz] = np.kron(np.eye(6), observer[2][:, None])
         cov = stationary_covariance(a, np.broadcast_to(b @ b.T, a.shape).copy())
         kmat = _gain_matrix(cm)
@@ -205,7 +223,7 @@ def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_
         acc_var = np.einsum("pij,pjk,pik->pi", c_acc, cov[:, :n, :n], c_acc)
         res_cov = c_out @ cov @ np.swapaxes(c_out, -1, -2)
         # the gate's view: Fx at the plate's samples, autocovariance c A^(p m) P c^T, then its low-pass
-        c_x = c_out[:, 0, :]
+        c_x = c_out[:, 0, :] if comps and comps[0] == 0 else np.zeros((len(keep), a.shape[-1]))
         decay = 1.0 - contact_filter
         lags = 1 if decay <= 0.0 else int(min(20000, max(1, math.ceil(math.log(1e-12) / math.log(decay)))))
         step = np.linalg.matrix_power(a, force_period)
@@ -215,13 +233,14 @@ def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_
             v = np.einsum("pij,pj->pi", step, v)
         plate = math.sqrt(contact_filter / (2.0 - contact_filter))     # white noise through the low-pass
         for r, k in enumerate(keep):
-            res = np.diagonal(res_cov[r])
+            res = np.zeros(6)
+            res[comps] = np.maximum(np.diagonal(res_cov[r]), 0.0)
             out[k] = NoisePath(pose=poses[k], command_v_per_m=np.sqrt(np.maximum(u_var[r], 0.0)),
                                acceleration_per_m=np.sqrt(np.maximum(acc_var[r], 0.0)),
-                               residual_n_per_m=np.sqrt(np.maximum(res, 0.0)),
-                               residual_norm_n_per_m=float(np.sqrt(max(float(np.sum(res)), 0.0))),
+                               residual_n_per_m=np.sqrt(res[:3]),
+                               residual_norm_n_per_m=float(np.sqrt(np.sum(res[:3]))),
                                gate_residual_n_per_m=math.sqrt(max(filtered_variance(auto[r], contact_filter), 0.0)),
-                               gate_plate_factor=plate)
+                               gate_plate_factor=plate, moment_n_m_per_m=np.sqrt(res[3:]))
     return out
 
 
@@ -249,7 +268,19 @@ class NoiseVerdict:
         k of the k-sigma verdicts [1].
     max_lvdt_noise_m
         The largest LVDT noise for which both verdicts hold [m] (0 when the plate's own noise
-        alone fails one).
+        alone fails one; inf with the accelerometer: the LVDT noise then leaves the force no
+        residual, the accelerometer reads the vibration it causes).
+    accelerometer
+        ``[sensors] front_accelerometer``: the inertial force measured (``dynamics.plate_residual``).
+    accel_noise_m_s2
+        ``[sensors] accel_noise_m_s2`` [m/s^2] (0 without the accelerometer).
+    white_x_n
+        The white part of one sample's Fx residual, RMS [N]: the plate's own noise and, with the
+        accelerometer, m_f times its noise.
+    moment_residual_n_m
+        RMS magnitude of the moment residual about the plate's origin at the declared noise, at
+        the worst pose (with the accelerometer the moment's, the largest over the poses) [N m]
+        (reported, not held to a limit: the force screen compares the force).
     """
 
     worst: NoisePath
@@ -264,6 +295,10 @@ class NoiseVerdict:
     contact_filter_s: float
     sigma_margin: float
     max_lvdt_noise_m: float
+    accelerometer: bool = False
+    accel_noise_m_s2: float = 0.0
+    white_x_n: float = math.nan
+    moment_residual_n_m: float = math.nan
 
     @property
     def gate_ok(self) -> bool:
@@ -287,17 +322,27 @@ class NoiseVerdict:
                 "residual_x_rms_n": self.residual_x_n, "residual_norm_rms_n": self.residual_norm_n,
                 "gate_residual_rms_n": self.gate_residual_n, "contact_gate_n": self.gate_n, "gate_ok": self.gate_ok,
                 "contact_force_limit_n": self.force_limit_n, "limit_ok": self.limit_ok,
-                "max_lvdt_noise_m": self.max_lvdt_noise_m}
+                "max_lvdt_noise_m": self.max_lvdt_noise_m if math.isfinite(self.max_lvdt_noise_m) else None,
+                "front_accelerometer": self.accelerometer, "accel_noise_m_s2": self.accel_noise_m_s2,
+                "white_x_rms_n": self.white_x_n, "moment_residual_rms_n_m": self.moment_residual_n_m,
+                "per_lvdt_noise_moment_n_m_per_m": w.moment_n_m_per_m.tolist()}
 
     def summary(self) -> str:
         k = self.sigma_margin
+        if self.accelerometer:
+            what = (f"the inertial force measured by the front accelerometer ({self.accel_noise_m_s2:g} m/s^2 RMS): "
+                    f"the force residual is the plate's and the accelerometer's noise, {self.white_x_n:.3g} N RMS per "
+                    f"component, magnitude {self.residual_norm_n:.3g} N")
+            tol = "the LVDT noise leaves the force no residual (the accelerometer reads the vibration it causes)"
+        else:
+            what = f"the front part's modelled inertial residual {self.residual_norm_n:.3g} N RMS"
+            tol = f"tolerates up to {self.max_lvdt_noise_m * 1e6:.3g} um"
         return (f"LVDT noise {self.lvdt_noise_m * 1e6:.3g} um RMS ([sensors]) at the worst pose: valves "
-                f"{np.max(self.worst.command_v_per_m) * self.lvdt_noise_m * 1e3:.3g} mV RMS, the front part's "
-                f"inertial residual {self.residual_norm_n:.3g} N RMS ({k:g} sigma {k * self.residual_norm_n:.3g} N "
-                f"against the {self.force_limit_n:g} N limit), Fx as the gate sees it (low-pass "
-                f"{self.contact_filter_s * 1e3:g} ms) {self.gate_residual_n:.3g} N RMS ({k:g} sigma "
-                f"{k * self.gate_residual_n:.3g} N against the {self.gate_n:g} N contact gate); tolerates up to "
-                f"{self.max_lvdt_noise_m * 1e6:.3g} um")
+                f"{np.max(self.worst.command_v_per_m) * self.lvdt_noise_m * 1e3:.3g} mV RMS, {what} "
+                f"({k:g} sigma {k * self.residual_norm_n:.3g} N against the {self.force_limit_n:g} N limit), Fx as the "
+                f"gate sees it (low-pass {self.contact_filter_s * 1e3:g} ms) {self.gate_residual_n:.3g} N RMS ({k:g} "
+                f"sigma {k * self.gate_residual_n:.3g} N against the {self.gate_n:g} N contact gate), moment residual "
+                f"{self.moment_residual_n_m:.3g} N m RMS; {tol}")
 
 
 def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: float) -> float:
@@ -311,29 +356,47 @@ def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: fl
 
 def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
                   plate_noise_n: float, gate_n: float, force_limit_n: float, force_period: int,
-                  contact_filter_s: float, anti_alias_hz: float = 0.0,
+                  contact_filter_s: float, anti_alias_hz: float = 0.0, accel_noise_m_s2: float | None = None,
                   sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
     """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdicts:
     each residual is the largest over the poses (``anti_alias_hz``: ``[sensors]
-    force_filter_hz``)."""
+    force_filter_hz``; ``accel_noise_m_s2``: the front accelerometer's noise when it is fitted,
+    None when not). White noise -- the plate's own and the accelerometer's times m_f -- is
+    added to each sample after the low-pass, in quadrature with the LVDT noise's residual."""
     from ..impedance.plate_inertia import ModelRates, anti_alias_poles
+    from .plate_residual import white_residual
 
+    measured = accel_noise_m_s2 is not None
     alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
     sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    paths = noise_paths(cm, poses, observer, dt_s, force_period=force_period, contact_filter=alpha,
-                        anti_alias_sections=sections)
-    worst = max(paths, key=lambda p: p.gate_residual_n_per_m)
+    # over the poses what the verdicts need: the force (none with the accelerometer, whose worst
+    # pose is then the moment's); the moment of the worst pose alone otherwise
+    kw = dict(force_period=force_period, contact_filter=alpha, anti_alias_sections=sections, measured_force=measured)
+    paths = noise_paths(cm, poses, observer, dt_s, components=(3, 4, 5) if measured else (0, 1, 2), **kw)
+    # the worst pose: the gate's residual's, or with the accelerometer (no force residual from
+    # the LVDT noise) the moment's
+    worst = max(paths, key=(lambda p: float(np.sum(p.moment_n_m_per_m**2))) if measured else
+                (lambda p: p.gate_residual_n_per_m))
     per_x = max(p.residual_n_per_m[0] for p in paths)
     per_norm = max(p.residual_norm_n_per_m for p in paths)
     per_gate = worst.gate_residual_n_per_m
-    plate_gate = worst.gate_plate_factor * plate_noise_n
+    white = white_residual(cm.plant.body, poses[0], plate_noise_n=plate_noise_n, accel_noise_m_s2=accel_noise_m_s2)
+    white_x, white_norm = float(white[0]), float(np.sqrt(np.sum(white[:3] ** 2)))
+    plate_gate = worst.gate_plate_factor * white_x
     s = lvdt_noise_m
     tol = min(tolerable_lvdt_noise(per_gate, plate_gate, gate_n, sigma_margin),
-              tolerable_lvdt_noise(per_norm, math.sqrt(3.0) * plate_noise_n, force_limit_n, sigma_margin))
+              tolerable_lvdt_noise(per_norm, white_norm, force_limit_n, sigma_margin))
+    if not measured:
+        worst = replace(worst, moment_n_m_per_m=noise_path_at(cm, worst.pose, observer, dt_s, components=(3, 4, 5),
+                                                              **kw).moment_n_m_per_m)
+    moment = math.sqrt(float(np.sum((worst.moment_n_m_per_m * s) ** 2)))
+    moment = math.sqrt(moment**2 + float(np.sum(white[3:] ** 2)))
     return NoiseVerdict(worst=worst, worst_offset=worst.pose - poses[0], lvdt_noise_m=s, plate_noise_n=plate_noise_n,
-                        residual_x_n=math.hypot(per_x * s, plate_noise_n),
-                        residual_norm_n=math.hypot(per_norm * s, math.sqrt(3.0) * plate_noise_n),
+                        residual_x_n=math.hypot(per_x * s, white_x),
+                        residual_norm_n=math.hypot(per_norm * s, white_norm),
                         gate_residual_n=math.hypot(per_gate * s, plate_gate), gate_n=gate_n,
                         force_limit_n=force_limit_n, contact_filter_s=contact_filter_s, sigma_margin=sigma_margin,
-                        max_lvdt_noise_m=tol)
+                        max_lvdt_noise_m=tol, accelerometer=measured,
+                        accel_noise_m_s2=float(accel_noise_m_s2) if measured else 0.0, white_x_n=white_x,
+                        moment_residual_n_m=moment)

@@ -47,7 +47,8 @@ def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float)
     return noise_verdict(_model(plant, h), poses, observer, dt, lvdt_noise_m=s.lvdt_noise_m, plate_noise_n=s.force_noise_n,
                          gate_n=gate_n, force_limit_n=limit_n,
                          force_period=max(1, int(round(plant.rates.servo_hz / plant.rates.force_hz))),
-                         contact_filter_s=filter_s, anti_alias_hz=s.force_filter_hz)
+                         contact_filter_s=filter_s, anti_alias_hz=s.force_filter_hz,
+                         accel_noise_m_s2=s.accel_noise_m_s2 if s.front_accelerometer else None)
 
 
 def noise_checks(gf: Any) -> list[CoupledCheck]:
@@ -70,5 +71,5 @@ def noise_checks(gf: Any) -> list[CoupledCheck]:
         w for w, bad in (("the contact gate", not v.gate_ok), ("the force limit", not v.limit_ok)) if bad))
     return [*out, CoupledCheck(
         "coupled.plate_noise", ok, [k * v.gate_residual_n, k * v.residual_norm_n], [v.gate_n, v.force_limit_n],
-        f"{v.summary()} (worst at {where}; {k:g} sigma; the plate residual while moving is the docking "
-        f"simulation's to show): {verdict}")]
+        f"{v.summary()} (worst at {where}; {k:g} sigma; the residual the model leaves while moving, and the "
+        f"force loop closed around it, are coupled.plate_loop's): {verdict}")]
