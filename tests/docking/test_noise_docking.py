@@ -7,12 +7,17 @@ Stated tolerance: the linear sampled model predicts the simulated RMS within a f
 way (raw Fx: down to 0.4 of it; the gate's Fx up to 2.2 times it, see the test). Measured on the shipped rig (2 um, seed 0): y 1.03, z 1.32 and the gate's Fx 1.3 times
 the prediction, raw Fx 0.55 of it: the world's Coulomb seal friction (100 N a leg over 2 mm/s)
 damps the legs' small noise-driven motion, its orifice valves and the compensation's guard are
-not the linear model's -- the 5-sigma margin of the verdict covers the factor.
+not the linear model's -- the 5-sigma margin of the verdict covers the factor. That is the rig
+WITHOUT the front part's accelerometer (the runtime's modelled inertia: the shipped file with
+``[sensors] front_accelerometer = false`` in its plant copy); with it (as shipped) the LVDT
+noise leaves the contact force nothing and what is left is the white noise the path adds.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -27,12 +32,14 @@ FACTOR = 1.6
 
 
 def _holding_still(gf, lvdt_noise_m: float, duration_s: float = 3.0):
-    """The contact Fx, Fy, Fz and the gate's Fx at each plate sample after 0.5 s [N]."""
+    """The contact Fx, Fy, Fz and the gate's Fx at each plate sample after 0.5 s [N] (a file
+    without the accelerometer fails coupled.plate_loop, so the runtime would refuse it: holding
+    still, its force loop never engages, and the noise is what is compared)."""
     sensors = dataclasses.replace(SensorSettings.for_plant(gf.plant), lvdt_noise_m=lvdt_noise_m,
                                   vision_noise_px=0.0, laser_noise_m=0.0)
     sc = with_overrides(SCENARIOS["tracking"], duration_s=duration_s, port_start_m=(0.2, 0.0, 0.0),
                         sway_amplitude_m=(0.0, 0.0, 0.0))
-    ctl = Controller(gf, force_sensor="plate")
+    ctl = Controller(gf, force_sensor="plate", unverified_for_tests=not gf.plant.sensors.front_accelerometer)
     rows, tick = [], ctl.tick
 
     def recording(m):
@@ -46,6 +53,19 @@ def _holding_still(gf, lvdt_noise_m: float, duration_s: float = 3.0):
     return run, np.array(rows)[int(0.5 * gf.rates.servo_hz)::period]
 
 
+def _without_accelerometer(path: str):
+    """The gain file with its plant copy's front accelerometer off (the runtime then models the
+    inertia; nothing stored depends on the field)."""
+    from umbilical_design.gainfile import parse_gainfile_bytes
+
+    text = Path(path).read_text()
+    assert text.count("front_accelerometer = true") == 1
+    gf = parse_gainfile_bytes(text.replace("front_accelerometer = true", "front_accelerometer = false").encode(),
+                              path=path)
+    assert not gf.plant.sensors.front_accelerometer
+    return gf
+
+
 @pytest.mark.parametrize("path", ["examples/gains.toml"])
 def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
     from umbilical_design.dynamics.noise_path import noise_path_at
@@ -53,7 +73,7 @@ def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
     from umbilical_design.impedance.plate_inertia import ModelRates, anti_alias_poles, low_pass_gain
     from umbilical_design.verify.coupled import coupled_model
 
-    gf = load_gainfile(path)
+    gf = _without_accelerometer(path)
     s = gf.plant.sensors.lvdt_noise_m
     run, rows = _holding_still(gf, s)
     assert not run.transitions[-1].reason.startswith("contact force")
@@ -76,3 +96,29 @@ def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
     assert 1 / FACTOR <= ratio[3] <= 2.2, ratio
     # and the gate never sees contact: the largest filtered Fx stays under the gate
     assert np.max(np.abs(rows[:, 3])) < gf.runtime.contact_gate_n
+
+
+@pytest.mark.parametrize("path", ["examples/gains.toml"])
+def test_with_the_accelerometer_the_lvdt_noise_leaves_the_contact_force_nothing(path):
+    """The shipped rig, accelerometer fitted, holding still: the LVDT noise's share of the contact
+    Fx, Fy, Fz the runtime computes is nil (under 2 % of what the modelled compensation leaves,
+    the path's per-noise residual), and what is left -- the plate's and m_f times the
+    accelerometer's white noise -- is check-gains' coupled.plate_noise figure per sample (10 %)
+    and through the gate's filter (25 %: 250 filtered samples of a slow low-pass)."""
+    from umbilical_design.verify.noise import noise_verdict_for
+
+    gf = load_gainfile(path)
+    assert gf.plant.sensors.front_accelerometer
+    s = gf.plant.sensors.lvdt_noise_m
+    run, rows = _holding_still(gf, s)
+    assert not run.transitions[-1].reason.startswith("contact force")
+    _, quiet = _holding_still(gf, 0.0)
+    v = noise_verdict_for(gf)
+    model = noise_verdict_for(_without_accelerometer(path))
+    lvdt = np.sqrt(np.maximum(np.mean(rows**2, axis=0) - np.mean(quiet**2, axis=0), 0.0))
+    assert np.all(lvdt[:3] <= 0.02 * model.residual_x_n), (lvdt, model.residual_x_n)
+    total = np.sqrt(np.mean(rows**2, axis=0))
+    assert total[:3] == pytest.approx(v.residual_x_n, rel=0.10)
+    assert total[3] == pytest.approx(v.gate_residual_n, rel=0.25)
+    assert v.residual_x_n == pytest.approx(math.hypot(gf.plant.sensors.force_noise_n, gf.plant.body.front_mass_kg
+                                                      * gf.plant.sensors.accel_noise_m_s2), rel=1e-12)
