@@ -202,6 +202,7 @@ class AxisLoop:
     margin_hz: float              # where [Hz]
     peak_gain: float              # max |L| (the small-gain figure) [1]
     peak_hz: float
+    mode_hz: float = math.nan     # the frequency of the closed loop's largest eigenvalue [Hz]
 
     @property
     def stable(self) -> bool:
@@ -242,8 +243,8 @@ def plate_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float, impedanc
     for i in range(6):
         if not np.any(w[i]):                    # nothing left of it (the accelerometer's force)
             for imp in impedances[i]:
-                out.append(AxisLoop(i, imp.name, _radius(_impedance_only(imp, dt_f), imp), 1.0, math.nan, 0.0,
-                                    math.nan))
+                rad, lam = _radius(_impedance_only(imp, dt_f), imp)
+                out.append(AxisLoop(i, imp.name, rad, 1.0, math.nan, 0.0, math.nan, _hz(lam, dt_f)))
             continue
         pf, gf, cf = lifted_plant(phi, b[:, i], c, w[i], float(w[i, i]), aa_sections=aa_sections,
                                   model_sections=model_sections, latency_ticks=latency_ticks,
@@ -261,9 +262,9 @@ def plate_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float, impedanc
             loop = p * a
             dist = np.abs(1.0 + loop)
             j, jp = int(np.argmin(dist)), int(np.argmax(np.abs(loop)))
-            radius = _radius(_closed_loop(pf, gf, cf, ap, ag, ac), imp)
+            radius, lam = _radius(_closed_loop(pf, gf, cf, ap, ag, ac), imp)
             out.append(AxisLoop(i, imp.name, radius, float(dist[j]), float(omega[j] / (2 * math.pi * dt_f)),
-                                float(np.abs(loop[jp])), float(omega[jp] / (2 * math.pi * dt_f))))
+                                float(np.abs(loop[jp])), float(omega[jp] / (2 * math.pi * dt_f)), _hz(lam, dt_f)))
     return PlateLoopResult(np.asarray(pose, dtype=float), tuple(out))
 
 
@@ -271,12 +272,20 @@ def _impedance_only(imp: Impedance, dt_f: float) -> Array:
     return imp.matrices(dt_f)[0]
 
 
-def _radius(m: Array, imp: Impedance) -> float:
+def _hz(lam: complex, dt_f: float) -> float:
+    return abs(float(np.angle(lam))) / (2.0 * math.pi * dt_f)
+
+
+def _radius(m: Array, imp: Impedance) -> tuple[float, complex]:
     """Spectral radius; a free admittance (k = 0) keeps its position's eigenvalue at 1 whatever
-    the loop does (the residual is an acceleration's: P(1) = 0), which is not the loop's: left out."""
+    the loop does (the residual is an acceleration's: P(1) = 0), which is not the loop's: left
+    out. Returns (radius, the largest eigenvalue)."""
     lam = np.linalg.eigvals(m)
     if imp.stiffness == 0.0:
         k = int(np.argmin(np.abs(lam - 1.0)))
         if abs(lam[k] - 1.0) < 1e-6:
             lam = np.delete(lam, k)
-    return float(np.max(np.abs(lam))) if len(lam) else 0.0
+    if not len(lam):
+        return 0.0, 0j
+    k = int(np.argmax(np.abs(lam)))
+    return float(np.abs(lam[k])), complex(lam[k])

@@ -105,10 +105,13 @@ def _cached(plant: Any, h: Any, imps: tuple) -> CoupledCheck | None:
     at = "" if not math.isfinite(w.margin_hz) else f" at {w.margin_hz:.3g} Hz"
     if bad:
         q, w = max(bad, key=lambda t: t[1].radius)
+        names = sorted({(lp.axis, lp.impedance) for _, lp in bad})
         verdict = (f"UNSTABLE: {AXES[w.axis]} with the {w.impedance} impedance at {describe_offset(q - home)}, "
-                   f"closed-loop spectral radius {w.radius:.4g} (|L| peaks at {w.peak_gain:.3g}"
-                   f"{'' if not math.isfinite(w.peak_hz) else f' at {w.peak_hz:.3g} Hz'}); "
-                   f"{len(bad)} of {len(loops)} loops unstable")
+                   f"closed-loop spectral radius {w.radius:.4g} per force period, growing at {w.mode_hz:.3g} Hz "
+                   f"(|L| peaks at {w.peak_gain:.3g}"
+                   f"{'' if not math.isfinite(w.peak_hz) else f' at {w.peak_hz:.3g} Hz'}, margin min |1 + L| "
+                   f"{w.margin:.3g}); {len(bad)} of {len(loops)} loops unstable: "
+                   + ", ".join(f"{AXES[i]} ({n})" for i, n in names))
         ok = False
     else:
         ok = w.margin >= need
