@@ -317,15 +317,15 @@ class NoiseVerdict:
                                    "acceleration_per_m": w.acceleration_per_m.tolist(),
                                    "residual_n_per_m": w.residual_n_per_m.tolist(),
                                    "residual_norm_n_per_m": w.residual_norm_n_per_m,
-                                   "gate_residual_n_per_m": w.gate_residual_n_per_m},
+                                   "gate_residual_n_per_m": w.gate_residual_n_per_m,
+                                   "moment_n_m_per_m": w.moment_n_m_per_m.tolist()},
                 "command_rms_v": (w.command_v_per_m * s).tolist(), "acceleration_rms": (w.acceleration_per_m * s).tolist(),
                 "residual_x_rms_n": self.residual_x_n, "residual_norm_rms_n": self.residual_norm_n,
                 "gate_residual_rms_n": self.gate_residual_n, "contact_gate_n": self.gate_n, "gate_ok": self.gate_ok,
                 "contact_force_limit_n": self.force_limit_n, "limit_ok": self.limit_ok,
                 "max_lvdt_noise_m": self.max_lvdt_noise_m if math.isfinite(self.max_lvdt_noise_m) else None,
                 "front_accelerometer": self.accelerometer, "accel_noise_m_s2": self.accel_noise_m_s2,
-                "white_x_rms_n": self.white_x_n, "moment_residual_rms_n_m": self.moment_residual_n_m,
-                "per_lvdt_noise_moment_n_m_per_m": w.moment_n_m_per_m.tolist()}
+                "white_x_rms_n": self.white_x_n, "moment_residual_rms_n_m": self.moment_residual_n_m}
 
     def summary(self) -> str:
         k = self.sigma_margin
@@ -370,12 +370,10 @@ def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt
     alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
     sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    # over the poses what the verdicts need: the force (none with the accelerometer, whose worst
-    # pose is then the moment's); the moment of the worst pose alone otherwise
+    # over the poses the force (none with the accelerometer: the moment); else the worst pose's moment
     kw = dict(force_period=force_period, contact_filter=alpha, anti_alias_sections=sections, measured_force=measured)
     paths = noise_paths(cm, poses, observer, dt_s, components=(3, 4, 5) if measured else (0, 1, 2), **kw)
-    # the worst pose: the gate's residual's, or with the accelerometer (no force residual from
-    # the LVDT noise) the moment's
+    # the worst pose: the gate's residual's; with the accelerometer (no force residual) the moment's
     worst = max(paths, key=(lambda p: float(np.sum(p.moment_n_m_per_m**2))) if measured else
                 (lambda p: p.gate_residual_n_per_m))
     per_x = max(p.residual_n_per_m[0] for p in paths)
