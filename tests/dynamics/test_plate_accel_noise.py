@@ -104,7 +104,7 @@ def test_moment_residual_matches_scipy_lyapunov(shipped):
     for measured in (True, False):
         c = np.zeros((3, big.shape[0]))
         c[:, :n] = residual_wrench_map(gf.plant.body, pose, measured_force=measured)[3:] @ acc
-        path = noise_path_at(cm, pose, observer, dt, measured_force=measured)
+        path = noise_path_at(cm, pose, observer, dt, measured_force=measured, components=range(6))
         assert path.moment_n_m_per_m == pytest.approx(np.sqrt(np.diag(c @ p @ c.T)), rel=1e-6)
         if measured:
             assert not np.any(path.residual_n_per_m)

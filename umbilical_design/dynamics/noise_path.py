@@ -155,7 +155,7 @@ def sections_state_space(sections) -> tuple[Array, Array, Array, float]:
 
 def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force_period: int = 1,
                   contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
-                  components=(0, 1, 2, 3, 4, 5)) -> NoisePath:
+                  components=(0, 1, 2)) -> NoisePath:
     """The noise path at ``pose`` (``observer``: ``dynamics.sampled.runtime_sampling``'s
     matrices; ``dt_s`` the servo period; ``force_period`` servo ticks between plate samples;
     ``contact_filter``: the gate filter's alpha, ``impedance.plate_inertia.low_pass_gain``;
@@ -171,10 +171,10 @@ def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force
 
 def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_period: int = 1,
                 contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
-                components=(0, 1, 2, 3, 4, 5)) -> list[NoisePath]:
+                components=(0, 1, 2)) -> list[NoisePath]:
     """:func:`noise_path_at` at every pose of ``poses`` (N x 6), the loops solved as one stack;
-    ``components``: the wrench components computed (Fx, Fy, Fz, Mx, My, Mz: 0-5; the others are
-    reported as zero; the gate's needs Fx)."""
+    ``components``: the wrench components computed (Fx, Fy, Fz, Mx, My, Mz: 0-5; default the
+    force; the others are reported as zero; the gate's needs Fx)."""
     from ..hydraulic.observer import stationary_covariance
     from .plate_residual import residual_wrench_map
 
