@@ -4,6 +4,15 @@ return home) and the criteria that pass or fail the run.
 
 Errors are TRUE relative errors (the port minus the connector, from the world's truth), not
 what the runtime believes; the runtime's port estimate is in the time series beside them.
+
+The tracking criteria are the issue's "the y and z errors within the thresholds once converged"
+(§5.3: 10 mm, 7 mm within 150 mm of the port), computed as it states them: each axis on its own
+(§5.3: "both less than"; the runtime's gate is the stricter Euclidean lateral error), the
+threshold chosen by the TRUE face-to-face distance (the runtime chooses it by its estimate), at
+every tick from convergence until the pins touch the port (:attr:`DockingRun.tracking_window`),
+including the ticks at which the runtime has paused its advance because its own estimate passed
+the threshold: the pause is the gate working, the excursion that caused it is a tracking error
+beyond the threshold all the same (the paper's Fig. 20 run advanced without a pause from 15 s).
 """
 
 from __future__ import annotations
@@ -67,6 +76,8 @@ class DockingRun:
     reference_step_max_m: float
     insertion_depth_m: float | None = None
     cpu_s: float = math.nan
+    port_path: object | None = None       # sim.scenario_workspace.PortPath: the path against the proven box
+    scenario_fit: object | None = None    # sim.scenario_workspace.ScenarioFit: when the scenario was fitted
 
     def col(self, name: str) -> np.ndarray:
         return self.data[:, self.columns.index(name)]
@@ -88,14 +99,26 @@ class DockingRun:
 
     @cached_property
     def tracking_window(self) -> tuple[int, int]:
-        """Ticks [start, end) of the tracking (the approach): from the first approach tick to
-        the first tick that is not the approach."""
+        """Ticks [start, end) of the tracking: from the first approach tick to the first tick at
+        which the guide pins touch the port (their tips past its face, ``pin_depth_m`` > 0, or a
+        contact force) or the runtime is in neither the approach nor the docking.
+
+        §5.3's thresholds guard the forward motion until the pins meet the port ("which will
+        guarantee docking security"): the runtime's docking phase begins when vision puts the
+        pins' tips ``contact_window_m`` short of the face, and until they touch it the connector
+        still moves forward on the tracked y, z: those ticks are tracking too. From the touch
+        on, the chamfers and bores hold the pins, and the docking's own limits (the runtime's
+        off-axis stop, the contact force) judge it."""
         phase = self.col("phase")
         idx = np.flatnonzero(phase == int(Phase.APPROACH))
         if idx.size == 0:
             return 0, 0
         start = int(idx[0])
-        after = np.flatnonzero(phase[start:] != int(Phase.APPROACH))
+        tail = phase[start:]
+        f = self.data[start:, self.columns.index("contact_fx_n"):self.columns.index("contact_fz_n") + 1]
+        touched = (self.col("pin_depth_m")[start:] > 0.0) | np.any(f != 0.0, axis=1)    # (NaN depth: False)
+        end = ((tail != int(Phase.APPROACH)) & (tail != int(Phase.DOCKING))) | touched
+        after = np.flatnonzero(end)
         return start, start + int(after[0]) if after.size else len(phase)
 
     @cached_property
@@ -129,6 +152,26 @@ class DockingRun:
         y, z = ey[i:b], ez[i:b]
         return {"rms": {"y": float(np.sqrt(np.mean(y * y))), "z": float(np.sqrt(np.mean(z * z)))},
                 "max": {"y": float(np.max(np.abs(y))), "z": float(np.max(np.abs(z)))}}
+
+    def advance_errors(self) -> dict:
+        """From convergence until the pins touch the port, split by what the runtime did: the
+        largest true |error| per axis [m] at the ticks at which the connector moved forward (its
+        reference's x rose), and how long [s] the forward motion stood (the runtime's gate
+        closed on its own estimate, or the approach at its goal). Not a criterion (the
+        thresholds hold at every tick: :meth:`threshold_excess`): it tells an advance made
+        while truly misaligned -- the estimate's lag hid the error -- from a pause the gate
+        made in time. None without samples."""
+        i = self.converged_index
+        _, b = self.tracking_window
+        if i is None or b <= i + 1:
+            return {"moving_max_m": {"y": None, "z": None}, "standing_s": None}
+        _, ey, ez = self.errors
+        rising = np.diff(self.col("ref_x_m")[i:b]) > 0.0          # tick k -> k + 1 moved forward
+        out = {}
+        for axis, e in (("y", ey), ("z", ez)):
+            seg = np.abs(e[i:b - 1])[rising]
+            out[axis] = float(seg.max()) if seg.size else None
+        return {"moving_max_m": out, "standing_s": float(np.count_nonzero(~rising)) / self.servo_hz}
 
     def threshold_excess(self) -> dict:
         """Per axis and per threshold (far: 10 mm beyond ``near_distance_m``; near: 7 mm within
@@ -197,6 +240,10 @@ class DockingRun:
     def criteria(self) -> list[Criterion]:
         sc, lim = self.scenario, self.limits
         out = [Criterion("finite", bool(np.all(np.isfinite(self.data[:, :11]))), None, None)]
+        if self.port_path is not None:     # the scenario on this rig: the coupled proof covers only its box
+            path = self.platform_path if sc.expect_safe_stop else self.port_path
+            out.append(Criterion("platform_within_workspace" if sc.expect_safe_stop else "port_path_within_workspace",
+                                 path.within, path.excess_m, 0.0))
         stop = self.safe_stop
         peak = self.contact["peak_n"]
         if sc.expect_safe_stop:
@@ -224,6 +271,16 @@ class DockingRun:
         out.append(Criterion("returned_home", self.returned_home, self.final_phase, "preparation, home reached"))
         return out
 
+    @property
+    def platform_path(self):
+        """Where the platform went in this run against the proven workspace (``port_path``'s
+        bounds; ``sim.scenario_workspace.travelled``), None without ``port_path``."""
+        if self.port_path is None:
+            return None
+        from .scenario_workspace import travelled
+        i = self.columns.index("x_m")
+        return travelled(self.port_path, self.data[:, i:i + 3] - self.home[:3])
+
     def _step_limit(self) -> float:
         return self.reference_step_max_m * (1 + 1e-6)
 
@@ -235,6 +292,15 @@ class DockingRun:
     @property
     def ok(self) -> bool:
         return all(c.ok for c in self.criteria())
+
+    def failure_text(self, c: Criterion) -> str:
+        """A failed criterion in words, for one error line: the workspace's by axis, reach and bound."""
+        v = (lambda x: f"{x:.6g}" if isinstance(x, float) else str(x))
+        if c.name == "port_path_within_workspace" and self.port_path is not None:
+            return f"{c.name} ({self.port_path.text()}; {self.port_path.hint()})"
+        if c.name == "platform_within_workspace" and self.port_path is not None:
+            return f"{c.name} ({self.platform_path.text()})"
+        return f"{c.name} ({v(c.value)} against {v(c.limit)})"
 
     def to_json(self, timing: bool = True) -> dict:
         """Exactly the fields of ``simulate-docking --json`` (SI). ``timing`` False: the one
@@ -248,10 +314,14 @@ class DockingRun:
                            for tr in self.transitions],
                 "converged_t_s": None if i is None else float(t[i]),
                 "tracking_error_rms_m": e["rms"], "tracking_error_max_m": e["max"],
+                "tracking_while_advancing": self.advance_errors(),
                 "contact_t_s": c["t_s"], "inserted": self.inserted, "latched": self.latched,
                 "peak_contact_force_n": c["peak_n"], "peak_contact_wrench": c["wrench"],
                 "final_phase": self.final_phase, "returned_home": self.returned_home,
                 "realtime_factor": self.realtime_factor if timing else None,
+                "port_path": None if self.port_path is None else self.port_path.to_json(),
+                "platform_path": None if self.port_path is None else self.platform_path.to_json(),
+                "scenario_fitted": None if self.scenario_fit is None else self.scenario_fit.to_json(),
                 "criteria": [x.to_json() for x in self.criteria()]}
 
     def csv(self, every: int = 5) -> str:
@@ -265,6 +335,10 @@ class DockingRun:
         """Human-readable lines."""
         doc = self.to_json()
         lines = [f"scenario {self.scenario.name}: {self.scenario.description}"]
+        if self.scenario_fit is not None:
+            lines.append(self.scenario_fit.text())
+        if self.port_path is not None:
+            lines.append((self.platform_path if self.scenario.expect_safe_stop else self.port_path).text())
         for p in doc["phases"]:
             lines.append(f"  t = {p['t_s']:7.3f} s  -> {p['phase']:<12} {p['reason']}")
         mx = doc["tracking_error_max_m"]
@@ -276,6 +350,11 @@ class DockingRun:
             rms = doc["tracking_error_rms_m"]
             lines.append(f"tracking error after convergence: y rms {rms['y'] * 1e3:.2f} mm, max {mx['y'] * 1e3:.2f} mm;"
                          f" z rms {rms['z'] * 1e3:.2f} mm, max {mx['z'] * 1e3:.2f} mm")
+            adv = doc["tracking_while_advancing"]
+            if adv["standing_s"] is not None and self.scenario.mode == "dock":
+                mm = (lambda v: "-" if v is None else f"{v * 1e3:.2f} mm")
+                lines.append(f"  while the connector moved forward: y max {mm(adv['moving_max_m']['y'])}, z max "
+                             f"{mm(adv['moving_max_m']['z'])}; the forward motion stood {adv['standing_s']:.2f} s")
         lines.append(f"contact {'at %.2f s' % doc['contact_t_s'] if doc['contact_t_s'] is not None else 'never'}, "
                      f"latched {doc['latched']}, peak contact force {doc['peak_contact_force_n']:.1f} N, final phase "
                      f"{doc['final_phase']}, home {doc['returned_home']}")
