@@ -101,8 +101,8 @@ def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
 @pytest.mark.parametrize("path", ["examples/gains.toml"])
 def test_with_the_accelerometer_the_lvdt_noise_leaves_the_contact_force_nothing(path):
     """The shipped rig, accelerometer fitted, holding still: the LVDT noise's share of the contact
-    Fx, Fy, Fz the runtime computes is nil (under 2 % of what the modelled compensation leaves,
-    the path's per-noise residual), and what is left -- the plate's and m_f times the
+    Fx, Fy, Fz the runtime computes is nil (under 2 % of what the modelled compensation leaves:
+    its 1 % scale error's share), and what is left -- the plate's and m_f times the
     accelerometer's white noise -- is check-gains' coupled.plate_noise figure per sample (10 %)
     and through the gate's filter (25 %: 250 filtered samples of a slow low-pass)."""
     from umbilical_design.verify.noise import noise_verdict_for
@@ -120,5 +120,6 @@ def test_with_the_accelerometer_the_lvdt_noise_leaves_the_contact_force_nothing(
     total = np.sqrt(np.mean(rows**2, axis=0))
     assert total[:3] == pytest.approx(v.residual_x_n, rel=0.10)
     assert total[3] == pytest.approx(v.gate_residual_n, rel=0.25)
-    assert v.residual_x_n == pytest.approx(math.hypot(gf.plant.sensors.force_noise_n, gf.plant.body.front_mass_kg
-                                                      * gf.plant.sensors.accel_noise_m_s2), rel=1e-12)
+    assert v.white_x_n == pytest.approx(math.hypot(gf.plant.sensors.force_noise_n, gf.plant.body.front_mass_kg
+                                                   * gf.plant.sensors.accel_noise_m_s2), rel=1e-12)
+    assert v.residual_x_n == pytest.approx(v.white_x_n, rel=0.01)     # the 1 % scale error's share: small

@@ -122,3 +122,27 @@ def test_white_residual_moments_carry_the_lever():
     assert w[:3] == pytest.approx(np.hypot(0.05, m_n), rel=1e-12)
     assert w[3:] == pytest.approx(np.sqrt(0.005**2 + m_n**2 * (s @ s - s**2)), rel=1e-12)
     assert white_residual(body, home, plate_noise_n=0.05, accel_noise_m_s2=None) == pytest.approx([0.05] * 3 + [0.005] * 3)
+
+
+def test_scale_error_leaves_its_share_of_the_measured_inertia(shipped):
+    """The accelerometer's sensitivity error e ([sensors] accel_scale_error: it reads s_rest +
+    (1 + e)(s - s_rest)): the runtime's contact_wrench_measured given that reading leaves
+    -e [F; s x F] q'' beside I_B E phi'' -- residual_wrench_map with the scale error (1e-9); the
+    noise path's force residual is then |e| times the modelled one's, exactly (1e-9)."""
+    gf, cm, observer, dt = shipped
+    body = gf.plant.body
+    pose = cm.stewart.home + np.array([0.02, 0.04, -0.03, -0.03, 0.02, 0.04])
+    pi = PlateInertia.from_body(body)
+    pi.tare(pose)
+    rest = np.array(pi.rest)
+    s_rest = rest[:3] / body.front_mass_kg
+    e = 0.01
+    qdd = np.random.default_rng(5).normal(size=6)
+    w = np.array(pi.wrench(pose, [0.0] * 6, qdd.tolist()))
+    specific = s_rest + (1.0 + e) * (w[:3] / body.front_mass_kg - s_rest)
+    left = np.array(pi.contact_wrench_measured((w - rest).tolist(), specific.tolist(), pose, [0.0] * 6, [0.0] * 6))
+    assert left == pytest.approx(residual_wrench_map(body, pose, measured_force=True, scale_error=e) @ qdd,
+                                 rel=1e-9, abs=1e-9)
+    with_e = noise_path_at(cm, pose, observer, dt, measured_force=True, scale_error=e)
+    modelled = noise_path_at(cm, pose, observer, dt)
+    assert with_e.residual_n_per_m == pytest.approx(e * modelled.residual_n_per_m, rel=1e-9)

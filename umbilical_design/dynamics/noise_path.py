@@ -34,9 +34,9 @@ contact_force_limit_n`` (what the runtime's force screen compares in every phase
 linearly with sigma_l (plus the plate's own noise in quadrature), so the largest LVDT noise the
 design tolerates is closed-form.
 
-What this does not contain: the residual the compensation leaves while the platform moves (the
-designed loop's rates against the coupled platform's, Coulomb friction, the reference's own
-steps) -- a deterministic error the docking simulation shows, not a noise.
+With the front accelerometer the force is measured (``dynamics.plate_residual``): the noise
+leaves its scale error's share, and white noise per sample. The residual while the platform
+moves is ``dynamics.plate_loop``'s.
 """
 
 from __future__ import annotations
@@ -71,8 +71,7 @@ class NoisePath:
     acceleration_per_m
         RMS platform acceleration per pose axis [(m/s^2)/m, (rad/s^2)/m] (6).
     residual_n_per_m
-        RMS plate force residual per force component x, y, z [N/m] (3): the front part's
-        inertial force m_f a_f.
+        RMS plate force residual per component x, y, z [N/m] (3): what the compensation leaves.
     residual_norm_n_per_m
         RMS magnitude of the force residual, sqrt(trace) of its covariance [N/m].
     gate_residual_n_per_m
@@ -81,8 +80,7 @@ class NoisePath:
     gate_plate_factor
         The plate's own white noise through that filter, RMS per unit RMS [1].
     moment_n_m_per_m
-        RMS plate moment residual per component about the plate's origin [N m/m] (3): what the
-        compensation leaves of the moment (``dynamics.plate_residual``).
+        RMS moment residual per component about the plate's origin [N m/m] (3).
     """
 
     pose: Array
@@ -155,26 +153,24 @@ def sections_state_space(sections) -> tuple[Array, Array, Array, float]:
 
 def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force_period: int = 1,
                   contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
-                  components=(0, 1, 2)) -> NoisePath:
+                  components=(0, 1, 2), scale_error: float = 0.0) -> NoisePath:
     """The noise path at ``pose`` (``observer``: ``dynamics.sampled.runtime_sampling``'s
     matrices; ``dt_s`` the servo period; ``force_period`` servo ticks between plate samples;
     ``contact_filter``: the gate filter's alpha, ``impedance.plate_inertia.low_pass_gain``;
     ``anti_alias_sections``: the plate's anti-aliasing low-pass as ``ModelRates`` sections at the
-    servo rate, on each wrench component ahead of the sampling; ``measured_force``: the front
-    part's accelerometer is fitted, so the force and its lever moment are measured and only
-    I_f alpha is left, ``dynamics.plate_residual``). Every entry is inf when the sampled loop is
-    unstable."""
+    servo rate, on each wrench component; ``measured_force``, ``scale_error``: the front
+    accelerometer, ``dynamics.plate_residual``). Every entry is inf when the loop is unstable."""
     return noise_paths(cm, np.atleast_2d(pose), observer, dt_s, force_period=force_period,
                        contact_filter=contact_filter, anti_alias_sections=anti_alias_sections,
-                       measured_force=measured_force, components=components)[0]
+                       measured_force=measured_force, components=components, scale_error=scale_error)[0]
 
 
 def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_period: int = 1,
                 contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
-                components=(0, 1, 2)) -> list[NoisePath]:
+                components=(0, 1, 2), scale_error: float = 0.0) -> list[NoisePath]:
     """:func:`noise_path_at` at every pose of ``poses`` (N x 6), the loops solved as one stack;
-    ``components``: the wrench components computed (Fx, Fy, Fz, Mx, My, Mz: 0-5; default the
-    force; the others are reported as zero; the gate's needs Fx)."""
+    ``components``: the wrench components computed (0-5: Fx ... Mz; default the force; the
+    others are zero; the gate's needs Fx)."""
     from ..hydraulic.observer import stationary_covariance
     from .plate_residual import residual_wrench_map
 
@@ -194,12 +190,12 @@ def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_
     keep = np.flatnonzero(stable)
     if len(keep):
         c_acc = a_p[keep, 6:12, :]
-        # the wrench components computed (the others left zero): a component identically zero
-        # (the force with the accelerometer) or not wanted costs the filter's states nothing
-        comps = [c for c in components if not (measured_force and c < 3)]
+        # the wrench components computed (the others zero): one identically zero costs no filter states
+        comps = [c for c in components if not (measured_force and scale_error == 0.0 and c < 3)]
         c_force = np.zeros((len(keep), len(comps), nz))
         body = cm.plant.body
-        c_force[:, :, :n] = np.stack([residual_wrench_map(body, poses[k], measured_force=measured_force)[comps]
+        c_force[:, :, :n] = np.stack([residual_wrench_map(body, poses[k], measured_force=measured_force,
+                                                          scale_error=scale_error)[comps]
                                       for k in keep]) @ c_acc
         # the plate's anti-aliasing filter on each wrench component: [z; w_Fx; ...; w_Mz]
         ff, gf, hf, df = sections_state_space(anti_alias_sections)
@@ -272,8 +268,8 @@ class NoiseVerdict:
         residual, the accelerometer reads the vibration it causes).
     accelerometer
         ``[sensors] front_accelerometer``: the inertial force measured (``dynamics.plate_residual``).
-    accel_noise_m_s2
-        ``[sensors] accel_noise_m_s2`` [m/s^2] (0 without the accelerometer).
+    accel_noise_m_s2, accel_scale_error
+        ``[sensors] accel_noise_m_s2`` [m/s^2], ``accel_scale_error`` [1] (0 without it).
     white_x_n
         The white part of one sample's Fx residual, RMS [N]: the plate's own noise and, with the
         accelerometer, m_f times its noise.
@@ -297,6 +293,7 @@ class NoiseVerdict:
     max_lvdt_noise_m: float
     accelerometer: bool = False
     accel_noise_m_s2: float = 0.0
+    accel_scale_error: float = 0.0
     white_x_n: float = math.nan
     moment_residual_n_m: float = math.nan
 
@@ -325,18 +322,17 @@ class NoiseVerdict:
                 "contact_force_limit_n": self.force_limit_n, "limit_ok": self.limit_ok,
                 "max_lvdt_noise_m": self.max_lvdt_noise_m if math.isfinite(self.max_lvdt_noise_m) else None,
                 "front_accelerometer": self.accelerometer, "accel_noise_m_s2": self.accel_noise_m_s2,
+                "accel_scale_error": self.accel_scale_error,
                 "white_x_rms_n": self.white_x_n, "moment_residual_rms_n_m": self.moment_residual_n_m}
 
     def summary(self) -> str:
         k = self.sigma_margin
-        if self.accelerometer:
-            what = (f"the inertial force measured by the front accelerometer ({self.accel_noise_m_s2:g} m/s^2 RMS): "
-                    f"the force residual is the plate's and the accelerometer's noise, {self.white_x_n:.3g} N RMS per "
-                    f"component, magnitude {self.residual_norm_n:.3g} N")
-            tol = "the LVDT noise leaves the force no residual (the accelerometer reads the vibration it causes)"
-        else:
-            what = f"the front part's modelled inertial residual {self.residual_norm_n:.3g} N RMS"
-            tol = f"tolerates up to {self.max_lvdt_noise_m * 1e6:.3g} um"
+        what = (f"the inertial force measured by the front accelerometer ({self.accel_noise_m_s2:g} m/s^2 RMS, "
+                f"{self.accel_scale_error:.3g} scale error): force residual {self.residual_norm_n:.3g} N RMS, "
+                f"{self.white_x_n:.3g} N of it per component white" if self.accelerometer else
+                f"the front part's modelled inertial residual {self.residual_norm_n:.3g} N RMS")
+        tol = ("any LVDT noise passes (the accelerometer reads the vibration it causes)"
+               if math.isinf(self.max_lvdt_noise_m) else f"tolerates up to {self.max_lvdt_noise_m * 1e6:.3g} um")
         return (f"LVDT noise {self.lvdt_noise_m * 1e6:.3g} um RMS ([sensors]) at the worst pose: valves "
                 f"{np.max(self.worst.command_v_per_m) * self.lvdt_noise_m * 1e3:.3g} mV RMS, {what} "
                 f"({k:g} sigma {k * self.residual_norm_n:.3g} N against the {self.force_limit_n:g} N limit), Fx as the "
@@ -357,11 +353,12 @@ def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: fl
 def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
                   plate_noise_n: float, gate_n: float, force_limit_n: float, force_period: int,
                   contact_filter_s: float, anti_alias_hz: float = 0.0, accel_noise_m_s2: float | None = None,
-                  sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
+                  accel_scale_error: float = 0.0, sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
     """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdicts:
     each residual is the largest over the poses (``anti_alias_hz``: ``[sensors]
     force_filter_hz``; ``accel_noise_m_s2``: the front accelerometer's noise when it is fitted,
-    None when not). White noise -- the plate's own and the accelerometer's times m_f -- is
+    None when not; ``accel_scale_error`` its sensitivity error). White noise -- the plate's own
+    and the accelerometer's times m_f -- is
     added to each sample after the low-pass, in quadrature with the LVDT noise's residual."""
     from ..impedance.plate_inertia import ModelRates, anti_alias_poles
     from .plate_residual import white_residual
@@ -371,10 +368,12 @@ def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt
     sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     # over the poses the force (none with the accelerometer: the moment); else the worst pose's moment
-    kw = dict(force_period=force_period, contact_filter=alpha, anti_alias_sections=sections, measured_force=measured)
-    paths = noise_paths(cm, poses, observer, dt_s, components=(3, 4, 5) if measured else (0, 1, 2), **kw)
-    # the worst pose: the gate's residual's; with the accelerometer (no force residual) the moment's
-    worst = max(paths, key=(lambda p: float(np.sum(p.moment_n_m_per_m**2))) if measured else
+    eps = float(accel_scale_error) if measured else 0.0
+    kw = dict(force_period=force_period, contact_filter=alpha, anti_alias_sections=sections, measured_force=measured,
+              scale_error=eps)
+    paths = noise_paths(cm, poses, observer, dt_s, components=(3, 4, 5) if measured and eps == 0.0 else (0, 1, 2),
+                        **kw)
+    worst = max(paths, key=(lambda p: float(np.sum(p.moment_n_m_per_m**2))) if measured and eps == 0.0 else
                 (lambda p: p.gate_residual_n_per_m))
     per_x = max(p.residual_n_per_m[0] for p in paths)
     per_norm = max(p.residual_norm_n_per_m for p in paths)
@@ -385,7 +384,7 @@ def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt
     s = lvdt_noise_m
     tol = min(tolerable_lvdt_noise(per_gate, plate_gate, gate_n, sigma_margin),
               tolerable_lvdt_noise(per_norm, white_norm, force_limit_n, sigma_margin))
-    if not measured:
+    if not (measured and eps == 0.0):
         worst = replace(worst, moment_n_m_per_m=noise_path_at(cm, worst.pose, observer, dt_s, components=(3, 4, 5),
                                                               **kw).moment_n_m_per_m)
     moment = math.sqrt(float(np.sum((worst.moment_n_m_per_m * s) ** 2)))
@@ -396,5 +395,6 @@ def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt
                         gate_residual_n=math.hypot(per_gate * s, plate_gate), gate_n=gate_n,
                         force_limit_n=force_limit_n, contact_filter_s=contact_filter_s, sigma_margin=sigma_margin,
                         max_lvdt_noise_m=tol, accelerometer=measured,
-                        accel_noise_m_s2=float(accel_noise_m_s2) if measured else 0.0, white_x_n=white_x,
+                        accel_noise_m_s2=float(accel_noise_m_s2) if measured else 0.0, accel_scale_error=eps,
+                        white_x_n=white_x,
                         moment_residual_n_m=moment)

@@ -132,14 +132,16 @@ def _series(blocks):
 
 
 def lifted_plant(phi: Array, b: Array, c: Array, weights: Array, own: float, *, aa_sections, model_sections,
-                 latency_ticks: int, force_period: int, dt_s: float) -> tuple[Array, Array, Array]:
+                 latency_ticks: int, force_period: int, dt_s: float, extra: Array | None = None) -> tuple:
     """(Phi_f, Gamma_f, C_f) of P for one axis at the force rate: e+ = Phi_f e + Gamma_f x_c,
     r = C_f e (the plate's sample of that axis' residual, before the runtime reads it).
 
     ``phi, b, c``: :func:`reference_response` with ``b`` that axis' column (n,); ``weights``: the
     axis' row of the residual map W (6,); ``own``: its diagonal entry (the model's share);
     ``aa_sections``, ``model_sections``: ``ModelRates`` sections (the plate's low-pass; the
-    model's poles and that low-pass); ``latency_ticks``: the plate's delay in servo ticks."""
+    model's poles and that low-pass); ``latency_ticks``: the plate's delay in servo ticks;
+    ``extra``: a second row of W (the accelerometer's scale error's share), whose output row
+    C_e is returned as well, (Phi_f, Gamma_f, C_f, C_e): r = (C_f + e C_e) e."""
     from .noise_path import sections_state_space
 
     nz = phi.shape[0]
@@ -161,7 +163,7 @@ def lifted_plant(phi: Array, b: Array, c: Array, weights: Array, own: float, *, 
     iz, ir, it = slice(0, nz), nz, slice(nz + 1, nz + 1 + nt)
     im = slice(nz + 1 + nt, nz + 1 + nt + nm)
     iy, ia = nz + 1 + nt + nm, nz + 2 + nt + nm
-    ns = ia + 1
+    ns = ia + 1 + (0 if extra is None else nt)
     s = np.zeros((ns, ns))
     bv = np.zeros(ns)
     wc = weights @ c                              # W q'' on z
@@ -183,12 +185,18 @@ def lifted_plant(phi: Array, b: Array, c: Array, weights: Array, own: float, *, 
     cv[iz] = dt_ * wc
     cv[it] = ht
     cv[ia] = -own
+    if extra is not None:                         # the same chain on the second row
+        ie = slice(ia + 1, ns)
+        we = extra @ c
+        s[ie, iz], s[ie, ie] = np.outer(gt, we), ft
+        ce = np.zeros(ns)
+        ce[iz], ce[ie] = dt_ * we, ht
     # held over force_period ticks, sampled at the first
     phi_f, gam_f = np.eye(ns), np.zeros(ns)
     for _ in range(force_period):
         gam_f = s @ gam_f + bv
         phi_f = s @ phi_f
-    return phi_f, gam_f, cv
+    return (phi_f, gam_f, cv) if extra is None else (phi_f, gam_f, cv, ce)
 
 
 @dataclass(frozen=True)
@@ -228,43 +236,51 @@ def _closed_loop(phi_f, gam_f, cv, imp_phi, imp_gam, imp_c) -> Array:
 
 
 def plate_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float, impedances, *, measured_force: bool,
-                  aa_sections, model_sections, latency_ticks: int, force_period: int,
+                  aa_sections, model_sections, latency_ticks: int, force_period: int, scale_error: float = 0.0,
                   n_freq: int = 64) -> PlateLoopResult:
     """The six axes' loops at ``pose`` (``impedances``: per axis a sequence of :class:`Impedance`,
-    every one checked). ``n_freq`` frequencies span the force rate's band, (0, Nyquist]."""
-    from .plate_residual import residual_wrench_map
+    every one checked; with the accelerometer and its ``scale_error`` e, at +e and -e: the error
+    is a tolerance). ``n_freq`` frequencies span the force rate's band, (0, Nyquist]."""
+    from .plate_residual import measured_wrench_map, residual_wrench_map
 
     phi, b, c = reference_response(cm, pose, observer, dt_s)
     w = residual_wrench_map(cm.plant.body, pose, measured_force=measured_force)
+    we = measured_wrench_map(cm.plant.body, pose) if measured_force and scale_error else None
+    errors = (0.0,) if we is None else (abs(scale_error), -abs(scale_error))
     dt_f = force_period * dt_s
     omega = np.linspace(math.pi / n_freq, math.pi, n_freq)          # [rad per force sample]
     zs = np.exp(1j * omega)
     out = []
     for i in range(6):
-        if not np.any(w[i]):                    # nothing left of it (the accelerometer's force)
+        if not np.any(w[i]) and (we is None or not np.any(we[i])):   # nothing left of it
             for imp in impedances[i]:
                 rad, lam = _radius(_impedance_only(imp, dt_f), imp)
                 out.append(AxisLoop(i, imp.name, rad, 1.0, math.nan, 0.0, math.nan, _hz(lam, dt_f)))
             continue
-        pf, gf, cf = lifted_plant(phi, b[:, i], c, w[i], float(w[i, i]), aa_sections=aa_sections,
-                                  model_sections=model_sections, latency_ticks=latency_ticks,
-                                  force_period=force_period, dt_s=dt_s)
+        lifted = lifted_plant(phi, b[:, i], c, w[i], float(w[i, i]), aa_sections=aa_sections,
+                              model_sections=model_sections, latency_ticks=latency_ticks,
+                              force_period=force_period, dt_s=dt_s, extra=None if we is None else we[i])
+        pf, gf = lifted[0], lifted[1]
         n = len(gf)
         m = np.empty((n_freq, n, n), dtype=complex)
         m[:] = -pf
         m[:, np.arange(n), np.arange(n)] += zs[:, None]
-        p = np.linalg.solve(m, np.broadcast_to(gf.astype(complex), (n_freq, n))[..., None])[..., 0] @ cf
-        for imp in impedances[i]:
-            ap, ag, ac = imp.matrices(dt_f)
-            na = len(ag)
-            a = zs * (np.linalg.solve(zs[:, None, None] * np.eye(na)[None] - ap[None],
-                                      np.broadcast_to(ag, (n_freq, na))[..., None])[..., 0] @ ac)
-            loop = p * a
-            dist = np.abs(1.0 + loop)
-            j, jp = int(np.argmin(dist)), int(np.argmax(np.abs(loop)))
-            radius, lam = _radius(_closed_loop(pf, gf, cf, ap, ag, ac), imp)
-            out.append(AxisLoop(i, imp.name, radius, float(dist[j]), float(omega[j] / (2 * math.pi * dt_f)),
-                                float(np.abs(loop[jp])), float(omega[jp] / (2 * math.pi * dt_f)), _hz(lam, dt_f)))
+        x = np.linalg.solve(m, np.broadcast_to(gf.astype(complex), (n_freq, n))[..., None])[..., 0]
+        for e in errors:
+            cf = lifted[2] if we is None else lifted[2] + e * lifted[3]
+            p = x @ cf
+            tag = "" if we is None else f", scale error {e:+.3g}"
+            for imp in impedances[i]:
+                ap, ag, ac = imp.matrices(dt_f)
+                na = len(ag)
+                a = zs * (np.linalg.solve(zs[:, None, None] * np.eye(na)[None] - ap[None],
+                                          np.broadcast_to(ag, (n_freq, na))[..., None])[..., 0] @ ac)
+                loop = p * a
+                dist = np.abs(1.0 + loop)
+                j, jp = int(np.argmin(dist)), int(np.argmax(np.abs(loop)))
+                radius, lam = _radius(_closed_loop(pf, gf, cf, ap, ag, ac), imp)
+                out.append(AxisLoop(i, imp.name + tag, radius, float(dist[j]), float(omega[j] / (2 * math.pi * dt_f)),
+                                    float(np.abs(loop[jp])), float(omega[jp] / (2 * math.pi * dt_f)), _hz(lam, dt_f)))
     return PlateLoopResult(np.asarray(pose, dtype=float), tuple(out))
 
 

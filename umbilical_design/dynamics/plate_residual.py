@@ -12,9 +12,9 @@ gyroscopic term)::
   subtracts a MODEL of all of it (the reference through the designed servo loop): whatever the
   platform does beyond the model is left in the reading, the whole wrench map W (6 x 6) applies.
 - With it, F and the lever term s x F are measured (the accelerometer reads a_f - g through the
-  plate's own low-pass at the same instant: they cancel up to its noise); only the front part's
-  own rotational inertia I_B alpha is modelled, and only it is left: W's force rows are zero,
-  its moment rows [0 | I_B E].
+  plate's own low-pass at the same instant: they cancel up to its noise and its sensitivity
+  error e, of which -e [F; s x F] is left); only the front part's own rotational inertia
+  I_B alpha is modelled: W's force rows are -e F, its moment rows -e s x F + [0 | I_B E].
 
 (The runtime's lever s uses its pose estimate, not the true pose: at rest that adds
 s(q^) - s(q) times the weight, second order in the LVDT noise -- left out.)
@@ -27,7 +27,7 @@ import numpy.typing as npt
 
 Array = npt.NDArray[np.float64]
 
-__all__ = ["inertia_in_base", "residual_wrench_map", "white_residual"]
+__all__ = ["inertia_in_base", "measured_wrench_map", "residual_wrench_map", "white_residual"]
 
 
 def inertia_in_base(body, pose: Array) -> Array:
@@ -41,10 +41,25 @@ def inertia_in_base(body, pose: Array) -> Array:
     return r @ i_p @ r.T
 
 
-def residual_wrench_map(body, pose: Array, *, measured_force: bool) -> Array:
+def residual_wrench_map(body, pose: Array, *, measured_force: bool, scale_error: float = 0.0) -> Array:
     """W (6 x 6): the plate's unmeasured inertial wrench W q'' [N, N m about the plate's origin,
     {B} axes] per pose acceleration q'' [m/s^2, rad/s^2 of roll, pitch, yaw] at rest at
-    ``pose`` (module docstring); ``measured_force``: the accelerometer is fitted."""
+    ``pose`` (module docstring); ``measured_force``: the accelerometer is fitted, with the
+    sensitivity error ``scale_error`` (``[sensors] accel_scale_error``: it reads s_rest + (1 + e)
+    (s - s_rest), so e times the measured part is left, with the opposite sign)."""
+    from .rigid_body import euler_rate_matrix
+
+    q = np.asarray(pose, dtype=float)
+    out = np.zeros((6, 6))
+    out[3:, 3:] = inertia_in_base(body, q) @ euler_rate_matrix(*q[3:])
+    if not measured_force:
+        return out - measured_wrench_map(body, q)
+    return out + scale_error * measured_wrench_map(body, q)
+
+
+def measured_wrench_map(body, pose: Array) -> Array:
+    """-[F; s x F] (6 x 6): minus the part of the inertial wrench the accelerometer measures, the
+    force m_f a_f = m_f (c'' + alpha x rho_f) and its lever moment, per pose acceleration."""
     from ..kinematics.stewart import rotation
     from .rigid_body import euler_rate_matrix, skew
 
@@ -52,16 +67,11 @@ def residual_wrench_map(body, pose: Array, *, measured_force: bool) -> Array:
     r = rotation(q[3], q[4], q[5])
     e = euler_rate_matrix(*q[3:])
     cog = np.asarray(body.front_cog_m, dtype=float)
-    out = np.zeros((6, 6))
-    out[3:, 3:] = inertia_in_base(body, q) @ e
-    if not measured_force:
-        force = np.zeros((3, 6))
-        force[:, :3] = np.eye(3)
-        force[:, 3:] = -skew(r @ cog) @ e
-        force *= float(body.front_mass_kg)
-        out[:3] = force
-        out[3:] += skew(r @ (cog - np.asarray(body.force_plate_m, dtype=float))) @ force
-    return out
+    force = np.zeros((3, 6))
+    force[:, :3] = np.eye(3)
+    force[:, 3:] = -skew(r @ cog) @ e
+    force *= float(body.front_mass_kg)
+    return -np.vstack([force, skew(r @ (cog - np.asarray(body.force_plate_m, dtype=float))) @ force])
 
 
 def white_residual(body, pose: Array, *, plate_noise_n: float, accel_noise_m_s2: float | None) -> Array:

@@ -48,7 +48,8 @@ def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float)
                          gate_n=gate_n, force_limit_n=limit_n,
                          force_period=max(1, int(round(plant.rates.servo_hz / plant.rates.force_hz))),
                          contact_filter_s=filter_s, anti_alias_hz=s.force_filter_hz,
-                         accel_noise_m_s2=s.accel_noise_m_s2 if s.front_accelerometer else None)
+                         accel_noise_m_s2=s.accel_noise_m_s2 if s.front_accelerometer else None,
+                         accel_scale_error=s.accel_scale_error)
 
 
 def noise_checks(gf: Any) -> list[CoupledCheck]:

@@ -92,14 +92,15 @@ def _cached(plant: Any, h: Any, imps: tuple) -> CoupledCheck | None:
     for q in poses:
         r = plate_loop_at(_model(plant, h), q, observer, dt, imps, measured_force=bool(s.front_accelerometer),
                           aa_sections=aa, model_sections=model, latency_ticks=int(round(s.force_latency_s / dt)),
-                          force_period=period)
+                          force_period=period, scale_error=s.accel_scale_error)
         loops += [(q, lp) for lp in r.loops]
     need = PLATE_LOOP_MARGIN
     bad = [(q, lp) for q, lp in loops if not lp.stable]
     q, w = min(loops, key=lambda t: (t[1].stable, t[1].margin))
     where = describe_offset(q - home)
-    measured = ("the front accelerometer measures the translations' inertia: their loops are open, the rotations "
-                "keep the modelled I_f alpha" if s.front_accelerometer else
+    measured = ("the front accelerometer measures the translations' inertia (their loops keep its "
+                f"+-{abs(s.accel_scale_error):.3g} scale error's share), the rotations keep the modelled I_f alpha"
+                if s.front_accelerometer else
                 "no front accelerometer: every axis keeps the model's error times the front part's inertia")
     per_axis = ", ".join(f"{AXES[i]} {min(lp.margin for _, lp in loops if lp.axis == i):.2f}" for i in range(6))
     at = "" if not math.isfinite(w.margin_hz) else f" at {w.margin_hz:.3g} Hz"
