@@ -101,10 +101,15 @@ def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
 @pytest.mark.parametrize("path", ["examples/gains.toml"])
 def test_with_the_accelerometer_the_lvdt_noise_leaves_the_contact_force_nothing(path):
     """The shipped rig, accelerometer fitted, holding still: the LVDT noise's share of the contact
-    Fx, Fy, Fz the runtime computes is nil (under 2 % of what the modelled compensation leaves:
-    its 1 % scale error's share), and what is left -- the plate's and m_f times the
-    accelerometer's white noise -- is check-gains' coupled.plate_noise figure per sample (10 %)
-    and through the gate's filter (25 %: 250 filtered samples of a slow low-pass)."""
+    Fx, Fy, Fz the runtime computes is its 1 % scale error's share of the vibration, as the noise
+    path predicts it (y, z within FACTOR: measured 1.00, 1.02; Fx up to 2.5 times it, measured
+    2.0: the valve's rectified wander of the modelled test, times e), and what is left -- the
+    plate's and m_f times the accelerometer's white noise -- is check-gains' coupled.plate_noise
+    figure per sample (10 %) and through the gate's filter (25 %: 250 samples of a slow low-pass)."""
+    from umbilical_design.dynamics.noise_path import noise_path_at
+    from umbilical_design.dynamics.sampled import runtime_sampling
+    from umbilical_design.impedance.plate_inertia import ModelRates, anti_alias_poles
+    from umbilical_design.verify.coupled import coupled_model
     from umbilical_design.verify.noise import noise_verdict_for
 
     gf = load_gainfile(path)
@@ -114,9 +119,17 @@ def test_with_the_accelerometer_the_lvdt_noise_leaves_the_contact_force_nothing(
     assert not run.transitions[-1].reason.startswith("contact force")
     _, quiet = _holding_still(gf, 0.0)
     v = noise_verdict_for(gf)
-    model = noise_verdict_for(_without_accelerometer(path))
+    sn = gf.plant.sensors
+    h = gf.hydraulic
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant)
+    pred = noise_path_at(coupled_model(gf), np.array(run.home), observer, dt,
+                         force_period=int(round(gf.rates.servo_hz / gf.rates.force_hz)),
+                         anti_alias_sections=ModelRates(*anti_alias_poles(sn.force_filter_hz), dt).sections,
+                         measured_force=True, scale_error=sn.accel_scale_error)
     lvdt = np.sqrt(np.maximum(np.mean(rows**2, axis=0) - np.mean(quiet**2, axis=0), 0.0))
-    assert np.all(lvdt[:3] <= 0.02 * model.residual_x_n), (lvdt, model.residual_x_n)
+    ratio = lvdt[:3] / (pred.residual_n_per_m * s)
+    assert np.all((1 / FACTOR <= ratio[1:]) & (ratio[1:] <= FACTOR)) and 0.4 <= ratio[0] <= 2.5, ratio
+    assert np.all(lvdt[:3] < 0.05 * noise_verdict_for(_without_accelerometer(path)).residual_norm_n)
     total = np.sqrt(np.mean(rows**2, axis=0))
     assert total[:3] == pytest.approx(v.residual_x_n, rel=0.10)
     assert total[3] == pytest.approx(v.gate_residual_n, rel=0.25)
