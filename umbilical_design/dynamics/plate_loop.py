@@ -237,7 +237,7 @@ def _closed_loop(phi_f, gam_f, cv, imp_phi, imp_gam, imp_c) -> Array:
 
 def plate_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float, impedances, *, measured_force: bool,
                   aa_sections, model_sections, latency_ticks: int, force_period: int, scale_error: float = 0.0,
-                  n_freq: int = 64) -> PlateLoopResult:
+                  n_freq: int = 48) -> PlateLoopResult:
     """The six axes' loops at ``pose`` (``impedances``: per axis a sequence of :class:`Impedance`,
     every one checked; with the accelerometer and its ``scale_error`` e, at +e and -e: the error
     is a tolerance). ``n_freq`` frequencies span the force rate's band, (0, Nyquist]."""
@@ -261,11 +261,7 @@ def plate_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float, impedanc
                               model_sections=model_sections, latency_ticks=latency_ticks,
                               force_period=force_period, dt_s=dt_s, extra=None if we is None else we[i])
         pf, gf = lifted[0], lifted[1]
-        n = len(gf)
-        m = np.empty((n_freq, n, n), dtype=complex)
-        m[:] = -pf
-        m[:, np.arange(n), np.arange(n)] += zs[:, None]
-        x = np.linalg.solve(m, np.broadcast_to(gf.astype(complex), (n_freq, n))[..., None])[..., 0]
+        x = _resolvent(pf, gf, zs)
         for e in errors:
             cf = lifted[2] if we is None else lifted[2] + e * lifted[3]
             p = x @ cf
@@ -278,10 +274,55 @@ def plate_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float, impedanc
                 loop = p * a
                 dist = np.abs(1.0 + loop)
                 j, jp = int(np.argmin(dist)), int(np.argmax(np.abs(loop)))
+                w_min, d_min = _refine(pf, gf, cf, (ap, ag, ac), omega, j, float(dist[j]))
                 radius, lam = _radius(_closed_loop(pf, gf, cf, ap, ag, ac), imp)
-                out.append(AxisLoop(i, imp.name + tag, radius, float(dist[j]), float(omega[j] / (2 * math.pi * dt_f)),
+                out.append(AxisLoop(i, imp.name + tag, radius, d_min, w_min / (2 * math.pi * dt_f),
                                     float(np.abs(loop[jp])), float(omega[jp] / (2 * math.pi * dt_f)), _hz(lam, dt_f)))
     return PlateLoopResult(np.asarray(pose, dtype=float), tuple(out))
+
+
+def _refine(pf, gf, cf, imp_mats, omega, j: int, d_j: float, steps: int = 10) -> tuple[float, float]:
+    """The minimum of |1 + L| near the grid's j-th frequency: golden-section search between its
+    neighbours (the grid's spacing, shrunk 0.618^steps). Returns (omega [rad per sample], min)."""
+    ap, ag, ac = imp_mats
+    n, na = len(gf), len(ag)
+
+    def dist(w: float) -> float:
+        z = complex(math.cos(w), math.sin(w))
+        p = cf @ np.linalg.solve(z * np.eye(n) - pf, gf.astype(complex))
+        a = z * (ac @ np.linalg.solve(z * np.eye(na) - ap, ag.astype(complex)))
+        return float(abs(1.0 + p * a))
+
+    lo, hi = omega[max(j - 1, 0)], omega[min(j + 1, len(omega) - 1)]
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    f1, f2 = dist(x1), dist(x2)
+    for _ in range(steps):
+        if f1 < f2:
+            hi, x2, f2 = x2, x1, f1
+            x1 = hi - g * (hi - lo)
+            f1 = dist(x1)
+        else:
+            lo, x1, f1 = x1, x2, f2
+            x2 = lo + g * (hi - lo)
+            f2 = dist(x2)
+    best = min((d_j, float(omega[j])), (f1, x1), (f2, x2))
+    return best[1], best[0]
+
+
+def _resolvent(pf: Array, gf: Array, zs: npt.NDArray[np.complex128], chunk: int = 16) -> npt.NDArray[np.complex128]:
+    """(z I - Phi_f)^-1 Gamma_f at every z (rows), solved a few frequencies at a time (a stack
+    of a few MB of complex matrices runs several times slower per matrix on this machine)."""
+    n = len(gf)
+    out = np.empty((len(zs), n), dtype=complex)
+    rhs = gf.astype(complex)
+    for k in range(0, len(zs), chunk):
+        z = zs[k:k + chunk]
+        m = np.empty((len(z), n, n), dtype=complex)
+        m[:] = -pf
+        m[:, np.arange(n), np.arange(n)] += z[:, None]
+        out[k:k + chunk] = np.linalg.solve(m, np.broadcast_to(rhs, (len(z), n))[..., None])[..., 0]
+    return out
 
 
 def _impedance_only(imp: Impedance, dt_f: float) -> Array:

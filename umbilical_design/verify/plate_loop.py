@@ -33,6 +33,10 @@ model (the linearised coupled platform, single-axis loops) is no better than tha
 PLATE_LOOP_POSES = 3
 """Home and the coupled proof's least-damped poses, this many in all."""
 
+PLATE_LOOP_FREQUENCIES = 48
+"""Frequencies over the force rate's band (0, 50 Hz]: 1.04 Hz apart, a tenth of the width of the
+loop's resonance (its least damping 0.23 at ~17 Hz)."""
+
 
 def plate_loop_impedances(gf: Any, dt_force_s: float) -> list[list]:
     """Per axis the :class:`~umbilical_design.dynamics.plate_loop.Impedance` s the runtime runs
@@ -92,7 +96,7 @@ def _cached(plant: Any, h: Any, imps: tuple) -> CoupledCheck | None:
     for q in poses:
         r = plate_loop_at(_model(plant, h), q, observer, dt, imps, measured_force=bool(s.front_accelerometer),
                           aa_sections=aa, model_sections=model, latency_ticks=int(round(s.force_latency_s / dt)),
-                          force_period=period, scale_error=s.accel_scale_error)
+                          force_period=period, scale_error=s.accel_scale_error, n_freq=PLATE_LOOP_FREQUENCIES)
         loops += [(q, lp) for lp in r.loops]
     need = PLATE_LOOP_MARGIN
     bad = [(q, lp) for q, lp in loops if not lp.stable]
