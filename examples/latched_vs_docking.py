@@ -17,11 +17,16 @@ Exit 1 when a speed is outside it, 2 on bad input.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from dataclasses import replace
 from pathlib import Path
 
 SPEEDS = (0.04, 0.07, 0.10)      # y [m/s]; z at 0.8 of it
+
+
+LATCH_BY_S = 12.0
+"""The following scenario latches by then (the pins' reach at 2.7 s, then the insertion at 10 mm/s)."""
 
 
 def main(argv: list[str]) -> int:
@@ -65,18 +70,21 @@ def main(argv: list[str]) -> int:
     ok = True
     for v in SPEEDS:
         speeds = (0.0, v, 0.8 * v)
-        hold = SCENARIOS["following"].sway_hold_s       # latched by then (the insertion at 10 mm/s)
-        sc = with_overrides(SCENARIOS["following"], sway_amplitude_m=(0.0, amp, amp), sway_speed_m_s=speeds,
-                            sway_hold_s=hold, duration_s=hold + 4.0 * amp / (0.8 * v) * 0.8 + 0.5, follow_s=3600.0)
+        base = SCENARIOS["following"]            # the sway starts sway_after_latch_s after the latch
+        sc = with_overrides(base, sway_amplitude_m=(0.0, amp, amp), sway_speed_m_s=speeds,
+                            duration_s=LATCH_BY_S + base.sway_after_latch_s + 4.0 * amp / (0.8 * v) * 0.8 + 0.5,
+                            follow_s=3600.0)
         run = run_docking(gains, sc, sensors=sensors)
         t, ph = run.col("t_s"), run.col("phase")
+        latched_t = run.phase_times.get("following", math.inf)
+        hold = latched_t + base.sway_after_latch_s
         window = (t > hold) & (ph == int(Phase.FOLLOWING))
         if not window.any():
             print(f"{v * 1e3:5.0f}/{0.8 * v * 1e3:<5.0f}  the connector was not latched while the port swayed "
                   f"(final phase {run.final_phase})")
             ok = False
             continue
-        still = (t < hold) & (ph == int(Phase.FOLLOWING))
+        still = (t >= latched_t) & (t < hold) & (ph == int(Phase.FOLLOWING))
         for i in (1, 2):
             f = np.abs(run.col(("contact_fy_n", "contact_fz_n")[i - 1]))
             sim = float(np.max(f[window]))

@@ -12,7 +12,8 @@ port's motion (eq. 45's X_d' dropped), no engaged admittance and no insertion se
 check-gains (its following verdicts), so its controller is built unverified, for this
 comparison only -- never on a machine.
 
-Prints one row per design and scenario (latched, peak contact force, final phase, home, the
+Each scenario is fitted to the rig's proven workspace (``simulate-docking --fit-workspace``, as
+the docking proof runs ``inserting``). Prints one row per design and scenario (latched, peak contact force, final phase, home, the
 failed criteria). Exit 0 when the shipped design passes every scenario, 1 otherwise (the
 previous design is expected to fail; its failures are the point), 2 on bad input.
 """
@@ -48,7 +49,10 @@ def run(gains, scenario: str, *, previous: bool, force_sensor: str, duration_s: 
     from umbilical_design.sim.docking_scenarios import SCENARIOS as ALL, with_overrides
     from umbilical_design.sim.sensors import SensorSettings
 
-    sc = with_overrides(ALL[scenario], duration_s=duration_s)
+    from umbilical_design.sim.scenario_workspace import fit_scenario
+
+    # fitted to the rig's proven workspace, as the docking proof runs its scenario
+    sc = fit_scenario(gains.plant, with_overrides(ALL[scenario], duration_s=duration_s)).fitted
     sensors = SensorSettings.for_plant(gains.plant)
     if force_sensor == "contact":
         sensors = replace(sensors, force_reads="contact")
