@@ -291,16 +291,21 @@ class StewartGeometry:
 
     Frames: base {B} at the base circle's centre, x along the platform normal (the insertion
     axis, towards the rocket), y horizontal, z up; platform {P} at the platform circle's
-    centre, parallel to {B} at the home pose. Base joint pairs sit at 120 k deg, platform pairs
-    at 60 + 120 k deg, each joint +-half_angle from its pair's centre; leg i joins the i-th
-    base joint to the i-th platform joint counting by angle from the first base joint at
-    +half_angle, so neighbouring legs lean opposite ways (the usual 6-6 layout).
+    centre, parallel to {B} at the home pose. Home stands on the base's axis, level, at
+    ``home_offset_m`` along x from the pose with every leg at mid-stroke (a rig that docks
+    forward of home puts home back, so that the docked poses lie within the legs' stroke).
+    Base joint pairs sit at 120 k deg, platform pairs at 60 + 120 k deg, each joint
+    +-half_angle from its pair's centre; leg i joins the i-th base joint to the i-th platform
+    joint counting by angle from the first base joint at +half_angle, so neighbouring legs lean
+    opposite ways (the usual 6-6 layout).
     """
 
     base_radius_m: float = param(unit="m", doc="radius of the base joint circle", gt=0, lt=20)
     platform_radius_m: float = param(unit="m", doc="radius of the platform joint circle", gt=0, lt=20)
     base_half_angle_deg: float = param(unit="deg", doc="half the angle between the two joints of a base pair", gt=0, lt=30)
     platform_half_angle_deg: float = param(unit="deg", doc="half the angle between the two joints of a platform pair", gt=0, lt=30)
+    home_offset_m: float = param(unit="m", doc="x of the home pose relative to the pose with every leg at mid-stroke "
+                                 "(negative: home stands back, towards the base)", gt=-1, lt=1)
 
     def __post_init__(self) -> None:
         check_bounds(self, "stewart.")

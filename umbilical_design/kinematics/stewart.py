@@ -110,6 +110,9 @@ class Stewart:
         of each).
     length_min_m, length_max_m
         The legs' stroke: joint-to-joint length retracted and extended [m].
+    home_offset_m
+        x of the home pose relative to the level, centred pose with every leg at mid-stroke [m]
+        (``[stewart] home_offset_m``; negative: home stands back, towards the base).
 
     Examples
     --------
@@ -124,13 +127,14 @@ class Stewart:
     """
 
     def __init__(self, base_joints_m: Array, platform_joints_m: Array, *, length_min_m: float,
-                 length_max_m: float) -> None:
+                 length_max_m: float, home_offset_m: float = 0.0) -> None:
         self.base = np.asarray(base_joints_m, dtype=float)          # 3 x 6, in {B}
         self.platform = np.asarray(platform_joints_m, dtype=float)  # 3 x 6, in {P}
         # per leg: (platform joint in {P}, base joint in {B}) as float triples, for the float core
         self._legs = tuple((tuple(map(float, a)), tuple(map(float, b))) for a, b in zip(self.platform.T, self.base.T))
         self._rot_memo: tuple = (None, None)    # (roll, pitch, yaw) -> R's entries, the last one asked
         self.length_min_m, self.length_max_m = length_min_m, length_max_m
+        self.home_offset_m = float(home_offset_m)
         self.home = np.array([self._home_height(), 0, 0, 0, 0, 0], dtype=float)
 
     @classmethod
@@ -148,22 +152,39 @@ class Stewart:
         # usable leg lengths: the stroke between the cushions (Table 1: l0 + 12.5 mm ... l_max - 12.5 mm)
         lo = c.retracted_length_m + c.cushion_length_m / 2.0
         hi = c.extended_length_m - c.cushion_length_m / 2.0
-        return cls(np.array(base).T, np.array(plat).T, length_min_m=lo, length_max_m=hi)
+        return cls(np.array(base).T, np.array(plat).T, length_min_m=lo, length_max_m=hi,
+                   home_offset_m=g.home_offset_m)
 
     @property
     def mid_length_m(self) -> float:
         return 0.5 * (self.length_min_m + self.length_max_m)
 
-    def _home_height(self) -> float:
-        """x of the home pose: every leg at mid-stroke (all legs are equal there by symmetry)."""
+    @property
+    def mid_stroke_height_m(self) -> float:
+        """x of the level, centred pose with every leg at mid-stroke [m] (all legs are equal there
+        by symmetry)."""
         d = self.platform[1:, 0] - self.base[1:, 0]
         lateral = float(d @ d)
-        mid = 0.5 * (self.length_min_m + self.length_max_m)
+        mid = self.mid_length_m
         if lateral >= mid * mid:
             from ..errors import ParameterError
             raise ParameterError("stewart.base_radius_m", math.sqrt(lateral),
                                  f"the joint circles are too far apart for a {mid:g} m mid-stroke leg")
         return math.sqrt(mid * mid - lateral)
+
+    def _home_height(self) -> float:
+        """x of the home pose: the mid-stroke height plus ``home_offset_m``, every leg (all equal
+        there by symmetry) inside its stroke."""
+        x = self.mid_stroke_height_m + self.home_offset_m
+        d = self.platform[1:, 0] - self.base[1:, 0]
+        leg = math.sqrt(x * x + float(d @ d)) if x > 0.0 else -1.0
+        if not self.length_min_m < leg < self.length_max_m:
+            from ..errors import ParameterError
+            lo = math.sqrt(max(self.length_min_m ** 2 - float(d @ d), 0.0)) - self.mid_stroke_height_m
+            hi = math.sqrt(self.length_max_m ** 2 - float(d @ d)) - self.mid_stroke_height_m
+            raise ParameterError("stewart.home_offset_m", self.home_offset_m,
+                                 f"puts the home pose's legs outside their stroke: accepted ({lo:.4g}, {hi:.4g}) m")
+        return x
 
     # -- the per-pose arithmetic, on floats ------------------------------------------------
     def leg_lengths(self, q, out: list | None = None) -> list:

@@ -17,11 +17,11 @@ def verify_geometry(gf: GainFile, c: Checks) -> None:
     try:
         st = Stewart.from_plant(gf.plant)
     except ParameterError as exc:
-        c.add("kinematics.home", False, str(exc), "a home pose at mid-stroke", str(exc))
+        c.add("kinematics.home", False, str(exc), "a home pose inside the legs' stroke", str(exc))
         return
     cond = float(np.linalg.cond(st.jacobian(st.home)))
     c.add("kinematics.home", cond < 1e3, cond, 1e3,
-          f"home pose at mid-stroke, x = {st.home[0]:.4g} m; condition number of dl/dq there {cond:.4g} (< 1e3)")
+          f"home pose {st.home_offset_m * 1e3:+.4g} mm from mid-stroke, x = {st.home[0]:.4g} m; condition number of dl/dq there {cond:.4g} (< 1e3)")
 
 
 def verify_limits_rates(gf: GainFile, c: Checks) -> None:
