@@ -23,11 +23,45 @@ def _random_poses(stewart, n, seed):
     return out
 
 
-def test_home_is_mid_stroke(stewart, plant):
-    l = stewart.inverse(stewart.home)
+def test_mid_stroke_height_puts_every_leg_at_mid_stroke(stewart, plant):
     # Table 1: mid-stroke = l0 + 12.5 mm + 196 mm = 1408.5 mm
+    l = stewart.inverse([stewart.mid_stroke_height_m, 0, 0, 0, 0, 0])
     np.testing.assert_allclose(l, 1.4085, atol=1e-12)
     assert stewart.length_max_m - stewart.length_min_m == pytest.approx(plant.cylinder.stroke_m)
+
+
+def test_home_stands_home_offset_from_mid_stroke(stewart, plant):
+    """Home is the level, centred pose ``[stewart] home_offset_m`` along x from the mid-stroke
+    one; every leg there is sqrt(x^2 + d^2) with d the joints' lateral distance (the same for
+    every leg by symmetry: sqrt(l_mid^2 - x_mid^2) = sqrt(1.4085^2 - x_mid^2))."""
+    off = plant.stewart.home_offset_m
+    assert off == pytest.approx(-0.075)          # the shipped rig: 75 mm back (examples/plant.toml)
+    x_mid = stewart.mid_stroke_height_m
+    np.testing.assert_allclose(stewart.home, [x_mid + off, 0, 0, 0, 0, 0], atol=1e-15)
+    d2 = 1.4085**2 - x_mid**2
+    np.testing.assert_allclose(stewart.inverse(stewart.home), np.sqrt((x_mid + off) ** 2 + d2), atol=1e-12)
+    # the leg of 1408.5 mm projected: 75 mm of x shortens each leg by less (cos of its lean)
+    assert 0.060 < 1.4085 - stewart.inverse(stewart.home)[0] < 0.075
+
+
+def test_home_offset_outside_the_stroke_is_refused(plant):
+    from dataclasses import replace
+
+    from umbilical_design.errors import ParameterError
+
+    st = Stewart.from_plant(plant)
+    lo, hi = st.length_min_m, st.length_max_m
+    d2 = 1.4085**2 - st.mid_stroke_height_m**2
+    # the offsets that put every leg exactly at a stroke end, by the closed form
+    back, fwd = np.sqrt(lo**2 - d2) - st.mid_stroke_height_m, np.sqrt(hi**2 - d2) - st.mid_stroke_height_m
+    for off in (back + 1e-4, fwd - 1e-4):
+        g = replace(plant.stewart, home_offset_m=float(off))
+        assert Stewart.from_plant(replace(plant, stewart=g)).home[0] == pytest.approx(st.mid_stroke_height_m + off)
+    for off in (back - 1e-4, fwd + 1e-4):
+        g = replace(plant.stewart, home_offset_m=float(off))
+        with pytest.raises(ParameterError, match="stewart.home_offset_m") as err:
+            Stewart.from_plant(replace(plant, stewart=g))
+        assert f"{back:.4g}" in str(err.value) and f"{fwd:.4g}" in str(err.value)
 
 
 def test_rotation_is_orthonormal():
@@ -68,8 +102,12 @@ def test_fk_from_the_previous_tick_converges_fast(stewart):
 def test_stroke_checks(stewart):
     q = stewart.home.copy()
     assert stewart.reachable(q, margin_m=0.005)
-    q[0] += 0.25   # beyond the x stroke of Table 1's legs
+    # +250 mm from the mid-stroke pose is beyond the x stroke of Table 1's legs (home stands
+    # [stewart] home_offset_m back from it, so the same bound is 325 mm from home)
+    q[0] = stewart.mid_stroke_height_m + 0.25
     assert not stewart.reachable(q)
+    q[0] = stewart.home[0] + 0.25      # from home 75 mm back, +250 mm is within it
+    assert stewart.reachable(q)
     assert not stewart.within_stroke(np.full(6, stewart.length_max_m - 0.001), margin_m=0.005)
     r = stewart.forward(np.full(6, np.nan))
     assert not r.converged
