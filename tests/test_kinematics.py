@@ -35,13 +35,13 @@ def test_home_stands_home_offset_from_mid_stroke(stewart, plant):
     one; every leg there is sqrt(x^2 + d^2) with d the joints' lateral distance (the same for
     every leg by symmetry: sqrt(l_mid^2 - x_mid^2) = sqrt(1.4085^2 - x_mid^2))."""
     off = plant.stewart.home_offset_m
-    assert off == pytest.approx(-0.075)          # the shipped rig: 75 mm back (examples/plant.toml)
+    assert off == pytest.approx(-0.080)          # the shipped rig: 80 mm back (examples/plant.toml)
     x_mid = stewart.mid_stroke_height_m
     np.testing.assert_allclose(stewart.home, [x_mid + off, 0, 0, 0, 0, 0], atol=1e-15)
     d2 = 1.4085**2 - x_mid**2
     np.testing.assert_allclose(stewart.inverse(stewart.home), np.sqrt((x_mid + off) ** 2 + d2), atol=1e-12)
-    # the leg of 1408.5 mm projected: 75 mm of x shortens each leg by less (cos of its lean)
-    assert 0.060 < 1.4085 - stewart.inverse(stewart.home)[0] < 0.075
+    # the legs lean: 80 mm of x shortens each leg by less (the cosine of its lean, ~0.93)
+    assert 0.070 < 1.4085 - stewart.inverse(stewart.home)[0] < 0.080
 
 
 def test_home_offset_outside_the_stroke_is_refused(plant):
@@ -103,10 +103,10 @@ def test_stroke_checks(stewart):
     q = stewart.home.copy()
     assert stewart.reachable(q, margin_m=0.005)
     # +250 mm from the mid-stroke pose is beyond the x stroke of Table 1's legs (home stands
-    # [stewart] home_offset_m back from it, so the same bound is 325 mm from home)
+    # [stewart] home_offset_m back from it, so the same bound is 330 mm from home)
     q[0] = stewart.mid_stroke_height_m + 0.25
     assert not stewart.reachable(q)
-    q[0] = stewart.home[0] + 0.25      # from home 75 mm back, +250 mm is within it
+    q[0] = stewart.home[0] + 0.25      # from home 80 mm back, +250 mm is within it
     assert stewart.reachable(q)
     assert not stewart.within_stroke(np.full(6, stewart.length_max_m - 0.001), margin_m=0.005)
     r = stewart.forward(np.full(6, np.nan))

@@ -34,32 +34,46 @@ def _with_box(plant, lo, hi):
 
 
 PAPER_BOX = _with_box(SECTION5, (-0.25, -0.38, -0.38), (0.25, 0.38, 0.38))
-"""The §5 rig with section 5.1's +-250 / +-380 mm as if it were proven (its file proves +-85 / +-129 mm)."""
+"""The §5 rig with section 5.1's +-250 / +-380 mm as if it were proven (its file proves x -20 ... +155,
+y and z +-135 mm from home)."""
+
+MID_STROKE_BOX = _with_box(SHIPPED, (-0.05, -0.10, -0.10), (0.05, 0.10, 0.10))
+"""The shipped rig's box as it was while home stood at mid-stroke (+-50, +-100, +-100 mm): no docking
+lies in it (the rig now puts home 80 mm back, [stewart] home_offset_m, and proves x -20 ... +150 mm)."""
 
 
 def _axes(path):
     return {a.axis: a for a in path.axes}
 
 
-def test_the_section_5_3_path_leaves_the_shipped_rigs_box_on_every_axis():
-    # docked the platform's origin is the port (connector_face_m = 0): x 0..133, y -26 +- 100, z -93 +- 100
+def test_the_section_5_3_path_leaves_the_shipped_rigs_box_in_y_and_z_only():
+    # docked the platform's origin is the port (connector_face_m = 0): x 0..133, y -26 +- 100, z -93 +- 100;
+    # the shipped box is x -20 ... +150, y and z +-100 mm: x lies inside (17 mm short of its end), y and z leave
     path = port_path(SHIPPED, INSERTING)
     a = _axes(path)
     assert (a["x"].low_m, a["x"].high_m) == pytest.approx((0.0, 0.133))
+    assert (a["x"].bound_low_m, a["x"].bound_high_m) == pytest.approx((-0.02, 0.15))
     assert (a["y"].low_m, a["y"].high_m) == pytest.approx((-0.126, 0.074))
     assert (a["z"].low_m, a["z"].high_m) == pytest.approx((-0.193, 0.007))
-    assert not path.within and [x.axis for x in path.outside] == ["x", "y", "z"]
+    assert not path.within and [x.axis for x in path.outside] == ["y", "z"]
     assert path.excess_m == pytest.approx(0.093)        # z: -193 against -100
     text = path.text()
-    assert "z reaches -193 mm, the proven workspace ends at -100 mm" in text and "x reaches +133 mm" in text
+    assert "z reaches -193 mm, the proven workspace ends at -100 mm" in text and "x reaches" not in text
+
+
+def test_the_section_5_3_path_left_the_mid_stroke_box_on_every_axis():
+    path = port_path(MID_STROKE_BOX, INSERTING)
+    assert [x.axis for x in path.outside] == ["x", "y", "z"] and path.excess_m == pytest.approx(0.093)
+    assert "x reaches +133 mm, the proven workspace ends at +50 mm" in path.text()
 
 
 def test_the_section_5_3_path_lies_in_the_paper_box_and_leaves_the_section5_files_proven_box():
     assert port_path(PAPER_BOX, INSERTING).within
     assert port_path(PAPER_BOX, INSERTING).excess_m == pytest.approx(0.133 - 0.25)   # the closest: x, 117 mm inside
-    # the file proves +-85 / +-129 mm (its corners are out of the legs' reach beyond that): x 133 > 85, z -193 < -129
+    # the file proves x -20 ... +155, y and z +-135 mm (its corners are out of the legs' reach beyond that):
+    # x 133 < 155 and y -126 > -135 inside, z -193 < -135
     path = port_path(SECTION5, INSERTING)
-    assert [x.axis for x in path.outside] == ["x", "z"] and path.excess_m == pytest.approx(0.193 - 0.129)
+    assert [x.axis for x in path.outside] == ["z"] and path.excess_m == pytest.approx(0.193 - 0.135)
 
 
 def test_the_connector_face_offset_shifts_the_docked_pose():
@@ -123,12 +137,27 @@ def test_the_amplitude_shrinks_only_when_larger_than_half_the_box():
         fit_scenario(SHIPPED, INSERTING, keep_amplitude=True)
 
 
-def test_x_cannot_fit_a_docking_on_the_shipped_rig_and_is_left_as_it_was():
+def test_x_cannot_fit_a_docking_in_the_mid_stroke_box_and_is_left_as_it_was():
     # the pins need the port at 117 mm or more; the box ends at 50 mm (40 with the margin)
-    fit = fit_scenario(SHIPPED, INSERTING)
+    fit = fit_scenario(MID_STROKE_BOX, INSERTING)
     assert not fit.fits and fit.fitted.port_start_m[0] == INSERTING.port_start_m[0]
     assert len(fit.unfittable) == 1 and fit.unfittable[0].startswith("x: a docking needs the port at +117 mm")
-    assert [a.axis for a in port_path(SHIPPED, fit.fitted).outside] == ["x"]
+    assert [a.axis for a in port_path(MID_STROKE_BOX, fit.fitted).outside] == ["x"]
+
+
+@pytest.mark.parametrize("plant, margin_x", [(SHIPPED, 0.150 - 0.133), (SECTION5, 0.155 - 0.133)])
+def test_the_shipped_rigs_fit_every_docking_scenario(plant, margin_x):
+    # x: P1's 133 mm lies 10 mm or more inside both boxes' forward end (+150, +155): left as it is
+    fit = fit_scenario(plant, INSERTING)
+    assert fit.fits and fit.unfittable == () and fit.fitted.port_start_m[0] == 0.133
+    path = port_path(plant, fit.fitted)
+    assert path.within and path.excess_m == pytest.approx(-0.010)
+    assert _axes(path)["x"].bound_high_m - _axes(path)["x"].high_m == pytest.approx(margin_x)
+    # following: the port 125 +- 10 mm; the nearest, 115, is raised to the pins' 117 + 10 mm: start 127,
+    # its farthest 137 mm stays 10 mm or more short of the box's end
+    fol = fit_scenario(plant, SCENARIOS["following"])
+    assert fol.fits and fol.fitted.port_start_m[0] == pytest.approx(0.127)
+    assert port_path(plant, fol.fitted).within
 
 
 def test_a_docking_x_is_kept_clear_of_the_pins_and_inside_the_box():
@@ -145,9 +174,10 @@ def test_a_track_scenarios_x_is_never_moved():
     assert fit.fits and fit.fitted.port_start_m[0] == 0.2 and port_path(SHIPPED, fit.fitted).within
 
 
-@pytest.mark.parametrize("margin", [-0.001, math.nan, 0.05, 1.0])
+@pytest.mark.parametrize("margin", [-0.001, math.nan, 0.085, 1.0])
 def test_a_margin_that_leaves_no_room_is_refused(margin):
-    with pytest.raises(ParameterError, match=r"margin_m.*\[0, 0.05\) m"):
+    # half the shipped box's narrowest range, x -20 ... +150 mm: 85 mm
+    with pytest.raises(ParameterError, match=r"margin_m.*\[0, 0.085\) m"):
         fit_scenario(SHIPPED, INSERTING, margin_m=margin)
 
 
@@ -174,7 +204,7 @@ def _invoke(*args):
 @pytest.mark.parametrize("args, words", [
     (("--fit-margin-mm", "5"), "--fit-margin-mm is the margin of --fit-workspace"),
     (("--fit-workspace", "--port-start-mm", "133,0,0"), "give --port-start-mm or --fit-workspace, not both"),
-    (("--fit-workspace", "--fit-margin-mm", "60"), "margin_m = 0.06: a distance in [0, 0.05) m"),
+    (("--fit-workspace", "--fit-margin-mm", "90"), "margin_m = 0.09: a distance in [0, 0.085) m"),
     (("--fit-workspace", "--sway-amplitude-mm", "0,100,20"), "y: at most 0.09 m"),
     (("--fit-workspace", "--fit-margin-mm", "nan"), "--fit-margin-mm"),
 ])
@@ -210,21 +240,22 @@ def test_the_cli_fits_and_records_it_in_the_json(gains_path):
     from .conftest import WORLD
 
     res = _invoke("--gains", gains_path, "--duration", "0.3", "--world", WORLD, "--quiet", "--json", "--fit-workspace")
-    assert res.exit_code == 1, res.output          # x cannot be fitted on the shipped rig: the criterion fails
+    assert res.exit_code == 1, res.output          # 0.3 s: not latched, not home (the workspace criterion holds)
     doc = json.loads(res.stdout)
     fitted = doc["scenario_fitted"]
     assert fitted["original"]["port_start_m"] == [0.133, -0.026, -0.093]
     assert fitted["fitted"]["port_start_m"] == pytest.approx([0.133, 0.0, 0.0])
     assert fitted["fitted"]["sway_amplitude_m"] == pytest.approx([0.0, 0.09, 0.09])
-    assert fitted["amplitude_shrunk"] == ["y", "z"] and not fitted["fits"]
+    assert fitted["amplitude_shrunk"] == ["y", "z"] and fitted["fits"]
     crit = {c["name"]: c for c in doc["criteria"]}
-    assert not crit["port_path_within_workspace"]["ok"] and crit["port_path_within_workspace"]["value"] == \
-        pytest.approx(0.083)                       # x: 133 against 50
-    assert "cannot fit it: x: a docking needs the port at +117 mm or more" in res.stderr
+    assert crit["port_path_within_workspace"]["ok"] and crit["port_path_within_workspace"]["value"] == \
+        pytest.approx(-0.010)                      # y, z: 90 mm about 0 in +-100, exactly the margin
+    assert "cannot fit" not in res.stderr
 
 
 def test_the_path_says_what_the_fit_can_do():
-    assert port_path(SHIPPED, INSERTING).hint().startswith("--fit-workspace cannot fit it: x: a docking needs")
+    assert port_path(MID_STROKE_BOX, INSERTING).hint().startswith("--fit-workspace cannot fit it: x: a docking needs")
+    assert port_path(SHIPPED, INSERTING).hint() == "--fit-workspace moves the port into it"
     assert port_path(SHIPPED, SCENARIOS["tracking"]).hint() == "--fit-workspace moves the port into it"
     assert port_path(PAPER_BOX, INSERTING).unfittable == ()
     tiny = _with_box(SHIPPED, (-0.005, -0.005, -0.005), (0.005, 0.005, 0.005))      # narrower than 2 x 10 mm
