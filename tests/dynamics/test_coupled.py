@@ -128,7 +128,10 @@ def test_equal_legs_and_a_point_mass_reduce_to_the_per_leg_design(plant):
     cm = CoupledModel(p, SHIPPED_GAINS, cylinder_model="symmetric", compensated=True)
     m_l = p.cylinder.load_mass_kg
     cm.dyn.mass_matrix = lambda q, s=None: m_l * cm.stewart.jacobian(q).T @ cm.stewart.jacobian(q)
-    poles = np.linalg.eigvals(cm.state_matrix(cm.stewart.home)[0])
+    # at the pose with every leg at mid-stroke, where the per-leg design is taken ([cylinder]
+    # design_position_m): home stands [stewart] home_offset_m back from it, its legs stiffer
+    mid = np.array([cm.stewart.mid_stroke_height_m, 0, 0, 0, 0, 0])
+    poles = np.linalg.eigvals(cm.state_matrix(mid)[0])
     servo = servo_model(p, cylinder_model="symmetric", compensated=True)
     one = np.linalg.eigvals(valve_loop_matrix(servo, SHIPPED_GAINS,
                                               valve_natural_frequency_rad_s=cm.w_v, valve_damping_ratio=cm.z_v))

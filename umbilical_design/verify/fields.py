@@ -30,7 +30,8 @@ NOT_REVERIFIED = {
     "plant.docking": "the docking plant's physics (simulate-docking's sim.world): no gain depends on it; the plant "
                      "file's bounds hold it (pins a mouth apart, the chamfer shallower than the pin)",
     "plant.fluid.density_kg_per_m3": "cancels out of k_sh (the rated flow fixes the orifice)",
-    "plant.stewart": "no gain depends on the geometry; check-gains only proves it has a well-conditioned home pose",
+    "plant.stewart": "no gain depends on the geometry; check-gains proves its home pose (home_offset_m from "
+                     "mid-stroke) inside the stroke and well conditioned, and the coupled loop over [workspace] about it",
     "impedance.suggested": "how b_d was chosen", "impedance.suggest_margin": "how b_d was chosen",
     "plant.body": "the coupled platform: re-verified by check-gains' coupled proof (verify.coupled; on by default, "
                   "--no-coupled leaves it out), not by the per-leg criteria",
