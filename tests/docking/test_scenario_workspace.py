@@ -35,7 +35,7 @@ def _with_box(plant, lo, hi):
 
 PAPER_BOX = _with_box(SECTION5, (-0.25, -0.38, -0.38), (0.25, 0.38, 0.38))
 """The §5 rig with section 5.1's +-250 / +-380 mm as if it were proven (its file proves x -20 ... +155,
-y and z +-135 mm from home)."""
+y and z +-130 mm from home)."""
 
 MID_STROKE_BOX = _with_box(SHIPPED, (-0.05, -0.10, -0.10), (0.05, 0.10, 0.10))
 """The shipped rig's box as it was while home stood at mid-stroke (+-50, +-100, +-100 mm): no docking
@@ -70,10 +70,10 @@ def test_the_section_5_3_path_left_the_mid_stroke_box_on_every_axis():
 def test_the_section_5_3_path_lies_in_the_paper_box_and_leaves_the_section5_files_proven_box():
     assert port_path(PAPER_BOX, INSERTING).within
     assert port_path(PAPER_BOX, INSERTING).excess_m == pytest.approx(0.133 - 0.25)   # the closest: x, 117 mm inside
-    # the file proves x -20 ... +155, y and z +-135 mm (its corners are out of the legs' reach beyond that):
-    # x 133 < 155 and y -126 > -135 inside, z -193 < -135
+    # the file proves x -20 ... +155, y and z +-130 mm (docs/home-pose.md says why):
+    # x 133 < 155 and y -126 > -130 inside, z -193 < -130
     path = port_path(SECTION5, INSERTING)
-    assert [x.axis for x in path.outside] == ["z"] and path.excess_m == pytest.approx(0.193 - 0.135)
+    assert [x.axis for x in path.outside] == ["z"] and path.excess_m == pytest.approx(0.193 - 0.130)
 
 
 def test_the_connector_face_offset_shifts_the_docked_pose():

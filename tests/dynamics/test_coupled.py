@@ -145,15 +145,17 @@ def test_equal_legs_and_a_point_mass_reduce_to_the_per_leg_design(plant):
 
 def test_shipped_gains_are_unstable_on_the_coupled_platform(plant):
     """The issue's hand check: eq. 26's symmetric legs and an ideal valve, the shipped gains at
-    home -> a pair near +28 +- 113j rad/s; with the single-rod stiffness and the valve it is
-    worse. The modal masses span about 90-1 700 kg at home."""
+    the mid-stroke pose (home when the check was made; home now stands [stewart] home_offset_m
+    back from it) -> a pair near +28 +- 113j rad/s; with the single-rod stiffness and the valve
+    it is worse. The modal masses span about 90-1 700 kg there."""
     cm = CoupledModel(plant, OLD_GAINS, cylinder_model="symmetric", valve_dynamics=False)
-    loop = cm.loop(cm.stewart.home)
+    mid = np.array([cm.stewart.mid_stroke_height_m, 0, 0, 0, 0, 0])
+    loop = cm.loop(mid)
     top = loop.poles[np.argmax(loop.poles.real)]
     assert top.real == pytest.approx(28.0, abs=2.0) and abs(top.imag) == pytest.approx(116.0, abs=5.0)
     assert loop.modal_masses_kg[0] == pytest.approx(93.1, abs=0.5)
     assert loop.modal_masses_kg[-1] == pytest.approx(1673.5, abs=1.0)
-    full = CoupledModel(plant, OLD_GAINS).loop(cm.stewart.home)
+    full = CoupledModel(plant, OLD_GAINS).loop(mid)
     assert full.least_damping < -0.25 and full.max_real_part_rad_s > 25.0
 
 
@@ -175,7 +177,8 @@ def test_sampled_loop_reduces_to_the_runtime_per_leg_loop(plant):
     cm.dyn.mass_matrix = lambda q, s=None: m_l * cm.stewart.jacobian(q).T @ cm.stewart.jacobian(q)
     servo = servo_model(p, cylinder_model="symmetric", compensated=True)
     obs, dt = runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, p)
-    z = np.linalg.eigvals(sampled_matrix(cm, cm.stewart.home, obs, dt))
+    # at the mid-stroke pose, where the per-leg design is taken (home stands home_offset_m back)
+    z = np.linalg.eigvals(sampled_matrix(cm, np.array([cm.stewart.mid_stroke_height_m, 0, 0, 0, 0, 0]), obs, dt))
     one = sampled_loop(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, *SHIPPED_GAINS, dt, p.runtime.observer_pole)
     assert np.max(np.abs(z)) == pytest.approx(one.radius, rel=1e-3)     # 5e-4 here: zeta_h as above
     a, b, *_ = CoupledModel(plant, SHIPPED_GAINS).plant_matrices(CoupledModel(plant, SHIPPED_GAINS).stewart.home)

@@ -41,7 +41,9 @@ def test_decoupled_coupled_loop_has_the_per_leg_design_poles(plant, offset):
     assert servo.zeta_h == 0.0
     d = place_three_state(servo, omega_nc_rad_s=servo.omega_h_rad_s, limits=RigLimits.from_plant(p))
     dec = LegSpaceDecoupling(p, omega_nom_rad_s=servo.omega_h_rad_s, k_sh=servo.k_sh)
-    pose = dec.stewart.home + offset
+    # the poses were chosen about the mid-stroke pose (home until [stewart] home_offset_m), where
+    # the undecoupled loop is unstable at c2 too
+    pose = np.r_[dec.stewart.mid_stroke_height_m, 0, 0, 0, 0, 0] + offset
     plain = CoupledModel(p, d.gains, valve_dynamics=False, compensated=False).loop(pose)
     assert plain.max_real_part_rad_s > 0.0
     poles = CoupledModel(p, d.gains, valve_dynamics=False, compensated=False, decoupling=dec).loop(pose).poles
@@ -112,8 +114,9 @@ def test_sampled_decoupled_loop_drives_the_observer_with_v(plant):
     dec = LegSpaceDecoupling(p, omega_nom_rad_s=servo.omega_h_rad_s, k_sh=servo.k_sh, cylinder_model="symmetric")
     for obj in (dec,):
         obj.dyn.mass_matrix = lambda q, s=None: m_l * obj.stewart.jacobian(q).T @ obj.stewart.jacobian(q)
-    home = dec.stewart.home
-    # the symmetric stiffness at home is the design's (equal legs at mid-stroke?) -> D ~ I
+    home = np.array([dec.stewart.mid_stroke_height_m, 0, 0, 0, 0, 0])
+    # at the mid-stroke pose (home stands [stewart] home_offset_m back from it) the symmetric
+    # stiffness is the design's (equal legs at mid-stroke) -> D ~ I
     d = dec.matrix(home)
     k_ratio = dec.stiffness(home) / (servo.omega_h_rad_s**2 * m_l)
     assert np.allclose(d, np.diag(1.0 / k_ratio), rtol=1e-9, atol=1e-12)
