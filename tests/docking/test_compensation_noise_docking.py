@@ -3,7 +3,8 @@ rig (2 kHz servo, 2.2 um of LVDT noise) held still at home. With eq. 23's branch
 the sign of each noisy command (the plant's 0.02 V floor as the deadband) the noise rectified
 into a negative flow-pressure coefficient and the force screen stopped the run at 0.47 s on
 402 N; with the deadband the gain file derives from the noise path (3 sigma of the valve
-command, ``verify.compensation_deadband``) the run stays quiet."""
+command, ``verify.compensation_deadband``) the run stays quiet. (That was with home at
+mid-stroke; at the home the rig has now, 75 mm back, both stay quiet: see the test.)"""
 
 from __future__ import annotations
 
@@ -40,7 +41,7 @@ def test_the_stored_deadband_is_3_sigma_of_the_noise_paths_command():
     assert h.compensation_deadband_v == pytest.approx(NOISE_DEADBAND_SIGMA * s, rel=1e-9)
 
 
-def test_section5_rig_holds_still_with_the_derived_deadband_and_not_with_the_sign_switch():
+def test_section5_rig_holds_still_with_the_derived_deadband_and_the_sign_switch_at_its_home():
     gf = load_gainfile("examples/section5/gains.toml")
     run = _at_rest(gf)
     assert run.transitions[-1].t_s < 0.1, run.transitions[-1]            # still in the approach at 1.2 s
@@ -48,13 +49,18 @@ def test_section5_rig_holds_still_with_the_derived_deadband_and_not_with_the_sig
     # over 0.1-0.3 s, 30-50 N later) stays within 1.5 times its first window's RMS
     early, late = _rms(run, 0.1, 0.3), _rms(run, 0.6, 1.2)
     assert late < 1.5 * early, (early, late)
-    # the plant's 0.02 V floor as the deadband: the sign switch, a growing oscillation (the raw
-    # plate reads the front part's inertia: measured 693 N RMS against 45; with the front
-    # accelerometer the runtime measures that inertia, so the force screen no longer stops it
-    # within the 1.2 s: without it, it stopped at 0.47 s on 402 N of unmodelled inertia)
+    # the plant's 0.02 V floor as the deadband, the sign switch: with home at mid-stroke it was a
+    # growing oscillation (the raw plate 693 N RMS against 45 over 0.3-1.2 s; before the front
+    # accelerometer the force screen stopped it at 0.47 s on 402 N). Home now stands 75 mm back
+    # ([stewart] home_offset_m), every leg ~70 mm shorter and its cap chamber smaller, and there
+    # the sign switch stays quiet as well (measured 24 N RMS over 0.1-0.3 s, 20 N over 0.3-1.2 s,
+    # 14-31 N per 0.4 s to 3.7 s). This asserts that measurement, so a change that makes it grow
+    # here is seen; the derived deadband stays required where the noise path says so, over the
+    # whole workspace: check-gains' coupled.compensation_deadband, not this run.
     floor = gf.plant.compensation.deadband_fraction * gf.plant.valve.input_max_v
     bad = _at_rest(gf, deadband_v=floor)
-    assert _rms(bad, 0.3, 1.2) > 3.0 * _rms(bad, 0.1, 0.3)
+    assert bad.transitions[-1].t_s < 0.1, bad.transitions[-1]
+    assert _rms(bad, 0.3, 1.2) < 1.5 * _rms(bad, 0.1, 0.3)
 
 
 def _rms(run, t0, t1):

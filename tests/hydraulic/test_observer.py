@@ -107,11 +107,15 @@ def test_noise_gain_against_scipy_and_a_monte_carlo_run(pole):
     assert np.sqrt(u_sq / len(noise)) / 1e-6 == pytest.approx(loop.command_noise_gain, rel=0.03)
 
 
-def test_the_shipped_observer_pole_is_the_best_damped_on_the_coupled_platform():
+def test_the_shipped_observer_pole_trades_damping_against_noise_on_the_coupled_platform():
     """The shipped [runtime] observer_pole keeps the per-leg 500 Hz loop's spectral radius at the
     state feedback's, and on the coupled, decoupled platform (the runtime's sampled loop over the
-    217 workspace poses) it is better damped than its neighbours 0.6 and 0.68 and than the slower
-    0.7, where the loop is unstable -- though slower poles pass less LVDT noise per leg."""
+    217 workspace poses) it is better damped than the slower 0.68 and 0.7, where the loop is
+    unstable. Over the box about home with home at mid-stroke it was also the best damped (0.6:
+    0.20 against 0.233); over the box the rig proves now (x -20 ... +150 mm from a home 80 mm
+    back) the faster 0.6 damps better (0.201 against 0.193, both above the required 0.15), but
+    passes over 50 % more LVDT noise to the valves per leg -- so 0.65 stays the choice, and this
+    asserts both sides of that trade."""
     from umbilical_design.dynamics.sampled import observer_matrices
     from umbilical_design.dynamics.workspace import analyse_workspace
     from umbilical_design.gainfile import load_gainfile
@@ -125,6 +129,7 @@ def test_the_shipped_observer_pole_is_the_best_damped_on_the_coupled_platform():
     best = sampled_loop(*args, 0.002, shipped)
     assert best.radius == pytest.approx(best.feedback_radius)
     assert sampled_loop(*args, 0.002, 0.7).command_noise_gain < best.command_noise_gain
+    assert sampled_loop(*args, 0.002, 0.6).command_noise_gain > 1.5 * best.command_noise_gain
     h, model = gf.hydraulic, coupled_model(gf)
 
     def least(pole):
@@ -133,5 +138,5 @@ def test_the_shipped_observer_pole_is_the_best_damped_on_the_coupled_platform():
 
     here = least(shipped)
     assert here >= gf.plant.workspace.min_coupled_damping
-    assert all(least(p) < here for p in (0.6, 0.68))
+    assert least(0.68) < here < least(0.6)
     assert least(0.7) < 0
