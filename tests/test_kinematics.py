@@ -170,3 +170,20 @@ def test_forward_tracker_never_raises_on_numbers(stewart):
     for bad in ([1e308] * 6, [float("inf")] * 6, [-1e300, 1e300, 0.0, 0.0, 1.0, 2.0], [0.0] * 6):
         assert not tr.update(bad)
     assert tr.update(stewart.leg_lengths(stewart.home.tolist()))
+
+
+def test_a_home_offset_outside_the_stroke_stops_the_workspace_command_with_one_line(tmp_path):
+    from click.testing import CliRunner
+
+    from umbilical_design.cli import main
+
+    from .conftest import REPO
+
+    text = (REPO / "examples" / "plant.toml").read_text()
+    assert "\nhome_offset_m = -0.080\n" in text
+    bad = tmp_path / "plant.toml"
+    bad.write_text(text.replace("\nhome_offset_m = -0.080\n", "\nhome_offset_m = -0.5\n"))
+    res = CliRunner().invoke(main, ["workspace", "--plant", str(bad), "--quiet"])
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "stewart.home_offset_m = -0.5" in lines[0] and "Traceback" not in res.output
