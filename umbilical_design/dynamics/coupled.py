@@ -97,18 +97,21 @@ class CoupledModel:
         A :class:`~.decoupling.LegSpaceDecoupling`: the valve commands are then
         u = l'/k_sh + D(q) (v - l'/k_sh) with v the three-state law's (``decoupling`` module);
         None (default): u = v.
+    flow_direction
+        The legs' flow gain (``legs.LegModel``): None, the symmetric law; 'extend', 'retract',
+        'mean': the single-rod leg's (``verify.flow_gain``).
     """
 
     def __init__(self, plant: Plant, gains, *, cylinder_model: str = "asymmetric",
                  compensated: bool | None = None, valve_dynamics: bool = True,
-                 dynamics: PlatformDynamics | None = None, decoupling=None) -> None:
+                 dynamics: PlatformDynamics | None = None, decoupling=None, flow_direction: str | None = None) -> None:
         self.plant = plant
         self.decoupling = decoupling
         self.dyn = dynamics or PlatformDynamics.from_plant(plant)
         self.stewart = self.dyn.stewart
         self.k_df, self.k_vf, self.k_af = _per_leg(gains)
         comp = plant.compensation.enabled if compensated is None else compensated
-        self.legs = LegModel(plant, cylinder_model=cylinder_model, compensated=comp)
+        self.legs = LegModel(plant, cylinder_model=cylinder_model, compensated=comp, flow_direction=flow_direction)
         self.valve_dynamics = valve_dynamics
         self.w_v = 2.0 * np.pi * plant.valve.natural_frequency_hz
         self.z_v = plant.valve.damping_ratio

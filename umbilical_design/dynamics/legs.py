@@ -10,7 +10,10 @@ Per leg (piston position y = l - l_min from the retracted end of the usable stro
   C_d w sqrt((p_s - sign(x_v) p_L0)/rho), with the guarded compensation h(p_L0) of eqs. 22-23
   in front of it when fitted; the two directions differ, so the linear model takes their mean
   (the first-harmonic gain of a small oscillation about null). With compensation, and
-  p_L0 inside the guard, both directions give the no-load gain exactly;
+  p_L0 inside the guard, both directions give the no-load gain exactly. That is the symmetric
+  cylinder's law (``cylinder_model = "symmetric"``); the single-rod leg as built
+  (``"asymmetric"``, the coupled proof's truth) gets :meth:`LegModel.single_rod_gain_factor`
+  instead: its two lands' flows at the chambers' holding pressures, through both areas;
 - the load-pressure law p_L' = (K/A1^2) (q_L - A1 l' - k_ce p_L), which with K = 4 beta_e A1^2/V_t
   is eq. 21 and gives the per-leg model of ``hydraulic.servo`` (omega_h^2 = K/m) exactly.
 
@@ -29,6 +32,10 @@ from ..hydraulic.valve import FlowCompensation, ValveModel
 from ..plant import Plant
 
 Array = npt.NDArray[np.float64]
+FLOW_DIRECTIONS = (None, "extend", "retract", "mean")
+"""The legs' flow gain in :class:`LegModel`: 'extend', 'retract', 'mean': the single-rod leg's own
+(:meth:`LegModel.single_rod_gain_factor`); None: 'mean' for the asymmetric (single-rod) cylinder,
+the symmetric law (eq. 20, the two directions' mean) for the symmetric one."""
 
 
 def leg_stiffness_n_per_m(plant: Plant, positions_m: Array, cylinder_model: str = "asymmetric") -> Array:
@@ -71,9 +78,14 @@ class LegModel:
     """The legs' hydraulic constants of one plant, precomputed (the valve, the compensation,
     areas, k_ce), for :meth:`operating_point` at many poses."""
 
-    def __init__(self, plant: Plant, *, cylinder_model: str, compensated: bool) -> None:
+    def __init__(self, plant: Plant, *, cylinder_model: str, compensated: bool,
+                 flow_direction: str | None = None) -> None:
         c, v = plant.cylinder, plant.valve
+        if flow_direction not in FLOW_DIRECTIONS:
+            raise ValueError(f"flow_direction must be one of {FLOW_DIRECTIONS}, got {flow_direction!r}")
         self.plant, self.cylinder_model, self.compensated = plant, cylinder_model, compensated
+        # the single-rod leg as built has its own flow gain; an oscillation through null sees the mean
+        self.flow_direction = "mean" if flow_direction is None and cylinder_model == "asymmetric" else flow_direction
         self.valve = ValveModel.from_plant(plant)
         self.comp = FlowCompensation.from_plant(plant) if compensated else None
         self.a1 = c.cap_area_m2
@@ -93,6 +105,49 @@ class LegModel:
             total += h * self.valve.load_flow(x, load_pressure_pa) / x / kq0
         return 0.5 * total
 
+    def single_rod_gain_factor(self, positions_m: Array, static_force_n: Array, direction: str = "mean") -> Array:
+        """The single-rod leg's small-signal flow gain about null, relative to the no-load k_q of
+        the symmetric law (eq. 24), per leg at piston ``positions_m`` [m] holding
+        ``static_force_n`` [N] (the proof's truth; ``sim.world``'s legs have exactly this law).
+
+        At rest with the spool at null the chambers hold p1 + p2 = p_s + p_r and A1 p1 - A2 p2 =
+        f0 (``dynamics.chamber_legs.hold_pressures``). A spool step x then feeds BOTH chambers
+        through their own lands, q1 = q2 = C_d w x sqrt(2 dp / rho), dp = p_s - p1 extending and
+        p1 - p_r retracting, and the force rate is F' = beta (A1/V1 + A2/V2) q - K l' with K =
+        beta (A1^2/V1 + A2^2/V2): the one-state law p_L' = (K/A1^2) (k_q g x - A1 l') with
+
+            g = sqrt(2 dp / p_s) * A1 (A1/V1 + A2/V2) / (A1^2/V1 + A2^2/V2).
+
+        The area factor is 1 for equal areas and 1.27 at mid-stroke for a 0.54 area ratio: the
+        rod side's smaller volume stiffens the response to flow as much as to motion. The
+        symmetric law (k_q sqrt((p_s -+ p_L)/rho), one land in series with the other) misses it:
+        on the section 5 rig it put the loop's flow gain 1.0 where the legs have 1.0-1.5, and a
+        loop proven at 0.22 damping limit-cycled at 11 Hz (a 1.37x gain has it unstable).
+
+        The two directions differ (the land drops p_s - p1 and p1 - p_r): ``direction`` 'extend'
+        or 'retract' is the small signal about a leg moving that way (the approach moves every
+        leg one way), 'mean' their mean, what an oscillation through null sees. The runtime's
+        compensation h(p_L) (p_L = p1 - p2) makes each land's factor exactly 1 beyond its
+        deadband (h = sqrt(p_s / (2 dp)) at these pressures); inside it -- the small signal --
+        the lands are uncompensated. With compensation the factor is therefore the larger of
+        the two regimes' (the lands' and 1), times the area factor: the coupled loop loses
+        damping as its flow gain grows (the three-state loop's gain margin).
+        """
+        c, v = self.plant.cylinder, self.plant.valve
+        a1, a2 = c.cap_area_m2, c.rod_side_area_m2
+        ps, pr = self.plant.supply.supply_pressure_pa, self.plant.supply.return_pressure_pa
+        pos = np.clip(np.asarray(positions_m, dtype=float), 0.0, c.stroke_m)
+        v1 = c.dead_volume_cap_m3 + a1 * pos
+        v2 = c.dead_volume_rod_m3 + a2 * (c.stroke_m - pos)
+        area = a1 * (a1 / v1 + a2 / v2) / (a1 * a1 / v1 + a2 * a2 / v2)
+        p1 = (np.asarray(static_force_n, dtype=float) + a2 * (ps + pr)) / (a1 + a2)
+        ext = np.sqrt(2.0 * np.maximum(ps - p1, 0.0) / ps)
+        ret = np.sqrt(2.0 * np.maximum(p1 - pr, 0.0) / ps)
+        lands = {"extend": ext, "retract": ret, "mean": 0.5 * (ext + ret)}[direction]
+        if self.comp is not None:
+            lands = np.maximum(lands, 1.0)
+        return area * lands
+
     def stiffness(self, lengths_m: Array, length_min_m: float) -> Array:
         pos = np.clip(np.asarray(lengths_m) - length_min_m, 0.0, self.plant.cylinder.stroke_m)
         return leg_stiffness_n_per_m(self.plant, pos, self.cylinder_model)
@@ -102,7 +157,10 @@ class LegModel:
         lengths = np.asarray(lengths_m, dtype=float)
         k = self.stiffness(lengths, length_min_m)
         p_l = np.asarray(static_force_n, dtype=float) / self.a1
-        factors = np.array([self.flow_gain_factor(float(p)) for p in p_l])
+        if self.flow_direction is not None:
+            factors = self.single_rod_gain_factor(lengths - length_min_m, static_force_n, self.flow_direction)
+        else:
+            factors = np.array([self.flow_gain_factor(float(p)) for p in p_l])
         inside = bool(np.all(lengths >= length_min_m - 1e-12) and np.all(lengths <= length_max_m + 1e-12))
         return LegOperatingPoint(lengths_m=lengths, positions_m=lengths - length_min_m, stiffness_n_per_m=k,
                                  static_force_n=np.asarray(static_force_n, dtype=float), load_pressure_pa=p_l,

@@ -58,7 +58,8 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
         from .coupled import coupled_checks
         from .noise import noise_checks
         from .compensation_deadband import deadband_checks
-        for r in [*coupled_checks(gf), *noise_checks(gf), *deadband_checks(gf)]:
+        from .flow_gain import flow_gain_check
+        for r in [*coupled_checks(gf), flow_gain_check(gf), *noise_checks(gf), *deadband_checks(gf)]:
             c.add(r.name, r.ok, r.value, r.limit, r.message)
     return c.items
 
