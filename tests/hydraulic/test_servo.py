@@ -68,11 +68,13 @@ def test_compensation_removes_kc(plant):
     closed = off.flow_pressure_coefficient * m * w / (2 * a * a) + c.viscous_friction_n_s_per_m / (2 * m * w)
     assert off.zeta_h == pytest.approx(closed, rel=1e-12)
     assert off.zeta_h >= 0.15
-    assert on.omega_h_rad_s == off.omega_h_rad_s and on.k_sh == off.k_sh
+    assert on.omega_h_rad_s == off.omega_h_rad_s
+    # the single-rod flow gain the design takes: compensation lifts a land's factor to at least 1
+    assert on.k_sh >= off.k_sh
 
 
 def test_k_sh(plant):
-    s = sv.servo_model(plant)
+    s = sv.servo_model(plant, flow_gain="no-load")
     v = ValveModel.from_plant(plant)
     # k_sh = k_sv k_q / A, with k_q = C_d w sqrt(p_s/rho)
     kq = v.discharge_coefficient * v.area_gradient_m * math.sqrt(plant.supply.supply_pressure_pa / plant.fluid.density_kg_per_m3)

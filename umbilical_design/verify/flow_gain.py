@@ -29,14 +29,20 @@ import numpy as np
 from ..dynamics.workspace import describe_offset
 from .coupled import CoupledCheck
 
-__all__ = ["FLOW_CASES", "flow_gain_check", "flow_gain_cases"]
+__all__ = ["FLOW_CASES", "flow_gain_check", "flow_gain_cases", "section_flow_gain_check"]
 
 FLOW_CASES = ("extend", "retract", "mean")
 
 
 def flow_gain_check(gf: Any) -> CoupledCheck:
     """``coupled.flow_gain`` of a gain file with a [hydraulic] section."""
-    return _flow_gain_check(gf.plant, gf.hydraulic)
+    return section_flow_gain_check(gf.plant, gf.hydraulic)
+
+
+def section_flow_gain_check(plant: Any, h: Any) -> CoupledCheck:
+    """``coupled.flow_gain`` of a ``[plant]`` copy and a ``[hydraulic]`` section (both frozen: the
+    last few verdicts are kept by value)."""
+    return _flow_gain_check(plant, h)
 
 
 def flow_gain_cases(plant: Any, h: Any) -> dict:
@@ -75,6 +81,6 @@ def _flow_gain_check(plant: Any, h: Any) -> CoupledCheck:
     return CoupledCheck(
         "coupled.flow_gain", ok, z, need,
         f"with the single-rod legs' own flow gain (legs extending, retracting, through null: {summary}) the "
-        f"sampled coupled loop over {len(rec.pose) and len(res[case].records)} poses keeps least damping {z:.4g} "
+        f"sampled coupled loop over {len(res[case].records)} poses keeps least damping {z:.4g} "
         f"({case}, at {describe_offset(rec.pose - home)}, pole {pole.real:.4g}{pole.imag:+.4g}j rad/s); "
         f"required >= {need:g}" + ("" if ok else (": UNSTABLE (a limit cycle)" if z < 0 else ": under-damped")))
