@@ -85,7 +85,8 @@ def test_linear_loop_matches_finite_differences_with_gravity(plant, offset):
     single-rod leg stiffness at each extension, the three-state law with l'' from eq. 14: the
     18-state loop with an ideal valve (the compensated flow is then smooth about null)."""
     p = _no_deadband(plant)
-    cm = CoupledModel(p, SHIPPED_GAINS, compensated=True, valve_dynamics=False)
+    cm = CoupledModel(p, SHIPPED_GAINS, compensated=True, valve_dynamics=False,
+                      flow_direction="symmetric-law")   # dynamics.nonlinear: eq. 20 law
     pose = cm.stewart.home + offset
     _, x0, f = _closed_loop_rhs(p, SHIPPED_GAINS, pose, ideal_valve=True)
     r0 = f(x0)
@@ -100,7 +101,8 @@ def test_linear_loop_matches_finite_differences_with_the_valve(plant, offset):
     and the compensation are not differentiable at null, see dynamics.legs)."""
     p = _no_deadband(plant)
     p = p.replace(body=dataclasses.replace(p.body, gravity_m_s2=(0.0, 0.0, 0.0)))
-    cm = CoupledModel(p, SHIPPED_GAINS, compensated=True, valve_dynamics=True)
+    cm = CoupledModel(p, SHIPPED_GAINS, compensated=True, valve_dynamics=True,
+                      flow_direction="symmetric-law")
     pose = cm.stewart.home + offset
     _, x0, f = _closed_loop_rhs(p, SHIPPED_GAINS, pose, ideal_valve=False)
     a_lin = cm.state_matrix(pose)[0]
@@ -129,7 +131,7 @@ def test_equal_legs_and_a_point_mass_reduce_to_the_per_leg_design(plant):
     m_l = p.cylinder.load_mass_kg
     cm.dyn.mass_matrix = lambda q, s=None: m_l * cm.stewart.jacobian(q).T @ cm.stewart.jacobian(q)
     poles = np.linalg.eigvals(cm.state_matrix(cm.stewart.home)[0])
-    servo = servo_model(p, cylinder_model="symmetric", compensated=True)
+    servo = servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
     one = np.linalg.eigvals(valve_loop_matrix(servo, SHIPPED_GAINS,
                                               valve_natural_frequency_rad_s=cm.w_v, valve_damping_ratio=cm.z_v))
     # to 3e-4: hydraulic.servo's zeta_h (eq. 27 plus friction) drops the B_p k_ce K / A1^2 term
@@ -170,7 +172,7 @@ def test_sampled_loop_reduces_to_the_runtime_per_leg_loop(plant):
     cm = CoupledModel(p, SHIPPED_GAINS, cylinder_model="symmetric", compensated=True, valve_dynamics=False)
     m_l = p.cylinder.load_mass_kg
     cm.dyn.mass_matrix = lambda q, s=None: m_l * cm.stewart.jacobian(q).T @ cm.stewart.jacobian(q)
-    servo = servo_model(p, cylinder_model="symmetric", compensated=True)
+    servo = servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
     obs, dt = runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, p)
     z = np.linalg.eigvals(sampled_matrix(cm, cm.stewart.home, obs, dt))
     one = sampled_loop(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, *SHIPPED_GAINS, dt, p.runtime.observer_pole)

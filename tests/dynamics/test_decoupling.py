@@ -37,14 +37,16 @@ def test_decoupled_coupled_loop_has_the_per_leg_design_poles(plant, offset):
     undecoupled loop is unstable at these gains, the decoupled one has exactly the per-leg
     design's three poles, six times each (to 1e-7 relative)."""
     p = _ideal(plant)
-    servo = servo_model(p, cylinder_model="symmetric")
+    servo = servo_model(p, cylinder_model="symmetric", flow_gain="no-load")
     assert servo.zeta_h == 0.0
     d = place_three_state(servo, omega_nc_rad_s=servo.omega_h_rad_s, limits=RigLimits.from_plant(p))
     dec = LegSpaceDecoupling(p, omega_nom_rad_s=servo.omega_h_rad_s, k_sh=servo.k_sh)
     pose = dec.stewart.home + offset
-    plain = CoupledModel(p, d.gains, valve_dynamics=False, compensated=False).loop(pose)
+    law = "symmetric-law"          # the per-leg model's flow gain (eq. 24's no-load k_q)
+    plain = CoupledModel(p, d.gains, valve_dynamics=False, compensated=False, flow_direction=law).loop(pose)
     assert plain.max_real_part_rad_s > 0.0
-    poles = CoupledModel(p, d.gains, valve_dynamics=False, compensated=False, decoupling=dec).loop(pose).poles
+    poles = CoupledModel(p, d.gains, valve_dynamics=False, compensated=False, decoupling=dec,
+                         flow_direction=law).loop(pose).poles
     design = np.asarray(d.poles)
     for p_ in design:
         assert np.sum(np.abs(poles - p_) <= 1e-7 * abs(p_)) == 6
@@ -76,7 +78,8 @@ def test_decoupled_linear_loop_matches_finite_differences(plant, offset):
     p = _no_deadband(plant)
     gains = SHIPPED_GAINS
     dec = LegSpaceDecoupling(p, omega_nom_rad_s=278.05, k_sh=0.0375131798)
-    cm = CoupledModel(p, gains, compensated=True, valve_dynamics=False, decoupling=dec)
+    cm = CoupledModel(p, gains, compensated=True, valve_dynamics=False, decoupling=dec,
+                      flow_direction="symmetric-law")   # dynamics.nonlinear: eq. 20 law
     pose = cm.stewart.home + offset
     cp, x0, _ = _closed_loop_rhs(p, gains, pose, ideal_valve=True)
     comp = FlowCompensation.from_plant(p)
@@ -107,7 +110,7 @@ def test_sampled_decoupled_loop_drives_the_observer_with_v(plant):
     from umbilical_design.dynamics.sampled import runtime_sampling, sampled_matrix
 
     p = plant.replace(body=dataclasses.replace(plant.body, gravity_m_s2=(0.0, 0.0, 0.0), leg_moving_mass_kg=0.0))
-    servo = servo_model(p, cylinder_model="symmetric", compensated=True)
+    servo = servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
     m_l = p.cylinder.load_mass_kg
     dec = LegSpaceDecoupling(p, omega_nom_rad_s=servo.omega_h_rad_s, k_sh=servo.k_sh, cylinder_model="symmetric")
     for obj in (dec,):

@@ -38,7 +38,7 @@ def flow_compensation(plant_path, frequencies, load_pressure_ratio, deadband_v, 
     loaded = load_plant(plant_path)
     check_out_dir(out_dir)          # output paths are checked before the computation
     plant = loaded.plant
-    servo = servo_model(plant)
+    servo = servo_model(plant, flow_gain="no-load")     # the study's leg is eq. 20's symmetric law
     design = design_from_plant(plant, servo, plant.design.omega_nc_ratio * servo.omega_h_rad_s)
     if design.violations:
         raise CriterionFailed("the plant's default three-state design is refused: " + "; ".join(design.violations))

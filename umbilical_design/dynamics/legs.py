@@ -32,10 +32,11 @@ from ..hydraulic.valve import FlowCompensation, ValveModel
 from ..plant import Plant
 
 Array = npt.NDArray[np.float64]
-FLOW_DIRECTIONS = (None, "extend", "retract", "mean")
+FLOW_DIRECTIONS = (None, "extend", "retract", "mean", "symmetric-law")
 """The legs' flow gain in :class:`LegModel`: 'extend', 'retract', 'mean': the single-rod leg's own
-(:meth:`LegModel.single_rod_gain_factor`); None: 'mean' for the asymmetric (single-rod) cylinder,
-the symmetric law (eq. 20, the two directions' mean) for the symmetric one."""
+(:meth:`LegModel.single_rod_gain_factor`); 'symmetric-law': eq. 20's load-flow law, the two
+directions' mean (``dynamics.nonlinear``'s legs); None: 'mean' for the asymmetric (single-rod)
+cylinder, 'symmetric-law' for the symmetric one."""
 
 
 def leg_stiffness_n_per_m(plant: Plant, positions_m: Array, cylinder_model: str = "asymmetric") -> Array:
@@ -85,7 +86,9 @@ class LegModel:
             raise ValueError(f"flow_direction must be one of {FLOW_DIRECTIONS}, got {flow_direction!r}")
         self.plant, self.cylinder_model, self.compensated = plant, cylinder_model, compensated
         # the single-rod leg as built has its own flow gain; an oscillation through null sees the mean
-        self.flow_direction = "mean" if flow_direction is None and cylinder_model == "asymmetric" else flow_direction
+        if flow_direction is None:
+            flow_direction = "mean" if cylinder_model == "asymmetric" else "symmetric-law"
+        self.flow_direction = flow_direction
         self.valve = ValveModel.from_plant(plant)
         self.comp = FlowCompensation.from_plant(plant) if compensated else None
         self.a1 = c.cap_area_m2
@@ -157,7 +160,7 @@ class LegModel:
         lengths = np.asarray(lengths_m, dtype=float)
         k = self.stiffness(lengths, length_min_m)
         p_l = np.asarray(static_force_n, dtype=float) / self.a1
-        if self.flow_direction is not None:
+        if self.flow_direction != "symmetric-law":
             factors = self.single_rod_gain_factor(lengths - length_min_m, static_force_n, self.flow_direction)
         else:
             factors = np.array([self.flow_gain_factor(float(p)) for p in p_l])
