@@ -69,12 +69,14 @@ def test_continuous_proof_is_not_enough(undecoupled_plant):
 def test_the_undecoupled_counter_example_fails_only_the_coupled_proof():
     """examples/undecoupled/per_leg_only.toml (the gains shipped before the decoupling: 100 kg a
     leg, omega_nc = 278 rad/s, sent to the valves as they are) passes every per-leg criterion and
-    fails the default check on coupled.damping alone: +30 +- 86j rad/s at a corner."""
+    fails the default check on the coupled proof alone: coupled.damping (-0.325 at a corner) and
+    coupled.flow_gain (the single-rod legs extending or retracting)."""
     path = str(UNDECOUPLED / "per_leg_only.toml")
     rep = check_files([path], plant_path=str(UNDECOUPLED / "plant.toml"))
     failed = [c for c in rep.files[0].checks if not c.ok]
-    assert rep.exit_code == 1 and [c.name for c in failed] == ["coupled.damping"]
-    assert failed[0].value < -0.3 and "x +50 mm" in failed[0].message and "+86" in failed[0].message
+    assert rep.exit_code == 1 and [c.name for c in failed] == ["coupled.damping", "coupled.flow_gain"]
+    assert failed[0].value < -0.3 and "x +50 mm" in failed[0].message and "UNSTABLE" in failed[0].message
+    assert failed[1].value < -0.3
     assert check_files([path], coupled=False).exit_code == 0
 
 

@@ -81,7 +81,14 @@ def test_the_truth_servo_at_nominal_is_the_stored_one(proven, small_plant, break
     soft = truth_servo(ctx, nominal_truth(proven.plant, bulk_modulus_factor=0.5))
     heavy = truth_servo(ctx, nominal_truth(proven.plant, platform_mass_factor=2.0))
     assert soft.den[3] / got.den[3] == pytest.approx(0.5, rel=1e-12)
-    assert heavy.den[3] == pytest.approx(soft.den[3], rel=1e-12)
+    # ... but twice the mass also moves the legs' holding pressures, and with them the single-rod
+    # flow gain the servo model takes (dynamics.flow_gain; the oil's stiffness does not)
+    from umbilical_design.dynamics.flow_gain import design_flow_gain_factor
+
+    t_heavy = nominal_truth(proven.plant, platform_mass_factor=2.0)
+    comp = proven.hydraulic.compensated
+    ratio = design_flow_gain_factor(t_heavy.plant, comp) / design_flow_gain_factor(proven.plant, comp)
+    assert heavy.den[3] == pytest.approx(soft.den[3] * ratio, rel=1e-12)
 
 
 def test_nominal_sample_reproduces_check_gains_figures(proven):
