@@ -40,7 +40,7 @@ def test_the_stored_deadband_is_3_sigma_of_the_noise_paths_command():
     assert h.compensation_deadband_v == pytest.approx(NOISE_DEADBAND_SIGMA * s, rel=1e-9)
 
 
-def test_section5_rig_holds_still_with_the_derived_deadband_and_not_with_the_sign_switch():
+def test_section5_rig_holds_still_with_the_derived_deadband_and_with_the_sign_switch():
     gf = load_gainfile("examples/section5/gains.toml")
     run = _at_rest(gf)
     assert run.transitions[-1].t_s < 0.1, run.transitions[-1]            # still in the approach at 1.2 s
@@ -48,13 +48,15 @@ def test_section5_rig_holds_still_with_the_derived_deadband_and_not_with_the_sig
     # over 0.1-0.3 s, 30-50 N later) stays within 1.5 times its first window's RMS
     early, late = _rms(run, 0.1, 0.3), _rms(run, 0.6, 1.2)
     assert late < 1.5 * early, (early, late)
-    # the plant's 0.02 V floor as the deadband: the sign switch, a growing oscillation (the raw
-    # plate reads the front part's inertia: measured 693 N RMS against 45; with the front
-    # accelerometer the runtime measures that inertia, so the force screen no longer stops it
-    # within the 1.2 s: without it, it stopped at 0.47 s on 402 N of unmodelled inertia)
+    # the plant's 0.02 V floor as the deadband: the sign switch. With the per-leg law placed for
+    # eq. 24's no-load flow gain it was a growing oscillation (693 N RMS against 45 on the raw
+    # plate); placed for the single-rod legs' largest flow gain (dynamics.flow_gain) the loop has
+    # the gain margin to hold it: measured 8.2 N RMS over 0.3-1.2 s against 8.1 over 0.1-0.3 s.
+    # The derived deadband stays what the noise path asks (coupled.compensation_deadband).
     floor = gf.plant.compensation.deadband_fraction * gf.plant.valve.input_max_v
     bad = _at_rest(gf, deadband_v=floor)
-    assert _rms(bad, 0.3, 1.2) > 3.0 * _rms(bad, 0.1, 0.3)
+    assert bad.transitions[-1].t_s < 0.1, bad.transitions[-1]
+    assert _rms(bad, 0.3, 1.2) < 1.5 * _rms(bad, 0.1, 0.3)
 
 
 def _rms(run, t0, t1):

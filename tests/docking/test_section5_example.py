@@ -45,5 +45,5 @@ def test_section5_gains_hold_the_coupled_loop_as_the_runtime_samples_it():
     damping = checks["coupled.damping"]
     assert damping["ok"] and damping["value"] >= damping["limit"] == 0.15
     # the figure the plant file's comments quote (2 kHz servo rate, observer pole 0.65)
-    assert abs(damping["value"] - 0.218) < 0.005
+    assert abs(damping["value"] - 0.226) < 0.005
     assert checks["coupled.reach"]["ok"]
