@@ -67,7 +67,10 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
             break
         plant.step(cmd.valve_v)
     assert stop_tick is not None, "the diverging loop was never stopped"
-    assert "saturated" in cmd.fault or "off their references" in cmd.fault
+    # (placed for the single-rod legs' largest flow gain, the shipped gains are half what they were
+    # and the diverging loop now first throws the connector off the port's axis: another monitor
+    # of the same divergence)
+    assert "saturated" in cmd.fault or "off their references" in cmd.fault or "off the connector's axis" in cmd.fault
     assert stop_tick * 0.002 <= 1.0          # the limit cycle builds up over ~0.5 s, then ~0.2 s of duty
 
 

@@ -108,9 +108,15 @@ def test_nonlinear_valve_servo_agrees_with_the_linear_loop(plant):
     from umbilical_design.hydraulic.servo import servo_model
     from umbilical_design.hydraulic.three_state import three_state_gains
 
+    from umbilical_design.impedance.stability import ServoTF
+
     sm = servo_model(plant)
-    loop = NonlinearLoop(plant, sm, three_state_gains(sm, sm.omega_h_rad_s), compensated=True)
-    sv = hydraulic_servo(plant, None)[0]
+    gains = three_state_gains(sm, sm.omega_h_rad_s)
+    loop = NonlinearLoop(plant, sm, gains, compensated=True)
+    # the nonlinear leg is eq. 20's law: its linearisation has eq. 24's no-load flow gain, not the
+    # single-rod legs' largest the gains are placed for (dynamics.flow_gain)
+    k_sh = servo_model(plant, flow_gain="no-load").k_sh
+    sv = ServoTF.three_state(sm.omega_h_rad_s, sm.zeta_h, k_sh, *gains)
     x = plant.impedance
     sc = dataclasses.replace(SCENARIOS["paper"], x_start_m=0.0495, duration_s=2.0)
     kw = dict(m_d=x.mass[0], b_d=x.damping[0], k_d=x.stiffness[0], servo=sv, adaptive=plant.adaptive,
