@@ -45,5 +45,6 @@ def test_section5_gains_hold_the_coupled_loop_as_the_runtime_samples_it():
     damping = checks["coupled.damping"]
     assert damping["ok"] and damping["value"] >= damping["limit"] == 0.15
     # the figure the plant file's comments quote (2 kHz servo rate, observer pole 0.65)
-    assert abs(damping["value"] - 0.197) < 0.005          # the box about home 75 mm back (0.218 about mid-stroke)
+    # the box about home 75 mm back, the design placed for the single-rod legs' largest flow gain
+    assert abs(damping["value"] - 0.227) < 0.005
     assert checks["coupled.reach"]["ok"]

@@ -110,12 +110,10 @@ def test_noise_gain_against_scipy_and_a_monte_carlo_run(pole):
 def test_the_shipped_observer_pole_trades_damping_against_noise_on_the_coupled_platform():
     """The shipped [runtime] observer_pole keeps the per-leg 500 Hz loop's spectral radius at the
     state feedback's, and on the coupled, decoupled platform (the runtime's sampled loop over the
-    217 workspace poses) it is better damped than the slower 0.68 and 0.7, where the loop is
-    unstable. Over the box about home with home at mid-stroke it was also the best damped (0.6:
-    0.20 against 0.233); over the box the rig proves now (x -20 ... +150 mm from a home 80 mm
-    back) the faster 0.6 damps better (0.201 against 0.193, both above the required 0.15), but
-    passes over 50 % more LVDT noise to the valves per leg -- so 0.65 stays the choice, and this
-    asserts both sides of that trade."""
+    217 workspace poses) it keeps the required damping, which 0.7 (unstable) does not. The slower
+    0.68 damps a little more there, but stands next to 0.7. The faster 0.6 passes over 50 % more LVDT noise to the valves per leg and, with the
+    design placed for the single-rod legs' largest flow gain over the box the rig proves now
+    (x -20 ... +150 mm from a home 80 mm back), damps less than the required 0.15."""
     from umbilical_design.dynamics.sampled import observer_matrices
     from umbilical_design.dynamics.workspace import analyse_workspace
     from umbilical_design.gainfile import load_gainfile
@@ -138,5 +136,8 @@ def test_the_shipped_observer_pole_trades_damping_against_noise_on_the_coupled_p
 
     here = least(shipped)
     assert here >= gf.plant.workspace.min_coupled_damping
-    assert least(0.68) < here < least(0.6)
+    # placed for the single-rod legs' largest flow gain (dynamics.flow_gain) over the box about
+    # home 80 mm back: 0.65 keeps 0.163; the faster 0.6 loses damping (0.126, under the required
+    # 0.15); the slower 0.68 holds 0.172 (and passes less noise) but stands next to 0.7, unstable
+    assert least(0.6) < gf.plant.workspace.min_coupled_damping <= here < least(0.68)
     assert least(0.7) < 0
