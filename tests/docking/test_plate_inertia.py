@@ -16,19 +16,25 @@ from umbilical_design.sim.world import _OUT_SLICES, DockingWorld
 from ..sim.test_world_physics import _port_ahead, drive
 
 
-def test_plate_reading_minus_the_inertial_wrench_is_the_contact_wrench(plant, gains):
-    """0.8 s of the platform driven along +x into a swaying port 4 mm off its axis (the pins ride
-    the chamfers: contact forces of hundreds of N, the platform accelerating): at every tick the
-    tared plate reading minus (W(q, q', q'') - W_rest(q_0)), W from the pose, twist and
-    acceleration of the truth, equals the contact wrench on the connector, forces to 1e-6 N and
-    moments (about the plate's origin) to 1e-6 N m."""
+def _into_the_chamfers(plant, gains):
+    """A world with the port 3 mm ahead of the pins' tips, 4 mm off the axis and swaying; the
+    inertia law tared at its first truth: (world, law, that truth, the plate's tare)."""
     port = SinusoidalPort(tuple(_port_ahead(plant, gap_m=0.003, dy=0.004, dz=-0.002)),
                           (0.0, 0.002, 0.002, 0.0, 0.0, 0.0), (0.0, 0.5, 0.4, 0.0, 0.0, 0.0))
     world = DockingWorld(plant, gains, port=port)
     law = PlateInertia.from_body(plant.body)
     tr0 = world.truth()
     law.tare(tr0.pose.tolist())
-    tare = tr0.plate_wrench.copy()
+    return world, law, tr0, tr0.plate_wrench.copy()
+
+
+def test_plate_reading_minus_the_inertial_wrench_is_the_contact_wrench(plant, gains):
+    """0.8 s of the platform driven along +x into a swaying port 4 mm off its axis (the pins ride
+    the chamfers: contact forces of hundreds of N, the platform accelerating): at every tick the
+    tared plate reading minus (W(q, q', q'') - W_rest(q_0)), W from the pose, twist and
+    acceleration of the truth, equals the contact wrench on the connector, forces to 1e-6 N and
+    moments (about the plate's origin) to 1e-6 N m."""
+    world, law, tr0, tare = _into_the_chamfers(plant, gains)
     b, face = plant.body, np.array(plant.docking.connector_face_m)
     worst_f = worst_m = peak = peak_acc = 0.0
 
@@ -96,13 +102,7 @@ def test_the_accelerometer_measures_what_the_plate_reads_of_the_front_part(plant
     PlateInertia.contact_wrench_measured -- the runtime's compensation with the accelerometer --
     gives the contact wrench from the tared reading and that specific force to 1e-6 N and 1e-6 N m,
     the model's rates entering only through the front part's own rotational inertia."""
-    port = SinusoidalPort(tuple(_port_ahead(plant, gap_m=0.003, dy=0.004, dz=-0.002)),
-                          (0.0, 0.002, 0.002, 0.0, 0.0, 0.0), (0.0, 0.5, 0.4, 0.0, 0.0, 0.0))
-    world = DockingWorld(plant, gains, port=port)
-    law = PlateInertia.from_body(plant.body)
-    tr0 = world.truth()
-    law.tare(tr0.pose.tolist())
-    tare = tr0.plate_wrench.copy()
+    world, law, tr0, tare = _into_the_chamfers(plant, gains)
     m = plant.body.front_mass_kg
     assert np.allclose(tr0.front_specific_force, -np.array(plant.body.gravity_m_s2), atol=1e-9)   # at rest: -g
     face = np.array(plant.docking.connector_face_m)
