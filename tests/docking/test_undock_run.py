@@ -43,9 +43,10 @@ def test_the_latch_opens_only_relaxed_and_the_run_goes_home(gains, following):
     assert np.max(force[hold]) < 1.5 * comp.undock_relaxed_force_n
     # what the opening releases: no spike (428 N 16 ms after the unlatch under load); as the
     # following's drag takes over, the pins meet their bores across the clearance once (a 2-4 ms
-    # contact, 174 N here)
+    # contact: 174 N with the gains placed for eq. 24's no-load flow gain, 218 N with those placed
+    # for the single-rod legs' largest gain), well under the 300 N criterion
     after = (t >= t[k_open]) & (t < t[k_open] + 0.1)
-    assert np.max(force[after]) < 200.0
+    assert np.max(force[after]) < 250.0
     assert np.max(force[t > 7.0]) <= run.scenario.force_criterion_n
     assert run.final_phase == "preparation" and run.returned_home
     crit = {c.name: c.ok for c in run.criteria()}

@@ -122,10 +122,13 @@ def test_bulk_modulus_down_to_a_third_breaks_the_design_and_is_named(proven, sma
     from umbilical_design.robustness.job import SweepRequest, run_sweep
 
     ctx = context(proven, small_plant, breaking, names=("coupled", "contact", "adaptive"))
-    res = run_sweep(ctx, SweepRequest(samples=40), identity={"evaluations": ["coupled", "contact", "adaptive"]})
+    # 60 samples: with the design placed for the single-rod legs' largest flow gain the margin is
+    # smaller (least damping 0.163 against the 0.15 required), failures reach further up the bulk
+    # modulus's range, and 40 left the driver's p-value at 0.011
+    res = run_sweep(ctx, SweepRequest(samples=60), identity={"evaluations": ["coupled", "contact", "adaptive"]})
     stats = {s.name: s for s in res.stats}
     assert stats["coupled.damping"].failures > 0 and stats["contact.loss"].failures > 0
-    assert stats["any"].failures < 40
+    assert stats["any"].failures < 60
     for name in ("coupled.damping", "contact.loss", "any"):
         top = res.drivers[name][0]
         assert top.parameter == "bulk_modulus_factor" and top.significant, (name, top)

@@ -170,23 +170,26 @@ def test_the_runtime_relaxes_the_swaying_port_before_it_opens_the_latch(gains):
 
 def test_no_lateral_reference_motion_while_the_pin_is_engaged_during_the_return(gains):
     """Docked 8 mm / 4 mm aside of home, latched, undock: relaxed, unlatched, then the reference
-    moves along -x only while the pin is in the hole -- y, z stay on the port's axis within 1 mm
-    (the z reference gives way 0.6 mm to the pin's push as x accelerates and the coupled legs dip
-    z: compliance, not a move toward home, 4 mm away), the pin bearing under 50 N -- and home after."""
+    moves along -x only while the pin is in the hole -- y, z stay on the port's axis within 1.5 mm
+    (the z reference gives way to the pin's push as x accelerates and the coupled legs dip z: 0.6 mm
+    with the gains placed for eq. 24's no-load flow gain, 1.0 mm with those placed for the single-rod
+    legs' largest gain, about half as stiff; compliance, not a move toward home, 4 mm away), the
+    pin bearing under 50 N -- and home after."""
     c, r = _run(gains, seconds=10.0, offset=(0.13, 0.008, -0.004), undock_t=5.0)
     t, phase, pin = r[:, 0], r[:, 1], r[:, 10]
     ret = phase == int(Phase.RETURNING)
     pin_in = ret & (pin > 0.5)
     assert pin_in.sum() > 100 and (ret & (pin < 0.5)).sum() > 50
     for col in (5, 6):
-        assert np.ptp(r[pin_in, col]) < 1e-3, col                  # no lateral reference motion
-        assert np.max(np.abs(r[pin_in, col] - r[pin_in, col + 3])) < 1e-3, col
+        assert np.ptp(r[pin_in, col]) < 1.5e-3, col                # no lateral reference motion
+        assert np.max(np.abs(r[pin_in, col] - r[pin_in, col + 3])) < 1.5e-3, col
     assert np.max(r[pin_in & (t > t[np.argmax(ret)] + 0.05), 2]) < 50.0
     assert np.all(np.diff(r[pin_in, 4]) <= 1e-7)                     # x only backs off
-    # the first lateral move (1 mm off where the return began) comes once the pin and its margin are out
+    # the first lateral move (1.5 mm off where the return began: past the compliance above) comes
+    # once the pin and its margin are out
     k0 = int(np.argmax(ret))
     lat = np.hypot(r[:, 5] - r[k0, 5], r[:, 6] - r[k0, 6])
-    k1 = int(np.argmax(ret & (lat > 1e-3)))
+    k1 = int(np.argmax(ret & (lat > 1.5e-3)))
     out_x = r[k1, 7] - gains.plant.docking.pin_length_m - gains.plant.following.pin_clear_margin_m
     assert k1 > k0 and r[k1, 4] <= out_x + 1e-4
     assert np.max(np.abs(np.diff(r[ret, 4]))) <= gains.runtime.reference_speed_max_m_s / 500 + 1e-9
