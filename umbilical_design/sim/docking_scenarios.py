@@ -103,7 +103,7 @@ SCENARIOS: dict[str, DockingScenario] = {s.name: s for s in (
                                 "y = 0, z = 120 mm, 200 mm ahead (assumption: the paper's x = 0 is the "
                                 "simulator's own origin); track only, undock at 25 s, return home"),
     DockingScenario(name="inserting", description=_INSERT),
-    DockingScenario(name="following", duration_s=40.0, port_start_m=(0.125, 0.0, 0.0),
+    DockingScenario(name="following", duration_s=45.0, port_start_m=(0.125, 0.0, 0.0),
                     sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_after_latch_s=0.5,
                     follow_s=25.0, force_criterion_n=300.0,
                     description="latched following (issue 14, §5.2's speeds): the port 125 mm ahead on the axis "
@@ -111,7 +111,8 @@ SCENARIOS: dict[str, DockingScenario] = {s.name: s for s in (
                                 "then swaying "
                                 "+-10 mm at 10 mm/s in x and +-100 mm at 100 and 80 mm/s in y and z; the contact "
                                 "force within 300 N (the conclusions' limit); undock after 25 s latched, "
-                                "return home"),
+                                "return home (45 s: the relax before the latch opens takes up to 4.4 s "
+                                "at these speeds)"),
     DockingScenario(name="latched-stop", duration_s=20.0, port_start_m=(0.125, 0.0, 0.0),
                     sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_after_latch_s=0.5,
                     follow_s=60.0, force_criterion_n=300.0, fault="force-spike", fault_t_s=12.0,
