@@ -32,7 +32,11 @@ class Following:
     vision_latency_s: float = param(unit="s", doc="age of a vision sample when it arrives (its stamp is the capture "
                                     "time; the tracker extrapolates by the age)", ge=0, lt=1)
     tracker_discount: float = param(unit="1", doc="theta of the port tracker (critically damped alpha-beta filter "
-                                    "at the vision rate: alpha = 1 - theta^2, beta = (1 - theta)^2)", gt=0, lt=1)
+                                    "at the vision rate: alpha = 1 - theta^2, beta = (1 - theta)^2) while the port "
+                                    "is held by the pins or the latch", gt=0, lt=1)
+    free_tracker_discount: float = param(unit="1", doc="theta of the port tracker while the port moves free of the "
+                                         "pins (the approach; docking or withdrawing with the pins' tips in the "
+                                         "chamfers)", gt=0, lt=1)
     force_budget_n: float = param(unit="N", doc="contact force the following may spend at most (Fig. 20c: 150 N; "
                                   "below limits.contact_force_limit_n)", gt=0)
     pin_clear_margin_m: float = param(unit="m", doc="margin beyond the guide pin's length ([docking] pin_length_m) "
@@ -51,6 +55,7 @@ DEFAULT_FOLLOWING = Following(
     port_accel_m_s2=(0.001, 0.025, 0.016, 0.0, 0.0, 0.0),
     vision_latency_s=0.04,        # one 25 Hz frame
     tracker_discount=0.5,         # alpha = 0.75, beta = 0.25: settles in ~4 frames
+    free_tracker_discount=0.05,   # alpha = 0.9975, beta = 0.9025: the newest frame and the last chord
     force_budget_n=150.0,         # Fig. 20c
     pin_clear_margin_m=0.01,
 )

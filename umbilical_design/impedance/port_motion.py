@@ -5,7 +5,13 @@ acts on the error relative to it).
 A critically damped alpha-beta filter (one parameter theta, ``[following] tracker_discount``)
 per axis, updated at each vision sample with the sample's capture stamp, and extrapolated to
 the tick's time with its speed (the sample's age, its latency included, is then no lag for a
-port at constant speed)::
+port at constant speed). Two discounts: ``tracker_discount`` while the port is held by the pins
+or the latch (vision then sees the connector's own motion, and the speed feeds the admittance:
+a slow tracker), ``free_tracker_discount`` while the port moves free of them (the approach, the
+pins' tips in the chamfers: vision's noise, 0.3 mm, is small against the 4 mm a port reversing
+at 100 mm/s moves in a frame, and each frame's lag costs the tracking that speed change times
+40 ms). A sample updates the state (p, v) with the gains that apply at it: the switch never
+steps the estimate::
 
     predict  p- = p + v dt           (dt: time since the last sample)
     correct  r = z - p-,  p = p- + alpha r,  v = v + (beta / dt) r
@@ -64,10 +70,13 @@ class PortTracker:
     Parameters
     ----------
     theta
-        The discount (``[following] tracker_discount``).
+        The discount (``[following] tracker_discount``): the port held by the pins or the latch.
     speed_max
         Speed estimates are clipped to +-this [m/s] (a wild sample is the pose screen's fault,
         not a reason for a wild feedforward).
+    free_theta
+        The discount while the port is free of the pins (``[following] free_tracker_discount``;
+        default ``theta``): :meth:`sample` with ``free=True``.
 
     Examples
     --------
@@ -78,10 +87,11 @@ class PortTracker:
     (0.05, 0.0)
     """
 
-    __slots__ = ("alpha", "beta", "speed_max", "p", "speed", "t", "n", "_out")
+    __slots__ = ("alpha", "beta", "free_alpha", "free_beta", "speed_max", "p", "speed", "t", "n", "_out")
 
-    def __init__(self, theta: float, speed_max: float) -> None:
+    def __init__(self, theta: float, speed_max: float, free_theta: float | None = None) -> None:
         self.alpha, self.beta = tracker_gains(theta)
+        self.free_alpha, self.free_beta = tracker_gains(theta if free_theta is None else free_theta)
         self.speed_max = speed_max
         self.p = [0.0] * 3
         self.speed = [0.0] * 3
@@ -100,8 +110,9 @@ class PortTracker:
         """At least two samples: the speed is an estimate."""
         return self.n >= 2
 
-    def sample(self, t_s: float, port) -> None:
-        """A vision sample of the port (x, y, z [m]) captured at ``t_s`` [s]."""
+    def sample(self, t_s: float, port, free: bool = False) -> None:
+        """A vision sample of the port (x, y, z [m]) captured at ``t_s`` [s]; ``free``: the port
+        moves free of the pins (the free discount's gains)."""
         if self.n == 0 or not t_s > self.t:
             if self.n == 0:
                 self.p[:] = port[:3]
@@ -110,6 +121,7 @@ class PortTracker:
             return
         dt = t_s - self.t
         p, v, vm = self.p, self.speed, self.speed_max
+        alpha, beta = (self.free_alpha, self.free_beta) if free else (self.alpha, self.beta)
         for i in range(3):
             if self.n == 1:
                 vi = (port[i] - p[i]) / dt
@@ -117,8 +129,8 @@ class PortTracker:
             else:
                 pred = p[i] + v[i] * dt
                 r = port[i] - pred
-                p[i] = pred + self.alpha * r
-                vi = v[i] + self.beta / dt * r
+                p[i] = pred + alpha * r
+                vi = v[i] + beta / dt * r
             v[i] = vm if vi > vm else (-vm if vi < -vm else vi)
         self.t = t_s
         self.n += 1

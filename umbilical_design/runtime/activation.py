@@ -247,5 +247,6 @@ def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_s
     return Parts(stewart=stewart, screen=screen, loop=loop, comp=comp, legs=legs, pose_estimator=pose_estimator,
                  plate=plate, estimator=estimator, impedance=impedance,
                  port_tracker=PortTracker(fol.tracker_discount, max(gains.runtime.port_speed_max_m_s,
-                                                                    gains.limits.relative_speed_max_m_s)),
+                                                                    gains.limits.relative_speed_max_m_s),
+                                          fol.free_tracker_discount),
                  machine=machine_from(gains), reference=reference_from(gains, tuple(stewart.home.tolist())))

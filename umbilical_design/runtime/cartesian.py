@@ -272,7 +272,7 @@ class CartesianImpedance:
             # docking with the pins in the chamfers (the port free of them): the admittance moves
             # on at the port's tracked speed; in the bores the pins carry the connector along
             gap = port_x_m - pose_x_m
-            chamfer = mode == DOCK and not gap <= self.bore_gap
+            chamfer = (mode == DOCK or mode == WITHDRAW) and not gap <= self.bore_gap
             fade = 0.0
             if mode == WITHDRAW:         # RELAX's feed-forward handed over to FOLLOW's drag (see withdraw)
                 self.relax_fade = fade = self.relax_fade * HANDOVER_DECAY

@@ -251,7 +251,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
             cmd.fk_iterations = pe.iterations
             if not fault and pe.vision_t != self._tracked_t and pe.vision_t == pe.vision_t:
                 self._tracked_t = pe.vision_t
-                self.port_tracker.sample(pe.vision_t, pe.port)
+                self.port_tracker.sample(pe.vision_t, pe.port, self._port_free(machine.phase))
             if self.legs.decoupling is not None and not fault:
                 self._refresh_decoupling(pe.pose)
             phase = self._phases(m, fault)

@@ -23,6 +23,7 @@ from .phases import Phase, Transition
 __all__ = ["PinAndPortMotion"]
 
 _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
+_APPROACH, _PREPARATION = Phase.APPROACH, Phase.PREPARATION
 
 
 class PinAndPortMotion:
@@ -52,6 +53,18 @@ class PinAndPortMotion:
             return (0.0, 0.0, 0.0)
         v = tr.speed
         return (v[0], v[1], v[2])
+
+    def _port_free(self, phase: Phase) -> bool:
+        """The port moves free of the pins (the tracker's free discount, ``impedance.port_motion``):
+        the approach, or docking or withdrawing (the return's, the retract's) with the pins' tips
+        short of the bores -- in the chamfers or out of the holes (vision: the port's x less the
+        connector's above ``bore_gap_m``); held by the pins in their bores or by the latch: not."""
+        if phase == _APPROACH or phase == _PREPARATION:
+            return True
+        if not self.pin_aware or self._latched or not (phase == _DOCKING or self.withdrawing):
+            return False
+        gap = self.pose_estimator.port[0] - self.pose_estimator.pose[0]
+        return gap > self.impedance.bore_gap          # (NaN: False)
 
     def _pin_out_x(self) -> float:
         """The connector x [m] at which the guide pin is out of the hole, plus the margin: the

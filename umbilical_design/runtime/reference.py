@@ -28,7 +28,7 @@ from ..trajectory import Quintic
 
 __all__ = ["ReferenceGenerator", "ReferenceLimits", "ramp_lag_s", "LATERAL_BANDWIDTH_FRACTION"]
 
-LATERAL_BANDWIDTH_FRACTION = 1.0 / 3.0
+LATERAL_BANDWIDTH_FRACTION = 1.0
 """The approach's port-following filter's triple pole as a fraction of the servo loop's
 bandwidth (``[hydraulic] bandwidth_rad_s``): a third, so the loop passes what the reference
 asks nearly unchanged (at a third of its bandwidth the three-pole loop's gain is within 1 %)
