@@ -90,6 +90,9 @@ class Compliance:
                                              "motion's reversals)", gt=0, lt=1e3)
     latch_open_timeout_s: float = param(unit="s", doc="the latch commanded open and still reported closed this long "
                                         "later: the compliant safe stop", gt=0, le=60)
+    withdraw_speed_m_s: float = param(unit="m/s", doc="the speed along -x at which the return (and the retract) "
+                                      "withdraws the pins until they are out (at most the legs' and the reference's "
+                                      "speed limits)", gt=0, le=1)
 
     def __post_init__(self) -> None:
         check_bounds(self, "compliance.")
@@ -118,10 +121,11 @@ DEFAULT_COMPLIANCE = Compliance(
     latched_stiffness_max_n_per_m=2.5e4,
     latched_port_speed_m_s=(0.01, 0.1, 0.08),
     latched_port_amplitude_m=(0.01, 0.1, 0.1),
-    # the undock: relaxed at 20 N held 0.2 s (20 force samples; the latch releasing 20 N lets the port
-    # spring back 2 mm on its 1e4 N/m mount instead of 8), within 10 s (five y reversals of sec. 5.2's
-    # sway), the latch open within 0.5 s of its command
-    undock_relaxed_force_n=20.0,
+    # the undock: relaxed at 6 N held 0.2 s (20 force samples; the port released from 6 N strikes a
+    # pin with about 131 N at the softest mount held, verify.undock.release_strike_n: 20 N struck
+    # with 248 N), within 10 s (five y reversals of sec. 5.2's sway), the latch open within 0.5 s of
+    # its command
+    undock_relaxed_force_n=6.0,
     undock_relaxed_hold_s=0.2,
     undock_relax_timeout_s=10.0,
     # 3 rad/s: under the latched mount's 7 rad/s (sqrt(4e3 / (60 + 20))); relaxed in 0.68 s from
@@ -129,5 +133,9 @@ DEFAULT_COMPLIANCE = Compliance(
     # it did not relax between the reversals in 10 s)
     undock_relax_corner_rad_s=3.0,
     latch_open_timeout_s=0.5,
+    # the pins leave their bores through the chamfers at 0.2 m/s: 70 ms in the 13.9 mm deep chamfer,
+    # whose clearance then opens at 0.2 tan(30 deg) = 115 mm/s, faster than the port swings on its
+    # mount after a reversal (the approach's 0.1 m/s spent 0.14 s there, and a reversal in it struck)
+    withdraw_speed_m_s=0.2,
 )
 """The values a plant file without ``[compliance]`` gets."""

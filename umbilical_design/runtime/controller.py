@@ -130,7 +130,8 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         # the pins' tips meet the port face first ([compliance] enabled; else a face and no pins)
         self.pin_aware = gains.plant.compliance.enabled
         self.pin_reach_m = gains.plant.docking.pin_length_m if self.pin_aware else 0.0
-        self.withdraw_speed_m_s = gains.limits.approach_speed_max_m_s
+        comp = gains.plant.compliance
+        self.withdraw_speed_m_s = comp.withdraw_speed_m_s if comp.enabled else gains.limits.approach_speed_max_m_s
         self._build_undock(gains.plant.compliance)      # the undock: relax, then open the latch (runtime.undock)
         self.cmd = Command()
         self.l_ref = [0.0] * 6

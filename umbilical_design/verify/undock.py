@@ -7,6 +7,16 @@ triangle wave on axis i changes its speed by 2 v_i, which the relaxed damper mee
 b_f,i 2 v_i and then forgets at the relax corner w_r: under the relaxed force F after
 ln(2 b_f,i v_i / F) / w_r. That plus the hold must fit between two reversals of one axis
 (2 A_i / v_i), and the timeout must allow a reversal, that decay and the hold.
+
+What the latch may release (:func:`release_strike_n`): the relaxed force F still holds the port's
+mount deflected by F / k; opened, the port springs back across the pins' bore clearance c and
+strikes a pin. From rest at the deflection, crossing the whole clearance 2c (the pins bearing
+on the far side: the worst case), it arrives at v^2 = (4 c / m) (F - c k) (none if F <= c k), and
+the stiff contact (k_c, b_c: ``[docking]``) meets it with about v (sqrt(k_c m) + b_c) plus the
+mount's force left, k (F / k - 2c): at most the following's force budget (``[following]
+force_budget_n``, Fig. 20c), at the softest mount the latched design holds
+(``latched_stiffness_min_n_per_m``: the strike grows as the mount softens). Measured before the
+check: 20 N released struck with 248 N (simulate-docking, the relax ending at 19.4 N).
 """
 
 from __future__ import annotations
@@ -16,7 +26,28 @@ import math
 from ..gainfile import GainFile
 from .checks import Checks
 
-__all__ = ["relax_time_s", "verify_undock"]
+__all__ = ["relax_time_s", "release_strike_n", "verify_undock"]
+
+
+def release_strike_n(force_n: float, plant, stiffness_n_per_m: float) -> float:
+    """The strike [N] of the port on a pin when the latch releases ``force_n`` [N] with the port's
+    mount at ``stiffness_n_per_m`` [N/m] (module docstring; the lateral axes' port mass and the
+    contact of ``plant.docking``).
+
+    Examples
+    --------
+    >>> from umbilical_design.plant import load_plant
+    >>> round(release_strike_n(6.0, load_plant(None).plant, 4.0e3), 1)
+    131.4
+    """
+    d = plant.docking
+    c, m = d.hole_clearance_m, min(d.port_mass[1], d.port_mass[2])
+    k = stiffness_n_per_m
+    v2 = 4.0 * c / m * (force_n - c * k)
+    if v2 <= 0.0:
+        return force_n
+    v = math.sqrt(v2)
+    return v * (math.sqrt(d.contact_stiffness_n_per_m * m) + d.contact_damping_n_s_per_m) + max(0.0, force_n - 2.0 * c * k)
 
 
 def relax_time_s(compliance) -> float:
@@ -55,12 +86,22 @@ def verify_undock(gf: GainFile, c: Checks) -> None:
     f = comp.undock_relaxed_force_n
     c.add("undock.relaxed_force", f < lim, f, lim,
           f"the latch opens with at most {f:g} N on it, below the contact-force limit {lim:g} N")
+    k_lo = comp.latched_stiffness_min_n_per_m
+    strike, budget = release_strike_n(f, plant, k_lo), plant.following.force_budget_n
+    c.add("undock.release_strike", strike <= budget, strike, budget,
+          f"released at {f:g} N the port springs back across the pins' {plant.docking.hole_clearance_m * 1e3:g} mm "
+          f"clearance and strikes a pin with about {strike:.4g} N (mount {k_lo:g} N/m, the softest held), within "
+          f"the following's force budget {budget:g} N")
+    v_max = min(plant.cylinder.max_speed_m_s, gf.runtime.reference_speed_max_m_s if gf.runtime is not None
+                else plant.runtime.reference_speed_max_m_s)
+    c.add("undock.withdraw_speed", comp.withdraw_speed_m_s <= v_max, comp.withdraw_speed_m_s, v_max,
+          f"the pins withdraw at {comp.withdraw_speed_m_s:g} m/s, within the legs' and the reference's speed limits "
+          f"({v_max:g} m/s)")
     rates = gf.rates if gf.rates is not None else plant.rates
     two = 2.0 / rates.force_hz
     c.add("undock.relaxed_hold", comp.undock_relaxed_hold_s >= two, comp.undock_relaxed_hold_s, two,
           f"relaxed for {comp.undock_relaxed_hold_s:g} s: at least two force periods ({two * 1e3:g} ms)")
     m_p = plant.docking.port_mass[:3]
-    k_lo = comp.latched_stiffness_min_n_per_m
     w_res = min(math.sqrt(k_lo / (m + p)) for m, p in zip(comp.latched_mass, m_p))
     w_r = comp.undock_relax_corner_rad_s
     c.add("undock.relax_corner", w_r < w_res, w_r, w_res,
