@@ -141,7 +141,7 @@ class GainFile:
                   "# `umbilical-design check-gains` re-derives every figure and flags edited evidence.\n")
         if "docking" not in self.sections:
             header += ("# [docking]: NOT proven -- never docked in simulation; check-gains --full fails the file until\n"
-                       "# `umbilical-design simulate-docking --gains FILE --write` (or design --prove-docking).\n")
+                       "# `umbilical-design simulate-docking --gains FILE --write` (or `umbilical-design design`).\n")
         return header + tomli_w.dumps(self.to_dict())
 
 

@@ -57,7 +57,10 @@ def test_a_run_that_fails_a_criterion_exits_1_with_its_json_and_files(gains_path
 
 
 def test_a_fault_scenario_handled_safely_exits_0_and_one_missed_exits_1(gains_path):
-    args = ["--gains", str(gains_path), "--scenario", "force-spike", "--duration", "0.8", "--world", WORLD, "--quiet"]
+    # fitted to the proven workspace: the §5.3 port path leaves it, and the platform tracking the
+    # port there within the 0.8 s (z -112 mm) would fail platform_within_workspace
+    args = ["--gains", str(gains_path), "--scenario", "force-spike", "--duration", "0.8", "--world", WORLD, "--quiet",
+            "--fit-workspace"]
     res = _invoke([*args, "--fault-at-s", "0.4"])
     assert res.exit_code == 0, res.output
     assert "ok   safe_stop_reached: contact force" in res.stdout

@@ -207,12 +207,24 @@ def test_design_fails_plainly_when_the_docking_fails_and_writes_nothing(docked, 
 def test_design_without_the_proof_says_so_in_the_output_and_the_file(tmp_path):
     r = run("design", "--out", tmp_path, "--no-prove-docking", "--json")
     assert r.exit_code == 0, r.output
-    assert json.loads(r.output)["simulate_docking"] == {"skipped": "not run (design --prove-docking runs it)",
+    assert json.loads(r.output)["simulate_docking"] == {"skipped": "not run (design --no-prove-docking)",
                                                         "docking_proven": False}
-    r = run("design", "--out", tmp_path)                                  # (not yet the default)
-    assert r.exit_code == 0 and "docking    NOT proven (not run; --prove-docking runs it)" in r.output
+    r = run("design", "--out", tmp_path, "--no-prove-docking")
+    assert r.exit_code == 0 and "docking    NOT proven (not run: --no-prove-docking)" in r.output
     text = (tmp_path / "gains.toml").read_text()
     assert "# [docking]: NOT proven" in text and "[docking]\n" not in text
+
+
+def test_design_proves_the_shipped_rig_docking_by_default(tmp_path):
+    """The shipped design docks (issue 13, step 6 of design; issue 14's redesign): the proof runs
+    without being asked for, passes every criterion, and the file carries it."""
+    r = run("design", "--out", tmp_path, "--quiet")
+    assert r.exit_code == 0, r.output
+    assert "docking    inserting (section 5.3, seed 0, plate sensor)" in r.output and "bound into [docking]" in r.output
+    gf = load_gainfile(tmp_path / "gains.toml")
+    assert gf.docking is not None and gf.docking.latched and gf.docking.peak_contact_force_n <= 150.0
+    assert max(gf.docking.tracking_error_max_m) <= 0.007
+    assert "# [docking]: NOT proven" not in (tmp_path / "gains.toml").read_text()
     assert "docking" not in tomllib.loads(text)
 
 

@@ -99,13 +99,30 @@ def test_docking_in_the_chamfers_follows_the_port_in_the_bores_the_pins_carry_it
 
 
 def test_withdrawing_the_pins_carry_the_connector_sideways():
+    """In the bores (gap 0.05 m < 0.083 m) the force alone moves the connector sideways, not
+    vision's port; x withdraws."""
     imp = _imp()
     imp.start_at([1.3, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0] * 6)
     imp.withdraw(0.05)
     for _ in range(100):
-        imp.step([0.0, 8.0, 0.0, 0.0, 0.0, 0.0], 1.3, 0.3, 0.0, (0.0, 0.0, 0.0), WITHDRAW, 1.45, (0.0, 0.1, 0.0))
+        imp.step([0.0, 8.0, 0.0, 0.0, 0.0, 0.0], 1.3, 0.3, 0.0, (0.0, 0.0, 0.0), WITHDRAW, 1.35, (0.0, 0.1, 0.0))
     assert imp.vc[1] == pytest.approx(-8.0 / 800.0, rel=1e-3)      # the force alone, not vision's port
     assert imp.xc[0] < 1.3                                          # x withdraws
+
+
+def test_withdrawing_with_the_pins_in_the_chamfers_follows_the_port():
+    """Out of the bores (gap 0.12 m > 0.083 m: the pins' tips in the chamfers, the port free of
+    them) the withdrawal's lateral law is the docking's in the chamfers: with no force it settles
+    on the tracked port at its speed -- the port sprung from the bores or reversing meets a
+    connector moving with it, not one coasting to rest at b_f / m_f."""
+    imp = _imp()
+    imp.start_at([1.3, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0] * 6)
+    imp.withdraw(0.05)
+    for k in range(300):
+        imp.step([0.0] * 6, 1.3, 0.05 * k * DT, 0.0, (0.0, 0.0, 0.0), WITHDRAW, 1.42, (0.0, 0.05, 0.0))
+    assert imp.vc[1] == pytest.approx(0.05, rel=1e-3)
+    assert imp.xc[1] == pytest.approx(0.05 * 299 * DT + 0.5 * 0.05 * DT, abs=1e-6)
+    assert imp.xc[0] < 1.3
 
 
 def _approach(limits, port_x, seconds, allowed=lambda: True):

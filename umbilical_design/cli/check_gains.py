@@ -21,7 +21,8 @@ from .._cli_support import dumps_json, json_option
               help="Require each file's docking proof ([docking]: simulate-docking's inserting, a few seconds a "
                    "file), re-run it and compare it with the stored result; without it a [docking] section's binding "
                    "to the file is checked, the report says it was not re-run, and a file without one is reported "
-                   "NOT proven to dock (not a failure: the shipped designs do not dock yet).")
+                   "NOT proven to dock (not a failure: a file from `design --no-prove-docking`, or written before the "
+                   "proof, passes every other criterion).")
 @json_option
 def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
@@ -32,7 +33,7 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
     range, adaptive and operating parameters against the plant, and the coupled platform over
     the stored workspace (unless --no-coupled); stored evidence that disagrees with the recomputation
     is reported as stale or edited by hand. A [docking] result (simulate-docking's inserting, which
-    design --prove-docking runs) must be bound to the file's plant and sections; --full requires
+    design runs as its last proving step) must be bound to the file's plant and sections; --full requires
     it and re-runs it.
     """
     import sys
@@ -55,7 +56,7 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
 # sensors are this tool's, and with --full the run again. Each file's report says plainly which
 # was done (``FileReport.docking``).
 NOT_REQUIRED = "not required (--no-coupled: the per-leg criteria only)"
-NOT_DEMANDED = ("NOT proven: no [docking] section (--full requires it; `umbilical-design design --prove-docking` "
+NOT_DEMANDED = ("NOT proven: no [docking] section (--full requires it; `umbilical-design design` "
                 "or `simulate-docking --gains FILE --write` binds it)")
 
 

@@ -15,13 +15,12 @@ from .._cli_support import (CriterionFailed, command_line, dumps_json, guarded, 
               help="Folder for the plots and data of every step; created if missing.")
 @click.option("--gains", "gains_path", type=click.Path(dir_okay=False), default=None,
               help="Gain file to write (replaced whole, atomically). Default: OUT/gains.toml.")
-@click.option("--prove-docking/--no-prove-docking", default=False, show_default=True,
-              help="Last proving step: simulate-docking's inserting scenario (section 5.3, with the runtime on the "
-                   "designed file; a few seconds), its result bound into the file's [docking] section; a failed "
-                   "criterion fails the design (exit 1, no file written). Not yet the default: the shipped rigs' "
-                   "designs do not dock in the simulation yet (docs/docking.md). Without it the output and the "
-                   "file's header say the file is not proven to dock, and check-gains --full fails it until "
-                   "`simulate-docking --gains FILE --write`.")
+@click.option("--prove-docking/--no-prove-docking", default=True, show_default=True,
+              help="Last proving step: simulate-docking's inserting scenario (section 5.3, fitted to the rig's "
+                   "proven workspace, with the runtime on the designed file; a few seconds), its result bound into "
+                   "the file's [docking] section; a failed criterion fails the design (exit 1, no file written). "
+                   "--no-prove-docking skips it: the output and the file's header then say the file is not proven "
+                   "to dock, and check-gains --full fails it until `simulate-docking --gains FILE --write`.")
 @json_option
 @quiet_option
 @guarded
@@ -31,9 +30,9 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
     Runs place-poles, impedance-check --suggest (with the hydraulic servo inside the
     impedance loop), simulate-adaptive on the paper scenario at the rig's force-loop rate,
     verifies the assembled gain file with check-gains, then runs simulate-docking's inserting
-    scenario (section 5.3) with the runtime on it and binds the result into the file (with
-    --prove-docking; not yet the default), before writing it. A failing step says which step failed and why, and
-    leaves any existing gain file untouched.
+    scenario (section 5.3) with the runtime on it and binds the result into the file
+    (--no-prove-docking skips it), before writing it. A failing step says which step failed and
+    why, and leaves any existing gain file untouched.
     """
     import sys
     import time
@@ -71,7 +70,7 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
 
         def on_done(i, name):
             if show:
-                click.echo(" skipped (--prove-docking runs it)" if name in skipped else
+                click.echo(" skipped (--no-prove-docking)" if name in skipped else
                            f" {time.perf_counter() - started[0]:.2f} s", err=True)
 
         # each step's figures are drawn as soon as its result exists (written only at the end)
@@ -93,7 +92,7 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
         doc = {"gains": str(target), "place_poles": result.place.to_json(),
                "impedance_check": result.impedance.to_json(), "simulate_adaptive": result.adaptive.to_json(),
                "simulate_docking": (result.docking.run.to_json() if result.docking is not None else
-                                    {"skipped": "not run (design --prove-docking runs it)", "docking_proven": False}),
+                                    {"skipped": "not run (design --no-prove-docking)", "docking_proven": False}),
                "check_gains": report.to_json()}
         text = dumps_json(doc) + "\n"
         csv = result.adaptive.csv()
@@ -134,7 +133,7 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
 def _docking_line(proof) -> str:
     """design's summary line of step 5: the bound docking result, or plainly that there is none."""
     if proof is None:
-        return ("docking    NOT proven (not run; --prove-docking runs it): the file has no [docking] section and "
+        return ("docking    NOT proven (not run: --no-prove-docking): the file has no [docking] section and "
                 "check-gains --full fails it until `umbilical-design simulate-docking --gains FILE --write`")
     d = proof.section
     return (f"docking    {d.scenario} (section 5.3, seed {d.seed}, {d.force_sensor} sensor): converged at "

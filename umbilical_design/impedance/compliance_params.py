@@ -121,11 +121,11 @@ DEFAULT_COMPLIANCE = Compliance(
     latched_stiffness_max_n_per_m=2.5e4,
     latched_port_speed_m_s=(0.01, 0.1, 0.08),
     latched_port_amplitude_m=(0.01, 0.1, 0.1),
-    # the undock: relaxed at 6 N held 0.2 s (20 force samples; the port released from 6 N strikes a
-    # pin with about 131 N at the softest mount held, verify.undock.release_strike_n: 20 N struck
-    # with 248 N), within 10 s (five y reversals of sec. 5.2's sway), the latch open within 0.5 s of
-    # its command
-    undock_relaxed_force_n=6.0,
+    # the undock: relaxed at 10 N held 0.2 s (20 force samples; the port released from 10 N strikes
+    # a pin with about 145 N on its 1e4 N/m mount, verify.undock.release_strike_n: 20 N struck with
+    # 248 N), within 10 s (five y reversals of sec. 5.2's sway), the latch open within 0.5 s of its
+    # command
+    undock_relaxed_force_n=10.0,
     undock_relaxed_hold_s=0.2,
     undock_relax_timeout_s=10.0,
     # 3 rad/s: under the latched mount's 7 rad/s (sqrt(4e3 / (60 + 20))); relaxed in 0.68 s from

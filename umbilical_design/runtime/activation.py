@@ -179,7 +179,7 @@ def machine_from(gains: GainFile) -> PhaseMachine:
 
 def reference_from(gains: GainFile, home: tuple) -> ReferenceGenerator:
     """The reference generator with ``[limits]``' approach and ``[runtime]``'s rate limits; the
-    approach's port following with ``[limits] tracking_accel_max_m_s2``, a third of the loop's
+    approach's port following with ``[limits] tracking_accel_max_m_s2``, the loop's
     bandwidth and its ramp lag (``runtime.reference``)."""
     lim, rt, h = gains.limits, gains.runtime, gains.hydraulic
     dt = 1.0 / gains.rates.servo_hz

@@ -30,10 +30,12 @@ __all__ = ["ReferenceGenerator", "ReferenceLimits", "ramp_lag_s", "LATERAL_BANDW
 
 LATERAL_BANDWIDTH_FRACTION = 1.0
 """The approach's port-following filter's triple pole as a fraction of the servo loop's
-bandwidth (``[hydraulic] bandwidth_rad_s``): a third, so the loop passes what the reference
-asks nearly unchanged (at a third of its bandwidth the three-pole loop's gain is within 1 %)
-and the lag it adds to the port's reversal stays a few mm (0.84 dv / omega for a speed change
-dv: 4 mm for §5.2's 200 mm/s reversal at 41 rad/s)."""
+bandwidth (``[hydraulic] bandwidth_rad_s``): the whole of it. The lag the filter adds to a change
+dv of the port's speed peaks at 0.84 dv / omega (1 mm for a reversal of §5.3's 50 mm/s that the
+port's mount rings to 145 mm/s, at 124 rad/s); the loop's own lag is led by ``lead_s``. Measured
+(simulate-docking --scenario inserting --fit-workspace, seed 0): the near error in y 9.5 mm at a
+third of the bandwidth (3 mm of it this filter's), 6.6 mm at the whole; the reference it gives
+stays within the acceleration limit, so the loop still passes it."""
 
 
 TRACK_LINEAR_TICKS = 10

@@ -13,10 +13,11 @@ mount deflected by F / k; opened, the port springs back across the pins' bore cl
 strikes a pin. From rest at the deflection, crossing the whole clearance 2c (the pins bearing
 on the far side: the worst case), it arrives at v^2 = (4 c / m) (F - c k) (none if F <= c k), and
 the stiff contact (k_c, b_c: ``[docking]``) meets it with about v (sqrt(k_c m) + b_c) plus the
-mount's force left, k (F / k - 2c): at most the following's force budget (``[following]
-force_budget_n``, Fig. 20c), at the softest mount the latched design holds
-(``latched_stiffness_min_n_per_m``: the strike grows as the mount softens). Measured before the
-check: 20 N released struck with 248 N (simulate-docking, the relax ending at 19.4 N).
+mount's force left, k (F / k - 2c): below the contact-force limit (a strike beyond it stops the
+undock in the safe stop) at the softest mount the latched design holds
+(``latched_stiffness_min_n_per_m``: the strike grows as the mount softens). Measured: 20 N released
+struck with 248 N (simulate-docking, the relax ending at 19.4 N; the model: 250 N on the 1e4 N/m
+mount).
 """
 
 from __future__ import annotations
@@ -37,8 +38,8 @@ def release_strike_n(force_n: float, plant, stiffness_n_per_m: float) -> float:
     Examples
     --------
     >>> from umbilical_design.plant import load_plant
-    >>> round(release_strike_n(6.0, load_plant(None).plant, 4.0e3), 1)
-    131.4
+    >>> round(release_strike_n(10.0, load_plant(None).plant, 1.0e4), 1)      # the shipped rig's mount
+    144.7
     """
     d = plant.docking
     c, m = d.hole_clearance_m, min(d.port_mass[1], d.port_mass[2])
@@ -57,8 +58,8 @@ def relax_time_s(compliance) -> float:
     Examples
     --------
     >>> from umbilical_design.impedance.compliance_params import DEFAULT_COMPLIANCE as c
-    >>> round(relax_time_s(c), 3)             # y: ln(2 x 800 x 0.1 / 20) / 3
-    0.693
+    >>> round(relax_time_s(c), 3)             # y: ln(2 x 800 x 0.1 / 10) / 3
+    0.924
     """
     c = compliance
     worst = 0.0
@@ -87,11 +88,11 @@ def verify_undock(gf: GainFile, c: Checks) -> None:
     c.add("undock.relaxed_force", f < lim, f, lim,
           f"the latch opens with at most {f:g} N on it, below the contact-force limit {lim:g} N")
     k_lo = comp.latched_stiffness_min_n_per_m
-    strike, budget = release_strike_n(f, plant, k_lo), plant.following.force_budget_n
-    c.add("undock.release_strike", strike <= budget, strike, budget,
+    strike = release_strike_n(f, plant, k_lo)
+    c.add("undock.release_strike", strike < lim, strike, lim,
           f"released at {f:g} N the port springs back across the pins' {plant.docking.hole_clearance_m * 1e3:g} mm "
-          f"clearance and strikes a pin with about {strike:.4g} N (mount {k_lo:g} N/m, the softest held), within "
-          f"the following's force budget {budget:g} N")
+          f"clearance and strikes a pin with about {strike:.4g} N (mount {k_lo:g} N/m, the softest held), below "
+          f"the contact-force limit {lim:g} N")
     v_max = min(plant.cylinder.max_speed_m_s, gf.runtime.reference_speed_max_m_s if gf.runtime is not None
                 else plant.runtime.reference_speed_max_m_s)
     c.add("undock.withdraw_speed", comp.withdraw_speed_m_s <= v_max, comp.withdraw_speed_m_s, v_max,
