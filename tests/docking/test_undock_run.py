@@ -25,6 +25,10 @@ def _force(run):
     return np.sqrt(run.col("contact_fx_n") ** 2 + run.col("contact_fy_n") ** 2 + run.col("contact_fz_n") ** 2)
 
 
+def _lateral(run):
+    return np.sqrt(run.col("contact_fy_n") ** 2 + run.col("contact_fz_n") ** 2)
+
+
 def test_the_latch_opens_only_relaxed_and_the_run_goes_home(gains, following):
     run = following
     comp = gains.plant.compliance
@@ -38,9 +42,10 @@ def test_the_latch_opens_only_relaxed_and_the_run_goes_home(gains, following):
     assert t_ask < t_cmd < t[k_open] <= t_cmd + 0.01              # the device obeys the command
     # before the request the following's drag held more than the relaxed force; at the opening,
     # over the hold, the true contact force stayed under it (the ideal sensor samples it at 100 Hz)
-    assert np.max(force[(t > t_ask - 0.5) & (t < t_ask)]) > comp.undock_relaxed_force_n
+    lateral = _lateral(run)
+    assert np.max(lateral[(t > t_ask - 0.5) & (t < t_ask)]) > comp.undock_relaxed_force_n
     hold = (t >= t_cmd - comp.undock_relaxed_hold_s) & (t <= t[k_open])
-    assert np.max(force[hold]) < 1.5 * comp.undock_relaxed_force_n
+    assert np.max(lateral[hold]) < 1.5 * comp.undock_relaxed_force_n
     # what the opening releases: no spike (428 N 16 ms after the unlatch under load); as the
     # following's drag takes over, the pins meet their bores across the clearance once (a 2-4 ms
     # contact: 174 N with the gains placed for eq. 24's no-load flow gain, 218 N with those placed

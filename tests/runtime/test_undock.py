@@ -33,6 +33,18 @@ def _seq(**kw):
 
 
 # -- the sequence on a fake measurement stream (no plant) ---------------------------------------
+def test_the_relaxed_force_is_the_lateral_one():
+    """40 N along x (the pins slide along it: nothing to strike) beside 8 N sideways does not hold
+    the latch closed; 12 N sideways (it crosses the bores' clearance) does."""
+    for force, opens in (((40.0, 4.8, 6.4), True), ((0.0, 7.2, 9.6), False)):
+        u = _seq(relaxed_force_n=10.0)
+        for k in range(200):
+            t = k * 0.002
+            u.step(t, following=True, latched=True, request="undock" if k == 0 else "", force_t=t, force=force)
+        assert u.release is opens, force
+
+
+
 def test_the_sequence_relaxes_before_it_commands_the_latch_open():
     """A force decaying from 100 N (tau 0.3 s), samples at 100 Hz, ticks at 500 Hz: the latch is
     commanded open at the first tick at which every sample of the last 0.2 s was under 20 N, and
@@ -46,7 +58,7 @@ def test_the_sequence_relaxes_before_it_commands_the_latch_open():
         f = 100.0 * math.exp(-tf / 0.3)
         forces.append((tf, f))
         req, fault = u.step(t, following=True, latched=latched, request="undock" if k == 0 else "",
-                            force_t=tf, force=(0.6 * f, 0.8 * f, 0.0))
+                            force_t=tf, force=(0.0, 0.6 * f, 0.8 * f))
         assert fault == ""
         if u.release and math.isnan(released_t):
             released_t = t
@@ -67,10 +79,10 @@ def test_the_sequence_relaxes_before_it_commands_the_latch_open():
 
 def test_a_sample_over_the_threshold_restarts_the_hold():
     u = _seq(hold_s=0.05)
-    u.step(0.0, following=True, latched=True, request="undock", force_t=0.0, force=(5.0, 0.0, 0.0))
+    u.step(0.0, following=True, latched=True, request="undock", force_t=0.0, force=(0.0, 5.0, 0.0))
     for i, f in enumerate((5.0, 5.0, 5.0, 25.0) + (5.0,) * 8):
         t = 0.01 * (i + 1)
-        u.step(t, following=True, latched=True, request="", force_t=t, force=(f, 0.0, 0.0))
+        u.step(t, following=True, latched=True, request="", force_t=t, force=(0.0, f, 0.0))
         if t < 0.095:
             assert not u.release, t                 # 0.04 s: a 25 N sample; its hold restarts at 0.05
     assert u.release and u.state == RELEASING

@@ -27,7 +27,7 @@ there lets the port spring back across the pins' clearance onto the bores (428 N
 the unlatch, measured). So on an undock request the runtime first RELAXES: the damper acts on
 the connector's speed less its low pass u_r (the port's speed, as the latched connector itself
 moves with it), m_f x'' + b_f (x' - u_r) + b_h (x' - u) = -f, so the drag fades at the relax corner
-``undock_relax_corner_rad_s`` while the port sways; once the contact force has stayed under ``undock_relaxed_force_n`` for
+``undock_relax_corner_rad_s`` while the port sways; once the lateral contact force has stayed under ``undock_relaxed_force_n`` for
 ``undock_relaxed_hold_s`` it commands the latch open, and after ``latch_open_timeout_s`` without
 the latch reporting open, or ``undock_relax_timeout_s`` without relaxing, it takes the compliant
 safe stop instead (``runtime.undock``).
@@ -78,8 +78,9 @@ class Compliance:
     latched_port_amplitude_m: tuple[float, ...] = _three("m", "the triangle waves' amplitude while latched", ge=0, le=10)
 
     undock_relaxed_force_n: float = param(unit="N", doc="the undock's relaxation is done once the contact force's "
-                                          "translation part has stayed under this (the load the latch may release; "
-                                          "below limits.contact_force_limit_n)", gt=0, lt=1e4)
+                                          "lateral part (y, z) has stayed under this (the load the latch may release "
+                                          "across the bores' clearance; below limits.contact_force_limit_n)",
+                                          gt=0, lt=1e4)
     undock_relaxed_hold_s: float = param(unit="s", doc="... for this long (at least two force periods)", gt=0, le=10)
     undock_relax_timeout_s: float = param(unit="s", doc="an undock not relaxed this long after its request ends in "
                                           "the compliant safe stop (longer than the hold plus a reversal of the "

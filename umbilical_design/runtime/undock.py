@@ -12,8 +12,12 @@ the latch opens:
    less its low pass u_r (``runtime.cartesian`` ``RELAX``: m_f x'' + b_f (x' - u_r) + b_h (x' - u)
    = -f): the latched connector moves with the port, so u_r is the port's speed and the drag fades
    at ``[compliance] undock_relax_corner_rad_s`` while the port sways; done once the
-   contact force's translation part has stayed under ``undock_relaxed_force_n`` for
-   ``undock_relaxed_hold_s``;
+   contact force's lateral part (y, z) has stayed under ``undock_relaxed_force_n`` for
+   ``undock_relaxed_hold_s``. Lateral: released, the mount's lateral deflection springs the port
+   across the pins' bore clearance onto a pin (``verify.undock.release_strike_n``); along x the
+   pins slide in their bores and the faces either stay in contact (pushed) or part (pulled) --
+   nothing crosses a clearance. (On the whole translation, sec. 5.2's 10 mm/s in x held 30-40 N
+   of the x drag between the reversals, and a 10 N threshold was never met within 10 s.);
 2. RELEASING: ``Command.release_latch`` is set (the docking device opens the latch on it) until
    the measurement's ``latched`` goes false; then the phase machine gets the undock (following ->
    returning) and the return withdraws first, the relaxation's feed-forward handed over to the
@@ -99,8 +103,8 @@ class UndockSequence:
             self.release = False
             return "undock", ""         # the latch is open: following -> returning (the withdrawal first)
         if self.state == RELAXING:
-            fx, fy, fz = force[0], force[1], force[2]
-            mag = math.sqrt(fx * fx + fy * fy + fz * fz)
+            fy, fz = force[1], force[2]          # lateral: what crosses the bores' clearance (module docstring)
+            mag = math.sqrt(fy * fy + fz * fz)
             self.last_force_n = mag
             if mag < self.relaxed_force_n:           # (False while NaN)
                 if self.under_since != self.under_since:
@@ -110,7 +114,7 @@ class UndockSequence:
             if force_t - self.under_since >= self.hold_s:
                 self.state, self.t_release, self.release = RELEASING, t, True
             elif t - self.t0 > self.relax_timeout_s:
-                return "", (f"undock: the contact force did not stay under {self.relaxed_force_n:g} N for "
+                return "", (f"undock: the lateral contact force did not stay under {self.relaxed_force_n:g} N for "
                             f"{self.hold_s:g} s within {self.relax_timeout_s:g} s (last {mag:.3g} N); the latch "
                             "stays closed")
             return "", ""
@@ -149,7 +153,7 @@ class Undocking:
         if u.state != before:
             if u.state == RELAXING:
                 self._note(f"undock requested while latched: relaxing (compliant at zero force target, the drag "
-                           f"fading) until the contact force stays under {u.relaxed_force_n:g} N for {u.hold_s:g} s "
+                           f"fading) until the lateral contact force stays under {u.relaxed_force_n:g} N for {u.hold_s:g} s "
                            f"(within {u.relax_timeout_s:g} s)")
             elif u.state == RELEASING:
                 self._note(f"undock: relaxed ({u.last_force_n:.3g} N, under {u.relaxed_force_n:g} N for "
