@@ -70,7 +70,7 @@ CRITERIA = [
       "adaptive.impedance", "following.evidence[x]"}),
     ("a force limit below f_r", "limits.contact_force_limit_n", 5.0, "limits.force_above_fr",
      {"limits.match_plant", "adaptive.physics", "coupled.plate_noise", "limits.tracking_accel_plate",
-      "undock.relaxed_force"}),
+      "undock.relaxed_force", "undock.release_strike"}),
     ("stale hydraulic evidence", "hydraulic.bandwidth_rad_s", lambda v: v * 1.1, "hydraulic.evidence", set()),
     ("stale impedance evidence", "impedance.contact_min_hydraulic", lambda v: [v[0] + 0.1] + v[1:],
      "impedance.evidence[x]", set()),
@@ -217,6 +217,8 @@ def test_example_gain_file_passes_and_is_reproducible(designed):
             if not (skip.match(ln) or ln.startswith("# [docking]") or ln.startswith("# `umbilical-design simulate")
                     or table in ("[docking]", "[provenance.docking]")):
                 lines.append(number.sub("#", ln))
+        while lines and not lines[-1]:
+            lines.pop()                  # (the blank line before the [docking] left out)
         return lines
 
     assert shape(fresh_text) == shape(old_text)

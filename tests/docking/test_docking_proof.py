@@ -213,6 +213,7 @@ def test_design_without_the_proof_says_so_in_the_output_and_the_file(tmp_path):
     assert r.exit_code == 0 and "docking    NOT proven (not run: --no-prove-docking)" in r.output
     text = (tmp_path / "gains.toml").read_text()
     assert "# [docking]: NOT proven" in text and "[docking]\n" not in text
+    assert "docking" not in tomllib.loads(text)
 
 
 def test_design_proves_the_shipped_rig_docking_by_default(tmp_path):
@@ -225,7 +226,6 @@ def test_design_proves_the_shipped_rig_docking_by_default(tmp_path):
     assert gf.docking is not None and gf.docking.latched and gf.docking.peak_contact_force_n <= 150.0
     assert max(gf.docking.tracking_error_max_m) <= 0.007
     assert "# [docking]: NOT proven" not in (tmp_path / "gains.toml").read_text()
-    assert "docking" not in tomllib.loads(text)
 
 
 # -- the run: its end, its determinism ----------------------------------------------------------

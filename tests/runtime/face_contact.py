@@ -13,7 +13,16 @@ import dataclasses
 
 
 def face_contact_gains(gains):
-    """``gains`` with the plant's ``[compliance]`` off: a port face with no guide pins."""
-    p = gains.plant
-    comp = dataclasses.replace(p.compliance, enabled=False)
-    return dataclasses.replace(gains, plant=dataclasses.replace(p, compliance=comp))
+    """``gains`` with the plant's ``[compliance]`` off: a port face with no guide pins -- and no
+    ``[docking]`` proof (it was bound to the shipped plant; this variant never docked)."""
+    return unproven(gains, plant=dataclasses.replace(gains.plant,
+                                                      compliance=dataclasses.replace(gains.plant.compliance,
+                                                                                     enabled=False)))
+
+
+def unproven(gains, **changes):
+    """``gains`` with ``changes`` (``dataclasses.replace`` fields) and without its ``[docking]``
+    section: a variant of a proven file is not proven (its binding would name the change)."""
+    sections = {k: v for k, v in (changes.pop("sections", None) or gains.sections).items() if k != "docking"}
+    provenance = {k: v for k, v in gains.section_provenance.items() if k != "docking"}
+    return dataclasses.replace(gains, sections=sections, section_provenance=provenance, **changes)

@@ -15,7 +15,7 @@ from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.sim.docking import CoupledDockingPlant
 
 from ..conftest import REPO, UNDECOUPLED
-from ..runtime.face_contact import face_contact_gains
+from ..runtime.face_contact import face_contact_gains, unproven
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def _with_hydraulic(gf, *, load_mass_kg, ratio):
     p2 = p.replace(cylinder=dataclasses.replace(p.cylinder, load_mass_kg=load_mass_kg),
                    design=dataclasses.replace(p.design, omega_nc_ratio=ratio, cylinder_model="asymmetric"))
     d = run_place_poles(LoadedPlant(plant=p2, source="<test>", sha256="0" * 64), OmegaRequest()).design
-    return dataclasses.replace(gf, sections={**gf.sections, "hydraulic": hydraulic_section_from_design(d, p)})
+    return unproven(gf, sections={**gf.sections, "hydraulic": hydraulic_section_from_design(d, p)})
 
 
 def _hold(gf, seconds):
