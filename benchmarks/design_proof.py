@@ -1,5 +1,5 @@
-"""`design --prove-docking` with its last proving step (simulate-docking's inserting) against
-`design` of this tree (no proof: the default) and `design` of the previous tree (``--ref``, default the
+"""`design` with its last proving step (simulate-docking's inserting; the default) against
+`design --no-prove-docking` of this tree and `design` of the previous tree (``--ref``, default the
 commit before the proof: 96aeb10), all on the shipped rig, interleaved in the same run so that each
 sees the same machine load: wall time and CPU time (the process and its figure workers).
 
@@ -37,15 +37,16 @@ def _timed(argv: list[str], env: dict, cwd: Path) -> tuple[float, float, int]:
 
 
 def design_proof_benchmarks(runs: int = 3, ref: str = PREVIOUS) -> list[dict]:
-    """Rows: this tree's design --prove-docking, its design (no proof: the default), the previous tree's design."""
+    """Rows: this tree's design (the docking proof: the default), its design --no-prove-docking, the previous
+    tree's design."""
     from run import _extract          # benchmarks/run.py: the previous tree by git archive
 
     launcher = [sys.executable, "-c", "from umbilical_design.cli import main; main()"]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         old = _extract(ref, tmp / "previous")
-        cases = [("design --prove-docking", HERE.parent, ["design", "--quiet", "--prove-docking"]),
-                 ("design (the default: no docking proof)", HERE.parent, ["design", "--quiet"])]
+        cases = [("design (the default: the docking proof)", HERE.parent, ["design", "--quiet"]),
+                 ("design --no-prove-docking", HERE.parent, ["design", "--quiet", "--no-prove-docking"])]
         if old is not None:
             cases.append((f"design of {ref} (before the proof)", old, ["design", "--quiet"]))
         samples: dict[str, list[tuple[float, float, int]]] = {name: [] for name, _, _ in cases}
