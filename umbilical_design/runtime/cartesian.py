@@ -32,8 +32,12 @@ The set points per mode:
   without ``latched``: ``FOLLOW``);
 - ``WITHDRAW`` (the return, or the retract, with the pin in the hole): x moves back along -x
   from where the filter was, its speed brought from the filter's to the set speed at a set
-  acceleration (no step of the rate); y, z the latched admittance (the pin in its bore couples
-  the port to the connector sideways as the latch did: vision sees the connector's own motion)
+  acceleration (no step of the rate); y, z the latched admittance while the pins are in their
+  bores (the pin in its bore couples the port to the connector sideways as the latch did: vision
+  sees the connector's own motion), ``DOCK``'s chamfer law once their tips are back in the
+  chamfers (the port free of them: on the tracked port, its speed fed forward -- with the plain
+  drag the connector coasted to rest at b_f / m_f while the port, sprung off the bores or
+  reversing, struck the chamfers: 163-251 N)
   -- after ``RELAX`` its feed-forward u_r fading over a few force samples (the drive never
   steps, :data:`HANDOVER_DECAY`) --,
   without ``latched`` the tracked port; zero force target. (``RELAX``'s law kept through the
