@@ -91,13 +91,13 @@ def verify_undock(gf: GainFile, c: Checks) -> None:
     strike = release_strike_n(f, plant, k_lo)
     c.add("undock.release_strike", strike < lim, strike, lim,
           f"released at {f:g} N the port springs back across the pins' {plant.docking.hole_clearance_m * 1e3:g} mm "
-          f"clearance and strikes a pin with about {strike:.4g} N (mount {k_lo:g} N/m, the softest held), below "
-          f"the contact-force limit {lim:g} N")
+          f"clearance and strikes a pin with about {strike:.4g} N (mount {k_lo:g} N/m, the softest held): must be "
+          f"below the contact-force limit {lim:g} N")
     v_max = min(plant.cylinder.max_speed_m_s, gf.runtime.reference_speed_max_m_s if gf.runtime is not None
                 else plant.runtime.reference_speed_max_m_s)
     c.add("undock.withdraw_speed", comp.withdraw_speed_m_s <= v_max, comp.withdraw_speed_m_s, v_max,
-          f"the pins withdraw at {comp.withdraw_speed_m_s:g} m/s, within the legs' and the reference's speed limits "
-          f"({v_max:g} m/s)")
+          f"the pins withdraw at {comp.withdraw_speed_m_s:g} m/s: must be within the legs' and the reference's "
+          f"speed limits ({v_max:g} m/s)")
     rates = gf.rates if gf.rates is not None else plant.rates
     two = 2.0 / rates.force_hz
     c.add("undock.relaxed_hold", comp.undock_relaxed_hold_s >= two, comp.undock_relaxed_hold_s, two,
