@@ -66,7 +66,11 @@ def test_the_release_strike_against_a_hand_computed_case(gains):
 
 def test_the_relax_arithmetic_against_its_closed_form(gains):
     """y: a reversal of 100 mm/s costs 2 b_f v = 160 N, under 10 N after ln(16) / 3 s; the
-    reversals come every 2 A / v = 2 s (y and x), 2.5 s (z)."""
+    reversals come every 2 A / v = 2 s (y), 2.5 s (z). Only the lateral axes count (the runtime
+    judges the lateral force): x's drag at 3000 N s/m would take ln(6) / 3 s, and its reversals
+    alone (every 1 s at +-10 mm and 20 mm/s) set no interval."""
     c = gains.plant.compliance
     assert relax_time_s(c) == pytest.approx(math.log(2 * 800.0 * 0.1 / 10.0) / 3.0, rel=1e-12)
     assert reversal_interval_s(c) == pytest.approx(2.0, rel=1e-12)
+    fast_x = dataclasses.replace(c, latched_port_speed_m_s=(0.02, 0.1, 0.08), latched_damping=(3.0e4, 800.0, 800.0))
+    assert relax_time_s(fast_x) == relax_time_s(c) and reversal_interval_s(fast_x) == reversal_interval_s(c)

@@ -53,7 +53,8 @@ def release_strike_n(force_n: float, plant, stiffness_n_per_m: float) -> float:
 
 def relax_time_s(compliance) -> float:
     """The longest time [s] after a reversal of the latched port motion until the relaxed drag
-    is under ``undock_relaxed_force_n`` (module docstring), over the translation axes that move.
+    is under ``undock_relaxed_force_n`` (module docstring), over the lateral axes y, z that move
+    (the runtime judges the relaxation on the lateral force, ``runtime.undock``).
 
     Examples
     --------
@@ -63,7 +64,7 @@ def relax_time_s(compliance) -> float:
     """
     c = compliance
     worst = 0.0
-    for b, v in zip(c.latched_damping, c.latched_port_speed_m_s):
+    for b, v in zip(c.latched_damping[1:], c.latched_port_speed_m_s[1:]):
         peak = 2.0 * b * v
         if peak > c.undock_relaxed_force_n:
             worst = max(worst, math.log(peak / c.undock_relaxed_force_n) / c.undock_relax_corner_rad_s)
@@ -71,11 +72,11 @@ def relax_time_s(compliance) -> float:
 
 
 def reversal_interval_s(compliance) -> float:
-    """The shortest time [s] between two reversals of one axis of the latched port motion
-    (2 A / v; inf when nothing moves)."""
+    """The shortest time [s] between two reversals of one lateral axis (y, z) of the latched port
+    motion (2 A / v; inf when nothing moves)."""
     c = compliance
-    return min((2.0 * a / v for a, v in zip(c.latched_port_amplitude_m, c.latched_port_speed_m_s) if v > 0 and a > 0),
-               default=math.inf)
+    return min((2.0 * a / v for a, v in zip(c.latched_port_amplitude_m[1:], c.latched_port_speed_m_s[1:])
+                if v > 0 and a > 0), default=math.inf)
 
 
 def verify_undock(gf: GainFile, c: Checks) -> None:
