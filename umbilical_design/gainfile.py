@@ -271,9 +271,11 @@ def update_design_section(path: str | Path, loaded: LoadedPlant, name: str, sect
                 f"differs from the plant the existing file {p} was designed from ({old.plant_source}); "
                 "write a new gain file or rerun `umbilical-design design`", path=str(p))
         sections, section_prov = dict(old.sections), dict(old.section_provenance)
+    stored = sections.get(name)
     sections, removed, added = merge_section(sections, name, section, loaded.plant)
+    kept = stored is not None and sections[name] is stored and name in section_prov
     when = created_utc or utc_now()
-    for sec in (name, *added):
+    for sec in ((() if kept else (name,)) + added):
         section_prov[sec] = SectionProvenance(command=command, created_utc=when, tool_version=tool_version)
     for sec in removed:
         section_prov.pop(sec, None)

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import GainFileError
+from .tolerance import values_agree
 
 DEPENDS_ON: dict[str, tuple[str, ...]] = {
     "impedance": ("hydraulic",),          # its contact verdicts ran with the [hydraulic] servo
@@ -136,10 +137,18 @@ class UpdateResult:
 
 def merge_section(old_sections: dict[str, Any], name: str, section: Any,
                   plant: Any) -> tuple[dict[str, Any], tuple[str, ...], tuple[str, ...]]:
-    """The sections after writing ``section`` as ``name``: (sections, removed, added)."""
+    """The sections after writing ``section`` as ``name``: (sections, removed, added).
+
+    A section that agrees with the stored one within :func:`~umbilical_design.tolerance.values_agree`
+    (the recomputation on another machine moves only the last digits) is not a change: the
+    stored section stays, byte for byte, and so do the sections proven against it.
+    """
     sections = dict(old_sections)
     removed: list[str] = []
-    if sections.get(name) != section:
+    old = sections.get(name)
+    if old is not None and values_agree(old, section):
+        section = old
+    else:
         for dep in dependents(name):
             if dep in sections:
                 del sections[dep]

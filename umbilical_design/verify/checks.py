@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
-REL = 1e-9          # stored numbers re-derived by the same closed form
-REL_EVIDENCE = 1e-6  # stored figures re-derived by a numerical procedure
+from ..tolerance import REL_CLOSED_FORM as REL
+from ..tolerance import REL_NUMERICAL as REL_EVIDENCE
+from ..tolerance import close
+
+__all__ = ["REL", "REL_EVIDENCE", "Check", "Checks", "close"]
 
 
 @dataclass(frozen=True)
@@ -23,13 +25,6 @@ class Check:
     def to_json(self) -> dict[str, Any]:
         return {"name": self.name, "ok": self.ok, "value": self.value, "limit": self.limit,
                 "message": self.message}
-
-
-def close(a: float, b: float, rel: float, abs_: float = 0.0) -> bool:
-    """|a - b| within ``rel`` relative or ``abs_`` absolute; never for a non-finite number."""
-    if not (math.isfinite(a) and math.isfinite(b)):
-        return False
-    return abs(a - b) <= max(rel * max(abs(a), abs(b)), abs_)
 
 
 class Checks:
