@@ -22,11 +22,12 @@ def test_every_lazy_command_resolves_to_a_command_of_that_name():
 
 
 def test_check_gains_loads_only_what_its_checks_need():
-    probe = ("import sys\nfrom umbilical_design.cli import main\n"
+    # measured beyond what `import numpy` loads by itself (numpy < 2 imports numpy.ma eagerly)
+    probe = ("import sys\nimport numpy\nbase = set(sys.modules)\nfrom umbilical_design.cli import main\n"
              "try:\n    main(['check-gains', '--no-coupled', 'examples/gains.toml'])\nexcept SystemExit as e:\n"
              "    code = e.code\n"
              "print('EXIT', code)\n"
-             "print('LOADED', *sorted(m for m in sys.modules if m == 'numpy.ma' or m.split('.')[0] in ('matplotlib',"
+             "print('LOADED', *sorted(m for m in set(sys.modules) - base if m == 'numpy.ma' or m.split('.')[0] in ('matplotlib',"
              " 'sympy', 'casadi', 'scipy', 'control') or m.startswith(('umbilical_design.cli.', 'importlib.resources'))))\n")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=REPO, timeout=120).stdout
     lines = out.strip().splitlines()
