@@ -32,12 +32,19 @@ class Outcome:
 
 @dataclass(frozen=True)
 class Criterion:
-    """A named criterion: its margin's unit and what passing means."""
+    """A named criterion: its margin's unit and what passing means.
+
+    ``margin_decides``: the verdict is exactly ``margin >= 0`` (as :meth:`Outcome.judge`
+    decides it), so a resumed row whose ``ok`` disagrees with its margin either way is refused;
+    otherwise only a pass with a negative or NaN margin is (the verdict may weigh more than the
+    margin).
+    """
 
     name: str
     margin_unit: str
     doc: str
     metrics: tuple[str, ...] = ()
+    margin_decides: bool = False
 
 
 @dataclass(frozen=True)

@@ -150,8 +150,10 @@ def _adaptive(ctx, truth) -> dict[str, Outcome]:
 
 
 register(Evaluation(
-    "coupled", (Criterion("coupled.damping", "1", "least damping over the workspace grid - required", ("least_damping",)),
-                Criterion("coupled.gravity_load", "1", "(1 - guard) - gravity's |p_L|/p_s", ("load_pressure_ratio",))),
+    "coupled", (Criterion("coupled.damping", "1", "least damping over the workspace grid - required",
+                          ("least_damping",), margin_decides=True),
+                Criterion("coupled.gravity_load", "1", "(1 - guard) - gravity's |p_L|/p_s",
+                          ("load_pressure_ratio",), margin_decides=True)),
     _coupled, cheap=False, doc="the coupled platform over the workspace grid (continuous and sampled)"))
 register(Evaluation(
     "contact", (Criterion("contact.eq54", "1", "zeta_d - the eq. 54 bound, least over the axes"),
@@ -162,6 +164,8 @@ register(Evaluation(
 register(Evaluation(
     "adaptive", (Criterion("adaptive.physics", "N", "least force after first contact, and limit - peak",
                            ("peak_force_n",)),
-                 Criterion("adaptive.force_error", "N", "band - |f(end) - f_r|", ("final_force_error_n",)),
-                 Criterion("adaptive.settling", "s", "settling_time_max_s - time into the band", ("settling_time_s",))),
+                 Criterion("adaptive.force_error", "N", "band - |f(end) - f_r|", ("final_force_error_n",),
+                           margin_decides=True),
+                 Criterion("adaptive.settling", "s", "settling_time_max_s - time into the band",
+                           ("settling_time_s",), margin_decides=True)),
     _adaptive, cheap=True, doc="the adaptive force loop on the port (final force error, settling)"))

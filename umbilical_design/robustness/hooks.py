@@ -112,6 +112,6 @@ register(Evaluation(
     _following, cheap=True, available=_following_available, doc="the following verdicts on the swaying port"))
 register(Evaluation(
     "docking", (Criterion("docking.inserting", "1", "minus the inserting run's failed criteria",
-                          ("criteria_failed",)),),
+                          ("criteria_failed",), margin_decides=True),),
     _docking, cheap=False, default=False, available=_docking_available,
     doc="simulate-docking's inserting scenario (--docking)"))

@@ -14,7 +14,8 @@ from .context import SweepContext
 from .evaluate import SampleRecord
 from .result import RobustnessResult
 from .runners import RunInfo, run_dask, run_serial
-from .store import ResultsWriter, check_results_target, header_lines, read_results
+from .resume_check import verify_rows
+from .store import ResultsWriter, check_results_target, header_lines, read_rows
 
 
 @dataclass(frozen=True)
@@ -63,8 +64,8 @@ def run_sweep(ctx: SweepContext, request: SweepRequest, *, identity: dict[str, A
     Raises
     ------
     ParameterError
-        A results file that cannot be written, or resumed (another sweep's), or an
-        unreachable scheduler.
+        A results file that cannot be written, or resumed (another sweep's, or a row this
+        sweep would not have produced: ``resume_check``), or an unreachable scheduler.
     """
     done: dict[int, SampleRecord] = {}
     writer = None
@@ -72,8 +73,10 @@ def run_sweep(ctx: SweepContext, request: SweepRequest, *, identity: dict[str, A
         check_results_target(request.results_path, resume=request.resume)
         resume_at = None
         if request.resume:
-            done, resume_at = read_results(request.results_path, identity,
-                                           (len(ctx.dispersions.names), len(ctx.columns)))
+            rows, resume_at = read_rows(request.results_path, identity,
+                                        (len(ctx.dispersions.names), len(ctx.columns)))
+            verify_rows(ctx, rows, samples=request.samples, path=request.results_path)
+            done = {r.index: r for _, r in rows}
         writer = ResultsWriter(request.results_path, header_lines(identity, list(ctx.dispersions.names), ctx.columns),
                                resume_at=resume_at)
     pending = [i for i in range(request.samples) if i not in done]

@@ -53,7 +53,7 @@ class RobustnessResult:
             if not self.criteria:
                 return np.zeros(len(self.records), dtype=bool)
             return np.any([self.failed(c) for c in self.criteria], axis=0)
-        return self.column(f"{criterion}.ok") < 0.5
+        return ~(self.column(f"{criterion}.ok") == 1.0)      # anything but a clear pass (NaN too) fails
 
     def margin(self, criterion: str) -> npt.NDArray[np.float64]:
         return self.column(f"{criterion}.margin")

@@ -34,14 +34,17 @@ def header_lines(identity: dict[str, Any], names: list[str], columns: list[str])
     return _PREFIX + json.dumps(identity, sort_keys=True) + "\n" + ",".join(["index", *names, *columns]) + "\n"
 
 
-def read_results(path: str | Path, identity: dict[str, Any], widths: tuple[int, int]) -> tuple[dict[int, SampleRecord], int]:
-    """The samples already in ``path`` and the byte length of its complete lines (``widths``:
-    the numbers of parameter and result columns).
+def read_rows(path: str | Path, identity: dict[str, Any],
+              widths: tuple[int, int]) -> tuple[list[tuple[int, SampleRecord]], int]:
+    """The rows already in ``path``, each with its line number (the identity line is line 1),
+    and the byte length of its complete lines (``widths``: the numbers of parameter and result
+    columns). What the rows say is not checked here (``resume_check.verify_rows``).
 
     Raises
     ------
     ParameterError
-        Not a results file, or one of another sweep (its identity named).
+        Not a results file, or one of another sweep (its identity named), or a row that is
+        not ``index`` and that many numbers.
     """
     data = Path(path).read_bytes()
     text = data.decode("utf-8", errors="replace")
@@ -58,20 +61,38 @@ def read_results(path: str | Path, identity: dict[str, Any], widths: tuple[int, 
                                  f"this sweep's {identity.get(key)!r} (give another --results file, or the same inputs)")
     complete = data.rfind(b"\n") + 1
     lines = data[:complete].decode("utf-8", errors="replace").split("\n")[2:-1]
-    n_names = widths
-    done: dict[int, SampleRecord] = {}
-    for line in lines:
+    n_values, n_results = widths
+    rows: list[tuple[int, SampleRecord]] = []
+    for number, line in enumerate(lines, start=3):
         parts = line.split(",")
         try:
             vals = [float(p) for p in parts]
         except ValueError:
-            raise ParameterError("--results", str(path), f"has a malformed row {line[:60]!r}") from None
-        if len(vals) != 1 + n_names[0] + n_names[1] or not vals[0].is_integer():
-            raise ParameterError("--results", str(path), f"has a row of {len(vals)} fields, expected "
-                                 f"{1 + n_names[0] + n_names[1]}")
+            raise ParameterError("--results", str(path), f"line {number}: a malformed row {line[:60]!r}") from None
+        if len(vals) != 1 + n_values + n_results or not vals[0].is_integer():
+            raise ParameterError("--results", str(path), f"line {number}: a row of {len(vals)} fields, expected "
+                                 f"{1 + n_values + n_results} (an integer index first)")
         i = int(vals[0])
-        done.setdefault(i, SampleRecord(index=i, values=tuple(vals[1:1 + n_names[0]]),
-                                        results=tuple(vals[1 + n_names[0]:])))
+        rows.append((number, SampleRecord(index=i, values=tuple(vals[1:1 + n_values]),
+                                          results=tuple(vals[1 + n_values:]))))
+    return rows, complete
+
+
+def read_results(path: str | Path, identity: dict[str, Any], widths: tuple[int, int]) -> tuple[dict[int, SampleRecord], int]:
+    """The samples already in ``path`` by index, and the byte length of its complete lines
+    (:func:`read_rows`; an index that appears twice is refused).
+
+    Raises
+    ------
+    ParameterError
+        As :func:`read_rows`, or a repeated index.
+    """
+    rows, complete = read_rows(path, identity, widths)
+    done: dict[int, SampleRecord] = {}
+    for number, r in rows:
+        if r.index in done:
+            raise ParameterError("--resume", str(path), f"line {number}: sample {r.index} appears twice")
+        done[r.index] = r
     return done, complete
 
 
@@ -127,4 +148,4 @@ def check_results_target(path: str | Path, *, resume: bool) -> None:
         raise ParameterError("--results", str(path), f"its folder {p.parent} does not exist")
 
 
-__all__ = ["RESULTS_SCHEMA", "ResultsWriter", "check_results_target", "header_lines", "read_results"]
+__all__ = ["RESULTS_SCHEMA", "ResultsWriter", "check_results_target", "header_lines", "read_results", "read_rows"]
