@@ -29,8 +29,18 @@ def _default_jobs() -> int:
               help="Workers of the local Dask cluster (one thread each); 1 runs in-process without Dask. "
                    "Default: one per CPU.")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
-              help="Run on the existing Dask cluster whose scheduler is at ADDRESS (tcp://host:8786); "
-                   "default $DASK_SCHEDULER_ADDRESS, else a local cluster.")
+              help="Run on the existing Dask cluster whose scheduler is at ADDRESS (tcp://HOST:PORT, or "
+                   "tls://HOST:PORT with --tls-ca-file); default $DASK_SCHEDULER_ADDRESS, else a local cluster. "
+                   "The scheduler is trusted: it can run code in this process.")
+@click.option("--connect-timeout", "connect_timeout_s", type=FiniteFloat(gt=0.0, le=3600.0), default=30.0,
+              show_default=True, help="Seconds to connect to --scheduler and complete its handshake (and for a "
+                                      "first worker to join).")
+@click.option("--tls-ca-file", type=click.Path(dir_okay=False), default=None,
+              help="PEM file of the CA that signed the tls:// scheduler's certificate.")
+@click.option("--tls-cert", type=click.Path(dir_okay=False), default=None,
+              help="PEM file of this client's certificate (and key), for a scheduler that requires one.")
+@click.option("--tls-key", type=click.Path(dir_okay=False), default=None,
+              help="PEM file of this client's private key, when not in --tls-cert.")
 @click.option("--criteria", "criteria_text", default=None, metavar="LIST",
               help="Comma-separated evaluations to run: coupled, contact, adaptive (and following when "
                    "installed), or 'cheap' for all but the coupled grid. Default: every one available.")
@@ -48,9 +58,9 @@ def _default_jobs() -> int:
 @json_option
 @quiet_option
 @guarded
-def robustness(gains_path, plant_path, dispersions_path, samples, seed, jobs, scheduler, criteria_text, docking,
-               results_path, resume, batch_size, interval_method, max_failure_probability, out_dir, as_json,
-               quiet) -> None:
+def robustness(gains_path, plant_path, dispersions_path, samples, seed, jobs, scheduler, connect_timeout_s,
+               tls_ca_file, tls_cert, tls_key, criteria_text, docking, results_path, resume, batch_size,
+               interval_method, max_failure_probability, out_dir, as_json, quiet) -> None:
     """Monte-Carlo proof of a gain file over the rig's uncertainty.
 
     Every sample perturbs the rig (bulk modulus, masses and inertia, leakage, valve bandwidth,
@@ -72,8 +82,16 @@ def robustness(gains_path, plant_path, dispersions_path, samples, seed, jobs, sc
     from ..robustness.dispersions import load_dispersions
     from ..robustness.job import SweepRequest, run_sweep, sweep_identity
     from ..robustness.runners import scheduler_address
+    from ..robustness.scheduler import TlsFiles, security_for
 
     check_out_dir(out_dir)
+    address = scheduler_address(scheduler)
+    if tls_ca_file is None and (tls_cert or tls_key):
+        raise InputError("--tls-cert, --tls-key: need --tls-ca-file (and a tls:// --scheduler)")
+    tls = None if tls_ca_file is None else TlsFiles(tls_ca_file, tls_cert, tls_key)
+    if address is None and tls is not None:
+        raise InputError(f"--tls-ca-file = {tls_ca_file!r}: needs --scheduler tls://HOST:PORT")
+    security = None if address is None else security_for(address, tls)
     if resume and results_path is None and out_dir is None:
         raise InputError("--resume: give the results file to continue (--results FILE or --out DIR)")
     if results_path is None and out_dir is not None:
@@ -89,9 +107,10 @@ def robustness(gains_path, plant_path, dispersions_path, samples, seed, jobs, sc
     names = None if criteria_text is None else tuple(p.strip() for p in criteria_text.split(",") if p.strip())
     ctx = make_context(gf, plant, disp, seed=seed, evaluations=select_evaluations(names, docking=docking))
     request = SweepRequest(samples=samples, jobs=_default_jobs() if jobs is None else jobs,
-                           scheduler=scheduler_address(scheduler), results_path=results_path, resume=resume,
+                           scheduler=address, results_path=results_path, resume=resume,
                            batch_size=batch_size, interval_method=interval_method,
-                           max_failure_probability=max_failure_probability)
+                           max_failure_probability=max_failure_probability, connect_timeout_s=connect_timeout_s,
+                           security=security)
     if results_path is not None:
         prepare_out_dir(out_dir)
     identity = sweep_identity(ctx, gains_sha256=gains_sha, plant_sha256=plant_sha)

@@ -36,6 +36,9 @@ class SweepRequest:
         Continue the results file: evaluate only the samples it lacks.
     batch_size
         Samples per task (None: sized from a pilot sample, :func:`.runners.batch_size_for`).
+    connect_timeout_s, security
+        The scheduler's connection and handshake timeout [s], and Dask's ``Security`` for a
+        ``tls://`` scheduler (:mod:`.scheduler`).
     """
 
     samples: int
@@ -46,6 +49,8 @@ class SweepRequest:
     batch_size: int | None = None
     interval_method: str = "wilson"
     max_failure_probability: float | None = None
+    connect_timeout_s: float = 30.0
+    security: Any = None
 
 
 def sweep_identity(ctx: SweepContext, *, gains_sha256: str, plant_sha256: str) -> dict[str, Any]:
@@ -69,6 +74,10 @@ def run_sweep(ctx: SweepContext, request: SweepRequest, *, identity: dict[str, A
     """
     done: dict[int, SampleRecord] = {}
     writer = None
+    if request.scheduler is not None:           # an unreachable scheduler leaves no results file behind
+        from .scheduler import probe_scheduler
+
+        probe_scheduler(request.scheduler, request.security, timeout_s=request.connect_timeout_s)
     if request.results_path is not None:
         check_results_target(request.results_path, resume=request.resume)
         resume_at = None
@@ -96,7 +105,8 @@ def run_sweep(ctx: SweepContext, request: SweepRequest, *, identity: dict[str, A
             info = run_serial(ctx, pending, on_batch, batch_size=request.batch_size)
         else:
             info = run_dask(ctx, pending, on_batch, jobs=request.jobs, address=request.scheduler,
-                            batch_size=request.batch_size)
+                            batch_size=request.batch_size, connect_timeout_s=request.connect_timeout_s,
+                            security=request.security)
     finally:
         if writer is not None:
             writer.close()

@@ -18,6 +18,7 @@ import os
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from .context import SweepContext
 from .evaluate import SampleRecord, evaluate_batch
@@ -99,23 +100,38 @@ def warm_up() -> None:
 
 
 def scheduler_address(option: str | None) -> str | None:
-    """``--scheduler`` if given, else ``$DASK_SCHEDULER_ADDRESS``, else None (a local cluster)."""
-    return option or os.environ.get(SCHEDULER_ENV) or None
-
-
-def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: int, address: str | None = None,
-             batch_size: int | None = None, connect_timeout_s: float = 30.0) -> RunInfo:
-    """The pending samples on Dask: a ``LocalCluster`` of ``jobs`` single-threaded worker
-    processes, or the cluster whose scheduler is at ``address``.
+    """``--scheduler`` if given, else ``$DASK_SCHEDULER_ADDRESS``, else None (a local cluster);
+    checked (:func:`.scheduler.parse_address`).
 
     Raises
     ------
     ParameterError
-        The scheduler cannot be reached.
+        An address that is not ``tcp://HOST:PORT`` or ``tls://HOST:PORT``.
+    """
+    from .scheduler import parse_address
+
+    if option:
+        return parse_address(option)
+    env = os.environ.get(SCHEDULER_ENV)
+    return parse_address(env, field="$" + SCHEDULER_ENV) if env else None
+
+
+def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: int, address: str | None = None,
+             batch_size: int | None = None, connect_timeout_s: float = 30.0, security: Any = None) -> RunInfo:
+    """The pending samples on Dask: a ``LocalCluster`` of ``jobs`` single-threaded worker
+    processes, or the cluster whose scheduler is at ``address`` (``security``: Dask's
+    ``Security`` for a ``tls://`` one). Reaching it -- connection and handshake -- takes at
+    most ``connect_timeout_s`` (:mod:`.scheduler`); a first worker must join within as long.
+
+    Raises
+    ------
+    ParameterError
+        The scheduler cannot be reached, does not answer as one in time, or has no worker.
     """
     from distributed import Client, LocalCluster, as_completed
 
-    from ..errors import ParameterError
+    from ..errors import ParameterError, one_line
+    from .scheduler import Deadline, check_timeout, probe_scheduler
 
     t0 = time.perf_counter()
     cluster = None
@@ -129,13 +145,20 @@ def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: 
                                        silence_logs=logging.ERROR)
             client = Client(cluster)
         else:
+            deadline = Deadline.after(check_timeout(connect_timeout_s))
+            probe_scheduler(address, security, timeout_s=connect_timeout_s)
             try:
-                client = Client(address, timeout=connect_timeout_s)
-            except (OSError, TimeoutError) as exc:
-                raise ParameterError("--scheduler", address, f"no Dask scheduler reachable there ({exc})") from None
+                client = Client(address, timeout=max(deadline.left(), 0.5), security=security)
+            except Exception as exc:       # noqa: BLE001 - a scheduler that fails its second connect
+                raise ParameterError("--scheduler", address, f"no Dask client could connect "
+                                     f"({type(exc).__name__}: {one_line(exc, 160)})") from None
         try:
             if address is not None:
-                client.wait_for_workers(1, timeout=connect_timeout_s)
+                try:
+                    client.wait_for_workers(1, timeout=connect_timeout_s)
+                except TimeoutError:
+                    raise ParameterError("--scheduler", address, f"no worker joined within "
+                                         f"{connect_timeout_s:g} s (--connect-timeout)") from None
             workers = max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values()))
             client.run(warm_up)
             startup = time.perf_counter() - t0
