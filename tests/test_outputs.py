@@ -169,3 +169,110 @@ def test_an_out_folder_that_cannot_be_made_is_refused_first(tmp_path, command):
     assert r.exit_code == 2 and "--out" in r.output and "cannot create folder" in r.output, r.output
     assert "final f" not in r.output and "axis" not in r.output       # nothing was computed or printed
     assert time.perf_counter() - t0 < 60
+
+
+def _full_disk_under(folder, monkeypatch):
+    """Every write to a file under ``folder`` fails with ENOSPC after its first byte (a disk
+    that fills in the middle of a file); every other write (pipes, other folders) goes through."""
+    import errno
+
+    from umbilical_design import atomic
+
+    real = os.write
+    prefix = str(folder.resolve()) + os.sep
+
+    def write(fd, data):
+        try:
+            where = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:
+            where = ""
+        if where.startswith(prefix):
+            if len(data) > 1 and os.fstat(fd).st_size == 0:
+                return real(fd, bytes(data[:1]))
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(fd, data)
+
+    monkeypatch.setattr(atomic.os, "write", write)
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self/fd"), reason="needs /proc/self/fd to tell the files apart")
+def test_design_on_a_full_disk_names_the_path_and_writes_no_file(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "design.json").write_text("old\n")
+    _full_disk_under(out, monkeypatch)
+    r = CliRunner().invoke(main, ["design", "--out", str(out), "--quiet", "--no-prove-docking"])
+    assert r.exit_code == 2, r.output
+    msg = r.stderr.strip()
+    assert "\n" not in msg and "Traceback" not in msg
+    assert msg.startswith(f"Error: {out}{os.sep}") and "No space left on device" in msg
+    assert "none of the 10 files was written" in msg
+    assert sorted(p.name for p in out.iterdir()) == ["design.json"]     # no gains.toml, no temporary
+    assert (out / "design.json").read_text() == "old\n"
+
+
+def test_a_set_of_files_is_replaced_all_or_none(tmp_path, monkeypatch):
+    import errno
+
+    from umbilical_design import atomic
+
+    files = {tmp_path / f"{n}.txt": n.encode() * 1000 for n in "abc"}
+    (tmp_path / "a.txt").write_text("old a")
+    atomic.write_files_atomic(files)
+    assert all(p.read_bytes() == data for p, data in files.items())
+    # the third file does not fit: the first two stay as they were
+    (tmp_path / "a.txt").write_text("old a")
+    real = os.write
+
+    def write(fd, data):
+        if os.readlink(f"/proc/self/fd/{fd}").startswith(str(tmp_path / ".c.txt")):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(fd, data)
+
+    monkeypatch.setattr(atomic.os, "write", write)
+    new = {p: b"new" for p in files}
+    with pytest.raises(atomic.WriteError) as exc:
+        atomic.write_files_atomic(new)
+    assert exc.value.filename == str(tmp_path / "c.txt") and exc.value.errno == errno.ENOSPC
+    assert "none of the 3 files was written" in exc.value.strerror
+    assert (tmp_path / "a.txt").read_text() == "old a" and (tmp_path / "b.txt").read_bytes() == b"b" * 1000
+    assert _temporaries(tmp_path) == []
+    # a rename that fails half way says how many were replaced, and leaves no temporary
+    monkeypatch.setattr(atomic.os, "write", real)
+    renames = []
+    real_replace = os.replace
+
+    def replace(src, dst):
+        if len(renames) == 1:
+            raise OSError(errno.EIO, os.strerror(errno.EIO))
+        renames.append(dst)
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    with pytest.raises(atomic.WriteError, match="1 of the 3 files were replaced before it"):
+        atomic.write_files_atomic(new)
+    assert _temporaries(tmp_path) == []
+
+
+def test_a_results_file_on_a_full_disk_keeps_its_whole_lines(tmp_path, monkeypatch):
+    import errno
+
+    from umbilical_design import atomic
+    from umbilical_design.robustness.evaluate import SampleRecord
+    from umbilical_design.robustness.store import ResultsWriter
+
+    path = tmp_path / "samples.csv"
+    with ResultsWriter(path, "# header\nindex,x,y\n") as w:
+        w.write([SampleRecord(0, (1.0,), (2.0,))])
+        real = os.write
+
+        def half(fd, data):
+            real(fd, bytes(data[: len(data) // 2]))
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+        monkeypatch.setattr(atomic.os, "write", half)
+        with pytest.raises(atomic.WriteError) as exc:
+            w.write([SampleRecord(1, (3.0,), (4.0,)), SampleRecord(2, (5.0,), (6.0,))])
+        monkeypatch.setattr(atomic.os, "write", real)
+    assert exc.value.filename == str(path) and "continue with --resume" in exc.value.strerror
+    assert path.read_text() == "# header\nindex,x,y\n0,1.0,2.0\n"

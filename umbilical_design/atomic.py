@@ -5,6 +5,9 @@ A reader (or a crash) sees either the old file or the new one, never a partial o
 - The temporary is ``.<name>.<pid>.<random>.tmp`` beside the target, created exclusively with
   mode 0o666 filtered by the umask (so a new file's mode follows the umask, as any tool's
   would); an existing target keeps its mode.
+- Several files can be replaced all or none (:func:`write_files_atomic`): every temporary is
+  written before the first rename, so a full disk replaces nothing.
+- A failed write raises :class:`WriteError` naming the target (not the temporary).
 - It is removed when the write fails or is interrupted (Ctrl-C; SIGTERM, which the CLI turns
   into an orderly exit). A process killed outright (SIGKILL, power loss) cannot clean up: the
   next write of the same target removes the temporaries of that target whose process is gone.
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Mapping
 from pathlib import Path
 
 _TMP = re.compile(r"^\.(?P<name>.+)\.(?P<pid>\d+)\.[0-9a-f]{16}\.tmp$")
@@ -52,9 +56,20 @@ def remove_stale_temporaries(target: str | Path) -> list[Path]:
     return removed
 
 
-def write_bytes_atomic(path: str | Path, data: bytes) -> None:
-    """Replace ``path`` with ``data`` atomically (POSIX rename semantics)."""
-    target = Path(path)
+class WriteError(OSError):
+    """A write that failed (a full disk, a read-only folder): ``filename`` is the target, not
+    the temporary; ``strerror`` says that nothing was replaced. The CLI prints it as
+    ``PATH: REASON; ...`` in one line."""
+
+
+def _failed(exc: OSError, target: Path, what: str) -> WriteError:
+    reason = exc.strerror or str(exc)
+    return WriteError(exc.errno or 0, f"{reason}; {what}", str(target))
+
+
+def _stage(target: Path, data: bytes) -> Path:
+    """Write ``data`` to a new temporary beside ``target``, fsynced; returns it (removed again
+    when the write fails)."""
     folder = target.parent if str(target.parent) else Path(".")
     remove_stale_temporaries(target)
     tmp = folder / f".{target.name}.{os.getpid()}.{os.urandom(8).hex()}.tmp"
@@ -71,13 +86,20 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
             os.chmod(tmp, target.stat().st_mode & 0o7777)
         except FileNotFoundError:
             pass                                # a new file: the umask decided its mode
-        os.replace(tmp, target)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        _discard(tmp)
         raise
+    return tmp
+
+
+def _discard(tmp: Path) -> None:
+    try:
+        os.unlink(tmp)
+    except FileNotFoundError:
+        pass
+
+
+def _sync_folder(folder: Path) -> None:
     try:
         dfd = os.open(folder, os.O_RDONLY)
     except OSError:  # pragma: no cover - platforms without directory fds
@@ -88,6 +110,52 @@ def write_bytes_atomic(path: str | Path, data: bytes) -> None:
         pass
     finally:
         os.close(dfd)
+
+
+def write_files_atomic(files: Mapping[str | Path, bytes]) -> None:
+    """Replace several files, all or none: every temporary is written and fsynced first, and
+    only then is each renamed over its target. A write that fails (a full disk) removes every
+    temporary and replaces nothing.
+
+    Raises
+    ------
+    WriteError
+        Naming the file whose write failed.
+    """
+    targets = [(Path(p), data) for p, data in files.items()]
+    staged: list[tuple[Path, Path]] = []
+    what = "nothing was written (files already there are unchanged)" if len(targets) == 1 else \
+        f"none of the {len(targets)} files was written (files already there are unchanged)"
+    try:
+        for target, data in targets:
+            try:
+                staged.append((_stage(target, data), target))
+            except OSError as exc:
+                raise _failed(exc, target, what) from exc
+        for i, (tmp, target) in enumerate(staged):
+            try:
+                os.replace(tmp, target)
+            except OSError as exc:
+                done = i
+                raise _failed(exc, target, "nothing was written" if done == 0 else
+                              f"{done} of the {len(staged)} files were replaced before it") from exc
+    except BaseException:
+        for tmp, _ in staged:
+            _discard(tmp)
+        raise
+    for folder in dict.fromkeys(t.parent if str(t.parent) else Path(".") for _, t in staged):
+        _sync_folder(folder)
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> None:
+    """Replace ``path`` with ``data`` atomically (POSIX rename semantics).
+
+    Raises
+    ------
+    WriteError
+        The write failed (``path`` named); the old file, if any, is unchanged.
+    """
+    write_files_atomic({path: data})
 
 
 def write_text_atomic(path: str | Path, text: str) -> None:

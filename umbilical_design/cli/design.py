@@ -42,7 +42,6 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
 
     single_threaded_blas()
     from ..design import STEPS, run_design
-    from ..gainfile import write_gainfile
     from ..gainfile_update import check_gains_target
     from ..plant import load_plant
     from ..reports import jobs
@@ -98,15 +97,15 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
         csv = result.adaptive.csv()
         dock = result.docking.run if result.docking is not None else None
         pngs = figures.collect()
-        from ..atomic import write_bytes_atomic, write_text_atomic
+        from ..atomic import write_files_atomic
 
-        write_gainfile(target, result.gainfile)
-        for name, png in pngs.items():
-            write_bytes_atomic(out / name, png)
-        write_text_atomic(out / "adaptive_paper.csv", csv)
+        files: dict[Path, bytes] = {out / name: png for name, png in pngs.items()}
+        files[out / "adaptive_paper.csv"] = csv.encode("utf-8")
         if dock is not None:
-            write_text_atomic(out / f"docking_{dock.scenario.name}.csv", dock.csv())
-        write_text_atomic(out / "design.json", text)
+            files[out / f"docking_{dock.scenario.name}.csv"] = dock.csv().encode("utf-8")
+        files[out / "design.json"] = text.encode("utf-8")
+        files[target] = result.gainfile.dumps().encode("utf-8")     # renamed last
+        write_files_atomic(files)              # all or none: a full disk leaves no new file
         on_done(len(STEPS) - 1, STEPS[-1])
     if as_json:
         click.echo(dumps_json(doc))

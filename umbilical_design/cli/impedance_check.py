@@ -133,17 +133,15 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
     click.echo(dumps_json(full.to_json()) if as_json else full.summary())
     out = prepare_out_dir(out_dir)
     if out is not None:
-        from ..atomic import write_bytes_atomic, write_text_atomic
+        from ..atomic import write_files_atomic
         from ..reports.jobs import impedance_jobs
 
         for job in impedance_jobs(result, servo):      # the stability maps are computed in the workers
             figures.submit(job)
-        written = []
-        for name, png in figures.collect().items():
-            write_bytes_atomic(out / name, png)
-            written.append(out / name)
-        write_text_atomic(out / "impedance_check.json", dumps_json(full.to_json()) + "\n")
-        written.append(out / "impedance_check.json")
+        files = {out / name: png for name, png in figures.collect().items()}
+        files[out / "impedance_check.json"] = (dumps_json(full.to_json()) + "\n").encode("utf-8")
+        write_files_atomic(files)                      # all or none
+        written = list(files)
         if not as_json:
             click.echo("wrote " + ", ".join(str(p) for p in written))
     if not full.ok:

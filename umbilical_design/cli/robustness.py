@@ -122,14 +122,15 @@ def robustness(gains_path, plant_path, dispersions_path, samples, seed, jobs, sc
     out = prepare_out_dir(out_dir)
     written = [] if results_path is None else [Path(results_path)]
     if out is not None:
-        from ..atomic import write_text_atomic
-        from ..reports.plots import save_figure
+        from ..atomic import write_files_atomic
+        from ..reports._figure import figure_png
         from ..reports.robustness_plots import margin_histograms, scatter_matrix
 
-        written.append(save_figure(margin_histograms(result), out / "robustness_margins.png"))
-        written.append(save_figure(scatter_matrix(result), out / "robustness_scatter.png"))
-        write_text_atomic(out / "robustness.json", dumps_json(doc) + "\n")
-        written.append(out / "robustness.json")
+        files = {out / "robustness_margins.png": figure_png(margin_histograms(result)),
+                 out / "robustness_scatter.png": figure_png(scatter_matrix(result)),
+                 out / "robustness.json": (dumps_json(doc) + "\n").encode("utf-8")}
+        write_files_atomic(files)                      # all or none
+        written += list(files)
     if as_json:
         click.echo(dumps_json(doc))
     else:

@@ -125,12 +125,13 @@ def simulate_adaptive(plant_path, gains_path, scenario, ke, xe, fr, ke0, xe0, x_
             click.echo(f"note baseline (not a verdict on the adaptive law): {line}")
     out = prepare_out_dir(out_dir)
     if out is not None:
-        from ..atomic import write_text_atomic
-        from ..reports.plots import adaptive_figure, save_figure
+        from ..atomic import write_files_atomic
+        from ..reports._figure import figure_png
+        from ..reports.plots import adaptive_figure
 
-        save_figure(adaptive_figure(run), out / f"adaptive_{sc.name}.png")
-        write_text_atomic(out / f"adaptive_{sc.name}.csv", run.csv())
-        write_text_atomic(out / f"adaptive_{sc.name}.json", dumps_json(doc) + "\n")
+        write_files_atomic({out / f"adaptive_{sc.name}.png": figure_png(adaptive_figure(run)),   # all or none
+                            out / f"adaptive_{sc.name}.csv": run.csv().encode("utf-8"),
+                            out / f"adaptive_{sc.name}.json": (dumps_json(doc) + "\n").encode("utf-8")})
         if not as_json:
             click.echo(f"wrote {out / f'adaptive_{sc.name}.png'}, {out / f'adaptive_{sc.name}.csv'}, "
                        f"{out / f'adaptive_{sc.name}.json'}")

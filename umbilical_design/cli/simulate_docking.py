@@ -176,17 +176,18 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     click.echo(dumps_json(doc) if as_json else run.summary())
     out = prepare_out_dir(out_dir)
     if out is not None:
-        from ..atomic import write_text_atomic
+        from ..atomic import write_files_atomic
+        from ..reports._figure import figure_png
         from ..reports.docking_plots import docking_error_figure, docking_force_figure, docking_position_figure
-        from ..reports.plots import save_figure
 
         stem = f"docking_{sc.name}"
-        written = [save_figure(docking_position_figure(run), out / f"{stem}_position.png"),
-                   save_figure(docking_error_figure(run), out / f"{stem}_error.png"),
-                   save_figure(docking_force_figure(run), out / f"{stem}_force.png")]
-        write_text_atomic(out / f"{stem}.csv", run.csv())
-        write_text_atomic(out / f"{stem}.json", dumps_json(doc) + "\n")
-        written += [out / f"{stem}.csv", out / f"{stem}.json"]
+        files = {out / f"{stem}_position.png": figure_png(docking_position_figure(run)),
+                 out / f"{stem}_error.png": figure_png(docking_error_figure(run)),
+                 out / f"{stem}_force.png": figure_png(docking_force_figure(run)),
+                 out / f"{stem}.csv": run.csv().encode("utf-8"),
+                 out / f"{stem}.json": (dumps_json(doc) + "\n").encode("utf-8")}
+        write_files_atomic(files)                      # all or none
+        written = list(files)
         if not as_json:
             click.echo("wrote " + ", ".join(str(p) for p in written))
     failed = [c for c in run.criteria() if not c.ok]

@@ -111,15 +111,27 @@ class ResultsWriter:
         self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | getattr(os, "O_CLOEXEC", 0))
 
     def write(self, records: list[SampleRecord]) -> None:
-        """One write of whole lines, then fsync."""
+        """One write of whole lines, then fsync. A write that fails (a full disk) is cut back
+        to the lines before it, and raised naming the file."""
         if not records:
             return
         data = "".join(",".join([str(r.index), *(_fmt(v) for v in (*r.values, *r.results))]) + "\n"
                        for r in records).encode("utf-8")
-        view = memoryview(data)
-        while view:
-            view = view[os.write(self._fd, view):]
-        os.fsync(self._fd)
+        start = os.fstat(self._fd).st_size
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(self._fd, view):]
+            os.fsync(self._fd)
+        except OSError as exc:
+            try:
+                os.ftruncate(self._fd, start)
+            except OSError:
+                pass                                     # a resume drops a partial last line anyway
+            from ..atomic import WriteError
+
+            raise WriteError(exc.errno or 0, f"{exc.strerror or exc}; the samples before this batch are "
+                                   "kept (continue with --resume)", str(self.path)) from exc
 
     def close(self) -> None:
         if self._fd >= 0:
