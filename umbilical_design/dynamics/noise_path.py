@@ -167,24 +167,30 @@ def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force
 
 def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_period: int = 1,
                 contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
-                components=(0, 1, 2), scale_error: float = 0.0) -> list[NoisePath]:
+                components=(0, 1, 2), scale_error: float = 0.0, stack=None) -> list[NoisePath]:
     """:func:`noise_path_at` at every pose of ``poses`` (N x 6), the loops solved as one stack;
     ``components``: the wrench components computed (0-5: Fx ... Mz; default the force; the
-    others are zero; the gate's needs Fx)."""
+    others are zero; the gate's needs Fx). ``stack``: the coupled proof's
+    ``dynamics.workspace.PoseStack`` of ``cm`` at these poses, with its sampled loops (the
+    proof's ``WorkspaceResult.stack``): its open and sampled loops are used, not rebuilt."""
     from ..hydraulic.observer import stationary_covariance
     from .plate_residual import residual_wrench_map
 
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    mats = [cm.pose_matrices(q) for q in poses]                     # once a pose: the loop and its outputs
-    a_p = np.stack([m[0] for m in mats])
-    dec = None if mats[0][6] is None else np.stack([m[6] for m in mats])
-    big = sampled_matrices(cm, a_p, np.stack([m[1] for m in mats]), np.stack([m[4] for m in mats]), dec,
-                           observer, dt_s)
+    if stack is not None and stack.sampled is not None and np.array_equal(stack.poses, poses):
+        a_p, dec, big, z = stack.a_p, stack.d, stack.sampled, stack.sampled_z
+    else:
+        mats = [cm.pose_matrices(q) for q in poses]                 # once a pose: the loop and its outputs
+        a_p = np.stack([m[0] for m in mats])
+        dec = None if mats[0][6] is None else np.stack([m[6] for m in mats])
+        big = sampled_matrices(cm, a_p, np.stack([m[1] for m in mats]), np.stack([m[4] for m in mats]), dec,
+                               observer, dt_s)
+        z = np.linalg.eigvals(big)
     nz = big.shape[-1]
     n = nz - 18
     inf = np.full(6, math.inf)
     out: list[NoisePath | None] = [None] * len(poses)
-    stable = np.max(np.abs(np.linalg.eigvals(big)), axis=-1) < 1.0
+    stable = np.max(np.abs(z), axis=-1) < 1.0
     for k in np.flatnonzero(~stable):
         out[k] = NoisePath(poses[k], inf, inf, inf[:3], math.inf, math.inf, moment_n_m_per_m=inf[:3])
     keep = np.flatnonzero(stable)
@@ -353,13 +359,14 @@ def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: fl
 def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
                   plate_noise_n: float, gate_n: float, force_limit_n: float, force_period: int,
                   contact_filter_s: float, anti_alias_hz: float = 0.0, accel_noise_m_s2: float | None = None,
-                  accel_scale_error: float = 0.0, sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
+                  accel_scale_error: float = 0.0, sigma_margin: float = NOISE_SIGMA_MARGIN,
+                  stack=None) -> NoiseVerdict:
     """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdicts:
     each residual is the largest over the poses (``anti_alias_hz``: ``[sensors]
     force_filter_hz``; ``accel_noise_m_s2``: the front accelerometer's noise when it is fitted,
     None when not; ``accel_scale_error`` its sensitivity error). White noise -- the plate's own
     and the accelerometer's times m_f -- is
-    added to each sample after the low-pass, in quadrature with the LVDT noise's residual."""
+    added to each sample after the low-pass, in quadrature with the LVDT noise's residual. ``stack``: see :func:`noise_paths`."""
     from ..impedance.plate_inertia import ModelRates, anti_alias_poles
     from .plate_residual import white_residual
 
@@ -372,7 +379,7 @@ def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt
     kw = dict(force_period=force_period, contact_filter=alpha, anti_alias_sections=sections, measured_force=measured,
               scale_error=eps)
     paths = noise_paths(cm, poses, observer, dt_s, components=(3, 4, 5) if measured and eps == 0.0 else (0, 1, 2),
-                        **kw)
+                        stack=stack, **kw)
     worst = max(paths, key=(lambda p: float(np.sum(p.moment_n_m_per_m**2))) if measured and eps == 0.0 else
                 (lambda p: p.gate_residual_n_per_m))
     per_x = max(p.residual_n_per_m[0] for p in paths)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -82,6 +82,7 @@ class WorkspaceResult:
     offsets: Array = field(repr=False)
     decoupling: str = "none"         # the leg law the loop ran (dynamics.decoupling)
     decoupling_peak_entry: float = 1.0   # max |D_ij| over the grid (1: no decoupling, u = v)
+    stack: "PoseStack | None" = field(default=None, repr=False, compare=False)   # the open loops it ran
 
     @property
     def worst_index(self) -> int:
@@ -144,42 +145,110 @@ class WorkspaceResult:
         }
 
 
+@dataclass(frozen=True)
+class PoseStack:
+    """Every grid pose's open loop of one coupled model, stacked (``CoupledModel.pose_matrices``
+    once a pose): what the workspace proof, the flow-gain cases and the noise path share.
+
+    Attributes
+    ----------
+    poses
+        N x 6 [m, rad].
+    a_p, b_p, law
+        N x n x n, N x n x 6, N x 6 x n: x' = A_p x + B_p u, u = law x.
+    m, j
+        N x 6 x 6: M(q), J(q).
+    legs
+        Each pose's :class:`~.legs.LegOperatingPoint`.
+    d
+        N x 6 x 6: the leg law's D(q) (None without decoupling).
+    sampled, sampled_z
+        The sampled loops' transition matrices (``dynamics.sampled.sampled_matrices``) and their
+        eigenvalues, when the proof computed them (None otherwise).
+    """
+
+    poses: Array
+    a_p: Array
+    b_p: Array
+    law: Array
+    m: Array
+    j: Array
+    legs: tuple
+    d: Array | None
+    sampled: Array | None = None
+    sampled_z: Array | None = None
+
+
+def pose_stack(cm: CoupledModel, poses: Array) -> PoseStack:
+    """:class:`PoseStack` of ``cm`` at ``poses`` (N x 6)."""
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    per_pose = [cm.pose_matrices(q) for q in poses]
+    return PoseStack(poses=poses, a_p=np.array([pm[0] for pm in per_pose]), b_p=np.array([pm[1] for pm in per_pose]),
+                     law=np.array([pm[2] for pm in per_pose]), m=np.array([pm[3] for pm in per_pose]),
+                     j=np.array([pm[4] for pm in per_pose]), legs=tuple(pm[5] for pm in per_pose),
+                     d=None if cm.decoupling is None else np.array([pm[6] for pm in per_pose]))
+
+
+def with_flow_gain(stack: PoseStack, cm: CoupledModel) -> PoseStack:
+    """``stack`` (built for a model differing from ``cm`` in its legs' flow direction only) with
+    ``cm``'s legs' flow gains: the one block of A_p (or B_p, without valve dynamics) they enter,
+    written as ``CoupledModel.pose_matrices`` writes it; everything else is shared."""
+    st = cm.stewart
+    a_p, b_p = stack.a_p.copy(), stack.b_p.copy()
+    legs = []
+    for k, old in enumerate(stack.legs):
+        lp = cm.legs.operating_point(old.lengths_m, old.static_force_n, length_min_m=st.length_min_m,
+                                     length_max_m=st.length_max_m)
+        gain = np.diag(lp.stiffness_n_per_m / cm.legs.a1 * lp.velocity_gain)
+        if cm.valve_dynamics:
+            a_p[k, 12:18, 18:24] = gain
+        else:
+            b_p[k, 12:18] = gain
+        legs.append(lp)
+    return PoseStack(poses=stack.poses, a_p=a_p, b_p=b_p, law=stack.law, m=stack.m, j=stack.j, legs=tuple(legs),
+                     d=stack.d)
+
+
 def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric", compensated: bool | None = None,
                       valve_dynamics: bool = True, offsets: Array | None = None,
-                      model: CoupledModel | None = None, sampled=None) -> WorkspaceResult:
+                      model: CoupledModel | None = None, sampled=None, stack: PoseStack | None = None) -> WorkspaceResult:
     """The coupled loop at every pose of ``plant.workspace``'s grid (or of ``offsets`` from home,
     n x 6), with ``gains`` = (k_df, k_vf, k_af) (floats, or six values each). ``sampled`` =
     (observer matrices, period) also computes the runtime's sampled loop with its leg-state
-    observer (``dynamics.sampled``) at every pose."""
+    observer (``dynamics.sampled``) at every pose. ``stack``: the model's open loops at those
+    poses if already built (:func:`pose_stack`, :func:`with_flow_gain`); the result keeps the
+    stack it used (``WorkspaceResult.stack``)."""
     cm = model or CoupledModel(plant, gains, cylinder_model=cylinder_model, compensated=compensated,
                                valve_dynamics=valve_dynamics)
     st = cm.stewart
     offs = plant.workspace.offsets() if offsets is None else np.atleast_2d(np.asarray(offsets, dtype=float))
     # every pose's open loop once (A_p, B_p, the law, M, J, the legs, D), then the continuous and
     # the sampled closed loops of all poses as stacks: one batched eigenproblem each
-    per_pose = [cm.pose_matrices(st.home + off) for off in offs]
-    parts = [(st.home + off, m, j, legs) for off, (_, _, _, m, j, legs, _) in zip(offs, per_pose)]
-    a_p = np.array([pm[0] for pm in per_pose])
-    b_p = np.array([pm[1] for pm in per_pose])
-    law = np.array([pm[2] for pm in per_pose])
-    d_all = None if cm.decoupling is None else np.array([pm[6] for pm in per_pose])
+    if stack is None:
+        stack = pose_stack(cm, st.home + offs)
+    a_p, b_p, law, d_all = stack.a_p, stack.b_p, stack.law, stack.d
     poles_all = np.linalg.eigvals(a_p + b_p @ law)
-    samp = [None] * len(parts)
+    samp = [None] * len(offs)
     if sampled is not None:
         from .sampled import _result, sampled_matrices
 
         obs, dt = sampled
-        zs = np.linalg.eigvals(sampled_matrices(cm, a_p, b_p, np.array([p[2] for p in parts]), d_all, obs, dt))
+        big = sampled_matrices(cm, a_p, b_p, stack.j, d_all, obs, dt)
+        zs = np.linalg.eigvals(big)
         samp = [_result(z, dt) for z in zs]
+        stack = replace(stack, sampled=big, sampled_z=zs)
     m_design = plant.cylinder.load_mass_kg
+    # the platform's own figures, one stacked eigenproblem each: modal masses eig(J^-T M J^-1),
+    # the lowest undamped platform mode on the leg stiffness eig(M^-1 J^T K J)
+    m_all, j_all = stack.m, stack.j
+    k_all = np.array([legs.stiffness_n_per_m for legs in stack.legs])
+    ji = np.linalg.inv(j_all)
+    ml = np.swapaxes(ji, -1, -2) @ m_all @ ji
+    modal_all = np.linalg.eigvalsh(0.5 * (ml + np.swapaxes(ml, -1, -2)))
+    kq = np.swapaxes(j_all, -1, -2) @ (k_all[:, :, None] * j_all)
+    w2_all = np.linalg.eigvals(np.linalg.solve(m_all, kq)).real
     records = []
-    for (pose, m, j, legs), poles, sl in zip(parts, poles_all, samp):
-        ji = np.linalg.inv(j)
-        ml = ji.T @ m @ ji
-        modal = np.linalg.eigvalsh(0.5 * (ml + ml.T))
-        kq = j.T @ (legs.stiffness_n_per_m[:, None] * j)
-        # lowest undamped platform mode on the leg stiffness: eig(M^-1 J^T K J)
-        w2 = np.linalg.eigvals(np.linalg.solve(m, kq)).real
+    for pose, legs, modal, w2, poles, sl in zip(stack.poses, stack.legs, modal_all, w2_all, poles_all, samp):
         lengths = legs.lengths_m
         margin = float(min(np.min(lengths - st.length_min_m), np.min(st.length_max_m - lengths)))
         mag = np.maximum(np.abs(poles), 1e-300)
@@ -198,7 +267,8 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
                            compensated=cm.legs.compensated, valve_dynamics=cm.valve_dynamics,
                            records=tuple(records), required_min_damping=plant.workspace.min_coupled_damping,
                            offsets=offs, decoupling="none" if cm.decoupling is None else "leg-space-mass",
-                           decoupling_peak_entry=1.0 if d_all is None else float(np.max(np.abs(d_all))))
+                           decoupling_peak_entry=1.0 if d_all is None else float(np.max(np.abs(d_all))),
+                           stack=stack)
 
 
 def describe_offset(offset) -> str:

@@ -48,7 +48,7 @@ def _command_rms(plant: Any, h: Any) -> float:
                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
     observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
     poses = np.array([r.pose for r in res.records])
-    paths = noise_paths(_model(plant, h), poses, observer, dt)
+    paths = noise_paths(_model(plant, h), poses, observer, dt, stack=res.stack)   # the proof's loops
     worst = max(float(np.max(p.command_v_per_m)) for p in paths)
     return worst * plant.sensors.lvdt_noise_m if np.isfinite(worst) else float("nan")
 

@@ -32,6 +32,9 @@ from .coupled import CoupledCheck
 __all__ = ["FLOW_CASES", "flow_gain_check", "flow_gain_cases", "section_flow_gain_check"]
 
 FLOW_CASES = ("extend", "retract", "mean")
+PROOF_FLOW_DIRECTION = "mean"
+"""The flow direction of the coupled proof's single-rod legs (``legs.LegModel``'s default for the
+asymmetric cylinder): that case is the proof itself."""
 
 
 def flow_gain_check(gf: Any) -> CoupledCheck:
@@ -46,20 +49,31 @@ def section_flow_gain_check(plant: Any, h: Any) -> CoupledCheck:
 
 
 def flow_gain_cases(plant: Any, h: Any) -> dict:
-    """{case: WorkspaceResult} of the sampled coupled loop with the single-rod flow gains."""
+    """{case: WorkspaceResult} of the sampled coupled loop with the single-rod flow gains.
+
+    The cases differ from the coupled proof's loop (``dynamics.workspace.prove_workspace``) in
+    the legs' flow gain only, and its 'mean' is the proof's own: the proof (kept by value) is
+    reused for it, and its open loops (``PoseStack``) for the others, only the flow-gain block
+    rewritten (``dynamics.workspace.with_flow_gain``)."""
     from ..dynamics.coupled import CoupledModel
     from ..dynamics.decoupling import LegSpaceDecoupling
     from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import analyse_workspace
+    from ..dynamics.workspace import analyse_workspace, prove_workspace, with_flow_gain
 
+    base = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
+                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
+    sampled = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
     dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
            if h.decoupling == "leg-space-mass" else None)
-    sampled = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
     out = {}
     for case in FLOW_CASES:
         model = CoupledModel(plant, (h.k_df, h.k_vf, h.k_af), cylinder_model="asymmetric", compensated=h.compensated,
                              valve_dynamics=True, decoupling=dec, flow_direction=case)
-        out[case] = analyse_workspace(plant, (model.k_df, model.k_vf, model.k_af), model=model, sampled=sampled)
+        if case == PROOF_FLOW_DIRECTION:
+            out[case] = base
+        else:
+            out[case] = analyse_workspace(plant, (model.k_df, model.k_vf, model.k_af), model=model, sampled=sampled,
+                                          stack=with_flow_gain(base.stack, model))
     return out
 
 

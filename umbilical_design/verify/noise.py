@@ -44,7 +44,8 @@ def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float)
     observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
     poses = np.array([r.pose for r in res.records])
     s = plant.sensors
-    return noise_verdict(_model(plant, h), poses, observer, dt, lvdt_noise_m=s.lvdt_noise_m, plate_noise_n=s.force_noise_n,
+    return noise_verdict(_model(plant, h), poses, observer, dt, stack=res.stack, lvdt_noise_m=s.lvdt_noise_m,
+                         plate_noise_n=s.force_noise_n,
                          gate_n=gate_n, force_limit_n=limit_n,
                          force_period=max(1, int(round(plant.rates.servo_hz / plant.rates.force_hz))),
                          contact_filter_s=filter_s, anti_alias_hz=s.force_filter_hz,
