@@ -177,7 +177,8 @@ def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_
     from .plate_residual import residual_wrench_map
 
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    if stack is not None and stack.sampled is not None and np.array_equal(stack.poses, poses):
+    use_stack = stack is not None and stack.sampled is not None and np.array_equal(stack.poses, poses)
+    if use_stack:
         a_p, dec, big, z = stack.a_p, stack.d, stack.sampled, stack.sampled_z
     else:
         mats = [cm.pose_matrices(q) for q in poses]                 # once a pose: the loop and its outputs
@@ -218,7 +219,15 @@ def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_
             c_out[:, i, sl] = hf
         b = np.zeros((nz + nc * nf, 6))
         b[n:nz] = np.kron(np.eye(6), observer[2][:, None])
-        cov = stationary_covariance(a, np.broadcast_to(b @ b.T, a.shape).copy())
+        # the covariance depends on the loops, the observer's gain, the filter and the wrench map
+        # only (not on the gate's filter nor the plate's period): kept on the proof's stack
+        key = ("covariance", keep.tobytes(), observer[2].tobytes(), ff.tobytes(), gf.tobytes(), tuple(comps),
+               bool(measured_force), float(scale_error))
+        cov = None if not use_stack else stack.cache.get(key)
+        if cov is None:
+            cov = stationary_covariance(a, np.broadcast_to(b @ b.T, a.shape).copy())
+            if use_stack:
+                stack.cache[key] = cov
         kmat = _gain_matrix(cm)
         k_u = np.broadcast_to(kmat, (len(keep), 6, 18)) if dec is None else _decoupled_feedback_at(cm, dec[keep], kmat)
         u_var = np.einsum("pij,pjk,pik->pi", k_u, cov[:, n:nz, n:nz], k_u)
@@ -356,6 +365,21 @@ def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: fl
     return math.inf if per_m == 0.0 else math.sqrt(room) / per_m
 
 
+def path_options(dt_s: float, *, anti_alias_hz: float = 0.0, accel_noise_m_s2: float | None = None,
+                 accel_scale_error: float = 0.0) -> dict:
+    """The keywords of :func:`noise_paths` that shape the noise covariance -- the plate's
+    anti-aliasing filter at the servo rate, the accelerometer (``measured_force``, its scale
+    error) and the wrench components computed -- as :func:`noise_verdict` passes them (the
+    deadband asks for the same, so the two share one covariance)."""
+    from ..impedance.plate_inertia import ModelRates, anti_alias_poles
+
+    measured = accel_noise_m_s2 is not None
+    eps = float(accel_scale_error) if measured else 0.0
+    return dict(anti_alias_sections=ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections,
+                measured_force=measured, scale_error=eps,
+                components=(3, 4, 5) if measured and eps == 0.0 else (0, 1, 2))
+
+
 def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
                   plate_noise_n: float, gate_n: float, force_limit_n: float, force_period: int,
                   contact_filter_s: float, anti_alias_hz: float = 0.0, accel_noise_m_s2: float | None = None,
@@ -366,20 +390,19 @@ def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt
     force_filter_hz``; ``accel_noise_m_s2``: the front accelerometer's noise when it is fitted,
     None when not; ``accel_scale_error`` its sensitivity error). White noise -- the plate's own
     and the accelerometer's times m_f -- is
-    added to each sample after the low-pass, in quadrature with the LVDT noise's residual. ``stack``: see :func:`noise_paths`."""
-    from ..impedance.plate_inertia import ModelRates, anti_alias_poles
+    added to each sample after the low-pass, in quadrature with the LVDT noise's residual.
+    ``stack``: see :func:`noise_paths`."""
     from .plate_residual import white_residual
 
-    measured = accel_noise_m_s2 is not None
+    opts = path_options(dt_s, anti_alias_hz=anti_alias_hz, accel_noise_m_s2=accel_noise_m_s2,
+                        accel_scale_error=accel_scale_error)
+    measured, eps = opts["measured_force"], opts["scale_error"]
     alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
-    sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     # over the poses the force (none with the accelerometer: the moment); else the worst pose's moment
-    eps = float(accel_scale_error) if measured else 0.0
-    kw = dict(force_period=force_period, contact_filter=alpha, anti_alias_sections=sections, measured_force=measured,
-              scale_error=eps)
-    paths = noise_paths(cm, poses, observer, dt_s, components=(3, 4, 5) if measured and eps == 0.0 else (0, 1, 2),
-                        stack=stack, **kw)
+    kw = dict(force_period=force_period, contact_filter=alpha, anti_alias_sections=opts["anti_alias_sections"],
+              measured_force=measured, scale_error=eps)
+    paths = noise_paths(cm, poses, observer, dt_s, components=opts["components"], stack=stack, **kw)
     worst = max(paths, key=(lambda p: float(np.sum(p.moment_n_m_per_m**2))) if measured and eps == 0.0 else
                 (lambda p: p.gate_residual_n_per_m))
     per_x = max(p.residual_n_per_m[0] for p in paths)

@@ -165,6 +165,9 @@ class PoseStack:
     sampled, sampled_z
         The sampled loops' transition matrices (``dynamics.sampled.sampled_matrices``) and their
         eigenvalues, when the proof computed them (None otherwise).
+    cache
+        What ``dynamics.noise_path.noise_paths`` solved on these loops (the stationary
+        covariances, by what shapes them), for its next call on the same loops.
     """
 
     poses: Array
@@ -177,6 +180,7 @@ class PoseStack:
     d: Array | None
     sampled: Array | None = None
     sampled_z: Array | None = None
+    cache: dict = field(default_factory=dict, compare=False, repr=False)   # noise_paths' covariances
 
 
 def pose_stack(cm: CoupledModel, poses: Array) -> PoseStack:

@@ -39,7 +39,7 @@ def command_rms_v(plant: Any, h: Any) -> float:
 
 @functools.lru_cache(maxsize=8)
 def _command_rms(plant: Any, h: Any) -> float:
-    from ..dynamics.noise_path import noise_paths
+    from ..dynamics.noise_path import noise_paths, path_options
     from ..dynamics.sampled import runtime_sampling
     from ..dynamics.workspace import prove_workspace
     from .coupled import _model
@@ -48,7 +48,13 @@ def _command_rms(plant: Any, h: Any) -> float:
                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
     observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
     poses = np.array([r.pose for r in res.records])
-    paths = noise_paths(_model(plant, h), poses, observer, dt, stack=res.stack)   # the proof's loops
+    # the valve command's covariance is the loop's alone; asked with the plate filter and the
+    # accelerometer as check-gains' noise path asks it (verify.noise), the two share one solve
+    s = plant.sensors
+    opts = path_options(dt, anti_alias_hz=s.force_filter_hz,
+                        accel_noise_m_s2=s.accel_noise_m_s2 if s.front_accelerometer else None,
+                        accel_scale_error=s.accel_scale_error)
+    paths = noise_paths(_model(plant, h), poses, observer, dt, stack=res.stack, **opts)
     worst = max(float(np.max(p.command_v_per_m)) for p in paths)
     return worst * plant.sensors.lvdt_noise_m if np.isfinite(worst) else float("nan")
 
