@@ -14,7 +14,8 @@ from .context import SweepContext
 from .evaluate import SampleRecord
 from .result import RobustnessResult
 from .runners import RunInfo, run_dask, run_serial
-from .store import ResultsWriter, check_results_target, header_lines, read_results
+from .resume_check import verify_rows
+from .store import ResultsWriter, check_results_target, header_lines, read_rows
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,9 @@ class SweepRequest:
         Continue the results file: evaluate only the samples it lacks.
     batch_size
         Samples per task (None: sized from a pilot sample, :func:`.runners.batch_size_for`).
+    connect_timeout_s, security
+        The scheduler's connection and handshake timeout [s], and Dask's ``Security`` for a
+        ``tls://`` scheduler (:mod:`.scheduler`).
     """
 
     samples: int
@@ -45,6 +49,8 @@ class SweepRequest:
     batch_size: int | None = None
     interval_method: str = "wilson"
     max_failure_probability: float | None = None
+    connect_timeout_s: float = 30.0
+    security: Any = None
 
 
 def sweep_identity(ctx: SweepContext, *, gains_sha256: str, plant_sha256: str) -> dict[str, Any]:
@@ -63,17 +69,23 @@ def run_sweep(ctx: SweepContext, request: SweepRequest, *, identity: dict[str, A
     Raises
     ------
     ParameterError
-        A results file that cannot be written, or resumed (another sweep's), or an
-        unreachable scheduler.
+        A results file that cannot be written, or resumed (another sweep's, or a row this
+        sweep would not have produced: ``resume_check``), or an unreachable scheduler.
     """
     done: dict[int, SampleRecord] = {}
     writer = None
+    if request.scheduler is not None:           # an unreachable scheduler leaves no results file behind
+        from .scheduler import probe_scheduler
+
+        probe_scheduler(request.scheduler, request.security, timeout_s=request.connect_timeout_s)
     if request.results_path is not None:
         check_results_target(request.results_path, resume=request.resume)
         resume_at = None
         if request.resume:
-            done, resume_at = read_results(request.results_path, identity,
-                                           (len(ctx.dispersions.names), len(ctx.columns)))
+            rows, resume_at = read_rows(request.results_path, identity,
+                                        (len(ctx.dispersions.names), len(ctx.columns)))
+            verify_rows(ctx, rows, samples=request.samples, path=request.results_path)
+            done = {r.index: r for _, r in rows}
         writer = ResultsWriter(request.results_path, header_lines(identity, list(ctx.dispersions.names), ctx.columns),
                                resume_at=resume_at)
     pending = [i for i in range(request.samples) if i not in done]
@@ -93,7 +105,8 @@ def run_sweep(ctx: SweepContext, request: SweepRequest, *, identity: dict[str, A
             info = run_serial(ctx, pending, on_batch, batch_size=request.batch_size)
         else:
             info = run_dask(ctx, pending, on_batch, jobs=request.jobs, address=request.scheduler,
-                            batch_size=request.batch_size)
+                            batch_size=request.batch_size, connect_timeout_s=request.connect_timeout_s,
+                            security=request.security)
     finally:
         if writer is not None:
             writer.close()
