@@ -210,9 +210,10 @@ def _replace(settings: SensorSettings, **kw) -> SensorSettings:
 
 def _row(truth, cmd, ctl: Controller, latched: bool) -> list:
     """One time-series row (``docking_result.COLUMNS``): the contact wrench as the connector
-    exerts it on the port (the world gives it on the connector)."""
+    exerts it on the port (the world gives it on the connector), and the force the runtime's
+    screen judged at this tick."""
     q, p, c, r = truth.pose, truth.port_pose, -truth.contact_wrench, cmd.pose_reference
-    est = ctl.port
+    est, judged = ctl.port, ctl.screen.force
     return [truth.t_s, int(cmd.phase), q[0], q[1], q[2], p[0], p[1], p[2], r[0], r[1], r[2],
             est[0], est[1], est[2], c[0], c[1], c[2], c[3], c[4], c[5], truth.plate_wrench[0],
-            truth.pin_depth_m, 1.0 if latched else 0.0]
+            truth.pin_depth_m, 1.0 if latched else 0.0, judged[0], judged[1], judged[2]]

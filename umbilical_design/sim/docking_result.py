@@ -32,8 +32,12 @@ __all__ = ["COLUMNS", "Criterion", "DockingRun"]
 COLUMNS = ("t_s", "phase", "x_m", "y_m", "z_m", "port_x_m", "port_y_m", "port_z_m", "ref_x_m", "ref_y_m",
            "ref_z_m", "port_estimate_x_m", "port_estimate_y_m", "port_estimate_z_m", "contact_fx_n",
            "contact_fy_n", "contact_fz_n", "contact_mx_n_m", "contact_my_n_m", "contact_mz_n_m", "plate_fx_n",
-           "pin_depth_m", "latched")
-"""The time series' columns (SI; phase is the runtime's Phase number)."""
+           "pin_depth_m", "latched", "judged_fx_n", "judged_fy_n", "judged_fz_n")
+"""The time series' columns (SI; phase is the runtime's Phase number). ``contact_*`` is the world's
+truth (the connector on the port); ``plate_fx_n`` the force plate's true wrench (contact plus the
+front part's inertia and weight); ``judged_*`` the contact force the runtime's measurement screen
+held to ``[limits] contact_force_limit_n`` at that tick (the plate reading with its inertial part
+taken out, ``runtime.plate``; the plate's sign)."""
 
 CONVERGENCE_HOLD_S = 1.0
 """Convergence: both y and z errors under the threshold that applies where the connector is (§5.3:

@@ -1,0 +1,210 @@
+"""check-gains' criteria as rows a person reads: what each criterion is, the unit of its value
+and limit, which way the limit holds, and where the paper (or, where the paper is silent, this
+tool) states it.
+
+The verdicts are never re-judged here: a row shows the ``verify.Check`` the gate computed, its
+value and limit converted to engineering units (``reports.quantities``), and its margin. A check
+this catalogue does not know is shown with its value and limit as stored (SI), and its unit "—".
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from .quantities import format_quantity, margin_si
+
+__all__ = ["CRITERIA", "CriterionRow", "CriterionSpec", "criterion_rows", "spec_of"]
+
+
+@dataclass(frozen=True)
+class CriterionSpec:
+    """What a criterion is: ``unit`` of its value and limit (SI; a tuple: one per element of
+    a list value), ``sense`` ("<=", ">=", "<", ">", "in", "==" or "" for a statement with no
+    number), and ``ref``: the paper's equation or section, or "tool" for a criterion of this
+    tool's own (the runtime's or the proof's consistency)."""
+
+    label: str
+    unit: str | tuple[str, ...] = "1"
+    sense: str = ""
+    ref: str = "tool"
+
+
+_S = CriterionSpec
+CRITERIA: dict[str, CriterionSpec] = {
+    "sections.complete": _S("every design section present", "", "==", "tool"),
+    "provenance.plant_sha256": _S("plant file's SHA-256 = the one designed from", "", "==", "tool"),
+    "provenance.plant_contents": _S("plant file = the gain file's [plant] copy", "", "==", "tool"),
+    "hydraulic.model": _S("servo model ω_h, ζ_h, k_sh re-derived", "", "==", "eqs. 17-26"),
+    "hydraulic.gains": _S("k_df, k_vf, k_af re-derived from ω_nc", "", "==", "eq. 43 (corrected)"),
+    "hydraulic.routh": _S("Routh-Hurwitz a2 a1 − a0 > 0", "1", ">", "eq. 40 (completed)"),
+    "hydraulic.routh_evidence": _S("stored Routh verdict", "", "==", "eq. 40"),
+    "hydraulic.poles": _S("closed-loop poles = eig(A − B K) [rad/s: re, im]", "", "==", "eq. 42"),
+    "hydraulic.valve_bandwidth": _S("ω_nc below the valve's bandwidth fraction", "rad/s", "<=", "§3.3"),
+    "hydraulic.valve_loop_damping": _S("least damping with the valve's dynamics", "1", ">=", "§3.3"),
+    "hydraulic.command_range": _S("peak valve command of the reference step", "V", "<=", "eq. 25"),
+    "hydraulic.evidence": _S("bandwidth, overshoot, rise, settling re-derived", "", "==", "eqs. 41-42"),
+    "hydraulic.decoupling": _S("leg law = the plant's", "", "==", "eq. 14"),
+    "hydraulic.compensation": _S("compensation settings = the plant's", "", "==", "eqs. 22-24"),
+    "hydraulic.compensation_deadband": _S("compensation deadband in range", "V", "in", "eqs. 22-24"),
+    "impedance.range": _S("proven stiffness range covers the plant's", "", "==", "eq. 54"),
+    "impedance.desired_force": _S("f_r per axis = the plant's", "N", "==", "eq. 61"),
+    "impedance.servo": _S("proven with the [hydraulic] servo (ω_nc)", "rad/s", "==", "§4.2"),
+    "impedance.eq54": _S("ζ_d against the eq. 54 bound", "1", ">=", "eq. 54"),
+    "impedance.frequency": _S("exact frequency-domain margin", "1", ">=", "eq. 53"),
+    "impedance.contact_ideal": _S("least penetration, ideal servo (× step)", "1", ">=", "eq. 52"),
+    "impedance.contact_hydraulic": _S("least penetration, hydraulic servo (× step)", "1", ">=", "eq. 52"),
+    "impedance.evidence": _S("stored verdicts re-derived", "", "==", "eqs. 52-54"),
+    "following.match_plant": _S("port motion and limits = the plant's", "", "==", "§5.2"),
+    "following.criteria": _S("what each axis was designed for", "", "==", "§5.2"),
+    "following.verdict": _S("following lag, force to follow", ("m", "N"), "<=", "eq. 45, §5.2"),
+    "following.evidence": _S("stored following figures re-derived", "", "==", "eq. 45"),
+    "adaptive.bounds": _S("k̃_e bounds contain the environment range", "N/m", "==", "eq. 73"),
+    "adaptive.initial_estimate": _S("k̃_e(0) inside the range", "N/m", "in", "eq. 73"),
+    "adaptive.desired_force": _S("f_r = the impedance's", "N", "==", "eq. 64"),
+    "adaptive.discrete_stability": _S("estimator period against its stability bound", "s", "<=", "eq. 73"),
+    "adaptive.step_gain": _S("per-tick estimator gain", "1", "<=", "eqs. 75-77"),
+    "adaptive.rate": _S("proving run at the force-loop period", "s", "==", "§4"),
+    "adaptive.contact_gate": _S("contact gate between 3σ noise and f_r", "N", "in", "eq. 73"),
+    "adaptive.noise": _S("proving run's noise ≥ the sensors'", ("N", "m"), "==", "tool"),
+    "adaptive.impedance": _S("simulated with [impedance]'s x axis", "", "==", "eq. 57"),
+    "adaptive.scenario": _S("the re-simulated scenario", "", "==", "§4.4"),
+    "adaptive.physics": _S("re-simulated run finite, in contact, under the limit", "", "==", "eq. 83"),
+    "adaptive.resimulated": _S("stored run figures re-derived", "", "==", "eqs. 79-82"),
+    "adaptive.lyapunov": _S("V(end) ≤ V(0)", "1", "<=", "eq. 73"),
+    "adaptive.settled": _S("final force within 1 % of f_r", "N", "==", "eq. 82"),
+    "limits.force_above_fr": _S("contact-force limit above f_r", "N", ">", "§5.3"),
+    "limits.approach_speed": _S("approach speed within v_max", "m/s", "<=", "Table 1"),
+    "limits.tracking_thresholds": _S("7 mm ≤ 10 mm < 150 mm", "m", "<", "§5.3"),
+    "limits.tracking_accel": _S("lag of a reversing y, z reference", "m", "<=", "§5.3"),
+    "limits.tracking_accel_plate": _S("plate's inertial reading left at the approach's acceleration", "N", "<", "Fig. 19c"),
+    "limits.stroke_margin": _S("stroke margin inside (0, half stroke)", "m", "in", "Table 1"),
+    "limits.force_reachable": _S("contact-force limit below one leg's stall force", "N", "<", "Table 1"),
+    "limits.vision_timeout": _S("vision timeout between one frame and the blind reach", "s", "in", "§4.6"),
+    "limits.match_plant": _S("[limits] = the plant's", "", "==", "tool"),
+    "rates.order": _S("servo ≥ force ≥ vision rate", "Hz", "==", "§4"),
+    "rates.servo_vs_bandwidth": _S("servo rate ≥ 10 × closed-loop bandwidth", "Hz", ">=", "§4"),
+    "rates.match_plant": _S("[rates] = the plant's", "", "==", "tool"),
+    "runtime.match_plant": _S("[runtime] = the plant's", "", "==", "tool"),
+    "runtime.force_timeout": _S("force timeout ≥ one force period", "s", ">=", "§4.6"),
+    "runtime.clock_tolerance": _S("clock tolerance below one servo period", "s", "<", "§4.6"),
+    "runtime.reference_speed": _S("reference rate limit ≥ the approach speed", "m/s", ">=", "tool"),
+    "runtime.reference_outpaces_port": _S("reference outpaces §5.2's port", "m/s", ">=", "§5.2"),
+    "runtime.port_speed": _S("port-speed limit admits §5.2's tracking", "m/s", ">=", "§5.2"),
+    "runtime.port_speed_window": _S("port-speed window", "s", "==", "tool"),
+    "runtime.contact_window": _S("contact gate armed before contact", "m", ">", "tool"),
+    "runtime.sampled_loop": _S("spectral radius of the sampled loop with observer", "1", "<", "tool"),
+    "runtime.contact_gate": _S("approach's contact gate below f_r", "N", "<", "tool"),
+    "kinematics.home": _S("condition number of ∂l/∂q at home", "1", "<", "eqs. 11-13"),
+    "undock.relaxed_force": _S("force on the latch when it opens", "N", "<=", "tool"),
+    "undock.release_strike": _S("pin strike force on release", "N", "<=", "tool"),
+    "undock.withdraw_speed": _S("withdraw speed within the limits", "m/s", "<=", "tool"),
+    "undock.relaxed_hold": _S("relaxed hold ≥ two force periods", "s", ">=", "tool"),
+    "undock.relax_corner": _S("relax corner below the latched resonance", "rad/s", "<", "tool"),
+    "undock.relaxes_between_reversals": _S("relaxed between port reversals", "s", "<=", "tool"),
+    "undock.relax_timeout": _S("relax timeout ≥ reversal + decay + hold", "s", ">=", "tool"),
+    "undock.latch_open_timeout": _S("latch-open timeout ≥ two servo ticks", "s", ">=", "tool"),
+    "docking.proven": _S("docking proof present", "", "==", "§5.3"),
+    "docking.inputs": _S("docking result bound to this plant and sections", "", "==", "§5.3"),
+    "docking.seal": _S("docking figures sealed", "", "==", "§5.3"),
+    "docking.criteria": _S("stored docking figures meet the limits", "", "==", "§5.3, Figs. 19-20"),
+    "docking.scenario": _S("scenario is this tool's", "", "==", "§5.3"),
+    "docking.sensors": _S("sensors simulated are the plant's", "", "==", "§5.3"),
+    "docking.rerun": _S("docking re-run reproduces the stored result", "", "==", "§5.3"),
+    "docking.inserting": _S("docking proof's criteria", "", "==", "§5.3"),
+    "coupled.reach": _S("least stroke margin over the workspace", "m", ">=", "eqs. 11-13"),
+    "coupled.damping": _S("least damping of the coupled loop (sampled)", "1", ">=", "eq. 14"),
+    "coupled.command_range": _S("peak valve command through the leg law", "V", "<=", "eq. 14"),
+    "coupled.command_noise": _S("valve noise per metre RMS of LVDT noise", "V/m", "", "eq. 14"),
+    "coupled.gravity_load": _S("gravity load |p_L|/p_s", "1", "<", "eqs. 22-24"),
+    "coupled.flow_gain": _S("least damping with the single-rod flow gain", "1", ">=", "eq. 19 (single-rod)"),
+    "coupled.plate_noise": _S("plate residual from LVDT noise: gate, limit", ("N", "N"), "<=", "Fig. 19c"),
+    "coupled.compensation_deadband": _S("deadband = 3σ of the noise's command", "V", "==", "eqs. 22-24"),
+    "coupled.plate_loop": _S("force loop around the plate residual", "1", ">=", "Fig. 19c"),
+    "verification": _S("the recomputation completed", "", "==", "tool"),
+}
+"""check name (without its [axis] suffix) -> what it is."""
+
+_AXIS = re.compile(r"^(?P<base>[^\[]+)(\[(?P<axis>[a-z]+)\])?$")
+
+
+def spec_of(name: str) -> tuple[CriterionSpec, str | None]:
+    """The spec of a check name and its axis (``impedance.eq54[x]`` -> eq54's spec, "x")."""
+    m = _AXIS.match(name)
+    base, axis = (m.group("base"), m.group("axis")) if m else (name, None)
+    spec = CRITERIA.get(base)
+    if spec is None:
+        return CriterionSpec(label=base, unit="—", sense="", ref="—"), axis
+    return spec, axis
+
+
+@dataclass(frozen=True)
+class CriterionRow:
+    """One table row: strings a person reads, and the check's own verdict."""
+
+    name: str
+    section: str
+    label: str
+    value: str
+    limit: str
+    margin: str
+    ok: bool
+    ref: str
+    message: str
+
+
+def _fmt(v: Any, unit: str | tuple[str, ...]) -> str:
+    if unit in ("", "—"):
+        return _plain(v)
+    if isinstance(unit, tuple):
+        if isinstance(v, (list, tuple)) and len(v) == len(unit):
+            return ", ".join(format_quantity(x, u) for x, u in zip(v, unit))
+        return _plain(v)
+    return format_quantity(v, unit)
+
+
+def _plain(v: Any) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, (list, tuple)):
+        if not v:
+            return "none"
+        if len(v) > 6:
+            return ", ".join(_plain(x) for x in v[:3]) + f", … ({len(v)} values)"
+        return ", ".join(_plain(x) for x in v)
+    text = str(v)
+    if len(text) == 64 and all(ch in "0123456789abcdef" for ch in text):
+        return text[:12] + "…"         # a SHA-256: its first 12 hex digits (the message names it)
+    return text if len(text) <= 40 else text[:37] + "…"
+
+
+def _margin(v: Any, limit: Any, spec: CriterionSpec) -> str:
+    unit = spec.unit
+    if isinstance(unit, tuple):
+        if not (isinstance(v, (list, tuple)) and isinstance(limit, (list, tuple)) and len(v) == len(limit) == len(unit)):
+            return "—"
+        parts = [margin_si(a, b, spec.sense) for a, b in zip(v, limit)]
+        return ", ".join("—" if m is None else format_quantity(m, u) for m, u in zip(parts, unit))
+    m = margin_si(v, limit, spec.sense)
+    if m is None or unit in ("", "—"):
+        return "—"
+    return format_quantity(m, unit)
+
+
+def criterion_rows(checks: Any) -> list[CriterionRow]:
+    """One row per check (``verify.Check`` objects, in the gate's order), engineering units."""
+    rows = []
+    for c in checks:
+        spec, axis = spec_of(c.name)
+        label = spec.label + (f" ({axis})" if axis else "")
+        sense = spec.sense if spec.sense not in ("==", "") else ""
+        limit = _fmt(c.limit, spec.unit)
+        rows.append(CriterionRow(name=c.name, section=c.name.split(".")[0].split("[")[0], label=label,
+                                 value=_fmt(c.value, spec.unit),
+                                 limit=(f"{sense} {limit}" if sense and sense != "in" else limit),
+                                 margin=_margin(c.value, c.limit, spec), ok=bool(c.ok), ref=spec.ref,
+                                 message=str(c.message)))
+    return rows
