@@ -200,11 +200,11 @@ def criterion_rows(checks: Any) -> list[CriterionRow]:
     for c in checks:
         spec, axis = spec_of(c.name)
         label = spec.label + (f" ({axis})" if axis else "")
-        sense = spec.sense if spec.sense not in ("==", "") else ""
+        sense = {"<=": "≤", ">=": "≥", "<": "<", ">": ">"}.get(spec.sense, "")
         limit = _fmt(c.limit, spec.unit)
         rows.append(CriterionRow(name=c.name, section=c.name.split(".")[0].split("[")[0], label=label,
                                  value=_fmt(c.value, spec.unit),
-                                 limit=(f"{sense} {limit}" if sense and sense != "in" else limit),
+                                 limit=f"{sense} {limit}" if sense else limit,
                                  margin=_margin(c.value, c.limit, spec), ok=bool(c.ok), ref=spec.ref,
                                  message=str(c.message)))
     return rows

@@ -50,10 +50,10 @@ def docking_force_data(run: Any) -> DockingForceData:
 def docking_force_plot(data: DockingForceData, ax: Any) -> None:
     """The three forces and the two limit lines; force [N] against time [s]."""
     ax.plot(data.t_s, data.plate_fx_n, color="0.6", lw=0.7, label="force plate F_x, raw (with inertia)")
-    ax.plot(data.t_s, data.judged_norm_n, color="C3", lw=1.1,
-            label=f"|F| the runtime judged (compensated): peak {data.judged_peak_n:.1f} N")
-    ax.plot(data.t_s, data.contact_norm_n, color="C0", lw=1.0,
+    ax.plot(data.t_s, data.contact_norm_n, color="C0", lw=2.0, alpha=0.6,
             label=f"|F| true contact: peak {data.contact_peak_n:.1f} N")
+    ax.plot(data.t_s, data.judged_norm_n, color="C3", lw=0.9,
+            label=f"|F| the runtime judged (compensated): peak {data.judged_peak_n:.1f} N")
     ax.axhline(data.safe_stop_limit_n, color="C3", ls=":", lw=1.0,
                label=f"safe-stop limit on the judged |F|: {data.safe_stop_limit_n:g} N")
     ax.axhline(data.criterion_n, color="k", ls="--", lw=0.8, label=f"proof criterion on the contact: {data.criterion_n:g} N")

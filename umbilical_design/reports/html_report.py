@@ -2,17 +2,16 @@
 script, no network), printable.
 
 :func:`build_report` runs the gate (``verify.check_files`` and check-gains' docking part, as
-``check-gains --plant`` runs them: never a criterion of its own), re-runs the docking proof for its
-time series where the file has one, and assembles the page: the rig in brief, the gains, every
+``check-gains --full --plant`` runs them: never a criterion of its own), the docking proof's re-run
+giving both its ``docking.rerun`` verdict and the time series of the figures, and assembles the page: the rig in brief, the gains, every
 criterion, the docking proof and certificate, the figures, the provenance, and what the file does
 not prove. The page says plainly what it could not show.
 """
 
 from __future__ import annotations
 
-import hashlib
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from html import escape
 from typing import Any
 
@@ -52,10 +51,6 @@ class Report:
     docking_status: dict | None
 
 
-def _sha(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
-
-
 def build_report(gains_path: str, *, plant_path: str | None = None, command: str = "") -> Report:
     """The report of ``gains_path``, checked against ``plant_path`` (the rig's plant file, the
     truth; None: the file's own [plant] copy, and the page says so).
@@ -87,7 +82,10 @@ def build_report(gains_path: str, *, plant_path: str | None = None, command: str
     fr = checked.files[0]
     if fr.error is not None:
         raise ParameterError("GAINS", gains_path, fr.error)
-    run, run_note = _docking_run(gf, fr)
+    run, rerun, run_note = _docking_run(gf, fr)
+    if rerun is not None:              # as check-gains --full reports it
+        fr = replace(fr, checks=fr.checks + (rerun,),
+                     docking={"present": True, "re_run": True, "status": "bound and re-run (--full): " + rerun.message})
     from .report_figures import report_figures
 
     figures = report_figures(gf, run)
@@ -109,26 +107,29 @@ def build_report(gains_path: str, *, plant_path: str | None = None, command: str
     html = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>Sign-off report: {escape(gf.plant.rig)}</title><style>{_CSS}</style></head><body>\n"
             + "\n".join(parts) + "\n</body></html>\n")
-    return Report(html=html, exit_code=checked.exit_code, checks=fr.checks, figures=tuple(figures),
+    return Report(html=html, exit_code=0 if fr.ok else 1, checks=fr.checks, figures=tuple(figures),
                   docking_status=fr.docking)
 
 
-def _docking_run(gf: Any, fr: Any) -> tuple[Any | None, str]:
-    """The docking proof re-run for its time series, and a sentence on what was run (or why not)."""
+def _docking_run(gf: Any, fr: Any) -> tuple[Any | None, Any | None, str]:
+    """The docking proof re-run as ``check-gains --full`` re-runs it (the stored scenario, fitted
+    to the plant, and seed), for its time series: the run, the gate's ``docking.rerun`` check of
+    it (None: not run), and a sentence on what was run or why not."""
     if gf.docking is None:
-        return None, "The file has no [docking] section: it is NOT proven to dock, and there is no docking run to show."
+        return None, None, "The file has no [docking] section: it is NOT proven to dock, and there is no docking run to show."
     if not fr.ok:
-        return None, "The file fails check-gains, so the runtime refuses it: no docking run was made for the figures."
+        return None, None, "The file fails check-gains, so the runtime refuses it: no docking run was made for the figures."
     from ..errors import GainFileError
-    from ..sim.docking_proof import prove_docking
+    from ..sim.docking_proof import proof_scenario, prove_docking, rerun_check
+    from ..sim.docking_scenarios import SCENARIOS
 
+    d = gf.docking
+    if d.scenario not in SCENARIOS:
+        return None, None, f"The stored docking scenario {d.scenario!r} is not one of this tool's: no run was made."
     try:
-        proof = prove_docking(gf)
+        proof = prove_docking(gf, scenario=proof_scenario(gf.plant, d.scenario).fitted, seed=d.seed)
     except GainFileError as exc:
-        return None, f"The runtime refused the file, so no docking run was made: {exc}"
-    same = proof.section is not None and proof.section.result_sha256 == gf.docking.result_sha256
-    return proof.run, (f"The figures are from a re-run of the docking proof ({gf.docking.scenario}, seed "
-                       f"{gf.docking.seed}) made for this report; its sealed result "
-                       + ("equals the stored [docking] section, seal for seal." if same else
-                          "does NOT equal the stored [docking] section (run `check-gains --full` to compare "
-                          "field by field)."))
+        return None, None, f"The runtime refused the file, so no docking run was made: {exc}"
+    check = rerun_check(d, proof)
+    return proof.run, check, (f"The docking figures are from the re-run of the proof ({d.scenario}, seed {d.seed}) "
+                              f"that the gate's docking.rerun judged: {check.message}.")

@@ -1,5 +1,5 @@
 """Numbers a person reads: an SI value shown in the engineering unit a rig engineer uses
-(mm, N, MPa, Hz, ms, mV), and a criterion's margin in that unit.
+(mm, N, MPa, Hz), and a criterion's margin in that unit.
 
 Pure Python (no numpy, no matplotlib): the CLI's text output can use it as the report does.
 Every conversion is a fixed factor of the SI unit it is given; a unit not listed here is shown
@@ -34,7 +34,7 @@ ENGINEERING: dict[str, EngineeringUnit] = {u.si: u for u in (
     EngineeringUnit("Pa", "MPa", 1e-6),
     EngineeringUnit("rad/s", "Hz", 1.0 / (2.0 * math.pi)),   # an angular frequency shown as a frequency
     EngineeringUnit("Hz", "Hz", 1.0),
-    EngineeringUnit("s", "ms", 1e3),
+    EngineeringUnit("s", "s", 1.0),
     EngineeringUnit("V", "V", 1.0),
     EngineeringUnit("V/V", "mV per V", 1e3),
     EngineeringUnit("kg", "kg", 1.0),

@@ -60,5 +60,5 @@ def workspace_damping_plot(data: WorkspaceDampingData, ax: Any) -> None:
     ax.set_ylabel("least damping ratio ζ [1]")
     ax.set_ylim(0.0, max(float(np.nanmax(data.continuous)), data.required) * 1.15)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="lower right")
     ax.set_title(f"Coupled platform over {len(k)} workspace poses (eq. 14)", fontsize=9)

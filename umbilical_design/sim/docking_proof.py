@@ -33,7 +33,7 @@ from .scenario_workspace import ScenarioFit, fit_scenario
 from .sensors import SensorSettings
 
 __all__ = ["DockingProof", "PROOF_SCENARIO", "PROOF_SEED", "RERUN_ABS", "RERUN_REL", "docking_checks",
-           "proof_scenario", "prove_docking", "scenario_sha256", "sensors_sha256"]
+           "proof_scenario", "prove_docking", "rerun_check", "scenario_sha256", "sensors_sha256"]
 
 PROOF_SEED = 0
 """The sensors' seed of the proof (any seed gives one run; this one is the file's)."""
@@ -152,6 +152,12 @@ def _rerun_check(gf: GainFile, d: DockingSection, sc: DockingScenario | None) ->
     except GainFileError as exc:
         return Check("docking.rerun", False, "refused", "the runtime runs the file",
                      f"cannot re-run: the runtime refuses the file ({exc})")
+    return rerun_check(d, proof)
+
+
+def rerun_check(d: DockingSection, proof: DockingProof) -> Check:
+    """``docking.rerun`` of a finished re-run ``proof`` (of the stored scenario and seed) against
+    the stored section ``d``: every field within :data:`RERUN_REL` / :data:`RERUN_ABS`."""
     if proof.section is None:
         return Check("docking.rerun", False, proof.failure_text(), "every criterion holds",
                      f"the re-run FAILS: {proof.failure_text()}")
