@@ -21,10 +21,13 @@ from .._cli_support import (CriterionFailed, command_line, dumps_json, guarded, 
                    "the file's [docking] section; a failed criterion fails the design (exit 1, no file written). "
                    "--no-prove-docking skips it: the output and the file's header then say the file is not proven "
                    "to dock, and check-gains --full fails it until `simulate-docking --gains FILE --write`.")
+@click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
+              help="Also write the sign-off report of the written gain file (as `umbilical-design report GAINS "
+                   "--plant PLANT --out REPORT`: one HTML file; its docking re-run adds some 10-30 s).")
 @json_option
 @quiet_option
 @guarded
-def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> None:
+def design(plant_path, out_dir, gains_path, prove_docking, report_path, as_json, quiet) -> None:
     """The main job: a complete, proven gain file for a rig in one command.
 
     Runs place-poles, impedance-check --suggest (with the hydraulic servo inside the
@@ -108,6 +111,8 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
             write_text_atomic(out / f"docking_{dock.scenario.name}.csv", dock.csv())
         write_text_atomic(out / "design.json", text)
         on_done(len(STEPS) - 1, STEPS[-1])
+    if report_path is not None and report.exit_code == 0:
+        _write_report(target, loaded, report_path, quiet=quiet or as_json)
     if as_json:
         click.echo(dumps_json(doc))
     else:
@@ -128,6 +133,24 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
         click.echo(f"wrote {target} and the plots in {out}/")
     if report.exit_code != 0:
         raise CriterionFailed(f"check-gains failed on the written file {target}")
+
+
+def _write_report(target, loaded, report_path, *, quiet: bool) -> None:
+    """The sign-off report of the gain file just written (``reports.html_report``), against the
+    plant file it was designed from (the shipped rig: its own [plant] copy)."""
+    from pathlib import Path
+
+    from ..atomic import write_text_atomic
+    from ..reports.html_report import build_report
+
+    plant = None if loaded.source.startswith("<") else loaded.source
+    result = build_report(str(target), plant_path=plant, command=command_line())
+    out = Path(report_path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out, result.html)
+    if not quiet:
+        click.echo(f"wrote the sign-off report {out} ({len(result.checks)} criteria, {len(result.figures)} figures)",
+                   err=True)
 
 
 def _docking_line(proof) -> str:
