@@ -1,7 +1,7 @@
 """The docking run's figures, analogues of paper Figs. 19 and 20: position tracking per axis,
 the relative motion error with the §5.3 thresholds (10 mm; 7 mm within 150 mm of the port),
-and the interaction force with the criterion (Fig. 20c: 150 N) and the safe-stop limit.
-Every curve is the simulation's truth; the phases are shaded."""
+and the interaction force with the criterion (Fig. 20c: 150 N) and the safe-stop limit. Every
+curve is the simulation's truth but the force the runtime judged; the phases are shaded."""
 
 from __future__ import annotations
 
@@ -98,16 +98,20 @@ def docking_error_figure(run: Any) -> Figure:
 
 @quiet
 def docking_force_figure(run: Any) -> Figure:
-    """The contact force on the connector (x, y, z and |F|) and what the force plate measures
-    along x (contact plus the inertial force of what is in front of it, Fig. 19c) [N], with
-    the run's criterion and the safe-stop limit (Fig. 20c)."""
+    """The contact force on the connector (x, y, z), what the force plate measures along x
+    (contact plus the inertial force of what is in front of it, Fig. 19c) and the contact force
+    the runtime judged from it (|F|, the plate's inertial part taken out: the number its safe-stop
+    limit holds) [N], with the run's criterion and the safe-stop limit (Fig. 20c)."""
     t, phase, c = _series(run)
     fig = new_figure(8.0, 4.5, left=0.11, top=0.9, bottom=0.12)
     ax = fig.subplots(1, 1)
     _shade_phases(ax, t, phase, label=True)
-    ax.plot(t, c["plate_fx_n"], color="0.5", lw=0.8, label="force plate F_x")
+    ax.plot(t, c["plate_fx_n"], color="0.5", lw=0.8, label="force plate F_x, raw")
     for axis, colour in (("x", "tab:red"), ("y", "tab:green"), ("z", "tab:purple")):
         ax.plot(t, c[f"contact_f{axis}_n"], color=colour, lw=1.0, label=f"contact F_{axis}")
+    if "judged_fx_n" in c:           # what the runtime's screen held to the safe-stop limit
+        judged = np.sqrt(c["judged_fx_n"] ** 2 + c["judged_fy_n"] ** 2 + c["judged_fz_n"] ** 2)
+        ax.plot(t, judged, color="k", lw=0.9, label="|F| judged by the runtime (compensated)")
     crit, limit = run.scenario.force_criterion_n, run.limits.contact_force_limit_n
     ax.axhline(crit, color="k", lw=0.8, ls="--", label=f"criterion +-{crit:g} N")
     ax.axhline(-crit, color="k", lw=0.8, ls="--")
