@@ -33,8 +33,11 @@ def verdict_html(fr: Any, plant_note: str) -> str:
     text = (f"check-gains: PASS, {len(fr.checks)} of {len(fr.checks)} criteria hold" if ok else
             f"check-gains: FAIL, {len(failed)} of {len(fr.checks)} criteria fail: "
             + ", ".join(escape(c.name) for c in failed))
+    count = ("" if not any(c.name == "docking.rerun" for c in fr.checks) else
+             f" The count is that of <code>check-gains --full</code>: the {len(fr.checks) - 1} criteria of "
+             "<code>check-gains</code> and <code>docking.rerun</code>, the docking proof re-run for this page.")
     return (f'<p class="verdict {"ok" if ok else "bad"}">{text}.</p>'
-            f'<p class="msg">{escape(plant_note)}.</p>')
+            f'<p class="msg">{escape(plant_note)}.{count}</p>')
 
 
 def rig_html(p: Any) -> str:
