@@ -120,15 +120,42 @@ class AdaptiveRun:
     def lyapunov_final(self) -> float:
         return float(self.adaptive["lyapunov"][-1])
 
-    def lyapunov_max_increase_in_contact(self) -> float:
+    def lyapunov_max_increase_in_contact(self) -> float | None:
         """Largest one-tick rise of V over ticks where the measured force was above the gate
-        and the environment did not change (0 when V never rose)."""
+        and the environment did not change (0 when V never rose there; None when there is no
+        such tick: with a moving port every tick changes the environment, and eq. 73's claim
+        is not tested -- :meth:`lyapunov_rise_moving_environment` says what V did then)."""
         v = self.adaptive["lyapunov"]
-        fm = self.adaptive["force_measured_n"]
-        gate = self.model.adaptive.contact_gate_n
-        same_env = (np.diff(self.adaptive.x_e_m) == 0) & (np.diff(self.adaptive.k_e_n_per_m) == 0)
-        rises = np.diff(v)[(fm[:-1] > gate) & same_env]
-        return float(max(0.0, rises.max())) if len(rises) else 0.0
+        rises = np.diff(v)[self._in_contact() & self._same_environment()]
+        return float(max(0.0, rises.max())) if len(rises) else None
+
+    def lyapunov_rise_moving_environment(self) -> dict[str, float | int]:
+        """In contact while the environment moved (x_e or k_e changed in the tick): the ticks,
+        the largest one-tick rise of V and the sum of its rises (0 without such ticks). Eq. 73
+        does not bound V there: V is measured from the moving environment."""
+        dv = np.diff(self.adaptive["lyapunov"])[self._in_contact() & ~self._same_environment()]
+        up = dv[dv > 0.0]
+        return {"ticks": int(dv.size), "max_rise": float(up.max()) if up.size else 0.0,
+                "total_rise": float(up.sum()) if up.size else 0.0}
+
+    def _in_contact(self) -> np.ndarray:
+        return self.adaptive["force_measured_n"][:-1] > self.model.adaptive.contact_gate_n
+
+    def _same_environment(self) -> np.ndarray:
+        return (np.diff(self.adaptive.x_e_m) == 0) & (np.diff(self.adaptive.k_e_n_per_m) == 0)
+
+    def _lyapunov_text(self) -> str:
+        """The summary's account of V in contact, consistent with V(t) whatever the port does."""
+        rise = self.lyapunov_max_increase_in_contact()
+        moving = self.lyapunov_rise_moving_environment()
+        parts = []
+        if rise is not None:
+            parts.append(f"largest rise in contact {rise:.3g}")
+        if moving["ticks"]:
+            parts.append(f"in contact while the port moved ({moving['ticks']} ticks; eq. 73 does not bound V "
+                         f"there) V rose by {moving['total_rise']:.3g} in all, {moving['max_rise']:.3g} at most "
+                         "in one tick")
+        return "; ".join(parts) if parts else "never in contact"
 
     def estimate_bounds(self) -> dict[str, list[float]]:
         """What V(t) <= V(0) allows (in contact, noise-free): |k_e~ - k_e| <= sqrt(gamma1 V0),
@@ -148,6 +175,7 @@ class AdaptiveRun:
             "lyapunov_initial": self.lyapunov_initial,
             "lyapunov_final": self.lyapunov_final,
             "lyapunov_max_increase_in_contact": self.lyapunov_max_increase_in_contact(),
+            "lyapunov_rise_moving_environment": self.lyapunov_rise_moving_environment(),
             "estimate_bounds_from_lyapunov": self.estimate_bounds(),
             "baseline": self.baseline_metrics.to_json(),
             "scenario": {"name": s.name, "k_e_n_per_m": s.k_e_n_per_m, "x_e_m": s.x_e_m, "f_r_n": s.f_r_n,
@@ -191,7 +219,7 @@ class AdaptiveRun:
             f"estimates    k_e~ = {self.adaptive['k_e_estimate_n_per_m'][-1]:.2f} N/m, "
             f"x_e~ = {self.adaptive['x_e_estimate_m'][-1]:.6f} m",
             f"Lyapunov     V(0) = {self.lyapunov_initial:.4g}, V(end) = {self.lyapunov_final:.4g}, "
-            f"largest rise in contact {self.lyapunov_max_increase_in_contact():.3g}",
+            + self._lyapunov_text(),
         ])
 
     def csv(self) -> str:
