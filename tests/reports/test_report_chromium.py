@@ -30,8 +30,10 @@ MACHINE_ERROR = re.compile(r":ERROR:(dbus/|.*bus\.cc)")
 
 
 def _chromium(tmp: Path, *args: str) -> subprocess.CompletedProcess:
-    """Headless Chromium with its own profile in ``tmp`` (root needs --no-sandbox; no GPU here)."""
-    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--no-first-run",
+    """Headless Chromium with its own profile in ``tmp`` (root needs --no-sandbox; no GPU here; a
+    container's small /dev/shm is not used)."""
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--hide-scrollbars",
+           "--no-first-run",
            f"--user-data-dir={tmp / 'profile'}", "--enable-logging=stderr", "--v=0", *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=TIMEOUT_S)
 
