@@ -65,7 +65,6 @@ def rendered(shipped_report, tmp_path_factory):
             "codes": (shot.returncode, dom.returncode, pdf.returncode)}
 
 
-@needs_chromium
 def test_the_page_needs_no_network_and_no_script(shipped_report):
     _, _, _, report = shipped_report
     html = report.html
