@@ -219,6 +219,19 @@ class Ros2Export:
     def ok(self) -> bool:
         return not self.failures
 
+    def error_line(self) -> str:
+        """The failures in one line: the failing axes with their spectral radii and least
+        penetration, the rules broken, the lowest passing rate."""
+        parts = [f"the admittance_controller would refuse {v}" for v in self.violations]
+        bad = [a for a in self.axes if not a.ok]
+        if bad:
+            parts.append(f"its tick at {self.update_rate_hz} Hz fails on " + ", ".join(
+                f"{a.axis} (spectral radius {a.rho_free:.6g} free, {a.rho_contact:.6g} at k_e = {a.port.stiffness:g}; "
+                f"least penetration / step {a.contact_min:.4g})" for a in bad))
+            parts.append("no update rate up to 1e7 Hz passes" if self.lowest_rate_hz is None
+                         else f"the lowest update rate that passes is {self.lowest_rate_hz} Hz")
+        return "; ".join(parts)
+
     def summary(self) -> str:
         from .._table import format_table
 
@@ -313,9 +326,9 @@ def export_ros2_admittance(gf: Any, *, source: str, sha256: str, update_rate_hz:
     failures = [f"the admittance_controller would refuse {v}" for v in violations]
     for a in axes:
         failures += a.failures()
-    if failures and any(not a.ok for a in axes):
-        low = "no rate up to 1e7 Hz passes" if lowest is None else f"the lowest update rate that passes is {lowest} Hz"
-        failures.append(low)
+    if any(not a.ok for a in axes):
+        failures.append("no update rate up to 1e7 Hz passes" if lowest is None
+                        else f"the lowest update rate that passes is {lowest} Hz")
     return Ros2Export(update_rate_hz=int(update_rate_hz), params=params, violations=violations, axes=axes,
                       lowest_rate_hz=lowest, closed_form_rate_hz=closed, text=text, failures=tuple(failures))
 

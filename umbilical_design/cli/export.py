@@ -1,0 +1,83 @@
+"""`export`: a gain file in a format another controller reads."""
+
+from __future__ import annotations
+
+import click
+
+from .._cli_support import guarded
+
+FORMATS = ("ros2-admittance",)
+MAX_UPDATE_RATE_HZ = 10_000_000    # (ros2_discrete.MAX_RATE_HZ, not imported: --help stays light)
+
+
+def _check_target(out_path: str, gains_path: str) -> None:
+    """Refuse, before anything is computed, an --out that cannot be written or is the gain file."""
+    import os
+    from pathlib import Path
+
+    from .._cli_support import InputError
+
+    p = Path(out_path)
+    if p.is_dir():
+        raise InputError(f"--out {out_path}: is a folder; give a file name")
+    if p.exists() and p.resolve() == Path(gains_path).resolve():
+        raise InputError(f"--out {out_path}: is the gain file itself; give another file")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"--out {out_path}: folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"--out {out_path}: folder {parent} is not writable")
+
+
+@click.command("export")
+@click.argument("gains", type=click.Path(dir_okay=False))
+@click.option("--format", "fmt", type=click.Choice(FORMATS), required=True,
+              help="ros2-admittance: the parameter file of ros2_controllers' admittance_controller "
+                   "(the target impedance only; the file's header says what is not exported).")
+@click.option("--update-rate", "update_rate", type=click.IntRange(min=1, max=MAX_UPDATE_RATE_HZ), default=None,
+              help="The controller manager's update rate the file is checked at and states [Hz, integer]. "
+                   "Required for ros2-admittance.")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
+              help="Write the file here (atomically; nothing is written when a check fails). Default: stdout.")
+@guarded
+def export(gains, fmt, update_rate, out_path) -> None:
+    """Export GAINS (a gain file) for a rig's own controller.
+
+    ros2-admittance: admittance.mass = m_d, admittance.stiffness = k_d and admittance.damping_ratio =
+    b_d / (2 sqrt(m_d k_d)) per axis from the [impedance] section, checked against the controller's
+    parameter rules and, at --update-rate, its semi-implicit Euler tick on every axis (spectral
+    radius in free space and at the stiffest port, contact kept after a step into the port).
+    Names only the rig knows are RIG_ placeholders. The report goes to stdout with --out, else to
+    stderr (stdout is then the file). Exit 0 written, 1 a check fails (the numbers, and the
+    lowest update rate that passes; nothing written), 2 bad input.
+    """
+    import hashlib
+
+    from .. import __version__
+    from .._cli_support import CriterionFailed, InputError
+    from ..atomic import write_bytes_atomic
+    from ..errors import WHOLE_FILE, GainFileError
+    from ..export.ros2_admittance import export_ros2_admittance
+    from ..gainfile import parse_gainfile_bytes
+    from ..safe_input import MAX_FILE_BYTES, InputRefused, read_regular_file
+
+    if update_rate is None:
+        raise InputError("--update-rate: required for --format ros2-admittance (the controller manager's rate, "
+                         "an integer >= 1 Hz)")
+    if out_path is not None:
+        _check_target(out_path, gains)
+    try:
+        data = read_regular_file(gains, max_bytes=MAX_FILE_BYTES)
+    except InputRefused as exc:
+        raise GainFileError("(file)", WHOLE_FILE, str(exc), path=gains) from None
+    gf = parse_gainfile_bytes(data, path=gains)
+    result = export_ros2_admittance(gf, source=gains, sha256=hashlib.sha256(data).hexdigest(),
+                                    update_rate_hz=update_rate, tool_version=__version__)
+    click.echo(result.summary(), err=out_path is None)
+    if not result.ok:
+        raise CriterionFailed(f"{gains}: {result.error_line()}; nothing written")
+    if out_path is None:
+        click.echo(result.text, nl=False)
+    else:
+        write_bytes_atomic(out_path, result.text.encode("utf-8"))
+        click.echo(f"wrote {out_path}")
