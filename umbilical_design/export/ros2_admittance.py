@@ -292,12 +292,16 @@ def export_ros2_admittance(gf: Any, *, source: str, sha256: str, update_rate_hz:
 
     Raises
     ------
+    GainFileError
+        The file has no [impedance] section (bad input).
     ExportRefused
-        The file has no [impedance] section, or a selected axis has k_d <= 0.
+        A selected axis has k_d <= 0.
     """
     if gf.impedance is None:
-        raise ExportRefused("[impedance]: missing; the export needs the target impedance "
-                            "(`umbilical-design impedance-check --write` or `umbilical-design design`)")
+        from ..errors import GainFileError
+
+        raise GainFileError("impedance", None, "missing section; the export needs the target impedance "
+                            "(`umbilical-design impedance-check --write` or `umbilical-design design`)", path=source)
     cols = AxisColumns.from_section(gf.impedance)
     params = parameters(cols, gf.plant.body)
     consumer = {}
