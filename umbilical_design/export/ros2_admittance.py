@@ -249,8 +249,7 @@ class Ros2Export:
 
 
 def _header(*, source: str, sha256: str, tool_version: str, rate: int, result_lines: list[str],
-            cols: AxisColumns, params: dict[str, Any], pos, weight) -> list[str]:
-    p = params["admittance"]
+            cols: AxisColumns, params: dict[str, Any], weight: float) -> list[str]:
     out = [f"# Parameters of ros2_controllers' admittance_controller ({CONTROLLER_TYPE}),",
            f"# exported by umbilical-design {tool_version} from the gain file {source}",
            f"# (SHA-256 {sha256}).",
@@ -281,7 +280,6 @@ def _header(*, source: str, sha256: str, tool_version: str, rate: int, result_li
     out.append(f"# PLACEHOLDERS: every string starting with {PLACEHOLDER_PREFIX} is a name the rig must supply:")
     for name in placeholders(params):
         out.append(f"#   {name}: {PLACEHOLDER_MEANING.get(name, 'the rig name')}")
-    del p
     return out
 
 
@@ -314,13 +312,13 @@ def export_ros2_admittance(gf: Any, *, source: str, sha256: str, update_rate_hz:
     axes = tuple(rd.check_axis_rate(n, a, p, update_rate_hz) for n, (a, p) in consumer.items())
     lowest = rd.lowest_passing_rate(consumer)
     closed = max(rd.closed_form_stable_rate_hz(a, p.stiffness) for a, p in consumer.values())
-    pos, weight = gravity_compensation(gf.plant.body)
+    _, weight = gravity_compensation(gf.plant.body)
     result_lines = [f"{a.axis}: spectral radius {a.rho_free:.6f} free, {a.rho_contact:.6f} at k_e = {a.port.stiffness:g}; "
                     f"least penetration / step {a.contact_min:.4g} ({'ok' if a.ok else 'FAIL'})" for a in axes]
     result_lines.append("lowest passing update rate: "
                         + ("none" if lowest is None else f"{lowest} Hz") + " (bisection over integer rates)")
     header = _header(source=source, sha256=sha256, tool_version=tool_version, rate=update_rate_hz,
-                     result_lines=result_lines, cols=cols, params=params, pos=pos, weight=weight)
+                     result_lines=result_lines, cols=cols, params=params, weight=weight)
     doc = {"controller_manager": {"ros__parameters": {"update_rate": int(update_rate_hz),
                                                       controller: {"type": CONTROLLER_TYPE}}},
            controller: {"ros__parameters": params}}

@@ -143,7 +143,10 @@ def step_penetration(axis: ConsumerAxis, period_s: float, port: Port) -> tuple[f
     s_inf = np.linalg.solve(np.eye(n) - A, B)             # dx = 1
     cq = np.zeros(n)
     cq[0] = cq[5] = 1.0                                   # q = x + r_k-1
-    ticks = MAX_TICKS if rho >= 1.0 - 1e-15 else int(min(MAX_TICKS, max(16, math.ceil(math.log(SETTLE_DECAY) / math.log(rho)))))
+    if rho >= 1.0 - 1e-15:
+        ticks = MAX_TICKS
+    else:                                                 # (a dead-beat loop, rho = 0, settles at once)
+        ticks = int(min(MAX_TICKS, max(16, math.ceil(math.log(SETTLE_DECAY) / math.log(max(rho, 1e-300))))))
     block = 1024
     e = B - s_inf                                         # deviation at tick 1: s_1 = A s_0 + B r_0, s_0 = 0
     P = np.empty((n, block))
