@@ -100,6 +100,16 @@ def test_bad_gain_files_exit_2_in_one_line(tmp_path, make, words):
     assert r.exit_code == 2 and words in r.output and len(r.output.strip().splitlines()) == 1, r.output
 
 
+def test_a_number_the_controller_would_refuse_exits_1(tmp_path):
+    def heavy(doc):
+        doc["impedance"]["mass"][3] = 2.0e6        # the gain file takes it; the controller's bound is 1e6
+    r = run(write_gains(tmp_path, heavy), "--format", "ros2-admittance", "--update-rate", "1000",
+            "--out", tmp_path / "f.yaml")
+    assert r.exit_code == 1 and not (tmp_path / "f.yaml").exists()
+    assert "would refuse admittance_controller.ros__parameters.admittance.mass" in r.output
+    assert "element_bounds<>: every element in [0.0001, 1e+06]; 2000000.0 is not" in r.output
+
+
 def test_a_bad_out_target_is_refused_before_anything_is_computed(tmp_path):
     for target, words in ((tmp_path, "is a directory"), (tmp_path / "no" / "f.yaml", "does not exist"),
                           (SHIPPED, "is the gain file itself")):

@@ -211,7 +211,7 @@ class Ros2Export:
     violations: tuple[Violation, ...]
     axes: tuple[rd.AxisRate, ...]
     lowest_rate_hz: int | None
-    closed_form_rate_hz: float
+    closed_form_rate_hz: float | None     # the stability boundary in closed form (a pure-spring port only)
     text: str
     failures: tuple[str, ...] = field(default=())
 
@@ -242,8 +242,9 @@ class Ros2Export:
         lines.append("rho: spectral radius of one tick (< 1 stable); k_e max in N/m (x, y, z) or N m/rad (rx, ry, rz); "
                      "min p/step: least penetration after a step into the port (>= 0: contact kept)")
         low = "none up to 1e7 Hz" if self.lowest_rate_hz is None else f"{self.lowest_rate_hz} Hz"
-        lines.append(f"lowest passing update rate: {low} (bisection over integer rates; the stability boundary alone, "
-                     f"closed form: {self.closed_form_rate_hz:.2f} Hz)")
+        closed = ("" if self.closed_form_rate_hz is None else
+                  f"; the stability boundary alone, closed form: {self.closed_form_rate_hz:.2f} Hz")
+        lines.append(f"lowest passing update rate: {low} (bisection over integer rates{closed})")
         lines += [f"FAIL  {f}" for f in self.failures]
         return "\n".join(lines)
 
@@ -311,7 +312,8 @@ def export_ros2_admittance(gf: Any, *, source: str, sha256: str, update_rate_hz:
                                         mass=cols.environment_mass[n]))
     axes = tuple(rd.check_axis_rate(n, a, p, update_rate_hz) for n, (a, p) in consumer.items())
     lowest = rd.lowest_passing_rate(consumer)
-    closed = max(rd.closed_form_stable_rate_hz(a, p.stiffness) for a, p in consumer.values())
+    springs = all(p.damping == 0.0 and p.mass == 0.0 for _, p in consumer.values())
+    closed = max(rd.closed_form_stable_rate_hz(a, p.stiffness) for a, p in consumer.values()) if springs else None
     _, weight = gravity_compensation(gf.plant.body)
     result_lines = [f"{a.axis}: spectral radius {a.rho_free:.6f} free, {a.rho_contact:.6f} at k_e = {a.port.stiffness:g}; "
                     f"least penetration / step {a.contact_min:.4g} ({'ok' if a.ok else 'FAIL'})" for a in axes]
