@@ -26,6 +26,7 @@ COMMANDS = {
     "robustness": "umbilical_design.cli.robustness:robustness",
     "simulate-docking": "umbilical_design.cli.simulate_docking:simulate_docking",
     "report": "umbilical_design.cli.report:report",
+    "export": "umbilical_design.cli.export:export",
 }
 
 
