@@ -1,5 +1,5 @@
-"""The runtime's activation (``runtime.activation``): every part built from the gain file alone,
-with the file's numbers, wired as the controller uses them."""
+"""The runtime's activation (``runtime.activation``): every part built from the runtime's config
+alone, with the file's numbers, wired as the controller uses them."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ import pytest
 
 from umbilical_design.gainfile import load_gainfile
 from umbilical_design.runtime import Controller
-from umbilical_design.runtime.activation import LVDT_PLAUSIBLE_M, build_parts, stroke_window
+from umbilical_design.runtime.activation import LVDT_PLAUSIBLE_M, build_parts
+from umbilical_design.runtime.config import RuntimeConfig
 
 from ..conftest import REPO
 
@@ -20,7 +21,8 @@ def gains():
 def test_the_parts_carry_the_files_numbers(gains):
     p = build_parts(gains)
     lim, rt, st = gains.limits, gains.runtime, p.stewart
-    low, high = stroke_window(gains, st)
+    cfg = RuntimeConfig.from_gain_file(gains)
+    low, high = cfg.stroke_low_m, cfg.stroke_high_m
     assert (low, high) == (st.length_min_m + lim.stroke_margin_m, st.length_max_m - lim.stroke_margin_m)
     sl = p.screen.limits
     assert (sl.stroke_low_m, sl.stroke_high_m, sl.force_limit_n) == (low, high, lim.contact_force_limit_n)
@@ -50,5 +52,6 @@ def test_the_controller_holds_the_built_parts(gains):
     c = Controller(gains, unverified_for_tests=True)
     assert c.plate is not None and c.screen.compensation is c.plate
     assert c._screen == c.screen.screen and c._predict == c.legs.predict        # the tick's bound calls
-    assert c._stroke == stroke_window(gains, c.stewart)
-    assert c.pin_out_m == gains.plant.docking.pin_length_m + gains.plant.following.pin_clear_margin_m
+    assert (c.config.stroke_low_m, c.config.stroke_high_m) == (c.stewart.length_min_m + gains.limits.stroke_margin_m,
+                                                               c.stewart.length_max_m - gains.limits.stroke_margin_m)
+    assert c.config.pin_out_m == gains.plant.docking.pin_length_m + gains.plant.following.pin_clear_margin_m

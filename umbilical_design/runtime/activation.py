@@ -1,8 +1,9 @@
 """What the runtime does once, at activation: refuse a gain file that check-gains would fail,
-then build the controller's parts from it (every tolerance, gain and limit from the file).
+then build the controller's parts from its :class:`~.config.RuntimeConfig` (every tolerance,
+gain and limit from the file, read once there).
 
 Each ``*_from`` function builds one part of :class:`~umbilical_design.runtime.controller.Controller`
-from the gain file alone; :func:`build_parts` builds them all, wired together (the plate's
+from the configuration alone; :func:`build_parts` builds them all, wired together (the plate's
 compensation into the screen, the estimator into the impedance), as a :class:`Parts`.
 """
 
@@ -10,28 +11,32 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from ..dynamics.decoupling import LegSpaceDecoupling
+import numpy as np
+
+from ..dynamics.rigid_body import PlatformDynamics
 from ..errors import GainFileError
 from ..gainfile import GainFile
 from ..hydraulic.command import ThreeStateGains
-from ..hydraulic.observer import SampledLoop, observer_coefficients, sampled_loop
+from ..hydraulic.observer import ObserverCoefficients, SampledLoop, sampled_loop
 from ..hydraulic.valve import FlowCompensation
 from ..impedance.adaptive import AdaptiveEstimator
+from ..impedance.plate_inertia import PlateInertia
 from ..impedance.port_motion import PortTracker
 from ..impedance.target import impedance_filter
 from ..kinematics.stewart import Stewart
+from ..parameters import AdaptiveParams
 from ..vision.chain import VisionChain
+from ..vision.params import Vision
 from .cartesian import CartesianImpedance
-from .legs import LegServos, LegServoSettings
+from .config import LVDT_PLAUSIBLE_M, RuntimeConfig
+from .legs import ConfiguredDecoupling, LegServos, LegServoSettings
 from .phases import PhaseMachine
 from .plate import PlateCompensation
 from .pose import PoseEstimator
-from .reference import LATERAL_BANDWIDTH_FRACTION, ReferenceGenerator, ReferenceLimits, ramp_lag_s
+from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
 
 __all__ = ["LVDT_PLAUSIBLE_M", "Parts", "build_parts", "refuse_unverified"]
-
-LVDT_PLAUSIBLE_M = 0.05   # a leg reading further than this beyond a stroke end is no length: predict only
 
 
 def refuse_unverified(gains: GainFile) -> None:
@@ -51,7 +56,7 @@ class Parts(NamedTuple):
     Attributes
     ----------
     stewart
-        The platform's kinematics (``[plant]``).
+        The platform's kinematics (the config's joints and leg lengths).
     screen
         :class:`~.screen.MeasurementScreen`.
     loop
@@ -91,129 +96,150 @@ class Parts(NamedTuple):
     reference: ReferenceGenerator
 
 
-def stroke_window(gains: GainFile, stewart: Stewart) -> tuple[float, float]:
-    """The leg lengths the runtime allows [m]: the stroke less ``[limits] stroke_margin_m``."""
-    m = gains.limits.stroke_margin_m
-    return stewart.length_min_m + m, stewart.length_max_m - m
+def stewart_from(cfg: RuntimeConfig) -> Stewart:
+    """The platform's kinematics from the config's joints and usable leg lengths."""
+    return Stewart(np.array(cfg.base_joints_m).reshape(3, 6), np.array(cfg.platform_joints_m).reshape(3, 6),
+                   length_min_m=cfg.leg_length_min_m, length_max_m=cfg.leg_length_max_m,
+                   home_offset_m=cfg.home_offset_m)
 
 
-def screen_from(gains: GainFile, stewart: Stewart) -> MeasurementScreen:
+def screen_from(cfg: RuntimeConfig) -> MeasurementScreen:
     """The measurement screen with the file's tolerances (``[runtime]``, ``[limits]``)."""
-    lim, rt = gains.limits, gains.runtime
-    low, high = stroke_window(gains, stewart)
     return MeasurementScreen(ScreenLimits(
-        servo_period_s=1.0 / gains.rates.servo_hz, clock_tolerance_s=rt.clock_tolerance_s, stroke_low_m=low,
-        stroke_high_m=high, force_limit_n=lim.contact_force_limit_n, force_timeout_s=rt.force_timeout_s,
-        vision_timeout_s=lim.vision_timeout_s,
-        pressure_max_pa=gains.plant.supply.supply_pressure_pa + rt.pressure_tolerance_pa))
+        servo_period_s=cfg.servo_period_s, clock_tolerance_s=cfg.clock_tolerance_s, stroke_low_m=cfg.stroke_low_m,
+        stroke_high_m=cfg.stroke_high_m, force_limit_n=cfg.contact_force_limit_n, force_timeout_s=cfg.force_timeout_s,
+        vision_timeout_s=cfg.vision_timeout_s, pressure_max_pa=cfg.pressure_max_pa))
 
 
-def decoupling_from(gains: GainFile) -> LegSpaceDecoupling | None:
+def decoupling_from(cfg: RuntimeConfig) -> ConfiguredDecoupling | None:
     """The leg law's D(q) when ``[hydraulic] decoupling = "leg-space-mass"`` (at home until
     the first pose; ``dynamics.decoupling``), else None."""
-    h = gains.hydraulic
-    if h.decoupling != "leg-space-mass":
+    if not cfg.decoupled:
         return None
-    dec = LegSpaceDecoupling(gains.plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
+    dyn = PlatformDynamics(stewart_from(cfg), mass_kg=cfg.body_mass_kg, cog_m=cfg.body_cog_m,
+                           inertia_kg_m2=np.array(cfg.body_inertia_kg_m2).reshape(3, 3),
+                           gravity_m_s2=cfg.gravity_m_s2, leg_moving_mass_kg=cfg.leg_moving_mass_kg)
+    dec = ConfiguredDecoupling(cfg, dyn)
     dec.refresh(dec.stewart.home)
     return dec
 
 
-def legs_from(gains: GainFile, stewart: Stewart) -> tuple[SampledLoop, FlowCompensation | None, LegServos]:
-    """The six leg servos on the sampled loop check-gains verified (radius, noise gain), with the
-    flow compensation of ``[hydraulic]`` (its guard and deadband) when it is on."""
-    h, rt, plant = gains.hydraulic, gains.runtime, gains.plant
-    dt = 1.0 / gains.rates.servo_hz
-    loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, dt, rt.observer_pole)
-    comp = (FlowCompensation.from_section(plant.supply.supply_pressure_pa, guard_fraction=h.compensation_guard_fraction,
-                                          deadband_v=h.compensation_deadband_v, input_max_v=h.input_max_v)
-            if h.compensated else None)
-    legs = LegServos(observer_coefficients(loop), ThreeStateGains(h.k_df, h.k_vf, h.k_af, h.input_max_v), comp,
+def loop_from(cfg: RuntimeConfig) -> SampledLoop:
+    """The sampled leg loop check-gains verified (``hydraulic.observer.sampled_loop``)."""
+    return sampled_loop(cfg.omega_h_rad_s, cfg.zeta_h, cfg.k_sh, cfg.k_df, cfg.k_vf, cfg.k_af, cfg.servo_period_s,
+                        cfg.observer_pole)
+
+
+def legs_from(cfg: RuntimeConfig) -> tuple[FlowCompensation | None, LegServos]:
+    """The six leg servos on the sampled loop check-gains verified (the observer's coefficients),
+    with the flow compensation of ``[hydraulic]`` (its guard and deadband) when it is on."""
+    comp = (FlowCompensation.from_section(cfg.supply_pressure_pa, guard_fraction=cfg.compensation_guard_fraction,
+                                          deadband_v=cfg.compensation_deadband_v, input_max_v=cfg.input_max_v)
+            if cfg.compensated else None)
+    legs = LegServos(ObserverCoefficients(*cfg.observer_coefficients),
+                     ThreeStateGains(cfg.k_df, cfg.k_vf, cfg.k_af, cfg.input_max_v), comp,
                      LegServoSettings(
-                         plausible_low_m=stewart.length_min_m - LVDT_PLAUSIBLE_M,
-                         plausible_high_m=stewart.length_max_m + LVDT_PLAUSIBLE_M,
-                         glitch_m=rt.lvdt_innovation_max_m, fault_ticks=rt.sensor_fault_ticks,
-                         watchdog_gain=min(1.0, dt / rt.watchdog_s), watchdog_duty_max=rt.watchdog_duty_max,
-                         leg_error_max_m=rt.leg_error_max_m), decoupling_from(gains))
-    return loop, comp, legs
+                         plausible_low_m=cfg.lvdt_plausible_low_m, plausible_high_m=cfg.lvdt_plausible_high_m,
+                         glitch_m=cfg.lvdt_innovation_max_m, fault_ticks=cfg.sensor_fault_ticks,
+                         watchdog_gain=cfg.watchdog_gain, watchdog_duty_max=cfg.watchdog_duty_max,
+                         leg_error_max_m=cfg.leg_error_max_m), decoupling_from(cfg))
+    return comp, legs
 
 
-def pose_estimator_from(gains: GainFile, stewart: Stewart, use_forward_kinematics: bool) -> PoseEstimator:
+def vision_from(cfg: RuntimeConfig) -> VisionChain:
+    """Eqs. 1-10 with the config's camera, lasers and target."""
+    return VisionChain(Vision(
+        focal_length_px=cfg.vision_focal_length_px, image_half_width_px=cfg.vision_image_half_width_px,
+        image_half_height_px=cfg.vision_image_half_height_px, camera_position_m=cfg.vision_camera_position_m,
+        camera_rotation_rad=cfg.vision_camera_rotation_rad, laser_offsets_m=cfg.vision_laser_offsets_m,
+        laser_range_min_m=cfg.vision_laser_range_min_m, laser_range_max_m=cfg.vision_laser_range_max_m,
+        tilt_max_rad=cfg.vision_tilt_max_rad, port_in_target_m=cfg.vision_port_in_target_m))
+
+
+def pose_estimator_from(cfg: RuntimeConfig, stewart: Stewart) -> PoseEstimator:
     """Forward kinematics, the port from vision (eqs. 1-10) and vision's speed screen."""
-    lim, rt = gains.limits, gains.runtime
-    return PoseEstimator(stewart, use_forward_kinematics=use_forward_kinematics, fault_ticks=rt.sensor_fault_ticks,
-                         port_speed_max_m_s=lim.relative_speed_max_m_s, off_axis_max_m=lim.tracking_error_far_m,
-                         vision=VisionChain(gains.plant.vision), approach_speed_max_m_s=rt.port_speed_max_m_s,
-                         speed_window_s=rt.port_speed_window_s)
+    return PoseEstimator(stewart, use_forward_kinematics=cfg.use_forward_kinematics,
+                         fault_ticks=cfg.sensor_fault_ticks, port_speed_max_m_s=cfg.port_relative_speed_max_m_s,
+                         off_axis_max_m=cfg.tracking_error_far_m, vision=vision_from(cfg),
+                         approach_speed_max_m_s=cfg.port_speed_max_m_s, speed_window_s=cfg.port_speed_window_s)
 
 
-def impedance_from(gains: GainFile, *, feedforward: bool = True,
-                   compliance: bool = True) -> tuple[AdaptiveEstimator, CartesianImpedance]:
+def impedance_from(cfg: RuntimeConfig) -> tuple[AdaptiveEstimator, CartesianImpedance]:
     """Eq. 45 per axis at the force period, and the x axis's estimator: ``[adaptive]`` is the
     law's AdaptiveParams (plus the initial estimates, ``x_e_initial`` included); the engaged
-    admittance and the insertion's search from the plant's ``[compliance]`` (issue 14; off, and
-    b_d X_d' off, for the previous design's comparison: see the Controller)."""
-    imp, ad, plant = gains.impedance, gains.adaptive, gains.plant
-    dt_force = 1.0 / gains.rates.force_hz
-    estimator = AdaptiveEstimator(ad, k_e_initial=ad.k_e_initial, x_e_initial=ad.x_e_initial, f_r=ad.desired_force_n)
-    c, d = plant.compliance, plant.docking
-    compliance = compliance and c.enabled
+    admittance and the insertion's search from the plant's ``[compliance]`` (off, and b_d X_d'
+    off, for the previous design's comparison: see the Controller)."""
+    dt_force = cfg.force_period_s
+    params = AdaptiveParams(gamma1=cfg.adaptive_gamma1, gamma2=cfg.adaptive_gamma2,
+                            stiffness_min=cfg.adaptive_stiffness_min_n_per_m,
+                            stiffness_max=cfg.adaptive_stiffness_max_n_per_m,
+                            contact_gate_n=cfg.adaptive_contact_gate_n,
+                            freeze_out_of_contact=cfg.adaptive_freeze_out_of_contact)
+    estimator = AdaptiveEstimator(params, k_e_initial=cfg.k_e_initial_n_per_m, x_e_initial=cfg.x_e_initial_m,
+                                  f_r=cfg.desired_force_n)
+    m, b, k = cfg.impedance_mass, cfg.impedance_damping, cfg.impedance_stiffness
     impedance = CartesianImpedance(
-        [impedance_filter(imp.mass[i], imp.damping[i], imp.stiffness[i], dt_force) for i in range(6)],
-        imp.stiffness, imp.desired_force, estimator, ad.k_e_initial, ad.x_e_initial, dt_force,
-        damping=imp.damping if feedforward else None,
-        latched=(c.latched_mass, c.latched_damping, c.latched_damping_hf, c.latched_washout_rad_s) if compliance else None,
-        force_limit_n=gains.limits.contact_force_limit_n, search_speed_m_s=c.insertion_speed_m_s if compliance else 0.0,
-        contact_gate_n=ad.contact_gate_n, bore_gap_m=d.pin_length_m - d.chamfer_depth_m,
-        insertion_force_n=c.insertion_force_n, set_point_speed_m_s=gains.limits.approach_speed_max_m_s)
+        [impedance_filter(m[i], b[i], k[i], dt_force) for i in range(6)],
+        k, cfg.impedance_desired_force, estimator, cfg.k_e_initial_n_per_m, cfg.x_e_initial_m, dt_force,
+        damping=b if cfg.feedforward else None,
+        latched=((cfg.latched_mass_kg, cfg.latched_damping_n_s_per_m, cfg.latched_damping_hf_n_s_per_m,
+                  cfg.latched_washout_rad_s) if cfg.engaged_admittance else None),
+        force_limit_n=cfg.contact_force_limit_n, search_speed_m_s=cfg.search_speed_m_s,
+        contact_gate_n=cfg.adaptive_contact_gate_n, bore_gap_m=cfg.bore_gap_m,
+        insertion_force_n=cfg.insertion_force_n, set_point_speed_m_s=cfg.approach_speed_max_m_s)
+    impedance.relax_corner(cfg.undock_relax_corner_rad_s)
     return estimator, impedance
 
 
-def machine_from(gains: GainFile) -> PhaseMachine:
+def machine_from(cfg: RuntimeConfig) -> PhaseMachine:
     """The phase machine (§5.3) with the file's tracking windows and the approach's contact gate
     (``[runtime] contact_gate_n``, on the Fx of :class:`~..impedance.plate_inertia.ContactGateFilter`)."""
-    lim = gains.limits
-    return PhaseMachine(tracking_error_far_m=lim.tracking_error_far_m, tracking_error_near_m=lim.tracking_error_near_m,
-                        near_distance_m=lim.near_distance_m, contact_gate_n=gains.runtime.contact_gate_n)
+    return PhaseMachine(tracking_error_far_m=cfg.tracking_error_far_m, tracking_error_near_m=cfg.tracking_error_near_m,
+                        near_distance_m=cfg.near_distance_m, contact_gate_n=cfg.contact_gate_n)
 
 
-def reference_from(gains: GainFile, home: tuple) -> ReferenceGenerator:
+def reference_from(cfg: RuntimeConfig, home: tuple) -> ReferenceGenerator:
     """The reference generator with ``[limits]``' approach and ``[runtime]``'s rate limits; the
     approach's port following with ``[limits] tracking_accel_max_m_s2``, the loop's
-    bandwidth and its ramp lag (``runtime.reference``)."""
-    lim, rt, h = gains.limits, gains.runtime, gains.hydraulic
-    dt = 1.0 / gains.rates.servo_hz
-    v_step = rt.reference_speed_max_m_s * dt, rt.rotation_speed_max_rad_s * dt
+    bandwidth and its ramp lag (``runtime.reference``); the pin-aware approach with
+    ``[compliance]`` enabled (else the approach to the face at its speed)."""
+    dt = cfg.servo_period_s
+    v_step = cfg.reference_speed_max_m_s * dt, cfg.rotation_speed_max_rad_s * dt
+    pins = {"pin_reach_m": cfg.pin_reach_m, "contact_window_m": cfg.contact_window_m,
+            "insertion_speed_m_s": cfg.insertion_speed_m_s} if cfg.pin_aware else {}
     return ReferenceGenerator(ReferenceLimits(
         servo_period_s=dt,
-        track_speed=(lim.approach_speed_max_m_s,) * 3 + (rt.rotation_speed_max_rad_s,) * 3,
-        track_accel=(lim.approach_accel_max_m_s2,) * 3 + (rt.rotation_accel_max_rad_s2,) * 3,
-        step_max=(v_step[0],) * 3 + (v_step[1],) * 3, approach_speed_m_s=lim.approach_speed_max_m_s,
-        approach_accel_m_s2=lim.approach_accel_max_m_s2, contact_depth_m=rt.contact_depth_m,
-        replan_threshold_m=rt.replan_threshold_m, lateral_speed_m_s=rt.reference_speed_max_m_s,
-        lateral_accel_m_s2=lim.tracking_accel_max_m_s2, lead_s=ramp_lag_s(h.poles_re, h.poles_im) - dt,
-        lateral_bandwidth_rad_s=h.bandwidth_rad_s * LATERAL_BANDWIDTH_FRACTION, **pin_aware_limits(gains)), home)
+        track_speed=(cfg.approach_speed_max_m_s,) * 3 + (cfg.rotation_speed_max_rad_s,) * 3,
+        track_accel=(cfg.approach_accel_max_m_s2,) * 3 + (cfg.rotation_accel_max_rad_s2,) * 3,
+        step_max=(v_step[0],) * 3 + (v_step[1],) * 3, approach_speed_m_s=cfg.approach_speed_max_m_s,
+        approach_accel_m_s2=cfg.approach_accel_max_m_s2, contact_depth_m=cfg.contact_depth_m,
+        replan_threshold_m=cfg.replan_threshold_m, lateral_speed_m_s=cfg.reference_speed_max_m_s,
+        lateral_accel_m_s2=cfg.tracking_accel_max_m_s2, lead_s=cfg.lead_s,
+        lateral_bandwidth_rad_s=cfg.lateral_bandwidth_rad_s, **pins), home)
 
 
-def pin_aware_limits(gains: GainFile) -> dict:
-    """The approach's pin-aware part (``[compliance]`` enabled): the pins' reach, the contact
-    window and the insertion speed for :class:`~.reference.ReferenceLimits` (none: the approach
-    to the face at its speed)."""
-    c = gains.plant.compliance
-    if not c.enabled:
-        return {}
-    return {"pin_reach_m": gains.plant.docking.pin_length_m, "contact_window_m": gains.runtime.contact_window_m,
-            "insertion_speed_m_s": c.insertion_speed_m_s}
+def plate_from(cfg: RuntimeConfig, pose: list) -> PlateCompensation | None:
+    """The plate's inertial wrench out of its reading (the plate sensor with a mass in front of
+    it), on the pose estimate list ``pose``; else None."""
+    if not cfg.plate_compensated:
+        return None
+    inertia = PlateInertia(cfg.front_mass_kg, cfg.front_cog_m, cfg.front_inertia_kg_m2, cfg.force_plate_m,
+                           cfg.gravity_m_s2)
+    return PlateCompensation(inertia, cfg.loop_poles_re, cfg.loop_poles_im, cfg.servo_period_s, pose,
+                             anti_alias_hz=cfg.force_filter_hz, accelerometer=cfg.front_accelerometer,
+                             face_m=cfg.connector_face_m)
 
 
-def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_sensor: str = "plate",
+def build_parts(cfg: RuntimeConfig | GainFile, *, use_forward_kinematics: bool = True, force_sensor: str = "plate",
                 feedforward: bool = True, compliance: bool = True) -> Parts:
-    """Every part of the controller from ``gains`` (not re-verified here: :func:`refuse_unverified`).
+    """Every part of the controller from its configuration (not re-verified here:
+    :func:`refuse_unverified`).
 
     Parameters
     ----------
-    gains
-        A parsed, complete gain file.
+    cfg
+        The :class:`~.config.RuntimeConfig`; a gain file is made into one first (with the
+        options below; they are the config's own otherwise).
     use_forward_kinematics, force_sensor, feedforward, compliance
         As for :class:`~umbilical_design.runtime.controller.Controller` ('plate': a
         :class:`~.plate.PlateCompensation` goes into the screen when there is a mass in front of
@@ -229,24 +255,17 @@ def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_s
     >>> build_parts(load_gainfile("examples/gains.toml")).machine.phase     # doctest: +SKIP
     <Phase.PREPARATION: 0>
     """
-    plant = gains.plant
-    stewart = Stewart.from_plant(plant)
-    screen = screen_from(gains, stewart)
-    loop, comp, legs = legs_from(gains, stewart)
-    pose_estimator = pose_estimator_from(gains, stewart, use_forward_kinematics)
-    plate = None
-    if force_sensor == "plate" and plant.body.front_mass_kg > 0:
-        h = gains.hydraulic
-        plate = PlateCompensation(plant.body, h.poles_re, h.poles_im, 1.0 / gains.rates.servo_hz, pose_estimator.pose,
-                                  anti_alias_hz=plant.sensors.force_filter_hz,
-                                  accelerometer=plant.sensors.front_accelerometer,
-                                  face_m=plant.docking.connector_face_m)
-        screen.compensation = plate
-    estimator, impedance = impedance_from(gains, feedforward=feedforward, compliance=compliance)
-    fol = plant.following
-    return Parts(stewart=stewart, screen=screen, loop=loop, comp=comp, legs=legs, pose_estimator=pose_estimator,
-                 plate=plate, estimator=estimator, impedance=impedance,
-                 port_tracker=PortTracker(fol.tracker_discount, max(gains.runtime.port_speed_max_m_s,
-                                                                    gains.limits.relative_speed_max_m_s),
-                                          fol.free_tracker_discount),
-                 machine=machine_from(gains), reference=reference_from(gains, tuple(stewart.home.tolist())))
+    if not isinstance(cfg, RuntimeConfig):
+        cfg = RuntimeConfig.from_gain_file(cfg, use_forward_kinematics=use_forward_kinematics,
+                                           force_sensor=force_sensor, feedforward=feedforward, compliance=compliance)
+    stewart = stewart_from(cfg)
+    screen = screen_from(cfg)
+    comp, legs = legs_from(cfg)
+    pose_estimator = pose_estimator_from(cfg, stewart)
+    plate = plate_from(cfg, pose_estimator.pose)
+    screen.compensation = plate
+    estimator, impedance = impedance_from(cfg)
+    return Parts(stewart=stewart, screen=screen, loop=loop_from(cfg), comp=comp, legs=legs,
+                 pose_estimator=pose_estimator, plate=plate, estimator=estimator, impedance=impedance,
+                 port_tracker=PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount),
+                 machine=machine_from(cfg), reference=reference_from(cfg, tuple(stewart.home.tolist())))

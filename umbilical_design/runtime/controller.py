@@ -49,13 +49,15 @@ from ..dynamics.decoupling import REFRESH_TICKS
 from ..errors import GainFileError
 from ..gainfile import GainFile, load_gainfile
 from ..impedance.plate_inertia import ContactGateFilter
+from .config import FORCE_SENSORS, RuntimeConfig
 from .io import Command, Measurement
 from .phases import Phase
 from .pin import PinAndPortMotion
 from .standby import Standby
+from .state import ControllerState
 from .transitions import PhaseEntry
-from .undock import Undocking
-from .activation import build_parts, refuse_unverified, stroke_window  # noqa: I001 - (once, at activation)
+from .undock import Undocking, undock_from
+from .activation import build_parts, refuse_unverified  # noqa: I001 - (once, at activation)
 
 __all__ = ["Controller"]
 
@@ -100,7 +102,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
     def __init__(self, gains: GainFile, *, use_forward_kinematics: bool = True,
                  unverified_for_tests: bool = False, force_sensor: str = "plate", feedforward: bool = True,
                  compliance: bool = True) -> None:
-        if force_sensor not in ("plate", "contact"):
+        if force_sensor not in FORCE_SENSORS:
             raise ValueError(f"force_sensor {force_sensor!r}: 'plate' or 'contact'")
         missing = gains.missing_sections
         if missing:
@@ -108,33 +110,25 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
                                 "missing section(s)", path=None)
         if not unverified_for_tests:
             refuse_unverified(gains)
+        # the file, kept for callers; the tick reads only the config and the state
         self.gains = gains
         self.limits, self.rates, self.settings = gains.limits, gains.rates, gains.runtime
-        parts = build_parts(gains, use_forward_kinematics=use_forward_kinematics, force_sensor=force_sensor,
-                            feedforward=feedforward, compliance=compliance)
-        self._feedforward = feedforward
+        cfg = self.config = RuntimeConfig.from_gain_file(gains, use_forward_kinematics=use_forward_kinematics,
+                                                         force_sensor=force_sensor, feedforward=feedforward,
+                                                         compliance=compliance)
+        parts = build_parts(cfg)
         st = self.stewart = parts.stewart
         self.home = tuple(st.home.tolist())
-        self.dt = dt = 1.0 / gains.rates.servo_hz
-        self.dt_force = 1.0 / gains.rates.force_hz
-        self._interp = min(1.0, dt / self.dt_force)   # servo ticks per force sample, inverted
-        self._stroke = stroke_window(gains, st)
+        self.dt = cfg.servo_period_s
+        self.dt_force = cfg.force_period_s
         self.screen, self.loop, self.comp, self.legs = parts.screen, parts.loop, parts.comp, parts.legs
         self.pose_estimator, self.plate = parts.pose_estimator, parts.plate
         self.estimator, self.impedance = parts.estimator, parts.impedance
         self.port_tracker, self.machine, self.reference = parts.port_tracker, parts.machine, parts.reference
-        self.gate_filter = ContactGateFilter(gains.runtime.contact_filter_s, self.dt_force)   # the Fx the gate sees
-        self._dec_phase = 0
-        # the pin's out position ([docking] pin_length_m + [following] pin_clear_margin_m), its withdrawal speed
-        self.pin_out_m = gains.plant.docking.pin_length_m + gains.plant.following.pin_clear_margin_m
-        # the pins' tips meet the port face first ([compliance] enabled; else a face and no pins)
-        self.pin_aware = gains.plant.compliance.enabled
-        self.pin_reach_m = gains.plant.docking.pin_length_m if self.pin_aware else 0.0
-        comp = gains.plant.compliance
-        self.withdraw_speed_m_s = comp.withdraw_speed_m_s if comp.enabled else gains.limits.approach_speed_max_m_s
-        self._build_undock(gains.plant.compliance)      # the undock: relax, then open the latch (runtime.undock)
+        self.gate_filter = ContactGateFilter(cfg.contact_filter_s, cfg.force_period_s)   # the Fx the gate sees
+        self.undock = undock_from(cfg)      # the undock: relax, then open the latch (runtime.undock)
         self.cmd = Command()
-        self.l_ref = [0.0] * 6
+        self.state = ControllerState()
         # the tick's calls, bound once (a method lookup per call costs on the 2 ms budget)
         self._screen, self._predict = self.screen.screen, self.legs.predict
         self._pose_update, self._command = self.pose_estimator.update, self.legs.command
@@ -144,9 +138,10 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
     def _refresh_decoupling(self, pose) -> None:
         """Every ``REFRESH_TICKS`` ticks: D at the pose estimate if it has moved (kept if it
         cannot be computed there)."""
-        self._dec_phase += 1
-        if self._dec_phase >= REFRESH_TICKS:
-            self._dec_phase = 0
+        st = self.state
+        st.decoupling_tick += 1
+        if st.decoupling_tick >= REFRESH_TICKS:
+            st.decoupling_tick = 0
             dec = self.legs.decoupling
             if dec.moved(pose):
                 dec.refresh(pose)
@@ -191,27 +186,26 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
 
     def reset_state(self) -> None:
         """Power-up: nothing started, the port unknown, the phase machine's phase kept."""
-        self.started = False             # set by the first valid measurement (_start)
-        self.start_fault = ""
-        self.pending_fault = ""          # the watchdog's, reported on the next tick
+        self.state.reset(self.machine.phase)
         self.screen.reset()
         self.pose_estimator.reset()
         self.reference.start(list(self.home))
         self.reference.safe_target = None
         l_home = self.stewart.leg_lengths(list(self.home))
         self.legs.start(l_home)
-        self.l_ref[:] = l_home
-        self.phase_prev = self.machine.phase
+        self.state.leg_reference_m[:] = l_home
         self.port_tracker.reset()
-        self._tracked_t = math.nan
-        self.compliant = False           # a safe stop with the pin engaged: the impedance keeps running
-        self.withdrawing = False         # the return (or the retract) with the pin engaged: along -x first
-        self._withdraw_started = False
-        self._port_x_contact = math.nan  # the connector's x when the force loop engaged
-        self._stop_engaged = False       # the safe stop began with the pin engaged
         self.undock.reset()
 
     # views kept for callers of the single-class controller
+    @property
+    def started(self) -> bool:
+        return self.state.started
+
+    @property
+    def l_ref(self) -> list:
+        return self.state.leg_reference_m
+
     @property
     def pose(self) -> list:
         return self.pose_estimator.pose
@@ -239,38 +233,40 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         try:
             machine = self.machine
             screen = self.screen
-            fault = self._screen(m, machine.phase, self.started)
-            if not self.started and (fault or self._start()):
+            st = self.state
+            fault = self._screen(m, machine.phase, st.started)
+            if not st.started and (fault or self._start()):
                 # nothing is commanded until a valid measurement has said where the rig is
-                return self._idle(screen.t, fault or self.start_fault)
+                return self._idle(screen.t, fault or st.start_fault)
             legs = screen.legs if not fault else None
-            fault = self._predict(legs) or fault or self.pending_fault
+            fault = self._predict(legs) or fault or st.pending_fault
             pe = self.pose_estimator
             if not fault:
                 fault = self._pose_update(legs, self.reference.ref, screen.offset, screen.vision_t, machine.phase,
                                           screen.raw, screen.t)
             cmd.fk_iterations = pe.iterations
-            if not fault and pe.vision_t != self._tracked_t and pe.vision_t == pe.vision_t:
-                self._tracked_t = pe.vision_t
+            if not fault and pe.vision_t != st.tracked_vision_t_s and pe.vision_t == pe.vision_t:
+                st.tracked_vision_t_s = pe.vision_t
                 self.port_tracker.sample(pe.vision_t, pe.port, self._port_free(machine.phase))
             if self.legs.decoupling is not None and not fault:
                 self._refresh_decoupling(pe.pose)
             phase = self._phases(m, fault)
             if phase == _DOCKING or phase == _FOLLOWING:
                 self._impedance(m, phase == _DOCKING or self.undock.mode)   # (RELAX: the undock)
-            elif phase == _SAFE_STOP and self.compliant:
+            elif phase == _SAFE_STOP and st.sub_phase.compliant:
                 self._compliant_stop(m)
-            elif phase == _RETURNING and self.withdrawing:
+            elif phase == _RETURNING and st.sub_phase.withdrawing:
                 self._withdraw(m)
             else:
                 self._reference(m, phase)
             ref = self.reference.ref
             if self.plate is not None:
                 self.plate.advance(ref)
-            self._leg_lengths(ref, self.l_ref)
-            self.pending_fault = self._command(self.l_ref, legs, screen.pressures)
+            l_ref = st.leg_reference_m
+            self._leg_lengths(ref, l_ref)
+            st.pending_fault = self._command(l_ref, legs, screen.pressures)
             cmd.valve_v[:] = self.legs.valve
-            cmd.leg_reference_m[:] = self.l_ref
+            cmd.leg_reference_m[:] = l_ref
             cmd.phase = phase
             cmd.fault = machine.fault if phase == _SAFE_STOP else ""
             cmd.pose_reference[:] = ref
@@ -284,30 +280,28 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         if phase == Phase.PREPARATION or phase == Phase.RETURNING:
             ref.track(self.home)
         elif phase == Phase.SAFE_STOP:
-            ref.safe_stop(self._latched)
+            ref.safe_stop(self.state.latched)
         else:
             ref.approach(self.screen.t, self.pose_estimator.pose, self._port_now(), self.screen.vision_t,
                          self.machine.forward_allowed, self._port_speed())
-
-    _force_t_prev = -math.inf
-    _latched = False
 
     def _impedance(self, m: Measurement, mode) -> None:
         """Docking (``mode`` True), following (False / FOLLOW), withdrawing (WITHDRAW): the
         Cartesian impedance at each new force sample, the reference toward it between samples."""
         tf = float(m.force_t_s)
         imp = self.impedance
-        if tf != self._force_t_prev:
-            self._force_t_prev = tf
+        st = self.state
+        if tf != st.force_t_prev_s:
+            st.force_t_prev_s = tf
             f, pose = self.screen.force, self.pose_estimator.pose
             port = self._port_now()
             py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (imp.xc[1], imp.xc[2])
             docking = mode is True
             home = self.home
             imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), mode, port[0],
-                     self._port_speed() if self._feedforward else (0.0, 0.0, 0.0))
+                     self._port_speed() if self.config.feedforward else (0.0, 0.0, 0.0))
             cmd = self.cmd
             cmd.force_error_n = imp.f_r[0] - f[0]
             cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate
             cmd.x_e_estimate_m = imp.x_e_estimate_m
-        self.reference.follow(imp.xc, imp.vc, self._interp)
+        self.reference.follow(imp.xc, imp.vc, self.config.follow_fraction)

@@ -22,15 +22,50 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
+
 from ..dynamics.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
 from ..hydraulic.command import ThreeStateGains, three_state_commands
 from ..hydraulic.observer import LegStates, ObserverCoefficients, observer_correct, observer_predict
 from ..hydraulic.valve import FlowCompensation
 
-__all__ = ["LegServoSettings", "LegServos"]
+__all__ = ["ConfiguredDecoupling", "LegServoSettings", "LegServos"]
 
 DIVERGENCE_EVERY = 5   # servo ticks between the divergence watchdog's samples (a cost, not a tuning:
                        # the average's time constant is [runtime] watchdog_s either way)
+
+
+class ConfiguredDecoupling(LegSpaceDecoupling):
+    """D(q) (``dynamics.decoupling``) on the runtime's config: K_i(q) = beta_e (A1^2/V1 + A2^2/V2)
+    (the single-rod cylinder) from the config's bulk modulus, areas and volumes -- the one route
+    by which beta_e reaches the tick -- and M(q) from a
+    :class:`~umbilical_design.dynamics.rigid_body.PlatformDynamics` built from the config.
+
+    Parameters
+    ----------
+    cfg
+        The :class:`~.config.RuntimeConfig`.
+    dynamics
+        The platform's M(q) and J(q).
+    """
+
+    def __init__(self, cfg, dynamics) -> None:
+        super().__init__(None, omega_nom_rad_s=cfg.omega_h_rad_s, k_sh=cfg.k_sh, dynamics=dynamics)
+        self._cylinder = (cfg.bulk_modulus_pa, cfg.cap_area_m2, cfg.rod_side_area_m2, cfg.dead_volume_cap_m3,
+                          cfg.dead_volume_rod_m3, cfg.stroke_m)
+
+    def stiffness(self, pose) -> np.ndarray:
+        """K_i [N/m] at the legs' extensions at ``pose`` (clipped to the stroke)."""
+        beta, a1, a2, v1_dead, v2_dead, stroke = self._cylinder
+        st = self.stewart
+        pos = np.clip(st.inverse(np.asarray(pose, dtype=float)) - st.length_min_m, 0.0, stroke)
+        out = np.empty(len(pos))
+        for i, y in enumerate(pos):
+            y = float(y)
+            v1 = v1_dead + a1 * y
+            v2 = v2_dead + a2 * (stroke - y)
+            out[i] = beta * (a1 * a1 / v1 + a2 * a2 / v2)
+        return out
 
 
 class LegServoSettings(NamedTuple):

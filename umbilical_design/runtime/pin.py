@@ -19,6 +19,8 @@ import math
 from .cartesian import FOLLOW, WITHDRAW
 from .io import Measurement
 from .phases import Phase, Transition
+from .state import SubPhase
+from .undock import IDLE
 
 __all__ = ["PinAndPortMotion"]
 
@@ -28,9 +30,8 @@ _APPROACH, _PREPARATION = Phase.APPROACH, Phase.PREPARATION
 
 class PinAndPortMotion:
     """The Controller's pin- and port-motion methods (see the module docstring); they use its
-    ``port_tracker``, ``impedance``, ``reference``, ``machine``, ``screen``, ``limits``,
-    ``settings``, ``pin_out_m``, ``withdraw_speed_m_s`` and the flags ``compliant``,
-    ``withdrawing``, ``_withdraw_started``, ``_stop_engaged``, ``_port_x_contact``, ``_latched``."""
+    ``port_tracker``, ``impedance``, ``reference``, ``machine``, ``screen``, ``config`` and
+    ``state`` (its ``sub_phase``, ``stop_engaged``, ``port_x_contact_m``, ``latched``)."""
 
     def _note(self, text: str) -> None:
         """A line in the phase log that is no transition (source == target)."""
@@ -43,13 +44,13 @@ class PinAndPortMotion:
         tr = self.port_tracker
         if tr.n == 0:
             return [math.nan] * 3
-        return tr.position(min(self.screen.t, tr.t + self.limits.vision_timeout_s))
+        return tr.position(min(self.screen.t, tr.t + self.config.vision_timeout_s))
 
     def _port_speed(self) -> tuple:
         """The tracked port's speed (x, y, z) [m/s] for eq. 45's X_d' (zero before two samples,
         or once vision is older than ``vision_timeout_s``)."""
         tr = self.port_tracker
-        if not tr.ready or self.screen.t - tr.t > self.limits.vision_timeout_s:
+        if not tr.ready or self.screen.t - tr.t > self.config.vision_timeout_s:
             return (0.0, 0.0, 0.0)
         v = tr.speed
         return (v[0], v[1], v[2])
@@ -61,7 +62,8 @@ class PinAndPortMotion:
         connector's above ``bore_gap_m``); held by the pins in their bores or by the latch: not."""
         if phase == _APPROACH or phase == _PREPARATION:
             return True
-        if not self.pin_aware or self._latched or not (phase == _DOCKING or self.withdrawing):
+        st = self.state
+        if not self.config.pin_aware or st.latched or not (phase == _DOCKING or st.sub_phase.withdrawing):
             return False
         gap = self.pose_estimator.port[0] - self.pose_estimator.pose[0]
         return gap > self.impedance.bore_gap          # (NaN: False)
@@ -71,61 +73,64 @@ class PinAndPortMotion:
         tracked port's x (else where the force loop engaged, else the reference) less the pin."""
         px = self._port_now()[0]
         if px != px:
-            px = self._port_x_contact if self._port_x_contact == self._port_x_contact else self.reference.ref[0]
-        return px - self.pin_out_m
+            x0 = self.state.port_x_contact_m
+            px = x0 if x0 == x0 else self.reference.ref[0]
+        return px - self.config.pin_out_m
 
     def _pins_at_port(self) -> bool:
         """The guide pins' tips at the port's face or past it (vision: the port's x less the
         connector's within ``pin_reach_m``); False without a port estimate."""
-        if not self.pin_aware:
+        cfg = self.config
+        if not cfg.pin_aware:
             return False
         gap = self.pose_estimator.port[0] - self.pose_estimator.pose[0]
-        return gap == gap and gap <= self.pin_reach_m
+        return gap == gap and gap <= cfg.pin_reach_m
 
     def _pin_engaged(self) -> bool:
         """The pin in the hole: in the force loop (docking, following), latched, in the compliant
         stop or the withdrawal -- or, after a safe stop (the reset's return), further along x than
         the pin's out position. (In the approach there is no contact force yet: the gate makes
         the first one the docking.)"""
-        if self.phase_prev in (_DOCKING, _FOLLOWING) or self._latched:
+        st = self.state
+        if st.phase_prev in (_DOCKING, _FOLLOWING) or st.latched:
             return True
-        if self.compliant or (self.withdrawing and self._withdraw_started):
+        if st.sub_phase.compliant or st.sub_phase.withdraw_started:
             return True
-        if self.phase_prev != _SAFE_STOP or not self._stop_engaged:
+        if st.phase_prev != _SAFE_STOP or not st.stop_engaged:
             return False
         px = self._port_now()[0]
         if px != px:
-            px = self._port_x_contact
-        return px == px and self.reference.ref[0] > px - self.pin_out_m
+            px = st.port_x_contact_m
+        return px == px and self.reference.ref[0] > px - self.config.pin_out_m
 
     def _enter_compliant_stop(self, running: bool) -> None:
         """The safe stop with the pin engaged: the impedance keeps running at zero force target,
         following the port (``hold``), or withdrawing along -x until the pin is out (``retract``,
         not latched)."""
-        imp, ref = self.impedance, self.reference
+        imp, ref, st, cfg = self.impedance, self.reference, self.state, self.config
         if not running:
             imp.start_at(ref.ref, ref.vel)
-        self.compliant = True
-        self._force_t_prev = -math.inf
-        if self.settings.safe_stop == "retract" and not self._latched:
-            imp.withdraw(self.withdraw_speed_m_s, self.limits.approach_accel_max_m_s2)
-            self.withdrawing = True
-            self._withdraw_started = True
+        st.force_t_prev_s = -math.inf
+        if cfg.safe_stop_retract and not st.latched:
+            imp.withdraw(cfg.withdraw_speed_m_s, cfg.approach_accel_max_m_s2)
+            st.sub_phase = SubPhase.COMPLIANT_WITHDRAW
             self._note("safe stop with the pin engaged: compliant (zero force target), withdrawing along -x until "
                        "the pin is out, then retracting")
         else:
+            st.sub_phase = SubPhase.COMPLIANT_HOLD
             imp.latch(self._port_now()[0])
             self._note("safe stop with the pin engaged: compliant, following the port at zero force target "
                        "(not holding rigidly)")
 
     def _start_withdraw(self) -> None:
-        imp, ref = self.impedance, self.reference
-        if not self._withdraw_started:
+        """The return's withdrawal begins (``WITHDRAW_PENDING`` -> ``WITHDRAWING``)."""
+        imp, ref, st, cfg = self.impedance, self.reference, self.state, self.config
+        if st.sub_phase != SubPhase.WITHDRAWING:
             imp.start_at(ref.ref, ref.vel)
-            self._force_t_prev = -math.inf
+            st.force_t_prev_s = -math.inf
         # (from the undock's relaxation: its feed-forward handed over smoothly, runtime.undock)
-        imp.withdraw(self.withdraw_speed_m_s, self.limits.approach_accel_max_m_s2, relaxed=self.undock.state != 0)
-        self._withdraw_started = True
+        imp.withdraw(cfg.withdraw_speed_m_s, cfg.approach_accel_max_m_s2, relaxed=self.undock.state != IDLE)
+        st.sub_phase = SubPhase.WITHDRAWING
 
     def _force_fresh(self, m: Measurement) -> bool:
         f = self.screen.force
@@ -133,34 +138,34 @@ class PinAndPortMotion:
             age = self.screen.t - float(m.force_t_s)
         except (TypeError, ValueError):
             return False
-        return age <= self.settings.force_timeout_s and math.isfinite(f[0] + f[1] + f[2] + f[3] + f[4] + f[5])
+        return age <= self.config.force_timeout_s and math.isfinite(f[0] + f[1] + f[2] + f[3] + f[4] + f[5])
 
     def _compliant_stop(self, m: Measurement) -> None:
         """The compliant safe stop's tick (held rigidly instead, and logged, while the force is not fresh)."""
-        ref = self.reference
+        ref, st = self.reference, self.state
         if not self._force_fresh(m):
-            self.compliant = False
-            self.withdrawing = False
+            st.sub_phase = SubPhase.NONE
             self._note("compliant safe stop: no fresh force sample, holding")
             ref.safe_stop(True)
             return
-        if self.withdrawing and ref.ref[0] <= self._pin_out_x():
-            self.compliant = self.withdrawing = False
+        withdrawing = st.sub_phase == SubPhase.COMPLIANT_WITHDRAW
+        if withdrawing and ref.ref[0] <= self._pin_out_x():
+            st.sub_phase = SubPhase.NONE
             self._note(f"safe stop: the pin is out (x = {ref.ref[0]:.4f} m); retracting")
             ref.safe_target = self._retract_target()
             ref.safe_stop(False)
             return
-        self._impedance(m, WITHDRAW if self.withdrawing else FOLLOW)
+        self._impedance(m, WITHDRAW if withdrawing else FOLLOW)
 
     def _withdraw(self, m: Measurement) -> None:
         """The return's first part, the pin engaged: -x only (relative to the port) until it is out."""
-        if not self._withdraw_started:
+        st = self.state
+        if st.sub_phase == SubPhase.WITHDRAW_PENDING:
             self._start_withdraw()
         ref = self.reference
         if ref.ref[0] <= self._pin_out_x():
-            self.withdrawing = False
+            st.sub_phase = SubPhase.NONE
             self._note(f"return: the pin is out (x = {ref.ref[0]:.4f} m); returning home")
             ref.track(self.home)
             return
         self._impedance(m, WITHDRAW)
-

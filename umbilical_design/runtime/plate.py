@@ -48,8 +48,9 @@ class PlateCompensation:
 
     Parameters
     ----------
-    body
-        The gain file's ``[plant.body]``.
+    inertia
+        The front part's :class:`~umbilical_design.impedance.plate_inertia.PlateInertia` (built
+        from the runtime's config), or a ``[plant.body]`` to build it from.
     poles_re, poles_im
         ``[hydraulic] poles_re/poles_im`` [rad/s].
     dt_s
@@ -68,12 +69,12 @@ class PlateCompensation:
 
     __slots__ = ("inertia", "model", "pose", "accelerometer", "shift", "_stamp", "_out", "_prev", "_rate", "_inv_dt")
 
-    def __init__(self, body, poles_re, poles_im, dt_s: float, pose: list, anti_alias_hz: float = 0.0,
+    def __init__(self, inertia, poles_re, poles_im, dt_s: float, pose: list, anti_alias_hz: float = 0.0,
                  accelerometer: bool = False, face_m=None) -> None:
         self.accelerometer = bool(accelerometer)
+        self.inertia = inertia if isinstance(inertia, PlateInertia) else PlateInertia.from_body(inertia)
         face = (0.0, 0.0, 0.0) if face_m is None else tuple(float(v) for v in face_m)
-        self.shift = tuple(f - p for f, p in zip(face, body.force_plate_m))   # plate origin -> face, {P} [m]
-        self.inertia = PlateInertia.from_body(body)
+        self.shift = tuple(f - p for f, p in zip(face, self.inertia.plate))   # plate origin -> face, {P} [m]
         aa_re, aa_im = anti_alias_poles(anti_alias_hz)
         self.model = ModelRates((*poles_re, *aa_re), (*poles_im, *aa_im), dt_s)
         self.pose = pose

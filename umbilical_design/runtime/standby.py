@@ -23,7 +23,7 @@ __all__ = ["Standby"]
 class Standby:
     """The Controller's start, idle and fail-safe methods (see the module docstring); they use
     its ``screen``, ``stewart``, ``pose_estimator``, ``reference``, ``legs``, ``plate``,
-    ``machine``, ``cmd`` and the flags ``started``, ``start_fault``, ``pending_fault``."""
+    ``machine``, ``cmd`` and its ``state`` (``started``, ``start_fault``, ``pending_fault``)."""
 
     def _start(self) -> bool:
         """Initialise from the first valid measurement (and again after a reset): the pose by
@@ -32,7 +32,7 @@ class Standby:
         legs = self.screen.legs
         r = self.stewart.forward(np.array(legs), self.stewart.home, tol_m=1e-9, max_iter=50)
         if not r.converged:
-            self.start_fault = f"no platform pose has these leg lengths (residual {r.residual_m:.3g} m)"
+            self.state.start_fault = f"no platform pose has these leg lengths (residual {r.residual_m:.3g} m)"
             return True
         q = r.pose.tolist()
         self.pose_estimator.start(q)
@@ -43,9 +43,10 @@ class Standby:
         self.gate_filter.reset()
         if self.legs.decoupling is not None:
             self.legs.decoupling.refresh(q)
-        self.pending_fault = ""
-        self.started = True
-        self.start_fault = ""
+        st = self.state
+        st.pending_fault = ""
+        st.started = True
+        st.start_fault = ""
         return False
 
     def _idle(self, t: float, reason: str) -> Command:

@@ -16,6 +16,7 @@ import math
 
 from .io import Measurement
 from .phases import Phase
+from .state import SubPhase
 
 __all__ = ["AT_HOME", "PhaseEntry"]
 
@@ -26,9 +27,9 @@ _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, P
 class PhaseEntry:
     """The Controller's phase step and phase-entry methods (see the module docstring); they use
     its ``machine``, ``screen``, ``pose_estimator``, ``reference``, ``impedance``, ``stewart``,
-    ``home``, ``limits``, ``settings``, the pin methods of ``runtime.pin`` and the flags
-    ``phase_prev``, ``started``, ``compliant``, ``withdrawing``, ``_withdraw_started``,
-    ``_stop_engaged``, ``_port_x_contact``, ``_force_t_prev``, ``_latched``."""
+    ``home``, ``config``, the pin methods of ``runtime.pin`` and its ``state`` (``phase_prev``,
+    ``started``, ``sub_phase``, ``stop_engaged``, ``port_x_contact_m``, ``force_t_prev_s``,
+    ``latched``)."""
 
     def _at_home(self) -> bool:
         home, ref, vel = self.home, self.reference.ref, self.reference.vel
@@ -36,54 +37,57 @@ class PhaseEntry:
 
     def _phases(self, m: Measurement, fault: str) -> Phase:
         machine = self.machine
+        st = self.state
         t = self.screen.t
         tv = self.screen.vision_t
-        vision_ok = t - tv <= self.limits.vision_timeout_s
+        vision_ok = t - tv <= self.config.vision_timeout_s
         fx = self.gate_filter(self.screen.force_t_prev, self.screen.force[0]) if not fault else 0.0
         if machine.phase == Phase.APPROACH and not self._contact_possible():
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()
-        self._latched = bool(m.latched)
+        latched = st.latched = bool(m.latched)
         pins = machine.phase == Phase.APPROACH and self._pins_at_port()
-        request, undock_fault = self._undock_step(m.request if not fault else "", self._latched, fault)
+        request, undock_fault = self._undock_step(m.request if not fault else "", latched, fault)
         fault = fault or undock_fault                 # (the undock: relax, then the latch open; runtime.undock)
         phase = machine.step(t, fault=fault, request=request, vision_ok=vision_ok,
-                             contact_force_n=fx, latched=self._latched, at_home=at_home, pins_at_port=pins)
+                             contact_force_n=fx, latched=latched, at_home=at_home, pins_at_port=pins)
         if phase != Phase.FOLLOWING:
             self.cmd.release_latch = False            # the latch is opened from the following only
-        if phase != self.phase_prev:
+        if phase != st.phase_prev:
             self._enter(phase)
-            self.phase_prev = phase
+            st.phase_prev = phase
         return phase
 
     def _enter(self, phase: Phase) -> None:
         ref = self.reference
-        prev = self.phase_prev
-        running = prev in (_DOCKING, _FOLLOWING) or (prev == _SAFE_STOP and self.compliant) or \
-            (prev == _RETURNING and self.withdrawing and self._withdraw_started)
+        st = self.state
+        prev = st.phase_prev
+        sub = st.sub_phase
+        running = prev in (_DOCKING, _FOLLOWING) or (prev == _SAFE_STOP and sub.compliant) or \
+            (prev == _RETURNING and sub.withdraw_started)
         engaged = self._pin_engaged()
-        self.compliant = self.withdrawing = self._withdraw_started = False
+        st.sub_phase = SubPhase.NONE
         if phase == Phase.DOCKING:
             # the force loop engages: the estimator's origin here, the port at the contact
             self.impedance.engage(self.pose_estimator.pose[0], ref.ref, ref.vel)
-            self._port_x_contact = self.pose_estimator.pose[0]
-            self._force_t_prev = -math.inf
+            st.port_x_contact_m = self.pose_estimator.pose[0]
+            st.force_t_prev_s = -math.inf
         elif phase == Phase.FOLLOWING:
             self.impedance.latch(self._port_now()[0])
         if phase in (Phase.SAFE_STOP, Phase.RETURNING, Phase.PREPARATION, Phase.APPROACH):
             ref.drop_plan()
         if phase == Phase.SAFE_STOP:
             ref.safe_target = self._retract_target()
-            self._stop_engaged = engaged
+            st.stop_engaged = engaged
             if engaged:
                 self._enter_compliant_stop(running)
         elif phase == Phase.RETURNING:
             if prev == Phase.SAFE_STOP:
-                self.started = False       # reset: start again from where the rig is now
+                st.started = False         # reset: start again from where the rig is now
                 running = False
             if engaged:
                 # the pin is in the hole: withdraw along -x, following the port sideways, until it is out
-                self.withdrawing = True
+                st.sub_phase = SubPhase.WITHDRAW_PENDING
                 if running:
                     self._start_withdraw()
                 self._note("return: the pin is engaged; withdrawing along -x until it is out, no lateral motion "
@@ -92,20 +96,20 @@ class PhaseEntry:
     def _contact_possible(self) -> bool:
         """The contact gate is armed once vision puts the port within ``[runtime]
         contact_window_m`` of where contact is made -- the guide pins' tips at the port's face,
-        ``[docking] pin_length_m`` ahead of the connector's (issue 14: armed at the faces, the
-        pins went into the chamfers and the bores under position control) -- or vision has no
-        estimate: further out the plate's reading is the rest of its inertial wrench, never contact."""
+        ``[docking] pin_length_m`` ahead of the connector's -- or vision has no estimate: further
+        out the plate's reading is the rest of its inertial wrench, never contact."""
         port, pose = self.pose_estimator.port, self.pose_estimator.pose
-        gap = port[0] - pose[0] - self.pin_reach_m
-        return not gap == gap or gap < self.settings.contact_window_m
+        cfg = self.config
+        gap = port[0] - pose[0] - cfg.pin_reach_m
+        return not gap == gap or gap < cfg.contact_window_m
 
     def _retract_target(self) -> list | None:
         """Where a retracting safe stop goes: the reference backed off along -x by
         ``retract_distance_m`` (at least to the pin's out position), if every leg stays inside
         the stroke there; else None (hold)."""
-        rt = self.settings
-        if rt.safe_stop != "retract" or not rt.retract_distance_m > 0:
+        cfg = self.config
+        if not cfg.safe_stop_retract or not cfg.retract_distance_m > 0:
             return None
         back = list(self.reference.ref)
-        back[0] = min(back[0] - rt.retract_distance_m, self._pin_out_x())
-        return back if self.stewart.within_stroke(self.stewart.leg_lengths(back), self.limits.stroke_margin_m) else None
+        back[0] = min(back[0] - cfg.retract_distance_m, self._pin_out_x())
+        return back if self.stewart.within_stroke(self.stewart.leg_lengths(back), cfg.stroke_margin_m) else None

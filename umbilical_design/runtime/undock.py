@@ -31,13 +31,24 @@ the safe stop, compliant because the connector is latched. A 'stop' request pass
 from __future__ import annotations
 
 import math
+from enum import IntEnum
 
 from .cartesian import RELAX
 from .phases import Phase
 
-__all__ = ["IDLE", "RELAXING", "RELEASING", "UndockSequence", "Undocking"]
+__all__ = ["IDLE", "RELAXING", "RELEASING", "UndockSequence", "UndockStep", "Undocking", "undock_from"]
 
-IDLE, RELAXING, RELEASING = 0, 1, 2
+
+class UndockStep(IntEnum):
+    """The undock's sub-phase while following (module docstring): none asked, relaxing, the
+    latch commanded open."""
+
+    IDLE = 0
+    RELAXING = 1
+    RELEASING = 2
+
+
+IDLE, RELAXING, RELEASING = UndockStep.IDLE, UndockStep.RELAXING, UndockStep.RELEASING
 
 
 class UndockSequence:
@@ -124,17 +135,15 @@ class UndockSequence:
         return "", ""
 
 
-class Undocking:
-    """The Controller's undock step (module docstring); it uses its ``machine``, ``screen``,
-    ``cmd`` and ``_note`` (``runtime.pin``)."""
+def undock_from(cfg) -> UndockSequence:
+    """The sequence with the config's thresholds and timeouts (``[plant.compliance]``)."""
+    return UndockSequence(relaxed_force_n=cfg.undock_relaxed_force_n, hold_s=cfg.undock_relaxed_hold_s,
+                          relax_timeout_s=cfg.undock_relax_timeout_s, latch_timeout_s=cfg.latch_open_timeout_s)
 
-    def _build_undock(self, compliance) -> None:
-        """The sequence from the gain file's ``[plant.compliance]``."""
-        self.undock = UndockSequence(relaxed_force_n=compliance.undock_relaxed_force_n,
-                                     hold_s=compliance.undock_relaxed_hold_s,
-                                     relax_timeout_s=compliance.undock_relax_timeout_s,
-                                     latch_timeout_s=compliance.latch_open_timeout_s)
-        self.impedance.relax_corner(compliance.undock_relax_corner_rad_s)
+
+class Undocking:
+    """The Controller's undock step (module docstring); it uses its ``undock``, ``machine``,
+    ``screen``, ``cmd`` and ``_note`` (``runtime.pin``)."""
 
     def _undock_step(self, request: str, latched: bool, fault: str = "") -> tuple:
         """``(request, fault)`` for the phase machine this tick; sets ``Command.release_latch``
