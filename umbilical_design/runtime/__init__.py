@@ -5,6 +5,7 @@ scipy, casadi or python-control).
 """
 
 from .cartesian import CartesianImpedance
+from .config import RuntimeConfig
 from .controller import Controller
 from .io import REQUESTS, Command, Measurement
 from .legs import LegServos, LegServoSettings
@@ -12,7 +13,8 @@ from .phases import Phase, PhaseMachine, Transition
 from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
+from .state import ControllerState, SubPhase
 
-__all__ = ["REQUESTS", "CartesianImpedance", "Command", "Controller", "LegServoSettings", "LegServos", "Measurement",
-           "MeasurementScreen", "Phase", "PhaseMachine", "PoseEstimator", "ReferenceGenerator", "ReferenceLimits",
-           "ScreenLimits", "Transition"]
+__all__ = ["REQUESTS", "CartesianImpedance", "Command", "Controller", "ControllerState", "LegServoSettings",
+           "LegServos", "Measurement", "MeasurementScreen", "Phase", "PhaseMachine", "PoseEstimator",
+           "ReferenceGenerator", "ReferenceLimits", "RuntimeConfig", "ScreenLimits", "SubPhase", "Transition"]

@@ -35,7 +35,16 @@ def _f(unit: str, source: str, doc: str):
 class RuntimeConfig:
     """Every number the runtime's tick reads (SI; units in the names; tuples are fixed-size arrays).
 
-    Build it with :meth:`from_gain_file`; see ``docs/runtime.md`` for the table of fields.
+    Build it with :meth:`from_gain_file`.
+
+    Attributes
+    ----------
+    (every field)
+        Its unit, where it comes from in the gain file and what it is are the field's metadata
+        (:func:`field_table`; the table in ``docs/runtime.md``). In order: the activation
+        options, the rates, the platform, the screen, the leg servos, D(q), the pose and the
+        port, the phase machine and the pins, the undock, the reference, the impedance and the
+        estimator, the force plate.
 
     Examples
     --------
@@ -344,3 +353,24 @@ class RuntimeConfig:
 def field_table() -> list[tuple[str, str, str, str]]:
     """(name, unit, source in the gain file, meaning) of every :class:`RuntimeConfig` field, in order."""
     return [(f.name, f.metadata["unit"], f.metadata["source"], f.metadata["doc"]) for f in fields(RuntimeConfig)]
+
+
+DOCS_BEGIN = "<!-- the tables below: umbilical_design.runtime.config.docs_tables() -->"
+DOCS_END = "<!-- end of the generated tables -->"
+
+
+def docs_tables() -> str:
+    """The two field tables of ``docs/runtime.md`` (:class:`RuntimeConfig`, then
+    :class:`~.state.ControllerState`), markdown, between :data:`DOCS_BEGIN` and :data:`DOCS_END`."""
+    from .state import field_table as state_fields
+
+    def cell(text: str) -> str:
+        return text.replace("|", "\\|")
+
+    out = [DOCS_BEGIN, "", "`RuntimeConfig` (frozen; built once at activation):", "",
+           "| field | unit | from the gain file | meaning |", "|---|---|---|---|"]
+    out += [f"| `{n}` | {cell(u)} | {cell(s)} | {cell(d)} |" for n, u, s, d in field_table()]
+    out += ["", "`ControllerState` (changed by the tick):", "", "| field | unit | meaning |", "|---|---|---|"]
+    out += [f"| `{n}` | {cell(u)} | {cell(d)} |" for n, u, d in state_fields()]
+    out += ["", DOCS_END]
+    return "\n".join(out)

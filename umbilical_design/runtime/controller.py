@@ -32,12 +32,15 @@ Per tick: screen -> predict (gate) -> pose -> phases -> reference -> inverse kin
 leg servos. Speed: plain Python floats and lists; numpy appears only where the measurement comes
 in (``ndarray.tolist``) and the command goes out (slice assignment).
 
-Where the code is: the parts are built from the gain file in ``runtime.activation``
-(:func:`~.activation.build_parts`); the controller's own steps around them are in its mixins --
-``runtime.transitions`` (the phase step and each phase's entry), ``runtime.pin`` (the pin and
-the port's motion: the compliant stop, the withdrawal), ``runtime.standby`` (the start, the
-idle before it, the fail-safe), ``runtime.undock`` (the undock: relax, then the latch open).
-This module holds the state and the tick.
+Where the code is: the gain file is read once, into the frozen :class:`~.config.RuntimeConfig`
+(``Controller.config``); the parts are built from it in ``runtime.activation``
+(:func:`~.activation.build_parts`); what the controller's own steps change is one
+:class:`~.state.ControllerState` (``Controller.state``, its sub-phases a
+:class:`~.state.SubPhase`); those steps are in its mixins -- ``runtime.transitions`` (the phase
+step and each phase's entry), ``runtime.pin`` (the pin and the port's motion: the compliant
+stop, the withdrawal), ``runtime.standby`` (the start, the idle before it, the fail-safe),
+``runtime.undock`` (the undock: relax, then the latch open). This module holds the tick, which
+reads the config and the state only.
 """
 
 from __future__ import annotations

@@ -79,6 +79,12 @@ def _f(unit: str, doc: str, default=None, factory=None):
 class ControllerState:
     """Everything the controller's own steps change tick to tick (its parts keep theirs).
 
+    Attributes
+    ----------
+    (every field)
+        Its unit and meaning are the field's metadata (:func:`field_table`; the table in
+        ``docs/runtime.md``).
+
     Examples
     --------
     >>> s = ControllerState()
