@@ -4,6 +4,7 @@ tick reads) and the ControllerState the tick changes; the tick reads nothing els
 from __future__ import annotations
 
 import ast
+import copy
 import dataclasses
 import math
 
@@ -175,8 +176,8 @@ def test_the_tick_reads_no_gain_file():
     after activation (every section's every field raises on use) give bit-identical commands; the
     run passes docking, following, the return's withdrawal with the pin engaged and home."""
     stream, expected = _docking_stream(load_gainfile(GAIN_FILES[0]), 10.0)
-    gains = load_gainfile(GAIN_FILES[0])
-    c = Controller(gains, force_sensor="contact")
+    gains = copy.deepcopy(load_gainfile(GAIN_FILES[0]))       # (the loader's cached file stays as it is)
+    c = Controller(gains, force_sensor="contact", unverified_for_tests=True)     # (verified above)
     _poison(gains, set())
     with pytest.raises(AssertionError):
         gains.plant.fluid.bulk_modulus_pa + 0.0
@@ -224,6 +225,14 @@ def test_no_runtime_step_reads_a_gain_file_section():
                 if fn.name in ("__init__", "from_gain_file"):
                     continue
                 assert not (_self_attributes(fn) & kept), f"{name} {cls.name}.{fn.name} reads the gain file"
+                if cls.name != "UndockSequence":
+                    # what the steps change is the state's (or a part's), never the controller's own attribute
+                    written = [t.attr for n in ast.walk(fn) if isinstance(n, (ast.Assign, ast.AugAssign))
+                               for t in (n.targets if isinstance(n, ast.Assign) else [n.target])
+                               for t in (t.elts if isinstance(t, ast.Tuple) else [t])
+                               if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name)
+                               and t.value.id == "self"]
+                    assert not written, f"{name} {cls.name}.{fn.name} writes self.{written}"
 
 
 def test_sub_phase_predicates_cover_the_old_flags():
