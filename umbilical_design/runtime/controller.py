@@ -57,7 +57,7 @@ from .io import Command, Measurement
 from .phases import Phase
 from .pin import PinAndPortMotion
 from .standby import Standby
-from .state import ControllerState
+from .state import ControllerState, SubPhase
 from .transitions import PhaseEntry
 from .undock import Undocking, undock_from
 from .activation import build_parts, refuse_unverified  # noqa: I001 - (once, at activation)
@@ -65,6 +65,9 @@ from .activation import build_parts, refuse_unverified  # noqa: I001 - (once, at
 __all__ = ["Controller"]
 
 _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
+# (SubPhase.compliant / .withdrawing inlined: the tick's dispatch, a property call saved per tick)
+_COMPLIANT_HOLD, _COMPLIANT_WITHDRAW = SubPhase.COMPLIANT_HOLD, SubPhase.COMPLIANT_WITHDRAW
+_WITHDRAW_PENDING, _WITHDRAWING = SubPhase.WITHDRAW_PENDING, SubPhase.WITHDRAWING
 
 
 class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
@@ -256,9 +259,10 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
             phase = self._phases(m, fault)
             if phase == _DOCKING or phase == _FOLLOWING:
                 self._impedance(m, phase == _DOCKING or self.undock.mode)   # (RELAX: the undock)
-            elif phase == _SAFE_STOP and st.sub_phase.compliant:
+            elif phase == _SAFE_STOP and ((sub := st.sub_phase) is _COMPLIANT_HOLD or sub is _COMPLIANT_WITHDRAW):
                 self._compliant_stop(m)
-            elif phase == _RETURNING and st.sub_phase.withdrawing:
+            elif phase == _RETURNING and ((sub := st.sub_phase) is _WITHDRAWING or sub is _WITHDRAW_PENDING
+                                          or sub is _COMPLIANT_WITHDRAW):
                 self._withdraw(m)
             else:
                 self._reference(m, phase)
