@@ -55,6 +55,8 @@ LAYERS = [
 _LAYER = dict(LAYERS)
 _LAYER["parameters"] += ["umbilical_design.impedance.params", "umbilical_design.plant_sections"]
 _LAYER["gain file, verification"] += ["umbilical_design.gainfile_sections"]
+# the validation certificate's section (its bound, umbilical_design.failure_bound, is in the base layer)
+_LAYER["gain file, verification"] += ["umbilical_design.gainfile_certificate"]
 RANK = {prefix: i for i, (_, prefixes) in enumerate(LAYERS) for prefix in prefixes}
 
 

@@ -13,6 +13,7 @@ this module. Layout (schema ``umbilical-gains/3``)::
     [runtime]               the runtime controller's observer, staleness, rate limits, safe stop (plant file)
     [following]             the port motion the impedance was designed to follow, its verdicts' evidence
     [docking]               the docking simulation that proved the file, bound to its inputs (gainfile_docking)
+    [certificate]           the gains on a validation sample of the dispersions: bounds, verdict (gainfile_certificate)
 
 The design sections' dataclasses and their builders live in :mod:`.gainfile_sections`
 (re-exported here); this module composes them (``DESIGN_SECTIONS``), reads, writes and updates
@@ -38,6 +39,7 @@ from .errors import WHOLE_FILE, GainFileError, ParameterError
 from .parameters import AdaptiveParams
 from .plant import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
 from .safe_input import MAX_FILE_BYTES
+from .gainfile_certificate import CertificateSection
 from .gainfile_docking import DockingSection
 from .gainfile_following import FollowingSection, following_section_from_check
 from .gainfile_sections import (ADAPTIVE_EVIDENCE, AdaptiveSection, HydraulicSection, ImpedanceSection,
@@ -57,17 +59,18 @@ GAIN_SCHEMA = "umbilical-gains/3"
 DESIGN_SECTIONS: dict[str, type] = {"hydraulic": HydraulicSection, "impedance": ImpedanceSection,
                                     "adaptive": AdaptiveSection, "limits": Limits, "rates": Rates,
                                     "runtime": RuntimeSettings, "following": FollowingSection,
-                                    "docking": DockingSection}
+                                    "docking": DockingSection, "certificate": CertificateSection}
 """Every design section, in file order. A complete gain file (what ``design`` writes and
 ``check-gains`` requires) has all of them."""
 
-PROOF_SECTIONS = ("docking",)
+PROOF_SECTIONS = ("docking", "certificate")
 """Sections the runtime does not need (:attr:`GainFile.missing_sections` leaves them out):
 [docking] is made by running the runtime on the file (``gainfile_docking``); check-gains
-requires it (``docking.proven``)."""
+requires it (``docking.proven``). [certificate] (``gainfile_certificate``) is the file's
+validation on the dispersions, made by running it too; check-gains checks its binding."""
 
 DesignSection = Union[HydraulicSection, ImpedanceSection, AdaptiveSection, Limits, Rates, RuntimeSettings,
-                      FollowingSection, DockingSection]
+                      FollowingSection, DockingSection, CertificateSection]
 """Any one of :data:`DESIGN_SECTIONS`' dataclasses."""
 
 
@@ -114,6 +117,10 @@ class GainFile:
     @property
     def docking(self) -> DockingSection | None:
         return self.sections.get("docking")
+
+    @property
+    def certificate(self) -> CertificateSection | None:
+        return self.sections.get("certificate")
 
     @property
     def missing_sections(self) -> list[str]:
@@ -305,7 +312,7 @@ def write_gainfile(path: str | Path, gf: GainFile) -> None:
     write_bytes_atomic(path, gf.dumps().encode("utf-8"))
 
 
-__all__ = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "DESIGN_SECTIONS", "DesignSection", "DockingSection",
+__all__ = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "CertificateSection", "DESIGN_SECTIONS", "DesignSection", "DockingSection",
            "FollowingSection", "PROOF_SECTIONS",
            "GAIN_SCHEMA", "GainFile", "HydraulicSection", "ImpedanceSection", "SectionProvenance",
            "adaptive_section_from_run", "build_gainfile", "following_section_from_check",

@@ -134,11 +134,12 @@ def canonical_sha256(obj: Any) -> str:
 
 def input_digests(gf: GainFile) -> dict[str, str]:
     """``plant_sha256`` and ``sections_sha256`` of ``gf`` as a [docking] section must state them:
-    the [plant] copy, and every design section but [docking] itself (file order)."""
-    from .gainfile import DESIGN_SECTIONS
+    the [plant] copy, and every design section but the proofs ([docking] itself, [certificate])
+    (file order)."""
+    from .gainfile import DESIGN_SECTIONS, PROOF_SECTIONS
 
     others = {name: section_to_dict(gf.sections[name]) for name in DESIGN_SECTIONS
-              if name != "docking" and name in gf.sections}
+              if name not in PROOF_SECTIONS and name in gf.sections}
     return {"plant_sha256": canonical_sha256(gf.plant.to_dict()), "sections_sha256": canonical_sha256(others)}
 
 

@@ -25,6 +25,8 @@ DEPENDS_ON: dict[str, tuple[str, ...]] = {
     "following": ("hydraulic", "impedance"),  # its verdicts judged that impedance (issue 14)
     # the docking run used every section (gainfile_docking): any change makes it stale
     "docking": ("hydraulic", "impedance", "adaptive", "following", "limits", "rates", "runtime"),
+    # the validation sample ran the gains of every section the runtime runs (gainfile_certificate)
+    "certificate": ("hydraulic", "impedance", "adaptive", "following", "limits", "rates", "runtime"),
 }
 """Section -> the sections its stored proof was made with."""
 
@@ -34,7 +36,8 @@ PLANT_COPIES = ("limits", "rates", "runtime")
 RERUN = {"impedance": "impedance-check --gains {path} --suggest --write",
          "adaptive": "simulate-adaptive --gains {path} --write",
          "following": "impedance-check --gains {path} --suggest --write",
-         "docking": "simulate-docking --gains {path} --write"}
+         "docking": "simulate-docking --gains {path} --write",
+         "certificate": "certify {path}"}
 
 
 def dependents(name: str) -> list[str]:

@@ -25,6 +25,7 @@ COMMANDS = {
     "workspace": "umbilical_design.cli.workspace:workspace",
     "robustness": "umbilical_design.cli.robustness:robustness",
     "simulate-docking": "umbilical_design.cli.simulate_docking:simulate_docking",
+    "certify": "umbilical_design.cli.certify:certify",
 }
 
 

@@ -22,9 +22,12 @@ from .._cli_support import dumps_json, json_option
                    "file), re-run it and compare it with the stored result; without it a [docking] section's binding "
                    "to the file is checked, the report says it was not re-run, and a file without one is reported "
                    "NOT proven to dock (not a failure: a file from `design --no-prove-docking`, or written before the "
-                   "proof, passes every other criterion).")
+                   "proof, passes every other criterion). A [certificate] is re-run at its stored sample sizes and seed "
+                   "and compared with the stored one (as long as `certify` took).")
+@click.option("--dispersions", "dispersions_path", type=click.Path(dir_okay=False), default=None,
+              help="The dispersion file a [certificate] must have sampled (its SHA-256). Default: the shipped one.")
 @json_option
-def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
+def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_path) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
 
     Strict schema validation, then every criterion recomputed from the file alone: gains
@@ -34,7 +37,8 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
     the stored workspace (unless --no-coupled); stored evidence that disagrees with the recomputation
     is reported as stale or edited by hand. A [docking] result (simulate-docking's inserting, which
     design runs as its last proving step) must be bound to the file's plant and sections; --full requires
-    it and re-runs it.
+    it and re-runs it. A [certificate] (`certify`) must be bound to the file's plant and sections and to
+    the dispersion file, and must have passed; --full re-runs it.
     """
     import sys
 
@@ -47,6 +51,7 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
     except ParameterError as exc:
         raise InputError(str(exc)) from None
     report = with_docking(report, full=full, require=coupled and full, coupled=coupled)
+    report = with_certificate(report, dispersions_path=dispersions_path, full=full)
     click.echo(dumps_json(report.to_json()) if as_json else report.summary())
     sys.exit(report.exit_code)
 
@@ -90,4 +95,63 @@ def with_docking(report, *, full: bool, require: bool, coupled: bool = True):
 
         extra, status = docking_checks(gf, full=full)
         files.append(replace(f, checks=f.checks + tuple(extra), docking=status))
+    return replace(report, files=tuple(files))
+
+
+# -- the certificate part (``verify.certificate``: the binding; ``robustness.certificate_check``:
+# the re-run with --full). A file without [certificate] is reported NOT certified (not a failure).
+NOT_CERTIFIED = "NOT certified: no [certificate] section (`umbilical-design certify FILE` writes it)"
+
+
+def with_certificate(report, *, dispersions_path, full: bool):
+    """``report`` with each readable file's certificate checks and status."""
+    import hashlib
+    from dataclasses import replace
+    from pathlib import Path
+
+    from .._cli_support import InputError
+    from ..errors import GainFileError, ParameterError
+    from ..gainfile import load_gainfile
+
+    files, disp = [], None
+    for f in report.files:
+        if f.error is not None:
+            files.append(f)
+            continue
+        try:
+            gf = load_gainfile(f.path)
+        except GainFileError:
+            files.append(f)
+            continue
+        if gf.certificate is None:
+            files.append(replace(f, certificate={"present": False, "re_run": False, "status": NOT_CERTIFIED}))
+            continue
+        if disp is None:
+            from ..robustness.dispersions import load_dispersions
+
+            try:
+                disp = load_dispersions(dispersions_path)
+            except ParameterError as exc:
+                raise InputError(str(exc)) from None
+        from ..verify.certificate import verify_certificate
+        from ..verify.checks import Checks
+
+        c = Checks()
+        verify_certificate(gf, c, dispersions_sha256=disp.sha256, dispersions_source=disp.source)
+        cert = gf.certificate
+        what = (f"{cert.verdict.upper()}, seed {cert.seed}, {cert.cheap_samples} cheap + {cert.docking_samples} "
+                f"docking samples")
+        status = {"present": True, "re_run": False, "verdict": cert.verdict,
+                  "status": f"{what}; bound, not re-run (use --full)"}
+        if full:
+            from ..robustness.certificate_check import rerun_check
+            from .robustness import _default_jobs
+            from ..robustness.runners import scheduler_address
+
+            check = rerun_check(gf, disp, jobs=_default_jobs(), scheduler=scheduler_address(None),
+                                gains_sha256=hashlib.sha256(Path(f.path).read_bytes()).hexdigest())
+            c.add(check.name, check.ok, check.value, check.limit, check.message)
+            status = {"present": True, "re_run": True, "verdict": cert.verdict,
+                      "status": f"{what}; bound and re-run (--full): {check.message}"}
+        files.append(replace(f, checks=f.checks + tuple(c.items), certificate=status))
     return replace(report, files=tuple(files))

@@ -84,21 +84,28 @@ def _docking_available() -> str | None:
     return None
 
 
-def _docking(ctx, truth) -> dict[str, Outcome]:
+def dispersed_docking_run(ctx, truth, scenario: str, *, fit: bool = True):
+    """Run docking ``scenario`` (by name; ``fit``: fitted to the design's proven workspace, as the
+    docking proof runs it) with the runtime on the stored gains, on the sample's truth (see the
+    module notes); returns the ``DockingRun``."""
     job, scen, sens = (importlib.import_module(m) for m in DOCKING_MODULES)
     plant = truth.plant
     if hasattr(plant, "docking"):
         plant = plant.replace(docking=replace(plant.docking, coulomb_friction_n=truth["coulomb_friction_n"]))
-    # the docking proof's scenario: inserting fitted to the design's proven workspace
-    sc = importlib.import_module("umbilical_design.sim.scenario_workspace").fit_scenario(
-        ctx.gains.plant, scen.SCENARIOS["inserting"]).fitted
+    sc = scen.SCENARIOS[scenario]
+    if fit:
+        sc = importlib.import_module("umbilical_design.sim.scenario_workspace").fit_scenario(ctx.gains.plant, sc).fitted
     sc = replace(sc, sway_amplitude_m=(truth["sway_amplitude_m"], *sc.sway_amplitude_m[1:]),
                  sway_speed_m_s=(truth["sway_speed_m_s"], *sc.sway_speed_m_s[1:]))
     base = sens.SensorSettings.for_plant(plant)
     sensors = replace(base, vision_latency_s=truth["vision_latency_s"],
                       force_noise_n=base.force_noise_n * truth["force_noise_factor"],
                       lvdt_noise_m=base.lvdt_noise_m * truth["position_noise_factor"])
-    run = job.run_docking(ctx.gains, sc, plant=plant, sensors=sensors, seed=truth.noise_seed)
+    return job.run_docking(ctx.gains, sc, plant=plant, sensors=sensors, seed=truth.noise_seed)
+
+
+def _docking(ctx, truth) -> dict[str, Outcome]:
+    run = dispersed_docking_run(ctx, truth, "inserting")
     crit = run.criteria()
     failed = sum(1 for c in crit if not c.ok)
     return {"docking.inserting": Outcome(ok=failed == 0, margin=-float(failed),

@@ -15,6 +15,7 @@ class FileReport:
     checks: tuple[Check, ...] = ()
     error: str | None = None
     docking: dict | None = None     # check-gains' docking status: {"present", "re_run", "status"}
+    certificate: dict | None = None  # check-gains' certificate status: {"present", "re_run", "status"}
 
     @property
     def ok(self) -> bool:
@@ -22,7 +23,7 @@ class FileReport:
 
     def to_json(self) -> dict[str, Any]:
         return {"path": self.path, "ok": self.ok, "error": self.error, "docking": self.docking,
-                "checks": [c.to_json() for c in self.checks]}
+                "certificate": self.certificate, "checks": [c.to_json() for c in self.checks]}
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,8 @@ class CheckReport:
                 lines.append(f"{f.path}: FAIL {c.name}: {c.message} (value {_short(c.value)}, limit {_short(c.limit)})")
             if f.docking is not None:
                 lines.append(f"{f.path}: docking: {f.docking['status']}")
+            if f.certificate is not None:
+                lines.append(f"{f.path}: certificate: {f.certificate['status']}")
             lines.append(f"{f.path}: {'ok' if not failed else 'FAILED'}: {len(f.checks) - len(failed)} of "
                          f"{len(f.checks)} checks pass")
         lines.append(self.plant_note)
