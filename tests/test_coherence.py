@@ -20,10 +20,11 @@ def run(*args):
 
 
 def test_dependents_are_transitive():
-    assert dependents("hydraulic") == ["impedance", "adaptive", "following", "docking"]
-    assert dependents("impedance") == ["adaptive", "following", "docking"]
-    assert dependents("adaptive") == ["docking"] and dependents("limits") == ["docking"]
-    assert dependents("docking") == []
+    assert dependents("hydraulic") == ["impedance", "adaptive", "following", "docking", "certificate"]
+    assert dependents("impedance") == ["adaptive", "following", "docking", "certificate"]
+    assert dependents("adaptive") == ["docking", "certificate"] and dependents("limits") == ["docking", "certificate"]
+    # the two proofs do not depend on each other
+    assert dependents("docking") == [] and dependents("certificate") == []
 
 
 def test_step_by_step_route_ends_in_a_file_that_passes(tmp_path):

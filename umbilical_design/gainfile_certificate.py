@@ -50,7 +50,8 @@ def _part(name: str, what: str) -> dict[str, Any]:
         f"{name}_target": param(unit="1", doc="the failure probability the certificate is held to", gt=0, lt=1),
         f"{name}_criteria": param(unit="", doc="the criteria judged (comma-separated)", kind=str),
         f"{name}_criterion_failures": param(unit="", doc="failures per criterion (criteria order)", kind=list, ge=0),
-        f"{name}_worst_margins": param(unit="1", doc="least finite margin per criterion (each in its criterion's unit)", kind=list),
+        f"{name}_worst_margins": param(unit="1", doc="least finite margin per criterion (each in its criterion's "
+                                       "unit)", kind=list),
         f"{name}_worst_samples": param(unit="", doc="index of the sample with the least margin per criterion",
                                        kind=list, ge=0),
         f"{name}_duration_s": param(unit="s", doc="wall time of the part", ge=0),

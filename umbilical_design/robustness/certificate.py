@@ -1,7 +1,7 @@
 """The validation certificate of a gain file: its stored gains on an independent sample of the
-rig's dispersions, the failure-probability bound the counts give (:mod:`umbilical_design.failure_bound`), the verdict
-against the requested targets, and the [certificate] section that stores it
-(:mod:`umbilical_design.gainfile_certificate`). What is sampled and how to read it:
+rig's dispersions, the failure-probability bound the counts give
+(:mod:`umbilical_design.failure_bound`), the verdict against the requested targets, and the
+[certificate] section that stores it (:mod:`umbilical_design.gainfile_certificate`). What is sampled and how to read it:
 ``docs/certificate.md``.
 
 Two parts, each one sweep of the robustness machinery (:func:`.job.run_sweep`: the same
@@ -56,6 +56,8 @@ workers)."""
 
 WORST_SHOWN = 3
 """Worst samples a failed part names."""
+EXTREME_SHOWN = 4
+"""Dispersed values the text names for each of them (those furthest into a tail)."""
 
 
 @dataclass(frozen=True)
@@ -105,14 +107,21 @@ class CriterionTally:
 
 @dataclass(frozen=True)
 class WorstSample:
-    """A failing sample: its index, the criteria it failed and its dispersed values."""
+    """A failing sample: its index, the criteria it failed, its dispersed values and each one's
+    quantile in its distribution (the uniform variate it was drawn from)."""
 
     index: int
     failed: tuple[str, ...]
     values: dict[str, float]
+    quantiles: dict[str, float] = field(default_factory=dict)
+
+    def extreme(self, count: int = EXTREME_SHOWN) -> list[str]:
+        """The ``count`` values drawn furthest into a tail of their distribution."""
+        names = sorted(self.quantiles, key=lambda n: (-abs(self.quantiles[n] - 0.5), n))[:count]
+        return [f"{n} {self.values[n]:.4g} (quantile {self.quantiles[n]:.2f})" for n in names]
 
     def to_json(self) -> dict[str, Any]:
-        return {"index": self.index, "failed": list(self.failed), "values": self.values}
+        return {"index": self.index, "failed": list(self.failed), "values": self.values, "quantiles": self.quantiles}
 
 
 @dataclass(frozen=True)
@@ -172,8 +181,8 @@ class PartResult:
         if math.isfinite(self.real_time_factor):
             out.append(f"      docking simulation: {self.real_time_factor:.3g} x real time (simulated / wall, per run)")
         for w in self.worst:
-            vals = ", ".join(f"{k} {v:.4g}" for k, v in w.values.items())
-            out.append(f"      worst sample {w.index}: fails {', '.join(w.failed)}; {vals}")
+            out.append(f"      worst sample {w.index}: fails {', '.join(w.failed)}; drawn furthest out: "
+                       + ", ".join(w.extreme()))
         return out
 
 
@@ -201,7 +210,8 @@ class CertificateResult:
 
     def summary(self) -> str:
         head = (f"validation sample: seed {self.seed}, dispersions {self.dispersions_source} "
-                f"(sha256 {self.dispersions_sha256[:12]}...), gains bound by sections {self.binding['sections_sha256'][:12]}...")
+                f"(sha256 {self.dispersions_sha256[:12]}...), gains bound by sections "
+                f"{self.binding['sections_sha256'][:12]}...")
         return "\n".join([head, *self.cheap.lines(), *self.docking.lines(),
                           "certificate: " + ("PASS" if self.passed else "FAIL")])
 
@@ -259,11 +269,18 @@ def worst_samples(result: RobustnessResult, count: int = WORST_SHOWN) -> tuple[W
     n_failed = fails.sum(axis=0)
     order = sorted(np.nonzero(any_failed)[0], key=lambda j: (-int(n_failed[j]), int(result.records[j].index)))
     out = []
+    from .parameters import PARAMETERS
+    from .sampling import uniform_variates
+
+    column = {p.name: k for k, p in enumerate(PARAMETERS)}
+    seed = int(result.identity["seed"])
     for j in order[:count]:
         rec = result.records[j]
+        u = uniform_variates(seed, rec.index)
         out.append(WorstSample(index=int(rec.index),
                                failed=tuple(c for k, c in enumerate(result.criteria) if fails[k, j]),
-                               values={n: float(v) for n, v in zip(result.names, rec.values)}))
+                               values={n: float(v) for n, v in zip(result.names, rec.values)},
+                               quantiles={n: float(u[column[n]]) for n in result.names}))
     return tuple(out)
 
 
