@@ -149,6 +149,10 @@ class GainFile:
         if "docking" not in self.sections:
             header += ("# [docking]: NOT proven -- never docked in simulation; check-gains --full fails the file until\n"
                        "# `umbilical-design simulate-docking --gains FILE --write` (or `umbilical-design design`).\n")
+        cert = self.sections.get("certificate")
+        if cert is not None and not cert.passed:
+            header += ("# [certificate]: FAILED -- on its validation sample the failure-probability bound exceeds its\n"
+                       "# target (verdict = \"fail\"); check-gains fails the file while it stands.\n")
         return header + tomli_w.dumps(self.to_dict())
 
 

@@ -87,6 +87,7 @@ def test_a_failing_design_gets_a_failed_certificate_stored_and_exit_1(fake_close
     assert cert.docking_failures == dock["failures"] and cert.cheap_samples == 20
     assert cert.seal() == cert.result_sha256
     assert "inserting: no_safe_stop" in cert.docking_run_failures
+    assert "# [certificate]: FAILED" in gains.read_text()       # never reads as a pass
     assert (tmp_path / "out" / "certificate.json").exists()
     assert (tmp_path / "out" / "certificate_docking_samples.csv").read_text().count("\n") == 11
 

@@ -1,8 +1,8 @@
 """The validation certificate of a gain file: its stored gains on an independent sample of the
 rig's dispersions, the failure-probability bound the counts give
 (:mod:`umbilical_design.failure_bound`), the verdict against the requested targets, and the
-[certificate] section that stores it (:mod:`umbilical_design.gainfile_certificate`). What is sampled and how to read it:
-``docs/certificate.md``.
+[certificate] section that stores it (:mod:`umbilical_design.gainfile_certificate`). What is
+sampled and how to read it: ``docs/certificate.md``.
 
 Two parts, each one sweep of the robustness machinery (:func:`.job.run_sweep`: the same
 index-keyed sampling, evaluations and serial or Dask runner):

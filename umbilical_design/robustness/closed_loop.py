@@ -33,9 +33,19 @@ with another name still counts in ``criteria_failed``."""
 FIGURES = ("criteria_failed", "peak_contact_force_n", "simulated_s", "wall_s", *(f"fail.{n}" for n in RUN_CRITERIA))
 
 
-def _closed_loop(ctx, truth) -> dict[str, Outcome]:
-    from .hooks import dispersed_docking_run
+def _hooks():
+    """The sweep's docking adapter module, loaded through the registry (which registers the
+    built-in evaluations before the hooks: the registry's order does not depend on who came first)."""
+    from .criteria import registry
 
+    registry()
+    from . import hooks
+
+    return hooks
+
+
+def _closed_loop(ctx, truth) -> dict[str, Outcome]:
+    dispersed_docking_run = _hooks().dispersed_docking_run
     out = {}
     for name, fit in SCENARIOS:
         t0 = time.perf_counter()
@@ -53,9 +63,7 @@ def _closed_loop(ctx, truth) -> dict[str, Outcome]:
 
 
 def _available() -> str | None:
-    from .hooks import _docking_available
-
-    return _docking_available()
+    return _hooks()._docking_available()
 
 
 CLOSED_LOOP = Evaluation(
