@@ -54,7 +54,8 @@ def main() -> int:
         out[part] = {"samples": p["samples"], "failures": p["failures"], "bound": p["bound"],
                      "wall_s": p["duration_s"], "startup_s": p["run"]["startup_s"], "workers": p["run"]["workers"],
                      "samples_per_s": p["samples"] / busy if busy > 0 else None,
-                     "real_time_factor": p.get("real_time_factor")}
+                     "real_time_factor": p.get("real_time_factor"),
+                     "cpu_real_time_factor": p.get("cpu_real_time_factor")}
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
@@ -63,7 +64,8 @@ def main() -> int:
           f"{out['load_average_after'][0]:.1f} on {os.cpu_count()} CPUs; verdict {doc['verdict']}")
     for part in ("cheap", "docking"):
         p = out[part]
-        rtf = f", docking simulation {p['real_time_factor']:.3g} x real time" if p["real_time_factor"] else ""
+        rtf = (f", docking simulation {p['real_time_factor']:.3g} x real time ({p['cpu_real_time_factor']:.3g} x per "
+               "CPU second)" if p["real_time_factor"] else "")
         print(f"  {part:8s} {p['samples']} samples in {p['wall_s']:.1f} s (start-up {p['startup_s']:.1f} s, "
               f"{p['samples_per_s']:.3g} samples/s){rtf}; {p['failures']} fail, bound {100 * p['bound']:.3g} %")
     return 0

@@ -26,7 +26,8 @@ def _fake_run(ctx, truth):
 
     def figures(bad: bool) -> dict:
         out = {f: math.nan for f in FIGURES}
-        out.update({"simulated_s": 10.0, "wall_s": 1.0, "criteria_failed": float(bad), "fail.no_safe_stop": float(bad)})
+        out.update({"simulated_s": 10.0, "wall_s": 1.0, "cpu_s": 0.5, "criteria_failed": float(bad),
+                    "fail.no_safe_stop": float(bad)})
         return out
 
     bad = truth["bulk_modulus_factor"] < 0.8
@@ -77,7 +78,7 @@ def test_a_failing_design_gets_a_failed_certificate_stored_and_exit_1(fake_close
     for part in (cheap, dock):
         assert part["bound"] == failure_bound(part["failures"], part["samples"], 0.95)
     assert dock["failures"] > 0 and dock["run_criteria_failures"] == {"inserting.no_safe_stop": dock["failures"]}
-    assert dock["real_time_factor"] == pytest.approx(10.0)
+    assert dock["real_time_factor"] == pytest.approx(10.0) and dock["cpu_real_time_factor"] == pytest.approx(20.0)
     # one line on stderr with the numbers
     assert len(r.stderr.strip().splitlines()) == 1 and "exceeds the target 5 %" in r.stderr
     from umbilical_design.gainfile import load_gainfile
@@ -241,4 +242,5 @@ def test_the_real_closed_loop_evaluation_runs_both_scenarios(proven, shipped_dis
     for o in out.values():
         judged = [n for n in RUN_CRITERIA if not math.isnan(o.metrics[f"fail.{n}"])]
         assert "no_safe_stop" in judged and o.metrics["simulated_s"] > 0 and o.metrics["wall_s"] > 0
+        assert 0 < o.metrics["cpu_s"]
         assert o.ok == (o.metrics["criteria_failed"] == 0) and o.margin == -o.metrics["criteria_failed"]

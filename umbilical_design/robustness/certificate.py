@@ -140,6 +140,7 @@ class PartResult:
     sweep: RobustnessResult = field(repr=False, compare=False)
     run_failures: tuple[tuple[str, int], ...] = ()
     real_time_factor: float = math.nan
+    cpu_real_time_factor: float = math.nan
 
     def run_failures_text(self) -> str:
         """``'inserting: no_safe_stop 3, latched 2; following: ...'`` (the docking runs' criteria)."""
@@ -160,6 +161,8 @@ class PartResult:
                 "duration_s": self.duration_s,
                 "run_criteria_failures": {n: k for n, k in self.run_failures},
                 "real_time_factor": self.real_time_factor if math.isfinite(self.real_time_factor) else None,
+                "cpu_real_time_factor": (self.cpu_real_time_factor if math.isfinite(self.cpu_real_time_factor)
+                                         else None),
                 "run": {"engine": self.sweep.run.engine, "workers": self.sweep.run.workers,
                         "batch_size": self.sweep.run.batch_size, "wall_s": self.sweep.run.wall_s,
                         "startup_s": self.sweep.run.startup_s}}
@@ -179,7 +182,8 @@ class PartResult:
         if self.run_failures:
             out.append(f"      the runs' failed criteria (runs): {self.run_failures_text()}")
         if math.isfinite(self.real_time_factor):
-            out.append(f"      docking simulation: {self.real_time_factor:.3g} x real time (simulated / wall, per run)")
+            out.append(f"      docking simulation: {self.real_time_factor:.3g} x real time (simulated / wall time), "
+                       f"{self.cpu_real_time_factor:.3g} x per CPU second")
         for w in self.worst:
             out.append(f"      worst sample {w.index}: fails {', '.join(w.failed)}; drawn furthest out: "
                        + ", ".join(w.extreme()))
@@ -292,7 +296,7 @@ def part_result(name: str, sweep: RobustnessResult, *, target: float, confidence
     return PartResult(name=name, samples=n, failures=k, bound=failure_bound(k, n, confidence), target=target,
                       confidence=confidence, criteria=tally(sweep), worst=worst_samples(sweep),
                       duration_s=duration_s, sweep=sweep, run_failures=run_failures(sweep),
-                      real_time_factor=real_time_factor(sweep))
+                      real_time_factor=real_time_factor(sweep), cpu_real_time_factor=real_time_factor(sweep, "cpu_s"))
 
 
 def run_failures(sweep: RobustnessResult) -> tuple[tuple[str, int], ...]:
@@ -308,13 +312,14 @@ def run_failures(sweep: RobustnessResult) -> tuple[tuple[str, int], ...]:
     return tuple(out)
 
 
-def real_time_factor(sweep: RobustnessResult) -> float:
-    """Simulated over wall time, summed over the closed-loop runs (NaN without any)."""
+def real_time_factor(sweep: RobustnessResult, clock: str = "wall_s") -> float:
+    """Simulated over wall (or ``clock="cpu_s"``: CPU) time, summed over the closed-loop runs
+    (NaN without any)."""
     sim = [c for c in sweep.columns if c.startswith("closed_loop.") and c.endswith(".simulated_s")]
     if not sim or not sweep.records:
         return math.nan
     simulated = sum(float(np.nansum(sweep.column(c))) for c in sim)
-    wall = sum(float(np.nansum(sweep.column(c.removesuffix("simulated_s") + "wall_s"))) for c in sim)
+    wall = sum(float(np.nansum(sweep.column(c.removesuffix("simulated_s") + clock))) for c in sim)
     return simulated / wall if wall > 0 else math.nan
 
 

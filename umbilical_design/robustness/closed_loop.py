@@ -6,8 +6,9 @@ gains, the sample's truth, its sensors' noise and vision latency and its own noi
 
 Criterion ``closed_loop.SCENARIO`` passes when every criterion of the run holds; its margin is
 minus the number that failed. Its figures say which ones failed (``fail.NAME``: 1 failed, 0
-held, NaN not judged in that run), the peak contact force, and the simulated and wall time
-(the simulation's real-time factor).
+held, NaN not judged in that run), the peak contact force, and the simulated, wall and CPU
+time (the simulation's real-time factor; the CPU time is the process's, which on a loaded
+machine the wall time is not).
 
 This evaluation is not in the sweep's registry (``robustness`` keeps its own ``--docking``);
 ``certify`` passes it to :func:`.context.make_context` itself.
@@ -30,7 +31,8 @@ RUN_CRITERIA = ("finite", "port_path_within_workspace", "no_safe_stop", "converg
 """The criteria a docking run can judge (``sim.docking_result.DockingRun.criteria``); one
 with another name still counts in ``criteria_failed``."""
 
-FIGURES = ("criteria_failed", "peak_contact_force_n", "simulated_s", "wall_s", *(f"fail.{n}" for n in RUN_CRITERIA))
+FIGURES = ("criteria_failed", "peak_contact_force_n", "simulated_s", "wall_s", "cpu_s",
+           *(f"fail.{n}" for n in RUN_CRITERIA))
 
 
 def _hooks():
@@ -48,16 +50,16 @@ def _closed_loop(ctx, truth) -> dict[str, Outcome]:
     dispersed_docking_run = _hooks().dispersed_docking_run
     out = {}
     for name, fit in SCENARIOS:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run = dispersed_docking_run(ctx, truth, name, fit=fit)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         crit = run.criteria()
         failed = sum(1 for c in crit if not c.ok)
         figures = {f"fail.{n}": math.nan for n in RUN_CRITERIA}
         figures.update({f"fail.{c.name}": 0.0 if c.ok else 1.0 for c in crit if c.name in RUN_CRITERIA})
         peak = float(run.contact["peak_n"])
         figures.update(criteria_failed=float(failed), peak_contact_force_n=peak if math.isfinite(peak) else math.nan,
-                       simulated_s=len(run.data) / run.servo_hz, wall_s=wall)
+                       simulated_s=len(run.data) / run.servo_hz, wall_s=wall, cpu_s=cpu)
         out[f"closed_loop.{name}"] = Outcome(ok=failed == 0, margin=-float(failed), metrics=figures)
     return out
 
