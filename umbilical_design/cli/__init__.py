@@ -27,6 +27,7 @@ COMMANDS = {
     "simulate-docking": "umbilical_design.cli.simulate_docking:simulate_docking",
     "report": "umbilical_design.cli.report:report",
     "export": "umbilical_design.cli.export:export",
+    "certify": "umbilical_design.cli.certify:certify",
 }
 
 
