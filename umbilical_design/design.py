@@ -51,7 +51,8 @@ def _place_poles(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     from .hydraulic.place import OmegaRequest, run_place_poles
     from .impedance.stability import ServoTF
 
-    place = run_place_poles(r.loaded, OmegaRequest())
+    choices = ctx.get("choices")
+    place = choices.place if choices is not None else run_place_poles(r.loaded, OmegaRequest())
     if not place.feasible:
         raise DesignError(f"step 1 ({STEPS[0]}) failed: " + "; ".join(place.design.violations))
     d = place.design
@@ -67,9 +68,20 @@ def _impedance_check(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     from .impedance.following_check import run_following_check
 
     plant = r.loaded.plant
-    full = run_following_check(axes_from_plant(plant), servo=r.servo, servo_mode="both",
+    choices = ctx.get("choices")
+    case = FollowingCase.from_plant(plant)
+    axes = axes_from_plant(plant)
+    design_axes, design_case = (axes, case) if choices is None else (choices.axes(axes), choices.case(case))
+    full = run_following_check(design_axes, servo=r.servo, servo_mode="both",
                                servo_omega_nc_rad_s=r.place.design.omega_nc_rad_s, suggest=True,
-                               margin=plant.impedance.suggest_margin, case=FollowingCase.from_plant(plant))
+                               margin=plant.impedance.suggest_margin, case=design_case)
+    if full.ok and choices is not None:
+        # designed for the worst case; the stored following proof is the plant's own case
+        # (check-gains holds its inputs to the plant file), which the design meets a fortiori
+        full = run_following_check(tuple(s.spec for s in full.suggestions), servo=r.servo, servo_mode="both",
+                                   servo_omega_nc_rad_s=r.place.design.omega_nc_rad_s, suggest=False,
+                                   margin=plant.impedance.suggest_margin, case=case)
+        full = replace(full, contact=replace(full.contact, suggested=True))
     if not full.ok:
         raise DesignError(f"step 2 ({STEPS[1]}) failed: " + "; ".join(full.failures))
     return replace(r, impedance=full.contact, following=full)
@@ -106,7 +118,8 @@ def _check_gains(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     checks = verify_gainfile(gf)
     failed = [c for c in checks if not c.ok]
     if failed:
-        raise DesignError(f"step 4 ({STEPS[3]}) failed: " + "; ".join(f"{c.name}: {c.message}" for c in failed))
+        more = f"; {len(failed) - 1} more failed: " + ", ".join(c.name for c in failed[1:]) if len(failed) > 1 else ""
+        raise DesignError(f"step 4 ({STEPS[3]}) failed: {failed[0].name}: {failed[0].message}{more}")
     return replace(r, gainfile=gf, checks=checks)
 
 
@@ -149,7 +162,7 @@ STEPS = tuple(name for name, _ in PIPELINE) + ("gain file, plots and data",)
 
 
 def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_utc: str | None = None,
-               prove_docking: bool = True,
+               prove_docking: bool = True, choices: Any = None,
                on_step: Callable[[int, str], None] | None = None,
                on_done: Callable[[int, str], None] | None = None,
                on_result: Callable[[int, DesignResult], None] | None = None) -> DesignResult:
@@ -158,11 +171,14 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
     as step i starts, ``on_done(i, name)`` as it ends (for progress and timings), and
     ``on_result(i, result)`` with the result so far once step i has passed (for work that
     needs only that much: the command starts drawing its figures there). ``prove_docking``
-    False: step 5 (the docking proof) is skipped: the file has no [docking] section."""
+    False: step 5 (the docking proof) is skipped: the file has no [docking] section.
+    ``choices`` (``design_robust.choices.RobustChoices``): step 1 takes its place-poles result
+    (omega_nc chosen for the rig and the design set) and step 2 designs each axis for its
+    contact-stiffness range and following case; None: the plant file's request, as stated."""
     from .gainfile import utc_now
 
     ctx = {"command": command, "tool_version": tool_version, "created_utc": created_utc or utc_now(),
-           "prove_docking": prove_docking}
+           "prove_docking": prove_docking, "choices": choices}
     result = DesignResult(loaded=loaded)
     for i, (name, step) in enumerate(PIPELINE):
         if on_step is not None:

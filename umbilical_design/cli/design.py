@@ -21,10 +21,18 @@ from .._cli_support import (CriterionFailed, command_line, dumps_json, guarded, 
                    "the file's [docking] section; a failed criterion fails the design (exit 1, no file written). "
                    "--no-prove-docking skips it: the output and the file's header then say the file is not proven "
                    "to dock, and check-gains --full fails it until `simulate-docking --gains FILE --write`.")
+@click.option("--robust/--nominal", default=False, show_default=True,
+              help="--robust: choose omega_nc (backed off to what the rig delivers), the proven contact-stiffness "
+                   "range and the following case for a design set drawn from the dispersion file (every choice "
+                   "reported with the criterion that bounds it, and the design set's worst case of every cheap "
+                   "criterion); a rig no omega_nc fits is refused with the binding criterion and the plant changes "
+                   "that would relieve it. --nominal: the plant file's point as stated.")
+@click.option("--dispersions", "dispersions_path", type=click.Path(dir_okay=False), default=None,
+              help="Dispersion file of --robust (default: the shipped one).")
 @json_option
 @quiet_option
 @guarded
-def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> None:
+def design(plant_path, out_dir, gains_path, prove_docking, robust, dispersions_path, as_json, quiet) -> None:
     """The main job: a complete, proven gain file for a rig in one command.
 
     Runs place-poles, impedance-check --suggest (with the hydraulic servo inside the
@@ -49,6 +57,11 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
     from ..verify import CheckReport, FileReport
 
     loaded = load_plant(plant_path)
+    dispersions = None
+    if robust or dispersions_path is not None:
+        from ..robustness.dispersions import load_dispersions
+
+        dispersions = load_dispersions(dispersions_path)
     out = prepare_out_dir(out_dir)
     target = Path(gains_path) if gains_path is not None else out / "gains.toml"
     check_gains_target(target, plant_path=plant_path)       # before an expensive design
@@ -83,8 +96,22 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
             for job in figure_jobs.get(STEPS[i], lambda r: [])(partial):
                 figures.submit(job)
 
+        choices = None
+        if robust:
+            from ..design_robust.choices import choose_robust
+
+            t0 = time.perf_counter()
+            choices = choose_robust(loaded, dispersions)
+            if show:
+                click.echo(f"[0/{len(STEPS)}] robust choices for the design set {time.perf_counter() - t0:.2f} s",
+                           err=True)
         result = run_design(loaded, command=command_line(), tool_version=__version__, prove_docking=prove_docking,
-                            on_step=on_step, on_done=on_done, on_result=on_result)
+                            choices=choices, on_step=on_step, on_done=on_done, on_result=on_result)
+        worst = ()
+        if choices is not None:
+            from ..design_robust.check import design_set_check
+
+            worst = design_set_check(result.gainfile, loaded.plant, dispersions, choices.design_set)
         on_step(len(STEPS) - 1, STEPS[-1])
         # the file verified in memory is the one written: its checks are not run a second time
         report = CheckReport(files=(FileReport(path=str(target), checks=tuple(result.checks)),),
@@ -94,6 +121,8 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
                "simulate_docking": (result.docking.run.to_json() if result.docking is not None else
                                     {"skipped": "not run (design --no-prove-docking)", "docking_proven": False}),
                "check_gains": report.to_json()}
+        if choices is not None:
+            doc["robust"] = {**choices.to_json(), "design_set_worst_case": [w.to_json() for w in worst]}
         text = dumps_json(doc) + "\n"
         csv = result.adaptive.csv()
         dock = result.docking.run if result.docking is not None else None
@@ -124,6 +153,11 @@ def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> No
         click.echo(f"adaptive   paper scenario at {1 / result.adaptive.model.dt_s:g} Hz: force {m.final_force_n:.4f} N "
                    f"(f_r {result.adaptive.scenario.f_r_n:g} N), settled at {m.settling_time_s:.3f} s")
         click.echo(_docking_line(result.docking))
+        if choices is not None:
+            for line in choices.lines():
+                click.echo(line)
+            for w in worst:
+                click.echo(f"           design set: {w.text()}")
         click.echo(report.summary())
         click.echo(f"wrote {target} and the plots in {out}/")
     if report.exit_code != 0:

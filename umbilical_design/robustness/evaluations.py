@@ -69,16 +69,18 @@ def truth_servo(ctx, truth):
 
 
 def truth_axes(ctx, truth):
-    """The stored impedance per axis over the truth's environment range."""
+    """The stored impedance per axis over the truth's environment range: the nominal rig's
+    range scaled by the sample's port stiffness (``truth.perturbed_plant``), not the range
+    the design claims (a design proven beyond the plant's range is judged on the truth's)."""
     from ..impedance.check import AxisSpec
     from ..plant import AXES
 
     imp, k = ctx.gains.impedance, truth["port_stiffness_factor"]
     stated = ctx.gains.plant.impedance
-    nominal = ctx.gains.plant.environment.stiffness_nominal
+    env = truth.plant.environment
     return tuple(AxisSpec(axis=a, m_d=imp.mass[n], b_d=imp.damping[n], k_d=imp.stiffness[n],
-                          k_e_min=imp.stiffness_min[n] * k, k_e_max=imp.stiffness_max[n] * k,
-                               k_e_nominal=min(max(nominal[n] * k, imp.stiffness_min[n] * k), imp.stiffness_max[n] * k),
+                          k_e_min=env.stiffness_min[n], k_e_max=env.stiffness_max[n],
+                               k_e_nominal=min(max(env.stiffness_nominal[n], env.stiffness_min[n]), env.stiffness_max[n]),
                                b_e=imp.environment_damping[n], m_e=imp.environment_mass[n], f_r=imp.desired_force[n],
                                dx_e=stated.position_estimate_error[n],
                                dk_e=stated.stiffness_estimate_error[n] * k)

@@ -1,0 +1,10 @@
+"""Designing for what the rig can deliver and for its declared uncertainty.
+
+- :mod:`.omega`: omega_nc backed off from the requested value to the widest the rig delivers
+  (place-poles' limits and the coupled proof, the criteria the design steps judge);
+- :mod:`.relief`: when no omega_nc does, the binding criterion and the plant parameters that
+  would relieve it, from finite-difference sensitivities checked by a re-run;
+- :mod:`.design_set`: the design set of scenarios drawn from a dispersion file;
+- :mod:`.choices`: the robust choices (omega_nc, the proven contact-stiffness range, the
+  following case) and the design set's worst-case margins of the chosen design.
+"""

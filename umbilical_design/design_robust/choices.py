@@ -1,0 +1,234 @@
+"""The robust design's choices, each with the criterion that bounds it.
+
+- omega_nc (``omega.choose_omega``): the widest the rig delivers whose coupled proof holds on
+  the nominal rig AND on the design set's coupled scenarios (the robustness sweep's own
+  ``coupled`` evaluation on each: the runtime's decoupling and observer built from the nominal
+  plant, the truth perturbed). Which scenarios: the design set's vertices of the parameters that
+  evaluation reads, screened once at the rig's limit; the :data:`COUPLED_KEEP` worst are kept in
+  the search (each evaluation is a 217-pose eigen-analysis). When no omega_nc holds them, the one
+  with the largest worst-case margin is chosen (``scipy.optimize.minimize_scalar``, bounded:
+  the margin is a continuous function of one variable) and the floor is reported.
+- the proven contact-stiffness range per axis: the plant's range times the dispersion's softest
+  and stiffest port (``port_stiffness_factor``'s support), the top end with the plant's
+  ``impedance.suggest_margin`` above it (the margin the design already keeps on b_d);
+- the following case the impedance is designed for: the design set's largest vision latency and
+  x sway speed; each axis's m_d stays the plant's, b_d and k_d are impedance-check --suggest's
+  for that range and case (the least b_d contact needs, the stiffer k_d following needs).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from ..plant import LoadedPlant
+from .design_set import DesignSet, draw_design_set, worst_case
+from .omega import Margin, OmegaChoice, RATIO_FLOOR, binding, choose_omega, place_margins
+
+COUPLED_KEEP = 2
+"""Worst coupled scenarios kept in the omega_nc search (the screen's order is kept at every
+omega_nc tried: the driver is the bulk modulus, whose low end binds throughout)."""
+
+COUPLED_PARAMETERS = ("bulk_modulus_factor", "platform_mass_factor", "payload_mass_factor", "platform_inertia_factor",
+                      "internal_leakage_factor", "external_leakage_m3_per_s_pa", "valve_frequency_factor",
+                      "viscous_friction_factor")
+"""What the coupled evaluation reads of a scenario (``robustness.evaluations``' truth plant)."""
+
+
+class _Gains:
+    """What the robustness evaluations read of a gain file, for a candidate design."""
+
+    def __init__(self, plant, hydraulic):
+        self.plant, self.hydraulic = plant, hydraulic
+
+
+def _coupled_margins(loaded: LoadedPlant, design_set: DesignSet, dispersions, place, rows) -> list[tuple[int, float]]:
+    """(row, least damping - required) of the robustness ``coupled`` evaluation on those rows."""
+    from ..gainfile_sections import hydraulic_section_from_design
+    from ..robustness.context import SweepContext, select_evaluations
+    from ..robustness.evaluations import _coupled
+    from ..robustness.truth import make_truth
+
+    gains = _Gains(loaded.plant, hydraulic_section_from_design(place.design, loaded.plant))
+    ctx = SweepContext(gains=gains, plant=loaded.plant, dispersions=dispersions, seed=design_set.seed,
+                       evaluations=select_evaluations(("coupled",)))
+    out = []
+    for i in rows:
+        truth = make_truth(loaded.plant, i, design_set.scenario(i), 0)
+        out.append((i, _coupled(ctx, truth)["coupled.damping"].margin))
+    return out
+
+
+@dataclass(frozen=True)
+class RobustChoices:
+    """What the robust design chose (``design.run_design``'s ``choices``)."""
+
+    omega: OmegaChoice
+    design_set: DesignSet
+    dispersions: Any
+    stiffness_factor: tuple[float, float]       # softest, stiffest port x the plant's range
+    stiffness_margin: float
+    vision_latency_s: float
+    sway_speed_m_s: float
+    coupled_rows: tuple[int, ...]
+    coupled_screen: tuple[tuple[str, float], ...]
+    x_top_factor: float = math.inf          # x's top end, bounded by simulate-adaptive's settling (step 3)
+    ratio_floor: float = RATIO_FLOOR
+
+    @property
+    def place(self):
+        return self.omega.place
+
+    def axes(self, axes):
+        lo, hi = self.stiffness_factor
+        top = hi * (1.0 + self.stiffness_margin)
+        return tuple(replace(a, k_e_min=a.k_e_min * min(lo, 1.0),
+                             k_e_max=a.k_e_max * max(min(top, self.x_top_factor) if n == 0 else top, 1.0),
+                             k_e_nominal=a.k_e_nominal) for n, a in enumerate(axes))
+
+    def case(self, case):
+        speed = list(case.speed)
+        speed[0] = max(abs(speed[0]), self.sway_speed_m_s)
+        return replace(case, speed=tuple(speed), vision_latency_s=max(case.vision_latency_s, self.vision_latency_s))
+
+    def lines(self) -> list[str]:
+        o = self.omega
+        lo, hi = self.stiffness_factor
+        ds = self.design_set
+        out = [f"robust     design set: {len(ds.labels)} scenarios ({ds.random_size} random, seed {ds.seed:#x}, and "
+               f"{len(ds.labels) - ds.random_size} vertices) of {self.dispersions.source}",
+               f"           {o.bound_text()}"]
+        for m in o.extra:
+            out.append(f"           design set: {m.text()}{'' if m.margin >= 0 else ': NOT MET'}")
+        if not o.feasible or any(m.margin < 0 for m in o.extra):
+            worst = binding(o.extra) if o.extra else o.active
+            out.append(f"           INFEASIBLE under the dispersions: floor {worst.name} = {worst.value:.4g} against "
+                       f"{worst.limit:.4g} (omega_nc searched from {self.ratio_floor:g} omega_h to the rig's limit)")
+        out.append(f"           contact stiffness range: the plant's x [{lo:g}, {hi * (1 + self.stiffness_margin):.4g}] "
+                   f"(port_stiffness_factor's support, top end +{self.stiffness_margin:.0%} margin)")
+        if self.x_top_factor < hi * (1 + self.stiffness_margin):
+            out.append(f"           x: top end x{self.x_top_factor:.3g} only, bounded by simulate-adaptive (step 3: the "
+                       f"paper scenario settles within 1 % of f_r); x{hi * (1 + self.stiffness_margin):.3g} needs a "
+                       f"b_d the force loop does not settle with: INFEASIBLE, floor x{self.x_top_factor:.3g}")
+        out.append(f"           following designed for vision latency {self.vision_latency_s * 1e3:.0f} ms and x sway "
+                   f"{self.sway_speed_m_s * 1e3:.2f} mm/s (the design set's worst)")
+        return out
+
+    def to_json(self) -> dict[str, Any]:
+        lo, hi = self.stiffness_factor
+        return {"design_set": {**self.design_set.to_json(), "dispersions": self.dispersions.source,
+                               "dispersions_sha256": self.dispersions.sha256},
+                "omega_nc": self.omega.to_json(),
+                "coupled_screen": [{"scenario": s, "margin": m} for s, m in self.coupled_screen],
+                "stiffness_range_factor": [lo, hi * (1 + self.stiffness_margin)],
+                "stiffness_range_bound": "port_stiffness_factor support x (1 + impedance.suggest_margin)",
+                "x_stiffness_top_factor": min(self.x_top_factor, hi * (1 + self.stiffness_margin)),
+                "x_stiffness_top_bound": ("simulate-adaptive settling (step 3)" if self.x_top_factor <
+                                          hi * (1 + self.stiffness_margin) else "the range above"),
+                "following_vision_latency_s": self.vision_latency_s,
+                "following_sway_speed_m_s": self.sway_speed_m_s,
+                "following_bound": "the design set's largest vision_latency_s and sway_speed_m_s"}
+
+
+def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
+    """The robust choices for ``loaded`` under ``dispersions`` (module docstring)."""
+    from scipy.optimize import minimize_scalar
+
+    from ..hydraulic.place import OmegaRequest, run_place_poles
+
+    ds = draw_design_set(dispersions)
+    vertices = [i for i in range(ds.random_size, len(ds.labels))
+                if ds.labels[i].split(" = ")[0] in COUPLED_PARAMETERS]
+    from .rig import rig_omega
+
+    top = rig_omega(loaded)                         # the rig's own limit (or its refusal): the screen's design
+    screen = sorted(_coupled_margins(loaded, ds, dispersions, top.place, vertices), key=lambda t: t[1])
+    keep = tuple(i for i, _ in screen[:COUPLED_KEEP])
+
+    def extra(place) -> tuple[Margin, ...]:
+        ms = _coupled_margins(loaded, ds, dispersions, place, keep)
+        need = loaded.plant.workspace.min_coupled_damping
+        i, m = min(ms, key=lambda t: t[1])
+        return (Margin(f"coupled.damping[{ds.labels[i]}]", m + need, need, "", m),)
+
+    omega = choose_omega(loaded, extra=extra)
+    if not omega.feasible:
+        # none holds the design set: the largest worst-case margin (the floor), bounded search
+        omega_h = omega.place.design.servo.omega_h_rad_s
+        lo_w, hi_w = RATIO_FLOOR * omega_h, omega.upper_rad_s
+        memo: dict[float, tuple] = {}
+
+        def worst(w: float) -> float:
+            p = run_place_poles(loaded, OmegaRequest(rad_s=float(w)))
+            ms = place_margins(p) + extra(p)
+            own = min(m.margin for m in place_margins(p))
+            memo[float(w)] = (p, ms)
+            return -(min(m.margin for m in ms) if own >= 0 else own - 1.0)
+
+        res = minimize_scalar(worst, bounds=(lo_w, hi_w), method="bounded", options={"xatol": 0.02 * hi_w})
+        cands = list(memo.items()) + [(omega.omega_nc_rad_s, (omega.place, place_margins(omega.place) + omega.extra))]
+        w_best, (p, ms) = max(cands, key=lambda c: min(m.margin for m in c[1][1]))
+        own = place_margins(p)
+        omega = replace(omega, place=p, active=binding(ms), extra=ms[len(own):],
+                        evaluations=omega.evaluations + int(res.nfev))
+    lo_k = worst_case(dispersions, "port_stiffness_factor", high=False)
+    hi_k = worst_case(dispersions, "port_stiffness_factor") * (1 + loaded.plant.impedance.suggest_margin)
+    x_top = _x_top_factor(loaded, omega.place, lo_k, hi_k, vision_latency_s=_largest(ds, "vision_latency_s", 0.0))
+    return RobustChoices(omega=omega, design_set=ds, dispersions=dispersions, x_top_factor=x_top,
+                         stiffness_factor=(worst_case(dispersions, "port_stiffness_factor", high=False),
+                                           worst_case(dispersions, "port_stiffness_factor")),
+                         stiffness_margin=loaded.plant.impedance.suggest_margin,
+                         vision_latency_s=float(np.max(ds.values[:, ds.names.index("vision_latency_s")]))
+                         if "vision_latency_s" in ds.names else loaded.plant.following.vision_latency_s,
+                         sway_speed_m_s=float(np.max(ds.values[:, ds.names.index("sway_speed_m_s")]))
+                         if "sway_speed_m_s" in ds.names else 0.0,
+                         coupled_rows=keep, coupled_screen=tuple((ds.labels[i], m) for i, m in screen))
+
+
+def _largest(ds: DesignSet, name: str, default: float) -> float:
+    return float(np.max(ds.values[:, ds.names.index(name)])) if name in ds.names else default
+
+
+X_TOP_TOLERANCE = 0.01
+"""Relative tolerance of x's top stiffness factor (bisection)."""
+
+
+def _x_top_factor(loaded: LoadedPlant, place, lo: float, hi: float, *, vision_latency_s: float) -> float:
+    """The largest factor f <= ``hi`` on x's top stiffness for which design steps 2 and 3 hold:
+    impedance-check --suggest's b_d for [k_min lo, k_max f] and the paper scenario's settling
+    with it (the same calls as the design's steps). Bisection: settling is monotone in b_d, b_d
+    in f. inf when ``hi`` itself holds (x needs no bound of its own)."""
+    from ..impedance.check import axes_from_plant
+    from ..impedance.following import FollowingCase
+    from ..impedance.following_check import suggest_axis
+    from ..impedance.stability import ServoTF
+    from ..sim.adaptive_job import SCENARIOS, run_adaptive
+
+    plant = loaded.plant
+    d = place.design
+    s = d.servo
+    servo = ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af)
+    case = FollowingCase.from_plant(plant)
+    case = replace(case, vision_latency_s=max(case.vision_latency_s, vision_latency_s))
+    x = axes_from_plant(plant)[0]
+
+    def ok(f: float) -> bool:
+        spec = suggest_axis(replace(x, k_e_min=x.k_e_min * min(lo, 1.0), k_e_max=x.k_e_max * f), 0, servo, case,
+                            margin=plant.impedance.suggest_margin, check_ideal=True).spec
+        run = run_adaptive(SCENARIOS["paper"], m_d=spec.m_d, b_d=spec.b_d, k_d=spec.k_d, servo=servo,
+                           adaptive=plant.adaptive, dt_s=1.0 / plant.rates.force_hz, seed=0,
+                           force_noise_n=plant.sensors.force_noise_n, position_noise_m=plant.sensors.lvdt_noise_m)
+        return run.metrics.settling_time_s is not None
+
+    if ok(hi):
+        return math.inf
+    a, b = 1.0, hi
+    if not ok(a):
+        return 1.0
+    while b - a > X_TOP_TOLERANCE * a:
+        m = 0.5 * (a + b)
+        a, b = (m, b) if ok(m) else (a, m)
+    return a

@@ -1,0 +1,99 @@
+"""What would relieve a binding criterion: finite-difference sensitivities of its margin with
+respect to the plant's physical parameters, and the change each would need, checked by a re-run.
+
+For each parameter p the margin m (``omega.Margin``, normalised) is re-evaluated at p (1 + h)
+and p (1 - h) (h = :data:`STEP`), omega_nc kept at the same fraction of the rig's omega_h;
+the better side gives the slope dm/d(ln p). The change that would bring m to zero is the
+linear extrapolation -m / slope (capped at :data:`MAX_FACTOR` either way), and the criterion is
+evaluated again at that change: the relief is stated with the margin the re-run gives, so a
+non-linear criterion's extrapolation is never taken on trust.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any, Callable
+
+from ..plant import LoadedPlant, Plant
+
+STEP = 0.1
+"""Relative finite-difference step (10 %: the criteria are eigenvalue margins on a grid of
+poses, smooth on that scale; a smaller step resolves the grid's worst-pose switching instead)."""
+
+MAX_FACTOR = 4.0
+"""Largest change proposed (x4 or /4): beyond it the parameter is another rig, not a change."""
+
+
+def _body(p: Plant, f: float) -> Plant:
+    from ..robustness.truth import perturbed_body
+
+    return p.replace(body=perturbed_body(p.body, platform_mass=f, payload_mass=1.0, inertia=1.0))
+
+
+PARAMETERS: tuple[tuple[str, str, Callable[[Plant], float], Callable[[Plant, float], Plant]], ...] = (
+    ("cylinder.load_mass_kg", "kg", lambda p: p.cylinder.load_mass_kg,
+     lambda p, f: p.replace(cylinder=replace(p.cylinder, load_mass_kg=p.cylinder.load_mass_kg * f))),
+    ("cylinder.piston_diameter_m", "m", lambda p: p.cylinder.piston_diameter_m,
+     lambda p, f: p.replace(cylinder=replace(p.cylinder, piston_diameter_m=p.cylinder.piston_diameter_m * f))),
+    ("supply.supply_pressure_pa", "Pa", lambda p: p.supply.supply_pressure_pa,
+     lambda p, f: p.replace(supply=replace(p.supply, supply_pressure_pa=p.supply.supply_pressure_pa * f))),
+    ("valve.rated_flow_m3_per_s", "m^3/s", lambda p: p.valve.rated_flow_m3_per_s,
+     lambda p, f: p.replace(valve=replace(p.valve, rated_flow_m3_per_s=p.valve.rated_flow_m3_per_s * f))),
+    ("valve.natural_frequency_hz", "Hz", lambda p: p.valve.natural_frequency_hz,
+     lambda p, f: p.replace(valve=replace(p.valve, natural_frequency_hz=p.valve.natural_frequency_hz * f))),
+    ("fluid.bulk_modulus_pa", "Pa", lambda p: p.fluid.bulk_modulus_pa,
+     lambda p, f: p.replace(fluid=replace(p.fluid, bulk_modulus_pa=p.fluid.bulk_modulus_pa * f))),
+    ("body.mass_kg", "kg", lambda p: p.body.mass_kg, _body),
+)
+"""(name, unit, value, plant with the value times f) of the parameters the relief tries."""
+
+
+@dataclass(frozen=True)
+class Relief:
+    """One parameter's effect on the binding margin."""
+
+    parameter: str
+    unit: str
+    value: float
+    slope: float                 # d margin / d ln(parameter), on the better side
+    proposed: float | None       # the value that brings the margin to zero (None: no effect)
+    achieved_margin: float | None   # the margin re-evaluated there
+
+    @property
+    def relieves(self) -> bool:
+        return self.achieved_margin is not None and self.achieved_margin >= 0
+
+    def text(self) -> str:
+        if self.proposed is None:
+            return f"{self.parameter}: no effect within +-{STEP:.0%}"
+        verb = "relieves it" if self.relieves else f"re-run margin {self.achieved_margin:+.3g}, not enough"
+        return f"{self.parameter} {self.value:.4g} -> {self.proposed:.4g} {self.unit} ({verb})"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"parameter": self.parameter, "unit": self.unit, "value": self.value,
+                "slope_per_ln": self.slope, "proposed": self.proposed,
+                "achieved_margin": self.achieved_margin, "relieves": self.relieves}
+
+
+def find_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], base_margin: float) -> tuple[Relief, ...]:
+    """The relief of every parameter of :data:`PARAMETERS` for the criterion ``margin_of``
+    (the binding criterion's margin on a plant), best (largest re-run margin) first."""
+    out = []
+    for name, unit, value, scaled in PARAMETERS:
+        def m(f: float) -> float:
+            try:
+                return float(margin_of(replace(loaded, plant=scaled(loaded.plant, f))))
+            except ValueError:          # the changed rig is not a physical one (the plant's own checks)
+                return -math.inf
+        up, down = m(1 + STEP), m(1 - STEP)
+        s_up = (up - base_margin) / math.log(1 + STEP)
+        s_down = (down - base_margin) / math.log(1 - STEP)
+        slope, best = (s_up, up) if up >= down else (s_down, down)
+        if not math.isfinite(slope) or abs(slope) < 1e-9 or best <= base_margin:
+            out.append(Relief(name, unit, value(loaded.plant), 0.0, None, None))
+            continue
+        ln_f = max(-math.log(MAX_FACTOR), min(math.log(MAX_FACTOR), -base_margin / slope))
+        f = math.exp(ln_f)
+        out.append(Relief(name, unit, value(loaded.plant), slope, value(loaded.plant) * f, m(f)))
+    return tuple(sorted(out, key=lambda r: -(r.achieved_margin if r.achieved_margin is not None else -math.inf)))

@@ -1,0 +1,40 @@
+"""Any rig: omega_nc backed off to what the rig delivers, or a refusal that names the binding
+criterion (value, limit) and the plant parameters that would relieve it (``relief``)."""
+
+from __future__ import annotations
+
+from ..errors import DesignError
+from ..plant import LoadedPlant
+from .omega import OmegaChoice, choose_omega, place_margins
+from .relief import find_relief
+
+RELIEF_SHOWN = 3
+"""Reliefs named in the one-line refusal (the best by re-run margin; --json has every one)."""
+
+
+def refusal(loaded: LoadedPlant, omega: OmegaChoice) -> tuple[str, tuple]:
+    """(the one-line reason, the reliefs) for a rig no omega_nc fits (``omega.feasible`` False)."""
+    from ..hydraulic.place import OmegaRequest, run_place_poles
+
+    name = omega.active.name
+    ratio = omega.omega_nc_rad_s / omega.place.design.servo.omega_h_rad_s
+
+    def margin_of(lp: LoadedPlant) -> float:
+        p = run_place_poles(lp, OmegaRequest(ratio=ratio))
+        return next(m.margin for m in place_margins(p) if m.name == name)
+
+    reliefs = find_relief(loaded, margin_of, omega.active.margin)
+    shown = [r.text() for r in reliefs if r.proposed is not None][:RELIEF_SHOWN] or ["none of the rig's parameters "
+                                                                                    "tried moves it within +-10 %"]
+    text = (f"no omega_nc from {omega.upper_rad_s:.4g} rad/s down to the floor holds every criterion; binding at "
+            f"omega_nc = {omega.omega_nc_rad_s:.4g} rad/s (the least-violating point): {omega.active.text()}; "
+            f"relief (each alone, checked by a re-run): " + "; ".join(shown))
+    return text, reliefs
+
+
+def rig_omega(loaded: LoadedPlant) -> OmegaChoice:
+    """The backed-off omega_nc of ``loaded``; raises :class:`DesignError` (the refusal) when none fits."""
+    omega = choose_omega(loaded)
+    if not omega.feasible:
+        raise DesignError("step 1 (place-poles) failed: " + refusal(loaded, omega)[0])
+    return omega
