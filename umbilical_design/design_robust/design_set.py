@@ -6,7 +6,7 @@ Two parts, both from the dispersion file alone:
   (``robustness.sampling``) but with :data:`DESIGN_SEED`, a seed no validation run uses
   (``robustness`` defaults to 0, the validation sample is drawn with its own seed): a design
   judged on its own design set proves nothing about an independent sample;
-- the vertices: each dispersed parameter at each end of its support, the others nominal, for
+- the vertices: each dispersed parameter at each end of its support, the others at their median, for
   the criteria that are monotone in one parameter (a random sample reaches a support's end
   only by chance).
 
@@ -55,7 +55,9 @@ def draw_design_set(dispersions: Dispersions, *, seed: int = DESIGN_SEED,
     """The design set of ``dispersions`` (module docstring)."""
     names = dispersions.names
     rand = sample_values(dispersions, seed, range(size))
-    nominal = np.array([BY_NAME[n].nominal for n in names], dtype=float)
+    # the others at their distribution's median: a scenario of the dispersions (an absolute
+    # parameter's nominal, e.g. 0 s of vision latency, can lie outside its declared support)
+    nominal = np.array([float(dispersions.distributions[n].ppf(np.array([0.5]))[0]) for n in names])
     rows, labels = [*rand], [f"random {i}" for i in range(size)]
     for k, name in enumerate(names):
         for end in dispersions.distributions[name].support:

@@ -63,8 +63,15 @@ def place_margins(place: PlacePolesResult) -> tuple[Margin, ...]:
                   1.0 - d.omega_nc_rad_s / (lim.max_valve_bandwidth_fraction * lim.valve_natural_frequency_rad_s),
                   "<=")]
     if w is not None:
-        out.append(Margin("coupled.damping", w.min_least_damping, w.required_min_damping, "",
-                          w.min_least_damping - w.required_min_damping))
+        m = w.min_least_damping - w.required_min_damping
+        if w.min_least_damping < 0:
+            # unstable: the least damping saturates at -1; the growth rate of the fastest
+            # unstable pole (per omega_h) keeps the margin graded for the relief's differences
+            dt = 1.0 / place.loaded.plant.rates.servo_hz
+            growth = max(max(r.max_real_part_rad_s for r in w.records),
+                         max(math.log(max(r.sampled_radius or 0.0, 1e-300)) / dt for r in w.records))
+            m = -w.required_min_damping - max(growth, 0.0) / place.design.servo.omega_h_rad_s
+        out.append(Margin("coupled.damping", w.min_least_damping, w.required_min_damping, "", m))
         peak = place.coupled_peak_command_v
         out.append(Margin("coupled.command_range", peak, lim.input_max_v, "V", (lim.input_max_v - peak) / lim.input_max_v,
                           "<="))
@@ -152,7 +159,8 @@ def choose_omega(loaded: LoadedPlant, *, extra: Callable[[PlacePolesResult], tup
     for w in points:
         if g(w) >= 0:
             edge = brentq(g, w, prev, xtol=0.01 * w, rtol=1e-3) if g(prev) < 0 else prev
-            w_ok = edge if g(edge) >= 0 else w
+            # brentq's root may sit on either side within its tolerance: one tolerance below
+            w_ok = next((c for c in (edge, edge * 0.99) if g(c) >= 0), w)
             return result(w_ok, True)
         prev = w
     best = max(cache, key=g)

@@ -1,0 +1,66 @@
+"""design --robust's parts: the design set, the omega_nc back-off, the relief."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from umbilical_design.design_robust.design_set import DESIGN_SEED, DESIGN_SET_SIZE, draw_design_set
+from umbilical_design.design_robust.omega import Margin, choose_omega
+from umbilical_design.design_robust.relief import find_relief
+from umbilical_design.plant import load_plant
+from umbilical_design.robustness.dispersions import load_dispersions
+
+
+def test_design_set_is_reproducible_within_the_supports_and_not_the_validation_seed():
+    d = load_dispersions(None)
+    a, b = draw_design_set(d), draw_design_set(d)
+    assert np.array_equal(a.values, b.values)
+    assert DESIGN_SEED != 0                           # robustness' default (validation) seed
+    assert a.random_size == DESIGN_SET_SIZE
+    assert len(a.labels) == DESIGN_SET_SIZE + 2 * len(d.names)
+    for k, name in enumerate(d.names):
+        lo, hi = d.distributions[name].support
+        col = a.values[:, k]
+        assert np.all(col >= lo - 1e-15) and np.all(col <= hi + 1e-15)
+        assert lo in col and hi in col                # the vertices reach both ends
+
+
+def test_the_shipped_rig_keeps_its_request():
+    loaded = load_plant(None)
+    o = choose_omega(loaded)
+    assert o.feasible and not o.backed_off
+    assert o.omega_nc_rad_s == pytest.approx(o.requested_rad_s, rel=1e-12)
+
+
+def test_backing_off_finds_the_edge_of_an_added_criterion():
+    loaded = load_plant(None)
+    limit = 110.0       # between 0.85 x and 1 x the request: the coupled proof holds there
+
+    def cap(place):
+        w = place.design.omega_nc_rad_s
+        return (Margin("test.cap", w, limit, "rad/s", (limit - w) / limit, "<="),)
+
+    o = choose_omega(loaded, extra=cap)
+    assert o.feasible and o.backed_off
+    assert o.omega_nc_rad_s <= limit
+    assert o.omega_nc_rad_s >= 0.98 * limit            # brentq to 1 % of omega_nc
+    assert o.active.name in ("test.cap", "coupled.damping")
+
+
+def test_relief_proposes_the_change_that_closes_the_margin_and_rechecks_it():
+    loaded = load_plant(None)
+    m0 = loaded.plant.cylinder.load_mass_kg
+
+    def margin_of(lp):       # holds from twice the design mass on, linear in ln(m)
+        return math.log(lp.plant.cylinder.load_mass_kg / (2.0 * m0))
+
+    base = margin_of(loaded)
+    reliefs = find_relief(loaded, margin_of, base)
+    best = reliefs[0]
+    assert best.parameter == "cylinder.load_mass_kg"
+    assert best.proposed == pytest.approx(2.0 * m0, rel=1e-9)
+    assert best.relieves and best.achieved_margin == pytest.approx(0.0, abs=1e-9)
+    assert all(r.proposed is None for r in reliefs[1:])      # nothing else moves it
