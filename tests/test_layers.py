@@ -55,6 +55,7 @@ LAYERS = [
 _LAYER = dict(LAYERS)
 _LAYER["parameters"] += ["umbilical_design.impedance.params", "umbilical_design.plant_sections"]
 _LAYER["gain file, verification"] += ["umbilical_design.gainfile_sections"]
+_LAYER["reports, design pipeline, cli"] += ["umbilical_design.design_robust"]     # design --robust's choices
 RANK = {prefix: i for i, (_, prefixes) in enumerate(LAYERS) for prefix in prefixes}
 
 
