@@ -64,3 +64,29 @@ def test_relief_proposes_the_change_that_closes_the_margin_and_rechecks_it():
     assert best.proposed == pytest.approx(2.0 * m0, rel=1e-9)
     assert best.relieves and best.achieved_margin == pytest.approx(0.0, abs=1e-9)
     assert all(r.proposed is None for r in reliefs[1:])      # nothing else moves it
+
+
+def test_one_tick_of_compute_delay_only_changes_the_sampled_loop_and_costs_damping():
+    from umbilical_design.dynamics.workspace import prove_workspace
+    from umbilical_design.design_robust.choices import delayed_proof
+    from umbilical_design.hydraulic.place import OmegaRequest, run_place_poles
+
+    loaded = load_plant(None)
+    place = run_place_poles(loaded, OmegaRequest())
+    s = place.design.servo
+    now = prove_workspace(loaded.plant, place.design.gains, compensated=s.compensated,
+                          decoupling=loaded.plant.design.decoupling, omega_h_rad_s=s.omega_h_rad_s,
+                          zeta_h=s.zeta_h, k_sh=s.k_sh)
+    undelayed = min(r.sampled_least_damping for r in now.records)
+    delayed = delayed_proof(loaded, place)
+    assert undelayed == pytest.approx(0.163, abs=0.002)      # the shipped proof, as check-gains states it
+    assert delayed < undelayed                                # a delay never helps here
+    assert delayed == pytest.approx(0.0744, abs=0.002)        # measured: the figure the design reports
+
+
+def test_delay_ticks_accepts_zero_or_one_only():
+    from umbilical_design.dynamics.sampled import sampled_matrices
+
+    with pytest.raises(ValueError, match="delay_ticks"):
+        sampled_matrices(None, np.zeros((1, 2, 2)), np.zeros((1, 2, 6)), np.zeros((1, 6, 6)), None, None, 0.002,
+                         delay_ticks=2)

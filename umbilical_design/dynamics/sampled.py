@@ -86,10 +86,17 @@ def sampled_matrix(cm: CoupledModel, pose: Array, observer, dt_s: float) -> Arra
 
 
 def sampled_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array | None, observer,
-                     dt_s: float) -> Array:
+                     dt_s: float, *, delay_ticks: int = 0) -> Array:
     """:func:`sampled_matrix` for a stack of poses from their open loops (A_p, B_p, J and D(q) of
     :meth:`CoupledModel.pose_matrices`, stacked: N x n x n, N x n x 6, N x 6 x 6, N x 6 x 6 or
-    None): N x (n + 18) x (n + 18)."""
+    None): N x (n + 18) x (n + 18). ``delay_ticks`` = 1: the command computed at tick k is
+    written at the end of its period (read, compute, write within the period: the worst case)
+    and acts over the next one; the observers propagate with the command in effect. The state
+    then carries the held valve commands u and observer inputs v: N x (n + 30) x (n + 30)."""
+    if delay_ticks not in (0, 1):
+        raise ValueError(f"delay_ticks = {delay_ticks!r}: 0 or 1")
+    if delay_ticks:
+        return _delayed_matrices(cm, a, bp, j, d, observer, dt_s)
     phi_p, gam_p = zoh(a, bp, dt_s)
     phi_o, gam_o, gain = observer
     n_poses, n = a.shape[0], a.shape[-1]
@@ -110,6 +117,35 @@ def sampled_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array |
     out[:, :n, n:] = -gam_p @ kmat_u
     out[:, n:, :n] = l_meas @ phi_p
     out[:, n:, n:] = corr @ (big_phi - big_gam @ kmat) - l_meas @ gam_p @ kmat_u
+    return out
+
+
+def _delayed_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array | None, observer,
+                      dt_s: float) -> Array:
+    """The one-tick-delay loop on [x; x^; u_held; v_held] (``sampled_matrices``)."""
+    phi_p, gam_p = zoh(a, bp, dt_s)
+    phi_o, gam_o, gain = observer
+    n_poses, n = a.shape[0], a.shape[-1]
+    kmat = _gain_matrix(cm)
+    big_phi = np.kron(np.eye(6), phi_o)
+    big_gam = np.kron(np.eye(6), gam_o[:, None])
+    big_l = np.kron(np.eye(6), gain[:, None])
+    big_c = np.kron(np.eye(6), np.array([[1.0, 0.0, 0.0]]))
+    meas = np.zeros((n_poses, 6, n))
+    meas[:, :, 0:6] = j
+    kmat_u = np.broadcast_to(kmat, (n_poses, 6, 18)) if d is None else _decoupled_feedback_at(cm, d, kmat)
+    corr = np.eye(18) - big_l @ big_c
+    l_meas = big_l @ meas
+    o, u, v = n, n + 18, n + 24
+    out = np.zeros((n_poses, n + 30, n + 30))
+    out[:, :n, :n] = phi_p                                   # x+ = Phi x + Gamma u_held
+    out[:, :n, u:v] = gam_p
+    out[:, o:u, :n] = l_meas @ phi_p                         # x^+ = corr (Phi_o x^ + gam_o v_held) + L J x+
+    out[:, o:u, u:v] = l_meas @ gam_p
+    out[:, o:u, o:u] = corr @ big_phi
+    out[:, o:u, v:] = corr @ big_gam
+    out[:, u:v, o:u] = -kmat_u                               # u_held+ = -K_u x^ (written at the period's end)
+    out[:, v:, o:u] = -kmat                                  # v_held+ = -K x^
     return out
 
 

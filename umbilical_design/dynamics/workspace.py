@@ -168,8 +168,9 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
     if sampled is not None:
         from .sampled import _result, sampled_matrices
 
-        obs, dt = sampled
-        zs = np.linalg.eigvals(sampled_matrices(cm, a_p, b_p, np.array([p[2] for p in parts]), d_all, obs, dt))
+        obs, dt, *delay = sampled                      # (observer, period[, compute delay in ticks])
+        zs = np.linalg.eigvals(sampled_matrices(cm, a_p, b_p, np.array([p[2] for p in parts]), d_all, obs, dt,
+                                                delay_ticks=delay[0] if delay else 0))
         samp = [_result(z, dt) for z in zs]
     m_design = plant.cylinder.load_mass_kg
     records = []
