@@ -78,6 +78,7 @@ class RobustChoices:
     x_top_factor: float = math.inf          # x's top end, bounded by simulate-adaptive's settling (step 3)
     x_k_d: float | None = None              # x's k_d chosen for it (None: the plant's)
     delayed_damping: float | None = None    # the nominal rig's sampled proof with one tick of compute delay
+    floor: tuple[float, float] | None = None  # (omega_nc, margin) of the largest worst-case coupled margin
     ratio_floor: float = RATIO_FLOOR
 
     @property
@@ -110,8 +111,13 @@ class RobustChoices:
             out.append(f"           design set: {m.text()}{'' if m.margin >= 0 else ': NOT MET'}")
         if not o.feasible or any(m.margin < 0 for m in o.extra):
             worst = binding(o.extra) if o.extra else o.active
-            out.append(f"           INFEASIBLE under the dispersions: floor {worst.name} = {worst.value:.4g} against "
-                       f"{worst.limit:.4g} (omega_nc searched from {self.ratio_floor:g} omega_h to the rig's limit)")
+            out.append(f"           INFEASIBLE under the dispersions: {worst.name} = {worst.value:.4g} against "
+                       f"{worst.limit:.4g}")
+            if self.floor is not None:
+                w, m = self.floor
+                out.append(f"           floor over omega_nc in [{self.ratio_floor:g} omega_h, the rig's limit] (bounded "
+                           f"search): margin {m:+.4g} at {w:.2f} rad/s; omega_nc kept at {o.omega_nc_rad_s:.2f} rad/s "
+                           f"(no omega_nc makes it hold, so the bandwidth is kept)")
         out.append(f"           contact stiffness range: the plant's x [{lo:g}, {hi * (1 + self.stiffness_margin):.4g}] "
                    f"(port_stiffness_factor's support, top end +{self.stiffness_margin:.0%} margin)")
         if self.x_k_d is not None:
@@ -146,6 +152,8 @@ class RobustChoices:
                 "x_stiffness_top_bound": ("simulate-adaptive settling (step 3)" if self.x_top_factor <
                                           hi * (1 + self.stiffness_margin) else "the range above"),
                 "coupled_delayed_least_damping": self.delayed_damping,
+                "coupled_floor": None if self.floor is None else {"omega_nc_rad_s": self.floor[0],
+                                                                  "margin": self.floor[1]},
                 "following_vision_latency_s": self.vision_latency_s,
                 "following_sway_speed_m_s": self.sway_speed_m_s,
                 "following_bound": "the design set's largest vision_latency_s and sway_speed_m_s"}
@@ -173,32 +181,31 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
         return (Margin(f"coupled.damping[{ds.labels[i]}]", m + need, need, "", m),)
 
     omega = choose_omega(loaded, extra=extra)
+    floor = None
     if not omega.feasible:
-        # none holds the design set: the largest worst-case margin (the floor), bounded search
-        omega_h = omega.place.design.servo.omega_h_rad_s
-        lo_w, hi_w = RATIO_FLOOR * omega_h, omega.upper_rad_s
-        memo: dict[float, tuple] = {}
+        # no omega_nc holds the design set. The floor (the largest worst-case margin) is found by
+        # a bounded search over [RATIO_FLOOR omega_h, the rig's limit] and reported; the design
+        # keeps the rig's own (nominally proven) omega_nc: a move that cannot make the
+        # criterion hold buys nothing for the bandwidth it costs (lexicographic: feasibility,
+        # then bandwidth).
+        omega_h = top.place.design.servo.omega_h_rad_s
 
-        def worst(w: float) -> float:
-            p = run_place_poles(loaded, OmegaRequest(rad_s=float(w)))
-            ms = place_margins(p) + extra(p)
-            own = min(m.margin for m in place_margins(p))
-            memo[float(w)] = (p, ms)
-            return -(min(m.margin for m in ms) if own >= 0 else own - 1.0)
+        def neg_worst(w: float) -> float:
+            return -extra(run_place_poles(loaded, OmegaRequest(rad_s=float(w))))[0].margin
 
-        res = minimize_scalar(worst, bounds=(lo_w, hi_w), method="bounded", options={"xatol": 0.02 * hi_w})
-        cands = list(memo.items()) + [(omega.omega_nc_rad_s, (omega.place, place_margins(omega.place) + omega.extra))]
-        w_best, (p, ms) = max(cands, key=lambda c: min(m.margin for m in c[1][1]))
-        own = place_margins(p)
-        omega = replace(omega, place=p, active=binding(ms), extra=ms[len(own):],
-                        evaluations=omega.evaluations + int(res.nfev))
+        res = minimize_scalar(neg_worst, bounds=(RATIO_FLOOR * omega_h, top.upper_rad_s), method="bounded",
+                              options={"xatol": 0.02 * top.upper_rad_s})
+        ms = extra(top.place)
+        floor = (float(res.x), float(-res.fun))
+        omega = replace(top, feasible=False, extra=ms, active=binding(place_margins(top.place) + ms),
+                        evaluations=top.evaluations + omega.evaluations + int(res.nfev))
     lo_k = worst_case(dispersions, "port_stiffness_factor", high=False)
     hi_k = worst_case(dispersions, "port_stiffness_factor") * (1 + loaded.plant.impedance.suggest_margin)
     # x keeps the plant's k_d: a stiffer one (_x_design) lets the paper scenario settle with a
     # wider range but loses contact on the design set's adaptive runs (60 of 92 at 6.6 kN/m)
     x_top = _x_top_factor(loaded, omega.place, lo_k, hi_k, vision_latency_s=_largest(ds, "vision_latency_s", 0.0))
     return RobustChoices(omega=omega, design_set=ds, dispersions=dispersions, x_top_factor=x_top,
-                         delayed_damping=delayed_proof(loaded, omega.place),
+                         delayed_damping=delayed_proof(loaded, omega.place), floor=floor,
                          stiffness_factor=(worst_case(dispersions, "port_stiffness_factor", high=False),
                                            worst_case(dispersions, "port_stiffness_factor")),
                          stiffness_margin=loaded.plant.impedance.suggest_margin,
