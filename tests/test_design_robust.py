@@ -90,3 +90,24 @@ def test_delay_ticks_accepts_zero_or_one_only():
     with pytest.raises(ValueError, match="delay_ticks"):
         sampled_matrices(None, np.zeros((1, 2, 2)), np.zeros((1, 2, 6)), np.zeros((1, 6, 6)), None, None, 0.002,
                          delay_ticks=2)
+
+
+def test_combined_relief_splits_the_change_over_the_parameters_with_an_effect():
+    from umbilical_design.design_robust.relief import combined_relief
+
+    loaded = load_plant(None)
+    p0 = loaded.plant
+
+    def margin_of(lp):       # needs ln(m/m0) + ln(p_s/p_s0) >= ln 4: neither alone within x4 (capped)...
+        c, s = lp.plant.cylinder.load_mass_kg / p0.cylinder.load_mass_kg, lp.plant.supply.supply_pressure_pa / p0.supply.supply_pressure_pa
+        return math.log(c) + math.log(s) - math.log(6.0)
+
+    base = margin_of(loaded)
+    reliefs = find_relief(loaded, margin_of, base)
+    assert [r.parameter for r in reliefs if r.proposed is not None] == ["cylinder.load_mass_kg",
+                                                                       "supply.supply_pressure_pa"] or \
+        {r.parameter for r in reliefs if r.proposed is not None} == {"cylinder.load_mass_kg", "supply.supply_pressure_pa"}
+    both = combined_relief(loaded, margin_of, base, reliefs)
+    assert both.relieves and both.achieved_margin == pytest.approx(0.0, abs=1e-9)
+    factors = [p / v for _, _, v, p in both.changes]
+    assert factors == pytest.approx([math.sqrt(6.0)] * 2, rel=1e-9)    # the least-norm split

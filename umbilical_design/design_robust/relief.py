@@ -21,6 +21,10 @@ STEP = 0.1
 """Relative finite-difference step (10 %: the criteria are eigenvalue margins on a grid of
 poses, smooth on that scale; a smaller step resolves the grid's worst-pose switching instead)."""
 
+RELIEF_TOLERANCE = 1e-9
+"""A re-run margin this close to zero counts as relieved (the step's rounding; the criterion
+itself is judged by the design when the plant file is changed)."""
+
 MAX_FACTOR = 4.0
 """Largest change proposed (x4 or /4): beyond it the parameter is another rig, not a change."""
 
@@ -62,7 +66,7 @@ class Relief:
 
     @property
     def relieves(self) -> bool:
-        return self.achieved_margin is not None and self.achieved_margin >= 0
+        return self.achieved_margin is not None and self.achieved_margin >= -RELIEF_TOLERANCE
 
     def text(self) -> str:
         if self.proposed is None:
@@ -97,3 +101,44 @@ def find_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], 
         f = math.exp(ln_f)
         out.append(Relief(name, unit, value(loaded.plant), slope, value(loaded.plant) * f, m(f)))
     return tuple(sorted(out, key=lambda r: -(r.achieved_margin if r.achieved_margin is not None else -math.inf)))
+
+
+@dataclass(frozen=True)
+class CombinedRelief:
+    """Every effective parameter changed at once: the least-norm step in ln(parameters) that
+    the linearised margin says closes it (dm = slope . dln p = -m), re-run."""
+
+    changes: tuple[tuple[str, str, float, float], ...]     # (parameter, unit, value, proposed)
+    achieved_margin: float
+
+    @property
+    def relieves(self) -> bool:
+        return self.achieved_margin >= -RELIEF_TOLERANCE
+
+    def text(self) -> str:
+        parts = ", ".join(f"{n} {v:.4g} -> {p:.4g} {u}" for n, u, v, p in self.changes)
+        return f"together: {parts} ({'relieves it' if self.relieves else f're-run margin {self.achieved_margin:+.3g}'})"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"changes": [{"parameter": n, "unit": u, "value": v, "proposed": p} for n, u, v, p in self.changes],
+                "achieved_margin": self.achieved_margin, "relieves": self.relieves}
+
+
+def combined_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], base_margin: float,
+                    reliefs: tuple[Relief, ...]) -> CombinedRelief | None:
+    """The least-norm combined change of the parameters with an effect (None: none has one)."""
+    eff = [r for r in reliefs if r.proposed is not None]
+    if not eff:
+        return None
+    slopes = [r.slope for r in eff]
+    norm2 = sum(x * x for x in slopes)
+    steps = [max(-math.log(MAX_FACTOR), min(math.log(MAX_FACTOR), -base_margin * x / norm2)) for x in slopes]
+    by_name = {name: scaled for name, _, _, scaled in PARAMETERS}
+    plant = loaded.plant
+    for r, d in zip(eff, steps):
+        plant = by_name[r.parameter](plant, math.exp(d))
+    try:
+        m = float(margin_of(replace(loaded, plant=plant)))
+    except ValueError:
+        m = -math.inf
+    return CombinedRelief(tuple((r.parameter, r.unit, r.value, r.value * math.exp(d)) for r, d in zip(eff, steps)), m)

@@ -6,9 +6,9 @@ from __future__ import annotations
 from ..errors import DesignError
 from ..plant import LoadedPlant
 from .omega import OmegaChoice, choose_omega, place_margins
-from .relief import find_relief
+from .relief import combined_relief, find_relief
 
-RELIEF_SHOWN = 3
+RELIEF_SHOWN = 2
 """Reliefs named in the one-line refusal (the best by re-run margin; --json has every one)."""
 
 
@@ -26,9 +26,13 @@ def refusal(loaded: LoadedPlant, omega: OmegaChoice) -> tuple[str, tuple]:
     reliefs = find_relief(loaded, margin_of, omega.active.margin)
     shown = [r.text() for r in reliefs if r.proposed is not None][:RELIEF_SHOWN] or ["none of the rig's parameters "
                                                                                     "tried moves it within +-10 %"]
+    if not any(r.relieves for r in reliefs):
+        both = combined_relief(loaded, margin_of, omega.active.margin, reliefs)
+        if both is not None:
+            shown.append(both.text())
     text = (f"no omega_nc from {omega.upper_rad_s:.4g} rad/s down to the floor holds every criterion; binding at "
             f"omega_nc = {omega.omega_nc_rad_s:.4g} rad/s (the least-violating point): {omega.active.text()}; "
-            f"relief (each alone, checked by a re-run): " + "; ".join(shown))
+            f"relief (checked by a re-run): " + "; ".join(shown))
     return text, reliefs
 
 
