@@ -111,3 +111,16 @@ def test_combined_relief_splits_the_change_over_the_parameters_with_an_effect():
     assert both.relieves and both.achieved_margin == pytest.approx(0.0, abs=1e-9)
     factors = [p / v for _, _, v, p in both.changes]
     assert factors == pytest.approx([math.sqrt(6.0)] * 2, rel=1e-9)    # the least-norm split
+
+
+def test_a_refusal_fits_on_its_line():
+    from umbilical_design.design_robust.relief import CombinedRelief, Relief
+    from umbilical_design.errors import MAX_LINE
+
+    many = CombinedRelief(tuple((f"section.parameter_{i}_with_a_long_name_m3_per_s", "m^3/s", 1.234567e-4, 9.87654e-3)
+                                for i in range(7)), -0.0123456)
+    single = Relief("cylinder.piston_diameter_m", "m", 0.063, -1.0, 0.0386512345, -0.0205123)
+    text = ("step 1 (place-poles) failed: no omega_nc in [61.35, 203.8] rad/s holds every criterion; least violated "
+            "at 81.5 rad/s: coupled.damping = -1 (limit >= 0.15); relief (re-run): " + single.text() + "; " + many.text())
+    assert len("Error: " + text) <= 600 and "..." not in text
+    assert "and 4 smaller" in many.text()

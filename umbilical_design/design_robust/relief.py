@@ -72,7 +72,7 @@ class Relief:
         if self.proposed is None:
             return f"{self.parameter}: no effect within +-{STEP:.0%}"
         verb = "relieves it" if self.relieves else f"re-run margin {self.achieved_margin:+.3g}, not enough"
-        return f"{self.parameter} {self.value:.4g} -> {self.proposed:.4g} {self.unit} ({verb})"
+        return f"{self.parameter} {self.value:.3g} -> {self.proposed:.3g} {self.unit} ({verb})"
 
     def to_json(self) -> dict[str, Any]:
         return {"parameter": self.parameter, "unit": self.unit, "value": self.value,
@@ -115,9 +115,13 @@ class CombinedRelief:
     def relieves(self) -> bool:
         return self.achieved_margin >= -RELIEF_TOLERANCE
 
-    def text(self) -> str:
-        parts = ", ".join(f"{n} {v:.4g} -> {p:.4g} {u}" for n, u, v, p in self.changes)
-        return f"together: {parts} ({'relieves it' if self.relieves else f're-run margin {self.achieved_margin:+.3g}'})"
+    def text(self, shown: int = 3) -> str:
+        """The ``shown`` largest changes (the rest are named by count: --json has them all)."""
+        big = sorted(self.changes, key=lambda c: -abs(math.log(c[3] / c[2])))
+        parts = ", ".join(f"{n.split('.')[-1]} {v:.3g} -> {p:.3g} {u}" for n, u, v, p in big[:shown])
+        rest = f" and {len(big) - shown} smaller" if len(big) > shown else ""
+        verdict = "relieves it" if self.relieves else f"re-run margin {self.achieved_margin:+.3g}, not enough"
+        return f"together: {parts}{rest} ({verdict})"
 
     def to_json(self) -> dict[str, Any]:
         return {"changes": [{"parameter": n, "unit": u, "value": v, "proposed": p} for n, u, v, p in self.changes],

@@ -5,10 +5,10 @@ from __future__ import annotations
 
 from ..errors import DesignError
 from ..plant import LoadedPlant
-from .omega import OmegaChoice, choose_omega, place_margins
+from .omega import RATIO_FLOOR, OmegaChoice, choose_omega, place_margins
 from .relief import combined_relief, find_relief
 
-RELIEF_SHOWN = 2
+RELIEF_SHOWN = 1
 """Reliefs named in the one-line refusal (the best by re-run margin; --json has every one)."""
 
 
@@ -30,9 +30,9 @@ def refusal(loaded: LoadedPlant, omega: OmegaChoice) -> tuple[str, tuple]:
         both = combined_relief(loaded, margin_of, omega.active.margin, reliefs)
         if both is not None:
             shown.append(both.text())
-    text = (f"no omega_nc from {omega.upper_rad_s:.4g} rad/s down to the floor holds every criterion; binding at "
-            f"omega_nc = {omega.omega_nc_rad_s:.4g} rad/s (the least-violating point): {omega.active.text()}; "
-            f"relief (checked by a re-run): " + "; ".join(shown))
+    text = (f"no omega_nc in [{omega.place.design.servo.omega_h_rad_s * RATIO_FLOOR:.4g}, {omega.upper_rad_s:.4g}] "
+            f"rad/s holds every criterion; least violated at {omega.omega_nc_rad_s:.4g} rad/s: {omega.active.text()}; "
+            f"relief (re-run): " + "; ".join(shown))
     return text, reliefs
 
 
