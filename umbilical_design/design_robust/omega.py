@@ -43,8 +43,8 @@ class Margin:
     sense: str = ">="          # value >= limit holds, or '<='
 
     def text(self) -> str:
-        return f"{self.name} = {self.value:.4g} {self.unit} (limit {self.sense} {self.limit:.4g} {self.unit})".replace(
-            "  ", " ")
+        u = f" {self.unit}" if self.unit else ""
+        return f"{self.name} = {self.value:.4g}{u} (limit {self.sense} {self.limit:.4g}{u})"
 
     def to_json(self) -> dict[str, Any]:
         return {"criterion": self.name, "value": self.value, "limit": self.limit, "unit": self.unit,
