@@ -49,6 +49,8 @@ PARAMETERS: tuple[tuple[str, str, Callable[[Plant], float], Callable[[Plant, flo
     ("fluid.bulk_modulus_pa", "Pa", lambda p: p.fluid.bulk_modulus_pa,
      lambda p, f: p.replace(fluid=replace(p.fluid, bulk_modulus_pa=p.fluid.bulk_modulus_pa * f))),
     ("body.mass_kg", "kg", lambda p: p.body.mass_kg, _body),
+    ("rates.servo_hz", "Hz", lambda p: p.rates.servo_hz,
+     lambda p, f: p.replace(rates=replace(p.rates, servo_hz=p.rates.servo_hz * f))),
 )
 """(name, unit, value, plant with the value times f) of the parameters the relief tries."""
 
