@@ -76,7 +76,6 @@ class RobustChoices:
     coupled_rows: tuple[int, ...]
     coupled_screen: tuple[tuple[str, float], ...]
     x_top_factor: float = math.inf          # x's top end, bounded by simulate-adaptive's settling (step 3)
-    x_k_d: float | None = None              # x's k_d chosen for it (None: the plant's)
     delayed_damping: float | None = None    # the nominal rig's sampled proof with one tick of compute delay
     floor: tuple[float, float] | None = None  # (omega_nc, margin) of the largest worst-case coupled margin
     ratio_floor: float = RATIO_FLOOR
@@ -91,8 +90,6 @@ class RobustChoices:
         out = tuple(replace(a, k_e_min=a.k_e_min * min(lo, 1.0),
                             k_e_max=a.k_e_max * max(min(top, self.x_top_factor) if n == 0 else top, 1.0),
                             k_e_nominal=a.k_e_nominal) for n, a in enumerate(axes))
-        if self.x_k_d is not None:
-            out = (out[0].with_impedance(k_d=self.x_k_d),) + out[1:]
         return out
 
     def case(self, case):
@@ -120,9 +117,6 @@ class RobustChoices:
                            f"(no omega_nc makes it hold, so the bandwidth is kept)")
         out.append(f"           contact stiffness range: the plant's x [{lo:g}, {hi * (1 + self.stiffness_margin):.4g}] "
                    f"(port_stiffness_factor's support, top end +{self.stiffness_margin:.0%} margin)")
-        if self.x_k_d is not None:
-            out.append(f"           x: k_d = {self.x_k_d:.5g} N/m chosen (bounded search) for the widest contact range "
-                       f"the paper scenario still settles with")
         if self.x_top_factor < hi * (1 + self.stiffness_margin):
             out.append(f"           x: top end x{self.x_top_factor:.3g} only, bounded by simulate-adaptive (step 3: the "
                        f"paper scenario settles within 1 % of f_r); x{hi * (1 + self.stiffness_margin):.3g} needs a "
@@ -147,8 +141,6 @@ class RobustChoices:
                 "stiffness_range_factor": [lo, hi * (1 + self.stiffness_margin)],
                 "stiffness_range_bound": "port_stiffness_factor support x (1 + impedance.suggest_margin)",
                 "x_stiffness_top_factor": min(self.x_top_factor, hi * (1 + self.stiffness_margin)),
-                "x_k_d_n_per_m": self.x_k_d,
-                "x_k_d_bound": "maximises x's top stiffness factor with simulate-adaptive settling (step 3)",
                 "x_stiffness_top_bound": ("simulate-adaptive settling (step 3)" if self.x_top_factor <
                                           hi * (1 + self.stiffness_margin) else "the range above"),
                 "coupled_delayed_least_damping": self.delayed_damping,
@@ -201,8 +193,8 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
                         evaluations=top.evaluations + omega.evaluations + int(res.nfev))
     lo_k = worst_case(dispersions, "port_stiffness_factor", high=False)
     hi_k = worst_case(dispersions, "port_stiffness_factor") * (1 + loaded.plant.impedance.suggest_margin)
-    # x keeps the plant's k_d: a stiffer one (_x_design) lets the paper scenario settle with a
-    # wider range but loses contact on the design set's adaptive runs (60 of 92 at 6.6 kN/m)
+    # x keeps the plant's k_d: a stiffer one lets the paper scenario settle with a wider range
+    # but loses contact on the design set's adaptive runs (60 of 92 at 6.6 kN/m)
     x_top = _x_top_factor(loaded, omega.place, lo_k, hi_k, vision_latency_s=_largest(ds, "vision_latency_s", 0.0))
     return RobustChoices(omega=omega, design_set=ds, dispersions=dispersions, x_top_factor=x_top,
                          delayed_damping=delayed_proof(loaded, omega.place), floor=floor,
@@ -222,35 +214,6 @@ def _largest(ds: DesignSet, name: str, default: float) -> float:
 
 X_TOP_TOLERANCE = 0.02
 """Relative tolerance of x's top stiffness factor (bisection; 2 %: finer than the dispersion's spread)."""
-
-
-X_K_D_RANGE = 8.0
-"""x's k_d is searched from the plant's to this multiple (impedance-check --suggest's largest)."""
-
-
-def _x_design(loaded: LoadedPlant, place, lo: float, hi: float, *, vision_latency_s: float) -> tuple[float | None, float]:
-    """(x's k_d, x's top stiffness factor): the k_d in [k_d, X_K_D_RANGE k_d] of the plant that
-    allows the widest top factor (:func:`_x_top_factor`; a stiffer k_d shortens the approach
-    b_d / k_d, so the force loop settles with the larger b_d a stiffer port needs), by
-    ``scipy.optimize.minimize_scalar`` (bounded, on ln k_d). (None, inf) when the plant's k_d
-    already reaches ``hi``."""
-    from scipy.optimize import minimize_scalar
-
-    k0 = loaded.plant.impedance.stiffness[0]
-    f0 = _x_top_factor(loaded, place, lo, hi, vision_latency_s=vision_latency_s)
-    if f0 == math.inf:
-        return None, f0
-    seen: dict[float, float] = {k0: f0}
-
-    def neg(lnk: float) -> float:
-        k = float(math.exp(lnk))
-        seen[k] = min(_x_top_factor(loaded, place, lo, hi, vision_latency_s=vision_latency_s, k_d=k), hi)
-        return -seen[k]
-
-    minimize_scalar(neg, bounds=(math.log(k0), math.log(X_K_D_RANGE * k0)), method="bounded",
-                    options={"xatol": 0.05})
-    k, f = max(seen.items(), key=lambda kv: (min(kv[1], hi), -kv[0]))
-    return (None, f0) if k == k0 else (k, math.inf if f >= hi else f)
 
 
 def _x_top_factor(loaded: LoadedPlant, place, lo: float, hi: float, *, vision_latency_s: float,
