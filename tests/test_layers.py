@@ -58,6 +58,7 @@ _LAYER["gain file, verification"] += ["umbilical_design.gainfile_sections"]
 _LAYER["gain file, verification"] += ["umbilical_design.export"]   # gain file -> another controller's format
 # the validation certificate's section (its bound, umbilical_design.failure_bound, is in the base layer)
 _LAYER["gain file, verification"] += ["umbilical_design.gainfile_certificate"]
+_LAYER["reports, design pipeline, cli"] += ["umbilical_design.design_robust"]     # design --robust's choices
 RANK = {prefix: i for i, (_, prefixes) in enumerate(LAYERS) for prefix in prefixes}
 
 

@@ -236,11 +236,13 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
     if sampled is not None:
         from .sampled import _result, sampled_matrices
 
-        obs, dt = sampled
-        big = sampled_matrices(cm, a_p, b_p, stack.j, d_all, obs, dt)
+        obs, dt, *delay = sampled                      # (observer, period[, compute delay in ticks])
+        delay_ticks = delay[0] if delay else 0
+        big = sampled_matrices(cm, a_p, b_p, stack.j, d_all, obs, dt, delay_ticks=delay_ticks)
         zs = np.linalg.eigvals(big)
         samp = [_result(z, dt) for z in zs]
-        stack = replace(stack, sampled=big, sampled_z=zs)
+        if delay_ticks == 0:                           # the loop the noise paths share
+            stack = replace(stack, sampled=big, sampled_z=zs)
     m_design = plant.cylinder.load_mass_kg
     # the platform's own figures, one stacked eigenproblem each: modal masses eig(J^-T M J^-1),
     # the lowest undamped platform mode on the leg stiffness eig(M^-1 J^T K J)
