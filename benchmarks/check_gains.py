@@ -62,9 +62,9 @@ def _per_pose_reference(gf) -> float:
     the command budget. Returns the least damping (checked equal to the batched proof's)."""
     import numpy as np
 
-    from umbilical_design.dynamics.coupled import least_damping
-    from umbilical_design.dynamics.decoupling import peak_entry
-    from umbilical_design.dynamics.sampled import runtime_sampling, sampled_loop_at
+    from umbilical_design.design.coupled.coupled import least_damping
+    from umbilical_design.laws.platform.decoupling import peak_entry
+    from umbilical_design.design.coupled.sampled import runtime_sampling, sampled_loop_at
     from umbilical_design.verify.coupled import coupled_model
 
     h, plant = gf.hydraulic, gf.plant
@@ -82,8 +82,8 @@ def _per_pose_reference(gf) -> float:
 
 def inprocess_rows(repeats: int) -> list[dict]:
     """The coupled proof in process, against the per-leg checks of the same file (the baseline)."""
-    from umbilical_design.dynamics import workspace
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.design.coupled import workspace
+    from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.verify import coupled, verify_gainfile
 
     def cold(gf):
@@ -109,7 +109,7 @@ def inprocess_rows(repeats: int) -> list[dict]:
              "ratio_to_baseline": t / t_base} for name, t, k in rows]
 
 
-_LAUNCH = "import sys; from umbilical_design.cli import main; main(sys.argv[1:], prog_name='umbilical-design')"
+_LAUNCH = "import sys; from umbilical_design.app.cli import main; main(sys.argv[1:], prog_name='umbilical-design')"
 
 
 def _importtime(env: dict, argv: list[str], cwd: Path) -> dict[str, float]:

@@ -41,7 +41,7 @@ def design_proof_benchmarks(runs: int = 3, ref: str = PREVIOUS) -> list[dict]:
     tree's design."""
     from run import _extract          # benchmarks/run.py: the previous tree by git archive
 
-    launcher = [sys.executable, "-c", "from umbilical_design.cli import main; main()"]
+    launcher = [sys.executable, "-c", "from umbilical_design.app.cli import main; main()"]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         old = _extract(ref, tmp / "previous")

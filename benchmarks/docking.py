@@ -28,7 +28,7 @@ TARGET_REALTIME = 10.0
 
 
 def _gains():
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
 
     for p in (ROOT / "examples" / "gains.toml", ROOT / "examples" / "decoupled" / "proven.toml"):
         if p.exists() and load_gainfile(p).hydraulic.decoupling == "leg-space-mass":
@@ -44,7 +44,7 @@ def _plant_alone(world_cls, gains, ticks: int) -> float:
     from umbilical_design.sim.port_motion import TargetSimulator
 
     home = np.zeros(3)
-    from umbilical_design.kinematics.stewart import Stewart
+    from umbilical_design.laws.platform.stewart import Stewart
 
     home = Stewart.from_plant(gains.plant).home[:3]
     w = world_cls(gains.plant, gains, port=TargetSimulator(start_m=tuple(home + [0.133, -0.026, -0.093])))

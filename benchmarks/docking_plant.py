@@ -23,8 +23,8 @@ def docking_plant_benchmarks(ticks: int) -> list[dict]:
     70 s inserting run at >= 10x real time with the runtime's tick on top)."""
     import numpy as np
 
-    from umbilical_design.gainfile import load_gainfile
-    from umbilical_design.plant import default_plant
+    from umbilical_design.gainfile.file import load_gainfile
+    from umbilical_design.plant.file import default_plant
     from umbilical_design.sim.port import SinusoidalPort
     from umbilical_design.sim.world import DockingWorld
 

@@ -16,8 +16,8 @@ HERE = Path(__file__).resolve().parent
 
 def robustness_benchmarks(quick: bool = False) -> list[dict]:
     """Rows of samples per second, serial and on two workers, with their ratio."""
-    from umbilical_design.gainfile import load_gainfile
-    from umbilical_design.plant import load_plant
+    from umbilical_design.gainfile.file import load_gainfile
+    from umbilical_design.plant.file import load_plant
     from umbilical_design.robustness.context import make_context, select_evaluations
     from umbilical_design.robustness.dispersions import load_dispersions
     from umbilical_design.robustness.job import SweepRequest, run_sweep

@@ -32,7 +32,7 @@ HERE = Path(__file__).resolve().parent
 def _cli() -> list[str]:
     exe = shutil.which("umbilical-design", path=str(Path(sys.executable).parent) + os.pathsep + os.environ.get("PATH", ""))
     if exe is None:
-        return [sys.executable, "-m", "umbilical_design.cli"]
+        return [sys.executable, "-m", "umbilical_design.app.cli"]
     return [exe]
 
 
@@ -86,7 +86,7 @@ def impedance_benchmarks(repeats: int) -> list[dict]:
 
     import numpy as np
 
-    from umbilical_design.impedance import stability as st
+    from umbilical_design.design.impedance import stability as st
 
     m_d, b_d, k_d = 5.0, 2540.0, 2000.0
     n = 100_000
@@ -131,10 +131,10 @@ def adaptive_benchmarks(repeats: int) -> list[dict]:
 
     import control
 
-    from umbilical_design.impedance.check import hydraulic_servo
-    from umbilical_design.plant import default_plant
-    from umbilical_design.sim import single_axis as sa
-    from umbilical_design.sim.adaptive_job import SCENARIOS
+    from umbilical_design.design.impedance.check import hydraulic_servo
+    from umbilical_design.plant.file import default_plant
+    from umbilical_design.design.single_axis import single_axis as sa
+    from umbilical_design.design.single_axis.adaptive_job import SCENARIOS
 
     plant = default_plant()
     sc = SCENARIOS["paper"]
@@ -198,7 +198,7 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
     numpy add of two 6-vectors (what a tick costs in numpy calls)."""
     import numpy as np
 
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.runtime import Controller, Measurement
     from umbilical_design.sim.docking import CoupledDockingPlant as DockingPlant   # eq. 14's platform: the
     # shipped gains decouple the legs through M_l(q), so independent legs would not be the plant the
@@ -220,7 +220,7 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
 
     gains = load_gainfile(HERE.parent / "examples" / "gains.toml")
     rows = []
-    from umbilical_design.vision.synthetic import frame_for_port
+    from umbilical_design.laws.vision.synthetic import frame_for_port
 
     raw = [0.0] * 6
     for fk, pressures, camera in ((False, False, False), (True, False, False), (False, True, False),
@@ -384,7 +384,7 @@ def main_job_benchmarks(repeats: int, tmp: Path, ref: str) -> list[dict]:
     cases = [("design", ["design", "--quiet"], "design.json", "impedance_check", ref),
              ("impedance-check --out", ["impedance-check"], "impedance_check.json", None, ref)]
     trees: dict[str, Path | None] = {}
-    launcher = [sys.executable, "-c", "from umbilical_design.cli import main; main()"]
+    launcher = [sys.executable, "-c", "from umbilical_design.app.cli import main; main()"]
     env_new = dict(os.environ, PYTHONPATH=str(HERE.parent))
     rows = []
     for name, args, doc_name, key, base_ref in cases:

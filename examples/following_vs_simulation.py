@@ -26,10 +26,10 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv[1:])
     from dataclasses import replace
 
-    from umbilical_design.errors import GainFileError
-    from umbilical_design.gainfile import load_gainfile
-    from umbilical_design.impedance.check import axes_from_section
-    from umbilical_design.impedance.following import FollowingCase, follow_axis
+    from umbilical_design.core.errors import GainFileError
+    from umbilical_design.gainfile.file import load_gainfile
+    from umbilical_design.design.impedance.check import axes_from_section
+    from umbilical_design.design.impedance.following import FollowingCase, follow_axis
     from umbilical_design.sim.following_runs import lateral_lag, receding_contact, receding_contact_design_sim
 
     try:

@@ -1,5 +1,5 @@
 """The latched following verdict (``impedance-check``'s engaged-admittance rows,
-``umbilical_design.impedance.latched``) against ``simulate-docking``'s world, at three speeds.
+``umbilical_design.design.impedance.latched``) against ``simulate-docking``'s world, at three speeds.
 
     .venv/bin/python examples/latched_vs_docking.py [GAINS] [--force-sensor plate|contact] [--tolerance F]
 
@@ -38,10 +38,10 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv[1:])
     import numpy as np
 
-    from umbilical_design.errors import GainFileError, ParameterError
-    from umbilical_design.gainfile import load_gainfile
-    from umbilical_design.impedance.check import hydraulic_servo
-    from umbilical_design.impedance.latched import axes_from_plant, force_delay_s, predicted_peak_force
+    from umbilical_design.core.errors import GainFileError, ParameterError
+    from umbilical_design.gainfile.file import load_gainfile
+    from umbilical_design.design.impedance.check import hydraulic_servo
+    from umbilical_design.design.impedance.latched import axes_from_plant, force_delay_s, predicted_peak_force
     from umbilical_design.runtime import Phase
     from umbilical_design.sim.docking_job import run_docking
     from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides

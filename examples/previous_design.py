@@ -76,8 +76,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--seed", type=int, default=0, help="sensor noise seed")
     ap.add_argument("--json", action="store_true", help="one JSON document on stdout (SI)")
     args = ap.parse_args(argv[1:])
-    from umbilical_design.errors import GainFileError, ParameterError
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.core.errors import GainFileError, ParameterError
+    from umbilical_design.gainfile.file import load_gainfile
 
     try:
         gains = load_gainfile(args.gains)

@@ -30,7 +30,7 @@ def main(argv: list[str]) -> int:
     ap.add_argument("gains", nargs="?", type=Path, default=Path(__file__).parent / "gains.toml",
                     help="gain file to run (default: examples/gains.toml); it must pass check-gains")
     args = ap.parse_args(argv[1:])
-    from umbilical_design.errors import GainFileError
+    from umbilical_design.core.errors import GainFileError
     try:
         # CoupledDockingPlant's force sensor reads the contact force alone (no force plate with
         # the 240 kg in front of it, as simulate-docking's world has): no inertia to subtract

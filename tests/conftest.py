@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 import tomli_w
 
-from umbilical_design.plant import default_plant, shipped_plant_bytes
+from umbilical_design.plant.file import default_plant, shipped_plant_bytes
 
 REPO = Path(__file__).resolve().parents[1]
 # The counter-example: the shipped rig designed per leg for 100 kg without decoupling (its gains
@@ -25,7 +25,7 @@ def plant():
 @pytest.fixture(scope="session")
 def undecoupled_plant():
     """examples/undecoupled/plant.toml: m_l = 100 kg, decoupling 'none' (the per-leg design)."""
-    from umbilical_design.plant import load_plant
+    from umbilical_design.plant.file import load_plant
 
     return load_plant(UNDECOUPLED / "plant.toml").plant
 
@@ -49,8 +49,8 @@ def write_plant(tmp_path):
 @pytest.fixture(scope="session")
 def paper_run(plant):
     """The paper scenario, hydraulic servo, noise-free (session-wide: used by several tests)."""
-    from umbilical_design.impedance.check import hydraulic_servo
-    from umbilical_design.sim.adaptive_job import SCENARIOS, run_adaptive
+    from umbilical_design.design.impedance.check import hydraulic_servo
+    from umbilical_design.design.single_axis.adaptive_job import SCENARIOS, run_adaptive
 
     servo, _, _ = hydraulic_servo(plant, None)
     x = plant.impedance
@@ -62,9 +62,9 @@ def paper_run(plant):
 def designed(tmp_path_factory):
     """A gain file from `design --no-prove-docking` on the shipped rig: every design section, no
     [docking] (the docking proof's tests use ``docked``): (path, parsed TOML dict)."""
-    from umbilical_design.design import run_design
-    from umbilical_design.gainfile import write_gainfile
-    from umbilical_design.plant import load_plant
+    from umbilical_design.app.pipeline import run_design
+    from umbilical_design.gainfile.file import write_gainfile
+    from umbilical_design.plant.file import load_plant
 
     result = run_design(load_plant(None), command="umbilical-design design", tool_version="0.1.0",
                         created_utc="2026-01-01T00:00:00Z", prove_docking=False)
@@ -115,9 +115,9 @@ def proof_scenario(monkeypatch):
 def docked(tmp_path_factory):
     """A complete gain file from `design` (with the docking proof, on :func:`gentle_scenario`) of
     the shipped rig without LVDT noise: (path, parsed TOML dict, plant path)."""
-    from umbilical_design.design import run_design
-    from umbilical_design.gainfile import write_gainfile
-    from umbilical_design.plant import load_plant
+    from umbilical_design.app.pipeline import run_design
+    from umbilical_design.gainfile.file import write_gainfile
+    from umbilical_design.plant.file import load_plant
     from umbilical_design.sim.docking_scenarios import SCENARIOS
 
     folder = tmp_path_factory.mktemp("docked")

@@ -12,7 +12,7 @@ import numpy as np
 
 WRITER = r"""
 import sys
-from umbilical_design.atomic import write_bytes_atomic
+from umbilical_design.core.atomic import write_bytes_atomic
 target = sys.argv[1]
 a = b"A" * 3_000_000 + b"\n"
 b = b"B" * 3_000_000 + b"\n"
@@ -39,7 +39,7 @@ def test_killed_writer_never_leaves_a_partial_file(tmp_path):
 
 
 def test_failed_write_keeps_the_old_file(tmp_path, monkeypatch):
-    from umbilical_design import atomic
+    from umbilical_design.core import atomic
 
     target = tmp_path / "g.toml"
     target.write_text("old")

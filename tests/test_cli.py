@@ -9,8 +9,8 @@ import pytest
 from click.testing import CliRunner
 
 from umbilical_design import __version__
-from umbilical_design.cli import main
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.app.cli import main
+from umbilical_design.gainfile.file import load_gainfile
 
 PLACE_POLES_KEYS = {"omega_h_rad_s", "zeta_h", "k_sh", "omega_nc_rad_s", "gains", "poles",
                     "routh_stable", "bandwidth_rad_s", "overshoot_pct", "rise_time_s",
@@ -121,8 +121,8 @@ def test_plant_and_gain_files_swapped_are_named(tmp_path):
 
 
 def test_design_steps_are_reported_with_their_end():
-    from umbilical_design.design import STEPS, run_design
-    from umbilical_design.plant import load_plant
+    from umbilical_design.app.pipeline import STEPS, run_design
+    from umbilical_design.plant.file import load_plant
 
     events = []
     run_design(load_plant(None), command="t", tool_version="0", on_step=lambda i, n: events.append(("start", i, n)),
@@ -136,7 +136,7 @@ def test_design_steps_are_reported_with_their_end():
 def test_design_verifies_its_gain_file_once(tmp_path, monkeypatch):
     """Issue 10 item 9: the costliest verification ran twice (in run_design and on the file)."""
     import umbilical_design.verify as verify
-    from umbilical_design.reports import render
+    from umbilical_design.app.reports import render
 
     calls = []
     real = verify.verify_gainfile

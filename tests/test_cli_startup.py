@@ -8,7 +8,7 @@ from __future__ import annotations
 import subprocess
 import sys
 
-from umbilical_design.cli import COMMANDS, main
+from umbilical_design.app.cli import COMMANDS, main
 
 from .conftest import REPO
 
@@ -22,14 +22,14 @@ def test_every_lazy_command_resolves_to_a_command_of_that_name():
 
 
 def test_check_gains_loads_only_what_its_checks_need():
-    probe = ("import sys\nfrom umbilical_design.cli import main\n"
+    probe = ("import sys\nfrom umbilical_design.app.cli import main\n"
              "try:\n    main(['check-gains', '--no-coupled', 'examples/gains.toml'])\nexcept SystemExit as e:\n"
              "    code = e.code\n"
              "print('EXIT', code)\n"
              "print('LOADED', *sorted(m for m in sys.modules if m == 'numpy.ma' or m.split('.')[0] in ('matplotlib',"
-             " 'sympy', 'casadi', 'scipy', 'control') or m.startswith(('umbilical_design.cli.', 'importlib.resources'))))\n")
+             " 'sympy', 'casadi', 'scipy', 'control') or m.startswith(('umbilical_design.app.cli.', 'importlib.resources'))))\n")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=REPO, timeout=120).stdout
     lines = out.strip().splitlines()
     assert "EXIT 0" in lines, out
     loaded = lines[-1].split()[1:]
-    assert loaded == ["umbilical_design.cli.check_gains"], loaded
+    assert loaded == ["umbilical_design.app.cli.check_gains", "umbilical_design.app.cli.support"], loaded

@@ -7,9 +7,9 @@ import shutil
 
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.gainfile import load_gainfile
-from umbilical_design.gainfile_update import dependents
+from umbilical_design.app.cli import main
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.gainfile.update import dependents
 from umbilical_design.verify import check_files
 
 from .conftest import REPO

@@ -8,15 +8,15 @@ import importlib
 
 import pytest
 
-MODULES = ["umbilical_design.hydraulic.command", "umbilical_design.hydraulic.observer",
-           "umbilical_design.hydraulic.valve", "umbilical_design.impedance.target",
-           "umbilical_design.impedance.contact", "umbilical_design.impedance.adaptive", "umbilical_design.vision.pose", "umbilical_design.runtime.io",
+MODULES = ["umbilical_design.laws.hydraulic.command", "umbilical_design.laws.hydraulic.observer",
+           "umbilical_design.laws.hydraulic.valve", "umbilical_design.laws.impedance.target",
+           "umbilical_design.laws.impedance.contact", "umbilical_design.laws.impedance.adaptive", "umbilical_design.laws.vision.pose", "umbilical_design.runtime.io",
            "umbilical_design.runtime.screen", "umbilical_design.runtime.legs", "umbilical_design.runtime.pose",
            "umbilical_design.runtime.reference", "umbilical_design.runtime.cartesian",
            "umbilical_design.runtime.controller", "umbilical_design.runtime.phases",
-           "umbilical_design.vision.chain", "umbilical_design.vision.synthetic", "umbilical_design.kinematics.stewart",
-           "umbilical_design.hydraulic.servo", "umbilical_design.parameters",
-           "umbilical_design.impedance.params"]
+           "umbilical_design.laws.vision.chain", "umbilical_design.laws.vision.synthetic", "umbilical_design.laws.platform.stewart",
+           "umbilical_design.laws.hydraulic.servo", "umbilical_design.plant.sections.adaptive",
+           "umbilical_design.plant.sections.impedance"]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -8,11 +8,11 @@ import tomllib
 import pytest
 import tomli_w
 
-from umbilical_design import gainfile as gf
-from umbilical_design.errors import GainFileError
-from umbilical_design.hydraulic.servo import servo_model
-from umbilical_design.hydraulic.three_state import design_from_plant
-from umbilical_design.plant import load_plant
+from umbilical_design.gainfile import file as gf
+from umbilical_design.core.errors import GainFileError
+from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.design.servo.three_state import design_from_plant
+from umbilical_design.plant.file import load_plant
 
 
 @pytest.fixture()

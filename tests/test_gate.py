@@ -13,7 +13,7 @@ import tomli_w
 from click.testing import CliRunner
 
 from umbilical_design import __version__
-from umbilical_design.cli import main
+from umbilical_design.app.cli import main
 
 from .conftest import REPO
 

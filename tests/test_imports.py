@@ -11,7 +11,7 @@ HEAVY = ["sympy", "matplotlib", "control", "scipy", "casadi", "numpy"]
 
 PROBE = """
 import sys
-from umbilical_design.cli import main
+from umbilical_design.app.cli import main
 try:
     main({args!r})
 except SystemExit:
@@ -21,7 +21,7 @@ print("LOADED:" + ",".join(m for m in {heavy!r} if m in sys.modules))
 
 
 def _commands():
-    from umbilical_design.cli import main
+    from umbilical_design.app.cli import main
     return [[name, "--help"] for name in main.commands]
 
 

@@ -11,9 +11,9 @@ import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from umbilical_design.errors import MAX_LINE, GainFileError, ParameterError
-from umbilical_design.gainfile import parse_gainfile_bytes
-from umbilical_design.plant import parse_plant_bytes, shipped_plant_bytes
+from umbilical_design.core.errors import MAX_LINE, GainFileError, ParameterError
+from umbilical_design.gainfile.file import parse_gainfile_bytes
+from umbilical_design.plant.file import parse_plant_bytes, shipped_plant_bytes
 
 from .conftest import REPO
 

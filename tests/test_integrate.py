@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from umbilical_design.integrate import rk4_step
+from umbilical_design.numerics.integrate import rk4_step
 
 
 def test_decay_local_error_is_the_fifth_order_taylor_term():

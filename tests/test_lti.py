@@ -6,7 +6,7 @@ import control
 import numpy as np
 import pytest
 
-from umbilical_design import lti
+from umbilical_design.numerics import lti
 
 
 def _systems():

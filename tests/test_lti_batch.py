@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from umbilical_design import lti, lti_batch
+from umbilical_design.numerics import lti, lti_batch
 
 
 def _systems(seed: int, m: int):

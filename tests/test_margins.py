@@ -8,8 +8,8 @@ import control
 import numpy as np
 import pytest
 
-from umbilical_design import lti
-from umbilical_design.margins import stability_margins
+from umbilical_design.numerics import lti
+from umbilical_design.numerics.margins import stability_margins
 
 
 @pytest.mark.parametrize("num,den", [

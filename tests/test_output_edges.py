@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design._table import format_table, num
-from umbilical_design.cli import main
+from umbilical_design.core.table import format_table, num
+from umbilical_design.app.cli import main
 
 
 def run(*args):
@@ -78,8 +78,8 @@ def test_zero_stiffness_estimate_is_one_line_exit_2():
 
 
 def test_servo_contact_overflow_is_not_stable_and_not_a_warning():
-    from umbilical_design.impedance import servo_contact as sc
-    from umbilical_design.impedance.stability import ServoTF
+    from umbilical_design.design.impedance import servo_contact as sc
+    from umbilical_design.design.impedance.stability import ServoTF
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -13,8 +13,8 @@ import time
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.app.cli import main
+from umbilical_design.gainfile.file import load_gainfile
 
 from .conftest import REPO
 
@@ -79,7 +79,7 @@ def test_new_files_follow_the_umask(tmp_path):
 
 
 def test_a_failing_write_removes_its_temporary(tmp_path, monkeypatch):
-    from umbilical_design import atomic
+    from umbilical_design.core import atomic
 
     target = tmp_path / "g.toml"
     target.write_text("old")
@@ -107,7 +107,7 @@ def paused(fd):
         time.sleep(60)
     real(fd)
 atomic.os.fsync = paused
-from umbilical_design.cli import main
+from umbilical_design.app.cli import main
 main(sys.argv[1:])
 """
 
@@ -147,7 +147,7 @@ def test_sigterm_removes_the_temporary(tmp_path):
 
 
 def test_a_live_writers_temporary_is_left_alone(tmp_path):
-    from umbilical_design.atomic import remove_stale_temporaries
+    from umbilical_design.core.atomic import remove_stale_temporaries
 
     target = tmp_path / "g.toml"
     live = tmp_path / f".g.toml.{os.getppid()}.{'0' * 16}.tmp"

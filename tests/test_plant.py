@@ -8,10 +8,10 @@ import math
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design import plant as plant_mod
-from umbilical_design.cli import main
-from umbilical_design.errors import ParameterError
-from umbilical_design.plant import load_plant, parse_plant_bytes, plant_from_dict, shipped_plant_bytes
+from umbilical_design.plant import file as plant_mod
+from umbilical_design.app.cli import main
+from umbilical_design.core.errors import ParameterError
+from umbilical_design.plant.file import load_plant, parse_plant_bytes, plant_from_dict, shipped_plant_bytes
 
 from .conftest import REPO
 
@@ -23,7 +23,7 @@ ALL_KEYS = [(name, f.name, f.metadata) for name, cls in SECTIONS for f in datacl
 def plant_doc(plant_doc):
     """The shipped plant file with every optional section written out (at its default), so the
     schema walks below reach their keys too."""
-    from umbilical_design._schema import section_to_dict
+    from umbilical_design.core.schema import section_to_dict
 
     for name, default in plant_mod.OPTIONAL_SECTIONS.items():
         plant_doc.setdefault(name, section_to_dict(default))

@@ -9,8 +9,8 @@ import inspect
 
 import pytest
 
-PACKAGES = ["umbilical_design.runtime", "umbilical_design.hydraulic", "umbilical_design.impedance",
-            "umbilical_design.kinematics", "umbilical_design.vision"]
+PACKAGES = ["umbilical_design.runtime", "umbilical_design.laws.hydraulic", "umbilical_design.laws.impedance",
+            "umbilical_design.laws.platform", "umbilical_design.laws.vision"]
 
 # exported, not yet in numpydoc: this list may only shrink (the test fails when one is fixed
 # and still listed, and for any new export without the sections)

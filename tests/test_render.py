@@ -10,8 +10,8 @@ import time
 import numpy as np
 import pytest
 
-from umbilical_design.reports import render
-from umbilical_design.reports.render import FigureJob, FigureRenderer
+from umbilical_design.app.reports import render
+from umbilical_design.app.reports.render import FigureJob, FigureRenderer
 
 def _needs_fork() -> None:
     """Skip unless this process may fork its figure workers: Linux, and no other thread (a Dask
@@ -33,7 +33,7 @@ def forking(test):
 
 
 def tiny_figure(scale: float, *, label: str = "x"):
-    from umbilical_design.reports._figure import new_figure
+    from umbilical_design.app.reports._figure import new_figure
 
     fig = new_figure(2.0, 1.5)
     ax = fig.subplots()

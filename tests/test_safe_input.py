@@ -11,15 +11,15 @@ import sys
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.errors import MAX_LINE, ParameterError
-from umbilical_design.plant import parse_plant_bytes, shipped_plant_bytes
-from umbilical_design.safe_input import MAX_FILE_BYTES, MAX_KEY_PARTS, InputRefused, loads_toml, read_regular_file
+from umbilical_design.app.cli import main
+from umbilical_design.core.errors import MAX_LINE, ParameterError
+from umbilical_design.plant.file import parse_plant_bytes, shipped_plant_bytes
+from umbilical_design.core.safe_input import MAX_FILE_BYTES, MAX_KEY_PARTS, InputRefused, loads_toml, read_regular_file
 from umbilical_design.verify import check_files
 
 from .conftest import REPO
 
-UD = [sys.executable, "-m", "umbilical_design.cli"]
+UD = [sys.executable, "-m", "umbilical_design.app.cli"]
 
 
 def run(*args):

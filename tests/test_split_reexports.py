@@ -1,6 +1,6 @@
 """plant.py and gainfile.py were split by responsibility (sections' dataclasses in
 ``plant_sections`` / ``gainfile_sections``; composition, parsing, loading, writing where they
-were): every project name importable from ``umbilical_design.plant`` / ``umbilical_design.gainfile``
+were): every project name importable from ``umbilical_design.plant.file`` / ``umbilical_design.gainfile.file``
 before the split still is, and is the same object as in its new home."""
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ GAINFILE_NAMES = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "DESIGN_SECTIONS", "De
 
 
 @pytest.mark.parametrize("module,names,home", [
-    ("umbilical_design.plant", PLANT_NAMES, "umbilical_design.plant_sections"),
-    ("umbilical_design.gainfile", GAINFILE_NAMES, "umbilical_design.gainfile_sections"),
+    ("umbilical_design.plant.file", PLANT_NAMES, "umbilical_design.plant.sections.rig"),
+    ("umbilical_design.gainfile.file", GAINFILE_NAMES, "umbilical_design.gainfile.sections"),
 ])
 def test_every_name_stays_importable(module, names, home):
     mod, new = importlib.import_module(module), importlib.import_module(home)

@@ -10,11 +10,11 @@ import os
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.errors import ParameterError
-from umbilical_design.plant import load_plant, shipped_plant_bytes
+from umbilical_design.app.cli import main
+from umbilical_design.core.errors import ParameterError
+from umbilical_design.plant.file import load_plant, shipped_plant_bytes
 from umbilical_design.robustness.dispersions import load_dispersions, shipped_dispersion_bytes
-from umbilical_design.safe_input import MAX_FILE_BYTES, load_toml_input
+from umbilical_design.core.safe_input import MAX_FILE_BYTES, load_toml_input
 
 from .conftest import REPO
 

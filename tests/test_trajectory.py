@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.trajectory import Quintic, min_duration_s
+from umbilical_design.laws.platform.trajectory import Quintic, min_duration_s
 
 
 def test_eq87_and_its_peaks():
@@ -70,7 +70,7 @@ def test_replan_from_a_state_accelerating_past_the_limit_stays_near_it():
 
 
 def test_real_roots_in_against_numpy():
-    from umbilical_design.trajectory import real_roots_in
+    from umbilical_design.laws.platform.trajectory import real_roots_in
 
     rng = np.random.default_rng(11)
     for _ in range(300):

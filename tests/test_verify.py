@@ -11,8 +11,8 @@ import pytest
 import tomli_w
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.plant import shipped_plant_bytes
+from umbilical_design.app.cli import main
+from umbilical_design.plant.file import shipped_plant_bytes
 from umbilical_design.verify import check_files
 
 from .conftest import REPO

@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.verify.checks import Checks
 from umbilical_design.verify.undock import relax_time_s, release_strike_n, reversal_interval_s, verify_undock
 

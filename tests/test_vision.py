@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.kinematics.stewart import rotation
-from umbilical_design.vision import pose as vp
+from umbilical_design.laws.platform.stewart import rotation
+from umbilical_design.laws.vision import pose as vp
 
 LASERS = np.array([[0.05, 0.0], [-0.025, 0.0433], [-0.025, -0.0433]])  # 50 mm circle
 

@@ -10,11 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.errors import ParameterError
-from umbilical_design.kinematics.stewart import rotation
-from umbilical_design.vision import pose as vp
-from umbilical_design.vision.chain import VisionChain, target_rotation
-from umbilical_design.vision.synthetic import camera_frame, frame_for_port
+from umbilical_design.core.errors import ParameterError
+from umbilical_design.laws.platform.stewart import rotation
+from umbilical_design.laws.vision import pose as vp
+from umbilical_design.laws.vision.chain import VisionChain, target_rotation
+from umbilical_design.laws.vision.synthetic import camera_frame, frame_for_port
 
 
 @pytest.fixture(scope="module")

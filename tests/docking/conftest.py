@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 
 from ..conftest import REPO
 

@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.sim.docking_job import run_docking
 from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
 from umbilical_design.sim.docking_result import COLUMNS

@@ -18,8 +18,8 @@ import pytest
 import tomli_w
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.gainfile import load_gainfile, parse_gainfile_bytes
+from umbilical_design.app.cli import main
+from umbilical_design.gainfile.file import load_gainfile, parse_gainfile_bytes
 from umbilical_design.verify import check_bytes
 
 from ..conftest import gentle_scenario, set_lvdt_noise
@@ -105,7 +105,7 @@ def test_a_changed_scenario_or_sensors_make_the_result_stale(docked, monkeypatch
 
 
 def test_the_runtime_refuses_a_forged_result_and_accepts_none(docked, designed):
-    from umbilical_design.errors import GainFileError
+    from umbilical_design.core.errors import GainFileError
     from umbilical_design.runtime import Controller
 
     Controller(load_gainfile(designed[0]))            # no [docking]: the runtime runs it (to dock it)
@@ -259,7 +259,7 @@ def test_one_seed_gives_one_json_byte_for_byte(gains_path):
     import subprocess
     import sys
 
-    p = subprocess.run([sys.executable, "-m", "umbilical_design.cli", *args], capture_output=True,
+    p = subprocess.run([sys.executable, "-m", "umbilical_design.app.cli", *args], capture_output=True,
                        env=dict(os.environ, PYTHONHASHSEED="123"))
     assert p.returncode == a.exit_code and p.stdout == a.stdout_bytes
 
@@ -268,7 +268,7 @@ def test_write_refuses_another_plant_before_running(docked, tmp_path):
     r = run("simulate-docking", "--plant", tmp_path / "none.toml", "--gains", docked[0], "--write", "--quiet")
     assert r.exit_code == 2
     other = tmp_path / "rig.toml"
-    from umbilical_design.plant import shipped_plant_bytes
+    from umbilical_design.plant.file import shipped_plant_bytes
 
     other.write_bytes(shipped_plant_bytes())
     r = run("simulate-docking", "--plant", other, "--gains", docked[0], "--write", "--quiet")
@@ -279,8 +279,8 @@ def test_the_proof_runs_the_scenario_fitted_to_its_plant_and_binds_the_fitted_di
     """A proof scenario whose port stands outside the rig's box (z 120 mm, the box +-100 mm):
     the proof runs it fitted (z 90 mm, the 10 mm margin), the section's digest is the fitted
     scenario's, and check-gains' scenario check recomputes that same fit."""
-    from umbilical_design.gainfile import build_gainfile
-    from umbilical_design.plant import load_plant
+    from umbilical_design.gainfile.file import build_gainfile
+    from umbilical_design.plant.file import load_plant
     from umbilical_design.sim.docking_proof import docking_checks, proof_scenario, prove_docking, scenario_sha256
     from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
 

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from umbilical_design._cli_support import dumps_json
+from umbilical_design.app.cli.support import dumps_json
 from umbilical_design.runtime import Controller, Phase
 from umbilical_design.sim.docking_job import run_docking
 from umbilical_design.sim.docking_scenarios import SCENARIOS, DockingScenario, with_overrides

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller
 from umbilical_design.sim.docking_job import run_docking
 from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
@@ -56,7 +56,7 @@ def _holding_still(gf, lvdt_noise_m: float, duration_s: float = 3.0):
 def _without_accelerometer(path: str):
     """The gain file with its plant copy's front accelerometer off (the runtime then models the
     inertia; nothing stored depends on the field)."""
-    from umbilical_design.gainfile import parse_gainfile_bytes
+    from umbilical_design.gainfile.file import parse_gainfile_bytes
 
     text = Path(path).read_text()
     assert text.count("front_accelerometer = true") == 1
@@ -68,9 +68,9 @@ def _without_accelerometer(path: str):
 
 @pytest.mark.parametrize("path", ["examples/gains.toml"])
 def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
-    from umbilical_design.dynamics.noise_path import noise_path_at
-    from umbilical_design.dynamics.sampled import runtime_sampling
-    from umbilical_design.impedance.plate_inertia import ModelRates, anti_alias_poles, low_pass_gain
+    from umbilical_design.design.coupled.noise_path import noise_path_at
+    from umbilical_design.design.coupled.sampled import runtime_sampling
+    from umbilical_design.laws.impedance.plate_inertia import ModelRates, anti_alias_poles, low_pass_gain
     from umbilical_design.verify.coupled import coupled_model
 
     gf = _without_accelerometer(path)
@@ -110,9 +110,9 @@ def test_with_the_accelerometer_the_lvdt_noise_leaves_the_contact_force_nothing(
     2.0: the valve's rectified wander of the modelled test, times e), and what is left -- the
     plate's and m_f times the accelerometer's white noise -- is check-gains' coupled.plate_noise
     figure per sample (10 %) and through the gate's filter (25 %: 250 samples of a slow low-pass)."""
-    from umbilical_design.dynamics.noise_path import noise_path_at
-    from umbilical_design.dynamics.sampled import runtime_sampling
-    from umbilical_design.impedance.plate_inertia import ModelRates, anti_alias_poles
+    from umbilical_design.design.coupled.noise_path import noise_path_at
+    from umbilical_design.design.coupled.sampled import runtime_sampling
+    from umbilical_design.laws.impedance.plate_inertia import ModelRates, anti_alias_poles
     from umbilical_design.verify.coupled import coupled_model
     from umbilical_design.verify.noise import noise_verdict_for
 

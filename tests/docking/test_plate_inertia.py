@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.impedance.plate_inertia import ModelRates, PlateInertia
-from umbilical_design.kinematics.stewart import rotation
+from umbilical_design.laws.impedance.plate_inertia import ModelRates, PlateInertia
+from umbilical_design.laws.platform.stewart import rotation
 from umbilical_design.sim.port import SinusoidalPort
 from umbilical_design.sim.world import _OUT_SLICES, DockingWorld
 

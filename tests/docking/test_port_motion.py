@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from umbilical_design.errors import ParameterError
+from umbilical_design.core.errors import ParameterError
 from umbilical_design.sim.port_motion import TargetSimulator, triangle_wave
 
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.dynamics.params import Workspace
-from umbilical_design.errors import ParameterError
-from umbilical_design.plant import load_plant
+from umbilical_design.app.cli import main
+from umbilical_design.plant.sections.body import Workspace
+from umbilical_design.core.errors import ParameterError
+from umbilical_design.plant.file import load_plant
 from umbilical_design.sim.docking_proof import proof_scenario, scenario_sha256
 from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
 from umbilical_design.sim.scenario_workspace import (default_margin_m, docking_x_minimum, fit_scenario, port_path,

@@ -7,7 +7,7 @@ import json
 
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
+from umbilical_design.app.cli import main
 
 from ..conftest import REPO
 

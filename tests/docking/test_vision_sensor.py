@@ -10,10 +10,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from umbilical_design.kinematics.stewart import Stewart
+from umbilical_design.laws.platform.stewart import Stewart
 from umbilical_design.runtime import Measurement
 from umbilical_design.sim.sensors import SensorSettings, SensorSuite, target_angles
-from umbilical_design.vision.chain import VisionChain
+from umbilical_design.laws.vision.chain import VisionChain
 
 
 def _truth(pose, port_pose):
@@ -180,7 +180,7 @@ def test_a_port_out_of_the_cameras_view_gives_no_frame_not_a_wild_one(plant):
     suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
                         settings=quiet, seed=0)
     port = np.r_[home[0] + 0.2, home[1] + 0.4, home[2], 0.0, 0.0, 0.0]
-    x_d, y_d, *_ = __import__("umbilical_design.vision.synthetic", fromlist=["frame_for_port"]).frame_for_port(
+    x_d, y_d, *_ = __import__("umbilical_design.laws.vision.synthetic", fromlist=["frame_for_port"]).frame_for_port(
         plant.vision, home, port[:3], *target_angles(plant.vision, home, port))
     assert abs(x_d) > plant.vision.image_half_width_px or abs(y_d) > plant.vision.image_half_height_px
     m = Measurement()

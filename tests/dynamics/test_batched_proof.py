@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from umbilical_design.dynamics.coupled import least_damping
-from umbilical_design.dynamics.sampled import expm, runtime_sampling, sampled_matrices
-from umbilical_design.dynamics.workspace import prove_workspace
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.design.coupled.coupled import least_damping
+from umbilical_design.design.coupled.sampled import expm, runtime_sampling, sampled_matrices
+from umbilical_design.design.coupled.workspace import prove_workspace
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.verify.coupled import coupled_model
 
 from ..conftest import REPO

@@ -7,9 +7,9 @@ import json
 import numpy as np
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.dynamics.rigid_body import PlatformDynamics
-from umbilical_design.gainfile import write_gainfile
+from umbilical_design.app.cli import main
+from umbilical_design.laws.platform.rigid_body import PlatformDynamics
+from umbilical_design.gainfile.file import write_gainfile
 
 from .test_verify_coupled import _hydraulic_only
 
@@ -31,7 +31,7 @@ def test_json_lets_a_third_party_recompute_the_modal_masses(plant, tmp_path):
     # recompute M_l at a pose from the JSON alone: joints, body, the leg moving mass
     g, b = doc["geometry"], doc["body"]
     pose = np.array(doc["poses"][5]["pose"])
-    from umbilical_design.kinematics.stewart import Stewart
+    from umbilical_design.laws.platform.stewart import Stewart
 
     st = Stewart(np.array(g["base_joints_m"]).T, np.array(g["platform_joints_m"]).T, length_min_m=1.0, length_max_m=2.0)
     dyn = PlatformDynamics(st, mass_kg=b["mass_kg"], cog_m=b["cog_m"], inertia_kg_m2=b["inertia_kg_m2"],

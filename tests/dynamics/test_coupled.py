@@ -10,9 +10,9 @@ import tomllib
 import numpy as np
 import pytest
 
-from umbilical_design.dynamics.coupled import CoupledModel
-from umbilical_design.dynamics.nonlinear import CoupledPlant
-from umbilical_design.hydraulic.valve import FlowCompensation
+from umbilical_design.design.coupled.coupled import CoupledModel
+from umbilical_design.laws.platform.nonlinear import CoupledPlant
+from umbilical_design.laws.hydraulic.valve import FlowCompensation
 
 from ..conftest import REPO
 
@@ -20,7 +20,7 @@ from ..conftest import REPO
 
 def three_state_command(k_df, k_vf, k_af, ref, length, ld, ldd):
     """Eq. 36 for one leg, unsaturated (the runtime's hydraulic.command on one leg)."""
-    from umbilical_design.hydraulic.command import ThreeStateGains, three_state_commands
+    from umbilical_design.laws.hydraulic.command import ThreeStateGains, three_state_commands
 
     out = [0.0]
     three_state_commands(ThreeStateGains(k_df, k_vf, k_af, float("inf")), [ref], [length], [ld], [ldd], out)
@@ -123,8 +123,8 @@ def test_equal_legs_and_a_point_mass_reduce_to_the_per_leg_design(plant):
     """With M_l = m_l I (a point mass whose leg-space mass is diagonal is not a Stewart
     platform, so impose it: M = m_l J^T J) and no gravity, the coupled loop is the per-leg
     valve loop of hydraulic.three_state six times over."""
-    from umbilical_design.hydraulic.servo import servo_model
-    from umbilical_design.hydraulic.three_state import valve_loop_matrix
+    from umbilical_design.laws.hydraulic.servo import servo_model
+    from umbilical_design.design.servo.three_state import valve_loop_matrix
 
     p = plant.replace(body=dataclasses.replace(plant.body, gravity_m_s2=(0.0, 0.0, 0.0), leg_moving_mass_kg=0.0))
     cm = CoupledModel(p, SHIPPED_GAINS, cylinder_model="symmetric", compensated=True)
@@ -169,9 +169,9 @@ def test_sampled_loop_reduces_to_the_runtime_per_leg_loop(plant):
     matrix exponential agrees with SciPy's."""
     import scipy.linalg as sla
 
-    from umbilical_design.dynamics.sampled import expm, runtime_sampling, sampled_matrix
-    from umbilical_design.hydraulic.observer import sampled_loop
-    from umbilical_design.hydraulic.servo import servo_model
+    from umbilical_design.design.coupled.sampled import expm, runtime_sampling, sampled_matrix
+    from umbilical_design.laws.hydraulic.observer import sampled_loop
+    from umbilical_design.laws.hydraulic.servo import servo_model
 
     p = plant.replace(body=dataclasses.replace(plant.body, gravity_m_s2=(0.0, 0.0, 0.0), leg_moving_mass_kg=0.0))
     cm = CoupledModel(p, SHIPPED_GAINS, cylinder_model="symmetric", compensated=True, valve_dynamics=False)

@@ -10,12 +10,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from umbilical_design.dynamics.coupled import CoupledModel
-from umbilical_design.dynamics.decoupling import (LegSpaceDecoupling, decoupled_commands, decoupling_matrix,
-                                                  observer_inputs)
-from umbilical_design.hydraulic.servo import servo_model
-from umbilical_design.hydraulic.three_state import RigLimits, place_three_state
-from umbilical_design.hydraulic.valve import FlowCompensation
+from umbilical_design.design.coupled.coupled import CoupledModel
+from umbilical_design.laws.platform.decoupling import (LegSpaceDecoupling, decoupled_commands, decoupling_matrix,
+                                                       observer_inputs)
+from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.design.servo.three_state import RigLimits, place_three_state
+from umbilical_design.laws.hydraulic.valve import FlowCompensation
 
 from .test_coupled import (POSES, SHIPPED_GAINS, _closed_loop_rhs, _compare, _fd_jacobian, _no_deadband,
                            three_state_command)
@@ -109,7 +109,7 @@ def test_sampled_decoupled_loop_drives_the_observer_with_v(plant):
     symmetric stiffness the design used) D = I and the decoupled sampled loop is the
     undecoupled one; on the platform it differs, and its observers are fed v: the transition
     matrix's observer block uses the three-state gains, the plant's block the decoupled ones."""
-    from umbilical_design.dynamics.sampled import runtime_sampling, sampled_matrix
+    from umbilical_design.design.coupled.sampled import runtime_sampling, sampled_matrix
 
     p = plant.replace(body=dataclasses.replace(plant.body, gravity_m_s2=(0.0, 0.0, 0.0), leg_moving_mass_kg=0.0))
     servo = servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
@@ -140,7 +140,7 @@ def test_sampled_decoupled_loop_drives_the_observer_with_v(plant):
     assert not np.allclose(b0[:n, n:], b1[:n, n:])                    # the valves get u != v
     # the observers' own propagation (x^ on x^, less the measured plant's part) is driven by v:
     # it differs between the two only through L J Gamma_p (K_u - K), which the LVDT sees
-    from umbilical_design.dynamics.sampled import zoh
+    from umbilical_design.design.coupled.sampled import zoh
     a, bp, _, _, j, _ = cm1.plant_matrices(home)
     _, gam_p = zoh(a, bp, samp[1])
     phi_o, gam_o, gain = samp[0]

@@ -10,12 +10,12 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.dynamics.chamber_legs import ChamberLegs
-from umbilical_design.dynamics.flow_gain import design_flow_gain_factor
-from umbilical_design.dynamics.legs import LegModel
-from umbilical_design.gainfile import load_gainfile
-from umbilical_design.hydraulic.servo import servo_model
-from umbilical_design.plant import load_plant
+from umbilical_design.laws.hydraulic.chamber_legs import ChamberLegs
+from umbilical_design.design.servo.flow_gain import design_flow_gain_factor
+from umbilical_design.laws.hydraulic.legs import LegModel
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.plant.file import load_plant
 from umbilical_design.verify.flow_gain import flow_gain_check, section_flow_gain_check
 
 from ..conftest import REPO

@@ -10,11 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.dynamics.noise_path import (filtered_variance, front_force_map, noise_path_at, noise_verdict,
-                                                  sections_state_space, tolerable_lvdt_noise)
-from umbilical_design.dynamics.sampled import command_noise_gain, runtime_sampling, sampled_matrix
-from umbilical_design.gainfile import load_gainfile
-from umbilical_design.impedance.plate_inertia import ContactGateFilter, ModelRates, anti_alias_poles, low_pass_gain
+from umbilical_design.design.coupled.noise_path import (filtered_variance, front_force_map, noise_path_at,
+                                                        noise_verdict, sections_state_space, tolerable_lvdt_noise)
+from umbilical_design.design.coupled.sampled import command_noise_gain, runtime_sampling, sampled_matrix
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.laws.impedance.plate_inertia import ContactGateFilter, ModelRates, anti_alias_poles, low_pass_gain
 from umbilical_design.verify.coupled import coupled_model
 
 

@@ -10,11 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.dynamics.noise_path import noise_path_at, noise_verdict
-from umbilical_design.dynamics.plate_residual import residual_wrench_map, white_residual
-from umbilical_design.dynamics.sampled import runtime_sampling, sampled_matrix
-from umbilical_design.gainfile import load_gainfile
-from umbilical_design.impedance.plate_inertia import ContactGateFilter, PlateInertia, low_pass_gain
+from umbilical_design.design.coupled.noise_path import noise_path_at, noise_verdict
+from umbilical_design.design.coupled.plate_residual import residual_wrench_map, white_residual
+from umbilical_design.design.coupled.sampled import runtime_sampling, sampled_matrix
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.laws.impedance.plate_inertia import ContactGateFilter, PlateInertia, low_pass_gain
 from umbilical_design.verify.coupled import coupled_model
 
 

@@ -13,12 +13,12 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from umbilical_design.dynamics.plate_loop import Impedance, lifted_plant, plate_loop_at, reference_response
-from umbilical_design.dynamics.plate_residual import residual_wrench_map
-from umbilical_design.dynamics.sampled import runtime_sampling
-from umbilical_design.gainfile import load_gainfile
-from umbilical_design.impedance.plate_inertia import ModelRates, anti_alias_poles
-from umbilical_design.impedance.target import impedance_drive, impedance_filter, impedance_step
+from umbilical_design.design.coupled.plate_loop import Impedance, lifted_plant, plate_loop_at, reference_response
+from umbilical_design.design.coupled.plate_residual import residual_wrench_map
+from umbilical_design.design.coupled.sampled import runtime_sampling
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.laws.impedance.plate_inertia import ModelRates, anti_alias_poles
+from umbilical_design.laws.impedance.target import impedance_drive, impedance_filter, impedance_step
 from umbilical_design.verify.coupled import coupled_model
 from umbilical_design.verify.plate_loop import PLATE_LOOP_MARGIN, plate_loop_checks, plate_loop_impedances
 

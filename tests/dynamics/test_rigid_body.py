@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from umbilical_design.dynamics.rigid_body import PlatformDynamics
-from umbilical_design.kinematics.stewart import rotation
+from umbilical_design.laws.platform.rigid_body import PlatformDynamics
+from umbilical_design.laws.platform.stewart import rotation
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +24,7 @@ def lagrangian(dyn):
     differentiated by AD (not the package's analytic Jacobian)."""
     import casadi as ca
 
-    from umbilical_design.dynamics.rigid_body_sx import lagrangian_sx
+    from umbilical_design.laws.platform.rigid_body_sx import lagrangian_sx
 
     q, qd = ca.SX.sym("q", 6), ca.SX.sym("qd", 6)
     sym = lagrangian_sx(dyn, q, qd)
@@ -106,7 +106,7 @@ def test_static_leg_forces_balance_force_and_moment(dyn, plant):
     for _ in range(10):
         q = st.home + np.concatenate([rng.uniform(-0.08, 0.08, 3), rng.uniform(-0.1, 0.1, 3)])
         push = rng.normal(0, 200, 3)                    # a force at the platform origin [N]
-        from umbilical_design.dynamics.rigid_body import euler_rate_matrix
+        from umbilical_design.laws.platform.rigid_body import euler_rate_matrix
         ext = np.concatenate([push, np.zeros(3)])
         f = dyn.static_leg_forces(q, external=ext)
         r = rotation(*q[3:])

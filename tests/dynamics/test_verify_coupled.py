@@ -9,10 +9,10 @@ import dataclasses
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.gainfile import build_gainfile, hydraulic_section_from_design, write_gainfile
-from umbilical_design.hydraulic.place import OmegaRequest, run_place_poles
-from umbilical_design.plant import LoadedPlant
+from umbilical_design.app.cli import main
+from umbilical_design.gainfile.file import build_gainfile, hydraulic_section_from_design, write_gainfile
+from umbilical_design.design.servo.place import OmegaRequest, run_place_poles
+from umbilical_design.plant.file import LoadedPlant
 from umbilical_design.verify import check_files, verify_gainfile
 
 from ..conftest import REPO, UNDECOUPLED
@@ -82,7 +82,7 @@ def test_the_undecoupled_counter_example_fails_only_the_coupled_proof():
 
 def test_the_runtime_refuses_the_undecoupled_counter_example():
     """Controller.from_gain_file re-runs check-gains' default criteria: coupled.damping refuses it."""
-    from umbilical_design.errors import GainFileError
+    from umbilical_design.core.errors import GainFileError
     from umbilical_design.runtime import Controller
 
     with pytest.raises(GainFileError, match="coupled.damping"):
@@ -107,9 +107,9 @@ def test_shipped_design_holds_and_without_its_decoupling_fails():
     omega_nc = 124 rad/s) keeps the declared damping at every one of the 217 grid poses,
     continuous AND sampled with the observer, and its command budget through D; the same gains
     sent to the valves as they are (decoupling 'none') fail the same check."""
-    from umbilical_design.dynamics.sampled import runtime_sampling
-    from umbilical_design.dynamics.workspace import analyse_workspace
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.design.coupled.sampled import runtime_sampling
+    from umbilical_design.design.coupled.workspace import analyse_workspace
+    from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.verify.coupled import coupled_model
 
     path = REPO / "examples" / "gains.toml"
@@ -136,7 +136,7 @@ def test_shipped_design_holds_and_without_its_decoupling_fails():
 
 
 def test_decoupling_must_match_the_plant():
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
 
     gf = load_gainfile(REPO / "examples" / "gains.toml")
     bad = dataclasses.replace(gf, sections={**gf.sections, "hydraulic": dataclasses.replace(gf.hydraulic, decoupling="none")})
@@ -148,8 +148,8 @@ def test_kept_verdicts_are_those_of_a_fresh_computation():
     """The coupled verdicts kept by value (verify.coupled, dynamics.workspace.prove_workspace)
     equal a recomputation with the caches emptied, and an equal-valued copy of the file hits
     them while a changed gain does not."""
-    from umbilical_design.dynamics import workspace
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.design.coupled import workspace
+    from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.verify import coupled
 
     gf = load_gainfile(REPO / "examples" / "gains.toml")
@@ -170,8 +170,8 @@ def test_kept_verdicts_are_those_of_a_fresh_computation():
 def test_design_verifies_on_the_coupled_platform_and_refuses_the_undecoupled_rig():
     """`design` runs check-gains' default criteria before it writes: on the counter-example rig
     (per-leg design, no decoupling) step 4 fails on coupled.damping."""
-    from umbilical_design.design import DesignError, run_design
-    from umbilical_design.plant import load_plant
+    from umbilical_design.app.pipeline import DesignError, run_design
+    from umbilical_design.plant.file import load_plant
 
     with pytest.raises(DesignError, match="coupled.damping"):
         run_design(load_plant(UNDECOUPLED / "plant.toml"), command="test", tool_version="test",

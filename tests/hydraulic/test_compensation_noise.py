@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import integrate, stats
 
-from umbilical_design.hydraulic.valve import FlowCompensation, ValveModel
+from umbilical_design.laws.hydraulic.valve import FlowCompensation, ValveModel
 
 
 @pytest.fixture()

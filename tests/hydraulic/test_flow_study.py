@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.hydraulic.flow_study import harmonic_amplitudes, run_flow_study, thd_pct
-from umbilical_design.hydraulic.servo import servo_model
-from umbilical_design.hydraulic.three_state import design_from_plant
+from umbilical_design.design.servo.flow_study import harmonic_amplitudes, run_flow_study, thd_pct
+from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.design.servo.three_state import design_from_plant
 
 
 def test_thd_closed_form():
@@ -77,7 +77,7 @@ def test_the_noise_deadband_keeps_most_of_the_compensations_gain(plant):
     # for the no-load flow gain, 0.14 V for the single-rod legs' largest):
     # measured at 10 Hz, p_L0 = 0.4 p_s, THD 11.8 % without, 0.30 % with the 0.02 V floor,
     # 0.51 % with 0.28 V; a deadband past the tone's commands gives the compensation up
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
 
     d_v = load_gainfile("examples/gains.toml").hydraulic.compensation_deadband_v
     assert 0.1 < d_v < 0.4

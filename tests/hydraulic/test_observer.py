@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from umbilical_design import lti
-from umbilical_design.hydraulic.observer import observer_gain, sampled_loop
-from umbilical_design.hydraulic.servo import servo_state_matrices
+from umbilical_design.numerics import lti
+from umbilical_design.laws.hydraulic.observer import observer_gain, sampled_loop
+from umbilical_design.laws.hydraulic.servo import servo_state_matrices
 
 W, Z, K = 278.05, 0.0377, 0.0467          # the shipped rig's omega_h, zeta_h, k_sh (about)
 
@@ -44,7 +44,7 @@ def test_sampled_loop_radius_is_separated():
     """The whole loop's eigenvalues (6 x 6, no separation assumed) are those of the state
     feedback and of the observer; for the shipped design the loop is stable, and the state
     feedback's eigenvalues are the images exp(s dt) of the continuous closed-loop poles."""
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
 
     from ..conftest import REPO
 
@@ -67,7 +67,7 @@ def test_sampled_loop_radius_is_separated():
 
 
 def _shipped():
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
 
     from ..conftest import REPO
 
@@ -114,9 +114,9 @@ def test_the_shipped_observer_pole_trades_damping_against_noise_on_the_coupled_p
     0.68 damps a little more there, but stands next to 0.7. The faster 0.6 passes over 50 % more LVDT noise to the valves per leg and, with the
     design placed for the single-rod legs' largest flow gain over the box the rig proves now
     (x -20 ... +150 mm from a home 80 mm back), damps less than the required 0.15."""
-    from umbilical_design.dynamics.sampled import observer_matrices
-    from umbilical_design.dynamics.workspace import analyse_workspace
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.design.coupled.sampled import observer_matrices
+    from umbilical_design.design.coupled.workspace import analyse_workspace
+    from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.verify.coupled import coupled_model
 
     from ..conftest import REPO

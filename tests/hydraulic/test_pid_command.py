@@ -5,8 +5,8 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from umbilical_design.hydraulic.pid import ziegler_nichols_pid
-from umbilical_design.hydraulic.servo import servo_model
+from umbilical_design.design.servo.pid import ziegler_nichols_pid
+from umbilical_design.laws.hydraulic.servo import servo_model
 
 
 def test_command_step_matches_python_control(plant):

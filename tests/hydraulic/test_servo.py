@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.hydraulic import servo as sv
-from umbilical_design.hydraulic.valve import ValveModel
+from umbilical_design.laws.hydraulic import servo as sv
+from umbilical_design.laws.hydraulic.valve import ValveModel
 
 
 def test_symmetric_omega_h_closed_form(plant):

@@ -10,10 +10,10 @@ import control
 import numpy as np
 import pytest
 
-from umbilical_design import lti
-from umbilical_design.hydraulic import three_state as ts
-from umbilical_design.hydraulic.pid import pid_closed_loop_tf, ziegler_nichols_pid
-from umbilical_design.hydraulic.servo import ServoModel, servo_model
+from umbilical_design.numerics import lti
+from umbilical_design.design.servo import three_state as ts
+from umbilical_design.design.servo.pid import pid_closed_loop_tf, ziegler_nichols_pid
+from umbilical_design.laws.hydraulic.servo import ServoModel, servo_model
 
 
 def random_servos(n=25, seed=11):
@@ -65,7 +65,7 @@ def test_achieved_poles_and_butterworth_bandwidth(plant, limits):
 
 
 def test_symbolic_derivation_equals_numeric():
-    from umbilical_design.hydraulic.symbolic import derive, render
+    from umbilical_design.design.servo.symbolic import derive, render
 
     d = derive()
     gains = d.gain_functions()

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.hydraulic.valve import FlowCompensation, ValveModel
+from umbilical_design.laws.hydraulic.valve import FlowCompensation, ValveModel
 
 
 @pytest.fixture()

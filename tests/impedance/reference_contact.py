@@ -1,5 +1,5 @@
 """The hydraulic contact verdict as it was computed before the batched version (commit
-b8d9bd9): one environment at a time through :class:`umbilical_design.lti.ModalStep`. Kept only
+b8d9bd9): one environment at a time through :class:`umbilical_design.numerics.lti.ModalStep`. Kept only
 as a test oracle, so the vectorised verdict can be held to the same numbers (1e-9)."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 
-from umbilical_design import lti
-from umbilical_design.impedance import stability as st
+from umbilical_design.numerics import lti
+from umbilical_design.design.impedance import stability as st
 
 
 def contact_margin_reference(servo, m_d, b_d, k_d, k_e, b_e=0.0, m_e=0.0) -> float:

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from umbilical_design.impedance.adaptive import (AdaptiveEstimator, AdaptiveParams, adaptive_update,
-                                                 desired_position, lyapunov)
+from umbilical_design.laws.impedance.adaptive import (AdaptiveEstimator, AdaptiveParams, adaptive_update,
+                                                      desired_position, lyapunov)
 
 PAPER = AdaptiveParams(gamma1=400.0, gamma2=3.4, stiffness_min=10.0, stiffness_max=1e7,
                        contact_gate_n=0.5, freeze_out_of_contact=True)

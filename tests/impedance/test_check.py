@@ -6,8 +6,8 @@ import dataclasses
 
 import pytest
 
-from umbilical_design.impedance import check as ck
-from umbilical_design.impedance import stability as st
+from umbilical_design.design.impedance import check as ck
+from umbilical_design.design.impedance import stability as st
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.app.cli import main
+from umbilical_design.gainfile.file import load_gainfile
 
 AXIS_KEYS = {"zeta_d", "bound_min_zeta_d", "bound_ok", "frequency_ok", "min_real_part",
              "contact_ok_ideal_servo", "contact_ok_hydraulic_servo", "worst_ke_n_per_m", "force_error"}

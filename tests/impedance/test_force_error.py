@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from umbilical_design.impedance import force_error as fe
+from umbilical_design.laws.impedance import force_error as fe
 
 
 def _cases(n=500, seed=2):

@@ -9,10 +9,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from umbilical_design.impedance import latched as L
-from umbilical_design.impedance.check import hydraulic_servo
-from umbilical_design.impedance.stability import ServoTF
-from umbilical_design.plant import default_plant
+from umbilical_design.design.impedance import latched as L
+from umbilical_design.design.impedance.check import hydraulic_servo
+from umbilical_design.design.impedance.stability import ServoTF
+from umbilical_design.plant.file import default_plant
 
 IDEAL = ServoTF(np.array([1.0]), np.array([1.0]))
 

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from umbilical_design.errors import ParameterError
-from umbilical_design.gainfile import ImpedanceSection, load_gainfile
-from umbilical_design.impedance import check as ck
-from umbilical_design.impedance.params import AXES, AxisImpedance, columns_of
-from umbilical_design.plant import ImpedanceTargets, default_plant
+from umbilical_design.core.errors import ParameterError
+from umbilical_design.gainfile.file import ImpedanceSection, load_gainfile
+from umbilical_design.design.impedance import check as ck
+from umbilical_design.plant.sections.impedance import AXES, AxisImpedance, columns_of
+from umbilical_design.plant.file import ImpedanceTargets, default_plant
 
 ROOT = Path(__file__).resolve().parents[2]
 

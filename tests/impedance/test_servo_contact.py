@@ -11,10 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.impedance import check as ck
-from umbilical_design.impedance import servo_contact as sc
-from umbilical_design.impedance import stability as st
-from umbilical_design.impedance import stability_map as smap
+from umbilical_design.design.impedance import check as ck
+from umbilical_design.design.impedance import servo_contact as sc
+from umbilical_design.design.impedance import stability as st
+from umbilical_design.design.impedance import stability_map as smap
 
 from .reference_contact import contact_margin_reference, hydraulic_contact_reference
 

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design import lti
-from umbilical_design.impedance import stability as st
+from umbilical_design.numerics import lti
+from umbilical_design.design.impedance import stability as st
 
 M_D, K_D = 5.0, 2000.0
 
@@ -154,9 +154,9 @@ def test_hydraulic_servo_is_stricter_than_ideal_at_high_stiffness():
 
 def test_servo_tf_three_state_is_butterworth():
     # k_df k_sh w^2 = w_nc^3 etc. when the gains are the corrected eq. 43
-    from umbilical_design.hydraulic.servo import servo_model
-    from umbilical_design.hydraulic.three_state import three_state_gains
-    from umbilical_design.plant import default_plant
+    from umbilical_design.laws.hydraulic.servo import servo_model
+    from umbilical_design.design.servo.three_state import three_state_gains
+    from umbilical_design.plant.file import default_plant
 
     s = servo_model(default_plant())
     g = three_state_gains(s, 250.0)

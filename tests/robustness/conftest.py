@@ -23,7 +23,7 @@ def breaking_doc() -> dict:
 
 @pytest.fixture(scope="session")
 def proven():
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
 
     return load_gainfile(PROVEN)
 

@@ -22,7 +22,7 @@ def cli(*args, check_rc=None):
     """The command in this process (click's runner: stdout and stderr apart, the exit code)."""
     from click.testing import CliRunner
 
-    from umbilical_design.cli import main
+    from umbilical_design.app.cli import main
 
     r = CliRunner().invoke(main, ["robustness", *map(str, args)])
     if check_rc is not None:
@@ -106,7 +106,7 @@ def test_killed_half_way_then_resumed_gives_the_uninterrupted_result(breaking_fi
     args = [PROVEN, "--dispersions", breaking_file, "--samples", n, "--jobs", 1, "--batch-size", 3, *CHEAP, "--json"]
     whole = json.loads(cli(*args, "--results", tmp_path / "whole.csv", check_rc=0).stdout)
     part = tmp_path / "part.csv"
-    cmd = [sys.executable, "-m", "umbilical_design.cli", "robustness", *map(str, args), "--results", str(part)]
+    cmd = [sys.executable, "-m", "umbilical_design.app.cli", "robustness", *map(str, args), "--results", str(part)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while _rows(part) < n // 2:
@@ -128,7 +128,7 @@ def test_killed_half_way_then_resumed_gives_the_uninterrupted_result(breaking_fi
 
 
 def test_help_and_the_runtime_load_no_dask():
-    probe = ("import sys\nimport umbilical_design.runtime\nfrom umbilical_design.cli import main\n"
+    probe = ("import sys\nimport umbilical_design.runtime\nfrom umbilical_design.app.cli import main\n"
              "try:\n    main(['robustness', '--help'])\nexcept SystemExit:\n    pass\n"
              "print('LOADED:' + ','.join(m for m in ('dask', 'distributed') if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.errors import ParameterError
+from umbilical_design.core.errors import ParameterError
 from umbilical_design.robustness.dispersions import (Distribution, dispersions_from_dict, load_dispersions,
                                                      shipped_dispersion_bytes)
 from umbilical_design.robustness.parameters import BY_NAME, PARAMETERS

@@ -28,7 +28,7 @@ def test_the_nominal_truth_is_the_rig(proven):
 
 def _rest(body):
     """Mass, centre and inertia about it of the body less its front part (composite-body algebra)."""
-    from umbilical_design.dynamics.params import inertia_matrix
+    from umbilical_design.plant.sections.body import inertia_matrix
 
     m, c, i = body.mass_kg, np.array(body.cog_m), inertia_matrix(body.inertia_kg_m2)
     mf, cf, i_f = body.front_mass_kg, np.array(body.front_cog_m), inertia_matrix(body.front_inertia_kg_m2)
@@ -71,7 +71,7 @@ def test_the_truth_servo_at_nominal_is_the_stored_one(proven, small_plant, break
 
     ctx = context(proven, proven.plant, breaking)
     h = proven.hydraulic
-    from umbilical_design.impedance.stability import ServoTF
+    from umbilical_design.design.impedance.stability import ServoTF
 
     stored = ServoTF.three_state(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af)
     got = truth_servo(ctx, nominal_truth(proven.plant))
@@ -83,7 +83,7 @@ def test_the_truth_servo_at_nominal_is_the_stored_one(proven, small_plant, break
     assert soft.den[3] / got.den[3] == pytest.approx(0.5, rel=1e-12)
     # ... but twice the mass also moves the legs' holding pressures, and with them the single-rod
     # flow gain the servo model takes (dynamics.flow_gain; the oil's stiffness does not)
-    from umbilical_design.dynamics.flow_gain import design_flow_gain_factor
+    from umbilical_design.design.servo.flow_gain import design_flow_gain_factor
 
     t_heavy = nominal_truth(proven.plant, platform_mass_factor=2.0)
     comp = proven.hydraulic.compensated

@@ -104,7 +104,7 @@ def test_batches_amortise_and_keep_every_worker_busy():
 
 
 def test_unreachable_scheduler_is_one_line(sweep_context):
-    from umbilical_design.errors import ParameterError
+    from umbilical_design.core.errors import ParameterError
     from umbilical_design.robustness.runners import run_dask
 
     with pytest.raises(ParameterError, match="--scheduler = 'tcp://127.0.0.1:9'"):

@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
-from umbilical_design.impedance.plate_inertia import ModelRates, anti_alias_poles, low_pass_gain
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.laws.impedance.plate_inertia import ModelRates, anti_alias_poles, low_pass_gain
 from umbilical_design.runtime import Controller
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
@@ -65,9 +65,9 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
     per-leg design model) against simulate-adaptive's single-axis loop (the same
     gain file: impedance, estimator, three-state servo; the same port stiffness), started
     where the runtime's force loop engages: same final force, same convergence."""
-    from umbilical_design.impedance.adaptive import AdaptiveParams
-    from umbilical_design.impedance.stability import ServoTF
-    from umbilical_design.sim.adaptive_job import Scenario, run_adaptive
+    from umbilical_design.laws.impedance.adaptive import AdaptiveParams
+    from umbilical_design.design.impedance.stability import ServoTF
+    from umbilical_design.design.single_axis.adaptive_job import Scenario, run_adaptive
 
     c = Controller(gains, force_sensor="contact")
     plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
@@ -89,7 +89,7 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
     h, a, imp = gains.hydraulic, gains.adaptive, gains.impedance
     # CoupledDockingPlant's legs have eq. 20's law (dynamics.nonlinear): eq. 24's no-load flow
     # gain, not the single-rod legs' largest the design is placed for (dynamics.flow_gain)
-    from umbilical_design.hydraulic.servo import servo_model
+    from umbilical_design.laws.hydraulic.servo import servo_model
 
     legs_k_sh = servo_model(gains.plant, cylinder_model=h.cylinder_model, compensated=h.compensated,
                             flow_gain="no-load").k_sh
@@ -214,7 +214,7 @@ def test_incomplete_gain_file_is_refused(tmp_path, gains):
 
     import tomli_w
 
-    from umbilical_design.errors import GainFileError
+    from umbilical_design.core.errors import GainFileError
 
     doc = tomllib.loads(GAINS.read_text())
     del doc["adaptive"]
@@ -378,8 +378,8 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
     sampled loop with the observers and the leg law D(q) at that pose (dynamics.sampled), to
     15 %; the per-leg analysis (hydraulic.observer, runtime.sampled_loop) is below it by D's
     amplification."""
-    from umbilical_design.dynamics.sampled import command_noise_gain, runtime_sampling
-    from umbilical_design.hydraulic.observer import sampled_loop
+    from umbilical_design.design.coupled.sampled import command_noise_gain, runtime_sampling
+    from umbilical_design.laws.hydraulic.observer import sampled_loop
     from umbilical_design.verify.coupled import coupled_model
 
     h = gains.hydraulic

@@ -8,8 +8,8 @@ import math
 
 import pytest
 
-from umbilical_design.impedance.adaptive import AdaptiveParams
-from umbilical_design.impedance.target import impedance_filter
+from umbilical_design.laws.impedance.adaptive import AdaptiveParams
+from umbilical_design.laws.impedance.target import impedance_filter
 from umbilical_design.runtime.cartesian import DOCK, FOLLOW, WITHDRAW, CartesianImpedance
 from umbilical_design.runtime.reference import ReferenceGenerator, ReferenceLimits
 
@@ -19,7 +19,7 @@ K_D = (2000.0, 4000.0, 2000.0, 200.0, 200.0, 200.0)
 
 
 def _imp(**kw) -> CartesianImpedance:
-    from umbilical_design.impedance.adaptive import AdaptiveEstimator
+    from umbilical_design.laws.impedance.adaptive import AdaptiveEstimator
 
     est = AdaptiveEstimator(AdaptiveParams(gamma1=400.0, gamma2=3.4, stiffness_min=10.0, stiffness_max=1e7,
                                            contact_gate_n=0.5, freeze_out_of_contact=True),

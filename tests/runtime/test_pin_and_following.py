@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.sim.docking import CoupledDockingPlant

@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.runtime.plate import PlateCompensation
 from umbilical_design.sim.docking import CoupledDockingPlant

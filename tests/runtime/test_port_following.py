@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.runtime.reference import ReferenceGenerator, ReferenceLimits, ramp_lag_s
 
@@ -144,7 +144,7 @@ def test_the_port_is_the_offset_added_to_the_pose_at_the_frames_capture(plant):
     connector at capture) arriving 20 ms later: the port estimate is the true port (to 1e-12 m);
     added to the pose of the tick it arrives on it would be 2 mm off (the connector's motion over
     the latency)."""
-    from umbilical_design.kinematics.stewart import Stewart
+    from umbilical_design.laws.platform.stewart import Stewart
     from umbilical_design.runtime.pose import PoseEstimator
 
     st = Stewart.from_plant(plant)

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from umbilical_design.kinematics.stewart import Stewart
+from umbilical_design.laws.platform.stewart import Stewart
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.runtime.pose import PoseEstimator
 

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
-from umbilical_design.vision.synthetic import frame_for_port
+from umbilical_design.laws.vision.synthetic import frame_for_port
 
 from ..conftest import REPO
 from .face_contact import face_contact_gains

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import tomli_w
 
-from umbilical_design.errors import GainFileError
-from umbilical_design.gainfile import gainfile_from_dict, load_gainfile
+from umbilical_design.core.errors import GainFileError
+from umbilical_design.gainfile.file import gainfile_from_dict, load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 

@@ -15,12 +15,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
-from umbilical_design.impedance.adaptive import AdaptiveEstimator, AdaptiveParams
-from umbilical_design.impedance.contact import spring_damper_force
-from umbilical_design.impedance.target import impedance_filter
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.laws.impedance.adaptive import AdaptiveEstimator, AdaptiveParams
+from umbilical_design.laws.impedance.contact import spring_damper_force
+from umbilical_design.laws.impedance.target import impedance_filter
 from umbilical_design.runtime import CartesianImpedance
-from umbilical_design.sim.single_axis import EnvironmentSeries, SingleAxisModel, simulate
+from umbilical_design.design.single_axis.single_axis import EnvironmentSeries, SingleAxisModel, simulate
 
 from ..conftest import REPO
 

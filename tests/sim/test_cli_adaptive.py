@@ -7,8 +7,8 @@ import json
 import pytest
 from click.testing import CliRunner
 
-from umbilical_design.cli import main
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.app.cli import main
+from umbilical_design.gainfile.file import load_gainfile
 
 KEYS = {"final_force_n", "force_error_n", "settling_time_s", "peak_force_n", "k_e_estimate_n_per_m",
         "x_e_estimate_m", "lyapunov_initial", "lyapunov_final", "baseline"}

@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.errors import ParameterError
-from umbilical_design.plant import default_plant, load_plant
+from umbilical_design.core.errors import ParameterError
+from umbilical_design.plant.file import default_plant, load_plant
 from umbilical_design.sim.sensors import SensorSettings, SensorSuite
 
 

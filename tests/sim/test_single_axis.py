@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from umbilical_design.impedance.check import hydraulic_servo
-from umbilical_design.sim import single_axis as sa
-from umbilical_design.sim.adaptive_job import SCENARIOS, run_adaptive
+from umbilical_design.design.impedance.check import hydraulic_servo
+from umbilical_design.design.single_axis import single_axis as sa
+from umbilical_design.design.single_axis.adaptive_job import SCENARIOS, run_adaptive
 
 
 def _run(plant, scenario="paper", *, servo="hydraulic", dt=1e-3, engine="casadi", noise=0.0, **over):
@@ -104,11 +104,11 @@ def test_nonlinear_valve_servo_agrees_with_the_linear_loop(plant):
     """--servo nonlinear: the three-state loop on the nonlinear valve with flow compensation,
     the contact force loading the cylinder. At 10 N on a 14 MPa rig the linear model holds,
     so the two must agree closely -- a check of the nonlinear path, not of physics."""
-    from umbilical_design.hydraulic.flow_study import NonlinearLoop
-    from umbilical_design.hydraulic.servo import servo_model
-    from umbilical_design.hydraulic.three_state import three_state_gains
+    from umbilical_design.design.servo.flow_study import NonlinearLoop
+    from umbilical_design.laws.hydraulic.servo import servo_model
+    from umbilical_design.design.servo.three_state import three_state_gains
 
-    from umbilical_design.impedance.stability import ServoTF
+    from umbilical_design.design.impedance.stability import ServoTF
 
     sm = servo_model(plant)
     gains = three_state_gains(sm, sm.omega_h_rad_s)

@@ -12,13 +12,13 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.dynamics.chamber_legs import ChamberLegs
-from umbilical_design.dynamics.legs import leg_stiffness_n_per_m
-from umbilical_design.errors import ParameterError
-from umbilical_design.gainfile import load_gainfile
-from umbilical_design.hydraulic.valve import ValveModel
-from umbilical_design.impedance.contact import TIP, PinHoleContact
-from umbilical_design.plant import plant_from_dict
+from umbilical_design.laws.hydraulic.chamber_legs import ChamberLegs
+from umbilical_design.laws.hydraulic.legs import leg_stiffness_n_per_m
+from umbilical_design.core.errors import ParameterError
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.laws.hydraulic.valve import ValveModel
+from umbilical_design.laws.impedance.contact import TIP, PinHoleContact
+from umbilical_design.plant.file import plant_from_dict
 from umbilical_design.sim.port import SinusoidalPort, StaticPort
 from umbilical_design.sim.world import DockingWorld, WorldSettings
 
@@ -37,7 +37,7 @@ def _face_x(world) -> float:
 
 def _port_ahead(plant, *, gap_m: float, dy: float = 0.0, dz: float = 0.0):
     """A port pose whose face is ``gap_m`` ahead of the pins' tips at home (negative: the tips in)."""
-    from umbilical_design.kinematics.stewart import Stewart
+    from umbilical_design.laws.platform.stewart import Stewart
 
     home = Stewart.from_plant(plant).home
     d = plant.docking
@@ -252,7 +252,7 @@ def test_static_equilibrium_under_gravity(plant, gains, offset):
     assert np.max(np.abs(tr.pose[:3] - pose[:3])) < 1e-6 and np.max(np.abs(tr.twist)) < 1e-5
     b = plant.body
     gvec = np.array(b.gravity_m_s2)
-    from umbilical_design.kinematics.stewart import rotation
+    from umbilical_design.laws.platform.stewart import rotation
     r = rotation(*tr.pose[3:])
     lever = r @ (np.array(b.front_cog_m) - np.array(b.force_plate_m))
     assert np.allclose(tr.plate_wrench[:3], -b.front_mass_kg * gvec, atol=1e-3)
@@ -308,8 +308,8 @@ def test_pins_closer_than_a_hole_mouth_are_refused(plant_doc):
 def test_the_virtual_machine_and_the_compiled_plant_agree(plant, gains, monkeypatch, tmp_path):
     """The same tick through CasADi's virtual machine (no C compiler) and the compiled library:
     the same state to 1e-9 relative (the compiled library is only a faster evaluation)."""
-    from umbilical_design.dynamics.chamber_legs import ChamberLegs as Legs
-    from umbilical_design.dynamics.rigid_body import PlatformDynamics
+    from umbilical_design.laws.hydraulic.chamber_legs import ChamberLegs as Legs
+    from umbilical_design.laws.platform.rigid_body import PlatformDynamics
     from umbilical_design.sim import world_sx as wsx
     from umbilical_design.sim.docking_device import DockingDevice
     from umbilical_design.sim.port import PortMount

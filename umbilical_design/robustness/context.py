@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 from .criteria import Evaluation, columns, registry
 from .dispersions import Dispersions
 from .sampling import check_seed, noise_seed, sample_values

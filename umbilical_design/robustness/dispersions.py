@@ -12,7 +12,7 @@ Distributions (each parameter's table in ``[parameters]``):
 
 Every value is checked on load: an unknown or missing key, a wrong type, a non-finite value, a
 range outside the parameter's accepted one (:mod:`.parameters`) stops with one line naming the
-field, the value and what is accepted (:class:`~umbilical_design.errors.ParameterError`).
+field, the value and what is accepted (:class:`~umbilical_design.core.errors.ParameterError`).
 """
 
 from __future__ import annotations
@@ -26,9 +26,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .._schema import load_section, param
-from ..errors import ParameterError
-from ..safe_input import known_keys, load_toml_input, parse_toml_input, shipped_bytes, top_table
+from ..core.schema import load_section, param
+from ..core.errors import ParameterError
+from ..core.safe_input import known_keys, load_toml_input, parse_toml_input, shipped_bytes, top_table
 from .parameters import BY_NAME, PARAMETERS, UncertainParameter
 
 DISPERSION_SCHEMA = "umbilical-dispersions/1"

@@ -33,10 +33,10 @@ from .criteria import Criterion, Evaluation, Outcome, register
 
 
 def _coupled(ctx, truth) -> dict[str, Outcome]:
-    from ..dynamics.coupled import CoupledModel
-    from ..dynamics.decoupling import LegSpaceDecoupling
-    from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import analyse_workspace
+    from ..design.coupled.coupled import CoupledModel
+    from ..laws.platform.decoupling import LegSpaceDecoupling
+    from ..design.coupled.sampled import runtime_sampling
+    from ..design.coupled.workspace import analyse_workspace
 
     gf = ctx.gains
     h, nominal = gf.hydraulic, gf.plant
@@ -58,8 +58,8 @@ def _coupled(ctx, truth) -> dict[str, Outcome]:
 
 def truth_servo(ctx, truth):
     """The stored three-state gains closing the loop on the truth's single-leg servo model."""
-    from ..hydraulic.servo import servo_model
-    from ..impedance.stability import ServoTF
+    from ..laws.hydraulic.servo import servo_model
+    from ..design.impedance.stability import ServoTF
 
     h = ctx.gains.hydraulic
     p = truth.plant
@@ -70,8 +70,8 @@ def truth_servo(ctx, truth):
 
 def truth_axes(ctx, truth):
     """The stored impedance per axis over the truth's environment range."""
-    from ..impedance.check import AxisSpec
-    from ..plant import AXES
+    from ..design.impedance.check import AxisSpec
+    from ..plant.file import AXES
 
     imp, k = ctx.gains.impedance, truth["port_stiffness_factor"]
     stated = ctx.gains.plant.impedance
@@ -86,7 +86,7 @@ def truth_axes(ctx, truth):
 
 
 def _contact(ctx, truth) -> dict[str, Outcome]:
-    from ..impedance.check import check_axis, hydraulic_contact
+    from ..design.impedance.check import check_axis, hydraulic_contact
 
     servo = truth_servo(ctx, truth)
     verdicts, seen = [], {}
@@ -99,7 +99,7 @@ def _contact(ctx, truth) -> dict[str, Outcome]:
     freq = min(v.frequency_margin for v in verdicts)
     loss = min(min(v.contact_min_ideal, -math.inf if v.contact_min_hydraulic is None else v.contact_min_hydraulic)
                for v in verdicts)
-    from ..impedance.servo_contact import CONTACT_TOLERANCE
+    from ..design.impedance.servo_contact import CONTACT_TOLERANCE
 
     return {"contact.eq54": Outcome(ok=all(v.bound_ok for v in verdicts), margin=eq54),
             "contact.frequency": Outcome(ok=all(v.frequency_ok for v in verdicts), margin=freq),
@@ -108,9 +108,9 @@ def _contact(ctx, truth) -> dict[str, Outcome]:
 
 
 def _adaptive(ctx, truth) -> dict[str, Outcome]:
-    from ..parameters import AdaptiveParams
-    from ..sim.adaptive_job import Scenario, physics_failures
-    from ..sim.single_axis import SingleAxisModel, simulate
+    from ..plant.sections.adaptive import AdaptiveParams
+    from ..design.single_axis.adaptive_job import Scenario, physics_failures
+    from ..design.single_axis.single_axis import SingleAxisModel, simulate
 
     a = ctx.gains.adaptive
     crit = ctx.dispersions.criteria

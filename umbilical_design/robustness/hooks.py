@@ -26,7 +26,7 @@ from dataclasses import replace
 
 from .criteria import Criterion, Evaluation, Outcome, register
 
-FOLLOWING_MODULE = "umbilical_design.impedance.following"
+FOLLOWING_MODULE = "umbilical_design.design.impedance.following"
 DOCKING_MODULES = ("umbilical_design.sim.docking_job", "umbilical_design.sim.docking_scenarios",
                    "umbilical_design.sim.sensors")
 

@@ -107,7 +107,7 @@ class RobustnessResult:
         }
 
     def summary(self) -> str:
-        from .._table import format_table
+        from ..core.table import format_table
 
         lines = [f"samples      {len(self.records)} ({self.run.evaluated} evaluated this run on {self.run.engine}, "
                  f"{self.run.workers} worker(s), {self.run.samples_per_s:.3g} samples/s)"]

@@ -91,10 +91,10 @@ def warm_up() -> None:
     first batches do not pay for it)."""
     import importlib
 
-    for name in ("scipy.stats", "umbilical_design.robustness.evaluations", "umbilical_design.dynamics.workspace",
-                 "umbilical_design.dynamics.sampled", "umbilical_design.impedance.check",
-                 "umbilical_design.sim.single_axis", "umbilical_design.sim.adaptive_job",
-                 "umbilical_design.hydraulic.servo"):
+    for name in ("scipy.stats", "umbilical_design.robustness.evaluations", "umbilical_design.design.coupled.workspace",
+                 "umbilical_design.design.coupled.sampled", "umbilical_design.design.impedance.check",
+                 "umbilical_design.design.single_axis.single_axis", "umbilical_design.design.single_axis.adaptive_job",
+                 "umbilical_design.laws.hydraulic.servo"):
         importlib.import_module(name)
 
 
@@ -115,7 +115,7 @@ def run_dask(ctx: SweepContext, pending: list[int], on_batch: OnBatch, *, jobs: 
     """
     from distributed import Client, LocalCluster, as_completed
 
-    from ..errors import ParameterError
+    from ..core.errors import ParameterError
 
     t0 = time.perf_counter()
     cluster = None

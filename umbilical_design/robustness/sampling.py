@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 from .dispersions import Dispersions
 from .parameters import PARAMETERS
 

@@ -18,7 +18,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 from .evaluate import SampleRecord
 
 RESULTS_SCHEMA = "umbilical-robustness/1"
@@ -81,7 +81,7 @@ class ResultsWriter:
     def __init__(self, path: str | Path, header: str, *, resume_at: int | None = None) -> None:
         self.path = Path(path)
         if resume_at is None:
-            from ..atomic import write_text_atomic
+            from ..core.atomic import write_text_atomic
 
             write_text_atomic(self.path, header)         # a fresh file: the header, atomically
         else:

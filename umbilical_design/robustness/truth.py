@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ..plant import Plant
+from ..plant.file import Plant
 from .parameters import BY_NAME
 
 
@@ -62,7 +62,7 @@ def perturbed_body(body: Any, *, platform_mass: float, payload_mass: float, iner
     density), then the front part's mass and inertia by ``payload_mass`` (the total mass, centre
     of gravity and inertia about it following by the parallel-axis theorem), then the inertias
     by ``inertia``."""
-    from ..dynamics.params import inertia_matrix
+    from ..plant.sections.body import inertia_matrix
 
     m, c = body.mass_kg * platform_mass, np.array(body.cog_m)
     i_body = inertia_matrix(body.inertia_kg_m2) * platform_mass

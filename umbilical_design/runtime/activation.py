@@ -10,17 +10,17 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from ..dynamics.decoupling import LegSpaceDecoupling
-from ..errors import GainFileError
-from ..gainfile import GainFile
-from ..hydraulic.command import ThreeStateGains
-from ..hydraulic.observer import SampledLoop, observer_coefficients, sampled_loop
-from ..hydraulic.valve import FlowCompensation
-from ..impedance.adaptive import AdaptiveEstimator
-from ..impedance.port_motion import PortTracker
-from ..impedance.target import impedance_filter
-from ..kinematics.stewart import Stewart
-from ..vision.chain import VisionChain
+from ..laws.platform.decoupling import LegSpaceDecoupling
+from ..core.errors import GainFileError
+from ..gainfile.file import GainFile
+from ..laws.hydraulic.command import ThreeStateGains
+from ..laws.hydraulic.observer import SampledLoop, observer_coefficients, sampled_loop
+from ..laws.hydraulic.valve import FlowCompensation
+from ..laws.impedance.adaptive import AdaptiveEstimator
+from ..laws.impedance.port_motion import PortTracker
+from ..laws.impedance.target import impedance_filter
+from ..laws.platform.stewart import Stewart
+from ..laws.vision.chain import VisionChain
 from .cartesian import CartesianImpedance
 from .legs import LegServos, LegServoSettings
 from .phases import PhaseMachine
@@ -225,7 +225,7 @@ def build_parts(gains: GainFile, *, use_forward_kinematics: bool = True, force_s
 
     Examples
     --------
-    >>> from umbilical_design.gainfile import load_gainfile                 # doctest: +SKIP
+    >>> from umbilical_design.gainfile.file import load_gainfile                 # doctest: +SKIP
     >>> build_parts(load_gainfile("examples/gains.toml")).machine.phase     # doctest: +SKIP
     <Phase.PREPARATION: 0>
     """

@@ -53,8 +53,8 @@ from __future__ import annotations
 
 import math
 
-from ..impedance.adaptive import AdaptiveEstimator
-from ..impedance.target import ImpedanceFilter, impedance_drive, impedance_filter, impedance_step
+from ..laws.impedance.adaptive import AdaptiveEstimator
+from ..laws.impedance.target import ImpedanceFilter, impedance_drive, impedance_filter, impedance_step
 
 __all__ = ["CartesianImpedance", "DOCK", "FOLLOW", "RELAX", "WITHDRAW"]
 
@@ -112,8 +112,8 @@ class CartesianImpedance:
 
     Examples
     --------
-    >>> from umbilical_design.impedance.adaptive import AdaptiveParams
-    >>> from umbilical_design.impedance.target import impedance_filter
+    >>> from umbilical_design.laws.impedance.adaptive import AdaptiveParams
+    >>> from umbilical_design.laws.impedance.target import impedance_filter
     >>> est = AdaptiveEstimator(AdaptiveParams(gamma1=10.0, gamma2=10.0, stiffness_min=1e3, stiffness_max=1e5,
     ...                         contact_gate_n=1.0, freeze_out_of_contact=True), k_e_initial=1e4,
     ...                         x_e_initial=0.0, f_r=10.0)

@@ -45,10 +45,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..dynamics.decoupling import REFRESH_TICKS
-from ..errors import GainFileError
-from ..gainfile import GainFile, load_gainfile
-from ..impedance.plate_inertia import ContactGateFilter
+from ..laws.platform.decoupling import REFRESH_TICKS
+from ..core.errors import GainFileError
+from ..gainfile.file import GainFile, load_gainfile
+from ..laws.impedance.plate_inertia import ContactGateFilter
 from .io import Command, Measurement
 from .phases import Phase
 from .pin import PinAndPortMotion

@@ -22,10 +22,10 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from ..dynamics.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
-from ..hydraulic.command import ThreeStateGains, three_state_commands
-from ..hydraulic.observer import LegStates, ObserverCoefficients, observer_correct, observer_predict
-from ..hydraulic.valve import FlowCompensation
+from ..laws.platform.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
+from ..laws.hydraulic.command import ThreeStateGains, three_state_commands
+from ..laws.hydraulic.observer import LegStates, ObserverCoefficients, observer_correct, observer_predict
+from ..laws.hydraulic.valve import FlowCompensation
 
 __all__ = ["LegServoSettings", "LegServos"]
 
@@ -95,7 +95,7 @@ class LegServos:
 
     Examples
     --------
-    >>> from umbilical_design.hydraulic.observer import ObserverCoefficients
+    >>> from umbilical_design.laws.hydraulic.observer import ObserverCoefficients
     >>> obs = ObserverCoefficients(1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0.5, 0, 0)
     >>> s = LegServos(obs, ThreeStateGains(100.0, 0.0, 0.0, 10.0), None,
     ...               LegServoSettings(1.0, 2.0, 0.01, 3, 0.01, 0.5, 0.02))

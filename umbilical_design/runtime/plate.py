@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 
-from ..impedance.plate_inertia import ModelRates, PlateInertia, anti_alias_poles
+from ..laws.impedance.plate_inertia import ModelRates, PlateInertia, anti_alias_poles
 
 __all__ = ["PlateCompensation"]
 

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import math
 
-from ..kinematics.stewart import ForwardTracker, Stewart
-from ..plant_sections import PORT_SPEED_HISTORY as HISTORY   # vision samples kept for the speed's window
-from ..vision.chain import VisionChain
+from ..laws.platform.stewart import ForwardTracker, Stewart
+from ..plant.sections.rig import PORT_SPEED_HISTORY as HISTORY   # vision samples kept for the speed's window
+from ..laws.vision.chain import VisionChain
 from .phases import Phase
 
 __all__ = ["PoseEstimator", "POSE_HISTORY"]
@@ -61,7 +61,7 @@ class PoseEstimator:
 
     Examples
     --------
-    >>> from umbilical_design.plant import default_plant
+    >>> from umbilical_design.plant.file import default_plant
     >>> st = Stewart.from_plant(default_plant())
     >>> pe = PoseEstimator(st, use_forward_kinematics=True, fault_ticks=3, port_speed_max_m_s=0.1,
     ...                    off_axis_max_m=0.01)

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from ..trajectory import Quintic
+from ..laws.platform.trajectory import Quintic
 
 __all__ = ["ReferenceGenerator", "ReferenceLimits", "ramp_lag_s", "LATERAL_BANDWIDTH_FRACTION"]
 

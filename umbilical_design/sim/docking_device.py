@@ -27,9 +27,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..dynamics.rigid_body_sx import angular_velocity_sx, rotation_sx
-from ..impedance.contact import BORE, FACE, TIP, PinHoleContact
-from ..plant import Plant
+from ..laws.platform.rigid_body_sx import angular_velocity_sx, rotation_sx
+from ..laws.impedance.contact import BORE, FACE, TIP, PinHoleContact
+from ..plant.file import Plant
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ class DockingDevice:
         of the port; ``latch_on`` 1 or 0, ``latch_rest`` (6) the latch's coordinates at engagement."""
         import casadi as ca
 
-        from .casadi_ops import CASADI_OPS as ops
+        from ..core.casadi_ops import CASADI_OPS as ops
 
         both = ca.vertcat(q, port)
         both_rate = ca.vertcat(qd, port_rate)

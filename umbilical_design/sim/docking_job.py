@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..gainfile import GainFile
+from ..gainfile.file import GainFile
 from ..runtime import Controller, Measurement, Phase
 from .docking_result import COLUMNS, DockingRun
 from .docking_scenarios import DockingScenario

@@ -22,9 +22,9 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
 
-from ..errors import GainFileError
-from ..gainfile import GainFile
-from ..gainfile_docking import DockingSection, canonical_sha256, docking_section_from_run
+from ..core.errors import GainFileError
+from ..gainfile.file import GainFile
+from ..gainfile.docking import DockingSection, canonical_sha256, docking_section_from_run
 from ..verify.checks import Check
 from ..verify.docking import PROOF_SCENARIO
 from .docking_result import Criterion, DockingRun

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 
 __all__ = ["DockingScenario", "SCENARIOS", "with_overrides"]
 

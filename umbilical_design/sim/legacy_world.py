@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..gainfile import GainFile
+from ..gainfile.file import GainFile
 from .docking import CoupledDockingPlant
 
 __all__ = ["LegacyTruth", "LegacyWorld"]

@@ -28,8 +28,8 @@ from typing import Callable
 import numpy as np
 import numpy.typing as npt
 
-from .._ops import NUMPY_OPS
-from ..plant import Plant
+from ..core.ops import NUMPY_OPS
+from ..plant.file import Plant
 
 Array = npt.NDArray[np.float64]
 PortMotion = Callable[[float], tuple[Array, Array]]

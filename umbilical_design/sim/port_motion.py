@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 
 __all__ = ["TargetSimulator", "rounded_triangle_wave", "triangle_wave"]
 

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 from .docking_scenarios import DockingScenario
 
 __all__ = ["AXES", "AxisReach", "PortPath", "ScenarioFit", "default_margin_m", "docking_x_minimum",
@@ -126,7 +126,7 @@ def port_path(plant, scenario: DockingScenario) -> PortPath:
 
     Examples
     --------
-    >>> from umbilical_design.plant import load_plant
+    >>> from umbilical_design.plant.file import load_plant
     >>> from umbilical_design.sim.docking_scenarios import SCENARIOS
     >>> path = port_path(load_plant(None).plant, SCENARIOS["inserting"])
     >>> [a.axis for a in path.outside]

@@ -3,7 +3,7 @@
 the force rate (100 Hz; the wrench the plate measures, contact plus the inertial force of what is
 in front of it, Fig. 19c), load-pressure transducers, and the vision at its rate (25 Hz): the
 camera's target offset and roll and the three laser ranges computed from the TRUE geometry by
-:func:`~umbilical_design.vision.synthetic.frame_for_port`, handed to the runtime RAW -- the runtime
+:func:`~umbilical_design.laws.vision.synthetic.frame_for_port`, handed to the runtime RAW -- the runtime
 turns them into the port estimate through eqs. 1-10 (``vision.chain``).
 
 The force plate is tared on its first sample (the platform at rest at t = 0): it then reads the
@@ -22,13 +22,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..impedance.plate_inertia import ModelRates, anti_alias_poles
-from ..kinematics.stewart import rotation
-from ..vision.chain import target_rotation
-from ..vision.params import Vision
-from ..vision.pose import Tilt
-from ..vision.synthetic import frame_for_port
+from ..core.errors import ParameterError
+from ..laws.impedance.plate_inertia import ModelRates, anti_alias_poles
+from ..laws.platform.stewart import rotation
+from ..laws.vision.chain import target_rotation
+from ..plant.sections.vision import Vision
+from ..laws.vision.pose import Tilt
+from ..laws.vision.synthetic import frame_for_port
 
 __all__ = ["SensorSettings", "SensorSuite", "target_angles"]
 
@@ -147,12 +147,12 @@ def target_angles(vision: Vision, pose, port_pose) -> tuple[float, float, float]
 
     The target is mounted so that it faces the camera squarely (alpha = beta = gamma = 0) when
     port and platform are both level; a port rotation R_port turns it by R_C' = R_PC^T R_BP^T
-    R_port R_PC, read back in :func:`~umbilical_design.vision.chain.target_rotation`'s
+    R_port R_PC, read back in :func:`~umbilical_design.laws.vision.chain.target_rotation`'s
     convention (R(z_C -> n) Rz(gamma)).
 
     Examples
     --------
-    >>> from umbilical_design.plant import default_plant
+    >>> from umbilical_design.plant.file import default_plant
     >>> [round(a, 12) + 0.0 for a in target_angles(default_plant().vision, [0] * 6, [1, 0, 0, 0, 0, 0])]
     [0.0, 0.0, 0.0]
     """

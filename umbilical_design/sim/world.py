@@ -42,10 +42,10 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ..dynamics.chamber_legs import ChamberLegs
-from ..dynamics.rigid_body import PlatformDynamics
-from ..gainfile import GainFile
-from ..plant import Plant
+from ..laws.hydraulic.chamber_legs import ChamberLegs
+from ..laws.platform.rigid_body import PlatformDynamics
+from ..gainfile.file import GainFile
+from ..plant.file import Plant
 from . import world_sx as wsx
 from .docking_device import DockingDevice
 from .port import PortMotion, PortMount

@@ -41,10 +41,10 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics.chamber_legs import ChamberLegs
-from ..dynamics.rigid_body import PlatformDynamics
-from ..dynamics.rigid_body_sx import platform_sx
-from ..plant import Plant
+from ..laws.hydraulic.chamber_legs import ChamberLegs
+from ..laws.platform.rigid_body import PlatformDynamics
+from ..laws.platform.rigid_body_sx import platform_sx
+from ..plant.file import Plant
 from .docking_device import DockingDevice
 from .port import PortMount
 
@@ -91,7 +91,7 @@ def _symbolic_plant(plant: Plant, dyn: PlatformDynamics, legs: ChamberLegs, devi
     """(inputs, state derivative, outputs) as SX expressions."""
     import casadi as ca
 
-    from .casadi_ops import CASADI_OPS as ops
+    from ..core.casadi_ops import CASADI_OPS as ops
 
     x = ca.SX.sym("x", N_STATE)
     spool = ca.SX.sym("y", 6)
@@ -126,7 +126,7 @@ def _plate_wrench(plant: Plant, device: DockingDevice, q, qd, qdd, sym, dev):
     a_f - g in {B} axes ([sensors] front_accelerometer). Returns (wrench, specific force)."""
     import casadi as ca
 
-    from ..dynamics.params import inertia_matrix
+    from ..plant.sections.body import inertia_matrix
 
     b = plant.body
     r, w = sym.rotation, sym.omega
@@ -185,9 +185,9 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "umbilical-design"
 
 
-_SOURCES = ("sim/world_sx.py", "sim/docking_device.py", "sim/port.py", "sim/casadi_ops.py", "impedance/contact.py",
-            "dynamics/chamber_legs.py", "dynamics/rigid_body_sx.py", "dynamics/rigid_body.py", "hydraulic/valve.py",
-            "hydraulic/servo.py", "kinematics/stewart.py", "_ops.py")
+_SOURCES = ("sim/world_sx.py", "sim/docking_device.py", "sim/port.py", "core/casadi_ops.py", "laws/impedance/contact.py",
+            "laws/hydraulic/chamber_legs.py", "laws/platform/rigid_body_sx.py", "laws/platform/rigid_body.py", "laws/hydraulic/valve.py",
+            "laws/hydraulic/servo.py", "laws/platform/stewart.py", "core/ops.py")
 
 
 def _cache_key(plant: Plant, dt_s: float, substeps: int, cc: str) -> str:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 
-from ..gainfile import GainFile
+from ..gainfile.file import GainFile
 from .checks import REL, REL_EVIDENCE, Checks, close as _close
 
 
@@ -92,7 +92,7 @@ _TICKS_MAX = 200_000
 
 def _resimulate(gf: GainFile, c: Checks) -> None:
     """Re-run the proving simulation (``adaptive.scenario``, ``.resimulated``, ``.physics``)."""
-    from ..sim.adaptive_job import SCENARIOS, force_metrics, physics_failures, rerun_proving_simulation
+    from ..design.single_axis.adaptive_job import SCENARIOS, force_metrics, physics_failures, rerun_proving_simulation
 
     a, h = gf.adaptive, gf.hydraulic
     known = SCENARIOS.get(a.scenario)
@@ -111,7 +111,7 @@ def _resimulate(gf: GainFile, c: Checks) -> None:
           "cannot re-simulate the proof: " + "; ".join(problems))
     if problems:
         return
-    from ..impedance.stability import ServoTF
+    from ..design.impedance.stability import ServoTF
 
     servo = ServoTF.three_state(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af)
     run = rerun_proving_simulation(a, servo)

@@ -39,9 +39,9 @@ def command_rms_v(plant: Any, h: Any) -> float:
 
 @functools.lru_cache(maxsize=8)
 def _command_rms(plant: Any, h: Any) -> float:
-    from ..dynamics.noise_path import noise_paths
-    from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import prove_workspace
+    from ..design.coupled.noise_path import noise_paths
+    from ..design.coupled.sampled import runtime_sampling
+    from ..design.coupled.workspace import prove_workspace
     from .coupled import _model
 
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics.workspace import describe_offset
+from ..design.coupled.workspace import describe_offset
 
 
 @dataclass(frozen=True)
@@ -37,8 +37,8 @@ def coupled_model(gf: Any):
 
 
 def _model(plant: Any, h: Any):
-    from ..dynamics.coupled import CoupledModel
-    from ..dynamics.decoupling import LegSpaceDecoupling
+    from ..design.coupled.coupled import CoupledModel
+    from ..laws.platform.decoupling import LegSpaceDecoupling
 
     dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
            if h.decoupling == "leg-space-mass" else None)
@@ -59,8 +59,8 @@ def coupled_checks(gf: Any) -> list[CoupledCheck]:
 
 @functools.lru_cache(maxsize=8)
 def _coupled_checks(plant: Any, h: Any) -> tuple[CoupledCheck, ...]:
-    from ..dynamics.sampled import command_noise_gain, runtime_sampling
-    from ..dynamics.workspace import prove_workspace
+    from ..design.coupled.sampled import command_noise_gain, runtime_sampling
+    from ..design.coupled.workspace import prove_workspace
 
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)

@@ -12,8 +12,8 @@ above): ``check-gains --full`` re-runs it (``sim.docking_proof``).
 
 from __future__ import annotations
 
-from ..gainfile import GainFile
-from ..gainfile_docking import input_digests
+from ..gainfile.file import GainFile
+from ..gainfile.docking import input_digests
 from .checks import Checks
 
 REQUIRED_CRITERIA = ("finite", "no_safe_stop", "converged", "returned_home")

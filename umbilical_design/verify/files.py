@@ -7,8 +7,8 @@ worker process that dies takes only its own files with it.
 
 from __future__ import annotations
 
-from ..errors import GainFileError, ParameterError, one_line
-from ..safe_input import InputRefused, read_regular_file
+from ..core.errors import GainFileError, ParameterError, one_line
+from ..core.safe_input import InputRefused, read_regular_file
 from .checks import Check
 from .gainfile import verify_gainfile
 from .report import CheckReport, FileReport
@@ -19,7 +19,7 @@ def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None 
     """Check one gain file's bytes; never raises for bad content. ``coupled`` (default True):
     also the coupled-platform proof over the stored workspace (``verify.coupled``);
     ``require_docking``: a file without [docking] fails (``verify.docking``)."""
-    from ..gainfile import parse_gainfile_bytes
+    from ..gainfile.file import parse_gainfile_bytes
 
     try:
         gf = parse_gainfile_bytes(data, path=path)

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics.workspace import describe_offset
+from ..design.coupled.workspace import describe_offset
 from .coupled import CoupledCheck
 
 __all__ = ["FLOW_CASES", "flow_gain_check", "flow_gain_cases", "section_flow_gain_check"]
@@ -47,10 +47,10 @@ def section_flow_gain_check(plant: Any, h: Any) -> CoupledCheck:
 
 def flow_gain_cases(plant: Any, h: Any) -> dict:
     """{case: WorkspaceResult} of the sampled coupled loop with the single-rod flow gains."""
-    from ..dynamics.coupled import CoupledModel
-    from ..dynamics.decoupling import LegSpaceDecoupling
-    from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import analyse_workspace
+    from ..design.coupled.coupled import CoupledModel
+    from ..laws.platform.decoupling import LegSpaceDecoupling
+    from ..design.coupled.sampled import runtime_sampling
+    from ..design.coupled.workspace import analyse_workspace
 
     dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
            if h.decoupling == "leg-space-mass" else None)

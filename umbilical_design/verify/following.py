@@ -3,17 +3,17 @@ stored port motion and the [impedance] section, its inputs held to the plant fil
 
 from __future__ import annotations
 
-from ..gainfile import GainFile
-from ..plant import AXES
+from ..gainfile.file import GainFile
+from ..plant.file import AXES
 from .checks import REL, REL_EVIDENCE, Checks, close as _close
 
 
 def verify_following(gf: GainFile, c: Checks) -> None:
     """Add the [following] checks (nothing when the section is absent: ``sections.complete``
     names it)."""
-    from ..gainfile_following import criteria_text
-    from ..impedance.check import axes_from_section
-    from ..impedance.following import AXIS_CRITERIA, FollowingCase, follow_axis
+    from ..gainfile.following import criteria_text
+    from ..design.impedance.check import axes_from_section
+    from ..design.impedance.following import AXIS_CRITERIA, FollowingCase, follow_axis
 
     fol, imp, plant = gf.following, gf.impedance, gf.plant
     if fol is None or imp is None:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import hashlib
 
-from ..errors import ParameterError
-from ..gainfile import DESIGN_SECTIONS, GainFile
-from ..plant import Plant, parse_plant_bytes
+from ..core.errors import ParameterError
+from ..gainfile.file import DESIGN_SECTIONS, GainFile
+from ..plant.file import Plant, parse_plant_bytes
 from .adaptive import verify_adaptive
 from .checks import Check, Checks
 from .docking import verify_docking

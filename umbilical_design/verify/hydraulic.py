@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-from ..gainfile import GainFile
+from ..gainfile.file import GainFile
 from .checks import REL, REL_EVIDENCE, Checks
 
 
 def verify_hydraulic(gf: GainFile, c: Checks):
     import numpy as np
 
-    from .. import lti
-    from ..hydraulic.servo import servo_model
-    from ..hydraulic.three_state import (RigLimits, closed_loop_matrices, min_damping,
-                                        place_three_state, three_state_gains, valve_loop_matrix)
+    from ..numerics import lti
+    from ..laws.hydraulic.servo import servo_model
+    from ..design.servo.three_state import (RigLimits, closed_loop_matrices, min_damping, place_three_state,
+                                            three_state_gains, valve_loop_matrix)
 
     h, plant = gf.hydraulic, gf.plant
     servo = servo_model(plant, cylinder_model=h.cylinder_model, compensated=h.compensated)

@@ -5,14 +5,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..gainfile import GainFile
+from ..gainfile.file import GainFile
 from .checks import REL, REL_EVIDENCE, Checks, close as _close
-from ..plant import AXES
+from ..plant.file import AXES
 
 
 def verify_impedance(gf: GainFile, c: Checks) -> None:
-    from ..impedance import stability as st
-    from ..impedance.check import axes_from_section, check_axis
+    from ..design.impedance import stability as st
+    from ..design.impedance.check import axes_from_section, check_axis
 
     imp, plant = gf.impedance, gf.plant
     env = plant.environment

@@ -19,14 +19,14 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics.workspace import describe_offset
+from ..design.coupled.workspace import describe_offset
 from .coupled import CoupledCheck, _model
 
 __all__ = ["noise_checks", "noise_verdict_for"]
 
 
 def noise_verdict_for(gf: Any):
-    """The :class:`~umbilical_design.dynamics.noise_path.NoiseVerdict` of a gain file with
+    """The :class:`~umbilical_design.design.coupled.noise_path.NoiseVerdict` of a gain file with
     [hydraulic], [adaptive], [limits] and [runtime] (the rig's [sensors] from its [plant] copy)."""
     rt = gf.runtime if gf.runtime is not None else gf.plant.runtime
     return _verdict(gf.plant, gf.hydraulic, float(rt.contact_gate_n), float(gf.limits.contact_force_limit_n),
@@ -35,9 +35,9 @@ def noise_verdict_for(gf: Any):
 
 @functools.lru_cache(maxsize=8)
 def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float):
-    from ..dynamics.noise_path import noise_verdict
-    from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import prove_workspace
+    from ..design.coupled.noise_path import noise_verdict
+    from ..design.coupled.sampled import runtime_sampling
+    from ..design.coupled.workspace import prove_workspace
 
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)

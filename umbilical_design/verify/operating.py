@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import math
 
-from ..gainfile import GainFile
+from ..gainfile.file import GainFile
 from .checks import Checks
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 
 
 def verify_geometry(gf: GainFile, c: Checks) -> None:
     import numpy as np
 
-    from ..kinematics.stewart import Stewart
+    from ..laws.platform.stewart import Stewart
 
     try:
         st = Stewart.from_plant(gf.plant)
@@ -128,7 +128,7 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
           f"({SECTION_5_2_TRACKING_M_S[0] * 1e3:g} mm/s in y with {SECTION_5_2_TRACKING_M_S[1] * 1e3:g} mm/s in z: "
           f"{need * 1e3:.0f} mm/s)")
     if gf.rates is not None:
-        from ..plant_sections import PORT_SPEED_HISTORY as HISTORY
+        from ..plant.sections.rig import PORT_SPEED_HISTORY as HISTORY
 
         lo, hi = 2.0 / gf.rates.vision_hz, HISTORY / gf.rates.vision_hz
         ok = lo <= rt.port_speed_window_s <= hi
@@ -140,7 +140,7 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
           f"{rt.contact_depth_m * 1e3:g} mm past the port")
     h = gf.hydraulic
     if h is not None and gf.rates is not None:
-        from ..hydraulic.observer import sampled_loop
+        from ..laws.hydraulic.observer import sampled_loop
 
         loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, 1.0 / gf.rates.servo_hz,
                             rt.observer_pole)
@@ -161,7 +161,7 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
               f"{fol.pin_clear_margin_m * 1e3:g} mm (docking.pin_length_m + following.pin_clear_margin_m)"
               + ("" if rt.retract_distance_m >= need else ": the pin would stay in the hole"))
 
-        from ..kinematics.stewart import Stewart
+        from ..laws.platform.stewart import Stewart
 
         try:
             st = Stewart.from_plant(plant)

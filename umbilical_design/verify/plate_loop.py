@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics.workspace import describe_offset
+from ..design.coupled.workspace import describe_offset
 from .coupled import CoupledCheck, _model
 
 __all__ = ["PLATE_LOOP_MARGIN", "PLATE_LOOP_POSES", "plate_loop_checks", "plate_loop_impedances"]
@@ -39,9 +39,9 @@ loop's resonance (its least damping 0.23 at ~17 Hz)."""
 
 
 def plate_loop_impedances(gf: Any, dt_force_s: float) -> list[list]:
-    """Per axis the :class:`~umbilical_design.dynamics.plate_loop.Impedance` s the runtime runs
+    """Per axis the :class:`~umbilical_design.design.coupled.plate_loop.Impedance` s the runtime runs
     (``runtime.cartesian``, module docstring)."""
-    from ..dynamics.plate_loop import Impedance
+    from ..design.coupled.plate_loop import Impedance
 
     imp, c = gf.impedance, gf.plant.compliance
     out = [[Impedance("docking", imp.mass[i], imp.damping[i], imp.stiffness[i])] for i in range(6)]
@@ -74,10 +74,10 @@ def _verdict(gf: Any) -> CoupledCheck | None:
 
 @functools.lru_cache(maxsize=8)
 def _cached(plant: Any, h: Any, imps: tuple) -> CoupledCheck | None:
-    from ..dynamics.plate_loop import AXES, plate_loop_at
-    from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import prove_workspace
-    from ..impedance.plate_inertia import ModelRates, anti_alias_poles
+    from ..design.coupled.plate_loop import AXES, plate_loop_at
+    from ..design.coupled.sampled import runtime_sampling
+    from ..design.coupled.workspace import prove_workspace
+    from ..laws.impedance.plate_inertia import ModelRates, anti_alias_poles
 
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)

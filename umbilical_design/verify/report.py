@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..errors import one_line
+from ..core.errors import one_line
 from .checks import Check
 
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 
-from ..gainfile import GainFile
+from ..gainfile.file import GainFile
 from .checks import Checks
 
 __all__ = ["relax_time_s", "release_strike_n", "verify_undock"]
@@ -37,7 +37,7 @@ def release_strike_n(force_n: float, plant, stiffness_n_per_m: float) -> float:
 
     Examples
     --------
-    >>> from umbilical_design.plant import load_plant
+    >>> from umbilical_design.plant.file import load_plant
     >>> round(release_strike_n(10.0, load_plant(None).plant, 1.0e4), 1)      # the shipped rig's mount
     144.7
     """
@@ -58,7 +58,7 @@ def relax_time_s(compliance) -> float:
 
     Examples
     --------
-    >>> from umbilical_design.impedance.compliance_params import DEFAULT_COMPLIANCE as c
+    >>> from umbilical_design.plant.sections.compliance import DEFAULT_COMPLIANCE as c
     >>> round(relax_time_s(c), 3)             # y: ln(2 x 800 x 0.1 / 10) / 3
     0.924
     """

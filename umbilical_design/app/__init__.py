@@ -1,0 +1,1 @@
+"""The application: the design pipeline, reports and the command line."""

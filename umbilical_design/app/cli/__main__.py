@@ -1,0 +1,5 @@
+"""``python -m umbilical_design.app.cli``."""
+
+from . import main
+
+main()

@@ -1,0 +1,93 @@
+"""`check-gains`: re-verify gain files (the CI gate)."""
+
+from __future__ import annotations
+
+import click
+
+from .support import dumps_json, json_option
+
+
+@click.command("check-gains")
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("--plant", "plant_path", type=click.Path(dir_okay=False), default=None,
+              help="Also check this plant file's SHA-256 against the provenance, and its contents against the copy.")
+@click.option("--jobs", type=click.IntRange(min=0), default=0, show_default=True,
+              help="Worker processes for many files: 0 = one per CPU from 4 files on, 1 = none.")
+@click.option("--coupled/--no-coupled", default=True, show_default=True,
+              help="Re-run the gains on the coupled 6-dof platform (eq. 14) over the plant's workspace grid, "
+                   "as the runtime runs them (the [hydraulic] decoupling law, 500 Hz, the leg observer); "
+                   "--no-coupled checks the per-leg criteria only (the runtime still requires the coupled proof).")
+@click.option("--full", is_flag=True,
+              help="Require each file's docking proof ([docking]: simulate-docking's inserting, a few seconds a "
+                   "file), re-run it and compare it with the stored result; without it a [docking] section's binding "
+                   "to the file is checked, the report says it was not re-run, and a file without one is reported "
+                   "NOT proven to dock (not a failure: a file from `design --no-prove-docking`, or written before the "
+                   "proof, passes every other criterion).")
+@json_option
+def check_gains(files, plant_path, as_json, jobs, coupled, full) -> None:
+    """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
+
+    Strict schema validation, then every criterion recomputed from the file alone: gains
+    re-derived from the stored plant and omega_nc, closed-loop poles and the full Routh
+    condition, the eq. 54, frequency-domain and contact verdicts over the stored environment
+    range, adaptive and operating parameters against the plant, and the coupled platform over
+    the stored workspace (unless --no-coupled); stored evidence that disagrees with the recomputation
+    is reported as stale or edited by hand. A [docking] result (simulate-docking's inserting, which
+    design runs as its last proving step) must be bound to the file's plant and sections; --full requires
+    it and re-runs it.
+    """
+    import sys
+
+    from .support import InputError
+    from ...core.errors import ParameterError
+    from ...verify import check_files
+
+    try:
+        report = check_files(list(files), plant_path=plant_path, jobs=jobs, coupled=coupled, require_docking=coupled and full)
+    except ParameterError as exc:
+        raise InputError(str(exc)) from None
+    report = with_docking(report, full=full, require=coupled and full, coupled=coupled)
+    click.echo(dumps_json(report.to_json()) if as_json else report.summary())
+    sys.exit(report.exit_code)
+
+
+# -- the docking part: above the binding that ``verify.docking`` checks in every file, the checks
+# only the docking simulation's layer can make (``sim.docking_proof``): the stored scenario and
+# sensors are this tool's, and with --full the run again. Each file's report says plainly which
+# was done (``FileReport.docking``).
+NOT_REQUIRED = "not required (--no-coupled: the per-leg criteria only)"
+NOT_DEMANDED = ("NOT proven: no [docking] section (--full requires it; `umbilical-design design` "
+                "or `simulate-docking --gains FILE --write` binds it)")
+
+
+def with_docking(report, *, full: bool, require: bool, coupled: bool = True):
+    """``report`` (a ``verify.CheckReport``) with each readable file's docking checks and status."""
+    from dataclasses import replace
+
+    from ...core.errors import GainFileError
+    from ...gainfile.file import load_gainfile
+
+    files = []
+    for f in report.files:
+        if f.error is not None:
+            files.append(f)
+            continue
+        try:
+            gf = load_gainfile(f.path)
+        except GainFileError:           # (changed since it was checked: the report already holds it)
+            files.append(f)
+            continue
+        if gf.docking is None:
+            others = [c.name for c in f.checks if not c.ok and not c.name.startswith("docking.")]
+            why = (f"the runtime refuses this file (it fails {', '.join(others)}), so it cannot be docked" if others
+                   else "run `umbilical-design simulate-docking --gains FILE --write`")
+            status = ({"present": False, "re_run": False, "status": f"NOT proven: no [docking] section; {why}"}
+                      if require else {"present": False, "re_run": False, "status": NOT_REQUIRED if not coupled
+                                       else NOT_DEMANDED})
+            files.append(replace(f, docking=status))
+            continue
+        from ...sim.docking_proof import docking_checks
+
+        extra, status = docking_checks(gf, full=full)
+        files.append(replace(f, checks=f.checks + tuple(extra), docking=status))
+    return replace(report, files=tuple(files))

@@ -1,0 +1,154 @@
+"""`design`: the main job, a complete proven gain file in one command."""
+
+from __future__ import annotations
+
+import click
+
+from ... import __version__
+from .support import (CriterionFailed, command_line, dumps_json, guarded, json_option, plant_option, prepare_out_dir,
+                      quiet_option)
+
+
+@click.command("design")
+@plant_option
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default="out", show_default=True,
+              help="Folder for the plots and data of every step; created if missing.")
+@click.option("--gains", "gains_path", type=click.Path(dir_okay=False), default=None,
+              help="Gain file to write (replaced whole, atomically). Default: OUT/gains.toml.")
+@click.option("--prove-docking/--no-prove-docking", default=True, show_default=True,
+              help="Last proving step: simulate-docking's inserting scenario (section 5.3, fitted to the rig's "
+                   "proven workspace, with the runtime on the designed file; a few seconds), its result bound into "
+                   "the file's [docking] section; a failed criterion fails the design (exit 1, no file written). "
+                   "--no-prove-docking skips it: the output and the file's header then say the file is not proven "
+                   "to dock, and check-gains --full fails it until `simulate-docking --gains FILE --write`.")
+@json_option
+@quiet_option
+@guarded
+def design(plant_path, out_dir, gains_path, prove_docking, as_json, quiet) -> None:
+    """The main job: a complete, proven gain file for a rig in one command.
+
+    Runs place-poles, impedance-check --suggest (with the hydraulic servo inside the
+    impedance loop), simulate-adaptive on the paper scenario at the rig's force-loop rate,
+    verifies the assembled gain file with check-gains, then runs simulate-docking's inserting
+    scenario (section 5.3) with the runtime on it and binds the result into the file
+    (--no-prove-docking skips it), before writing it. A failing step says which step failed and
+    why, and leaves any existing gain file untouched.
+    """
+    import sys
+    import time
+    from pathlib import Path
+
+    from ..reports.render import FigureRenderer, single_threaded_blas
+
+    single_threaded_blas()
+    from ..pipeline import STEPS, run_design
+    from ...gainfile.file import write_gainfile
+    from ...gainfile.update import check_gains_target
+    from ...plant.file import load_plant
+    from ..reports import jobs
+    from ...verify import CheckReport, FileReport
+
+    loaded = load_plant(plant_path)
+    out = prepare_out_dir(out_dir)
+    target = Path(gains_path) if gains_path is not None else out / "gains.toml"
+    check_gains_target(target, plant_path=plant_path)       # before an expensive design
+    from ...design.servo import place  # noqa: F401  (loaded before the fork: once, for the workers too)
+    from ...design.impedance import check  # noqa: F401
+
+    # the figure workers, forked with what is loaded: matplotlib's import and the drawing
+    # overlap the design steps
+    with FigureRenderer(workers=_figure_workers(prove_docking)) as figures:
+        show = not quiet and not as_json and sys.stderr.isatty()
+        started = [0.0]
+
+        skipped = {STEPS[4]} if not prove_docking else set()
+
+        def on_step(i, name):
+            started[0] = time.perf_counter()
+            if show:
+                click.echo(f"[{i + 1}/{len(STEPS)}] {name} …", err=True, nl=False)
+
+        def on_done(i, name):
+            if show:
+                click.echo(" skipped (--no-prove-docking)" if name in skipped else
+                           f" {time.perf_counter() - started[0]:.2f} s", err=True)
+
+        # each step's figures are drawn as soon as its result exists (written only at the end)
+        figure_jobs = {"place-poles": lambda r: jobs.place_poles_jobs(r.place),
+                       "impedance-check --suggest": lambda r: jobs.impedance_jobs(r.impedance, r.servo),
+                       "simulate-adaptive": lambda r: jobs.adaptive_jobs(r.adaptive),
+                       STEPS[4]: lambda r: jobs.docking_jobs(r.docking.run) if r.docking is not None else []}
+
+        def on_result(i, partial):
+            for job in figure_jobs.get(STEPS[i], lambda r: [])(partial):
+                figures.submit(job)
+
+        result = run_design(loaded, command=command_line(), tool_version=__version__, prove_docking=prove_docking,
+                            on_step=on_step, on_done=on_done, on_result=on_result)
+        on_step(len(STEPS) - 1, STEPS[-1])
+        # the file verified in memory is the one written: its checks are not run a second time
+        report = CheckReport(files=(FileReport(path=str(target), checks=tuple(result.checks)),),
+                             plant=loaded.source)
+        doc = {"gains": str(target), "place_poles": result.place.to_json(),
+               "impedance_check": result.impedance.to_json(), "simulate_adaptive": result.adaptive.to_json(),
+               "simulate_docking": (result.docking.run.to_json() if result.docking is not None else
+                                    {"skipped": "not run (design --no-prove-docking)", "docking_proven": False}),
+               "check_gains": report.to_json()}
+        text = dumps_json(doc) + "\n"
+        csv = result.adaptive.csv()
+        dock = result.docking.run if result.docking is not None else None
+        pngs = figures.collect()
+        from ...core.atomic import write_bytes_atomic, write_text_atomic
+
+        write_gainfile(target, result.gainfile)
+        for name, png in pngs.items():
+            write_bytes_atomic(out / name, png)
+        write_text_atomic(out / "adaptive_paper.csv", csv)
+        if dock is not None:
+            write_text_atomic(out / f"docking_{dock.scenario.name}.csv", dock.csv())
+        write_text_atomic(out / "design.json", text)
+        on_done(len(STEPS) - 1, STEPS[-1])
+    if as_json:
+        click.echo(dumps_json(doc))
+    else:
+        pp = result.place.design
+        click.echo(f"hydraulic  omega_nc = {pp.omega_nc_rad_s:.2f} rad/s, k_df = {pp.k_df:.6g} V/m, "
+                   f"k_vf = {pp.k_vf:.6g} V/(m/s), k_af = {pp.k_af:.6g} V/(m/s^2); bandwidth "
+                   f"{pp.bandwidth_rad_s / 6.283185307179586:.2f} Hz, overshoot {pp.overshoot_pct:.2f} %")
+        ax = result.impedance.axes
+        click.echo("impedance  b_d = " + ", ".join(f"{a.spec.b_d:.5g}" for a in ax[:3]) + " N s/m (x, y, z), "
+                   + ", ".join(f"{a.spec.b_d:.5g}" for a in ax[3:]) + " N m s/rad (roll, pitch, yaw); k_d = "
+                   + ", ".join(f"{a.spec.k_d:.5g}" for a in ax[:3]) + " N/m: every contact and following "
+                   "verdict holds")
+        m = result.adaptive.metrics
+        click.echo(f"adaptive   paper scenario at {1 / result.adaptive.model.dt_s:g} Hz: force {m.final_force_n:.4f} N "
+                   f"(f_r {result.adaptive.scenario.f_r_n:g} N), settled at {m.settling_time_s:.3f} s")
+        click.echo(_docking_line(result.docking))
+        click.echo(report.summary())
+        click.echo(f"wrote {target} and the plots in {out}/")
+    if report.exit_code != 0:
+        raise CriterionFailed(f"check-gains failed on the written file {target}")
+
+
+def _docking_line(proof) -> str:
+    """design's summary line of step 5: the bound docking result, or plainly that there is none."""
+    if proof is None:
+        return ("docking    NOT proven (not run: --no-prove-docking): the file has no [docking] section and "
+                "check-gains --full fails it until `umbilical-design simulate-docking --gains FILE --write`")
+    d = proof.section
+    return (f"docking    {d.scenario} (section 5.3, seed {d.seed}, {d.force_sensor} sensor): converged at "
+            f"{d.converged_t_s:.2f} s, latched {d.latched}, peak contact force {d.peak_contact_force_n:.1f} N "
+            f"(<= {d.force_criterion_n:g} N), errors y/z max {d.tracking_error_max_m[0] * 1e3:.2f}/"
+            f"{d.tracking_error_max_m[1] * 1e3:.2f} mm, home at the end; {d.simulated_s:g} s simulated in "
+            f"{proof.run.wall_s:.2f} s; bound into [docking]")
+
+
+
+
+def _figure_workers(prove_docking: bool) -> int | None:
+    """Figure workers: with the docking proof (the longest step, in this process) one, so that on
+    two cores the proof keeps one to itself while the figures are drawn on the other; else the
+    renderer's default (``reports.render.default_workers``)."""
+    from ..reports.render import default_workers
+
+    return min(1, default_workers()) if prove_docking else None

@@ -1,0 +1,175 @@
+"""The main job: from a plant to one complete, proven gain file.
+
+Steps (each a library call the single-purpose commands also make):
+1. place-poles: three-state gains at the plant's default omega_nc;
+2. impedance-check --suggest: per axis the smallest b_d passing the three verdicts over the
+   environment range, with the hydraulic servo of step 1 inside the loop, that also follows the
+   plant's [following] port motion (issue 14; a stiffer k_d where needed);
+3. simulate-adaptive: the paper scenario on the insertion axis at the rig's force-loop rate;
+4. assemble the gain file in memory and verify it with check-gains, once;
+5. simulate-docking --scenario inserting (paper §5.3, the runtime on the file just verified, in
+   the docking world): the last proving step, on by default (``prove_docking``); its result is
+   bound into the file's [docking] section (``sim.docking_proof``, ``gainfile_docking``), and a
+   failed criterion fails the design (the command then writes the file atomically, with the
+   plots and data: step 6). Without it (``prove_docking=False``, ``design --no-prove-docking``)
+   the file has no [docking] section, says so in its header, and check-gains fails it until
+   ``simulate-docking --gains FILE --write``.
+
+A failing step raises :class:`DesignError` naming the step, and nothing is written.
+
+A step is a function of the :class:`DesignResult` so far returning it with its own fields
+filled (:data:`PIPELINE`); a new step is one more function and one more entry there (and its
+name in :data:`STEPS`, before the command's writing step).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Callable
+
+from ..core.errors import DesignError
+from ..plant.file import LoadedPlant
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """Everything the design produced: the results of each step and the gain file. While the
+    steps run (``run_design``'s ``on_result``), the fields of the steps not yet run are None."""
+
+    loaded: Any = None
+    place: Any = None
+    servo: Any = None          # impedance.stability.ServoTF of step 1's design: the servo of steps 2 and 3
+    impedance: Any = None
+    following: Any = None      # impedance.following_check's result of step 2 (contact and following)
+    adaptive: Any = None
+    gainfile: Any = None
+    checks: list | None = None
+    docking: Any = None        # sim.docking_proof.DockingProof of step 5 (None: not run, --no-prove-docking)
+
+
+def _place_poles(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from ..design.servo.place import OmegaRequest, run_place_poles
+    from ..design.impedance.stability import ServoTF
+
+    place = run_place_poles(r.loaded, OmegaRequest())
+    if not place.feasible:
+        raise DesignError(f"step 1 ({STEPS[0]}) failed: " + "; ".join(place.design.violations))
+    d = place.design
+    s = d.servo
+    return replace(r, place=place,
+                   servo=ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af))
+
+
+
+def _impedance_check(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from ..design.impedance.check import axes_from_plant
+    from ..design.impedance.following import FollowingCase
+    from ..design.impedance.following_check import run_following_check
+
+    plant = r.loaded.plant
+    full = run_following_check(axes_from_plant(plant), servo=r.servo, servo_mode="both",
+                               servo_omega_nc_rad_s=r.place.design.omega_nc_rad_s, suggest=True,
+                               margin=plant.impedance.suggest_margin, case=FollowingCase.from_plant(plant))
+    if not full.ok:
+        raise DesignError(f"step 2 ({STEPS[1]}) failed: " + "; ".join(full.failures))
+    return replace(r, impedance=full.contact, following=full)
+
+
+def _simulate_adaptive(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from ..design.single_axis.adaptive_job import SCENARIOS, run_adaptive
+
+    plant = r.loaded.plant
+    x = r.impedance.axes[0].spec
+    run = run_adaptive(SCENARIOS["paper"], m_d=x.m_d, b_d=x.b_d, k_d=x.k_d, servo=r.servo,
+                       adaptive=plant.adaptive, dt_s=1.0 / plant.rates.force_hz, seed=0,
+                       force_noise_n=plant.sensors.force_noise_n,
+                       position_noise_m=plant.sensors.lvdt_noise_m)
+    if run.metrics.settling_time_s is None:
+        raise DesignError(f"step 3 ({STEPS[2]}) failed: the force does not settle within 1 % of f_r = "
+                          f"{run.scenario.f_r_n:g} N (final {run.metrics.final_force_n:.4g} N)")
+    return replace(r, adaptive=run)
+
+
+
+def _check_gains(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from ..gainfile.file import (adaptive_section_from_run, build_gainfile, following_section_from_check,
+                                 hydraulic_section_from_design, impedance_section_from_check)
+    from ..verify import verify_gainfile
+
+    plant = r.loaded.plant
+    gf = build_gainfile(r.loaded, {"hydraulic": hydraulic_section_from_design(r.place.design, plant),
+                                   "impedance": impedance_section_from_check(r.impedance),
+                                   "adaptive": adaptive_section_from_run(r.adaptive),
+                                   "limits": plant.limits, "rates": plant.rates,
+                                   "runtime": plant.runtime, "following": following_section_from_check(r.following)},
+                        command=ctx["command"], tool_version=ctx["tool_version"], created_utc=ctx["created_utc"])
+    checks = verify_gainfile(gf)
+    failed = [c for c in checks if not c.ok]
+    if failed:
+        raise DesignError(f"step 4 ({STEPS[3]}) failed: " + "; ".join(f"{c.name}: {c.message}" for c in failed))
+    return replace(r, gainfile=gf, checks=checks)
+
+
+def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
+    from ..gainfile.file import build_gainfile
+    from ..sim.docking_proof import PROOF_SCENARIO, docking_checks, prove_docking
+    from ..verify.checks import Checks
+    from ..verify.docking import verify_docking
+
+    if not ctx["prove_docking"]:
+        return r
+    proof = prove_docking(r.gainfile)
+    if not proof.ok:
+        raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no gain file written (to see the "
+                          f"run: design --no-prove-docking --gains FILE, then simulate-docking --gains FILE "
+                          f"--scenario {PROOF_SCENARIO} --fit-workspace --out DIR)")
+    gf = build_gainfile(r.loaded, {**r.gainfile.sections, "docking": proof.section}, command=ctx["command"],
+                        tool_version=ctx["tool_version"], created_utc=ctx["created_utc"])
+    c = Checks()
+    verify_docking(gf, c, require=True)          # the binding, as check-gains will check it
+    extra, _ = docking_checks(gf, full=False)
+    checks = [*r.checks, *c.items, *extra]
+    failed = [x for x in checks if not x.ok]
+    if failed:              # (a binding that fails at once is a bug: said, never written)
+        raise DesignError(f"step 5 ({STEPS[4]}) failed: " + "; ".join(f"{x.name}: {x.message}" for x in failed))
+    return replace(r, gainfile=gf, checks=checks, docking=proof)
+
+
+PIPELINE: tuple[tuple[str, Callable[[DesignResult, dict[str, Any]], DesignResult]], ...] = (
+    ("place-poles", _place_poles),
+    ("impedance-check --suggest", _impedance_check),
+    ("simulate-adaptive", _simulate_adaptive),
+    ("check-gains", _check_gains),
+    ("simulate-docking --scenario inserting", _simulate_docking),
+)
+"""The steps :func:`run_design` runs, in order: (name, function of the result so far)."""
+
+STEPS = tuple(name for name, _ in PIPELINE) + ("gain file, plots and data",)
+"""The steps of `design`; the last (writing) is the command's, the others :func:`run_design`'s."""
+
+
+def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_utc: str | None = None,
+               prove_docking: bool = True,
+               on_step: Callable[[int, str], None] | None = None,
+               on_done: Callable[[int, str], None] | None = None,
+               on_result: Callable[[int, DesignResult], None] | None = None) -> DesignResult:
+    """Run the whole chain for ``loaded``; returns the (unwritten) gain file and the evidence,
+    including the checks of its one verification (``checks``). ``on_step(i, name)`` is called
+    as step i starts, ``on_done(i, name)`` as it ends (for progress and timings), and
+    ``on_result(i, result)`` with the result so far once step i has passed (for work that
+    needs only that much: the command starts drawing its figures there). ``prove_docking``
+    False: step 5 (the docking proof) is skipped: the file has no [docking] section."""
+    from ..gainfile.file import utc_now
+
+    ctx = {"command": command, "tool_version": tool_version, "created_utc": created_utc or utc_now(),
+           "prove_docking": prove_docking}
+    result = DesignResult(loaded=loaded)
+    for i, (name, step) in enumerate(PIPELINE):
+        if on_step is not None:
+            on_step(i, name)
+        result = step(result, ctx)
+        if on_done is not None:
+            on_done(i, name)
+        if on_result is not None:
+            on_result(i, result)
+    return result

@@ -1,5 +1,0 @@
-"""``python -m umbilical_design.cli``."""
-
-from . import main
-
-main()

@@ -1,0 +1,1 @@
+"""Design jobs and analyses: servo, impedance, the coupled platform, the single axis."""

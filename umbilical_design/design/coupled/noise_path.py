@@ -1,0 +1,400 @@
+"""The LVDT noise path of the runtime's sampled coupled loop: noise -> leg observers -> valve
+commands -> platform acceleration -> the force plate's residual (paper Fig. 17's inner loop and
+Fig. 19c's plate).
+
+The model is the coupled proof's (``dynamics.sampled``: eq. 14's platform on six single-rod legs
+with the valve's dynamics, the 500 Hz loop with exact ZOH, the leg observers and the leg law
+D(q)), linearised at rest at a pose. White LVDT noise n_k (independent per leg, RMS sigma_l)
+enters each observer's correction through L, so on the loop state z = [x; x^]
+
+    z_{k+1} = A z_k + B n_{k+1},   B = [0; blockdiag(L)]
+
+and the stationary covariance is P = A P A^T + sigma_l^2 B B^T (discrete Lyapunov; solved by
+Smith's doubling, numpy only: check-gains loads no SciPy; the tests cross-check it with
+scipy.linalg.solve_discrete_lyapunov). From P:
+
+- the valve commands u = -K_u x^ (RMS per valve);
+- the platform acceleration q'' = A_p[6:12] x (the plant's acceleration rows at the sample
+  instants; the commanded valve enters through the spool states, not directly);
+- the plate residual: holding still (or moving as designed) the runtime's compensation
+  (``runtime.plate``) takes out the inertia the noise-free reference implies, so what the noise
+  adds is the front part's inertial force m_f a_f with a_f = c'' + alpha x rho_f (linearised at
+  rest: no centripetal term), rho_f = R front_cog_m, alpha = E(q) phi''. It passes the plate's
+  anti-aliasing low-pass (``[sensors] force_filter_hz``; its Tustin sections at the servo rate,
+  as the simulated plate runs them: the filter's states join the loop's), the plate samples
+  that stationary process at its own rate (a sample of it has the same variance) and adds its
+  own noise sigma_f per component. The contact gate sees those samples through its own
+  low-pass (``[runtime] contact_filter_s``): its variance is the weighted sum of the samples'
+  autocovariance c A^(p m) P c^T (:func:`filtered_variance`).
+
+The verdict: k sigma of the x residual (what the contact gate ``[adaptive] contact_gate_n``
+compares, once armed within ``[runtime] contact_window_m``) must stay under the gate, and k
+times the RMS magnitude of the force residual (sqrt of the trace) under ``[limits]
+contact_force_limit_n`` (what the runtime's force screen compares in every phase). Both grow
+linearly with sigma_l (plus the plate's own noise in quadrature), so the largest LVDT noise the
+design tolerates is closed-form.
+
+With the front accelerometer the force is measured (``dynamics.plate_residual``): the noise
+leaves its scale error's share, and white noise per sample. The residual while the platform
+moves is ``dynamics.plate_loop``'s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import numpy.typing as npt
+
+from ...laws.impedance.plate_inertia import low_pass_gain
+from .coupled import CoupledModel
+from .sampled import _decoupled_feedback_at, _gain_matrix, sampled_matrices
+
+Array = npt.NDArray[np.float64]
+
+NOISE_SIGMA_MARGIN = 5.0
+"""k of the k-sigma verdicts [1]: a Gaussian residual passes k sigma on 5.7e-7 of its samples;
+over a 70 s docking sampled at 100 Hz (7 000 samples) that is an expected 0.004 crossings."""
+
+
+@dataclass(frozen=True)
+class NoisePath:
+    """What white LVDT noise of unit RMS does at one pose (per metre of LVDT noise), SI.
+
+    Attributes
+    ----------
+    pose
+        The pose [m, rad].
+    command_v_per_m
+        RMS valve command per valve [V/m] (6).
+    acceleration_per_m
+        RMS platform acceleration per pose axis [(m/s^2)/m, (rad/s^2)/m] (6).
+    residual_n_per_m
+        RMS plate force residual per component x, y, z [N/m] (3): what the compensation leaves.
+    residual_norm_n_per_m
+        RMS magnitude of the force residual, sqrt(trace) of its covariance [N/m].
+    gate_residual_n_per_m
+        RMS of the x residual as the contact gate sees it [N/m]: the plate's samples (every
+        ``force_period`` servo ticks) through the gate's first-order low-pass (``contact_filter``).
+    gate_plate_factor
+        The plate's own white noise through that filter, RMS per unit RMS [1].
+    moment_n_m_per_m
+        RMS moment residual per component about the plate's origin [N m/m] (3).
+    """
+
+    pose: Array
+    command_v_per_m: Array
+    acceleration_per_m: Array
+    residual_n_per_m: Array
+    residual_norm_n_per_m: float
+    gate_residual_n_per_m: float = math.nan
+    gate_plate_factor: float = 1.0
+    moment_n_m_per_m: Array = field(default_factory=lambda: np.zeros(3))
+
+    def at(self, lvdt_noise_m: float, plate_noise_n: float = 0.0) -> tuple[float, float, float]:
+        """(RMS x residual, RMS residual magnitude, RMS x residual the gate sees) [N] at an LVDT
+        noise [m] and the plate's own noise per component [N]."""
+        x = math.hypot(self.residual_n_per_m[0] * lvdt_noise_m, plate_noise_n)
+        norm = math.sqrt((self.residual_norm_n_per_m * lvdt_noise_m) ** 2 + 3.0 * plate_noise_n**2)
+        gate = math.hypot(self.gate_residual_n_per_m * lvdt_noise_m, self.gate_plate_factor * plate_noise_n)
+        return x, norm, gate
+
+
+def front_force_map(cm: CoupledModel, pose: Array) -> Array:
+    """F (3 x 6): the front part's inertial force m_f a_f = F q'' at rest at ``pose`` [N per
+    m/s^2, rad/s^2] (a_f = c'' + alpha x rho_f, alpha = E(q) phi'')."""
+    from ...laws.platform.stewart import rotation
+    from ...laws.platform.rigid_body import euler_rate_matrix, skew
+
+    body = cm.plant.body
+    q = np.asarray(pose, dtype=float)
+    rho = rotation(q[3], q[4], q[5]) @ np.asarray(body.front_cog_m, dtype=float)
+    out = np.zeros((3, 6))
+    out[:, :3] = np.eye(3)
+    out[:, 3:] = -skew(rho) @ euler_rate_matrix(*q[3:])
+    return body.front_mass_kg * out
+
+
+def filtered_variance(autocovariance: Array, alpha: float) -> float:
+    """Stationary variance of y_j = y_{j-1} + alpha (r_j - y_{j-1}) for a stationary r with
+    autocovariance c_m (m = 0, 1, ... samples; c_m negligible beyond the array):
+    alpha^2 / (1 - b^2) (c_0 + 2 sum_{m>=1} c_m b^m), b = 1 - alpha."""
+    b = 1.0 - alpha
+    c = np.asarray(autocovariance, dtype=float)
+    weights = b ** np.arange(len(c))
+    weights[1:] *= 2.0
+    return float(alpha * alpha / (1.0 - b * b) * np.dot(weights, c)) if b > 0.0 else float(c[0])
+
+
+def sections_state_space(sections) -> tuple[Array, Array, Array, float]:
+    """(F, G, H, D) of the cascade of :class:`~umbilical_design.laws.impedance.plate_inertia.ModelRates`
+    sections (its Tustin biquads, direct form: states u_{k-1}, u_{k-2}, y_{k-1}, y_{k-2} each):
+    w_{k+1} = F w_k + G u_k, y_k = H w_k + D u_k -- the same numbers the filter runs on."""
+    f, g, h, d = np.zeros((0, 0)), np.zeros(0), np.zeros(0), 1.0
+    for b0, b1, b2, a0, a1, a2 in sections:
+        if a2 == 0.0 and b2 == 0.0 and b1 == 0.0:          # first order: y (K+a) = y1 (K-a) + a (u+u1)
+            b1 = b0
+        e = np.array([b1, b2, -a1, -a2]) / a0              # y = e . w + (b0/a0) u
+        ds = b0 / a0
+        fs = np.zeros((4, 4))
+        fs[1, 0], fs[2], fs[3, 2] = 1.0, e, 1.0
+        gs = np.array([1.0, 0.0, ds, 0.0])
+        # series: this section's input is the cascade's output so far (y = h w + d u)
+        n = len(g)
+        f_new = np.zeros((n + 4, n + 4))
+        f_new[:n, :n] = f
+        f_new[n:, :n] = np.outer(gs, h)
+        f_new[n:, n:] = fs
+        g, h, d = np.r_[g, gs * d], np.r_[ds * h, e], ds * d
+        f = f_new
+    return f, g, h, d
+
+
+def noise_path_at(cm: CoupledModel, pose: Array, observer, dt_s: float, *, force_period: int = 1,
+                  contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
+                  components=(0, 1, 2), scale_error: float = 0.0) -> NoisePath:
+    """The noise path at ``pose`` (``observer``: ``dynamics.sampled.runtime_sampling``'s
+    matrices; ``dt_s`` the servo period; ``force_period`` servo ticks between plate samples;
+    ``contact_filter``: the gate filter's alpha, ``impedance.plate_inertia.low_pass_gain``;
+    ``anti_alias_sections``: the plate's anti-aliasing low-pass as ``ModelRates`` sections at the
+    servo rate, on each wrench component; ``measured_force``, ``scale_error``: the front
+    accelerometer, ``dynamics.plate_residual``). Every entry is inf when the loop is unstable."""
+    return noise_paths(cm, np.atleast_2d(pose), observer, dt_s, force_period=force_period,
+                       contact_filter=contact_filter, anti_alias_sections=anti_alias_sections,
+                       measured_force=measured_force, components=components, scale_error=scale_error)[0]
+
+
+def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_period: int = 1,
+                contact_filter: float = 1.0, anti_alias_sections=(), measured_force: bool = False,
+                components=(0, 1, 2), scale_error: float = 0.0) -> list[NoisePath]:
+    """:func:`noise_path_at` at every pose of ``poses`` (N x 6), the loops solved as one stack;
+    ``components``: the wrench components computed (0-5: Fx ... Mz; default the force; the
+    others are zero; the gate's needs Fx)."""
+    from ...laws.hydraulic.observer import stationary_covariance
+    from .plate_residual import residual_wrench_map
+
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    mats = [cm.pose_matrices(q) for q in poses]                     # once a pose: the loop and its outputs
+    a_p = np.stack([m[0] for m in mats])
+    dec = None if mats[0][6] is None else np.stack([m[6] for m in mats])
+    big = sampled_matrices(cm, a_p, np.stack([m[1] for m in mats]), np.stack([m[4] for m in mats]), dec,
+                           observer, dt_s)
+    nz = big.shape[-1]
+    n = nz - 18
+    inf = np.full(6, math.inf)
+    out: list[NoisePath | None] = [None] * len(poses)
+    stable = np.max(np.abs(np.linalg.eigvals(big)), axis=-1) < 1.0
+    for k in np.flatnonzero(~stable):
+        out[k] = NoisePath(poses[k], inf, inf, inf[:3], math.inf, math.inf, moment_n_m_per_m=inf[:3])
+    keep = np.flatnonzero(stable)
+    if len(keep):
+        c_acc = a_p[keep, 6:12, :]
+        # the wrench components computed (the others zero): one identically zero costs no filter states
+        comps = [c for c in components if not (measured_force and scale_error == 0.0 and c < 3)]
+        c_force = np.zeros((len(keep), len(comps), nz))
+        body = cm.plant.body
+        c_force[:, :, :n] = np.stack([residual_wrench_map(body, poses[k], measured_force=measured_force,
+                                                          scale_error=scale_error)[comps]
+                                      for k in keep]) @ c_acc
+        # the plate's anti-aliasing filter on each wrench component: [z; w_Fx; ...; w_Mz]
+        ff, gf, hf, df = sections_state_space(anti_alias_sections)
+        nf = len(gf)
+        nc = len(comps)
+        a = np.zeros((len(keep), nz + nc * nf, nz + nc * nf))
+        a[:, :nz, :nz] = big[keep]
+        c_out = np.zeros((len(keep), nc, nz + nc * nf))
+        for i in range(nc):
+            sl = slice(nz + i * nf, nz + (i + 1) * nf)
+            a[:, sl, :nz] = gf[None, :, None] * c_force[:, i, None, :]
+            a[:, sl, sl] = ff
+            c_out[:, i, :nz] = df * c_force[:, i]
+            c_out[:, i, sl] = hf
+        b = np.zeros((nz + nc * nf, 6))
+        b[n:nz] = np.kron(np.eye(6), observer[2][:, None])
+        cov = stationary_covariance(a, np.broadcast_to(b @ b.T, a.shape).copy())
+        kmat = _gain_matrix(cm)
+        k_u = np.broadcast_to(kmat, (len(keep), 6, 18)) if dec is None else _decoupled_feedback_at(cm, dec[keep], kmat)
+        u_var = np.einsum("pij,pjk,pik->pi", k_u, cov[:, n:nz, n:nz], k_u)
+        acc_var = np.einsum("pij,pjk,pik->pi", c_acc, cov[:, :n, :n], c_acc)
+        res_cov = c_out @ cov @ np.swapaxes(c_out, -1, -2)
+        # the gate's view: Fx at the plate's samples, autocovariance c A^(p m) P c^T, then its low-pass
+        c_x = c_out[:, 0, :] if comps and comps[0] == 0 else np.zeros((len(keep), a.shape[-1]))
+        decay = 1.0 - contact_filter
+        lags = 1 if decay <= 0.0 else int(min(20000, max(1, math.ceil(math.log(1e-12) / math.log(decay)))))
+        step = np.linalg.matrix_power(a, force_period)
+        auto, v = np.empty((len(keep), lags)), np.einsum("pij,pj->pi", cov, c_x)
+        for m in range(lags):
+            auto[:, m] = np.einsum("pi,pi->p", c_x, v)
+            v = np.einsum("pij,pj->pi", step, v)
+        plate = math.sqrt(contact_filter / (2.0 - contact_filter))     # white noise through the low-pass
+        for r, k in enumerate(keep):
+            res = np.zeros(6)
+            res[comps] = np.maximum(np.diagonal(res_cov[r]), 0.0)
+            out[k] = NoisePath(pose=poses[k], command_v_per_m=np.sqrt(np.maximum(u_var[r], 0.0)),
+                               acceleration_per_m=np.sqrt(np.maximum(acc_var[r], 0.0)),
+                               residual_n_per_m=np.sqrt(res[:3]),
+                               residual_norm_n_per_m=float(np.sqrt(np.sum(res[:3]))),
+                               gate_residual_n_per_m=math.sqrt(max(filtered_variance(auto[r], contact_filter), 0.0)),
+                               gate_plate_factor=plate, moment_n_m_per_m=np.sqrt(res[3:]))
+    return out
+
+
+@dataclass(frozen=True)
+class NoiseVerdict:
+    """The noise path over the workspace and its verdicts at the declared sensor noise (SI).
+
+    Attributes
+    ----------
+    worst
+        The :class:`NoisePath` of the pose where the gate's residual per unit noise is largest.
+    worst_offset
+        That pose minus home [m, rad].
+    lvdt_noise_m, plate_noise_n
+        The declared noise (``[sensors] lvdt_noise_m``, ``force_noise_n``) [m], [N].
+    residual_x_n, residual_norm_n, gate_residual_n
+        At the declared noise, the largest over the poses [N]: RMS x residual of a plate sample,
+        RMS magnitude of the force residual (what the force screen compares with the limit), RMS
+        x residual through the gate's filter (what the contact gate compares).
+    gate_n, force_limit_n
+        ``[adaptive] contact_gate_n``, ``[limits] contact_force_limit_n`` [N].
+    contact_filter_s
+        ``[runtime] contact_filter_s``: the gate's low-pass time constant [s].
+    sigma_margin
+        k of the k-sigma verdicts [1].
+    max_lvdt_noise_m
+        The largest LVDT noise for which both verdicts hold [m] (0 when the plate's own noise
+        alone fails one; inf with the accelerometer: the LVDT noise then leaves the force no
+        residual, the accelerometer reads the vibration it causes).
+    accelerometer
+        ``[sensors] front_accelerometer``: the inertial force measured (``dynamics.plate_residual``).
+    accel_noise_m_s2, accel_scale_error
+        ``[sensors] accel_noise_m_s2`` [m/s^2], ``accel_scale_error`` [1] (0 without it).
+    white_x_n
+        The white part of one sample's Fx residual, RMS [N]: the plate's own noise and, with the
+        accelerometer, m_f times its noise.
+    moment_residual_n_m
+        RMS magnitude of the moment residual about the plate's origin at the declared noise, at
+        the worst pose (with the accelerometer the moment's, the largest over the poses) [N m]
+        (reported, not held to a limit: the force screen compares the force).
+    """
+
+    worst: NoisePath
+    worst_offset: Array
+    lvdt_noise_m: float
+    plate_noise_n: float
+    residual_x_n: float
+    residual_norm_n: float
+    gate_residual_n: float
+    gate_n: float
+    force_limit_n: float
+    contact_filter_s: float
+    sigma_margin: float
+    max_lvdt_noise_m: float
+    accelerometer: bool = False
+    accel_noise_m_s2: float = 0.0
+    accel_scale_error: float = 0.0
+    white_x_n: float = math.nan
+    moment_residual_n_m: float = math.nan
+
+    @property
+    def gate_ok(self) -> bool:
+        return self.sigma_margin * self.gate_residual_n <= self.gate_n
+
+    @property
+    def limit_ok(self) -> bool:
+        return self.sigma_margin * self.residual_norm_n <= self.force_limit_n
+
+    def to_json(self) -> dict:
+        w, s = self.worst, self.lvdt_noise_m
+        return {"worst_pose_offset": self.worst_offset.tolist(), "lvdt_noise_m": s,
+                "plate_noise_n": self.plate_noise_n, "sigma_margin": self.sigma_margin,
+                "contact_filter_s": self.contact_filter_s,
+                "per_lvdt_noise": {"command_v_per_m": w.command_v_per_m.tolist(),
+                                   "acceleration_per_m": w.acceleration_per_m.tolist(),
+                                   "residual_n_per_m": w.residual_n_per_m.tolist(),
+                                   "residual_norm_n_per_m": w.residual_norm_n_per_m,
+                                   "gate_residual_n_per_m": w.gate_residual_n_per_m,
+                                   "moment_n_m_per_m": w.moment_n_m_per_m.tolist()},
+                "command_rms_v": (w.command_v_per_m * s).tolist(), "acceleration_rms": (w.acceleration_per_m * s).tolist(),
+                "residual_x_rms_n": self.residual_x_n, "residual_norm_rms_n": self.residual_norm_n,
+                "gate_residual_rms_n": self.gate_residual_n, "contact_gate_n": self.gate_n, "gate_ok": self.gate_ok,
+                "contact_force_limit_n": self.force_limit_n, "limit_ok": self.limit_ok,
+                "max_lvdt_noise_m": self.max_lvdt_noise_m if math.isfinite(self.max_lvdt_noise_m) else None,
+                "front_accelerometer": self.accelerometer, "accel_noise_m_s2": self.accel_noise_m_s2,
+                "accel_scale_error": self.accel_scale_error,
+                "white_x_rms_n": self.white_x_n, "moment_residual_rms_n_m": self.moment_residual_n_m}
+
+    def summary(self) -> str:
+        k = self.sigma_margin
+        what = (f"the inertial force measured by the front accelerometer ({self.accel_noise_m_s2:g} m/s^2 RMS, "
+                f"{self.accel_scale_error:.3g} scale error): force residual {self.residual_norm_n:.3g} N RMS, "
+                f"{self.white_x_n:.3g} N of it per component white" if self.accelerometer else
+                f"the front part's modelled inertial residual {self.residual_norm_n:.3g} N RMS")
+        tol = ("any LVDT noise passes (the accelerometer reads the vibration it causes)"
+               if math.isinf(self.max_lvdt_noise_m) else f"tolerates up to {self.max_lvdt_noise_m * 1e6:.3g} um")
+        return (f"LVDT noise {self.lvdt_noise_m * 1e6:.3g} um RMS ([sensors]) at the worst pose: valves "
+                f"{np.max(self.worst.command_v_per_m) * self.lvdt_noise_m * 1e3:.3g} mV RMS, {what} "
+                f"({k:g} sigma {k * self.residual_norm_n:.3g} N against the {self.force_limit_n:g} N limit), Fx as the "
+                f"gate sees it (low-pass {self.contact_filter_s * 1e3:g} ms) {self.gate_residual_n:.3g} N RMS ({k:g} "
+                f"sigma {k * self.gate_residual_n:.3g} N against the {self.gate_n:g} N contact gate), moment residual "
+                f"{self.moment_residual_n_m:.3g} N m RMS; {tol}")
+
+
+def tolerable_lvdt_noise(per_m: float, plate_n: float, bound_n: float, sigma: float) -> float:
+    """The largest sigma_l with sigma * sqrt((per_m sigma_l)^2 + plate_n^2) <= bound [m]
+    (``plate_n``: the plate's own noise as it enters the same RMS) [m]."""
+    room = (bound_n / sigma) ** 2 - plate_n**2
+    if room <= 0.0:
+        return 0.0
+    return math.inf if per_m == 0.0 else math.sqrt(room) / per_m
+
+
+def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt_noise_m: float,
+                  plate_noise_n: float, gate_n: float, force_limit_n: float, force_period: int,
+                  contact_filter_s: float, anti_alias_hz: float = 0.0, accel_noise_m_s2: float | None = None,
+                  accel_scale_error: float = 0.0, sigma_margin: float = NOISE_SIGMA_MARGIN) -> NoiseVerdict:
+    """The noise path at every pose of ``poses`` (N x 6; the first is home) and the verdicts:
+    each residual is the largest over the poses (``anti_alias_hz``: ``[sensors]
+    force_filter_hz``; ``accel_noise_m_s2``: the front accelerometer's noise when it is fitted,
+    None when not; ``accel_scale_error`` its sensitivity error). White noise -- the plate's own
+    and the accelerometer's times m_f -- is
+    added to each sample after the low-pass, in quadrature with the LVDT noise's residual."""
+    from ...laws.impedance.plate_inertia import ModelRates, anti_alias_poles
+    from .plate_residual import white_residual
+
+    measured = accel_noise_m_s2 is not None
+    alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
+    sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    # over the poses the force (none with the accelerometer: the moment); else the worst pose's moment
+    eps = float(accel_scale_error) if measured else 0.0
+    kw = dict(force_period=force_period, contact_filter=alpha, anti_alias_sections=sections, measured_force=measured,
+              scale_error=eps)
+    paths = noise_paths(cm, poses, observer, dt_s, components=(3, 4, 5) if measured and eps == 0.0 else (0, 1, 2),
+                        **kw)
+    worst = max(paths, key=(lambda p: float(np.sum(p.moment_n_m_per_m**2))) if measured and eps == 0.0 else
+                (lambda p: p.gate_residual_n_per_m))
+    per_x = max(p.residual_n_per_m[0] for p in paths)
+    per_norm = max(p.residual_norm_n_per_m for p in paths)
+    per_gate = worst.gate_residual_n_per_m
+    white = white_residual(cm.plant.body, poses[0], plate_noise_n=plate_noise_n, accel_noise_m_s2=accel_noise_m_s2)
+    white_x, white_norm = float(white[0]), float(np.sqrt(np.sum(white[:3] ** 2)))
+    plate_gate = worst.gate_plate_factor * white_x
+    s = lvdt_noise_m
+    tol = min(tolerable_lvdt_noise(per_gate, plate_gate, gate_n, sigma_margin),
+              tolerable_lvdt_noise(per_norm, white_norm, force_limit_n, sigma_margin))
+    if not (measured and eps == 0.0):
+        worst = replace(worst, moment_n_m_per_m=noise_path_at(cm, worst.pose, observer, dt_s, components=(3, 4, 5),
+                                                              **kw).moment_n_m_per_m)
+    moment = math.sqrt(float(np.sum((worst.moment_n_m_per_m * s) ** 2)))
+    moment = math.sqrt(moment**2 + float(np.sum(white[3:] ** 2)))
+    return NoiseVerdict(worst=worst, worst_offset=worst.pose - poses[0], lvdt_noise_m=s, plate_noise_n=plate_noise_n,
+                        residual_x_n=math.hypot(per_x * s, white_x),
+                        residual_norm_n=math.hypot(per_norm * s, white_norm),
+                        gate_residual_n=math.hypot(per_gate * s, plate_gate), gate_n=gate_n,
+                        force_limit_n=force_limit_n, contact_filter_s=contact_filter_s, sigma_margin=sigma_margin,
+                        max_lvdt_noise_m=tol, accelerometer=measured,
+                        accel_noise_m_s2=float(accel_noise_m_s2) if measured else 0.0, accel_scale_error=eps,
+                        white_x_n=white_x,
+                        moment_residual_n_m=moment)

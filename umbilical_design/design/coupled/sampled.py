@@ -1,0 +1,175 @@
+"""The coupled loop as the runtime runs it: sampled at the servo rate, the valve command held
+(exact ZOH of the coupled plant), and each leg's l, l', l'' from the runtime's leg-state
+observer (``hydraulic.observer``: a current estimator on the per-leg servo model of the gain
+file, LVDT only) -- not the true states the continuous analysis (``coupled``) feeds back.
+
+With x the plant state (``CoupledModel.plant_matrices``), x^ the six observers' states (leg by
+leg: l, l', l''), u_k = -K x^_k per leg:
+
+    x_{k+1}  = Phi_p x_k - Gamma_p K x^_k
+    x^_{k+1} = (I - L C) (Phi_o - gamma_o K) x^_k + L J (Phi_p x_k - Gamma_p K x^_k)
+
+The per-leg observer model is right only when each leg carries the design mass; on the
+platform the legs carry M_l(q), so without decoupling the observer's l'' -- and with it the
+acceleration feedback -- is wrong by the difference. With the leg law decoupled through M_l(q)
+(``decoupling``: the valves get u = -K_u x^ = l'^/k_sh + D (v - l'^/k_sh)) the observers are
+driven by v = -K x^, the command of the nominal per-leg plant they are built on, and the plant
+by u. Poles are reported as s = ln(z) / dt.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ...numerics import lti
+from .coupled import CoupledModel, least_damping
+
+Array = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SampledCoupledLoop:
+    z_poles: npt.NDArray[np.complex128]
+    s_poles: npt.NDArray[np.complex128]     # ln(z) / dt [rad/s]
+    radius: float
+    least_damping: float
+
+
+def expm(a: Array, *, terms: int = 14) -> Array:
+    """Matrix exponential by scaling and squaring of a Taylor series (numpy only: check-gains and
+    place-poles load no SciPy). The coupled plant's A dt is far from normal (the valve's
+    w_v^2 ~ 1.6e6 next to unit entries), which defeats the eigen-decomposition ``lti.zoh`` tries
+    first; scaling to ||A|| / 2^s <= 0.5 makes the 14-term series exact to rounding. ``a`` may be
+    a stack (..., n, n): one scaling for the stack (the largest norm's), one matmul per term."""
+    a = np.asarray(a, dtype=float)
+    norm = float(np.max(np.sum(np.abs(a), axis=-1))) if a.size else 0.0
+    s = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
+    x = a / (2.0**s)
+    out = np.broadcast_to(np.eye(a.shape[-1]), a.shape).copy()
+    term = out.copy()
+    for k in range(1, terms + 1):
+        term = term @ x / k
+        out = out + term
+    for _ in range(s):
+        out = out @ out
+    return out
+
+
+def zoh(a: Array, b: Array, dt_s: float) -> tuple[Array, Array]:
+    """Exact zero-order hold (Phi, Gamma) through the augmented exponential (``a``, ``b`` may be
+    stacks (..., n, n), (..., n, m))."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    n, m = a.shape[-1], b.shape[-1]
+    aug = np.zeros(a.shape[:-2] + (n + m, n + m))
+    aug[..., :n, :n], aug[..., :n, n:] = a * dt_s, b * dt_s
+    e = expm(aug)
+    return e[..., :n, :n], e[..., :n, n:]
+
+
+def observer_matrices(omega_h_rad_s: float, zeta_h: float, k_sh: float, dt_s: float, pole: float):
+    """(Phi_o, gamma_o, L) of the runtime's per-leg observer (``hydraulic.observer``)."""
+    from ...laws.hydraulic.observer import observer_gain
+    from ...laws.hydraulic.servo import servo_state_matrices
+
+    a, b = servo_state_matrices(omega_h_rad_s, zeta_h, k_sh)
+    phi, gam = lti.zoh(a, b, dt_s)
+    return phi, gam[:, 0], observer_gain(phi, pole)
+
+
+def sampled_matrix(cm: CoupledModel, pose: Array, observer, dt_s: float) -> Array:
+    """The closed-loop transition matrix on [x; x^] at ``pose``."""
+    a, bp, _, _, j, _, d = cm.pose_matrices(pose)
+    return sampled_matrices(cm, a[None], bp[None], j[None], None if d is None else d[None], observer, dt_s)[0]
+
+
+def sampled_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array | None, observer,
+                     dt_s: float) -> Array:
+    """:func:`sampled_matrix` for a stack of poses from their open loops (A_p, B_p, J and D(q) of
+    :meth:`CoupledModel.pose_matrices`, stacked: N x n x n, N x n x 6, N x 6 x 6, N x 6 x 6 or
+    None): N x (n + 18) x (n + 18)."""
+    phi_p, gam_p = zoh(a, bp, dt_s)
+    phi_o, gam_o, gain = observer
+    n_poses, n = a.shape[0], a.shape[-1]
+    kmat = _gain_matrix(cm)
+    big_phi = np.kron(np.eye(6), phi_o)
+    big_gam = np.kron(np.eye(6), gam_o[:, None])
+    big_l = np.kron(np.eye(6), gain[:, None])
+    big_c = np.kron(np.eye(6), np.array([[1.0, 0.0, 0.0]]))
+    meas = np.zeros((n_poses, 6, n))
+    meas[:, :, 0:6] = j
+    # the valves get u = -K_u x^ (with decoupling: u = l'^/k_sh + D (v - l'^/k_sh)); the
+    # observers are driven by v = -K x^ (their per-leg model is the nominal plant from v)
+    kmat_u = np.broadcast_to(kmat, (n_poses, 6, 18)) if d is None else _decoupled_feedback_at(cm, d, kmat)
+    corr = np.eye(18) - big_l @ big_c
+    l_meas = big_l @ meas                                   # N x 18 x n
+    out = np.empty((n_poses, n + 18, n + 18))
+    out[:, :n, :n] = phi_p
+    out[:, :n, n:] = -gam_p @ kmat_u
+    out[:, n:, :n] = l_meas @ phi_p
+    out[:, n:, n:] = corr @ (big_phi - big_gam @ kmat) - l_meas @ gam_p @ kmat_u
+    return out
+
+
+def _gain_matrix(cm: CoupledModel) -> Array:
+    """K (6 x 18): leg i's three-state gains on its observer's l, l', l''."""
+    kmat = np.zeros((6, 18))
+    for i in range(6):
+        kmat[i, 3 * i:3 * i + 3] = (cm.k_df[i], cm.k_vf[i], cm.k_af[i])
+    return kmat
+
+
+def _decoupled_feedback(cm: CoupledModel, pose: Array, kmat: Array) -> Array:
+    """K_u with u = -K_u x^ = l'^/k_sh + D (-K x^ - l'^/k_sh) on the observers' states."""
+    return _decoupled_feedback_at(cm, cm.decoupling.matrix(pose), kmat)
+
+
+def _decoupled_feedback_at(cm: CoupledModel, d: Array, kmat: Array) -> Array:
+    """K_u for D = ``d`` (6 x 6, or a stack N x 6 x 6)."""
+    sel_v = np.zeros((6, 18))
+    sel_v[np.arange(6), 3 * np.arange(6) + 1] = 1.0
+    return d @ kmat - (np.eye(6) - d) @ sel_v * cm.decoupling.inv_k_sh
+
+
+def command_noise_gain(cm: CoupledModel, pose: Array, observer, dt_s: float) -> float:
+    """RMS valve command per RMS LVDT noise [V/m] of the coupled sampled loop at ``pose`` (white,
+    independent noise on each leg's LVDT; the largest over the six valves), from the stationary
+    covariance as ``hydraulic.observer`` computes it per leg -- with decoupling the valves get
+    u = -K_u x^, which D amplifies. inf if the loop is unstable."""
+    from ...laws.hydraulic.observer import stationary_covariance
+
+    big = sampled_matrix(cm, pose, observer, dt_s)
+    if np.max(np.abs(np.linalg.eigvals(big))) >= 1.0:
+        return float("inf")
+    n = big.shape[0] - 18
+    gain = observer[2]
+    b = np.zeros((big.shape[0], 6))
+    b[n:] = np.kron(np.eye(6), gain[:, None])
+    cov = stationary_covariance(big, b @ b.T)
+    k_u = _feedback(cm, pose)
+    var = np.einsum("ij,jk,ik->i", k_u, cov[n:, n:], k_u)
+    return float(np.sqrt(np.max(var)))
+
+
+def _feedback(cm: CoupledModel, pose: Array) -> Array:
+    kmat = _gain_matrix(cm)
+    return kmat if cm.decoupling is None else _decoupled_feedback(cm, pose, kmat)
+
+
+def sampled_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float) -> SampledCoupledLoop:
+    z = np.linalg.eigvals(sampled_matrix(cm, pose, observer, dt_s))
+    return _result(z, dt_s)
+
+
+def _result(z, dt_s) -> SampledCoupledLoop:
+    s = np.log(z.astype(complex)) / dt_s
+    return SampledCoupledLoop(z_poles=z, s_poles=s, radius=float(np.max(np.abs(z))), least_damping=least_damping(s))
+
+
+def runtime_sampling(omega_h_rad_s: float, zeta_h: float, k_sh: float, plant) -> tuple:
+    """(observer matrices, period) of the runtime for a servo model, from the plant's [rates] and
+    [runtime] (the gain file's copies equal them: check-gains holds them to it)."""
+    dt = 1.0 / plant.rates.servo_hz
+    return observer_matrices(omega_h_rad_s, zeta_h, k_sh, dt, plant.runtime.observer_pole), dt

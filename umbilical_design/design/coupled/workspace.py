@@ -1,0 +1,238 @@
+"""The coupled loop proven over the declared workspace (``[workspace]``): every grid pose's
+linearised loop (``coupled``), its least damping, modal masses, leg stiffness, gravity load and
+reach, and the worst pose. Pure computation; ``reports.workspace_plots`` draws it and the
+``workspace`` command writes it."""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from ...plant.file import Plant
+from .coupled import CoupledModel, least_damping
+
+Array = npt.NDArray[np.float64]
+POSE_CONVENTION = ("q = [x, y, z, roll, pitch, yaw] of {P} in {B} [m, rad], R = Rz(yaw) Ry(pitch) Rx(roll); "
+                   "{B}: x the insertion axis (towards the rocket), z up; J = dl/dq")
+
+
+@dataclass(frozen=True)
+class PoseRecord:
+    """One grid pose of the coupled loop (SI)."""
+
+    pose: Array
+    leg_lengths_m: Array
+    leg_stiffness_n_per_m: Array
+    omega_h_rad_s: Array                 # per leg, sqrt(K_i / m_l) with the design mass
+    load_pressure_ratio: Array           # p_L0 / p_s per leg
+    modal_masses_kg: Array
+    lowest_platform_frequency_rad_s: float
+    least_damping: float
+    max_real_part_rad_s: float
+    worst_pole: complex
+    stroke_margin_m: float               # least distance of a leg from a stroke end (< 0: outside)
+    sampled_least_damping: float | None = None    # the runtime's sampled loop with its observer
+    sampled_radius: float | None = None
+    sampled_worst_pole: complex | None = None
+
+    @property
+    def damping_pole(self) -> complex:
+        """The pole with the least damping: of the sampled loop when that one is worse."""
+        if self.sampled_least_damping is not None and self.sampled_least_damping < self.least_damping:
+            return self.sampled_worst_pole
+        return self.worst_pole
+
+    @property
+    def damping(self) -> float:
+        """The least damping the proof holds to: of the sampled loop where computed, else continuous."""
+        return self.least_damping if self.sampled_least_damping is None else min(self.least_damping,
+                                                                                 self.sampled_least_damping)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"pose": self.pose.tolist(), "leg_lengths_m": self.leg_lengths_m.tolist(),
+                "leg_stiffness_n_per_m": self.leg_stiffness_n_per_m.tolist(),
+                "modal_masses_kg": self.modal_masses_kg.tolist(), "least_damping": self.least_damping,
+                "max_real_part_rad_s": self.max_real_part_rad_s,
+                "worst_pole_rad_s": [self.worst_pole.real, self.worst_pole.imag],
+                "omega_h_rad_s": self.omega_h_rad_s.tolist(),
+                "load_pressure_ratio": self.load_pressure_ratio.tolist(),
+                "lowest_platform_frequency_rad_s": self.lowest_platform_frequency_rad_s,
+                "stroke_margin_m": self.stroke_margin_m,
+                "sampled_least_damping": self.sampled_least_damping, "sampled_spectral_radius": self.sampled_radius,
+                "sampled_worst_pole_rad_s": None if self.sampled_worst_pole is None else
+                [self.sampled_worst_pole.real, self.sampled_worst_pole.imag]}
+
+
+@dataclass(frozen=True)
+class WorkspaceResult:
+    """The coupled loop over the grid."""
+
+    plant: Plant
+    gains: tuple
+    cylinder_model: str
+    compensated: bool
+    valve_dynamics: bool
+    records: tuple[PoseRecord, ...]
+    required_min_damping: float
+    offsets: Array = field(repr=False)
+    decoupling: str = "none"         # the leg law the loop ran (dynamics.decoupling)
+    decoupling_peak_entry: float = 1.0   # max |D_ij| over the grid (1: no decoupling, u = v)
+
+    @property
+    def worst_index(self) -> int:
+        return int(np.argmin([r.damping for r in self.records]))
+
+    @property
+    def worst(self) -> PoseRecord:
+        return self.records[self.worst_index]
+
+    @property
+    def min_least_damping(self) -> float:
+        """Least damping over the grid (continuous loop, and the sampled one where computed)."""
+        return self.worst.damping
+
+    @property
+    def sampled(self) -> bool:
+        return self.records[0].sampled_least_damping is not None
+
+    @property
+    def reachable(self) -> bool:
+        return all(r.stroke_margin_m >= 0.0 for r in self.records)
+
+    @property
+    def ok(self) -> bool:
+        return self.reachable and self.min_least_damping >= self.required_min_damping
+
+    def modal_mass_range_kg(self) -> tuple[float, float]:
+        mm = np.array([r.modal_masses_kg for r in self.records])
+        return float(mm.min()), float(mm.max())
+
+    def to_json(self) -> dict[str, Any]:
+        from ...laws.platform.rigid_body import PlatformDynamics
+
+        p = self.plant
+        st = PlatformDynamics.from_plant(p).stewart
+        b = p.body
+        k = [np.broadcast_to(np.asarray(g, dtype=float), (6,)).tolist() for g in self.gains]
+        return {
+            "geometry": {"base_joints_m": st.base.T.tolist(), "platform_joints_m": st.platform.T.tolist(),
+                         "home_pose": st.home.tolist(), "pose_convention": POSE_CONVENTION,
+                         "leg_length_range_m": [st.length_min_m, st.length_max_m]},
+            "body": {"mass_kg": b.mass_kg, "cog_m": list(b.cog_m), "inertia_kg_m2": b.inertia.tolist(),
+                     "gravity_m_s2": list(b.gravity_m_s2), "leg_moving_mass_kg": b.leg_moving_mass_kg,
+                     "front_mass_kg": b.front_mass_kg},
+            "loop": {"gains": {"k_df": k[0], "k_vf": k[1], "k_af": k[2]}, "cylinder_model": self.cylinder_model,
+                     "compensated": self.compensated, "valve_dynamics": self.valve_dynamics,
+                     "decoupling": self.decoupling,
+                     "design_mass_kg": p.cylinder.load_mass_kg},
+            "poses": [r.to_json() for r in self.records],
+            "grid_size": len(self.records),
+            "required_min_damping": self.required_min_damping,
+            "min_least_damping": self.min_least_damping,
+            "min_least_damping_continuous": min(r.least_damping for r in self.records),
+            "min_least_damping_sampled": (min(r.sampled_least_damping for r in self.records) if self.sampled else None),
+            "worst_pose": self.worst.pose.tolist(),
+            "worst_pole_rad_s": [self.worst.damping_pole.real, self.worst.damping_pole.imag],
+            "modal_mass_range_kg": list(self.modal_mass_range_kg()),
+            "reachable": self.reachable,
+            "ok": self.ok,
+        }
+
+
+def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric", compensated: bool | None = None,
+                      valve_dynamics: bool = True, offsets: Array | None = None,
+                      model: CoupledModel | None = None, sampled=None) -> WorkspaceResult:
+    """The coupled loop at every pose of ``plant.workspace``'s grid (or of ``offsets`` from home,
+    n x 6), with ``gains`` = (k_df, k_vf, k_af) (floats, or six values each). ``sampled`` =
+    (observer matrices, period) also computes the runtime's sampled loop with its leg-state
+    observer (``dynamics.sampled``) at every pose."""
+    cm = model or CoupledModel(plant, gains, cylinder_model=cylinder_model, compensated=compensated,
+                               valve_dynamics=valve_dynamics)
+    st = cm.stewart
+    offs = plant.workspace.offsets() if offsets is None else np.atleast_2d(np.asarray(offsets, dtype=float))
+    # every pose's open loop once (A_p, B_p, the law, M, J, the legs, D), then the continuous and
+    # the sampled closed loops of all poses as stacks: one batched eigenproblem each
+    per_pose = [cm.pose_matrices(st.home + off) for off in offs]
+    parts = [(st.home + off, m, j, legs) for off, (_, _, _, m, j, legs, _) in zip(offs, per_pose)]
+    a_p = np.array([pm[0] for pm in per_pose])
+    b_p = np.array([pm[1] for pm in per_pose])
+    law = np.array([pm[2] for pm in per_pose])
+    d_all = None if cm.decoupling is None else np.array([pm[6] for pm in per_pose])
+    poles_all = np.linalg.eigvals(a_p + b_p @ law)
+    samp = [None] * len(parts)
+    if sampled is not None:
+        from .sampled import _result, sampled_matrices
+
+        obs, dt = sampled
+        zs = np.linalg.eigvals(sampled_matrices(cm, a_p, b_p, np.array([p[2] for p in parts]), d_all, obs, dt))
+        samp = [_result(z, dt) for z in zs]
+    m_design = plant.cylinder.load_mass_kg
+    records = []
+    for (pose, m, j, legs), poles, sl in zip(parts, poles_all, samp):
+        ji = np.linalg.inv(j)
+        ml = ji.T @ m @ ji
+        modal = np.linalg.eigvalsh(0.5 * (ml + ml.T))
+        kq = j.T @ (legs.stiffness_n_per_m[:, None] * j)
+        # lowest undamped platform mode on the leg stiffness: eig(M^-1 J^T K J)
+        w2 = np.linalg.eigvals(np.linalg.solve(m, kq)).real
+        lengths = legs.lengths_m
+        margin = float(min(np.min(lengths - st.length_min_m), np.min(st.length_max_m - lengths)))
+        mag = np.maximum(np.abs(poles), 1e-300)
+        worst = complex(poles[int(np.argmin(-poles.real / mag))])
+        records.append(PoseRecord(
+            pose=pose, leg_lengths_m=lengths, leg_stiffness_n_per_m=legs.stiffness_n_per_m,
+            omega_h_rad_s=np.sqrt(legs.stiffness_n_per_m / m_design), load_pressure_ratio=legs.load_pressure_ratio,
+            modal_masses_kg=modal, lowest_platform_frequency_rad_s=float(math.sqrt(max(float(np.min(w2)), 0.0))),
+            least_damping=least_damping(poles), max_real_part_rad_s=float(np.max(poles.real)),
+            worst_pole=worst, stroke_margin_m=margin,
+            sampled_least_damping=None if sl is None else sl.least_damping,
+            sampled_radius=None if sl is None else sl.radius,
+            sampled_worst_pole=None if sl is None else complex(
+                sl.s_poles[int(np.argmin(-sl.s_poles.real / np.maximum(np.abs(sl.s_poles), 1e-300)))])))
+    return WorkspaceResult(plant=plant, gains=(cm.k_df, cm.k_vf, cm.k_af), cylinder_model=cm.legs.cylinder_model,
+                           compensated=cm.legs.compensated, valve_dynamics=cm.valve_dynamics,
+                           records=tuple(records), required_min_damping=plant.workspace.min_coupled_damping,
+                           offsets=offs, decoupling="none" if cm.decoupling is None else "leg-space-mass",
+                           decoupling_peak_entry=1.0 if d_all is None else float(np.max(np.abs(d_all))))
+
+
+def describe_offset(offset) -> str:
+    """A pose offset from home as 'x +50 mm, y -100 mm, ..., yaw +3.0 deg' (zeros left out)."""
+    parts = [f"{n} {v * 1e3:+.0f} mm" for n, v in zip("xyz", offset[:3]) if abs(v) > 1e-12]
+    parts += [f"{n} {math.degrees(v):+.1f} deg" for n, v in zip(("roll", "pitch", "yaw"), offset[3:]) if abs(v) > 1e-12]
+    return ", ".join(parts) if parts else "home"
+
+
+def prove_workspace(plant: Plant, gains, *, compensated: bool, decoupling: str, omega_h_rad_s: float,
+                    zeta_h: float, k_sh: float) -> WorkspaceResult:
+    """The coupled proof of one per-leg design as the runtime runs it: single-rod legs, the
+    valve's dynamics, the flow compensation ``compensated``, the leg law ``decoupling`` ('none' or
+    'leg-space-mass', D(q) for the per-leg design omega_h / k_sh) and the 500 Hz loop with the leg
+    observer of the plant's [runtime], over ``plant.workspace``'s grid.
+
+    place-poles, design and check-gains ask for the same proof of the same design; it is a pure
+    function of its arguments (a frozen :class:`~umbilical_design.plant.file.Plant` and floats), so the
+    last few results are kept by value (equal arguments, the same result object: do not modify it).
+    """
+    k = tuple(tuple(np.broadcast_to(np.asarray(g, dtype=float), (6,)).tolist()) for g in gains)
+    return _prove_workspace(plant, k, bool(compensated), str(decoupling), float(omega_h_rad_s), float(zeta_h),
+                            float(k_sh))
+
+
+@functools.lru_cache(maxsize=8)
+def _prove_workspace(plant: Plant, gains: tuple, compensated: bool, decoupling: str, omega_h_rad_s: float,
+                     zeta_h: float, k_sh: float) -> WorkspaceResult:
+    from ...laws.platform.decoupling import LegSpaceDecoupling
+    from .sampled import runtime_sampling
+
+    dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=omega_h_rad_s, k_sh=k_sh)
+           if decoupling == "leg-space-mass" else None)
+    model = CoupledModel(plant, tuple(np.array(g) for g in gains), cylinder_model="asymmetric",
+                         compensated=compensated, valve_dynamics=True, decoupling=dec)
+    return analyse_workspace(plant, (model.k_df, model.k_vf, model.k_af), model=model,
+                             sampled=runtime_sampling(omega_h_rad_s, zeta_h, k_sh, plant))

@@ -1,0 +1,53 @@
+"""The flow gain the per-leg design is placed for: the single-rod legs' largest small-signal gain.
+
+The per-leg servo model (``hydraulic.servo``, eq. 25) takes k_sh = k_sv k_q / A1 with eq. 24's
+no-load k_q: the symmetric cylinder's law. The single-rod legs the rig is built from respond to a
+spool step more strongly -- by the area factor A1 (A1/V1 + A2/V2) / (A1^2/V1 + A2^2/V2) (1.27 at
+mid-stroke for a 0.54 area ratio) and by the land's drop at the holding pressures, which differs
+with the direction of motion (``legs.LegModel.single_rod_gain_factor``) -- between 1.07 and 1.89
+times the no-load law over the section 5 rig's workspace, 1.13 to 1.95 on the shipped rig. The
+three-state loop loses damping as its flow gain grows (a 1.37x gain had the section 5 design,
+proven at 0.218 damping, unstable at 68 rad/s: the approach's limit cycle), and a lower gain only
+slows it, so the design is placed for the LARGEST gain the legs have: every other pose and
+direction is then a slower but damped loop (check-gains' ``coupled.flow_gain`` proves it over
+``[workspace]``: least 0.225 on the section 5 rig, 0.177 on the shipped rig).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from ...plant.file import Plant
+
+__all__ = ["design_flow_gain_factor"]
+
+
+def design_flow_gain_factor(plant: Plant, compensated: bool) -> float:
+    """The largest single-rod small-signal flow gain factor (relative to eq. 24's k_q) over the
+    legs of every ``[workspace]`` grid pose, held at rest against gravity, in both directions of
+    motion (with ``compensated``: the compensated regime's factor where it is larger). >= the
+    area factor's least value; 1 for a symmetric cylinder at no load."""
+    w = plant.workspace
+    key = (plant.cylinder, plant.supply, plant.stewart, plant.body, w, bool(compensated))
+    return _factor(plant, key)
+
+
+@functools.lru_cache(maxsize=16)
+def _factor(plant: Plant, key: tuple) -> float:
+    from ...laws.hydraulic.legs import LegModel
+    from ...laws.platform.rigid_body import PlatformDynamics
+
+    compensated = key[-1]
+    dyn = PlatformDynamics.from_plant(plant)
+    st = dyn.stewart
+    legs = LegModel(plant, cylinder_model="asymmetric", compensated=compensated)
+    best = 0.0
+    for off in plant.workspace.offsets():
+        q = st.home + off
+        f0 = dyn.static_leg_forces(q)
+        pos = st.inverse(q) - st.length_min_m
+        for direction in ("extend", "retract"):
+            best = max(best, float(np.max(legs.single_rod_gain_factor(pos, f0, direction))))
+    return best

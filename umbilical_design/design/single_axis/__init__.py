@@ -1,0 +1,1 @@
+"""The single-axis contact loop and the adaptive design run."""

@@ -1,0 +1,1 @@
+"""The gain file: schema, sections, io, update, digests."""

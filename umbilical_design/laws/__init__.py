@@ -1,0 +1,1 @@
+"""The laws, one step or closed form each: hydraulic, impedance, platform, vision."""

@@ -1,0 +1,386 @@
+"""Stewart-platform kinematics (paper eqs. 11-13, corrected): inverse kinematics, the analytic
+Jacobian dl/dq, and Newton forward kinematics warm-started from the last pose.
+
+Pose q = [x, y, z, roll, pitch, yaw] of {P} in {B} [m, rad], with R = Rz(yaw) Ry(pitch) Rx(roll).
+
+Errata (DESIGN.md): in eq. 11 R is 3x3 (the paper says 6x6); eq. 13 needs J = dl/dq for the
+chosen orientation parameters -- with the analytic dl/dq below Newton converges in a few
+iterations; in eq. 14 C is 6x6 and G a 6-vector.
+
+Plain floats for the per-pose arithmetic (fast for six legs); numpy arrays at the API.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ...plant.file import Plant
+
+Array = npt.NDArray[np.float64]
+
+
+def _rotation_entries(roll: float, pitch: float, yaw: float, cos=math.cos, sin=math.sin) -> tuple[float, ...]:
+    """The nine entries of R = Rz(yaw) Ry(pitch) Rx(roll), row by row (``cos``, ``sin``: another
+    back-end's, e.g. CasADi's, for symbolic angles)."""
+    cr, sr = cos(roll), sin(roll)
+    cp, sp = cos(pitch), sin(pitch)
+    cy, sy = cos(yaw), sin(yaw)
+    return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+            -sp, cp * sr, cp * cr)
+
+
+def rotation(roll: float, pitch: float, yaw: float, out: Array | None = None) -> Array:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) (3x3).
+
+    Parameters
+    ----------
+    roll, pitch, yaw
+        The angles [rad].
+    out
+        A 3 x 3 array to fill (none: a new one).
+
+    Returns
+    -------
+    numpy.ndarray
+        R [1].
+
+    Examples
+    --------
+    A yaw of 90 deg turns x into y; R is orthonormal for any angles:
+
+    >>> import math
+    >>> (rotation(0.0, 0.0, math.pi / 2) @ [1.0, 0.0, 0.0]).round(12).tolist()
+    [0.0, 1.0, 0.0]
+    >>> r = rotation(0.3, -0.2, 1.1)
+    >>> bool(np.allclose(r @ r.T, np.eye(3), atol=1e-15)), round(float(np.linalg.det(r)), 12)
+    (True, 1.0)
+    """
+    r = np.empty((3, 3)) if out is None else out
+    r.flat[:] = _rotation_entries(roll, pitch, yaw)
+    return r
+
+
+@dataclass(frozen=True)
+class ForwardResult:
+    """Forward kinematics: the pose, the Newton iterations used, the final length residual [m].
+
+    Attributes
+    ----------
+    pose
+        x, y, z [m], roll, pitch, yaw [rad].
+    iterations
+        Newton iterations used.
+    residual_m
+        The largest leg-length mismatch at ``pose`` [m].
+    converged
+        ``residual_m`` within the tolerance asked for.
+
+    Examples
+    --------
+    >>> from umbilical_design.plant.file import default_plant
+    >>> st = Stewart.from_plant(default_plant())
+    >>> r = st.forward(st.inverse(st.home + [0.01, 0, 0, 0, 0, 0.02]), st.home)
+    >>> r.converged, bool(np.allclose(r.pose, st.home + [0.01, 0, 0, 0, 0, 0.02], atol=1e-9))
+    (True, True)
+    """
+
+    pose: Array
+    iterations: int
+    residual_m: float
+    converged: bool
+
+
+class Stewart:
+    """Geometry, inverse and forward kinematics, stroke and workspace checks of the rig.
+
+    The per-pose arithmetic is written once, over plain floats (``leg_lengths``,
+    ``jacobian_rows``): for six legs that is several times faster than numpy's per-call
+    overhead, which matters in the 500 Hz runtime tick. The array methods (``inverse``,
+    ``jacobian``) wrap it.
+
+    Parameters
+    ----------
+    base_joints_m, platform_joints_m
+        3 x 6: the base joints in {B} and the platform joints in {P} [m] (leg i joins column i
+        of each).
+    length_min_m, length_max_m
+        The legs' stroke: joint-to-joint length retracted and extended [m].
+    home_offset_m
+        x of the home pose relative to the level, centred pose with every leg at mid-stroke [m]
+        (``[stewart] home_offset_m``; negative: home stands back, towards the base).
+
+    Examples
+    --------
+    A leg's length is the distance between its joints (independently, with numpy):
+
+    >>> from umbilical_design.plant.file import default_plant
+    >>> st = Stewart.from_plant(default_plant())
+    >>> q = [st.home[0] + 0.02, 0.01, -0.01, 0.01, 0.0, -0.02]
+    >>> tips = np.array(q[:3])[:, None] + rotation(*q[3:]) @ st.platform
+    >>> bool(np.allclose(st.leg_lengths(q), np.linalg.norm(tips - st.base, axis=0), atol=1e-12))
+    True
+    """
+
+    def __init__(self, base_joints_m: Array, platform_joints_m: Array, *, length_min_m: float,
+                 length_max_m: float, home_offset_m: float = 0.0) -> None:
+        self.base = np.asarray(base_joints_m, dtype=float)          # 3 x 6, in {B}
+        self.platform = np.asarray(platform_joints_m, dtype=float)  # 3 x 6, in {P}
+        # per leg: (platform joint in {P}, base joint in {B}) as float triples, for the float core
+        self._legs = tuple((tuple(map(float, a)), tuple(map(float, b))) for a, b in zip(self.platform.T, self.base.T))
+        self._rot_memo: tuple = (None, None)    # (roll, pitch, yaw) -> R's entries, the last one asked
+        self.length_min_m, self.length_max_m = length_min_m, length_max_m
+        self.home_offset_m = float(home_offset_m)
+        self.home = np.array([self._home_height(), 0, 0, 0, 0, 0], dtype=float)
+
+    @classmethod
+    def from_plant(cls, plant: Plant) -> "Stewart":
+        g, c = plant.stewart, plant.cylinder
+        # base pairs at 120 k deg, platform pairs at 60 + 120 k deg, each +-half_angle; sorted
+        # by angle from the first base joint, leg i joins base joint i to platform joint i, so
+        # each leg spans 60 - half_b - half_p deg and the legs alternate in twist
+        b_ang = sorted((120.0 * k + sg * g.base_half_angle_deg) % 360.0 for k in range(3) for sg in (-1, 1))
+        p_ang = sorted((60.0 + 120.0 * k + sg * g.platform_half_angle_deg) % 360.0 for k in range(3) for sg in (-1, 1))
+        base = [(0.0, g.base_radius_m * math.cos(math.radians(a)), g.base_radius_m * math.sin(math.radians(a)))
+                for a in b_ang]
+        plat = [(0.0, g.platform_radius_m * math.cos(math.radians(a)), g.platform_radius_m * math.sin(math.radians(a)))
+                for a in p_ang]
+        # usable leg lengths: the stroke between the cushions (Table 1: l0 + 12.5 mm ... l_max - 12.5 mm)
+        lo = c.retracted_length_m + c.cushion_length_m / 2.0
+        hi = c.extended_length_m - c.cushion_length_m / 2.0
+        return cls(np.array(base).T, np.array(plat).T, length_min_m=lo, length_max_m=hi,
+                   home_offset_m=g.home_offset_m)
+
+    @property
+    def mid_length_m(self) -> float:
+        return 0.5 * (self.length_min_m + self.length_max_m)
+
+    @property
+    def mid_stroke_height_m(self) -> float:
+        """x of the level, centred pose with every leg at mid-stroke [m] (all legs are equal there
+        by symmetry)."""
+        d = self.platform[1:, 0] - self.base[1:, 0]
+        lateral = float(d @ d)
+        mid = self.mid_length_m
+        if lateral >= mid * mid:
+            from ...core.errors import ParameterError
+            raise ParameterError("stewart.base_radius_m", math.sqrt(lateral),
+                                 f"the joint circles are too far apart for a {mid:g} m mid-stroke leg")
+        return math.sqrt(mid * mid - lateral)
+
+    def _home_height(self) -> float:
+        """x of the home pose: the mid-stroke height plus ``home_offset_m``, every leg (all equal
+        there by symmetry) inside its stroke."""
+        x = self.mid_stroke_height_m + self.home_offset_m
+        d = self.platform[1:, 0] - self.base[1:, 0]
+        leg = math.sqrt(x * x + float(d @ d)) if x > 0.0 else -1.0
+        if not self.length_min_m < leg < self.length_max_m:
+            from ...core.errors import ParameterError
+            lo = math.sqrt(max(self.length_min_m ** 2 - float(d @ d), 0.0)) - self.mid_stroke_height_m
+            hi = math.sqrt(self.length_max_m ** 2 - float(d @ d)) - self.mid_stroke_height_m
+            raise ParameterError("stewart.home_offset_m", self.home_offset_m,
+                                 f"puts the home pose's legs outside their stroke: accepted ({lo:.4g}, {hi:.4g}) m")
+        return x
+
+    # -- the per-pose arithmetic, on floats ------------------------------------------------
+    def leg_lengths(self, q, out: list | None = None) -> list:
+        """Leg lengths l_i = ||R A_i + c - B_i|| [m] (eq. 11) of the pose ``q`` (any sequence
+        of six floats), into the list ``out`` (six floats) or a new one."""
+        x, y, z, ro, pi, ya = q
+        angles = (ro, pi, ya)
+        key, entries = self._rot_memo
+        if angles != key:                     # the orientation rarely changes between ticks
+            entries = _rotation_entries(ro, pi, ya)
+            self._rot_memo = (angles, entries)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = entries
+        if out is None:
+            out = [0.0] * 6
+        i = 0
+        for (ax, ay, az), (bx, by, bz) in self._legs:
+            vx = r00 * ax + r01 * ay + r02 * az + x - bx
+            vy = r10 * ax + r11 * ay + r12 * az + y - by
+            vz = r20 * ax + r21 * ay + r22 * az + z - bz
+            out[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
+            i += 1
+        return out
+
+    def jacobian_rows(self, q) -> list[list[float]]:
+        """dl/dq of eq. 12 (with J = dl/dq as eq. 13 needs), as six rows of six floats.
+
+        With n_i the unit leg vector and w_i = (R A_i) x n_i, row i is [n_i^T, w_i^T E], where
+        E maps (roll, pitch, yaw) rates to the angular velocity of R = Rz Ry Rx:
+        E = [Rz Ry e_x, Rz e_y, e_z]."""
+        x, y, z, ro, pi, ya = q
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya)
+        cy, sy = math.cos(ya), math.sin(ya)
+        e0x, e0y, e0z = r00, r10, r20                 # E's first column, Rz Ry e_x
+        rows = []
+        for (ax, ay, az), (bx, by, bz) in self._legs:
+            px = r00 * ax + r01 * ay + r02 * az
+            py = r10 * ax + r11 * ay + r12 * az
+            pz = r20 * ax + r21 * ay + r22 * az
+            vx, vy, vz = px + x - bx, py + y - by, pz + z - bz
+            inv = 1.0 / math.sqrt(vx * vx + vy * vy + vz * vz)
+            nx, ny, nz = vx * inv, vy * inv, vz * inv
+            wx, wy, wz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
+            rows.append([nx, ny, nz, wx * e0x + wy * e0y + wz * e0z, wy * cy - wx * sy, wz])
+        return rows
+
+    # -- array API ----------------------------------------------------------------------------
+    def inverse(self, pose: Array, out: Array | None = None) -> Array:
+        """Leg lengths l_i = ||R A_i + c - B_i|| [m] (eq. 11), as an array (into ``out``)."""
+        lengths = self.leg_lengths(pose.tolist() if isinstance(pose, np.ndarray) else pose)
+        if out is None:
+            return np.array(lengths)
+        out[:] = lengths
+        return out
+
+    def jacobian(self, pose: Array, out: Array | None = None) -> Array:
+        """dl/dq (6 x 6), analytic (eq. 12): :meth:`jacobian_rows` as an array."""
+        rows = self.jacobian_rows(pose.tolist() if isinstance(pose, np.ndarray) else pose)
+        if out is None:
+            return np.array(rows)
+        out[:] = rows
+        return out
+
+    def forward(self, lengths_m: Array, guess: Array | None = None, *, tol_m: float = 1e-12,
+                max_iter: int = 12) -> ForwardResult:
+        """Newton forward kinematics q <- q + J(q)^-1 (l - l(q)) (eq. 13), from ``guess`` (the
+        last pose; default the home pose). Stops when every leg length matches to ``tol_m``."""
+        q = (self.home if guess is None else np.asarray(guess, dtype=float)).copy()
+        target = np.asarray(lengths_m, dtype=float)
+        res = math.inf
+        for it in range(max_iter + 1):
+            err = target - self.inverse(q)
+            res = float(np.max(np.abs(err)))
+            if not math.isfinite(res):
+                return ForwardResult(q, it, res, False)
+            if res <= tol_m:
+                return ForwardResult(q, it, res, True)
+            if it == max_iter:
+                break
+            try:
+                q += np.linalg.solve(self.jacobian(q), err)
+            except np.linalg.LinAlgError:
+                return ForwardResult(q, it, res, False)
+        return ForwardResult(q, max_iter, res, False)
+
+    def within_stroke(self, lengths_m, margin_m: float = 0.0) -> bool:
+        """Every leg within [length_min + margin, length_max - margin] (lengths [m]: a list or
+        an array; NaN is outside). The one stroke check: the runtime's retract, verification and
+        (inline, on its hot path, with the same bounds) the runtime's screen."""
+        lo, hi = self.length_min_m + margin_m, self.length_max_m - margin_m
+        return all(lo <= float(v) <= hi for v in lengths_m)
+
+    def reachable(self, pose: Array, margin_m: float = 0.0) -> bool:
+        """The pose is in the workspace: its legs are within the stroke (with the margin)."""
+        return self.within_stroke(self.inverse(pose), margin_m)
+
+
+class ForwardTracker:
+    """Forward kinematics tick by tick, for the runtime: from the previous tick's pose
+    (extrapolated linearly from the last two, which removes the first-order part of the
+    motion between ticks), the chord form of eq. 13's Newton iteration, q <- q + J0^-1 (l - l(q)), with J0^-1 the
+    inverse Jacobian kept from an earlier pose. Between ticks the pose moves by well under a
+    millimetre, so J0 ~ J(q) and each iteration shrinks the error by ||I - J0^-1 J(q)|| << 1
+    at the cost of one inverse kinematics and a 6 x 6 product -- no factorisation. When an
+    iteration shrinks the error by less than ``refresh_ratio`` (or the inverse is missing),
+    J0^-1 is recomputed at the current iterate, which makes that step a full Newton step.
+
+    ``update(lengths)`` returns True when every leg matches to ``tol_m`` within ``max_iter``
+    iterations; the pose (a list of six floats) is then the solution, otherwise it is left at
+    the previous tick's value. Floats only, apart from the (rare) refresh.
+
+    Parameters
+    ----------
+    stewart
+        The platform.
+    pose
+        The starting pose: x, y, z [m], roll, pitch, yaw [rad].
+    tol_m
+        The leg-length match that counts as solved [m].
+    max_iter
+        Iterations per tick.
+    refresh_ratio
+        An iteration shrinking the error by less than this refreshes J0^-1 [1].
+
+    Examples
+    --------
+    >>> from umbilical_design.plant.file import default_plant
+    >>> st = Stewart.from_plant(default_plant())
+    >>> tr = ForwardTracker(st, st.home)
+    >>> q = (st.home + [0.001, 0.0005, 0.0, 0.0, 0.001, 0.0]).tolist()
+    >>> tr.update(st.leg_lengths(q)), bool(np.allclose(tr.pose, q, atol=1e-8))
+    (True, True)
+    """
+
+    __slots__ = ("stewart", "pose", "tol_m", "max_iter", "refresh_ratio", "iterations", "refreshes",
+                 "residual_m", "_jinv", "_q", "_l", "_prev")
+
+    def __init__(self, stewart: Stewart, pose, *, tol_m: float = 1e-9, max_iter: int = 6,
+                 refresh_ratio: float = 0.05) -> None:
+        self.stewart = stewart
+        self.pose = [float(v) for v in pose]
+        self.tol_m, self.max_iter, self.refresh_ratio = tol_m, max_iter, refresh_ratio
+        self.iterations = 0
+        self.refreshes = 0             # J0^-1 recomputations so far
+        self.residual_m = math.inf
+        self._jinv: list[list[float]] | None = None
+        self._q = [0.0] * 6
+        self._l = [0.0] * 6
+        self._prev = list(self.pose)
+
+    def reset(self, pose) -> None:
+        self.pose[:] = [float(v) for v in pose]
+        self._prev[:] = self.pose
+        self._jinv = None
+
+    def _refresh(self, q) -> bool:
+        try:
+            self._jinv = np.linalg.inv(np.array(self.stewart.jacobian_rows(q))).tolist()
+        except (np.linalg.LinAlgError, ZeroDivisionError, ValueError):
+            self._jinv = None
+            return False
+        self.refreshes += 1
+        return True
+
+    def update(self, lengths) -> bool:
+        """Solve for the pose with the leg ``lengths`` (six floats) [m]. Never raises for
+        numbers: an iterate that leaves the reals (a diverging step) is a failure."""
+        try:
+            return self._solve(lengths)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            self._prev[:] = self.pose
+            self._jinv = None
+            return False
+
+    def _solve(self, lengths) -> bool:
+        q, lq, p, pp = self._q, self._l, self.pose, self._prev
+        for k in range(6):
+            q[k] = 2.0 * p[k] - pp[k]
+        prev = math.inf
+        for it in range(self.max_iter + 1):
+            self.stewart.leg_lengths(q, lq)
+            e0, e1, e2, e3, e4, e5 = (lengths[0] - lq[0], lengths[1] - lq[1], lengths[2] - lq[2],
+                                      lengths[3] - lq[3], lengths[4] - lq[4], lengths[5] - lq[5])
+            res = max(abs(e0), abs(e1), abs(e2), abs(e3), abs(e4), abs(e5))
+            self.iterations, self.residual_m = it, res
+            if not res <= prev * 10.0 + 1e-3:            # diverging or not finite
+                break
+            if res <= self.tol_m:
+                pp[:] = p
+                p[:] = q
+                return True
+            if it == self.max_iter:
+                break
+            if (self._jinv is None or res > self.refresh_ratio * prev) and not self._refresh(q):
+                break
+            for k, (j0, j1, j2, j3, j4, j5) in enumerate(self._jinv):
+                q[k] += j0 * e0 + j1 * e1 + j2 * e2 + j3 * e3 + j4 * e4 + j5 * e5
+            prev = res
+        pp[:] = p                        # no extrapolation from a failed tick
+        return False

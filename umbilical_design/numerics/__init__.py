@@ -1,0 +1,1 @@
+"""LTI tools, stability margins and integrators: arrays in, arrays out."""

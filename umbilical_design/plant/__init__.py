@@ -1,0 +1,1 @@
+"""The plant file: its sections (``sections``), each declared once, and ``Plant``."""

@@ -1,0 +1,1 @@
+"""The plant file's sections, one frozen dataclass per TOML table."""

@@ -1,0 +1,53 @@
+"""Plant-file section ``[sensors]``: what the rig's sensors deliver besides the truth -- noise,
+bias, latency and dropouts of the LVDTs (500 Hz, paper §4.6), the load-pressure transducers,
+the 6-axis force plate (100 Hz, §5.1's BERTEC FP9090), the camera (25 Hz, §5.1's 658 x 492 px
+CCD) and the three laser rangefinders (§5.1's TFN-0130, 1 mm accuracy). Declared once with unit,
+meaning and bounds (loaded strictly by ``plant``); every value is an assumption the paper does
+not give, and the shipped plant files say where each number comes from.
+
+One declaration of each fact: the docking simulation's sensors (``sim.sensors.SensorSettings``),
+the single-axis design simulation (``design``'s adaptive proving run: ``force_noise_n`` and
+``lvdt_noise_m`` as its force and position noise), the contact gate's margin and the noise-path
+analysis (``dynamics.noise_path``, check-gains' ``coupled.plate_noise``) all read this section.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ...core.schema import check_bounds, param
+
+
+@dataclass(frozen=True, kw_only=True)
+class Sensors:
+    """The rig's sensors as the runtime sees them (SI; standard deviations of white Gaussian noise)."""
+
+    lvdt_noise_m: float = param(unit="m", doc="LVDT (leg length) noise per reading, RMS", ge=0, le=0.01)
+    lvdt_bias_m: float = param(unit="m", doc="constant LVDT offset on every leg", ge=-0.01, le=0.01)
+    pressure_sensors: bool = param(unit="", doc="load-pressure transducers fitted (the flow compensation "
+                                   "h(p_L) needs them; false: the runtime runs uncompensated)", kind=bool)
+    pressure_noise_pa: float = param(unit="Pa", doc="load-pressure noise per reading, RMS", ge=0, le=1e7)
+    force_noise_n: float = param(unit="N", doc="force-plate noise per force component, RMS (moments get 0.1 m "
+                                 "times it [N m])", ge=0, le=1e3)
+    force_bias_n: float = param(unit="N", doc="constant force-plate offset on Fx (0: tared before the run)",
+                                ge=-1e3, le=1e3)
+    force_latency_s: float = param(unit="s", doc="force-plate sample to controller", ge=0, le=1)
+    force_filter_hz: float = param(unit="Hz", doc="cut-off of the force plate's anti-aliasing low-pass (second-order "
+                                   "Butterworth ahead of its sampling; 0: none, each sample the instantaneous "
+                                   "wrench)", ge=0, le=1e4)
+    front_accelerometer: bool = param(unit="", doc="a triaxial accelerometer at the front part's centre of gravity, "
+                                      "read with the force plate (same anti-aliasing low-pass, same sample): the "
+                                      "runtime measures the inertial force in front of the plate instead of "
+                                      "modelling it (false: the servo-loop model of runtime.plate)", kind=bool)
+    accel_noise_m_s2: float = param(unit="m/s^2", doc="accelerometer noise per axis per sample, RMS", ge=0, le=10)
+    accel_scale_error: float = param(unit="1", doc="accelerometer sensitivity error (its zero is set at rest at "
+                                     "the tare pose, so the error acts on the change of specific force)",
+                                     ge=-0.2, le=0.2)
+    vision_noise_px: float = param(unit="px", doc="camera target-centre noise per image axis, RMS", ge=0, le=100)
+    vision_bias_px: float = param(unit="px", doc="constant offset on both image coordinates", ge=-100, le=100)
+    laser_noise_m: float = param(unit="m", doc="laser range noise, RMS", ge=0, le=0.1)
+    vision_latency_s: float = param(unit="s", doc="exposure to controller", ge=0, le=1)
+    vision_dropout: float = param(unit="1", doc="probability that a camera frame is lost", ge=0, lt=1)
+
+    def __post_init__(self) -> None:
+        check_bounds(self, "sensors.")
