@@ -10,7 +10,7 @@ import tomli_w
 
 from umbilical_design.gainfile import file as gf
 from umbilical_design.core.errors import GainFileError
-from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.design.servo.flow_gain import placed_servo_model
 from umbilical_design.design.servo.three_state import design_from_plant
 from umbilical_design.plant.file import load_plant
 
@@ -18,7 +18,7 @@ from umbilical_design.plant.file import load_plant
 @pytest.fixture()
 def written(tmp_path):
     loaded = load_plant(None)
-    s = servo_model(loaded.plant)
+    s = placed_servo_model(loaded.plant)
     d = design_from_plant(loaded.plant, s, s.omega_h_rad_s)
     path = tmp_path / "gains.toml"
     gf.update_section(path, loaded, "hydraulic", gf.hydraulic_section_from_design(d, loaded.plant),

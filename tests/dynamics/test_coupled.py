@@ -123,7 +123,7 @@ def test_equal_legs_and_a_point_mass_reduce_to_the_per_leg_design(plant):
     """With M_l = m_l I (a point mass whose leg-space mass is diagonal is not a Stewart
     platform, so impose it: M = m_l J^T J) and no gravity, the coupled loop is the per-leg
     valve loop of hydraulic.three_state six times over."""
-    from umbilical_design.laws.hydraulic.servo import servo_model
+    from umbilical_design.design.servo.flow_gain import placed_servo_model
     from umbilical_design.design.servo.three_state import valve_loop_matrix
 
     p = plant.replace(body=dataclasses.replace(plant.body, gravity_m_s2=(0.0, 0.0, 0.0), leg_moving_mass_kg=0.0))
@@ -134,7 +134,7 @@ def test_equal_legs_and_a_point_mass_reduce_to_the_per_leg_design(plant):
     # design_position_m): home stands [stewart] home_offset_m back from it, its legs stiffer
     mid = np.array([cm.stewart.mid_stroke_height_m, 0, 0, 0, 0, 0])
     poles = np.linalg.eigvals(cm.state_matrix(mid)[0])
-    servo = servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
+    servo = placed_servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
     one = np.linalg.eigvals(valve_loop_matrix(servo, SHIPPED_GAINS,
                                               valve_natural_frequency_rad_s=cm.w_v, valve_damping_ratio=cm.z_v))
     # to 3e-4: hydraulic.servo's zeta_h (eq. 27 plus friction) drops the B_p k_ce K / A1^2 term
@@ -171,13 +171,13 @@ def test_sampled_loop_reduces_to_the_runtime_per_leg_loop(plant):
 
     from umbilical_design.design.coupled.sampled import expm, runtime_sampling, sampled_matrix
     from umbilical_design.laws.hydraulic.observer import sampled_loop
-    from umbilical_design.laws.hydraulic.servo import servo_model
+    from umbilical_design.design.servo.flow_gain import placed_servo_model
 
     p = plant.replace(body=dataclasses.replace(plant.body, gravity_m_s2=(0.0, 0.0, 0.0), leg_moving_mass_kg=0.0))
     cm = CoupledModel(p, SHIPPED_GAINS, cylinder_model="symmetric", compensated=True, valve_dynamics=False)
     m_l = p.cylinder.load_mass_kg
     cm.dyn.mass_matrix = lambda q, s=None: m_l * cm.stewart.jacobian(q).T @ cm.stewart.jacobian(q)
-    servo = servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
+    servo = placed_servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
     obs, dt = runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, p)
     # at the mid-stroke pose, where the per-leg design is taken (home stands home_offset_m back)
     z = np.linalg.eigvals(sampled_matrix(cm, np.array([cm.stewart.mid_stroke_height_m, 0, 0, 0, 0, 0]), obs, dt))

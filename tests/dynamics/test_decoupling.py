@@ -13,7 +13,7 @@ import pytest
 from umbilical_design.design.coupled.coupled import CoupledModel
 from umbilical_design.laws.platform.decoupling import (LegSpaceDecoupling, decoupled_commands, decoupling_matrix,
                                                        observer_inputs)
-from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.design.servo.flow_gain import placed_servo_model
 from umbilical_design.design.servo.three_state import RigLimits, place_three_state
 from umbilical_design.laws.hydraulic.valve import FlowCompensation
 
@@ -37,7 +37,7 @@ def test_decoupled_coupled_loop_has_the_per_leg_design_poles(plant, offset):
     undecoupled loop is unstable at these gains, the decoupled one has exactly the per-leg
     design's three poles, six times each (to 1e-7 relative)."""
     p = _ideal(plant)
-    servo = servo_model(p, cylinder_model="symmetric", flow_gain="no-load")
+    servo = placed_servo_model(p, cylinder_model="symmetric", flow_gain="no-load")
     assert servo.zeta_h == 0.0
     d = place_three_state(servo, omega_nc_rad_s=servo.omega_h_rad_s, limits=RigLimits.from_plant(p))
     dec = LegSpaceDecoupling(p, omega_nom_rad_s=servo.omega_h_rad_s, k_sh=servo.k_sh)
@@ -112,7 +112,7 @@ def test_sampled_decoupled_loop_drives_the_observer_with_v(plant):
     from umbilical_design.design.coupled.sampled import runtime_sampling, sampled_matrix
 
     p = plant.replace(body=dataclasses.replace(plant.body, gravity_m_s2=(0.0, 0.0, 0.0), leg_moving_mass_kg=0.0))
-    servo = servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
+    servo = placed_servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
     m_l = p.cylinder.load_mass_kg
     dec = LegSpaceDecoupling(p, omega_nom_rad_s=servo.omega_h_rad_s, k_sh=servo.k_sh, cylinder_model="symmetric")
     for obj in (dec,):

@@ -14,7 +14,7 @@ from umbilical_design.laws.hydraulic.chamber_legs import ChamberLegs
 from umbilical_design.design.servo.flow_gain import design_flow_gain_factor
 from umbilical_design.laws.hydraulic.legs import LegModel
 from umbilical_design.gainfile.file import load_gainfile
-from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.design.servo.flow_gain import placed_servo_model
 from umbilical_design.plant.file import load_plant
 from umbilical_design.verify.flow_gain import flow_gain_check, section_flow_gain_check
 
@@ -85,7 +85,7 @@ def test_single_rod_gain_closed_forms(s5_plant):
 def test_design_takes_the_largest_gain(s5_plant):
     f = design_flow_gain_factor(s5_plant, True)
     assert 1.8 < f < 2.0                 # 1.89 on the section 5 rig: retracted legs extending
-    s, s0 = servo_model(s5_plant), servo_model(s5_plant, flow_gain="no-load")
+    s, s0 = placed_servo_model(s5_plant), placed_servo_model(s5_plant, flow_gain="no-load")
     assert s.k_sh == pytest.approx(f * s0.k_sh, rel=1e-12)
     assert s.omega_h_rad_s == s0.omega_h_rad_s and s.zeta_h == s0.zeta_h
 
@@ -96,7 +96,7 @@ def test_flow_gain_check_fails_the_no_load_design_and_passes_the_shipped(s5_gain
     # the design as it was before: placed for eq. 24's no-load k_q (the same poles, k_sh and the
     # gains scaled back): the approach that limit-cycled at 11 Hz in simulate-docking
     h = s5_gains.hydraulic
-    f = h.k_sh / servo_model(s5_gains.plant, flow_gain="no-load").k_sh
+    f = h.k_sh / placed_servo_model(s5_gains.plant, flow_gain="no-load").k_sh
     old = dataclasses.replace(h, k_sh=h.k_sh / f, k_df=h.k_df * f, k_vf=h.k_vf * f, k_af=h.k_af * f)
     bad = section_flow_gain_check(s5_gains.plant, old)
     assert not bad.ok and bad.value < 0.0 and "UNSTABLE" in bad.message

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from umbilical_design.design.servo.flow_study import harmonic_amplitudes, run_flow_study, thd_pct
-from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.design.servo.flow_gain import placed_servo_model
 from umbilical_design.design.servo.three_state import design_from_plant
 
 
@@ -24,7 +24,7 @@ def test_thd_closed_form():
 
 @pytest.fixture(scope="module")
 def study(plant):
-    s = servo_model(plant, flow_gain="no-load")
+    s = placed_servo_model(plant, flow_gain="no-load")
     d = design_from_plant(plant, s, s.omega_h_rad_s)
     return run_flow_study(plant, s, d.gains, frequencies_hz=(10.0,), load_pressure_ratio=0.4)
 
@@ -41,12 +41,12 @@ def test_tracking_follows_the_reference(study, plant):
     ref = harmonic_amplitudes(tone.t_s, tone.reference_accel_m_s2, f)[0]
     got = harmonic_amplitudes(tone.t_s, tone.accel_compensated_m_s2, f)[0]
     # the Butterworth band: |G3(j w)| = 1/sqrt(1 + (w/w_nc)^6), w_nc = omega_h of the study's design
-    w_ratio = 2 * math.pi * f / servo_model(plant, flow_gain="no-load").omega_h_rad_s
+    w_ratio = 2 * math.pi * f / placed_servo_model(plant, flow_gain="no-load").omega_h_rad_s
     assert got / ref == pytest.approx(1 / math.sqrt(1 + w_ratio**6), rel=0.03)   # the loaded nonlinear leg: 1.7 %
 
 
 def test_no_load_no_asymmetry(plant, study):
-    s = servo_model(plant, flow_gain="no-load")
+    s = placed_servo_model(plant, flow_gain="no-load")
     d = design_from_plant(plant, s, s.omega_h_rad_s)
     st = run_flow_study(plant, s, d.gains, frequencies_hz=(10.0,), load_pressure_ratio=0.0)
     tone = st.tones[0]
@@ -64,7 +64,7 @@ def test_no_load_distortion_grows_with_the_inertial_swing(plant, undecoupled_pla
     only), so its odd distortion is larger -- but less than five times (the loop corrects part)."""
     thd = []
     for p in (plant, undecoupled_plant):
-        s = servo_model(p, flow_gain="no-load")
+        s = placed_servo_model(p, flow_gain="no-load")
         d = design_from_plant(p, s, s.omega_h_rad_s)
         thd.append(run_flow_study(p, s, d.gains, frequencies_hz=(10.0,), load_pressure_ratio=0.0)
                    .tones[0].thd_uncompensated_pct)
@@ -81,7 +81,7 @@ def test_the_noise_deadband_keeps_most_of_the_compensations_gain(plant):
 
     d_v = load_gainfile("examples/gains.toml").hydraulic.compensation_deadband_v
     assert 0.1 < d_v < 0.4
-    s = servo_model(plant, flow_gain="no-load")
+    s = placed_servo_model(plant, flow_gain="no-load")
     d = design_from_plant(plant, s, plant.design.omega_nc_ratio * s.omega_h_rad_s)
     t = run_flow_study(plant, s, d.gains, frequencies_hz=(10.0,), load_pressure_ratio=0.4, deadband_v=d_v).tones[0]
     assert t.thd_compensated_pct < 0.1 * t.thd_uncompensated_pct

@@ -6,11 +6,11 @@ import control
 import numpy as np
 
 from umbilical_design.design.servo.pid import ziegler_nichols_pid
-from umbilical_design.laws.hydraulic.servo import servo_model
+from umbilical_design.design.servo.flow_gain import placed_servo_model
 
 
 def test_command_step_matches_python_control(plant):
-    s = servo_model(plant)
+    s = placed_servo_model(plant)
     p = ziegler_nichols_pid(s)
     t = np.linspace(0.0, 0.05, 501)
     nc, dc = p.controller_tf()

@@ -8,12 +8,13 @@ import math
 import numpy as np
 import pytest
 
+from umbilical_design.design.servo.flow_gain import placed_servo_model
 from umbilical_design.laws.hydraulic import servo as sv
 from umbilical_design.laws.hydraulic.valve import ValveModel
 
 
 def test_symmetric_omega_h_closed_form(plant):
-    s = sv.servo_model(plant, cylinder_model="symmetric")
+    s = placed_servo_model(plant, cylinder_model="symmetric")
     c = plant.cylinder
     v1, v2 = sv.chamber_volumes_m3(plant, c.design_position_m)
     # eq. 26: omega_h = sqrt(4 beta A^2 / (V_t m))
@@ -30,7 +31,7 @@ def test_asymmetric_reduces_to_eq26_for_equal_areas_and_volumes():
 
 
 def test_asymmetric_omega_h_for_single_rod(plant):
-    s = sv.servo_model(plant, cylinder_model="asymmetric")
+    s = placed_servo_model(plant, cylinder_model="asymmetric")
     c = plant.cylinder
     v1, v2 = sv.chamber_volumes_m3(plant, c.design_position_m)
     expected = math.sqrt(plant.fluid.bulk_modulus_pa / c.load_mass_kg
@@ -38,13 +39,13 @@ def test_asymmetric_omega_h_for_single_rod(plant):
     assert s.omega_h_rad_s == pytest.approx(expected, rel=1e-12)
     assert s.cylinder_model == "asymmetric"
     # the single-rod cylinder is softer than eq. 26 claims (A2 = 0.51 A1)
-    assert s.omega_h_rad_s < sv.servo_model(plant, cylinder_model="symmetric").omega_h_rad_s
+    assert s.omega_h_rad_s < placed_servo_model(plant, cylinder_model="symmetric").omega_h_rad_s
 
 
 def test_zeta_h_is_eq27_without_friction(plant):
     cyl = dataclasses.replace(plant.cylinder, viscous_friction_n_s_per_m=0.0)
     p = plant.replace(cylinder=cyl)
-    s = sv.servo_model(p, cylinder_model="symmetric", compensated=False)
+    s = placed_servo_model(p, cylinder_model="symmetric", compensated=False)
     k_ce = p.valve.flow_pressure_coefficient_m3_per_s_pa + cyl.internal_leakage_m3_per_s_pa \
         + 0.5 * cyl.external_leakage_m3_per_s_pa
     assert s.flow_pressure_coefficient == pytest.approx(k_ce, rel=1e-12)
@@ -53,8 +54,8 @@ def test_zeta_h_is_eq27_without_friction(plant):
 
 
 def test_compensation_removes_kc(plant):
-    on = sv.servo_model(plant, compensated=True)
-    off = sv.servo_model(plant, compensated=False)
+    on = placed_servo_model(plant, compensated=True)
+    off = placed_servo_model(plant, compensated=False)
     assert on.flow_pressure_coefficient == pytest.approx(
         plant.cylinder.internal_leakage_m3_per_s_pa + 0.5 * plant.cylinder.external_leakage_m3_per_s_pa)
     assert off.flow_pressure_coefficient - on.flow_pressure_coefficient == pytest.approx(
@@ -74,7 +75,7 @@ def test_compensation_removes_kc(plant):
 
 
 def test_k_sh(plant):
-    s = sv.servo_model(plant, flow_gain="no-load")
+    s = placed_servo_model(plant, flow_gain="no-load")
     v = ValveModel.from_plant(plant)
     # k_sh = k_sv k_q / A, with k_q = C_d w sqrt(p_s/rho)
     kq = v.discharge_coefficient * v.area_gradient_m * math.sqrt(plant.supply.supply_pressure_pa / plant.fluid.density_kg_per_m3)
@@ -82,7 +83,7 @@ def test_k_sh(plant):
 
 
 def test_python_control_objects_agree(plant):
-    s = sv.servo_model(plant)
+    s = placed_servo_model(plant)
     tf = s.open_loop_tf()
     ss = s.state_space()
     w = np.geomspace(1, 5000, 40)

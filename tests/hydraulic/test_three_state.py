@@ -13,7 +13,8 @@ import pytest
 from umbilical_design.numerics import lti
 from umbilical_design.design.servo import three_state as ts
 from umbilical_design.design.servo.pid import pid_closed_loop_tf, ziegler_nichols_pid
-from umbilical_design.laws.hydraulic.servo import ServoModel, servo_model
+from umbilical_design.laws.hydraulic.servo import ServoModel
+from umbilical_design.design.servo.flow_gain import placed_servo_model
 
 
 def random_servos(n=25, seed=11):
@@ -48,7 +49,7 @@ def test_gains_closed_form_and_python_control():
 
 
 def test_achieved_poles_and_butterworth_bandwidth(plant, limits):
-    s = servo_model(plant)
+    s = placed_servo_model(plant)
     for ratio in (0.6, 0.8, 1.0, 1.1):
         d = ts.place_three_state(s, omega_nc_rad_s=ratio * s.omega_h_rad_s, limits=limits)
         np.testing.assert_allclose(np.sort_complex(d.poles), np.sort_complex(d.requested_poles),
@@ -87,7 +88,7 @@ def test_symbolic_derivation_equals_numeric():
 
 
 def test_negative_gains_are_noted(plant, limits):
-    s = servo_model(plant)
+    s = placed_servo_model(plant)
     d = ts.place_three_state(s, omega_nc_rad_s=0.5 * s.omega_h_rad_s, limits=limits)
     assert d.k_vf < 0 and any("k_vf" in n for n in d.notes)
     d = ts.place_three_state(s, omega_nc_rad_s=0.02 * s.omega_h_rad_s, limits=limits)
@@ -95,7 +96,7 @@ def test_negative_gains_are_noted(plant, limits):
 
 
 def test_requests_beyond_the_rig_are_refused_in_numbers(plant, limits, undecoupled_plant):
-    s = servo_model(plant)
+    s = placed_servo_model(plant)
     # the input range: the peak command of a 1 mm step is k_df x 1 mm = omega_nc^3 / (k_sh omega_h^2)
     # x 1 mm (eq. 43), so it reaches u_max at omega_nc = (u_max k_sh omega_h^2 / 1 mm)^(1/3)
     w_edge = (limits.input_max_v * s.k_sh * s.omega_h_rad_s**2 / limits.reference_step_m) ** (1.0 / 3.0)
@@ -110,7 +111,7 @@ def test_requests_beyond_the_rig_are_refused_in_numbers(plant, limits, undecoupl
     # a 100 Hz valve destabilises the per-leg design for 100 kg at omega_nc = omega_h = 278 rad/s
     # once its dynamics are included (the counter-example rig); at the shipped rig's 124 rad/s
     # it still damps, less than the 200 Hz valve
-    old = servo_model(undecoupled_plant)
+    old = placed_servo_model(undecoupled_plant)
     slow = dataclasses.replace(ts.RigLimits.from_plant(undecoupled_plant),
                                valve_natural_frequency_rad_s=2 * math.pi * 100)
     d = ts.place_three_state(old, omega_nc_rad_s=old.omega_h_rad_s, limits=slow)
@@ -122,7 +123,7 @@ def test_requests_beyond_the_rig_are_refused_in_numbers(plant, limits, undecoupl
 
 
 def test_valve_loop_matrix_tends_to_ideal_valve(plant):
-    s = servo_model(plant)
+    s = placed_servo_model(plant)
     g = ts.three_state_gains(s, s.omega_h_rad_s)
     p = np.linalg.eigvals(ts.valve_loop_matrix(s, g, valve_natural_frequency_rad_s=1e6,
                                                valve_damping_ratio=0.7))
@@ -131,7 +132,7 @@ def test_valve_loop_matrix_tends_to_ideal_valve(plant):
 
 
 def test_max_feasible_omega_nc_is_the_edge(plant, limits):
-    s = servo_model(plant)
+    s = placed_servo_model(plant)
     w, why = ts.max_feasible_omega_nc(s, limits)
     assert why == "input range"
     assert not ts.place_three_state(s, omega_nc_rad_s=w * 0.999, limits=limits).violations
@@ -139,7 +140,7 @@ def test_max_feasible_omega_nc_is_the_edge(plant, limits):
 
 
 def test_pid_baseline(plant):
-    s = servo_model(plant)
+    s = placed_servo_model(plant)
     pid = ziegler_nichols_pid(s)
     # the ultimate gain puts the proportional loop's poles on the imaginary axis at omega_h
     g = s.open_loop_tf()

@@ -154,11 +154,11 @@ def test_hydraulic_servo_is_stricter_than_ideal_at_high_stiffness():
 
 def test_servo_tf_three_state_is_butterworth():
     # k_df k_sh w^2 = w_nc^3 etc. when the gains are the corrected eq. 43
-    from umbilical_design.laws.hydraulic.servo import servo_model
+    from umbilical_design.design.servo.flow_gain import placed_servo_model
     from umbilical_design.design.servo.three_state import three_state_gains
     from umbilical_design.plant.file import default_plant
 
-    s = servo_model(default_plant())
+    s = placed_servo_model(default_plant())
     g = three_state_gains(s, 250.0)
     tf = st.ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, *g)
     b = st.ServoTF.butterworth3(250.0)

@@ -89,9 +89,9 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
     h, a, imp = gains.hydraulic, gains.adaptive, gains.impedance
     # CoupledDockingPlant's legs have eq. 20's law (dynamics.nonlinear): eq. 24's no-load flow
     # gain, not the single-rod legs' largest the design is placed for (dynamics.flow_gain)
-    from umbilical_design.laws.hydraulic.servo import servo_model
+    from umbilical_design.design.servo.flow_gain import placed_servo_model
 
-    legs_k_sh = servo_model(gains.plant, cylinder_model=h.cylinder_model, compensated=h.compensated,
+    legs_k_sh = placed_servo_model(gains.plant, cylinder_model=h.cylinder_model, compensated=h.compensated,
                             flow_gain="no-load").k_sh
     run = run_adaptive(
         Scenario(name="runtime", k_e_n_per_m=plant.port_stiffness_n_per_m, x_e_m=float(plant.port_m[0] - origin),

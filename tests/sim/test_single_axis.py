@@ -105,17 +105,17 @@ def test_nonlinear_valve_servo_agrees_with_the_linear_loop(plant):
     the contact force loading the cylinder. At 10 N on a 14 MPa rig the linear model holds,
     so the two must agree closely -- a check of the nonlinear path, not of physics."""
     from umbilical_design.design.servo.flow_study import NonlinearLoop
-    from umbilical_design.laws.hydraulic.servo import servo_model
+    from umbilical_design.design.servo.flow_gain import placed_servo_model
     from umbilical_design.design.servo.three_state import three_state_gains
 
     from umbilical_design.design.impedance.stability import ServoTF
 
-    sm = servo_model(plant)
+    sm = placed_servo_model(plant)
     gains = three_state_gains(sm, sm.omega_h_rad_s)
     loop = NonlinearLoop(plant, sm, gains, compensated=True)
     # the nonlinear leg is eq. 20's law: its linearisation has eq. 24's no-load flow gain, not the
     # single-rod legs' largest the gains are placed for (dynamics.flow_gain)
-    k_sh = servo_model(plant, flow_gain="no-load").k_sh
+    k_sh = placed_servo_model(plant, flow_gain="no-load").k_sh
     sv = ServoTF.three_state(sm.omega_h_rad_s, sm.zeta_h, k_sh, *gains)
     x = plant.impedance
     sc = dataclasses.replace(SCENARIOS["paper"], x_start_m=0.0495, duration_s=2.0)

@@ -58,13 +58,13 @@ def _coupled(ctx, truth) -> dict[str, Outcome]:
 
 def truth_servo(ctx, truth):
     """The stored three-state gains closing the loop on the truth's single-leg servo model."""
-    from ..laws.hydraulic.servo import servo_model
+    from ..design.servo.flow_gain import placed_servo_model
     from ..design.impedance.stability import ServoTF
 
     h = ctx.gains.hydraulic
     p = truth.plant
     p = p.replace(cylinder=replace(p.cylinder, load_mass_kg=p.cylinder.load_mass_kg * truth.servo_mass_factor))
-    sm = servo_model(p, cylinder_model=h.cylinder_model, compensated=h.compensated)
+    sm = placed_servo_model(p, cylinder_model=h.cylinder_model, compensated=h.compensated)
     return ServoTF.three_state(sm.omega_h_rad_s, sm.zeta_h, sm.k_sh, h.k_df, h.k_vf, h.k_af)
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from ..numerics import lti
 from ..numerics.integrate import rk4_step
 from ..gainfile.file import GainFile
-from ..laws.hydraulic.servo import servo_model
+from ..design.servo.flow_gain import placed_servo_model
 from ..laws.platform.stewart import Stewart
 
 
@@ -59,7 +59,7 @@ class DockingPlant:
     def __post_init__(self) -> None:
         g = self.gains
         h = g.hydraulic
-        servo = servo_model(g.plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
+        servo = placed_servo_model(g.plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
         self.stewart = Stewart.from_plant(g.plant)
         self.dt = 1.0 / g.rates.servo_hz
         self.phi, gam = lti.zoh(servo.a_matrix, servo.b_matrix, self.dt)

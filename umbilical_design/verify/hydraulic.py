@@ -10,12 +10,12 @@ def verify_hydraulic(gf: GainFile, c: Checks):
     import numpy as np
 
     from ..numerics import lti
-    from ..laws.hydraulic.servo import servo_model
+    from ..design.servo.flow_gain import placed_servo_model
     from ..design.servo.three_state import (RigLimits, closed_loop_matrices, min_damping, place_three_state,
                                             three_state_gains, valve_loop_matrix)
 
     h, plant = gf.hydraulic, gf.plant
-    servo = servo_model(plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
+    servo = placed_servo_model(plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
     c.evidence("hydraulic.model", [("omega_h_rad_s", h.omega_h_rad_s, servo.omega_h_rad_s),
                                    ("zeta_h", h.zeta_h, servo.zeta_h), ("k_sh", h.k_sh, servo.k_sh)], REL)
     derived = three_state_gains(servo, h.omega_nc_rad_s)

@@ -30,14 +30,14 @@ def flow_compensation(plant_path, frequencies, load_pressure_ratio, deadband_v, 
     without the compensation, and reports the acceleration distortion.
     """
     from ...design.servo.flow_study import DEFAULT_FREQUENCIES_HZ, run_flow_study
-    from ...laws.hydraulic.servo import servo_model
+    from ...design.servo.flow_gain import placed_servo_model
     from ...design.servo.three_state import design_from_plant
     from ...plant.file import load_plant
 
     loaded = load_plant(plant_path)
     check_out_dir(out_dir)          # output paths are checked before the computation
     plant = loaded.plant
-    servo = servo_model(plant, flow_gain="no-load")     # the study's leg is eq. 20's symmetric law
+    servo = placed_servo_model(plant, flow_gain="no-load")     # the study's leg is eq. 20's symmetric law
     design = design_from_plant(plant, servo, plant.design.omega_nc_ratio * servo.omega_h_rad_s)
     if design.violations:
         raise CriterionFailed("the plant's default three-state design is refused: " + "; ".join(design.violations))

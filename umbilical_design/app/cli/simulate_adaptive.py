@@ -91,11 +91,11 @@ def simulate_adaptive(plant_path, gains_path, scenario, ke, xe, fr, ke0, xe0, x_
         servo, _, _ = hydraulic_servo(plant, gains.hydraulic if gains is not None else None)
     if servo_mode == "nonlinear":
         from ...design.servo.flow_study import NonlinearLoop
-        from ...laws.hydraulic.servo import servo_model
+        from ...design.servo.flow_gain import placed_servo_model
         from ...design.servo.three_state import three_state_gains
 
         h = gains.hydraulic if gains is not None else None
-        sm = servo_model(plant, cylinder_model=h.cylinder_model if h else None, compensated=h.compensated if h else None)
+        sm = placed_servo_model(plant, cylinder_model=h.cylinder_model if h else None, compensated=h.compensated if h else None)
         g3 = (h.k_df, h.k_vf, h.k_af) if h else three_state_gains(sm, plant.design.omega_nc_ratio * sm.omega_h_rad_s)
         nonlinear = NonlinearLoop(plant, sm, g3, compensated=sm.compensated)
     dt = dt_s if dt_s is not None else (1.0 / rates.force_hz if write else plant.simulation.control_period_s)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...laws.hydraulic.servo import servo_model
+from ..servo.flow_gain import placed_servo_model
 from ..servo.three_state import RigLimits, place_three_state
 from ...plant.file import Plant
 from .sampled import runtime_sampling
@@ -69,7 +69,7 @@ def search_coupled_design(plant: Plant, *, masses_kg=None, ratios=None, margin: 
     n = 0
     for m in masses:
         p_m = plant.replace(cylinder=dataclasses.replace(plant.cylinder, load_mass_kg=float(m)))
-        servo = servo_model(p_m, cylinder_model=model)
+        servo = placed_servo_model(p_m, cylinder_model=model)
         for r in ratios:
             d = place_three_state(servo, omega_nc_rad_s=float(r) * servo.omega_h_rad_s, limits=limits)
             if d.violations:

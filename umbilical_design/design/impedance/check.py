@@ -361,10 +361,10 @@ def hydraulic_servo(plant: Plant, hydraulic: Any | None) -> tuple[st.ServoTF, fl
         return (st.ServoTF.three_state(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af),
                 h.omega_nc_rad_s, "gain file [hydraulic]")
     from ...core.errors import DesignError
-    from ...laws.hydraulic.servo import servo_model
+    from ..servo.flow_gain import placed_servo_model
     from ..servo.three_state import design_from_plant
 
-    servo = servo_model(plant)
+    servo = placed_servo_model(plant)
     d = design_from_plant(plant, servo, plant.design.omega_nc_ratio * servo.omega_h_rad_s)
     if d.violations:
         raise DesignError("the plant's default three-state design is refused, so the hydraulic "

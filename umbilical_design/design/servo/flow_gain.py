@@ -1,6 +1,6 @@
 """The flow gain the per-leg design is placed for: the single-rod legs' largest small-signal gain.
 
-The per-leg servo model (``hydraulic.servo``, eq. 25) takes k_sh = k_sv k_q / A1 with eq. 24's
+The per-leg servo model (``laws.hydraulic.servo``, eq. 25) takes k_sh = k_sv k_q / A1 with eq. 24's
 no-load k_q: the symmetric cylinder's law. The single-rod legs the rig is built from respond to a
 spool step more strongly -- by the area factor A1 (A1/V1 + A2/V2) / (A1^2/V1 + A2^2/V2) (1.27 at
 mid-stroke for a 0.54 area ratio) and by the land's drop at the holding pressures, which differs
@@ -19,9 +19,28 @@ import functools
 
 import numpy as np
 
+from ...laws.hydraulic.legs import LegModel
+from ...laws.hydraulic.servo import CylinderModel, ServoModel, servo_model
+from ...laws.platform.rigid_body import PlatformDynamics
 from ...plant.file import Plant
 
-__all__ = ["design_flow_gain_factor"]
+__all__ = ["design_flow_gain_factor", "placed_servo_model"]
+
+
+def placed_servo_model(plant: Plant, *, cylinder_model: CylinderModel | None = None,
+                       compensated: bool | None = None, position_m: float | None = None,
+                       flow_gain: str = "single-rod") -> ServoModel:
+    """The per-leg servo model the design is placed for (``laws.hydraulic.servo.servo_model``).
+
+    ``flow_gain``: 'single-rod' (default): k_sh = k_sv k_q / A1 times
+    :func:`design_flow_gain_factor` (the gain the legs as built have, the case the three-state
+    loop must be damped at); 'no-load': eq. 24's k_q alone (the symmetric cylinder's law of the
+    paper). The other arguments as ``servo_model``'s.
+    """
+    comp = plant.compensation.enabled if compensated is None else compensated
+    factor = design_flow_gain_factor(plant, comp) if flow_gain == "single-rod" else 1.0
+    return servo_model(plant, cylinder_model=cylinder_model, compensated=compensated, position_m=position_m,
+                       flow_gain_factor=factor)
 
 
 def design_flow_gain_factor(plant: Plant, compensated: bool) -> float:

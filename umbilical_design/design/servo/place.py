@@ -11,7 +11,8 @@ from ...core.table import format_table, num
 from ...core.errors import ParameterError
 from ...plant.file import LoadedPlant
 from .pid import PidDesign, ziegler_nichols_pid
-from ...laws.hydraulic.servo import CylinderModel, ServoModel, servo_model
+from ...laws.hydraulic.servo import CylinderModel, ServoModel
+from .flow_gain import placed_servo_model
 from .three_state import RigLimits, ThreeStateDesign, max_feasible_omega_nc, place_three_state
 
 
@@ -198,7 +199,7 @@ def run_place_poles(loaded: LoadedPlant, omega: OmegaRequest, *,
                     compensated: bool | None = None) -> PlacePolesResult:
     """Design three-state gains for ``loaded`` and gather the evidence."""
     plant = loaded.plant
-    servo = servo_model(plant, cylinder_model=cylinder_model, compensated=compensated)
+    servo = placed_servo_model(plant, cylinder_model=cylinder_model, compensated=compensated)
     w_nc = omega.resolve(servo, plant.design.omega_nc_ratio)
     limits = RigLimits.from_plant(plant)
     design = place_three_state(servo, omega_nc_rad_s=w_nc, limits=limits)

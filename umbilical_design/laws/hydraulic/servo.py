@@ -151,7 +151,7 @@ class ServoModel:
 
 def servo_model(plant: Plant, *, cylinder_model: CylinderModel | None = None,
                 compensated: bool | None = None, position_m: float | None = None,
-                flow_gain: str = "single-rod") -> ServoModel:
+                flow_gain_factor: float = 1.0) -> ServoModel:
     """Linear servo model of one actuator of ``plant``.
 
     Parameters
@@ -164,11 +164,10 @@ def servo_model(plant: Plant, *, cylinder_model: CylinderModel | None = None,
         from k_ce (DESIGN.md errata to eqs. 22-24).
     position_m
         Piston position from the retracted end [m]; default ``cylinder.design_position_m``.
-    flow_gain
-        'single-rod' (default): k_sh = k_sv k_q / A1 times the single-rod legs' largest
-        small-signal flow gain factor over ``[workspace]`` (``dynamics.flow_gain``: the gain the
-        legs as built have, the case the three-state loop must be damped at); 'no-load': eq. 24's
-        k_q alone (the symmetric cylinder's law of the paper).
+    flow_gain_factor
+        k_sh = k_sv k_q / A1 times this factor [1]; 1 (default): eq. 24's no-load k_q alone (the
+        symmetric cylinder's law of the paper). The design places the servo for the single-rod
+        legs' largest small-signal gain (``design.servo.flow_gain.placed_servo_model``).
 
     Returns
     -------
@@ -206,9 +205,6 @@ def servo_model(plant: Plant, *, cylinder_model: CylinderModel | None = None,
     k_ce = k_c + c_tc
     z_h = damping_ratio(k_ce, area, c.load_mass_kg, w_h, c.viscous_friction_n_s_per_m)
     valve = ValveModel.from_plant(plant)
-    k_sh = valve.spool_gain_m_per_v * valve.flow_gain_m2_s / area
-    if flow_gain == "single-rod":
-        from ...design.servo.flow_gain import design_flow_gain_factor
-        k_sh *= design_flow_gain_factor(plant, comp)
+    k_sh = valve.spool_gain_m_per_v * valve.flow_gain_m2_s / area * flow_gain_factor
     return ServoModel(omega_h_rad_s=w_h, zeta_h=z_h, k_sh=k_sh, area_m2=area, total_volume_m3=vt,
                       flow_pressure_coefficient=k_ce, cylinder_model=model, compensated=comp)
