@@ -11,6 +11,7 @@ import tomli_w
 from umbilical_design.gainfile import file as gf
 from umbilical_design.core.errors import GainFileError
 from umbilical_design.design.servo.flow_gain import placed_servo_model
+from umbilical_design.design.servo.section import hydraulic_section_from_design
 from umbilical_design.design.servo.three_state import design_from_plant
 from umbilical_design.plant.file import load_plant
 
@@ -21,7 +22,7 @@ def written(tmp_path):
     s = placed_servo_model(loaded.plant)
     d = design_from_plant(loaded.plant, s, s.omega_h_rad_s)
     path = tmp_path / "gains.toml"
-    gf.update_section(path, loaded, "hydraulic", gf.hydraulic_section_from_design(d, loaded.plant),
+    gf.update_section(path, loaded, "hydraulic", hydraulic_section_from_design(d, loaded.plant),
                       command="umbilical-design place-poles --gains gains.toml", tool_version="0.1.0",
                       created_utc="2026-01-01T00:00:00Z")
     return path, loaded, d
@@ -96,7 +97,7 @@ def test_update_never_overwrites_a_malformed_file(tmp_path, written):
     bad.write_text("schema = 'umbilical-gains/1'\n[hydraulic\n")
     before = bad.read_bytes()
     with pytest.raises(GainFileError):
-        gf.update_section(bad, loaded, "hydraulic", gf.hydraulic_section_from_design(d, loaded.plant),
+        gf.update_section(bad, loaded, "hydraulic", hydraulic_section_from_design(d, loaded.plant),
                           command="x", tool_version="0.1.0")
     assert bad.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
@@ -108,7 +109,7 @@ def test_update_refuses_another_plant(written, tmp_path):
     other = dataclasses.replace(loaded, plant=other_plant, sha256="0" * 64)
     before = path.read_bytes()
     with pytest.raises(GainFileError, match="differs from the plant"):
-        gf.update_section(path, other, "hydraulic", gf.hydraulic_section_from_design(d, other_plant),
+        gf.update_section(path, other, "hydraulic", hydraulic_section_from_design(d, other_plant),
                           command="x", tool_version="0.1.0")
     assert path.read_bytes() == before
 

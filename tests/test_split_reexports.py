@@ -17,8 +17,7 @@ PLANT_NAMES = ["AXES", "AdaptiveParams", "Body", "Compensation", "Cylinder", "De
 GAINFILE_NAMES = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "DESIGN_SECTIONS", "DesignSection", "GAIN_SCHEMA", "GainFile",
                   "GainFileError", "HydraulicSection", "ImpedanceSection", "Limits", "LoadedPlant", "MAX_FILE_BYTES",
                   "ParameterError", "Plant", "Rates", "RuntimeSettings", "SectionProvenance", "WHOLE_FILE",
-                  "adaptive_section_from_run", "build_gainfile", "gainfile_from_dict", "hydraulic_section_from_design",
-                  "impedance_section_from_check", "load_gainfile", "parse_gainfile_bytes", "plant_from_dict",
+                  "build_gainfile", "gainfile_from_dict", "load_gainfile", "parse_gainfile_bytes", "plant_from_dict",
                   "update_design_section", "update_section", "utc_now", "write_gainfile"]
 
 

@@ -10,7 +10,8 @@ import pytest
 from click.testing import CliRunner
 
 from umbilical_design.app.cli import main
-from umbilical_design.gainfile.file import build_gainfile, hydraulic_section_from_design, write_gainfile
+from umbilical_design.design.servo.section import hydraulic_section_from_design
+from umbilical_design.gainfile.file import build_gainfile, write_gainfile
 from umbilical_design.design.servo.place import OmegaRequest, run_place_poles
 from umbilical_design.plant.file import LoadedPlant
 from umbilical_design.verify import check_files, verify_gainfile

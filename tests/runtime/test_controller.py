@@ -272,7 +272,7 @@ def test_approach_stops_forward_motion_smoothly_when_the_port_drifts_sideways(ga
 def _with_runtime(gains, **changes):
     import dataclasses
 
-    from umbilical_design.verify.compensation_deadband import with_derived_deadband
+    from umbilical_design.design.coupled.deadband import with_derived_deadband
 
     rt = dataclasses.replace(gains.runtime, **changes)
     plant = dataclasses.replace(gains.plant, runtime=rt)

@@ -8,7 +8,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile.file import hydraulic_section_from_design, load_gainfile
+from umbilical_design.design.servo.section import hydraulic_section_from_design
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.design.servo.place import OmegaRequest, run_place_poles
 from umbilical_design.plant.file import LoadedPlant
 from umbilical_design.runtime import Controller, Measurement

@@ -92,8 +92,10 @@ def _simulate_adaptive(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
 
 
 def _check_gains(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
-    from ..gainfile.file import (adaptive_section_from_run, build_gainfile, following_section_from_check,
-                                 hydraulic_section_from_design, impedance_section_from_check)
+    from ..design.impedance.section import following_section_from_check, impedance_section_from_check
+    from ..design.servo.section import hydraulic_section_from_design
+    from ..design.single_axis.section import adaptive_section_from_run
+    from ..gainfile.file import build_gainfile
     from ..verify import verify_gainfile
 
     plant = r.loaded.plant

@@ -30,24 +30,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Union
+from typing import Any, Union
 
 from ..core.schema import check_bounds, load_section, param, section_to_dict
 from ..core.atomic import write_bytes_atomic
 from ..core.errors import WHOLE_FILE, GainFileError, ParameterError
 from ..plant.sections.adaptive import AdaptiveParams
 from ..plant.file import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
-from ..core.safe_input import MAX_FILE_BYTES
-from .docking import DockingSection
-from .following import FollowingSection, following_section_from_check
-from .sections import (ADAPTIVE_EVIDENCE, AdaptiveSection, HydraulicSection, ImpedanceSection, SectionProvenance,
-                       adaptive_section_from_run, hydraulic_section_from_design, impedance_section_from_check)
-
-if TYPE_CHECKING:      # (types only: these design jobs sit a layer below and import heavy libraries)
-    from .update import UpdateResult
-    from ..design.servo.three_state import ThreeStateDesign
-    from ..design.impedance.check import ImpedanceCheck
-    from ..design.single_axis.adaptive_job import AdaptiveRun
+from ..core.safe_input import MAX_FILE_BYTES, InputRefused, loads_toml, read_regular_file
+from .docking import DockingSection, canonical_sha256
+from .following import FollowingSection
+from .sections import ADAPTIVE_EVIDENCE, AdaptiveSection, HydraulicSection, ImpedanceSection, SectionProvenance
+from .update import UpdateResult, check_gains_target, merge_section
 
 GAIN_SCHEMA = "umbilical-gains/3"
 
@@ -212,8 +206,6 @@ def gainfile_from_dict(doc: Any, *, path: str | None = None) -> GainFile:
 
 def parse_gainfile_bytes(data: bytes, *, path: str | None = None) -> GainFile:
     """Parse gain-file bytes strictly; every failure is a one-line :class:`GainFileError`."""
-    from ..core.safe_input import InputRefused, loads_toml
-
     try:
         doc = loads_toml(data, max_bytes=MAX_FILE_BYTES)
     except InputRefused as exc:
@@ -223,8 +215,6 @@ def parse_gainfile_bytes(data: bytes, *, path: str | None = None) -> GainFile:
 
 def load_gainfile(path: str | Path) -> GainFile:
     """Read (a regular file within the size cap) and strictly parse a gain file."""
-    from ..core.safe_input import InputRefused, read_regular_file
-
     p = str(path)
     try:
         data = read_regular_file(path, max_bytes=MAX_FILE_BYTES)
@@ -254,8 +244,6 @@ def update_design_section(path: str | Path, loaded: LoadedPlant, name: str, sect
     replaced are removed, the plant copies ([limits], [rates], [runtime]) filled in
     (:mod:`.gainfile_update`); returns an :class:`~.gainfile_update.UpdateResult`.
     """
-    from .update import UpdateResult, check_gains_target, merge_section
-
     if name not in DESIGN_SECTIONS or not isinstance(section, DESIGN_SECTIONS[name]):
         raise TypeError(f"not a design section: {name}")  # pragma: no cover - programming error
     p = Path(path)
@@ -299,6 +287,14 @@ def build_gainfile(loaded: LoadedPlant, sections: dict[str, DesignSection], *, c
                     section_provenance=prov)
 
 
+def input_digests(gf: GainFile) -> dict[str, str]:
+    """``plant_sha256`` and ``sections_sha256`` of ``gf`` as a [docking] section must state them:
+    the [plant] copy, and every design section but [docking] itself (file order)."""
+    others = {name: section_to_dict(gf.sections[name]) for name in DESIGN_SECTIONS
+              if name != "docking" and name in gf.sections}
+    return {"plant_sha256": canonical_sha256(gf.plant.to_dict()), "sections_sha256": canonical_sha256(others)}
+
+
 def write_gainfile(path: str | Path, gf: GainFile) -> None:
     """Write a whole gain file atomically."""
     write_bytes_atomic(path, gf.dumps().encode("utf-8"))
@@ -307,7 +303,5 @@ def write_gainfile(path: str | Path, gf: GainFile) -> None:
 __all__ = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "DESIGN_SECTIONS", "DesignSection", "DockingSection",
            "FollowingSection", "PROOF_SECTIONS",
            "GAIN_SCHEMA", "GainFile", "HydraulicSection", "ImpedanceSection", "SectionProvenance",
-           "adaptive_section_from_run", "build_gainfile", "following_section_from_check",
-           "gainfile_from_dict", "hydraulic_section_from_design", "impedance_section_from_check",
-           "load_gainfile", "parse_gainfile_bytes", "update_design_section", "update_section", "utc_now",
+           "build_gainfile", "gainfile_from_dict", "input_digests", "load_gainfile", "parse_gainfile_bytes", "update_design_section", "update_section", "utc_now",
            "write_gainfile"]

@@ -10,13 +10,10 @@ Written by ``impedance-check --write`` and ``design`` beside ``[impedance]``; a 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ..core.schema import check_bounds, param
 from ..core.errors import GainFileError
-
-if TYPE_CHECKING:      # (types only: the design job sits a layer below)
-    from ..design.impedance.following_check import FollowingImpedanceCheck
 
 LAWS = ("eq45-port-motion",)
 """The runtime laws a following proof can be for: eq. 45 with the port's tracked motion (issue 14)."""
@@ -60,17 +57,4 @@ def criteria_text(criteria: dict[str, tuple[str, ...]], axes) -> str:
     return "; ".join(f"{a}: {', '.join(criteria[a])}" for a in axes)
 
 
-def following_section_from_check(check: FollowingImpedanceCheck) -> FollowingSection:
-    """The [following] section of a passing :class:`~umbilical_design.design.impedance.following_check.FollowingImpedanceCheck`."""
-    from ..design.impedance.following import AXIS_CRITERIA
-
-    c, f = check.case, check.following
-    scales = tuple(float(s.k_d_scale) for s in check.suggestions) if check.suggestions else (1.0,) * 6
-    return FollowingSection(
-        law=LAWS[0], port_speed=tuple(float(v) for v in c.speed), port_accel=tuple(float(v) for v in c.accel),
-        vision_period_s=float(c.vision_period_s), vision_latency_s=float(c.vision_latency_s),
-        tracker_discount=float(c.theta), gamma2_1_per_s=float(c.gamma2), contact_gate_n=float(c.contact_gate_n),
-        force_budget_n=float(c.force_budget_n), lag_limit_m=float(c.lag_limit_m),
-        criteria=criteria_text(AXIS_CRITERIA, [a.axis for a in f]),
-        following_lag_m=tuple(float(a.lag_m) for a in f), following_force_n=tuple(float(a.force_n) for a in f),
-        contact_min_force_n=float(f[0].contact_min_force_n), k_d_scale=scales)
+__all__ = ["FollowingSection", "LAWS", "criteria_text"]

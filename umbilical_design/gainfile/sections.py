@@ -1,6 +1,7 @@
 """The gain file's design sections ([hydraulic], [impedance], [adaptive]) and their
 provenance: one frozen dataclass each, every field declared once (unit, meaning, bounds), and
-the builders that make a section from the design job that proved it.
+no builder: each design result makes its own section (``design.servo.section``,
+``design.impedance.section``, ``design.single_axis.section``).
 
 :mod:`umbilical_design.gainfile.file` composes them into a :class:`~umbilical_design.gainfile.file.GainFile`
 (with the plant file's [limits], [rates], [runtime]), reads and writes the file, and re-exports
@@ -10,18 +11,11 @@ every name here.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from ..core.schema import check_bounds, param
 from ..core.errors import GainFileError
 from ..plant.sections.impedance import ImpedanceColumns, axes_param, axis_column, columns_of
 from ..plant.sections.adaptive import AdaptiveParams
-
-if TYPE_CHECKING:      # (types only: these design jobs sit a layer below and import heavy libraries)
-    from ..design.servo.three_state import ThreeStateDesign
-    from ..design.impedance.check import ImpedanceCheck
-    from ..plant.file import Plant
-    from ..design.single_axis.adaptive_job import AdaptiveRun
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -132,71 +126,8 @@ def _gain_error(field: str, value: object, accepted: str) -> GainFileError:
     return GainFileError(field, value, accepted)
 
 
-def hydraulic_section_from_design(design: ThreeStateDesign, plant: Plant, *,
-                                  decoupling: str | None = None) -> HydraulicSection:
-    """The [hydraulic] section of a :class:`~umbilical_design.design.servo.three_state.ThreeStateDesign`
-    (``decoupling``: the runtime's leg law, ``dynamics.decoupling``; default the plant's ``[design]``)."""
-    from ..verify.compensation_deadband import with_derived_deadband    # the noise path: numpy only
-
-    s = design.servo
-    return with_derived_deadband(plant, HydraulicSection(
-        cylinder_model=s.cylinder_model, compensated=s.compensated,
-        omega_h_rad_s=float(s.omega_h_rad_s), zeta_h=float(s.zeta_h), k_sh=float(s.k_sh),
-        omega_nc_rad_s=float(design.omega_nc_rad_s), k_df=float(design.k_df),
-        k_vf=float(design.k_vf), k_af=float(design.k_af),
-        poles_re=tuple(float(p.real) for p in design.poles),
-        poles_im=tuple(float(p.imag) for p in design.poles),
-        routh_stable=bool(design.routh_stable), bandwidth_rad_s=float(design.bandwidth_rad_s),
-        overshoot_pct=float(design.overshoot_pct), rise_time_s=float(design.rise_time_s),
-        settling_time_s=float(design.settling_time_s),
-        reference_step_m=float(design.reference_step_m),
-        peak_command_v=float(design.peak_command_v), input_max_v=plant.valve.input_max_v,
-        compensation_guard_fraction=plant.compensation.guard_fraction,
-        compensation_deadband_v=plant.compensation.deadband_fraction * plant.valve.input_max_v,
-        decoupling=plant.design.decoupling if decoupling is None else decoupling))
-
-
-def impedance_section_from_check(check: ImpedanceCheck) -> ImpedanceSection:
-    """The [impedance] section of an :class:`~umbilical_design.design.impedance.check.ImpedanceCheck`
-    made with ``servo_mode = 'both'`` that passed."""
-    a = check.axes
-
-    def col(fn):
-        return tuple(float(fn(v)) for v in a)
-
-    return ImpedanceSection(
-        servo_check=check.servo_mode, servo_omega_nc_rad_s=float(check.servo_omega_nc_rad_s),
-        **columns_of((v.spec.impedance for v in a), for_section=ImpedanceSection),
-        stiffness_min=col(lambda v: v.spec.k_e_min), stiffness_max=col(lambda v: v.spec.k_e_max), environment_damping=col(lambda v: v.spec.b_e),
-        environment_mass=col(lambda v: v.spec.m_e), desired_force=col(lambda v: v.spec.f_r),
-        zeta_d=col(lambda v: v.zeta_d), bound_min_zeta_d=col(lambda v: v.bound_min_zeta_d),
-        frequency_margin=col(lambda v: v.frequency_margin),
-        contact_min_ideal=col(lambda v: v.contact_min_ideal),
-        contact_min_hydraulic=col(lambda v: v.contact_min_hydraulic),
-        suggested=bool(check.suggested), suggest_margin=float(check.margin))
-
-
 ADAPTIVE_EVIDENCE = ("final_force_n", "settling_time_s", "lyapunov_initial", "lyapunov_final")
 """The [adaptive] fields check-gains re-simulates (every other field is an input of that run)."""
 
 
-def adaptive_section_from_run(run: AdaptiveRun) -> AdaptiveSection:
-    """The [adaptive] section of a settled :class:`~umbilical_design.design.single_axis.adaptive_job.AdaptiveRun`."""
-    p, s, m = run.model.adaptive, run.scenario, run.metrics
-    from ..laws.impedance.adaptive import ORIGIN
-
-    fields = dict(
-        gamma1=p.gamma1, gamma2=p.gamma2, stiffness_min=p.stiffness_min, stiffness_max=p.stiffness_max,
-        contact_gate_n=p.contact_gate_n, freeze_out_of_contact=p.freeze_out_of_contact,
-        k_e_initial=s.k_e_initial, x_e_initial=s.x_e_initial, desired_force_n=s.f_r_n, origin=ORIGIN,
-        control_period_s=run.model.dt_s, scenario=s.name, scenario_k_e_n_per_m=s.k_e_n_per_m,
-        scenario_x_e_m=s.x_e_m, x_start_m=s.x_start_m, duration_s=s.duration_s, servo=run.model.servo_name,
-        impedance_m_d=run.model.m_d, impedance_b_d=run.model.b_d, impedance_k_d=run.model.k_d,
-        force_noise_n=run.force_noise_n, position_noise_m=run.position_noise_m, seed=run.seed,
-        final_force_n=m.final_force_n, settling_time_s=float(m.settling_time_s),
-        lyapunov_initial=run.lyapunov_initial, lyapunov_final=run.lyapunov_final)
-    return AdaptiveSection(**fields)
-
-
-__all__ = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "HydraulicSection", "ImpedanceSection", "SectionProvenance",
-           "adaptive_section_from_run", "hydraulic_section_from_design", "impedance_section_from_check"]
+__all__ = ["ADAPTIVE_EVIDENCE", "AdaptiveSection", "HydraulicSection", "ImpedanceSection", "SectionProvenance"]

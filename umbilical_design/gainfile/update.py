@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from ..core.errors import GainFileError
+from ..core.safe_input import InputRefused, loads_toml, read_regular_file
 
 DEPENDS_ON: dict[str, tuple[str, ...]] = {
     "impedance": ("hydraulic",),          # its contact verdicts ran with the [hydraulic] servo
@@ -53,8 +54,6 @@ def dependents(name: str) -> list[str]:
 
 def _schema_of(path: Path) -> str | None:
     """The ``schema`` string of a TOML file (None when it has none or is not TOML)."""
-    from ..core.safe_input import InputRefused, loads_toml, read_regular_file
-
     try:
         doc = loads_toml(read_regular_file(path))
     except InputRefused:

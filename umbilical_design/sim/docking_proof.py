@@ -24,7 +24,8 @@ from dataclasses import dataclass, fields, replace
 
 from ..core.errors import GainFileError
 from ..gainfile.file import GainFile
-from ..gainfile.docking import DockingSection, canonical_sha256, docking_section_from_run
+from ..gainfile.docking import DockingSection, canonical_sha256
+from .docking_section import docking_section_from_run
 from ..verify.checks import Check
 from ..verify.docking import PROOF_SCENARIO
 from .docking_result import Criterion, DockingRun

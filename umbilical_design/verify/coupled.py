@@ -37,13 +37,9 @@ def coupled_model(gf: Any):
 
 
 def _model(plant: Any, h: Any):
-    from ..design.coupled.coupled import CoupledModel
-    from ..laws.platform.decoupling import LegSpaceDecoupling
+    from ..design.coupled.coupled import section_model
 
-    dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
-           if h.decoupling == "leg-space-mass" else None)
-    return CoupledModel(plant, (h.k_df, h.k_vf, h.k_af), cylinder_model="asymmetric", compensated=h.compensated,
-                        valve_dynamics=True, decoupling=dec)
+    return section_model(plant, h)
 
 
 def coupled_checks(gf: Any) -> list[CoupledCheck]:

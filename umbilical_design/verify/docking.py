@@ -13,7 +13,7 @@ above): ``check-gains --full`` re-runs it (``sim.docking_proof``).
 from __future__ import annotations
 
 from ..gainfile.file import GainFile
-from ..gainfile.docking import input_digests
+from ..gainfile.file import input_digests
 from .checks import Checks
 
 REQUIRED_CRITERIA = ("finite", "no_safe_stop", "converged", "returned_home")

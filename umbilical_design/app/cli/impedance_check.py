@@ -150,10 +150,10 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
         raise CriterionFailed(f"{len(full.failures)} verdict(s) failed" + ("" if as_json else ", see FAIL above")
                               + ("; nothing was written" if write else ""))
     if write:
-        from ...gainfile.file import impedance_section_from_check
+        from ...design.impedance.section import impedance_section_from_check
 
         write_section(gains_path, loaded, "impedance", impedance_section_from_check(result), as_json=as_json)
-        from ...gainfile.file import following_section_from_check
+        from ...design.impedance.section import following_section_from_check
 
         write_section(gains_path, loaded, "following", following_section_from_check(full), as_json=as_json)
 

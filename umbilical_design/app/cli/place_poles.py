@@ -78,7 +78,7 @@ def place_poles(plant_path, omega_nc_hz, omega_nc_rad_s, omega_nc_ratio, cylinde
         if not as_json:
             click.echo("wrote " + ", ".join(str(p) for p in written))
     if gains_path is not None:
-        from ...gainfile.file import hydraulic_section_from_design
+        from ...design.servo.section import hydraulic_section_from_design
 
         write_section(gains_path, loaded, "hydraulic", hydraulic_section_from_design(result.design, loaded.plant),
                       as_json=as_json)

@@ -139,6 +139,6 @@ def simulate_adaptive(plant_path, gains_path, scenario, ke, xe, fr, ke0, xe0, x_
         if run.metrics.settling_time_s is None:
             raise CriterionFailed(f"the force does not settle within 1 % of f_r = {sc.f_r_n:g} N in "
                                   f"{sc.duration_s:g} s (final {run.metrics.final_force_n:.4g} N); nothing was written")
-        from ...gainfile.file import adaptive_section_from_run
+        from ...design.single_axis.section import adaptive_section_from_run
 
         write_section(gains_path, loaded, "adaptive", adaptive_section_from_run(run), as_json=as_json)

@@ -1,4 +1,4 @@
-"""The figures of the commands' results as :class:`~.render.FigureJob` s: which file, which
+"""The figures of the commands' results as :class:`~.figure_job.FigureJob` s: which file, which
 builder, which data. ``design`` and the single-purpose commands draw the same figures from
 the same results; the stability maps are computed inside their job (they are the figure's
 data only, never a verdict), so a worker computes and draws them while the command goes on.
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .render import FigureJob
+from .figure_job import FigureJob
 
 
 def place_poles_jobs(place: Any) -> list[FigureJob]:

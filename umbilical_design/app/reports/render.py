@@ -29,8 +29,9 @@ import pickle
 import queue
 import signal
 import sys
-from dataclasses import dataclass, field
 from typing import Any
+
+from .figure_job import FigureJob
 
 MAX_WORKERS = 2
 """Workers at most: the figures of `design` are six jobs of similar size, and a third worker
@@ -42,18 +43,6 @@ _POLL_S = 0.25
 STALL_S = 60.0
 """The caller stops waiting for its workers when none has said anything for this long [s]
 (a figure takes well under a second; a worker stuck behind a dead one's lock never answers)."""
-
-
-@dataclass(frozen=True)
-class FigureJob:
-    """One figure to draw: ``builder`` names a function ``"module:function"`` returning a
-    ``matplotlib.figure.Figure`` from ``args`` / ``kwargs`` (picklable: result objects, arrays);
-    ``name`` is the file name the caller will give it (and the job's key)."""
-
-    name: str
-    builder: str
-    args: tuple = ()
-    kwargs: dict = field(default_factory=dict)
 
 
 def draw(job: FigureJob) -> bytes:

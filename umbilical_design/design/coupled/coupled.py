@@ -16,12 +16,14 @@ eigenvalues are the modal masses).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from ...plant.file import Plant
 from ...laws.hydraulic.legs import LegModel, LegOperatingPoint
+from ...laws.platform.decoupling import LegSpaceDecoupling
 from ...laws.platform.rigid_body import PlatformDynamics
 
 
@@ -262,3 +264,12 @@ class CoupledModel:
                            poles=poles, least_damping=least_damping(poles),
                            max_real_part_rad_s=float(np.max(poles.real)),
                            platform_frequencies_rad_s=np.sqrt(np.maximum(w2, 0.0)))
+
+
+def section_model(plant: Plant, h: Any) -> CoupledModel:
+    """The coupled loop a gain file's [hydraulic] section ``h`` runs on ``plant``: single-rod
+    legs with the valve's dynamics, decoupled as ``h.decoupling`` says."""
+    dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
+           if h.decoupling == "leg-space-mass" else None)
+    return CoupledModel(plant, (h.k_df, h.k_vf, h.k_af), cylinder_model="asymmetric", compensated=h.compensated,
+                        valve_dynamics=True, decoupling=dec)
