@@ -12,6 +12,7 @@ import math
 
 from .chain import target_rotation
 from ...plant.sections.vision import Vision
+from ..platform.stewart import rotation
 from .pose import Tilt
 
 __all__ = ["camera_frame", "frame_for_port", "port_in_camera"]
@@ -113,8 +114,6 @@ def frame_for_port(vision: Vision, pose, port_b_m, alpha_rad: float = 0.0, beta_
     [0.0, 0.0, 0.0, 0.8, 0.8, 0.8]
     """
     import numpy as np
-
-    from ..platform.stewart import rotation
 
     q = [float(v) for v in pose]
     r_bp = rotation(q[3], q[4], q[5])
