@@ -12,7 +12,7 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.gainfile.update import dependents
 from umbilical_design.verify import check_files
 
-from .conftest import REPO
+from tests.conftest import REPO
 
 
 def run(*args):

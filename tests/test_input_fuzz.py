@@ -15,7 +15,7 @@ from umbilical_design.core.errors import MAX_LINE, GainFileError, ParameterError
 from umbilical_design.gainfile.file import parse_gainfile_bytes
 from umbilical_design.plant.file import parse_plant_bytes, shipped_plant_bytes
 
-from .conftest import REPO
+from tests.conftest import REPO
 
 EXAMPLES = 5_000
 

@@ -13,7 +13,7 @@ import time
 import pytest
 import tomli_w
 
-from .conftest import PROVEN, breaking_doc
+from tests.robustness.conftest import PROVEN, breaking_doc
 
 CHEAP = ["--criteria", "contact,adaptive", "--quiet"]
 

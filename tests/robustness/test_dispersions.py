@@ -15,7 +15,7 @@ from umbilical_design.robustness.dispersions import (Distribution, dispersions_f
 from umbilical_design.robustness.parameters import BY_NAME, PARAMETERS
 from umbilical_design.robustness.sampling import noise_seed, sample_values, uniform_variates
 
-from .conftest import REPO, breaking_doc
+from tests.robustness.conftest import REPO, breaking_doc
 
 
 def test_shipped_file_parses_and_the_example_copy_is_identical():

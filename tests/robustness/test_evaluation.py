@@ -12,7 +12,7 @@ import pytest
 from umbilical_design.robustness.parameters import BY_NAME
 from umbilical_design.robustness.truth import make_truth, perturbed_body
 
-from .conftest import context
+from tests.robustness.conftest import context
 
 
 def nominal_truth(plant, **values):
@@ -98,7 +98,7 @@ def test_nominal_sample_reproduces_check_gains_figures(proven):
     from umbilical_design.robustness.evaluate import evaluate_sample
     from umbilical_design.verify.coupled import coupled_checks
 
-    from .conftest import breaking_doc
+    from tests.robustness.conftest import breaking_doc
 
     doc = breaking_doc()
     doc["parameters"] = {"bulk_modulus_factor": {"distribution": "uniform", "low": 1.0 - 1e-15, "high": 1.0}}

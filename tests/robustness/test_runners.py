@@ -16,7 +16,7 @@ import pytest
 from umbilical_design.robustness.job import SweepRequest, run_sweep
 from umbilical_design.robustness.runners import batch_size_for, batches
 
-from .conftest import context
+from tests.robustness.conftest import context
 
 SAMPLES = 24
 IDENTITY = {"evaluations": ["coupled", "contact", "adaptive"]}

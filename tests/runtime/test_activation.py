@@ -9,7 +9,7 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller
 from umbilical_design.runtime.activation import LVDT_PLAUSIBLE_M, build_parts, stroke_window
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 
 @pytest.fixture(scope="module")

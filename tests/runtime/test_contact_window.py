@@ -9,7 +9,7 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 
 def _approach_with_a_force(gap_m: float, force_n: float, seconds: float = 0.6):

@@ -12,9 +12,9 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from .face_contact import face_contact_gains
+from tests.runtime.face_contact import face_contact_gains
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 GAINS = REPO / "examples" / "gains.toml"
 

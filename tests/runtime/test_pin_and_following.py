@@ -14,7 +14,7 @@ from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 # the pin in its hole: a lateral spring -- the bore in series with the port's mount, i.e. the mount
 # (sim.world: 1e6 N/m contact, 1e4 N/m mount), here 1.5e4 N/m like the plant's face; within the

@@ -15,7 +15,7 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.runtime.reference import ReferenceGenerator, ReferenceLimits, ramp_lag_s
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 DT = 0.002
 W = 41.0            # the shipped rig's triple pole: a third of the loop's 124 rad/s

@@ -17,8 +17,8 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
-from .face_contact import face_contact_gains
+from tests.conftest import REPO
+from tests.runtime.face_contact import face_contact_gains
 
 STREAMS = 10_000
 TICKS = 16

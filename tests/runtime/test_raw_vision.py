@@ -15,8 +15,8 @@ from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 from umbilical_design.laws.vision.synthetic import frame_for_port
 
-from ..conftest import REPO
-from .face_contact import face_contact_gains
+from tests.conftest import REPO
+from tests.runtime.face_contact import face_contact_gains
 
 PORT = (0.08, 0.01, -0.005)
 

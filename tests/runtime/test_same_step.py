@@ -22,7 +22,7 @@ from umbilical_design.laws.impedance.target import impedance_filter
 from umbilical_design.runtime import CartesianImpedance
 from umbilical_design.design.single_axis.single_axis import EnvironmentSeries, SingleAxisModel, simulate
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 
 @pytest.mark.parametrize("engine", ["python", "casadi"])

@@ -16,7 +16,7 @@ from umbilical_design.runtime.phases import Phase
 from umbilical_design.runtime.undock import IDLE, RELAXING, RELEASING, UndockSequence
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 PIN_K = 1.5e4          # the pin in its bore in series with the port's mount (as test_pin_and_following)
 

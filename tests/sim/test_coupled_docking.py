@@ -15,8 +15,8 @@ from umbilical_design.plant.file import LoadedPlant
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO, UNDECOUPLED
-from ..runtime.face_contact import face_contact_gains, unproven
+from tests.conftest import REPO, UNDECOUPLED
+from tests.runtime.face_contact import face_contact_gains, unproven
 
 
 @pytest.fixture(scope="module")

@@ -22,7 +22,7 @@ from umbilical_design.plant.file import plant_from_dict
 from umbilical_design.sim.port import SinusoidalPort, StaticPort
 from umbilical_design.sim.world import DockingWorld, WorldSettings
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 
 @pytest.fixture(scope="module")
