@@ -97,7 +97,7 @@ def test_a_failing_write_removes_its_temporary(tmp_path, monkeypatch):
 # announces itself and waits to be killed.
 PAUSED = r"""
 import os, sys, time
-from umbilical_design import atomic
+from umbilical_design.core import atomic
 real = os.fsync
 state = {"first": True}
 def paused(fd):
