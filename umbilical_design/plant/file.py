@@ -31,6 +31,7 @@ from .sections.sensors import Sensors
 from .sections.rig import (AXES, Compensation, Cylinder, DesignTargets, Environment, Fluid, ImpedanceTargets, Limits,
                            Rates, RuntimeSettings, SimulationDefaults, StewartGeometry, Supply, Valve)
 from .sections.vision import Vision
+from ..core.schema import section_to_dict
 
 PLANT_SCHEMA = "umbilical-plant/1"
 SHIPPED_RIG = "data/rig.toml"   # the shipped rig, relative to the package (== examples/plant.toml)
@@ -117,7 +118,6 @@ class Plant:
 
     def to_dict(self) -> dict[str, Any]:
         """The plant as a TOML-ready nested dict (the layout of the plant file)."""
-        from ..core.schema import section_to_dict
         out: dict[str, Any] = {"schema": PLANT_SCHEMA, "rig": self.rig, "description": self.description}
         for name in _SECTIONS:
             if OPTIONAL_SECTIONS.get(name) == getattr(self, name):

@@ -21,6 +21,8 @@ from ..numerics.integrate import rk4_step
 from ..gainfile.file import GainFile
 from ..design.servo.flow_gain import placed_servo_model
 from ..laws.platform.stewart import Stewart
+from ..laws.platform.nonlinear import CoupledPlant
+from ..laws.vision.synthetic import frame_for_port
 
 
 def _sense(plant, m, lengths, position) -> None:
@@ -132,8 +134,6 @@ class CoupledDockingPlant:
         static), held over each tick; ``pin_stiffness_n_per_m``: the guide pin's lateral spring in
         y and z while it is in the hole (the connector's x beyond the port's less ``pin_length_m``;
         0: no lateral contact, as before)."""
-        from ..laws.platform.nonlinear import CoupledPlant
-
         g = gains
         self.gains = g
         self.port_m = np.asarray(port_m, dtype=float)
@@ -199,7 +199,6 @@ class CoupledDockingPlant:
             m.load_pressures_pa[:] = self.x[12:18]
         if self.raw_vision:
             if self.k % self.vision_period == 0:
-                from ..laws.vision.synthetic import frame_for_port
                 self.raw = frame_for_port(self.gains.plant.vision, self.x[:6], self.port_m, gamma_rad=self.target_roll_rad)
             m.camera_target[:] = self.raw[:3]
             m.laser_ranges_m[:] = self.raw[3:]

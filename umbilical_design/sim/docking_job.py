@@ -21,6 +21,9 @@ from .docking_result import COLUMNS, DockingRun
 from .docking_scenarios import DockingScenario
 from .port_motion import TargetSimulator
 from .sensors import SensorSettings, SensorSuite
+from .world import DockingWorld
+from .legacy_world import LegacyWorld
+from .scenario_workspace import port_path
 
 __all__ = ["DockingRun", "HOME_HOLD_S", "SAFE_STOP_HOLD_S", "run_docking", "world_class"]
 
@@ -40,9 +43,7 @@ def world_class(name: str):
     pin in the holes, the compliant port mount) or 'legacy' (``sim.legacy_world.LegacyWorld``:
     eq. 14 on nonlinear legs, a spring along x)."""
     if name == "legacy":
-        from .legacy_world import LegacyWorld
         return LegacyWorld
-    from .world import DockingWorld
     return DockingWorld
 
 
@@ -193,7 +194,6 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
 
 def _port_path(plant, sc: DockingScenario):
     """The scenario's path against the plant's proven workspace (``sim.scenario_workspace``)."""
-    from .scenario_workspace import port_path
     return port_path(plant, sc) if getattr(plant, "workspace", None) is not None else None
 
 

@@ -32,6 +32,9 @@ from .docking_result import Criterion, DockingRun
 from .docking_scenarios import SCENARIOS, DockingScenario
 from .scenario_workspace import ScenarioFit, fit_scenario
 from .sensors import SensorSettings
+from ..runtime import Controller
+from .docking_job import run_docking
+from .world import WorldSettings
 
 __all__ = ["DockingProof", "PROOF_SCENARIO", "PROOF_SEED", "RERUN_ABS", "RERUN_REL", "docking_checks",
            "proof_scenario", "prove_docking", "scenario_sha256", "sensors_sha256"]
@@ -95,10 +98,6 @@ def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed
     one already built from ``gf`` (default: ``Controller(gf)``, which refuses a file that fails
     check-gains: :class:`GainFileError`).
     """
-    from ..runtime import Controller
-    from .docking_job import run_docking
-    from .world import WorldSettings
-
     fit = proof_scenario(gf.plant) if scenario is None else None
     sc = fit.fitted if fit is not None else scenario
     sensors = SensorSettings.for_plant(gf.plant)

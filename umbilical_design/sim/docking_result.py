@@ -26,6 +26,7 @@ import numpy as np
 
 from ..runtime import Phase
 from .docking_scenarios import DockingScenario
+from .scenario_workspace import travelled
 
 __all__ = ["COLUMNS", "Criterion", "DockingRun"]
 
@@ -277,7 +278,6 @@ class DockingRun:
         bounds; ``sim.scenario_workspace.travelled``), None without ``port_path``."""
         if self.port_path is None:
             return None
-        from .scenario_workspace import travelled
         i = self.columns.index("x_m")
         return travelled(self.port_path, self.data[:, i:i + 3] - self.home[:3])
 

@@ -16,6 +16,7 @@ from ..laws.impedance.adaptive import AdaptiveEstimator, AdaptiveParams
 from ..laws.impedance.port_motion import PortTracker
 from ..laws.impedance.target import impedance_drive, impedance_filter, impedance_step
 from ..runtime.cartesian import CartesianImpedance
+from ..design.single_axis.single_axis import EnvironmentSeries, SingleAxisModel, simulate
 
 __all__ = ["lateral_lag", "receding_contact", "receding_contact_design_sim", "PAPER_ADAPTIVE"]
 
@@ -101,8 +102,6 @@ def receding_contact_design_sim(imp: Any, v: float, *, k_e: float, f_r: float = 
                                 seconds: float = 40.0) -> float:
     """The final contact force [N] of the design simulation (``sim.single_axis``: the law
     without the feedforward, the estimator, ideal servo) with the port receding at ``v`` from 1 s."""
-    from ..design.single_axis.single_axis import EnvironmentSeries, SingleAxisModel, simulate
-
     model = SingleAxisModel(m_d=imp.m_d, b_d=imp.b_d, k_d=imp.k_d, f_r=f_r, servo=None, dt_s=dt_s, adaptive=adaptive,
                             adaptive_on=True, k_e_initial=k_e, x_e_initial=0.05, x_start_m=0.05 + f_r / k_e)
     n = int(seconds / dt_s)

@@ -47,6 +47,7 @@ from ..laws.platform.rigid_body_sx import platform_sx
 from ..plant.file import Plant
 from .docking_device import DockingDevice
 from .port import PortMount
+from ..plant.sections.body import inertia_matrix
 
 N_STATE = 45
 ACCOUNTS = ("hydraulic_in", "port_work", "compressibility", "valve", "leakage", "friction", "cushion",
@@ -126,7 +127,6 @@ def _plate_wrench(plant: Plant, device: DockingDevice, q, qd, qdd, sym, dev):
     a_f - g in {B} axes ([sensors] front_accelerometer). Returns (wrench, specific force)."""
     import casadi as ca
 
-    from ..plant.sections.body import inertia_matrix
 
     b = plant.body
     r, w = sym.rotation, sym.omega

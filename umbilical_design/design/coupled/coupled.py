@@ -25,6 +25,8 @@ from ...plant.file import Plant
 from ...laws.hydraulic.legs import LegModel, LegOperatingPoint
 from ...laws.platform.decoupling import LegSpaceDecoupling
 from ...laws.platform.rigid_body import PlatformDynamics
+from ...laws.platform.stewart import rotation
+from ...laws.platform.rigid_body import euler_rate_matrix, skew
 
 
 def _skews(v: Array) -> Array:
@@ -36,8 +38,6 @@ def _skews(v: Array) -> Array:
 
 
 def _rotation(q: Array) -> Array:
-    from ...laws.platform.stewart import rotation
-
     return rotation(q[3], q[4], q[5])
 
 Array = npt.NDArray[np.float64]
@@ -125,8 +125,6 @@ class CoupledModel:
         dtheta = E dphi: dn_i = P_i (dc - [p_i]x E dphi) / l_i, dp_i = -[p_i]x E dphi. J^T f0 =
         [sum f_i n_i; E^T tau], tau = sum f_i p_i x n_i, and G = -[W; E^T (rho x W)], W = m g.
         Checked against central differences in the tests."""
-        from ...laws.platform.rigid_body import euler_rate_matrix, skew
-
         d, st = self.dyn, self.stewart
         q0 = np.asarray(q0, dtype=float)
         r = _rotation(q0)

@@ -50,6 +50,12 @@ import numpy.typing as npt
 from ...laws.impedance.plate_inertia import low_pass_gain
 from .coupled import CoupledModel
 from .sampled import _decoupled_feedback_at, _gain_matrix, sampled_matrices
+from ...laws.platform.stewart import rotation
+from ...laws.platform.rigid_body import euler_rate_matrix, skew
+from ...laws.hydraulic.observer import stationary_covariance
+from .plate_residual import residual_wrench_map
+from ...laws.impedance.plate_inertia import ModelRates, anti_alias_poles
+from .plate_residual import white_residual
 
 Array = npt.NDArray[np.float64]
 
@@ -104,9 +110,6 @@ class NoisePath:
 def front_force_map(cm: CoupledModel, pose: Array) -> Array:
     """F (3 x 6): the front part's inertial force m_f a_f = F q'' at rest at ``pose`` [N per
     m/s^2, rad/s^2] (a_f = c'' + alpha x rho_f, alpha = E(q) phi'')."""
-    from ...laws.platform.stewart import rotation
-    from ...laws.platform.rigid_body import euler_rate_matrix, skew
-
     body = cm.plant.body
     q = np.asarray(pose, dtype=float)
     rho = rotation(q[3], q[4], q[5]) @ np.asarray(body.front_cog_m, dtype=float)
@@ -171,9 +174,6 @@ def noise_paths(cm: CoupledModel, poses: Array, observer, dt_s: float, *, force_
     """:func:`noise_path_at` at every pose of ``poses`` (N x 6), the loops solved as one stack;
     ``components``: the wrench components computed (0-5: Fx ... Mz; default the force; the
     others are zero; the gate's needs Fx)."""
-    from ...laws.hydraulic.observer import stationary_covariance
-    from .plate_residual import residual_wrench_map
-
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     mats = [cm.pose_matrices(q) for q in poses]                     # once a pose: the loop and its outputs
     a_p = np.stack([m[0] for m in mats])
@@ -360,9 +360,6 @@ def noise_verdict(cm: CoupledModel, poses: Array, observer, dt_s: float, *, lvdt
     None when not; ``accel_scale_error`` its sensitivity error). White noise -- the plate's own
     and the accelerometer's times m_f -- is
     added to each sample after the low-pass, in quadrature with the LVDT noise's residual."""
-    from ...laws.impedance.plate_inertia import ModelRates, anti_alias_poles
-    from .plate_residual import white_residual
-
     measured = accel_noise_m_s2 is not None
     alpha = low_pass_gain(contact_filter_s, force_period * dt_s)
     sections = ModelRates(*anti_alias_poles(anti_alias_hz), dt_s).sections

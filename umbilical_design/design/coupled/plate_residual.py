@@ -24,6 +24,9 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
+from ...laws.platform.stewart import rotation
+from ...laws.platform.rigid_body import euler_rate_matrix
+from ...laws.platform.rigid_body import skew
 
 Array = npt.NDArray[np.float64]
 
@@ -33,8 +36,6 @@ __all__ = ["inertia_in_base", "measured_wrench_map", "residual_wrench_map", "whi
 def inertia_in_base(body, pose: Array) -> Array:
     """I_B = R I_f R^T [kg m^2] (3 x 3) of ``[body] front_inertia_kg_m2`` (Ixx, Iyy, Izz, Ixy,
     Ixz, Iyz about its centre of gravity in {P} axes) at ``pose``."""
-    from ...laws.platform.stewart import rotation
-
     ixx, iyy, izz, ixy, ixz, iyz = (float(v) for v in body.front_inertia_kg_m2)
     i_p = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     r = rotation(pose[3], pose[4], pose[5])
@@ -47,8 +48,6 @@ def residual_wrench_map(body, pose: Array, *, measured_force: bool, scale_error:
     ``pose`` (module docstring); ``measured_force``: the accelerometer is fitted, with the
     sensitivity error ``scale_error`` (``[sensors] accel_scale_error``: it reads s_rest + (1 + e)
     (s - s_rest), so e times the measured part is left, with the opposite sign)."""
-    from ...laws.platform.rigid_body import euler_rate_matrix
-
     q = np.asarray(pose, dtype=float)
     out = np.zeros((6, 6))
     out[3:, 3:] = inertia_in_base(body, q) @ euler_rate_matrix(*q[3:])
@@ -60,9 +59,6 @@ def residual_wrench_map(body, pose: Array, *, measured_force: bool, scale_error:
 def measured_wrench_map(body, pose: Array) -> Array:
     """-[F; s x F] (6 x 6): minus the part of the inertial wrench the accelerometer measures, the
     force m_f a_f = m_f (c'' + alpha x rho_f) and its lever moment, per pose acceleration."""
-    from ...laws.platform.stewart import rotation
-    from ...laws.platform.rigid_body import euler_rate_matrix, skew
-
     q = np.asarray(pose, dtype=float)
     r = rotation(q[3], q[4], q[5])
     e = euler_rate_matrix(*q[3:])
@@ -79,9 +75,6 @@ def white_residual(body, pose: Array, *, plate_noise_n: float, accel_noise_m_s2:
     plate's own noise (force ``plate_noise_n`` per component, moments 0.1 m times it, as
     ``sim.sensors`` draws them) and, with the accelerometer (``accel_noise_m_s2`` not None),
     m_f times its noise per axis in the force and through the lever s x m_f n in the moment."""
-    from ...laws.platform.stewart import rotation
-    from ...laws.platform.rigid_body import skew
-
     var = np.r_[np.full(3, plate_noise_n**2), np.full(3, (0.1 * plate_noise_n) ** 2)]
     if accel_noise_m_s2 is not None:
         m_n = float(body.front_mass_kg) * float(accel_noise_m_s2)

@@ -13,6 +13,7 @@ import numpy.typing as npt
 from ...plant.file import Plant
 from .coupled import CoupledModel
 from .workspace import WorkspaceResult, analyse_workspace
+from .workspace import describe_offset
 
 Array = npt.NDArray[np.float64]
 SLICES = {"xy": (0, 1), "xz": (0, 2), "roll_pitch": (3, 4)}
@@ -55,7 +56,6 @@ class WorkspaceStudy:
         g = self.grid
         w = g.worst
         home = g.records[0].pose
-        from .workspace import describe_offset
 
         lo, hi = g.modal_mass_range_kg()
         wh = np.array([r.omega_h_rad_s for r in g.records])

@@ -15,6 +15,10 @@ import numpy.typing as npt
 
 from ...plant.file import Plant
 from .coupled import CoupledModel, least_damping
+from .sampled import _result, sampled_matrices
+from ...laws.platform.decoupling import LegSpaceDecoupling
+from .sampled import runtime_sampling
+from ...laws.platform.rigid_body import PlatformDynamics
 
 Array = npt.NDArray[np.float64]
 POSE_CONVENTION = ("q = [x, y, z, roll, pitch, yaw] of {P} in {B} [m, rad], R = Rz(yaw) Ry(pitch) Rx(roll); "
@@ -113,8 +117,6 @@ class WorkspaceResult:
         return float(mm.min()), float(mm.max())
 
     def to_json(self) -> dict[str, Any]:
-        from ...laws.platform.rigid_body import PlatformDynamics
-
         p = self.plant
         st = PlatformDynamics.from_plant(p).stewart
         b = p.body
@@ -166,8 +168,6 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
     poles_all = np.linalg.eigvals(a_p + b_p @ law)
     samp = [None] * len(parts)
     if sampled is not None:
-        from .sampled import _result, sampled_matrices
-
         obs, dt = sampled
         zs = np.linalg.eigvals(sampled_matrices(cm, a_p, b_p, np.array([p[2] for p in parts]), d_all, obs, dt))
         samp = [_result(z, dt) for z in zs]
@@ -227,9 +227,6 @@ def prove_workspace(plant: Plant, gains, *, compensated: bool, decoupling: str, 
 @functools.lru_cache(maxsize=8)
 def _prove_workspace(plant: Plant, gains: tuple, compensated: bool, decoupling: str, omega_h_rad_s: float,
                      zeta_h: float, k_sh: float) -> WorkspaceResult:
-    from ...laws.platform.decoupling import LegSpaceDecoupling
-    from .sampled import runtime_sampling
-
     dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=omega_h_rad_s, k_sh=k_sh)
            if decoupling == "leg-space-mass" else None)
     model = CoupledModel(plant, tuple(np.array(g) for g in gains), cylinder_model="asymmetric",

@@ -194,8 +194,6 @@ def _check_axis(spec: AxisSpec, servo: st.ServoTF | None, *, check_ideal: bool,
         # no failure: report where the margins are thinnest (the eq. 54 worst case)
         worst = spec.k_e_max
     if not spec.k_e_nominal - spec.dk_e > 0:
-        from ...core.errors import ParameterError
-
         raise ParameterError(f"{spec.axis}: stiffness estimate k_e~ = k_e nominal - stiffness_estimate_error",
                              spec.k_e_nominal - spec.dk_e,
                              f"must be > 0 for eq. 63 (k_e nominal = {spec.k_e_nominal:g}, error = {spec.dk_e:g})")
@@ -283,8 +281,6 @@ class ImpedanceCheck:
                 "failures": self.failures}
 
     def summary(self) -> str:
-        from ...core.table import format_table, num
-
         lines = [f"servo for the contact check: {self.servo_mode}"
                  + (f" (three-state, omega_nc = {self.servo_omega_nc_rad_s:.4g} rad/s)"
                     if self.servo_omega_nc_rad_s else "")]
@@ -360,10 +356,6 @@ def hydraulic_servo(plant: Plant, hydraulic: Any | None) -> tuple[st.ServoTF, fl
         h = hydraulic
         return (st.ServoTF.three_state(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af),
                 h.omega_nc_rad_s, "gain file [hydraulic]")
-    from ...core.errors import DesignError
-    from ..servo.flow_gain import placed_servo_model
-    from ..servo.three_state import design_from_plant
-
     servo = placed_servo_model(plant)
     d = design_from_plant(plant, servo, plant.design.omega_nc_ratio * servo.omega_h_rad_s)
     if d.violations:
@@ -374,6 +366,11 @@ def hydraulic_servo(plant: Plant, hydraulic: Any | None) -> tuple[st.ServoTF, fl
 
 
 from .stability_map import StabilityMap, stability_map  # noqa: E402,F401 - the map's home; kept importable here
+from ...core.errors import ParameterError
+from ...core.errors import DesignError
+from ..servo.flow_gain import placed_servo_model
+from ..servo.three_state import design_from_plant
+from ...core.table import format_table, num
 
 __all__ = ["AxisImpedance", "AxisSpec", "AxisVerdict", "ImpedanceCheck", "axes_from_plant", "axes_from_section", "check_axis",
            "distinct_axes", "hydraulic_contact", "hydraulic_servo", "run_impedance_check", "smallest_damping"]

@@ -14,6 +14,7 @@ from typing import Any
 
 from . import check as ck
 from .following import AXIS_CRITERIA, AxisFollowing, FollowingCase, damping_ceiling, follow_axis
+from ...core.table import format_table, num
 
 __all__ = ["FollowingImpedanceCheck", "run_following_check", "suggest_axis", "K_D_SCALES"]
 
@@ -101,8 +102,6 @@ class FollowingImpedanceCheck:
         return doc
 
     def summary(self) -> str:
-        from ...core.table import format_table, num
-
         lines = [line for line in self.contact.summary().splitlines() if not line.startswith("FAIL")]
         c = self.case
         law = "eq. 45 with the port motion" if c.feedforward else "no feedforward: X_d the last vision sample, X_d' = 0"

@@ -55,9 +55,6 @@ def design_flow_gain_factor(plant: Plant, compensated: bool) -> float:
 
 @functools.lru_cache(maxsize=16)
 def _factor(plant: Plant, key: tuple) -> float:
-    from ...laws.hydraulic.legs import LegModel
-    from ...laws.platform.rigid_body import PlatformDynamics
-
     compensated = key[-1]
     dyn = PlatformDynamics.from_plant(plant)
     st = dyn.stewart

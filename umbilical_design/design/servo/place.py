@@ -14,6 +14,7 @@ from .pid import PidDesign, ziegler_nichols_pid
 from ...laws.hydraulic.servo import CylinderModel, ServoModel
 from .flow_gain import placed_servo_model
 from .three_state import RigLimits, ThreeStateDesign, max_feasible_omega_nc, place_three_state
+from ..coupled.workspace import prove_workspace
 
 
 COUPLED_STRATEGIES = {
@@ -205,7 +206,6 @@ def run_place_poles(loaded: LoadedPlant, omega: OmegaRequest, *,
     design = place_three_state(servo, omega_nc_rad_s=w_nc, limits=limits)
     pid = ziegler_nichols_pid(servo)
     w_max, why = max_feasible_omega_nc(servo, limits)
-    from ..coupled.workspace import prove_workspace
 
     mode = plant.design.decoupling
     coupled = prove_workspace(plant, design.gains, compensated=servo.compensated, decoupling=mode,

@@ -15,6 +15,7 @@ from ...laws.impedance.adaptive import ORIGIN, AdaptiveParams
 from ..impedance.stability import ServoTF
 from .single_axis import (EnvironmentSeries, ForceMetrics, SimResult, SingleAxisModel,
                           baseline_of, force_metrics, simulate)
+from .single_axis import CasadiStepper
 
 
 
@@ -229,8 +230,6 @@ def run_adaptive(scenario: Scenario, *, m_d: float, b_d: float, k_d: float, serv
     env = scenario.environment(dt_s, seed=seed, force_noise_n=force_noise_n, position_noise_m=position_noise_m)
     stepper = None
     if engine == "casadi" and nonlinear is None:
-        from .single_axis import CasadiStepper
-
         stepper = CasadiStepper(model, chunk=max(1, min(1000, env.ticks)))
     res = simulate(model, env, engine=engine, stepper=stepper, progress=progress)
     base = simulate(baseline_of(model), env, engine=engine, stepper=stepper, progress=progress)

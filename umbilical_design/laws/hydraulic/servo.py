@@ -16,6 +16,7 @@ import numpy.typing as npt
 
 from ...plant.file import Plant
 from .valve import ValveModel
+from ...core.errors import ParameterError
 
 CylinderModel = Literal["symmetric", "asymmetric"]
 
@@ -198,7 +199,6 @@ def servo_model(plant: Plant, *, cylinder_model: CylinderModel | None = None,
         w_h = omega_h_asymmetric(fl.bulk_modulus_pa, c.cap_area_m2, c.rod_side_area_m2, v1, v2,
                                  c.load_mass_kg)
     else:
-        from ...core.errors import ParameterError
         raise ParameterError("cylinder_model", model, "must be 'symmetric' or 'asymmetric'")
     c_tc = c.internal_leakage_m3_per_s_pa + 0.5 * c.external_leakage_m3_per_s_pa
     k_c = 0.0 if comp else plant.valve.flow_pressure_coefficient_m3_per_s_pa

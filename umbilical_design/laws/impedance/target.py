@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from ...numerics import lti
+
 __all__ = ["ImpedanceFilter", "impedance_drive", "impedance_filter", "impedance_step", "target_impedance_zoh"]
 
 
@@ -67,8 +69,6 @@ def target_impedance_zoh(m_d: float, b_d: float, k_d: float, dt_s: float):
     ((2, 2), (2,))
     """
     import numpy as np
-
-    from ...numerics import lti
 
     a = np.array([[0.0, 1.0], [-k_d / m_d, -b_d / m_d]])
     b = np.array([[0.0], [1.0 / m_d]])

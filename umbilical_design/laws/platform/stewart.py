@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ...plant.file import Plant
+from ...core.errors import ParameterError
 
 Array = npt.NDArray[np.float64]
 
@@ -167,7 +168,6 @@ class Stewart:
         lateral = float(d @ d)
         mid = self.mid_length_m
         if lateral >= mid * mid:
-            from ...core.errors import ParameterError
             raise ParameterError("stewart.base_radius_m", math.sqrt(lateral),
                                  f"the joint circles are too far apart for a {mid:g} m mid-stroke leg")
         return math.sqrt(mid * mid - lateral)
@@ -179,7 +179,6 @@ class Stewart:
         d = self.platform[1:, 0] - self.base[1:, 0]
         leg = math.sqrt(x * x + float(d @ d)) if x > 0.0 else -1.0
         if not self.length_min_m < leg < self.length_max_m:
-            from ...core.errors import ParameterError
             lo = math.sqrt(max(self.length_min_m ** 2 - float(d @ d), 0.0)) - self.mid_stroke_height_m
             hi = math.sqrt(self.length_max_m ** 2 - float(d @ d)) - self.mid_stroke_height_m
             raise ParameterError("stewart.home_offset_m", self.home_offset_m,

@@ -41,6 +41,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ...core.schema import check_bounds, param
+from ...core.errors import ParameterError
 
 
 def _three(unit: str, doc: str, **bounds: float):
@@ -98,7 +99,6 @@ class Compliance:
     def __post_init__(self) -> None:
         check_bounds(self, "compliance.")
         if self.latched_stiffness_max_n_per_m < self.latched_stiffness_min_n_per_m:
-            from ...core.errors import ParameterError
             raise ParameterError("compliance.latched_stiffness_max_n_per_m", self.latched_stiffness_max_n_per_m,
                                  f"must be at least compliance.latched_stiffness_min_n_per_m = "
                                  f"{self.latched_stiffness_min_n_per_m:g} N/m")
