@@ -224,6 +224,37 @@ def _zoh_expm(a: Array, b: Array, dt: float, expm) -> tuple[Array, Array]:
     return e[:n, :n], e[:n, n:]
 
 
+def expm_taylor(a: Array, *, terms: int = 14) -> Array:
+    """Matrix exponential by scaling and squaring of a Taylor series (numpy only: check-gains and
+    place-poles load no SciPy). The coupled plant's A dt is far from normal (the valve's
+    w_v^2 ~ 1.6e6 next to unit entries), which defeats the eigen-decomposition :func:`zoh` tries
+    first; scaling to ||A|| / 2^s <= 0.5 makes the 14-term series exact to rounding. ``a`` may be
+    a stack (..., n, n): one scaling for the stack (the largest norm's), one matmul per term."""
+    a = np.asarray(a, dtype=float)
+    norm = float(np.max(np.sum(np.abs(a), axis=-1))) if a.size else 0.0
+    s = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
+    x = a / (2.0**s)
+    out = np.broadcast_to(np.eye(a.shape[-1]), a.shape).copy()
+    term = out.copy()
+    for k in range(1, terms + 1):
+        term = term @ x / k
+        out = out + term
+    for _ in range(s):
+        out = out @ out
+    return out
+
+
+def zoh_stack(a: Array, b: Array, dt_s: float) -> tuple[Array, Array]:
+    """Exact zero-order hold (Phi, Gamma) through the augmented exponential
+    (:func:`expm_taylor`, numpy only), for a stack of systems: ``a`` (..., n, n), ``b`` (..., n, m)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    n, m = a.shape[-1], b.shape[-1]
+    aug = np.zeros(a.shape[:-2] + (n + m, n + m))
+    aug[..., :n, :n], aug[..., :n, n:] = a * dt_s, b * dt_s
+    e = expm_taylor(aug)
+    return e[..., :n, :n], e[..., :n, n:]
+
+
 class ModalStep:
     """A step response in closed form, y(t) = y_inf + sum_i k_i exp(p_i t) (distinct poles,
     none at 0), so that its extrema and level crossings can be found exactly instead of read

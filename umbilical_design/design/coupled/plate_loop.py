@@ -45,6 +45,11 @@ import numpy as np
 import numpy.typing as npt
 
 from .coupled import CoupledModel
+from ...numerics.lti import zoh_stack
+from .sampled import sampled_matrices
+from .noise_path import sections_state_space
+from .plate_residual import measured_wrench_map, residual_wrench_map
+from ...laws.impedance.target import impedance_filter
 
 Array = npt.NDArray[np.float64]
 
@@ -77,8 +82,6 @@ class Impedance:
     def matrices(self, dt_s: float) -> tuple[Array, Array, Array]:
         """(Phi, Gamma, C) on the filter's state (x_c, x_c'[, u]) for the drive -f: e+ = Phi e +
         Gamma (-f), the servo's target x_c+ = C e+ (the runtime's ``impedance_step``)."""
-        from ...laws.impedance.target import impedance_filter
-
         f = impedance_filter(self.mass, self.damping + self.damping_hf, self.stiffness, dt_s)
         phi2 = np.array([[f.a00, f.a01], [f.a10, f.a11]])
         gam2 = np.array([f.g0, f.g1])
@@ -98,11 +101,9 @@ def reference_response(cm: CoupledModel, pose: Array, observer, dt_s: float) -> 
     z+ = Phi z + B q_ref, q'' = C z (pose accelerations [m/s^2, rad/s^2] at the samples), z =
     [plant; the six observers] as ``dynamics.sampled``. The reference enters as the runtime's leg
     law has it: v = k_df (J q_ref - l^) - ..., the valves u = D v (+ terms on the estimates)."""
-    from .sampled import sampled_matrices, zoh
-
     a, bp, _, _, j, _, d = cm.pose_matrices(pose)
     big = sampled_matrices(cm, a[None], bp[None], j[None], None if d is None else d[None], observer, dt_s)[0]
-    _, gam_p = zoh(a, bp, dt_s)
+    _, gam_p = zoh_stack(a, bp, dt_s)
     phi_o, gam_o, gain = observer
     n = a.shape[0]
     kd = np.diag(cm.k_df) @ j                     # v per unit pose reference (6 x 6)
@@ -142,8 +143,6 @@ def lifted_plant(phi: Array, b: Array, c: Array, weights: Array, own: float, *, 
     model's poles and that low-pass); ``latency_ticks``: the plate's delay in servo ticks;
     ``extra``: a second row of W (the accelerometer's scale error's share), whose output row
     C_e is returned as well, (Phi_f, Gamma_f, C_f, C_e): r = (C_f + e C_e) e."""
-    from .noise_path import sections_state_space
-
     nz = phi.shape[0]
     fr = 1.0 / force_period                       # the reference's share of the way per tick
     # the true path's output chain on W q'': the low-pass, then the latency (a delay line)
@@ -241,8 +240,6 @@ def plate_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float, impedanc
     """The six axes' loops at ``pose`` (``impedances``: per axis a sequence of :class:`Impedance`,
     every one checked; with the accelerometer and its ``scale_error`` e, at +e and -e: the error
     is a tolerance). ``n_freq`` frequencies span the force rate's band, (0, Nyquist]."""
-    from .plate_residual import measured_wrench_map, residual_wrench_map
-
     phi, b, c = reference_response(cm, pose, observer, dt_s)
     w = residual_wrench_map(cm.plant.body, pose, measured_force=measured_force)
     we = measured_wrench_map(cm.plant.body, pose) if measured_force and scale_error else None

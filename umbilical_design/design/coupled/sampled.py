@@ -26,6 +26,8 @@ import numpy.typing as npt
 
 from ...numerics import lti
 from .coupled import CoupledModel, least_damping
+from ...laws.hydraulic.observer import observer_gain, stationary_covariance
+from ...laws.hydraulic.servo import servo_state_matrices
 
 Array = npt.NDArray[np.float64]
 
@@ -38,42 +40,8 @@ class SampledCoupledLoop:
     least_damping: float
 
 
-def expm(a: Array, *, terms: int = 14) -> Array:
-    """Matrix exponential by scaling and squaring of a Taylor series (numpy only: check-gains and
-    place-poles load no SciPy). The coupled plant's A dt is far from normal (the valve's
-    w_v^2 ~ 1.6e6 next to unit entries), which defeats the eigen-decomposition ``lti.zoh`` tries
-    first; scaling to ||A|| / 2^s <= 0.5 makes the 14-term series exact to rounding. ``a`` may be
-    a stack (..., n, n): one scaling for the stack (the largest norm's), one matmul per term."""
-    a = np.asarray(a, dtype=float)
-    norm = float(np.max(np.sum(np.abs(a), axis=-1))) if a.size else 0.0
-    s = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
-    x = a / (2.0**s)
-    out = np.broadcast_to(np.eye(a.shape[-1]), a.shape).copy()
-    term = out.copy()
-    for k in range(1, terms + 1):
-        term = term @ x / k
-        out = out + term
-    for _ in range(s):
-        out = out @ out
-    return out
-
-
-def zoh(a: Array, b: Array, dt_s: float) -> tuple[Array, Array]:
-    """Exact zero-order hold (Phi, Gamma) through the augmented exponential (``a``, ``b`` may be
-    stacks (..., n, n), (..., n, m))."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    n, m = a.shape[-1], b.shape[-1]
-    aug = np.zeros(a.shape[:-2] + (n + m, n + m))
-    aug[..., :n, :n], aug[..., :n, n:] = a * dt_s, b * dt_s
-    e = expm(aug)
-    return e[..., :n, :n], e[..., :n, n:]
-
-
 def observer_matrices(omega_h_rad_s: float, zeta_h: float, k_sh: float, dt_s: float, pole: float):
     """(Phi_o, gamma_o, L) of the runtime's per-leg observer (``hydraulic.observer``)."""
-    from ...laws.hydraulic.observer import observer_gain
-    from ...laws.hydraulic.servo import servo_state_matrices
-
     a, b = servo_state_matrices(omega_h_rad_s, zeta_h, k_sh)
     phi, gam = lti.zoh(a, b, dt_s)
     return phi, gam[:, 0], observer_gain(phi, pole)
@@ -90,7 +58,7 @@ def sampled_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array |
     """:func:`sampled_matrix` for a stack of poses from their open loops (A_p, B_p, J and D(q) of
     :meth:`CoupledModel.pose_matrices`, stacked: N x n x n, N x n x 6, N x 6 x 6, N x 6 x 6 or
     None): N x (n + 18) x (n + 18)."""
-    phi_p, gam_p = zoh(a, bp, dt_s)
+    phi_p, gam_p = lti.zoh_stack(a, bp, dt_s)
     phi_o, gam_o, gain = observer
     n_poses, n = a.shape[0], a.shape[-1]
     kmat = _gain_matrix(cm)
@@ -138,8 +106,6 @@ def command_noise_gain(cm: CoupledModel, pose: Array, observer, dt_s: float) -> 
     independent noise on each leg's LVDT; the largest over the six valves), from the stationary
     covariance as ``hydraulic.observer`` computes it per leg -- with decoupling the valves get
     u = -K_u x^, which D amplifies. inf if the loop is unstable."""
-    from ...laws.hydraulic.observer import stationary_covariance
-
     big = sampled_matrix(cm, pose, observer, dt_s)
     if np.max(np.abs(np.linalg.eigvals(big))) >= 1.0:
         return float("inf")
