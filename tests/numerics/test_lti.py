@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from umbilical_design.numerics import lti
+from umbilical_design.numerics.zoh import _zoh_expm, zoh
 
 
 def _systems():
@@ -81,7 +82,7 @@ def test_zoh_by_eigenvectors_matches_the_matrix_exponential():
              np.array([[0, 1], [-400.0, -508.0]]), rng.normal(size=(4, 4))]
     for a in cases:
         b = rng.normal(size=(a.shape[0], 1))
-        phi, gam = lti.zoh(a, b, 2e-3)
-        ref_phi, ref_gam = lti._zoh_expm(a, b, 2e-3, expm)
+        phi, gam = zoh(a, b, 2e-3)
+        ref_phi, ref_gam = _zoh_expm(a, b, 2e-3, expm)
         np.testing.assert_allclose(phi, ref_phi, rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(gam, ref_gam, rtol=1e-9, atol=1e-15)

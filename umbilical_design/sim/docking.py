@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..numerics import lti
+from ..numerics.zoh import zoh
 from ..numerics.integrate import rk4_step
 from ..gainfile.file import GainFile
 from ..design.servo.flow_gain import placed_servo_model
@@ -64,7 +64,7 @@ class DockingPlant:
         servo = placed_servo_model(g.plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
         self.stewart = Stewart.from_plant(g.plant)
         self.dt = 1.0 / g.rates.servo_hz
-        self.phi, gam = lti.zoh(servo.a_matrix, servo.b_matrix, self.dt)
+        self.phi, gam = zoh(servo.a_matrix, servo.b_matrix, self.dt)
         self.gam = gam[:, 0]
         self.legs = np.zeros((3, 6))
         self.legs[0] = self.stewart.inverse(self.stewart.home)

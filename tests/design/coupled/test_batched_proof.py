@@ -10,7 +10,7 @@ import scipy.linalg as sla
 
 from umbilical_design.design.coupled.coupled import least_damping
 from umbilical_design.design.coupled.sampled import runtime_sampling, sampled_matrices
-from umbilical_design.numerics.lti import expm_taylor as expm
+from umbilical_design.numerics.zoh import expm_taylor as expm
 from umbilical_design.design.coupled.workspace import prove_workspace
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.verify.coupled import coupled_model

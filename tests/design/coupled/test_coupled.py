@@ -170,7 +170,7 @@ def test_sampled_loop_reduces_to_the_runtime_per_leg_loop(plant):
     import scipy.linalg as sla
 
     from umbilical_design.design.coupled.sampled import runtime_sampling, sampled_matrix
-    from umbilical_design.numerics.lti import expm_taylor as expm
+    from umbilical_design.numerics.zoh import expm_taylor as expm
     from umbilical_design.laws.hydraulic.observer import sampled_loop
     from umbilical_design.design.servo.flow_gain import placed_servo_model
 

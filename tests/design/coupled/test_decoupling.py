@@ -139,7 +139,7 @@ def test_sampled_decoupled_loop_drives_the_observer_with_v(plant):
     assert not np.allclose(b0[:n, n:], b1[:n, n:])                    # the valves get u != v
     # the observers' own propagation (x^ on x^, less the measured plant's part) is driven by v:
     # it differs between the two only through L J Gamma_p (K_u - K), which the LVDT sees
-    from umbilical_design.numerics.lti import zoh_stack
+    from umbilical_design.numerics.zoh import zoh_stack
     a, bp, _, _, j, _ = cm1.plant_matrices(home)
     _, gam_p = zoh_stack(a, bp, samp[1])
     phi_o, gam_o, gain = samp[0]

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from umbilical_design.numerics import lti
+from umbilical_design.numerics.zoh import zoh
 from umbilical_design.laws.hydraulic.observer import observer_gain, sampled_loop
 from umbilical_design.laws.hydraulic.servo import servo_state_matrices
 
@@ -15,7 +15,7 @@ W, Z, K = 278.05, 0.0377, 0.0467          # the shipped rig's omega_h, zeta_h, k
 @pytest.mark.parametrize("pole", [0.0, 0.3, 0.8])
 def test_observer_error_poles_are_placed(pole):
     a, b = servo_state_matrices(W, Z, K)
-    phi, _ = lti.zoh(a, b, 0.002)
+    phi, _ = zoh(a, b, 0.002)
     gain = observer_gain(phi, pole)
     err = phi - np.outer(gain, phi[0])    # (I - L C) Phi
     np.testing.assert_allclose(np.sort(np.abs(np.linalg.eigvals(err))), [pole] * 3, atol=2e-4)
@@ -26,7 +26,7 @@ def test_observer_error_poles_are_placed(pole):
 def test_an_estimate_converges_on_a_simulated_leg():
     """Driven by an arbitrary command, the observer's error dies out as pole^k from any start."""
     a, b = servo_state_matrices(W, Z, K)
-    phi, gam = lti.zoh(a, b, 0.002)
+    phi, gam = zoh(a, b, 0.002)
     g = gam[:, 0]
     gain = observer_gain(phi, 0.3)
     x = np.array([1.4, 0.01, -0.2])

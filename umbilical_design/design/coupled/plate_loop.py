@@ -45,7 +45,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .coupled import CoupledModel
-from ...numerics.lti import zoh_stack
+from ...numerics.zoh import zoh_stack
 from .sampled import sampled_matrices
 from .noise_path import sections_state_space
 from .plate_residual import measured_wrench_map, residual_wrench_map

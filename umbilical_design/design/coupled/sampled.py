@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from ...numerics import lti
+from ...numerics.zoh import zoh, zoh_stack
 from .coupled import CoupledModel, least_damping
 from ...laws.hydraulic.observer import observer_gain, stationary_covariance
 from ...laws.hydraulic.servo import servo_state_matrices
@@ -43,7 +43,7 @@ class SampledCoupledLoop:
 def observer_matrices(omega_h_rad_s: float, zeta_h: float, k_sh: float, dt_s: float, pole: float):
     """(Phi_o, gamma_o, L) of the runtime's per-leg observer (``hydraulic.observer``)."""
     a, b = servo_state_matrices(omega_h_rad_s, zeta_h, k_sh)
-    phi, gam = lti.zoh(a, b, dt_s)
+    phi, gam = zoh(a, b, dt_s)
     return phi, gam[:, 0], observer_gain(phi, pole)
 
 
@@ -58,7 +58,7 @@ def sampled_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array |
     """:func:`sampled_matrix` for a stack of poses from their open loops (A_p, B_p, J and D(q) of
     :meth:`CoupledModel.pose_matrices`, stacked: N x n x n, N x n x 6, N x 6 x 6, N x 6 x 6 or
     None): N x (n + 18) x (n + 18)."""
-    phi_p, gam_p = lti.zoh_stack(a, bp, dt_s)
+    phi_p, gam_p = zoh_stack(a, bp, dt_s)
     phi_o, gam_o, gain = observer
     n_poses, n = a.shape[0], a.shape[-1]
     kmat = _gain_matrix(cm)

@@ -17,7 +17,7 @@ Per tick k (t_k = k dt):
    G_p = 1) or the three-state hydraulic closed loop (eq. 37) from the gain file.
 
 Integration: every continuous part is linear between ticks, so the filter and the servo are
-advanced with their exact zero-order-hold transition matrices (``lti.zoh``); no stiffness
+advanced with their exact zero-order-hold transition matrices (``numerics.zoh``); no stiffness
 restriction applies to the step, and the only approximation is the sampling itself, which is
 what the controller on the machine does. A finer dt converges to the continuous-time loop
 (tested at dt and dt/10).
@@ -35,6 +35,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ...numerics import lti
+from ...numerics.zoh import zoh
 from ...core.ops import FLOAT_OPS
 from ...laws.impedance.adaptive import AdaptiveParams, adaptive_update, desired_position, initial_estimates, lyapunov
 from ...laws.impedance.contact import spring_damper_force
@@ -117,7 +118,7 @@ def discretise(model: SingleAxisModel) -> Discretised:
     if model.servo is None:
         return Discretised(fphi.tolist(), fgam.tolist(), [], [], [], [], 0.0, state0)
     a, b, c, _ = lti.companion(model.servo.num, model.servo.den)
-    sphi, sgam = lti.zoh(a, b, model.dt_s)
+    sphi, sgam = zoh(a, b, model.dt_s)
     q0 = (-np.linalg.solve(a, b[:, 0]) * x0 / float(c[0] @ -np.linalg.solve(a, b[:, 0])))
     ca = (c @ a)[0]
     cb = float((c @ b)[0, 0])

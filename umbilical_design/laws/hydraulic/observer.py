@@ -34,7 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ...numerics import lti
+from ...numerics.zoh import zoh
 from .servo import servo_state_matrices
 
 __all__ = ["LegStates", "ObserverCoefficients", "SampledLoop", "observer_coefficients", "observer_correct",
@@ -61,9 +61,9 @@ def observer_gain(phi: np.ndarray, pole: float) -> np.ndarray:
     --------
     The observer's poles, computed independently by numpy's eigenvalues:
 
-    >>> from umbilical_design.numerics import lti
+    >>> from umbilical_design.numerics.zoh import zoh
     >>> from umbilical_design.laws.hydraulic.servo import servo_state_matrices
-    >>> phi, _ = lti.zoh(*servo_state_matrices(278.0, 0.04, 0.0375), 0.002)
+    >>> phi, _ = zoh(*servo_state_matrices(278.0, 0.04, 0.0375), 0.002)
     >>> gain = observer_gain(phi, 0.3)
     >>> c = np.array([[1.0, 0.0, 0.0]])
     >>> np.sort(np.abs(np.linalg.eigvals((np.eye(3) - np.outer(gain, c)) @ phi))).round(4).tolist()
@@ -160,7 +160,7 @@ def sampled_loop(omega_h_rad_s: float, zeta_h: float, k_sh: float, k_df: float, 
     True
     """
     a, b = servo_state_matrices(omega_h_rad_s, zeta_h, k_sh)
-    phi, gam = lti.zoh(a, b, dt_s)
+    phi, gam = zoh(a, b, dt_s)
     g = gam[:, 0]
     gain = observer_gain(phi, pole)
     k = np.array([k_df, k_vf, k_af])

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from ...numerics import lti
+from ...numerics.zoh import zoh
 
 __all__ = ["ImpedanceFilter", "impedance_drive", "impedance_filter", "impedance_step", "target_impedance_zoh"]
 
@@ -72,7 +72,7 @@ def target_impedance_zoh(m_d: float, b_d: float, k_d: float, dt_s: float):
 
     a = np.array([[0.0, 1.0], [-k_d / m_d, -b_d / m_d]])
     b = np.array([[0.0], [1.0 / m_d]])
-    phi, gam = lti.zoh(a, b, dt_s)
+    phi, gam = zoh(a, b, dt_s)
     return phi, gam[:, 0]
 
 
