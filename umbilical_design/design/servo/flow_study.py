@@ -127,7 +127,7 @@ class NonlinearLoop:
         self.area = servo.area_m2
         self.m = c.load_mass_kg
         self.bp = c.viscous_friction_n_s_per_m
-        self.c_tc = c.internal_leakage_m3_per_s_pa + 0.5 * c.external_leakage_m3_per_s_pa
+        self.c_tc = c.total_leakage_m3_per_s_pa
         self.kp_hyd = 4.0 * plant.fluid.bulk_modulus_pa / servo.total_volume_m3
         self.w_v = 2.0 * math.pi * plant.valve.natural_frequency_hz
         self.z_v = plant.valve.damping_ratio

@@ -95,7 +95,7 @@ class LegModel:
         self.k_sh0 = self.valve.spool_gain_m_per_v * self.valve.flow_gain_m2_s / self.a1
         k_c = 0.0 if compensated else v.flow_pressure_coefficient_m3_per_s_pa
         self.k_ce = k_c + c.internal_leakage_m3_per_s_pa + 0.5 * c.external_leakage_m3_per_s_pa
-        self.leakage = c.internal_leakage_m3_per_s_pa + 0.5 * c.external_leakage_m3_per_s_pa
+        self.leakage = c.total_leakage_m3_per_s_pa
         self.viscous = c.viscous_friction_n_s_per_m
         self.p_s = plant.supply.supply_pressure_pa
 

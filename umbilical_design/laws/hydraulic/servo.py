@@ -200,7 +200,7 @@ def servo_model(plant: Plant, *, cylinder_model: CylinderModel | None = None,
                                  c.load_mass_kg)
     else:
         raise ParameterError("cylinder_model", model, "must be 'symmetric' or 'asymmetric'")
-    c_tc = c.internal_leakage_m3_per_s_pa + 0.5 * c.external_leakage_m3_per_s_pa
+    c_tc = c.total_leakage_m3_per_s_pa
     k_c = 0.0 if comp else plant.valve.flow_pressure_coefficient_m3_per_s_pa
     k_ce = k_c + c_tc
     z_h = damping_ratio(k_ce, area, c.load_mass_kg, w_h, c.viscous_friction_n_s_per_m)

@@ -64,6 +64,11 @@ class Cylinder:
         """Annulus (rod-side) area A2 [m^2]."""
         return math.pi / 4.0 * (self.piston_diameter_m**2 - self.rod_diameter_m**2)
 
+    @property
+    def total_leakage_m3_per_s_pa(self) -> float:
+        """Total leakage coefficient c_tc = c_ic + c_ec / 2 of the load flow (eq. 21) [m^3/(s Pa)]."""
+        return self.internal_leakage_m3_per_s_pa + 0.5 * self.external_leakage_m3_per_s_pa
+
 
 @dataclass(frozen=True, kw_only=True)
 class Fluid:
