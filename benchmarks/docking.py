@@ -41,7 +41,7 @@ def _plant_alone(world_cls, gains, ticks: int) -> float:
     no sensors)."""
     import numpy as np
 
-    from umbilical_design.sim.port_motion import TargetSimulator
+    from umbilical_design.sim.target_simulator import TargetSimulator
 
     home = np.zeros(3)
     from umbilical_design.laws.platform.stewart import Stewart

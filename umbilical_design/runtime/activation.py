@@ -17,7 +17,7 @@ from ..laws.hydraulic.command import ThreeStateGains
 from ..laws.hydraulic.observer import SampledLoop, observer_coefficients, sampled_loop
 from ..laws.hydraulic.valve import FlowCompensation
 from ..laws.impedance.adaptive import AdaptiveEstimator
-from ..laws.impedance.port_motion import PortTracker
+from ..laws.impedance.port_tracker import PortTracker
 from ..laws.impedance.target import impedance_filter
 from ..laws.platform.stewart import Stewart
 from ..laws.vision.chain import VisionChain

@@ -19,7 +19,7 @@ from ..gainfile.file import GainFile
 from ..runtime import Controller, Measurement, Phase
 from .docking_result import COLUMNS, DockingRun
 from .docking_scenarios import DockingScenario
-from .port_motion import TargetSimulator
+from .target_simulator import TargetSimulator
 from .sensors import SensorSettings, SensorSuite
 from .world import DockingWorld
 from .legacy_world import LegacyWorld

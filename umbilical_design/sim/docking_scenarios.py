@@ -34,7 +34,7 @@ class DockingScenario:
     sway_accel_m_s2
         The target simulator's slideways' acceleration at each reversal [m/s^2] (1.0; inf: ideal
         triangle waves). The paper's slideways are stepper-driven: a stepper cannot step its
-        carriage's velocity, so the waves' corners are parabolas (``sim.port_motion``); 1 m/s^2
+        carriage's velocity, so the waves' corners are parabolas (``sim.target_simulator``); 1 m/s^2
         (an assumption, the paper gives none) reverses §5.2's 100 mm/s in 0.2 s and rounds each
         corner by v^2 / (2 a) = 5 mm. The ideal wave (inf) puts a velocity step into the mount's
         base at every corner: the port's mount then rings (3.5 Hz) and no causal tracker on 25 Hz

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..laws.impedance.adaptive import AdaptiveEstimator, AdaptiveParams
-from ..laws.impedance.port_motion import PortTracker
+from ..laws.impedance.port_tracker import PortTracker
 from ..laws.impedance.target import impedance_drive, impedance_filter, impedance_step
 from ..runtime.cartesian import CartesianImpedance
 from ..design.single_axis.single_axis import EnvironmentSeries, SingleAxisModel, simulate

@@ -117,7 +117,7 @@ class PortPath:
 
 
 def _moves(sc: DockingScenario, i: int) -> bool:
-    """The target simulator moves axis ``i`` (``port_motion.triangle_wave``: amplitude and speed > 0)."""
+    """The target simulator moves axis ``i`` (``target_simulator.triangle_wave``: amplitude and speed > 0)."""
     return sc.sway_amplitude_m[i] > 0.0 and sc.sway_speed_m_s[i] > 0.0
 
 

@@ -16,7 +16,7 @@ import scipy.signal as sig
 from umbilical_design.design.impedance.check import AxisSpec
 from umbilical_design.plant.sections.impedance import AxisImpedance
 from umbilical_design.design.impedance.following import FollowingCase, damping_ceiling, follow_axis, residual_errors
-from umbilical_design.laws.impedance.port_motion import PortTracker, tracker_errors
+from umbilical_design.laws.impedance.port_tracker import PortTracker, tracker_errors
 from umbilical_design.sim.following_runs import lateral_lag, receding_contact, receding_contact_design_sim
 
 T, L = 0.04, 0.04          # 25 Hz vision, one frame of latency

@@ -2,7 +2,7 @@
 §5.2-5.3; DESIGN.md erratum on eq. 45's X_d', X_d'').
 
 One axis, a port moving at speed v with acceleration a (steady: the errors below are constant),
-the target impedance of eq. 45 with the runtime's port tracker (``impedance.port_motion``)::
+the target impedance of eq. 45 with the runtime's port tracker (``laws.impedance.port_tracker``)::
 
     m_d (x'' - X_d'') + b_d (x' - X_d') + k_d (x - X_d) = f_r - f,   f = k_e (x - p)
 
@@ -28,7 +28,7 @@ for the worse of a port accelerating and decelerating at |a|, so
   approaching at v); the lag is |D| / (k_d + k_e_min).
 
 The errors: with the feedforward, e_v and e_p are the tracker's at the oldest age a vision
-sample reaches (latency + one period: :func:`~.port_motion.tracker_errors`), e_a = a, and on x
+sample reaches (latency + one period: :func:`~umbilical_design.laws.impedance.port_tracker.tracker_errors`), e_a = a, and on x
 e_p is the estimator's lag e_v / gamma2 (eq. 79 linearised at k_e~ = k_e: x_e~' = gamma2
 (x_e - x_e~) + v^, gamma1's share neglected -- tested against the single-axis simulation);
 without it e_v = v, e_a = a, e_p = v (latency + period) + a (latency + period)^2 / 2 laterally
@@ -45,7 +45,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ...laws.impedance.port_motion import tracker_errors
+from ...laws.impedance.port_tracker import tracker_errors
 
 __all__ = ["FollowingCase", "AxisFollowing", "follow_axis", "damping_ceiling", "residual_errors",
            "AXIS_CRITERIA"]

@@ -73,7 +73,7 @@ def latched_force_tf(servo: Any, m_f: float, b_f: float, b_h: float, w_u: float,
 
 
 def triangle(t: np.ndarray, amplitude_m: float, speed_m_s: float) -> np.ndarray:
-    """The target simulator's triangle wave (``sim.port_motion.triangle_wave``, vectorised)."""
+    """The target simulator's triangle wave (``sim.target_simulator.triangle_wave``, vectorised)."""
     if speed_m_s <= 0.0 or amplitude_m <= 0.0:
         return np.zeros_like(t)
     period = 4.0 * amplitude_m / speed_m_s

@@ -4,7 +4,7 @@ impedance.
 
 Per axis, m_d x_c'' + b_d x_c' + k_d x_c = w with the drive w = k_d x_d + f_r - f held over one
 force period dt (eq. 45 driven by the force error; x_d enters as the spring's set point, and the
-runtime adds b_d x_d' with the port's tracked speed, ``impedance.port_motion``: the drive is then
+runtime adds b_d x_d' with the port's tracked speed, ``laws.impedance.port_tracker``: the drive is then
 w = k_d x_d + b_d x_d' + f_r - f). Its exact zero-order hold is
 
     [x_c; x_c']_{k+1} = Phi [x_c; x_c']_k + Gamma w_k

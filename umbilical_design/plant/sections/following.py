@@ -22,7 +22,7 @@ def _six(unit: str, doc: str, **bounds: float):
 @dataclass(frozen=True, kw_only=True)
 class Following:
     """The port's motion per axis and what following it may cost (impedance-check's following
-    verdicts, ``impedance.following``), the port tracker the runtime runs (``impedance.port_motion``)
+    verdicts, ``impedance.following``), the port tracker the runtime runs (``laws.impedance.port_tracker``)
     and the guide pin (the runtime's return and retract)."""
 
     port_speed_m_s: tuple[float, ...] = _six("m/s | rad/s", "port speed to follow; x: receding from the connector",

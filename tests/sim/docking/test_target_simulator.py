@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from umbilical_design.core.errors import ParameterError
-from umbilical_design.sim.port_motion import TargetSimulator, triangle_wave
+from umbilical_design.sim.target_simulator import TargetSimulator, triangle_wave
 
 
 @pytest.mark.parametrize("amp, speed", [(0.1, 0.05), (0.1, 0.1), (0.12, 0.04)])
