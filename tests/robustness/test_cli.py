@@ -15,6 +15,8 @@ import tomli_w
 
 from tests.robustness.conftest import PROVEN, breaking_doc
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 CHEAP = ["--criteria", "contact,adaptive", "--quiet"]
 
 

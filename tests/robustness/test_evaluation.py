@@ -14,6 +14,8 @@ from umbilical_design.robustness.truth import make_truth, perturbed_body
 
 from tests.robustness.conftest import context
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 
 def nominal_truth(plant, **values):
     return make_truth(plant, 0, values, noise_seed=0)

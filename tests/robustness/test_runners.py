@@ -18,6 +18,8 @@ from umbilical_design.robustness.runners import batch_size_for, batches
 
 from tests.robustness.conftest import context
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 SAMPLES = 24
 IDENTITY = {"evaluations": ["coupled", "contact", "adaptive"]}
 

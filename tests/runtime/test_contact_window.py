@@ -10,6 +10,9 @@ from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
 from tests.conftest import REPO
+import pytest
+
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
 
 def _approach_with_a_force(gap_m: float, force_n: float, seconds: float = 0.6):

@@ -16,6 +16,8 @@ from tests.runtime.face_contact import face_contact_gains
 
 from tests.conftest import REPO
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 GAINS = REPO / "examples" / "gains.toml"
 
 

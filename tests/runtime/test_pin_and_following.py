@@ -16,6 +16,8 @@ from umbilical_design.sim.docking import CoupledDockingPlant
 
 from tests.conftest import REPO
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 # the pin in its hole: a lateral spring -- the bore in series with the port's mount, i.e. the mount
 # (sim.world: 1e6 N/m contact, 1e4 N/m mount), here 1.5e4 N/m like the plant's face; within the
 # gain file's [compliance] latched_stiffness_min..max_n_per_m, the range the engaged admittance is proven over

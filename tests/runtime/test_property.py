@@ -20,6 +20,8 @@ from umbilical_design.sim.docking import CoupledDockingPlant
 from tests.conftest import REPO
 from tests.runtime.face_contact import face_contact_gains
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 STREAMS = 10_000
 TICKS = 16
 VISION_PHASES = (Phase.APPROACH, Phase.DOCKING, Phase.FOLLOWING)

@@ -18,6 +18,8 @@ from umbilical_design.laws.vision.synthetic import frame_for_port
 from tests.conftest import REPO
 from tests.runtime.face_contact import face_contact_gains
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 PORT = (0.08, 0.01, -0.005)
 
 

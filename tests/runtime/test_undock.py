@@ -18,6 +18,8 @@ from umbilical_design.sim.docking import CoupledDockingPlant
 
 from tests.conftest import REPO
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 PIN_K = 1.5e4          # the pin in its bore in series with the port's mount (as test_pin_and_following)
 
 

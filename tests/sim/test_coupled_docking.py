@@ -18,6 +18,8 @@ from umbilical_design.sim.docking import CoupledDockingPlant
 from tests.conftest import REPO, UNDECOUPLED
 from tests.runtime.face_contact import face_contact_gains, unproven
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 
 @pytest.fixture(scope="module")
 def shipped():

@@ -24,6 +24,8 @@ from umbilical_design.sim.world import DockingWorld, WorldSettings
 
 from tests.conftest import REPO
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 
 @pytest.fixture(scope="module")
 def gains():

@@ -120,6 +120,7 @@ def test_plant_and_gain_files_swapped_are_named(tmp_path):
     assert r.exit_code == 2 and "this is a plant file, not a gain file" in r.output
 
 
+@pytest.mark.slow
 def test_design_steps_are_reported_with_their_end():
     from umbilical_design.app.pipeline import STEPS, run_design
     from umbilical_design.plant.file import load_plant

@@ -14,6 +14,7 @@ from umbilical_design.gainfile.file import write_gainfile
 from tests.verify.test_verify_coupled import _hydraulic_only
 
 
+@pytest.mark.slow
 def test_json_lets_a_third_party_recompute_the_modal_masses(plant, tmp_path):
     r = CliRunner().invoke(main, ["workspace", "--json", "--resolution", "3", "--quiet", "--out", str(tmp_path),
                                   "--decoupling", "none"])

@@ -17,6 +17,8 @@ from umbilical_design.verify.coupled import coupled_model
 
 from tests.conftest import REPO
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 
 @pytest.fixture(scope="module")
 def shipped():

@@ -116,6 +116,7 @@ def test_filtered_variance_closed_forms():
     assert np.var(y[1000:]) == pytest.approx(filtered_variance(c, a), rel=0.03)
 
 
+@pytest.mark.slow
 def test_gate_residual_matches_a_monte_carlo_of_the_sampled_loop(shipped):
     """The loop with the plate's anti-aliasing filter, driven by white LVDT noise (1 m RMS, it is
     linear), the x residual sampled every force period and passed through the runtime's own

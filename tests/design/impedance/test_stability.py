@@ -35,6 +35,7 @@ def test_pure_spring_bound_equals_frequency_condition_on_a_dense_grid():
     assert bound.any() and (~bound).any()
 
 
+@pytest.mark.slow
 def test_exact_condition_agrees_with_a_fine_grid_and_a_coarse_grid_can_miss():
     rng = np.random.default_rng(5)
     n = 600
@@ -116,6 +117,7 @@ def test_ideal_contact_check_agrees_with_direct_simulation(k_e, zeta, b_e, m_e):
         assert float(np.min(p[1:])) == pytest.approx(exact, abs=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k_e,zeta", [(6000.0, 0.51), (6000.0, 3.0), (60000.0, 8.0), (60000.0, 20.0), (2000.0, 0.3)])
 def test_hydraulic_contact_check_agrees_with_direct_simulation(k_e, zeta):
     servo = st.ServoTF.butterworth3(278.05)

@@ -12,6 +12,8 @@ from umbilical_design.app.cli import main
 from tests.sim.docking.conftest import WORLD
 from tests.sim.docking.test_docking_run import FIELDS
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 
 def _invoke(args):
     runner = CliRunner()

@@ -19,6 +19,8 @@ from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
 from umbilical_design.sim.docking_result import COLUMNS
 from umbilical_design.design.coupled.deadband import NOISE_DEADBAND_SIGMA, command_rms_v
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 
 def _at_rest(gf, duration_s=1.2, deadband_v=None):
     """The run held still at home; ``deadband_v`` replaces the runtime's compensation deadband

@@ -24,6 +24,8 @@ from umbilical_design.verify import check_bytes
 
 from tests.conftest import gentle_scenario, set_lvdt_noise
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 
 def run(*args):
     return CliRunner().invoke(main, [str(a) for a in args])

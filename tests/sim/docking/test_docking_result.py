@@ -14,6 +14,8 @@ from umbilical_design.runtime.phases import Transition
 from umbilical_design.sim.docking_result import COLUMNS, DockingRun
 from umbilical_design.sim.docking_scenarios import SCENARIOS
 
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
+
 HZ = 500.0
 LIMITS = SimpleNamespace(tracking_error_far_m=0.010, tracking_error_near_m=0.007, near_distance_m=0.150,
                          contact_force_limit_n=300.0)

@@ -10,6 +10,9 @@ from click.testing import CliRunner
 from umbilical_design.app.cli import main
 
 from tests.conftest import REPO
+import pytest
+
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
 SECTION5 = REPO / "examples" / "section5"
 
