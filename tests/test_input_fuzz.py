@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import tomllib
 
+import pytest
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -110,11 +111,13 @@ def _run(doc, text, parse, error, source):
     prop()
 
 
+@pytest.mark.slow
 def test_five_thousand_plant_files():
     text = shipped_plant_bytes().decode()
     _run(tomllib.loads(text), text, lambda b: parse_plant_bytes(b, source="p.toml"), ParameterError, "p.toml")
 
 
+@pytest.mark.slow
 def test_five_thousand_gain_files():
     text = (REPO / "examples" / "gains.toml").read_text()
     _run(tomllib.loads(text), text, lambda b: parse_gainfile_bytes(b, path="g.toml"), GainFileError, "g.toml")

@@ -7,6 +7,7 @@ import copy
 import math
 import tomllib
 
+import pytest
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -107,6 +108,7 @@ def apply(doc, text, m):
         return b"schema = [", None
 
 
+@pytest.mark.slow
 def test_ten_thousand_mutated_files(designed):
     path, doc = designed
     text = path.read_text()

@@ -134,6 +134,7 @@ def test_design_steps_are_reported_with_their_end():
     assert events == expected
 
 
+@pytest.mark.slow
 def test_design_verifies_its_gain_file_once(tmp_path, monkeypatch):
     """Issue 10 item 9: the costliest verification ran twice (in run_design and on the file)."""
     import umbilical_design.verify as verify

@@ -45,6 +45,7 @@ def test_bad_input_exits_2(args):
     assert "Traceback" not in r.output
 
 
+@pytest.mark.slow
 def test_suggest_write_and_recheck(tmp_path):
     g = tmp_path / "gains.toml"
     assert run("place-poles", "--gains", str(g)).exit_code == 0
