@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-_LAUNCH = "import sys; from umbilical_design.cli import main; main(sys.argv[1:], prog_name='umbilical-design')"
+_LAUNCH = "import sys; from umbilical_design.app.cli import main; main(sys.argv[1:], prog_name='umbilical-design')"
 YARDSTICK = [sys.executable, "-c", "import numpy, tomllib"]
 
 
@@ -82,7 +82,7 @@ def many_files(root: Path, env: dict, jobs: int, tmp: Path, n: int = 100) -> dic
 def shares() -> list[tuple[str, float]]:
     """Each coupled check of the shipped file once, cold, in this process [s]."""
     sys.path.insert(0, str(HERE.parent))
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.verify.compensation_deadband import deadband_checks
     from umbilical_design.verify.coupled import coupled_checks
     from umbilical_design.verify.flow_gain import flow_gain_check

@@ -56,7 +56,7 @@ def gains(tmp_path):
 def cli(*args):
     from click.testing import CliRunner
 
-    from umbilical_design.cli import main
+    from umbilical_design.app.cli import main
 
     return CliRunner().invoke(main, [*map(str, args)])
 
@@ -73,7 +73,7 @@ def test_a_failing_design_gets_a_failed_certificate_stored_and_exit_1(fake_close
     cheap, dock = doc["cheap"], doc["docking"]
     assert cheap["samples"] == 20 and dock["samples"] == 10
     # the bound is the one the counts give (closed form with none, Clopper-Pearson with failures)
-    from umbilical_design.failure_bound import failure_bound
+    from umbilical_design.numerics.failure_bound import failure_bound
 
     for part in (cheap, dock):
         assert part["bound"] == failure_bound(part["failures"], part["samples"], 0.95)
@@ -81,7 +81,7 @@ def test_a_failing_design_gets_a_failed_certificate_stored_and_exit_1(fake_close
     assert dock["real_time_factor"] == pytest.approx(10.0) and dock["cpu_real_time_factor"] == pytest.approx(20.0)
     # one line on stderr with the numbers
     assert len(r.stderr.strip().splitlines()) == 1 and "exceeds the target 5 %" in r.stderr
-    from umbilical_design.gainfile import load_gainfile
+    from umbilical_design.gainfile.file import load_gainfile
 
     cert = load_gainfile(gains).certificate
     assert cert is not None and cert.verdict == "fail" and cert.seed == doc["seed"] != 0
@@ -145,8 +145,8 @@ def test_the_binding_catches_an_edit_a_copy_and_a_changed_section(fake_closed_lo
     out = cli("check-gains", "--no-coupled", moved).stdout
     assert "FAIL certificate.inputs" in out and "stale certificate" in out
     # a design command that changes a section the certificate certified removes it, and says so
-    from umbilical_design.gainfile import load_gainfile, update_design_section
-    from umbilical_design.plant import LoadedPlant
+    from umbilical_design.gainfile.file import load_gainfile, update_design_section
+    from umbilical_design.plant.file import LoadedPlant
 
     gf = load_gainfile(gains)
     loaded = LoadedPlant(plant=gf.plant, source=gf.plant_source, sha256=gf.plant_sha256)
@@ -157,9 +157,9 @@ def test_the_binding_catches_an_edit_a_copy_and_a_changed_section(fake_closed_lo
 
 
 def test_rewriting_the_docking_proof_keeps_the_certificate_and_its_binding(fake_closed_loop, gains):
-    from umbilical_design.gainfile import load_gainfile, update_design_section
-    from umbilical_design.gainfile_docking import input_digests
-    from umbilical_design.plant import LoadedPlant
+    from umbilical_design.gainfile.file import load_gainfile, update_design_section
+    from umbilical_design.gainfile.docking import input_digests
+    from umbilical_design.plant.file import LoadedPlant
 
     before = load_gainfile(gains)
     assert certify(gains, "--cheap-samples", 4, "--docking-samples", 2).exit_code == 1
@@ -175,8 +175,8 @@ def test_rewriting_the_docking_proof_keeps_the_certificate_and_its_binding(fake_
 def test_check_gains_full_reruns_the_certificate_and_catches_a_changed_count(fake_closed_loop, gains, tmp_path,
                                                                             monkeypatch):
     assert certify(gains, "--cheap-samples", 5, "--docking-samples", 4).exit_code == 1
-    monkeypatch.setattr("umbilical_design.cli.robustness._default_jobs", lambda: 1)
-    from umbilical_design.gainfile import load_gainfile
+    monkeypatch.setattr("umbilical_design.app.cli.robustness._default_jobs", lambda: 1)
+    from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.robustness.certificate_check import rerun_check
     from umbilical_design.robustness.dispersions import load_dispersions
 
@@ -204,8 +204,8 @@ def test_bad_input_is_one_line_and_exit_2_and_leaves_the_file_untouched(gains, a
 
 
 def test_the_cli_default_seed_is_the_validation_seed_and_the_sizes_prove_the_targets():
-    from umbilical_design.cli.certify import DEFAULT_SEED
-    from umbilical_design.failure_bound import samples_needed
+    from umbilical_design.app.cli.certify import DEFAULT_SEED
+    from umbilical_design.numerics.failure_bound import samples_needed
     from umbilical_design.robustness import certificate as c
 
     assert DEFAULT_SEED == c.VALIDATION_SEED and c.VALIDATION_SEED not in c.DESIGN_SEEDS

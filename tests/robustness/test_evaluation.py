@@ -12,7 +12,9 @@ import pytest
 from umbilical_design.robustness.parameters import BY_NAME
 from umbilical_design.robustness.truth import make_truth, perturbed_body
 
-from .conftest import context
+from tests.robustness.conftest import context
+
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
 
 def nominal_truth(plant, **values):
@@ -28,7 +30,7 @@ def test_the_nominal_truth_is_the_rig(proven):
 
 def _rest(body):
     """Mass, centre and inertia about it of the body less its front part (composite-body algebra)."""
-    from umbilical_design.dynamics.params import inertia_matrix
+    from umbilical_design.plant.sections.body import inertia_matrix
 
     m, c, i = body.mass_kg, np.array(body.cog_m), inertia_matrix(body.inertia_kg_m2)
     mf, cf, i_f = body.front_mass_kg, np.array(body.front_cog_m), inertia_matrix(body.front_inertia_kg_m2)
@@ -71,7 +73,7 @@ def test_the_truth_servo_at_nominal_is_the_stored_one(proven, small_plant, break
 
     ctx = context(proven, proven.plant, breaking)
     h = proven.hydraulic
-    from umbilical_design.impedance.stability import ServoTF
+    from umbilical_design.design.impedance.stability import ServoTF
 
     stored = ServoTF.three_state(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af)
     got = truth_servo(ctx, nominal_truth(proven.plant))
@@ -83,7 +85,7 @@ def test_the_truth_servo_at_nominal_is_the_stored_one(proven, small_plant, break
     assert soft.den[3] / got.den[3] == pytest.approx(0.5, rel=1e-12)
     # ... but twice the mass also moves the legs' holding pressures, and with them the single-rod
     # flow gain the servo model takes (dynamics.flow_gain; the oil's stiffness does not)
-    from umbilical_design.dynamics.flow_gain import design_flow_gain_factor
+    from umbilical_design.design.servo.flow_gain import design_flow_gain_factor
 
     t_heavy = nominal_truth(proven.plant, platform_mass_factor=2.0)
     comp = proven.hydraulic.compensated
@@ -98,7 +100,7 @@ def test_nominal_sample_reproduces_check_gains_figures(proven):
     from umbilical_design.robustness.evaluate import evaluate_sample
     from umbilical_design.verify.coupled import coupled_checks
 
-    from .conftest import breaking_doc
+    from tests.robustness.conftest import breaking_doc
 
     doc = breaking_doc()
     doc["parameters"] = {"bulk_modulus_factor": {"distribution": "uniform", "low": 1.0 - 1e-15, "high": 1.0}}

@@ -16,7 +16,9 @@ import pytest
 from umbilical_design.robustness.job import SweepRequest, run_sweep
 from umbilical_design.robustness.runners import batch_size_for, batches
 
-from .conftest import context
+from tests.robustness.conftest import context
+
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
 SAMPLES = 24
 IDENTITY = {"evaluations": ["coupled", "contact", "adaptive"]}
@@ -104,7 +106,7 @@ def test_batches_amortise_and_keep_every_worker_busy():
 
 
 def test_unreachable_scheduler_is_one_line(sweep_context):
-    from umbilical_design.errors import ParameterError
+    from umbilical_design.core.errors import ParameterError
     from umbilical_design.robustness.runners import run_dask
 
     with pytest.raises(ParameterError, match="--scheduler = 'tcp://127.0.0.1:9'"):

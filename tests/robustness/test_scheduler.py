@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from umbilical_design.errors import ParameterError
+from umbilical_design.core.errors import ParameterError
 from umbilical_design.robustness.scheduler import TlsFiles, parse_address, probe_scheduler, security_for
 
 from .conftest import PROVEN

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller
 from umbilical_design.runtime.activation import LVDT_PLAUSIBLE_M, build_parts
 from umbilical_design.runtime.config import RuntimeConfig
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 
 @pytest.fixture(scope="module")

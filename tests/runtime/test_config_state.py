@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.runtime.config import DOCS_BEGIN, DOCS_END, RuntimeConfig, docs_tables, field_table
 from umbilical_design.runtime.phases import Phase
@@ -19,7 +19,7 @@ from umbilical_design.runtime.state import ControllerState, SubPhase
 from umbilical_design.runtime.state import field_table as state_field_table
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
+from tests.conftest import REPO
 
 RUNTIME = REPO / "umbilical_design" / "runtime"
 GAIN_FILES = (REPO / "examples" / "gains.toml", REPO / "examples" / "section5" / "gains.toml")

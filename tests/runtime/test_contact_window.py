@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
+from tests.conftest import REPO
+import pytest
+
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
 
 def _approach_with_a_force(gap_m: float, force_n: float, seconds: float = 0.6):

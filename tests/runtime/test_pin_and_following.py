@@ -9,12 +9,14 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
+from tests.conftest import REPO
+
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
 # the pin in its hole: a lateral spring -- the bore in series with the port's mount, i.e. the mount
 # (sim.world: 1e6 N/m contact, 1e4 N/m mount), here 1.5e4 N/m like the plant's face; within the

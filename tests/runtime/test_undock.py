@@ -10,13 +10,15 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import load_gainfile
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.runtime.undock import IDLE, RELAXING, RELEASING, UndockSequence
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO
+from tests.conftest import REPO
+
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
 PIN_K = 1.5e4          # the pin in its bore in series with the port's mount (as test_pin_and_following)
 

@@ -8,14 +8,17 @@ import dataclasses
 import numpy as np
 import pytest
 
-from umbilical_design.gainfile import hydraulic_section_from_design, load_gainfile
-from umbilical_design.hydraulic.place import OmegaRequest, run_place_poles
-from umbilical_design.plant import LoadedPlant
+from umbilical_design.design.servo.section import hydraulic_section_from_design
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.design.servo.place import OmegaRequest, run_place_poles
+from umbilical_design.plant.file import LoadedPlant
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.sim.docking import CoupledDockingPlant
 
-from ..conftest import REPO, UNDECOUPLED
-from ..runtime.face_contact import face_contact_gains, unproven
+from tests.conftest import REPO, UNDECOUPLED
+from tests.runtime.face_contact import face_contact_gains, unproven
+
+pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
 
 @pytest.fixture(scope="module")

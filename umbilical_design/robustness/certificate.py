@@ -1,7 +1,7 @@
 """The validation certificate of a gain file: its stored gains on an independent sample of the
 rig's dispersions, the failure-probability bound the counts give
-(:mod:`umbilical_design.failure_bound`), the verdict against the requested targets, and the
-[certificate] section that stores it (:mod:`umbilical_design.gainfile_certificate`). What is
+(:mod:`umbilical_design.numerics.failure_bound`), the verdict against the requested targets, and the
+[certificate] section that stores it (:mod:`umbilical_design.gainfile.certificate`). What is
 sampled and how to read it: ``docs/certificate.md``.
 
 Two parts, each one sweep of the robustness machinery (:func:`.job.run_sweep`: the same
@@ -29,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..failure_bound import check_confidence, failure_bound
+from ..core.errors import ParameterError
+from ..numerics.failure_bound import check_confidence, failure_bound
 from .result import ANY, RobustnessResult
 
 VALIDATION_SEED = 24_051_999
@@ -43,7 +43,7 @@ independent of what the design was checked on."""
 
 DEFAULT_CHEAP_SAMPLES = 299
 DEFAULT_DOCKING_SAMPLES = 59
-"""The sizes that prove 1 % and 5 % at 95 % with no failure (:func:`umbilical_design.failure_bound.samples_needed`)."""
+"""The sizes that prove 1 % and 5 % at 95 % with no failure (:func:`umbilical_design.numerics.failure_bound.samples_needed`)."""
 
 DEFAULT_EPSILON_CHEAP = 0.01
 DEFAULT_EPSILON_DOCKING = 0.05
@@ -227,7 +227,7 @@ class CertificateResult:
 
     def section(self):
         """The sealed [certificate] section of this result."""
-        from ..gainfile_certificate import CertificateSection
+        from ..gainfile.certificate import CertificateSection
 
         def part(p: PartResult) -> dict[str, Any]:
             return {f"{p.name}_samples": p.samples, f"{p.name}_failures": p.failures, f"{p.name}_bound": p.bound,
@@ -336,7 +336,7 @@ def run_certificate(gains: Any, plant: Any, dispersions: Any, request: CertifyRe
         A gain file lacking a section the evaluations need, an unreachable scheduler.
     """
     from .. import __version__
-    from ..gainfile_certificate import binding_digests, certified_sections
+    from ..gainfile.file import binding_digests, certified_sections
     from .closed_loop import CLOSED_LOOP
     from .context import make_context, select_evaluations
     from .job import SweepRequest, run_sweep, sweep_identity

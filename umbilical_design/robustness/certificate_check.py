@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..gainfile import GainFile
-from ..gainfile_certificate import names_of
+from ..gainfile.file import GainFile
+from ..gainfile.certificate import names_of
 from ..verify.checks import Check, close
 
 RERUN_REL = 1e-6
@@ -62,7 +62,7 @@ def _close(a: float, b: float) -> bool:
 
 def rerun_check(gf: GainFile, dispersions: Any, *, jobs: int, scheduler: str | None, gains_sha256: str) -> Check:
     """``certificate.rerun``: the re-run reproduces the stored certificate (module notes)."""
-    from ..errors import GainFileError, ParameterError
+    from ..core.errors import GainFileError, ParameterError
 
     cert = gf.certificate
     try:

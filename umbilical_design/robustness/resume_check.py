@@ -22,7 +22,7 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 from .context import SweepContext
 from .evaluate import SampleRecord
 from .sampling import sample_values

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
 
-from ..errors import ParameterError, one_line
+from ..core.errors import ParameterError, one_line
 
 SCHEMES = ("tcp", "tls")
 DEFAULT_CONNECT_TIMEOUT_S = 30.0

@@ -18,7 +18,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from ..errors import ParameterError
+from ..core.errors import ParameterError
 from .evaluate import SampleRecord
 
 RESULTS_SCHEMA = "umbilical-robustness/1"
@@ -102,7 +102,7 @@ class ResultsWriter:
     def __init__(self, path: str | Path, header: str, *, resume_at: int | None = None) -> None:
         self.path = Path(path)
         if resume_at is None:
-            from ..atomic import write_text_atomic
+            from ..core.atomic import write_text_atomic
 
             write_text_atomic(self.path, header)         # a fresh file: the header, atomically
         else:
@@ -128,7 +128,7 @@ class ResultsWriter:
                 os.ftruncate(self._fd, start)
             except OSError:
                 pass                                     # a resume drops a partial last line anyway
-            from ..atomic import WriteError
+            from ..core.atomic import WriteError
 
             raise WriteError(exc.errno or 0, f"{exc.strerror or exc}; the samples before this batch are "
                                    "kept (continue with --resume)", str(self.path)) from exc

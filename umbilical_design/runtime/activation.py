@@ -13,20 +13,20 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..dynamics.rigid_body import PlatformDynamics
-from ..errors import GainFileError
-from ..gainfile import GainFile
-from ..hydraulic.command import ThreeStateGains
-from ..hydraulic.observer import ObserverCoefficients, SampledLoop, sampled_loop
-from ..hydraulic.valve import FlowCompensation
-from ..impedance.adaptive import AdaptiveEstimator
-from ..impedance.plate_inertia import PlateInertia
-from ..impedance.port_motion import PortTracker
-from ..impedance.target import impedance_filter
-from ..kinematics.stewart import Stewart
-from ..parameters import AdaptiveParams
-from ..vision.chain import VisionChain
-from ..vision.params import Vision
+from ..laws.platform.rigid_body import PlatformDynamics
+from ..core.errors import GainFileError
+from ..gainfile.file import GainFile
+from ..laws.hydraulic.command import ThreeStateGains
+from ..laws.hydraulic.observer import ObserverCoefficients, SampledLoop, sampled_loop
+from ..laws.hydraulic.valve import FlowCompensation
+from ..laws.impedance.adaptive import AdaptiveEstimator
+from ..laws.impedance.plate_inertia import PlateInertia
+from ..laws.impedance.port_tracker import PortTracker
+from ..laws.impedance.target import impedance_filter
+from ..laws.platform.stewart import Stewart
+from ..plant.sections.adaptive import AdaptiveParams
+from ..laws.vision.chain import VisionChain
+from ..plant.sections.vision import Vision
 from .cartesian import CartesianImpedance
 from .config import LVDT_PLAUSIBLE_M, RuntimeConfig
 from .legs import ConfiguredDecoupling, LegServos, LegServoSettings
@@ -251,7 +251,7 @@ def build_parts(cfg: RuntimeConfig | GainFile, *, use_forward_kinematics: bool =
 
     Examples
     --------
-    >>> from umbilical_design.gainfile import load_gainfile                 # doctest: +SKIP
+    >>> from umbilical_design.gainfile.file import load_gainfile                 # doctest: +SKIP
     >>> build_parts(load_gainfile("examples/gains.toml")).machine.phase     # doctest: +SKIP
     <Phase.PREPARATION: 0>
     """

@@ -15,9 +15,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-from ..gainfile import GainFile
-from ..hydraulic.observer import observer_coefficients, sampled_loop
-from ..kinematics.stewart import Stewart
+from ..gainfile.file import GainFile
+from ..laws.hydraulic.observer import observer_coefficients, sampled_loop
+from ..laws.platform.stewart import Stewart
 from .reference import LATERAL_BANDWIDTH_FRACTION, ramp_lag_s
 
 __all__ = ["FORCE_SENSORS", "LVDT_PLAUSIBLE_M", "RuntimeConfig", "field_table"]
@@ -48,7 +48,7 @@ class RuntimeConfig:
 
     Examples
     --------
-    >>> from umbilical_design.gainfile import load_gainfile                   # doctest: +SKIP
+    >>> from umbilical_design.gainfile.file import load_gainfile                   # doctest: +SKIP
     >>> cfg = RuntimeConfig.from_gain_file(load_gainfile("examples/gains.toml"))   # doctest: +SKIP
     >>> cfg.servo_period_s                                                      # doctest: +SKIP
     0.002

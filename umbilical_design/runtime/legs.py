@@ -24,10 +24,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..dynamics.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
-from ..hydraulic.command import ThreeStateGains, three_state_commands
-from ..hydraulic.observer import LegStates, ObserverCoefficients, observer_correct, observer_predict
-from ..hydraulic.valve import FlowCompensation
+from ..laws.platform.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
+from ..laws.hydraulic.command import ThreeStateGains, three_state_commands
+from ..laws.hydraulic.observer import LegStates, ObserverCoefficients, observer_correct, observer_predict
+from ..laws.hydraulic.valve import FlowCompensation
 
 __all__ = ["ConfiguredDecoupling", "LegServoSettings", "LegServos"]
 
@@ -39,7 +39,7 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
     """D(q) (``dynamics.decoupling``) on the runtime's config: K_i(q) = beta_e (A1^2/V1 + A2^2/V2)
     (the single-rod cylinder) from the config's bulk modulus, areas and volumes -- the one route
     by which beta_e reaches the tick -- and M(q) from a
-    :class:`~umbilical_design.dynamics.rigid_body.PlatformDynamics` built from the config.
+    :class:`~umbilical_design.laws.platform.rigid_body.PlatformDynamics` built from the config.
 
     Parameters
     ----------
@@ -116,21 +116,21 @@ class LegServos:
     Parameters
     ----------
     observer
-        :class:`~umbilical_design.hydraulic.observer.ObserverCoefficients` of the sampled loop
+        :class:`~umbilical_design.laws.hydraulic.observer.ObserverCoefficients` of the sampled loop
         check-gains verified.
     gains
-        :class:`~umbilical_design.hydraulic.command.ThreeStateGains`.
+        :class:`~umbilical_design.laws.hydraulic.command.ThreeStateGains`.
     compensation
         The flow compensation, or None (an uncompensated design).
     settings
         :class:`LegServoSettings`.
     decoupling
-        A :class:`~umbilical_design.dynamics.decoupling.LegSpaceDecoupling` (its D refreshed by
+        A :class:`~umbilical_design.laws.platform.decoupling.LegSpaceDecoupling` (its D refreshed by
         the caller), or None: the valves get the three-state command itself.
 
     Examples
     --------
-    >>> from umbilical_design.hydraulic.observer import ObserverCoefficients
+    >>> from umbilical_design.laws.hydraulic.observer import ObserverCoefficients
     >>> obs = ObserverCoefficients(1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0.5, 0, 0)
     >>> s = LegServos(obs, ThreeStateGains(100.0, 0.0, 0.0, 10.0), None,
     ...               LegServoSettings(1.0, 2.0, 0.01, 3, 0.01, 0.5, 0.02))

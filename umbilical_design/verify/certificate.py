@@ -15,8 +15,9 @@ them: ``robustness.certificate_check``).
 
 from __future__ import annotations
 
-from ..gainfile import GainFile
-from ..gainfile_certificate import binding_digests, certified_sections, names_of
+from ..gainfile.file import GainFile
+from ..gainfile.certificate import names_of
+from ..gainfile.file import binding_digests, certified_sections
 from .checks import Checks
 
 BOUND_REL = 1e-9
@@ -31,7 +32,7 @@ def _digest_pair(stored: str, found: str) -> str:
 
 def verify_certificate(gf: GainFile, c: Checks, *, dispersions_sha256: str, dispersions_source: str) -> None:
     """Add the binding checks of ``gf``'s [certificate] section (which it must have) to ``c``."""
-    from ..failure_bound import failure_bound
+    from ..numerics.failure_bound import failure_bound
 
     cert = gf.certificate
     digests = binding_digests(gf)

@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..tolerance import REL_CLOSED_FORM as REL
-from ..tolerance import REL_NUMERICAL as REL_EVIDENCE
-from ..tolerance import close
+from ..core.tolerance import REL_CLOSED_FORM as REL
+from ..core.tolerance import REL_NUMERICAL as REL_EVIDENCE
+from ..core.tolerance import close
 
 __all__ = ["REL", "REL_EVIDENCE", "Check", "Checks", "close"]
 

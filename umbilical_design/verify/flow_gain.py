@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from ..dynamics.workspace import describe_offset
+from ..design.coupled.workspace import describe_offset
 from .coupled import CoupledCheck
 
 __all__ = ["FLOW_CASES", "flow_gain_check", "flow_gain_cases", "section_flow_gain_check"]
@@ -55,10 +55,10 @@ def flow_gain_cases(plant: Any, h: Any) -> dict:
     the legs' flow gain only, and its 'mean' is the proof's own: the proof (kept by value) is
     reused for it, and its open loops (``PoseStack``) for the others, only the flow-gain block
     rewritten (``dynamics.workspace.with_flow_gain``)."""
-    from ..dynamics.coupled import CoupledModel
-    from ..dynamics.decoupling import LegSpaceDecoupling
-    from ..dynamics.sampled import runtime_sampling
-    from ..dynamics.workspace import analyse_workspace, prove_workspace, with_flow_gain
+    from ..design.coupled.coupled import CoupledModel
+    from ..laws.platform.decoupling import LegSpaceDecoupling
+    from ..design.coupled.sampled import runtime_sampling
+    from ..design.coupled.workspace import analyse_workspace, prove_workspace, with_flow_gain
 
     base = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
                            omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
