@@ -1,4 +1,4 @@
-"""check-gains' cost with the coupled proof on by default (issue 12): the command on one file
+"""check-gains' cost with the coupled proof on by default: the command on one file
 (per-leg criteria only, the default with the coupled proof, a file that fails it), on 100 copies,
 and in process the coupled proof cold, per pose as it was computed before the batching (the
 reference, measured in the same run), and kept by value (a second check of an equal design).

@@ -329,7 +329,7 @@ def runtime_against(other: Path, ticks: int, rounds: int) -> list[dict]:
 
 
 BASELINE_REF = "b8d9bd9"
-"""The commit before issue 16's speed work: ``design`` and ``impedance-check --out`` are timed
+"""The commit before the speed work: ``design`` and ``impedance-check --out`` are timed
 against it in the same run (``--baseline-ref`` to change)."""
 
 

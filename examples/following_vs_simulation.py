@@ -5,7 +5,7 @@ gain file's impedance (default: examples/gains.toml).
 
 Prints, per speed: the predicted and simulated lateral lag (y, no lateral contact, the port
 decelerating at v^2/0.1 m: the worse sign), with the runtime's law (eq. 45 with the port's
-motion) and without it (the runtime before issue 14); and on x the contact force of a port
+motion) and without it (the earlier runtime); and on x the contact force of a port
 receding at v: the design simulation without the feedforward against the verdict, and the
 runtime's Cartesian impedance with it (speeding up at <= 5 mm/s^2). Simulations:
 ``umbilical_design.sim.following_runs`` (25 Hz vision, 40 ms latency, 100 Hz force loop,

@@ -1,10 +1,10 @@
-"""The shipped design beside the previous one (issue 14's "Must show"), on the same scenarios,
+"""The shipped design beside the previous one (what it must show), on the same scenarios,
 in the same run: ``simulate-docking``'s world, the runtime built from each gain file.
 
     .venv/bin/python examples/previous_design.py [--gains FILE] [--force-sensor plate|contact]
                                                  [--scenario NAME ...] [--duration S] [--json]
 
-The previous design is the impedance shipped before issue 14 -- b_d = 2540 N s/m and k_d =
+The previous design is the previous shipped impedance -- b_d = 2540 N s/m and k_d =
 2000 N/m on x, y and z (m_d = 5 kg, the rotations as the gain file's), chosen for contact
 stability at the stiffest port alone -- run as the runtime then ran it: no feedforward of the
 port's motion (eq. 45's X_d' dropped), no engaged admittance and no insertion search
@@ -26,7 +26,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-PREVIOUS_B_D = 2540.0      # N s/m on x, y, z (issue 14: zeta_d = 12.7 at m_d = 5, k_d = 2000)
+PREVIOUS_B_D = 2540.0      # N s/m on x, y, z (zeta_d = 12.7 at m_d = 5, k_d = 2000)
 PREVIOUS_K_D = 2000.0      # N/m
 PREVIOUS_M_D = 5.0         # kg
 SCENARIOS = ("inserting", "following", "latched-stop")

@@ -1,4 +1,4 @@
-"""Gain files stay coherent and bad physics is a failure (issue 11, build items 7 and 8)."""
+"""Gain files stay coherent and bad physics is a failure."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Small modules (STYLE.md, issue 10 "Must show"): no file of the package over 400 lines. A file
+"""Small modules: no file of the package over 400 lines. A file
 that grows past it is split by responsibility (as ``runtime/controller.py`` was into
 ``activation``, ``transitions``, ``standby``), not trimmed of its comments."""
 

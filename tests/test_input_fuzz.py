@@ -1,4 +1,4 @@
-"""Property tests over plant and gain files (issue 11): 5 000 mutated files of each kind ->
+"""Property tests over plant and gain files: 5 000 mutated files of each kind ->
 never a traceback; every error is one line of bounded length, without raw control characters,
 naming the key that was broken (or, for a file that is not TOML at all, the file)."""
 

@@ -1,4 +1,4 @@
-"""Inputs bounded before they are read (issue 11, build item 5): regular files only, a size
+"""Inputs bounded before they are read: regular files only, a size
 cap, TOML that cannot hang or recurse, one-line escaped errors, one bad file never stops a
 multi-file report."""
 

@@ -31,7 +31,7 @@ def plant_doc(plant_doc):
 
 
 def test_an_optional_section_left_out_takes_its_default(plant_doc):
-    """[following] (issue 14) may be left out: the §5 defaults apply, and the plant's dict (a gain
+    """[following] may be left out: the §5 defaults apply, and the plant's dict (a gain
     file's [plant] copy) leaves it out again, so older files stay byte-reproducible."""
     del plant_doc["following"]
     p = plant_mod.plant_from_dict(plant_doc)
@@ -50,7 +50,7 @@ def test_shipped_rig_matches_table_1(plant):
     c = plant.cylinder
     assert c.piston_diameter_m == 0.040 and c.rod_diameter_m == 0.028
     assert c.stroke_m == pytest.approx(2 * 0.196)
-    # DESIGN.md erratum: l_max - l0 = 2*196 mm + 25 mm
+    # erratum (docs/errata.md): l_max - l0 = 2*196 mm + 25 mm
     assert c.extended_length_m - c.retracted_length_m == pytest.approx(0.392 + 0.025, abs=1e-12)
     assert c.rod_side_area_m2 / c.cap_area_m2 == pytest.approx(0.51, abs=0.001)
     assert plant.supply.supply_pressure_pa == 14e6

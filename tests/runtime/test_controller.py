@@ -300,7 +300,7 @@ def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     assert np.max(np.abs(np.diff(x))) <= g.limits.approach_speed_max_m_s * dt * 1.0001
     assert np.max(np.abs(np.diff(x, 2))) <= g.limits.approach_accel_max_m_s2 * dt * dt * 1.0001
     assert abs(plant.pose[0] - (x_fault - 0.12)) < 1e-3         # the rig followed
-    # latched: the same stop does not back off; it stays compliant (issue 14: following the port
+    # latched: the same stop does not back off; it stays compliant (following the port
     # at zero force target, here a static one: it settles where the stop began) and says so
     c2 = Controller(g, force_sensor="contact")
     plant2 = CoupledDockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))

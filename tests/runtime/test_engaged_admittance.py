@@ -1,4 +1,4 @@
-"""The runtime's contact, insertion and latched behaviour (issue 14) on plain floats:
+"""The runtime's contact, insertion and latched behaviour on plain floats:
 ``runtime.cartesian``'s engaged admittance, the insertion's search, the spike that stops it, and
 ``runtime.reference``'s slow last part of the approach -- each against a closed form."""
 

@@ -32,7 +32,7 @@ def gains():
 def _run(gains, *, seconds, motion=None, requests=(), latched=lambda t: False, offset=(0.13, 0.0, 0.0),
          rigid=False, watch=None):
     c = Controller(gains, force_sensor="contact")
-    if rigid:                      # the behaviour before issue 14: the pin ignored
+    if rigid:                      # the previous behaviour: the pin ignored
         c._pin_engaged = lambda: False
     home = c.stewart.home
     plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array(offset), port_stiffness_n_per_m=1.5e4,
@@ -60,7 +60,7 @@ def _sway(t0, amplitude, omega):
 def test_safe_stop_while_latched_with_the_port_swaying_stays_compliant(gains):
     """Latched, the port swaying +-50 mm at up to 50 mm/s, the operator stops: the stop follows
     the port at zero force target (its log says so) and the force stays <= 300 N
-    ([limits] contact_force_limit_n); holding rigidly instead (the runtime before issue 14)
+    ([limits] contact_force_limit_n); holding rigidly instead (the earlier runtime)
     passes the limit."""
     kw = dict(seconds=11.0, motion=_sway(6.5, 0.05, 1.0), requests={8.5: "stop"}, latched=lambda t: t >= 6.0)
     c, r = _run(gains, **kw)
@@ -77,8 +77,7 @@ def test_safe_stop_while_latched_with_the_port_swaying_stays_compliant(gains):
 
 def test_return_with_the_pin_engaged_moves_only_along_x_until_the_pin_is_out(gains):
     """Docked 8 mm / 4 mm aside of home, latched, then unlatched and undocked: no lateral motion
-    while the pin is in the hole, then home. Moving home sideways at once (the runtime
-    before issue 14) drags the pin through the hole's side."""
+    while the pin is in the hole, then home. Moving home sideways at once (the earlier runtime) drags the pin through the hole's side."""
     kw = dict(seconds=10.0, offset=(0.13, 0.008, -0.004), requests={5.0: "undock"},
               latched=lambda t: 4.0 <= t < 4.9)
     c, r = _run(gains, **kw)

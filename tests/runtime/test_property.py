@@ -1,4 +1,4 @@
-"""Property test of the runtime (issue 11): 10^4 random measurement streams, started from the
+"""Property test of the runtime: 10^4 random measurement streams, started from the
 controller in every phase, with clock jumps, backward and future stamps, vision jumps and
 freezes, non-finite and garbage values. On every tick: the tick never raises (no "internal
 error" either), the valve commands are finite and within +-input_max, the reference moves at

@@ -1,4 +1,4 @@
-"""The undock while latched (issue 14, ``runtime.undock``): relax first, then command the latch
+"""The undock while latched (``runtime.undock``): relax first, then command the latch
 open, then withdraw along -x until the pin is out before any lateral motion, then home; a relax
 or a latch that does not come in time ends in the compliant safe stop."""
 

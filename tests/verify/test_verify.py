@@ -125,7 +125,7 @@ def test_a_retract_leaving_the_stroke_fails(designed, tmp_path):
         sec["retract_distance_m"] = 0.3          # beyond the 196 mm half-stroke
     report = check_files([_write(tmp_path, doc)])
     assert _failed(report) == {"runtime.retract"}
-    # 50 mm stays in the stroke but leaves the 97 mm guide pin in its hole ([following], issue 14)
+    # 50 mm stays in the stroke but leaves the 97 mm guide pin in its hole ([following])
     doc["runtime"]["retract_distance_m"] = doc["plant"]["runtime"]["retract_distance_m"] = 0.05
     report = check_files([_write(tmp_path, doc)])
     assert _failed(report) == {"runtime.retract_clears_pin"}

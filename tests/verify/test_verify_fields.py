@@ -1,5 +1,5 @@
 """Every gain-file field is re-verified, bounded by a stated criterion, or listed with the
-reason it cannot be (issue 11, build item 1). The test walks every field of a designed file,
+reason it cannot be. The test walks every field of a designed file,
 so a field added to the schema without a check fails here until it gets one (or a reason)."""
 
 from __future__ import annotations

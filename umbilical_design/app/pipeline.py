@@ -4,7 +4,7 @@ Steps (each a library call the single-purpose commands also make):
 1. place-poles: three-state gains at the plant's default omega_nc;
 2. impedance-check --suggest: per axis the smallest b_d passing the three verdicts over the
    environment range, with the hydraulic servo of step 1 inside the loop, that also follows the
-   plant's [following] port motion (issue 14; a stiffer k_d where needed);
+   plant's [following] port motion (a stiffer k_d where needed);
 3. simulate-adaptive: the paper scenario on the insertion axis at the rig's force-loop rate;
 4. assemble the gain file in memory and verify it with check-gains, once;
 5. simulate-docking --scenario inserting (paper §5.3, the runtime on the file just verified, in

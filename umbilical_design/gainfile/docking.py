@@ -1,4 +1,4 @@
-"""Gain-file section ``[docking]`` (issue 13, item 6): the docking simulation that proved the
+"""Gain-file section ``[docking]``: the docking simulation that proved the
 file -- ``simulate-docking``'s scenario run with the runtime on this very file -- bound to its
 inputs.
 

@@ -1,4 +1,4 @@
-"""Gain-file section ``[following]`` (issue 14): the port motion each axis' impedance was
+"""Gain-file section ``[following]``: the port motion each axis' impedance was
 designed to follow, what each axis was designed for (its criteria), and the evidence of the
 following verdicts (``impedance.following``), which check-gains recomputes from the stored
 inputs and the ``[impedance]`` section (``verify.following``).
@@ -16,7 +16,7 @@ from ..core.schema import check_bounds, param
 from ..core.errors import GainFileError
 
 LAWS = ("eq45-port-motion",)
-"""The runtime laws a following proof can be for: eq. 45 with the port's tracked motion (issue 14)."""
+"""The runtime laws a following proof can be for: eq. 45 with the port's tracked motion."""
 
 
 def _error(field: str, value: object, accepted: str) -> GainFileError:

@@ -24,7 +24,7 @@ from ..core.tolerance import values_agree
 DEPENDS_ON: dict[str, tuple[str, ...]] = {
     "impedance": ("hydraulic",),          # its contact verdicts ran with the [hydraulic] servo
     "adaptive": ("hydraulic", "impedance"),  # its proving run used that servo and the x-axis impedance
-    "following": ("hydraulic", "impedance"),  # its verdicts judged that impedance (issue 14)
+    "following": ("hydraulic", "impedance"),  # its verdicts judged that impedance
     # the docking run used every section (gainfile_docking): any change makes it stale
     "docking": ("hydraulic", "impedance", "adaptive", "following", "limits", "rates", "runtime"),
     # the validation sample ran the gains of every section the runtime runs (gainfile_certificate)

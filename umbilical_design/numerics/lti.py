@@ -186,7 +186,7 @@ def routh_third_order(a2: float, a1: float, a0: float) -> bool:
 
     Notes
     -----
-    DESIGN.md erratum: the paper's eq. 40 states only a2 a1 > a0, which is not sufficient.
+    Erratum (docs/errata.md): the paper's eq. 40 states only a2 a1 > a0, which is not sufficient.
     """
     return bool(a2 > 0.0 and a0 > 0.0 and a2 * a1 > a0)
 

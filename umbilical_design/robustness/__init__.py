@@ -1,5 +1,5 @@
-"""Monte-Carlo robustness of a gain file over dispersions of the rig and its environment
-(issue 15): the dispersion file, per-sample truth and evaluation, the serial and Dask runners,
+"""Monte-Carlo robustness of a gain file over dispersions of the rig and its environment:
+the dispersion file, per-sample truth and evaluation, the serial and Dask runners,
 the streamed results and their statistics.
 
 Modules: :mod:`.parameters` (what may be dispersed), :mod:`.dispersions` (the file),

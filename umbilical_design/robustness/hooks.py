@@ -1,5 +1,5 @@
-"""Evaluations that call what other issues build: the following verdicts (issue 14,
-``impedance.following``) and the ``inserting`` docking scenario (issue 13, ``simulate-docking``).
+"""Evaluations that call the higher-level jobs: the following verdicts
+(``impedance.following``) and the ``inserting`` docking scenario (``simulate-docking``).
 
 Each is registered like the built-in ones (:func:`.criteria.register`); ``available()`` names
 what is missing when its module is absent, so the sweep says "not available" instead of
@@ -47,7 +47,7 @@ def _missing(module: str, names: tuple[str, ...], issue: str) -> str | None:
 
 
 def _following_available() -> str | None:
-    return _missing(FOLLOWING_MODULE, ("FollowingCase", "follow_axis"), "issue 14's following verdicts")
+    return _missing(FOLLOWING_MODULE, ("FollowingCase", "follow_axis"), "following verdicts")
 
 
 def _following(ctx, truth) -> dict[str, Outcome]:
@@ -78,7 +78,7 @@ def _following(ctx, truth) -> dict[str, Outcome]:
 
 def _docking_available() -> str | None:
     for module, names in zip(DOCKING_MODULES, (("run_docking",), ("SCENARIOS",), ("SensorSettings",))):
-        why = _missing(module, names, "issue 13's simulate-docking")
+        why = _missing(module, names, "simulate-docking")
         if why is not None:
             return why
     return None

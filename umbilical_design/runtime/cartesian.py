@@ -1,7 +1,7 @@
 """The runtime's Cartesian impedance and estimator (paper §4.4-4.5, eqs. 45 and 78-82), at the
 force rate: per axis the target-impedance step of ``impedance.target`` -- the very step the
-design simulation (``sim.single_axis``) takes -- driven by the force error and, since issue 14,
-by the port's motion (eq. 45's X_d', DESIGN.md erratum): the drive is
+design simulation (``sim.single_axis``) takes -- driven by the force error and,
+by the port's motion (eq. 45's X_d', Erratum (docs/errata.md)): the drive is
 w = k_d X_d + b_d X_d' + f_r - f with X_d' the port tracker's speed (``impedance.port_motion``,
 from vision), so the impedance acts on the error relative to the moving port.
 
@@ -19,8 +19,7 @@ The set points per mode:
   moves free of them), in the bores the admittance alone (they carry the connector along, and
   vision would see the port the pins move), without ``latched`` the tracked port;
   f_r on x;
-- ``FOLLOW`` (latched, and the compliant safe stop): with ``latched`` (the plant's ``[latched]``,
-  issue 14) the translations are the latched admittance m_f x'' + b_f x' = -f at zero force
+- ``FOLLOW`` (latched, and the compliant safe stop): with ``latched`` (the plant's ``[latched]``) the translations are the latched admittance m_f x'' + b_f x' = -f at zero force
   target -- no set point from vision, which sees the port held in the connector, its own motion
   (as a set point, through the tracker's lag, a negative mass) -- and the rotations hold home's;
   without it, x where the filter was at the latch plus the port's x motion since, y, z the
@@ -103,7 +102,7 @@ class CartesianImpedance:
     search_speed_m_s, contact_gate_n, insertion_force_n
         ``DOCK`` out of contact (force at or below the gate [N]), or pushing at most the
         insertion force [N] while the port's face (vision) is still ahead: the face estimate
-        advances at this speed [m/s] (0: it holds, the runtime before issue 14).
+        advances at this speed [m/s] (0: it holds, the earlier runtime).
     latched
         (m_f, b_f, b_h, w_u) of the engaged admittance ``[compliance]``: per translation axis
         [kg], [N s/m], [N s/m], and the washout [rad/s]: m_f x'' + b_f x' + b_h (x' - u) = -f,

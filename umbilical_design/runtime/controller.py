@@ -90,7 +90,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         itself (the idealised test plants of ``sim.docking``, the diagnostic sensor).
     feedforward, compliance
         False: without eq. 45's b_d X_d' (the port's tracked speed), and without the engaged
-        admittance and the insertion's search (``[compliance]``): the runtime before issue 14,
+        admittance and the insertion's search (``[compliance]``): the earlier runtime,
         for ``examples/previous_design.py``'s comparison.
 
     Raises

@@ -134,7 +134,7 @@ class PhaseMachine:
             elif contact_force_n > self.gate:
                 self.go(t_s, Phase.DOCKING, f"contact: {contact_force_n:.3g} N > gate {self.gate:g} N")
             elif pins_at_port and not self.track_only:
-                # issue 14: the guide pins reach the port's face (vision): from here they may touch
+                # the guide pins reach the port's face (vision): from here they may touch
                 # the chamfers or the bores at any moment, which position control must not meet
                 self.go(t_s, Phase.DOCKING, "the guide pins at the port's face (vision): the force loop engages")
         elif p == Phase.DOCKING:

@@ -1,4 +1,4 @@
-"""The runtime's docking moves around the guide pin and the port's motion (issue 14), a part of
+"""The runtime's docking moves around the guide pin and the port's motion, a part of
 :class:`~umbilical_design.runtime.controller.Controller` (its mixin: the same state, kept
 apart so each file stays a screenful of purpose):
 

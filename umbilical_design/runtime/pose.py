@@ -184,7 +184,7 @@ class PoseEstimator:
         if phase == Phase.DOCKING or phase == Phase.FOLLOWING:
             # the relative position vision measured (at the frame's capture): the stored port
             # against a pose that has moved since would add the platform's own motion over up to
-            # a frame (100 mm/s over 40 ms: 4 mm), which is no offset (issue 14: latched at 5.2's speeds)
+            # a frame (100 mm/s over 40 ms: 4 mm), which is no offset (latched at 5.2's speeds)
             last = self.offset
             off = math.hypot(last[1], last[2])
             if off > self.off_axis_max:

@@ -81,7 +81,7 @@ class ReferenceLimits(NamedTuple):
         [m] and the insertion speed [m/s] (``[compliance]``): the quintic stops where the pins'
         tips are two windows short of the port's face (a window before the contact gate arms),
         then goes on at the insertion speed
-        (issue 14; the defaults: one quintic at the approach speed).
+        (the defaults: one quintic at the approach speed).
     lateral_speed_m_s, lateral_accel_m_s2
         The approach's y, z port following: speed [m/s] and acceleration [m/s^2] limits.
     lateral_bandwidth_rad_s

@@ -1,4 +1,4 @@
-"""The undock while latched (issue 14): relax, then open the latch, then (``runtime.pin``) withdraw
+"""The undock while latched: relax, then open the latch, then (``runtime.pin``) withdraw
 along -x until the pins are out, then home.
 
 Why: latched, the admittance's drag b_f v holds the port's mount deflected (80 N at 100 mm/s,

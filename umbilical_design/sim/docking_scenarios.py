@@ -106,7 +106,7 @@ SCENARIOS: dict[str, DockingScenario] = {s.name: s for s in (
     DockingScenario(name="following", duration_s=45.0, port_start_m=(0.125, 0.0, 0.0),
                     sway_amplitude_m=(0.01, 0.1, 0.1), sway_speed_m_s=(0.01, 0.1, 0.08), sway_after_latch_s=0.5,
                     follow_s=25.0, force_criterion_n=300.0,
-                    description="latched following (issue 14, §5.2's speeds): the port 125 mm ahead on the axis "
+                    description="latched following (§5.2's speeds): the port 125 mm ahead on the axis "
                                 "(the 97 mm pins' tips 28 mm short of it) until 0.5 s after the latch closes, "
                                 "then swaying "
                                 "+-10 mm at 10 mm/s in x and +-100 mm at 100 and 80 mm/s in y and z; the contact "

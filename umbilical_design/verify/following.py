@@ -1,4 +1,4 @@
-"""[following]: the following proof of the target impedance (issue 14), recomputed from the
+"""[following]: the following proof of the target impedance, recomputed from the
 stored port motion and the [impedance] section, its inputs held to the plant file."""
 
 from __future__ import annotations

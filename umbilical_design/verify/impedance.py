@@ -67,4 +67,4 @@ def verify_impedance(gf: GainFile, c: Checks) -> None:
             c.evidence(f"impedance.evidence[{axis}]", pairs, REL_EVIDENCE, 1e-9)
     from .following import verify_following
 
-    verify_following(gf, c)              # [following] (issue 14): judged with this impedance
+    verify_following(gf, c)              # [following]: judged with this impedance

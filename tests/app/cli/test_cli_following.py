@@ -1,6 +1,6 @@
 """`impedance-check` with the following verdicts: the JSON keys per axis, the defaults from the
 plant's [following] (§5.3), --suggest designing for contact and following together (or naming
-the two bounds that contradict), the design before issue 14 failing where it fails, bad input."""
+the two bounds that contradict), the previous design failing where it fails, bad input."""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def test_json_has_the_following_figures_per_axis_and_the_port_motion():
 
 
 def test_the_previous_design_fails_where_it_fails():
-    """b_d = 2540 on every axis and the runtime before issue 14 (no X_d'): x loses contact while
+    """b_d = 2540 on every axis and the earlier runtime (no X_d'): x loses contact while
     the port recedes at 10 mm/s, y and z lag by b_d v / k_d (63.5 mm at 50 mm/s, plus the vision's
     age) -- and the damper force b_d v = 127 N nearly spends Fig. 20c's 150 N."""
     r = run("impedance-check", "--json", "--bd", "2540,2540,2540,254,254,254", "--kd", "2000,2000,2000,200,200,200",

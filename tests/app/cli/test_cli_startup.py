@@ -1,4 +1,4 @@
-"""check-gains' start-up (issue 10): the CLI imports a command's module only when that command
+"""check-gains' start-up: the CLI imports a command's module only when that command
 runs, and what ``check-gains --no-coupled`` loads is what its checks need (no numpy.ma, no
 other command's module, no importlib.resources). Its time is measured in
 ``benchmarks/check_gains.py --against DIR``, not here."""

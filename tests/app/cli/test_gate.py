@@ -1,4 +1,4 @@
-"""The CI gate (issue 11, build items 1 and 2): the forged [adaptive] proof and the consistent
+"""The CI gate: the forged [adaptive] proof and the consistent
 [limits]/[runtime]/[plant] edit fail the gate exactly as docs/commands.md documents it for CI; the
 hook passes the plant file; without --plant the report says the plant was not checked."""
 

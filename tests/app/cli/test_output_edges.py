@@ -1,4 +1,4 @@
-"""Output at the edges (issue 16): tables whose columns hold any value, and numeric trouble
+"""Output at the edges: tables whose columns hold any value, and numeric trouble
 reported as one line or a named failure, never as a numpy warning."""
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def test_place_poles_table_at_a_tiny_omega_nc():
 
 def test_impedance_check_table_with_a_huge_damping():
     r = run("impedance-check", "--bd", "1e12", "--servo", "ideal")
-    # every contact verdict holds; such a damper cannot follow the port (issue 14's verdicts)
+    # every contact verdict holds; such a damper cannot follow the port (the following verdicts)
     fails = [ln for ln in r.output.splitlines() if ln.startswith("FAIL")]
     assert r.exit_code == 1 and fails and all("follow" in ln or "recedes" in ln or "budget" in ln for ln in fails), r.output
     lines = r.output.splitlines()

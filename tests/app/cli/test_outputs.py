@@ -1,4 +1,4 @@
-"""Outputs never destroy (issue 11, build item 6): --gains refuses what is not a gain file and
+"""Outputs never destroy: --gains refuses what is not a gain file and
 the --plant input, before computing; temporaries are removed on failure, on SIGTERM, and after
 a SIGKILL by the next run of the same command; new files follow the umask."""
 

@@ -7,7 +7,7 @@ import numpy as np
 from umbilical_design.app.reports.docking_plots import _EVERY, docking_force_figure
 from umbilical_design.sim.docking_result import COLUMNS
 
-from ..docking.test_docking_result import _run
+from tests.sim.docking.test_docking_result import _run
 
 
 def test_the_judged_force_is_drawn_beside_the_plate():

@@ -1,4 +1,4 @@
-"""The docking proof (issue 13, item 6): `design` runs simulate-docking's inserting as its last
+"""The docking proof: `design` runs simulate-docking's inserting as its last
 proving step, the gain file binds the result to its inputs ([docking]), check-gains checks the
 binding and `--full` re-runs it; the step-by-step route's `simulate-docking --write`; the run
 ending once home; one seed, one JSON byte for byte.
@@ -219,7 +219,7 @@ def test_design_without_the_proof_says_so_in_the_output_and_the_file(tmp_path):
 
 
 def test_design_proves_the_shipped_rig_docking_by_default(tmp_path):
-    """The shipped design docks (issue 13, step 6 of design; issue 14's redesign): the proof runs
+    """The shipped design docks (step 6 of design): the proof runs
     without being asked for, passes every criterion, and the file carries it."""
     r = run("design", "--out", tmp_path, "--quiet")
     assert r.exit_code == 0, r.output

@@ -1,7 +1,7 @@
 """The undock in the docking world (``sim.world``: pins in chamfered holes with clearance, the
 latch, the port on its compliant mount), with the ideal force sensor: the runtime relaxes, then
 commands the latch open (the device opens it only on ``Command.release_latch``), withdraws, and
-goes home -- without the 428 N the latch opened under load cost (issue 14)."""
+goes home -- without the 428 N the latch opened under load cost."""
 
 from __future__ import annotations
 

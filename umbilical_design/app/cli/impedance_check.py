@@ -39,7 +39,7 @@ from ._inputs import axis_values, check_force_option, resolve_plant_and_gains, w
                    "150 N), or limits.contact_force_limit_n with --latched.")
 @click.option("--latched", is_flag=True, help="Judge the latched following (§5.2): the force against the budget only.")
 @click.option("--no-feedforward", is_flag=True,
-              help="Judge the law without eq. 45's X_d' (the runtime before issue 14), for comparison.")
+              help="Judge the law without eq. 45's X_d' (the earlier runtime), for comparison.")
 @click.option("--write", is_flag=True, help="Store the [impedance] section and its evidence in --gains FILE "
                                               "(only when every verdict holds with --servo both).")
 @out_option
@@ -126,7 +126,7 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
         feedforward=not no_feedforward, latched=latched)
     full = run_following_check(tuple(axes), servo=servo, servo_mode=servo_mode, servo_omega_nc_rad_s=omega,
                                suggest=suggest, margin=m, case=case)
-    if servo is not None:        # the engaged admittance's verdicts (issue 14) through the hydraulic servo
+    if servo is not None:        # the engaged admittance's verdicts through the hydraulic servo
         from ...design.impedance.latched import latched_verdicts
         full = replace(full, latched=latched_verdicts(plant, servo))
     result = full.contact

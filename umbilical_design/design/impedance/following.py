@@ -1,15 +1,15 @@
-"""Following verdicts: what the target impedance costs when the port moves (issue 14; paper
-§5.2-5.3; DESIGN.md erratum on eq. 45's X_d', X_d'').
+"""Following verdicts: what the target impedance costs when the port moves (paper
+§5.2-5.3; Erratum (docs/errata.md) on eq. 45's X_d', X_d'').
 
 One axis, a port moving at speed v with acceleration a (steady: the errors below are constant),
 the target impedance of eq. 45 with the runtime's port tracker (``laws.impedance.port_tracker``)::
 
     m_d (x'' - X_d'') + b_d (x' - X_d') + k_d (x - X_d) = f_r - f,   f = k_e (x - p)
 
-With the feedforward (the runtime since issue 14) X_d' is the tracker's speed and X_d the
+With the feedforward (as the runtime runs) X_d' is the tracker's speed and X_d the
 tracked port (lateral) or eq. 80's x_e~ + f_r/k_e~ with the estimator's origin advanced at the
-tracker's speed (insertion axis, ``runtime.cartesian``); X_d'' is not estimated. Without it (``feedforward=False``: the runtime before
-issue 14) X_d' = X_d'' = 0 and X_d is the last vision sample (lateral) or the estimator alone.
+tracker's speed (insertion axis, ``runtime.cartesian``); X_d'' is not estimated. Without it (``feedforward=False``: the
+earlier runtime) X_d' = X_d'' = 0 and X_d is the last vision sample (lateral) or the estimator alone.
 Writing the residual drive
 
     D = m_d e_a + b_d e_v + k_d e_p
@@ -67,7 +67,7 @@ class FollowingCase:
     vision_period_s and vision_latency_s: the tracker's sample period and the samples' age on
     arrival [s]; theta: its discount; gamma2: the estimator's [1/s]; contact_gate_n: the least
     force that keeps the estimator running [N]; force_budget_n [N]; lag_limit_m [m] (§5.3's 7 mm
-    near the port); feedforward: eq. 45 with the port's motion (the runtime since issue 14);
+    near the port); feedforward: eq. 45 with the port's motion (the runtime);
     latched: the connector held in the port (§5.2's following): only the force is judged.
     """
 

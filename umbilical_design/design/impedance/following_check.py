@@ -1,4 +1,4 @@
-"""impedance-check with the following verdicts (issue 14): the three contact verdicts of
+"""impedance-check with the following verdicts: the three contact verdicts of
 ``impedance.check`` per axis beside the following verdicts of ``impedance.following``, and the
 ``--suggest`` that designs each axis for both -- per axis the least b_d contact stability needs
 (over the whole environment range, ``check.smallest_damping``) against the largest b_d its

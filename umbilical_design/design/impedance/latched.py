@@ -1,4 +1,4 @@
-"""Verdicts of the engaged admittance (``[compliance]``, issue 14): the connector latched to the
+"""Verdicts of the engaged admittance (``[compliance]``): the connector latched to the
 port -- or its guide pins in the bores -- following the rocket through the force alone.
 
 One translation axis, linear, SI. The runtime's law (``runtime.cartesian``) at zero force target::

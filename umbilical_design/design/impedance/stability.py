@@ -11,7 +11,7 @@ and for the ideal servo of the paper (G_p = 1) H = G_d / (G_d + G_e).
 Verdicts:
 
 1. **eq. 54 bound**: zeta_d = b_d / (2 sqrt(m_d k_d)) >= (sqrt(1 + kappa) - 1)/2, kappa = k_e/k_d
-   (DESIGN.md erratum: the paper's zeta-tilde is zeta_d).
+   (erratum, docs/errata.md: the paper's zeta-tilde is zeta_d).
 2. **eq. 53 frequency-domain condition** Re{H(jw)} >= 0 for all w >= 0 (ideal servo). The
    numerator of Re{G_d/(G_d + G_e)} at s = jw is a quadratic in y = w^2,
 

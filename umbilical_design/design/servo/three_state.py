@@ -29,7 +29,7 @@ def three_state_gains(servo: ServoModel, omega_nc_rad_s: float) -> tuple[float, 
 
     Notes
     -----
-    DESIGN.md erratum to eq. 43: its first line reads ``2 w_nc = 2 z w + k_df k w^2``; the s^2
+    erratum to eq. 43 (docs/errata.md): its first line reads ``2 w_nc = 2 z w + k_df k w^2``; the s^2
     coefficient of eq. 39 holds k_af, so the correct line is ``2 w_nc = 2 z w + k_af k w^2``.
     k_vf < 0 below w_nc = w/sqrt(2) and k_af < 0 below w_nc = z w: legal, reported as notes.
     """
@@ -75,7 +75,7 @@ class ThreeStateDesign:
     characteristic
         (a2, a1, a0) of the closed-loop characteristic polynomial recomputed from A - B K_f.
     routh_stable
-        Full Routh-Hurwitz verdict (DESIGN.md erratum to eq. 40).
+        Full Routh-Hurwitz verdict (erratum to eq. 40 (docs/errata.md)).
     bandwidth_rad_s
         -3 dB bandwidth of r -> l, found numerically [rad/s].
     overshoot_pct, rise_time_s, settling_time_s

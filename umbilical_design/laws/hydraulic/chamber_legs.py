@@ -10,7 +10,7 @@ chamber nears supply or return):
 
     p1' = beta / V1 (q1 - A1 l' - c_ic (p1 - p2) - c_ec p1)          (eq. 17)
     p2' = beta / V2 (A2 l' - q2 + c_ic (p1 - p2) - c_ec p2)          (eq. 18)
-    f   = A1 p1 - A2 p2 - B_p l' - F_c tanh(l' / v_s) + f_cushion    (DESIGN.md erratum to eq. 19)
+    f   = A1 p1 - A2 p2 - B_p l' - F_c tanh(l' / v_s) + f_cushion    (erratum to eq. 19 (docs/errata.md))
 
 Coulomb friction is the smooth F_c tanh(l'/v_s) (no stick-slip state: the integrator sees no
 discontinuity; below v_s it acts as a viscous F_c / v_s). Each end cushion (half of

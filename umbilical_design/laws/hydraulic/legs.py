@@ -1,5 +1,5 @@
 """The six hydraulic legs at a pose: each leg's stiffness from its own chamber volumes, and the
-valve's operating point that gravity sets (paper eqs. 19-27 with the DESIGN.md errata).
+valve's operating point that gravity sets (paper eqs. 19-27 with the errata of docs/errata.md).
 
 Per leg (piston position y = l - l_min from the retracted end of the usable stroke):
 

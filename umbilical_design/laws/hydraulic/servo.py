@@ -41,7 +41,7 @@ def omega_h_asymmetric(bulk_modulus_pa: float, cap_area_m2: float, rod_area_m2: 
 
     Notes
     -----
-    DESIGN.md erratum to eq. 19: Table 1's cylinder is single-rod (A2/A1 = 0.51); the force is
+    erratum to eq. 19 (docs/errata.md): Table 1's cylinder is single-rod (A2/A1 = 0.51); the force is
     A1 p1 - A2 p2 and the two chamber stiffnesses add. With A1 = A2 = A and V1 = V2 = V_t/2 this
     reduces to eq. 26.
     """
@@ -162,7 +162,7 @@ def servo_model(plant: Plant, *, cylinder_model: CylinderModel | None = None,
         default: the plant file's ``design.cylinder_model``.
     compensated
         Whether h(p_L) is applied; default ``compensation.enabled``. Compensation removes k_c
-        from k_ce (DESIGN.md errata to eqs. 22-24).
+        from k_ce (errata to eqs. 22-24 (docs/errata.md)).
     position_m
         Piston position from the retracted end [m]; default ``cylinder.design_position_m``.
     flow_gain_factor

@@ -145,7 +145,7 @@ class ValveModel:
 
 @dataclass(frozen=True, kw_only=True)
 class FlowCompensation:
-    """Flow compensation x_v* = h(p_L) x_v (eqs. 22-23), with the guards of DESIGN.md.
+    """Flow compensation x_v* = h(p_L) x_v (eqs. 22-23), with the guards of docs/errata.md.
 
     Attributes
     ----------
@@ -246,7 +246,7 @@ class FlowCompensation:
 
     def branch_gain(self, sign: float, p_load_pa: float) -> float:
         """h = sqrt(p_s / (p_s - sign p_L)) of eq. 23 for a command of that sign (+-1), with the
-        denominator held at >= epsilon p_s (DESIGN.md errata)."""
+        denominator held at >= epsilon p_s (docs/errata.md)."""
         ps = self.supply_pressure_pa
         return math.sqrt(ps / max(ps - sign * p_load_pa, self.guard_fraction * ps))
 

@@ -1,5 +1,5 @@
 """Adaptive impedance: online estimation of environment stiffness and position (paper §4.4,
-eqs. 64-82, with the corrections of DESIGN.md).
+eqs. 64-82, with the corrections of docs/errata.md).
 
 The estimate is kept in the coordinates of the Lyapunov analysis, phi = [k_e~, k_e~ x_e~]
 (eq. 74), where the law is linear in the prediction error (eqs. 72, 75-77):
@@ -15,7 +15,7 @@ Discretisation: one explicit step per control period dt, in phi. In contact (f =
 it changes V by exactly -2 e^2 dt + e^2 dt^2 (gamma1 x^2 + gamma2), so V never increases while
 dt <= 2 / (gamma1 x^2 + gamma2) -- about 0.45 s for the paper's gains at x = 0.05 m.
 
-Corrections and guards (DESIGN.md):
+Corrections and guards (docs/errata.md):
 - eq. 69's left side is f~; in eq. 70 -K is -k_d and b is b_d.
 - eq. 73 holds only in contact: with f = 0 the Lyapunov function can grow, so the estimator is
   frozen while the measured force is at or below ``contact_gate_n`` (on by default).

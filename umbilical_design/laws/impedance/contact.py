@@ -1,4 +1,4 @@
-"""Contact-force models of the environment (paper eq. 55 and DESIGN.md's eq. 48): one module,
+"""Contact-force models of the environment (paper eq. 55 and the corrected eq. 48): one module,
 one function per model, written over an ``ops`` back-end so the design simulation compiles the
 same law with CasADi: the spring and the spring-damper of a port that the connector pushes
 (eq. 55), and the guide pin in its chamfered hole (:class:`PinHoleContact`, numpy arrays of

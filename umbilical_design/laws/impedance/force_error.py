@@ -11,7 +11,7 @@ x >= x_e (eq. 55). In steady state k_d (x - x_d) = f_r - f, hence (vectorised in
 
 Notes
 -----
-DESIGN.md errata: eq. 57's first term is m_d e''; eq. 61 prints x_d = f_r/k_d + x_e, which
+errata (docs/errata.md): eq. 57's first term is m_d e''; eq. 61 prints x_d = f_r/k_d + x_e, which
 leaves e_ss = k_d f_r (1/k_d - 1/k_e) k_e/(k_d + k_e) != 0 unless k_d = k_e; the zero-error
 trajectory is x_e + f_r/k_e (as eq. 64 has). The text before eq. 62 means x_e and k_e.
 dx_e = x_e - x_e~ and dk_e = k_e - k_e~ (eq. 62).

@@ -1,5 +1,5 @@
 """The port tracker: the port's position and speed per translation axis from the 25 Hz vision
-samples, for eq. 45's X_d and X_d' (DESIGN.md erratum: with a moving port the target impedance
+samples, for eq. 45's X_d and X_d' (erratum, docs/errata.md: with a moving port the target impedance
 acts on the error relative to it).
 
 A critically damped alpha-beta filter (one parameter theta, ``[following] tracker_discount``)

@@ -105,7 +105,7 @@ def impedance_filter(m_d: float, b_d: float, k_d: float, dt_s: float) -> Impedan
 def impedance_drive(k_d, x_d, f_r, f, b_d=0.0, v_d=0.0):
     """The filter's drive w = k_d x_d + b_d x_d' + f_r - f [N] (eq. 45 with the force error
     f_r - f; with ``b_d``, ``v_d`` the desired position's rate enters as eq. 45 has it, so the
-    impedance acts on the error relative to a moving port: DESIGN.md erratum on eq. 45).
+    impedance acts on the error relative to a moving port: Erratum (docs/errata.md) on eq. 45).
 
     Parameters
     ----------

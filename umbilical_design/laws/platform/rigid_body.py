@@ -20,7 +20,7 @@ The last terms of M and C q' are the legs' pistons and rods (``body.leg_moving_m
 moving along the leg axes (kinetic energy m_leg l'^2 / 2 per leg); their weight and their
 swing about the base joints are left out (a few kg against the platform's 600).
 
-Errata (DESIGN.md, eqs. 11-14): R is 3 x 3; J must be dl/dq for the chosen orientation
+Errata (docs/errata.md, eqs. 11-14): R is 3 x 3; J must be dl/dq for the chosen orientation
 parameters (here the roll-pitch-yaw rates, not the angular velocity); C is 6 x 6 and G a
 6-vector. C itself is not unique -- only the product C(q, q') q' enters eq. 14, and that is
 what :meth:`PlatformDynamics.bias` returns. Tested against a Lagrangian differentiated by CasADi.
@@ -177,7 +177,7 @@ class PlatformDynamics:
         return np.linalg.solve(s.jacobian.T, w)
 
     def leg_space_mass(self, q: Array) -> Array:
-        """M_l = J^-T M J^-1 (6 x 6) [kg]: the mass matrix the legs feel (DESIGN.md, eq. 14)."""
+        """M_l = J^-T M J^-1 (6 x 6) [kg]: the mass matrix the legs feel (docs/architecture.md, eq. 14)."""
         s = self.state(q)
         ji = np.linalg.inv(s.jacobian)
         return ji.T @ self.mass_matrix(q, s) @ ji

@@ -3,7 +3,7 @@ Jacobian dl/dq, and Newton forward kinematics warm-started from the last pose.
 
 Pose q = [x, y, z, roll, pitch, yaw] of {P} in {B} [m, rad], with R = Rz(yaw) Ry(pitch) Rx(roll).
 
-Errata (DESIGN.md): in eq. 11 R is 3x3 (the paper says 6x6); eq. 13 needs J = dl/dq for the
+Errata (docs/errata.md): in eq. 11 R is 3x3 (the paper says 6x6); eq. 13 needs J = dl/dq for the
 chosen orientation parameters -- with the analytic dl/dq below Newton converges in a few
 iterations; in eq. 14 C is 6x6 and G a 6-vector.
 

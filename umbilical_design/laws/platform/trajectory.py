@@ -4,7 +4,7 @@ Eq. 87 moves z from z0 to 0 in a time dt with zero velocity and acceleration at 
 
     z(t) = z0 + (0 - z0) (10 s^3 - 15 s^4 + 6 s^5),   s = (t - t0)/dt.
 
-Erratum (DESIGN.md): dt is the motion's duration, not the control period. Peak |z'| =
+Erratum (docs/errata.md): dt is the motion's duration, not the control period. Peak |z'| =
 1.875 |z0|/dt at the midpoint, peak |z''| = (10/sqrt(3)) |z0|/dt^2 at s = 1/2 -+ sqrt(3)/6, so
 the shortest motion within v_max and a_max is, in closed form,
 

@@ -1,6 +1,6 @@
 """The paper's vision chain on plain floats, as the runtime runs it at each new camera frame:
 three laser ranges -> the target plane's tilt (alpha, beta) and range z_d; eqs. 1-3 corrected
-(DESIGN.md erratum) and eqs. 4-6 with the focal length -> the target centre in {C}; eqs. 7-10
+(Erratum (docs/errata.md)) and eqs. 4-6 with the focal length -> the target centre in {C}; eqs. 7-10
 -> the port minus the platform origin in {B}.
 
 Conventions (the paper leaves them open; :mod:`umbilical_design.laws.vision.synthetic` is their

@@ -7,7 +7,7 @@ alpha is the azimuth and beta the pitch of the target plane against the line of 
 the distance along the optical axis. The camera gives the target centre's offset from the
 optical axis (x_d, y_d) [pixels] and the target's roll gamma in the image [rad].
 
-Corrected eqs. 1-3 (DESIGN.md erratum: the printed eqs. 1-2 are not a rotation and are
+Corrected eqs. 1-3 (erratum, docs/errata.md: the printed eqs. 1-2 are not a rotation and are
 singular at gamma = 45 deg; the tilt vector is rotated by gamma):
 
     x_c = -z_d sin(alpha) cos(gamma) - z_d sin(beta) sin(gamma)
@@ -158,7 +158,7 @@ def camera_in_target(tilt: Tilt, gamma_rad: float) -> tuple[float, float, float]
 
     Notes
     -----
-    DESIGN.md erratum to eqs. 1-2: the printed form is no rotation (singular at 45 deg); here
+    erratum to eqs. 1-2 (docs/errata.md): the printed form is no rotation (singular at 45 deg); here
     the tilt vector is rotated by gamma.
 
     Examples

@@ -16,7 +16,7 @@ __all__ = ["AdaptiveParams"]
 
 @dataclass(frozen=True, kw_only=True)
 class AdaptiveParams:
-    """Gains, bounds and gating of the estimator (eqs. 78-79; DESIGN.md erratum to eq. 73:
+    """Gains, bounds and gating of the estimator (eqs. 78-79; erratum to eq. 73 (docs/errata.md):
     frozen out of contact).
 
     Attributes

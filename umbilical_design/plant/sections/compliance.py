@@ -1,5 +1,5 @@
 """Plant-file section ``[compliance]``: how the runtime meets, enters and follows the port once
-the guide pins touch it (issue 14): the insertion speed, and the admittance it follows the rocket
+the guide pins touch it: the insertion speed, and the admittance it follows the rocket
 with while the pins are engaged or the connector latched (paper §1: "the robot must then have
 considerable flexibility so that the rocket can easily guide the umbilical system"), with the
 port motion that is judged against (§5.2's speeds). Declared once with unit, meaning and bounds
@@ -14,14 +14,14 @@ impedance's damper b_d v (x) as the first force: 10 mm/s costs 46 N at b_d = 464
 Why a second impedance: latched, vision sees the port held in the connector -- its own motion --
 so eq. 45's X_d, X_d' from vision carry no news of the rocket and, fed back through the
 tracker's lag, act as a negative mass (the connector rang at 50 N held still and went unstable at
-100 mm/s, issue 14). Engaged, the translations are an admittance at zero force target,
+100 mm/s). Engaged, the translations are an admittance at zero force target,
 m_f x'' + b_f x' + b_h (x' - u) = -f, u' = w_u (x' - u): the rocket guides the connector
 through the force alone. At constant speed it costs b_f v; b_h damps what is faster than w_u (the
 servo's and the latched port's modes: the plain admittance m_f, b_f rang with the 20 kg port at
 78 rad/s), and fades below it, so a triangle wave's reversal costs about k dv / w_u rather than
 (b_f + b_h) dv (``impedance.latched``: the verdicts).
 
-The undock (issue 14): the latch never opens under load. Latched, the admittance's drag b_f v
+The undock: the latch never opens under load. Latched, the admittance's drag b_f v
 holds the port's mount deflected (80 N at 100 mm/s: 8 mm on a 1e4 N/m mount); a latch opened
 there lets the port spring back across the pins' clearance onto the bores (428 N 16 ms after
 the unlatch, measured). So on an undock request the runtime first RELAXES: the damper acts on

@@ -114,7 +114,7 @@ class Valve:
 
 @dataclass(frozen=True, kw_only=True)
 class Compensation:
-    """Flow compensation h(p_L) of eqs. 22-24 and its guards (DESIGN.md errata)."""
+    """Flow compensation h(p_L) of eqs. 22-24 and its guards (docs/errata.md)."""
 
     enabled: bool = param(unit="", doc="apply h(p_L) before the valve", kind=bool)
     guard_fraction: float = param(unit="1", doc="epsilon: p_s - sign(x_v) p_L is kept >= epsilon p_s", gt=0, lt=1)
