@@ -158,7 +158,7 @@ def test_the_binding_catches_an_edit_a_copy_and_a_changed_section(fake_closed_lo
 
 def test_rewriting_the_docking_proof_keeps_the_certificate_and_its_binding(fake_closed_loop, gains):
     from umbilical_design.gainfile.file import load_gainfile, update_design_section
-    from umbilical_design.gainfile.docking import input_digests
+    from umbilical_design.gainfile.file import input_digests
     from umbilical_design.plant.file import LoadedPlant
 
     before = load_gainfile(gains)

@@ -26,7 +26,7 @@ __all__ = ["noise_checks", "noise_verdict_for"]
 
 
 def noise_verdict_for(gf: Any):
-    """The :class:`~umbilical_design.design.coupled.noise_path.NoiseVerdict` of a gain file with
+    """The :class:`~umbilical_design.design.coupled.noise_verdict.NoiseVerdict` of a gain file with
     [hydraulic], [adaptive], [limits] and [runtime] (the rig's [sensors] from its [plant] copy)."""
     rt = gf.runtime if gf.runtime is not None else gf.plant.runtime
     return _verdict(gf.plant, gf.hydraulic, float(rt.contact_gate_n), float(gf.limits.contact_force_limit_n),
@@ -35,7 +35,7 @@ def noise_verdict_for(gf: Any):
 
 @functools.lru_cache(maxsize=8)
 def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float):
-    from ..design.coupled.noise_path import noise_verdict
+    from ..design.coupled.noise_verdict import noise_verdict
     from ..design.coupled.sampled import runtime_sampling
     from ..design.coupled.workspace import prove_workspace
 

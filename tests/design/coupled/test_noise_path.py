@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from umbilical_design.design.coupled.noise_path import (filtered_variance, front_force_map, noise_path_at,
-                                                        noise_verdict, sections_state_space, tolerable_lvdt_noise)
+                                                        sections_state_space)
+from umbilical_design.design.coupled.noise_verdict import noise_verdict, tolerable_lvdt_noise
 from umbilical_design.design.coupled.sampled import command_noise_gain, runtime_sampling, sampled_matrix
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.laws.impedance.plate_inertia import ContactGateFilter, ModelRates, anti_alias_poles, low_pass_gain

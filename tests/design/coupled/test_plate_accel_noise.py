@@ -10,7 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from umbilical_design.design.coupled.noise_path import noise_path_at, noise_verdict
+from umbilical_design.design.coupled.noise_path import noise_path_at
+from umbilical_design.design.coupled.noise_verdict import noise_verdict
 from umbilical_design.design.coupled.plate_residual import residual_wrench_map, white_residual
 from umbilical_design.design.coupled.sampled import runtime_sampling, sampled_matrix
 from umbilical_design.gainfile.file import load_gainfile
