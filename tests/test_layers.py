@@ -163,10 +163,11 @@ def cycles(modules, edges: list[Edge]) -> list[frozenset[str]]:
 
 
 def layer_of(module: str, layers=LAYERS) -> int:
-    """The rank of ``module``'s top folder; -1 for the package's own ``__init__`` (the version)."""
+    """The rank of ``module``'s top folder; the package's own ``__init__`` (the public API, over
+    every layer) ranks above them all."""
     parts = module.split(".")
     if len(parts) == 1:
-        return -1
+        return len(layers)
     if parts[1] not in layers:
         raise KeyError(f"{module}: its top folder {parts[1]!r} is not a layer (add it to LAYERS)")
     return layers.index(parts[1])
@@ -202,9 +203,12 @@ def test_the_allowed_cycles_still_exist():
     assert ALLOWED_CYCLES <= found, f"no longer a cycle, remove it from ALLOWED_CYCLES: {ALLOWED_CYCLES - found}"
 
 
-def test_the_package_root_imports_nothing_of_its_own():
+def test_nothing_imports_the_package_root():
+    """The root is the public API over every layer: no module imports it (the version is in
+    ``core.version``), and the root imports only that at import time (the rest lazily)."""
     _, edges = import_graph(PACKAGE)
-    assert [e for e in edges if e.source == "umbilical_design"] == []
+    assert [e for e in edges if e.target == "umbilical_design"] == []
+    assert [e.target for e in edges if e.source == "umbilical_design" and e.kind == "top"] == ["umbilical_design.core.version"]
 
 
 def _tree(tmp_path: Path, files: dict[str, str]) -> Path:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__version__ = "0.1.0"
+from .core.version import __version__
 
 _API = {
     "load_plant": ("umbilical_design.plant.file", "load_plant"),

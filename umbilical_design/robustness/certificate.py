@@ -335,7 +335,7 @@ def run_certificate(gains: Any, plant: Any, dispersions: Any, request: CertifyRe
     ParameterError
         A gain file lacking a section the evaluations need, an unreachable scheduler.
     """
-    from .. import __version__
+    from ..core.version import __version__
     from ..gainfile.file import binding_digests, certified_sections
     from .closed_loop import CLOSED_LOOP
     from .context import make_context, select_evaluations

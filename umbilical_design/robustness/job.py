@@ -55,7 +55,7 @@ class SweepRequest:
 
 def sweep_identity(ctx: SweepContext, *, gains_sha256: str, plant_sha256: str) -> dict[str, Any]:
     """What makes two sweeps the same (a resume must match it)."""
-    from .. import __version__
+    from ..core.version import __version__
 
     return {"gains_sha256": gains_sha256, "plant_sha256": plant_sha256, "dispersions_sha256": ctx.dispersions.sha256,
             "seed": ctx.seed, "evaluations": [ev.name for ev in ctx.evaluations],

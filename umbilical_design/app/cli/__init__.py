@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import click
 
-from ... import __version__
+from ...core.version import __version__
 from .support import LazyCommands, OneLineErrorsGroup
 
 # name -> the command's module and attribute, imported when the command is looked up (start-up:

@@ -44,7 +44,7 @@ def resolve_plant_and_gains(plant_path, gains_path, *, writing: bool = False):
 def write_section(gains_path, loaded, name: str, section, *, as_json: bool) -> None:
     """Write one design section (dependent sections removed, plant copies added) and say so
     (on stderr with --json, so stdout stays one JSON document)."""
-    from ... import __version__
+    from ...core.version import __version__
     from .support import command_line
     from ...gainfile.file import update_design_section
 

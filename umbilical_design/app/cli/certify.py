@@ -90,7 +90,7 @@ def certify(gains_path, plant_path, dispersions_path, cheap_samples, docking_sam
                                  progress=bar.update)
     messages = []
     if not no_write:
-        from ... import __version__
+        from ...core.version import __version__
 
         if load_gainfile(gains_path) != gf:
             raise InputError(f"{gains_path}: changed while it was being certified; nothing written, rerun certify")

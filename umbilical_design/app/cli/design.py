@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from ... import __version__
+from ...core.version import __version__
 from .support import (CriterionFailed, command_line, dumps_json, guarded, json_option, plant_option, prepare_out_dir,
                       quiet_option)
 

@@ -53,7 +53,7 @@ def export(gains, fmt, update_rate, out_path) -> None:
     """
     import hashlib
 
-    from ... import __version__
+    from ...core.version import __version__
     from .support import CriterionFailed, InputError
     from ...core.atomic import write_bytes_atomic
     from ...core.errors import WHOLE_FILE, GainFileError

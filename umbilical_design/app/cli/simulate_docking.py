@@ -231,7 +231,7 @@ def _check_write(gains_path, scenario, *overrides) -> None:
 
 
 def _write_section(gains_path, loaded, proof, *, quiet: bool) -> None:
-    from ... import __version__
+    from ...core.version import __version__
     from .support import command_line
     from ...gainfile.file import update_design_section
 
@@ -248,7 +248,7 @@ def _write_section(gains_path, loaded, proof, *, quiet: bool) -> None:
 
 def _plant_and_gains(plant_path, gains_path, *, quiet: bool):
     """The plant file (the truth) and the gain file; without --gains, the plant's design in memory."""
-    from ... import __version__
+    from ...core.version import __version__
     from .support import command_line
     from ...gainfile.file import load_gainfile
     from ...plant.file import LoadedPlant, load_plant

@@ -60,7 +60,7 @@ def build_report(gains_path: str, *, plant_path: str | None = None, command: str
     ParameterError
         A file cannot be read, or the gain file is malformed (``exit_code`` 2 territory).
     """
-    from ... import __version__
+    from ...core.version import __version__
     from ..cli.check_gains import with_docking
     from ...core.errors import ParameterError
     from ...gainfile.file import parse_gainfile_bytes

@@ -23,11 +23,11 @@ TWO_PI = 2.0 * math.pi
 
 def _design(gf: Any):
     """The [hydraulic] design re-derived from the file (the model check-gains re-derives)."""
-    from ...laws.hydraulic.servo import servo_model
+    from ...design.servo.flow_gain import placed_servo_model
     from ...design.servo.three_state import RigLimits, place_three_state
 
     h = gf.hydraulic
-    servo = servo_model(gf.plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
+    servo = placed_servo_model(gf.plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
     return place_three_state(servo, omega_nc_rad_s=h.omega_nc_rad_s, limits=RigLimits.from_plant(gf.plant))
 
 
