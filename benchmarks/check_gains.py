@@ -109,7 +109,7 @@ def inprocess_rows(repeats: int) -> list[dict]:
              "ratio_to_baseline": t / t_base} for name, t, k in rows]
 
 
-_LAUNCH = "import sys; from umbilical_design.app.cli import main; main(sys.argv[1:], prog_name='umbilical-design')"
+_LAUNCH = "import os, sys, umbilical_design\nlayered = os.path.isdir(os.path.join(os.path.dirname(umbilical_design.__file__), 'app'))\nif layered:\n    from umbilical_design.app.cli import main\nelse:  # a baseline from before the layer folders\n    from umbilical_design.cli import main\nmain(sys.argv[1:], prog_name='umbilical-design')"
 
 
 def _importtime(env: dict, argv: list[str], cwd: Path) -> dict[str, float]:

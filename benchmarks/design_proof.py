@@ -41,7 +41,7 @@ def design_proof_benchmarks(runs: int = 3, ref: str = PREVIOUS) -> list[dict]:
     tree's design."""
     from run import _extract          # benchmarks/run.py: the previous tree by git archive
 
-    launcher = [sys.executable, "-c", "from umbilical_design.app.cli import main; main()"]
+    launcher = [sys.executable, "-c", "import os, sys, umbilical_design\nlayered = os.path.isdir(os.path.join(os.path.dirname(umbilical_design.__file__), 'app'))\nif layered:\n    from umbilical_design.app.cli import main\nelse:  # a baseline from before the layer folders\n    from umbilical_design.cli import main\nmain(sys.argv[1:], prog_name='umbilical-design')"]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         old = _extract(ref, tmp / "previous")

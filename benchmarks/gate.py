@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-_LAUNCH = "import sys; from umbilical_design.app.cli import main; main(sys.argv[1:], prog_name='umbilical-design')"
+_LAUNCH = "import os, sys, umbilical_design\nlayered = os.path.isdir(os.path.join(os.path.dirname(umbilical_design.__file__), 'app'))\nif layered:\n    from umbilical_design.app.cli import main\nelse:  # a baseline from before the layer folders\n    from umbilical_design.cli import main\nmain(sys.argv[1:], prog_name='umbilical-design')"
 YARDSTICK = [sys.executable, "-c", "import numpy, tomllib"]
 
 

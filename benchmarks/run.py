@@ -384,7 +384,7 @@ def main_job_benchmarks(repeats: int, tmp: Path, ref: str) -> list[dict]:
     cases = [("design", ["design", "--quiet"], "design.json", "impedance_check", ref),
              ("impedance-check --out", ["impedance-check"], "impedance_check.json", None, ref)]
     trees: dict[str, Path | None] = {}
-    launcher = [sys.executable, "-c", "from umbilical_design.app.cli import main; main()"]
+    launcher = [sys.executable, "-c", "import os, sys, umbilical_design\nlayered = os.path.isdir(os.path.join(os.path.dirname(umbilical_design.__file__), 'app'))\nif layered:\n    from umbilical_design.app.cli import main\nelse:  # a baseline from before the layer folders\n    from umbilical_design.cli import main\nmain(sys.argv[1:], prog_name='umbilical-design')"]
     env_new = dict(os.environ, PYTHONPATH=str(HERE.parent))
     rows = []
     for name, args, doc_name, key, base_ref in cases:
