@@ -20,10 +20,40 @@ T = TypeVar("T")
 ErrorFactory = Callable[[str, object, str], Exception]
 
 
+class _NoDefault:
+    """The marker of a field a file must set (no default)."""
+
+    def __repr__(self) -> str:
+        return "NO_DEFAULT"
+
+
+NO_DEFAULT: Any = _NoDefault()
+"""``param(default=...)`` of a field without a default: a file must set it."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Derived:
+    """A default computed from other keys of the same file, where that is the physics.
+
+    ``inputs`` are ``"section.key"`` names; ``rule`` says the formula in words (the reference
+    and the JSON Schema print it); ``compute`` takes the inputs' values, in order, checked
+    against their own declarations.
+    """
+
+    rule: str
+    inputs: tuple[str, ...]
+    compute: Callable[..., Any]
+
+
+def derived(rule: str, *inputs: str, compute: Callable[..., Any]) -> Derived:
+    """A :class:`Derived` default: ``param(default=derived("2 x a.b", "a.b", compute=lambda b: 2 * b))``."""
+    return Derived(rule=rule, inputs=inputs, compute=compute)
+
+
 def param(*, unit: str, doc: str, gt: float | None = None, ge: float | None = None,
           lt: float | None = None, le: float | None = None,
           choices: tuple[str, ...] | None = None, kind: type = float,
-          length: int | None = None) -> Any:
+          length: int | None = None, default: Any = NO_DEFAULT, why: str | None = None) -> Any:
     """Declare a parameter field.
 
     Parameters
@@ -38,10 +68,24 @@ def param(*, unit: str, doc: str, gt: float | None = None, ge: float | None = No
         Accepted strings for a text field.
     kind
         ``float``, ``int``, ``bool``, ``str`` or ``list`` (a list of floats; ``length`` fixes it).
+    default
+        What a loader that fills defaults (the plant file's) takes when a file leaves the key
+        out: a value, or a :func:`derived` rule. The dataclass itself keeps no default (code
+        that builds a section names every field). :data:`NO_DEFAULT`: the file must set it.
+    why
+        One line: where the default comes from (required with a value; a derived default's
+        rule is its reason).
     """
+    if default is not NO_DEFAULT and not isinstance(default, Derived) and not why:
+        raise TypeError(f"param({doc!r}): a default needs its reason (why=...)")  # pragma: no cover
     meta = {"unit": unit, "doc": doc, "gt": gt, "ge": ge, "lt": lt, "le": le,
-            "choices": choices, "kind": kind, "length": length}
+            "choices": choices, "kind": kind, "length": length, "default": default, "why": why}
     return dataclasses.field(metadata=meta)
+
+
+def has_default(meta: Mapping[str, Any]) -> bool:
+    """Whether a declared field has a default (a value or a derived rule)."""
+    return meta.get("default", NO_DEFAULT) is not NO_DEFAULT
 
 
 def accepted_range(meta: Mapping[str, Any]) -> str:
@@ -146,4 +190,14 @@ def section_to_dict(obj: Any) -> dict[str, Any]:
     for f in dataclasses.fields(obj):
         v = getattr(obj, f.name)
         out[f.name] = list(v) if isinstance(v, tuple) else v
+    return out
+
+
+def literal_defaults(cls: type) -> dict[str, Any]:
+    """The declared value defaults of dataclass ``cls`` (derived ones left out), by field name."""
+    out = {}
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        d = f.metadata.get("default", NO_DEFAULT)
+        if d is not NO_DEFAULT and not isinstance(d, Derived):
+            out[f.name] = d
     return out

@@ -6,7 +6,13 @@ and loads the file.
 
 The shipped rig (the paper's Table 1 cylinder with the 14 MPa supply of its §5) lives in
 ``umbilical_design/data/rig.toml`` and is byte-identical to ``examples/plant.toml``; every
-quantity the paper leaves open has a documented default there, with its reasoning.
+quantity the paper leaves open has a documented value there, with its reasoning.
+
+A plant file need set only the keys without a declared default (the cylinder, valve, supply,
+geometry, moving body and loop rates: :func:`~.defaults.required_keys`); the loader fills the
+rest from their declarations (:mod:`.defaults`: the shipped rig's values, or derived from other
+keys) and says which it filled (:attr:`LoadedPlant.defaulted`). ``docs/plant-reference.md``
+lists every key (:mod:`.reference`).
 
 All values are SI. Names carry the unit.
 """
@@ -32,6 +38,7 @@ from .sections.rig import (AXES, Compensation, Cylinder, DesignTargets, Environm
                            Rates, RuntimeSettings, SimulationDefaults, StewartGeometry, Supply, Valve)
 from .sections.vision import Vision
 from ..core.schema import section_to_dict
+from .defaults import fill_defaults, required_keys
 
 PLANT_SCHEMA = "umbilical-plant/1"
 SHIPPED_RIG = "data/rig.toml"   # the shipped rig, relative to the package (== examples/plant.toml)
@@ -61,7 +68,8 @@ _SECTIONS: dict[str, type] = {
     "compliance": Compliance,
 }
 OPTIONAL_SECTIONS: dict[str, Any] = {"following": DEFAULT_FOLLOWING, "compliance": DEFAULT_COMPLIANCE}
-"""Sections a plant file may leave out: their documented defaults apply."""
+"""Sections whose every key has a value default: :meth:`Plant.to_dict` leaves them out at it
+(as plant files written before them did). Any section without a required key may be left out."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -130,14 +138,24 @@ class Plant:
         return dataclasses.replace(self, **sections)
 
 
+_REQUIRED = frozenset(required_keys(_SECTIONS))
+
+
 def plant_from_dict(doc: Any, *, source: str = "plant") -> Plant:
-    """Build a :class:`Plant` strictly from a parsed TOML document.
+    """Build a :class:`Plant` strictly from a parsed TOML document, absent keys filled from
+    their declared defaults.
 
     Raises
     ------
     ParameterError
         Naming the first offending key, its value and the accepted range.
     """
+    return plant_and_defaults(doc, source=source)[0]
+
+
+def plant_and_defaults(doc: Any, *, source: str = "plant") -> tuple[Plant, tuple[str, ...]]:
+    """:func:`plant_from_dict` and the ``"section.key"`` names it filled from their defaults
+    (file order; empty for a file that sets every key)."""
     schema = top_table(doc, source=source).get("schema")
     if isinstance(schema, str) and schema.startswith("umbilical-gains/"):
         raise ParameterError(source, schema, "is a gain file, not a plant file: give it as --gains FILE "
@@ -149,15 +167,20 @@ def plant_from_dict(doc: Any, *, source: str = "plant") -> Plant:
     for key in ("rig", "description"):
         if not isinstance(doc.get(key), str):
             raise ParameterError(key, doc.get(key), "must be a string")
-    sections = {}
-    for name, cls in _SECTIONS.items():
-        if name not in doc and name in OPTIONAL_SECTIONS:
-            sections[name] = OPTIONAL_SECTIONS[name]
-            continue
-        if name not in doc:
-            raise ParameterError(name, None, "missing section")
-        sections[name] = load_section(cls, doc[name], f"{name}.")
-    return Plant(rig=doc["rig"], description=doc["description"], **sections)
+    full, defaulted = fill_defaults(doc, _SECTIONS)
+    try:
+        sections = {}
+        for name, cls in _SECTIONS.items():
+            if name not in full:
+                raise ParameterError(name, None, "missing section; a plant file must set its keys " + ", ".join(
+                    f.name for f in dataclasses.fields(cls) if f"{name}.{f.name}" in _REQUIRED))
+            sections[name] = load_section(cls, full[name], f"{name}.")
+        return Plant(rig=doc["rig"], description=doc["description"], **sections), defaulted
+    except ParameterError as exc:
+        if exc.field in defaulted:   # a default the file did not write: say so
+            raise ParameterError(exc.field, exc.value, exc.accepted + "; the file leaves it to its default "
+                                 "(docs/plant-reference.md): set it") from None
+        raise
 
 
 def parse_plant_bytes(data: bytes, *, source: str = "plant") -> Plant:
@@ -172,6 +195,8 @@ class LoadedPlant:
     plant: Plant
     source: str
     sha256: str
+    defaulted: tuple[str, ...] = ()
+    """The ``"section.key"`` names the file left out and the loader filled from their defaults."""
 
 
 def shipped_plant_bytes() -> bytes:
@@ -191,7 +216,8 @@ def load_plant(path: str | Path | None = None) -> LoadedPlant:
         missing section, an unknown key, a value outside its range (one line: field, value, range).
     """
     src = load_toml_input(path, option="--plant", shipped=SHIPPED_RIG, shipped_source="<shipped rig>")
-    return LoadedPlant(plant=plant_from_dict(src.doc, source=src.source), source=src.source, sha256=src.sha256)
+    plant, defaulted = plant_and_defaults(src.doc, source=src.source)
+    return LoadedPlant(plant=plant, source=src.source, sha256=src.sha256, defaulted=defaulted)
 
 
 def default_plant() -> Plant:
@@ -202,4 +228,4 @@ def default_plant() -> Plant:
 __all__ = ["AXES", "PLANT_SCHEMA", "AdaptiveParams", "Body", "Compensation", "Cylinder", "DesignTargets", "Environment",
            "Fluid", "ImpedanceTargets", "Limits", "LoadedPlant", "Plant", "Rates", "RuntimeSettings",
            "Sensors", "SimulationDefaults", "StewartGeometry", "Supply", "Valve", "Vision", "Workspace", "default_plant",
-           "load_plant", "parse_plant_bytes", "plant_from_dict", "shipped_plant_bytes"]
+           "load_plant", "parse_plant_bytes", "plant_and_defaults", "plant_from_dict", "shipped_plant_bytes"]

@@ -55,7 +55,8 @@ class Body:
     front_inertia_kg_m2: tuple[float, ...] = _vec("kg m^2", "its inertia about its own centre of gravity in {P} axes "
                                                   "(Ixx, Iyy, Izz, Ixy, Ixz, Iyz)", 6)
     force_plate_m: tuple[float, ...] = _vec("m", "origin of the force plate's measuring frame in {P} (x, y, z)")
-    gravity_m_s2: tuple[float, ...] = _vec("m/s^2", "gravity vector in {B} (x, y, z)")
+    gravity_m_s2: tuple[float, ...] = _vec("m/s^2", "gravity vector in {B} (x, y, z)", default=(0.0, 0.0, -9.81),
+                                           why='-z in {B}: a base mounted level')
     leg_moving_mass_kg: float = param(unit="kg", doc="piston, rod and rod eye of one leg, moving along the leg axis", ge=0, lt=1e4)
 
     def __post_init__(self) -> None:
@@ -82,13 +83,20 @@ class Workspace:
     orientations (roll, pitch, yaw of R = Rz Ry Rx), both ends of every range included, so the
     corners are in it; and the least damping ratio every pole of the coupled loop must keep."""
 
-    translation_min_m: tuple[float, ...] = _vec("m", "lowest offset from home in x, y, z", lt=0.0)
-    translation_max_m: tuple[float, ...] = _vec("m", "highest offset from home in x, y, z", gt=0.0)
-    rotation_min_rad: tuple[float, ...] = _vec("rad", "lowest roll, pitch, yaw", le=0.0, gt=-1.0)
-    rotation_max_rad: tuple[float, ...] = _vec("rad", "highest roll, pitch, yaw", ge=0.0, lt=1.0)
-    translation_points: int = param(unit="", doc="grid points per translation axis, ends included", kind=int, ge=2, le=21)
-    rotation_points: int = param(unit="", doc="grid points per rotation axis, ends included (1: zero only)", kind=int, ge=1, le=21)
-    min_coupled_damping: float = param(unit="1", doc="least damping ratio of any pole of the coupled loop at any grid pose", ge=0, lt=1)
+    translation_min_m: tuple[float, ...] = _vec("m", "lowest offset from home in x, y, z", lt=0.0, default=(-0.02, -0.1, -0.1),
+                                                why="the shipped rig's proof box: x -20 mm (home's lag), y, z -100 mm (section 5.2); must lie within your legs' stroke")
+    translation_max_m: tuple[float, ...] = _vec("m", "highest offset from home in x, y, z", gt=0.0, default=(0.15, 0.1, 0.1),
+                                                why="the shipped rig's proof box: x +150 mm (the docked poses), y, z +100 mm (section 5.2)")
+    rotation_min_rad: tuple[float, ...] = _vec("rad", "lowest roll, pitch, yaw", le=0.0, gt=-1.0, default=(-0.05236, -0.05236, -0.05236),
+                                               why='-3 deg in roll, pitch and yaw')
+    rotation_max_rad: tuple[float, ...] = _vec("rad", "highest roll, pitch, yaw", ge=0.0, lt=1.0, default=(0.05236, 0.05236, 0.05236),
+                                               why='+3 deg in roll, pitch and yaw')
+    translation_points: int = param(unit="", doc="grid points per translation axis, ends included", kind=int, ge=2, le=21, default=3,
+                                    why='both ends and the middle of each translation range')
+    rotation_points: int = param(unit="", doc="grid points per rotation axis, ends included (1: zero only)", kind=int, ge=1, le=21, default=2,
+                                 why='both ends of each rotation range: every corner of the box')
+    min_coupled_damping: float = param(unit="1", doc="least damping ratio of any pole of the coupled loop at any grid pose", ge=0, lt=1, default=0.15,
+                                       why="0.15, the low end of the paper's hydraulic damping band 0.15-0.3")
 
     def __post_init__(self) -> None:
         check_bounds(self, "workspace.")

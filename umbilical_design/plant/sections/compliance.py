@@ -32,7 +32,8 @@ moves with it), m_f x'' + b_f (x' - u_r) + b_h (x' - u) = -f, so the drag fades 
 the latch reporting open, or ``undock_relax_timeout_s`` without relaxing, it takes the compliant
 safe stop instead (``runtime.undock``).
 
-The section is optional in a plant file: absent, :data:`DEFAULT_LATCHED` applies.
+Every key has a declared default (the shipped rig's): a plant file may leave out any of them, or
+the whole section (:data:`DEFAULT_COMPLIANCE`).
 Axes: x (insertion), y, z.
 """
 
@@ -40,7 +41,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ...core.schema import check_bounds, param
+from ...core.schema import check_bounds, literal_defaults, param
 from ...core.errors import ParameterError
 
 
@@ -56,45 +57,62 @@ class Compliance:
     enabled: bool = param(unit="", doc="the runtime's pin-aware docking: the slow last approach, docking once the "
                           "pins reach the port, the insertion's search, the engaged admittance (false: a port face with "
                           "no guide pins -- the test plants of sim.docking --, the docking impedance on the tracked port "
-                          "throughout)", kind=bool)
+                          "throughout)", kind=bool, default=True,
+                          why='the shipped rig has guide pins')
     insertion_speed_m_s: float = param(unit="m/s", doc="the approach's speed once the pins come within the contact "
                                        "window, and the speed the face estimate advances at while docking out of "
-                                       "contact", gt=0, le=1)
+                                       "contact", gt=0, le=1, default=0.01,
+                                       why='10 mm/s meets the port with about 46 N through the x damper')
     insertion_force_n: float = param(unit="N", doc="docking with the port's face still ahead, the insertion goes on "
-                                     "while it pushes at most this along x (the bores' friction)", gt=0, lt=1e4)
-    latched_mass: tuple[float, ...] = _three("kg", "the admittance's mass m_f (pins engaged, latched)", gt=0, lt=1e5)
+                                     "while it pushes at most this along x (the bores' friction)", gt=0, lt=1e4, default=40.0,
+                                     why='two pins at mu 0.15 against about 80 N of lateral force: 24 N of friction')
+    latched_mass: tuple[float, ...] = _three("kg", "the admittance's mass m_f (pins engaged, latched)", gt=0, lt=1e5, default=(60.0, 60.0, 60.0),
+                                             why='three times the 20 kg port the latch holds')
     latched_damping: tuple[float, ...] = _three("N s/m", "the admittance's damping b_f at low frequency, on the "
-                                                "connector's speed (pins engaged, latched)", ge=0, lt=1e6)
+                                                "connector's speed (pins engaged, latched)", ge=0, lt=1e6, default=(3000.0, 800.0, 800.0),
+                                                why="the least force at section 5.2's speeds the latched verdicts pass")
     latched_damping_hf: tuple[float, ...] = _three("N s/m", "its added damping b_h on the speed's change: on "
                                                    "x' - u, u the speed low-passed at latched_washout_rad_s", ge=0,
-                                                   lt=1e6)
+                                                   lt=1e6, default=(0.0, 0.0, 0.0),
+                                                   why='0: the plain admittance')
     latched_washout_rad_s: float = param(unit="rad/s", doc="the corner of the low pass u (below it b_h fades)",
-                                         gt=0, lt=1e3)
+                                         gt=0, lt=1e3, default=10.0,
+                                         why="the shipped rig's washout corner")
     latched_stiffness_min_n_per_m: float = param(unit="N/m", doc="the least stiffness of the port's mount as the "
                                                  "latched connector feels it (the latch in series with the mount)",
-                                                 gt=0, lt=1e9)
-    latched_stiffness_max_n_per_m: float = param(unit="N/m", doc="the largest (at least the least)", gt=0, lt=1e9)
+                                                 gt=0, lt=1e9, default=4000.0,
+                                                 why="the shipped port's 1e4 N/m mount divided by 2.5")
+    latched_stiffness_max_n_per_m: float = param(unit="N/m", doc="the largest (at least the least)", gt=0, lt=1e9, default=25000.0,
+                                                 why="the shipped port's 1e4 N/m mount times 2.5")
     latched_port_speed_m_s: tuple[float, ...] = _three("m/s", "port speed to follow while latched (triangle waves: the "
-                                               "speed reverses at each end)", ge=0, le=10)
-    latched_port_amplitude_m: tuple[float, ...] = _three("m", "the triangle waves' amplitude while latched", ge=0, le=10)
+                                               "speed reverses at each end)", ge=0, le=10, default=(0.01, 0.1, 0.08),
+                                                       why='section 5.2: 100 mm/s in y, 80 mm/s in z; x 10 mm/s')
+    latched_port_amplitude_m: tuple[float, ...] = _three("m", "the triangle waves' amplitude while latched", ge=0, le=10, default=(0.01, 0.1, 0.1),
+                                                         why='section 5.2: +-100 mm in y and z; x +-10 mm')
 
     undock_relaxed_force_n: float = param(unit="N", doc="the undock's relaxation is done once the contact force's "
                                           "lateral part (y, z) has stayed under this (the load the latch may release "
                                           "across the bores' clearance; below limits.contact_force_limit_n)",
-                                          gt=0, lt=1e4)
-    undock_relaxed_hold_s: float = param(unit="s", doc="... for this long (at least two force periods)", gt=0, le=10)
+                                          gt=0, lt=1e4, default=10.0,
+                                          why="16 sigma of the compensated plate's noise; a release from it strikes a pin under the force limit")
+    undock_relaxed_hold_s: float = param(unit="s", doc="... for this long (at least two force periods)", gt=0, le=10, default=0.2,
+                                         why='20 force samples')
     undock_relax_timeout_s: float = param(unit="s", doc="an undock not relaxed this long after its request ends in "
                                           "the compliant safe stop (longer than the hold plus a reversal of the "
-                                          "latched port motion)", gt=0, le=600)
+                                          "latched port motion)", gt=0, le=600, default=10.0,
+                                          why="five y reversals of section 5.2's sway")
     undock_relax_corner_rad_s: float = param(unit="rad/s", doc="the corner of the relaxation's low pass u_r of the "
                                              "speed (below the latched mount's resonance, so the relaxed damper "
                                              "still damps it; fast enough to relax between the latched port "
-                                             "motion's reversals)", gt=0, lt=1e3)
+                                             "motion's reversals)", gt=0, lt=1e3, default=3.0,
+                                             why="under the latched mount's 7 rad/s resonance")
     latch_open_timeout_s: float = param(unit="s", doc="the latch commanded open and still reported closed this long "
-                                        "later: the compliant safe stop", gt=0, le=60)
+                                        "later: the compliant safe stop", gt=0, le=60, default=0.5,
+                                        why="the shipped latch's response")
     withdraw_speed_m_s: float = param(unit="m/s", doc="the speed along -x at which the return (and the retract) "
                                       "withdraws the pins until they are out (at most the legs' and the reference's "
-                                      "speed limits)", gt=0, le=1)
+                                      "speed limits)", gt=0, le=1, default=0.2,
+                                      why="the chamfer's clearance opens faster than the port swings back after a reversal")
 
     def __post_init__(self) -> None:
         check_bounds(self, "compliance.")
@@ -104,39 +122,5 @@ class Compliance:
                                  f"{self.latched_stiffness_min_n_per_m:g} N/m")
 
 
-DEFAULT_COMPLIANCE = Compliance(
-    enabled=True,
-    insertion_speed_m_s=0.01,
-    # two pins at mu = 0.15 against ~80 N of lateral force in their bores (the port's sway at 50 mm/s
-    # dragging the lateral admittance): 24 N of friction; the push at the face is 40 N at most
-    insertion_force_n=40.0,
-    # m_f three times the 20 kg port the latch holds, b_f the least force at sec. 5.2's speeds that
-    # the verdicts pass (`impedance-check`)
-    latched_mass=(60.0, 60.0, 60.0),
-    latched_damping=(3000.0, 800.0, 800.0),
-    latched_damping_hf=(0.0, 0.0, 0.0),
-    latched_washout_rad_s=10.0,
-    # sec. 5.2: +-100 mm at 100 mm/s in y and 80 mm/s in z; x: +-10 mm at 10 mm/s (not in the paper)
-    # the port's mount ([docking] mount_stiffness 1e4 N/m) within a factor 2.5 either side
-    latched_stiffness_min_n_per_m=4.0e3,
-    latched_stiffness_max_n_per_m=2.5e4,
-    latched_port_speed_m_s=(0.01, 0.1, 0.08),
-    latched_port_amplitude_m=(0.01, 0.1, 0.1),
-    # the undock: relaxed at 10 N held 0.2 s (20 force samples; the port released from 10 N strikes
-    # a pin with about 145 N on its 1e4 N/m mount, verify.undock.release_strike_n: 20 N struck with
-    # 248 N), within 10 s (five y reversals of sec. 5.2's sway), the latch open within 0.5 s of its
-    # command
-    undock_relaxed_force_n=10.0,
-    undock_relaxed_hold_s=0.2,
-    undock_relax_timeout_s=10.0,
-    # 3 rad/s: under the latched mount's 7 rad/s (sqrt(4e3 / (60 + 20))); relaxed in 0.68 s from
-    # sec. 5.2's sway (at 10 rad/s the relaxed connector rang up to the reference's rate limit; at 1
-    # it did not relax between the reversals in 10 s)
-    undock_relax_corner_rad_s=3.0,
-    latch_open_timeout_s=0.5,
-    # the pins leave their bores through the chamfers at 0.2 m/s: 70 ms in the 13.9 mm deep chamfer,
-    # whose clearance then opens at 0.2 tan(30 deg) = 115 mm/s, faster than the port swings on its
-    # mount after a reversal (the approach's 0.1 m/s spent 0.14 s there, and a reversal in it struck)
-    withdraw_speed_m_s=0.2,
-)
-"""The values a plant file without ``[compliance]`` gets."""
+DEFAULT_COMPLIANCE = Compliance(**literal_defaults(Compliance))
+"""The section a plant file without ``[compliance]`` gets: every field's declared default."""

@@ -32,7 +32,7 @@ AXES_DOC = " (x, y, z [SI translational]; roll, pitch, yaw [SI rotational])"
 """What a six-list field's doc says about its order and units."""
 
 
-def axes_param(unit: str, doc: str, **bounds: float) -> Any:
+def axes_param(unit: str, doc: str, **bounds: Any) -> Any:
     """Declare a six-list field, one number per axis in the order of :data:`AXES` (for per-axis
     quantities that are not :class:`AxisImpedance` fields: the environment, f_r, evidence).
 
@@ -43,7 +43,8 @@ def axes_param(unit: str, doc: str, **bounds: float) -> Any:
     doc
         One-line meaning (the axes' order and units are appended).
     **bounds
-        ``gt``, ``ge``, ``lt``, ``le``, checked on each of the six.
+        ``gt``, ``ge``, ``lt``, ``le``, checked on each of the six (and ``default``, ``why``
+        as for ``param``).
 
     Returns
     -------
@@ -127,7 +128,7 @@ def _columns() -> dict[str, dataclasses.Field]:
     return {f.metadata["column"]: f for f in dataclasses.fields(AxisImpedance)}
 
 
-def axis_column(name: str) -> Any:
+def axis_column(name: str, **default: Any) -> Any:
     """The six-list file field storing :class:`AxisImpedance` field ``name`` per axis: unit,
     meaning and bounds are that field's (declared once, on the axis type).
 
@@ -135,6 +136,8 @@ def axis_column(name: str) -> Any:
     ----------
     name
         An :class:`AxisImpedance` field (``"m_d"``, ``"b_d"``, ``"k_d"``).
+    **default
+        ``default`` and ``why`` of this file's column, as for ``param`` (a section's own).
 
     Returns
     -------
@@ -149,7 +152,7 @@ def axis_column(name: str) -> Any:
     """
     meta = {f.name: f for f in dataclasses.fields(AxisImpedance)}[name].metadata
     bounds = {k: meta[k] for k in ("gt", "ge", "lt", "le") if meta[k] is not None}
-    return axes_param(meta["unit"], meta["doc"], **bounds)
+    return axes_param(meta["unit"], meta["doc"], **bounds, **default)
 
 
 class ImpedanceColumns:
