@@ -11,12 +11,14 @@ from click.testing import CliRunner
 from umbilical_design.plant import file as plant_mod
 from umbilical_design.app.cli import main
 from umbilical_design.core.errors import ParameterError
+from umbilical_design.core.schema import has_default
 from umbilical_design.plant.file import load_plant, parse_plant_bytes, plant_from_dict, shipped_plant_bytes
 
 from tests.conftest import REPO
 
 SECTIONS = list(plant_mod._SECTIONS.items())
 ALL_KEYS = [(name, f.name, f.metadata) for name, cls in SECTIONS for f in dataclasses.fields(cls)]
+REQUIRED_KEYS = [(s, k, m) for s, k, m in ALL_KEYS if not has_default(m)]
 
 
 @pytest.fixture()
@@ -56,8 +58,8 @@ def test_shipped_rig_matches_table_1(plant):
     assert plant.supply.supply_pressure_pa == 14e6
 
 
-@pytest.mark.parametrize("section,key,meta", ALL_KEYS, ids=[f"{s}.{k}" for s, k, _ in ALL_KEYS])
-def test_every_missing_key_is_named(plant_doc, section, key, meta):
+@pytest.mark.parametrize("section,key,meta", REQUIRED_KEYS, ids=[f"{s}.{k}" for s, k, _ in REQUIRED_KEYS])
+def test_every_missing_required_key_is_named(plant_doc, section, key, meta):
     del plant_doc[section][key]
     with pytest.raises(ParameterError) as exc:
         plant_from_dict(plant_doc)

@@ -4,7 +4,9 @@ A gain file is TOML, one per rig, written only by the design commands and read o
 this module. Layout (schema ``umbilical-gains/3``)::
 
     schema = "umbilical-gains/3"
-    [provenance]            tool version, plant SHA-256 and source; per section: command, UTC time
+    [provenance]            tool version, plant SHA-256 and source, the plant keys left to their
+                            defaults (plant_defaults, written only when there are any);
+                            per section: command, UTC time
     [plant]                 a full copy of the plant file the design used (so the file verifies alone)
     [hydraulic]             three-state design and its evidence (place-poles)
     [impedance]             target impedance per axis, environment range, verdict evidence (impedance-check)
@@ -37,7 +39,7 @@ from ..core.schema import check_bounds, load_section, param, section_to_dict
 from ..core.atomic import write_bytes_atomic
 from ..core.errors import WHOLE_FILE, GainFileError, ParameterError
 from ..plant.sections.adaptive import AdaptiveParams
-from ..plant.file import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict
+from ..plant.file import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict, plant_keys
 from ..core.safe_input import MAX_FILE_BYTES, InputRefused, loads_toml, read_regular_file
 from .certificate import CertificateSection
 from .docking import DockingSection, canonical_sha256
@@ -78,6 +80,9 @@ class GainFile:
     plant: Plant
     sections: dict[str, DesignSection]
     section_provenance: dict[str, SectionProvenance]
+    plant_defaults: tuple[str, ...] = ()
+    """The ``"section.key"`` names the plant file left out and its loader filled from their
+    declared defaults (``plant.defaults``); the [plant] copy holds every value either way."""
 
     @property
     def hydraulic(self) -> HydraulicSection | None:
@@ -124,6 +129,8 @@ class GainFile:
         prov: dict[str, Any] = {"tool_version": self.tool_version,
                                 "plant_sha256": self.plant_sha256,
                                 "plant_source": self.plant_source}
+        if self.plant_defaults:
+            prov["plant_defaults"] = list(self.plant_defaults)
         for name in DESIGN_SECTIONS:
             if name in self.section_provenance:
                 prov[name] = section_to_dict(self.section_provenance[name])
@@ -178,13 +185,19 @@ def gainfile_from_dict(doc: Any, *, path: str | None = None) -> GainFile:
     if not isinstance(prov, dict):
         raise fail("provenance", prov, "missing section" if prov is None else "must be a table")
     for key in prov:
-        if key not in ("tool_version", "plant_sha256", "plant_source", *DESIGN_SECTIONS):
+        if key not in ("tool_version", "plant_sha256", "plant_source", "plant_defaults", *DESIGN_SECTIONS):
             raise fail(f"provenance.{key}", prov[key], "unknown key")
     for key in ("tool_version", "plant_sha256", "plant_source"):
         if not isinstance(prov.get(key), str):
             raise fail(f"provenance.{key}", prov.get(key), "missing; must be a string" if key not in prov else "must be a string")
     if not _is_sha256(prov["plant_sha256"]):
         raise fail("provenance.plant_sha256", prov["plant_sha256"], "must be 64 lowercase hex digits")
+    plant_defaults = prov.get("plant_defaults", [])
+    known = plant_keys()
+    if (not isinstance(plant_defaults, list) or not plant_defaults and "plant_defaults" in prov
+            or not all(isinstance(k, str) and k in known for k in plant_defaults)):
+        raise fail("provenance.plant_defaults", plant_defaults, "must be a non-empty list of plant keys "
+                   "(\"section.key\", as docs/plant-reference.md names them), or absent")
     if "plant" not in doc:
         raise fail("plant", None, "missing section")
     try:
@@ -212,7 +225,8 @@ def gainfile_from_dict(doc: Any, *, path: str | None = None) -> GainFile:
             raise fail(f"provenance.{name}", "(table)", f"provenance for a missing [{name}] section")
     return GainFile(schema=schema, tool_version=prov["tool_version"],
                     plant_sha256=prov["plant_sha256"], plant_source=prov["plant_source"],
-                    plant=plant, sections=sections, section_provenance=section_prov)
+                    plant=plant, sections=sections, section_provenance=section_prov,
+                    plant_defaults=tuple(plant_defaults))
 
 
 def parse_gainfile_bytes(data: bytes, *, path: str | None = None) -> GainFile:
@@ -280,7 +294,7 @@ def update_design_section(path: str | Path, loaded: LoadedPlant, name: str, sect
     gf = GainFile(schema=GAIN_SCHEMA, tool_version=tool_version, plant_sha256=loaded.sha256,
                   plant_source=loaded.source, plant=loaded.plant,
                   sections={n: sections[n] for n in DESIGN_SECTIONS if n in sections},
-                  section_provenance=section_prov)
+                  section_provenance=section_prov, plant_defaults=loaded.defaulted)
     write_bytes_atomic(p, gf.dumps().encode("utf-8"))
     return UpdateResult(gainfile=gf, removed=removed, added=added)
 
@@ -297,7 +311,7 @@ def build_gainfile(loaded: LoadedPlant, sections: dict[str, DesignSection], *, c
     return GainFile(schema=GAIN_SCHEMA, tool_version=tool_version, plant_sha256=loaded.sha256,
                     plant_source=loaded.source, plant=loaded.plant,
                     sections={n: sections[n] for n in DESIGN_SECTIONS if n in sections},
-                    section_provenance=prov)
+                    section_provenance=prov, plant_defaults=loaded.defaulted)
 
 
 def input_digests(gf: GainFile) -> dict[str, str]:

@@ -38,7 +38,7 @@ from .sections.rig import (AXES, Compensation, Cylinder, DesignTargets, Environm
                            Rates, RuntimeSettings, SimulationDefaults, StewartGeometry, Supply, Valve)
 from .sections.vision import Vision
 from ..core.schema import section_to_dict
-from .defaults import fill_defaults, required_keys
+from .defaults import declared, fill_defaults, required_keys
 
 PLANT_SCHEMA = "umbilical-plant/1"
 SHIPPED_RIG = "data/rig.toml"   # the shipped rig, relative to the package (== examples/plant.toml)
@@ -141,6 +141,11 @@ class Plant:
 _REQUIRED = frozenset(required_keys(_SECTIONS))
 
 
+def plant_keys() -> list[str]:
+    """Every ``"section.key"`` of a plant file's sections, in file order."""
+    return list(declared(_SECTIONS))
+
+
 def plant_from_dict(doc: Any, *, source: str = "plant") -> Plant:
     """Build a :class:`Plant` strictly from a parsed TOML document, absent keys filled from
     their declared defaults.
@@ -228,4 +233,4 @@ def default_plant() -> Plant:
 __all__ = ["AXES", "PLANT_SCHEMA", "AdaptiveParams", "Body", "Compensation", "Cylinder", "DesignTargets", "Environment",
            "Fluid", "ImpedanceTargets", "Limits", "LoadedPlant", "Plant", "Rates", "RuntimeSettings",
            "Sensors", "SimulationDefaults", "StewartGeometry", "Supply", "Valve", "Vision", "Workspace", "default_plant",
-           "load_plant", "parse_plant_bytes", "plant_and_defaults", "plant_from_dict", "shipped_plant_bytes"]
+           "load_plant", "parse_plant_bytes", "plant_and_defaults", "plant_from_dict", "plant_keys", "shipped_plant_bytes"]

@@ -6,7 +6,8 @@ import hashlib
 
 from ..core.errors import ParameterError
 from ..gainfile.file import DESIGN_SECTIONS, GainFile
-from ..plant.file import Plant, parse_plant_bytes
+from ..core.safe_input import parse_toml_input
+from ..plant.file import Plant, plant_and_defaults
 from .adaptive import verify_adaptive
 from .checks import Check, Checks
 from .docking import verify_docking
@@ -36,7 +37,8 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
         c.add("provenance.plant_sha256", sha == gf.plant_sha256, sha, gf.plant_sha256,
               f"{path} has SHA-256 {sha[:12]}..., the gain file was designed from {gf.plant_sha256[:12]}...")
         try:
-            given: Plant | None = parse_plant_bytes(data, source=path)
+            given: Plant | None
+            given, defaulted = plant_and_defaults(parse_toml_input(data, source=path), source=path)
         except ParameterError as exc:
             given = None
             c.add("provenance.plant_contents", False, str(exc), "a valid plant file", f"{path}: {exc}")
@@ -44,6 +46,11 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
             c.add("provenance.plant_contents", given == gf.plant, path, "[plant] copy",
                   "the plant file says what the gain file's copy says" if given == gf.plant
                   else f"{path} differs from the gain file's [plant] copy")
+            same = tuple(defaulted) == gf.plant_defaults
+            c.add("provenance.plant_defaults", same, len(defaulted), len(gf.plant_defaults),
+                  f"the {len(defaulted)} plant key(s) the file leaves to their defaults are the ones recorded"
+                  if same else f"{path} leaves {len(defaulted)} key(s) to their defaults, the gain file records "
+                  f"{len(gf.plant_defaults)}: {sorted(set(defaulted) ^ set(gf.plant_defaults))[:3]}")
     if gf.hydraulic is not None:
         verify_hydraulic(gf, c)
     if gf.impedance is not None:

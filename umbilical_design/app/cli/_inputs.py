@@ -37,7 +37,8 @@ def resolve_plant_and_gains(plant_path, gains_path, *, writing: bool = False):
         check_gains_target(gains_path, plant_path=plant_path)
     gains = load_gainfile(gains_path) if check_gains_source(gains_path, writing=writing) else None
     if plant_path is None and gains is not None:
-        return LoadedPlant(plant=gains.plant, source=gains.plant_source, sha256=gains.plant_sha256), gains
+        return LoadedPlant(plant=gains.plant, source=gains.plant_source, sha256=gains.plant_sha256,
+                           defaulted=gains.plant_defaults), gains
     return load_plant(plant_path), gains
 
 

@@ -78,7 +78,8 @@ def certify(gains_path, plant_path, dispersions_path, cheap_samples, docking_sam
             raise InputError(f"--plant {plant_path}: differs from the gain file's [plant] copy (the file was designed "
                              "for another rig); give the rig's plant file or leave --plant out")
     else:
-        loaded = LoadedPlant(plant=gf.plant, source=gf.plant_source, sha256=gf.plant_sha256)
+        loaded = LoadedPlant(plant=gf.plant, source=gf.plant_source, sha256=gf.plant_sha256,
+                             defaulted=gf.plant_defaults)
     disp = load_dispersions(dispersions_path)
     request = CertifyRequest(cheap_samples=cheap_samples, docking_samples=docking_samples, epsilon_cheap=epsilon_cheap,
                              epsilon_docking=epsilon_docking, confidence=confidence, seed=seed,

@@ -256,7 +256,8 @@ def _plant_and_gains(plant_path, gains_path, *, quiet: bool):
     if gains_path is not None:
         gains = load_gainfile(gains_path)
         if plant_path is None:
-            return LoadedPlant(plant=gains.plant, source=gains.plant_source, sha256=gains.plant_sha256), gains
+            return LoadedPlant(plant=gains.plant, source=gains.plant_source, sha256=gains.plant_sha256,
+                               defaulted=gains.plant_defaults), gains
         return load_plant(plant_path), gains
     loaded = load_plant(plant_path)
     if not quiet:

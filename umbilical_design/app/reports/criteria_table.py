@@ -36,6 +36,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "sections.complete": _S("every design section present", "", "==", "tool"),
     "provenance.plant_sha256": _S("plant file's SHA-256 = the one designed from", "", "==", "tool"),
     "provenance.plant_contents": _S("plant file = the gain file's [plant] copy", "", "==", "tool"),
+    "provenance.plant_defaults": _S("plant keys left to their defaults = the ones recorded", "", "==", "tool"),
     "hydraulic.model": _S("servo model ω_h, ζ_h, k_sh re-derived", "", "==", "eqs. 17-26"),
     "hydraulic.gains": _S("k_df, k_vf, k_af re-derived from ω_nc", "", "==", "eq. 43 (corrected)"),
     "hydraulic.routh": _S("Routh-Hurwitz a2 a1 − a0 > 0", "1", ">", "eq. 40 (completed)"),

@@ -147,7 +147,9 @@ def provenance_html(gf: Any, data: bytes, gains_path: str, plant_bytes: bytes | 
                     version: str, command: str) -> str:
     rows = [["this report", escape(f"umbilical-design {version}"), f"<code>{escape(command or '-')}</code>"],
             ["gain file", f"<code>{escape(gains_path)}</code>", f"SHA-256 <code>{hashlib.sha256(data).hexdigest()}</code>"],
-            ["designed from plant", escape(gf.plant_source), f"SHA-256 <code>{escape(gf.plant_sha256)}</code>"]]
+            ["designed from plant", escape(gf.plant_source), f"SHA-256 <code>{escape(gf.plant_sha256)}</code>"],
+            ["plant keys left to their defaults", str(len(gf.plant_defaults)),
+             escape(", ".join(gf.plant_defaults)) if gf.plant_defaults else "none: the plant file sets every key"]]
     if plant_bytes is not None:
         rows.append(["checked against plant", f"<code>{escape(str(plant_path))}</code>",
                      f"SHA-256 <code>{hashlib.sha256(plant_bytes).hexdigest()}</code>"])
