@@ -16,6 +16,7 @@ from .support import LazyCommands, OneLineErrorsGroup
 # `check-gains FILE` imports the check-gains module alone); a command may also be added eagerly
 # below with main.add_command
 COMMANDS = {
+    "init": "umbilical_design.app.cli.init:init",
     "place-poles": "umbilical_design.app.cli.place_poles:place_poles",
     "flow-compensation": "umbilical_design.app.cli.flow_compensation:flow_compensation",
     "impedance-check": "umbilical_design.app.cli.impedance_check:impedance_check",
