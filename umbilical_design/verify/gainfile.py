@@ -7,7 +7,7 @@ import hashlib
 from ..core.errors import ParameterError
 from ..gainfile.file import DESIGN_SECTIONS, GainFile
 from ..core.safe_input import parse_toml_input
-from ..plant.file import Plant, plant_and_defaults
+from ..plant.file import OPTIONAL_SECTIONS, Plant, plant_and_defaults
 from .adaptive import verify_adaptive
 from .checks import Check, Checks
 from .docking import verify_docking
@@ -38,7 +38,8 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
               f"{path} has SHA-256 {sha[:12]}..., the gain file was designed from {gf.plant_sha256[:12]}...")
         try:
             given: Plant | None
-            given, defaulted = plant_and_defaults(parse_toml_input(data, source=path), source=path)
+            doc = parse_toml_input(data, source=path)
+            given, defaulted = plant_and_defaults(doc, source=path)
         except ParameterError as exc:
             given = None
             c.add("provenance.plant_contents", False, str(exc), "a valid plant file", f"{path}: {exc}")
@@ -46,9 +47,14 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
             c.add("provenance.plant_contents", given == gf.plant, path, "[plant] copy",
                   "the plant file says what the gain file's copy says" if given == gf.plant
                   else f"{path} differs from the gain file's [plant] copy")
-            same = tuple(defaulted) == gf.plant_defaults
+            # a file without the record may predate it: then only whole optional sections may be left out
+            legacy = not gf.plant_defaults and all(k.split(".")[0] in OPTIONAL_SECTIONS
+                                                   and k.split(".")[0] not in doc for k in defaulted)
+            same = tuple(defaulted) == gf.plant_defaults or legacy
             c.add("provenance.plant_defaults", same, len(defaulted), len(gf.plant_defaults),
-                  f"the {len(defaulted)} plant key(s) the file leaves to their defaults are the ones recorded"
+                  (f"the {len(defaulted)} plant key(s) the file leaves to their defaults are the ones recorded"
+                   if not legacy or not defaulted else f"no record: the plant file leaves out only whole optional "
+                   f"section(s) ({len(defaulted)} keys), as plant files did before the record")
                   if same else f"{path} leaves {len(defaulted)} key(s) to their defaults, the gain file records "
                   f"{len(gf.plant_defaults)}: {sorted(set(defaulted) ^ set(gf.plant_defaults))[:3]}")
     if gf.hydraulic is not None:
