@@ -45,11 +45,13 @@ class AdaptiveParams:
     gamma2: float = param(unit="1/s", doc="position adaptation gain gamma2 (eq. 79)", gt=0, default=3.4,
                           why="the paper's section 4.5 value")
     stiffness_min: float = param(unit="N/m", doc="lower bound of k_e~", gt=0,
-                                 default=derived('environment.stiffness_min[0] / 100 (two decades below the environment range along x)',
+                                 default=derived("environment.stiffness_min[0] / 100 (two decades below the "
+                                                 "environment range along x)",
                                                  'environment.stiffness_min',
                                                  compute=lambda k: k[0] / 100.0))
     stiffness_max: float = param(unit="N/m", doc="upper bound of k_e~", gt=0,
-                                 default=derived('environment.stiffness_max[0] x 100 (two decades above the environment range along x)',
+                                 default=derived("environment.stiffness_max[0] x 100 (two decades above the "
+                                                 "environment range along x)",
                                                  'environment.stiffness_max',
                                                  compute=lambda k: k[0] * 100.0))
     contact_gate_n: float = param(unit="N", doc="measured force at or below which the estimator is frozen", ge=0, default=0.5,

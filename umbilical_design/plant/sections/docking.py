@@ -88,7 +88,8 @@ class Docking:
                                         why='a 20 kg port (0.5 kg m^2) on its mount')
     mount_stiffness: tuple[float, ...] = _vec("N/m | N m/rad", "the port mount's stiffness to the rocket "
                                               "(x, y, z, roll, pitch, yaw)", 6, gt=0,
-                                              default=derived("environment.stiffness_nominal (the port's mount is the stiffness the connector meets)",
+                                              default=derived("environment.stiffness_nominal (the port's mount is "
+                                                              "the stiffness the connector meets)",
                                                               'environment.stiffness_nominal',
                                                               compute=lambda k: list(k)))
     mount_damping: tuple[float, ...] = _vec("N s/m | N m s/rad", "the port mount's damping (x, y, z, roll, pitch, yaw)",

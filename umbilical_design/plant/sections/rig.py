@@ -26,14 +26,17 @@ class Cylinder:
     cushion_length_m: float = param(unit="m", doc="end-of-stroke buffer length", ge=0, lt=1)
     retracted_length_m: float = param(unit="m", doc="leg length fully retracted, l0", gt=0, lt=20)
     extended_length_m: float = param(unit="m", doc="leg length fully extended, l_max", gt=0, lt=20,
-                                     default=derived("cylinder.retracted_length_m + cylinder.stroke_m + cylinder.cushion_length_m (the leg's travel is its stroke plus its buffer)",
+                                     default=derived("cylinder.retracted_length_m + cylinder.stroke_m + "
+                                                     "cylinder.cushion_length_m (the leg's travel is its stroke "
+                                                     "plus its buffer)",
                                                      'cylinder.retracted_length_m', 'cylinder.stroke_m', 'cylinder.cushion_length_m',
                                                      compute=lambda l0, stroke, cushion: l0 + stroke + cushion))
     max_speed_m_s: float = param(unit="m/s", doc="piston rod maximum speed v_max", gt=0, lt=10)
     dead_volume_cap_m3: float = param(unit="m^3", doc="cap-side volume at zero stroke (hose, manifold)", gt=0, lt=1)
     dead_volume_rod_m3: float = param(unit="m^3", doc="rod-side volume at full stroke (hose, manifold)", gt=0, lt=1)
     design_position_m: float = param(unit="m", doc="piston position from the retracted end where the linear model is taken", ge=0, lt=10,
-                                     default=derived("cylinder.stroke_m / 2 (mid-stroke, where eq. 21's V1 = V2 holds)",
+                                     default=derived("cylinder.stroke_m / 2 (mid-stroke, where eq. 21's V1 = V2 "
+                                                     "holds)",
                                                      'cylinder.stroke_m',
                                                      compute=lambda stroke: stroke / 2))
     load_mass_kg: float = param(unit="kg", doc="per-leg design mass m_l the three-state gains are placed for (eq. 26); "

@@ -42,7 +42,8 @@ class Sensors:
     force_filter_hz: float = param(unit="Hz", doc="cut-off of the force plate's anti-aliasing low-pass (second-order "
                                    "Butterworth ahead of its sampling; 0: none, each sample the instantaneous "
                                    "wrench)", ge=0, le=1e4,
-                                   default=derived("0.4 x rates.force_hz (0.8 of the force plate's Nyquist frequency: the anti-aliasing low-pass)",
+                                   default=derived("0.4 x rates.force_hz (0.8 of the force plate's Nyquist "
+                                                   "frequency: the anti-aliasing low-pass)",
                                                    'rates.force_hz',
                                                    compute=lambda f: 0.4 * f))
     front_accelerometer: bool = param(unit="", doc="a triaxial accelerometer at the front part's centre of gravity, "
