@@ -1,5 +1,5 @@
 """The CI gate: the forged [adaptive] proof and the consistent
-[limits]/[runtime]/[plant] edit fail the gate exactly as docs/commands.md documents it for CI; the
+[limits]/[runtime]/[plant] edit fail the gate exactly as docs/ci.md documents it for CI; the
 hook passes the plant file; without --plant the report says the plant was not checked."""
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ import tomllib
 import tomli_w
 from click.testing import CliRunner
 
-from umbilical_design import __version__
 from umbilical_design.app.cli import main
 
 from tests.conftest import REPO
@@ -26,9 +25,9 @@ def run(*args):
 
 
 def _readme_ci_command() -> list[str]:
-    """The documented CI snippet (docs/commands.md, the sh block after the pre-commit one), as argv."""
-    text = (REPO / "docs" / "commands.md").read_text()
-    section = text[text.index("### Gating a rig's own repository"):]
+    """The documented CI snippet (docs/ci.md, the sh block after the pre-commit one), as argv."""
+    text = (REPO / "docs" / "ci.md").read_text()
+    section = text[text.index("## pre-commit"):]
     block = re.search(r"```sh\n(.+?)\n```", section, re.S).group(1).strip()
     argv = shlex.split(block)
     assert argv[:2] == ["umbilical-design", "check-gains"] and "--plant" in argv
@@ -102,14 +101,14 @@ def test_without_plant_the_report_says_so(tmp_path):
     assert doc["plant_checked"] is True and doc["plant"] == str(PLANT)
 
 
-def test_pre_commit_hook_passes_the_plant_and_readme_pins_a_release():
+def test_pre_commit_hook_passes_the_plant_and_the_docs_pin_a_commit():
     hook = (REPO / ".pre-commit-hooks.yaml").read_text()
     assert re.search(r"^\s*args: \[--plant, plant\.toml\]$", hook, re.M), hook
     assert "entry: umbilical-design check-gains" in hook
-    readme = (REPO / "docs" / "commands.md").read_text()
-    revs = re.findall(r"^\s*rev: (\S+)", readme, re.M)
-    assert revs == [f"v{__version__}"], revs
-    assert re.search(r"id: check-gains\n\s+args: \[--plant, ", readme)
+    doc = (REPO / "docs" / "ci.md").read_text()
+    revs = re.findall(r"^\s*rev: (\S+)", doc, re.M)
+    assert len(revs) == 1 and re.fullmatch(r"[0-9a-f]{40}", revs[0]), revs   # a commit: no release tag is cut
+    assert re.search(r"id: check-gains\n\s+args: \[--plant, ", doc)
 
 
 def test_a_consistent_limits_edit_fails_even_without_plant(tmp_path):
