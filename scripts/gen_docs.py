@@ -15,9 +15,10 @@ and the prose around it is hand-written.
 
 The check does not compare text on floats: another machine's runs differ in the last digits.
 Text between numbers must match exactly; two numbers match when they differ by at most
-REL_TOL of the larger, or by at most ULPS units of the last digit either of them prints
-(numbers without a decimal point or exponent, counts among them, by REL_TOL only). Wall-clock
-timings are masked out of both sides before the comparison (TIMINGS).
+REL_TOL of the larger, or, printed with 3 significant digits or more, by at most ULPS unit of
+the last digit either prints (a rounding across a digit boundary). Numbers without a decimal
+point or exponent, counts among them, match by REL_TOL only. Wall-clock timings are masked out
+of both sides before the comparison (TIMINGS).
 """
 
 from __future__ import annotations
@@ -41,8 +42,8 @@ SIG = 4
 """Significant digits of every number status.md formats itself."""
 REL_TOL = 5e-3
 """Relative tolerance of the check: a stale figure moves by more than this; a rerun elsewhere by less."""
-ULPS = 2
-"""Units of the last printed digit by which a number may differ (rounding across a digit boundary)."""
+ULPS = 1
+"""Units of the last printed digit by which a number of 3 or more significant digits may differ."""
 TIMINGS = (r"simulated in [0-9.]+ s", r"[0-9.]+ x real time \(simulated / wall time\), [0-9.]+ x per CPU second")
 """Wall-clock figures in the captured outputs: never compared."""
 CERTIFY = ("--cheap-samples", "20", "--docking-samples", "1", "--jobs", "1")
@@ -54,10 +55,13 @@ NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 # ---------------------------------------------------------------- tolerant comparison
 def _ulp(token: str) -> float:
-    """One unit of the last digit ``token`` prints (0 for an integer without exponent)."""
-    mantissa, _, exponent = token.lower().partition("e")
-    decimals = len(mantissa.partition(".")[2]) if "." in mantissa else 0
+    """One unit of the last digit ``token`` prints; 0 for an integer without exponent and for a
+    number of fewer than 3 significant digits (there one unit is a large relative change)."""
+    mantissa, _, exponent = token.lower().lstrip("+-").partition("e")
     if not exponent and "." not in mantissa:
+        return 0.0
+    decimals = len(mantissa.partition(".")[2])
+    if len(mantissa.replace(".", "").lstrip("0")) < 3:
         return 0.0
     return 10.0 ** (int(exponent or 0) - decimals)
 
@@ -85,7 +89,7 @@ def differences(old: str, new: str) -> list[str]:
             continue
         for s, t in zip(NUMBER.findall(p), NUMBER.findall(q)):
             if not numbers_match(s, t):
-                out.append(f"line {i}: {s} against {t} (tolerance {REL_TOL:g} relative or {ULPS} units of the "
+                out.append(f"line {i}: {s} against {t} (tolerance {REL_TOL:g} relative or {ULPS} unit of the "
                            f"last digit):\n    doc: {p}\n    run: {q}")
                 break
     return out
@@ -232,9 +236,7 @@ def _fence(text: str) -> str:
 
 def command_blocks(runs: Runs) -> dict[str, str]:
     out = {}
-    for name in list(COMMANDS) + ["certify"]:
-        if any(name in group[1:] for group in SHOWN_TOGETHER.values()):
-            continue
+    for name in COMMAND_BLOCKS:
         parts = SHOWN_TOGETHER.get(name, [name])
         out[name] = _fence("\n".join(runs.console[p] for p in parts))
     return out
@@ -242,6 +244,11 @@ def command_blocks(runs: Runs) -> dict[str, str]:
 
 def _check(doc: dict, name: str) -> dict:
     return next(c for c in doc["check_gains"]["files"][0]["checks"] if c["name"] == name)
+
+
+STATUS_BLOCKS = ("status-servo", "status-impedance", "status-following", "status-adaptive", "status-docking",
+                 "status-gate", "status-certificate")
+COMMAND_BLOCKS = tuple(n for n in [*COMMANDS, "certify"] if not any(n in g[1:] for g in SHOWN_TOGETHER.values()))
 
 
 def status_blocks(runs: Runs) -> dict[str, str]:
@@ -281,7 +288,7 @@ def status_blocks(runs: Runs) -> dict[str, str]:
         ["final force [N]", g(ad["final_force_n"]), f"within 1 % of f_r = {g(ad['scenario']['f_r_n'])}"],
         ["settling time (1 %) [s]", g(ad["settling_time_s"]), "—"],
         ["V(0), V(end)", f"{g(ad['lyapunov_initial'])}, {g(ad['lyapunov_final'])}", "V(end) ≤ V(0)"],
-    ]) if "scenario" in ad and isinstance(ad["scenario"], dict) and "f_r_n" in ad["scenario"] else ""
+    ])
     dock_rows = []
     for c in dock.get("criteria", []):
         value, limit = c["value"], c["limit"]
@@ -301,9 +308,8 @@ def status_blocks(runs: Runs) -> dict[str, str]:
     gate = (f"check-gains on the designed file: **{passed} of {len(checks)} checks pass**. A selection "
             "(values and limits in SI, as `--json` gives them):\n\n"
             + table(["check", "value", "limit", "verdict"], gate_rows))
-    return {"status-servo": servo, "status-impedance": impedance, "status-following": following,
-            "status-adaptive": adaptive, "status-docking": docking, "status-gate": gate,
-            "status-certificate": certificate_block(runs.certificate)}
+    return dict(zip(STATUS_BLOCKS, (servo, impedance, following, adaptive, docking, gate,
+                                    certificate_block(runs.certificate)), strict=True))
 
 
 def certificate_block(cert: dict) -> str:
