@@ -136,6 +136,7 @@ class Runs:
         self.design: dict = {}
         self.certificate: dict = {}
         self.seconds = 0.0
+        self.timings: dict[str, float] = {}
 
 
 @contextmanager
@@ -190,14 +191,36 @@ def _forge(src: Path, dst: Path) -> None:
     dst.write_text(tomli_w.dumps(doc))
 
 
+SIDE = ("flow-compensation", "flow-compensation-deadband", "report")
+"""Commands run in processes of their own, one after the other, beside the in-process ones and
+certify: three lanes keep both cores of a CI machine busy."""
+
+
+def _subprocess(argv: list[str], cwd: Path) -> tuple[int, str, float]:
+    """(exit status, stdout and stderr as a terminal shows them, seconds) of one command."""
+    t1 = time.perf_counter()
+    r = subprocess.run([sys.executable, "-m", "umbilical_design.app.cli", *argv], cwd=cwd,
+                       env={**os.environ, "MPLBACKEND": "Agg"}, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       text=True)
+    return r.returncode, r.stdout, time.perf_counter() - t1
+
+
+def _shown(name: str, argv: list[str], code: int, expected: int, output: str, keep) -> str:
+    if code != expected:
+        raise SystemExit(f"gen_docs: `umbilical-design {' '.join(argv)}` exited {code}, expected {expected}:\n{output}")
+    return f"$ umbilical-design {' '.join(argv)}\n{_keep(output, keep)}"
+
+
 def run_all() -> Runs:
     """Every run, in a temporary folder laid out like the repository's examples."""
+    from concurrent.futures import ThreadPoolExecutor
+
     from click.testing import CliRunner
 
     from umbilical_design.app.cli import main
 
     runs, t0 = Runs(), time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="gen_docs_") as tmp:
+    with tempfile.TemporaryDirectory(prefix="gen_docs_") as tmp, ThreadPoolExecutor(2) as pool:
         root = Path(tmp)
         (root / "examples").mkdir()
         for name in ("plant.toml", "gains.toml"):
@@ -205,26 +228,30 @@ def run_all() -> Runs:
         _forge(root / "examples" / "gains.toml", root / "forged.toml")
         (root / "certify").mkdir()
         shutil.copy(REPO / "examples" / "gains.toml", root / "certify" / "gains.toml")
-        env = {**os.environ, "MPLBACKEND": "Agg"}
         certify_argv = ["certify", "gains.toml", *CERTIFY, "--out", "cert"]
-        # the certify run (the longest) in a process of its own, beside the others
-        certify = subprocess.Popen([sys.executable, "-m", "umbilical_design.app.cli", *certify_argv],
-                                   cwd=root / "certify", env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                   text=True)
-        with _cwd(root):
-            for name, (argv, code, keep) in COMMANDS.items():
-                r = CliRunner().invoke(main, argv)
-                if r.exit_code != code:
-                    certify.kill()
-                    raise SystemExit(f"gen_docs: `umbilical-design {' '.join(argv)}` exited {r.exit_code}, "
-                                     f"expected {code}:\n{r.output}")
-                runs.console[name] = f"$ umbilical-design {' '.join(argv)}\n{_keep(r.output, keep)}"
-            runs.design = json.loads((root / "out" / "design.json").read_text())
-        out, _ = certify.communicate()
-        if certify.returncode not in (0, 1):
-            raise SystemExit(f"gen_docs: certify exited {certify.returncode}:\n{out}")
-        runs.console["certify"] = f"$ umbilical-design {' '.join(certify_argv)}\n{out.rstrip()}"
-        runs.certificate = json.loads((root / "certify" / "cert" / "certificate.json").read_text())
+        certify = pool.submit(_subprocess, certify_argv, root / "certify")
+        side = pool.submit(lambda: {name: _subprocess(COMMANDS[name][0], root) for name in SIDE})
+        try:
+            with _cwd(root):
+                for name, (argv, code, keep) in COMMANDS.items():
+                    if name in SIDE:
+                        continue
+                    t1 = time.perf_counter()
+                    r = CliRunner().invoke(main, argv)
+                    runs.timings[name] = time.perf_counter() - t1
+                    runs.console[name] = _shown(name, argv, r.exit_code, code, r.output, keep)
+                runs.design = json.loads((root / "out" / "design.json").read_text())
+            for name, (code, output, seconds) in side.result().items():
+                argv, expected, keep = COMMANDS[name]
+                runs.timings[name] = seconds
+                runs.console[name] = _shown(name, argv, code, expected, output, keep)
+            code, output, runs.timings["certify"] = certify.result()
+            if code not in (0, 1):
+                raise SystemExit(f"gen_docs: certify exited {code}:\n{output}")
+            runs.console["certify"] = f"$ umbilical-design {' '.join(certify_argv)}\n{output.rstrip()}"
+            runs.certificate = json.loads((root / "certify" / "cert" / "certificate.json").read_text())
+        finally:
+            certify.result(), side.result()              # never leave a run writing into the removed folder
     runs.seconds = time.perf_counter() - t0
     return runs
 
@@ -362,7 +389,8 @@ def main(argv=None) -> int:
         for name in sorted(set(new) & set(old)):
             for d in differences(old[name], new[name]):
                 stale.append(f"{path.relative_to(REPO)} [{name}]: {d}")
-    print(f"gen_docs: runs took {runs.seconds:.1f} s", file=sys.stderr)
+    print(f"gen_docs: runs took {runs.seconds:.1f} s ("
+          + ", ".join(f"{k} {v:.1f} s" for k, v in runs.timings.items()) + ")", file=sys.stderr)
     if stale:
         print("\n".join(stale), file=sys.stderr)
         print("stale generated docs: run `python scripts/gen_docs.py --write`", file=sys.stderr)
