@@ -186,3 +186,15 @@ def test_no_page_points_outside_the_repository():
     for page in [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]:
         text = page.read_text(encoding="utf-8")
         assert "../shared" not in text and not re.search(r"\bissue \d+", text, re.I), page.name
+
+
+def test_the_design_commands_take_plant_and_json():
+    """The README: the design commands (the table's rows from design to simulate-docking) take
+    --plant FILE and --json, and run with no arguments."""
+    names = [row[0].strip("`").split()[0] for row in _table_rows()]
+    design_commands = names[names.index("design"):names.index("simulate-docking") + 1]
+    assert len(design_commands) >= 5, names
+    for command in design_commands:
+        assert {"--plant", "--json"} <= flags(command), (command, sorted(flags(command)))
+        usage = help_text(command).splitlines()[0]
+        assert usage.rstrip().endswith("[OPTIONS]"), usage       # no required argument
