@@ -137,7 +137,8 @@ def test_each_table_command_writes_what_the_table_says(row, tmp_path, monkeypatc
     assert command in commands()
     gains = tmp_path / "gains.toml"
     shutil.copy(REPO / "examples" / "gains.toml", gains)
-    out_dir, out_file = tmp_path / "out", tmp_path / "written.out"
+    out_dir = tmp_path / "out"
+    out_file = tmp_path / {"init": "plant.toml", "report": "report.html", "export": "admittance.yaml"}.get(command, "file")
     fill = {"GAINS": str(gains), "FILE…": str(gains), "DIR": str(out_dir), "HZ": "500", "FILE": str(out_file)}
     if command == "check-gains":
         fill["FILE…"] = str(REPO / "examples" / "gains.toml")
