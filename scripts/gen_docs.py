@@ -44,7 +44,8 @@ REL_TOL = 5e-3
 """Relative tolerance of the check: a stale figure moves by more than this; a rerun elsewhere by less."""
 ULPS = 1
 """Units of the last printed digit by which a number of 3 or more significant digits may differ."""
-TIMINGS = (r"simulated in [0-9.]+ s", r"[0-9.]+ x real time \(simulated / wall time\), [0-9.]+ x per CPU second")
+TIMINGS = (r"simulated in [0-9.]+ s", r"[0-9.]+ ?x (real time|per CPU second|on CPU time)",
+           r"tick [0-9.]+ % of it", r"took [0-9.]+ s")
 """Wall-clock figures in the captured outputs: never compared."""
 CERTIFY = ("--cheap-samples", "20", "--docking-samples", "1", "--jobs", "1")
 """The validation sample of the status page: 20 cheap samples, 1 docking sample (2 closed-loop runs)."""
@@ -356,7 +357,7 @@ def certificate_block(cert: dict) -> str:
                   f"two-sided {g(100 * conf)} % interval (Clopper–Pearson)", "target", "verdict"], rows)
     crit = [[part, f"`{c['name']}`", c["failures"], g(c["worst_margin"])]
             for part in ("cheap", "docking") for c in cert[part]["criteria"]]
-    return head + body + "\nPer criterion (a negative margin is a failure):\n\n" + table(
+    return head + body + "\nPer criterion (the least margin in the criterion's SI unit; negative is a failure):\n\n" + table(
         ["part", "criterion", "failures", "least margin"], crit)
 
 

@@ -35,6 +35,8 @@ def test_a_rerun_elsewhere_passes_and_a_stale_block_fails():
            "out/gains.toml: ok: 120 of 120 checks pass\n")
     rerun = doc.replace("1664.64", "1664.65").replace("111.2", "111.3").replace("2.10 s", "17.20 s")
     assert gen.differences(doc, rerun) == []
+    sim = "docking simulation: 2.47 x real time (simulated / wall time), 3.3 x per CPU second\n"
+    assert gen.differences(sim, sim.replace("2.47", "1.7").replace("3.3", "4.45")) == []
     assert gen.differences(doc, doc.replace("1664.64", "3314.78"))                    # a stale number
     assert gen.differences(doc, doc.replace("120 of 120", "122 of 122"))              # a count
     assert gen.differences(doc, doc.replace("checks pass", "checks passed"))          # the text
