@@ -183,10 +183,12 @@ def test_the_paths_the_readme_names_exist():
     assert not missing, missing
 
 
-def test_no_page_points_outside_the_repository():
+def test_no_link_points_outside_the_repository():
+    root = REPO.resolve()
     for page in [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]:
-        text = page.read_text(encoding="utf-8")
-        assert "../shared" not in text and not re.search(r"\bissue \d+", text, re.I), page.name
+        for target in _links(page.read_text(encoding="utf-8")):
+            resolved = (page.parent / target.split("#", 1)[0]).resolve()
+            assert resolved == root or root in resolved.parents, f"{page.name} links outside the repository: {target}"
 
 
 def test_the_design_commands_take_plant_and_json():
