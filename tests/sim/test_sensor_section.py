@@ -1,4 +1,4 @@
-"""The plant file's [sensors] (sensor_params.Sensors) is what the docking simulation's sensors
+"""The plant file's [sensors] (plant.sections.sensors.Sensors) is what the docking simulation's sensors
 run on (SensorSettings.for_plant), the one declaration the adaptive proving run and check-gains'
 noise path read, and the plate's anti-aliasing filter does what it says."""
 
@@ -12,23 +12,21 @@ import pytest
 
 from umbilical_design.core.errors import ParameterError
 from umbilical_design.plant.file import default_plant, load_plant
+from umbilical_design.plant.sections.sensors import Sensors
 from umbilical_design.sim.sensors import SensorSettings, SensorSuite
 
 
 def test_for_plant_takes_every_sensors_field():
-    """Every [sensors] figure reaches the simulated sensors; pressure_sensors false is NaN (no
-    transducers: the runtime runs uncompensated); CLI overrides still win."""
+    """Every [sensors] figure reaches the simulated sensors, which declare no rig figure of their
+    own (their fields beyond [sensors] are a scenario's); CLI overrides still win."""
     plant = default_plant()
     s = plant.sensors
     got = SensorSettings.for_plant(plant)
+    assert isinstance(got, Sensors)
     for f in dataclasses.fields(s):
-        if f.name in ("pressure_sensors", "front_accelerometer"):
-            continue
         assert getattr(got, f.name) == getattr(s, f.name), f.name
-    none = plant.replace(sensors=dataclasses.replace(s, pressure_sensors=False))
-    assert math.isnan(SensorSettings.for_plant(none).pressure_noise_pa)
-    no_accel = plant.replace(sensors=dataclasses.replace(s, front_accelerometer=False))
-    assert math.isnan(SensorSettings.for_plant(no_accel).accel_noise_m_s2)
+    assert {f.name for f in dataclasses.fields(got)} - {f.name for f in dataclasses.fields(s)} == {
+        "vision_outage_s", "force_spike", "force_reads"}
     assert SensorSettings.for_plant(plant, lvdt_noise_m=1e-5, force_noise_n=None).lvdt_noise_m == 1e-5
     assert SensorSettings.for_plant(plant, force_noise_n=None).force_noise_n == s.force_noise_n
 
@@ -126,5 +124,5 @@ def test_the_accelerometer_is_read_with_the_plate_through_the_same_filter():
     noisy = run(dataclasses.replace(base, accel_noise_m_s2=1.5e-3), lambda t: 0.0, ticks=20000)
     samples = noisy[::5, 3]                                # y: one per plate sample
     assert np.std(samples[10:]) == pytest.approx(1.5e-3, rel=0.08)
-    none = run(dataclasses.replace(base, accel_noise_m_s2=math.nan), wave, ticks=20)
+    none = run(dataclasses.replace(base, front_accelerometer=False), wave, ticks=20)
     assert np.all(np.isnan(none[:, 2:]))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -26,61 +26,22 @@ from ..core.errors import ParameterError
 from ..laws.impedance.plate_inertia import ModelRates, anti_alias_poles
 from ..laws.platform.stewart import rotation
 from ..laws.vision.chain import target_rotation
+from ..plant.sections.sensors import Sensors
 from ..plant.sections.vision import Vision
 from ..laws.vision.pose import Tilt
 from ..laws.vision.synthetic import frame_for_port
 
 __all__ = ["SensorSettings", "SensorSuite", "target_angles"]
 
-_FROM_PLANT = ("lvdt_noise_m", "lvdt_bias_m", "force_noise_n", "force_bias_n", "force_latency_s", "force_filter_hz",
-               "accel_scale_error",
-               "vision_noise_px", "vision_bias_px", "laser_noise_m", "vision_latency_s", "vision_dropout")
-"""The fields :meth:`SensorSettings.for_plant` takes from ``[sensors]`` as they are (the
-pressure noise is NaN where ``pressure_sensors`` is false)."""
-
-
 @dataclass(frozen=True, kw_only=True)
-class SensorSettings:
-    """Noise, bias, latency and dropouts of the simulated sensors (SI). The paper gives only
-    the rates and the laser's 1 mm accuracy; a rig's figures are its plant file's ``[sensors]``
-    (:meth:`for_plant`, each with its reasoning there). The defaults here are the shipped rig's,
-    for code that builds the settings without a plant.
+class SensorSettings(Sensors):
+    """The simulated sensors of one run: the rig's ``[sensors]`` as the plant file declares them
+    (every field of :class:`~umbilical_design.plant.sections.sensors.Sensors`, with its unit,
+    meaning and bounds: noise, bias, latency and dropouts, and which sensors are fitted) and what
+    a scenario adds, which is no fact of the rig. Build it with :meth:`for_plant`.
 
     Attributes
     ----------
-    lvdt_noise_m, lvdt_bias_m
-        LVDT noise [m] (2 um: a 16-bit converter's quantisation over the 392 mm stroke, 1.7 um,
-        and the transducer's ~1 um) and bias [m].
-    force_noise_n, force_bias_n
-        Force-plate noise per force component [N] (0.05 N; moments get 0.1 m times it [N m]) and a bias
-        on Fx [N] (0: tared before the run).
-    force_latency_s
-        Force-plate sample to controller [s] (2 ms: one CAN frame).
-    force_filter_hz
-        The plate's anti-aliasing low-pass ahead of its sampling [Hz]: a second-order
-        Butterworth run at the servo rate on the wrench (the Tustin sections of
-        ``impedance.plate_inertia.ModelRates``, as the runtime's model of what it reads); 0: none.
-    pressure_noise_pa
-        Load-pressure transducer noise [Pa] (0.02 MPa: 0.1 % of a 20 MPa sensor); NaN: no
-        pressure sensors fitted.
-    accel_noise_m_s2
-        The front part's accelerometer noise per axis per sample [m/s^2] (1.5e-3: a MEMS
-        triaxial accelerometer of 22.5 ug/sqrt(Hz) through the plate's 40 Hz low-pass); NaN: none
-        fitted. It reads the specific force a - g at the front part's centre of gravity in {B},
-        through the plate's anti-aliasing low-pass, sampled and delivered with the plate.
-    accel_scale_error
-        Its sensitivity error [1] (0.01): it reads s_rest + (1 + e) (s - s_rest), zeroed at rest
-        at the tare pose (the first sample).
-    vision_noise_px
-        Camera target-centre noise per image axis [px] (0.5 px: sub-pixel bull's-eye fitting).
-    vision_bias_px
-        A constant offset on x_d and y_d [px] (0: calibrated).
-    laser_noise_m
-        Laser range noise [m] (0.33 mm: the TFN rangefinder's 1 mm accuracy as 3 sigma).
-    vision_latency_s
-        Exposure to controller [s] (20 ms: half a frame for image processing).
-    vision_dropout
-        Probability that a frame is lost [1] (2 %).
     vision_outage_s
         (start, end) [s]: no frame arrives in this window (the vision-lost fault); None: none.
     force_spike
@@ -91,54 +52,26 @@ class SensorSettings:
         wrench alone -- a diagnostic, to see what the runtime does past the plate's inertia.
     """
 
-    lvdt_noise_m: float = 2.0e-6
-    lvdt_bias_m: float = 0.0
-    force_noise_n: float = 0.05
-    force_bias_n: float = 0.0
-    force_latency_s: float = 0.002
-    force_filter_hz: float = 40.0
-    pressure_noise_pa: float = 2.0e4
-    accel_noise_m_s2: float = 1.5e-3
-    accel_scale_error: float = 0.01
-    vision_noise_px: float = 0.5
-    vision_bias_px: float = 0.0
-    laser_noise_m: float = 3.3e-4
-    vision_latency_s: float = 0.02
-    vision_dropout: float = 0.02
     vision_outage_s: tuple[float, float] | None = None
     force_spike: tuple[float, float] | None = None
     force_reads: str = "plate"
 
     @classmethod
     def for_plant(cls, plant, **overrides) -> "SensorSettings":
-        """The plant file's ``[sensors]`` (``sensor_params.Sensors``: every figure a documented
-        assumption) with ``overrides`` (None: keep; the CLI's ``--vision-noise-px`` etc.)."""
-        s = plant.sensors
-        kw = {name: getattr(s, name) for name in _FROM_PLANT}
-        kw["pressure_noise_pa"] = s.pressure_noise_pa if s.pressure_sensors else math.nan
-        kw["accel_noise_m_s2"] = s.accel_noise_m_s2 if s.front_accelerometer else math.nan
+        """The plant file's ``[sensors]`` with ``overrides`` (None: keep; the CLI's
+        ``--vision-noise-px`` etc., a test's quiet sensor, a scenario's fault)."""
+        kw = {f.name: getattr(plant.sensors, f.name) for f in fields(Sensors)}
         kw.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**kw)
 
     def __post_init__(self) -> None:
-        for name in ("lvdt_noise_m", "force_noise_n", "vision_noise_px", "laser_noise_m", "force_latency_s",
-                     "vision_latency_s", "force_filter_hz"):
+        super().__post_init__()          # the [sensors] bounds, named sensors.FIELD
+        for name in ("vision_outage_s", "force_spike"):
             v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0.0):
-                raise ParameterError(name, v, "a finite number >= 0")
-        for name in ("lvdt_bias_m", "force_bias_n", "vision_bias_px"):
-            if not math.isfinite(getattr(self, name)):
-                raise ParameterError(name, getattr(self, name), "a finite number")
-        if not (math.isnan(self.pressure_noise_pa) or self.pressure_noise_pa >= 0.0):
-            raise ParameterError("pressure_noise_pa", self.pressure_noise_pa, "a number >= 0, or NaN (no sensors)")
-        if not (math.isfinite(self.accel_scale_error) and abs(self.accel_scale_error) < 1.0):
-            raise ParameterError("accel_scale_error", self.accel_scale_error, "a finite number in (-1, 1)")
-        if not (math.isnan(self.accel_noise_m_s2) or 0.0 <= self.accel_noise_m_s2 < math.inf):
-            raise ParameterError("accel_noise_m_s2", self.accel_noise_m_s2, "a finite number >= 0, or NaN (none fitted)")
+            if v is not None and not (len(v) == 2 and all(math.isfinite(float(x)) for x in v)):
+                raise ParameterError(name, v, "two finite numbers, or None")
         if self.force_reads not in ("plate", "contact"):
             raise ParameterError("force_reads", self.force_reads, "'plate' or 'contact'")
-        if not 0.0 <= self.vision_dropout < 1.0:
-            raise ParameterError("vision_dropout", self.vision_dropout, "a probability in [0, 1)")
 
 
 def target_angles(vision: Vision, pose, port_pose) -> tuple[float, float, float]:
@@ -194,9 +127,9 @@ class SensorSuite:
         ss = np.random.SeedSequence(seed).spawn(5)
         self.rng_lvdt, self.rng_force, self.rng_vision, self.rng_pressure, self.rng_accel = (
             np.random.default_rng(x) for x in ss)
-        self._accel = not math.isnan(settings.accel_noise_m_s2)
+        self._accel = settings.front_accelerometer
         self._lvdt_block = np.empty((0, 12))
-        self._pressures = not math.isnan(settings.pressure_noise_pa)
+        self._pressures = settings.pressure_sensors
         self._lvdt_i = 0
         self._force: deque = deque()
         self._frames: deque = deque()
@@ -222,7 +155,7 @@ class SensorSuite:
         """This tick's LVDT (6) and pressure (6) noise, drawn in blocks (a draw per tick costs)."""
         if self._lvdt_i >= len(self._lvdt_block):
             s = self.settings
-            scale = np.r_[[s.lvdt_noise_m] * 6, [0.0 if math.isnan(s.pressure_noise_pa) else s.pressure_noise_pa] * 6]
+            scale = np.r_[[s.lvdt_noise_m] * 6, [s.pressure_noise_pa if s.pressure_sensors else 0.0] * 6]
             self._lvdt_block = np.hstack([self.rng_lvdt.normal(0.0, 1.0, (4096, 6)),
                                           self.rng_pressure.normal(0.0, 1.0, (4096, 6))]) * scale
             self._lvdt_i = 0

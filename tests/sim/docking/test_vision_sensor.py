@@ -48,7 +48,7 @@ def _cases(plant, rng, n):
 
 def test_a_square_on_port_is_recovered_exactly_without_noise(plant):
     """Platform and port level: the target faces the camera squarely, where eqs. 1-6 are exact."""
-    quiet = SensorSettings(vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0)
+    quiet = SensorSettings.for_plant(plant, vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0)
     chain = VisionChain(plant.vision)
     for pose, port in _cases(plant, np.random.default_rng(4), 40):
         pose[3:] = 0.0
@@ -60,7 +60,7 @@ def test_a_square_on_port_is_recovered_exactly_without_noise(plant):
 def test_a_tilted_port_is_recovered_within_the_chains_first_order_error(plant):
     """eqs. 4-6 scale the image offset at the axis, not at the target centre: the error is about
     the target's lateral offset from the optical axis times the tilt (vision.chain's doc)."""
-    quiet = SensorSettings(vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0)
+    quiet = SensorSettings.for_plant(plant, vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0)
     chain = VisionChain(plant.vision)
     rng = np.random.default_rng(5)
     for pose, port in _cases(plant, rng, 40):
@@ -77,10 +77,10 @@ def test_the_port_estimate_scatters_as_the_camera_and_laser_noise_predict(plant)
     """Predicted: J diag(sigma^2) J^T with J the chain's Jacobian by central differences (an
     independent linearisation); measured: the covariance over 600 noisy frames. Std per axis
     within 15 % (the sampling error of a std over 600 samples is ~3 %), the mean within 4 sigma/sqrt(n)."""
-    s = SensorSettings(vision_noise_px=0.5, laser_noise_m=3.3e-4, vision_dropout=0.0)
+    s = SensorSettings.for_plant(plant, vision_noise_px=0.5, laser_noise_m=3.3e-4, vision_dropout=0.0)
     pose, port = next(_cases(plant, np.random.default_rng(6), 1))
     chain = VisionChain(plant.vision)
-    exact = _frames(plant, SensorSettings(vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0),
+    exact = _frames(plant, SensorSettings.for_plant(plant, vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0),
                     pose, port, 1)[0]
 
     def offset(raw):
@@ -103,7 +103,7 @@ def test_the_port_estimate_scatters_as_the_camera_and_laser_noise_predict(plant)
 
 def test_frames_come_at_the_vision_rate_late_by_the_latency_and_drop_out(plant):
     r = plant.rates
-    s = SensorSettings(vision_dropout=0.2, vision_latency_s=0.02, vision_outage_s=(2.0, 3.0))
+    s = SensorSettings.for_plant(plant, vision_dropout=0.2, vision_latency_s=0.02, vision_outage_s=(2.0, 3.0))
     suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
                         settings=s, seed=3)
     pose, port = next(_cases(plant, np.random.default_rng(7), 1))
@@ -128,7 +128,7 @@ def test_frames_come_at_the_vision_rate_late_by_the_latency_and_drop_out(plant):
 def test_the_force_plate_samples_at_its_rate_with_its_bias_and_one_spike(plant):
     r = plant.rates
     # force_filter_hz = 0: the instantaneous wrench (the plate's anti-aliasing: tests/sim/test_sensor_section.py)
-    s = SensorSettings(force_noise_n=0.0, force_bias_n=2.0, force_latency_s=0.002, force_spike=(1.0, 900.0),
+    s = SensorSettings.for_plant(plant, force_noise_n=0.0, force_bias_n=2.0, force_latency_s=0.002, force_spike=(1.0, 900.0),
                        force_filter_hz=0.0)
     suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
                         settings=s, seed=3)
@@ -155,7 +155,7 @@ def test_the_idealised_force_sensor_reads_the_contact_alone(plant):
     r = plant.rates
     pose, port = next(_cases(plant, np.random.default_rng(9), 1))
     for reads, expected in (("contact", 25.0), ("plate", 7.0)):
-        s = SensorSettings(force_noise_n=0.0, force_latency_s=0.0, force_reads=reads, force_filter_hz=0.0)
+        s = SensorSettings.for_plant(plant, force_noise_n=0.0, force_latency_s=0.0, force_reads=reads, force_filter_hz=0.0)
         suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
                             settings=s, seed=0)
         truth = _truth(pose, port)
@@ -175,7 +175,7 @@ def test_a_port_out_of_the_cameras_view_gives_no_frame_not_a_wild_one(plant):
     dropped (counted), the measurement keeps no new stamp -- instead of a target centre outside the
     image, which the runtime's screen stops on as malformed data."""
     home = Stewart.from_plant(plant).home
-    quiet = SensorSettings(vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0)
+    quiet = SensorSettings.for_plant(plant, vision_noise_px=0.0, laser_noise_m=0.0, vision_dropout=0.0)
     r = plant.rates
     suite = SensorSuite(plant.vision, servo_hz=r.servo_hz, force_hz=r.force_hz, vision_hz=r.vision_hz,
                         settings=quiet, seed=0)

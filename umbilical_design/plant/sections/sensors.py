@@ -5,8 +5,9 @@ CCD) and the three laser rangefinders (§5.1's TFN-0130, 1 mm accuracy). Declare
 meaning and bounds (loaded strictly by ``plant``); every value is an assumption the paper does
 not give, and the shipped plant files say where each number comes from.
 
-One declaration of each fact: the docking simulation's sensors (``sim.sensors.SensorSettings``),
-the single-axis design simulation (``design``'s adaptive proving run: ``force_noise_n`` and
+One declaration of each fact: the docking simulation's sensors (``sim.sensors.SensorSettings``
+is this class plus a scenario's faults, its fields and defaults taken from here), the single-axis
+design simulation (``design``'s adaptive proving run: ``force_noise_n`` and
 ``lvdt_noise_m`` as its force and position noise), the contact gate's margin and the noise-path
 analysis (``dynamics.noise_path``, check-gains' ``coupled.plate_noise``) all read this section.
 """
