@@ -7,7 +7,7 @@ or 2 s into a safe stop: ``x real`` is then the scenario's 70 s over the wall ti
 waits for), and the whole 70 s simulated tick by tick (how every run ended before: the baseline,
 measured in the same run; its ``x real`` is per simulated second).
 
-    python benchmarks/docking.py [--quick] [--json] [--world world|legacy]
+    python benchmarks/docking.py [--quick] [--json] [--world world|reference]
 
 A plant whose 70 s run would take longer than ``BUDGET_S`` runs a shorter stretch of the same
 scenario; the row says so (``simulated_s``) and its rates are per simulated second all the same.
@@ -56,7 +56,7 @@ def _plant_alone(world_cls, gains, ticks: int) -> float:
     return time.process_time() - t0
 
 
-def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", "legacy")) -> list[dict]:
+def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", "reference")) -> list[dict]:
     """Two rows per plant (the `inserting` run as simulate-docking runs it, and the whole duration
     simulated): the real-time factor, the tick share, and the ratio to the plant alone."""
     from umbilical_design.runtime import Controller
@@ -75,7 +75,7 @@ def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", 
         if per_tick * duration * gains.rates.servo_hz * 1.5 > budget:
             duration = max(0.5, round(budget / (1.5 * per_tick * gains.rates.servo_hz), 1))
         ticks = int(round(duration * gains.rates.servo_hz))
-        sensor = "contact" if name == "legacy" else "plate"
+        sensor = "contact" if name == "reference" else "plate"
         sc = with_overrides(SCENARIOS["inserting"], duration_s=duration)
         for label, ends in (("as run", True), ("whole", False)):
             run = run_docking(gains, sc, world=name, end_on_safe_stop=ends, end_at_home=ends,
@@ -113,10 +113,10 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="5 s of the run instead of 70 s")
     ap.add_argument("--json", action="store_true", help="print JSON")
-    ap.add_argument("--world", choices=("world", "legacy"), action="append", default=None,
+    ap.add_argument("--world", choices=("world", "reference"), action="append", default=None,
                     help="plant(s) to run (default: both)")
     args = ap.parse_args()
-    rows = docking_benchmarks(args.quick, tuple(args.world or ("world", "legacy")))
+    rows = docking_benchmarks(args.quick, tuple(args.world or ("world", "reference")))
     if args.json:
         print(json.dumps(rows, indent=2))
     else:

@@ -200,7 +200,7 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
 
     from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.runtime import Controller, Measurement
-    from umbilical_design.sim.docking import CoupledDockingPlant as DockingPlant   # eq. 14's platform: the
+    from umbilical_design.sim.reference_plant import ReferencePlant   # eq. 14's platform: the
     # shipped gains decouple the legs through M_l(q), so independent legs would not be the plant the
     # stream is for (their LVDTs leave the observer's prediction); the plant's step is not timed
 
@@ -226,7 +226,7 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
     for fk, pressures, camera in ((False, False, False), (True, False, False), (False, True, False),
                                   (True, False, True)):
         c = Controller(gains, use_forward_kinematics=fk, force_sensor="contact")
-        plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
+        plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
                              force_noise_n=0.05, pressure_sensors=pressures)
         m = Measurement()
         cost = np.empty(ticks)
@@ -256,7 +256,7 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
     # tick, and D(q) recomputed every REFRESH_TICKS ticks when the pose has moved (the worst tick)
     dgains = load_gainfile(HERE.parent / "examples" / "gains.toml")
     c = Controller(dgains, use_forward_kinematics=False, force_sensor="contact")
-    plant = DockingPlant(gains=dgains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
+    plant = ReferencePlant(gains=dgains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
     m = Measurement()
     cost = np.empty(ticks)
     dec = c.legs.decoupling

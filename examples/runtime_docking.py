@@ -3,7 +3,7 @@
     .venv/bin/python examples/runtime_docking.py [GAINS]     (default: examples/gains.toml)
 
 Loads the gain file once (the runtime re-runs check-gains' criteria, the coupled proof among
-them), then ticks at the servo rate against the simulated rig (``sim.docking.CoupledDockingPlant``:
+them), then ticks at the servo rate against the simulated rig (``sim.reference_plant.ReferencePlant``:
 eq. 14's 600 kg platform on six nonlinear legs; on the machine the Measurement is filled from the
 sensors):
 a dock request, the approach to a port 30 mm ahead and 8 mm / 4 mm off to the side (stiffer
@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from umbilical_design.runtime import Controller, Measurement
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 
 def main(argv: list[str]) -> int:
@@ -32,7 +32,7 @@ def main(argv: list[str]) -> int:
     args = ap.parse_args(argv[1:])
     from umbilical_design.core.errors import GainFileError
     try:
-        # CoupledDockingPlant's force sensor reads the contact force alone (no force plate with
+        # ReferencePlant's force sensor reads the contact force alone (no force plate with
         # the 240 kg in front of it, as simulate-docking's world has): no inertia to subtract
         ctl = Controller.from_gain_file(args.gains, force_sensor="contact")
     except GainFileError as exc:
@@ -40,7 +40,7 @@ def main(argv: list[str]) -> int:
         return 2
     # the file is proven on the coupled platform (from_gain_file refused it otherwise): run it there
     print(f"plant: the coupled platform (eq. 14), leg law '{ctl.gains.hydraulic.decoupling}'")
-    plant = CoupledDockingPlant(gains=ctl.gains, port_m=ctl.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
+    plant = ReferencePlant(gains=ctl.gains, port_m=ctl.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
                 port_stiffness_n_per_m=1.5e4, force_noise_n=0.05)
     m = Measurement()
     rate = ctl.rates.servo_hz

@@ -1,5 +1,5 @@
-"""The gain file's rig as the idealised plants of ``sim.docking`` model it: a port face and no
-guide pins (``CoupledDockingPlant``'s contact is a spring at the port's face; its lateral pin
+"""The gain file's rig as the idealised plants of ``sim.reference_plant`` model it: a port face and no
+guide pins (``ReferencePlant``'s contact is a spring at the port's face; its lateral pin
 spring, where a test fits one, is the only thing that bears sideways). The runtime reads the pins
 from the gain file (the gate armed at the pins' reach, the approach's last part at the
 insertion speed, docking once the pins reach the port, the engaged admittance): these tests'

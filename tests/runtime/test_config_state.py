@@ -17,7 +17,7 @@ from umbilical_design.runtime.config import DOCS_BEGIN, DOCS_END, RuntimeConfig,
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.runtime.state import ControllerState, SubPhase
 from umbilical_design.runtime.state import field_table as state_field_table
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.conftest import REPO
 
@@ -148,7 +148,7 @@ def _docking_stream(gains, seconds: float):
     """A docking, latched, unlatched and undocked with the pin engaged, on the coupled platform:
     (measurements, commands) per tick of the controller that ran it."""
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.13, 0.008, -0.004]),
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.13, 0.008, -0.004]),
                                 port_stiffness_n_per_m=1.5e4, force_noise_n=0.05, pin_stiffness_n_per_m=1.5e4)
     m = Measurement()
     names = [n for n in Measurement.__slots__]

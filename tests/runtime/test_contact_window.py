@@ -7,7 +7,7 @@ import numpy as np
 
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.conftest import REPO
 import pytest
@@ -18,7 +18,7 @@ pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or s
 def _approach_with_a_force(gap_m: float, force_n: float, seconds: float = 0.6):
     gains = load_gainfile(REPO / "examples" / "gains.toml")
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([gap_m, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([gap_m, 0.0, 0.0]))
     m = Measurement()
     phases = []
     for k in range(int(seconds * 500)):

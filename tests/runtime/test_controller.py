@@ -10,7 +10,7 @@ import pytest
 
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.runtime.face_contact import face_contact_gains
 
@@ -23,7 +23,7 @@ GAINS = REPO / "examples" / "gains.toml"
 
 @pytest.fixture(scope="module")
 def gains():
-    # this file's plants are sim.docking's: a port face and no guide pins (face_contact)
+    # this file's plants are sim.reference_plant's: a port face and no guide pins (face_contact)
     return face_contact_gains(load_gainfile(GAINS))
 
 
@@ -44,7 +44,7 @@ def _run(controller, plant, seconds, *, requests=None, latched_from=None, every=
 def test_closed_loop_docking_reproduces_the_design_force_convergence(gains):
     c = Controller(gains, force_sensor="contact")
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
+    plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
     log = _run(c, plant, 8.0, requests={10: "dock"})
     phases = [p for _, p, _, _ in log]
     assert Phase.APPROACH in phases and phases[-1] == Phase.DOCKING
@@ -72,7 +72,7 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
     from umbilical_design.design.single_axis.adaptive_job import Scenario, run_adaptive
 
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     t, f, t_dock = [], [], None
     for k in range(500 * 6):
@@ -89,7 +89,7 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
     t_rt, f_rt = t[sel] - t_dock, f[sel]
 
     h, a, imp = gains.hydraulic, gains.adaptive, gains.impedance
-    # CoupledDockingPlant's legs have eq. 20's law (dynamics.nonlinear): eq. 24's no-load flow
+    # ReferencePlant's legs have eq. 20's law (dynamics.nonlinear): eq. 24's no-load flow
     # gain, not the single-rod legs' largest the design is placed for (dynamics.flow_gain)
     from umbilical_design.design.servo.flow_gain import placed_servo_model
 
@@ -122,7 +122,7 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
 def test_phases_latch_follow_undock_return(gains):
     c = Controller(gains, force_sensor="contact")
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.02, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.02, 0.0, 0.0]))
     _run(c, plant, 3.0, requests={5: "dock"}, latched_from=2.0)
     assert c.machine.phase == Phase.FOLLOWING
     _run(c, plant, 4.0, requests={10: "undock"})
@@ -145,7 +145,7 @@ def _steady(c, plant, ticks=50):
 def test_faults_reach_the_safe_stop_within_one_tick(gains, fault, expect):
     c = Controller(gains, force_sensor="contact")
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.05, 0.0, 0.0]))
     _run(c, plant, 0.2, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH
     m = Measurement()
@@ -229,14 +229,14 @@ def test_incomplete_gain_file_is_refused(tmp_path, gains):
 
 def test_tick_memory_does_not_grow(gains):
     """The controller's own allocations over 9000 ticks of a docking stream. The stream comes
-    from the independent-leg DockingPlant: what is measured is the tick's memory, not the
+    from the independent-leg LinearLegsPlant (tests/runtime/linear_legs_plant.py): what is measured is the tick's memory, not the
     closed loop, and under tracemalloc the coupled plant's RK4 costs 90 s against 20 s."""
     import tracemalloc
 
-    from umbilical_design.sim.docking import DockingPlant
+    from tests.runtime.linear_legs_plant import LinearLegsPlant
 
     c = Controller(gains, force_sensor="contact")
-    plant = DockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = LinearLegsPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
 
     def run(n):
@@ -260,7 +260,7 @@ def test_approach_stops_forward_motion_smoothly_when_the_port_drifts_sideways(ga
     sideways mid-approach, x decelerates once to a stop, without reversing or stepping."""
     c = Controller(gains, force_sensor="contact")
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.4, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH and c.vel[0] > 0.01
     plant.port_m[1] += 0.05                          # 50 mm sideways: far above 10 mm
@@ -287,7 +287,7 @@ def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     g = _with_runtime(gains, safe_stop="retract", retract_distance_m=0.12)     # the 97 mm pin + 10 mm, and more
     c = Controller(g, force_sensor="contact")
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = ReferencePlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.4, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH and c.vel[0] > 0.01
     x_fault = c.ref[0]
@@ -303,7 +303,7 @@ def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     # latched: the same stop does not back off; it stays compliant (following the port
     # at zero force target, here a static one: it settles where the stop began) and says so
     c2 = Controller(g, force_sensor="contact")
-    plant2 = CoupledDockingPlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant2 = ReferencePlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c2, plant2, 0.4, requests={1: "dock"})
     x_stop = c2.ref[0]
     log = _run(c2, plant2, 1.0, requests={0: "stop"}, latched_from=0.0)
@@ -317,7 +317,7 @@ def test_settings_come_from_the_gain_file(gains):
     30 ms and stale at 15 ms."""
     for timeout, stale in ((0.03, False), (0.015, True)):
         c = Controller(_with_runtime(gains, force_timeout_s=timeout), force_sensor="contact")
-        plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+        plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
         _run(c, plant, 0.1)
         m = Measurement()
         plant.measure(m)
@@ -336,7 +336,7 @@ def test_settings_come_from_the_gain_file(gains):
 def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
     c = Controller(gains, force_sensor="contact")
     assert c.comp is not None
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
     m = Measurement()
     plant.measure(m)
@@ -361,7 +361,7 @@ def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
 
 def test_forward_kinematics_failing_ticks_running_is_a_fault(gains):
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH and c.pose_estimator.failures == 0
     c.pose_estimator.tracker.max_iter = 0                      # no Newton step: the moving legs never match
@@ -388,7 +388,7 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
     per_leg = 5e-6 * sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af,
                                   1.0 / gains.rates.servo_hz, gains.runtime.observer_pole).command_noise_gain
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     rng = np.random.default_rng(2)
     u = []
@@ -410,7 +410,7 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
 
 def _plant_at(gains, c, offset, port=(0.08, 0.0, 0.0)):
     """A docking plant whose platform starts at home + offset, at rest."""
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
     plant.pose = c.stewart.home + np.array(offset)
     plant.legs[0] = c.stewart.inverse(plant.pose)
     return plant
@@ -450,7 +450,7 @@ def test_no_command_before_a_valid_measurement(gains):
         cmd = c.tick(m)
         assert np.all(cmd.valve_v == 0.0) and "leg lengths" in cmd.fault and not c.started
     assert c.machine.phase == Phase.PREPARATION          # nothing moved: nothing to stop
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     plant.measure(m)
     assert c.tick(m).fault == "" and c.started
 
@@ -458,7 +458,7 @@ def test_no_command_before_a_valid_measurement(gains):
 def test_an_lvdt_glitch_is_ignored_and_a_persistent_one_stops(gains):
     def approach():
         c = Controller(gains, force_sensor="contact")
-        plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+        plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
         _run(c, plant, 0.3, requests={1: "dock"})
         return c, plant
 
@@ -504,7 +504,7 @@ def _reset(c, plant):
 
 def test_reset_starts_again_from_where_the_rig_is(gains):
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
     _run(c, plant, 0.5, requests={0: "stop"})
     assert c.machine.phase == Phase.SAFE_STOP
@@ -523,7 +523,7 @@ def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
     25 Hz offset to the 500 Hz pose instead moves the target with the connector (it overshot a
     30 mm lateral approach by 3.9 mm and ended 0.24 mm off)."""
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.10, 0.03, -0.02]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.10, 0.03, -0.02]))
     m = Measurement()
     y = []
     for k in range(1500):
@@ -539,7 +539,7 @@ def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
 
 def test_a_fault_while_restarting_after_a_reset_stops_again(gains):
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.2, requests={0: "stop"})
     m = _reset(c, plant)
     m.force_n[0] = np.nan
@@ -551,7 +551,7 @@ def test_docking_with_pressure_sensors_fitted(gains):
     """With chamber pressures measured the flow compensation acts on every leg, and the
     docking converges as without."""
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]), pressure_sensors=True)
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]), pressure_sensors=True)
     m = Measurement()
     plant.measure(m)
     assert np.all(np.isfinite(m.load_pressures_pa))
@@ -563,7 +563,7 @@ def test_port_off_axis_while_docking_is_a_fault(gains):
     """§4.6: a relative position too large to dock. The port drifting 5 mm sideways (at
     20 mm/s) is followed compliantly; drifting on past the approach's 10 mm stops."""
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     _run(c, plant, 2.0, requests={10: "dock"})
     assert c.machine.phase == Phase.DOCKING
     m = Measurement()

@@ -1,4 +1,4 @@
-"""Issue 14 on the coupled platform (``CoupledDockingPlant`` with a moving port and the guide
+"""Issue 14 on the coupled platform (``ReferencePlant`` with a moving port and the guide
 pin's lateral spring): the compliant safe stop while latched with the port swaying, the return
 that withdraws along -x until the pin is out, and eq. 45's X_d' while following."""
 
@@ -12,7 +12,7 @@ import pytest
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.runtime.phases import Phase
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.conftest import REPO
 
@@ -35,7 +35,7 @@ def _run(gains, *, seconds, motion=None, requests=(), latched=lambda t: False, o
     if rigid:                      # the previous behaviour: the pin ignored
         c._pin_engaged = lambda: False
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array(offset), port_stiffness_n_per_m=1.5e4,
+    plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array(offset), port_stiffness_n_per_m=1.5e4,
                                 force_noise_n=0.05, port_motion=motion, pin_stiffness_n_per_m=PIN_K)
     m = Measurement()
     req = {0.02: "dock", **dict(requests)}

@@ -13,7 +13,7 @@ import pytest
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
 from umbilical_design.runtime.plate import PlateCompensation
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.conftest import REPO
 from tests.runtime.face_contact import face_contact_gains
@@ -23,7 +23,7 @@ pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or s
 
 @pytest.fixture(scope="module")
 def gains():
-    # sim.docking's plant: a port face and no guide pins (face_contact)
+    # sim.reference_plant's plant: a port face and no guide pins (face_contact)
     return face_contact_gains(load_gainfile(REPO / "examples" / "gains.toml"))
 
 
@@ -31,7 +31,7 @@ def _ticks(c, plant, n, *, accel, request_at=1):
     m = Measurement()
     cmd = None
     for k in range(n):
-        plant.measure(m)               # the legacy plant's force is the contact force: the front part at rest
+        plant.measure(m)               # the reference plant's force is the contact force: the front part at rest
         m.front_accel_m_s2[:] = accel
         m.request = "dock" if k == request_at else ""
         cmd = c.tick(m)
@@ -42,7 +42,7 @@ def _ticks(c, plant, n, *, accel, request_at=1):
 def test_a_non_finite_accelerometer_reading_stops_the_docking_when_one_is_fitted(gains):
     assert gains.plant.sensors.front_accelerometer
     c = Controller(gains, force_sensor="plate")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     rest = -np.array(gains.plant.body.gravity_m_s2)           # a - g at rest: -g
     _, cmd = _ticks(c, plant, 100, accel=rest)
     assert cmd.phase == Phase.APPROACH
@@ -62,7 +62,7 @@ def test_without_an_accelerometer_its_reading_is_not_used(gains):
     plant_file = gains.plant.replace(sensors=dataclasses.replace(gains.plant.sensors, front_accelerometer=False))
     c = Controller(dataclasses.replace(gains, plant=plant_file), force_sensor="plate", unverified_for_tests=True)
     assert c.plate is not None and not c.plate.accelerometer
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     _, cmd = _ticks(c, plant, 100, accel=np.nan)
     assert cmd.phase == Phase.APPROACH
 

@@ -15,7 +15,7 @@ import pytest
 
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.conftest import REPO
 from tests.runtime.face_contact import face_contact_gains
@@ -42,7 +42,7 @@ def snapshots():
     """(controller, measurement state) copies in each phase of a closed-loop docking."""
     gains = face_contact_gains(load_gainfile(REPO / "examples" / "gains.toml"))     # pinless plants (face_contact)
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.004, -0.003]), force_noise_n=0.05)
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.004, -0.003]), force_noise_n=0.05)
     m = Measurement()
     snaps = []
     latch_at = None

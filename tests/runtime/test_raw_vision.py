@@ -12,7 +12,7 @@ import pytest
 
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 from umbilical_design.laws.vision.synthetic import frame_for_port
 
 from tests.conftest import REPO
@@ -54,7 +54,7 @@ class RawVisionRig:
 
 def _run(gains, ticks, raw: bool, corrupt=None, start=0):
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
     rig = RawVisionRig(plant, gains.plant.vision) if raw else plant
     m = Measurement()
     log = []
@@ -131,7 +131,7 @@ def test_a_jump_in_raw_vision_is_a_port_jump_fault(gains):
 
 def test_raw_vision_garbage_never_raises_nor_moves_the_valves_off_range(gains):
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
     rig = RawVisionRig(plant, gains.plant.vision)
     m = Measurement()
     rng = np.random.default_rng(7)

@@ -13,7 +13,7 @@ import tomli_w
 from umbilical_design.core.errors import GainFileError
 from umbilical_design.gainfile.file import gainfile_from_dict, load_gainfile
 from umbilical_design.runtime import Controller, Measurement, Phase
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.conftest import REPO
 from tests.runtime.face_contact import face_contact_gains
@@ -23,7 +23,7 @@ GAINS = REPO / "examples" / "gains.toml"
 
 @pytest.fixture(scope="module")
 def gains():
-    return face_contact_gains(load_gainfile(GAINS))     # sim.docking's pinless plants (face_contact)
+    return face_contact_gains(load_gainfile(GAINS))     # sim.reference_plant's pinless plants (face_contact)
 
 
 def _negated_kv(tmp_path):
@@ -55,7 +55,7 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
     no fault), and the watchdog's saturated fraction stops it."""
     bad = Controller(face_contact_gains(load_gainfile(_negated_kv(tmp_path))), unverified_for_tests=True,
                      force_sensor="contact")
-    plant = CoupledDockingPlant(gains=bad.gains, port_m=bad.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = ReferencePlant(gains=bad.gains, port_m=bad.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     m = Measurement()
     stop_tick = None
     for k in range(1000):
@@ -76,7 +76,7 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
 
 def _approach(gains, seconds=0.6, port=(0.08, 0.0, 0.0)):
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
     m = Measurement()
     for k in range(int(seconds * 500)):
         plant.measure(m)
@@ -117,7 +117,7 @@ def test_a_sensor_stamp_from_the_future_is_a_fault(gains, which):
 
 def _following(gains):
     c = Controller(gains, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     latched_from = None
     for k in range(500 * 6):

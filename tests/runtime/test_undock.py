@@ -14,7 +14,7 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.runtime.undock import IDLE, RELAXING, RELEASING, UndockSequence
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.conftest import REPO
 
@@ -134,7 +134,7 @@ def _run(gains, *, seconds, motion=None, undock_t=5.0, offset=(0.13, 0.0, 0.0), 
     it between ticks, as the rig's does), an undock request (one tick) at ``undock_t``."""
     c = Controller(gains, force_sensor="contact", unverified_for_tests=unverified)
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=gains, port_m=home[:3] + np.array(offset), port_stiffness_n_per_m=1.5e4,
+    plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array(offset), port_stiffness_n_per_m=1.5e4,
                                 force_noise_n=0.05, port_motion=motion, pin_stiffness_n_per_m=PIN_K)
     m = Measurement()
     latched, opened = False, False

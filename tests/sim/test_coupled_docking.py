@@ -13,7 +13,7 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.design.servo.place import OmegaRequest, run_place_poles
 from umbilical_design.plant.file import LoadedPlant
 from umbilical_design.runtime import Controller, Measurement
-from umbilical_design.sim.docking import CoupledDockingPlant
+from umbilical_design.sim.reference_plant import ReferencePlant
 
 from tests.conftest import REPO, UNDECOUPLED
 from tests.runtime.face_contact import face_contact_gains, unproven
@@ -23,7 +23,7 @@ pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or s
 
 @pytest.fixture(scope="module")
 def shipped():
-    # sim.docking's plants: a port face and no guide pins (tests/runtime/face_contact.py)
+    # sim.reference_plant's plants: a port face and no guide pins (tests/runtime/face_contact.py)
     return face_contact_gains(load_gainfile(REPO / "examples" / "gains.toml"))
 
 
@@ -46,7 +46,7 @@ def _hold(gf, seconds):
     # mass than its file's [plant] says fails hydraulic.model: the runtime would refuse both,
     # so its re-verification is skipped here (the shipped file passes it)
     c = Controller(gf, unverified_for_tests=True, force_sensor="contact")
-    plant = CoupledDockingPlant(gains=gf, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gf, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     m = Measurement()
     dev = []
     for _ in range(int(seconds * 500)):
@@ -92,7 +92,7 @@ def test_substeps_halved_agree(shipped):
     """Integration accuracy: 4 against 8 RK4 substeps a tick, a 0.1 V valve pulse on one leg."""
     out = []
     for n in (4, 8):
-        p = CoupledDockingPlant(gains=shipped, port_m=np.array([5.0, 0.0, 0.0]), substeps=n)
+        p = ReferencePlant(gains=shipped, port_m=np.array([5.0, 0.0, 0.0]), substeps=n)
         u = p.x[18:24].copy()
         for k in range(250):
             v = u.copy()
@@ -112,7 +112,7 @@ def test_shipped_design_docks_on_the_coupled_platform(shipped):
     dec = c.legs.decoupling
     assert dec is not None
     home = c.stewart.home
-    plant = CoupledDockingPlant(gains=shipped, port_m=home[:3] + np.array([0.03, 0.008, -0.004]),
+    plant = ReferencePlant(gains=shipped, port_m=home[:3] + np.array([0.03, 0.008, -0.004]),
                                 port_stiffness_n_per_m=1.5e4, force_noise_n=0.05)
     m = Measurement()
     forces, fed_v = [], []
@@ -145,7 +145,7 @@ def test_the_coupled_plant_feeds_raw_camera_and_lasers(shipped):
         # 80 mm ahead: the approach (its y, z converged within 0.2 s since the port following) is
         # still short of contact at 0.6 s (from 30 mm it docked)
         port = c.stewart.home[:3] + np.array([0.08, 0.008, -0.004])
-        plant = CoupledDockingPlant(gains=shipped, port_m=port)
+        plant = ReferencePlant(gains=shipped, port_m=port)
         plant.raw_vision, plant.target_roll_rad = raw, 0.3
         m = Measurement()
         refs = []

@@ -202,35 +202,6 @@ def test_chamber_legs_reduce_to_the_single_rod_stiffness_and_eq20(plant):
         assert 0.5 * (q1[0] + q2[0]) == pytest.approx(valve.load_flow(x_v, p_l), rel=1e-12)
 
 
-def test_chamber_world_matches_the_p_l_plant_for_a_symmetric_cylinder(plant, gains):
-    """The whole world against the existing p_L plant (sim.docking.CoupledDockingPlant on
-    dynamics.nonlinear, eq. 21 with K(l) from the same chambers) for a symmetric cylinder (rod
-    0.1 mm, so A1 = A2), no Coulomb friction, no laminar region, no external leakage: the same
-    0.05 V step on one valve from rest moves every leg the same to 1e-4 of the motion over 0.1 s
-    (measured 1.4e-5). (For the real single-rod cylinder the chamber model extends ~1.4 times
-    faster than the p_L model, whose q_L = A1 l' ignores that A2 < A1.)"""
-    from umbilical_design.sim.docking import CoupledDockingPlant
-
-    sym = plant.replace(docking=dataclasses.replace(plant.docking, coulomb_friction_n=0.0, valve_laminar_drop_pa=0.0),
-                        cylinder=dataclasses.replace(plant.cylinder, rod_diameter_m=1e-4,
-                                                     external_leakage_m3_per_s_pa=0.0))
-    g = dataclasses.replace(gains, plant=sym)
-    world = DockingWorld(sym, g, port=StaticPort((5.0, 0, 0, 0, 0, 0)))
-    other = CoupledDockingPlant(gains=g, port_m=np.array([5.0, 0.0, 0.0]))
-    du = np.array([0.05, 0.0, 0.0, 0.0, 0.0, 0.0])
-    u_w, u_o = world.hold_command() + du, other.x[18:24] + du
-    l0 = world.stewart.inverse(world.stewart.home)
-    a, b = [], []
-    for _ in range(50):
-        world.step(u_w)
-        other.step(u_o)
-        a.append(world.truth().leg_lengths_m - l0)
-        b.append(other.stewart.inverse(other.x[:6]) - l0)
-    a, b = np.array(a), np.array(b)
-    assert np.max(np.abs(a)) > 1e-4                                 # it moved (0.17 mm)
-    assert np.max(np.abs(a - b)) < 1e-4 * np.max(np.abs(a))
-
-
 # -- statics ---------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("offset", [(0, 0, 0, 0, 0, 0), (0.03, -0.05, 0.04, 0.02, -0.03, 0.04)])

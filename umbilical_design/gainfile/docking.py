@@ -40,7 +40,7 @@ from ..core.errors import GainFileError
 
 WORLDS = ("world",)
 """The worlds a docking proof may be made in: 'world' (``sim.world``: legs with chambers, the pin
-in the holes, the compliant port mount); the legacy spring-along-x plant proves nothing."""
+in the holes, the compliant port mount); the reference plant (``sim.reference_plant``: a spring along x) proves nothing."""
 
 FORCE_SENSORS = ("plate",)
 """The force sensors a proof may read: the rig's force plate (Fig. 19c), never the ideal one."""

@@ -1,7 +1,7 @@
 """The package's one fixed-step integrator step: classical Runge-Kutta (RK4) on numpy states.
 
 Used by the contact-step simulation of the impedance verdicts (``impedance.stability``) and by
-the docking plant (``sim.docking``). The CasADi world (``sim.world_sx``) writes its RK4 stages
+the reference docking plant (``sim.reference_plant``). The docking plant (``sim.world_sx``) writes its RK4 stages
 symbolically, each stage with its own valve and port inputs (Hermite-interpolated in the step):
 a different function, compiled, not this one.
 """

@@ -87,7 +87,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         carries the inertial force and weight of the part in front of it (``[plant.body]
         front_*``); the runtime takes them out (``runtime.plate``) before the contact gate, the
         force limit and the force loop see it. 'contact': the input is the contact wrench
-        itself (the idealised test plants of ``sim.docking``, the diagnostic sensor).
+        itself (the idealised test plants of ``sim.reference_plant``, the diagnostic sensor).
     feedforward, compliance
         False: without eq. 45's b_d X_d' (the port's tracked speed), and without the engaged
         admittance and the insertion's search (``[compliance]``): the earlier runtime,

@@ -22,7 +22,7 @@ from .docking_scenarios import DockingScenario
 from .target_simulator import TargetSimulator
 from .sensors import SensorSettings, SensorSuite
 from .world import DockingWorld
-from .legacy_world import LegacyWorld
+from .reference_plant import ReferenceWorld
 from .scenario_workspace import port_path
 
 __all__ = ["DockingRun", "HOME_HOLD_S", "SAFE_STOP_HOLD_S", "run_docking", "world_class"]
@@ -40,10 +40,10 @@ that is home at 20 s costs 21 s of simulation."""
 
 def world_class(name: str):
     """The plant physics by name: 'world' (``sim.world.DockingWorld``: legs with chambers, the
-    pin in the holes, the compliant port mount) or 'legacy' (``sim.legacy_world.LegacyWorld``:
-    eq. 14 on nonlinear legs, a spring along x)."""
-    if name == "legacy":
-        return LegacyWorld
+    pin in the holes, the compliant port mount) or 'reference' (``sim.reference_plant.ReferenceWorld``:
+    eq. 14 on legs in load pressure, a spring along x; the cross-check, proving nothing)."""
+    if name == "reference":
+        return ReferenceWorld
     return DockingWorld
 
 
@@ -92,7 +92,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     seed
         Seeds the world and every sensor.
     world
-        'world' or 'legacy' (:func:`world_class`).
+        'world' or 'reference' (:func:`world_class`).
     progress
         Called with the number of ticks done since the last call (every 500 ticks).
     controller
@@ -116,7 +116,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     """
     plant = gains.plant if plant is None else plant
     sensors = SensorSettings.for_plant(plant) if sensors is None else sensors
-    reads = "contact" if sensors.force_reads == "contact" or world == "legacy" else "plate"
+    reads = "contact" if sensors.force_reads == "contact" or world == "reference" else "plate"
     ctl = Controller(gains, force_sensor=reads) if controller is None else controller
     home = np.array(ctl.home)
     sc = scenario

@@ -179,7 +179,7 @@ class SensorSuite:
         wrench = truth.plate_wrench if s.force_reads == "plate" else [-v for v in truth.contact_wrench]
         accel = None
         sf = getattr(truth, "front_specific_force", None) if self._accel else None
-        if sf is not None:              # (a truth without one, e.g. the legacy world's: none read)
+        if sf is not None:              # (a truth without one, e.g. the reference world's: none read)
             accel = [float(sf[0]), float(sf[1]), float(sf[2]), 0.0, 0.0, 0.0]
         if self._aa is not None:                # the conditioner's low-pass runs continuously
             if k == 0:

@@ -28,5 +28,5 @@ def gains(gains_path):
     return load_gainfile(gains_path)
 
 
-WORLD = "legacy"
+WORLD = "reference"
 """The plant physics the tests drive (``sim.docking_job.world_class``)."""

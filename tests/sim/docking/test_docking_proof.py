@@ -156,7 +156,7 @@ def test_step_by_step_route_ends_with_simulate_docking_write(docked, proof_scena
 
 
 @pytest.mark.parametrize("extra", [["--duration", "5"], ["--scenario", "tracking"], ["--force-sensor", "contact"],
-                                   ["--world", "legacy"], ["--vision-noise-px", "0"]])
+                                   ["--world", "reference"], ["--vision-noise-px", "0"]])
 def test_write_binds_only_the_shipped_proof(extra, docked, tmp_path):
     r = run("simulate-docking", "--gains", docked[0], "--write", "--quiet", *extra)
     assert r.exit_code == 2 and "--write: the docking proof is --scenario inserting as shipped" in r.output

@@ -68,9 +68,9 @@ class Triplet(click.ParamType):
                    "front of it, tared); contact: an idealised sensor of the contact wrench alone (a diagnostic).")
 @click.option("--fault-at-s", "fault_t_s", type=FiniteFloat(ge=0, le=3600), default=None,
               help="Fault scenarios: when the fault starts [s] (default 4 s, in the approach).")
-@click.option("--world", "world", type=click.Choice(["world", "legacy"]), default="world", show_default=True,
+@click.option("--world", "world", type=click.Choice(["world", "reference"]), default="world", show_default=True,
               help="Plant physics: world (legs with chambers, pin and chamfered holes, compliant port mount) or "
-                   "legacy (eq. 14 on nonlinear legs, a contact spring along x only).")
+                   "reference (the cross-check: eq. 14 on legs in load pressure, a contact spring along x only; proves nothing).")
 @click.option("--write", is_flag=True,
               help="Bind the result into the --gains file's [docking] section (check-gains requires it; design writes "
                    "it by default): only the shipped inserting scenario, fitted to the plant's proven workspace, as "
@@ -151,7 +151,7 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     from ...core.errors import GainFileError
 
     try:
-        reads = "contact" if force_sensor == "contact" or world == "legacy" else "plate"
+        reads = "contact" if force_sensor == "contact" or world == "reference" else "plate"
         ctl = (Controller.from_gain_file(gains_path, force_sensor=reads) if gains_path is not None
                else Controller(gains, force_sensor=reads))
     except GainFileError as exc:

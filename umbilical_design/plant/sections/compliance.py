@@ -55,7 +55,7 @@ class Compliance:
 
     enabled: bool = param(unit="", doc="the runtime's pin-aware docking: the slow last approach, docking once the "
                           "pins reach the port, the insertion's search, the engaged admittance (false: a port face with "
-                          "no guide pins -- the test plants of sim.docking --, the docking impedance on the tracked port "
+                          "no guide pins -- the test plants of sim.reference_plant --, the docking impedance on the tracked port "
                           "throughout)", kind=bool)
     insertion_speed_m_s: float = param(unit="m/s", doc="the approach's speed once the pins come within the contact "
                                        "window, and the speed the face estimate advances at while docking out of "

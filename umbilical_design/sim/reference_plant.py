@@ -1,32 +1,41 @@
-"""Docking plants for the runtime controller. ``CoupledDockingPlant``: the platform of eq. 14 on
-six nonlinear valve-cylinder legs (``dynamics``) -- the plant every closed-loop verdict of the
-runtime is drawn on. ``DockingPlant``: a cheap stand-in (about 30x cheaper a tick) that only
-feeds the controller a realistic measurement stream where the tick itself is measured (the
-runtime tick benchmark, the tick-memory test): six independent valve-cylinder legs (the linear model
-of eqs. 29-32, exact ZOH of the valve command at the servo rate) -- not the platform the leg
-law's D(q) is computed for, so no closed-loop figure comes from it -- the Stewart kinematics, a
-port that the connector pushes along x (a spring, eq. 55), a 100 Hz force sensor and 25 Hz
-vision. It drives :class:`~umbilical_design.runtime.Controller` in closed loop.
+"""The reference docking plant: a second, simpler writing of the docking plant, kept as a
+deliberate cross-check of THE plant, ``sim.world.DockingWorld``, and as the runtime tests'
+closed-loop rig.
+
+:class:`ReferencePlant`: eq. 14's platform (``laws.platform.rigid_body.PlatformDynamics``, numpy)
+on six valve-cylinder legs in load pressure p_L (``laws.platform.nonlinear.CoupledPlant``: the
+single-rod stiffness following the piston, eq. 20's load flow, the valves' dynamics), a port
+face the connector pushes along x (a spring) and an optional guide pin's lateral spring, a
+100 Hz force sensor and 25 Hz vision. DockingWorld instead has chamber pressures p1, p2, Coulomb
+friction, end cushions, the pins in chamfered holes and the compliant port; with those switched
+off (a symmetric cylinder, no friction, no laminar region, no external leakage) the two agree to
+1e-4 of the motion (``tests/sim/test_world_physics.py``,
+``test_chamber_world_matches_the_p_l_plant_for_a_symmetric_cylinder``).
+
+:class:`ReferenceWorld`: the reference plant in DockingWorld's interface, so the docking job runs
+on it (``simulate-docking --world reference``: a cheaper run of the same harness, which proves
+nothing -- a docking proof is made on DockingWorld only).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from ..numerics.zoh import zoh
 from ..numerics.integrate import rk4_step
 from ..gainfile.file import GainFile
-from ..design.servo.flow_gain import placed_servo_model
-from ..laws.platform.stewart import Stewart
 from ..laws.platform.nonlinear import CoupledPlant
 from ..laws.vision.synthetic import frame_for_port
 
+__all__ = ["ReferencePlant", "ReferenceTruth", "ReferenceWorld", "sense"]
 
-def _sense(plant, m, lengths, position) -> None:
-    """LVDT lengths every tick, the force sensor at its rate (with noise), vision at its rate."""
+
+def sense(plant, m, lengths, position) -> None:
+    """Fill the runtime Measurement ``m`` from an idealised plant's state: the LVDT lengths every
+    tick, the force sensor at its rate (with noise), the port's offset from ``position`` at the
+    vision rate."""
     m.t_s = plant.t_s
     m.leg_lengths_m[:] = lengths
     if plant.k % plant.force_period == 0:
@@ -45,69 +54,11 @@ def _sense(plant, m, lengths, position) -> None:
     m.vision_t_s = plant.vision_t
 
 
-@dataclass
-class DockingPlant:
-    """State of the simulated rig and port (SI)."""
-
-    gains: GainFile
-    port_m: np.ndarray                     # port position in {B}
-    port_stiffness_n_per_m: float = 1.0e4
-    force_noise_n: float = 0.0
-    pressure_sensors: bool = False         # fill load_pressures_pa from the legs' motion
-    seed: int = 0
-    legs: np.ndarray = field(init=False)   # 3 x 6: l, l', l'' per leg
-    t_s: float = field(init=False, default=0.0)
-
-    def __post_init__(self) -> None:
-        g = self.gains
-        h = g.hydraulic
-        servo = placed_servo_model(g.plant, cylinder_model=h.cylinder_model, compensated=h.compensated)
-        self.stewart = Stewart.from_plant(g.plant)
-        self.dt = 1.0 / g.rates.servo_hz
-        self.phi, gam = zoh(servo.a_matrix, servo.b_matrix, self.dt)
-        self.gam = gam[:, 0]
-        self.legs = np.zeros((3, 6))
-        self.legs[0] = self.stewart.inverse(self.stewart.home)
-        self.pose = self.stewart.home.copy()
-        self.rng = np.random.default_rng(self.seed)
-        self.force_period = int(round(g.rates.servo_hz / g.rates.force_hz))
-        self.vision_period = int(round(g.rates.servo_hz / g.rates.vision_hz))
-        self.k = 0
-        self.force = np.zeros(6)
-        self.force_t = 0.0
-        self.offset = np.zeros(3)
-        self.vision_t = -np.inf
-        c = g.plant.cylinder
-        self._p_gain = (c.load_mass_kg / c.cap_area_m2, c.viscous_friction_n_s_per_m / c.cap_area_m2)
-
-    def contact_force(self) -> float:
-        pen = float(self.pose[0] - self.port_m[0])
-        return self.port_stiffness_n_per_m * pen if pen > 0 else 0.0
-
-    def measure(self, m) -> None:
-        """Fill a runtime Measurement with what the sensors see now."""
-        _sense(self, m, self.legs[0], self.pose[:3])
-        if self.pressure_sensors:
-            # p_L that accelerates the load against the viscous friction (m a + B_p v = A p_L);
-            # the contact force's share of each leg is left out
-            ka, kv = self._p_gain
-            m.load_pressures_pa[:] = ka * self.legs[2] + kv * self.legs[1]
-
-    def step(self, valve_v: np.ndarray) -> None:
-        """Advance one servo period with the valve commands held."""
-        self.legs = self.phi @ self.legs + np.outer(self.gam, valve_v)
-        r = self.stewart.forward(self.legs[0], self.pose, tol_m=1e-12)
-        self.pose = r.pose
-        self.t_s += self.dt
-        self.k += 1
-
-
-class CoupledDockingPlant:
-    """The docking plant on the coupled dynamics: eq. 14's platform (``[body]``, gravity) on six
-    nonlinear valve-cylinder legs (``dynamics.nonlinear``: single-rod stiffness following the
-    piston, eq. 20's load flow, the valve's dynamics), the same port spring, force sensor and
-    vision as :class:`DockingPlant`, and the same interface, so it drives the runtime
-    :class:`~umbilical_design.runtime.Controller` in closed loop unchanged.
+class ReferencePlant:
+    """The reference docking plant (see the module notes): eq. 14's platform (``[body]``, gravity)
+    on six nonlinear valve-cylinder legs (``laws.platform.nonlinear``), a port spring along x, a
+    force sensor and vision; it drives the runtime :class:`~umbilical_design.runtime.Controller`
+    in closed loop (``measure``, then ``step`` with the tick's valve commands).
 
     Integration: each 1/servo_hz tick is split into ``substeps`` RK4 steps (0.5 ms on the shipped
     rig: |lambda| dt = 0.63 for the 200 Hz valve) with the configuration-dependent matrices
@@ -194,7 +145,7 @@ class CoupledDockingPlant:
     def measure(self, m) -> None:
         """Fill a runtime Measurement with what the sensors see now (p_L: the legs' true load
         pressures where the sensors are fitted)."""
-        _sense(self, m, self.stewart.inverse(self.x[:6]), self.x[:3])
+        sense(self, m, self.stewart.inverse(self.x[:6]), self.x[:3])
         if self.pressure_sensors:
             m.load_pressures_pa[:] = self.x[12:18]
         if self.raw_vision:
@@ -204,52 +155,109 @@ class CoupledDockingPlant:
             m.laser_ranges_m[:] = self.raw[3:]
 
     def step(self, valve_v) -> None:
-        """Advance one servo period with the valve commands held."""
-        mdl, d = self.model, self.model.dyn
+        """Advance one servo period with the valve commands held: ``substeps`` RK4 steps of
+        ``laws.platform.nonlinear.CoupledPlant.rates`` with the terms frozen at the tick's start."""
+        mdl = self.model
         x = self.x
-        q, qd = x[:6], x[6:12]
-        s = d.state(q, qd)
-        j = s.jacobian
-        minv = np.linalg.inv(d.mass_matrix(q, s))
-        free = d.bias(q, qd, s) + d.gravity_force(q, s)
-        k_leg = mdl.legs.stiffness(self.stewart.inverse(q), self.stewart.length_min_m) / mdl.a1**2
+        terms = mdl.frozen(x[:6], x[6:12])
         u = np.asarray(valve_v, dtype=float)
-        a1, b, leak, k_sv = mdl.a1, mdl.legs.viscous, mdl.legs.leakage, mdl.k_sv
-        vm = mdl.legs.valve
-        # eq. 20 for the six legs at once (ValveModel.load_flow, vectorised): q_L = C_d w k_sv y
-        # sign(d) sqrt(|d|), d = (p_s - sign(y) p_L) / rho
-        c_q, p_s, inv_rho = vm.discharge_coefficient * vm.area_gradient_m * k_sv, vm.supply_pressure_pa, \
-            1.0 / vm.density_kg_per_m3
-        w2, zw2 = mdl.w_v**2, 2.0 * mdl.z_v * mdl.w_v
         if self.port_motion is not None:
             self.port_m = self.port_home_m + np.asarray(self.port_motion(self.t_s), dtype=float)
         k_port, x_port = self.port_stiffness_n_per_m, float(self.port_m[0])
         k_pin, p_yz, x_pin = self.pin_stiffness_n_per_m, self.port_m[1:3].copy(), x_port - self.pin_length_m
-        jt = j.T
 
         def rhs(z):
-            qd_, pl, y, yd = z[6:12], z[12:18], z[18:24], z[24:30]
-            ld = j @ qd_
-            gen = jt @ (a1 * pl - b * ld) - free
-            pen = z[0] - x_port
-            if pen > 0.0:
-                gen[0] -= k_port * pen
-            if k_pin and z[0] > x_pin:
-                gen[1:3] -= k_pin * (z[1:3] - p_yz)
+            def contact(gen):              # the port's spring along x, the pin's in y and z
+                pen = z[0] - x_port
+                if pen > 0.0:
+                    gen[0] -= k_port * pen
+                if k_pin and z[0] > x_pin:
+                    gen[1:3] -= k_pin * (z[1:3] - p_yz)
+
+            y, yd = z[18:24], z[24:30]
             out = np.empty(30)
-            out[:6] = qd_
-            out[6:12] = minv @ gen
-            drop = (p_s - np.where(y >= 0.0, pl, -pl)) * inv_rho
-            ql = c_q * y * np.sign(drop) * np.sqrt(np.abs(drop))
-            out[12:18] = k_leg * (ql - a1 * ld - leak * pl)
+            out[:6] = z[6:12]
+            out[6:12], out[12:18], _ = mdl.rates(terms, z[6:12], z[12:18], y, contact)
             out[18:24] = yd
-            out[24:30] = w2 * (u - y) - zw2 * yd
+            out[24:30] = mdl.spool_rates(u, y, yd)
             return out
 
         h = self.dt / self.substeps
         for _ in range(self.substeps):
             x, k4 = rk4_step(rhs, x, h)
-        self._ldd = j @ k4[6:12]
+        self._ldd = terms.jacobian @ k4[6:12]
         self.x = x
         self.t_s += self.dt
         self.k += 1
+
+
+@dataclass(frozen=True)
+class ReferenceTruth:
+    """A snapshot in the ``WorldTruth`` shape (SI, {B})."""
+
+    t_s: float
+    pose: np.ndarray
+    twist: np.ndarray
+    leg_lengths_m: np.ndarray
+    load_pressures_pa: np.ndarray
+    port_pose: tuple
+    port_twist: tuple
+    contact_wrench: np.ndarray
+    plate_wrench: np.ndarray
+    pin_depth_m: float
+    latched: bool
+    front_specific_force: None = None   # no accelerometer: the reference world reads as the contact sensor
+
+
+class ReferenceWorld:
+    """:class:`ReferencePlant` in the ``sim.world.DockingWorld`` interface, the port moved by a
+    ``PortMotion`` (``simulate-docking --world reference``). Simplified: no pin or holes (the
+    spring acts along x whatever the lateral offset), the latch closes once the connector is
+    ``latch_depth_m`` past the port, the plate measures the contact force only.
+
+    Parameters
+    ----------
+    plant, gains
+        The rig (``gains.plant`` is used) and the gain file.
+    port
+        A ``PortMotion``: ``t_s -> (pose6, twist6)``.
+    seed, settings
+        Unused: the ``DockingWorld`` interface (the sensors carry the noise).
+    port_stiffness_n_per_m, latch_depth_m
+        The contact spring [N/m] and the penetration that latches [m].
+    """
+
+    def __init__(self, plant, gains: GainFile, *, port, seed: int = 0, settings=None,
+                 port_stiffness_n_per_m: float = 2.0e4, latch_depth_m: float = 0.004) -> None:
+        self.port = port
+        self.rig = ReferencePlant(gains=gains, port_m=np.array(port(0.0)[0][:3]),
+                                       port_stiffness_n_per_m=port_stiffness_n_per_m)
+        self.dt_s = self.rig.dt
+        self.latch_depth_m = latch_depth_m
+        self._latched = False
+
+    def release_latch(self) -> None:
+        """Open the latch (the docking device's undock)."""
+        self._latched = False
+        self._released = True
+
+    _released = False
+
+    def step(self, valve_v) -> None:
+        """Advance one tick holding the six valve commands [V]."""
+        self.rig.port_m = np.array(self.port(self.rig.t_s)[0][:3])
+        self.rig.step(valve_v)
+        if not self._released and self.rig.x[0] - self.rig.port_m[0] >= self.latch_depth_m:
+            self._latched = True
+
+    def truth(self) -> ReferenceTruth:
+        r = self.rig
+        port_pose, port_twist = self.port(r.t_s)
+        f = r.contact_force()
+        wrench = np.zeros(6)
+        wrench[0] = -f                           # on the connector, from the port
+        q = r.x[:6].copy()
+        return ReferenceTruth(t_s=r.t_s, pose=q, twist=r.x[6:12].copy(), leg_lengths_m=r.stewart.inverse(q),
+                           load_pressures_pa=r.x[12:18].copy(), port_pose=port_pose, port_twist=port_twist,
+                           contact_wrench=wrench, plate_wrench=-wrench,
+                           pin_depth_m=float(q[0] - port_pose[0]), latched=self._latched)
