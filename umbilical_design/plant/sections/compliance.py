@@ -56,7 +56,7 @@ class Compliance:
 
     enabled: bool = param(unit="", doc="the runtime's pin-aware docking: the slow last approach, docking once the "
                           "pins reach the port, the insertion's search, the engaged admittance (false: a port face with "
-                          "no guide pins -- the test plants of sim.docking --, the docking impedance on the tracked port "
+                          "no guide pins -- the test plants of sim.reference_plant --, the docking impedance on the tracked port "
                           "throughout)", kind=bool, default=True,
                           why='the shipped rig has guide pins')
     insertion_speed_m_s: float = param(unit="m/s", doc="the approach's speed once the pins come within the contact "
