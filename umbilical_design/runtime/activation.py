@@ -36,14 +36,21 @@ from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
 
-__all__ = ["LVDT_PLAUSIBLE_M", "Parts", "build_parts", "refuse_unverified"]
+__all__ = ["LVDT_PLAUSIBLE_M", "Parts", "activation_checks", "build_parts", "config_from_json", "refuse_unverified"]
+
+
+def activation_checks(gains: GainFile) -> list:
+    """Every check the activation makes of ``gains`` (check-gains' criteria, the coupled proof
+    included: ``verify.verify_gainfile``'s defaults), passed or not: the gate
+    :func:`refuse_unverified` applies, and the one the JSON export records it passed."""
+    from ..verify import verify_gainfile          # sympy-, click-free; loaded only at activation
+
+    return verify_gainfile(gains)
 
 
 def refuse_unverified(gains: GainFile) -> None:
     """Raise :class:`GainFileError` naming every failing check-gains criterion of ``gains``."""
-    from ..verify import verify_gainfile          # sympy-, click-free; loaded only at activation
-
-    failed = [c for c in verify_gainfile(gains) if not c.ok]
+    failed = [c for c in activation_checks(gains) if not c.ok]
     if failed:
         names = ", ".join(c.name for c in failed)
         raise GainFileError("(file)", names, f"fails {len(failed)} check-gains criteria; the runtime runs only a "
@@ -269,3 +276,13 @@ def build_parts(cfg: RuntimeConfig | GainFile, *, use_forward_kinematics: bool =
                  pose_estimator=pose_estimator, plate=plate, estimator=estimator, impedance=impedance,
                  port_tracker=PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount),
                  machine=machine_from(cfg), reference=reference_from(cfg, tuple(stewart.home.tolist())))
+
+
+def config_from_json(path) -> tuple[RuntimeConfig, dict]:
+    """The configuration and header of a runtime-config JSON file (``export --format json``),
+    read strictly (``runtime.config_json``): no gain file, no plant file, and no verification
+    here -- the JSON route trusts the export's, which its header records."""
+    from .config_json import load_document
+
+    loaded = load_document(path)
+    return loaded.config, loaded.header

@@ -60,7 +60,7 @@ from .standby import Standby
 from .state import ControllerState, SubPhase
 from .transitions import PhaseEntry
 from .undock import Undocking, undock_from
-from .activation import build_parts, refuse_unverified  # noqa: I001 - (once, at activation)
+from .activation import build_parts, config_from_json, refuse_unverified  # noqa: I001 - (once, at activation)
 
 __all__ = ["Controller"]
 
@@ -122,6 +122,12 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         cfg = self.config = RuntimeConfig.from_gain_file(gains, use_forward_kinematics=use_forward_kinematics,
                                                          force_sensor=force_sensor, feedforward=feedforward,
                                                          compliance=compliance)
+        self.provenance: dict | None = None          # (the JSON route: the document's header)
+        self._activate(cfg)
+
+    def _activate(self, cfg: RuntimeConfig) -> None:
+        """Build the parts from ``cfg`` and power up (both routes: the gain file, the JSON)."""
+        self.config = cfg
         parts = build_parts(cfg)
         st = self.stewart = parts.stewart
         self.home = tuple(st.home.tolist())
@@ -189,6 +195,61 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
             if exc.path is None:
                 raise GainFileError(exc.field, exc.value, exc.accepted, path=str(path)) from None
             raise
+
+    @classmethod
+    def from_config(cls, cfg: RuntimeConfig, *, provenance: dict | None = None) -> "Controller":
+        """The controller of a configuration alone (no gain file: :attr:`gains`, ``limits``,
+        ``rates`` and ``settings`` are None), not verified here: the JSON route, whose export
+        ran the activation's checks on the gain file (:meth:`from_runtime_config_json`).
+
+        Parameters
+        ----------
+        cfg
+            The configuration (its activation options included).
+        provenance
+            Kept as :attr:`provenance` (the JSON document's header: digests, verification).
+
+        Returns
+        -------
+        Controller
+
+        Examples
+        --------
+        >>> c = Controller.from_config(Controller.from_gain_file("examples/gains.toml").config)  # doctest: +SKIP
+        """
+        self = cls.__new__(cls)
+        self.gains = self.limits = self.rates = self.settings = None
+        self.provenance = provenance
+        self._activate(cfg)
+        return self
+
+    @classmethod
+    def from_runtime_config_json(cls, path: str | Path) -> "Controller":
+        """The controller of a runtime-config JSON file (``umbilical-design export GAINS --format
+        json``), read strictly; it needs no gain file and no plant file and trusts the export's
+        verification, which its header (:attr:`provenance`) records.
+
+        Parameters
+        ----------
+        path
+            The JSON file.
+
+        Returns
+        -------
+        Controller
+
+        Raises
+        ------
+        ConfigDocumentError
+            Unreadable, another schema version, or a field missing, unknown, mistyped or out of
+            range (one line naming it, its value and the accepted range).
+
+        Examples
+        --------
+        >>> c = Controller.from_runtime_config_json("runtime.json")     # doctest: +SKIP
+        """
+        cfg, header = config_from_json(path)
+        return cls.from_config(cfg, provenance=header)
 
     def reset_state(self) -> None:
         """Power-up: nothing started, the port unknown, the phase machine's phase kept."""
