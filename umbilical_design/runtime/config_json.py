@@ -237,10 +237,9 @@ def _header(h: Any) -> dict[str, Any]:
         raise ConfigDocumentError("header.verification.passed", ver["passed"], "must be true: only a gain file that "
                                   "passed the activation's checks is exported")
     checks = ver["checks"]
-    if (not isinstance(checks, list) or not checks or not all(isinstance(c, str) and c for c in checks)
-            or len(set(checks)) != len(checks)):
-        raise ConfigDocumentError("header.verification.checks", checks, "must be a list of distinct check names "
-                                  "(at least one)")
+    if not isinstance(checks, list) or not checks or not all(isinstance(c, str) and c for c in checks):
+        raise ConfigDocumentError("header.verification.checks", checks, "must be a list of check names (at least "
+                                  "one)")
     n = ver["checks_passed"]
     if isinstance(n, bool) or not isinstance(n, int) or n != len(checks):
         raise ConfigDocumentError("header.verification.checks_passed", n, f"must be the number of checks listed "

@@ -6,7 +6,7 @@ import click
 
 from .support import guarded
 
-FORMATS = ("ros2-admittance",)
+FORMATS = ("ros2-admittance", "json")
 MAX_UPDATE_RATE_HZ = 10_000_000    # (ros2_discrete.MAX_RATE_HZ, not imported: --help stays light)
 
 
@@ -33,15 +33,24 @@ def _check_target(out_path: str, gains_path: str) -> None:
 @click.argument("gains", type=click.Path(dir_okay=False))
 @click.option("--format", "fmt", type=click.Choice(FORMATS), required=True,
               help="ros2-admittance: the parameter file of ros2_controllers' admittance_controller "
-                   "(the target impedance only; the file's header says what is not exported).")
+                   "(the target impedance only; the file's header says what is not exported). json: every number "
+                   "the runtime's tick reads (SI), for a PLC or C++ controller and Controller.from_runtime_config_json.")
 @click.option("--update-rate", "update_rate", type=click.IntRange(min=1, max=MAX_UPDATE_RATE_HZ), default=None,
               help="The controller manager's update rate the file is checked at and states [Hz, integer]. "
-                   "Required for ros2-admittance.")
+                   "Required for ros2-admittance (only).")
+@click.option("--force-sensor", "force_sensor", type=click.Choice(("plate", "contact")), default=None,
+              help="json only: the force input the controller reads, 'plate' (the force plate, default) or "
+                   "'contact' (the contact wrench itself).")
 @click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
               help="Write the file here (atomically; nothing is written when a check fails). Default: stdout.")
 @guarded
-def export(gains, fmt, update_rate, out_path) -> None:
+def export(gains, fmt, update_rate, force_sensor, out_path) -> None:
     """Export GAINS (a gain file) for a rig's own controller.
+
+    json: the runtime's configuration (every field of RuntimeConfig, SI, floats exact) with a header
+    (format, schema version, package version, the gain file's and the plant's SHA-256, the checks
+    passed), valid against the schema the package ships (data/schema/). The gain file must pass
+    every check the runtime's activation makes; the runtime built from the JSON trusts that.
 
     ros2-admittance: admittance.mass = m_d, admittance.stiffness = k_d and admittance.damping_ratio =
     b_d / (2 sqrt(m_d k_d)) per axis from the [impedance] section, checked against the controller's
@@ -61,7 +70,13 @@ def export(gains, fmt, update_rate, out_path) -> None:
     from ...gainfile.file import parse_gainfile_bytes
     from ...core.safe_input import MAX_FILE_BYTES, InputRefused, read_regular_file
 
-    if update_rate is None:
+    if fmt == "json":
+        if update_rate is not None:
+            raise InputError(f"--update-rate {update_rate}: only for --format ros2-admittance (the JSON holds the "
+                             "runtime's own rates)")
+    elif force_sensor is not None:
+        raise InputError(f"--force-sensor {force_sensor}: only for --format json")
+    elif update_rate is None:
         raise InputError("--update-rate: required for --format ros2-admittance (the controller manager's rate, "
                          "an integer >= 1 Hz)")
     if out_path is not None:
@@ -71,6 +86,9 @@ def export(gains, fmt, update_rate, out_path) -> None:
     except InputRefused as exc:
         raise GainFileError("(file)", WHOLE_FILE, str(exc), path=gains) from None
     gf = parse_gainfile_bytes(data, path=gains)
+    if fmt == "json":
+        _export_json(gf, gains, hashlib.sha256(data).hexdigest(), force_sensor or "plate", out_path)
+        return
     result = export_ros2_admittance(gf, source=gains, sha256=hashlib.sha256(data).hexdigest(),
                                     update_rate_hz=update_rate, tool_version=__version__)
     click.echo(result.summary(), err=out_path is None)
@@ -80,4 +98,22 @@ def export(gains, fmt, update_rate, out_path) -> None:
         click.echo(result.text, nl=False)
     else:
         write_bytes_atomic(out_path, result.text.encode("utf-8"))
+        click.echo(f"wrote {out_path}")
+
+
+def _export_json(gf, gains: str, sha256: str, force_sensor: str, out_path: str | None) -> None:
+    """--format json: refuse a file the activation would refuse (exit 1, the failing checks), else write."""
+    from ...core.atomic import write_bytes_atomic
+    from ...core.version import __version__
+    from ..export.runtime_json import export_runtime_json
+    from .support import CriterionFailed
+
+    result = export_runtime_json(gf, source=gains, sha256=sha256, tool_version=__version__, force_sensor=force_sensor)
+    click.echo(result.summary(), err=out_path is None)
+    if not result.ok:
+        raise CriterionFailed(f"{gains}: {result.error_line()}; nothing written")
+    if out_path is None:
+        click.echo(result.text, nl=False)
+    else:
+        write_bytes_atomic(out_path, result.text.encode("ascii"))
         click.echo(f"wrote {out_path}")
