@@ -81,7 +81,10 @@ def _zero_stiffness(doc):
     (["--format", "ros2-admittance"], "--update-rate: required"),
     (["--format", "ros2-admittance", "--update-rate", "0"], "'--update-rate': 0 is not in the range"),
     (["--format", "ros2-admittance", "--update-rate", "500.5"], "'--update-rate'"),
-    (["--format", "json", "--update-rate", "500"], "'--format'"),
+    (["--format", "json", "--update-rate", "500"], "--update-rate 500: only for --format ros2-admittance"),
+    (["--format", "ros2-admittance", "--update-rate", "500", "--force-sensor", "plate"],
+     "--force-sensor plate: only for --format json"),
+    (["--format", "yaml"], "'--format'"),
 ])
 def test_bad_options_exit_2_in_one_line(args, words):
     r = run(SHIPPED, *args)

@@ -111,7 +111,7 @@ def _export_json(gf, gains: str, sha256: str, force_sensor: str, out_path: str |
     result = export_runtime_json(gf, source=gains, sha256=sha256, tool_version=__version__, force_sensor=force_sensor)
     click.echo(result.summary(), err=out_path is None)
     if not result.ok:
-        raise CriterionFailed(f"{gains}: {result.error_line()}; nothing written")
+        raise CriterionFailed(f"{gains}: {result.error_line()} (each with its numbers above); nothing written")
     if out_path is None:
         click.echo(result.text, nl=False)
     else:

@@ -5,4 +5,6 @@
 - :mod:`.ros2_discrete`: that controller's discrete integration of the target impedance, per
   axis, in free space and against the stiffest port: stability and the contact verdict.
 - :mod:`.ros2_admittance`: the parameter file itself, from a gain file's ``[impedance]``.
+- :mod:`.runtime_json`: the runtime's whole configuration as JSON (a verified file only), and
+  :mod:`.runtime_schema`: its JSON Schema, shipped in ``data/schema/``.
 """

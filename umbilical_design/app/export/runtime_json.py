@@ -57,10 +57,10 @@ class RuntimeJsonExport:
         return document_text(self.doc)
 
     def error_line(self) -> str:
-        """The failing checks in one line, each with its message."""
+        """The failing checks' names in one line (their messages: :meth:`summary`)."""
         bad = self.failed
         return (f"fails {len(bad)} of the runtime's {len(self.checks)} activation checks: "
-                + "; ".join(f"{c.name}: {c.message}" for c in bad))
+                + ", ".join(c.name for c in bad))
 
     def summary(self) -> str:
         """What was checked and what the document holds (or the failing checks)."""
