@@ -273,7 +273,7 @@ def read_document(data: bytes | str, *, source: str = "(document)") -> LoadedCon
     >>> read_document('{"header": {}}', source="x.json")
     Traceback (most recent call last):
     ...
-    umbilical_design.runtime.config_json.ConfigDocumentError: x.json: header.format = None: missing
+    umbilical_design.runtime.config_json.ConfigDocumentError: x.json: config = None: missing
     """
     try:
         text = data.decode("utf-8") if isinstance(data, bytes) else data

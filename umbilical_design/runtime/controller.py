@@ -3,6 +3,8 @@
 
 ``Controller.from_gain_file(path)`` reads the file, re-verifies it once (every check-gains
 criterion; a file with a failing check is refused, naming the checks) and builds the parts;
+``Controller.from_runtime_config_json(path)`` builds them from the JSON that ``export --format
+json`` wrote of a verified file, alone (not re-verified: the export ran the same checks);
 ``tick(measurement)`` then returns the same :class:`~umbilical_design.runtime.io.Command`
 object every call, filled in place. ``tick`` never raises: bad, stale or jumping data, or
 anything unforeseen, takes it to the safe stop, whose reference decelerates along a
