@@ -205,7 +205,8 @@ def _self_attributes(node) -> set:
 
 def test_no_runtime_step_reads_a_gain_file_section():
     """Statically: outside ``config.py`` no runtime module names a ``.plant`` or imports the gain
-    file (``controller.py`` and ``activation.py`` at activation only), and no method the tick
+    file (``controller.py`` and ``activation.py`` at activation only, ``config_spec.py`` for the
+    keys' declared bounds), and no method the tick
     runs reads the file the controller keeps for callers (``self.gains``, ``.limits``, ``.rates``,
     ``.settings``)."""
     for path in sorted(RUNTIME.glob("*.py")):
@@ -215,14 +216,14 @@ def test_no_runtime_step_reads_a_gain_file_section():
         plant = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Attribute) and n.attr == "plant"]
         assert not plant, f"{path.name} reads .plant (lines {plant})"
         imports = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
-        if path.name not in ("controller.py", "activation.py"):
+        if path.name not in ("controller.py", "activation.py", "config_spec.py"):    # (config_spec: the keys' bounds)
             assert not any(m.startswith("gainfile") for m in imports), path.name
     kept = {"gains", "limits", "rates", "settings"}
     for name in ("controller.py", "transitions.py", "pin.py", "standby.py", "undock.py"):
         tree = ast.parse((RUNTIME / name).read_text())
         for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
             for fn in (n for n in cls.body if isinstance(n, ast.FunctionDef)):
-                if fn.name in ("__init__", "from_gain_file"):
+                if fn.name in ("__init__", "_activate", "from_gain_file", "from_config"):     # (activation)
                     continue
                 assert not (_self_attributes(fn) & kept), f"{name} {cls.name}.{fn.name} reads the gain file"
                 if cls.name != "UndockSequence":
