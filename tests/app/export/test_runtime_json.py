@@ -149,8 +149,11 @@ def test_the_command_writes_the_export_atomically_and_says_what_it_checked(tmp_p
     out = tmp_path / "runtime.json"
     r = run(SHIPPED, "--format", "json", "--out", out)
     assert r.exit_code == 0, r.output
-    assert out.read_text() == exports["table1"].text.replace('"test"', json.dumps(
-        json.loads(out.read_text())["header"]["package_version"]), 1)
+    from umbilical_design.core.version import __version__
+
+    written, library = json.loads(out.read_text()), json.loads(exports["table1"].text)
+    library["header"]["package_version"] = __version__
+    assert written == library and out.read_text().endswith("}\n")
     assert "passes all 118 activation checks; 126 runtime-config fields" in r.output and f"wrote {out}" in r.output
     validator.validate(json.loads(out.read_text()))
 
@@ -179,6 +182,20 @@ def test_a_file_the_activation_refuses_exits_1_with_the_checks_and_writes_nothin
     assert "FAIL hydraulic.gains" in r.output
     assert out.read_text() == "previous\n" and sorted(p.name for p in tmp_path.iterdir()) == ["gains.toml",
                                                                                               "runtime.json"]
+
+
+def test_the_export_refuses_exactly_what_the_activation_refuses(tmp_path):
+    """One gate for both routes: the gain-file route stays as strict, the export applies the same."""
+    from umbilical_design.core.errors import GainFileError
+    from umbilical_design.runtime import Controller
+
+    gf = load_gainfile(_failing(tmp_path))
+    r = export_runtime_json(gf, source="gains.toml", sha256="0" * 64, tool_version="test")
+    names = [c.name for c in r.failed]
+    assert not r.ok and "hydraulic.gains" in names
+    with pytest.raises(GainFileError) as exc:
+        Controller(gf)
+    assert exc.value.value == ", ".join(names) and f"fails {len(names)} check-gains criteria" in str(exc.value)
 
 
 def test_an_incomplete_file_exits_2_in_one_line(tmp_path):
