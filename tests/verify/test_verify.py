@@ -185,7 +185,9 @@ def test_cli_exit_codes_and_json(docked, proof_scenario, tmp_path):
     out = json.loads(r.output)
     assert [f["ok"] for f in out["files"]] == [True, False]
     check = next(c for c in out["files"][1]["checks"] if c["name"] == "limits.force_above_fr")
-    assert set(check) == {"name", "ok", "value", "limit", "message"} and check["value"] == 5.0
+    assert set(check) == {"name", "ok", "value", "limit", "message", "display"} and check["value"] == 5.0
+    assert check["display"] == {"label": "contact-force limit above f_r", "value": "5.00 N", "limit": "> 10.0 N",
+                                "margin": "−5.00 N"}
     garbage = tmp_path / "garbage.toml"
     garbage.write_bytes(b"\xff\xfe\x00")
     r = runner.invoke(main, ["check-gains", str(path), bad_path, str(garbage)])

@@ -7,6 +7,7 @@ from typing import Any
 
 from ..core.errors import one_line
 from .checks import Check
+from .criteria import check_line, check_text
 
 
 @dataclass(frozen=True)
@@ -23,7 +24,7 @@ class FileReport:
 
     def to_json(self) -> dict[str, Any]:
         return {"path": self.path, "ok": self.ok, "error": self.error, "docking": self.docking,
-                "certificate": self.certificate, "checks": [c.to_json() for c in self.checks]}
+                "certificate": self.certificate, "checks": [_with_display(c) for c in self.checks]}
 
 
 @dataclass(frozen=True)
@@ -52,31 +53,56 @@ class CheckReport:
                 "plant_checked": self.plant is not None, "plant": self.plant, "plant_note": self.plant_note,
                 "files": [f.to_json() for f in self.files]}
 
-    def summary(self) -> str:
+    def summary(self, *, every: bool = False) -> str:
+        """The lines a person reads: each failed criterion (``every``: each criterion) in
+        engineering units with its margin (``verify.criteria``), the docking and certificate
+        status, and per file the count, saying what it counts (:func:`count_note`)."""
         lines = []
         for f in self.files:
             if f.error is not None:
                 lines.append(f"{f.path}: UNREADABLE: {f.error}")
                 continue
             failed = [c for c in f.checks if not c.ok]
-            for c in failed:
-                lines.append(f"{f.path}: FAIL {c.name}: {c.message} (value {_short(c.value)}, limit {_short(c.limit)})")
+            for c in (f.checks if every else failed):
+                lines.append(f"{f.path}: {check_line(c)}")
             if f.docking is not None:
                 lines.append(f"{f.path}: docking: {f.docking['status']}")
             if f.certificate is not None:
                 lines.append(f"{f.path}: certificate: {f.certificate['status']}")
+            note = count_note(f.checks, plant_checked=self.plant is not None)
             lines.append(f"{f.path}: {'ok' if not failed else 'FAILED'}: {len(f.checks) - len(failed)} of "
-                         f"{len(f.checks)} checks pass")
+                         f"{len(f.checks)} checks pass" + (f" ({note})" if note else ""))
         lines.append(self.plant_note)
         # each line escaped (a file's strings may hold control characters) and bounded
         return "\n".join(one_line(ln, 2000) for ln in lines)
 
 
-def _short(v: Any) -> str:
-    if isinstance(v, float):
-        return f"{v:.6g}"
-    if isinstance(v, list):
-        return "[" + ", ".join(_short(x) for x in v) + "]"
-    return str(v)
+def _with_display(c: Check) -> dict[str, Any]:
+    """A check's JSON (SI) and, under "display", the strings the console prints for it."""
+    t = check_text(c)
+    return {**c.to_json(), "display": {"label": t.label, "value": t.value, "limit": t.limit, "margin": t.margin}}
+
+
+def count_note(checks: tuple[Check, ...] | list[Check], *, plant_checked: bool = True) -> str:
+    """What a count of ``checks`` holds beyond the file's own criteria, read from their names
+    (the same file counts differently by command: docs/commands.md's table): the plant file's
+    two provenance checks (``--plant``), the coupled platform (``--no-coupled`` leaves it out),
+    the docking proof bound and whether it was re-run (``--full``), the certificate's."""
+    names = {c.name for c in checks}
+    parts = []
+    if not plant_checked and "provenance.plant_sha256" not in names:
+        parts.append("no --plant: the 2 plant-file checks not run")
+    if not any(n.startswith("coupled.") for n in names):
+        parts.append("--no-coupled: the coupled platform's checks not run")
+    if "docking.rerun" in names:
+        parts.append("the docking proof bound and re-run")
+    elif "docking.scenario" in names:
+        parts.append("the docking proof bound, not re-run: --full re-runs it")
+    elif "docking.inputs" in names:
+        parts.append("the docking proof bound")
+    cert = [n for n in names if n.startswith("certificate.")]
+    if cert:
+        parts.append(f"with the certificate's {len(cert)}" + (", re-run" if "certificate.rerun" in names else ""))
+    return "; ".join(parts)
 
 

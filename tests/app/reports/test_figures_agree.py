@@ -89,7 +89,7 @@ def test_docking_error_figure_shows_the_judged_maxima(shipped_report):
 
 def test_criteria_table_is_the_gate_s_report(shipped_report):
     """Every row is a check of the gate, in its order, with its verdict: check-gains --full's count."""
-    from umbilical_design.app.reports.criteria_table import criterion_rows
+    from umbilical_design.verify.criteria import criterion_rows
 
     _, _, _, report = shipped_report
     rows = criterion_rows(report.checks)

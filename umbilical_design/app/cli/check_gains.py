@@ -26,8 +26,11 @@ from .support import dumps_json, json_option
                    "and compared with the stored one (as long as `certify` took).")
 @click.option("--dispersions", "dispersions_path", type=click.Path(dir_okay=False), default=None,
               help="The dispersion file a [certificate] must have sampled (its SHA-256). Default: the shipped one.")
+@click.option("--list", "every", is_flag=True,
+              help="Print every criterion (value, limit and margin in engineering units, as the report shows them), "
+                   "not only the failed ones.")
 @json_option
-def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_path) -> None:
+def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_path, every) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
 
     Strict schema validation, then every criterion recomputed from the file alone: gains
@@ -38,7 +41,8 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_pat
     is reported as stale or edited by hand. A [docking] result (simulate-docking's inserting, which
     design runs as its last proving step) must be bound to the file's plant and sections; --full requires
     it and re-runs it. A [certificate] (`certify`) must be bound to the file's plant and sections and to
-    the dispersion file, and must have passed; --full re-runs it.
+    the dispersion file, and must have passed; --full re-runs it. Each file's count says what it
+    holds (the plant file's checks, the coupled platform, the docking proof bound or re-run).
     """
     import sys
 
@@ -56,7 +60,7 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_pat
         raise InputError(str(exc)) from None
     report = with_docking(report, full=full, require=coupled and full, coupled=coupled)
     report = with_certificate(report, dispersions_path=dispersions_path, full=full)
-    click.echo(dumps_json(report.to_json()) if as_json else report.summary())
+    click.echo(dumps_json(report.to_json()) if as_json else report.summary(every=every))
     sys.exit(report.exit_code)
 
 

@@ -1,6 +1,6 @@
 """The sign-off report's sections as HTML fragments (``reports.html_report`` assembles them).
 Every string from a file is escaped; numbers are shown in engineering units
-(``reports.quantities``)."""
+(``core.quantities``)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import hashlib
 from html import escape
 from typing import Any
 
-from .criteria_table import criterion_rows
-from .quantities import format_quantity as q
+from ...verify.criteria import criterion_rows
+from ...core.quantities import format_quantity as q
 
 AXES = ("x", "y", "z", "roll", "pitch", "yaw")
 

@@ -1,4 +1,4 @@
-"""Engineering units of SI values, and margins (reports.quantities)."""
+"""Engineering units of SI values, and margins (core.quantities)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from umbilical_design.app.reports.quantities import format_quantity, margin_si
+from umbilical_design.core.quantities import format_quantity, margin_si
 
 
 @pytest.mark.parametrize("value, unit, text", [

@@ -1,10 +1,11 @@
-"""check-gains' criteria as rows a person reads: what each criterion is, the unit of its value
-and limit, which way the limit holds, and where the paper (or, where the paper is silent, this
-tool) states it.
+"""Every check-gains criterion as a person reads it: its label, the SI unit of its value and
+limit, the display unit, which way the limit holds, and where the paper (or, where the paper
+is silent, this tool) states it (:data:`CRITERIA`, keyed by the check's name).
 
-The verdicts are never re-judged here: a row shows the ``verify.Check`` the gate computed, its
-value and limit converted to engineering units (``reports.quantities``), and its margin. A check
-this catalogue does not know is shown with its value and limit as stored (SI), and its unit "—".
+The console (``check-gains``, ``design``) and the sign-off report format a check through
+:func:`check_text` and :func:`check_line`, so the two agree. The verdicts are never re-judged
+here: a row shows the :class:`Check` the gate computed. A check this table does not know is
+shown with its value and limit as stored (SI), and its unit "—".
 """
 
 from __future__ import annotations
@@ -13,23 +14,9 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from .quantities import format_quantity, margin_si
+from ..core.criteria import CriterionSpec, CriterionText, criterion_line, describe
 
-__all__ = ["CRITERIA", "CriterionRow", "CriterionSpec", "criterion_rows", "spec_of"]
-
-
-@dataclass(frozen=True)
-class CriterionSpec:
-    """What a criterion is: ``unit`` of its value and limit (SI; a tuple: one per element of
-    a list value), ``sense`` ("<=", ">=", "<", ">", "in", "==" or "" for a statement with no
-    number), and ``ref``: the paper's equation or section, or "tool" for a criterion of this
-    tool's own (the runtime's or the proof's consistency)."""
-
-    label: str
-    unit: str | tuple[str, ...] = "1"
-    sense: str = ""
-    ref: str = "tool"
-
+__all__ = ["CRITERIA", "CriterionRow", "CriterionSpec", "check_line", "check_text", "criterion_rows", "spec_of"]
 
 _S = CriterionSpec
 CRITERIA: dict[str, CriterionSpec] = {
@@ -63,7 +50,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "adaptive.bounds": _S("k̃_e bounds contain the environment range", "N/m", "==", "eq. 73"),
     "adaptive.initial_estimate": _S("k̃_e(0) inside the range", "N/m", "in", "eq. 73"),
     "adaptive.desired_force": _S("f_r = the impedance's", "N", "==", "eq. 64"),
-    "adaptive.discrete_stability": _S("estimator period against its stability bound", "s", "<=", "eq. 73"),
+    "adaptive.discrete_stability": _S("estimator period against its stability bound", "s", "<=", "eq. 73", display="ms"),
     "adaptive.step_gain": _S("per-tick estimator gain", "1", "<=", "eqs. 75-77"),
     "adaptive.rate": _S("proving run at the force-loop period", "s", "==", "§4.6"),
     "adaptive.contact_gate": _S("contact gate between 3σ noise and f_r", "N", "in", "eq. 73"),
@@ -87,8 +74,8 @@ CRITERIA: dict[str, CriterionSpec] = {
     "rates.servo_vs_bandwidth": _S("servo rate ≥ 10 × closed-loop bandwidth", "Hz", ">=", "§4.6"),
     "rates.match_plant": _S("[rates] = the plant's", "", "==", "tool"),
     "runtime.match_plant": _S("[runtime] = the plant's", "", "==", "tool"),
-    "runtime.force_timeout": _S("force timeout ≥ one force period", "s", ">=", "§4.6"),
-    "runtime.clock_tolerance": _S("clock tolerance below one servo period", "s", "<", "§4.6"),
+    "runtime.force_timeout": _S("force timeout ≥ one force period", "s", ">=", "§4.6", display="ms"),
+    "runtime.clock_tolerance": _S("clock tolerance below one servo period", "s", "<", "§4.6", display="ms"),
     "runtime.reference_speed": _S("reference rate limit ≥ the approach speed", "m/s", ">=", "tool"),
     "runtime.reference_outpaces_port": _S("reference outpaces §5.2's port", "m/s", ">=", "§5.2"),
     "runtime.port_speed": _S("port-speed limit admits §5.2's tracking", "m/s", ">=", "§5.2"),
@@ -113,6 +100,12 @@ CRITERIA: dict[str, CriterionSpec] = {
     "docking.sensors": _S("sensors simulated are the plant's", "", "==", "§5.3"),
     "docking.rerun": _S("docking re-run reproduces the stored result", "", "==", "§5.3"),
     "docking.inserting": _S("docking proof's criteria", "", "==", "§5.3"),
+    "certificate.inputs": _S("certificate bound to this plant and sections", "", "==", "tool"),
+    "certificate.dispersions": _S("certificate sampled the dispersion file given", "", "==", "tool"),
+    "certificate.seal": _S("certificate figures sealed", "", "==", "tool"),
+    "certificate.bounds": _S("stored bounds follow from the stored counts", "", "==", "tool"),
+    "certificate.verdict": _S("every failure-probability bound within its target", "", "==", "tool"),
+    "certificate.rerun": _S("certificate re-run reproduces the stored one", "", "==", "tool"),
     "coupled.reach": _S("least stroke margin over the workspace", "m", ">=", "eqs. 11-13"),
     "coupled.damping": _S("least damping of the coupled loop (sampled)", "1", ">=", "eq. 14"),
     "coupled.command_range": _S("peak valve command through the leg law", "V", "<=", "eq. 14"),
@@ -139,9 +132,24 @@ def spec_of(name: str) -> tuple[CriterionSpec, str | None]:
     return spec, axis
 
 
+def check_text(c: Any) -> CriterionText:
+    """The strings of one ``verify.Check`` (value, limit, margin in display units)."""
+    spec, axis = spec_of(c.name)
+    return describe(spec, c.ok, c.value, c.limit, axis=axis)
+
+
+def check_line(c: Any, *, message: bool | None = None) -> str:
+    """One console line of a check: its name, label, value, limit and margin; a statement's
+    line says its message. ``message`` (default: when it fails): the message after a
+    numeric line too."""
+    t = check_text(c)
+    say = (not c.ok) if message is None else message
+    return criterion_line(t, name=c.name, detail=str(c.message) if (say or not t.numeric) else None)
+
+
 @dataclass(frozen=True)
 class CriterionRow:
-    """One table row: strings a person reads, and the check's own verdict."""
+    """One table row of the report: strings a person reads, and the check's own verdict."""
 
     name: str
     section: str
@@ -154,57 +162,13 @@ class CriterionRow:
     message: str
 
 
-def _fmt(v: Any, unit: str | tuple[str, ...]) -> str:
-    if unit in ("", "—"):
-        return _plain(v)
-    if isinstance(unit, tuple):
-        if isinstance(v, (list, tuple)) and len(v) == len(unit):
-            return ", ".join(format_quantity(x, u) for x, u in zip(v, unit))
-        return _plain(v)
-    return format_quantity(v, unit)
-
-
-def _plain(v: Any) -> str:
-    if v is None:
-        return "—"
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    if isinstance(v, (list, tuple)):
-        if not v:
-            return "none"
-        if len(v) > 6:
-            return ", ".join(_plain(x) for x in v[:3]) + f", … ({len(v)} values)"
-        return ", ".join(_plain(x) for x in v)
-    text = str(v)
-    if len(text) == 64 and all(ch in "0123456789abcdef" for ch in text):
-        return text[:12] + "…"         # a SHA-256: its first 12 hex digits (the message names it)
-    return text if len(text) <= 40 else text[:37] + "…"
-
-
-def _margin(v: Any, limit: Any, spec: CriterionSpec) -> str:
-    unit = spec.unit
-    if isinstance(unit, tuple):
-        if not (isinstance(v, (list, tuple)) and isinstance(limit, (list, tuple)) and len(v) == len(limit) == len(unit)):
-            return "—"
-        parts = [margin_si(a, b, spec.sense) for a, b in zip(v, limit)]
-        return ", ".join("—" if m is None else format_quantity(m, u) for m, u in zip(parts, unit))
-    m = margin_si(v, limit, spec.sense)
-    if m is None or unit in ("", "—"):
-        return "—"
-    return format_quantity(m, unit)
-
-
 def criterion_rows(checks: Any) -> list[CriterionRow]:
     """One row per check (``verify.Check`` objects, in the gate's order), engineering units."""
     rows = []
     for c in checks:
-        spec, axis = spec_of(c.name)
-        label = spec.label + (f" ({axis})" if axis else "")
-        sense = {"<=": "≤", ">=": "≥", "<": "<", ">": ">"}.get(spec.sense, "")
-        limit = _fmt(c.limit, spec.unit)
-        rows.append(CriterionRow(name=c.name, section=c.name.split(".")[0].split("[")[0], label=label,
-                                 value=_fmt(c.value, spec.unit),
-                                 limit=f"{sense} {limit}" if sense else limit,
-                                 margin=_margin(c.value, c.limit, spec), ok=bool(c.ok), ref=spec.ref,
+        spec, _ = spec_of(c.name)
+        t = check_text(c)
+        rows.append(CriterionRow(name=c.name, section=c.name.split(".")[0].split("[")[0], label=t.label,
+                                 value=t.value, limit=t.limit, margin=t.margin, ok=bool(c.ok), ref=spec.ref,
                                  message=str(c.message)))
     return rows
