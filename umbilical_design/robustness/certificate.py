@@ -168,7 +168,10 @@ class PartResult:
                         "startup_s": self.sweep.run.startup_s}}
 
     def lines(self) -> list[str]:
-        """What the summary prints for this part."""
+        """What the summary prints for this part (margins in engineering units)."""
+        from ..core.quantities import format_quantity
+        from .criteria import margin_unit
+
         verdict = "PASS" if self.passed else "FAIL"
         pct = 100 * (1 - self.confidence)
         out = [f"{verdict}  {self.name}: {self.failures} of {self.samples} samples fail; failure probability "
@@ -177,8 +180,8 @@ class PartResult:
         for c in self.criteria:
             if c.failures:
                 extra = f", {c.nonfinite} not finite" if c.nonfinite else ""
-                out.append(f"      {c.name}: {c.failures} failure(s), least margin {c.worst_margin:.4g} "
-                           f"(sample {c.worst_sample}{extra})")
+                out.append(f"      {c.name}: {c.failures} failure(s), least margin "
+                           f"{format_quantity(c.worst_margin, margin_unit(c.name))} (sample {c.worst_sample}{extra})")
         if self.run_failures:
             out.append(f"      the runs' failed criteria (runs): {self.run_failures_text()}")
         if math.isfinite(self.real_time_factor):

@@ -85,6 +85,15 @@ def registry() -> dict[str, Evaluation]:
     return REGISTRY
 
 
+def margin_unit(name: str) -> str:
+    """The SI unit of criterion ``name``'s margin ("1" for a name no evaluation declares)."""
+    for ev in registry().values():
+        for c in ev.criteria:
+            if c.name == name:
+                return c.margin_unit
+    return "1"
+
+
 def columns(evaluations: tuple[Evaluation, ...]) -> list[str]:
     """The result columns of these evaluations: per criterion ``NAME.ok``, ``NAME.margin`` and
     its figures ``NAME.FIGURE``."""
@@ -95,4 +104,4 @@ def columns(evaluations: tuple[Evaluation, ...]) -> list[str]:
     return out
 
 
-__all__ = ["Criterion", "Evaluation", "Outcome", "REGISTRY", "columns", "register", "registry"]
+__all__ = ["Criterion", "Evaluation", "Outcome", "REGISTRY", "columns", "margin_unit", "register", "registry"]

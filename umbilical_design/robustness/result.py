@@ -106,6 +106,18 @@ class RobustnessResult:
             "sweep": self.identity,
         }
 
+    def _least_margin(self, name: str) -> str:
+        """The least finite margin of criterion ``name`` over the samples, in engineering units
+        ("-": none, or the "any" row)."""
+        if name == ANY or not self.records:
+            return "-"
+        from ..core.quantities import format_quantity
+        from .criteria import margin_unit
+
+        m = self.margin(name)
+        m = m[np.isfinite(m)]
+        return format_quantity(float(m.min()), margin_unit(name)) if m.size else "-"
+
     def summary(self) -> str:
         from ..core.table import format_table
 
@@ -115,8 +127,9 @@ class RobustnessResult:
         for s in self.stats:
             lo, hi = s.interval
             rows.append([s.name, str(s.samples), str(s.failures), f"{s.probability:.4g}" if s.samples else "-",
-                         f"[{lo:.3g}, {hi:.3g}]"])
-        lines += format_table(["criterion", "samples", "failures", "P(fail)", f"95 % ({self.interval_method})"], rows)
+                         f"[{lo:.3g}, {hi:.3g}]", self._least_margin(s.name)])
+        lines += format_table(["criterion", "samples", "failures", "P(fail)", f"95 % ({self.interval_method})",
+                               "least margin"], rows)
         for name, ds in self.drivers.items():
             top = [d for d in ds[:TOP_DRIVERS] if d.significant]
             if top:

@@ -24,11 +24,12 @@ from functools import cached_property
 
 import numpy as np
 
+from ..core.criteria import CriterionSpec, criterion_line, describe, plain
 from ..runtime import Phase
 from .docking_scenarios import DockingScenario
 from .scenario_workspace import travelled
 
-__all__ = ["COLUMNS", "Criterion", "DockingRun"]
+__all__ = ["COLUMNS", "CRITERIA", "Criterion", "DockingRun"]
 
 COLUMNS = ("t_s", "phase", "x_m", "y_m", "z_m", "port_x_m", "port_y_m", "port_z_m", "ref_x_m", "ref_y_m",
            "ref_z_m", "port_estimate_x_m", "port_estimate_y_m", "port_estimate_z_m", "contact_fx_n",
@@ -49,9 +50,28 @@ HOME_TOLERANCE_M = 0.005
 """|pose - home| [m] within which the platform counts as back home at the end."""
 
 
+_S = CriterionSpec
+CRITERIA: dict[str, CriterionSpec] = {
+    "finite": _S("finite", "", "", "tool", holds="every value finite"),
+    "port_path_within_workspace": _S("port path beyond the proven workspace", "m", "<=", "tool"),
+    "platform_within_workspace": _S("platform beyond the proven workspace", "m", "<=", "tool"),
+    "safe_stop_reached": _S("safe stop reached", "", "", "§4.6", holds="safe stop: {value}"),
+    "peak_contact_force": _S("peak contact force", "N", "<=", "§5.3"),
+    "reference_rate": _S("largest reference step in one tick", "m", "<=", "tool"),
+    "no_safe_stop": _S("no safe stop", "", "", "§5.3", holds="the runtime never stopped"),
+    "converged": _S("converged", "s", "", "§5.3", holds="y and z errors under the thresholds from {value} on"),
+    **{f"tracking_error_{a}_{w}": _S(f"tracking error {a} ({w})", "m", "<=", "§5.3") for a in "yz" for w in ("far", "near")},
+    "latched": _S("latched", "", "", "§5.3", holds="the connector latched"),
+    "returned_home": _S("returned home", "", "", "§5.3", holds="home reached, in preparation"),
+}
+"""Each docking criterion's label, SI unit and sense (``core.criteria``): how its line reads. A
+statement's ``holds`` says what passing means ({value}: the value in its unit)."""
+
+
 @dataclass(frozen=True)
 class Criterion:
-    """One pass/fail criterion: its name, verdict, value and limit (SI)."""
+    """One pass/fail criterion: its name, verdict, value and limit (SI); :data:`CRITERIA` says
+    how it reads."""
 
     name: str
     ok: bool
@@ -60,6 +80,26 @@ class Criterion:
 
     def to_json(self) -> dict:
         return {"name": self.name, "ok": self.ok, "value": self.value, "limit": self.limit}
+
+    def text(self):
+        """Its strings in engineering units (``core.criteria.CriterionText``)."""
+        spec = CRITERIA.get(self.name, CriterionSpec(self.name, "", ""))
+        return describe(spec, self.ok, self.value, self.limit)
+
+    def line(self) -> str:
+        """``ok    tracking error y (near)  6.60 mm  ≤ 7.00 mm  margin 0.400 mm``, or for a
+        statement ``ok    finite: every value finite`` (a failure: what it required, and what was)."""
+        t = self.text()
+        if t.numeric:
+            return criterion_line(t)
+        spec = CRITERIA.get(self.name, CriterionSpec(self.name, "", ""))
+        if self.ok:
+            detail = spec.holds.format(value=t.value) if spec.holds else t.value
+        else:
+            need = self.limit if isinstance(self.limit, str) else spec.holds if "{" not in spec.holds else None
+            seen = None if self.value is None or isinstance(self.value, bool) else plain(self.value)
+            detail = "not met" + (f": {need}" if need else "") + (f" ({seen})" if seen else "")
+        return criterion_line(t, detail=detail)
 
 
 @dataclass(frozen=True)
@@ -299,12 +339,14 @@ class DockingRun:
 
     def failure_text(self, c: Criterion) -> str:
         """A failed criterion in words, for one error line: the workspace's by axis, reach and bound."""
-        v = (lambda x: f"{x:.6g}" if isinstance(x, float) else str(x))
         if c.name == "port_path_within_workspace" and self.port_path is not None:
             return f"{c.name} ({self.port_path.text()}; {self.port_path.hint()})"
         if c.name == "platform_within_workspace" and self.port_path is not None:
             return f"{c.name} ({self.platform_path.text()})"
-        return f"{c.name} ({v(c.value)} against {v(c.limit)})"
+        t = c.text()
+        if t.numeric:
+            return f"{c.name} ({t.value} against {t.limit}, margin {t.margin})"
+        return f"{c.name} ({t.value} against {plain(c.limit)})"
 
     def to_json(self, timing: bool = True) -> dict:
         """Exactly the fields of ``simulate-docking --json`` (SI). ``timing`` False: the one
@@ -369,7 +411,7 @@ class DockingRun:
         lines.append(f"{len(self.data) / self.servo_hz:g} s simulated in {self.wall_s:.2f} s "
                      f"({self.realtime_factor:.1f}x real time, {self.cpu_realtime_factor:.1f}x on CPU time; the runtime's tick {self.tick_share * 100:.0f} % of it)")
         for c in self.criteria():
-            lines.append(f"{'ok  ' if c.ok else 'FAIL'} {c.name}: {c.value} (limit {c.limit})")
+            lines.append(c.line())
         return "\n".join(lines)
 
     @property

@@ -63,7 +63,7 @@ def test_forged_adaptive_proof_fails_the_gate(tmp_path):
     code, out = _gate(_write(tmp_path, doc))
     assert code == 1, out
     for name in ("adaptive.resimulated", "adaptive.step_gain", "adaptive.initial_estimate", "adaptive.physics"):
-        assert f"FAIL {name}:" in out, (name, out)
+        assert f"FAIL  {name}  " in out, (name, out)
     assert "never" in out or "recomputation gives" in out
 
 
@@ -71,7 +71,10 @@ def test_contact_gate_of_10_kN_fails(tmp_path):
     doc = tomllib.loads(EXAMPLE.read_text())
     doc["adaptive"]["contact_gate_n"] = 10_000.0
     code, out = _gate(_write(tmp_path, doc))
-    assert code == 1 and "FAIL adaptive.contact_gate:" in out
+    assert code == 1, out
+    # the failed criterion in engineering units, its limit with its sense and the margin outside it
+    assert ("FAIL  adaptive.contact_gate  contact gate between 3σ noise and f_r  10000 N  [0.150 N, 10.0 N]  "
+            "margin −9990 N: ") in out, out
 
 
 def _consistent_edit(doc):
@@ -89,7 +92,7 @@ def test_consistent_limits_runtime_plant_edit_fails_the_gate(tmp_path):
     path = _write(tmp_path, _consistent_edit(tomllib.loads(EXAMPLE.read_text())))
     code, out = _gate(path)
     assert code == 1, out
-    assert "FAIL provenance.plant_contents:" in out
+    assert "FAIL  provenance.plant_contents  plant file = the gain file's [plant] copy: " in out, out
 
 
 def test_without_plant_the_report_says_so(tmp_path):
@@ -123,4 +126,4 @@ def test_a_consistent_limits_edit_fails_even_without_plant(tmp_path):
     r = run("check-gains", str(_write(tmp_path, doc)))
     assert r.exit_code == 1, r.output
     for name in ("limits.force_reachable", "limits.stroke_margin", "limits.vision_timeout"):
-        assert f"FAIL {name}:" in r.output, name
+        assert f"FAIL  {name}  " in r.output, name
