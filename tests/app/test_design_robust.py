@@ -121,6 +121,6 @@ def test_a_refusal_fits_on_its_line():
                                 for i in range(7)), -0.0123456)
     single = Relief("cylinder.piston_diameter_m", "m", 0.063, -1.0, 0.0386512345, -0.0205123)
     text = ("step 1 (place-poles) failed: no omega_nc in [61.35, 203.8] rad/s holds every criterion; least violated "
-            "at 81.5 rad/s: coupled.damping = -1 (limit >= 0.15); relief (re-run): " + single.text() + "; " + many.text())
+            "at 81.5 rad/s: coupled.damping = −1.00 (≥ 0.150, margin −1.15); relief (re-run): " + single.text() + "; " + many.text())
     assert len("Error: " + text) <= 600 and "..." not in text
     assert "and 4 smaller" in many.text()

@@ -119,7 +119,7 @@ def test_a_passing_certificate_exits_0_and_check_gains_reads_the_binding(fake_cl
     assert ok.exit_code == 0, ok.stdout
     bad = cli("check-gains", "--no-coupled", gains)
     assert bad.exit_code == 1
-    assert "FAIL certificate.dispersions" in bad.stdout and shipped_dispersions.sha256[:12] in bad.stdout
+    assert "FAIL  certificate.dispersions  " in bad.stdout and shipped_dispersions.sha256[:12] in bad.stdout
 
 
 def test_the_binding_catches_an_edit_a_copy_and_a_changed_section(fake_closed_loop, gains, tmp_path):
@@ -136,14 +136,14 @@ def test_the_binding_catches_an_edit_a_copy_and_a_changed_section(fake_closed_lo
     edited = tmp_path / "edited.toml"
     edited.write_text(tomli_w.dumps(doc))
     out = cli("check-gains", "--no-coupled", edited).stdout
-    assert "FAIL certificate.seal" in out and "FAIL certificate.bounds" in out
+    assert "FAIL  certificate.seal  " in out and "FAIL  certificate.bounds  " in out
     # the certificate copied into another design's file: stale (digest prefixes shown)
     doc = tomllib.loads(text)
     doc["impedance"]["stiffness"] = [x * 1.01 for x in doc["impedance"]["stiffness"]]
     moved = tmp_path / "moved.toml"
     moved.write_text(tomli_w.dumps(doc))
     out = cli("check-gains", "--no-coupled", moved).stdout
-    assert "FAIL certificate.inputs" in out and "stale certificate" in out
+    assert "FAIL  certificate.inputs  " in out and "stale certificate" in out
     # a design command that changes a section the certificate certified removes it, and says so
     from umbilical_design.gainfile.file import load_gainfile, update_design_section
     from umbilical_design.plant.file import LoadedPlant

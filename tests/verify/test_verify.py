@@ -14,6 +14,7 @@ from click.testing import CliRunner
 from umbilical_design.app.cli import main
 from umbilical_design.plant.file import shipped_plant_bytes
 from umbilical_design.verify import check_files
+from umbilical_design.verify.criteria import check_text
 
 from tests.conftest import REPO
 
@@ -113,8 +114,14 @@ def test_broken_file_fails_that_check(designed, tmp_path, what, field, edit, che
     assert report.exit_code == 1, report.summary()
     assert check in failed, (what, failed)
     assert failed <= {check} | allowed, (what, failed - {check} - allowed)
-    text = report.summary()
-    assert f"FAIL {check}" in text and "value" in text and "limit" in text
+    # the failed check's line: its value, its limit with the sense and the margin in engineering
+    # units where it has one (the report's strings), and always the gate's message
+    c = next(x for x in report.files[0].checks if x.name == check)
+    line = next(ln for ln in report.summary().splitlines() if f"FAIL  {check}  " in ln)
+    t = check_text(c)
+    assert c.message[:200] in line, (line, c.message)
+    if t.numeric:
+        assert f"  {t.value}  {t.limit}  margin {t.margin}: " in line, line
 
 
 def test_a_retract_leaving_the_stroke_fails(designed, tmp_path):

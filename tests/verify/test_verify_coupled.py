@@ -95,12 +95,12 @@ def test_cli_check_gains_fails_a_hand_made_file_by_default(tmp_path, undecoupled
     write_gainfile(path, _hydraulic_only(undecoupled_plant, load_mass_kg=300.0, ratio=1.0))
     r = CliRunner().invoke(main, ["check-gains", str(path)])
     assert r.exit_code == 1
-    assert "FAIL coupled.damping" in r.output and "pole" in r.output and "UNSTABLE" in r.output
+    assert "FAIL  coupled.damping  least damping of the coupled loop (sampled)  " in r.output and "pole" in r.output and "UNSTABLE" in r.output
     r = CliRunner().invoke(main, ["check-gains", "--coupled", str(path)])
     assert r.exit_code == 1
     r = CliRunner().invoke(main, ["check-gains", "--no-coupled", str(path)])
     # per leg only the missing sections of a file of [hydraulic] alone fail
-    assert r.exit_code == 1 and "FAIL sections.complete" in r.output and "coupled." not in r.output
+    assert r.exit_code == 1 and "FAIL  sections.complete  every design section present: " in r.output and "coupled." not in r.output
 
 
 def test_shipped_design_holds_and_without_its_decoupling_fails():

@@ -133,7 +133,9 @@ def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
 
     if not ctx["prove_docking"]:
         return r
-    proof = prove_docking(r.gainfile)
+    rep = ctx.get("progress")
+    servo_hz = r.gainfile.rates.servo_hz
+    proof = prove_docking(r.gainfile, progress=None if rep is None else (lambda n: rep.update(n / servo_hz)))
     if not proof.ok:
         raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no gain file written (to see the "
                           f"run: design --no-prove-docking --gains FILE, then simulate-docking --gains FILE "
@@ -167,7 +169,8 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
                prove_docking: bool = True, choices: Any = None,
                on_step: Callable[[int, str], None] | None = None,
                on_done: Callable[[int, str], None] | None = None,
-               on_result: Callable[[int, DesignResult], None] | None = None) -> DesignResult:
+               on_result: Callable[[int, DesignResult], None] | None = None,
+               progress: Any = None) -> DesignResult:
     """Run the whole chain for ``loaded``; returns the (unwritten) gain file and the evidence,
     including the checks of its one verification (``checks``). ``on_step(i, name)`` is called
     as step i starts, ``on_done(i, name)`` as it ends (for progress and timings), and
@@ -176,11 +179,13 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
     False: step 5 (the docking proof) is skipped: the file has no [docking] section.
     ``choices`` (``design_robust.choices.RobustChoices``): step 1 takes its place-poles result
     (omega_nc chosen for the rig and the design set) and step 2 designs each axis for its
-    contact-stiffness range and following case; None: the plant file's request, as stated."""
+    contact-stiffness range and following case; None: the plant file's request, as stated.
+    ``progress`` (a ``core.progress.Progress``, started on each step by the caller's
+    ``on_step``): step 5's docking simulation reports the seconds it has simulated to it."""
     from ..gainfile.file import utc_now
 
     ctx = {"command": command, "tool_version": tool_version, "created_utc": created_utc or utc_now(),
-           "prove_docking": prove_docking, "choices": choices}
+           "prove_docking": prove_docking, "choices": choices, "progress": progress}
     result = DesignResult(loaded=loaded)
     for i, (name, step) in enumerate(PIPELINE):
         if on_step is not None:

@@ -123,7 +123,7 @@ def test_a_file_without_docking_fails_check_gains_naming_the_step(designed):
     assert r.exit_code == 0 and f"{path}: docking: NOT proven: no [docking] section (--full requires it" in r.output
     r = run("check-gains", "--full", path)
     assert r.exit_code == 1
-    assert "FAIL docking.proven: no [docking] section" in r.output
+    assert "FAIL  docking.proven  docking proof present: no [docking] section" in r.output
     assert "simulate-docking --gains FILE --write" in r.output
     assert f"{path}: docking: NOT proven" in r.output
     r = run("check-gains", "--no-coupled", path)     # the per-leg criteria only

@@ -85,7 +85,7 @@ def certify(gains_path, plant_path, dispersions_path, cheap_samples, docking_sam
                              jobs=_default_jobs() if jobs is None else jobs, scheduler=scheduler_address(scheduler),
                              batch_size=batch_size)
     gains_sha = hashlib.sha256(Path(gains_path).read_bytes()).hexdigest()
-    with progress(cheap_samples + docking_samples, "certify", quiet=quiet) as bar:
+    with progress(cheap_samples + docking_samples, "certify", quiet=quiet, unit="samples") as bar:
         result = run_certificate(gf, loaded.plant, disp, request, gains_sha256=gains_sha, plant_sha256=loaded.sha256,
                                  progress=bar.update)
     messages = []

@@ -6,7 +6,7 @@ import click
 
 from ...core.version import __version__
 from .support import (CriterionFailed, command_line, dumps_json, guarded, json_option, plant_option, prepare_out_dir,
-                      quiet_option)
+                      quiet_option, reporter)
 
 
 @click.command("design")
@@ -45,7 +45,6 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
     (--no-prove-docking skips it), before writing it. A failing step says which step failed and
     why, and leaves any existing gain file untouched.
     """
-    import sys
     import time
     from pathlib import Path
 
@@ -72,21 +71,18 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
 
     # the figure workers, forked with what is loaded: matplotlib's import and the drawing
     # overlap the design steps
-    with FigureRenderer(workers=_figure_workers(prove_docking)) as figures:
-        show = not quiet and not as_json and sys.stderr.isatty()
+    with FigureRenderer(workers=_figure_workers(prove_docking)) as figures, reporter(quiet=quiet) as rep:
         started = [0.0]
 
         skipped = {STEPS[4]} if not prove_docking else set()
 
         def on_step(i, name):
             started[0] = time.perf_counter()
-            if show:
-                click.echo(f"[{i + 1}/{len(STEPS)}] {name} …", err=True, nl=False)
+            rep.start(f"[{i + 1}/{len(STEPS)}] {name}", unit="s simulated" if name == STEPS[4] else "")
 
         def on_done(i, name):
-            if show:
-                click.echo(" skipped (--no-prove-docking)" if name in skipped else
-                           f" {time.perf_counter() - started[0]:.2f} s", err=True)
+            rep.end(f"[{i + 1}/{len(STEPS)}] {name} " + ("skipped (--no-prove-docking)" if name in skipped else
+                                                         f"{time.perf_counter() - started[0]:.2f} s"))
 
         # each step's figures are drawn as soon as its result exists (written only at the end)
         figure_jobs = {"place-poles": lambda r: jobs.place_poles_jobs(r.place),
@@ -103,12 +99,11 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
             from ..design_robust.choices import choose_robust
 
             t0 = time.perf_counter()
+            rep.start(f"[0/{len(STEPS)}] robust choices for the design set")
             choices = choose_robust(loaded, dispersions)
-            if show:
-                click.echo(f"[0/{len(STEPS)}] robust choices for the design set {time.perf_counter() - t0:.2f} s",
-                           err=True)
+            rep.end(f"[0/{len(STEPS)}] robust choices for the design set {time.perf_counter() - t0:.2f} s")
         result = run_design(loaded, command=command_line(), tool_version=__version__, prove_docking=prove_docking,
-                            choices=choices, on_step=on_step, on_done=on_done, on_result=on_result)
+                            choices=choices, on_step=on_step, on_done=on_done, on_result=on_result, progress=rep)
         worst = ()
         if choices is not None:
             from ..design_robust.check import design_set_check
@@ -140,7 +135,10 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
         write_files_atomic(files)              # all or none: a full disk leaves no new file
         on_done(len(STEPS) - 1, STEPS[-1])
     if report_path is not None and report.exit_code == 0:
-        _write_report(target, loaded, report_path, quiet=quiet or as_json)
+        with reporter(quiet=quiet) as rep:
+            rep.start("sign-off report (the docking proof re-run)")
+            _write_report(target, loaded, report_path, quiet=quiet or as_json)
+            rep.end()
     if as_json:
         click.echo(dumps_json(doc))
     else:

@@ -42,7 +42,7 @@ def flow_compensation(plant_path, frequencies, load_pressure_ratio, deadband_v, 
     if design.violations:
         raise CriterionFailed("the plant's default three-state design is refused: " + "; ".join(design.violations))
     freqs = tuple(frequencies) or DEFAULT_FREQUENCIES_HZ
-    with progress(2 * len(freqs), "simulating", quiet=quiet) as bar:
+    with progress(2 * len(freqs), "simulating", quiet=quiet, unit="runs") as bar:
         study = run_flow_study(plant, servo, design.gains, frequencies_hz=freqs,
                                load_pressure_ratio=load_pressure_ratio, progress=bar.update, deadband_v=deadband_v)
     doc = {

@@ -114,7 +114,7 @@ def robustness(gains_path, plant_path, dispersions_path, samples, seed, jobs, sc
     if results_path is not None:
         prepare_out_dir(out_dir)
     identity = sweep_identity(ctx, gains_sha256=gains_sha, plant_sha256=plant_sha)
-    with progress(samples, "robustness", quiet=quiet) as bar:
+    with progress(samples, "robustness", quiet=quiet, unit="samples") as bar:
         result = run_sweep(ctx, request, identity=identity, progress=bar.update)
     doc = result.to_json()
     doc["dispersions"] = disp.to_json()

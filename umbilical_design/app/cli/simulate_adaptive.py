@@ -102,7 +102,7 @@ def simulate_adaptive(plant_path, gains_path, scenario, ke, xe, fr, ke0, xe0, x_
     ticks = 2 * int(round(sc.duration_s / dt))
     import numpy as np
 
-    with progress(ticks, "simulating", quiet=quiet) as bar, np.errstate(all="ignore"):
+    with progress(ticks, "simulating", quiet=quiet, unit="ticks") as bar, np.errstate(all="ignore"):
         run = run_adaptive(sc, m_d=m_d, b_d=b_d, k_d=k_d, servo=servo, adaptive=params, dt_s=dt, seed=seed,
                            force_noise_n=plant.sensors.force_noise_n if force_noise_n is None else force_noise_n,
                            position_noise_m=plant.sensors.lvdt_noise_m if position_noise_m is None else position_noise_m,

@@ -158,16 +158,18 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
         if "check-gains criteria" in str(exc):        # a readable file the runtime refuses: a criterion
             raise CriterionFailed(f"the runtime refuses the gain file: {exc}") from None
         raise
-    ticks = int(round(sc.duration_s * gains.rates.servo_hz))
-    with progress(ticks, f"simulating {sc.name}", quiet=quiet or as_json) as bar:
+    servo_hz = gains.rates.servo_hz
+    # the simulated time, with no total: a run may end before the scenario's duration (home after the undock)
+    with progress(None, f"simulating {sc.name} (at most {sc.duration_s:g} s)", quiet=quiet, unit="s simulated") as bar:
+        ticked = (lambda n: bar.update(n / servo_hz))
         if write:                            # the proof: the same run, bound into [docking] if it passes
             from ...sim.docking_proof import prove_docking
 
-            proof = prove_docking(gains, seed=seed, progress=bar.update, controller=ctl)   # (fitted to its plant)
+            proof = prove_docking(gains, seed=seed, progress=ticked, controller=ctl)   # (fitted to its plant)
             run = proof.run
         else:
             run = run_docking(gains, sc, plant=loaded.plant, sensors=sensors, seed=seed, world=world,
-                              progress=bar.update, controller=ctl)
+                              progress=ticked, controller=ctl)
             if fit is not None:
                 from dataclasses import replace
 
@@ -263,7 +265,12 @@ def _plant_and_gains(plant_path, gains_path, *, quiet: bool):
         click.echo(f"no --gains: designing the gains for {loaded.source} in memory", err=True)
     from ..pipeline import run_design
 
-    result = run_design(loaded, command=command_line(), tool_version=__version__, prove_docking=False)
+    from .support import reporter
+
+    with reporter(quiet=quiet) as rep:        # (a pipe: a line every 10 s of the design)
+        result = run_design(loaded, command=command_line(), tool_version=__version__, prove_docking=False,
+                            on_step=lambda i, name: rep.start(f"designing in memory: {name}"),
+                            on_done=lambda i, name: rep.end())
     if not all(c.ok for c in result.checks):
         raise InputError(f"the design of {loaded.source} fails check-gains; give --gains FILE")
     return loaded, result.gainfile

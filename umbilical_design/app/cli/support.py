@@ -225,19 +225,22 @@ def prepare_out_dir(path: str | None) -> Path | None:
     return p
 
 
-class _NullBar:
-    def update(self, n: int = 1) -> None:
-        pass
+def reporter(*, quiet: bool) -> Any:
+    """The command's ``core.progress.Progress`` on stderr: a live line on a terminal, a line at
+    least every ``core.progress.HEARTBEAT_S`` of long work on a pipe, nothing with ``--quiet``."""
+    from ...core.progress import Progress
+
+    return Progress(sys.stderr, quiet=quiet)
 
 
 @contextlib.contextmanager
-def progress(total: int, label: str, *, quiet: bool) -> Iterator[Any]:
-    """A progress bar on a terminal's stderr; silent with ``--quiet`` or when not a terminal."""
-    if quiet or not sys.stderr.isatty():
-        yield _NullBar()
-        return
-    with click.progressbar(length=total, label=label, file=sys.stderr) as bar:
-        yield bar
+def progress(total: int | None, label: str, *, quiet: bool, unit: str = "") -> Iterator[Any]:
+    """One task of ``total`` units (None: not known) on stderr (:func:`reporter`); yields the reporter, whose
+    ``update(n)`` the library's loops call as they advance."""
+    with reporter(quiet=quiet) as rep:
+        rep.start(label, total=total, unit=unit)
+        yield rep
+        rep.end()
 
 
 def figure_renderer(wanted: bool) -> Any:
@@ -259,4 +262,4 @@ json_option = click.option("--json", "as_json", is_flag=True,
                            help="Print the result as one JSON document on stdout (SI units).")
 out_option = click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
                           help="Folder for plots (PNG) and data files; created if missing.")
-quiet_option = click.option("--quiet", is_flag=True, help="No progress bar.")
+quiet_option = click.option("--quiet", is_flag=True, help="No progress on stderr (a live line on a terminal, a line every 10 s of long work on a pipe).")

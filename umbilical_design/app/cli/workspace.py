@@ -70,7 +70,7 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
     from ...design.coupled.sampled import runtime_sampling
     from ...design.coupled.study import SLICES, run_workspace
 
-    with progress(1 + len(SLICES), "coupled loop", quiet=quiet) as bar:
+    with progress(1 + len(SLICES), "coupled loop", quiet=quiet, unit="parts") as bar:
         study = run_workspace(plant, gains, gains_source=source, cylinder_model=cylinder_model, compensated=comp,
                               valve_dynamics=not ideal_valve, resolution=resolution, progress=bar.update,
                               sampled=runtime_sampling(*servo, plant),

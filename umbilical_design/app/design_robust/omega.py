@@ -43,8 +43,11 @@ class Margin:
     sense: str = ">="          # value >= limit holds, or '<='
 
     def text(self) -> str:
-        u = f" {self.unit}" if self.unit else ""
-        return f"{self.name} = {self.value:.4g}{u} (limit {self.sense} {self.limit:.4g}{u})"
+        """``coupled.damping = 0.120 (≥ 0.150, margin −0.0300)``: engineering units (``core.criteria``)."""
+        from ...core.criteria import CriterionSpec, describe
+
+        t = describe(CriterionSpec(self.name, self.unit or "1", self.sense), self.margin >= 0, self.value, self.limit)
+        return f"{self.name} = {t.value} ({t.limit}, margin {t.margin})"
 
     def to_json(self) -> dict[str, Any]:
         return {"criterion": self.name, "value": self.value, "limit": self.limit, "unit": self.unit,
