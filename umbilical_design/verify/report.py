@@ -69,7 +69,7 @@ class CheckReport:
                 lines.append(f"{f.path}: docking: {f.docking['status']}")
             if f.certificate is not None:
                 lines.append(f"{f.path}: certificate: {f.certificate['status']}")
-            note = count_note(f.checks, plant_checked=self.plant is not None)
+            note = count_note(f.checks, plant_checked=self.plant is not None, docking=f.docking)
             lines.append(f"{f.path}: {'ok' if not failed else 'FAILED'}: {len(f.checks) - len(failed)} of "
                          f"{len(f.checks)} checks pass" + (f" ({note})" if note else ""))
         lines.append(self.plant_note)
@@ -83,11 +83,13 @@ def _with_display(c: Check) -> dict[str, Any]:
     return {**c.to_json(), "display": {"label": t.label, "value": t.value, "limit": t.limit, "margin": t.margin}}
 
 
-def count_note(checks: tuple[Check, ...] | list[Check], *, plant_checked: bool = True) -> str:
+def count_note(checks: tuple[Check, ...] | list[Check], *, plant_checked: bool = True,
+               docking: dict | None = None) -> str:
     """What a count of ``checks`` holds beyond the file's own criteria, read from their names
     (the same file counts differently by command: docs/commands.md's table): the plant file's
     two provenance checks (``--plant``), the coupled platform (``--no-coupled`` leaves it out),
-    the docking proof bound and whether it was re-run (``--full``), the certificate's."""
+    the docking proof bound and whether it was re-run (``--full``; ``docking``: check-gains'
+    docking status, None where the proof was just run), the certificate's."""
     names = {c.name for c in checks}
     parts = []
     if not plant_checked and "provenance.plant_sha256" not in names:
@@ -96,9 +98,9 @@ def count_note(checks: tuple[Check, ...] | list[Check], *, plant_checked: bool =
         parts.append("--no-coupled: the coupled platform's checks not run")
     if "docking.rerun" in names:
         parts.append("the docking proof bound and re-run")
-    elif "docking.scenario" in names:
+    elif "docking.inputs" in names and docking is not None:
         parts.append("the docking proof bound, not re-run: --full re-runs it")
-    elif "docking.inputs" in names:
+    elif "docking.inputs" in names:           # (design: the proof it has just run)
         parts.append("the docking proof bound")
     cert = [n for n in names if n.startswith("certificate.")]
     if cert:

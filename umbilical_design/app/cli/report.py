@@ -33,8 +33,11 @@ def report(gains_path, out_path, plant_path) -> None:
     out = Path(out_path)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomic(out, result.html)
+    from ...verify.report import count_note
+
     failed = [c.name for c in result.checks if not c.ok]
-    click.echo(f"wrote {out}: {len(result.checks) - len(failed)} of {len(result.checks)} criteria hold, "
-               f"{len(result.figures)} figures")
+    note = count_note(result.checks, plant_checked=plant_path is not None)
+    click.echo(f"wrote {out}: {len(result.checks) - len(failed)} of {len(result.checks)} criteria hold"
+               + (f" ({note})" if note else "") + f", {len(result.figures)} figures")
     if failed:
         raise CriterionFailed(f"{gains_path}: {len(failed)} criteria fail ({', '.join(failed)}); the report shows them")
