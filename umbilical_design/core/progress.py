@@ -77,6 +77,7 @@ class Progress:
         self._started = 0.0
         self._last_line: float | None = None      # when the pipe last got a line (or the first task started)
         self._drawn = 0                            # width of the live line on the terminal
+        self._shown = ""                           # and its text
 
     def _isatty(self) -> bool:
         try:
@@ -168,13 +169,15 @@ class Progress:
 
     def _draw(self, now: float) -> None:
         text = self._text(now)
+        if text == self._shown:               # (unchanged: nothing to redraw)
+            return
         self._write("\r" + text + " " * max(0, self._drawn - len(text)))
-        self._drawn = len(text)
+        self._drawn, self._shown = len(text), text
 
     def _clear(self) -> None:
         if self._drawn:
             self._write("\r" + " " * self._drawn + "\r")
-            self._drawn = 0
+            self._drawn, self._shown = 0, ""
 
     def _write(self, text: str) -> None:
         try:

@@ -92,8 +92,8 @@ def criteria_html(checks: Any) -> str:
              for r in rows]
     return ("<h2>Criteria</h2><p class=\"msg\">Every criterion of the gate (check-gains, as computed by the "
             "verification library for this page), in its order; value and limit in engineering units (mm, N, MPa, "
-            "Hz, s), margin = how far inside the limit (negative: outside); criteria with no unit (a count, a text, a flag) are shown as "
-            "stored.</p>" + _table(["criterion", "value", "limit", "margin", "verdict", "paper"], cells,
+            "Hz, s, ms; as <code>check-gains --list</code> prints them), margin = how far inside the limit (negative: "
+            "outside); criteria with no unit (a count, a text, a flag) are shown as stored.</p>" + _table(["criterion", "value", "limit", "margin", "verdict", "paper"], cells,
                                    row_class=["" if r.ok else "fail" for r in rows], widths=[40, 17, 17, 10, 6, 10]))
 
 
