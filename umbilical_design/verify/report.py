@@ -102,6 +102,8 @@ def count_note(checks: tuple[Check, ...] | list[Check], *, plant_checked: bool =
         parts.append("the docking proof bound, not re-run: --full re-runs it")
     elif "docking.inputs" in names:           # (design: the proof it has just run)
         parts.append("the docking proof bound")
+    elif not any(n.startswith("docking.") for n in names):
+        parts.append("no docking proof to bind: no [docking] section")
     cert = [n for n in names if n.startswith("certificate.")]
     if cert:
         parts.append(f"with the certificate's {len(cert)}" + (", re-run" if "certificate.rerun" in names else ""))

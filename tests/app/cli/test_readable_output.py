@@ -128,3 +128,22 @@ def test_a_piped_run_gets_heartbeats_on_stderr_and_the_json_is_unchanged(monkeyp
 def test_short_work_on_a_pipe_is_silent_at_the_default_interval(monkeypatch):
     r = _workspace(monkeypatch, interval_s=3600.0)
     assert r.exit_code == 0 and r.stderr == ""
+
+
+def test_the_count_note_of_each_kind_of_run():
+    from umbilical_design.verify.checks import Check
+    from umbilical_design.verify.report import count_note
+
+    def checks(*names):
+        return [Check(n, True, None, None, "") for n in ("sections.complete", "coupled.reach", *names)]
+
+    bound = ("docking.proven", "docking.inputs", "docking.seal", "docking.criteria")
+    assert count_note(checks(*bound)) == "the docking proof bound"                  # design: the proof it just ran
+    assert count_note(checks(*bound), docking={"re_run": False}) == \
+        "the docking proof bound, not re-run: --full re-runs it"
+    assert count_note(checks(*bound, "docking.rerun"), docking={"re_run": True}) == "the docking proof bound and re-run"
+    assert count_note(checks()) == "no docking proof to bind: no [docking] section"   # design --no-prove-docking
+    assert count_note(checks(*bound), plant_checked=False).startswith("no --plant: the 2 plant-file checks not run; ")
+    cert = tuple(f"certificate.{n}" for n in ("inputs", "dispersions", "seal", "bounds", "verdict"))
+    assert count_note(checks(*bound, *cert)).endswith("; with the certificate's 5")
+    assert count_note(checks(*bound, *cert, "certificate.rerun")).endswith("; with the certificate's 6, re-run")
