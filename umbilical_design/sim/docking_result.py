@@ -24,11 +24,13 @@ from functools import cached_property
 
 import numpy as np
 
+from ..core.criteria import plain
 from ..runtime import Phase
+from .docking_criteria import CRITERIA, Criterion
 from .docking_scenarios import DockingScenario
 from .scenario_workspace import travelled
 
-__all__ = ["COLUMNS", "Criterion", "DockingRun"]
+__all__ = ["COLUMNS", "CRITERIA", "Criterion", "DockingRun"]
 
 COLUMNS = ("t_s", "phase", "x_m", "y_m", "z_m", "port_x_m", "port_y_m", "port_z_m", "ref_x_m", "ref_y_m",
            "ref_z_m", "port_estimate_x_m", "port_estimate_y_m", "port_estimate_z_m", "contact_fx_n",
@@ -47,19 +49,6 @@ tracking), so that a trajectory crossing the port on its way is not convergence.
 
 HOME_TOLERANCE_M = 0.005
 """|pose - home| [m] within which the platform counts as back home at the end."""
-
-
-@dataclass(frozen=True)
-class Criterion:
-    """One pass/fail criterion: its name, verdict, value and limit (SI)."""
-
-    name: str
-    ok: bool
-    value: float | str | None
-    limit: float | str | None
-
-    def to_json(self) -> dict:
-        return {"name": self.name, "ok": self.ok, "value": self.value, "limit": self.limit}
 
 
 @dataclass(frozen=True)
@@ -299,12 +288,14 @@ class DockingRun:
 
     def failure_text(self, c: Criterion) -> str:
         """A failed criterion in words, for one error line: the workspace's by axis, reach and bound."""
-        v = (lambda x: f"{x:.6g}" if isinstance(x, float) else str(x))
         if c.name == "port_path_within_workspace" and self.port_path is not None:
             return f"{c.name} ({self.port_path.text()}; {self.port_path.hint()})"
         if c.name == "platform_within_workspace" and self.port_path is not None:
             return f"{c.name} ({self.platform_path.text()})"
-        return f"{c.name} ({v(c.value)} against {v(c.limit)})"
+        t = c.text()
+        if t.numeric:
+            return f"{c.name} ({t.value} against {t.limit}, margin {t.margin})"
+        return f"{c.name} ({t.value} against {plain(c.limit)})"
 
     def to_json(self, timing: bool = True) -> dict:
         """Exactly the fields of ``simulate-docking --json`` (SI). ``timing`` False: the one
@@ -369,7 +360,7 @@ class DockingRun:
         lines.append(f"{len(self.data) / self.servo_hz:g} s simulated in {self.wall_s:.2f} s "
                      f"({self.realtime_factor:.1f}x real time, {self.cpu_realtime_factor:.1f}x on CPU time; the runtime's tick {self.tick_share * 100:.0f} % of it)")
         for c in self.criteria():
-            lines.append(f"{'ok  ' if c.ok else 'FAIL'} {c.name}: {c.value} (limit {c.limit})")
+            lines.append(c.line())
         return "\n".join(lines)
 
     @property
