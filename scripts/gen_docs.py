@@ -206,9 +206,15 @@ def _subprocess(argv: list[str], cwd: Path) -> tuple[int, str, float]:
     return r.returncode, r.stdout, time.perf_counter() - t1
 
 
+HEARTBEAT = re.compile(r"^(?:\[\d+/\d+\] )?[^:\n]+: \d+ s(?:, [^\n]*)?\n", re.M)
+"""A progress heartbeat on a pipe (``core.progress``: the task, its whole seconds, how far it
+is): how many a run writes depends on the machine's speed, so the captured output drops them."""
+
+
 def _shown(name: str, argv: list[str], code: int, expected: int, output: str, keep) -> str:
     if code != expected:
         raise SystemExit(f"gen_docs: `umbilical-design {' '.join(argv)}` exited {code}, expected {expected}:\n{output}")
+    output = HEARTBEAT.sub("", output)
     return f"$ umbilical-design {' '.join(argv)}\n{_keep(output, keep)}"
 
 
@@ -249,7 +255,7 @@ def run_all() -> Runs:
             code, output, runs.timings["certify"] = certify.result()
             if code not in (0, 1):
                 raise SystemExit(f"gen_docs: certify exited {code}:\n{output}")
-            runs.console["certify"] = f"$ umbilical-design {' '.join(certify_argv)}\n{output.rstrip()}"
+            runs.console["certify"] = f"$ umbilical-design {' '.join(certify_argv)}\n{HEARTBEAT.sub('', output).rstrip()}"
             runs.certificate = json.loads((root / "certify" / "cert" / "certificate.json").read_text())
         finally:
             certify.result(), side.result()              # never leave a run writing into the removed folder

@@ -22,7 +22,7 @@ __all__ = ["HEARTBEAT_S", "Progress"]
 
 HEARTBEAT_S = 10.0
 """On a pipe, the longest silence [s] while a task runs: a CI log that shows nothing for longer
-looks hung (the brief's "at least every 10 s of long work")."""
+looks hung, so a long task writes a line at least this often."""
 
 REFRESH_S = 0.25
 """On a terminal, how often [s] the live line is redrawn (its elapsed time, its fraction)."""
