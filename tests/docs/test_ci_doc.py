@@ -148,7 +148,7 @@ def test_the_hook_fails_a_corrupted_gain_file(rig_repo):
     gains.write_text(edited)
     r = _run_hook(rig_repo)
     assert r.returncode == 1, r.stdout + r.stderr
-    assert "FAIL hydraulic." in r.stdout, r.stdout
+    assert "FAIL  hydraulic.gains  " in r.stdout, r.stdout
     gains.write_text(text[: len(text) // 2] + "\n[[[ not toml\n")       # a torn file: unreadable
     r = _run_hook(rig_repo)
     assert r.returncode == 2, r.stdout + r.stderr

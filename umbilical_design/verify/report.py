@@ -7,7 +7,7 @@ from typing import Any
 
 from ..core.errors import one_line
 from .checks import Check
-from .criteria import check_line, check_text
+from .criteria import CRITERIA, check_line, check_text
 
 
 @dataclass(frozen=True)
@@ -87,13 +87,14 @@ def count_note(checks: tuple[Check, ...] | list[Check], *, plant_checked: bool =
                docking: dict | None = None) -> str:
     """What a count of ``checks`` holds beyond the file's own criteria, read from their names
     (the same file counts differently by command: docs/commands.md's table): the plant file's
-    two provenance checks (``--plant``), the coupled platform (``--no-coupled`` leaves it out),
+    provenance checks (``--plant``), the coupled platform (``--no-coupled`` leaves it out),
     the docking proof bound and whether it was re-run (``--full``; ``docking``: check-gains'
     docking status, None where the proof was just run), the certificate's."""
     names = {c.name for c in checks}
     parts = []
     if not plant_checked and "provenance.plant_sha256" not in names:
-        parts.append("no --plant: the 2 plant-file checks not run")
+        n_plant = sum(1 for name in CRITERIA if name.startswith("provenance.plant_"))
+        parts.append(f"no --plant: the {n_plant} plant-file checks not run")
     if not any(n.startswith("coupled.") for n in names):
         parts.append("--no-coupled: the coupled platform's checks not run")
     if "docking.rerun" in names:

@@ -45,7 +45,7 @@ def test_check_gains_lists_every_criterion_as_the_report_shows_it():
              or ln.startswith(prefix + "FAIL")]
     report = with_docking(check_files([str(EXAMPLE)], plant_path=str(PLANT)), full=False, require=False)
     rows = _report_rows(report.files[0].checks)
-    assert len(rows) == len(lines) == len(report.files[0].checks) == 122
+    assert len(rows) == len(lines) == len(report.files[0].checks) == 123
     assert f"ok: {len(rows)} of {len(rows)} checks pass" in r.output
     by_name = {re.match(r"^(?:ok  |FAIL)  (\S+)  ", ln).group(1): ln for ln in lines}
     assert list(by_name) == list(rows)                     # the gate's order, every check once
@@ -87,9 +87,9 @@ def test_the_json_keeps_si_and_adds_what_the_console_shows():
 
 
 @pytest.mark.parametrize("args, count, note", [
-    (["--plant", PLANT], 122, "(the docking proof bound, not re-run: --full re-runs it)"),
-    ([], 120, "(no --plant: the 2 plant-file checks not run; the docking proof bound, not re-run: --full re-runs it)"),
-    (["--plant", PLANT, "--no-coupled"], 112, "(--no-coupled: the coupled platform's checks not run; the docking "
+    (["--plant", PLANT], 123, "(the docking proof bound, not re-run: --full re-runs it)"),
+    ([], 120, "(no --plant: the 3 plant-file checks not run; the docking proof bound, not re-run: --full re-runs it)"),
+    (["--plant", PLANT, "--no-coupled"], 113, "(--no-coupled: the coupled platform's checks not run; the docking "
                                               "proof bound, not re-run: --full re-runs it)"),
 ])
 def test_the_count_says_what_it_counts(args, count, note):
@@ -101,7 +101,7 @@ def test_the_count_says_what_it_counts(args, count, note):
 def test_the_count_table_is_documented():
     text = (REPO / "docs" / "commands.md").read_text()
     section = text[text.index("### What a check count counts"):]
-    for n in ("118", "120", "122", "123"):
+    for n in ("118", "120", "123", "124"):
         assert f"| {n} |" in section, n
 
 
@@ -143,7 +143,7 @@ def test_the_count_note_of_each_kind_of_run():
         "the docking proof bound, not re-run: --full re-runs it"
     assert count_note(checks(*bound, "docking.rerun"), docking={"re_run": True}) == "the docking proof bound and re-run"
     assert count_note(checks()) == "no docking proof to bind: no [docking] section"   # design --no-prove-docking
-    assert count_note(checks(*bound), plant_checked=False).startswith("no --plant: the 2 plant-file checks not run; ")
+    assert count_note(checks(*bound), plant_checked=False).startswith("no --plant: the 3 plant-file checks not run; ")
     cert = tuple(f"certificate.{n}" for n in ("inputs", "dispersions", "seal", "bounds", "verdict"))
     assert count_note(checks(*bound, *cert)).endswith("; with the certificate's 5")
     assert count_note(checks(*bound, *cert, "certificate.rerun")).endswith("; with the certificate's 6, re-run")
