@@ -87,6 +87,7 @@ def test_every_listed_field_exists_and_has_a_reason(docked):
             assert any(n == key or n.startswith(key + ".") for n in names), f"stale entry {key}"
 
 
+@pytest.mark.slow
 def test_every_field_is_reverified_bounded_or_listed(docked):
     """Unlisted fields: a change (x1.37, a flipped flag, another string) fails the file.
     BOUNDED fields: some change (x1e-3, x1e3 or the sign) fails it, i.e. the bound can bite.

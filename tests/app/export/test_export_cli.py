@@ -103,6 +103,7 @@ def test_bad_gain_files_exit_2_in_one_line(tmp_path, make, words):
     assert r.exit_code == 2 and words in r.output and len(r.output.strip().splitlines()) == 1, r.output
 
 
+@pytest.mark.slow
 def test_a_number_the_controller_would_refuse_exits_1(tmp_path):
     def heavy(doc):
         doc["impedance"]["mass"][3] = 2.0e6        # the gain file takes it; the controller's bound is 1e6
