@@ -87,7 +87,7 @@ def test_a_sample_over_the_threshold_restarts_the_hold():
         u.step(t, following=True, latched=True, request="", force_t=t, force=(0.0, f, 0.0))
         if t < 0.095:
             assert not u.release, t                 # 0.04 s: a 25 N sample; its hold restarts at 0.05
-    assert u.release and u.state == RELEASING
+    assert u.release and u.stage == RELEASING
 
 
 def test_not_relaxed_in_time_is_a_fault_and_the_latch_stays_closed():
@@ -118,10 +118,10 @@ def test_a_latch_that_does_not_open_is_a_fault():
 def test_stop_passes_and_unlatched_undock_goes_straight_to_the_machine():
     u = _seq()
     u.step(0.0, following=True, latched=True, request="undock", force_t=0.0, force=(50.0, 0.0, 0.0))
-    assert u.state == RELAXING
+    assert u.stage == RELAXING
     assert u.step(0.002, following=True, latched=True, request="stop", force_t=0.0, force=(50.0, 0.0, 0.0)) == \
         ("stop", "")
-    assert u.state == IDLE and not u.release
+    assert u.stage == IDLE and not u.release
     assert u.step(0.004, following=True, latched=False, request="undock", force_t=0.0, force=(50.0, 0.0, 0.0)) == \
         ("undock", "")
     # outside the following (docking: no latch yet) the request passes unchanged
@@ -237,7 +237,7 @@ def test_a_fault_while_releasing_withdraws_the_latch_command(gains):
     for k in range(200):
         c.screen.t = c.screen.force_t_prev = 0.002 * k
         c._undock_step("undock" if k == 0 else "", True)
-    assert c.cmd.release_latch and c.undock.state == RELEASING
+    assert c.cmd.release_latch and c.undock.stage == RELEASING
     c.screen.t += 0.002
     assert c._undock_step("", True, "stale force sample") == ("", "")
-    assert not c.cmd.release_latch and c.undock.state == IDLE
+    assert not c.cmd.release_latch and c.undock.stage == IDLE

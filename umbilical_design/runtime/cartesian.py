@@ -51,9 +51,12 @@ gain file's ``[adaptive] origin``), moved since at the port's tracked speed; it 
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 
+from ..core.statefields import delegate
 from ..laws.impedance.adaptive import AdaptiveEstimator
 from ..laws.impedance.target import ImpedanceFilter, impedance_drive, impedance_filter, impedance_step
+from .state_parts import ImpedanceState
 
 __all__ = ["CartesianImpedance", "DOCK", "FOLLOW", "RELAX", "WITHDRAW"]
 
@@ -67,6 +70,7 @@ pins bear on their bores again within ~30 ms (fading at the relax corner, 3 rad/
 150 ms in their clearance and a reversal of the port then struck them: 488 N); 267 N at worst."""
 
 
+@delegate(*(f.name for f in fields(ImpedanceState)))
 class CartesianImpedance:
     """Six target impedances and the estimator on x.
 
@@ -108,6 +112,9 @@ class CartesianImpedance:
         [kg], [N s/m], [N s/m], and the washout [rad/s]: m_f x'' + b_f x' + b_h (x' - u) = -f,
         u' = w_u (x' - u) (None: the docking impedance on the tracked port throughout, the
         runtime before it).
+    state
+        The :class:`~.state_parts.ImpedanceState` it works in (default: its own; ``xc``, ``vc``,
+        ``origin``, ... read and write it).
 
     Examples
     --------
@@ -124,14 +131,17 @@ class CartesianImpedance:
     True
     """
 
-    __slots__ = ("filters", "k_d", "b_d", "f_r", "estimator", "k_e_initial", "x_e_initial", "dt", "xc", "vc",
-                 "origin", "latch_x", "latch_port_x", "x_d", "v_d", "withdraw_speed", "withdraw_v", "withdraw_accel", "latched_filters", "force_limit", "f_used", "search_speed", "gate", "b_h", "b_f", "u", "u_gain", "u_r", "u_r_gain", "relax_fade", "bore_gap", "insert_force", "chamfer_filters", "set_point_speed")
+    __slots__ = ("filters", "k_d", "b_d", "f_r", "estimator", "k_e_initial", "x_e_initial", "dt", "state",
+                 "latched_filters", "force_limit", "search_speed", "gate", "b_h", "b_f", "u_gain", "u_r_gain",
+                 "bore_gap", "insert_force", "chamfer_filters", "set_point_speed")
 
     def __init__(self, filters, stiffness, desired_force, estimator: AdaptiveEstimator, k_e_initial: float,
                  x_e_initial: float, force_period_s: float, damping=None, latched=None,
                  force_limit_n: float = math.inf, search_speed_m_s: float = 0.0,
                  contact_gate_n: float = math.inf, bore_gap_m: float = -math.inf,
-                 insertion_force_n: float = -math.inf, set_point_speed_m_s: float = math.inf) -> None:
+                 insertion_force_n: float = -math.inf, set_point_speed_m_s: float = math.inf,
+                 state: ImpedanceState | None = None) -> None:
+        self.state = ws = ImpedanceState() if state is None else state
         self.filters: tuple[ImpedanceFilter, ...] = tuple(filters)
         self.k_d = tuple(float(v) for v in stiffness)
         self.b_d = tuple(float(v) for v in damping) if damping is not None else (0.0,) * 6
@@ -139,25 +149,26 @@ class CartesianImpedance:
         self.estimator = estimator
         self.k_e_initial, self.x_e_initial = k_e_initial, x_e_initial
         self.dt = force_period_s
-        self.xc = [0.0] * 6                  # filter states (absolute)
-        self.vc = [0.0] * 6
-        self.x_d = [0.0] * 6
-        self.v_d = [0.0] * 6
-        self.origin = 0.0
-        self.latch_x = 0.0
-        self.latch_port_x = 0.0
-        self.withdraw_speed = 0.0
-        self.withdraw_v = 0.0                # the withdrawal's set speed now [m/s] (toward -withdraw_speed)
-        self.withdraw_accel = math.inf
-        self.relax_fade = 0.0                # WITHDRAW: the part of RELAX's feed-forward left (1 -> 0)
+        ws.xc[:] = [0.0] * 6                 # filter states (absolute)
+        ws.vc[:] = [0.0] * 6
+        ws.x_d[:] = [0.0] * 6
+        ws.v_d[:] = [0.0] * 6
+        ws.origin = 0.0
+        ws.latch_x = 0.0
+        ws.latch_port_x = 0.0
+        ws.withdraw_speed = 0.0
+        ws.withdraw_v = 0.0                  # the withdrawal's set speed now [m/s] (toward -withdraw_speed)
+        ws.withdraw_accel = math.inf
+        ws.relax_fade = 0.0                  # WITHDRAW: the part of RELAX's feed-forward left (1 -> 0)
         self.force_limit = force_limit_n
         self.search_speed, self.gate = search_speed_m_s, contact_gate_n
         self.bore_gap = bore_gap_m
         self.insert_force = insertion_force_n
         self.set_point_speed = set_point_speed_m_s
-        self.f_used = [0.0] * 6
-        self.latched_filters, self.b_h, self.b_f, self.u, self.u_gain = None, (0.0,) * 3, (0.0,) * 3, [0.0] * 3, 0.0
-        self.u_r, self.u_r_gain = [0.0] * 3, 0.0      # RELAX's low pass of the speed (relax_corner)
+        ws.f_used[:] = [0.0] * 6
+        self.latched_filters, self.b_h, self.b_f, self.u_gain = None, (0.0,) * 3, (0.0,) * 3, 0.0
+        ws.u[:] = [0.0] * 3
+        ws.u_r[:], self.u_r_gain = [0.0] * 3, 0.0      # RELAX's low pass of the speed (relax_corner)
         self.chamfer_filters = None
         if latched is not None:
             m_f, b_f, b_h, w_u = latched
@@ -176,28 +187,31 @@ class CartesianImpedance:
 
     def engage(self, origin_x_m: float, reference: list, velocity: list) -> None:
         """The force loop engages: the estimator's origin here, the filters at the reference."""
-        self.origin = origin_x_m
+        ws = self.state
+        ws.origin = origin_x_m
         self.estimator.reset(self.k_e_initial, self.x_e_initial)
-        self.f_used[:] = [0.0] * 6
-        self.xc[:] = reference
-        self.vc[:] = velocity
-        self.u[:] = velocity[:3]
-        self.u_r[:] = velocity[:3]
-        self.x_d[0] = reference[0] - self.f_r[0] / self.k_d[0]   # where the connector rests on eq. 80's set point
+        ws.f_used[:] = [0.0] * 6
+        ws.xc[:] = reference
+        ws.vc[:] = velocity
+        ws.u[:] = velocity[:3]
+        ws.u_r[:] = velocity[:3]
+        ws.x_d[0] = reference[0] - self.f_r[0] / self.k_d[0]   # where the connector rests on eq. 80's set point
 
     def start_at(self, reference: list, velocity: list) -> None:
         """The filters at the reference (a compliant mode entered from a phase without them)."""
-        self.xc[:] = reference
-        self.vc[:] = velocity
-        self.u[:] = velocity[:3]
-        self.u_r[:] = velocity[:3]
+        ws = self.state
+        ws.xc[:] = reference
+        ws.vc[:] = velocity
+        ws.u[:] = velocity[:3]
+        ws.u_r[:] = velocity[:3]
 
     def latch(self, port_x_m: float) -> None:
         """Following from here: x holds where the filter is, plus the port's x motion from
         ``port_x_m`` (the tracked port now; NaN: unknown, x holds)."""
-        self.latch_x = self.xc[0]
-        self.latch_port_x = port_x_m
-        self.u[0] = self.vc[0]
+        ws = self.state
+        ws.latch_x = ws.xc[0]
+        ws.latch_port_x = port_x_m
+        ws.u[0] = ws.vc[0]
 
     def withdraw(self, speed_m_s: float, accel_m_s2: float = math.inf, relaxed: bool = False) -> None:
         """Withdraw along -x at ``speed_m_s`` from where the filter is, the set point's speed
@@ -205,23 +219,25 @@ class CartesianImpedance:
         ``RELAX`` (the undock): its feed-forward u_r is handed over to ``FOLLOW``'s drag over a
         few force samples (:data:`HANDOVER_DECAY`) -- at once, the drive would step by b_f v (80 N
         at 100 mm/s) and the connector slow across the pins' clearance onto the bores."""
-        self.relax_fade = 1.0 if relaxed else 0.0
-        self.latch_x = self.xc[0]
-        self.withdraw_speed = speed_m_s
-        self.withdraw_accel = accel_m_s2
-        self.withdraw_v = self.vc[0] if math.isfinite(accel_m_s2) else -speed_m_s
+        ws = self.state
+        ws.relax_fade = 1.0 if relaxed else 0.0
+        ws.latch_x = ws.xc[0]
+        ws.withdraw_speed = speed_m_s
+        ws.withdraw_accel = accel_m_s2
+        ws.withdraw_v = ws.vc[0] if math.isfinite(accel_m_s2) else -speed_m_s
 
     def step(self, force: list, pose_x_m: float, port_y_m: float, port_z_m: float, orientation, docking,
              port_x_m: float = float("nan"), port_speed=(0.0, 0.0, 0.0)) -> None:
         """One force sample: the estimator (``DOCK``), the set points and their rates, the six
         filter steps. ``docking``: True/``DOCK``, False/``FOLLOW`` or ``WITHDRAW``;
         ``port_x_m``, ``port_speed``: the tracked port's x [m] and speed (x, y, z) [m/s]."""
-        x_d, v_d = self.x_d, self.v_d
+        ws = self.state
+        x_d, v_d = ws.x_d, ws.v_d
         mode = DOCK if docking is True else (FOLLOW if docking is False else docking)
         if force[0] * force[0] + force[1] * force[1] + force[2] * force[2] > self.force_limit * self.force_limit:
-            force = self.f_used               # over the limit: no drive (the stop's spike), the last one held
+            force = ws.f_used               # over the limit: no drive (the stop's spike), the last one held
         else:
-            self.f_used[:] = force
+            ws.f_used[:] = force
         if mode == RELAX:
             if self.latched_filters is not None:
                 self._follow_latched(force, orientation, relax=True)
@@ -239,8 +255,8 @@ class CartesianImpedance:
             # stays below the insertion force (the bores' friction is no face)
             search = self.search_speed if force[0] <= self.gate or (
                 force[0] <= self.insert_force and not port_x_m - pose_x_m <= 0.0) else 0.0
-            self.origin += (vx + search) * self.dt
-            o = self.origin
+            ws.origin += (vx + search) * self.dt
+            o = ws.origin
             xd = o + self.estimator.update(pose_x_m - o, force[0], self.dt)
             if self.search_speed > 0.0:
                 # eq. 80's set point moves forward at most at the port's speed plus the approach's
@@ -251,21 +267,21 @@ class CartesianImpedance:
             x_d[0] = xd
             v_d[0] = vx + search
         elif mode == FOLLOW:
-            shift = port_x_m - self.latch_port_x
-            x_d[0] = self.latch_x + (shift if shift == shift else 0.0)
+            shift = port_x_m - ws.latch_port_x
+            x_d[0] = ws.latch_x + (shift if shift == shift else 0.0)
             v_d[0] = vx
         else:
-            dv = self.withdraw_accel * self.dt
-            v = self.withdraw_v
-            v_to = -self.withdraw_speed
-            self.withdraw_v = v = v_to if abs(v_to - v) <= dv else (v - dv if v > v_to else v + dv)
-            self.latch_x += v * self.dt
-            x_d[0] = self.latch_x
+            dv = ws.withdraw_accel * self.dt
+            v = ws.withdraw_v
+            v_to = -ws.withdraw_speed
+            ws.withdraw_v = v = v_to if abs(v_to - v) <= dv else (v - dv if v > v_to else v + dv)
+            ws.latch_x += v * self.dt
+            x_d[0] = ws.latch_x
             v_d[0] = v
         x_d[1], x_d[2] = port_y_m, port_z_m
         v_d[1], v_d[2] = vy, vz
         x_d[3], x_d[4], x_d[5] = orientation
-        xc, vc, k_d, b_d, f_r, filters = self.xc, self.vc, self.k_d, self.b_d, self.f_r, self.filters
+        xc, vc, k_d, b_d, f_r, filters = ws.xc, ws.vc, self.k_d, self.b_d, self.f_r, self.filters
         dock = mode == DOCK
         half = 0.5 * self.dt
         lateral = 0
@@ -278,12 +294,12 @@ class CartesianImpedance:
             chamfer = (mode == DOCK or mode == WITHDRAW) and not gap <= self.bore_gap
             fade = 0.0
             if mode == WITHDRAW:         # RELAX's feed-forward handed over to FOLLOW's drag (see withdraw)
-                self.relax_fade = fade = self.relax_fade * HANDOVER_DECAY
+                ws.relax_fade = fade = ws.relax_fade * HANDOVER_DECAY
             for i, v, p in ((1, vy, port_y_m), (2, vz, port_z_m)):
                 if chamfer:          # on the tracked port, its speed fed forward, k_d's spring (no pins yet)
                     self._admittance(i, force[i], v, self.chamfer_filters[i], p)
                 else:
-                    self._admittance(i, force[i], fade * self.u_r[i])
+                    self._admittance(i, force[i], fade * ws.u_r[i])
         for i in range(6):
             if lateral and (i == 1 or i == 2):
                 continue
@@ -297,9 +313,10 @@ class CartesianImpedance:
         """``FOLLOW`` with the latched admittance: per translation axis m_f x'' + b_f x' = -f
         (the filter's drive is the force alone; ``relax``: ``RELAX``, the damper on x' - u), the
         rotations the docking impedance about ``orientation`` at zero force target."""
-        xc, vc = self.xc, self.vc
-        x_d, v_d = self.x_d, self.v_d
-        u_r = self.u_r
+        ws = self.state
+        xc, vc = ws.xc, ws.vc
+        x_d, v_d = ws.x_d, ws.v_d
+        u_r = ws.u_r
         for i in range(3):
             self._admittance(i, force[i], u_r[i] if relax else 0.0)
         k_d, b_d, filters = self.k_d, self.b_d, self.filters
@@ -312,17 +329,18 @@ class CartesianImpedance:
         ``latched``): the filter (m_f, b_f + b_h, 0) driven by b_h u - f, then u's low pass; with
         ``flt`` (the filter (m_f, b_f + b_h, k_d)) on the set point ``x_set`` and its speed
         ``v_ff``: k_d x_set + b_f v_ff + b_h u - f (docking, the pins still in the chamfers)."""
-        xc, vc, u = self.xc, self.vc, self.u
+        ws = self.state
+        xc, vc, u = ws.xc, ws.vc, ws.u
         if flt is None:
             flt, k, x_set = self.latched_filters[i], 0.0, xc[i]
         else:
             k = self.k_d[i]
-        self.x_d[i], self.v_d[i] = x_set, v_ff
+        ws.x_d[i], ws.v_d[i] = x_set, v_ff
         xc[i], vc[i] = impedance_step(flt, xc[i], vc[i], k * x_set + self.b_f[i] * v_ff + self.b_h[i] * u[i] - f)
         u[i] += self.u_gain * (vc[i] - u[i])
-        self.u_r[i] += self.u_r_gain * (vc[i] - self.u_r[i])
+        ws.u_r[i] += self.u_r_gain * (vc[i] - ws.u_r[i])
 
     @property
     def x_e_estimate_m(self) -> float:
         """x_e~ [m], absolute."""
-        return self.origin + self.estimator.position_estimate
+        return self.state.origin + self.estimator.position_estimate

@@ -360,9 +360,11 @@ DOCS_END = "<!-- end of the generated tables -->"
 
 
 def docs_tables() -> str:
-    """The two field tables of ``docs/runtime.md`` (:class:`RuntimeConfig`, then
-    :class:`~.state.ControllerState`), markdown, between :data:`DOCS_BEGIN` and :data:`DOCS_END`."""
+    """The field tables of ``docs/runtime.md`` (:class:`RuntimeConfig`, then
+    :class:`~.state.ControllerState` and each part's state struct in it), markdown, between
+    :data:`DOCS_BEGIN` and :data:`DOCS_END`."""
     from .state import field_table as state_fields
+    from .state import part_tables
 
     def cell(text: str) -> str:
         return text.replace("|", "\\|")
@@ -372,5 +374,8 @@ def docs_tables() -> str:
     out += [f"| `{n}` | {cell(u)} | {cell(s)} | {cell(d)} |" for n, u, s, d in field_table()]
     out += ["", "`ControllerState` (changed by the tick):", "", "| field | unit | meaning |", "|---|---|---|"]
     out += [f"| `{n}` | {cell(u)} | {cell(d)} |" for n, u, d in state_fields()]
+    for path, name, rows in part_tables():
+        out += ["", f"`state.{path}`, a `{name}`:", "", "| field | unit | meaning |", "|---|---|---|"]
+        out += [f"| `{n}` | {cell(u)} | {cell(d)} |" for n, u, d in rows]
     out += ["", DOCS_END]
     return "\n".join(out)

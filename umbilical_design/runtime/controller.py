@@ -45,6 +45,7 @@ reads the config and the state only.
 
 from __future__ import annotations
 
+import copy
 import math
 from pathlib import Path
 
@@ -133,13 +134,62 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         self.port_tracker, self.machine, self.reference = parts.port_tracker, parts.machine, parts.reference
         self.gate_filter = ContactGateFilter(cfg.contact_filter_s, cfg.force_period_s)   # the Fx the gate sees
         self.undock = undock_from(cfg)      # the undock: relax, then open the latch (runtime.undock)
-        self.cmd = Command()
-        self.state = ControllerState()
+        # every value the tick changes, in one struct: the parts' working states as its members
+        self._bind(ControllerState(
+            screen=self.screen.state, legs=self.legs.state, pose=self.pose_estimator.state,
+            reference=self.reference.state, impedance=self.impedance.state, estimator=self.estimator.state,
+            tracker=self.port_tracker.state, machine=self.machine.state, undock=self.undock.state,
+            plate=None if self.plate is None else self.plate.state, gate=self.gate_filter.state))
         # the tick's calls, bound once (a method lookup per call costs on the 2 ms budget)
         self._screen, self._predict = self.screen.screen, self.legs.predict
         self._pose_update, self._command = self.pose_estimator.update, self.legs.command
         self._leg_lengths = self.stewart.leg_lengths
         self.reset_state()
+
+    def _bind(self, st: ControllerState) -> None:
+        """Each part works in its member of ``st`` from now on (the controller's ``state``)."""
+        self.state = st
+        self.cmd = st.command
+        self.screen.state, self.legs.state = st.screen, st.legs
+        if self.legs.decoupling is not None:
+            self.legs.decoupling.state = st.legs.decoupling
+        pe = self.pose_estimator
+        pe.state = st.pose
+        pe.tracker.state = st.pose.tracker
+        self.reference.state, self.impedance.state, self.estimator.state = st.reference, st.impedance, st.estimator
+        self.port_tracker.state, self.machine.state, self.undock.state = st.tracker, st.machine, st.undock
+        self.gate_filter.state = st.gate
+        if self.plate is not None:
+            plate = self.plate
+            plate.state = st.plate
+            plate.model.state, plate.inertia.state = st.plate.model, st.plate.tare
+            plate.pose = st.pose.pose           # (the plate reads the pose estimate)
+
+    def snapshot(self) -> ControllerState:
+        """A deep copy of the state: everything the tick changes, as of the last tick (not
+        for the tick itself: it allocates)."""
+        return copy.deepcopy(self.state)
+
+    def restore(self, snapshot: ControllerState) -> None:
+        """Continue from ``snapshot`` (a :meth:`snapshot` of a controller built from the same
+        gain file with the same options): the next ticks give what that controller's would have
+        given, bit for bit. The snapshot itself is copied, so it can be restored again. Not for
+        the tick (it allocates).
+
+        Raises
+        ------
+        ValueError
+            ``snapshot`` is no state of a controller of this shape (its plate compensation, its
+            decoupling, or forward kinematics differ).
+        """
+        st = copy.deepcopy(snapshot)
+        mine = self.state
+        if (type(st) is not ControllerState or (st.plate is None) != (mine.plate is None)
+                or (st.legs.decoupling is None) != (mine.legs.decoupling is None)
+                or (st.pose.pose is st.pose.tracker.pose) != (mine.pose.pose is mine.pose.tracker.pose)):
+            raise ValueError("the snapshot is the state of a controller of another shape (plate compensation, "
+                             "decoupling or forward kinematics differ)")
+        self._bind(st)
 
     def _refresh_decoupling(self, pose) -> None:
         """Every ``REFRESH_TICKS`` ticks: D at the pose estimate if it has moved (kept if it
@@ -237,18 +287,18 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         """One servo step. Never raises; returns the (reused) Command."""
         cmd = self.cmd
         try:
-            machine = self.machine
-            screen = self.screen
             st = self.state
+            machine = st.machine
+            screen = st.screen
             fault = self._screen(m, machine.phase, st.started)
             if not st.started and (fault or self._start()):
                 # nothing is commanded until a valid measurement has said where the rig is
                 return self._idle(screen.t, fault or st.start_fault)
             legs = screen.legs if not fault else None
             fault = self._predict(legs) or fault or st.pending_fault
-            pe = self.pose_estimator
+            pe = st.pose
             if not fault:
-                fault = self._pose_update(legs, self.reference.ref, screen.offset, screen.vision_t, machine.phase,
+                fault = self._pose_update(legs, st.reference.ref, screen.offset, screen.vision_t, machine.phase,
                                           screen.raw, screen.t)
             cmd.fk_iterations = pe.iterations
             if not fault and pe.vision_t != st.tracked_vision_t_s and pe.vision_t == pe.vision_t:
@@ -266,13 +316,13 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
                 self._withdraw(m)
             else:
                 self._reference(m, phase)
-            ref = self.reference.ref
+            ref = st.reference.ref
             if self.plate is not None:
                 self.plate.advance(ref)
             l_ref = st.leg_reference_m
             self._leg_lengths(ref, l_ref)
             st.pending_fault = self._command(l_ref, legs, screen.pressures)
-            cmd.valve_v[:] = self.legs.valve
+            cmd.valve_v[:] = st.legs.valve
             cmd.leg_reference_m[:] = l_ref
             cmd.phase = phase
             cmd.fault = machine.fault if phase == _SAFE_STOP else ""
@@ -284,12 +334,13 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
 
     def _reference(self, m: Measurement, phase: Phase) -> None:
         ref = self.reference
+        st = self.state
         if phase == Phase.PREPARATION or phase == Phase.RETURNING:
             ref.track(self.home)
         elif phase == Phase.SAFE_STOP:
-            ref.safe_stop(self.state.latched)
+            ref.safe_stop(st.latched)
         else:
-            ref.approach(self.screen.t, self.pose_estimator.pose, self._port_now(), self.screen.vision_t,
+            ref.approach(st.screen.t, st.pose.pose, self._port_now(), st.screen.vision_t,
                          self.machine.forward_allowed, self._port_speed())
 
     def _impedance(self, m: Measurement, mode) -> None:
@@ -298,11 +349,12 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         tf = float(m.force_t_s)
         imp = self.impedance
         st = self.state
+        ist = st.impedance
         if tf != st.force_t_prev_s:
             st.force_t_prev_s = tf
-            f, pose = self.screen.force, self.pose_estimator.pose
+            f, pose = st.screen.force, st.pose.pose
             port = self._port_now()
-            py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (imp.xc[1], imp.xc[2])
+            py, pz = (port[1], port[2]) if math.isfinite(port[1] + port[2]) else (ist.xc[1], ist.xc[2])
             docking = mode is True
             home = self.home
             imp.step(f, pose[0], py, pz, (home[3], home[4], home[5]), mode, port[0],
@@ -311,4 +363,4 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
             cmd.force_error_n = imp.f_r[0] - f[0]
             cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate
             cmd.x_e_estimate_m = imp.x_e_estimate_m
-        self.reference.follow(imp.xc, imp.vc, self.config.follow_fraction)
+        self.reference.follow(ist.xc, ist.vc, self.config.follow_fraction)

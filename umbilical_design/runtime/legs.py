@@ -20,14 +20,17 @@
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 from typing import NamedTuple
 
 import numpy as np
 
 from ..laws.platform.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
 from ..laws.hydraulic.command import ThreeStateGains, three_state_commands
-from ..laws.hydraulic.observer import LegStates, ObserverCoefficients, observer_correct, observer_predict
+from ..laws.hydraulic.observer import ObserverCoefficients, observer_correct, observer_predict
 from ..laws.hydraulic.valve import FlowCompensation
+from ..core.statefields import delegate
+from .state_parts import DecouplingState, LegServoState
 
 __all__ = ["ConfiguredDecoupling", "LegServoSettings", "LegServos"]
 
@@ -35,6 +38,7 @@ DIVERGENCE_EVERY = 5   # servo ticks between the divergence watchdog's samples (
                        # the average's time constant is [runtime] watchdog_s either way)
 
 
+@delegate("rows", "inv_rows", "pose_at")
 class ConfiguredDecoupling(LegSpaceDecoupling):
     """D(q) (``dynamics.decoupling``) on the runtime's config: K_i(q) = beta_e (A1^2/V1 + A2^2/V2)
     (the single-rod cylinder) from the config's bulk modulus, areas and volumes -- the one route
@@ -47,9 +51,12 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         The :class:`~.config.RuntimeConfig`.
     dynamics
         The platform's M(q) and J(q).
+    state
+        The :class:`~.state_parts.DecouplingState` D, D^-1 and their pose live in (default: its own).
     """
 
-    def __init__(self, cfg, dynamics) -> None:
+    def __init__(self, cfg, dynamics, state: DecouplingState | None = None) -> None:
+        self.state = DecouplingState() if state is None else state
         super().__init__(None, omega_nom_rad_s=cfg.omega_h_rad_s, k_sh=cfg.k_sh, dynamics=dynamics)
         self._cylinder = (cfg.bulk_modulus_pa, cfg.cap_area_m2, cfg.rod_side_area_m2, cfg.dead_volume_cap_m3,
                           cfg.dead_volume_rod_m3, cfg.stroke_m)
@@ -110,6 +117,7 @@ class LegServoSettings(NamedTuple):
     leg_error_max_m: float      # [runtime] leg_error_max_m
 
 
+@delegate(*(f.name for f in fields(LegServoState) if f.name != "decoupling"))
 class LegServos:
     """Observer, three-state law, compensation and watchdog of the six legs.
 
@@ -127,6 +135,9 @@ class LegServos:
     decoupling
         A :class:`~umbilical_design.laws.platform.decoupling.LegSpaceDecoupling` (its D refreshed by
         the caller), or None: the valves get the three-state command itself.
+    state
+        The :class:`~.state_parts.LegServoState` it works in (default: its own); ``x``, ``u``,
+        ``valve``, ... read and write it.
 
     Examples
     --------
@@ -139,43 +150,38 @@ class LegServos:
     ('', '', 0.1)
     """
 
-    __slots__ = ("obs", "gains", "comp", "settings", "x", "pred", "u", "drive", "valve", "glitches", "saturated_duty",
-                 "error_duty", "_no_legs", "_phase", "decoupling")
+    __slots__ = ("obs", "gains", "comp", "settings", "state", "_no_legs", "decoupling")
 
     def __init__(self, observer: ObserverCoefficients, gains: ThreeStateGains,
                  compensation: FlowCompensation | None, settings: LegServoSettings,
-                 decoupling: LegSpaceDecoupling | None = None) -> None:
+                 decoupling: LegSpaceDecoupling | None = None, state: LegServoState | None = None) -> None:
         self.obs, self.gains, self.comp, self.settings = observer, gains, compensation, settings
         self.decoupling = decoupling
-        self.x = LegStates.zeros(6)          # corrected estimates l, l', l''
-        self.pred = LegStates.zeros(6)       # this tick's prediction
-        self.u = [0.0] * 6                   # the three-state (virtual) commands v: what the observer saw
-        self.drive = [0.0] * 6               # the linearised valve's commands (v itself without decoupling)
-        self.valve = [0.0] * 6               # after h(p_L)
-        self.glitches = [0] * 6
-        self.saturated_duty = 0.0           # watchdog averages (0..1)
-        self.error_duty = 0.0
-        self._no_legs = [math.nan] * 6
-        self._phase = 0
+        self.state = ws = LegServoState() if state is None else state
+        # D(q)'s rows live in the state too (refreshed in the tick)
+        ws.decoupling = getattr(decoupling, "state", None)
+        self._no_legs = [math.nan] * 6       # the correction's input without a reading (a constant)
 
     def start(self, lengths_m: list) -> None:
         """At rest at the measured lengths, commands zero."""
-        x = self.x
+        ws = self.state
+        x = ws.x
         x.length_m[:] = lengths_m
         x.velocity_m_s[:] = x.accel_m_s2[:] = [0.0] * 6
-        self.u[:] = [0.0] * 6
-        self.drive[:] = [0.0] * 6
-        self.glitches[:] = [0] * 6
-        self.saturated_duty = self.error_duty = 0.0
+        ws.u[:] = [0.0] * 6
+        ws.drive[:] = [0.0] * 6
+        ws.glitches[:] = [0] * 6
+        ws.saturated_duty = ws.error_duty = 0.0
 
     def predict(self, legs: list | None) -> str:
         """This tick's prediction; with screened ``legs``, the glitch gate (a glitching reading is
         replaced in ``legs`` by its prediction). Returns a persistent glitch's fault, or ''."""
-        observer_predict(self.obs, self.x, self.u, self.pred)
+        ws = self.state
+        observer_predict(self.obs, ws.x, ws.u, ws.pred)
         if legs is None:
             return ""
-        q0 = self.pred.length_m
-        limit, count, st = self.settings.glitch_m, self.glitches, self.settings
+        q0 = ws.pred.length_m
+        limit, count, st = self.settings.glitch_m, ws.glitches, self.settings
         fault = ""
         for i in range(6):
             pl = q0[i]
@@ -191,8 +197,9 @@ class LegServos:
 
     def command(self, leg_reference_m: list, legs: list | None, pressures: list | None) -> str:
         """Correct, command, compensate into ``valve``; the watchdog's fault, or ''."""
-        st, x, u, valve = self.settings, self.x, self.u, self.valve
-        observer_correct(self.obs, self.pred, legs if legs is not None else self._no_legs,
+        ws = self.state
+        st, x, u, valve = self.settings, ws.x, ws.u, ws.valve
+        observer_correct(self.obs, ws.pred, legs if legs is not None else self._no_legs,
                          st.plausible_low_m, st.plausible_high_m, x)
         length = x.length_m
         three_state_commands(self.gains, leg_reference_m, length, x.velocity_m_s, x.accel_m_s2, u)
@@ -200,9 +207,10 @@ class LegServos:
         if dec is None:
             drive = u
         else:
-            drive = self.drive
-            if decoupled_commands(dec.rows, u, x.velocity_m_s, dec.inv_k_sh, u_max, drive):
-                observer_inputs(dec.inv_rows, drive, x.velocity_m_s, dec.inv_k_sh, u)
+            drive = ws.drive
+            d = ws.decoupling or dec          # (a plain LegSpaceDecoupling keeps its own rows)
+            if decoupled_commands(d.rows, u, x.velocity_m_s, dec.inv_k_sh, u_max, drive):
+                observer_inputs(d.inv_rows, drive, x.velocity_m_s, dec.inv_k_sh, u)
         valve[:] = drive
         comp = self.comp
         if comp is not None and pressures is not None:
@@ -210,23 +218,23 @@ class LegServos:
         # watchdog: sustained saturation, or legs that do not follow their references
         e_max, g = st.leg_error_max_m, st.watchdog_gain
         sat = 1.0 if max(drive) >= u_max or min(drive) <= -u_max else 0.0
-        self.saturated_duty += g * (sat - self.saturated_duty)
-        self._phase += 1
-        if self._phase == DIVERGENCE_EVERY:               # the legs' errors: every few ticks
-            self._phase = 0
+        ws.saturated_duty += g * (sat - ws.saturated_duty)
+        ws.divergence_tick += 1
+        if ws.divergence_tick == DIVERGENCE_EVERY:               # the legs' errors: every few ticks
+            ws.divergence_tick = 0
             off = 0.0
             for i in range(6):
                 d = leg_reference_m[i] - length[i]
                 if d > e_max or d < -e_max:
                     off = 1.0
                     break
-            self.error_duty += min(1.0, DIVERGENCE_EVERY * g) * (off - self.error_duty)
+            ws.error_duty += min(1.0, DIVERGENCE_EVERY * g) * (off - ws.error_duty)
         duty = st.watchdog_duty_max
-        if self.saturated_duty > duty:
-            return (f"valves saturated on {self.saturated_duty * 100:.0f} % of the ticks (averaged over "
+        if ws.saturated_duty > duty:
+            return (f"valves saturated on {ws.saturated_duty * 100:.0f} % of the ticks (averaged over "
                     f"[runtime] watchdog_s; limit {duty * 100:.0f} %)")
-        if self.error_duty > duty:
+        if ws.error_duty > duty:
             e = max(abs(leg_reference_m[i] - length[i]) for i in range(6))
             return (f"legs off their references (now {e * 1e3:.3g} mm, limit {e_max * 1e3:g} mm) "
-                    f"on {self.error_duty * 100:.0f} % of the ticks (averaged over [runtime] watchdog_s; limit {duty * 100:.0f} %)")
+                    f"on {ws.error_duty * 100:.0f} % of the ticks (averaged over [runtime] watchdog_s; limit {duty * 100:.0f} %)")
         return ""

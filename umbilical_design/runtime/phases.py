@@ -7,6 +7,9 @@ from collections import deque
 from dataclasses import dataclass
 from enum import IntEnum
 
+from ..core.statefields import delegate
+from .state_parts import PhaseMachineState
+
 
 class Phase(IntEnum):
     """The docking's phases (paper §5.3) and the safe stop (§4.6).
@@ -56,6 +59,7 @@ class Transition:
     reason: str
 
 
+@delegate("phase", "fault", "track_only", "log")
 class PhaseMachine:
     """Phase logic. ``step`` takes the tick's facts and returns the phase; every transition is
     logged with its reason (the last ``log_size`` of them).
@@ -72,6 +76,9 @@ class PhaseMachine:
         Contact force above which the approach becomes the docking [N].
     log_size
         Transitions kept in ``log``.
+    state
+        The :class:`~.state_parts.PhaseMachineState` it works in (default: its own; ``phase``,
+        ``fault``, ``track_only``, ``log`` read and write it).
 
     Examples
     --------
@@ -84,42 +91,48 @@ class PhaseMachine:
     'SAFE_STOP'
     """
 
+    __slots__ = ("far", "near", "near_distance", "gate", "state")
+
     def __init__(self, *, tracking_error_far_m: float, tracking_error_near_m: float,
-                 near_distance_m: float, contact_gate_n: float, log_size: int = 256) -> None:
+                 near_distance_m: float, contact_gate_n: float, log_size: int = 256,
+                 state: PhaseMachineState | None = None) -> None:
         self.far, self.near, self.near_distance = tracking_error_far_m, tracking_error_near_m, near_distance_m
         self.gate = contact_gate_n
-        self.phase = Phase.PREPARATION
-        self.log: deque[Transition] = deque(maxlen=log_size)
-        self.fault = ""
-        self.track_only = False           # 'track' requested: the approach never moves forward (§5.2)
+        self.state = ws = PhaseMachineState() if state is None else state
+        ws.phase = Phase.PREPARATION
+        ws.log = deque(maxlen=log_size)
+        ws.fault = ""
+        ws.track_only = False             # 'track' requested: the approach never moves forward (§5.2)
 
     def go(self, t_s: float, target: Phase, reason: str) -> None:
-        if target != self.phase:
-            self.log.append(Transition(t_s, self.phase, target, reason))
-            self.phase = target
+        ws = self.state
+        if target != ws.phase:
+            ws.log.append(Transition(t_s, ws.phase, target, reason))
+            ws.phase = target
             if target != Phase.APPROACH:
-                self.track_only = False
+                ws.track_only = False
 
     def forward_allowed(self, lateral_error_m: float, distance_m: float) -> bool:
         """§5.3: move forward when the y, z errors are below 10 mm, 7 mm within 150 mm."""
         limit = self.near if distance_m < self.near_distance else self.far
-        return lateral_error_m < limit and not self.track_only
+        return lateral_error_m < limit and not self.state.track_only
 
     def step(self, t_s: float, *, fault: str, request: str, vision_ok: bool, contact_force_n: float,
              latched: bool, at_home: bool, pins_at_port: bool = False) -> Phase:
-        p = self.phase
+        ws = self.state
+        p = ws.phase
         if fault:
             if p != Phase.SAFE_STOP:
-                self.fault = fault
+                ws.fault = fault
                 self.go(t_s, Phase.SAFE_STOP, fault)
-            return self.phase
+            return ws.phase
         if p == Phase.SAFE_STOP:
             if request == "reset":
-                self.fault = ""
+                ws.fault = ""
                 self.go(t_s, Phase.RETURNING, "reset by the operator")
-            return self.phase
+            return ws.phase
         if request == "stop":
-            self.fault = "stop requested"
+            ws.fault = "stop requested"
             self.go(t_s, Phase.SAFE_STOP, "stop requested by the operator")
         elif p == Phase.PREPARATION and request == "dock":
             if vision_ok:
@@ -127,13 +140,13 @@ class PhaseMachine:
         elif p == Phase.PREPARATION and request == "track":
             if vision_ok:
                 self.go(t_s, Phase.APPROACH, "track requested, target in view (no forward motion)")
-                self.track_only = True
+                ws.track_only = True
         elif p == Phase.APPROACH:
             if request == "undock":
                 self.go(t_s, Phase.RETURNING, "undock requested during the approach")
             elif contact_force_n > self.gate:
                 self.go(t_s, Phase.DOCKING, f"contact: {contact_force_n:.3g} N > gate {self.gate:g} N")
-            elif pins_at_port and not self.track_only:
+            elif pins_at_port and not ws.track_only:
                 # the guide pins reach the port's face (vision): from here they may touch
                 # the chamfers or the bores at any moment, which position control must not meet
                 self.go(t_s, Phase.DOCKING, "the guide pins at the port's face (vision): the force loop engages")
@@ -147,4 +160,4 @@ class PhaseMachine:
                 self.go(t_s, Phase.RETURNING, "unlatched and undock requested")
         elif p == Phase.RETURNING and at_home:
             self.go(t_s, Phase.PREPARATION, "home reached")
-        return self.phase
+        return ws.phase

@@ -35,24 +35,24 @@ class PinAndPortMotion:
 
     def _note(self, text: str) -> None:
         """A line in the phase log that is no transition (source == target)."""
-        ph = self.machine.phase
-        self.machine.log.append(Transition(self.screen.t if math.isfinite(self.screen.t) else 0.0, ph, ph, text))
+        ph = self.state.machine.phase
+        self.machine.log.append(Transition(self.state.screen.t if math.isfinite(self.state.screen.t) else 0.0, ph, ph, text))
 
     def _port_now(self) -> list:
         """The tracked port (x, y, z) extrapolated to this tick (at most ``vision_timeout_s`` ahead
         of its last sample); NaN before a sample."""
-        tr = self.port_tracker
-        if tr.n == 0:
+        ts = self.state.tracker
+        if ts.n == 0:
             return [math.nan] * 3
-        return tr.position(min(self.screen.t, tr.t + self.config.vision_timeout_s))
+        return self.port_tracker.position(min(self.state.screen.t, ts.t + self.config.vision_timeout_s))
 
     def _port_speed(self) -> tuple:
         """The tracked port's speed (x, y, z) [m/s] for eq. 45's X_d' (zero before two samples,
         or once vision is older than ``vision_timeout_s``)."""
-        tr = self.port_tracker
-        if not tr.ready or self.screen.t - tr.t > self.config.vision_timeout_s:
+        ts = self.state.tracker
+        if ts.n < 2 or self.state.screen.t - ts.t > self.config.vision_timeout_s:     # (not PortTracker.ready)
             return (0.0, 0.0, 0.0)
-        v = tr.speed
+        v = ts.speed
         return (v[0], v[1], v[2])
 
     def _port_free(self, phase: Phase) -> bool:
@@ -65,7 +65,7 @@ class PinAndPortMotion:
         st = self.state
         if not self.config.pin_aware or st.latched or not (phase == _DOCKING or st.sub_phase.withdrawing):
             return False
-        gap = self.pose_estimator.port[0] - self.pose_estimator.pose[0]
+        gap = self.state.pose.port[0] - self.state.pose.pose[0]
         return gap > self.impedance.bore_gap          # (NaN: False)
 
     def _pin_out_x(self) -> float:
@@ -74,7 +74,7 @@ class PinAndPortMotion:
         px = self._port_now()[0]
         if px != px:
             x0 = self.state.port_x_contact_m
-            px = x0 if x0 == x0 else self.reference.ref[0]
+            px = x0 if x0 == x0 else self.state.reference.ref[0]
         return px - self.config.pin_out_m
 
     def _pins_at_port(self) -> bool:
@@ -83,7 +83,7 @@ class PinAndPortMotion:
         cfg = self.config
         if not cfg.pin_aware:
             return False
-        gap = self.pose_estimator.port[0] - self.pose_estimator.pose[0]
+        gap = self.state.pose.port[0] - self.state.pose.pose[0]
         return gap == gap and gap <= cfg.pin_reach_m
 
     def _pin_engaged(self) -> bool:
@@ -101,7 +101,7 @@ class PinAndPortMotion:
         px = self._port_now()[0]
         if px != px:
             px = st.port_x_contact_m
-        return px == px and self.reference.ref[0] > px - self.config.pin_out_m
+        return px == px and self.state.reference.ref[0] > px - self.config.pin_out_m
 
     def _enter_compliant_stop(self, running: bool) -> None:
         """The safe stop with the pin engaged: the impedance keeps running at zero force target,
@@ -129,13 +129,13 @@ class PinAndPortMotion:
             imp.start_at(ref.ref, ref.vel)
             st.force_t_prev_s = -math.inf
         # (from the undock's relaxation: its feed-forward handed over smoothly, runtime.undock)
-        imp.withdraw(cfg.withdraw_speed_m_s, cfg.approach_accel_max_m_s2, relaxed=self.undock.state != IDLE)
+        imp.withdraw(cfg.withdraw_speed_m_s, cfg.approach_accel_max_m_s2, relaxed=self.undock.state.stage != IDLE)
         st.sub_phase = SubPhase.WITHDRAWING
 
     def _force_fresh(self, m: Measurement) -> bool:
-        f = self.screen.force
+        f = self.state.screen.force
         try:
-            age = self.screen.t - float(m.force_t_s)
+            age = self.state.screen.t - float(m.force_t_s)
         except (TypeError, ValueError):
             return False
         return age <= self.config.force_timeout_s and math.isfinite(f[0] + f[1] + f[2] + f[3] + f[4] + f[5])

@@ -39,6 +39,7 @@ from __future__ import annotations
 import math
 
 from ..laws.impedance.plate_inertia import ModelRates, PlateInertia, anti_alias_poles
+from .state_parts import PlateState
 
 __all__ = ["PlateCompensation"]
 
@@ -65,38 +66,46 @@ class PlateCompensation:
         then takes its reading, three finite floats), not the model's.
     face_m
         ``[docking] connector_face_m``: the point in {P} the contact moment is reported about [m].
+    state
+        The :class:`~.state_parts.PlateState` it works in (default: its own): the model's rates,
+        the tare, the last sample's contact wrench.
     """
 
-    __slots__ = ("inertia", "model", "pose", "accelerometer", "shift", "_stamp", "_out", "_prev", "_rate", "_inv_dt")
+    __slots__ = ("inertia", "model", "pose", "accelerometer", "shift", "state", "_rate", "_inv_dt")
+    SCRATCH = ("_rate",)            # advance()'s rates, rewritten first
 
     def __init__(self, inertia, poles_re, poles_im, dt_s: float, pose: list, anti_alias_hz: float = 0.0,
-                 accelerometer: bool = False, face_m=None) -> None:
+                 accelerometer: bool = False, face_m=None, state: PlateState | None = None) -> None:
+        self.state = ws = PlateState() if state is None else state
         self.accelerometer = bool(accelerometer)
-        self.inertia = inertia if isinstance(inertia, PlateInertia) else PlateInertia.from_body(inertia)
+        inertia = inertia if isinstance(inertia, PlateInertia) else PlateInertia.from_body(inertia)
+        inertia.state = ws.tare
+        self.inertia = inertia
         face = (0.0, 0.0, 0.0) if face_m is None else tuple(float(v) for v in face_m)
         self.shift = tuple(f - p for f, p in zip(face, self.inertia.plate))   # plate origin -> face, {P} [m]
         aa_re, aa_im = anti_alias_poles(anti_alias_hz)
-        self.model = ModelRates((*poles_re, *aa_re), (*poles_im, *aa_im), dt_s)
-        self.pose = pose
-        self._stamp = math.nan
-        self._out = [0.0] * 6
-        self._prev = [float(v) for v in pose]
+        self.model = ModelRates((*poles_re, *aa_re), (*poles_im, *aa_im), dt_s, state=ws.model)
+        self.pose = pose           # the pose estimate: the pose estimator's list, read here (not changed)
+        ws.stamp = math.nan
+        ws.contact[:] = [0.0] * 6
+        ws.prev[:] = [float(v) for v in pose]
         self._rate = [0.0] * 6
         self._inv_dt = 1.0 / dt_s
         self.start(pose)             # until the runtime starts: tared at the pose it was built with (home)
 
     def start(self, pose: list) -> None:
         """At rest at ``pose`` (the runtime's start): the tare and the model at rest."""
+        ws = self.state
         self.inertia.tare(pose)
         self.model.reset()
-        self._prev[:] = pose
-        self._stamp = math.nan
+        ws.prev[:] = pose
+        ws.stamp = math.nan
 
     def advance(self, reference: list) -> None:
         """Each servo tick, after the reference: the model's rates one tick on, driven by the
         reference pose's own difference over the tick (what the legs are given, whatever rate
         the reference generator reports)."""
-        prev, rate, k = self._prev, self._rate, self._inv_dt
+        prev, rate, k = self.state.prev, self._rate, self._inv_dt
         for i in range(6):
             rate[i] = (reference[i] - prev[i]) * k
             prev[i] = reference[i]
@@ -106,15 +115,16 @@ class PlateCompensation:
         """The contact wrench from the tared ``reading`` of the sample stamped ``stamp_s`` (and,
         with the accelerometer, its ``specific_force`` of the same sample [m/s^2]; the screen has
         checked both finite)."""
-        if stamp_s != self._stamp:
-            self._stamp = stamp_s
+        ws = self.state
+        if stamp_s != ws.stamp:
+            ws.stamp = stamp_s
             m = self.model
             if self.accelerometer:
-                self._out[:] = self.inertia.contact_wrench_measured(reading, specific_force, self.pose, m.rates,
+                ws.contact[:] = self.inertia.contact_wrench_measured(reading, specific_force, self.pose, m.rates,
                                                                     m.accelerations)
             else:
-                self._out[:] = self.inertia.contact_wrench(reading, self.pose, m.rates, m.accelerations)
-            r, (sx, sy, sz), c = self.inertia.rot, self.shift, self._out
+                ws.contact[:] = self.inertia.contact_wrench(reading, self.pose, m.rates, m.accelerations)
+            r, (sx, sy, sz), c = self.inertia.rot, self.shift, ws.contact
             dx = r[0] * sx + r[1] * sy + r[2] * sz
             dy = r[3] * sx + r[4] * sy + r[5] * sz
             dz = r[6] * sx + r[7] * sy + r[8] * sz
@@ -122,4 +132,4 @@ class PlateCompensation:
             c[3] -= dy * fz - dz * fy
             c[4] -= dz * fx - dx * fz
             c[5] -= dx * fy - dy * fx
-        return self._out
+        return ws.contact

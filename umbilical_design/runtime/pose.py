@@ -14,11 +14,14 @@ latency into the port -- a lead while tracking, 1.8 mm RMS of apparent port nois
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 
 from ..laws.platform.stewart import ForwardTracker, Stewart
 from ..plant.sections.rig import PORT_SPEED_HISTORY as HISTORY   # vision samples kept for the speed's window
 from ..laws.vision.chain import VisionChain
+from ..core.statefields import delegate
 from .phases import Phase
+from .state_parts import PoseEstimatorState
 
 __all__ = ["PoseEstimator", "POSE_HISTORY"]
 
@@ -27,6 +30,7 @@ POSE_HISTORY = 128
 more; a frame older than that is added to the oldest pose kept)."""
 
 
+@delegate(*(f.name for f in fields(PoseEstimatorState) if f.name != "tracker"))
 class PoseEstimator:
     """Pose and port estimates, and the faults they show.
 
@@ -58,6 +62,9 @@ class PoseEstimator:
         camera and laser data become the offset through it (eqs. 1-10), with this tick's pose;
         their faults (non-finite, outside the image, ranges outside the lasers' span, a
         tilted target) are this part's. None: raw data are a fault.
+    state
+        The :class:`~.state_parts.PoseEstimatorState` it works in (default: its own; ``pose``,
+        ``port``, ``vision_t``, ... read and write it).
 
     Examples
     --------
@@ -72,50 +79,53 @@ class PoseEstimator:
     0.1
     """
 
-    __slots__ = ("stewart", "use_fk", "fault_ticks", "speed_max", "off_axis_max", "tracker", "failures",
-                 "pose", "port", "offset", "vision_t", "port_speed", "relative_speed", "iterations",
-                 "vision", "approach_speed_max", "window", "_hist", "_head", "_count", "port_jump",
-                 "_poses", "_pose_head", "_pose_count")
+    __slots__ = ("stewart", "use_fk", "fault_ticks", "speed_max", "off_axis_max", "tracker", "vision",
+                 "approach_speed_max", "window", "state")
 
     def __init__(self, stewart: Stewart, *, use_forward_kinematics: bool, fault_ticks: int,
                  port_speed_max_m_s: float, off_axis_max_m: float, vision: VisionChain | None = None,
-                 approach_speed_max_m_s: float | None = None, speed_window_s: float = 0.0) -> None:
+                 approach_speed_max_m_s: float | None = None, speed_window_s: float = 0.0,
+                 state: PoseEstimatorState | None = None) -> None:
         self.stewart = stewart
+        self.state = ws = PoseEstimatorState() if state is None else state
         self.approach_speed_max = port_speed_max_m_s if approach_speed_max_m_s is None else approach_speed_max_m_s
         self.window = speed_window_s
-        self._hist = [[math.nan] * 4 for _ in range(HISTORY)]   # (t, x, y, z) of the last vision samples
-        self._poses = [[math.nan] * 7 for _ in range(POSE_HISTORY)]   # (t, pose) of the last ticks
+        ws.vision_ring[:] = [[math.nan] * 4 for _ in range(HISTORY)]   # (t, x, y, z) of the last vision samples
+        ws.pose_ring[:] = [[math.nan] * 7 for _ in range(POSE_HISTORY)]   # (t, pose) of the last ticks
         self.use_fk = use_forward_kinematics
         self.fault_ticks = fault_ticks
         self.speed_max = port_speed_max_m_s
         self.off_axis_max = off_axis_max_m
         self.vision = vision
         home = stewart.home.tolist()
-        self.tracker = ForwardTracker(stewart, home, tol_m=1e-9, max_iter=6)
-        self.pose = self.tracker.pose if self.use_fk else list(home)
+        self.tracker = ForwardTracker(stewart, home, tol_m=1e-9, max_iter=6, state=ws.tracker)
+        # with forward kinematics the estimate is the tracker's pose itself (one list in the state)
+        ws.pose = ws.tracker.pose if self.use_fk else list(home)
         self.reset()
 
     def reset(self) -> None:
         """Forget the port (power-up)."""
-        self.failures = 0
-        self.port = [math.nan] * 3        # the port in {B}, as of the last vision sample
-        self.offset = [math.nan] * 3
-        self.vision_t = math.nan
-        self.port_speed = 0.0
-        self.port_jump = 0.0
-        self.relative_speed = 0.0
-        self.iterations = 0
-        self._head = 0
-        self._count = 0
-        self._pose_head = 0
-        self._pose_count = 0
+        ws = self.state
+        ws.failures = 0
+        ws.port = [math.nan] * 3        # the port in {B}, as of the last vision sample
+        ws.offset = [math.nan] * 3
+        ws.vision_t = math.nan
+        ws.port_speed = 0.0
+        ws.port_jump = 0.0
+        ws.relative_speed = 0.0
+        ws.iterations = 0
+        ws.vision_head = 0
+        ws.vision_count = 0
+        ws.pose_head = 0
+        ws.pose_count = 0
 
     def start(self, pose: list) -> None:
         """Continue from ``pose`` (the full Newton solve at the start)."""
+        ws = self.state
         self.tracker.reset(pose)
         if not self.use_fk:
-            self.pose[:] = pose
-        self.failures = 0
+            ws.pose[:] = pose
+        ws.failures = 0
 
     def update(self, legs: list, reference: list, offset: list, vision_t_s: float, phase: Phase,
                raw: list | None = None, t_s: float = math.nan) -> str:
@@ -124,29 +134,30 @@ class PoseEstimator:
         eqs. 1-10 when given, else from ``offset`` [m] -- added to the pose at the frame's capture
         (``t_s``: this tick's time [s]; NaN: no history, this tick's pose); the fault this shows in
         ``phase``, or ''."""
-        pose = self.pose
+        ws = self.state
+        pose = ws.pose
         if self.use_fk:
             tracker = self.tracker
             if tracker.update(legs):
-                self.failures = 0
+                ws.failures = 0
             else:
-                self.failures += 1
-                if self.failures >= self.fault_ticks:
-                    return (f"forward kinematics failed {self.failures} ticks running "
+                ws.failures += 1
+                if ws.failures >= self.fault_ticks:
+                    return (f"forward kinematics failed {ws.failures} ticks running "
                             f"(leg-length residual {tracker.residual_m:.3g} m)")
-            self.iterations = tracker.iterations
+            ws.iterations = tracker.iterations
         else:
             pose[:] = reference
-            self.iterations = 0
+            ws.iterations = 0
         if t_s == t_s:
-            h = self._poses[self._pose_head]
+            h = ws.pose_ring[ws.pose_head]
             h[0] = t_s
             h[1:] = pose
-            self._pose_head = (self._pose_head + 1) % POSE_HISTORY
-            self._pose_count = min(self._pose_count + 1, POSE_HISTORY)
+            ws.pose_head = (ws.pose_head + 1) % POSE_HISTORY
+            ws.pose_count = min(ws.pose_count + 1, POSE_HISTORY)
         # the port in {B} (connector pose + offset) at each new vision sample -- between samples
         # that is the estimate (pose + a stale offset would move with the connector)
-        t_prev = self.vision_t
+        t_prev = ws.vision_t
         if vision_t_s != t_prev and math.isfinite(vision_t_s):
             seen = self._pose_at(vision_t_s)
             if raw is not None:
@@ -157,35 +168,35 @@ class PoseEstimator:
                 if fault:
                     return "vision: " + fault
                 offset = chain.offset
-            port, last = self.port, self.offset
+            port, last = ws.port, ws.offset
             px, py, pz = seen[0] + offset[0], seen[1] + offset[1], seen[2] + offset[2]
             if t_prev == t_prev and vision_t_s > t_prev:
                 dt = vision_t_s - t_prev
                 # (hypot: no overflow on garbage; a huge offset is an infinite speed)
-                self.port_speed = self._chord_speed(vision_t_s, px, py, pz, dt, port)
-                v = self.port_speed
+                ws.port_speed = self._chord_speed(vision_t_s, px, py, pz, dt, port)
+                v = ws.port_speed
                 # the frame's step beyond what the port's speed explains: a jump of the estimate
-                self.port_jump = max(0.0, math.hypot(px - port[0], py - port[1], pz - port[2]) - v * dt)
-                self.relative_speed = math.hypot(offset[0] - last[0], offset[1] - last[1], offset[2] - last[2]) / dt
+                ws.port_jump = max(0.0, math.hypot(px - port[0], py - port[1], pz - port[2]) - v * dt)
+                ws.relative_speed = math.hypot(offset[0] - last[0], offset[1] - last[1], offset[2] - last[2]) / dt
             port[0], port[1], port[2] = px, py, pz
             self._remember(vision_t_s, px, py, pz)
             last[0], last[1], last[2] = offset[0], offset[1], offset[2]
-            self.vision_t = vision_t_s
+            ws.vision_t = vision_t_s
         if phase == Phase.APPROACH or phase == Phase.DOCKING:
-            if self.port_jump > self.off_axis_max:
-                return (f"port estimate jumped {self.port_jump * 1e3:.3g} mm in one vision frame "
+            if ws.port_jump > self.off_axis_max:
+                return (f"port estimate jumped {ws.port_jump * 1e3:.3g} mm in one vision frame "
                         f"(limit {self.off_axis_max * 1e3:g} mm)")
-            if self.port_speed > self.approach_speed_max:
-                return f"port moving at {self.port_speed:.3g} m/s (limit {self.approach_speed_max:g} m/s)"
+            if ws.port_speed > self.approach_speed_max:
+                return f"port moving at {ws.port_speed:.3g} m/s (limit {self.approach_speed_max:g} m/s)"
         elif phase == Phase.FOLLOWING:
-            if self.relative_speed > self.speed_max:
-                return (f"port moving at {self.relative_speed:.3g} m/s relative to the latched connector "
+            if ws.relative_speed > self.speed_max:
+                return (f"port moving at {ws.relative_speed:.3g} m/s relative to the latched connector "
                         f"(limit {self.speed_max:g} m/s)")
         if phase == Phase.DOCKING or phase == Phase.FOLLOWING:
             # the relative position vision measured (at the frame's capture): the stored port
             # against a pose that has moved since would add the platform's own motion over up to
             # a frame (100 mm/s over 40 ms: 4 mm), which is no offset (latched at 5.2's speeds)
-            last = self.offset
+            last = ws.offset
             off = math.hypot(last[1], last[2])
             if off > self.off_axis_max:
                 return (f"port {off * 1e3:.3g} mm off the connector's axis while "
@@ -196,29 +207,32 @@ class PoseEstimator:
     def _pose_at(self, t: float) -> list:
         """The pose of the last tick at or before ``t`` [s] (the oldest kept if all are later;
         this tick's pose without history)."""
-        poses, n, head = self._poses, self._pose_count, self._pose_head
+        ws = self.state
+        poses, n, head = ws.pose_ring, ws.pose_count, ws.pose_head
         best = None
         for k in range(n):
             h = poses[(head - 1 - k) % POSE_HISTORY]
             best = h
             if h[0] <= t + 1e-9:
                 break
-        return self.pose if best is None else best[1:]
+        return ws.pose if best is None else best[1:]
 
     def _remember(self, t: float, x: float, y: float, z: float) -> None:
-        h = self._hist[self._head]
+        ws = self.state
+        h = ws.vision_ring[ws.vision_head]
         h[0], h[1], h[2], h[3] = t, x, y, z
-        self._head = (self._head + 1) % HISTORY
-        self._count = min(self._count + 1, HISTORY)
+        ws.vision_head = (ws.vision_head + 1) % HISTORY
+        ws.vision_count = min(ws.vision_count + 1, HISTORY)
 
     def _chord_speed(self, t: float, x: float, y: float, z: float, dt: float, port: list) -> float:
         """The port's speed [m/s]: the chord from the oldest remembered sample inside the window
         to this one (``x, y, z`` at ``t``), or the last frame's difference over ``dt`` if the
         window holds none (hypot: no overflow on garbage; a huge offset is an infinite speed)."""
+        ws = self.state
         best_t, bx, by, bz = t - dt, port[0], port[1], port[2]
-        hist, n = self._hist, self._count
+        hist, n = ws.vision_ring, ws.vision_count
         for k in range(n):
-            h = hist[(self._head - 1 - k) % HISTORY]
+            h = hist[(ws.vision_head - 1 - k) % HISTORY]
             if not t - h[0] <= self.window:
                 break
             if h[0] < best_t:

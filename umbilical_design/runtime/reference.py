@@ -22,9 +22,12 @@ tracking limits, the approach's speed, are below it; check-gains verifies so).
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 from typing import NamedTuple
 
+from ..core.statefields import delegate
 from ..laws.platform.trajectory import Quintic
+from .state_parts import ReferenceState
 
 __all__ = ["ReferenceGenerator", "ReferenceLimits", "ramp_lag_s", "LATERAL_BANDWIDTH_FRACTION"]
 
@@ -115,6 +118,7 @@ class ReferenceLimits(NamedTuple):
     insertion_speed_m_s: float = math.inf
 
 
+@delegate(*(f.name for f in fields(ReferenceState)))
 class ReferenceGenerator:
     """The Cartesian reference ``ref`` and its rate ``vel`` (lists of 6).
 
@@ -124,6 +128,9 @@ class ReferenceGenerator:
         :class:`ReferenceLimits`.
     home
         The home pose (x, y, z [m], roll, pitch, yaw [rad]).
+    state
+        The :class:`~.state_parts.ReferenceState` it works in (default: its own; ``ref``,
+        ``vel``, ... read and write it).
 
     Examples
     --------
@@ -134,11 +141,11 @@ class ReferenceGenerator:
     True
     """
 
-    __slots__ = ("limits", "home", "ref", "vel", "target", "quintic", "quintic_target", "quintic_vision_t",
-                 "quintic_holding", "slow", "safe_target", "_step_neg", "_track", "_dt", "acc", "_lateral", "_lin_ticks")
+    __slots__ = ("limits", "home", "state", "_step_neg", "_track", "_dt", "_lateral", "_lin_ticks")
 
-    def __init__(self, limits: ReferenceLimits, home) -> None:
+    def __init__(self, limits: ReferenceLimits, home, state: ReferenceState | None = None) -> None:
         self.limits = limits
+        self.state = ws = ReferenceState() if state is None else state
         self.home = tuple(home)
         self._step_neg = tuple(-s for s in limits.step_max)
         # track()'s per-axis constants, once: (2 a, a dt, v_max, the per-tick move's rate) -- the same products it formed each tick
@@ -146,36 +153,39 @@ class ReferenceGenerator:
         self._lin_ticks = float(TRACK_LINEAR_TICKS)   # c = a / k = a dt TRACK_LINEAR_TICKS
         self._track = tuple((2.0 * a, a * dt, v, max(v, s / dt))
                             for a, v, s in zip(limits.track_accel, limits.track_speed, limits.step_max))
-        self.ref = list(self.home)
-        self.vel = [0.0] * 6
-        self.acc = [0.0] * 6            # the port following's acceleration (y, z; else 0) [m/s^2]
+        ws.ref[:] = self.home
+        ws.vel[:] = [0.0] * 6
+        ws.acc[:] = [0.0] * 6           # the port following's acceleration (y, z; else 0) [m/s^2]
         w = limits.lateral_bandwidth_rad_s
         # follow_port's constants: (w, a_max, v_max), None: not configured
         v_lat = min(limits.lateral_speed_m_s, limits.step_max[1] / self._dt, limits.step_max[2] / self._dt)
         self._lateral = ((w, limits.lateral_accel_m_s2, v_lat)
                          if math.isfinite(w + limits.lateral_accel_m_s2 + limits.lateral_speed_m_s) else None)
-        self.target = list(self.home)
-        self.safe_target: list | None = None
+        ws.target[:] = self.home
+        ws.safe_target = None
         self.drop_plan()
 
     def start(self, pose: list) -> None:
         """At rest at ``pose``."""
-        self.ref[:] = pose
-        self.vel[:] = [0.0] * 6
-        self.acc[:] = [0.0] * 6
+        ws = self.state
+        ws.ref[:] = pose
+        ws.vel[:] = [0.0] * 6
+        ws.acc[:] = [0.0] * 6
         self.drop_plan()
 
     def drop_plan(self) -> None:
-        self.acc[1] = self.acc[2] = 0.0     # a phase change: the following's acceleration state starts again
-        self.quintic: Quintic | None = None
-        self.quintic_target = math.nan
-        self.quintic_vision_t = math.nan
-        self.quintic_holding = False
-        self.slow = False            # the approach's last part, at the insertion speed
+        ws = self.state
+        ws.acc[1] = ws.acc[2] = 0.0     # a phase change: the following's acceleration state starts again
+        ws.quintic = None
+        ws.quintic_target = math.nan
+        ws.quintic_vision_t = math.nan
+        ws.quintic_holding = False
+        ws.slow = False            # the approach's last part, at the insertion speed
 
     def track(self, target) -> None:
         """Rate-limited second-order tracking of ``target`` (speed and acceleration limited)."""
-        dt, ref, vel, sqrt, copysign = self._dt, self.ref, self.vel, math.sqrt, math.copysign
+        ws = self.state
+        dt, ref, vel, sqrt, copysign = self._dt, ws.ref, ws.vel, math.sqrt, math.copysign
         i = 0
         for a2, adt, vl, vs in self._track:
             err = target[i] - ref[i]
@@ -216,8 +226,9 @@ class ReferenceGenerator:
         of the port's speed by dv met with a lag peaking at 0.84 dv / w. Large errors: the speed
         toward the port is that from which half the acceleration limit stops at it, so a large
         offset is closed without overshoot. A NaN port holds: the reference decelerates to rest."""
+        ws = self.state
         w, a_max, v_max = self._lateral
-        dt, ref, vel, acc = self._dt, self.ref, self.vel, self.acc
+        dt, ref, vel, acc = self._dt, ws.ref, ws.vel, ws.acc
         r, v, a = ref[i], vel[i], acc[i]
         if port == port and speed == speed:
             e = port + speed * self.limits.lead_s - r
@@ -240,14 +251,16 @@ class ReferenceGenerator:
 
     def safe_stop(self, latched: bool) -> None:
         """Decelerate to rest where the reference is (hold), or back off (retract, unlatched)."""
-        target = self.safe_target
-        self.track(target if target is not None and not latched else self.ref)
+        ws = self.state
+        target = ws.safe_target
+        self.track(target if target is not None and not latched else ws.ref)
 
     def follow(self, xc: list, vc: list, fraction: float) -> None:
         """Docking, following: toward the impedance's filter state by ``fraction`` of the way
         (servo ticks per force sample, inverted), at most ``step_max`` per tick."""
-        ref, hi, lo = self.ref, self.limits.step_max, self._step_neg
-        self.vel[:] = vc
+        ws = self.state
+        ref, hi, lo = ws.ref, self.limits.step_max, self._step_neg
+        ws.vel[:] = vc
         for i in range(6):
             d = (xc[i] - ref[i]) * fraction
             ref[i] += hi[i] if d > hi[i] else (lo[i] if d < lo[i] else d)
@@ -256,7 +269,8 @@ class ReferenceGenerator:
         """The approach's y, z: :meth:`follow_port` of the tracked ``port`` with ``port_speed``
         (given and configured), else :meth:`track` of ``target``; x (the caller sets it) and the
         angles: :meth:`track` of ``target``."""
-        ref, vel = self.ref, self.vel
+        ws = self.state
+        ref, vel = ws.ref, ws.vel
         if port_speed is not None and self._lateral is not None:
             y_ref, vy, z_ref, vz = ref[1], vel[1], ref[2], vel[2]
             self.track(target)
@@ -271,15 +285,16 @@ class ReferenceGenerator:
         """The approach: y, z follow the port (``port_speed`` given and the following configured:
         :meth:`follow_port` on the tracked port; else :meth:`track` of the sample), x the quintic
         toward the port."""
-        lim, ref, vel, home = self.limits, self.ref, self.vel, self.home
-        target = self.target
+        ws = self.state
+        lim, ref, vel, home = self.limits, ws.ref, ws.vel, self.home
+        target = ws.target
         target[0], target[1], target[2] = ref[0], port[1], port[2]
         target[3], target[4], target[5] = home[3], home[4], home[5]
         if not math.isfinite(port[0] + port[1] + port[2]):
             target[1], target[2] = ref[1], ref[2]            # no vision sample yet: hold
         lateral = math.hypot(port[1] - pose[1], port[2] - pose[2])
         allowed = forward_allowed(lateral, port[0] - pose[0])     # False while NaN
-        if self.slow or (lim.insertion_speed_m_s < lim.approach_speed_m_s and allowed
+        if ws.slow or (lim.insertion_speed_m_s < lim.approach_speed_m_s and allowed
                          and ref[0] >= port[0] - lim.pin_reach_m - 2.0 * lim.contact_window_m - lim.replan_threshold_m):
             self._creep(target, port[0] + lim.contact_depth_m, allowed, port, port_speed)
             return
@@ -291,28 +306,28 @@ class ReferenceGenerator:
                 # reads, is over before the gate is armed; then the insertion speed
                 x_goal = port[0] - lim.pin_reach_m - 2.0 * lim.contact_window_m
             # re-planned on a new vision sample when the goal has moved by more than the threshold
-            if self.quintic is None or (vision_t_s != self.quintic_vision_t
-                                        and abs(x_goal - self.quintic_target) > lim.replan_threshold_m):
-                self.quintic_vision_t = vision_t_s
-                if self.quintic is None:
-                    self.quintic = Quintic.between(t, 1.0, ref[0], ref[0], vel[0])
-                self.quintic = self.quintic.replan(t, x_goal, v_max_m_s=lim.approach_speed_m_s,
+            if ws.quintic is None or (vision_t_s != ws.quintic_vision_t
+                                        and abs(x_goal - ws.quintic_target) > lim.replan_threshold_m):
+                ws.quintic_vision_t = vision_t_s
+                if ws.quintic is None:
+                    ws.quintic = Quintic.between(t, 1.0, ref[0], ref[0], vel[0])
+                ws.quintic = ws.quintic.replan(t, x_goal, v_max_m_s=lim.approach_speed_m_s,
                                                    a_max_m_s2=lim.approach_accel_m_s2)
-                self.quintic_target = x_goal
-                self.quintic_holding = False
-        elif self.quintic is not None and not self.quintic_holding:
+                ws.quintic_target = x_goal
+                ws.quintic_holding = False
+        elif ws.quintic is not None and not ws.quintic_holding:
             # errors too large: stop the forward motion smoothly, once, at the stopping point
             # the acceleration limit allows (no reversal)
             v0 = vel[0]
             stop = ref[0] + math.copysign(v0 * v0 / (2.0 * lim.approach_accel_m_s2), v0)
-            self.quintic = self.quintic.replan(t, stop, v_max_m_s=lim.approach_speed_m_s,
+            ws.quintic = ws.quintic.replan(t, stop, v_max_m_s=lim.approach_speed_m_s,
                                                a_max_m_s2=lim.approach_accel_m_s2)
-            self.quintic_target = stop
-            self.quintic_holding = True
+            ws.quintic_target = stop
+            ws.quintic_holding = True
         x_ref, vx = ref[0], vel[0]
         self.track_lateral(target, port, port_speed)
-        if self.quintic is not None:
-            x_next, vx, _ = self.quintic.state(t + lim.servo_period_s)
+        if ws.quintic is not None:
+            x_next, vx, _ = ws.quintic.state(t + lim.servo_period_s)
             d, s = x_next - x_ref, lim.step_max[0]
             x_ref += s if d > s else (-s if d < -s else d)
         ref[0], vel[0] = x_ref, vx
@@ -322,9 +337,10 @@ class ReferenceGenerator:
         ``x_goal`` (the speed changed at most by the approach's acceleration a tick: from the
         quintic's, down to it; to rest while ``allowed`` is False or at the goal); y, z follow
         the port as in the rest of the approach."""
-        lim, ref, vel = self.limits, self.ref, self.vel
-        self.slow = True
-        self.quintic = None
+        ws = self.state
+        lim, ref, vel = self.limits, ws.ref, ws.vel
+        ws.slow = True
+        ws.quintic = None
         x_ref, vx = ref[0], vel[0]
         self.track_lateral(target, port, port_speed)
         dt = lim.servo_period_s

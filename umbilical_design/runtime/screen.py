@@ -25,10 +25,13 @@ Vision's content (the port's speed, jumps, the port off the connector's axis) ne
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 from typing import NamedTuple
 
+from ..core.statefields import delegate
 from .io import REQUESTS, Measurement
 from .phases import Phase
+from .state_parts import ScreenState
 
 __all__ = ["MeasurementScreen", "ScreenLimits"]
 
@@ -89,17 +92,23 @@ def _raw_vision(m: Measurement) -> list | None | bool:
     return None
 
 
+@delegate(*(f.name for f in fields(ScreenState)))
 class MeasurementScreen:
     """Screens one :class:`~umbilical_design.runtime.io.Measurement` per tick.
 
     After :meth:`screen` the inputs are plain lists: ``legs`` (None when unusable), ``force``,
     ``offset`` and ``pressures`` (None on a faulted tick: no compensation then), ``t`` the
-    tick's time and ``vision_t`` the vision stamp.
+    tick's time and ``vision_t`` the vision stamp -- each a field of its
+    :class:`~.state_parts.ScreenState` ``state``, read and written through it.
 
     Parameters
     ----------
     limits
         :class:`ScreenLimits`.
+    compensation
+        (stamp [s], plate reading) -> the contact wrench, or None (the reading is the contact wrench).
+    state
+        The :class:`~.state_parts.ScreenState` it works in (default: its own).
 
     Examples
     --------
@@ -112,11 +121,11 @@ class MeasurementScreen:
     'clock jumped: +0.5 s in one tick (expected 0.002 s +- 0.001 s)'
     """
 
-    __slots__ = ("limits", "t", "vision_t", "t_prev", "force_t_prev", "vision_t_prev", "legs", "force", "offset", "pressures",
-                 "raw", "compensation")
+    __slots__ = ("limits", "state", "compensation")
 
-    def __init__(self, limits: ScreenLimits, compensation=None) -> None:
+    def __init__(self, limits: ScreenLimits, compensation=None, state: ScreenState | None = None) -> None:
         self.limits = limits
+        self.state = ScreenState() if state is None else state
         # (stamp [s], plate reading) -> the contact wrench (the plate's inertial part taken out,
         # impedance.plate_inertia); None: the reading is the contact wrench
         self.compensation = compensation
@@ -124,35 +133,37 @@ class MeasurementScreen:
 
     def reset(self) -> None:
         """Forget the past stamps (power-up)."""
-        self.t = 0.0
-        self.vision_t = -math.inf
-        self.t_prev = math.nan
-        self.force_t_prev = -math.inf
-        self.vision_t_prev = -math.inf
-        self.legs: list | None = None
-        self.force = [0.0] * 6
-        self.offset = [0.0, 0.0, 0.0]
-        self.pressures: list | None = None
-        self.raw: list | None = None
+        ws = self.state
+        ws.t = 0.0
+        ws.vision_t = -math.inf
+        ws.t_prev = math.nan
+        ws.force_t_prev = -math.inf
+        ws.vision_t_prev = -math.inf
+        ws.legs = None
+        ws.force = [0.0] * 6
+        ws.offset = [0.0, 0.0, 0.0]
+        ws.pressures = None
+        ws.raw = None
 
     def screen(self, m: Measurement, phase: Phase, clock: bool = True) -> str:
         """The first fault ``m`` shows in ``phase``, or ''. ``clock`` False (before the start,
         when nothing is commanded) skips the tick-to-tick clock check."""
+        ws = self.state
         period, tol, lo, hi, force_limit, force_timeout, vision_timeout, pmax = self.limits
-        self.pressures = None
+        ws.pressures = None
         try:                                    # (inline for the hot path: _floats() otherwise)
             legs = m.leg_lengths_m.tolist()
             if type(legs) is not list or len(legs) != 6:
                 legs = None
         except AttributeError:
             legs = None
-        self.legs = legs
+        ws.legs = legs
         t = float(m.t_s)
         if not math.isfinite(t):
             return "non-finite time stamp"
-        self.t = t
-        t_prev = self.t_prev
-        self.t_prev = t
+        ws.t = t
+        t_prev = ws.t_prev
+        ws.t_prev = t
         if clock and t_prev == t_prev:          # not NaN: there was a tick before
             step = t - t_prev
             if abs(step - period) > tol:
@@ -190,14 +201,14 @@ class MeasurementScreen:
                 f = comp(tf, f, a)
             else:
                 f = comp(tf, f)
-        self.force = f
+        ws.force = f
         if t - tf > force_timeout:
             return f"stale force: {t - tf:.3g} s old"
         if tf - t > tol:
             return f"force stamp {tf - t:.3g} s in the future"
-        if tf < self.force_t_prev:
-            return f"force stamp went backward by {self.force_t_prev - tf:.3g} s"
-        self.force_t_prev = tf
+        if tf < ws.force_t_prev:
+            return f"force stamp went backward by {ws.force_t_prev - tf:.3g} s"
+        ws.force_t_prev = tf
         fn = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
         if fn > force_limit:
             return f"contact force {fn:.4g} N over the limit {force_limit:g} N"
@@ -211,20 +222,20 @@ class MeasurementScreen:
             finite = False
         if not finite:
             return "non-finite vision data"
-        self.offset = po
-        self.vision_t = tv
+        ws.offset = po
+        ws.vision_t = tv
         if t - tv > vision_timeout and phase in _VISION_PHASES:
             return f"vision lost for {t - tv:.3g} s (limit {vision_timeout:g} s)"
         if tv - t > tol:
             return f"vision stamp {tv - t:.3g} s in the future"
-        if tv < self.vision_t_prev:
-            return f"vision stamp went backward by {self.vision_t_prev - tv:.3g} s"
-        if tv != self.vision_t_prev:
+        if tv < ws.vision_t_prev:
+            return f"vision stamp went backward by {ws.vision_t_prev - tv:.3g} s"
+        if tv != ws.vision_t_prev:
             raw = _raw_vision(m)
             if raw is False:
                 return "malformed camera or laser data"
-            self.raw = raw
-        self.vision_t_prev = tv
+            ws.raw = raw
+        ws.vision_t_prev = tv
         try:
             p = m.load_pressures_pa.tolist()
             if type(p) is not list or len(p) != 6:
@@ -236,7 +247,7 @@ class MeasurementScreen:
             for pi in p:
                 if pi > pmax or pi < -pmax:               # (False for NaN: no sensor fitted)
                     return f"leg {p.index(pi) + 1} load pressure {pi:.4g} Pa outside +-{pmax:.4g} Pa"
-        self.pressures = p
+        ws.pressures = p
         if m.request not in REQUESTS:
             return f"unknown request {m.request!r}"
         return ""

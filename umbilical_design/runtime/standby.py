@@ -29,7 +29,7 @@ class Standby:
         """Initialise from the first valid measurement (and again after a reset): the pose by
         full Newton from home, the reference there at rest, the observer on the measured legs.
         Returns True (and sets ``start_fault``) if the legs have no pose."""
-        legs = self.screen.legs
+        legs = self.state.screen.legs
         r = self.stewart.forward(np.array(legs), self.stewart.home, tol_m=1e-9, max_iter=50)
         if not r.converged:
             self.state.start_fault = f"no platform pose has these leg lengths (residual {r.residual_m:.3g} m)"
@@ -55,10 +55,10 @@ class Standby:
         fault stops it again."""
         cmd = self.cmd
         cmd.valve_v[:] = 0.0
-        if reason and self.machine.phase not in (Phase.PREPARATION, Phase.SAFE_STOP):
+        if reason and self.state.machine.phase not in (Phase.PREPARATION, Phase.SAFE_STOP):
             self.machine.fault = reason
             self.machine.go(t if math.isfinite(t) else 0.0, Phase.SAFE_STOP, reason)
-        cmd.phase = self.machine.phase
+        cmd.phase = self.state.machine.phase
         cmd.fault = reason
         return cmd
 

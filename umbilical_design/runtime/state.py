@@ -1,21 +1,28 @@
-"""The runtime controller's own state: what its tick changes beyond its parts' internal states,
-in one struct (``Controller.state``), with the sub-phases of the safe stop and the return as an
-explicit enum beside the phase machine's phase.
+"""The runtime controller's state: everything its tick changes, in one struct
+(``Controller.state``) -- the controller's own fields, with the sub-phases of the safe stop and
+the return as an explicit enum beside the phase machine's phase, and each part's working state
+(``runtime.state_parts``) as a named member (``state.legs``, ``state.pose``, ...). The parts keep
+their coefficients and read and write their working values through these members; the tick
+reads the :class:`~.config.RuntimeConfig` and this struct only. A deep copy of it is a snapshot:
+:meth:`~.controller.Controller.restore` puts one into a controller built from the same file.
 
-The parts (screen, leg servos, pose estimator, reference, impedance, port tracker, undock
-sequence, phase machine) each keep their own few lists and numbers; ``docs/runtime.md`` lists
-them. Each field's metadata gives its unit and meaning (:func:`field_table`).
+Each field's metadata gives its unit and meaning (:func:`field_table`, :func:`part_tables`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, fields, is_dataclass
 from enum import IntEnum
 
+from ..core.statefields import state_field as _f
+from ..core.statefields import state_rows
+from .io import Command
 from .phases import Phase
+from .state_parts import (DecouplingState, EstimatorState, GateState, ImpedanceState, LegServoState, PhaseMachineState, PlateState,
+                          PoseEstimatorState, ReferenceState, ScreenState, TrackerState, UndockState)
 
-__all__ = ["ControllerState", "SubPhase", "field_table"]
+__all__ = ["ControllerState", "SubPhase", "field_table", "part_tables"]
 
 
 class SubPhase(IntEnum):
@@ -68,22 +75,15 @@ class SubPhase(IntEnum):
         return self is SubPhase.COMPLIANT_WITHDRAW or self is SubPhase.WITHDRAWING
 
 
-def _f(unit: str, doc: str, default=None, factory=None):
-    meta = {"unit": unit, "doc": doc}
-    if factory is not None:
-        return field(default_factory=factory, metadata=meta)
-    return field(default=default, metadata=meta)
-
-
 @dataclass(slots=True, kw_only=True)
 class ControllerState:
-    """Everything the controller's own steps change tick to tick (its parts keep theirs).
+    """Everything the tick changes: the controller's own fields, then each part's working state.
 
     Attributes
     ----------
     (every field)
-        Its unit and meaning are the field's metadata (:func:`field_table`; the table in
-        ``docs/runtime.md``).
+        Its unit and meaning are the field's metadata (:func:`field_table`; a part's members
+        field by field: :func:`part_tables`; the tables in ``docs/runtime.md``).
 
     Examples
     --------
@@ -105,6 +105,20 @@ class ControllerState:
     tracked_vision_t_s: float = _f("s", "the vision stamp last given to the port tracker (NaN: none)", math.nan)
     decoupling_tick: int = _f("ticks", "ticks since D(q)'s pose was last checked (0 .. REFRESH_TICKS - 1)", 0)
     leg_reference_m: list = _f("m", "the six leg-length references of this tick", factory=lambda: [0.0] * 6)
+    # the parts' working states (runtime.state_parts), one member each
+    screen: ScreenState = _f("-", "the measurement screen's (ScreenState)", factory=ScreenState)
+    legs: LegServoState = _f("-", "the leg servos' (LegServoState)", factory=LegServoState)
+    pose: PoseEstimatorState = _f("-", "the pose estimator's (PoseEstimatorState)", factory=PoseEstimatorState)
+    reference: ReferenceState = _f("-", "the reference generator's (ReferenceState)", factory=ReferenceState)
+    impedance: ImpedanceState = _f("-", "the Cartesian impedance's (ImpedanceState)", factory=ImpedanceState)
+    estimator: EstimatorState = _f("-", "the adaptive estimator's (EstimatorState)", factory=EstimatorState)
+    tracker: TrackerState = _f("-", "the port tracker's (TrackerState)", factory=TrackerState)
+    machine: PhaseMachineState = _f("-", "the phase machine's (PhaseMachineState)", factory=PhaseMachineState)
+    undock: UndockState = _f("-", "the undock sequence's (UndockState)", factory=UndockState)
+    plate: PlateState | None = _f("-", "the plate compensation's (PlateState; None: the contact sensor)", None)
+    gate: GateState = _f("-", "the contact gate filter's (GateState)", factory=GateState)
+    command: Command = _f("-", "the command the tick fills and returns (its force-loop figures held between force "
+                          "samples)", factory=Command)
 
     def reset(self, phase: Phase) -> None:
         """Power-up: nothing started, the port unknown; ``phase``: the phase machine's (kept)."""
@@ -120,4 +134,38 @@ class ControllerState:
 
 def field_table() -> list[tuple[str, str, str]]:
     """(name, unit, meaning) of every :class:`ControllerState` field, in order."""
-    return [(f.name, f.metadata["unit"], f.metadata["doc"]) for f in fields(ControllerState)]
+    return state_rows(ControllerState)
+
+
+PART_TYPES = {"screen": ScreenState, "legs": LegServoState, "pose": PoseEstimatorState, "reference": ReferenceState,
+              "impedance": ImpedanceState, "estimator": EstimatorState, "tracker": TrackerState,
+              "machine": PhaseMachineState, "undock": UndockState, "plate": PlateState, "gate": GateState}
+"""The member of :class:`ControllerState` each part's state is, and its type."""
+
+
+def part_tables() -> list[tuple[str, str, list[tuple[str, str, str]]]]:
+    """(path in the state, type name, its rows (name, unit, meaning)) of every part's state and
+    of the structs nested in them (``pose.tracker``, ``plate.model``, ...), in order."""
+    out = []
+
+    def walk(path: str, cls) -> None:
+        out.append((path, cls.__name__, state_rows(cls)))
+        for f in fields(cls):
+            sub = _nested(cls, f)
+            if sub is not None:
+                walk(f"{path}.{f.name}", sub)
+
+    for name, cls in PART_TYPES.items():
+        walk(name, cls)
+    return out
+
+
+def _nested(cls, f):
+    """The state dataclass the field ``f`` of ``cls`` holds (its default's type, or the optional
+    member's), or None."""
+    if f.default_factory is not MISSING and isinstance(f.default_factory, type) and is_dataclass(f.default_factory):
+        return f.default_factory
+    return _OPTIONAL.get((cls, f.name))
+
+
+_OPTIONAL = {(LegServoState, "decoupling"): DecouplingState}

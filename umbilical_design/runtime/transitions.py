@@ -32,16 +32,16 @@ class PhaseEntry:
     ``latched``)."""
 
     def _at_home(self) -> bool:
-        home, ref, vel = self.home, self.reference.ref, self.reference.vel
+        home, ref, vel = self.home, self.state.reference.ref, self.state.reference.vel
         return all(abs(ref[i] - home[i]) < AT_HOME and abs(vel[i]) < AT_HOME for i in range(6))
 
     def _phases(self, m: Measurement, fault: str) -> Phase:
         machine = self.machine
         st = self.state
-        t = self.screen.t
-        tv = self.screen.vision_t
+        t = self.state.screen.t
+        tv = self.state.screen.vision_t
         vision_ok = t - tv <= self.config.vision_timeout_s
-        fx = self.gate_filter(self.screen.force_t_prev, self.screen.force[0]) if not fault else 0.0
+        fx = self.gate_filter(self.state.screen.force_t_prev, self.state.screen.force[0]) if not fault else 0.0
         if machine.phase == Phase.APPROACH and not self._contact_possible():
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
         at_home = machine.phase == Phase.RETURNING and self._at_home()
@@ -69,8 +69,8 @@ class PhaseEntry:
         st.sub_phase = SubPhase.NONE
         if phase == Phase.DOCKING:
             # the force loop engages: the estimator's origin here, the port at the contact
-            self.impedance.engage(self.pose_estimator.pose[0], ref.ref, ref.vel)
-            st.port_x_contact_m = self.pose_estimator.pose[0]
+            self.impedance.engage(self.state.pose.pose[0], ref.ref, ref.vel)
+            st.port_x_contact_m = self.state.pose.pose[0]
             st.force_t_prev_s = -math.inf
         elif phase == Phase.FOLLOWING:
             self.impedance.latch(self._port_now()[0])
@@ -98,7 +98,7 @@ class PhaseEntry:
         contact_window_m`` of where contact is made -- the guide pins' tips at the port's face,
         ``[docking] pin_length_m`` ahead of the connector's -- or vision has no estimate: further
         out the plate's reading is the rest of its inertial wrench, never contact."""
-        port, pose = self.pose_estimator.port, self.pose_estimator.pose
+        port, pose = self.state.pose.port, self.state.pose.pose
         cfg = self.config
         gap = port[0] - pose[0] - cfg.pin_reach_m
         return not gap == gap or gap < cfg.contact_window_m
@@ -110,6 +110,6 @@ class PhaseEntry:
         cfg = self.config
         if not cfg.safe_stop_retract or not cfg.retract_distance_m > 0:
             return None
-        back = list(self.reference.ref)
+        back = list(self.state.reference.ref)
         back[0] = min(back[0] - cfg.retract_distance_m, self._pin_out_x())
         return back if self.stewart.within_stroke(self.stewart.leg_lengths(back), cfg.stroke_margin_m) else None

@@ -34,7 +34,9 @@ import math
 from enum import IntEnum
 
 from .cartesian import RELAX
+from ..core.statefields import delegate
 from .phases import Phase
+from .state_parts import UndockState
 
 __all__ = ["IDLE", "RELAXING", "RELEASING", "UndockSequence", "UndockStep", "Undocking", "undock_from"]
 
@@ -51,8 +53,10 @@ class UndockStep(IntEnum):
 IDLE, RELAXING, RELEASING = UndockStep.IDLE, UndockStep.RELAXING, UndockStep.RELEASING
 
 
+@delegate("stage", "t0", "under_since", "t_release", "release", "last_force_n")
 class UndockSequence:
-    """The relax-then-release logic (module docstring), one call per tick.
+    """The relax-then-release logic (module docstring), one call per tick; its stage
+    (:class:`UndockStep`) and times are its :class:`~.state_parts.UndockState` ``state``.
 
     Parameters
     ----------
@@ -64,6 +68,8 @@ class UndockSequence:
         Not relaxed this long after the request [s]: a fault.
     latch_timeout_s
         The latch still reported closed this long after its release was commanded [s]: a fault.
+    state
+        The :class:`~.state_parts.UndockState` it works in (default: its own).
 
     Examples
     --------
@@ -77,60 +83,62 @@ class UndockSequence:
     ('undock', '')
     """
 
-    __slots__ = ("relaxed_force_n", "hold_s", "relax_timeout_s", "latch_timeout_s", "state", "t0", "under_since",
-                 "t_release", "release", "last_force_n")
+    __slots__ = ("relaxed_force_n", "hold_s", "relax_timeout_s", "latch_timeout_s", "state")
 
     def __init__(self, *, relaxed_force_n: float, hold_s: float, relax_timeout_s: float,
-                 latch_timeout_s: float) -> None:
+                 latch_timeout_s: float, state: UndockState | None = None) -> None:
+        self.state = UndockState() if state is None else state
         self.relaxed_force_n, self.hold_s = float(relaxed_force_n), float(hold_s)
         self.relax_timeout_s, self.latch_timeout_s = float(relax_timeout_s), float(latch_timeout_s)
         self.reset()
 
     def reset(self) -> None:
-        self.state = IDLE
-        self.t0 = self.under_since = self.t_release = math.nan
-        self.release = False            # Command.release_latch
-        self.last_force_n = math.nan
+        ws = self.state
+        ws.stage = IDLE
+        ws.t0 = ws.under_since = ws.t_release = math.nan
+        ws.release = False            # Command.release_latch
+        ws.last_force_n = math.nan
 
     @property
     def mode(self):
         """The impedance's mode while following: ``RELAX`` once the undock began, else ``FOLLOW``
         (False: ``CartesianImpedance.step``'s following)."""
-        return RELAX if self.state != IDLE else False
+        return RELAX if self.state.stage != IDLE else False
 
     def step(self, t: float, *, following: bool, latched: bool, request: str, force_t: float, force) -> tuple:
         """This tick: ``(request for the phase machine, fault)``. ``following``: the phase machine
         is in the following phase; ``force_t``, ``force``: the latest force sample's stamp [s] and
         its translation part (fx, fy, fz) [N]."""
+        ws = self.state
         if not following or request == "stop":
-            if self.state != IDLE:
+            if ws.stage != IDLE:
                 self.reset()
             return request, ""
-        if self.state == IDLE:
+        if ws.stage == IDLE:
             if request != "undock" or not latched:
                 return request, ""      # unlatched: the machine returns at once; else nothing asked
-            self.state, self.t0 = RELAXING, t
+            ws.stage, ws.t0 = RELAXING, t
         if not latched:
-            self.release = False
+            ws.release = False
             return "undock", ""         # the latch is open: following -> returning (the withdrawal first)
-        if self.state == RELAXING:
+        if ws.stage == RELAXING:
             fy, fz = force[1], force[2]          # lateral: what crosses the bores' clearance (module docstring)
             mag = math.sqrt(fy * fy + fz * fz)
-            self.last_force_n = mag
+            ws.last_force_n = mag
             if mag < self.relaxed_force_n:           # (False while NaN)
-                if self.under_since != self.under_since:
-                    self.under_since = force_t
+                if ws.under_since != ws.under_since:
+                    ws.under_since = force_t
             else:
-                self.under_since = math.nan
-            if force_t - self.under_since >= self.hold_s:
-                self.state, self.t_release, self.release = RELEASING, t, True
-            elif t - self.t0 > self.relax_timeout_s:
+                ws.under_since = math.nan
+            if force_t - ws.under_since >= self.hold_s:
+                ws.stage, ws.t_release, ws.release = RELEASING, t, True
+            elif t - ws.t0 > self.relax_timeout_s:
                 return "", (f"undock: the lateral contact force did not stay under {self.relaxed_force_n:g} N for "
                             f"{self.hold_s:g} s within {self.relax_timeout_s:g} s (last {mag:.3g} N); the latch "
                             "stays closed")
             return "", ""
-        if t - self.t_release > self.latch_timeout_s:
-            self.release = False
+        if t - ws.t_release > self.latch_timeout_s:
+            ws.release = False
             return "", f"undock: the latch still reports closed {self.latch_timeout_s:g} s after its release was commanded"
         return "", ""
 
@@ -150,21 +158,21 @@ class Undocking:
         and logs each step of the sequence. A ``fault`` this tick (the screen's) ends the
         sequence: the safe stop follows, the latch stays as it is."""
         u = self.undock
-        before = u.state
-        sc = self.screen
+        before = u.state.stage
+        sc = self.state.screen
         if fault:
             u.reset()
             self.cmd.release_latch = False
             return request, ""
-        request, fault = u.step(sc.t, following=self.machine.phase == Phase.FOLLOWING, latched=latched,
+        request, fault = u.step(sc.t, following=self.state.machine.phase == Phase.FOLLOWING, latched=latched,
                                 request=request, force_t=sc.force_t_prev, force=sc.force)
-        self.cmd.release_latch = u.release
-        if u.state != before:
-            if u.state == RELAXING:
+        self.cmd.release_latch = u.state.release
+        if u.state.stage != before:
+            if u.state.stage == RELAXING:
                 self._note(f"undock requested while latched: relaxing (compliant at zero force target, the drag "
                            f"fading) until the lateral contact force stays under {u.relaxed_force_n:g} N for {u.hold_s:g} s "
                            f"(within {u.relax_timeout_s:g} s)")
-            elif u.state == RELEASING:
+            elif u.state.stage == RELEASING:
                 self._note(f"undock: relaxed ({u.last_force_n:.3g} N, under {u.relaxed_force_n:g} N for "
                            f"{u.hold_s:g} s); the latch commanded open")
         return request, fault

@@ -31,10 +31,13 @@ calls it with floats, the simulation compiles it with CasADi. Nothing here alloc
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from ...core.ops import FLOAT_OPS
+from ...core.statefields import delegate, state_field as _f
 from ...plant.sections.adaptive import AdaptiveParams
 
-__all__ = ["ORIGIN", "AdaptiveEstimator", "AdaptiveParams", "adaptive_update", "desired_position",
+__all__ = ["ORIGIN", "AdaptiveEstimator", "AdaptiveParams", "EstimatorState", "adaptive_update", "desired_position",
            "initial_estimates", "lyapunov"]
 
 ORIGIN = ("x along the insertion axis from the connector's position when the force loop "
@@ -158,6 +161,16 @@ def lyapunov(k_est, kx_est, k_e, x_e, gamma1, gamma2):
     return dk * dk / gamma1 + dkx * dkx / gamma2
 
 
+@dataclass(slots=True, kw_only=True)
+class EstimatorState:
+    """The estimator's working values (eq. 78's two estimates); the fields' metadata give their
+    units and meaning."""
+
+    k_est: float = _f("N/m", "k_e~, the environment's stiffness estimate", 0.0)
+    kx_est: float = _f("N", "(k_e x_e)~, the stiffness times the contact position estimate", 0.0)
+
+
+@delegate("k_est", "kx_est")
 class AdaptiveEstimator:
     """The estimator with its state, for the runtime and for step-by-step use.
 
@@ -172,6 +185,9 @@ class AdaptiveEstimator:
         Initial estimates [N/m], [m from the origin].
     f_r
         Desired force [N].
+    state
+        The :class:`EstimatorState` it works in (default: its own; ``k_est``, ``kx_est`` read
+        and write it).
 
     Examples
     --------
@@ -182,10 +198,11 @@ class AdaptiveEstimator:
     0.003
     """
 
-    __slots__ = ("params", "f_r", "k_est", "kx_est", "_g1", "_g2", "_kmin", "_kmax", "_gate", "_freeze")
+    __slots__ = ("params", "f_r", "state", "_g1", "_g2", "_kmin", "_kmax", "_gate", "_freeze")
 
     def __init__(self, params: AdaptiveParams, *, k_e_initial: float, x_e_initial: float,
-                 f_r: float) -> None:
+                 f_r: float, state: EstimatorState | None = None) -> None:
+        self.state = EstimatorState() if state is None else state
         self.params = params
         self.f_r = f_r
         self._g1, self._g2 = params.gamma1, params.gamma2
@@ -195,28 +212,33 @@ class AdaptiveEstimator:
         self.reset(k_e_initial, x_e_initial)
 
     def reset(self, k_e_initial: float, x_e_initial: float) -> None:
-        self.k_est, self.kx_est = initial_estimates(k_e_initial, x_e_initial, self._kmin, self._kmax)
+        s = self.state
+        s.k_est, s.kx_est = initial_estimates(k_e_initial, x_e_initial, self._kmin, self._kmax)
 
     @property
     def stiffness_estimate(self) -> float:
         """k_e~ [N/m]."""
-        return self.k_est
+        return self.state.k_est
 
     @property
     def position_estimate(self) -> float:
         """x_e~ [m]."""
-        return self.kx_est / self.k_est
+        s = self.state
+        return s.kx_est / s.k_est
 
     @property
     def desired_position(self) -> float:
         """x_d of eq. 80 [m]."""
-        return desired_position(self.k_est, self.kx_est, self.f_r)
+        s = self.state
+        return desired_position(s.k_est, s.kx_est, self.f_r)
 
     def update(self, x: float, f: float, dt: float) -> float:
-        self.k_est, self.kx_est = adaptive_update(self.k_est, self.kx_est, x, f, dt, self._g1, self._g2,
-                                                  self._kmin, self._kmax, self._gate, self._freeze)
-        return (self.kx_est + self.f_r) / self.k_est
+        s = self.state
+        s.k_est, s.kx_est = k, kx = adaptive_update(s.k_est, s.kx_est, x, f, dt, self._g1, self._g2,
+                                                    self._kmin, self._kmax, self._gate, self._freeze)
+        return (kx + self.f_r) / k
 
     def lyapunov(self, k_e: float, x_e: float) -> float:
         """V of eq. 71 against the true k_e [N/m], x_e [m] (known only in simulation)."""
-        return lyapunov(self.k_est, self.kx_est, k_e, x_e, self._g1, self._g2)
+        s = self.state
+        return lyapunov(s.k_est, s.kx_est, k_e, x_e, self._g1, self._g2)

@@ -24,10 +24,41 @@ roll, pitch, yaw of R = Rz Ry Rx with omega = E(q) [roll', pitch', yaw'] (as
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
-__all__ = ["ContactGateFilter", "ModelRates", "PlateInertia", "anti_alias_poles", "low_pass_gain"]
+from ...core.statefields import delegate, state_field as _f
+
+__all__ = ["ContactGateFilter", "GateState", "ModelRates", "ModelRatesState", "PlateInertia", "TareState",
+           "anti_alias_poles", "low_pass_gain"]
 
 
+@dataclass(slots=True, kw_only=True)
+class TareState:
+    """What :class:`PlateInertia` keeps between calls: the tare."""
+
+    rest: list = _f("N | N m", "W at rest at the tare pose (the plate reads zero there)", factory=lambda: [0.0] * 6)
+
+
+@dataclass(slots=True, kw_only=True)
+class ModelRatesState:
+    """:class:`ModelRates`' working values."""
+
+    rates: list = _f("m/s | rad/s", "the pose rates the designed loop delivers, per axis", factory=lambda: [0.0] * 6)
+    accelerations: list = _f("m/s^2 | rad/s^2", "their difference over the last tick, per axis",
+                             factory=lambda: [0.0] * 6)
+    memory: list = _f("m/s | rad/s", "per axis, per Tustin section: its last two inputs and outputs (u1, u2, y1, "
+                        "y2)", factory=list)
+
+
+@dataclass(slots=True, kw_only=True)
+class GateState:
+    """:class:`ContactGateFilter`'s working values."""
+
+    value: float = _f("N", "the filtered contact Fx", 0.0)
+    stamp: float = _f("s", "the stamp of the last sample filtered (NaN: none)", math.nan)
+
+
+@delegate("rest")
 class PlateInertia:
     """The inertial wrench of the part in front of the force plate.
 
@@ -55,16 +86,18 @@ class PlateInertia:
     9.6
     """
 
-    __slots__ = ("mass", "cog", "inertia", "plate", "gravity", "out", "rest", "contact", "lever", "rot")
+    __slots__ = ("mass", "cog", "inertia", "plate", "gravity", "out", "state", "contact", "lever", "rot")
+    SCRATCH = ("out", "contact", "lever", "rot")     # each call's results, rewritten by the next
 
-    def __init__(self, mass_kg: float, cog_m, inertia_kg_m2, plate_m, gravity_m_s2) -> None:
+    def __init__(self, mass_kg: float, cog_m, inertia_kg_m2, plate_m, gravity_m_s2,
+                 state: TareState | None = None) -> None:
+        self.state = TareState() if state is None else state
         self.mass = float(mass_kg)
         self.cog = tuple(float(v) for v in cog_m)
         self.inertia = tuple(float(v) for v in inertia_kg_m2)
         self.plate = tuple(float(v) for v in plate_m)
         self.gravity = tuple(float(v) for v in gravity_m_s2)
         self.out = [0.0] * 6         # W(q, q', q'') of the last call
-        self.rest = [0.0] * 6        # W at rest at the tare pose
         self.contact = [0.0] * 6     # the last contact wrench (reading minus the change of W)
         self.lever = [0.0] * 3       # r_f - r_p in {B} at the last call [m]
         self.rot = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]   # R of the last call's pose, row by row
@@ -77,7 +110,7 @@ class PlateInertia:
 
     def tare(self, pose) -> None:
         """Record W at rest at ``pose`` (the plate's tare: it reads zero there)."""
-        self._compute(pose, (0.0,) * 6, (0.0,) * 6, self.rest)
+        self._compute(pose, (0.0,) * 6, (0.0,) * 6, self.state.rest)
 
     def wrench(self, pose, rates, accelerations) -> list:
         """W at ``pose`` with pose ``rates`` and ``accelerations`` (x, y, z [m, m/s, m/s^2],
@@ -89,7 +122,7 @@ class PlateInertia:
         """The contact wrench from a tared plate ``reading`` (six floats, force [N], moment [N m]):
         ``reading - (W - W_rest)``. Returns the (reused) list ``contact``."""
         w = self._compute(pose, rates, accelerations, self.out)
-        rest, c = self.rest, self.contact
+        rest, c = self.state.rest, self.contact
         for i in range(6):
             c[i] = reading[i] - (w[i] - rest[i])
         return c
@@ -113,7 +146,7 @@ class PlateInertia:
         w[3] += ly * dfz - lz * dfy
         w[4] += lz * dfx - lx * dfz
         w[5] += lx * dfy - ly * dfx
-        rest, c = self.rest, self.contact
+        rest, c = self.state.rest, self.contact
         for i in range(6):
             c[i] = reading[i] - (w[i] - rest[i])
         return c
@@ -182,6 +215,7 @@ class PlateInertia:
         return (r00 * cx + r01 * cy + r02 * cz, r10 * cx + r11 * cy + r12 * cz, r20 * cx + r21 * cy + r22 * cz)
 
 
+@delegate("rates", "accelerations")
 class ModelRates:
     """The platform's pose rates and accelerations as the designed servo loop delivers them:
     the reference's rates through the closed loop's transfer function (the leg loop's poles,
@@ -207,9 +241,9 @@ class ModelRates:
     (0.01, True)
     """
 
-    __slots__ = ("sections", "dt", "rates", "accelerations", "_state")
+    __slots__ = ("sections", "dt", "state")
 
-    def __init__(self, poles_re, poles_im, dt_s: float) -> None:
+    def __init__(self, poles_re, poles_im, dt_s: float, state: ModelRatesState | None = None) -> None:
         k = 2.0 / dt_s
         sections = []
         for re, im in zip(poles_re, poles_im):
@@ -223,35 +257,37 @@ class ModelRates:
                 sections.append((c, 2.0 * c, c, k * k + b * k + c, -2.0 * k * k + 2.0 * c, k * k - b * k + c))
         self.sections = tuple(sections)
         self.dt = dt_s
-        self.rates = [0.0] * 6
-        self.accelerations = [0.0] * 6
+        self.state = s = ModelRatesState() if state is None else state
         # per axis, per section: u1, u2, y1, y2
-        self._state = [[[0.0, 0.0, 0.0, 0.0] for _ in sections] for _ in range(6)]
+        s.memory[:] = [[[0.0, 0.0, 0.0, 0.0] for _ in sections] for _ in range(6)]
 
     def reset(self, rates=None) -> None:
         """At rest (or at steady ``rates``)."""
+        s = self.state
         for i in range(6):
             v = 0.0 if rates is None else float(rates[i])
-            for st in self._state[i]:
+            for st in s.memory[i]:
                 st[0] = st[1] = st[2] = st[3] = v
-            self.rates[i] = v
-            self.accelerations[i] = 0.0
+            s.rates[i] = v
+            s.accelerations[i] = 0.0
 
     def update(self, reference_rates) -> list:
         """One servo tick with the reference's pose ``reference_rates``; returns ``rates``."""
         inv_dt = 1.0 / self.dt
+        s = self.state
+        rates, accelerations, state = s.rates, s.accelerations, s.memory
         for i in range(6):
             u = reference_rates[i]
-            for (b0, b1, b2, a0, a1, a2), st in zip(self.sections, self._state[i]):
+            for (b0, b1, b2, a0, a1, a2), st in zip(self.sections, state[i]):
                 if a2 == 0.0 and b2 == 0.0 and b1 == 0.0:       # first order: b0 = a
                     y = (b0 * (u + st[0]) - a1 * st[2]) / a0
                 else:
                     y = (b0 * u + b1 * st[0] + b2 * st[1] - a1 * st[2] - a2 * st[3]) / a0
                 st[1], st[0], st[3], st[2] = st[0], u, st[2], y
                 u = y
-            self.accelerations[i] = (u - self.rates[i]) * inv_dt
-            self.rates[i] = u
-        return self.rates
+            accelerations[i] = (u - rates[i]) * inv_dt
+            rates[i] = u
+        return rates
 
 
 def low_pass_gain(filter_s: float, period_s: float) -> float:
@@ -267,6 +303,7 @@ def low_pass_gain(filter_s: float, period_s: float) -> float:
     return 1.0 if filter_s <= 0.0 else 1.0 - math.exp(-period_s / filter_s)
 
 
+@delegate("value")
 class ContactGateFilter:
     """The contact Fx the contact gate compares: a first-order low-pass of each new plate sample
     (``[runtime] contact_filter_s`` at the force rate). The platform's LVDT-noise-driven
@@ -290,24 +327,27 @@ class ContactGateFilter:
     2.592
     """
 
-    __slots__ = ("alpha", "value", "_stamp")
+    __slots__ = ("alpha", "state")
 
-    def __init__(self, filter_s: float, force_period_s: float) -> None:
+    def __init__(self, filter_s: float, force_period_s: float, state: GateState | None = None) -> None:
         self.alpha = low_pass_gain(filter_s, force_period_s)
+        self.state = GateState() if state is None else state
         self.reset()
 
     def reset(self) -> None:
         """Back to zero (the plate tared at rest)."""
-        self.value = 0.0
-        self._stamp = math.nan
+        s = self.state
+        s.value = 0.0
+        s.stamp = math.nan
 
     def __call__(self, stamp_s: float, fx_n: float) -> float:
         """The filtered Fx [N] after the sample ``fx_n`` [N] stamped ``stamp_s`` [s] (a sample
         already seen, same stamp, does not step the filter; a non-finite one is skipped)."""
-        if stamp_s != self._stamp and fx_n - fx_n == 0.0:
-            self._stamp = stamp_s
-            self.value += self.alpha * (fx_n - self.value)
-        return self.value
+        s = self.state
+        if stamp_s != s.stamp and fx_n - fx_n == 0.0:
+            s.stamp = stamp_s
+            s.value += self.alpha * (fx_n - s.value)
+        return s.value
 
 
 def anti_alias_poles(cutoff_hz: float) -> tuple[tuple[float, ...], tuple[float, ...]]:

@@ -31,8 +31,24 @@ estimated (its term m_d a is the verdicts' residual). Plain floats: the runtime 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
-__all__ = ["PortTracker", "tracker_gains", "tracker_errors"]
+from ...core.statefields import delegate, state_field as _f
+
+__all__ = ["PortTracker", "TrackerState", "tracker_gains", "tracker_errors"]
+
+
+@dataclass(slots=True, kw_only=True)
+class TrackerState:
+    """The tracker's working values (three axes x, y, z in {B}); the fields' metadata give
+    their units and meaning."""
+
+    p: list = _f("m", "the port's position estimate at the last sample (x, y, z; NaN: none)",
+                 factory=lambda: [math.nan] * 3)
+    speed: list = _f("m/s", "the port's speed estimate (x, y, z; zero before two samples)",
+                     factory=lambda: [0.0] * 3)
+    t: float = _f("s", "the capture stamp of the last sample (NaN: none)", math.nan)
+    n: int = _f("-", "samples taken since the reset", 0)
 
 
 def tracker_gains(theta: float) -> tuple[float, float]:
@@ -63,6 +79,7 @@ def tracker_errors(accel: float, period_s: float, age_s: float, theta: float) ->
     return e_p + e_v * age_s + 0.5 * accel * age_s * age_s, e_v + accel * age_s
 
 
+@delegate("p", "speed", "t", "n")
 class PortTracker:
     """Three axes (x, y, z in {B}) of the alpha-beta tracker; allocation-free, never raises on
     finite input. Before two samples the speed is zero.
@@ -77,6 +94,9 @@ class PortTracker:
     free_theta
         The discount while the port is free of the pins (``[following] free_tracker_discount``;
         default ``theta``): :meth:`sample` with ``free=True``.
+    state
+        The :class:`TrackerState` it works in (default: its own); ``p``, ``speed``, ``t`` and
+        ``n`` read and write it.
 
     Examples
     --------
@@ -87,43 +107,47 @@ class PortTracker:
     (0.05, 0.0)
     """
 
-    __slots__ = ("alpha", "beta", "free_alpha", "free_beta", "speed_max", "p", "speed", "t", "n", "_out")
+    __slots__ = ("alpha", "beta", "free_alpha", "free_beta", "speed_max", "state", "_out")
+    SCRATCH = ("_out",)     # position()'s output, rewritten by every call
 
-    def __init__(self, theta: float, speed_max: float, free_theta: float | None = None) -> None:
+    def __init__(self, theta: float, speed_max: float, free_theta: float | None = None,
+                 state: TrackerState | None = None) -> None:
         self.alpha, self.beta = tracker_gains(theta)
         self.free_alpha, self.free_beta = tracker_gains(theta if free_theta is None else free_theta)
         self.speed_max = speed_max
-        self.p = [0.0] * 3
-        self.speed = [0.0] * 3
+        self.state = TrackerState() if state is None else state
         self._out = [0.0] * 3
         self.reset()
 
     def reset(self) -> None:
         """Forget the port."""
-        self.p[:] = [math.nan] * 3
-        self.speed[:] = [0.0] * 3
-        self.t = math.nan
-        self.n = 0
+        s = self.state
+        s.p[:] = [math.nan] * 3
+        s.speed[:] = [0.0] * 3
+        s.t = math.nan
+        s.n = 0
 
     @property
     def ready(self) -> bool:
         """At least two samples: the speed is an estimate."""
-        return self.n >= 2
+        return self.state.n >= 2
 
     def sample(self, t_s: float, port, free: bool = False) -> None:
         """A vision sample of the port (x, y, z [m]) captured at ``t_s`` [s]; ``free``: the port
         moves free of the pins (the free discount's gains)."""
-        if self.n == 0 or not t_s > self.t:
-            if self.n == 0:
-                self.p[:] = port[:3]
-                self.t = t_s
-                self.n = 1
+        s = self.state
+        n = s.n
+        if n == 0 or not t_s > s.t:
+            if n == 0:
+                s.p[:] = port[:3]
+                s.t = t_s
+                s.n = 1
             return
-        dt = t_s - self.t
-        p, v, vm = self.p, self.speed, self.speed_max
+        dt = t_s - s.t
+        p, v, vm = s.p, s.speed, self.speed_max
         alpha, beta = (self.free_alpha, self.free_beta) if free else (self.alpha, self.beta)
         for i in range(3):
-            if self.n == 1:
+            if n == 1:
                 vi = (port[i] - p[i]) / dt
                 p[i] = port[i]
             else:
@@ -132,13 +156,14 @@ class PortTracker:
                 p[i] = pred + alpha * r
                 vi = v[i] + beta / dt * r
             v[i] = vm if vi > vm else (-vm if vi < -vm else vi)
-        self.t = t_s
-        self.n += 1
+        s.t = t_s
+        s.n = n + 1
 
     def position(self, t_s: float) -> list:
         """The port extrapolated to ``t_s`` [s] (a list reused between calls)."""
-        out, p, v = self._out, self.p, self.speed
-        age = t_s - self.t if self.n else 0.0
+        s = self.state
+        out, p, v = self._out, s.p, s.speed
+        age = t_s - s.t if s.n else 0.0
         for i in range(3):
             out[i] = p[i] + v[i] * age
         return out

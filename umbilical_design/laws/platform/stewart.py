@@ -20,6 +20,7 @@ import numpy.typing as npt
 
 from ...plant.file import Plant
 from ...core.errors import ParameterError
+from ...core.statefields import delegate, state_field as _f
 
 Array = npt.NDArray[np.float64]
 
@@ -126,6 +127,8 @@ class Stewart:
     >>> bool(np.allclose(st.leg_lengths(q), np.linalg.norm(tips - st.base, axis=0), atol=1e-12))
     True
     """
+
+    SCRATCH = ("_rot_memo",)     # a memo of a pure function (R of the last orientation asked): it changes no result
 
     def __init__(self, base_joints_m: Array, platform_joints_m: Array, *, length_min_m: float,
                  length_max_m: float, home_offset_m: float = 0.0) -> None:
@@ -280,6 +283,21 @@ class Stewart:
         return self.within_stroke(self.inverse(pose), margin_m)
 
 
+@dataclass(slots=True, kw_only=True)
+class ForwardTrackerState:
+    """:class:`ForwardTracker`'s working values; the fields' metadata give their units and meaning."""
+
+    pose: list = _f("m | rad", "the pose solved on the last tick (x, y, z, roll, pitch, yaw)", factory=lambda: [0.0] * 6)
+    prev: list = _f("m | rad", "the pose of the tick before (the extrapolation's second point)",
+                    factory=lambda: [0.0] * 6)
+    jinv: list | None = _f("m/m | rad/m", "J0^-1, the inverse Jacobian kept from an earlier pose, row by row (None: "
+                           "to compute)", None)
+    iterations: int = _f("-", "the chord iterations of the last tick", 0)
+    refreshes: int = _f("-", "J0^-1 recomputations so far", 0)
+    residual_m: float = _f("m", "the last iterate's largest leg-length error", math.inf)
+
+
+@delegate("pose", "iterations", "refreshes", "residual_m")
 class ForwardTracker:
     """Forward kinematics tick by tick, for the runtime: from the previous tick's pose
     (extrapolated linearly from the last two, which removes the first-order part of the
@@ -306,6 +324,9 @@ class ForwardTracker:
         Iterations per tick.
     refresh_ratio
         An iteration shrinking the error by less than this refreshes J0^-1 [1].
+    state
+        The :class:`ForwardTrackerState` it works in (default: its own; ``pose``,
+        ``iterations``, ``residual_m`` read and write it).
 
     Examples
     --------
@@ -317,34 +338,37 @@ class ForwardTracker:
     (True, True)
     """
 
-    __slots__ = ("stewart", "pose", "tol_m", "max_iter", "refresh_ratio", "iterations", "refreshes",
-                 "residual_m", "_jinv", "_q", "_l", "_prev")
+    __slots__ = ("stewart", "tol_m", "max_iter", "refresh_ratio", "state", "_q", "_l")
+    SCRATCH = ("_q", "_l")          # each update's iterate and its leg lengths, rewritten first
 
     def __init__(self, stewart: Stewart, pose, *, tol_m: float = 1e-9, max_iter: int = 6,
-                 refresh_ratio: float = 0.05) -> None:
+                 refresh_ratio: float = 0.05, state: ForwardTrackerState | None = None) -> None:
         self.stewart = stewart
-        self.pose = [float(v) for v in pose]
+        self.state = s = ForwardTrackerState() if state is None else state
+        s.pose[:] = [float(v) for v in pose]
         self.tol_m, self.max_iter, self.refresh_ratio = tol_m, max_iter, refresh_ratio
-        self.iterations = 0
-        self.refreshes = 0             # J0^-1 recomputations so far
-        self.residual_m = math.inf
-        self._jinv: list[list[float]] | None = None
+        s.iterations = 0
+        s.refreshes = 0             # J0^-1 recomputations so far
+        s.residual_m = math.inf
+        s.jinv = None
         self._q = [0.0] * 6
         self._l = [0.0] * 6
-        self._prev = list(self.pose)
+        s.prev[:] = s.pose
 
     def reset(self, pose) -> None:
-        self.pose[:] = [float(v) for v in pose]
-        self._prev[:] = self.pose
-        self._jinv = None
+        s = self.state
+        s.pose[:] = [float(v) for v in pose]
+        s.prev[:] = s.pose
+        s.jinv = None
 
     def _refresh(self, q) -> bool:
+        s = self.state
         try:
-            self._jinv = np.linalg.inv(np.array(self.stewart.jacobian_rows(q))).tolist()
+            s.jinv = np.linalg.inv(np.array(self.stewart.jacobian_rows(q))).tolist()
         except (np.linalg.LinAlgError, ZeroDivisionError, ValueError):
-            self._jinv = None
+            s.jinv = None
             return False
-        self.refreshes += 1
+        s.refreshes += 1
         return True
 
     def update(self, lengths) -> bool:
@@ -353,12 +377,14 @@ class ForwardTracker:
         try:
             return self._solve(lengths)
         except (ValueError, ZeroDivisionError, OverflowError):
-            self._prev[:] = self.pose
-            self._jinv = None
+            s = self.state
+            s.prev[:] = s.pose
+            s.jinv = None
             return False
 
     def _solve(self, lengths) -> bool:
-        q, lq, p, pp = self._q, self._l, self.pose, self._prev
+        s = self.state
+        q, lq, p, pp = self._q, self._l, s.pose, s.prev
         for k in range(6):
             q[k] = 2.0 * p[k] - pp[k]
         prev = math.inf
@@ -367,7 +393,7 @@ class ForwardTracker:
             e0, e1, e2, e3, e4, e5 = (lengths[0] - lq[0], lengths[1] - lq[1], lengths[2] - lq[2],
                                       lengths[3] - lq[3], lengths[4] - lq[4], lengths[5] - lq[5])
             res = max(abs(e0), abs(e1), abs(e2), abs(e3), abs(e4), abs(e5))
-            self.iterations, self.residual_m = it, res
+            s.iterations, s.residual_m = it, res
             if not res <= prev * 10.0 + 1e-3:            # diverging or not finite
                 break
             if res <= self.tol_m:
@@ -376,9 +402,9 @@ class ForwardTracker:
                 return True
             if it == self.max_iter:
                 break
-            if (self._jinv is None or res > self.refresh_ratio * prev) and not self._refresh(q):
+            if (s.jinv is None or res > self.refresh_ratio * prev) and not self._refresh(q):
                 break
-            for k, (j0, j1, j2, j3, j4, j5) in enumerate(self._jinv):
+            for k, (j0, j1, j2, j3, j4, j5) in enumerate(s.jinv):
                 q[k] += j0 * e0 + j1 * e1 + j2 * e2 + j3 * e3 + j4 * e4 + j5 * e5
             prev = res
         pp[:] = p                        # no extrapolation from a failed tick
