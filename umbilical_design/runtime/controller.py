@@ -34,9 +34,11 @@ in (``ndarray.tolist``) and the command goes out (slice assignment).
 
 Where the code is: the gain file is read once, into the frozen :class:`~.config.RuntimeConfig`
 (``Controller.config``); the parts are built from it in ``runtime.activation``
-(:func:`~.activation.build_parts`); what the controller's own steps change is one
-:class:`~.state.ControllerState` (``Controller.state``, its sub-phases a
-:class:`~.state.SubPhase`); those steps are in its mixins -- ``runtime.transitions`` (the phase
+(:func:`~.activation.build_parts`); everything the tick changes is one
+:class:`~.state.ControllerState` (``Controller.state``: the controller's own fields, its
+sub-phases a :class:`~.state.SubPhase`, and each part's working state as a member -- the parts
+keep only their coefficients; :meth:`Controller.snapshot` and :meth:`Controller.restore` copy
+it whole); the controller's steps are in its mixins -- ``runtime.transitions`` (the phase
 step and each phase's entry), ``runtime.pin`` (the pin and the port's motion: the compliant
 stop, the withdrawal), ``runtime.standby`` (the start, the idle before it, the fail-safe),
 ``runtime.undock`` (the undock: relax, then the latch open). This module holds the tick, which

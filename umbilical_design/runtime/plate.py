@@ -118,7 +118,7 @@ class PlateCompensation:
         ws = self.state
         if stamp_s != ws.stamp:
             ws.stamp = stamp_s
-            m = self.model
+            m = self.model.state
             if self.accelerometer:
                 ws.contact[:] = self.inertia.contact_wrench_measured(reading, specific_force, self.pose, m.rates,
                                                                     m.accelerations)

@@ -145,7 +145,7 @@ class PoseEstimator:
                 if ws.failures >= self.fault_ticks:
                     return (f"forward kinematics failed {ws.failures} ticks running "
                             f"(leg-length residual {tracker.residual_m:.3g} m)")
-            ws.iterations = tracker.iterations
+            ws.iterations = ws.tracker.iterations
         else:
             pose[:] = reference
             ws.iterations = 0

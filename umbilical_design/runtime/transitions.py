@@ -38,15 +38,17 @@ class PhaseEntry:
     def _phases(self, m: Measurement, fault: str) -> Phase:
         machine = self.machine
         st = self.state
-        t = self.state.screen.t
-        tv = self.state.screen.vision_t
+        sc = st.screen
+        now = st.machine.phase
+        t = sc.t
+        tv = sc.vision_t
         vision_ok = t - tv <= self.config.vision_timeout_s
-        fx = self.gate_filter(self.state.screen.force_t_prev, self.state.screen.force[0]) if not fault else 0.0
-        if machine.phase == Phase.APPROACH and not self._contact_possible():
+        fx = self.gate_filter(sc.force_t_prev, sc.force[0]) if not fault else 0.0
+        if now == Phase.APPROACH and not self._contact_possible():
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
-        at_home = machine.phase == Phase.RETURNING and self._at_home()
+        at_home = now == Phase.RETURNING and self._at_home()
         latched = st.latched = bool(m.latched)
-        pins = machine.phase == Phase.APPROACH and self._pins_at_port()
+        pins = now == Phase.APPROACH and self._pins_at_port()
         request, undock_fault = self._undock_step(m.request if not fault else "", latched, fault)
         fault = fault or undock_fault                 # (the undock: relax, then the latch open; runtime.undock)
         phase = machine.step(t, fault=fault, request=request, vision_ok=vision_ok,

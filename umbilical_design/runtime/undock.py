@@ -158,7 +158,8 @@ class Undocking:
         and logs each step of the sequence. A ``fault`` this tick (the screen's) ends the
         sequence: the safe stop follows, the latch stays as it is."""
         u = self.undock
-        before = u.state.stage
+        us = self.state.undock
+        before = us.stage
         sc = self.state.screen
         if fault:
             u.reset()
@@ -166,13 +167,13 @@ class Undocking:
             return request, ""
         request, fault = u.step(sc.t, following=self.state.machine.phase == Phase.FOLLOWING, latched=latched,
                                 request=request, force_t=sc.force_t_prev, force=sc.force)
-        self.cmd.release_latch = u.state.release
-        if u.state.stage != before:
-            if u.state.stage == RELAXING:
+        self.cmd.release_latch = us.release
+        if us.stage != before:
+            if us.stage == RELAXING:
                 self._note(f"undock requested while latched: relaxing (compliant at zero force target, the drag "
                            f"fading) until the lateral contact force stays under {u.relaxed_force_n:g} N for {u.hold_s:g} s "
                            f"(within {u.relax_timeout_s:g} s)")
-            elif u.state.stage == RELEASING:
+            elif us.stage == RELEASING:
                 self._note(f"undock: relaxed ({u.last_force_n:.3g} N, under {u.relaxed_force_n:g} N for "
                            f"{u.hold_s:g} s); the latch commanded open")
         return request, fault

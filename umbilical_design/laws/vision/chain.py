@@ -92,6 +92,7 @@ class VisionChain:
     """
 
     __slots__ = ("vision", "solver", "r_pc", "t_pc", "port_t", "offset", "tilt")
+    SCRATCH = ("offset", "tilt")     # the last call's results, read right after it
 
     def __init__(self, vision: Vision) -> None:
         self.vision = vision
