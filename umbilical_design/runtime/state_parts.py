@@ -23,7 +23,7 @@ from ..laws.hydraulic.observer import LegStates
 from ..laws.impedance.adaptive import EstimatorState
 from ..laws.impedance.plate_inertia import GateState, ModelRatesState, TareState
 from ..laws.impedance.port_tracker import TrackerState
-from ..laws.platform.stewart import ForwardTrackerState
+from ..laws.platform.tracker_state import ForwardTrackerState
 
 __all__ = ["DecouplingState", "EstimatorState", "ForwardTrackerState", "GateState", "ImpedanceState", "LegServoState",
            "ModelRatesState", "PhaseMachineState", "PlateState", "PoseEstimatorState", "ReferenceState", "ScreenState",

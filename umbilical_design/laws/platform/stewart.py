@@ -20,7 +20,8 @@ import numpy.typing as npt
 
 from ...plant.file import Plant
 from ...core.errors import ParameterError
-from ...core.statefields import delegate, state_field as _f
+from ...core.statefields import delegate
+from .tracker_state import ForwardTrackerState
 
 Array = npt.NDArray[np.float64]
 
@@ -281,20 +282,6 @@ class Stewart:
     def reachable(self, pose: Array, margin_m: float = 0.0) -> bool:
         """The pose is in the workspace: its legs are within the stroke (with the margin)."""
         return self.within_stroke(self.inverse(pose), margin_m)
-
-
-@dataclass(slots=True, kw_only=True)
-class ForwardTrackerState:
-    """:class:`ForwardTracker`'s working values; the fields' metadata give their units and meaning."""
-
-    pose: list = _f("m | rad", "the pose solved on the last tick (x, y, z, roll, pitch, yaw)", factory=lambda: [0.0] * 6)
-    prev: list = _f("m | rad", "the pose of the tick before (the extrapolation's second point)",
-                    factory=lambda: [0.0] * 6)
-    jinv: list | None = _f("m/m | rad/m", "J0^-1, the inverse Jacobian kept from an earlier pose, row by row (None: "
-                           "to compute)", None)
-    iterations: int = _f("-", "the chord iterations of the last tick", 0)
-    refreshes: int = _f("-", "J0^-1 recomputations so far", 0)
-    residual_m: float = _f("m", "the last iterate's largest leg-length error", math.inf)
 
 
 @delegate("pose", "iterations", "refreshes", "residual_m")
