@@ -15,8 +15,7 @@ import math
 from dataclasses import MISSING, dataclass, fields, is_dataclass
 from enum import IntEnum
 
-from ..core.statefields import state_field as _f
-from ..core.statefields import state_rows
+from ..core.statefields import state_field as _f, state_rows
 from .io import Command
 from .phases import Phase
 from .state_parts import (DecouplingState, EstimatorState, GateState, ImpedanceState, LegServoState, PhaseMachineState, PlateState,
