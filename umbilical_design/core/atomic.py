@@ -15,8 +15,10 @@ A reader (or a crash) sees either the old file or the new one, never a partial o
 
 from __future__ import annotations
 
+import errno
 import os
 import re
+import stat
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -126,6 +128,15 @@ def write_files_atomic(files: Mapping[str | Path, bytes]) -> None:
     staged: list[tuple[Path, Path]] = []
     what = "nothing was written (files already there are unchanged)" if len(targets) == 1 else \
         f"none of the {len(targets)} files was written (files already there are unchanged)"
+    for target, _ in targets:          # a rename would replace a device, a pipe or a folder's entry
+        try:
+            mode = os.stat(target).st_mode
+        except FileNotFoundError:
+            continue
+        except OSError as exc:
+            raise _failed(exc, target, what) from exc
+        if not stat.S_ISREG(mode):
+            raise WriteError(errno.EINVAL, f"is not a regular file (a device, a pipe or a folder); {what}", str(target))
     try:
         for target, data in targets:
             try:

@@ -49,7 +49,6 @@ reads the config and the state only.
 
 from __future__ import annotations
 
-import copy
 import math
 from pathlib import Path
 
@@ -61,6 +60,7 @@ from .config import FORCE_SENSORS, RuntimeConfig
 from .io import Command, Measurement
 from .phases import Phase
 from .pin import PinAndPortMotion
+from .snapshot import Snapshots
 from .standby import Standby
 from .state import ControllerState, SubPhase
 from .transitions import PhaseEntry
@@ -75,7 +75,7 @@ _COMPLIANT_HOLD, _COMPLIANT_WITHDRAW = SubPhase.COMPLIANT_HOLD, SubPhase.COMPLIA
 _WITHDRAW_PENDING, _WITHDRAWING = SubPhase.WITHDRAW_PENDING, SubPhase.WITHDRAWING
 
 
-class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
+class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
     """Runs one gain file.
 
     Parameters
@@ -155,51 +155,6 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking):
         self._pose_update, self._command = self.pose_estimator.update, self.legs.command
         self._leg_lengths = self.stewart.leg_lengths
         self.reset_state()
-
-    def _bind(self, st: ControllerState) -> None:
-        """Each part works in its member of ``st`` from now on (the controller's ``state``)."""
-        self.state = st
-        self.cmd = st.command
-        self.screen.state, self.legs.state = st.screen, st.legs
-        if self.legs.decoupling is not None:
-            self.legs.decoupling.state = st.legs.decoupling
-        pe = self.pose_estimator
-        pe.state = st.pose
-        pe.tracker.state = st.pose.tracker
-        self.reference.state, self.impedance.state, self.estimator.state = st.reference, st.impedance, st.estimator
-        self.port_tracker.state, self.machine.state, self.undock.state = st.tracker, st.machine, st.undock
-        self.gate_filter.state = st.gate
-        if self.plate is not None:
-            plate = self.plate
-            plate.state = st.plate
-            plate.model.state, plate.inertia.state = st.plate.model, st.plate.tare
-            plate.pose = st.pose.pose           # (the plate reads the pose estimate)
-
-    def snapshot(self) -> ControllerState:
-        """A deep copy of the state: everything the tick changes, as of the last tick (not
-        for the tick itself: it allocates)."""
-        return copy.deepcopy(self.state)
-
-    def restore(self, snapshot: ControllerState) -> None:
-        """Continue from ``snapshot`` (a :meth:`snapshot` of a controller built from the same
-        gain file with the same options): the next ticks give what that controller's would have
-        given, bit for bit. The snapshot itself is copied, so it can be restored again. Not for
-        the tick (it allocates).
-
-        Raises
-        ------
-        ValueError
-            ``snapshot`` is no state of a controller of this shape (its plate compensation, its
-            decoupling, or forward kinematics differ).
-        """
-        st = copy.deepcopy(snapshot)
-        mine = self.state
-        if (type(st) is not ControllerState or (st.plate is None) != (mine.plate is None)
-                or (st.legs.decoupling is None) != (mine.legs.decoupling is None)
-                or (st.pose.pose is st.pose.tracker.pose) != (mine.pose.pose is mine.pose.tracker.pose)):
-            raise ValueError("the snapshot is the state of a controller of another shape (plate compensation, "
-                             "decoupling or forward kinematics differ)")
-        self._bind(st)
 
     def _refresh_decoupling(self, pose) -> None:
         """Every ``REFRESH_TICKS`` ticks: D at the pose estimate if it has moved (kept if it

@@ -66,6 +66,10 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
     out = prepare_out_dir(out_dir)
     target = Path(gains_path) if gains_path is not None else out / "gains.toml"
     check_gains_target(target, plant_path=plant_path)       # before an expensive design
+    if report_path is not None:
+        from .support import check_out_file
+
+        check_out_file("--report", report_path, {"gain file": target, "plant file": plant_path})
     from ...design.servo import place  # noqa: F401  (loaded before the fork: once, for the workers too)
     from ...design.impedance import check  # noqa: F401
 

@@ -29,6 +29,9 @@ def report(gains_path, out_path, plant_path) -> None:
     from ...core.atomic import write_text_atomic
     from ..reports.html_report import build_report
 
+    from .support import check_out_file
+
+    check_out_file("--out", out_path, {"gain file": gains_path, "plant file": plant_path})
     result = build_report(gains_path, plant_path=plant_path, command=command_line())
     out = Path(out_path)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -214,6 +214,20 @@ def check_out_dir(path: str | None) -> None:
         raise InputError(f"--out {path}: cannot create folder ({parent} is not writable)")
 
 
+def check_out_file(option: str, path: str, inputs: dict[str, str | Path | None]) -> None:
+    """Refuse, before any computation, an output file that would destroy what the command
+    reads or what is not a file: a folder, a device or a pipe, or one of ``inputs`` (a label
+    each: "gain file", "plant file") itself."""
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{option} {path}: is a folder; give a file name")
+    if p.exists() and not p.is_file():
+        raise InputError(f"{option} {path}: is not a regular file (a device or a pipe); give a file name")
+    for label, q in inputs.items():
+        if q is not None and p.resolve() == Path(q).resolve():
+            raise InputError(f"{option} {path}: is the {label} itself; give another file")
+
+
 def prepare_out_dir(path: str | None) -> Path | None:
     if path is None:
         return None
