@@ -8,7 +8,8 @@ worker process that dies takes only its own files with it.
 from __future__ import annotations
 
 from ..core.errors import GainFileError, ParameterError, one_line
-from ..core.safe_input import InputRefused, read_regular_file
+from ..core.safe_input import InputRefused, parse_toml_input, read_regular_file
+from ..plant.file import plant_and_defaults
 from .checks import Check
 from .gainfile import verify_gainfile
 from .report import CheckReport, FileReport
@@ -60,7 +61,9 @@ def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 
     Raises
     ------
     ParameterError
-        ``plant_path`` is not a readable regular file within the size cap.
+        ``plant_path`` is not a readable regular file within the size cap, or not a valid
+        plant file (the field, the value and the accepted range named): unreadable input, not a
+        failed criterion.
     """
     plant_file = None
     if plant_path is not None:
@@ -68,6 +71,7 @@ def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 
             plant_file = (read_regular_file(plant_path), plant_path)
         except InputRefused as exc:
             raise ParameterError("--plant", plant_path, str(exc)) from None
+        plant_and_defaults(parse_toml_input(plant_file[0], source=plant_path), source=plant_path)
     reports: list[FileReport | None] = []
     todo: list[tuple[int, tuple[bytes, str, tuple[bytes, str] | None, bool, bool]]] = []
     for p in paths:
