@@ -16,6 +16,8 @@ returns the first fault it finds, or ''. Checked, with the tolerances of the gai
   raw camera and laser arrays are read (``raw``: None when all six are NaN, i.e. not given);
   their content is screened where they are converted (``pose.PoseEstimator``);
 - load pressures: per leg NaN (no sensor) or within +-(p_s + ``[runtime] pressure_tolerance_pa``);
+  a leg that has given a number since power-up has a sensor: a NaN from it is a lost sensor
+  (a fault), never a silent switch of h(p_L) off for that leg;
 - the operator's request: one of ``io.REQUESTS``.
 
 Vision's content (the port's speed, jumps, the port off the connector's axis) needs the pose:
@@ -143,6 +145,7 @@ class MeasurementScreen:
         ws.force = [0.0] * 6
         ws.offset = [0.0, 0.0, 0.0]
         ws.pressures = None
+        ws.pressure_fitted = 0
         ws.raw = None
 
     def screen(self, m: Measurement, phase: Phase, clock: bool = True) -> str:
@@ -244,9 +247,19 @@ class MeasurementScreen:
         except (AttributeError, TypeError):
             return "malformed load pressures"
         if total != total or max(p) > pmax or min(p) < -pmax:    # some NaN (no sensor), or out of range
-            for pi in p:
-                if pi > pmax or pi < -pmax:               # (False for NaN: no sensor fitted)
-                    return f"leg {p.index(pi) + 1} load pressure {pi:.4g} Pa outside +-{pmax:.4g} Pa"
+            fitted = ws.pressure_fitted
+            for i in range(6):
+                pi = p[i]
+                if pi != pi:                              # NaN: no sensor -- unless it has read before
+                    if fitted >> i & 1:
+                        return f"leg {i + 1} load pressure sensor lost: NaN after numbers"
+                elif pi > pmax or pi < -pmax:
+                    return f"leg {i + 1} load pressure {pi:.4g} Pa outside +-{pmax:.4g} Pa"
+                else:
+                    fitted |= 1 << i
+            ws.pressure_fitted = fitted
+        else:
+            ws.pressure_fitted = 63                       # all six fitted
         ws.pressures = p
         if m.request not in REQUESTS:
             return f"unknown request {m.request!r}"

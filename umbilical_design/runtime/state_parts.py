@@ -54,6 +54,7 @@ class ScreenState:
                      factory=_zeros(6))
     offset: list = _f("m", "the last port offset screened (x, y, z)", factory=_zeros(3))
     pressures: list | None = _f("Pa", "this tick's six load pressures (None: a faulted tick, no compensation)", None)
+    pressure_fitted: int = _f("-", "the legs whose load pressure has been a number since power-up (bit i: leg i + 1)", 0)
     raw: list | None = _f("px | rad | m", "the last new frame's raw camera and laser data (x_d, y_d, gamma, d1, "
                           "d2, d3; None: not given)", None)
 
