@@ -6,6 +6,7 @@ the force plate's reading (Newton-Euler on the part in front of it), the latch, 
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 
@@ -18,7 +19,7 @@ from umbilical_design.core.errors import ParameterError
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.laws.hydraulic.valve import ValveModel
 from umbilical_design.laws.impedance.contact import TIP, PinHoleContact
-from umbilical_design.plant.file import plant_from_dict
+from umbilical_design.plant.file import plant_and_defaults, plant_from_dict
 from umbilical_design.sim.port import SinusoidalPort, StaticPort
 from umbilical_design.sim.world import DockingWorld, WorldSettings
 
@@ -266,10 +267,12 @@ def test_full_insertion_latches_and_release_lets_go(plant, gains):
 
 # -- the plant file --------------------------------------------------------------------------------------
 
-def test_a_plant_without_docking_is_refused_by_name(plant_doc):
+def test_a_plant_without_docking_takes_the_declared_defaults_and_says_so(plant_doc):
+    full = plant_from_dict(copy.deepcopy(plant_doc))
     del plant_doc["docking"]
-    with pytest.raises(ParameterError, match="docking"):
-        plant_from_dict(plant_doc)
+    plant, defaulted = plant_and_defaults(plant_doc)
+    assert plant.docking == full.docking            # the shipped rig's values are the declared defaults
+    assert defaulted and all(k.startswith("docking.") for k in defaulted)
 
 
 def test_pins_closer_than_a_hole_mouth_are_refused(plant_doc):

@@ -39,7 +39,8 @@ from ..core.schema import check_bounds, load_section, param, section_to_dict
 from ..core.atomic import write_bytes_atomic
 from ..core.errors import WHOLE_FILE, GainFileError, ParameterError
 from ..plant.sections.adaptive import AdaptiveParams
-from ..plant.file import Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_from_dict, plant_keys
+from ..plant.file import (OPTIONAL_SECTIONS, Limits, LoadedPlant, Plant, Rates, RuntimeSettings, plant_and_defaults,
+                          plant_from_dict, plant_keys)  # noqa: F401 - plant_from_dict: re-exported
 from ..core.safe_input import MAX_FILE_BYTES, InputRefused, loads_toml, read_regular_file
 from .certificate import CertificateSection
 from .docking import DockingSection, canonical_sha256
@@ -201,10 +202,18 @@ def gainfile_from_dict(doc: Any, *, path: str | None = None) -> GainFile:
     if "plant" not in doc:
         raise fail("plant", None, "missing section")
     try:
-        plant = plant_from_dict(doc["plant"], source="plant")
+        plant, defaulted = plant_and_defaults(doc["plant"], source="plant")
     except ParameterError as exc:
         field = exc.field if exc.field.startswith("plant") else f"plant.{exc.field}"
         raise fail(field, exc.value, exc.accepted) from None
+    # the copy holds every value the design used: nothing of it is left to a default, except a
+    # whole optional section a gain file written before the plant-file defaults may lack
+    copied = doc["plant"]
+    for key in defaulted:
+        section = key.split(".")[0]
+        if section not in OPTIONAL_SECTIONS or section in copied:
+            raise fail(f"plant.{key}", None, "missing: the [plant] copy holds every value the design used "
+                       "(rerun `umbilical-design design`)")
     sections: dict[str, DesignSection] = {}
     section_prov: dict[str, SectionProvenance] = {}
     for name, cls in DESIGN_SECTIONS.items():

@@ -65,6 +65,6 @@ def test_a_fault_scenario_handled_safely_exits_0_and_one_missed_exits_1(gains_pa
             "--fit-workspace"]
     res = _invoke([*args, "--fault-at-s", "0.4"])
     assert res.exit_code == 0, res.output
-    assert "ok   safe_stop_reached: contact force" in res.stdout
+    assert "ok    safe stop reached: safe stop: contact force" in res.stdout
     res = _invoke([*args, "--fault-at-s", "5"])            # after the run's end: no safe stop
     assert res.exit_code == 1 and "safe_stop_reached" in res.stderr
