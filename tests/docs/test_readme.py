@@ -24,7 +24,7 @@ CHEAP_ARGS = {"certify": ["--cheap-samples", "2", "--docking-samples", "1", "--j
               "robustness": ["--samples", "2", "--criteria", "cheap", "--jobs", "1"],
               "simulate-docking": ["--duration", "2"]}
 """Added to a table command's run to keep it short: its outputs are the same files."""
-SLOW = {"design", "report", "certify", "robustness", "simulate-docking"}
+SLOW = {"design", "report", "certify", "robustness", "simulate-docking", "workspace", "impedance-check", "flow-compensation"}
 
 
 @cache

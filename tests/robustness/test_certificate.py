@@ -230,6 +230,7 @@ def test_the_docking_samples_are_the_first_cheap_samples_rigs_with_their_own_noi
     assert len(seeds) == 5
 
 
+@pytest.mark.slow
 def test_the_real_closed_loop_evaluation_runs_both_scenarios(proven, shipped_dispersions):
     """One dispersed sample through the real docking simulation (both scenarios, their figures)."""
     from umbilical_design.robustness.certificate import VALIDATION_SEED

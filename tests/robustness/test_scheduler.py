@@ -113,6 +113,7 @@ def test_not_a_url_on_the_command_line_and_in_the_environment(monkeypatch):
     assert "$DASK_SCHEDULER_ADDRESS = 'not a url'" in _one_line_exit_2()
 
 
+@pytest.mark.slow
 def test_a_silent_peer_is_one_line_within_the_timeout(silent, tmp_path):
     msg, took = _timed_probe(silent.address)
     assert "sent no Dask handshake within --connect-timeout 2 s" in msg

@@ -15,6 +15,8 @@ from umbilical_design.sim.reference_plant import ReferencePlant
 from tests.conftest import REPO
 from tests.runtime.face_contact import face_contact_gains
 
+pytestmark = pytest.mark.slow      # 15 closed-loop runs into each phase: the quick run leaves them to the full one
+
 PHASES = (Phase.PREPARATION, Phase.APPROACH, Phase.DOCKING, Phase.FOLLOWING, Phase.RETURNING)
 # (what is corrupted, the words the fault must carry)
 FAULTS = {

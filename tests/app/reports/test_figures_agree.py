@@ -11,6 +11,8 @@ import pytest
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.sim.docking_proof import RERUN_ABS, RERUN_REL
 
+pytestmark = pytest.mark.slow      # every figure of both rigs drawn: the quick run leaves it to the full one
+
 
 def _figures(report):
     return {f.key: f.data for f in report.figures}

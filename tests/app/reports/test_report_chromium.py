@@ -15,6 +15,8 @@ import pytest
 
 from umbilical_design.app.reports.html_report import HEADINGS
 
+pytestmark = pytest.mark.slow      # a real browser per rig: the quick run leaves it to the full one
+
 BINARIES = ("chromium", "chromium-headless-shell", "chromium-browser", "google-chrome")
 TIMEOUT_S = 180
 
