@@ -1,4 +1,4 @@
-"""Issue 14 on the coupled platform (``ReferencePlant`` with a moving port and the guide
+"""The pin-aware runtime on the coupled platform (``ReferencePlant`` with a moving port and the guide
 pin's lateral spring): the compliant safe stop while latched with the port swaying, the return
 that withdraws along -x until the pin is out, and eq. 45's X_d' while following."""
 

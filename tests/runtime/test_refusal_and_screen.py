@@ -1,4 +1,4 @@
-"""Issue 11, items 3-4, the cases as reported: the runtime refuses an unproven gain file, and
+"""The runtime refuses an unproven gain file, and
 its screen catches clock jumps, vision errors while following, absurd load pressures and an
 unstable loop -- with the reference never stepping."""
 

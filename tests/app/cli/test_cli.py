@@ -136,7 +136,7 @@ def test_design_steps_are_reported_with_their_end():
 
 @pytest.mark.slow
 def test_design_verifies_its_gain_file_once(tmp_path, monkeypatch):
-    """Issue 10 item 9: the costliest verification ran twice (in run_design and on the file)."""
+    """The costliest verification runs once per design, not in run_design and again on the file."""
     import umbilical_design.verify as verify
     from umbilical_design.app.reports import render
 
