@@ -39,13 +39,14 @@ from .screen import MeasurementScreen, ScreenLimits
 __all__ = ["LVDT_PLAUSIBLE_M", "Parts", "activation_checks", "build_parts", "config_from_json", "refuse_unverified"]
 
 
-def activation_checks(gains: GainFile) -> list:
+def activation_checks(gains: GainFile, *, plant_file: tuple[bytes, str] | None = None) -> list:
     """Every check the activation makes of ``gains`` (check-gains' criteria, the coupled proof
-    included: ``verify.verify_gainfile``'s defaults), passed or not: the gate
-    :func:`refuse_unverified` applies, and the one the JSON export records it passed."""
+    included: ``verify.verify_gainfile``'s defaults; ``plant_file`` = (bytes, path): also the
+    rig's plant file against the provenance and the copy, as ``--plant``), passed or not: the gate
+    :func:`refuse_unverified` and ``runtime.trust`` apply, and the one the JSON export records it passed."""
     from ..verify import verify_gainfile          # sympy-, click-free; loaded only at activation
 
-    return verify_gainfile(gains)
+    return verify_gainfile(gains, plant_file=plant_file)
 
 
 def refuse_unverified(gains: GainFile) -> None:

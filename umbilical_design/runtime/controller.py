@@ -1,8 +1,11 @@
 """The runtime controller (paper §4.6, Fig. 17): a 500 Hz position loop per actuator, a
 100 Hz force loop and 25 Hz vision, run from one gain file.
 
-``Controller.from_gain_file(path)`` reads the file, re-verifies it once (every check-gains
-criterion; a file with a failing check is refused, naming the checks) and builds the parts;
+``Controller.from_gain_file(path, plant=PLANT)`` reads the file, re-verifies it once (every
+check-gains criterion, and the rig's plant file against the file's copy; a file with a failing
+check is refused, naming the checks) and builds the parts; ``trusted_keys=[...]`` instead of
+``plant=`` verifies the gate's signed attestation ``path.att`` (``runtime.trust``: the plant is
+truth, or the file is signed; neither given, the file is refused);
 ``Controller.from_runtime_config_json(path)`` builds them from the JSON that ``export --format
 json`` wrote of a verified file, alone (not re-verified: the export ran the same checks);
 ``tick(measurement)`` then returns the same :class:`~umbilical_design.runtime.io.Command`
@@ -53,8 +56,8 @@ import math
 from pathlib import Path
 
 from ..laws.platform.decoupling import REFRESH_TICKS
-from ..core.errors import GainFileError
-from ..gainfile.file import GainFile, load_gainfile
+from ..core.errors import WHOLE_FILE, GainFileError
+from ..gainfile.file import GainFile
 from ..laws.impedance.plate_inertia import ContactGateFilter
 from .config import FORCE_SENSORS, RuntimeConfig
 from .io import Command, Measurement
@@ -65,7 +68,8 @@ from .standby import Standby
 from .state import ControllerState, SubPhase
 from .transitions import PhaseEntry
 from .undock import Undocking, undock_from
-from .activation import build_parts, config_from_json, refuse_unverified  # noqa: I001 - (once, at activation)
+from .activation import build_parts, config_from_json  # noqa: I001 - (once, at activation)
+from .trust import refuse_untrusted
 
 __all__ = ["Controller"]
 
@@ -82,11 +86,21 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
     ----------
     gains
         A parsed, complete gain file.
+    plant
+        The rig's plant: a plant file's path (check-gains ``--plant``'s checks: SHA-256,
+        contents, defaults), a :class:`~umbilical_design.plant.file.LoadedPlant` (SHA-256 and
+        contents) or a :class:`~umbilical_design.plant.file.Plant` (contents), as the docking
+        simulation passes the plant it simulates. Required unless ``attested``
+        (``runtime.trust``).
+    attested
+        The verified attestation of the bytes ``gains`` was parsed from
+        (``verify.attestation.verify_attestation``; :meth:`from_gain_file` with ``trusted_keys``
+        makes it): the gate's run against the rig's plant file stands for ``plant``.
     use_forward_kinematics
         False: the pose estimate is the reference (no FK).
     unverified_for_tests
-        Skip the re-verification at activation. For tests of the runtime's own behaviour on
-        deliberately broken files only; never on a machine.
+        Skip the re-verification and the rule of trust at activation. For tests of the
+        runtime's own behaviour on deliberately broken files only; never on a machine.
     force_sensor
         'plate' (the rig, Fig. 19c): the force input is the force plate's tared reading, which
         carries the inertial force and weight of the part in front of it (``[plant.body]
@@ -101,16 +115,17 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
     Raises
     ------
     GainFileError
-        The file is incomplete or fails a check-gains criterion.
+        The file is incomplete, fails a check-gains criterion, or neither ``plant`` nor
+        ``attested`` is given.
 
     Examples
     --------
     >>> from umbilical_design.runtime import Controller, Measurement     # doctest: +SKIP
-    >>> c = Controller.from_gain_file("gains.toml")                         # doctest: +SKIP
+    >>> c = Controller.from_gain_file("gains.toml", plant="plant.toml")    # doctest: +SKIP
     >>> cmd = c.tick(m)          # every 2 ms                               # doctest: +SKIP
     """
 
-    def __init__(self, gains: GainFile, *, use_forward_kinematics: bool = True,
+    def __init__(self, gains: GainFile, *, plant=None, attested=None, use_forward_kinematics: bool = True,
                  unverified_for_tests: bool = False, force_sensor: str = "plate", feedforward: bool = True,
                  compliance: bool = True) -> None:
         if force_sensor not in FORCE_SENSORS:
@@ -120,7 +135,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
             raise GainFileError("(file)", ", ".join(missing), "the runtime needs a complete gain file; "
                                 "missing section(s)", path=None)
         if not unverified_for_tests:
-            refuse_unverified(gains)
+            refuse_untrusted(gains, plant=plant, attested=attested)
         # the file, kept for callers; the tick reads only the config and the state
         self.gains = gains
         self.limits, self.rates, self.settings = gains.limits, gains.rates, gains.runtime
@@ -168,18 +183,30 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
                 dec.refresh(pose)
 
     @classmethod
-    def from_gain_file(cls, path: str | Path, *, use_forward_kinematics: bool = True,
-                       unverified_for_tests: bool = False, force_sensor: str = "plate") -> "Controller":
-        """Load, validate strictly, re-verify once (every check-gains criterion) and build.
+    def from_gain_file(cls, path: str | Path, *, plant=None, trusted_keys=None, attestation: str | Path | None = None,
+                       use_forward_kinematics: bool = True, unverified_for_tests: bool = False,
+                       force_sensor: str = "plate") -> "Controller":
+        """Load, validate strictly, re-verify once (every check-gains criterion) against the
+        rig's plant file or under the gate's signed attestation, and build.
 
         Parameters
         ----------
         path
             The gain file.
+        plant
+            The rig's plant file (or a parsed plant): see :class:`Controller`.
+        trusted_keys
+            The public keys the rig trusts (``keygen``'s ``.pub`` paths, PEM bytes or the raw 32
+            bytes): the attestation (``path + '.att'``, or ``attestation``) must be signed by one
+            of them over exactly these bytes, this package version and a passing verdict
+            (``verify.attestation``); another version is refused, naming both (check and sign
+            the file again with this one).
+        attestation
+            The attestation's path, when not beside the file.
         use_forward_kinematics
             See :class:`Controller`.
         unverified_for_tests
-            Skip the re-verification (tests of deliberately broken files only).
+            Skip the re-verification and the rule of trust (tests of deliberately broken files only).
         force_sensor
             See :class:`Controller`.
 
@@ -190,16 +217,32 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
         Raises
         ------
         GainFileError
-            Unreadable, malformed, incomplete, or failing a check (the checks are named).
+            Unreadable, malformed, incomplete, or failing a check (the checks are named);
+            neither ``plant`` nor ``trusted_keys``; the attestation missing, not signed by a
+            trusted key, or not of these bytes, this version and a pass
+            (``verify.attestation.AttestationError``, one line saying what to do).
 
         Examples
         --------
-        >>> c = Controller.from_gain_file("examples/gains.toml")     # doctest: +SKIP
+        >>> c = Controller.from_gain_file("examples/gains.toml", plant="examples/plant.toml")     # doctest: +SKIP
+        >>> c = Controller.from_gain_file("gains.toml", trusted_keys=["ci.pub"])                 # doctest: +SKIP
         """
-        gains = load_gainfile(path)
+        from ..core.safe_input import InputRefused, read_regular_file
+        from ..gainfile.file import parse_gainfile_bytes
+
         try:
-            return cls(gains, use_forward_kinematics=use_forward_kinematics, unverified_for_tests=unverified_for_tests,
-                       force_sensor=force_sensor)
+            data = read_regular_file(path)      # read once: the bytes checked are the bytes signed
+        except InputRefused as exc:
+            raise GainFileError("(file)", WHOLE_FILE, str(exc), path=str(path)) from None
+        gains = parse_gainfile_bytes(data, path=str(path))
+        attested = None
+        if trusted_keys is not None and not unverified_for_tests:
+            from ..verify.attestation import verify_attestation
+
+            attested = verify_attestation(data, trusted_keys, gains_path=path, attestation=attestation)
+        try:
+            return cls(gains, plant=plant, attested=attested, use_forward_kinematics=use_forward_kinematics,
+                       unverified_for_tests=unverified_for_tests, force_sensor=force_sensor)
         except GainFileError as exc:
             if exc.path is None:
                 raise GainFileError(exc.field, exc.value, exc.accepted, path=str(path)) from None
@@ -224,7 +267,8 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
 
         Examples
         --------
-        >>> c = Controller.from_config(Controller.from_gain_file("examples/gains.toml").config)  # doctest: +SKIP
+        >>> c = Controller.from_config(Controller.from_gain_file("examples/gains.toml",
+        ...                                                      plant="examples/plant.toml").config)  # doctest: +SKIP
         """
         self = cls.__new__(cls)
         self.gains = self.limits = self.rates = self.settings = None

@@ -38,8 +38,13 @@ class CheckReport:
     def plant_note(self) -> str:
         if self.plant is not None:
             return f"plant: checked against {self.plant} (SHA-256 and contents)"
+        from .unchecked import unchecked_summary, unchecked_without_plant
+
         return ("plant: NOT checked against a source (no --plant): each file was verified against its "
                 "own [plant] copy, so a consistent edit of [plant] and the sections would pass; "
+                f"not checked at all, the {len(unchecked_without_plant())} numbers the runtime takes from the copy "
+                f"that no check re-derives: {unchecked_summary()}; the runtime activates such a file only against "
+                "the rig's plant file (plant=) or with a signed attestation (check-gains --plant PLANT --sign KEY); "
                 "a CI gate passes --plant with the rig's plant file")
 
     @property
@@ -51,6 +56,7 @@ class CheckReport:
     def to_json(self) -> dict[str, Any]:
         return {"ok": self.exit_code == 0, "exit_code": self.exit_code,
                 "plant_checked": self.plant is not None, "plant": self.plant, "plant_note": self.plant_note,
+                "unchecked": [] if self.plant is not None else [{"field": n, "why": w} for n, w in _unchecked()],
                 "files": [f.to_json() for f in self.files]}
 
     def summary(self, *, every: bool = False) -> str:
@@ -75,6 +81,12 @@ class CheckReport:
         lines.append(self.plant_note)
         # each line escaped (a file's strings may hold control characters) and bounded
         return "\n".join(one_line(ln, 2000) for ln in lines)
+
+
+def _unchecked() -> tuple[tuple[str, str], ...]:
+    from .unchecked import unchecked_without_plant
+
+    return unchecked_without_plant()
 
 
 def _with_display(c: Check) -> dict[str, Any]:

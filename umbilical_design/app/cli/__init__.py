@@ -29,6 +29,7 @@ COMMANDS = {
     "report": "umbilical_design.app.cli.report:report",
     "export": "umbilical_design.app.cli.export:export",
     "certify": "umbilical_design.app.cli.certify:certify",
+    "keygen": "umbilical_design.app.cli.keygen:keygen",
 }
 
 

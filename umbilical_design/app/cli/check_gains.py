@@ -29,8 +29,12 @@ from .support import dumps_json, json_option
 @click.option("--list", "every", is_flag=True,
               help="Print every criterion (value, limit and margin in engineering units, as the report shows them), "
                    "not only the failed ones.")
+@click.option("--sign", "sign_key", type=click.Path(dir_okay=False), default=None,
+              help="With --plant: sign each file that passes with this Ed25519 private key (`keygen`), writing "
+                   "FILE.att atomically (nothing for a file that fails); the rig's runtime runs a file so signed "
+                   "(Controller.from_gain_file(FILE, trusted_keys=[PUBLIC_KEY])).")
 @json_option
-def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_path, every) -> None:
+def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_path, every, sign_key) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
 
     Strict schema validation, then every criterion recomputed from the file alone: gains
@@ -54,13 +58,44 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_pat
     from ...core.errors import ParameterError
     from ...verify import check_files
 
+    key = before = None
+    if sign_key is not None:
+        if plant_path is None:
+            raise InputError("--sign: needs --plant (the attestation signs the verdict against the rig's plant file)")
+        if not coupled:
+            raise InputError("--sign: needs the coupled proof (drop --no-coupled): the runtime requires it")
+        from ._sign import read_before
+        from ...verify.attestation import load_private_key
+
+        try:
+            key = load_private_key(sign_key)
+        except ParameterError as exc:
+            raise InputError(str(exc)) from None
+        before = read_before(files)
     try:
         report = check_files(list(files), plant_path=plant_path, jobs=jobs, coupled=coupled, require_docking=coupled and full)
     except ParameterError as exc:
         raise InputError(str(exc)) from None
     report = with_docking(report, full=full, require=coupled and full, coupled=coupled)
     report = with_certificate(report, dispersions_path=dispersions_path, full=full)
-    click.echo(dumps_json(report.to_json()) if as_json else report.summary(every=every))
+    signed = None
+    if key is not None:
+        from ._sign import sign_passing
+        from ...core.atomic import WriteError
+
+        try:
+            signed = sign_passing(report, before, plant_path=plant_path, key=key, full=full)
+        except WriteError as exc:
+            raise InputError(f"{exc.filename}: {exc.strerror}") from None
+    if as_json:
+        doc = report.to_json()
+        for f in doc["files"] if signed is not None else ():
+            f["signed"] = signed.get(f["path"])
+        click.echo(dumps_json(doc))
+    else:
+        click.echo(report.summary(every=every))
+        for path, s in (signed or {}).items():
+            click.echo(f"{path}: {s['status']}")
     sys.exit(report.exit_code)
 
 
