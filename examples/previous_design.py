@@ -1,7 +1,7 @@
 """The shipped design beside the previous one (what it must show), on the same scenarios,
 in the same run: ``simulate-docking``'s world, the runtime built from each gain file.
 
-    .venv/bin/python examples/previous_design.py [--gains FILE] [--force-sensor plate|contact]
+    .venv/bin/python examples/previous_design.py [--gains FILE] [--plant FILE] [--force-sensor plate|contact]
                                                  [--scenario NAME ...] [--duration S] [--json]
 
 The previous design is the previous shipped impedance -- b_d = 2540 N s/m and k_d =
@@ -43,7 +43,7 @@ def previous_gains(gains):
     return replace(gains, sections=sections)
 
 
-def run(gains, scenario: str, *, previous: bool, force_sensor: str, duration_s: float | None, seed: int):
+def run(gains, scenario: str, *, previous: bool, force_sensor: str, duration_s: float | None, seed: int, plant):
     from umbilical_design.runtime import Controller
     from umbilical_design.sim.docking_job import run_docking
     from umbilical_design.sim.docking_scenarios import SCENARIOS as ALL, with_overrides
@@ -60,7 +60,7 @@ def run(gains, scenario: str, *, previous: bool, force_sensor: str, duration_s: 
         ctl = Controller(gains, unverified_for_tests=True, force_sensor=force_sensor, feedforward=False,
                          compliance=False)
     else:
-        ctl = Controller(gains, force_sensor=force_sensor)
+        ctl = Controller(gains, plant=plant, force_sensor=force_sensor)     # (the rig's plant file)
     return run_docking(gains, sc, sensors=sensors, seed=seed, controller=ctl)
 
 
@@ -68,6 +68,8 @@ def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="previous_design.py", description=__doc__.splitlines()[0])
     ap.add_argument("--gains", type=Path, default=Path(__file__).parent / "gains.toml",
                     help="the shipped design's gain file (default: examples/gains.toml)")
+    ap.add_argument("--plant", type=Path, default=Path(__file__).parent / "plant.toml",
+                    help="the rig's plant file the runtime checks the gain file against (default: examples/plant.toml)")
     ap.add_argument("--force-sensor", choices=("plate", "contact"), default="plate",
                     help="plate: the force plate (the rig); contact: the ideal contact sensor (a diagnostic)")
     ap.add_argument("--scenario", action="append", choices=SCENARIOS,
@@ -91,7 +93,7 @@ def main(argv: list[str]) -> int:
     for scenario in args.scenario or SCENARIOS:
         for name, g, prev in (("shipped", gains, False), ("previous", previous_gains(gains), True)):
             r = run(g, scenario, previous=prev, force_sensor=args.force_sensor, duration_s=args.duration,
-                    seed=args.seed)
+                    seed=args.seed, plant=args.plant)
             failed = [c.name for c in r.criteria() if not c.ok]
             if not prev and failed:
                 ok = False

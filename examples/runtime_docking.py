@@ -1,9 +1,11 @@
 """The runtime controller in closed loop, as a rig's real-time process would call it.
 
-    .venv/bin/python examples/runtime_docking.py [GAINS]     (default: examples/gains.toml)
+    .venv/bin/python examples/runtime_docking.py [GAINS] [--plant PLANT]
+                                       (default: examples/gains.toml, examples/plant.toml)
 
-Loads the gain file once (the runtime re-runs check-gains' criteria, the coupled proof among
-them), then ticks at the servo rate against the simulated rig (``sim.reference_plant.ReferencePlant``:
+Loads the gain file once (the runtime checks it against the rig's plant file and re-runs
+check-gains' criteria, the coupled proof among them; ``--trusted-key PUB`` instead of the plant
+file: the gate's signed attestation GAINS.att, as on a rig), then ticks at the servo rate against the simulated rig (``sim.reference_plant.ReferencePlant``:
 eq. 14's 600 kg platform on six nonlinear legs; on the machine the Measurement is filled from the
 sensors):
 a dock request, the approach to a port 30 mm ahead and 8 mm / 4 mm off to the side (stiffer
@@ -29,13 +31,19 @@ def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="runtime_docking.py", description=__doc__.splitlines()[0])
     ap.add_argument("gains", nargs="?", type=Path, default=Path(__file__).parent / "gains.toml",
                     help="gain file to run (default: examples/gains.toml); it must pass check-gains")
+    ap.add_argument("--plant", type=Path, default=Path(__file__).parent / "plant.toml",
+                    help="the rig's plant file the gain file is checked against (default: examples/plant.toml)")
+    ap.add_argument("--trusted-key", type=Path, action="append", default=None,
+                    help="activate under the attestation GAINS.att signed by this public key (keygen's .pub) "
+                         "instead of checking against --plant")
     args = ap.parse_args(argv[1:])
-    from umbilical_design.core.errors import GainFileError
+    from umbilical_design.core.errors import GainFileError, ParameterError
     try:
         # ReferencePlant's force sensor reads the contact force alone (no force plate with
         # the 240 kg in front of it, as simulate-docking's world has): no inertia to subtract
-        ctl = Controller.from_gain_file(args.gains, force_sensor="contact")
-    except GainFileError as exc:
+        trust = ({"trusted_keys": args.trusted_key} if args.trusted_key else {"plant": args.plant})
+        ctl = Controller.from_gain_file(args.gains, force_sensor="contact", **trust)
+    except (GainFileError, ParameterError) as exc:
         print(f"Error: {exc}", file=sys.stderr)
         return 2
     # the file is proven on the coupled platform (from_gain_file refused it otherwise): run it there

@@ -135,7 +135,8 @@ def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
         return r
     rep = ctx.get("progress")
     servo_hz = r.gainfile.rates.servo_hz
-    proof = prove_docking(r.gainfile, progress=None if rep is None else (lambda n: rep.update(n / servo_hz)))
+    proof = prove_docking(r.gainfile, plant=r.loaded,      # (the runtime activated against the plant designed for)
+                          progress=None if rep is None else (lambda n: rep.update(n / servo_hz)))
     if not proof.ok:
         raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no gain file written (to see the "
                           f"run: design --no-prove-docking --gains FILE, then simulate-docking --gains FILE "

@@ -117,7 +117,9 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     plant = gains.plant if plant is None else plant
     sensors = SensorSettings.for_plant(plant) if sensors is None else sensors
     reads = "contact" if sensors.force_reads == "contact" or world == "reference" else "plate"
-    ctl = Controller(gains, force_sensor=reads) if controller is None else controller
+    # the runtime activated against the rig it is simulated on: the file's own plant (the world's
+    # ``plant`` may be another -- a dispersed sample, a study -- to see how the file fares there)
+    ctl = Controller(gains, plant=gains.plant, force_sensor=reads) if controller is None else controller
     home = np.array(ctl.home)
     sc = scenario
     port = TargetSimulator(start_m=tuple(home[:3] + np.array(sc.port_start_m)), amplitude_m=sc.sway_amplitude_m,

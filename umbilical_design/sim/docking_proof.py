@@ -90,18 +90,21 @@ class DockingProof:
 
 
 def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed: int = PROOF_SEED,
-                  progress: Callable[[int], None] | None = None, controller=None) -> DockingProof:
+                  progress: Callable[[int], None] | None = None, controller=None, plant=None) -> DockingProof:
     """Run the docking proof of ``gf`` (its [docking] section, if any, is not used).
 
     ``scenario``: default :func:`proof_scenario` of the file's plant (``SCENARIOS[PROOF_SCENARIO]``,
     looked up at the call, fitted to the plant's proven workspace). ``controller``:
-    one already built from ``gf`` (default: ``Controller(gf)``, which refuses a file that fails
-    check-gains: :class:`GainFileError`).
+    one already built from ``gf`` (default: ``Controller(gf, plant=plant)``, which refuses a file
+    that fails check-gains: :class:`GainFileError`). ``plant``: the plant the runtime is activated
+    against (a plant file's path, a ``LoadedPlant`` or a ``Plant``: ``runtime.trust``); default:
+    the file's own ``[plant]``, the plant the proof simulates.
     """
     fit = proof_scenario(gf.plant) if scenario is None else None
     sc = fit.fitted if fit is not None else scenario
     sensors = SensorSettings.for_plant(gf.plant)
-    ctl = Controller(gf, force_sensor=sensors.force_reads) if controller is None else controller
+    ctl = (Controller(gf, plant=gf.plant if plant is None else plant, force_sensor=sensors.force_reads)
+           if controller is None else controller)
     run = run_docking(gf, sc, plant=gf.plant, sensors=sensors, seed=seed, world="world", progress=progress,
                       controller=ctl)
     if fit is not None:

@@ -152,8 +152,10 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
 
     try:
         reads = "contact" if force_sensor == "contact" or world == "reference" else "plate"
-        ctl = (Controller.from_gain_file(gains_path, force_sensor=reads) if gains_path is not None
-               else Controller(gains, force_sensor=reads))
+        # activated against the plant simulated: --plant (its SHA-256 and contents), else the file's own
+        ctl = (Controller.from_gain_file(gains_path, plant=plant_path if plant_path is not None else loaded,
+                                         force_sensor=reads) if gains_path is not None
+               else Controller(gains, plant=loaded, force_sensor=reads))
     except GainFileError as exc:
         if "check-gains criteria" in str(exc):        # a readable file the runtime refuses: a criterion
             raise CriterionFailed(f"the runtime refuses the gain file: {exc}") from None
