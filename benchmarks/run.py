@@ -225,7 +225,7 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
     raw = [0.0] * 6
     for fk, pressures, camera in ((False, False, False), (True, False, False), (False, True, False),
                                   (True, False, True)):
-        c = Controller(gains, use_forward_kinematics=fk, force_sensor="contact")
+        c = Controller(gains, plant=gains.plant, use_forward_kinematics=fk, force_sensor="contact")
         plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
                              force_noise_n=0.05, pressure_sensors=pressures)
         m = Measurement()
@@ -255,7 +255,7 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
     # the leg law decoupled through M_l(q) (the shipped examples/gains.toml): the D products every
     # tick, and D(q) recomputed every REFRESH_TICKS ticks when the pose has moved (the worst tick)
     dgains = load_gainfile(HERE.parent / "examples" / "gains.toml")
-    c = Controller(dgains, use_forward_kinematics=False, force_sensor="contact")
+    c = Controller(dgains, plant=dgains.plant, use_forward_kinematics=False, force_sensor="contact")
     plant = ReferencePlant(gains=dgains, port_m=c.stewart.home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
     m = Measurement()
     cost = np.empty(ticks)
@@ -274,7 +274,7 @@ def runtime_benchmarks(ticks: int) -> list[dict]:
     rows.append(row("Controller.tick, no FK, decoupled through M_l(q)", cost, None, None))
     if refreshed:
         rows.append(row("Controller.tick, no FK, decoupled: the ticks that refresh D(q)", np.array(refreshed), None, None))
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact")
     m = Measurement()
     rng = np.random.default_rng(0)
     pool = np.array([np.nan, np.inf, 0.0, 1e308, 1.4085, 1.40851, -1.0])

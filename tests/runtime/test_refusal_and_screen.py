@@ -19,6 +19,7 @@ from tests.conftest import REPO
 from tests.runtime.face_contact import face_contact_gains
 
 GAINS = REPO / "examples" / "gains.toml"
+PLANT = REPO / "examples" / "plant.toml"
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,7 @@ def _negated_kv(tmp_path):
 def test_from_gain_file_refuses_a_file_check_gains_rejects_naming_the_checks(tmp_path):
     p = _negated_kv(tmp_path)
     with pytest.raises(GainFileError) as err:
-        Controller.from_gain_file(p)
+        Controller.from_gain_file(p, plant=PLANT)
     text = str(err.value)
     assert "hydraulic.gains" in text and "check-gains" in text and str(p) in text
     assert "\n" not in text
@@ -46,7 +47,7 @@ def test_from_gain_file_refuses_a_file_check_gains_rejects_naming_the_checks(tmp
 def test_the_opt_out_exists_for_tests_only_and_is_explicit(tmp_path):
     c = Controller.from_gain_file(_negated_kv(tmp_path), unverified_for_tests=True)
     assert c.gains.hydraulic.k_vf < 0
-    assert Controller.from_gain_file(GAINS).gains.hydraulic.k_vf > 0       # the shipped file passes
+    assert Controller.from_gain_file(GAINS, plant=PLANT).gains.hydraulic.k_vf > 0       # the shipped file passes
 
 
 def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path):
@@ -75,7 +76,7 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
 
 
 def _approach(gains, seconds=0.6, port=(0.08, 0.0, 0.0)):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact")
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
     m = Measurement()
     for k in range(int(seconds * 500)):
@@ -116,7 +117,7 @@ def test_a_sensor_stamp_from_the_future_is_a_fault(gains, which):
 
 
 def _following(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact")
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     latched_from = None

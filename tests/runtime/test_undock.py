@@ -132,7 +132,7 @@ def test_stop_passes_and_unlatched_undock_goes_straight_to_the_machine():
 def _run(gains, *, seconds, motion=None, undock_t=5.0, offset=(0.13, 0.0, 0.0), latch_t=4.0, unverified=False):
     """Dock, latched from ``latch_t`` until the runtime commands the latch open (the device opens
     it between ticks, as the rig's does), an undock request (one tick) at ``undock_t``."""
-    c = Controller(gains, force_sensor="contact", unverified_for_tests=unverified)
+    c = Controller(gains, plant=gains.plant, force_sensor="contact", unverified_for_tests=unverified)
     home = c.stewart.home
     plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array(offset), port_stiffness_n_per_m=1.5e4,
                                 force_noise_n=0.05, port_motion=motion, pin_stiffness_n_per_m=PIN_K)
@@ -231,7 +231,7 @@ def test_a_relax_timeout_stops_compliantly_with_the_port_swaying(gains):
 def test_a_fault_while_releasing_withdraws_the_latch_command(gains):
     """The controller's undock step: relaxed, the latch commanded open; a fault on the next tick
     (the screen's) ends the sequence and the command, so the safe stop keeps the latch closed."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact")
     c.machine.phase = Phase.FOLLOWING
     c.screen.force = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     for k in range(200):

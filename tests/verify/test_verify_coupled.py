@@ -87,7 +87,7 @@ def test_the_runtime_refuses_the_undecoupled_counter_example():
     from umbilical_design.runtime import Controller
 
     with pytest.raises(GainFileError, match="coupled.damping"):
-        Controller.from_gain_file(UNDECOUPLED / "per_leg_only.toml")
+        Controller.from_gain_file(UNDECOUPLED / "per_leg_only.toml", plant=UNDECOUPLED / "plant.toml")
 
 
 def test_cli_check_gains_fails_a_hand_made_file_by_default(tmp_path, undecoupled_plant):

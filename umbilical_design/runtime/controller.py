@@ -234,12 +234,12 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
             data = read_regular_file(path)      # read once: the bytes checked are the bytes signed
         except InputRefused as exc:
             raise GainFileError("(file)", WHOLE_FILE, str(exc), path=str(path)) from None
-        gains = parse_gainfile_bytes(data, path=str(path))
         attested = None
-        if trusted_keys is not None and not unverified_for_tests:
+        if trusted_keys is not None and not unverified_for_tests:     # (the bytes first: any edit is named so)
             from ..verify.attestation import verify_attestation
 
             attested = verify_attestation(data, trusted_keys, gains_path=path, attestation=attestation)
+        gains = parse_gainfile_bytes(data, path=str(path))
         try:
             return cls(gains, plant=plant, attested=attested, use_forward_kinematics=use_forward_kinematics,
                        unverified_for_tests=unverified_for_tests, force_sensor=force_sensor)

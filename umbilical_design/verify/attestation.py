@@ -52,7 +52,7 @@ PAYLOAD_KEYS = {"schema": str, "gains_sha256": str, "plant_sha256": str, "packag
 
 
 def _sign_with(gains_path) -> str:
-    return f"`umbilical-design check-gains --plant PLANT --sign KEY {gains_path}` on the CI"
+    return f"`umbilical-design check-gains --plant PLANT --sign KEY {Path(gains_path).name}` on the CI"
 
 
 class AttestationError(GainFileError):
@@ -291,9 +291,9 @@ def verify_attestation(gains: bytes, trusted_keys, *, gains_path: str | Path,
     if not keys:
         raise ParameterError("trusted_keys", list(trusted_keys or ()), "at least one public key (keygen's .pub)")
     if not os.path.lexists(path):
-        raise _refuse(path, f"no attestation for {gains_path}: run {_sign_with(gains_path)} (it writes {attestation_path(gains_path)} "
-                            "when the file passes) and copy it beside the file on the rig; or activate with "
-                            "plant=THE_RIG_PLANT_FILE")
+        raise _refuse(path, f"no attestation: run {_sign_with(gains_path)} (it writes "
+                            f"{attestation_path(Path(gains_path).name)} when the file passes) and copy it beside the "
+                            "file on the rig; or activate with plant=THE_RIG_PLANT_FILE")
     try:
         data = read_regular_file(path, max_bytes=MAX_ATTESTATION_BYTES, kind="an attestation")
     except InputRefused as exc:
@@ -316,7 +316,7 @@ def verify_attestation(gains: bytes, trusted_keys, *, gains_path: str | Path,
                        f"({', '.join(_sha256(_raw(k))[:16] + '...' for k in keys)}); sign with a trusted key"))
     sha = _sha256(gains)
     if payload["gains_sha256"] != sha:
-        raise _refuse(path, f"{gains_path} has SHA-256 {sha[:16]}..., the attestation signs {payload['gains_sha256'][:16]}"
+        raise _refuse(path, f"{Path(gains_path).name} has SHA-256 {sha[:16]}..., the attestation signs {payload['gains_sha256'][:16]}"
                             f"...: the gain file changed after it was checked; check and sign it again ({_sign_with(gains_path)})")
     if payload["package_version"] != __version__:
         raise _refuse(path, f"signed by umbilical-design {payload['package_version']}, this runtime is {__version__}: "

@@ -194,7 +194,7 @@ def test_the_export_refuses_exactly_what_the_activation_refuses(tmp_path):
     names = [c.name for c in r.failed]
     assert not r.ok and "hydraulic.gains" in names
     with pytest.raises(GainFileError) as exc:
-        Controller(gf)
+        Controller(gf, plant=gf.plant)
     assert exc.value.value == ", ".join(names) and f"fails {len(names)} check-gains criteria" in str(exc.value)
 
 

@@ -110,11 +110,13 @@ def test_the_runtime_refuses_a_forged_result_and_accepts_none(docked, designed):
     from umbilical_design.core.errors import GainFileError
     from umbilical_design.runtime import Controller
 
-    Controller(load_gainfile(designed[0]))            # no [docking]: the runtime runs it (to dock it)
+    gf = load_gainfile(designed[0])
+    Controller(gf, plant=gf.plant)            # no [docking]: the runtime runs it (to dock it)
     doc = copy.deepcopy(docked[1])
     doc["docking"]["peak_contact_force_n"] = 0.5
     with pytest.raises(GainFileError, match="docking.seal"):
-        Controller(parse_gainfile_bytes(_bytes(doc)))
+        forged = parse_gainfile_bytes(_bytes(doc))
+        Controller(forged, plant=forged.plant)
 
 
 def test_a_file_without_docking_fails_check_gains_naming_the_step(designed):

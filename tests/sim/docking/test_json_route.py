@@ -104,7 +104,7 @@ def test_the_docking_proof_run_from_the_exported_json_is_bit_identical(tmp_path)
     path.write_text(export.text)
     from_json = Controller.from_runtime_config_json(path)
     assert from_json.gains is None and from_json.provenance["verification"]["checks_passed"] == len(export.checks)
-    twin = Lockstep(Controller.from_gain_file(SHIPPED, force_sensor="plate"), from_json)
+    twin = Lockstep(Controller.from_gain_file(SHIPPED, plant=SHIPPED.parent / "plant.toml", force_sensor="plate"), from_json)
     run = run_docking(gains, proof_scenario(gains.plant).fitted, world="world", controller=twin)
     assert run.ok, run.failure_text(next(c for c in run.criteria() if not c.ok))
     expected = {Phase.PREPARATION, Phase.APPROACH, Phase.DOCKING, Phase.FOLLOWING, Phase.RETURNING}

@@ -41,7 +41,7 @@ def _holding_still(gf, lvdt_noise_m: float, duration_s: float = 3.0):
                                   vision_noise_px=0.0, laser_noise_m=0.0)
     sc = with_overrides(SCENARIOS["tracking"], duration_s=duration_s, port_start_m=(0.2, 0.0, 0.0),
                         sway_amplitude_m=(0.0, 0.0, 0.0))
-    ctl = Controller(gf, force_sensor="plate", unverified_for_tests=not gf.plant.sensors.front_accelerometer)
+    ctl = Controller(gf, plant=gf.plant, force_sensor="plate", unverified_for_tests=not gf.plant.sensors.front_accelerometer)
     rows, tick = [], ctl.tick
 
     def recording(m):
