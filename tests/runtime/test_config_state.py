@@ -204,13 +204,14 @@ def _self_attributes(node) -> set:
 
 
 def test_no_runtime_step_reads_a_gain_file_section():
-    """Statically: outside ``config.py`` no runtime module names a ``.plant`` or imports the gain
-    file (``controller.py`` and ``activation.py`` at activation only, ``config_spec.py`` for the
+    """Statically: outside ``config.py`` (and ``trust.py``, at activation only: the rig's plant
+    against the file's copy) no runtime module names a ``.plant`` or imports the gain
+    file (``controller.py``, ``activation.py`` and ``trust.py`` at activation only, ``config_spec.py`` for the
     keys' declared bounds), and no method the tick
     runs reads the file the controller keeps for callers (``self.gains``, ``.limits``, ``.rates``,
     ``.settings``)."""
     for path in sorted(RUNTIME.glob("*.py")):
-        if path.name == "config.py":
+        if path.name in ("config.py", "trust.py"):
             continue
         tree = ast.parse(path.read_text())
         plant = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Attribute) and n.attr == "plant"]
