@@ -316,7 +316,8 @@ def test_settings_come_from_the_gain_file(gains):
     """The force staleness limit is [runtime] force_timeout_s: a 20 ms old sample is fresh at
     30 ms and stale at 15 ms."""
     for timeout, stale in ((0.03, False), (0.015, True)):
-        c = Controller(_with_runtime(gains, force_timeout_s=timeout), plant=gains.plant, force_sensor="contact")
+        g = _with_runtime(gains, force_timeout_s=timeout)
+        c = Controller(g, plant=g.plant, force_sensor="contact")
         plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
         _run(c, plant, 0.1)
         m = Measurement()
@@ -327,7 +328,8 @@ def test_settings_come_from_the_gain_file(gains):
     # feedback's either way; the observer's own radius is the pole). (Faster poles are refused:
     # placed for the single-rod legs' largest flow gain the coupled loop keeps 0.131 at 0.6 and
     # 0.097 at 0.5, coupled.damping; a deadbeat one also passes the LVDT noise to the plate.)
-    deadbeat, shipped = Controller(_with_runtime(gains, observer_pole=0.68), plant=gains.plant, force_sensor="contact"), Controller(gains, plant=gains.plant, force_sensor="contact")
+    g = _with_runtime(gains, observer_pole=0.68)
+    deadbeat, shipped = Controller(g, plant=g.plant, force_sensor="contact"), Controller(gains, plant=gains.plant, force_sensor="contact")
     assert deadbeat.loop.observer_radius == pytest.approx(0.68, abs=1e-3) and shipped.loop.observer_radius == pytest.approx(0.65, abs=1e-3)
     assert deadbeat.loop.radius == pytest.approx(shipped.loop.radius)
     assert deadbeat.legs.obs[-3:] != shipped.legs.obs[-3:]
