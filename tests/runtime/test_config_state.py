@@ -147,7 +147,7 @@ def _poison(obj, seen: set) -> None:
 def _docking_stream(gains, seconds: float):
     """A docking, latched, unlatched and undocked with the pin engaged, on the coupled platform:
     (measurements, commands) per tick of the controller that ran it."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact")
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.13, 0.008, -0.004]),
                                 port_stiffness_n_per_m=1.5e4, force_noise_n=0.05, pin_stiffness_n_per_m=1.5e4)
     m = Measurement()
@@ -204,13 +204,14 @@ def _self_attributes(node) -> set:
 
 
 def test_no_runtime_step_reads_a_gain_file_section():
-    """Statically: outside ``config.py`` no runtime module names a ``.plant`` or imports the gain
-    file (``controller.py`` and ``activation.py`` at activation only, ``config_spec.py`` for the
+    """Statically: outside ``config.py`` (and ``trust.py``, at activation only: the rig's plant
+    against the file's copy) no runtime module names a ``.plant`` or imports the gain
+    file (``controller.py``, ``activation.py`` and ``trust.py`` at activation only, ``config_spec.py`` for the
     keys' declared bounds), and no method the tick
     runs reads the file the controller keeps for callers (``self.gains``, ``.limits``, ``.rates``,
     ``.settings``)."""
     for path in sorted(RUNTIME.glob("*.py")):
-        if path.name == "config.py":
+        if path.name in ("config.py", "trust.py"):
             continue
         tree = ast.parse(path.read_text())
         plant = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Attribute) and n.attr == "plant"]
