@@ -75,3 +75,14 @@ def test_cli_exit_2_and_one_line(tmp_path, argv, monkeypatch):
     lines = [ln for ln in r.output.splitlines() if ln.strip()]
     assert r.exit_code == 2 and len(lines) == 1 and "Traceback" not in r.output, r.output
     assert ("not valid TOML" if "{broken}" in argv else "a dispersion file is at most") in lines[0]
+
+
+@pytest.mark.parametrize("loader,option,kind,shipped", LOADERS)
+def test_a_long_path_is_named_whole(tmp_path, loader, option, kind, shipped):
+    deep = tmp_path / ("d" * 60) / ("e" * 60)
+    deep.mkdir(parents=True)
+    path = deep / "missing.toml"
+    with pytest.raises(ParameterError) as info:
+        loader(path)
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith(f"{option} = '{path}': cannot be read"), msg

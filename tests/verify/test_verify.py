@@ -189,7 +189,7 @@ def test_cli_exit_codes_and_json(docked, proof_scenario, tmp_path):
     bad_path = _write(tmp_path, bad, "bad.toml")
     r = runner.invoke(main, ["check-gains", str(path), bad_path, "--json"])
     assert r.exit_code == 1
-    out = json.loads(r.output)
+    out = json.loads(r.stdout)
     assert [f["ok"] for f in out["files"]] == [True, False]
     check = next(c for c in out["files"][1]["checks"] if c["name"] == "limits.force_above_fr")
     assert set(check) == {"name", "ok", "value", "limit", "message", "display"} and check["value"] == 5.0

@@ -4,6 +4,7 @@ the value and the accepted range, so the CLI can print it as is."""
 from __future__ import annotations
 
 import math
+import os
 import reprlib
 import unicodedata
 
@@ -63,6 +64,8 @@ def _fmt(value: object) -> str:
         if math.isfinite(value):
             return f"{value:.6g}"
         return repr(value)
+    if isinstance(value, os.PathLike):      # a path the user gave: whole (the line's bound still holds)
+        return one_line(repr(os.fspath(value)), MAX_LINE // 2)
     try:
         return one_line(_REPR.repr(value), 120)
     except (RecursionError, ValueError):  # pragma: no cover - reprlib bounds depth and digits

@@ -244,6 +244,6 @@ def load_toml_input(path: str | Path | None, *, option: str, shipped: str, shipp
         try:
             data = read_regular_file(path, kind=kind)
         except InputRefused as exc:
-            raise ParameterError(option, source, str(exc)) from None
+            raise ParameterError(option, Path(source), str(exc)) from None
     doc = parse_toml_input(data, source=source, kind=kind)
     return TomlInput(doc=doc, data=data, source=source, sha256=hashlib.sha256(data).hexdigest())

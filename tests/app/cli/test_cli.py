@@ -33,7 +33,7 @@ def test_version_and_help_on_every_command():
 def test_place_poles_json_is_the_stable_interface():
     r = run("place-poles", "--json")
     assert r.exit_code == 0, r.output
-    doc = json.loads(r.output)
+    doc = json.loads(r.stdout)
     assert PLACE_POLES_KEYS <= set(doc)
     assert set(doc["gains"]) == {"k_df", "k_vf", "k_af"}
     assert len(doc["poles"]) == 3 and all(len(p) == 2 for p in doc["poles"])
@@ -95,7 +95,7 @@ def test_show_derivation():
 def test_flow_compensation_command(tmp_path):
     r = run("flow-compensation", "--frequency-hz", "10", "--json", "--out", str(tmp_path))
     assert r.exit_code == 0, r.output
-    doc = json.loads(r.output)
+    doc = json.loads(r.stdout)
     t = doc["tones"][0]
     assert t["frequency_hz"] == 10 and t["thd_compensated_pct"] < t["thd_uncompensated_pct"]
     assert (tmp_path / "flow_tracking.png").exists() and (tmp_path / "flow_distortion.png").exists()

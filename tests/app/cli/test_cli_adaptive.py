@@ -21,7 +21,7 @@ def run(*args):
 def test_paper_by_default(tmp_path):
     r = run("simulate-adaptive", "--json", "--out", str(tmp_path), "--quiet")
     assert r.exit_code == 0, r.output
-    doc = json.loads(r.output)
+    doc = json.loads(r.stdout)
     assert KEYS <= set(doc)
     assert {"final_force_n", "force_error_n", "settling_time_s", "peak_force_n"} <= set(doc["baseline"])
     assert abs(doc["final_force_n"] - 10) < 0.05

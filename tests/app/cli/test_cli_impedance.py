@@ -21,7 +21,7 @@ def run(*args):
 def test_default_run_passes_with_the_json_interface():
     r = run("impedance-check", "--json")
     assert r.exit_code == 0, r.output
-    doc = json.loads(r.output)
+    doc = json.loads(r.stdout)
     assert set(doc["axes"]) == {"x", "y", "z", "roll", "pitch", "yaw"}
     for axis in doc["axes"].values():
         assert AXIS_KEYS <= set(axis)
@@ -59,7 +59,7 @@ def test_suggest_write_and_recheck(tmp_path):
     # re-checking the stored design from the gain file alone passes
     r = run("impedance-check", "--gains", str(g), "--json")
     assert r.exit_code == 0
-    assert json.loads(r.output)["axes"]["x"]["b_d"] == imp.damping[0]
+    assert json.loads(r.stdout)["axes"]["x"]["b_d"] == imp.damping[0]
 
 
 def test_failed_write_leaves_file_untouched(tmp_path):

@@ -61,7 +61,7 @@ def test_sign_writes_an_attestation_for_a_passing_file_only(tmp_path):
     bad.write_text(tomli_w.dumps(doc))
     r = _run("check-gains", "--plant", PLANT, "--sign", tmp_path / "ci.key", "--json", good, bad)
     assert r.exit_code == 1, r.output
-    files = {f["path"]: f for f in json.loads(r.output)["files"]}
+    files = {f["path"]: f for f in json.loads(r.stdout)["files"]}
     assert files[str(good)]["signed"]["attestation"] == f"{good}.att"
     assert files[str(bad)]["signed"] == {"attestation": None, "status": "not signed: the file does not pass"}
     assert not (tmp_path / "bad.toml.att").exists()
@@ -81,7 +81,7 @@ def test_without_plant_check_gains_names_the_numbers_it_could_not_check():
     assert "plant.vision.{focal_length_px" in note and "connector_face_m" in note and "front_mass_kg" in note
     assert "the runtime activates such a file only" in note
     r = _run("check-gains", "--no-coupled", "--json", GAINS)
-    listed = json.loads(r.output)["unchecked"]
+    listed = json.loads(r.stdout)["unchecked"]
     assert [u["field"] for u in listed] == [n for n, _ in unchecked_without_plant()] and all(u["why"] for u in listed)
     r = _run("check-gains", "--no-coupled", "--json", "--plant", PLANT, GAINS)
-    assert json.loads(r.output)["unchecked"] == []
+    assert json.loads(r.stdout)["unchecked"] == []

@@ -211,7 +211,7 @@ def test_design_fails_plainly_when_the_docking_fails_and_writes_nothing(docked, 
 def test_design_without_the_proof_says_so_in_the_output_and_the_file(tmp_path):
     r = run("design", "--out", tmp_path, "--no-prove-docking", "--json")
     assert r.exit_code == 0, r.output
-    assert json.loads(r.output)["simulate_docking"] == {"skipped": "not run (design --no-prove-docking)",
+    assert json.loads(r.stdout)["simulate_docking"] == {"skipped": "not run (design --no-prove-docking)",
                                                         "docking_proven": False}
     r = run("design", "--out", tmp_path, "--no-prove-docking")
     assert r.exit_code == 0 and "docking    NOT proven (not run: --no-prove-docking)" in r.output

@@ -43,7 +43,7 @@ def test_section5_gains_hold_the_coupled_loop_as_the_runtime_samples_it():
             for v in o:
                 walk(v)
 
-    walk(json.loads(r.output))
+    walk(json.loads(r.stdout))
     assert r.exit_code == 0
     damping = checks["coupled.damping"]
     assert damping["ok"] and damping["value"] >= damping["limit"] == 0.15
