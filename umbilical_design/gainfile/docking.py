@@ -7,9 +7,11 @@ tool ran it), the seed, the world and its integration (``sim.world``, RK4 subste
 tick), the sensors simulated (the SHA-256 of their settings, the force sensor read), the
 SHA-256 of every input the run depends on -- the ``[plant]`` copy (the rig's physics, the
 sensors' noise, the geometry) and the other design sections (the gains, limits, rates and
-runtime settings the controller ran) --, the run's figures (phases, convergence, peak contact
-force and wrench, tracking errors, latch, insertion, home) and the names of its criteria, all of
-which held (a failing run is never written). ``result_sha256`` seals the whole section.
+runtime settings the controller ran) --, the run's figures (phases, convergence, tracking
+errors, how long the §5.3 gate held the advance, the pins' lateral error at chamfer entry
+against the capture width, the time to dock, peak contact force and wrench, latch, insertion,
+home) and the names of its criteria, all of which held (a failing run is never written).
+``result_sha256`` seals the whole section.
 
 How it binds (``verify.docking``, every check-gains run and the runtime's activation): the
 input digests are recomputed from the file, so a result carried over from another file or left
@@ -86,6 +88,13 @@ class DockingSection:
                                                     length=2, ge=0)
     tracking_error_max_m: tuple[float, ...] = param(unit="m", doc="y, z largest |error| after convergence",
                                                     kind=list, length=2, ge=0)
+    gate_hold_s: float = param(unit="s", doc="how long the runtime's section 5.3 gate held the approach's advance "
+                               "(the tracked y, z error at or above its threshold)", ge=0)
+    capture_error_m: float = param(unit="m", doc="the pins' lateral error at chamfer entry: the larger pin's offset "
+                                   "from its hole's axis when its tip reached the port's face (sim.capture)", ge=0)
+    capture_width_m: float = param(unit="m", doc="the chamfers' capture width: [plant.docking] hole_clearance_m + "
+                                   "chamfer_width_m", gt=0)
+    time_to_dock_s: float = param(unit="s", doc="from the dock request to the latch", gt=0)
     criteria: str = param(unit="", doc="the run's criteria, every one of which held (comma-separated)", kind=str)
     result_sha256: str = _sha("every other field of this section (the seal)")
 

@@ -26,7 +26,7 @@ SCENARIOS: tuple[tuple[str, bool], ...] = (("inserting", True), ("following", Fa
 (``following`` starts on the axis, 125 mm ahead, inside it)."""
 
 RUN_CRITERIA = ("finite", "port_path_within_workspace", "no_safe_stop", "converged", "tracking_error_y_far",
-                "tracking_error_y_near", "tracking_error_z_far", "tracking_error_z_near", "latched",
+                "tracking_error_y_near", "tracking_error_z_far", "tracking_error_z_near", "pins_captured", "latched",
                 "peak_contact_force", "returned_home")
 """The criteria a docking run can judge (``sim.docking_result.DockingRun.criteria``); one
 with another name still counts in ``criteria_failed``."""

@@ -327,6 +327,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
             if self.legs.decoupling is not None and not fault:
                 self._refresh_decoupling(pe.pose)
             phase = self._phases(m, fault)
+            cmd.advance_held = False
             if phase == _DOCKING or phase == _FOLLOWING:
                 self._impedance(m, phase == _DOCKING or self.undock.mode)   # (RELAX: the undock)
             elif phase == _SAFE_STOP and ((sub := st.sub_phase) is _COMPLIANT_HOLD or sub is _COMPLIANT_WITHDRAW):
@@ -360,8 +361,9 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
         elif phase == Phase.SAFE_STOP:
             ref.safe_stop(st.latched)
         else:
-            ref.approach(st.screen.t, st.pose.pose, self._port_now(), st.screen.vision_t,
-                         self.machine.forward_allowed, self._port_speed())
+            advancing = ref.approach(st.screen.t, st.pose.pose, self._port_now(), st.screen.vision_t,
+                                     self.machine.forward_allowed, self._port_speed())
+            self.cmd.advance_held = not advancing and not self.machine.track_only
 
     def _impedance(self, m: Measurement, mode) -> None:
         """Docking (``mode`` True), following (False / FOLLOW), withdrawing (WITHDRAW): the

@@ -93,6 +93,11 @@ class Command:
     release_latch
         Open the docking device's latch (the undock, once relaxed: ``runtime.undock``); the
         device opens it on this and reports ``Measurement.latched`` false; False otherwise.
+    advance_held
+        The approach's forward motion is held on this tick by the §5.3 gate: the tracked y, z
+        error is not below ``[limits] tracking_error_far_m`` (``tracking_error_near_m`` within
+        ``near_distance_m`` of the port), or vision has given no port yet; False in every other
+        phase and in a 'track' approach (which never advances).
 
     Examples
     --------
@@ -101,7 +106,8 @@ class Command:
     """
 
     __slots__ = ("valve_v", "phase", "leg_reference_m", "pose_reference", "pose_estimate", "fault",
-                 "fk_iterations", "force_error_n", "k_e_estimate_n_per_m", "x_e_estimate_m", "release_latch")
+                 "fk_iterations", "force_error_n", "k_e_estimate_n_per_m", "x_e_estimate_m", "release_latch",
+                 "advance_held")
 
     def __init__(self) -> None:
         self.valve_v = np.zeros(6)
@@ -115,3 +121,4 @@ class Command:
         self.k_e_estimate_n_per_m = 0.0
         self.x_e_estimate_m = 0.0
         self.release_latch = False
+        self.advance_held = False

@@ -281,10 +281,13 @@ class ReferenceGenerator:
             self.track(target)
 
     def approach(self, t: float, pose: list, port: list, vision_t_s: float, forward_allowed,
-                 port_speed=None) -> None:
+                 port_speed=None) -> bool:
         """The approach: y, z follow the port (``port_speed`` given and the following configured:
         :meth:`follow_port` on the tracked port; else :meth:`track` of the sample), x the quintic
-        toward the port."""
+        toward the port while ``forward_allowed(lateral error, distance)`` (the §5.3 gate) lets
+        it advance; else x comes to rest at the approach's acceleration and holds there.
+
+        Returns whether the gate let the advance go on this tick (False: held)."""
         ws = self.state
         lim, ref, vel, home = self.limits, ws.ref, ws.vel, self.home
         target = ws.target
@@ -297,7 +300,7 @@ class ReferenceGenerator:
         if ws.slow or (lim.insertion_speed_m_s < lim.approach_speed_m_s and allowed
                          and ref[0] >= port[0] - lim.pin_reach_m - 2.0 * lim.contact_window_m - lim.replan_threshold_m):
             self._creep(target, port[0] + lim.contact_depth_m, allowed, port, port_speed)
-            return
+            return allowed
         if allowed:
             x_goal = port[0] + lim.contact_depth_m          # past the port: contact is reached
             if lim.insertion_speed_m_s < lim.approach_speed_m_s:
@@ -317,7 +320,9 @@ class ReferenceGenerator:
                 ws.quintic_holding = False
         elif ws.quintic is not None and not ws.quintic_holding:
             # errors too large: stop the forward motion smoothly, once, at the stopping point
-            # the acceleration limit allows (no reversal)
+            # the acceleration limit allows (the quintic, its acceleration continuous from the
+            # current one, may pass it by a little on the way: from the full approach speed,
+            # less than that distance again)
             v0 = vel[0]
             stop = ref[0] + math.copysign(v0 * v0 / (2.0 * lim.approach_accel_m_s2), v0)
             ws.quintic = ws.quintic.replan(t, stop, v_max_m_s=lim.approach_speed_m_s,
@@ -331,6 +336,7 @@ class ReferenceGenerator:
             d, s = x_next - x_ref, lim.step_max[0]
             x_ref += s if d > s else (-s if d < -s else d)
         ref[0], vel[0] = x_ref, vx
+        return allowed
 
     def _creep(self, target: list, x_goal: float, allowed: bool, port: list, port_speed) -> None:
         """The approach's last part (``insertion_speed_m_s``): x at the insertion speed toward

@@ -55,6 +55,7 @@ class Standby:
         fault stops it again."""
         cmd = self.cmd
         cmd.valve_v[:] = 0.0
+        cmd.advance_held = False
         if reason and self.state.machine.phase not in (Phase.PREPARATION, Phase.SAFE_STOP):
             self.machine.fault = reason
             self.machine.go(t if math.isfinite(t) else 0.0, Phase.SAFE_STOP, reason)
@@ -76,3 +77,4 @@ class Standby:
         cmd.phase = Phase.SAFE_STOP
         cmd.fault = reason
         cmd.release_latch = False        # (the latch stays as it is)
+        cmd.advance_held = False

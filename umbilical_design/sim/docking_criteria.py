@@ -21,6 +21,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "no_safe_stop": _S("no safe stop", "", "", "§5.3", holds="the runtime never stopped"),
     "converged": _S("converged", "s", "", "§5.3", holds="y and z errors under the thresholds from {value} on"),
     **{f"tracking_error_{a}_{w}": _S(f"tracking error {a} ({w})", "m", "<=", "§5.3") for a in "yz" for w in ("far", "near")},
+    "pins_captured": _S("pins' lateral error at chamfer entry", "m", "<=", "§5.1"),
     "latched": _S("latched", "", "", "§5.3", holds="the connector latched"),
     "returned_home": _S("returned home", "", "", "§5.3", holds="home reached, in preparation"),
 }

@@ -24,6 +24,7 @@ from .sensors import SensorSettings, SensorSuite
 from .world import DockingWorld
 from .reference_plant import ReferenceWorld
 from .scenario_workspace import port_path
+from .capture import PinGeometry
 
 __all__ = ["DockingRun", "HOME_HOLD_S", "SAFE_STOP_HOLD_S", "run_docking", "world_class"]
 
@@ -146,6 +147,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     hold_ticks = int(round(SAFE_STOP_HOLD_S * rates.servo_hz))
     home_ticks = int(round(HOME_HOLD_S * rates.servo_hz))
     stopped_k = home_k = -1
+    pins = _pins(plant)
     for k in range(n):
         truth = w.truth()
         suite.measure(k, truth, m)
@@ -165,7 +167,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
             stuck_v = valve[0]
         if k >= stuck_k >= 0:
             valve[0] = stuck_v             # leg 1's spool jammed where it was
-        rec[k] = _row(truth, cmd, ctl, latched)
+        rec[k] = _row(truth, cmd, ctl, latched, pins)
         if phase == Phase.SAFE_STOP:
             stopped_k = k if stopped_k < 0 else stopped_k
             if end_on_safe_stop and k - stopped_k >= hold_ticks:
@@ -189,7 +191,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
                       limits=gains.limits, wall_s=wall, cpu_s=cpu, tick_s=tick_s, servo_hz=rates.servo_hz,
                       frames=(suite.frames_taken, suite.frames_dropped), seed=seed, world=world,
                       reference_step_max_m=gains.runtime.reference_speed_max_m_s / rates.servo_hz,
-                      insertion_depth_m=_insertion_depth(plant), port_path=_port_path(plant, sc))
+                      insertion_depth_m=_insertion_depth(plant), port_path=_port_path(plant, sc),
+                      capture_width_m=None if pins is None else pins.capture_width_m)
 
 
 def _port_path(plant, sc: DockingScenario):
@@ -203,17 +206,26 @@ def _insertion_depth(plant) -> float | None:
     return None if d is None else d.pin_length_m - d.latch_tolerance_m
 
 
+def _pins(plant) -> PinGeometry | None:
+    """The guide pins of the plant's ``[docking]`` (None without the section)."""
+    d = getattr(plant, "docking", None)
+    return None if d is None else PinGeometry.from_docking(d)
+
+
 def _replace(settings: SensorSettings, **kw) -> SensorSettings:
     from dataclasses import replace
     return replace(settings, **kw)
 
 
-def _row(truth, cmd, ctl: Controller, latched: bool) -> list:
+def _row(truth, cmd, ctl: Controller, latched: bool, pins: PinGeometry | None) -> list:
     """One time-series row (``docking_result.COLUMNS``): the contact wrench as the connector
-    exerts it on the port (the world gives it on the connector), and the force the runtime's
-    screen judged at this tick."""
+    exerts it on the port (the world gives it on the connector), the force the runtime's
+    screen judged at this tick, whether its gate held the advance, and where the pins' tips are
+    relative to their holes (``sim.capture``)."""
     q, p, c, r = truth.pose, truth.port_pose, -truth.contact_wrench, cmd.pose_reference
     est, judged = ctl.port, ctl.screen.force
+    (d1, d2), (l1, l2) = pins.tips(q, p) if pins is not None else ((math.nan,) * 2, (math.nan,) * 2)
     return [truth.t_s, int(cmd.phase), q[0], q[1], q[2], p[0], p[1], p[2], r[0], r[1], r[2],
             est[0], est[1], est[2], c[0], c[1], c[2], c[3], c[4], c[5], truth.plate_wrench[0],
-            truth.pin_depth_m, 1.0 if latched else 0.0, judged[0], judged[1], judged[2]]
+            truth.pin_depth_m, 1.0 if latched else 0.0, judged[0], judged[1], judged[2],
+            1.0 if cmd.advance_held else 0.0, d1, l1, d2, l2]

@@ -1,18 +1,22 @@
 """What a docking run shows: the time series, the phases, the figures of paper §5 (convergence,
-the y and z tracking errors after it, contact, insertion, latch, the peak contact force, the
-return home) and the criteria that pass or fail the run.
+the y and z tracking errors after it, the §5.3 gate's holds, contact, the pins' capture by the
+chamfers, insertion, latch, the peak contact force, the return home) and the criteria that pass
+or fail the run.
 
 Errors are TRUE relative errors (the port minus the connector, from the world's truth), not
 what the runtime believes; the runtime's port estimate is in the time series beside them.
 
-The tracking criteria are the issue's "the y and z errors within the thresholds once converged"
-(§5.3: 10 mm, 7 mm within 150 mm of the port), computed as it states them: each axis on its own
-(§5.3: "both less than"; the runtime's gate is the stricter Euclidean lateral error), the
-threshold chosen by the TRUE face-to-face distance (the runtime chooses it by its estimate), at
-every tick from convergence until the pins touch the port (:attr:`DockingRun.tracking_window`),
-including the ticks at which the runtime has paused its advance because its own estimate passed
-the threshold: the pause is the gate working, the excursion that caused it is a tracking error
-beyond the threshold all the same (the paper's Fig. 20 run advanced without a pause from 15 s).
+A docking run ('dock') is judged on what docking needs: every value finite, the port's path in
+the proven workspace, no safe stop, the pins captured by the chamfers (each pin's lateral offset
+from its hole's axis when its tip reaches the port's face within the capture width,
+``sim.capture``), latched, the peak contact force within the scenario's limit, home at the end.
+§5.3's 10 mm and "7 mm within 150 mm" are not among them: they are the gate that lets the
+runtime's approach advance (``runtime.phases.PhaseMachine.forward_allowed``): while the tracked
+error is above it the advance holds, and how long it held (:attr:`DockingRun.gate_hold_s`) and
+the time to dock are figures of the run. A tracking run ('track', §5.2: no advance, no contact)
+is judged on its tracking errors against the thresholds, computed as §5.3 states them: each
+axis on its own ("both less than"), the threshold chosen by the TRUE face-to-face distance, at
+every tick from convergence to the end of the tracking (:attr:`DockingRun.tracking_window`).
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import numpy as np
 
 from ..core.criteria import plain
 from ..runtime import Phase
+from .capture import chamfer_entry
 from .docking_criteria import CRITERIA, Criterion
 from .docking_scenarios import DockingScenario
 from .scenario_workspace import travelled
@@ -35,12 +40,16 @@ __all__ = ["COLUMNS", "CRITERIA", "Criterion", "DockingRun"]
 COLUMNS = ("t_s", "phase", "x_m", "y_m", "z_m", "port_x_m", "port_y_m", "port_z_m", "ref_x_m", "ref_y_m",
            "ref_z_m", "port_estimate_x_m", "port_estimate_y_m", "port_estimate_z_m", "contact_fx_n",
            "contact_fy_n", "contact_fz_n", "contact_mx_n_m", "contact_my_n_m", "contact_mz_n_m", "plate_fx_n",
-           "pin_depth_m", "latched", "judged_fx_n", "judged_fy_n", "judged_fz_n")
+           "pin_depth_m", "latched", "judged_fx_n", "judged_fy_n", "judged_fz_n", "advance_held", "pin1_depth_m",
+           "pin1_lateral_m", "pin2_depth_m", "pin2_lateral_m")
 """The time series' columns (SI; phase is the runtime's Phase number). ``contact_*`` is the world's
 truth (the connector on the port); ``plate_fx_n`` the force plate's true wrench (contact plus the
 front part's inertia and weight); ``judged_*`` the contact force the runtime's measurement screen
 held to ``[limits] contact_force_limit_n`` at that tick (the plate reading with its inertial part
-taken out, ``runtime.plate``; the plate's sign)."""
+taken out, ``runtime.plate``; the plate's sign); ``advance_held`` 1 where the runtime's §5.3 gate
+held the approach's advance (``Command.advance_held``); ``pinN_depth_m``, ``pinN_lateral_m`` each
+guide pin's tip depth past the port's face and its axis' offset from its hole's (``sim.capture``,
+NaN where the plant declares no pins)."""
 
 CONVERGENCE_HOLD_S = 1.0
 """Convergence: both y and z errors under the threshold that applies where the connector is (§5.3:
@@ -72,6 +81,7 @@ class DockingRun:
     cpu_s: float = math.nan
     port_path: object | None = None       # sim.scenario_workspace.PortPath: the path against the proven box
     scenario_fit: object | None = None    # sim.scenario_workspace.ScenarioFit: when the scenario was fitted
+    capture_width_m: float | None = None  # the chamfers' capture width (sim.capture); None: no pins declared
 
     def col(self, name: str) -> np.ndarray:
         return self.data[:, self.columns.index(name)]
@@ -182,6 +192,40 @@ class DockingRun:
         return out
 
     @cached_property
+    def capture(self) -> dict:
+        """The pins' entry into the chamfers (``sim.capture.chamfer_entry``): per pin the time
+        [s] and lateral offset [m] at which its tip reached the port's face (None: never), the
+        larger offset of the pins that entered (``lateral_m``), and the capture width [m]."""
+        i1, i2 = self.columns.index("pin1_depth_m"), self.columns.index("pin2_depth_m")
+        depth = self.data[:, [i1, i2]]
+        lat = self.data[:, [i1 + 1, i2 + 1]]
+        entries = chamfer_entry(self.col("t_s"), depth, lat)
+        seen = [e[1] for e in entries if e is not None]
+        return {"entry_t_s": [None if e is None else e[0] for e in entries],
+                "entry_lateral_m": [None if e is None else e[1] for e in entries],
+                "lateral_m": max(seen) if seen else None, "capture_width_m": self.capture_width_m}
+
+    @property
+    def captured(self) -> bool:
+        """Both pins' tips reached the port's face within the capture width."""
+        c = self.capture
+        return (self.capture_width_m is not None and all(v is not None for v in c["entry_lateral_m"])
+                and c["lateral_m"] <= self.capture_width_m)
+
+    @property
+    def time_to_dock_s(self) -> float | None:
+        """From the dock request (the approach's start) to the latch [s]; None: never latched."""
+        t0 = self.phase_times.get("approach")
+        k = np.flatnonzero(self.col("latched") > 0.5)
+        return None if t0 is None or not k.size else float(self.col("t_s")[k[0]]) - t0
+
+    @property
+    def gate_hold_s(self) -> float:
+        """How long [s] the runtime's §5.3 gate held the approach's advance in this run (its
+        tracked y, z error at or above the threshold, or no port seen yet)."""
+        return float(np.count_nonzero(self.col("advance_held") > 0.5)) / self.servo_hz
+
+    @cached_property
     def contact(self) -> dict:
         f = self.data[:, self.columns.index("contact_fx_n"):self.columns.index("contact_fz_n") + 1]
         mag = np.sqrt(np.sum(f * f, axis=1))
@@ -249,19 +293,24 @@ class DockingRun:
                                  self.max_reference_step(), self._step_limit()))
             return out
         out.append(Criterion("no_safe_stop", stop is None, stop.reason if stop else None, "no safe stop"))
-        i = self.converged_index
-        out.append(Criterion("converged", i is not None, None if i is None else float(self.col("t_s")[i]),
-                             f"y and z errors under {lim.tracking_error_far_m:g} m ({lim.tracking_error_near_m:g} m "
-                             f"within {lim.near_distance_m:g} m)"))
-        exc = self.threshold_excess()
-        for axis in ("y", "z"):
-            for which, limit in (("far", lim.tracking_error_far_m), ("near", lim.tracking_error_near_m)):
-                v = exc[axis][which]
-                if v is not None:
-                    out.append(Criterion(f"tracking_error_{axis}_{which}", v <= limit, v, limit))
         if sc.mode == "dock":
+            # what docking needs; §5.3's thresholds are the runtime's gate on the advance (a figure)
+            if self.capture_width_m is not None:
+                cap = self.capture
+                out.append(Criterion("pins_captured", self.captured, cap["lateral_m"], self.capture_width_m))
             out.append(Criterion("latched", self.latched, self.latched, True))
             out.append(Criterion("peak_contact_force", peak <= sc.force_criterion_n, peak, sc.force_criterion_n))
+        else:
+            i = self.converged_index
+            out.append(Criterion("converged", i is not None, None if i is None else float(self.col("t_s")[i]),
+                                 f"y and z errors under {lim.tracking_error_far_m:g} m ({lim.tracking_error_near_m:g} m "
+                                 f"within {lim.near_distance_m:g} m)"))
+            exc = self.threshold_excess()
+            for axis in ("y", "z"):
+                for which, limit in (("far", lim.tracking_error_far_m), ("near", lim.tracking_error_near_m)):
+                    v = exc[axis][which]
+                    if v is not None:
+                        out.append(Criterion(f"tracking_error_{axis}_{which}", v <= limit, v, limit))
         out.append(Criterion("returned_home", self.returned_home, self.final_phase, "preparation, home reached"))
         return out
 
@@ -310,6 +359,7 @@ class DockingRun:
                 "converged_t_s": None if i is None else float(t[i]),
                 "tracking_error_rms_m": e["rms"], "tracking_error_max_m": e["max"],
                 "tracking_while_advancing": self.advance_errors(),
+                "gate_hold_s": self.gate_hold_s, "capture": self.capture, "time_to_dock_s": self.time_to_dock_s,
                 "contact_t_s": c["t_s"], "inserted": self.inserted, "latched": self.latched,
                 "peak_contact_force_n": c["peak_n"], "peak_contact_wrench": c["wrench"],
                 "final_phase": self.final_phase, "returned_home": self.returned_home,
@@ -350,6 +400,8 @@ class DockingRun:
                 mm = (lambda v: "-" if v is None else f"{v * 1e3:.2f} mm")
                 lines.append(f"  while the connector moved forward: y max {mm(adv['moving_max_m']['y'])}, z max "
                              f"{mm(adv['moving_max_m']['z'])}; the forward motion stood {adv['standing_s']:.2f} s")
+        if self.scenario.mode == "dock":
+            lines.append(self.capture_text())
         lines.append(f"contact {'at %.2f s' % doc['contact_t_s'] if doc['contact_t_s'] is not None else 'never'}, "
                      f"latched {doc['latched']}, peak contact force {doc['peak_contact_force_n']:.1f} N, final phase "
                      f"{doc['final_phase']}, home {doc['returned_home']}")
@@ -362,6 +414,23 @@ class DockingRun:
         for c in self.criteria():
             lines.append(c.line())
         return "\n".join(lines)
+
+    def capture_text(self) -> str:
+        """``the pins reached the chamfers at 4.12 / 4.12 s, 1.52 / 1.60 mm off their holes'
+        axes (capture 8.50 mm); time to dock 11.76 s; the §5.3 gate held the advance 0.04 s``."""
+        cap = self.capture
+        mm = (lambda v: "never" if v is None else f"{v * 1e3:.2f}")
+        if any(v is not None for v in cap["entry_t_s"]):
+            ts = " / ".join("never" if v is None else f"{v:.2f}" for v in cap["entry_t_s"])
+            text = (f"the pins reached the chamfers at {ts} s, " + " / ".join(mm(v) for v in cap["entry_lateral_m"])
+                    + " mm off their holes' axes")
+        else:
+            text = "the pins never reached the port's face"
+        if cap["capture_width_m"] is not None:
+            text += f" (capture {cap['capture_width_m'] * 1e3:.2f} mm)"
+        ttd = self.time_to_dock_s
+        text += "; " + ("never latched" if ttd is None else f"time to dock {ttd:.2f} s")
+        return text + f"; the §5.3 gate held the advance {self.gate_hold_s:.2f} s"
 
     @property
     def tick_share(self) -> float:

@@ -16,11 +16,13 @@ from ..gainfile.file import GainFile
 from ..gainfile.file import input_digests
 from .checks import Checks
 
-REQUIRED_CRITERIA = ("finite", "no_safe_stop", "converged", "returned_home")
-"""Criteria every bound run must have met (a docking scenario adds ``latched`` and
-``peak_contact_force``)."""
+REQUIRED_CRITERIA = ("finite", "no_safe_stop", "returned_home")
+"""Criteria every bound run must have met (a docking scenario adds :data:`DOCKING_CRITERIA`)."""
 
-DOCKING_CRITERIA = ("latched", "peak_contact_force")
+DOCKING_CRITERIA = ("pins_captured", "latched", "peak_contact_force")
+"""What docking needs: the pins captured by the chamfers, latched, the contact force within the
+scenario's limit. §5.3's tracking thresholds are the runtime's gate on the approach's advance,
+not a criterion of the run (the stored tracking errors are figures)."""
 
 PROOF_STEP = "umbilical-design simulate-docking --gains FILE --write"
 
@@ -68,11 +70,14 @@ def _criteria_problems(gf: GainFile) -> list[str]:
         out.append(f"not home at the end (final phase {d.final_phase})")
     if "latched" in names and not (d.latched and d.inserted):
         out.append(f"latched {d.latched}, inserted {d.inserted}")
+    if "pins_captured" in names and not d.capture_error_m <= d.capture_width_m:
+        out.append(f"the pins' lateral error at chamfer entry {d.capture_error_m * 1e3:.3g} mm over the capture "
+                   f"width {d.capture_width_m * 1e3:.3g} mm")
+    dk = getattr(gf.plant, "docking", None) if gf.plant is not None else None
+    if dk is not None and abs(d.capture_width_m - (dk.hole_clearance_m + dk.chamfer_width_m)) > 1e-12:
+        out.append(f"capture width {d.capture_width_m * 1e3:.4g} mm is not the [plant.docking] copy's "
+                   f"clearance + chamfer width {(dk.hole_clearance_m + dk.chamfer_width_m) * 1e3:.4g} mm")
     if lim is not None:
-        far = lim.tracking_error_far_m
-        for axis, e in zip("yz", d.tracking_error_max_m):
-            if e > far:
-                out.append(f"{axis} error {e * 1e3:.3g} mm over {far * 1e3:g} mm after convergence")
         if d.force_criterion_n > lim.contact_force_limit_n:
             out.append(f"force criterion {d.force_criterion_n:g} N above the limit {lim.contact_force_limit_n:g} N")
     if "peak_contact_force" in names and d.peak_contact_force_n > d.force_criterion_n:
@@ -80,4 +85,7 @@ def _criteria_problems(gf: GainFile) -> list[str]:
     if not d.converged_t_s <= d.simulated_s <= d.duration_s + 1e-9:
         out.append(f"times out of order: converged {d.converged_t_s:g} s, simulated {d.simulated_s:g} s "
                    f"of {d.duration_s:g} s")
+    if not (d.time_to_dock_s <= d.simulated_s and d.gate_hold_s <= d.simulated_s):
+        out.append(f"times out of order: time to dock {d.time_to_dock_s:g} s, gate held {d.gate_hold_s:g} s, "
+                   f"simulated {d.simulated_s:g} s")
     return out

@@ -23,6 +23,8 @@ from umbilical_design.sim.docking_criteria import CRITERIA, Criterion
      "FAIL  no safe stop: not met: no safe stop (vision lost for 0.3 s)"),
     (Criterion("converged", True, 0.418, "y and z errors under 0.01 m (0.007 m within 0.15 m)"),
      "ok    converged: y and z errors under the thresholds from 0.418 s on"),
+    (Criterion("pins_captured", True, 0.00134, 0.0085),
+     "ok    pins' lateral error at chamfer entry  1.34 mm  ≤ 8.50 mm  margin 7.16 mm"),
     (Criterion("latched", True, True, True), "ok    latched: the connector latched"),
     (Criterion("returned_home", False, "safe_stop", "preparation, home reached"),
      "FAIL  returned home: not met: preparation, home reached (safe_stop)"),
@@ -39,6 +41,7 @@ def test_every_criterion_a_run_makes_is_declared():
 
     src = inspect.getsource(docking_result.DockingRun.criteria)
     for name in ("finite", "platform_within_workspace", "port_path_within_workspace", "safe_stop_reached",
-                 "peak_contact_force", "reference_rate", "no_safe_stop", "converged", "latched", "returned_home"):
+                 "peak_contact_force", "reference_rate", "no_safe_stop", "converged", "pins_captured", "latched",
+                 "returned_home"):
         assert f'"{name}"' in src and name in CRITERIA, name
     assert {f"tracking_error_{a}_{w}" for a in "yz" for w in ("far", "near")} <= set(CRITERIA)

@@ -73,6 +73,22 @@ def test_a_figure_edited_by_hand_breaks_the_seal(docked, field, value):
     assert "docking.seal" in failed
 
 
+def test_a_stored_capture_beyond_the_chamfers_fails_the_criteria_even_resealed(docked):
+    """A [docking] section whose pins entered the chamfers 9 mm off (the capture 8.5 mm), sealed
+    again: the seal holds, docking.criteria does not; so does one whose capture width is not the
+    plant's clearance + chamfer."""
+    from umbilical_design.gainfile.docking import DockingSection
+
+    for field, value, says in (("capture_error_m", 0.009, "over the capture width"),
+                               ("capture_width_m", 0.0100, "is not the [plant.docking] copy's")):
+        doc = copy.deepcopy(docked[1])
+        doc["docking"][field] = value
+        doc["docking"]["result_sha256"] = DockingSection(**{**doc["docking"], "result_sha256": "0" * 64}).seal()
+        report = check_bytes(_bytes(doc), "forged.toml", coupled=False)
+        assert _failed(report) == {"docking.criteria"}
+        assert says in next(c for c in report.checks if c.name == "docking.criteria").message
+
+
 def test_a_stale_result_fails_the_binding(docked):
     """A change of any input since the run: here the rig's name (which no other check holds)
     and the impedance (which others do): the docking result no longer binds."""
@@ -226,7 +242,7 @@ def test_design_proves_the_shipped_rig_docking_by_default(tmp_path):
     assert "docking    inserting (section 5.3, seed 0, plate sensor)" in r.output and "bound into [docking]" in r.output
     gf = load_gainfile(tmp_path / "gains.toml")
     assert gf.docking is not None and gf.docking.latched and gf.docking.peak_contact_force_n <= 150.0
-    assert max(gf.docking.tracking_error_max_m) <= 0.007
+    assert "pins_captured" in gf.docking.criteria and gf.docking.capture_error_m <= gf.docking.capture_width_m == 0.0085
     assert "# [docking]: NOT proven" not in (tmp_path / "gains.toml").read_text()
 
 

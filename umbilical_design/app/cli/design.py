@@ -194,10 +194,11 @@ def _docking_line(proof) -> str:
         return ("docking    NOT proven (not run: --no-prove-docking): the file has no [docking] section and "
                 "check-gains --full fails it until `umbilical-design simulate-docking --gains FILE --write`")
     d = proof.section
-    return (f"docking    {d.scenario} (section 5.3, seed {d.seed}, {d.force_sensor} sensor): converged at "
-            f"{d.converged_t_s:.2f} s, latched {d.latched}, peak contact force {d.peak_contact_force_n:.1f} N "
-            f"(<= {d.force_criterion_n:g} N), errors y/z max {d.tracking_error_max_m[0] * 1e3:.2f}/"
-            f"{d.tracking_error_max_m[1] * 1e3:.2f} mm, home at the end; {d.simulated_s:g} s simulated in "
+    return (f"docking    {d.scenario} (section 5.3, seed {d.seed}, {d.force_sensor} sensor): the pins "
+            f"{d.capture_error_m * 1e3:.2f} mm off their holes at chamfer entry (<= {d.capture_width_m * 1e3:.2f} mm "
+            f"capture), latched {d.latched} after {d.time_to_dock_s:.2f} s (the section 5.3 gate held the advance "
+            f"{d.gate_hold_s:.2f} s), peak contact force {d.peak_contact_force_n:.1f} N "
+            f"(<= {d.force_criterion_n:g} N), home at the end; {d.simulated_s:g} s simulated in "
             f"{proof.run.wall_s:.2f} s; bound into [docking]")
 
 
