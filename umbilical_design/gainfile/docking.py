@@ -91,10 +91,11 @@ class DockingSection:
     gate_hold_s: float = param(unit="s", doc="how long the runtime's section 5.3 gate held the approach's advance "
                                "(the tracked y, z error at or above its threshold)", ge=0)
     capture_error_m: float = param(unit="m", doc="the pins' lateral error at chamfer entry: the larger pin's offset "
-                                   "from its hole's axis when its tip reached the port's face (sim.capture)", ge=0)
+                                   "from its hole's axis when its tip reached the port's face (sim.capture; 0 in a "
+                                   "'track' run, which never docks)", ge=0)
     capture_width_m: float = param(unit="m", doc="the chamfers' capture width: [plant.docking] hole_clearance_m + "
                                    "chamfer_width_m", gt=0)
-    time_to_dock_s: float = param(unit="s", doc="from the dock request to the latch", gt=0)
+    time_to_dock_s: float = param(unit="s", doc="from the dock request to the latch (0 in a 'track' run)", ge=0)
     criteria: str = param(unit="", doc="the run's criteria, every one of which held (comma-separated)", kind=str)
     result_sha256: str = _sha("every other field of this section (the seal)")
 

@@ -37,7 +37,8 @@ def docking_section_from_run(run: DockingRun, gf: GainFile, *, scenario_sha256: 
     if doc["converged_t_s"] is None or rms["y"] is None:
         raise GainFileError("docking", "never converged", "a run with tracking errors after convergence")
     cap, ttd = doc["capture"], doc["time_to_dock_s"]
-    if cap["lateral_m"] is None or cap["capture_width_m"] is None or ttd is None:
+    docks = run.scenario.mode == "dock"
+    if cap["capture_width_m"] is None or docks and (cap["lateral_m"] is None or ttd is None):
         raise GainFileError("docking", "no chamfer entry or no latch", "a docking run whose pins entered the "
                             "chamfers and latched")
     fields_ = dict(
@@ -50,8 +51,8 @@ def docking_section_from_run(run: DockingRun, gf: GainFile, *, scenario_sha256: 
         peak_contact_wrench=tuple(float(v) for v in doc["peak_contact_wrench"]),
         force_criterion_n=float(run.scenario.force_criterion_n),
         tracking_error_rms_m=(float(rms["y"]), float(rms["z"])), tracking_error_max_m=(float(mx["y"]), float(mx["z"])),
-        gate_hold_s=float(doc["gate_hold_s"]), capture_error_m=float(cap["lateral_m"]),
-        capture_width_m=float(cap["capture_width_m"]), time_to_dock_s=float(ttd),
+        gate_hold_s=float(doc["gate_hold_s"]), capture_error_m=float(cap["lateral_m"]) if docks else 0.0,
+        capture_width_m=float(cap["capture_width_m"]), time_to_dock_s=float(ttd) if docks else 0.0,
         criteria=", ".join(c.name for c in crit))
     unsealed = DockingSection(**fields_, result_sha256="0" * 64)
     return DockingSection(**fields_, result_sha256=unsealed.seal())

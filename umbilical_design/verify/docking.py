@@ -85,6 +85,8 @@ def _criteria_problems(gf: GainFile) -> list[str]:
     if not d.converged_t_s <= d.simulated_s <= d.duration_s + 1e-9:
         out.append(f"times out of order: converged {d.converged_t_s:g} s, simulated {d.simulated_s:g} s "
                    f"of {d.duration_s:g} s")
+    if d.mode == "dock" and not d.time_to_dock_s > 0.0:
+        out.append(f"time to dock {d.time_to_dock_s:g} s: a docking run latches after its dock request")
     if not (d.time_to_dock_s <= d.simulated_s and d.gate_hold_s <= d.simulated_s):
         out.append(f"times out of order: time to dock {d.time_to_dock_s:g} s, gate held {d.gate_hold_s:g} s, "
                    f"simulated {d.simulated_s:g} s")

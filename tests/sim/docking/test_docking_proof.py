@@ -83,6 +83,7 @@ def test_a_stored_capture_beyond_the_chamfers_fails_the_criteria_even_resealed(d
                                ("capture_width_m", 0.0100, "is not the [plant.docking] copy's")):
         doc = copy.deepcopy(docked[1])
         doc["docking"][field] = value
+        doc["docking"]["criteria"] += ", pins_captured"      # (docked is a track run: it never docks)
         doc["docking"]["result_sha256"] = DockingSection(**{**doc["docking"], "result_sha256": "0" * 64}).seal()
         report = check_bytes(_bytes(doc), "forged.toml", coupled=False)
         assert _failed(report) == {"docking.criteria"}

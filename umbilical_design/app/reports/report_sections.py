@@ -106,6 +106,8 @@ def proof_html(gf: Any, status: dict | None, certificate: Any, run_note: str) ->
         out.append(_table(["figure of the proof", "value"], [
             ["scenario, seed, sensor", escape(f"{d.scenario} (paper §5.3), seed {d.seed}, {d.force_sensor} sensor")],
             ["converged at", q(d.converged_t_s, "s")], ["latched, inserted, home", escape(f"{d.latched}, {d.inserted}, {d.returned_home}")],
+            ["pins' lateral error at chamfer entry", f"{q(d.capture_error_m, 'm')} (capture ≤ {q(d.capture_width_m, 'm')})"],
+            ["time to dock; the §5.3 gate held the advance", f"{q(d.time_to_dock_s, 's')}; {q(d.gate_hold_s, 's')}"],
             ["peak contact force", f"{q(d.peak_contact_force_n, 'N')} (criterion ≤ {q(d.force_criterion_n, 'N')})"],
             ["tracking error max y, z", f"{q(d.tracking_error_max_m[0], 'm')}, {q(d.tracking_error_max_m[1], 'm')}"],
             ["tracking error rms y, z", f"{q(d.tracking_error_rms_m[0], 'm')}, {q(d.tracking_error_rms_m[1], 'm')}"],
