@@ -19,7 +19,8 @@ pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or s
 
 FIELDS = {"scenario", "phases", "converged_t_s", "tracking_error_rms_m", "tracking_error_max_m", "contact_t_s",
           "inserted", "latched", "peak_contact_force_n", "peak_contact_wrench", "final_phase", "returned_home",
-          "realtime_factor", "criteria", "port_path", "platform_path", "scenario_fitted", "tracking_while_advancing"}
+          "realtime_factor", "criteria", "port_path", "platform_path", "scenario_fitted", "tracking_while_advancing",
+          "gate_hold_s", "capture", "time_to_dock_s"}
 
 
 def _run(gains, scenario: DockingScenario, seed=0, **kw):
@@ -41,6 +42,8 @@ def test_the_json_has_exactly_the_issues_fields(short_insert):
     assert len(doc["peak_contact_wrench"]) == 6
     assert all(set(c) == {"name", "ok", "value", "limit"} for c in doc["criteria"])
     assert doc["realtime_factor"] > 0
+    assert set(doc["capture"]) == {"entry_t_s", "entry_lateral_m", "lateral_m", "capture_width_m"}
+    assert len(doc["capture"]["entry_t_s"]) == 2 and doc["gate_hold_s"] >= 0.0
 
 
 def test_the_runtime_tracks_the_swaying_port_in_the_approach(short_insert):
