@@ -20,6 +20,22 @@ class CasadiOps:
     def fmax(a, b):
         return ca.fmax(a, b)
 
+    @staticmethod
+    def copysign(a, b):
+        return ca.copysign(a, b)
+
+    @staticmethod
+    def clip(a, low, high):
+        return ca.if_else(a > high, high, ca.if_else(a < low, low, a))
+
+    @staticmethod
+    def inside(low, a, high):
+        return ca.logic_and(low < a, a < high)
+
+    @staticmethod
+    def either(a, b):
+        return ca.logic_or(a, b)
+
     sqrt, fabs, sign, tanh, sin, cos = (staticmethod(ca.sqrt), staticmethod(ca.fabs), staticmethod(ca.sign),
                                         staticmethod(ca.tanh), staticmethod(ca.sin), staticmethod(ca.cos))
 

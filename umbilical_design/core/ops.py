@@ -5,7 +5,8 @@ fast simulation (CasADi expressions, compiled into one stepping function) takes 
 argument and uses only ``+ - * /``, comparisons and the functions below (``if_else``,
 ``fmin``, ``fmax``; the plant laws also ``sqrt``, ``fabs``, ``sign``, ``tanh``, ``sin``,
 ``cos``, ``vcat`` (a column of scalars or columns), ``sum`` (of a column) and ``const`` (a
-constant vector in the back-end's own type)). ``FLOAT_OPS``
+constant vector in the back-end's own type); the runtime's laws also ``clip`` (a saturation),
+``inside`` (an open interval's test, False for NaN), ``either`` (a logical or) and ``copysign``). ``FLOAT_OPS``
 lives here (standard library only); the CasADi back-end lives in ``sim`` so that importing a
 law never imports CasADi.
 """
@@ -21,6 +22,7 @@ class FloatOps:
 
     sqrt, fabs, tanh, sin, cos = staticmethod(math.sqrt), staticmethod(math.fabs), staticmethod(math.tanh), \
         staticmethod(math.sin), staticmethod(math.cos)
+    copysign = staticmethod(math.copysign)
 
     @staticmethod
     def sign(a):
@@ -50,6 +52,18 @@ class FloatOps:
     def fmax(a, b):
         return a if a > b else b
 
+    @staticmethod
+    def clip(a, low, high):
+        return high if a > high else (low if a < low else a)
+
+    @staticmethod
+    def inside(low, a, high):
+        return low < a < high
+
+    @staticmethod
+    def either(a, b):
+        return a or b
+
 
 FLOAT_OPS = FloatOps()
 
@@ -59,7 +73,7 @@ class NumpyOps:
 
     def __getattr__(self, name):
         import numpy as np
-        table = {"sqrt": np.sqrt, "fabs": np.abs, "sign": np.sign, "tanh": np.tanh, "sin": np.sin, "cos": np.cos,
+        table = {"sqrt": np.sqrt, "fabs": np.abs, "copysign": np.copysign, "sign": np.sign, "tanh": np.tanh, "sin": np.sin, "cos": np.cos,
                  "sum": np.sum, "vcat": lambda items: np.hstack([np.ravel(v) for v in items]),
                  "const": lambda values: np.asarray(values, dtype=float)}
         if name not in table:
@@ -80,6 +94,21 @@ class NumpyOps:
     def fmax(a, b):
         import numpy as np
         return np.maximum(a, b)
+
+    @staticmethod
+    def clip(a, low, high):
+        import numpy as np
+        return np.where(a > high, high, np.where(a < low, low, a))
+
+    @staticmethod
+    def inside(low, a, high):
+        import numpy as np
+        return np.logical_and(low < a, a < high)
+
+    @staticmethod
+    def either(a, b):
+        import numpy as np
+        return np.logical_or(a, b)
 
 
 NUMPY_OPS = NumpyOps()

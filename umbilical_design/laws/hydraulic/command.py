@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+from ...core.ops import FLOAT_OPS
+
 __all__ = ["ThreeStateGains", "saturate", "three_state_commands"]
 
 
@@ -57,7 +59,8 @@ def saturate(u_v: float, limit_v: float) -> float:
     return limit_v if u_v > limit_v else (-limit_v if u_v < -limit_v else u_v)
 
 
-def three_state_commands(gains: ThreeStateGains, reference_m, position_m, velocity_m_s, accel_m_s2, out_v) -> None:
+def three_state_commands(gains: ThreeStateGains, reference_m, position_m, velocity_m_s, accel_m_s2, out_v,
+                         ops=FLOAT_OPS) -> None:
     """u_i = sat(k_df (r_i - l_i) - k_vf l_i' - k_af l_i'') per leg, into ``out_v`` (eq. 36).
 
     Parameters
@@ -69,6 +72,8 @@ def three_state_commands(gains: ThreeStateGains, reference_m, position_m, veloci
         (sequences of equal length).
     out_v
         A list of the same length, overwritten with the saturated commands [V].
+    ops
+        Arithmetic back-end (``core.ops.FLOAT_OPS``, or CasADi's for the generated C core).
 
     Examples
     --------
@@ -79,6 +84,7 @@ def three_state_commands(gains: ThreeStateGains, reference_m, position_m, veloci
     [0.5, 10.0]
     """
     k_df, k_vf, k_af, u_max = gains
+    clip, u_min = ops.clip, -u_max
     for i in range(len(out_v)):
-        u = k_df * (reference_m[i] - position_m[i]) - k_vf * velocity_m_s[i] - k_af * accel_m_s2[i]
-        out_v[i] = u_max if u > u_max else (-u_max if u < -u_max else u)
+        out_v[i] = clip(k_df * (reference_m[i] - position_m[i]) - k_vf * velocity_m_s[i] - k_af * accel_m_s2[i],
+                        u_min, u_max)

@@ -34,6 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ...core.ops import FLOAT_OPS
 from ...numerics.zoh import zoh
 from .servo import servo_state_matrices
 
@@ -270,6 +271,8 @@ def observer_coefficients(loop: SampledLoop) -> ObserverCoefficients:
 def observer_predict(c: ObserverCoefficients, x: LegStates, u_v, out: LegStates) -> None:
     """The prediction x- = Phi x^ + Gamma u (one servo period, exact ZOH of u) per leg, into ``out``.
 
+    ``+`` and ``*`` only: the same code runs on floats and on CasADi scalars (the generated C core).
+
     Parameters
     ----------
     c
@@ -300,7 +303,7 @@ def observer_predict(c: ObserverCoefficients, x: LegStates, u_v, out: LegStates)
 
 
 def observer_correct(c: ObserverCoefficients, pred: LegStates, lengths_m, low_m: float, high_m: float,
-                     out: LegStates) -> None:
+                     out: LegStates, ops=FLOAT_OPS) -> None:
     """The correction x^ = x- + L (l - x-_0) with each leg's LVDT length, into ``out``.
 
     A reading outside the open interval (``low_m``, ``high_m``) -- NaN included -- is no
@@ -318,6 +321,8 @@ def observer_correct(c: ObserverCoefficients, pred: LegStates, lengths_m, low_m:
         Plausible lengths [m].
     out
         Overwritten with x^ (may be ``pred``).
+    ops
+        Arithmetic back-end (``core.ops.FLOAT_OPS``, or CasADi's for the generated C core).
 
     Examples
     --------
@@ -330,9 +335,10 @@ def observer_correct(c: ObserverCoefficients, pred: LegStates, lengths_m, low_m:
     l0, l1, l2 = c[12], c[13], c[14]
     q0, q1, q2 = pred
     x0, x1, x2 = out
+    select, inside = ops.if_else, ops.inside
     for i in range(len(q0)):
         li, p0 = lengths_m[i], q0[i]
-        e = li - p0 if low_m < li < high_m else 0.0
+        e = select(inside(low_m, li, high_m), li - p0, 0.0)
         x0[i] = p0 + l0 * e
         x1[i] = q1[i] + l1 * e
         x2[i] = q2[i] + l2 * e

@@ -12,8 +12,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ...core.ops import FLOAT_OPS
 from ...plant.file import Plant
-from .command import saturate
+
+_TINY = 5e-324     # the least positive double: |u| + _TINY is |u| for any |u| > 1e-307
 
 
 def _signed_sqrt(x: float) -> float:
@@ -235,20 +237,23 @@ class FlowCompensation:
         """Largest h the guard allows, 1/sqrt(epsilon)."""
         return 1.0 / math.sqrt(self.guard_fraction)
 
-    def gain(self, u_v: float, p_load_pa: float) -> float:
+    def gain(self, u_v: float, p_load_pa: float, ops=FLOAT_OPS) -> float:
         """The effective gain u*/u: 1 + (h - 1)(1 - d/|u|) beyond the deadband d, 1 inside it,
-        with h of eq. 23 for the command sign of ``u_v``, guarded. Finite for any finite input."""
-        a = abs(u_v)
-        if a <= self.deadband_v:
-            return 1.0
-        h = self.branch_gain(1.0 if u_v > 0.0 else -1.0, p_load_pa)
-        return 1.0 + (h - 1.0) * (1.0 - self.deadband_v / a)
+        with h of eq. 23 for the command sign of ``u_v``, guarded. Finite for any finite input.
+        ``ops``: the arithmetic back-end (CasADi's for the generated C core); both branches are
+        evaluated, so the ratio d/|u| is taken as d / (|u| + tiny) (the same double beyond the
+        deadband, where |u| > d >= 0, and no division by zero inside it); the branch's sign is
+        copysign(1, u) (+-1 as eq. 23's; it differs from sign(u) only at u = 0, inside the deadband)."""
+        d = self.deadband_v
+        a = ops.fabs(u_v)
+        h = self.branch_gain(ops.copysign(1.0, u_v), p_load_pa, ops)
+        return ops.if_else(a <= d, 1.0, 1.0 + (h - 1.0) * (1.0 - d / (a + _TINY)))
 
-    def branch_gain(self, sign: float, p_load_pa: float) -> float:
+    def branch_gain(self, sign: float, p_load_pa: float, ops=FLOAT_OPS) -> float:
         """h = sqrt(p_s / (p_s - sign p_L)) of eq. 23 for a command of that sign (+-1), with the
         denominator held at >= epsilon p_s (docs/errata.md)."""
         ps = self.supply_pressure_pa
-        return math.sqrt(ps / max(ps - sign * p_load_pa, self.guard_fraction * ps))
+        return ops.sqrt(ps / ops.fmax(ps - sign * p_load_pa, self.guard_fraction * ps))
 
     def noise_flow_v(self, sigma_v: float, p_load_pa: float) -> float:
         """E[u* - u] [V] for a zero-mean Gaussian command u of RMS ``sigma_v`` (no saturation):
@@ -262,14 +267,15 @@ class FlowCompensation:
         tail = math.exp(-0.5 * a * a) / math.sqrt(2.0 * math.pi) - a * 0.5 * math.erfc(a / math.sqrt(2.0))
         return (hp - hm) * sigma_v * tail
 
-    def apply(self, u_v: float, p_load_pa: float) -> float:
+    def apply(self, u_v: float, p_load_pa: float, ops=FLOAT_OPS) -> float:
         """Compensated, saturated command u* = sat(h(p_L) u) [V] (eq. 22)."""
-        return saturate(self.gain(u_v, p_load_pa) * u_v, self.input_max_v)
+        u_max = self.input_max_v
+        return ops.clip(self.gain(u_v, p_load_pa, ops) * u_v, -u_max, u_max)
 
-    def apply_legs(self, u_v, p_load_pa, out_v) -> None:
+    def apply_legs(self, u_v, p_load_pa, out_v, ops=FLOAT_OPS) -> None:
         """:meth:`apply` per leg, into ``out_v``, for the legs whose load pressure is a number
         (NaN: no sensor fitted; that leg's ``out_v`` entry is left as it is). The runtime's
-        per-tick form: one loop, the law's own :meth:`gain` and ``saturate``.
+        per-tick form: one loop over the law's own :meth:`apply`.
 
         Parameters
         ----------
@@ -279,6 +285,8 @@ class FlowCompensation:
             Load pressures p_L [Pa] per leg (NaN: none).
         out_v
             A list as long as ``u_v``: overwritten with u* [V] where p_L is given.
+        ops
+            Arithmetic back-end (CasADi's for the generated C core: the NaN test a selection).
 
         Examples
         --------
@@ -288,9 +296,13 @@ class FlowCompensation:
         >>> out == [fc.apply(1.0, 7e6), 1.0, 10.0]
         True
         """
-        gain, sat, u_max = self.gain, saturate, self.input_max_v
+        apply = self.apply
+        if ops is FLOAT_OPS:
+            for i in range(len(out_v)):
+                pl = p_load_pa[i]
+                if pl == pl:
+                    out_v[i] = apply(u_v[i], pl)
+            return
         for i in range(len(out_v)):
             pl = p_load_pa[i]
-            if pl == pl:
-                u = u_v[i]
-                out_v[i] = sat(gain(u, pl) * u, u_max)
+            out_v[i] = ops.if_else(pl == pl, apply(u_v[i], pl, ops), out_v[i])

@@ -43,6 +43,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from ...core.ops import FLOAT_OPS
 from ...plant.file import Plant
 from ..hydraulic.legs import leg_stiffness_n_per_m
 from .rigid_body import PlatformDynamics
@@ -83,10 +84,11 @@ def decoupling_matrix(leg_space_mass_kg: Array, stiffness_n_per_m: Array, omega_
     return (omega_nom_rad_s**2) * np.asarray(leg_space_mass_kg, dtype=float) / k[:, None]
 
 
-def decoupled_commands(d_rows, v_v, velocity_m_s, inv_k_sh: float, u_max_v: float, out_v) -> bool:
+def decoupled_commands(d_rows, v_v, velocity_m_s, inv_k_sh: float, u_max_v: float, out_v, ops=FLOAT_OPS):
     """u = sat(l'/k_sh + D (v - l'/k_sh)) per leg into ``out_v``; True if any leg saturated.
 
-    Plain lists (the runtime's hot path): ``d_rows`` is D as six rows of six.
+    Plain lists (the runtime's hot path): ``d_rows`` is D as six rows of six; with ``ops`` the
+    CasADi back-end, lists of its scalars (the generated C core), the flag then an expression.
 
     Examples
     --------
@@ -97,22 +99,24 @@ def decoupled_commands(d_rows, v_v, velocity_m_s, inv_k_sh: float, u_max_v: floa
     n = len(out_v)
     ff = [velocity_m_s[i] * inv_k_sh for i in range(n)]
     e = [v_v[i] - ff[i] for i in range(n)]
-    sat = False
+    over = 0                       # legs beyond the range (NaN is not)
+    clip, fabs, u_min = ops.clip, ops.fabs, -u_max_v
     for i in range(n):
         row = d_rows[i]
         u = ff[i]
         for j in range(n):
             u += row[j] * e[j]
-        if u > u_max_v:
-            u, sat = u_max_v, True
-        elif u < -u_max_v:
-            u, sat = -u_max_v, True
-        out_v[i] = u
-    return sat
+        over = over + (fabs(u) > u_max_v)
+        out_v[i] = clip(u, u_min, u_max_v)
+    return over > 0
 
 
-def observer_inputs(d_inv_rows, u_v, velocity_m_s, inv_k_sh: float, out_v) -> None:
+def observer_inputs(d_inv_rows, u_v, velocity_m_s, inv_k_sh: float, out_v, when=True, ops=FLOAT_OPS) -> None:
     """The virtual command the (saturated) u corresponds to: v = l'/k_sh + D^-1 (u - l'/k_sh).
+
+    ``when`` (the flag :func:`decoupled_commands` returned; True by default): where it is false
+    ``out_v`` keeps its values -- the runtime calls this only on a saturated tick; a symbolic
+    back-end (``ops``) evaluates both and selects.
 
     Examples
     --------
@@ -127,7 +131,7 @@ def observer_inputs(d_inv_rows, u_v, velocity_m_s, inv_k_sh: float, out_v) -> No
         acc = velocity_m_s[i] * inv_k_sh
         for j in range(n):
             acc += row[j] * e[j]
-        out_v[i] = acc
+        out_v[i] = acc if when is True else ops.if_else(when, acc, out_v[i])
 
 
 class LegSpaceDecoupling:
