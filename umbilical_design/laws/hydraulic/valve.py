@@ -303,6 +303,6 @@ class FlowCompensation:
                 if pl == pl:
                     out_v[i] = apply(u_v[i], pl)
             return
-        for i in range(len(out_v)):
+        for i in range(len(out_v)):       # (|p_L| <= inf: p_L == p_L, which a symbolic back-end folds to true)
             pl = p_load_pa[i]
-            out_v[i] = ops.if_else(pl == pl, apply(u_v[i], pl, ops), out_v[i])
+            out_v[i] = ops.if_else(ops.fabs(pl) <= math.inf, apply(u_v[i], pl, ops), out_v[i])
