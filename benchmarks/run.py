@@ -5,6 +5,7 @@ the same run.
     python benchmarks/run.py --quick    # fewer repetitions
     python benchmarks/run.py --json     # machine-readable
     python benchmarks/run.py --runtime-only --against ../main-checkout   # tick vs another checkout
+    python benchmarks/run.py --c-core-only   # the generated C step vs the Python tick (benchmarks/c_core.py)
 
 ``--against DIR`` measures the runtime tick of this checkout and of the checkout in DIR (e.g. a
 ``git worktree`` of the previous commit) alternately, in fresh processes of the same run, and
@@ -432,7 +433,17 @@ def main() -> int:
     ap.add_argument("--only-main-job", action="store_true", help="run only the design / impedance-check comparison")
     ap.add_argument("--docking-only", action="store_true",
                     help="only the docking plant's cost per tick and simulate-docking's speed (docking*.py)")
+    ap.add_argument("--c-core-only", action="store_true",
+                    help="only the generated C core's step against the Python tick (c_core.py)")
     args = ap.parse_args()
+    from c_core import c_core_benchmarks, print_rows as print_c_core   # benchmarks/c_core.py
+    if args.c_core_only:
+        rows = c_core_benchmarks(args.quick)
+        if args.json:
+            print(json.dumps(rows, indent=2))
+        else:
+            print_c_core(rows)
+        return 0
     from docking import docking_benchmarks, print_docking
     from docking_plant import docking_plant_benchmarks, print_rows as print_docking_plant
     if args.docking_only:
@@ -479,10 +490,12 @@ def main() -> int:
     dock = docking_benchmarks(args.quick)
     from design_proof import design_proof_benchmarks, print_rows as print_design_proof   # benchmarks/design_proof.py
     proof = design_proof_benchmarks(1 if args.quick else 3)
+    c_core = c_core_benchmarks(args.quick)
     if args.json:
         print(json.dumps({"commands": rows, "impedance": imp, "adaptive": ada, "runtime": run,
                           "main_job": main_job, "check_gains": cpl, "robustness": rob,
-                          "docking_plant": dock_plant, "docking": dock, "design_proof": proof}, indent=2))
+                          "docking_plant": dock_plant, "docking": dock, "design_proof": proof,
+                          "c_core": c_core}, indent=2))
         return 0
     print(f"{'benchmark':42}{'median [ms]':>12}{'best [ms]':>11}{'x baseline':>12}{'target [ms]':>13}")
     for r in rows:
@@ -526,6 +539,8 @@ def main() -> int:
     print_docking(dock)
     print()
     print_design_proof(proof)
+    print()
+    print_c_core(c_core)
     return 0
 
 
