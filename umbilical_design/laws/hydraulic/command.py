@@ -84,7 +84,10 @@ def three_state_commands(gains: ThreeStateGains, reference_m, position_m, veloci
     [0.5, 10.0]
     """
     k_df, k_vf, k_af, u_max = gains
-    clip, u_min = ops.clip, -u_max
+    float_ops = ops is FLOAT_OPS     # floats: the saturation inline (no call per leg on the servo tick)
     for i in range(len(out_v)):
-        out_v[i] = clip(k_df * (reference_m[i] - position_m[i]) - k_vf * velocity_m_s[i] - k_af * accel_m_s2[i],
-                        u_min, u_max)
+        u = k_df * (reference_m[i] - position_m[i]) - k_vf * velocity_m_s[i] - k_af * accel_m_s2[i]
+        if float_ops:
+            out_v[i] = u_max if u > u_max else (-u_max if u < -u_max else u)
+        else:
+            out_v[i] = ops.clip(u, -u_max, u_max)

@@ -335,10 +335,17 @@ def observer_correct(c: ObserverCoefficients, pred: LegStates, lengths_m, low_m:
     l0, l1, l2 = c[12], c[13], c[14]
     q0, q1, q2 = pred
     x0, x1, x2 = out
-    select, inside = ops.if_else, ops.inside
-    for i in range(len(q0)):
+    if ops is FLOAT_OPS:          # floats: the servo tick's form (no call per leg)
+        for i in range(len(q0)):
+            li, p0 = lengths_m[i], q0[i]
+            e = li - p0 if low_m < li < high_m else 0.0
+            x0[i] = p0 + l0 * e
+            x1[i] = q1[i] + l1 * e
+            x2[i] = q2[i] + l2 * e
+        return
+    for i in range(len(q0)):      # any back-end: the same law, its branch a selection
         li, p0 = lengths_m[i], q0[i]
-        e = select(inside(low_m, li, high_m), li - p0, 0.0)
+        e = ops.if_else(ops.inside(low_m, li, high_m), li - p0, 0.0)
         x0[i] = p0 + l0 * e
         x1[i] = q1[i] + l1 * e
         x2[i] = q2[i] + l2 * e

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 from ...core.ops import FLOAT_OPS
 from ...plant.file import Plant
+from .command import saturate
 
 _TINY = 5e-324     # the least positive double: |u| + _TINY is |u| for any |u| > 1e-307
 
@@ -240,11 +241,19 @@ class FlowCompensation:
     def gain(self, u_v: float, p_load_pa: float, ops=FLOAT_OPS) -> float:
         """The effective gain u*/u: 1 + (h - 1)(1 - d/|u|) beyond the deadband d, 1 inside it,
         with h of eq. 23 for the command sign of ``u_v``, guarded. Finite for any finite input.
-        ``ops``: the arithmetic back-end (CasADi's for the generated C core); both branches are
-        evaluated, so the ratio d/|u| is taken as d / (|u| + tiny) (the same double beyond the
-        deadband, where |u| > d >= 0, and no division by zero inside it); the branch's sign is
-        copysign(1, u) (+-1 as eq. 23's; it differs from sign(u) only at u = 0, inside the deadband)."""
+
+        ``ops``: the arithmetic back-end. Floats branch (the servo tick); a symbolic back-end
+        (CasADi's, the generated C core) evaluates both sides and selects, so there the ratio
+        d/|u| is d / (|u| + tiny) (the same double beyond the deadband, where |u| > d >= 0; no
+        division by zero inside it) and the branch's sign copysign(1, u) (+-1 as here beyond the
+        deadband; they differ only at u = 0, inside it)."""
         d = self.deadband_v
+        if ops is FLOAT_OPS:
+            a = abs(u_v)
+            if a <= d:
+                return 1.0
+            h = self.branch_gain(1.0 if u_v > 0.0 else -1.0, p_load_pa)
+            return 1.0 + (h - 1.0) * (1.0 - d / a)
         a = ops.fabs(u_v)
         h = self.branch_gain(ops.copysign(1.0, u_v), p_load_pa, ops)
         return ops.if_else(a <= d, 1.0, 1.0 + (h - 1.0) * (1.0 - d / (a + _TINY)))
@@ -253,6 +262,8 @@ class FlowCompensation:
         """h = sqrt(p_s / (p_s - sign p_L)) of eq. 23 for a command of that sign (+-1), with the
         denominator held at >= epsilon p_s (docs/errata.md)."""
         ps = self.supply_pressure_pa
+        if ops is FLOAT_OPS:
+            return math.sqrt(ps / max(ps - sign * p_load_pa, self.guard_fraction * ps))
         return ops.sqrt(ps / ops.fmax(ps - sign * p_load_pa, self.guard_fraction * ps))
 
     def noise_flow_v(self, sigma_v: float, p_load_pa: float) -> float:
@@ -269,13 +280,14 @@ class FlowCompensation:
 
     def apply(self, u_v: float, p_load_pa: float, ops=FLOAT_OPS) -> float:
         """Compensated, saturated command u* = sat(h(p_L) u) [V] (eq. 22)."""
-        u_max = self.input_max_v
-        return ops.clip(self.gain(u_v, p_load_pa, ops) * u_v, -u_max, u_max)
+        if ops is FLOAT_OPS:
+            return saturate(self.gain(u_v, p_load_pa) * u_v, self.input_max_v)
+        return ops.clip(self.gain(u_v, p_load_pa, ops) * u_v, -self.input_max_v, self.input_max_v)
 
     def apply_legs(self, u_v, p_load_pa, out_v, ops=FLOAT_OPS) -> None:
         """:meth:`apply` per leg, into ``out_v``, for the legs whose load pressure is a number
         (NaN: no sensor fitted; that leg's ``out_v`` entry is left as it is). The runtime's
-        per-tick form: one loop over the law's own :meth:`apply`.
+        per-tick form: one loop, the law's own :meth:`gain` and ``saturate``.
 
         Parameters
         ----------
@@ -296,13 +308,15 @@ class FlowCompensation:
         >>> out == [fc.apply(1.0, 7e6), 1.0, 10.0]
         True
         """
-        apply = self.apply
         if ops is FLOAT_OPS:
+            gain, sat, u_max = self.gain, saturate, self.input_max_v
             for i in range(len(out_v)):
                 pl = p_load_pa[i]
                 if pl == pl:
-                    out_v[i] = apply(u_v[i], pl)
+                    u = u_v[i]
+                    out_v[i] = sat(gain(u, pl) * u, u_max)
             return
+        apply = self.apply
         for i in range(len(out_v)):       # (|p_L| <= inf: p_L == p_L, which a symbolic back-end folds to true)
             pl = p_load_pa[i]
             out_v[i] = ops.if_else(ops.fabs(pl) <= math.inf, apply(u_v[i], pl, ops), out_v[i])

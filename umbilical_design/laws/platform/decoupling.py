@@ -99,16 +99,23 @@ def decoupled_commands(d_rows, v_v, velocity_m_s, inv_k_sh: float, u_max_v: floa
     n = len(out_v)
     ff = [velocity_m_s[i] * inv_k_sh for i in range(n)]
     e = [v_v[i] - ff[i] for i in range(n)]
-    over = 0                       # legs beyond the range (NaN is not)
-    clip, fabs, u_min = ops.clip, ops.fabs, -u_max_v
+    sat = False
+    float_ops = ops is FLOAT_OPS     # floats: the saturation inline (no call per leg on the servo tick)
     for i in range(n):
         row = d_rows[i]
         u = ff[i]
         for j in range(n):
             u += row[j] * e[j]
-        over = over + (fabs(u) > u_max_v)
-        out_v[i] = clip(u, u_min, u_max_v)
-    return over > 0
+        if float_ops:
+            if u > u_max_v:
+                u, sat = u_max_v, True
+            elif u < -u_max_v:
+                u, sat = -u_max_v, True
+            out_v[i] = u
+        else:
+            sat = ops.either(sat, ops.fabs(u) > u_max_v)
+            out_v[i] = ops.clip(u, -u_max_v, u_max_v)
+    return sat
 
 
 def observer_inputs(d_inv_rows, u_v, velocity_m_s, inv_k_sh: float, out_v, when=True, ops=FLOAT_OPS) -> None:
