@@ -33,7 +33,7 @@ def _check_target(out_path: str, gains_path: str) -> None:
 
     p = Path(out_path)
     if p.is_dir():
-        raise InputError(f"--out {out_path}: is a folder; give a file name")
+        raise InputError(f"--out {out_path}: is a directory; give a file name (a folder is only for --format c)")
     if p.exists() and p.resolve() == Path(gains_path).resolve():
         raise InputError(f"--out {out_path}: is the gain file itself; give another file")
     parent = p.parent if str(p.parent) else Path(".")
