@@ -107,8 +107,7 @@ def _tick_mean_us() -> float:
 
 
 def c_core_benchmarks(quick: bool = False) -> list[dict]:
-    from umbilical_design.app.export.c_core import config_values, core_function, generated_source
-    from umbilical_design.app.export.c_wrapper import c_files
+    from umbilical_design.app.export.c_core import config_values, generate
     from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.runtime.activation import decoupling_from
     from umbilical_design.runtime.config import RuntimeConfig
@@ -120,9 +119,7 @@ def c_core_benchmarks(quick: bool = False) -> list[dict]:
     dec = decoupling_from(cfg)
     home = ((tuple(v for r in dec.rows for v in r), tuple(v for r in dec.inv_rows for v in r)) if dec else
             (tuple(float(i == j) for i in range(6) for j in range(6)),) * 2)
-    fn = core_function()
-    files = c_files(generated_source(fn), config_values(cfg), home, sz_w=int(fn.sz_w()), sz_iw=int(fn.sz_iw()),
-                    sz_arg=int(fn.sz_arg()), sz_res=int(fn.sz_res()), provenance="examples/gains.toml")
+    files, _ = generate(config_values(cfg), home, provenance="examples/gains.toml")
     py_med, py_best, l0 = _python_rows(quick)
     n, rounds = (200_000, 5) if quick else (1_000_000, 9)
     with tempfile.TemporaryDirectory() as tmp:

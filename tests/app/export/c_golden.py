@@ -4,7 +4,8 @@ a docking run, and a small C driver that replays them through ``ud_step``.
 A record is one servo tick: the state the core starts from (the observer's x^ and its last input
 v, D and D^-1 in use), this tick's inputs (the gated LVDT lengths, NaN without a reading; the
 leg references; the load pressures, NaN where none or on a faulted tick) and what the runtime
-produced (the valve commands, the linearised commands, x^, v).
+produced (the valve commands, the linearised commands, x^, v). At each force sample the
+docking's adaptive estimator step is recorded too (its estimates before, x, f; after, x_d).
 """
 
 from __future__ import annotations
@@ -33,6 +34,15 @@ int main(int argc, char **argv)
     ud_output out;
     double r[%(in_width)d];
     int chain = argc > 1 && strcmp(argv[1], "chain") == 0, first = 1, i, rc;
+    if (argc > 1 && strcmp(argv[1], "estimator") == 0) {      /* records: k_e~, k_e~ x_e~, x, f */
+        double x_d = 0.0;
+        for (;;) {
+            if (scanf("%%lf %%lf %%lf %%lf", &r[0], &r[1], &r[2], &r[3]) != 4) return 0;
+            st.k_est = r[0]; st.kx_est = r[1];
+            rc = ud_estimator_step(&ud_gains, &st, r[2], r[3], &x_d);
+            printf("%%d %%.17g %%.17g %%.17g\n", rc, st.k_est, st.kx_est, x_d);
+        }
+    }
     for (;;) {
         for (i = 0; i < %(in_width)d; ++i)
             if (scanf("%%lf", &r[i]) != 1) return 0;
@@ -66,6 +76,26 @@ class Golden:
     inputs: np.ndarray      # (n, IN_WIDTH)
     outputs: np.ndarray     # (n, OUT_WIDTH)
     phases: np.ndarray      # the runtime's phase at each record (int)
+    estimator_inputs: np.ndarray | None = None    # (m, 4): k_e~, k_e~ x_e~, x, f at each force sample
+    estimator_outputs: np.ndarray | None = None   # (m, 3): the next k_e~, k_e~ x_e~ and x_d
+
+
+class _EstimatorRecorder:
+    """Stands in for the impedance's estimator: records each update's inputs and outputs."""
+
+    def __init__(self, est, dt, into_in, into_out):
+        self._est, self._dt, self._in, self._out = est, dt, into_in, into_out
+
+    def __getattr__(self, name):
+        return getattr(self._est, name)
+
+    def update(self, x, f, dt):
+        assert dt == self._dt, (dt, self._dt)
+        s = self._est.state
+        self._in.append([s.k_est, s.kx_est, x, f])
+        x_d = self._est.update(x, f, dt)
+        self._out.append([s.k_est, s.kx_est, x_d])
+        return x_d
 
 
 def record(gf, scenario, every: int = 1) -> Golden:
@@ -105,9 +135,21 @@ def record(gf, scenario, every: int = 1) -> Golden:
             phases.append(int(ctl.machine.phase))
         return fault
 
+    est_in, est_out = [], []
     ctl._predict, ctl._command = rec_predict, rec_command
+    ctl.impedance.estimator = _EstimatorRecorder(ctl.impedance.estimator, ctl.config.force_period_s, est_in, est_out)
     run_docking(gf, scenario, controller=ctl)
-    return Golden(np.array(rows_in, dtype=float), np.array(rows_out, dtype=float), np.array(phases))
+    return Golden(np.array(rows_in, dtype=float), np.array(rows_out, dtype=float), np.array(phases),
+                  np.array(est_in, dtype=float), np.array(est_out, dtype=float))
+
+
+def replay_estimator(exe, inputs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(return codes, (k_e~, k_e~ x_e~, x_d) per record) of the driver's estimator mode."""
+    text = "\n".join(" ".join(repr(float(v)) for v in row) for row in inputs) + "\n"
+    done = subprocess.run([str(exe), "estimator"], input=text, capture_output=True, text=True, check=True,
+                          timeout=120)
+    data = np.array([[float(v) for v in line.split()] for line in done.stdout.splitlines()])
+    return data[:, 0].astype(int), data[:, 1:]
 
 
 def replay(exe, golden: Golden, mode: str = "reset") -> tuple[np.ndarray, np.ndarray]:

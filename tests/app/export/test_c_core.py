@@ -1,7 +1,8 @@
-"""`umbilical-design export --format c`: the generated C of the leg servos' core compiles with the
-system compiler under -std=c99 -Wall -Werror -O2 and gives the Python runtime's commands and
-states, on chosen cases (saturation, missing readings and pressures, the flags off) and on every
-servo tick of a whole docking run; a perturbed number is seen; bad input exits 2."""
+"""`umbilical-design export --format c`: the generated C of the leg servos' core and of the adaptive
+estimator compiles with the system compiler under -std=c99 -Wall -Werror -O2 and gives the
+Python runtime's commands, states and estimates, on chosen cases (saturation, missing readings
+and pressures, the flags off; the contact gate and the stiffness bounds) and on every servo tick
+and force sample of a whole docking run; a perturbed number is seen; bad input exits 2."""
 
 from __future__ import annotations
 
@@ -173,6 +174,40 @@ def test_a_non_finite_result_closes_the_valves_and_keeps_the_state(exported, cfg
     assert np.all(got[1, 0:12] == 0.0) and np.array_equal(got[1, 12:], got[0, 12:])
 
 
+def python_estimator(cfg, rows):
+    """The runtime's own estimator stepped from each record's estimates."""
+    from umbilical_design.laws.impedance.adaptive import AdaptiveEstimator, AdaptiveParams
+
+    est = AdaptiveEstimator(AdaptiveParams(
+        gamma1=cfg.adaptive_gamma1, gamma2=cfg.adaptive_gamma2, stiffness_min=cfg.adaptive_stiffness_min_n_per_m,
+        stiffness_max=cfg.adaptive_stiffness_max_n_per_m, contact_gate_n=cfg.adaptive_contact_gate_n,
+        freeze_out_of_contact=cfg.adaptive_freeze_out_of_contact), k_e_initial=cfg.k_e_initial_n_per_m,
+        x_e_initial=cfg.x_e_initial_m, f_r=cfg.desired_force_n)
+    out = []
+    for k, kx, x, f in rows:
+        est.state.k_est, est.state.kx_est = float(k), float(kx)
+        x_d = est.update(float(x), float(f), cfg.force_period_s)
+        out.append([est.state.k_est, est.state.kx_est, x_d])
+    return np.array(out)
+
+
+def test_the_estimator_steps_as_the_python_one(exported, cfg):
+    """In and out of contact (the gate), the stiffness bounds reached, from the initial estimates."""
+    _, exe = exported
+    rng = random.Random(11)
+    lo, hi = cfg.adaptive_stiffness_min_n_per_m, cfg.adaptive_stiffness_max_n_per_m
+    rows = [[rng.uniform(lo, hi), rng.uniform(-1e4, 1e4), rng.uniform(-0.05, 0.1),
+             rng.choice((0.0, cfg.adaptive_contact_gate_n, rng.uniform(0, 300.0), rng.uniform(1e4, 1e6)))]
+            for _ in range(300)]
+    gate = cfg.adaptive_contact_gate_n
+    rows += [[lo, -1e9, 0.1, gate + 50.0], [hi, 1e9, 0.1, gate + 50.0]]     # pushed beyond each bound
+    want = python_estimator(cfg, rows)
+    rc, got = c_golden.replay_estimator(exe, np.array(rows))
+    assert set(rc) == {0} and disagreement(got, want).size == 0
+    assert want[-2, 0] == lo and want[-1, 0] == hi
+    assert np.any(want[:, 0] == np.array(rows)[:, 0])            # frozen at or below the gate
+
+
 @pytest.mark.slow
 def test_a_whole_docking_run_replays_tick_for_tick(exported):
     """Every servo tick of the shipped gains' inserting run (preparation, approach, docking,
@@ -188,6 +223,9 @@ def test_a_whole_docking_run_replays_tick_for_tick(exported):
         rc, got = c_golden.replay(exe, g, mode)
         assert set(rc) == {0}
         assert disagreement(got, g.outputs).size == 0, mode
+    assert len(g.estimator_inputs) > 100              # the docking's force samples
+    rc, got = c_golden.replay_estimator(exe, g.estimator_inputs)
+    assert set(rc) == {0} and disagreement(got, g.estimator_outputs).size == 0
 
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path):

@@ -1,20 +1,26 @@
-"""The runtime's leg servos as generated C99: ``export GAINS --format c --out DIR``.
+"""The runtime's real-time numeric core as generated C99: ``export GAINS --format c --out DIR``.
 
-The numeric core of the servo tick -- the leg-state observer's prediction and correction
-(``hydraulic.observer``), the three-state command (``hydraulic.command``, eq. 36), the
-leg-space decoupling u = l'/k_sh + D (v - l'/k_sh) and the observer's input of a saturated u
-(``platform.decoupling``), the flow compensation h(p_L) (``hydraulic.valve``, eqs. 22-23) --
-is evaluated once on CasADi scalars, through the very functions the Python runtime calls on
-floats (``runtime.legs.LegServos.command`` chains them in this order), and CasADi's code
-generator writes it as C. The configuration is a symbolic input, so the C holds no number of
-the gain file: those are in ``ud_config.c`` (every double as ``%.17g``, exact), the working
-state in a struct the caller owns, CasADi's work arrays inside it (:mod:`.c_wrapper` writes the
-header and the ``ud_step`` wrapper).
+Two functions, each evaluated once on CasADi scalars through the very law functions the Python
+runtime calls on floats, then written as C by CasADi's code generator:
 
-Not in the core (the host keeps them, at the servo rate or below): the LVDT glitch gate (it
-compares the next reading with ``ud_output.predicted_*``, the next tick's prediction) and the
-watchdog; the refresh of D(q) (``ud_set_decoupling`` takes D and D^-1); the Cartesian impedance
-with the adaptive estimator, the reference, the kinematics, the screens and the phase machine.
+- the servo tick's leg servos (``ud_core``): the leg-state observer's prediction and correction
+  (``hydraulic.observer``), the three-state command (``hydraulic.command``, eq. 36), the
+  leg-space decoupling u = l'/k_sh + D (v - l'/k_sh) and the observer's input of a saturated u
+  (``platform.decoupling``), the flow compensation h(p_L) (``hydraulic.valve``, eqs. 22-23), in
+  the order ``runtime.legs.LegServos.command`` chains them;
+- the force loop's adaptive estimator step (``ud_estimator_core``: ``impedance.adaptive``,
+  eqs. 75-80, as ``AdaptiveEstimator.update`` steps it).
+
+The configuration is a symbolic input, so the generated C holds no number of the gain file:
+those are in ``ud_config.c`` (every double as ``%.17g``, exact), the working state in a struct
+the caller owns, CasADi's work arrays inside it (:mod:`.c_wrapper` writes the header and the
+wrappers).
+
+Not in C (the host keeps them): the LVDT glitch gate (it compares the next reading with
+``ud_output.predicted_*``, the next tick's prediction) and the watchdog; the refresh of D(q)
+(``ud_set_decoupling`` takes D and D^-1); the Cartesian impedance's set points and filters
+around the estimator (its modes, the origin, the search, the engaged admittance); the
+reference, the kinematics, the screens and the phase machine.
 """
 
 from __future__ import annotations
@@ -26,14 +32,18 @@ from ...core.errors import GainFileError, ParameterError
 from ...gainfile.file import GainFile
 from ...runtime.activation import activation_checks, decoupling_from
 from ...runtime.config import RuntimeConfig
-from .c_wrapper import CONFIG_FIELDS, FUNCTION, c_files
+from .c_wrapper import CONFIG_FIELDS, ESTIMATOR, FUNCTION, c_files
 
-__all__ = ["CCoreExport", "config_values", "core_function", "export_c_core"]
+__all__ = ["CCoreExport", "config_values", "core_function", "estimator_function", "export_c_core", "generate"]
 
 
 def config_values(cfg: RuntimeConfig) -> dict[str, tuple[float, ...]]:
     """The numbers of each :data:`~.c_wrapper.CONFIG_FIELDS` entry, from the runtime's config
     (the floats the Python runtime's parts multiply by, so the C and the tick agree)."""
+    from ...laws.impedance.adaptive import initial_estimates
+
+    k0, kx0 = initial_estimates(cfg.k_e_initial_n_per_m, cfg.x_e_initial_m, cfg.adaptive_stiffness_min_n_per_m,
+                                cfg.adaptive_stiffness_max_n_per_m)
     return {
         "observer": tuple(float(v) for v in cfg.observer_coefficients),
         "k_df": (cfg.k_df,), "k_vf": (cfg.k_vf,), "k_af": (cfg.k_af,), "input_max_v": (cfg.input_max_v,),
@@ -42,7 +52,47 @@ def config_values(cfg: RuntimeConfig) -> dict[str, tuple[float, ...]]:
         "compensated": (1.0 if cfg.compensated else 0.0,), "supply_pressure_pa": (cfg.supply_pressure_pa,),
         "compensation_guard_fraction": (cfg.compensation_guard_fraction,),
         "compensation_deadband_v": (cfg.compensation_deadband_v,),
+        "adaptive_gamma1": (cfg.adaptive_gamma1,), "adaptive_gamma2": (cfg.adaptive_gamma2,),
+        "adaptive_stiffness_min_n_per_m": (cfg.adaptive_stiffness_min_n_per_m,),
+        "adaptive_stiffness_max_n_per_m": (cfg.adaptive_stiffness_max_n_per_m,),
+        "adaptive_contact_gate_n": (cfg.adaptive_contact_gate_n,),
+        "adaptive_freeze": (1.0 if cfg.adaptive_freeze_out_of_contact else 0.0,),
+        "desired_force_n": (cfg.desired_force_n,), "force_period_s": (cfg.force_period_s,),
+        "k_est_initial_n_per_m": (k0,), "kx_est_initial_n": (kx0,),
     }
+
+
+def _config_symbols():
+    """The config vector (SX) and its scalars by name."""
+    import casadi as ca
+
+    p = ca.SX.sym("config", sum(n for _, n in CONFIG_FIELDS))
+    at, k = {}, 0
+    for name, n in CONFIG_FIELDS:
+        at[name] = [p[k + i] for i in range(n)]
+        k += n
+    return p, at
+
+
+def estimator_function():
+    """The CasADi function of one step of the runtime's adaptive estimator
+    (``laws.impedance.adaptive``: ``adaptive_update``, then eq. 80's ``desired_position``, as
+    ``AdaptiveEstimator.update`` steps them). Inputs: the config vector, (k_e~, k_e~ x_e~), x [m
+    from the origin], f [N]; outputs: the next (k_e~, k_e~ x_e~) and x_d [m from the origin]."""
+    import casadi as ca
+
+    from ...core.casadi_ops import CASADI_OPS as ops
+    from ...laws.impedance.adaptive import adaptive_update, desired_position
+
+    p, at = _config_symbols()
+    one = {name: v[0] for name, v in at.items() if len(v) == 1}
+    est, x, f = ca.SX.sym("estimate", 2), ca.SX.sym("x"), ca.SX.sym("f")
+    k, kx = adaptive_update(est[0], est[1], x, f, one["force_period_s"], one["adaptive_gamma1"],
+                            one["adaptive_gamma2"], one["adaptive_stiffness_min_n_per_m"],
+                            one["adaptive_stiffness_max_n_per_m"], one["adaptive_contact_gate_n"],
+                            one["adaptive_freeze"], ops)
+    return ca.Function(ESTIMATOR, [p, est, x, f], [ca.vertcat(k, kx), desired_position(k, kx, one["desired_force_n"])],
+                       ["config", "estimate", "x", "f"], ["estimate_next", "x_d"])
 
 
 def core_function():
@@ -62,12 +112,7 @@ def core_function():
     from ...laws.hydraulic.valve import FlowCompensation
     from ...laws.platform.decoupling import decoupled_commands, observer_inputs
 
-    n_cfg = sum(n for _, n in CONFIG_FIELDS)
-    p = ca.SX.sym("config", n_cfg)
-    at, k = {}, 0
-    for name, n in CONFIG_FIELDS:
-        at[name] = [p[k + i] for i in range(n)]
-        k += n
+    p, at = _config_symbols()
     sym = {name: ca.SX.sym(name, n) for name, n in
            (("x", 18), ("v", 6), ("legs", 6), ("ref", 6), ("pressures", 6), ("d", 36), ("d_inv", 36))}
     col = {name: [s[i] for i in range(s.shape[0])] for name, s in sym.items()}
@@ -107,8 +152,8 @@ def core_function():
                        ["x_next", "v_next", "drive", "valve", "predicted"])
 
 
-def generated_source(fn) -> str:
-    """CasADi's C of ``fn`` (one file, ``double`` and ``int``; its helpers static)."""
+def generated_source(*fns) -> str:
+    """CasADi's C of ``fns`` (one file, ``double`` and ``int``)."""
     import os
     import tempfile
 
@@ -118,7 +163,8 @@ def generated_source(fn) -> str:
         name = "ud_core_gen.c"
         gen = ca.CodeGenerator(name, {"casadi_int": "int", "with_header": False, "with_mem": False,
                                       "verbose": False})
-        gen.add(fn)
+        for fn in fns:
+            gen.add(fn)
         cwd = os.getcwd()
         try:
             os.chdir(tmp)
@@ -181,11 +227,17 @@ def export_c_core(gf: GainFile, *, source: str, sha256: str, tool_version: str) 
     for name, vals in values.items():
         if not all(math.isfinite(v) for v in vals):
             raise ParameterError(name, list(vals), "finite numbers (the C core's configuration)")
-    fn = core_function()
-    files = c_files(generated_source(fn), values, d_home, sz_w=int(fn.sz_w()), sz_iw=int(fn.sz_iw()),
-                    sz_arg=int(fn.sz_arg()), sz_res=int(fn.sz_res()),
-                    provenance=f"{source} (SHA-256 {sha256}), umbilical-design {tool_version}")
-    return CCoreExport(source=source, checks=checks, files=files, work=(int(fn.sz_w()), int(fn.sz_iw())))
+    files, work = generate(values, d_home, provenance=f"{source} (SHA-256 {sha256}), umbilical-design {tool_version}")
+    return CCoreExport(source=source, checks=checks, files=files, work=work)
+
+
+def generate(values: dict, d_home: tuple, *, provenance: str) -> tuple[dict[str, str], tuple[int, int]]:
+    """The C files of :func:`config_values` and D at home (D, D^-1 row by row), and the work
+    arrays' sizes (doubles, ints): the servo core and the estimator share them."""
+    fns = (core_function(), estimator_function())
+    size = {k: max(int(getattr(f, k)()) for f in fns) for k in ("sz_w", "sz_iw", "sz_arg", "sz_res")}
+    files = c_files(generated_source(*fns), values, d_home, provenance=provenance, **size)
+    return files, (size["sz_w"], size["sz_iw"])
 
 
 def _identity() -> tuple[float, ...]:

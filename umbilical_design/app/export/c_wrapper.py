@@ -1,6 +1,7 @@
 """The hand-written side of the C core: ``ud_core.h`` (the config, state, input and output
-structs and the API), ``ud_core.c`` (``ud_init``, ``ud_set_decoupling``, ``ud_step`` over the
-CasADi-generated function) and ``ud_config.c`` (the gain file's numbers).
+structs and the API), ``ud_core.c`` (``ud_init``, ``ud_set_decoupling``, ``ud_step``,
+``ud_estimator_reset``, ``ud_estimator_step`` over the CasADi-generated functions) and
+``ud_config.c`` (the gain file's numbers).
 
 ``ud_step`` allocates nothing: CasADi's work arrays are members of ``ud_state``, its argument
 and result pointer arrays live on the stack. A non-finite result leaves the state as it was
@@ -12,11 +13,15 @@ from __future__ import annotations
 __all__ = ["CONFIG_FIELDS", "FUNCTION", "c_files"]
 
 FUNCTION = "ud_core"
+ESTIMATOR = "ud_estimator_core"
 
 CONFIG_FIELDS: tuple[tuple[str, int], ...] = (
     ("observer", 15), ("k_df", 1), ("k_vf", 1), ("k_af", 1), ("input_max_v", 1), ("lvdt_plausible_low_m", 1),
     ("lvdt_plausible_high_m", 1), ("inv_k_sh", 1), ("decoupled", 1), ("compensated", 1), ("supply_pressure_pa", 1),
     ("compensation_guard_fraction", 1), ("compensation_deadband_v", 1),
+    ("adaptive_gamma1", 1), ("adaptive_gamma2", 1), ("adaptive_stiffness_min_n_per_m", 1),
+    ("adaptive_stiffness_max_n_per_m", 1), ("adaptive_contact_gate_n", 1), ("adaptive_freeze", 1),
+    ("desired_force_n", 1), ("force_period_s", 1), ("k_est_initial_n_per_m", 1), ("kx_est_initial_n", 1),
 )
 """The config vector of the generated function, in order: name and length (doubles)."""
 
@@ -30,6 +35,14 @@ _DOCS = {
     "compensated": "1: the flow compensation h(p_L) on", "supply_pressure_pa": "p_s [Pa]",
     "compensation_guard_fraction": "h(p_L)'s guard epsilon [1]",
     "compensation_deadband_v": "|u| at or below which h = 1 [V]",
+    "adaptive_gamma1": "eq. 78's gain [1/(m^2 s)]", "adaptive_gamma2": "eq. 79's gain [1/s]",
+    "adaptive_stiffness_min_n_per_m": "k_e~'s lower bound [N/m]",
+    "adaptive_stiffness_max_n_per_m": "k_e~'s upper bound [N/m]",
+    "adaptive_contact_gate_n": "the force at or below which a freezing estimator holds [N]",
+    "adaptive_freeze": "1: frozen at or below the gate", "desired_force_n": "the estimator's f_r [N]",
+    "force_period_s": "the force loop's period, the estimator's step [s]",
+    "k_est_initial_n_per_m": "k_e~ at engagement, within its bounds [N/m]",
+    "kx_est_initial_n": "k_e~ x_e~ at engagement [N]",
 }
 
 
@@ -39,9 +52,9 @@ def _num(v: float) -> str:
 
 def _header(sz_w: int, sz_iw: int) -> str:
     cfg = "\n".join(f"    double {n}{'' if k == 1 else f'[{k}]'};    /* {_DOCS[n]} */" for n, k in CONFIG_FIELDS)
-    return f"""/* The leg servos' numeric core of the umbilical-design runtime (generated; C99).
+    return f"""/* The real-time numeric core of the umbilical-design runtime (generated; C99).
  * Per servo tick: observer predict + correct, three-state command, leg-space decoupling,
- * flow compensation. SI units. ud_step allocates nothing and never fails on data: a
+ * flow compensation; per force sample: the adaptive estimator. SI units. ud_step allocates nothing and never fails on data: a
  * non-finite result commands 0 V and keeps the state (return 1). */
 #ifndef UD_CORE_H
 #define UD_CORE_H
@@ -60,6 +73,7 @@ typedef struct {{
     double length_m[UD_LEGS], velocity_m_s[UD_LEGS], accel_m_s2[UD_LEGS];  /* observer x^ */
     double command_v[UD_LEGS];     /* the observer's input v of the last tick [V] */
     double d[36], d_inv[36];       /* D(q) and its inverse in use, row by row [1] */
+    double k_est, kx_est;          /* the adaptive estimator: k_e~ [N/m], k_e~ x_e~ [N] */
     double next_[18 + UD_LEGS];    /* (the step's results before they are accepted) */
     double w_[UD_WORK_DOUBLES];    /* (the generated code's work arrays) */
     int iw_[UD_WORK_INTS];
@@ -86,6 +100,12 @@ int ud_init(const ud_config *cfg, ud_state *st, const double lengths_m[UD_LEGS])
 void ud_set_decoupling(ud_state *st, const double d[36], const double d_inv[36]);
 /* One servo tick. 0; 1: a non-finite result (valves 0 V, state kept); -1: a NULL pointer. */
 int ud_step(const ud_config *cfg, ud_state *st, const ud_input *in, ud_output *out);
+/* The adaptive estimator (eqs. 75-80) at engagement: its initial estimates. */
+void ud_estimator_reset(const ud_config *cfg, ud_state *st);
+/* One force-loop step of the estimator: x [m] from its origin, f the contact force along x [N];
+ * *x_d_m the set point x_e~ + f_r / k_e~ [m from the origin]. 0; 1: non-finite (state and
+ * *x_d_m kept); -1: a NULL pointer. */
+int ud_estimator_step(const ud_config *cfg, ud_state *st, double x_m, double f_n, double *x_d_m);
 
 #endif
 """
@@ -107,6 +127,13 @@ def _wrapper(sz_arg: int, sz_res: int) -> str:
 #include "ud_core.h"
 
 int {FUNCTION}(const double **arg, double **res, int *iw, double *w, int mem);
+int {ESTIMATOR}(const double **arg, double **res, int *iw, double *w, int mem);
+
+static void pack(const ud_config *cfg, double *p)
+{{
+    int i;
+{pack}
+}}
 
 int ud_init(const ud_config *cfg, ud_state *st, const double lengths_m[UD_LEGS])
 {{
@@ -134,7 +161,7 @@ int ud_step(const ud_config *cfg, ud_state *st, const ud_input *in, ud_output *o
     double *res[{max(sz_res, 5)}];
     int i, finite = 1;
     if (!cfg || !st || !in || !out) return -1;
-{pack}
+    pack(cfg, p);
     for (i = 0; i < UD_LEGS; ++i) {{
         x[i] = st->length_m[i];
         x[UD_LEGS + i] = st->velocity_m_s[i];
@@ -161,6 +188,31 @@ int ud_step(const ud_config *cfg, ud_state *st, const ud_input *in, ud_output *o
         out->predicted_velocity_m_s[i] = pred[UD_LEGS + i];
         out->predicted_accel_m_s2[i] = pred[2 * UD_LEGS + i];
     }}
+    return 0;
+}}
+
+void ud_estimator_reset(const ud_config *cfg, ud_state *st)
+{{
+    st->k_est = cfg->k_est_initial_n_per_m;
+    st->kx_est = cfg->kx_est_initial_n;
+}}
+
+int ud_estimator_step(const ud_config *cfg, ud_state *st, double x_m, double f_n, double *x_d_m)
+{{
+    double p[{n_cfg}], est[2], next[2], x_d;
+    const double *arg[{max(sz_arg, 8)}];
+    double *res[{max(sz_res, 5)}];
+    if (!cfg || !st || !x_d_m) return -1;
+    pack(cfg, p);
+    est[0] = st->k_est;
+    est[1] = st->kx_est;
+    arg[0] = p; arg[1] = est; arg[2] = &x_m; arg[3] = &f_n;
+    res[0] = next; res[1] = &x_d;
+    {ESTIMATOR}(arg, res, st->iw_, st->w_, 0);
+    if (!(isfinite(next[0]) && isfinite(next[1]) && isfinite(x_d))) return 1;
+    st->k_est = next[0];
+    st->kx_est = next[1];
+    *x_d_m = x_d;
     return 0;
 }}
 """
