@@ -3,8 +3,9 @@
 The same stream goes through both: the shipped gains' six leg servos started at home, the leg
 references swinging by up to 20 mm (saturated and unsaturated ticks), load pressures on every
 leg. Rows: ``ud_step`` (C, compiled here with ``cc -std=c99 -O2``; time per call over many calls),
-the Python runtime's ``LegServos.predict`` + ``command`` (the same work on floats), and the whole
-``Controller.tick`` (mean over a docking run's ticks), each with its ratio to the C step.
+the Python runtime's ``LegServos.predict`` + ``command`` (the same work on floats), the
+estimator's step in C and in Python, and the whole ``Controller.tick`` (mean over a docking
+run's ticks), each with its ratio to the C servo step.
 The goal for the C step: <= 2 us on this machine.
 
     python benchmarks/c_core.py [--quick] [--json]
@@ -63,6 +64,17 @@ int main(void)
     }
     for (r = 0; r < %(rounds)d; ++r) printf("%%.6g ", times[r] * 1e6);
     printf("\n%%.6g %%.6g\n", best * 1e6, sum);
+    for (r = 0; r < %(rounds)d; ++r) {           /* the estimator: in contact, x and f varying */
+        double t0 = now(), x_d = 0.0;
+        ud_estimator_reset(&ud_gains, &st);
+        for (k = 0; k < %(n)d; ++k) {
+            ud_estimator_step(&ud_gains, &st, 0.05 + 1e-4 * (k %% 17), 50.0 + (k %% 13), &x_d);
+            sum += x_d;
+        }
+        times[r] = (now() - t0) / %(n)d;
+    }
+    for (r = 0; r < %(rounds)d; ++r) printf("%%.6g ", times[r] * 1e6);
+    printf("\n%%.6g\n", sum);
     return 0;
 }
 """
@@ -91,6 +103,25 @@ def _python_rows(quick: bool) -> tuple[float, float, list]:
             legs.state.x.length_m[0] = l0[0]
         times.append((time.perf_counter() - t0) / n * 1e6)
     return statistics.median(times), min(times), l0
+
+
+def _python_estimator_us(cfg, n: int, rounds: int) -> list[float]:
+    """AdaptiveEstimator.update per call [us], the C driver's stream."""
+    from umbilical_design.laws.impedance.adaptive import AdaptiveEstimator, AdaptiveParams
+
+    est = AdaptiveEstimator(AdaptiveParams(
+        gamma1=cfg.adaptive_gamma1, gamma2=cfg.adaptive_gamma2, stiffness_min=cfg.adaptive_stiffness_min_n_per_m,
+        stiffness_max=cfg.adaptive_stiffness_max_n_per_m, contact_gate_n=cfg.adaptive_contact_gate_n,
+        freeze_out_of_contact=cfg.adaptive_freeze_out_of_contact), k_e_initial=cfg.k_e_initial_n_per_m,
+        x_e_initial=cfg.x_e_initial_m, f_r=cfg.desired_force_n)
+    dt, out = cfg.force_period_s, []
+    for _ in range(rounds):
+        est.reset(cfg.k_e_initial_n_per_m, cfg.x_e_initial_m)
+        t0 = time.perf_counter()
+        for k in range(n):
+            est.update(0.05 + 1e-4 * (k % 17), 50.0 + (k % 13), dt)
+        out.append((time.perf_counter() - t0) / n * 1e6)
+    return out
 
 
 def _tick_mean_us() -> float:
@@ -133,12 +164,19 @@ def c_core_benchmarks(quick: bool = False) -> list[dict]:
         lines = subprocess.run([str(folder / "bench")], capture_output=True, text=True, check=True).stdout.split("\n")
     c_times = [float(v) for v in lines[0].split()]
     c_med, c_best = statistics.median(c_times), float(lines[1].split()[0])
+    e_times = [float(v) for v in lines[2].split()]
+    e_py = _python_estimator_us(cfg, n // 10, rounds)
     tick = _tick_mean_us()
     return [
         {"name": "ud_step (generated C, -O2)", "median_us": c_med, "best_us": c_best, "calls": n * rounds,
          "ratio_to_c": 1.0, "target_us": TARGET_C_US},
         {"name": "LegServos.predict + command (Python)", "median_us": py_med, "best_us": py_best,
          "ratio_to_c": py_med / c_med, "target_us": None},
+        {"name": "ud_estimator_step (generated C, -O2)", "median_us": statistics.median(e_times),
+         "best_us": min(e_times), "calls": n * rounds, "ratio_to_c": statistics.median(e_times) / c_med,
+         "target_us": None},
+        {"name": "AdaptiveEstimator.update (Python)", "median_us": statistics.median(e_py), "best_us": min(e_py),
+         "ratio_to_c": statistics.median(e_py) / c_med, "target_us": None},
         {"name": "Controller.tick, mean over 8 s docking (Python)", "median_us": tick, "best_us": math.nan,
          "ratio_to_c": tick / c_med, "target_us": None},
     ]
@@ -146,7 +184,7 @@ def c_core_benchmarks(quick: bool = False) -> list[dict]:
 
 def print_rows(rows: list[dict]) -> None:
     print("the generated C core (export --format c) against the Python runtime, the same leg-servo work")
-    print(f"{'':50}{'median [us]':>12}{'best [us]':>11}{'x C step':>10}{'target [us]':>13}")
+    print(f"{'':50}{'median [us]':>12}{'best [us]':>11}{'x ud_step':>10}{'target [us]':>13}")
     for r in rows:
         if "skipped" in r:
             print(f"{r['name']:50}skipped: {r['skipped']}")
