@@ -79,7 +79,7 @@ def test_cli_exit_2_and_one_line(tmp_path, argv, monkeypatch):
 
 @pytest.mark.parametrize("loader,option,kind,shipped", LOADERS)
 def test_a_long_path_is_named_whole(tmp_path, loader, option, kind, shipped):
-    deep = tmp_path / ("d" * 60) / ("e" * 60)
+    deep = tmp_path / ("d" * 40) / ("e" * 40)      # past the 80 characters a string from a file is cut to
     deep.mkdir(parents=True)
     path = deep / "missing.toml"
     with pytest.raises(ParameterError) as info:

@@ -65,7 +65,7 @@ def _fmt(value: object) -> str:
             return f"{value:.6g}"
         return repr(value)
     if isinstance(value, os.PathLike):      # a path the user gave: whole (the line's bound still holds)
-        return one_line(repr(os.fspath(value)), MAX_LINE // 2)
+        return one_line(repr(os.fspath(value)), MAX_LINE * 3 // 4)
     try:
         return one_line(_REPR.repr(value), 120)
     except (RecursionError, ValueError):  # pragma: no cover - reprlib bounds depth and digits
