@@ -5,9 +5,9 @@ apart so each file stays a screenful of purpose):
 - the port tracker's estimate now (eq. 45's X_d and X_d', ``impedance.port_motion``);
 - whether the pin is engaged, and where it is out (``[docking] pin_length_m`` + ``[following] pin_clear_margin_m``);
 - the compliant safe stop: with the pin engaged or the connector latched, the impedance keeps
-  running at zero force target, following the port (``hold``) or withdrawing along -x until
-  the pin is out (``retract``), and says so in the phase log; without a fresh force sample it
-  holds, and says that;
+  running at zero force target -- latched, following the port; not latched, withdrawing along
+  -x until the pin is out, then holding (``hold``) or retracting (``retract``) -- and says so in
+  the phase log; without a fresh force sample it holds, and says that;
 - the return's withdrawal: along -x (no motion relative to the port sideways) until the pin is
   out, then home.
 """
@@ -104,18 +104,22 @@ class PinAndPortMotion:
         return px == px and self.state.reference.ref[0] > px - self.config.pin_out_m
 
     def _enter_compliant_stop(self, running: bool) -> None:
-        """The safe stop with the pin engaged: the impedance keeps running at zero force target,
-        following the port (``hold``), or withdrawing along -x until the pin is out (``retract``,
-        not latched)."""
+        """The safe stop with the pin engaged: the impedance keeps running at zero force target.
+        Not latched, it withdraws along -x until the pin is out, then holds (``hold``) or
+        retracts (``retract``): a reference held with the pins in the chamfers or the bores is
+        struck by the port's sway (it keeps moving: the rocket's, the target simulator's), and
+        following the port sideways instead keeps the reference moving with it for as long as
+        the stop lasts -- with vision lost it cannot follow at all. Latched, the port carries
+        the connector: the impedance follows it (the latch opens only on the operator's reset)."""
         imp, ref, st, cfg = self.impedance, self.reference, self.state, self.config
         if not running:
             imp.start_at(ref.ref, ref.vel)
         st.force_t_prev_s = -math.inf
-        if cfg.safe_stop_retract and not st.latched:
+        if not st.latched:
             imp.withdraw(cfg.withdraw_speed_m_s, cfg.approach_accel_max_m_s2)
             st.sub_phase = SubPhase.COMPLIANT_WITHDRAW
             self._note("safe stop with the pin engaged: compliant (zero force target), withdrawing along -x until "
-                       "the pin is out, then retracting")
+                       "the pin is out, then " + ("retracting" if cfg.safe_stop_retract else "holding"))
         else:
             st.sub_phase = SubPhase.COMPLIANT_HOLD
             imp.latch(self._port_now()[0])
@@ -151,7 +155,8 @@ class PinAndPortMotion:
         withdrawing = st.sub_phase == SubPhase.COMPLIANT_WITHDRAW
         if withdrawing and ref.ref[0] <= self._pin_out_x():
             st.sub_phase = SubPhase.NONE
-            self._note(f"safe stop: the pin is out (x = {ref.ref[0]:.4f} m); retracting")
+            self._note(f"safe stop: the pin is out (x = {ref.ref[0]:.4f} m); "
+                       + ("retracting" if self.config.safe_stop_retract else "holding"))
             ref.safe_target = self._retract_target()
             ref.safe_stop(False)
             return

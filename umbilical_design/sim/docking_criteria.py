@@ -18,6 +18,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "safe_stop_reached": _S("safe stop reached", "", "", "§4.6", holds="safe stop: {value}"),
     "peak_contact_force": _S("peak contact force", "N", "<=", "§5.3"),
     "reference_rate": _S("largest reference step in one tick", "m", "<=", "tool"),
+    "reference_held": _S("reference travel over the safe stop's last second", "m", "<=", "§4.6"),
     "no_safe_stop": _S("no safe stop", "", "", "§5.3", holds="the runtime never stopped"),
     "converged": _S("converged", "s", "", "§5.3", holds="y and z errors under the thresholds from {value} on"),
     **{f"tracking_error_{a}_{w}": _S(f"tracking error {a} ({w})", "m", "<=", "§5.3") for a in "yz" for w in ("far", "near")},

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..core.criteria import plain
 from ..runtime import Phase
+from ..runtime.transitions import AT_HOME
 from .docking_criteria import CRITERIA, Criterion
 from .docking_scenarios import DockingScenario
 from .scenario_workspace import travelled
@@ -46,6 +47,12 @@ CONVERGENCE_HOLD_S = 1.0
 """Convergence: both y and z errors under the threshold that applies where the connector is (§5.3:
 10 mm, 7 mm within ``near_distance_m`` of the port) for this long [s] (or to the end of the
 tracking), so that a trajectory crossing the port on its way is not convergence."""
+
+REST_WINDOW_S = 1.0
+"""A safe stop's reference is held when it moves less than ``runtime.transitions.AT_HOME`` (1 mm:
+the rest the runtime itself counts as home, a speed under 1 mm/s) over the run's last this long
+[s]: the stop's deceleration (and, with the pin engaged and unlatched, its withdrawal) is over
+within the first half of the ``SAFE_STOP_HOLD_S`` = 2 s hold."""
 
 HOME_TOLERANCE_M = 0.005
 """|pose - home| [m] within which the platform counts as back home at the end."""
@@ -243,10 +250,16 @@ class DockingRun:
         if sc.expect_safe_stop:
             out.append(Criterion("safe_stop_reached", stop is not None and stop.t_s >= sc.fault_t_s - 1e-9,
                                  stop.reason if stop else None, f"a safe stop after the {sc.fault} at {sc.fault_t_s:g} s"))
-            out.append(Criterion("peak_contact_force", peak <= lim.contact_force_limit_n, peak,
-                                 lim.contact_force_limit_n))
+            # the scenario's own contact-force budget (the docking's 150 N, Fig. 20c; latched 300 N):
+            # a fault is no licence to strike the port harder than the docking may
+            out.append(Criterion("peak_contact_force", peak <= sc.force_criterion_n, peak, sc.force_criterion_n))
             out.append(Criterion("reference_rate", self.max_reference_step() <= self._step_limit(),
                                  self.max_reference_step(), self._step_limit()))
+            held = self.reference_after_stop
+            if held is not None and not held["latched"]:
+                # unlatched, the safe stop's reference comes to rest and holds (latched, the port
+                # carries the connector and the compliant stop follows it)
+                out.append(Criterion("reference_held", held["last_s_m"] <= AT_HOME, held["last_s_m"], AT_HOME))
             return out
         out.append(Criterion("no_safe_stop", stop is None, stop.reason if stop else None, "no safe stop"))
         i = self.converged_index
@@ -264,6 +277,25 @@ class DockingRun:
             out.append(Criterion("peak_contact_force", peak <= sc.force_criterion_n, peak, sc.force_criterion_n))
         out.append(Criterion("returned_home", self.returned_home, self.final_phase, "preparation, home reached"))
         return out
+
+    @cached_property
+    def reference_after_stop(self) -> dict | None:
+        """The reference's travel after the first safe stop (x, y, z path length [m]): in all,
+        and over the run's last ``REST_WINDOW_S`` (the hold: at rest, it is zero); whether the
+        connector was latched at the stop. None without a safe stop, or a run that ends before
+        the window has passed."""
+        stop = self.safe_stop
+        if stop is None:
+            return None
+        t = self.col("t_s")
+        k0 = int(np.searchsorted(t, stop.t_s - 1e-9))
+        k1 = int(np.searchsorted(t, t[-1] - REST_WINDOW_S - 1e-9))
+        if k1 < k0:
+            return None
+        i = self.columns.index("ref_x_m")
+        step = np.linalg.norm(np.diff(self.data[k0:, i:i + 3], axis=0), axis=1)
+        return {"t_s": float(stop.t_s), "travel_m": float(np.sum(step)), "last_s_m": float(np.sum(step[k1 - k0:])),
+                "latched": bool(self.col("latched")[k0] > 0.5)}
 
     @property
     def platform_path(self):
@@ -317,6 +349,7 @@ class DockingRun:
                 "port_path": None if self.port_path is None else self.port_path.to_json(),
                 "platform_path": None if self.port_path is None else self.platform_path.to_json(),
                 "scenario_fitted": None if self.scenario_fit is None else self.scenario_fit.to_json(),
+                "reference_after_stop": self.reference_after_stop,
                 "criteria": [x.to_json() for x in self.criteria()]}
 
     def csv(self, every: int = 5) -> str:
@@ -353,6 +386,11 @@ class DockingRun:
         lines.append(f"contact {'at %.2f s' % doc['contact_t_s'] if doc['contact_t_s'] is not None else 'never'}, "
                      f"latched {doc['latched']}, peak contact force {doc['peak_contact_force_n']:.1f} N, final phase "
                      f"{doc['final_phase']}, home {doc['returned_home']}")
+        held = doc["reference_after_stop"]
+        if held is not None:
+            lines.append(f"after the safe stop at {held['t_s']:.3f} s the reference moved {held['travel_m'] * 1e3:.1f} mm "
+                         f"in all, {held['last_s_m'] * 1e3:.3g} mm in the run's last {REST_WINDOW_S:g} s"
+                         + (" (latched: the compliant stop follows the port)" if held["latched"] else ""))
         if len(self.data) < round(self.scenario.duration_s * self.servo_hz):
             lines.append(f"the run ended {len(self.data) / self.servo_hz:g} s in: " + (
                 "it holds in the safe stop until the operator's reset, which the scenario does not send"
