@@ -44,7 +44,8 @@ class PoseEstimator:
         Consecutive FK failures that make a fault (``[runtime] sensor_fault_ticks``).
     port_speed_max_m_s
         ``[limits] relative_speed_max_m_s``: while following (latched, the connector moves with
-        the port) the speed of the port relative to the connector.
+        the port) the speed of the port relative to the connector, measured as the chord of
+        vision's offset over ``speed_window_s`` (as the port's speed is).
     approach_speed_max_m_s, speed_window_s
         ``[runtime] port_speed_max_m_s`` and ``port_speed_window_s``: in the approach and
         docking the port's speed in {B}, measured over the vision samples of the last
@@ -90,7 +91,8 @@ class PoseEstimator:
         self.state = ws = PoseEstimatorState() if state is None else state
         self.approach_speed_max = port_speed_max_m_s if approach_speed_max_m_s is None else approach_speed_max_m_s
         self.window = speed_window_s
-        ws.vision_ring[:] = [[math.nan] * 4 for _ in range(HISTORY)]   # (t, x, y, z) of the last vision samples
+        # (t, x, y, z, offset x, y, z) of the last vision samples
+        ws.vision_ring[:] = [[math.nan] * 7 for _ in range(HISTORY)]
         ws.pose_ring[:] = [[math.nan] * 7 for _ in range(POSE_HISTORY)]   # (t, pose) of the last ticks
         self.use_fk = use_forward_kinematics
         self.fault_ticks = fault_ticks
@@ -177,9 +179,9 @@ class PoseEstimator:
                 v = ws.port_speed
                 # the frame's step beyond what the port's speed explains: a jump of the estimate
                 ws.port_jump = max(0.0, math.hypot(px - port[0], py - port[1], pz - port[2]) - v * dt)
-                ws.relative_speed = math.hypot(offset[0] - last[0], offset[1] - last[1], offset[2] - last[2]) / dt
+                ws.relative_speed = self._relative_speed(vision_t_s, offset, dt, last)
             port[0], port[1], port[2] = px, py, pz
-            self._remember(vision_t_s, px, py, pz)
+            self._remember(vision_t_s, px, py, pz, offset)
             last[0], last[1], last[2] = offset[0], offset[1], offset[2]
             ws.vision_t = vision_t_s
         if phase == Phase.APPROACH or phase == Phase.DOCKING:
@@ -217,12 +219,34 @@ class PoseEstimator:
                 break
         return ws.pose if best is None else best[1:]
 
-    def _remember(self, t: float, x: float, y: float, z: float) -> None:
+    def _remember(self, t: float, x: float, y: float, z: float, offset: list) -> None:
         ws = self.state
         h = ws.vision_ring[ws.vision_head]
         h[0], h[1], h[2], h[3] = t, x, y, z
+        h[4], h[5], h[6] = offset[0], offset[1], offset[2]
         ws.vision_head = (ws.vision_head + 1) % HISTORY
         ws.vision_count = min(ws.vision_count + 1, HISTORY)
+
+    def _relative_speed(self, t: float, offset: list, dt: float, last: list) -> float:
+        """The port's speed relative to the connector [m/s]: the chord of vision's offset (port
+        minus connector, as each frame measured it) from the oldest remembered sample inside the
+        window to this one, or the last frame's difference over ``dt`` if the window holds none.
+        The frame-to-frame difference multiplies the offset's noise by sqrt(2) / T_v (0.83 mm
+        along x on the shipped rig, the lasers' tilt through the target's lever: 29 mm/s per
+        axis at 25 Hz, a 0.1 m/s limit crossed by noise alone on one frame in a few thousand); the
+        chord over the window divides it by the window instead (check-gains
+        ``runtime.relative_speed_screen`` holds the limit above the noise the rig's [sensors] and
+        [vision] give)."""
+        ws = self.state
+        best_t, bx, by, bz = t - dt, last[0], last[1], last[2]
+        hist, n = ws.vision_ring, ws.vision_count
+        for k in range(n):
+            h = hist[(ws.vision_head - 1 - k) % HISTORY]
+            if not t - h[0] <= self.window:
+                break
+            if h[0] < best_t:
+                best_t, bx, by, bz = h[0], h[4], h[5], h[6]
+        return math.hypot(offset[0] - bx, offset[1] - by, offset[2] - bz) / (t - best_t)
 
     def _chord_speed(self, t: float, x: float, y: float, z: float, dt: float, port: list) -> float:
         """The port's speed [m/s]: the chord from the oldest remembered sample inside the window

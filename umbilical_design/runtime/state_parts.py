@@ -98,9 +98,10 @@ class PoseEstimatorState:
     vision_t: float = _f("s", "the stamp of the last vision sample used (NaN: none)", math.nan)
     port_speed: float = _f("m/s", "the port's speed in {B} over the speed window", 0.0)
     port_jump: float = _f("m", "the last frame's step beyond what the port's speed explains", 0.0)
-    relative_speed: float = _f("m/s", "the offset's rate of change over the last frame", 0.0)
+    relative_speed: float = _f("m/s", "the offset's rate of change over the speed window", 0.0)
     iterations: int = _f("-", "forward-kinematics iterations this tick", 0)
-    vision_ring: list = _f("s, m", "(t, x, y, z) of the last vision samples, a ring", factory=list)
+    vision_ring: list = _f("s, m", "(t, port x, y, z, offset x, y, z) of the last vision samples, a ring",
+                           factory=list)
     vision_head: int = _f("-", "the vision ring's next slot", 0)
     vision_count: int = _f("-", "samples in the vision ring", 0)
     pose_ring: list = _f("s, m | rad", "(t, pose) of the last ticks, a ring (the pose at a frame's capture)",

@@ -84,6 +84,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "runtime.retract": _S("safe-stop retract inside the stroke", "m", "", "tool"),
     "runtime.retract_clears_pin": _S("safe-stop retract clears the guide pin", "m", ">=", "tool"),
     "runtime.port_speed_window": _S("port-speed window", "s", "==", "tool"),
+    "runtime.relative_speed_screen": _S("relative-speed screen's false stops per frame on vision noise", "1", "<=", "§4.6"),
     "runtime.contact_window": _S("contact gate armed before contact", "m", ">", "tool"),
     "runtime.sampled_loop": _S("spectral radius of the sampled loop with observer", "1", "<", "tool"),
     "runtime.contact_gate": _S("approach's contact gate below f_r", "N", "<", "tool"),

@@ -135,6 +135,8 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
         c.add("runtime.port_speed_window", ok, rt.port_speed_window_s, f"{lo:g}..{hi:g}",
               f"the port's speed over {rt.port_speed_window_s * 1e3:g} ms: at least two vision periods, at most the "
               f"{HISTORY} samples the runtime keeps")
+    if gf.rates is not None and gf.limits is not None:
+        _relative_speed_screen(gf, c)
     c.add("runtime.contact_window", rt.contact_window_m > rt.contact_depth_m, rt.contact_window_m, rt.contact_depth_m,
           f"the contact gate armed {rt.contact_window_m * 1e3:g} mm before contact, beyond the approach's aim "
           f"{rt.contact_depth_m * 1e3:g} mm past the port")
@@ -178,3 +180,42 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
               f"(legs {np.round(st.inverse(back), 4).tolist()} m)")
 
 
+
+
+RELATIVE_SPEED_FALSE_ALARM = 1e-6
+"""The relative-speed screen's allowed rate of stops on vision noise alone, per latched frame
+[1]: one in 10^6 frames (11 h of latched following at 25 Hz; the certificate's docking runs,
+59 or more of them each latched for 10-25 s, then see a false stop with a probability below 1 %)."""
+
+
+def _relative_speed_screen(gf: GainFile, c: Checks) -> None:
+    """The relative-speed screen (latched: the chord of vision's offset over ``[runtime]
+    port_speed_window_s`` above ``[limits] relative_speed_max_m_s`` stops) false-alarms on the
+    rig's vision noise at most :data:`RELATIVE_SPEED_FALSE_ALARM` per frame. The noise is the
+    offset's at the latched connector's face (``laws.vision.noise``, from ``[sensors]`` and
+    ``[vision]``); the chord spans at least one vision period less than the window's whole
+    periods (a dropped oldest frame)."""
+    from ..laws.platform.stewart import Stewart
+    from ..laws.vision.noise import offset_noise_m, speed_false_alarm
+
+    plant, rt, lim = gf.plant, gf.runtime, gf.limits
+    period = 1.0 / gf.rates.vision_hz
+    frames = math.floor(rt.port_speed_window_s / period + 1e-9)
+    chord_s = max(frames - 1, 1) * period
+    try:
+        home = Stewart.from_plant(plant).home.tolist()
+        sigma = offset_noise_m(plant.vision, home, plant.docking.connector_face_m, plant.sensors.vision_noise_px,
+                               plant.sensors.laser_noise_m)
+    except (ParameterError, ValueError) as exc:
+        c.add("runtime.relative_speed_screen", False, str(exc), RELATIVE_SPEED_FALSE_ALARM,
+              f"vision's offset noise at the latched connector cannot be computed: {exc}")
+        return
+    sigma_v = math.sqrt(2.0) * max(sigma) / chord_s
+    p = speed_false_alarm(lim.relative_speed_max_m_s, sigma_v)
+    c.add("runtime.relative_speed_screen", p <= RELATIVE_SPEED_FALSE_ALARM, p, RELATIVE_SPEED_FALSE_ALARM,
+          f"latched, the relative speed is the chord of vision's offset over {chord_s * 1e3:g} ms: vision's noise "
+          f"({max(sigma) * 1e3:.3g} mm, the largest axis) reads {sigma_v * 1e3:.3g} mm/s per axis against the "
+          f"{lim.relative_speed_max_m_s * 1e3:g} mm/s limit, a false stop with probability {p:.3g} per frame "
+          f"(at most {RELATIVE_SPEED_FALSE_ALARM:g}); one frame's difference would read "
+          f"{math.sqrt(2.0) * max(sigma) / period * 1e3:.3g} mm/s, a false stop with probability "
+          f"{speed_false_alarm(lim.relative_speed_max_m_s, math.sqrt(2.0) * max(sigma) / period):.3g}")
