@@ -39,6 +39,7 @@ def test_every_criterion_a_run_makes_is_declared():
 
     src = inspect.getsource(docking_result.DockingRun.criteria)
     for name in ("finite", "platform_within_workspace", "port_path_within_workspace", "safe_stop_reached",
-                 "peak_contact_force", "reference_rate", "no_safe_stop", "converged", "latched", "returned_home"):
+                 "peak_contact_force", "reference_rate", "reference_held", "no_safe_stop", "converged", "latched",
+                 "returned_home"):
         assert f'"{name}"' in src and name in CRITERIA, name
     assert {f"tracking_error_{a}_{w}" for a in "yz" for w in ("far", "near")} <= set(CRITERIA)

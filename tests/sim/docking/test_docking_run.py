@@ -19,7 +19,8 @@ pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or s
 
 FIELDS = {"scenario", "phases", "converged_t_s", "tracking_error_rms_m", "tracking_error_max_m", "contact_t_s",
           "inserted", "latched", "peak_contact_force_n", "peak_contact_wrench", "final_phase", "returned_home",
-          "realtime_factor", "criteria", "port_path", "platform_path", "scenario_fitted", "tracking_while_advancing"}
+          "realtime_factor", "criteria", "port_path", "platform_path", "scenario_fitted", "tracking_while_advancing",
+          "reference_after_stop"}
 
 
 def _run(gains, scenario: DockingScenario, seed=0, **kw):
