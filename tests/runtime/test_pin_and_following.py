@@ -30,7 +30,7 @@ def gains():
 
 
 def _run(gains, *, seconds, motion=None, requests=(), latched=lambda t: False, offset=(0.13, 0.0, 0.0),
-         rigid=False, watch=None):
+         rigid=False, watch=None, stop_at_docking=False):
     c = Controller(gains, force_sensor="contact")
     if rigid:                      # the previous behaviour: the pin ignored
         c._pin_engaged = lambda: False
@@ -44,6 +44,8 @@ def _run(gains, *, seconds, motion=None, requests=(), latched=lambda t: False, o
         plant.measure(m)
         t = plant.t_s
         m.request = next((r for t_r, r in req.items() if abs(t - t_r) < 1e-6), "")
+        if stop_at_docking and c.machine.phase == Phase.DOCKING:
+            m.request = "stop"            # the tick after the docking engages: the pins at the port's face
         m.latched = latched(t)
         cmd = c.tick(m)
         plant.step(cmd.valve_v)
@@ -96,3 +98,33 @@ def test_return_with_the_pin_engaged_moves_only_along_x_until_the_pin_is_out(gai
     _, rigid = _run(gains, **kw, rigid=True)
     rin = (rigid[:, 1] == int(Phase.RETURNING)) & (rigid[:, 10] > 0.5)
     assert np.max(rigid[rin, 3]) > 2 * 50.0
+
+
+def test_safe_stop_unlatched_at_the_port_withdraws_and_holds_in_the_bores_follows(gains):
+    """The port sways +-50 mm at up to 50 mm/s. Stopped as the docking engages (the pins' tips at
+    the port's face, short of the bores), not latched: the stop withdraws along -x at zero force
+    target until the pin is out, then its reference holds (under 1 mm over the last second while
+    the port sways on) -- following the port sideways kept it moving for as long as the stop
+    lasted. Stopped with the pins in the bores, the port carries the connector: the stop follows
+    it at zero force target, the force within the limit."""
+    c, r = _run(gains, seconds=8.0, motion=_sway(0.5, 0.05, 1.0), stop_at_docking=True)
+    stopped = r[:, 1] == int(Phase.SAFE_STOP)
+    k0 = int(np.argmax(stopped))
+    assert k0 > 0 and stopped[k0:].all()
+    reasons = [tr.reason for tr in c.machine.log]
+    assert any("withdrawing along -x until the pin is out, then holding" in s for s in reasons), reasons
+    assert any("the pin is out" in s and s.endswith("holding") for s in reasons), reasons
+    last = r[:, 0] >= r[-1, 0] - 1.0
+    assert np.ptp(r[last, 8]) > 0.01                                  # the port kept swaying
+    travel = np.sum(np.hypot(np.diff(r[last, 11]), np.diff(r[last, 12])))
+    assert travel < 1e-3, travel
+    limit = gains.limits.contact_force_limit_n
+    assert np.max(np.hypot(r[stopped, 2], r[stopped, 3])) <= limit
+    # the pins in the bores (stopped 0.4 s after contact), not latched: it follows the port
+    c, r = _run(gains, seconds=8.0, motion=_sway(4.6, 0.05, 1.0), requests={4.5: "stop"})
+    assert r[np.searchsorted(r[:, 0], 4.5), 10] > 0.5
+    reasons = [tr.reason for tr in c.machine.log]
+    assert any("following the port at zero force target" in s and "the pins in the bores" in s for s in reasons)
+    stopped = r[:, 1] == int(Phase.SAFE_STOP)
+    assert np.ptp(r[stopped, 11]) > 0.02 and r[-1, 10] > 0.5          # moved with the port, the pin still in
+    assert np.max(np.hypot(r[stopped, 2], r[stopped, 3])) <= limit

@@ -5,8 +5,9 @@ apart so each file stays a screenful of purpose):
 - the port tracker's estimate now (eq. 45's X_d and X_d', ``impedance.port_motion``);
 - whether the pin is engaged, and where it is out (``[docking] pin_length_m`` + ``[following] pin_clear_margin_m``);
 - the compliant safe stop: with the pin engaged or the connector latched, the impedance keeps
-  running at zero force target -- latched, following the port; not latched, withdrawing along
-  -x until the pin is out, then holding (``hold``) or retracting (``retract``) -- and says so in
+  running at zero force target -- latched or the pins in the bores, following the port; the
+  pins short of the bores and not latched (or ``retract``, not latched), withdrawing along -x
+  until the pin is out, then holding (``hold``) or retracting (``retract``) -- and says so in
   the phase log; without a fresh force sample it holds, and says that;
 - the return's withdrawal: along -x (no motion relative to the port sideways) until the pin is
   out, then home.
@@ -103,19 +104,28 @@ class PinAndPortMotion:
             px = st.port_x_contact_m
         return px == px and self.state.reference.ref[0] > px - self.config.pin_out_m
 
+    def _pins_in_bores(self) -> bool:
+        """The guide pins' tips past the chamfers, in the bores (vision: the port's x less the
+        connector's at most ``bore_gap_m``, as :meth:`_port_free` judges it); False without a
+        port estimate."""
+        gap = self.state.pose.port[0] - self.state.pose.pose[0]
+        return gap == gap and gap <= self.impedance.bore_gap
+
     def _enter_compliant_stop(self, running: bool) -> None:
         """The safe stop with the pin engaged: the impedance keeps running at zero force target.
-        Not latched, it withdraws along -x until the pin is out, then holds (``hold``) or
-        retracts (``retract``): a reference held with the pins in the chamfers or the bores is
-        struck by the port's sway (it keeps moving: the rocket's, the target simulator's), and
-        following the port sideways instead keeps the reference moving with it for as long as
-        the stop lasts -- with vision lost it cannot follow at all. Latched, the port carries
-        the connector: the impedance follows it (the latch opens only on the operator's reset)."""
+        The pins' tips short of the bores (at the face, in the chamfers), not latched: it
+        withdraws along -x until the pin is out, then holds (``hold``) or retracts
+        (``retract``) -- a reference held there is struck by the chamfers as the port sways on,
+        and one following the port sideways keeps moving with it for as long as the stop lasts
+        (with vision lost it cannot follow at all). Latched, or the pins in the bores, the port
+        carries the connector: the impedance follows it (``retract``, unlatched: withdrawing),
+        which a leg that no longer follows its reference (a jammed valve) cannot turn into a
+        withdrawal that pulls the others against the pins."""
         imp, ref, st, cfg = self.impedance, self.reference, self.state, self.config
         if not running:
             imp.start_at(ref.ref, ref.vel)
         st.force_t_prev_s = -math.inf
-        if not st.latched:
+        if not st.latched and (cfg.safe_stop_retract or not self._pins_in_bores()):
             imp.withdraw(cfg.withdraw_speed_m_s, cfg.approach_accel_max_m_s2)
             st.sub_phase = SubPhase.COMPLIANT_WITHDRAW
             self._note("safe stop with the pin engaged: compliant (zero force target), withdrawing along -x until "
@@ -124,7 +134,7 @@ class PinAndPortMotion:
             st.sub_phase = SubPhase.COMPLIANT_HOLD
             imp.latch(self._port_now()[0])
             self._note("safe stop with the pin engaged: compliant, following the port at zero force target "
-                       "(not holding rigidly)")
+                       "(not holding rigidly; " + ("latched)" if st.latched else "the pins in the bores)"))
 
     def _start_withdraw(self) -> None:
         """The return's withdrawal begins (``WITHDRAW_PENDING`` -> ``WITHDRAWING``)."""

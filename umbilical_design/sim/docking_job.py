@@ -189,7 +189,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
                       limits=gains.limits, wall_s=wall, cpu_s=cpu, tick_s=tick_s, servo_hz=rates.servo_hz,
                       frames=(suite.frames_taken, suite.frames_dropped), seed=seed, world=world,
                       reference_step_max_m=gains.runtime.reference_speed_max_m_s / rates.servo_hz,
-                      insertion_depth_m=_insertion_depth(plant), port_path=_port_path(plant, sc))
+                      insertion_depth_m=_insertion_depth(plant), port_path=_port_path(plant, sc),
+                      chamfer_depth_m=_chamfer_depth(plant))
 
 
 def _port_path(plant, sc: DockingScenario):
@@ -201,6 +202,12 @@ def _insertion_depth(plant) -> float | None:
     """The pin depth of full insertion [m]: the pin's length, less the latch's tolerance."""
     d = getattr(plant, "docking", None)
     return None if d is None else d.pin_length_m - d.latch_tolerance_m
+
+
+def _chamfer_depth(plant) -> float | None:
+    """The pins' depth past the port's face where the chamfers end and the bores begin [m]."""
+    d = getattr(plant, "docking", None)
+    return None if d is None else d.chamfer_depth_m
 
 
 def _replace(settings: SensorSettings, **kw) -> SensorSettings:

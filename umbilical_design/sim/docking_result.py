@@ -26,9 +26,9 @@ import numpy as np
 
 from ..core.criteria import plain
 from ..runtime import Phase
-from ..runtime.transitions import AT_HOME
 from .docking_criteria import CRITERIA, Criterion
 from .docking_scenarios import DockingScenario
+from .safe_stop_hold import AT_HOME, REST_WINDOW_S, reference_after_stop
 from .scenario_workspace import travelled
 
 __all__ = ["COLUMNS", "CRITERIA", "Criterion", "DockingRun"]
@@ -47,12 +47,6 @@ CONVERGENCE_HOLD_S = 1.0
 """Convergence: both y and z errors under the threshold that applies where the connector is (§5.3:
 10 mm, 7 mm within ``near_distance_m`` of the port) for this long [s] (or to the end of the
 tracking), so that a trajectory crossing the port on its way is not convergence."""
-
-REST_WINDOW_S = 1.0
-"""A safe stop's reference is held when it moves less than ``runtime.transitions.AT_HOME`` (1 mm:
-the rest the runtime itself counts as home, a speed under 1 mm/s) over the run's last this long
-[s]: the stop's deceleration (and, with the pin engaged and unlatched, its withdrawal) is over
-within the first half of the ``SAFE_STOP_HOLD_S`` = 2 s hold."""
 
 HOME_TOLERANCE_M = 0.005
 """|pose - home| [m] within which the platform counts as back home at the end."""
@@ -76,6 +70,7 @@ class DockingRun:
     world: str
     reference_step_max_m: float
     insertion_depth_m: float | None = None
+    chamfer_depth_m: float | None = None  # the pins' depth past the port's face where the bores begin [m]
     cpu_s: float = math.nan
     port_path: object | None = None       # sim.scenario_workspace.PortPath: the path against the proven box
     scenario_fit: object | None = None    # sim.scenario_workspace.ScenarioFit: when the scenario was fitted
@@ -256,9 +251,9 @@ class DockingRun:
             out.append(Criterion("reference_rate", self.max_reference_step() <= self._step_limit(),
                                  self.max_reference_step(), self._step_limit()))
             held = self.reference_after_stop
-            if held is not None and not held["latched"]:
-                # unlatched, the safe stop's reference comes to rest and holds (latched, the port
-                # carries the connector and the compliant stop follows it)
+            if held is not None and not (held["latched"] or held["pins_in_bores"]):
+                # the safe stop's reference comes to rest and holds (latched or the pins in the
+                # bores, the port carries the connector and the compliant stop follows it)
                 out.append(Criterion("reference_held", held["last_s_m"] <= AT_HOME, held["last_s_m"], AT_HOME))
             return out
         out.append(Criterion("no_safe_stop", stop is None, stop.reason if stop else None, "no safe stop"))
@@ -280,22 +275,9 @@ class DockingRun:
 
     @cached_property
     def reference_after_stop(self) -> dict | None:
-        """The reference's travel after the first safe stop (x, y, z path length [m]): in all,
-        and over the run's last ``REST_WINDOW_S`` (the hold: at rest, it is zero); whether the
-        connector was latched at the stop. None without a safe stop, or a run that ends before
-        the window has passed."""
+        """The reference after the first safe stop (``sim.safe_stop_hold.reference_after_stop``)."""
         stop = self.safe_stop
-        if stop is None:
-            return None
-        t = self.col("t_s")
-        k0 = int(np.searchsorted(t, stop.t_s - 1e-9))
-        k1 = int(np.searchsorted(t, t[-1] - REST_WINDOW_S - 1e-9))
-        if k1 < k0:
-            return None
-        i = self.columns.index("ref_x_m")
-        step = np.linalg.norm(np.diff(self.data[k0:, i:i + 3], axis=0), axis=1)
-        return {"t_s": float(stop.t_s), "travel_m": float(np.sum(step)), "last_s_m": float(np.sum(step[k1 - k0:])),
-                "latched": bool(self.col("latched")[k0] > 0.5)}
+        return None if stop is None else reference_after_stop(self.data, self.columns, stop.t_s, self.chamfer_depth_m)
 
     @property
     def platform_path(self):
@@ -390,7 +372,9 @@ class DockingRun:
         if held is not None:
             lines.append(f"after the safe stop at {held['t_s']:.3f} s the reference moved {held['travel_m'] * 1e3:.1f} mm "
                          f"in all, {held['last_s_m'] * 1e3:.3g} mm in the run's last {REST_WINDOW_S:g} s"
-                         + (" (latched: the compliant stop follows the port)" if held["latched"] else ""))
+                         + (" (latched: the compliant stop follows the port)" if held["latched"] else
+                            " (the pins in the bores: the compliant stop follows the port)" if held["pins_in_bores"]
+                            else ""))
         if len(self.data) < round(self.scenario.duration_s * self.servo_hz):
             lines.append(f"the run ended {len(self.data) / self.servo_hz:g} s in: " + (
                 "it holds in the safe stop until the operator's reset, which the scenario does not send"

@@ -41,7 +41,7 @@ def test_the_fault_scenario_passes(gains, name):
     assert run.final_phase == "safe_stop"
     assert crit["peak_contact_force"].limit == sc.force_criterion_n
     held = run.reference_after_stop
-    assert held is not None and held["latched"] is latched
+    assert held is not None and held["latched"] is latched and held["pins_in_bores"] is latched
     if latched:
         assert "reference_held" not in crit          # the port carries the connector: the stop follows it
     else:
