@@ -45,7 +45,7 @@ def test_check_gains_lists_every_criterion_as_the_report_shows_it():
              or ln.startswith(prefix + "FAIL")]
     report = with_docking(check_files([str(EXAMPLE)], plant_path=str(PLANT)), full=False, require=False)
     rows = _report_rows(report.files[0].checks)
-    assert len(rows) == len(lines) == len(report.files[0].checks) == 123
+    assert len(rows) == len(lines) == len(report.files[0].checks) == 124
     assert f"ok: {len(rows)} of {len(rows)} checks pass" in r.output
     by_name = {re.match(r"^(?:ok  |FAIL)  (\S+)  ", ln).group(1): ln for ln in lines}
     assert list(by_name) == list(rows)                     # the gate's order, every check once
@@ -87,9 +87,9 @@ def test_the_json_keeps_si_and_adds_what_the_console_shows():
 
 
 @pytest.mark.parametrize("args, count, note", [
-    (["--plant", PLANT], 123, "(the docking proof bound, not re-run: --full re-runs it)"),
-    ([], 120, "(no --plant: the 3 plant-file checks not run; the docking proof bound, not re-run: --full re-runs it)"),
-    (["--plant", PLANT, "--no-coupled"], 113, "(--no-coupled: the coupled platform's checks not run; the docking "
+    (["--plant", PLANT], 124, "(the docking proof bound, not re-run: --full re-runs it)"),
+    ([], 121, "(no --plant: the 3 plant-file checks not run; the docking proof bound, not re-run: --full re-runs it)"),
+    (["--plant", PLANT, "--no-coupled"], 114, "(--no-coupled: the coupled platform's checks not run; the docking "
                                               "proof bound, not re-run: --full re-runs it)"),
 ])
 def test_the_count_says_what_it_counts(args, count, note):
