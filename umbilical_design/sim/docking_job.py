@@ -194,7 +194,8 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
                       frames=(suite.frames_taken, suite.frames_dropped), seed=seed, world=world,
                       reference_step_max_m=gains.runtime.reference_speed_max_m_s / rates.servo_hz,
                       insertion_depth_m=_insertion_depth(plant), port_path=_port_path(plant, sc),
-                      capture_width_m=None if pins is None else pins.capture_width_m)
+                      capture_width_m=None if pins is None else pins.capture_width_m,
+                      chamfer_depth_m=_chamfer_depth(plant))
 
 
 def _port_path(plant, sc: DockingScenario):
@@ -212,6 +213,12 @@ def _pins(plant) -> PinGeometry | None:
     """The guide pins of the plant's ``[docking]`` (None without the section)."""
     d = getattr(plant, "docking", None)
     return None if d is None else PinGeometry.from_docking(d)
+
+
+def _chamfer_depth(plant) -> float | None:
+    """The pins' depth past the port's face where the chamfers end and the bores begin [m]."""
+    d = getattr(plant, "docking", None)
+    return None if d is None else d.chamfer_depth_m
 
 
 def _replace(settings: SensorSettings, **kw) -> SensorSettings:

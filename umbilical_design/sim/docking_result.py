@@ -33,6 +33,7 @@ from ..runtime import Phase
 from .capture import chamfer_entry
 from .docking_criteria import CRITERIA, Criterion
 from .docking_scenarios import DockingScenario
+from .safe_stop_hold import AT_HOME, REST_WINDOW_S, reference_after_stop
 from .scenario_workspace import travelled
 
 __all__ = ["COLUMNS", "CRITERIA", "Criterion", "DockingRun"]
@@ -78,6 +79,7 @@ class DockingRun:
     world: str
     reference_step_max_m: float
     insertion_depth_m: float | None = None
+    chamfer_depth_m: float | None = None  # the pins' depth past the port's face where the bores begin [m]
     cpu_s: float = math.nan
     port_path: object | None = None       # sim.scenario_workspace.PortPath: the path against the proven box
     scenario_fit: object | None = None    # sim.scenario_workspace.ScenarioFit: when the scenario was fitted
@@ -287,10 +289,16 @@ class DockingRun:
         if sc.expect_safe_stop:
             out.append(Criterion("safe_stop_reached", stop is not None and stop.t_s >= sc.fault_t_s - 1e-9,
                                  stop.reason if stop else None, f"a safe stop after the {sc.fault} at {sc.fault_t_s:g} s"))
-            out.append(Criterion("peak_contact_force", peak <= lim.contact_force_limit_n, peak,
-                                 lim.contact_force_limit_n))
+            # the scenario's own contact-force budget (the docking's 150 N, Fig. 20c; latched 300 N):
+            # a fault is no licence to strike the port harder than the docking may
+            out.append(Criterion("peak_contact_force", peak <= sc.force_criterion_n, peak, sc.force_criterion_n))
             out.append(Criterion("reference_rate", self.max_reference_step() <= self._step_limit(),
                                  self.max_reference_step(), self._step_limit()))
+            held = self.reference_after_stop
+            if held is not None and not (held["latched"] or held["pins_in_bores"]):
+                # the safe stop's reference comes to rest and holds (latched or the pins in the
+                # bores, the port carries the connector and the compliant stop follows it)
+                out.append(Criterion("reference_held", held["last_s_m"] <= AT_HOME, held["last_s_m"], AT_HOME))
             return out
         out.append(Criterion("no_safe_stop", stop is None, stop.reason if stop else None, "no safe stop"))
         if sc.mode == "dock":
@@ -313,6 +321,12 @@ class DockingRun:
                         out.append(Criterion(f"tracking_error_{axis}_{which}", v <= limit, v, limit))
         out.append(Criterion("returned_home", self.returned_home, self.final_phase, "preparation, home reached"))
         return out
+
+    @cached_property
+    def reference_after_stop(self) -> dict | None:
+        """The reference after the first safe stop (``sim.safe_stop_hold.reference_after_stop``)."""
+        stop = self.safe_stop
+        return None if stop is None else reference_after_stop(self.data, self.columns, stop.t_s, self.chamfer_depth_m)
 
     @property
     def platform_path(self):
@@ -367,6 +381,7 @@ class DockingRun:
                 "port_path": None if self.port_path is None else self.port_path.to_json(),
                 "platform_path": None if self.port_path is None else self.platform_path.to_json(),
                 "scenario_fitted": None if self.scenario_fit is None else self.scenario_fit.to_json(),
+                "reference_after_stop": self.reference_after_stop,
                 "criteria": [x.to_json() for x in self.criteria()]}
 
     def csv(self, every: int = 5) -> str:
@@ -405,6 +420,13 @@ class DockingRun:
         lines.append(f"contact {'at %.2f s' % doc['contact_t_s'] if doc['contact_t_s'] is not None else 'never'}, "
                      f"latched {doc['latched']}, peak contact force {doc['peak_contact_force_n']:.1f} N, final phase "
                      f"{doc['final_phase']}, home {doc['returned_home']}")
+        held = doc["reference_after_stop"]
+        if held is not None:
+            lines.append(f"after the safe stop at {held['t_s']:.3f} s the reference moved {held['travel_m'] * 1e3:.1f} mm "
+                         f"in all, {held['last_s_m'] * 1e3:.3g} mm in the run's last {REST_WINDOW_S:g} s"
+                         + (" (latched: the compliant stop follows the port)" if held["latched"] else
+                            " (the pins in the bores: the compliant stop follows the port)" if held["pins_in_bores"]
+                            else ""))
         if len(self.data) < round(self.scenario.duration_s * self.servo_hz):
             lines.append(f"the run ended {len(self.data) / self.servo_hz:g} s in: " + (
                 "it holds in the safe stop until the operator's reset, which the scenario does not send"
