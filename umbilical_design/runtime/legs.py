@@ -26,6 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..laws.platform.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
+from ..laws.platform.stewart import _rotation_entries
 from ..laws.hydraulic.command import ThreeStateGains, three_state_commands
 from ..laws.hydraulic.observer import ObserverCoefficients, observer_correct, observer_predict
 from ..laws.hydraulic.valve import FlowCompensation
@@ -60,6 +61,108 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         super().__init__(None, omega_nom_rad_s=cfg.omega_h_rad_s, k_sh=cfg.k_sh, dynamics=dynamics)
         self._cylinder = (cfg.bulk_modulus_pa, cfg.cap_area_m2, cfg.rod_side_area_m2, cfg.dead_volume_cap_m3,
                           cfg.dead_volume_rod_m3, cfg.stroke_m)
+
+        dyn = self.dyn
+        self._body = (dyn.mass_kg, dyn.leg_mass_kg, *map(float, dyn.cog_m), *map(float, np.ravel(dyn.inertia)))
+        self._w2 = self.omega_nom_rad_s ** 2
+        self._j = np.empty((6, 6))           # J(q) and M(q) of the refresh, rewritten at each
+        self._m = np.empty((6, 6))
+
+    def refresh(self, pose) -> bool:
+        """Recompute D and D^-1 (as lists) at ``pose``; False (D kept) if it is not finite or
+        not invertible there. The same D as :meth:`matrix` (to rounding: M(q) and K_h(q) on
+        floats here, the 6 x 6 inverses and products in numpy)."""
+        try:
+            d = self._d(pose)
+            di = np.linalg.inv(d)
+        except (np.linalg.LinAlgError, ValueError, ZeroDivisionError, OverflowError):
+            return False
+        if not (np.isfinite(d).all() and np.isfinite(di).all()):
+            return False
+        self.rows, self.inv_rows = d.tolist(), di.tolist()
+        self.pose_at = [float(v) for v in pose]
+        return True
+
+    def _d(self, pose) -> np.ndarray:
+        """D(q) = w_nom^2 K_h(q)^-1 J^-T M(q) J^-1: M(q) (eq. 14's, as ``PlatformDynamics.mass_matrix``)
+        assembled on floats from its blocks, M = m [[I, A], [A^T, A^T A]] + [[0, 0], [0, E^T I_B E]]
+        + m_leg J^T J with A = -[R r_c]x E and I_B = R I R^T."""
+        q = [float(v) for v in pose]
+        st = self.stewart
+        jrows = st.jacobian_rows(q)
+        j = self._j
+        j[:] = jrows
+        m, m_leg, cx, cy, cz, i00, i01, i02, i10, i11, i12, i20, i21, i22 = self._body
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(q[3], q[4], q[5])
+        cp, sp, cyw, syw = math.cos(q[4]), math.sin(q[4]), math.cos(q[5]), math.sin(q[5])
+        # E (euler rates -> angular velocity): columns (cy cp, sy cp, -sp), (-sy, cy, 0), (0, 0, 1)
+        e00, e01, e10, e11, e20 = cyw * cp, -syw, syw * cp, cyw, -sp
+        rx = r00 * cx + r01 * cy + r02 * cz          # rho = R r_c
+        ry = r10 * cx + r11 * cy + r12 * cz
+        rz = r20 * cx + r21 * cy + r22 * cz
+        # A = -[rho]x E, [rho]x = [[0, -rz, ry], [rz, 0, -rx], [-ry, rx, 0]]
+        a00, a01, a02 = rz * e10 - ry * e20, rz * e11, -ry
+        a10, a11, a12 = -rz * e00 + rx * e20, -rz * e01, rx
+        a20, a21, a22 = ry * e00 - rx * e10, ry * e01 - rx * e11, 0.0
+        # I_B = R I R^T: T = R I first
+        t00 = r00 * i00 + r01 * i10 + r02 * i20
+        t01 = r00 * i01 + r01 * i11 + r02 * i21
+        t02 = r00 * i02 + r01 * i12 + r02 * i22
+        t10 = r10 * i00 + r11 * i10 + r12 * i20
+        t11 = r10 * i01 + r11 * i11 + r12 * i21
+        t12 = r10 * i02 + r11 * i12 + r12 * i22
+        t20 = r20 * i00 + r21 * i10 + r22 * i20
+        t21 = r20 * i01 + r21 * i11 + r22 * i21
+        t22 = r20 * i02 + r21 * i12 + r22 * i22
+        b00 = t00 * r00 + t01 * r01 + t02 * r02
+        b01 = t00 * r10 + t01 * r11 + t02 * r12
+        b02 = t00 * r20 + t01 * r21 + t02 * r22
+        b11 = t10 * r10 + t11 * r11 + t12 * r12
+        b12 = t10 * r20 + t11 * r21 + t12 * r22
+        b22 = t20 * r20 + t21 * r21 + t22 * r22
+        # I_B E (E's third column is e_z), then E^T (I_B E)
+        c00 = b00 * e00 + b01 * e10 + b02 * e20
+        c01 = b00 * e01 + b01 * e11
+        c10 = b01 * e00 + b11 * e10 + b12 * e20
+        c11 = b01 * e01 + b11 * e11
+        c20 = b02 * e00 + b12 * e10 + b22 * e20
+        c21 = b02 * e01 + b12 * e11
+        g00 = e00 * c00 + e10 * c10 + e20 * c20
+        g01 = e00 * c01 + e10 * c11 + e20 * c21
+        g02 = e00 * b02 + e10 * b12 + e20 * b22
+        g11 = e01 * c01 + e11 * c11
+        g12 = e01 * b02 + e11 * b12
+        g22 = b22
+        h00 = m * (a00 * a00 + a10 * a10 + a20 * a20) + g00      # m A^T A + E^T I_B E
+        h01 = m * (a00 * a01 + a10 * a11 + a20 * a21) + g01
+        h02 = m * (a00 * a02 + a10 * a12 + a20 * a22) + g02
+        h11 = m * (a01 * a01 + a11 * a11 + a21 * a21) + g11
+        h12 = m * (a01 * a02 + a11 * a12 + a21 * a22) + g12
+        h22 = m * (a02 * a02 + a12 * a12 + a22 * a22) + g22
+        ma = [m * v for v in (a00, a01, a02, a10, a11, a12, a20, a21, a22)]
+        mm = self._m
+        mm[:] = ((m, 0.0, 0.0, ma[0], ma[1], ma[2]),
+                 (0.0, m, 0.0, ma[3], ma[4], ma[5]),
+                 (0.0, 0.0, m, ma[6], ma[7], ma[8]),
+                 (ma[0], ma[3], ma[6], h00, h01, h02),
+                 (ma[1], ma[4], ma[7], h01, h11, h12),
+                 (ma[2], ma[5], ma[8], h02, h12, h22))
+        if m_leg:
+            mm += m_leg * (j.T @ j)
+        ji = np.linalg.inv(j)
+        ml = ji.T @ mm @ ji
+        return self._w2 * (0.5 * (ml + ml.T)) / self._stiffness_floats(q)[:, None]
+
+    def _stiffness_floats(self, q: list) -> np.ndarray:
+        """K_i [N/m] at the legs' extensions at the pose ``q`` (six floats), clipped to the stroke."""
+        beta, a1, a2, v1_dead, v2_dead, stroke = self._cylinder
+        st = self.stewart
+        lo = st.length_min_m
+        out = []
+        for length in st.leg_lengths(q):
+            y = min(max(length - lo, 0.0), stroke)
+            out.append(beta * (a1 * a1 / (v1_dead + a1 * y) + a2 * a2 / (v2_dead + a2 * (stroke - y))))
+        return np.array(out)
 
     def stiffness(self, pose) -> np.ndarray:
         """K_i [N/m] at the legs' extensions at ``pose`` (clipped to the stroke)."""
