@@ -1,0 +1,332 @@
+"""The runtime tick, this checkout against a baseline, side by side in the same run.
+
+    python benchmarks/tick.py                      # against `git archive main`
+    python benchmarks/tick.py --against DIR        # against another checkout (e.g. a git worktree)
+    python benchmarks/tick.py --ref COMMIT --rounds 5 --cycles 17 --json
+
+Both sides tick the same measurement stream: the closed-loop docking run of
+``examples/runtime_docking.py`` (dock request, approach, contact, adaptive force control, latch,
+following, undock, return home: 12 s, 6000 ticks at 500 Hz) recorded once from this checkout's
+simulated rig (``sim.reference_plant``), then replayed open loop -- so each side's tick sees the
+identical inputs and the plant's own cost is not in the loop. Each round runs each side in a fresh
+process, alternately, so both see the same machine load; the figures are the medians over the
+rounds, and the ratios this / baseline.
+
+Per side and round (``probe``):
+
+- tick cost [us] over the stream, with and without forward kinematics: median, p99, max; and the
+  ticks that refresh D(q) (the shipped gains decouple the legs through M_l(q));
+- bytes allocated per tick (tracemalloc: each tick's peak above its start, and what it leaves
+  allocated), over one pass of the stream;
+- (the first round) heap growth over ``cycles`` passes of the stream (17: 1.02e5 ticks; time stamps shifted by
+  12 s per pass, the rig back home at the end of each): tracemalloc's traced size and the number of
+  objects the garbage collector tracks, after the first pass and at the end;
+- garbage-collector pauses (``gc.callbacks``: start to stop of every collection) over the same
+  passes, with a rig process that allocates between ticks (one telemetry record per tick, the
+  buffer flushed every 1000: what triggers collections in a real loop), and the collections that
+  start inside a tick; this checkout once without and once after ``Controller.prepare_realtime()``.
+
+The targets of the tick (an idle 2-core machine): median <= 25 us with forward kinematics, p99 <=
+60 us, refresh ticks <= 60 us. Under load, read the ratios: both sides run under the same load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pickle
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+PERIOD_S = 0.002
+RUN_S = 12.0
+
+
+def record_stream(path: Path) -> int:
+    """The example's closed-loop docking run, every tick's Measurement as a dict, pickled."""
+    import numpy as np
+
+    from umbilical_design.gainfile.file import load_gainfile
+    from umbilical_design.runtime import Controller, Measurement
+    from umbilical_design.sim.reference_plant import ReferencePlant
+
+    gains = load_gainfile(HERE.parent / "examples" / "gains.toml")
+    ctl = Controller(gains, force_sensor="contact")
+    plant = ReferencePlant(gains=gains, port_m=ctl.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
+                           port_stiffness_n_per_m=1.5e4, force_noise_n=0.05)
+    m = Measurement()
+    stream = []
+    for k in range(int(round(RUN_S / PERIOD_S))):
+        plant.measure(m)
+        t = plant.t_s
+        m.request = "dock" if k == 10 else ("undock" if 8.0 <= t < 8.1 else "")
+        m.latched = 5.0 <= t < 7.9
+        stream.append({f: (v.copy() if isinstance(v, np.ndarray) else v)
+                       for f in Measurement.__slots__ for v in (getattr(m, f),)})
+        plant.step(ctl.tick(m).valve_v)
+    if ctl.machine.phase.name != "PREPARATION":
+        raise SystemExit(f"tick benchmark: the recorded run ended in {ctl.machine.phase.name}, not back home")
+    path.write_bytes(pickle.dumps(stream))
+    return len(stream)
+
+
+def probe(stream_path: str, cycles: int) -> dict:
+    """Every figure of one side (this interpreter's ``umbilical_design``), as a dict."""
+    import gc
+    import tracemalloc
+
+    import numpy as np
+
+    from umbilical_design.gainfile.file import load_gainfile
+    from umbilical_design.runtime import Controller, Measurement
+
+    import umbilical_design
+    root = Path(umbilical_design.__file__).resolve().parent.parent
+    gains = load_gainfile(root / "examples" / "gains.toml")
+    stream = pickle.loads(Path(stream_path).read_bytes())
+    arrays = [k for k, v in stream[0].items() if isinstance(v, np.ndarray)]
+    scalars = [k for k, v in stream[0].items() if not isinstance(v, np.ndarray)]
+    shifted = ("t_s", "force_t_s", "vision_t_s")
+
+    def feeder(m, cycle_count):
+        """Fill ``m`` with each tick of ``cycle_count`` passes in turn (yield after each)."""
+        for c in range(cycle_count):
+            off = c * RUN_S
+            for s in stream:
+                for k in arrays:
+                    getattr(m, k)[:] = s[k]
+                for k in scalars:
+                    setattr(m, k, s[k] + off if k in shifted else s[k])
+                yield
+
+    out: dict = {"root": str(root)}
+    # tick cost, with and without forward kinematics; the refresh ticks
+    for fk in (True, False):
+        c = Controller(gains, force_sensor="contact", use_forward_kinematics=fk)
+        m = Measurement()
+        dec = c.legs.decoupling
+        cost, refresh = [], []
+        pc = time.perf_counter
+        for _ in feeder(m, 1):
+            before = dec.pose_at
+            t0 = pc()
+            c.tick(m)
+            dt = pc() - t0
+            cost.append(dt)
+            if dec.pose_at is not before:
+                refresh.append(dt)
+        key = "fk" if fk else "no_fk"
+        out[key] = _stats(cost)
+        out[key + "_refresh"] = _stats(refresh)
+        out[key + "_phase"] = c.machine.phase.name
+    # bytes per tick
+    c = Controller(gains, force_sensor="contact")
+    m = Measurement()
+    peak, left = [], []
+    tracemalloc.start()
+    for _ in feeder(m, 1):
+        tracemalloc.reset_peak()
+        a = tracemalloc.get_traced_memory()[0]
+        c.tick(m)
+        b, p = tracemalloc.get_traced_memory()
+        peak.append(p - a)
+        left.append(b - a)
+    tracemalloc.stop()
+    out["bytes_peak"] = {"median": statistics.median(peak), "max": max(peak)}
+    out["bytes_left"] = {"median": statistics.median(left), "max": max(left), "sum": sum(left)}
+    if cycles <= 0:
+        return out
+    # heap growth over the passes (tracemalloc on): after the first pass, at the end
+    gc.collect()
+    c = Controller(gains, force_sensor="contact")
+    m = Measurement()
+    mem = []
+    tracemalloc.start()
+    n = 0
+    for _ in feeder(m, cycles):
+        c.tick(m)
+        n += 1
+        if n == len(stream) or n == cycles * len(stream):
+            gc.collect()
+            mem.append((tracemalloc.get_traced_memory()[0], len(gc.get_objects())))
+    tracemalloc.stop()
+    out["heap"] = {"ticks": n - len(stream), "growth_bytes": mem[-1][0] - mem[0][0],
+                   "tracked_objects_growth": mem[-1][1] - mem[0][1], "phase": c.machine.phase.name}
+    # GC pauses over the passes (tracemalloc off), the rig's process allocating between ticks:
+    # without, then (where the checkout has it) after prepare_realtime
+    for frozen in (False, True):
+        if frozen and not hasattr(Controller, "prepare_realtime"):
+            continue
+        gc.unfreeze()
+        gc.collect()
+        c = Controller(gains, force_sensor="contact")
+        m = Measurement()
+        if frozen:
+            c.prepare_realtime()
+        inside = [False]
+        pauses: list[list] = []
+        t_start = [0.0]
+
+        def on_gc(phase, info, inside=inside, pauses=pauses, t_start=t_start):
+            if phase == "start":
+                pauses.append([info["generation"], 0.0, inside[0]])
+                t_start[0] = time.perf_counter()
+            else:
+                pauses[-1][1] = time.perf_counter() - t_start[0]
+
+        telemetry: list = []
+        gc.callbacks.append(on_gc)
+        try:
+            for _ in feeder(m, cycles):
+                inside[0] = True
+                c.tick(m)
+                inside[0] = False
+                telemetry.append([m.t_s, c.cmd.phase])   # the rig's own record of each tick
+                if len(telemetry) == 1000:              # flushed every 2 s
+                    telemetry.clear()
+        finally:
+            gc.callbacks.remove(on_gc)
+        out["gc_frozen" if frozen else "gc"] = {
+            "ticks": cycles * len(stream), "collections": len(pauses),
+            "inside_tick": sum(1 for p in pauses if p[2]),
+            "pause_us": _pause_stats([p[1] for p in pauses]),
+            "gen2_pause_us": _pause_stats([p[1] for p in pauses if p[0] == 2]),
+            "phase": c.machine.phase.name, "frozen": gc.get_freeze_count()}
+    gc.unfreeze()
+    return out
+
+
+def _stats(seconds: list[float]) -> dict:
+    import numpy as np
+
+    if not seconds:
+        return {"n": 0}
+    a = np.array(seconds) * 1e6
+    return {"n": len(a), "median_us": float(np.median(a)), "p99_us": float(np.percentile(a, 99)),
+            "max_us": float(a.max())}
+
+
+def _pause_stats(seconds: list[float]) -> dict:
+    import numpy as np
+
+    if not seconds:
+        return {"n": 0}
+    a = np.array(seconds) * 1e6
+    return {"n": len(a), "median": float(np.median(a)), "p99": float(np.percentile(a, 99)), "max": float(a.max())}
+
+
+_PROBE = ("import json, sys; sys.path[:0] = [sys.argv[1], sys.argv[1] + '/benchmarks', sys.argv[4]]; import tick; "
+          "print(json.dumps(tick.probe(sys.argv[2], int(sys.argv[3]))))")
+
+
+def _load() -> str:
+    la = os.getloadavg()
+    return f"load average {la[0]:.2f} {la[1]:.2f} {la[2]:.2f} on {os.cpu_count()} cores"
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(prog="tick.py", description=__doc__.splitlines()[0])
+    ap.add_argument("--against", type=Path, help="the baseline checkout (default: git archive of --ref)")
+    ap.add_argument("--ref", default="main", help="the baseline commit when --against is not given (default main)")
+    ap.add_argument("--rounds", type=int, default=3, help="fresh-process rounds per side (default 3)")
+    ap.add_argument("--cycles", type=int, default=17, help="passes of the 6000-tick stream for the heap and GC "
+                    "figures (default 17: 1.02e5 ticks)")
+    ap.add_argument("--json", action="store_true", help="machine-readable output")
+    args = ap.parse_args(argv[1:])
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp_p = Path(tmp)
+        base = args.against
+        if base is None:
+            base = tmp_p / "baseline"
+            base.mkdir()
+            archive = subprocess.run(["git", "-C", str(HERE.parent), "archive", args.ref], check=True,
+                                     capture_output=True).stdout
+            subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
+        stream = tmp_p / "stream.pkl"
+        n = record_stream(stream)
+        load_before = _load()
+        runs: dict[str, list[dict]] = {"this": [], "baseline": []}
+        env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+        for i in range(args.rounds):
+            for side, root in (("this", HERE.parent), ("baseline", base)):
+                cycles = args.cycles if i == 0 else 0        # the heap and GC passes: the first round
+                res = subprocess.run([sys.executable, "-c", _PROBE, str(root), str(stream), str(cycles),
+                                      str(HERE)], capture_output=True, text=True, check=True, cwd=str(root), env=env)
+                runs[side].append(json.loads(res.stdout.strip().splitlines()[-1]))
+        load_after = _load()
+    report = {"stream_ticks": n, "rounds": args.rounds, "cycles": args.cycles, "baseline": str(args.against or args.ref),
+              "conditions": {"before": load_before, "after": load_after, "python": sys.version.split()[0]},
+              "this": runs["this"], "baseline_runs": runs["baseline"]}
+    if args.json:
+        print(json.dumps(report))
+        return 0
+    _print(report)
+    return 0
+
+
+def _med(runs: list[dict], *keys: str) -> float:
+    vals = []
+    for r in runs:
+        v = r
+        for k in keys:
+            v = v.get(k, {}) if isinstance(v, dict) else {}
+        if isinstance(v, (int, float)):
+            vals.append(float(v))
+    return statistics.median(vals) if vals else float("nan")
+
+
+def _print(rep: dict) -> None:
+    this, base = rep["this"], rep["baseline_runs"]
+    print(f"tick benchmark: {rep['stream_ticks']} ticks of the docking stream, {rep['rounds']} rounds per side, "
+          f"baseline {rep['baseline']}")
+    print(f"conditions: {rep['conditions']['before']} (before), {rep['conditions']['after']} (after), "
+          f"Python {rep['conditions']['python']}")
+    print(f"{'figure':58} {'this':>10} {'baseline':>10} {'ratio':>7}  target")
+    rows = [
+        ("tick with FK, median [us]", ("fk", "median_us"), 25.0),
+        ("tick with FK, p99 [us]", ("fk", "p99_us"), 60.0),
+        ("tick with FK, max [us]", ("fk", "max_us"), None),
+        ("tick with FK, D(q) refresh ticks, median [us]", ("fk_refresh", "median_us"), 60.0),
+        ("tick with FK, D(q) refresh ticks, max [us]", ("fk_refresh", "max_us"), None),
+        ("tick without FK, median [us]", ("no_fk", "median_us"), None),
+        ("tick without FK, p99 [us]", ("no_fk", "p99_us"), None),
+        ("tick without FK, D(q) refresh ticks, median [us]", ("no_fk_refresh", "median_us"), 60.0),
+        ("bytes allocated per tick (peak above start), median", ("bytes_peak", "median"), None),
+        ("bytes allocated per tick (peak above start), max", ("bytes_peak", "max"), None),
+        ("bytes a tick leaves allocated, max", ("bytes_left", "max"), None),
+        ("heap growth after the first pass [bytes] (tracemalloc)", ("heap", "growth_bytes"), 0),
+        ("GC-tracked objects growth after the first pass", ("heap", "tracked_objects_growth"), 0),
+        ("GC collections over the passes (telemetry between ticks)", ("gc", "collections"), None),
+        ("GC collections started inside a tick", ("gc", "inside_tick"), 0),
+        ("GC pause, median [us]", ("gc", "pause_us", "median"), None),
+        ("GC pause, p99 [us]", ("gc", "pause_us", "p99"), None),
+        ("GC pause, max [us]", ("gc", "pause_us", "max"), None),
+        ("GC gen-2 pause, max [us]", ("gc", "gen2_pause_us", "max"), None),
+    ]
+    for name, keys, target in rows:
+        a, b = _med(this, *keys), _med(base, *keys)
+        ratio = a / b if b not in (0.0,) and b == b and a == a else float("nan")
+        print(f"{name:58} {a:10.1f} {b:10.1f} {ratio:7.3f}  {'' if target is None else target}")
+    if any("gc_frozen" in r for r in this):
+        print("after Controller.prepare_realtime() (this checkout):")
+        for name, keys in (("  GC collections", ("gc_frozen", "collections")),
+                           ("  GC collections started inside a tick", ("gc_frozen", "inside_tick")),
+                           ("  GC pause, median [us]", ("gc_frozen", "pause_us", "median")),
+                           ("  GC pause, p99 [us]", ("gc_frozen", "pause_us", "p99")),
+                           ("  GC pause, max [us]", ("gc_frozen", "pause_us", "max")),
+                           ("  GC gen-2 pause, max [us]", ("gc_frozen", "gen2_pause_us", "max")),
+                           ("  objects frozen", ("gc_frozen", "frozen"))):
+            print(f"{name:58} {_med(this, *keys):10.1f}")
+    phases = {r.get("fk_phase") for r in this + base} | {r.get(k, {}).get("phase") for r in this + base
+                                                          for k in ("heap", "gc", "gc_frozen")}
+    print(f"final phases: {sorted(p for p in phases if p)}")
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
