@@ -24,6 +24,7 @@ from dataclasses import fields
 from typing import NamedTuple
 
 import numpy as np
+from scipy.linalg.lapack import dgesv as _gesv
 
 from ..laws.platform.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
 from ..laws.platform.stewart import _rotation_entries
@@ -67,6 +68,7 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         self._w2 = self.omega_nom_rad_s ** 2
         self._j = np.empty((6, 6))           # J(q) and M(q) of the refresh, rewritten at each
         self._m = np.empty((6, 6))
+        self._eye = np.eye(6)
 
     def refresh(self, pose) -> bool:
         """Recompute D and D^-1 (as lists) at ``pose``; False (D kept) if it is not finite or
@@ -74,7 +76,7 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         floats here, the 6 x 6 inverses and products in numpy)."""
         try:
             d = self._d(pose)
-            di = np.linalg.inv(d)
+            di = self._inverse(d)
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError, OverflowError):
             return False
         if not (np.isfinite(d).all() and np.isfinite(di).all()):
@@ -149,9 +151,17 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
                  (ma[2], ma[5], ma[8], h02, h12, h22))
         if m_leg:
             mm += m_leg * (j.T @ j)
-        ji = np.linalg.inv(j)
+        ji = self._inverse(j)
         ml = ji.T @ mm @ ji
         return self._w2 * (0.5 * (ml + ml.T)) / self._stiffness_floats(q)[:, None]
+
+    def _inverse(self, a: np.ndarray) -> np.ndarray:
+        """a^-1 by LAPACK's gesv against the identity -- what ``numpy.linalg.inv`` computes, bit
+        for bit, without its per-call overhead (a quarter of its time on a 6 x 6)."""
+        _, _, x, info = _gesv(a, self._eye)
+        if info != 0:
+            raise np.linalg.LinAlgError("singular matrix" if info > 0 else f"gesv argument {-info}")
+        return x
 
     def _stiffness_floats(self, q: list) -> np.ndarray:
         """K_i [N/m] at the legs' extensions at the pose ``q`` (six floats), clipped to the stroke."""

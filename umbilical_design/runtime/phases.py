@@ -34,6 +34,10 @@ class Phase(IntEnum):
     SAFE_STOP = 5
 
 
+_PREPARATION, _APPROACH, _DOCKING, _FOLLOWING, _RETURNING, _SAFE_STOP = tuple(Phase)   # (module constants: the tick's
+# comparisons without an attribute lookup on the enum each)
+
+
 @dataclass(frozen=True)
 class Transition:
     """One logged transition.
@@ -122,42 +126,42 @@ class PhaseMachine:
         ws = self.state
         p = ws.phase
         if fault:
-            if p != Phase.SAFE_STOP:
+            if p != _SAFE_STOP:
                 ws.fault = fault
-                self.go(t_s, Phase.SAFE_STOP, fault)
+                self.go(t_s, _SAFE_STOP, fault)
             return ws.phase
-        if p == Phase.SAFE_STOP:
+        if p == _SAFE_STOP:
             if request == "reset":
                 ws.fault = ""
-                self.go(t_s, Phase.RETURNING, "reset by the operator")
+                self.go(t_s, _RETURNING, "reset by the operator")
             return ws.phase
         if request == "stop":
             ws.fault = "stop requested"
-            self.go(t_s, Phase.SAFE_STOP, "stop requested by the operator")
-        elif p == Phase.PREPARATION and request == "dock":
+            self.go(t_s, _SAFE_STOP, "stop requested by the operator")
+        elif p == _PREPARATION and request == "dock":
             if vision_ok:
-                self.go(t_s, Phase.APPROACH, "dock requested, target in view")
-        elif p == Phase.PREPARATION and request == "track":
+                self.go(t_s, _APPROACH, "dock requested, target in view")
+        elif p == _PREPARATION and request == "track":
             if vision_ok:
-                self.go(t_s, Phase.APPROACH, "track requested, target in view (no forward motion)")
+                self.go(t_s, _APPROACH, "track requested, target in view (no forward motion)")
                 ws.track_only = True
-        elif p == Phase.APPROACH:
+        elif p == _APPROACH:
             if request == "undock":
-                self.go(t_s, Phase.RETURNING, "undock requested during the approach")
+                self.go(t_s, _RETURNING, "undock requested during the approach")
             elif contact_force_n > self.gate:
-                self.go(t_s, Phase.DOCKING, f"contact: {contact_force_n:.3g} N > gate {self.gate:g} N")
+                self.go(t_s, _DOCKING, f"contact: {contact_force_n:.3g} N > gate {self.gate:g} N")
             elif pins_at_port and not ws.track_only:
                 # the guide pins reach the port's face (vision): from here they may touch
                 # the chamfers or the bores at any moment, which position control must not meet
-                self.go(t_s, Phase.DOCKING, "the guide pins at the port's face (vision): the force loop engages")
-        elif p == Phase.DOCKING:
+                self.go(t_s, _DOCKING, "the guide pins at the port's face (vision): the force loop engages")
+        elif p == _DOCKING:
             if latched:
-                self.go(t_s, Phase.FOLLOWING, "connector latched")
+                self.go(t_s, _FOLLOWING, "connector latched")
             elif request == "undock":
-                self.go(t_s, Phase.RETURNING, "undock requested during docking")
-        elif p == Phase.FOLLOWING:
+                self.go(t_s, _RETURNING, "undock requested during docking")
+        elif p == _FOLLOWING:
             if request == "undock" and not latched:
-                self.go(t_s, Phase.RETURNING, "unlatched and undock requested")
-        elif p == Phase.RETURNING and at_home:
-            self.go(t_s, Phase.PREPARATION, "home reached")
+                self.go(t_s, _RETURNING, "unlatched and undock requested")
+        elif p == _RETURNING and at_home:
+            self.go(t_s, _PREPARATION, "home reached")
         return ws.phase

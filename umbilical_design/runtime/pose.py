@@ -20,7 +20,7 @@ from ..laws.platform.stewart import ForwardTracker, Stewart
 from ..plant.sections.rig import PORT_SPEED_HISTORY as HISTORY   # vision samples kept for the speed's window
 from ..laws.vision.chain import VisionChain
 from ..core.statefields import delegate
-from .phases import Phase
+from .phases import _APPROACH, _DOCKING, _FOLLOWING, Phase
 from .state_parts import PoseEstimatorState
 
 __all__ = ["PoseEstimator", "POSE_HISTORY"]
@@ -182,17 +182,17 @@ class PoseEstimator:
             self._remember(vision_t_s, px, py, pz)
             last[0], last[1], last[2] = offset[0], offset[1], offset[2]
             ws.vision_t = vision_t_s
-        if phase == Phase.APPROACH or phase == Phase.DOCKING:
+        if phase == _APPROACH or phase == _DOCKING:
             if ws.port_jump > self.off_axis_max:
                 return (f"port estimate jumped {ws.port_jump * 1e3:.3g} mm in one vision frame "
                         f"(limit {self.off_axis_max * 1e3:g} mm)")
             if ws.port_speed > self.approach_speed_max:
                 return f"port moving at {ws.port_speed:.3g} m/s (limit {self.approach_speed_max:g} m/s)"
-        elif phase == Phase.FOLLOWING:
+        elif phase == _FOLLOWING:
             if ws.relative_speed > self.speed_max:
                 return (f"port moving at {ws.relative_speed:.3g} m/s relative to the latched connector "
                         f"(limit {self.speed_max:g} m/s)")
-        if phase == Phase.DOCKING or phase == Phase.FOLLOWING:
+        if phase == _DOCKING or phase == _FOLLOWING:
             # the relative position vision measured (at the frame's capture): the stored port
             # against a pose that has moved since would add the platform's own motion over up to
             # a frame (100 mm/s over 40 ms: 4 mm), which is no offset (latched at 5.2's speeds)
@@ -200,7 +200,7 @@ class PoseEstimator:
             off = math.hypot(last[1], last[2])
             if off > self.off_axis_max:
                 return (f"port {off * 1e3:.3g} mm off the connector's axis while "
-                        f"{'docking' if phase == Phase.DOCKING else 'following'} "
+                        f"{'docking' if phase == _DOCKING else 'following'} "
                         f"(limit {self.off_axis_max * 1e3:g} mm)")
         return ""
 

@@ -22,6 +22,7 @@ __all__ = ["AT_HOME", "PhaseEntry"]
 
 AT_HOME = 1e-3            # |reference - home| [m, rad] and |speed| [m/s, rad/s] that count as home
 _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
+_APPROACH = Phase.APPROACH
 
 
 class PhaseEntry:
@@ -44,16 +45,16 @@ class PhaseEntry:
         tv = sc.vision_t
         vision_ok = t - tv <= self.config.vision_timeout_s
         fx = self.gate_filter(sc.force_t_prev, sc.force[0]) if not fault else 0.0
-        if now == Phase.APPROACH and not self._contact_possible():
+        if now == _APPROACH and not self._contact_possible():
             fx = 0.0                      # the pins cannot touch yet: what the plate reads is no contact
-        at_home = now == Phase.RETURNING and self._at_home()
+        at_home = now == _RETURNING and self._at_home()
         latched = st.latched = bool(m.latched)
-        pins = now == Phase.APPROACH and self._pins_at_port()
+        pins = now == _APPROACH and self._pins_at_port()
         request, undock_fault = self._undock_step(m.request if not fault else "", latched, fault)
         fault = fault or undock_fault                 # (the undock: relax, then the latch open; runtime.undock)
         phase = machine.step(t, fault=fault, request=request, vision_ok=vision_ok,
                              contact_force_n=fx, latched=latched, at_home=at_home, pins_at_port=pins)
-        if phase != Phase.FOLLOWING:
+        if phase != _FOLLOWING:
             self.cmd.release_latch = False            # the latch is opened from the following only
         if phase != st.phase_prev:
             self._enter(phase)

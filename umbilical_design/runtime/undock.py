@@ -35,7 +35,7 @@ from enum import IntEnum
 
 from .cartesian import RELAX
 from ..core.statefields import delegate
-from .phases import Phase
+from .phases import _FOLLOWING
 from .state_parts import UndockState
 
 __all__ = ["IDLE", "RELAXING", "RELEASING", "UndockSequence", "UndockStep", "Undocking", "undock_from"]
@@ -165,7 +165,7 @@ class Undocking:
             u.reset()
             self.cmd.release_latch = False
             return request, ""
-        request, fault = u.step(sc.t, following=self.state.machine.phase == Phase.FOLLOWING, latched=latched,
+        request, fault = u.step(sc.t, following=self.state.machine.phase == _FOLLOWING, latched=latched,
                                 request=request, force_t=sc.force_t_prev, force=sc.force)
         self.cmd.release_latch = us.release
         if us.stage != before:

@@ -137,6 +137,7 @@ class Stewart:
         self.platform = np.asarray(platform_joints_m, dtype=float)  # 3 x 6, in {P}
         # per leg: (platform joint in {P}, base joint in {B}) as float triples, for the float core
         self._legs = tuple((tuple(map(float, a)), tuple(map(float, b))) for a, b in zip(self.platform.T, self.base.T))
+        self._joints = tuple(v for a, b in self._legs for v in (*a, *b))   # the same, flat: A_1, B_1, A_2, ...
         self._rot_memo: tuple = (None, None)    # (roll, pitch, yaw) -> R's entries, the last one asked
         self.length_min_m, self.length_max_m = length_min_m, length_max_m
         self.home_offset_m = float(home_offset_m)
@@ -202,13 +203,35 @@ class Stewart:
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = entries
         if out is None:
             out = [0.0] * 6
-        i = 0
-        for (ax, ay, az), (bx, by, bz) in self._legs:
-            vx = r00 * ax + r01 * ay + r02 * az + x - bx
-            vy = r10 * ax + r11 * ay + r12 * az + y - by
-            vz = r20 * ax + r21 * ay + r22 * az + z - bz
-            out[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
-            i += 1
+        # the six legs unrolled (one unpacking of the joints, no loop): per leg (A_i, B_i) in
+        # turn, the same arithmetic, in the same order, as one leg's ``R A_i + c - B_i``
+        (ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez, fx, fy, fz,
+         gx, gy, gz, hx, hy, hz, ix, iy, iz, jx, jy, jz, kx, ky, kz, lx, ly, lz) = self._joints
+        sqrt = math.sqrt
+        vx = r00 * ax + r01 * ay + r02 * az + x - bx
+        vy = r10 * ax + r11 * ay + r12 * az + y - by
+        vz = r20 * ax + r21 * ay + r22 * az + z - bz
+        out[0] = sqrt(vx * vx + vy * vy + vz * vz)
+        vx = r00 * cx + r01 * cy + r02 * cz + x - dx
+        vy = r10 * cx + r11 * cy + r12 * cz + y - dy
+        vz = r20 * cx + r21 * cy + r22 * cz + z - dz
+        out[1] = sqrt(vx * vx + vy * vy + vz * vz)
+        vx = r00 * ex + r01 * ey + r02 * ez + x - fx
+        vy = r10 * ex + r11 * ey + r12 * ez + y - fy
+        vz = r20 * ex + r21 * ey + r22 * ez + z - fz
+        out[2] = sqrt(vx * vx + vy * vy + vz * vz)
+        vx = r00 * gx + r01 * gy + r02 * gz + x - hx
+        vy = r10 * gx + r11 * gy + r12 * gz + y - hy
+        vz = r20 * gx + r21 * gy + r22 * gz + z - hz
+        out[3] = sqrt(vx * vx + vy * vy + vz * vz)
+        vx = r00 * ix + r01 * iy + r02 * iz + x - jx
+        vy = r10 * ix + r11 * iy + r12 * iz + y - jy
+        vz = r20 * ix + r21 * iy + r22 * iz + z - jz
+        out[4] = sqrt(vx * vx + vy * vy + vz * vz)
+        vx = r00 * kx + r01 * ky + r02 * kz + x - lx
+        vy = r10 * kx + r11 * ky + r12 * kz + y - ly
+        vz = r20 * kx + r21 * ky + r22 * kz + z - lz
+        out[5] = sqrt(vx * vx + vy * vy + vz * vz)
         return out
 
     def jacobian_rows(self, q) -> list[list[float]]:
@@ -375,24 +398,31 @@ class ForwardTracker:
         for k in range(6):
             q[k] = 2.0 * p[k] - pp[k]
         prev = math.inf
-        for it in range(self.max_iter + 1):
-            self.stewart.leg_lengths(q, lq)
-            e0, e1, e2, e3, e4, e5 = (lengths[0] - lq[0], lengths[1] - lq[1], lengths[2] - lq[2],
-                                      lengths[3] - lq[3], lengths[4] - lq[4], lengths[5] - lq[5])
+        leg_lengths, max_iter, tol, ratio = self.stewart.leg_lengths, self.max_iter, self.tol_m, self.refresh_ratio
+        l0, l1, l2, l3, l4, l5 = lengths
+        for it in range(max_iter + 1):
+            leg_lengths(q, lq)
+            e0, e1, e2, e3, e4, e5 = l0 - lq[0], l1 - lq[1], l2 - lq[2], l3 - lq[3], l4 - lq[4], l5 - lq[5]
             res = max(abs(e0), abs(e1), abs(e2), abs(e3), abs(e4), abs(e5))
             s.iterations, s.residual_m = it, res
             if not res <= prev * 10.0 + 1e-3:            # diverging or not finite
                 break
-            if res <= self.tol_m:
+            if res <= tol:
                 pp[:] = p
                 p[:] = q
                 return True
-            if it == self.max_iter:
+            if it == max_iter:
                 break
-            if (s.jinv is None or res > self.refresh_ratio * prev) and not self._refresh(q):
+            if (s.jinv is None or res > ratio * prev) and not self._refresh(q):
                 break
-            for k, (j0, j1, j2, j3, j4, j5) in enumerate(s.jinv):
-                q[k] += j0 * e0 + j1 * e1 + j2 * e2 + j3 * e3 + j4 * e4 + j5 * e5
+            # q += J0^-1 e, row by row (unrolled: no iterator per step)
+            r0, r1, r2, r3, r4, r5 = s.jinv
+            q[0] += r0[0] * e0 + r0[1] * e1 + r0[2] * e2 + r0[3] * e3 + r0[4] * e4 + r0[5] * e5
+            q[1] += r1[0] * e0 + r1[1] * e1 + r1[2] * e2 + r1[3] * e3 + r1[4] * e4 + r1[5] * e5
+            q[2] += r2[0] * e0 + r2[1] * e1 + r2[2] * e2 + r2[3] * e3 + r2[4] * e4 + r2[5] * e5
+            q[3] += r3[0] * e0 + r3[1] * e1 + r3[2] * e2 + r3[3] * e3 + r3[4] * e4 + r3[5] * e5
+            q[4] += r4[0] * e0 + r4[1] * e1 + r4[2] * e2 + r4[3] * e3 + r4[4] * e4 + r4[5] * e5
+            q[5] += r5[0] * e0 + r5[1] * e1 + r5[2] * e2 + r5[3] * e3 + r5[4] * e4 + r5[5] * e5
             prev = res
         pp[:] = p                        # no extrapolation from a failed tick
         return False
