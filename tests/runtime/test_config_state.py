@@ -223,7 +223,8 @@ def test_no_runtime_step_reads_a_gain_file_section():
         tree = ast.parse((RUNTIME / name).read_text())
         for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
             for fn in (n for n in cls.body if isinstance(n, ast.FunctionDef)):
-                if fn.name in ("__init__", "_activate", "from_gain_file", "from_config", "_bind"):   # (activation; _bind: restore too)
+                if fn.name in ("__init__", "_activate", "from_gain_file", "from_config", "_bind",
+                               "prepare_realtime"):   # (activation; _bind: restore too; the set-up before the loop)
                     continue
                 assert not (_self_attributes(fn) & kept), f"{name} {cls.name}.{fn.name} reads the gain file"
                 if cls.name != "UndockSequence":
