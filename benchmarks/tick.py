@@ -3,6 +3,8 @@
     python benchmarks/tick.py                      # against `git archive main`
     python benchmarks/tick.py --against DIR        # against another checkout (e.g. a git worktree)
     python benchmarks/tick.py --ref COMMIT --rounds 5 --cycles 17 --json
+    python benchmarks/tick.py --loop 60            # the 500 Hz loop's jitter (run it as the rig would:
+                                                   # taskset -c 3 chrt -f 80 python benchmarks/tick.py --loop 60)
 
 Both sides tick the same measurement stream: the closed-loop docking run of
 ``examples/runtime_docking.py`` (dock request, approach, contact, adaptive force control, latch,
@@ -202,6 +204,61 @@ def probe(stream_path: str, cycles: int) -> dict:
     return out
 
 
+def loop(seconds: float, stream_path: Path) -> dict:
+    """The tick as a rig's real-time loop runs it: at 500 Hz against absolute deadlines (sleep to
+    the next one, tick, repeat), the replayed stream, after ``prepare_realtime``. Per period: the
+    wake-up lateness (start - deadline), the tick's cost, and the overruns (a tick that ends past
+    the next deadline). Run it the way the rig's process runs, e.g.
+    ``taskset -c 3 chrt -f 80 python benchmarks/tick.py --loop 60``."""
+    import gc
+
+    import numpy as np
+
+    from umbilical_design.gainfile.file import load_gainfile
+    from umbilical_design.runtime import Controller, Measurement
+
+    gains = load_gainfile(HERE.parent / "examples" / "gains.toml")
+    stream = pickle.loads(stream_path.read_bytes())
+    c = Controller(gains, force_sensor="contact")
+    m = Measurement()
+    frozen = c.prepare_realtime()
+    n = int(round(seconds / PERIOD_S))
+    late, cost = np.empty(n), np.empty(n)
+    overruns = 0
+    collections = [0]
+    gc.callbacks.append(lambda phase, info: collections.__setitem__(0, collections[0] + (phase == "start")))
+    mono, sleep = time.perf_counter, time.sleep
+    deadline = mono() + PERIOD_S
+    for k in range(n):
+        s = stream[k % len(stream)]
+        off = (k // len(stream)) * RUN_S
+        for key, v in s.items():
+            if hasattr(v, "shape"):
+                getattr(m, key)[:] = v
+            else:
+                setattr(m, key, v + off if key in ("t_s", "force_t_s", "vision_t_s") else v)
+        now = mono()
+        if deadline > now:
+            sleep(deadline - now)
+        t0 = mono()
+        c.tick(m)
+        t1 = mono()
+        late[k], cost[k] = t0 - deadline, t1 - t0
+        deadline += PERIOD_S
+        if t1 > deadline:
+            overruns += 1
+    gc.callbacks.pop()
+    try:
+        policy = {os.SCHED_FIFO: "SCHED_FIFO", os.SCHED_RR: "SCHED_RR"}.get(os.sched_getscheduler(0), "SCHED_OTHER")
+        cpus = sorted(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        policy, cpus = "unknown", []
+    return {"seconds": seconds, "ticks": n, "policy": policy, "cpus": cpus, "niceness": os.nice(0),
+            "frozen": frozen, "collections": collections[0], "overruns": overruns,
+            "wake_late_us": _pause_stats(late.tolist()), "tick_us": _pause_stats(cost.tolist()),
+            "phase": c.machine.phase.name, "load": _load()}
+
+
 def _stats(seconds: list[float]) -> dict:
     import numpy as np
 
@@ -238,7 +295,25 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--cycles", type=int, default=17, help="passes of the 6000-tick stream for the heap and GC "
                     "figures (default 17: 1.02e5 ticks)")
     ap.add_argument("--json", action="store_true", help="machine-readable output")
+    ap.add_argument("--loop", type=float, metavar="SECONDS", help="instead: this checkout's tick in a 500 Hz "
+                    "loop against absolute deadlines for SECONDS (the jitter a rig's process sees)")
     args = ap.parse_args(argv[1:])
+    if args.loop:
+        with tempfile.TemporaryDirectory() as tmp:
+            stream = Path(tmp) / "stream.pkl"
+            record_stream(stream)
+            r = loop(args.loop, stream)
+        if args.json:
+            print(json.dumps(r))
+            return 0
+        w, t = r["wake_late_us"], r["tick_us"]
+        print(f"500 Hz loop, {r['ticks']} ticks ({r['seconds']:g} s), {r['policy']} on CPUs {r['cpus']}, "
+              f"nice {r['niceness']}, {r['load']}, {r['frozen']} objects frozen")
+        print(f"wake-up lateness [us]: median {w['median']:.1f}, p99 {w['p99']:.1f}, max {w['max']:.0f}")
+        print(f"tick [us]:             median {t['median']:.1f}, p99 {t['p99']:.1f}, max {t['max']:.0f}")
+        print(f"overruns (a tick ending past the next deadline): {r['overruns']}; "
+              f"garbage collections: {r['collections']}; final phase {r['phase']}")
+        return 0
     with tempfile.TemporaryDirectory() as tmp:
         tmp_p = Path(tmp)
         base = args.against

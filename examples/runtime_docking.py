@@ -44,6 +44,7 @@ def main(argv: list[str]) -> int:
                 port_stiffness_n_per_m=1.5e4, force_noise_n=0.05)
     m = Measurement()
     rate = ctl.rates.servo_hz
+    ctl.prepare_realtime()           # what activation made frozen; no collection inside a tick
     cost = []
     for k in range(int(12 * rate)):
         plant.measure(m)
@@ -64,7 +65,8 @@ def main(argv: list[str]) -> int:
         print(f"t = {tr.t_s:5.2f} s  {tr.source.name:>11} -> {tr.target.name:<11} {tr.reason}")
     c = np.array(cost) * 1e6
     print(f"tick: median {np.median(c):.1f} us, p99 {np.percentile(c, 99):.1f} us, max {c.max():.0f} us "
-          f"of the {1e6 / rate:.0f} us period")
+          f"of the {1e6 / rate:.0f} us period ({len(c)} ticks, each timed alone: the simulated rig's step "
+          f"is not in it; a normal process under this machine's load, not a real-time one: docs/deploy.md)")
     return 0 if ctl.machine.phase.name == "PREPARATION" else 1
 
 

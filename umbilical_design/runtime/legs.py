@@ -24,7 +24,6 @@ from dataclasses import fields
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg.lapack import dgesv as _gesv
 
 from ..laws.platform.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
 from ..laws.platform.stewart import _rotation_entries
@@ -57,6 +56,8 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         The :class:`~.state_parts.DecouplingState` D, D^-1 and their pose live in (default: its own).
     """
 
+    SCRATCH = ("_j", "_m")          # the refresh's J(q) and M(q), rewritten first at each
+
     def __init__(self, cfg, dynamics, state: DecouplingState | None = None) -> None:
         self.state = DecouplingState() if state is None else state
         super().__init__(None, omega_nom_rad_s=cfg.omega_h_rad_s, k_sh=cfg.k_sh, dynamics=dynamics)
@@ -66,9 +67,13 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         dyn = self.dyn
         self._body = (dyn.mass_kg, dyn.leg_mass_kg, *map(float, dyn.cog_m), *map(float, np.ravel(dyn.inertia)))
         self._w2 = self.omega_nom_rad_s ** 2
-        self._j = np.empty((6, 6))           # J(q) and M(q) of the refresh, rewritten at each
+        self._j = np.empty((6, 6))
         self._m = np.empty((6, 6))
         self._eye = np.eye(6)
+        # LAPACK's gesv, the routine numpy.linalg.inv calls, without numpy's per-call wrapping;
+        # imported here, at activation (``import umbilical_design.runtime`` loads no scipy)
+        from scipy.linalg.lapack import dgesv
+        self._gesv = dgesv
 
     def refresh(self, pose) -> bool:
         """Recompute D and D^-1 (as lists) at ``pose``; False (D kept) if it is not finite or
@@ -158,7 +163,7 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
     def _inverse(self, a: np.ndarray) -> np.ndarray:
         """a^-1 by LAPACK's gesv against the identity -- what ``numpy.linalg.inv`` computes, bit
         for bit, without its per-call overhead (a quarter of its time on a 6 x 6)."""
-        _, _, x, info = _gesv(a, self._eye)
+        _, _, x, info = self._gesv(a, self._eye)
         if info != 0:
             raise np.linalg.LinAlgError("singular matrix" if info > 0 else f"gesv argument {-info}")
         return x
