@@ -156,10 +156,11 @@ def probe(stream_path: str, cycles: int) -> dict:
         n += 1
         if n == len(stream) or n == cycles * len(stream):
             gc.collect()
-            mem.append((tracemalloc.get_traced_memory()[0], len(gc.get_objects())))
+            mem.append((tracemalloc.get_traced_memory()[0], len(gc.get_objects()), len(c.machine.log)))
     tracemalloc.stop()
     out["heap"] = {"ticks": n - len(stream), "growth_bytes": mem[-1][0] - mem[0][0],
-                   "tracked_objects_growth": mem[-1][1] - mem[0][1], "phase": c.machine.phase.name}
+                   "tracked_objects_growth": mem[-1][1] - mem[0][1], "phase": c.machine.phase.name,
+                   "log_growth": mem[-1][2] - mem[0][2]}
     # GC pauses over the passes (tracemalloc off), the rig's process allocating between ticks:
     # without, then (where the checkout has it) after prepare_realtime
     for frozen in (False, True):
@@ -377,6 +378,7 @@ def _print(rep: dict) -> None:
         ("bytes a tick leaves allocated, max", ("bytes_left", "max"), None),
         ("heap growth after the first pass [bytes] (tracemalloc)", ("heap", "growth_bytes"), 0),
         ("GC-tracked objects growth after the first pass", ("heap", "tracked_objects_growth"), 0),
+        ("  of which phase transitions logged (a deque, 256 kept)", ("heap", "log_growth"), None),
         ("GC collections over the passes (telemetry between ticks)", ("gc", "collections"), None),
         ("GC collections started inside a tick", ("gc", "inside_tick"), 0),
         ("GC pause, median [us]", ("gc", "pause_us", "median"), None),

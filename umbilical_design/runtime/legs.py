@@ -69,11 +69,6 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         self._w2 = self.omega_nom_rad_s ** 2
         self._j = np.empty((6, 6))
         self._m = np.empty((6, 6))
-        self._eye = np.eye(6)
-        # LAPACK's gesv, the routine numpy.linalg.inv calls, without numpy's per-call wrapping;
-        # imported here, at activation (``import umbilical_design.runtime`` loads no scipy)
-        from scipy.linalg.lapack import dgesv
-        self._gesv = dgesv
 
     def refresh(self, pose) -> bool:
         """Recompute D and D^-1 (as lists) at ``pose``; False (D kept) if it is not finite or
@@ -81,7 +76,7 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         floats here, the 6 x 6 inverses and products in numpy)."""
         try:
             d = self._d(pose)
-            di = self._inverse(d)
+            di = np.linalg.inv(d)
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError, OverflowError):
             return False
         if not (np.isfinite(d).all() and np.isfinite(di).all()):
@@ -156,17 +151,9 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
                  (ma[2], ma[5], ma[8], h02, h12, h22))
         if m_leg:
             mm += m_leg * (j.T @ j)
-        ji = self._inverse(j)
+        ji = np.linalg.inv(j)
         ml = ji.T @ mm @ ji
         return self._w2 * (0.5 * (ml + ml.T)) / self._stiffness_floats(q)[:, None]
-
-    def _inverse(self, a: np.ndarray) -> np.ndarray:
-        """a^-1 by LAPACK's gesv against the identity -- what ``numpy.linalg.inv`` computes, bit
-        for bit, without its per-call overhead (a quarter of its time on a 6 x 6)."""
-        _, _, x, info = self._gesv(a, self._eye)
-        if info != 0:
-            raise np.linalg.LinAlgError("singular matrix" if info > 0 else f"gesv argument {-info}")
-        return x
 
     def _stiffness_floats(self, q: list) -> np.ndarray:
         """K_i [N/m] at the legs' extensions at the pose ``q`` (six floats), clipped to the stroke."""
