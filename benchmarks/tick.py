@@ -50,6 +50,16 @@ PERIOD_S = 0.002
 RUN_S = 12.0
 
 
+def _controller(controller_class, gains, **kw):
+    """A controller on the contact sensor, activated against the file's own plant copy where the
+    tree's runtime asks for the plant (a baseline from before that rule has no such argument)."""
+    import inspect
+
+    if "plant" in inspect.signature(controller_class.__init__).parameters:
+        kw["plant"] = gains.plant
+    return controller_class(gains, force_sensor="contact", **kw)
+
+
 def record_stream(path: Path) -> int:
     """The example's closed-loop docking run, every tick's Measurement as a dict, pickled."""
     import numpy as np
@@ -59,7 +69,7 @@ def record_stream(path: Path) -> int:
     from umbilical_design.sim.reference_plant import ReferencePlant
 
     gains = load_gainfile(HERE.parent / "examples" / "gains.toml")
-    ctl = Controller(gains, force_sensor="contact")
+    ctl = _controller(Controller, gains)
     plant = ReferencePlant(gains=gains, port_m=ctl.stewart.home[:3] + np.array([0.03, 0.008, -0.004]),
                            port_stiffness_n_per_m=1.5e4, force_noise_n=0.05)
     m = Measurement()
@@ -110,7 +120,7 @@ def probe(stream_path: str, cycles: int) -> dict:
     out: dict = {"root": str(root)}
     # tick cost, with and without forward kinematics; the refresh ticks
     for fk in (True, False):
-        c = Controller(gains, force_sensor="contact", use_forward_kinematics=fk)
+        c = _controller(Controller, gains, use_forward_kinematics=fk)
         m = Measurement()
         dec = c.legs.decoupling
         cost, refresh = [], []
@@ -128,7 +138,7 @@ def probe(stream_path: str, cycles: int) -> dict:
         out[key + "_refresh"] = _stats(refresh)
         out[key + "_phase"] = c.machine.phase.name
     # bytes per tick
-    c = Controller(gains, force_sensor="contact")
+    c = _controller(Controller, gains)
     m = Measurement()
     peak, left = [], []
     tracemalloc.start()
@@ -146,7 +156,7 @@ def probe(stream_path: str, cycles: int) -> dict:
         return out
     # heap growth over the passes (tracemalloc on): after the first pass, at the end
     gc.collect()
-    c = Controller(gains, force_sensor="contact")
+    c = _controller(Controller, gains)
     m = Measurement()
     mem = []
     tracemalloc.start()
@@ -168,7 +178,7 @@ def probe(stream_path: str, cycles: int) -> dict:
             continue
         gc.unfreeze()
         gc.collect()
-        c = Controller(gains, force_sensor="contact")
+        c = _controller(Controller, gains)
         m = Measurement()
         if frozen:
             c.prepare_realtime()
@@ -220,7 +230,7 @@ def loop(seconds: float, stream_path: Path) -> dict:
 
     gains = load_gainfile(HERE.parent / "examples" / "gains.toml")
     stream = pickle.loads(stream_path.read_bytes())
-    c = Controller(gains, force_sensor="contact")
+    c = _controller(Controller, gains)
     m = Measurement()
     frozen = c.prepare_realtime()
     n = int(round(seconds / PERIOD_S))

@@ -206,7 +206,7 @@ def _self_attributes(node) -> set:
 def test_no_runtime_step_reads_a_gain_file_section():
     """Statically: outside ``config.py`` (and ``trust.py``, at activation only: the rig's plant
     against the file's copy) no runtime module names a ``.plant`` or imports the gain
-    file (``controller.py``, ``activation.py`` and ``trust.py`` at activation only, ``config_spec.py`` for the
+    file (``controller.py``, ``loading.py``, ``activation.py`` and ``trust.py`` at activation only, ``config_spec.py`` for the
     keys' declared bounds), and no method the tick
     runs reads the file the controller keeps for callers (``self.gains``, ``.limits``, ``.rates``,
     ``.settings``)."""
@@ -217,10 +217,10 @@ def test_no_runtime_step_reads_a_gain_file_section():
         plant = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Attribute) and n.attr == "plant"]
         assert not plant, f"{path.name} reads .plant (lines {plant})"
         imports = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
-        if path.name not in ("controller.py", "activation.py", "config_spec.py"):    # (config_spec: the keys' bounds)
+        if path.name not in ("controller.py", "loading.py", "activation.py", "config_spec.py"):    # (config_spec: the keys' bounds)
             assert not any(m.startswith("gainfile") for m in imports), path.name
     kept = {"gains", "limits", "rates", "settings"}
-    for name in ("controller.py", "transitions.py", "pin.py", "standby.py", "undock.py"):
+    for name in ("controller.py", "realtime.py", "transitions.py", "pin.py", "standby.py", "undock.py"):
         tree = ast.parse((RUNTIME / name).read_text())
         for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
             for fn in (n for n in cls.body if isinstance(n, ast.FunctionDef)):

@@ -29,7 +29,7 @@ def gains():
 def _docking(gains, verified: bool = True):
     """A controller docking against the independent-leg plant's port face (25 mm ahead), and a
     function that runs it ``n`` ticks."""
-    c = Controller(gains, force_sensor="contact", unverified_for_tests=not verified)
+    c = Controller(gains, plant=gains.plant, force_sensor="contact", unverified_for_tests=not verified)
     plant = LinearLegsPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.025, 0.0, 0.0]))
     m = Measurement()
     k = [0]
@@ -146,7 +146,7 @@ def test_after_prepare_realtime_no_collection_starts_inside_a_tick(gains):
 def test_prepare_realtime_keeps_a_disabled_collector_disabled(gains):
     """A process that runs with the collector off keeps it off (the tick enables only what it
     disabled)."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact")
     c.prepare_realtime()
     gc.disable()
     try:
@@ -161,7 +161,7 @@ def test_the_refresh_computes_the_laws_d_and_its_inverse(gains):
     """The runtime's refresh (M(q) on floats) against the law's own D(q) (``LegSpaceDecoupling.matrix``,
     numpy throughout) at 200 poses over the workspace: within 1e-12 of the largest entry (float
     reassociation; measured about 4e-16), and D^-1 is numpy's inverse of that D bit for bit."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact")
     dec = c.legs.decoupling
     rng = np.random.default_rng(7)
     home = np.array(c.home)
@@ -177,7 +177,7 @@ def test_the_refresh_computes_the_laws_d_and_its_inverse(gains):
 
 def test_the_refresh_keeps_d_where_it_cannot_be_computed(gains):
     """A pose that is no number leaves D and its pose as they were (False)."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact")
     dec = c.legs.decoupling
     assert dec.refresh(list(c.home))
     rows, at = [list(r) for r in dec.rows], list(dec.pose_at)

@@ -52,24 +52,24 @@ reads the config and the state only.
 
 from __future__ import annotations
 
-import gc
 import math
-from pathlib import Path
 
 from ..laws.platform.decoupling import REFRESH_TICKS
-from ..core.errors import WHOLE_FILE, GainFileError
+from ..core.errors import GainFileError
 from ..gainfile.file import GainFile
 from ..laws.impedance.plate_inertia import ContactGateFilter
 from .config import FORCE_SENSORS, RuntimeConfig
 from .io import Command, Measurement
 from .phases import Phase
+from .loading import Loading
 from .pin import PinAndPortMotion
+from .realtime import Realtime
 from .snapshot import Snapshots
 from .standby import Standby
 from .state import ControllerState, SubPhase
 from .transitions import PhaseEntry
 from .undock import Undocking, undock_from
-from .activation import build_parts, config_from_json  # noqa: I001 - (once, at activation)
+from .activation import build_parts  # noqa: I001 - (once, at activation)
 from .trust import refuse_untrusted
 
 __all__ = ["Controller"]
@@ -80,7 +80,7 @@ _COMPLIANT_HOLD, _COMPLIANT_WITHDRAW = SubPhase.COMPLIANT_HOLD, SubPhase.COMPLIA
 _WITHDRAW_PENDING, _WITHDRAWING = SubPhase.WITHDRAW_PENDING, SubPhase.WITHDRAWING
 
 
-class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
+class Controller(Loading, Realtime, PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
     """Runs one gain file.
 
     Parameters
@@ -182,173 +182,6 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
             dec = self.legs.decoupling
             if dec.moved(pose):
                 dec.refresh(pose)
-
-    @classmethod
-    def from_gain_file(cls, path: str | Path, *, plant=None, trusted_keys=None, attestation: str | Path | None = None,
-                       use_forward_kinematics: bool = True, unverified_for_tests: bool = False,
-                       force_sensor: str = "plate") -> "Controller":
-        """Load, validate strictly, re-verify once (every check-gains criterion) against the
-        rig's plant file or under the gate's signed attestation, and build.
-
-        Parameters
-        ----------
-        path
-            The gain file.
-        plant
-            The rig's plant file (or a parsed plant): see :class:`Controller`.
-        trusted_keys
-            The public keys the rig trusts (``keygen``'s ``.pub`` paths, PEM bytes or the raw 32
-            bytes): the attestation (``path + '.att'``, or ``attestation``) must be signed by one
-            of them over exactly these bytes, this package version and a passing verdict
-            (``verify.attestation``); another version is refused, naming both (check and sign
-            the file again with this one).
-        attestation
-            The attestation's path, when not beside the file.
-        use_forward_kinematics
-            See :class:`Controller`.
-        unverified_for_tests
-            Skip the re-verification and the rule of trust (tests of deliberately broken files only).
-        force_sensor
-            See :class:`Controller`.
-
-        Returns
-        -------
-        Controller
-
-        Raises
-        ------
-        GainFileError
-            Unreadable, malformed, incomplete, or failing a check (the checks are named);
-            neither ``plant`` nor ``trusted_keys``; the attestation missing, not signed by a
-            trusted key, or not of these bytes, this version and a pass
-            (``verify.attestation.AttestationError``, one line saying what to do).
-
-        Examples
-        --------
-        >>> c = Controller.from_gain_file("examples/gains.toml", plant="examples/plant.toml")     # doctest: +SKIP
-        >>> c = Controller.from_gain_file("gains.toml", trusted_keys=["ci.pub"])                 # doctest: +SKIP
-        """
-        from ..core.safe_input import InputRefused, read_regular_file
-        from ..gainfile.file import parse_gainfile_bytes
-
-        try:
-            data = read_regular_file(path)      # read once: the bytes checked are the bytes signed
-        except InputRefused as exc:
-            raise GainFileError("(file)", WHOLE_FILE, str(exc), path=str(path)) from None
-        attested = None
-        if trusted_keys is not None and not unverified_for_tests:     # (the bytes first: any edit is named so)
-            from ..verify.attestation import verify_attestation
-
-            attested = verify_attestation(data, trusted_keys, gains_path=path, attestation=attestation)
-        gains = parse_gainfile_bytes(data, path=str(path))
-        try:
-            return cls(gains, plant=plant, attested=attested, use_forward_kinematics=use_forward_kinematics,
-                       unverified_for_tests=unverified_for_tests, force_sensor=force_sensor)
-        except GainFileError as exc:
-            if exc.path is None:
-                raise GainFileError(exc.field, exc.value, exc.accepted, path=str(path)) from None
-            raise
-
-    @classmethod
-    def from_config(cls, cfg: RuntimeConfig, *, provenance: dict | None = None) -> "Controller":
-        """The controller of a configuration alone (no gain file: :attr:`gains`, ``limits``,
-        ``rates`` and ``settings`` are None), not verified here: the JSON route, whose export
-        ran the activation's checks on the gain file (:meth:`from_runtime_config_json`).
-
-        Parameters
-        ----------
-        cfg
-            The configuration (its activation options included).
-        provenance
-            Kept as :attr:`provenance` (the JSON document's header: digests, verification).
-
-        Returns
-        -------
-        Controller
-
-        Examples
-        --------
-        >>> c = Controller.from_config(Controller.from_gain_file("examples/gains.toml",
-        ...                                                      plant="examples/plant.toml").config)  # doctest: +SKIP
-        """
-        self = cls.__new__(cls)
-        self.gains = self.limits = self.rates = self.settings = None
-        self.provenance = provenance
-        self._activate(cfg)
-        return self
-
-    @classmethod
-    def from_runtime_config_json(cls, path: str | Path) -> "Controller":
-        """The controller of a runtime-config JSON file (``umbilical-design export GAINS --format
-        json``), read strictly; it needs no gain file and no plant file and trusts the export's
-        verification, which its header (:attr:`provenance`) records.
-
-        Parameters
-        ----------
-        path
-            The JSON file.
-
-        Returns
-        -------
-        Controller
-
-        Raises
-        ------
-        ConfigDocumentError
-            Unreadable, another schema version, or a field missing, unknown, mistyped or out of
-            range (one line naming it, its value and the accepted range).
-
-        Examples
-        --------
-        >>> c = Controller.from_runtime_config_json("runtime.json")     # doctest: +SKIP
-        """
-        cfg, header = config_from_json(path)
-        return cls.from_config(cfg, provenance=header)
-
-    def prepare_realtime(self) -> int:
-        """Ready the process for the real-time loop; call once, after activation (every
-        controller the process runs built) and before the first tick.
-
-        Collects what activation left behind, then freezes every object still alive -- the
-        activation's parts, numpy's and the interpreter's own -- out of the garbage collector's
-        reach (``gc.freeze``): a collection triggered later (by the rig's own code: the tick
-        leaves no container behind) then scans only what was allocated since, not the tens of
-        thousands of objects activation made, so its pause stays short. A frozen object is still
-        freed when its last reference goes; only reference cycles among them are never
-        collected. From then on each tick also holds off the automatic collection while it runs
-        (``gc.disable`` / ``gc.enable`` around it, when the collector is enabled): its transient
-        objects could otherwise be the allocation that crosses the collector's threshold, and
-        the pause would land inside the tick. This is a method the caller invokes, not part of
-        activation, because the freeze is process-wide: a process that builds controllers
-        repeatedly (a test session, a design sweep) would otherwise keep every cycle of every
-        activation.
-
-        Returns
-        -------
-        int
-            The objects frozen (``gc.get_freeze_count()``).
-
-        Examples
-        --------
-        >>> c = Controller.from_gain_file("examples/gains.toml")     # doctest: +SKIP
-        >>> c.prepare_realtime()                                     # doctest: +SKIP
-        """
-        gc.collect()
-        gc.freeze()
-        self.tick = self._tick_deferring_gc          # (an instance attribute: the method shadowed)
-        return gc.get_freeze_count()
-
-    def _tick_deferring_gc(self, m: Measurement) -> Command:
-        """:meth:`tick` with the automatic collection held off while it runs: a collection the
-        process's allocations make due lands on the next allocation after the tick, not inside
-        it (the tick's own objects are freed within it, so it makes none due by itself)."""
-        if _gc_isenabled():
-            _gc_disable()
-            try:
-                return _TICK(self, m)
-            finally:
-                _gc_enable()
-        return _TICK(self, m)
 
     def reset_state(self) -> None:
         """Power-up: nothing started, the port unknown, the phase machine's phase kept."""
@@ -476,7 +309,3 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
             cmd.k_e_estimate_n_per_m = self.estimator.stiffness_estimate
             cmd.x_e_estimate_m = imp.x_e_estimate_m
         self.reference.follow(ist.xc, ist.vc, self.config.follow_fraction)
-
-
-_TICK = Controller.tick
-_gc_isenabled, _gc_disable, _gc_enable = gc.isenabled, gc.disable, gc.enable

@@ -16,7 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import fields
 
-from ..laws.platform.stewart import ForwardTracker, Stewart
+from ..laws.platform.forward_tracker import ForwardTracker
+from ..laws.platform.stewart import Stewart
 from ..plant.sections.rig import PORT_SPEED_HISTORY as HISTORY   # vision samples kept for the speed's window
 from ..laws.vision.chain import VisionChain
 from ..core.statefields import delegate

@@ -131,7 +131,7 @@ def test_forward_tracker_follows_a_moving_pose(stewart):
     """The runtime's chord-Newton FK: along a trajectory at 0.25 m/s and 0.5 rad/s sampled at
     500 Hz, every tick converges to 1e-9 m of leg length within 6 iterations from the last
     pose and agrees with full Newton; the inverse Jacobian is refreshed only now and then."""
-    from umbilical_design.laws.platform.stewart import ForwardTracker
+    from umbilical_design.laws.platform.forward_tracker import ForwardTracker
 
     rng = np.random.default_rng(7)
     q = stewart.home.copy()
@@ -152,7 +152,7 @@ def test_forward_tracker_follows_a_moving_pose(stewart):
 
 
 def test_forward_tracker_keeps_the_last_pose_on_bad_lengths(stewart):
-    from umbilical_design.laws.platform.stewart import ForwardTracker
+    from umbilical_design.laws.platform.forward_tracker import ForwardTracker
 
     tr = ForwardTracker(stewart, stewart.home)
     before = list(tr.pose)
@@ -164,7 +164,7 @@ def test_forward_tracker_keeps_the_last_pose_on_bad_lengths(stewart):
 
 
 def test_forward_tracker_never_raises_on_numbers(stewart):
-    from umbilical_design.laws.platform.stewart import ForwardTracker
+    from umbilical_design.laws.platform.forward_tracker import ForwardTracker
 
     tr = ForwardTracker(stewart, stewart.home)
     for bad in ([1e308] * 6, [float("inf")] * 6, [-1e300, 1e300, 0.0, 0.0, 1.0, 2.0], [0.0] * 6):

@@ -1,4 +1,4 @@
-"""The working state of :class:`~umbilical_design.laws.platform.stewart.ForwardTracker`, the
+"""The working state of :class:`~umbilical_design.laws.platform.forward_tracker.ForwardTracker`, the
 runtime's tick-by-tick forward kinematics (a struct its owner may hold: the runtime controller's
 state)."""
 
@@ -14,7 +14,7 @@ __all__ = ["ForwardTrackerState"]
 
 @dataclass(slots=True, kw_only=True)
 class ForwardTrackerState:
-    """:class:`~umbilical_design.laws.platform.stewart.ForwardTracker`'s working values; the fields' metadata give
+    """:class:`~umbilical_design.laws.platform.forward_tracker.ForwardTracker`'s working values; the fields' metadata give
     their units and meaning."""
 
     pose: list = _f("m | rad", "the pose solved on the last tick (x, y, z, roll, pitch, yaw)", factory=lambda: [0.0] * 6)
