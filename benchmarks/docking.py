@@ -61,7 +61,7 @@ def docking_benchmarks(quick: bool = False, worlds: tuple[str, ...] = ("world", 
     simulated): the real-time factor, the tick share, and the ratio to the plant alone."""
     from umbilical_design.runtime import Controller
     from umbilical_design.sim.docking_job import run_docking, world_class
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     path, gains = _gains()
     rows = []

@@ -44,7 +44,7 @@ def main(argv: list[str]) -> int:
     from umbilical_design.design.impedance.latched import axes_from_plant, force_delay_s, predicted_peak_force
     from umbilical_design.runtime import Phase
     from umbilical_design.sim.docking_job import run_docking
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
     from umbilical_design.sim.sensors import SensorSettings
 
     try:

@@ -46,10 +46,10 @@ def previous_gains(gains):
 def run(gains, scenario: str, *, previous: bool, force_sensor: str, duration_s: float | None, seed: int):
     from umbilical_design.runtime import Controller
     from umbilical_design.sim.docking_job import run_docking
-    from umbilical_design.sim.docking_scenarios import SCENARIOS as ALL, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS as ALL, with_overrides
     from umbilical_design.sim.sensors import SensorSettings
 
-    from umbilical_design.sim.scenario_workspace import fit_scenario
+    from umbilical_design.verify.scenario_workspace import fit_scenario
 
     # fitted to the rig's proven workspace, as the docking proof runs its scenario
     sc = fit_scenario(gains.plant, with_overrides(ALL[scenario], duration_s=duration_s)).fitted

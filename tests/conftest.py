@@ -78,7 +78,7 @@ def gentle_scenario():
     proof's mechanism is tested apart from the verdict on the shipped design): track a port
     standing 200 mm ahead (z 80 mm: inside the shipped rig's proven workspace with the fit's 10 mm
     margin, so the proof's fit leaves it as it is), undock at 4 s, return home; 10 s."""
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     return with_overrides(SCENARIOS["tracking"], name="inserting", sway_speed_m_s=(0.0, 0.0, 0.0), undock_t_s=4.0,
                           port_start_m=(0.2, 0.0, 0.08),
@@ -105,7 +105,7 @@ def set_lvdt_noise(plant_doc: dict, value_m: float) -> None:
 def proof_scenario(monkeypatch):
     """The proof's scenario replaced by :func:`gentle_scenario` for one test (``docked``'s file
     was proven on it: check-gains' scenario check then holds)."""
-    from umbilical_design.sim.docking_scenarios import SCENARIOS
+    from umbilical_design.verify.docking_scenarios import SCENARIOS
 
     monkeypatch.setitem(SCENARIOS, "inserting", gentle_scenario())
     return SCENARIOS["inserting"]
@@ -118,7 +118,7 @@ def docked(tmp_path_factory):
     from umbilical_design.app.pipeline import run_design
     from umbilical_design.gainfile.file import write_gainfile
     from umbilical_design.plant.file import load_plant
-    from umbilical_design.sim.docking_scenarios import SCENARIOS
+    from umbilical_design.verify.docking_scenarios import SCENARIOS
 
     folder = tmp_path_factory.mktemp("docked")
     plant_path = folder / "plant.toml"

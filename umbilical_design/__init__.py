@@ -25,7 +25,7 @@ _API = {
     "write_gainfile": ("umbilical_design.gainfile.file", "write_gainfile"),
     "check_files": ("umbilical_design.verify.files", "check_files"),
     "Controller": ("umbilical_design.runtime.controller", "Controller"),
-    "SCENARIOS": ("umbilical_design.sim.docking_scenarios", "SCENARIOS"),
+    "SCENARIOS": ("umbilical_design.verify.docking_scenarios", "SCENARIOS"),
 }
 
 
@@ -46,8 +46,8 @@ def simulate_docking(gains: Any, scenario: str = "inserting", *, seed: int = 0, 
     ``gains`` (a loaded gain file) in closed loop; ``fit_workspace`` fits it to the rig's proven
     workspace first, as ``simulate-docking --fit-workspace``. Returns the run (its ``criteria()``)."""
     from .sim.docking_job import run_docking
-    from .sim.docking_scenarios import SCENARIOS
-    from .sim.scenario_workspace import fit_scenario
+    from .verify.docking_scenarios import SCENARIOS
+    from .verify.scenario_workspace import fit_scenario
 
     sc = SCENARIOS[scenario]
     if fit_workspace:

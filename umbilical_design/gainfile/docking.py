@@ -59,7 +59,7 @@ class DockingSection:
     """The docking simulation that proved the file, bound to its inputs (see the module notes)."""
 
     scenario: str = param(unit="", doc="simulate-docking's scenario (section 5.3: inserting)", kind=str)
-    scenario_sha256: str = _sha("the scenario's whole definition (sim.docking_scenarios) as run")
+    scenario_sha256: str = _sha("the scenario's whole definition (verify.docking_scenarios) as run")
     mode: str = param(unit="", doc="'dock': approach, insert, latch, follow, undock, return; 'track': track only",
                       kind=str, choices=("dock", "track"))
     duration_s: float = param(unit="s", doc="the scenario's duration (the run ends earlier once home)", gt=0)
@@ -68,7 +68,7 @@ class DockingSection:
     world_substeps: int = param(unit="", doc="classical RK4 steps per servo tick (the valves exact between)",
                                 kind=int, ge=1, le=1000)
     force_sensor: str = param(unit="", doc="what the runtime's force input read", kind=str, choices=FORCE_SENSORS)
-    sensors_sha256: str = _sha("the sensor settings simulated (sim.sensors.SensorSettings)")
+    sensors_sha256: str = _sha("the sensor settings simulated (verify.sensor_settings.SensorSettings)")
     plant_sha256: str = _sha("the [plant] copy")
     sections_sha256: str = _sha("every other design section of the file (the gains the runtime ran)")
     simulated_s: float = param(unit="s", doc="simulated time: the run ends once home after the undock", gt=0)

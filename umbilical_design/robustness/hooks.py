@@ -27,7 +27,7 @@ from dataclasses import replace
 from .criteria import Criterion, Evaluation, Outcome, register
 
 FOLLOWING_MODULE = "umbilical_design.design.impedance.following"
-DOCKING_MODULES = ("umbilical_design.sim.docking_job", "umbilical_design.sim.docking_scenarios",
+DOCKING_MODULES = ("umbilical_design.sim.docking_job", "umbilical_design.verify.docking_scenarios",
                    "umbilical_design.sim.sensors")
 
 
@@ -94,7 +94,7 @@ def dispersed_docking_run(ctx, truth, scenario: str, *, fit: bool = True):
         plant = plant.replace(docking=replace(plant.docking, coulomb_friction_n=truth["coulomb_friction_n"]))
     sc = scen.SCENARIOS[scenario]
     if fit:
-        sc = importlib.import_module("umbilical_design.sim.scenario_workspace").fit_scenario(ctx.gains.plant, sc).fitted
+        sc = importlib.import_module("umbilical_design.verify.scenario_workspace").fit_scenario(ctx.gains.plant, sc).fitted
     sc = replace(sc, sway_amplitude_m=(truth["sway_amplitude_m"], *sc.sway_amplitude_m[1:]),
                  sway_speed_m_s=(truth["sway_speed_m_s"], *sc.sway_speed_m_s[1:]))
     base = sens.SensorSettings.for_plant(plant)

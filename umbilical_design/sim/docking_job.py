@@ -18,12 +18,12 @@ import numpy as np
 from ..gainfile.file import GainFile
 from ..runtime import Controller, Measurement, Phase
 from .docking_result import COLUMNS, DockingRun
-from .docking_scenarios import DockingScenario
+from ..verify.docking_scenarios import DockingScenario
 from .target_simulator import TargetSimulator
 from .sensors import SensorSettings, SensorSuite
 from .world import DockingWorld
 from .reference_plant import ReferenceWorld
-from .scenario_workspace import port_path
+from ..verify.scenario_workspace import port_path
 
 __all__ = ["DockingRun", "HOME_HOLD_S", "SAFE_STOP_HOLD_S", "run_docking", "world_class"]
 
@@ -84,7 +84,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     gains
         The gain file (it must pass check-gains: the controller refuses it otherwise).
     scenario
-        :class:`~umbilical_design.sim.docking_scenarios.DockingScenario`.
+        :class:`~umbilical_design.verify.docking_scenarios.DockingScenario`.
     plant
         The rig's truth (the plant file); default: the gain file's copy.
     sensors
@@ -193,7 +193,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
 
 
 def _port_path(plant, sc: DockingScenario):
-    """The scenario's path against the plant's proven workspace (``sim.scenario_workspace``)."""
+    """The scenario's path against the plant's proven workspace (``verify.scenario_workspace``)."""
     return port_path(plant, sc) if getattr(plant, "workspace", None) is not None else None
 
 

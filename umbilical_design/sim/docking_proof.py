@@ -8,8 +8,8 @@ runtime on the file, bound into its [docking] section (``gainfile_docking``), an
   again from the file, compared field by field (:data:`RERUN_REL`, :data:`RERUN_ABS`).
 
 The proof always runs what the file and the tool define: the scenario by name
-(``sim.docking_scenarios.SCENARIOS``) fitted to the file's plant (:func:`proof_scenario`: the
-port moved into the plant's proven workspace, ``sim.scenario_workspace.fit_scenario`` at its
+(``verify.docking_scenarios.SCENARIOS``) fitted to the file's plant (:func:`proof_scenario`: the
+port moved into the plant's proven workspace, ``verify.scenario_workspace.fit_scenario`` at its
 default margin; the [docking] section's scenario digest is the fitted scenario's), the sensors
 of the file's [plant] copy
 (``SensorSettings.for_plant``, the force plate), the seed (:data:`PROOF_SEED`), the chambered
@@ -29,8 +29,8 @@ from .docking_section import docking_section_from_run
 from ..verify.checks import Check
 from ..verify.docking import PROOF_SCENARIO
 from .docking_result import Criterion, DockingRun
-from .docking_scenarios import SCENARIOS, DockingScenario
-from .scenario_workspace import ScenarioFit, fit_scenario
+from ..verify.docking_scenarios import SCENARIOS, DockingScenario
+from ..verify.scenario_workspace import ScenarioFit, fit_scenario
 from .sensors import SensorSettings
 from ..runtime import Controller
 from .docking_job import run_docking
@@ -53,7 +53,7 @@ library's last bits, never a different run (a phase one tick later differs in ``
 
 def proof_scenario(plant, name: str = PROOF_SCENARIO) -> ScenarioFit:
     """The proof's scenario on ``plant``: ``SCENARIOS[name]`` fitted to its proven workspace
-    (:func:`~umbilical_design.sim.scenario_workspace.fit_scenario`, default margin). Where an axis
+    (:func:`~umbilical_design.verify.scenario_workspace.fit_scenario`, default margin). Where an axis
     cannot be fitted (``fit.fits`` False) the scenario is left there as it was, and the run's
     ``port_path_within_workspace`` criterion fails: the proof cannot pass on that rig."""
     return fit_scenario(plant, SCENARIOS[name])

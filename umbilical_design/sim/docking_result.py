@@ -27,8 +27,8 @@ import numpy as np
 from ..core.criteria import plain
 from ..runtime import Phase
 from .docking_criteria import CRITERIA, Criterion
-from .docking_scenarios import DockingScenario
-from .scenario_workspace import travelled
+from ..verify.docking_scenarios import DockingScenario
+from ..verify.scenario_workspace import travelled
 
 __all__ = ["COLUMNS", "CRITERIA", "Criterion", "DockingRun"]
 
@@ -70,8 +70,8 @@ class DockingRun:
     reference_step_max_m: float
     insertion_depth_m: float | None = None
     cpu_s: float = math.nan
-    port_path: object | None = None       # sim.scenario_workspace.PortPath: the path against the proven box
-    scenario_fit: object | None = None    # sim.scenario_workspace.ScenarioFit: when the scenario was fitted
+    port_path: object | None = None       # verify.scenario_workspace.PortPath: the path against the proven box
+    scenario_fit: object | None = None    # verify.scenario_workspace.ScenarioFit: when the scenario was fitted
 
     def col(self, name: str) -> np.ndarray:
         return self.data[:, self.columns.index(name)]
@@ -268,7 +268,7 @@ class DockingRun:
     @property
     def platform_path(self):
         """Where the platform went in this run against the proven workspace (``port_path``'s
-        bounds; ``sim.scenario_workspace.travelled``), None without ``port_path``."""
+        bounds; ``verify.scenario_workspace.travelled``), None without ``port_path``."""
         if self.port_path is None:
             return None
         i = self.columns.index("x_m")

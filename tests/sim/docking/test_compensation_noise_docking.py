@@ -15,7 +15,7 @@ import pytest
 
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.sim.docking_job import run_docking
-from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 from umbilical_design.sim.docking_result import COLUMNS
 from umbilical_design.design.coupled.deadband import NOISE_DEADBAND_SIGMA, command_rms_v
 

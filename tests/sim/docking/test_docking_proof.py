@@ -93,7 +93,7 @@ def test_a_section_copied_from_another_file_is_stale(docked, designed):
 
 def test_a_changed_scenario_or_sensors_make_the_result_stale(docked, monkeypatch):
     from umbilical_design.sim.docking_proof import docking_checks
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     gf = load_gainfile(docked[0])
     monkeypatch.setitem(SCENARIOS, "inserting", with_overrides(gentle_scenario(), undock_t_s=4.5))
@@ -165,7 +165,7 @@ def test_write_binds_only_the_shipped_proof(extra, docked, tmp_path):
 
 
 def test_write_writes_nothing_when_the_run_fails(designed, monkeypatch, tmp_path):
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     monkeypatch.setitem(SCENARIOS, "inserting", with_overrides(gentle_scenario(), duration_s=1.0))
     g = tmp_path / "g.toml"
@@ -191,7 +191,7 @@ def test_design_prove_docking_binds_it(docked, proof_scenario, tmp_path):
 
 
 def test_design_fails_plainly_when_the_docking_fails_and_writes_nothing(docked, monkeypatch, tmp_path):
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     monkeypatch.setitem(SCENARIOS, "inserting", with_overrides(gentle_scenario(), duration_s=3.0))  # never home
     existing = tmp_path / "g.toml"
@@ -284,7 +284,7 @@ def test_the_proof_runs_the_scenario_fitted_to_its_plant_and_binds_the_fitted_di
     from umbilical_design.gainfile.file import build_gainfile
     from umbilical_design.plant.file import load_plant
     from umbilical_design.sim.docking_proof import docking_checks, proof_scenario, prove_docking, scenario_sha256
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     path, _, plant_path = docked
     gf = load_gainfile(path)

@@ -12,7 +12,7 @@ import pytest
 from umbilical_design.runtime import Phase
 from umbilical_design.runtime.phases import Transition
 from umbilical_design.sim.docking_result import COLUMNS, DockingRun
-from umbilical_design.sim.docking_scenarios import SCENARIOS
+from umbilical_design.verify.docking_scenarios import SCENARIOS
 
 pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 

@@ -11,7 +11,7 @@ import pytest
 from umbilical_design.app.cli.support import dumps_json
 from umbilical_design.runtime import Controller, Phase
 from umbilical_design.sim.docking_job import run_docking
-from umbilical_design.sim.docking_scenarios import SCENARIOS, DockingScenario, with_overrides
+from umbilical_design.verify.docking_scenarios import SCENARIOS, DockingScenario, with_overrides
 
 from tests.sim.docking.conftest import WORLD
 

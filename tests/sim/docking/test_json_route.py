@@ -23,7 +23,7 @@ from umbilical_design.runtime import Controller, Measurement, Phase, RuntimeConf
 from umbilical_design.runtime.config_json import document, document_text
 from umbilical_design.sim.docking_job import run_docking
 from umbilical_design.sim.docking_proof import proof_scenario
-from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
 from tests.conftest import REPO
 

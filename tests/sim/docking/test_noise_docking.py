@@ -25,7 +25,7 @@ import pytest
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller
 from umbilical_design.sim.docking_job import run_docking
-from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 from umbilical_design.sim.sensors import SensorSettings
 
 pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps

@@ -1,4 +1,4 @@
-"""A docking scenario against the rig's proven workspace (``sim.scenario_workspace``): the port
+"""A docking scenario against the rig's proven workspace (``verify.scenario_workspace``): the port
 path docked, the fit that moves it inside with a margin, the criterion in the run and the CLI's
 options. Every expected number is worked out by hand in the comments (mm, from home)."""
 
@@ -16,8 +16,8 @@ from umbilical_design.plant.sections.body import Workspace
 from umbilical_design.core.errors import ParameterError
 from umbilical_design.plant.file import load_plant
 from umbilical_design.sim.docking_proof import proof_scenario, scenario_sha256
-from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
-from umbilical_design.sim.scenario_workspace import (default_margin_m, docking_x_minimum, fit_scenario, port_path,
+from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
+from umbilical_design.verify.scenario_workspace import (default_margin_m, docking_x_minimum, fit_scenario, port_path,
                                                      travelled)
 
 from tests.conftest import REPO

@@ -51,7 +51,7 @@ def test_bad_waves_are_refused_by_name(kw, field):
 def test_every_scenario_starts_with_the_port_beyond_the_pins_tips(plant):
     """At t = 0 the pins (on the connector face at the platform origin) must be out of the holes:
     the port's face further ahead than the pins are long, also at the waves' x extreme."""
-    from umbilical_design.sim.docking_scenarios import SCENARIOS
+    from umbilical_design.verify.docking_scenarios import SCENARIOS
 
     for sc in SCENARIOS.values():
         assert sc.port_start_m[0] - sc.sway_amplitude_m[0] > plant.docking.pin_length_m, sc.name

@@ -10,7 +10,7 @@ import pytest
 
 from umbilical_design.runtime import Phase
 from umbilical_design.sim.docking_job import run_docking
-from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 from umbilical_design.sim.sensors import SensorSettings
 
 pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps

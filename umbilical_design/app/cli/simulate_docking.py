@@ -105,7 +105,7 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     exit 1 when a criterion fails, among them that the scenario's port path, docked, lies in the
     plant's proven workspace (--fit-workspace moves it there).
     """
-    from ...sim.docking_scenarios import SCENARIOS, with_overrides
+    from ...verify.docking_scenarios import SCENARIOS, with_overrides
 
     _check_fit(fit_workspace, fit_margin_mm, port_start_mm, write)
     if sway_accel_mm_s2 is not None and not sway_accel_mm_s2 > 0.0:         # (False for nan)
@@ -129,14 +129,14 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
                          f"({gains.plant_source}); the proof runs the file's own plant: give that plant or none")
     fit = None
     if fit_workspace and not write:          # (--write: the proof fits the shipped scenario itself)
-        from ...sim.scenario_workspace import fit_scenario
+        from ...verify.scenario_workspace import fit_scenario
 
         fit = fit_scenario(loaded.plant, sc, margin_m=None if fit_margin_mm is None else fit_margin_mm * 1e-3,
                            keep_amplitude=sway_amplitude_mm is not None)
         sc = fit.fitted
     if not (quiet or as_json):               # said before the run: the rig's proof covers only its box
         from ...sim.docking_proof import proof_scenario
-        from ...sim.scenario_workspace import port_path
+        from ...verify.scenario_workspace import port_path
 
         planned = proof_scenario(loaded.plant).fitted if write else sc
         click.echo("before simulating: " + port_path(loaded.plant, planned).text(), err=True)

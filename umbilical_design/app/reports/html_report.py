@@ -121,7 +121,7 @@ def _docking_run(gf: Any, fr: Any) -> tuple[Any | None, Any | None, str]:
         return None, None, "The file fails check-gains, so the runtime refuses it: no docking run was made for the figures."
     from ...core.errors import GainFileError
     from ...sim.docking_proof import proof_scenario, prove_docking, rerun_check
-    from ...sim.docking_scenarios import SCENARIOS
+    from ...verify.docking_scenarios import SCENARIOS
 
     d = gf.docking
     if d.scenario not in SCENARIOS:

@@ -127,7 +127,7 @@ def port_path(plant, scenario: DockingScenario) -> PortPath:
     Examples
     --------
     >>> from umbilical_design.plant.file import load_plant
-    >>> from umbilical_design.sim.docking_scenarios import SCENARIOS
+    >>> from umbilical_design.verify.docking_scenarios import SCENARIOS
     >>> path = port_path(load_plant(None).plant, SCENARIOS["inserting"])
     >>> [a.axis for a in path.outside]
     ['x', 'y', 'z']
