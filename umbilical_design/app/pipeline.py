@@ -117,7 +117,7 @@ def _check_gains(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
                                    "limits": plant.limits, "rates": plant.rates,
                                    "runtime": plant.runtime, "following": following_section_from_check(r.following)},
                         command=ctx["command"], tool_version=ctx["tool_version"], created_utc=ctx["created_utc"])
-    checks = verify_gainfile(gf)
+    checks = verify_gainfile(gf, require_docking=False)      # (the docking proof is the next step)
     failed = [c for c in checks if not c.ok]
     if failed:
         more = f"; {len(failed) - 1} more failed: " + ", ".join(c.name for c in failed[1:]) if len(failed) > 1 else ""
@@ -127,7 +127,7 @@ def _check_gains(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
 
 def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     from ..gainfile.file import build_gainfile
-    from ..sim.docking_proof import PROOF_SCENARIO, docking_checks, prove_docking
+    from ..sim.docking_proof import PROOF_SCENARIO, prove_docking
     from ..verify.checks import Checks
     from ..verify.docking import verify_docking
 
@@ -143,9 +143,8 @@ def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     gf = build_gainfile(r.loaded, {**r.gainfile.sections, "docking": proof.section}, command=ctx["command"],
                         tool_version=ctx["tool_version"], created_utc=ctx["created_utc"])
     c = Checks()
-    verify_docking(gf, c, require=True)          # the binding, as check-gains will check it
-    extra, _ = docking_checks(gf, full=False)
-    checks = [*r.checks, *c.items, *extra]
+    verify_docking(gf, c, require=True)          # the binding, as check-gains and the runtime will check it
+    checks = [*r.checks, *c.items]
     failed = [x for x in checks if not x.ok]
     if failed:              # (a binding that fails at once is a bug: said, never written)
         raise DesignError(f"step 5 ({STEPS[4]}) failed: " + "; ".join(f"{x.name}: {x.message}" for x in failed))

@@ -37,6 +37,7 @@ from .sections.sensors import Sensors
 from .sections.rig import (AXES, Compensation, Cylinder, DesignTargets, Environment, Fluid, ImpedanceTargets, Limits,
                            Rates, RuntimeSettings, SimulationDefaults, StewartGeometry, Supply, Valve)
 from .sections.vision import Vision
+from .reach import check_reach
 from ..core.schema import section_to_dict
 from .defaults import declared, fill_defaults, required_keys
 
@@ -123,6 +124,7 @@ class Plant:
             raise ParameterError("valve.rated_pressure_drop_pa", self.valve.rated_pressure_drop_pa,
                                  f"must not exceed supply.supply_pressure_pa - supply.return_pressure_pa = "
                                  f"{self.supply.supply_pressure_pa - self.supply.return_pressure_pa:g} Pa")
+        check_reach(self)           # the geometry within the platform's reach (plant.reach)
 
     def to_dict(self) -> dict[str, Any]:
         """The plant as a TOML-ready nested dict (the layout of the plant file)."""

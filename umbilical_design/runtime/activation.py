@@ -39,22 +39,27 @@ from .screen import MeasurementScreen, ScreenLimits
 __all__ = ["LVDT_PLAUSIBLE_M", "Parts", "activation_checks", "build_parts", "config_from_json", "refuse_unverified"]
 
 
-def activation_checks(gains: GainFile) -> list:
-    """Every check the activation makes of ``gains`` (check-gains' criteria, the coupled proof
-    included: ``verify.verify_gainfile``'s defaults), passed or not: the gate
-    :func:`refuse_unverified` applies, and the one the JSON export records it passed."""
+def activation_checks(gains: GainFile, *, allow_unproven: bool = False) -> list:
+    """Every check the activation makes of ``gains``, passed or not: check-gains' own
+    (``verify.verify_gainfile`` with the gate's defaults: the coupled proof, the docking proof
+    required and bound, its scenario and sensors included); the gate :func:`refuse_unverified`
+    applies, and the one the JSON export records it passed. ``allow_unproven``: a file without
+    its docking proof is accepted (``check-gains --allow-unproven``; the docking simulation,
+    which runs the runtime on the file to make the proof)."""
     from ..verify import verify_gainfile          # sympy-, click-free; loaded only at activation
 
-    return verify_gainfile(gains)
+    return verify_gainfile(gains, require_docking=not allow_unproven)
 
 
-def refuse_unverified(gains: GainFile) -> None:
-    """Raise :class:`GainFileError` naming every failing check-gains criterion of ``gains``."""
-    failed = [c for c in activation_checks(gains) if not c.ok]
+def refuse_unverified(gains: GainFile, *, allow_unproven: bool = False) -> None:
+    """Raise :class:`GainFileError` naming every failing check-gains criterion of ``gains`` (a
+    missing docking proof among them unless ``allow_unproven``), the first with its message."""
+    failed = [c for c in activation_checks(gains, allow_unproven=allow_unproven) if not c.ok]
     if failed:
         names = ", ".join(c.name for c in failed)
-        raise GainFileError("(file)", names, f"fails {len(failed)} check-gains criteria; the runtime runs only a "
-                            "verified gain file (run `umbilical-design check-gains` for the details)", path=None)
+        raise GainFileError("(file)", names, f"fails {len(failed)} check-gains criteria ({failed[0].name}: "
+                            f"{failed[0].message}); the runtime runs only a verified gain file (run "
+                            "`umbilical-design check-gains` for the details)", path=None)
 
 
 class Parts(NamedTuple):

@@ -87,6 +87,10 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
     unverified_for_tests
         Skip the re-verification at activation. For tests of the runtime's own behaviour on
         deliberately broken files only; never on a machine.
+    allow_unproven
+        Accept a file without its docking proof (``[docking]``; every other check still made,
+        as ``check-gains --allow-unproven``): for the docking simulation, which runs the
+        runtime on a file to prove it, and for bench work; a rig runs a proven file.
     force_sensor
         'plate' (the rig, Fig. 19c): the force input is the force plate's tared reading, which
         carries the inertial force and weight of the part in front of it (``[plant.body]
@@ -112,7 +116,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
 
     def __init__(self, gains: GainFile, *, use_forward_kinematics: bool = True,
                  unverified_for_tests: bool = False, force_sensor: str = "plate", feedforward: bool = True,
-                 compliance: bool = True) -> None:
+                 compliance: bool = True, allow_unproven: bool = False) -> None:
         if force_sensor not in FORCE_SENSORS:
             raise ValueError(f"force_sensor {force_sensor!r}: 'plate' or 'contact'")
         missing = gains.missing_sections
@@ -120,7 +124,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
             raise GainFileError("(file)", ", ".join(missing), "the runtime needs a complete gain file; "
                                 "missing section(s)", path=None)
         if not unverified_for_tests:
-            refuse_unverified(gains)
+            refuse_unverified(gains, allow_unproven=allow_unproven)
         # the file, kept for callers; the tick reads only the config and the state
         self.gains = gains
         self.limits, self.rates, self.settings = gains.limits, gains.rates, gains.runtime
@@ -169,7 +173,8 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
 
     @classmethod
     def from_gain_file(cls, path: str | Path, *, use_forward_kinematics: bool = True,
-                       unverified_for_tests: bool = False, force_sensor: str = "plate") -> "Controller":
+                       unverified_for_tests: bool = False, force_sensor: str = "plate",
+                       allow_unproven: bool = False) -> "Controller":
         """Load, validate strictly, re-verify once (every check-gains criterion) and build.
 
         Parameters
@@ -180,7 +185,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
             See :class:`Controller`.
         unverified_for_tests
             Skip the re-verification (tests of deliberately broken files only).
-        force_sensor
+        force_sensor, allow_unproven
             See :class:`Controller`.
 
         Returns
@@ -199,7 +204,7 @@ class Controller(PhaseEntry, PinAndPortMotion, Standby, Undocking, Snapshots):
         gains = load_gainfile(path)
         try:
             return cls(gains, use_forward_kinematics=use_forward_kinematics, unverified_for_tests=unverified_for_tests,
-                       force_sensor=force_sensor)
+                       force_sensor=force_sensor, allow_unproven=allow_unproven)
         except GainFileError as exc:
             if exc.path is None:
                 raise GainFileError(exc.field, exc.value, exc.accepted, path=str(path)) from None

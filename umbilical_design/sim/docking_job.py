@@ -112,12 +112,13 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     Raises
     ------
     GainFileError
-        The controller refuses the file (it fails a check-gains criterion).
+        The controller refuses the file (it fails a check-gains criterion; the docking proof
+        is not required: this run is how it is made).
     """
     plant = gains.plant if plant is None else plant
     sensors = SensorSettings.for_plant(plant) if sensors is None else sensors
     reads = "contact" if sensors.force_reads == "contact" or world == "reference" else "plate"
-    ctl = Controller(gains, force_sensor=reads) if controller is None else controller
+    ctl = Controller(gains, force_sensor=reads, allow_unproven=True) if controller is None else controller
     home = np.array(ctl.home)
     sc = scenario
     port = TargetSimulator(start_m=tuple(home[:3] + np.array(sc.port_start_m)), amplitude_m=sc.sway_amplitude_m,

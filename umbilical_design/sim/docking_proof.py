@@ -3,9 +3,10 @@ runtime on the file, bound into its [docking] section (``gainfile_docking``), an
 
 - :func:`prove_docking`: run the proof of a gain file; the sealed section when every criterion
   holds (``design``'s last proving step, ``simulate-docking --gains FILE --write``).
-- :func:`docking_checks`: what check-gains adds above ``verify.docking``'s binding: the stored
-  scenario and sensors are this tool's (else the result is stale), and with ``full`` the run
-  again from the file, compared field by field (:data:`RERUN_REL`, :data:`RERUN_ABS`).
+- :func:`docking_checks`: what ``check-gains --full`` adds above ``verify.docking``'s binding
+  (which the gate and the runtime's activation both check, the stored scenario and sensors
+  included): the run again from the file, compared field by field (:data:`RERUN_REL`,
+  :data:`RERUN_ABS`).
 
 The proof always runs what the file and the tool define: the scenario by name
 (``verify.docking_scenarios.SCENARIOS``) fitted to the file's plant (:func:`proof_scenario`: the
@@ -24,20 +25,20 @@ from dataclasses import dataclass, fields, replace
 
 from ..core.errors import GainFileError
 from ..gainfile.file import GainFile
-from ..gainfile.docking import DockingSection, canonical_sha256
+from ..gainfile.docking import DockingSection
 from .docking_section import docking_section_from_run
 from ..verify.checks import Check
-from ..verify.docking import PROOF_SCENARIO
+from ..verify.docking import PROOF_SCENARIO, proof_scenario, scenario_sha256, sensors_sha256, stored_scenario
 from .docking_result import Criterion, DockingRun
-from ..verify.docking_scenarios import SCENARIOS, DockingScenario
-from ..verify.scenario_workspace import ScenarioFit, fit_scenario
+from ..verify.docking_scenarios import DockingScenario
 from .sensors import SensorSettings
 from ..runtime import Controller
 from .docking_job import run_docking
 from .world import WorldSettings
 
 __all__ = ["DockingProof", "PROOF_SCENARIO", "PROOF_SEED", "RERUN_ABS", "RERUN_REL", "docking_checks",
-           "proof_scenario", "prove_docking", "rerun_check", "scenario_sha256", "sensors_sha256"]
+           "proof_scenario", "prove_docking", "rerun_check", "scenario_sha256", "sensors_sha256",
+           "with_docking_rerun"]
 
 PROOF_SEED = 0
 """The sensors' seed of the proof (any seed gives one run; this one is the file's)."""
@@ -49,24 +50,6 @@ relative or RERUN_ABS absolute (SI: 1 nm, 1 nN, 1 ns); strings (the phases to th
 the criteria) and flags exactly. On the machine that wrote the file the run is deterministic
 and agrees exactly (the report says which); the tolerance absorbs only a different floating-point
 library's last bits, never a different run (a phase one tick later differs in ``phases``)."""
-
-
-def proof_scenario(plant, name: str = PROOF_SCENARIO) -> ScenarioFit:
-    """The proof's scenario on ``plant``: ``SCENARIOS[name]`` fitted to its proven workspace
-    (:func:`~umbilical_design.verify.scenario_workspace.fit_scenario`, default margin). Where an axis
-    cannot be fitted (``fit.fits`` False) the scenario is left there as it was, and the run's
-    ``port_path_within_workspace`` criterion fails: the proof cannot pass on that rig."""
-    return fit_scenario(plant, SCENARIOS[name])
-
-
-def scenario_sha256(scenario: DockingScenario) -> str:
-    """The digest of a scenario's whole definition (every field)."""
-    return canonical_sha256(scenario)
-
-
-def sensors_sha256(settings: SensorSettings) -> str:
-    """The digest of the sensor settings simulated (every field)."""
-    return canonical_sha256(settings)
 
 
 @dataclass(frozen=True)
@@ -95,13 +78,15 @@ def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed
 
     ``scenario``: default :func:`proof_scenario` of the file's plant (``SCENARIOS[PROOF_SCENARIO]``,
     looked up at the call, fitted to the plant's proven workspace). ``controller``:
-    one already built from ``gf`` (default: ``Controller(gf)``, which refuses a file that fails
-    check-gains: :class:`GainFileError`).
+    one already built from ``gf`` (default: ``Controller(gf, allow_unproven=True)``: the file
+    is not proven yet, and the controller refuses a file that fails any other check-gains
+    criterion: :class:`GainFileError`).
     """
     fit = proof_scenario(gf.plant) if scenario is None else None
     sc = fit.fitted if fit is not None else scenario
     sensors = SensorSettings.for_plant(gf.plant)
-    ctl = Controller(gf, force_sensor=sensors.force_reads) if controller is None else controller
+    ctl = (Controller(gf, force_sensor=sensors.force_reads, allow_unproven=True) if controller is None
+           else controller)
     run = run_docking(gf, sc, plant=gf.plant, sensors=sensors, seed=seed, world="world", progress=progress,
                       controller=ctl)
     if fit is not None:
@@ -118,30 +103,43 @@ def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed
 
 
 def docking_checks(gf: GainFile, *, full: bool) -> tuple[list[Check], dict]:
-    """check-gains' docking checks beyond the binding (``verify.docking``), and the status the
-    report prints: ``{"present", "re_run", "status"}``."""
+    """``check-gains --full``'s re-run of ``gf``'s docking proof (``full`` False: none) and the
+    status the report prints: ``{"present", "re_run", "status"}``. The binding, the scenario and
+    the sensors are ``verify.docking``'s (every check-gains run and the runtime's activation)."""
     d = gf.docking
     if d is None:
-        return [], {"present": False, "re_run": False, "status": "NOT proven: no [docking] section (run "
-                    "`umbilical-design simulate-docking --gains FILE --write`)"}
-    out: list[Check] = []
-    sc = proof_scenario(gf.plant, d.scenario).fitted if d.scenario in SCENARIOS else None
-    same = sc is not None and scenario_sha256(sc) == d.scenario_sha256
-    out.append(Check("docking.scenario", same, d.scenario_sha256[:12], scenario_sha256(sc)[:12] if sc else None,
-                     f"the scenario {d.scenario!r} (fitted to the plant's proven workspace) is this tool's" if same else
-                     f"stale docking result: this tool's scenario {d.scenario!r} " +
-                     ("does not exist" if sc is None else "is not the one run (its definition changed since)") +
-                     "; rerun `umbilical-design simulate-docking --gains FILE --write`"))
-    sensors = sensors_sha256(SensorSettings.for_plant(gf.plant))
-    out.append(Check("docking.sensors", sensors == d.sensors_sha256, d.sensors_sha256[:12], sensors[:12],
-                     "the sensors simulated are the plant's" if sensors == d.sensors_sha256 else
-                     "stale docking result: the sensors the plant file declares are not those simulated; rerun "
-                     "`umbilical-design simulate-docking --gains FILE --write`"))
+        from ..verify.docking import NOT_PROVEN
+
+        return [], {"present": False, "re_run": False, "status": NOT_PROVEN}
     if not full:
-        return out, {"present": True, "re_run": False, "status": "bound, not re-run (use --full)"}
+        return [], {"present": True, "re_run": False, "status": "bound, not re-run (use --full)"}
+    sc, _ = stored_scenario(gf)
     check = _rerun_check(gf, d, sc)
-    out.append(check)
-    return out, {"present": True, "re_run": True, "status": "bound and re-run (--full): " + check.message}
+    return [check], {"present": True, "re_run": True, "status": "bound and re-run (--full): " + check.message}
+
+
+def with_docking_rerun(report):
+    """``report`` (a ``verify.CheckReport``) with ``check-gains --full``'s re-run of each readable
+    file's docking proof (:func:`docking_checks`); a file without one already fails
+    ``docking.proven``."""
+    from ..gainfile.file import load_gainfile
+
+    files = []
+    for f in report.files:
+        if f.error is not None:
+            files.append(f)
+            continue
+        try:
+            gf = load_gainfile(f.path)
+        except GainFileError:           # (changed since it was checked: the report already holds it)
+            files.append(f)
+            continue
+        if gf.docking is None:
+            files.append(f)
+            continue
+        extra, status = docking_checks(gf, full=True)
+        files.append(replace(f, checks=f.checks + tuple(extra), docking=status))
+    return replace(report, files=tuple(files))
 
 
 def _rerun_check(gf: GainFile, d: DockingSection, sc: DockingScenario | None) -> Check:

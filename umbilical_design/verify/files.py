@@ -11,15 +11,18 @@ from ..core.errors import GainFileError, ParameterError, one_line
 from ..core.safe_input import InputRefused, parse_toml_input, read_regular_file
 from ..plant.file import plant_and_defaults
 from .checks import Check
+from .docking import docking_status
 from .gainfile import verify_gainfile
 from .report import CheckReport, FileReport
 
 
 def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None = None,
-                coupled: bool = True, require_docking: bool = False) -> FileReport:
-    """Check one gain file's bytes; never raises for bad content. ``coupled`` (default True):
-    also the coupled-platform proof over the stored workspace (``verify.coupled``);
-    ``require_docking``: a file without [docking] fails (``verify.docking``)."""
+                coupled: bool = True, require_docking: bool = True) -> FileReport:
+    """Check one gain file's bytes (:func:`~.gainfile.verify_gainfile`, the runtime's checks);
+    never raises for bad content. ``coupled`` (default True): also the coupled-platform proof
+    over the stored workspace (``verify.coupled``); ``require_docking`` (default True): a file
+    without [docking] fails ``docking.proven`` (``verify.docking``). The report's ``docking``
+    says what was found (:func:`~.docking.docking_status`)."""
     from ..gainfile.file import parse_gainfile_bytes
 
     try:
@@ -37,7 +40,8 @@ def check_bytes(data: bytes, path: str, *, plant_file: tuple[bytes, str] | None 
     except Exception as exc:  # noqa: BLE001 - the report of the other files must survive
         return FileReport(path=path, error=one_line(f"{path}: the verification could not complete "
                                                     f"({type(exc).__name__}: {exc})"))
-    return FileReport(path=path, checks=tuple(checks))
+    return FileReport(path=path, checks=tuple(checks),
+                      docking=docking_status(gf, checks, required=require_docking, coupled=coupled))
 
 
 def _check_job(job: tuple[bytes, str, tuple[bytes, str] | None, bool, bool]) -> FileReport:
@@ -46,7 +50,7 @@ def _check_job(job: tuple[bytes, str, tuple[bytes, str] | None, bool, bool]) -> 
 
 
 def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 0,
-                coupled: bool = True, require_docking: bool = False) -> CheckReport:
+                coupled: bool = True, require_docking: bool = True) -> CheckReport:
     """Check every file; never raises for a bad file (it is reported as unreadable).
 
     ``plant_path``: the rig's plant file, the truth each file's provenance SHA-256 and
@@ -55,8 +59,8 @@ def check_files(paths: list[str], *, plant_path: str | None = None, jobs: int = 
     4 files on; 1: none). Each file's verification is independent and the report keeps the
     order of ``paths``; where processes cannot be forked the files are checked one after another.
     ``coupled`` (default True): also re-run each file's gains on the coupled platform over its
-    workspace grid; False: the per-leg criteria only. ``require_docking``: a file without a
-    [docking] section fails ``docking.proven`` (check-gains' default).
+    workspace grid; False: the per-leg criteria only. ``require_docking`` (default True, the
+    gate's and the runtime's): a file without a [docking] section fails ``docking.proven``.
 
     Raises
     ------

@@ -18,14 +18,16 @@ from .undock import verify_undock
 
 
 def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None,
-                    coupled: bool = True, require_docking: bool = False) -> list[Check]:
-    """Every criterion of a parsed gain file. ``plant_file`` = (bytes, path) also checks the
+                    coupled: bool = True, require_docking: bool = True) -> list[Check]:
+    """Every criterion of a parsed gain file: check-gains' and the runtime's activation's, one
+    function for both (``runtime.activation``). ``plant_file`` = (bytes, path) also checks the
     provenance SHA-256 and that the plant file still says what the file's copy says;
     ``coupled`` (default True: the runtime runs only gains proven on the platform) re-runs the
     gains on the coupled platform over the workspace (``verify.coupled``); False leaves out
     that proof (per-leg criteria only). A [docking] section's binding is always checked
-    (``verify.docking``); ``require_docking`` (check-gains' default, not the runtime's: its
-    docking run makes the section) fails a file without one."""
+    (``verify.docking``: its digests, seal, scenario, sensors and figures); ``require_docking``
+    (the default, the gate's and the runtime's) fails a file without one, False accepts it
+    (``--allow-unproven``; the docking simulation, which runs the runtime to make the proof)."""
     c = Checks()
     missing = gf.missing_sections
     c.add("sections.complete", not missing, missing, list(DESIGN_SECTIONS),

@@ -18,19 +18,23 @@ from .support import dumps_json, json_option
                    "as the runtime runs them (the [hydraulic] decoupling law, 500 Hz, the leg observer); "
                    "--no-coupled checks the per-leg criteria only (the runtime still requires the coupled proof).")
 @click.option("--full", is_flag=True,
-              help="Require each file's docking proof ([docking]: simulate-docking's inserting, a few seconds a "
-                   "file), re-run it and compare it with the stored result; without it a [docking] section's binding "
-                   "to the file is checked, the report says it was not re-run, and a file without one is reported "
-                   "NOT proven to dock (not a failure: a file from `design --no-prove-docking`, or written before the "
-                   "proof, passes every other criterion). A [certificate] is re-run at its stored sample sizes and seed "
-                   "and compared with the stored one (as long as `certify` took).")
+              help="Re-run each file's docking proof ([docking]: simulate-docking's inserting, a few seconds a "
+                   "file) and compare it with the stored result; without it the proof's binding to the file (its "
+                   "digests, seal, scenario, sensors and figures) is checked and the report says it was not re-run. "
+                   "A [certificate] is re-run at its stored sample sizes and seed and compared with the stored one "
+                   "(as long as `certify` took).")
+@click.option("--allow-unproven", is_flag=True,
+              help="Accept a file without its docking proof ([docking]), which fails by default (\"not proven\", "
+                   "exit 1; `design --no-prove-docking` writes such a file); the report says it was accepted. Every "
+                   "other criterion is still checked; the runtime refuses such a file unless allow_unproven=True. "
+                   "--full still requires the proof.")
 @click.option("--dispersions", "dispersions_path", type=click.Path(dir_okay=False), default=None,
               help="The dispersion file a [certificate] must have sampled (its SHA-256). Default: the shipped one.")
 @click.option("--list", "every", is_flag=True,
               help="Print every criterion (value, limit and margin in engineering units, as the report shows them), "
                    "not only the failed ones.")
 @json_option
-def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_path, every) -> None:
+def check_gains(files, plant_path, as_json, jobs, coupled, full, allow_unproven, dispersions_path, every) -> None:
     """Re-verify gain files for CI: exit 0 all pass, 1 a criterion fails, 2 a file is unreadable.
 
     Strict schema validation, then every criterion recomputed from the file alone: gains
@@ -38,9 +42,10 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_pat
     condition, the eq. 54, frequency-domain and contact verdicts over the stored environment
     range, adaptive and operating parameters against the plant, and the coupled platform over
     the stored workspace (unless --no-coupled); stored evidence that disagrees with the recomputation
-    is reported as stale or edited by hand. A [docking] result (simulate-docking's inserting, which
-    design runs as its last proving step) must be bound to the file's plant and sections; --full requires
-    it and re-runs it. A [certificate] (`certify`) must be bound to the file's plant and sections and to
+    is reported as stale or edited by hand. The docking proof ([docking]: simulate-docking's inserting,
+    which design runs as its last proving step) is required (unless --allow-unproven) and must be bound
+    to the file's plant, sections, scenario and sensors, as the runtime's activation checks it; --full
+    re-runs it. A [certificate] (`certify`) must be bound to the file's plant and sections and to
     the dispersion file, and must have passed; --full re-runs it. Each file's count says what it
     holds (the plant file's checks, the coupled platform, the docking proof bound or re-run).
     """
@@ -55,55 +60,17 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full, dispersions_pat
     from ...verify import check_files
 
     try:
-        report = check_files(list(files), plant_path=plant_path, jobs=jobs, coupled=coupled, require_docking=coupled and full)
+        report = check_files(list(files), plant_path=plant_path, jobs=jobs, coupled=coupled,
+                             require_docking=coupled and (full or not allow_unproven))
     except ParameterError as exc:
         raise InputError(str(exc)) from None
-    report = with_docking(report, full=full, require=coupled and full, coupled=coupled)
+    if full and coupled:
+        from ...sim.docking_proof import with_docking_rerun
+
+        report = with_docking_rerun(report)
     report = with_certificate(report, dispersions_path=dispersions_path, full=full)
     click.echo(dumps_json(report.to_json()) if as_json else report.summary(every=every))
     sys.exit(report.exit_code)
-
-
-# -- the docking part: above the binding that ``verify.docking`` checks in every file, the checks
-# only the docking simulation's layer can make (``sim.docking_proof``): the stored scenario and
-# sensors are this tool's, and with --full the run again. Each file's report says plainly which
-# was done (``FileReport.docking``).
-NOT_REQUIRED = "not required (--no-coupled: the per-leg criteria only)"
-NOT_DEMANDED = ("NOT proven: no [docking] section (--full requires it; `umbilical-design design` "
-                "or `simulate-docking --gains FILE --write` binds it)")
-
-
-def with_docking(report, *, full: bool, require: bool, coupled: bool = True):
-    """``report`` (a ``verify.CheckReport``) with each readable file's docking checks and status."""
-    from dataclasses import replace
-
-    from ...core.errors import GainFileError
-    from ...gainfile.file import load_gainfile
-
-    files = []
-    for f in report.files:
-        if f.error is not None:
-            files.append(f)
-            continue
-        try:
-            gf = load_gainfile(f.path)
-        except GainFileError:           # (changed since it was checked: the report already holds it)
-            files.append(f)
-            continue
-        if gf.docking is None:
-            others = [c.name for c in f.checks if not c.ok and not c.name.startswith("docking.")]
-            why = (f"the runtime refuses this file (it fails {', '.join(others)}), so it cannot be docked" if others
-                   else "run `umbilical-design simulate-docking --gains FILE --write`")
-            status = ({"present": False, "re_run": False, "status": f"NOT proven: no [docking] section; {why}"}
-                      if require else {"present": False, "re_run": False, "status": NOT_REQUIRED if not coupled
-                                       else NOT_DEMANDED})
-            files.append(replace(f, docking=status))
-            continue
-        from ...sim.docking_proof import docking_checks
-
-        extra, status = docking_checks(gf, full=full)
-        files.append(replace(f, checks=f.checks + tuple(extra), docking=status))
-    return replace(report, files=tuple(files))
 
 
 # -- the certificate part (``verify.certificate``: the binding; ``robustness.certificate_check``:

@@ -20,7 +20,8 @@ from .support import (CriterionFailed, command_line, dumps_json, guarded, json_o
                    "proven workspace, with the runtime on the designed file; a few seconds), its result bound into "
                    "the file's [docking] section; a failed criterion fails the design (exit 1, no file written). "
                    "--no-prove-docking skips it: the output and the file's header then say the file is not proven "
-                   "to dock, and check-gains --full fails it until `simulate-docking --gains FILE --write`.")
+                   "to dock; it fails the default check-gains gate (\"not proven\", exit 1) and the runtime refuses "
+                   "it until `simulate-docking --gains FILE --write` (or check-gains --allow-unproven).")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False), default=None,
               help="Also write the sign-off report of the written gain file (as `umbilical-design report GAINS "
                    "--plant PLANT --out REPORT`: one HTML file; its docking re-run adds some 10-30 s).")
@@ -191,8 +192,9 @@ def _write_report(target, loaded, report_path, *, quiet: bool) -> None:
 def _docking_line(proof) -> str:
     """design's summary line of step 5: the bound docking result, or plainly that there is none."""
     if proof is None:
-        return ("docking    NOT proven (not run: --no-prove-docking): the file has no [docking] section and "
-                "check-gains --full fails it until `umbilical-design simulate-docking --gains FILE --write`")
+        return ("docking    NOT proven (not run: --no-prove-docking): the file has no [docking] section, so it "
+                "FAILS the default gate (check-gains exits 1, \"not proven\") and the runtime refuses it, until "
+                "`umbilical-design simulate-docking --gains FILE --write` (check-gains --allow-unproven accepts it)")
     d = proof.section
     return (f"docking    {d.scenario} (section 5.3, seed {d.seed}, {d.force_sensor} sensor): converged at "
             f"{d.converged_t_s:.2f} s, latched {d.latched}, peak contact force {d.peak_contact_force_n:.1f} N "

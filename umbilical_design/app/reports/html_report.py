@@ -61,7 +61,6 @@ def build_report(gains_path: str, *, plant_path: str | None = None, command: str
         A file cannot be read, or the gain file is malformed (``exit_code`` 2 territory).
     """
     from ...core.version import __version__
-    from ..cli.check_gains import with_docking
     from ...core.errors import ParameterError
     from ...gainfile.file import parse_gainfile_bytes
     from ...core.safe_input import InputRefused, read_regular_file
@@ -78,7 +77,7 @@ def build_report(gains_path: str, *, plant_path: str | None = None, command: str
         except InputRefused as exc:
             raise ParameterError("--plant", plant_path, str(exc)) from None
     gf = parse_gainfile_bytes(data, path=gains_path)        # GainFileError: malformed (a ParameterError)
-    checked = with_docking(check_files([gains_path], plant_path=plant_path), full=False, require=False)
+    checked = check_files([gains_path], plant_path=plant_path)      # the gate's checks (an unproven file fails)
     fr = checked.files[0]
     if fr.error is not None:
         raise ParameterError("GAINS", gains_path, fr.error)
