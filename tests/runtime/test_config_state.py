@@ -147,7 +147,7 @@ def _poison(obj, seen: set) -> None:
 def _docking_stream(gains, seconds: float):
     """A docking, latched, unlatched and undocked with the pin engaged, on the coupled platform:
     (measurements, commands) per tick of the controller that ran it."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.13, 0.008, -0.004]),
                                 port_stiffness_n_per_m=1.5e4, force_noise_n=0.05, pin_stiffness_n_per_m=1.5e4)
     m = Measurement()

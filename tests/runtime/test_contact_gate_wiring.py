@@ -14,7 +14,7 @@ from umbilical_design.runtime import Controller
 @pytest.mark.parametrize("path", ["examples/gains.toml", "examples/section5/gains.toml"])
 def test_gate_and_plate_come_from_the_gain_file(path):
     gf = load_gainfile(path)
-    c = Controller(gf)
+    c = Controller(gf, allow_unproven=True)
     rt, s = gf.runtime, gf.plant.sensors
     assert c.machine.gate == rt.contact_gate_n != gf.adaptive.contact_gate_n   # the estimator's freeze is apart
     assert c.gate_filter.alpha == pytest.approx(low_pass_gain(rt.contact_filter_s, 1.0 / gf.rates.force_hz), rel=1e-12)

@@ -17,7 +17,7 @@ pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or s
 
 def _approach_with_a_force(gap_m: float, force_n: float, seconds: float = 0.6):
     gains = load_gainfile(REPO / "examples" / "gains.toml")
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([gap_m, 0.0, 0.0]))
     m = Measurement()
     phases = []

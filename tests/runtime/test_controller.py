@@ -42,7 +42,7 @@ def _run(controller, plant, seconds, *, requests=None, latched_from=None, every=
 
 
 def test_closed_loop_docking_reproduces_the_design_force_convergence(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     home = c.stewart.home
     plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.03, 0.008, -0.004]), force_noise_n=0.05)
     log = _run(c, plant, 8.0, requests={10: "dock"})
@@ -71,7 +71,7 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
     from umbilical_design.design.impedance.stability import ServoTF
     from umbilical_design.design.single_axis.adaptive_job import Scenario, run_adaptive
 
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     t, f, t_dock = [], [], None
@@ -120,7 +120,7 @@ def test_runtime_force_convergence_matches_the_design_simulation(gains):
 
 
 def test_phases_latch_follow_undock_return(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     home = c.stewart.home
     plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.02, 0.0, 0.0]))
     _run(c, plant, 3.0, requests={5: "dock"}, latched_from=2.0)
@@ -143,7 +143,7 @@ def _steady(c, plant, ticks=50):
     ("nan_time", "time stamp"),
 ])
 def test_faults_reach_the_safe_stop_within_one_tick(gains, fault, expect):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     home = c.stewart.home
     plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.05, 0.0, 0.0]))
     _run(c, plant, 0.2, requests={1: "dock"})
@@ -179,7 +179,7 @@ def test_faults_reach_the_safe_stop_within_one_tick(gains, fault, expect):
 
 
 def test_a_million_ticks_of_garbage_raise_nothing(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     m = Measurement()
     rng = np.random.default_rng(0)
     pool = np.array([np.nan, np.inf, -np.inf, 0.0, 1e308, -1e308, 1.4, 1.2, 5e-324, -1.0])
@@ -235,7 +235,7 @@ def test_tick_memory_does_not_grow(gains):
 
     from tests.runtime.linear_legs_plant import LinearLegsPlant
 
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = LinearLegsPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
 
@@ -258,7 +258,7 @@ def test_tick_memory_does_not_grow(gains):
 def test_approach_stops_forward_motion_smoothly_when_the_port_drifts_sideways(gains):
     """Forward motion is allowed only within the §5.3 lateral threshold; when the port jumps
     sideways mid-approach, x decelerates once to a stop, without reversing or stepping."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     home = c.stewart.home
     plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.4, requests={1: "dock"})
@@ -285,7 +285,7 @@ def _with_runtime(gains, **changes):
 
 def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     g = _with_runtime(gains, safe_stop="retract", retract_distance_m=0.12)     # the 97 mm pin + 10 mm, and more
-    c = Controller(g, force_sensor="contact")
+    c = Controller(g, force_sensor="contact", allow_unproven=True)
     home = c.stewart.home
     plant = ReferencePlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.4, requests={1: "dock"})
@@ -302,7 +302,7 @@ def test_retracting_safe_stop_backs_off_smoothly_unless_latched(gains):
     assert abs(plant.pose[0] - (x_fault - 0.12)) < 1e-3         # the rig followed
     # latched: the same stop does not back off; it stays compliant (following the port
     # at zero force target, here a static one: it settles where the stop began) and says so
-    c2 = Controller(g, force_sensor="contact")
+    c2 = Controller(g, force_sensor="contact", allow_unproven=True)
     plant2 = ReferencePlant(gains=g, port_m=home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c2, plant2, 0.4, requests={1: "dock"})
     x_stop = c2.ref[0]
@@ -316,7 +316,7 @@ def test_settings_come_from_the_gain_file(gains):
     """The force staleness limit is [runtime] force_timeout_s: a 20 ms old sample is fresh at
     30 ms and stale at 15 ms."""
     for timeout, stale in ((0.03, False), (0.015, True)):
-        c = Controller(_with_runtime(gains, force_timeout_s=timeout), force_sensor="contact")
+        c = Controller(_with_runtime(gains, force_timeout_s=timeout), force_sensor="contact", allow_unproven=True)
         plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
         _run(c, plant, 0.1)
         m = Measurement()
@@ -327,14 +327,14 @@ def test_settings_come_from_the_gain_file(gains):
     # feedback's either way; the observer's own radius is the pole). (Faster poles are refused:
     # placed for the single-rod legs' largest flow gain the coupled loop keeps 0.131 at 0.6 and
     # 0.097 at 0.5, coupled.damping; a deadbeat one also passes the LVDT noise to the plate.)
-    deadbeat, shipped = Controller(_with_runtime(gains, observer_pole=0.68), force_sensor="contact"), Controller(gains, force_sensor="contact")
+    deadbeat, shipped = Controller(_with_runtime(gains, observer_pole=0.68), force_sensor="contact", allow_unproven=True), Controller(gains, force_sensor="contact", allow_unproven=True)
     assert deadbeat.loop.observer_radius == pytest.approx(0.68, abs=1e-3) and shipped.loop.observer_radius == pytest.approx(0.65, abs=1e-3)
     assert deadbeat.loop.radius == pytest.approx(shipped.loop.radius)
     assert deadbeat.legs.obs[-3:] != shipped.legs.obs[-3:]
 
 
 def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     assert c.comp is not None
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
@@ -360,7 +360,7 @@ def test_flow_compensation_is_applied_where_pressures_are_fitted(gains):
 
 
 def test_forward_kinematics_failing_ticks_running_is_a_fault(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
     assert c.machine.phase == Phase.APPROACH and c.pose_estimator.failures == 0
@@ -387,7 +387,7 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
     h = gains.hydraulic
     per_leg = 5e-6 * sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af,
                                   1.0 / gains.rates.servo_hz, gains.runtime.observer_pole).command_noise_gain
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     rng = np.random.default_rng(2)
@@ -419,7 +419,7 @@ def _plant_at(gains, c, offset, port=(0.08, 0.0, 0.0)):
 def test_start_up_away_from_home_commands_no_step(gains):
     """Powered up 40 mm and 0.05 rad away from home: the first tick takes the measured pose as
     the reference (no step), then the preparation returns home within the speed limits."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     offset = [-0.04, 0.03, 0.0, 0.0, 0.05, 0.0]
     plant = _plant_at(gains, c, offset)
     m = Measurement()
@@ -443,7 +443,7 @@ def test_start_up_away_from_home_commands_no_step(gains):
 
 
 def test_no_command_before_a_valid_measurement(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     m = Measurement()
     m.leg_lengths_m[:] = np.nan
     for _ in range(5):
@@ -457,7 +457,7 @@ def test_no_command_before_a_valid_measurement(gains):
 
 def test_an_lvdt_glitch_is_ignored_and_a_persistent_one_stops(gains):
     def approach():
-        c = Controller(gains, force_sensor="contact")
+        c = Controller(gains, force_sensor="contact", allow_unproven=True)
         plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
         _run(c, plant, 0.3, requests={1: "dock"})
         return c, plant
@@ -503,7 +503,7 @@ def _reset(c, plant):
 
 
 def test_reset_starts_again_from_where_the_rig_is(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.3, requests={1: "dock"})
     _run(c, plant, 0.5, requests={0: "stop"})
@@ -522,7 +522,7 @@ def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
     """The port estimate is the connector pose plus the offset at the vision sample; adding a
     25 Hz offset to the 500 Hz pose instead moves the target with the connector (it overshot a
     30 mm lateral approach by 3.9 mm and ended 0.24 mm off)."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.10, 0.03, -0.02]))
     m = Measurement()
     y = []
@@ -538,7 +538,7 @@ def test_lateral_tracking_does_not_overshoot_between_vision_samples(gains):
 
 
 def test_a_fault_while_restarting_after_a_reset_stops_again(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.08, 0.0, 0.0]))
     _run(c, plant, 0.2, requests={0: "stop"})
     m = _reset(c, plant)
@@ -550,7 +550,7 @@ def test_a_fault_while_restarting_after_a_reset_stops_again(gains):
 def test_docking_with_pressure_sensors_fitted(gains):
     """With chamber pressures measured the flow compensation acts on every leg, and the
     docking converges as without."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]), pressure_sensors=True)
     m = Measurement()
     plant.measure(m)
@@ -562,7 +562,7 @@ def test_docking_with_pressure_sensors_fitted(gains):
 def test_port_off_axis_while_docking_is_a_fault(gains):
     """§4.6: a relative position too large to dock. The port drifting 5 mm sideways (at
     20 mm/s) is followed compliantly; drifting on past the approach's 10 mm stops."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     _run(c, plant, 2.0, requests={10: "dock"})
     assert c.machine.phase == Phase.DOCKING

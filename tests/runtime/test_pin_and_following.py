@@ -31,7 +31,7 @@ def gains():
 
 def _run(gains, *, seconds, motion=None, requests=(), latched=lambda t: False, offset=(0.13, 0.0, 0.0),
          rigid=False, watch=None):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     if rigid:                      # the previous behaviour: the pin ignored
         c._pin_engaged = lambda: False
     home = c.stewart.home

@@ -41,7 +41,7 @@ def _ticks(c, plant, n, *, accel, request_at=1):
 
 def test_a_non_finite_accelerometer_reading_stops_the_docking_when_one_is_fitted(gains):
     assert gains.plant.sensors.front_accelerometer
-    c = Controller(gains, force_sensor="plate")
+    c = Controller(gains, force_sensor="plate", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.05, 0.0, 0.0]))
     rest = -np.array(gains.plant.body.gravity_m_s2)           # a - g at rest: -g
     _, cmd = _ticks(c, plant, 100, accel=rest)

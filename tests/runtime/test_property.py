@@ -41,7 +41,7 @@ NAMES = list(KINDS)
 def snapshots():
     """(controller, measurement state) copies in each phase of a closed-loop docking."""
     gains = face_contact_gains(load_gainfile(REPO / "examples" / "gains.toml"))     # pinless plants (face_contact)
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.004, -0.003]), force_noise_n=0.05)
     m = Measurement()
     snaps = []

@@ -53,7 +53,7 @@ class RawVisionRig:
 
 
 def _run(gains, ticks, raw: bool, corrupt=None, start=0):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
     rig = RawVisionRig(plant, gains.plant.vision) if raw else plant
     m = Measurement()
@@ -130,7 +130,7 @@ def test_a_jump_in_raw_vision_is_a_port_jump_fault(gains):
 
 
 def test_raw_vision_garbage_never_raises_nor_moves_the_valves_off_range(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array(PORT))
     rig = RawVisionRig(plant, gains.plant.vision)
     m = Measurement()

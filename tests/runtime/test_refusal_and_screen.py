@@ -75,7 +75,7 @@ def test_an_unstable_loop_run_anyway_is_stopped_by_the_watchdog(gains, tmp_path)
 
 
 def _approach(gains, seconds=0.6, port=(0.08, 0.0, 0.0)):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array(port))
     m = Measurement()
     for k in range(int(seconds * 500)):
@@ -116,7 +116,7 @@ def test_a_sensor_stamp_from_the_future_is_a_fault(gains, which):
 
 
 def _following(gains):
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
     latched_from = None

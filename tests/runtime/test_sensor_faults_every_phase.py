@@ -40,7 +40,7 @@ def _rest(gains):
 def _in_phase(gains, target):
     """A controller with the plate compensation, on the docking plant with pressure sensors,
     driven into ``target`` and some ticks on in it."""
-    c = Controller(gains, force_sensor="plate")
+    c = Controller(gains, force_sensor="plate", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]),
                            pressure_sensors=True)
     m, rest = Measurement(), _rest(gains)
@@ -92,7 +92,7 @@ def test_a_non_finite_pressure_or_accelerometer_is_a_safe_stop_in_every_phase(ga
 
 def test_a_leg_never_read_stays_without_compensation_and_no_fault(gains):
     """NaN from the first tick on is no sensor fitted on that leg: not a fault."""
-    c2 = Controller(gains, force_sensor="plate")
+    c2 = Controller(gains, force_sensor="plate", allow_unproven=True)
     plant2 = ReferencePlant(gains=gains, port_m=c2.stewart.home[:3] + np.array([0.03, 0.0, 0.0]),
                             pressure_sensors=True)
     m2, rest = Measurement(), _rest(gains)

@@ -231,7 +231,7 @@ def test_a_relax_timeout_stops_compliantly_with_the_port_swaying(gains):
 def test_a_fault_while_releasing_withdraws_the_latch_command(gains):
     """The controller's undock step: relaxed, the latch commanded open; a fault on the next tick
     (the screen's) ends the sequence and the command, so the safe stop keeps the latch closed."""
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, force_sensor="contact", allow_unproven=True)
     c.machine.phase = Phase.FOLLOWING
     c.screen.force = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     for k in range(200):

@@ -13,10 +13,16 @@ from click.testing import CliRunner
 
 from umbilical_design.app.cli import main
 from umbilical_design.plant.file import shipped_plant_bytes
-from umbilical_design.verify import check_files
+from umbilical_design.verify import check_files as check_proven
 from umbilical_design.verify.criteria import check_text
 
 from tests.conftest import REPO
+
+
+def check_files(paths, **kw):
+    """check-gains' library call accepting a file without its docking proof: ``designed`` is
+    unproven (design --no-prove-docking) and these tests are about the other criteria."""
+    return check_proven(paths, require_docking=False, **kw)
 
 
 def _write(tmp_path, doc, name="g.toml"):

@@ -148,8 +148,8 @@ class GainFile:
         header = ("# umbilical-design gain file. Written by the design commands; do not edit by hand:\n"
                   "# `umbilical-design check-gains` re-derives every figure and flags edited evidence.\n")
         if "docking" not in self.sections:
-            header += ("# [docking]: NOT proven -- never docked in simulation; check-gains fails the file and the runtime\n"
-                       "# refuses it until `umbilical-design simulate-docking --gains FILE --write` (or `design`).\n")
+            header += ("# [docking]: NOT proven -- never docked in simulation; check-gains fails it, the runtime refuses it, until\n"
+                       "# `umbilical-design simulate-docking --gains FILE --write` (or `umbilical-design design`).\n")
         cert = self.sections.get("certificate")
         if cert is not None and not cert.passed:
             header += ("# [certificate]: FAILED -- on its validation sample the failure-probability bound exceeds its\n"

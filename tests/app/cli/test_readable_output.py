@@ -35,7 +35,6 @@ def _report_rows(checks) -> dict[str, tuple[str, str, str, str, str]]:
 
 
 def test_check_gains_lists_every_criterion_as_the_report_shows_it():
-    from umbilical_design.app.cli.check_gains import with_docking
     from umbilical_design.verify import check_files
 
     r = run("check-gains", "--list", "--plant", PLANT, EXAMPLE)
@@ -43,7 +42,7 @@ def test_check_gains_lists_every_criterion_as_the_report_shows_it():
     prefix = f"{EXAMPLE}: "
     lines = [ln[len(prefix):] for ln in r.output.splitlines() if ln.startswith(prefix + "ok  ")
              or ln.startswith(prefix + "FAIL")]
-    report = with_docking(check_files([str(EXAMPLE)], plant_path=str(PLANT)), full=False, require=False)
+    report = check_files([str(EXAMPLE)], plant_path=str(PLANT))
     rows = _report_rows(report.files[0].checks)
     assert len(rows) == len(lines) == len(report.files[0].checks) == 123
     assert f"ok: {len(rows)} of {len(rows)} checks pass" in r.output
@@ -67,10 +66,9 @@ def test_check_gains_lists_every_criterion_as_the_report_shows_it():
 
 
 def test_every_check_of_the_run_has_a_label_unit_and_sense():
-    from umbilical_design.app.cli.check_gains import with_docking
     from umbilical_design.verify import check_files
 
-    report = with_docking(check_files([str(EXAMPLE)], plant_path=str(PLANT)), full=False, require=False)
+    report = check_files([str(EXAMPLE)], plant_path=str(PLANT))
     for c in report.files[0].checks:
         spec, _ = spec_of(c.name)
         assert spec.unit != "—" and spec.label, c.name          # a check this table lacks shows SI and "—"

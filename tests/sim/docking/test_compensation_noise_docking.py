@@ -29,7 +29,7 @@ def _at_rest(gf, duration_s=1.2, deadband_v=None):
 
     sc = with_overrides(SCENARIOS["tracking"], duration_s=duration_s, port_start_m=(0.2, 0.0, 0.0),
                         sway_amplitude_m=(0.0, 0.0, 0.0))
-    ctl = Controller(gf, force_sensor="plate")
+    ctl = Controller(gf, force_sensor="plate", allow_unproven=True)
     if deadband_v is not None:
         ctl.legs.comp = dataclasses.replace(ctl.legs.comp, deadband_v=deadband_v)
     return run_docking(gf, sc, controller=ctl, end_on_safe_stop=True)
