@@ -92,25 +92,42 @@ def test_a_section_copied_from_another_file_is_stale(docked, designed):
 
 
 def test_a_changed_scenario_or_sensors_make_the_result_stale(docked, monkeypatch):
-    from umbilical_design.sim.docking_proof import docking_checks
+    """The binding of the scenario and the sensors is the gate's and the runtime's (verify.docking)."""
+    from umbilical_design.core.errors import GainFileError
+    from umbilical_design.runtime import Controller
     from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
-    gf = load_gainfile(docked[0])
     monkeypatch.setitem(SCENARIOS, "inserting", with_overrides(gentle_scenario(), undock_t_s=4.5))
-    checks, status = docking_checks(gf, full=False)
-    assert {c.name for c in checks if not c.ok} == {"docking.scenario"} and status["re_run"] is False
+    assert _failed(check_bytes(docked[0].read_bytes(), "g.toml", coupled=False)) == {"docking.scenario"}
     monkeypatch.setitem(SCENARIOS, "inserting", gentle_scenario())
     doc = copy.deepcopy(docked[1])
     set_lvdt_noise(doc["plant"], 1e-6)                              # the plant declares other sensors now
-    checks, _ = docking_checks(parse_gainfile_bytes(_bytes(doc)), full=False)
-    assert {c.name for c in checks if not c.ok} == {"docking.sensors"}
+    doc = rebound(doc)
+    assert _failed(check_bytes(_bytes(doc), "g.toml", coupled=False)) == {"docking.sensors"}
+    with pytest.raises(GainFileError, match="docking.sensors"):
+        Controller(parse_gainfile_bytes(_bytes(doc)))
 
 
-def test_the_runtime_refuses_a_forged_result_and_accepts_none(docked, designed):
+def rebound(doc):
+    """``doc`` with its [docking] digests recomputed and re-sealed (the package's own functions)."""
+    import dataclasses
+
+    from umbilical_design.gainfile.file import input_digests
+
+    gf = parse_gainfile_bytes(_bytes(doc))
+    digests = input_digests(gf)
+    doc["docking"].update(digests, result_sha256=dataclasses.replace(gf.docking, **digests).seal())
+    return doc
+
+
+def test_the_runtime_refuses_a_forged_result_and_an_unproven_file_unless_asked(docked, designed):
     from umbilical_design.core.errors import GainFileError
     from umbilical_design.runtime import Controller
 
-    Controller(load_gainfile(designed[0]))            # no [docking]: the runtime runs it (to dock it)
+    with pytest.raises(GainFileError, match="docking.proven") as exc:
+        Controller(load_gainfile(designed[0]))        # no [docking]: not proven
+    assert "not proven: no [docking] section" in str(exc.value) and "simulate-docking --gains FILE --write" in str(exc.value)
+    Controller(load_gainfile(designed[0]), allow_unproven=True)     # the docking simulation's way in
     doc = copy.deepcopy(docked[1])
     doc["docking"]["peak_contact_force_n"] = 0.5
     with pytest.raises(GainFileError, match="docking.seal"):
@@ -119,13 +136,15 @@ def test_the_runtime_refuses_a_forged_result_and_accepts_none(docked, designed):
 
 def test_a_file_without_docking_fails_check_gains_naming_the_step(designed):
     path, _ = designed
-    r = run("check-gains", path)                      # not demanded without --full: said plainly
-    assert r.exit_code == 0 and f"{path}: docking: NOT proven: no [docking] section (--full requires it" in r.output
-    r = run("check-gains", "--full", path)
-    assert r.exit_code == 1
-    assert "FAIL  docking.proven  docking proof present: no [docking] section" in r.output
-    assert "simulate-docking --gains FILE --write" in r.output
-    assert f"{path}: docking: NOT proven" in r.output
+    for args in ([], ["--full"]):
+        r = run("check-gains", *args, path)
+        assert r.exit_code == 1
+        assert "FAIL  docking.proven  docking proof present: not proven: no [docking] section" in r.output
+        assert "simulate-docking --gains FILE --write" in r.output
+        assert f"{path}: docking: not proven: no [docking] section" in r.output
+    r = run("check-gains", "--allow-unproven", path)  # accepted, and said
+    assert r.exit_code == 0 and f"{path}: docking: NOT proven: no [docking] section; accepted with --allow-unproven" in r.output
+    assert run("check-gains", "--allow-unproven", "--full", path).exit_code == 1     # --full requires the proof
     r = run("check-gains", "--no-coupled", path)     # the per-leg criteria only
     assert r.exit_code == 0 and "docking: not required (--no-coupled" in r.output
     assert "# [docking]: NOT proven" in path.read_text()
