@@ -1,27 +1,10 @@
-"""Bounds a plant file's geometry must meet relative to the rig's own size (checked at load,
-``Plant``): the parts the platform carries, the camera's lasers and the port on its target lie
-within the platform's reach, and the part in front of the force plate is a part of the body,
-in front of the plate.
-
-The reach (:func:`reach_m`) is one fully extended leg plus the platform joint circle's radius,
-``cylinder.extended_length_m + stewart.platform_radius_m``: no point of the platform's joint
-circle is further than that from the platform's centre measured through a leg to the base, and
-every pose the legs take the platform to keeps its centre within one extended leg of the base
-joints. A part mounted further from the platform's centre than the whole mechanism's span
-(2.12 m on the shipped rig, whose camera stands 0.43 m away) is a slip of unit or sign, not a
-rig: the runtime would steer by it. The same bound holds each laser's offset from the optical
-axis and the port's offset from its target pattern: both are mounted within the span the
-camera and the connector work over.
-
-Checked (SI, each named with its value and the accepted range on failure):
-
-- ``vision.camera_position_m``, ``body.force_plate_m``, ``body.front_cog_m``, ``body.cog_m``,
-  ``docking.connector_face_m`` (points in {P}): length <= reach;
-- ``vision.laser_offsets_m`` (each (u, v) pair) and ``vision.port_in_target_m``: length <= reach;
-- ``body.front_mass_kg`` < ``body.mass_kg`` (``Body``), and, with a front mass, its centre of
-  gravity ahead of the force plate's frame along x (``body.front_cog_m[0] >= body.force_plate_m[0]``:
-  the plate measures what is in front of it, Fig. 19c).
-"""
+"""The plant file's geometry bounded by the rig's own size, checked at load (``Plant``):
+the camera, the force plate, the centres of gravity and the connector face ({P} points), each
+laser's offset from the optical axis and the port's offset from its target lie within the
+platform's reach (:func:`reach_m`: one extended leg beyond the platform's joint circle, the
+span of the whole mechanism; a part further out is a slip of unit or sign, not a rig, and the
+runtime would steer by it); the part in front of the force plate stands in front of it.
+docs/files.md states the bounds."""
 
 from __future__ import annotations
 

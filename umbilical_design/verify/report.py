@@ -103,6 +103,8 @@ def count_note(checks: tuple[Check, ...] | list[Check], *, plant_checked: bool =
         parts.append("the docking proof bound, not re-run: --full re-runs it")
     elif "docking.inputs" in names:           # (design: the proof it has just run)
         parts.append("the docking proof bound")
+    elif "docking.proven" in names:           # (required and missing: it fails)
+        parts.append("not proven: no [docking] section")
     elif not any(n.startswith("docking.") for n in names):
         parts.append("no docking proof to bind: no [docking] section")
     cert = [n for n in names if n.startswith("certificate.")]
