@@ -120,8 +120,9 @@ def test_ten_thousand_mutated_files(designed):
     def prop(m):
         data, new_doc = apply(doc, text, m)
         # must not raise; without the coupled proof (0.6 s a file: 10 000 of them would take
-        # hours), whose fields are BOUNDED and mutated with it in test_verify_fields
-        report = check_bytes(data, "mutant.toml", coupled=False)
+        # hours), whose fields are BOUNDED and mutated with it in test_verify_fields; ``designed``
+        # has no docking proof, accepted here (--allow-unproven) so that a pass says something
+        report = check_bytes(data, "mutant.toml", coupled=False, require_docking=False)
         if report.ok:
             assert new_doc is not None, f"a damaged file passed: {m[0]}"
             changed = [p for p, v in _leaves(new_doc) if p and not _same(v, _safe_get(doc, p), p)]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -73,6 +73,18 @@ class _Supervisor:
         return ""
 
 
+def runtime_for_run(gains: GainFile, *, force_sensor: str = "plate") -> Controller:
+    """The runtime a docking run drives: ``Controller`` on ``gains`` without its docking proof
+    (``allow_unproven``; a [docking] section it carries is left out, not judged: the run is how a
+    proof is made or re-made, and a stale one must not stop it). Every other check-gains
+    criterion is checked: a file that fails one raises :class:`GainFileError`."""
+    if gains.docking is not None:
+        sections = {k: v for k, v in gains.sections.items() if k != "docking"}
+        provenance = {k: v for k, v in gains.section_provenance.items() if k != "docking"}
+        gains = replace(gains, sections=sections, section_provenance=provenance)
+    return Controller(gains, force_sensor=force_sensor, allow_unproven=True)
+
+
 def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, sensors: SensorSettings | None = None,
                 seed: int = 0, world: str = "world", progress: Callable[[int], None] | None = None,
                 controller: Controller | None = None, end_on_safe_stop: bool = True,
@@ -112,13 +124,12 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     Raises
     ------
     GainFileError
-        The controller refuses the file (it fails a check-gains criterion; the docking proof
-        is not required: this run is how it is made).
+        The controller refuses the file (:func:`runtime_for_run`).
     """
     plant = gains.plant if plant is None else plant
     sensors = SensorSettings.for_plant(plant) if sensors is None else sensors
     reads = "contact" if sensors.force_reads == "contact" or world == "reference" else "plate"
-    ctl = Controller(gains, force_sensor=reads, allow_unproven=True) if controller is None else controller
+    ctl = runtime_for_run(gains, force_sensor=reads) if controller is None else controller
     home = np.array(ctl.home)
     sc = scenario
     port = TargetSimulator(start_m=tuple(home[:3] + np.array(sc.port_start_m)), amplitude_m=sc.sway_amplitude_m,

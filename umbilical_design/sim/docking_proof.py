@@ -32,8 +32,7 @@ from ..verify.docking import PROOF_SCENARIO, proof_scenario, scenario_sha256, se
 from .docking_result import Criterion, DockingRun
 from ..verify.docking_scenarios import DockingScenario
 from .sensors import SensorSettings
-from ..runtime import Controller
-from .docking_job import run_docking
+from .docking_job import run_docking, runtime_for_run
 from .world import WorldSettings
 
 __all__ = ["DockingProof", "PROOF_SCENARIO", "PROOF_SEED", "RERUN_ABS", "RERUN_REL", "docking_checks",
@@ -78,15 +77,14 @@ def prove_docking(gf: GainFile, *, scenario: DockingScenario | None = None, seed
 
     ``scenario``: default :func:`proof_scenario` of the file's plant (``SCENARIOS[PROOF_SCENARIO]``,
     looked up at the call, fitted to the plant's proven workspace). ``controller``:
-    one already built from ``gf`` (default: ``Controller(gf, allow_unproven=True)``: the file
-    is not proven yet, and the controller refuses a file that fails any other check-gains
+    one already built from ``gf`` (default: ``sim.docking_job.runtime_for_run``, the runtime on
+    the file without its proof, which refuses a file that fails any other check-gains
     criterion: :class:`GainFileError`).
     """
     fit = proof_scenario(gf.plant) if scenario is None else None
     sc = fit.fitted if fit is not None else scenario
     sensors = SensorSettings.for_plant(gf.plant)
-    ctl = (Controller(gf, force_sensor=sensors.force_reads, allow_unproven=True) if controller is None
-           else controller)
+    ctl = runtime_for_run(gf, force_sensor=sensors.force_reads) if controller is None else controller
     run = run_docking(gf, sc, plant=gf.plant, sensors=sensors, seed=seed, world="world", progress=progress,
                       controller=ctl)
     if fit is not None:

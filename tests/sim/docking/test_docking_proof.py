@@ -22,7 +22,7 @@ from umbilical_design.app.cli import main
 from umbilical_design.gainfile.file import load_gainfile, parse_gainfile_bytes
 from umbilical_design.verify import check_bytes
 
-from tests.conftest import gentle_scenario, set_lvdt_noise
+from tests.conftest import gentle_scenario
 
 pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
@@ -73,7 +73,7 @@ def test_a_figure_edited_by_hand_breaks_the_seal(docked, field, value):
     assert "docking.seal" in failed
 
 
-def test_a_stale_result_fails_the_binding(docked):
+def test_a_stale_result_fails_the_binding(docked, proof_scenario):
     """A change of any input since the run: here the rig's name (which no other check holds)
     and the impedance (which others do): the docking result no longer binds."""
     doc = copy.deepcopy(docked[1])
@@ -101,7 +101,7 @@ def test_a_changed_scenario_or_sensors_make_the_result_stale(docked, monkeypatch
     assert _failed(check_bytes(docked[0].read_bytes(), "g.toml", coupled=False)) == {"docking.scenario"}
     monkeypatch.setitem(SCENARIOS, "inserting", gentle_scenario())
     doc = copy.deepcopy(docked[1])
-    set_lvdt_noise(doc["plant"], 1e-6)                              # the plant declares other sensors now
+    doc["plant"]["sensors"]["lvdt_bias_m"] += 1e-6                  # the plant declares other sensors now
     doc = rebound(doc)
     assert _failed(check_bytes(_bytes(doc), "g.toml", coupled=False)) == {"docking.sensors"}
     with pytest.raises(GainFileError, match="docking.sensors"):
@@ -228,10 +228,12 @@ def test_design_fails_plainly_when_the_docking_fails_and_writes_nothing(docked, 
 def test_design_without_the_proof_says_so_in_the_output_and_the_file(tmp_path):
     r = run("design", "--out", tmp_path, "--no-prove-docking", "--json")
     assert r.exit_code == 0, r.output
-    assert json.loads(r.output)["simulate_docking"] == {"skipped": "not run (design --no-prove-docking)",
+    assert json.loads(r.stdout)["simulate_docking"] == {"skipped": "not run (design --no-prove-docking)",
                                                         "docking_proven": False}
     r = run("design", "--out", tmp_path, "--no-prove-docking")
     assert r.exit_code == 0 and "docking    NOT proven (not run: --no-prove-docking)" in r.output
+    assert "FAILS the default gate (check-gains exits 1" in r.output
+    assert run("check-gains", tmp_path / "gains.toml").exit_code == 1          # as it says
     text = (tmp_path / "gains.toml").read_text()
     assert "# [docking]: NOT proven" in text and "[docking]\n" not in text
     assert "docking" not in tomllib.loads(text)
@@ -319,4 +321,8 @@ def test_the_proof_runs_the_scenario_fitted_to_its_plant_and_binds_the_fitted_di
                            command="test", tool_version="0.1.0", created_utc="2026-01-01T00:00:00Z")
     checks, status = docking_checks(again, full=True)          # check-gains --full: re-runs the fitted scenario
     assert all(c.ok for c in checks), [c.message for c in checks if not c.ok]
+    from umbilical_design.verify import verify_gainfile
+
+    bound = {c.name: c for c in verify_gainfile(again, coupled=False)}       # the gate's and the runtime's binding
+    assert bound["docking.scenario"].ok and bound["docking.criteria"].ok, bound["docking.criteria"].message
     assert status["re_run"] and "reproduces the stored result exactly" in status["status"]

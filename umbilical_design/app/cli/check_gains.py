@@ -64,7 +64,7 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full, allow_unproven,
                              require_docking=coupled and (full or not allow_unproven))
     except ParameterError as exc:
         raise InputError(str(exc)) from None
-    if full and coupled:
+    if full:
         from ...sim.docking_proof import with_docking_rerun
 
         report = with_docking_rerun(report)

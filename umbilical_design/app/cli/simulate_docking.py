@@ -146,14 +146,13 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     sensors = SensorSettings.for_plant(loaded.plant, vision_noise_px=vision_noise_px, force_noise_n=force_noise_n,
                                        laser_noise_m=None if laser_noise_mm is None else laser_noise_mm * 1e-3,
                                        force_reads=force_sensor)
-    from ...runtime import Controller
+    from ...sim.docking_job import runtime_for_run
 
     from ...core.errors import GainFileError
 
     try:
         reads = "contact" if force_sensor == "contact" or world == "reference" else "plate"
-        ctl = (Controller.from_gain_file(gains_path, force_sensor=reads, allow_unproven=True)  # (this run proves it)
-               if gains_path is not None else Controller(gains, force_sensor=reads, allow_unproven=True))
+        ctl = runtime_for_run(gains, force_sensor=reads)      # (not its proof: this run makes or explores one)
     except GainFileError as exc:
         if "check-gains criteria" in str(exc):        # a readable file the runtime refuses: a criterion
             raise CriterionFailed(f"the runtime refuses the gain file: {exc}") from None
