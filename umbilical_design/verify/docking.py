@@ -111,7 +111,8 @@ def docking_status(gf: GainFile, checks, *, required: bool, coupled: bool = True
 
 def verify_docking(gf: GainFile, c: Checks, *, require: bool) -> None:
     """Add the binding checks of ``gf``'s [docking] section to ``c``; ``require``: a file without
-    the section fails ``docking.proven`` (check-gains' default), else it is left unjudged."""
+    the section fails ``docking.proven`` (the default of the gate and of the runtime's
+    activation), else it is left unjudged."""
     d = gf.docking
     if d is None:
         if require:
@@ -135,7 +136,7 @@ def verify_docking(gf: GainFile, c: Checks, *, require: bool) -> None:
     same = sc is not None and scenario_sha256(sc) == d.scenario_sha256
     c.add("docking.scenario", same, d.scenario_sha256[:12], scenario_sha256(sc)[:12] if sc else None,
           f"the scenario {d.scenario!r} (fitted to the plant's proven workspace) is this tool's" if same else
-          f"stale docking result: " + (why if sc is None else f"this tool's scenario {d.scenario!r} fitted to the "
+          "stale docking result: " + (why if sc is None else f"this tool's scenario {d.scenario!r} fitted to the "
                                        "file's plant is not the one run (the scenario or the plant's docking "
                                        "geometry changed since)") + f"; rerun `{PROOF_STEP}`")
     sensors = sensors_sha256(SensorSettings.for_plant(gf.plant))
@@ -189,6 +190,7 @@ def figure_problems(gf: GainFile, scenario: DockingScenario | None) -> list[str]
         if d.force_criterion_n != scenario.force_criterion_n:
             out.append(f"force criterion {d.force_criterion_n:g} N, the scenario's {scenario.force_criterion_n:g} N")
     servo_hz = (gf.rates or gf.plant.rates).servo_hz
+
     def off(t: float) -> bool:
         return abs(t - round(t * servo_hz) / servo_hz) > TIME_ROUNDING_S
 
