@@ -88,7 +88,7 @@ def test_every_listed_field_exists_and_has_a_reason(docked):
 
 
 @pytest.mark.slow
-def test_every_field_is_reverified_bounded_or_listed(docked):
+def test_every_field_is_reverified_bounded_or_listed(docked, proof_scenario):
     """Unlisted fields: a change (x1.37, a flipped flag, another string) fails the file.
     BOUNDED fields: some change (x1e-3, x1e3 or the sign) fails it, i.e. the bound can bite.
     The file is a complete one, [docking] included (its fields are bound: verify.docking)."""

@@ -120,7 +120,7 @@ def rebound(doc):
     return doc
 
 
-def test_the_runtime_refuses_a_forged_result_and_an_unproven_file_unless_asked(docked, designed):
+def test_the_runtime_refuses_a_forged_result_and_an_unproven_file_unless_asked(docked, designed, proof_scenario):
     from umbilical_design.core.errors import GainFileError
     from umbilical_design.runtime import Controller
 
