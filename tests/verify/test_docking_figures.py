@@ -4,7 +4,6 @@ recomputes without a run: each edit below is re-sealed, so only ``docking.criter
 from __future__ import annotations
 
 import copy
-import dataclasses
 import tomllib
 
 import pytest
