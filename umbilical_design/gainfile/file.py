@@ -148,7 +148,7 @@ class GainFile:
         header = ("# umbilical-design gain file. Written by the design commands; do not edit by hand:\n"
                   "# `umbilical-design check-gains` re-derives every figure and flags edited evidence.\n")
         if "docking" not in self.sections:
-            header += ("# [docking]: NOT proven -- never docked in simulation; check-gains --full fails the file until\n"
+            header += ("# [docking]: NOT proven -- never docked in simulation; check-gains fails it, the runtime refuses it, until\n"
                        "# `umbilical-design simulate-docking --gains FILE --write` (or `umbilical-design design`).\n")
         cert = self.sections.get("certificate")
         if cert is not None and not cert.passed:

@@ -102,6 +102,10 @@ class Controller(Loading, Realtime, PhaseEntry, PinAndPortMotion, Standby, Undoc
     unverified_for_tests
         Skip the re-verification and the rule of trust at activation. For tests of the
         runtime's own behaviour on deliberately broken files only; never on a machine.
+    allow_unproven
+        Accept a file without its docking proof (``[docking]``; every other check still made,
+        as ``check-gains --allow-unproven``): for the docking simulation, which runs the
+        runtime on a file to prove it, and for bench work; a rig runs a proven file.
     force_sensor
         'plate' (the rig, Fig. 19c): the force input is the force plate's tared reading, which
         carries the inertial force and weight of the part in front of it (``[plant.body]
@@ -128,7 +132,7 @@ class Controller(Loading, Realtime, PhaseEntry, PinAndPortMotion, Standby, Undoc
 
     def __init__(self, gains: GainFile, *, plant=None, attested=None, use_forward_kinematics: bool = True,
                  unverified_for_tests: bool = False, force_sensor: str = "plate", feedforward: bool = True,
-                 compliance: bool = True) -> None:
+                 compliance: bool = True, allow_unproven: bool = False) -> None:
         if force_sensor not in FORCE_SENSORS:
             raise ValueError(f"force_sensor {force_sensor!r}: 'plate' or 'contact'")
         missing = gains.missing_sections
@@ -136,7 +140,7 @@ class Controller(Loading, Realtime, PhaseEntry, PinAndPortMotion, Standby, Undoc
             raise GainFileError("(file)", ", ".join(missing), "the runtime needs a complete gain file; "
                                 "missing section(s)", path=None)
         if not unverified_for_tests:
-            refuse_untrusted(gains, plant=plant, attested=attested)
+            refuse_untrusted(gains, plant=plant, attested=attested, allow_unproven=allow_unproven)
         # the file, kept for callers; the tick reads only the config and the state
         self.gains = gains
         self.limits, self.rates, self.settings = gains.limits, gains.rates, gains.runtime

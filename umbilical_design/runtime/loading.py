@@ -19,7 +19,7 @@ class Loading:
     @classmethod
     def from_gain_file(cls, path: str | Path, *, plant=None, trusted_keys=None, attestation: str | Path | None = None,
                        use_forward_kinematics: bool = True, unverified_for_tests: bool = False,
-                       force_sensor: str = "plate") -> "Controller":
+                       force_sensor: str = "plate", allow_unproven: bool = False) -> "Controller":
         """Load, validate strictly, re-verify once (every check-gains criterion) against the
         rig's plant file or under the gate's signed attestation, and build.
 
@@ -41,7 +41,7 @@ class Loading:
             See :class:`Controller`.
         unverified_for_tests
             Skip the re-verification and the rule of trust (tests of deliberately broken files only).
-        force_sensor
+        force_sensor, allow_unproven
             See :class:`Controller`.
 
         Returns
@@ -76,7 +76,8 @@ class Loading:
         gains = parse_gainfile_bytes(data, path=str(path))
         try:
             return cls(gains, plant=plant, attested=attested, use_forward_kinematics=use_forward_kinematics,
-                       unverified_for_tests=unverified_for_tests, force_sensor=force_sensor)
+                       unverified_for_tests=unverified_for_tests, force_sensor=force_sensor,
+                       allow_unproven=allow_unproven)
         except GainFileError as exc:
             if exc.path is None:
                 raise GainFileError(exc.field, exc.value, exc.accepted, path=str(path)) from None

@@ -62,9 +62,10 @@ def _plant_checks(gains: GainFile, plant) -> tuple[list, tuple[bytes, str] | Non
     return out, None
 
 
-def refuse_untrusted(gains: GainFile, *, plant=None, attested=None) -> list:
+def refuse_untrusted(gains: GainFile, *, plant=None, attested=None, allow_unproven: bool = False) -> list:
     """Every activation check of ``gains`` against ``plant`` or under ``attested`` (a
     ``verify.attestation.Attested`` of the bytes ``gains`` was parsed from); returns them.
+    ``allow_unproven``: a file without its docking proof is accepted (``runtime.activation``).
 
     Raises
     ------
@@ -83,11 +84,11 @@ def refuse_untrusted(gains: GainFile, *, plant=None, attested=None) -> list:
         raise GainFileError("(file)", WHOLE_FILE, f"the attestation {attested.path} signs the plant file "
                             f"{attested.plant_sha256[:16]}..., the gain file was designed from "
                             f"{gains.plant_sha256[:16]}...: not the attestation of this file")
-    checks = extra + list(activation_checks(gains, plant_file=plant_file))
+    checks = extra + list(activation_checks(gains, plant_file=plant_file, allow_unproven=allow_unproven))
     failed = [c for c in checks if not c.ok]
     if failed:
         names = ", ".join(c.name for c in failed)
-        raise GainFileError("(file)", names, f"fails {len(failed)} check-gains criteria; the runtime runs only a "
-                            "verified gain file (run `umbilical-design check-gains --plant PLANT` for the details)",
-                            path=None)
+        raise GainFileError("(file)", names, f"fails {len(failed)} check-gains criteria ({failed[0].name}: "
+                            f"{failed[0].message}); the runtime runs only a verified gain file (run "
+                            "`umbilical-design check-gains --plant PLANT` for the details)", path=None)
     return checks

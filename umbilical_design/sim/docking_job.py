@@ -11,19 +11,19 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..gainfile.file import GainFile
 from ..runtime import Controller, Measurement, Phase
 from .docking_result import COLUMNS, DockingRun
-from .docking_scenarios import DockingScenario
+from ..verify.docking_scenarios import DockingScenario
 from .target_simulator import TargetSimulator
 from .sensors import SensorSettings, SensorSuite
 from .world import DockingWorld
 from .reference_plant import ReferenceWorld
-from .scenario_workspace import port_path
+from ..verify.scenario_workspace import port_path
 from .capture import PinGeometry
 
 __all__ = ["DockingRun", "HOME_HOLD_S", "SAFE_STOP_HOLD_S", "run_docking", "world_class"]
@@ -74,6 +74,21 @@ class _Supervisor:
         return ""
 
 
+def runtime_for_run(gains: GainFile, *, plant=None, force_sensor: str = "plate") -> Controller:
+    """The runtime a docking run drives: ``Controller`` on ``gains`` without its docking proof
+    (``allow_unproven``; a [docking] section it carries is left out, not judged: the run is how a
+    proof is made or re-made, and a stale one must not stop it), activated against ``plant`` (a
+    plant file's path, a ``LoadedPlant`` or a ``Plant``; default the file's own ``[plant]``, the
+    rig simulated). Every other check-gains criterion is checked: a file that fails one raises
+    :class:`GainFileError`."""
+    if gains.docking is not None:
+        sections = {k: v for k, v in gains.sections.items() if k != "docking"}
+        provenance = {k: v for k, v in gains.section_provenance.items() if k != "docking"}
+        gains = replace(gains, sections=sections, section_provenance=provenance)
+    return Controller(gains, plant=gains.plant if plant is None else plant, force_sensor=force_sensor,
+                      allow_unproven=True)
+
+
 def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, sensors: SensorSettings | None = None,
                 seed: int = 0, world: str = "world", progress: Callable[[int], None] | None = None,
                 controller: Controller | None = None, end_on_safe_stop: bool = True,
@@ -85,7 +100,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     gains
         The gain file (it must pass check-gains: the controller refuses it otherwise).
     scenario
-        :class:`~umbilical_design.sim.docking_scenarios.DockingScenario`.
+        :class:`~umbilical_design.verify.docking_scenarios.DockingScenario`.
     plant
         The rig's truth (the plant file); default: the gain file's copy.
     sensors
@@ -113,14 +128,14 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
     Raises
     ------
     GainFileError
-        The controller refuses the file (it fails a check-gains criterion).
+        The controller refuses the file (:func:`runtime_for_run`).
     """
     plant = gains.plant if plant is None else plant
     sensors = SensorSettings.for_plant(plant) if sensors is None else sensors
     reads = "contact" if sensors.force_reads == "contact" or world == "reference" else "plate"
     # the runtime activated against the rig it is simulated on: the file's own plant (the world's
     # ``plant`` may be another -- a dispersed sample, a study -- to see how the file fares there)
-    ctl = Controller(gains, plant=gains.plant, force_sensor=reads) if controller is None else controller
+    ctl = runtime_for_run(gains, force_sensor=reads) if controller is None else controller
     home = np.array(ctl.home)
     sc = scenario
     port = TargetSimulator(start_m=tuple(home[:3] + np.array(sc.port_start_m)), amplitude_m=sc.sway_amplitude_m,
@@ -199,7 +214,7 @@ def run_docking(gains: GainFile, scenario: DockingScenario, *, plant=None, senso
 
 
 def _port_path(plant, sc: DockingScenario):
-    """The scenario's path against the plant's proven workspace (``sim.scenario_workspace``)."""
+    """The scenario's path against the plant's proven workspace (``verify.scenario_workspace``)."""
     return port_path(plant, sc) if getattr(plant, "workspace", None) is not None else None
 
 

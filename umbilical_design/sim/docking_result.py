@@ -31,10 +31,10 @@ import numpy as np
 from ..runtime import Phase
 from .capture import chamfer_entry
 from .docking_criteria import CRITERIA, Criterion
-from .docking_scenarios import DockingScenario
+from ..verify.docking_scenarios import DockingScenario
+from ..verify.scenario_workspace import travelled
 from .docking_text import RunText
 from .safe_stop_hold import AT_HOME, reference_after_stop
-from .scenario_workspace import travelled
 
 __all__ = ["COLUMNS", "CRITERIA", "Criterion", "DockingRun"]
 
@@ -81,8 +81,8 @@ class DockingRun(RunText):
     insertion_depth_m: float | None = None
     chamfer_depth_m: float | None = None  # the pins' depth past the port's face where the bores begin [m]
     cpu_s: float = math.nan
-    port_path: object | None = None       # sim.scenario_workspace.PortPath: the path against the proven box
-    scenario_fit: object | None = None    # sim.scenario_workspace.ScenarioFit: when the scenario was fitted
+    port_path: object | None = None       # verify.scenario_workspace.PortPath: the path against the proven box
+    scenario_fit: object | None = None    # verify.scenario_workspace.ScenarioFit: when the scenario was fitted
     capture_width_m: float | None = None  # the chamfers' capture width (sim.capture); None: no pins declared
 
     def col(self, name: str) -> np.ndarray:
@@ -331,7 +331,7 @@ class DockingRun(RunText):
     @property
     def platform_path(self):
         """Where the platform went in this run against the proven workspace (``port_path``'s
-        bounds; ``sim.scenario_workspace.travelled``), None without ``port_path``."""
+        bounds; ``verify.scenario_workspace.travelled``), None without ``port_path``."""
         if self.port_path is None:
             return None
         i = self.columns.index("x_m")

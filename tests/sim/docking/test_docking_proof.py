@@ -22,7 +22,7 @@ from umbilical_design.app.cli import main
 from umbilical_design.gainfile.file import load_gainfile, parse_gainfile_bytes
 from umbilical_design.verify import check_bytes
 
-from tests.conftest import gentle_scenario, set_lvdt_noise
+from tests.conftest import gentle_scenario
 
 pytestmark = pytest.mark.slow      # closed-loop runs of the docking plant, or sweeps
 
@@ -73,7 +73,7 @@ def test_a_figure_edited_by_hand_breaks_the_seal(docked, field, value):
     assert "docking.seal" in failed
 
 
-def test_a_stored_capture_beyond_the_chamfers_fails_the_criteria_even_resealed(docked):
+def test_a_stored_capture_beyond_the_chamfers_fails_the_criteria_even_resealed(docked, proof_scenario):
     """A [docking] section whose pins entered the chamfers 9 mm off (the capture 8.5 mm), sealed
     again: the seal holds, docking.criteria does not; so does one whose capture width is not the
     plant's clearance + chamfer."""
@@ -90,7 +90,7 @@ def test_a_stored_capture_beyond_the_chamfers_fails_the_criteria_even_resealed(d
         assert says in next(c for c in report.checks if c.name == "docking.criteria").message
 
 
-def test_a_stale_result_fails_the_binding(docked):
+def test_a_stale_result_fails_the_binding(docked, proof_scenario):
     """A change of any input since the run: here the rig's name (which no other check holds)
     and the impedance (which others do): the docking result no longer binds."""
     doc = copy.deepcopy(docked[1])
@@ -109,26 +109,43 @@ def test_a_section_copied_from_another_file_is_stale(docked, designed):
 
 
 def test_a_changed_scenario_or_sensors_make_the_result_stale(docked, monkeypatch):
-    from umbilical_design.sim.docking_proof import docking_checks
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    """The binding of the scenario and the sensors is the gate's and the runtime's (verify.docking)."""
+    from umbilical_design.core.errors import GainFileError
+    from umbilical_design.runtime import Controller
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
-    gf = load_gainfile(docked[0])
     monkeypatch.setitem(SCENARIOS, "inserting", with_overrides(gentle_scenario(), undock_t_s=4.5))
-    checks, status = docking_checks(gf, full=False)
-    assert {c.name for c in checks if not c.ok} == {"docking.scenario"} and status["re_run"] is False
+    assert _failed(check_bytes(docked[0].read_bytes(), "g.toml", coupled=False)) == {"docking.scenario"}
     monkeypatch.setitem(SCENARIOS, "inserting", gentle_scenario())
     doc = copy.deepcopy(docked[1])
-    set_lvdt_noise(doc["plant"], 1e-6)                              # the plant declares other sensors now
-    checks, _ = docking_checks(parse_gainfile_bytes(_bytes(doc)), full=False)
-    assert {c.name for c in checks if not c.ok} == {"docking.sensors"}
+    doc["plant"]["sensors"]["lvdt_bias_m"] += 1e-6                  # the plant declares other sensors now
+    doc = rebound(doc)
+    assert _failed(check_bytes(_bytes(doc), "g.toml", coupled=False)) == {"docking.sensors"}
+    with pytest.raises(GainFileError, match="docking.sensors"):
+        Controller(parse_gainfile_bytes(_bytes(doc)))
 
 
-def test_the_runtime_refuses_a_forged_result_and_accepts_none(docked, designed):
+def rebound(doc):
+    """``doc`` with its [docking] digests recomputed and re-sealed (the package's own functions)."""
+    import dataclasses
+
+    from umbilical_design.gainfile.file import input_digests
+
+    gf = parse_gainfile_bytes(_bytes(doc))
+    digests = input_digests(gf)
+    doc["docking"].update(digests, result_sha256=dataclasses.replace(gf.docking, **digests).seal())
+    return doc
+
+
+def test_the_runtime_refuses_a_forged_result_and_an_unproven_file_unless_asked(docked, designed, proof_scenario):
     from umbilical_design.core.errors import GainFileError
     from umbilical_design.runtime import Controller
 
     gf = load_gainfile(designed[0])
-    Controller(gf, plant=gf.plant)            # no [docking]: the runtime runs it (to dock it)
+    with pytest.raises(GainFileError, match="docking.proven") as exc:
+        Controller(gf, plant=gf.plant)        # no [docking]: not proven
+    assert "not proven: no [docking] section" in str(exc.value) and "simulate-docking --gains FILE --write" in str(exc.value)
+    Controller(gf, plant=gf.plant, allow_unproven=True)     # the docking simulation's way in
     doc = copy.deepcopy(docked[1])
     doc["docking"]["peak_contact_force_n"] = 0.5
     with pytest.raises(GainFileError, match="docking.seal"):
@@ -138,13 +155,15 @@ def test_the_runtime_refuses_a_forged_result_and_accepts_none(docked, designed):
 
 def test_a_file_without_docking_fails_check_gains_naming_the_step(designed):
     path, _ = designed
-    r = run("check-gains", path)                      # not demanded without --full: said plainly
-    assert r.exit_code == 0 and f"{path}: docking: NOT proven: no [docking] section (--full requires it" in r.output
-    r = run("check-gains", "--full", path)
-    assert r.exit_code == 1
-    assert "FAIL  docking.proven  docking proof present: no [docking] section" in r.output
-    assert "simulate-docking --gains FILE --write" in r.output
-    assert f"{path}: docking: NOT proven" in r.output
+    for args in ([], ["--full"]):
+        r = run("check-gains", *args, path)
+        assert r.exit_code == 1
+        assert "FAIL  docking.proven  docking proof present: not proven: no [docking] section" in r.output
+        assert "simulate-docking --gains FILE --write" in r.output
+        assert f"{path}: docking: not proven: no [docking] section" in r.output
+    r = run("check-gains", "--allow-unproven", path)  # accepted, and said
+    assert r.exit_code == 0 and f"{path}: docking: NOT proven: no [docking] section; accepted with --allow-unproven" in r.output
+    assert run("check-gains", "--allow-unproven", "--full", path).exit_code == 1     # --full requires the proof
     r = run("check-gains", "--no-coupled", path)     # the per-leg criteria only
     assert r.exit_code == 0 and "docking: not required (--no-coupled" in r.output
     assert "# [docking]: NOT proven" in path.read_text()
@@ -184,7 +203,7 @@ def test_write_binds_only_the_shipped_proof(extra, docked, tmp_path):
 
 
 def test_write_writes_nothing_when_the_run_fails(designed, monkeypatch, tmp_path):
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     monkeypatch.setitem(SCENARIOS, "inserting", with_overrides(gentle_scenario(), duration_s=1.0))
     g = tmp_path / "g.toml"
@@ -210,7 +229,7 @@ def test_design_prove_docking_binds_it(docked, proof_scenario, tmp_path):
 
 
 def test_design_fails_plainly_when_the_docking_fails_and_writes_nothing(docked, monkeypatch, tmp_path):
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     monkeypatch.setitem(SCENARIOS, "inserting", with_overrides(gentle_scenario(), duration_s=3.0))  # never home
     existing = tmp_path / "g.toml"
@@ -232,6 +251,8 @@ def test_design_without_the_proof_says_so_in_the_output_and_the_file(tmp_path):
                                                         "docking_proven": False}
     r = run("design", "--out", tmp_path, "--no-prove-docking")
     assert r.exit_code == 0 and "docking    NOT proven (not run: --no-prove-docking)" in r.output
+    assert "FAILS the default gate (check-gains exits 1" in r.output
+    assert run("check-gains", tmp_path / "gains.toml").exit_code == 1          # as it says
     text = (tmp_path / "gains.toml").read_text()
     assert "# [docking]: NOT proven" in text and "[docking]\n" not in text
     assert "docking" not in tomllib.loads(text)
@@ -303,7 +324,7 @@ def test_the_proof_runs_the_scenario_fitted_to_its_plant_and_binds_the_fitted_di
     from umbilical_design.gainfile.file import build_gainfile
     from umbilical_design.plant.file import load_plant
     from umbilical_design.sim.docking_proof import docking_checks, proof_scenario, prove_docking, scenario_sha256
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     path, _, plant_path = docked
     gf = load_gainfile(path)
@@ -319,4 +340,8 @@ def test_the_proof_runs_the_scenario_fitted_to_its_plant_and_binds_the_fitted_di
                            command="test", tool_version="0.1.0", created_utc="2026-01-01T00:00:00Z")
     checks, status = docking_checks(again, full=True)          # check-gains --full: re-runs the fitted scenario
     assert all(c.ok for c in checks), [c.message for c in checks if not c.ok]
+    from umbilical_design.verify import verify_gainfile
+
+    bound = {c.name: c for c in verify_gainfile(again, coupled=False)}       # the gate's and the runtime's binding
+    assert bound["docking.scenario"].ok and bound["docking.criteria"].ok, bound["docking.criteria"].message
     assert status["re_run"] and "reproduces the stored result exactly" in status["status"]
