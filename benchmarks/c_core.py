@@ -129,7 +129,7 @@ def _tick_mean_us() -> float:
     from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.runtime import Controller
     from umbilical_design.sim.docking_job import run_docking
-    from umbilical_design.sim.docking_scenarios import SCENARIOS, with_overrides
+    from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
     gf = load_gainfile(ROOT / "examples" / "gains.toml")
     run = run_docking(gf, with_overrides(SCENARIOS["inserting"], duration_s=8.0),

@@ -34,8 +34,10 @@ def test_step_by_step_route_ends_in_a_file_that_passes(tmp_path):
     assert run("impedance-check", "--gains", g, "--suggest", "--write").exit_code == 0
     r = run("simulate-adaptive", "--gains", g, "--write", "--quiet")
     assert r.exit_code == 0, r.output
-    report = check_files([g])
+    report = check_files([g], require_docking=False)      # (the docking proof is the route's next step)
     assert report.exit_code == 0, report.summary()
+    failed = {c.name for c in check_files([g]).files[0].checks if not c.ok}
+    assert failed == {"docking.proven"}                   # the default gate: not proven until it is
 
 
 def test_replacing_a_section_removes_what_was_proven_against_it(tmp_path):
@@ -48,7 +50,7 @@ def test_replacing_a_section_removes_what_was_proven_against_it(tmp_path):
     assert gf.impedance is None and gf.adaptive is None and gf.hydraulic is not None
     report = check_files([str(g)])
     failed = {c.name for c in report.files[0].checks if not c.ok}
-    assert failed == {"sections.complete"}            # not 14 "edited by hand" failures
+    assert failed == {"sections.complete", "docking.proven"}      # not 14 "edited by hand" failures
 
 
 def test_rewriting_an_identical_section_keeps_the_others(tmp_path):

@@ -213,7 +213,7 @@ def test_a_whole_docking_run_replays_tick_for_tick(exported):
     """Every servo tick of the shipped gains' inserting run (preparation, approach, docking,
     following, returning), each from the recorded state and chained on the C's own state."""
     from umbilical_design.runtime.phases import Phase
-    from umbilical_design.sim.docking_scenarios import SCENARIOS
+    from umbilical_design.verify.docking_scenarios import SCENARIOS
 
     _, exe = exported
     g = c_golden.record(load_gainfile(SHIPPED), SCENARIOS["inserting"])

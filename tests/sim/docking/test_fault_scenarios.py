@@ -1,4 +1,4 @@
-"""Every shipped fault scenario (``sim.docking_scenarios``: those with ``expect_safe_stop``) run
+"""Every shipped fault scenario (``verify.docking_scenarios``: those with ``expect_safe_stop``) run
 as ``simulate-docking --scenario NAME`` runs it -- the docking world, the force plate, seed 0 --
 with its verdict: each passes (the safe stop after the fault, the contact force within the
 scenario's budget, the reference never stepping and, unlatched, at rest and holding by the
@@ -10,7 +10,7 @@ import pytest
 
 from umbilical_design.runtime import Phase
 from umbilical_design.sim.docking_job import SAFE_STOP_HOLD_S, run_docking
-from umbilical_design.sim.docking_scenarios import SCENARIOS
+from umbilical_design.verify.docking_scenarios import SCENARIOS
 
 pytestmark = pytest.mark.slow      # closed-loop runs of the docking world, 6-14 s simulated each
 
