@@ -326,7 +326,7 @@ def status_blocks(runs: Runs) -> dict[str, str]:
     dock_rows = []
     for c in dock.get("criteria", []):
         value, limit = c["value"], c["limit"]
-        if c["name"].startswith("tracking_error") or c["name"] == "port_path_within_workspace":
+        if c["name"].startswith("tracking_error") or c["name"] in ("port_path_within_workspace", "pins_captured"):
             value, limit = value * 1e3, limit * 1e3
             c = {**c, "name": c["name"] + " [mm]"}
         elif c["name"] == "peak_contact_force":

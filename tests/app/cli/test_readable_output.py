@@ -99,7 +99,7 @@ def test_the_count_says_what_it_counts(args, count, note):
 def test_the_count_table_is_documented():
     text = (REPO / "docs" / "commands.md").read_text()
     section = text[text.index("### What a check count counts"):]
-    for n in ("114", "120", "123", "124"):
+    for n in ("115", "121", "124", "125"):
         assert f"| {n} |" in section, n
 
 
