@@ -115,7 +115,7 @@ def test_the_command_says_when_the_gate_holds():
             x.append(cmd.pose_reference[0])
         return np.array(held), np.array(lateral), np.array(x)
 
-    c = Controller(gains, force_sensor="contact")
+    c = Controller(gains, plant=gains.plant, force_sensor="contact", allow_unproven=True)
     home = c.stewart.home
     plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.3, 0.03, 0.0]))
     held, lateral, x = run(c, plant, 2.0, "dock")
@@ -124,7 +124,7 @@ def test_the_command_says_when_the_gate_holds():
     assert held[3:k].all() and not held[k:].any() and k > 10
     assert np.all(np.abs(x[:k] - x[0]) < 1e-9) and x[-1] > x[0] + 0.005   # still while held, then forward
     assert np.all(lateral[3:k] >= 0.0095) and lateral[k] < 0.0105    # held while the tracked error was large
-    t = Controller(gains, force_sensor="contact")
+    t = Controller(gains, plant=gains.plant, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=home[:3] + np.array([0.3, 0.03, 0.0]))
     held, _, _ = run(t, plant, 0.5, "track")
     assert t.machine.phase == Phase.APPROACH and not held.any()

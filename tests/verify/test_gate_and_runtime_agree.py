@@ -19,6 +19,7 @@ from click.testing import CliRunner
 from umbilical_design.app.cli import main
 from umbilical_design.core.errors import GainFileError
 from umbilical_design.gainfile.file import input_digests, parse_gainfile_bytes
+from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime import Controller
 
 from tests.conftest import REPO
@@ -114,9 +115,11 @@ def gate(path) -> tuple[int, set[str], str]:
 
 
 def runtime(path) -> tuple[str, set[str], str]:
-    """The activation's verdict: 'accepted', 'refused' (with the checks it names) or 'unreadable'."""
+    """The activation's verdict: 'accepted', 'refused' (with the checks it names) or 'unreadable',
+    activated against the file's own [plant] copy -- what the gate without --plant believes (the
+    rig's plant file instead, ``plant=PATH``, is the rule of trust: tests/runtime/test_trust.py)."""
     try:
-        Controller.from_gain_file(path)
+        Controller.from_gain_file(path, plant=load_gainfile(path).plant)
     except GainFileError as exc:
         if "check-gains criteria" not in str(exc):
             return "unreadable", set(), str(exc)
@@ -150,4 +153,4 @@ def test_allow_unproven_is_the_same_opt_in_at_both(tmp_path):
     path.write_text(tomli_w.dumps(doc))
     r = CliRunner().invoke(main, ["check-gains", "--allow-unproven", str(path)])
     assert r.exit_code == 0 and "accepted with --allow-unproven" in r.output, r.output
-    assert Controller.from_gain_file(path, allow_unproven=True).gains.docking is None
+    assert Controller.from_gain_file(path, plant=load_gainfile(path).plant, allow_unproven=True).gains.docking is None

@@ -122,7 +122,8 @@ def test_a_changed_scenario_or_sensors_make_the_result_stale(docked, monkeypatch
     doc = rebound(doc)
     assert _failed(check_bytes(_bytes(doc), "g.toml", coupled=False)) == {"docking.sensors"}
     with pytest.raises(GainFileError, match="docking.sensors"):
-        Controller(parse_gainfile_bytes(_bytes(doc)))
+        gf = parse_gainfile_bytes(_bytes(doc))
+        Controller(gf, plant=gf.plant)
 
 
 def rebound(doc):
