@@ -51,6 +51,6 @@ def test_an_atomic_write_refuses_a_pipe_and_leaves_it_a_pipe(tmp_path):
     with pytest.raises(WriteError, match="is not a regular file"):
         write_text_atomic(fifo, "x")
     assert fifo.is_fifo()
-    r = run("export", GAINS, "--format", "json", "--out", fifo)
+    r = run("export", GAINS, "--format", "json", "--plant", PLANT, "--out", fifo)
     assert r.exit_code == 2 and "is not a regular file" in r.output, r.output
     assert fifo.is_fifo() and not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]

@@ -25,6 +25,7 @@ from tests.app.export import c_golden
 from tests.conftest import REPO
 
 SHIPPED = REPO / "examples" / "gains.toml"
+PLANT = REPO / "examples" / "plant.toml"
 CC = shutil.which("cc")
 CFLAGS = ["-std=c99", "-Wall", "-Werror", "-O2"]
 REL_TOL = 1e-9
@@ -49,7 +50,7 @@ def compile_driver(folder: Path) -> Path:
 def exported(tmp_path_factory):
     """The shipped gain file exported by the command, and the replay driver compiled with it."""
     folder = tmp_path_factory.mktemp("c_core")
-    r = CliRunner().invoke(main, ["export", str(SHIPPED), "--format", "c", "--out", str(folder)])
+    r = CliRunner().invoke(main, ["export", str(SHIPPED), "--format", "c", "--plant", str(PLANT), "--out", str(folder)])
     assert r.exit_code == 0, r.output
     assert sorted(p.name for p in folder.iterdir()) == ["ud_config.c", "ud_core.c", "ud_core.h", "ud_core_gen.c"]
     return folder, compile_driver(folder)
@@ -230,7 +231,7 @@ def test_a_whole_docking_run_replays_tick_for_tick(exported):
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path):
     missing = tmp_path / "nowhere"
-    for args, words in ((["--out", str(missing)], "no such folder"),
+    for args, words in ((["--plant", str(PLANT), "--out", str(missing)], "no such folder"),
                         ([], "--out: required for --format c"),
                         (["--out", str(tmp_path), "--update-rate", "500"], "only for --format ros2-admittance")):
         r = CliRunner().invoke(main, ["export", str(SHIPPED), "--format", "c", *args])
@@ -238,5 +239,6 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0] and "Traceback" not in r.output
     assert list(tmp_path.iterdir()) == []
-    r = CliRunner().invoke(main, ["export", str(tmp_path / "none.toml"), "--format", "c", "--out", str(tmp_path)])
+    r = CliRunner().invoke(main, ["export", str(tmp_path / "none.toml"), "--format", "c", "--plant", str(PLANT),
+                                  "--out", str(tmp_path)])
     assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1 and list(tmp_path.iterdir()) == []

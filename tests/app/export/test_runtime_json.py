@@ -32,7 +32,7 @@ from tests.conftest import REPO
 
 PAIRS = {"table1": (REPO / "examples" / "gains.toml", REPO / "examples" / "plant.toml"),
          "section5": (REPO / "examples" / "section5" / "gains.toml", REPO / "examples" / "section5" / "plant.toml")}
-SHIPPED = PAIRS["table1"][0]
+SHIPPED, PLANT = PAIRS["table1"]
 
 
 @pytest.fixture(scope="module")
@@ -46,10 +46,11 @@ def validator():
 def exports():
     """name -> the export of each shipped gain file (the activation's gate run on each)."""
     out = {}
-    for name, (gains, _) in PAIRS.items():
+    for name, (gains, plant) in PAIRS.items():
         data = gains.read_bytes()
         out[name] = export_runtime_json(load_gainfile(gains), source=str(gains),
-                                        sha256=hashlib.sha256(data).hexdigest(), tool_version="test")
+                                        sha256=hashlib.sha256(data).hexdigest(), tool_version="test",
+                                        plant_file=(plant.read_bytes(), str(plant)))
     return out
 
 
@@ -147,19 +148,20 @@ def run(*args):
 
 def test_the_command_writes_the_export_atomically_and_says_what_it_checked(tmp_path, validator, exports):
     out = tmp_path / "runtime.json"
-    r = run(SHIPPED, "--format", "json", "--out", out)
+    r = run(SHIPPED, "--format", "json", "--plant", PLANT, "--out", out)
     assert r.exit_code == 0, r.output
     from umbilical_design.core.version import __version__
 
     written, library = json.loads(out.read_text()), json.loads(exports["table1"].text)
     library["header"]["package_version"] = __version__
     assert written == library and out.read_text().endswith("}\n")
-    assert "passes all 121 activation checks; 126 runtime-config fields" in r.output and f"wrote {out}" in r.output
+    assert "passes all 124 activation checks; 126 runtime-config fields" in r.output and f"wrote {out}" in r.output
     validator.validate(json.loads(out.read_text()))
 
 
 def test_without_out_the_json_is_stdout_and_the_report_stderr():
-    r = CliRunner().invoke(main, ["export", str(SHIPPED), "--format", "json", "--force-sensor", "contact"])
+    r = CliRunner().invoke(main, ["export", str(SHIPPED), "--format", "json", "--plant", str(PLANT),
+                                  "--force-sensor", "contact"])
     assert r.exit_code == 0, r.stderr
     assert json.loads(r.stdout)["config"]["force_sensor"] == "contact" and "activation checks" in r.stderr
 
@@ -175,7 +177,7 @@ def _failing(tmp_path):
 def test_a_file_the_activation_refuses_exits_1_with_the_checks_and_writes_nothing(tmp_path):
     out = tmp_path / "runtime.json"
     out.write_text("previous\n")
-    r = run(_failing(tmp_path), "--format", "json", "--out", out)
+    r = run(_failing(tmp_path), "--format", "json", "--plant", PLANT, "--out", out)
     assert r.exit_code == 1, r.output
     err = r.output.strip().splitlines()[-1]
     assert err.startswith("Error: ") and "activation checks: hydraulic.gains" in err and "nothing written" in err
@@ -190,11 +192,12 @@ def test_the_export_refuses_exactly_what_the_activation_refuses(tmp_path):
     from umbilical_design.runtime import Controller
 
     gf = load_gainfile(_failing(tmp_path))
-    r = export_runtime_json(gf, source="gains.toml", sha256="0" * 64, tool_version="test")
+    r = export_runtime_json(gf, source="gains.toml", sha256="0" * 64, tool_version="test",
+                            plant_file=(PLANT.read_bytes(), str(PLANT)))
     names = [c.name for c in r.failed]
     assert not r.ok and "hydraulic.gains" in names
     with pytest.raises(GainFileError) as exc:
-        Controller(gf, plant=gf.plant)
+        Controller(gf, plant=str(PLANT))
     assert exc.value.value == ", ".join(names) and f"fails {len(names)} check-gains criteria" in str(exc.value)
 
 
@@ -203,7 +206,7 @@ def test_an_incomplete_file_exits_2_in_one_line(tmp_path):
     del doc["adaptive"], doc["provenance"]["adaptive"]
     p = tmp_path / "gains.toml"
     p.write_text(tomli_w.dumps(doc))
-    r = run(p, "--format", "json")
+    r = run(p, "--format", "json", "--plant", PLANT)
     assert r.exit_code == 2 and "missing section(s)" in r.output and len(r.output.strip().splitlines()) == 1, r.output
 
 
@@ -215,15 +218,31 @@ def test_an_interrupted_write_leaves_the_old_file_and_no_temporary(tmp_path, mon
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(atomic.os, "fsync", full)
-    r = run(SHIPPED, "--format", "json", "--out", out)
+    r = run(SHIPPED, "--format", "json", "--plant", PLANT, "--out", out)
     assert r.exit_code == 2 and "No space left on device" in r.output
     assert out.read_text() == "previous\n" and [p.name for p in tmp_path.iterdir()] == ["runtime.json"]
 
 
 def test_no_traceback_from_the_installed_command(tmp_path):
     for args, code in ((["--format", "json", "--update-rate", "5"], 2), (["--format", "json", "--force-sensor", "x"], 2),
-                       (["--format", "json", "--out", str(tmp_path)], 2)):
+                       (["--format", "json", "--plant", str(PLANT), "--out", str(tmp_path)], 2),
+                       (["--format", "json"], 2), (["--format", "json", "--plant", str(tmp_path / "none.toml")], 2)):
         p = subprocess.run([sys.executable, "-m", "umbilical_design.app.cli", "export", str(SHIPPED), *args],
                            capture_output=True, text=True, timeout=300)
         assert p.returncode == code, p.stderr
         assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+def test_json_and_c_need_the_rigs_plant_file(tmp_path):
+    """The export's consumer runs on the numbers without checking them: the gain file is checked
+    against the rig's plant file, as the runtime's activation is; without --plant, exit 2; with
+    another rig's plant file, exit 1 naming the provenance checks, nothing written."""
+    for fmt in ("json", "c"):
+        r = run(SHIPPED, "--format", fmt, "--out", tmp_path / ("x.json" if fmt == "json" else ""))
+        assert r.exit_code == 2 and f"--plant: required for --format {fmt}" in r.output, r.output
+    other = REPO / "examples" / "section5" / "plant.toml"
+    r = run(SHIPPED, "--format", "json", "--plant", other, "--out", tmp_path / "x.json")
+    assert r.exit_code == 1 and "provenance.plant_sha256" in r.output, r.output
+    assert not (tmp_path / "x.json").exists()
+    r = run(SHIPPED, "--format", "ros2-admittance", "--update-rate", "500", "--plant", PLANT)
+    assert r.exit_code == 2 and "only for --format json and c" in r.output, r.output

@@ -27,6 +27,7 @@ from umbilical_design.verify.docking_scenarios import SCENARIOS, with_overrides
 
 from tests.conftest import REPO
 
+PLANT = REPO / "examples" / "plant.toml"
 SHIPPED = REPO / "examples" / "gains.toml"
 
 
@@ -98,7 +99,8 @@ def test_the_docking_proof_run_from_the_exported_json_is_bit_identical(tmp_path)
     gains = load_gainfile(SHIPPED)
     data = SHIPPED.read_bytes()
     export = export_runtime_json(gains, source=str(SHIPPED), sha256=hashlib.sha256(data).hexdigest(),
-                                 tool_version="test", force_sensor="plate")
+                                 tool_version="test", force_sensor="plate",
+                                 plant_file=(PLANT.read_bytes(), str(PLANT)))
     assert export.ok, export.error_line()
     path = tmp_path / "runtime.json"
     path.write_text(export.text)

@@ -203,9 +203,12 @@ class CCoreExport:
                 "in ud_state; no allocation)")
 
 
-def export_c_core(gf: GainFile, *, source: str, sha256: str, tool_version: str) -> CCoreExport:
+def export_c_core(gf: GainFile, *, source: str, sha256: str, tool_version: str,
+                  plant_file: tuple[bytes, str]) -> CCoreExport:
     """The C files of a verified gain file's servo-tick core (refused, with the failing checks,
-    when the file fails a check the runtime's activation makes).
+    when the file fails a check the runtime's activation makes against the rig's plant file,
+    ``plant_file`` = (bytes, path): the C core runs on the numbers written, so they are checked
+    as ``Controller.from_gain_file(plant=...)`` checks them).
 
     Raises
     ------
@@ -216,7 +219,7 @@ def export_c_core(gf: GainFile, *, source: str, sha256: str, tool_version: str) 
     if missing:
         raise GainFileError("(file)", ", ".join(missing), "a complete gain file (the C core is the runtime's); "
                             "missing section(s)", path=source)
-    checks = tuple(activation_checks(gf))
+    checks = tuple(activation_checks(gf, plant_file=plant_file))
     if not all(c.ok for c in checks):
         return CCoreExport(source=source, checks=checks, files=None)
     cfg = RuntimeConfig.from_gain_file(gf)

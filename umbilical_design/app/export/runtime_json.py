@@ -74,9 +74,11 @@ class RuntimeJsonExport:
 
 
 def export_runtime_json(gf: GainFile, *, source: str, sha256: str, tool_version: str,
-                        force_sensor: str = "plate") -> RuntimeJsonExport:
+                        plant_file: tuple[bytes, str], force_sensor: str = "plate") -> RuntimeJsonExport:
     """The runtime configuration of ``gf`` as a JSON document, if ``gf`` passes the activation's
-    checks.
+    checks against the rig's plant file (as ``Controller.from_gain_file(plant=...)``: the runtime
+    built from the JSON trusts the export, so every number it takes from the file's ``[plant]``
+    copy is checked against the rig's plant file here).
 
     Parameters
     ----------
@@ -88,6 +90,9 @@ def export_runtime_json(gf: GainFile, *, source: str, sha256: str, tool_version:
         The SHA-256 of its bytes (the header's ``gain_file_sha256``).
     tool_version
         This package's version (the header's ``package_version``).
+    plant_file
+        (bytes, path) of the rig's plant file: its SHA-256, contents and defaults against the
+        gain file's provenance and copy (``check-gains --plant``).
     force_sensor
         The force input the controller reads: 'plate' (the rig's force plate) or 'contact'
         (as for ``Controller``); the other activation options are the runtime's defaults.
@@ -100,10 +105,11 @@ def export_runtime_json(gf: GainFile, *, source: str, sha256: str, tool_version:
     Examples
     --------
     >>> from umbilical_design.gainfile.file import load_gainfile                     # doctest: +SKIP
+    >>> plant = (open("examples/plant.toml", "rb").read(), "examples/plant.toml")  # doctest: +SKIP
     >>> r = export_runtime_json(load_gainfile("examples/gains.toml"), source="g", sha256="0" * 64,
-    ...                         tool_version="1")                                   # doctest: +SKIP
+    ...                         tool_version="1", plant_file=plant)                 # doctest: +SKIP
     >>> r.ok, r.doc["header"]["verification"]["checks_passed"]                     # doctest: +SKIP
-    (True, 118)
+    (True, 124)
     """
     if force_sensor not in FORCE_SENSORS:
         raise ParameterError("force_sensor", force_sensor, "must be one of " + ", ".join(map(repr, FORCE_SENSORS)))
@@ -111,7 +117,7 @@ def export_runtime_json(gf: GainFile, *, source: str, sha256: str, tool_version:
     if missing:                                   # (as the activation: an incomplete file is no input)
         raise GainFileError("(file)", ", ".join(missing), "the runtime needs a complete gain file; missing "
                             "section(s)", path=source)
-    checks = tuple(activation_checks(gf))
+    checks = tuple(activation_checks(gf, plant_file=plant_file))
     if not all(c.ok for c in checks):
         return RuntimeJsonExport(source=source, checks=checks, doc=None)
     cfg = RuntimeConfig.from_gain_file(gf, force_sensor=force_sensor)
