@@ -15,8 +15,8 @@ from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.laws.platform.decoupling import LegSpaceDecoupling
 from umbilical_design.runtime import Controller, Measurement
 from umbilical_design.runtime.phases import Phase
+from umbilical_design.sim.reference_plant import ReferencePlant
 
-from tests.runtime.linear_legs_plant import LinearLegsPlant
 
 GAINS = Path(__file__).resolve().parents[2] / "examples" / "gains.toml"
 
@@ -27,10 +27,12 @@ def gains():
 
 
 def _docking(gains, verified: bool = True):
-    """A controller docking against the independent-leg plant's port face (25 mm ahead), and a
-    function that runs it ``n`` ticks."""
+    """A controller docking against the coupled reference plant's port face (25 mm ahead), and a
+    function that runs it ``n`` ticks. (Not the independent-leg test plant: the runtime's D(q) is
+    the platform's, and on independent legs an asymmetric mode grows from the last bits of the
+    arithmetic -- it docks on numpy 2 only because its rounding keeps the six legs identical.)"""
     c = Controller(gains, plant=gains.plant, force_sensor="contact", unverified_for_tests=not verified)
-    plant = LinearLegsPlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.025, 0.0, 0.0]))
+    plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.025, 0.0, 0.0]))
     m = Measurement()
     k = [0]
 
@@ -71,6 +73,9 @@ def test_ten_thousand_ticks_leave_nothing_on_the_heap(gains):
     assert objects_b - objects_a <= 0, f"{objects_b - objects_a} more objects tracked by the collector"
 
 
+@pytest.mark.skipif(np.lib.NumpyVersion(np.__version__) < "2.0.0",
+                    reason="the byte count is numpy 2's: on numpy 1.x tracemalloc's reading around an empty call "
+                           "shifts with numpy's own scalar allocations, so the baseline does not cancel")
 def test_each_tick_frees_what_it_allocates(gains):
     """Tick by tick (tracemalloc's traced size around each call, less what the same reading
     around an empty call shows): what a tick leaves allocated is its new state values replacing
