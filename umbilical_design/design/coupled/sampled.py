@@ -65,21 +65,8 @@ def sampled_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array |
         raise ValueError(f"delay_ticks = {delay_ticks!r}: 0 or 1")
     if delay_ticks:
         return _delayed_matrices(cm, a, bp, j, d, observer, dt_s)
-    phi_p, gam_p = zoh_stack(a, bp, dt_s)
-    phi_o, gam_o, gain = observer
+    phi_p, gam_p, kmat, kmat_u, big_phi, big_gam, corr, l_meas = _loop_parts(cm, a, bp, j, d, observer, dt_s)
     n_poses, n = a.shape[0], a.shape[-1]
-    kmat = _gain_matrix(cm)
-    big_phi = np.kron(np.eye(6), phi_o)
-    big_gam = np.kron(np.eye(6), gam_o[:, None])
-    big_l = np.kron(np.eye(6), gain[:, None])
-    big_c = np.kron(np.eye(6), np.array([[1.0, 0.0, 0.0]]))
-    meas = np.zeros((n_poses, 6, n))
-    meas[:, :, 0:6] = j
-    # the valves get u = -K_u x^ (with decoupling: u = l'^/k_sh + D (v - l'^/k_sh)); the
-    # observers are driven by v = -K x^ (their per-leg model is the nominal plant from v)
-    kmat_u = np.broadcast_to(kmat, (n_poses, 6, 18)) if d is None else _decoupled_feedback_at(cm, d, kmat)
-    corr = np.eye(18) - big_l @ big_c
-    l_meas = big_l @ meas                                   # N x 18 x n
     out = np.empty((n_poses, n + 18, n + 18))
     out[:, :n, :n] = phi_p
     out[:, :n, n:] = -gam_p @ kmat_u
@@ -88,9 +75,11 @@ def sampled_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array |
     return out
 
 
-def _delayed_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array | None, observer,
-                      dt_s: float) -> Array:
-    """The one-tick-delay loop on [x; x^; u_held; v_held] (``sampled_matrices``)."""
+def _loop_parts(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array | None, observer, dt_s: float) -> tuple:
+    """What both loops of :func:`sampled_matrices` are built from: the plants' ZOH (Phi_p,
+    Gamma_p), the gains on the observers' states (K, and K_u of the valves: with decoupling
+    u = l'^/k_sh + D (v - l'^/k_sh); the observers are driven by v = -K x^, their per-leg model
+    being the nominal plant from v), the six observers' Phi, gamma, I - L C and L J."""
     phi_p, gam_p = zoh_stack(a, bp, dt_s)
     phi_o, gam_o, gain = observer
     n_poses, n = a.shape[0], a.shape[-1]
@@ -103,7 +92,14 @@ def _delayed_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array 
     meas[:, :, 0:6] = j
     kmat_u = np.broadcast_to(kmat, (n_poses, 6, 18)) if d is None else _decoupled_feedback_at(cm, d, kmat)
     corr = np.eye(18) - big_l @ big_c
-    l_meas = big_l @ meas
+    return phi_p, gam_p, kmat, kmat_u, big_phi, big_gam, corr, big_l @ meas        # L J: N x 18 x n
+
+
+def _delayed_matrices(cm: CoupledModel, a: Array, bp: Array, j: Array, d: Array | None, observer,
+                      dt_s: float) -> Array:
+    """The one-tick-delay loop on [x; x^; u_held; v_held] (``sampled_matrices``)."""
+    phi_p, gam_p, kmat, kmat_u, big_phi, big_gam, corr, l_meas = _loop_parts(cm, a, bp, j, d, observer, dt_s)
+    n_poses, n = a.shape[0], a.shape[-1]
     o, u, v = n, n + 18, n + 24
     out = np.zeros((n_poses, n + 30, n + 30))
     out[:, :n, :n] = phi_p                                   # x+ = Phi x + Gamma u_held
