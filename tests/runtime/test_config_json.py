@@ -180,7 +180,7 @@ def test_the_controller_is_built_from_the_document_alone(configs, tmp_path):
     cfg = configs["section5", "plate"]
     path = tmp_path / "runtime.json"
     path.write_text(document_text(_doc(cfg)))
-    c = Controller.from_runtime_config_json(path)
+    c = Controller.from_runtime_config_json(path, allow_unsigned=True)
     assert c.config == cfg and c.gains is None and c.limits is None
     assert c.provenance["schema_version"] == SCHEMA_VERSION and c.provenance["plant_sha256"] == "b" * 64
     assert c.provenance["verification"]["checks"] == ["sections.complete", "hydraulic.gains"]
@@ -192,5 +192,5 @@ def test_the_controller_is_built_from_the_document_alone(configs, tmp_path):
 def test_an_unreadable_file_is_one_line(tmp_path):
     for target in (tmp_path / "missing.json", tmp_path):
         with pytest.raises(ConfigDocumentError, match="cannot be read") as exc:
-            Controller.from_runtime_config_json(target)
+            Controller.from_runtime_config_json(target, allow_unsigned=True)
         assert str(exc.value).startswith(str(target)) and "\n" not in str(exc.value)

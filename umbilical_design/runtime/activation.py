@@ -36,7 +36,7 @@ from .pose import PoseEstimator
 from .reference import ReferenceGenerator, ReferenceLimits
 from .screen import MeasurementScreen, ScreenLimits
 
-__all__ = ["LVDT_PLAUSIBLE_M", "Parts", "activation_checks", "build_parts", "config_from_json", "refuse_unverified"]
+__all__ = ["LVDT_PLAUSIBLE_M", "Parts", "activation_checks", "build_parts", "refuse_unverified"]
 
 
 def activation_checks(gains: GainFile, *, plant_file: tuple[bytes, str] | None = None,
@@ -284,13 +284,3 @@ def build_parts(cfg: RuntimeConfig | GainFile, *, use_forward_kinematics: bool =
                  pose_estimator=pose_estimator, plate=plate, estimator=estimator, impedance=impedance,
                  port_tracker=PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount),
                  machine=machine_from(cfg), reference=reference_from(cfg, tuple(stewart.home.tolist())))
-
-
-def config_from_json(path) -> tuple[RuntimeConfig, dict]:
-    """The configuration and header of a runtime-config JSON file (``export --format json``),
-    read strictly (``runtime.config_json``): no gain file, no plant file, and no verification
-    here -- the JSON route trusts the export's, which its header records."""
-    from .config_json import load_document
-
-    loaded = load_document(path)
-    return loaded.config, loaded.header

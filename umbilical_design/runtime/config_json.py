@@ -36,7 +36,7 @@ from ..core.safe_input import MAX_FILE_BYTES, InputRefused, read_regular_file
 from .config import RuntimeConfig
 from .config_spec import INFINITY, FieldSpec, field_specs
 
-__all__ = ["FORMAT", "GATE", "HEADER_KEYS", "SCHEMA_VERSION", "ConfigDocumentError", "LoadedConfig",
+__all__ = ["FORMAT", "GATE", "HEADER_KEYS", "JSON_GATE", "SCHEMA_VERSION", "ConfigDocumentError", "LoadedConfig",
            "config_sha256", "config_values", "document", "document_text", "load_document", "read_document"]
 
 FORMAT = "umbilical-runtime-config"
@@ -49,6 +49,10 @@ GATE = "runtime-activation"
 """``header.verification.gate``: the gain file passed every check the runtime's activation
 makes (``runtime.activation.activation_checks``: check-gains' criteria, the coupled proof
 included) before it was exported."""
+
+JSON_GATE = "export --format json --plant"
+"""The gate an attestation of a runtime-config document names (``export --sign``): the gain
+file it was made from passed the activation's checks against the rig's plant file."""
 
 HEADER_KEYS = ("format", "schema_version", "package_version", "units", "gain_file_sha256", "plant_sha256",
                "config_sha256", "verification")

@@ -7,7 +7,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..core.errors import WHOLE_FILE, GainFileError
-from .activation import config_from_json
 from .config import RuntimeConfig
 
 __all__ = ["Loading"]
@@ -112,15 +111,27 @@ class Loading:
         return self
 
     @classmethod
-    def from_runtime_config_json(cls, path: str | Path) -> "Controller":
+    def from_runtime_config_json(cls, path: str | Path, *, trusted_keys=None, attestation: str | Path | None = None,
+                                 allow_unsigned: bool = False) -> "Controller":
         """The controller of a runtime-config JSON file (``umbilical-design export GAINS --format
-        json``), read strictly; it needs no gain file and no plant file and trusts the export's
-        verification, which its header (:attr:`provenance`) records.
+        json``), read strictly. It has no gain file to re-verify, so the rig trusts the export
+        only under its signature: ``export --format json --plant PLANT --sign KEY --out FILE``
+        writes ``FILE.att``, an attestation that exactly these bytes passed the activation's
+        checks against the rig's plant file, and this route verifies it with ``trusted_keys``.
+        The header (:attr:`provenance`) records the export's verification.
 
         Parameters
         ----------
         path
             The JSON file.
+        trusted_keys
+            The public keys the rig trusts (``keygen``'s ``.pub`` paths, PEM bytes or raw 32
+            bytes): the attestation must be signed by one over exactly these bytes, this package
+            version, a passing verdict and the JSON export's gate.
+        attestation
+            The attestation's path, when not ``path + '.att'``.
+        allow_unsigned
+            Run an unsigned document on the export's word alone (a bench, a test; not a rig).
 
         Returns
         -------
@@ -130,11 +141,33 @@ class Loading:
         ------
         ConfigDocumentError
             Unreadable, another schema version, or a field missing, unknown, mistyped or out of
-            range (one line naming it, its value and the accepted range).
+            range (one line naming it, its value and the accepted range); neither
+            ``trusted_keys`` nor ``allow_unsigned``.
+        AttestationError
+            The attestation missing, not signed by a trusted key, or not of these bytes, this
+            version, a pass and the JSON export (one line saying what to do).
 
         Examples
         --------
-        >>> c = Controller.from_runtime_config_json("runtime.json")     # doctest: +SKIP
+        >>> c = Controller.from_runtime_config_json("runtime.json", trusted_keys=["ci.pub"])   # doctest: +SKIP
         """
-        cfg, header = config_from_json(path)
-        return cls.from_config(cfg, provenance=header)
+        from ..core.safe_input import MAX_FILE_BYTES, InputRefused, read_regular_file
+        from .config_json import JSON_GATE, ConfigDocumentError, read_document
+
+        sign_with = "`umbilical-design export GAINS --format json --plant PLANT --sign KEY --out FILE` on the CI"
+        try:
+            data = read_regular_file(path, max_bytes=MAX_FILE_BYTES, kind="a runtime-config file")
+        except (InputRefused, OSError) as exc:
+            raise ConfigDocumentError("(file)", WHOLE_FILE, f"cannot be read: {exc}", path=str(path)) from None
+        if trusted_keys is not None:
+            from ..verify.attestation import verify_attestation
+
+            verify_attestation(data, trusted_keys, gains_path=path, attestation=attestation, gate=JSON_GATE,
+                               sign_with=sign_with, otherwise="or run the gain file itself with plant= or "
+                                                              "trusted_keys= (Controller.from_gain_file)")
+        elif not allow_unsigned:
+            raise ConfigDocumentError("trusted_keys", None, "the public keys the rig trusts: the JSON route cannot "
+                                      f"re-verify the numbers, so it runs a document signed by {sign_with} "
+                                      "(allow_unsigned=True runs it on the export's word alone)", path=str(path))
+        loaded = read_document(data, source=str(path))
+        return cls.from_config(loaded.config, provenance=loaded.header)

@@ -267,7 +267,9 @@ def _parse(data: bytes, path: Path) -> tuple[dict, bytes, str]:
 
 
 def verify_attestation(gains: bytes, trusted_keys, *, gains_path: str | Path,
-                       attestation: str | Path | None = None) -> Attested:
+                       attestation: str | Path | None = None, gate: str | None = None,
+                       sign_with: str | None = None, otherwise: str = "or activate with plant=THE_RIG_PLANT_FILE"
+                       ) -> Attested:
     """Verify the attestation of the gain file ``gains`` (its bytes, read from ``gains_path``).
 
     ``attestation``: its path (default ``GAINS.att``). ``trusted_keys``: the public keys the
@@ -275,7 +277,9 @@ def verify_attestation(gains: bytes, trusted_keys, *, gains_path: str | Path,
     or malformed file, a signature by none of the trusted keys (or over other bytes), a
     different gain file (its SHA-256), another package version (a different version may check
     differently: the file must be checked and signed again with this one), a verdict other
-    than 'pass'.
+    than 'pass'; with ``gate``, an attestation of another gate (a gain file's attestation is not
+    a runtime-config JSON's). ``sign_with`` and ``otherwise`` name, in the refusals, the command
+    that signs the file and the other way to activate it.
 
     Raises
     ------
@@ -287,13 +291,14 @@ def verify_attestation(gains: bytes, trusted_keys, *, gains_path: str | Path,
     from cryptography.exceptions import InvalidSignature
 
     path = attestation_path(gains_path) if attestation is None else Path(attestation)
+    how = sign_with or _sign_with(gains_path)
     keys = [load_public_key(k) for k in (trusted_keys or ())]
     if not keys:
         raise ParameterError("trusted_keys", list(trusted_keys or ()), "at least one public key (keygen's .pub)")
     if not os.path.lexists(path):
-        raise _refuse(path, f"no attestation: run {_sign_with(gains_path)} (it writes "
+        raise _refuse(path, f"no attestation: run {how} (it writes "
                             f"{attestation_path(Path(gains_path).name)} when the file passes) and copy it beside the "
-                            "file on the rig; or activate with plant=THE_RIG_PLANT_FILE")
+                            f"file on the rig; {otherwise}")
     try:
         data = read_regular_file(path, max_bytes=MAX_ATTESTATION_BYTES, kind="an attestation")
     except InputRefused as exc:
@@ -317,11 +322,13 @@ def verify_attestation(gains: bytes, trusted_keys, *, gains_path: str | Path,
     sha = _sha256(gains)
     if payload["gains_sha256"] != sha:
         raise _refuse(path, f"{Path(gains_path).name} has SHA-256 {sha[:16]}..., the attestation signs {payload['gains_sha256'][:16]}"
-                            f"...: the gain file changed after it was checked; check and sign it again ({_sign_with(gains_path)})")
+                            f"...: the file changed after it was checked; check and sign it again ({how})")
     if payload["package_version"] != __version__:
         raise _refuse(path, f"signed by umbilical-design {payload['package_version']}, this runtime is {__version__}: "
                             f"another version may check differently; check and sign it again with {__version__} "
-                            f"({_sign_with(gains_path)})")
+                            f"({how})")
+    if gate is not None and payload["gate"] != gate:
+        raise _refuse(path, f"an attestation of {payload['gate']!r}, not of {gate!r}: sign this file with {how}")
     if payload["verdict"] != "pass":
         raise _refuse(path, f"the signed verdict is {payload['verdict']!r}, not 'pass': the runtime runs only a file "
                             "that passed the gate")

@@ -74,7 +74,7 @@ def _json_controller(tmp_path, gains, force_sensor):
                    plant_sha256=gains.plant_sha256, checks=["(not re-run in this test)"])
     path = tmp_path / "runtime.json"
     path.write_text(document_text(doc))
-    return Controller.from_runtime_config_json(path)
+    return Controller.from_runtime_config_json(path, allow_unsigned=True)
 
 
 def test_a_safe_stop_run_gives_the_same_commands_tick_for_tick(tmp_path):
@@ -104,7 +104,7 @@ def test_the_docking_proof_run_from_the_exported_json_is_bit_identical(tmp_path)
     assert export.ok, export.error_line()
     path = tmp_path / "runtime.json"
     path.write_text(export.text)
-    from_json = Controller.from_runtime_config_json(path)
+    from_json = Controller.from_runtime_config_json(path, allow_unsigned=True)
     assert from_json.gains is None and from_json.provenance["verification"]["checks_passed"] == len(export.checks)
     twin = Lockstep(Controller.from_gain_file(SHIPPED, plant=SHIPPED.parent / "plant.toml", force_sensor="plate"), from_json)
     run = run_docking(gains, proof_scenario(gains.plant).fitted, world="world", controller=twin)

@@ -64,8 +64,12 @@ def _check_target(out_path: str, gains_path: str) -> None:
 @click.option("--out", "out_path", type=click.Path(), default=None,
               help="Write the file here (atomically; nothing is written when a check fails). Default: stdout. "
                    "--format c: an existing folder (required), the four files written together.")
+@click.option("--sign", "sign_key", type=click.Path(dir_okay=False), default=None,
+              help="json only, with --out: also write OUT.att, an Ed25519 attestation (keygen's private key) that "
+                   "exactly these bytes passed the runtime's activation checks against --plant; "
+                   "Controller.from_runtime_config_json(OUT, trusted_keys=[...]) runs only a signed document.")
 @guarded
-def export(gains, fmt, update_rate, force_sensor, plant_path, out_path) -> None:
+def export(gains, fmt, update_rate, force_sensor, plant_path, out_path, sign_key) -> None:
     """Export GAINS (a gain file) for a rig's own controller.
 
     json: the runtime's configuration (every field of RuntimeConfig, SI, floats exact) with a header
@@ -96,6 +100,9 @@ def export(gains, fmt, update_rate, force_sensor, plant_path, out_path) -> None:
     from ...gainfile.file import parse_gainfile_bytes
     from ...core.safe_input import MAX_FILE_BYTES, InputRefused, read_regular_file
 
+    if sign_key is not None and (fmt != "json" or out_path is None):
+        raise InputError(f"--sign {sign_key}: only for --format json with --out (the attestation OUT.att is written "
+                         "beside the document)")
     if fmt in ("json", "c"):
         if update_rate is not None:
             raise InputError(f"--update-rate {update_rate}: only for --format ros2-admittance (the {fmt} export "
@@ -125,13 +132,19 @@ def export(gains, fmt, update_rate, force_sensor, plant_path, out_path) -> None:
     except InputRefused as exc:
         raise GainFileError("(file)", WHOLE_FILE, str(exc), path=gains) from None
     gf = parse_gainfile_bytes(data, path=gains)
+    private_key = None
+    if sign_key is not None:
+        from ...verify.attestation import load_private_key
+
+        private_key = load_private_key(sign_key)        # before the work: a bad key loses nothing
     if fmt in ("json", "c"):
         try:
             plant_file = (read_regular_file(plant_path, max_bytes=MAX_FILE_BYTES), plant_path)
         except InputRefused as exc:
             raise InputError(f"--plant = {plant_path!r}: {exc}") from None
         if fmt == "json":
-            _export_json(gf, gains, hashlib.sha256(data).hexdigest(), force_sensor or "plate", plant_file, out_path)
+            _export_json(gf, gains, hashlib.sha256(data).hexdigest(), force_sensor or "plate", plant_file, out_path,
+                         private_key)
         else:
             _export_c(gf, gains, hashlib.sha256(data).hexdigest(), plant_file, out_path)
         return
@@ -147,9 +160,13 @@ def export(gains, fmt, update_rate, force_sensor, plant_path, out_path) -> None:
         click.echo(f"wrote {out_path}")
 
 
-def _export_json(gf, gains: str, sha256: str, force_sensor: str, plant_file: tuple, out_path: str | None) -> None:
-    """--format json: refuse a file the activation would refuse (exit 1, the failing checks), else write."""
-    from ...core.atomic import write_bytes_atomic
+def _export_json(gf, gains: str, sha256: str, force_sensor: str, plant_file: tuple, out_path: str | None,
+                 private_key=None) -> None:
+    """--format json: refuse a file the activation would refuse (exit 1, the failing checks), else
+    write (with ``private_key``: the document and its attestation together)."""
+    from pathlib import Path
+
+    from ...core.atomic import write_bytes_atomic, write_files_atomic
     from ...core.version import __version__
     from ..export.runtime_json import export_runtime_json
     from .support import CriterionFailed
@@ -161,9 +178,17 @@ def _export_json(gf, gains: str, sha256: str, force_sensor: str, plant_file: tup
         raise CriterionFailed(f"{gains}: {result.error_line()} (each with its numbers above); nothing written")
     if out_path is None:
         click.echo(result.text, nl=False)
-    else:
+    elif private_key is None:
         write_bytes_atomic(out_path, result.text.encode("ascii"))
         click.echo(f"wrote {out_path}")
+    else:
+        from ...runtime.config_json import JSON_GATE
+        from ...verify.attestation import attestation_bytes, attestation_path
+
+        text = result.text.encode("ascii")
+        att = attestation_bytes(text, plant_file[0], private_key, checks=len(result.checks), gate=JSON_GATE)
+        write_files_atomic({Path(out_path): text, attestation_path(out_path): att})
+        click.echo(f"wrote {out_path} and its attestation {attestation_path(out_path)}")
 
 
 def _export_c(gf, gains: str, sha256: str, plant_file: tuple, out_dir: str) -> None:
