@@ -7,6 +7,9 @@ A reader (or a crash) sees either the old file or the new one, never a partial o
   would); an existing target keeps its mode.
 - Several files can be replaced all or none (:func:`write_files_atomic`): every temporary is
   written before the first rename, so a full disk replaces nothing.
+- A file that must not replace anything (a key, an attestation) is created new
+  (:func:`create_new`): its temporary, with exactly the mode asked, is hard-linked to the name,
+  which fails if the name exists.
 - A failed write raises :class:`WriteError` naming the target (not the temporary).
 - It is removed when the write fails or is interrupted (Ctrl-C; SIGTERM, which the CLI turns
   into an orderly exit). A process killed outright (SIGKILL, power loss) cannot clean up: the
@@ -69,29 +72,53 @@ def _failed(exc: OSError, target: Path, what: str) -> WriteError:
     return WriteError(exc.errno or 0, f"{reason}; {what}", str(target))
 
 
-def _stage(target: Path, data: bytes) -> Path:
-    """Write ``data`` to a new temporary beside ``target``, fsynced; returns it (removed again
-    when the write fails)."""
-    folder = target.parent if str(target.parent) else Path(".")
-    remove_stale_temporaries(target)
-    tmp = folder / f".{target.name}.{os.getpid()}.{os.urandom(8).hex()}.tmp"
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666)
+def _temporary(folder: Path, name: str, data: bytes, mode: int, *, exact: bool) -> Path:
+    """A new temporary ``.NAME.PID.RANDOM.tmp`` in ``folder`` holding ``data``, fsynced, created
+    with ``mode`` (``exact``: that mode, not left to the umask); removed again when the write fails."""
+    tmp = folder / f".{name}.{os.getpid()}.{os.urandom(8).hex()}.tmp"
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), mode)
     try:
         try:
+            if exact:
+                os.fchmod(fd, mode)
             view = memoryview(data)
             while view:
                 view = view[os.write(fd, view):]
             os.fsync(fd)
         finally:
             os.close(fd)
-        try:
-            os.chmod(tmp, target.stat().st_mode & 0o7777)
-        except FileNotFoundError:
-            pass                                # a new file: the umask decided its mode
     except BaseException:
         _discard(tmp)
         raise
     return tmp
+
+
+def _stage(target: Path, data: bytes) -> Path:
+    """Write ``data`` to a new temporary beside ``target``, fsynced, with the target's mode when
+    it exists; returns it (removed again when the write fails)."""
+    folder = target.parent if str(target.parent) else Path(".")
+    remove_stale_temporaries(target)
+    tmp = _temporary(folder, target.name, data, 0o666, exact=False)
+    try:
+        os.chmod(tmp, target.stat().st_mode & 0o7777)
+    except FileNotFoundError:
+        pass                                # a new file: the umask decided its mode
+    except BaseException:
+        _discard(tmp)
+        raise
+    return tmp
+
+
+def create_new(path: str | Path, data: bytes, mode: int) -> None:
+    """Write ``data`` to a NEW file ``path`` with exactly ``mode``, never over an existing one: a
+    temporary hard-linked to the name, which fails (``FileExistsError``) if it exists -- a reader
+    sees no file or the whole one (a key, an attestation)."""
+    path = Path(path)
+    tmp = _temporary(path.parent if str(path.parent) else Path("."), path.name, data, mode, exact=True)
+    try:
+        os.link(tmp, path)
+    finally:
+        _discard(tmp)
 
 
 def _discard(tmp: Path) -> None:

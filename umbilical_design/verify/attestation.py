@@ -36,6 +36,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..core.atomic import create_new
 from ..core.errors import WHOLE_FILE, GainFileError, ParameterError
 from ..core.safe_input import InputRefused, read_regular_file
 from ..core.version import __version__
@@ -98,29 +99,6 @@ def generate_key_pair() -> tuple[bytes, bytes]:
     return private, public
 
 
-def _create_new(path: Path, data: bytes, mode: int) -> None:
-    """Write ``data`` to a new file ``path`` with ``mode``, never over an existing one: a
-    temporary (created with ``mode``, fsynced) hard-linked to the name, which fails if it
-    exists -- a reader sees no file or the whole one."""
-    tmp = path.parent / f".{path.name}.{os.getpid()}.{os.urandom(8).hex()}.tmp"
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), mode)
-    try:
-        try:
-            os.fchmod(fd, mode)                 # (not left to the umask)
-            view = memoryview(data)
-            while view:
-                view = view[os.write(fd, view):]
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        os.link(tmp, path)
-    finally:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-
-
 def write_key_pair(folder: str | Path, name: str = "ci") -> tuple[Path, Path]:
     """Write a new key pair as ``folder/NAME.key`` (0600) and ``folder/NAME.pub``; the folder is
     made if missing. Neither file is overwritten, and on a failure neither is left.
@@ -142,9 +120,9 @@ def write_key_pair(folder: str | Path, name: str = "ci") -> tuple[Path, Path]:
     private, public = generate_key_pair()
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        _create_new(key_path, private, 0o600)
+        create_new(key_path, private, 0o600)
         try:
-            _create_new(pub_path, public, 0o644)
+            create_new(pub_path, public, 0o644)
         except BaseException:
             key_path.unlink(missing_ok=True)
             raise
