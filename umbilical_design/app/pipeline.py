@@ -42,6 +42,7 @@ class DesignResult:
     impedance: Any = None
     following: Any = None      # impedance.following_check's result of step 2 (contact and following)
     adaptive: Any = None
+    adaptive_choice: Any = None  # design_robust.adaptive.AdaptiveChoice of step 3 (robust design only)
     gainfile: Any = None
     checks: list | None = None
     docking: Any = None        # sim.docking_proof.DockingProof of step 5 (None: not run, --no-prove-docking)
@@ -92,10 +93,25 @@ def _simulate_adaptive(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
 
     plant = r.loaded.plant
     x = r.impedance.axes[0].spec
-    run = run_adaptive(SCENARIOS["paper"], m_d=x.m_d, b_d=x.b_d, k_d=x.k_d, servo=r.servo,
-                       adaptive=plant.adaptive, dt_s=1.0 / plant.rates.force_hz, seed=0,
-                       force_noise_n=plant.sensors.force_noise_n,
-                       position_noise_m=plant.sensors.lvdt_noise_m)
+
+    def run_with(params):
+        return run_adaptive(SCENARIOS["paper"], m_d=x.m_d, b_d=x.b_d, k_d=x.k_d, servo=r.servo,
+                            adaptive=params, dt_s=1.0 / plant.rates.force_hz, seed=0,
+                            force_noise_n=plant.sensors.force_noise_n,
+                            position_noise_m=plant.sensors.lvdt_noise_m)
+
+    run = run_with(plant.adaptive)
+    choices = ctx.get("choices")
+    if choices is not None and run.metrics.settling_time_s is not None:
+        # robust: gamma1, gamma2 chosen for the design set, the paper scenario still proving them
+        from ..design.servo.section import hydraulic_section_from_design
+        from .design_robust.adaptive import choose_adaptive
+
+        pick = choose_adaptive(r.loaded, choices.dispersions, choices.design_set, run,
+                               hydraulic_section_from_design(r.place.design, plant))
+        if not pick.kept_plant:
+            run = run_with(pick.params)
+        r = replace(r, adaptive_choice=pick)
     if run.metrics.settling_time_s is None:
         raise DesignError(f"step 3 ({STEPS[2]}) failed: the force does not settle within 1 % of f_r = "
                           f"{run.scenario.f_r_n:g} N (final {run.metrics.final_force_n:.4g} N)")
@@ -179,7 +195,8 @@ def run_design(loaded: LoadedPlant, *, command: str, tool_version: str, created_
     False: step 5 (the docking proof) is skipped: the file has no [docking] section.
     ``choices`` (``design_robust.choices.RobustChoices``): step 1 takes its place-poles result
     (omega_nc chosen for the rig and the design set) and step 2 designs each axis for its
-    contact-stiffness range and following case; None: the plant file's request, as stated.
+    contact-stiffness range and following case, and step 3 chooses the adaptive gains for the
+    design set (``design_robust.adaptive``); None: the plant file's request, as stated.
     ``progress`` (a ``core.progress.Progress``, started on each step by the caller's
     ``on_step``): step 5's docking simulation reports the seconds it has simulated to it."""
     from ..gainfile.file import utc_now

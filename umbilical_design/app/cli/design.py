@@ -125,6 +125,8 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
                "check_gains": report.to_json()}
         if choices is not None:
             doc["robust"] = {**choices.to_json(), "design_set_worst_case": [w.to_json() for w in worst]}
+            if result.adaptive_choice is not None:
+                doc["robust"]["adaptive"] = result.adaptive_choice.to_json()
         text = dumps_json(doc) + "\n"
         csv = result.adaptive.csv()
         dock = result.docking.run if result.docking is not None else None
@@ -161,7 +163,7 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
                    f"(f_r {result.adaptive.scenario.f_r_n:g} N), settled at {m.settling_time_s:.3f} s")
         click.echo(_docking_line(result.docking))
         if choices is not None:
-            for line in choices.lines():
+            for line in choices.lines() + (result.adaptive_choice.lines() if result.adaptive_choice else []):
                 click.echo(line)
             for w in worst:
                 click.echo(f"           design set: {w.text()}")
