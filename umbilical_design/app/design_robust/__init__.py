@@ -6,5 +6,6 @@
   would relieve it, from finite-difference sensitivities checked by a re-run;
 - :mod:`.design_set`: the design set of scenarios drawn from a dispersion file;
 - :mod:`.choices`: the robust choices (omega_nc, the proven contact-stiffness range, the
-  following case) and the design set's worst-case margins of the chosen design.
+  following case) and the design set's worst-case margins of the chosen design;
+- :mod:`.adaptive`: the adaptive law's gamma1, gamma2 for the design set (design step 3).
 """

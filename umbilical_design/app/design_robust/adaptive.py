@@ -16,8 +16,8 @@ The search: ``scipy.optimize.minimize`` (Nelder-Mead, in log gamma: the gains ac
 maximising the least scenario margin over a screened subset: the design set evaluated once
 with the plant's gains, the :data:`KEEP` worst scenarios kept (each evaluation is a 500-tick
 simulation); the choice is then judged on the whole set and kept only when its worst margin
-there is not below the plant's gains' (``SearchBox``: the gains are searched from
-:data:`BOX_DECADES` decades below the plant's up to the step-gain limit).
+there is not below the plant's gains' and no criterion fails on more scenarios (the gains are
+searched from :data:`BOX_DECADES` decades below the plant's up to the step-gain limit).
 
 Not searched, and why:
 - scenarios in which the connector never touches the port: before the first contact the
@@ -29,6 +29,9 @@ Not searched, and why:
   estimator starts;
 - ``freeze_out_of_contact``: the erratum to eq. 73 (the Lyapunov function can grow out of
   contact) is a property of the law, not a gain to trade for a margin.
+
+The following proof (step 2, ``[following]``) takes the plant file's gamma2 for the estimator's
+lag v / gamma2 on x; a larger chosen gamma2 only shortens that lag, so it stays conservative.
 """
 
 from __future__ import annotations
@@ -266,11 +269,12 @@ def choose_adaptive(loaded: LoadedPlant, dispersions, design_set: DesignSet, run
     best = -objective(u)
     g1, g2 = (float(v) for v in np.exp(u))
     after, _ = ev.summary(g1, g2)
-    kept = best <= start or after.worst.least < before.worst.least or not proof_ok(g1, g2)
+    kept = (best <= start or after.worst.least < before.worst.least or not proof_ok(g1, g2)
+            or any(after.failures[k] > before.failures[k] for k in before.failures))
     if kept:
         g1, g2, after, best = own.gamma1, own.gamma2, before, start
 
-    def bound(name: str, k: int) -> str:
+    def bound(k: int) -> str:
         if kept:
             return "the plant file's"
         if step_gain(g1, g2) >= STEP_GAIN_LIMIT * (1 - STEP_GAIN_TOLERANCE):
@@ -281,5 +285,5 @@ def choose_adaptive(loaded: LoadedPlant, dispersions, design_set: DesignSet, run
 
     return AdaptiveChoice(params=replace(own, gamma1=g1, gamma2=g2), plant_params=own, before=before, after=after,
                           subset=tuple(design_set.labels[i] for i in keep), subset_margin_before=start,
-                          subset_margin_after=best, bounds={"gamma1": bound("gamma1", 0), "gamma2": bound("gamma2", 1)},
+                          subset_margin_after=best, bounds={"gamma1": bound(0), "gamma2": bound(1)},
                           evaluations=int(ev.count), kept_plant=kept)
