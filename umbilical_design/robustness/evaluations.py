@@ -110,6 +110,12 @@ def _contact(ctx, truth) -> dict[str, Outcome]:
 
 
 def _adaptive(ctx, truth) -> dict[str, Outcome]:
+    return adaptive_outcomes(ctx, truth, truth_servo(ctx, truth))
+
+
+def adaptive_outcomes(ctx, truth, servo) -> dict[str, Outcome]:
+    """The ``adaptive`` evaluation with the truth's servo (``truth_servo``) given: a caller
+    evaluating several gain sets on one truth builds it once."""
     from ..plant.sections.adaptive import AdaptiveParams
     from ..design.single_axis.adaptive_job import Scenario, physics_failures
     from ..design.single_axis.single_axis import SingleAxisModel, simulate
@@ -125,7 +131,7 @@ def _adaptive(ctx, truth) -> dict[str, Outcome]:
                             stiffness_max=a.stiffness_max, contact_gate_n=a.contact_gate_n,
                             freeze_out_of_contact=a.freeze_out_of_contact)
     model = SingleAxisModel(m_d=a.impedance_m_d, b_d=a.impedance_b_d, k_d=a.impedance_k_d, f_r=a.desired_force_n,
-                            servo=truth_servo(ctx, truth), dt_s=a.control_period_s, adaptive=params, adaptive_on=True,
+                            servo=servo, dt_s=a.control_period_s, adaptive=params, adaptive_on=True,
                             k_e_initial=a.k_e_initial, x_e_initial=a.x_e_initial, x_start_m=a.x_start_m)
     env = scenario.environment(a.control_period_s, seed=truth.noise_seed,
                                force_noise_n=a.force_noise_n * truth["force_noise_factor"],

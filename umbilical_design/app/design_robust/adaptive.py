@@ -177,6 +177,7 @@ class _Evaluator:
 
     def __init__(self, loaded: LoadedPlant, dispersions, design_set: DesignSet, section, hydraulic):
         from ...robustness.context import SweepContext, select_evaluations
+        from ...robustness.evaluations import truth_servo
 
         self.plant = loaded.plant
         self.section, self.hydraulic = section, hydraulic
@@ -185,17 +186,19 @@ class _Evaluator:
         self.ctx = SweepContext(gains=self.gains, plant=self.plant, dispersions=dispersions,
                                 seed=design_set.seed, evaluations=select_evaluations(("adaptive",)))
         self.truths = [self.ctx.truth(i, design_set.values[i]) for i in range(len(design_set.labels))]
+        self.servos = [truth_servo(self.ctx, t) for t in self.truths]     # the gains do not move them
         self.count = 0
 
     def rows(self, gamma1: float, gamma2: float, rows) -> list[ScenarioMargins]:
-        from ...robustness.evaluations import _adaptive
+        from ...robustness.evaluations import adaptive_outcomes
 
         a = replace(self.section, gamma1=float(gamma1), gamma2=float(gamma2))
         self.gains.adaptive = a
         out = []
         with np.errstate(all="ignore"):
             for i in rows:
-                out.append(_normalised(_adaptive(self.ctx, self.truths[i]), self.design_set.labels[i],
+                out.append(_normalised(adaptive_outcomes(self.ctx, self.truths[i], self.servos[i]),
+                                       self.design_set.labels[i],
                                        self.dispersions.criteria, a.desired_force_n, a.duration_s))
         self.count += 1
         return out
@@ -215,7 +218,7 @@ def choose_adaptive(loaded: LoadedPlant, dispersions, design_set: DesignSet, run
     of step 1's design (the servo the evaluation closes on each scenario's truth)."""
     from scipy.optimize import minimize
 
-    from ...design.single_axis.adaptive_job import physics_failures, run_adaptive
+    from ...design.single_axis.adaptive_job import force_metrics, physics_failures, rerun_proving_simulation
     from ...design.single_axis.section import adaptive_section_from_run
 
     plant = loaded.plant
@@ -228,15 +231,13 @@ def choose_adaptive(loaded: LoadedPlant, dispersions, design_set: DesignSet, run
     dt = run.model.dt_s
     x_max = plant.cylinder.stroke_m
     limit_n = plant.limits.contact_force_limit_n
-    m = run.model
 
     def proof_ok(g1: float, g2: float) -> bool:
-        params = replace(own, gamma1=float(g1), gamma2=float(g2))
-        r = run_adaptive(run.scenario, m_d=m.m_d, b_d=m.b_d, k_d=m.k_d, servo=m.servo, adaptive=params, dt_s=dt,
-                         seed=run.seed, force_noise_n=run.force_noise_n, position_noise_m=run.position_noise_m,
-                         engine="python")
-        return (r.metrics.settling_time_s is not None and r.lyapunov_final <= r.lyapunov_initial
-                and not physics_failures(r.adaptive, force_limit_n=limit_n))
+        # check-gains' own re-run of the proof, from the section the candidate would write
+        r = rerun_proving_simulation(replace(section, gamma1=float(g1), gamma2=float(g2)), run.model.servo)
+        v = r["lyapunov"]
+        return (force_metrics(r).settling_time_s is not None and float(v[-1]) <= float(v[0])
+                and not physics_failures(r, force_limit_n=limit_n))
 
     def step_gain(g1: float, g2: float) -> float:
         return (g1 * x_max ** 2 + g2) * dt
