@@ -9,8 +9,9 @@ stamp, the runtime's own :class:`~umbilical_design.laws.impedance.port_tracker.P
 :meth:`~umbilical_design.runtime.reference.ReferenceGenerator.follow_port` (built by
 ``runtime.activation.reference_from`` from the gain file's runtime configuration), and the
 platform as the designed leg loop: the reference through the unity-gain all-pole loop of
-``[hydraulic] poles_re, poles_im`` (exact zero-order-hold discretisation, the reference a tick
-makes reaching the loop the next tick). Left out: the legs' nonlinearity and coupling, the
+``[hydraulic] poles_re, poles_im`` (exact zero-order-hold discretisation of the reference each
+tick makes, which is where the platform is to be a tick later: ``lead_s`` is the loop's ramp lag
+less that tick). Left out: the legs' nonlinearity and coupling, the
 vision pose's dependence on the platform's own motion (capture-time pose, ``runtime.pose``),
 the pose screen. The closed-loop run (``simulate-docking --scenario tracking``) checks what it
 leaves out.
@@ -122,7 +123,6 @@ def simulate_chain(cfg: RuntimeConfig, rev: PortReversal, *, vision_period_s: fl
     err = np.empty(n)
     pending: list[tuple[int, float, float]] = []      # (arrival tick, capture stamp, sample)
     next_capture = phase_s
-    y_cmd = 0.0
     for i in range(n):
         ti = t[i]
         while next_capture <= ti + 1e-12:
@@ -135,13 +135,11 @@ def simulate_chain(cfg: RuntimeConfig, rev: PortReversal, *, vision_period_s: fl
         while pending and pending[0][0] <= i:
             _, stamp, z = pending.pop(0)
             tracker.sample(stamp, [0.0, z, 0.0], free=True)
-        y = float((c @ xs)[0, 0])
-        err[i] = p[i] - y
+        err[i] = p[i] - float((c @ xs)[0, 0])
         if tracker.ready:
             est = tracker.position(ti)
             ref.follow_port(1, est[1], tracker.speed[1])
-        xs = a @ xs + b * y_cmd
-        y_cmd = ref.state.ref[1]
+        xs = a @ xs + b * ref.state.ref[1]          # this tick's reference, held to the next
     keep = t >= SETTLE_S
     e = err[keep]
     return ChainResult(max_m=float(np.max(np.abs(e))), rms_m=float(np.sqrt(np.mean(e * e))), t_s=t, error_m=err)

@@ -1,0 +1,50 @@
+"""The tracking chain model and the free discount's design: no lag on a port at constant speed,
+above the floor on §5.2's sway, and the chosen discount better than the shipped one."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from umbilical_design.design.tracking_floor import PortReversal, tracking_floor
+from umbilical_design.gainfile.file import load_gainfile
+from umbilical_design.runtime.config import RuntimeConfig
+from umbilical_design.sim.tracking_chain import port_wave, simulate_chain
+from umbilical_design.sim.tracking_design import DISCOUNT_BOUNDS, chain_max_error, vision_noise_m
+from tests.conftest import REPO
+
+T = 0.04
+
+
+@pytest.fixture(scope="module")
+def rig():
+    g = load_gainfile(REPO / "examples" / "gains.toml")
+    return g, RuntimeConfig.from_gain_file(g)
+
+
+def test_a_port_at_constant_speed_is_met_without_lag(rig):
+    g, cfg = rig
+    rev = PortReversal(speed_m_s=0.1, accel_m_s2=1.0, amplitude_m=10.0)     # no reversal within the run
+    r = simulate_chain(cfg, rev, vision_period_s=T, duration_s=3.0)
+    assert r.max_m < 0.1 * 2e-3     # no lag but the hold of the tick's reference (< v dt): tracker and lead exact
+
+
+def test_the_chain_stays_above_the_floor(rig):
+    g, cfg = rig
+    rev = PortReversal.from_plant(g.plant, 1, 0.1, 1.0, 0.1)
+    f = tracking_floor(rev, T, g.plant.sensors.vision_latency_s)
+    r = simulate_chain(cfg, rev, vision_period_s=T, duration_s=4.0)
+    assert r.max_m >= f.max_m and r.max_m >= f.oracle_max_m
+
+
+def test_the_least_discount_lowers_the_worst_error_of_the_shipped_one(rig):
+    g, cfg = rig
+    revs = tuple(PortReversal.from_plant(g.plant, ax, v, 1.0, 0.1) for ax, v in ((1, 0.1), (2, 0.08)))
+    kw = dict(period_s=T, latency_s=g.plant.sensors.vision_latency_s, noise_m=vision_noise_m(g.plant, 0.6), seeds=(0,))
+    lost_lo, noisy_lo = chain_max_error(cfg, revs, free_discount=DISCOUNT_BOUNDS[0], **kw)
+    lost_sh, noisy_sh = chain_max_error(cfg, revs, free_discount=cfg.free_tracker_discount, **kw)
+    # measured: one frame lost 14.7 / 14.4 mm against 15.2 / 14.8 mm (y / z); the lost frame dominates
+    for lo, sh in zip(lost_lo, lost_sh):
+        assert lo <= sh - 0.2e-3
+    assert max(lost_lo) > max(noisy_lo)
+    assert max(lost_lo) == pytest.approx(14.7e-3, abs=1.0e-3)
