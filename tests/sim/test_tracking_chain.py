@@ -48,3 +48,22 @@ def test_the_least_discount_lowers_the_worst_error_of_the_shipped_one(rig):
         assert lo <= sh - 0.2e-3
     assert max(lost_lo) > max(noisy_lo)
     assert max(lost_lo) == pytest.approx(14.7e-3, abs=1.0e-3)
+
+
+def test_an_acceleration_estimate_lowers_the_lost_frame_error(rig):
+    """The alpha-beta-gamma tracker (not the runtime's) against the runtime's alpha-beta on the
+    same chain: measured 9.6 / 10.7 mm (theta 0.1) against 14.4 / 14.1 mm (theta 0.001), y / z."""
+    g, cfg = rig
+    revs = tuple(PortReversal.from_plant(g.plant, ax, v, 1.0, 0.1) for ax, v in ((1, 0.1), (2, 0.08)))
+    kw = dict(period_s=T, latency_s=g.plant.sensors.vision_latency_s, noise_m=vision_noise_m(g.plant, 0.6), seeds=(0,))
+    lost_abg, _ = chain_max_error(cfg, revs, free_discount=0.1, tracker="alpha-beta-gamma", **kw)
+    lost_ab, _ = chain_max_error(cfg, revs, free_discount=DISCOUNT_BOUNDS[0], **kw)
+    for abg, ab in zip(lost_abg, lost_ab):
+        assert abg <= ab - 3e-3
+
+
+def test_the_chain_refuses_an_unknown_tracker(rig):
+    g, cfg = rig
+    with pytest.raises(ValueError, match="tracker"):
+        simulate_chain(cfg, PortReversal(speed_m_s=0.1, accel_m_s2=1.0, amplitude_m=0.1), vision_period_s=T,
+                       duration_s=0.1, tracker="kalman")

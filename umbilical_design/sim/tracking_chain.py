@@ -26,6 +26,7 @@ import numpy as np
 from scipy.signal import cont2discrete, tf2ss
 
 from ..design.tracking_floor import PortReversal
+from ..laws.impedance.accel_tracker import AccelPortTracker
 from ..laws.impedance.port_tracker import PortTracker
 from ..runtime.activation import reference_from
 from ..runtime.config import RuntimeConfig
@@ -94,7 +95,7 @@ def _loop(cfg: RuntimeConfig):
 def simulate_chain(cfg: RuntimeConfig, rev: PortReversal, *, vision_period_s: float, duration_s: float = 8.0, noise_m: float = 0.0,
                    latency_s: float = 0.02, seed: int = 0, free_discount: float | None = None,
                    accel_max_m_s2: float | None = None, phase_s: float = 0.0, dropout: float = 0.0,
-                   lost_s: tuple = (),
+                   lost_s: tuple = (), tracker: str = "alpha-beta",
                    port: np.ndarray | None = None) -> ChainResult:
     """One lateral axis of the chain (module docstring) on the runtime configuration ``cfg``
     (``RuntimeConfig.from_gain_file``), its free discount and tracking acceleration limit
@@ -102,6 +103,8 @@ def simulate_chain(cfg: RuntimeConfig, rev: PortReversal, *, vision_period_s: fl
     (standard deviation), ``latency_s`` [s], captures every ``vision_period_s`` [s] from ``phase_s``,
     each lost with probability ``dropout`` (``[sensors] vision_dropout``) and every one captured in
     a window ``(start, end)`` [s] of ``lost_s``;
+    ``tracker``: 'alpha-beta' (the runtime's) or 'alpha-beta-gamma'
+    (:class:`~umbilical_design.laws.impedance.accel_tracker.AccelPortTracker` with the free discount);
     ``port``: the port's path on the tick grid (default :func:`port_wave`, computed once by
     the caller to save time)."""
     if free_discount is not None or accel_max_m_s2 is not None:
@@ -115,7 +118,14 @@ def simulate_chain(cfg: RuntimeConfig, rev: PortReversal, *, vision_period_s: fl
     period = vision_period_s
     lat_ticks = int(round(latency_s / dt))
     rng = np.random.default_rng(seed)
-    tracker = PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount)
+    if tracker == "alpha-beta-gamma":
+        trk = AccelPortTracker(cfg.free_tracker_discount, cfg.tracker_speed_max_m_s)
+        speed = trk.speed_at
+    elif tracker == "alpha-beta":
+        trk = PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount)
+        speed = lambda _t: trk.speed                # noqa: E731 (the sample's speed: it extrapolates at it)
+    else:
+        raise ValueError(f"tracker {tracker!r}: 'alpha-beta' or 'alpha-beta-gamma'")
     ref = reference_from(cfg, (0.0,) * 6)
     ref.start([0.0] * 6)
     a, b, c = _loop(cfg)
@@ -134,11 +144,11 @@ def simulate_chain(cfg: RuntimeConfig, rev: PortReversal, *, vision_period_s: fl
             next_capture += period
         while pending and pending[0][0] <= i:
             _, stamp, z = pending.pop(0)
-            tracker.sample(stamp, [0.0, z, 0.0], free=True)
+            trk.sample(stamp, [0.0, z, 0.0], free=True)
         err[i] = p[i] - float((c @ xs)[0, 0])
-        if tracker.ready:
-            est = tracker.position(ti)
-            ref.follow_port(1, est[1], tracker.speed[1])
+        if trk.ready:
+            est = trk.position(ti)
+            ref.follow_port(1, est[1], speed(ti)[1])
         xs = a @ xs + b * ref.state.ref[1]          # this tick's reference, held to the next
     keep = t >= SETTLE_S
     e = err[keep]

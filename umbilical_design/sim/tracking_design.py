@@ -85,10 +85,10 @@ def _corner_s(rev: PortReversal) -> float:
 
 
 def chain_max_error(cfg: RuntimeConfig, revs, *, period_s: float, latency_s: float, noise_m: float, seeds,
-                    free_discount: float, paths=None) -> tuple[tuple[float, ...], tuple[float, ...]]:
+                    free_discount: float, paths=None, tracker: str = "alpha-beta") -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(the largest chain error [m] per axis with one frame lost at the worst moment of a
     reversal, vision noise-free; the largest over ``seeds`` with the vision noise, no frame
-    lost) at ``free_discount``. One reversal is run (to 0.6 s past the second corner's end); the
+    lost) at ``free_discount`` (``tracker``: ``simulate_chain``'s). One reversal is run (to 0.6 s past the second corner's end); the
     frame lost is each of those captured from 0.1 s before that corner to 0.2 s past its end."""
     worst, noisy = [], []
     for k, rev in enumerate(revs):
@@ -96,7 +96,8 @@ def chain_max_error(cfg: RuntimeConfig, revs, *, period_s: float, latency_s: flo
         c0 = _corner_s(rev)
         dur = c0 + tau + 0.6
         path = None if paths is None else paths[k][: int(round(dur / cfg.servo_period_s))]
-        kw = dict(vision_period_s=period_s, latency_s=latency_s, free_discount=free_discount, port=path, duration_s=dur)
+        kw = dict(vision_period_s=period_s, latency_s=latency_s, free_discount=free_discount, port=path, duration_s=dur,
+                  tracker=tracker)
         starts = np.arange(c0 - 0.1, c0 + tau + 0.2, period_s)
         worst.append(max(simulate_chain(cfg, rev, lost_s=((a, a + period_s - 1e-9),), **kw).max_m for a in starts))
         noisy.append(max(simulate_chain(cfg, rev, noise_m=noise_m, seed=s, **kw).max_m for s in seeds))
@@ -104,12 +105,14 @@ def chain_max_error(cfg: RuntimeConfig, revs, *, period_s: float, latency_s: flo
 
 
 def design_tracking(gains: Any, *, speeds=SECTION_5_2_SPEEDS_M_S, reversal_accel_m_s2: float = 1.0,
-                    amplitude_m: float = 0.1, range_m: float = 0.6, seeds=(0, 1, 2, 3)) -> TrackingDesign:
+                    amplitude_m: float = 0.1, range_m: float = 0.6, seeds=(0, 1, 2, 3),
+                    tracker: str = "alpha-beta") -> TrackingDesign:
     """Choose ``[following] free_tracker_discount`` for the §5.2 sway (``speeds`` in y, z [m/s],
     reversing at ``reversal_accel_m_s2``, +-``amplitude_m``) on a verified gain file's runtime
     configuration and rig (module docstring). ``range_m``: the camera-to-port distance [m] the
     vision noise is taken at (the tracking scenario's port 0.2 m ahead of {P}, the camera 0.4 m
-    behind it).
+    behind it). ``tracker``: the chain's (``simulate_chain``; 'alpha-beta-gamma' is not the
+    runtime's: its figures say what an acceleration estimate would give).
 
     The criterion is the larger of two: one frame lost at the worst moment of a reversal (the rig
     loses ``[sensors] vision_dropout`` of its frames: over a run of tens of reversals one falls in
@@ -126,7 +129,7 @@ def design_tracking(gains: Any, *, speeds=SECTION_5_2_SPEEDS_M_S, reversal_accel
     floors = tuple(tracking_floor(r, period, latency) for r in revs)
     lost = tuple(tracking_floor(r, period, latency + period) for r in revs)
     target = max(max(f.max_m for f in lost) + FLOOR_ALLOWANCE_M, gains.limits.tracking_error_far_m)
-    kw = dict(period_s=period, latency_s=latency, noise_m=noise, seeds=seeds, paths=paths)
+    kw = dict(period_s=period, latency_s=latency, noise_m=noise, seeds=seeds, paths=paths, tracker=tracker)
     calls = [0]
 
     def worst(theta: float) -> tuple[float, ...]:
@@ -140,7 +143,7 @@ def design_tracking(gains: Any, *, speeds=SECTION_5_2_SPEEDS_M_S, reversal_accel
     lo = DISCOUNT_BOUNDS[0]         # the bounded search never tries its ends: the lower, where the lag is least
     if max(worst(lo)) <= best:
         theta = lo
-    crit = (f"least max lateral error after convergence in the chain model (y, z at {speeds[0] * 1e3:g}, "
+    crit = (f"least max lateral error after convergence in the chain model ({tracker}; y, z at {speeds[0] * 1e3:g}, "
             f"{speeds[1] * 1e3:g} mm/s: the larger of one frame lost at a reversal's worst moment and "
             f"{len(seeds)} seeds of the rig's vision noise)")
     if math.isclose(theta, lo):
