@@ -22,6 +22,20 @@ def rig():
     return g, RuntimeConfig.from_gain_file(g)
 
 
+def _revs_kw(g):
+    revs = tuple(PortReversal.from_plant(g.plant, ax, v, 1.0, 0.1) for ax, v in ((1, 0.1), (2, 0.08)))
+    kw = dict(period_s=T, latency_s=g.plant.sensors.vision_latency_s, noise_m=vision_noise_m(g.plant, 0.6), seeds=(0,))
+    return revs, kw
+
+
+@pytest.fixture(scope="module")
+def least(rig):
+    """The chain's (lost-frame, noisy) max errors with the runtime's tracker at the least discount."""
+    g, cfg = rig
+    revs, kw = _revs_kw(g)
+    return chain_max_error(cfg, revs, free_discount=DISCOUNT_BOUNDS[0], **kw)
+
+
 def test_a_port_at_constant_speed_is_met_without_lag(rig):
     g, cfg = rig
     rev = PortReversal(speed_m_s=0.1, accel_m_s2=1.0, amplitude_m=10.0)     # no reversal within the run
@@ -37,11 +51,10 @@ def test_the_chain_stays_above_the_floor(rig):
     assert r.max_m >= f.max_m and r.max_m >= f.oracle_max_m
 
 
-def test_the_least_discount_lowers_the_worst_error_of_the_shipped_one(rig):
+def test_the_least_discount_lowers_the_worst_error_of_the_shipped_one(rig, least):
     g, cfg = rig
-    revs = tuple(PortReversal.from_plant(g.plant, ax, v, 1.0, 0.1) for ax, v in ((1, 0.1), (2, 0.08)))
-    kw = dict(period_s=T, latency_s=g.plant.sensors.vision_latency_s, noise_m=vision_noise_m(g.plant, 0.6), seeds=(0,))
-    lost_lo, noisy_lo = chain_max_error(cfg, revs, free_discount=DISCOUNT_BOUNDS[0], **kw)
+    revs, kw = _revs_kw(g)
+    lost_lo, noisy_lo = least
     lost_sh, noisy_sh = chain_max_error(cfg, revs, free_discount=cfg.free_tracker_discount, **kw)
     # measured: one frame lost 14.7 / 14.4 mm against 15.2 / 14.8 mm (y / z); the lost frame dominates
     for lo, sh in zip(lost_lo, lost_sh):
@@ -50,14 +63,13 @@ def test_the_least_discount_lowers_the_worst_error_of_the_shipped_one(rig):
     assert max(lost_lo) == pytest.approx(14.7e-3, abs=1.0e-3)
 
 
-def test_an_acceleration_estimate_lowers_the_lost_frame_error(rig):
+def test_an_acceleration_estimate_lowers_the_lost_frame_error(rig, least):
     """The alpha-beta-gamma tracker (not the runtime's) against the runtime's alpha-beta on the
     same chain: measured 9.6 / 10.7 mm (theta 0.1) against 14.4 / 14.1 mm (theta 0.001), y / z."""
     g, cfg = rig
-    revs = tuple(PortReversal.from_plant(g.plant, ax, v, 1.0, 0.1) for ax, v in ((1, 0.1), (2, 0.08)))
-    kw = dict(period_s=T, latency_s=g.plant.sensors.vision_latency_s, noise_m=vision_noise_m(g.plant, 0.6), seeds=(0,))
+    revs, kw = _revs_kw(g)
     lost_abg, _ = chain_max_error(cfg, revs, free_discount=0.1, tracker="alpha-beta-gamma", **kw)
-    lost_ab, _ = chain_max_error(cfg, revs, free_discount=DISCOUNT_BOUNDS[0], **kw)
+    lost_ab, _ = least
     for abg, ab in zip(lost_abg, lost_ab):
         assert abg <= ab - 3e-3
 
