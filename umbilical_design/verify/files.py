@@ -115,7 +115,7 @@ def _parallel(workers: int, jobs: list) -> list[FileReport] | None:
     if "fork" not in mp.get_all_start_methods():
         return None
     try:
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork"))
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("fork"), initializer=_one_thread)
     except OSError:
         return None
     out: list[FileReport] = []
@@ -128,6 +128,13 @@ def _parallel(workers: int, jobs: list) -> list[FileReport] | None:
                 out.append(FileReport(path=job[1], error=f"{job[1]}: the worker process checking it died "
                                                          "(rerun with --jobs 1 to see why)"))
     return out
+
+
+def _one_thread() -> None:
+    """A worker process's stacks on one thread: the workers already share the CPUs."""
+    from ..numerics.stacks import set_threads
+
+    set_threads(1)
 
 
 def np_errors() -> type:

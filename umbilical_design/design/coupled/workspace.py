@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ...numerics.stacks import eigvals_stack
 from ...plant.file import Plant
 from .coupled import CoupledModel, least_damping
 from .sampled import _result, sampled_matrices
@@ -233,7 +234,7 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
     if stack is None:
         stack = pose_stack(cm, st.home + offs)
     a_p, b_p, law, d_all = stack.a_p, stack.b_p, stack.law, stack.d
-    poles_all = np.linalg.eigvals(a_p + b_p @ law)
+    poles_all = eigvals_stack(a_p + b_p @ law)
     samp = [None] * len(offs)
     if sampled is not None:
         from .sampled import _result, sampled_matrices
@@ -241,7 +242,7 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
         obs, dt, *delay = sampled                      # (observer, period[, compute delay in ticks])
         delay_ticks = delay[0] if delay else 0
         big = sampled_matrices(cm, a_p, b_p, stack.j, d_all, obs, dt, delay_ticks=delay_ticks)
-        zs = np.linalg.eigvals(big)
+        zs = eigvals_stack(big)
         samp = [_result(z, dt) for z in zs]
         if delay_ticks == 0:                           # the loop the noise paths share
             stack = replace(stack, sampled=big, sampled_z=zs)

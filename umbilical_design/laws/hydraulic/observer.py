@@ -35,6 +35,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...core.ops import FLOAT_OPS
+from ...numerics.stacks import map_stack
 from ...numerics.zoh import zoh
 from .servo import servo_state_matrices
 
@@ -118,7 +119,17 @@ class SampledLoop:
 def stationary_covariance(a: np.ndarray, bbt: np.ndarray, *, max_doublings: int = 60) -> np.ndarray:
     """P = sum_k A^k BB^T A^kT, the solution of P = A P A^T + BB^T for a stable A, by Smith's
     doubling (P <- P + A P A^T, A <- A^2): numpy only, and well-behaved whatever the state
-    scaling (the legs' l'' is 1e5 times l). ``a``, ``bbt`` may be stacks (..., n, n)."""
+    scaling (the legs' l'' is 1e5 times l). ``a``, ``bbt`` may be stacks (..., n, n): a stack
+    (N x n x n) is split over the CPUs (``numerics.stacks``), each slice doubled until its own
+    steps fall below 1e-16 of its entries. All entries inf when A is not stable (for a stack:
+    when any matrix is not)."""
+    if a.ndim == 3 and bbt.ndim == 3 and len(a) == len(bbt):
+        p = map_stack(lambda x, q: _smith(x, q, max_doublings), a, bbt)
+        return p if np.all(np.isfinite(p)) else np.full_like(p, np.inf)
+    return _smith(a, bbt, max_doublings)
+
+
+def _smith(a: np.ndarray, bbt: np.ndarray, max_doublings: int) -> np.ndarray:
     p, ak = bbt.copy(), a.copy()
     for _ in range(max_doublings):
         step = ak @ p @ np.swapaxes(ak, -1, -2)
