@@ -6,11 +6,16 @@ machine moves both); 100 copies with ``--jobs``; and in process, each coupled ch
     python benchmarks/gate.py                      # the rows
     python benchmarks/gate.py --rounds 9 --jobs 2
     python benchmarks/gate.py --against DIR        # this tree / the tree in DIR, paired
+    python benchmarks/gate.py --one-cpu            # also: all CPUs / pinned to one (the stacks' split)
 
 The requirement it measures: one file <= 4 x the yardstick (<= 0.45 s wall on an idle 2-core
 machine), 100 files <= 5 s with --jobs. CPU time (user + system of the child) is printed beside
-wall time: on a shared machine it is the steadier of the two. The package's bytecode is cached
-in a temporary folder first (an installed package has it).
+wall time: on a shared machine it is the steadier of the two; on a busy one the wall ratio to
+the yardstick says little (both wait for a core), the CPU ratio still holds. The package's
+bytecode is cached in a temporary folder first (an installed package has it). ``--one-cpu``
+pairs the gate on all the process's CPUs with the gate pinned to one (``sched_setaffinity``):
+the coupled proof's stacks are split over the CPUs (``numerics.stacks``), which only an idle
+second core shows.
 """
 
 from __future__ import annotations
@@ -30,10 +35,12 @@ _LAUNCH = "import os, sys, umbilical_design\nlayered = os.path.isdir(os.path.joi
 YARDSTICK = [sys.executable, "-c", "import numpy, tomllib"]
 
 
-def _run(argv: list[str], env: dict, cwd: Path) -> tuple[float, float, int]:
+def _run(argv: list[str], env: dict, cwd: Path, cpus: set[int] | None = None) -> tuple[float, float, int]:
+    pin = None if cpus is None else (lambda: os.sched_setaffinity(0, cpus))
     c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    rc = subprocess.run(argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+    rc = subprocess.run(argv, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                        preexec_fn=pin).returncode
     wall = time.perf_counter() - t0
     c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime, rc
@@ -49,13 +56,15 @@ def _gate_argv(root: Path) -> list[str]:
     return [sys.executable, "-c", _LAUNCH, "check-gains", "--plant", str(ex / "plant.toml"), str(ex / "gains.toml")]
 
 
-def paired(a: list[str], b: list[str], env_a: dict, env_b: dict, cwd_a: Path, cwd_b: Path, rounds: int) -> dict:
-    """A and B alternately, ``rounds`` pairs after one warm-up each: medians and paired ratios."""
-    _run(a, env_a, cwd_a), _run(b, env_b, cwd_b)
+def paired(a: list[str], b: list[str], env_a: dict, env_b: dict, cwd_a: Path, cwd_b: Path, rounds: int,
+           cpus_b: set[int] | None = None) -> dict:
+    """A and B alternately, ``rounds`` pairs after one warm-up each: medians and paired ratios
+    (``cpus_b``: B pinned to those CPUs)."""
+    _run(a, env_a, cwd_a), _run(b, env_b, cwd_b, cpus_b)
     rows = []
     for _ in range(rounds):
         wa, ca, ra = _run(a, env_a, cwd_a)
-        wb, cb, rb = _run(b, env_b, cwd_b)
+        wb, cb, rb = _run(b, env_b, cwd_b, cpus_b)
         if ra not in (0, 1) or rb not in (0, 1):
             raise SystemExit(f"gate benchmark: exit codes {ra}, {rb}")
         rows.append((wa, ca, wb, cb))
@@ -101,9 +110,10 @@ def shares() -> list[tuple[str, float]]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--rounds", type=int, default=10)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--against", type=Path, default=None, help="another tree (e.g. git archive of main)")
+    ap.add_argument("--one-cpu", action="store_true", help="also pair the gate with itself pinned to one CPU")
     args = ap.parse_args()
     root = HERE.parent
     with tempfile.TemporaryDirectory() as tmp:
@@ -120,6 +130,12 @@ def main() -> None:
             print(f"  this tree / {other}: wall {o['a_wall_s']:.3f} / {o['b_wall_s']:.3f} s (paired ratio "
                   f"{o['wall_ratio']:.2f}), cpu {o['a_cpu_s']:.3f} / {o['b_cpu_s']:.3f} s (paired ratio "
                   f"{o['cpu_ratio']:.2f})")
+        if args.one_cpu:
+            one = {min(os.sched_getaffinity(0))}
+            o = paired(_gate_argv(root), _gate_argv(root), env, env, root, root, args.rounds, cpus_b=one)
+            print(f"  all {len(os.sched_getaffinity(0))} CPUs / pinned to one: wall {o['a_wall_s']:.3f} / "
+                  f"{o['b_wall_s']:.3f} s (paired ratio {o['wall_ratio']:.2f}), cpu {o['a_cpu_s']:.3f} / "
+                  f"{o['b_cpu_s']:.3f} s")
         m = many_files(root, env, args.jobs, Path(tmp))
         print(f"check-gains --jobs {m['jobs']} on {m['files']} copies: wall {m['wall_s']:.2f} s, cpu {m['cpu_s']:.2f} s "
               f"(exit {m['exit']}; requirement <= 5 s wall)")

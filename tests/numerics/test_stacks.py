@@ -93,3 +93,28 @@ def test_taylor_exponential_by_paterson_stockmeyer_is_the_plain_series():
 def test_threads_must_be_at_least_one():
     with pytest.raises(ValueError):
         stacks.set_threads(0)
+
+
+def test_concurrent_computations_keep_their_order_and_the_first_error(two_threads):
+    import threading
+
+    names = []
+
+    def work(k):
+        def fn():
+            names.append(threading.current_thread().name)
+            return k * k
+        return fn
+
+    assert stacks.concurrently(work(1), work(2), work(3)) == [1, 4, 9]
+    assert names.count(threading.current_thread().name) == 1          # the first here, the others pooled
+
+    def bad():
+        raise ZeroDivisionError("first")
+
+    with pytest.raises(ZeroDivisionError, match="first"):
+        stacks.concurrently(bad, work(4))
+    stacks.set_threads(1)
+    names.clear()
+    assert stacks.concurrently(work(1), work(2)) == [1, 4]
+    assert set(names) == {threading.current_thread().name}

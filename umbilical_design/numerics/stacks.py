@@ -17,14 +17,14 @@ from collections.abc import Callable
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["eigvals_stack", "map_stack", "set_threads", "threads"]
+__all__ = ["concurrently", "eigvals_stack", "map_stack", "set_threads", "threads"]
 
 MIN_CHUNK = 16
 """Fewer matrices than this a thread are done in one call (a thread's hand-over costs ~0.1 ms,
 a 30 x 30 eigenproblem ~0.15 ms)."""
 
 _lock = threading.Lock()
-_state: dict = {"pool": None, "pid": None, "threads": None}
+_state: dict = {"pool": None, "pid": None, "size": 0, "threads": None}
 
 
 def set_threads(n: int | None) -> None:
@@ -52,10 +52,43 @@ def _pool(workers: int):
 
     with _lock:
         pool = _state["pool"]
-        if pool is None or _state["pid"] != os.getpid() or pool._max_workers < workers:   # a forked child: anew
+        if pool is None or _state["pid"] != os.getpid() or _state["size"] < workers:   # a forked child: anew
             pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="stacks")
-            _state["pool"], _state["pid"] = pool, os.getpid()
+            _state.update(pool=pool, pid=os.getpid(), size=workers)
         return pool
+
+
+def _in_pool() -> bool:
+    return threading.current_thread().name.startswith("stacks")
+
+
+def _with_errstate(fn: Callable):
+    err = np.geterr()                       # the caller's floating-point error handling, in each thread
+
+    def run(*args):
+        with np.errstate(**err):
+            return fn(*args)
+
+    return run
+
+
+def concurrently(*fns: Callable[[], object]) -> list:
+    """``[fn() for fn in fns]``, the first in this thread and the others on the pool's threads
+    at the same time (independent computations, each mostly in numpy's GIL-free loops); in
+    order when there is one thread or when called from the pool. A computation that runs on
+    the pool does its stacks unsplit (its thread is the pool's). An exception propagates as
+    from the sequential calls (the first in order)."""
+    if len(fns) < 2 or threads() <= 1 or _in_pool():
+        return [fn() for fn in fns]
+    pool = _pool(threads())
+    futures = [pool.submit(_with_errstate(fn)) for fn in fns[1:]]
+    try:
+        first = fns[0]()
+    except BaseException:
+        for f in futures:
+            f.cancel()
+        raise
+    return [first, *(f.result() for f in futures)]
 
 
 def map_stack(fn: Callable[..., npt.NDArray], *stacks: npt.NDArray, min_chunk: int = MIN_CHUNK) -> npt.NDArray:
@@ -65,16 +98,11 @@ def map_stack(fn: Callable[..., npt.NDArray], *stacks: npt.NDArray, min_chunk: i
     axis is the stack's."""
     n = len(stacks[0])
     workers = min(threads(), n // max(1, min_chunk))
-    if workers <= 1 or threading.current_thread().name.startswith("stacks"):
+    if workers <= 1 or _in_pool():
         return fn(*stacks)
     edges = np.linspace(0, n, workers + 1).round().astype(int)
     parts = [tuple(s[lo:hi] for s in stacks) for lo, hi in zip(edges[:-1], edges[1:])]
-    err = np.geterr()                       # the caller's floating-point error handling, in each thread
-
-    def run(*part):
-        with np.errstate(**err):
-            return fn(*part)
-
+    run = _with_errstate(fn)
     futures = [_pool(workers).submit(run, *p) for p in parts[1:]]
     first = fn(*parts[0])
     return np.concatenate([first, *(f.result() for f in futures)], axis=0)

@@ -77,8 +77,11 @@ def verify_gainfile(gf: GainFile, *, plant_file: tuple[bytes, str] | None = None
         from .compensation_deadband import deadband_checks
         from .plate_loop import plate_loop_checks
         from .flow_gain import flow_gain_check
-        for r in [*coupled_checks(gf), flow_gain_check(gf), *noise_checks(gf), *deadband_checks(gf),
-                  *plate_loop_checks(gf)]:
+        from ..numerics.stacks import concurrently
+        proof = coupled_checks(gf)            # the workspace proof, which the others read
+        flow, rest = concurrently(lambda: flow_gain_check(gf),
+                                  lambda: [*noise_checks(gf), *deadband_checks(gf), *plate_loop_checks(gf)])
+        for r in [*proof, flow, *rest]:
             c.add(r.name, r.ok, r.value, r.limit, r.message)
     return c.items
 
