@@ -118,3 +118,14 @@ def test_concurrent_computations_keep_their_order_and_the_first_error(two_thread
     names.clear()
     assert stacks.concurrently(work(1), work(2)) == [1, 4]
     assert set(names) == {threading.current_thread().name}
+
+
+def test_the_threads_live_for_one_call(two_threads):
+    """A process that forks later (the report's figure workers refuse a multi-threaded one)
+    finds no thread left behind."""
+    import threading
+
+    before = threading.active_count()
+    stacks.eigvals_stack(_stable_stack(40, 5, 7))
+    stacks.concurrently(lambda: 1, lambda: 2)
+    assert threading.active_count() == before

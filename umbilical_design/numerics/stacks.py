@@ -4,8 +4,9 @@ the stack run at once. Each matrix is computed exactly as in one call on the who
 same routine on the same numbers), so the split changes no result.
 
 The coupled proof's eigenproblems, exponentials and covariances (217 poses of 30-60 states)
-are the gate's arithmetic; on a 2-core machine the split halves their wall time. Worker
-processes that already share the cores (``check-gains --jobs``) call :func:`set_threads` (1).
+are the gate's arithmetic; on a 2-core machine the split halves their wall time. The threads
+live for one call. Worker processes that already share the cores (``check-gains --jobs``)
+call :func:`set_threads` (1).
 """
 
 from __future__ import annotations
@@ -20,11 +21,13 @@ import numpy.typing as npt
 __all__ = ["concurrently", "eigvals_stack", "map_stack", "set_threads", "threads"]
 
 MIN_CHUNK = 16
-"""Fewer matrices than this a thread are done in one call (a thread's hand-over costs ~0.1 ms,
-a 30 x 30 eigenproblem ~0.15 ms)."""
+"""Fewer matrices than this a thread are done in one call (a thread's start costs ~0.1 ms, a
+30 x 30 eigenproblem ~0.15 ms)."""
+
+POOL_PREFIX = "umbilical-stacks"
 
 _lock = threading.Lock()
-_state: dict = {"pool": None, "pid": None, "size": 0, "threads": None}
+_state: dict = {"threads": None}
 
 
 def set_threads(n: int | None) -> None:
@@ -47,19 +50,8 @@ def threads() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _pool(workers: int):
-    from concurrent.futures import ThreadPoolExecutor
-
-    with _lock:
-        pool = _state["pool"]
-        if pool is None or _state["pid"] != os.getpid() or _state["size"] < workers:   # a forked child: anew
-            pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="stacks")
-            _state.update(pool=pool, pid=os.getpid(), size=workers)
-        return pool
-
-
 def _in_pool() -> bool:
-    return threading.current_thread().name.startswith("stacks")
+    return threading.current_thread().name.startswith(POOL_PREFIX)
 
 
 def _with_errstate(fn: Callable):
@@ -72,23 +64,32 @@ def _with_errstate(fn: Callable):
     return run
 
 
+def _run_split(first: Callable[[], object], others: list[tuple]) -> list:
+    """``first()`` here and ``fn(*args)`` for each (fn, args) of ``others`` on threads started
+    for the call and joined before it returns (the process keeps no threads: a later fork, e.g.
+    the report's figure workers, finds it single-threaded). Results in order; an exception
+    propagates as from the sequential calls (the first in order)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(max_workers=len(others), thread_name_prefix=POOL_PREFIX) as pool:
+        futures = [pool.submit(_with_errstate(fn), *args) for fn, args in others]
+        try:
+            head = first()
+        except BaseException:
+            for f in futures:
+                f.cancel()
+            raise
+        return [head, *(f.result() for f in futures)]
+
+
 def concurrently(*fns: Callable[[], object]) -> list:
-    """``[fn() for fn in fns]``, the first in this thread and the others on the pool's threads
-    at the same time (independent computations, each mostly in numpy's GIL-free loops); in
-    order when there is one thread or when called from the pool. A computation that runs on
-    the pool does its stacks unsplit (its thread is the pool's). An exception propagates as
-    from the sequential calls (the first in order)."""
+    """``[fn() for fn in fns]``, the first in this thread and the others each on a thread of
+    their own at the same time (independent computations, mostly in numpy's GIL-free loops); in
+    order when there is one thread or when called from such a thread. A computation on one of
+    those threads does its stacks unsplit."""
     if len(fns) < 2 or threads() <= 1 or _in_pool():
         return [fn() for fn in fns]
-    pool = _pool(threads())
-    futures = [pool.submit(_with_errstate(fn)) for fn in fns[1:]]
-    try:
-        first = fns[0]()
-    except BaseException:
-        for f in futures:
-            f.cancel()
-        raise
-    return [first, *(f.result() for f in futures)]
+    return _run_split(fns[0], [(fn, ()) for fn in fns[1:]])
 
 
 def map_stack(fn: Callable[..., npt.NDArray], *stacks: npt.NDArray, min_chunk: int = MIN_CHUNK) -> npt.NDArray:
@@ -102,10 +103,8 @@ def map_stack(fn: Callable[..., npt.NDArray], *stacks: npt.NDArray, min_chunk: i
         return fn(*stacks)
     edges = np.linspace(0, n, workers + 1).round().astype(int)
     parts = [tuple(s[lo:hi] for s in stacks) for lo, hi in zip(edges[:-1], edges[1:])]
-    run = _with_errstate(fn)
-    futures = [_pool(workers).submit(run, *p) for p in parts[1:]]
-    first = fn(*parts[0])
-    return np.concatenate([first, *(f.result() for f in futures)], axis=0)
+    out = _run_split(lambda: fn(*parts[0]), [(fn, p) for p in parts[1:]])
+    return np.concatenate(out, axis=0)
 
 
 def eigvals_stack(a: npt.NDArray) -> npt.NDArray:
