@@ -97,6 +97,10 @@ class Workspace:
                                  why='both ends of each rotation range: every corner of the box')
     min_coupled_damping: float = param(unit="1", doc="least damping ratio of any pole of the coupled loop at any grid pose", ge=0, lt=1, default=0.15,
                                        why="0.15, the low end of the paper's hydraulic damping band 0.15-0.3")
+    from_mission: bool = param(unit="", doc="the box is the mission's port envelope, the legs' reach permitting, as "
+                                           "`umbilical-design workspace --from-mission` derives and prints it; "
+                                           "check-gains refuses a box that differs from the derivation",
+                               kind=bool, default=False, why="a box set by hand, as every plant file before the derivation")
 
     def __post_init__(self) -> None:
         check_bounds(self, "workspace.")
