@@ -71,6 +71,11 @@ _SECTIONS: dict[str, type] = {
 OPTIONAL_SECTIONS: dict[str, Any] = {"following": DEFAULT_FOLLOWING, "compliance": DEFAULT_COMPLIANCE}
 """Sections whose every key has a value default: :meth:`Plant.to_dict` leaves them out at it
 (as plant files written before them did). Any section without a required key may be left out."""
+LATER_KEYS: dict[str, Any] = {"workspace.from_mission": False}
+"""Keys declared after plant and gain files were written, at the value every such file meant:
+a file that leaves one out is not counted as leaving it to a default, and :meth:`Plant.to_dict`
+leaves it out at that value (so the copies and digests of the gain files written before stay
+theirs)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -132,7 +137,11 @@ class Plant:
         for name in _SECTIONS:
             if OPTIONAL_SECTIONS.get(name) == getattr(self, name):
                 continue             # an optional section at its default: left out, as it loads back
-            out[name] = section_to_dict(getattr(self, name))
+            sec = section_to_dict(getattr(self, name))
+            for key, value in LATER_KEYS.items():
+                if key.split(".")[0] == name and sec.get(key.split(".")[1]) == value:
+                    del sec[key.split(".")[1]]
+            out[name] = sec
         return out
 
     def replace(self, **sections: Any) -> "Plant":
@@ -175,6 +184,7 @@ def plant_and_defaults(doc: Any, *, source: str = "plant") -> tuple[Plant, tuple
         if not isinstance(doc.get(key), str):
             raise ParameterError(key, doc.get(key), "must be a string")
     full, defaulted = fill_defaults(doc, _SECTIONS)
+    defaulted = tuple(k for k in defaulted if k not in LATER_KEYS)
     try:
         sections = {}
         for name, cls in _SECTIONS.items():

@@ -111,6 +111,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "certificate.bounds": _S("stored bounds follow from the stored counts", "", "==", "tool"),
     "certificate.verdict": _S("every failure-probability bound within its target", "", "==", "tool"),
     "certificate.rerun": _S("certificate re-run reproduces the stored one", "", "==", "tool"),
+    "workspace.mission": _S("box's difference from the mission's, in half-resolutions", "1", "<=", "§5.2, §5.3"),
     "coupled.reach": _S("least stroke margin over the workspace", "m", ">=", "eqs. 11-13"),
     "coupled.damping": _S("least damping of the coupled loop (sampled)", "1", ">=", "eq. 14"),
     "coupled.command_range": _S("peak valve command through the leg law", "V", "<=", "eq. 14"),

@@ -20,15 +20,18 @@ The envelope (SI, {B} axes, offsets from home, as ``verify.scenario_workspace``)
 
 The reach: every pose of the proof grid (``[workspace]``'s points per axis) keeps every leg
 ``[limits] stroke_margin_m`` inside its stroke (the runtime refuses a leg closer to an end).
-Each side of each translation range is clipped to the farthest offset the legs reach with the
-other axes at their ranges (outward from home to the first face that fails, at most
-:func:`~..plant.reach.reach_m`, the whole mechanism's span, then bisected to 0.01 mm); the shortfall is what of the envelope lies beyond. The box is
+A box the legs do not reach is clipped (:func:`_clip`: each failing side steps in, then goes
+back out as far as the grid holds); per side, the legs' reach is how far that side goes with
+the other axes at the box (the clipped side itself; beyond an unclipped one, scanned outward
+from home to the first face that fails, at most :func:`~..plant.reach.reach_m`, the whole
+mechanism's span, and bisected to 0.01 mm); the shortfall is the envelope beyond the reach. The box is
 written to 0.1 mm and 0.01 mrad, outward where it is the envelope, inward where it is the
 reach.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -47,6 +50,7 @@ ROTATIONS = ("roll", "pitch", "yaw")
 _TRANSLATION_STEP_M = 1e-4       # the section's resolution: 0.1 mm
 _ROTATION_STEP_RAD = 1e-5        # 0.01 mrad
 _BISECT_TOL_M = 1e-5
+_SHRINK_STEP_M = 1e-3           # the clip's step inward
 _SCAN_STEP_M = 5e-3            # the scan outward; a leg's stroke end is never narrower than this
 MISSION_TOLERANCE = (0.5 * _TRANSLATION_STEP_M, 0.5 * _ROTATION_STEP_RAD)
 """How far a file's box may lie from the derivation [m], [rad]: half the resolution it is written to."""
@@ -200,6 +204,45 @@ def _reach_side(stroke_left, need: float, i: int, side: int, lo, hi, limit: floa
     return sign * a
 
 
+def _clip(stroke_left, need: float, lo, hi) -> tuple[list, list]:
+    """The box ``lo`` ... ``hi`` [m] shrunk until its grid keeps ``need`` of stroke
+    (``stroke_left(lo, hi)``): every side whose face fails steps in by :data:`_SHRINK_STEP_M`
+    (every side, when only inner poses fail), then each side that moved goes back out as far as
+    the whole grid holds (bisection to :data:`_BISECT_TOL_M`).
+
+    Raises
+    ------
+    ParameterError
+        A side reaches home (no box with home inside is left)."""
+    blo, bhi = list(lo), list(hi)
+
+    def face_ok(i, value):
+        flo, fhi = list(blo), list(bhi)
+        flo[i] = fhi[i] = value
+        return stroke_left(flo, fhi) >= need
+
+    while stroke_left(blo, bhi) < need:
+        failing = [(b, i) for i in range(3) for b in (blo, bhi) if not face_ok(i, b[i])]
+        for b, i in failing or [(b, i) for i in range(3) for b in (blo, bhi)]:
+            b[i] = math.copysign(max(0.0, abs(b[i]) - _SHRINK_STEP_M), b[i])
+            if b[i] == 0.0:
+                raise ParameterError("workspace.from_mission", True,
+                                     f"a rig whose legs hold a box about home {need * 1e3:g} mm inside their stroke "
+                                     f"with the mission's rotations; here the {AXES[i]} range shrinks to home "
+                                     "(set the box by hand)")
+    for i in range(3):
+        for b, env in ((blo, lo), (bhi, hi)):
+            if b[i] == env[i]:
+                continue
+            a, c, keep = abs(b[i]), min(abs(env[i]), abs(b[i]) + _SHRINK_STEP_M), b[i]
+            while c - a > _BISECT_TOL_M:
+                m = 0.5 * (a + c)
+                b[i] = math.copysign(m, keep)
+                a, c = (m, c) if stroke_left(blo, bhi) >= need else (a, m)
+            b[i] = math.copysign(a, keep)
+    return blo, bhi
+
+
 def _outward(v: float, step: float, low: bool) -> float:
     return (math.floor if low else math.ceil)(round(v / step, 6)) * step
 
@@ -245,19 +288,16 @@ def derive_workspace(plant, scenarios: tuple[DockingScenario, ...] | None = None
     def stroke_left(a, b):
         return _grid_margin(stewart, home, a, b, rot, w0.translation_points, rp)
 
-    reach_lo = [_reach_side(stroke_left, need, i, 0, lo, hi, limit) for i in range(3)]
-    reach_hi = [_reach_side(stroke_left, need, i, 1, lo, hi, limit) for i in range(3)]
-    blo = [max(lo[i], _inward(reach_lo[i], _TRANSLATION_STEP_M, True)) for i in range(3)]
-    bhi = [min(hi[i], _inward(reach_hi[i], _TRANSLATION_STEP_M, False)) for i in range(3)]
-    for _ in range(50):                 # each side clipped alone; shrink together until the whole grid holds
-        if stroke_left(blo, bhi) >= need:
-            break
-        blo = [_inward(0.98 * v, _TRANSLATION_STEP_M, True) for v in blo]
-        bhi = [_inward(0.98 * v, _TRANSLATION_STEP_M, False) for v in bhi]
-    if not all(b < 0.0 for b in blo) or not all(b > 0.0 for b in bhi) or stroke_left(blo, bhi) < need:
-        raise ParameterError("workspace.from_mission", True,
-                             f"a rig whose legs hold home +- the derived rotations {[round(r, 5) for r in rot]} rad "
-                             f"{need * 1e3:g} mm inside their stroke; these do not (set the box by hand)")
+    blo, bhi = _clip(stroke_left, need, lo, hi)
+    # what the legs reach beyond each side, the other axes at the box: the side itself where it
+    # was clipped, else the scan outward (up to the mechanism's span)
+    reach_lo, reach_hi = list(blo), list(bhi)
+    for i in range(3):
+        for side, env, box, reach in ((0, lo, blo, reach_lo), (1, hi, bhi, reach_hi)):
+            if box[i] == env[i]:
+                reach[i] = _reach_side(stroke_left, need, i, side, blo, bhi, limit)
+    blo = [lo[i] if blo[i] == lo[i] else _inward(blo[i], _TRANSLATION_STEP_M, True) for i in range(3)]
+    bhi = [hi[i] if bhi[i] == hi[i] else _inward(bhi[i], _TRANSLATION_STEP_M, False) for i in range(3)]
     ws = replace(w0, translation_min_m=tuple(blo), translation_max_m=tuple(bhi),
                  rotation_min_rad=tuple(-r for r in rot), rotation_max_rad=rot, rotation_points=rp,
                  from_mission=True)
@@ -268,34 +308,33 @@ def derive_workspace(plant, scenarios: tuple[DockingScenario, ...] | None = None
     return MissionWorkspace(tuple(s.name for s in scs), margin, docked, need, tuple(axes), ws)
 
 
+@functools.lru_cache(maxsize=8)
 def mission_check(plant) -> tuple[bool, float, float, str]:
     """``workspace.mission`` of check-gains for a plant whose ``[workspace] from_mission`` is set:
-    (ok, the largest difference of its box from :func:`derive_workspace`'s [m or rad], the
-    tolerance, the message). A box that is not the mission's (edited by hand, or a plant
-    changed since it was derived) fails with the numbers."""
+    (ok, the largest difference of its box from :func:`derive_workspace`'s in units of
+    :data:`MISSION_TOLERANCE`, 1, the message). A box that is not the mission's (edited by
+    hand, or a plant changed since it was derived) fails with the numbers."""
     try:
         d = derive_workspace(plant)
     except ParameterError as exc:
-        return False, math.inf, MISSION_TOLERANCE[0], f"the mission's box cannot be derived: {exc}"
+        return False, math.inf, 1.0, f"the mission's box cannot be derived: {exc}"
     w, ref = plant.workspace, d.workspace
-    diffs = []
-    for name, tol, unit, k in (("translation_min_m", MISSION_TOLERANCE[0], "mm", 1e3),
-                               ("translation_max_m", MISSION_TOLERANCE[0], "mm", 1e3),
-                               ("rotation_min_rad", MISSION_TOLERANCE[1], "mrad", 1e3),
-                               ("rotation_max_rad", MISSION_TOLERANCE[1], "mrad", 1e3)):
+    worst = (0.0, "", 0.0, 0.0, "mm")
+    for name, tol, unit in (("translation_min_m", MISSION_TOLERANCE[0], "mm"),
+                            ("translation_max_m", MISSION_TOLERANCE[0], "mm"),
+                            ("rotation_min_rad", MISSION_TOLERANCE[1], "mrad"),
+                            ("rotation_max_rad", MISSION_TOLERANCE[1], "mrad")):
         for a, b in zip(getattr(w, name), getattr(ref, name)):
-            diffs.append((abs(a - b) / tol, name, a, b, unit, k, abs(a - b)))
-    worst = max(diffs)
-    ok = worst[0] <= 1.0 + 1e-9 and w.rotation_points == ref.rotation_points
-    if ok:
-        msg = (f"the box is the mission's envelope ({', '.join(d.scenarios)})"
-               + ("" if d.reaches else f", clipped to the legs' reach: "
-                  + "; ".join(f"{a.axis} {a.shortfall * 1e3:.1f} {'mrad' if a.rotation else 'mm'} short"
-                              for a in d.axes if a.shortfall > 0)))
-    else:
-        _, name, a, b, unit, k, _ = worst
-        msg = (f"[workspace] says from_mission but its {name} has {a * k:.2f} {unit} where the mission's envelope "
-               f"gives {b * k:.2f} {unit} (`umbilical-design workspace --from-mission` prints the section)"
-               if worst[0] > 1.0 + 1e-9 else
-               f"[workspace] rotation_points = {w.rotation_points}, the mission's box needs {ref.rotation_points}")
-    return ok, worst[6], MISSION_TOLERANCE[0] if "translation" in worst[1] else MISSION_TOLERANCE[1], msg
+            worst = max(worst, (abs(a - b) / tol, name, a, b, unit))
+    ratio, name, a, b, unit = worst
+    if ratio > 1.0 + 1e-6:
+        return False, ratio, 1.0, (f"[workspace] says from_mission but its {name} has {a * 1e3:.2f} {unit} where the "
+                                   f"mission's envelope gives {b * 1e3:.2f} {unit} (`umbilical-design workspace "
+                                   "--from-mission` prints the section)")
+    if w.rotation_points != ref.rotation_points:
+        return False, ratio, 1.0, (f"[workspace] rotation_points = {w.rotation_points}, the mission's box needs "
+                                   f"{ref.rotation_points}")
+    short = "; ".join(f"{x.axis} {x.shortfall * 1e3:.1f} {'mrad' if x.rotation else 'mm'} short"
+                      for x in d.axes if x.shortfall > 0)
+    return True, ratio, 1.0, (f"the box is the mission's envelope ({', '.join(d.scenarios)})"
+                              + (f", clipped to the legs' reach: {short}" if short else ", within the legs' reach"))

@@ -22,6 +22,10 @@ def verify_geometry(gf: GainFile, c: Checks) -> None:
     cond = float(np.linalg.cond(st.jacobian(st.home)))
     c.add("kinematics.home", cond < 1e3, cond, 1e3,
           f"home pose {st.home_offset_m * 1e3:+.4g} mm from mid-stroke, x = {st.home[0]:.4g} m; condition number of dl/dq there {cond:.4g} (< 1e3)")
+    if gf.plant.workspace.from_mission:          # the box proven is the one the mission needs (verify.mission_workspace)
+        from .mission_workspace import mission_check
+
+        c.add("workspace.mission", *mission_check(gf.plant))
 
 
 def verify_limits_rates(gf: GainFile, c: Checks) -> None:

@@ -27,23 +27,30 @@ from .support import (CriterionFailed, InputError, dumps_json, guarded, json_opt
               help="Also search the per-leg design mass and omega_nc ratio that give the widest omega_nc "
                    "keeping the workspace's minimum coupled damping (values for [cylinder] load_mass_kg "
                    "and [design] omega_nc_ratio).")
+@click.option("--from-mission", is_flag=True,
+              help="Prove the box derived from the mission's port envelope (tracking, inserting, following, "
+                   "widened by [limits] tracking_error_far_m, rotations +- the guide pins' misalignment room, "
+                   "clipped to the legs' reach) instead of the file's, say per axis what the legs do not reach "
+                   "(mm), and print the [workspace] section to put in the plant file (from_mission = true).")
 @out_option
 @json_option
 @quiet_option
 @guarded
-def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, resolution, search_design, out_dir,
-              as_json, quiet) -> None:
+def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, resolution, search_design, from_mission,
+              out_dir, as_json, quiet) -> None:
     """The coupled 6-dof platform (eq. 14) with the three-state gains, over the workspace.
 
     Re-runs the gains on the whole platform (six legs sharing one 600 kg body, each leg's
     stiffness from its chambers at its extension, gravity's operating point, the valve's
     dynamics) at every pose of the plant's [workspace] grid: least damping, worst pose and
-    pole, modal masses, leg stiffness, gravity load and reach. Maps (x-y, x-z, roll-pitch) go
-    to --out. Exits 1 when a pose is under-damped or out of reach. Distances in mm and
+    pole, modal masses, leg stiffness, gravity load and reach. --from-mission proves the box
+    derived from the mission's port envelope instead and prints it as the plant file's
+    [workspace] section. Maps (x-y, x-z, roll-pitch) go to --out. Exits 1 when a pose is under-damped or out of reach. Distances in mm and
     frequencies in Hz in the plots; SI in --json.
     """
     from ...plant.file import load_plant
 
+    mission = None
     if gains_path is not None:
         if plant_path is not None:
             raise InputError("--plant: give either --plant or --gains (a gain file carries its plant)")
@@ -53,6 +60,8 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
         if gf.hydraulic is None:
             raise InputError(f"--gains {gains_path}: has no [hydraulic] section")
         plant, h = gf.plant, gf.hydraulic
+        if from_mission:
+            plant, mission = _with_mission_box(plant)
         gains, source, comp = (h.k_df, h.k_vf, h.k_af), f"[hydraulic] of {gains_path}", h.compensated
         servo = (h.omega_h_rad_s, h.zeta_h, h.k_sh)
         mode = h.decoupling if decoupling is None else decoupling
@@ -60,6 +69,8 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
         from ...design.servo.place import OmegaRequest, run_place_poles
 
         loaded = load_plant(plant_path)
+        if from_mission:              # the design placed for the plant with the mission's box, as `design` would
+            loaded, mission = _with_mission_box(loaded)
         plant = loaded.plant
         d = run_place_poles(loaded, OmegaRequest()).design
         gains, source, comp = d.gains, f"place-poles for {loaded.source} (m_l = {plant.cylinder.load_mass_kg:g} kg, " \
@@ -77,6 +88,8 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
                               decoupling=(LegSpaceDecoupling(plant, omega_nom_rad_s=servo[0], k_sh=servo[2])
                                           if mode == "leg-space-mass" else None))
     doc = study.to_json()
+    if mission is not None:
+        doc["mission"] = mission.to_json()
     search = None
     if search_design:
         from ...design.coupled.design_search import search_coupled_design
@@ -100,6 +113,8 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
     if as_json:
         click.echo(dumps_json(doc))
     else:
+        if mission is not None:
+            click.echo(mission.text())
         click.echo(study.summary())
         if search_design:
             click.echo("search       " + ("no (m_l, omega_nc) pair keeps the required damping" if search is None else
@@ -108,9 +123,23 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
                                           f"{search.min_least_damping:.3f}"))
         if written:
             click.echo("wrote " + ", ".join(str(p) for p in written))
+        if mission is not None:
+            click.echo("the plant file's section (SI; the box proven above):\n" + mission.section_toml().rstrip())
     if not study.ok:
         w = study.grid.worst
         raise CriterionFailed(f"the coupled loop's least damping {study.grid.min_least_damping:.4g} (pole "
                               f"{w.damping_pole.real:.4g}{w.damping_pole.imag:+.4g}j rad/s at pose {[round(float(v), 5) for v in w.pose]}) "
                               f"is below workspace.min_coupled_damping = {study.grid.required_min_damping:g}"
                               + ("" if study.grid.reachable else "; a workspace pose is out of the legs' reach"))
+
+
+def _with_mission_box(obj):
+    """``obj`` (a plant, or a loaded plant) with its [workspace] the mission's box, and the derivation."""
+    from dataclasses import replace
+
+    from ...verify.mission_workspace import derive_workspace
+
+    plant = getattr(obj, "plant", obj)
+    mission = derive_workspace(plant)
+    plant = replace(plant, workspace=mission.workspace)
+    return (replace(obj, plant=plant) if plant is not obj and hasattr(obj, "plant") else plant), mission
