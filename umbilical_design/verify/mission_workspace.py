@@ -20,11 +20,10 @@ The envelope (SI, {B} axes, offsets from home, as ``verify.scenario_workspace``)
 
 The reach: every pose of the proof grid (``[workspace]``'s points per axis) keeps every leg
 ``[limits] stroke_margin_m`` inside its stroke (the runtime refuses a leg closer to an end).
-A box the legs do not reach is clipped (:func:`_clip`: each failing side steps in, then goes
-back out as far as the grid holds); per side, the legs' reach is how far that side goes with
-the other axes at the box (the clipped side itself; beyond an unclipped one, scanned outward
-from home to the first face that fails, at most :func:`~..plant.reach.reach_m`, the whole
-mechanism's span, and bisected to 0.01 mm); the shortfall is the envelope beyond the reach. The box is
+A box the legs do not reach is clipped (:func:`_clip`: each failing side steps in, then each
+goes back out as far as the grid holds); per side, the legs' reach is how far that side goes with
+the rest of the box kept (scanned outward from home to the first box that fails, at most
+:func:`~..plant.reach.reach_m`, the whole mechanism's span, and bisected to 0.01 mm); the shortfall is the envelope beyond the reach. The box is
 written to 0.1 mm and 0.01 mrad, outward where it is the envelope, inward where it is the
 reach.
 """
@@ -176,8 +175,9 @@ def _grid_margin(stewart, home, lo, hi, rot, tp: int, rp: int) -> float:
 
 
 def _reach_side(stroke_left, need: float, i: int, side: int, lo, hi, limit: float) -> float:
-    """The farthest offset [m, signed as the side: 0 low, 1 high] along translation axis ``i``
-    whose face keeps ``need`` of stroke with the other axes at ``lo``, ``hi`` (``stroke_left(lo, hi)``:
+    """The farthest offset [m, signed as the side: 0 low, 1 high] that side of translation axis
+    ``i`` may take with the rest of the box ``lo``, ``hi`` kept, the grid keeping ``need`` of
+    stroke (``stroke_left(lo, hi)``:
     the grid's least stroke margin), scanned outward from home and bisected, up to ``limit`` (beyond
     the first face that fails the legs may hold a mirrored pose: not a reach); 0 when even home's
     face does not."""
@@ -185,7 +185,7 @@ def _reach_side(stroke_left, need: float, i: int, side: int, lo, hi, limit: floa
 
     def ok(t):
         flo, fhi = list(lo), list(hi)
-        flo[i] = fhi[i] = sign * t
+        (flo if side == 0 else fhi)[i] = sign * t
         return stroke_left(flo, fhi) >= need
 
     if not ok(0.0):
@@ -207,8 +207,9 @@ def _reach_side(stroke_left, need: float, i: int, side: int, lo, hi, limit: floa
 def _clip(stroke_left, need: float, lo, hi) -> tuple[list, list]:
     """The box ``lo`` ... ``hi`` [m] shrunk until its grid keeps ``need`` of stroke
     (``stroke_left(lo, hi)``): every side whose face fails steps in by :data:`_SHRINK_STEP_M`
-    (every side, when only inner poses fail), then each side that moved goes back out as far as
-    the whole grid holds (bisection to :data:`_BISECT_TOL_M`).
+    (every side, when only inner poses fail), then each side that moved, in turn, goes back out
+    as far as the whole grid holds with the others as they are (on the file's 0.1 mm lattice,
+    by 1 mm steps, the last bisected): no side can then go 0.1 mm further alone.
 
     Raises
     ------
@@ -230,25 +231,34 @@ def _clip(stroke_left, need: float, lo, hi) -> tuple[list, list]:
                                      f"a rig whose legs hold a box about home {need * 1e3:g} mm inside their stroke "
                                      f"with the mission's rotations; here the {AXES[i]} range shrinks to home "
                                      "(set the box by hand)")
+    q = _TRANSLATION_STEP_M           # each moved side back out on the file's 0.1 mm lattice
     for i in range(3):
-        for b, env in ((blo, lo), (bhi, hi)):
+        for b, env, low in ((blo, lo, True), (bhi, hi, False)):
             if b[i] == env[i]:
                 continue
-            a, c, keep = abs(b[i]), min(abs(env[i]), abs(b[i]) + _SHRINK_STEP_M), b[i]
-            while c - a > _BISECT_TOL_M:
-                m = 0.5 * (a + c)
-                b[i] = math.copysign(m, keep)
+            sign, top = math.copysign(1.0, b[i]), round(abs(_inward(env[i], q, low)) / q)
+            a = round(abs(_inward(b[i], q, low)) / q)          # holds (inside what held)
+            c = a
+            while c < top:                    # out by 1 mm steps while the grid holds, the last step bisected
+                c = min(top, a + round(_SHRINK_STEP_M / q))
+                b[i] = round(sign * c * q, 9)
+                if stroke_left(blo, bhi) < need:
+                    break
+                a = c
+            while c - a > 1:
+                m = (a + c) // 2
+                b[i] = round(sign * m * q, 9)
                 a, c = (m, c) if stroke_left(blo, bhi) >= need else (a, m)
-            b[i] = math.copysign(a, keep)
+            b[i] = round(sign * a * q, 9)
     return blo, bhi
 
 
 def _outward(v: float, step: float, low: bool) -> float:
-    return (math.floor if low else math.ceil)(round(v / step, 6)) * step
+    return round((math.floor if low else math.ceil)(round(v / step, 6)) * step, 9)
 
 
 def _inward(v: float, step: float, low: bool) -> float:
-    return (math.ceil if low else math.floor)(round(v / step, 6)) * step
+    return round((math.ceil if low else math.floor)(round(v / step, 6)) * step, 9)
 
 
 def derive_workspace(plant, scenarios: tuple[DockingScenario, ...] | None = None) -> MissionWorkspace:
@@ -289,15 +299,9 @@ def derive_workspace(plant, scenarios: tuple[DockingScenario, ...] | None = None
         return _grid_margin(stewart, home, a, b, rot, w0.translation_points, rp)
 
     blo, bhi = _clip(stroke_left, need, lo, hi)
-    # what the legs reach beyond each side, the other axes at the box: the side itself where it
-    # was clipped, else the scan outward (up to the mechanism's span)
-    reach_lo, reach_hi = list(blo), list(bhi)
-    for i in range(3):
-        for side, env, box, reach in ((0, lo, blo, reach_lo), (1, hi, bhi, reach_hi)):
-            if box[i] == env[i]:
-                reach[i] = _reach_side(stroke_left, need, i, side, blo, bhi, limit)
-    blo = [lo[i] if blo[i] == lo[i] else _inward(blo[i], _TRANSLATION_STEP_M, True) for i in range(3)]
-    bhi = [hi[i] if bhi[i] == hi[i] else _inward(bhi[i], _TRANSLATION_STEP_M, False) for i in range(3)]
+    # what the legs reach on each side, the rest of the box kept
+    reach_lo = [_reach_side(stroke_left, need, i, 0, blo, bhi, limit) for i in range(3)]
+    reach_hi = [_reach_side(stroke_left, need, i, 1, blo, bhi, limit) for i in range(3)]
     ws = replace(w0, translation_min_m=tuple(blo), translation_max_m=tuple(bhi),
                  rotation_min_rad=tuple(-r for r in rot), rotation_max_rad=rot, rotation_points=rp,
                  from_mission=True)
