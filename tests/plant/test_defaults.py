@@ -29,7 +29,7 @@ def _get(doc, key):
 
 def test_the_required_keys_are_the_rig_engineers_sections():
     assert {k.split(".")[0] for k in REQUIRED} == ENGINEER_SECTIONS
-    assert len(REQUIRED) + len(DEFAULTED) == len(FIELDS) == 181
+    assert len(REQUIRED) + len(DEFAULTED) == len(FIELDS) == 182
 
 
 @pytest.mark.parametrize("key", DEFAULTED)
@@ -43,6 +43,9 @@ def test_every_default_is_the_shipped_rigs_value_and_has_a_reason(plant_doc, key
         assert meta["why"] and len(meta["why"].splitlines()) == 1
         value = d
     value = coerce_value(key, value, meta)   # within its own bounds
+    if key in plant_mod.LATER_KEYS:          # declared after the file was written: the value it meant
+        assert key.split(".")[1] not in plant_doc[key.split(".")[0]] and value == plant_mod.LATER_KEYS[key]
+        return
     assert value == coerce_value(key, _get(plant_doc, key), meta), f"{key}: default differs from data/rig.toml"
 
 
@@ -53,7 +56,7 @@ def test_a_key_left_out_takes_its_default_and_is_named(plant_doc, key):
     plant_doc[s].pop(k, None)
     plant, defaulted = plant_and_defaults(plant_doc)
     assert plant == default_plant()
-    assert key in defaulted
+    assert (key in defaulted) is (key not in plant_mod.LATER_KEYS)   # a later key left out is what files meant
     # only that key, unless its whole (optional) section was absent from the shipped file
     assert set(defaulted) <= {key} | {x for x in DEFAULTED if x.split(".")[0] in plant_mod.OPTIONAL_SECTIONS}
 
@@ -65,7 +68,7 @@ def test_only_the_required_keys_load_to_the_shipped_rig(plant_doc):
         minimal.setdefault(s, {})[k] = plant_doc[s][k]
     plant, defaulted = plant_and_defaults(minimal)
     assert plant == default_plant()
-    assert list(defaulted) == DEFAULTED        # every other key, in file order
+    assert list(defaulted) == [k for k in DEFAULTED if k not in plant_mod.LATER_KEYS]   # every other key, in file order
 
 
 def test_a_complete_file_loads_as_before_with_nothing_defaulted():

@@ -67,13 +67,13 @@ def test_the_section_5_3_path_left_the_mid_stroke_box_on_every_axis():
     assert "x reaches +133 mm, the proven workspace ends at +50 mm" in path.text()
 
 
-def test_the_section_5_3_path_lies_in_the_paper_box_and_leaves_the_section5_files_proven_box():
+def test_the_section_5_3_path_lies_in_the_paper_box_and_in_the_section5_files_mission_box():
     assert port_path(PAPER_BOX, INSERTING).within
     assert port_path(PAPER_BOX, INSERTING).excess_m == pytest.approx(0.133 - 0.25)   # the closest: x, 117 mm inside
-    # the file proves x -20 ... +155, y and z +-130 mm (docs/home-pose.md says why):
-    # x 133 < 155 and y -126 > -130 inside, z -193 < -130
+    # the file proves the mission's box (verify.mission_workspace): x -10 ... +147, y -136 ... +110,
+    # z -203 ... +230 mm; section 5.3's path (y -126 ... +74, z -193 ... +7) lies 10 mm inside it
     path = port_path(SECTION5, INSERTING)
-    assert [x.axis for x in path.outside] == ["z"] and path.excess_m == pytest.approx(0.193 - 0.130)
+    assert path.within and path.excess_m == pytest.approx(-0.010)
 
 
 def test_the_connector_face_offset_shifts_the_docked_pose():
@@ -145,9 +145,9 @@ def test_x_cannot_fit_a_docking_in_the_mid_stroke_box_and_is_left_as_it_was():
     assert [a.axis for a in port_path(MID_STROKE_BOX, fit.fitted).outside] == ["x"]
 
 
-@pytest.mark.parametrize("plant, margin_x", [(SHIPPED, 0.150 - 0.133), (SECTION5, 0.155 - 0.133)])
+@pytest.mark.parametrize("plant, margin_x", [(SHIPPED, 0.150 - 0.133), (SECTION5, 0.147 - 0.133)])
 def test_the_shipped_rigs_fit_every_docking_scenario(plant, margin_x):
-    # x: P1's 133 mm lies 10 mm or more inside both boxes' forward end (+150, +155): left as it is
+    # x: P1's 133 mm lies 10 mm or more inside both boxes' forward end (+150, +147): left as it is
     fit = fit_scenario(plant, INSERTING)
     assert fit.fits and fit.unfittable == () and fit.fitted.port_start_m[0] == 0.133
     path = port_path(plant, fit.fitted)
