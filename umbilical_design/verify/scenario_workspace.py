@@ -83,6 +83,7 @@ class PortPath:
     mode: str
     axes: tuple[AxisReach, AxisReach, AxisReach]
     unfittable: tuple[str, ...] = ()      # what :func:`fit_scenario` at its default margin cannot bring inside
+    hand_set: bool = False                # the box is set by hand ([workspace] from_mission false)
 
     @property
     def within(self) -> bool:
@@ -107,9 +108,11 @@ class PortPath:
 
     def hint(self) -> str:
         """What ``--fit-workspace`` can do about a path that leaves the box."""
+        mission = ("; `workspace --from-mission` derives the box the mission's scenarios need, the legs' reach "
+                   "permitting" if self.hand_set else "")
         if self.unfittable:
-            return "--fit-workspace cannot fit it: " + "; ".join(self.unfittable)
-        return "--fit-workspace moves the port into it"
+            return "--fit-workspace cannot fit it: " + "; ".join(self.unfittable) + mission
+        return "--fit-workspace moves the port into it" + mission
 
     def to_json(self) -> dict:
         return {"within": self.within, "excess_m": self.excess_m, "mode": self.mode,
@@ -145,7 +148,7 @@ def port_path(plant, scenario: DockingScenario) -> PortPath:
         unfittable = fit_scenario(plant, scenario).unfittable
     except ParameterError as exc:            # a box narrower than twice the default margin
         unfittable = (f"no fit at the default margin: {exc}",)
-    return PortPath(scenario.name, scenario.mode, tuple(out), unfittable)
+    return PortPath(scenario.name, scenario.mode, tuple(out), unfittable, hand_set=not w.from_mission)
 
 
 def travelled(path: PortPath, offsets) -> PortPath:

@@ -255,8 +255,9 @@ def test_the_cli_fits_and_records_it_in_the_json(gains_path):
 
 def test_the_path_says_what_the_fit_can_do():
     assert port_path(MID_STROKE_BOX, INSERTING).hint().startswith("--fit-workspace cannot fit it: x: a docking needs")
-    assert port_path(SHIPPED, INSERTING).hint() == "--fit-workspace moves the port into it"
-    assert port_path(SHIPPED, SCENARIOS["tracking"]).hint() == "--fit-workspace moves the port into it"
+    mission = "; `workspace --from-mission` derives the box the mission's scenarios need, the legs' reach permitting"
+    assert port_path(SHIPPED, INSERTING).hint() == "--fit-workspace moves the port into it" + mission
+    assert port_path(SHIPPED, SCENARIOS["tracking"]).hint() == "--fit-workspace moves the port into it" + mission
     assert port_path(PAPER_BOX, INSERTING).unfittable == ()
     tiny = _with_box(SHIPPED, (-0.005, -0.005, -0.005), (0.005, 0.005, 0.005))      # narrower than 2 x 10 mm
     assert port_path(tiny, INSERTING).unfittable[0].startswith("no fit at the default margin: margin_m = 0.01")
