@@ -20,6 +20,7 @@
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import fields
 from typing import NamedTuple
 
@@ -35,6 +36,7 @@ from .state_parts import DecouplingState, LegServoState
 
 __all__ = ["ConfiguredDecoupling", "LegServoSettings", "LegServos"]
 
+_pack36, _pack6 = struct.Struct("36d").pack_into, struct.Struct("6d").pack_into   # floats into a C-ordered float64 array
 DIVERGENCE_EVERY = 5   # servo ticks between the divergence watchdog's samples (a cost, not a tuning:
                        # the average's time constant is [runtime] watchdog_s either way)
 
@@ -56,7 +58,7 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         The :class:`~.state_parts.DecouplingState` D, D^-1 and their pose live in (default: its own).
     """
 
-    SCRATCH = ("_j", "_m")          # the refresh's J(q) and M(q), rewritten first at each
+    SCRATCH = ("_j", "_m", "_k", "_lengths")   # the refresh's J(q), M(q), K_h(q), l(q): rewritten first at each
 
     def __init__(self, cfg, dynamics, state: DecouplingState | None = None) -> None:
         self.state = DecouplingState() if state is None else state
@@ -69,6 +71,8 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         self._w2 = self.omega_nom_rad_s ** 2
         self._j = np.empty((6, 6))
         self._m = np.empty((6, 6))
+        self._k = np.empty((6, 1))      # K_i as a column: D's rows divided by it
+        self._lengths = [0.0] * 6
 
     def refresh(self, pose) -> bool:
         """Recompute D and D^-1 (as lists) at ``pose``; False (D kept) if it is not finite or
@@ -77,9 +81,11 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         try:
             d = self._d(pose)
             di = np.linalg.inv(d)
+            # one test of every entry of both: a sum is finite only if each term is (or, at
+            # entries near 1e308, which no D of a rig has, it overflows: refused as well)
+            if not math.isfinite(float(d.sum()) + float(di.sum())):
+                return False
         except (np.linalg.LinAlgError, ValueError, ZeroDivisionError, OverflowError):
-            return False
-        if not (np.isfinite(d).all() and np.isfinite(di).all()):
             return False
         self.rows, self.inv_rows = d.tolist(), di.tolist()
         self.pose_at = [float(v) for v in pose]
@@ -90,10 +96,10 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         assembled on floats from its blocks, M = m [[I, A], [A^T, A^T A]] + [[0, 0], [0, E^T I_B E]]
         + m_leg J^T J with A = -[R r_c]x E and I_B = R I R^T."""
         q = [float(v) for v in pose]
-        st = self.stewart
-        jrows = st.jacobian_rows(q)
+        lengths = self._lengths
+        r0, r1, r2, r3, r4, r5 = self.stewart.jacobian_rows(q, lengths)
         j = self._j
-        j[:] = jrows
+        _pack36(j, 0, *r0, *r1, *r2, *r3, *r4, *r5)        # (into the buffer: no nested-list parse)
         m, m_leg, cx, cy, cz, i00, i01, i02, i10, i11, i12, i20, i21, i22 = self._body
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(q[3], q[4], q[5])
         cp, sp, cyw, syw = math.cos(q[4]), math.sin(q[4]), math.cos(q[5]), math.sin(q[5])
@@ -141,30 +147,32 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         h11 = m * (a01 * a01 + a11 * a11 + a21 * a21) + g11
         h12 = m * (a01 * a02 + a11 * a12 + a21 * a22) + g12
         h22 = m * (a02 * a02 + a12 * a12 + a22 * a22) + g22
-        ma = [m * v for v in (a00, a01, a02, a10, a11, a12, a20, a21, a22)]
+        ma0, ma1, ma2, ma3, ma4, ma5, ma6, ma7, ma8 = (m * a00, m * a01, m * a02, m * a10, m * a11, m * a12,
+                                                       m * a20, m * a21, m * a22)
         mm = self._m
-        mm[:] = ((m, 0.0, 0.0, ma[0], ma[1], ma[2]),
-                 (0.0, m, 0.0, ma[3], ma[4], ma[5]),
-                 (0.0, 0.0, m, ma[6], ma[7], ma[8]),
-                 (ma[0], ma[3], ma[6], h00, h01, h02),
-                 (ma[1], ma[4], ma[7], h01, h11, h12),
-                 (ma[2], ma[5], ma[8], h02, h12, h22))
+        _pack36(mm, 0, m, 0.0, 0.0, ma0, ma1, ma2,
+                0.0, m, 0.0, ma3, ma4, ma5,
+                0.0, 0.0, m, ma6, ma7, ma8,
+                ma0, ma3, ma6, h00, h01, h02,
+                ma1, ma4, ma7, h01, h11, h12,
+                ma2, ma5, ma8, h02, h12, h22)
         if m_leg:
             mm += m_leg * (j.T @ j)
         ji = np.linalg.inv(j)
         ml = ji.T @ mm @ ji
-        return self._w2 * (0.5 * (ml + ml.T)) / self._stiffness_floats(q)[:, None]
+        k = self._k
+        _pack6(k, 0, *self._stiffness_floats(lengths))
+        return self._w2 * (0.5 * (ml + ml.T)) / k
 
-    def _stiffness_floats(self, q: list) -> np.ndarray:
-        """K_i [N/m] at the legs' extensions at the pose ``q`` (six floats), clipped to the stroke."""
+    def _stiffness_floats(self, lengths: list) -> list:
+        """K_i [N/m] at the leg ``lengths`` [m] (six floats), each extension clipped to the stroke."""
         beta, a1, a2, v1_dead, v2_dead, stroke = self._cylinder
-        st = self.stewart
-        lo = st.length_min_m
+        lo = self.stewart.length_min_m
         out = []
-        for length in st.leg_lengths(q):
+        for length in lengths:
             y = min(max(length - lo, 0.0), stroke)
             out.append(beta * (a1 * a1 / (v1_dead + a1 * y) + a2 * a2 / (v2_dead + a2 * (stroke - y))))
-        return np.array(out)
+        return out
 
     def stiffness(self, pose) -> np.ndarray:
         """K_i [N/m] at the legs' extensions at ``pose`` (clipped to the stroke)."""

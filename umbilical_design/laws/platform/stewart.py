@@ -136,6 +136,11 @@ class Stewart:
         # per leg: (platform joint in {P}, base joint in {B}) as float triples, for the float core
         self._legs = tuple((tuple(map(float, a)), tuple(map(float, b))) for a, b in zip(self.platform.T, self.base.T))
         self._joints = tuple(v for a, b in self._legs for v in (*a, *b))   # the same, flat: A_1, B_1, A_2, ...
+        # every joint in the plane x = 0 of its frame (the rig's, ``from_plant``): the float core
+        # then skips the products with those zeros (the same result to the bit: x * 0 added to a
+        # sum, or 0 taken from one, changes no finite sum), about a third of its arithmetic
+        self._planar = all(a[0] == 0.0 and b[0] == 0.0 for a, b in self._legs)
+        self._joints_yz = tuple(v for a, b in self._legs for v in (a[1], a[2], b[1], b[2]))
         self._rot_memo: tuple = (None, None)    # (roll, pitch, yaw) -> R's entries, the last one asked
         self.length_min_m, self.length_max_m = length_min_m, length_max_m
         self.home_offset_m = float(home_offset_m)
@@ -201,11 +206,40 @@ class Stewart:
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = entries
         if out is None:
             out = [0.0] * 6
+        sqrt = math.sqrt
+        if self._planar:
+            # per leg (A_i, B_i) = ((0, ay, az), (0, by, bz)): R A_i + c - B_i without the zeros
+            (ay, az, by, bz, cy, cz, dy, dz, ey, ez, fy, fz,
+             gy, gz, hy, hz, iy, iz, jy, jz, ky, kz, ly, lz) = self._joints_yz
+            vx = r01 * ay + r02 * az + x
+            vy = r11 * ay + r12 * az + y - by
+            vz = r21 * ay + r22 * az + z - bz
+            out[0] = sqrt(vx * vx + vy * vy + vz * vz)
+            vx = r01 * cy + r02 * cz + x
+            vy = r11 * cy + r12 * cz + y - dy
+            vz = r21 * cy + r22 * cz + z - dz
+            out[1] = sqrt(vx * vx + vy * vy + vz * vz)
+            vx = r01 * ey + r02 * ez + x
+            vy = r11 * ey + r12 * ez + y - fy
+            vz = r21 * ey + r22 * ez + z - fz
+            out[2] = sqrt(vx * vx + vy * vy + vz * vz)
+            vx = r01 * gy + r02 * gz + x
+            vy = r11 * gy + r12 * gz + y - hy
+            vz = r21 * gy + r22 * gz + z - hz
+            out[3] = sqrt(vx * vx + vy * vy + vz * vz)
+            vx = r01 * iy + r02 * iz + x
+            vy = r11 * iy + r12 * iz + y - jy
+            vz = r21 * iy + r22 * iz + z - jz
+            out[4] = sqrt(vx * vx + vy * vy + vz * vz)
+            vx = r01 * ky + r02 * kz + x
+            vy = r11 * ky + r12 * kz + y - ly
+            vz = r21 * ky + r22 * kz + z - lz
+            out[5] = sqrt(vx * vx + vy * vy + vz * vz)
+            return out
         # the six legs unrolled (one unpacking of the joints, no loop): per leg (A_i, B_i) in
         # turn, the same arithmetic, in the same order, as one leg's ``R A_i + c - B_i``
         (ax, ay, az, bx, by, bz, cx, cy, cz, dx, dy, dz, ex, ey, ez, fx, fy, fz,
          gx, gy, gz, hx, hy, hz, ix, iy, iz, jx, jy, jz, kx, ky, kz, lx, ly, lz) = self._joints
-        sqrt = math.sqrt
         vx = r00 * ax + r01 * ay + r02 * az + x - bx
         vy = r10 * ax + r11 * ay + r12 * az + y - by
         vz = r20 * ax + r21 * ay + r22 * az + z - bz
@@ -232,8 +266,10 @@ class Stewart:
         out[5] = sqrt(vx * vx + vy * vy + vz * vz)
         return out
 
-    def jacobian_rows(self, q) -> list[list[float]]:
-        """dl/dq of eq. 12 (with J = dl/dq as eq. 13 needs), as six rows of six floats.
+    def jacobian_rows(self, q, lengths: list | None = None) -> list[list[float]]:
+        """dl/dq of eq. 12 (with J = dl/dq as eq. 13 needs), as six rows of six floats; with
+        ``lengths`` (a list of six), the leg lengths at ``q`` into it as well (the norms the rows
+        divide by: :meth:`leg_lengths`' values to the bit).
 
         With n_i the unit leg vector and w_i = (R A_i) x n_i, row i is [n_i^T, w_i^T E], where
         E maps (roll, pitch, yaw) rates to the angular velocity of R = Rz Ry Rx:
@@ -242,13 +278,25 @@ class Stewart:
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya)
         cy, sy = math.cos(ya), math.sin(ya)
         e0x, e0y, e0z = r00, r10, r20                 # E's first column, Rz Ry e_x
+        sqrt, planar = math.sqrt, self._planar
         rows = []
+        i = 0
         for (ax, ay, az), (bx, by, bz) in self._legs:
-            px = r00 * ax + r01 * ay + r02 * az
-            py = r10 * ax + r11 * ay + r12 * az
-            pz = r20 * ax + r21 * ay + r22 * az
-            vx, vy, vz = px + x - bx, py + y - by, pz + z - bz
-            inv = 1.0 / math.sqrt(vx * vx + vy * vy + vz * vz)
+            if planar:                                 # (as in leg_lengths: the zeros skipped)
+                px = r01 * ay + r02 * az
+                py = r11 * ay + r12 * az
+                pz = r21 * ay + r22 * az
+                vx, vy, vz = px + x, py + y - by, pz + z - bz
+            else:
+                px = r00 * ax + r01 * ay + r02 * az
+                py = r10 * ax + r11 * ay + r12 * az
+                pz = r20 * ax + r21 * ay + r22 * az
+                vx, vy, vz = px + x - bx, py + y - by, pz + z - bz
+            length = sqrt(vx * vx + vy * vy + vz * vz)
+            if lengths is not None:
+                lengths[i] = length
+            i += 1
+            inv = 1.0 / length
             nx, ny, nz = vx * inv, vy * inv, vz * inv
             wx, wy, wz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
             rows.append([nx, ny, nz, wx * e0x + wy * e0y + wz * e0z, wy * cy - wx * sy, wz])
