@@ -1,7 +1,9 @@
 """The runtime tick, this checkout against a baseline, side by side in the same run.
 
     python benchmarks/tick.py                      # against `git archive main`
-    python benchmarks/tick.py --against DIR        # against another checkout (e.g. a git worktree)
+    python benchmarks/tick.py --against DIR        # against another checkout (e.g. a git worktree; its
+                                                   # own .venv/bin/python runs it where it has one)
+    python benchmarks/tick.py --ref main --against /work/bench-old --stat best   # two baselines at once
     python benchmarks/tick.py --ref COMMIT --rounds 5 --cycles 17 --json
     python benchmarks/tick.py --loop 60            # the 500 Hz loop's jitter (run it as the rig would:
                                                    # taskset -c 3 chrt -f 80 python benchmarks/tick.py --loop 60)
@@ -12,7 +14,8 @@ following, undock, return home: 12 s, 6000 ticks at 500 Hz) recorded once from t
 simulated rig (``sim.reference_plant``), then replayed open loop -- so each side's tick sees the
 identical inputs and the plant's own cost is not in the loop. Each round runs each side in a fresh
 process, alternately, so both see the same machine load; the figures are the medians over the
-rounds, and the ratios this / baseline.
+rounds (``--stat best``: the smallest, the round the machine disturbed least -- on a shared
+machine the nearest to an idle one), and the ratios this / baseline.
 
 Per side and round (``probe``):
 
@@ -95,9 +98,9 @@ def probe(stream_path: str, cycles: int) -> dict:
 
     import numpy as np
 
-    from umbilical_design.gainfile.file import load_gainfile
     from umbilical_design.runtime import Controller, Measurement
 
+    load_gainfile = _gainfile_loader()
     import umbilical_design
     root = Path(umbilical_design.__file__).resolve().parent.parent
     gains = load_gainfile(root / "examples" / "gains.toml")
@@ -215,6 +218,15 @@ def probe(stream_path: str, cycles: int) -> dict:
     return out
 
 
+def _gainfile_loader():
+    """The tree's ``load_gainfile`` (a baseline from before the layers has it at the package's top)."""
+    try:
+        from umbilical_design.gainfile.file import load_gainfile
+    except ImportError:
+        from umbilical_design.gainfile import load_gainfile
+    return load_gainfile
+
+
 def loop(seconds: float, stream_path: Path) -> dict:
     """The tick as a rig's real-time loop runs it: at 500 Hz against absolute deadlines (sleep to
     the next one, tick, repeat), the replayed stream, after ``prepare_realtime``. Per period: the
@@ -289,7 +301,8 @@ def _pause_stats(seconds: list[float]) -> dict:
     return {"n": len(a), "median": float(np.median(a)), "p99": float(np.percentile(a, 99)), "max": float(a.max())}
 
 
-_PROBE = ("import json, sys; sys.path[:0] = [sys.argv[1], sys.argv[1] + '/benchmarks', sys.argv[4]]; import tick; "
+# (this checkout's probe on both sides: the same measurement code, whatever the baseline's benchmarks hold)
+_PROBE = ("import json, sys; sys.path[:0] = [sys.argv[1], sys.argv[4]]; import tick; "
           "print(json.dumps(tick.probe(sys.argv[2], int(sys.argv[3]))))")
 
 
@@ -300,8 +313,12 @@ def _load() -> str:
 
 def main(argv: list[str]) -> int:
     ap = argparse.ArgumentParser(prog="tick.py", description=__doc__.splitlines()[0])
-    ap.add_argument("--against", type=Path, help="the baseline checkout (default: git archive of --ref)")
-    ap.add_argument("--ref", default="main", help="the baseline commit when --against is not given (default main)")
+    ap.add_argument("--against", type=Path, action="append", help="a baseline checkout (repeatable; its "
+                    ".venv/bin/python runs it where it has one)")
+    ap.add_argument("--ref", action="append", help="a baseline commit, from git archive (repeatable; default main "
+                    "when no --against is given)")
+    ap.add_argument("--stat", choices=("median", "best"), default="median", help="each figure over the rounds: "
+                    "the median (default) or the smallest (on a shared machine, the round nearest an idle one)")
     ap.add_argument("--rounds", type=int, default=3, help="fresh-process rounds per side (default 3)")
     ap.add_argument("--cycles", type=int, default=17, help="passes of the 6000-tick stream for the heap and GC "
                     "figures (default 17: 1.02e5 ticks)")
@@ -327,28 +344,31 @@ def main(argv: list[str]) -> int:
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         tmp_p = Path(tmp)
-        base = args.against
-        if base is None:
-            base = tmp_p / "baseline"
+        sides = [("this", HERE.parent)]
+        for ref in args.ref or ([] if args.against else ["main"]):
+            base = tmp_p / f"ref{len(sides)}"
             base.mkdir()
-            archive = subprocess.run(["git", "-C", str(HERE.parent), "archive", args.ref], check=True,
+            archive = subprocess.run(["git", "-C", str(HERE.parent), "archive", ref], check=True,
                                      capture_output=True).stdout
             subprocess.run(["tar", "-x", "-C", str(base)], input=archive, check=True)
+            sides.append((ref, base))
+        sides += [(str(d), d) for d in args.against or []]
         stream = tmp_p / "stream.pkl"
         n = record_stream(stream)
         load_before = _load()
-        runs: dict[str, list[dict]] = {"this": [], "baseline": []}
+        runs: dict[str, list[dict]] = {name: [] for name, _ in sides}
         env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
         for i in range(args.rounds):
-            for side, root in (("this", HERE.parent), ("baseline", base)):
+            for name, root in sides:
                 cycles = args.cycles if i == 0 else 0        # the heap and GC passes: the first round
-                res = subprocess.run([sys.executable, "-c", _PROBE, str(root), str(stream), str(cycles),
+                res = subprocess.run([_python(root), "-c", _PROBE, str(root), str(stream), str(cycles),
                                       str(HERE)], capture_output=True, text=True, check=True, cwd=str(root), env=env)
-                runs[side].append(json.loads(res.stdout.strip().splitlines()[-1]))
+                runs[name].append(json.loads(res.stdout.strip().splitlines()[-1]))
         load_after = _load()
-    report = {"stream_ticks": n, "rounds": args.rounds, "cycles": args.cycles, "baseline": str(args.against or args.ref),
+    report = {"stream_ticks": n, "rounds": args.rounds, "cycles": args.cycles, "stat": args.stat,
               "conditions": {"before": load_before, "after": load_after, "python": sys.version.split()[0]},
-              "this": runs["this"], "baseline_runs": runs["baseline"]}
+              "this": runs["this"],
+              "baselines": [{"name": name, "python": _python(root), "runs": runs[name]} for name, root in sides[1:]]}
     if args.json:
         print(json.dumps(report))
         return 0
@@ -356,7 +376,15 @@ def main(argv: list[str]) -> int:
     return 0
 
 
-def _med(runs: list[dict], *keys: str) -> float:
+def _python(root: Path) -> str:
+    """The interpreter of the checkout at ``root``: its own venv's where it has one (a baseline
+    installed with its own dependencies), else this one."""
+    own = Path(root) / ".venv" / "bin" / "python"
+    return str(own) if own.exists() and Path(root).resolve() != HERE.parent.resolve() else sys.executable
+
+
+def _med(runs: list[dict], *keys: str, stat: str = "median") -> float:
+    """The figure at ``keys`` over the rounds: their median, or (``stat`` 'best') the smallest."""
     vals = []
     for r in runs:
         v = r
@@ -364,16 +392,20 @@ def _med(runs: list[dict], *keys: str) -> float:
             v = v.get(k, {}) if isinstance(v, dict) else {}
         if isinstance(v, (int, float)):
             vals.append(float(v))
-    return statistics.median(vals) if vals else float("nan")
+    if not vals:
+        return float("nan")
+    return min(vals) if stat == "best" else statistics.median(vals)
 
 
 def _print(rep: dict) -> None:
-    this, base = rep["this"], rep["baseline_runs"]
+    this, bases, stat = rep["this"], rep["baselines"], rep.get("stat", "median")
+    names = ", ".join(f"{b['name']} ({b['python']})" for b in bases)
     print(f"tick benchmark: {rep['stream_ticks']} ticks of the docking stream, {rep['rounds']} rounds per side, "
-          f"baseline {rep['baseline']}")
+          f"the {'smallest' if stat == 'best' else 'median'} over the rounds; baselines {names}")
     print(f"conditions: {rep['conditions']['before']} (before), {rep['conditions']['after']} (after), "
           f"Python {rep['conditions']['python']}")
-    print(f"{'figure':58} {'this':>10} {'baseline':>10} {'ratio':>7}  target")
+    head = "".join(f" {'base ' + str(i + 1):>10} {'ratio':>7}" for i in range(len(bases)))
+    print(f"{'figure':58} {'this':>10}{head}  target")
     rows = [
         ("tick with FK, median [us]", ("fk", "median_us"), 25.0),
         ("tick with FK, p99 [us]", ("fk", "p99_us"), 60.0),
@@ -397,9 +429,13 @@ def _print(rep: dict) -> None:
         ("GC gen-2 pause, max [us]", ("gc", "gen2_pause_us", "max"), None),
     ]
     for name, keys, target in rows:
-        a, b = _med(this, *keys), _med(base, *keys)
-        ratio = a / b if b not in (0.0,) and b == b and a == a else float("nan")
-        print(f"{name:58} {a:10.1f} {b:10.1f} {ratio:7.3f}  {'' if target is None else target}")
+        a = _med(this, *keys, stat=stat)
+        line = f"{name:58} {a:10.1f}"
+        for base in bases:
+            b = _med(base["runs"], *keys, stat=stat)
+            ratio = a / b if b not in (0.0,) and b == b and a == a else float("nan")
+            line += f" {b:10.1f} {ratio:7.3f}"
+        print(f"{line}  {'' if target is None else target}")
     if any("gc_frozen" in r for r in this):
         print("after Controller.prepare_realtime() (this checkout):")
         for name, keys in (("  GC collections", ("gc_frozen", "collections")),
@@ -409,9 +445,10 @@ def _print(rep: dict) -> None:
                            ("  GC pause, max [us]", ("gc_frozen", "pause_us", "max")),
                            ("  GC gen-2 pause, max [us]", ("gc_frozen", "gen2_pause_us", "max")),
                            ("  objects frozen", ("gc_frozen", "frozen"))):
-            print(f"{name:58} {_med(this, *keys):10.1f}")
-    phases = {r.get("fk_phase") for r in this + base} | {r.get(k, {}).get("phase") for r in this + base
-                                                          for k in ("heap", "gc", "gc_frozen")}
+            print(f"{name:58} {_med(this, *keys, stat=stat):10.1f}")
+    every = this + [r for b in bases for r in b["runs"]]
+    phases = {r.get("fk_phase") for r in every} | {r.get(k, {}).get("phase") for r in every
+                                                   for k in ("heap", "gc", "gc_frozen")}
     print(f"final phases: {sorted(p for p in phases if p)}")
 
 

@@ -85,6 +85,17 @@ def three_state_commands(gains: ThreeStateGains, reference_m, position_m, veloci
     """
     k_df, k_vf, k_af, u_max = gains
     float_ops = ops is FLOAT_OPS     # floats: the saturation inline (no call per leg on the servo tick)
+    if float_ops and len(out_v) == 6:     # the servo tick's six legs, unrolled (the same arithmetic)
+        r0, r1, r2, r3, r4, r5 = reference_m
+        p0, p1, p2, p3, p4, p5 = position_m
+        v0, v1, v2, v3, v4, v5 = velocity_m_s
+        a0, a1, a2, a3, a4, a5 = accel_m_s2
+        lo = -u_max
+        for i, u in enumerate((k_df * (r0 - p0) - k_vf * v0 - k_af * a0, k_df * (r1 - p1) - k_vf * v1 - k_af * a1,
+                               k_df * (r2 - p2) - k_vf * v2 - k_af * a2, k_df * (r3 - p3) - k_vf * v3 - k_af * a3,
+                               k_df * (r4 - p4) - k_vf * v4 - k_af * a4, k_df * (r5 - p5) - k_vf * v5 - k_af * a5)):
+            out_v[i] = u_max if u > u_max else (lo if u < lo else u)
+        return
     for i in range(len(out_v)):
         u = k_df * (reference_m[i] - position_m[i]) - k_vf * velocity_m_s[i] - k_af * accel_m_s2[i]
         if float_ops:

@@ -295,6 +295,30 @@ def observer_predict(c: ObserverCoefficients, x: LegStates, u_v, out: LegStates)
     p00, p01, p02, p10, p11, p12, p20, p21, p22, g0, g1, g2, _, _, _ = c
     x0, x1, x2 = x
     q0, q1, q2 = out
+    if len(q0) == 6:              # the rig's six legs unrolled (the same sums in the same order)
+        a0, a1, a2, a3, a4, a5 = x0
+        b0, b1, b2, b3, b4, b5 = x1
+        d0, d1, d2, d3, d4, d5 = x2
+        u0, u1, u2, u3, u4, u5 = u_v
+        q0[0] = p00 * a0 + p01 * b0 + p02 * d0 + g0 * u0
+        q0[1] = p00 * a1 + p01 * b1 + p02 * d1 + g0 * u1
+        q0[2] = p00 * a2 + p01 * b2 + p02 * d2 + g0 * u2
+        q0[3] = p00 * a3 + p01 * b3 + p02 * d3 + g0 * u3
+        q0[4] = p00 * a4 + p01 * b4 + p02 * d4 + g0 * u4
+        q0[5] = p00 * a5 + p01 * b5 + p02 * d5 + g0 * u5
+        q1[0] = p10 * a0 + p11 * b0 + p12 * d0 + g1 * u0
+        q1[1] = p10 * a1 + p11 * b1 + p12 * d1 + g1 * u1
+        q1[2] = p10 * a2 + p11 * b2 + p12 * d2 + g1 * u2
+        q1[3] = p10 * a3 + p11 * b3 + p12 * d3 + g1 * u3
+        q1[4] = p10 * a4 + p11 * b4 + p12 * d4 + g1 * u4
+        q1[5] = p10 * a5 + p11 * b5 + p12 * d5 + g1 * u5
+        q2[0] = p20 * a0 + p21 * b0 + p22 * d0 + g2 * u0
+        q2[1] = p20 * a1 + p21 * b1 + p22 * d1 + g2 * u1
+        q2[2] = p20 * a2 + p21 * b2 + p22 * d2 + g2 * u2
+        q2[3] = p20 * a3 + p21 * b3 + p22 * d3 + g2 * u3
+        q2[4] = p20 * a4 + p21 * b4 + p22 * d4 + g2 * u4
+        q2[5] = p20 * a5 + p21 * b5 + p22 * d5 + g2 * u5
+        return
     for i in range(len(q0)):
         a, b, d, u = x0[i], x1[i], x2[i], u_v[i]
         q0[i] = p00 * a + p01 * b + p02 * d + g0 * u
@@ -335,6 +359,24 @@ def observer_correct(c: ObserverCoefficients, pred: LegStates, lengths_m, low_m:
     l0, l1, l2 = c[12], c[13], c[14]
     q0, q1, q2 = pred
     x0, x1, x2 = out
+    if ops is FLOAT_OPS and len(q0) == 6:      # the servo tick's six legs, unrolled (the same arithmetic)
+        m0, m1, m2, m3, m4, m5 = lengths_m
+        a0, a1, a2, a3, a4, a5 = q0
+        e0 = m0 - a0 if low_m < m0 < high_m else 0.0
+        e1 = m1 - a1 if low_m < m1 < high_m else 0.0
+        e2 = m2 - a2 if low_m < m2 < high_m else 0.0
+        e3 = m3 - a3 if low_m < m3 < high_m else 0.0
+        e4 = m4 - a4 if low_m < m4 < high_m else 0.0
+        e5 = m5 - a5 if low_m < m5 < high_m else 0.0
+        b0, b1, b2, b3, b4, b5 = q1
+        d0, d1, d2, d3, d4, d5 = q2
+        x0[0], x0[1], x0[2], x0[3], x0[4], x0[5] = (a0 + l0 * e0, a1 + l0 * e1, a2 + l0 * e2, a3 + l0 * e3,
+                                                    a4 + l0 * e4, a5 + l0 * e5)
+        x1[0], x1[1], x1[2], x1[3], x1[4], x1[5] = (b0 + l1 * e0, b1 + l1 * e1, b2 + l1 * e2, b3 + l1 * e3,
+                                                    b4 + l1 * e4, b5 + l1 * e5)
+        x2[0], x2[1], x2[2], x2[3], x2[4], x2[5] = (d0 + l2 * e0, d1 + l2 * e1, d2 + l2 * e2, d3 + l2 * e3,
+                                                    d4 + l2 * e4, d5 + l2 * e5)
+        return
     if ops is FLOAT_OPS:          # floats: the servo tick's form (no call per leg)
         for i in range(len(q0)):
             li, p0 = lengths_m[i], q0[i]

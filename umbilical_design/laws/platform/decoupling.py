@@ -97,6 +97,8 @@ def decoupled_commands(d_rows, v_v, velocity_m_s, inv_k_sh: float, u_max_v: floa
     (True, [2.0, 10.0])
     """
     n = len(out_v)
+    if n == 6 and ops is FLOAT_OPS:
+        return _decoupled_six(d_rows, v_v, velocity_m_s, inv_k_sh, u_max_v, out_v)
     ff = [velocity_m_s[i] * inv_k_sh for i in range(n)]
     e = [v_v[i] - ff[i] for i in range(n)]
     sat = False
@@ -115,6 +117,36 @@ def decoupled_commands(d_rows, v_v, velocity_m_s, inv_k_sh: float, u_max_v: floa
         else:
             sat = ops.either(sat, ops.fabs(u) > u_max_v)
             out_v[i] = ops.clip(u, -u_max_v, u_max_v)
+    return sat
+
+
+def _decoupled_six(d_rows, v_v, velocity_m_s, inv_k_sh: float, u_max_v: float, out_v) -> bool:
+    """:func:`decoupled_commands` on six legs' floats (the runtime's servo tick), unrolled: the
+    same products and sums in the same order (each u_i = ff_i + D_i0 e_0 + ... + D_i5 e_5, left
+    to right), so the same bits, without the temporaries and the index loops."""
+    w0, w1, w2, w3, w4, w5 = velocity_m_s
+    f0, f1, f2, f3, f4, f5 = w0 * inv_k_sh, w1 * inv_k_sh, w2 * inv_k_sh, w3 * inv_k_sh, w4 * inv_k_sh, w5 * inv_k_sh
+    v0, v1, v2, v3, v4, v5 = v_v
+    e0, e1, e2, e3, e4, e5 = v0 - f0, v1 - f1, v2 - f2, v3 - f3, v4 - f4, v5 - f5
+    r0, r1, r2, r3, r4, r5 = d_rows
+    u0 = f0 + r0[0] * e0 + r0[1] * e1 + r0[2] * e2 + r0[3] * e3 + r0[4] * e4 + r0[5] * e5
+    u1 = f1 + r1[0] * e0 + r1[1] * e1 + r1[2] * e2 + r1[3] * e3 + r1[4] * e4 + r1[5] * e5
+    u2 = f2 + r2[0] * e0 + r2[1] * e1 + r2[2] * e2 + r2[3] * e3 + r2[4] * e4 + r2[5] * e5
+    u3 = f3 + r3[0] * e0 + r3[1] * e1 + r3[2] * e2 + r3[3] * e3 + r3[4] * e4 + r3[5] * e5
+    u4 = f4 + r4[0] * e0 + r4[1] * e1 + r4[2] * e2 + r4[3] * e3 + r4[4] * e4 + r4[5] * e5
+    u5 = f5 + r5[0] * e0 + r5[1] * e1 + r5[2] * e2 + r5[3] * e3 + r5[4] * e4 + r5[5] * e5
+    lo = -u_max_v
+    if lo <= u0 <= u_max_v and lo <= u1 <= u_max_v and lo <= u2 <= u_max_v and lo <= u3 <= u_max_v \
+            and lo <= u4 <= u_max_v and lo <= u5 <= u_max_v:
+        out_v[0], out_v[1], out_v[2], out_v[3], out_v[4], out_v[5] = u0, u1, u2, u3, u4, u5
+        return False
+    sat = False                      # (a NaN passes unclipped, as in the loop's comparisons)
+    for i, u in enumerate((u0, u1, u2, u3, u4, u5)):
+        if u > u_max_v:
+            u, sat = u_max_v, True
+        elif u < lo:
+            u, sat = lo, True
+        out_v[i] = u
     return sat
 
 
