@@ -35,7 +35,7 @@ The parts, each testable alone on plain floats, built at activation:
 
 Per tick: screen -> predict (gate) -> pose -> phases -> reference -> inverse kinematics ->
 leg servos. Speed: plain Python floats and lists; numpy appears only where the measurement comes
-in (``ndarray.tolist``) and the command goes out (slice assignment).
+in (``ndarray.tolist``) and the command goes out (packed into its float64 arrays).
 
 Where the code is: the gain file is read once, into the frozen :class:`~.config.RuntimeConfig`
 (``Controller.config``); the parts are built from it in ``runtime.activation``
@@ -53,6 +53,7 @@ reads the config and the state only.
 from __future__ import annotations
 
 import math
+import struct
 
 from ..laws.platform.decoupling import REFRESH_TICKS
 from ..core.errors import GainFileError
@@ -74,6 +75,8 @@ from .trust import refuse_untrusted
 
 __all__ = ["Controller"]
 
+# six floats into a float64 array's buffer: a slice assignment's work without numpy's sequence parse
+_pack6 = struct.Struct("6d").pack_into
 _DOCKING, _FOLLOWING, _SAFE_STOP, _RETURNING = Phase.DOCKING, Phase.FOLLOWING, Phase.SAFE_STOP, Phase.RETURNING
 # (SubPhase.compliant / .withdrawing inlined: the tick's dispatch, a property call saved per tick)
 _COMPLIANT_HOLD, _COMPLIANT_WITHDRAW = SubPhase.COMPLIANT_HOLD, SubPhase.COMPLIANT_WITHDRAW
@@ -177,15 +180,12 @@ class Controller(Loading, Realtime, PhaseEntry, PinAndPortMotion, Standby, Undoc
         self.reset_state()
 
     def _refresh_decoupling(self, pose) -> None:
-        """Every ``REFRESH_TICKS`` ticks: D at the pose estimate if it has moved (kept if it
-        cannot be computed there)."""
-        st = self.state
-        st.decoupling_tick += 1
-        if st.decoupling_tick >= REFRESH_TICKS:
-            st.decoupling_tick = 0
-            dec = self.legs.decoupling
-            if dec.moved(pose):
-                dec.refresh(pose)
+        """Every ``REFRESH_TICKS`` ticks (the tick counts them): D at the pose estimate if it has
+        moved (kept if it cannot be computed there)."""
+        self.state.decoupling_tick = 0
+        dec = self.legs.decoupling
+        if dec.moved(pose):
+            dec.refresh(pose)
 
     def reset_state(self) -> None:
         """Power-up: nothing started, the port unknown, the phase machine's phase kept."""
@@ -251,8 +251,10 @@ class Controller(Loading, Realtime, PhaseEntry, PinAndPortMotion, Standby, Undoc
             if not fault and pe.vision_t != st.tracked_vision_t_s and pe.vision_t == pe.vision_t:
                 st.tracked_vision_t_s = pe.vision_t
                 self.port_tracker.sample(pe.vision_t, pe.port, self._port_free(machine.phase))
-            if self.legs.decoupling is not None and not fault:
-                self._refresh_decoupling(pe.pose)
+            if not fault and self.legs.decoupling is not None:
+                st.decoupling_tick += 1                   # (the refresh's countdown inline: a call saved per tick)
+                if st.decoupling_tick >= REFRESH_TICKS:
+                    self._refresh_decoupling(pe.pose)
             phase = self._phases(m, fault)
             cmd.advance_held = False
             if phase == _DOCKING or phase == _FOLLOWING:
@@ -270,12 +272,12 @@ class Controller(Loading, Realtime, PhaseEntry, PinAndPortMotion, Standby, Undoc
             l_ref = st.leg_reference_m
             self._leg_lengths(ref, l_ref)
             st.pending_fault = self._command(l_ref, legs, screen.pressures)
-            cmd.valve_v[:] = st.legs.valve
-            cmd.leg_reference_m[:] = l_ref
+            _pack6(cmd.valve_v, 0, *st.legs.valve)      # (the Command's float64 arrays, filled in place)
+            _pack6(cmd.leg_reference_m, 0, *l_ref)
             cmd.phase = phase
             cmd.fault = machine.fault if phase == _SAFE_STOP else ""
-            cmd.pose_reference[:] = ref
-            cmd.pose_estimate[:] = pe.pose
+            _pack6(cmd.pose_reference, 0, *ref)
+            _pack6(cmd.pose_estimate, 0, *pe.pose)
         except Exception as exc:  # noqa: BLE001 - the tick must never raise
             self._fail_safe(m, f"internal error: {type(exc).__name__}: {exc}")
         return cmd

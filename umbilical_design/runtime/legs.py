@@ -37,6 +37,7 @@ from .state_parts import DecouplingState, LegServoState
 __all__ = ["ConfiguredDecoupling", "LegServoSettings", "LegServos"]
 
 _pack36, _pack6 = struct.Struct("36d").pack_into, struct.Struct("6d").pack_into   # floats into a C-ordered float64 array
+_NO_GLITCHES = (0, 0, 0, 0, 0, 0)
 DIVERGENCE_EVERY = 5   # servo ticks between the divergence watchdog's samples (a cost, not a tuning:
                        # the average's time constant is [runtime] watchdog_s either way)
 
@@ -295,6 +296,14 @@ class LegServos:
             return ""
         q0 = ws.pred.length_m
         limit, count, st = self.settings.glitch_m, ws.glitches, self.settings
+        a0, a1, a2, a3, a4, a5 = q0
+        m0, m1, m2, m3, m4, m5 = legs
+        if (abs(m0 - a0) <= limit and abs(m1 - a1) <= limit and abs(m2 - a2) <= limit and abs(m3 - a3) <= limit
+                and abs(m4 - a4) <= limit and abs(m5 - a5) <= limit):
+            # every reading near its prediction (the usual tick): the loop's outcome without the loop
+            if count[0] or count[1] or count[2] or count[3] or count[4] or count[5]:
+                count[:] = _NO_GLITCHES
+            return ""
         fault = ""
         for i in range(6):
             pl = q0[i]

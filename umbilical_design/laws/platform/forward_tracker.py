@@ -102,8 +102,10 @@ class ForwardTracker:
     def _solve(self, lengths) -> bool:
         s = self.state
         q, lq, p, pp = self._q, self._l, s.pose, s.prev
-        for k in range(6):
-            q[k] = 2.0 * p[k] - pp[k]
+        p0, p1, p2, p3, p4, p5 = p
+        o0, o1, o2, o3, o4, o5 = pp
+        q[0], q[1], q[2], q[3], q[4], q[5] = (2.0 * p0 - o0, 2.0 * p1 - o1, 2.0 * p2 - o2, 2.0 * p3 - o3,
+                                              2.0 * p4 - o4, 2.0 * p5 - o5)
         prev = math.inf
         leg_lengths, max_iter, tol, ratio = self.stewart.leg_lengths, self.max_iter, self.tol_m, self.refresh_ratio
         l0, l1, l2, l3, l4, l5 = lengths
