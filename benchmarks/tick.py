@@ -25,7 +25,8 @@ Per side and round (``probe``):
   allocated), over one pass of the stream;
 - (the first round) heap growth over ``cycles`` passes of the stream (17: 1.02e5 ticks; time stamps shifted by
   12 s per pass, the rig back home at the end of each): tracemalloc's traced size and the number of
-  objects the garbage collector tracks, after the first pass and at the end;
+  objects the garbage collector tracks, after the first pass and at the end; the phase log's own
+  objects (a bounded deque, filling) taken out, over all the passes and over their second half;
 - garbage-collector pauses (``gc.callbacks``: start to stop of every collection) over the same
   passes, with a rig process that allocates between ticks (one telemetry record per tick, the
   buffer flushed every 1000: what triggers collections in a real loop), and the collections that
@@ -167,13 +168,19 @@ def probe(stream_path: str, cycles: int) -> dict:
     for _ in feeder(m, cycles):
         c.tick(m)
         n += 1
-        if n == len(stream) or n == cycles * len(stream):
+        if n % len(stream) == 0:           # after each pass
             gc.collect()
-            mem.append((tracemalloc.get_traced_memory()[0], len(gc.get_objects()), len(c.machine.log)))
+            mem.append((tracemalloc.get_traced_memory()[0], len(gc.get_objects()), len(c.machine.log),
+                        _log_bytes(c.machine.log)))
     tracemalloc.stop()
+    half = len(mem) // 2                   # the second half of the passes: the working set's steady state
     out["heap"] = {"ticks": n - len(stream), "growth_bytes": mem[-1][0] - mem[0][0],
                    "tracked_objects_growth": mem[-1][1] - mem[0][1], "phase": c.machine.phase.name,
-                   "log_growth": mem[-1][2] - mem[0][2]}
+                   "log_growth": mem[-1][2] - mem[0][2], "log_bytes_growth": mem[-1][3] - mem[0][3],
+                   "outside_log_growth_bytes": (mem[-1][0] - mem[0][0]) - (mem[-1][3] - mem[0][3]),
+                   "late_ticks": (len(mem) - 1 - half) * len(stream),
+                   "late_outside_log_growth_bytes": (mem[-1][0] - mem[half][0]) - (mem[-1][3] - mem[half][3]),
+                   "per_pass_bytes": [v[0] - mem[0][0] for v in mem]}
     # GC pauses over the passes (tracemalloc off), the rig's process allocating between ticks:
     # without, then (where the checkout has it) after prepare_realtime
     for frozen in (False, True):
@@ -216,6 +223,18 @@ def probe(stream_path: str, cycles: int) -> dict:
             "phase": c.machine.phase.name, "frozen": gc.get_freeze_count()}
     gc.unfreeze()
     return out
+
+
+def _log_bytes(log) -> int:
+    """The phase log's own objects [bytes] (each entry, its attributes' dict, its reason and time):
+    a bounded deque (the last 256 transitions), which grows until it is full."""
+    total = 0
+    for e in log:
+        total += sys.getsizeof(e) + sys.getsizeof(getattr(e, "reason", "")) + sys.getsizeof(getattr(e, "t_s", 0.0))
+        d = getattr(e, "__dict__", None)
+        if d is not None:
+            total += sys.getsizeof(d)
+    return total
 
 
 def _gainfile_loader():
@@ -420,7 +439,9 @@ def _print(rep: dict) -> None:
         ("bytes a tick leaves allocated, max", ("bytes_left", "max"), None),
         ("heap growth after the first pass [bytes] (tracemalloc)", ("heap", "growth_bytes"), 0),
         ("GC-tracked objects growth after the first pass", ("heap", "tracked_objects_growth"), 0),
-        ("  of which phase transitions logged (a deque, 256 kept)", ("heap", "log_growth"), None),
+        ("  phase transitions logged meanwhile (a deque, 256 kept)", ("heap", "log_growth"), None),
+        ("  the growth outside the log's objects [bytes]", ("heap", "outside_log_growth_bytes"), None),
+        ("  the same over the second half of the passes [bytes]", ("heap", "late_outside_log_growth_bytes"), 0),
         ("GC collections over the passes (telemetry between ticks)", ("gc", "collections"), None),
         ("GC collections started inside a tick", ("gc", "inside_tick"), 0),
         ("GC pause, median [us]", ("gc", "pause_us", "median"), None),

@@ -278,24 +278,29 @@ class Stewart:
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya)
         cy, sy = math.cos(ya), math.sin(ya)
         e0x, e0y, e0z = r00, r10, r20                 # E's first column, Rz Ry e_x
-        sqrt, planar = math.sqrt, self._planar
+        sqrt = math.sqrt
         rows = []
-        i = 0
-        for (ax, ay, az), (bx, by, bz) in self._legs:
-            if planar:                                 # (as in leg_lengths: the zeros skipped)
+        ls = [0.0] * 6 if lengths is None else lengths
+        if self._planar:                               # (as in leg_lengths: the zeros skipped)
+            j = self._joints_yz
+            for i in range(6):
+                ay, az, by, bz = j[4 * i:4 * i + 4]
                 px = r01 * ay + r02 * az
                 py = r11 * ay + r12 * az
                 pz = r21 * ay + r22 * az
                 vx, vy, vz = px + x, py + y - by, pz + z - bz
-            else:
-                px = r00 * ax + r01 * ay + r02 * az
-                py = r10 * ax + r11 * ay + r12 * az
-                pz = r20 * ax + r21 * ay + r22 * az
-                vx, vy, vz = px + x - bx, py + y - by, pz + z - bz
-            length = sqrt(vx * vx + vy * vy + vz * vz)
-            if lengths is not None:
-                lengths[i] = length
-            i += 1
+                ls[i] = length = sqrt(vx * vx + vy * vy + vz * vz)
+                inv = 1.0 / length
+                nx, ny, nz = vx * inv, vy * inv, vz * inv
+                wx, wy, wz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
+                rows.append([nx, ny, nz, wx * e0x + wy * e0y + wz * e0z, wy * cy - wx * sy, wz])
+            return rows
+        for i, ((ax, ay, az), (bx, by, bz)) in enumerate(self._legs):
+            px = r00 * ax + r01 * ay + r02 * az
+            py = r10 * ax + r11 * ay + r12 * az
+            pz = r20 * ax + r21 * ay + r22 * az
+            vx, vy, vz = px + x - bx, py + y - by, pz + z - bz
+            ls[i] = length = sqrt(vx * vx + vy * vy + vz * vz)
             inv = 1.0 / length
             nx, ny, nz = vx * inv, vy * inv, vz * inv
             wx, wy, wz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
