@@ -6,7 +6,8 @@ implementation), with the STORED gains and the runtime's stored models on the sa
   stored three-state gains; the runtime's decoupling matrix D(q) built from the gain file's
   nominal plant (the runtime does not know the truth) and its leg observer on the stored
   servo model, sampled at the stored rate. ``coupled.damping``: least damping over the grid
-  minus ``workspace.min_coupled_damping``; ``coupled.gravity_load``: (1 - guard) - |p_L|/p_s.
+  minus ``workspace.min_coupled_damping``; ``coupled.decay_rate``: the slowest pole's decay
+  rate minus sigma_min (``design.coupled.decay``); ``coupled.gravity_load``: (1 - guard) - |p_L|/p_s.
 - ``contact`` (``impedance.check``): the stored m_d, b_d, k_d per axis over the stored
   environment range scaled by the sample's port stiffness, the hydraulic servo being the
   stored gains on the truth's single-leg model (its design mass times the body's mass ratio).
@@ -33,9 +34,19 @@ from .criteria import Criterion, Evaluation, Outcome, register
 
 
 def _coupled(ctx, truth) -> dict[str, Outcome]:
+    return coupled_outcomes(ctx, truth)[0]
+
+
+def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, stack=None):
+    """(the ``coupled`` evaluation's outcomes, the workspace result) on ``truth``.
+    ``observer_pole``: the leg observer's z-plane pole instead of the nominal plant's
+    ``[runtime] observer_pole`` (the robust design's search over it); ``stack``: the truth's
+    open loops at the grid poses for these gains if already built (``WorkspaceResult.stack`` of
+    an earlier call on the same truth and gains: only the observer differs)."""
     from ..design.coupled.coupled import CoupledModel
+    from ..design.coupled.decay import required_decay_rate_rad_s
     from ..laws.platform.decoupling import LegSpaceDecoupling
-    from ..design.coupled.sampled import runtime_sampling
+    from ..design.coupled.sampled import observer_matrices, runtime_sampling
     from ..design.coupled.workspace import analyse_workspace
 
     gf = ctx.gains
@@ -43,17 +54,24 @@ def _coupled(ctx, truth) -> dict[str, Outcome]:
     dec = None
     if h.decoupling == "leg-space-mass":
         dec = ctx.cached("decoupling", lambda: LegSpaceDecoupling(nominal, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh))
-    sampling = ctx.cached("sampling", lambda: runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, nominal))
+    if observer_pole is None:
+        sampling = ctx.cached("sampling", lambda: runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, nominal))
+    else:
+        dt = 1.0 / nominal.rates.servo_hz
+        sampling = (observer_matrices(h.omega_h_rad_s, h.zeta_h, h.k_sh, dt, float(observer_pole)), dt)
     model = CoupledModel(truth.plant, (h.k_df, h.k_vf, h.k_af), cylinder_model="asymmetric", compensated=h.compensated,
                          valve_dynamics=True, decoupling=dec)
     with np.errstate(all="ignore"):
-        res = analyse_workspace(truth.plant, (h.k_df, h.k_vf, h.k_af), model=model, sampled=sampling)
+        res = analyse_workspace(truth.plant, (h.k_df, h.k_vf, h.k_af), model=model, sampled=sampling, stack=stack)
         z = float(res.min_least_damping)
+        sigma = float(res.min_decay_rate_rad_s)
         ratio = max(float(np.max(np.abs(r.load_pressure_ratio))) for r in res.records)
     need = nominal.workspace.min_coupled_damping
+    sigma_min = required_decay_rate_rad_s(nominal)     # the nominal plant's requirement (the truth's watchdog is the same)
     limit = 1.0 - nominal.compensation.guard_fraction
-    return {"coupled.damping": Outcome.judge(z - need, {"least_damping": z}),
-            "coupled.gravity_load": Outcome.judge(limit - ratio, {"load_pressure_ratio": ratio})}
+    return ({"coupled.damping": Outcome.judge(z - need, {"least_damping": z}),
+             "coupled.decay_rate": Outcome.judge(sigma - sigma_min, {"decay_rate_rad_s": sigma}),
+             "coupled.gravity_load": Outcome.judge(limit - ratio, {"load_pressure_ratio": ratio})}, res)
 
 
 def truth_servo(ctx, truth):
@@ -154,6 +172,8 @@ def _adaptive(ctx, truth) -> dict[str, Outcome]:
 register(Evaluation(
     "coupled", (Criterion("coupled.damping", "1", "least damping over the workspace grid - required",
                           ("least_damping",), margin_decides=True),
+                Criterion("coupled.decay_rate", "rad/s", "slowest pole's -Re(s) over the grid (sampled: -ln|z|/T) - "
+                          "1 / [runtime] watchdog_s", ("decay_rate_rad_s",), margin_decides=True),
                 Criterion("coupled.gravity_load", "1", "(1 - guard) - gravity's |p_L|/p_s",
                           ("load_pressure_ratio",), margin_decides=True)),
     _coupled, cheap=False, doc="the coupled platform over the workspace grid (continuous and sampled)"))

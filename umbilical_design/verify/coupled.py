@@ -16,7 +16,12 @@ from typing import Any
 
 import numpy as np
 
+from ..design.coupled.decay import DECAY_REQUIREMENT
 from ..design.coupled.workspace import describe_offset
+
+
+def _time_constant_text(sigma: float) -> str:
+    return "none: the pole grows" if sigma <= 0 else ("0 s" if sigma == float("inf") else f"{1e3 / sigma:.4g} ms")
 
 
 @dataclass(frozen=True)
@@ -85,6 +90,16 @@ def _coupled_checks(plant: Any, h: Any) -> tuple[CoupledCheck, ...]:
         f"{cont:.3g} continuous, {samp:.3g} as the runtime samples it with its leg observer): least "
         f"{z:.4g} at {describe_offset(w.pose - home)}, pole {pole} ({which}); required >= {need:g}"
         + ("" if z >= need else (": UNSTABLE" if z < 0 else ": under-damped"))))
+    # every pole decays at sigma_min at least (design.coupled.decay): a slow real pole has
+    # damping 1 and passes the line above however close to instability it sits
+    sigma, sigma_min = res.min_decay_rate_rad_s, res.required_min_decay_rate_rad_s
+    slow = res.records[res.slowest_index]
+    out.append(CoupledCheck(
+        "coupled.decay_rate", bool(sigma >= sigma_min), sigma, sigma_min,
+        f"slowest pole of the coupled loop over {len(res.records)} workspace poses (continuous and sampled, "
+        f"-ln|z|/T) decays at {sigma:.4g} rad/s (time constant {_time_constant_text(sigma)}) at "
+        f"{describe_offset(slow.pose - home)}; required >= {sigma_min:.4g} rad/s ({DECAY_REQUIREMENT})"
+        + ("" if sigma >= sigma_min else (": UNSTABLE" if sigma < 0 else ": too slow"))))
     # the command budget through D: at a reference step on one leg the legs are at rest and
     # u = D v, so the per-leg peak command (hydraulic.peak_command_v, re-derived above) reaches
     # the valves scaled by at most max |D_ij| over the grid

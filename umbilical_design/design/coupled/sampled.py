@@ -38,6 +38,7 @@ class SampledCoupledLoop:
     s_poles: npt.NDArray[np.complex128]     # ln(z) / dt [rad/s]
     radius: float
     least_damping: float
+    decay_rate_rad_s: float = float("inf")     # -ln(radius) / dt: the slowest pole's decay rate [rad/s]
 
 
 def observer_matrices(omega_h_rad_s: float, zeta_h: float, k_sh: float, dt_s: float, pole: float):
@@ -162,8 +163,11 @@ def sampled_loop_at(cm: CoupledModel, pose: Array, observer, dt_s: float) -> Sam
 
 
 def _result(z, dt_s) -> SampledCoupledLoop:
+    from .decay import sampled_decay_rate
+
     s = np.log(z.astype(complex)) / dt_s
-    return SampledCoupledLoop(z_poles=z, s_poles=s, radius=float(np.max(np.abs(z))), least_damping=least_damping(s))
+    return SampledCoupledLoop(z_poles=z, s_poles=s, radius=float(np.max(np.abs(z))), least_damping=least_damping(s),
+                              decay_rate_rad_s=sampled_decay_rate(z, dt_s))
 
 
 def runtime_sampling(omega_h_rad_s: float, zeta_h: float, k_sh: float, plant) -> tuple:

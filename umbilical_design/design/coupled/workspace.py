@@ -15,6 +15,7 @@ import numpy.typing as npt
 
 from ...plant.file import Plant
 from .coupled import CoupledModel, least_damping
+from .decay import required_decay_rate_rad_s
 from .sampled import _result, sampled_matrices
 from ...laws.platform.decoupling import LegSpaceDecoupling
 from .sampled import runtime_sampling
@@ -43,6 +44,14 @@ class PoseRecord:
     sampled_least_damping: float | None = None    # the runtime's sampled loop with its observer
     sampled_radius: float | None = None
     sampled_worst_pole: complex | None = None
+    sampled_decay_rate_rad_s: float | None = None  # -ln(sampled_radius) / T [rad/s]
+
+    @property
+    def decay_rate_rad_s(self) -> float:
+        """The slowest pole's decay rate [rad/s] (``decay``): of the sampled loop where computed
+        and slower, else of the continuous one."""
+        cont = -self.max_real_part_rad_s
+        return cont if self.sampled_decay_rate_rad_s is None else min(cont, self.sampled_decay_rate_rad_s)
 
     @property
     def damping_pole(self) -> complex:
@@ -68,6 +77,7 @@ class PoseRecord:
                 "lowest_platform_frequency_rad_s": self.lowest_platform_frequency_rad_s,
                 "stroke_margin_m": self.stroke_margin_m,
                 "sampled_least_damping": self.sampled_least_damping, "sampled_spectral_radius": self.sampled_radius,
+                "decay_rate_rad_s": self.decay_rate_rad_s,
                 "sampled_worst_pole_rad_s": None if self.sampled_worst_pole is None else
                 [self.sampled_worst_pole.real, self.sampled_worst_pole.imag]}
 
@@ -87,6 +97,7 @@ class WorkspaceResult:
     decoupling: str = "none"         # the leg law the loop ran (dynamics.decoupling)
     decoupling_peak_entry: float = 1.0   # max |D_ij| over the grid (1: no decoupling, u = v)
     stack: "PoseStack | None" = field(default=None, repr=False, compare=False)   # the open loops it ran
+    required_min_decay_rate_rad_s: float = 0.0   # sigma_min (``decay``): every pole's -Re(s) at least this
 
     @property
     def worst_index(self) -> int:
@@ -102,6 +113,21 @@ class WorkspaceResult:
         return self.worst.damping
 
     @property
+    def slowest_index(self) -> int:
+        """The pose whose slowest pole decays slowest (``decay``)."""
+        return int(np.argmin([r.decay_rate_rad_s for r in self.records]))
+
+    @property
+    def min_decay_rate_rad_s(self) -> float:
+        """The least decay rate -Re(s) [rad/s] of any pole over the grid (continuous and sampled)."""
+        return self.records[self.slowest_index].decay_rate_rad_s
+
+    @property
+    def decays(self) -> bool:
+        """Every pole decays at least at ``required_min_decay_rate_rad_s``."""
+        return self.min_decay_rate_rad_s >= self.required_min_decay_rate_rad_s
+
+    @property
     def sampled(self) -> bool:
         return self.records[0].sampled_least_damping is not None
 
@@ -111,7 +137,7 @@ class WorkspaceResult:
 
     @property
     def ok(self) -> bool:
-        return self.reachable and self.min_least_damping >= self.required_min_damping
+        return self.reachable and self.min_least_damping >= self.required_min_damping and self.decays
 
     def modal_mass_range_kg(self) -> tuple[float, float]:
         mm = np.array([r.modal_masses_kg for r in self.records])
@@ -137,6 +163,9 @@ class WorkspaceResult:
             "grid_size": len(self.records),
             "required_min_damping": self.required_min_damping,
             "min_least_damping": self.min_least_damping,
+            "required_min_decay_rate_rad_s": self.required_min_decay_rate_rad_s,
+            "min_decay_rate_rad_s": self.min_decay_rate_rad_s,
+            "slowest_pose": self.records[self.slowest_index].pose.tolist(),
             "min_least_damping_continuous": min(r.least_damping for r in self.records),
             "min_least_damping_sampled": (min(r.sampled_least_damping for r in self.records) if self.sampled else None),
             "worst_pose": self.worst.pose.tolist(),
@@ -270,10 +299,12 @@ def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric"
             sampled_least_damping=None if sl is None else sl.least_damping,
             sampled_radius=None if sl is None else sl.radius,
             sampled_worst_pole=None if sl is None else complex(
-                sl.s_poles[int(np.argmin(-sl.s_poles.real / np.maximum(np.abs(sl.s_poles), 1e-300)))])))
+                sl.s_poles[int(np.argmin(-sl.s_poles.real / np.maximum(np.abs(sl.s_poles), 1e-300)))]),
+            sampled_decay_rate_rad_s=None if sl is None else sl.decay_rate_rad_s))
     return WorkspaceResult(plant=plant, gains=(cm.k_df, cm.k_vf, cm.k_af), cylinder_model=cm.legs.cylinder_model,
                            compensated=cm.legs.compensated, valve_dynamics=cm.valve_dynamics,
                            records=tuple(records), required_min_damping=plant.workspace.min_coupled_damping,
+                           required_min_decay_rate_rad_s=required_decay_rate_rad_s(plant),
                            offsets=offs, decoupling="none" if cm.decoupling is None else "leg-space-mass",
                            decoupling_peak_entry=1.0 if d_all is None else float(np.max(np.abs(d_all))),
                            stack=stack)

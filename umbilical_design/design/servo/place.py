@@ -153,7 +153,10 @@ class PlacePolesResult:
         lo, hi = w.modal_mass_range_kg()
         p = w.worst.damping_pole
         verdict = "holds" if w.ok else "NOT PROVEN: the coupled platform is " + (
-            "unstable" if w.min_least_damping < 0 else "under-damped")
+            "unstable" if w.min_least_damping < 0 else "under-damped" if w.min_least_damping < w.required_min_damping
+            else "out of reach" if not w.reachable else
+            f"too slow (a pole decays at {w.min_decay_rate_rad_s:.3g} rad/s, {w.required_min_decay_rate_rad_s:.3g} rad/s "
+            f"required)")
         lines = [f"coupled      {COUPLED_STRATEGIES[self.decoupling]}: gains placed for m_l = "
                  f"{self.loaded.plant.cylinder.load_mass_kg:g} kg; modal masses over the {len(w.records)} workspace "
                  f"poses {lo:.0f}-{hi:.0f} kg"]
