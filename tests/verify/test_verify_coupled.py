@@ -70,17 +70,19 @@ def test_continuous_proof_is_not_enough(undecoupled_plant):
 def test_the_undecoupled_counter_example_fails_only_the_coupled_proof():
     """examples/undecoupled/per_leg_only.toml (the gains shipped before the decoupling: 100 kg a
     leg, omega_nc = 278 rad/s, sent to the valves as they are) passes every per-leg criterion and
-    fails the default check on the coupled proof alone: coupled.damping (-0.325 at a corner) and
-    coupled.flow_gain (the single-rod legs extending or retracting) -- and, never docked (it cannot
-    be, the runtime refuses it), docking.proven."""
+    fails the default check on the coupled proof alone: coupled.damping (-0.325 at a corner),
+    coupled.decay_rate (a pole that grows) and coupled.flow_gain (the single-rod legs extending or
+    retracting) -- and, never docked (it cannot be, the runtime refuses it), docking.proven."""
     path = str(UNDECOUPLED / "per_leg_only.toml")
     rep = check_files([path], plant_path=str(UNDECOUPLED / "plant.toml"))
     failed = [c for c in rep.files[0].checks if not c.ok]
-    assert rep.exit_code == 1 and [c.name for c in failed] == ["docking.proven", "coupled.damping", "coupled.flow_gain"]
+    assert rep.exit_code == 1 and [c.name for c in failed] == ["docking.proven", "coupled.damping",
+                                                               "coupled.decay_rate", "coupled.flow_gain"]
     failed = failed[1:]
-    assert "it fails coupled.damping, coupled.flow_gain" in rep.files[0].docking["status"]
+    assert "it fails coupled.damping, coupled.decay_rate, coupled.flow_gain" in rep.files[0].docking["status"]
     assert failed[0].value < -0.3 and "x +50 mm" in failed[0].message and "UNSTABLE" in failed[0].message
-    assert failed[1].value < -0.3
+    assert failed[1].value < 0 and "UNSTABLE" in failed[1].message
+    assert failed[2].value < -0.3
     assert check_files([path], coupled=False, require_docking=False).exit_code == 0      # check-gains --no-coupled
 
 

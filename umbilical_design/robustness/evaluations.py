@@ -37,12 +37,13 @@ def _coupled(ctx, truth) -> dict[str, Outcome]:
     return coupled_outcomes(ctx, truth)[0]
 
 
-def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, stack=None):
+def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, stack=None, offsets=None):
     """(the ``coupled`` evaluation's outcomes, the workspace result) on ``truth``.
     ``observer_pole``: the leg observer's z-plane pole instead of the nominal plant's
     ``[runtime] observer_pole`` (the robust design's search over it); ``stack``: the truth's
     open loops at the grid poses for these gains if already built (``WorkspaceResult.stack`` of
-    an earlier call on the same truth and gains: only the observer differs)."""
+    an earlier call on the same truth and gains: only the observer differs); ``offsets``: those
+    poses only (n x 6 offsets from home) instead of the workspace grid."""
     from ..design.coupled.coupled import CoupledModel
     from ..design.coupled.decay import required_decay_rate_rad_s
     from ..laws.platform.decoupling import LegSpaceDecoupling
@@ -62,7 +63,8 @@ def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, stack=No
     model = CoupledModel(truth.plant, (h.k_df, h.k_vf, h.k_af), cylinder_model="asymmetric", compensated=h.compensated,
                          valve_dynamics=True, decoupling=dec)
     with np.errstate(all="ignore"):
-        res = analyse_workspace(truth.plant, (h.k_df, h.k_vf, h.k_af), model=model, sampled=sampling, stack=stack)
+        res = analyse_workspace(truth.plant, (h.k_df, h.k_vf, h.k_af), model=model, sampled=sampling, stack=stack,
+                                offsets=offsets)
         z = float(res.min_least_damping)
         sigma = float(res.min_decay_rate_rad_s)
         ratio = max(float(np.max(np.abs(r.load_pressure_ratio))) for r in res.records)

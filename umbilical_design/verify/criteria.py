@@ -114,7 +114,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "coupled.reach": _S("least stroke margin over the workspace", "m", ">=", "eqs. 11-13"),
     "coupled.damping": _S("least damping of the coupled loop (sampled)", "1", ">=", "eq. 14"),
     "coupled.decay_rate": _S("slowest pole's decay rate -Re(s) of the coupled loop", "rad/s", ">=", "eq. 14",
-                                 display="rad/s"),
+                          display="rad/s"),
     "coupled.command_range": _S("peak valve command through the leg law", "V", "<=", "eq. 14"),
     "coupled.command_noise": _S("valve noise per metre RMS of LVDT noise", "V/m", "", "eq. 14"),
     "coupled.gravity_load": _S("gravity load |p_L|/p_s", "1", "<", "eqs. 22-24"),
