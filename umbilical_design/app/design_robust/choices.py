@@ -8,6 +8,8 @@
   the search (each evaluation is a 217-pose eigen-analysis). When no omega_nc holds them, the one
   with the largest worst-case margin is chosen (``scipy.optimize.minimize_scalar``, bounded:
   the margin is a continuous function of one variable) and the floor is reported.
+- the leg observer's pole with omega_nc (``observer.choose_observer``: the design set's worst
+  coupled margin, damping and decay rate; reported, the pole being a plant-file value);
 - the proven contact-stiffness range per axis: the plant's range times the dispersion's softest
   and stiffest port (``port_stiffness_factor``'s support), the top end with the plant's
   ``impedance.suggest_margin`` above it (the margin the design already keeps on b_d);
@@ -45,8 +47,8 @@ class _Gains:
         self.plant, self.hydraulic = plant, hydraulic
 
 
-def _coupled_margins(loaded: LoadedPlant, design_set: DesignSet, dispersions, place, rows) -> list[tuple[int, float]]:
-    """(row, least damping - required) of the robustness ``coupled`` evaluation on those rows."""
+def _coupled_outcomes(loaded: LoadedPlant, design_set: DesignSet, dispersions, place, rows) -> list[tuple[int, dict]]:
+    """(row, the robustness ``coupled`` evaluation's outcomes) on those rows."""
     from ...design.servo.section import hydraulic_section_from_design
     from ...robustness.context import SweepContext, select_evaluations
     from ...robustness.evaluations import _coupled
@@ -55,11 +57,16 @@ def _coupled_margins(loaded: LoadedPlant, design_set: DesignSet, dispersions, pl
     gains = _Gains(loaded.plant, hydraulic_section_from_design(place.design, loaded.plant))
     ctx = SweepContext(gains=gains, plant=loaded.plant, dispersions=dispersions, seed=design_set.seed,
                        evaluations=select_evaluations(("coupled",)))
-    out = []
-    for i in rows:
-        truth = make_truth(loaded.plant, i, design_set.scenario(i), 0)
-        out.append((i, _coupled(ctx, truth)["coupled.damping"].margin))
-    return out
+    return [(i, _coupled(ctx, make_truth(loaded.plant, i, design_set.scenario(i), 0))) for i in rows]
+
+
+def _coupled_margins(loaded: LoadedPlant, design_set: DesignSet, dispersions, place, rows) -> list[tuple[int, float]]:
+    """(row, the lesser of least damping - required and (decay rate - sigma_min) / sigma_min)."""
+    from ...design.coupled.decay import required_decay_rate_rad_s
+
+    smin = required_decay_rate_rad_s(loaded.plant)
+    return [(i, min(o["coupled.damping"].margin, o["coupled.decay_rate"].margin / smin))
+            for i, o in _coupled_outcomes(loaded, design_set, dispersions, place, rows)]
 
 
 @dataclass(frozen=True)
@@ -79,6 +86,7 @@ class RobustChoices:
     delayed_damping: float | None = None    # the nominal rig's sampled proof with one tick of compute delay
     floor: tuple[float, float] | None = None  # (omega_nc, margin) of the largest worst-case coupled margin
     ratio_floor: float = RATIO_FLOOR
+    observer: Any = None                    # observer.ObserverChoice: the observer pole with omega_nc
 
     @property
     def place(self):
@@ -128,6 +136,8 @@ class RobustChoices:
                        f"nominal rig: least damping {self.delayed_damping:.4g} against {need:g}"
                        + ("" if ok else ": NOT MET (a figure, not a constraint here: omega_nc does not move it; the "
                                         "runtime's observer would have to predict to the write instant)"))
+        if self.observer is not None:
+            out += self.observer.lines()
         out.append(f"           following designed for vision latency {self.vision_latency_s * 1e3:.0f} ms and x sway "
                    f"{self.sway_speed_m_s * 1e3:.2f} mm/s (the design set's worst)")
         return out
@@ -146,6 +156,7 @@ class RobustChoices:
                 "coupled_delayed_least_damping": self.delayed_damping,
                 "coupled_floor": None if self.floor is None else {"omega_nc_rad_s": self.floor[0],
                                                                   "margin": self.floor[1]},
+                "observer": None if self.observer is None else self.observer.to_json(),
                 "following_vision_latency_s": self.vision_latency_s,
                 "following_sway_speed_m_s": self.sway_speed_m_s,
                 "following_bound": "the design set's largest vision_latency_s and sway_speed_m_s"}
@@ -167,10 +178,15 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
     keep = tuple(i for i, _ in screen[:COUPLED_KEEP])
 
     def extra(place) -> tuple[Margin, ...]:
-        ms = _coupled_margins(loaded, ds, dispersions, place, keep)
-        need = loaded.plant.workspace.min_coupled_damping
-        i, m = min(ms, key=lambda t: t[1])
-        return (Margin(f"coupled.damping[{ds.labels[i]}]", m + need, need, "", m),)
+        from ...design.coupled.decay import required_decay_rate_rad_s
+
+        outs = _coupled_outcomes(loaded, ds, dispersions, place, keep)
+        need, smin = loaded.plant.workspace.min_coupled_damping, required_decay_rate_rad_s(loaded.plant)
+        i, o = min(outs, key=lambda t: t[1]["coupled.damping"].margin)
+        j, q = min(outs, key=lambda t: t[1]["coupled.decay_rate"].margin)
+        m, d = o["coupled.damping"].margin, q["coupled.decay_rate"].margin
+        return (Margin(f"coupled.damping[{ds.labels[i]}]", m + need, need, "", m),
+                Margin(f"coupled.decay_rate[{ds.labels[j]}]", d + smin, smin, "rad/s", d / smin, display="rad/s"))
 
     omega = choose_omega(loaded, extra=extra)
     floor = None
@@ -183,7 +199,7 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
         omega_h = top.place.design.servo.omega_h_rad_s
 
         def neg_worst(w: float) -> float:
-            return -extra(run_place_poles(loaded, OmegaRequest(rad_s=float(w))))[0].margin
+            return -binding(extra(run_place_poles(loaded, OmegaRequest(rad_s=float(w))))).margin
 
         res = minimize_scalar(neg_worst, bounds=(RATIO_FLOOR * omega_h, top.upper_rad_s), method="bounded",
                               options={"xatol": 0.02 * top.upper_rad_s})
@@ -191,13 +207,17 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
         floor = (float(res.x), float(-res.fun))
         omega = replace(top, feasible=False, extra=ms, active=binding(place_margins(top.place) + ms),
                         evaluations=top.evaluations + omega.evaluations + int(res.nfev))
+    from .observer import choose_observer
+
+    observer = choose_observer(loaded, dispersions, ds, keep, omega_nc_rad_s=omega.omega_nc_rad_s,
+                               omega_bounds_rad_s=(RATIO_FLOOR * top.place.design.servo.omega_h_rad_s, top.upper_rad_s))
     lo_k = worst_case(dispersions, "port_stiffness_factor", high=False)
     hi_k = worst_case(dispersions, "port_stiffness_factor") * (1 + loaded.plant.impedance.suggest_margin)
     # x keeps the plant's k_d: a stiffer one lets the paper scenario settle with a wider range
     # but loses contact on the design set's adaptive runs (60 of 92 at 6.6 kN/m)
     x_top = _x_top_factor(loaded, omega.place, lo_k, hi_k, vision_latency_s=_largest(ds, "vision_latency_s", 0.0))
     return RobustChoices(omega=omega, design_set=ds, dispersions=dispersions, x_top_factor=x_top,
-                         delayed_damping=delayed_proof(loaded, omega.place), floor=floor,
+                         delayed_damping=delayed_proof(loaded, omega.place), floor=floor, observer=observer,
                          stiffness_factor=(worst_case(dispersions, "port_stiffness_factor", high=False),
                                            worst_case(dispersions, "port_stiffness_factor")),
                          stiffness_margin=loaded.plant.impedance.suggest_margin,

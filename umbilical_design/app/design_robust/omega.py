@@ -3,8 +3,9 @@
 The criteria are the ones the design steps judge, evaluated by the same calls: place-poles'
 limits (``hydraulic.place.run_place_poles``: valve bandwidth, valve-loop damping, input range)
 and its coupled proof (``dynamics.workspace.prove_workspace``: the least damping over the
-workspace grid as the runtime samples it, and the reference step through the decoupling
-within the input range: check-gains' ``coupled.damping`` and ``coupled.command_range``).
+workspace grid as the runtime samples it, the slowest pole's decay rate, and the reference step
+through the decoupling within the input range: check-gains' ``coupled.damping``,
+``coupled.decay_rate`` and ``coupled.command_range``).
 
 The search: the widest omega_nc in [``RATIO_FLOOR`` omega_h, min(request, rig limit)] whose
 margins all hold. The request is tried first (it is the answer when it holds: the shipped rig
@@ -41,12 +42,14 @@ class Margin:
     unit: str
     margin: float
     sense: str = ">="          # value >= limit holds, or '<='
+    display: str | None = None  # the display unit if not the unit's engineering one (``core.quantities``)
 
     def text(self) -> str:
         """``coupled.damping = 0.120 (≥ 0.150, margin −0.0300)``: engineering units (``core.criteria``)."""
         from ...core.criteria import CriterionSpec, describe
 
-        t = describe(CriterionSpec(self.name, self.unit or "1", self.sense), self.margin >= 0, self.value, self.limit)
+        t = describe(CriterionSpec(self.name, self.unit or "1", self.sense, display=self.display), self.margin >= 0,
+                     self.value, self.limit)
         return f"{self.name} = {t.value} ({t.limit}, margin {t.margin})"
 
     def to_json(self) -> dict[str, Any]:
@@ -75,6 +78,8 @@ def place_margins(place: PlacePolesResult) -> tuple[Margin, ...]:
                          max(math.log(max(r.sampled_radius or 0.0, 1e-300)) / dt for r in w.records))
             m = -w.required_min_damping - max(growth, 0.0) / place.design.servo.omega_h_rad_s
         out.append(Margin("coupled.damping", w.min_least_damping, w.required_min_damping, "", m))
+        sigma, smin = w.min_decay_rate_rad_s, w.required_min_decay_rate_rad_s
+        out.append(Margin("coupled.decay_rate", sigma, smin, "rad/s", (sigma - smin) / smin, display="rad/s"))
         peak = place.coupled_peak_command_v
         out.append(Margin("coupled.command_range", peak, lim.input_max_v, "V", (lim.input_max_v - peak) / lim.input_max_v,
                           "<="))
