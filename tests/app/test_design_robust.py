@@ -124,3 +124,46 @@ def test_a_refusal_fits_on_its_line():
             "at 81.5 rad/s: coupled.damping = −1.00 (≥ 0.150, margin −1.15); relief (re-run): " + single.text() + "; " + many.text())
     assert len("Error: " + text) <= 600 and "..." not in text
     assert "and 4 smaller" in many.text()
+
+
+@pytest.mark.slow          # a few hundred coupled eigen-analyses on pose subsets, two on the whole grid
+def test_the_observer_search_improves_the_worst_coupled_margin_over_the_shipped_pole():
+    """On the shipped rig's two worst coupled scenarios (bulk modulus x0.6, platform mass x1.15),
+    the shipped choice (observer pole 0.65, omega_nc 124.35 rad/s) has the worst margin -0.0715
+    (least damping 0.0785 at bulk x0.6); the joint search finds about -0.032 (least damping 0.118)
+    near pole 0.68, omega_nc 82 rad/s, with the slowest decay just above sigma_min: the damping
+    alone would have moved onto the edge where a real pole crosses zero. The reported margin is
+    the whole grid's, re-evaluated here without the search's pose subsets."""
+    from umbilical_design.app.design_robust.observer import choose_observer
+    from umbilical_design.app.design_robust.omega import RATIO_FLOOR
+    from umbilical_design.app.design_robust.choices import _Gains
+    from umbilical_design.design.servo.place import OmegaRequest, run_place_poles
+    from umbilical_design.design.servo.section import hydraulic_section_from_design
+    from umbilical_design.robustness.context import SweepContext, select_evaluations
+    from umbilical_design.robustness.evaluations import coupled_outcomes
+    from umbilical_design.robustness.truth import make_truth
+
+    loaded = load_plant(None)
+    disp = load_dispersions(None)
+    ds = draw_design_set(disp)
+    rows = [ds.labels.index("bulk_modulus_factor = 0.6"), ds.labels.index("platform_mass_factor = 1.15")]
+    place = run_place_poles(loaded, OmegaRequest())
+    w_h = place.design.servo.omega_h_rad_s
+    c = choose_observer(loaded, disp, ds, rows, omega_nc_rad_s=place.design.omega_nc_rad_s,
+                        omega_bounds_rad_s=(RATIO_FLOOR * w_h, place.design.omega_nc_rad_s))
+    assert c.plant.observer_pole == 0.65 and c.plant.margin == pytest.approx(-0.0715, abs=1e-3)
+    assert c.plant.least_damping == pytest.approx(0.0785, abs=1e-3) and c.plant.scenario == "bulk_modulus_factor = 0.6"
+    assert c.improves and c.best.margin > c.plant.margin + 0.03
+    assert c.best.margin == pytest.approx(-0.032, abs=0.006) and not c.feasible
+    assert 0.6 < c.best.observer_pole < 0.72 and 0.45 * w_h < c.best.omega_nc_rad_s < 0.85 * w_h
+    assert c.best.decay_rate_rad_s >= 4.0 * (1.0 + c.best.margin) - 1e-9         # the decay bound holds it off the edge
+    assert c.best.decay_rate_rad_s < 6.0
+    # the whole grid at the chosen point, outside the search
+    best = run_place_poles(loaded, OmegaRequest(rad_s=c.best.omega_nc_rad_s))
+    ctx = SweepContext(gains=_Gains(loaded.plant, hydraulic_section_from_design(best.design, loaded.plant)),
+                       plant=loaded.plant, dispersions=disp, seed=ds.seed, evaluations=select_evaluations(("coupled",)))
+    worst = math.inf
+    for i in rows:
+        o, _ = coupled_outcomes(ctx, make_truth(loaded.plant, i, ds.scenario(i), 0), observer_pole=c.best.observer_pole)
+        worst = min(worst, o["coupled.damping"].margin, o["coupled.decay_rate"].margin / 4.0)
+    assert worst == pytest.approx(c.best.margin, abs=1e-9)
