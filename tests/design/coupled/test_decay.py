@@ -86,4 +86,5 @@ def test_a_slow_real_pole_passes_the_damping_and_is_refused_by_the_decay_bound()
     damping, decay = checks["coupled.damping"], checks["coupled.decay_rate"]
     assert damping.ok and damping.value == pytest.approx(0.168, abs=0.002)
     assert not decay.ok and decay.value == pytest.approx(2.17, abs=0.05) and "too slow" in decay.message
-    assert not _checks(gf, 0.69)["coupled.decay_rate"].ok and "UNSTABLE" in _checks(gf, 0.69)["coupled.decay_rate"].message
+    unstable = _checks(gf, 0.69)["coupled.decay_rate"]
+    assert not unstable.ok and unstable.value < 0 and "UNSTABLE" in unstable.message

@@ -5,6 +5,8 @@
 - :mod:`.relief`: when no omega_nc does, the binding criterion and the plant parameters that
   would relieve it, from finite-difference sensitivities checked by a re-run;
 - :mod:`.design_set`: the design set of scenarios drawn from a dispersion file;
+- :mod:`.observer`: the leg observer's pole with omega_nc, for the design set's worst coupled
+  margin (damping and decay rate);
 - :mod:`.choices`: the robust choices (omega_nc, the proven contact-stiffness range, the
   following case) and the design set's worst-case margins of the chosen design.
 """
