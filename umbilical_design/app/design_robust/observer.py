@@ -132,6 +132,8 @@ class ObserverChoice:
         if not self.feasible:
             out.append(f"           INFEASIBLE under the dispersions: floor {self.best.margin:+.4g} "
                        f"({self.best.binding} on {self.best.scenario})")
+        else:
+            out.append("           there the coupled damping and decay rate hold on the kept scenarios")
         if self.improves and abs(self.best.observer_pole - self.plant.observer_pole) > 1e-3:
             out.append(f"           to use it: [runtime] observer_pole = {self.best.observer_pole:.3f} in the plant file "
                        f"(the gain file's copy must equal the plant's), then design --robust again")
