@@ -41,14 +41,15 @@ def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, stack=No
     """(the ``coupled`` evaluation's outcomes, the workspace result) on ``truth``.
     ``observer_pole``: the leg observer's z-plane pole instead of the nominal plant's
     ``[runtime] observer_pole`` (the robust design's search over it); ``stack``: the truth's
-    open loops at the grid poses for these gains if already built (``WorkspaceResult.stack`` of
-    an earlier call on the same truth and gains: only the observer differs); ``offsets``: those
-    poses only (n x 6 offsets from home) instead of the workspace grid."""
+    open loops at the poses if already built (``WorkspaceResult.stack`` of an earlier call on
+    the same truth and poses, for any gains: the law is re-derived for these,
+    ``workspace.with_gains``); ``offsets``: those poses only (n x 6 offsets from home) instead
+    of the workspace grid."""
     from ..design.coupled.coupled import CoupledModel
     from ..design.coupled.decay import required_decay_rate_rad_s
     from ..laws.platform.decoupling import LegSpaceDecoupling
     from ..design.coupled.sampled import observer_matrices, runtime_sampling
-    from ..design.coupled.workspace import analyse_workspace
+    from ..design.coupled.workspace import analyse_workspace, with_gains
 
     gf = ctx.gains
     h, nominal = gf.hydraulic, gf.plant
@@ -62,6 +63,8 @@ def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, stack=No
         sampling = (observer_matrices(h.omega_h_rad_s, h.zeta_h, h.k_sh, dt, float(observer_pole)), dt)
     model = CoupledModel(truth.plant, (h.k_df, h.k_vf, h.k_af), cylinder_model="asymmetric", compensated=h.compensated,
                          valve_dynamics=True, decoupling=dec)
+    if stack is not None:
+        stack = with_gains(stack, model)
     with np.errstate(all="ignore"):
         res = analyse_workspace(truth.plant, (h.k_df, h.k_vf, h.k_af), model=model, sampled=sampling, stack=stack,
                                 offsets=offsets)

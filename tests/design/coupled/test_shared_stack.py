@@ -97,3 +97,22 @@ def test_the_noise_path_and_the_deadband_on_the_stack_are_the_fresh_ones(case):
         assert np.array_equal(f.command_v_per_m, a.command_v_per_m)
         assert f.gate_residual_n_per_m == s_.gate_residual_n_per_m
         np.testing.assert_allclose(p.command_v_per_m, f.command_v_per_m, rtol=1e-12)
+
+
+@pytest.mark.parametrize("decoupled", [True, False])
+def test_the_law_rederived_for_other_gains_is_the_fresh_models(decoupled):
+    """workspace.with_gains: the open loops of one model with another model's three-state gains
+    give that model's own pose matrices (law to 1e-12 relative), decoupled through D(q) or not."""
+    from umbilical_design.design.coupled.workspace import with_gains
+
+    gf = load_gainfile(REPO / "examples" / "gains.toml")
+    h, plant = gf.hydraulic, gf.plant
+    dec = LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh) if decoupled else None
+    poses = plant.workspace.offsets()[[0, 5, 100, 216]] + CoupledModel(plant, (1.0, 1.0, 1.0)).stewart.home
+    a = CoupledModel(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=dec)
+    b = CoupledModel(plant, (0.6 * h.k_df, 0.8 * h.k_vf, 0.5 * h.k_af), compensated=h.compensated, decoupling=dec)
+    fresh = pose_stack(b, poses)
+    got = with_gains(pose_stack(a, poses), b)
+    scale = np.max(np.abs(fresh.law))
+    assert np.max(np.abs(got.law - fresh.law)) <= 1e-12 * scale
+    assert np.array_equal(got.a_p, fresh.a_p) and np.array_equal(got.b_p, fresh.b_p)

@@ -207,10 +207,11 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
         floor = (float(res.x), float(-res.fun))
         omega = replace(top, feasible=False, extra=ms, active=binding(place_margins(top.place) + ms),
                         evaluations=top.evaluations + omega.evaluations + int(res.nfev))
-    from .observer import choose_observer
+    from .observer import SCREEN_KEEP, choose_observer
 
     observer = choose_observer(loaded, dispersions, ds, keep, omega_nc_rad_s=omega.omega_nc_rad_s,
-                               omega_bounds_rad_s=(RATIO_FLOOR * top.place.design.servo.omega_h_rad_s, top.upper_rad_s))
+                               omega_bounds_rad_s=(RATIO_FLOOR * top.place.design.servo.omega_h_rad_s, top.upper_rad_s),
+                               screen_rows=range(ds.random_size), screen_keep=SCREEN_KEEP)
     lo_k = worst_case(dispersions, "port_stiffness_factor", high=False)
     hi_k = worst_case(dispersions, "port_stiffness_factor") * (1 + loaded.plant.impedance.suggest_margin)
     # x keeps the plant's k_d: a stiffer one lets the paper scenario settle with a wider range

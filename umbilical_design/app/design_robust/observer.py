@@ -1,7 +1,8 @@
 """The leg observer's pole chosen together with omega_nc for the design set's coupled scenarios.
 
 Criterion (the worst coupled margin): on each kept scenario of the design set (``choices``'
-screen), the robustness sweep's ``coupled`` evaluation (the runtime's decoupling D(q) and leg
+screen of the vertices, and the :data:`SCREEN_KEEP` worst of the other scenarios screened at the
+plant's point on the binding poses), the robustness sweep's ``coupled`` evaluation (the runtime's decoupling D(q) and leg
 observer built from the nominal plant, the truth perturbed; ``robustness.evaluations``) gives
 the least damping and the slowest decay rate over the workspace grid; the scenario's margin
 is the lesser of
@@ -16,7 +17,8 @@ both dimensionless, and the criterion is the least over the scenarios.
 Variables: the observer's z-plane pole p in [0, :data:`POLE_MAX`] and omega_nc / omega_h in
 [``RATIO_FLOOR``, the rig's limit / omega_h]. Search (``scipy.optimize``): a coarse grid, then
 Nelder-Mead (bounded) from its best point, both on an active set of grid poses (the worst found
-so far: each full evaluation is a 217-pose eigen-analysis of a 48-state loop); the optimum is
+so far: each full evaluation is a 217-pose eigen-analysis of a 48-state loop), the truths' open
+loops built once per pose set (``workspace.with_gains`` re-derives the law for each omega_nc); the optimum is
 re-judged on the whole grid and, while the whole grid is worse than the active set by more than
 :data:`ACTIVE_TOLERANCE`, its worst poses join the set and the search is re-run (the max-min
 over a finite grid converges when the set holds the binding poses).
@@ -41,15 +43,16 @@ POLE_MAX = 0.9
 """Slowest observer pole tried (z = 0.9: a time constant of ten servo periods; slower poles
 leave the legs' state estimate lagging the acceleration feedback the three-state law needs)."""
 
-POLE_GRID = (0.0, 0.2, 0.4, 0.5, 0.6, 0.65, 0.7, 0.8)
+POLE_GRID = (0.0, 0.3, 0.5, 0.6, 0.65, 0.7, 0.8)
 """The coarse grid's poles (denser where the shipped rigs' optima lie, by the pole's effect
 on the loop's slowest mode)."""
 
 RATIO_POINTS = 3
 """The coarse grid's omega_nc points, evenly spaced over the bounds."""
 
-NELDER_MEAD_EVALUATIONS = 40
-"""Nelder-Mead's budget of points per round (2-d: a few dozen reach 1e-3 of the margin)."""
+NELDER_MEAD_EVALUATIONS = 25
+"""Nelder-Mead's budget of points per round (2-d, from the grid's best point: two dozen reach a
+few 1e-3 of the margin; the rounds go on from where the last ended)."""
 
 ACTIVE_POSES = 6
 """Grid poses added to the active set per scenario and round (the worst by the margin)."""
@@ -59,6 +62,10 @@ ACTIVE_TOLERANCE = 1e-3
 
 ROUNDS = 3
 """Active-set rounds at most."""
+
+SCREEN_KEEP = 2
+"""The design set's other scenarios (its random ones) kept in the search, the worst of a screen at
+the plant's point (``choose_observer``'s ``screen_rows``)."""
 
 
 @dataclass(frozen=True)
@@ -173,7 +180,7 @@ class _Problem:
         self.evaluations = 0
         self._ctx: dict[float, Any] = {}
         self._shared: dict = {}        # the nominal decoupling law: the same for every omega_nc
-        self._stacks: dict = {}        # the truths' open loops per (omega_nc, scenario, poses): the pole is free
+        self._stacks: dict = {}        # the truths' open loops per (scenario, poses), for any gains
 
     def context(self, omega_nc_rad_s: float):
         from ...design.servo.three_state import place_three_state
@@ -204,7 +211,7 @@ class _Problem:
         worst, order = None, []
         for k, truth in enumerate(self.truths):
             idx = np.arange(len(self.grid)) if full else np.array(sorted(self.active[k]))
-            key = (round(float(omega_nc_rad_s), 9), k, tuple(idx))
+            key = (k, tuple(idx))
             outcomes, res = coupled_outcomes(ctx, truth, observer_pole=pole, offsets=self.grid[idx],
                                              stack=self._stacks.get(key))
             if not full:
@@ -222,6 +229,30 @@ class _Problem:
                                      scenario=self.design_set.labels[self.rows[k]], binding=which)
         return worst, order
 
+    def screen(self, pole: float, omega_nc_rad_s: float, candidates) -> list[tuple[int, float]]:
+        """(row, margin) of each candidate row at one point, on the active poses of every scenario
+        kept so far (where the kept ones bind: a screen, not a proof)."""
+        from ...robustness.evaluations import coupled_outcomes
+        from ...robustness.truth import make_truth
+
+        ctx = self.context(omega_nc_rad_s)
+        poses = self.grid[np.array(sorted(set().union(*self.active)))]
+        out = []
+        for i in candidates:
+            outcomes, _ = coupled_outcomes(ctx, make_truth(self.loaded.plant, i, self.design_set.scenario(i), 0),
+                                           observer_pole=pole, offsets=poses)
+            self.evaluations += 1
+            out.append((int(i), self._margin(outcomes)[0]))
+        return out
+
+    def add_rows(self, rows) -> None:
+        from ...robustness.truth import make_truth
+
+        for i in rows:
+            self.rows += (int(i),)
+            self.truths.append(make_truth(self.loaded.plant, int(i), self.design_set.scenario(int(i)), 0))
+            self.active.append(set())
+
     def add_active(self, order) -> bool:
         grew = False
         for k, o in enumerate(order):
@@ -232,9 +263,12 @@ class _Problem:
 
 
 def choose_observer(loaded: LoadedPlant, dispersions, design_set, rows, *, omega_bounds_rad_s: tuple[float, float],
-                    omega_nc_rad_s: float) -> ObserverChoice:
+                    omega_nc_rad_s: float, screen_rows=(), screen_keep: int = 0) -> ObserverChoice:
     """The best (observer pole, omega_nc) over ``rows`` of ``design_set`` (module docstring);
-    ``omega_nc_rad_s``: the robust choice's, at which the plant's own pole is reported."""
+    ``omega_nc_rad_s``: the robust choice's, at which the plant's own pole is reported.
+    ``screen_rows``: further rows screened at the plant's point on the active poses, the
+    ``screen_keep`` worst of them joining ``rows`` (a random scenario that combines several
+    parameters' ends can be worse than any one-parameter vertex)."""
     from scipy.optimize import minimize
 
     prob = _Problem(loaded, dispersions, design_set, rows)
@@ -242,6 +276,12 @@ def choose_observer(loaded: LoadedPlant, dispersions, design_set, rows, *, omega
     plant_pole = float(loaded.plant.runtime.observer_pole)
     own, order = prob.point(plant_pole, omega_nc_rad_s, full=True)
     prob.add_active(order)
+    extra = [i for i in screen_rows if i not in prob.rows]
+    if extra and screen_keep > 0:
+        worst = sorted(prob.screen(plant_pole, omega_nc_rad_s, extra), key=lambda t: t[1])[:screen_keep]
+        prob.add_rows(i for i, _ in worst)
+        own, order = prob.point(plant_pole, omega_nc_rad_s, full=True)
+        prob.add_active(order)
     # the unit box: pole / POLE_MAX, (omega_nc - wlo) / (whi - wlo)
     def unbox(x):
         u = np.clip(x, 0.0, 1.0)

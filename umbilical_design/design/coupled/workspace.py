@@ -244,6 +244,25 @@ def with_flow_gain(stack: PoseStack, cm: CoupledModel) -> PoseStack:
                      d=stack.d)
 
 
+def with_gains(stack: PoseStack, cm: CoupledModel) -> PoseStack:
+    """``stack`` (built for a model differing from ``cm`` in its three-state gains only) with
+    ``cm``'s law: the command rows written as ``CoupledModel.pose_matrices`` writes them from the
+    open loop's q'' rows and J (and D(q), decoupled); the open loops themselves are shared."""
+    a, j = stack.a_p, stack.j
+    qq, qv, qp = a[:, 6:12, 0:6], a[:, 6:12, 6:12], a[:, 6:12, 12:18]
+    ka, kv, kd = cm.k_af[None, :, None], cm.k_vf[None, :, None], cm.k_df[None, :, None]
+    law = np.zeros((a.shape[0], 6, a.shape[-1]))
+    law[:, :, 0:6] = -kd * j - ka * (j @ qq)
+    law[:, :, 6:12] = -kv * j - ka * (j @ qv)
+    law[:, :, 12:18] = -ka * (j @ qp)
+    if cm.decoupling is not None:
+        d = stack.d
+        law = d @ law
+        law[:, :, 6:12] += (np.eye(6) - d) @ j * cm.decoupling.inv_k_sh
+    return PoseStack(poses=stack.poses, a_p=stack.a_p, b_p=stack.b_p, law=law, m=stack.m, j=stack.j, legs=stack.legs,
+                     d=stack.d)
+
+
 def analyse_workspace(plant: Plant, gains, *, cylinder_model: str = "asymmetric", compensated: bool | None = None,
                       valve_dynamics: bool = True, offsets: Array | None = None,
                       model: CoupledModel | None = None, sampled=None, stack: PoseStack | None = None) -> WorkspaceResult:
