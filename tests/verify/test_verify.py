@@ -63,7 +63,7 @@ CRITERIA = [
     # the compensation's deadband is 3 sigma of the noise's valve command through the gains
     # (verify.compensation_deadband): edited gains re-derive another one
     ("unstable gains", "hydraulic.k_af", -1.0, "hydraulic.routh",
-     {"coupled.compensation_deadband", "coupled.damping", "coupled.flow_gain", "coupled.plate_noise", "hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.resimulated", "adaptive.physics", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
+     {"coupled.compensation_deadband", "coupled.damping", "coupled.decay_rate", "coupled.flow_gain", "coupled.plate_noise", "hydraulic.routh_evidence", "runtime.sampled_loop", "adaptive.resimulated", "adaptive.physics", "hydraulic.gains", "hydraulic.poles", "hydraulic.valve_loop_damping", "impedance.evidence[x]",
       "impedance.evidence[y]", "impedance.evidence[z]", "impedance.evidence[roll]", "impedance.evidence[pitch]",
       "impedance.evidence[yaw]", "impedance.contact_hydraulic[x]", "impedance.contact_hydraulic[y]",
       "impedance.contact_hydraulic[z]", "impedance.contact_hydraulic[roll]", "impedance.contact_hydraulic[pitch]",
