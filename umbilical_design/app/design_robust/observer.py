@@ -30,14 +30,12 @@ plant file (the next ``design --robust`` then searches omega_nc with it).
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ...plant.file import LoadedPlant
-from .omega import RATIO_FLOOR
 
 POLE_MAX = 0.9
 """Slowest observer pole tried (z = 0.9: a time constant of ten servo periods; slower poles

@@ -17,7 +17,7 @@ When none is feasible, the result names the binding criterion at the point of la
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from ...design.servo.place import OmegaRequest, PlacePolesResult, run_place_poles

@@ -17,7 +17,6 @@ from ...numerics.stacks import eigvals_stack
 from ...plant.file import Plant
 from .coupled import CoupledModel, least_damping
 from .decay import required_decay_rate_rad_s
-from .sampled import _result, sampled_matrices
 from ...laws.platform.decoupling import LegSpaceDecoupling
 from .sampled import runtime_sampling
 from ...laws.platform.rigid_body import PlatformDynamics
