@@ -44,8 +44,8 @@ def _set(key, value):
 
 
 @pytest.mark.parametrize("what, edit, says", [
-    ("peak force 50 N, its wrench still 111 N", _set("peak_contact_force_n", 50.0),
-     "peak contact force 50 N, its stored wrench's force 111.164 N"),
+    ("peak force 50 N, its wrench still the run's", _set("peak_contact_force_n", 50.0),
+     "peak contact force 50 N, its stored wrench's force "),
     ("a duration not the scenario's", _set("duration_s", 60.0), "duration 60 s, the scenario's 70 s"),
     ("a force criterion not the scenario's", _set("force_criterion_n", 140.0),
      "force criterion 140 N, the scenario's 150 N"),

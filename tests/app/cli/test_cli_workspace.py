@@ -12,6 +12,7 @@ from umbilical_design.app.cli import main
 from umbilical_design.laws.platform.rigid_body import PlatformDynamics
 from umbilical_design.gainfile.file import write_gainfile
 
+from tests.conftest import REPO
 from tests.verify.test_verify_coupled import _hydraulic_only
 
 
@@ -45,12 +46,24 @@ def test_json_lets_a_third_party_recompute_the_modal_masses(plant, tmp_path):
     assert json.loads((tmp_path / "workspace.json").read_text())["min_least_damping"] == doc["min_least_damping"]
 
 
-def test_a_coupled_design_passes(plant, tmp_path):
-    path = tmp_path / "robust.toml"
+def test_a_coupled_design_passes():
+    r = CliRunner().invoke(main, ["workspace", "--gains", str(REPO / "examples" / "gains.toml"), "--resolution", "3",
+                                  "--quiet"])
+    assert r.exit_code == 0, r.output
+    assert "ok" in r.output.splitlines()[-1] and "ok" in r.output.splitlines()[-2]
+
+
+def test_a_slow_pole_fails_the_decay_bound_though_the_damping_holds(plant, tmp_path):
+    """A design at 0.3 omega_h (800 kg) keeps every pole's damping above 0.15 but a real pole
+    decays at about 0.2 rad/s, a 5 s time constant: the decay bound refuses it, by name."""
+    path = tmp_path / "slow.toml"
     write_gainfile(path, _hydraulic_only(plant, load_mass_kg=800.0, ratio=0.3))
     r = CliRunner().invoke(main, ["workspace", "--gains", str(path), "--resolution", "3", "--quiet"])
-    assert r.exit_code == 0, r.output
-    assert "ok" in r.output.splitlines()[-1]
+    assert r.exit_code == 1, r.output
+    damping = next(line for line in r.output.splitlines() if line.startswith("damping"))
+    assert damping.endswith(": ok"), damping
+    assert "its slowest pole decays at" in r.output and "below the required 4 rad/s" in r.output
+    assert "least damping" not in r.output.splitlines()[-1]
 
 
 def test_bad_input_is_one_line_exit_2(tmp_path):

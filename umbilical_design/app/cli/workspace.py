@@ -126,11 +126,22 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
         if mission is not None:
             click.echo("the plant file's section (SI; the box proven above):\n" + mission.section_toml().rstrip())
     if not study.ok:
-        w = study.grid.worst
-        raise CriterionFailed(f"the coupled loop's least damping {study.grid.min_least_damping:.4g} (pole "
-                              f"{w.damping_pole.real:.4g}{w.damping_pole.imag:+.4g}j rad/s at pose {[round(float(v), 5) for v in w.pose]}) "
-                              f"is below workspace.min_coupled_damping = {study.grid.required_min_damping:g}"
-                              + ("" if study.grid.reachable else "; a workspace pose is out of the legs' reach"))
+        g = study.grid
+        w = g.worst
+        why = []
+        if g.min_least_damping < g.required_min_damping:
+            why.append(f"the coupled loop's least damping {g.min_least_damping:.4g} (pole "
+                       f"{w.damping_pole.real:.4g}{w.damping_pole.imag:+.4g}j rad/s at pose "
+                       f"{[round(float(v), 5) for v in w.pose]}) is below workspace.min_coupled_damping = "
+                       f"{g.required_min_damping:g}")
+        if not g.decays:
+            slow = g.records[g.slowest_index]
+            why.append(f"its slowest pole decays at {g.min_decay_rate_rad_s:.4g} rad/s (at pose "
+                       f"{[round(float(v), 5) for v in slow.pose]}), below the required "
+                       f"{g.required_min_decay_rate_rad_s:.4g} rad/s (1 / [runtime] watchdog_s)")
+        if not g.reachable:
+            why.append("a workspace pose is out of the legs' reach")
+        raise CriterionFailed("; ".join(why))
 
 
 def _with_mission_box(obj):

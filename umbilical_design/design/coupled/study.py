@@ -83,7 +83,10 @@ class WorkspaceStudy:
             f"continuous {min(r.least_damping for r in g.records):.4f}"
             + (f", sampled with the observer {min(r.sampled_least_damping for r in g.records):.4f})" if g.sampled else ")")
             + ": "
-            + ("ok" if g.ok else "FAILS"),
+            + ("ok" if g.min_least_damping >= g.required_min_damping else "FAILS"),
+            f"decay        slowest pole's -Re(s) {g.min_decay_rate_rad_s:.3g} rad/s at "
+            f"{describe_offset(g.records[g.slowest_index].pose - home)} (required >= "
+            f"{g.required_min_decay_rate_rad_s:.3g} rad/s): " + ("ok" if g.decays else "FAILS"),
         ]
         return "\n".join(lines)
 

@@ -10,13 +10,8 @@ or the latch (vision then sees the connector's own motion, and the speed feeds t
 a slow tracker), ``free_tracker_discount`` while the port moves free of them (the approach, the
 pins' tips in the chamfers: vision's noise, 0.3 mm, is small against the 4 mm a port reversing
 at 100 mm/s moves in a frame, and each frame's lag costs the tracking that speed change times
-40 ms). The free discount is the lateral axes' (y, z) only: along x, the insertion axis, the
-port moves slowly (``[following] port_speed_m_s[0]``, 10 mm/s, at 1 mm/s^2: the held
-discount's bias a T^2 (1 - alpha) / beta is 1.6 um there), and the free discount's speed, a
-chord of two noisy frames, is what the docking's x set point advances at: with it the pins met
-the chamfers at up to 50 mm/s and struck them with up to 219 N (inserting, seeds 0-99: 9 runs
-over the 150 N budget); x takes the held discount throughout. A sample updates the state
-(p, v) with the gains that apply at it: the switch never steps the estimate::
+40 ms). A sample updates the state (p, v) with the gains that apply at it: the switch never
+steps the estimate::
 
     predict  p- = p + v dt           (dt: time since the last sample)
     correct  r = z - p-,  p = p- + alpha r,  v = v + (beta / dt) r
@@ -139,7 +134,7 @@ class PortTracker:
 
     def sample(self, t_s: float, port, free: bool = False) -> None:
         """A vision sample of the port (x, y, z [m]) captured at ``t_s`` [s]; ``free``: the port
-        moves free of the pins (the free discount's gains on y and z; x keeps the held one)."""
+        moves free of the pins (the free discount's gains)."""
         s = self.state
         n = s.n
         if n == 0 or not t_s > s.t:
@@ -150,10 +145,8 @@ class PortTracker:
             return
         dt = t_s - s.t
         p, v, vm = s.p, s.speed, self.speed_max
-        alpha, beta = self.alpha, self.beta              # x: the held discount, free or not
+        alpha, beta = (self.free_alpha, self.free_beta) if free else (self.alpha, self.beta)
         for i in range(3):
-            if i == 1 and free:
-                alpha, beta = self.free_alpha, self.free_beta
             if n == 1:
                 vi = (port[i] - p[i]) / dt
                 p[i] = port[i]

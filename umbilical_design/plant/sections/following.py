@@ -38,9 +38,9 @@ class Following:
                                     "at the vision rate: alpha = 1 - theta^2, beta = (1 - theta)^2) while the port "
                                     "is held by the pins or the latch", gt=0, lt=1, default=0.5,
                                     why='alpha = 0.75, beta = 0.25: settles in about four frames')
-    free_tracker_discount: float = param(unit="1", doc="theta of the port tracker's lateral axes (y, z) while the port "
-                                         "moves free of the pins (the approach; docking or withdrawing with the "
-                                         "pins' tips in the chamfers); x keeps tracker_discount", gt=0, lt=1, default=0.05,
+    free_tracker_discount: float = param(unit="1", doc="theta of the port tracker while the port moves free of the "
+                                         "pins (the approach; docking or withdrawing with the pins' tips in the "
+                                         "chamfers)", gt=0, lt=1, default=0.05,
                                          why='alpha = 0.9975, beta = 0.9025: the newest frame and the last chord')
     force_budget_n: float = param(unit="N", doc="contact force the following may spend at most (Fig. 20c: 150 N; "
                                   "below limits.contact_force_limit_n)", gt=0, default=150.0,
