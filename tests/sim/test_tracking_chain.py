@@ -3,13 +3,12 @@ above the floor on §5.2's sway, and the chosen discount better than the shipped
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from umbilical_design.design.tracking_floor import PortReversal, tracking_floor
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime.config import RuntimeConfig
-from umbilical_design.sim.tracking_chain import port_wave, simulate_chain
+from umbilical_design.sim.tracking_chain import simulate_chain
 from umbilical_design.sim.tracking_design import DISCOUNT_BOUNDS, chain_max_error, vision_noise_m
 from tests.conftest import REPO
 

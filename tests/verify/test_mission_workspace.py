@@ -5,7 +5,6 @@ confirm, the §5 rig's numbers, and check-gains' workspace.mission."""
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import replace
 

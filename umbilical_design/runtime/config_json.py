@@ -37,7 +37,7 @@ from .config import RuntimeConfig
 from .config_spec import INFINITY, FieldSpec, field_specs
 
 __all__ = ["FORMAT", "GATE", "HEADER_KEYS", "JSON_GATE", "SCHEMA_VERSION", "ConfigDocumentError", "LoadedConfig",
-           "config_sha256", "config_values", "document", "document_text", "load_document", "read_document"]
+           "config_sha256", "config_values", "document", "document_bytes", "document_text", "load_document", "read_document"]
 
 FORMAT = "umbilical-runtime-config"
 """The document's format name (``header.format``)."""
@@ -326,8 +326,19 @@ def load_document(path: str | Path) -> LoadedConfig:
     >>> load_document("runtime.json").config.servo_period_s      # doctest: +SKIP
     0.002
     """
+    return read_document(document_bytes(path), source=str(path))
+
+
+def document_bytes(path: str | Path) -> bytes:
+    """The bytes of the runtime-config file at ``path`` (a regular file of at most 1 MB): what
+    :func:`read_document` reads and what an attestation signs.
+
+    Raises
+    ------
+    ConfigDocumentError
+        Unreadable (one line naming the path).
+    """
     try:
-        data = read_regular_file(path, max_bytes=MAX_FILE_BYTES, kind="a runtime-config file")
+        return read_regular_file(path, max_bytes=MAX_FILE_BYTES, kind="a runtime-config file")
     except (InputRefused, OSError) as exc:
         raise ConfigDocumentError("(file)", WHOLE_FILE, f"cannot be read: {exc}", path=str(path)) from None
-    return read_document(data, source=str(path))

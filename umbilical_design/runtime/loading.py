@@ -151,14 +151,10 @@ class Loading:
         --------
         >>> c = Controller.from_runtime_config_json("runtime.json", trusted_keys=["ci.pub"])   # doctest: +SKIP
         """
-        from ..core.safe_input import MAX_FILE_BYTES, InputRefused, read_regular_file
-        from .config_json import JSON_GATE, ConfigDocumentError, read_document
+        from .config_json import JSON_GATE, ConfigDocumentError, document_bytes, read_document
 
         sign_with = "`umbilical-design export GAINS --format json --plant PLANT --sign KEY --out FILE` on the CI"
-        try:
-            data = read_regular_file(path, max_bytes=MAX_FILE_BYTES, kind="a runtime-config file")
-        except (InputRefused, OSError) as exc:
-            raise ConfigDocumentError("(file)", WHOLE_FILE, f"cannot be read: {exc}", path=str(path)) from None
+        data = document_bytes(path)         # read once: the bytes verified are the bytes run
         if trusted_keys is not None:
             from ..verify.attestation import verify_attestation
 
