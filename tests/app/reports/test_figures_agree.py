@@ -24,7 +24,8 @@ def _check(report, name):
 
 def test_every_figure_is_there(shipped_report):
     _, _, _, report = shipped_report
-    assert set(_figures(report)) == {"servo_step", "servo_bode", "workspace_damping", "docking_force", "docking_error"}
+    assert set(_figures(report)) == {"servo_step", "servo_bode", "workspace_damping", "workspace_decay", "docking_force",
+                                        "docking_error"}
 
 
 def test_workspace_figure_marks_the_least_damping_coupled_damping_judges(shipped_report):
@@ -36,6 +37,16 @@ def test_workspace_figure_marks_the_least_damping_coupled_damping_judges(shipped
     assert data.least in (data.continuous[data.worst_index], data.sampled[data.worst_index])
     # the sampled loop is drawn, and here it is the one that judges (the continuous is higher)
     assert np.all(np.isfinite(data.sampled)) and np.nanmin(data.sampled) < np.min(data.continuous)
+
+
+def test_decay_figure_marks_the_slowest_pole_coupled_decay_rate_judges(shipped_report):
+    _, _, _, report = shipped_report
+    data, check = _figures(report)["workspace_decay"], _check(report, "coupled.decay_rate")
+    # the same cached proof as the gate's: equal, not close
+    assert data.least == check.value
+    assert data.required == check.limit
+    assert data.least in (data.continuous[data.worst_index], data.sampled[data.worst_index])
+    assert np.all(data.continuous > 0) and np.all(np.isfinite(data.sampled))
 
 
 def test_step_figure_shows_the_overshoot_the_gate_re_derived(shipped_report):

@@ -51,7 +51,8 @@ def report_figures(gf: Any, run: Any | None) -> list[ReportFigure]:
     ``run`` (the docking proof's re-run; None: no docking figures)."""
     from .docking_series import docking_error_data, docking_error_plot, docking_force_data, docking_force_plot
     from .servo_response import servo_bode_data, servo_bode_plot, servo_step_data, servo_step_plot
-    from .workspace_damping import workspace_damping_data, workspace_damping_plot
+    from .workspace_damping import (workspace_damping_data, workspace_damping_plot, workspace_decay_data,
+                                    workspace_decay_plot)
 
     out: list[ReportFigure] = []
 
@@ -67,6 +68,9 @@ def report_figures(gf: Any, run: Any | None) -> list[ReportFigure]:
         add("workspace_damping", "stability", "Least damping of the coupled platform at every workspace pose "
             "the gate proves, continuous and as the runtime samples it; coupled.damping judges the least.",
             workspace_damping_data(gf), workspace_damping_plot)
+        add("workspace_decay", "stability", "Decay rate of the slowest pole of the coupled platform at every "
+            "workspace pose, continuous and sampled (−ln|z|/T); coupled.decay_rate judges the least against "
+            "1 / watchdog_s.", workspace_decay_data(gf), workspace_decay_plot)
     if run is not None:
         add("docking_force", "docking", "Interaction force of the docking proof: the compensated force the "
             "runtime's screen held to its safe-stop limit, the raw plate reading (which carries the front "
