@@ -36,6 +36,14 @@ class CasadiOps:
     def either(a, b):
         return ca.logic_or(a, b)
 
+    @staticmethod
+    def both(a, b):
+        return ca.logic_and(a, b)
+
+    @staticmethod
+    def negate(a):
+        return ca.logic_not(a)
+
     sqrt, fabs, sign, tanh, sin, cos = (staticmethod(ca.sqrt), staticmethod(ca.fabs), staticmethod(ca.sign),
                                         staticmethod(ca.tanh), staticmethod(ca.sin), staticmethod(ca.cos))
 
@@ -50,6 +58,16 @@ class CasadiOps:
     @staticmethod
     def const(values):
         return ca.DM(list(map(float, values)))
+
+    @staticmethod
+    def inv(a):
+        """The inverse of a square matrix (CasADi's symbolic factorisation)."""
+        return ca.inv(a)
+
+    @staticmethod
+    def rows_over(a, column):
+        """Row i of ``a`` divided by ``column``'s entry i (``column`` n x 1)."""
+        return a / ca.repmat(column, 1, a.shape[1])
 
 
 CASADI_OPS = CasadiOps()

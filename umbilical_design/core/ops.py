@@ -6,7 +6,8 @@ argument and uses only ``+ - * /``, comparisons and the functions below (``if_el
 ``fmin``, ``fmax``; the plant laws also ``sqrt``, ``fabs``, ``sign``, ``tanh``, ``sin``,
 ``cos``, ``vcat`` (a column of scalars or columns), ``sum`` (of a column) and ``const`` (a
 constant vector in the back-end's own type); the runtime's laws also ``clip`` (a saturation),
-``inside`` (an open interval's test, False for NaN), ``either`` (a logical or) and ``copysign``). ``FLOAT_OPS``
+``inside`` (an open interval's test, False for NaN), ``either``, ``both`` and ``negate`` (logical
+or, and, not) and ``copysign``). ``FLOAT_OPS``
 lives here (standard library only); the CasADi back-end lives in ``sim`` so that importing a
 law never imports CasADi.
 """
@@ -64,6 +65,14 @@ class FloatOps:
     def either(a, b):
         return a or b
 
+    @staticmethod
+    def both(a, b):
+        return a and b
+
+    @staticmethod
+    def negate(a):
+        return not a
+
 
 FLOAT_OPS = FloatOps()
 
@@ -84,6 +93,17 @@ class NumpyOps:
     def if_else(condition, if_true, if_false):
         import numpy as np
         return np.where(condition, if_true, if_false)
+
+    @staticmethod
+    def inv(a):
+        """The inverse of a square matrix (LAPACK's LU)."""
+        import numpy as np
+        return np.linalg.inv(a)
+
+    @staticmethod
+    def rows_over(a, column):
+        """Row i of ``a`` divided by ``column``'s entry i (``column`` n x 1)."""
+        return a / column
 
     @staticmethod
     def fmin(a, b):
@@ -109,6 +129,16 @@ class NumpyOps:
     def either(a, b):
         import numpy as np
         return np.logical_or(a, b)
+
+    @staticmethod
+    def both(a, b):
+        import numpy as np
+        return np.logical_and(a, b)
+
+    @staticmethod
+    def negate(a):
+        import numpy as np
+        return np.logical_not(a)
 
 
 NUMPY_OPS = NumpyOps()

@@ -56,6 +56,7 @@ from dataclasses import fields
 from ..core.statefields import delegate
 from ..laws.impedance.adaptive import AdaptiveEstimator
 from ..laws.impedance.target import ImpedanceFilter, impedance_drive, impedance_filter, impedance_step
+from .cartesian_step import admittance, dock_set_point, drive_force, impedance_axes
 from .state_parts import ImpedanceState
 
 __all__ = ["CartesianImpedance", "DOCK", "FOLLOW", "RELAX", "WITHDRAW"]
@@ -234,10 +235,7 @@ class CartesianImpedance:
         ws = self.state
         x_d, v_d = ws.x_d, ws.v_d
         mode = DOCK if docking is True else (FOLLOW if docking is False else docking)
-        if force[0] * force[0] + force[1] * force[1] + force[2] * force[2] > self.force_limit * self.force_limit:
-            force = ws.f_used               # over the limit: no drive (the stop's spike), the last one held
-        else:
-            ws.f_used[:] = force
+        force = drive_force(self, ws, force)
         if mode == RELAX:
             if self.latched_filters is not None:
                 self._follow_latched(force, orientation, relax=True)
@@ -248,24 +246,7 @@ class CartesianImpedance:
             return
         vx, vy, vz = port_speed
         if mode == DOCK:
-            # the estimator's origin moves with the port's tracked x speed: the estimate follows
-            # a moving port, and its x stays near the port (eq. 78's discrete step needs
-            # dt <= 2 / (gamma1 x^2 + gamma2), which a fixed origin would break as the port recedes)
-            # the insertion: on at the search speed while the faces have not met and the push
-            # stays below the insertion force (the bores' friction is no face)
-            search = self.search_speed if force[0] <= self.gate or (
-                force[0] <= self.insert_force and not port_x_m - pose_x_m <= 0.0) else 0.0
-            ws.origin += (vx + search) * self.dt
-            o = ws.origin
-            xd = o + self.estimator.update(pose_x_m - o, force[0], self.dt)
-            if self.search_speed > 0.0:
-                # eq. 80's set point moves forward at most at the port's speed plus the approach's
-                # (engaged at the pins' reach it would step the 48 mm of x_e_initial at once: a
-                # 20 m/s^2 kick the force plate reads as a contact force over the limit)
-                lim = x_d[0] + (vx + self.set_point_speed) * self.dt
-                xd = lim if xd > lim else xd
-            x_d[0] = xd
-            v_d[0] = vx + search
+            dock_set_point(self, ws, force, pose_x_m, port_x_m, vx, self._estimate)
         elif mode == FOLLOW:
             shift = port_x_m - ws.latch_port_x
             x_d[0] = ws.latch_x + (shift if shift == shift else 0.0)
@@ -281,33 +262,20 @@ class CartesianImpedance:
         x_d[1], x_d[2] = port_y_m, port_z_m
         v_d[1], v_d[2] = vy, vz
         x_d[3], x_d[4], x_d[5] = orientation
-        xc, vc, k_d, b_d, f_r, filters = ws.xc, ws.vc, self.k_d, self.b_d, self.f_r, self.filters
-        dock = mode == DOCK
-        half = 0.5 * self.dt
-        lateral = 0
-        if mode != FOLLOW and self.latched_filters is not None:
-            lateral = 1                      # y, z: the latched admittance (module docstring)
-            fl = self.latched_filters
-            # docking with the pins in the chamfers (the port free of them): the admittance moves
-            # on at the port's tracked speed; in the bores the pins carry the connector along
-            gap = port_x_m - pose_x_m
-            chamfer = (mode == DOCK or mode == WITHDRAW) and not gap <= self.bore_gap
-            fade = 0.0
+        # y, z the latched admittance (module docstring): docking with the pins in the chamfers
+        # (the port free of them) it moves on at the port's tracked speed; in the bores the pins
+        # carry the connector along
+        lateral = mode != FOLLOW and self.latched_filters is not None
+        chamfer, fade = False, 0.0
+        if lateral:
+            chamfer = (mode == DOCK or mode == WITHDRAW) and not port_x_m - pose_x_m <= self.bore_gap
             if mode == WITHDRAW:         # RELAX's feed-forward handed over to FOLLOW's drag (see withdraw)
                 ws.relax_fade = fade = ws.relax_fade * HANDOVER_DECAY
-            for i, v, p in ((1, vy, port_y_m), (2, vz, port_z_m)):
-                if chamfer:          # on the tracked port, its speed fed forward, k_d's spring (no pins yet)
-                    self._admittance(i, force[i], v, self.chamfer_filters[i], p)
-                else:
-                    self._admittance(i, force[i], fade * ws.u_r[i])
-        for i in range(6):
-            if lateral and (i == 1 or i == 2):
-                continue
-            # desired force f_r while docking; zero otherwise (follow with no force); the set
-            # point taken at the middle of the force period it is held over (x_d + x_d' dt/2),
-            # so a port at constant speed costs the zero-order hold no lag
-            w = impedance_drive(k_d[i], x_d[i] + v_d[i] * half, f_r[i] if dock else 0.0, force[i], b_d[i], v_d[i])
-            xc[i], vc[i] = impedance_step(filters[i], xc[i], vc[i], w)
+        impedance_axes(self, ws, force, lateral, chamfer, fade, mode == DOCK)
+
+    def _estimate(self, x: float, f: float) -> float:
+        """The estimator's step (eq. 80's set point [m from the origin])."""
+        return self.estimator.update(x, f, self.dt)
 
     def _follow_latched(self, force: list, orientation, relax: bool = False) -> None:
         """``FOLLOW`` with the latched admittance: per translation axis m_f x'' + b_f x' = -f
@@ -324,21 +292,13 @@ class CartesianImpedance:
             x_d[i], v_d[i] = orientation[i - 3], 0.0
             xc[i], vc[i] = impedance_step(filters[i], xc[i], vc[i], impedance_drive(k_d[i], x_d[i], 0.0, force[i]))
 
-    def _admittance(self, i: int, f: float, v_ff: float = 0.0, flt=None, x_set: float = 0.0) -> None:
-        """One force period of the engaged admittance on translation axis ``i`` (docstring of
-        ``latched``): the filter (m_f, b_f + b_h, 0) driven by b_h u - f, then u's low pass; with
-        ``flt`` (the filter (m_f, b_f + b_h, k_d)) on the set point ``x_set`` and its speed
-        ``v_ff``: k_d x_set + b_f v_ff + b_h u - f (docking, the pins still in the chamfers)."""
+    def _admittance(self, i: int, f: float, v_ff: float = 0.0) -> None:
+        """One force period of the engaged admittance alone on translation axis ``i`` (docstring
+        of ``latched``): the filter (m_f, b_f + b_h, 0) driven by b_f v_ff + b_h u - f, then u's
+        and u_r's low passes (``cartesian_step.admittance``)."""
         ws = self.state
-        xc, vc, u = ws.xc, ws.vc, ws.u
-        if flt is None:
-            flt, k, x_set = self.latched_filters[i], 0.0, xc[i]
-        else:
-            k = self.k_d[i]
-        ws.x_d[i], ws.v_d[i] = x_set, v_ff
-        xc[i], vc[i] = impedance_step(flt, xc[i], vc[i], k * x_set + self.b_f[i] * v_ff + self.b_h[i] * u[i] - f)
-        u[i] += self.u_gain * (vc[i] - u[i])
-        ws.u_r[i] += self.u_r_gain * (vc[i] - ws.u_r[i])
+        ws.x_d[i], ws.v_d[i], ws.xc[i], ws.vc[i], ws.u[i], ws.u_r[i] = admittance(
+            self, ws, i, f, v_ff, self.latched_filters[i], 0.0, ws.xc[i])
 
     @property
     def x_e_estimate_m(self) -> float:

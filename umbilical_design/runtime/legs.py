@@ -26,8 +26,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..core.ops import NUMPY_OPS
 from ..laws.platform.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
-from ..laws.platform.stewart import _rotation_entries
+from ..laws.platform.decoupling_refresh import body_mass_entries, cylinder_stiffness, decoupling_of
 from ..laws.hydraulic.command import ThreeStateGains, three_state_commands
 from ..laws.hydraulic.observer import ObserverCoefficients, observer_correct, observer_predict
 from ..laws.hydraulic.valve import FlowCompensation
@@ -93,87 +94,19 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         return True
 
     def _d(self, pose) -> np.ndarray:
-        """D(q) = w_nom^2 K_h(q)^-1 J^-T M(q) J^-1: M(q) (eq. 14's, as ``PlatformDynamics.mass_matrix``)
-        assembled on floats from its blocks, M = m [[I, A], [A^T, A^T A]] + [[0, 0], [0, E^T I_B E]]
-        + m_leg J^T J with A = -[R r_c]x E and I_B = R I R^T."""
+        """D(q) = w_nom^2 K_h(q)^-1 J^-T M(q) J^-1 by ``laws.platform.decoupling_refresh`` (the
+        generated C core's refresh evaluates the same laws): J(q) and M(q) on floats, packed
+        into their buffers, the products and inverses in numpy."""
         q = [float(v) for v in pose]
         lengths = self._lengths
         r0, r1, r2, r3, r4, r5 = self.stewart.jacobian_rows(q, lengths)
         j = self._j
         _pack36(j, 0, *r0, *r1, *r2, *r3, *r4, *r5)        # (into the buffer: no nested-list parse)
-        m, m_leg, cx, cy, cz, i00, i01, i02, i10, i11, i12, i20, i21, i22 = self._body
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(q[3], q[4], q[5])
-        cp, sp, cyw, syw = math.cos(q[4]), math.sin(q[4]), math.cos(q[5]), math.sin(q[5])
-        # E (euler rates -> angular velocity): columns (cy cp, sy cp, -sp), (-sy, cy, 0), (0, 0, 1)
-        e00, e01, e10, e11, e20 = cyw * cp, -syw, syw * cp, cyw, -sp
-        rx = r00 * cx + r01 * cy + r02 * cz          # rho = R r_c
-        ry = r10 * cx + r11 * cy + r12 * cz
-        rz = r20 * cx + r21 * cy + r22 * cz
-        # A = -[rho]x E, [rho]x = [[0, -rz, ry], [rz, 0, -rx], [-ry, rx, 0]]
-        a00, a01, a02 = rz * e10 - ry * e20, rz * e11, -ry
-        a10, a11, a12 = -rz * e00 + rx * e20, -rz * e01, rx
-        a20, a21, a22 = ry * e00 - rx * e10, ry * e01 - rx * e11, 0.0
-        # I_B = R I R^T: T = R I first
-        t00 = r00 * i00 + r01 * i10 + r02 * i20
-        t01 = r00 * i01 + r01 * i11 + r02 * i21
-        t02 = r00 * i02 + r01 * i12 + r02 * i22
-        t10 = r10 * i00 + r11 * i10 + r12 * i20
-        t11 = r10 * i01 + r11 * i11 + r12 * i21
-        t12 = r10 * i02 + r11 * i12 + r12 * i22
-        t20 = r20 * i00 + r21 * i10 + r22 * i20
-        t21 = r20 * i01 + r21 * i11 + r22 * i21
-        t22 = r20 * i02 + r21 * i12 + r22 * i22
-        b00 = t00 * r00 + t01 * r01 + t02 * r02
-        b01 = t00 * r10 + t01 * r11 + t02 * r12
-        b02 = t00 * r20 + t01 * r21 + t02 * r22
-        b11 = t10 * r10 + t11 * r11 + t12 * r12
-        b12 = t10 * r20 + t11 * r21 + t12 * r22
-        b22 = t20 * r20 + t21 * r21 + t22 * r22
-        # I_B E (E's third column is e_z), then E^T (I_B E)
-        c00 = b00 * e00 + b01 * e10 + b02 * e20
-        c01 = b00 * e01 + b01 * e11
-        c10 = b01 * e00 + b11 * e10 + b12 * e20
-        c11 = b01 * e01 + b11 * e11
-        c20 = b02 * e00 + b12 * e10 + b22 * e20
-        c21 = b02 * e01 + b12 * e11
-        g00 = e00 * c00 + e10 * c10 + e20 * c20
-        g01 = e00 * c01 + e10 * c11 + e20 * c21
-        g02 = e00 * b02 + e10 * b12 + e20 * b22
-        g11 = e01 * c01 + e11 * c11
-        g12 = e01 * b02 + e11 * b12
-        g22 = b22
-        h00 = m * (a00 * a00 + a10 * a10 + a20 * a20) + g00      # m A^T A + E^T I_B E
-        h01 = m * (a00 * a01 + a10 * a11 + a20 * a21) + g01
-        h02 = m * (a00 * a02 + a10 * a12 + a20 * a22) + g02
-        h11 = m * (a01 * a01 + a11 * a11 + a21 * a21) + g11
-        h12 = m * (a01 * a02 + a11 * a12 + a21 * a22) + g12
-        h22 = m * (a02 * a02 + a12 * a12 + a22 * a22) + g22
-        ma0, ma1, ma2, ma3, ma4, ma5, ma6, ma7, ma8 = (m * a00, m * a01, m * a02, m * a10, m * a11, m * a12,
-                                                       m * a20, m * a21, m * a22)
         mm = self._m
-        _pack36(mm, 0, m, 0.0, 0.0, ma0, ma1, ma2,
-                0.0, m, 0.0, ma3, ma4, ma5,
-                0.0, 0.0, m, ma6, ma7, ma8,
-                ma0, ma3, ma6, h00, h01, h02,
-                ma1, ma4, ma7, h01, h11, h12,
-                ma2, ma5, ma8, h02, h12, h22)
-        if m_leg:
-            mm += m_leg * (j.T @ j)
-        ji = np.linalg.inv(j)
-        ml = ji.T @ mm @ ji
+        _pack36(mm, 0, *body_mass_entries(q, self._body))
         k = self._k
-        _pack6(k, 0, *self._stiffness_floats(lengths))
-        return self._w2 * (0.5 * (ml + ml.T)) / k
-
-    def _stiffness_floats(self, lengths: list) -> list:
-        """K_i [N/m] at the leg ``lengths`` [m] (six floats), each extension clipped to the stroke."""
-        beta, a1, a2, v1_dead, v2_dead, stroke = self._cylinder
-        lo = self.stewart.length_min_m
-        out = []
-        for length in lengths:
-            y = min(max(length - lo, 0.0), stroke)
-            out.append(beta * (a1 * a1 / (v1_dead + a1 * y) + a2 * a2 / (v2_dead + a2 * (stroke - y))))
-        return out
+        _pack6(k, 0, *cylinder_stiffness(lengths, self._cylinder, self.stewart.length_min_m))
+        return decoupling_of(j, mm, k, self._w2, self._body[1], NUMPY_OPS)
 
     def stiffness(self, pose) -> np.ndarray:
         """K_i [N/m] at the legs' extensions at ``pose`` (clipped to the stroke)."""

@@ -35,6 +35,34 @@ def _rotation_entries(roll: float, pitch: float, yaw: float, cos=math.cos, sin=m
             -sp, cp * sr, cp * cr)
 
 
+def leg_jacobian_rows(q, legs, lengths: list, ops=None) -> list[list]:
+    """dl/dq of eq. 12 as six rows of six, the leg lengths at ``q`` into ``lengths`` (a list of
+    six): the general form of :meth:`Stewart.jacobian_rows` (``legs``: six (A_i, B_i) joint
+    triples [m]). ``ops`` (default: floats) the back-end's cos, sin and sqrt: on CasADi scalars,
+    of symbolic joints as well, it is the refresh of D(q) in the generated C core.
+
+    With n_i the unit leg vector and w_i = (R A_i) x n_i, row i is [n_i^T, w_i^T E], where
+    E maps (roll, pitch, yaw) rates to the angular velocity of R = Rz Ry Rx:
+    E = [Rz Ry e_x, Rz e_y, e_z]."""
+    cos, sin, sqrt = (math.cos, math.sin, math.sqrt) if ops is None else (ops.cos, ops.sin, ops.sqrt)
+    x, y, z, ro, pi, ya = q
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya, cos, sin)
+    cy, sy = cos(ya), sin(ya)
+    e0x, e0y, e0z = r00, r10, r20                 # E's first column, Rz Ry e_x
+    rows = []
+    for i, ((ax, ay, az), (bx, by, bz)) in enumerate(legs):
+        px = r00 * ax + r01 * ay + r02 * az
+        py = r10 * ax + r11 * ay + r12 * az
+        pz = r20 * ax + r21 * ay + r22 * az
+        vx, vy, vz = px + x - bx, py + y - by, pz + z - bz
+        lengths[i] = length = sqrt(vx * vx + vy * vy + vz * vz)
+        inv = 1.0 / length
+        nx, ny, nz = vx * inv, vy * inv, vz * inv
+        wx, wy, wz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
+        rows.append([nx, ny, nz, wx * e0x + wy * e0y + wz * e0z, wy * cy - wx * sy, wz])
+    return rows
+
+
 def rotation(roll: float, pitch: float, yaw: float, out: Array | None = None) -> Array:
     """R = Rz(yaw) Ry(pitch) Rx(roll) (3x3).
 
@@ -269,19 +297,16 @@ class Stewart:
     def jacobian_rows(self, q, lengths: list | None = None) -> list[list[float]]:
         """dl/dq of eq. 12 (with J = dl/dq as eq. 13 needs), as six rows of six floats; with
         ``lengths`` (a list of six), the leg lengths at ``q`` into it as well (the norms the rows
-        divide by: :meth:`leg_lengths`' values to the bit).
-
-        With n_i the unit leg vector and w_i = (R A_i) x n_i, row i is [n_i^T, w_i^T E], where
-        E maps (roll, pitch, yaw) rates to the angular velocity of R = Rz Ry Rx:
-        E = [Rz Ry e_x, Rz e_y, e_z]."""
-        x, y, z, ro, pi, ya = q
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya)
-        cy, sy = math.cos(ya), math.sin(ya)
-        e0x, e0y, e0z = r00, r10, r20                 # E's first column, Rz Ry e_x
-        sqrt = math.sqrt
-        rows = []
+        divide by: :meth:`leg_lengths`' values to the bit). :func:`leg_jacobian_rows`, with the
+        zero products skipped when every joint lies in its frame's x = 0 plane (the same bits)."""
         ls = [0.0] * 6 if lengths is None else lengths
         if self._planar:                               # (as in leg_lengths: the zeros skipped)
+            x, y, z, ro, pi, ya = q
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_entries(ro, pi, ya)
+            cy, sy = math.cos(ya), math.sin(ya)
+            e0x, e0y, e0z = r00, r10, r20                 # E's first column, Rz Ry e_x
+            sqrt = math.sqrt
+            rows = []
             j = self._joints_yz
             for i in range(6):
                 ay, az, by, bz = j[4 * i:4 * i + 4]
@@ -295,17 +320,7 @@ class Stewart:
                 wx, wy, wz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
                 rows.append([nx, ny, nz, wx * e0x + wy * e0y + wz * e0z, wy * cy - wx * sy, wz])
             return rows
-        for i, ((ax, ay, az), (bx, by, bz)) in enumerate(self._legs):
-            px = r00 * ax + r01 * ay + r02 * az
-            py = r10 * ax + r11 * ay + r12 * az
-            pz = r20 * ax + r21 * ay + r22 * az
-            vx, vy, vz = px + x - bx, py + y - by, pz + z - bz
-            ls[i] = length = sqrt(vx * vx + vy * vy + vz * vz)
-            inv = 1.0 / length
-            nx, ny, nz = vx * inv, vy * inv, vz * inv
-            wx, wy, wz = py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx
-            rows.append([nx, ny, nz, wx * e0x + wy * e0y + wz * e0z, wy * cy - wx * sy, wz])
-        return rows
+        return leg_jacobian_rows(q, self._legs, ls)
 
     # -- array API ----------------------------------------------------------------------------
     def inverse(self, pose: Array, out: Array | None = None) -> Array:
