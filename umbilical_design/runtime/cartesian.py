@@ -56,7 +56,7 @@ from dataclasses import fields
 from ..core.statefields import delegate
 from ..laws.impedance.adaptive import AdaptiveEstimator
 from ..laws.impedance.target import ImpedanceFilter, impedance_drive, impedance_filter, impedance_step
-from .cartesian_step import admittance, dock_set_point, drive_force, impedance_axes
+from .cartesian_step import admittance, dock_set_point, drive_force, impedance_axes, in_chamfers, other_set_points
 from .state_parts import ImpedanceState
 
 __all__ = ["CartesianImpedance", "DOCK", "FOLLOW", "RELAX", "WITHDRAW"]
@@ -259,16 +259,14 @@ class CartesianImpedance:
             ws.latch_x += v * self.dt
             x_d[0] = ws.latch_x
             v_d[0] = v
-        x_d[1], x_d[2] = port_y_m, port_z_m
-        v_d[1], v_d[2] = vy, vz
-        x_d[3], x_d[4], x_d[5] = orientation
+        other_set_points(ws, port_y_m, port_z_m, orientation, vy, vz)
         # y, z the latched admittance (module docstring): docking with the pins in the chamfers
         # (the port free of them) it moves on at the port's tracked speed; in the bores the pins
         # carry the connector along
         lateral = mode != FOLLOW and self.latched_filters is not None
         chamfer, fade = False, 0.0
         if lateral:
-            chamfer = (mode == DOCK or mode == WITHDRAW) and not port_x_m - pose_x_m <= self.bore_gap
+            chamfer = (mode == DOCK or mode == WITHDRAW) and in_chamfers(self, port_x_m, pose_x_m)
             if mode == WITHDRAW:         # RELAX's feed-forward handed over to FOLLOW's drag (see withdraw)
                 ws.relax_fade = fade = ws.relax_fade * HANDOVER_DECAY
         impedance_axes(self, ws, force, lateral, chamfer, fade, mode == DOCK)

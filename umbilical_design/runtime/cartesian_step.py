@@ -6,6 +6,8 @@ once over ``ops`` (``core.ops``): the runtime steps it on floats, the generated 
   it is held);
 - :func:`dock_set_point`: ``DOCK``'s x set point: the search on the face not yet met, the
   estimator's origin moved at the port's speed, eq. 80 from the estimator, rate-limited;
+- :func:`other_set_points`, :func:`in_chamfers`: y, z and the rotations' set points; the pins
+  short of their bores;
 - :func:`impedance_axes`: the six axes: y, z the engaged admittance (on the tracked port in the
   chamfers, the admittance alone in the bores) or the target impedance, the others eq. 45's.
 
@@ -20,7 +22,8 @@ from __future__ import annotations
 from ..core.ops import FLOAT_OPS
 from ..laws.impedance.target import impedance_drive, impedance_step
 
-__all__ = ["admittance", "dock_set_point", "drive_force", "impedance_axes", "select"]
+__all__ = ["admittance", "dock_set_point", "drive_force", "impedance_axes", "in_chamfers", "other_set_points",
+           "select"]
 
 
 def select(cond, when_true, when_false, ops=FLOAT_OPS) -> tuple:
@@ -65,6 +68,19 @@ def dock_set_point(c, s, force, pose_x_m, port_x_m, port_speed_x, estimate, ops=
     lim = s.x_d[0] + (port_speed_x + c.set_point_speed) * c.dt
     s.x_d[0] = ops.if_else(ops.both(c.search_speed > 0.0, xd > lim), lim, xd)
     s.v_d[0] = port_speed_x + search
+
+
+def other_set_points(s, port_y_m, port_z_m, orientation, port_speed_y, port_speed_z) -> None:
+    """y, z on the tracked port and its speed, the rotations on ``orientation`` [rad]."""
+    s.x_d[1], s.x_d[2] = port_y_m, port_z_m
+    s.v_d[1], s.v_d[2] = port_speed_y, port_speed_z
+    s.x_d[3], s.x_d[4], s.x_d[5] = orientation
+
+
+def in_chamfers(c, port_x_m, pose_x_m, ops=FLOAT_OPS):
+    """The pins short of their bores: the port's x less the connector's above ``c.bore_gap``
+    [m] (unknown, NaN: not in the bores)."""
+    return ops.negate(port_x_m - pose_x_m <= c.bore_gap)
 
 
 def admittance(c, s, i: int, f, v_ff, flt, k, x_set) -> tuple:

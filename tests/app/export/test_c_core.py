@@ -1,5 +1,5 @@
 """`umbilical-design export --format c`: the generated C of the leg servos' core and of the adaptive
-estimator compiles with the system compiler under -std=c99 -Wall -Werror -O2 and gives the
+estimator (the refresh of D(q) and the impedance: test_c_refresh_impedance.py) compiles with the system compiler under -std=c99 -Wall -Werror -O2 and gives the
 Python runtime's commands, states and estimates, on chosen cases (saturation, missing readings
 and pressures, the flags off; the contact gate and the stiffness bounds) and on every servo tick
 and force sample of a whole docking run; a perturbed number is seen; bad input exits 2."""
@@ -212,7 +212,9 @@ def test_the_estimator_steps_as_the_python_one(exported, cfg):
 @pytest.mark.slow
 def test_a_whole_docking_run_replays_tick_for_tick(exported):
     """Every servo tick of the shipped gains' inserting run (preparation, approach, docking,
-    following, returning), each from the recorded state and chained on the C's own state."""
+    following, returning), each from the recorded state and chained on the C's own state; every
+    force sample of the estimator, every refresh of D(q), every docking step of the impedance."""
+    from umbilical_design.runtime.cartesian import DOCK
     from umbilical_design.runtime.phases import Phase
     from umbilical_design.verify.docking_scenarios import SCENARIOS
 
@@ -227,6 +229,16 @@ def test_a_whole_docking_run_replays_tick_for_tick(exported):
     assert len(g.estimator_inputs) > 100              # the docking's force samples
     rc, got = c_golden.replay_estimator(exe, g.estimator_inputs)
     assert set(rc) == {0} and disagreement(got, g.estimator_outputs).size == 0
+    # the refreshes of D(q) along the run (every phase the legs move in) and D's agreement
+    assert len(g.refresh_poses) > 100 and g.refresh_ok.all()
+    rc, got = c_golden.replay_refresh(exe, g.refresh_poses)
+    assert set(rc) == {0}
+    assert c_golden.matrix_disagreement(got, g.refresh_outputs, REL_TOL, FLOOR_OF_SCALE).size == 0
+    # every docking force sample of the impedance (the other modes are the host's)
+    dock = g.impedance_modes == DOCK
+    assert dock.sum() > 100 and set(g.impedance_phases[dock].tolist()) == {int(Phase.DOCKING)}
+    rc, got = c_golden.replay_impedance(exe, g.impedance_inputs[dock])
+    assert set(rc) == {0} and disagreement(got, g.impedance_outputs[dock]).size == 0
 
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path):

@@ -1,7 +1,8 @@
 """The runtime's real-time numeric core as generated C99: ``export GAINS --format c --out DIR``.
 
-Two functions, each evaluated once on CasADi scalars through the very law functions the Python
-runtime calls on floats, then written as C by CasADi's code generator:
+Four functions, each evaluated once on CasADi scalars through the very law functions the Python
+runtime calls on floats, then written as C by CasADi's code generator (the refresh of D(q) and
+the docking impedance: :mod:`.c_impedance`):
 
 - the servo tick's leg servos (``ud_core``): the leg-state observer's prediction and correction
   (``hydraulic.observer``), the three-state command (``hydraulic.command``, eq. 36), the
@@ -16,23 +17,32 @@ those are in ``ud_config.c`` (every double as ``%.17g``, exact), the working sta
 the caller owns, CasADi's work arrays inside it (:mod:`.c_wrapper` writes the header and the
 wrappers).
 
+- the refresh of D(q) and D^-1 at a pose (``ud_refresh_core``, ``ConfiguredDecoupling.refresh``);
+- the docking force sample of the Cartesian impedance around the estimator
+  (``ud_impedance_core``, ``CartesianImpedance.step`` in ``DOCK``).
+
 Not in C (the host keeps them): the LVDT glitch gate (it compares the next reading with
-``ud_output.predicted_*``, the next tick's prediction) and the watchdog; the refresh of D(q)
-(``ud_set_decoupling`` takes D and D^-1); the Cartesian impedance's set points and filters
-around the estimator (its modes, the origin, the search, the engaged admittance); the
-reference, the kinematics, the screens and the phase machine.
+``ud_output.predicted_*``, the next tick's prediction) and the watchdog; the refresh's schedule
+(every ``REFRESH_TICKS`` ticks, when the pose moved); the force loop's other modes (following,
+the undock's relax, the withdrawal: set points from the latch, branch-heavy supervisory logic
+switched by the phase machine) and the engagement's origin; the reference, the kinematics, the
+screens, the plate's inertia and the phase machine.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ...core.errors import GainFileError, ParameterError
 from ...gainfile.file import GainFile
-from ...runtime.activation import activation_checks, decoupling_from
+from ...runtime.activation import activation_checks, decoupling_from, impedance_from
 from ...runtime.config import RuntimeConfig
-from .c_wrapper import CONFIG_FIELDS, ESTIMATOR, FUNCTION, c_files
+from .c_impedance import impedance_function, impedance_values, refresh_function, refresh_values
+from .c_wrapper import ESTIMATOR, FUNCTION, IMPEDANCE, REFRESH, c_files, config_vector
+
+UNBOUNDED = ("force_limit_n", "search_gate_n", "insertion_force_n", "bore_gap_m", "set_point_speed_m_s")
+"""Config entries an infinity is a value of (a limit or gate that is off), written ``HUGE_VAL``."""
 
 __all__ = ["CCoreExport", "config_values", "core_function", "estimator_function", "export_c_core", "generate"]
 
@@ -44,7 +54,10 @@ def config_values(cfg: RuntimeConfig) -> dict[str, tuple[float, ...]]:
 
     k0, kx0 = initial_estimates(cfg.k_e_initial_n_per_m, cfg.x_e_initial_m, cfg.adaptive_stiffness_min_n_per_m,
                                 cfg.adaptive_stiffness_max_n_per_m)
-    return {
+    _, impedance = impedance_from(cfg)
+    # the refresh's numbers even without the decoupling on (ud_refresh then computes a D unused)
+    dec = decoupling_from(cfg if cfg.decoupled else replace(cfg, decoupled=True))
+    return {**refresh_values(dec), **impedance_values(impedance),
         "observer": tuple(float(v) for v in cfg.observer_coefficients),
         "k_df": (cfg.k_df,), "k_vf": (cfg.k_vf,), "k_af": (cfg.k_af,), "input_max_v": (cfg.input_max_v,),
         "lvdt_plausible_low_m": (cfg.lvdt_plausible_low_m,), "lvdt_plausible_high_m": (cfg.lvdt_plausible_high_m,),
@@ -62,13 +75,14 @@ def config_values(cfg: RuntimeConfig) -> dict[str, tuple[float, ...]]:
     }
 
 
-def _config_symbols():
-    """The config vector (SX) and its scalars by name."""
+def _config_symbols(function: str):
+    """``function``'s config vector (SX, :func:`~.c_wrapper.config_vector`) and its scalars by name."""
     import casadi as ca
 
-    p = ca.SX.sym("config", sum(n for _, n in CONFIG_FIELDS))
+    fields = config_vector(function)
+    p = ca.SX.sym("config", sum(n for _, n in fields))
     at, k = {}, 0
-    for name, n in CONFIG_FIELDS:
+    for name, n in fields:
         at[name] = [p[k + i] for i in range(n)]
         k += n
     return p, at
@@ -84,7 +98,7 @@ def estimator_function():
     from ...core.casadi_ops import CASADI_OPS as ops
     from ...laws.impedance.adaptive import adaptive_update, desired_position
 
-    p, at = _config_symbols()
+    p, at = _config_symbols(ESTIMATOR)
     one = {name: v[0] for name, v in at.items() if len(v) == 1}
     est, x, f = ca.SX.sym("estimate", 2), ca.SX.sym("x"), ca.SX.sym("f")
     k, kx = adaptive_update(est[0], est[1], x, f, one["force_period_s"], one["adaptive_gamma1"],
@@ -98,7 +112,7 @@ def estimator_function():
 def core_function():
     """The CasADi function of the servo tick's numeric core (SX), from the runtime's laws.
 
-    Inputs: the config vector (:data:`~.c_wrapper.CONFIG_FIELDS` in order), the observer's last
+    Inputs: its config vector (:func:`~.c_wrapper.config_vector`), the observer's last
     estimates x^ (l, l', l'' per leg: 18), the observer's last input v (6), this tick's gated
     LVDT lengths (6; NaN: no reading), the leg references (6), the load pressures (6; NaN: none),
     D and D^-1 (36 each, row by row). Outputs: x^ (18), v (6), the linearised valves' commands
@@ -112,7 +126,7 @@ def core_function():
     from ...laws.hydraulic.valve import FlowCompensation
     from ...laws.platform.decoupling import decoupled_commands, observer_inputs
 
-    p, at = _config_symbols()
+    p, at = _config_symbols(FUNCTION)
     sym = {name: ca.SX.sym(name, n) for name, n in
            (("x", 18), ("v", 6), ("legs", 6), ("ref", 6), ("pressures", 6), ("d", 36), ("d_inv", 36))}
     col = {name: [s[i] for i in range(s.shape[0])] for name, s in sym.items()}
@@ -228,7 +242,7 @@ def export_c_core(gf: GainFile, *, source: str, sha256: str, tool_version: str,
         if dec is not None else (_identity(), _identity())
     values = config_values(cfg)
     for name, vals in values.items():
-        if not all(math.isfinite(v) for v in vals):
+        if not all(math.isfinite(v) or (name in UNBOUNDED and not math.isnan(v)) for v in vals):
             raise ParameterError(name, list(vals), "finite numbers (the C core's configuration)")
     files, work = generate(values, d_home, provenance=f"{source} (SHA-256 {sha256}), umbilical-design {tool_version}")
     return CCoreExport(source=source, checks=checks, files=files, work=work)
@@ -236,8 +250,9 @@ def export_c_core(gf: GainFile, *, source: str, sha256: str, tool_version: str,
 
 def generate(values: dict, d_home: tuple, *, provenance: str) -> tuple[dict[str, str], tuple[int, int]]:
     """The C files of :func:`config_values` and D at home (D, D^-1 row by row), and the work
-    arrays' sizes (doubles, ints): the servo core and the estimator share them."""
-    fns = (core_function(), estimator_function())
+    arrays' sizes (doubles, ints): the four functions share them."""
+    fns = (core_function(), estimator_function(), refresh_function(*_config_symbols(REFRESH)),
+           impedance_function(*_config_symbols(IMPEDANCE)))
     size = {k: max(int(getattr(f, k)()) for f in fns) for k in ("sz_w", "sz_iw", "sz_arg", "sz_res")}
     files = c_files(generated_source(*fns), values, d_home, provenance=provenance, **size)
     return files, (size["sz_w"], size["sz_iw"])

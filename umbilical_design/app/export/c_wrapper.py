@@ -1,7 +1,8 @@
 """The hand-written side of the C core: ``ud_core.h`` (the config, state, input and output
 structs and the API), ``ud_core.c`` (``ud_init``, ``ud_set_decoupling``, ``ud_step``,
-``ud_estimator_reset``, ``ud_estimator_step`` over the CasADi-generated functions) and
-``ud_config.c`` (the gain file's numbers).
+``ud_estimator_reset``, ``ud_estimator_step``, ``ud_refresh``, ``ud_impedance_engage``,
+``ud_impedance_step`` over the CasADi-generated functions: packing, the finiteness gate and
+copies only) and ``ud_config.c`` (the gain file's numbers).
 
 ``ud_step`` allocates nothing: CasADi's work arrays are members of ``ud_state``, its argument
 and result pointer arrays live on the stack. A non-finite result leaves the state as it was
@@ -10,10 +11,12 @@ and commands the valves closed (0 V, the runtime's safe command), returning 1.
 
 from __future__ import annotations
 
-__all__ = ["CONFIG_FIELDS", "FUNCTION", "c_files"]
+__all__ = ["CONFIG_FIELDS", "ESTIMATOR", "FUNCTION", "IMPEDANCE", "REFRESH", "USES", "c_files", "config_vector"]
 
 FUNCTION = "ud_core"
 ESTIMATOR = "ud_estimator_core"
+REFRESH = "ud_refresh_core"
+IMPEDANCE = "ud_impedance_core"
 
 CONFIG_FIELDS: tuple[tuple[str, int], ...] = (
     ("observer", 15), ("k_df", 1), ("k_vf", 1), ("k_af", 1), ("input_max_v", 1), ("lvdt_plausible_low_m", 1),
@@ -22,8 +25,30 @@ CONFIG_FIELDS: tuple[tuple[str, int], ...] = (
     ("adaptive_gamma1", 1), ("adaptive_gamma2", 1), ("adaptive_stiffness_min_n_per_m", 1),
     ("adaptive_stiffness_max_n_per_m", 1), ("adaptive_contact_gate_n", 1), ("adaptive_freeze", 1),
     ("desired_force_n", 1), ("force_period_s", 1), ("k_est_initial_n_per_m", 1), ("kx_est_initial_n", 1),
+    ("stewart_joints_m", 36), ("leg_length_min_m", 1), ("body", 14), ("cylinder", 6), ("omega_nom_sq", 1),
+    ("impedance_filters", 36), ("chamfer_filters", 18), ("latched_filters", 18), ("impedance_k_d", 6),
+    ("impedance_b_d", 6), ("impedance_f_r", 6), ("latched_b_f", 3), ("latched_b_h", 3), ("u_gain", 1),
+    ("u_r_gain", 1), ("latched", 1), ("force_limit_n", 1), ("search_speed_m_s", 1), ("search_gate_n", 1),
+    ("insertion_force_n", 1), ("bore_gap_m", 1), ("set_point_speed_m_s", 1),
 )
-"""The config vector of the generated function, in order: name and length (doubles)."""
+"""The configuration (``ud_config``), in order: name and length (doubles)."""
+
+_NAMES = [name for name, _ in CONFIG_FIELDS]
+_ADAPTIVE = tuple(_NAMES[_NAMES.index("adaptive_gamma1"):_NAMES.index("kx_est_initial_n") + 1])
+USES: dict[str, tuple[str, ...]] = {
+    FUNCTION: tuple(_NAMES[:_NAMES.index("compensation_deadband_v") + 1]),
+    ESTIMATOR: _ADAPTIVE,
+    REFRESH: tuple(_NAMES[_NAMES.index("stewart_joints_m"):_NAMES.index("omega_nom_sq") + 1]),
+    IMPEDANCE: _ADAPTIVE + tuple(_NAMES[_NAMES.index("impedance_filters"):]),
+}
+"""The entries of the configuration each generated function reads: its config vector, in
+:data:`CONFIG_FIELDS`' order (a step packs only its own)."""
+
+
+def config_vector(function: str) -> tuple[tuple[str, int], ...]:
+    """(name, length) of ``function``'s config vector, in order."""
+    uses = set(USES[function])
+    return tuple((name, n) for name, n in CONFIG_FIELDS if name in uses)
 
 _DOCS = {
     "observer": "Phi (3 x 3 row-major), Gamma (3), L (3) of the leg-state observer [SI]",
@@ -43,19 +68,40 @@ _DOCS = {
     "force_period_s": "the force loop's period, the estimator's step [s]",
     "k_est_initial_n_per_m": "k_e~ at engagement, within its bounds [N/m]",
     "kx_est_initial_n": "k_e~ x_e~ at engagement [N]",
+    "stewart_joints_m": "per leg A_i (platform, in {P}) then B_i (base, in {B}) [m]",
+    "leg_length_min_m": "the leg length at zero extension [m]",
+    "body": "m [kg], m_leg [kg], r_c (3) [m], I (3 x 3 row-major) [kg m^2]",
+    "cylinder": "beta_e [Pa], A1, A2 [m^2], V1, V2 dead [m^3], stroke [m]",
+    "omega_nom_sq": "w_nom^2 of D = w_nom^2 K_h^-1 M_l [rad^2/s^2]",
+    "impedance_filters": "per axis (x y z roll pitch yaw) Phi (a00 a01 a10 a11), Gamma (g0 g1) of eq. 45's ZOH",
+    "chamfer_filters": "per translation axis the admittance with k_d's spring (as impedance_filters)",
+    "latched_filters": "per translation axis the admittance alone (as impedance_filters)",
+    "impedance_k_d": "k_d per axis [N/m | N m/rad]", "impedance_b_d": "b_d per axis [N s/m | N m s/rad]",
+    "impedance_f_r": "f_r per axis while docking [N | N m]", "latched_b_f": "b_f per translation axis [N s/m]",
+    "latched_b_h": "b_h per translation axis [N s/m]", "u_gain": "the washout u's step [1]",
+    "u_r_gain": "the low pass u_r's step [1]", "latched": "1: y, z the engaged admittance; 0: eq. 45's",
+    "force_limit_n": "a force sample beyond this (translation part) is no drive [N]",
+    "search_speed_m_s": "the face search's speed [m/s] (0: off)",
+    "search_gate_n": "at or below this force the face search runs [N]",
+    "insertion_force_n": "at or below this, the face ahead, the search runs [N]",
+    "bore_gap_m": "the port's x less the connector's below which the pins are in their bores [m]",
+    "set_point_speed_m_s": "eq. 80's set point's rate limit beyond the port's speed [m/s]",
 }
 
 
 def _num(v: float) -> str:
-    return format(float(v), ".17g") if v == v and abs(v) != float("inf") else "0.0"
+    if v != v:
+        return "0.0"
+    return format(float(v), ".17g") if abs(v) != float("inf") else ("HUGE_VAL" if v > 0 else "-HUGE_VAL")
 
 
 def _header(sz_w: int, sz_iw: int) -> str:
     cfg = "\n".join(f"    double {n}{'' if k == 1 else f'[{k}]'};    /* {_DOCS[n]} */" for n, k in CONFIG_FIELDS)
     return f"""/* The real-time numeric core of the umbilical-design runtime (generated; C99).
  * Per servo tick: observer predict + correct, three-state command, leg-space decoupling,
- * flow compensation; per force sample: the adaptive estimator. SI units. ud_step allocates nothing and never fails on data: a
- * non-finite result commands 0 V and keeps the state (return 1). */
+ * flow compensation; at the host's schedule: the refresh of D(q); per force sample while docking:
+ * the Cartesian impedance with the adaptive estimator. SI units. Nothing allocates, nothing fails
+ * on data: a non-finite result keeps the state (return 1), ud_step's commands 0 V. */
 #ifndef UD_CORE_H
 #define UD_CORE_H
 
@@ -70,10 +116,20 @@ typedef struct {{
 }} ud_config;
 
 typedef struct {{
+    double xc[6], vc[6];           /* the six filters (x y z roll pitch yaw) [m | rad] and rates */
+    double x_d[6], v_d[6];         /* the set points of the last force sample and their rates */
+    double origin;                 /* the estimator's origin along x [m] (moved at the port's speed) */
+    double f_used[6];              /* the last force sample within the limit (the drive) [N | N m] */
+    double u[3], u_r[3];           /* the engaged admittance's washout u and low pass u_r [m/s] */
+}} ud_impedance_state;
+
+typedef struct {{
     double length_m[UD_LEGS], velocity_m_s[UD_LEGS], accel_m_s2[UD_LEGS];  /* observer x^ */
     double command_v[UD_LEGS];     /* the observer's input v of the last tick [V] */
     double d[36], d_inv[36];       /* D(q) and its inverse in use, row by row [1] */
+    double decoupling_pose[6];     /* the pose D was computed at by ud_refresh [m, rad] */
     double k_est, kx_est;          /* the adaptive estimator: k_e~ [N/m], k_e~ x_e~ [N] */
+    ud_impedance_state imp;        /* the Cartesian impedance (force rate) */
     double next_[18 + UD_LEGS];    /* (the step's results before they are accepted) */
     double w_[UD_WORK_DOUBLES];    /* (the generated code's work arrays) */
     int iw_[UD_WORK_INTS];
@@ -92,6 +148,14 @@ typedef struct {{
                                    /* the next tick's prediction x- (the host's LVDT gate) */
 }} ud_output;
 
+typedef struct {{
+    double force[6];               /* the contact wrench sample [N, N m] (the plate's inertia taken out) */
+    double pose_x_m;               /* the connector's x, the pose estimate [m] */
+    double port_m[3];              /* the tracked port's x, y, z [m] (x NaN: unknown) */
+    double orientation_rad[3];     /* the rotations' set points (home's) [rad] */
+    double port_speed_m_s[3];      /* the port's tracked speed [m/s] (0: no feed-forward) */
+}} ud_force_input;
+
 extern const ud_config ud_gains;   /* the exported gain file's numbers (ud_config.c) */
 
 /* At rest at the measured lengths, commands zero, D at home. 0, or -1 on a NULL pointer. */
@@ -106,21 +170,42 @@ void ud_estimator_reset(const ud_config *cfg, ud_state *st);
  * *x_d_m the set point x_e~ + f_r / k_e~ [m from the origin]. 0; 1: non-finite (state and
  * *x_d_m kept); -1: a NULL pointer. */
 int ud_estimator_step(const ud_config *cfg, ud_state *st, double x_m, double f_n, double *x_d_m);
+/* D(q) and D^-1 at the pose q (x y z [m], roll pitch yaw [rad]), into st with the pose.
+ * 0; 1: not finite there (D kept); -1: a NULL pointer. The host schedules it. */
+int ud_refresh(const ud_config *cfg, ud_state *st, const double pose[6]);
+/* The docking force loop engages: the estimator's origin at origin_x_m [m] and its initial
+ * estimates, the filters at the reference (6) and its rate (6), x's set point where the
+ * connector rests on eq. 80's. 0; -1: a NULL pointer. */
+int ud_impedance_engage(const ud_config *cfg, ud_state *st, double origin_x_m, const double reference[6],
+                        const double velocity[6]);
+/* One docking force sample: the force limit, the search, the estimator, the set points, the six
+ * filters (st->imp.xc, .vc: the reference the host follows). 0; 1: non-finite (state kept);
+ * -1: a NULL pointer. */
+int ud_impedance_step(const ud_config *cfg, ud_state *st, const ud_force_input *in);
 
 #endif
 """
 
 
-def _wrapper(sz_arg: int, sz_res: int) -> str:
-    n_cfg = sum(n for _, n in CONFIG_FIELDS)
-    packs, k = [], 0
-    for name, n in CONFIG_FIELDS:
-        if n == 1:
-            packs.append(f"    p[{k}] = cfg->{name};")
-        else:
-            packs.append(f"    for (i = 0; i < {n}; ++i) p[{k} + i] = cfg->{name}[i];")
+def _pack(function: str, tag: str) -> str:
+    """``pack_TAG``: ``function``'s config vector from the config struct."""
+    lines, k = [], 0
+    for name, n in config_vector(function):
+        lines.append(f"    p[{k}] = cfg->{name};" if n == 1 else f"    memcpy(p + {k}, cfg->{name}, sizeof cfg->{name});")
         k += n
-    pack = "\n".join(packs)
+    body = "\n".join(lines)
+    return f"""static void pack_{tag}(const ud_config *cfg, double *p)
+{{
+{body}
+}}
+"""
+
+
+def _wrapper(sz_arg: int, sz_res: int) -> str:
+    n_cfg = {tag: sum(n for _, n in config_vector(f)) for tag, f in
+             (("core", FUNCTION), ("est", ESTIMATOR), ("ref", REFRESH), ("imp", IMPEDANCE))}
+    pack = "\n".join(_pack(f, tag) for tag, f in
+                     (("core", FUNCTION), ("est", ESTIMATOR), ("ref", REFRESH), ("imp", IMPEDANCE)))
     return f"""/* The thin wrapper of the generated core (see ud_core.h). */
 #include <math.h>
 #include <string.h>
@@ -128,13 +213,10 @@ def _wrapper(sz_arg: int, sz_res: int) -> str:
 
 int {FUNCTION}(const double **arg, double **res, int *iw, double *w, int mem);
 int {ESTIMATOR}(const double **arg, double **res, int *iw, double *w, int mem);
+int {REFRESH}(const double **arg, double **res, int *iw, double *w, int mem);
+int {IMPEDANCE}(const double **arg, double **res, int *iw, double *w, int mem);
 
-static void pack(const ud_config *cfg, double *p)
-{{
-    int i;
 {pack}
-}}
-
 int ud_init(const ud_config *cfg, ud_state *st, const double lengths_m[UD_LEGS])
 {{
     int i;
@@ -156,12 +238,12 @@ void ud_set_decoupling(ud_state *st, const double d[36], const double d_inv[36])
 
 int ud_step(const ud_config *cfg, ud_state *st, const ud_input *in, ud_output *out)
 {{
-    double p[{n_cfg}], x[18], drive[UD_LEGS], valve[UD_LEGS], pred[18];
+    double p[{n_cfg['core']}], x[18], drive[UD_LEGS], valve[UD_LEGS], pred[18];
     const double *arg[{max(sz_arg, 8)}];
     double *res[{max(sz_res, 5)}];
     int i, finite = 1;
     if (!cfg || !st || !in || !out) return -1;
-    pack(cfg, p);
+    pack_core(cfg, p);
     for (i = 0; i < UD_LEGS; ++i) {{
         x[i] = st->length_m[i];
         x[UD_LEGS + i] = st->velocity_m_s[i];
@@ -199,11 +281,11 @@ void ud_estimator_reset(const ud_config *cfg, ud_state *st)
 
 int ud_estimator_step(const ud_config *cfg, ud_state *st, double x_m, double f_n, double *x_d_m)
 {{
-    double p[{n_cfg}], est[2], next[2], x_d;
+    double p[{n_cfg['est']}], est[2], next[2], x_d;
     const double *arg[{max(sz_arg, 8)}];
     double *res[{max(sz_res, 5)}];
     if (!cfg || !st || !x_d_m) return -1;
-    pack(cfg, p);
+    pack_est(cfg, p);
     est[0] = st->k_est;
     est[1] = st->kx_est;
     arg[0] = p; arg[1] = est; arg[2] = &x_m; arg[3] = &f_n;
@@ -213,6 +295,84 @@ int ud_estimator_step(const ud_config *cfg, ud_state *st, double x_m, double f_n
     st->k_est = next[0];
     st->kx_est = next[1];
     *x_d_m = x_d;
+    return 0;
+}}
+
+int ud_refresh(const ud_config *cfg, ud_state *st, const double pose[6])
+{{
+    double p[{n_cfg['ref']}], d[36], d_inv[36];
+    const double *arg[{max(sz_arg, 8)}];
+    double *res[{max(sz_res, 5)}];
+    int i, finite = 1;
+    if (!cfg || !st || !pose) return -1;
+    pack_ref(cfg, p);
+    arg[0] = p; arg[1] = pose;
+    res[0] = d; res[1] = d_inv;
+    {REFRESH}(arg, res, st->iw_, st->w_, 0);
+    for (i = 0; i < 36; ++i) finite = finite && isfinite(d[i]) && isfinite(d_inv[i]);
+    if (!finite) return 1;
+    memcpy(st->d, d, sizeof st->d);
+    memcpy(st->d_inv, d_inv, sizeof st->d_inv);
+    memcpy(st->decoupling_pose, pose, sizeof st->decoupling_pose);
+    return 0;
+}}
+
+int ud_impedance_engage(const ud_config *cfg, ud_state *st, double origin_x_m, const double reference[6],
+                        const double velocity[6])
+{{
+    int i;
+    if (!cfg || !st || !reference || !velocity) return -1;
+    st->imp.origin = origin_x_m;
+    ud_estimator_reset(cfg, st);
+    for (i = 0; i < 6; ++i) {{
+        st->imp.f_used[i] = 0.0;
+        st->imp.xc[i] = reference[i];
+        st->imp.vc[i] = velocity[i];
+    }}
+    for (i = 0; i < 3; ++i) st->imp.u[i] = st->imp.u_r[i] = velocity[i];
+    st->imp.x_d[0] = reference[0] - cfg->impedance_f_r[0] / cfg->impedance_k_d[0];
+    return 0;
+}}
+
+/* the impedance's state as the generated function's vector, and back */
+static void imp_pack(const ud_impedance_state *s, double *v)
+{{
+    memcpy(v, s->xc, 6 * sizeof *v); memcpy(v + 6, s->vc, 6 * sizeof *v);
+    memcpy(v + 12, s->x_d, 6 * sizeof *v); memcpy(v + 18, s->v_d, 6 * sizeof *v);
+    v[24] = s->origin;
+    memcpy(v + 25, s->f_used, 6 * sizeof *v); memcpy(v + 31, s->u, 3 * sizeof *v); memcpy(v + 34, s->u_r, 3 * sizeof *v);
+}}
+
+static void imp_unpack(const double *v, ud_impedance_state *s)
+{{
+    memcpy(s->xc, v, 6 * sizeof *v); memcpy(s->vc, v + 6, 6 * sizeof *v);
+    memcpy(s->x_d, v + 12, 6 * sizeof *v); memcpy(s->v_d, v + 18, 6 * sizeof *v);
+    s->origin = v[24];
+    memcpy(s->f_used, v + 25, 6 * sizeof *v); memcpy(s->u, v + 31, 3 * sizeof *v); memcpy(s->u_r, v + 34, 3 * sizeof *v);
+}}
+
+int ud_impedance_step(const ud_config *cfg, ud_state *st, const ud_force_input *in)
+{{
+    double p[{n_cfg['imp']}], now[37], next[37], est[2], est_next[2], positions[4];
+    const double *arg[{max(sz_arg, 8)}];
+    double *res[{max(sz_res, 5)}];
+    int i, finite = 1;
+    if (!cfg || !st || !in) return -1;
+    pack_imp(cfg, p);
+    imp_pack(&st->imp, now);
+    est[0] = st->k_est;
+    est[1] = st->kx_est;
+    positions[0] = in->pose_x_m;
+    for (i = 0; i < 3; ++i) positions[1 + i] = in->port_m[i];
+    arg[0] = p; arg[1] = now; arg[2] = est; arg[3] = in->force; arg[4] = positions; arg[5] = in->orientation_rad;
+    arg[6] = in->port_speed_m_s;
+    res[0] = next; res[1] = est_next;
+    {IMPEDANCE}(arg, res, st->iw_, st->w_, 0);
+    for (i = 0; i < 37; ++i) finite = finite && isfinite(next[i]);
+    if (!(finite && isfinite(est_next[0]) && isfinite(est_next[1]))) return 1;
+    imp_unpack(next, &st->imp);
+    st->k_est = est_next[0];
+    st->kx_est = est_next[1];
     return 0;
 }}
 """
@@ -228,6 +388,7 @@ def _config(values: dict, d_home: tuple, provenance: str) -> str:
     lines.append("    .d_inv_home = {" + ", ".join(_num(v) for v in d_home[1]) + "},")
     body = "\n".join(lines)
     return f"""/* The numbers of {provenance.replace('*/', '* /')} (SI, exact doubles). */
+#include <math.h>
 #include "ud_core.h"
 
 const ud_config ud_gains = {{
