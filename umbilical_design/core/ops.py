@@ -7,9 +7,9 @@ argument and uses only ``+ - * /``, comparisons and the functions below (``if_el
 ``cos``, ``vcat`` (a column of scalars or columns), ``sum`` (of a column) and ``const`` (a
 constant vector in the back-end's own type); the runtime's laws also ``clip`` (a saturation),
 ``inside`` (an open interval's test, False for NaN), ``either``, ``both`` and ``negate`` (logical
-or, and, not) and ``copysign``). ``FLOAT_OPS``
-lives here (standard library only); the CasADi back-end lives in ``sim`` so that importing a
-law never imports CasADi.
+or, and, not) and ``copysign``; the matrix back-ends, numpy's and CasADi's, ``inv`` and
+``rows_over``). ``FLOAT_OPS`` lives here (standard library only); the CasADi back-end lives in
+``core.casadi_ops``, imported only by its callers, so that importing a law never imports CasADi.
 """
 
 from __future__ import annotations

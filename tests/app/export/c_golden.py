@@ -1,11 +1,14 @@
-"""Golden vectors of the leg servos' numeric core, recorded from the Python runtime's own tick over
-a docking run, and a small C driver that replays them through ``ud_step``.
+"""Golden vectors of the numeric core, recorded from the Python runtime's own tick over a docking
+run, and a small C driver that replays them through ``ud_step``, ``ud_estimator_step``,
+``ud_refresh`` and ``ud_impedance_step``.
 
 A record is one servo tick: the state the core starts from (the observer's x^ and its last input
 v, D and D^-1 in use), this tick's inputs (the gated LVDT lengths, NaN without a reading; the
 leg references; the load pressures, NaN where none or on a faulted tick) and what the runtime
 produced (the valve commands, the linearised commands, x^, v). At each force sample the
-docking's adaptive estimator step is recorded too (its estimates before, x, f; after, x_d).
+docking's adaptive estimator step is recorded too (its estimates before, x, f; after, x_d); each
+refresh of D(q) (the pose; D and D^-1 after); each force sample of the Cartesian impedance (its
+state and the estimates before, the sample, its mode and the phase; the state after).
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """`umbilical-design export --format c`: the generated C of the leg servos' core and of the adaptive
-estimator (the refresh of D(q) and the impedance: test_c_refresh_impedance.py) compiles with the system compiler under -std=c99 -Wall -Werror -O2 and gives the
-Python runtime's commands, states and estimates, on chosen cases (saturation, missing readings
-and pressures, the flags off; the contact gate and the stiffness bounds) and on every servo tick
-and force sample of a whole docking run; a perturbed number is seen; bad input exits 2."""
+estimator (the refresh of D(q) and the impedance: also test_c_refresh_impedance.py) compiles with
+the system compiler under -std=c99 -Wall -Werror -O2 and gives the Python runtime's commands,
+states and estimates, on chosen cases (saturation, missing readings and pressures, the flags off;
+the contact gate and the stiffness bounds) and on every servo tick, force sample and refresh of D
+of a whole docking run; a perturbed number is seen; bad input exits 2."""
 
 from __future__ import annotations
 

@@ -49,7 +49,8 @@ def _check_target(out_path: str, gains_path: str) -> None:
               help="ros2-admittance: the parameter file of ros2_controllers' admittance_controller "
                    "(the target impedance only; the file's header says what is not exported). json: every number "
                    "the runtime's tick reads (SI), for a PLC or C++ controller and Controller.from_runtime_config_json. "
-                   "c: C99 of the leg servos' numeric core (observer, three-state command, decoupling, h(p_L)) "
+                   "c: C99 of the runtime's numeric core (the leg servos: observer, three-state command, decoupling, "
+                   "h(p_L); the refresh of D(q); the docking impedance with the adaptive estimator) "
                    "with its header and the gain file's numbers, into the folder --out.")
 @click.option("--update-rate", "update_rate", type=click.IntRange(min=1, max=MAX_UPDATE_RATE_HZ), default=None,
               help="The controller manager's update rate the file is checked at and states [Hz, integer]. "

@@ -39,7 +39,8 @@ from ...gainfile.file import GainFile
 from ...runtime.activation import activation_checks, decoupling_from, impedance_from
 from ...runtime.config import RuntimeConfig
 from .c_impedance import impedance_function, impedance_values, refresh_function, refresh_values
-from .c_wrapper import ESTIMATOR, FUNCTION, IMPEDANCE, REFRESH, c_files, config_vector
+from .c_config import ESTIMATOR, FUNCTION, IMPEDANCE, REFRESH, config_vector
+from .c_wrapper import c_files
 
 UNBOUNDED = ("force_limit_n", "search_gate_n", "insertion_force_n", "bore_gap_m", "set_point_speed_m_s")
 """Config entries an infinity is a value of (a limit or gate that is off), written ``HUGE_VAL``."""

@@ -62,7 +62,7 @@ def refresh_function(p, at):
     from ...core.casadi_ops import CASADI_OPS as ops
     from ...laws.platform.decoupling_refresh import body_mass_entries, cylinder_stiffness, decoupling_of
     from ...laws.platform.stewart import leg_jacobian_rows
-    from .c_wrapper import REFRESH
+    from .c_config import REFRESH
 
     q = ca.SX.sym("pose", 6)
     qs = [q[i] for i in range(6)]
@@ -95,7 +95,7 @@ def impedance_function(p, at):
     from ...laws.impedance.adaptive import adaptive_update, desired_position
     from ...laws.impedance.target import ImpedanceFilter
     from ...runtime.cartesian_step import dock_set_point, drive_force, impedance_axes, in_chamfers, other_set_points
-    from .c_wrapper import IMPEDANCE
+    from .c_config import IMPEDANCE
 
     one = {name: v[0] for name, v in at.items() if len(v) == 1}
 
@@ -137,5 +137,6 @@ def impedance_function(p, at):
     impedance_axes(c, s, force, one["latched"] > 0.5, in_chamfers(c, port_x, pose_x, ops), 0.0, ca.SX(1), ops)
     out = [v for name, _ in IMPEDANCE_STATE for v in ([s.origin] if name == "origin" else getattr(s, name))]
     names = ["config", "state", "estimate", "force", "positions", "orientation", "port_speed"]
-    return ca.Function(IMPEDANCE, [p] + [sym[n] for n in names[1:]], [ca.vertcat(*out), ca.vertcat(est["k"], est["kx"])],
+    return ca.Function(IMPEDANCE, [p] + [sym[n] for n in names[1:]],
+                       [ca.vertcat(*out), ca.vertcat(est["k"], est["kx"])],
                        names, ["state_next", "estimate_next"])
