@@ -46,6 +46,10 @@ The set points per mode:
 The estimator's x is measured from the connector's position when the force loop engages (the
 gain file's ``[adaptive] origin``), moved since at the port's tracked speed; it starts from ``[adaptive] k_e_initial`` and
 ``x_e_initial``, as the proving simulation did.
+
+The numeric part of a sample -- the force limit, ``DOCK``'s set point, the six axes with the
+engaged admittance -- is :mod:`.cartesian_step`, written once over ``ops``: the generated C core
+(``export --format c``) steps ``DOCK`` with the same functions.
 """
 
 from __future__ import annotations
