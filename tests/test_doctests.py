@@ -15,6 +15,7 @@ MODULES = ["umbilical_design.laws.hydraulic.command", "umbilical_design.laws.hyd
            "umbilical_design.runtime.reference", "umbilical_design.runtime.cartesian",
            "umbilical_design.runtime.controller", "umbilical_design.runtime.phases",
            "umbilical_design.laws.vision.chain", "umbilical_design.laws.vision.synthetic", "umbilical_design.laws.platform.stewart",
+           "umbilical_design.laws.platform.decoupling_refresh",
            "umbilical_design.laws.hydraulic.servo", "umbilical_design.plant.sections.adaptive",
            "umbilical_design.plant.sections.impedance", "umbilical_design.runtime.config_spec",
            "umbilical_design.runtime.config_json", "umbilical_design.app.export.runtime_schema"]
