@@ -76,6 +76,16 @@ class ConfiguredDecoupling(LegSpaceDecoupling):
         self._k = np.empty((6, 1))      # K_i as a column: D's rows divided by it
         self._lengths = [0.0] * 6
 
+    @property
+    def refresh_numbers(self) -> dict[str, tuple[float, ...]]:
+        """The floats the refresh multiplies by: the joints (A_i then B_i per leg) [m], the leg
+        length at zero extension [m], the body (m, m_leg [kg], r_c [m], I [kg m^2]), the
+        cylinder (beta_e [Pa], A1, A2 [m^2], the dead volumes [m^3], the stroke [m]) and w_nom^2."""
+        st = self.stewart
+        return {"stewart_joints_m": tuple(float(v) for a, b in st._legs for v in (*a, *b)),
+                "leg_length_min_m": (float(st.length_min_m),), "body": tuple(float(v) for v in self._body),
+                "cylinder": tuple(float(v) for v in self._cylinder), "omega_nom_sq": (float(self._w2),)}
+
     def refresh(self, pose) -> bool:
         """Recompute D and D^-1 (as lists) at ``pose``; False (D kept) if it is not finite or
         not invertible there. The same D as :meth:`matrix` (to rounding: M(q) and K_h(q) on

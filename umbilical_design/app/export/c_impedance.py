@@ -31,10 +31,7 @@ IMPEDANCE_STATE: tuple[tuple[str, int], ...] = (
 def refresh_values(dec) -> dict[str, tuple[float, ...]]:
     """The refresh's numbers from a :class:`~umbilical_design.runtime.legs.ConfiguredDecoupling`
     (the floats its refresh multiplies by)."""
-    st = dec.stewart
-    return {"stewart_joints_m": tuple(float(v) for a, b in st._legs for v in (*a, *b)),
-            "leg_length_min_m": (float(st.length_min_m),), "body": tuple(float(v) for v in dec._body),
-            "cylinder": tuple(float(v) for v in dec._cylinder), "omega_nom_sq": (float(dec._w2),)}
+    return dec.refresh_numbers
 
 
 def impedance_values(imp) -> dict[str, tuple[float, ...]]:
