@@ -1,7 +1,8 @@
 """The hand-written side of the C core: ``ud_core.h`` (the config, state, input and output
 structs and the API), ``ud_core.c`` (``ud_init``, ``ud_set_decoupling``, ``ud_step``,
-``ud_estimator_reset``, ``ud_estimator_step`` over the CasADi-generated functions) and
-``ud_config.c`` (the gain file's numbers).
+``ud_estimator_reset``, ``ud_estimator_step``, ``ud_refresh``, ``ud_impedance_engage``,
+``ud_impedance_step`` over the CasADi-generated functions: packing, the finiteness gate and
+copies only) and ``ud_config.c`` (the gain file's numbers, :mod:`.c_config`).
 
 ``ud_step`` allocates nothing: CasADi's work arrays are members of ``ud_state``, its argument
 and result pointer arrays live on the stack. A non-finite result leaves the state as it was
@@ -10,52 +11,18 @@ and commands the valves closed (0 V, the runtime's safe command), returning 1.
 
 from __future__ import annotations
 
-__all__ = ["CONFIG_FIELDS", "FUNCTION", "c_files"]
+from .c_config import (CONFIG_FIELDS, ESTIMATOR, FIELD_DOCS, FUNCTION, IMPEDANCE, REFRESH, USES, config_source,
+                       config_vector)
 
-FUNCTION = "ud_core"
-ESTIMATOR = "ud_estimator_core"
-
-CONFIG_FIELDS: tuple[tuple[str, int], ...] = (
-    ("observer", 15), ("k_df", 1), ("k_vf", 1), ("k_af", 1), ("input_max_v", 1), ("lvdt_plausible_low_m", 1),
-    ("lvdt_plausible_high_m", 1), ("inv_k_sh", 1), ("decoupled", 1), ("compensated", 1), ("supply_pressure_pa", 1),
-    ("compensation_guard_fraction", 1), ("compensation_deadband_v", 1),
-    ("adaptive_gamma1", 1), ("adaptive_gamma2", 1), ("adaptive_stiffness_min_n_per_m", 1),
-    ("adaptive_stiffness_max_n_per_m", 1), ("adaptive_contact_gate_n", 1), ("adaptive_freeze", 1),
-    ("desired_force_n", 1), ("force_period_s", 1), ("k_est_initial_n_per_m", 1), ("kx_est_initial_n", 1),
-)
-"""The config vector of the generated function, in order: name and length (doubles)."""
-
-_DOCS = {
-    "observer": "Phi (3 x 3 row-major), Gamma (3), L (3) of the leg-state observer [SI]",
-    "k_df": "three-state position gain [V/m]", "k_vf": "velocity gain [V/(m/s)]",
-    "k_af": "acceleration gain [V/(m/s^2)]", "input_max_v": "valve command range +- [V]",
-    "lvdt_plausible_low_m": "an LVDT reading at or below is no length [m]",
-    "lvdt_plausible_high_m": "an LVDT reading at or above is no length [m]",
-    "inv_k_sh": "1 / k_sh [V/(m/s)]", "decoupled": "1: u = l'/k_sh + D (v - l'/k_sh); 0: u = v",
-    "compensated": "1: the flow compensation h(p_L) on", "supply_pressure_pa": "p_s [Pa]",
-    "compensation_guard_fraction": "h(p_L)'s guard epsilon [1]",
-    "compensation_deadband_v": "|u| at or below which h = 1 [V]",
-    "adaptive_gamma1": "eq. 78's gain [1/(m^2 s)]", "adaptive_gamma2": "eq. 79's gain [1/s]",
-    "adaptive_stiffness_min_n_per_m": "k_e~'s lower bound [N/m]",
-    "adaptive_stiffness_max_n_per_m": "k_e~'s upper bound [N/m]",
-    "adaptive_contact_gate_n": "the force at or below which a freezing estimator holds [N]",
-    "adaptive_freeze": "1: frozen at or below the gate", "desired_force_n": "the estimator's f_r [N]",
-    "force_period_s": "the force loop's period, the estimator's step [s]",
-    "k_est_initial_n_per_m": "k_e~ at engagement, within its bounds [N/m]",
-    "kx_est_initial_n": "k_e~ x_e~ at engagement [N]",
-}
-
-
-def _num(v: float) -> str:
-    return format(float(v), ".17g") if v == v and abs(v) != float("inf") else "0.0"
-
+__all__ = ["CONFIG_FIELDS", "ESTIMATOR", "FUNCTION", "IMPEDANCE", "REFRESH", "USES", "c_files", "config_vector"]
 
 def _header(sz_w: int, sz_iw: int) -> str:
-    cfg = "\n".join(f"    double {n}{'' if k == 1 else f'[{k}]'};    /* {_DOCS[n]} */" for n, k in CONFIG_FIELDS)
+    cfg = "\n".join(f"    double {n}{'' if k == 1 else f'[{k}]'};    /* {FIELD_DOCS[n]} */" for n, k in CONFIG_FIELDS)
     return f"""/* The real-time numeric core of the umbilical-design runtime (generated; C99).
  * Per servo tick: observer predict + correct, three-state command, leg-space decoupling,
- * flow compensation; per force sample: the adaptive estimator. SI units. ud_step allocates nothing and never fails on data: a
- * non-finite result commands 0 V and keeps the state (return 1). */
+ * flow compensation; at the host's schedule: the refresh of D(q); per force sample while docking:
+ * the Cartesian impedance with the adaptive estimator. SI units. Nothing allocates, nothing fails
+ * on data: a non-finite result keeps the state (return 1), ud_step's commands 0 V. */
 #ifndef UD_CORE_H
 #define UD_CORE_H
 
@@ -70,10 +37,20 @@ typedef struct {{
 }} ud_config;
 
 typedef struct {{
+    double xc[6], vc[6];           /* the six filters (x y z roll pitch yaw) [m | rad] and rates */
+    double x_d[6], v_d[6];         /* the set points of the last force sample and their rates */
+    double origin;                 /* the estimator's origin along x [m] (moved at the port's speed) */
+    double f_used[6];              /* the last force sample within the limit (the drive) [N | N m] */
+    double u[3], u_r[3];           /* the engaged admittance's washout u and low pass u_r [m/s] */
+}} ud_impedance_state;
+
+typedef struct {{
     double length_m[UD_LEGS], velocity_m_s[UD_LEGS], accel_m_s2[UD_LEGS];  /* observer x^ */
     double command_v[UD_LEGS];     /* the observer's input v of the last tick [V] */
     double d[36], d_inv[36];       /* D(q) and its inverse in use, row by row [1] */
+    double decoupling_pose[6];     /* the pose D was computed at by ud_refresh [m, rad] */
     double k_est, kx_est;          /* the adaptive estimator: k_e~ [N/m], k_e~ x_e~ [N] */
+    ud_impedance_state imp;        /* the Cartesian impedance (force rate) */
     double next_[18 + UD_LEGS];    /* (the step's results before they are accepted) */
     double w_[UD_WORK_DOUBLES];    /* (the generated code's work arrays) */
     int iw_[UD_WORK_INTS];
@@ -92,6 +69,14 @@ typedef struct {{
                                    /* the next tick's prediction x- (the host's LVDT gate) */
 }} ud_output;
 
+typedef struct {{
+    double force[6];               /* the contact wrench sample [N, N m] (the plate's inertia taken out) */
+    double pose_x_m;               /* the connector's x, the pose estimate [m] */
+    double port_m[3];              /* the tracked port's x, y, z [m] (x NaN: unknown) */
+    double orientation_rad[3];     /* the rotations' set points (home's) [rad] */
+    double port_speed_m_s[3];      /* the port's tracked speed [m/s] (0: no feed-forward) */
+}} ud_force_input;
+
 extern const ud_config ud_gains;   /* the exported gain file's numbers (ud_config.c) */
 
 /* At rest at the measured lengths, commands zero, D at home. 0, or -1 on a NULL pointer. */
@@ -106,21 +91,43 @@ void ud_estimator_reset(const ud_config *cfg, ud_state *st);
  * *x_d_m the set point x_e~ + f_r / k_e~ [m from the origin]. 0; 1: non-finite (state and
  * *x_d_m kept); -1: a NULL pointer. */
 int ud_estimator_step(const ud_config *cfg, ud_state *st, double x_m, double f_n, double *x_d_m);
+/* D(q) and D^-1 at the pose q (x y z [m], roll pitch yaw [rad]), into st with the pose.
+ * 0; 1: not finite there (D kept); -1: a NULL pointer. The host schedules it. */
+int ud_refresh(const ud_config *cfg, ud_state *st, const double pose[6]);
+/* The docking force loop engages: the estimator's origin at origin_x_m [m] and its initial
+ * estimates, the filters at the reference (6) and its rate (6), x's set point where the
+ * connector rests on eq. 80's. 0; -1: a NULL pointer. */
+int ud_impedance_engage(const ud_config *cfg, ud_state *st, double origin_x_m, const double reference[6],
+                        const double velocity[6]);
+/* One docking force sample: the force limit, the search, the estimator, the set points, the six
+ * filters (st->imp.xc, .vc: the reference the host follows). 0; 1: non-finite (state kept);
+ * -1: a NULL pointer. */
+int ud_impedance_step(const ud_config *cfg, ud_state *st, const ud_force_input *in);
 
 #endif
 """
 
 
-def _wrapper(sz_arg: int, sz_res: int) -> str:
-    n_cfg = sum(n for _, n in CONFIG_FIELDS)
-    packs, k = [], 0
-    for name, n in CONFIG_FIELDS:
-        if n == 1:
-            packs.append(f"    p[{k}] = cfg->{name};")
-        else:
-            packs.append(f"    for (i = 0; i < {n}; ++i) p[{k} + i] = cfg->{name}[i];")
+def _pack(function: str, tag: str) -> str:
+    """``pack_TAG``: ``function``'s config vector from the config struct."""
+    lines, k = [], 0
+    for name, n in config_vector(function):
+        lines.append(f"    p[{k}] = cfg->{name};" if n == 1 else
+                     f"    memcpy(p + {k}, cfg->{name}, sizeof cfg->{name});")
         k += n
-    pack = "\n".join(packs)
+    body = "\n".join(lines)
+    return f"""static void pack_{tag}(const ud_config *cfg, double *p)
+{{
+{body}
+}}
+"""
+
+
+def _wrapper(sz_arg: int, sz_res: int) -> str:
+    n_cfg = {tag: sum(n for _, n in config_vector(f)) for tag, f in
+             (("core", FUNCTION), ("est", ESTIMATOR), ("ref", REFRESH), ("imp", IMPEDANCE))}
+    pack = "\n".join(_pack(f, tag) for tag, f in
+                     (("core", FUNCTION), ("est", ESTIMATOR), ("ref", REFRESH), ("imp", IMPEDANCE)))
     return f"""/* The thin wrapper of the generated core (see ud_core.h). */
 #include <math.h>
 #include <string.h>
@@ -128,13 +135,10 @@ def _wrapper(sz_arg: int, sz_res: int) -> str:
 
 int {FUNCTION}(const double **arg, double **res, int *iw, double *w, int mem);
 int {ESTIMATOR}(const double **arg, double **res, int *iw, double *w, int mem);
+int {REFRESH}(const double **arg, double **res, int *iw, double *w, int mem);
+int {IMPEDANCE}(const double **arg, double **res, int *iw, double *w, int mem);
 
-static void pack(const ud_config *cfg, double *p)
-{{
-    int i;
 {pack}
-}}
-
 int ud_init(const ud_config *cfg, ud_state *st, const double lengths_m[UD_LEGS])
 {{
     int i;
@@ -156,12 +160,12 @@ void ud_set_decoupling(ud_state *st, const double d[36], const double d_inv[36])
 
 int ud_step(const ud_config *cfg, ud_state *st, const ud_input *in, ud_output *out)
 {{
-    double p[{n_cfg}], x[18], drive[UD_LEGS], valve[UD_LEGS], pred[18];
+    double p[{n_cfg['core']}], x[18], drive[UD_LEGS], valve[UD_LEGS], pred[18];
     const double *arg[{max(sz_arg, 8)}];
     double *res[{max(sz_res, 5)}];
     int i, finite = 1;
     if (!cfg || !st || !in || !out) return -1;
-    pack(cfg, p);
+    pack_core(cfg, p);
     for (i = 0; i < UD_LEGS; ++i) {{
         x[i] = st->length_m[i];
         x[UD_LEGS + i] = st->velocity_m_s[i];
@@ -199,11 +203,11 @@ void ud_estimator_reset(const ud_config *cfg, ud_state *st)
 
 int ud_estimator_step(const ud_config *cfg, ud_state *st, double x_m, double f_n, double *x_d_m)
 {{
-    double p[{n_cfg}], est[2], next[2], x_d;
+    double p[{n_cfg['est']}], est[2], next[2], x_d;
     const double *arg[{max(sz_arg, 8)}];
     double *res[{max(sz_res, 5)}];
     if (!cfg || !st || !x_d_m) return -1;
-    pack(cfg, p);
+    pack_est(cfg, p);
     est[0] = st->k_est;
     est[1] = st->kx_est;
     arg[0] = p; arg[1] = est; arg[2] = &x_m; arg[3] = &f_n;
@@ -215,24 +219,86 @@ int ud_estimator_step(const ud_config *cfg, ud_state *st, double x_m, double f_n
     *x_d_m = x_d;
     return 0;
 }}
-"""
 
+int ud_refresh(const ud_config *cfg, ud_state *st, const double pose[6])
+{{
+    double p[{n_cfg['ref']}], d[36], d_inv[36];
+    const double *arg[{max(sz_arg, 8)}];
+    double *res[{max(sz_res, 5)}];
+    int i, finite = 1;
+    if (!cfg || !st || !pose) return -1;
+    pack_ref(cfg, p);
+    arg[0] = p; arg[1] = pose;
+    res[0] = d; res[1] = d_inv;
+    {REFRESH}(arg, res, st->iw_, st->w_, 0);
+    for (i = 0; i < 36; ++i) finite = finite && isfinite(d[i]) && isfinite(d_inv[i]);
+    if (!finite) return 1;
+    memcpy(st->d, d, sizeof st->d);
+    memcpy(st->d_inv, d_inv, sizeof st->d_inv);
+    memcpy(st->decoupling_pose, pose, sizeof st->decoupling_pose);
+    return 0;
+}}
 
-def _config(values: dict, d_home: tuple, provenance: str) -> str:
-    lines = []
-    for name, n in CONFIG_FIELDS:
-        vals = values[name]
-        body = _num(vals[0]) if n == 1 else "{" + ", ".join(_num(v) for v in vals) + "}"
-        lines.append(f"    .{name} = {body},")
-    lines.append("    .d_home = {" + ", ".join(_num(v) for v in d_home[0]) + "},")
-    lines.append("    .d_inv_home = {" + ", ".join(_num(v) for v in d_home[1]) + "},")
-    body = "\n".join(lines)
-    return f"""/* The numbers of {provenance.replace('*/', '* /')} (SI, exact doubles). */
-#include "ud_core.h"
+int ud_impedance_engage(const ud_config *cfg, ud_state *st, double origin_x_m, const double reference[6],
+                        const double velocity[6])
+{{
+    int i;
+    if (!cfg || !st || !reference || !velocity) return -1;
+    st->imp.origin = origin_x_m;
+    ud_estimator_reset(cfg, st);
+    for (i = 0; i < 6; ++i) {{
+        st->imp.f_used[i] = 0.0;
+        st->imp.xc[i] = reference[i];
+        st->imp.vc[i] = velocity[i];
+    }}
+    for (i = 0; i < 3; ++i) st->imp.u[i] = st->imp.u_r[i] = velocity[i];
+    st->imp.x_d[0] = reference[0] - cfg->impedance_f_r[0] / cfg->impedance_k_d[0];
+    return 0;
+}}
 
-const ud_config ud_gains = {{
-{body}
-}};
+/* the impedance's state as the generated function's vector, and back */
+static void imp_pack(const ud_impedance_state *s, double *v)
+{{
+    memcpy(v, s->xc, 6 * sizeof *v); memcpy(v + 6, s->vc, 6 * sizeof *v);
+    memcpy(v + 12, s->x_d, 6 * sizeof *v); memcpy(v + 18, s->v_d, 6 * sizeof *v);
+    v[24] = s->origin;
+    memcpy(v + 25, s->f_used, 6 * sizeof *v);
+    memcpy(v + 31, s->u, 3 * sizeof *v); memcpy(v + 34, s->u_r, 3 * sizeof *v);
+}}
+
+static void imp_unpack(const double *v, ud_impedance_state *s)
+{{
+    memcpy(s->xc, v, 6 * sizeof *v); memcpy(s->vc, v + 6, 6 * sizeof *v);
+    memcpy(s->x_d, v + 12, 6 * sizeof *v); memcpy(s->v_d, v + 18, 6 * sizeof *v);
+    s->origin = v[24];
+    memcpy(s->f_used, v + 25, 6 * sizeof *v);
+    memcpy(s->u, v + 31, 3 * sizeof *v); memcpy(s->u_r, v + 34, 3 * sizeof *v);
+}}
+
+int ud_impedance_step(const ud_config *cfg, ud_state *st, const ud_force_input *in)
+{{
+    double p[{n_cfg['imp']}], now[37], next[37], est[2], est_next[2], positions[4];
+    const double *arg[{max(sz_arg, 8)}];
+    double *res[{max(sz_res, 5)}];
+    int i, finite = 1;
+    if (!cfg || !st || !in) return -1;
+    pack_imp(cfg, p);
+    imp_pack(&st->imp, now);
+    est[0] = st->k_est;
+    est[1] = st->kx_est;
+    positions[0] = in->pose_x_m;
+    for (i = 0; i < 3; ++i) positions[1 + i] = in->port_m[i];
+    arg[0] = p; arg[1] = now; arg[2] = est; arg[3] = in->force; arg[4] = positions; arg[5] = in->orientation_rad;
+    arg[6] = in->port_speed_m_s;
+    res[0] = next; res[1] = est_next;
+    {IMPEDANCE}(arg, res, st->iw_, st->w_, 0);
+    for (i = 0; i < 37; ++i) finite = finite && isfinite(next[i]);
+    if (!(finite && isfinite(est_next[0]) && isfinite(est_next[1]))) return 1;
+    imp_unpack(next, &st->imp);
+    st->k_est = est_next[0];
+    st->kx_est = est_next[1];
+    return 0;
+}}
 """
 
 
@@ -240,4 +306,4 @@ def c_files(generated: str, values: dict, d_home: tuple, *, sz_w: int, sz_iw: in
             provenance: str) -> dict[str, str]:
     """The four files by name: the generated core, the header, the wrapper, the config."""
     return {"ud_core_gen.c": generated, "ud_core.h": _header(sz_w, sz_iw), "ud_core.c": _wrapper(sz_arg, sz_res),
-            "ud_config.c": _config(values, d_home, provenance)}
+            "ud_config.c": config_source(values, d_home, provenance)}
