@@ -1,7 +1,9 @@
 """The main job: from a plant to one complete, proven gain file.
 
 Steps (each a library call the single-purpose commands also make):
-1. place-poles: three-state gains at the plant's default omega_nc;
+1. place-poles: three-state gains at the plant's omega_nc, backed off to the widest the rig
+   delivers when the request breaks one of place-poles' limits or the coupled proof
+   (``design_robust.rig``: else the refusal names the binding criterion and its relief);
 2. impedance-check --suggest: per axis the smallest b_d passing the three verdicts over the
    environment range, with the hydraulic servo of step 1 inside the loop, that also follows the
    plant's [following] port motion (a stiffer k_d where needed);
@@ -38,6 +40,7 @@ class DesignResult:
 
     loaded: Any = None
     place: Any = None
+    omega: Any = None          # design_robust.omega.OmegaChoice of step 1: omega_nc and the criterion bounding it
     servo: Any = None          # impedance.stability.ServoTF of step 1's design: the servo of steps 2 and 3
     impedance: Any = None
     following: Any = None      # impedance.following_check's result of step 2 (contact and following)
@@ -49,16 +52,21 @@ class DesignResult:
 
 
 def _place_poles(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
-    from ..design.servo.place import OmegaRequest, run_place_poles
     from ..design.impedance.stability import ServoTF
 
     choices = ctx.get("choices")
-    place = choices.place if choices is not None else run_place_poles(r.loaded, OmegaRequest())
+    if choices is not None:
+        omega = choices.omega
+    else:
+        from .design_robust.rig import rig_omega
+
+        omega = rig_omega(r.loaded)     # the request, or backed off to what the rig delivers; or the refusal
+    place = omega.place
     if not place.feasible:
         raise DesignError(f"step 1 ({STEPS[0]}) failed: " + "; ".join(place.design.violations))
     d = place.design
     s = d.servo
-    return replace(r, place=place,
+    return replace(r, place=place, omega=omega,
                    servo=ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af))
 
 

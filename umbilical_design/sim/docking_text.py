@@ -14,7 +14,7 @@ class RunText:
     """The words of a :class:`~.docking_result.DockingRun` (every figure from its own properties)."""
 
     def failure_text(self, c: Criterion) -> str:
-        """A failed criterion in words, for one error line: the workspace's by axis, reach and bound."""
+        """A failed criterion in words, for one error line (never cut): the workspace's by axis, reach and bound."""
         if c.name == "port_path_within_workspace" and self.port_path is not None:
             return f"{c.name} ({self.port_path.text()}; {self.port_path.hint()})"
         if c.name == "platform_within_workspace" and self.port_path is not None:
@@ -22,7 +22,10 @@ class RunText:
         t = c.text()
         if t.numeric:
             return f"{c.name} ({t.value} against {t.limit}, margin {t.margin})"
-        return f"{c.name} ({t.value} against {plain(c.limit)})"
+        # a statement is quoted whole (the one-line table form cuts long texts; an error line must not)
+        seen = c.value if isinstance(c.value, str) else t.value
+        need = c.limit if isinstance(c.limit, str) else plain(c.limit)
+        return f"{c.name} ({seen} against {need})"
 
     def summary(self) -> str:
         """Human-readable lines."""

@@ -30,7 +30,9 @@ from .support import (CriterionFailed, command_line, dumps_json, guarded, json_o
                    "range and the following case for a design set drawn from the dispersion file (every choice "
                    "reported with the criterion that bounds it, and the design set's worst case of every cheap "
                    "criterion); a rig no omega_nc fits is refused with the binding criterion and the plant changes "
-                   "that would relieve it. --nominal: the plant file's point as stated.")
+                   "that would relieve it. --nominal: the plant file's point as stated, omega_nc backed off (said, with "
+                   "the criterion that bounds it) only where the request breaks place-poles' limits or the coupled "
+                   "proof; a rig no omega_nc fits is refused the same way.")
 @click.option("--dispersions", "dispersions_path", type=click.Path(dir_okay=False), default=None,
               help="Dispersion file of --robust (default: the shipped one).")
 @json_option
@@ -118,7 +120,7 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
         # the file verified in memory is the one written: its checks are not run a second time
         report = CheckReport(files=(FileReport(path=str(target), checks=tuple(result.checks)),),
                              plant=loaded.source)
-        doc = {"gains": str(target), "place_poles": result.place.to_json(),
+        doc = {"gains": str(target), "omega_nc": result.omega.to_json(), "place_poles": result.place.to_json(),
                "impedance_check": result.impedance.to_json(), "simulate_adaptive": result.adaptive.to_json(),
                "simulate_docking": (result.docking.run.to_json() if result.docking is not None else
                                     {"skipped": "not run (design --no-prove-docking)", "docking_proven": False}),
@@ -153,6 +155,8 @@ def design(plant_path, out_dir, gains_path, prove_docking, report_path, robust, 
         click.echo(f"hydraulic  omega_nc = {pp.omega_nc_rad_s:.2f} rad/s, k_df = {pp.k_df:.6g} V/m, "
                    f"k_vf = {pp.k_vf:.6g} V/(m/s), k_af = {pp.k_af:.6g} V/(m/s^2); bandwidth "
                    f"{pp.bandwidth_rad_s / 6.283185307179586:.2f} Hz, overshoot {pp.overshoot_pct:.2f} %")
+        if choices is None and result.omega.backed_off:
+            click.echo(f"           {result.omega.bound_text()}")
         ax = result.impedance.axes
         click.echo("impedance  b_d = " + ", ".join(f"{a.spec.b_d:.5g}" for a in ax[:3]) + " N s/m (x, y, z), "
                    + ", ".join(f"{a.spec.b_d:.5g}" for a in ax[3:]) + " N m s/rad (roll, pitch, yaw); k_d = "

@@ -27,6 +27,15 @@ class InputError(click.ClickException):
     exit_code = 2
 
 
+ERROR_LINE = 600
+"""Longest error line [characters] (a file's strings in it are cut: ``core.errors.one_line``)."""
+
+CRITERION_LINE = 2000
+"""Longest line of a failed criterion [characters]: the tool's own words (the binding criterion,
+its value and limit, the relief and its re-run), bounded by what the design composes, never cut
+in the middle of a number: a refusal cut short names no remedy."""
+
+
 class CriterionFailed(click.ClickException):
     """A design or check criterion failed: exit status 1."""
 
@@ -110,7 +119,8 @@ class OneLineErrorsGroup(click.Group):
             if ctx is not None:
                 where = ctx.command_path + ": "
             hint = " (see --help)" if isinstance(exc, click.UsageError) else ""
-            click.echo(one_line(f"Error: {where}{exc.format_message()}{hint}", 600), err=True)
+            bound = CRITERION_LINE if isinstance(exc, CriterionFailed) else ERROR_LINE
+            click.echo(one_line(f"Error: {where}{exc.format_message()}{hint}", bound), err=True)
             sys.exit(exc.exit_code)
         except click.Abort:
             click.echo("Error: interrupted", err=True)

@@ -4,8 +4,8 @@ respect to the plant's physical parameters, and the change each would need, chec
 For each parameter p the margin m (``omega.Margin``, normalised) is re-evaluated at p (1 + h)
 and p (1 - h) (h = :data:`STEP`), omega_nc kept at the same fraction of the rig's omega_h;
 the better side gives the slope dm/d(ln p). The change that would bring m to zero is the
-linear extrapolation -m / slope (capped at :data:`MAX_FACTOR` either way), and the criterion is
-evaluated again at that change: the relief is stated with the margin the re-run gives, so a
+linear extrapolation -m / slope (capped at :data:`MAX_FACTOR` either way), refined by secant
+steps while the re-run is still short, and the criterion is evaluated again at that change: the relief is stated with the margin the re-run gives, so a
 non-linear criterion's extrapolation is never taken on trust.
 """
 
@@ -99,10 +99,36 @@ def find_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], 
         if not math.isfinite(slope) or abs(slope) < 1e-9 or best <= base_margin:
             out.append(Relief(name, unit, value(loaded.plant), 0.0, None, None))
             continue
-        ln_f = max(-math.log(MAX_FACTOR), min(math.log(MAX_FACTOR), -base_margin / slope))
-        f = math.exp(ln_f)
-        out.append(Relief(name, unit, value(loaded.plant), slope, value(loaded.plant) * f, m(f)))
+        ln_f, got = _secant(m, base_margin, slope)
+        out.append(Relief(name, unit, value(loaded.plant), slope, value(loaded.plant) * math.exp(ln_f), got))
     return tuple(sorted(out, key=lambda r: -(r.achieved_margin if r.achieved_margin is not None else -math.inf)))
+
+
+def _secant(m: Callable[[float], float], base_margin: float, slope: float) -> tuple[float, float]:
+    """(ln f, margin at f) of the change that brings the margin to zero: the linear step from
+    the slope, then up to :data:`SECANT_STEPS` secant steps through the last two re-runs while
+    the margin is still short (a criterion curving away from its slope), each within
+    +-ln :data:`MAX_FACTOR`; the best re-run is kept."""
+    cap = math.log(MAX_FACTOR)
+    x0, m0 = 0.0, base_margin
+    x1 = max(-cap, min(cap, -base_margin / slope))
+    m1 = m(math.exp(x1))
+    best = (x1, m1)
+    for _ in range(SECANT_STEPS):
+        if m1 >= -RELIEF_TOLERANCE or not math.isfinite(m1) or m1 == m0 or abs(x1) >= cap - 1e-12:
+            break
+        x2 = max(-cap, min(cap, x1 - m1 * (x1 - x0) / (m1 - m0)))
+        if (x2 - x1) * (x1 if x1 else 1.0) <= 0:        # the secant turns back: no further gain this way
+            break
+        x0, m0, x1 = x1, m1, x2
+        m1 = m(math.exp(x1))
+        if m1 > best[1]:
+            best = (x1, m1)
+    return best
+
+
+SECANT_STEPS = 2
+"""Secant steps after the linear one (each one re-run of the criterion per parameter)."""
 
 
 @dataclass(frozen=True)
