@@ -6,7 +6,8 @@ Steps (each a library call the single-purpose commands also make):
    (``design_robust.rig``: else the refusal names the binding criterion and its relief);
 2. impedance-check --suggest: per axis the smallest b_d passing the three verdicts over the
    environment range, with the hydraulic servo of step 1 inside the loop, that also follows the
-   plant's [following] port motion (a stiffer k_d where needed);
+   plant's [following] port motion (a stiffer k_d where needed); and the engaged (latched)
+   admittance's verdicts on the declared range and the rig's own mount (``design_robust.latched``);
 3. simulate-adaptive: the paper scenario on the insertion axis at the rig's force-loop rate;
 4. assemble the gain file in memory and verify it with check-gains, once;
 5. simulate-docking --scenario inserting (paper §5.3, the runtime on the file just verified, in
@@ -93,6 +94,15 @@ def _impedance_check(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
         full = replace(full, contact=replace(full.contact, suggested=True))
     if not full.ok:
         raise DesignError(f"step 2 ({STEPS[1]}) failed: " + "; ".join(full.failures))
+    if plant.compliance.enabled:
+        # the engaged admittance through step 1's servo, on the declared range and the rig's own
+        # mount (the docking proof's world): a cheap verdict the proof would otherwise find as a
+        # runaway contact force
+        from .design_robust.latched import latched_failure
+
+        why = latched_failure(r.loaded, r.servo)
+        if why is not None:
+            raise DesignError(f"step 2 ({STEPS[1]}) failed: {why}")
     return replace(r, impedance=full.contact, following=full)
 
 

@@ -82,11 +82,13 @@ class Relief:
                 "achieved_margin": self.achieved_margin, "relieves": self.relieves}
 
 
-def find_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], base_margin: float) -> tuple[Relief, ...]:
-    """The relief of every parameter of :data:`PARAMETERS` for the criterion ``margin_of``
-    (the binding criterion's margin on a plant), best (largest re-run margin) first."""
+def find_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], base_margin: float,
+                parameters=PARAMETERS) -> tuple[Relief, ...]:
+    """The relief of every parameter of ``parameters`` (default :data:`PARAMETERS`: (name,
+    unit, value, scaled plant) each) for the criterion ``margin_of`` (the binding criterion's
+    margin on a plant), best (largest re-run margin) first."""
     out = []
-    for name, unit, value, scaled in PARAMETERS:
+    for name, unit, value, scaled in parameters:
         def m(f: float) -> float:
             try:
                 return float(margin_of(replace(loaded, plant=scaled(loaded.plant, f))))
@@ -108,27 +110,29 @@ def _secant(m: Callable[[float], float], base_margin: float, slope: float) -> tu
     """(ln f, margin at f) of the change that brings the margin to zero: the linear step from
     the slope, then up to :data:`SECANT_STEPS` secant steps through the last two re-runs while
     the margin is still short (a criterion curving away from its slope), each within
-    +-ln :data:`MAX_FACTOR`; the best re-run is kept."""
+    +-ln :data:`MAX_FACTOR`, the secant's aimed :data:`AIM` of the shortfall past zero (a root
+    approached from the short side only ever nears it); the best re-run is kept."""
     cap = math.log(MAX_FACTOR)
+    aim = AIM * abs(base_margin)
     x0, m0 = 0.0, base_margin
-    x1 = max(-cap, min(cap, -base_margin / slope))
+    x1 = max(-cap, min(cap, -base_margin / slope))     # exact for a criterion linear in ln p
     m1 = m(math.exp(x1))
     best = (x1, m1)
     for _ in range(SECANT_STEPS):
-        if m1 >= -RELIEF_TOLERANCE or not math.isfinite(m1) or m1 == m0 or abs(x1) >= cap - 1e-12:
+        if m1 >= -RELIEF_TOLERANCE or not math.isfinite(m1) or m1 <= m0 or abs(x1) >= cap - 1e-12:
             break
-        x2 = max(-cap, min(cap, x1 - m1 * (x1 - x0) / (m1 - m0)))
-        if (x2 - x1) * (x1 if x1 else 1.0) <= 0:        # the secant turns back: no further gain this way
-            break
-        x0, m0, x1 = x1, m1, x2
+        x0, m0, x1 = x1, m1, max(-cap, min(cap, x1 + (aim - m1) * (x1 - x0) / (m1 - m0)))
         m1 = m(math.exp(x1))
         if m1 > best[1]:
             best = (x1, m1)
     return best
 
 
-SECANT_STEPS = 2
+SECANT_STEPS = 3
 """Secant steps after the linear one (each one re-run of the criterion per parameter)."""
+
+AIM = 0.01
+"""The margin each step aims at, as a fraction of the base shortfall past zero."""
 
 
 @dataclass(frozen=True)
@@ -157,7 +161,7 @@ class CombinedRelief:
 
 
 def combined_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], base_margin: float,
-                    reliefs: tuple[Relief, ...]) -> CombinedRelief | None:
+                    reliefs: tuple[Relief, ...], parameters=PARAMETERS) -> CombinedRelief | None:
     """The least-norm combined change of the parameters with an effect (None: none has one)."""
     eff = [r for r in reliefs if r.proposed is not None]
     if not eff:
@@ -165,7 +169,7 @@ def combined_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], floa
     slopes = [r.slope for r in eff]
     norm2 = sum(x * x for x in slopes)
     steps = [max(-math.log(MAX_FACTOR), min(math.log(MAX_FACTOR), -base_margin * x / norm2)) for x in slopes]
-    by_name = {name: scaled for name, _, _, scaled in PARAMETERS}
+    by_name = {name: scaled for name, _, _, scaled in parameters}
     plant = loaded.plant
     for r, d in zip(eff, steps):
         plant = by_name[r.parameter](plant, math.exp(d))

@@ -35,8 +35,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LatchedAxis", "LatchedVerdict", "latched_force_tf", "latched_verdicts", "predicted_peak_force",
-           "triangle", "AXES3"]
+__all__ = ["LatchedAxis", "LatchedVerdict", "felt_mount_stiffness", "latched_force_tf", "latched_verdicts",
+           "predicted_peak_force", "triangle", "AXES3"]
 
 AXES3 = ("x", "y", "z")
 STIFFNESS_POINTS = 5
@@ -151,13 +151,25 @@ class LatchedVerdict:
                 "limit_n": self.limit_n, "latched_ok": self.ok, "latched_failures": list(self.failures)}
 
 
+def felt_mount_stiffness(plant: Any) -> tuple[float, float, float]:
+    """The port's mount as the latched connector feels it, per translation axis [N/m]: the latch
+    in series with the mount ([docking] latch_stiffness, mount_stiffness), the stiffness the
+    docking world puts behind the latched connector."""
+    d = plant.docking
+    return tuple(1.0 / (1.0 / d.latch_stiffness[i] + 1.0 / d.mount_stiffness[i]) for i in range(3))
+
+
 def axes_from_plant(plant: Any) -> tuple[LatchedAxis, ...]:
-    """The three translation axes of a plant's ``[compliance]`` and ``[docking]``."""
+    """The three translation axes of a plant's ``[compliance]`` and ``[docking]``; each axis's
+    stiffness range is ``[compliance]``'s widened to hold :func:`felt_mount_stiffness` (a rig
+    whose mount lies outside the declared range is judged on its own mount too)."""
     c, d = plant.compliance, plant.docking
     k_lo, k_hi = c.latched_stiffness_min_n_per_m, c.latched_stiffness_max_n_per_m
+    felt = felt_mount_stiffness(plant)
     return tuple(LatchedAxis(axis=a, m_f=c.latched_mass[i], b_f=c.latched_damping[i], b_h=c.latched_damping_hf[i],
-                             w_u=c.latched_washout_rad_s, m_p=d.port_mass[i], b_m=d.mount_damping[i], k_min=k_lo,
-                             k_max=k_hi, speed=c.latched_port_speed_m_s[i], amplitude=c.latched_port_amplitude_m[i])
+                             w_u=c.latched_washout_rad_s, m_p=d.port_mass[i], b_m=d.mount_damping[i],
+                             k_min=min(k_lo, felt[i]), k_max=max(k_hi, felt[i]), speed=c.latched_port_speed_m_s[i],
+                             amplitude=c.latched_port_amplitude_m[i])
                  for i, a in enumerate(AXES3))
 
 
