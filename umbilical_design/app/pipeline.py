@@ -172,7 +172,8 @@ def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     proof = prove_docking(r.gainfile, plant=r.loaded,      # (the runtime activated against the plant designed for)
                           progress=None if rep is None else (lambda n: rep.update(n / servo_hz)))
     if not proof.ok:
-        raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no gain file written (to see the "
+        raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no relief computed (a "
+                          f"sensitivity re-runs the whole design and the proof per parameter); no gain file written (to see the "
                           f"run: design --no-prove-docking --gains FILE, then simulate-docking --gains FILE "
                           f"--scenario {PROOF_SCENARIO} --fit-workspace --out DIR)")
     gf = build_gainfile(r.loaded, {**r.gainfile.sections, "docking": proof.section}, command=ctx["command"],
