@@ -98,3 +98,61 @@ def test_a_50_mm_bore_is_refused_naming_the_observer_pole_that_designs(tmp_path)
     (tmp_path / "both.toml").write_text(both, encoding="utf-8")
     o = rig_omega(load_plant(tmp_path / "both.toml"))
     assert o.feasible and o.backed_off and o.omega_nc_rad_s == pytest.approx(w, abs=0.01)
+
+
+def _servo(loaded):
+    from umbilical_design.design.impedance.stability import ServoTF
+    from umbilical_design.design.servo.place import OmegaRequest, run_place_poles
+
+    d = run_place_poles(loaded, OmegaRequest()).design
+    s = d.servo
+    return ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af)
+
+
+def test_the_latched_range_holds_the_rigs_own_mount():
+    """The shipped mount as the latched connector feels it (1e6 N/m latch in series with 1e4 N/m:
+    9 901 N/m) lies inside [compliance]'s 4e3..2.5e4 N/m: the range is unchanged; a 1e5 N/m mount
+    (90 909 N/m felt) widens its top to it."""
+    from umbilical_design.design.impedance.latched import axes_from_plant, felt_mount_stiffness
+
+    p = load_plant(None).plant
+    assert felt_mount_stiffness(p) == pytest.approx((1e10 / 1.01e6,) * 3, rel=1e-12)
+    assert all((a.k_min, a.k_max) == (4.0e3, 2.5e4) for a in axes_from_plant(p))
+    d = p.docking
+    stiff = p.replace(docking=replace(d, mount_stiffness=(1e5, 1e5, 1e5) + tuple(d.mount_stiffness[3:])))
+    assert all(a.k_max == pytest.approx(1e11 / 1.1e6, rel=1e-12) and a.k_min == 4.0e3 for a in axes_from_plant(stiff))
+
+
+def test_a_stiff_mount_fails_step_2_naming_the_mount_that_relieves_it(tmp_path):
+    """A 1e5 N/m port mount: the lateral admittance (60 kg, 800 N s/m) is unstable on it (the
+    docking proof measured a 15 kN contact force); step 2 says so with the pole, and the relief's
+    mount stiffness, put in the plant file, holds every latched verdict."""
+    from umbilical_design.app.design_robust.latched import latched_failure, latched_margin
+
+    path = variant(tmp_path, "docking", "mount_stiffness", "[1.0e5, 1.0e5, 1.0e5, 1.0e4, 1.0e4, 1.0e4]")
+    lp = load_plant(path)
+    servo = _servo(load_plant(None))             # (the mount does not enter place-poles)
+    msg = latched_failure(lp, servo)
+    assert msg is not None and "y: the latched loop is unstable at k = 9.091e+04 N/m" in msg
+    m = re.search(r"docking\.mount_stiffness\[y, z\] 1e\+05 -> ([0-9.e+]+) N/m \(relieves it\)", msg)
+    assert m, msg
+    k = float(m.group(1))
+    d = lp.plant.docking
+    fixed = lp.plant.replace(docking=replace(d, mount_stiffness=(d.mount_stiffness[0], k, k) + tuple(d.mount_stiffness[3:])))
+    assert latched_margin(fixed, servo) >= 0.0
+    assert latched_failure(load_plant(None), servo) is None          # the shipped rig holds them
+
+
+def test_the_relief_refines_a_criterion_curving_away_from_its_slope():
+    """m(f) = 1 - 2 / f (ln f from the base): the linear step from the slope at f = 1 reaches only
+    f = e^0.5 (margin -0.21); the secant steps close it (root at f = 2)."""
+    import math
+
+    from umbilical_design.app.design_robust.relief import _secant
+
+    ln_f, got = _secant(lambda f: 1.0 - 2.0 / f, -1.0, 2.0)
+    assert got >= 0.0 and math.exp(ln_f) == pytest.approx(2.0, rel=0.02)
+    # linear in ln f: the first step is exact, no secant step
+    calls = []
+    ln_f, got = _secant(lambda f: calls.append(f) or math.log(f / 2.0), math.log(0.5), 1.0)
+    assert got == pytest.approx(0.0, abs=1e-12) and len(calls) == 1

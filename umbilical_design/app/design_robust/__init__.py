@@ -4,6 +4,9 @@
   (place-poles' limits and the coupled proof, the criteria the design steps judge);
 - :mod:`.relief`: when no omega_nc does, the binding criterion and the plant parameters that
   would relieve it, from finite-difference sensitivities checked by a re-run;
+- :mod:`.rig`: the back-off every design makes (nominal and robust), or its refusal with the
+  relief and the slowest leg-observer pole that designs;
+- :mod:`.latched`: the engaged admittance on the rig's own mount (design step 2) and its relief;
 - :mod:`.design_set`: the design set of scenarios drawn from a dispersion file;
 - :mod:`.observer`: the leg observer's pole with omega_nc, for the design set's worst coupled
   margin (damping and decay rate);
