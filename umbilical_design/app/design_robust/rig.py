@@ -39,6 +39,20 @@ def observer_relief(loaded: LoadedPlant) -> tuple[float, OmegaChoice] | None:
     return None
 
 
+def whole_step(loaded: LoadedPlant, relief) -> str:
+    """The whole back-off re-run with ``relief``'s change: it relieves its criterion at the
+    omega_nc it was found at, and another may bind there or at any other omega_nc."""
+    from dataclasses import replace
+
+    from .relief import PARAMETERS
+
+    scaled = next(f for n, _, _, f in PARAMETERS if n == relief.parameter)
+    o = choose_omega(replace(loaded, plant=scaled(loaded.plant, relief.proposed / relief.value)))
+    if o.feasible:
+        return f"[the whole step re-run: designs, omega_nc {o.omega_nc_rad_s:.2f} rad/s]"
+    return f"[the whole step re-run: still refused, {o.active.text()} at {o.omega_nc_rad_s:.4g} rad/s]"
+
+
 def refusal(loaded: LoadedPlant, omega: OmegaChoice) -> tuple[str, tuple]:
     """(the one-line reason, the reliefs) for a rig no omega_nc fits (``omega.feasible`` False)."""
     from ...design.servo.place import OmegaRequest, run_place_poles
@@ -53,6 +67,8 @@ def refusal(loaded: LoadedPlant, omega: OmegaChoice) -> tuple[str, tuple]:
     reliefs = find_relief(loaded, margin_of, omega.active.margin)
     shown = [r.text() for r in reliefs if r.proposed is not None][:RELIEF_SHOWN] or ["none of the rig's parameters "
                                                                                     "tried moves it within +-10 %"]
+    if reliefs and reliefs[0].relieves:
+        shown[0] += " " + whole_step(loaded, reliefs[0])
     if not any(r.relieves for r in reliefs):
         both = combined_relief(loaded, margin_of, omega.active.margin, reliefs)
         if both is not None:
