@@ -1,10 +1,13 @@
 """The main job: from a plant to one complete, proven gain file.
 
 Steps (each a library call the single-purpose commands also make):
-1. place-poles: three-state gains at the plant's default omega_nc;
+1. place-poles: three-state gains at the plant's omega_nc, backed off to the widest the rig
+   delivers when the request breaks one of place-poles' limits or the coupled proof
+   (``design_robust.rig``: else the refusal names the binding criterion and its relief);
 2. impedance-check --suggest: per axis the smallest b_d passing the three verdicts over the
    environment range, with the hydraulic servo of step 1 inside the loop, that also follows the
-   plant's [following] port motion (a stiffer k_d where needed);
+   plant's [following] port motion (a stiffer k_d where needed); and the engaged (latched)
+   admittance's verdicts on the declared range and the rig's own mount (``design_robust.latched``);
 3. simulate-adaptive: the paper scenario on the insertion axis at the rig's force-loop rate;
 4. assemble the gain file in memory and verify it with check-gains, once;
 5. simulate-docking --scenario inserting (paper §5.3, the runtime on the file just verified, in
@@ -38,6 +41,7 @@ class DesignResult:
 
     loaded: Any = None
     place: Any = None
+    omega: Any = None          # design_robust.omega.OmegaChoice of step 1: omega_nc and the criterion bounding it
     servo: Any = None          # impedance.stability.ServoTF of step 1's design: the servo of steps 2 and 3
     impedance: Any = None
     following: Any = None      # impedance.following_check's result of step 2 (contact and following)
@@ -49,16 +53,21 @@ class DesignResult:
 
 
 def _place_poles(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
-    from ..design.servo.place import OmegaRequest, run_place_poles
     from ..design.impedance.stability import ServoTF
 
     choices = ctx.get("choices")
-    place = choices.place if choices is not None else run_place_poles(r.loaded, OmegaRequest())
+    if choices is not None:
+        omega = choices.omega
+    else:
+        from .design_robust.rig import rig_omega
+
+        omega = rig_omega(r.loaded)     # the request, or backed off to what the rig delivers; or the refusal
+    place = omega.place
     if not place.feasible:
         raise DesignError(f"step 1 ({STEPS[0]}) failed: " + "; ".join(place.design.violations))
     d = place.design
     s = d.servo
-    return replace(r, place=place,
+    return replace(r, place=place, omega=omega,
                    servo=ServoTF.three_state(s.omega_h_rad_s, s.zeta_h, s.k_sh, d.k_df, d.k_vf, d.k_af))
 
 
@@ -85,6 +94,15 @@ def _impedance_check(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
         full = replace(full, contact=replace(full.contact, suggested=True))
     if not full.ok:
         raise DesignError(f"step 2 ({STEPS[1]}) failed: " + "; ".join(full.failures))
+    if plant.compliance.enabled:
+        # the engaged admittance through step 1's servo, on the declared range and the rig's own
+        # mount (the docking proof's world): a cheap verdict the proof would otherwise find as a
+        # runaway contact force
+        from .design_robust.latched import latched_failure
+
+        why = latched_failure(r.loaded, r.servo)
+        if why is not None:
+            raise DesignError(f"step 2 ({STEPS[1]}) failed: {why}")
     return replace(r, impedance=full.contact, following=full)
 
 
@@ -154,7 +172,8 @@ def _simulate_docking(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     proof = prove_docking(r.gainfile, plant=r.loaded,      # (the runtime activated against the plant designed for)
                           progress=None if rep is None else (lambda n: rep.update(n / servo_hz)))
     if not proof.ok:
-        raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no gain file written (to see the "
+        raise DesignError(f"step 5 ({STEPS[4]}) failed: {proof.failure_text()}; no relief computed (a "
+                          f"sensitivity re-runs the whole design and the proof per parameter); no gain file written (to see the "
                           f"run: design --no-prove-docking --gains FILE, then simulate-docking --gains FILE "
                           f"--scenario {PROOF_SCENARIO} --fit-workspace --out DIR)")
     gf = build_gainfile(r.loaded, {**r.gainfile.sections, "docking": proof.section}, command=ctx["command"],

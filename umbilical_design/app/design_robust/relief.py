@@ -4,8 +4,8 @@ respect to the plant's physical parameters, and the change each would need, chec
 For each parameter p the margin m (``omega.Margin``, normalised) is re-evaluated at p (1 + h)
 and p (1 - h) (h = :data:`STEP`), omega_nc kept at the same fraction of the rig's omega_h;
 the better side gives the slope dm/d(ln p). The change that would bring m to zero is the
-linear extrapolation -m / slope (capped at :data:`MAX_FACTOR` either way), and the criterion is
-evaluated again at that change: the relief is stated with the margin the re-run gives, so a
+linear extrapolation -m / slope (capped at :data:`MAX_FACTOR` either way), refined by secant
+steps while the re-run is still short, and the criterion is evaluated again at that change: the relief is stated with the margin the re-run gives, so a
 non-linear criterion's extrapolation is never taken on trust.
 """
 
@@ -82,11 +82,13 @@ class Relief:
                 "achieved_margin": self.achieved_margin, "relieves": self.relieves}
 
 
-def find_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], base_margin: float) -> tuple[Relief, ...]:
-    """The relief of every parameter of :data:`PARAMETERS` for the criterion ``margin_of``
-    (the binding criterion's margin on a plant), best (largest re-run margin) first."""
+def find_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], base_margin: float,
+                parameters=PARAMETERS) -> tuple[Relief, ...]:
+    """The relief of every parameter of ``parameters`` (default :data:`PARAMETERS`: (name,
+    unit, value, scaled plant) each) for the criterion ``margin_of`` (the binding criterion's
+    margin on a plant), best (largest re-run margin) first."""
     out = []
-    for name, unit, value, scaled in PARAMETERS:
+    for name, unit, value, scaled in parameters:
         def m(f: float) -> float:
             try:
                 return float(margin_of(replace(loaded, plant=scaled(loaded.plant, f))))
@@ -99,10 +101,38 @@ def find_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], 
         if not math.isfinite(slope) or abs(slope) < 1e-9 or best <= base_margin:
             out.append(Relief(name, unit, value(loaded.plant), 0.0, None, None))
             continue
-        ln_f = max(-math.log(MAX_FACTOR), min(math.log(MAX_FACTOR), -base_margin / slope))
-        f = math.exp(ln_f)
-        out.append(Relief(name, unit, value(loaded.plant), slope, value(loaded.plant) * f, m(f)))
+        ln_f, got = _secant(m, base_margin, slope)
+        out.append(Relief(name, unit, value(loaded.plant), slope, value(loaded.plant) * math.exp(ln_f), got))
     return tuple(sorted(out, key=lambda r: -(r.achieved_margin if r.achieved_margin is not None else -math.inf)))
+
+
+def _secant(m: Callable[[float], float], base_margin: float, slope: float) -> tuple[float, float]:
+    """(ln f, margin at f) of the change that brings the margin to zero: the linear step from
+    the slope, then up to :data:`SECANT_STEPS` secant steps through the last two re-runs while
+    the margin is still short (a criterion curving away from its slope), each within
+    +-ln :data:`MAX_FACTOR`, the secant's aimed :data:`AIM` of the shortfall past zero (a root
+    approached from the short side only ever nears it); the best re-run is kept."""
+    cap = math.log(MAX_FACTOR)
+    aim = AIM * abs(base_margin)
+    x0, m0 = 0.0, base_margin
+    x1 = max(-cap, min(cap, -base_margin / slope))     # exact for a criterion linear in ln p
+    m1 = m(math.exp(x1))
+    best = (x1, m1)
+    for _ in range(SECANT_STEPS):
+        if m1 >= -RELIEF_TOLERANCE or not math.isfinite(m1) or m1 <= m0 or abs(x1) >= cap - 1e-12:
+            break
+        x0, m0, x1 = x1, m1, max(-cap, min(cap, x1 + (aim - m1) * (x1 - x0) / (m1 - m0)))
+        m1 = m(math.exp(x1))
+        if m1 > best[1]:
+            best = (x1, m1)
+    return best
+
+
+SECANT_STEPS = 3
+"""Secant steps after the linear one (each one re-run of the criterion per parameter)."""
+
+AIM = 0.01
+"""The margin each step aims at, as a fraction of the base shortfall past zero."""
 
 
 @dataclass(frozen=True)
@@ -131,7 +161,7 @@ class CombinedRelief:
 
 
 def combined_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], float], base_margin: float,
-                    reliefs: tuple[Relief, ...]) -> CombinedRelief | None:
+                    reliefs: tuple[Relief, ...], parameters=PARAMETERS) -> CombinedRelief | None:
     """The least-norm combined change of the parameters with an effect (None: none has one)."""
     eff = [r for r in reliefs if r.proposed is not None]
     if not eff:
@@ -139,7 +169,7 @@ def combined_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], floa
     slopes = [r.slope for r in eff]
     norm2 = sum(x * x for x in slopes)
     steps = [max(-math.log(MAX_FACTOR), min(math.log(MAX_FACTOR), -base_margin * x / norm2)) for x in slopes]
-    by_name = {name: scaled for name, _, _, scaled in PARAMETERS}
+    by_name = {name: scaled for name, _, _, scaled in parameters}
     plant = loaded.plant
     for r, d in zip(eff, steps):
         plant = by_name[r.parameter](plant, math.exp(d))
