@@ -17,6 +17,7 @@ from ..laws.platform.rigid_body import PlatformDynamics
 from ..core.errors import GainFileError
 from ..gainfile.file import GainFile
 from ..laws.hydraulic.command import ThreeStateGains
+from ..laws.hydraulic.jam import JamSettings, jam_settings
 from ..laws.hydraulic.observer import ObserverCoefficients, SampledLoop, sampled_loop
 from ..laws.hydraulic.valve import FlowCompensation
 from ..laws.impedance.adaptive import AdaptiveEstimator
@@ -157,8 +158,25 @@ def legs_from(cfg: RuntimeConfig) -> tuple[FlowCompensation | None, LegServos]:
                          plausible_low_m=cfg.lvdt_plausible_low_m, plausible_high_m=cfg.lvdt_plausible_high_m,
                          glitch_m=cfg.lvdt_innovation_max_m, fault_ticks=cfg.sensor_fault_ticks,
                          watchdog_gain=cfg.watchdog_gain, watchdog_duty_max=cfg.watchdog_duty_max,
-                         leg_error_max_m=cfg.leg_error_max_m), decoupling_from(cfg))
+                         leg_error_max_m=cfg.leg_error_max_m, jam=jam_from(cfg) if JAM_DETECTION else None),
+                     decoupling_from(cfg))
     return comp, legs
+
+
+JAM_DETECTION = False
+"""Whether the runtime runs the jam detector (``hydraulic.jam``). Off: on the shipped rigs a
+healthy leg's averaged innovation at the start of the approach's lateral move (56 um) still
+crosses the bound (55 um), a false stop; the watchdog alone detects a jam meanwhile."""
+
+
+def jam_from(cfg: RuntimeConfig) -> JamSettings:
+    """The jam detector's settings (``hydraulic.jam``): the observer's Phi, Gamma and L, the
+    servo period, the LVDT noise and a load up to the contact-force limit on one leg (k_c F /
+    A_cap^2), at the stated false-alarm rate and flow tolerance."""
+    c = cfg.observer_coefficients
+    load_speed = cfg.flow_pressure_coefficient * cfg.contact_force_limit_n / cfg.cap_area_m2 ** 2
+    return jam_settings(np.array(c[:9], dtype=float).reshape(3, 3), np.array(c[9:12], dtype=float),
+                        np.array(c[12:15], dtype=float), cfg.servo_period_s, cfg.lvdt_noise_m, load_speed)
 
 
 def vision_from(cfg: RuntimeConfig) -> VisionChain:

@@ -116,6 +116,10 @@ class RuntimeConfig:
     watchdog_duty_max: float = _f("1", "[runtime] watchdog_duty_max", "the saturated / diverged fraction of "
                                   "ticks that faults")
     leg_error_max_m: float = _f("m", "[runtime] leg_error_max_m", "the leg error the watchdog counts as divergence")
+    lvdt_noise_m: float = _f("m", "[plant.sensors] lvdt_noise_m", "the LVDT's noise: the jam detector's noise "
+                             "part (``hydraulic.jam``)")
+    flow_pressure_coefficient: float = _f("m^3/(s Pa)", "[plant.valve] flow_pressure_coefficient_m3_per_s_pa",
+                                          "k_c: the jam detector's load allowance (``hydraulic.jam``)")
     # -- D(q), the leg-space decoupling -----------------------------------------------------------
     decoupled: bool = _f("-", "[hydraulic] decoupling == 'leg-space-mass'", "the valves get u = l'/k_sh + "
                          "D(q) (v - l'/k_sh)")
@@ -297,7 +301,8 @@ class RuntimeConfig:
             lvdt_plausible_high_m=st.length_max_m + LVDT_PLAUSIBLE_M,
             lvdt_innovation_max_m=rt.lvdt_innovation_max_m, sensor_fault_ticks=rt.sensor_fault_ticks,
             watchdog_gain=min(1.0, dt / rt.watchdog_s), watchdog_duty_max=rt.watchdog_duty_max,
-            leg_error_max_m=rt.leg_error_max_m,
+            leg_error_max_m=rt.leg_error_max_m, lvdt_noise_m=plant.sensors.lvdt_noise_m,
+            flow_pressure_coefficient=plant.valve.flow_pressure_coefficient_m3_per_s_pa,
             decoupled=h.decoupling == "leg-space-mass", body_mass_kg=body.mass_kg, body_cog_m=flt(body.cog_m),
             body_inertia_kg_m2=flt(body.inertia.ravel()), gravity_m_s2=flt(body.gravity_m_s2),
             leg_moving_mass_kg=body.leg_moving_mass_kg, bulk_modulus_pa=plant.fluid.bulk_modulus_pa,

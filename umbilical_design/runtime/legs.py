@@ -10,7 +10,10 @@
    or by the v a saturated u corresponds to); then -- where chamber
    pressures are fitted -- the flow compensation h(p_L) (``hydraulic.valve.FlowCompensation``,
    eqs. 22-23 with the ``[hydraulic]`` guard and deadband);
-3. the watchdog: the fraction of ticks with a valve saturated, and with a leg further than
+3. the jam detector (``hydraulic.jam``): a leg whose averaged innovation departs from what its
+   command explains beyond the LVDT noise's false-alarm bound and the flow tolerance is a
+   jammed valve, a fault within tens of milliseconds;
+4. the watchdog: the fraction of ticks with a valve saturated, and with a leg further than
    ``[runtime] leg_error_max_m`` from its reference, each averaged over ``[runtime] watchdog_s``
    (first order, that time constant); either above ``[runtime] watchdog_duty_max`` is a fault
    (the loop is not doing what check-gains proved: an unstable loop limit-cycles in and out of
@@ -29,6 +32,7 @@ import numpy as np
 from ..laws.platform.decoupling import LegSpaceDecoupling, decoupled_commands, observer_inputs
 from ..laws.platform.stewart import _rotation_entries
 from ..laws.hydraulic.command import ThreeStateGains, three_state_commands
+from ..laws.hydraulic.jam import JamDetector, JamSettings
 from ..laws.hydraulic.observer import ObserverCoefficients, observer_correct, observer_predict
 from ..laws.hydraulic.valve import FlowCompensation
 from ..core.statefields import delegate
@@ -213,6 +217,8 @@ class LegServoSettings(NamedTuple):
         watchdog faults [1] (``[runtime] watchdog_duty_max``).
     leg_error_max_m
         Leg tracking error the watchdog counts as divergence [m] (``[runtime] leg_error_max_m``).
+    jam
+        The jam detector's :class:`~umbilical_design.laws.hydraulic.jam.JamSettings` (None: none).
 
     Examples
     --------
@@ -229,6 +235,7 @@ class LegServoSettings(NamedTuple):
     watchdog_gain: float        # servo period / [runtime] watchdog_s: the averaging's step
     watchdog_duty_max: float    # [runtime] watchdog_duty_max
     leg_error_max_m: float      # [runtime] leg_error_max_m
+    jam: JamSettings | None = None   # hydraulic.jam (None: no jam detector)
 
 
 @delegate(*(f.name for f in fields(LegServoState) if f.name != "decoupling"))
@@ -264,7 +271,7 @@ class LegServos:
     ('', '', 0.1)
     """
 
-    __slots__ = ("obs", "gains", "comp", "settings", "state", "_no_legs", "decoupling")
+    __slots__ = ("obs", "gains", "comp", "settings", "state", "_no_legs", "decoupling", "jam", "_innovation")
 
     def __init__(self, observer: ObserverCoefficients, gains: ThreeStateGains,
                  compensation: FlowCompensation | None, settings: LegServoSettings,
@@ -275,6 +282,8 @@ class LegServos:
         # D(q)'s rows live in the state too (refreshed in the tick)
         ws.decoupling = getattr(decoupling, "state", None)
         self._no_legs = [math.nan] * 6       # the correction's input without a reading (a constant)
+        self.jam = None if settings.jam is None else JamDetector(settings.jam, ws)
+        self._innovation = [0.0] * 6         # this tick's innovations (scratch)
 
     def start(self, lengths_m: list) -> None:
         """At rest at the measured lengths, commands zero."""
@@ -286,6 +295,8 @@ class LegServos:
         ws.drive[:] = [0.0] * 6
         ws.glitches[:] = [0] * 6
         ws.saturated_duty = ws.error_duty = 0.0
+        ws.innovation_avg[:] = [0.0] * 6
+        ws.command_avg[:] = [0.0] * 6
 
     def predict(self, legs: list | None) -> str:
         """This tick's prediction; with screened ``legs``, the glitch gate (a glitching reading is
@@ -324,6 +335,15 @@ class LegServos:
         observer_correct(self.obs, ws.pred, legs if legs is not None else self._no_legs,
                          st.plausible_low_m, st.plausible_high_m, x)
         length = x.length_m
+        jam = self.jam
+        if jam is not None:          # (before u is rewritten: the command this tick's prediction assumed)
+            e, pred, lo, hi = self._innovation, ws.pred.length_m, st.plausible_low_m, st.plausible_high_m
+            for i in range(6):
+                li = legs[i] if legs is not None else math.nan
+                e[i] = li - pred[i] if lo < li < hi else math.nan
+            jammed = jam.update(e, u)
+        else:
+            jammed = -1
         three_state_commands(self.gains, leg_reference_m, length, x.velocity_m_s, x.accel_m_s2, u)
         dec, u_max = self.decoupling, self.gains.input_max_v
         if dec is None:
@@ -351,6 +371,11 @@ class LegServos:
                     off = 1.0
                     break
             ws.error_duty += min(1.0, DIVERGENCE_EVERY * g) * (off - ws.error_duty)
+        if jammed >= 0:
+            avg, lim = jam.excess_m(jammed)
+            return (f"leg {jammed + 1} jammed: its LVDT {avg * 1e3:+.3g} mm off its command's prediction "
+                    f"(averaged over {jam.settings.window_s * 1e3:.3g} ms; limit "
+                    f"{lim * 1e3:.3g} mm: the LVDT noise's false-alarm bound and the flow tolerance)")
         duty = st.watchdog_duty_max
         if ws.saturated_duty > duty:
             return (f"valves saturated on {ws.saturated_duty * 100:.0f} % of the ticks (averaged over "

@@ -10,13 +10,22 @@ or the latch (vision then sees the connector's own motion, and the speed feeds t
 a slow tracker), ``free_tracker_discount`` while the port moves free of them (the approach, the
 pins' tips in the chamfers: vision's noise, 0.3 mm, is small against the 4 mm a port reversing
 at 100 mm/s moves in a frame, and each frame's lag costs the tracking that speed change times
-40 ms). A sample updates the state (p, v) with the gains that apply at it: the switch never
-steps the estimate::
+40 ms). The free discount applies to y and z only: x keeps the held one in every phase, because
+docking advances eq. 80's x set point at the tracked x speed, which the x damper b_d turns into
+contact force when the pins meet the chamfers. The requirement (:func:`speed_noise_m_s`): the
+speed estimate's noise on vision's x noise keeps b_d (v_insertion + z sigma_v) within the
+docking's force budget (:func:`x_speed_noise_ok`; 0.05 on x read the chord of two frames, +-78 mm/s
+at 3 sigma on the shipped rig's 0.83 mm, and the pins met the chamfers at up to 50 mm/s, 219 N;
+0.5, 17 mm/s). A sample updates the state (p, v) with the gains that apply at it: the switch
+never steps the estimate::
 
     predict  p- = p + v dt           (dt: time since the last sample)
     correct  r = z - p-,  p = p- + alpha r,  v = v + (beta / dt) r
     alpha = 1 - theta^2,  beta = (1 - theta)^2
     now      p^(t) = p + v (t - t_k),  v^(t) = v
+
+Its speed's stationary noise on white position noise sigma sampled every T (the alpha-beta
+filter's closed form, Kalata): sigma_v^2 = sigma^2 2 beta^2 / (T^2 alpha (4 - 2 alpha - beta)).
 
 Its steady errors (true minus estimate), used by the following verdicts
 (``impedance.following``): zero for a port at constant speed; for a constant acceleration a at
@@ -35,7 +44,13 @@ from dataclasses import dataclass
 
 from ...core.statefields import delegate, state_field as _f
 
-__all__ = ["PortTracker", "TrackerState", "tracker_gains", "tracker_errors"]
+__all__ = ["PortTracker", "TrackerState", "X_SPEED_EXCEED_Z", "speed_noise_m_s", "tracker_errors", "tracker_gains",
+           "x_speed_noise_ok"]
+
+X_SPEED_EXCEED_Z = 3.09
+"""The x speed estimate's noise may exceed the force budget's speed allowance on at most one
+vision frame in 10^3 (one-sided normal tail at 3.09 sigma): about one docking in a hundred, with
+the pins in the chamfers for ~10 frames."""
 
 
 @dataclass(slots=True, kw_only=True)
@@ -79,6 +94,38 @@ def tracker_errors(accel: float, period_s: float, age_s: float, theta: float) ->
     return e_p + e_v * age_s + 0.5 * accel * age_s * age_s, e_v + accel * age_s
 
 
+def speed_noise_m_s(theta: float, sigma_m: float, period_s: float) -> float:
+    """The stationary standard deviation [m/s] of the tracker's speed estimate at discount
+    ``theta`` on white position noise ``sigma_m`` [m] sampled every ``period_s`` [s] (module
+    docstring's closed form).
+
+    Examples
+    --------
+    >>> round(speed_noise_m_s(0.5, 1e-3, 0.04) * 1e3, 3)       # mm/s
+    6.804
+    """
+    alpha, beta = tracker_gains(theta)
+    return sigma_m / period_s * math.sqrt(2.0 * beta * beta / (alpha * (4.0 - 2.0 * alpha - beta)))
+
+
+def x_speed_noise_ok(theta: float, sigma_x_m: float, period_s: float, damping_x_n_s_per_m: float,
+                     insertion_speed_m_s: float, force_budget_n: float) -> tuple[bool, float, float]:
+    """Whether the x speed estimate at ``theta`` meets the docking's force budget: the x damper
+    ``damping_x_n_s_per_m`` meets a stiff face at the insertion speed plus the speed noise at
+    :data:`X_SPEED_EXCEED_Z` sigma with at most ``force_budget_n`` [N]. Returns (ok, that force
+    [N], the speed noise [m/s]).
+
+    Examples
+    --------
+    >>> ok, f, s = x_speed_noise_ok(0.5, 0.83e-3, 0.04, 4640.0, 0.01, 150.0)
+    >>> ok, round(f, 1)
+    (True, 127.4)
+    """
+    sv = speed_noise_m_s(theta, sigma_x_m, period_s)
+    force = damping_x_n_s_per_m * (insertion_speed_m_s + X_SPEED_EXCEED_Z * sv)
+    return force <= force_budget_n, force, sv
+
+
 @delegate("p", "speed", "t", "n")
 class PortTracker:
     """Three axes (x, y, z in {B}) of the alpha-beta tracker; allocation-free, never raises on
@@ -92,8 +139,8 @@ class PortTracker:
         Speed estimates are clipped to +-this [m/s] (a wild sample is the pose screen's fault,
         not a reason for a wild feedforward).
     free_theta
-        The discount while the port is free of the pins (``[following] free_tracker_discount``;
-        default ``theta``): :meth:`sample` with ``free=True``.
+        The discount on y and z while the port is free of the pins (``[following]
+        free_tracker_discount``; default ``theta``): :meth:`sample` with ``free=True``.
     state
         The :class:`TrackerState` it works in (default: its own); ``p``, ``speed``, ``t`` and
         ``n`` read and write it.
@@ -134,7 +181,8 @@ class PortTracker:
 
     def sample(self, t_s: float, port, free: bool = False) -> None:
         """A vision sample of the port (x, y, z [m]) captured at ``t_s`` [s]; ``free``: the port
-        moves free of the pins (the free discount's gains)."""
+        moves free of the pins (the free discount's gains on y and z; x keeps the held gains,
+        module docstring)."""
         s = self.state
         n = s.n
         if n == 0 or not t_s > s.t:
@@ -145,8 +193,10 @@ class PortTracker:
             return
         dt = t_s - s.t
         p, v, vm = s.p, s.speed, self.speed_max
-        alpha, beta = (self.free_alpha, self.free_beta) if free else (self.alpha, self.beta)
+        alpha, beta = self.alpha, self.beta            # x: the held gains in every phase
         for i in range(3):
+            if i == 1 and free:
+                alpha, beta = self.free_alpha, self.free_beta
             if n == 1:
                 vi = (port[i] - p[i]) / dt
                 p[i] = port[i]
