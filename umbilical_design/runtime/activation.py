@@ -158,25 +158,20 @@ def legs_from(cfg: RuntimeConfig) -> tuple[FlowCompensation | None, LegServos]:
                          plausible_low_m=cfg.lvdt_plausible_low_m, plausible_high_m=cfg.lvdt_plausible_high_m,
                          glitch_m=cfg.lvdt_innovation_max_m, fault_ticks=cfg.sensor_fault_ticks,
                          watchdog_gain=cfg.watchdog_gain, watchdog_duty_max=cfg.watchdog_duty_max,
-                         leg_error_max_m=cfg.leg_error_max_m, jam=jam_from(cfg) if JAM_DETECTION else None),
-                     decoupling_from(cfg))
+                         leg_error_max_m=cfg.leg_error_max_m, jam=jam_from(cfg)), decoupling_from(cfg))
     return comp, legs
-
-
-JAM_DETECTION = False
-"""Whether the runtime runs the jam detector (``hydraulic.jam``). Off: on the shipped rigs a
-healthy leg's averaged innovation at the start of the approach's lateral move (56 um) still
-crosses the bound (55 um), a false stop; the watchdog alone detects a jam meanwhile."""
 
 
 def jam_from(cfg: RuntimeConfig) -> JamSettings:
     """The jam detector's settings (``hydraulic.jam``): the observer's Phi, Gamma and L, the
-    servo period, the LVDT noise and a load up to the contact-force limit on one leg (k_c F /
-    A_cap^2), at the stated false-alarm rate and flow tolerance."""
+    servo period, the LVDT noise, a load up to the contact-force limit on one leg (k_c F /
+    A_cap^2) and the leg loop's settling (4 / its slowest pole's decay rate), at the stated
+    false-alarm rate and flow tolerance."""
     c = cfg.observer_coefficients
     load_speed = cfg.flow_pressure_coefficient * cfg.contact_force_limit_n / cfg.cap_area_m2 ** 2
+    settling = 4.0 / min(-re for re in cfg.loop_poles_re)
     return jam_settings(np.array(c[:9], dtype=float).reshape(3, 3), np.array(c[9:12], dtype=float),
-                        np.array(c[12:15], dtype=float), cfg.servo_period_s, cfg.lvdt_noise_m, load_speed)
+                        np.array(c[12:15], dtype=float), cfg.servo_period_s, cfg.lvdt_noise_m, settling, load_speed)
 
 
 def vision_from(cfg: RuntimeConfig) -> VisionChain:

@@ -296,7 +296,7 @@ class LegServos:
         ws.glitches[:] = [0] * 6
         ws.saturated_duty = ws.error_duty = 0.0
         ws.innovation_avg[:] = [0.0] * 6
-        ws.command_avg[:] = [0.0] * 6
+        ws.allowance_avg[:] = [0.0] * 6
 
     def predict(self, legs: list | None) -> str:
         """This tick's prediction; with screened ``legs``, the glitch gate (a glitching reading is
@@ -332,18 +332,18 @@ class LegServos:
         """Correct, command, compensate into ``valve``; the watchdog's fault, or ''."""
         ws = self.state
         st, x, u, valve = self.settings, ws.x, ws.u, ws.valve
-        observer_correct(self.obs, ws.pred, legs if legs is not None else self._no_legs,
-                         st.plausible_low_m, st.plausible_high_m, x)
-        length = x.length_m
         jam = self.jam
-        if jam is not None:          # (before u is rewritten: the command this tick's prediction assumed)
+        if jam is not None:          # (before x and u are rewritten: this tick's prediction assumed u)
             e, pred, lo, hi = self._innovation, ws.pred.length_m, st.plausible_low_m, st.plausible_high_m
             for i in range(6):
                 li = legs[i] if legs is not None else math.nan
                 e[i] = li - pred[i] if lo < li < hi else math.nan
-            jammed = jam.update(e, u)
+            jammed = jam.update(e, u, x.velocity_m_s)
         else:
             jammed = -1
+        observer_correct(self.obs, ws.pred, legs if legs is not None else self._no_legs,
+                         st.plausible_low_m, st.plausible_high_m, x)
+        length = x.length_m
         three_state_commands(self.gains, leg_reference_m, length, x.velocity_m_s, x.accel_m_s2, u)
         dec, u_max = self.decoupling, self.gains.input_max_v
         if dec is None:
@@ -375,7 +375,7 @@ class LegServos:
             avg, lim = jam.excess_m(jammed)
             return (f"leg {jammed + 1} jammed: its LVDT {avg * 1e3:+.3g} mm off its command's prediction "
                     f"(averaged over {jam.settings.window_s * 1e3:.3g} ms; limit "
-                    f"{lim * 1e3:.3g} mm: the LVDT noise's false-alarm bound and the flow tolerance)")
+                    f"{lim * 1e3:.3g} mm: the LVDT noise's false-alarm bound, the unmodelled load and the flow tolerance)")
         duty = st.watchdog_duty_max
         if ws.saturated_duty > duty:
             return (f"valves saturated on {ws.saturated_duty * 100:.0f} % of the ticks (averaged over "

@@ -84,7 +84,7 @@ class LegServoState:
     error_duty: float = _f("1", "the watchdog's average of samples with a leg off its reference", 0.0)
     divergence_tick: int = _f("ticks", "ticks since the legs' errors were last sampled (0 .. DIVERGENCE_EVERY - 1)", 0)
     innovation_avg: list = _f("m", "per leg, the jam detector's average of the LVDT's innovation", factory=_zeros(6))
-    command_avg: list = _f("V", "per leg, the jam detector's average of |u| (the observer's command)", factory=_zeros(6))
+    allowance_avg: list = _f("m", "per leg, the jam detector's average of its model-error allowance", factory=_zeros(6))
     decoupling: DecouplingState | None = _f("-", "D(q)'s state (None: no decoupling)", None)
 
 

@@ -84,6 +84,12 @@ class Triplet(click.ParamType):
 @click.option("--fit-margin-mm", type=FiniteFloat(ge=0, le=1000), default=None,
               help="--fit-workspace: distance kept inside the proven workspace [mm] (default: the plant's [limits] "
                    "tracking_error_far_m, 10 mm: the error the platform may lag the port by).")
+@click.option("--seeds", "seeds_text", default=None, metavar="A-B | N",
+              help="Run the scenario once for each seed A to B inclusive (or 0 to N-1) and print, per failing seed, "
+                   "the failed criteria with their numbers, then the pass count with its Wilson 95 % interval; exit 1 "
+                   "if any seed fails. Not with --seed, --write or --out.")
+@click.option("--jobs", type=click.IntRange(min=1, max=64), default=1, show_default=True,
+              help="--seeds: processes to run the seeds in (the result does not depend on it).")
 @click.option("--no-timing", is_flag=True,
               help="Leave the one wall-clock figure out of the JSON (\"realtime_factor\": null), so that one seed "
                    "gives one document, byte for byte.")
@@ -93,7 +99,7 @@ class Triplet(click.ParamType):
 @guarded
 def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_amplitude_mm, sway_speed_mm_s,
                      sway_accel_mm_s2, port_start_mm, vision_noise_px, laser_noise_mm, force_noise_n, force_sensor, fault_t_s, world,
-                     write, fit_workspace, fit_margin_mm, no_timing, out_dir, as_json, quiet) -> None:
+                     write, fit_workspace, fit_margin_mm, seeds_text, jobs, no_timing, out_dir, as_json, quiet) -> None:
     """The docking of paper section 5 in closed loop, with the runtime controller of the machine.
 
     The runtime (Controller.from_gain_file) ticks at its rates against the simulated rig: six
@@ -108,6 +114,7 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
     from ...verify.docking_scenarios import SCENARIOS, with_overrides
 
     _check_fit(fit_workspace, fit_margin_mm, port_start_mm, write)
+    seeds = _check_seeds(seeds_text, jobs, write, out_dir)
     if sway_accel_mm_s2 is not None and not sway_accel_mm_s2 > 0.0:         # (False for nan)
         raise InputError(f"--sway-accel-mm-s2 = {sway_accel_mm_s2}: the slideways' acceleration must be > 0 mm/s^2 "
                          "(inf: ideal triangle waves)")
@@ -159,6 +166,10 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
         if "check-gains criteria" in str(exc):        # a readable file the runtime refuses: a criterion
             raise CriterionFailed(f"the runtime refuses the gain file: {exc}") from None
         raise
+    if seeds is not None:
+        _run_seeds(gains, sc, seeds, loaded, sensors, world, reads, jobs,
+                   as_json=as_json, quiet=quiet)
+        return
     servo_hz = gains.rates.servo_hz
     # the simulated time, with no total: a run may end before the scenario's duration (home after the undock)
     with progress(None, f"simulating {sc.name} (at most {sc.duration_s:g} s)", quiet=quiet, unit="s simulated") as bar:
@@ -199,6 +210,41 @@ def simulate_docking(plant_path, gains_path, scenario, duration_s, seed, sway_am
                               + (f"; nothing written to {gains_path}" if write else ""))
     if write:
         _write_section(gains_path, loaded, proof, quiet=as_json)
+
+
+def _check_seeds(seeds_text, jobs, write, out_dir):
+    """--seeds' range (one line, exit 2, on a bad one) and what it does not go with."""
+    if seeds_text is None:
+        if jobs != 1:
+            raise InputError("--jobs is the processes of --seeds: give --seeds too")
+        return None
+    from ...sim.docking_seeds import parse_seeds
+
+    seeds = parse_seeds(seeds_text)                  # (ParameterError: one line, exit 2)
+    ctx = click.get_current_context()
+    if ctx.get_parameter_source("seed") == click.core.ParameterSource.COMMANDLINE:
+        raise InputError("--seeds runs a range of seeds: give --seeds or --seed, not both")
+    if write:
+        raise InputError("--write binds one run (--seed) into the gain file; not with --seeds")
+    if out_dir is not None:
+        raise InputError("--out writes one run's figures and series; not with --seeds")
+    return seeds
+
+
+def _run_seeds(gains, sc, seeds, plant, sensors, world, reads, jobs, *, as_json: bool, quiet: bool) -> None:
+    """The sweep (``sim.docking_seeds.run_seeds``): the failing seeds and the pass count; exit 1 if any fails."""
+    from ...sim.docking_seeds import run_seeds
+
+    with progress(len(seeds), f"simulating {sc.name} for {len(seeds)} seeds", quiet=quiet or as_json,
+                  unit="seeds") as bar:
+        res = run_seeds(gains, sc, seeds, plant=plant, sensors=sensors, world=world, force_sensor=reads, jobs=jobs,
+                        progress=bar.update)
+    click.echo(dumps_json(res.to_json()) if as_json else res.summary())
+    if not res.ok:
+        lo, hi = res.interval
+        raise CriterionFailed(f"{sc.name}: {res.n - res.passed} of {res.n} seeds fail (seeds "
+                              + " ".join(str(o.seed) for o in res.failing)
+                              + f"); pass rate {100.0 * res.passed / res.n:.1f} %, Wilson 95 % {100.0 * lo:.1f}-{100.0 * hi:.1f} %")
 
 
 def _check_fit(fit_workspace, fit_margin_mm, port_start_mm, write) -> None:
