@@ -49,7 +49,7 @@ def _bits(v):
 def test_every_field_has_a_spec_and_every_array_its_fixed_length(configs):
     specs = field_specs()
     names = [f.name for f in dataclasses.fields(RuntimeConfig)]
-    assert [s.name for s in specs] == names and len(names) == 126
+    assert [s.name for s in specs] == names and len(names) == 128
     arrays = {f.name for f in dataclasses.fields(RuntimeConfig) if f.type == "tuple"}
     assert arrays == set(ARRAY_LENGTHS)
     for cfg in configs.values():

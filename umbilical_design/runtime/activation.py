@@ -158,8 +158,25 @@ def legs_from(cfg: RuntimeConfig) -> tuple[FlowCompensation | None, LegServos]:
                          plausible_low_m=cfg.lvdt_plausible_low_m, plausible_high_m=cfg.lvdt_plausible_high_m,
                          glitch_m=cfg.lvdt_innovation_max_m, fault_ticks=cfg.sensor_fault_ticks,
                          watchdog_gain=cfg.watchdog_gain, watchdog_duty_max=cfg.watchdog_duty_max,
-                         leg_error_max_m=cfg.leg_error_max_m, jam=jam_from(cfg)), decoupling_from(cfg))
+                         leg_error_max_m=cfg.leg_error_max_m,
+                         jam=jam_from(cfg) if JAM_DETECTION else None), decoupling_from(cfg))
     return comp, legs
+
+
+JAM_DETECTION = False
+"""Whether the leg servos run the jam detector (``hydraulic.jam``). Off: its bound is not yet met
+by a healthy rig. The observer's per-leg servo model mispredicts a healthy decoupled leg by
+about half of its (virtual) command's effect on the Table-1 rig (seeds 39 and 44 of the
+inserting proof crossed the bound by 0.2 % and 3 %) and by more than all of it on the §5 rig
+(its averaged innovation reaches 1.5-2 times the bound through a healthy run). On the
+stuck-valve scenario it stops the jams of 3.0, 3.5 and 4.0 s 0.25-0.5 s after the jam, 10-20 mm
+inside the proven workspace, where the watchdog alone leaves it at 3.0 and 3.5 s."""
+
+X_HELD_DISCOUNT = False
+"""Whether the port tracker's x keeps the held discount in every phase (``impedance.port_tracker``:
+the x speed noise's force-budget requirement). Off: with it and without the jam detector the
+stuck-valve scenario's jam at 4 s leaves the proven workspace by 47 mm before the watchdog
+stops it; on together with :data:`JAM_DETECTION`."""
 
 
 def jam_from(cfg: RuntimeConfig) -> JamSettings:
@@ -295,5 +312,6 @@ def build_parts(cfg: RuntimeConfig | GainFile, *, use_forward_kinematics: bool =
     estimator, impedance = impedance_from(cfg)
     return Parts(stewart=stewart, screen=screen, loop=loop_from(cfg), comp=comp, legs=legs,
                  pose_estimator=pose_estimator, plate=plate, estimator=estimator, impedance=impedance,
-                 port_tracker=PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount),
+                 port_tracker=PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount,
+                                          free_x=not X_HELD_DISCOUNT),
                  machine=machine_from(cfg), reference=reference_from(cfg, tuple(stewart.home.tolist())))

@@ -272,6 +272,7 @@ class LegServos:
     """
 
     __slots__ = ("obs", "gains", "comp", "settings", "state", "_no_legs", "decoupling", "jam", "_innovation")
+    SCRATCH = ("_innovation",)      # this tick's innovations for the jam detector, rewritten first
 
     def __init__(self, observer: ObserverCoefficients, gains: ThreeStateGains,
                  compensation: FlowCompensation | None, settings: LegServoSettings,

@@ -17,7 +17,8 @@ the caller owns, CasADi's work arrays inside it (:mod:`.c_wrapper` writes the he
 wrappers).
 
 Not in C (the host keeps them): the LVDT glitch gate (it compares the next reading with
-``ud_output.predicted_*``, the next tick's prediction) and the watchdog; the refresh of D(q)
+``ud_output.predicted_*``, the next tick's prediction), the jam detector (``hydraulic.jam``, on
+the same innovations) and the watchdog; the refresh of D(q)
 (``ud_set_decoupling`` takes D and D^-1); the Cartesian impedance's set points and filters
 around the estimator (its modes, the origin, the search, the engaged admittance); the
 reference, the kinematics, the screens and the phase machine.

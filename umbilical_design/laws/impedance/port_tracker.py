@@ -144,6 +144,9 @@ class PortTracker:
     state
         The :class:`TrackerState` it works in (default: its own); ``p``, ``speed``, ``t`` and
         ``n`` read and write it.
+    free_x
+        True: x takes the free gains too (the tracker before x kept the held ones; for
+        comparisons).
 
     Examples
     --------
@@ -154,14 +157,15 @@ class PortTracker:
     (0.05, 0.0)
     """
 
-    __slots__ = ("alpha", "beta", "free_alpha", "free_beta", "speed_max", "state", "_out")
+    __slots__ = ("alpha", "beta", "free_alpha", "free_beta", "speed_max", "state", "_out", "free_x")
     SCRATCH = ("_out",)     # position()'s output, rewritten by every call
 
     def __init__(self, theta: float, speed_max: float, free_theta: float | None = None,
-                 state: TrackerState | None = None) -> None:
+                 state: TrackerState | None = None, free_x: bool = False) -> None:
         self.alpha, self.beta = tracker_gains(theta)
         self.free_alpha, self.free_beta = tracker_gains(theta if free_theta is None else free_theta)
         self.speed_max = speed_max
+        self.free_x = free_x
         self.state = TrackerState() if state is None else state
         self._out = [0.0] * 3
         self.reset()
@@ -195,7 +199,7 @@ class PortTracker:
         p, v, vm = s.p, s.speed, self.speed_max
         alpha, beta = self.alpha, self.beta            # x: the held gains in every phase
         for i in range(3):
-            if i == 1 and free:
+            if free and (i == 1 or self.free_x):
                 alpha, beta = self.free_alpha, self.free_beta
             if n == 1:
                 vi = (port[i] - p[i]) / dt
