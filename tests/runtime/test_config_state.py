@@ -33,7 +33,7 @@ UNIT_RANGES = {
     "m^3": (0.0, 1.0), "m": (-10.0, 10.0), "rad": (0.0, 2.0 * math.pi), "px": (0.0, 1e6), "V": (0.0, 100.0),
     "1": (0.0, 2.0), "N/m": (0.0, 1e9), "(m/s)/V": (0.0, 10.0), "V/m": (0.0, 1e6), "V s/m": (0.0, 1e6),
     "V s^2/m": (0.0, 1e6), "1/(m^2 s)": (0.0, 1e12), "1/s": (0.0, 1e6), "ticks": (1, 1e6),
-    "kg m^2": (0.0, 1e6), "N s/m": (0.0, 1e7),
+    "kg m^2": (0.0, 1e6), "N s/m": (0.0, 1e7), "m^3/(s Pa)": (0.0, 1e-6),
 }
 # the fields documented as infinite when their feature is off ([plant.compliance] disabled)
 MAY_BE_INFINITE = {"insertion_speed_m_s"}
