@@ -10,7 +10,8 @@ or the latch (vision then sees the connector's own motion, and the speed feeds t
 a slow tracker), ``free_tracker_discount`` while the port moves free of them (the approach, the
 pins' tips in the chamfers: vision's noise, 0.3 mm, is small against the 4 mm a port reversing
 at 100 mm/s moves in a frame, and each frame's lag costs the tracking that speed change times
-40 ms). The free discount applies to y and z only: x keeps the held one in every phase, because
+40 ms). The free discount applies to y and z only (``free_x`` False, the default): x keeps the
+held one in every phase, because
 docking advances eq. 80's x set point at the tracked x speed, which the x damper b_d turns into
 contact force when the pins meet the chamfers. The requirement (:func:`speed_noise_m_s`): the
 speed estimate's noise on vision's x noise keeps b_d (v_insertion + z sigma_v) within the
