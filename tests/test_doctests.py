@@ -9,6 +9,7 @@ import importlib
 import pytest
 
 MODULES = ["umbilical_design.laws.hydraulic.command", "umbilical_design.laws.hydraulic.observer",
+           "umbilical_design.laws.hydraulic.jam", "umbilical_design.sim.docking_seeds",
            "umbilical_design.laws.hydraulic.valve", "umbilical_design.laws.impedance.target",
            "umbilical_design.laws.impedance.contact", "umbilical_design.laws.impedance.adaptive", "umbilical_design.laws.vision.pose", "umbilical_design.runtime.io",
            "umbilical_design.runtime.screen", "umbilical_design.runtime.legs", "umbilical_design.runtime.pose",

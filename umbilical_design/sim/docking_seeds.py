@@ -67,7 +67,7 @@ def wilson_interval(passed: int, n: int, z: float = Z_95) -> tuple[float, float]
     Examples
     --------
     >>> [round(v, 4) for v in wilson_interval(88, 100)]
-    [0.8018, 0.9298]
+    [0.8019, 0.93]
     """
     if n <= 0:
         return 0.0, 1.0
