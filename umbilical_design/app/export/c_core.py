@@ -22,7 +22,8 @@ wrappers).
   (``ud_impedance_core``, ``CartesianImpedance.step`` in ``DOCK``).
 
 Not in C (the host keeps them): the LVDT glitch gate (it compares the next reading with
-``ud_output.predicted_*``, the next tick's prediction) and the watchdog; the refresh's schedule
+``ud_output.predicted_*``, the next tick's prediction), the jam detector (``hydraulic.jam``, on
+the same innovations) and the watchdog; the refresh's schedule
 (every ``REFRESH_TICKS`` ticks, when the pose moved); the force loop's other modes (following,
 the undock's relax, the withdrawal: set points from the latch, branch-heavy supervisory logic
 switched by the phase machine) and the engagement's origin; the reference, the kinematics, the
