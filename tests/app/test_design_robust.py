@@ -76,9 +76,9 @@ def test_one_tick_of_compute_delay_only_changes_the_sampled_loop_and_costs_dampi
     s = place.design.servo
     now = prove_workspace(loaded.plant, place.design.gains, compensated=s.compensated,
                           decoupling=loaded.plant.design.decoupling, omega_h_rad_s=s.omega_h_rad_s,
-                          zeta_h=s.zeta_h, k_sh=s.k_sh)
+                          zeta_h=s.zeta_h, k_sh=s.k_sh, observer_pole=loaded.plant.runtime.observer_pole)
     undelayed = min(r.sampled_least_damping for r in now.records)
-    delayed = delayed_proof(loaded, place)
+    delayed = delayed_proof(loaded, place, loaded.plant.runtime.observer_pole)
     assert undelayed == pytest.approx(0.163, abs=0.002)      # the shipped proof, as check-gains states it
     assert delayed < undelayed                                # a delay never helps here
     assert delayed == pytest.approx(0.0744, abs=0.002)        # measured: the figure the design reports

@@ -63,7 +63,7 @@ def test_every_field_has_a_spec_and_every_array_its_fixed_length(configs):
 
 def test_the_bounds_are_the_gain_files_declared_ones():
     spec = {s.name: s for s in field_specs()}
-    assert spec["observer_pole"].bounds == {"ge": 0.0, "lt": 1.0}           # [runtime] observer_pole
+    assert spec["observer_pole"].bounds == {"ge": 0.0, "lt": 1.0}           # [hydraulic] observer_pole
     assert spec["impedance_mass"].bounds == {"gt": 0.0}                     # [impedance] mass, per element
     assert spec["sensor_fault_ticks"].kind == "integer"
     assert spec["force_sensor"].choices == ("plate", "contact")

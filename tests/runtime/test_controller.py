@@ -328,7 +328,12 @@ def test_settings_come_from_the_gain_file(gains):
     # feedback's either way; the observer's own radius is the pole). (Faster poles are refused:
     # placed for the single-rod legs' largest flow gain the coupled loop keeps 0.131 at 0.6 and
     # 0.097 at 0.5, coupled.damping; a deadbeat one also passes the LVDT noise to the plate.)
-    g = _with_runtime(gains, observer_pole=0.68)
+    import dataclasses
+
+    from umbilical_design.design.coupled.deadband import with_derived_deadband
+
+    h = with_derived_deadband(gains.plant, dataclasses.replace(gains.hydraulic, observer_pole=0.68))
+    g = dataclasses.replace(gains, sections={**gains.sections, "hydraulic": h})
     deadbeat = Controller(g, plant=g.plant, force_sensor="contact", allow_unproven=True)
     shipped = Controller(gains, plant=gains.plant, force_sensor="contact", allow_unproven=True)
     assert deadbeat.loop.observer_radius == pytest.approx(0.68, abs=1e-3) and shipped.loop.observer_radius == pytest.approx(0.65, abs=1e-3)
@@ -389,7 +394,7 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
 
     h = gains.hydraulic
     per_leg = 5e-6 * sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af,
-                                  1.0 / gains.rates.servo_hz, gains.runtime.observer_pole).command_noise_gain
+                                  1.0 / gains.rates.servo_hz, gains.hydraulic.observer_pole).command_noise_gain
     c = Controller(gains, plant=gains.plant, force_sensor="contact", allow_unproven=True)
     plant = ReferencePlant(gains=gains, port_m=c.stewart.home[:3] + np.array([0.03, 0.0, 0.0]))
     m = Measurement()
@@ -405,7 +410,7 @@ def test_lvdt_noise_reaches_the_valves_as_the_observer_analysis_predicts(gains):
     assert c.machine.phase == Phase.DOCKING
     std = np.array(u)[-1500:].std(axis=0)
     predicted = 5e-6 * command_noise_gain(coupled_model(gains), plant.pose,
-                                          *runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gains.plant))
+                                          *runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gains.plant, h.observer_pole))
     assert np.max(std) == pytest.approx(predicted, rel=0.15)
     assert np.max(std) > 1.5 * per_leg                # D amplifies what the per-leg analysis predicts
     assert abs(plant.contact_force() - 10.0) < 0.2

@@ -96,6 +96,14 @@ CASES = [
      "refused", "docking.criteria"),
     ("proof duration 70 s -> 60 s, re-sealed", _set("docking", "duration_s", value=60.0), True, "refused",
      "docking.criteria"),
+    # the leg observer's pole is the gain file's designed [hydraulic] value: edited, the proofs
+    # bound to the sections no longer hold it; re-bound, the coupled proof judges the new pole
+    ("[hydraulic] observer_pole 0.65 -> 0.6", _set("hydraulic", "observer_pole", value=0.6), False, "refused",
+     "docking.inputs"),
+    ("[hydraulic] observer_pole 0.65 -> 0.7, re-bound", _set("hydraulic", "observer_pole", value=0.7), True,
+     "refused", "coupled.damping"),
+    ("a schema-3 file (its observer in [runtime])", _set("schema", value="umbilical-gains/3"), False, "unreadable",
+     "[hydraulic] observer_pole"),
     ("camera 1 km away, re-bound", _set("plant", "vision", "camera_position_m", value=[1000.0, 0.0, 0.15]), False,
      "unreadable", "plant.vision.camera_position_m"),
     # within every bound and consistently re-bound: only the rig's plant file (--plant) or a

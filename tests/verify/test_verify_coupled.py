@@ -130,7 +130,7 @@ def test_shipped_design_holds_and_without_its_decoupling_fails():
     assert checks["coupled.command_range"].ok and checks["coupled.command_range"].value > 3.0 * h.peak_command_v * 0.9
     # the proof recomputed here through the single-pose model, pose by pose
     res = analyse_workspace(p, (h.k_df, h.k_vf, h.k_af), model=coupled_model(gf),
-                            sampled=runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, p))
+                            sampled=runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, p, h.observer_pole))
     need = p.workspace.min_coupled_damping
     assert len(res.records) == 217
     assert all(r.least_damping >= need and r.sampled_least_damping >= need for r in res.records)

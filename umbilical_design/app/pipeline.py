@@ -108,7 +108,8 @@ def _simulate_adaptive(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
         from .design_robust.adaptive import choose_adaptive
 
         pick = choose_adaptive(r.loaded, choices.dispersions, choices.design_set, run,
-                               hydraulic_section_from_design(r.place.design, plant))
+                               hydraulic_section_from_design(r.place.design, plant,
+                                                             observer_pole=choices.observer_pole))
         if not pick.kept_plant:
             run = run_with(pick.params)
         r = replace(r, adaptive_choice=pick)
@@ -127,7 +128,10 @@ def _check_gains(r: DesignResult, ctx: dict[str, Any]) -> DesignResult:
     from ..verify import verify_gainfile
 
     plant = r.loaded.plant
-    gf = build_gainfile(r.loaded, {"hydraulic": hydraulic_section_from_design(r.place.design, plant),
+    choices = ctx.get("choices")
+    pole = None if choices is None else choices.observer_pole       # None: the plant's [runtime] starting value
+    gf = build_gainfile(r.loaded, {"hydraulic": hydraulic_section_from_design(r.place.design, plant,
+                                                                             observer_pole=pole),
                                    "impedance": impedance_section_from_check(r.impedance),
                                    "adaptive": adaptive_section_from_run(r.adaptive),
                                    "limits": plant.limits, "rates": plant.rates,

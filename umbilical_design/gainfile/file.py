@@ -1,9 +1,9 @@
 """THE gain-file schema: dataclasses, strict load, atomic dump, provenance.
 
 A gain file is TOML, one per rig, written only by the design commands and read only through
-this module. Layout (schema ``umbilical-gains/3``)::
+this module. Layout (schema ``umbilical-gains/4``)::
 
-    schema = "umbilical-gains/3"
+    schema = "umbilical-gains/4"
     [provenance]            tool version, plant SHA-256 and source, the plant keys left to their
                             defaults (plant_defaults, written only when there are any);
                             per section: command, UTC time
@@ -22,7 +22,8 @@ The design sections' dataclasses and their builders live in :mod:`.gainfile_sect
 the file.
 
 Schema 2 added [runtime]; schema 3 replaced the SHA-256 binding the [adaptive] evidence to its inputs
-by a re-simulation in check-gains (and stores the start position). Older files are refused with
+by a re-simulation in check-gains (and stores the start position); schema 4 made the leg
+observer's pole a designed value of [hydraulic] (schema 3's runtime ran the [runtime] copy's). Older files are refused with
 a pointer to ``design``. Every section
 but ``provenance`` and ``plant`` is optional at load; ``check-gains`` decides what a complete
 file needs. Unknown schema versions, unknown sections and unknown keys are refused by name.
@@ -48,7 +49,7 @@ from .following import FollowingSection
 from .sections import ADAPTIVE_EVIDENCE, AdaptiveSection, HydraulicSection, ImpedanceSection, SectionProvenance
 from .update import UpdateResult, check_gains_target, merge_section
 
-GAIN_SCHEMA = "umbilical-gains/3"
+GAIN_SCHEMA = "umbilical-gains/4"
 
 
 # name -> dataclass of every optional design section, in file order
@@ -175,6 +176,9 @@ def gainfile_from_dict(doc: Any, *, path: str | None = None) -> GainFile:
     if schema in ("umbilical-gains/1", "umbilical-gains/2"):
         raise fail("schema", schema, f"written by an older umbilical-design (before [runtime] or the re-simulated "
                    f"[adaptive] proof); this tool reads {GAIN_SCHEMA!r}: rerun `umbilical-design design`")
+    if schema == "umbilical-gains/3":
+        raise fail("schema", schema, f"its leg observer runs the [runtime] copy's observer_pole; this tool reads "
+                   f"{GAIN_SCHEMA!r}, whose [hydraulic] observer_pole is the designed one: rerun `umbilical-design design`")
     if schema != GAIN_SCHEMA:
         raise fail("schema", schema, f"unknown gain-file schema; this tool reads {GAIN_SCHEMA!r}")
     allowed = {"schema", "provenance", "plant", *DESIGN_SECTIONS}

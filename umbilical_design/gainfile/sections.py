@@ -37,6 +37,9 @@ class HydraulicSection:
     zeta_h: float = param(unit="1", doc="hydraulic damping ratio", ge=0)
     k_sh: float = param(unit="(m/s)/V", doc="open-loop velocity gain", gt=0)
     omega_nc_rad_s: float = param(unit="rad/s", doc="integrated frequency of eq. 41", gt=0)
+    observer_pole: float = param(unit="1", doc="z-plane pole (x3) of the leg-state observer the runtime runs (design: the "
+                                 "plant's [runtime] observer_pole; design --robust: the coupled choice with omega_nc)",
+                                 ge=0, lt=1)
     k_df: float = param(unit="V/m", doc="position feedback gain", gt=0)
     k_vf: float = param(unit="V/(m/s)", doc="velocity feedback gain")
     k_af: float = param(unit="V/(m/s^2)", doc="acceleration feedback gain")

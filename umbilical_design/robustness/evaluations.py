@@ -37,10 +37,12 @@ def _coupled(ctx, truth) -> dict[str, Outcome]:
     return coupled_outcomes(ctx, truth)[0]
 
 
-def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, stack=None, offsets=None):
+def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, delay_ticks: int | None = None, stack=None,
+                     offsets=None):
     """(the ``coupled`` evaluation's outcomes, the workspace result) on ``truth``.
-    ``observer_pole``: the leg observer's z-plane pole instead of the nominal plant's
-    ``[runtime] observer_pole`` (the robust design's search over it); ``stack``: the truth's
+    ``observer_pole``: the leg observer's z-plane pole instead of the gains' ``[hydraulic]
+    observer_pole`` (the robust design's search over it); ``delay_ticks``: the sampled loop's
+    compute delay instead of the nominal plant's ``[workspace] compute_delay_ticks``; ``stack``: the truth's
     open loops at the poses if already built (``WorkspaceResult.stack`` of an earlier call on
     the same truth and poses, for any gains: the law is re-derived for these,
     ``workspace.with_gains``); ``offsets``: those poses only (n x 6 offsets from home) instead
@@ -57,10 +59,12 @@ def coupled_outcomes(ctx, truth, *, observer_pole: float | None = None, stack=No
     if h.decoupling == "leg-space-mass":
         dec = ctx.cached("decoupling", lambda: LegSpaceDecoupling(nominal, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh))
     if observer_pole is None:
-        sampling = ctx.cached("sampling", lambda: runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, nominal))
+        sampling = ctx.cached("sampling", lambda: runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, nominal,
+                                                                   h.observer_pole))
     else:
         dt = 1.0 / nominal.rates.servo_hz
         sampling = (observer_matrices(h.omega_h_rad_s, h.zeta_h, h.k_sh, dt, float(observer_pole)), dt)
+    sampling = (*sampling, nominal.workspace.compute_delay_ticks if delay_ticks is None else int(delay_ticks))
     model = CoupledModel(truth.plant, (h.k_df, h.k_vf, h.k_af), cylinder_model="asymmetric", compensated=h.compensated,
                          valve_dynamics=True, decoupling=dec)
     if stack is not None:

@@ -98,7 +98,7 @@ class RuntimeConfig:
     k_vf: float = _f("V s/m", "[hydraulic] k_vf", "its velocity gain")
     k_af: float = _f("V s^2/m", "[hydraulic] k_af", "its acceleration gain")
     input_max_v: float = _f("V", "[hydraulic] input_max_v", "the valve command's range +-")
-    observer_pole: float = _f("1", "[runtime] observer_pole", "the leg-state observer's discrete pole")
+    observer_pole: float = _f("1", "[hydraulic] observer_pole", "the leg-state observer's discrete pole")
     observer_coefficients: tuple = _f("-", "hydraulic.observer.observer_coefficients of the sampled loop above",
                                       "the observer's predict and correct coefficients (15)")
     compensated: bool = _f("-", "[hydraulic] compensated", "the flow compensation h(p_L) on")
@@ -273,7 +273,7 @@ class RuntimeConfig:
         st = Stewart.from_plant(plant)
         dt = 1.0 / gains.rates.servo_hz
         dt_force = 1.0 / gains.rates.force_hz
-        loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, dt, rt.observer_pole)
+        loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, dt, h.observer_pole)
         engaged = compliance and comp.enabled
         flt = lambda v: tuple(float(x) for x in v)     # noqa: E731
         return cls(
@@ -288,7 +288,7 @@ class RuntimeConfig:
             force_timeout_s=rt.force_timeout_s, vision_timeout_s=lim.vision_timeout_s,
             pressure_max_pa=plant.supply.supply_pressure_pa + rt.pressure_tolerance_pa,
             omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh, k_df=h.k_df, k_vf=h.k_vf, k_af=h.k_af,
-            input_max_v=h.input_max_v, observer_pole=rt.observer_pole,
+            input_max_v=h.input_max_v, observer_pole=h.observer_pole,
             observer_coefficients=tuple(observer_coefficients(loop)), compensated=bool(h.compensated),
             supply_pressure_pa=plant.supply.supply_pressure_pa,
             compensation_guard_fraction=h.compensation_guard_fraction,

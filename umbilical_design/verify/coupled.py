@@ -64,8 +64,9 @@ def _coupled_checks(plant: Any, h: Any) -> tuple[CoupledCheck, ...]:
     from ..design.coupled.workspace import prove_workspace
 
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
-    sampling = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
+                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh,
+                          observer_pole=h.observer_pole)
+    sampling = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant, h.observer_pole)
     home = res.records[0].pose
     out = []
     margins = [r.stroke_margin_m for r in res.records]
@@ -90,6 +91,13 @@ def _coupled_checks(plant: Any, h: Any) -> tuple[CoupledCheck, ...]:
         f"{cont:.3g} continuous, {samp:.3g} as the runtime samples it with its leg observer): least "
         f"{z:.4g} at {describe_offset(w.pose - home)}, pole {pole} ({which}); required >= {need:g}"
         + ("" if z >= need else (": UNSTABLE" if z < 0 else ": under-damped"))))
+    if h.decoupling == "leg-space-mass" and z >= 0:
+        from ..design.coupled.held_decoupling import held_decoupling_loss
+
+        held = held_decoupling_loss(plant, h)
+        out.append(CoupledCheck(
+            "coupled.held_decoupling", bool(held.held_least_damping >= need), held.held_least_damping, need,
+            f"the runtime's {held.text()}; required >= {need:g}"))
     # every pole decays at sigma_min at least (design.coupled.decay): a slow real pole has
     # damping 1 and passes the line above however close to instability it sits
     sigma, sigma_min = res.min_decay_rate_rad_s, res.required_min_decay_rate_rad_s

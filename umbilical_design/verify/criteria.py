@@ -116,6 +116,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "coupled.damping": _S("least damping of the coupled loop (sampled)", "1", ">=", "eq. 14"),
     "coupled.decay_rate": _S("slowest pole's decay rate -Re(s) of the coupled loop", "rad/s", ">=", "eq. 14",
                           display="rad/s"),
+    "coupled.held_decoupling": _S("least damping with D(q) held between refreshes (sampled)", "1", ">=", "eq. 14"),
     "coupled.command_range": _S("peak valve command through the leg law", "V", "<=", "eq. 14"),
     "coupled.command_noise": _S("valve noise per metre RMS of LVDT noise", "V/m", "", "eq. 14"),
     "coupled.gravity_load": _S("gravity load |p_L|/p_s", "1", "<", "eqs. 22-24"),

@@ -61,8 +61,10 @@ def flow_gain_cases(plant: Any, h: Any) -> dict:
     from ..design.coupled.workspace import analyse_workspace, prove_workspace, with_flow_gain
 
     base = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
-    sampled = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
+                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh,
+                           observer_pole=h.observer_pole)
+    sampled = (*runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant, h.observer_pole),
+               plant.workspace.compute_delay_ticks)
     dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh)
            if h.decoupling == "leg-space-mass" else None)
     out = {}

@@ -40,8 +40,9 @@ def _verdict(plant: Any, h: Any, gate_n: float, limit_n: float, filter_s: float)
     from ..design.coupled.workspace import prove_workspace
 
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
-    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
+                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh,
+                          observer_pole=h.observer_pole)
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant, h.observer_pole)
     poses = np.array([r.pose for r in res.records])
     s = plant.sensors
     return noise_verdict(_model(plant, h), poses, observer, dt, stack=res.stack, lvdt_noise_m=s.lvdt_noise_m,

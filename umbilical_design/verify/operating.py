@@ -149,11 +149,11 @@ def verify_runtime(gf: GainFile, c: Checks) -> None:
         from ..laws.hydraulic.observer import sampled_loop
 
         loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, 1.0 / gf.rates.servo_hz,
-                            rt.observer_pole)
+                            h.observer_pole)
         separated = abs(loop.radius - max(loop.feedback_radius, loop.observer_radius)) <= 1e-6
         c.add("runtime.sampled_loop", loop.radius < 1.0 and separated, loop.radius, 1.0,
               f"the {gf.rates.servo_hz:g} Hz three-state loop with the leg-state observer (pole "
-              f"{rt.observer_pole:g}): spectral radius {loop.radius:.4g} < 1 (state feedback "
+              f"{h.observer_pole:g}, [hydraulic]): spectral radius {loop.radius:.4g} < 1 (state feedback "
               f"{loop.feedback_radius:.4g}, observer {loop.observer_radius:.4g}); 1 um RMS of LVDT noise "
               f"gives {loop.command_noise_gain * 1e3 * 1e-6:.3g} mV RMS of valve command")
     if rt.safe_stop == "retract":

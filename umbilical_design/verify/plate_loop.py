@@ -80,10 +80,11 @@ def _cached(plant: Any, h: Any, imps: tuple) -> CoupledCheck | None:
     from ..laws.impedance.plate_inertia import ModelRates, anti_alias_poles
 
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
+                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh,
+                          observer_pole=h.observer_pole)
     if res.min_least_damping < 0.0:
         return None
-    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant, h.observer_pole)
     s = plant.sensors
     period = max(1, int(round(plant.rates.servo_hz / plant.rates.force_hz)))
     aa_re, aa_im = anti_alias_poles(s.force_filter_hz)

@@ -19,7 +19,7 @@ def study():
     gf = load_gainfile(SHIPPED["table1"][0])
     h, plant = gf.hydraulic, gf.plant
     return run_workspace(plant, (h.k_df, h.k_vf, h.k_af), gains_source="test", compensated=h.compensated,
-                         resolution=5, sampled=runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant),
+                         resolution=5, sampled=runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant, h.observer_pole),
                          decoupling=LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh))
 
 

@@ -61,7 +61,7 @@ def _reference_sampled(cm, a, bp, j, d, observer, dt):
 def test_batched_sampled_loops_equal_the_per_pose_construction(shipped):
     cm = coupled_model(shipped)
     h = shipped.hydraulic
-    obs, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, shipped.plant)
+    obs, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, shipped.plant, h.observer_pole)
     offs = shipped.plant.workspace.offsets()[[0, 1, 57, 130, 216]]
     parts = [cm.pose_matrices(cm.stewart.home + o) for o in offs]
     a, bp, j = (np.array([p[i] for p in parts]) for i in (0, 1, 4))
@@ -86,8 +86,9 @@ def test_the_proof_over_the_grid_is_the_per_pose_one(shipped):
     cm = coupled_model(shipped)
     h = shipped.hydraulic
     res = prove_workspace(shipped.plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated,
-                          decoupling=h.decoupling, omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
-    obs, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, shipped.plant)
+                          decoupling=h.decoupling, omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh,
+                          observer_pole=h.observer_pole)
+    obs, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, shipped.plant, h.observer_pole)
     for i in (0, 3, 100, 216):
         rec = res.records[i]
         a, bp, law, _, j, _, d = cm.pose_matrices(rec.pose)

@@ -179,7 +179,7 @@ def test_sampled_loop_reduces_to_the_runtime_per_leg_loop(plant):
     m_l = p.cylinder.load_mass_kg
     cm.dyn.mass_matrix = lambda q, s=None: m_l * cm.stewart.jacobian(q).T @ cm.stewart.jacobian(q)
     servo = placed_servo_model(p, cylinder_model="symmetric", compensated=True, flow_gain="no-load")
-    obs, dt = runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, p)
+    obs, dt = runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, p, p.runtime.observer_pole)
     # at the mid-stroke pose, where the per-leg design is taken (home stands home_offset_m back)
     z = np.linalg.eigvals(sampled_matrix(cm, np.array([cm.stewart.mid_stroke_height_m, 0, 0, 0, 0, 0]), obs, dt))
     one = sampled_loop(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, *SHIPPED_GAINS, dt, p.runtime.observer_pole)

@@ -57,8 +57,8 @@ def test_the_requirement_is_the_watchdogs_averaging_time():
 def _checks(gf, pole):
     from umbilical_design.verify import coupled
 
-    p = gf.plant.replace(runtime=dataclasses.replace(gf.plant.runtime, observer_pole=pole))
-    return {c.name: c for c in coupled.coupled_checks(dataclasses.replace(gf, plant=p))}
+    h = dataclasses.replace(gf.hydraulic, observer_pole=pole)
+    return {c.name: c for c in coupled.coupled_checks(dataclasses.replace(gf, sections={**gf.sections, "hydraulic": h}))}
 
 
 def test_the_shipped_file_decays_at_the_slowest_pole_of_its_records():
@@ -69,10 +69,10 @@ def test_the_shipped_file_decays_at_the_slowest_pole_of_its_records():
     gf = load_gainfile(REPO / "examples" / "gains.toml")
     h, p = gf.hydraulic, gf.plant
     res = prove_workspace(p, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
+                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh, observer_pole=h.observer_pole)
     dt = 1.0 / p.rates.servo_hz
     direct = min(min(-r.max_real_part_rad_s, -math.log(r.sampled_radius) / dt) for r in res.records)
-    c = _checks(gf, p.runtime.observer_pole)["coupled.decay_rate"]
+    c = _checks(gf, h.observer_pole)["coupled.decay_rate"]
     assert c.ok and c.value == pytest.approx(direct, rel=1e-12) and c.limit == pytest.approx(4.0)
     assert 12.0 < c.value < 17.0                    # 14.4 rad/s: a 70 ms time constant
 

@@ -122,7 +122,7 @@ def test_sampled_decoupled_loop_drives_the_observer_with_v(plant):
     d = dec.matrix(home)
     k_ratio = dec.stiffness(home) / (servo.omega_h_rad_s**2 * m_l)
     assert np.allclose(d, np.diag(1.0 / k_ratio), rtol=1e-9, atol=1e-12)
-    samp = runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, p)
+    samp = runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, p, p.runtime.observer_pole)
     plain = CoupledModel(p, SHIPPED_GAINS, cylinder_model="symmetric", compensated=True, valve_dynamics=False,
                          dynamics=dec.dyn)
     coupled = CoupledModel(p, SHIPPED_GAINS, cylinder_model="symmetric", compensated=True, valve_dynamics=False,

@@ -23,7 +23,7 @@ from umbilical_design.verify.coupled import coupled_model
 def shipped():
     gf = load_gainfile("examples/gains.toml")
     h = gf.hydraulic
-    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant)
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant, h.observer_pole)
     cm = coupled_model(gf)
     return gf, cm, observer, dt
 

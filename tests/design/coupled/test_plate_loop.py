@@ -27,7 +27,7 @@ from umbilical_design.verify.plate_loop import PLATE_LOOP_MARGIN, plate_loop_che
 def rig():
     gf = load_gainfile("examples/gains.toml")
     h, s = gf.hydraulic, gf.plant.sensors
-    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant)
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant, h.observer_pole)
     re, im = anti_alias_poles(s.force_filter_hz)
     return SimpleNamespace(gf=gf, cm=coupled_model(gf), observer=observer, dt=dt,
                            aa=ModelRates(re, im, dt).sections,

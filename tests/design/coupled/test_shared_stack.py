@@ -27,8 +27,8 @@ def case():
     plant = gf.plant.replace(workspace=ws)
     h = gf.hydraulic
     proof = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                            omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
-    return plant, h, proof, runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
+                            omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh, observer_pole=h.observer_pole)
+    return plant, h, proof, runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant, h.observer_pole)
 
 
 def _model(plant, h, flow_direction=None):

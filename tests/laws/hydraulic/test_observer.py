@@ -108,7 +108,7 @@ def test_noise_gain_against_scipy_and_a_monte_carlo_run(pole):
 
 
 def test_the_shipped_observer_pole_trades_damping_against_noise_on_the_coupled_platform():
-    """The shipped [runtime] observer_pole keeps the per-leg 500 Hz loop's spectral radius at the
+    """The shipped [hydraulic] observer_pole keeps the per-leg 500 Hz loop's spectral radius at the
     state feedback's, and on the coupled, decoupled platform (the runtime's sampled loop over the
     217 workspace poses) it keeps the required damping, which 0.7 (unstable) does not. The slower
     0.68 damps a little more there, but stands next to 0.7. The faster 0.6 passes over 50 % more LVDT noise to the valves per leg and, with the
@@ -123,7 +123,7 @@ def test_the_shipped_observer_pole_trades_damping_against_noise_on_the_coupled_p
 
     args, _ = _shipped()
     gf = load_gainfile(REPO / "examples" / "gains.toml")
-    shipped = gf.plant.runtime.observer_pole
+    shipped = gf.hydraulic.observer_pole
     best = sampled_loop(*args, 0.002, shipped)
     assert best.radius == pytest.approx(best.feedback_radius)
     assert sampled_loop(*args, 0.002, 0.7).command_noise_gain < best.command_noise_gain

@@ -81,7 +81,7 @@ def test_plate_residual_holding_still_is_what_the_noise_path_predicts(path):
     assert not run.transitions[-1].reason.startswith("contact force")
     _, quiet = _holding_still(gf, 0.0)           # what the rest of the sensors leave
     h = gf.hydraulic
-    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant)
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant, h.observer_pole)
     period = int(round(gf.rates.servo_hz / gf.rates.force_hz))
     pred = noise_path_at(coupled_model(gf), np.array(run.home), observer, dt, force_period=period,
                          contact_filter=low_pass_gain(gf.runtime.contact_filter_s, period * dt),
@@ -127,7 +127,7 @@ def test_with_the_accelerometer_the_lvdt_noise_leaves_the_contact_force_nothing(
     v = noise_verdict_for(gf)
     sn = gf.plant.sensors
     h = gf.hydraulic
-    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant)
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, gf.plant, h.observer_pole)
     pred = noise_path_at(coupled_model(gf), np.array(run.home), observer, dt,
                          force_period=int(round(gf.rates.servo_hz / gf.rates.force_hz)),
                          anti_alias_sections=ModelRates(*anti_alias_poles(sn.force_filter_hz), dt).sections,

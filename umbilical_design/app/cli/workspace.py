@@ -63,7 +63,7 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
         if from_mission:
             plant, mission = _with_mission_box(plant)
         gains, source, comp = (h.k_df, h.k_vf, h.k_af), f"[hydraulic] of {gains_path}", h.compensated
-        servo = (h.omega_h_rad_s, h.zeta_h, h.k_sh)
+        servo, pole = (h.omega_h_rad_s, h.zeta_h, h.k_sh), h.observer_pole
         mode = h.decoupling if decoupling is None else decoupling
     else:
         from ...design.servo.place import OmegaRequest, run_place_poles
@@ -75,7 +75,7 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
         d = run_place_poles(loaded, OmegaRequest()).design
         gains, source, comp = d.gains, f"place-poles for {loaded.source} (m_l = {plant.cylinder.load_mass_kg:g} kg, " \
                                         f"omega_nc = {d.omega_nc_rad_s:.4g} rad/s)", None
-        servo = (d.servo.omega_h_rad_s, d.servo.zeta_h, d.servo.k_sh)
+        servo, pole = (d.servo.omega_h_rad_s, d.servo.zeta_h, d.servo.k_sh), plant.runtime.observer_pole
         mode = plant.design.decoupling if decoupling is None else decoupling
     from ...laws.platform.decoupling import LegSpaceDecoupling
     from ...design.coupled.sampled import runtime_sampling
@@ -84,7 +84,7 @@ def workspace(plant_path, gains_path, cylinder_model, ideal_valve, decoupling, r
     with progress(1 + len(SLICES), "coupled loop", quiet=quiet, unit="parts") as bar:
         study = run_workspace(plant, gains, gains_source=source, cylinder_model=cylinder_model, compensated=comp,
                               valve_dynamics=not ideal_valve, resolution=resolution, progress=bar.update,
-                              sampled=runtime_sampling(*servo, plant),
+                              sampled=(*runtime_sampling(*servo, plant, pole), plant.workspace.compute_delay_ticks),
                               decoupling=(LegSpaceDecoupling(plant, omega_nom_rad_s=servo[0], k_sh=servo[2])
                                           if mode == "leg-space-mass" else None))
     doc = study.to_json()

@@ -9,7 +9,11 @@
   with the largest worst-case margin is chosen (``scipy.optimize.minimize_scalar``, bounded:
   the margin is a continuous function of one variable) and the floor is reported.
 - the leg observer's pole with omega_nc (``observer.choose_observer``: the design set's worst
-  coupled margin, damping and decay rate; reported, the pole being a plant-file value);
+  coupled margin, damping and decay rate). Written into [hydraulic] (``observer_pole``,
+  ``omega_nc_rad_s``) when it holds the kept scenarios and the nominal design holds at it
+  (place-poles' limits and coupled proof with that pole); otherwise (lexicographic, as for
+  omega_nc: feasibility, then bandwidth) the floor is reported and the plant's pole and the
+  omega_nc above are kept;
 - the proven contact-stiffness range per axis: the plant's range times the dispersion's softest
   and stiffest port (``port_stiffness_factor``'s support), the top end with the plant's
   ``impedance.suggest_margin`` above it (the margin the design already keeps on b_d);
@@ -87,10 +91,13 @@ class RobustChoices:
     floor: tuple[float, float] | None = None  # (omega_nc, margin) of the largest worst-case coupled margin
     ratio_floor: float = RATIO_FLOOR
     observer: Any = None                    # observer.ObserverChoice: the observer pole with omega_nc
+    observer_place: Any = None              # place-poles at the observer choice's (pole, omega_nc) when applied
+    observer_pole: float | None = None      # the leg observer's pole written into [hydraulic]
+    observer_kept: str = ""                 # why the observer choice was not applied ("" when it was)
 
     @property
     def place(self):
-        return self.omega.place
+        return self.observer_place if self.observer_place is not None else self.omega.place
 
     def axes(self, axes):
         lo, hi = self.stiffness_factor
@@ -138,6 +145,13 @@ class RobustChoices:
                                         "runtime's observer would have to predict to the write instant)"))
         if self.observer is not None:
             out += self.observer.lines()
+            if self.observer_place is not None:
+                out.append(f"           written: [hydraulic] observer_pole = {self.observer_pole:.3f} and omega_nc_rad_s = "
+                           f"{self.place.design.omega_nc_rad_s:.2f} (both bounded by the worst coupled margin over "
+                           f"the kept scenarios above)")
+            else:
+                out.append(f"           written: [hydraulic] observer_pole = {self.observer_pole:.3f} (the plant's "
+                           f"[runtime] value) with omega_nc above: {self.observer_kept}")
         out.append(f"           following designed for vision latency {self.vision_latency_s * 1e3:.0f} ms and x sway "
                    f"{self.sway_speed_m_s * 1e3:.2f} mm/s (the design set's worst)")
         return out
@@ -157,6 +171,9 @@ class RobustChoices:
                 "coupled_floor": None if self.floor is None else {"omega_nc_rad_s": self.floor[0],
                                                                   "margin": self.floor[1]},
                 "observer": None if self.observer is None else self.observer.to_json(),
+                "observer_pole_written": self.observer_pole,
+                "observer_applied": self.observer_place is not None,
+                "observer_kept_reason": self.observer_kept or None,
                 "following_vision_latency_s": self.vision_latency_s,
                 "following_sway_speed_m_s": self.sway_speed_m_s,
                 "following_bound": "the design set's largest vision_latency_s and sway_speed_m_s"}
@@ -212,13 +229,16 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
     observer = choose_observer(loaded, dispersions, ds, keep, omega_nc_rad_s=omega.omega_nc_rad_s,
                                omega_bounds_rad_s=(RATIO_FLOOR * top.place.design.servo.omega_h_rad_s, top.upper_rad_s),
                                screen_rows=range(ds.random_size), screen_keep=SCREEN_KEEP)
+    obs_place, pole, kept = _apply_observer(loaded, observer)
     lo_k = worst_case(dispersions, "port_stiffness_factor", high=False)
     hi_k = worst_case(dispersions, "port_stiffness_factor") * (1 + loaded.plant.impedance.suggest_margin)
     # x keeps the plant's k_d: a stiffer one lets the paper scenario settle with a wider range
     # but loses contact on the design set's adaptive runs (60 of 92 at 6.6 kN/m)
-    x_top = _x_top_factor(loaded, omega.place, lo_k, hi_k, vision_latency_s=_largest(ds, "vision_latency_s", 0.0))
+    place = omega.place if obs_place is None else obs_place
+    x_top = _x_top_factor(loaded, place, lo_k, hi_k, vision_latency_s=_largest(ds, "vision_latency_s", 0.0))
     return RobustChoices(omega=omega, design_set=ds, dispersions=dispersions, x_top_factor=x_top,
-                         delayed_damping=delayed_proof(loaded, omega.place), floor=floor, observer=observer,
+                         delayed_damping=delayed_proof(loaded, place, pole), floor=floor, observer=observer,
+                         observer_place=obs_place, observer_pole=pole, observer_kept=kept,
                          stiffness_factor=(worst_case(dispersions, "port_stiffness_factor", high=False),
                                            worst_case(dispersions, "port_stiffness_factor")),
                          stiffness_margin=loaded.plant.impedance.suggest_margin,
@@ -227,6 +247,28 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
                          sway_speed_m_s=float(np.max(ds.values[:, ds.names.index("sway_speed_m_s")]))
                          if "sway_speed_m_s" in ds.names else 0.0,
                          coupled_rows=keep, coupled_screen=tuple((ds.labels[i], m) for i, m in screen))
+
+
+def _apply_observer(loaded: LoadedPlant, observer) -> tuple[Any, float, str]:
+    """(place-poles at the observer choice, its pole, "") when the choice holds the kept scenarios,
+    improves on the plant's pole and the nominal design holds at it; else (None, the plant's
+    pole, why not)."""
+    from ...design.servo.place import OmegaRequest, run_place_poles
+
+    plant_pole = float(loaded.plant.runtime.observer_pole)
+    if not observer.feasible:
+        return None, plant_pole, (f"the choice does not hold the kept scenarios (floor {observer.best.margin:+.4g}): "
+                                  "feasibility first, then bandwidth")
+    if not observer.improves:
+        return None, plant_pole, "the plant's pole is the best found"
+    b = observer.best
+    place = run_place_poles(loaded, OmegaRequest(rad_s=b.omega_nc_rad_s), observer_pole=b.observer_pole)
+    w = place.coupled
+    if not place.feasible or (w is not None and not w.ok):
+        why = "; ".join(place.design.violations) or (f"the nominal coupled proof fails there (least damping "
+                                                     f"{w.min_least_damping:.4g})")
+        return None, plant_pole, f"the nominal design does not hold at the choice: {why}"
+    return place, float(b.observer_pole), ""
 
 
 def _largest(ds: DesignSet, name: str, default: float) -> float:
@@ -278,7 +320,7 @@ def _x_top_factor(loaded: LoadedPlant, place, lo: float, hi: float, *, vision_la
     return a
 
 
-def delayed_proof(loaded: LoadedPlant, place) -> float:
+def delayed_proof(loaded: LoadedPlant, place, observer_pole: float) -> float:
     """The least sampled damping of the coupled proof (``dynamics.workspace.prove_workspace``'s
     model and grid) with one tick of compute delay (``dynamics.sampled``, ``delay_ticks=1``)."""
     from ...design.coupled.coupled import CoupledModel
@@ -293,5 +335,5 @@ def delayed_proof(loaded: LoadedPlant, place) -> float:
     model = CoupledModel(plant, d.gains, cylinder_model="asymmetric", compensated=s.compensated,
                          valve_dynamics=True, decoupling=dec)
     res = analyse_workspace(plant, d.gains, model=model,
-                            sampled=(*runtime_sampling(s.omega_h_rad_s, s.zeta_h, s.k_sh, plant), 1))
+                            sampled=(*runtime_sampling(s.omega_h_rad_s, s.zeta_h, s.k_sh, plant, observer_pole), 1))
     return float(min(r.sampled_least_damping for r in res.records))

@@ -23,9 +23,9 @@ re-judged on the whole grid and, while the whole grid is worse than the active s
 :data:`ACTIVE_TOLERANCE`, its worst poses join the set and the search is re-run (the max-min
 over a finite grid converges when the set holds the binding poses).
 
-The choice is reported, not applied: the observer pole is a plant-file value (``[runtime]
-observer_pole``) the gain file's copy must equal, so a better pole is a change to make in the
-plant file (the next ``design --robust`` then searches omega_nc with it).
+The sampled loop is the proof's: with ``[workspace] compute_delay_ticks`` of compute delay.
+The plant's ``[runtime] observer_pole`` is the starting value; the choice is the gain file's
+``[hydraulic] observer_pole`` and ``omega_nc_rad_s`` when it holds (``choices``).
 """
 
 from __future__ import annotations
@@ -139,9 +139,6 @@ class ObserverChoice:
                        f"({self.best.binding} on {self.best.scenario})")
         else:
             out.append("           there the coupled damping and decay rate hold on the kept scenarios")
-        if self.improves and abs(self.best.observer_pole - self.plant.observer_pole) > 1e-3:
-            out.append(f"           to use it: [runtime] observer_pole = {self.best.observer_pole:.3f} in the plant file "
-                       f"(the gain file's copy must equal the plant's), then design --robust again")
         return out
 
     def to_json(self) -> dict[str, Any]:
@@ -159,13 +156,14 @@ class ObserverChoice:
 class _Problem:
     """The worst coupled margin as a function of (pole, omega_nc) on a set of grid poses."""
 
-    def __init__(self, loaded: LoadedPlant, dispersions, design_set, rows):
+    def __init__(self, loaded: LoadedPlant, dispersions, design_set, rows, delay_ticks: int | None = None):
         from ...design.coupled.decay import required_decay_rate_rad_s
         from ...design.servo.flow_gain import placed_servo_model
         from ...design.servo.three_state import RigLimits
         from ...robustness.truth import make_truth
 
         self.loaded, self.dispersions, self.design_set, self.rows = loaded, dispersions, design_set, tuple(rows)
+        self.delay_ticks = delay_ticks          # None: the plant's [workspace] compute_delay_ticks
         plant = loaded.plant
         self.servo = placed_servo_model(plant)
         self.limits = RigLimits.from_plant(plant)
@@ -210,7 +208,8 @@ class _Problem:
         for k, truth in enumerate(self.truths):
             idx = np.arange(len(self.grid)) if full else np.array(sorted(self.active[k]))
             key = (k, tuple(idx))
-            outcomes, res = coupled_outcomes(ctx, truth, observer_pole=pole, offsets=self.grid[idx],
+            outcomes, res = coupled_outcomes(ctx, truth, observer_pole=pole, delay_ticks=self.delay_ticks,
+                                             offsets=self.grid[idx],
                                              stack=self._stacks.get(key))
             if not full:
                 self._stacks[key] = res.stack
@@ -238,7 +237,7 @@ class _Problem:
         out = []
         for i in candidates:
             outcomes, _ = coupled_outcomes(ctx, make_truth(self.loaded.plant, i, self.design_set.scenario(i), 0),
-                                           observer_pole=pole, offsets=poses)
+                                           observer_pole=pole, delay_ticks=self.delay_ticks, offsets=poses)
             self.evaluations += 1
             out.append((int(i), self._margin(outcomes)[0]))
         return out
@@ -261,15 +260,17 @@ class _Problem:
 
 
 def choose_observer(loaded: LoadedPlant, dispersions, design_set, rows, *, omega_bounds_rad_s: tuple[float, float],
-                    omega_nc_rad_s: float, screen_rows=(), screen_keep: int = 0) -> ObserverChoice:
+                    omega_nc_rad_s: float, screen_rows=(), screen_keep: int = 0,
+                    delay_ticks: int | None = None) -> ObserverChoice:
     """The best (observer pole, omega_nc) over ``rows`` of ``design_set`` (module docstring);
     ``omega_nc_rad_s``: the robust choice's, at which the plant's own pole is reported.
     ``screen_rows``: further rows screened at the plant's point on the active poses, the
     ``screen_keep`` worst of them joining ``rows`` (a random scenario that combines several
-    parameters' ends can be worse than any one-parameter vertex)."""
+    parameters' ends can be worse than any one-parameter vertex). ``delay_ticks``: the sampled
+    loop's compute delay (default the plant's ``[workspace] compute_delay_ticks``)."""
     from scipy.optimize import minimize
 
-    prob = _Problem(loaded, dispersions, design_set, rows)
+    prob = _Problem(loaded, dispersions, design_set, rows, delay_ticks)
     wlo, whi = omega_bounds_rad_s
     plant_pole = float(loaded.plant.runtime.observer_pole)
     own, order = prob.point(plant_pole, omega_nc_rad_s, full=True)

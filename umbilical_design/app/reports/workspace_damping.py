@@ -39,7 +39,8 @@ def workspace_damping_data(gf: Any) -> WorkspaceDampingData:
 
     h, plant = gf.hydraulic, gf.plant
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
+                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh,
+                          observer_pole=h.observer_pole)
     cont = np.array([r.least_damping for r in res.records])
     samp = np.array([np.nan if r.sampled_least_damping is None else r.sampled_least_damping for r in res.records])
     home = res.records[0].pose

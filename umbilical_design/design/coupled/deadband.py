@@ -45,8 +45,9 @@ def command_rms_v(plant: Any, h: Any) -> float:
 @functools.lru_cache(maxsize=8)
 def _command_rms(plant: Any, h: Any) -> float:
     res = prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
-    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
+                          omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh,
+                          observer_pole=h.observer_pole)
+    observer, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant, h.observer_pole)
     poses = np.array([r.pose for r in res.records])
     # the valve command's covariance is the loop's alone; asked with the plate filter and the
     # accelerometer as check-gains' noise path asks it (verify.noise), the two share one solve

@@ -75,7 +75,8 @@ def search_coupled_design(plant: Plant, *, masses_kg=None, ratios=None, margin: 
             if d.violations:
                 continue
             n += 1
-            samp = runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, plant)
+            samp = (*runtime_sampling(servo.omega_h_rad_s, servo.zeta_h, servo.k_sh, plant, plant.runtime.observer_pole),
+                    plant.workspace.compute_delay_ticks)
             res = analyse_workspace(p_m, d.gains, offsets=screen, sampled=samp)
             if res.min_least_damping >= need + margin:
                 candidates.append((d.omega_nc_rad_s, float(m), float(r), d, samp))

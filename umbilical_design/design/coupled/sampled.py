@@ -170,8 +170,9 @@ def _result(z, dt_s) -> SampledCoupledLoop:
                               decay_rate_rad_s=sampled_decay_rate(z, dt_s))
 
 
-def runtime_sampling(omega_h_rad_s: float, zeta_h: float, k_sh: float, plant) -> tuple:
-    """(observer matrices, period) of the runtime for a servo model, from the plant's [rates] and
-    [runtime] (the gain file's copies equal them: check-gains holds them to it)."""
+def runtime_sampling(omega_h_rad_s: float, zeta_h: float, k_sh: float, plant, observer_pole: float) -> tuple:
+    """(observer matrices, period) of the runtime for a servo model and observer pole (a gain
+    file's ``[hydraulic] observer_pole``; a design's candidate), at the plant's [rates] (the
+    gain file's copy equals them: check-gains holds it to it)."""
     dt = 1.0 / plant.rates.servo_hz
-    return observer_matrices(omega_h_rad_s, zeta_h, k_sh, dt, plant.runtime.observer_pole), dt
+    return observer_matrices(omega_h_rad_s, zeta_h, k_sh, dt, float(observer_pole)), dt

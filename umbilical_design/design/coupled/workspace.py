@@ -337,11 +337,12 @@ def describe_offset(offset) -> str:
 
 
 def prove_workspace(plant: Plant, gains, *, compensated: bool, decoupling: str, omega_h_rad_s: float,
-                    zeta_h: float, k_sh: float) -> WorkspaceResult:
+                    zeta_h: float, k_sh: float, observer_pole: float) -> WorkspaceResult:
     """The coupled proof of one per-leg design as the runtime runs it: single-rod legs, the
     valve's dynamics, the flow compensation ``compensated``, the leg law ``decoupling`` ('none' or
-    'leg-space-mass', D(q) for the per-leg design omega_h / k_sh) and the 500 Hz loop with the leg
-    observer of the plant's [runtime], over ``plant.workspace``'s grid.
+    'leg-space-mass', D(q) for the per-leg design omega_h / k_sh) and the servo-rate loop with the
+    leg observer of pole ``observer_pole`` (a gain file's ``[hydraulic]`` one), with
+    ``[workspace] compute_delay_ticks`` of compute delay, over ``plant.workspace``'s grid.
 
     place-poles, design and check-gains ask for the same proof of the same design; it is a pure
     function of its arguments (a frozen :class:`~umbilical_design.plant.file.Plant` and floats), so the
@@ -349,15 +350,16 @@ def prove_workspace(plant: Plant, gains, *, compensated: bool, decoupling: str, 
     """
     k = tuple(tuple(np.broadcast_to(np.asarray(g, dtype=float), (6,)).tolist()) for g in gains)
     return _prove_workspace(plant, k, bool(compensated), str(decoupling), float(omega_h_rad_s), float(zeta_h),
-                            float(k_sh))
+                            float(k_sh), float(observer_pole))
 
 
 @functools.lru_cache(maxsize=8)
 def _prove_workspace(plant: Plant, gains: tuple, compensated: bool, decoupling: str, omega_h_rad_s: float,
-                     zeta_h: float, k_sh: float) -> WorkspaceResult:
+                     zeta_h: float, k_sh: float, observer_pole: float) -> WorkspaceResult:
     dec = (LegSpaceDecoupling(plant, omega_nom_rad_s=omega_h_rad_s, k_sh=k_sh)
            if decoupling == "leg-space-mass" else None)
     model = CoupledModel(plant, tuple(np.array(g) for g in gains), cylinder_model="asymmetric",
                          compensated=compensated, valve_dynamics=True, decoupling=dec)
     return analyse_workspace(plant, (model.k_df, model.k_vf, model.k_af), model=model,
-                             sampled=runtime_sampling(omega_h_rad_s, zeta_h, k_sh, plant))
+                             sampled=(*runtime_sampling(omega_h_rad_s, zeta_h, k_sh, plant, observer_pole),
+                                      plant.workspace.compute_delay_ticks))

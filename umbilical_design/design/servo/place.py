@@ -200,8 +200,9 @@ class PlacePolesResult:
 
 def run_place_poles(loaded: LoadedPlant, omega: OmegaRequest, *,
                     cylinder_model: CylinderModel | None = None,
-                    compensated: bool | None = None) -> PlacePolesResult:
-    """Design three-state gains for ``loaded`` and gather the evidence."""
+                    compensated: bool | None = None, observer_pole: float | None = None) -> PlacePolesResult:
+    """Design three-state gains for ``loaded`` and gather the evidence (the coupled proof with the
+    leg observer's pole ``observer_pole``, default the plant's ``[runtime]`` starting value)."""
     plant = loaded.plant
     servo = placed_servo_model(plant, cylinder_model=cylinder_model, compensated=compensated)
     w_nc = omega.resolve(servo, plant.design.omega_nc_ratio)
@@ -212,7 +213,8 @@ def run_place_poles(loaded: LoadedPlant, omega: OmegaRequest, *,
 
     mode = plant.design.decoupling
     coupled = prove_workspace(plant, design.gains, compensated=servo.compensated, decoupling=mode,
-                              omega_h_rad_s=servo.omega_h_rad_s, zeta_h=servo.zeta_h, k_sh=servo.k_sh)
+                              omega_h_rad_s=servo.omega_h_rad_s, zeta_h=servo.zeta_h, k_sh=servo.k_sh,
+                              observer_pole=plant.runtime.observer_pole if observer_pole is None else observer_pole)
     peak = coupled.decoupling_peak_entry
     return PlacePolesResult(loaded=loaded, design=design, pid=pid, limits=limits,
                             omega_nc_max_rad_s=w_max, omega_nc_limit=why, coupled=coupled, decoupling=mode,

@@ -11,15 +11,18 @@ from .three_state import ThreeStateDesign
 __all__ = ["hydraulic_section_from_design"]
 
 
-def hydraulic_section_from_design(design: ThreeStateDesign, plant: Plant, *,
-                                  decoupling: str | None = None) -> HydraulicSection:
+def hydraulic_section_from_design(design: ThreeStateDesign, plant: Plant, *, decoupling: str | None = None,
+                                  observer_pole: float | None = None) -> HydraulicSection:
     """The [hydraulic] section of a :class:`~umbilical_design.design.servo.three_state.ThreeStateDesign`
-    (``decoupling``: the runtime's leg law, ``laws.platform.decoupling``; default the plant's ``[design]``)."""
+    (``decoupling``: the runtime's leg law, ``laws.platform.decoupling``; default the plant's ``[design]``;
+    ``observer_pole``: the leg observer's z-plane pole, default the plant's ``[runtime]`` starting value)."""
     s = design.servo
     return with_derived_deadband(plant, HydraulicSection(
         cylinder_model=s.cylinder_model, compensated=s.compensated,
         omega_h_rad_s=float(s.omega_h_rad_s), zeta_h=float(s.zeta_h), k_sh=float(s.k_sh),
-        omega_nc_rad_s=float(design.omega_nc_rad_s), k_df=float(design.k_df),
+        omega_nc_rad_s=float(design.omega_nc_rad_s),
+        observer_pole=float(plant.runtime.observer_pole if observer_pole is None else observer_pole),
+        k_df=float(design.k_df),
         k_vf=float(design.k_vf), k_af=float(design.k_af),
         poles_re=tuple(float(p.real) for p in design.poles),
         poles_im=tuple(float(p.imag) for p in design.poles),

@@ -97,6 +97,12 @@ class Workspace:
                                  why='both ends of each rotation range: every corner of the box')
     min_coupled_damping: float = param(unit="1", doc="least damping ratio of any pole of the coupled loop at any grid pose", ge=0, lt=1, default=0.15,
                                        why="0.15, the low end of the paper's hydraulic damping band 0.15-0.3")
+    compute_delay_ticks: int = param(unit="ticks", doc="compute delay of the sampled coupled proof: 1 = the command of a "
+                                                       "tick is written at the period's end (read, compute, write within "
+                                                       "the period) and acts over the next one; 0 = written at the read",
+                                     kind=int, ge=0, le=1, default=0,
+                                     why="the proof as the shipped designs meet it; 1 is the runtime's worst case, "
+                                         "which they do not yet meet (design --robust reports both)")
     from_mission: bool = param(unit="", doc="the box is the mission's port envelope, the legs' reach permitting, as "
                                            "`umbilical-design workspace --from-mission` derives and prints it; "
                                            "check-gains refuses a box that differs from the derivation",

@@ -288,7 +288,9 @@ class RuntimeSettings:
     leg-state observer, the age at which a force sample is stale, the orientation reference's
     rate limits, how the approach meets the port, and what the safe stop does."""
 
-    observer_pole: float = param(unit="1", doc="z-plane pole (x3) of the leg-state observer; 0 is deadbeat", ge=0, lt=1, default=0.65,
+    observer_pole: float = param(unit="1", doc="z-plane pole (x3) of the leg-state observer the design starts from (0 is "
+                                 "deadbeat): design writes it into the gain file's [hydraulic] observer_pole, design "
+                                 "--robust its coupled choice; the runtime runs the gain file's", ge=0, lt=1, default=0.65,
                                  why="the shipped rig's leg-state observer (check-gains proves it on the coupled loop)")
     force_timeout_s: float = param(unit="s", doc="force sample age that triggers the safe stop (>= one force period)", gt=0, le=10,
                                    default=derived('3 / rates.force_hz (three force periods)',
