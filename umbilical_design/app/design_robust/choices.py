@@ -249,11 +249,22 @@ def choose_robust(loaded: LoadedPlant, dispersions) -> RobustChoices:
                          coupled_rows=keep, coupled_screen=tuple((ds.labels[i], m) for i, m in screen))
 
 
+OBSERVER_GATE = ("hydraulic.", "coupled.", "runtime.sampled_loop")
+"""The check-gains criteria the observer choice's [hydraulic] section must pass on the nominal rig
+before it is written (the servo's: the coupled proof, the LVDT noise on the valves and the plate,
+the compensation deadband it derives, the per-leg sampled loop). The search's criterion is the
+design set's coupled margin only: a fast (deadbeat) pole can win it and pass the LVDT noise to the
+valves beyond their range."""
+
+
 def _apply_observer(loaded: LoadedPlant, observer) -> tuple[Any, float, str]:
     """(place-poles at the observer choice, its pole, "") when the choice holds the kept scenarios,
-    improves on the plant's pole and the nominal design holds at it; else (None, the plant's
-    pole, why not)."""
+    improves on the plant's pole and the nominal design at it passes :data:`OBSERVER_GATE`; else
+    (None, the plant's pole, why not)."""
     from ...design.servo.place import OmegaRequest, run_place_poles
+    from ...design.servo.section import hydraulic_section_from_design
+    from ...gainfile.file import build_gainfile
+    from ...verify import verify_gainfile
 
     plant_pole = float(loaded.plant.runtime.observer_pole)
     if not observer.feasible:
@@ -268,6 +279,14 @@ def _apply_observer(loaded: LoadedPlant, observer) -> tuple[Any, float, str]:
         why = "; ".join(place.design.violations) or (f"the nominal coupled proof fails there (least damping "
                                                      f"{w.min_least_damping:.4g})")
         return None, plant_pole, f"the nominal design does not hold at the choice: {why}"
+    p = loaded.plant
+    h = hydraulic_section_from_design(place.design, p, observer_pole=b.observer_pole)
+    gf = build_gainfile(loaded, {"hydraulic": h, "limits": p.limits, "rates": p.rates, "runtime": p.runtime},
+                        command="design --robust (observer choice)", tool_version="")
+    failed = [c for c in verify_gainfile(gf, require_docking=False) if not c.ok and c.name.startswith(OBSERVER_GATE)]
+    if failed:
+        return None, plant_pole, (f"the nominal design at the choice fails {failed[0].name} ({failed[0].message})"
+                                  + (f" and {len(failed) - 1} more" if len(failed) > 1 else ""))
     return place, float(b.observer_pole), ""
 
 
