@@ -44,7 +44,7 @@ def test_a_complete_plant_file_records_nothing(tmp_path):
 def test_the_starters_defaults_are_recorded_and_read_back(starter):
     plant, loaded, path = starter
     g = gf.load_gainfile(path)
-    assert g.plant_defaults == loaded.defaulted and len(g.plant_defaults) == 181 - 38
+    assert g.plant_defaults == loaded.defaulted and len(g.plant_defaults) == 182 - 38
     assert gf.parse_gainfile_bytes(g.dumps().encode()) == g
     # the [plant] copy holds every value, defaulted or not
     assert tomllib.loads(path.read_text())["plant"]["docking"]["chamfer_width_m"] == 0.008

@@ -29,7 +29,7 @@ def _get(doc, key):
 
 def test_the_required_keys_are_the_rig_engineers_sections():
     assert {k.split(".")[0] for k in REQUIRED} == ENGINEER_SECTIONS
-    assert len(REQUIRED) + len(DEFAULTED) == len(FIELDS) == 182
+    assert len(REQUIRED) + len(DEFAULTED) == len(FIELDS) == 183
 
 
 @pytest.mark.parametrize("key", DEFAULTED)

@@ -15,7 +15,7 @@ def test_the_starter_sets_exactly_the_required_keys():
     keys = [f"{s}.{k}" for s, table in doc.items() if isinstance(table, dict) for k in table]
     assert sorted(keys) == sorted(required_keys(plant_mod._SECTIONS))
     assert set(doc) - {"schema", "rig", "description"} == {"cylinder", "supply", "valve", "rates", "stewart", "body"}
-    assert starter_counts() == (38 + 3, 182 + 3)
+    assert starter_counts() == (38 + 3, 183 + 3)
 
 
 def test_the_starter_loads_to_the_shipped_rig_but_for_its_name():
