@@ -167,3 +167,41 @@ def test_the_observer_search_improves_the_worst_coupled_margin_over_the_shipped_
         o, _ = coupled_outcomes(ctx, make_truth(loaded.plant, i, ds.scenario(i), 0), observer_pole=c.best.observer_pole)
         worst = min(worst, o["coupled.damping"].margin, o["coupled.decay_rate"].margin / 4.0)
     assert worst == pytest.approx(c.best.margin, abs=1e-9)
+
+
+@pytest.mark.slow          # the observer search on the delayed loop: a few hundred pose-subset eigen-analyses
+def test_the_delayed_observer_search_improves_the_worst_delayed_margin():
+    """With one tick of compute delay the shipped pole (0.65 at 124 rad/s) leaves the two
+    binding vertices at a margin of -0.708 (bulk modulus x0.6: slowest decay 1.17 rad/s against
+    4); the search over (pole, omega_nc) on the delayed loop reaches -0.183 (measured: a deadbeat
+    pole near 61 rad/s, still short of the decay bound: infeasible), and the point re-judged on
+    the whole grid outside the search gives that margin."""
+    from umbilical_design.app.design_robust.choices import _Gains
+    from umbilical_design.app.design_robust.observer import choose_observer
+    from umbilical_design.app.design_robust.omega import RATIO_FLOOR
+    from umbilical_design.design.servo.place import OmegaRequest, run_place_poles
+    from umbilical_design.design.servo.section import hydraulic_section_from_design
+    from umbilical_design.robustness.context import SweepContext, select_evaluations
+    from umbilical_design.robustness.evaluations import coupled_outcomes
+    from umbilical_design.robustness.truth import make_truth
+
+    loaded = load_plant(None)
+    disp = load_dispersions(None)
+    ds = draw_design_set(disp)
+    rows = [ds.labels.index("bulk_modulus_factor = 0.6"), ds.labels.index("platform_mass_factor = 1.15")]
+    place = run_place_poles(loaded, OmegaRequest())
+    w_h = place.design.servo.omega_h_rad_s
+    c = choose_observer(loaded, disp, ds, rows, omega_nc_rad_s=place.design.omega_nc_rad_s,
+                        omega_bounds_rad_s=(RATIO_FLOOR * w_h, place.design.omega_nc_rad_s), delay_ticks=1)
+    assert c.plant.margin == pytest.approx(-0.708, abs=0.01) and c.plant.binding == "coupled.decay_rate"
+    assert c.improves and c.best.margin > c.plant.margin + 0.4 and not c.feasible
+    assert c.best.margin == pytest.approx(-0.183, abs=0.03)
+    best = run_place_poles(loaded, OmegaRequest(rad_s=c.best.omega_nc_rad_s))
+    ctx = SweepContext(gains=_Gains(loaded.plant, hydraulic_section_from_design(best.design, loaded.plant)),
+                       plant=loaded.plant, dispersions=disp, seed=ds.seed, evaluations=select_evaluations(("coupled",)))
+    worst = math.inf
+    for i in rows:
+        o, _ = coupled_outcomes(ctx, make_truth(loaded.plant, i, ds.scenario(i), 0), observer_pole=c.best.observer_pole,
+                                delay_ticks=1)
+        worst = min(worst, o["coupled.damping"].margin, o["coupled.decay_rate"].margin / 4.0)
+    assert worst == pytest.approx(c.best.margin, abs=1e-9)
