@@ -141,8 +141,8 @@ class RobustChoices:
             ok = self.delayed_damping >= need
             out.append(f"           coupled with one tick of compute delay (read, compute, write within the period), "
                        f"nominal rig: least damping {self.delayed_damping:.4g} against {need:g}"
-                       + ("" if ok else ": NOT MET (a figure, not a constraint here: omega_nc does not move it; the "
-                                        "runtime's observer would have to predict to the write instant)"))
+                       + ("" if ok else ": NOT MET (a figure: the gate's proof has [workspace] compute_delay_ticks "
+                                        f"= {self.omega.place.loaded.plant.workspace.compute_delay_ticks})"))
         if self.observer is not None:
             out += self.observer.lines()
             if self.observer_place is not None:
