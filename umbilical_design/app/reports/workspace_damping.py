@@ -57,7 +57,8 @@ def _proof(gf: Any):
 
     h, plant = gf.hydraulic, gf.plant
     return prove_workspace(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=h.decoupling,
-                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh)
+                           omega_h_rad_s=h.omega_h_rad_s, zeta_h=h.zeta_h, k_sh=h.k_sh,
+                           observer_pole=h.observer_pole)
 
 
 def workspace_decay_data(gf: Any) -> WorkspaceDecayData:
