@@ -69,7 +69,7 @@ def _per_pose_reference(gf) -> float:
 
     h, plant = gf.hydraulic, gf.plant
     cm = coupled_model(gf)
-    obs, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant)
+    obs, dt = runtime_sampling(h.omega_h_rad_s, h.zeta_h, h.k_sh, plant, h.observer_pole)
     worst = np.inf
     poses = [cm.stewart.home + off for off in plant.workspace.offsets()]
     for pose in poses:
