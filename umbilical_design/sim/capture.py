@@ -48,20 +48,29 @@ class PinGeometry:
         """((depth_1, depth_2) [m], (lateral_1, lateral_2) [m]) of the two pins' tips at the
         platform's ``pose`` and the port frame's ``port_pose`` (6 each: x, y, z [m], roll,
         pitch, yaw [rad], {B}). Depth < 0: the tip short of the face."""
+        face_m, roots = self._arrays()
         r_p = rotation(float(pose[3]), float(pose[4]), float(pose[5]))
         r_o = rotation(float(port_pose[3]), float(port_pose[4]), float(port_pose[5]))
         c = np.asarray(pose[:3], dtype=float)
         o = np.asarray(port_pose[:3], dtype=float)
-        face = c + r_p @ np.asarray(self.face_m)
+        face = c + r_p @ face_m
         axis = r_p[:, 0]
+        r_ot = r_o.T
         depth, lateral = [], []
-        for pin in self.roots_m:
-            p = np.asarray(pin)
+        for p in roots:
             tip = face + r_p @ p + self.length_m * axis
-            local = r_o.T @ (tip - (o + r_o @ p))
-            depth.append(float(local[0]))
-            lateral.append(math.hypot(float(local[1]), float(local[2])))
+            local = (r_ot @ (tip - (o + r_o @ p))).tolist()
+            depth.append(local[0])
+            lateral.append(math.hypot(local[1], local[2]))
         return (depth[0], depth[1]), (lateral[0], lateral[1])
+
+    def _arrays(self) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
+        """The face centre and the pins' roots as arrays, made once (a run asks every tick)."""
+        a = self.__dict__.get("_as_arrays")
+        if a is None:
+            a = (np.asarray(self.face_m, dtype=float), tuple(np.asarray(p, dtype=float) for p in self.roots_m))
+            object.__setattr__(self, "_as_arrays", a)
+        return a
 
 
 def chamfer_entry(t_s, depth_m, lateral_m) -> list[tuple[float, float] | None]:

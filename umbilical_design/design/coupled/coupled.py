@@ -110,6 +110,7 @@ class CoupledModel:
         self.plant = plant
         self.decoupling = decoupling
         self.dyn = dynamics or PlatformDynamics.from_plant(plant)
+        self._own_dynamics = dynamics is not None
         self.stewart = self.dyn.stewart
         self.k_df, self.k_vf, self.k_af = _per_leg(gains)
         comp = plant.compensation.enabled if compensated is None else compensated
@@ -185,6 +186,12 @@ class CoupledModel:
         """:meth:`plant_matrices` and the decoupling matrix D(q) it used (None without decoupling),
         each computed once (the workspace proof reuses D for the sampled loop and the command budget)."""
         q0 = np.asarray(pose, dtype=float)
+        return self.closed_with_law(q0, self.open_loop(q0))
+
+    def open_loop(self, q0: Array) -> tuple:
+        """What :meth:`pose_matrices` computes at ``q0`` (an array of six) before the three-state
+        gains enter: (A_p, B_p, M, J, legs, Q_q, Q_v, Q_p, D) with q'' = Q_q dq + Q_v dq' + Q_p dp_L
+        and D(q) (None without decoupling). The same for any gains (:meth:`open_loop_key`)."""
         m, j, legs = self.operating_point(q0)
         a1 = self.legs.a1
         minv = np.linalg.inv(m)
@@ -211,12 +218,6 @@ class CoupledModel:
             bp[24:30] = w2 * np.eye(6)
         else:
             bp[12:18] = gain
-        # the three-state command u = -Kd J dq - Kv J dq' - Ka J dq''
-        ka, kv, kd = self.k_af[:, None], self.k_vf[:, None], self.k_df[:, None]
-        law = np.zeros((6, n))
-        law[:, 0:6] = -kd * j - ka * (j @ qq)
-        law[:, 6:12] = -kv * j - ka * (j @ qv)
-        law[:, 12:18] = -ka * (j @ qp)
         d = None
         if self.decoupling is not None:
             if self.decoupling.plant == self.plant:
@@ -227,8 +228,39 @@ class CoupledModel:
                 # a law built on another (nominal) plant than this model's truth (robustness): D
                 # is what the runtime computes from its own plant, not from the truth's M, J, K_h
                 d = self.decoupling.matrix(q0)
+        return a, bp, m, j, legs, qq, qv, qp, d
+
+    def closed_with_law(self, q0: Array, open_loop: tuple) -> tuple:
+        """:meth:`pose_matrices` at ``q0`` from its :meth:`open_loop` (this model's or one with
+        the same :meth:`open_loop_key`): the three-state command rows with this model's gains."""
+        a, bp, m, j, legs, qq, qv, qp, d = open_loop
+        n = a.shape[0]
+        # the three-state command u = -Kd J dq - Kv J dq' - Ka J dq''
+        ka, kv, kd = self.k_af[:, None], self.k_vf[:, None], self.k_df[:, None]
+        law = np.zeros((6, n))
+        law[:, 0:6] = -kd * j - ka * (j @ qq)
+        law[:, 6:12] = -kv * j - ka * (j @ qv)
+        law[:, 12:18] = -ka * (j @ qp)
+        if self.decoupling is not None:
             law = self.decouple(q0, law, j, d)
         return a, bp, law, m, j, legs, d
+
+    def open_loop_key(self) -> tuple | None:
+        """What :meth:`open_loop` depends on, by value: the plant, the legs' model, the valve's
+        dynamics and the decoupling law (its plant, omega_nom, k_sh, cylinder model) -- not the
+        gains. None when it cannot be said by value (a model or a law given its own dynamics),
+        then nothing is shared."""
+        if self._own_dynamics:
+            return None
+        dec = self.decoupling
+        if dec is None:
+            dec_key = None
+        elif type(dec) is LegSpaceDecoupling and dec.plant is not None and not dec.own_dynamics:
+            dec_key = (dec.plant, dec.omega_nom_rad_s, dec.k_sh, dec.cylinder_model)
+        else:
+            return None
+        legs = self.legs
+        return (self.plant, legs.cylinder_model, legs.compensated, legs.flow_direction, self.valve_dynamics, dec_key)
 
     def decouple(self, pose: Array, law: Array, j: Array, d: Array | None = None) -> Array:
         """The valve commands u = l'/k_sh + D (v - l'/k_sh) for the virtual commands v = law x

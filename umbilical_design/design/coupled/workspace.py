@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -214,14 +216,45 @@ class PoseStack:
     cache: dict = field(default_factory=dict, compare=False, repr=False)   # noise_paths' covariances
 
 
+OPEN_LOOPS_KEPT = 16
+"""Open-loop sets :func:`pose_stack` keeps (a set: 217 poses of a 30-state loop, some 2 MB): the
+robust design asks for the same few truths' open loops at every omega_nc it tries."""
+
+_open_loops: OrderedDict = OrderedDict()
+_open_lock = threading.Lock()
+
+
 def pose_stack(cm: CoupledModel, poses: Array) -> PoseStack:
-    """:class:`PoseStack` of ``cm`` at ``poses`` (N x 6)."""
+    """:class:`PoseStack` of ``cm`` at ``poses`` (N x 6). The open loops
+    (``CoupledModel.open_loop``) are kept by value for the last :data:`OPEN_LOOPS_KEPT` models
+    and pose sets (``CoupledModel.open_loop_key``: the plant and legs, not the gains): another
+    model differing in its gains only gets them back and writes its own law on them, the same
+    arithmetic as ``CoupledModel.pose_matrices`` (the same numbers to the bit)."""
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    per_pose = [cm.pose_matrices(q) for q in poses]
+    per_pose = [cm.closed_with_law(q, part) for q, part in zip(poses, _open_loops_at(cm, poses))]
     return PoseStack(poses=poses, a_p=np.array([pm[0] for pm in per_pose]), b_p=np.array([pm[1] for pm in per_pose]),
                      law=np.array([pm[2] for pm in per_pose]), m=np.array([pm[3] for pm in per_pose]),
                      j=np.array([pm[4] for pm in per_pose]), legs=tuple(pm[5] for pm in per_pose),
                      d=None if cm.decoupling is None else np.array([pm[6] for pm in per_pose]))
+
+
+def _open_loops_at(cm: CoupledModel, poses: Array) -> list:
+    """``cm.open_loop`` at each pose, from the kept sets when an equal model asked for these poses."""
+    key = cm.open_loop_key()
+    if key is None:
+        return [cm.open_loop(q) for q in poses]
+    key = (key, poses.shape, poses.tobytes())
+    with _open_lock:
+        parts = _open_loops.get(key)
+        if parts is not None:
+            _open_loops.move_to_end(key)
+            return parts
+    parts = [cm.open_loop(q) for q in poses]
+    with _open_lock:
+        _open_loops[key] = parts
+        while len(_open_loops) > OPEN_LOOPS_KEPT:
+            _open_loops.popitem(last=False)
+    return parts
 
 
 def with_flow_gain(stack: PoseStack, cm: CoupledModel) -> PoseStack:

@@ -15,7 +15,8 @@ direction is then a slower but damped loop (check-gains' ``coupled.flow_gain`` p
 
 from __future__ import annotations
 
-import functools
+import threading
+from collections import OrderedDict
 
 import numpy as np
 
@@ -48,14 +49,33 @@ def design_flow_gain_factor(plant: Plant, compensated: bool) -> float:
     legs of every ``[workspace]`` grid pose, held at rest against gravity, in both directions of
     motion (with ``compensated``: the compensated regime's factor where it is larger). >= the
     area factor's least value; 1 for a symmetric cylinder at no load."""
-    w = plant.workspace
-    key = (plant.cylinder, plant.supply, plant.stewart, plant.body, w, bool(compensated))
-    return _factor(plant, key)
+    c = plant.cylinder
+    # what the factor reads of the plant, by value: a sample differing elsewhere (its valve, its
+    # leakage, the single-leg design mass) shares it
+    cyl = (c.cap_area_m2, c.rod_side_area_m2, c.stroke_m, c.dead_volume_cap_m3, c.dead_volume_rod_m3,
+           c.retracted_length_m, c.extended_length_m, c.cushion_length_m)
+    key = (cyl, plant.supply, plant.stewart, plant.body, plant.workspace, bool(compensated))
+    with _lock:
+        hit = _factors.get(key)
+        if hit is not None:
+            _factors.move_to_end(key)
+            return hit
+    value = _factor(plant, bool(compensated))
+    with _lock:
+        _factors[key] = value
+        while len(_factors) > FACTORS_KEPT:
+            _factors.popitem(last=False)
+    return value
 
 
-@functools.lru_cache(maxsize=16)
-def _factor(plant: Plant, key: tuple) -> float:
-    compensated = key[-1]
+FACTORS_KEPT = 256
+"""Factors kept by value (a float each): the robust design asks for some 80 plants' a few times each."""
+
+_factors: OrderedDict = OrderedDict()
+_lock = threading.Lock()
+
+
+def _factor(plant: Plant, compensated: bool) -> float:
     dyn = PlatformDynamics.from_plant(plant)
     st = dyn.stewart
     legs = LegModel(plant, cylinder_model="asymmetric", compensated=compensated)

@@ -241,7 +241,7 @@ class ModelRates:
     (0.01, True)
     """
 
-    __slots__ = ("sections", "dt", "state")
+    __slots__ = ("sections", "dt", "state", "_plan")
 
     def __init__(self, poles_re, poles_im, dt_s: float, state: ModelRatesState | None = None) -> None:
         k = 2.0 / dt_s
@@ -256,6 +256,9 @@ class ModelRates:
                 b, c = -2.0 * float(re), float(re) * float(re) + float(im) * float(im)
                 sections.append((c, 2.0 * c, c, k * k + b * k + c, -2.0 * k * k + 2.0 * c, k * k - b * k + c))
         self.sections = tuple(sections)
+        # per section: whether it is first order (the branch of ``update``), then its coefficients
+        self._plan = tuple((a2 == 0.0 and b2 == 0.0 and b1 == 0.0, b0, b1, b2, a0, a1, a2)
+                           for b0, b1, b2, a0, a1, a2 in self.sections)
         self.dt = dt_s
         self.state = s = ModelRatesState() if state is None else state
         # per axis, per section: u1, u2, y1, y2
@@ -276,14 +279,16 @@ class ModelRates:
         inv_dt = 1.0 / self.dt
         s = self.state
         rates, accelerations, state = s.rates, s.accelerations, s.memory
+        plan = self._plan
         for i in range(6):
             u = reference_rates[i]
-            for (b0, b1, b2, a0, a1, a2), st in zip(self.sections, state[i]):
-                if a2 == 0.0 and b2 == 0.0 and b1 == 0.0:       # first order: b0 = a
-                    y = (b0 * (u + st[0]) - a1 * st[2]) / a0
+            for (first, b0, b1, b2, a0, a1, a2), st in zip(plan, state[i]):
+                s0, s1, s2, s3 = st
+                if first:                                      # first order: b0 = a
+                    y = (b0 * (u + s0) - a1 * s2) / a0
                 else:
-                    y = (b0 * u + b1 * st[0] + b2 * st[1] - a1 * st[2] - a2 * st[3]) / a0
-                st[1], st[0], st[3], st[2] = st[0], u, st[2], y
+                    y = (b0 * u + b1 * s0 + b2 * s1 - a1 * s2 - a2 * s3) / a0
+                st[0], st[1], st[2], st[3] = u, s0, y, s2
                 u = y
             accelerations[i] = (u - rates[i]) * inv_dt
             rates[i] = u

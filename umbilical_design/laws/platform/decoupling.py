@@ -200,6 +200,7 @@ class LegSpaceDecoupling:
                  dynamics: PlatformDynamics | None = None) -> None:
         self.plant = plant
         self.dyn = dynamics or PlatformDynamics.from_plant(plant)
+        self.own_dynamics = dynamics is not None        # not the plant's own: D is not a function of the plant alone
         self.stewart = self.dyn.stewart
         self.omega_nom_rad_s = float(omega_nom_rad_s)
         self.k_sh = float(k_sh)
