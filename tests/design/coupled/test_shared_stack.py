@@ -116,3 +116,41 @@ def test_the_law_rederived_for_other_gains_is_the_fresh_models(decoupled):
     scale = np.max(np.abs(fresh.law))
     assert np.max(np.abs(got.law - fresh.law)) <= 1e-12 * scale
     assert np.array_equal(got.a_p, fresh.a_p) and np.array_equal(got.b_p, fresh.b_p)
+
+
+@pytest.mark.parametrize("decoupled", [True, False])
+def test_kept_open_loops_give_each_model_its_own_pose_matrices_to_the_bit(decoupled):
+    """pose_stack keeps the gain-independent open loops by value: a second model differing in
+    its gains only is served from them and gets exactly its own pose_matrices (law included);
+    a model on another plant is not served from them."""
+    from umbilical_design.design.coupled import workspace as ws
+
+    gf = load_gainfile(REPO / "examples" / "gains.toml")
+    h, plant = gf.hydraulic, gf.plant
+    dec = LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh) if decoupled else None
+    a = CoupledModel(plant, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=dec)
+    b = CoupledModel(plant, (0.6 * h.k_df, 0.8 * h.k_vf, 0.5 * h.k_af), compensated=h.compensated, decoupling=dec)
+    assert a.open_loop_key() == b.open_loop_key()
+    poses = plant.workspace.offsets()[[0, 5, 100, 216]] + a.stewart.home
+    ws.pose_stack(a, poses)
+    got = ws.pose_stack(b, poses)
+    fresh = [b.pose_matrices(q) for q in poses]
+    for k, name in enumerate(("a_p", "b_p", "law", "m", "j")):
+        assert np.array_equal(getattr(got, name), np.array([f[k] for f in fresh])), name
+    heavier = plant.replace(body=dataclasses.replace(plant.body, mass_kg=1.1 * plant.body.mass_kg))
+    c = CoupledModel(heavier, (h.k_df, h.k_vf, h.k_af), compensated=h.compensated, decoupling=dec)
+    assert c.open_loop_key() != a.open_loop_key()
+    assert not np.array_equal(ws.pose_stack(c, poses).a_p, got.a_p)
+
+
+def test_a_model_given_its_own_dynamics_shares_no_open_loop():
+    """A model (or a decoupling law) built on dynamics of its own is not a function of its plant
+    alone: nothing is kept for it."""
+    from umbilical_design.laws.platform.rigid_body import PlatformDynamics
+
+    gf = load_gainfile(REPO / "examples" / "gains.toml")
+    h, plant = gf.hydraulic, gf.plant
+    dyn = PlatformDynamics.from_plant(plant)
+    assert CoupledModel(plant, (h.k_df, h.k_vf, h.k_af), dynamics=dyn).open_loop_key() is None
+    dec = LegSpaceDecoupling(plant, omega_nom_rad_s=h.omega_h_rad_s, k_sh=h.k_sh, dynamics=dyn)
+    assert CoupledModel(plant, (h.k_df, h.k_vf, h.k_af), decoupling=dec).open_loop_key() is None

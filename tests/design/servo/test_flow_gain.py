@@ -100,3 +100,18 @@ def test_flow_gain_check_fails_the_no_load_design_and_passes_the_shipped(s5_gain
     old = dataclasses.replace(h, k_sh=h.k_sh / f, k_df=h.k_df * f, k_vf=h.k_vf * f, k_af=h.k_af * f)
     bad = section_flow_gain_check(s5_gains.plant, old)
     assert not bad.ok and bad.value < 0.0 and "UNSTABLE" in bad.message
+
+
+def test_the_factor_kept_by_value_is_the_one_computed_afresh(s5_plant):
+    """The factor is kept on what it reads (the legs' geometry, supply, body, workspace): a plant
+    differing elsewhere (the single-leg design mass, the leakage, the valve) gets the kept value,
+    which is exactly what its own computation gives; one differing in what it reads does not."""
+    from umbilical_design.design.servo import flow_gain as fg
+
+    p = s5_plant
+    other = p.replace(cylinder=dataclasses.replace(p.cylinder, load_mass_kg=1.7 * p.cylinder.load_mass_kg),
+                      valve=dataclasses.replace(p.valve, natural_frequency_hz=0.8 * p.valve.natural_frequency_hz))
+    kept = design_flow_gain_factor(p, True)
+    assert design_flow_gain_factor(other, True) == kept == fg._factor(other, True)
+    heavier = p.replace(body=dataclasses.replace(p.body, mass_kg=1.2 * p.body.mass_kg))
+    assert design_flow_gain_factor(heavier, True) == fg._factor(heavier, True) != kept

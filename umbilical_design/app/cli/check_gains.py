@@ -55,7 +55,7 @@ def check_gains(files, plant_path, as_json, jobs, coupled, full, allow_unproven,
     """
     import sys
 
-    from ..reports.render import single_threaded_blas
+    from ...core.blas_threads import single_threaded_blas
 
     single_threaded_blas()      # before numpy loads: the gate's matrices (60 x 60 at most) gain nothing from
     #                             BLAS threads, which spin on a busy machine, and --jobs forks its workers

@@ -59,7 +59,7 @@ def impedance_check(plant_path, gains_path, md, bd, kd, ke_range, be, me, fr, se
     when every verdict holds over the whole range, 1 naming each failure, 2 for bad input.
     """
     from .support import figure_renderer
-    from ..reports.render import single_threaded_blas
+    from ...core.blas_threads import single_threaded_blas
 
     single_threaded_blas()
     from dataclasses import replace

@@ -31,6 +31,7 @@ import signal
 import sys
 from typing import Any
 
+from ...core.blas_threads import single_threaded_blas
 from .figure_job import FigureJob
 
 MAX_WORKERS = 2
@@ -61,17 +62,6 @@ def default_workers() -> int:
     except (AttributeError, OSError):
         cpus = os.cpu_count() or 1
     return 0 if cpus < 2 else min(MAX_WORKERS, cpus)
-
-
-def single_threaded_blas() -> None:
-    """Ask numpy's BLAS for one thread, if numpy is not loaded yet: a process that forks
-    workers should have no threads (their locks would be copied in whatever state), and the
-    matrices of a design (at most 48 x 48) gain nothing from BLAS threads. Call it before
-    the first numpy import; the renderer is then best started after the imports it shares
-    with its workers (numpy, the plant, the design modules), which a fork copies for free."""
-    if "numpy" not in sys.modules:
-        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-            os.environ.setdefault(var, "1")
 
 
 def _fork_context() -> Any:
