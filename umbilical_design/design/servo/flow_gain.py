@@ -79,11 +79,11 @@ def _factor(plant: Plant, compensated: bool) -> float:
     dyn = PlatformDynamics.from_plant(plant)
     st = dyn.stewart
     legs = LegModel(plant, cylinder_model="asymmetric", compensated=compensated)
-    best = 0.0
+    pos, f0 = [], []
     for off in plant.workspace.offsets():
         q = st.home + off
-        f0 = dyn.static_leg_forces(q)
-        pos = st.inverse(q) - st.length_min_m
-        for direction in ("extend", "retract"):
-            best = max(best, float(np.max(legs.single_rod_gain_factor(pos, f0, direction))))
-    return best
+        f0.append(dyn.static_leg_forces(q))
+        pos.append(st.inverse(q) - st.length_min_m)
+    # the law is elementwise: every pose's legs in one call per direction (the same numbers)
+    pos, f0 = np.array(pos), np.array(f0)
+    return max(0.0, *(float(np.max(legs.single_rod_gain_factor(pos, f0, d))) for d in ("extend", "retract")))
