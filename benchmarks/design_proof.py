@@ -3,7 +3,10 @@
 commit before the proof: 96aeb10), all on the shipped rig, interleaved in the same run so that each
 sees the same machine load: wall time and CPU time (the process and its figure workers).
 
-    python benchmarks/design_proof.py [--runs N] [--ref COMMIT] [--json]
+    python benchmarks/design_proof.py [--runs N] [--ref COMMIT] [--robust] [--json]
+
+``--robust``: every row's design is ``design --robust`` (the robust synthesis, then the nominal
+docking proof: the case the 10 s requirement names).
 
 The proof runs in the design process while the figure workers draw the earlier steps' figures, so
 its cost shows in the wall time less than in the CPU time. Each row says whether the design passed
@@ -36,7 +39,7 @@ def _timed(argv: list[str], env: dict, cwd: Path) -> tuple[float, float, int]:
     return wall, c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime, rc
 
 
-def design_proof_benchmarks(runs: int = 3, ref: str = PREVIOUS) -> list[dict]:
+def design_proof_benchmarks(runs: int = 3, ref: str = PREVIOUS, robust: bool = False) -> list[dict]:
     """Rows: this tree's design (the docking proof: the default), its design --no-prove-docking, the previous
     tree's design."""
     from run import _extract          # benchmarks/run.py: the previous tree by git archive
@@ -45,10 +48,11 @@ def design_proof_benchmarks(runs: int = 3, ref: str = PREVIOUS) -> list[dict]:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         old = _extract(ref, tmp / "previous")
-        cases = [("design (the default: the docking proof)", HERE.parent, ["design", "--quiet"]),
-                 ("design --no-prove-docking", HERE.parent, ["design", "--quiet", "--no-prove-docking"])]
+        design = ["design", "--quiet"] + (["--robust"] if robust else [])
+        cases = [("design (the default: the docking proof)", HERE.parent, design),
+                 ("design --no-prove-docking", HERE.parent, design + ["--no-prove-docking"])]
         if old is not None:
-            cases.append((f"design of {ref} (before the proof)", old, ["design", "--quiet"]))
+            cases.append((f"design of {ref}", old, design))
         samples: dict[str, list[tuple[float, float, int]]] = {name: [] for name, _, _ in cases}
         for i in range(runs):
             for name, tree, args in cases:
@@ -81,9 +85,10 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--ref", default=PREVIOUS)
+    ap.add_argument("--robust", action="store_true", help="design --robust in every row")
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
-    rows = design_proof_benchmarks(args.runs, args.ref)
+    rows = design_proof_benchmarks(args.runs, args.ref, args.robust)
     if args.json:
         print(json.dumps(rows, indent=2))
     else:
