@@ -14,6 +14,7 @@ import pytest
 from umbilical_design.gainfile.file import load_gainfile
 from umbilical_design.runtime.phases import Phase
 from umbilical_design.runtime.reference import ReferenceGenerator, ReferenceLimits, ramp_lag_s
+from umbilical_design.runtime.config import RuntimeConfig
 
 from tests.conftest import REPO
 
@@ -188,9 +189,10 @@ def test_check_gains_states_the_reversal_lag_and_the_plate_inertia_of_the_accele
     (the approach's quintic limit, what the tracking used before) fails it. limits.tracking_accel_plate:
     with the front accelerometer what its sensitivity error leaves of the front mass x a, below the
     force limit; without it (the inertia modelled) the whole m a, and 1.5 m/s^2 (360 N on the 240 kg)
-    fails it."""
+    fails it. The acceleration is the runtime's: the cap or the legs' capacity, the smaller."""
     ok = _check(gains, "limits.tracking_accel")
-    a = gains.limits.tracking_accel_max_m_s2
+    a = RuntimeConfig.from_gain_file(gains).tracking_accel_max_m_s2
+    assert a <= gains.limits.tracking_accel_max_m_s2
     assert ok.ok and ok.value == pytest.approx(0.1 ** 2 / (2 * a), rel=1e-12) and ok.limit == pytest.approx(0.007)
     plant = gains.plant
     assert plant.sensors.front_accelerometer
@@ -239,3 +241,19 @@ def test_track_settles_at_its_target_without_a_limit_cycle():
         x.append(g.ref[0])
     assert np.max(np.abs(np.diff(x, 2))) <= 0.5 * DT * DT * (1 + 1e-9)     # track_accel 0.5 m/s^2
     assert abs(x[-1] - 0.05) < 1e-9 and abs(g.vel[0]) < 1e-9 and max(x) <= 0.05 + 1e-6
+
+
+def test_runtime_takes_the_legs_lateral_capacity_under_the_cap(gains):
+    """The runtime's lateral acceleration is the legs' (laws.platform.leg_capacity) when it is
+    below [limits] tracking_accel_max_m_s2, the cap otherwise; check-gains' limits.lateral_capacity
+    states the legs' figure and passes it when positive."""
+    from umbilical_design.laws.platform.leg_capacity import lateral_limits
+
+    legs = lateral_limits(gains.plant, pressure_fraction=1.0, speed_cap_m_s=gains.runtime.reference_speed_max_m_s)
+    cfg = RuntimeConfig.from_gain_file(gains)
+    assert cfg.tracking_accel_max_m_s2 == min(legs.accel_m_s2, gains.limits.tracking_accel_max_m_s2)
+    cap = _check(gains, "limits.lateral_capacity")
+    assert cap.ok and cap.value == pytest.approx(legs.accel_m_s2, rel=1e-12)
+    high = dataclasses.replace(gains.limits, tracking_accel_max_m_s2=1e3)
+    assert RuntimeConfig.from_gain_file(dataclasses.replace(
+        gains, sections={**gains.sections, "limits": high})).tracking_accel_max_m_s2 == legs.accel_m_s2

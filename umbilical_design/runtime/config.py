@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, fields
 from ..gainfile.file import GainFile
 from ..laws.hydraulic.observer import observer_coefficients, sampled_loop
 from ..laws.platform.stewart import Stewart
-from ..laws.platform.leg_capacity import lateral_limits
+from ..laws.platform.leg_capacity import runtime_lateral_limits
 from .reference import LATERAL_BANDWIDTH_FRACTION, ramp_lag_s
 
 __all__ = ["FORCE_SENSORS", "LVDT_PLAUSIBLE_M", "RuntimeConfig", "field_table"]
@@ -273,9 +273,8 @@ class RuntimeConfig:
         body, cyl, dock, fol, comp = plant.body, plant.cylinder, plant.docking, plant.following, plant.compliance
         vis = plant.vision
         st = Stewart.from_plant(plant)
-        # the legs' lateral capacity: the quasi-static load pressure within p_s, the runtime's
-        # pressure tolerance above it left to the loop's transients
-        legs = lateral_limits(plant, pressure_fraction=1.0, speed_cap_m_s=rt.reference_speed_max_m_s)
+        # the legs' lateral capacity, capped by [limits]
+        lateral_accel, _ = runtime_lateral_limits(plant, lim.tracking_accel_max_m_s2, rt.reference_speed_max_m_s)
         dt = 1.0 / gains.rates.servo_hz
         dt_force = 1.0 / gains.rates.force_hz
         loop = sampled_loop(h.omega_h_rad_s, h.zeta_h, h.k_sh, h.k_df, h.k_vf, h.k_af, dt, rt.observer_pole)
@@ -334,7 +333,7 @@ class RuntimeConfig:
             rotation_speed_max_rad_s=rt.rotation_speed_max_rad_s,
             rotation_accel_max_rad_s2=rt.rotation_accel_max_rad_s2,
             reference_speed_max_m_s=rt.reference_speed_max_m_s,
-            tracking_accel_max_m_s2=min(lim.tracking_accel_max_m_s2, legs.accel_m_s2),
+            tracking_accel_max_m_s2=lateral_accel,
             contact_depth_m=rt.contact_depth_m, replan_threshold_m=rt.replan_threshold_m,
             lead_s=ramp_lag_s(h.poles_re, h.poles_im) - dt,
             lateral_bandwidth_rad_s=h.bandwidth_rad_s * LATERAL_BANDWIDTH_FRACTION,

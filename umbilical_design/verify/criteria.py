@@ -66,6 +66,7 @@ CRITERIA: dict[str, CriterionSpec] = {
     "limits.force_above_fr": _S("contact-force limit above f_r", "N", ">", "§5.3"),
     "limits.approach_speed": _S("approach speed within v_max", "m/s", "<=", "Table 1"),
     "limits.tracking_thresholds": _S("7 mm ≤ 10 mm < 150 mm", "m", "<", "§5.3"),
+    "limits.lateral_capacity": _S("legs' lateral acceleration with the load pressures within p_s", "m/s^2", ">", "eq. 14"),
     "limits.tracking_accel": _S("lag of a reversing y, z reference", "m", "<=", "§5.3"),
     "limits.tracking_accel_plate": _S("plate's inertial reading left at the approach's acceleration", "N", "<", "Fig. 19c"),
     "limits.stroke_margin": _S("stroke margin inside (0, half stroke)", "m", "in", "Table 1"),

@@ -43,25 +43,36 @@ def verify_limits_rates(gf: GainFile, c: Checks) -> None:
               [lim.tracking_error_near_m, lim.tracking_error_far_m], lim.near_distance_m,
               f"near {lim.tracking_error_near_m * 1e3:g} mm <= far {lim.tracking_error_far_m * 1e3:g} mm "
               f"< near distance {lim.near_distance_m * 1e3:g} mm (paper 5.3: 7, 10, 150 mm)")
+        from ..laws.platform.leg_capacity import runtime_lateral_limits
+
+        v_ref = gf.runtime.reference_speed_max_m_s if gf.runtime is not None else plant.runtime.reference_speed_max_m_s
+        a_lat, legs = runtime_lateral_limits(plant, lim.tracking_accel_max_m_s2, v_ref)
+        c.add("limits.lateral_capacity", legs.accel_m_s2 > 0.0, legs.accel_m_s2, 0.0,
+              f"the legs' lateral acceleration at the {min(v_ref, legs.speed_m_s) * 1e3:g} mm/s lateral speed with "
+              f"every leg's quasi-static load pressure within p_s over the workspace grid: {legs.accel_m_s2:.4g} m/s^2 "
+              f"(leg {legs.worst_leg + 1} at x, y, z = {', '.join(f'{v * 1e3:.4g}' for v in legs.worst_pose[:3])} mm; "
+              f"the lateral speed the legs allow {legs.speed_m_s * 1e3:.4g} mm/s, a leg's bound: {legs.speed_bound}); "
+              f"the approach uses {a_lat:.4g} m/s^2, the smaller of it and [limits] tracking_accel_max_m_s2 = "
+              f"{lim.tracking_accel_max_m_s2:g} m/s^2")
         v53 = SECTION_5_3_TRACKING_M_S[0]
-        lag = (2.0 * v53) ** 2 / (2.0 * lim.tracking_accel_max_m_s2)
+        lag = (2.0 * v53) ** 2 / (2.0 * a_lat) if a_lat > 0.0 else math.inf
         c.add("limits.tracking_accel", lag <= lim.tracking_error_near_m, lag, lim.tracking_error_near_m,
               f"the approach's y, z reference reverses with a port at section 5.3's {v53 * 1e3:g} mm/s lagging "
-              f"(2v)^2 / (2 a) = {lag * 1e3:.3g} mm from its {lim.tracking_accel_max_m_s2:g} m/s^2 limit alone: within "
+              f"(2v)^2 / (2 a) = {lag * 1e3:.3g} mm from its {a_lat:.4g} m/s^2 limit alone: within "
               f"the near threshold {lim.tracking_error_near_m * 1e3:g} mm")
-        inertia = plant.body.front_mass_kg * lim.tracking_accel_max_m_s2
+        inertia = plant.body.front_mass_kg * a_lat
         s = plant.sensors
         if s.front_accelerometer:
             left = s.accel_scale_error * inertia
             c.add("limits.tracking_accel_plate", left < lim.contact_force_limit_n, left, lim.contact_force_limit_n,
                   f"the force plate reads the front {plant.body.front_mass_kg:g} kg's inertia at the approach's "
-                  f"{lim.tracking_accel_max_m_s2:g} m/s^2, {inertia:.4g} N; its accelerometer measures it to its "
+                  f"{a_lat:.4g} m/s^2, {inertia:.4g} N; its accelerometer measures it to its "
                   f"sensitivity error {s.accel_scale_error:g}: {left:.4g} N left, below the "
                   f"{lim.contact_force_limit_n:g} N limit")
         else:
             c.add("limits.tracking_accel_plate", inertia < lim.contact_force_limit_n, inertia, lim.contact_force_limit_n,
                   f"the force plate reads the front {plant.body.front_mass_kg:g} kg's inertia at the approach's "
-                  f"{lim.tracking_accel_max_m_s2:g} m/s^2: {inertia:.4g} N, below the {lim.contact_force_limit_n:g} N "
+                  f"{a_lat:.4g} m/s^2: {inertia:.4g} N, below the {lim.contact_force_limit_n:g} N "
                   "limit even before the compensation takes it out (no accelerometer: the runtime models it)")
         margin_ok = 0.0 < lim.stroke_margin_m < plant.cylinder.stroke_m / 2
         c.add("limits.stroke_margin", margin_ok, lim.stroke_margin_m, [0.0, plant.cylinder.stroke_m / 2],

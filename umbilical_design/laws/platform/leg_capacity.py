@@ -50,7 +50,14 @@ from ...plant.file import Plant
 from .rigid_body import PlatformDynamics
 from .stewart import Stewart
 
-__all__ = ["LateralLimits", "leg_speed_max_m_s", "leg_force_window_n", "lateral_limits", "open_valve_flow_coefficient"]
+__all__ = ["LateralLimits", "leg_speed_max_m_s", "leg_force_window_n", "lateral_limits", "open_valve_flow_coefficient",
+           "runtime_lateral_limits", "RUNTIME_PRESSURE_FRACTION"]
+
+RUNTIME_PRESSURE_FRACTION = 1.0
+"""The share of p_s the runtime's lateral following may ask of a leg's quasi-static load
+pressure: all of it. The margin left for the loop's transients is the runtime's own
+``[runtime] pressure_tolerance_pa`` above p_s, where a load pressure stops the docking as no
+reading (the world has no relief valve)."""
 
 
 def open_valve_flow_coefficient(plant: Plant) -> float:
@@ -199,3 +206,13 @@ def lateral_limits(plant: Plant, *, pressure_fraction: float, mass_factor: float
             best, worst_pose, worst_leg = float(a[i]), tuple(float(x) for x in q), i
     return LateralLimits(speed_m_s=v_cart, speed_bound=bound, accel_m_s2=max(best, 0.0), pressure_max_pa=pm,
                          mass_factor=float(mass_factor), worst_pose=worst_pose, worst_leg=worst_leg)
+
+
+def runtime_lateral_limits(plant: Plant, accel_cap_m_s2: float, speed_cap_m_s: float) -> tuple[float, LateralLimits]:
+    """(The approach's lateral acceleration limit the runtime uses [m/s^2], the legs' limits):
+    the smaller of ``accel_cap_m_s2`` (``[limits] tracking_accel_max_m_s2``, a cap the user may
+    set lower) and the legs' (:func:`lateral_limits` at :data:`RUNTIME_PRESSURE_FRACTION`, the
+    plant's body, the workspace grid, the leg speeds at ``speed_cap_m_s``, ``[runtime]
+    reference_speed_max_m_s``). The runtime's activation and check-gains both take it from here."""
+    legs = lateral_limits(plant, pressure_fraction=RUNTIME_PRESSURE_FRACTION, speed_cap_m_s=speed_cap_m_s)
+    return min(accel_cap_m_s2, legs.accel_m_s2), legs

@@ -237,8 +237,10 @@ class Limits:
                                           why="the simulator's 100 mm/s (paper section 5)")
     approach_accel_max_m_s2: float = param(unit="m/s^2", doc="peak acceleration of the quintic approach", gt=0, default=0.5,
                                            why="the shipped rig's quintic approach")
-    tracking_accel_max_m_s2: float = param(unit="m/s^2", doc="acceleration limit of the approach's y, z reference "
-                                           "following the port (its reversals)", gt=0, default=8.0,
+    tracking_accel_max_m_s2: float = param(unit="m/s^2", doc="cap on the acceleration of the approach's y, z reference "
+                                           "following the port (its reversals); the runtime uses the smaller of it and "
+                                           "the legs' lateral capacity (check-gains limits.lateral_capacity)",
+                                           gt=0, default=8.0,
                                            why="0.8 g on the shipped 600 kg platform; the plate's residual checked by check-gains")
     tracking_error_far_m: float = param(unit="m", doc="y, z error below which the approach moves forward (10 mm)", gt=0, default=0.01,
                                         why="paper section 5.3's 10 mm")
