@@ -41,6 +41,7 @@ quasi-static demand may use (the caller states it and where it comes from).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -147,11 +148,6 @@ class LateralLimits:
     worst_leg: int
 
 
-def _yz_jacobian_norms(stewart: Stewart, q: np.ndarray) -> np.ndarray:
-    j = stewart.jacobian(q)
-    return np.hypot(j[:, 1], j[:, 2])
-
-
 def lateral_limits(plant: Plant, *, pressure_fraction: float, mass_factor: float = 1.0,
                    speed_cap_m_s: float = math.inf, poses=None) -> LateralLimits:
     """The lateral speed and acceleration limits over the plant's workspace grid (module
@@ -186,14 +182,14 @@ def lateral_limits(plant: Plant, *, pressure_fraction: float, mass_factor: float
     poses = (st.home[None, :] + np.asarray(plant.workspace.offsets()) if poses is None
              else np.atleast_2d(np.asarray(poses, dtype=float)))
     v_leg, bound = leg_speed_max_m_s(plant)
-    norms = [_yz_jacobian_norms(st, q) for q in poses]
+    states = [dyn.state(q) for q in poses]
+    norms = [np.hypot(s.jacobian[:, 1], s.jacobian[:, 2]) for s in states]
     v_cart = min(float(v_leg / np.max(n)) for n in norms)
     v_ref = min(v_cart, speed_cap_m_s)
     pm = pressure_fraction * plant.supply.supply_pressure_pa
     friction = plant.cylinder.viscous_friction_n_s_per_m
     best, worst_pose, worst_leg = math.inf, None, -1
-    for q, n in zip(poses, norms):
-        s = dyn.state(q)
+    for q, s, n in zip(poses, states, norms):
         jt = s.jacobian.T
         speed = n * v_ref
         f_min, f_max = leg_force_window_n(plant, speed, pm)
@@ -208,11 +204,13 @@ def lateral_limits(plant: Plant, *, pressure_fraction: float, mass_factor: float
                          mass_factor=float(mass_factor), worst_pose=worst_pose, worst_leg=worst_leg)
 
 
+@functools.lru_cache(maxsize=8)
 def runtime_lateral_limits(plant: Plant, accel_cap_m_s2: float, speed_cap_m_s: float) -> tuple[float, LateralLimits]:
     """(The approach's lateral acceleration limit the runtime uses [m/s^2], the legs' limits):
     the smaller of ``accel_cap_m_s2`` (``[limits] tracking_accel_max_m_s2``, a cap the user may
     set lower) and the legs' (:func:`lateral_limits` at :data:`RUNTIME_PRESSURE_FRACTION`, the
     plant's body, the workspace grid, the leg speeds at ``speed_cap_m_s``, ``[runtime]
-    reference_speed_max_m_s``). The runtime's activation and check-gains both take it from here."""
+    reference_speed_max_m_s``). The runtime's activation and check-gains both take it from here
+    (kept for the last few plants: a frozen plant gives the same figures every time)."""
     legs = lateral_limits(plant, pressure_fraction=RUNTIME_PRESSURE_FRACTION, speed_cap_m_s=speed_cap_m_s)
     return min(accel_cap_m_s2, legs.accel_m_s2), legs
