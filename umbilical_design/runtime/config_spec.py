@@ -52,6 +52,8 @@ DERIVED_BOUNDS: dict[str, tuple[dict[str, float], str]] = {
     "pin_reach_m": ({"ge": 0.0}, "[plant.docking] pin_length_m > 0, or 0"),
     "withdraw_speed_m_s": ({"gt": 0.0}, "one of two positive speeds"),
     "lateral_bandwidth_rad_s": ({"gt": 0.0}, "a positive bandwidth times a positive fraction"),
+    "tracking_accel_max_m_s2": ({"gt": 0.0}, "the smaller of [limits] tracking_accel_max_m_s2 > 0 and the legs' "
+                                "lateral capacity, which check-gains' limits.lateral_capacity holds > 0"),
     "insertion_speed_m_s": ({"gt": 0.0, "le": 1.0}, "[plant.compliance] insertion_speed_m_s in (0, 1], "
                             "or +inf (compliance disabled)"),
     "search_speed_m_s": ({"ge": 0.0, "le": 1.0}, "[plant.compliance] insertion_speed_m_s in (0, 1], or 0"),
