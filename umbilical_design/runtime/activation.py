@@ -172,13 +172,6 @@ inserting proof crossed the bound by 0.2 % and 3 %) and by more than all of it o
 stuck-valve scenario it stops the jams of 3.0, 3.5 and 4.0 s 0.25-0.5 s after the jam, 10-20 mm
 inside the proven workspace, where the watchdog alone leaves it at 3.0 and 3.5 s."""
 
-X_HELD_DISCOUNT = False
-"""Whether the port tracker's x keeps the held discount in every phase (``impedance.port_tracker``:
-the x speed noise's force-budget requirement). Off: with it and without the jam detector the
-stuck-valve scenario's jam at 4 s leaves the proven workspace by 47 mm before the watchdog
-stops it; on together with :data:`JAM_DETECTION`."""
-
-
 def jam_from(cfg: RuntimeConfig) -> JamSettings:
     """The jam detector's settings (``hydraulic.jam``): the observer's Phi, Gamma and L, the
     servo period, the LVDT noise, a load up to the contact-force limit on one leg (k_c F /
@@ -312,6 +305,5 @@ def build_parts(cfg: RuntimeConfig | GainFile, *, use_forward_kinematics: bool =
     estimator, impedance = impedance_from(cfg)
     return Parts(stewart=stewart, screen=screen, loop=loop_from(cfg), comp=comp, legs=legs,
                  pose_estimator=pose_estimator, plate=plate, estimator=estimator, impedance=impedance,
-                 port_tracker=PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount,
-                                          free_x=not X_HELD_DISCOUNT),
+                 port_tracker=PortTracker(cfg.tracker_discount, cfg.tracker_speed_max_m_s, cfg.free_tracker_discount),
                  machine=machine_from(cfg), reference=reference_from(cfg, tuple(stewart.home.tolist())))

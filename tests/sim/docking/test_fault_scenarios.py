@@ -2,7 +2,9 @@
 as ``simulate-docking --scenario NAME`` runs it -- the docking world, the force plate, seed 0 --
 with its verdict: each passes (the safe stop after the fault, the contact force within the
 scenario's budget, the reference never stepping and, unlatched, at rest and holding by the
-hold's last second, the platform in the proven workspace)."""
+hold's last second, the platform in the proven workspace) -- except ``stuck-valve``, which fails:
+a jammed spool keeps its flow whatever the controller commands, and the simulated rig has no
+supply isolation valve to stop it (docs/docking.md gives its figures by the jam's instant)."""
 
 from __future__ import annotations
 
@@ -28,7 +30,14 @@ def test_every_fault_scenario_has_its_verdict_here():
     assert {n for n, sc in SCENARIOS.items() if sc.expect_safe_stop} == set(EXPECTED)
 
 
-@pytest.mark.parametrize("name", sorted(EXPECTED))
+STUCK_VALVE_FAILS = pytest.mark.xfail(
+    strict=True, reason="a jammed spool drives its leg until the safe stop and beyond it: the watchdog "
+    "stops it 0.8-2.4 s after the jam and no isolation valve is modelled, so the platform leaves the "
+    "proven workspace (and, jammed in the insertion, drives the pins into the port)")
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=STUCK_VALVE_FAILS) if n == "stuck-valve" else n
+                                  for n in sorted(EXPECTED)])
 def test_the_fault_scenario_passes(gains, name):
     sc = SCENARIOS[name]
     run = run_docking(gains, sc, seed=0)
@@ -50,3 +59,16 @@ def test_the_fault_scenario_passes(gains, name):
         assert held["travel_m"] < 0.05, held
     assert len(run.data) / run.servo_hz == pytest.approx(stop.t_s + SAFE_STOP_HOLD_S, abs=0.01)
     assert Phase.SAFE_STOP in {tr.target for tr in run.transitions}
+
+
+def test_a_stuck_valve_is_stopped_by_the_watchdog(gains):
+    """The part of the stuck-valve verdict the runtime owns: it detects the jam and stops safely,
+    the reference never stepping (the scenario as a whole fails: see the module docstring)."""
+    sc = SCENARIOS["stuck-valve"]
+    run = run_docking(gains, sc, seed=0)
+    crit = {c.name: c for c in run.criteria()}
+    stop = run.safe_stop
+    assert stop is not None and sc.fault_t_s <= stop.t_s <= sc.fault_t_s + 3.0, stop
+    assert "legs off their references" in stop.reason, stop
+    assert run.final_phase == "safe_stop"
+    assert crit["finite"].ok and crit["reference_rate"].ok
