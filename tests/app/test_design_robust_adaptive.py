@@ -73,7 +73,8 @@ def test_the_robust_choice_beats_the_plant_gains_on_the_design_set_and_reaches_t
     d = load_dispersions(None)
     r0 = _step2_result(loaded, gf)
     r0 = DesignResult(**{**r0.__dict__, "place": run_place_poles(loaded, OmegaRequest())})
-    r = _simulate_adaptive(r0, {"choices": SimpleNamespace(dispersions=d, design_set=draw_design_set(d))})
+    r = _simulate_adaptive(r0, {"choices": SimpleNamespace(dispersions=d, design_set=draw_design_set(d),
+                                                      observer_pole=loaded.plant.runtime.observer_pole)})
     c = r.adaptive_choice
     assert c is not None and not c.kept_plant
     # the plant's gains on the shipped nominal design (b_d = 4640 N s/m on x): worst normalised

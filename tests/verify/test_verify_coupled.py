@@ -174,11 +174,12 @@ def test_kept_verdicts_are_those_of_a_fresh_computation():
 
 
 def test_design_verifies_on_the_coupled_platform_and_refuses_the_undecoupled_rig():
-    """`design` runs check-gains' default criteria before it writes: on the counter-example rig
-    (per-leg design, no decoupling) step 4 fails on coupled.damping."""
+    """`design` holds the coupled platform before it writes: on the counter-example rig (per-leg
+    design, no decoupling) no omega_nc of step 1's back-off holds the coupled criteria, and the
+    refusal names the coupled one that binds."""
     from umbilical_design.app.pipeline import DesignError, run_design
     from umbilical_design.plant.file import load_plant
 
-    with pytest.raises(DesignError, match="coupled.damping"):
+    with pytest.raises(DesignError, match=r"step 1 .*coupled\.(damping|decay_rate)"):
         run_design(load_plant(UNDECOUPLED / "plant.toml"), command="test", tool_version="test",
                    created_utc="2026-01-01T00:00:00Z")

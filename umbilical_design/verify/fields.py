@@ -73,6 +73,9 @@ BOUNDED = {
     "plant.valve.damping_ratio": "as above",
     "plant.compensation.deadband_fraction": "the floor of hydraulic.compensation_deadband_v: the stored deadband "
                                             "must not lie below it (hydraulic.compensation_deadband)",
+    "hydraulic.observer_pole": "a design choice in [0, 1): the coupled proof (coupled.damping, coupled.decay_rate, "
+                               "coupled.held_decoupling, the noise path and deadband) and the docking proof's "
+                               "inputs hold it",
     "hydraulic.compensation_deadband_v": "between the plant's floor and half the command range "
                                          "(hydraulic.compensation_deadband); equal to 3 sigma of the noise's "
                                          "valve command with the coupled proof (coupled.compensation_deadband)",

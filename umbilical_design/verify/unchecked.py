@@ -37,7 +37,8 @@ RUNTIME_PLANT_FIELDS = (
     "plant.compliance.undock_relaxed_force_n", "plant.compliance.undock_relaxed_hold_s",
     "plant.compliance.undock_relax_timeout_s", "plant.compliance.undock_relax_corner_rad_s",
     "plant.compliance.latch_open_timeout_s",
-    "plant.sensors.force_filter_hz", "plant.sensors.front_accelerometer",
+    "plant.sensors.force_filter_hz", "plant.sensors.front_accelerometer", "plant.sensors.lvdt_noise_m",
+    "plant.valve.flow_pressure_coefficient_m3_per_s_pa",
 )
 """Every ``[plant]`` value the runtime reads (dotted gain-file names)."""
 

@@ -26,8 +26,8 @@ def test_init_writes_the_starter_and_makes_its_folder(tmp_path):
     r = run("init", "--out", str(out))
     assert r.exit_code == 0, r.output
     assert out.read_text() == starter_text()
-    assert "41 of 185" in r.output and "shipped rig" in r.output
-    assert len(load_plant(out).defaulted) == 181 - 38
+    assert "41 of 186" in r.output and "shipped rig" in r.output
+    assert len(load_plant(out).defaulted) == 182 - 38
 
 
 def test_init_refuses_an_existing_file_unless_forced(tmp_path):
@@ -53,7 +53,7 @@ def test_init_refuses_a_folder_and_an_unmakeable_folder(tmp_path):
 
 def test_init_leaves_no_temporary_behind(tmp_path):
     result = init_plant_file(tmp_path / "plant.toml")
-    assert result.keys_set == 41 and result.keys_total == 185 and not result.replaced
+    assert result.keys_set == 41 and result.keys_total == 186 and not result.replaced
     assert sorted(p.name for p in tmp_path.iterdir()) == ["plant.toml"]
 
 

@@ -171,10 +171,10 @@ def combined_relief(loaded: LoadedPlant, margin_of: Callable[[LoadedPlant], floa
     steps = [max(-math.log(MAX_FACTOR), min(math.log(MAX_FACTOR), -base_margin * x / norm2)) for x in slopes]
     by_name = {name: scaled for name, _, _, scaled in parameters}
     plant = loaded.plant
-    for r, d in zip(eff, steps):
-        plant = by_name[r.parameter](plant, math.exp(d))
     try:
+        for r, d in zip(eff, steps):
+            plant = by_name[r.parameter](plant, math.exp(d))
         m = float(margin_of(replace(loaded, plant=plant)))
-    except ValueError:
+    except ValueError:          # the changed rig is not a physical one (the plant's own checks)
         m = -math.inf
     return CombinedRelief(tuple((r.parameter, r.unit, r.value, r.value * math.exp(d)) for r, d in zip(eff, steps)), m)

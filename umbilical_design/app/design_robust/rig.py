@@ -47,7 +47,10 @@ def whole_step(loaded: LoadedPlant, relief) -> str:
     from .relief import PARAMETERS
 
     scaled = next(f for n, _, _, f in PARAMETERS if n == relief.parameter)
-    o = choose_omega(replace(loaded, plant=scaled(loaded.plant, relief.proposed / relief.value)))
+    try:
+        o = choose_omega(replace(loaded, plant=scaled(loaded.plant, relief.proposed / relief.value)))
+    except ValueError as exc:   # the changed rig is not a physical one (the plant's own checks)
+        return f"[the whole step re-run: the changed rig is not valid: {exc}]"
     if o.feasible:
         return f"[the whole step re-run: designs, omega_nc {o.omega_nc_rad_s:.2f} rad/s]"
     return f"[the whole step re-run: still refused, {o.active.text()} at {o.omega_nc_rad_s:.4g} rad/s]"
