@@ -39,6 +39,10 @@ RUNTIME_PLANT_FIELDS = (
     "plant.compliance.latch_open_timeout_s",
     "plant.sensors.force_filter_hz", "plant.sensors.front_accelerometer", "plant.sensors.lvdt_noise_m",
     "plant.valve.flow_pressure_coefficient_m3_per_s_pa",
+    # the legs' lateral capacity (laws.platform.leg_capacity) the approach's acceleration is held to
+    "plant.cylinder.viscous_friction_n_s_per_m", "plant.valve.rated_flow_m3_per_s", "plant.valve.rated_pressure_drop_pa",
+    "plant.workspace.rotation_max_rad", "plant.workspace.rotation_min_rad", "plant.workspace.translation_max_m",
+    "plant.workspace.translation_min_m",
 )
 """Every ``[plant]`` value the runtime reads (dotted gain-file names)."""
 

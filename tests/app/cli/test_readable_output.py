@@ -44,7 +44,7 @@ def test_check_gains_lists_every_criterion_as_the_report_shows_it():
              or ln.startswith(prefix + "FAIL")]
     report = check_files([str(EXAMPLE)], plant_path=str(PLANT))
     rows = _report_rows(report.files[0].checks)
-    assert len(rows) == len(lines) == len(report.files[0].checks) == 126
+    assert len(rows) == len(lines) == len(report.files[0].checks) == 127
     assert f"ok: {len(rows)} of {len(rows)} checks pass" in r.output
     by_name = {re.match(r"^(?:ok  |FAIL)  (\S+)  ", ln).group(1): ln for ln in lines}
     assert list(by_name) == list(rows)                     # the gate's order, every check once
@@ -85,9 +85,9 @@ def test_the_json_keeps_si_and_adds_what_the_console_shows():
 
 
 @pytest.mark.parametrize("args, count, note", [
-    (["--plant", PLANT], 126, "(the docking proof bound, not re-run: --full re-runs it)"),
-    ([], 123, "(no --plant: the 3 plant-file checks not run; the docking proof bound, not re-run: --full re-runs it)"),
-    (["--plant", PLANT, "--no-coupled"], 114, "(--no-coupled: the coupled platform's checks not run; the docking "
+    (["--plant", PLANT], 127, "(the docking proof bound, not re-run: --full re-runs it)"),
+    ([], 124, "(no --plant: the 3 plant-file checks not run; the docking proof bound, not re-run: --full re-runs it)"),
+    (["--plant", PLANT, "--no-coupled"], 115, "(--no-coupled: the coupled platform's checks not run; the docking "
                                               "proof bound, not re-run: --full re-runs it)"),
 ])
 def test_the_count_says_what_it_counts(args, count, note):
@@ -99,7 +99,7 @@ def test_the_count_says_what_it_counts(args, count, note):
 def test_the_count_table_is_documented():
     text = (REPO / "docs" / "commands.md").read_text()
     section = text[text.index("### What a check count counts"):]
-    for n in ("117", "123", "126", "127"):
+    for n in ("118", "124", "127", "128"):
         assert f"| {n} |" in section, n
 
 

@@ -155,7 +155,7 @@ def test_the_command_writes_the_export_atomically_and_says_what_it_checked(tmp_p
     written, library = json.loads(out.read_text()), json.loads(exports["table1"].text)
     library["header"]["package_version"] = __version__
     assert written == library and out.read_text().endswith("}\n")
-    assert "passes all 126 activation checks; 128 runtime-config fields" in r.output and f"wrote {out}" in r.output
+    assert "passes all 127 activation checks; 128 runtime-config fields" in r.output and f"wrote {out}" in r.output
     validator.validate(json.loads(out.read_text()))
 
 
