@@ -27,8 +27,9 @@ needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="no Chromium binary
 # a line of the browser's log that is about the page: its console (the page has no script, so any
 # message is the browser's about the page), an uncaught error, a resource that failed to load
 PAGE_ERROR = re.compile(r"CONSOLE|Uncaught|net::ERR_|Failed to load resource|Refused to", re.IGNORECASE)
-# the browser's own ERROR lines about this machine, not the page: no D-Bus system bus in a container
-MACHINE_ERROR = re.compile(r":ERROR:(dbus/|.*bus\.cc)")
+# the browser's own ERROR lines about this machine, not the page: no D-Bus system bus in a container;
+# the compositor's frame clock read out of order on a loaded machine (its timing report)
+MACHINE_ERROR = re.compile(r":ERROR:(dbus/|.*bus\.cc|components/viz/service/display/display\.cc:\d+\] Frame latency is negative)")
 
 
 def _chromium(tmp: Path, *args: str) -> subprocess.CompletedProcess:
