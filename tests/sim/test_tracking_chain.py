@@ -55,11 +55,12 @@ def test_the_least_discount_lowers_the_worst_error_of_the_shipped_one(rig, least
     revs, kw = _revs_kw(g)
     lost_lo, noisy_lo = least
     lost_sh, noisy_sh = chain_max_error(cfg, revs, free_discount=cfg.free_tracker_discount, **kw)
-    # measured: one frame lost 14.7 / 14.4 mm against 15.2 / 14.8 mm (y / z); the lost frame dominates
+    # measured at the legs' lateral capacity (3.23 m/s^2 on the Table-1 rig): one frame lost 18.5 mm
+    # worst (14.7 mm at the former 8 m/s^2 cap); the lost frame dominates
     for lo, sh in zip(lost_lo, lost_sh):
         assert lo <= sh - 0.2e-3
     assert max(lost_lo) > max(noisy_lo)
-    assert max(lost_lo) == pytest.approx(14.7e-3, abs=1.0e-3)
+    assert max(lost_lo) == pytest.approx(18.5e-3, abs=1.0e-3)
 
 
 def test_an_acceleration_estimate_lowers_the_lost_frame_error(rig, least):

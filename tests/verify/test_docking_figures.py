@@ -57,8 +57,8 @@ def _set(key, value):
      "phase times out of order"),
     ("a final phase not the last entered", _set("phases", "approach@0.020000; docking@3.546000; following@11.780000"),
      "final phase preparation, the last phase entered following"),
-    ("an RMS above the largest error", _set("tracking_error_rms_m", [0.007, 0.0013358197353476537]),
-     "y error RMS 7 mm above its largest 6.604 mm"),
+    ("an RMS above the largest error", _set("tracking_error_rms_m", [0.012, 0.0013358197353476537]),
+     "y error RMS 12 mm above its largest"),
     ("phases that do not parse", _set("phases", "approach at 0.02"), "not 'phase@time_s; ...'"),
 ])
 def test_a_resealed_figure_that_contradicts_a_recomputation_fails(what, edit, says):
